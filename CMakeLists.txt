@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.18)
+project(vmflow VERSION 0.1.0 DESCRIPTION "vertex-model simulations of epithelial flows"
+        LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS ON)   # POSIX and GNU extensions: dladdr, open_memstream, getopt_long
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(VMFLOW_WERROR "treat warnings as errors (on in CI)" OFF)
+option(VMFLOW_ASAN "build with AddressSanitizer" OFF)
+option(VMFLOW_UBSAN "build with UndefinedBehaviorSanitizer" OFF)
+option(VMFLOW_TESTS "build the Check test suite" ON)
+
+# messages are built with snprintf into bounded buffers on purpose: truncation is safe
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wno-format-truncation)
+if(VMFLOW_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(VMFLOW_ASAN)
+  add_compile_options(-fsanitize=address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
+if(VMFLOW_UBSAN)
+  add_compile_options(-fsanitize=undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+
+set(VMFLOW_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/vmflow/plugins")
+# the build tree mirrors the install tree: lib next to plugins/
+set(VMFLOW_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+if(VMFLOW_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)
+
+# ---- install and package config: find_package(vmflow) for out-of-tree plugins ----
+include(CMakePackageConfigHelpers)
+install(EXPORT vmflowTargets NAMESPACE vmflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow)
+configure_package_config_file(cmake/vmflowConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/vmflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow
+  PATH_VARS VMFLOW_PLUGIN_INSTALL_DIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/vmflowConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/vmflowConfig.cmake ${CMAKE_BINARY_DIR}/vmflowConfigVersion.cmake
+  cmake/vmflowPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow)

@@ -1,0 +1,1 @@
+# bench: added with the physics

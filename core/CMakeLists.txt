@@ -1,0 +1,26 @@
+# libvmflow: mesh, geometry, T1s, config, plugin loading, run loop. Shared, so that the
+# CLI, the tests and every plugin use one copy of the core.
+file(GLOB VMFLOW_CORE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+add_library(vmflow SHARED ${VMFLOW_CORE_SRC})
+add_library(vmflow::vmflow ALIAS vmflow)
+target_include_directories(vmflow PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vmflow PRIVATE PkgConfig::YAML PkgConfig::CJSON ${CMAKE_DL_LIBS}
+  PUBLIC m)
+target_compile_definitions(vmflow PRIVATE
+  VMFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${VMFLOW_PLUGIN_INSTALL_DIR}")
+set_target_properties(vmflow PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+add_executable(vmflow_cli cli/vmflow.c)
+target_link_libraries(vmflow_cli PRIVATE vmflow)
+target_compile_definitions(vmflow_cli PRIVATE VMFLOW_VERSION="${PROJECT_VERSION}")
+set_target_properties(vmflow_cli PROPERTIES OUTPUT_NAME vmflow
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+install(TARGETS vmflow EXPORT vmflowTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS vmflow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/vmflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

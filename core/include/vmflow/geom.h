@@ -1,0 +1,30 @@
+/* Shared cell geometry (SPEC sections 1, 2, 6): area, perimeter, centre, shape tensor.
+ * All functions unwrap the cell across periodic boundaries by walking its junction
+ * vectors (minimum image) from its first vertex. Positions come from the array x
+ * ([2*nv]) so that integrators can evaluate at trial positions. */
+#ifndef VMFLOW_GEOM_H
+#define VMFLOW_GEOM_H
+
+#include "vmflow/mesh.h"
+
+typedef struct vm_cell_geom {
+	double area;      /* signed area: > 0 for a CCW cell */
+	double perim;
+	double centre[2]; /* geometric centre = mean of the vertices, wrapped into the box */
+	double q[3];      /* shape tensor Q_c: q[0] = Qxx, q[1] = Qxy (= -Qyy by tracelessness), q[2] = Qyy */
+} vm_cell_geom;
+
+/* Fill g for cell c. want_q = 0 skips the shape tensor. */
+void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_cell_geom *g);
+
+/* Unwrapped vertex positions of cell c relative to its first vertex into rel[2*nv];
+ * returns the number of vertices. rel must hold 2*m->cstride doubles. */
+int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel);
+
+/* Wrap a point into the box. */
+void vm_box_wrap_point(const vm_box *b, double p[2]);
+
+/* Sum of signed cell areas. */
+double vm_mesh_total_area(const vm_mesh *m, const double *x);
+
+#endif

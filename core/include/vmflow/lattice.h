@@ -1,0 +1,25 @@
+/* Tissue builders (SPEC section 5). */
+#ifndef VMFLOW_LATTICE_H
+#define VMFLOW_LATTICE_H
+
+#include "vmflow/mesh.h"
+#include "vmflow/rng.h"
+
+typedef struct vm_lattice_spec {
+	int nx, ny;        /* cells along x (periodic) and rows along y */
+	double cell_area;  /* area of each regular hexagon (A0) */
+	int periodic_y;    /* 0: open top and bottom edges (a channel) */
+} vm_lattice_spec;
+
+/* Regular pointy-top hexagons, rows along x, odd rows shifted by half a cell. Periodic
+ * in x; in y periodic (ny even, >= 4) or open (ny >= 1). With open y the lattice spans
+ * y in [-s/4, 1.5 s ny + s/4] (s = hexagon side), its edge vertices alternating between
+ * the two heights; the channel boundary puts them on y = 0 and y = 1.5 s ny, which keeps
+ * every edge cell's area. Cell ids run row by row from the bottom (cell = row*nx + col). */
+int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errlen);
+
+/* Move every non-fixed vertex by a displacement of magnitude uniform in [0, amp] in a
+ * uniformly random direction (SPEC section 5), then wrap into the box. */
+void vm_mesh_perturb(vm_mesh *m, double amp, vm_rng *r);
+
+#endif

@@ -1,0 +1,92 @@
+/* The vertex-model mesh: vertices, junctions, cells (CCW), periodic box.
+ *
+ * Layout is for tight loops: coordinates, forces and velocities are contiguous
+ * interleaved arrays x[2*i], x[2*i+1]. Cells are vertex lists with a common stride.
+ * Every vertex has at most VM_MAXDEG junctions (3 in a confluent tissue, 2 on a free
+ * tissue edge). The mesh owns all its arrays; plugins read them through a vm_ctx and
+ * must not keep pointers across a topology change (topo_version tells them one happened).
+ */
+#ifndef VMFLOW_MESH_H
+#define VMFLOW_MESH_H
+
+#include <math.h>
+#include <stdint.h>
+
+#define VM_MAXDEG 3
+#define VM_MAX_TYPES 8
+
+typedef struct vm_box {
+	double lx, ly;         /* box lengths; used in a direction only if it is periodic */
+	int periodic_x, periodic_y;
+} vm_box;
+
+typedef struct vm_mesh {
+	int nv, nc, ne;
+	double *x;              /* [2*nv] positions, wrapped into [0, L) in periodic directions */
+	double *f;              /* [2*nv] total force of the last evaluation */
+	double *v;              /* [2*nv] velocity of the last evaluation */
+	unsigned char *fixed;   /* [nv] 1 = the vertex never moves (wall) */
+
+	int cstride;            /* capacity of one cell's vertex list */
+	int *cell_nv;           /* [nc] number of vertices of each cell */
+	int *cell_v;            /* [nc*cstride] vertex ids, counter-clockwise */
+	int *cell_type;         /* [nc] 0 .. VM_MAX_TYPES-1 */
+	unsigned char *cell_wall; /* [nc] 1 = cell has a fixed vertex */
+
+	int *edge;              /* [2*ne] the two vertices of each junction */
+	int *vdeg;              /* [nv] number of junctions at each vertex */
+	int *vnb;               /* [VM_MAXDEG*nv] neighbour vertices, -1 past vdeg */
+	int *vedge;             /* [VM_MAXDEG*nv] junction ids matching vnb */
+	int *vcell;             /* [VM_MAXDEG*nv] cells containing the vertex, -1 padded */
+
+	vm_box box;
+	int ntypes;             /* 1 + the largest cell type */
+	uint64_t topo_version;  /* bumped by every topology change */
+} vm_mesh;
+
+/* d = b - a with the minimum-image convention of the box. */
+static inline void vm_box_delta(const vm_box *bx, const double *a, const double *b,
+				double d[2])
+{
+	double dx = b[0] - a[0], dy = b[1] - a[1];
+	if (bx->periodic_x)
+		dx -= bx->lx * nearbyint(dx / bx->lx);
+	if (bx->periodic_y)
+		dy -= bx->ly * nearbyint(dy / bx->ly);
+	d[0] = dx;
+	d[1] = dy;
+}
+
+static inline int *vm_cell_verts(const vm_mesh *m, int c)
+{
+	return m->cell_v + (long)c * m->cstride;
+}
+
+/* Allocate a mesh with nv vertices and nc cells of capacity cstride (cells empty). */
+int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride);
+void vm_mesh_free(vm_mesh *m);
+int vm_mesh_copy(vm_mesh **out, const vm_mesh *src);
+
+/* Rebuild junctions and vertex adjacency from the cell lists; also cell_wall and ntypes.
+ * Fails (VM_EMESH, message in err) if a vertex would get more than VM_MAXDEG
+ * junctions or a junction is shared by more than two cells. */
+int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen);
+
+/* Recompute cell_wall from the fixed flags. */
+void vm_mesh_mark_walls(vm_mesh *m);
+
+/* Wrap every coordinate into [0, L) along periodic directions. */
+void vm_mesh_wrap(vm_mesh *m);
+
+/* Grow the stride of the cell lists (keeps contents). */
+int vm_mesh_restride(vm_mesh *m, int cstride);
+
+/* Check the invariants the model relies on: every junction has one or two cells, every
+ * cell is CCW with positive area and >= 3 distinct vertices, and the junction/vertex
+ * adjacency matches the cells. Returns VM_OK or VM_EMESH with a message in err. */
+int vm_mesh_validate(const vm_mesh *m, char *err, int errlen);
+
+/* Index of vertex v in cell c, or -1. */
+int vm_cell_find(const vm_mesh *m, int c, int v);
+
+#endif

@@ -1,0 +1,175 @@
+/* The plugin ABI.
+ *
+ * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
+ * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
+ * ABI it was built against, its size (the struct only grows at the end), its kind and name,
+ * a parameter table and its lifecycle functions.
+ *
+ * Ownership: the core owns the mesh, the configs (filled from YAML through the parameter
+ * table into a block of config_size bytes) and the output directory. A plugin owns the state
+ * it allocates in init and frees in finalize. Plugins keep no globals, do no I/O except
+ * observers, and never keep mesh pointers across calls.
+ *
+ * Return values: VM_OK, or a negative vm error code after ctx->host->error() has said why.
+ */
+#ifndef VMFLOW_PLUGIN_H
+#define VMFLOW_PLUGIN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "vmflow/error.h"
+#include "vmflow/geom.h"
+#include "vmflow/mesh.h"
+#include "vmflow/rng.h"
+
+#define VM_ABI_MAJOR 1
+#define VM_ABI_MINOR 0
+#define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
+
+typedef enum vm_kind {
+	VM_KIND_ENERGY = 1,      /* conservative force -grad E; reports E */
+	VM_KIND_FORCE = 2,       /* non-conservative force (e.g. active stress) */
+	VM_KIND_DISSIPATION = 3, /* maps forces to velocities: M v = f */
+	VM_KIND_BOUNDARY = 4,    /* shapes the tissue, fixes vertices, vetoes T1s */
+	VM_KIND_OBSERVER = 5,    /* samples the run and writes outputs */
+	VM_KIND_INTEGRATOR = 6,  /* advances positions by one step */
+} vm_kind;
+
+const char *vm_kind_name(vm_kind k);
+
+typedef enum vm_param_type {
+	VM_PARAM_DOUBLE = 1, /* double */
+	VM_PARAM_INT = 2,    /* long */
+	VM_PARAM_BOOL = 3,   /* int 0/1 */
+	VM_PARAM_STRING = 4, /* char[VM_STRING_MAX]; with choices, one of them */
+	VM_PARAM_TYPED = 5,  /* vm_typed: a number, or a list with one number per cell type */
+} vm_param_type;
+
+#define VM_STRING_MAX 256
+
+/* A per-cell-type number: n = 1 applies to every type. */
+typedef struct vm_typed {
+	int n;
+	double v[VM_MAX_TYPES];
+} vm_typed;
+
+static inline double vm_typed_get(const vm_typed *t, int type)
+{
+	return t->v[t->n == 1 ? 0 : type];
+}
+
+enum {
+	VM_PARAM_OPTIONAL = 1, /* may be absent (no default): doubles read NaN, strings "" */
+};
+
+typedef struct vm_param {
+	const char *name;          /* YAML key, equal to the C field it fills */
+	vm_param_type type;
+	size_t offset;             /* offsetof into the plugin's config struct */
+	const char *def;           /* default as YAML text; NULL = required (unless OPTIONAL) */
+	double min, max;           /* inclusive bounds for numbers (every entry of a TYPED) */
+	const char *doc;           /* one line */
+	const char *const *choices; /* NULL-terminated allowed values for strings, or NULL */
+	unsigned flags;
+} vm_param;
+
+struct vm_ctx;
+
+/* Functions the core lends to plugins (SQLite-style). */
+typedef struct vm_host {
+	/* Record why the plugin failed; returns VM_EPLUGIN so one can `return host->error(..)`. */
+	int (*error)(struct vm_ctx *ctx, const char *fmt, ...)
+		__attribute__((format(printf, 2, 3)));
+	void (*log)(struct vm_ctx *ctx, const char *fmt, ...)
+		__attribute__((format(printf, 2, 3)));
+	void *(*alloc)(size_t n); /* zeroed; NULL on failure */
+	void (*free)(void *p);
+} vm_host;
+
+/* What a plugin sees of the run. */
+typedef struct vm_ctx {
+	const vm_host *host;
+	vm_mesh *mesh;
+	double t;            /* time of the current positions */
+	double dt;           /* integrator step */
+	long step;           /* steps taken since the start of the run */
+	int stage;           /* index of the current stage */
+	const char *stage_name;
+	double stage_t0, stage_t1; /* start and end time of the current stage */
+	double t_end;        /* end time of the whole run */
+	const char *outdir;  /* where observers write; NULL = write nothing */
+	double energy;       /* total energy of the last force evaluation */
+	long t1_count;       /* T1 transitions so far */
+	vm_rng *rng;
+	int final;           /* 1 during the last observer call of the run */
+	const char *plugin_name; /* of the plugin being called, for messages */
+	void *core;          /* the core's private run data; plugins ignore it */
+} vm_ctx;
+
+/* The right-hand side an integrator calls: velocities v[2*nv] at positions x[2*nv]. */
+typedef struct vm_rhs {
+	int (*eval)(void *data, const double *x, double *f, double *v);
+	void *data;
+} vm_rhs;
+
+/* The parameters of the tissue as boundary plugins may adjust them before it is built. */
+typedef struct vm_tissue_opts {
+	int from_state;             /* 1: the tissue comes from a state file (read only) */
+	int periodic_x, periodic_y; /* lattice only: a boundary may turn periodic_y off */
+} vm_tissue_opts;
+
+typedef struct vm_plugin {
+	uint16_t abi_major, abi_minor;
+	uint32_t size;       /* sizeof(vm_plugin) the plugin was built with */
+	vm_kind kind;
+	const char *name;
+	const char *doc;     /* one line */
+	const vm_param *params;
+	int nparams;
+	size_t config_size;
+
+	/* All kinds. check: cross-parameter validation before anything runs; write a message
+	 * into err and return nonzero to reject. init/finalize: own state. */
+	int (*check)(const void *cfg, char *err, size_t errlen);
+	int (*init)(void **state, const void *cfg, vm_ctx *ctx);
+	void (*finalize)(void *state);
+
+	/* energy, force: ADD the force at positions x into f[2*nv]; energy adds E to *energy. */
+	int (*compute)(void *state, vm_ctx *ctx, const double *x, double *f, double *energy);
+
+	/* dissipation: solve M v = f for v. topology: the mesh changed (called after init too). */
+	int (*solve)(void *state, vm_ctx *ctx, const double *f, double *v);
+	int (*topology)(void *state, vm_ctx *ctx);
+
+	/* boundary: prepare before the lattice is built; setup once the mesh exists
+	 * (fix vertices, set types); veto returns 1 to forbid a T1 on junction e. */
+	int (*prepare)(void *state, vm_tissue_opts *opts);
+	int (*setup)(void *state, vm_ctx *ctx);
+	int (*veto)(void *state, const vm_ctx *ctx, int e);
+
+	/* observer: sample now; finish flushes and closes (also on interrupt). */
+	int (*sample)(void *state, vm_ctx *ctx);
+	int (*finish)(void *state, vm_ctx *ctx);
+
+	/* integrator: advance ctx->mesh->x by one step of *dt (may shrink *dt if adaptive),
+	 * leaving the force and velocity of the step in mesh->f and mesh->v. */
+	int (*step)(void *state, vm_ctx *ctx, const vm_rhs *rhs, double *dt);
+
+	void *reserved[8]; /* room to grow without breaking older plugins */
+} vm_plugin;
+
+#define VM_PLUGIN_INIT                                                         \
+	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \
+	.size = sizeof(vm_plugin)
+
+#define VM_PLUGIN_EXPORT(desc)                                                 \
+	__attribute__((visibility("default"))) const vm_plugin                 \
+		*vmflow_plugin_entry(void);                                    \
+	const vm_plugin *vmflow_plugin_entry(void) { return &(desc); }
+
+typedef const vm_plugin *(*vm_plugin_entry_fn)(void);
+
+#define VM_NPARAMS(tab) ((int)(sizeof(tab) / sizeof((tab)[0])))
+
+#endif

@@ -1,0 +1,29 @@
+/* T1 transitions (SPEC section 4). */
+#ifndef VMFLOW_T1_H
+#define VMFLOW_T1_H
+
+#include "vmflow/mesh.h"
+
+/* The four cells of a T1 on junction a-b: c1 holds a->b (loses a), c2 holds b->a (loses b),
+ * c3 is a's third cell (gains b), c4 is b's third cell (gains a). */
+typedef struct vm_t1_cells {
+	int c1, c2, c3, c4;
+} vm_t1_cells;
+
+typedef int (*vm_t1_veto_fn)(void *data, int e);
+typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
+
+/* Can junction e undergo a T1? 0 if yes; otherwise a reason (static string). Junctions with
+ * a fixed vertex, on a free edge, or next to a triangle cannot. */
+const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cells);
+
+/* Rotate junction e by 90 degrees about its midpoint to length new_len and rewire the four
+ * cells. Keeps vertex, junction and cell counts; bumps topo_version. */
+int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cells);
+
+/* Every junction shorter than threshold that is not blocked or vetoed undergoes a T1;
+ * returns the number performed (or a negative error). */
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
+	       vm_t1_done_fn done, void *ddata);
+
+#endif

@@ -1,0 +1,440 @@
+/* The config tree: YAML parsed with libyaml's event API into nodes that remember their
+ * file:line:col, so every later error can point at the text that caused it. */
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+#include "internal.h"
+
+void vm_diag_add(vm_diag *d, const char *fmt, ...)
+{
+	char buf[2048];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(buf, sizeof buf, fmt, ap);
+	va_end(ap);
+	if (d->echo)
+		fprintf(d->echo, "%s\n", buf);
+	if (d->n == d->cap) {
+		int cap = d->cap ? 2 * d->cap : 8;
+		char **m = realloc(d->msg, cap * sizeof(char *));
+		if (!m)
+			return;
+		d->msg = m;
+		d->cap = cap;
+	}
+	d->msg[d->n++] = strdup(buf);
+}
+
+void vm_diag_print(const vm_diag *d, FILE *f)
+{
+	for (int i = 0; i < d->n; i++)
+		fprintf(f, "%s\n", d->msg[i]);
+}
+
+void vm_diag_free(vm_diag *d)
+{
+	for (int i = 0; i < d->n; i++)
+		free(d->msg[i]);
+	free(d->msg);
+	d->msg = NULL;
+	d->n = d->cap = 0;
+}
+
+const char *vm_node_type_name(int type)
+{
+	return type == VM_N_SCALAR ? "a scalar" : type == VM_N_SEQ ? "a list" : "a mapping";
+}
+
+static vm_node *node_new(int type, const char *file, int line, int col)
+{
+	vm_node *n = calloc(1, sizeof(*n));
+	n->type = type;
+	n->file = strdup(file ? file : "");
+	n->line = line;
+	n->col = col;
+	return n;
+}
+
+vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int col)
+{
+	vm_node *n = node_new(VM_N_SCALAR, file, line, col);
+	n->text = strdup(text);
+	return n;
+}
+
+void vm_node_free(vm_node *n)
+{
+	if (!n)
+		return;
+	for (int i = 0; i < n->nkid; i++)
+		vm_node_free(n->kid[i]);
+	free(n->kid);
+	free(n->key);
+	free(n->text);
+	free(n->file);
+	free(n);
+}
+
+vm_node *vm_node_clone(const vm_node *n)
+{
+	vm_node *c = node_new(n->type, n->file, n->line, n->col);
+	c->quoted = n->quoted;
+	c->key = n->key ? strdup(n->key) : NULL;
+	c->text = n->text ? strdup(n->text) : NULL;
+	for (int i = 0; i < n->nkid; i++)
+		vm_seq_append(c, vm_node_clone(n->kid[i]));
+	return c;
+}
+
+void vm_seq_append(vm_node *seq, vm_node *val)
+{
+	seq->kid = realloc(seq->kid, (seq->nkid + 1) * sizeof(vm_node *));
+	seq->kid[seq->nkid++] = val;
+}
+
+vm_node *vm_map_get(const vm_node *map, const char *key)
+{
+	if (!map || map->type != VM_N_MAP)
+		return NULL;
+	for (int i = 0; i < map->nkid; i++)
+		if (!strcmp(map->kid[i]->key, key))
+			return map->kid[i];
+	return NULL;
+}
+
+void vm_map_set(vm_node *map, const char *key, vm_node *val)
+{
+	free(val->key);
+	val->key = strdup(key);
+	for (int i = 0; i < map->nkid; i++)
+		if (!strcmp(map->kid[i]->key, key)) {
+			vm_node_free(map->kid[i]);
+			map->kid[i] = val;
+			return;
+		}
+	vm_seq_append(map, val);
+}
+
+void vm_node_where(const vm_node *n, char *buf, int len)
+{
+	if (n->line > 0)
+		snprintf(buf, len, "%s:%d:%d", n->file, n->line, n->col);
+	else
+		snprintf(buf, len, "%s", n->file);
+}
+
+/* ---- parsing ---- */
+typedef struct yparse {
+	yaml_parser_t p;
+	const char *file;
+	vm_diag *d;
+	int failed;
+} yparse;
+
+static int next_event(yparse *y, yaml_event_t *ev)
+{
+	if (!yaml_parser_parse(&y->p, ev)) {
+		vm_diag_add(y->d, "%s:%zu:%zu: error: YAML syntax: %s%s%s", y->file,
+			    y->p.problem_mark.line + 1, y->p.problem_mark.column + 1,
+			    y->p.problem ? y->p.problem : "malformed YAML",
+			    y->p.context ? " " : "", y->p.context ? y->p.context : "");
+		y->failed = 1;
+		return -1;
+	}
+	return 0;
+}
+
+static vm_node *parse_node(yparse *y, yaml_event_t *ev);
+
+/* Build the node whose first event is ev (consumed). */
+static vm_node *parse_node(yparse *y, yaml_event_t *ev)
+{
+	int line = (int)ev->start_mark.line + 1, col = (int)ev->start_mark.column + 1;
+	vm_node *n = NULL;
+	switch (ev->type) {
+	case YAML_SCALAR_EVENT:
+		n = node_new(VM_N_SCALAR, y->file, line, col);
+		n->text = strdup((const char *)ev->data.scalar.value);
+		n->quoted = ev->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
+			    ev->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+		yaml_event_delete(ev);
+		return n;
+	case YAML_ALIAS_EVENT:
+		vm_diag_add(y->d, "%s:%d:%d: error: YAML aliases (*name) are not supported; "
+			    "write the value out", y->file, line, col);
+		y->failed = 1;
+		yaml_event_delete(ev);
+		return NULL;
+	case YAML_SEQUENCE_START_EVENT:
+		n = node_new(VM_N_SEQ, y->file, line, col);
+		yaml_event_delete(ev);
+		for (;;) {
+			yaml_event_t e;
+			if (next_event(y, &e))
+				goto fail;
+			if (e.type == YAML_SEQUENCE_END_EVENT) {
+				yaml_event_delete(&e);
+				return n;
+			}
+			vm_node *k = parse_node(y, &e);
+			if (!k)
+				goto fail;
+			vm_seq_append(n, k);
+		}
+	case YAML_MAPPING_START_EVENT:
+		n = node_new(VM_N_MAP, y->file, line, col);
+		yaml_event_delete(ev);
+		for (;;) {
+			yaml_event_t e;
+			if (next_event(y, &e))
+				goto fail;
+			if (e.type == YAML_MAPPING_END_EVENT) {
+				yaml_event_delete(&e);
+				return n;
+			}
+			int kl = (int)e.start_mark.line + 1, kc = (int)e.start_mark.column + 1;
+			if (e.type != YAML_SCALAR_EVENT) {
+				vm_diag_add(y->d, "%s:%d:%d: error: a mapping key must be a plain "
+					    "scalar", y->file, kl, kc);
+				y->failed = 1;
+				yaml_event_delete(&e);
+				goto fail;
+			}
+			char *key = strdup((const char *)e.data.scalar.value);
+			yaml_event_delete(&e);
+			if (vm_map_get(n, key)) {
+				vm_diag_add(y->d, "%s:%d:%d: error: duplicate key '%s'", y->file,
+					    kl, kc, key);
+				y->failed = 1;
+			}
+			yaml_event_t ve;
+			if (next_event(y, &ve)) {
+				free(key);
+				goto fail;
+			}
+			vm_node *v = parse_node(y, &ve);
+			if (!v) {
+				free(key);
+				goto fail;
+			}
+			v->key = key;
+			vm_seq_append(n, v);
+		}
+	default:
+		yaml_event_delete(ev);
+		vm_diag_add(y->d, "%s:%d:%d: error: unexpected YAML event", y->file, line, col);
+		y->failed = 1;
+		return NULL;
+	}
+fail:
+	vm_node_free(n);
+	return NULL;
+}
+
+vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
+{
+	yparse y = {.file = file, .d = d};
+	FILE *fp = NULL;
+	if (!yaml_parser_initialize(&y.p)) {
+		vm_diag_add(d, "%s: error: cannot initialise the YAML parser", file);
+		return NULL;
+	}
+	if (text) {
+		yaml_parser_set_input_string(&y.p, (const unsigned char *)text, strlen(text));
+	} else {
+		fp = fopen(file, "rb");
+		if (!fp) {
+			vm_diag_add(d, "%s: error: cannot open: %s", file, strerror(errno));
+			yaml_parser_delete(&y.p);
+			return NULL;
+		}
+		yaml_parser_set_input_file(&y.p, fp);
+	}
+	vm_node *root = NULL;
+	yaml_event_t ev;
+	/* stream start, document start, node, document end */
+	while (!next_event(&y, &ev)) {
+		yaml_event_type_t t = ev.type;
+		if (t == YAML_STREAM_END_EVENT) {
+			yaml_event_delete(&ev);
+			break;
+		}
+		if (t == YAML_STREAM_START_EVENT || t == YAML_DOCUMENT_START_EVENT ||
+		    t == YAML_DOCUMENT_END_EVENT) {
+			yaml_event_delete(&ev);
+			continue;
+		}
+		if (root) {
+			vm_diag_add(d, "%s:%zu:%zu: error: more than one YAML document", file,
+				    ev.start_mark.line + 1, ev.start_mark.column + 1);
+			yaml_event_delete(&ev);
+			y.failed = 1;
+			break;
+		}
+		root = parse_node(&y, &ev);
+		if (!root)
+			break;
+	}
+	yaml_parser_delete(&y.p);
+	if (fp)
+		fclose(fp);
+	if (y.failed) {
+		vm_node_free(root);
+		return NULL;
+	}
+	if (!root)
+		root = node_new(VM_N_MAP, file, 1, 1);
+	return root;
+}
+
+/* ---- paths ---- */
+int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
+{
+	char buf[512];
+	snprintf(buf, sizeof buf, "%s", path);
+	vm_node *cur = root;
+	char *save = NULL, *tok = strtok_r(buf, ".", &save);
+	while (tok) {
+		char *next = strtok_r(NULL, ".", &save);
+		if (cur->type == VM_N_SEQ) {
+			char *end;
+			long i = strtol(tok, &end, 10);
+			if (*end || i < 0 || i >= cur->nkid) {
+				snprintf(err, errlen, "'%s': no list entry '%s' (the list has %d)",
+					 path, tok, cur->nkid);
+				return -1;
+			}
+			if (!next) {
+				vm_node_free(cur->kid[i]);
+				cur->kid[i] = val;
+				return 0;
+			}
+			cur = cur->kid[i];
+		} else if (cur->type == VM_N_MAP) {
+			if (!next) {
+				vm_map_set(cur, tok, val);
+				return 0;
+			}
+			vm_node *k = vm_map_get(cur, tok);
+			if (!k) {
+				snprintf(err, errlen, "'%s': no key '%s' to descend into", path, tok);
+				return -1;
+			}
+			cur = k;
+		} else {
+			snprintf(err, errlen, "'%s': '%s' is a scalar, it has no keys", path,
+				 cur->key ? cur->key : tok);
+			return -1;
+		}
+		tok = next;
+	}
+	snprintf(err, errlen, "empty key path");
+	return -1;
+}
+
+/* ---- emitting ---- */
+static int needs_quotes(const char *s)
+{
+	if (!*s)
+		return 1;
+	for (const char *p = s; *p; p++)
+		if (!(isalnum((unsigned char)*p) || strchr("_.+-/", *p)))
+			return 1;
+	return 0;
+}
+
+static void emit_scalar(FILE *f, const vm_node *n)
+{
+	if (!n->quoted && !needs_quotes(n->text)) {
+		fputs(n->text, f);
+		return;
+	}
+	fputc('"', f);
+	for (const char *p = n->text; *p; p++) {
+		if (*p == '"' || *p == '\\')
+			fputc('\\', f);
+		if (*p == '\n')
+			fputs("\\n", f);
+		else
+			fputc(*p, f);
+	}
+	fputc('"', f);
+}
+
+static int all_scalars(const vm_node *n)
+{
+	for (int i = 0; i < n->nkid; i++)
+		if (n->kid[i]->type != VM_N_SCALAR)
+			return 0;
+	return 1;
+}
+
+static void emit_flow(FILE *f, const vm_node *n)
+{
+	if (n->type == VM_N_SCALAR) {
+		emit_scalar(f, n);
+		return;
+	}
+	fputc(n->type == VM_N_SEQ ? '[' : '{', f);
+	for (int i = 0; i < n->nkid; i++) {
+		if (i)
+			fputs(", ", f);
+		if (n->type == VM_N_MAP)
+			fprintf(f, "%s: ", n->kid[i]->key);
+		emit_flow(f, n->kid[i]);
+	}
+	fputc(n->type == VM_N_SEQ ? ']' : '}', f);
+}
+
+char *vm_node_flow(const vm_node *n)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	if (!f)
+		return NULL;
+	emit_flow(f, n);
+	fclose(f);
+	return buf;
+}
+
+/* Block style with flow style for lists of scalars and for maps of scalars inside lists
+ * (one plugin per line), which reads like the files users write. */
+static int emits_inline(const vm_node *n)
+{
+	return n->type == VM_N_SCALAR || (n->type != VM_N_MAP && all_scalars(n)) || !n->nkid;
+}
+
+void vm_node_emit(FILE *f, const vm_node *n, int indent)
+{
+	if (emits_inline(n)) {
+		emit_flow(f, n);
+		fputc('\n', f);
+		return;
+	}
+	if (n->type == VM_N_SEQ) {
+		fputc('\n', f);
+		for (int i = 0; i < n->nkid; i++) {
+			fprintf(f, "%*s- ", indent, "");
+			const vm_node *k = n->kid[i];
+			if (k->type == VM_N_MAP && all_scalars(k)) {
+				emit_flow(f, k);
+				fputc('\n', f);
+			} else {
+				vm_node_emit(f, k, indent + 2);
+			}
+		}
+		return;
+	}
+	if (indent)
+		fputc('\n', f);
+	for (int i = 0; i < n->nkid; i++) {
+		fprintf(f, "%*s%s:%s", indent, "", n->kid[i]->key,
+			emits_inline(n->kid[i]) ? " " : "");
+		vm_node_emit(f, n->kid[i], indent + 2);
+	}
+}

@@ -1,0 +1,73 @@
+/* Cell geometry shared by plugins and observers (SPEC sections 1, 2, 6). */
+#include "vmflow/geom.h"
+
+void vm_box_wrap_point(const vm_box *b, double p[2])
+{
+	if (b->periodic_x)
+		p[0] -= b->lx * floor(p[0] / b->lx);
+	if (b->periodic_y)
+		p[1] -= b->ly * floor(p[1] / b->ly);
+}
+
+int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	rel[0] = rel[1] = 0;
+	for (int k = 1; k < n; k++) {
+		double d[2];
+		vm_box_delta(&m->box, x + 2 * cv[k - 1], x + 2 * cv[k], d);
+		rel[2 * k] = rel[2 * k - 2] + d[0];
+		rel[2 * k + 1] = rel[2 * k - 1] + d[1];
+	}
+	return n;
+}
+
+void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_cell_geom *g)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	double px = 0, py = 0, sx = 0, sy = 0, a2 = 0, per = 0;
+	double qxx = 0, qxy = 0, qyy = 0;
+	for (int k = 0; k < n; k++) {
+		double d[2];
+		vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[(k + 1) % n], d);
+		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+		/* shoelace on positions relative to the first vertex */
+		a2 += px * d[1] - py * d[0];
+		per += l;
+		if (want_q && l > 0) {
+			/* l t (x) t = d (x) d / l */
+			qxx += d[0] * d[0] / l;
+			qxy += d[0] * d[1] / l;
+			qyy += d[1] * d[1] / l;
+		}
+		sx += px;
+		sy += py;
+		px += d[0];
+		py += d[1];
+	}
+	g->area = 0.5 * a2;
+	g->perim = per;
+	g->centre[0] = x[2 * cv[0]] + sx / n;
+	g->centre[1] = x[2 * cv[0] + 1] + sy / n;
+	vm_box_wrap_point(&m->box, g->centre);
+	if (want_q && per > 0) {
+		g->q[0] = qxx / per - 0.5;
+		g->q[1] = qxy / per;
+		g->q[2] = qyy / per - 0.5;
+	} else {
+		g->q[0] = g->q[1] = g->q[2] = 0;
+	}
+}
+
+double vm_mesh_total_area(const vm_mesh *m, const double *x)
+{
+	double a = 0;
+	for (int c = 0; c < m->nc; c++) {
+		vm_cell_geom g;
+		vm_cell_geometry(m, x, c, 0, &g);
+		a += g.area;
+	}
+	return a;
+}

@@ -1,0 +1,160 @@
+/* Core-internal interfaces: config tree, diagnostics, schema validation, plugin registry,
+ * pipeline, run loop, state I/O. Not installed; plugins see only include/vmflow. */
+#ifndef VMFLOW_INTERNAL_H
+#define VMFLOW_INTERNAL_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "vmflow/plugin.h"
+#include "vmflow/state.h"
+
+/* ---- diagnostics: collect every error, print them all, then stop ---- */
+typedef struct vm_diag {
+	char **msg;
+	int n, cap;
+	FILE *echo; /* if set, messages are also printed as they come */
+} vm_diag;
+
+void vm_diag_add(vm_diag *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void vm_diag_print(const vm_diag *d, FILE *f);
+void vm_diag_free(vm_diag *d);
+
+/* ---- the config tree: YAML with positions ---- */
+enum { VM_N_SCALAR = 1, VM_N_SEQ, VM_N_MAP };
+
+typedef struct vm_node {
+	int type;
+	char *key;    /* set for entries of a map */
+	char *text;   /* scalars */
+	int quoted;   /* scalar was quoted in the source: a string, never a number */
+	struct vm_node **kid;
+	int nkid;
+	char *file;   /* where the value came from ("<default>", "--set", a path) */
+	int line, col; /* 1-based; 0 = not from a file */
+} vm_node;
+
+/* Parse a YAML file (or a string when text != NULL, named by file) into a tree.
+ * Errors go to d with file:line:col. */
+vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d);
+void vm_node_free(vm_node *n);
+vm_node *vm_node_clone(const vm_node *n);
+vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int col);
+vm_node *vm_map_get(const vm_node *map, const char *key);
+/* Replace or add map[key] = val (takes ownership of val). */
+void vm_map_set(vm_node *map, const char *key, vm_node *val);
+void vm_seq_append(vm_node *seq, vm_node *val);
+/* Set a dotted path ("forces.0.K_P") in root to val; returns 0 or -1 with a message. */
+int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen);
+/* Write YAML (block style) / one-line flow text. */
+void vm_node_emit(FILE *f, const vm_node *n, int indent);
+char *vm_node_flow(const vm_node *n); /* malloc'd */
+const char *vm_node_type_name(int type);
+
+/* ---- schema: fill a plugin config struct from a map, checking it ---- */
+/* path is the key path for messages ("forces[0]"); skip lists keys handled elsewhere
+ * (NULL-terminated). Missing parameters with defaults are added to the map, so the tree
+ * becomes the resolved pipeline. Returns the number of errors added. */
+int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p, int np,
+		   void *cfg, const char *const *skip);
+/* Parse one value; returns 0 or -1 with "expected ..." in err. */
+int vm_param_parse(const vm_param *p, const vm_node *val, void *cfg, char *err, int errlen);
+/* "file:line:col" of a node (or "file" when it has no line). */
+void vm_node_where(const vm_node *n, char *buf, int len);
+/* Closest name within edit distance 2 (case-insensitive), or NULL. */
+const char *vm_suggest(const char *bad, const char *const *names, int n);
+
+/* ---- plugin registry ---- */
+typedef struct vm_registry vm_registry;
+vm_registry *vm_registry_new(void);
+void vm_registry_free(vm_registry *r);
+/* Find and load a plugin by name; err gets one line naming the file on failure. */
+int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, const char **path,
+		    char *err, int errlen);
+/* Load one shared object by path and validate its descriptor. */
+int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **out, char *err,
+			  int errlen);
+/* The directories searched, in order (NULL-terminated, owned by r). */
+const char *const *vm_registry_dirs(vm_registry *r);
+/* Every plugin name found on the search path (sorted, owned by r). */
+int vm_registry_list(vm_registry *r, const char *const **names);
+
+/* ---- pipeline: the validated YAML ---- */
+typedef struct vm_slot {
+	const vm_plugin *p;
+	void *cfg;        /* config_size bytes filled from the YAML */
+	char path[64];    /* "forces[0]" */
+	char where[512];  /* file:line:col of the plugin's map */
+	char *canon;      /* flow text of the resolved map, to see what a stage changes */
+	long every;       /* observers: sample every N steps */
+	double dt;        /* integrators: the step */
+} vm_slot;
+
+typedef struct vm_t1_opts {
+	int enabled;
+	double threshold, new_length;
+	int log;
+} vm_t1_opts;
+
+typedef struct vm_stage {
+	char name[VM_STRING_MAX];
+	double until;     /* absolute end time */
+	vm_slot boundary, dissipation, integrator;
+	vm_slot *forces, *observers;
+	int nforces, nobservers;
+	vm_t1_opts t1;
+} vm_stage;
+
+typedef struct vm_tissue_spec {
+	int from_state;
+	char state[4096]; /* path of the state file (resolved against the YAML's folder) */
+	int nx, ny;
+	double cell_area, perturb;
+} vm_tissue_spec;
+
+typedef struct vm_pipeline {
+	char *file;
+	vm_node *root;    /* resolved tree (defaults filled) */
+	long seed;
+	vm_tissue_spec tissue;
+	char output[4096];
+	vm_stage *stages;
+	int nstages;
+	vm_registry *reg;
+} vm_pipeline;
+
+/* Load, apply --set overrides ("a.b=value"), validate everything against the schemas.
+ * On failure returns NULL with every error in d. */
+vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
+			      vm_registry *reg, vm_diag *d);
+void vm_pipeline_free(vm_pipeline *pl);
+int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
+
+/* ---- the run: mesh, plugins, stages, time loop ---- */
+typedef struct vm_run vm_run;
+
+typedef struct vm_run_opts {
+	const char *outdir;             /* NULL = write nothing */
+	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly */
+	int progress;                   /* print progress with an ETA to stderr */
+	const char *state_override;     /* start from this state file instead of the tissue */
+} vm_run_opts;
+
+int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d);
+/* Run every stage to its end; observers finish and the final state is written even
+ * when stopped or failing. */
+int vm_run_execute(vm_run *r, vm_diag *d);
+/* Forces and velocities at the current positions into mesh->f, mesh->v. */
+int vm_run_eval(vm_run *r, vm_diag *d);
+vm_mesh *vm_run_mesh(vm_run *r);
+vm_ctx *vm_run_ctx(vm_run *r);
+/* Take one integrator step (and the T1 pass); for tests. */
+int vm_run_step(vm_run *r, vm_diag *d);
+void vm_run_free(vm_run *r);
+
+
+/* ---- helpers ---- */
+int vm_mkdir_p(const char *path);
+double vm_now(void); /* monotonic seconds */
+
+#endif

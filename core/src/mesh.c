@@ -1,0 +1,275 @@
+/* Mesh storage, adjacency built from cell lists, invariants. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmflow/error.h"
+#include "vmflow/geom.h"
+#include "vmflow/mesh.h"
+
+int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
+{
+	vm_mesh *m = calloc(1, sizeof(*m));
+	if (!m)
+		return VM_ENOMEM;
+	m->nv = nv;
+	m->nc = nc;
+	m->cstride = cstride;
+	m->x = calloc(2 * (size_t)nv, sizeof(double));
+	m->f = calloc(2 * (size_t)nv, sizeof(double));
+	m->v = calloc(2 * (size_t)nv, sizeof(double));
+	m->fixed = calloc((size_t)nv, 1);
+	m->cell_nv = calloc((size_t)nc, sizeof(int));
+	m->cell_v = calloc((size_t)nc * cstride, sizeof(int));
+	m->cell_type = calloc((size_t)nc, sizeof(int));
+	m->cell_wall = calloc((size_t)nc, 1);
+	m->vdeg = calloc((size_t)nv, sizeof(int));
+	m->vnb = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
+	m->vedge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
+	m->vcell = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
+	m->edge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int) + sizeof(int));
+	m->ntypes = 1;
+	if (!m->x || !m->f || !m->v || !m->fixed || !m->cell_nv || !m->cell_v ||
+	    !m->cell_type || !m->cell_wall || !m->vdeg || !m->vnb || !m->vedge ||
+	    !m->vcell || !m->edge) {
+		vm_mesh_free(m);
+		return VM_ENOMEM;
+	}
+	*out = m;
+	return VM_OK;
+}
+
+void vm_mesh_free(vm_mesh *m)
+{
+	if (!m)
+		return;
+	free(m->x);
+	free(m->f);
+	free(m->v);
+	free(m->fixed);
+	free(m->cell_nv);
+	free(m->cell_v);
+	free(m->cell_type);
+	free(m->cell_wall);
+	free(m->vdeg);
+	free(m->vnb);
+	free(m->vedge);
+	free(m->vcell);
+	free(m->edge);
+	free(m);
+}
+
+int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
+{
+	vm_mesh *m;
+	int rc = vm_mesh_alloc(&m, s->nv, s->nc, s->cstride);
+	if (rc)
+		return rc;
+	size_t nv = (size_t)s->nv, nc = (size_t)s->nc;
+	memcpy(m->x, s->x, 2 * nv * sizeof(double));
+	memcpy(m->f, s->f, 2 * nv * sizeof(double));
+	memcpy(m->v, s->v, 2 * nv * sizeof(double));
+	memcpy(m->fixed, s->fixed, nv);
+	memcpy(m->cell_nv, s->cell_nv, nc * sizeof(int));
+	memcpy(m->cell_v, s->cell_v, nc * s->cstride * sizeof(int));
+	memcpy(m->cell_type, s->cell_type, nc * sizeof(int));
+	memcpy(m->cell_wall, s->cell_wall, nc);
+	memcpy(m->vdeg, s->vdeg, nv * sizeof(int));
+	memcpy(m->vnb, s->vnb, VM_MAXDEG * nv * sizeof(int));
+	memcpy(m->vedge, s->vedge, VM_MAXDEG * nv * sizeof(int));
+	memcpy(m->vcell, s->vcell, VM_MAXDEG * nv * sizeof(int));
+	memcpy(m->edge, s->edge, 2 * (size_t)s->ne * sizeof(int));
+	m->ne = s->ne;
+	m->box = s->box;
+	m->ntypes = s->ntypes;
+	m->topo_version = s->topo_version;
+	*out = m;
+	return VM_OK;
+}
+
+int vm_mesh_restride(vm_mesh *m, int cstride)
+{
+	if (cstride <= m->cstride)
+		return VM_OK;
+	int *nv = calloc((size_t)m->nc * cstride, sizeof(int));
+	if (!nv)
+		return VM_ENOMEM;
+	for (int c = 0; c < m->nc; c++)
+		memcpy(nv + (size_t)c * cstride, m->cell_v + (size_t)c * m->cstride,
+		       m->cell_nv[c] * sizeof(int));
+	free(m->cell_v);
+	m->cell_v = nv;
+	m->cstride = cstride;
+	return VM_OK;
+}
+
+int vm_cell_find(const vm_mesh *m, int c, int v)
+{
+	const int *cv = vm_cell_verts(m, c);
+	for (int k = 0; k < m->cell_nv[c]; k++)
+		if (cv[k] == v)
+			return k;
+	return -1;
+}
+
+void vm_mesh_mark_walls(vm_mesh *m)
+{
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		m->cell_wall[c] = 0;
+		for (int k = 0; k < m->cell_nv[c]; k++)
+			if (m->fixed[cv[k]])
+				m->cell_wall[c] = 1;
+	}
+}
+
+void vm_mesh_wrap(vm_mesh *m)
+{
+	for (int i = 0; i < m->nv; i++)
+		vm_box_wrap_point(&m->box, m->x + 2 * i);
+}
+
+/* Slot of b among the neighbours of a, or -1. */
+static int nb_slot(const vm_mesh *m, int a, int b)
+{
+	for (int k = 0; k < m->vdeg[a]; k++)
+		if (m->vnb[VM_MAXDEG * a + k] == b)
+			return k;
+	return -1;
+}
+
+int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen)
+{
+	int nv = m->nv;
+	unsigned char *dir = calloc(VM_MAXDEG * (size_t)nv, 1);
+	if (!dir)
+		return VM_ENOMEM;
+	for (int i = 0; i < VM_MAXDEG * nv; i++)
+		m->vnb[i] = m->vedge[i] = m->vcell[i] = -1;
+	memset(m->vdeg, 0, nv * sizeof(int));
+	m->ne = 0;
+	m->ntypes = 1;
+	int rc = VM_OK;
+	for (int c = 0; c < m->nc && !rc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c];
+		if (m->cell_type[c] < 0 || m->cell_type[c] >= VM_MAX_TYPES) {
+			snprintf(err, errlen, "cell %d has type %d; expected 0..%d", c,
+				 m->cell_type[c], VM_MAX_TYPES - 1);
+			rc = VM_EMESH;
+			break;
+		}
+		if (m->cell_type[c] + 1 > m->ntypes)
+			m->ntypes = m->cell_type[c] + 1;
+		for (int k = 0; k < n; k++) {
+			int a = cv[k], b = cv[(k + 1) % n];
+			int *vc = m->vcell + VM_MAXDEG * a, s;
+			for (s = 0; s < VM_MAXDEG && vc[s] >= 0; s++)
+				;
+			if (s == VM_MAXDEG) {
+				snprintf(err, errlen, "vertex %d belongs to more than %d cells", a,
+					 VM_MAXDEG);
+				rc = VM_EMESH;
+				break;
+			}
+			vc[s] = c;
+			int sa = nb_slot(m, a, b);
+			if (sa < 0) {
+				if (m->vdeg[a] == VM_MAXDEG || m->vdeg[b] == VM_MAXDEG) {
+					snprintf(err, errlen,
+						 "vertex %d has more than %d junctions",
+						 m->vdeg[a] == VM_MAXDEG ? a : b, VM_MAXDEG);
+					rc = VM_EMESH;
+					break;
+				}
+				int e = m->ne++;
+				m->edge[2 * e] = a;
+				m->edge[2 * e + 1] = b;
+				sa = m->vdeg[a]++;
+				int sb = m->vdeg[b]++;
+				m->vnb[VM_MAXDEG * a + sa] = b;
+				m->vedge[VM_MAXDEG * a + sa] = e;
+				m->vnb[VM_MAXDEG * b + sb] = a;
+				m->vedge[VM_MAXDEG * b + sb] = e;
+			}
+			if (dir[VM_MAXDEG * a + sa]) {
+				snprintf(err, errlen,
+					 "junction %d-%d is traversed a->b by two cells "
+					 "(cells not consistently counter-clockwise)",
+					 a, b);
+				rc = VM_EMESH;
+				break;
+			}
+			dir[VM_MAXDEG * a + sa] = 1;
+		}
+	}
+	free(dir);
+	vm_mesh_mark_walls(m);
+	m->topo_version++;
+	return rc;
+}
+
+int vm_mesh_validate(const vm_mesh *m, char *err, int errlen)
+{
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (!isfinite(m->x[i])) {
+			snprintf(err, errlen, "vertex %d has a non-finite coordinate", i / 2);
+			return VM_EMESH;
+		}
+	for (int c = 0; c < m->nc; c++) {
+		int n = m->cell_nv[c];
+		const int *cv = vm_cell_verts(m, c);
+		if (n < 3) {
+			snprintf(err, errlen, "cell %d has %d vertices", c, n);
+			return VM_EMESH;
+		}
+		for (int k = 0; k < n; k++) {
+			int a = cv[k], b = cv[(k + 1) % n];
+			if (a < 0 || a >= m->nv) {
+				snprintf(err, errlen, "cell %d: vertex index %d out of range", c, a);
+				return VM_EMESH;
+			}
+			for (int l = k + 1; l < n; l++)
+				if (cv[l] == a) {
+					snprintf(err, errlen, "cell %d: vertex %d repeated", c, a);
+					return VM_EMESH;
+				}
+			if (nb_slot(m, a, b) < 0) {
+				snprintf(err, errlen, "cell %d: %d-%d is not a junction", c, a, b);
+				return VM_EMESH;
+			}
+			int s, found = 0;
+			for (s = 0; s < VM_MAXDEG; s++)
+				found |= m->vcell[VM_MAXDEG * a + s] == c;
+			if (!found) {
+				snprintf(err, errlen, "vertex %d does not list its cell %d", a, c);
+				return VM_EMESH;
+			}
+		}
+		vm_cell_geom g;
+		vm_cell_geometry(m, m->x, c, 0, &g);
+		if (!(g.area > 0)) {
+			snprintf(err, errlen, "cell %d has signed area %g (clockwise or inverted)", c,
+				 g.area);
+			return VM_EMESH;
+		}
+	}
+	for (int e = 0; e < m->ne; e++) {
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1], nc = 0;
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			int c = m->vcell[VM_MAXDEG * a + s];
+			if (c >= 0 && vm_cell_find(m, c, b) >= 0)
+				nc++;
+		}
+		if (nc < 1 || nc > 2) {
+			snprintf(err, errlen, "junction %d (%d-%d) is shared by %d cells", e, a, b, nc);
+			return VM_EMESH;
+		}
+		if (nb_slot(m, a, b) < 0 || m->vedge[VM_MAXDEG * a + nb_slot(m, a, b)] != e) {
+			snprintf(err, errlen, "junction %d (%d-%d) missing from vertex adjacency", e,
+				 a, b);
+			return VM_EMESH;
+		}
+	}
+	return VM_OK;
+}

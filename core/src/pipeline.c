@@ -1,0 +1,450 @@
+/* The pipeline: a YAML file validated against the core's own tables and every plugin's
+ * schema, one resolved plugin set per stage. Nothing runs and nothing is written unless
+ * the whole file is valid. */
+#include <libgen.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+typedef struct top_cfg {
+	long vmflow, seed;
+	char output[VM_STRING_MAX];
+} top_cfg;
+
+static const vm_param top_params[] = {
+	{"vmflow", VM_PARAM_INT, offsetof(top_cfg, vmflow), NULL, 1, 1,
+	 "pipeline format version (1)", NULL, 0},
+	{"seed", VM_PARAM_INT, offsetof(top_cfg, seed), "1", 0, 9007199254740992.0,
+	 "seed of the xoshiro256** generator (start perturbation, stochastic plugins)", NULL, 0},
+	{"output", VM_PARAM_STRING, offsetof(top_cfg, output), NULL, 0, 0,
+	 "output directory (default out/<file name>; -o overrides)", NULL, VM_PARAM_OPTIONAL},
+};
+
+static const char *const top_sections[] = {"tissue",     "boundary", "forces", "dissipation",
+					   "integrator", "t1",       "stages", "observers",
+					   NULL};
+
+typedef struct tissue_cfg {
+	char lattice[VM_STRING_MAX], state[VM_STRING_MAX];
+	vm_typed cells;
+	double perturb, cell_area;
+} tissue_cfg;
+
+static const char *const lattices[] = {"hexagonal", NULL};
+
+static const vm_param tissue_params[] = {
+	{"lattice", VM_PARAM_STRING, offsetof(tissue_cfg, lattice), NULL, 0, 0,
+	 "build a lattice (hexagonal); give this or 'state'", lattices, VM_PARAM_OPTIONAL},
+	{"state", VM_PARAM_STRING, offsetof(tissue_cfg, state), NULL, 0, 0,
+	 "start from this state file (relative to the YAML file)", NULL, VM_PARAM_OPTIONAL},
+	{"cells", VM_PARAM_TYPED, offsetof(tissue_cfg, cells), NULL, 1, 100000,
+	 "[Nx, Ny]: cells along x and rows across", NULL, VM_PARAM_OPTIONAL},
+	{"perturb", VM_PARAM_DOUBLE, offsetof(tissue_cfg, perturb), "0.1", 0, 1,
+	 "largest random displacement of each free vertex at the start", NULL, 0},
+	{"cell_area", VM_PARAM_DOUBLE, offsetof(tissue_cfg, cell_area), "1", 1e-6, 1e6,
+	 "area of each hexagon of the lattice (A0)", NULL, 0},
+};
+
+typedef struct stage_cfg {
+	char name[VM_STRING_MAX];
+	double until, duration;
+} stage_cfg;
+
+static const vm_param stage_params[] = {
+	{"name", VM_PARAM_STRING, offsetof(stage_cfg, name), NULL, 0, 0, "stage name", NULL,
+	 VM_PARAM_OPTIONAL},
+	{"until", VM_PARAM_DOUBLE, offsetof(stage_cfg, until), NULL, 0, 1e12,
+	 "absolute time at which the stage ends", NULL, VM_PARAM_OPTIONAL},
+	{"duration", VM_PARAM_DOUBLE, offsetof(stage_cfg, duration), NULL, 0, 1e12,
+	 "length of the stage (instead of until)", NULL, VM_PARAM_OPTIONAL},
+};
+
+static const vm_param t1_params[] = {
+	{"enabled", VM_PARAM_BOOL, offsetof(vm_t1_opts, enabled), "true", 0, 0,
+	 "perform T1 transitions", NULL, 0},
+	{"threshold", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, threshold), "0.01", 1e-9, 10,
+	 "a junction shorter than this undergoes a T1", NULL, 0},
+	{"new_length", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, new_length), "0.011", 1e-9, 10,
+	 "length of the junction a T1 creates", NULL, 0},
+	{"log", VM_PARAM_BOOL, offsetof(vm_t1_opts, log), "false", 0, 0,
+	 "write every T1 (time, cells) to t1.csv", NULL, 0},
+};
+
+static const vm_param obs_common[] = {
+	{"every", VM_PARAM_INT, offsetof(vm_slot, every), "100", 1, 1e15,
+	 "sample every N steps (and at the end)", NULL, 0},
+};
+
+static const vm_param integ_common[] = {
+	{"dt", VM_PARAM_DOUBLE, offsetof(vm_slot, dt), "0.01", 1e-12, 1e6, "time step", NULL, 0},
+};
+
+static void slot_free(vm_slot *s)
+{
+	free(s->cfg);
+	free(s->canon);
+	memset(s, 0, sizeof *s);
+}
+
+static void stage_free(vm_stage *st)
+{
+	slot_free(&st->boundary);
+	slot_free(&st->dissipation);
+	slot_free(&st->integrator);
+	for (int i = 0; i < st->nforces; i++)
+		slot_free(&st->forces[i]);
+	for (int i = 0; i < st->nobservers; i++)
+		slot_free(&st->observers[i]);
+	free(st->forces);
+	free(st->observers);
+}
+
+void vm_pipeline_free(vm_pipeline *pl)
+{
+	if (!pl)
+		return;
+	for (int i = 0; i < pl->nstages; i++)
+		stage_free(&pl->stages[i]);
+	free(pl->stages);
+	vm_node_free(pl->root);
+	free(pl->file);
+	free(pl);
+}
+
+/* Fill one plugin slot from map (at key path). */
+static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path, vm_kind want,
+		     vm_slot *s)
+{
+	char where[512], err[2048];
+	vm_node_where(map, where, sizeof where);
+	snprintf(s->path, sizeof s->path, "%s", path);
+	snprintf(s->where, sizeof s->where, "%s", where);
+	if (map->type != VM_N_MAP) {
+		vm_diag_add(d, "%s: error: %s: expected a mapping {plugin: NAME, ...}, got %s", where,
+			    path, vm_node_type_name(map->type));
+		return 1;
+	}
+	vm_node *pn = vm_map_get(map, "plugin");
+	if (!pn || pn->type != VM_N_SCALAR) {
+		vm_diag_add(d, "%s: error: %s: missing 'plugin: NAME' (a %s plugin)", where, path,
+			    vm_kind_name(want));
+		return 1;
+	}
+	const vm_plugin *p;
+	if (vm_registry_get(pl->reg, pn->text, &p, NULL, err, sizeof err)) {
+		vm_node_where(pn, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s.plugin: %s", where, path, err);
+		return 1;
+	}
+	/* the forces list takes energies (conservative) and forces (active) alike */
+	if (p->kind != want && !(want == VM_KIND_ENERGY && p->kind == VM_KIND_FORCE)) {
+		vm_node_where(pn, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s.plugin: '%s' is a %s plugin; expected a%s %s plugin",
+			    where, path, p->name, vm_kind_name(p->kind),
+			    want == VM_KIND_ENERGY || want == VM_KIND_OBSERVER || want == VM_KIND_INTEGRATOR ? "n" : "",
+			    want == VM_KIND_ENERGY ? "energy or force" : vm_kind_name(want));
+		return 1;
+	}
+	s->p = p;
+	s->cfg = calloc(1, p->config_size ? p->config_size : 1);
+	const char *skip[128] = {"plugin", NULL};
+	int ns = 1;
+	const vm_param *common = want == VM_KIND_OBSERVER     ? obs_common
+				 : want == VM_KIND_INTEGRATOR ? integ_common
+							      : NULL;
+	if (common)
+		skip[ns++] = common[0].name;
+	skip[ns] = NULL;
+	int nerr = vm_schema_fill(d, map, path, p->params, p->nparams, s->cfg, skip);
+	if (common) {
+		const char *skip2[130] = {"plugin", NULL};
+		int n2 = 1;
+		for (int i = 0; i < p->nparams && n2 < 128; i++)
+			skip2[n2++] = p->params[i].name;
+		skip2[n2] = NULL;
+		nerr += vm_schema_fill(d, map, path, common, 1, s, skip2);
+	}
+	if (!nerr && p->check && p->check(s->cfg, err, sizeof err)) {
+		vm_diag_add(d, "%s: error: %s (plugin %s): %s", s->where, path, p->name, err);
+		nerr++;
+	}
+	s->canon = vm_node_flow(map);
+	return nerr;
+}
+
+static int fill_list(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key, vm_kind want,
+		     vm_slot **out, int *n, int required)
+{
+	vm_node *seq = vm_map_get(root, key);
+	char where[512];
+	if (!seq) {
+		if (required) {
+			vm_diag_add(d, "%s: error: missing section '%s' (a list of %s plugins)",
+				    root->file, key, vm_kind_name(want));
+			return 1;
+		}
+		vm_node *empty = vm_node_new_scalar("", root->file, 0, 0);
+		empty->type = VM_N_SEQ;
+		free(empty->text);
+		empty->text = NULL;
+		vm_map_set(root, key, empty);
+		*n = 0;
+		return 0;
+	}
+	if (seq->type != VM_N_SEQ) {
+		vm_node_where(seq, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s: expected a list of %s plugins, got %s", where, key,
+			    vm_kind_name(want), vm_node_type_name(seq->type));
+		return 1;
+	}
+	*n = seq->nkid;
+	*out = calloc(seq->nkid ? seq->nkid : 1, sizeof(vm_slot));
+	int nerr = 0;
+	for (int i = 0; i < seq->nkid; i++) {
+		char path[64];
+		snprintf(path, sizeof path, "%s[%d]", key, i);
+		nerr += fill_slot(pl, d, seq->kid[i], path, want, &(*out)[i]);
+	}
+	return nerr;
+}
+
+static int fill_one(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key, vm_kind want,
+		    vm_slot *s)
+{
+	vm_node *m = vm_map_get(root, key);
+	if (!m) {
+		vm_diag_add(d, "%s: error: missing section '%s' (a %s plugin: {plugin: NAME, ...})",
+			    root->file, key, vm_kind_name(want));
+		return 1;
+	}
+	return fill_slot(pl, d, m, key, want, s);
+}
+
+/* Validate the plugin sections of tree into st. */
+static int fill_stage(vm_pipeline *pl, vm_diag *d, vm_node *tree, vm_stage *st)
+{
+	int nerr = 0;
+	nerr += fill_one(pl, d, tree, "boundary", VM_KIND_BOUNDARY, &st->boundary);
+	nerr += fill_list(pl, d, tree, "forces", VM_KIND_ENERGY, &st->forces, &st->nforces, 1);
+	nerr += fill_one(pl, d, tree, "dissipation", VM_KIND_DISSIPATION, &st->dissipation);
+	nerr += fill_one(pl, d, tree, "integrator", VM_KIND_INTEGRATOR, &st->integrator);
+	nerr += fill_list(pl, d, tree, "observers", VM_KIND_OBSERVER, &st->observers,
+			  &st->nobservers, 0);
+	vm_node *t1 = vm_map_get(tree, "t1");
+	if (!t1) {
+		t1 = vm_node_new_scalar("", tree->file, 0, 0);
+		t1->type = VM_N_MAP;
+		free(t1->text);
+		t1->text = NULL;
+		vm_map_set(tree, "t1", t1);
+	}
+	if (t1->type != VM_N_MAP) {
+		char where[512];
+		vm_node_where(t1, where, sizeof where);
+		vm_diag_add(d, "%s: error: t1: expected a mapping", where);
+		nerr++;
+	} else {
+		nerr += vm_schema_fill(d, t1, "t1", t1_params, VM_NPARAMS(t1_params), &st->t1,
+				       NULL);
+	}
+	return nerr;
+}
+
+static int apply_set(vm_node *root, const char *file, const char *set, vm_diag *d)
+{
+	const char *eq = strchr(set, '=');
+	if (!eq || eq == set) {
+		vm_diag_add(d, "--set %s: error: expected key.path=value", set);
+		return 1;
+	}
+	char path[512];
+	snprintf(path, sizeof path, "%.*s", (int)(eq - set), set);
+	vm_node *val = vm_node_parse("--set", eq + 1, d);
+	if (!val)
+		return 1;
+	char err[1024];
+	if (vm_node_set_path(root, path, val, err, sizeof err)) {
+		vm_diag_add(d, "--set %s: error: %s (in %s)", set, err, file);
+		vm_node_free(val);
+		return 1;
+	}
+	return 0;
+}
+
+vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
+			      vm_registry *reg, vm_diag *d)
+{
+	int d0 = d->n;
+	vm_node *root = vm_node_parse(file, NULL, d);
+	if (!root)
+		return NULL;
+	char where[512];
+	if (root->type != VM_N_MAP) {
+		vm_diag_add(d, "%s:%d:%d: error: the pipeline must be a mapping of sections", file,
+			    root->line, root->col);
+		vm_node_free(root);
+		return NULL;
+	}
+	for (int i = 0; i < nsets; i++)
+		apply_set(root, file, sets[i], d);
+	if (d->n > d0) {
+		vm_node_free(root);
+		return NULL;
+	}
+	vm_pipeline *pl = calloc(1, sizeof *pl);
+	pl->file = strdup(file);
+	pl->root = root;
+	pl->reg = reg;
+
+	top_cfg top;
+	vm_schema_fill(d, root, "(top)", top_params, VM_NPARAMS(top_params), &top, top_sections);
+	pl->seed = top.seed;
+	snprintf(pl->output, sizeof pl->output, "%s", top.output);
+
+	/* tissue */
+	vm_node *tn = vm_map_get(root, "tissue");
+	if (!tn || tn->type != VM_N_MAP) {
+		vm_diag_add(d, "%s: error: missing section 'tissue' ({lattice: hexagonal, cells: "
+			    "[Nx, Ny]} or {state: FILE.json})", file);
+	} else {
+		tissue_cfg tc;
+		if (!vm_schema_fill(d, tn, "tissue", tissue_params, VM_NPARAMS(tissue_params), &tc,
+				    NULL)) {
+			vm_node_where(tn, where, sizeof where);
+			if (!!tc.lattice[0] == !!tc.state[0]) {
+				vm_diag_add(d, "%s: error: tissue: give exactly one of 'lattice' and "
+					    "'state'", where);
+			} else if (tc.state[0]) {
+				pl->tissue.from_state = 1;
+				char *dup = strdup(file);
+				if (tc.state[0] == '/')
+					snprintf(pl->tissue.state, sizeof pl->tissue.state, "%s",
+						 tc.state);
+				else
+					snprintf(pl->tissue.state, sizeof pl->tissue.state, "%s/%s",
+						 dirname(dup), tc.state);
+				free(dup);
+			} else if (tc.cells.n != 2 || tc.cells.v[0] != floor(tc.cells.v[0]) ||
+				   tc.cells.v[1] != floor(tc.cells.v[1])) {
+				vm_node *cn = vm_map_get(tn, "cells");
+				if (cn)
+					vm_node_where(cn, where, sizeof where);
+				vm_diag_add(d, "%s: error: tissue.cells: expected [Nx, Ny], two "
+					    "whole numbers", where);
+			} else {
+				pl->tissue.nx = (int)tc.cells.v[0];
+				pl->tissue.ny = (int)tc.cells.v[1];
+			}
+			pl->tissue.perturb = tc.perturb;
+			pl->tissue.cell_area = tc.cell_area;
+		}
+	}
+
+	/* stages: validate the base tree once, then each stage's overridden copy */
+	vm_stage base = {0};
+	int nerr = fill_stage(pl, d, root, &base);
+	vm_node *sn = vm_map_get(root, "stages");
+	if (!sn || sn->type != VM_N_SEQ || !sn->nkid) {
+		vm_diag_add(d, "%s: error: missing section 'stages' (a list like [{name: run, "
+			    "until: 1000}])", file);
+		nerr++;
+	}
+	if (nerr || d->n > d0) {
+		stage_free(&base);
+		vm_pipeline_free(pl);
+		return NULL;
+	}
+	pl->nstages = sn->nkid;
+	pl->stages = calloc(sn->nkid, sizeof(vm_stage));
+	double prev = 0;
+	for (int s = 0; s < sn->nkid; s++) {
+		vm_node *st = sn->kid[s];
+		vm_stage *S = &pl->stages[s];
+		char path[64];
+		snprintf(path, sizeof path, "stages[%d]", s);
+		vm_node_where(st, where, sizeof where);
+		if (st->type != VM_N_MAP) {
+			vm_diag_add(d, "%s: error: %s: expected a mapping {name: .., until: ..}",
+				    where, path);
+			continue;
+		}
+		static const char *const skip_set[] = {"set", NULL};
+		stage_cfg sc;
+		if (vm_schema_fill(d, st, path, stage_params, VM_NPARAMS(stage_params), &sc,
+				   skip_set))
+			continue;
+		if (!sc.name[0])
+			snprintf(sc.name, sizeof sc.name, "stage%d", s);
+		snprintf(S->name, sizeof S->name, "%s", sc.name);
+		if (isnan(sc.until) == isnan(sc.duration)) {
+			vm_diag_add(d, "%s: error: %s: give exactly one of 'until' and 'duration'",
+				    where, path);
+			continue;
+		}
+		S->until = isnan(sc.until) ? prev + sc.duration : sc.until;
+		if (S->until <= prev && !(s == 0 && S->until == 0)) {
+			vm_diag_add(d, "%s: error: %s: ends at t = %g, not after the previous stage "
+				    "(t = %g)", where, path, S->until, prev);
+			continue;
+		}
+		prev = S->until;
+		vm_node *set = vm_map_get(st, "set");
+		if (!set) {
+			vm_node *copy = vm_node_clone(root);
+			fill_stage(pl, d, copy, S);
+			vm_node_free(copy);
+			continue;
+		}
+		if (set->type != VM_N_MAP) {
+			vm_node_where(set, where, sizeof where);
+			vm_diag_add(d, "%s: error: %s.set: expected a mapping of key.path: value",
+				    where, path);
+			continue;
+		}
+		vm_node *copy = vm_node_clone(root);
+		int bad = 0;
+		for (int k = 0; k < set->nkid; k++) {
+			char err[1024];
+			if (!strncmp(set->kid[k]->key, "stages", 6) ||
+			    !strncmp(set->kid[k]->key, "tissue", 6)) {
+				vm_node_where(set->kid[k], where, sizeof where);
+				vm_diag_add(d, "%s: error: %s.set.%s: a stage can change plugins and "
+					    "their parameters, not the tissue or the stages", where,
+					    path, set->kid[k]->key);
+				bad = 1;
+				continue;
+			}
+			if (vm_node_set_path(copy, set->kid[k]->key, vm_node_clone(set->kid[k]),
+					     err, sizeof err)) {
+				vm_node_where(set->kid[k], where, sizeof where);
+				vm_diag_add(d, "%s: error: %s.set: %s", where, path, err);
+				bad = 1;
+			}
+		}
+		if (!bad) {
+			fill_stage(pl, d, copy, S);
+			if (S->boundary.canon && base.boundary.canon &&
+			    strcmp(S->boundary.canon, base.boundary.canon))
+				vm_diag_add(d, "%s: error: %s.set: the boundary cannot change between "
+					    "stages", where, path);
+		}
+		vm_node_free(copy);
+	}
+	stage_free(&base);
+	if (d->n > d0) {
+		vm_pipeline_free(pl);
+		return NULL;
+	}
+	return pl;
+}
+
+int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path)
+{
+	FILE *f = fopen(path, "w");
+	if (!f)
+		return VM_EIO;
+	fprintf(f, "# resolved pipeline of %s: every default filled in\n", pl->file);
+	vm_node_emit(f, pl->root, 0);
+	return fclose(f) ? VM_EIO : VM_OK;
+}

@@ -1,0 +1,495 @@
+/* The event loop: owns the mesh and the run state, drives stages, the integrator, the
+ * T1 pass and the observers. One time step, file by file, is in docs/architecture.md. */
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "internal.h"
+#include "vmflow/lattice.h"
+#include "vmflow/t1.h"
+
+typedef struct inst {
+	const vm_slot *slot;
+	void *state;
+	int live;
+} inst;
+
+struct vm_run {
+	vm_pipeline *pl;
+	vm_mesh *m;
+	vm_ctx ctx;
+	vm_rng rng;
+	vm_run_opts o;
+	int stage;
+	inst boundary, dissipation, integrator;
+	inst *forces, *obs;
+	int nforces, nobs, cap_forces, cap_obs;
+	char err[2048];
+	FILE *t1log;
+	double wall0, last_progress;
+	long last_sampled_step;
+};
+
+double vm_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+int vm_mkdir_p(const char *path)
+{
+	char buf[4096];
+	snprintf(buf, sizeof buf, "%s", path);
+	for (char *p = buf + 1; *p; p++)
+		if (*p == '/') {
+			*p = 0;
+			if (mkdir(buf, 0777) && errno != EEXIST)
+				return -1;
+			*p = '/';
+		}
+	if (mkdir(buf, 0777) && errno != EEXIST)
+		return -1;
+	return 0;
+}
+
+static int host_error(vm_ctx *ctx, const char *fmt, ...)
+{
+	vm_run *r = ctx->core;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(r->err, sizeof r->err, fmt, ap);
+	va_end(ap);
+	return VM_EPLUGIN;
+}
+
+static void host_log(vm_ctx *ctx, const char *fmt, ...)
+{
+	char buf[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(buf, sizeof buf, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "vmflow: %s: %s\n", ctx->plugin_name ? ctx->plugin_name : "core", buf);
+}
+
+static void *host_alloc(size_t n)
+{
+	return calloc(1, n);
+}
+
+static const vm_host host = {host_error, host_log, host_alloc, free};
+
+vm_mesh *vm_run_mesh(vm_run *r)
+{
+	return r->m;
+}
+
+vm_ctx *vm_run_ctx(vm_run *r)
+{
+	return &r->ctx;
+}
+
+/* Report a failing plugin call: where it is configured, what it said. */
+static int plugin_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
+{
+	vm_diag_add(d, "%s: error: %s (plugin %s) %s failed at step %ld, t = %g: %s", s->where,
+		    s->path, s->p->name, what, r->ctx.step, r->ctx.t,
+		    r->err[0] ? r->err : vm_strerror(rc));
+	r->err[0] = 0;
+	return rc ? rc : VM_EPLUGIN;
+}
+
+static int inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
+{
+	in->slot = s;
+	in->state = NULL;
+	r->ctx.plugin_name = s->p->name;
+	int rc = s->p->init ? s->p->init(&in->state, s->cfg, &r->ctx) : VM_OK;
+	if (rc)
+		return plugin_fail(r, d, s, "init", rc);
+	in->live = 1;
+	return VM_OK;
+}
+
+static int inst_finish(vm_run *r, vm_diag *d, inst *in)
+{
+	int rc = VM_OK;
+	if (!in->live)
+		return rc;
+	r->ctx.plugin_name = in->slot->p->name;
+	if (in->slot->p->kind == VM_KIND_OBSERVER && in->slot->p->finish) {
+		rc = in->slot->p->finish(in->state, &r->ctx);
+		if (rc)
+			plugin_fail(r, d, in->slot, "finish", rc);
+	}
+	if (in->slot->p->finalize)
+		in->slot->p->finalize(in->state);
+	in->live = 0;
+	in->state = NULL;
+	return rc;
+}
+
+/* Keep an instance whose resolved config did not change; otherwise start it anew. */
+static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
+{
+	if (in->live && !strcmp(in->slot->canon, s->canon)) {
+		in->slot = s;
+		return VM_OK;
+	}
+	inst_finish(r, d, in);
+	int rc = inst_init(r, d, in, s);
+	if (!rc && s->p->kind == VM_KIND_DISSIPATION && s->p->topology) {
+		rc = s->p->topology(in->state, &r->ctx);
+		if (rc)
+			return plugin_fail(r, d, s, "topology", rc);
+	}
+	return rc;
+}
+
+static int switch_list(vm_run *r, vm_diag *d, inst **arr, int *n, int *cap, const vm_slot *s,
+		       int ns)
+{
+	if (ns > *cap) {
+		inst *na = realloc(*arr, ns * sizeof(inst));
+		if (!na)
+			return VM_ENOMEM;
+		memset(na + *cap, 0, (ns - *cap) * sizeof(inst));
+		*arr = na;
+		*cap = ns;
+	}
+	for (int i = ns; i < *n; i++)
+		inst_finish(r, d, &(*arr)[i]);
+	for (int i = 0; i < ns; i++) {
+		int rc = inst_switch(r, d, &(*arr)[i], &s[i]);
+		if (rc)
+			return rc;
+	}
+	*n = ns;
+	return VM_OK;
+}
+
+static int enter_stage(vm_run *r, vm_diag *d, int s)
+{
+	const vm_stage *st = &r->pl->stages[s];
+	r->stage = s;
+	r->ctx.stage = s;
+	r->ctx.stage_name = st->name;
+	r->ctx.stage_t0 = r->ctx.t;
+	r->ctx.stage_t1 = st->until;
+	r->ctx.dt = st->integrator.dt;
+	int rc = switch_list(r, d, &r->forces, &r->nforces, &r->cap_forces, st->forces,
+			     st->nforces);
+	if (!rc)
+		rc = inst_switch(r, d, &r->dissipation, &st->dissipation);
+	if (!rc)
+		rc = inst_switch(r, d, &r->integrator, &st->integrator);
+	if (!rc)
+		rc = switch_list(r, d, &r->obs, &r->nobs, &r->cap_obs, st->observers,
+				 st->nobservers);
+	return rc;
+}
+
+/* f and v at positions x: sum of every force plugin, then the dissipation solve. */
+static int rhs_eval(void *data, const double *x, double *f, double *v)
+{
+	vm_run *r = data;
+	vm_mesh *m = r->m;
+	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
+	double e = 0;
+	for (int i = 0; i < r->nforces; i++) {
+		r->ctx.plugin_name = r->forces[i].slot->p->name;
+		int rc = r->forces[i].slot->p->compute(r->forces[i].state, &r->ctx, x, f, &e);
+		if (rc) {
+			if (!r->err[0])
+				snprintf(r->err, sizeof r->err, "%s", vm_strerror(rc));
+			char tmp[2048];
+			snprintf(tmp, sizeof tmp, "%s: %s", r->forces[i].slot->path, r->err);
+			snprintf(r->err, sizeof r->err, "%s", tmp);
+			return rc;
+		}
+	}
+	r->ctx.energy = e;
+	r->ctx.plugin_name = r->dissipation.slot->p->name;
+	int rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, f, v);
+	if (rc) {
+		char tmp[2048];
+		snprintf(tmp, sizeof tmp, "dissipation: %s", r->err[0] ? r->err : vm_strerror(rc));
+		snprintf(r->err, sizeof r->err, "%s", tmp);
+		return rc;
+	}
+	/* never let a non-finite value reach the positions or the outputs */
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (!isfinite(v[i]) || !isfinite(f[i])) {
+			snprintf(r->err, sizeof r->err,
+				 "non-finite %s at vertex %d (time step too large or activity too "
+				 "high for this mesh?)",
+				 isfinite(f[i]) ? "velocity" : "force", i / 2);
+			return VM_ENUMERIC;
+		}
+	return VM_OK;
+}
+
+static int boundary_veto(void *data, int e)
+{
+	vm_run *r = data;
+	const vm_plugin *p = r->boundary.slot->p;
+	return p->veto ? p->veto(r->boundary.state, &r->ctx, e) : 0;
+}
+
+static void t1_done(void *data, int e, const vm_t1_cells *c)
+{
+	vm_run *r = data;
+	r->ctx.t1_count++;
+	if (r->t1log)
+		fprintf(r->t1log, "%.10g,%ld,%d,%d,%d,%d,%d\n", r->ctx.t, r->ctx.step, e, c->c1,
+			c->c2, c->c3, c->c4);
+}
+
+int vm_run_eval(vm_run *r, vm_diag *d)
+{
+	int rc = rhs_eval(r, r->m->x, r->m->f, r->m->v);
+	if (rc)
+		vm_diag_add(d, "%s: error: evaluating forces and velocities at t = %g: %s",
+			    r->pl->file, r->ctx.t, r->err);
+	r->err[0] = 0;
+	return rc;
+}
+
+int vm_run_step(vm_run *r, vm_diag *d)
+{
+	vm_mesh *m = r->m;
+	vm_rhs rhs = {rhs_eval, r};
+	double dt = r->ctx.dt;
+	r->ctx.plugin_name = r->integrator.slot->p->name;
+	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt);
+	if (rc) {
+		vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): %s", r->pl->file,
+			    r->ctx.step + 1, r->ctx.t, r->ctx.stage_name,
+			    r->err[0] ? r->err : vm_strerror(rc));
+		r->err[0] = 0;
+		return rc;
+	}
+	vm_mesh_wrap(m);
+	r->ctx.step++;
+	r->ctx.t += dt;
+	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	if (t1->enabled) {
+		int n = vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r, t1_done, r);
+		if (n < 0) {
+			vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file,
+				    r->ctx.step, vm_strerror(n));
+			return n;
+		}
+		if (n > 0 && r->dissipation.slot->p->topology) {
+			rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx);
+			if (rc)
+				return plugin_fail(r, d, r->dissipation.slot, "topology", rc);
+		}
+	}
+	return VM_OK;
+}
+
+static int observe(vm_run *r, vm_diag *d, int force_all)
+{
+	if (!r->o.outdir)
+		return VM_OK;
+	for (int i = 0; i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		if (!force_all && r->ctx.step % s->every)
+			continue;
+		r->ctx.plugin_name = s->p->name;
+		int rc = s->p->sample(r->obs[i].state, &r->ctx);
+		if (rc)
+			return plugin_fail(r, d, s, "sample", rc);
+	}
+	r->last_sampled_step = r->ctx.step;
+	return VM_OK;
+}
+
+static void progress(vm_run *r, int done)
+{
+	double now = vm_now();
+	if (!r->o.progress || (!done && now - r->last_progress < 0.5))
+		return;
+	r->last_progress = now;
+	double el = now - r->wall0, t0 = 0, frac = r->ctx.t_end > t0 ? r->ctx.t / r->ctx.t_end : 1;
+	double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+	int es = (int)eta;
+	fprintf(stderr, "\r[%s] t = %-10.6g of %-10.6g %5.1f%%  %8.0f steps/s  T1s %-8ld ETA %d:%02d:%02d ",
+		r->ctx.stage_name, r->ctx.t, r->ctx.t_end, 100 * frac,
+		el > 0 ? r->ctx.step / el : 0, r->ctx.t1_count, es / 3600, es / 60 % 60, es % 60);
+	if (done)
+		fputc('\n', stderr);
+	fflush(stderr);
+}
+
+int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d)
+{
+	vm_run *r = calloc(1, sizeof *r);
+	char err[1024];
+	int rc;
+	r->pl = pl;
+	r->o = *o;
+	r->ctx.host = &host;
+	r->ctx.core = r;
+	r->ctx.rng = &r->rng;
+	r->ctx.outdir = o->outdir;
+	r->ctx.t_end = pl->stages[pl->nstages - 1].until;
+	r->last_sampled_step = -1;
+	vm_rng_seed(&r->rng, (uint64_t)pl->seed);
+	const vm_stage *st0 = &pl->stages[0];
+
+	/* the boundary first: it shapes the tissue */
+	rc = inst_init(r, d, &r->boundary, &st0->boundary);
+	if (rc)
+		goto fail;
+	vm_tissue_opts to = {.periodic_x = 1, .periodic_y = 1};
+	const char *state = o->state_override ? o->state_override
+			    : pl->tissue.from_state ? pl->tissue.state
+						    : NULL;
+	to.from_state = state != NULL;
+	const vm_plugin *bp = st0->boundary.p;
+	if (bp->prepare && (rc = bp->prepare(r->boundary.state, &to))) {
+		plugin_fail(r, d, &st0->boundary, "prepare", rc);
+		goto fail;
+	}
+	if (state) {
+		double t0 = 0;
+		rc = vm_state_read(state, &r->m, &t0, err, sizeof err);
+		if (rc) {
+			vm_diag_add(d, "%s: error: %s", state, err);
+			goto fail;
+		}
+		r->ctx.t = t0;
+	} else {
+		vm_lattice_spec ls = {pl->tissue.nx, pl->tissue.ny, pl->tissue.cell_area,
+				      to.periodic_y};
+		rc = vm_lattice_hex(&r->m, &ls, err, sizeof err);
+		if (rc) {
+			vm_diag_add(d, "%s: error: tissue: %s", pl->file, err);
+			goto fail;
+		}
+	}
+	r->ctx.mesh = r->m;
+	r->ctx.plugin_name = bp->name;
+	if (bp->setup && (rc = bp->setup(r->boundary.state, &r->ctx))) {
+		plugin_fail(r, d, &st0->boundary, "setup", rc);
+		goto fail;
+	}
+	vm_mesh_mark_walls(r->m);
+	if (!state)
+		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
+	rc = vm_mesh_validate(r->m, err, sizeof err);
+	if (rc) {
+		vm_diag_add(d, "%s: error: the starting mesh is invalid: %s", state ? state : pl->file,
+			    err);
+		goto fail;
+	}
+	if (r->ctx.t >= r->ctx.t_end) {
+		vm_diag_add(d, "%s: error: the state starts at t = %g, after the last stage ends "
+			    "(t = %g)", pl->file, r->ctx.t, r->ctx.t_end);
+		rc = VM_ECONFIG;
+		goto fail;
+	}
+	r->stage = 0;
+	while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
+		r->stage++;
+	if (o->outdir) {
+		char path[4200];
+		if (vm_mkdir_p(o->outdir)) {
+			vm_diag_add(d, "%s: error: cannot create the output directory: %s",
+				    o->outdir, strerror(errno));
+			rc = VM_EIO;
+			goto fail;
+		}
+		snprintf(path, sizeof path, "%s/pipeline.resolved.yaml", o->outdir);
+		if (vm_pipeline_write_resolved(pl, path)) {
+			vm_diag_add(d, "%s: error: cannot write: %s", path, strerror(errno));
+			rc = VM_EIO;
+			goto fail;
+		}
+		if (pl->stages[0].t1.log) {
+			snprintf(path, sizeof path, "%s/t1.csv", o->outdir);
+			r->t1log = fopen(path, "w");
+			if (r->t1log)
+				fprintf(r->t1log, "time,step,junction,c1,c2,c3,c4\n");
+		}
+	}
+	rc = enter_stage(r, d, r->stage);
+	if (rc)
+		goto fail;
+	*out = r;
+	return VM_OK;
+fail:
+	vm_run_free(r);
+	return rc ? rc : VM_EINVAL;
+}
+
+int vm_run_execute(vm_run *r, vm_diag *d)
+{
+	int rc = vm_run_eval(r, d);
+	r->wall0 = vm_now();
+	if (!rc)
+		rc = observe(r, d, 1);
+	for (int s = r->stage; s < r->pl->nstages && !rc; s++) {
+		if (s != r->stage && (rc = enter_stage(r, d, s)))
+			break;
+		/* t = stage start + k dt, computed in whole steps so no drift accumulates */
+		double t0 = r->ctx.t, until = r->pl->stages[s].until, dt = r->ctx.dt;
+		long nsteps = (long)llround((until - t0) / dt);
+		for (long k = 1; k <= nsteps && !rc; k++) {
+			rc = vm_run_step(r, d);
+			if (rc)
+				break;
+			r->ctx.t = k == nsteps ? until : t0 + k * dt;
+			rc = observe(r, d, 0);
+			progress(r, 0);
+			if (r->o.stop && *r->o.stop) {
+				rc = VM_EINTERRUPT;
+				vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs flushed, "
+					    "final state written", r->pl->file, r->ctx.step, r->ctx.t);
+			}
+		}
+	}
+	progress(r, 1);
+	/* whatever happened, observers flush and the last good state is written */
+	r->ctx.final = 1;
+	if (r->last_sampled_step != r->ctx.step)
+		observe(r, d, 1);
+	for (int i = 0; i < r->nobs; i++)
+		inst_finish(r, d, &r->obs[i]);
+	r->nobs = 0;
+	if (r->o.outdir) {
+		char path[4200];
+		snprintf(path, sizeof path, "%s/state_final.json", r->o.outdir);
+		if (vm_state_write(path, r->m, r->ctx.t, 1))
+			vm_diag_add(d, "%s: error: cannot write the final state", path);
+	}
+	return rc;
+}
+
+void vm_run_free(vm_run *r)
+{
+	if (!r)
+		return;
+	vm_diag dd = {0};
+	for (int i = 0; i < r->nobs; i++)
+		inst_finish(r, &dd, &r->obs[i]);
+	for (int i = 0; i < r->nforces; i++)
+		inst_finish(r, &dd, &r->forces[i]);
+	inst_finish(r, &dd, &r->dissipation);
+	inst_finish(r, &dd, &r->integrator);
+	inst_finish(r, &dd, &r->boundary);
+	vm_diag_free(&dd);
+	free(r->forces);
+	free(r->obs);
+	if (r->t1log)
+		fclose(r->t1log);
+	vm_mesh_free(r->m);
+	free(r);
+}

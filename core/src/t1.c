@@ -1,0 +1,166 @@
+/* T1 transitions on the cell-list mesh.
+ *
+ * Junction a->b with c1 on its left (holds a->b) and c2 on its right (holds b->a); a1
+ * precedes a in c1, b1 follows b in c1, a2 follows a in c2, b2 precedes b in c2; c3 is a's
+ * third cell, c4 b's. After the rotation b sits on c1's side and a on c2's:
+ *   c1: a1 a b b1 -> a1 b b1       c3: a2 a a1 -> a2 a b a1
+ *   c2: b2 b a a2 -> b2 a a2       c4: b1 b b2 -> b1 b a b2
+ * junction a-a1 becomes b-a1, junction b-b2 becomes a-b2, a-b now separates c3 and c4. */
+#include <string.h>
+
+#include "vmflow/error.h"
+#include "vmflow/geom.h"
+#include "vmflow/t1.h"
+
+static int third_cell(const vm_mesh *m, int v, int ca, int cb)
+{
+	for (int s = 0; s < VM_MAXDEG; s++) {
+		int c = m->vcell[VM_MAXDEG * v + s];
+		if (c >= 0 && c != ca && c != cb)
+			return c;
+	}
+	return -1;
+}
+
+const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cc)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (m->fixed[a] || m->fixed[b])
+		return "junction touches a fixed vertex";
+	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
+		return "vertex of degree < 3 (tissue edge)";
+	int c1 = -1, c2 = -1;
+	for (int s = 0; s < VM_MAXDEG; s++) {
+		int c = m->vcell[VM_MAXDEG * a + s];
+		if (c < 0)
+			continue;
+		int k = vm_cell_find(m, c, a), n = m->cell_nv[c];
+		const int *cv = vm_cell_verts(m, c);
+		if (cv[(k + 1) % n] == b)
+			c1 = c;
+		else if (cv[(k + n - 1) % n] == b)
+			c2 = c;
+	}
+	if (c1 < 0 || c2 < 0)
+		return "junction on a free edge";
+	int c3 = third_cell(m, a, c1, c2), c4 = third_cell(m, b, c1, c2);
+	if (c3 < 0 || c4 < 0 || c3 == c4)
+		return "degenerate neighbourhood";
+	if (m->cell_nv[c1] <= 3 || m->cell_nv[c2] <= 3)
+		return "a neighbouring cell is a triangle";
+	cc->c1 = c1;
+	cc->c2 = c2;
+	cc->c3 = c3;
+	cc->c4 = c4;
+	return NULL;
+}
+
+static void cell_remove(vm_mesh *m, int c, int v)
+{
+	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c], k = vm_cell_find(m, c, v);
+	memmove(cv + k, cv + k + 1, (n - k - 1) * sizeof(int));
+	m->cell_nv[c] = n - 1;
+}
+
+/* insert v right after u in cell c */
+static void cell_insert_after(vm_mesh *m, int c, int u, int v)
+{
+	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c], k = vm_cell_find(m, c, u);
+	memmove(cv + k + 2, cv + k + 1, (n - k - 1) * sizeof(int));
+	cv[k + 1] = v;
+	m->cell_nv[c] = n + 1;
+}
+
+static int slot_of(const vm_mesh *m, int v, int nb)
+{
+	for (int s = 0; s < m->vdeg[v]; s++)
+		if (m->vnb[VM_MAXDEG * v + s] == nb)
+			return s;
+	return -1;
+}
+
+static void replace_cell(vm_mesh *m, int v, int from, int to)
+{
+	for (int s = 0; s < VM_MAXDEG; s++)
+		if (m->vcell[VM_MAXDEG * v + s] == from)
+			m->vcell[VM_MAXDEG * v + s] = to;
+}
+
+int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
+{
+	vm_t1_cells cc;
+	if (vm_t1_blocked(m, e, &cc))
+		return VM_EINVAL;
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	int grow = m->cell_nv[cc.c3] + 1 > m->cstride || m->cell_nv[cc.c4] + 1 > m->cstride;
+	if (grow && vm_mesh_restride(m, 2 * m->cstride))
+		return VM_ENOMEM;
+	const int *v1 = vm_cell_verts(m, cc.c1), *v2 = vm_cell_verts(m, cc.c2);
+	int n1 = m->cell_nv[cc.c1], n2 = m->cell_nv[cc.c2];
+	int ka = vm_cell_find(m, cc.c1, a), kb = vm_cell_find(m, cc.c2, b);
+	int a1 = v1[(ka + n1 - 1) % n1], b2 = v2[(kb + n2 - 1) % n2];
+
+	/* geometry: rotate a->b by +90 degrees about its midpoint */
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+	double ux = l > 0 ? d[0] / l : 1, uy = l > 0 ? d[1] / l : 0;
+	double mx = m->x[2 * a] + 0.5 * d[0], my = m->x[2 * a + 1] + 0.5 * d[1];
+	double px = -uy * 0.5 * new_len, py = ux * 0.5 * new_len;
+	m->x[2 * a] = mx - px;
+	m->x[2 * a + 1] = my - py;
+	m->x[2 * b] = mx + px;
+	m->x[2 * b + 1] = my + py;
+	vm_box_wrap_point(&m->box, m->x + 2 * a);
+	vm_box_wrap_point(&m->box, m->x + 2 * b);
+
+	/* cells */
+	cell_remove(m, cc.c1, a);
+	cell_remove(m, cc.c2, b);
+	cell_insert_after(m, cc.c3, a, b);
+	cell_insert_after(m, cc.c4, b, a);
+
+	/* junctions: a-a1 -> b-a1, b-b2 -> a-b2 */
+	int sa = slot_of(m, a, a1), sb = slot_of(m, b, b2);
+	int e_aa1 = m->vedge[VM_MAXDEG * a + sa], e_bb2 = m->vedge[VM_MAXDEG * b + sb];
+	m->vnb[VM_MAXDEG * a + sa] = b2;
+	m->vedge[VM_MAXDEG * a + sa] = e_bb2;
+	m->vnb[VM_MAXDEG * b + sb] = a1;
+	m->vedge[VM_MAXDEG * b + sb] = e_aa1;
+	m->vnb[VM_MAXDEG * a1 + slot_of(m, a1, a)] = b;
+	m->vnb[VM_MAXDEG * b2 + slot_of(m, b2, b)] = a;
+	m->edge[2 * e_aa1] = b;
+	m->edge[2 * e_aa1 + 1] = a1;
+	m->edge[2 * e_bb2] = a;
+	m->edge[2 * e_bb2 + 1] = b2;
+	replace_cell(m, a, cc.c1, cc.c4);
+	replace_cell(m, b, cc.c2, cc.c3);
+	m->topo_version++;
+	if (out)
+		*out = cc;
+	return VM_OK;
+}
+
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
+	       vm_t1_done_fn done, void *ddata)
+{
+	int count = 0;
+	double th2 = threshold * threshold;
+	for (int e = 0; e < m->ne; e++) {
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		if (d[0] * d[0] + d[1] * d[1] >= th2)
+			continue;
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
+			continue;
+		int rc = vm_t1_apply(m, e, new_len, &cc);
+		if (rc)
+			return rc;
+		count++;
+		if (done)
+			done(ddata, e, &cc);
+	}
+	return count;
+}

@@ -1,0 +1,48 @@
+/* substrate: friction with a fixed substrate only (SPEC section 3, eta = 0)
+ *
+ *   xi v_i = f_i   for free vertices,   v_i = 0 for fixed ones
+ *
+ * M is diagonal: no linear solve, no CHOLMOD. */
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	double xi;
+} cfg;
+
+static const vm_param params[] = {
+	{"xi", VM_PARAM_DOUBLE, offsetof(cfg, xi), "1", 1e-12, 1e12, "substrate friction", NULL,
+	 0},
+};
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	(void)ctx;
+	*out = (void *)c; /* the config is all the state; the core keeps it alive */
+	return VM_OK;
+}
+
+static int solve(void *s, vm_ctx *ctx, const double *f, double *v)
+{
+	const vm_mesh *m = ctx->mesh;
+	double inv = 1 / ((const cfg *)s)->xi;
+	for (int i = 0; i < m->nv; i++) {
+		double k = m->fixed[i] ? 0 : inv;
+		v[2 * i] = k * f[2 * i];
+		v[2 * i + 1] = k * f[2 * i + 1];
+	}
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_DISSIPATION,
+	.name = "substrate",
+	.doc = "substrate friction only: xi v = f (diagonal, no solve)",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.solve = solve,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,138 @@
+/* area_perimeter: the canonical vertex-model energy (SPEC section 1)
+ *
+ *   E = sum_c [ K_A/2 (A_c - A0)^2 + K_P/2 (P_c - P0)^2 ],   P0 = p0 sqrt(A0) unless given
+ *
+ * Every parameter may be one number or a list with one number per cell type.
+ * Force on vertex i of cell c (r_{i+-1} its CCW neighbours in c, d_k = r_{k+1} - r_k):
+ *   -dE/dr_i = -K_A (A - A0) 1/2 (d_{i-1} + d_i) x z  -  K_P (P - P0) (d_{i-1}/l_{i-1} - d_i/l_i)
+ */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	vm_typed K_A, A0, K_P, p0, P0;
+} cfg;
+
+static const vm_param params[] = {
+	{"K_A", VM_PARAM_TYPED, offsetof(cfg, K_A), "1", 0, 1e9, "area stiffness", NULL, 0},
+	{"A0", VM_PARAM_TYPED, offsetof(cfg, A0), "1", 1e-9, 1e9, "preferred area", NULL, 0},
+	{"K_P", VM_PARAM_TYPED, offsetof(cfg, K_P), "0.02", 0, 1e9, "perimeter stiffness", NULL,
+	 0},
+	{"p0", VM_PARAM_TYPED, offsetof(cfg, p0), NULL, 0, 100,
+	 "shape index P0/sqrt(A0); 3.85 when neither p0 nor P0 is given", NULL,
+	 VM_PARAM_OPTIONAL},
+	{"P0", VM_PARAM_TYPED, offsetof(cfg, P0), NULL, 0, 1e9,
+	 "preferred perimeter (instead of p0)", NULL, VM_PARAM_OPTIONAL},
+};
+
+typedef struct st {
+	double ka[VM_MAX_TYPES], a0[VM_MAX_TYPES], kp[VM_MAX_TYPES], pp0[VM_MAX_TYPES];
+	double *rel;
+	int cap;
+} st;
+
+static int check(const void *c_, char *err, size_t n)
+{
+	const cfg *c = c_;
+	if (c->p0.n && c->P0.n) {
+		snprintf(err, n, "give p0 or P0, not both");
+		return 1;
+	}
+	return 0;
+}
+
+static int init(void **out, const void *c_, vm_ctx *ctx)
+{
+	const cfg *c = c_;
+	const vm_typed *all[] = {&c->K_A, &c->A0, &c->K_P, c->P0.n ? &c->P0 : &c->p0};
+	const char *names[] = {"K_A", "A0", "K_P", c->P0.n ? "P0" : "p0"};
+	int nt = ctx->mesh->ntypes;
+	for (int k = 0; k < 4; k++)
+		if (all[k]->n > 1 && all[k]->n < nt)
+			return ctx->host->error(ctx, "%s has %d values but the tissue has %d cell "
+						"types", names[k], all[k]->n, nt);
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	for (int t = 0; t < VM_MAX_TYPES; t++) {
+		int tt = t < nt ? t : 0;
+		s->ka[t] = vm_typed_get(&c->K_A, tt);
+		s->a0[t] = vm_typed_get(&c->A0, tt);
+		s->kp[t] = vm_typed_get(&c->K_P, tt);
+		s->pp0[t] = c->P0.n ? vm_typed_get(&c->P0, tt)
+			    : c->p0.n ? vm_typed_get(&c->p0, tt) * sqrt(s->a0[t])
+				      : 3.85 * sqrt(s->a0[t]);
+	}
+	*out = s;
+	return VM_OK;
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (s)
+		free(s->rel);
+	free(s);
+}
+
+static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
+{
+	st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (s->cap < m->cstride) {
+		free(s->rel);
+		s->cap = m->cstride;
+		s->rel = malloc(3 * (size_t)s->cap * sizeof(double));
+		if (!s->rel)
+			return VM_ENOMEM;
+	}
+	double *d = s->rel, *len = s->rel + 2 * s->cap, e = 0;
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c], t = m->cell_type[c];
+		double px = 0, py = 0, a2 = 0, per = 0;
+		for (int k = 0; k < n; k++) {
+			int kn = k + 1 == n ? 0 : k + 1;
+			vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[kn], d + 2 * k);
+			len[k] = sqrt(d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]);
+			a2 += px * d[2 * k + 1] - py * d[2 * k];
+			per += len[k];
+			px += d[2 * k];
+			py += d[2 * k + 1];
+		}
+		double da = 0.5 * a2 - s->a0[t], dp = per - s->pp0[t];
+		e += 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;
+		double ga = s->ka[t] * da, gp = s->kp[t] * dp;
+		for (int k = 0; k < n; k++) {
+			int kp = k == 0 ? n - 1 : k - 1;
+			double sx = d[2 * kp] + d[2 * k], sy = d[2 * kp + 1] + d[2 * k + 1];
+			/* dA/dr = 1/2 (sy, -sx);  dP/dr = d_{k-1}/l_{k-1} - d_k/l_k */
+			double gx = ga * 0.5 * sy +
+				    gp * (d[2 * kp] / len[kp] - d[2 * k] / len[k]);
+			double gy = -ga * 0.5 * sx +
+				    gp * (d[2 * kp + 1] / len[kp] - d[2 * k + 1] / len[k]);
+			f[2 * cv[k]] -= gx;
+			f[2 * cv[k] + 1] -= gy;
+		}
+	}
+	*energy += e;
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_ENERGY,
+	.name = "area_perimeter",
+	.doc = "area and perimeter elasticity: K_A/2 (A-A0)^2 + K_P/2 (P-P0)^2 per cell",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.check = check,
+	.init = init,
+	.finalize = finalize,
+	.compute = compute,
+};
+
+VM_PLUGIN_EXPORT(desc)
