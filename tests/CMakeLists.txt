@@ -1,1 +1,30 @@
+# The Check suite, run by ctest. Each test_*.c is one executable and one ctest.
+pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
+add_library(vmflow_testhelpers STATIC helpers.c)
+target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK)
+target_include_directories(vmflow_testhelpers PUBLIC ${PROJECT_SOURCE_DIR}/core/src)
 
+file(GLOB VMFLOW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${VMFLOW_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE vmflow_testhelpers)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "VMFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};VMFLOW_BUILD_DIR=${CMAKE_BINARY_DIR};CK_DEFAULT_TIMEOUT=300"
+    TIMEOUT 600)
+  add_dependencies(${name} ${VMFLOW_PLUGINS})
+endforeach()
+
+# Deliberately broken plugins for the loader's error paths (never on the search path).
+foreach(bad nosym newabi badmajor nocompute failinit)
+  add_library(test_${bad} MODULE plugins/${bad}.c)
+  target_link_libraries(test_${bad} PRIVATE vmflow)
+  set_target_properties(test_${bad} PROPERTIES PREFIX "" OUTPUT_NAME ${bad}
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  add_dependencies(test_plugins test_${bad})
+endforeach()
+
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+add_test(NAME out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli out_of_tree_plugin PROPERTIES TIMEOUT 600)

@@ -41,6 +41,7 @@ static const char usage[] =
 	"                    or --set dissipation.plugin=internal (VALUE is YAML)\n"
 	"  -o, --output DIR  output directory\n"
 	"  -q, --quiet       no progress line\n"
+	"  --max-steps N     end the run cleanly after N steps (a quick look at a config)\n"
 	"  -h, --help        this text;  -V, --version  the version\n"
 	"\n"
 	"environment:\n"
@@ -53,6 +54,7 @@ typedef struct args {
 	const char *file, *out, *state, *evalout, *name;
 	const char *sets[256];
 	int nsets, quiet, markdown;
+	long max_steps;
 } args;
 
 static int parse_args(int argc, char **argv, args *a)
@@ -61,7 +63,8 @@ static int parse_args(int argc, char **argv, args *a)
 		{"set", required_argument, 0, 's'},    {"output", required_argument, 0, 'o'},
 		{"state", required_argument, 0, 'S'},  {"out", required_argument, 0, 'O'},
 		{"quiet", no_argument, 0, 'q'},        {"markdown", no_argument, 0, 'm'},
-		{"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+		{"help", no_argument, 0, 'h'},         {"max-steps", required_argument, 0, 'n'},
+		{0, 0, 0, 0}};
 	int c;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, "o:qh", opts, NULL)) != -1) {
@@ -77,6 +80,16 @@ static int parse_args(int argc, char **argv, args *a)
 		case 'S': a->state = optarg; break;
 		case 'O': a->evalout = optarg; break;
 		case 'q': a->quiet = 1; break;
+		case 'n': {
+			char *end;
+			a->max_steps = strtol(optarg, &end, 10);
+			if (*end || a->max_steps < 1) {
+				fprintf(stderr, "vmflow: error: --max-steps %s: expected a whole number "
+					">= 1\n", optarg);
+				return -1;
+			}
+			break;
+		}
 		case 'm': a->markdown = 1; break;
 		case 'h': fputs(usage, stdout); exit(0);
 		default: fprintf(stderr, "run 'vmflow --help' for the options\n"); return -1;
@@ -271,7 +284,8 @@ static int cmd_run(args *a, int mode)
 	vm_run_opts o = {.outdir = mode == 'r' ? outdir : NULL,
 			 .stop = &stop_flag,
 			 .progress = mode == 'r' && !a->quiet && isatty(2),
-			 .state_override = a->state};
+			 .state_override = a->state,
+			 .max_steps = a->max_steps};
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);

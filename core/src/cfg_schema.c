@@ -224,10 +224,10 @@ int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p
 			known = !strcmp(p[j].name, k->key);
 		if (!known) {
 			const char *s = vm_suggest(k->key, names, nn);
-			vm_node_where(k, where, sizeof where);
-			vm_diag_add(d, "%s: error: %s.%s: unknown parameter '%s'%s%s%s", where, path,
-				    k->key, k->key, s ? " (did you mean '" : "", s ? s : "",
-				    s ? "'?)" : "");
+			vm_node_where_key(k, where, sizeof where);
+			vm_diag_add(d, "%s: error: %s%s%s: unknown %s '%s'%s%s%s", where, path,
+				    *path ? "." : "", k->key, *path ? "parameter" : "key", k->key,
+				    s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
 			nerr++;
 		}
 	}
@@ -246,8 +246,10 @@ int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p
 					continue;
 				}
 				vm_node_where(map, where, sizeof where);
-				vm_diag_add(d, "%s: error: %s: missing required parameter '%s' (%s: %s)",
-					    where, path, p[j].name, type_word(p[j].type), p[j].doc);
+				vm_diag_add(d, "%s: error: %s%smissing required %s '%s' (%s: %s)",
+					    where, path, *path ? ": " : "",
+					    *path ? "parameter" : "key", p[j].name,
+					    type_word(p[j].type), p[j].doc);
 				nerr++;
 				continue;
 			}
@@ -266,7 +268,8 @@ int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p
 		}
 		if (vm_param_parse(&p[j], v, cfg, err, sizeof err)) {
 			vm_node_where(v, where, sizeof where);
-			vm_diag_add(d, "%s: error: %s.%s: %s", where, path, p[j].name, err);
+			vm_diag_add(d, "%s: error: %s%s%s: %s", where, path, *path ? "." : "",
+				    p[j].name, err);
 			nerr++;
 		}
 	}

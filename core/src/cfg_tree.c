@@ -84,6 +84,8 @@ vm_node *vm_node_clone(const vm_node *n)
 	vm_node *c = node_new(n->type, n->file, n->line, n->col);
 	c->quoted = n->quoted;
 	c->key = n->key ? strdup(n->key) : NULL;
+	c->kline = n->kline;
+	c->kcol = n->kcol;
 	c->text = n->text ? strdup(n->text) : NULL;
 	for (int i = 0; i < n->nkid; i++)
 		vm_seq_append(c, vm_node_clone(n->kid[i]));
@@ -125,6 +127,14 @@ void vm_node_where(const vm_node *n, char *buf, int len)
 		snprintf(buf, len, "%s:%d:%d", n->file, n->line, n->col);
 	else
 		snprintf(buf, len, "%s", n->file);
+}
+
+void vm_node_where_key(const vm_node *n, char *buf, int len)
+{
+	if (n->kline > 0)
+		snprintf(buf, len, "%s:%d:%d", n->file, n->kline, n->kcol);
+	else
+		vm_node_where(n, buf, len);
 }
 
 /* ---- parsing ---- */
@@ -222,6 +232,8 @@ static vm_node *parse_node(yparse *y, yaml_event_t *ev)
 				goto fail;
 			}
 			v->key = key;
+			v->kline = kl;
+			v->kcol = kc;
 			vm_seq_append(n, v);
 		}
 	default:

@@ -32,6 +32,7 @@ typedef struct vm_node {
 	int nkid;
 	char *file;   /* where the value came from ("<default>", "--set", a path) */
 	int line, col; /* 1-based; 0 = not from a file */
+	int kline, kcol; /* position of the key, for entries of a map */
 } vm_node;
 
 /* Parse a YAML file (or a string when text != NULL, named by file) into a tree.
@@ -59,8 +60,9 @@ int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p
 		   void *cfg, const char *const *skip);
 /* Parse one value; returns 0 or -1 with "expected ..." in err. */
 int vm_param_parse(const vm_param *p, const vm_node *val, void *cfg, char *err, int errlen);
-/* "file:line:col" of a node (or "file" when it has no line). */
+/* "file:line:col" of a node (or "file" when it has no line); _key: of its key. */
 void vm_node_where(const vm_node *n, char *buf, int len);
+void vm_node_where_key(const vm_node *n, char *buf, int len);
 /* Closest name within edit distance 2 (case-insensitive), or NULL. */
 const char *vm_suggest(const char *bad, const char *const *names, int n);
 
@@ -138,6 +140,7 @@ typedef struct vm_run_opts {
 	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly */
 	int progress;                   /* print progress with an ETA to stderr */
 	const char *state_override;     /* start from this state file instead of the tissue */
+	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
 } vm_run_opts;
 
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d);

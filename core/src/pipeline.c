@@ -298,7 +298,7 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 	pl->reg = reg;
 
 	top_cfg top;
-	vm_schema_fill(d, root, "(top)", top_params, VM_NPARAMS(top_params), &top, top_sections);
+	vm_schema_fill(d, root, "", top_params, VM_NPARAMS(top_params), &top, top_sections);
 	pl->seed = top.seed;
 	snprintf(pl->output, sizeof pl->output, "%s", top.output);
 

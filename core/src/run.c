@@ -16,6 +16,7 @@ typedef struct inst {
 	const vm_slot *slot;
 	void *state;
 	int live;
+	long last; /* observers: step of the last sample */
 } inst;
 
 struct vm_run {
@@ -31,7 +32,6 @@ struct vm_run {
 	char err[2048];
 	FILE *t1log;
 	double wall0, last_progress;
-	long last_sampled_step;
 };
 
 double vm_now(void)
@@ -113,6 +113,7 @@ static int inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 	if (rc)
 		return plugin_fail(r, d, s, "init", rc);
 	in->live = 1;
+	in->last = -1;
 	return VM_OK;
 }
 
@@ -302,12 +303,14 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 		const vm_slot *s = r->obs[i].slot;
 		if (!force_all && r->ctx.step % s->every)
 			continue;
+		if (r->obs[i].last == r->ctx.step)
+			continue;
 		r->ctx.plugin_name = s->p->name;
 		int rc = s->p->sample(r->obs[i].state, &r->ctx);
 		if (rc)
 			return plugin_fail(r, d, s, "sample", rc);
+		r->obs[i].last = r->ctx.step;
 	}
-	r->last_sampled_step = r->ctx.step;
 	return VM_OK;
 }
 
@@ -340,7 +343,6 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	r->ctx.rng = &r->rng;
 	r->ctx.outdir = o->outdir;
 	r->ctx.t_end = pl->stages[pl->nstages - 1].until;
-	r->last_sampled_step = -1;
 	vm_rng_seed(&r->rng, (uint64_t)pl->seed);
 	const vm_stage *st0 = &pl->stages[0];
 
@@ -449,6 +451,12 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 			r->ctx.t = k == nsteps ? until : t0 + k * dt;
 			rc = observe(r, d, 0);
 			progress(r, 0);
+			if (r->o.max_steps > 0 && r->ctx.step >= r->o.max_steps) {
+				vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps), t = %g",
+					    r->pl->file, r->ctx.step, r->ctx.t);
+				s = r->pl->nstages;
+				break;
+			}
 			if (r->o.stop && *r->o.stop) {
 				rc = VM_EINTERRUPT;
 				vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs flushed, "
@@ -459,8 +467,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	progress(r, 1);
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
-	if (r->last_sampled_step != r->ctx.step)
-		observe(r, d, 1);
+	observe(r, d, 1);
 	for (int i = 0; i < r->nobs; i++)
 		inst_finish(r, d, &r->obs[i]);
 	r->nobs = 0;

@@ -1,0 +1,41 @@
+# The two commands of the README:
+#   make run    set up, build, run configs/quickstart.yaml
+#   make test   set up, build, run the whole test suite through ctest
+# Set-up installs missing Debian packages when run as root, or names them and stops.
+BUILD ?= build
+JOBS ?= 2
+PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check
+CMAKE_FLAGS ?=
+ifeq ($(CI),true)
+CMAKE_FLAGS += -DVMFLOW_WERROR=ON
+endif
+
+.PHONY: all deps configure build run test install docs clean
+
+all: build
+
+deps:
+	@sh tools/deps.sh $(PKGS)
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+run: build
+	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart
+	@echo "make run: outputs in out/quickstart/ (open out/quickstart/tissue.pvd in ParaView)"
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+
+install: build
+	cmake --install $(BUILD)
+
+# regenerate the plugin reference from the plugins' own schemas
+docs: build
+	$(BUILD)/vmflow plugins --markdown > docs/plugins-reference.md
+
+clean:
+	rm -rf $(BUILD)

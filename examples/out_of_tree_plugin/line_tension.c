@@ -1,0 +1,54 @@
+/* line_tension: a uniform tension on every junction, E = Lambda sum_j l_j.
+ * The force on the ends of junction a-b is Lambda t (towards each other), t = unit vector.
+ * A complete vmflow plugin: parameter table, init-free, compute adds into f. */
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	double Lambda;
+} cfg;
+
+static const vm_param params[] = {
+	{"Lambda", VM_PARAM_DOUBLE, offsetof(cfg, Lambda), "0.1", -100, 100,
+	 "tension per unit junction length", NULL, 0},
+};
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	(void)ctx;
+	*out = (void *)c;
+	return VM_OK;
+}
+
+static int compute(void *s, vm_ctx *ctx, const double *x, double *f, double *energy)
+{
+	const vm_mesh *m = ctx->mesh;
+	double lam = ((const cfg *)s)->Lambda, e = 0;
+	for (int j = 0; j < m->ne; j++) {
+		int a = m->edge[2 * j], b = m->edge[2 * j + 1];
+		double d[2];
+		vm_box_delta(&m->box, x + 2 * a, x + 2 * b, d);
+		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+		e += lam * l;
+		double fx = lam * d[0] / l, fy = lam * d[1] / l;
+		f[2 * a] += fx;
+		f[2 * a + 1] += fy;
+		f[2 * b] -= fx;
+		f[2 * b + 1] -= fy;
+	}
+	*energy += e;
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_ENERGY,
+	.name = "line_tension",
+	.doc = "uniform junction tension: E = Lambda * total junction length",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.compute = compute,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,261 @@
+/* Lattice builders, shared geometry, mesh invariants, T1 invariants. */
+#include <stdlib.h>
+
+#include "helpers.h"
+#include "vmflow/lattice.h"
+#include "vmflow/t1.h"
+
+static vm_mesh *lattice(int nx, int ny, int pery)
+{
+	vm_mesh *m;
+	char err[256];
+	vm_lattice_spec s = {nx, ny, 1.0, pery};
+	ck_assert_msg(vm_lattice_hex(&m, &s, err, sizeof err) == VM_OK, "%s", err);
+	return m;
+}
+
+START_TEST(unit_hexagon)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	for (int c = 0; c < m->nc; c++) {
+		vm_cell_geom g;
+		vm_cell_geometry(m, m->x, c, 1, &g);
+		ck_assert_double_eq_tol(g.area, 1.0, 1e-12);
+		ck_assert_double_eq_tol(g.perim, sqrt(8 * sqrt(3.0)), 1e-12);
+		/* a regular polygon has Q = 0 */
+		ck_assert_double_eq_tol(g.q[0], 0, 1e-12);
+		ck_assert_double_eq_tol(g.q[1], 0, 1e-12);
+	}
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(periodic_invariants)
+{
+	int sizes[][2] = {{3, 4}, {6, 4}, {12, 10}, {48, 14}};
+	for (unsigned k = 0; k < 4; k++) {
+		vm_mesh *m = lattice(sizes[k][0], sizes[k][1], 1);
+		int nc = sizes[k][0] * sizes[k][1];
+		ck_assert_int_eq(m->nc, nc);
+		ck_assert_int_eq(m->nv, 2 * nc);
+		ck_assert_int_eq(m->ne, 3 * nc);
+		/* a torus: V - E + F = 0 */
+		ck_assert_int_eq(m->nv - m->ne + m->nc, 0);
+		for (int i = 0; i < m->nv; i++)
+			ck_assert_int_eq(m->vdeg[i], 3);
+		char err[256];
+		ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+		ck_assert_double_eq_tol(vm_mesh_total_area(m, m->x), nc, 1e-9);
+		ck_assert_double_eq_tol(m->box.lx * m->box.ly, nc, 1e-9);
+		vm_mesh_free(m);
+	}
+}
+END_TEST
+
+START_TEST(open_invariants)
+{
+	vm_mesh *m = lattice(8, 5, 0);
+	ck_assert_int_eq(m->nc, 40);
+	ck_assert_int_eq(m->nv, 2 * 8 * 6);
+	/* a cylinder (periodic x, open y): V - E + F = 0 as well */
+	ck_assert_int_eq(m->nv - m->ne + m->nc, 0);
+	int deg2 = 0;
+	for (int i = 0; i < m->nv; i++)
+		deg2 += m->vdeg[i] == 2;
+	ck_assert_int_eq(deg2, 2 * 8); /* one tip per edge cell, top and bottom */
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(perturb_seeded)
+{
+	vm_mesh *a = lattice(6, 4, 1), *b = lattice(6, 4, 1);
+	vm_rng r1, r2;
+	vm_rng_seed(&r1, 7);
+	vm_rng_seed(&r2, 7);
+	vm_mesh_perturb(a, 0.1, &r1);
+	vm_mesh_perturb(b, 0.1, &r2);
+	vm_mesh *ref = lattice(6, 4, 1);
+	double maxd = 0;
+	for (int i = 0; i < a->nv; i++) {
+		ck_assert(a->x[2 * i] == b->x[2 * i] && a->x[2 * i + 1] == b->x[2 * i + 1]);
+		double d[2];
+		vm_box_delta(&a->box, ref->x + 2 * i, a->x + 2 * i, d);
+		double l = hypot(d[0], d[1]);
+		ck_assert_double_le(l, 0.1 + 1e-12);
+		if (l > maxd)
+			maxd = l;
+	}
+	ck_assert_double_gt(maxd, 0.05); /* it did move them */
+	vm_mesh_free(a);
+	vm_mesh_free(b);
+	vm_mesh_free(ref);
+}
+END_TEST
+
+START_TEST(rectangle_q)
+{
+	/* SPEC section 9: a 2 x 1 rectangle along x has Q_xx = 1/6 */
+	vm_mesh *m;
+	ck_assert_int_eq(vm_mesh_alloc(&m, 4, 1, 8), VM_OK);
+	double xy[] = {-1, -0.5, 1, -0.5, 1, 0.5, -1, 0.5};
+	for (int i = 0; i < 8; i++)
+		m->x[i] = xy[i] + 5;
+	m->box = (vm_box){20, 20, 0, 0};
+	int *cv = vm_cell_verts(m, 0);
+	for (int k = 0; k < 4; k++)
+		cv[k] = k;
+	m->cell_nv[0] = 4;
+	char err[256];
+	ck_assert_int_eq(vm_mesh_build_adjacency(m, err, sizeof err), VM_OK);
+	vm_cell_geom g;
+	vm_cell_geometry(m, m->x, 0, 1, &g);
+	ck_assert_double_eq_tol(g.area, 2, 1e-14);
+	ck_assert_double_eq_tol(g.perim, 6, 1e-14);
+	ck_assert_double_eq_tol(g.q[0], 1.0 / 6, 1e-14);
+	ck_assert_double_eq_tol(g.q[1], 0, 1e-14);
+	ck_assert_double_eq_tol(g.q[2], -1.0 / 6, 1e-14);
+	ck_assert_double_eq_tol(g.centre[0], 5, 1e-14);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(cell_across_boundary)
+{
+	/* a cell straddling the periodic edge has the same geometry as an interior one */
+	vm_mesh *m = lattice(6, 4, 1);
+	vm_cell_geom g0, g1;
+	vm_cell_geometry(m, m->x, 7, 1, &g0);
+	for (int i = 0; i < m->nv; i++) {
+		m->x[2 * i] += 0.37 * m->box.lx;
+		m->x[2 * i + 1] += 0.61 * m->box.ly;
+	}
+	vm_mesh_wrap(m);
+	vm_cell_geometry(m, m->x, 7, 1, &g1);
+	ck_assert_double_eq_tol(g0.area, g1.area, 1e-12);
+	ck_assert_double_eq_tol(g0.perim, g1.perim, 1e-12);
+	double d[2];
+	double c0[2] = {g0.centre[0] + 0.37 * m->box.lx, g0.centre[1] + 0.61 * m->box.ly};
+	vm_box_delta(&m->box, c0, g1.centre, d);
+	ck_assert_double_eq_tol(hypot(d[0], d[1]), 0, 1e-12);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(t1_invariants)
+{
+	/* T1s on random junctions whose four cells no earlier T1 touched (so each acts on
+	 * regular hexagons and the geometry stays valid) keep counts, CCW orientation,
+	 * junction sharing and the tiling; a second T1 on each junction undoes the first. */
+	vm_mesh *m = lattice(16, 16, 1);
+	vm_rng r;
+	vm_rng_seed(&r, 3);
+	double area0 = vm_mesh_total_area(m, m->x);
+	unsigned char *used = calloc(m->nc, 1);
+	int *done = calloc(m->ne, sizeof(int)), ndone = 0;
+	for (int it = 0; it < 4000; it++) {
+		int e = (int)(vm_rng_uniform(&r) * m->ne);
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, e, &cc) || used[cc.c1] || used[cc.c2] || used[cc.c3] ||
+		    used[cc.c4])
+			continue;
+		int na[4] = {m->cell_nv[cc.c1], m->cell_nv[cc.c2], m->cell_nv[cc.c3],
+			     m->cell_nv[cc.c4]};
+		ck_assert_int_eq(vm_t1_apply(m, e, 0.1, &cc), VM_OK);
+		ck_assert_int_eq(m->cell_nv[cc.c1], na[0] - 1);
+		ck_assert_int_eq(m->cell_nv[cc.c2], na[1] - 1);
+		ck_assert_int_eq(m->cell_nv[cc.c3], na[2] + 1);
+		ck_assert_int_eq(m->cell_nv[cc.c4], na[3] + 1);
+		used[cc.c1] = used[cc.c2] = used[cc.c3] = used[cc.c4] = 1;
+		done[ndone++] = e;
+	}
+	ck_assert_int_gt(ndone, 20);
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	ck_assert_int_eq(m->nv, 512);
+	ck_assert_int_eq(m->ne, 768);
+	ck_assert_int_eq(m->nc, 256);
+	/* the cells still tile the torus: their areas add up to the box */
+	ck_assert_double_eq_tol(vm_mesh_total_area(m, m->x), area0, 1e-9);
+	/* incremental adjacency equals adjacency rebuilt from the cells */
+	vm_mesh *c;
+	ck_assert_int_eq(vm_mesh_copy(&c, m), VM_OK);
+	ck_assert_int_eq(vm_mesh_build_adjacency(c, err, sizeof err), VM_OK);
+	ck_assert_int_eq(c->ne, m->ne);
+	for (int i = 0; i < m->nv; i++)
+		ck_assert_int_eq(c->vdeg[i], m->vdeg[i]);
+	vm_mesh_free(c);
+	/* undo: every cell is a hexagon again */
+	for (int k = 0; k < ndone; k++)
+		ck_assert_int_eq(vm_t1_apply(m, done[k], 0.1, NULL), VM_OK);
+	for (int k = 0; k < m->nc; k++)
+		ck_assert_int_eq(m->cell_nv[k], 6);
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	free(used);
+	free(done);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(t1_twice_restores)
+{
+	/* two T1s on the same junction restore the original topology, with the junction's
+	 * two vertices swapped (the junction turned by 180 degrees) */
+	vm_mesh *m = lattice(6, 4, 1);
+	vm_mesh *orig;
+	ck_assert_int_eq(vm_mesh_copy(&orig, m), VM_OK);
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, 5, &cc));
+	int va = m->edge[10], vb = m->edge[11];
+	ck_assert_int_eq(vm_t1_apply(m, 5, 0.5, &cc), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(m, 5, 0.5, &cc), VM_OK);
+	for (int c = 0; c < m->nc; c++) {
+		ck_assert_int_eq(m->cell_nv[c], orig->cell_nv[c]);
+		/* same cyclic sequence */
+		const int *a = vm_cell_verts(m, c), *b = vm_cell_verts(orig, c);
+		int n = m->cell_nv[c];
+		int a0 = a[0] == va ? vb : a[0] == vb ? va : a[0];
+		int s = vm_cell_find(orig, c, a0);
+		ck_assert_int_ge(s, 0);
+		for (int k = 0; k < n; k++) {
+			int ak = a[k] == va ? vb : a[k] == vb ? va : a[k];
+			ck_assert_int_eq(ak, b[(s + k) % n]);
+		}
+	}
+	vm_mesh_free(orig);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(t1_blocked_on_fixed)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	m->fixed[m->edge[0]] = 1;
+	vm_t1_cells cc;
+	ck_assert_ptr_nonnull(vm_t1_blocked(m, 0, &cc));
+	vm_mesh_free(m);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("mesh");
+	TCase *tc = tcase_create("mesh");
+	tcase_add_test(tc, unit_hexagon);
+	tcase_add_test(tc, periodic_invariants);
+	tcase_add_test(tc, open_invariants);
+	tcase_add_test(tc, perturb_seeded);
+	tcase_add_test(tc, rectangle_q);
+	tcase_add_test(tc, cell_across_boundary);
+	tcase_add_test(tc, t1_invariants);
+	tcase_add_test(tc, t1_twice_restores);
+	tcase_add_test(tc, t1_blocked_on_fixed);
+	suite_add_tcase(s, tc);
+	SRunner *sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	int nf = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return nf ? 1 : 0;
+}

@@ -1,0 +1,178 @@
+/* Plugin loading errors, and a conformance pass over every built plugin. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "helpers.h"
+
+static char testplug[4096];
+
+static void expect_load_error(const char *file, const char *want)
+{
+	vm_registry *r = vm_registry_new();
+	char path[4300], err[2048];
+	snprintf(path, sizeof path, "%s/%s", testplug, file);
+	const vm_plugin *p;
+	ck_assert_int_ne(vm_registry_load_file(r, path, &p, err, sizeof err), VM_OK);
+	ck_assert_msg(strstr(err, path) && strstr(err, want), "%s: got '%s'", file, err);
+	ck_assert_ptr_null(strchr(err, '\n')); /* one line */
+	vm_registry_free(r);
+}
+
+START_TEST(load_errors)
+{
+	char notso[4300];
+	snprintf(notso, sizeof notso, "%s/notso.so", testplug);
+	FILE *f = fopen(notso, "w");
+	fputs("this is not an ELF file\n", f);
+	fclose(f);
+	expect_load_error("notso.so", "cannot load plugin");
+	expect_load_error("nosym.so", "no symbol 'vmflow_plugin_entry'");
+	expect_load_error("newabi.so", "plugin built for vmflow ABI 1.1; this vmflow has ABI 1.0");
+	expect_load_error("badmajor.so", "plugin built for vmflow ABI 2.0");
+	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute function");
+	unlink(notso);
+}
+END_TEST
+
+START_TEST(unknown_name)
+{
+	vm_registry *r = vm_registry_new();
+	const vm_plugin *p;
+	char err[2048];
+	ck_assert_int_eq(vm_registry_get(r, "area_perimetr", &p, NULL, err, sizeof err),
+			 VM_ENOTFOUND);
+	ck_assert_ptr_nonnull(strstr(err, "unknown plugin 'area_perimetr' (did you mean "
+					  "'area_perimeter'?)"));
+	vm_registry_free(r);
+}
+END_TEST
+
+START_TEST(init_failure_names_plugin)
+{
+	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
+	vm_registry *reg = vm_registry_new();
+	vm_diag d = {0};
+	char file[256];
+	vm_pipeline *pl = th_load("vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+				  "boundary: {plugin: periodic}\nforces: [{plugin: failinit}]\n"
+				  "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+				  "stages: [{until: 1}]\n",
+				  reg, &d, file, sizeof file);
+	ck_assert_msg(pl != NULL, "%s", th_diag_text(&d));
+	vm_run *run;
+	vm_run_opts o = {0};
+	ck_assert_int_ne(vm_run_create(&run, pl, &o, &d), VM_OK);
+	const char *t = th_diag_text(&d);
+	ck_assert_msg(strstr(t, ":4:10: error: forces[0] (plugin failinit) init failed") &&
+			      strstr(t, "refusing on purpose"),
+		      "%s", t);
+	vm_pipeline_free(pl);
+	vm_registry_free(reg);
+	vm_diag_free(&d);
+	unlink(file);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+}
+END_TEST
+
+/* Every plugin of the build: descriptor fields, defaults valid, and for energies
+ * force = -grad E by finite differences; for forces, no net force. */
+START_TEST(conformance)
+{
+	vm_registry *r = vm_registry_new();
+	const char *const *names;
+	int n = vm_registry_list(r, &names);
+	ck_assert_int_ge(n, 7);
+	char **copy = calloc(n, sizeof(char *));
+	for (int i = 0; i < n; i++)
+		copy[i] = strdup(names[i]);
+	int checked_energy = 0;
+	for (int i = 0; i < n; i++) {
+		const vm_plugin *p;
+		char err[2048];
+		ck_assert_msg(vm_registry_get(r, copy[i], &p, NULL, err, sizeof err) == VM_OK, "%s",
+			      err);
+		ck_assert_str_eq(p->name, copy[i]);
+		ck_assert_int_eq(p->abi_major, VM_ABI_MAJOR);
+		ck_assert_uint_ge(p->size, offsetof(vm_plugin, reserved));
+		ck_assert(strlen(p->doc) > 10 && !strchr(p->doc, '\n'));
+		void *cfg = calloc(1, p->config_size + 1);
+		for (int k = 0; k < p->nparams; k++) {
+			const vm_param *q = &p->params[k];
+			ck_assert_msg(q->doc && strlen(q->doc) > 3, "%s.%s: no doc", p->name, q->name);
+			if (!q->def)
+				continue;
+			vm_diag d = {0};
+			vm_node *v = vm_node_parse("<default>", q->def, &d);
+			ck_assert_ptr_nonnull(v);
+			ck_assert_msg(vm_param_parse(q, v, cfg, err, sizeof err) == 0,
+				      "%s.%s: default '%s' invalid: %s", p->name, q->name, q->def, err);
+			vm_node_free(v);
+		}
+		free(cfg);
+		if (p->kind != VM_KIND_ENERGY && p->kind != VM_KIND_FORCE)
+			continue;
+		char yaml[1024];
+		snprintf(yaml, sizeof yaml,
+			 "vmflow: 1\nseed: 5\ntissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.25}\n"
+			 "boundary: {plugin: periodic}\nforces: [{plugin: %s}]\n"
+			 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+			 "stages: [{until: 1}]\n",
+			 p->name);
+		th_run t;
+		th_open(&t, yaml, NULL);
+		int nn = 2 * t.m->nv;
+		th_eval(&t);
+		double *f = malloc(nn * sizeof(double)), sx = 0, sy = 0;
+		memcpy(f, t.m->f, nn * sizeof(double));
+		double scale = th_max_abs(f, nn) + 1e-300;
+		for (int k = 0; k < t.m->nv; k++) {
+			sx += f[2 * k];
+			sy += f[2 * k + 1];
+		}
+		ck_assert_msg(fabs(sx) + fabs(sy) < 1e-12 * t.m->nv * scale, "%s: net force %g %g",
+			      p->name, sx, sy);
+		if (p->kind == VM_KIND_ENERGY) {
+			double h = 1e-6, e = 0;
+			for (int k = 0; k < nn; k++) {
+				double x0 = t.m->x[k];
+				t.m->x[k] = x0 + h;
+				double ep = th_eval(&t);
+				t.m->x[k] = x0 - h;
+				double em = th_eval(&t);
+				t.m->x[k] = x0;
+				double fd = -(ep - em) / (2 * h);
+				if (fabs(fd - f[k]) > e)
+					e = fabs(fd - f[k]);
+			}
+			ck_assert_msg(e <= 1e-6 * scale, "%s: FD error %g of %g", p->name, e, scale);
+			checked_energy++;
+		}
+		free(f);
+		th_close(&t);
+	}
+	ck_assert_int_ge(checked_energy, 1);
+	for (int i = 0; i < n; i++)
+		free(copy[i]);
+	free(copy);
+	vm_registry_free(r);
+}
+END_TEST
+
+int main(void)
+{
+	const char *b = getenv("VMFLOW_BUILD_DIR");
+	snprintf(testplug, sizeof testplug, "%s/tests/plugins", b ? b : ".");
+	Suite *s = suite_create("plugins");
+	TCase *tc = tcase_create("plugins");
+	tcase_add_test(tc, load_errors);
+	tcase_add_test(tc, unknown_name);
+	tcase_add_test(tc, init_failure_names_plugin);
+	tcase_add_test(tc, conformance);
+	suite_add_tcase(s, tc);
+	SRunner *sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	int nf = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return nf ? 1 : 0;
+}
