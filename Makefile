@@ -10,7 +10,7 @@ ifeq ($(CI),true)
 CMAKE_FLAGS += -DVMFLOW_WERROR=ON
 endif
 
-.PHONY: all deps configure build run test install docs clean
+.PHONY: all deps configure build run test install docs clean bench
 
 all: build
 
@@ -39,3 +39,7 @@ docs: build
 
 clean:
 	rm -rf $(BUILD)
+
+# speed and memory figures (not part of the tests)
+bench: build
+	$(BUILD)/vmflow_bench

@@ -1,1 +1,6 @@
-# bench: added with the physics
+# Benchmarks print figures; they are never part of the test suite.
+add_executable(vmflow_bench bench_step.c)
+target_link_libraries(vmflow_bench PRIVATE vmflow)
+target_include_directories(vmflow_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(vmflow_bench PRIVATE VMFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(vmflow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

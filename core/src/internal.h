@@ -143,6 +143,12 @@ typedef struct vm_run_opts {
 	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
 } vm_run_opts;
 
+/* Wall time spent in each phase since the run started (seconds). */
+typedef struct vm_run_timing {
+	double forces, solve, t1, topology, observers;
+	long steps, t1_count, refactorizations;
+} vm_run_timing;
+
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d);
 /* Run every stage to its end; observers finish and the final state is written even
  * when stopped or failing. */
@@ -151,6 +157,7 @@ int vm_run_execute(vm_run *r, vm_diag *d);
 int vm_run_eval(vm_run *r, vm_diag *d);
 vm_mesh *vm_run_mesh(vm_run *r);
 vm_ctx *vm_run_ctx(vm_run *r);
+const vm_run_timing *vm_run_timing_get(vm_run *r);
 /* Take one integrator step (and the T1 pass); for tests. */
 int vm_run_step(vm_run *r, vm_diag *d);
 void vm_run_free(vm_run *r);

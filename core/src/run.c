@@ -32,6 +32,9 @@ struct vm_run {
 	char err[2048];
 	FILE *t1log;
 	double wall0, last_progress;
+	int *chg; /* junctions rewired by this step's T1s */
+	int nchg, capchg;
+	vm_run_timing tm;
 };
 
 double vm_now(void)
@@ -94,6 +97,13 @@ vm_ctx *vm_run_ctx(vm_run *r)
 	return &r->ctx;
 }
 
+const vm_run_timing *vm_run_timing_get(vm_run *r)
+{
+	r->tm.steps = r->ctx.step;
+	r->tm.t1_count = r->ctx.t1_count;
+	return &r->tm;
+}
+
 /* Report a failing plugin call: where it is configured, what it said. */
 static int plugin_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
 {
@@ -110,8 +120,12 @@ static int inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 	in->state = NULL;
 	r->ctx.plugin_name = s->p->name;
 	int rc = s->p->init ? s->p->init(&in->state, s->cfg, &r->ctx) : VM_OK;
-	if (rc)
+	if (rc) {
+		if (in->state && s->p->finalize)
+			s->p->finalize(in->state);
+		in->state = NULL;
 		return plugin_fail(r, d, s, "init", rc);
+	}
 	in->live = 1;
 	in->last = -1;
 	return VM_OK;
@@ -145,6 +159,8 @@ static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 	inst_finish(r, d, in);
 	int rc = inst_init(r, d, in, s);
 	if (!rc && s->p->kind == VM_KIND_DISSIPATION && s->p->topology) {
+		r->ctx.t1_edges = NULL;
+		r->ctx.n_t1_edges = 0;
 		rc = s->p->topology(in->state, &r->ctx);
 		if (rc)
 			return plugin_fail(r, d, s, "topology", rc);
@@ -200,6 +216,7 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 {
 	vm_run *r = data;
 	vm_mesh *m = r->m;
+	double w0 = vm_now();
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
 	for (int i = 0; i < r->nforces; i++) {
@@ -216,7 +233,10 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	}
 	r->ctx.energy = e;
 	r->ctx.plugin_name = r->dissipation.slot->p->name;
+	double w1 = vm_now();
+	r->tm.forces += w1 - w0;
 	int rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, f, v);
+	r->tm.solve += vm_now() - w1;
 	if (rc) {
 		char tmp[2048];
 		snprintf(tmp, sizeof tmp, "dissipation: %s", r->err[0] ? r->err : vm_strerror(rc));
@@ -246,9 +266,21 @@ static void t1_done(void *data, int e, const vm_t1_cells *c)
 {
 	vm_run *r = data;
 	r->ctx.t1_count++;
+	if (r->nchg + 2 > r->capchg) {
+		int cap = r->capchg ? 2 * r->capchg : 64;
+		int *n = realloc(r->chg, cap * sizeof(int));
+		if (n) {
+			r->chg = n;
+			r->capchg = cap;
+		}
+	}
+	if (r->nchg + 2 <= r->capchg) {
+		r->chg[r->nchg++] = c->e1;
+		r->chg[r->nchg++] = c->e2;
+	}
 	if (r->t1log)
-		fprintf(r->t1log, "%.10g,%ld,%d,%d,%d,%d,%d\n", r->ctx.t, r->ctx.step, e, c->c1,
-			c->c2, c->c3, c->c4);
+		fprintf(r->t1log, "%.10g,%ld,%d,%d,%d,%d,%d,%d,%d\n", r->ctx.t, r->ctx.step, e,
+			r->m->edge[2 * e], r->m->edge[2 * e + 1], c->c1, c->c2, c->c3, c->c4);
 }
 
 int vm_run_eval(vm_run *r, vm_diag *d)
@@ -280,14 +312,22 @@ int vm_run_step(vm_run *r, vm_diag *d)
 	r->ctx.t += dt;
 	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
 	if (t1->enabled) {
+		double w0 = vm_now();
+		r->nchg = 0;
 		int n = vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r, t1_done, r);
+		double w1 = vm_now();
+		r->tm.t1 += w1 - w0;
 		if (n < 0) {
 			vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file,
 				    r->ctx.step, vm_strerror(n));
 			return n;
 		}
 		if (n > 0 && r->dissipation.slot->p->topology) {
+			r->ctx.t1_edges = r->nchg == 2 * n ? r->chg : NULL;
+			r->ctx.n_t1_edges = r->nchg;
 			rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx);
+			r->ctx.t1_edges = NULL;
+			r->tm.topology += vm_now() - w1;
 			if (rc)
 				return plugin_fail(r, d, r->dissipation.slot, "topology", rc);
 		}
@@ -299,6 +339,7 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 {
 	if (!r->o.outdir)
 		return VM_OK;
+	double w0 = vm_now();
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
 		if (!force_all && r->ctx.step % s->every)
@@ -311,6 +352,7 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 			return plugin_fail(r, d, s, "sample", rc);
 		r->obs[i].last = r->ctx.step;
 	}
+	r->tm.observers += vm_now() - w0;
 	return VM_OK;
 }
 
@@ -350,7 +392,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	rc = inst_init(r, d, &r->boundary, &st0->boundary);
 	if (rc)
 		goto fail;
-	vm_tissue_opts to = {.periodic_x = 1, .periodic_y = 1};
+	vm_tissue_opts to = {.periodic_x = 1, .periodic_y = 1, .nx = pl->tissue.nx,
+			     .ny = pl->tissue.ny};
 	const char *state = o->state_override ? o->state_override
 			    : pl->tissue.from_state ? pl->tissue.state
 						    : NULL;
@@ -369,8 +412,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		}
 		r->ctx.t = t0;
 	} else {
-		vm_lattice_spec ls = {pl->tissue.nx, pl->tissue.ny, pl->tissue.cell_area,
-				      to.periodic_y};
+		vm_lattice_spec ls = {to.nx, to.ny, pl->tissue.cell_area, to.periodic_y};
 		rc = vm_lattice_hex(&r->m, &ls, err, sizeof err);
 		if (rc) {
 			vm_diag_add(d, "%s: error: tissue: %s", pl->file, err);
@@ -384,6 +426,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		goto fail;
 	}
 	vm_mesh_mark_walls(r->m);
+	r->m->ntypes = 1;
+	for (int c = 0; c < r->m->nc; c++)
+		if (r->m->cell_type[c] + 1 > r->m->ntypes)
+			r->m->ntypes = r->m->cell_type[c] + 1;
 	if (!state)
 		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
 	rc = vm_mesh_validate(r->m, err, sizeof err);
@@ -419,7 +465,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			snprintf(path, sizeof path, "%s/t1.csv", o->outdir);
 			r->t1log = fopen(path, "w");
 			if (r->t1log)
-				fprintf(r->t1log, "time,step,junction,c1,c2,c3,c4\n");
+				fprintf(r->t1log, "time,step,junction,a,b,c1,c2,c3,c4\n");
 		}
 	}
 	rc = enter_stage(r, d, r->stage);
@@ -495,6 +541,7 @@ void vm_run_free(vm_run *r)
 	vm_diag_free(&dd);
 	free(r->forces);
 	free(r->obs);
+	free(r->chg);
 	if (r->t1log)
 		fclose(r->t1log);
 	vm_mesh_free(r->m);

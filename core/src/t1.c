@@ -136,6 +136,8 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 	replace_cell(m, a, cc.c1, cc.c4);
 	replace_cell(m, b, cc.c2, cc.c3);
 	m->topo_version++;
+	cc.e1 = e_aa1;
+	cc.e2 = e_bb2;
 	if (out)
 		*out = cc;
 	return VM_OK;

@@ -57,7 +57,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	if (!s)
 		return VM_ENOMEM;
 	for (int t = 0; t < VM_MAX_TYPES; t++) {
-		int tt = t < nt ? t : 0;
+		int tt = t;
 		s->ka[t] = vm_typed_get(&c->K_A, tt);
 		s->a0[t] = vm_typed_get(&c->A0, tt);
 		s->kp[t] = vm_typed_get(&c->K_P, tt);
@@ -96,9 +96,10 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		for (int k = 0; k < n; k++) {
 			int kn = k + 1 == n ? 0 : k + 1;
 			vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[kn], d + 2 * k);
-			len[k] = sqrt(d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]);
+			double l = sqrt(d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]);
+			len[k] = 1 / l; /* keep the inverse: one division per junction side */
 			a2 += px * d[2 * k + 1] - py * d[2 * k];
-			per += len[k];
+			per += l;
 			px += d[2 * k];
 			py += d[2 * k + 1];
 		}
@@ -110,9 +111,9 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 			double sx = d[2 * kp] + d[2 * k], sy = d[2 * kp + 1] + d[2 * k + 1];
 			/* dA/dr = 1/2 (sy, -sx);  dP/dr = d_{k-1}/l_{k-1} - d_k/l_k */
 			double gx = ga * 0.5 * sy +
-				    gp * (d[2 * kp] / len[kp] - d[2 * k] / len[k]);
+				    gp * (d[2 * kp] * len[kp] - d[2 * k] * len[k]);
 			double gy = -ga * 0.5 * sx +
-				    gp * (d[2 * kp + 1] / len[kp] - d[2 * k + 1] / len[k]);
+				    gp * (d[2 * kp + 1] * len[kp] - d[2 * k + 1] * len[k]);
 			f[2 * cv[k]] -= gx;
 			f[2 * cv[k] + 1] -= gy;
 		}

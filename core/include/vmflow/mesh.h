@@ -44,15 +44,21 @@ typedef struct vm_mesh {
 	uint64_t topo_version;  /* bumped by every topology change */
 } vm_mesh;
 
-/* d = b - a with the minimum-image convention of the box. */
+/* d = b - a with the minimum-image convention of the box. Positions are kept wrapped in
+ * the box (integrator stages may stray a little past it), so |b - a| < 1.5 L and one
+ * conditional shift suffices: no division or rounding call in the hottest loop. */
 static inline void vm_box_delta(const vm_box *bx, const double *a, const double *b,
 				double d[2])
 {
 	double dx = b[0] - a[0], dy = b[1] - a[1];
-	if (bx->periodic_x)
-		dx -= bx->lx * nearbyint(dx / bx->lx);
-	if (bx->periodic_y)
-		dy -= bx->ly * nearbyint(dy / bx->ly);
+	if (bx->periodic_x) {
+		double h = 0.5 * bx->lx;
+		dx = dx > h ? dx - bx->lx : dx < -h ? dx + bx->lx : dx;
+	}
+	if (bx->periodic_y) {
+		double h = 0.5 * bx->ly;
+		dy = dy > h ? dy - bx->ly : dy < -h ? dy + bx->ly : dy;
+	}
 	d[0] = dx;
 	d[1] = dy;
 }

@@ -48,7 +48,8 @@ typedef enum vm_param_type {
 
 #define VM_STRING_MAX 256
 
-/* A per-cell-type number: n = 1 applies to every type. */
+/* A per-cell-type number: n = 1 applies to every type; types past a list's end take its
+ * last entry (plugins reject lists shorter than the tissue's number of types at init). */
 typedef struct vm_typed {
 	int n;
 	double v[VM_MAX_TYPES];
@@ -56,7 +57,7 @@ typedef struct vm_typed {
 
 static inline double vm_typed_get(const vm_typed *t, int type)
 {
-	return t->v[t->n == 1 ? 0 : type];
+	return t->v[type < t->n ? type : t->n - 1];
 }
 
 enum {
@@ -104,6 +105,10 @@ typedef struct vm_ctx {
 	vm_rng *rng;
 	int final;           /* 1 during the last observer call of the run */
 	const char *plugin_name; /* of the plugin being called, for messages */
+	/* During dissipation topology(): the junction ids the last T1 pass rewired (their
+	 * endpoints in mesh->edge are new), or NULL when the whole mesh must be taken anew. */
+	const int *t1_edges;
+	int n_t1_edges;
 	void *core;          /* the core's private run data; plugins ignore it */
 } vm_ctx;
 
@@ -117,6 +122,7 @@ typedef struct vm_rhs {
 typedef struct vm_tissue_opts {
 	int from_state;             /* 1: the tissue comes from a state file (read only) */
 	int periodic_x, periodic_y; /* lattice only: a boundary may turn periodic_y off */
+	int nx, ny;                 /* lattice only: cells per row and rows; a boundary may add rows */
 } vm_tissue_opts;
 
 typedef struct vm_plugin {
@@ -130,7 +136,8 @@ typedef struct vm_plugin {
 	size_t config_size;
 
 	/* All kinds. check: cross-parameter validation before anything runs; write a message
-	 * into err and return nonzero to reject. init/finalize: own state. */
+	 * into err and return nonzero to reject. init/finalize: own state; if init fails after
+	 * setting *state, the core still calls finalize(*state). */
 	int (*check)(const void *cfg, char *err, size_t errlen);
 	int (*init)(void **state, const void *cfg, vm_ctx *ctx);
 	void (*finalize)(void *state);

@@ -8,6 +8,7 @@
  * c3 is a's third cell (gains b), c4 is b's third cell (gains a). */
 typedef struct vm_t1_cells {
 	int c1, c2, c3, c4;
+	int e1, e2; /* set by vm_t1_apply: the junctions rewired (a-a1 -> b-a1, b-b2 -> a-b2) */
 } vm_t1_cells;
 
 typedef int (*vm_t1_veto_fn)(void *data, int e);

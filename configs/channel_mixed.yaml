@@ -1,0 +1,19 @@
+# SPEC 7.4: mixed dissipation, eta = 1 with substrate friction xi. The study scans xi from
+# 1e-5 to ~1: raising xi at fixed eta destroys the ballistic flow. Change xi here or with
+# --set dissipation.xi=0.1; eta = 0 is exactly the substrate model.
+vmflow: 1
+seed: 1
+tissue: {lattice: hexagonal, cells: [48, 14], perturb: 0.1}
+boundary: {plugin: channel, ny_includes_wall_rows: true}
+forces:
+  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
+  - {plugin: active_nematic, zeta: 0.1}
+dissipation: {plugin: mixed, eta: 1, xi: 0.01}
+integrator: {plugin: euler, dt: 0.01}
+t1: {threshold: 0.01, new_length: 0.011}
+stages:
+  - {name: develop, until: 1e5}
+  - {name: measure, until: 2e5}
+observers:
+  - {plugin: log, every: 10000}
+  - {plugin: vtk, every: 100000}

@@ -1,0 +1,128 @@
+/* channel: periodic in x between two straight no-slip walls (SPEC section 5).
+ *
+ * The lattice is built open in y. Its edge vertices (those on a junction that only one
+ * cell has) alternate between two heights along the top and bottom rows: the wall line is
+ * put half way between them, at y = 0 and y = H = 1.5 s Ny (s = hexagon side), which keeps
+ * every wall cell's area at A0 and spaces the wall vertices evenly, half a cell apart, as
+ * in the starting lattice. These vertices are fixed; the other vertices of the wall cells
+ * stay free, so wall cells can elongate and tilt. Cells with a fixed vertex are marked as
+ * wall cells (cell_wall) for observers. T1s on junctions with a fixed vertex are vetoed.
+ *
+ * Ny and the wall rows: with ny_includes_wall_rows = true (default) the Ny rows of
+ * tissue.cells include the two rows of wall cells (Ny - 2 rows are free of walls);
+ * false adds the two wall rows to Ny. The run log states which. */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	int ny_includes_wall_rows;
+} cfg;
+
+static const vm_param params[] = {
+	{"ny_includes_wall_rows", VM_PARAM_BOOL, offsetof(cfg, ny_includes_wall_rows), "true", 0,
+	 0, "the Ny rows of tissue.cells include the top and bottom rows of wall cells", NULL,
+	 0},
+};
+
+typedef struct st {
+	cfg c;
+	int from_state, rows;
+} st;
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->c = *(const cfg *)c;
+	*out = s;
+	return VM_OK;
+}
+
+static void finalize(void *s)
+{
+	free(s);
+}
+
+static int prepare(void *s_, vm_tissue_opts *o)
+{
+	st *s = s_;
+	s->from_state = o->from_state;
+	if (o->from_state)
+		return VM_OK;
+	o->periodic_y = 0;
+	if (!s->c.ny_includes_wall_rows)
+		o->ny += 2;
+	s->rows = o->ny;
+	return VM_OK;
+}
+
+static int setup(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	vm_mesh *m = ctx->mesh;
+	if (!m->box.periodic_x || m->box.periodic_y)
+		return ctx->host->error(ctx, "a channel needs a box periodic in x and open in y");
+	if (s->from_state) {
+		int nfixed = 0;
+		for (int i = 0; i < m->nv; i++)
+			nfixed += m->fixed[i];
+		if (!nfixed)
+			return ctx->host->error(ctx, "the state has no fixed (wall) vertices");
+		return VM_OK;
+	}
+	if (s->rows < 3)
+		return ctx->host->error(ctx, "a channel needs at least 3 rows of cells (2 of them "
+					"wall rows), got %d", s->rows);
+	/* junctions with one cell lie on the tissue's edge */
+	double mid = 0.5 * m->box.ly;
+	int nfix = 0;
+	for (int e = 0; e < m->ne; e++) {
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1], shared = 0;
+		for (int k = 0; k < VM_MAXDEG; k++) {
+			int c = m->vcell[VM_MAXDEG * a + k];
+			if (c >= 0 && vm_cell_find(m, c, b) >= 0)
+				shared++;
+		}
+		if (shared != 1)
+			continue;
+		int ends[2] = {a, b};
+		for (int k = 0; k < 2; k++) {
+			int v = ends[k];
+			if (m->fixed[v])
+				continue;
+			m->x[2 * v + 1] = m->x[2 * v + 1] < mid ? 0 : m->box.ly;
+			m->fixed[v] = 1;
+			nfix++;
+		}
+	}
+	ctx->host->log(ctx, "%d rows of cells, the outer two are wall rows (%d fixed vertices "
+		       "on y = 0 and y = %.6g)", s->rows, nfix, m->box.ly);
+	return VM_OK;
+}
+
+static int veto(void *s, const vm_ctx *ctx, int e)
+{
+	(void)s;
+	const vm_mesh *m = ctx->mesh;
+	return m->fixed[m->edge[2 * e]] || m->fixed[m->edge[2 * e + 1]];
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_BOUNDARY,
+	.name = "channel",
+	.doc = "periodic in x, no-slip walls of fixed vertices at y = 0 and y = H",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.finalize = finalize,
+	.prepare = prepare,
+	.setup = setup,
+	.veto = veto,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,65 @@
+/* stripe: a fully periodic tissue with a horizontal stripe of cells of another type
+ * (SPEC section 5). Cells whose centre lies within width/2 rows of the box's mid-line
+ * (|y_c - Ly/2| < width * 1.5 s / 2, s the side of a hexagon of the mean cell area) get type
+ * stripe_type, the others type 0. With per-type parameters in the force plugins
+ * (e.g. p0: [1, 3.85], zeta: [0, 0.1]) the stripe is soft and active in a solid,
+ * passive bulk. Nothing is fixed and no T1 is vetoed. */
+#include <stdlib.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	long width, stripe_type;
+} cfg;
+
+static const vm_param params[] = {
+	{"width", VM_PARAM_INT, offsetof(cfg, width), "4", 1, 100000,
+	 "rows of cells in the stripe", NULL, 0},
+	{"stripe_type", VM_PARAM_INT, offsetof(cfg, stripe_type), "1", 1, VM_MAX_TYPES - 1,
+	 "cell type of the stripe (the bulk is type 0)", NULL, 0},
+};
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	(void)ctx;
+	*out = (void *)c;
+	return VM_OK;
+}
+
+static int setup(void *s, vm_ctx *ctx)
+{
+	const cfg *c = s;
+	vm_mesh *m = ctx->mesh;
+	if (!m->box.periodic_x || !m->box.periodic_y)
+		return ctx->host->error(ctx, "the stripe tissue needs a fully periodic box");
+	/* hexagon side from the mean cell area; a row is 1.5 sides high */
+	double side = sqrt(2 * (m->box.lx * m->box.ly / m->nc) / (3 * sqrt(3.0)));
+	double half = 0.5 * c->width * 1.5 * side;
+	int n = 0;
+	for (int k = 0; k < m->nc; k++) {
+		vm_cell_geom g;
+		vm_cell_geometry(m, m->x, k, 0, &g);
+		int in = fabs(g.centre[1] - 0.5 * m->box.ly) < half;
+		m->cell_type[k] = in ? (int)c->stripe_type : 0;
+		n += in;
+	}
+	if (!n || n == m->nc)
+		return ctx->host->error(ctx, "the stripe holds %d of %d cells; choose a width "
+					"between 1 and the number of rows - 1", n, m->nc);
+	ctx->host->log(ctx, "%d of %d cells in the stripe (type %ld)", n, m->nc, c->stripe_type);
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_BOUNDARY,
+	.name = "stripe",
+	.doc = "periodic tissue with a horizontal stripe of cells of another type",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.setup = setup,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,118 @@
+/* active_nematic: active nematic cell stress (SPEC section 2), extensile for zeta > 0
+ *
+ *   Q_c = (1/P_c) sum_{junctions j of c} l_j t_j (x) t_j - I/2,     sigma_c = -zeta_c Q_c
+ *   f_i += -r~_i . sigma_c = zeta_c r~_i . Q_c,   r~_i = 1/2 (r_{i+1} - r_{i-1}) x z_hat
+ *
+ * with a x z_hat = (a_y, -a_x): r~_i is the outward area gradient of a CCW cell. The forces
+ * of one cell sum to zero (sum_i r~_i = 0): no self-propulsion. zeta is one number or one
+ * per cell type; cells whose zeta is 0 are skipped entirely. */
+#include <stdlib.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	vm_typed zeta;
+} cfg;
+
+static const vm_param params[] = {
+	{"zeta", VM_PARAM_TYPED, offsetof(cfg, zeta), NULL, -100, 100,
+	 "activity (> 0 extensile, < 0 contractile), one value or one per cell type", NULL, 0},
+};
+
+typedef struct st {
+	double zeta[VM_MAX_TYPES];
+	int any;
+	double *d;
+	int cap;
+} st;
+
+static int init(void **out, const void *c_, vm_ctx *ctx)
+{
+	const cfg *c = c_;
+	int nt = ctx->mesh->ntypes;
+	if (c->zeta.n > 1 && c->zeta.n < nt)
+		return ctx->host->error(ctx, "zeta has %d values but the tissue has %d cell types",
+					c->zeta.n, nt);
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	for (int t = 0; t < VM_MAX_TYPES; t++) {
+		s->zeta[t] = vm_typed_get(&c->zeta, t);
+		s->any |= s->zeta[t] != 0;
+	}
+	*out = s;
+	return VM_OK;
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (s)
+		free(s->d);
+	free(s);
+}
+
+static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
+{
+	(void)energy; /* active forces do no work on a potential: E is unchanged */
+	st *s = s_;
+	if (!s->any)
+		return VM_OK;
+	const vm_mesh *m = ctx->mesh;
+	if (s->cap < m->cstride) {
+		free(s->d);
+		s->cap = m->cstride;
+		s->d = malloc(2 * (size_t)s->cap * sizeof(double));
+		if (!s->d)
+			return VM_ENOMEM;
+	}
+	double *d = s->d;
+	for (int c = 0; c < m->nc; c++) {
+		double z = s->zeta[m->cell_type[c]];
+		if (z == 0)
+			continue;
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c];
+		double per = 0, qxx = 0, qxy = 0, qyy = 0;
+		for (int k = 0; k < n; k++) {
+			int kn = k + 1 == n ? 0 : k + 1;
+			vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[kn], d + 2 * k);
+			double dx = d[2 * k], dy = d[2 * k + 1], l = sqrt(dx * dx + dy * dy);
+			per += l;
+			if (l > 0) {
+				double il = 1 / l;
+				qxx += dx * dx * il;
+				qxy += dx * dy * il;
+				qyy += dy * dy * il;
+			}
+		}
+		double ip = 1 / per;
+		qxx = qxx * ip - 0.5;
+		qxy = qxy * ip;
+		qyy = qyy * ip - 0.5;
+		for (int k = 0; k < n; k++) {
+			int kp = k == 0 ? n - 1 : k - 1;
+			/* r_{k+1} - r_{k-1} = d_{k-1} + d_k;  r~ = 1/2 (ay, -ax) */
+			double ax = d[2 * kp] + d[2 * k], ay = d[2 * kp + 1] + d[2 * k + 1];
+			double rx = 0.5 * ay, ry = -0.5 * ax;
+			f[2 * cv[k]] += z * (rx * qxx + ry * qxy);
+			f[2 * cv[k] + 1] += z * (rx * qxy + ry * qyy);
+		}
+	}
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_FORCE,
+	.name = "active_nematic",
+	.doc = "active nematic cell stress sigma = -zeta Q (extensile for zeta > 0)",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.finalize = finalize,
+	.compute = compute,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,374 @@
+/* The study's physics: active nematic forces, the three dissipation models, T1s in long
+ * active runs, channel walls, stripe types, and the flow that internal dissipation allows. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "helpers.h"
+#include "vmflow/t1.h"
+
+static const char *head =
+	"vmflow: 1\nseed: %d\ntissue: {lattice: hexagonal, cells: [%d, %d], perturb: 0.1}\n"
+	"boundary: {plugin: %s}\n"
+	"forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
+	"  - {plugin: active_nematic, zeta: %g}\n"
+	"dissipation: %s\nintegrator: {plugin: euler, dt: 0.01}\n"
+	"stages: [{until: %g}]\n";
+
+static void open_scene(th_run *t, int seed, int nx, int ny, const char *bnd, double zeta,
+		       const char *diss, double until)
+{
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml, head, seed, nx, ny, bnd, zeta, diss, until);
+	th_open(t, yaml, NULL);
+}
+
+/* (M v)_i = xi v_i + eta sum_j (v_i - v_j) over free vertices, v = 0 on fixed ones */
+static double residual(const vm_mesh *m, double xi, double eta, const double *f,
+		       const double *v)
+{
+	double rmax = 0, fmax = th_max_abs(f, 2 * m->nv);
+	for (int i = 0; i < m->nv; i++) {
+		if (m->fixed[i])
+			continue;
+		for (int k = 0; k < 2; k++) {
+			double mv = xi * v[2 * i + k];
+			for (int s = 0; s < m->vdeg[i]; s++)
+				mv += eta * (v[2 * i + k] - v[2 * m->vnb[3 * i + s] + k]);
+			double r = fabs(mv - f[2 * i + k]);
+			if (r > rmax)
+				rmax = r;
+		}
+	}
+	return rmax / fmax;
+}
+
+START_TEST(rectangle_extensile)
+{
+	/* SPEC section 9: a 2 x 1 rectangle along x, zeta = 0.1: corner (1, 0.5) feels
+	 * (+0.00833, -0.01667); x-extreme vertices pushed outward along x; sum zero */
+	vm_registry *reg = vm_registry_new();
+	const vm_plugin *p;
+	char err[1024];
+	ck_assert_int_eq(vm_registry_get(reg, "active_nematic", &p, NULL, err, sizeof err), VM_OK);
+	vm_mesh *m;
+	ck_assert_int_eq(vm_mesh_alloc(&m, 4, 1, 8), VM_OK);
+	double xy[] = {-1, -0.5, 1, -0.5, 1, 0.5, -1, 0.5};
+	memcpy(m->x, xy, sizeof xy);
+	m->box = (vm_box){10, 10, 0, 0};
+	for (int k = 0; k < 4; k++)
+		vm_cell_verts(m, 0)[k] = k;
+	m->cell_nv[0] = 4;
+	ck_assert_int_eq(vm_mesh_build_adjacency(m, err, sizeof err), VM_OK);
+	vm_ctx ctx = {0};
+	th_run dummy; /* a run supplies the host table */
+	open_scene(&dummy, 1, 6, 6, "periodic", 0.1, "{plugin: substrate}", 1);
+	ctx.host = dummy.ctx->host;
+	ctx.core = dummy.ctx->core;
+	ctx.mesh = m;
+	vm_typed cfg = {1, {0.1}};
+	void *st = NULL;
+	ck_assert_int_eq(p->init(&st, &cfg, &ctx), VM_OK);
+	double f[8] = {0}, e = 0;
+	ck_assert_int_eq(p->compute(st, &ctx, m->x, f, &e), VM_OK);
+	ck_assert_double_eq_tol(f[4], 0.1 / 12, 1e-15);
+	ck_assert_double_eq_tol(f[5], -0.1 / 6, 1e-15);
+	ck_assert_double_gt(f[2], 0); /* (1, -0.5) pushed to +x */
+	ck_assert_double_lt(f[0], 0); /* (-1, -0.5) pushed to -x */
+	double sx = f[0] + f[2] + f[4] + f[6], sy = f[1] + f[3] + f[5] + f[7];
+	ck_assert_double_eq_tol(sx, 0, 1e-16);
+	ck_assert_double_eq_tol(sy, 0, 1e-16);
+	p->finalize(st);
+	th_close(&dummy);
+	vm_mesh_free(m);
+	vm_registry_free(reg);
+}
+END_TEST
+
+START_TEST(active_sums_per_cell)
+{
+	/* every cell's active forces sum to zero: with one active cell, the total is zero */
+	th_run t;
+	open_scene(&t, 4, 8, 8, "periodic", 0, "{plugin: substrate}", 1);
+	th_close(&t);
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 4\ntissue: {lattice: hexagonal, cells: [8, 8], perturb: 0.3}\n"
+		 "boundary: {plugin: periodic}\nforces: [{plugin: active_nematic, zeta: [0, 1]}]\n"
+		 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+		 "stages: [{until: 1}]\n");
+	th_open(&t, yaml, NULL);
+	for (int c = 0; c < t.m->nc; c++) {
+		for (int k = 0; k < t.m->nc; k++)
+			t.m->cell_type[k] = k == c;
+		t.m->ntypes = 2;
+		th_eval(&t);
+		double sx = 0, sy = 0, mx = th_max_abs(t.m->f, 2 * t.m->nv);
+		for (int i = 0; i < t.m->nv; i++) {
+			sx += t.m->f[2 * i];
+			sy += t.m->f[2 * i + 1];
+		}
+		ck_assert_double_gt(mx, 1e-4);
+		ck_assert_msg(fabs(sx) < 1e-15 && fabs(sy) < 1e-15, "cell %d: %g %g", c, sx, sy);
+	}
+	th_close(&t);
+}
+END_TEST
+
+START_TEST(total_force_zero)
+{
+	th_run t;
+	open_scene(&t, 6, 10, 10, "periodic", 0.2, "{plugin: substrate}", 1);
+	th_eval(&t);
+	double sx = 0, sy = 0, mx = th_max_abs(t.m->f, 2 * t.m->nv);
+	for (int i = 0; i < t.m->nv; i++) {
+		sx += t.m->f[2 * i];
+		sy += t.m->f[2 * i + 1];
+	}
+	ck_assert_msg(fabs(sx) + fabs(sy) < 1e-14 * mx * t.m->nv, "%g %g of %g", sx, sy, mx);
+	th_close(&t);
+}
+END_TEST
+
+START_TEST(internal_residual_and_momentum)
+{
+	/* periodic box, xi = 1e-5: residual tiny, mean velocity at round-off of typical v,
+	 * including after T1s have updated the factor */
+	th_run t;
+	open_scene(&t, 2, 12, 12, "periodic", 0.2, "{plugin: internal, eta: 1, xi: 1e-5}", 10);
+	for (int rep = 0; rep < 3; rep++) {
+		th_eval(&t);
+		double r = residual(t.m, 1e-5, 1, t.m->f, t.m->v);
+		ck_assert_msg(r <= 1e-10, "residual %g", r);
+		double mx = 0, my = 0, rms = 0;
+		for (int i = 0; i < t.m->nv; i++) {
+			mx += t.m->v[2 * i] / t.m->nv;
+			my += t.m->v[2 * i + 1] / t.m->nv;
+			rms += (t.m->v[2 * i] * t.m->v[2 * i] + t.m->v[2 * i + 1] * t.m->v[2 * i + 1]) /
+			       t.m->nv;
+		}
+		rms = sqrt(rms);
+		ck_assert_msg(hypot(mx, my) < 1e-8 * rms, "mean v %g vs rms %g", hypot(mx, my), rms);
+		for (int k = 0; k < 3000; k++)
+			ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+	}
+	ck_assert_int_gt(t.ctx->t1_count, 0); /* the factor was updated, not only built */
+	th_close(&t);
+}
+END_TEST
+
+START_TEST(channel_residual_fixed_still)
+{
+	const char *models[] = {"{plugin: internal}", "{plugin: mixed, eta: 1, xi: 0.3}",
+				"{plugin: mixed, eta: 1, xi: 0}",
+				"{plugin: internal, update: refactorize}"};
+	double xis[] = {1e-5, 0.3, 0, 1e-5};
+	for (int k = 0; k < 4; k++) {
+		th_run t;
+		open_scene(&t, 3, 12, 8, "channel", 0.1, models[k], 5);
+		double *x0 = malloc(2 * t.m->nv * sizeof(double));
+		memcpy(x0, t.m->x, 2 * t.m->nv * sizeof(double));
+		int nfixed = 0;
+		for (int i = 0; i < t.m->nv; i++)
+			nfixed += t.m->fixed[i];
+		ck_assert_int_eq(nfixed, 2 * 2 * 12); /* two walls, one vertex per half cell */
+		for (int s = 0; s < 500; s++) {
+			ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+			if (s % 100 == 0) {
+				double r = residual(t.m, xis[k], 1, t.m->f, t.m->v);
+				ck_assert_msg(r <= 1e-10, "%s: residual %g", models[k], r);
+			}
+		}
+		for (int i = 0; i < t.m->nv; i++)
+			if (t.m->fixed[i]) {
+				ck_assert(t.m->x[2 * i] == x0[2 * i]);
+				ck_assert(t.m->x[2 * i + 1] == x0[2 * i + 1]);
+				ck_assert(t.m->x[2 * i + 1] == 0 || t.m->x[2 * i + 1] == t.m->box.ly);
+			}
+		free(x0);
+		th_close(&t);
+	}
+}
+END_TEST
+
+START_TEST(mixed_eta0_is_substrate)
+{
+	th_run a, b;
+	open_scene(&a, 9, 12, 8, "channel", 0.1, "{plugin: substrate, xi: 0.7}", 5);
+	open_scene(&b, 9, 12, 8, "channel", 0.1, "{plugin: mixed, eta: 0, xi: 0.7}", 5);
+	ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
+	for (int i = 0; i < 2 * a.m->nv; i++)
+		ck_assert_double_eq_tol(a.m->x[i], b.m->x[i], 1e-13);
+	ck_assert_int_eq(a.ctx->t1_count, b.ctx->t1_count);
+	th_close(&a);
+	th_close(&b);
+}
+END_TEST
+
+START_TEST(updown_matches_refactorize)
+{
+	/* the updated factor gives the trajectory of factorizing anew at every T1 */
+	th_run a, b;
+	open_scene(&a, 5, 12, 10, "channel", 0.15, "{plugin: internal}", 150);
+	open_scene(&b, 5, 12, 10, "channel", 0.15, "{plugin: internal, update: refactorize}", 150);
+	ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
+	ck_assert_int_gt(a.ctx->t1_count, 10);
+	ck_assert_int_eq(a.ctx->t1_count, b.ctx->t1_count);
+	for (int i = 0; i < 2 * a.m->nv; i++)
+		ck_assert_double_eq_tol(a.m->x[i], b.m->x[i], 1e-9);
+	th_close(&a);
+	th_close(&b);
+}
+END_TEST
+
+START_TEST(xi_zero_periodic_rejected)
+{
+	vm_registry *reg = vm_registry_new();
+	vm_diag d = {0};
+	char yaml[2048], file[256];
+	snprintf(yaml, sizeof yaml, head, 1, 6, 6, "periodic", 0.1,
+		 "{plugin: internal, eta: 1, xi: 0}", 1.0);
+	vm_pipeline *pl = th_load(yaml, reg, &d, file, sizeof file);
+	ck_assert_ptr_nonnull(pl);
+	vm_run *r;
+	vm_run_opts o = {0};
+	ck_assert_int_ne(vm_run_create(&r, pl, &o, &d), VM_OK);
+	ck_assert_ptr_nonnull(strstr(th_diag_text(&d), "xi = 0 with no fixed vertex: M = eta L is "
+						      "singular"));
+	vm_pipeline_free(pl);
+	vm_registry_free(reg);
+	vm_diag_free(&d);
+	unlink(file);
+}
+END_TEST
+
+START_TEST(t1_invariants_long_active_run)
+{
+	/* thousands of T1s in an active channel and box: counts, CCW, sharing all hold, and
+	 * the T1 log shows no T1 on a junction with a wall vertex */
+	const char *bnd[] = {"channel", "periodic"};
+	for (int k = 0; k < 2; k++) {
+		char dir[64], yaml[2048], path[128];
+		th_tmpdir(dir, sizeof dir);
+		snprintf(yaml, sizeof yaml, head, 7, 16, 10, bnd[k], 0.2, "{plugin: substrate}", 40.0);
+		strcat(yaml, "t1: {log: true}\n");
+		th_run t;
+		th_open(&t, yaml, dir);
+		int nv = t.m->nv, ne = t.m->ne, nc = t.m->nc;
+		ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+		ck_assert_int_gt(t.ctx->t1_count, 2000);
+		char err[256];
+		ck_assert_msg(vm_mesh_validate(t.m, err, sizeof err) == VM_OK, "%s: %s", bnd[k], err);
+		ck_assert_int_eq(t.m->nv, nv);
+		ck_assert_int_eq(t.m->ne, ne);
+		ck_assert_int_eq(t.m->nc, nc);
+		unsigned char *fixed = malloc(nv);
+		memcpy(fixed, t.m->fixed, nv);
+		long count = t.ctx->t1_count;
+		vm_run_free(t.run); /* closes t1.csv */
+		t.run = NULL;
+		snprintf(path, sizeof path, "%s/t1.csv", dir);
+		FILE *f = fopen(path, "r");
+		ck_assert_ptr_nonnull(f);
+		char line[256];
+		long rows = 0;
+		ck_assert_ptr_nonnull(fgets(line, sizeof line, f));
+		while (fgets(line, sizeof line, f)) {
+			double tt;
+			long st;
+			int e, a, b;
+			ck_assert_int_eq(sscanf(line, "%lf,%ld,%d,%d,%d", &tt, &st, &e, &a, &b), 5);
+			ck_assert_msg(!fixed[a] && !fixed[b], "T1 on wall junction %d-%d", a, b);
+			rows++;
+		}
+		fclose(f);
+		ck_assert_int_eq(rows, count);
+		free(fixed);
+		th_close(&t);
+		char cmd[160];
+		snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+		ck_assert_int_eq(system(cmd), 0);
+	}
+}
+END_TEST
+
+START_TEST(stripe_types)
+{
+	th_run t;
+	th_open(&t,
+		"vmflow: 1\ntissue: {lattice: hexagonal, cells: [8, 12]}\n"
+		"boundary: {plugin: stripe, width: 4}\n"
+		"forces: [{plugin: area_perimeter, p0: [1, 3.85]}, {plugin: active_nematic, zeta: [0, 0.1]}]\n"
+		"dissipation: {plugin: internal}\nintegrator: {plugin: euler}\nstages: [{until: 1}]\n",
+		NULL);
+	int n1 = 0;
+	for (int c = 0; c < t.m->nc; c++)
+		n1 += t.m->cell_type[c] == 1;
+	ck_assert_int_eq(n1, 4 * 8);
+	ck_assert_int_eq(t.m->ntypes, 2);
+	th_close(&t);
+}
+END_TEST
+
+/* mean x velocity of cells not on a wall, averaged over the last `window` of steps */
+static double net_flow(const char *diss, int seed)
+{
+	th_run t;
+	open_scene(&t, seed, 24, 10, "channel", 0.1, diss, 400);
+	double sum = 0;
+	int n = 0;
+	long steps = 40000;
+	for (long s = 1; s <= steps; s++) {
+		ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+		if (s > steps / 2 && s % 100 == 0) {
+			double vx = 0;
+			int nn = 0;
+			for (int i = 0; i < t.m->nv; i++)
+				if (!t.m->fixed[i]) {
+					vx += t.m->v[2 * i];
+					nn++;
+				}
+			sum += vx / nn;
+			n++;
+		}
+	}
+	th_close(&t);
+	return fabs(sum / n);
+}
+
+START_TEST(internal_flows_substrate_does_not)
+{
+	double fi = net_flow("{plugin: internal}", 1), fs = net_flow("{plugin: substrate}", 1);
+	fprintf(stderr, "net flow |<v_x>| over t in [200, 400]: internal %.4g, substrate %.4g\n",
+		fi, fs);
+	ck_assert_double_gt(fi, 5 * fs);
+	ck_assert_double_gt(fi, 1e-3);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("physics");
+	TCase *tc = tcase_create("physics");
+	tcase_set_timeout(tc, 600);
+	tcase_add_test(tc, rectangle_extensile);
+	tcase_add_test(tc, active_sums_per_cell);
+	tcase_add_test(tc, total_force_zero);
+	tcase_add_test(tc, internal_residual_and_momentum);
+	tcase_add_test(tc, channel_residual_fixed_still);
+	tcase_add_test(tc, mixed_eta0_is_substrate);
+	tcase_add_test(tc, updown_matches_refactorize);
+	tcase_add_test(tc, xi_zero_periodic_rejected);
+	tcase_add_test(tc, t1_invariants_long_active_run);
+	tcase_add_test(tc, stripe_types);
+	tcase_add_test(tc, internal_flows_substrate_does_not);
+	suite_add_tcase(s, tc);
+	SRunner *sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	int nf = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return nf ? 1 : 0;
+}
