@@ -112,13 +112,26 @@ START_TEST(conformance)
 		free(cfg);
 		if (p->kind != VM_KIND_ENERGY && p->kind != VM_KIND_FORCE)
 			continue;
+		/* required numbers get 0.1 (clamped into their range) */
+		char extra[512] = "";
+		for (int k = 0; k < p->nparams; k++) {
+			const vm_param *q = &p->params[k];
+			if (q->def || (q->flags & VM_PARAM_OPTIONAL))
+				continue;
+			ck_assert_msg(q->type == VM_PARAM_DOUBLE || q->type == VM_PARAM_TYPED,
+				      "%s.%s: conformance cannot fill this required parameter", p->name,
+				      q->name);
+			double v = q->min > 0.1 ? q->min : q->max < 0.1 ? q->max : 0.1;
+			snprintf(extra + strlen(extra), sizeof extra - strlen(extra), ", %s: %g",
+				 q->name, v);
+		}
 		char yaml[1024];
 		snprintf(yaml, sizeof yaml,
 			 "vmflow: 1\nseed: 5\ntissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.25}\n"
-			 "boundary: {plugin: periodic}\nforces: [{plugin: %s}]\n"
+			 "boundary: {plugin: periodic}\nforces: [{plugin: %s%s}]\n"
 			 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
 			 "stages: [{until: 1}]\n",
-			 p->name);
+			 p->name, extra);
 		th_run t;
 		th_open(&t, yaml, NULL);
 		int nn = 2 * t.m->nv;
