@@ -35,7 +35,7 @@ install: build
 
 # regenerate the plugin reference from the plugins' own schemas
 docs: build
-	$(BUILD)/vmflow plugins --markdown > docs/plugins-reference.md
+	$(BUILD)/vmflow plugins --markdown > docs/config-reference.md
 
 clean:
 	rm -rf $(BUILD)

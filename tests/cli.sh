@@ -75,8 +75,8 @@ done
 
 # the plugin reference in docs/ is the one the plugins describe
 "$V" plugins --markdown > "$T/ref.md" 2>/dev/null
-if diff -q "$T/ref.md" "$S/docs/plugins-reference.md" >/dev/null; then ok; else
-	bad "docs/plugins-reference.md is stale: run 'make docs'"; fi
+if diff -q "$T/ref.md" "$S/docs/config-reference.md" >/dev/null; then ok; else
+	bad "docs/config-reference.md is stale: run 'make docs'"; fi
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -131,6 +131,8 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 			      vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
+/* Markdown reference of the core's own sections (docs/config-reference.md). */
+void vm_pipeline_describe(FILE *f);
 
 /* ---- the run: mesh, plugins, stages, time loop ---- */
 typedef struct vm_run vm_run;

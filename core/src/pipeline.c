@@ -448,3 +448,59 @@ int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path)
 	vm_node_emit(f, pl->root, 0);
 	return fclose(f) ? VM_EIO : VM_OK;
 }
+
+static void describe_table(FILE *f, const char *title, const char *intro, const vm_param *p,
+			   int n)
+{
+	fprintf(f, "### `%s`\n\n%s\n\n| key | type | default | range | meaning |\n"
+		   "|---|---|---|---|---|\n", title, intro);
+	for (int i = 0; i < n; i++) {
+		const vm_param *q = &p[i];
+		const char *type = q->type == VM_PARAM_DOUBLE   ? "number"
+				   : q->type == VM_PARAM_INT    ? "integer"
+				   : q->type == VM_PARAM_BOOL   ? "boolean"
+				   : q->type == VM_PARAM_STRING ? "string"
+								: "list of numbers";
+		char range[128] = "";
+		if (q->type == VM_PARAM_DOUBLE || q->type == VM_PARAM_INT ||
+		    q->type == VM_PARAM_TYPED)
+			snprintf(range, sizeof range, "%g .. %g", q->min, q->max);
+		else if (q->choices)
+			for (const char *const *c = q->choices; *c; c++)
+				snprintf(range + strlen(range), sizeof range - strlen(range), "%s%s",
+					 c == q->choices ? "" : ", ", *c);
+		fprintf(f, "| `%s` | %s | %s | %s | %s |\n", q->name, type,
+			q->def ? q->def : (q->flags & VM_PARAM_OPTIONAL) ? "(optional)" : "(required)",
+			range, q->doc);
+	}
+	fputc('\n', f);
+}
+
+void vm_pipeline_describe(FILE *f)
+{
+	fputs("## Pipeline sections\n\n"
+	      "A pipeline file is a YAML mapping with these sections. `boundary`, `dissipation` "
+	      "and `integrator` are one plugin each (`{plugin: NAME, ...parameters}`); `forces` "
+	      "and `observers` are lists of them. Every key is checked: unknown keys, wrong "
+	      "types, values out of range and missing required values are errors with "
+	      "file:line:column. `vmflow run --set a.b=VALUE` overrides any value (VALUE is "
+	      "YAML: `--set tissue.cells=[24,10]`, `--set dissipation={plugin: internal}`). The "
+	      "resolved file, every default filled in, is written to "
+	      "`DIR/pipeline.resolved.yaml`.\n\n", f);
+	describe_table(f, "top level", "Besides the sections below:", top_params,
+		       VM_NPARAMS(top_params));
+	describe_table(f, "tissue", "The starting tissue: a lattice or a state file (exactly one).",
+		       tissue_params, VM_NPARAMS(tissue_params));
+	describe_table(f, "stages[]",
+		       "A run is a list of stages, each ending at `until` (absolute time) or after "
+		       "`duration`. `set: {key.path: value, ...}` overrides the base file for that "
+		       "stage only (stages do not inherit each other's overrides); plugins whose "
+		       "resolved parameters change are restarted at the stage boundary, the others "
+		       "keep their state. The boundary and the tissue cannot change.",
+		       stage_params, VM_NPARAMS(stage_params));
+	describe_table(f, "t1", "T1 transitions (SPEC section 4). Junctions with a fixed vertex "
+				"never undergo one; boundary plugins may veto others.",
+		       t1_params, VM_NPARAMS(t1_params));
+	describe_table(f, "observers[]", "Every observer also takes:", obs_common, 1);
+	describe_table(f, "integrator", "Every integrator also takes:", integ_common, 1);
+}

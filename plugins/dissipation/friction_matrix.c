@@ -14,7 +14,9 @@
  * cholmod_updown (update first, then downdate), all of a step's T1s in one batch, and
  * junctions that a step rewires and then restores cost nothing. The ordering goes stale as
  * fill grows: once nnz(L) exceeds `reanalyse_growth` times that of a fresh analysis, the
- * factor is analysed anew. `update: refactorize` analyses and factorizes anew at every
+ * factor is analysed anew. At 1.2 a flowing 48 x 14 channel (3.6 T1s per step, most of
+ * them flip-flops that add fill and never remove it) re-analysed every 11 steps and spent
+ * more time analysing than updating; 1.5 re-analyses every ~60 steps (bench, 2026-12). `update: refactorize` analyses and factorizes anew at every
  * topology change instead (for comparison). eta = 0 never touches CHOLMOD (M diagonal). */
 #include <cholmod.h>
 #include <stdlib.h>
@@ -43,7 +45,7 @@ static const vm_param params[] = {
 #endif
 	{"update", VM_PARAM_STRING, offsetof(cfg, update), "updown", 0, 0,
 	 "after T1s: update the factor (updown) or factorize anew (refactorize)", updates, 0},
-	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.2", 1, 100,
+	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.5", 1, 100,
 	 "analyse anew when nnz(L) has grown by this factor through updates", NULL, 0},
 };
 
