@@ -1,7 +1,7 @@
 # The Check suite, run by ctest. Each test_*.c is one executable and one ctest.
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 add_library(vmflow_testhelpers STATIC helpers.c)
-target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK)
+target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK PkgConfig::CJSON)
 target_include_directories(vmflow_testhelpers PUBLIC ${PROJECT_SOURCE_DIR}/core/src)
 
 file(GLOB VMFLOW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
@@ -17,12 +17,13 @@ foreach(src ${VMFLOW_TESTS})
 endforeach()
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
-foreach(bad nosym newabi badmajor nocompute failinit)
+foreach(bad nosym newabi badmajor nocompute failinit prescribed)
   add_library(test_${bad} MODULE plugins/${bad}.c)
   target_link_libraries(test_${bad} PRIVATE vmflow)
   set_target_properties(test_${bad} PROPERTIES PREFIX "" OUTPUT_NAME ${bad}
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
   add_dependencies(test_plugins test_${bad})
+  add_dependencies(test_observers test_${bad})
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -3,10 +3,52 @@
 
 void vm_box_wrap_point(const vm_box *b, double p[2])
 {
-	if (b->periodic_x)
+	if (b->periodic_x) {
 		p[0] -= b->lx * floor(p[0] / b->lx);
-	if (b->periodic_y)
+		if (p[0] >= b->lx)
+			p[0] = 0;
+	}
+	if (b->periodic_y) {
 		p[1] -= b->ly * floor(p[1] / b->ly);
+		if (p[1] >= b->ly)
+			p[1] = 0;
+	}
+}
+
+void vm_cell_centre_unwrapped(const vm_mesh *m, int c, double out[2])
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c], v0 = cv[0];
+	double sx = 0, sy = 0, px = 0, py = 0;
+	for (int k = 1; k < n; k++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[k - 1], m->x + 2 * cv[k], d);
+		px += d[0];
+		py += d[1];
+		sx += px;
+		sy += py;
+	}
+	out[0] = m->x[2 * v0] + m->image[2 * v0] * m->box.lx + sx / n;
+	out[1] = m->x[2 * v0 + 1] + m->image[2 * v0 + 1] * m->box.ly + sy / n;
+}
+
+void vm_cell_velocity(const vm_mesh *m, int c, double out[2])
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = 0;
+	out[0] = out[1] = 0;
+	for (int k = 0; k < m->cell_nv[c]; k++) {
+		int v = cv[k];
+		if (m->fixed[v])
+			continue;
+		out[0] += m->v[2 * v];
+		out[1] += m->v[2 * v + 1];
+		n++;
+	}
+	if (n) {
+		out[0] /= n;
+		out[1] /= n;
+	}
 }
 
 int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel)

@@ -82,6 +82,14 @@ const char *const *vm_registry_dirs(vm_registry *r);
 int vm_registry_list(vm_registry *r, const char *const **names);
 
 /* ---- pipeline: the validated YAML ---- */
+typedef struct vm_window {
+	int kind;         /* 0 none, 1 a stage, 2 absolute [a, b], 3 relative to a stage */
+	char stage[VM_STRING_MAX];
+	double a, b;      /* kind 3: offsets from the stage start (b NAN = stage end), or
+			     a = -last (from the stage end) */
+	double t0, t1;    /* resolved absolute window */
+} vm_window;
+
 typedef struct vm_slot {
 	const vm_plugin *p;
 	void *cfg;        /* config_size bytes filled from the YAML */
@@ -89,6 +97,8 @@ typedef struct vm_slot {
 	char where[512];  /* file:line:col of the plugin's map */
 	char *canon;      /* flow text of the resolved map, to see what a stage changes */
 	long every;       /* observers: sample every N steps */
+	double interval;  /* observers: ... or every `interval` time units (NAN = use every) */
+	vm_window window; /* observers: when to sample */
 	double dt;        /* integrators: the step */
 } vm_slot;
 

@@ -1,5 +1,6 @@
 /* Hexagonal tissue builder and the seeded start perturbation. */
 #include <stdio.h>
+#include <string.h>
 
 #include "vmflow/error.h"
 #include "vmflow/lattice.h"
@@ -70,6 +71,7 @@ int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errle
 			m->cell_nv[c] = 6;
 		}
 	vm_mesh_wrap(m);
+	memset(m->image, 0, 2 * (size_t)nv * sizeof(int)); /* the lattice is the origin */
 	rc = vm_mesh_build_adjacency(m, err, errlen);
 	if (rc) {
 		vm_mesh_free(m);

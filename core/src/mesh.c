@@ -19,6 +19,7 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->f = calloc(2 * (size_t)nv, sizeof(double));
 	m->v = calloc(2 * (size_t)nv, sizeof(double));
 	m->fixed = calloc((size_t)nv, 1);
+	m->image = calloc(2 * (size_t)nv, sizeof(int));
 	m->cell_nv = calloc((size_t)nc, sizeof(int));
 	m->cell_v = calloc((size_t)nc * cstride, sizeof(int));
 	m->cell_type = calloc((size_t)nc, sizeof(int));
@@ -29,7 +30,7 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->vcell = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
 	m->edge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int) + sizeof(int));
 	m->ntypes = 1;
-	if (!m->x || !m->f || !m->v || !m->fixed || !m->cell_nv || !m->cell_v ||
+	if (!m->x || !m->f || !m->v || !m->fixed || !m->image || !m->cell_nv || !m->cell_v ||
 	    !m->cell_type || !m->cell_wall || !m->vdeg || !m->vnb || !m->vedge ||
 	    !m->vcell || !m->edge) {
 		vm_mesh_free(m);
@@ -47,6 +48,7 @@ void vm_mesh_free(vm_mesh *m)
 	free(m->f);
 	free(m->v);
 	free(m->fixed);
+	free(m->image);
 	free(m->cell_nv);
 	free(m->cell_v);
 	free(m->cell_type);
@@ -70,6 +72,7 @@ int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
 	memcpy(m->f, s->f, 2 * nv * sizeof(double));
 	memcpy(m->v, s->v, 2 * nv * sizeof(double));
 	memcpy(m->fixed, s->fixed, nv);
+	memcpy(m->image, s->image, 2 * nv * sizeof(int));
 	memcpy(m->cell_nv, s->cell_nv, nc * sizeof(int));
 	memcpy(m->cell_v, s->cell_v, nc * s->cstride * sizeof(int));
 	memcpy(m->cell_type, s->cell_type, nc * sizeof(int));
@@ -123,10 +126,29 @@ void vm_mesh_mark_walls(vm_mesh *m)
 	}
 }
 
+void vm_mesh_wrap_vertex(vm_mesh *m, int i)
+{
+	double *p = m->x + 2 * i;
+	if (m->box.periodic_x && (p[0] < 0 || p[0] >= m->box.lx)) {
+		double k = floor(p[0] / m->box.lx);
+		p[0] -= k * m->box.lx;
+		if (p[0] >= m->box.lx) /* -tiny / L rounds to -1 and back to L */
+			p[0] = 0;
+		m->image[2 * i] += (int)k;
+	}
+	if (m->box.periodic_y && (p[1] < 0 || p[1] >= m->box.ly)) {
+		double k = floor(p[1] / m->box.ly);
+		p[1] -= k * m->box.ly;
+		if (p[1] >= m->box.ly)
+			p[1] = 0;
+		m->image[2 * i + 1] += (int)k;
+	}
+}
+
 void vm_mesh_wrap(vm_mesh *m)
 {
 	for (int i = 0; i < m->nv; i++)
-		vm_box_wrap_point(&m->box, m->x + 2 * i);
+		vm_mesh_wrap_vertex(m, i);
 }
 
 /* Slot of b among the neighbours of a, or -1. */

@@ -74,7 +74,102 @@ static const vm_param t1_params[] = {
 static const vm_param obs_common[] = {
 	{"every", VM_PARAM_INT, offsetof(vm_slot, every), "100", 1, 1e15,
 	 "sample every N steps (and at the end)", NULL, 0},
+	{"interval", VM_PARAM_DOUBLE, offsetof(vm_slot, interval), NULL, 1e-12, 1e15,
+	 "sample every this much time instead (a whole number of steps)", NULL,
+	 VM_PARAM_OPTIONAL},
 };
+#define N_OBS_COMMON 2
+
+/* window: STAGE | [t0, t1] | {stage: S, from: a, to: b} | {stage: S, last: L} */
+static int parse_window(vm_diag *d, const vm_node *w, const char *path, vm_window *out)
+{
+	char where[512];
+	vm_node_where(w, where, sizeof where);
+	memset(out, 0, sizeof *out);
+	out->b = NAN;
+	if (w->type == VM_N_SCALAR) {
+		out->kind = 1;
+		snprintf(out->stage, sizeof out->stage, "%s", w->text);
+		return 0;
+	}
+	char *end;
+	if (w->type == VM_N_SEQ && w->nkid == 2 && w->kid[0]->type == VM_N_SCALAR &&
+	    w->kid[1]->type == VM_N_SCALAR) {
+		out->kind = 2;
+		out->a = strtod(w->kid[0]->text, &end);
+		int bad = *end != 0;
+		out->b = strtod(w->kid[1]->text, &end);
+		bad |= *end != 0;
+		if (!bad && out->b > out->a)
+			return 0;
+	} else if (w->type == VM_N_MAP) {
+		const vm_node *st = vm_map_get(w, "stage"), *fr = vm_map_get(w, "from"),
+			      *to = vm_map_get(w, "to"), *la = vm_map_get(w, "last");
+		int bad = !st || st->type != VM_N_SCALAR || (la && (fr || to)) ||
+			  w->nkid != 1 + !!fr + !!to + !!la;
+		if (!bad) {
+			out->kind = 3;
+			snprintf(out->stage, sizeof out->stage, "%s", st->text);
+			if (la && la->type == VM_N_SCALAR) {
+				out->a = -strtod(la->text, &end);
+				bad |= *end || !(out->a < 0);
+			}
+			if (fr && fr->type == VM_N_SCALAR) {
+				out->a = strtod(fr->text, &end);
+				bad |= *end || out->a < 0;
+			}
+			if (to && to->type == VM_N_SCALAR) {
+				out->b = strtod(to->text, &end);
+				bad |= *end || !(out->b > out->a);
+			}
+			if (!bad)
+				return 0;
+		}
+	}
+	vm_diag_add(d, "%s: error: %s.window: expected a stage name, [t_start, t_end], {stage: "
+		    "NAME, from: T, to: T} (times from the stage's start) or {stage: NAME, last: "
+		    "T}", where, path);
+	return 1;
+}
+
+static int resolve_window(vm_diag *d, vm_pipeline *pl, vm_slot *s)
+{
+	vm_window *w = &s->window;
+	w->t0 = -INFINITY;
+	w->t1 = INFINITY;
+	if (w->kind == 0)
+		return 0;
+	if (w->kind == 2) {
+		w->t0 = w->a;
+		w->t1 = w->b;
+		return 0;
+	}
+	double start = 0;
+	for (int k = 0; k < pl->nstages; k++) {
+		if (!strcmp(pl->stages[k].name, w->stage)) {
+			double end = pl->stages[k].until;
+			if (w->kind == 1) {
+				w->t0 = start;
+				w->t1 = end;
+			} else if (w->a < 0) {
+				w->t0 = end + w->a;
+				w->t1 = end;
+			} else {
+				w->t0 = start + w->a;
+				w->t1 = isnan(w->b) ? end : start + w->b;
+			}
+			return 0;
+		}
+		start = pl->stages[k].until;
+	}
+	char names[1024] = "";
+	for (int k = 0; k < pl->nstages; k++)
+		snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", k ? ", " : "",
+			 pl->stages[k].name);
+	vm_diag_add(d, "%s: error: %s.window: no stage named '%s' (stages: %s)", s->where, s->path,
+		    w->stage, names);
+	return 1;
+}
 
 static const vm_param integ_common[] = {
 	{"dt", VM_PARAM_DOUBLE, offsetof(vm_slot, dt), "0.01", 1e-12, 1e6, "time step", NULL, 0},
@@ -153,17 +248,27 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 	const vm_param *common = want == VM_KIND_OBSERVER     ? obs_common
 				 : want == VM_KIND_INTEGRATOR ? integ_common
 							      : NULL;
-	if (common)
-		skip[ns++] = common[0].name;
+	int ncommon = want == VM_KIND_OBSERVER ? N_OBS_COMMON : 1;
+	for (int i = 0; common && i < ncommon; i++)
+		skip[ns++] = common[i].name;
+	if (want == VM_KIND_OBSERVER)
+		skip[ns++] = "window";
 	skip[ns] = NULL;
 	int nerr = vm_schema_fill(d, map, path, p->params, p->nparams, s->cfg, skip);
 	if (common) {
-		const char *skip2[130] = {"plugin", NULL};
-		int n2 = 1;
+		const char *skip2[130] = {"plugin", "window", NULL};
+		int n2 = 2;
 		for (int i = 0; i < p->nparams && n2 < 128; i++)
 			skip2[n2++] = p->params[i].name;
 		skip2[n2] = NULL;
-		nerr += vm_schema_fill(d, map, path, common, 1, s, skip2);
+		nerr += vm_schema_fill(d, map, path, common, ncommon, s, skip2);
+	}
+	if (want == VM_KIND_OBSERVER) {
+		vm_node *w = vm_map_get(map, "window");
+		s->window.t0 = -INFINITY;
+		s->window.t1 = INFINITY;
+		if (w)
+			nerr += parse_window(d, w, path, &s->window);
 	}
 	if (!nerr && p->check && p->check(s->cfg, err, sizeof err)) {
 		vm_diag_add(d, "%s: error: %s (plugin %s): %s", s->where, path, p->name, err);
@@ -432,6 +537,21 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 		vm_node_free(copy);
 	}
 	stage_free(&base);
+	for (int k = 0; k < pl->nstages && d->n == d0; k++) {
+		vm_stage *S = &pl->stages[k];
+		for (int i = 0; i < S->nobservers; i++) {
+			vm_slot *o = &S->observers[i];
+			resolve_window(d, pl, o);
+			if (!isnan(o->interval)) {
+				double n = o->interval / S->integrator.dt;
+				if (fabs(n - nearbyint(n)) > 1e-9 * n || nearbyint(n) < 1)
+					vm_diag_add(d, "%s: error: %s.interval: %g is not a whole number "
+						    "of steps of dt = %g", o->where, o->path,
+						    o->interval, S->integrator.dt);
+				o->every = (long)nearbyint(n);
+			}
+		}
+	}
 	if (d->n > d0) {
 		vm_pipeline_free(pl);
 		return NULL;
@@ -501,6 +621,11 @@ void vm_pipeline_describe(FILE *f)
 	describe_table(f, "t1", "T1 transitions (SPEC section 4). Junctions with a fixed vertex "
 				"never undergo one; boundary plugins may veto others.",
 		       t1_params, VM_NPARAMS(t1_params));
-	describe_table(f, "observers[]", "Every observer also takes:", obs_common, 1);
+	describe_table(f, "observers[]",
+		       "Every observer also takes these, and `window`: when it samples: a stage "
+		       "name, `[t_start, t_end]`, `{stage: NAME, from: T, to: T}` (times from the "
+		       "stage's start) or `{stage: NAME, last: T}`. Without a window an observer "
+		       "samples the whole run, at t = 0 and at the end too.",
+		       obs_common, N_OBS_COMMON);
 	describe_table(f, "integrator", "Every integrator also takes:", integ_common, 1);
 }

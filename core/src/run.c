@@ -32,6 +32,8 @@ struct vm_run {
 	char err[2048];
 	FILE *t1log;
 	double wall0, last_progress;
+	char **skeys, **svals; /* summary.json entries, values already JSON */
+	int nsum;
 	int *chg; /* junctions rewired by this step's T1s */
 	int nchg, capchg;
 	vm_run_timing tm;
@@ -85,7 +87,80 @@ static void *host_alloc(size_t n)
 	return calloc(1, n);
 }
 
-static const vm_host host = {host_error, host_log, host_alloc, free};
+static void summary_put(vm_run *r, const char *key, const char *json)
+{
+	for (int i = 0; i < r->nsum; i++)
+		if (!strcmp(r->skeys[i], key)) {
+			free(r->svals[i]);
+			r->svals[i] = strdup(json);
+			return;
+		}
+	char **k = realloc(r->skeys, (r->nsum + 1) * sizeof(char *));
+	char **v = k ? realloc(r->svals, (r->nsum + 1) * sizeof(char *)) : NULL;
+	if (k)
+		r->skeys = k;
+	if (!v)
+		return;
+	r->svals = v;
+	r->skeys[r->nsum] = strdup(key);
+	r->svals[r->nsum++] = strdup(json);
+}
+
+static void host_summary(vm_ctx *ctx, const char *key, double value)
+{
+	char buf[64];
+	if (isfinite(value))
+		snprintf(buf, sizeof buf, "%.17g", value);
+	else
+		snprintf(buf, sizeof buf, "null");
+	summary_put(ctx->core, key, buf);
+}
+
+static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
+{
+	char buf[1024];
+	size_t k = 0;
+	buf[k++] = '"';
+	for (const char *p = value; *p && k < sizeof buf - 4; p++) {
+		if (*p == '"' || *p == '\\')
+			buf[k++] = '\\';
+		buf[k++] = (unsigned char)*p < 32 ? ' ' : *p;
+	}
+	buf[k++] = '"';
+	buf[k] = 0;
+	summary_put(ctx->core, key, buf);
+}
+
+static const vm_host host = {host_error, host_log,     host_alloc,
+			     free,       host_summary, host_summary_text};
+
+static int write_summary(vm_run *r, const char *status)
+{
+	char path[4200], tmp[4300];
+	snprintf(path, sizeof path, "%s/summary.json", r->o.outdir);
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	double wall = vm_now() - r->wall0;
+	host_summary_text(&r->ctx, "status", status);
+	host_summary_text(&r->ctx, "pipeline", r->pl->file);
+	host_summary(&r->ctx, "seed", (double)r->pl->seed);
+	host_summary(&r->ctx, "time", r->ctx.t);
+	host_summary(&r->ctx, "steps", (double)r->ctx.step);
+	host_summary(&r->ctx, "t1_count", (double)r->ctx.t1_count);
+	host_summary(&r->ctx, "wall_seconds", wall);
+	host_summary(&r->ctx, "steps_per_second", wall > 0 ? r->ctx.step / wall : 0);
+	host_summary(&r->ctx, "cells", r->m->nc);
+	host_summary(&r->ctx, "vertices", r->m->nv);
+	FILE *f = fopen(tmp, "w");
+	if (!f)
+		return VM_EIO;
+	fputs("{\"vmflow_summary\": 1", f);
+	for (int i = 0; i < r->nsum; i++)
+		fprintf(f, ",\n \"%s\": %s", r->skeys[i], r->svals[i]);
+	fputs("}\n", f);
+	if (fclose(f) || rename(tmp, path))
+		return VM_EIO;
+	return VM_OK;
+}
 
 vm_mesh *vm_run_mesh(vm_run *r)
 {
@@ -340,12 +415,18 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 	if (!r->o.outdir)
 		return VM_OK;
 	double w0 = vm_now();
+	double tol = 1e-6 * r->ctx.dt;
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
 		if (!force_all && r->ctx.step % s->every)
 			continue;
 		if (r->obs[i].last == r->ctx.step)
 			continue;
+		if (r->ctx.t < s->window.t0 - tol || r->ctx.t > s->window.t1 + tol)
+			continue;
+		r->ctx.window_t0 = s->window.t0;
+		r->ctx.window_t1 = s->window.t1;
+		r->ctx.interval = s->every * r->ctx.dt;
 		r->ctx.plugin_name = s->p->name;
 		int rc = s->p->sample(r->obs[i].state, &r->ctx);
 		if (rc)
@@ -514,10 +595,18 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
 	observe(r, d, 1);
-	for (int i = 0; i < r->nobs; i++)
+	for (int i = 0; i < r->nobs; i++) {
+		r->ctx.window_t0 = r->obs[i].slot->window.t0;
+		r->ctx.window_t1 = r->obs[i].slot->window.t1;
+		r->ctx.interval = r->obs[i].slot->every * r->ctx.dt;
 		inst_finish(r, d, &r->obs[i]);
+	}
 	r->nobs = 0;
 	if (r->o.outdir) {
+		if (write_summary(r, rc == VM_OK ? "finished"
+				     : rc == VM_EINTERRUPT ? "interrupted"
+							   : "failed"))
+			vm_diag_add(d, "%s: error: cannot write summary.json", r->o.outdir);
 		char path[4200];
 		snprintf(path, sizeof path, "%s/state_final.json", r->o.outdir);
 		if (vm_state_write(path, r->m, r->ctx.t, 1))
@@ -542,6 +631,12 @@ void vm_run_free(vm_run *r)
 	free(r->forces);
 	free(r->obs);
 	free(r->chg);
+	for (int i = 0; i < r->nsum; i++) {
+		free(r->skeys[i]);
+		free(r->svals[i]);
+	}
+	free(r->skeys);
+	free(r->svals);
 	if (r->t1log)
 		fclose(r->t1log);
 	vm_mesh_free(r->m);

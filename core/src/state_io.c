@@ -31,6 +31,9 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 			fprintf(f, "%s%d", k ? ", " : "", cv[k]);
 		fputc(']', f);
 	}
+	fputs("],\n\"image\": [", f);
+	for (int i = 0; i < m->nv; i++)
+		fprintf(f, "%s[%d, %d]", i ? ", " : "", m->image[2 * i], m->image[2 * i + 1]);
 	fputs("],\n\"cell_type\": [", f);
 	for (int c = 0; c < m->nc; c++)
 		fprintf(f, "%s%d", c ? ", " : "", m->cell_type[c]);
@@ -200,6 +203,19 @@ int vm_state_read(const char *path, vm_mesh **out, double *t, char *err, int err
 			if (!cJSON_IsNumber(v) || v->valueint < 0 || v->valueint >= VM_MAX_TYPES)
 				FAIL("cell_type[%d]: expected 0..%d", c, VM_MAX_TYPES - 1);
 			m->cell_type[c] = v->valueint;
+		}
+	}
+	cJSON *img = cJSON_GetObjectItemCaseSensitive(root, "image");
+	if (img) {
+		if (!cJSON_IsArray(img) || cJSON_GetArraySize(img) != nv)
+			FAIL("'image' must be an array of %d [ix, iy] pairs", nv);
+		i = 0;
+		for (cJSON *v = img->child; v; v = v->next, i++) {
+			if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 ||
+			    !cJSON_IsNumber(v->child) || !cJSON_IsNumber(v->child->next))
+				FAIL("image[%d]: expected [ix, iy] integers", i);
+			m->image[2 * i] = v->child->valueint;
+			m->image[2 * i + 1] = v->child->next->valueint;
 		}
 	}
 	char e2[512];

@@ -111,8 +111,8 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 	m->x[2 * a + 1] = my - py;
 	m->x[2 * b] = mx + px;
 	m->x[2 * b + 1] = my + py;
-	vm_box_wrap_point(&m->box, m->x + 2 * a);
-	vm_box_wrap_point(&m->box, m->x + 2 * b);
+	vm_mesh_wrap_vertex(m, a);
+	vm_mesh_wrap_vertex(m, b);
 
 	/* cells */
 	cell_remove(m, cc.c1, a);

@@ -24,6 +24,13 @@ int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel);
 /* Wrap a point into the box. */
 void vm_box_wrap_point(const vm_box *b, double p[2]);
 
+/* Centre of cell c (mean of its vertices) unwrapped with the mesh's image counts: a
+ * continuous trajectory across periodic boundaries (SPEC section 6). */
+void vm_cell_centre_unwrapped(const vm_mesh *m, int c, double out[2]);
+
+/* Cell velocity: mean of m->v over the cell's non-fixed vertices (SPEC section 6). */
+void vm_cell_velocity(const vm_mesh *m, int c, double out[2]);
+
 /* Sum of signed cell areas. */
 double vm_mesh_total_area(const vm_mesh *m, const double *x);
 

@@ -26,6 +26,7 @@ typedef struct vm_mesh {
 	double *f;              /* [2*nv] total force of the last evaluation */
 	double *v;              /* [2*nv] velocity of the last evaluation */
 	unsigned char *fixed;   /* [nv] 1 = the vertex never moves (wall) */
+	int *image;             /* [2*nv] periodic images crossed: unwrapped = x + image * L */
 
 	int cstride;            /* capacity of one cell's vertex list */
 	int *cell_nv;           /* [nc] number of vertices of each cell */
@@ -81,8 +82,10 @@ int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen);
 /* Recompute cell_wall from the fixed flags. */
 void vm_mesh_mark_walls(vm_mesh *m);
 
-/* Wrap every coordinate into [0, L) along periodic directions. */
+/* Wrap every coordinate into [0, L) along periodic directions, counting the images
+ * crossed in m->image (so unwrapped trajectories survive the wrapping). */
 void vm_mesh_wrap(vm_mesh *m);
+void vm_mesh_wrap_vertex(vm_mesh *m, int i);
 
 /* Grow the stride of the cell lists (keeps contents). */
 int vm_mesh_restride(vm_mesh *m, int cstride);

@@ -86,6 +86,10 @@ typedef struct vm_host {
 		__attribute__((format(printf, 2, 3)));
 	void *(*alloc)(size_t n); /* zeroed; NULL on failure */
 	void (*free)(void *p);
+	/* Add a scalar or a string to the run's summary.json (non-finite numbers are written
+	 * as null). Later calls with the same key replace earlier ones. */
+	void (*summary)(struct vm_ctx *ctx, const char *key, double value);
+	void (*summary_text)(struct vm_ctx *ctx, const char *key, const char *value);
 } vm_host;
 
 /* What a plugin sees of the run. */
@@ -109,6 +113,9 @@ typedef struct vm_ctx {
 	 * endpoints in mesh->edge are new), or NULL when the whole mesh must be taken anew. */
 	const int *t1_edges;
 	int n_t1_edges;
+	/* During observer calls: the observer's sampling window [t0, t1] (from its `window`
+	 * key; -inf, +inf without one) and its sampling interval in time units. */
+	double window_t0, window_t1, interval;
 	void *core;          /* the core's private run data; plugins ignore it */
 } vm_ctx;
 

@@ -1,0 +1,196 @@
+/* msd: mean squared displacement of cell centres (SPEC section 6)
+ *
+ *   MSD(tau) = < |r_c(t + tau) - r_c(t)|^2 >  over cells not attached to a wall and start
+ *              times t on the sampling grid of the window, t + tau inside it
+ *
+ * Centres are unwrapped across periodic boundaries (image counts). Fit MSD = a tau^beta by
+ * least squares in log-log on 0 < tau <= fit_fraction * T (T the window length; the SPEC
+ * uses T/2). If MSD never exceeds 1e-6, beta = 0 (arrested). Classification: non-motile if
+ * MSD(T/2) < 1, ballistic if beta > 1.9, else sub-ballistic. Writes msd.csv
+ * (tau, msd, samples, fit) and msd_* keys in summary.json. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	double fit_fraction, motile_threshold, ballistic_beta;
+} cfg;
+
+static const vm_param params[] = {
+	{"fit_fraction", VM_PARAM_DOUBLE, offsetof(cfg, fit_fraction), "0.5", 0.01, 1,
+	 "fit a tau^beta on 0 < tau <= fit_fraction * window length", NULL, 0},
+	{"motile_threshold", VM_PARAM_DOUBLE, offsetof(cfg, motile_threshold), "1", 0, 1e12,
+	 "non-motile if MSD at half the window is below this", NULL, 0},
+	{"ballistic_beta", VM_PARAM_DOUBLE, offsetof(cfg, ballistic_beta), "1.9", 0, 3,
+	 "ballistic if beta exceeds this", NULL, 0},
+};
+
+typedef struct st {
+	cfg c;
+	int nc, ns, cap;
+	double *pos;   /* [ns][nc][2] unwrapped centres */
+	double *times; /* [ns] */
+	unsigned char *use;
+	double t_grid0;
+} st;
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->c = *(const cfg *)c;
+	s->nc = ctx->mesh->nc;
+	s->use = ctx->host->alloc(s->nc);
+	*out = s;
+	if (!s->use)
+		return VM_ENOMEM;
+	for (int k = 0; k < s->nc; k++)
+		s->use[k] = !ctx->mesh->cell_wall[k];
+	return VM_OK;
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (!s)
+		return;
+	free(s->pos);
+	free(s->times);
+	free(s->use);
+	free(s);
+}
+
+static int sample(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	if (s->ns == 0)
+		s->t_grid0 = ctx->t;
+	/* a final sample off the grid (an interrupted run) would break equal spacing */
+	double k = (ctx->t - s->t_grid0) / ctx->interval;
+	if (fabs(k - nearbyint(k)) > 1e-6)
+		return VM_OK;
+	if (s->ns == s->cap) {
+		int cap = s->cap ? 2 * s->cap : 64;
+		double *p = realloc(s->pos, (size_t)cap * s->nc * 2 * sizeof(double));
+		double *t = p ? realloc(s->times, cap * sizeof(double)) : NULL;
+		if (p)
+			s->pos = p;
+		if (!t)
+			return VM_ENOMEM;
+		s->times = t;
+		s->cap = cap;
+	}
+	double *p = s->pos + (size_t)s->ns * s->nc * 2;
+	for (int c = 0; c < s->nc; c++)
+		vm_cell_centre_unwrapped(ctx->mesh, c, p + 2 * c);
+	s->times[s->ns++] = ctx->t;
+	return VM_OK;
+}
+
+static int finish(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	int ns = s->ns, nuse = 0;
+	for (int c = 0; c < s->nc; c++)
+		nuse += s->use[c];
+	ctx->host->summary(ctx, "msd_samples", ns);
+	if (ns < 3 || !nuse) {
+		ctx->host->summary_text(ctx, "classification", "undetermined (fewer than 3 MSD "
+							       "samples)");
+		return VM_OK;
+	}
+	double *msd = calloc(ns, sizeof(double));
+	long *cnt = calloc(ns, sizeof(long));
+	for (int k = 1; k < ns; k++)
+		for (int j = 0; j + k < ns; j++) {
+			const double *a = s->pos + (size_t)j * s->nc * 2;
+			const double *b = s->pos + (size_t)(j + k) * s->nc * 2;
+			double sum = 0;
+			for (int c = 0; c < s->nc; c++)
+				if (s->use[c]) {
+					double dx = b[2 * c] - a[2 * c], dy = b[2 * c + 1] - a[2 * c + 1];
+					sum += dx * dx + dy * dy;
+				}
+			msd[k] += sum;
+			cnt[k] += nuse;
+		}
+	double maxmsd = 0;
+	for (int k = 1; k < ns; k++) {
+		msd[k] /= cnt[k];
+		if (msd[k] > maxmsd)
+			maxmsd = msd[k];
+	}
+	double T = s->times[ns - 1] - s->times[0], dtau = T / (ns - 1);
+	/* least squares of log msd on log tau over 0 < tau <= fit_fraction T */
+	double sx = 0, sy = 0, sxx = 0, sxy = 0;
+	int nf = 0;
+	for (int k = 1; k < ns; k++) {
+		double tau = k * dtau;
+		if (tau > s->c.fit_fraction * T * (1 + 1e-9) || msd[k] <= 0)
+			continue;
+		double lx = log(tau), ly = log(msd[k]);
+		sx += lx;
+		sy += ly;
+		sxx += lx * lx;
+		sxy += lx * ly;
+		nf++;
+	}
+	double beta = NAN, a = NAN;
+	if (maxmsd <= 1e-6) {
+		beta = 0;
+		a = 0;
+	} else if (nf >= 2) {
+		beta = (nf * sxy - sx * sy) / (nf * sxx - sx * sx);
+		a = exp((sy - beta * sx) / nf);
+	}
+	int khalf = (int)nearbyint(0.5 * (ns - 1));
+	double half = msd[khalf];
+	const char *cls = half < s->c.motile_threshold ? "non-motile"
+			  : isnan(beta)                 ? "undetermined"
+			  : beta > s->c.ballistic_beta  ? "ballistic"
+							: "sub-ballistic";
+	char path[4200];
+	snprintf(path, sizeof path, "%s/msd.csv", ctx->outdir);
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		free(msd);
+		free(cnt);
+		return ctx->host->error(ctx, "cannot write %s", path);
+	}
+	fprintf(f, "tau,msd,pairs,fit\n");
+	for (int k = 1; k < ns; k++) {
+		double tau = k * dtau;
+		if (isfinite(beta) && isfinite(a) && a > 0)
+			fprintf(f, "%.10g,%.10g,%ld,%.10g\n", tau, msd[k], cnt[k], a * pow(tau, beta));
+		else
+			fprintf(f, "%.10g,%.10g,%ld,\n", tau, msd[k], cnt[k]);
+	}
+	int bad = fclose(f);
+	ctx->host->summary(ctx, "msd_beta", beta);
+	ctx->host->summary(ctx, "msd_a", a);
+	ctx->host->summary(ctx, "msd_at_half_window", half);
+	ctx->host->summary(ctx, "msd_window", T);
+	ctx->host->summary_text(ctx, "classification", cls);
+	free(msd);
+	free(cnt);
+	return bad ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_OBSERVER,
+	.name = "msd",
+	.doc = "mean squared displacement of non-wall cells, a tau^beta fit, classification",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.finalize = finalize,
+	.sample = sample,
+	.finish = finish,
+};
+
+VM_PLUGIN_EXPORT(desc)
