@@ -40,6 +40,19 @@ set(VMFLOW_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/vmflow/plugins")
 # the build tree mirrors the install tree: lib next to plugins/
 set(VMFLOW_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")
 
+# an interpreter with numpy, matplotlib and PyYAML for the plot tools' tests
+set(VMFLOW_PYTHON "" CACHE STRING "python3 with numpy, matplotlib and yaml")
+if(NOT VMFLOW_PYTHON)
+  foreach(py /usr/bin/python3 python3)
+    execute_process(COMMAND ${py} -c "import numpy, matplotlib, yaml" RESULT_VARIABLE rc
+      OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(VMFLOW_PYTHON ${py} CACHE STRING "python3 with numpy, matplotlib and yaml" FORCE)
+      break()
+    endif()
+  endforeach()
+endif()
+
 add_subdirectory(core)
 add_subdirectory(plugins)
 if(VMFLOW_TESTS)

@@ -17,4 +17,12 @@ stages:
   - {name: measure, until: 2e5}
 observers:
   - {plugin: log, every: 10000}
-  - {plugin: vtk, every: 100000}
+  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  - {plugin: msd, interval: 500, window: measure}
+  - {plugin: mean_velocity, interval: 500, window: measure}
+  - {plugin: angles, interval: 500, window: measure}
+  - {plugin: profiles, interval: 500, window: measure}
+  - {plugin: correlations, interval: 5000, window: measure, r_max: 20}
+  # pictures: a frame every 1000 (vmflow movie DIR), ParaView snapshots every 1e4
+  - {plugin: render, interval: 1000, colour_by: vx}
+  - {plugin: vtk, interval: 10000}

@@ -15,5 +15,7 @@ t1: {threshold: 0.01, new_length: 0.011}
 stages:
   - {name: run, until: 2e4}
 observers:
-  - {plugin: log, every: 10000}
-  - {plugin: vtk, every: 100000}
+  - {plugin: log, every: 1000}
+  # SPEC 7.5: velocity and shape correlations over the second half of the run
+  - {plugin: correlations, interval: 500, window: {stage: run, from: 1e4}, r_max: 20}
+  - {plugin: render, interval: 1000, colour_by: vx}

@@ -17,4 +17,7 @@ stages:
   - {name: measure, until: 2e5}
 observers:
   - {plugin: log, every: 10000}
-  - {plugin: vtk, every: 100000}
+  # velocity and director profiles across the stripe, averaged over [1e5, 2e5]
+  - {plugin: profiles, interval: 500, window: measure}
+  - {plugin: render, interval: 1000, colour_by: vx}
+  - {plugin: vtk, interval: 10000}

@@ -31,3 +31,6 @@ vmflow_core_plugin(mean_velocity observer/mean_velocity.c)
 vmflow_core_plugin(angles observer/angles.c)
 vmflow_core_plugin(profiles observer/profiles.c)
 vmflow_core_plugin(correlations observer/correlations.c)
+# render is the only plugin that links cairo
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+vmflow_core_plugin(render observer/render.c LIBS PkgConfig::CAIRO)

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "../src/internal.h"
@@ -33,6 +34,8 @@ static const char usage[] =
 	"        validate only; prints every error with file:line:column; writes nothing\n"
 	"  eval FILE.yaml --state IN.json --out OUT.json [--set KEY=VALUE]...\n"
 	"        forces and velocities of one state under FILE's plugins, no stepping\n"
+	"  movie DIR [--fps N]\n"
+	"        DIR/movie.mp4 from the render observer's DIR/frames (needs ffmpeg)\n"
 	"  plugins [NAME] [--markdown]\n"
 	"        list the plugins found, or describe one plugin's parameters\n"
 	"\n"
@@ -333,6 +336,59 @@ out:
 	return rc;
 }
 
+/* ffmpeg does the encoding: a well-kept tool, found on PATH, never reimplemented */
+static int cmd_movie(int argc, char **argv)
+{
+	const char *dir = NULL;
+	long fps = 10;
+	for (int i = 2; i < argc; i++) {
+		if (!strcmp(argv[i], "--fps") && i + 1 < argc)
+			fps = strtol(argv[++i], NULL, 10);
+		else if (!dir && argv[i][0] != '-')
+			dir = argv[i];
+		else {
+			fprintf(stderr, "usage: vmflow movie DIR [--fps N]\n");
+			return 2;
+		}
+	}
+	if (!dir || fps < 1 || fps > 240) {
+		fprintf(stderr, "usage: vmflow movie DIR [--fps N] (1 <= N <= 240)\n");
+		return 2;
+	}
+	char first[4200];
+	snprintf(first, sizeof first, "%s/frames/frame_000000.png", dir);
+	if (access(first, R_OK)) {
+		fprintf(stderr, "%s: error: no frames (add {plugin: render, every: N} to the "
+				"pipeline's observers)\n", first);
+		return 1;
+	}
+	if (system("command -v ffmpeg >/dev/null 2>&1")) {
+		fprintf(stderr, "vmflow movie: error: ffmpeg not found; install it (apt-get install "
+				"ffmpeg) or run:\n  ffmpeg -framerate %ld -i '%s/frames/frame_%%06d.png' "
+				"-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -pix_fmt yuv420p '%s/movie.mp4'\n",
+			fps, dir, dir);
+		return 1;
+	}
+	pid_t pid = fork();
+	if (pid == 0) {
+		char in[4200], out[4200], rate[32];
+		snprintf(in, sizeof in, "%s/frames/frame_%%06d.png", dir);
+		snprintf(out, sizeof out, "%s/movie.mp4", dir);
+		snprintf(rate, sizeof rate, "%ld", fps);
+		execlp("ffmpeg", "ffmpeg", "-loglevel", "error", "-y", "-framerate", rate, "-i", in,
+		       "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", out,
+		       (char *)NULL);
+		_exit(127);
+	}
+	int status = 0;
+	if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
+		fprintf(stderr, "vmflow movie: error: ffmpeg failed on %s/frames\n", dir);
+		return 1;
+	}
+	printf("%s/movie.mp4\n", dir);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
@@ -348,6 +404,8 @@ int main(int argc, char **argv)
 		printf("vmflow %s (plugin ABI %d.%d)\n", VMFLOW_VERSION, VM_ABI_MAJOR, VM_ABI_MINOR);
 		return 0;
 	}
+	if (!strcmp(cmd, "movie"))
+		return cmd_movie(argc, argv);
 	args a = {0};
 	if (parse_args(argc - 1, argv + 1, &a))
 		return 2;

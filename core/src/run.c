@@ -416,9 +416,12 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 		return VM_OK;
 	double w0 = vm_now();
 	double tol = 1e-6 * r->ctx.dt;
+	/* the sampling grid is aligned to t = 0, not to the start of the run, so a run
+	 * started from a state samples at the same times as one started from t = 0 */
+	long kabs = (long)llround(r->ctx.t / r->ctx.dt);
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
-		if (!force_all && r->ctx.step % s->every)
+		if (!force_all && kabs % s->every)
 			continue;
 		if (r->obs[i].last == r->ctx.step)
 			continue;

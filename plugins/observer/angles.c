@@ -30,6 +30,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	s->x0 = malloc(2 * (size_t)s->nc * sizeof(double));
 	if (!s->x0)
 		return VM_ENOMEM;
+	if (!ctx->outdir) /* vmflow check: nothing is sampled */
+		return VM_OK;
 	char path[4200];
 	snprintf(path, sizeof path, "%s/angles.csv", ctx->outdir);
 	s->f = fopen(path, "w");
@@ -101,7 +103,7 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary(ctx, "cos_theta_abs", cosabs);
 	ctx->host->summary(ctx, "theta_folded", th);
 	ctx->host->summary(ctx, "arrested", !s->moved);
-	if (fflush(s->f))
+	if (s->f && fflush(s->f))
 		return ctx->host->error(ctx, "cannot write angles.csv");
 	return VM_OK;
 }

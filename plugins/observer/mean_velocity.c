@@ -27,6 +27,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	s->x0 = malloc(2 * (size_t)s->nc * sizeof(double));
 	if (!s->x0)
 		return VM_ENOMEM;
+	if (!ctx->outdir) /* vmflow check: nothing is sampled */
+		return VM_OK;
 	char path[4200];
 	snprintf(path, sizeof path, "%s/mean_velocity.csv", ctx->outdir);
 	s->f = fopen(path, "w");
@@ -96,7 +98,7 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary(ctx, "v_bar", T > 0 ? s->vbar[0] : NAN);
 	ctx->host->summary(ctx, "v_bar_y", T > 0 ? s->vbar[1] : NAN);
 	ctx->host->summary(ctx, "v_bar_window", T);
-	if (fflush(s->f))
+	if (s->f && fflush(s->f))
 		return ctx->host->error(ctx, "cannot write mean_velocity.csv");
 	return VM_OK;
 }

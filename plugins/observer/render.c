@@ -1,0 +1,331 @@
+/* render: PNG pictures of the tissue with cairo, frames/frame_NNNNNN.png
+ *
+ * Cells are filled by colour_by (v_x by default: blue negative, red positive, white 0;
+ * or v_y, speed, type, area, perimeter, Q = |Q|) with a colour bar, red director bars
+ * along each cell's long axis with length director_scale * |Q| (|Q| = sqrt(Qxx^2+Qxy^2),
+ * the director at angle 1/2 atan2(Qxy, Qxx)), wall cells shaded grey with a heavy
+ * outline, and the time in the corner. The colour range is vmin..vmax, or taken from the
+ * first frame (symmetric about 0 for velocities) and then kept, so a movie does not
+ * flicker. Cells crossing a periodic edge are drawn on both sides. Make a movie with
+ * `vmflow movie DIR`. */
+#include <cairo.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "vmflow/plugin.h"
+
+static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area", "perimeter",
+					    "Q", NULL};
+
+typedef struct cfg {
+	char colour_by[VM_STRING_MAX];
+	double vmin, vmax, director_scale;
+	long width;
+	int directors;
+} cfg;
+
+static const vm_param params[] = {
+	{"colour_by", VM_PARAM_STRING, offsetof(cfg, colour_by), "vx", 0, 0,
+	 "what colours the cells", colour_fields, 0},
+	{"vmin", VM_PARAM_DOUBLE, offsetof(cfg, vmin), NULL, -1e12, 1e12,
+	 "bottom of the colour scale (default: from the first frame)", NULL, VM_PARAM_OPTIONAL},
+	{"vmax", VM_PARAM_DOUBLE, offsetof(cfg, vmax), NULL, -1e12, 1e12,
+	 "top of the colour scale (default: from the first frame)", NULL, VM_PARAM_OPTIONAL},
+	{"width", VM_PARAM_INT, offsetof(cfg, width), "1400", 100, 20000, "image width in pixels",
+	 NULL, 0},
+	{"directors", VM_PARAM_BOOL, offsetof(cfg, directors), "true", 0, 0,
+	 "draw the cell directors", NULL, 0},
+	{"director_scale", VM_PARAM_DOUBLE, offsetof(cfg, director_scale), "3", 0, 1e6,
+	 "director length per unit |Q|, in lengths of the model", NULL, 0},
+};
+
+typedef struct st {
+	cfg c;
+	long frame;
+	int have_range;
+	double lo, hi;
+	double *rel;
+	int relcap;
+} st;
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->c = *(const cfg *)c;
+	*out = s;
+	if (!isnan(s->c.vmin) && !isnan(s->c.vmax)) {
+		if (!(s->c.vmax > s->c.vmin))
+			return ctx->host->error(ctx, "vmax (%g) must exceed vmin (%g)", s->c.vmax,
+						s->c.vmin);
+		s->lo = s->c.vmin;
+		s->hi = s->c.vmax;
+		s->have_range = 1;
+	}
+	if (!ctx->outdir)
+		return VM_OK;
+	char path[4200];
+	snprintf(path, sizeof path, "%s/frames", ctx->outdir);
+	if (mkdir(path, 0777) && errno != EEXIST)
+		return ctx->host->error(ctx, "cannot create %s", path);
+	return VM_OK;
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (s)
+		free(s->rel);
+	free(s);
+}
+
+static int diverging(const char *f)
+{
+	return !strcmp(f, "vx") || !strcmp(f, "vy");
+}
+
+static double field(const st *s, const vm_mesh *m, int c, const vm_cell_geom *g)
+{
+	const char *f = s->c.colour_by;
+	double v[2];
+	if (!strcmp(f, "type"))
+		return m->cell_type[c];
+	if (!strcmp(f, "area"))
+		return g->area;
+	if (!strcmp(f, "perimeter"))
+		return g->perim;
+	if (!strcmp(f, "Q"))
+		return hypot(g->q[0], g->q[1]);
+	vm_cell_velocity(m, c, v);
+	return !strcmp(f, "vx") ? v[0] : !strcmp(f, "vy") ? v[1] : hypot(v[0], v[1]);
+}
+
+/* u in [0, 1] -> colour: blue-white-red for velocities, a viridis-like ramp otherwise */
+static void colour(const st *s, double u, double rgb[3])
+{
+	u = u < 0 ? 0 : u > 1 ? 1 : u;
+	if (!strcmp(s->c.colour_by, "type")) {
+		static const double pal[8][3] = {{0.75, 0.75, 0.78}, {0.95, 0.55, 0.2},
+						 {0.3, 0.6, 0.9},    {0.5, 0.8, 0.4},
+						 {0.8, 0.4, 0.7},    {0.9, 0.85, 0.3},
+						 {0.4, 0.8, 0.8},    {0.6, 0.5, 0.4}};
+		int k = (int)nearbyint(u * (s->hi - s->lo) + s->lo);
+		k = k < 0 ? 0 : k > 7 ? 7 : k;
+		memcpy(rgb, pal[k], sizeof pal[k]);
+		return;
+	}
+	if (diverging(s->c.colour_by)) {
+		static const double lo[3] = {0.23, 0.30, 0.75}, mid[3] = {0.97, 0.97, 0.97},
+				    hi[3] = {0.71, 0.02, 0.15};
+		const double *a = u < 0.5 ? lo : mid, *b = u < 0.5 ? mid : hi;
+		double w = u < 0.5 ? 2 * u : 2 * u - 1;
+		for (int k = 0; k < 3; k++)
+			rgb[k] = a[k] + w * (b[k] - a[k]);
+		return;
+	}
+	static const double ramp[5][3] = {{0.27, 0.00, 0.33}, {0.23, 0.32, 0.55},
+					  {0.13, 0.57, 0.55}, {0.37, 0.79, 0.38},
+					  {0.99, 0.91, 0.14}};
+	double x = u * 4;
+	int k = (int)x;
+	if (k > 3)
+		k = 3;
+	double w = x - k;
+	for (int j = 0; j < 3; j++)
+		rgb[j] = ramp[k][j] + w * (ramp[k + 1][j] - ramp[k][j]);
+}
+
+static int sample(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (s->relcap < m->cstride) {
+		free(s->rel);
+		s->relcap = m->cstride;
+		s->rel = malloc(2 * (size_t)s->relcap * sizeof(double));
+		if (!s->rel)
+			return VM_ENOMEM;
+	}
+	vm_cell_geom *g = malloc((size_t)m->nc * sizeof(vm_cell_geom));
+	double *val = malloc((size_t)m->nc * sizeof(double));
+	if (!g || !val) {
+		free(g);
+		free(val);
+		return VM_ENOMEM;
+	}
+	double vlo = INFINITY, vhi = -INFINITY;
+	for (int c = 0; c < m->nc; c++) {
+		vm_cell_geometry(m, m->x, c, 1, &g[c]);
+		val[c] = field(s, m, c, &g[c]);
+		if (val[c] < vlo)
+			vlo = val[c];
+		if (val[c] > vhi)
+			vhi = val[c];
+	}
+	if (!s->have_range) {
+		if (!strcmp(s->c.colour_by, "type")) {
+			s->lo = 0;
+			s->hi = 7;
+		} else if (diverging(s->c.colour_by)) {
+			double a = vhi > -vlo ? vhi : -vlo;
+			s->hi = a > 0 ? a : 1e-3;
+			s->lo = -s->hi;
+		} else {
+			s->lo = isnan(s->c.vmin) ? vlo : s->c.vmin;
+			s->hi = isnan(s->c.vmax) ? vhi : s->c.vmax;
+			if (!(s->hi > s->lo))
+				s->hi = s->lo + 1;
+		}
+		/* the first frame of a flowing run can be calmer than what follows: leave room */
+		if (diverging(s->c.colour_by) && isnan(s->c.vmax)) {
+			s->hi *= 1.5;
+			s->lo *= 1.5;
+		}
+		s->have_range = 1;
+	}
+	double W = (double)s->c.width, sc = (W - 150) / m->box.lx;
+	double top = 46, bottom = 14, H = m->box.ly * sc;
+	int iw = (int)W, ih = (int)(H + top + bottom);
+	cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, iw, ih);
+	cairo_t *cr = cairo_create(surf);
+	cairo_set_source_rgb(cr, 1, 1, 1);
+	cairo_paint(cr);
+	double x0 = 10, y0 = top;
+	cairo_save(cr);
+	cairo_rectangle(cr, x0, y0, m->box.lx * sc, H);
+	cairo_clip(cr);
+	/* model (x, y) -> pixel (x0 + x sc, y0 + H - y sc) */
+	for (int pass = 0; pass < 2; pass++)
+		for (int c = 0; c < m->nc; c++) {
+			int n = vm_cell_unwrap(m, m->x, c, s->rel);
+			double cx = 0, cy = 0, minx = 1e300, maxx = -1e300, miny = 1e300, maxy = -1e300;
+			for (int k = 0; k < n; k++) {
+				cx += s->rel[2 * k] / n;
+				cy += s->rel[2 * k + 1] / n;
+			}
+			double ox = g[c].centre[0] - cx, oy = g[c].centre[1] - cy;
+			for (int k = 0; k < n; k++) {
+				double px = ox + s->rel[2 * k], py = oy + s->rel[2 * k + 1];
+				minx = fmin(minx, px);
+				maxx = fmax(maxx, px);
+				miny = fmin(miny, py);
+				maxy = fmax(maxy, py);
+			}
+			for (int ix = -1; ix <= 1; ix++)
+				for (int iy = -1; iy <= 1; iy++) {
+					double sx = ix * m->box.lx, sy = iy * m->box.ly;
+					if ((ix && !m->box.periodic_x) || (iy && !m->box.periodic_y))
+						continue;
+					if (maxx + sx < 0 || minx + sx > m->box.lx || maxy + sy < 0 ||
+					    miny + sy > m->box.ly)
+						continue;
+					for (int k = 0; k < n; k++) {
+						double px = x0 + (ox + s->rel[2 * k] + sx) * sc;
+						double py = y0 + H - (oy + s->rel[2 * k + 1] + sy) * sc;
+						if (k == 0)
+							cairo_move_to(cr, px, py);
+						else
+							cairo_line_to(cr, px, py);
+					}
+					cairo_close_path(cr);
+					if (pass == 0) {
+						double rgb[3];
+						colour(s, (val[c] - s->lo) / (s->hi - s->lo), rgb);
+						cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+						cairo_fill_preserve(cr);
+						if (m->cell_wall[c]) {
+							cairo_set_source_rgba(cr, 0.2, 0.2, 0.2, 0.35);
+							cairo_fill_preserve(cr);
+						}
+						cairo_set_source_rgb(cr, 0.15, 0.15, 0.15);
+						cairo_set_line_width(cr, m->cell_wall[c] ? 1.6 : 0.6);
+						cairo_stroke(cr);
+					} else {
+						cairo_new_path(cr);
+						if (!s->c.directors)
+							continue;
+						double q = hypot(g[c].q[0], g[c].q[1]);
+						double th = 0.5 * atan2(g[c].q[1], g[c].q[0]);
+						double L = 0.5 * s->c.director_scale * q * sc;
+						double px = x0 + (g[c].centre[0] + sx) * sc;
+						double py = y0 + H - (g[c].centre[1] + sy) * sc;
+						cairo_move_to(cr, px - L * cos(th), py + L * sin(th));
+						cairo_line_to(cr, px + L * cos(th), py - L * sin(th));
+						cairo_set_source_rgb(cr, 0.85, 0.05, 0.05);
+						cairo_set_line_width(cr, 2.0);
+						cairo_stroke(cr);
+					}
+				}
+		}
+	cairo_restore(cr);
+	/* walls */
+	if (!m->box.periodic_y) {
+		cairo_set_source_rgb(cr, 0, 0, 0);
+		cairo_set_line_width(cr, 3);
+		cairo_move_to(cr, x0, y0);
+		cairo_line_to(cr, x0 + m->box.lx * sc, y0);
+		cairo_move_to(cr, x0, y0 + H);
+		cairo_line_to(cr, x0 + m->box.lx * sc, y0 + H);
+		cairo_stroke(cr);
+	}
+	/* time and colour bar */
+	char txt[128];
+	cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+	cairo_set_font_size(cr, 20);
+	cairo_set_source_rgb(cr, 0, 0, 0);
+	snprintf(txt, sizeof txt, "t = %.6g   %s", ctx->t, ctx->stage_name ? ctx->stage_name : "");
+	cairo_move_to(cr, x0, 30);
+	cairo_show_text(cr, txt);
+	double bx = x0 + m->box.lx * sc + 25, bw = 22, by = y0, bh = H;
+	for (int k = 0; k < 100; k++) {
+		double rgb[3];
+		colour(s, (k + 0.5) / 100, rgb);
+		cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+		cairo_rectangle(cr, bx, by + bh * (1 - (k + 1) / 100.0), bw, bh / 100.0 + 0.5);
+		cairo_fill(cr);
+	}
+	cairo_set_source_rgb(cr, 0, 0, 0);
+	cairo_set_line_width(cr, 1);
+	cairo_rectangle(cr, bx, by, bw, bh);
+	cairo_stroke(cr);
+	cairo_set_font_size(cr, 13);
+	for (int k = 0; k < 3; k++) {
+		double v = s->lo + 0.5 * k * (s->hi - s->lo);
+		snprintf(txt, sizeof txt, "%.3g", fabs(v) < 1e-12 * (s->hi - s->lo) ? 0 : v);
+		cairo_move_to(cr, bx + bw + 4, by + bh * (1 - 0.5 * k) + 4);
+		cairo_show_text(cr, txt);
+	}
+	cairo_move_to(cr, bx - 2, y0 - 8);
+	cairo_show_text(cr, s->c.colour_by);
+	cairo_destroy(cr);
+	char path[4200];
+	snprintf(path, sizeof path, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame);
+	cairo_status_t stt = cairo_surface_write_to_png(surf, path);
+	cairo_surface_destroy(surf);
+	free(g);
+	free(val);
+	if (stt != CAIRO_STATUS_SUCCESS)
+		return ctx->host->error(ctx, "cannot write %s: %s", path, cairo_status_to_string(stt));
+	s->frame++;
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_OBSERVER,
+	.name = "render",
+	.doc = "PNG frames of the tissue: cells coloured by v_x (or another field), directors",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.finalize = finalize,
+	.sample = sample,
+};
+
+VM_PLUGIN_EXPORT(desc)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The plot tools on real observer output: a short active channel run with every study
+# observer and render, the figures of one run, a sweep figure across two runs and a movie.
+# usage: plots.sh BUILD_DIR SOURCE_DIR PYTHON
+set -u
+B=$1 S=$2 PY=${3:-}
+if [ -z "$PY" ]; then
+	echo "SKIP: no python3 with numpy, matplotlib and yaml (apt-get install python3-numpy python3-matplotlib python3-yaml)"
+	exit 77
+fi
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+png() { [ "$(head -c 8 "$1" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
+for zeta in 0.05 0.15; do
+	"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$T/z$zeta" -q \
+		--set tissue.cells=[12,6] --set stages.0.until=20 --set stages.1.until=40 \
+		--set forces.1.zeta=$zeta \
+		--set 'observers=[{plugin: msd, interval: 1, window: measure}, {plugin: mean_velocity, interval: 1, window: measure}, {plugin: angles, interval: 1, window: measure}, {plugin: profiles, interval: 1, window: measure}, {plugin: correlations, interval: 5, window: measure, r_max: 5}, {plugin: render, interval: 10}]' \
+		>"$T/run.log" 2>&1 && ok || { bad "run zeta=$zeta"; cat "$T/run.log"; }
+done
+for f in summary.json msd.csv profile_grid.csv profile_rows.csv correlations.csv mean_velocity.csv angles.csv frames/frame_000000.png; do
+	[ -s "$T/z0.05/$f" ] && ok || bad "missing $f"
+done
+png "$T/z0.05/frames/frame_000000.png" && ok || bad "render frame is not a PNG"
+"$PY" "$S/tools/plot_run.py" "$T/z0.05" -o "$T/fig" >"$T/p.log" 2>&1 && ok || { bad "plot_run"; cat "$T/p.log"; }
+for f in msd vx_map row_profile correlations mean_velocity; do
+	png "$T/fig/$f.png" && ok || bad "plot_run did not make $f.png"
+done
+"$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --y msd_beta -o "$T/beta.png" >"$T/s.log" 2>&1 && png "$T/beta.png" && ok || { bad "plot_sweep"; cat "$T/s.log"; }
+"$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --group tissue.cells.1 --phase -o "$T/phase.png" >"$T/s.log" 2>&1 && png "$T/phase.png" && ok || { bad "plot_sweep --phase"; cat "$T/s.log"; }
+if command -v ffmpeg >/dev/null; then
+	"$B/vmflow" movie "$T/z0.05" >/dev/null 2>&1 && [ -s "$T/z0.05/movie.mp4" ] && ok || bad "vmflow movie"
+else
+	"$B/vmflow" movie "$T/z0.05" 2>&1 | grep -q "ffmpeg not found" && ok || bad "vmflow movie without ffmpeg should say so"
+fi
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
