@@ -28,7 +28,10 @@ START_TEST(load_errors)
 	fclose(f);
 	expect_load_error("notso.so", "cannot load plugin");
 	expect_load_error("nosym.so", "no symbol 'vmflow_plugin_entry'");
-	expect_load_error("newabi.so", "plugin built for vmflow ABI 1.1; this vmflow has ABI 1.0");
+	char want[128];
+	snprintf(want, sizeof want, "plugin built for vmflow ABI %d.%d; this vmflow has ABI %d.%d",
+		 VM_ABI_MAJOR, VM_ABI_MINOR + 1, VM_ABI_MAJOR, VM_ABI_MINOR);
+	expect_load_error("newabi.so", want);
 	expect_load_error("badmajor.so", "plugin built for vmflow ABI 2.0");
 	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute function");
 	unlink(notso);

@@ -30,6 +30,8 @@ static const char usage[] =
 	"  run FILE.yaml [-o DIR] [--set KEY=VALUE]... [--state IN.json] [--quiet]\n"
 	"        validate FILE, then run every stage; outputs go to DIR (default: the\n"
 	"        file's 'output' key, else out/<file name>)\n"
+	"  run --resume DIR\n"
+	"        continue an interrupted run from DIR/checkpoint, bit for bit\n"
 	"  check FILE.yaml [--set KEY=VALUE]...\n"
 	"        validate only; prints every error with file:line:column; writes nothing\n"
 	"  eval FILE.yaml --state IN.json --out OUT.json [--set KEY=VALUE]...\n"
@@ -54,7 +56,7 @@ static const char usage[] =
 	"  vmflow run configs/quickstart.yaml -o out/quick --set stages.0.until=50\n";
 
 typedef struct args {
-	const char *file, *out, *state, *evalout, *name;
+	const char *file, *out, *state, *evalout, *name, *resume;
 	const char *sets[256];
 	int nsets, quiet, markdown;
 	long max_steps;
@@ -67,6 +69,7 @@ static int parse_args(int argc, char **argv, args *a)
 		{"state", required_argument, 0, 'S'},  {"out", required_argument, 0, 'O'},
 		{"quiet", no_argument, 0, 'q'},        {"markdown", no_argument, 0, 'm'},
 		{"help", no_argument, 0, 'h'},         {"max-steps", required_argument, 0, 'n'},
+		{"resume", required_argument, 0, 'R'},
 		{0, 0, 0, 0}};
 	int c;
 	optind = 1;
@@ -83,6 +86,7 @@ static int parse_args(int argc, char **argv, args *a)
 		case 'S': a->state = optarg; break;
 		case 'O': a->evalout = optarg; break;
 		case 'q': a->quiet = 1; break;
+		case 'R': a->resume = optarg; break;
 		case 'n': {
 			char *end;
 			a->max_steps = strtol(optarg, &end, 10);
@@ -252,6 +256,17 @@ static void default_outdir(const vm_pipeline *pl, const char *file, char *buf, s
 
 static int cmd_run(args *a, int mode)
 {
+	char resumed[4200];
+	if (a->resume) {
+		if (mode != 'r' || a->file || a->nsets || a->out || a->state) {
+			fprintf(stderr, "vmflow: error: --resume DIR takes no FILE, -o, --set or "
+					"--state: the run continues with DIR/pipeline.resolved.yaml\n");
+			return 2;
+		}
+		snprintf(resumed, sizeof resumed, "%s/pipeline.resolved.yaml", a->resume);
+		a->file = resumed;
+		a->out = a->resume;
+	}
 	if (!a->file) {
 		fprintf(stderr, "vmflow: error: missing FILE.yaml\n%s", usage);
 		return 2;
@@ -295,7 +310,8 @@ static int cmd_run(args *a, int mode)
 			 .stop = &stop_flag,
 			 .progress = mode == 'r' && !a->quiet && isatty(2),
 			 .state_override = a->state,
-			 .max_steps = a->max_steps};
+			 .max_steps = a->max_steps,
+			 .resume = a->resume != NULL};
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);

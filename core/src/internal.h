@@ -124,12 +124,19 @@ typedef struct vm_tissue_spec {
 	double cell_area, perturb;
 } vm_tissue_spec;
 
+typedef struct vm_ckpt_opts {
+	int enabled;
+	long every;     /* steps */
+	double minutes; /* wall clock */
+} vm_ckpt_opts;
+
 typedef struct vm_pipeline {
 	char *file;
 	vm_node *root;    /* resolved tree (defaults filled) */
 	long seed;
 	vm_tissue_spec tissue;
 	char output[4096];
+	vm_ckpt_opts ckpt;
 	vm_stage *stages;
 	int nstages;
 	vm_registry *reg;
@@ -153,6 +160,7 @@ typedef struct vm_run_opts {
 	int progress;                   /* print progress with an ETA to stderr */
 	const char *state_override;     /* start from this state file instead of the tissue */
 	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
+	int resume;                     /* continue from outdir/checkpoint */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */

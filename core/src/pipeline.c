@@ -21,9 +21,18 @@ static const vm_param top_params[] = {
 	 "output directory (default out/<file name>; -o overrides)", NULL, VM_PARAM_OPTIONAL},
 };
 
-static const char *const top_sections[] = {"tissue",     "boundary", "forces", "dissipation",
-					   "integrator", "t1",       "stages", "observers",
-					   NULL};
+static const char *const top_sections[] = {"tissue", "boundary", "forces",    "dissipation",
+					   "integrator", "t1", "stages", "observers",
+					   "checkpoint", NULL};
+
+static const vm_param ckpt_params[] = {
+	{"enabled", VM_PARAM_BOOL, offsetof(vm_ckpt_opts, enabled), "true", 0, 0,
+	 "write DIR/checkpoint so that `vmflow run --resume DIR` can continue", NULL, 0},
+	{"every", VM_PARAM_INT, offsetof(vm_ckpt_opts, every), "1000000", 1, 1e15,
+	 "checkpoint every N steps", NULL, 0},
+	{"minutes", VM_PARAM_DOUBLE, offsetof(vm_ckpt_opts, minutes), "10", 0.001, 1e9,
+	 "... and at least every this many minutes of wall-clock time", NULL, 0},
+};
 
 typedef struct tissue_cfg {
 	char lattice[VM_STRING_MAX], state[VM_STRING_MAX];
@@ -405,6 +414,22 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 	top_cfg top;
 	vm_schema_fill(d, root, "", top_params, VM_NPARAMS(top_params), &top, top_sections);
 	pl->seed = top.seed;
+	vm_node *ck = vm_map_get(root, "checkpoint");
+	if (!ck) {
+		ck = vm_node_new_scalar("", file, 0, 0);
+		ck->type = VM_N_MAP;
+		free(ck->text);
+		ck->text = NULL;
+		vm_map_set(root, "checkpoint", ck);
+	}
+	if (ck->type != VM_N_MAP) {
+		vm_node_where(ck, where, sizeof where);
+		vm_diag_add(d, "%s: error: checkpoint: expected a mapping {every: N, minutes: M}",
+			    where);
+	} else {
+		vm_schema_fill(d, ck, "checkpoint", ckpt_params, VM_NPARAMS(ckpt_params), &pl->ckpt,
+			       NULL);
+	}
 	snprintf(pl->output, sizeof pl->output, "%s", top.output);
 
 	/* tissue */
@@ -621,6 +646,11 @@ void vm_pipeline_describe(FILE *f)
 	describe_table(f, "t1", "T1 transitions (SPEC section 4). Junctions with a fixed vertex "
 				"never undergo one; boundary plugins may veto others.",
 		       t1_params, VM_NPARAMS(t1_params));
+	describe_table(f, "checkpoint",
+		       "The whole run state is written atomically to DIR/checkpoint (and the "
+		       "outputs flushed) on this schedule, on Ctrl-C or SIGTERM and at the end; "
+		       "`vmflow run --resume DIR` continues bit for bit.",
+		       ckpt_params, VM_NPARAMS(ckpt_params));
 	describe_table(f, "observers[]",
 		       "Every observer also takes these, and `window`: when it samples: a stage "
 		       "name, `[t_start, t_end]`, `{stage: NAME, from: T, to: T}` (times from the "

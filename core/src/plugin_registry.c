@@ -143,9 +143,10 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 			 path, p->abi_major, p->abi_minor, VM_ABI_MAJOR, VM_ABI_MINOR);
 		return VM_EABI;
 	}
-	if (p->size < offsetof(vm_plugin, reserved)) {
+	size_t minsize = p->abi_minor >= 1 ? offsetof(vm_plugin, reserved) : offsetof(vm_plugin, save);
+	if (p->size < minsize) {
 		snprintf(err, errlen, "%s: descriptor size %u is smaller than ABI %d.%d needs (%zu)",
-			 path, p->size, VM_ABI_MAJOR, p->abi_minor, offsetof(vm_plugin, reserved));
+			 path, p->size, VM_ABI_MAJOR, p->abi_minor, minsize);
 		return VM_EABI;
 	}
 	if (!p->name || !*p->name || !p->doc || !*p->doc) {

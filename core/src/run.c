@@ -8,36 +8,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "internal.h"
+#include "run_state.h"
 #include "vmflow/lattice.h"
 #include "vmflow/t1.h"
-
-typedef struct inst {
-	const vm_slot *slot;
-	void *state;
-	int live;
-	long last; /* observers: step of the last sample */
-} inst;
-
-struct vm_run {
-	vm_pipeline *pl;
-	vm_mesh *m;
-	vm_ctx ctx;
-	vm_rng rng;
-	vm_run_opts o;
-	int stage;
-	inst boundary, dissipation, integrator;
-	inst *forces, *obs;
-	int nforces, nobs, cap_forces, cap_obs;
-	char err[2048];
-	FILE *t1log;
-	double wall0, last_progress;
-	char **skeys, **svals; /* summary.json entries, values already JSON */
-	int nsum;
-	int *chg; /* junctions rewired by this step's T1s */
-	int nchg, capchg;
-	vm_run_timing tm;
-};
 
 double vm_now(void)
 {
@@ -87,7 +60,7 @@ static void *host_alloc(size_t n)
 	return calloc(1, n);
 }
 
-static void summary_put(vm_run *r, const char *key, const char *json)
+void vm_run_summary_put(vm_run *r, const char *key, const char *json)
 {
 	for (int i = 0; i < r->nsum; i++)
 		if (!strcmp(r->skeys[i], key)) {
@@ -113,7 +86,7 @@ static void host_summary(vm_ctx *ctx, const char *key, double value)
 		snprintf(buf, sizeof buf, "%.17g", value);
 	else
 		snprintf(buf, sizeof buf, "null");
-	summary_put(ctx->core, key, buf);
+	vm_run_summary_put(ctx->core, key, buf);
 }
 
 static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
@@ -128,7 +101,7 @@ static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
 	}
 	buf[k++] = '"';
 	buf[k] = 0;
-	summary_put(ctx->core, key, buf);
+	vm_run_summary_put(ctx->core, key, buf);
 }
 
 static const vm_host host = {host_error, host_log,     host_alloc,
@@ -141,7 +114,6 @@ static int write_summary(vm_run *r, const char *status)
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
 	double wall = vm_now() - r->wall0;
 	host_summary_text(&r->ctx, "status", status);
-	host_summary_text(&r->ctx, "pipeline", r->pl->file);
 	host_summary(&r->ctx, "seed", (double)r->pl->seed);
 	host_summary(&r->ctx, "time", r->ctx.t);
 	host_summary(&r->ctx, "steps", (double)r->ctx.step);
@@ -481,13 +453,19 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	const char *state = o->state_override ? o->state_override
 			    : pl->tissue.from_state ? pl->tissue.state
 						    : NULL;
-	to.from_state = state != NULL;
+	to.from_state = state != NULL || o->resume;
 	const vm_plugin *bp = st0->boundary.p;
 	if (bp->prepare && (rc = bp->prepare(r->boundary.state, &to))) {
 		plugin_fail(r, d, &st0->boundary, "prepare", rc);
 		goto fail;
 	}
-	if (state) {
+	if (o->resume) {
+		char ck[4200];
+		snprintf(ck, sizeof ck, "%s/checkpoint", o->outdir);
+		rc = vm_ckpt_read_state(r, ck, d);
+		if (rc)
+			goto fail;
+	} else if (state) {
 		double t0 = 0;
 		rc = vm_state_read(state, &r->m, &t0, err, sizeof err);
 		if (rc) {
@@ -514,7 +492,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	for (int c = 0; c < r->m->nc; c++)
 		if (r->m->cell_type[c] + 1 > r->m->ntypes)
 			r->m->ntypes = r->m->cell_type[c] + 1;
-	if (!state)
+	if (!state && !o->resume)
 		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
 	rc = vm_mesh_validate(r->m, err, sizeof err);
 	if (rc) {
@@ -522,15 +500,17 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			    err);
 		goto fail;
 	}
-	if (r->ctx.t >= r->ctx.t_end) {
+	if (r->ctx.t >= r->ctx.t_end && !o->resume) {
 		vm_diag_add(d, "%s: error: the state starts at t = %g, after the last stage ends "
 			    "(t = %g)", pl->file, r->ctx.t, r->ctx.t_end);
 		rc = VM_ECONFIG;
 		goto fail;
 	}
-	r->stage = 0;
-	while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
-		r->stage++;
+	if (!o->resume) {
+		r->stage = 0;
+		while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
+			r->stage++;
+	}
 	if (o->outdir) {
 		char path[4200];
 		if (vm_mkdir_p(o->outdir)) {
@@ -540,19 +520,37 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			goto fail;
 		}
 		snprintf(path, sizeof path, "%s/pipeline.resolved.yaml", o->outdir);
-		if (vm_pipeline_write_resolved(pl, path)) {
+		if (!o->resume && vm_pipeline_write_resolved(pl, path)) {
 			vm_diag_add(d, "%s: error: cannot write: %s", path, strerror(errno));
 			rc = VM_EIO;
 			goto fail;
 		}
 		if (pl->stages[0].t1.log) {
 			snprintf(path, sizeof path, "%s/t1.csv", o->outdir);
-			r->t1log = fopen(path, "w");
-			if (r->t1log)
+			r->t1log = fopen(path, o->resume ? "r+" : "w");
+			if (r->t1log && o->resume) {
+				/* cut back to the checkpoint: what follows is redone */
+				fflush(r->t1log);
+				if (ftruncate(fileno(r->t1log), r->t1log_offset))
+					vm_diag_add(d, "%s: warning: cannot truncate", path);
+				fseek(r->t1log, r->t1log_offset, SEEK_SET);
+			} else if (r->t1log) {
 				fprintf(r->t1log, "time,step,junction,a,b,c1,c2,c3,c4\n");
+			}
 		}
 	}
+	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
+	r->ctx.resuming = o->resume;
+	if (!o->resume)
+		host_summary_text(&r->ctx, "pipeline", pl->file);
 	rc = enter_stage(r, d, r->stage);
+	if (o->resume) {
+		r->ctx.stage_t0 = stage_t0;
+		r->ctx.t = t_saved;
+		if (!rc)
+			rc = vm_ckpt_read_plugins(r, d);
+	}
+	r->ctx.resuming = 0;
 	if (rc)
 		goto fail;
 	*out = r;
@@ -562,12 +560,23 @@ fail:
 	return rc ? rc : VM_EINVAL;
 }
 
+static int want_checkpoint(vm_run *r)
+{
+	const vm_ckpt_opts *c = &r->pl->ckpt;
+	if (!r->o.outdir || !c->enabled)
+		return 0;
+	return r->ctx.step % c->every == 0 || vm_now() - r->last_ckpt >= 60 * c->minutes;
+}
+
 int vm_run_execute(vm_run *r, vm_diag *d)
 {
-	int rc = vm_run_eval(r, d);
-	r->wall0 = vm_now();
-	if (!rc)
-		rc = observe(r, d, 1);
+	int rc = VM_OK;
+	r->wall0 = r->last_ckpt = vm_now();
+	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */
+		rc = vm_run_eval(r, d);
+		if (!rc)
+			rc = observe(r, d, 1);
+	}
 	for (int s = r->stage; s < r->pl->nstages && !rc; s++) {
 		if (s != r->stage && (rc = enter_stage(r, d, s)))
 			break;
@@ -580,6 +589,8 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 				break;
 			r->ctx.t = k == nsteps ? until : t0 + k * dt;
 			rc = observe(r, d, 0);
+			if (!rc && want_checkpoint(r))
+				rc = vm_ckpt_write(r, d);
 			progress(r, 0);
 			if (r->o.max_steps > 0 && r->ctx.step >= r->o.max_steps) {
 				vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps), t = %g",
@@ -587,14 +598,23 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 				s = r->pl->nstages;
 				break;
 			}
-			if (r->o.stop && *r->o.stop) {
+			if (!rc && r->o.stop && *r->o.stop) {
 				rc = VM_EINTERRUPT;
-				vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs flushed, "
-					    "final state written", r->pl->file, r->ctx.step, r->ctx.t);
+				if (r->o.outdir && r->pl->ckpt.enabled && !vm_ckpt_write(r, d))
+					vm_diag_add(d, "%s: interrupted at step %ld, t = %g: checkpoint "
+						    "written; continue with: vmflow run --resume %s",
+						    r->pl->file, r->ctx.step, r->ctx.t, r->o.outdir);
+				else
+					vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs "
+						    "flushed, final state written", r->pl->file,
+						    r->ctx.step, r->ctx.t);
 			}
 		}
 	}
 	progress(r, 1);
+	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0)
+		rc = vm_ckpt_write(r, d);
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
 	observe(r, d, 1);
@@ -634,6 +654,7 @@ void vm_run_free(vm_run *r)
 	free(r->forces);
 	free(r->obs);
 	free(r->chg);
+	free(r->ckbuf);
 	for (int i = 0; i < r->nsum; i++) {
 		free(r->skeys[i]);
 		free(r->svals[i]);

@@ -19,19 +19,41 @@ static const vm_param params[] = {
 	 "cell type of the stripe (the bulk is type 0)", NULL, 0},
 };
 
+typedef struct st {
+	cfg c;
+	int from_state;
+} st;
+
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	(void)ctx;
-	*out = (void *)c;
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->c = *(const cfg *)c;
+	*out = s;
 	return VM_OK;
 }
 
-static int setup(void *s, vm_ctx *ctx)
+static void finalize(void *s)
 {
-	const cfg *c = s;
+	free(s);
+}
+
+/* a state (or a checkpoint) carries its cell types: they are not assigned again */
+static int prepare(void *s_, vm_tissue_opts *o)
+{
+	((st *)s_)->from_state = o->from_state;
+	return VM_OK;
+}
+
+static int setup(void *s_, vm_ctx *ctx)
+{
+	const cfg *c = &((st *)s_)->c;
 	vm_mesh *m = ctx->mesh;
 	if (!m->box.periodic_x || !m->box.periodic_y)
 		return ctx->host->error(ctx, "the stripe tissue needs a fully periodic box");
+	if (((st *)s_)->from_state)
+		return VM_OK;
 	/* hexagon side from the mean cell area; a row is 1.5 sides high */
 	double side = sqrt(2 * (m->box.lx * m->box.ly / m->nc) / (3 * sqrt(3.0)));
 	double half = 0.5 * c->width * 1.5 * side;
@@ -59,6 +81,8 @@ static const vm_plugin desc = {
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
 	.init = init,
+	.finalize = finalize,
+	.prepare = prepare,
 	.setup = setup,
 };
 

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct st {
@@ -32,13 +33,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		return VM_ENOMEM;
 	if (!ctx->outdir) /* vmflow check: nothing is sampled */
 		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/angles.csv", ctx->outdir);
-	s->f = fopen(path, "w");
-	if (!s->f)
-		return ctx->host->error(ctx, "cannot write %s", path);
-	fputs("time,cos_theta,theta_folded,cells\n", s->f);
-	return VM_OK;
+	s->f = vm_output_open(ctx, "angles.csv", "time,cos_theta,theta_folded,cells\n");
+	return s->f ? VM_OK : VM_EIO;
 }
 
 static void finalize(void *s_)
@@ -108,6 +104,32 @@ static int finish(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	long off = vm_output_mark(s->f);
+	if (off < 0)
+		return ctx->host->error(ctx, "cannot write angles.csv");
+	return vm_put(f, &off, sizeof off, 1) || vm_put(f, &s->n, sizeof s->n, 1) ||
+	       vm_put(f, &s->moved, sizeof s->moved, 1) ||
+	       vm_put(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	       vm_put(f, &s->scos, sizeof s->scos, 1) || vm_put(f, &s->sth, sizeof s->sth, 1) ||
+	       vm_put(f, &s->cnt, sizeof s->cnt, 1);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	long off;
+	if (vm_get(f, &off, sizeof off, 1) || vm_get(f, &s->n, sizeof s->n, 1) ||
+	    vm_get(f, &s->moved, sizeof s->moved, 1) ||
+	    vm_get(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	    vm_get(f, &s->scos, sizeof s->scos, 1) || vm_get(f, &s->sth, sizeof s->sth, 1) ||
+	    vm_get(f, &s->cnt, sizeof s->cnt, 1))
+		return VM_EIO;
+	return vm_output_cut(s->f, off);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -117,6 +139,8 @@ static const vm_plugin desc = {
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -195,6 +195,24 @@ static int finish(void *s_, vm_ctx *ctx)
 	return fclose(f) ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	size_t n = s->nbin + 1;
+	return vm_put(f, s->sv, sizeof(double), n) || vm_put(f, s->sq, sizeof(double), n) ||
+	       vm_put(f, s->cnt, sizeof(double), n);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	size_t n = s->nbin + 1;
+	return vm_get(f, s->sv, sizeof(double), n) || vm_get(f, s->sq, sizeof(double), n) ||
+	       vm_get(f, s->cnt, sizeof(double), n);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -207,6 +225,8 @@ static const vm_plugin desc = {
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

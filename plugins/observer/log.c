@@ -6,12 +6,25 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
+
+typedef struct cfg {
+	int timing;
+} cfg;
+
+static const vm_param params[] = {
+	{"timing", VM_PARAM_BOOL, offsetof(cfg, timing), "true", 0, 0,
+	 "write steps_per_second and wall_seconds (wall-clock figures differ between runs)",
+	 NULL, 0},
+};
 
 typedef struct st {
 	FILE *f;
 	double wall0, wall_prev;
 	long step_prev;
+	int timing;
+	long offset; /* length of log.csv at the last checkpoint */
 } st;
 
 static double now(void)
@@ -23,20 +36,19 @@ static double now(void)
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	(void)c;
 	st *s = ctx->host->alloc(sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
+	s->timing = ((const cfg *)c)->timing;
 	if (!ctx->outdir)
 		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/log.csv", ctx->outdir);
-	s->f = fopen(path, "w");
+	s->f = vm_output_open(ctx, "log.csv",
+			      s->timing ? "time,step,stage,energy,t1_count,vx_mean,v_rms,"
+					  "steps_per_second,wall_seconds\n"
+					: "time,step,stage,energy,t1_count,vx_mean,v_rms\n");
 	if (!s->f)
-		return ctx->host->error(ctx, "cannot write %s", path);
-	fputs("time,step,stage,energy,t1_count,vx_mean,v_rms,steps_per_second,wall_seconds\n",
-	      s->f);
+		return VM_EIO;
 	s->wall0 = s->wall_prev = now();
 	s->step_prev = ctx->step;
 	return VM_OK;
@@ -60,8 +72,11 @@ static int sample(void *s_, vm_ctx *ctx)
 		vx /= n;
 		v2 = sqrt(v2 / n);
 	}
-	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,%.9g,%.9g,%.6g,%.6g\n", ctx->t, ctx->step,
-		ctx->stage_name, ctx->energy, ctx->t1_count, vx, v2, sps, w - s->wall0);
+	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,%.9g,%.9g", ctx->t, ctx->step, ctx->stage_name,
+		ctx->energy, ctx->t1_count, vx, v2);
+	if (s->timing)
+		fprintf(s->f, ",%.6g,%.6g", sps, w - s->wall0);
+	fputc('\n', s->f);
 	s->wall_prev = w;
 	s->step_prev = ctx->step;
 	return VM_OK;
@@ -73,6 +88,24 @@ static int finish(void *s_, vm_ctx *ctx)
 	if (s->f && fflush(s->f))
 		return ctx->host->error(ctx, "cannot write log.csv (disk full?)");
 	return VM_OK;
+}
+
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	s->offset = s->f ? vm_output_mark(s->f) : 0;
+	if (s->offset < 0)
+		return ctx->host->error(ctx, "cannot write log.csv");
+	return vm_put(f, &s->offset, sizeof s->offset, 1) ||
+	       vm_put(f, &s->step_prev, sizeof s->step_prev, 1);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	if (vm_get(f, &s->offset, sizeof s->offset, 1) || vm_get(f, &s->step_prev, sizeof s->step_prev, 1))
+		return VM_EIO;
+	return s->f ? vm_output_cut(s->f, s->offset) : VM_OK;
 }
 
 static void finalize(void *s_)
@@ -88,7 +121,12 @@ static const vm_plugin desc = {
 	.kind = VM_KIND_OBSERVER,
 	.name = "log",
 	.doc = "log.csv: time, step, energy, T1 count, steps per second",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
 	.init = init,
+	.save = save,
+	.load = load,
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,

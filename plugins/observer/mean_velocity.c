@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct st {
@@ -29,13 +30,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		return VM_ENOMEM;
 	if (!ctx->outdir) /* vmflow check: nothing is sampled */
 		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/mean_velocity.csv", ctx->outdir);
-	s->f = fopen(path, "w");
-	if (!s->f)
-		return ctx->host->error(ctx, "cannot write %s", path);
-	fputs("time,vx_cells,vy_cells,v_bar\n", s->f);
-	return VM_OK;
+	s->f = vm_output_open(ctx, "mean_velocity.csv", "time,vx_cells,vy_cells,v_bar\n");
+	return s->f ? VM_OK : VM_EIO;
 }
 
 static void finalize(void *s_)
@@ -103,6 +99,30 @@ static int finish(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	long off = vm_output_mark(s->f);
+	if (off < 0)
+		return ctx->host->error(ctx, "cannot write mean_velocity.csv");
+	return vm_put(f, &off, sizeof off, 1) || vm_put(f, &s->n, sizeof s->n, 1) ||
+	       vm_put(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	       vm_put(f, &s->t0, sizeof s->t0, 1) || vm_put(f, &s->t_last, sizeof s->t_last, 1) ||
+	       vm_put(f, s->vbar, sizeof s->vbar, 1);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	long off;
+	if (vm_get(f, &off, sizeof off, 1) || vm_get(f, &s->n, sizeof s->n, 1) ||
+	    vm_get(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	    vm_get(f, &s->t0, sizeof s->t0, 1) || vm_get(f, &s->t_last, sizeof s->t_last, 1) ||
+	    vm_get(f, s->vbar, sizeof s->vbar, 1))
+		return VM_EIO;
+	return vm_output_cut(s->f, off);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -112,6 +132,8 @@ static const vm_plugin desc = {
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -179,6 +179,35 @@ static int finish(void *s_, vm_ctx *ctx)
 	return bad ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_put(f, &s->ns, sizeof s->ns, 1) || vm_put(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
+	       vm_put(f, s->use, 1, s->nc) || vm_put(f, s->times, sizeof(double), s->ns) ||
+	       vm_put(f, s->pos, sizeof(double), (size_t)s->ns * s->nc * 2);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	int ns;
+	if (vm_get(f, &ns, sizeof ns, 1) || ns < 0 || vm_get(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
+	    vm_get(f, s->use, 1, s->nc))
+		return VM_EIO;
+	free(s->pos);
+	free(s->times);
+	s->cap = ns > 0 ? ns : 1;
+	s->pos = malloc((size_t)s->cap * s->nc * 2 * sizeof(double));
+	s->times = malloc(s->cap * sizeof(double));
+	if (!s->pos || !s->times)
+		return VM_ENOMEM;
+	s->ns = ns;
+	return vm_get(f, s->times, sizeof(double), ns) ||
+	       vm_get(f, s->pos, sizeof(double), (size_t)ns * s->nc * 2);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -191,6 +220,8 @@ static const vm_plugin desc = {
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

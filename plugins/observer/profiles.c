@@ -128,6 +128,22 @@ static int finish(void *s_, vm_ctx *ctx)
 	return bad ? ctx->host->error(ctx, "cannot write the profiles") : VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_put(f, s->grid, sizeof(double), (size_t)s->nx * s->ny * NF) ||
+	       vm_put(f, s->rows, sizeof(double), (size_t)s->ny * NF);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_get(f, s->grid, sizeof(double), (size_t)s->nx * s->ny * NF) ||
+	       vm_get(f, s->rows, sizeof(double), (size_t)s->ny * NF);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -140,6 +156,8 @@ static const vm_plugin desc = {
 	.finalize = finalize,
 	.sample = sample,
 	.finish = finish,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

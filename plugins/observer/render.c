@@ -315,6 +315,24 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_put(f, &s->frame, sizeof s->frame, 1) ||
+	       vm_put(f, &s->have_range, sizeof s->have_range, 1) ||
+	       vm_put(f, &s->lo, sizeof s->lo, 1) || vm_put(f, &s->hi, sizeof s->hi, 1);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_get(f, &s->frame, sizeof s->frame, 1) ||
+	       vm_get(f, &s->have_range, sizeof s->have_range, 1) ||
+	       vm_get(f, &s->lo, sizeof s->lo, 1) || vm_get(f, &s->hi, sizeof s->hi, 1);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -326,6 +344,8 @@ static const vm_plugin desc = {
 	.init = init,
 	.finalize = finalize,
 	.sample = sample,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

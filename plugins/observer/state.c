@@ -23,6 +23,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 static int sample(void *s, vm_ctx *ctx)
 {
 	(void)s;
+	if (ctx->final) /* the end of a run (or its interruption) is state_final.json */
+		return VM_OK;
 	char path[4200];
 	snprintf(path, sizeof path, "%s/states/state_%09ld.json", ctx->outdir, ctx->step);
 	if (vm_state_write(path, ctx->mesh, ctx->t, 1))

@@ -193,6 +193,30 @@ static int sample(void *s_, vm_ctx *ctx)
 	return write_pvd(s, ctx);
 }
 
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	return vm_put(f, &s->nframes, sizeof s->nframes, 1) ||
+	       vm_put(f, s->times, sizeof(double), s->nframes);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	(void)ctx;
+	st *s = s_;
+	long n;
+	if (vm_get(f, &n, sizeof n, 1) || n < 0)
+		return VM_EIO;
+	free(s->times);
+	s->cap = n > 64 ? n : 64;
+	s->times = malloc(s->cap * sizeof(double));
+	if (!s->times)
+		return VM_ENOMEM;
+	s->nframes = n;
+	return vm_get(f, s->times, sizeof(double), n);
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
@@ -201,6 +225,8 @@ static const vm_plugin desc = {
 	.init = init,
 	.finalize = finalize,
 	.sample = sample,
+	.save = save,
+	.load = load,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -16,6 +16,7 @@
 #define VMFLOW_PLUGIN_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #include "vmflow/error.h"
@@ -24,7 +25,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 1
-#define VM_ABI_MINOR 0
+#define VM_ABI_MINOR 1
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -116,6 +117,9 @@ typedef struct vm_ctx {
 	/* During observer calls: the observer's sampling window [t0, t1] (from its `window`
 	 * key; -inf, +inf without one) and its sampling interval in time units. */
 	double window_t0, window_t1, interval;
+	/* 1 while a run resumed from a checkpoint is setting up: observers must open their
+	 * files without truncating them (load cuts them back to the checkpoint) */
+	int resuming;
 	void *core;          /* the core's private run data; plugins ignore it */
 } vm_ctx;
 
@@ -170,7 +174,15 @@ typedef struct vm_plugin {
 	 * leaving the force and velocity of the step in mesh->f and mesh->v. */
 	int (*step)(void *state, vm_ctx *ctx, const vm_rhs *rhs, double *dt);
 
-	void *reserved[8]; /* room to grow without breaking older plugins */
+	/* ABI 1.1, any kind: write / read the plugin's state for a checkpoint (plain bytes
+	 * into f). A resumed run calls init (with ctx->resuming = 1), then load; the result
+	 * must continue bit for bit as if never interrupted. Stream observers flush their
+	 * files in save and remember the offset, so load can cut them back to it. NULL: the
+	 * plugin has no state that outlives a call. */
+	int (*save)(void *state, vm_ctx *ctx, FILE *f);
+	int (*load)(void *state, vm_ctx *ctx, FILE *f);
+
+	void *reserved[6]; /* room to grow without breaking older plugins */
 } vm_plugin;
 
 #define VM_PLUGIN_INIT                                                         \
@@ -185,5 +197,15 @@ typedef struct vm_plugin {
 typedef const vm_plugin *(*vm_plugin_entry_fn)(void);
 
 #define VM_NPARAMS(tab) ((int)(sizeof(tab) / sizeof((tab)[0])))
+
+/* Checkpoint helpers: write / read n objects, VM_OK or VM_EIO. */
+static inline int vm_put(FILE *f, const void *p, size_t size, size_t n)
+{
+	return n == 0 || fwrite(p, size, n, f) == n ? VM_OK : VM_EIO;
+}
+static inline int vm_get(FILE *f, void *p, size_t size, size_t n)
+{
+	return n == 0 || fread(p, size, n, f) == n ? VM_OK : VM_EIO;
+}
 
 #endif

@@ -1,0 +1,49 @@
+/* The run state: everything a checkpoint holds lives in struct vm_run (run.c drives it,
+ * checkpoint.c writes and reads it). Private to the core. */
+#ifndef VMFLOW_RUN_STATE_H
+#define VMFLOW_RUN_STATE_H
+
+#include "internal.h"
+
+typedef struct inst {
+	const vm_slot *slot;
+	void *state;
+	int live;
+	long last; /* observers: step of the last sample */
+} inst;
+
+struct vm_run {
+	vm_pipeline *pl;
+	vm_mesh *m;
+	vm_ctx ctx;
+	vm_rng rng;
+	vm_run_opts o;
+	int stage;
+	inst boundary, dissipation, integrator;
+	inst *forces, *obs;
+	int nforces, nobs, cap_forces, cap_obs;
+	char err[2048];
+	FILE *t1log;
+	double wall0, last_progress;
+	char **skeys, **svals; /* summary.json entries, values already JSON */
+	int nsum;
+	int *chg; /* junctions rewired by this step's T1s */
+	int nchg, capchg;
+	vm_run_timing tm;
+	double last_ckpt;  /* wall clock of the last checkpoint */
+	long t1log_offset; /* t1.csv length at the last checkpoint */
+	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */
+	size_t cklen, ckpos;
+};
+
+void vm_run_summary_put(vm_run *r, const char *key, const char *json);
+
+/* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
+ * generator, summary so far and every plugin's save() blob. Observers flush first. */
+int vm_ckpt_write(vm_run *r, vm_diag *d);
+/* Resume, phase 1: mesh and run scalars into r (r->m is allocated here). */
+int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d);
+/* Resume, phase 2: hand each live plugin instance its blob (after init). */
+int vm_ckpt_read_plugins(vm_run *r, vm_diag *d);
+
+#endif

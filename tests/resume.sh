@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Kill a run with SIGKILL at random moments (several times), resume it each time with
+# `vmflow run --resume`, and compare the final state and every output file byte for byte
+# with an uninterrupted run. summary.json may differ only in its wall-clock figures.
+# One more run is stopped with SIGTERM: it must exit 130 and say how to resume.
+# usage: resume.sh BUILD_DIR SOURCE_DIR
+set -u
+V=$1/vmflow S=$2
+CFG=$S/tests/data/resume.yaml
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+"$V" run "$CFG" -o "$T/ref" -q >"$T/ref.log" 2>&1 || { cat "$T/ref.log"; exit 1; }
+# wall time of one run, to choose kill moments inside it
+start=$(date +%s%N); "$V" run "$CFG" -o "$T/timing" -q >/dev/null 2>&1; end=$(date +%s%N)
+ms=$(( (end - start) / 1000000 )); [ $ms -lt 50 ] && ms=50
+same() { # compare two run folders
+	local a=$1 b=$2 out
+	out=$(diff -r -x summary.json -x checkpoint "$a" "$b" 2>&1) || { echo "$out" | head -5; return 1; }
+	python3 - "$a/summary.json" "$b/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for s in (a, b):
+    for k in ("wall_seconds", "steps_per_second"):
+        s.pop(k, None)
+if a != b:
+    print("summary.json differs:", {k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)})
+    sys.exit(1)
+PY
+}
+RANDOM=12345
+for k in 1 2 3 4; do
+	d="$T/run$k"
+	kills=0
+	"$V" run "$CFG" -o "$d" -q >"$d.log" 2>&1 &
+	pid=$!
+	# kill it one to three times at random moments, resuming in between
+	for round in $(seq $((1 + RANDOM % 3))); do
+		sleep "$(awk -v r=$RANDOM -v ms=$ms 'BEGIN { printf "%.3f", (0.1 + 0.8 * r / 32768) * ms / 1000 }')"
+		kill -9 $pid 2>/dev/null && kills=$((kills + 1))
+		wait $pid 2>/dev/null
+		if [ -f "$d/checkpoint" ]; then
+			"$V" run --resume "$d" -q >>"$d.log" 2>&1 &
+		else
+			rm -rf "$d"; "$V" run "$CFG" -o "$d" -q >>"$d.log" 2>&1 &
+		fi
+		pid=$!
+	done
+	wait $pid || { bad "run $k did not finish after resuming"; tail -5 "$d.log"; continue; }
+	if same "$T/ref" "$d"; then ok; echo "run $k: killed $kills times, resumed: identical"; else bad "run $k ($kills kills) differs from the uninterrupted run"; fi
+done
+# SIGTERM: clean stop, non-zero exit, a one-line hint, then a resume that matches
+"$V" run "$CFG" -o "$T/term" -q >"$T/term.log" 2>&1 &
+pid=$!
+sleep "$(awk -v ms=$ms 'BEGIN { printf "%.3f", 0.5 * ms / 1000 }')"
+kill -TERM $pid
+wait $pid; rc=$?
+if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
+	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
+"$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
