@@ -14,6 +14,7 @@ option(VMFLOW_WERROR "treat warnings as errors (on in CI)" OFF)
 option(VMFLOW_ASAN "build with AddressSanitizer" OFF)
 option(VMFLOW_UBSAN "build with UndefinedBehaviorSanitizer" OFF)
 option(VMFLOW_TESTS "build the Check test suite" ON)
+option(VMFLOW_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 
 # messages are built with snprintf into bounded buffers on purpose: truncation is safe
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wno-format-truncation)

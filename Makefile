@@ -14,7 +14,7 @@ ifeq ($(CI),true)
 CMAKE_FLAGS += -DVMFLOW_WERROR=ON
 endif
 
-.PHONY: all deps configure build run test install docs clean bench plots
+.PHONY: all deps configure build run test install docs clean bench plots test-sanitize fuzz valgrind
 
 all: build
 
@@ -52,3 +52,24 @@ bench: build
 plots:
 	@test -n "$(RUN)" || { echo "usage: make plots RUN=out/DIR"; exit 2; }
 	$(PYTHON) tools/plot_run.py $(RUN)
+
+# the whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer
+test-sanitize: deps
+	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
+	@cmake --build build-sanitize -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
+
+# libFuzzer (clang): FUZZ_RUNS executions of each target, starting from tests/fuzz/corpus
+FUZZ_RUNS ?= 1000000
+fuzz: deps
+	@cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVMFLOW_FUZZ=ON -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
+	@cmake --build build-fuzz -j$(JOBS)
+	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state
+	build-fuzz/tests/fuzz/fuzz_pipeline -runs=$(FUZZ_RUNS) -max_len=4096 build-fuzz/corpus/pipeline tests/fuzz/corpus/pipeline
+	build-fuzz/tests/fuzz/fuzz_state -runs=$(FUZZ_RUNS) -max_len=16384 build-fuzz/corpus/state tests/fuzz/corpus/state
+
+# a short run under valgrind: no errors, no leaks
+valgrind: build
+	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind -q --max-steps 200 \
+	  --set tissue.cells=[12,8]

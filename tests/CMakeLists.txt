@@ -33,3 +33,5 @@ add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BI
 set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(resume PROPERTIES TIMEOUT 600)
+
+add_subdirectory(fuzz)

@@ -24,6 +24,10 @@ rc=$?
 [ ! -e "$T/never" ] && ok || bad "bad file wrote to the output directory"
 grep -q "unknown_param.yaml:7:45: error: forces\[0\].kp: unknown parameter 'kp' (did you mean 'K_P'?)" "$T/bad.out" && ok || bad "bad file message: $(cat "$T/bad.out")"
 
+# an output folder that cannot be made: a clear error before anything runs
+$V run "$S/configs/quickstart.yaml" -o /proc/vmflow-cannot/out -q >"$T/ro.out" 2>&1
+[ $? -ne 0 ] && grep -q "cannot create the output directory" "$T/ro.out" && ok || bad "unwritable output: $(cat "$T/ro.out")"
+
 # a short run: ParaView files that parse, with consistent counts
 check "short quickstart run" "$V" run "$S/configs/quickstart.yaml" -o "$T/q" --set stages.0.until=1 -q
 for f in pipeline.resolved.yaml state_final.json log.csv tissue.pvd vtk/frame_000000.vtp; do

@@ -130,6 +130,12 @@ typedef struct vm_ckpt_opts {
 	double minutes; /* wall clock */
 } vm_ckpt_opts;
 
+typedef struct vm_watchdog_opts {
+	int enabled;
+	long every;           /* steps between checks */
+	double area_tolerance; /* relative change of the total area allowed */
+} vm_watchdog_opts;
+
 typedef struct vm_pipeline {
 	char *file;
 	vm_node *root;    /* resolved tree (defaults filled) */
@@ -137,6 +143,7 @@ typedef struct vm_pipeline {
 	vm_tissue_spec tissue;
 	char output[4096];
 	vm_ckpt_opts ckpt;
+	vm_watchdog_opts watchdog;
 	vm_stage *stages;
 	int nstages;
 	vm_registry *reg;
@@ -146,6 +153,10 @@ typedef struct vm_pipeline {
  * On failure returns NULL with every error in d. */
 vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
 			      vm_registry *reg, vm_diag *d);
+/* The same from YAML text in memory (named file in messages; a state path in it is
+ * resolved against file's folder). */
+vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
+				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
 /* Markdown reference of the core's own sections (docs/config-reference.md). */
@@ -165,7 +176,7 @@ typedef struct vm_run_opts {
 
 /* Wall time spent in each phase since the run started (seconds). */
 typedef struct vm_run_timing {
-	double forces, solve, t1, topology, observers;
+	double forces, solve, t1, topology, observers, watchdog;
 	long steps, t1_count, refactorizations;
 } vm_run_timing;
 
@@ -182,6 +193,12 @@ const vm_run_timing *vm_run_timing_get(vm_run *r);
 int vm_run_step(vm_run *r, vm_diag *d);
 void vm_run_free(vm_run *r);
 
+
+/* ---- the mesh watchdog ---- */
+/* Check finite coordinates, positive areas, simple (not self-intersecting) cells and the
+ * total area against area0. 0 if sound; else a message naming the cell or vertex and the
+ * likely cause. */
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
 
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);

@@ -23,7 +23,16 @@ static const vm_param top_params[] = {
 
 static const char *const top_sections[] = {"tissue", "boundary", "forces",    "dissipation",
 					   "integrator", "t1", "stages", "observers",
-					   "checkpoint", NULL};
+					   "checkpoint", "watchdog", NULL};
+
+static const vm_param watchdog_params[] = {
+	{"enabled", VM_PARAM_BOOL, offsetof(vm_watchdog_opts, enabled), "true", 0, 0,
+	 "check the mesh during the run and stop on a defect", NULL, 0},
+	{"every", VM_PARAM_INT, offsetof(vm_watchdog_opts, every), "100", 1, 1e15,
+	 "steps between checks (and before every checkpoint)", NULL, 0},
+	{"area_tolerance", VM_PARAM_DOUBLE, offsetof(vm_watchdog_opts, area_tolerance), "1e-6",
+	 1e-15, 1, "largest relative change of the total area", NULL, 0},
+};
 
 static const vm_param ckpt_params[] = {
 	{"enabled", VM_PARAM_BOOL, offsetof(vm_ckpt_opts, enabled), "true", 0, 0,
@@ -389,8 +398,14 @@ static int apply_set(vm_node *root, const char *file, const char *set, vm_diag *
 vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
 			      vm_registry *reg, vm_diag *d)
 {
+	return vm_pipeline_load_text(file, NULL, sets, nsets, reg, d);
+}
+
+vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
+				   int nsets, vm_registry *reg, vm_diag *d)
+{
 	int d0 = d->n;
-	vm_node *root = vm_node_parse(file, NULL, d);
+	vm_node *root = vm_node_parse(file, text, d);
 	if (!root)
 		return NULL;
 	char where[512];
@@ -414,6 +429,23 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 	top_cfg top;
 	vm_schema_fill(d, root, "", top_params, VM_NPARAMS(top_params), &top, top_sections);
 	pl->seed = top.seed;
+	const char *secs[2] = {"checkpoint", "watchdog"};
+	for (int k = 0; k < 2; k++)
+		if (!vm_map_get(root, secs[k])) {
+			vm_node *e = vm_node_new_scalar("", file, 0, 0);
+			e->type = VM_N_MAP;
+			free(e->text);
+			e->text = NULL;
+			vm_map_set(root, secs[k], e);
+		}
+	vm_node *wd = vm_map_get(root, "watchdog");
+	if (wd->type != VM_N_MAP) {
+		vm_node_where(wd, where, sizeof where);
+		vm_diag_add(d, "%s: error: watchdog: expected a mapping {every: N}", where);
+	} else {
+		vm_schema_fill(d, wd, "watchdog", watchdog_params, VM_NPARAMS(watchdog_params),
+			       &pl->watchdog, NULL);
+	}
 	vm_node *ck = vm_map_get(root, "checkpoint");
 	if (!ck) {
 		ck = vm_node_new_scalar("", file, 0, 0);
@@ -651,6 +683,12 @@ void vm_pipeline_describe(FILE *f)
 		       "outputs flushed) on this schedule, on Ctrl-C or SIGTERM and at the end; "
 		       "`vmflow run --resume DIR` continues bit for bit.",
 		       ckpt_params, VM_NPARAMS(ckpt_params));
+	describe_table(f, "watchdog",
+		       "Every `every` steps, and before each checkpoint: every coordinate finite, "
+		       "every cell of positive area and not self-intersecting, the total area "
+		       "unchanged. A defect stops the run with the step, time, cell and vertex, "
+		       "and DIR/state_last_good.json holds the last sound state.",
+		       watchdog_params, VM_NPARAMS(watchdog_params));
 	describe_table(f, "observers[]",
 		       "Every observer also takes these, and `window`: when it samples: a stage "
 		       "name, `[t_start, t_end]`, `{stage: NAME, from: T, to: T}` (times from the "

@@ -294,9 +294,10 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(v[i]) || !isfinite(f[i])) {
 			snprintf(r->err, sizeof r->err,
-				 "non-finite %s at vertex %d (time step too large or activity too "
-				 "high for this mesh?)",
-				 isfinite(f[i]) ? "velocity" : "force", i / 2);
+				 "non-finite %s at vertex %d of cell %d (likely cause: the time step "
+				 "is too large, or the activity too high for this mesh)",
+				 isfinite(f[i]) ? "velocity" : "force", i / 2,
+				 m->vcell[VM_MAXDEG * (i / 2)]);
 			return VM_ENUMERIC;
 		}
 	return VM_OK;
@@ -560,6 +561,43 @@ fail:
 	return rc ? rc : VM_EINVAL;
 }
 
+/* Returns VM_OK or VM_EMESH after saying what is wrong; keeps the last sound mesh. */
+static int watchdog(vm_run *r, vm_diag *d)
+{
+	const vm_watchdog_opts *w = &r->pl->watchdog;
+	if (!w->enabled)
+		return VM_OK;
+	double w0 = vm_now();
+	char msg[1024];
+	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, msg, sizeof msg);
+	if (!bad) {
+		vm_mesh_free(r->good);
+		if (vm_mesh_copy(&r->good, r->m))
+			r->good = NULL;
+		r->good_t = r->ctx.t;
+	}
+	r->tm.watchdog += vm_now() - w0;
+	if (!bad)
+		return VM_OK;
+	r->tangled = 1;
+	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
+		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
+	return VM_EMESH;
+}
+
+/* After a failure: the last state the watchdog passed, for a look or a restart. */
+static void keep_last_good(vm_run *r, vm_diag *d)
+{
+	if (!r->o.outdir || !r->good)
+		return;
+	char path[4200];
+	snprintf(path, sizeof path, "%s/state_last_good.json", r->o.outdir);
+	if (!vm_state_write(path, r->good, r->good_t, 1) ||
+	    !vm_state_write(path, r->good, r->good_t, 0))
+		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in %s; the last "
+			    "checkpoint is intact", r->pl->file, r->good_t, path);
+}
+
 static int want_checkpoint(vm_run *r)
 {
 	const vm_ckpt_opts *c = &r->pl->ckpt;
@@ -572,6 +610,9 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 {
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
+	r->area0 = vm_mesh_total_area(r->m, r->m->x);
+	if (r->pl->watchdog.enabled && (rc = watchdog(r, d)))
+		return rc;
 	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */
 		rc = vm_run_eval(r, d);
 		if (!rc)
@@ -588,9 +629,16 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 			if (rc)
 				break;
 			r->ctx.t = k == nsteps ? until : t0 + k * dt;
-			rc = observe(r, d, 0);
-			if (!rc && want_checkpoint(r))
-				rc = vm_ckpt_write(r, d);
+			if (r->pl->watchdog.enabled && r->ctx.step % r->pl->watchdog.every == 0)
+				rc = watchdog(r, d);
+			if (!rc)
+				rc = observe(r, d, 0);
+			if (!rc && want_checkpoint(r)) {
+				/* never checkpoint a broken mesh */
+				rc = watchdog(r, d);
+				if (!rc)
+					rc = vm_ckpt_write(r, d);
+			}
 			progress(r, 0);
 			if (r->o.max_steps > 0 && r->ctx.step >= r->o.max_steps) {
 				vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps), t = %g",
@@ -613,11 +661,17 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	}
 	progress(r, 1);
 	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
-	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0)
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0 &&
+	    !(rc = watchdog(r, d)))
 		rc = vm_ckpt_write(r, d);
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
-	observe(r, d, 1);
+	/* a broken mesh or a failed step is not sampled: observers keep what they had */
+	int sound = rc == VM_OK || rc == VM_EINTERRUPT;
+	if (sound)
+		observe(r, d, 1);
+	else
+		keep_last_good(r, d);
 	for (int i = 0; i < r->nobs; i++) {
 		r->ctx.window_t0 = r->obs[i].slot->window.t0;
 		r->ctx.window_t1 = r->obs[i].slot->window.t1;
@@ -632,7 +686,15 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 			vm_diag_add(d, "%s: error: cannot write summary.json", r->o.outdir);
 		char path[4200];
 		snprintf(path, sizeof path, "%s/state_final.json", r->o.outdir);
-		if (vm_state_write(path, r->m, r->ctx.t, 1))
+		/* a tangled mesh is replaced by the last sound one; after a failed step the
+		 * positions are sound but forces may not be: then they are left out */
+		char wmsg[1024];
+		int use_good = r->good && (r->tangled || (!sound && vm_watchdog_check(
+					     r->m, r->area0, r->pl->watchdog.area_tolerance, wmsg,
+					     sizeof wmsg)));
+		const vm_mesh *fm = use_good ? r->good : r->m;
+		double ft = use_good ? r->good_t : r->ctx.t;
+		if (vm_state_write(path, fm, ft, 1) && vm_state_write(path, fm, ft, 0))
 			vm_diag_add(d, "%s: error: cannot write the final state", path);
 	}
 	return rc;
@@ -655,6 +717,7 @@ void vm_run_free(vm_run *r)
 	free(r->obs);
 	free(r->chg);
 	free(r->ckbuf);
+	vm_mesh_free(r->good);
 	for (int i = 0; i < r->nsum; i++) {
 		free(r->skeys[i]);
 		free(r->svals[i]);

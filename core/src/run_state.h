@@ -32,6 +32,9 @@ struct vm_run {
 	vm_run_timing tm;
 	double last_ckpt;  /* wall clock of the last checkpoint */
 	long t1log_offset; /* t1.csv length at the last checkpoint */
+	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
+	double good_t, area0;
+	int tangled;       /* the watchdog stopped the run */
 	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */
 	size_t cklen, ckpos;
 };

@@ -8,6 +8,12 @@
 
 int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 {
+	/* JSON has no NaN: a state with one is refused rather than written unreadable */
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (!isfinite(m->x[i]) || (with_fv && (!isfinite(m->f[i]) || !isfinite(m->v[i]))))
+			return VM_ENUMERIC;
+	if (!isfinite(t))
+		return VM_ENUMERIC;
 	char tmp[4200];
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
 	FILE *f = fopen(tmp, "w");
@@ -98,11 +104,31 @@ static int get_num(const cJSON *o, double *x)
 int vm_state_read(const char *path, vm_mesh **out, double *t, char *err, int errlen)
 {
 	long len;
-	vm_mesh *m = NULL;
 	char *buf = slurp(path, &len);
 	if (!buf) {
 		snprintf(err, errlen, "cannot read the state file");
 		return VM_EIO;
+	}
+	int rc = vm_state_parse(buf, len, out, t, err, errlen);
+	free(buf);
+	return rc;
+}
+
+int vm_state_parse(const char *data, long len, vm_mesh **out, double *t, char *err, int errlen)
+{
+	vm_mesh *m = NULL;
+	/* cJSON wants a terminated string; the input may hold a NUL of its own */
+	char *buf = malloc(len + 1);
+	if (!buf) {
+		snprintf(err, errlen, "out of memory");
+		return VM_ENOMEM;
+	}
+	memcpy(buf, data, len);
+	buf[len] = 0;
+	if ((long)strlen(buf) != len) {
+		snprintf(err, errlen, "byte %ld: a NUL byte in a JSON file", (long)strlen(buf));
+		free(buf);
+		return VM_ESTATE;
 	}
 	const char *end = NULL;
 	cJSON *root = cJSON_ParseWithOpts(buf, &end, 1);
@@ -221,6 +247,9 @@ int vm_state_read(const char *path, vm_mesh **out, double *t, char *err, int err
 	char e2[512];
 	if (vm_mesh_build_adjacency(m, e2, sizeof e2))
 		FAIL("%s", e2);
+	for (int v = 0; v < nv; v++)
+		if (m->vcell[VM_MAXDEG * v] < 0)
+			FAIL("vertex %d belongs to no cell", v);
 	if (vm_mesh_validate(m, e2, sizeof e2))
 		FAIL("%s", e2);
 	const char *arrn[2] = {"force", "velocity"};

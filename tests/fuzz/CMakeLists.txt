@@ -1,0 +1,16 @@
+# Fuzz targets. Each is always built as a corpus replay (a ctest in the normal suite);
+# with VMFLOW_FUZZ=ON and clang, also as a libFuzzer binary (make fuzz).
+foreach(t pipeline state)
+  add_executable(replay_${t} fuzz_${t}.c replay.c)
+  target_link_libraries(replay_${t} PRIVATE vmflow)
+  target_include_directories(replay_${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  add_test(NAME fuzz_replay_${t} COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+  add_dependencies(replay_${t} ${VMFLOW_PLUGINS})
+  if(VMFLOW_FUZZ)
+    add_executable(fuzz_${t} fuzz_${t}.c)
+    target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${t} PRIVATE vmflow)
+    target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  endif()
+endforeach()

@@ -1,0 +1,28 @@
+# SPEC 7.1: a 48 x 14 channel of active nematic cells (zeta = 0.1) with internal
+# (vertex-vertex) dissipation. Flows emerge by t1 = 1e5 and are measured to t = 2e5.
+# The 14 rows include the two rows of wall cells (boundary.ny_includes_wall_rows).
+# Swap the dissipation model in one line: see channel_substrate.yaml, channel_mixed.yaml.
+vmflow: 1
+seed: 1
+tissue: {lattice: hexagonal, cells: [48, 14], perturb: 0.1}
+boundary: {plugin: channel, ny_includes_wall_rows: true}
+forces:
+  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
+  - {plugin: active_nematic, zeta: 0.1}
+dissipation: {plugin: internal, eta: 1, xi: 1e-5}
+integrator: {plugin: euler, dt: 0.01}
+t1: {threshold: 0.01, new_length: 0.011}
+stages:
+  - {name: develop, until: 1e5}
+  - {name: measure, until: 2e5}
+observers:
+  - {plugin: log, every: 10000}
+  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  - {plugin: msd, interval: 500, window: measure}
+  - {plugin: mean_velocity, interval: 500, window: measure}
+  - {plugin: angles, interval: 500, window: measure}
+  - {plugin: profiles, interval: 500, window: measure}
+  - {plugin: correlations, interval: 5000, window: measure, r_max: 20}
+  # pictures: a frame every 1000 (vmflow movie DIR), ParaView snapshots every 1e4
+  - {plugin: render, interval: 1000, colour_by: vx}
+  - {plugin: vtk, interval: 10000}

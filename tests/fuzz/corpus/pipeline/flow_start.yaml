@@ -1,0 +1,29 @@
+# SPEC section 6, flow-start protocol: internal dissipation at activity zeta0 for t0 = 1e5,
+# then switch at once to the final activity and dissipation model (here: substrate
+# friction at zeta = 0.1, "substrate model started from a flow configuration", SPEC 7.8),
+# run t1 = 1e5 and measure t2 = 1e5. Each stage overrides the base file (not the previous
+# stage), so every stage reads on its own.
+vmflow: 1
+seed: 1
+tissue: {lattice: hexagonal, cells: [48, 14], perturb: 0.1}
+boundary: {plugin: channel, ny_includes_wall_rows: true}
+forces:
+  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
+  - {plugin: active_nematic, zeta: 0.1}
+dissipation: {plugin: internal, eta: 1, xi: 1e-5}
+integrator: {plugin: euler, dt: 0.01}
+stages:
+  - {name: start_flow, until: 1e5}
+  - {name: develop, until: 2e5, set: {dissipation: {plugin: substrate, xi: 1}}}
+  - {name: measure, until: 3e5, set: {dissipation: {plugin: substrate, xi: 1}}}
+observers:
+  - {plugin: log, every: 10000}
+  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  - {plugin: msd, interval: 500, window: measure}
+  - {plugin: mean_velocity, interval: 500, window: measure}
+  - {plugin: angles, interval: 500, window: measure}
+  - {plugin: profiles, interval: 500, window: measure}
+  - {plugin: correlations, interval: 5000, window: measure, r_max: 20}
+  # pictures: a frame every 1000 (vmflow movie DIR), ParaView snapshots every 1e4
+  - {plugin: render, interval: 1000, colour_by: vx}
+  - {plugin: vtk, interval: 10000}
