@@ -12,6 +12,8 @@ forces:
   - {plugin: active_nematic, zeta: 0.1}
 dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 integrator: {plugin: euler, dt: 0.01}
+# self-intersecting cells (T1 flip-flops at p0 = 3.85) are counted and reported, not fatal
+watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: start_flow, until: 1e5}
   - {name: develop, until: 2e5, set: {dissipation: {plugin: substrate, xi: 1}}}

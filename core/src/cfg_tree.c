@@ -333,8 +333,10 @@ int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, i
 			}
 			vm_node *k = vm_map_get(cur, tok);
 			if (!k) {
-				snprintf(err, errlen, "'%s': no key '%s' to descend into", path, tok);
-				return -1;
+				/* a section the file leaves to its defaults: start it empty (the
+				 * schema check still judges the key) */
+				k = node_new(VM_N_MAP, val->file, val->line, val->col);
+				vm_map_set(cur, tok, k);
 			}
 			cur = k;
 		} else {

@@ -134,6 +134,7 @@ typedef struct vm_watchdog_opts {
 	int enabled;
 	long every;           /* steps between checks */
 	double area_tolerance; /* relative change of the total area allowed */
+	char on_defect[VM_STRING_MAX]; /* stop | warn */
 } vm_watchdog_opts;
 
 typedef struct vm_pipeline {
@@ -196,8 +197,9 @@ void vm_run_free(vm_run *r);
 
 /* ---- the mesh watchdog ---- */
 /* Check finite coordinates, positive areas, simple (not self-intersecting) cells and the
- * total area against area0. 0 if sound; else a message naming the cell or vertex and the
- * likely cause. */
+ * total area against area0. 0 if sound; 2 for a self-intersecting cell (on_defect: warn
+ * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
+ * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
 
 /* ---- helpers ---- */

@@ -25,6 +25,8 @@ static const char *const top_sections[] = {"tissue", "boundary", "forces",    "d
 					   "integrator", "t1", "stages", "observers",
 					   "checkpoint", "watchdog", NULL};
 
+static const char *const defect_actions[] = {"stop", "warn", NULL};
+
 static const vm_param watchdog_params[] = {
 	{"enabled", VM_PARAM_BOOL, offsetof(vm_watchdog_opts, enabled), "true", 0, 0,
 	 "check the mesh during the run and stop on a defect", NULL, 0},
@@ -32,6 +34,10 @@ static const vm_param watchdog_params[] = {
 	 "steps between checks (and before every checkpoint)", NULL, 0},
 	{"area_tolerance", VM_PARAM_DOUBLE, offsetof(vm_watchdog_opts, area_tolerance), "1e-6",
 	 1e-15, 1, "largest relative change of the total area", NULL, 0},
+	{"on_defect", VM_PARAM_STRING, offsetof(vm_watchdog_opts, on_defect), "stop", 0, 0,
+	 "on a self-intersecting cell: stop, or warn (say so, count them in summary.json, carry "
+	 "on); any other defect always stops", defect_actions,
+	 0},
 };
 
 static const vm_param ckpt_params[] = {

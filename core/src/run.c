@@ -579,6 +579,14 @@ static int watchdog(vm_run *r, vm_diag *d)
 	r->tm.watchdog += vm_now() - w0;
 	if (!bad)
 		return VM_OK;
+	if (bad == 2 && !strcmp(w->on_defect, "warn")) {
+		if (r->defects++ < 10)
+			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s%s",
+				    r->pl->file, r->ctx.step, r->ctx.t, msg,
+				    r->defects == 10 ? " (further defects are only counted)" : "");
+		host_summary(&r->ctx, "watchdog_defects", (double)r->defects);
+		return VM_OK;
+	}
 	r->tangled = 1;
 	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
 		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);

@@ -35,6 +35,7 @@ struct vm_run {
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0;
 	int tangled;       /* the watchdog stopped the run */
+	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */
 	size_t cklen, ckpos;
 };

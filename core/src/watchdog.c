@@ -54,7 +54,7 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int
 						 "large)", c, vm_cell_verts(m, c)[i],
 						 vm_cell_verts(m, c)[(i + 1) % n], vm_cell_verts(m, c)[j],
 						 vm_cell_verts(m, c)[(j + 1) % n]);
-					return 1;
+					return 2;
 				}
 			}
 	}

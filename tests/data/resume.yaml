@@ -10,6 +10,7 @@ dissipation: {plugin: internal}
 integrator: {plugin: euler, dt: 0.01}
 t1: {log: true}
 checkpoint: {every: 300}
+watchdog: {every: 50, on_defect: warn}
 stages: [{name: develop, until: 50}, {name: measure, until: 250}]
 observers:
   - {plugin: log, every: 100, timing: false}
