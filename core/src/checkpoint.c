@@ -69,7 +69,7 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	rc |= vm_put(f, CK_MAGIC, 1, 8) || vm_put(f, &ver, sizeof ver, 1) || put_mesh(f, r->m);
 	vm_ctx *c = &r->ctx;
 	double dd[3] = {c->t, c->energy, c->stage_t0};
-	long ll[2] = {c->step, c->t1_count};
+	long ll[3] = {c->step, c->t1_count, r->defects};
 	int32_t stage = r->stage;
 	if (r->t1log) {
 		fflush(r->t1log);
@@ -225,7 +225,7 @@ int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d)
 	take(&c, m->vcell, VM_MAXDEG * nv * sizeof(int));
 	r->m = m;
 	double dd[3];
-	long ll[2];
+	long ll[3];
 	int32_t stage;
 	take(&c, dd, sizeof dd);
 	take(&c, ll, sizeof ll);
@@ -237,6 +237,7 @@ int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d)
 	r->ctx.stage_t0 = dd[2];
 	r->ctx.step = ll[0];
 	r->ctx.t1_count = ll[1];
+	r->defects = ll[2];
 	r->stage = stage;
 	int32_t nobs, nsum;
 	take(&c, &nobs, sizeof nobs);

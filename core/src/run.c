@@ -562,7 +562,7 @@ fail:
 }
 
 /* Returns VM_OK or VM_EMESH after saying what is wrong; keeps the last sound mesh. */
-static int watchdog(vm_run *r, vm_diag *d)
+static int watchdog(vm_run *r, vm_diag *d, int quiet)
 {
 	const vm_watchdog_opts *w = &r->pl->watchdog;
 	if (!w->enabled)
@@ -580,6 +580,8 @@ static int watchdog(vm_run *r, vm_diag *d)
 	if (!bad)
 		return VM_OK;
 	if (bad == 2 && !strcmp(w->on_defect, "warn")) {
+		if (quiet) /* a resumed run's first look: the checkpoint counted it already */
+			return VM_OK;
 		if (r->defects++ < 10)
 			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s%s",
 				    r->pl->file, r->ctx.step, r->ctx.t, msg,
@@ -619,7 +621,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
 	r->area0 = vm_mesh_total_area(r->m, r->m->x);
-	if (r->pl->watchdog.enabled && (rc = watchdog(r, d)))
+	if (r->pl->watchdog.enabled && (rc = watchdog(r, d, r->o.resume)))
 		return rc;
 	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */
 		rc = vm_run_eval(r, d);
@@ -637,16 +639,18 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 			if (rc)
 				break;
 			r->ctx.t = k == nsteps ? until : t0 + k * dt;
-			if (r->pl->watchdog.enabled && r->ctx.step % r->pl->watchdog.every == 0)
-				rc = watchdog(r, d);
+			/* the watchdog looks on its schedule and before every checkpoint,
+			 * so no broken mesh is ever checkpointed */
+			int ck = want_checkpoint(r);
+			int due = r->ctx.step % r->pl->watchdog.every == 0;
+			/* off-schedule looks (a checkpoint by the clock) count nothing, so the
+			 * defect count does not depend on wall-clock time */
+			if (r->pl->watchdog.enabled && (ck || due))
+				rc = watchdog(r, d, !due);
 			if (!rc)
 				rc = observe(r, d, 0);
-			if (!rc && want_checkpoint(r)) {
-				/* never checkpoint a broken mesh */
-				rc = watchdog(r, d);
-				if (!rc)
-					rc = vm_ckpt_write(r, d);
-			}
+			if (!rc && ck)
+				rc = vm_ckpt_write(r, d);
 			progress(r, 0);
 			if (r->o.max_steps > 0 && r->ctx.step >= r->o.max_steps) {
 				vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps), t = %g",
@@ -670,7 +674,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	progress(r, 1);
 	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
 	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0 &&
-	    !(rc = watchdog(r, d)))
+	    !(rc = watchdog(r, d, 1)))
 		rc = vm_ckpt_write(r, d);
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
