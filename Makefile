@@ -57,7 +57,9 @@ plots:
 test-sanitize: deps
 	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=Debug -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
 	@cmake --build build-sanitize -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
 
 # libFuzzer (clang): FUZZ_RUNS executions of each target, starting from tests/fuzz/corpus
 FUZZ_RUNS ?= 1000000

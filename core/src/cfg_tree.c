@@ -304,7 +304,7 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 }
 
 /* ---- paths ---- */
-int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
+static int set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
 {
 	char buf[512];
 	snprintf(buf, sizeof buf, "%s", path);
@@ -348,6 +348,15 @@ int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, i
 	}
 	snprintf(err, errlen, "empty key path");
 	return -1;
+}
+
+/* takes val in every case: on failure it is freed */
+int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
+{
+	int rc = set_path(root, path, val, err, errlen);
+	if (rc)
+		vm_node_free(val);
+	return rc;
 }
 
 /* ---- emitting ---- */

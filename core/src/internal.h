@@ -45,7 +45,8 @@ vm_node *vm_map_get(const vm_node *map, const char *key);
 /* Replace or add map[key] = val (takes ownership of val). */
 void vm_map_set(vm_node *map, const char *key, vm_node *val);
 void vm_seq_append(vm_node *seq, vm_node *val);
-/* Set a dotted path ("forces.0.K_P") in root to val; returns 0 or -1 with a message. */
+/* Set a dotted path ("forces.0.K_P") in root to val (taken: freed on failure); returns 0
+ * or -1 with a message. */
 int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen);
 /* Write YAML (block style) / one-line flow text. */
 void vm_node_emit(FILE *f, const vm_node *n, int indent);

@@ -126,6 +126,14 @@ void vm_mesh_mark_walls(vm_mesh *m)
 	}
 }
 
+/* image counts saturate far beyond any real run: an exploding position (caught by the
+ * watchdog) must not overflow them */
+static void add_image(int *img, double k)
+{
+	double v = (double)*img + k;
+	*img = v > 1e9 ? 1000000000 : v < -1e9 ? -1000000000 : (int)v;
+}
+
 void vm_mesh_wrap_vertex(vm_mesh *m, int i)
 {
 	double *p = m->x + 2 * i;
@@ -134,14 +142,14 @@ void vm_mesh_wrap_vertex(vm_mesh *m, int i)
 		p[0] -= k * m->box.lx;
 		if (p[0] >= m->box.lx) /* -tiny / L rounds to -1 and back to L */
 			p[0] = 0;
-		m->image[2 * i] += (int)k;
+		add_image(&m->image[2 * i], k);
 	}
 	if (m->box.periodic_y && (p[1] < 0 || p[1] >= m->box.ly)) {
 		double k = floor(p[1] / m->box.ly);
 		p[1] -= k * m->box.ly;
 		if (p[1] >= m->box.ly)
 			p[1] = 0;
-		m->image[2 * i + 1] += (int)k;
+		add_image(&m->image[2 * i + 1], k);
 	}
 }
 

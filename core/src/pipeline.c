@@ -395,7 +395,6 @@ static int apply_set(vm_node *root, const char *file, const char *set, vm_diag *
 	char err[1024];
 	if (vm_node_set_path(root, path, val, err, sizeof err)) {
 		vm_diag_add(d, "--set %s: error: %s (in %s)", set, err, file);
-		vm_node_free(val);
 		return 1;
 	}
 	return 0;
