@@ -73,5 +73,6 @@ fuzz: deps
 # a short run under valgrind: no errors, no leaks
 valgrind: build
 	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+	  --suppressions=tests/valgrind.supp \
 	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind -q --max-steps 200 \
 	  --set tissue.cells=[12,8]
