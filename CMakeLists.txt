@@ -17,7 +17,14 @@ option(VMFLOW_TESTS "build the Check test suite" ON)
 option(VMFLOW_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 
 # messages are built with snprintf into bounded buffers on purpose: truncation is safe
-add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wno-format-truncation)
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-format-truncation)
+endif()
+if(VMFLOW_FUZZ)
+  # coverage for libFuzzer in the library and plugins too, not only in the targets
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(VMFLOW_WERROR)
   add_compile_options(-Werror)
 endif()

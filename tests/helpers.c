@@ -72,3 +72,12 @@ double th_max_abs(const double *a, int n)
 			m = fabs(a[i]);
 	return m;
 }
+
+int th_main(Suite *s)
+{
+	SRunner *sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	int nf = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return nf ? 1 : 0;
+}

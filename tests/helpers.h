@@ -30,5 +30,7 @@ const char *th_diag_text(const vm_diag *d);
 /* Make a fresh temporary directory. */
 void th_tmpdir(char *buf, int len);
 double th_max_abs(const double *a, int n);
+/* Run a suite, print Check's report; the process exit status. */
+int th_main(Suite *s);
 
 #endif

@@ -154,9 +154,5 @@ int main(void)
 	tcase_add_test(tc, defaults_resolved);
 	tcase_add_test(tc, set_overrides);
 	suite_add_tcase(su, tc);
-	SRunner *sr = srunner_create(su);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(su);
 }

@@ -128,9 +128,5 @@ int main(void)
 	tcase_add_test(tc, zero_total_force);
 	tcase_add_test(tc, translation_invariance);
 	suite_add_tcase(s, tc);
-	SRunner *sr = srunner_create(s);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(s);
 }

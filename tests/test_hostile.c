@@ -145,9 +145,5 @@ int main(void)
 	tcase_add_test(tc, watchdog_tangled_mesh);
 	tcase_add_test(tc, blow_up_large_dt);
 	suite_add_tcase(su, tc);
-	SRunner *sr = srunner_create(su);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(su);
 }

@@ -369,9 +369,5 @@ int main(void)
 	tcase_add_test(tc, stripe_types);
 	tcase_add_test(tc, internal_flows_substrate_does_not);
 	suite_add_tcase(s, tc);
-	SRunner *sr = srunner_create(s);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(s);
 }

@@ -186,9 +186,5 @@ int main(void)
 	tcase_add_test(tc, init_failure_names_plugin);
 	tcase_add_test(tc, conformance);
 	suite_add_tcase(s, tc);
-	SRunner *sr = srunner_create(s);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(s);
 }

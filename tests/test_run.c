@@ -203,9 +203,5 @@ int main(void)
 	tcase_add_test(tc, run_from_state_continues);
 	tcase_add_test(tc, interrupt_writes_final_state);
 	suite_add_tcase(s, tc);
-	SRunner *sr = srunner_create(s);
-	srunner_run_all(sr, CK_NORMAL);
-	int nf = srunner_ntests_failed(sr);
-	srunner_free(sr);
-	return nf ? 1 : 0;
+	return th_main(s);
 }
