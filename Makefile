@@ -5,7 +5,7 @@
 BUILD ?= build
 JOBS ?= 2
 PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check \
-	libcairo2-dev fonts-dejavu-core python3-numpy python3-matplotlib python3-yaml
+	libcairo2-dev fonts-dejavu-core python3-numpy python3-matplotlib python3-yaml snakemake
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier
 # on PATH may not
 PYTHON ?= $(shell for p in /usr/bin/python3 python3; do $$p -c 'import numpy, matplotlib, yaml' 2>/dev/null && { echo $$p; break; }; done)

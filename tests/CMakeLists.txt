@@ -35,3 +35,5 @@ add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_
 set_tests_properties(resume PROPERTIES TIMEOUT 600)
 
 add_subdirectory(fuzz)
+add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)

@@ -36,6 +36,8 @@ static const char usage[] =
 	"        validate only; prints every error with file:line:column; writes nothing\n"
 	"  eval FILE.yaml --state IN.json --out OUT.json [--set KEY=VALUE]...\n"
 	"        forces and velocities of one state under FILE's plugins, no stepping\n"
+	"  sweep expand SWEEP.yaml -o DIR | sweep collect DIR | sweep status DIR\n"
+	"        parameter sweeps: one pipeline per run, run by workflow/Snakefile\n"
 	"  movie DIR [--fps N]\n"
 	"        DIR/movie.mp4 from the render observer's DIR/frames (needs ffmpeg)\n"
 	"  plugins [NAME] [--markdown]\n"
@@ -405,6 +407,8 @@ static int cmd_movie(int argc, char **argv)
 	return 0;
 }
 
+int vm_cli_sweep(int argc, char **argv);
+
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
@@ -422,6 +426,8 @@ int main(int argc, char **argv)
 	}
 	if (!strcmp(cmd, "movie"))
 		return cmd_movie(argc, argv);
+	if (!strcmp(cmd, "sweep"))
+		return vm_cli_sweep(argc, argv);
 	args a = {0};
 	if (parse_args(argc - 1, argv + 1, &a))
 		return 2;
