@@ -1,5 +1,6 @@
 /* Lattice builders, shared geometry, mesh invariants, T1 invariants. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "helpers.h"
 #include "vmflow/lattice.h"
@@ -239,6 +240,47 @@ START_TEST(t1_blocked_on_fixed)
 }
 END_TEST
 
+START_TEST(unwrapped_centres_survive_t1s)
+{
+	/* a 4 x 4 box: many cells straddle an edge, and their vertices' image counts differ.
+	 * T1s that take a cell's first vertex must not make its unwrapped centre jump by a
+	 * box length (the MSD would explode). */
+	vm_mesh *m = lattice(4, 4, 1);
+	for (int i = 0; i < m->nv; i++) { /* shift everything so cells cross the edges */
+		m->x[2 * i] += 0.45 * m->box.lx;
+		m->x[2 * i + 1] += 0.3 * m->box.ly;
+	}
+	vm_mesh_wrap(m);
+	memset(m->image, 0, 2 * (size_t)m->nv * sizeof(int));
+	double *before = malloc(2 * m->nc * sizeof(double));
+	int anchors = 0;
+	for (int it = 0; it < 400; it++) {
+		for (int c = 0; c < m->nc; c++)
+			vm_cell_centre_unwrapped(m, c, before + 2 * c);
+		int e = it % m->ne;
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, e, &cc))
+			continue;
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		anchors += vm_cell_verts(m, cc.c1)[0] == a || vm_cell_verts(m, cc.c2)[0] == b;
+		ck_assert_int_eq(vm_t1_apply(m, e, 0.05, &cc), VM_OK);
+		for (int c = 0; c < m->nc; c++) {
+			double p[2];
+			vm_cell_centre_unwrapped(m, c, p);
+			/* a T1 moves a centre by a fraction of a cell, never by a box */
+			ck_assert_msg(hypot(p[0] - before[2 * c], p[1] - before[2 * c + 1]) < 0.5,
+				      "T1 %d: cell %d centre jumped by (%g, %g)", it, c,
+				      p[0] - before[2 * c], p[1] - before[2 * c + 1]);
+		}
+		/* undo it so the mesh stays sound */
+		ck_assert_int_eq(vm_t1_apply(m, e, 0.05, NULL), VM_OK);
+	}
+	ck_assert_int_gt(anchors, 10);
+	free(before);
+	vm_mesh_free(m);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("mesh");
@@ -252,6 +294,7 @@ int main(void)
 	tcase_add_test(tc, t1_invariants);
 	tcase_add_test(tc, t1_twice_restores);
 	tcase_add_test(tc, t1_blocked_on_fixed);
+	tcase_add_test(tc, unwrapped_centres_survive_t1s);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -33,6 +33,7 @@ static int put_mesh(FILE *f, const vm_mesh *m)
 	       vm_put(f, m->cell_nv, sizeof(int), nc) ||
 	       vm_put(f, m->cell_v, sizeof(int), nc * m->cstride) ||
 	       vm_put(f, m->cell_type, sizeof(int), nc) || vm_put(f, m->cell_wall, 1, nc) ||
+	       vm_put(f, m->cell_shift, sizeof(int), 2 * nc) ||
 	       vm_put(f, m->edge, sizeof(int), 2 * (size_t)m->ne) ||
 	       vm_put(f, m->vdeg, sizeof(int), nv) ||
 	       vm_put(f, m->vnb, sizeof(int), VM_MAXDEG * nv) ||
@@ -218,6 +219,7 @@ int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d)
 	take(&c, m->cell_v, nc * m->cstride * sizeof(int));
 	take(&c, m->cell_type, nc * sizeof(int));
 	take(&c, m->cell_wall, nc);
+	take(&c, m->cell_shift, 2 * nc * sizeof(int));
 	take(&c, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	take(&c, m->vdeg, nv * sizeof(int));
 	take(&c, m->vnb, VM_MAXDEG * nv * sizeof(int));

@@ -28,8 +28,9 @@ void vm_cell_centre_unwrapped(const vm_mesh *m, int c, double out[2])
 		sx += px;
 		sy += py;
 	}
-	out[0] = m->x[2 * v0] + m->image[2 * v0] * m->box.lx + sx / n;
-	out[1] = m->x[2 * v0 + 1] + m->image[2 * v0 + 1] * m->box.ly + sy / n;
+	out[0] = m->x[2 * v0] + (m->image[2 * v0] + m->cell_shift[2 * c]) * m->box.lx + sx / n;
+	out[1] = m->x[2 * v0 + 1] + (m->image[2 * v0 + 1] + m->cell_shift[2 * c + 1]) * m->box.ly +
+		 sy / n;
 }
 
 void vm_cell_velocity(const vm_mesh *m, int c, double out[2])

@@ -23,6 +23,7 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->cell_nv = calloc((size_t)nc, sizeof(int));
 	m->cell_v = calloc((size_t)nc * cstride, sizeof(int));
 	m->cell_type = calloc((size_t)nc, sizeof(int));
+	m->cell_shift = calloc(2 * (size_t)nc, sizeof(int));
 	m->cell_wall = calloc((size_t)nc, 1);
 	m->vdeg = calloc((size_t)nv, sizeof(int));
 	m->vnb = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
@@ -31,7 +32,7 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->edge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int) + sizeof(int));
 	m->ntypes = 1;
 	if (!m->x || !m->f || !m->v || !m->fixed || !m->image || !m->cell_nv || !m->cell_v ||
-	    !m->cell_type || !m->cell_wall || !m->vdeg || !m->vnb || !m->vedge ||
+	    !m->cell_type || !m->cell_shift || !m->cell_wall || !m->vdeg || !m->vnb || !m->vedge ||
 	    !m->vcell || !m->edge) {
 		vm_mesh_free(m);
 		return VM_ENOMEM;
@@ -52,6 +53,7 @@ void vm_mesh_free(vm_mesh *m)
 	free(m->cell_nv);
 	free(m->cell_v);
 	free(m->cell_type);
+	free(m->cell_shift);
 	free(m->cell_wall);
 	free(m->vdeg);
 	free(m->vnb);
@@ -76,6 +78,7 @@ int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
 	memcpy(m->cell_nv, s->cell_nv, nc * sizeof(int));
 	memcpy(m->cell_v, s->cell_v, nc * s->cstride * sizeof(int));
 	memcpy(m->cell_type, s->cell_type, nc * sizeof(int));
+	memcpy(m->cell_shift, s->cell_shift, 2 * nc * sizeof(int));
 	memcpy(m->cell_wall, s->cell_wall, nc);
 	memcpy(m->vdeg, s->vdeg, nv * sizeof(int));
 	memcpy(m->vnb, s->vnb, VM_MAXDEG * nv * sizeof(int));

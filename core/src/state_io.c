@@ -40,6 +40,9 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 	fputs("],\n\"image\": [", f);
 	for (int i = 0; i < m->nv; i++)
 		fprintf(f, "%s[%d, %d]", i ? ", " : "", m->image[2 * i], m->image[2 * i + 1]);
+	fputs("],\n\"cell_shift\": [", f);
+	for (int c = 0; c < m->nc; c++)
+		fprintf(f, "%s[%d, %d]", c ? ", " : "", m->cell_shift[2 * c], m->cell_shift[2 * c + 1]);
 	fputs("],\n\"cell_type\": [", f);
 	for (int c = 0; c < m->nc; c++)
 		fprintf(f, "%s%d", c ? ", " : "", m->cell_type[c]);
@@ -242,6 +245,19 @@ int vm_state_parse(const char *data, long len, vm_mesh **out, double *t, char *e
 				FAIL("image[%d]: expected [ix, iy] integers", i);
 			m->image[2 * i] = v->child->valueint;
 			m->image[2 * i + 1] = v->child->next->valueint;
+		}
+	}
+	cJSON *csh = cJSON_GetObjectItemCaseSensitive(root, "cell_shift");
+	if (csh) {
+		if (!cJSON_IsArray(csh) || cJSON_GetArraySize(csh) != nc)
+			FAIL("'cell_shift' must be an array of %d [sx, sy] pairs", nc);
+		c = 0;
+		for (cJSON *v = csh->child; v; v = v->next, c++) {
+			if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 ||
+			    !cJSON_IsNumber(v->child) || !cJSON_IsNumber(v->child->next))
+				FAIL("cell_shift[%d]: expected [sx, sy] integers", c);
+			m->cell_shift[2 * c] = v->child->valueint;
+			m->cell_shift[2 * c + 1] = v->child->next->valueint;
 		}
 	}
 	char e2[512];

@@ -55,6 +55,26 @@ const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cc)
 	return NULL;
 }
 
+/* Cell c is about to lose its first vertex: its second becomes the anchor of its unwrapped
+ * centre. The two vertices' image counts need not agree across a periodic edge (each
+ * counts its own crossings), so record the whole boxes that keep the centre continuous. */
+static void reanchor(vm_mesh *m, int c)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int o = cv[0], nw = cv[1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * o, m->x + 2 * nw, d);
+	const double L[2] = {m->box.lx, m->box.ly};
+	const int per[2] = {m->box.periodic_x, m->box.periodic_y};
+	for (int k = 0; k < 2; k++) {
+		if (!per[k])
+			continue;
+		double u_old = m->x[2 * o + k] + (m->image[2 * o + k] + m->cell_shift[2 * c + k]) * L[k];
+		double own = m->x[2 * nw + k] + m->image[2 * nw + k] * L[k];
+		m->cell_shift[2 * c + k] = (int)nearbyint((u_old + d[k] - own) / L[k]);
+	}
+}
+
 static void cell_remove(vm_mesh *m, int c, int v)
 {
 	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c], k = vm_cell_find(m, c, v);
@@ -100,17 +120,24 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 	int ka = vm_cell_find(m, cc.c1, a), kb = vm_cell_find(m, cc.c2, b);
 	int a1 = v1[(ka + n1 - 1) % n1], b2 = v2[(kb + n2 - 1) % n2];
 
+	/* cells about to lose their first vertex keep their unwrapped centre continuous */
+	if (v1[0] == a)
+		reanchor(m, cc.c1);
+	if (v2[0] == b)
+		reanchor(m, cc.c2);
+
 	/* geometry: rotate a->b by +90 degrees about its midpoint */
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
 	double ux = l > 0 ? d[0] / l : 1, uy = l > 0 ? d[1] / l : 0;
-	double mx = m->x[2 * a] + 0.5 * d[0], my = m->x[2 * a + 1] + 0.5 * d[1];
+	/* each vertex moves in its own frame (a to mid - p, b to mid + p), so that wrapping
+	 * counts a periodic image only when a vertex really crosses an edge */
 	double px = -uy * 0.5 * new_len, py = ux * 0.5 * new_len;
-	m->x[2 * a] = mx - px;
-	m->x[2 * a + 1] = my - py;
-	m->x[2 * b] = mx + px;
-	m->x[2 * b + 1] = my + py;
+	m->x[2 * a] += 0.5 * d[0] - px;
+	m->x[2 * a + 1] += 0.5 * d[1] - py;
+	m->x[2 * b] += -0.5 * d[0] + px;
+	m->x[2 * b + 1] += -0.5 * d[1] + py;
 	vm_mesh_wrap_vertex(m, a);
 	vm_mesh_wrap_vertex(m, b);
 

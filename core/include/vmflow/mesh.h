@@ -32,6 +32,8 @@ typedef struct vm_mesh {
 	int *cell_nv;           /* [nc] number of vertices of each cell */
 	int *cell_v;            /* [nc*cstride] vertex ids, counter-clockwise */
 	int *cell_type;         /* [nc] 0 .. VM_MAX_TYPES-1 */
+	int *cell_shift;        /* [2*nc] boxes added to a cell's unwrapped centre: kept so that
+				   it stays continuous when a T1 takes the cell's first vertex */
 	unsigned char *cell_wall; /* [nc] 1 = cell has a fixed vertex */
 
 	int *edge;              /* [2*ne] the two vertices of each junction */
