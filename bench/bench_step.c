@@ -6,8 +6,9 @@
  *
  * Each scene warms up W steps (T1s start once the tissue has left the lattice), then times
  * N steps one by one: median and mean per step, and the share of forces, solve, T1 pass,
- * factor updates (topology) and observers. --outputs writes observer files to a scratch
- * folder so that their cost is counted. Figures go to stdout as a table. */
+ * factor updates (topology) and observers (obs). --outputs writes observer files to a
+ * scratch folder and lets them sample when due, so that their cost is counted (the
+ * standard scenes do, with their configs' observers). Figures go to stdout as a table. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -75,7 +76,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	double tot0 = vm_now();
 	for (long k = 0; k < s->steps; k++) {
 		double a = vm_now();
-		if (vm_run_step(r, &d)) {
+		if (vm_run_step(r, &d) || (outputs && vm_run_observe(r, &d))) {
 			vm_diag_print(&d, stderr);
 			return 1;
 		}
@@ -85,11 +86,11 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	vm_run_timing t1 = *vm_run_timing_get(r);
 	qsort(dt, s->steps, sizeof(double), cmpd);
 	double n = (double)s->steps, us = 1e6 / n;
-	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f | %6.2f %8.1f %7ld\n", s->label,
-	       m->nv, 1e6 * dt[s->steps / 2], 1e6 * total / n, us * (t1.forces - t0.forces),
-	       us * (t1.solve - t0.solve), us * (t1.t1 - t0.t1),
-	       us * (t1.topology - t0.topology), (t1.t1_count - t0.t1_count) / n, 1e3 * setup,
-	       peak_rss_kb() / 1024);
+	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f | %6.2f %8.1f %7ld\n",
+	       s->label, m->nv, 1e6 * dt[s->steps / 2], 1e6 * total / n,
+	       us * (t1.forces - t0.forces), us * (t1.solve - t0.solve), us * (t1.t1 - t0.t1),
+	       us * (t1.topology - t0.topology), us * (t1.observers - t0.observers),
+	       (t1.t1_count - t0.t1_count) / n, 1e3 * setup, peak_rss_kb() / 1024);
 	fflush(stdout);
 	free(dt);
 	vm_run_free(r);
@@ -130,8 +131,9 @@ int main(int argc, char **argv)
 	}
 	if (user.steps < 1)
 		user.steps = 1;
-	printf("%-34s %6s %7s %7s | %6s %6s %6s %6s | %6s %8s %7s\n", "scene (us per step)", "nv",
-	       "median", "mean", "forces", "solve", "T1", "update", "T1/stp", "setup_ms", "RSS_MB");
+	printf("%-34s %6s %7s %7s | %6s %6s %6s %6s %5s | %6s %8s %7s\n", "scene (us per step)",
+	       "nv", "median", "mean", "forces", "solve", "T1", "update", "obs", "T1/stp",
+	       "setup_ms", "RSS_MB");
 	if (user.file)
 		return bench(&user, srcdir, outputs);
 	const scene std[] = {
@@ -143,7 +145,7 @@ int main(int argc, char **argv)
 		 {"tissue.cells=[200, 200]"}, 200, 200},
 	};
 	for (unsigned k = 0; k < sizeof std / sizeof std[0]; k++)
-		if (bench(&std[k], srcdir, outputs))
+		if (bench(&std[k], srcdir, 1))
 			return 1;
 	return 0;
 }

@@ -191,8 +191,10 @@ int vm_run_eval(vm_run *r, vm_diag *d);
 vm_mesh *vm_run_mesh(vm_run *r);
 vm_ctx *vm_run_ctx(vm_run *r);
 const vm_run_timing *vm_run_timing_get(vm_run *r);
-/* Take one integrator step (and the T1 pass); for tests. */
+/* Take one integrator step (and the T1 pass); for tests and the bench. */
 int vm_run_step(vm_run *r, vm_diag *d);
+/* Let the observers that are due sample now (what the loop does after each step). */
+int vm_run_observe(vm_run *r, vm_diag *d);
 void vm_run_free(vm_run *r);
 
 

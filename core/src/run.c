@@ -413,6 +413,11 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 	return VM_OK;
 }
 
+int vm_run_observe(vm_run *r, vm_diag *d)
+{
+	return observe(r, d, 0);
+}
+
 static void progress(vm_run *r, int done)
 {
 	double now = vm_now();
