@@ -424,12 +424,13 @@ static void progress(vm_run *r, int done)
 	if (!r->o.progress || (!done && now - r->last_progress < 0.5))
 		return;
 	r->last_progress = now;
-	double el = now - r->wall0, t0 = 0, frac = r->ctx.t_end > t0 ? r->ctx.t / r->ctx.t_end : 1;
+	double el = now - r->wall0, t0 = r->t_begin;
+	double frac = r->ctx.t_end > t0 ? (r->ctx.t - t0) / (r->ctx.t_end - t0) : 1;
 	double eta = frac > 0 ? el * (1 - frac) / frac : 0;
 	int es = (int)eta;
 	fprintf(stderr, "\r[%s] t = %-10.6g of %-10.6g %5.1f%%  %8.0f steps/s  T1s %-8ld ETA %d:%02d:%02d ",
 		r->ctx.stage_name, r->ctx.t, r->ctx.t_end, 100 * frac,
-		el > 0 ? r->ctx.step / el : 0, r->ctx.t1_count, es / 3600, es / 60 % 60, es % 60);
+		el > 0 ? (r->ctx.t - t0) / r->ctx.dt / el : 0, r->ctx.t1_count, es / 3600, es / 60 % 60, es % 60);
 	if (done)
 		fputc('\n', stderr);
 	fflush(stderr);
@@ -625,6 +626,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 {
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
+	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
 	r->area0 = vm_mesh_total_area(r->m, r->m->x);
 	if (r->pl->watchdog.enabled && (rc = watchdog(r, d, r->o.resume)))
 		return rc;
