@@ -1,4 +1,5 @@
-/* log: one CSV row per sample in log.csv: time, step, stage, energy, T1 count, the mean
+/* log: one CSV row per sample in log.csv: time, step, stage, energy, T1 count, T1 rate (per
+ * unit time since the previous row), the mean
  * x velocity and the rms speed of the free vertices (a glance at the net flow), steps per
  * second since the previous sample, wall-clock seconds since the observer started. */
 #include <math.h>
@@ -22,7 +23,8 @@ static const vm_param params[] = {
 typedef struct st {
 	FILE *f;
 	double wall0, wall_prev;
-	long step_prev;
+	long step_prev, t1_prev;
+	double t_prev;
 	int timing;
 	long offset; /* length of log.csv at the last checkpoint */
 } st;
@@ -44,13 +46,15 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	if (!ctx->outdir)
 		return VM_OK;
 	s->f = vm_output_open(ctx, "log.csv",
-			      s->timing ? "time,step,stage,energy,t1_count,vx_mean,v_rms,"
+			      s->timing ? "time,step,stage,energy,t1_count,t1_rate,vx_mean,v_rms,"
 					  "steps_per_second,wall_seconds\n"
-					: "time,step,stage,energy,t1_count,vx_mean,v_rms\n");
+					: "time,step,stage,energy,t1_count,t1_rate,vx_mean,v_rms\n");
 	if (!s->f)
 		return VM_EIO;
 	s->wall0 = s->wall_prev = now();
 	s->step_prev = ctx->step;
+	s->t1_prev = ctx->t1_count;
+	s->t_prev = ctx->t;
 	return VM_OK;
 }
 
@@ -72,8 +76,12 @@ static int sample(void *s_, vm_ctx *ctx)
 		vx /= n;
 		v2 = sqrt(v2 / n);
 	}
-	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,%.9g,%.9g", ctx->t, ctx->step, ctx->stage_name,
-		ctx->energy, ctx->t1_count, vx, v2);
+	/* T1s per unit time since the previous sample */
+	double rate = ctx->t > s->t_prev ? (ctx->t1_count - s->t1_prev) / (ctx->t - s->t_prev) : 0;
+	s->t1_prev = ctx->t1_count;
+	s->t_prev = ctx->t;
+	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,%.6g,%.9g,%.9g", ctx->t, ctx->step, ctx->stage_name,
+		ctx->energy, ctx->t1_count, rate, vx, v2);
 	if (s->timing)
 		fprintf(s->f, ",%.6g,%.6g", sps, w - s->wall0);
 	fputc('\n', s->f);
@@ -97,13 +105,16 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	if (s->offset < 0)
 		return ctx->host->error(ctx, "cannot write log.csv");
 	return vm_put(f, &s->offset, sizeof s->offset, 1) ||
-	       vm_put(f, &s->step_prev, sizeof s->step_prev, 1);
+	       vm_put(f, &s->step_prev, sizeof s->step_prev, 1) ||
+	       vm_put(f, &s->t1_prev, sizeof s->t1_prev, 1) || vm_put(f, &s->t_prev, sizeof s->t_prev, 1);
 }
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	if (vm_get(f, &s->offset, sizeof s->offset, 1) || vm_get(f, &s->step_prev, sizeof s->step_prev, 1))
+	if (vm_get(f, &s->offset, sizeof s->offset, 1) ||
+	    vm_get(f, &s->step_prev, sizeof s->step_prev, 1) ||
+	    vm_get(f, &s->t1_prev, sizeof s->t1_prev, 1) || vm_get(f, &s->t_prev, sizeof s->t_prev, 1))
 		return VM_EIO;
 	return s->f ? vm_output_cut(s->f, s->offset) : VM_OK;
 }
