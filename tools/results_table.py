@@ -5,7 +5,7 @@ import json
 import sys
 
 ROWS = [("classification", "MSD class"), ("msd_beta", "MSD exponent beta"), ("msd_a", "MSD prefactor a"),
-        ("msd_at_half_window", "MSD(t2/2)"), ("v_bar", "v_bar"), ("cos_theta_abs", "|<cos theta>|"),
+        ("msd_at_half_window", "MSD(t2/2)"), ("v_bar", "v_bar"), ("cos_theta_abs", "\\|<cos theta>\\|"),
         ("theta_folded", "<theta~> (rad)"), ("t1_count", "T1 transitions"),
         ("watchdog_defects", "watchdog: self-intersecting checks"),
         ("wall_seconds", "wall time (s)"), ("steps_per_second", "steps per second")]
