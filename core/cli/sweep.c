@@ -155,8 +155,12 @@ static int cmd_expand(const char *file, const char *dir)
 		parse_vary(va->kid[i], &vy[i], &d);
 	for (int i = 0; i < nv; i++)
 		for (int j = 0; j < i; j++)
-			if (!strcmp(vy[i].label, vy[j].label))
-				snprintf(vy[i].label, sizeof vy[i].label, "%s", vy[i].key);
+			if (!strcmp(vy[i].label, vy[j].label)) {
+				/* two keys end alike: label by the whole key */
+				char whole[sizeof vy[i].key];
+				memcpy(whole, vy[i].key, sizeof whole);
+				snprintf(vy[i].label, sizeof vy[i].label, "%s", whole);
+			}
 	long combos = 1;
 	for (int i = 0; i < nv; i++) {
 		if (zip && vy[i].n != vy[0].n)
@@ -307,6 +311,14 @@ static int read_tsv(const char *dir, table *t)
 	return 0;
 }
 
+static void free_table(table *t)
+{
+	for (int r = 0; r < t->rows; r++)
+		for (int c = 0; c < t->cols; c++)
+			free(t->cell[r * 64 + c]);
+	free(t->cell);
+}
+
 static char *slurp(const char *path)
 {
 	FILE *f = fopen(path, "rb");
@@ -364,6 +376,7 @@ static int cmd_collect(const char *dir)
 	FILE *f = fopen(path, "w");
 	if (!f) {
 		fprintf(stderr, "%s: error: cannot write\n", path);
+		free_table(&t);
 		return 1;
 	}
 	for (int c = 0; c < t.cols; c++)
@@ -395,6 +408,7 @@ static int cmd_collect(const char *dir)
 	for (int r = 1; r < t.rows; r++)
 		cJSON_Delete(js[r]);
 	free(js);
+	free_table(&t);
 	return 0;
 }
 
@@ -442,6 +456,7 @@ static int cmd_status(const char *dir, int cores)
 		printf("mean wall time per run %.0f s; about %d:%02d:%02d left on %d core%s\n",
 		       wall / done, s / 3600, s / 60 % 60, s % 60, cores, cores == 1 ? "" : "s");
 	}
+	free_table(&t);
 	return 0;
 }
 
