@@ -93,8 +93,6 @@ START_TEST(active_sums_per_cell)
 {
 	/* every cell's active forces sum to zero: with one active cell, the total is zero */
 	th_run t;
-	open_scene(&t, 4, 8, 8, "periodic", 0, "{plugin: substrate}", 1);
-	th_close(&t);
 	char yaml[2048];
 	snprintf(yaml, sizeof yaml,
 		 "vmflow: 1\nseed: 4\ntissue: {lattice: hexagonal, cells: [8, 8], perturb: 0.3}\n"

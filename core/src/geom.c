@@ -66,6 +66,24 @@ int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel)
 	return n;
 }
 
+int vm_cell_polygon(const vm_mesh *m, const double *x, int c, double *pts)
+{
+	int n = vm_cell_unwrap(m, x, c, pts);
+	double mean[2] = {0, 0};
+	for (int k = 0; k < n; k++) {
+		mean[0] += pts[2 * k] / n;
+		mean[1] += pts[2 * k + 1] / n;
+	}
+	const int *cv = vm_cell_verts(m, c);
+	double centre[2] = {x[2 * cv[0]] + mean[0], x[2 * cv[0] + 1] + mean[1]};
+	vm_box_wrap_point(&m->box, centre);
+	for (int k = 0; k < n; k++) {
+		pts[2 * k] += centre[0] - mean[0];
+		pts[2 * k + 1] += centre[1] - mean[1];
+	}
+	return n;
+}
+
 void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_cell_geom *g)
 {
 	const int *cv = vm_cell_verts(m, c);

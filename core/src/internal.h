@@ -179,7 +179,7 @@ typedef struct vm_run_opts {
 /* Wall time spent in each phase since the run started (seconds). */
 typedef struct vm_run_timing {
 	double forces, solve, t1, topology, observers, watchdog;
-	long steps, t1_count, refactorizations;
+	long steps, t1_count;
 } vm_run_timing;
 
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d);

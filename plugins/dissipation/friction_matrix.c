@@ -65,14 +65,6 @@ typedef struct st {
 	long refactorizations, updates;
 } st;
 
-static int check(const void *c_, char *err, size_t n)
-{
-	(void)c_;
-	(void)err;
-	(void)n;
-	return 0;
-}
-
 static double factor_nnz(const cholmod_factor *L)
 {
 	double s = 0;
@@ -417,7 +409,6 @@ static const vm_plugin desc = {
 	.params = params,
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
-	.check = check,
 	.init = init,
 	.finalize = finalize,
 	.solve = solve,

@@ -202,15 +202,10 @@ static int sample(void *s_, vm_ctx *ctx)
 	/* model (x, y) -> pixel (x0 + x sc, y0 + H - y sc) */
 	for (int pass = 0; pass < 2; pass++)
 		for (int c = 0; c < m->nc; c++) {
-			int n = vm_cell_unwrap(m, m->x, c, s->rel);
-			double cx = 0, cy = 0, minx = 1e300, maxx = -1e300, miny = 1e300, maxy = -1e300;
+			int n = vm_cell_polygon(m, m->x, c, s->rel);
+			double minx = 1e300, maxx = -1e300, miny = 1e300, maxy = -1e300;
 			for (int k = 0; k < n; k++) {
-				cx += s->rel[2 * k] / n;
-				cy += s->rel[2 * k + 1] / n;
-			}
-			double ox = g[c].centre[0] - cx, oy = g[c].centre[1] - cy;
-			for (int k = 0; k < n; k++) {
-				double px = ox + s->rel[2 * k], py = oy + s->rel[2 * k + 1];
+				double px = s->rel[2 * k], py = s->rel[2 * k + 1];
 				minx = fmin(minx, px);
 				maxx = fmax(maxx, px);
 				miny = fmin(miny, py);
@@ -225,8 +220,8 @@ static int sample(void *s_, vm_ctx *ctx)
 					    miny + sy > m->box.ly)
 						continue;
 					for (int k = 0; k < n; k++) {
-						double px = x0 + (ox + s->rel[2 * k] + sx) * sc;
-						double py = y0 + H - (oy + s->rel[2 * k + 1] + sy) * sc;
+						double px = x0 + (s->rel[2 * k] + sx) * sc;
+						double py = y0 + H - (s->rel[2 * k + 1] + sy) * sc;
 						if (k == 0)
 							cairo_move_to(cr, px, py);
 						else

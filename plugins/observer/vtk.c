@@ -91,18 +91,9 @@ static int sample(void *s_, vm_ctx *ctx)
 		"<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
 		ctx->t, np, m->nc);
 	for (int c = 0; c < m->nc; c++) {
-		vm_cell_geom g;
-		vm_cell_geometry(m, m->x, c, 0, &g);
-		int n = vm_cell_unwrap(m, m->x, c, s->rel);
-		double cx = 0, cy = 0;
-		for (int k = 0; k < n; k++) {
-			cx += s->rel[2 * k] / n;
-			cy += s->rel[2 * k + 1] / n;
-		}
-		/* place the polygon so that its centre is the wrapped centre */
-		double ox = g.centre[0] - cx, oy = g.centre[1] - cy;
+		int n = vm_cell_polygon(m, m->x, c, s->rel);
 		for (int k = 0; k < n; k++)
-			fprintf(f, "%.9g %.9g 0\n", ox + s->rel[2 * k], oy + s->rel[2 * k + 1]);
+			fprintf(f, "%.9g %.9g 0\n", s->rel[2 * k], s->rel[2 * k + 1]);
 	}
 	fputs("</DataArray>\n</Points>\n<PointData Vectors=\"velocity\">\n", f);
 	const char *names[2] = {"velocity", "force"};

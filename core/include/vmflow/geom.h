@@ -21,6 +21,10 @@ void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_c
  * returns the number of vertices. rel must hold 2*m->cstride doubles. */
 int vm_cell_unwrap(const vm_mesh *m, const double *x, int c, double *rel);
 
+/* The cell's vertices as one unbroken polygon placed so that its centre lies in the box
+ * (for drawing: a cell across a periodic edge stays whole); pts as for vm_cell_unwrap. */
+int vm_cell_polygon(const vm_mesh *m, const double *x, int c, double *pts);
+
 /* Wrap a point into the box. */
 void vm_box_wrap_point(const vm_box *b, double p[2]);
 
