@@ -6,6 +6,8 @@ BUILD ?= build
 JOBS ?= 2
 PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check \
 	libcairo2-dev fonts-dejavu-core python3-numpy python3-matplotlib python3-yaml snakemake
+# the tests also bring up a one-node SLURM on localhost (tests/slurm.sh)
+TEST_PKGS := slurmctld slurmd slurm-client munge
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier
 # on PATH may not
 PYTHON ?= $(shell for p in /usr/bin/python3 python3; do $$p -c 'import numpy, matplotlib, yaml' 2>/dev/null && { echo $$p; break; }; done)
@@ -32,6 +34,7 @@ run: build
 	@echo "make run: outputs in out/quickstart/ (open out/quickstart/tissue.pvd in ParaView)"
 
 test: build
+	@sh tools/deps.sh $(TEST_PKGS)
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 install: build

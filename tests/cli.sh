@@ -71,10 +71,19 @@ for (fx, fy), (vx, vy) in zip(f, v):
 PY
 
 # every shipped config validates and runs a few steps (no example rots)
-for c in "$S"/configs/*.yaml "$S"/configs/*/*.yaml; do
+for c in "$S"/configs/*.yaml; do
 	[ -f "$c" ] || continue
 	n=$(basename "$c" .yaml)
 	check "config $n runs" "$V" run "$c" -o "$T/cfg_$n" --max-steps 20 -q
+done
+# every study sweep expands, and its first and last runs start
+for c in "$S"/configs/study/*.yaml; do
+	n=$(basename "$c" .yaml)
+	check "sweep $n expands" "$V" sweep expand "$c" -o "$T/sw_$n"
+	for r in $(ls "$T/sw_$n/runs" | sed -n '1p;$p'); do
+		check "sweep $n: $r runs" "$V" run "$T/sw_$n/runs/$r/pipeline.yaml" \
+			-o "$T/sw_$n/runs/$r" --max-steps 20 -q
+	done
 done
 
 # the plugin reference in docs/ is the one the plugins describe

@@ -36,6 +36,31 @@ for r in rows:
 assert len({(r["forces.1.zeta"], r["seed"]) for r in rows}) == 4
 PY
 "$V" sweep status "$T/sw" | grep -q "4 done" && ok || bad "status: $("$V" sweep status "$T/sw")"
+# a case list changes several keys at once; a plots list lands in plots.yaml
+cat >"$T/cases.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/channel_internal.yaml
+vary:
+  - {key: tissue.cells, label: cells, values: [[12, 6]]}
+  - label: model
+    cases:
+      substrate: {dissipation: {plugin: substrate, xi: 1}, stages.1.until: 3e5}
+      internal: {}
+plots: [{out: b.png, x: forces.1.zeta}]
+YAML
+"$V" sweep expand "$T/cases.yaml" -o "$T/cs" >"$T/cs.log" 2>&1 && ok || { bad "expand cases"; cat "$T/cs.log"; }
+grep -q "plugin: substrate" "$T/cs/runs/cells=12x6_model=substrate_seed=1/pipeline.yaml" &&
+	grep -q "until: 3e5" "$T/cs/runs/cells=12x6_model=substrate_seed=1/pipeline.yaml" &&
+	grep -q "plugin: internal" "$T/cs/runs/cells=12x6_model=internal_seed=1/pipeline.yaml" &&
+	grep -q "model" "$T/cs/sweep.tsv" && grep -q "b.png" "$T/cs/plots.yaml" && ok ||
+	bad "case list: $(ls "$T/cs/runs")"
+# bad sweep files: the file, line and key, and what was expected
+printf 'vmflow_sweep: 1\nbase: %s\nvari: []\n' "$S/configs/quickstart.yaml" >"$T/bad1.yaml"
+"$V" sweep expand "$T/bad1.yaml" -o "$T/b1" >"$T/b1.log" 2>&1
+[ $? -ne 0 ] && grep -q "bad1.yaml:3:.*unknown key 'vari'" "$T/b1.log" && ok || bad "unknown key: $(cat "$T/b1.log")"
+printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: m, cases: [a, b]}\n' "$S/configs/quickstart.yaml" >"$T/bad2.yaml"
+"$V" sweep expand "$T/bad2.yaml" -o "$T/b2" >"$T/b2.log" 2>&1
+[ $? -ne 0 ] && grep -q "bad2.yaml:4:.*cases" "$T/b2.log" && ok || bad "bad cases: $(cat "$T/b2.log")"
 # kill midway, restart: finished runs are not redone
 sed -i 's/stages.1.until: 5/stages.1.until: 40/' "$T/tiny.yaml"
 "$V" sweep expand "$T/tiny.yaml" -o "$T/sw2" >/dev/null 2>&1

@@ -33,10 +33,73 @@
 #define MAXVARY 16
 
 typedef struct vary {
-	char key[256], label[64];
-	char **vals; /* YAML flow text of each value */
+	char key[256], label[64]; /* a case list's key is its label */
 	int n;
+	char **disp; /* per value: its text in folder names and sweep.tsv */
+	char ***kv;  /* per value: NULL-terminated "key.path=value" overrides */
 } vary;
+
+static void vary_value(vary *v, int i, char *disp, const char *key, const char *val)
+{
+	v->disp[i] = disp;
+	v->kv[i] = calloc(2, sizeof(char *));
+	v->kv[i][0] = malloc(strlen(key) + strlen(val) + 2);
+	sprintf(v->kv[i][0], "%s=%s", key, val);
+}
+
+static void vary_alloc(vary *v, int n)
+{
+	v->n = n;
+	v->disp = calloc(n, sizeof(char *));
+	v->kv = calloc(n, sizeof(char **));
+}
+
+static void vary_free(vary *v)
+{
+	for (int i = 0; i < v->n; i++) {
+		free(v->disp[i]);
+		for (int k = 0; v->kv[i] && v->kv[i][k]; k++)
+			free(v->kv[i][k]);
+		free(v->kv[i]);
+	}
+	free(v->disp);
+	free(v->kv);
+}
+
+/* {label: NAME, cases: {case1: {key.path: value, ..}, case2: {..}}}: runs that differ in
+ * several keys at once (a dissipation model with its own durations, a start protocol) */
+static int parse_cases(const vm_node *v, const vm_node *cs, vary *out, vm_diag *d,
+		       const char *where)
+{
+	const vm_node *lb = vm_map_get(v, "label");
+	snprintf(out->key, sizeof out->key, "%s", lb && lb->type == VM_N_SCALAR ? lb->text : "case");
+	snprintf(out->label, sizeof out->label, "%s", out->key);
+	if ((int)v->nkid != 1 + !!lb || cs->type != VM_N_MAP || !cs->nkid) {
+		vm_diag_add(d, "%s: error: vary: a case list is {label: NAME, cases: {NAME: {key.path: "
+			    "value, ..}, ..}} and nothing else", where);
+		return 1;
+	}
+	vary_alloc(out, cs->nkid);
+	for (int i = 0; i < cs->nkid; i++) {
+		const vm_node *c = cs->kid[i];
+		out->disp[i] = strdup(c->key);
+		if (c->type != VM_N_MAP) {
+			char w[512];
+			vm_node_where(c, w, sizeof w);
+			vm_diag_add(d, "%s: error: vary.cases.%s: expected a mapping of key.path: value",
+				    w, c->key);
+			return 1;
+		}
+		out->kv[i] = calloc(c->nkid + 1, sizeof(char *));
+		for (int k = 0; k < c->nkid; k++) {
+			char *fv = vm_node_flow(c->kid[k]);
+			out->kv[i][k] = malloc(strlen(c->kid[k]->key) + strlen(fv) + 2);
+			sprintf(out->kv[i][k], "%s=%s", c->kid[k]->key, fv);
+			free(fv);
+		}
+	}
+	return 0;
+}
 
 static void sweep_usage(void)
 {
@@ -56,18 +119,23 @@ static int parse_vary(const vm_node *v, vary *out, vm_diag *d)
 {
 	char where[512];
 	vm_node_where(v, where, sizeof where);
-	const vm_node *k = vm_map_get(v, "key");
-	if (v->type != VM_N_MAP || !k || k->type != VM_N_SCALAR) {
+	const vm_node *cs = v->type == VM_N_MAP ? vm_map_get(v, "cases") : NULL;
+	if (cs)
+		return parse_cases(v, cs, out, d, where);
+	const vm_node *k = vm_map_get(v, "key"), *lb = vm_map_get(v, "label");
+	if (v->type != VM_N_MAP || !k || k->type != VM_N_SCALAR ||
+	    (lb && lb->type != VM_N_SCALAR)) {
 		vm_diag_add(d, "%s: error: vary: each entry is {key: PATH, values: [..]} (or range "
-			    "/ logrange: [from, to, n])", where);
+			    "/ logrange: [from, to, n]; optional label: NAME), or {label: NAME, "
+			    "cases: {..}}", where);
 		return 1;
 	}
 	snprintf(out->key, sizeof out->key, "%s", k->text);
 	const char *last = strrchr(k->text, '.');
-	snprintf(out->label, sizeof out->label, "%s", last ? last + 1 : k->text);
+	snprintf(out->label, sizeof out->label, "%s", lb ? lb->text : last ? last + 1 : k->text);
 	const vm_node *vals = vm_map_get(v, "values"), *rg = vm_map_get(v, "range"),
 		      *lg = vm_map_get(v, "logrange");
-	if (!!vals + !!rg + !!lg != 1 || (int)v->nkid != 2) {
+	if (!!vals + !!rg + !!lg != 1 || (int)v->nkid != 2 + !!lb) {
 		vm_diag_add(d, "%s: error: vary.%s: give exactly one of values, range, logrange",
 			    where, out->key);
 		return 1;
@@ -78,10 +146,11 @@ static int parse_vary(const vm_node *v, vary *out, vm_diag *d)
 				    out->key);
 			return 1;
 		}
-		out->n = vals->nkid;
-		out->vals = calloc(out->n, sizeof(char *));
-		for (int i = 0; i < out->n; i++)
-			out->vals[i] = vm_node_flow(vals->kid[i]);
+		vary_alloc(out, vals->nkid);
+		for (int i = 0; i < out->n; i++) {
+			char *fv = vm_node_flow(vals->kid[i]);
+			vary_value(out, i, fv, out->key, fv);
+		}
 		return 0;
 	}
 	const vm_node *r = rg ? rg : lg;
@@ -96,11 +165,11 @@ static int parse_vary(const vm_node *v, vary *out, vm_diag *d)
 			    where, out->key, rg ? "range" : "logrange", lg ? " and from, to > 0" : "");
 		return 1;
 	}
-	out->n = (int)n;
-	out->vals = calloc(out->n, sizeof(char *));
+	vary_alloc(out, (int)n);
 	for (int i = 0; i < out->n; i++) {
 		double u = out->n == 1 ? 0 : (double)i / (out->n - 1);
-		out->vals[i] = fmt_num(rg ? a + u * (b - a) : exp(log(a) + u * (log(b) - log(a))));
+		char *fv = fmt_num(rg ? a + u * (b - a) : exp(log(a) + u * (log(b) - log(a))));
+		vary_value(out, i, fv, out->key, fv);
 	}
 	return 0;
 }
@@ -133,6 +202,30 @@ static int cmd_expand(const char *file, const char *dir)
 	const vm_node *ver = vm_map_get(root, "vmflow_sweep"), *base = vm_map_get(root, "base");
 	const vm_node *set = vm_map_get(root, "set"), *va = vm_map_get(root, "vary");
 	const vm_node *comb = vm_map_get(root, "combine"), *sd = vm_map_get(root, "seeds");
+	const vm_node *plots = vm_map_get(root, "plots");
+	static const char *const known[] = {"vmflow_sweep", "base", "set", "vary", "combine",
+					    "seeds", "plots", NULL};
+	for (int k = 0; root->type == VM_N_MAP && k < root->nkid; k++) {
+		int ok = 0;
+		for (int j = 0; known[j] && !ok; j++)
+			ok = !strcmp(root->kid[k]->key, known[j]);
+		if (!ok) {
+			vm_node_where_key(root->kid[k], where, sizeof where);
+			vm_diag_add(&d, "%s: error: unknown key '%s' (expected vmflow_sweep, base, set, "
+				    "vary, combine, seeds, plots)", where, root->kid[k]->key);
+		}
+	}
+	for (int k = 0; plots && k < (plots->type == VM_N_SEQ ? plots->nkid : 1); k++) {
+		const vm_node *p = plots->type == VM_N_SEQ ? plots->kid[k] : plots;
+		const vm_node *o = p->type == VM_N_MAP ? vm_map_get(p, "out") : NULL;
+		if (plots->type != VM_N_SEQ || !o || o->type != VM_N_SCALAR || strchr(o->text, '/')) {
+			vm_node_where(p, where, sizeof where);
+			vm_diag_add(&d, "%s: error: plots: expected a list of {out: NAME.png, x: COLUMN, "
+				    "y: KEY, ..} (options of tools/plot_sweep.py; out is a file name in "
+				    "the sweep folder)", where);
+			break;
+		}
+	}
 	if (!ver || ver->type != VM_N_SCALAR || strcmp(ver->text, "1"))
 		vm_diag_add(&d, "%s: error: missing 'vmflow_sweep: 1'", file);
 	if (!base || base->type != VM_N_SCALAR)
@@ -197,29 +290,18 @@ static int cmd_expand(const char *file, const char *dir)
 	long made = 0;
 	for (long c = 0; c < combos && !d.n; c++)
 		for (long s = 1; s <= seeds && !d.n; s++) {
-			const char *sets[MAXVARY + 130];
-			char *own[MAXVARY + 130];
-			int ns = 0;
+			const char *sets[MAXVARY * 16 + 130];
+			char *own[MAXVARY * 16 + 130];
+			int ns = 0, idx[MAXVARY];
 			char name[1024] = "";
 			long rem = c;
 			for (int i = nv - 1; i >= 0; i--) {
-				int idx = zip ? (int)c : (int)(rem % vy[i].n);
+				idx[i] = zip ? (int)c : (int)(rem % vy[i].n);
 				if (!zip)
 					rem /= vy[i].n;
-				char *kv = malloc(strlen(vy[i].key) + strlen(vy[i].vals[idx]) + 2);
-				sprintf(kv, "%s=%s", vy[i].key, vy[i].vals[idx]);
-				own[ns] = kv;
-				sets[ns++] = kv;
 			}
-			for (int i = 0; i < nv; i++) { /* name in the file's order */
-				const char *v = strchr(sets[nv - 1 - i], '=') + 1;
-				char cv[128];
-				clean(v, cv, sizeof cv);
-				snprintf(name + strlen(name), sizeof name - strlen(name), "%s%s=%s",
-					 i ? "_" : "", vy[i].label, cv);
-			}
-			snprintf(name + strlen(name), sizeof name - strlen(name), "_seed=%ld", s);
-			for (int k = 0; set && k < set->nkid && ns < MAXVARY + 120; k++) {
+			/* the fixed overrides first, then the varied ones in the file's order */
+			for (int k = 0; set && k < set->nkid && ns < 120; k++) {
 				char *fv = vm_node_flow(set->kid[k]);
 				char *kv = malloc(strlen(set->kid[k]->key) + strlen(fv) + 2);
 				sprintf(kv, "%s=%s", set->kid[k]->key, fv);
@@ -227,6 +309,18 @@ static int cmd_expand(const char *file, const char *dir)
 				own[ns] = kv;
 				sets[ns++] = kv;
 			}
+			for (int i = 0; i < nv; i++)
+				for (int k = 0; vy[i].kv[idx[i]][k] && ns < MAXVARY * 16 + 120; k++) {
+					own[ns] = NULL;
+					sets[ns++] = vy[i].kv[idx[i]][k];
+				}
+			for (int i = 0; i < nv; i++) {
+				char cv[128];
+				clean(vy[i].disp[idx[i]], cv, sizeof cv);
+				snprintf(name + strlen(name), sizeof name - strlen(name), "%s%s=%s",
+					 i ? "_" : "", vy[i].label, cv);
+			}
+			snprintf(name + strlen(name), sizeof name - strlen(name), "_seed=%ld", s);
 			char seedset[64];
 			snprintf(seedset, sizeof seedset, "seed=%ld", s);
 			own[ns] = NULL;
@@ -247,7 +341,7 @@ static int cmd_expand(const char *file, const char *dir)
 					vm_diag_add(&d, "%s: error: cannot write", path);
 				fprintf(tsv, "%s", name);
 				for (int i = 0; i < nv; i++)
-					fprintf(tsv, "\t%s", strchr(sets[nv - 1 - i], '=') + 1);
+					fprintf(tsv, "\t%s", vy[i].disp[idx[i]]);
 				fprintf(tsv, "\t%ld\n", s);
 				made++;
 				vm_pipeline_free(pl);
@@ -259,6 +353,14 @@ static int cmd_expand(const char *file, const char *dir)
 				free(own[k]);
 		}
 	vm_registry_free(reg);
+	if (plots && !d.n) { /* the figures Snakemake draws once the runs are collected */
+		snprintf(path, sizeof path, "%s/plots.yaml", dir);
+		FILE *pf = fopen(path, "w");
+		char *fl = vm_node_flow(plots);
+		if (!pf || fprintf(pf, "%s\n", fl) < 0 || fclose(pf))
+			vm_diag_add(&d, "%s: error: cannot write", path);
+		free(fl);
+	}
 	if (fclose(tsv))
 		vm_diag_add(&d, "%s/sweep.tsv: error: cannot write", dir);
 	if (!d.n) {
@@ -271,11 +373,8 @@ out:
 	vm_diag_print(&d, stderr);
 	vm_diag_free(&d);
 	vm_node_free(root);
-	for (int i = 0; i < nv; i++) {
-		for (int j = 0; j < vy[i].n; j++)
-			free(vy[i].vals[j]);
-		free(vy[i].vals);
-	}
+	for (int i = 0; i < nv; i++)
+		vary_free(&vy[i]);
 	return rc;
 }
 

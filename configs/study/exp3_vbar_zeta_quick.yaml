@@ -1,0 +1,27 @@
+# Quick SPEC 7.3 (about 15 minutes on one core): |v_bar| against zeta for 24 x 8 and 24 x 12
+# internal channels, stationary start (develop to 3000, measure to 6000) and flow start
+# (zeta0 = 0.1 to t = 2000, then the run's zeta to 5000, measure to 8000); row profiles of
+# v_x for 24 x 12. One seed.
+#   vmflow sweep expand configs/study/exp3_vbar_zeta_quick.yaml -o sweeps/exp3_quick
+#   snakemake -s workflow/Snakefile --config sweep=sweeps/exp3_quick --cores 2
+vmflow_sweep: 1
+base: ../channel_internal.yaml
+set:
+  observers:
+    - {plugin: log, every: 100000}
+    - {plugin: msd, interval: 50, window: measure}
+    - {plugin: mean_velocity, interval: 50, window: measure}
+    - {plugin: profiles, interval: 50, window: measure}
+vary:
+  - {key: forces.1.zeta, values: [0, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2]}
+  - {key: tissue.cells, label: cells, values: [[24, 8], [24, 12]]}
+  - label: start
+    cases:
+      stationary: {stages: [{name: develop, until: 3000}, {name: measure, until: 6000}]}
+      flow: {stages: [{name: start_flow, until: 2000, set: {forces.1.zeta: 0.1}},
+                      {name: develop, until: 5000}, {name: measure, until: 8000}]}
+plots:
+  - {out: vbar_vs_zeta.png, x: forces.1.zeta, y: v_bar, abs: true, group: [start, tissue.cells],
+     title: "quick: internal, 24 x Ny"}
+  - {out: profiles_ny12.png, profile: true, x: forces.1.zeta,
+     where: ["tissue.cells=[24, 12]", start=stationary], title: "quick: 24 x 12 row profiles"}
