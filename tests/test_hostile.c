@@ -129,7 +129,7 @@ END_TEST
 START_TEST(blow_up_large_dt)
 {
 	/* dt far beyond stability: stopped at the first non-finite value or broken cell */
-	failing_run("0.1|1|true", VM_ENUMERIC, "non-finite");
+	failing_run("0.1|1|true", VM_ENUMERIC, "unstable");
 }
 END_TEST
 

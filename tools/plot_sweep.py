@@ -105,17 +105,27 @@ def group_name(a, g):
 
 def plot_values(ax, a, runs):
     by = collections.defaultdict(lambda: collections.defaultdict(list))
+    still = collections.defaultdict(lambda: collections.defaultdict(list))
     for r in runs:
         v = r.summary.get(a.y)
         if isinstance(v, (int, float)):
             v = abs(v) if a.abs else v
-            by[tuple(r.value(c) for c in a.group)][float(r.value(a.x))].append(v)
+            key = tuple(r.value(c) for c in a.group)
+            by[key][float(r.value(a.x))].append(v)
+            still[key][float(r.value(a.x))].append(r.summary.get("classification") == "non-motile")
+    marked = False
     for g in sorted(by, key=lambda g: [sort_key(v) for v in g]):
         xs = sorted(by[g])
         m = [np.mean(by[g][x]) for x in xs]
         e = [np.std(by[g][x], ddof=1) / np.sqrt(len(by[g][x])) if len(by[g][x]) > 1 else 0
              for x in xs]
         ax.errorbar(xs, m, yerr=e, marker="o", capsize=3, label=group_name(a, g) or None)
+        # a non-motile run's beta describes a drift far below one cell: mark it
+        nm = [(x, y) for x, y in zip(xs, m) if np.mean(still[g][x]) > 0.5]
+        if nm and a.y == "msd_beta":
+            ax.scatter(*zip(*nm), marker="x", s=50, color="k", zorder=5,
+                       label=None if marked else "non-motile (MSD(T/2) < 1)")
+            marked = True
     ax.set_xlabel(a.x)
     ax.set_ylabel("|%s|" % a.y if a.abs else a.y)
     if a.y == "msd_beta":

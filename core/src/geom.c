@@ -1,5 +1,68 @@
 /* Cell geometry shared by plugins and observers (SPEC sections 1, 2, 6). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmflow/error.h"
 #include "vmflow/geom.h"
+
+int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
+{
+	long slots = (long)m->nc * m->cstride;
+	if (g->cap < slots || g->cap_cells < m->nc) {
+		vm_geom_free(g);
+		g->d = malloc(2 * (size_t)slots * sizeof(double));
+		g->inv_l = malloc((size_t)slots * sizeof(double));
+		g->area = malloc((size_t)m->nc * sizeof(double));
+		g->perim = malloc((size_t)m->nc * sizeof(double));
+		if (!g->d || !g->inv_l || !g->area || !g->perim) {
+			vm_geom_free(g);
+			return VM_ENOMEM;
+		}
+		g->cap = slots;
+		g->cap_cells = m->nc;
+	}
+	const vm_box *bx = &m->box;
+	const double lx = bx->lx, ly = bx->ly, hx = 0.5 * lx, hy = 0.5 * ly;
+	const int px = bx->periodic_x, py = bx->periodic_y;
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c];
+		double *d = g->d + 2 * (long)c * m->cstride, *il = g->inv_l + (long)c * m->cstride;
+		double sx = 0, sy = 0, a2 = 0, per = 0;
+		const double *a = x + 2 * cv[0];
+		for (int k = 0; k < n; k++) {
+			const double *b = x + 2 * cv[k + 1 == n ? 0 : k + 1];
+			double dx = b[0] - a[0], dy = b[1] - a[1];
+			if (px)
+				dx = dx > hx ? dx - lx : dx < -hx ? dx + lx : dx;
+			if (py)
+				dy = dy > hy ? dy - ly : dy < -hy ? dy + ly : dy;
+			d[2 * k] = dx;
+			d[2 * k + 1] = dy;
+			double l = sqrt(dx * dx + dy * dy);
+			il[k] = l > 0 ? 1 / l : 0;
+			/* area from the unwrapped walk: sum of s_k x d_k, s_k = r_k - r_0 */
+			a2 += sx * dy - sy * dx;
+			per += l;
+			sx += dx;
+			sy += dy;
+			a = b;
+		}
+		g->area[c] = 0.5 * a2;
+		g->perim[c] = per;
+	}
+	return VM_OK;
+}
+
+void vm_geom_free(vm_geom *g)
+{
+	free(g->d);
+	free(g->inv_l);
+	free(g->area);
+	free(g->perim);
+	memset(g, 0, sizeof *g);
+}
 
 void vm_box_wrap_point(const vm_box *b, double p[2])
 {

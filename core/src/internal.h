@@ -136,6 +136,7 @@ typedef struct vm_watchdog_opts {
 	long every;           /* steps between checks */
 	double area_tolerance; /* relative change of the total area allowed */
 	char on_defect[VM_STRING_MAX]; /* stop | warn */
+	double max_move;      /* largest move of a vertex in one step (blow-up detection) */
 } vm_watchdog_opts;
 
 typedef struct vm_pipeline {

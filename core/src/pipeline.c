@@ -38,6 +38,9 @@ static const vm_param watchdog_params[] = {
 	 "on a self-intersecting cell: stop, or warn (say so, count them in summary.json, carry "
 	 "on); any other defect always stops", defect_actions,
 	 0},
+	{"max_move", VM_PARAM_DOUBLE, offsetof(vm_watchdog_opts, max_move), "0.1", 1e-9, 1e9,
+	 "stop when a vertex moves farther than this in one step (checked every step: the "
+	 "first sign of a time step beyond the integrator's stability limit)", NULL, 0},
 };
 
 static const vm_param ckpt_params[] = {

@@ -266,6 +266,11 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	double w0 = vm_now();
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
+	if (vm_geom_eval(&r->geom, m, x)) {
+		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
+		return VM_ENOMEM;
+	}
+	r->ctx.geom = &r->geom;
 	for (int i = 0; i < r->nforces; i++) {
 		r->ctx.plugin_name = r->forces[i].slot->p->name;
 		int rc = r->forces[i].slot->p->compute(r->forces[i].state, &r->ctx, x, f, &e);
@@ -275,9 +280,11 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 			char tmp[2048];
 			snprintf(tmp, sizeof tmp, "%s: %s", r->forces[i].slot->path, r->err);
 			snprintf(r->err, sizeof r->err, "%s", tmp);
+			r->ctx.geom = NULL;
 			return rc;
 		}
 	}
+	r->ctx.geom = NULL;
 	r->ctx.energy = e;
 	r->ctx.plugin_name = r->dissipation.slot->p->name;
 	double w1 = vm_now();
@@ -341,11 +348,61 @@ int vm_run_eval(vm_run *r, vm_diag *d)
 	return rc;
 }
 
+/* The first observer sample or stage end after the current time: an adaptive step must
+ * land on it (fixed steps land on the dt grid anyway). */
+static double next_event(vm_run *r)
+{
+	double t = r->ctx.t, dt = r->ctx.dt, tol = 1e-9 * dt;
+	double next = r->pl->stages[r->stage].until;
+	for (int i = 0; r->o.outdir && i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		double h = s->every * dt;
+		/* the first grid point k h after t and inside the window */
+		double k = floor((t + tol) / h) + 1, k0 = ceil((s->window.t0 - tol) / h);
+		double g = h * (k > k0 ? k : k0);
+		if (g <= s->window.t1 + tol && g < next)
+			next = g;
+	}
+	return next;
+}
+
+/* A vertex that moved farther than watchdog.max_move in one step: the integrator is past
+ * its stability limit (or about to be). Names the vertex, its cell and the move. */
+static int check_moves(vm_run *r, double dt, vm_diag *d)
+{
+	const vm_mesh *m = r->m;
+	const double *v = m->v;
+	double worst = 0;
+	int at = -1;
+	for (int i = 0; i < m->nv; i++) {
+		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		if (!(s2 <= worst)) { /* also catches NaN */
+			worst = s2;
+			at = i;
+		}
+	}
+	double lim = r->pl->watchdog.max_move;
+	if (at < 0 || (isfinite(worst) && sqrt(worst) * dt <= lim))
+		return VM_OK;
+	r->tangled = 1; /* this step's positions are not to be trusted: keep the last good */
+	vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): unstable: vertex %d of cell %d "
+		    "moved %.3g in one step (watchdog.max_move = %g); likely cause: dt = %g is "
+		    "beyond the stability limit of %s with %s dissipation (docs/integrators.md "
+		    "lists the largest stable dt), or the activity is too high for this mesh",
+		    r->pl->file, r->ctx.step + 1, r->ctx.t, r->ctx.stage_name, at,
+		    m->vcell[VM_MAXDEG * at], sqrt(worst) * dt, lim, dt,
+		    r->integrator.slot->p->name, r->dissipation.slot->p->name);
+	return VM_ENUMERIC;
+}
+
 int vm_run_step(vm_run *r, vm_diag *d)
 {
 	vm_mesh *m = r->m;
 	vm_rhs rhs = {rhs_eval, r};
 	double dt = r->ctx.dt;
+	if (r->ctx.t >= r->next_event - 1e-9 * dt)
+		r->next_event = next_event(r);
+	r->ctx.dt_max = r->next_event - r->ctx.t;
 	r->ctx.plugin_name = r->integrator.slot->p->name;
 	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt);
 	if (rc) {
@@ -355,6 +412,9 @@ int vm_run_step(vm_run *r, vm_diag *d)
 		r->err[0] = 0;
 		return rc;
 	}
+	if ((rc = check_moves(r, dt, d)))
+		return rc;
+	r->last_dt = dt;
 	vm_mesh_wrap(m);
 	r->ctx.step++;
 	r->ctx.t += dt;
@@ -394,7 +454,7 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 	long kabs = (long)llround(r->ctx.t / r->ctx.dt);
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
-		if (!force_all && kabs % s->every)
+		if (!force_all && (kabs % s->every || fabs(r->ctx.t - kabs * r->ctx.dt) > tol))
 			continue;
 		if (r->obs[i].last == r->ctx.step)
 			continue;
@@ -638,14 +698,24 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	for (int s = r->stage; s < r->pl->nstages && !rc; s++) {
 		if (s != r->stage && (rc = enter_stage(r, d, s)))
 			break;
-		/* t = stage start + k dt, computed in whole steps so no drift accumulates */
+		/* t = stage start + k dt, computed in whole steps so no drift accumulates; an
+		 * adaptive integrator's steps add up, and land exactly on each event */
 		double t0 = r->ctx.t, until = r->pl->stages[s].until, dt = r->ctx.dt;
-		long nsteps = (long)llround((until - t0) / dt);
-		for (long k = 1; k <= nsteps && !rc; k++) {
+		long nsteps = (long)llround((until - t0) / dt), k = 0;
+		int grid = 1;
+		while (!rc && (grid ? k < nsteps : r->ctx.t < until - 1e-9 * dt)) {
+			double t_before = r->ctx.t;
 			rc = vm_run_step(r, d);
 			if (rc)
 				break;
-			r->ctx.t = k == nsteps ? until : t0 + k * dt;
+			if (grid && r->last_dt == dt) {
+				k++;
+				r->ctx.t = k == nsteps ? until : t0 + k * dt;
+			} else {
+				grid = 0;
+				double t = t_before + r->last_dt;
+				r->ctx.t = fabs(t - r->next_event) <= 1e-9 * dt ? r->next_event : t;
+			}
 			/* the watchdog looks on its schedule and before every checkpoint,
 			 * so no broken mesh is ever checkpointed */
 			int ck = want_checkpoint(r);
@@ -736,6 +806,7 @@ void vm_run_free(vm_run *r)
 	free(r->obs);
 	free(r->chg);
 	free(r->ckbuf);
+	vm_geom_free(&r->geom);
 	vm_mesh_free(r->good);
 	for (int i = 0; i < r->nsum; i++) {
 		free(r->skeys[i]);

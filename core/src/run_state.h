@@ -30,6 +30,9 @@ struct vm_run {
 	int *chg; /* junctions rewired by this step's T1s */
 	int nchg, capchg;
 	vm_run_timing tm;
+	vm_geom geom;
+	double next_event; /* time of the next observer sample or stage end */
+	double last_dt;    /* the step the integrator took last */ /* cell geometry of the positions being evaluated, shared by the forces */
 	double last_ckpt;  /* wall clock of the last checkpoint */
 	long t1log_offset; /* t1.csv length at the last checkpoint */
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */

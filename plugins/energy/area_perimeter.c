@@ -29,8 +29,6 @@ static const vm_param params[] = {
 
 typedef struct st {
 	double ka[VM_MAX_TYPES], a0[VM_MAX_TYPES], kp[VM_MAX_TYPES], pp0[VM_MAX_TYPES];
-	double *rel;
-	int cap;
 } st;
 
 static int check(const void *c_, char *err, size_t n)
@@ -69,53 +67,37 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static void finalize(void *s_)
+static void finalize(void *s)
 {
-	st *s = s_;
-	if (s)
-		free(s->rel);
 	free(s);
 }
 
 static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
 {
+	(void)x; /* the core's shared geometry pass has read the positions */
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
-	if (s->cap < m->cstride) {
-		free(s->rel);
-		s->cap = m->cstride;
-		s->rel = malloc(3 * (size_t)s->cap * sizeof(double));
-		if (!s->rel)
-			return VM_ENOMEM;
-	}
-	double *d = s->rel, *len = s->rel + 2 * s->cap, e = 0;
+	const vm_geom *g = ctx->geom;
+	if (!g)
+		return ctx->host->error(ctx, "called without the core's cell geometry");
+	double e = 0;
 	for (int c = 0; c < m->nc; c++) {
 		const int *cv = vm_cell_verts(m, c);
+		const double *d = g->d + 2 * (long)c * m->cstride;
+		const double *il = g->inv_l + (long)c * m->cstride;
 		int n = m->cell_nv[c], t = m->cell_type[c];
-		double px = 0, py = 0, a2 = 0, per = 0;
-		for (int k = 0; k < n; k++) {
-			int kn = k + 1 == n ? 0 : k + 1;
-			vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[kn], d + 2 * k);
-			double l = sqrt(d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]);
-			len[k] = 1 / l; /* keep the inverse: one division per junction side */
-			a2 += px * d[2 * k + 1] - py * d[2 * k];
-			per += l;
-			px += d[2 * k];
-			py += d[2 * k + 1];
-		}
-		double da = 0.5 * a2 - s->a0[t], dp = per - s->pp0[t];
+		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];
 		e += 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;
-		double ga = s->ka[t] * da, gp = s->kp[t] * dp;
+		double ga = 0.5 * s->ka[t] * da, gp = s->kp[t] * dp;
+		/* dA/dr_k = 1/2 (sy, -sx), s = d_{k-1} + d_k;  dP/dr_k = u_{k-1} - u_k */
+		double pdx = d[2 * (n - 1)], pdy = d[2 * (n - 1) + 1];
+		double pux = pdx * il[n - 1], puy = pdy * il[n - 1];
 		for (int k = 0; k < n; k++) {
-			int kp = k == 0 ? n - 1 : k - 1;
-			double sx = d[2 * kp] + d[2 * k], sy = d[2 * kp + 1] + d[2 * k + 1];
-			/* dA/dr = 1/2 (sy, -sx);  dP/dr = d_{k-1}/l_{k-1} - d_k/l_k */
-			double gx = ga * 0.5 * sy +
-				    gp * (d[2 * kp] * len[kp] - d[2 * k] * len[k]);
-			double gy = -ga * 0.5 * sx +
-				    gp * (d[2 * kp + 1] * len[kp] - d[2 * k + 1] * len[k]);
-			f[2 * cv[k]] -= gx;
-			f[2 * cv[k] + 1] -= gy;
+			double dx = d[2 * k], dy = d[2 * k + 1];
+			double ux = dx * il[k], uy = dy * il[k];
+			f[2 * cv[k]] -= ga * (pdy + dy) + gp * (pux - ux);
+			f[2 * cv[k] + 1] -= -ga * (pdx + dx) + gp * (puy - uy);
+			pdx = dx, pdy = dy, pux = ux, puy = uy;
 		}
 	}
 	*energy += e;

@@ -22,8 +22,6 @@ static const vm_param params[] = {
 typedef struct st {
 	double zeta[VM_MAX_TYPES];
 	int any;
-	double *d;
-	int cap;
 } st;
 
 static int init(void **out, const void *c_, vm_ctx *ctx)
@@ -44,59 +42,50 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static void finalize(void *s_)
+static void finalize(void *s)
 {
-	st *s = s_;
-	if (s)
-		free(s->d);
 	free(s);
 }
 
 static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
 {
 	(void)energy; /* active forces do no work on a potential: E is unchanged */
+	(void)x;      /* the core's shared geometry pass has read the positions */
 	st *s = s_;
 	if (!s->any)
 		return VM_OK;
 	const vm_mesh *m = ctx->mesh;
-	if (s->cap < m->cstride) {
-		free(s->d);
-		s->cap = m->cstride;
-		s->d = malloc(2 * (size_t)s->cap * sizeof(double));
-		if (!s->d)
-			return VM_ENOMEM;
-	}
-	double *d = s->d;
+	const vm_geom *g = ctx->geom;
+	if (!g)
+		return ctx->host->error(ctx, "called without the core's cell geometry");
 	for (int c = 0; c < m->nc; c++) {
 		double z = s->zeta[m->cell_type[c]];
-		if (z == 0)
+		if (z == 0 || g->perim[c] <= 0)
 			continue;
 		const int *cv = vm_cell_verts(m, c);
+		const double *d = g->d + 2 * (long)c * m->cstride;
+		const double *il = g->inv_l + (long)c * m->cstride;
 		int n = m->cell_nv[c];
-		double per = 0, qxx = 0, qxy = 0, qyy = 0;
+		double qxx = 0, qxy = 0, qyy = 0;
 		for (int k = 0; k < n; k++) {
-			int kn = k + 1 == n ? 0 : k + 1;
-			vm_box_delta(&m->box, x + 2 * cv[k], x + 2 * cv[kn], d + 2 * k);
-			double dx = d[2 * k], dy = d[2 * k + 1], l = sqrt(dx * dx + dy * dy);
-			per += l;
-			if (l > 0) {
-				double il = 1 / l;
-				qxx += dx * dx * il;
-				qxy += dx * dy * il;
-				qyy += dy * dy * il;
-			}
+			double dx = d[2 * k], dy = d[2 * k + 1];
+			qxx += dx * dx * il[k];
+			qxy += dx * dy * il[k];
+			qyy += dy * dy * il[k];
 		}
-		double ip = 1 / per;
-		qxx = qxx * ip - 0.5;
-		qxy = qxy * ip;
-		qyy = qyy * ip - 0.5;
+		double ip = 1 / g->perim[c];
+		/* zeta Q, traceless */
+		qxx = z * (qxx * ip - 0.5);
+		qxy = z * qxy * ip;
+		qyy = z * (qyy * ip - 0.5);
+		/* f_k = zeta Q r~_k, r~_k = 1/2 (ay, -ax), a = r_{k+1} - r_{k-1} = d_{k-1} + d_k */
+		double pdx = d[2 * (n - 1)], pdy = d[2 * (n - 1) + 1];
 		for (int k = 0; k < n; k++) {
-			int kp = k == 0 ? n - 1 : k - 1;
-			/* r_{k+1} - r_{k-1} = d_{k-1} + d_k;  r~ = 1/2 (ay, -ax) */
-			double ax = d[2 * kp] + d[2 * k], ay = d[2 * kp + 1] + d[2 * k + 1];
-			double rx = 0.5 * ay, ry = -0.5 * ax;
-			f[2 * cv[k]] += z * (rx * qxx + ry * qxy);
-			f[2 * cv[k] + 1] += z * (rx * qxy + ry * qyy);
+			double dx = d[2 * k], dy = d[2 * k + 1];
+			double rx = 0.5 * (pdy + dy), ry = -0.5 * (pdx + dx);
+			f[2 * cv[k]] += rx * qxx + ry * qxy;
+			f[2 * cv[k] + 1] += rx * qxy + ry * qyy;
+			pdx = dx, pdy = dy;
 		}
 	}
 	return VM_OK;

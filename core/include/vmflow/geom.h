@@ -14,6 +14,23 @@ typedef struct vm_cell_geom {
 	double q[3];      /* shape tensor Q_c: q[0] = Qxx, q[1] = Qxy (= -Qyy by tracelessness), q[2] = Qyy */
 } vm_cell_geom;
 
+/* The geometry of every cell at positions x, computed once per force evaluation by the
+ * core and shared by every force plugin (ctx->geom during compute): per cell slot
+ * k of cell c (index c * cstride + k) the junction vector d = r_{k+1} - r_k (minimum
+ * image) and 1/|d|; per cell its signed area and perimeter. */
+typedef struct vm_geom {
+	double *d;     /* [2 * nc * cstride] */
+	double *inv_l; /* [nc * cstride]; 0 for a junction of zero length */
+	double *area;  /* [nc] */
+	double *perim; /* [nc] */
+	long cap;      /* slots allocated */
+	int cap_cells;
+} vm_geom;
+
+/* Fill g for positions x (grows g's arrays as needed); returns VM_OK or VM_ENOMEM. */
+int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x);
+void vm_geom_free(vm_geom *g);
+
 /* Fill g for cell c. want_q = 0 skips the shape tensor. */
 void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_cell_geom *g);
 

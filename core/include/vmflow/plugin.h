@@ -25,7 +25,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 1
-#define VM_ABI_MINOR 1
+#define VM_ABI_MINOR 2
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -121,6 +121,15 @@ typedef struct vm_ctx {
 	 * files without truncating them (load cuts them back to the checkpoint) */
 	int resuming;
 	void *core;          /* the core's private run data; plugins ignore it */
+	/* ABI 1.2, during force compute(): every cell's junction vectors, inverse lengths,
+	 * area and perimeter at the positions x being evaluated, computed once by the core
+	 * for all force plugins (NULL outside compute) */
+	const vm_geom *geom;
+	/* ABI 1.2, during integrator step(): the time to the next event (an observer's
+	 * sample, the end of the stage). A fixed-step integrator takes ctx->dt and ignores
+	 * it; an adaptive one takes no more than this and reports the step it took in *dt.
+	 * After the step, mesh->v must hold the step's mean velocity (x_new - x_old) / dt. */
+	double dt_max;
 } vm_ctx;
 
 /* The right-hand side an integrator calls: velocities v[2*nv] at positions x[2*nv]. */
