@@ -18,6 +18,9 @@ option(VMFLOW_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 
 # messages are built with snprintf into bounded buffers on purpose: truncation is safe
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter)
+# sqrt never sets errno and no code reads floating-point exception flags: lets the
+# compiler keep sqrt inline and vectorize loops with selects (the geometry pass)
+add_compile_options(-fno-math-errno -fno-trapping-math)
 if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-format-truncation)
 endif()

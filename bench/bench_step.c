@@ -6,7 +6,8 @@
  *
  * Each scene warms up W steps (T1s start once the tissue has left the lattice), then times
  * N steps one by one: median and mean per step, and the share of forces, solve, T1 pass,
- * factor updates (topology) and observers (obs). --outputs writes observer files to a
+ * factor updates (topology, including re-analyses: fac/1k counts the factorizations per
+ * 1000 steps), observers (obs) and the mesh watchdog (wdog). --outputs writes observer files to a
  * scratch folder and lets them sample when due, so that their cost is counted (the
  * standard scenes do, with their configs' observers). Figures go to stdout as a table. */
 #include <stdio.h>
@@ -16,6 +17,7 @@
 #include <unistd.h>
 
 #include "internal.h"
+#include "run_state.h"
 
 typedef struct scene {
 	const char *label, *file;
@@ -27,6 +29,14 @@ static int cmpd(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;
 	return x < y ? -1 : x > y;
+}
+
+static double summary_num(vm_run *r, const char *key)
+{
+	for (int i = 0; i < r->nsum; i++)
+		if (!strcmp(r->skeys[i], key))
+			return atof(r->svals[i]);
+	return NAN;
 }
 
 static long peak_rss_kb(void)
@@ -72,11 +82,13 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 			return 1;
 		}
 	vm_run_timing t0 = *vm_run_timing_get(r);
+	double f0 = summary_num(r, "factorizations");
 	double *dt = malloc(s->steps * sizeof(double));
 	double tot0 = vm_now();
 	for (long k = 0; k < s->steps; k++) {
 		double a = vm_now();
-		if (vm_run_step(r, &d) || (outputs && vm_run_observe(r, &d))) {
+		if (vm_run_step(r, &d) || vm_run_watch(r, &d) ||
+		    (outputs && vm_run_observe(r, &d))) {
 			vm_diag_print(&d, stderr);
 			return 1;
 		}
@@ -84,13 +96,16 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	}
 	double total = vm_now() - tot0;
 	vm_run_timing t1 = *vm_run_timing_get(r);
+	double refac = summary_num(r, "factorizations") - f0;
 	qsort(dt, s->steps, sizeof(double), cmpd);
 	double n = (double)s->steps, us = 1e6 / n;
-	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f | %6.2f %8.1f %7ld\n",
+	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f %5.1f | %6.2f %6.1f %8.1f "
+	       "%7ld\n",
 	       s->label, m->nv, 1e6 * dt[s->steps / 2], 1e6 * total / n,
 	       us * (t1.forces - t0.forces), us * (t1.solve - t0.solve), us * (t1.t1 - t0.t1),
 	       us * (t1.topology - t0.topology), us * (t1.observers - t0.observers),
-	       (t1.t1_count - t0.t1_count) / n, 1e3 * setup, peak_rss_kb() / 1024);
+	       us * (t1.watchdog - t0.watchdog), (t1.t1_count - t0.t1_count) / n,
+	       isnan(refac) ? 0 : 1000 * refac / n, 1e3 * setup, peak_rss_kb() / 1024);
 	fflush(stdout);
 	free(dt);
 	vm_run_free(r);
@@ -131,9 +146,9 @@ int main(int argc, char **argv)
 	}
 	if (user.steps < 1)
 		user.steps = 1;
-	printf("%-34s %6s %7s %7s | %6s %6s %6s %6s %5s | %6s %8s %7s\n", "scene (us per step)",
-	       "nv", "median", "mean", "forces", "solve", "T1", "update", "obs", "T1/stp",
-	       "setup_ms", "RSS_MB");
+	printf("%-34s %6s %7s %7s | %6s %6s %6s %6s %5s %5s | %6s %6s %8s %7s\n",
+	       "scene (us per step)", "nv", "median", "mean", "forces", "solve", "T1", "update", "obs",
+	       "wdog", "T1/stp", "fac/1k", "setup_ms", "RSS_MB");
 	if (user.file)
 		return bench(&user, srcdir, outputs);
 	const scene std[] = {

@@ -8,28 +8,45 @@
 
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 {
-	long slots = (long)m->nc * m->cstride;
-	if (g->cap < slots || g->cap_cells < m->nc) {
+	if (g->cap_cells < m->nc) {
 		vm_geom_free(g);
-		g->d = malloc(2 * (size_t)slots * sizeof(double));
-		g->inv_l = malloc((size_t)slots * sizeof(double));
+		g->off = malloc(((size_t)m->nc + 1) * sizeof(int));
 		g->area = malloc((size_t)m->nc * sizeof(double));
 		g->perim = malloc((size_t)m->nc * sizeof(double));
-		if (!g->d || !g->inv_l || !g->area || !g->perim) {
+		if (!g->off || !g->area || !g->perim) {
 			vm_geom_free(g);
 			return VM_ENOMEM;
 		}
-		g->cap = slots;
 		g->cap_cells = m->nc;
+	}
+	long slots = 0;
+	for (int c = 0; c < m->nc; c++) {
+		g->off[c] = (int)slots;
+		slots += m->cell_nv[c];
+	}
+	g->off[m->nc] = (int)slots;
+	if (g->cap < slots) {
+		long cap = slots + slots / 8 + 16; /* T1s move sides between cells */
+		double *d = realloc(g->d, 2 * (size_t)cap * sizeof(double));
+		if (d)
+			g->d = d;
+		double *il = d ? realloc(g->inv_l, (size_t)cap * sizeof(double)) : NULL;
+		if (!il)
+			return VM_ENOMEM;
+		g->inv_l = il;
+		g->cap = cap;
 	}
 	const vm_box *bx = &m->box;
 	const double lx = bx->lx, ly = bx->ly, hx = 0.5 * lx, hy = 0.5 * ly;
 	const int px = bx->periodic_x, py = bx->periodic_y;
+	double *restrict dd = g->d, *restrict il = g->inv_l;
+	/* 1: junction vectors and areas (a walk of the unwrapped polygon from vertex 0);
+	 *    inv_l holds |d|^2 for now */
 	for (int c = 0; c < m->nc; c++) {
 		const int *cv = vm_cell_verts(m, c);
 		int n = m->cell_nv[c];
-		double *d = g->d + 2 * (long)c * m->cstride, *il = g->inv_l + (long)c * m->cstride;
-		double sx = 0, sy = 0, a2 = 0, per = 0;
+		double *d = dd + 2 * (long)g->off[c], *q = il + g->off[c];
+		double sx = 0, sy = 0, a2 = 0;
 		const double *a = x + 2 * cv[0];
 		for (int k = 0; k < n; k++) {
 			const double *b = x + 2 * cv[k + 1 == n ? 0 : k + 1];
@@ -40,16 +57,26 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 				dy = dy > hy ? dy - ly : dy < -hy ? dy + ly : dy;
 			d[2 * k] = dx;
 			d[2 * k + 1] = dy;
-			double l = sqrt(dx * dx + dy * dy);
-			il[k] = l > 0 ? 1 / l : 0;
-			/* area from the unwrapped walk: sum of s_k x d_k, s_k = r_k - r_0 */
+			q[k] = dx * dx + dy * dy;
 			a2 += sx * dy - sy * dx;
-			per += l;
 			sx += dx;
 			sy += dy;
 			a = b;
 		}
 		g->area[c] = 0.5 * a2;
+	}
+	/* 2: inverse lengths over all slots at once, branch-free so that the compiler
+	 *    vectorizes it; a junction of zero length gets a huge 1/|d| times d = 0 */
+	for (long k = 0; k < slots; k++) {
+		double l2 = il[k];
+		il[k] = 1 / sqrt(l2 > 1e-300 ? l2 : 1e-300);
+	}
+	/* 3: perimeters, |d| = |d|^2 / |d| */
+	for (int c = 0; c < m->nc; c++) {
+		const double *d = dd + 2 * (long)g->off[c], *q = il + g->off[c];
+		double per = 0;
+		for (int k = 0; k < m->cell_nv[c]; k++)
+			per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];
 		g->perim[c] = per;
 	}
 	return VM_OK;
@@ -57,6 +84,7 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 
 void vm_geom_free(vm_geom *g)
 {
+	free(g->off);
 	free(g->d);
 	free(g->inv_l);
 	free(g->area);

@@ -196,6 +196,8 @@ const vm_run_timing *vm_run_timing_get(vm_run *r);
 int vm_run_step(vm_run *r, vm_diag *d);
 /* Let the observers that are due sample now (what the loop does after each step). */
 int vm_run_observe(vm_run *r, vm_diag *d);
+/* The mesh watchdog when it is due (every watchdog.every steps), as vm_run_execute does. */
+int vm_run_watch(vm_run *r, vm_diag *d);
 void vm_run_free(vm_run *r);
 
 

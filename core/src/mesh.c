@@ -63,12 +63,10 @@ void vm_mesh_free(vm_mesh *m)
 	free(m);
 }
 
-int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
+int vm_mesh_assign(vm_mesh *m, const vm_mesh *s)
 {
-	vm_mesh *m;
-	int rc = vm_mesh_alloc(&m, s->nv, s->nc, s->cstride);
-	if (rc)
-		return rc;
+	if (m->nv != s->nv || m->nc != s->nc || m->cstride != s->cstride)
+		return VM_EINVAL;
 	size_t nv = (size_t)s->nv, nc = (size_t)s->nc;
 	memcpy(m->x, s->x, 2 * nv * sizeof(double));
 	memcpy(m->f, s->f, 2 * nv * sizeof(double));
@@ -89,6 +87,16 @@ int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
 	m->box = s->box;
 	m->ntypes = s->ntypes;
 	m->topo_version = s->topo_version;
+	return VM_OK;
+}
+
+int vm_mesh_copy(vm_mesh **out, const vm_mesh *s)
+{
+	vm_mesh *m;
+	int rc = vm_mesh_alloc(&m, s->nv, s->nc, s->cstride);
+	if (rc)
+		return rc;
+	vm_mesh_assign(m, s);
 	*out = m;
 	return VM_OK;
 }

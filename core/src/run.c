@@ -636,10 +636,12 @@ static int watchdog(vm_run *r, vm_diag *d, int quiet)
 	double w0 = vm_now();
 	char msg[1024];
 	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, msg, sizeof msg);
-	if (!bad) {
-		vm_mesh_free(r->good);
-		if (vm_mesh_copy(&r->good, r->m))
-			r->good = NULL;
+	if (!bad) { /* keep it as the last good state, in place when it fits */
+		if (!r->good || vm_mesh_assign(r->good, r->m)) {
+			vm_mesh_free(r->good);
+			if (vm_mesh_copy(&r->good, r->m))
+				r->good = NULL;
+		}
 		r->good_t = r->ctx.t;
 	}
 	r->tm.watchdog += vm_now() - w0;
@@ -659,6 +661,15 @@ static int watchdog(vm_run *r, vm_diag *d, int quiet)
 	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
 		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
 	return VM_EMESH;
+}
+
+int vm_run_watch(vm_run *r, vm_diag *d)
+{
+	if (!r->pl->watchdog.enabled || r->ctx.step % r->pl->watchdog.every)
+		return VM_OK;
+	if (r->area0 == 0) /* stepping by hand, without vm_run_execute */
+		r->area0 = vm_mesh_total_area(r->m, r->m->x);
+	return watchdog(r, d, 0);
 }
 
 /* After a failure: the last state the watchdog passed, for a look or a restart. */

@@ -26,10 +26,13 @@
 
 typedef struct cfg {
 	double eta, xi, reanalyse_growth;
-	char update[VM_STRING_MAX];
+	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
 } cfg;
 
 static const char *const updates[] = {"updown", "refactorize", NULL};
+static const char *const orderings[] = {"auto", "amd", "metis", NULL};
+/* below this many free vertices AMD gives less fill than nested dissection (METIS) */
+#define AUTO_METIS_FROM 5000
 
 static const vm_param params[] = {
 #ifdef VM_FRICTION_INTERNAL
@@ -45,6 +48,9 @@ static const vm_param params[] = {
 #endif
 	{"update", VM_PARAM_STRING, offsetof(cfg, update), "updown", 0, 0,
 	 "after T1s: update the factor (updown) or factorize anew (refactorize)", updates, 0},
+	{"ordering", VM_PARAM_STRING, offsetof(cfg, ordering), "auto", 0, 0,
+	 "fill-reducing ordering: amd, metis (nested dissection), or auto (amd below 5000 free "
+	 "vertices, metis above)", orderings, 0},
 	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.5", 1, 100,
 	 "analyse anew when nnz(L) has grown by this factor through updates", NULL, 0},
 };
@@ -141,6 +147,8 @@ static int factorize_anew(st *s, vm_ctx *ctx)
 	s->ne = m->ne;
 	s->lnz_fresh = factor_nnz(s->L);
 	s->refactorizations++;
+	/* the count (not its time: summaries of resumed runs compare byte for byte) */
+	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
 	return VM_OK;
 }
 
@@ -185,6 +193,8 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 			s->vert[n++] = i;
 	}
 	s->n = n;
+	if (!strcmp(c->ordering, "metis") || (!strcmp(c->ordering, "auto") && n >= AUTO_METIS_FROM))
+		s->cc.method[0].ordering = CHOLMOD_METIS;
 	s->B = cholmod_allocate_dense(n, 2, n, CHOLMOD_REAL, &s->cc);
 	if (!s->B)
 		return ctx->host->error(ctx, "CHOLMOD could not allocate the right-hand side");
@@ -354,7 +364,8 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	       vm_put(f, L->next, sizeof(int), n + 2) || vm_put(f, L->prev, sizeof(int), n + 2) ||
 	       vm_put(f, s->pinv, sizeof(int), n) || vm_put(f, &s->ne, sizeof s->ne, 1) ||
 	       vm_put(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	       vm_put(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1);
+	       vm_put(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
+	       vm_put(f, &s->refactorizations, sizeof s->refactorizations, 1);
 }
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
@@ -392,8 +403,12 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	L->is_monotonic = meta[2];
 	if (vm_get(f, &s->ne, sizeof s->ne, 1) || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 + 1)
 		return VM_EIO;
-	return vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	       vm_get(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1);
+	if (vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
+	    vm_get(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
+	    vm_get(f, &s->refactorizations, sizeof s->refactorizations, 1))
+		return VM_EIO;
+	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
+	return VM_OK;
 }
 
 static const vm_plugin desc = {

@@ -83,8 +83,8 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 	double e = 0;
 	for (int c = 0; c < m->nc; c++) {
 		const int *cv = vm_cell_verts(m, c);
-		const double *d = g->d + 2 * (long)c * m->cstride;
-		const double *il = g->inv_l + (long)c * m->cstride;
+		const double *d = g->d + 2 * (long)g->off[c];
+		const double *il = g->inv_l + g->off[c];
 		int n = m->cell_nv[c], t = m->cell_type[c];
 		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];
 		e += 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;

@@ -63,8 +63,8 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		if (z == 0 || g->perim[c] <= 0)
 			continue;
 		const int *cv = vm_cell_verts(m, c);
-		const double *d = g->d + 2 * (long)c * m->cstride;
-		const double *il = g->inv_l + (long)c * m->cstride;
+		const double *d = g->d + 2 * (long)g->off[c];
+		const double *il = g->inv_l + g->off[c];
 		int n = m->cell_nv[c];
 		double qxx = 0, qxy = 0, qyy = 0;
 		for (int k = 0; k < n; k++) {

@@ -66,12 +66,14 @@ static void finalize(void *s_)
 static int sample(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
+	/* samples on the core's grid (multiples of the interval from t = 0) only: a start
+	 * or a final sample off it (a run from a state at any time, an interrupted run)
+	 * would break equal spacing */
+	double k = ctx->t / ctx->interval;
+	if (fabs(k - nearbyint(k)) > 1e-6 * fmax(1, fabs(k)))
+		return VM_OK;
 	if (s->ns == 0)
 		s->t_grid0 = ctx->t;
-	/* a final sample off the grid (an interrupted run) would break equal spacing */
-	double k = (ctx->t - s->t_grid0) / ctx->interval;
-	if (fabs(k - nearbyint(k)) > 1e-6)
-		return VM_OK;
 	if (s->ns == s->cap) {
 		int cap = s->cap ? 2 * s->cap : 64;
 		double *p = realloc(s->pos, (size_t)cap * s->nc * 2 * sizeof(double));

@@ -15,12 +15,14 @@ typedef struct vm_cell_geom {
 } vm_cell_geom;
 
 /* The geometry of every cell at positions x, computed once per force evaluation by the
- * core and shared by every force plugin (ctx->geom during compute): per cell slot
- * k of cell c (index c * cstride + k) the junction vector d = r_{k+1} - r_k (minimum
- * image) and 1/|d|; per cell its signed area and perimeter. */
+ * core and shared by every force plugin (ctx->geom during compute). Cell c's sides are
+ * slots off[c] .. off[c+1]-1, in the order of its vertices: side k (slot off[c] + k) is
+ * the junction vector d = r_{k+1} - r_k (minimum image) with 1/|d|; per cell its signed
+ * area and perimeter. */
 typedef struct vm_geom {
-	double *d;     /* [2 * nc * cstride] */
-	double *inv_l; /* [nc * cstride]; 0 for a junction of zero length */
+	int *off;      /* [nc + 1] first slot of each cell */
+	double *d;     /* [2 * slots] */
+	double *inv_l; /* [slots]; finite (1e150) for a junction of zero length */
 	double *area;  /* [nc] */
 	double *perim; /* [nc] */
 	long cap;      /* slots allocated */

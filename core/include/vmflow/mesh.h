@@ -75,6 +75,9 @@ static inline int *vm_cell_verts(const vm_mesh *m, int c)
 int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride);
 void vm_mesh_free(vm_mesh *m);
 int vm_mesh_copy(vm_mesh **out, const vm_mesh *src);
+/* Copy src into m, reusing m's arrays; VM_EINVAL (nothing copied) unless both have the
+ * same vertex and cell counts and cell stride. */
+int vm_mesh_assign(vm_mesh *m, const vm_mesh *src);
 
 /* Rebuild junctions and vertex adjacency from the cell lists; also cell_wall and ntypes.
  * Fails (VM_EMESH, message in err) if a vertex would get more than VM_MAXDEG
