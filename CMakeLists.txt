@@ -21,6 +21,10 @@ add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter)
 # sqrt never sets errno and no code reads floating-point exception flags: lets the
 # compiler keep sqrt inline and vectorize loops with selects (the geometry pass)
 add_compile_options(-fno-math-errno -fno-trapping-math)
+# calls inside libvmflow go straight to their target, not through the PLT
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-format-truncation)
 endif()

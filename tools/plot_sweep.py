@@ -19,7 +19,7 @@ v_bar, cos_theta, ...).
   --msd      MSD(tau) of each group (mean over seeds), log-log, with the tau^1 and tau^2
              slopes for reference; --x is ignored
   --profile  the row profile of v_x across the channel, one curve per value of --x
-             (profile_rows.csv, mean over seeds)
+             (profile_rows.csv, mean over seeds, each run turned to flow to +x)
   --abs      plot |KEY| (a channel flows either way: |v_bar|)
   --where    keep only runs whose COL equals VALUE (repeatable)
 
@@ -194,11 +194,13 @@ def plot_profile(ax, a, runs):
     xs = sorted(by)
     for i, x in enumerate(xs):
         y = by[x][0]["y"]
-        vx = np.nanmean([t["vx"] for t in by[x] if len(t["vx"]) == len(y)], axis=0)
+        # the flow picks its direction by symmetry breaking: show each run flowing to +x
+        vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1)
+                         for t in by[x] if len(t["vx"]) == len(y)], axis=0)
         ax.plot(vx, y, "o-", ms=3, color=cmap(i / max(1, len(xs) - 1)),
                 label="%s = %g" % (a.x, x))
     ax.axvline(0, color="grey", lw=0.6)
-    ax.set_xlabel(r"$v_x$ (row mean)")
+    ax.set_xlabel(r"$v_x$ (row mean; each run turned to flow to $+x$)")
     ax.set_ylabel("y")
     ax.legend(fontsize=7)
 

@@ -6,6 +6,19 @@
 #include "vmflow/error.h"
 #include "vmflow/geom.h"
 
+/* the square roots and divisions of the whole mesh, as wide as the machine allows
+ * (chosen once at load time; the default build is plain x86-64) */
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(VM_NO_CLONES)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+static void inverse_lengths(double *restrict il, long slots)
+{
+	for (long k = 0; k < slots; k++) {
+		double l2 = il[k];
+		il[k] = 1 / sqrt(l2 > 1e-300 ? l2 : 1e-300);
+	}
+}
+
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 {
 	if (g->cap_cells < m->nc) {
@@ -67,10 +80,7 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 	}
 	/* 2: inverse lengths over all slots at once, branch-free so that the compiler
 	 *    vectorizes it; a junction of zero length gets a huge 1/|d| times d = 0 */
-	for (long k = 0; k < slots; k++) {
-		double l2 = il[k];
-		il[k] = 1 / sqrt(l2 > 1e-300 ? l2 : 1e-300);
-	}
+	inverse_lengths(il, slots);
 	/* 3: perimeters, |d| = |d|^2 / |d| */
 	for (int c = 0; c < m->nc; c++) {
 		const double *d = dd + 2 * (long)g->off[c], *q = il + g->off[c];

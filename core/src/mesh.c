@@ -166,8 +166,13 @@ void vm_mesh_wrap_vertex(vm_mesh *m, int i)
 
 void vm_mesh_wrap(vm_mesh *m)
 {
-	for (int i = 0; i < m->nv; i++)
-		vm_mesh_wrap_vertex(m, i);
+	const double lx = m->box.lx, ly = m->box.ly;
+	const int px = m->box.periodic_x, py = m->box.periodic_y;
+	for (int i = 0; i < m->nv; i++) { /* the rare vertex outside the box takes the call */
+		const double *p = m->x + 2 * i;
+		if ((px && (p[0] < 0 || p[0] >= lx)) || (py && (p[1] < 0 || p[1] >= ly)))
+			vm_mesh_wrap_vertex(m, i);
+	}
 }
 
 /* Slot of b among the neighbours of a, or -1. */

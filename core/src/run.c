@@ -372,18 +372,27 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 {
 	const vm_mesh *m = r->m;
 	const double *v = m->v;
-	double worst = 0;
-	int at = -1;
+	/* branch-free (vectorized) pass; NaN shows up in the sum */
+	double worst = 0, sum = 0;
 	for (int i = 0; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
-		if (!(s2 <= worst)) { /* also catches NaN */
-			worst = s2;
-			at = i;
-		}
+		worst = s2 > worst ? s2 : worst;
+		sum += s2;
 	}
 	double lim = r->pl->watchdog.max_move;
-	if (at < 0 || (isfinite(worst) && sqrt(worst) * dt <= lim))
+	if (isfinite(sum) && sqrt(worst) * dt <= lim)
 		return VM_OK;
+	int at = 0; /* the culprit, for the message */
+	worst = -1;
+	for (int i = 0; i < m->nv; i++) {
+		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		if (!(s2 <= worst)) {
+			worst = s2;
+			at = i;
+			if (!isfinite(s2))
+				break;
+		}
+	}
 	r->tangled = 1; /* this step's positions are not to be trusted: keep the last good */
 	vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): unstable: vertex %d of cell %d "
 		    "moved %.3g in one step (watchdog.max_move = %g); likely cause: dt = %g is "

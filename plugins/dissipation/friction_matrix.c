@@ -8,16 +8,20 @@
  * Fixed vertices have v = 0 and are eliminated: their entries of w are dropped, so their
  * free neighbours keep the full degree on the diagonal and M stays symmetric positive
  * definite. M depends only on the topology. It is factorized once as a simplicial LDL'
- * (CHOLMOD, AMD ordering) and each step solves x and y together as an n x 2 right-hand
+ * (CHOLMOD; AMD ordering, METIS from 5000 free vertices) and each step solves x and y together as an n x 2 right-hand
  * side. A T1 swaps junctions a-a1, b-b2 for b-a1, a-b2 and keeps every degree, so M
  * changes by eta (sum of two w w^T) - eta (sum of two w w^T): the factor is updated with
  * cholmod_updown (update first, then downdate), all of a step's T1s in one batch, and
- * junctions that a step rewires and then restores cost nothing. The ordering goes stale as
- * fill grows: once nnz(L) exceeds `reanalyse_growth` times that of a fresh analysis, the
- * factor is analysed anew. At 1.2 a flowing 48 x 14 channel (3.6 T1s per step, most of
- * them flip-flops that add fill and never remove it) re-analysed every 11 steps and spent
- * more time analysing than updating; 1.5 re-analyses every ~60 steps (bench, 2026-12). `update: refactorize` analyses and factorizes anew at every
- * topology change instead (for comparison). eta = 0 never touches CHOLMOD (M diagonal). */
+ * junctions that a step rewires and then restores cost nothing. Updates never shrink the
+ * pattern: once nnz(L) exceeds `reanalyse_growth` times that of the last fresh
+ * factorization, M is analysed and factorized anew with the factor's own permutation
+ * (the fill updates left behind goes, the ordering stays: no AMD run), and with a new
+ * ordering only once that permutation gives 20% more fill than when it was new. Measured
+ * on a flowing 48 x 14 channel (2 T1s per step, bench 2026-12): 1.2 refreshes every ~230
+ * steps and beats 1.5 (a larger factor: slower solves and updates) and 1.1 (refreshing
+ * every ~50 steps costs more than it saves). `update: refactorize` analyses and
+ * factorizes anew at every topology change instead (for comparison). eta = 0 never
+ * touches CHOLMOD (M diagonal). */
 #include <cholmod.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,7 +55,7 @@ static const vm_param params[] = {
 	{"ordering", VM_PARAM_STRING, offsetof(cfg, ordering), "auto", 0, 0,
 	 "fill-reducing ordering: amd, metis (nested dissection), or auto (amd below 5000 free "
 	 "vertices, metis above)", orderings, 0},
-	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.5", 1, 100,
+	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.2", 1, 100,
 	 "analyse anew when nnz(L) has grown by this factor through updates", NULL, 0},
 };
 
@@ -67,7 +71,9 @@ typedef struct st {
 	int *pinv;       /* [n] row -> position in the factor's permuted order */
 	int *fedge;      /* [2*ne] junction endpoints as factorized */
 	int ne;
-	double lnz_fresh;
+	double lnz_fresh;    /* nnz(L) of the last factorization from scratch */
+	double lnz_order;    /* ... and of the last one with a new ordering */
+	int ordering;        /* CHOLMOD_AMD or CHOLMOD_METIS */
 	long refactorizations, updates;
 } st;
 
@@ -86,8 +92,11 @@ static void free_factor(st *s)
 		cholmod_free_factor(&s->L, &s->cc);
 }
 
-/* Build M for the current topology, analyse and factorize it. */
-static int factorize_anew(st *s, vm_ctx *ctx)
+/* Build M for the current topology, analyse and factorize it. keep_order: analyse with
+ * the current factor's permutation instead of a new fill-reducing ordering (the symbolic
+ * analysis is still fresh, so the fill that updates left behind is gone); when that
+ * ordering has gone stale (20% more fill than when it was new), order anew. */
+static int factorize_anew(st *s, vm_ctx *ctx, int keep_order)
 {
 	const vm_mesh *m = ctx->mesh;
 	int n = s->n;
@@ -128,8 +137,18 @@ static int factorize_anew(st *s, vm_ctx *ctx)
 	free(fill);
 	free(cnt);
 	cholmod_sort(A, &s->cc);
+	int *given = NULL;
+	if (keep_order && s->L && (given = malloc(n * sizeof(int))))
+		memcpy(given, s->L->Perm, n * sizeof(int));
 	free_factor(s);
-	s->L = cholmod_analyze(A, &s->cc);
+	if (given) {
+		s->cc.method[0].ordering = CHOLMOD_GIVEN;
+		s->L = cholmod_analyze_p(A, given, NULL, 0, &s->cc);
+		s->cc.method[0].ordering = s->ordering;
+		free(given);
+	} else {
+		s->L = cholmod_analyze(A, &s->cc);
+	}
 	int ok = s->L && cholmod_factorize(A, s->L, &s->cc);
 	cholmod_free_sparse(&A, &s->cc);
 	if (!ok || s->cc.status == CHOLMOD_NOT_POSDEF || (s->L && s->L->minor < (size_t)n)) {
@@ -146,9 +165,13 @@ static int factorize_anew(st *s, vm_ctx *ctx)
 	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	s->ne = m->ne;
 	s->lnz_fresh = factor_nnz(s->L);
+	if (!given)
+		s->lnz_order = s->lnz_fresh;
 	s->refactorizations++;
 	/* the count (not its time: summaries of resumed runs compare byte for byte) */
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
+	if (given && s->lnz_fresh > 1.2 * s->lnz_order)
+		return factorize_anew(s, ctx, 0);
 	return VM_OK;
 }
 
@@ -193,8 +216,10 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 			s->vert[n++] = i;
 	}
 	s->n = n;
+	s->ordering = CHOLMOD_AMD;
 	if (!strcmp(c->ordering, "metis") || (!strcmp(c->ordering, "auto") && n >= AUTO_METIS_FROM))
-		s->cc.method[0].ordering = CHOLMOD_METIS;
+		s->ordering = CHOLMOD_METIS;
+	s->cc.method[0].ordering = s->ordering;
 	s->B = cholmod_allocate_dense(n, 2, n, CHOLMOD_REAL, &s->cc);
 	if (!s->B)
 		return ctx->host->error(ctx, "CHOLMOD could not allocate the right-hand side");
@@ -270,7 +295,7 @@ static int topology(void *s_, vm_ctx *ctx)
 	if (s->c.eta == 0)
 		return VM_OK;
 	if (!s->L || !ctx->t1_edges || strcmp(s->c.update, "refactorize") == 0 || m->ne != s->ne)
-		return factorize_anew(s, ctx);
+		return factorize_anew(s, ctx, 0);
 	/* what the step's T1s changed, net of junctions rewired and restored */
 	int k = ctx->n_t1_edges;
 	pair *add = malloc(k * sizeof(pair)), *del = malloc(k * sizeof(pair));
@@ -302,9 +327,10 @@ static int topology(void *s_, vm_ctx *ctx)
 		cholmod_free_sparse(&Ca, &s->cc);
 		cholmod_free_sparse(&Cd, &s->cc);
 		s->updates++;
-		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n ||
-		    factor_nnz(s->L) > s->c.reanalyse_growth * s->lnz_fresh)
-			rc = factorize_anew(s, ctx);
+		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n)
+			rc = factorize_anew(s, ctx, 0);
+		else if (factor_nnz(s->L) > s->c.reanalyse_growth * s->lnz_fresh)
+			rc = factorize_anew(s, ctx, 1);
 	}
 	free(add);
 	free(del);
@@ -365,6 +391,7 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	       vm_put(f, s->pinv, sizeof(int), n) || vm_put(f, &s->ne, sizeof s->ne, 1) ||
 	       vm_put(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
 	       vm_put(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
+	       vm_put(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
 	       vm_put(f, &s->refactorizations, sizeof s->refactorizations, 1);
 }
 
@@ -405,6 +432,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 		return VM_EIO;
 	if (vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
 	    vm_get(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
+	    vm_get(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
 	    vm_get(f, &s->refactorizations, sizeof s->refactorizations, 1))
 		return VM_EIO;
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
