@@ -16,7 +16,7 @@ ifeq ($(CI),true)
 CMAKE_FLAGS += -DVMFLOW_WERROR=ON
 endif
 
-.PHONY: all deps configure build run test install docs clean bench plots test-sanitize fuzz valgrind
+.PHONY: all deps configure build run test install docs clean bench bench-accuracy plots test-sanitize fuzz valgrind
 
 all: build
 
@@ -50,6 +50,10 @@ clean:
 # speed and memory figures (not part of the tests)
 bench: build
 	$(BUILD)/vmflow_bench
+
+# the speed-against-accuracy chart and stability limits (docs/integrators.md), ~15 min
+bench-accuracy: build
+	bench/accuracy.sh $(BUILD) $(PYTHON)
 
 # figures of one run: make plots RUN=out/channel_internal
 plots:

@@ -94,8 +94,9 @@ static result run(const char *state, const char *diss, const char *integ, int t1
 	res.steps = (double)r->ctx.step;
 	res.v_bar = summary_num(r, "v_bar");
 	res.beta = summary_num(r, "msd_beta");
-	if (!res.ok && d.n)
-		snprintf(res.err, sizeof res.err, "%s", d.msg[d.n - 1]);
+	for (int i = 0; !res.ok && i < d.n && !res.err[0]; i++) /* the first error */
+		if (strstr(d.msg[i], "error:"))
+			snprintf(res.err, sizeof res.err, "%s", d.msg[i]);
 	if (keep_x) {
 		vm_mesh *m = vm_run_mesh(r);
 		res.nv = m->nv;
