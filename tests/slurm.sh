@@ -94,17 +94,10 @@ fi
 ok
 
 # the tiny sweep, through sbatch
-cat >"$T/tiny.yaml" <<YAML
-vmflow_sweep: 1
-base: $S/configs/channel_internal.yaml
-set: {tissue.cells: [12, 6], stages.0.until: 2, stages.1.until: 5,
-      observers: [{plugin: msd, interval: 0.5, window: measure},
-                  {plugin: mean_velocity, interval: 0.5, window: measure}]}
-vary:
-  - {key: forces.1.zeta, values: [0.05, 0.1]}
-seeds: 2
-YAML
-"$V" sweep expand "$T/tiny.yaml" -o "$T/sw" >"$T/expand.log" 2>&1 && ok || bad "expand"
+# the shared fixture, its base made absolute for this scratch copy
+TINY=$T/tiny.yaml
+sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$TINY"
+"$V" sweep expand "$TINY" -o "$T/sw" >"$T/expand.log" 2>&1 && ok || bad "expand"
 (cd "$T/work" && timeout 600 snakemake -s "$S/workflow/Snakefile" --profile "$S/workflow/slurm" \
 	--config sweep="$T/sw" vmflow="$V" minutes=5 mem_mb=200 --latency-wait 5 -j 4 \
 	>"$T/snake.log" 2>&1) && ok || { bad "snakemake through SLURM"; logs; }

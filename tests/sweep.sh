@@ -11,17 +11,10 @@ trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-cat >"$T/tiny.yaml" <<YAML
-vmflow_sweep: 1
-base: $S/configs/channel_internal.yaml
-set: {tissue.cells: [12, 6], stages.0.until: 2, stages.1.until: 5,
-      observers: [{plugin: msd, interval: 0.5, window: measure},
-                  {plugin: mean_velocity, interval: 0.5, window: measure}]}
-vary:
-  - {key: forces.1.zeta, values: [0.05, 0.1]}
-seeds: 2
-YAML
-"$V" sweep expand "$T/tiny.yaml" -o "$T/sw" >"$T/expand.log" 2>&1 && ok || { bad "expand"; cat "$T/expand.log"; }
+# the shared fixture, its base made absolute for this scratch copy
+TINY=$T/tiny.yaml
+sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$TINY"
+"$V" sweep expand "$TINY" -o "$T/sw" >"$T/expand.log" 2>&1 && ok || { bad "expand"; cat "$T/expand.log"; }
 [ "$(ls "$T/sw/runs" | wc -l)" = 4 ] && ok || bad "expected 4 run folders"
 snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw" vmflow="$V" --cores 2 -q \
 	>"$T/snake.log" 2>&1 && ok || { bad "snakemake"; tail -20 "$T/snake.log"; }
@@ -62,8 +55,8 @@ printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: m, cases: [a, b]}\n' "$S/c
 "$V" sweep expand "$T/bad2.yaml" -o "$T/b2" >"$T/b2.log" 2>&1
 [ $? -ne 0 ] && grep -q "bad2.yaml:4:.*cases" "$T/b2.log" && ok || bad "bad cases: $(cat "$T/b2.log")"
 # kill midway, restart: finished runs are not redone
-sed -i 's/stages.1.until: 5/stages.1.until: 40/' "$T/tiny.yaml"
-"$V" sweep expand "$T/tiny.yaml" -o "$T/sw2" >/dev/null 2>&1
+sed -i 's/stages.1.until: 5/stages.1.until: 40/' "$TINY"
+"$V" sweep expand "$TINY" -o "$T/sw2" >/dev/null 2>&1
 snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw2" vmflow="$V" --cores 1 -q >"$T/s2.log" 2>&1 &
 pid=$!
 for i in $(seq 600); do

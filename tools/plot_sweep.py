@@ -3,7 +3,8 @@
 row profiles.
 
 usage: plot_sweep.py SWEEP_DIR | RUN_DIR... --x COL [--y KEY] [--group COL]... [--phase]
-                     [--msd] [--profile] [--where COL=VALUE]... [--logx] [--logy]
+                     [--msd] [--profile] [--corr] [--threshold] [--where COL=VALUE]...
+                     [--logx] [--logy]
                      [--title T] -o FIG.png
 
 SWEEP_DIR is a folder made by `vmflow sweep expand` (its sweep.tsv names the runs and their
@@ -21,6 +22,10 @@ v_bar, cos_theta, ...).
   --profile  the row profile of v_x across the channel, one curve per value of --x
              (profile_rows.csv, mean over seeds, each run turned to flow to +x)
   --abs      plot |KEY| (a channel flows either way: |v_bar|)
+  --corr     C_v(R) and C_Q(R) of each group (correlations.csv, mean over seeds)
+  --threshold  the smallest --x at which most runs of a group are ballistic (how the
+             threshold activity zeta_c is detected), against the first --group, one
+             curve per value of the other groups
   --where    keep only runs whose COL equals VALUE (repeatable)
 
 Needs numpy, matplotlib and PyYAML (Debian: python3-numpy python3-matplotlib python3-yaml)."""
@@ -184,6 +189,55 @@ def plot_msd(ax, a, runs):
     ax.legend(fontsize=7)
 
 
+def plot_corr(ax, a, runs):
+    """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds"""
+    by = collections.defaultdict(list)
+    for r in runs:
+        t = r.table("correlations.csv")
+        if t is not None and len(t.get("R", [])):
+            by[tuple(r.value(c) for c in a.group)].append(t)
+    for i, g in enumerate(sorted(by, key=lambda g: [sort_key(v) for v in g])):
+        n = min(len(t["R"]) for t in by[g])
+        R = by[g][0]["R"][:n]
+        col = "C%d" % (i % 10)
+        ax.plot(R, np.nanmean([t["C_v"][:n] for t in by[g]], axis=0), "-", color=col,
+                label=(group_name(a, g) or "C") + ": C_v")
+        ax.plot(R, np.nanmean([t["C_Q"][:n] for t in by[g]], axis=0), "--", color=col,
+                label=(group_name(a, g) or "C") + ": C_Q")
+    ax.axhline(0, color="grey", lw=0.6)
+    ax.set_xlabel("R (cell centre distance)")
+    ax.set_ylabel("correlation")
+    ax.legend(fontsize=6)
+
+
+def plot_threshold(ax, a, runs):
+    """zeta_c: per combination of the groups, the smallest --x at which most runs are
+    ballistic (classification beta > 1.9 and MSD(T/2) >= 1); plotted against the first
+    group, one curve per value of the others"""
+    if not a.group:
+        raise SystemExit("plot_sweep: --threshold needs --group COL (the axis), e.g. forces.0.p0")
+    cells = collections.defaultdict(list)
+    for r in runs:
+        key = tuple(r.value(c) for c in a.group)
+        cells[key].append((float(r.value(a.x)), r.summary.get("classification") == "ballistic"))
+    curves = collections.defaultdict(list)
+    for key, pts in cells.items():
+        by_x = collections.defaultdict(list)
+        for x, ok in pts:
+            by_x[x].append(ok)
+        flowing = [x for x in sorted(by_x) if np.mean(by_x[x]) > 0.5]
+        xc = flowing[0] if flowing else np.nan
+        curves[key[1:]].append((number(key[0]), xc))
+    for rest in sorted(curves, key=lambda g: [sort_key(v) for v in g]):
+        pts = sorted(p for p in curves[rest] if isinstance(p[0], float))
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
+                label=", ".join("%s = %s" % (c, v) for c, v in zip(a.group[1:], rest)) or None)
+    ax.set_xlabel(a.group[0])
+    ax.set_ylabel("threshold %s (smallest ballistic)" % a.x)
+    if len(a.group) > 1:
+        ax.legend(fontsize=7)
+
+
 def plot_profile(ax, a, runs):
     by = collections.defaultdict(list)
     for r in runs:
@@ -215,14 +269,16 @@ def main():
     ap.add_argument("--phase", action="store_true")
     ap.add_argument("--msd", action="store_true")
     ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--corr", action="store_true")
+    ap.add_argument("--threshold", action="store_true")
     ap.add_argument("--abs", action="store_true", help="plot |KEY| (v_bar: flow either way)")
     ap.add_argument("--logx", action="store_true")
     ap.add_argument("--logy", action="store_true")
     ap.add_argument("--title")
     ap.add_argument("-o", "--out", required=True)
     a = ap.parse_args()
-    if not a.msd and not a.x:
-        ap.error("--x is required (except with --msd)")
+    if not (a.msd or a.corr) and not a.x:
+        ap.error("--x is required (except with --msd, --corr)")
     runs = load_runs(a.runs)
     for w in a.where:
         col, _, val = w.partition("=")
@@ -232,7 +288,7 @@ def main():
         return 1
     fig, ax = plt.subplots(figsize=(5.5, 4))
     (plot_phase if a.phase else plot_msd if a.msd else plot_profile if a.profile
-     else plot_values)(ax, a, runs)
+     else plot_corr if a.corr else plot_threshold if a.threshold else plot_values)(ax, a, runs)
     if a.logx and not a.msd:
         ax.set_xscale("log")
     if a.logy and not a.msd:

@@ -1,0 +1,22 @@
+# SPEC 7.6: velocity angles |<cos theta>| and <theta~> against zeta, substrate friction
+# against internal dissipation, 48 x 14, the study's protocol for each model, 3 seeds.
+#   vmflow sweep expand configs/study/exp6_angles_zeta.yaml -o sweeps/exp6
+#   snakemake -s workflow/Snakefile --config sweep=sweeps/exp6 --cores 2
+vmflow_sweep: 1
+base: ../channel_internal.yaml
+set:
+  observers:
+    - {plugin: log, every: 100000}
+    - {plugin: angles, interval: 500, window: measure}
+    - {plugin: msd, interval: 500, window: measure}
+vary:
+  - {key: forces.1.zeta, range: [0, 0.2, 9]}
+  - label: model
+    cases:
+      substrate: {dissipation: {plugin: substrate, xi: 1},
+                  stages: [{name: develop, until: 3e5}, {name: measure, until: 6e5}]}
+      internal: {dissipation: {plugin: internal, eta: 1, xi: 1e-5}}
+seeds: 3
+plots:
+  - {out: cos_theta.png, x: forces.1.zeta, y: cos_theta_abs, group: model}
+  - {out: theta_folded.png, x: forces.1.zeta, y: theta_folded, group: model}

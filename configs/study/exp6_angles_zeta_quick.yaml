@@ -1,0 +1,22 @@
+# Quick SPEC 7.6: |<cos theta>| and <theta~> against zeta on a 24 x 10 channel, substrate
+# against internal, develop to 3000, measure to 6000, one seed.
+#   vmflow sweep expand configs/study/exp6_angles_zeta_quick.yaml -o sweeps/exp6_quick
+#   snakemake -s workflow/Snakefile --config sweep=sweeps/exp6_quick --cores 2
+vmflow_sweep: 1
+base: ../channel_internal.yaml
+set:
+  tissue.cells: [24, 10]
+  stages: [{name: develop, until: 3000}, {name: measure, until: 6000}]
+  observers:
+    - {plugin: log, every: 100000}
+    - {plugin: angles, interval: 50, window: measure}
+    - {plugin: msd, interval: 50, window: measure}
+vary:
+  - {key: forces.1.zeta, range: [0, 0.2, 5]}
+  - label: model
+    cases:
+      substrate: {dissipation: {plugin: substrate, xi: 1}}
+      internal: {dissipation: {plugin: internal, eta: 1, xi: 1e-5}}
+plots:
+  - {out: cos_theta.png, x: forces.1.zeta, y: cos_theta_abs, group: model}
+  - {out: theta_folded.png, x: forces.1.zeta, y: theta_folded, group: model}

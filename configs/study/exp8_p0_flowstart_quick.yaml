@@ -1,0 +1,30 @@
+# Quick SPEC 7.8: p0 = 1 and p0 = 4 from the flow start, and substrate from a flow
+# configuration, on 24 x 10 channels at zeta = 0.1 and 0.2 (start_flow to 2000, develop to
+# 4000, measure to 7000), one seed.
+#   vmflow sweep expand configs/study/exp8_p0_flowstart_quick.yaml -o sweeps/exp8_quick
+#   snakemake -s workflow/Snakefile --config sweep=sweeps/exp8_quick --cores 2
+vmflow_sweep: 1
+base: ../flow_start.yaml
+set:
+  tissue.cells: [24, 10]
+  observers:
+    - {plugin: log, every: 100000}
+    - {plugin: msd, interval: 50, window: measure}
+    - {plugin: mean_velocity, interval: 50, window: measure}
+vary:
+  - {key: forces.1.zeta, values: [0.1, 0.2]}
+  - label: case
+    cases:
+      p0_1: {forces.0.p0: 1,
+             stages: [{name: start_flow, until: 2000, set: {forces.1.zeta: 0.45}},
+                      {name: develop, until: 4000}, {name: measure, until: 7000}]}
+      p0_4: {forces.0.p0: 4,
+             stages: [{name: start_flow, until: 2000, set: {forces.1.zeta: 0.1}},
+                      {name: develop, until: 4000}, {name: measure, until: 7000}]}
+      substrate_from_flow:
+        stages: [{name: start_flow, until: 2000, set: {forces.1.zeta: 0.1}},
+                 {name: develop, until: 4000, set: {dissipation: {plugin: substrate, xi: 1}}},
+                 {name: measure, until: 7000, set: {dissipation: {plugin: substrate, xi: 1}}}]
+plots:
+  - {out: beta.png, x: forces.1.zeta, y: msd_beta, group: case}
+  - {out: vbar.png, x: forces.1.zeta, y: v_bar, abs: true, group: case}

@@ -1,0 +1,20 @@
+# SPEC 7.9: channel length Nx = 200 against 48, Ny = 8 and 14, zeta = 0.1 and 0.2, internal
+# dissipation, the study's protocol: row profiles and v_bar. 4 x 2 x 3 = 24 runs (the
+# 200-long ones cost ~4x).
+#   vmflow sweep expand configs/study/exp9_length.yaml -o sweeps/exp9
+#   snakemake -s workflow/Snakefile --config sweep=sweeps/exp9 --cores 2
+vmflow_sweep: 1
+base: ../channel_internal.yaml
+set:
+  observers:
+    - {plugin: log, every: 100000}
+    - {plugin: msd, interval: 500, window: measure}
+    - {plugin: mean_velocity, interval: 500, window: measure}
+    - {plugin: profiles, interval: 500, window: measure}
+vary:
+  - {key: tissue.cells, label: cells, values: [[48, 8], [200, 8], [48, 14], [200, 14]]}
+  - {key: forces.1.zeta, values: [0.1, 0.2]}
+seeds: 3
+plots:
+  - {out: vbar.png, x: forces.1.zeta, y: v_bar, abs: true, group: tissue.cells}
+  - {out: profiles_ny14_200.png, profile: true, x: forces.1.zeta, where: ["tissue.cells=[200, 14]"]}

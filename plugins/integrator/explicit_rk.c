@@ -1,0 +1,99 @@
+/* heun, rk4: explicit Runge-Kutta methods from their Butcher tableaus. Built twice from
+ * this file: -DVM_RK_HEUN gives `heun` (RK2, the explicit trapezoidal rule), otherwise
+ * `rk4` (the classical fourth-order method).
+ *
+ *   k_j = v(r + dt sum_{l<j} a_jl k_l),   r(t + dt) = r + dt sum_j b_j k_j
+ *
+ * Each stage is one force evaluation and one solve with the same dissipation factor (the
+ * topology only changes in the T1 pass between steps). Both tableaus here only look back
+ * one stage (a_jl = 0 for l < j-1), so one stage vector and one running sum suffice.
+ * After the step mesh->v is the step's mean velocity sum_j b_j k_j and mesh->f the force
+ * at the start, as for euler. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmflow/plugin.h"
+
+#ifdef VM_RK_HEUN
+#define NSTAGE 2
+static const double c_prev[NSTAGE] = {0, 1};     /* a_{j,j-1} */
+static const double b[NSTAGE] = {0.5, 0.5};
+#define NAME "heun"
+#define DOC "Heun's method (RK2): two force evaluations and solves per step, second order"
+#else
+#define NSTAGE 4
+static const double c_prev[NSTAGE] = {0, 0.5, 0.5, 1};
+static const double b[NSTAGE] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+#define NAME "rk4"
+#define DOC "classical Runge-Kutta: four force evaluations and solves per step, fourth order"
+#endif
+
+typedef struct st {
+	double *x0, *k, *acc, *f1;
+	int n;
+} st;
+
+static int init(void **out, const void *cfg, vm_ctx *ctx)
+{
+	(void)cfg;
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->n = 2 * ctx->mesh->nv;
+	s->x0 = malloc(4 * (size_t)s->n * sizeof(double));
+	if (!s->x0) {
+		ctx->host->free(s);
+		return VM_ENOMEM;
+	}
+	s->k = s->x0 + s->n;
+	s->acc = s->k + s->n;
+	s->f1 = s->acc + s->n;
+	*out = s;
+	return VM_OK;
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (s)
+		free(s->x0);
+	free(s);
+}
+
+static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
+{
+	st *s = s_;
+	vm_mesh *m = ctx->mesh;
+	double h = *dt, *x = m->x;
+	int n = s->n, rc;
+	memcpy(s->x0, x, n * sizeof(double));
+	for (int j = 0; j < NSTAGE; j++) {
+		if (j)
+			for (int i = 0; i < n; i++)
+				x[i] = s->x0[i] + c_prev[j] * h * s->k[i];
+		if ((rc = rhs->eval(rhs->data, x, j ? m->f : s->f1, s->k))) {
+			memcpy(x, s->x0, n * sizeof(double));
+			return rc;
+		}
+		for (int i = 0; i < n; i++)
+			s->acc[i] = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
+	}
+	for (int i = 0; i < n; i++) {
+		x[i] = s->x0[i] + h * s->acc[i];
+		m->v[i] = s->acc[i];
+	}
+	memcpy(m->f, s->f1, n * sizeof(double));
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_INTEGRATOR,
+	.name = NAME,
+	.doc = DOC,
+	.init = init,
+	.finalize = finalize,
+	.step = step,
+};
+
+VM_PLUGIN_EXPORT(desc)
