@@ -511,11 +511,48 @@ static int cmd_collect(const char *dir)
 	return 0;
 }
 
+/* The command lines of this machine's processes, joined with spaces (one string each):
+ * a local run shows up there even when it writes nothing for minutes. */
+static char **proc_cmdlines(int *n)
+{
+	char **out = NULL;
+	*n = 0;
+	DIR *dp = opendir("/proc");
+	struct dirent *e;
+	while (dp && (e = readdir(dp))) {
+		if (e->d_name[0] < '0' || e->d_name[0] > '9')
+			continue;
+		char path[300], buf[8192];
+		snprintf(path, sizeof path, "/proc/%s/cmdline", e->d_name);
+		FILE *f = fopen(path, "rb");
+		if (!f)
+			continue;
+		size_t k = fread(buf, 1, sizeof buf - 1, f);
+		fclose(f);
+		for (size_t i = 0; i < k; i++)
+			if (!buf[i])
+				buf[i] = ' ';
+		buf[k] = 0;
+		if (!strstr(buf, "vmflow"))
+			continue;
+		char **g = realloc(out, (*n + 1) * sizeof(char *));
+		if (!g)
+			break;
+		out = g;
+		out[(*n)++] = strdup(buf);
+	}
+	if (dp)
+		closedir(dp);
+	return out;
+}
+
 static int cmd_status(const char *dir, int cores)
 {
 	table t;
 	if (read_tsv(dir, &t))
 		return 1;
+	int nproc;
+	char **procs = proc_cmdlines(&nproc);
 	int done = 0, failed = 0, running = 0, pending = 0;
 	double wall = 0;
 	time_t now = time(NULL);
@@ -535,9 +572,20 @@ static int cmd_status(const char *dir, int cores)
 			cJSON_Delete(j);
 			continue;
 		}
-		/* an output folder written to in the last two minutes is taken as running */
+		/* running: a vmflow process on this machine works on the folder, or (on a
+		 * cluster) the folder's log was written to in the last two minutes */
 		snprintf(path, sizeof path, "%s/runs/%s/log.csv", dir, t.cell[r * 64]);
 		int live = !stat(path, &st) && now - st.st_mtime < 120;
+		snprintf(path, sizeof path, "/runs/%s/", t.cell[r * 64]);
+		for (int k = 0; k < nproc && !live; k++) {
+			char *q = strstr(procs[k], path);
+			live = q != NULL;
+			if (!live) { /* ".../runs/NAME" at the end of an argument */
+				snprintf(path, sizeof path, "/runs/%s ", t.cell[r * 64]);
+				live = strstr(procs[k], path) != NULL;
+				snprintf(path, sizeof path, "/runs/%s/", t.cell[r * 64]);
+			}
+		}
 		snprintf(path, sizeof path, "%s/runs/%s/checkpoint", dir, t.cell[r * 64]);
 		if (live)
 			running++;
@@ -555,6 +603,9 @@ static int cmd_status(const char *dir, int cores)
 		printf("mean wall time per run %.0f s; about %d:%02d:%02d left on %d core%s\n",
 		       wall / done, s / 3600, s / 60 % 60, s % 60, cores, cores == 1 ? "" : "s");
 	}
+	for (int k = 0; k < nproc; k++)
+		free(procs[k]);
+	free(procs);
 	free_table(&t);
 	return 0;
 }
