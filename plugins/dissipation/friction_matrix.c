@@ -64,11 +64,13 @@ typedef struct st {
 	cholmod_common cc;
 	int started;
 	cholmod_factor *L;
-	cholmod_dense *B, *X, *Y, *E;
 	int n;           /* free vertices */
 	int *row;        /* [nv] vertex -> row of M, -1 for fixed */
 	int *vert;       /* [n] row -> vertex */
 	int *pinv;       /* [n] row -> position in the factor's permuted order */
+	int *pvert;      /* [n] position in the permuted order -> vertex */
+	double *b2;      /* [2n] right-hand side, then solution, x and y interleaved */
+	int *fixedv, nfixed; /* the fixed vertices (v = 0) */
 	int *fedge;      /* [2*ne] junction endpoints as factorized */
 	int ne;
 	double lnz_fresh;    /* nnz(L) of the last factorization from scratch */
@@ -162,6 +164,8 @@ static int factorize_anew(st *s, vm_ctx *ctx, int keep_order)
 	const int *perm = s->L->Perm;
 	for (int k = 0; k < n; k++)
 		s->pinv[perm[k]] = k;
+	for (int k = 0; k < n; k++)
+		s->pvert[k] = s->vert[perm[k]];
 	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	s->ne = m->ne;
 	s->lnz_fresh = factor_nnz(s->L);
@@ -206,6 +210,14 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->row = malloc(m->nv * sizeof(int));
 	s->vert = malloc(m->nv * sizeof(int));
 	s->pinv = malloc(m->nv * sizeof(int));
+	s->pvert = malloc(m->nv * sizeof(int));
+	s->b2 = malloc(2 * (size_t)m->nv * sizeof(double));
+	s->fixedv = malloc(m->nv * sizeof(int));
+	if (!s->pvert || !s->b2 || !s->fixedv)
+		return VM_ENOMEM;
+	for (int i = 0; i < m->nv; i++)
+		if (m->fixed[i])
+			s->fixedv[s->nfixed++] = i;
 	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
 	if (!s->row || !s->vert || !s->pinv || !s->fedge)
 		return VM_ENOMEM;
@@ -220,9 +232,6 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	if (!strcmp(c->ordering, "metis") || (!strcmp(c->ordering, "auto") && n >= AUTO_METIS_FROM))
 		s->ordering = CHOLMOD_METIS;
 	s->cc.method[0].ordering = s->ordering;
-	s->B = cholmod_allocate_dense(n, 2, n, CHOLMOD_REAL, &s->cc);
-	if (!s->B)
-		return ctx->host->error(ctx, "CHOLMOD could not allocate the right-hand side");
 	return VM_OK; /* the core calls topology() next, which factorizes */
 }
 
@@ -233,15 +242,14 @@ static void finalize(void *s_)
 		return;
 	if (s->started) {
 		free_factor(s);
-		cholmod_free_dense(&s->B, &s->cc);
-		cholmod_free_dense(&s->X, &s->cc);
-		cholmod_free_dense(&s->Y, &s->cc);
-		cholmod_free_dense(&s->E, &s->cc);
 		cholmod_finish(&s->cc);
 	}
 	free(s->row);
 	free(s->vert);
 	free(s->pinv);
+	free(s->pvert);
+	free(s->b2);
+	free(s->fixedv);
 	free(s->fedge);
 	free(s);
 }
@@ -350,20 +358,54 @@ static int solve(void *s_, vm_ctx *ctx, const double *f, double *v)
 		}
 		return VM_OK;
 	}
+	const cholmod_factor *L = s->L;
+	if (L->is_ll || L->is_super || L->xtype != CHOLMOD_REAL)
+		return ctx->host->error(ctx, "the factor is not a real simplicial LDL'");
+	/* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over
+	 * L serves both), solve L z = b, D w = z (folded into the forward pass), L' u = w,
+	 * scatter. Hand-written rather than cholmod_solve2: no permuted copies in between,
+	 * and both components of a row sit in one cache line. */
 	int n = s->n;
-	double *b = s->B->x;
-	for (int r = 0; r < n; r++) {
-		int i = s->vert[r];
-		b[r] = f[2 * i];
-		b[n + r] = f[2 * i + 1];
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	const double *Lx = L->x;
+	double *restrict b = s->b2;
+	for (int k = 0; k < n; k++) {
+		int i = s->pvert[k];
+		b[2 * k] = f[2 * i];
+		b[2 * k + 1] = f[2 * i + 1];
 	}
-	if (!cholmod_solve2(CHOLMOD_A, s->L, s->B, NULL, &s->X, NULL, &s->Y, &s->E, &s->cc))
-		return ctx->host->error(ctx, "CHOLMOD solve failed (status %d)", s->cc.status);
-	const double *xv = s->X->x;
-	for (int i = 0; i < m->nv; i++) {
-		int r = s->row[i];
-		v[2 * i] = r >= 0 ? xv[r] : 0;
-		v[2 * i + 1] = r >= 0 ? xv[n + r] : 0;
+	for (int j = 0; j < n; j++) {
+		int p = Lp[j], end = p + Lnz[j];
+		double bx = b[2 * j], by = b[2 * j + 1], id = 1 / Lx[p];
+		for (p++; p < end; p++) {
+			int i = Li[p];
+			double l = Lx[p];
+			b[2 * i] -= l * bx;
+			b[2 * i + 1] -= l * by;
+		}
+		b[2 * j] = bx * id;
+		b[2 * j + 1] = by * id;
+	}
+	for (int j = n - 1; j >= 0; j--) {
+		int p = Lp[j], end = p + Lnz[j];
+		double bx = b[2 * j], by = b[2 * j + 1];
+		for (p++; p < end; p++) {
+			int i = Li[p];
+			double l = Lx[p];
+			bx -= l * b[2 * i];
+			by -= l * b[2 * i + 1];
+		}
+		b[2 * j] = bx;
+		b[2 * j + 1] = by;
+	}
+	for (int k = 0; k < n; k++) {
+		int i = s->pvert[k];
+		v[2 * i] = b[2 * k];
+		v[2 * i + 1] = b[2 * k + 1];
+	}
+	for (int k = 0; k < s->nfixed; k++) {
+		v[2 * s->fixedv[k]] = 0;
+		v[2 * s->fixedv[k] + 1] = 0;
 	}
 	return VM_OK;
 }
@@ -427,6 +469,12 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	    vm_get(f, s->pinv, sizeof(int), n))
 		return VM_EIO;
 	L->minor = (size_t)meta[0];
+	for (size_t k = 0; k < n; k++) {
+		int r = ((const int *)L->Perm)[k];
+		if (r < 0 || r >= s->n)
+			return VM_EIO;
+		s->pvert[k] = s->vert[r];
+	}
 	L->is_monotonic = meta[2];
 	if (vm_get(f, &s->ne, sizeof s->ne, 1) || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 + 1)
 		return VM_EIO;
