@@ -52,13 +52,36 @@ for k in 1 2 3 4; do
 	if same "$T/ref" "$d"; then ok; echo "run $k: killed $kills times, resumed: identical"; else bad "run $k ($kills kills) differs from the uninterrupted run"; fi
 done
 # SIGTERM: clean stop, non-zero exit, a one-line hint, then a resume that matches
-"$V" run "$CFG" -o "$T/term" -q >"$T/term.log" 2>&1 &
-pid=$!
-sleep "$(awk -v ms=$ms 'BEGIN { printf "%.3f", 0.5 * ms / 1000 }')"
-kill -TERM $pid
-wait $pid; rc=$?
+# (this machine's speed drifts: if the run ends before the signal, try again sooner)
+frac=0.5
+for attempt in 1 2 3 4; do
+	rm -rf "$T/term"
+	"$V" run "$CFG" -o "$T/term" -q >"$T/term.log" 2>&1 &
+	pid=$!
+	sleep "$(awk -v ms=$ms -v f=$frac 'BEGIN { printf "%.3f", f * ms / 1000 }')"
+	kill -TERM $pid
+	wait $pid; rc=$?
+	[ $rc -ne 0 ] && break
+	frac=$(awk -v f=$frac 'BEGIN { print f / 2 }')
+done
 if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
+# the adaptive integrator keeps its step size and first-same-as-last stage in the
+# checkpoint: a killed bs32 run resumes bit for bit too
+A="integrator={plugin: bs32, dt: 0.01, atol: 1e-5, max_dt: 0.5}"
+"$V" run "$CFG" -o "$T/aref" -q --set "$A" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
+"$V" run "$CFG" -o "$T/akill" -q --set "$A" >"$T/akill.log" 2>&1 &
+pid=$!
+for i in $(seq 200); do [ -f "$T/akill/checkpoint" ] && break; sleep 0.01; done
+sleep 0.05
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+if [ -f "$T/akill/checkpoint" ]; then
+	"$V" run --resume "$T/akill" -q >>"$T/akill.log" 2>&1 && same "$T/aref" "$T/akill" && ok ||
+		bad "bs32: the resumed run differs"
+else
+	bad "bs32: no checkpoint to resume from"
+fi
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

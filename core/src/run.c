@@ -718,10 +718,12 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	for (int s = r->stage; s < r->pl->nstages && !rc; s++) {
 		if (s != r->stage && (rc = enter_stage(r, d, s)))
 			break;
-		/* t = stage start + k dt, computed in whole steps so no drift accumulates; an
-		 * adaptive integrator's steps add up, and land exactly on each event */
-		double t0 = r->ctx.t, until = r->pl->stages[s].until, dt = r->ctx.dt;
-		long nsteps = (long)llround((until - t0) / dt), k = 0;
+		/* t = stage start + k dt, computed in whole steps so no drift accumulates and
+		 * so that a run resumed in mid-stage gets the same doubles as an uninterrupted
+		 * one; an adaptive integrator's steps add up, and land exactly on each event */
+		double t0 = r->ctx.stage_t0, until = r->pl->stages[s].until, dt = r->ctx.dt;
+		long nsteps = (long)llround((until - t0) / dt);
+		long k = (long)llround((r->ctx.t - t0) / dt);
 		int grid = 1;
 		while (!rc && (grid ? k < nsteps : r->ctx.t < until - 1e-9 * dt)) {
 			double t_before = r->ctx.t;
