@@ -114,6 +114,19 @@ static result run(const char *state, const char *diss, const char *integ, int t1
 	return res;
 }
 
+static FILE *open_csv(const char *dir, const char *name, const char *header)
+{
+	char path[4200];
+	snprintf(path, sizeof path, "%s/%s.csv", dir, name);
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		perror(path);
+		exit(1);
+	}
+	fprintf(f, "%s\n", header);
+	return f;
+}
+
 static double dist(const result *a, const result *b, double lx)
 {
 	double e = 0;
@@ -143,14 +156,7 @@ static const char *internal = "{plugin: internal, eta: 1, xi: 1e-5}";
 
 static void trajectory(const char *state, const char *dir, int quick)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/trajectory.csv", dir);
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		perror(path);
-		exit(1);
-	}
-	fprintf(f, "method,setting,error,wall_per_time,steps\n");
+	FILE *f = open_csv(dir, "trajectory", "method,setting,error,wall_per_time,steps");
 	/* short enough that no junction shrinks through zero: T1s are off, and a junction
 	 * passing through zero length is where the forces are not smooth */
 	const double T = 0.2;
@@ -196,14 +202,7 @@ static void trajectory(const char *state, const char *dir, int quick)
 
 static void observables(char **states, int ns, const char *dir, double window, int quick)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/observables.csv", dir);
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		perror(path);
-		exit(1);
-	}
-	fprintf(f, "method,setting,state,v_bar,msd_beta,wall_per_time,steps,status\n");
+	FILE *f = open_csv(dir, "observables", "method,setting,state,v_bar,msd_beta,wall_per_time,steps,status");
 	setting all[] = {
 		{"euler", 0.01}, {"euler", 0.02}, {"euler", 0.04}, {"euler", 0.08},
 		{"heun", 0.04}, {"heun", 0.08}, {"heun", 0.16},
@@ -242,14 +241,7 @@ static int stable(const char *state, const char *diss, const char *method, doubl
 
 static void stability(const char *state, const char *dir, int quick)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/stability.csv", dir);
-	FILE *f = fopen(path, "w");
-	if (!f) {
-		perror(path);
-		exit(1);
-	}
-	fprintf(f, "method,dissipation,largest_stable_dt,smallest_unstable_dt\n");
+	FILE *f = open_csv(dir, "stability", "method,dissipation,largest_stable_dt,smallest_unstable_dt");
 	const char *methods[] = {"euler", "heun", "rk4", "bs32"};
 	const char *diss[][2] = {{"substrate", "{plugin: substrate, xi: 1}"},
 				 {"internal", "{plugin: internal, eta: 1, xi: 1e-5}"},
