@@ -16,7 +16,8 @@ TINY=$T/tiny.yaml
 sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$TINY"
 "$V" sweep expand "$TINY" -o "$T/sw" >"$T/expand.log" 2>&1 && ok || { bad "expand"; cat "$T/expand.log"; }
 [ "$(ls "$T/sw/runs" | wc -l)" = 4 ] && ok || bad "expected 4 run folders"
-snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw" vmflow="$V" --cores 2 -q \
+# no vmflow=: the binary that expanded the sweep (sw/vmflow.path) runs it
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw" --cores 2 -q \
 	>"$T/snake.log" 2>&1 && ok || { bad "snakemake"; tail -20 "$T/snake.log"; }
 python3 - "$T/sw/results.csv" <<'PY' && ok || bad "results.csv"
 import csv, sys

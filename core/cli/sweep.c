@@ -353,6 +353,17 @@ static int cmd_expand(const char *file, const char *dir)
 				free(own[k]);
 		}
 	vm_registry_free(reg);
+	if (!d.n) { /* the binary that expanded the sweep runs it, unless told otherwise */
+		char exe[4096];
+		ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+		snprintf(path, sizeof path, "%s/vmflow.path", dir);
+		FILE *vf = k > 0 ? fopen(path, "w") : NULL;
+		if (vf) {
+			exe[k] = 0;
+			fprintf(vf, "%s\n", exe);
+			fclose(vf);
+		}
+	}
 	if (plots && !d.n) { /* the figures Snakemake draws once the runs are collected */
 		snprintf(path, sizeof path, "%s/plots.yaml", dir);
 		FILE *pf = fopen(path, "w");
@@ -365,7 +376,8 @@ static int cmd_expand(const char *file, const char *dir)
 		vm_diag_add(&d, "%s/sweep.tsv: error: cannot write", dir);
 	if (!d.n) {
 		printf("%s: %ld runs in %s/runs; run them with:\n  snakemake -s %s --config "
-		       "sweep=%s --cores N\n",
+		       "sweep=%s --cores N\n(runs use this vmflow; --config vmflow=PATH for "
+		       "another)\n",
 		       file, made, dir, "workflow/Snakefile", dir);
 		rc = 0;
 	}
