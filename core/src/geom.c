@@ -49,31 +49,33 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 		g->inv_l = il;
 		g->cap = cap;
 	}
+	/* (x, y) pairs as two-lane vectors; the minimum image by masks, no branches */
+	typedef double v2d __attribute__((vector_size(16), aligned(8)));
+	typedef long long v2l __attribute__((vector_size(16), aligned(8)));
 	const vm_box *bx = &m->box;
-	const double lx = bx->lx, ly = bx->ly, hx = 0.5 * lx, hy = 0.5 * ly;
-	const int px = bx->periodic_x, py = bx->periodic_y;
-	double *restrict dd = g->d, *restrict il = g->inv_l;
+	const v2d L = {bx->periodic_x ? bx->lx : 0, bx->periodic_y ? bx->ly : 0};
+	const v2d H = {bx->periodic_x ? 0.5 * bx->lx : INFINITY,
+		       bx->periodic_y ? 0.5 * bx->ly : INFINITY};
+	const v2d *X = (const v2d *)x;
+	double *restrict il = g->inv_l;
+	v2d *restrict dd = (v2d *)g->d;
 	/* 1: junction vectors and areas (a walk of the unwrapped polygon from vertex 0);
 	 *    inv_l holds |d|^2 for now */
 	for (int c = 0; c < m->nc; c++) {
 		const int *cv = vm_cell_verts(m, c);
 		int n = m->cell_nv[c];
-		double *d = dd + 2 * (long)g->off[c], *q = il + g->off[c];
-		double sx = 0, sy = 0, a2 = 0;
-		const double *a = x + 2 * cv[0];
+		v2d *d = dd + g->off[c];
+		double *q = il + g->off[c];
+		v2d sum = {0, 0}, a = X[cv[0]];
+		double a2 = 0;
 		for (int k = 0; k < n; k++) {
-			const double *b = x + 2 * cv[k + 1 == n ? 0 : k + 1];
-			double dx = b[0] - a[0], dy = b[1] - a[1];
-			if (px)
-				dx = dx > hx ? dx - lx : dx < -hx ? dx + lx : dx;
-			if (py)
-				dy = dy > hy ? dy - ly : dy < -hy ? dy + ly : dy;
-			d[2 * k] = dx;
-			d[2 * k + 1] = dy;
-			q[k] = dx * dx + dy * dy;
-			a2 += sx * dy - sy * dx;
-			sx += dx;
-			sy += dy;
+			v2d b = X[cv[k + 1 == n ? 0 : k + 1]], e = b - a;
+			v2l up = e > H, down = e < -H;
+			e = e - (v2d)((v2l)L & up) + (v2d)((v2l)L & down);
+			d[k] = e;
+			q[k] = e[0] * e[0] + e[1] * e[1];
+			a2 += sum[0] * e[1] - sum[1] * e[0];
+			sum += e;
 			a = b;
 		}
 		g->area[c] = 0.5 * a2;
@@ -83,7 +85,7 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 	inverse_lengths(il, slots);
 	/* 3: perimeters, |d| = |d|^2 / |d| */
 	for (int c = 0; c < m->nc; c++) {
-		const double *d = dd + 2 * (long)g->off[c], *q = il + g->off[c];
+		const double *d = g->d + 2 * (long)g->off[c], *q = il + g->off[c];
 		double per = 0;
 		for (int k = 0; k < m->cell_nv[c]; k++)
 			per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];

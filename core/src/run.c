@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <stdarg.h>
 #include <stdlib.h>
+#include <float.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -297,8 +298,13 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 		snprintf(r->err, sizeof r->err, "%s", tmp);
 		return rc;
 	}
-	/* never let a non-finite value reach the positions or the outputs */
+	/* never let a non-finite value reach the positions or the outputs: |x| <= DBL_MAX
+	 * is false exactly for inf and NaN; one pass of compares and integer ors (no chain
+	 * of dependent operations), a second pass only to name the culprit */
+	int nonfinite = 0;
 	for (int i = 0; i < 2 * m->nv; i++)
+		nonfinite |= !(fabs(v[i]) <= DBL_MAX) | !(fabs(f[i]) <= DBL_MAX);
+	for (int i = 0; nonfinite && i < 2 * m->nv; i++)
 		if (!isfinite(v[i]) || !isfinite(f[i])) {
 			snprintf(r->err, sizeof r->err,
 				 "non-finite %s at vertex %d of cell %d (likely cause: the time step "
@@ -372,18 +378,16 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 {
 	const vm_mesh *m = r->m;
 	const double *v = m->v;
-	/* branch-free (vectorized) pass; NaN shows up in the sum */
-	double worst = 0, sum = 0;
-	for (int i = 0; i < m->nv; i++) {
-		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
-		worst = s2 > worst ? s2 : worst;
-		sum += s2;
-	}
-	double lim = r->pl->watchdog.max_move;
-	if (isfinite(sum) && sqrt(worst) * dt <= lim)
+	/* one pass of compares and integer ors: a move beyond the limit, or NaN (for which
+	 * <= is false); the culprit is looked for only then */
+	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt);
+	int bad = 0;
+	for (int i = 0; i < m->nv; i++)
+		bad |= !(v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1] <= lim2);
+	if (!bad)
 		return VM_OK;
+	double worst = -1;
 	int at = 0; /* the culprit, for the message */
-	worst = -1;
 	for (int i = 0; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
 		if (!(s2 <= worst)) {

@@ -11,6 +11,9 @@
 
 #include "vmflow/plugin.h"
 
+/* an (x, y) pair; aligned(8): f may be any caller's array of doubles */
+typedef double v2d __attribute__((vector_size(16), aligned(8)));
+
 typedef struct cfg {
 	vm_typed K_A, A0, K_P, p0, P0;
 } cfg;
@@ -89,15 +92,16 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];
 		e += 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;
 		double ga = 0.5 * s->ka[t] * da, gp = s->kp[t] * dp;
-		/* dA/dr_k = 1/2 (sy, -sx), s = d_{k-1} + d_k;  dP/dr_k = u_{k-1} - u_k */
-		double pdx = d[2 * (n - 1)], pdy = d[2 * (n - 1) + 1];
-		double pux = pdx * il[n - 1], puy = pdy * il[n - 1];
+		/* dA/dr_k = 1/2 (sy, -sx), s = d_{k-1} + d_k;  dP/dr_k = u_{k-1} - u_k;
+		 * (x, y) pairs as two-lane vectors: one load and one store per vertex */
+		const v2d *D = (const v2d *)d;
+		v2d *F = (v2d *)f;
+		v2d pd = D[n - 1], pu = pd * il[n - 1];
 		for (int k = 0; k < n; k++) {
-			double dx = d[2 * k], dy = d[2 * k + 1];
-			double ux = dx * il[k], uy = dy * il[k];
-			f[2 * cv[k]] -= ga * (pdy + dy) + gp * (pux - ux);
-			f[2 * cv[k] + 1] -= -ga * (pdx + dx) + gp * (puy - uy);
-			pdx = dx, pdy = dy, pux = ux, puy = uy;
+			v2d dk = D[k], uk = dk * il[k], sd = pd + dk;
+			F[cv[k]] -= ga * (v2d){sd[1], -sd[0]} + gp * (pu - uk);
+			pd = dk;
+			pu = uk;
 		}
 	}
 	*energy += e;

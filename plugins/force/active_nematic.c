@@ -10,6 +10,9 @@
 
 #include "vmflow/plugin.h"
 
+/* an (x, y) pair; aligned(8): f may be any caller's array of doubles */
+typedef double v2d __attribute__((vector_size(16), aligned(8)));
+
 typedef struct cfg {
 	vm_typed zeta;
 } cfg;
@@ -66,26 +69,27 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		const double *d = g->d + 2 * (long)g->off[c];
 		const double *il = g->inv_l + g->off[c];
 		int n = m->cell_nv[c];
-		double qxx = 0, qxy = 0, qyy = 0;
+		/* (x, y) pairs as two-lane vectors: q0 = (Qxx, Qxy), q1 = (Qxy, Qyy) */
+		const v2d *D = (const v2d *)d;
+		v2d *F = (v2d *)f;
+		v2d q0 = {0, 0};
+		double qyy = 0;
 		for (int k = 0; k < n; k++) {
-			double dx = d[2 * k], dy = d[2 * k + 1];
-			qxx += dx * dx * il[k];
-			qxy += dx * dy * il[k];
-			qyy += dy * dy * il[k];
+			v2d w = D[k] * il[k];
+			q0 += D[k][0] * w;
+			qyy += D[k][1] * w[1];
 		}
 		double ip = 1 / g->perim[c];
 		/* zeta Q, traceless */
-		qxx = z * (qxx * ip - 0.5);
-		qxy = z * qxy * ip;
+		double qxx = z * (q0[0] * ip - 0.5), qxy = z * q0[1] * ip;
 		qyy = z * (qyy * ip - 0.5);
+		v2d Q0 = {qxx, qxy}, Q1 = {qxy, qyy};
 		/* f_k = zeta Q r~_k, r~_k = 1/2 (ay, -ax), a = r_{k+1} - r_{k-1} = d_{k-1} + d_k */
-		double pdx = d[2 * (n - 1)], pdy = d[2 * (n - 1) + 1];
+		v2d pd = D[n - 1];
 		for (int k = 0; k < n; k++) {
-			double dx = d[2 * k], dy = d[2 * k + 1];
-			double rx = 0.5 * (pdy + dy), ry = -0.5 * (pdx + dx);
-			f[2 * cv[k]] += rx * qxx + ry * qxy;
-			f[2 * cv[k] + 1] += rx * qxy + ry * qyy;
-			pdx = dx, pdy = dy;
+			v2d a2 = pd + D[k];
+			F[cv[k]] += 0.5 * a2[1] * Q0 - 0.5 * a2[0] * Q1;
+			pd = D[k];
 		}
 	}
 	return VM_OK;
