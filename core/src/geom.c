@@ -50,28 +50,21 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 		g->cap = cap;
 	}
 	/* (x, y) pairs as two-lane vectors; the minimum image by masks, no branches */
-	typedef double v2d __attribute__((vector_size(16), aligned(8)));
-	typedef long long v2l __attribute__((vector_size(16), aligned(8)));
-	const vm_box *bx = &m->box;
-	const v2d L = {bx->periodic_x ? bx->lx : 0, bx->periodic_y ? bx->ly : 0};
-	const v2d H = {bx->periodic_x ? 0.5 * bx->lx : INFINITY,
-		       bx->periodic_y ? 0.5 * bx->ly : INFINITY};
-	const v2d *X = (const v2d *)x;
+	const vm_vbox vb = vm_vbox_of(&m->box);
+	const vm_v2d *X = (const vm_v2d *)x;
 	double *restrict il = g->inv_l;
-	v2d *restrict dd = (v2d *)g->d;
+	vm_v2d *restrict dd = (vm_v2d *)g->d;
 	/* 1: junction vectors and areas (a walk of the unwrapped polygon from vertex 0);
 	 *    inv_l holds |d|^2 for now */
 	for (int c = 0; c < m->nc; c++) {
 		const int *cv = vm_cell_verts(m, c);
 		int n = m->cell_nv[c];
-		v2d *d = dd + g->off[c];
+		vm_v2d *d = dd + g->off[c];
 		double *q = il + g->off[c];
-		v2d sum = {0, 0}, a = X[cv[0]];
+		vm_v2d sum = {0, 0}, a = X[cv[0]];
 		double a2 = 0;
 		for (int k = 0; k < n; k++) {
-			v2d b = X[cv[k + 1 == n ? 0 : k + 1]], e = b - a;
-			v2l up = e > H, down = e < -H;
-			e = e - (v2d)((v2l)L & up) + (v2d)((v2l)L & down);
+			vm_v2d b = X[cv[k + 1 == n ? 0 : k + 1]], e = vm_vbox_delta(&vb, b - a);
 			d[k] = e;
 			q[k] = e[0] * e[0] + e[1] * e[1];
 			a2 += sum[0] * e[1] - sum[1] * e[0];

@@ -175,18 +175,11 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto,
 {
 	int count = 0;
 	double th2 = threshold * threshold;
-	/* the length test as in the geometry pass: (x, y) pairs as two-lane vectors, the
-	 * minimum image by masks */
-	typedef double v2d __attribute__((vector_size(16), aligned(8)));
-	typedef long long v2l __attribute__((vector_size(16), aligned(8)));
-	const v2d L = {m->box.periodic_x ? m->box.lx : 0, m->box.periodic_y ? m->box.ly : 0};
-	const v2d H = {m->box.periodic_x ? 0.5 * m->box.lx : INFINITY,
-		       m->box.periodic_y ? 0.5 * m->box.ly : INFINITY};
+	/* the length test as in the geometry pass: pairs, the minimum image by masks */
+	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
-		const v2d *X = (const v2d *)m->x; /* re-read: a T1 moves vertices */
-		v2d d = X[m->edge[2 * e + 1]] - X[m->edge[2 * e]];
-		v2l up = d > H, down = d < -H;
-		d = d - (v2d)((v2l)L & up) + (v2d)((v2l)L & down);
+		const vm_v2d *X = (const vm_v2d *)m->x;
+		vm_v2d d = vm_vbox_delta(&vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 		if (d[0] * d[0] + d[1] * d[1] >= th2)
 			continue;
 		vm_t1_cells cc;

@@ -371,22 +371,21 @@ static int solve(void *s_, vm_ctx *ctx, const double *f, double *v)
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	const double *Lx = L->x;
 	/* a row's (x, y) as one two-lane vector: one load, one multiply-add, one store */
-	typedef double v2d __attribute__((vector_size(16)));
-	v2d *restrict b = (v2d *)s->b2;
+	vm_v2d *restrict b = (vm_v2d *)s->b2;
 	for (int k = 0; k < n; k++) {
 		int i = s->pvert[k];
-		b[k] = (v2d){f[2 * i], f[2 * i + 1]};
+		b[k] = (vm_v2d){f[2 * i], f[2 * i + 1]};
 	}
 	for (int j = 0; j < n; j++) {
 		int p = Lp[j], end = p + Lnz[j];
-		v2d bj = b[j];
+		vm_v2d bj = b[j];
 		for (p++; p < end; p++)
 			b[Li[p]] -= Lx[p] * bj;
 		b[j] = bj / Lx[Lp[j]];
 	}
 	for (int j = n - 1; j >= 0; j--) {
 		int p = Lp[j], end = p + Lnz[j];
-		v2d bj = b[j];
+		vm_v2d bj = b[j];
 		for (p++; p < end; p++)
 			bj -= Lx[p] * b[Li[p]];
 		b[j] = bj;

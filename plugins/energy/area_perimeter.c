@@ -11,8 +11,6 @@
 
 #include "vmflow/plugin.h"
 
-/* an (x, y) pair; aligned(8): f may be any caller's array of doubles */
-typedef double v2d __attribute__((vector_size(16), aligned(8)));
 
 typedef struct cfg {
 	vm_typed K_A, A0, K_P, p0, P0;
@@ -94,12 +92,12 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		double ga = 0.5 * s->ka[t] * da, gp = s->kp[t] * dp;
 		/* dA/dr_k = 1/2 (sy, -sx), s = d_{k-1} + d_k;  dP/dr_k = u_{k-1} - u_k;
 		 * (x, y) pairs as two-lane vectors: one load and one store per vertex */
-		const v2d *D = (const v2d *)d;
-		v2d *F = (v2d *)f;
-		v2d pd = D[n - 1], pu = pd * il[n - 1];
+		const vm_v2d *D = (const vm_v2d *)d;
+		vm_v2d *F = (vm_v2d *)f;
+		vm_v2d pd = D[n - 1], pu = pd * il[n - 1];
 		for (int k = 0; k < n; k++) {
-			v2d dk = D[k], uk = dk * il[k], sd = pd + dk;
-			F[cv[k]] -= ga * (v2d){sd[1], -sd[0]} + gp * (pu - uk);
+			vm_v2d dk = D[k], uk = dk * il[k], sd = pd + dk;
+			F[cv[k]] -= ga * (vm_v2d){sd[1], -sd[0]} + gp * (pu - uk);
 			pd = dk;
 			pu = uk;
 		}

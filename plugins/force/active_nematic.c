@@ -10,8 +10,6 @@
 
 #include "vmflow/plugin.h"
 
-/* an (x, y) pair; aligned(8): f may be any caller's array of doubles */
-typedef double v2d __attribute__((vector_size(16), aligned(8)));
 
 typedef struct cfg {
 	vm_typed zeta;
@@ -70,12 +68,12 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		const double *il = g->inv_l + g->off[c];
 		int n = m->cell_nv[c];
 		/* (x, y) pairs as two-lane vectors: q0 = (Qxx, Qxy), q1 = (Qxy, Qyy) */
-		const v2d *D = (const v2d *)d;
-		v2d *F = (v2d *)f;
-		v2d q0 = {0, 0};
+		const vm_v2d *D = (const vm_v2d *)d;
+		vm_v2d *F = (vm_v2d *)f;
+		vm_v2d q0 = {0, 0};
 		double qyy = 0;
 		for (int k = 0; k < n; k++) {
-			v2d w = D[k] * il[k];
+			vm_v2d w = D[k] * il[k];
 			q0 += D[k][0] * w;
 			qyy += D[k][1] * w[1];
 		}
@@ -83,11 +81,11 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		/* zeta Q, traceless */
 		double qxx = z * (q0[0] * ip - 0.5), qxy = z * q0[1] * ip;
 		qyy = z * (qyy * ip - 0.5);
-		v2d Q0 = {qxx, qxy}, Q1 = {qxy, qyy};
+		vm_v2d Q0 = {qxx, qxy}, Q1 = {qxy, qyy};
 		/* f_k = zeta Q r~_k, r~_k = 1/2 (ay, -ax), a = r_{k+1} - r_{k-1} = d_{k-1} + d_k */
-		v2d pd = D[n - 1];
+		vm_v2d pd = D[n - 1];
 		for (int k = 0; k < n; k++) {
-			v2d a2 = pd + D[k];
+			vm_v2d a2 = pd + D[k];
 			F[cv[k]] += 0.5 * a2[1] * Q0 - 0.5 * a2[0] * Q1;
 			pd = D[k];
 		}

@@ -66,6 +66,32 @@ static inline void vm_box_delta(const vm_box *bx, const double *a, const double 
 	d[1] = dy;
 }
 
+/* An (x, y) pair as one two-lane vector (GCC and clang vector extension), for the hot
+ * loops: one load, one multiply-add, one store per vertex. aligned(8): the pairs of any
+ * array of doubles (x, f, v, ...) at even indices. */
+typedef double vm_v2d __attribute__((vector_size(16), aligned(8)));
+typedef long long vm_v2l __attribute__((vector_size(16), aligned(8)));
+
+/* The box for vm_vbox_delta: lengths (0 where not periodic) and half-lengths (infinite
+ * where not periodic). */
+typedef struct vm_vbox {
+	vm_v2d len, half;
+} vm_vbox;
+
+static inline vm_vbox vm_vbox_of(const vm_box *b)
+{
+	vm_vbox v = {{b->periodic_x ? b->lx : 0, b->periodic_y ? b->ly : 0},
+		     {b->periodic_x ? 0.5 * b->lx : INFINITY, b->periodic_y ? 0.5 * b->ly : INFINITY}};
+	return v;
+}
+
+/* vm_box_delta for a pair: the same conditional shift, by masks instead of branches. */
+static inline vm_v2d vm_vbox_delta(const vm_vbox *vb, vm_v2d d)
+{
+	vm_v2l up = d > vb->half, down = d < -vb->half;
+	return d - (vm_v2d)((vm_v2l)vb->len & up) + (vm_v2d)((vm_v2l)vb->len & down);
+}
+
 static inline int *vm_cell_verts(const vm_mesh *m, int c)
 {
 	return m->cell_v + (long)c * m->cstride;
