@@ -1,4 +1,5 @@
 /* Lattice builders, shared geometry, mesh invariants, T1 invariants. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -200,6 +201,62 @@ START_TEST(t1_invariants)
 }
 END_TEST
 
+/* the T1 pass measures junctions by the minimum image: a junction shortened across the
+ * periodic x edge, and one across the y edge, are found; no long one is */
+START_TEST(t1_pass_across_boundaries)
+{
+	vm_mesh *m = lattice(8, 8, 1);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, NULL, NULL, NULL, NULL), 0);
+	int pick[2] = {-1, -1};
+	unsigned char *near = calloc(m->nc, 1);
+	for (int axis = 0; axis < 2; axis++) {
+		double len = axis ? m->box.ly : m->box.lx;
+		for (int e = 0; e < m->ne && pick[axis] < 0; e++) {
+			int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+			vm_t1_cells cc;
+			double d[2];
+			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+			if (fabs(m->x[2 * b + axis] - m->x[2 * a + axis]) < 0.5 * len ||
+			    fabs(d[axis]) < 0.3 * hypot(d[0], d[1]) ||
+			    vm_t1_blocked(m, e, &cc) || near[cc.c1] || near[cc.c2] || near[cc.c3] ||
+			    near[cc.c4])
+				continue;
+			pick[axis] = e;
+			near[cc.c1] = near[cc.c2] = near[cc.c3] = near[cc.c4] = 1;
+		}
+		ck_assert_msg(pick[axis] >= 0, "no junction crosses the %s edge", axis ? "y" : "x");
+	}
+	for (int k = 0; k < 2; k++) { /* shrink it to 0.004, centred on the box edge */
+		int a = m->edge[2 * pick[k]], b = m->edge[2 * pick[k] + 1];
+		double d[2], c[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		double l = hypot(d[0], d[1]);
+		c[0] = m->x[2 * a] + 0.5 * d[0];
+		c[1] = m->x[2 * a + 1] + 0.5 * d[1];
+		c[k] = 0;
+		for (int j = 0; j < 2; j++) {
+			m->x[2 * a + j] = c[j] - 0.002 * d[j] / l;
+			m->x[2 * b + j] = c[j] + 0.002 * d[j] / l;
+		}
+		vm_mesh_wrap_vertex(m, a);
+		vm_mesh_wrap_vertex(m, b);
+		/* the raw coordinates are a box apart: only the minimum image sees it short */
+		ck_assert(fabs(m->x[2 * b + k] - m->x[2 * a + k]) > 1);
+	}
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, NULL, NULL, NULL, NULL), 2);
+	for (int k = 0; k < 2; k++) {
+		int a = m->edge[2 * pick[k]], b = m->edge[2 * pick[k] + 1];
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		ck_assert_double_eq_tol(hypot(d[0], d[1]), 0.011, 1e-12);
+	}
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	free(near);
+	vm_mesh_free(m);
+}
+END_TEST
+
 START_TEST(t1_twice_restores)
 {
 	/* two T1s on the same junction restore the original topology, with the junction's
@@ -292,6 +349,7 @@ int main(void)
 	tcase_add_test(tc, rectangle_q);
 	tcase_add_test(tc, cell_across_boundary);
 	tcase_add_test(tc, t1_invariants);
+	tcase_add_test(tc, t1_pass_across_boundaries);
 	tcase_add_test(tc, t1_twice_restores);
 	tcase_add_test(tc, t1_blocked_on_fixed);
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
