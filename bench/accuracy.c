@@ -48,14 +48,6 @@ typedef struct result {
 	char err[512];
 } result;
 
-static double summary_num(vm_run *r, const char *key)
-{
-	for (int i = 0; i < r->nsum; i++)
-		if (!strcmp(r->skeys[i], key))
-			return atof(r->svals[i]);
-	return NAN;
-}
-
 /* one run from state to time `until` (the state's own time + duration) */
 static result run(const char *state, const char *diss, const char *integ, int t1,
 		  double duration, int keep_x, int observe)
@@ -92,8 +84,8 @@ static result run(const char *state, const char *diss, const char *integ, int t1
 	res.ok = rc == VM_OK;
 	res.t = r->ctx.t - t0;
 	res.steps = (double)r->ctx.step;
-	res.v_bar = summary_num(r, "v_bar");
-	res.beta = summary_num(r, "msd_beta");
+	res.v_bar = vm_run_summary_num(r, "v_bar");
+	res.beta = vm_run_summary_num(r, "msd_beta");
 	for (int i = 0; !res.ok && i < d.n && !res.err[0]; i++) /* the first error */
 		if (strstr(d.msg[i], "error:"))
 			snprintf(res.err, sizeof res.err, "%s", d.msg[i]);

@@ -31,14 +31,6 @@ static int cmpd(const void *a, const void *b)
 	return x < y ? -1 : x > y;
 }
 
-static double summary_num(vm_run *r, const char *key)
-{
-	for (int i = 0; i < r->nsum; i++)
-		if (!strcmp(r->skeys[i], key))
-			return atof(r->svals[i]);
-	return NAN;
-}
-
 static long peak_rss_kb(void)
 {
 	struct rusage ru;
@@ -82,7 +74,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 			return 1;
 		}
 	vm_run_timing t0 = *vm_run_timing_get(r);
-	double f0 = summary_num(r, "factorizations");
+	double f0 = vm_run_summary_num(r, "factorizations");
 	double *dt = malloc(s->steps * sizeof(double));
 	double tot0 = vm_now();
 	for (long k = 0; k < s->steps; k++) {
@@ -96,7 +88,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	}
 	double total = vm_now() - tot0;
 	vm_run_timing t1 = *vm_run_timing_get(r);
-	double refac = summary_num(r, "factorizations") - f0;
+	double refac = vm_run_summary_num(r, "factorizations") - f0;
 	qsort(dt, s->steps, sizeof(double), cmpd);
 	double n = (double)s->steps, us = 1e6 / n;
 	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f %5.1f | %6.2f %6.1f %8.1f "

@@ -588,16 +588,11 @@ static int cmd_status(const char *dir, int cores)
 		 * cluster) the folder's log was written to in the last two minutes */
 		snprintf(path, sizeof path, "%s/runs/%s/log.csv", dir, t.cell[r * 64]);
 		int live = !stat(path, &st) && now - st.st_mtime < 120;
-		snprintf(path, sizeof path, "/runs/%s/", t.cell[r * 64]);
-		for (int k = 0; k < nproc && !live; k++) {
-			char *q = strstr(procs[k], path);
-			live = q != NULL;
-			if (!live) { /* ".../runs/NAME" at the end of an argument */
-				snprintf(path, sizeof path, "/runs/%s ", t.cell[r * 64]);
-				live = strstr(procs[k], path) != NULL;
-				snprintf(path, sizeof path, "/runs/%s/", t.cell[r * 64]);
-			}
-		}
+		char dirarg[300], filearg[300]; /* "-o .../runs/NAME" or ".../runs/NAME/..." */
+		snprintf(dirarg, sizeof dirarg, "/runs/%s ", t.cell[r * 64]);
+		snprintf(filearg, sizeof filearg, "/runs/%s/", t.cell[r * 64]);
+		for (int k = 0; k < nproc && !live; k++)
+			live = strstr(procs[k], dirarg) || strstr(procs[k], filearg);
 		snprintf(path, sizeof path, "%s/runs/%s/checkpoint", dir, t.cell[r * 64]);
 		if (live)
 			running++;

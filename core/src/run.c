@@ -61,6 +61,14 @@ static void *host_alloc(size_t n)
 	return calloc(1, n);
 }
 
+double vm_run_summary_num(const vm_run *r, const char *key)
+{
+	for (int i = 0; i < r->nsum; i++)
+		if (!strcmp(r->skeys[i], key))
+			return atof(r->svals[i]);
+	return NAN;
+}
+
 void vm_run_summary_put(vm_run *r, const char *key, const char *json)
 {
 	for (int i = 0; i < r->nsum; i++)
@@ -633,6 +641,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	r->ctx.resuming = 0;
 	if (rc)
 		goto fail;
+	r->area0 = vm_mesh_total_area(r->m, r->m->x); /* what the watchdog holds the run to */
 	*out = r;
 	return VM_OK;
 fail:
@@ -680,8 +689,6 @@ int vm_run_watch(vm_run *r, vm_diag *d)
 {
 	if (!r->pl->watchdog.enabled || r->ctx.step % r->pl->watchdog.every)
 		return VM_OK;
-	if (r->area0 == 0) /* stepping by hand, without vm_run_execute */
-		r->area0 = vm_mesh_total_area(r->m, r->m->x);
 	return watchdog(r, d, 0);
 }
 
@@ -711,7 +718,6 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
 	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
-	r->area0 = vm_mesh_total_area(r->m, r->m->x);
 	if (r->pl->watchdog.enabled && (rc = watchdog(r, d, r->o.resume)))
 		return rc;
 	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */

@@ -44,6 +44,8 @@ struct vm_run {
 };
 
 void vm_run_summary_put(vm_run *r, const char *key, const char *json);
+/* A numeric summary value so far (what summary.json will say), NAN if absent. */
+double vm_run_summary_num(const vm_run *r, const char *key);
 
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
  * generator, summary so far and every plugin's save() blob. Observers flush first. */
