@@ -736,17 +736,16 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 		long k = (long)llround((r->ctx.t - t0) / dt);
 		int grid = 1;
 		while (!rc && (grid ? k < nsteps : r->ctx.t < until - 1e-9 * dt)) {
-			double t_before = r->ctx.t;
-			rc = vm_run_step(r, d);
+			rc = vm_run_step(r, d); /* advances t by the step taken */
 			if (rc)
 				break;
 			if (grid && r->last_dt == dt) {
 				k++;
 				r->ctx.t = k == nsteps ? until : t0 + k * dt;
-			} else {
+			} else { /* adaptive: exactly on the event the step was cut to */
 				grid = 0;
-				double t = t_before + r->last_dt;
-				r->ctx.t = fabs(t - r->next_event) <= 1e-9 * dt ? r->next_event : t;
+				if (fabs(r->ctx.t - r->next_event) <= 1e-9 * dt)
+					r->ctx.t = r->next_event;
 			}
 			/* the watchdog looks on its schedule and before every checkpoint,
 			 * so no broken mesh is ever checkpointed */
