@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "helpers.h"
+#include "run_state.h"
 #include "vmflow/t1.h"
 
 static const char *head =
@@ -214,18 +215,29 @@ END_TEST
 
 START_TEST(updown_matches_refactorize)
 {
-	/* the updated factor gives the trajectory of factorizing anew at every T1 */
-	th_run a, b;
+	/* the updated factor gives the trajectory of factorizing anew at every T1; so does
+	 * one refreshed in place whenever an update has added any fill (growth 1) */
+	th_run a, b, c;
 	open_scene(&a, 5, 12, 10, "channel", 0.15, "{plugin: internal}", 150);
 	open_scene(&b, 5, 12, 10, "channel", 0.15, "{plugin: internal, update: refactorize}", 150);
+	open_scene(&c, 5, 12, 10, "channel", 0.15, "{plugin: internal, reanalyse_growth: 1}", 150);
 	ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
 	ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(c.run, &c.d), VM_OK);
 	ck_assert_int_gt(a.ctx->t1_count, 10);
 	ck_assert_int_eq(a.ctx->t1_count, b.ctx->t1_count);
-	for (int i = 0; i < 2 * a.m->nv; i++)
+	ck_assert_int_eq(c.ctx->t1_count, b.ctx->t1_count);
+	for (int i = 0; i < 2 * a.m->nv; i++) {
 		ck_assert_double_eq_tol(a.m->x[i], b.m->x[i], 1e-9);
+		ck_assert_double_eq_tol(c.m->x[i], b.m->x[i], 1e-9);
+	}
+	/* c refreshed many times (and in place: a fallback would say so in the log) */
+	double fa = vm_run_summary_num(a.run, "factorizations");
+	double fc = vm_run_summary_num(c.run, "factorizations");
+	ck_assert_msg(fc > fa + 5, "factorizations %g (growth 1) vs %g", fc, fa);
 	th_close(&a);
 	th_close(&b);
+	th_close(&c);
 }
 END_TEST
 

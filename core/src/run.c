@@ -1,6 +1,7 @@
 /* The event loop: owns the mesh and the run state, drives stages, the integrator, the
  * T1 pass and the observers. One time step, file by file, is in docs/architecture.md. */
 #include <errno.h>
+#include <malloc.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <float.h>
@@ -517,8 +518,25 @@ static void progress(vm_run *r, int done)
 	fflush(stderr);
 }
 
+/* A factor refresh allocates and frees a few hundred kB. By default glibc maps blocks
+ * that large afresh (above 128 kB) and hands the top of the heap back to the kernel, so
+ * every refresh faults its pages in again: on the 48 x 14 channel a CHOLMOD factorization
+ * took 0.62 ms that way and 0.17 ms with the memory kept (standalone, 2026-12). The
+ * setting is the process's; a simulation run is what the process is for. */
+static void keep_freed_memory(void)
+{
+#ifdef M_MMAP_THRESHOLD
+	static int done;
+	if (done++)
+		return;
+	mallopt(M_MMAP_THRESHOLD, 64 << 20);
+	mallopt(M_TRIM_THRESHOLD, 128 << 20);
+#endif
+}
+
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d)
 {
+	keep_freed_memory();
 	vm_run *r = calloc(1, sizeof *r);
 	char err[1024];
 	int rc;

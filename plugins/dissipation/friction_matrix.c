@@ -10,16 +10,15 @@
  * definite. M depends only on the topology. It is factorized once as a simplicial LDL'
  * (CHOLMOD; AMD ordering, METIS from 5000 free vertices) and each step solves x and y together as an n x 2 right-hand
  * side. A T1 swaps junctions a-a1, b-b2 for b-a1, a-b2 and keeps every degree, so M
- * changes by eta (sum of two w w^T) - eta (sum of two w w^T): the factor is updated with
- * cholmod_updown (update first, then downdate), all of a step's T1s in one batch, and
- * junctions that a step rewires and then restores cost nothing. Updates never shrink the
- * pattern: once nnz(L) exceeds `reanalyse_growth` times that of the last fresh
- * factorization, M is analysed and factorized anew with the factor's own permutation
- * (the fill updates left behind goes, the ordering stays: no AMD run), and with a new
- * ordering only once that permutation gives 20% more fill than when it was new. Measured
- * on a flowing 48 x 14 channel (2 T1s per step, bench 2026-12): 1.2 refreshes every ~230
- * steps and beats 1.5 (a larger factor: slower solves and updates) and 1.1 (refreshing
- * every ~50 steps costs more than it saves). `update: refactorize` analyses and
+ * changes by eta (x y' + y x') with x = e_a - e_b, y = e_a1 - e_b2: one rank-1 update
+ * (x + y) and one rank-1 downdate (x - y), half the columns of updating the four
+ * junctions one by one. All of a step's T1s go in one batched cholmod_updown (update
+ * first, then downdate), and junctions that a step rewires and then restores cost
+ * nothing. Updates never shrink the pattern: once nnz(L) exceeds `reanalyse_growth`
+ * times that of the last fresh factorization, the factor is refreshed in place (M
+ * factorized anew with the factor's permutation into the factor's own storage: no
+ * allocation, no symbolic analysis), and M is ordered anew only once that permutation
+ * gives 20% more fill than when it was new. `update: refactorize` analyses and
  * factorizes anew at every topology change instead (for comparison). eta = 0 never
  * touches CHOLMOD (M diagonal). */
 #include <cholmod.h>
@@ -77,6 +76,8 @@ typedef struct st {
 	double lnz_order;    /* ... and of the last one with a new ordering */
 	int ordering;        /* CHOLMOD_AMD or CHOLMOD_METIS */
 	long refactorizations, updates;
+	int *wk;         /* [4n] refresh workspace: parent, flag, pattern, stack */
+	double *wy;      /* [n] refresh workspace: the row being eliminated */
 } st;
 
 static double factor_nnz(const cholmod_factor *L)
@@ -179,6 +180,92 @@ static int factorize_anew(st *s, vm_ctx *ctx, int keep_order)
 	return VM_OK;
 }
 
+/* Refresh the factor in place: factorize M anew with the factor's own permutation into
+ * the factor's own storage, on the pattern that M needs now. Updates only ever add fill
+ * (a downdate leaves zeros in place), and that pattern is a subset of what the updates
+ * built up, so every column fits where it is: nothing is allocated and no symbolic
+ * analysis runs. Row by row (up-looking): row k of L is the reach of M's column k in the
+ * elimination tree, whose parents are found on the way; each row is appended to its
+ * columns, which stay sorted. Returns 0 when a column does not fit or a pivot is not
+ * positive (the caller then goes through CHOLMOD). Measured on the 48 x 14 channel: ~60 us
+ * where cholmod_analyze_p and cholmod_factorize took ~0.4-0.9 ms, mostly allocation. */
+static int refresh_in_place(st *s, const vm_mesh *m)
+{
+	cholmod_factor *L = s->L;
+	int n = s->n, *Lp = L->p, *Li = L->i, *Lnz = L->nz, *next = L->next;
+	double *Lx = L->x, *y = s->wy, eta = s->c.eta, xi = s->c.xi;
+	int *parent = s->wk, *flag = parent + n, *pat = flag + n, *stack = pat + n;
+	for (int j = 0; j < n; j++) {
+		parent[j] = -1;
+		flag[j] = -1;
+		Lnz[j] = 1;
+	}
+	for (int k = 0; k < n; k++) {
+		int v = s->pvert[k], top = n;
+		double d = xi + eta * m->vdeg[v];
+		flag[k] = k;
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+			int i = r >= 0 ? s->pinv[r] : n;
+			if (i >= k)
+				continue;
+			y[i] -= eta;
+			int len = 0;
+			for (; flag[i] != k; i = parent[i]) {
+				if (parent[i] < 0)
+					parent[i] = k;
+				stack[len++] = i;
+				flag[i] = k;
+			}
+			while (len > 0)
+				pat[--top] = stack[--len];
+		}
+		for (int t = top; t < n; t++) {
+			int i = pat[t], p0 = Lp[i], end = p0 + Lnz[i];
+			double yi = y[i];
+			y[i] = 0;
+			for (int p = p0 + 1; p < end; p++)
+				y[Li[p]] -= Lx[p] * yi;
+			double lki = yi / Lx[p0];
+			d -= lki * yi;
+			/* a column's room ends where the next one in memory starts (Lp[n] past
+			 * the last one: free space CHOLMOD hands to columns it moves) */
+			int room = Lp[next[i]] - p0;
+			if (Lnz[i] >= room) {
+				while (++t < n)
+					y[pat[t]] = 0;
+				return 0;
+			}
+			Li[end] = k;
+			Lx[end] = lki;
+			Lnz[i]++;
+		}
+		if (!(d > 0))
+			return 0;
+		Li[Lp[k]] = k;
+		Lx[Lp[k]] = d;
+	}
+	return 1;
+}
+
+/* After updates: a fresh factor for the same ordering, in place when it fits (it does
+ * unless something is badly off), through CHOLMOD otherwise; a new ordering once the
+ * kept one gives 20% more fill than when it was new. */
+static int refresh(st *s, vm_ctx *ctx)
+{
+	if (!refresh_in_place(s, ctx->mesh)) {
+		ctx->host->log(ctx, "the factor could not be refreshed in place; factorizing "
+				    "anew through CHOLMOD");
+		return factorize_anew(s, ctx, 1);
+	}
+	s->lnz_fresh = factor_nnz(s->L);
+	s->refactorizations++;
+	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
+	if (s->lnz_fresh > 1.2 * s->lnz_order)
+		return factorize_anew(s, ctx, 0);
+	return VM_OK;
+}
+
 static int init(void **out, const void *c_, vm_ctx *ctx)
 {
 	const cfg *c = c_;
@@ -219,7 +306,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 		if (m->fixed[i])
 			s->fixedv[s->nfixed++] = i;
 	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
-	if (!s->row || !s->vert || !s->pinv || !s->fedge)
+	s->wk = malloc(4 * (size_t)m->nv * sizeof(int));
+	s->wy = calloc(m->nv, sizeof(double));
+	if (!s->row || !s->vert || !s->pinv || !s->fedge || !s->wk || !s->wy)
 		return VM_ENOMEM;
 	int n = 0;
 	for (int i = 0; i < m->nv; i++) {
@@ -251,6 +340,8 @@ static void finalize(void *s_)
 	free(s->b2);
 	free(s->fixedv);
 	free(s->fedge);
+	free(s->wk);
+	free(s->wy);
 	free(s);
 }
 
@@ -263,37 +354,102 @@ static int same(pair p, pair q)
 	return (p.a == q.a && p.b == q.b) || (p.a == q.b && p.b == q.a);
 }
 
-/* n x k matrix sqrt(eta) w for each junction, rows in the factor's order, sorted. */
-static cholmod_sparse *columns(st *s, const pair *pr, int k)
+/* One column of an update: up to four vertices with their coefficients. */
+typedef struct col {
+	int v[4];
+	double c[4];
+	int n;
+} col;
+
+/* n x k matrix of the columns, rows in the factor's order and sorted, fixed vertices
+ * dropped (their rows are not in M). */
+static cholmod_sparse *columns(st *s, const col *cl, int k)
 {
-	cholmod_sparse *C = cholmod_allocate_sparse(s->n, k, 2 * (size_t)k, 1, 1, 0, CHOLMOD_REAL,
+	cholmod_sparse *C = cholmod_allocate_sparse(s->n, k, 4 * (size_t)k, 1, 1, 0, CHOLMOD_REAL,
 						    &s->cc);
 	if (!C)
 		return NULL;
 	int *Cp = C->p, *Ci = C->i, nz = 0;
-	double *Cx = C->x, w = sqrt(s->c.eta);
+	double *Cx = C->x;
 	for (int j = 0; j < k; j++) {
 		Cp[j] = nz;
-		int ra = s->row[pr[j].a], rb = s->row[pr[j].b];
-		int pa = ra >= 0 ? s->pinv[ra] : -1, pb = rb >= 0 ? s->pinv[rb] : -1;
-		if (pa >= 0 && pb >= 0 && pb < pa) {
-			int t = pa;
-			pa = pb;
-			pb = t;
-			w = -w;
+		for (int q = 0; q < cl[j].n; q++) {
+			int r = s->row[cl[j].v[q]];
+			if (r < 0)
+				continue;
+			/* insertion into the column's sorted rows (at most four) */
+			int p = s->pinv[r], at = nz;
+			while (at > Cp[j] && Ci[at - 1] > p) {
+				Ci[at] = Ci[at - 1];
+				Cx[at] = Cx[at - 1];
+				at--;
+			}
+			Ci[at] = p;
+			Cx[at] = cl[j].c[q];
+			nz++;
 		}
-		if (pa >= 0) {
-			Ci[nz] = pa;
-			Cx[nz++] = w;
-		}
-		if (pb >= 0) {
-			Ci[nz] = pb;
-			Cx[nz++] = -w;
-		}
-		w = fabs(w);
 	}
 	Cp[k] = nz;
 	return C;
+}
+
+static col junction(pair p, double w)
+{
+	return (col){{p.a, p.b}, {w, -w}, 2};
+}
+
+static int other(pair p, int v)
+{
+	return p.a == v ? p.b : p.b == v ? p.a : -1;
+}
+
+/* Split the net change of M into columns to add (up) and to take away (down). A T1 turns
+ * junctions X-q1, Y-q2 into Y-q1, X-q2 and keeps every degree: with x = e_X - e_Y and
+ * y = e_q1 - e_q2, M changes by eta (x y' + y x') = (eta/2) ((x+y)(x+y)' - (x-y)(x-y)'),
+ * one column each way instead of two (the diagonal terms of the four junctions cancel).
+ * Changes that do not form such a cycle go one junction per column. */
+static void split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup, col *down,
+		  int *ndown)
+{
+	double w = sqrt(s->c.eta), h = sqrt(0.5 * s->c.eta);
+	*nup = *ndown = 0;
+	for (int i = 0; i < nd; i++) {
+		int found = 0;
+		/* del X-q1 (both ways round), add Y-q1, del Y-q2, add X-q2 */
+		for (int o = 0; o < 2 && !found; o++) {
+			int X = o ? del[i].b : del[i].a, q1 = other(del[i], X);
+			for (int j = 0; j < na && !found; j++) {
+				int Y = other(add[j], q1);
+				if (Y < 0 || Y == X)
+					continue;
+				for (int k = 0; k < nd && !found; k++) {
+					int q2 = k == i ? -1 : other(del[k], Y);
+					if (q2 < 0 || q2 == q1)
+						continue;
+					for (int l = 0; l < na && !found; l++) {
+						if (l == j || other(add[l], X) != q2)
+							continue;
+						up[(*nup)++] = (col){{X, Y, q1, q2}, {h, -h, h, -h}, 4};
+						down[(*ndown)++] = (col){{X, Y, q1, q2}, {h, -h, -h, h}, 4};
+						/* drop the four: larger index first */
+						int a1 = j > l ? j : l, a2 = j > l ? l : j;
+						add[a1] = add[--na];
+						add[a2] = add[--na];
+						int d1 = i > k ? i : k, d2 = i > k ? k : i;
+						del[d1] = del[--nd];
+						del[d2] = del[--nd];
+						found = 1;
+					}
+				}
+			}
+		}
+		if (found)
+			i = -1; /* the lists changed: start over (they hold a few entries) */
+	}
+	for (int j = 0; j < na; j++)
+		up[(*nup)++] = junction(add[j], w);
+	for (int j = 0; j < nd; j++)
+		down[(*ndown)++] = junction(del[j], w);
 }
 
 static int topology(void *s_, vm_ctx *ctx)
@@ -307,6 +463,14 @@ static int topology(void *s_, vm_ctx *ctx)
 	/* what the step's T1s changed, net of junctions rewired and restored */
 	int k = ctx->n_t1_edges;
 	pair *add = malloc(k * sizeof(pair)), *del = malloc(k * sizeof(pair));
+	col *up = malloc(k * sizeof(col)), *down = malloc(k * sizeof(col));
+	if (!add || !del || !up || !down) {
+		free(add);
+		free(del);
+		free(up);
+		free(down);
+		return VM_ENOMEM;
+	}
 	int na = 0, nd = 0;
 	for (int q = 0; q < k; q++) {
 		int e = ctx->t1_edges[q];
@@ -326,22 +490,25 @@ static int topology(void *s_, vm_ctx *ctx)
 				del[j] = del[--nd];
 				break;
 			}
-	int rc = VM_OK;
-	if (na || nd) {
-		cholmod_sparse *Ca = na ? columns(s, add, na) : NULL;
-		cholmod_sparse *Cd = nd ? columns(s, del, nd) : NULL;
-		int ok = (!na || (Ca && cholmod_updown(1, Ca, s->L, &s->cc))) &&
-			 (!nd || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
-		cholmod_free_sparse(&Ca, &s->cc);
+	int nup, ndown, rc = VM_OK;
+	split(s, add, na, del, nd, up, &nup, down, &ndown);
+	if (nup || ndown) {
+		cholmod_sparse *Cu = nup ? columns(s, up, nup) : NULL;
+		cholmod_sparse *Cd = ndown ? columns(s, down, ndown) : NULL;
+		int ok = (!nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
+			 (!ndown || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
+		cholmod_free_sparse(&Cu, &s->cc);
 		cholmod_free_sparse(&Cd, &s->cc);
 		s->updates++;
 		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n)
 			rc = factorize_anew(s, ctx, 0);
 		else if (factor_nnz(s->L) > s->c.reanalyse_growth * s->lnz_fresh)
-			rc = factorize_anew(s, ctx, 1);
+			rc = refresh(s, ctx);
 	}
 	free(add);
 	free(del);
+	free(up);
+	free(down);
 	return rc;
 }
 
