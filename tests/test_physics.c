@@ -215,21 +215,27 @@ END_TEST
 
 START_TEST(updown_matches_refactorize)
 {
-	/* the updated factor gives the trajectory of factorizing anew at every T1; so does
-	 * one refreshed in place whenever an update has added any fill (growth 1) */
-	th_run a, b, c;
+	/* the updated factor gives the trajectory of factorizing anew at every T1; so do
+	 * one refreshed in place whenever an update has added any fill (growth 1) and one
+	 * updated by CHOLMOD's own routine */
+	th_run a, b, c, e;
 	open_scene(&a, 5, 12, 10, "channel", 0.15, "{plugin: internal}", 150);
 	open_scene(&b, 5, 12, 10, "channel", 0.15, "{plugin: internal, update: refactorize}", 150);
 	open_scene(&c, 5, 12, 10, "channel", 0.15, "{plugin: internal, reanalyse_growth: 1}", 150);
+	open_scene(&e, 5, 12, 10, "channel", 0.15, "{plugin: internal, update: cholmod_updown}",
+		   150);
+	ck_assert_int_eq(vm_run_execute(e.run, &e.d), VM_OK);
 	ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
 	ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
 	ck_assert_int_eq(vm_run_execute(c.run, &c.d), VM_OK);
 	ck_assert_int_gt(a.ctx->t1_count, 10);
 	ck_assert_int_eq(a.ctx->t1_count, b.ctx->t1_count);
 	ck_assert_int_eq(c.ctx->t1_count, b.ctx->t1_count);
+	ck_assert_int_eq(e.ctx->t1_count, b.ctx->t1_count);
 	for (int i = 0; i < 2 * a.m->nv; i++) {
 		ck_assert_double_eq_tol(a.m->x[i], b.m->x[i], 1e-9);
 		ck_assert_double_eq_tol(c.m->x[i], b.m->x[i], 1e-9);
+		ck_assert_double_eq_tol(e.m->x[i], b.m->x[i], 1e-9);
 	}
 	/* c refreshed many times (and in place: a fallback would say so in the log) */
 	double fa = vm_run_summary_num(a.run, "factorizations");
@@ -238,6 +244,7 @@ START_TEST(updown_matches_refactorize)
 	th_close(&a);
 	th_close(&b);
 	th_close(&c);
+	th_close(&e);
 }
 END_TEST
 

@@ -1,6 +1,6 @@
 /* internal, mixed: vertex-vertex (internal) friction with optional substrate friction,
- * SPEC section 3. Built twice from this file: -DVM_FRICTION_INTERNAL gives `internal`
- * (eta = 1, xi = 1e-5 by default), otherwise `mixed` (xi must be given).
+ * SPEC section 3. Built twice from this file: -DVM_FRICTION_INTERNAL gives `internal` (eta
+ * = 1, xi = 1e-5 by default), otherwise `mixed` (xi must be given).
  *
  *   xi v_i + eta sum_{j in star(i)} (v_i - v_j) = f_i,   i.e. M v = f per component,
  *   M = xi I + eta sum_{junctions ij} w_ij w_ij^T,   w_ij = e_i - e_j
@@ -8,19 +8,21 @@
  * Fixed vertices have v = 0 and are eliminated: their entries of w are dropped, so their
  * free neighbours keep the full degree on the diagonal and M stays symmetric positive
  * definite. M depends only on the topology. It is factorized once as a simplicial LDL'
- * (CHOLMOD; AMD ordering, METIS from 5000 free vertices) and each step solves x and y together as an n x 2 right-hand
- * side. A T1 swaps junctions a-a1, b-b2 for b-a1, a-b2 and keeps every degree, so M
- * changes by eta (x y' + y x') with x = e_a - e_b, y = e_a1 - e_b2: one rank-1 update
- * (x + y) and one rank-1 downdate (x - y), half the columns of updating the four
- * junctions one by one. All of a step's T1s go in one batched cholmod_updown (update
- * first, then downdate), and junctions that a step rewires and then restores cost
- * nothing. Updates never shrink the pattern: once nnz(L) exceeds `reanalyse_growth`
- * times that of the last fresh factorization, the factor is refreshed in place (M
- * factorized anew with the factor's permutation into the factor's own storage: no
- * allocation, no symbolic analysis), and M is ordered anew only once that permutation
- * gives 20% more fill than when it was new. `update: refactorize` analyses and
- * factorizes anew at every topology change instead (for comparison). eta = 0 never
- * touches CHOLMOD (M diagonal). */
+ * (CHOLMOD, nested dissection ordering) and each step solves x and y together as an n x 2
+ * right-hand side. Nested dissection (CHOLMOD's NESDIS) rather than AMD even on the small
+ * 48 x 14 channel: about as much fill (10.7k against 11.1k), and the factor grows more
+ * slowly under T1 updates (9 refreshes per 1000 steps against 23; bench, 2026-12). A T1
+ * swaps junctions a-a1, b-b2 for b-a1, a-b2 and keeps every degree, so M changes by eta (x
+ * y' + y x') with x = e_a - e_b, y = e_a1 - e_b2: one rank-1 update (x + y) and one rank-1
+ * downdate (x - y), half the columns of updating the four junctions one by one (rank1()
+ * below; all updates of a step first, then the downdates), and junctions that a step
+ * rewires and then restores cost nothing. Updates never shrink the pattern: once nnz(L)
+ * exceeds `reanalyse_growth` times that of the last fresh factorization, the factor is
+ * refreshed in place (M factorized anew with the factor's permutation into the factor's
+ * own storage: no allocation, no symbolic analysis), and M is ordered anew only once that
+ * permutation gives 20% more fill than when it was new. `update: refactorize` analyses and
+ * factorizes anew at every topology change instead (for comparison). eta = 0 never touches
+ * CHOLMOD (M diagonal). */
 #include <cholmod.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,10 +34,8 @@ typedef struct cfg {
 	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
 } cfg;
 
-static const char *const updates[] = {"updown", "refactorize", NULL};
-static const char *const orderings[] = {"auto", "amd", "metis", NULL};
-/* below this many free vertices AMD gives less fill than nested dissection (METIS) */
-#define AUTO_METIS_FROM 5000
+static const char *const updates[] = {"updown", "cholmod_updown", "refactorize", NULL};
+static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", NULL};
 
 static const vm_param params[] = {
 #ifdef VM_FRICTION_INTERNAL
@@ -50,10 +50,11 @@ static const vm_param params[] = {
 	 "substrate friction (> 0 unless some vertex is fixed)", NULL, 0},
 #endif
 	{"update", VM_PARAM_STRING, offsetof(cfg, update), "updown", 0, 0,
-	 "after T1s: update the factor (updown) or factorize anew (refactorize)", updates, 0},
+	 "after T1s: update the factor (updown; cholmod_updown does it with CHOLMOD's routine, "
+	 "for comparison) or factorize anew (refactorize)", updates, 0},
 	{"ordering", VM_PARAM_STRING, offsetof(cfg, ordering), "auto", 0, 0,
-	 "fill-reducing ordering: amd, metis (nested dissection), or auto (amd below 5000 free "
-	 "vertices, metis above)", orderings, 0},
+	 "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's nested "
+	 "dissection: METIS with constrained AMD) or auto (= nesdis)", orderings, 0},
 	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(cfg, reanalyse_growth), "1.2", 1, 100,
 	 "analyse anew when nnz(L) has grown by this factor through updates", NULL, 0},
 };
@@ -72,11 +73,12 @@ typedef struct st {
 	int *fixedv, nfixed; /* the fixed vertices (v = 0) */
 	int *fedge;      /* [2*ne] junction endpoints as factorized */
 	int ne;
+	double lnz;          /* nnz(L) now */
 	double lnz_fresh;    /* nnz(L) of the last factorization from scratch */
 	double lnz_order;    /* ... and of the last one with a new ordering */
-	int ordering;        /* CHOLMOD_AMD or CHOLMOD_METIS */
+	int ordering;        /* CHOLMOD_AMD, CHOLMOD_METIS or CHOLMOD_NESDIS */
 	long refactorizations, updates;
-	int *wk;         /* [4n] refresh workspace: parent, flag, pattern, stack */
+	int *wk;         /* [4n] workspace: refresh (parent, flag, pattern, stack), update */
 	double *wy;      /* [n] refresh workspace: the row being eliminated */
 } st;
 
@@ -169,7 +171,7 @@ static int factorize_anew(st *s, vm_ctx *ctx, int keep_order)
 		s->pvert[k] = s->vert[perm[k]];
 	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	s->ne = m->ne;
-	s->lnz_fresh = factor_nnz(s->L);
+	s->lnz = s->lnz_fresh = factor_nnz(s->L);
 	if (!given)
 		s->lnz_order = s->lnz_fresh;
 	s->refactorizations++;
@@ -258,7 +260,7 @@ static int refresh(st *s, vm_ctx *ctx)
 				    "anew through CHOLMOD");
 		return factorize_anew(s, ctx, 1);
 	}
-	s->lnz_fresh = factor_nnz(s->L);
+	s->lnz = s->lnz_fresh = factor_nnz(s->L);
 	s->refactorizations++;
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
 	if (s->lnz_fresh > 1.2 * s->lnz_order)
@@ -318,8 +320,10 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	}
 	s->n = n;
 	s->ordering = CHOLMOD_AMD;
-	if (!strcmp(c->ordering, "metis") || (!strcmp(c->ordering, "auto") && n >= AUTO_METIS_FROM))
+	if (!strcmp(c->ordering, "metis"))
 		s->ordering = CHOLMOD_METIS;
+	else if (strcmp(c->ordering, "amd"))
+		s->ordering = CHOLMOD_NESDIS;
 	s->cc.method[0].ordering = s->ordering;
 	return VM_OK; /* the core calls topology() next, which factorizes */
 }
@@ -452,6 +456,121 @@ static void split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup
 		down[(*ndown)++] = junction(del[j], w);
 }
 
+/* L D L' + sigma w w' in place (Gill, Golub, Murray and Saunders' method C1, on the sparse
+ * factor): w has nw distinct rows wi (the factor's order) with values wx. Column j of the
+ * path takes p = w_j: d_j' = d_j + a p^2, then w_i -= p l_ij and l_ij += (a p / d_j') w_i
+ * for every row i of the column, a *= d_j / d_j'; the path goes on at the column's first
+ * row, where w is now nonzero. Fill: the rows of w still ahead are merged into the column
+ * first (new entries start at 0; a column without room moves to the end of the factor,
+ * cholmod_reallocate_column). The pattern stays chordal (each column's rows below its
+ * first lie in that row's column), so once a column needs no new rows none further up the
+ * path does: only the first few columns are merged. For a T1, whose two columns have the
+ * same four rows, the downdate after the update adds no fill at all. Written here rather
+ * than calling cholmod_updown: that spends most of its time (15 us per T1 step on the
+ * 48 x 14 channel) on workspace and the symbolic pass, where this needs ~3 us. Returns 0
+ * if a pivot is not positive or memory runs out (the caller factorizes anew). */
+static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
+{
+	cholmod_factor *L = s->L;
+	int *rows = s->wk, nrow = 0;
+	double *w = s->wy, a = sigma;
+	for (int q = 0; q < nw; q++) { /* sorted (at most four) */
+		int at = nrow++;
+		while (at > 0 && rows[at - 1] > wi[q]) {
+			rows[at] = rows[at - 1];
+			at--;
+		}
+		rows[at] = wi[q];
+		w[wi[q]] += wx[q];
+	}
+	if (!nrow)
+		return 1;
+	int j = rows[0], merging = 1;
+	/* rows[1 .. nrow-1]: the rows of w ahead of j, while they may still bring fill */
+	memmove(rows, rows + 1, (nrow - 1) * sizeof(int));
+	nrow--;
+	for (;;) {
+		int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+		if (merging) {
+			int p0 = Lp[j], r = Lnz[j] - 1, add = 0;
+			const int *R = Li + p0 + 1;
+			for (int a1 = 0, a2 = 0; a2 < nrow;) {
+				if (a1 < r && R[a1] < rows[a2])
+					a1++;
+				else if (a1 < r && R[a1] == rows[a2])
+					a1++, a2++;
+				else
+					add++, a2++;
+			}
+			if (add) {
+				int need = Lnz[j] + add;
+				if (need > Lp[((const int *)L->next)[j]] - p0) {
+					if (!cholmod_reallocate_column(j, need, L, &s->cc))
+						return 0;
+					Lp = L->p;
+					Li = L->i;
+					p0 = Lp[j];
+				}
+				double *Lx = L->x;
+				/* merge from the back, in place */
+				int i1 = r - 1, i2 = nrow - 1, out = p0 + r + add;
+				while (i2 >= 0) {
+					if (i1 >= 0 && Li[p0 + 1 + i1] >= rows[i2]) {
+						if (Li[p0 + 1 + i1] == rows[i2])
+							i2--;
+						Li[out] = Li[p0 + 1 + i1];
+						Lx[out--] = Lx[p0 + 1 + i1--];
+					} else {
+						Li[out] = rows[i2--];
+						Lx[out--] = 0;
+					}
+				}
+				Lnz[j] = need;
+				s->lnz += add;
+			} else {
+				merging = 0;
+			}
+		}
+		int p0 = Lp[j], end = p0 + Lnz[j];
+		double *Lx = L->x, p = w[j], d = Lx[p0], dn = d + a * p * p;
+		w[j] = 0;
+		if (!(dn > 0))
+			return 0;
+		double g = a * p / dn;
+		a *= d / dn;
+		Lx[p0] = dn;
+		for (int q = p0 + 1; q < end; q++) {
+			int i = Li[q];
+			double wi_ = w[i] - p * Lx[q];
+			w[i] = wi_;
+			Lx[q] += g * wi_;
+		}
+		if (end == p0 + 1)
+			break;
+		j = Li[p0 + 1];
+		if (merging) {
+			nrow = end - p0 - 2;
+			memcpy(rows, Li + p0 + 2, nrow * sizeof(int));
+		}
+	}
+	return 1;
+}
+
+/* The update's columns in the factor's order: row, value pairs. */
+static int rank1_col(st *s, const col *c, double sigma)
+{
+	int wi[4], nw = 0;
+	double wx[4];
+	for (int q = 0; q < c->n; q++) {
+		int r = s->row[c->v[q]];
+		if (r < 0)
+			continue;
+		wi[nw] = s->pinv[r];
+		wx[nw++] = c->c[q];
+	}
+	return rank1(s, wi, wx, nw, sigma);
+}
+
 static int topology(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
@@ -492,7 +611,7 @@ static int topology(void *s_, vm_ctx *ctx)
 			}
 	int nup, ndown, rc = VM_OK;
 	split(s, add, na, del, nd, up, &nup, down, &ndown);
-	if (nup || ndown) {
+	if ((nup || ndown) && strcmp(s->c.update, "cholmod_updown") == 0) {
 		cholmod_sparse *Cu = nup ? columns(s, up, nup) : NULL;
 		cholmod_sparse *Cd = ndown ? columns(s, down, ndown) : NULL;
 		int ok = (!nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
@@ -500,10 +619,25 @@ static int topology(void *s_, vm_ctx *ctx)
 		cholmod_free_sparse(&Cu, &s->cc);
 		cholmod_free_sparse(&Cd, &s->cc);
 		s->updates++;
+		s->lnz = factor_nnz(s->L);
 		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n)
 			rc = factorize_anew(s, ctx, 0);
-		else if (factor_nnz(s->L) > s->c.reanalyse_growth * s->lnz_fresh)
+		else if (s->lnz > s->c.reanalyse_growth * s->lnz_fresh)
 			rc = refresh(s, ctx);
+	} else if (nup || ndown) {
+		/* updates first: every intermediate matrix stays positive definite */
+		int ok = 1;
+		for (int q = 0; q < nup && ok; q++)
+			ok = rank1_col(s, &up[q], 1);
+		for (int q = 0; q < ndown && ok; q++)
+			ok = rank1_col(s, &down[q], -1);
+		s->updates++;
+		if (!ok) {
+			memset(s->wy, 0, s->n * sizeof(double));
+			rc = factorize_anew(s, ctx, 0);
+		} else if (s->lnz > s->c.reanalyse_growth * s->lnz_fresh) {
+			rc = refresh(s, ctx);
+		}
 	}
 	free(add);
 	free(del);
@@ -642,6 +776,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	    vm_get(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
 	    vm_get(f, &s->refactorizations, sizeof s->refactorizations, 1))
 		return VM_EIO;
+	s->lnz = factor_nnz(L);
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
 	return VM_OK;
 }
