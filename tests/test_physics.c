@@ -75,11 +75,7 @@ START_TEST(rectangle_extensile)
 	void *st = NULL;
 	ck_assert_int_eq(p->init(&st, &cfg, &ctx), VM_OK);
 	double f[8] = {0}, e = 0;
-	vm_geom g = {0};
-	ck_assert_int_eq(vm_geom_eval(&g, m, m->x), VM_OK);
-	ctx.geom = &g;
-	ck_assert_int_eq(p->compute(st, &ctx, m->x, f, &e), VM_OK);
-	vm_geom_free(&g);
+	ck_assert_int_eq(vm_plugin_force(p, st, &ctx, m->x, f, &e), VM_OK);
 	ck_assert_double_eq_tol(f[4], 0.1 / 12, 1e-15);
 	ck_assert_double_eq_tol(f[5], -0.1 / 6, 1e-15);
 	ck_assert_double_gt(f[2], 0); /* (1, -0.5) pushed to +x */

@@ -33,7 +33,7 @@ START_TEST(load_errors)
 		 VM_ABI_MAJOR, VM_ABI_MINOR + 1, VM_ABI_MAJOR, VM_ABI_MINOR);
 	expect_load_error("newabi.so", want);
 	expect_load_error("badmajor.so", "plugin built for vmflow ABI 2.0");
-	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute function");
+	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute or cell_forces function");
 	unlink(notso);
 }
 END_TEST

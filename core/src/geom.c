@@ -21,12 +21,15 @@ static void inverse_lengths(double *restrict il, long slots)
 
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 {
-	if (g->cap_cells < m->nc) {
+	if (g->cap_cells < m->nc || (g->want_shape && !g->shape)) {
+		int want = g->want_shape;
 		vm_geom_free(g);
+		g->want_shape = want;
 		g->off = malloc(((size_t)m->nc + 1) * sizeof(int));
 		g->area = malloc((size_t)m->nc * sizeof(double));
 		g->perim = malloc((size_t)m->nc * sizeof(double));
-		if (!g->off || !g->area || !g->perim) {
+		g->shape = want ? malloc(3 * (size_t)m->nc * sizeof(double)) : NULL;
+		if (!g->off || !g->area || !g->perim || (want && !g->shape)) {
 			vm_geom_free(g);
 			return VM_ENOMEM;
 		}
@@ -76,13 +79,32 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 	/* 2: inverse lengths over all slots at once, branch-free so that the compiler
 	 *    vectorizes it; a junction of zero length gets a huge 1/|d| times d = 0 */
 	inverse_lengths(il, slots);
-	/* 3: perimeters, |d| = |d|^2 / |d| */
+	/* 3: perimeters, |d| = |d|^2 / |d|, and when asked the shape sums d (x) d / |d| */
+	if (!g->want_shape) {
+		for (int c = 0; c < m->nc; c++) {
+			const double *d = g->d + 2 * (long)g->off[c], *q = il + g->off[c];
+			double per = 0;
+			for (int k = 0; k < m->cell_nv[c]; k++)
+				per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];
+			g->perim[c] = per;
+		}
+		return VM_OK;
+	}
 	for (int c = 0; c < m->nc; c++) {
-		const double *d = g->d + 2 * (long)g->off[c], *q = il + g->off[c];
-		double per = 0;
-		for (int k = 0; k < m->cell_nv[c]; k++)
-			per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];
+		const vm_v2d *D = dd + g->off[c];
+		const double *q = il + g->off[c];
+		vm_v2d sxx_xy = {0, 0}; /* (xx, xy) */
+		double syy = 0, per = 0;
+		for (int k = 0; k < m->cell_nv[c]; k++) {
+			vm_v2d w = D[k] * q[k];
+			per += (D[k][0] * D[k][0] + D[k][1] * D[k][1]) * q[k]; /* as above */
+			sxx_xy += D[k][0] * w;
+			syy += D[k][1] * w[1];
+		}
 		g->perim[c] = per;
+		g->shape[3 * c] = sxx_xy[0];
+		g->shape[3 * c + 1] = sxx_xy[1];
+		g->shape[3 * c + 2] = syy;
 	}
 	return VM_OK;
 }
@@ -94,7 +116,56 @@ void vm_geom_free(vm_geom *g)
 	free(g->inv_l);
 	free(g->area);
 	free(g->perim);
+	free(g->shape);
 	memset(g, 0, sizeof *g);
+}
+
+int vm_cell_coef_reset(vm_cell_coef *cc, int nc)
+{
+	if (cc->cap < nc) {
+		vm_cell_coef_free(cc);
+		cc->g = malloc(4 * (size_t)nc * sizeof(double));
+		cc->h = malloc((size_t)nc * sizeof(double));
+		if (!cc->g || !cc->h) {
+			vm_cell_coef_free(cc);
+			return VM_ENOMEM;
+		}
+		cc->cap = nc;
+	}
+	memset(cc->g, 0, 4 * (size_t)nc * sizeof(double));
+	memset(cc->h, 0, (size_t)nc * sizeof(double));
+	return VM_OK;
+}
+
+void vm_cell_coef_free(vm_cell_coef *cc)
+{
+	free(cc->g);
+	free(cc->h);
+	memset(cc, 0, sizeof *cc);
+}
+
+/* One pass for every plugin that gives coefficients: a vertex's force is read, added to
+ * and written once per cell, however many terms there are. */
+void vm_cell_coef_apply(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m, double *f)
+{
+	vm_v2d *F = (vm_v2d *)f;
+	const vm_v2d *dd = (const vm_v2d *)g->d;
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c];
+		const vm_v2d *D = dd + g->off[c];
+		const double *il = g->inv_l + g->off[c], *G = cc->g + 4 * (long)c;
+		/* G s = s_x (Gxx, Gyx) + s_y (Gxy, Gyy) */
+		vm_v2d g0 = {G[0], G[2]}, g1 = {G[1], G[3]};
+		double h = cc->h[c];
+		vm_v2d pd = D[n - 1], pu = pd * il[n - 1];
+		for (int k = 0; k < n; k++) {
+			vm_v2d dk = D[k], uk = dk * il[k], s = pd + dk;
+			F[cv[k]] += s[0] * g0 + s[1] * g1 + h * (pu - uk);
+			pd = dk;
+			pu = uk;
+		}
+	}
 }
 
 void vm_box_wrap_point(const vm_box *b, double p[2])

@@ -72,6 +72,14 @@ typedef struct vm_registry vm_registry;
 vm_registry *vm_registry_new(void);
 void vm_registry_free(vm_registry *r);
 /* Find and load a plugin by name; err gets one line naming the file on failure. */
+/* p's cell_forces (ABI 1.3), or NULL (a plugin built before it gives compute only). */
+typedef int (*vm_cell_forces_fn)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
+vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p);
+/* One energy or force plugin's force at x added into f (E into *energy), whichever way
+ * the plugin gives it, with a geometry of its own: for tests and tools; runs use
+ * rhs_eval, which shares one geometry and one coefficient pass among all plugins. */
+int vm_plugin_force(const vm_plugin *p, void *state, vm_ctx *ctx, const double *x, double *f,
+		    double *energy);
 int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, const char **path,
 		    char *err, int errlen);
 /* Load one shared object by path and validate its descriptor. */

@@ -111,13 +111,41 @@ const char *const *vm_registry_dirs(vm_registry *r)
 	return (const char *const *)r->dirs;
 }
 
+vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p)
+{
+	return p->abi_minor >= 3 ? p->cell_forces : NULL;
+}
+
+int vm_plugin_force(const vm_plugin *p, void *state, vm_ctx *ctx, const double *x, double *f,
+		    double *energy)
+{
+	vm_geom g = {0};
+	vm_cell_coef cc = {0};
+	const vm_geom *saved = ctx->geom;
+	g.want_shape = p->abi_minor >= 3 && (p->geom_needs & VM_GEOM_SHAPE);
+	int rc = vm_geom_eval(&g, ctx->mesh, x);
+	if (!rc && vm_plugin_cell_forces(p))
+		rc = vm_cell_coef_reset(&cc, ctx->mesh->nc);
+	if (!rc) {
+		ctx->geom = &g;
+		rc = vm_plugin_cell_forces(p) ? p->cell_forces(state, ctx, &cc, energy)
+					      : p->compute(state, ctx, x, f, energy);
+		if (!rc && vm_plugin_cell_forces(p))
+			vm_cell_coef_apply(&cc, &g, ctx->mesh, f);
+		ctx->geom = saved;
+	}
+	vm_cell_coef_free(&cc);
+	vm_geom_free(&g);
+	return rc;
+}
+
 static int fn_needed(const vm_plugin *p, const char **missing)
 {
 	switch (p->kind) {
 	case VM_KIND_ENERGY:
 	case VM_KIND_FORCE:
-		*missing = "compute";
-		return p->compute != NULL;
+		*missing = "compute or cell_forces";
+		return p->compute != NULL || (p->abi_minor >= 3 && p->cell_forces != NULL);
 	case VM_KIND_DISSIPATION:
 		*missing = "solve";
 		return p->solve != NULL;

@@ -276,14 +276,25 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	double w0 = vm_now();
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
-	if (vm_geom_eval(&r->geom, m, x)) {
+	/* what the force plugins need of the geometry, and whether any gives coefficients */
+	int ncoef = 0;
+	r->geom.want_shape = 0;
+	for (int i = 0; i < r->nforces; i++) {
+		const vm_plugin *p = r->forces[i].slot->p;
+		ncoef += vm_plugin_cell_forces(p) != NULL;
+		r->geom.want_shape |= p->abi_minor >= 3 && (p->geom_needs & VM_GEOM_SHAPE);
+	}
+	if (vm_geom_eval(&r->geom, m, x) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
 		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
 		return VM_ENOMEM;
 	}
 	r->ctx.geom = &r->geom;
 	for (int i = 0; i < r->nforces; i++) {
-		r->ctx.plugin_name = r->forces[i].slot->p->name;
-		int rc = r->forces[i].slot->p->compute(r->forces[i].state, &r->ctx, x, f, &e);
+		const vm_plugin *p = r->forces[i].slot->p;
+		r->ctx.plugin_name = p->name;
+		int rc = vm_plugin_cell_forces(p)
+				 ? p->cell_forces(r->forces[i].state, &r->ctx, &r->coef, &e)
+				 : p->compute(r->forces[i].state, &r->ctx, x, f, &e);
 		if (rc) {
 			if (!r->err[0])
 				snprintf(r->err, sizeof r->err, "%s", vm_strerror(rc));
@@ -294,6 +305,8 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 			return rc;
 		}
 	}
+	if (ncoef)
+		vm_cell_coef_apply(&r->coef, &r->geom, m, f);
 	r->ctx.geom = NULL;
 	r->ctx.energy = e;
 	r->ctx.plugin_name = r->dissipation.slot->p->name;
@@ -856,6 +869,7 @@ void vm_run_free(vm_run *r)
 	free(r->chg);
 	free(r->ckbuf);
 	vm_geom_free(&r->geom);
+	vm_cell_coef_free(&r->coef);
 	vm_mesh_free(r->good);
 	for (int i = 0; i < r->nsum; i++) {
 		free(r->skeys[i]);

@@ -31,6 +31,7 @@ struct vm_run {
 	int nchg, capchg;
 	vm_run_timing tm;
 	vm_geom geom;
+	vm_cell_coef coef; /* cell force coefficients (ABI 1.3 plugins) */
 	double next_event; /* time of the next observer sample or stage end */
 	double last_dt;    /* the step the integrator took last */ /* cell geometry of the positions being evaluated, shared by the forces */
 	double last_ckpt;  /* wall clock of the last checkpoint */

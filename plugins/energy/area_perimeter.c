@@ -73,9 +73,9 @@ static void finalize(void *s)
 	free(s);
 }
 
-static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
+/* Per cell: G = -(dE/dA) J / 2, h = -dE/dP (geom.h); the core applies them. */
+static int cell_forces(void *s_, vm_ctx *ctx, vm_cell_coef *cc, double *energy)
 {
-	(void)x; /* the core's shared geometry pass has read the positions */
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	const vm_geom *g = ctx->geom;
@@ -83,24 +83,13 @@ static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *en
 		return ctx->host->error(ctx, "called without the core's cell geometry");
 	double e = 0;
 	for (int c = 0; c < m->nc; c++) {
-		const int *cv = vm_cell_verts(m, c);
-		const double *d = g->d + 2 * (long)g->off[c];
-		const double *il = g->inv_l + g->off[c];
-		int n = m->cell_nv[c], t = m->cell_type[c];
+		int t = m->cell_type[c];
 		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];
 		e += 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;
-		double ga = 0.5 * s->ka[t] * da, gp = s->kp[t] * dp;
-		/* dA/dr_k = 1/2 (sy, -sx), s = d_{k-1} + d_k;  dP/dr_k = u_{k-1} - u_k;
-		 * (x, y) pairs as two-lane vectors: one load and one store per vertex */
-		const vm_v2d *D = (const vm_v2d *)d;
-		vm_v2d *F = (vm_v2d *)f;
-		vm_v2d pd = D[n - 1], pu = pd * il[n - 1];
-		for (int k = 0; k < n; k++) {
-			vm_v2d dk = D[k], uk = dk * il[k], sd = pd + dk;
-			F[cv[k]] -= ga * (vm_v2d){sd[1], -sd[0]} + gp * (pu - uk);
-			pd = dk;
-			pu = uk;
-		}
+		double ga = 0.5 * s->ka[t] * da; /* (dE/dA) / 2 */
+		cc->g[4 * c + 1] -= ga;
+		cc->g[4 * c + 2] += ga;
+		cc->h[c] -= s->kp[t] * dp;
 	}
 	*energy += e;
 	return VM_OK;
@@ -117,7 +106,7 @@ static const vm_plugin desc = {
 	.check = check,
 	.init = init,
 	.finalize = finalize,
-	.compute = compute,
+	.cell_forces = cell_forces,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -48,47 +48,33 @@ static void finalize(void *s)
 	free(s);
 }
 
-static int compute(void *s_, vm_ctx *ctx, const double *x, double *f, double *energy)
+/* f_k = zeta Q r~_k with r~_k = J s_k / 2 (SPEC section 2): per cell G = zeta Q J / 2,
+ * from the shape sums the core computes for this plugin (VM_GEOM_SHAPE). Active forces do
+ * no work on a potential: the energy is unchanged. */
+static int cell_forces(void *s_, vm_ctx *ctx, vm_cell_coef *cc, double *energy)
 {
-	(void)energy; /* active forces do no work on a potential: E is unchanged */
-	(void)x;      /* the core's shared geometry pass has read the positions */
+	(void)energy;
 	st *s = s_;
 	if (!s->any)
 		return VM_OK;
 	const vm_mesh *m = ctx->mesh;
 	const vm_geom *g = ctx->geom;
-	if (!g)
-		return ctx->host->error(ctx, "called without the core's cell geometry");
+	if (!g || !g->shape)
+		return ctx->host->error(ctx, "called without the core's cell shape sums");
 	for (int c = 0; c < m->nc; c++) {
 		double z = s->zeta[m->cell_type[c]];
 		if (z == 0 || g->perim[c] <= 0)
 			continue;
-		const int *cv = vm_cell_verts(m, c);
-		const double *d = g->d + 2 * (long)g->off[c];
-		const double *il = g->inv_l + g->off[c];
-		int n = m->cell_nv[c];
-		/* (x, y) pairs as two-lane vectors: q0 = (Qxx, Qxy), q1 = (Qxy, Qyy) */
-		const vm_v2d *D = (const vm_v2d *)d;
-		vm_v2d *F = (vm_v2d *)f;
-		vm_v2d q0 = {0, 0};
-		double qyy = 0;
-		for (int k = 0; k < n; k++) {
-			vm_v2d w = D[k] * il[k];
-			q0 += D[k][0] * w;
-			qyy += D[k][1] * w[1];
-		}
-		double ip = 1 / g->perim[c];
+		const double *q = g->shape + 3 * c;
+		double zp = z / g->perim[c];
 		/* zeta Q, traceless */
-		double qxx = z * (q0[0] * ip - 0.5), qxy = z * q0[1] * ip;
-		qyy = z * (qyy * ip - 0.5);
-		vm_v2d Q0 = {qxx, qxy}, Q1 = {qxy, qyy};
-		/* f_k = zeta Q r~_k, r~_k = 1/2 (ay, -ax), a = r_{k+1} - r_{k-1} = d_{k-1} + d_k */
-		vm_v2d pd = D[n - 1];
-		for (int k = 0; k < n; k++) {
-			vm_v2d a2 = pd + D[k];
-			F[cv[k]] += 0.5 * a2[1] * Q0 - 0.5 * a2[0] * Q1;
-			pd = D[k];
-		}
+		double qxx = zp * q[0] - 0.5 * z, qxy = zp * q[1], qyy = zp * q[2] - 0.5 * z;
+		/* Q J = [[-qxy, qxx], [-qyy, qxy]] */
+		double *G = cc->g + 4 * c;
+		G[0] -= 0.5 * qxy;
+		G[1] += 0.5 * qxx;
+		G[2] -= 0.5 * qyy;
+		G[3] += 0.5 * qxy;
 	}
 	return VM_OK;
 }
@@ -103,7 +89,8 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.finalize = finalize,
-	.compute = compute,
+	.cell_forces = cell_forces,
+	.geom_needs = VM_GEOM_SHAPE,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -27,11 +27,36 @@ typedef struct vm_geom {
 	double *perim; /* [nc] */
 	long cap;      /* slots allocated */
 	int cap_cells;
+	/* ABI 1.3: per cell the sum over its sides of d (x) d / |d| ([3 * nc]: xx, xy, yy; the
+	 * shape tensor of SPEC section 2 before dividing by the perimeter), computed only
+	 * when some force plugin asks for it (VM_GEOM_SHAPE in its geom_needs); else NULL */
+	double *shape;
+	int want_shape; /* set by the core */
 } vm_geom;
 
 /* Fill g for positions x (grows g's arrays as needed); returns VM_OK or VM_ENOMEM. */
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x);
 void vm_geom_free(vm_geom *g);
+
+/* ABI 1.3: forces that a cell's own shape sets, as two coefficients per cell that the
+ * core applies to the cell's vertices in one pass for all plugins that give them
+ * (cell_forces in vm_plugin):
+ *   f_k += G_c s_k + h_c (u_{k-1} - u_k),   s_k = d_{k-1} + d_k,   u_k = d_k / |d_k|,
+ * d_{k-1} and d_k the sides before and after vertex k. With J = [[0, 1], [-1, 0]]:
+ * dA/dr_k = J s_k / 2 and dP/dr_k = u_{k-1} - u_k, so an energy E(A, P) gives
+ * G = -(dE/dA) J / 2 and h = -dE/dP, and a cell stress sigma (f_k = -sigma J s_k / 2)
+ * gives G = -sigma J / 2. */
+typedef struct vm_cell_coef {
+	double *g; /* [4 * nc]: G_c row-major (xx, xy, yx, yy) */
+	double *h; /* [nc] */
+	int cap;
+} vm_cell_coef;
+
+/* Zeroed coefficients for nc cells (grows cc as needed); VM_OK or VM_ENOMEM. */
+int vm_cell_coef_reset(vm_cell_coef *cc, int nc);
+void vm_cell_coef_free(vm_cell_coef *cc);
+/* Add the coefficients' forces at the geometry g into f[2 * nv]. */
+void vm_cell_coef_apply(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m, double *f);
 
 /* Fill g for cell c. want_q = 0 skips the shape tensor. */
 void vm_cell_geometry(const vm_mesh *m, const double *x, int c, int want_q, vm_cell_geom *g);

@@ -25,7 +25,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 1
-#define VM_ABI_MINOR 2
+#define VM_ABI_MINOR 3
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -191,8 +191,18 @@ typedef struct vm_plugin {
 	int (*save)(void *state, vm_ctx *ctx, FILE *f);
 	int (*load)(void *state, vm_ctx *ctx, FILE *f);
 
-	void *reserved[6]; /* room to grow without breaking older plugins */
+	/* ABI 1.3, energy and force: instead of compute(), forces that each cell's own shape
+	 * sets, as per-cell coefficients added into cc (see vm_cell_coef in geom.h) from the
+	 * geometry ctx->geom; the core applies those of all such plugins in one pass. energy
+	 * adds E to *energy as for compute. geom_needs asks the core for optional parts of the
+	 * geometry (VM_GEOM_SHAPE: ctx->geom->shape). */
+	int (*cell_forces)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
+	uint64_t geom_needs;
+
+	void *reserved[4]; /* room to grow without breaking older plugins */
 } vm_plugin;
+
+#define VM_GEOM_SHAPE 1u
 
 #define VM_PLUGIN_INIT                                                         \
 	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \
