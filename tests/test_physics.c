@@ -244,6 +244,30 @@ START_TEST(updown_matches_refactorize)
 }
 END_TEST
 
+START_TEST(t1_skin_same_trajectory)
+{
+	/* testing only the listed junctions (skin) gives the T1s of testing all of them at
+	 * every step, to the bit: an active channel and box with thousands of T1s */
+	const char *bnd[] = {"channel", "periodic"};
+	for (int k = 0; k < 2; k++) {
+		th_run a, b;
+		char yaml[2048];
+		snprintf(yaml, sizeof yaml, head, 8, 12, 10, bnd[k], 0.15, "{plugin: internal}", 100.0);
+		th_open(&a, yaml, NULL);
+		strcat(yaml, "t1: {skin: 0}\n");
+		th_open(&b, yaml, NULL);
+		ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
+		ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
+		ck_assert_int_gt(a.ctx->t1_count, 1000);
+		ck_assert_int_eq(a.ctx->t1_count, b.ctx->t1_count);
+		ck_assert_mem_eq(a.m->x, b.m->x, 2 * a.m->nv * sizeof(double));
+		ck_assert_mem_eq(a.m->edge, b.m->edge, 2 * a.m->ne * sizeof(int));
+		th_close(&a);
+		th_close(&b);
+	}
+}
+END_TEST
+
 START_TEST(xi_zero_periodic_rejected)
 {
 	vm_registry *reg = vm_registry_new();
@@ -381,6 +405,7 @@ int main(void)
 	tcase_add_test(tc, channel_residual_fixed_still);
 	tcase_add_test(tc, mixed_eta0_is_substrate);
 	tcase_add_test(tc, updown_matches_refactorize);
+	tcase_add_test(tc, t1_skin_same_trajectory);
 	tcase_add_test(tc, xi_zero_periodic_rejected);
 	tcase_add_test(tc, t1_invariants_long_active_run);
 	tcase_add_test(tc, stripe_types);

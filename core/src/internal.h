@@ -113,7 +113,7 @@ typedef struct vm_slot {
 
 typedef struct vm_t1_opts {
 	int enabled;
-	double threshold, new_length;
+	double threshold, new_length, skin;
 	int log;
 } vm_t1_opts;
 

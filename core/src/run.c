@@ -402,10 +402,15 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	const double *v = m->v;
 	/* one pass of compares and integer ors: a move beyond the limit, or NaN (for which
 	 * <= is false); the culprit is looked for only then */
-	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt);
+	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt), top = 0;
 	int bad = 0;
-	for (int i = 0; i < m->nv; i++)
-		bad |= !(v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1] <= lim2);
+	for (int i = 0; i < m->nv; i++) {
+		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		bad |= !(s2 <= lim2);
+		top = s2 > top ? s2 : top;
+	}
+	/* v is the step's mean velocity (plugin.h): no vertex moved farther (T1 pass) */
+	r->step_move = sqrt(top) * dt;
 	if (!bad)
 		return VM_OK;
 	double worst = -1;
@@ -457,7 +462,12 @@ int vm_run_step(vm_run *r, vm_diag *d)
 	if (t1->enabled) {
 		double w0 = vm_now();
 		r->nchg = 0;
-		int n = vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r, t1_done, r);
+		r->t1list.skin = t1->skin;
+		int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
+							 t1->new_length, boundary_veto, r, t1_done,
+							 r)
+				     : vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r,
+						  t1_done, r);
 		double w1 = vm_now();
 		r->tm.t1 += w1 - w0;
 		if (n < 0) {
@@ -870,6 +880,7 @@ void vm_run_free(vm_run *r)
 	free(r->ckbuf);
 	vm_geom_free(&r->geom);
 	vm_cell_coef_free(&r->coef);
+	vm_t1_list_free(&r->t1list);
 	vm_mesh_free(r->good);
 	for (int i = 0; i < r->nsum; i++) {
 		free(r->skeys[i]);

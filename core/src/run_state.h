@@ -4,6 +4,7 @@
 #define VMFLOW_RUN_STATE_H
 
 #include "internal.h"
+#include "vmflow/t1.h"
 
 typedef struct inst {
 	const vm_slot *slot;
@@ -32,6 +33,8 @@ struct vm_run {
 	vm_run_timing tm;
 	vm_geom geom;
 	vm_cell_coef coef; /* cell force coefficients (ABI 1.3 plugins) */
+	vm_t1_list t1list; /* junctions the T1 pass tests */
+	double step_move;  /* how far the last step moved any vertex (at most) */
 	double next_event; /* time of the next observer sample or stage end */
 	double last_dt;    /* the step the integrator took last */ /* cell geometry of the positions being evaluated, shared by the forces */
 	double last_ckpt;  /* wall clock of the last checkpoint */

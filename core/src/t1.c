@@ -6,6 +6,7 @@
  *   c1: a1 a b b1 -> a1 b b1       c3: a2 a a1 -> a2 a b a1
  *   c2: b2 b a a2 -> b2 a a2       c4: b1 b b2 -> b1 b a b2
  * junction a-a1 becomes b-a1, junction b-b2 becomes a-b2, a-b now separates c3 and c4. */
+#include <stdlib.h>
 #include <string.h>
 
 #include "vmflow/error.h"
@@ -192,5 +193,107 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto,
 		if (done)
 			done(ddata, e, &cc);
 	}
+	return count;
+}
+
+void vm_t1_list_free(vm_t1_list *l)
+{
+	free(l->near);
+	memset(l, 0, sizeof *l);
+}
+
+/* the junctions at the two vertices of a T1 moved with them: test them from now on */
+static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
+{
+	for (int q = 0; q < 2; q++) {
+		int v = m->edge[2 * e + q];
+		for (int s = 0; s < m->vdeg[v]; s++) {
+			int f = m->vedge[VM_MAXDEG * v + s];
+			near[f >> 6] |= 1ull << (f & 63);
+		}
+	}
+}
+
+/* one junction as in vm_t1_pass: 1 after a T1, 0 if none, < 0 on error */
+static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_len,
+		  vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata, double *len2)
+{
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
+	*len2 = d[0] * d[0] + d[1] * d[1];
+	if (*len2 >= th2)
+		return 0;
+	vm_t1_cells cc;
+	if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
+		return 0;
+	int rc = vm_t1_apply(m, e, new_len, &cc);
+	if (rc)
+		return rc;
+	if (done)
+		done(ddata, e, &cc);
+	return 1;
+}
+
+int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
+		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
+		      void *ddata)
+{
+	double skin = l->skin, th2 = threshold * threshold;
+	const vm_vbox vb = vm_vbox_of(&m->box);
+	l->moved += moved;
+	/* a junction off the list was >= threshold + 2 skin long, and each end has moved
+	 * less than skin since: it is still >= threshold (NaN compares false: rebuild) */
+	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
+		      !l->near || !(l->moved < 0.999 * skin);
+	int count = 0;
+	l->passes++;
+	if (rebuild) {
+		if (l->mesh != m || l->ne != m->ne || !l->near) {
+			double keep_skin = l->skin;
+			vm_t1_list_free(l);
+			l->skin = keep_skin;
+			l->nwords = (m->ne + 63) / 64;
+			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
+			if (!l->near)
+				return VM_ENOMEM;
+			l->mesh = m;
+			l->ne = m->ne;
+		}
+		l->builds++;
+		l->moved = 0;
+		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
+		double keep = (threshold + 2 * skin) * (threshold + 2 * skin);
+		for (int e = 0; e < m->ne; e++) {
+			double len2;
+			int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+			if (rc < 0)
+				return rc;
+			if (len2 < keep)
+				l->near[e >> 6] |= 1ull << (e & 63);
+			if (rc) {
+				list_mark_t1(m, l->near, e);
+				count++;
+			}
+		}
+	} else {
+		/* the listed junctions in index order; a T1 may list later ones of this word
+		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
+		for (int w = 0; w < l->nwords; w++) {
+			uint64_t bits = l->near[w];
+			while (bits) {
+				int b = __builtin_ctzll(bits), e = 64 * w + b;
+				double len2;
+				int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+				if (rc < 0)
+					return rc;
+				if (rc) {
+					list_mark_t1(m, l->near, e);
+					count++;
+				}
+				bits = b == 63 ? 0 : l->near[w] & (~0ull << (b + 1));
+			}
+		}
+	}
+	l->version = m->topo_version;
 	return count;
 }

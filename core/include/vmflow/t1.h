@@ -27,4 +27,27 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cells);
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
 	       vm_t1_done_fn done, void *ddata);
 
+/* The same pass, testing only the junctions that can be short (a Verlet list): when the
+ * list is built (a full pass) it keeps every junction shorter than threshold + 2 skin;
+ * until the vertices may have moved by skin since (the sum of the callers' bounds
+ * `moved` on how far any vertex went between passes), no other junction can have shrunk
+ * below threshold, and a pass tests the listed ones and those at the vertices of a T1,
+ * in the same order as vm_t1_pass, with the same result. Reaching skin, a moved of
+ * INFINITY (positions changed in an unknown way) or a topology change made elsewhere
+ * (topo_version) rebuilds it. Zero-initialise; free with vm_t1_list_free. */
+typedef struct vm_t1_list {
+	const vm_mesh *mesh;   /* the mesh it was built for */
+	int ne, nwords;
+	double skin;           /* > 0 */
+	double moved;          /* bound on any vertex's move since the list was built */
+	uint64_t *near;        /* bit e: junction e is tested */
+	uint64_t version;      /* mesh->topo_version after the last pass */
+	long builds, passes;   /* for benches */
+} vm_t1_list;
+
+int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
+		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
+		      void *ddata);
+void vm_t1_list_free(vm_t1_list *l);
+
 #endif
