@@ -79,7 +79,7 @@ typedef struct st {
 	int ordering;        /* CHOLMOD_AMD, CHOLMOD_METIS or CHOLMOD_NESDIS */
 	long refactorizations, updates;
 	int *wk;         /* [4n] workspace: refresh (parent, flag, pattern, stack), update */
-	double *wy;      /* [n] refresh workspace: the row being eliminated */
+	double *wy, *wy2; /* [n] workspace: the row being eliminated, the update columns */
 } st;
 
 static double factor_nnz(const cholmod_factor *L)
@@ -310,7 +310,8 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
 	s->wk = malloc(4 * (size_t)m->nv * sizeof(int));
 	s->wy = calloc(m->nv, sizeof(double));
-	if (!s->row || !s->vert || !s->pinv || !s->fedge || !s->wk || !s->wy)
+	s->wy2 = calloc(m->nv, sizeof(double));
+	if (!s->row || !s->vert || !s->pinv || !s->fedge || !s->wk || !s->wy || !s->wy2)
 		return VM_ENOMEM;
 	int n = 0;
 	for (int i = 0; i < m->nv; i++) {
@@ -346,6 +347,7 @@ static void finalize(void *s_)
 	free(s->fedge);
 	free(s->wk);
 	free(s->wy);
+	free(s->wy2);
 	free(s);
 }
 
@@ -412,8 +414,8 @@ static int other(pair p, int v)
  * y = e_q1 - e_q2, M changes by eta (x y' + y x') = (eta/2) ((x+y)(x+y)' - (x-y)(x-y)'),
  * one column each way instead of two (the diagonal terms of the four junctions cancel).
  * Changes that do not form such a cycle go one junction per column. */
-static void split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup, col *down,
-		  int *ndown)
+static int split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup, col *down,
+		 int *ndown)
 {
 	double w = sqrt(s->c.eta), h = sqrt(0.5 * s->c.eta);
 	*nup = *ndown = 0;
@@ -450,10 +452,12 @@ static void split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup
 		if (found)
 			i = -1; /* the lists changed: start over (they hold a few entries) */
 	}
+	int npair = *nup; /* up[q] and down[q] for q < npair: one T1 each */
 	for (int j = 0; j < na; j++)
 		up[(*nup)++] = junction(add[j], w);
 	for (int j = 0; j < nd; j++)
 		down[(*ndown)++] = junction(del[j], w);
+	return npair;
 }
 
 /* L D L' + sigma w w' in place (Gill, Golub, Murray and Saunders' method C1, on the sparse
@@ -469,11 +473,12 @@ static void split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup
  * than calling cholmod_updown: that spends most of its time (15 us per T1 step on the
  * 48 x 14 channel) on workspace and the symbolic pass, where this needs ~3 us. Returns 0
  * if a pivot is not positive or memory runs out (the caller factorizes anew). */
-static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
+static int rank1(st *s, const int *wi, const double *wx, const double *wx2, int nw,
+		 double sigma, double sigma2)
 {
 	cholmod_factor *L = s->L;
 	int *rows = s->wk, nrow = 0;
-	double *w = s->wy, a = sigma;
+	double *w = s->wy, *w2 = s->wy2, a = sigma, a2 = sigma2;
 	for (int q = 0; q < nw; q++) { /* sorted (at most four) */
 		int at = nrow++;
 		while (at > 0 && rows[at - 1] > wi[q]) {
@@ -482,6 +487,8 @@ static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
 		}
 		rows[at] = wi[q];
 		w[wi[q]] += wx[q];
+		if (wx2)
+			w2[wi[q]] += wx2[q];
 	}
 	if (!nrow)
 		return 1;
@@ -494,13 +501,13 @@ static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
 		if (merging) {
 			int p0 = Lp[j], r = Lnz[j] - 1, add = 0;
 			const int *R = Li + p0 + 1;
-			for (int a1 = 0, a2 = 0; a2 < nrow;) {
-				if (a1 < r && R[a1] < rows[a2])
-					a1++;
-				else if (a1 < r && R[a1] == rows[a2])
-					a1++, a2++;
+			for (int k1 = 0, k2 = 0; k2 < nrow;) {
+				if (k1 < r && R[k1] < rows[k2])
+					k1++;
+				else if (k1 < r && R[k1] == rows[k2])
+					k1++, k2++;
 				else
-					add++, a2++;
+					add++, k2++;
 			}
 			if (add) {
 				int need = Lnz[j] + add;
@@ -539,11 +546,32 @@ static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
 		double g = a * p / dn;
 		a *= d / dn;
 		Lx[p0] = dn;
-		for (int q = p0 + 1; q < end; q++) {
-			int i = Li[q];
-			double wi_ = w[i] - p * Lx[q];
-			w[i] = wi_;
-			Lx[q] += g * wi_;
+		if (!wx2) {
+			for (int q = p0 + 1; q < end; q++) {
+				int i = Li[q];
+				double wi_ = w[i] - p * Lx[q];
+				w[i] = wi_;
+				Lx[q] += g * wi_;
+			}
+		} else {
+			/* the second column (same rows) on the column just updated by the first:
+			 * what applying it after the first one along the whole path would do */
+			double p2 = w2[j], d2 = dn, dn2 = d2 + a2 * p2 * p2;
+			w2[j] = 0;
+			if (!(dn2 > 0))
+				return 0;
+			double g2 = a2 * p2 / dn2;
+			a2 *= d2 / dn2;
+			Lx[p0] = dn2;
+			for (int q = p0 + 1; q < end; q++) {
+				int i = Li[q];
+				double l = Lx[q], u = w[i] - p * l;
+				l += g * u;
+				double u2 = w2[i] - p2 * l;
+				w[i] = u;
+				w2[i] = u2;
+				Lx[q] = l + g2 * u2;
+			}
 		}
 		if (end == p0 + 1)
 			break;
@@ -556,19 +584,21 @@ static int rank1(st *s, const int *wi, const double *wx, int nw, double sigma)
 	return 1;
 }
 
-/* The update's columns in the factor's order: row, value pairs. */
-static int rank1_col(st *s, const col *c, double sigma)
+/* A column of the update in the factor's order (row, value pairs), and with c2 (the
+ * same vertices: a T1's downdate after its update) a second one along the same path. */
+static int rank1_col(st *s, const col *c, const col *c2, double sigma, double sigma2)
 {
 	int wi[4], nw = 0;
-	double wx[4];
+	double wx[4], wx2[4];
 	for (int q = 0; q < c->n; q++) {
 		int r = s->row[c->v[q]];
 		if (r < 0)
 			continue;
 		wi[nw] = s->pinv[r];
+		wx2[nw] = c2 ? c2->c[q] : 0;
 		wx[nw++] = c->c[q];
 	}
-	return rank1(s, wi, wx, nw, sigma);
+	return rank1(s, wi, wx, c2 ? wx2 : NULL, nw, sigma, sigma2);
 }
 
 static int topology(void *s_, vm_ctx *ctx)
@@ -610,7 +640,7 @@ static int topology(void *s_, vm_ctx *ctx)
 				break;
 			}
 	int nup, ndown, rc = VM_OK;
-	split(s, add, na, del, nd, up, &nup, down, &ndown);
+	int npair = split(s, add, na, del, nd, up, &nup, down, &ndown);
 	if ((nup || ndown) && strcmp(s->c.update, "cholmod_updown") == 0) {
 		cholmod_sparse *Cu = nup ? columns(s, up, nup) : NULL;
 		cholmod_sparse *Cd = ndown ? columns(s, down, ndown) : NULL;
@@ -626,14 +656,19 @@ static int topology(void *s_, vm_ctx *ctx)
 			rc = refresh(s, ctx);
 	} else if (nup || ndown) {
 		/* updates first: every intermediate matrix stays positive definite */
+		/* each T1's update and downdate in one pass; then lone junctions, updates
+		 * first: every intermediate matrix is that of a valid tissue, or larger */
 		int ok = 1;
-		for (int q = 0; q < nup && ok; q++)
-			ok = rank1_col(s, &up[q], 1);
-		for (int q = 0; q < ndown && ok; q++)
-			ok = rank1_col(s, &down[q], -1);
+		for (int q = 0; q < npair && ok; q++)
+			ok = rank1_col(s, &up[q], &down[q], 1, -1);
+		for (int q = npair; q < nup && ok; q++)
+			ok = rank1_col(s, &up[q], NULL, 1, 0);
+		for (int q = npair; q < ndown && ok; q++)
+			ok = rank1_col(s, &down[q], NULL, -1, 0);
 		s->updates++;
 		if (!ok) {
 			memset(s->wy, 0, s->n * sizeof(double));
+			memset(s->wy2, 0, s->n * sizeof(double));
 			rc = factorize_anew(s, ctx, 0);
 		} else if (s->lnz > s->c.reanalyse_growth * s->lnz_fresh) {
 			rc = refresh(s, ctx);
