@@ -322,10 +322,12 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	}
 	/* never let a non-finite value reach the positions or the outputs: |x| <= DBL_MAX
 	 * is false exactly for inf and NaN; one pass of compares and integer ors (no chain
-	 * of dependent operations), a second pass only to name the culprit */
+	 * of dependent operations) over v, which a non-finite force makes non-finite too
+	 * (v = 0 only on fixed vertices, whose force no one reads), a second pass only to
+	 * name the culprit */
 	int nonfinite = 0;
 	for (int i = 0; i < 2 * m->nv; i++)
-		nonfinite |= !(fabs(v[i]) <= DBL_MAX) | !(fabs(f[i]) <= DBL_MAX);
+		nonfinite |= !(fabs(v[i]) <= DBL_MAX);
 	for (int i = 0; nonfinite && i < 2 * m->nv; i++)
 		if (!isfinite(v[i]) || !isfinite(f[i])) {
 			snprintf(r->err, sizeof r->err,

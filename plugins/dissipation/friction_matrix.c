@@ -720,11 +720,15 @@ static int solve(void *s_, vm_ctx *ctx, const double *f, double *v)
 		b[j] = bj / Lx[Lp[j]];
 	}
 	for (int j = n - 1; j >= 0; j--) {
-		int p = Lp[j], end = p + Lnz[j];
-		vm_v2d bj = b[j];
-		for (p++; p < end; p++)
-			bj -= Lx[p] * b[Li[p]];
-		b[j] = bj;
+		int p = Lp[j] + 1, end = Lp[j] + Lnz[j];
+		vm_v2d b0 = b[j], b1 = {0, 0};
+		for (; p + 1 < end; p += 2) {
+			b0 -= Lx[p] * b[Li[p]];
+			b1 -= Lx[p + 1] * b[Li[p + 1]];
+		}
+		if (p < end)
+			b0 -= Lx[p] * b[Li[p]];
+		b[j] = b0 + b1;
 	}
 	for (int k = 0; k < n; k++) {
 		int i = s->pvert[k];
