@@ -1,7 +1,7 @@
 /* bench_step: microseconds per time step, split by phase, and peak memory.
  *
  *   vmflow_bench                       the standard scenes (48 x 14 channel, substrate and
- *                                      internal with both T1 update paths; 200 x 200 box)
+ *                                      internal with the three T1 update paths; 200 x 200 box)
  *   vmflow_bench FILE.yaml [--set K=V]... [--steps N] [--warmup W] [--outputs]
  *
  * Each scene warms up W steps (T1s start once the tissue has left the lattice), then times
@@ -91,7 +91,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	double refac = vm_run_summary_num(r, "factorizations") - f0;
 	qsort(dt, s->steps, sizeof(double), cmpd);
 	double n = (double)s->steps, us = 1e6 / n;
-	printf("%-34s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f %5.1f | %6.2f %6.1f %8.1f "
+	printf("%-40s %6d %7.1f %7.1f | %6.1f %6.1f %6.1f %6.1f %5.2f %5.1f | %6.2f %6.1f %8.1f "
 	       "%7ld\n",
 	       s->label, m->nv, 1e6 * dt[s->steps / 2], 1e6 * total / n,
 	       us * (t1.forces - t0.forces), us * (t1.solve - t0.solve), us * (t1.t1 - t0.t1),
@@ -138,7 +138,7 @@ int main(int argc, char **argv)
 	}
 	if (user.steps < 1)
 		user.steps = 1;
-	printf("%-34s %6s %7s %7s | %6s %6s %6s %6s %5s %5s | %6s %6s %8s %7s\n",
+	printf("%-40s %6s %7s %7s | %6s %6s %6s %6s %5s %5s | %6s %6s %8s %7s\n",
 	       "scene (us per step)", "nv", "median", "mean", "forces", "solve", "T1", "update", "obs",
 	       "wdog", "T1/stp", "fac/1k", "setup_ms", "RSS_MB");
 	if (user.file)
@@ -146,6 +146,8 @@ int main(int argc, char **argv)
 	const scene std[] = {
 		{"channel 48x14 substrate", "configs/channel_substrate.yaml", {0}, 20000, 20000},
 		{"channel 48x14 internal (updown)", "configs/channel_internal.yaml", {0}, 20000, 20000},
+		{"channel 48x14 internal (cholmod_updown)", "configs/channel_internal.yaml",
+		 {"dissipation.update=cholmod_updown"}, 20000, 20000},
 		{"channel 48x14 internal (refactor)", "configs/channel_internal.yaml",
 		 {"dissipation.update=refactorize"}, 20000, 20000},
 		{"periodic 200x200 internal", "configs/periodic_internal.yaml",
