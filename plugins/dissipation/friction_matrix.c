@@ -464,6 +464,19 @@ static int split(st *s, pair *add, int na, pair *del, int nd, col *up, int *nup,
 	return npair;
 }
 
+/* One column's pivot in method C1: d' = d + a p^2, g = a p / d', a *= d / d'. 0 if d' is
+ * not positive (the updated matrix would not be positive definite). */
+static int pivot(double *d, double *a, double p, double *g)
+{
+	double dn = *d + *a * p * p;
+	if (!(dn > 0))
+		return 0;
+	*g = *a * p / dn;
+	*a *= *d / dn;
+	*d = dn;
+	return 1;
+}
+
 /* L D L' + sigma w w' in place (Gill, Golub, Murray and Saunders' method C1, on the sparse
  * factor): w has nw distinct rows wi (the factor's order) with values wx. Column j of the
  * path takes p = w_j: d_j' = d_j + a p^2, then w_i -= p l_ij and l_ij += (a p / d_j') w_i
@@ -543,13 +556,10 @@ static int rank1(st *s, const int *wi, const double *wx, const double *wx2, int 
 			}
 		}
 		int p0 = Lp[j], end = p0 + Lnz[j];
-		double *Lx = L->x, p = w[j], d = Lx[p0], dn = d + a * p * p;
+		double *Lx = L->x, p = w[j], g;
 		w[j] = 0;
-		if (!(dn > 0))
+		if (!pivot(&Lx[p0], &a, p, &g))
 			return 0;
-		double g = a * p / dn;
-		a *= d / dn;
-		Lx[p0] = dn;
 		if (!wx2) {
 			for (int q = p0 + 1; q < end; q++) {
 				int i = Li[q];
@@ -560,13 +570,10 @@ static int rank1(st *s, const int *wi, const double *wx, const double *wx2, int 
 		} else {
 			/* the second column (same rows) on the column just updated by the first:
 			 * what applying it after the first one along the whole path would do */
-			double p2 = w2[j], d2 = dn, dn2 = d2 + a2 * p2 * p2;
+			double p2 = w2[j], g2;
 			w2[j] = 0;
-			if (!(dn2 > 0))
+			if (!pivot(&Lx[p0], &a2, p2, &g2))
 				return 0;
-			double g2 = a2 * p2 / dn2;
-			a2 *= d2 / dn2;
-			Lx[p0] = dn2;
 			for (int q = p0 + 1; q < end; q++) {
 				int i = Li[q];
 				double l = Lx[q], u = w[i] - p * l;
