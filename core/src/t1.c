@@ -171,30 +171,6 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 	return VM_OK;
 }
 
-int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
-	       vm_t1_done_fn done, void *ddata)
-{
-	int count = 0;
-	double th2 = threshold * threshold;
-	/* the length test as in the geometry pass: pairs, the minimum image by masks */
-	const vm_vbox vb = vm_vbox_of(&m->box);
-	for (int e = 0; e < m->ne; e++) {
-		const vm_v2d *X = (const vm_v2d *)m->x;
-		vm_v2d d = vm_vbox_delta(&vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
-		if (d[0] * d[0] + d[1] * d[1] >= th2)
-			continue;
-		vm_t1_cells cc;
-		if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
-			continue;
-		int rc = vm_t1_apply(m, e, new_len, &cc);
-		if (rc)
-			return rc;
-		count++;
-		if (done)
-			done(ddata, e, &cc);
-	}
-	return count;
-}
 
 void vm_t1_list_free(vm_t1_list *l)
 {
@@ -214,7 +190,9 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
-/* one junction as in vm_t1_pass: 1 after a T1, 0 if none, < 0 on error */
+/* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
+ * pass: pairs, the minimum image by masks) and neither blocked nor vetoed; 1 after a T1,
+ * 0 if none, < 0 on error. *len2 = its squared length. */
 static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_len,
 		  vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata, double *len2)
 {
@@ -234,6 +212,21 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_l
 	return 1;
 }
 
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
+	       vm_t1_done_fn done, void *ddata)
+{
+	int count = 0;
+	double th2 = threshold * threshold, len2;
+	const vm_vbox vb = vm_vbox_of(&m->box);
+	for (int e = 0; e < m->ne; e++) {
+		int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+		if (rc < 0)
+			return rc;
+		count += rc;
+	}
+	return count;
+}
+
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
 		      void *ddata)
@@ -246,7 +239,6 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
-	l->passes++;
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
@@ -259,7 +251,6 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			l->mesh = m;
 			l->ne = m->ne;
 		}
-		l->builds++;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 		double keep = (threshold + 2 * skin) * (threshold + 2 * skin);

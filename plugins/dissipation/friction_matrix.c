@@ -78,7 +78,7 @@ typedef struct st {
 	double lnz_fresh;    /* nnz(L) of the last factorization from scratch */
 	double lnz_order;    /* ... and of the last one with a new ordering */
 	int ordering;        /* CHOLMOD_AMD, CHOLMOD_METIS or CHOLMOD_NESDIS */
-	long refactorizations, updates;
+	long refactorizations;
 	int *wk;         /* [4n] workspace: refresh (parent, flag, pattern, stack), update */
 	double *wy, *wy2; /* [n] workspace: the row being eliminated, the update columns */
 } st;
@@ -659,7 +659,6 @@ static int topology(void *s_, vm_ctx *ctx)
 			 (!ndown || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
 		cholmod_free_sparse(&Cu, &s->cc);
 		cholmod_free_sparse(&Cd, &s->cc);
-		s->updates++;
 		s->lnz = factor_nnz(s->L);
 		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n)
 			rc = factorize_anew(s, ctx, 0);
@@ -676,7 +675,6 @@ static int topology(void *s_, vm_ctx *ctx)
 			ok = rank1_col(s, &up[q], NULL, 1, 0);
 		for (int q = npair; q < ndown && ok; q++)
 			ok = rank1_col(s, &down[q], NULL, -1, 0);
-		s->updates++;
 		if (!ok) {
 			memset(s->wy, 0, s->n * sizeof(double));
 			memset(s->wy2, 0, s->n * sizeof(double));

@@ -42,7 +42,6 @@ typedef struct vm_t1_list {
 	double moved;          /* bound on any vertex's move since the list was built */
 	uint64_t *near;        /* bit e: junction e is tested */
 	uint64_t version;      /* mesh->topo_version after the last pass */
-	long builds, passes;   /* for benches */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
