@@ -31,6 +31,9 @@ for f in msd vx_map row_profile correlations mean_velocity; do
 done
 "$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --y msd_beta -o "$T/beta.png" >"$T/s.log" 2>&1 && png "$T/beta.png" && ok || { bad "plot_sweep"; cat "$T/s.log"; }
 "$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --group tissue.cells.1 --phase -o "$T/phase.png" >"$T/s.log" 2>&1 && png "$T/phase.png" && ok || { bad "plot_sweep --phase"; cat "$T/s.log"; }
+for mode in msd corr profile; do # the modes that read per-run tables
+	"$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --group forces.1.zeta --$mode -o "$T/$mode.png" >"$T/s.log" 2>&1 && png "$T/$mode.png" && ok || { bad "plot_sweep --$mode"; cat "$T/s.log"; }
+done
 if command -v ffmpeg >/dev/null; then
 	"$B/vmflow" movie "$T/z0.05" >/dev/null 2>&1 && [ -s "$T/z0.05/movie.mp4" ] && ok || bad "vmflow movie"
 else

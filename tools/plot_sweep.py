@@ -164,12 +164,22 @@ def plot_phase(ax, a, runs):
     ax.legend(fontsize=7, loc="best")
 
 
-def plot_msd(ax, a, runs):
+def tables_by(runs, name, col, key):
+    """each run's table `name` that has rows (column `col`), grouped by key(run); none at
+    all is an error (an empty figure would say nothing)"""
     by = collections.defaultdict(list)
     for r in runs:
-        t = r.table("msd.csv")
-        if t is not None and len(t.get("tau", [])):
-            by[tuple(r.value(c) for c in a.group)].append(t)
+        t = r.table(name)
+        if t is not None and len(t.get(col, [])):
+            by[key(r)].append(t)
+    if not by:
+        raise SystemExit("plot_sweep: no run has %s with a column %s (did the sweep run that "
+                         "observer?)" % (name, col))
+    return by
+
+
+def plot_msd(ax, a, runs):
+    by = tables_by(runs, "msd.csv", "tau", lambda r: tuple(r.value(c) for c in a.group))
     lo, hi = np.inf, 0
     for g in sorted(by, key=lambda g: [sort_key(v) for v in g]):
         n = min(len(t["tau"]) for t in by[g])
@@ -191,11 +201,7 @@ def plot_msd(ax, a, runs):
 
 def plot_corr(ax, a, runs):
     """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds"""
-    by = collections.defaultdict(list)
-    for r in runs:
-        t = r.table("correlations.csv")
-        if t is not None and len(t.get("R", [])):
-            by[tuple(r.value(c) for c in a.group)].append(t)
+    by = tables_by(runs, "correlations.csv", "R", lambda r: tuple(r.value(c) for c in a.group))
     for i, g in enumerate(sorted(by, key=lambda g: [sort_key(v) for v in g])):
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
@@ -239,11 +245,7 @@ def plot_threshold(ax, a, runs):
 
 
 def plot_profile(ax, a, runs):
-    by = collections.defaultdict(list)
-    for r in runs:
-        t = r.table("profile_rows.csv")
-        if t is not None and len(t.get("y", [])):
-            by[float(r.value(a.x))].append(t)
+    by = tables_by(runs, "profile_rows.csv", "y", lambda r: float(r.value(a.x)))
     cmap = plt.get_cmap("viridis")
     xs = sorted(by)
     for i, x in enumerate(xs):
