@@ -45,6 +45,27 @@ if(VMFLOW_UBSAN)
 endif()
 
 include(GNUInstallDirs)
+# Run paths: a binary finds libvmflow through $ORIGIN alone, in the build tree as when
+# installed (set per target: VMFLOW_RUNPATH below). CMake's own build-tree run path is
+# absolute and, when a library is linked by its full path, ends in an empty entry, which
+# the loader takes as the working directory: any libcjson.so.1 there would be loaded.
+# Plugins and libvmflow carry none: libvmflow is already loaded when a plugin is, and the
+# rest come from the system's folders. tests/runpath.sh reads every ELF file with readelf.
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH OFF)
+set(CMAKE_INSTALL_RPATH "")
+# vmflow_runpath(TARGET REL...): run path entries $ORIGIN/REL (REL "." for $ORIGIN itself)
+function(vmflow_runpath target)
+  set(rp "")
+  foreach(rel ${ARGN})
+    if(rel STREQUAL ".")
+      list(APPEND rp "$ORIGIN")
+    else()
+      list(APPEND rp "$ORIGIN/${rel}")
+    endif()
+  endforeach()
+  set_target_properties(${target} PROPERTIES INSTALL_RPATH "${rp}")
+endfunction()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)

@@ -18,8 +18,9 @@ add_executable(vmflow_cli cli/vmflow.c cli/sweep.c)
 target_link_libraries(vmflow_cli PRIVATE vmflow PkgConfig::CJSON)
 target_compile_definitions(vmflow_cli PRIVATE VMFLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(vmflow_cli PROPERTIES OUTPUT_NAME vmflow
-  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
-  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# next to libvmflow in the build tree, bin/ beside lib/ when installed
+vmflow_runpath(vmflow_cli . ../${CMAKE_INSTALL_LIBDIR})
 
 install(TARGETS vmflow EXPORT vmflowTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS vmflow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

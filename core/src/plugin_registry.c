@@ -1,8 +1,13 @@
 /* Finding, loading and validating plugin shared objects.
  * Search order: $VMFLOW_PLUGIN_PATH (colon-separated), then next to libvmflow
  * (<libdir>/plugins in the build tree, <libdir>/vmflow/plugins when installed), then the
- * configured install directory. A plugin NAME lives in the file NAME.so. */
+ * configured install directory. A plugin NAME lives in the file NAME.so, and NAME is an
+ * identifier, so a pipeline can only name plugins, never paths. Every folder on the search
+ * path is trusted code: loading runs the object's constructors. Folders are made absolute
+ * when the registry is created (a relative entry of $VMFLOW_PLUGIN_PATH is taken against
+ * the working directory once, not again after a chdir) and empty entries are skipped. */
 #define _GNU_SOURCE
+#include <ctype.h>
 #include <dirent.h>
 #include <dlfcn.h>
 #include <stdlib.h>
@@ -61,8 +66,12 @@ vm_registry *vm_registry_new(void)
 	const char *env = getenv("VMFLOW_PLUGIN_PATH");
 	if (env) {
 		char *copy = strdup(env), *save = NULL;
-		for (char *t = strtok_r(copy, ":", &save); t; t = strtok_r(NULL, ":", &save))
-			add_dir(r, t);
+		for (char *t = strtok_r(copy, ":", &save); t; t = strtok_r(NULL, ":", &save)) {
+			char *abs = realpath(t, NULL);
+			if (abs)
+				add_dir(r, abs);
+			free(abs);
+		}
 		free(copy);
 	}
 	Dl_info info;
@@ -249,9 +258,35 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 	return VM_OK;
 }
 
+int vm_plugin_name_ok(const char *name)
+{
+	size_t n = 0;
+	for (; name[n]; n++)
+		if (!(isalnum((unsigned char)name[n]) || name[n] == '_'))
+			return 0;
+	return n > 0 && n <= VM_PLUGIN_NAME_MAX;
+}
+
+/* "A, B and C" of the search path, for messages */
+static void dirs_text(const vm_registry *r, char *buf, size_t len)
+{
+	buf[0] = 0;
+	for (int d = 0; d < r->ndirs; d++)
+		snprintf(buf + strlen(buf), len - strlen(buf), "%s%s",
+			 d == 0 ? "" : d == r->ndirs - 1 ? " and " : ", ", r->dirs[d]);
+	if (!r->ndirs)
+		snprintf(buf, len, "no folder");
+}
+
 int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, const char **path,
 		    char *err, int errlen)
 {
+	/* checked before any file is looked at: a name is never a path */
+	if (!vm_plugin_name_ok(name)) {
+		snprintf(err, errlen, "'%s' is not a plugin name: letters, digits and '_' only "
+			 "(at most %d), never a path", name, VM_PLUGIN_NAME_MAX);
+		return VM_EINVAL;
+	}
 	for (int i = 0; i < r->nlibs; i++)
 		if (!strcmp(r->libs[i].desc->name, name)) {
 			*out = r->libs[i].desc;
@@ -283,9 +318,12 @@ int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, con
 	for (int i = 0; i < n; i++)
 		snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "",
 			 names[i]);
-	snprintf(err, errlen, "unknown plugin '%s'%s%s%s; known: %s (searched %s%s)", name,
-		 s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "", n ? list : "none",
-		 r->ndirs ? r->dirs[0] : "nothing", r->ndirs > 1 ? " and more; see 'vmflow plugins'" : "");
+	char dirs[2048];
+	dirs_text(r, dirs, sizeof dirs);
+	snprintf(err, errlen, "unknown plugin '%s'%s%s%s; known: %s (searched %s: the search path "
+		 "is $VMFLOW_PLUGIN_PATH, then the plugins next to libvmflow, then the install "
+		 "folder)", name, s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "",
+		 n ? list : "none", dirs);
 	return VM_ENOTFOUND;
 }
 
@@ -310,6 +348,8 @@ int vm_registry_list(vm_registry *r, const char *const **names)
 				continue;
 			char nm[256];
 			snprintf(nm, sizeof nm, "%.*s", (int)(l - 3), e->d_name);
+			if (!vm_plugin_name_ok(nm))
+				continue;
 			int dup = 0;
 			for (int i = 0; i < r->nnames; i++)
 				dup |= !strcmp(r->names[i], nm);
