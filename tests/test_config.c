@@ -39,6 +39,11 @@ static void run_bad_case(const char *path)
 	for (int i = 0; i < ne; i++)
 		ck_assert_msg(strstr(text, expect[i]), "%s:\n  expected: %s\n  got:\n%s", path,
 			      expect[i], text);
+	/* every error once: a mistake in what the stages share is not repeated per stage */
+	for (int i = 0; i < d.n; i++)
+		for (int j = 0; j < i; j++)
+			ck_assert_msg(strcmp(d.msg[i], d.msg[j]), "%s: reported twice: %s", path,
+				      d.msg[i]);
 	for (int i = 0; i < ns; i++)
 		free(sets[i]);
 	vm_diag_free(&d);

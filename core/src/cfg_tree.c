@@ -9,6 +9,52 @@
 
 #include "internal.h"
 
+static uint64_t text_hash(const char *s)
+{
+	uint64_t h = 1469598103934665603ull; /* FNV-1a */
+	for (; *s; s++)
+		h = (h ^ (unsigned char)*s) * 1099511628211ull;
+	return h ? h : 1;
+}
+
+/* 1 if d holds msg already (a repeat); otherwise msg is recorded as message d->n, the one
+ * about to be added. The table keeps each message's hash and index (open addressing). */
+static int diag_seen(vm_diag *d, const char *msg)
+{
+	uint64_t h = text_hash(msg);
+	if (2 * (d->n + 1) > d->seen_cap) { /* grow, keep the load below one half */
+		int cap = d->seen_cap ? 2 * d->seen_cap : 64;
+		uint64_t *t = calloc(cap, sizeof *t);
+		int *ix = calloc(cap, sizeof *ix);
+		if (!t || !ix) {
+			free(t);
+			free(ix);
+			return 0;
+		}
+		for (int i = 0; i < d->seen_cap; i++)
+			for (uint64_t k = d->seen[i], j = k % cap; k; j = (j + 1) % cap)
+				if (!t[j]) {
+					t[j] = k;
+					ix[j] = d->seen_at[i];
+					break;
+				}
+		free(d->seen);
+		free(d->seen_at);
+		d->seen = t;
+		d->seen_at = ix;
+		d->seen_cap = cap;
+	}
+	for (uint64_t j = h % d->seen_cap;; j = (j + 1) % d->seen_cap) {
+		if (!d->seen[j]) {
+			d->seen[j] = h;
+			d->seen_at[j] = d->n;
+			return 0;
+		}
+		if (d->seen[j] == h && d->seen_at[j] < d->n && !strcmp(d->msg[d->seen_at[j]], msg))
+			return 1;
+	}
+}
+
 void vm_diag_add(vm_diag *d, const char *fmt, ...)
 {
 	char buf[2048];
@@ -16,6 +62,8 @@ void vm_diag_add(vm_diag *d, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(buf, sizeof buf, fmt, ap);
 	va_end(ap);
+	if (diag_seen(d, buf))
+		return;
 	if (d->echo)
 		fprintf(d->echo, "%s\n", buf);
 	if (d->n == d->cap) {
@@ -40,8 +88,12 @@ void vm_diag_free(vm_diag *d)
 	for (int i = 0; i < d->n; i++)
 		free(d->msg[i]);
 	free(d->msg);
+	free(d->seen);
+	free(d->seen_at);
 	d->msg = NULL;
-	d->n = d->cap = 0;
+	d->seen = NULL;
+	d->seen_at = NULL;
+	d->n = d->cap = d->seen_cap = 0;
 }
 
 const char *vm_node_type_name(int type)
@@ -304,9 +356,46 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 }
 
 /* ---- paths ---- */
+/* A key path is components joined by single dots, each a key of letters, digits and '_'
+ * or a list index of digits only: "forces.0.K_P". Nothing else is taken ("", ".seed",
+ * "seed..", "forces. 0.K_A", "a-b"), so that a path means exactly one place. */
+static int path_ok(const char *path, char *err, int errlen)
+{
+	const char *p = path;
+	if (!*p) {
+		snprintf(err, errlen, "empty key path");
+		return 0;
+	}
+	for (int k = 0;; k++) {
+		const char *start = p;
+		while (isalnum((unsigned char)*p) || *p == '_')
+			p++;
+		if (p == start || (*p && *p != '.')) {
+			snprintf(err, errlen, "'%s': component %d of the key path is %s; expected "
+				 "keys of letters, digits and '_' (or list indices) joined by single "
+				 "dots, e.g. forces.0.K_P", path, k + 1,
+				 p == start && (*p == '.' || !*p) ? "empty" : "not a key");
+			return 0;
+		}
+		if (!*p)
+			return 1;
+		p++;
+		if (!*p) {
+			snprintf(err, errlen, "'%s': the key path ends with a dot", path);
+			return 0;
+		}
+	}
+}
+
 static int set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
 {
 	char buf[512];
+	if (strlen(path) >= sizeof buf) {
+		snprintf(err, errlen, "key path longer than %zu characters", sizeof buf - 1);
+		return -1;
+	}
+	if (!path_ok(path, err, errlen))
+		return -1;
 	snprintf(buf, sizeof buf, "%s", path);
 	vm_node *cur = root;
 	char *save = NULL, *tok = strtok_r(buf, ".", &save);
@@ -315,7 +404,7 @@ static int set_path(vm_node *root, const char *path, vm_node *val, char *err, in
 		if (cur->type == VM_N_SEQ) {
 			char *end;
 			long i = strtol(tok, &end, 10);
-			if (*end || i < 0 || i >= cur->nkid) {
+			if (*end || !isdigit((unsigned char)tok[0]) || i < 0 || i >= cur->nkid) {
 				snprintf(err, errlen, "'%s': no list entry '%s' (the list has %d)",
 					 path, tok, cur->nkid);
 				return -1;
@@ -376,14 +465,20 @@ static void emit_scalar(FILE *f, const vm_node *n)
 		fputs(n->text, f);
 		return;
 	}
+	/* double-quoted, every control character escaped: reads back to the same text */
 	fputc('"', f);
 	for (const char *p = n->text; *p; p++) {
-		if (*p == '"' || *p == '\\')
-			fputc('\\', f);
-		if (*p == '\n')
+		unsigned char c = (unsigned char)*p;
+		if (c == '"' || c == '\\')
+			fprintf(f, "\\%c", c);
+		else if (c == '\n')
 			fputs("\\n", f);
+		else if (c == '\t')
+			fputs("\\t", f);
+		else if (c < 32 || c == 127)
+			fprintf(f, "\\x%02x", c);
 		else
-			fputc(*p, f);
+			fputc(c, f);
 	}
 	fputc('"', f);
 }

@@ -4,16 +4,22 @@
 #define VMFLOW_INTERNAL_H
 
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "vmflow/plugin.h"
 #include "vmflow/state.h"
 
 /* ---- diagnostics: collect every error, print them all, then stop ---- */
+/* A message equal to one already collected is dropped: a mistake in the part of the file
+ * that every stage shares is validated once per stage, and reported once. */
 typedef struct vm_diag {
 	char **msg;
 	int n, cap;
 	FILE *echo; /* if set, messages are also printed as they come */
+	uint64_t *seen; /* [seen_cap] hashes of the messages (open addressing, 0 = empty) */
+	int *seen_at;   /* [seen_cap] ... and their index in msg */
+	int seen_cap;
 } vm_diag;
 
 void vm_diag_add(vm_diag *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));

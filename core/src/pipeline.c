@@ -285,6 +285,13 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 		skip[ns++] = "window";
 	skip[ns] = NULL;
 	int nerr = vm_schema_fill(d, map, path, p->params, p->nparams, s->cfg, skip);
+	const vm_node *ev = vm_map_get(map, "every"), *iv = vm_map_get(map, "interval");
+	if (want == VM_KIND_OBSERVER && ev && iv) {
+		vm_node_where_key(iv, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s: give one of 'every' (steps) and 'interval' (time), "
+			    "not both", where, path);
+		nerr++;
+	}
 	if (common) {
 		const char *skip2[130] = {"plugin", "window", NULL};
 		int n2 = 2;
@@ -406,6 +413,44 @@ static int apply_set(vm_node *root, const char *file, const char *set, vm_diag *
 	return 0;
 }
 
+/* A stage's set: may change what a stage runs, not what the run is. The boundary may be
+ * named (unchanged: checked once the stage is filled). */
+static int stage_may_set(const char *key)
+{
+	static const char *const ok[] = {"forces", "dissipation", "integrator", "observers",
+					 "t1", "boundary", NULL};
+	size_t n = strcspn(key, ".");
+	for (const char *const *k = ok; *k; k++)
+		if (strlen(*k) == n && !strncmp(key, *k, n))
+			return 1;
+	return 0;
+}
+
+/* Stage names appear in windows, messages, the progress line and the resolved file: no
+ * control characters, and no two stages alike (a window names one). */
+static int stage_name_ok(vm_diag *d, const vm_node *st, const char *path, const char *name,
+			 const vm_stage *stages, int s)
+{
+	char where[512];
+	const vm_node *nn = vm_map_get(st, "name");
+	vm_node_where(nn ? nn : st, where, sizeof where);
+	for (const char *p = name; *p; p++)
+		if ((unsigned char)*p < 32 || *p == 127) {
+			vm_diag_add(d, "%s: error: %s.name: a stage name may not hold control "
+				    "characters (byte %d of it is 0x%02x)", where, path,
+				    (int)(p - name), (unsigned char)*p);
+			return 0;
+		}
+	for (int k = 0; k < s; k++)
+		if (!strcmp(stages[k].name, name)) {
+			vm_diag_add(d, "%s: error: %s.name: '%s' is also the name of stages[%d]; "
+				    "stage names must differ (windows name them)", where, path, name,
+				    k);
+			return 0;
+		}
+	return 1;
+}
+
 vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
 			      vm_registry *reg, vm_diag *d)
 {
@@ -523,7 +568,9 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 			    "until: 1000}])", file);
 		nerr++;
 	}
-	if (nerr || d->n > d0) {
+	/* the stages are validated even when the base file has errors: a mistake in one
+	 * place does not hide those in others (repeats of the base's are dropped by d) */
+	if (!sn || sn->type != VM_N_SEQ || !sn->nkid) {
 		stage_free(&base);
 		vm_pipeline_free(pl);
 		return NULL;
@@ -550,6 +597,8 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 		if (!sc.name[0])
 			snprintf(sc.name, sizeof sc.name, "stage%d", s);
 		snprintf(S->name, sizeof S->name, "%s", sc.name);
+		if (!stage_name_ok(d, st, path, S->name, pl->stages, s))
+			continue;
 		if (isnan(sc.until) == isnan(sc.duration)) {
 			vm_diag_add(d, "%s: error: %s: give exactly one of 'until' and 'duration'",
 				    where, path);
@@ -579,12 +628,13 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 		int bad = 0;
 		for (int k = 0; k < set->nkid; k++) {
 			char err[1024];
-			if (!strncmp(set->kid[k]->key, "stages", 6) ||
-			    !strncmp(set->kid[k]->key, "tissue", 6)) {
-				vm_node_where(set->kid[k], where, sizeof where);
+			if (!stage_may_set(set->kid[k]->key)) {
+				vm_node_where_key(set->kid[k], where, sizeof where);
 				vm_diag_add(d, "%s: error: %s.set.%s: a stage can change plugins and "
-					    "their parameters, not the tissue or the stages", where,
-					    path, set->kid[k]->key);
+					    "their parameters (forces, dissipation, integrator, "
+					    "observers, t1), not the run's own keys (seed, output, "
+					    "tissue, stages, checkpoint, watchdog, vmflow)", where, path,
+					    set->kid[k]->key);
 				bad = 1;
 				continue;
 			}

@@ -1,0 +1,14 @@
+# expect: FILE:7:45: error: forces[0].K_PP: unknown parameter 'K_PP' (did you mean 'K_P'?)
+vmflow: 1
+seed: 1
+tissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.1}
+boundary: {plugin: periodic}
+forces:
+  - {plugin: area_perimeter, K_A: 1, A0: 1, K_PP: 0.02, p0: 3.85}
+dissipation: {plugin: substrate, xi: 1}
+integrator: {plugin: euler, dt: 0.01}
+stages:
+  - {name: relax, until: 1}
+  - {name: more, until: 2}
+observers:
+  - {plugin: log, every: 10}
