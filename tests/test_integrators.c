@@ -103,7 +103,7 @@ START_TEST(blow_up_stops_adaptive_shrinks)
 	char dir[64];
 	th_tmpdir(dir, sizeof dir);
 	th_run t;
-	open_int(&t, "{plugin: substrate}", "{plugin: euler, dt: 1.6}", 1, 0.1, 50, dir);
+	open_int(&t, "{plugin: substrate}", "{plugin: euler, dt: 1.6}", 1, 0.1, 51.2, dir); /* 32 steps */
 	int rc = vm_run_execute(t.run, &t.d);
 	const char *msg = th_diag_text(&t.d);
 	ck_assert_int_eq(rc, VM_ENUMERIC);

@@ -48,7 +48,9 @@ static const char usage[] =
 	"                    or --set dissipation.plugin=internal (VALUE is YAML)\n"
 	"  -o, --output DIR  output directory\n"
 	"  -q, --quiet       no progress line\n"
-	"  --max-steps N     end the run cleanly after N steps (a quick look at a config)\n"
+	"  --max-steps N     end the run cleanly after N steps of this invocation (a quick\n"
+	"                    look at a config; 0 writes the starting state only);\n"
+	"                    summary.json then says \"status\": \"stopped\"\n"
 	"  -h, --help        this text;  -V, --version  the version\n"
 	"\n"
 	"environment:\n"
@@ -61,7 +63,7 @@ typedef struct args {
 	const char *file, *out, *state, *evalout, *name, *resume;
 	const char *sets[256];
 	int nsets, quiet, markdown;
-	long max_steps;
+	long max_steps; /* -1: no limit */
 } args;
 
 static int parse_args(int argc, char **argv, args *a)
@@ -92,9 +94,9 @@ static int parse_args(int argc, char **argv, args *a)
 		case 'n': {
 			char *end;
 			a->max_steps = strtol(optarg, &end, 10);
-			if (*end || a->max_steps < 1) {
+			if (*end || end == optarg || a->max_steps < 0) {
 				fprintf(stderr, "vmflow: error: --max-steps %s: expected a whole number "
-					">= 1\n", optarg);
+					">= 0 (0: write the starting state and samples only)\n", optarg);
 				return -1;
 			}
 			break;
@@ -312,6 +314,7 @@ static int cmd_run(args *a, int mode)
 			 .stop = &stop_flag,
 			 .progress = mode == 'r' && !a->quiet && isatty(2),
 			 .state_override = a->state,
+			 .limit_steps = a->max_steps >= 0,
 			 .max_steps = a->max_steps,
 			 .resume = a->resume != NULL};
 	vm_run *r;
@@ -428,7 +431,7 @@ int main(int argc, char **argv)
 		return cmd_movie(argc, argv);
 	if (!strcmp(cmd, "sweep"))
 		return vm_cli_sweep(argc, argv);
-	args a = {0};
+	args a = {.max_steps = -1};
 	if (parse_args(argc - 1, argv + 1, &a))
 		return 2;
 	if (!strcmp(cmd, "run"))

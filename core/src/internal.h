@@ -77,6 +77,8 @@ const char *vm_suggest(const char *bad, const char *const *names, int n);
 typedef struct vm_registry vm_registry;
 vm_registry *vm_registry_new(void);
 void vm_registry_free(vm_registry *r);
+/* p's VM_PLUGIN_* flags (ABI 1.4; 0 for older plugins) */
+uint64_t vm_plugin_flags(const vm_plugin *p);
 /* p's cell_forces (ABI 1.3), or NULL (a plugin built before it gives compute only). */
 typedef int (*vm_cell_forces_fn)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
 vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p);
@@ -185,6 +187,8 @@ int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
 void vm_pipeline_describe(FILE *f);
 
 /* ---- the run: mesh, plugins, stages, time loop ---- */
+#define VM_TIME_MAX 1e12  /* the latest time a stage may end at, or a state start from */
+#define VM_STEPS_MAX 1e15 /* the most steps a stage may take */
 typedef struct vm_run vm_run;
 
 typedef struct vm_run_opts {
@@ -192,7 +196,8 @@ typedef struct vm_run_opts {
 	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly */
 	int progress;                   /* print progress with an ETA to stderr */
 	const char *state_override;     /* start from this state file instead of the tissue */
-	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
+	int limit_steps;                /* 1: end cleanly after max_steps steps of this call of */
+	long max_steps;                 /* vm_run_execute (0: none; t = 0 is still written) */
 	int resume;                     /* continue from outdir/checkpoint */
 } vm_run_opts;
 
@@ -226,6 +231,12 @@ void vm_run_free(vm_run *r);
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+
+/* ---- the tiling check (tiling.c) ---- */
+#define VM_BOX_MAX 1e9   /* the longest box side */
+#define VM_TILE_TOL 1e-9 /* cell areas against the box's, relative */
+/* VM_OK if m covers its box (see tiling.c), else VM_EMESH with what is off in err. */
+int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen);
 
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);

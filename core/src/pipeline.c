@@ -286,7 +286,8 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 	skip[ns] = NULL;
 	int nerr = vm_schema_fill(d, map, path, p->params, p->nparams, s->cfg, skip);
 	const vm_node *ev = vm_map_get(map, "every"), *iv = vm_map_get(map, "interval");
-	if (want == VM_KIND_OBSERVER && ev && iv) {
+	/* both written by the user (a default has no line: stages re-validate filled trees) */
+	if (want == VM_KIND_OBSERVER && ev && iv && ev->line > 0 && iv->line > 0) {
 		vm_node_where_key(iv, where, sizeof where);
 		vm_diag_add(d, "%s: error: %s: give one of 'every' (steps) and 'interval' (time), "
 			    "not both", where, path);
@@ -298,7 +299,10 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 		for (int i = 0; i < p->nparams && n2 < 128; i++)
 			skip2[n2++] = p->params[i].name;
 		skip2[n2] = NULL;
-		nerr += vm_schema_fill(d, map, path, common, ncommon, s, skip2);
+		/* with an interval, every is derived from it (after the stages are known) and
+		 * not written into the resolved file, which must load again as it is */
+		int by_time = want == VM_KIND_OBSERVER && iv && !ev;
+		nerr += vm_schema_fill(d, map, path, common + by_time, ncommon - by_time, s, skip2);
 	}
 	if (want == VM_KIND_OBSERVER) {
 		vm_node *w = vm_map_get(map, "window");
@@ -605,6 +609,11 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 			continue;
 		}
 		S->until = isnan(sc.until) ? prev + sc.duration : sc.until;
+		if (S->until > VM_TIME_MAX) {
+			vm_diag_add(d, "%s: error: %s: ends at t = %g, after the latest time %g",
+				    where, path, S->until, VM_TIME_MAX);
+			continue;
+		}
 		if (S->until <= prev && !(s == 0 && S->until == 0)) {
 			vm_diag_add(d, "%s: error: %s: ends at t = %g, not after the previous stage "
 				    "(t = %g)", where, path, S->until, prev);

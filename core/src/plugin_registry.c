@@ -120,6 +120,11 @@ const char *const *vm_registry_dirs(vm_registry *r)
 	return (const char *const *)r->dirs;
 }
 
+uint64_t vm_plugin_flags(const vm_plugin *p)
+{
+	return p->abi_minor >= 4 ? p->flags : 0;
+}
+
 vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p)
 {
 	return p->abi_minor >= 3 ? p->cell_forces : NULL;

@@ -129,7 +129,8 @@ static int write_summary(vm_run *r, const char *status)
 	host_summary(&r->ctx, "steps", (double)r->ctx.step);
 	host_summary(&r->ctx, "t1_count", (double)r->ctx.t1_count);
 	host_summary(&r->ctx, "wall_seconds", wall);
-	host_summary(&r->ctx, "steps_per_second", wall > 0 ? r->ctx.step / wall : 0);
+	host_summary(&r->ctx, "steps_per_second",
+		     wall > 0 ? (r->ctx.step - r->step_begin) / wall : 0);
 	host_summary(&r->ctx, "cells", r->m->nc);
 	host_summary(&r->ctx, "vertices", r->m->nv);
 	FILE *f = fopen(tmp, "w");
@@ -268,12 +269,13 @@ static int enter_stage(vm_run *r, vm_diag *d, int s)
 	return rc;
 }
 
-/* f and v at positions x: sum of every force plugin, then the dissipation solve. */
-static int rhs_eval(void *data, const double *x, double *f, double *v)
+/* The force at positions x into f (zeroed first), E into *energy: every force plugin, or
+ * only forces[only] when only >= 0 (to find which one gave a non-finite force). The
+ * geometry is computed once and shared; the cell coefficients of all plugins that give
+ * them are applied in one pass. */
+static int forces_eval(vm_run *r, const double *x, double *f, double *energy, int only)
 {
-	vm_run *r = data;
 	vm_mesh *m = r->m;
-	double w0 = vm_now();
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
 	/* what the force plugins need of the geometry, and whether any gives coefficients */
@@ -281,6 +283,8 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	r->geom.want_shape = 0;
 	for (int i = 0; i < r->nforces; i++) {
 		const vm_plugin *p = r->forces[i].slot->p;
+		if (only >= 0 && i != only)
+			continue;
 		ncoef += vm_plugin_cell_forces(p) != NULL;
 		r->geom.want_shape |= p->abi_minor >= 3 && (p->geom_needs & VM_GEOM_SHAPE);
 	}
@@ -291,6 +295,8 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	r->ctx.geom = &r->geom;
 	for (int i = 0; i < r->nforces; i++) {
 		const vm_plugin *p = r->forces[i].slot->p;
+		if (only >= 0 && i != only)
+			continue;
 		r->ctx.plugin_name = p->name;
 		int rc = vm_plugin_cell_forces(p)
 				 ? p->cell_forces(r->forces[i].state, &r->ctx, &r->coef, &e)
@@ -308,11 +314,49 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	if (ncoef)
 		vm_cell_coef_apply(&r->coef, &r->geom, m, f);
 	r->ctx.geom = NULL;
-	r->ctx.energy = e;
+	*energy = e;
+	return VM_OK;
+}
+
+/* After a non-finite value at coordinate i: say which plugin gave it. Each force plugin is
+ * evaluated alone at x (the failure path only; the step is lost anyway); if all give
+ * finite forces there, the dissipation solve made the velocity non-finite. */
+static int blame_nonfinite(vm_run *r, const double *x, const double *f, int i)
+{
+	const vm_mesh *m = r->m;
+	int v = i / 2, cell = m->vcell[VM_MAXDEG * v];
+	const vm_slot *culprit = NULL;
+	if (!isfinite(f[i])) {
+		double *g = malloc(2 * (size_t)m->nv * sizeof(double)), e;
+		for (int k = 0; g && k < r->nforces && !culprit; k++)
+			if (!forces_eval(r, x, g, &e, k) && !isfinite(g[i]))
+				culprit = r->forces[k].slot;
+		free(g);
+		r->err[0] = 0;
+	} else {
+		culprit = r->dissipation.slot;
+	}
+	snprintf(r->err, sizeof r->err,
+		 "non-finite %s at vertex %d of cell %d, from %s (plugin %s) (likely cause: the "
+		 "time step is too large, or the activity too high for this mesh)",
+		 isfinite(f[i]) ? "velocity" : "force", v, cell, culprit ? culprit->path : "forces",
+		 culprit ? culprit->p->name : "?");
+	return VM_ENUMERIC;
+}
+
+/* f and v at positions x: sum of every force plugin, then the dissipation solve. */
+static int rhs_eval(void *data, const double *x, double *f, double *v)
+{
+	vm_run *r = data;
+	vm_mesh *m = r->m;
+	double w0 = vm_now();
+	int rc = forces_eval(r, x, f, &r->ctx.energy, -1);
+	if (rc)
+		return rc;
 	r->ctx.plugin_name = r->dissipation.slot->p->name;
 	double w1 = vm_now();
 	r->tm.forces += w1 - w0;
-	int rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, f, v);
+	rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, f, v);
 	r->tm.solve += vm_now() - w1;
 	if (rc) {
 		char tmp[2048];
@@ -328,16 +372,17 @@ static int rhs_eval(void *data, const double *x, double *f, double *v)
 	int nonfinite = 0;
 	for (int i = 0; i < 2 * m->nv; i++)
 		nonfinite |= !(fabs(v[i]) <= DBL_MAX);
-	for (int i = 0; nonfinite && i < 2 * m->nv; i++)
-		if (!isfinite(v[i]) || !isfinite(f[i])) {
-			snprintf(r->err, sizeof r->err,
-				 "non-finite %s at vertex %d of cell %d (likely cause: the time step "
-				 "is too large, or the activity too high for this mesh)",
-				 isfinite(f[i]) ? "velocity" : "force", i / 2,
-				 m->vcell[VM_MAXDEG * (i / 2)]);
-			return VM_ENUMERIC;
-		}
-	return VM_OK;
+	if (!nonfinite)
+		return VM_OK;
+	/* a non-finite force anywhere makes velocities non-finite everywhere through the
+	 * solve: the force is the cause if there is one */
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (!isfinite(f[i]))
+			return blame_nonfinite(r, x, f, i);
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (!isfinite(v[i]))
+			return blame_nonfinite(r, x, f, i);
+	return VM_ENUMERIC;
 }
 
 static int boundary_veto(void *data, int e)
@@ -378,18 +423,30 @@ int vm_run_eval(vm_run *r, vm_diag *d)
 	return rc;
 }
 
+/* The origin of the stage's sampling grid: observers sample at origin + k every dt. It is
+ * t = 0 whenever the stage starts on the dt grid from t = 0, so a run started from a state
+ * samples at the same times as one started from t = 0; a stage that starts off it (a state
+ * at t = 168.6 with dt = 0.16) has its grid start with the stage, so that its observers
+ * still sample every `every` steps. */
+static double grid_origin(const vm_ctx *c)
+{
+	double n = c->stage_t0 / c->dt;
+	return fabs(n - nearbyint(n)) <= 1e-9 * fmax(1, fabs(n)) ? 0 : c->stage_t0;
+}
+
 /* The first observer sample or stage end after the current time: an adaptive step must
  * land on it (fixed steps land on the dt grid anyway). */
 static double next_event(vm_run *r)
 {
-	double t = r->ctx.t, dt = r->ctx.dt, tol = 1e-9 * dt;
+	double g0 = grid_origin(&r->ctx);
+	double t = r->ctx.t - g0, dt = r->ctx.dt, tol = 1e-9 * dt;
 	double next = r->pl->stages[r->stage].until;
 	for (int i = 0; r->o.outdir && i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
 		double h = s->every * dt;
 		/* the first grid point k h after t and inside the window */
-		double k = floor((t + tol) / h) + 1, k0 = ceil((s->window.t0 - tol) / h);
-		double g = h * (k > k0 ? k : k0);
+		double k = floor((t + tol) / h) + 1, k0 = ceil((s->window.t0 - g0 - tol) / h);
+		double g = g0 + h * (k > k0 ? k : k0);
 		if (g <= s->window.t1 + tol && g < next)
 			next = g;
 	}
@@ -496,12 +553,12 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 		return VM_OK;
 	double w0 = vm_now();
 	double tol = 1e-6 * r->ctx.dt;
-	/* the sampling grid is aligned to t = 0, not to the start of the run, so a run
-	 * started from a state samples at the same times as one started from t = 0 */
-	long kabs = (long)llround(r->ctx.t / r->ctx.dt);
+	double g0 = grid_origin(&r->ctx);
+	long kabs = (long)llround((r->ctx.t - g0) / r->ctx.dt);
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
-		if (!force_all && (kabs % s->every || fabs(r->ctx.t - kabs * r->ctx.dt) > tol))
+		if (!force_all &&
+		    (kabs % s->every || fabs(r->ctx.t - (g0 + kabs * r->ctx.dt)) > tol))
 			continue;
 		if (r->obs[i].last == r->ctx.step)
 			continue;
@@ -557,6 +614,42 @@ static void keep_freed_memory(void)
 	mallopt(M_MMAP_THRESHOLD, 64 << 20);
 	mallopt(M_TRIM_THRESHOLD, 128 << 20);
 #endif
+}
+
+/* A fixed-step integrator's stage is a whole number of steps, at least one: the run
+ * would otherwise end a stage at a time other than its `until` (dt = 0.3 in a stage of
+ * 1 took 3 steps to t = 0.9 and called it 1) or not at all (dt longer than the stage).
+ * Stages from `first` on are checked, the first from the run's start time t. An adaptive
+ * integrator (VM_PLUGIN_ADAPTIVE) lands on each stage end by itself. */
+static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag *d)
+{
+	int nerr = 0;
+	for (int s = first; s < pl->nstages; s++) {
+		const vm_stage *st = &pl->stages[s];
+		double t0 = s == first ? t : pl->stages[s - 1].until, dt = st->integrator.dt;
+		double n = (st->until - t0) / dt, k = nearbyint(n);
+		if (vm_plugin_flags(st->integrator.p) & VM_PLUGIN_ADAPTIVE)
+			continue;
+		if (n > VM_STEPS_MAX) {
+			vm_diag_add(d, "%s: error: stages[%d] ('%s'): from t = %.10g to %.10g is %.3g "
+				    "steps of dt = %g, more than %g", st->integrator.where, s,
+				    st->name, t0, st->until, n, dt, VM_STEPS_MAX);
+			nerr++;
+		} else if (k < 1 || fabs(n - k) > 1e-9 * k) {
+			double lo = t0 + floor(n) * dt, hi = t0 + ceil(n) * dt;
+			char alt[256];
+			if (floor(n) >= 1)
+				snprintf(alt, sizeof alt, "until %.10g or %.10g would be", lo, hi);
+			else
+				snprintf(alt, sizeof alt, "until %.10g would be one", hi);
+			vm_diag_add(d, "%s: error: stages[%d] ('%s'): from t = %.10g to %.10g is %.6g "
+				    "steps of dt = %g; a fixed-step integrator needs a whole number of "
+				    "steps, at least one (%s; or another dt)", st->integrator.where, s,
+				    st->name, t0, st->until, n, dt, alt);
+			nerr++;
+		}
+	}
+	return nerr ? VM_ECONFIG : VM_OK;
 }
 
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d)
@@ -626,9 +719,17 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	if (!state && !o->resume)
 		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
 	rc = vm_mesh_validate(r->m, err, sizeof err);
+	if (!rc)
+		rc = vm_mesh_check_tiling(r->m, err, sizeof err);
 	if (rc) {
 		vm_diag_add(d, "%s: error: the starting mesh is invalid: %s", state ? state : pl->file,
 			    err);
+		goto fail;
+	}
+	if (!o->resume && !(r->ctx.t >= 0 && r->ctx.t <= VM_TIME_MAX)) {
+		vm_diag_add(d, "%s: error: the state's time is %g; expected 0 <= time <= %g",
+			    state ? state : pl->file, r->ctx.t, VM_TIME_MAX);
+		rc = VM_ESTATE;
 		goto fail;
 	}
 	if (r->ctx.t >= r->ctx.t_end && !o->resume) {
@@ -641,6 +742,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		r->stage = 0;
 		while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
 			r->stage++;
+		if ((rc = check_stage_steps(pl, r->stage, r->ctx.t, d)))
+			goto fail;
 	}
 	if (o->outdir) {
 		char path[4200];
@@ -756,11 +859,37 @@ static int want_checkpoint(vm_run *r)
 	return r->ctx.step % c->every == 0 || vm_now() - r->last_ckpt >= 60 * c->minutes;
 }
 
+static int max_steps_reached(const vm_run *r)
+{
+	return r->o.limit_steps && r->ctx.step - r->step_begin >= r->o.max_steps;
+}
+
+/* A run cut short by --max-steps: say so, and which observers never reached their window
+ * (their tables are empty, not wrong). summary.json says "status": "stopped". */
+static void report_cut(vm_run *r, vm_diag *d)
+{
+	char names[1024] = "";
+	for (int i = 0; i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		if (s->window.t0 > r->ctx.t)
+			snprintf(names + strlen(names), sizeof names - strlen(names),
+				 "%s%s (window from t = %g)", names[0] ? ", " : "", s->path,
+				 s->window.t0);
+	}
+	vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps) at t = %g, before the "
+		    "end (t = %g)%s%s", r->pl->file, r->ctx.step - r->step_begin, r->ctx.t,
+		    r->ctx.t_end, names[0] ? "; never sampled: " : "", names);
+	host_summary_text(&r->ctx, "stopped_by", "--max-steps");
+	if (names[0])
+		host_summary_text(&r->ctx, "observers_not_sampled", names);
+}
+
 int vm_run_execute(vm_run *r, vm_diag *d)
 {
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
 	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
+	r->step_begin = r->ctx.step;
 	if (r->pl->watchdog.enabled && (rc = watchdog(r, d, r->o.resume)))
 		return rc;
 	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */
@@ -768,7 +897,8 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 		if (!rc)
 			rc = observe(r, d, 1);
 	}
-	for (int s = r->stage; s < r->pl->nstages && !rc; s++) {
+	for (int s = max_steps_reached(r) ? r->pl->nstages : r->stage; s < r->pl->nstages && !rc;
+	     s++) {
 		if (s != r->stage && (rc = enter_stage(r, d, s)))
 			break;
 		/* t = stage start + k dt, computed in whole steps so no drift accumulates and
@@ -803,9 +933,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 			if (!rc && ck)
 				rc = vm_ckpt_write(r, d);
 			progress(r, 0);
-			if (r->o.max_steps > 0 && r->ctx.step >= r->o.max_steps) {
-				vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps), t = %g",
-					    r->pl->file, r->ctx.step, r->ctx.t);
+			if (max_steps_reached(r)) {
 				s = r->pl->nstages;
 				break;
 			}
@@ -824,7 +952,10 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	}
 	progress(r, 1);
 	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
-	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0 &&
+	int cut = r->o.limit_steps && max_steps_reached(r) && r->ctx.t < r->ctx.t_end;
+	if (cut)
+		report_cut(r, d);
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !cut &&
 	    !(rc = watchdog(r, d, 1)))
 		rc = vm_ckpt_write(r, d);
 	/* whatever happened, observers flush and the last good state is written */
@@ -843,9 +974,10 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	}
 	r->nobs = 0;
 	if (r->o.outdir) {
-		if (write_summary(r, rc == VM_OK ? "finished"
-				     : rc == VM_EINTERRUPT ? "interrupted"
-							   : "failed"))
+		if (write_summary(r, rc == VM_EINTERRUPT ? "interrupted"
+				     : rc                ? "failed"
+				     : cut               ? "stopped"
+							 : "finished"))
 			vm_diag_add(d, "%s: error: cannot write summary.json", r->o.outdir);
 		char path[4200];
 		snprintf(path, sizeof path, "%s/state_final.json", r->o.outdir);

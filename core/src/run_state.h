@@ -41,6 +41,7 @@ struct vm_run {
 	long t1log_offset; /* t1.csv length at the last checkpoint */
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
+	long step_begin;   /* ctx.step when vm_run_execute started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */

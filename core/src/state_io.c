@@ -178,8 +178,9 @@ int vm_state_parse(const char *data, long len, vm_mesh **out, double *t, char *e
 	    get_num(cJSON_GetObjectItemCaseSensitive(box, "ly"), &m->box.ly) ||
 	    !cJSON_IsBool(px) || !cJSON_IsBool(py))
 		FAIL("'box' needs numbers lx, ly and booleans periodic_x, periodic_y");
-	if (!(m->box.lx > 0) || !(m->box.ly > 0))
-		FAIL("box lengths must be > 0 (lx = %g, ly = %g)", m->box.lx, m->box.ly);
+	if (!(m->box.lx > 0 && m->box.lx <= VM_BOX_MAX) || !(m->box.ly > 0 && m->box.ly <= VM_BOX_MAX))
+		FAIL("the box is %g x %g; expected lengths in (0, %g]", m->box.lx, m->box.ly,
+		     VM_BOX_MAX);
 	m->box.periodic_x = cJSON_IsTrue(px);
 	m->box.periodic_y = cJSON_IsTrue(py);
 	int i = 0;

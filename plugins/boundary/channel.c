@@ -11,6 +11,7 @@
  * Ny and the wall rows: with ny_includes_wall_rows = true (default) the Ny rows of
  * tissue.cells include the two rows of wall cells (Ny - 2 rows are free of walls);
  * false adds the two wall rows to Ny. The run log states which. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -59,20 +60,46 @@ static int prepare(void *s_, vm_tissue_opts *o)
 	return VM_OK;
 }
 
+/* A channel read from a state: its fixed vertices are its walls, so each lies on one of
+ * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), every vertex lies
+ * between them, and both walls have vertices. (That the cells fill the channel is the
+ * core's tiling check.) */
+#define WALL_TOL 1e-6
+static int check_walls(vm_ctx *ctx, const vm_mesh *m)
+{
+	double ly = m->box.ly;
+	int on[2] = {0, 0};
+	for (int i = 0; i < m->nv; i++) {
+		double y = m->x[2 * i + 1];
+		if (!(y >= -WALL_TOL && y <= ly + WALL_TOL))
+			return ctx->host->error(ctx, "vertex %d lies at y = %.10g, outside the "
+						"channel between its walls at y = 0 and y = %.10g", i,
+						y, ly);
+		if (!m->fixed[i])
+			continue;
+		int top = fabs(y - ly) <= WALL_TOL;
+		if (!top && !(fabs(y) <= WALL_TOL))
+			return ctx->host->error(ctx, "vertex %d is fixed but lies at y = %.10g, not "
+						"on a wall (y = 0 or y = %.10g, within %g): a "
+						"channel's fixed vertices are its walls", i, y, ly,
+						WALL_TOL);
+		on[top]++;
+	}
+	if (!on[0] || !on[1])
+		return ctx->host->error(ctx, "the state has no fixed vertices on the %s wall "
+					"(y = %.10g): a channel needs both walls",
+					on[0] ? "top" : "bottom", on[0] ? ly : 0.0);
+	return VM_OK;
+}
+
 static int setup(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
 	vm_mesh *m = ctx->mesh;
 	if (!m->box.periodic_x || m->box.periodic_y)
 		return ctx->host->error(ctx, "a channel needs a box periodic in x and open in y");
-	if (s->from_state) {
-		int nfixed = 0;
-		for (int i = 0; i < m->nv; i++)
-			nfixed += m->fixed[i];
-		if (!nfixed)
-			return ctx->host->error(ctx, "the state has no fixed (wall) vertices");
-		return VM_OK;
-	}
+	if (s->from_state)
+		return check_walls(ctx, m);
 	if (s->rows < 3)
 		return ctx->host->error(ctx, "a channel needs at least 3 rows of cells (2 of them "
 					"wall rows), got %d", s->rows);

@@ -202,6 +202,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_INTEGRATOR,
+	.flags = VM_PLUGIN_ADAPTIVE,
 	.name = "bs32",
 	.doc = "adaptive Bogacki-Shampine 3(2): error-controlled steps with T1 detection",
 	.params = params,

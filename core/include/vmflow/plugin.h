@@ -25,7 +25,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 1
-#define VM_ABI_MINOR 3
+#define VM_ABI_MINOR 4
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -199,10 +199,17 @@ typedef struct vm_plugin {
 	int (*cell_forces)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
 	uint64_t geom_needs;
 
-	void *reserved[4]; /* room to grow without breaking older plugins */
+	/* ABI 1.4, any kind: VM_PLUGIN_* properties (0 for plugins built before it) */
+	uint64_t flags;
+
+	void *reserved[3]; /* room to grow without breaking older plugins */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u
+
+/* An integrator that chooses its own steps (it may take less than ctx->dt and lands on
+ * each event); a fixed-step one takes dt, and its stages must be whole numbers of steps. */
+#define VM_PLUGIN_ADAPTIVE 1u
 
 #define VM_PLUGIN_INIT                                                         \
 	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \

@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# What is accepted means what it says (issue 12.6), through the command line: stages that
+# are not whole numbers of steps, states at absurd times or in absurd boxes, states that do
+# not tile their box, channel states whose fixed vertices are not walls, --max-steps, a
+# non-finite force named by its plugin, a state off the dt grid still sampled.
+# usage: hostile_run.sh BUILD_DIR SOURCE_DIR
+set -u
+B=$(cd "$1" && pwd) S=$2 V=$B/vmflow
+PY=/usr/bin/python3; [ -x $PY ] || PY=python3
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+# expect NAME RC PATTERN CMD...: exit code RC (nonzero: any nonzero) and PATTERN (grep -F) in
+# the output
+expect() {
+	local name=$1 rc=$2 pat=$3; shift 3
+	"$@" >"$T/out" 2>&1
+	local got=$?
+	if { [ "$rc" = 0 ] && [ $got = 0 ]; } || { [ "$rc" != 0 ] && [ $got != 0 ]; }; then
+		grep -qF -- "$pat" "$T/out" && { ok; return; }
+	fi
+	bad "$name (exit $got): expected '$pat' in:"; sed 's/^/  | /' "$T/out" | head -8
+}
+Q=$S/configs/quickstart.yaml
+C=$S/configs/channel_internal.yaml
+CH=(--set tissue.cells=[12,8] --set "stages=[{name: a, until: 1}]" --set "observers=[]")
+
+# stages that are not a whole number of steps
+expect "dt 0.3 in a stage of 1" 1 "stages[0] ('relax'): from t = 0 to 1 is 3.33333 steps of dt = 0.3; a fixed-step integrator needs a whole number of steps, at least one (until 0.9 or 1.2 would be" \
+	$V run $Q -o "$T/a" -q --set integrator.dt=0.3 --set stages.0.until=1
+expect "dt longer than the stage" 1 "is 0.5 steps of dt = 2; a fixed-step integrator needs a whole number of steps, at least one (until 2 would be one" \
+	$V check $Q --set integrator.dt=2 --set stages.0.until=1
+expect "adaptive integrators land on the stage end" 0 "finished at t = 1 " \
+	$V run $Q -o "$T/b" -q --set "integrator={plugin: bs32, dt: 0.3}" --set stages.0.until=1
+
+# states at absurd times, in absurd boxes
+$V run $Q -o "$T/s0" -q --set stages.0.until=0.1 >/dev/null 2>&1
+st=$T/s0/state_final.json
+$PY - "$st" "$T" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); d = sys.argv[2]
+for name, t in (("neg", -1e308), ("late", 2e12)):
+    s2 = dict(s); s2["time"] = t; json.dump(s2, open(f"{d}/{name}.json", "w"))
+s2 = json.loads(json.dumps(s)); s2["box"]["lx"] = 1e308; json.dump(s2, open(f"{d}/bigbox.json", "w"))
+# a triangle of three new vertices lying inside cell 0: every cell is sound, they overlap
+s2 = json.loads(json.dumps(s)); c0 = s2["cells"][0]
+s2.pop("force", None); s2.pop("velocity", None)
+cx = sum(s2["vertices"][v][0] for v in c0) / len(c0); cy = sum(s2["vertices"][v][1] for v in c0) / len(c0)
+n = len(s2["vertices"])
+s2["vertices"] += [[cx, cy], [cx + 0.05, cy], [cx, cy + 0.05]]
+s2["fixed"] += [0, 0, 0]; s2["image"] += [[0, 0]] * 3
+s2["cells"].append([n, n + 1, n + 2]); s2["cell_type"].append(0); s2["cell_shift"].append([0, 0])
+json.dump(s2, open(f"{d}/overlap.json", "w"))
+PY
+expect "a state at t = -1e308" 1 "error: the state's time is -1e+308; expected 0 <= time <= 1e+12" \
+	$V run $Q -o "$T/c" -q --state "$T/neg.json"
+expect "a state after every stage" 1 "error: the state's time is 2e+12" $V run $Q -o "$T/c2" -q --state "$T/late.json"
+expect "a 1e308 box" 1 "the box is 1e+308 x" $V run $Q -o "$T/d" -q --state "$T/bigbox.json"
+expect "overlapping cells" 1 "belongs to 1 cell: in a periodic box every junction is shared by two cells" \
+	$V run $Q -o "$T/e" -q --state "$T/overlap.json" --set stages.0.until=1
+
+# channel states: fixed vertices must be the walls
+$V run $C -o "$T/ch" -q "${CH[@]}" --max-steps 10 >/dev/null 2>&1
+$PY - "$T/ch/state_final.json" "$T" <<'PY'
+import json, random, sys
+s = json.load(open(sys.argv[1])); d = sys.argv[2]; ly = s["box"]["ly"]
+bulk = [i for i, f in enumerate(s["fixed"]) if not f]
+s2 = json.loads(json.dumps(s)); random.seed(1)
+for i in random.sample(bulk, int(0.3 * len(bulk))):
+    s2["fixed"][i] = 1
+json.dump(s2, open(f"{d}/chbulk.json", "w"))
+s2 = json.loads(json.dumps(s))
+for i, f in enumerate(s2["fixed"]):
+    if f and s2["vertices"][i][1] > ly / 2:
+        s2["vertices"][i][1] -= 0.05
+json.dump(s2, open(f"{d}/choff.json", "w"))
+PY
+expect "channel state, bulk fixed" 1 "is fixed but lies at y = " $V run $C -o "$T/f" -q "${CH[@]}" --state "$T/chbulk.json"
+expect "channel state, walls 0.05 off" 1 "not on a wall (y = 0 or y = " $V run $C -o "$T/g" -q "${CH[@]}" --state "$T/choff.json"
+
+# --max-steps: "stopped", counted in this invocation, observers not reached named
+expect "--max-steps stops" 0 "note: stopped after 20 steps (--max-steps) at t = 0.2" \
+	$V run $C -o "$T/m" -q --set tissue.cells=[12,8] --max-steps 20
+grep -q '"status": "stopped"' "$T/m/summary.json" && grep -q '"stopped_by": "--max-steps"' "$T/m/summary.json" &&
+	grep -q '"observers_not_sampled": "observers\[1\] (window from t = 100000)' "$T/m/summary.json" && ok ||
+	bad "--max-steps summary: $(cat "$T/m/summary.json")"
+expect "--max-steps 0 writes the starting state" 0 "stopped after 0 steps" \
+	$V run $Q -o "$T/z" -q --max-steps 0
+$PY -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['time'] == 0 and 'velocity' in s" "$T/z/state_final.json" &&
+	grep -q '"steps": 0' "$T/z/summary.json" && ok || bad "--max-steps 0: no t = 0 state"
+# a run stopped by Ctrl-C and resumed with --max-steps counts this invocation's steps
+$V run $Q -o "$T/r" -q --set stages.0.until=2 --max-steps 50 >/dev/null 2>&1
+cp "$T/r/pipeline.resolved.yaml" "$T/r/p.yaml"
+timeout -s INT 2 $V run $Q -o "$T/r2" -q --set stages.0.until=1e4 --set checkpoint.every=100 >/dev/null 2>&1
+steps0=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$T/r2/summary.json")
+$V run --resume "$T/r2" -q --max-steps 30 >/dev/null 2>&1
+steps1=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$T/r2/summary.json")
+[ -n "$steps0" ] && [ "$steps1" = $((steps0 + 30)) ] && ok || bad "--max-steps after --resume: $steps0 then $steps1 steps"
+
+# a non-finite force names its plugin
+export VMFLOW_PLUGIN_PATH=$B/tests/plugins
+expect "NaN from a plugin" 1 "non-finite force at vertex 7 of cell" \
+	$V run $Q -o "$T/n" -q --set "forces=[{plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}, {plugin: nanforce, vertex: 7, after: 0.5}]"
+grep -qF "from forces[1] (plugin nanforce)" "$T/out" && ok || bad "NaN not blamed on nanforce: $(cat "$T/out")"
+unset VMFLOW_PLUGIN_PATH
+
+# a state off the dt grid (t = 0.0537, dt = 0.01): its observers still sample every 10 steps
+$PY - "$st" "$T/offgrid.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); s["time"] = 0.0537; json.dump(s, open(sys.argv[2], "w"))
+PY
+$V run $Q -o "$T/o" -q --state "$T/offgrid.json" --set stages.0.until=1.0537 --set "observers=[{plugin: log, every: 10}]" >/dev/null 2>&1
+rows=$(($(wc -l < "$T/o/log.csv") - 1))
+[ "$rows" -ge 11 ] && ok || bad "off-grid start: $rows log rows, expected 11 (t0, 10 samples, end)"
+
+echo "$pass passed, $fail failed"
+[ $fail = 0 ]
