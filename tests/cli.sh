@@ -70,6 +70,28 @@ for (fx, fy), (vx, vy) in zip(f, v):
     assert abs(fx - vx) < 1e-15 and abs(fy - vy) < 1e-15
 PY
 
+# eval takes a state at or after the last stage's end
+check "eval at the end" "$V" eval "$S/configs/quickstart.yaml" --set stages.0.until=1 \
+	--state "$T/q/state_final.json" --out "$T/e_end.json"
+
+# each command's --help answers with that command's options
+check "run --help" sh -c "$V run --help | grep -q -- '--resume DIR' && $V run --help | grep -q -- '--max-steps N'"
+check "check --help" sh -c "$V check --help | grep -q 'usage: vmflow check'"
+check "eval --help" sh -c "$V eval --help | grep -q -- '--out OUT.json'"
+check "help plugins" sh -c "$V help plugins | grep -q -- '--markdown'"
+check "movie --help" sh -c "$V movie --help | grep -q -- '--fps N'"
+
+# a warning is printed when it happens, not held to the end of the run: a long active
+# channel whose watchdog warns early; its output is read while it still runs
+$V run "$S/configs/channel_internal.yaml" -o "$T/warn" -q --set tissue.cells=[24,10] \
+	--set forces.1.zeta=0.3 --set watchdog.every=1 --set "observers=[]" >"$T/warn.out" 2>&1 &
+wpid=$!
+for i in $(seq 1 120); do grep -q "warning: mesh watchdog" "$T/warn.out" && break; sleep 0.5; done
+kill -0 $wpid 2>/dev/null && still=1 || still=0
+kill -KILL $wpid 2>/dev/null; wait $wpid 2>/dev/null
+[ $still = 1 ] && grep -q "warning: mesh watchdog at step" "$T/warn.out" && ok ||
+	bad "no warning while the run went on: $(head -3 "$T/warn.out")"
+
 # every shipped config validates and runs a few steps (no example rots)
 for c in "$S"/configs/*.yaml; do
 	[ -f "$c" ] || continue

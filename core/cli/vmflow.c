@@ -26,38 +26,87 @@ static const char usage[] =
 	"\n"
 	"Vertex-model simulations of epithelial tissue, composed from YAML pipelines.\n"
 	"\n"
-	"commands:\n"
-	"  run FILE.yaml [-o DIR] [--set KEY=VALUE]... [--state IN.json] [--quiet]\n"
-	"        validate FILE, then run every stage; outputs go to DIR (default: the\n"
-	"        file's 'output' key, else out/<file name>)\n"
-	"  run --resume DIR\n"
-	"        continue an interrupted run from DIR/checkpoint, bit for bit\n"
-	"  check FILE.yaml [--set KEY=VALUE]...\n"
-	"        validate only; prints every error with file:line:column; writes nothing\n"
-	"  eval FILE.yaml --state IN.json --out OUT.json [--set KEY=VALUE]...\n"
-	"        forces and velocities of one state under FILE's plugins, no stepping\n"
-	"  sweep expand SWEEP.yaml -o DIR | sweep collect DIR | sweep status DIR\n"
-	"        parameter sweeps: one pipeline per run, run by workflow/Snakefile\n"
-	"  movie DIR [--fps N]\n"
-	"        DIR/movie.mp4 from the render observer's DIR/frames (needs ffmpeg)\n"
-	"  plugins [NAME] [--markdown]\n"
-	"        list the plugins found, or describe one plugin's parameters\n"
+	"commands (vmflow COMMAND --help for each one's options):\n"
+	"  run FILE.yaml [-o DIR] [--set KEY=VALUE]...   run every stage of a pipeline\n"
+	"  run --resume DIR                              continue a stopped run, bit for bit\n"
+	"  check FILE.yaml [--set KEY=VALUE]...          validate only; writes nothing\n"
+	"  eval FILE.yaml --state IN.json --out OUT.json forces and velocities of one state\n"
+	"  sweep expand|collect|status ...               parameter sweeps (docs/sweeps.md)\n"
+	"  movie DIR [--fps N]                           DIR/movie.mp4 from rendered frames\n"
+	"  plugins [NAME] [--markdown]                   the plugins found, or one's parameters\n"
 	"\n"
-	"options:\n"
-	"  --set KEY=VALUE   override a value, e.g. --set forces.0.K_P=0.04\n"
-	"                    or --set dissipation.plugin=internal (VALUE is YAML)\n"
-	"  -o, --output DIR  output directory\n"
-	"  -q, --quiet       no progress line\n"
-	"  --max-steps N     end the run cleanly after N steps of this invocation (a quick\n"
-	"                    look at a config; 0 writes the starting state only);\n"
-	"                    summary.json then says \"status\": \"stopped\"\n"
 	"  -h, --help        this text;  -V, --version  the version\n"
 	"\n"
 	"environment:\n"
-	"  VMFLOW_PLUGIN_PATH  colon-separated folders searched first for NAME.so\n"
+	"  VMFLOW_PLUGIN_PATH  colon-separated folders searched first for NAME.so (trusted\n"
+	"                      code: see docs/plugin-guide.md)\n"
 	"\n"
 	"example:\n"
 	"  vmflow run configs/quickstart.yaml -o out/quick --set stages.0.until=50\n";
+
+#define SET_HELP                                                                 \
+	"  --set KEY=VALUE   override a value (VALUE is YAML), e.g. --set forces.0.K_P=0.04,\n" \
+	"                    --set dissipation.plugin=internal, --set tissue.cells=[24,10];\n" \
+	"                    KEY is keys and list indices joined by dots\n"
+
+static const char help_run[] =
+	"usage: vmflow run FILE.yaml [-o DIR] [--set KEY=VALUE]... [--state IN.json] [options]\n"
+	"       vmflow run --resume DIR [options]\n"
+	"\n"
+	"Validate FILE, then run every stage. Outputs go to DIR (default: the file's 'output'\n"
+	"key, else out/<file name>): pipeline.resolved.yaml, summary.json, state_final.json,\n"
+	"a checkpoint, and each observer's files. Ctrl-C or SIGTERM ends the run cleanly with a\n"
+	"checkpoint (exit 130); --resume DIR continues it.\n"
+	"\n"
+	"options:\n"
+	"  -o, --output DIR  output directory\n" SET_HELP
+	"  --state IN.json   start from this state instead of the pipeline's tissue\n"
+	"  --resume DIR      continue the run in DIR from DIR/checkpoint (no FILE, -o, --set)\n"
+	"  --max-steps N     end cleanly after N steps of this invocation (0: write the starting\n"
+	"                    state only); summary.json then says \"status\": \"stopped\"\n"
+	"  -q, --quiet       no progress line\n"
+	"  -h, --help        this text\n";
+
+static const char help_check[] =
+	"usage: vmflow check FILE.yaml [--set KEY=VALUE]... [--state IN.json]\n"
+	"\n"
+	"Validate FILE and every plugin it names, build the tissue and start the plugins, and\n"
+	"print every error with file:line:column. Writes nothing.\n"
+	"\n"
+	"options:\n" SET_HELP
+	"  --state IN.json   check against this starting state\n"
+	"  -h, --help        this text\n";
+
+static const char help_eval[] =
+	"usage: vmflow eval FILE.yaml --state IN.json --out OUT.json [--set KEY=VALUE]...\n"
+	"\n"
+	"The forces and velocities of one state under the plugins of the stage its time falls\n"
+	"in (the last stage for a state at or after the end), written as a state with force\n"
+	"and velocity. No step is taken.\n"
+	"\n"
+	"options:\n"
+	"  --state IN.json   the state\n"
+	"  --out OUT.json    where to write it\n" SET_HELP
+	"  -h, --help        this text\n";
+
+static const char help_plugins[] =
+	"usage: vmflow plugins [NAME] [--markdown]\n"
+	"\n"
+	"List the plugins found on the search path, by kind, with the folders searched; with\n"
+	"NAME, that plugin's parameters (type, default, range, meaning).\n"
+	"\n"
+	"options:\n"
+	"  --markdown        the configuration reference (docs/config-reference.md)\n"
+	"  -h, --help        this text\n";
+
+static const char help_movie[] =
+	"usage: vmflow movie DIR [--fps N]\n"
+	"\n"
+	"DIR/movie.mp4 from the render observer's frames in DIR/frames, with ffmpeg.\n"
+	"\n"
+	"options:\n"
+	"  --fps N           frames per second, 1 to 240 (default 10)\n"
+	"  -h, --help        this text\n";
 
 typedef struct args {
 	const char *file, *out, *state, *evalout, *name, *resume;
@@ -66,7 +115,7 @@ typedef struct args {
 	long max_steps; /* -1: no limit */
 } args;
 
-static int parse_args(int argc, char **argv, args *a)
+static int parse_args(int argc, char **argv, args *a, const char *help)
 {
 	static const struct option opts[] = {
 		{"set", required_argument, 0, 's'},    {"output", required_argument, 0, 'o'},
@@ -102,8 +151,8 @@ static int parse_args(int argc, char **argv, args *a)
 			break;
 		}
 		case 'm': a->markdown = 1; break;
-		case 'h': fputs(usage, stdout); exit(0);
-		default: fprintf(stderr, "run 'vmflow --help' for the options\n"); return -1;
+		case 'h': fputs(help, stdout); exit(0);
+		default: fputs(help, stderr); return -1;
 		}
 	}
 	if (optind < argc)
@@ -272,7 +321,8 @@ static int cmd_run(args *a, int mode)
 		a->out = a->resume;
 	}
 	if (!a->file) {
-		fprintf(stderr, "vmflow: error: missing FILE.yaml\n%s", usage);
+		fprintf(stderr, "vmflow: error: missing FILE.yaml\n%s",
+			mode == 'c' ? help_check : mode == 'e' ? help_eval : help_run);
 		return 2;
 	}
 	if (mode == 'e' && (!a->state || !a->evalout)) {
@@ -292,7 +342,7 @@ static int cmd_run(args *a, int mode)
 	}
 	if (mode == 'c') {
 		/* also build the tissue and initialise the plugins, writing nothing */
-		vm_run_opts o = {0};
+		vm_run_opts o = {.state_override = a->state};
 		vm_run *r;
 		if (vm_run_create(&r, pl, &o, &d)) {
 			vm_diag_print(&d, stderr);
@@ -316,7 +366,8 @@ static int cmd_run(args *a, int mode)
 			 .state_override = a->state,
 			 .limit_steps = a->max_steps >= 0,
 			 .max_steps = a->max_steps,
-			 .resume = a->resume != NULL};
+			 .resume = a->resume != NULL,
+			 .eval_only = mode == 'e'};
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);
@@ -338,14 +389,21 @@ static int cmd_run(args *a, int mode)
 	sa.sa_handler = on_signal;
 	sigaction(SIGINT, &sa, NULL);
 	sigaction(SIGTERM, &sa, NULL);
+	/* what comes now is printed when it happens (a warning at step 3000 of a long run,
+	 * not at its end), above the progress line */
+	vm_diag_print(&d, stderr);
+	vm_diag_free(&d);
+	d.echo = stderr;
+	d.echo_clear = o.progress;
+	vm_ctx *ctx = vm_run_ctx(r);
+	long s0 = ctx->step;
 	double w0 = vm_now();
 	int er = vm_run_execute(r, &d);
 	double wall = vm_now() - w0;
-	vm_diag_print(&d, stderr);
-	vm_ctx *ctx = vm_run_ctx(r);
+	long steps = ctx->step - s0;
 	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s (%.0f steps/s, %ld T1s)\n",
-		er ? "stopped" : "finished", ctx->t, ctx->step, wall,
-		wall > 0 ? ctx->step / wall : 0, ctx->t1_count);
+		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
+		steps, wall, wall > 0 ? steps / wall : 0, ctx->t1_count);
 	fprintf(stderr, "vmflow: outputs in %s/ (pipeline.resolved.yaml, state_final.json%s)\n",
 		outdir, access(outdir, F_OK) == 0 ? ", and each observer's files" : "");
 	vm_run_free(r);
@@ -363,12 +421,16 @@ static int cmd_movie(int argc, char **argv)
 	const char *dir = NULL;
 	long fps = 10;
 	for (int i = 2; i < argc; i++) {
+		if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+			fputs(help_movie, stdout);
+			return 0;
+		}
 		if (!strcmp(argv[i], "--fps") && i + 1 < argc)
 			fps = strtol(argv[++i], NULL, 10);
 		else if (!dir && argv[i][0] != '-')
 			dir = argv[i];
 		else {
-			fprintf(stderr, "usage: vmflow movie DIR [--fps N]\n");
+			fputs(help_movie, stderr);
 			return 2;
 		}
 	}
@@ -420,7 +482,14 @@ int main(int argc, char **argv)
 	}
 	const char *cmd = argv[1];
 	if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
-		fputs(usage, stdout);
+		const char *topic = argc > 2 ? argv[2] : "";
+		fputs(!strcmp(topic, "run")	  ? help_run
+		      : !strcmp(topic, "check")   ? help_check
+		      : !strcmp(topic, "eval")	  ? help_eval
+		      : !strcmp(topic, "plugins") ? help_plugins
+		      : !strcmp(topic, "movie")	  ? help_movie
+						  : usage,
+		      stdout);
 		return 0;
 	}
 	if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
@@ -431,17 +500,22 @@ int main(int argc, char **argv)
 		return cmd_movie(argc, argv);
 	if (!strcmp(cmd, "sweep"))
 		return vm_cli_sweep(argc, argv);
-	args a = {.max_steps = -1};
-	if (parse_args(argc - 1, argv + 1, &a))
-		return 2;
-	if (!strcmp(cmd, "run"))
-		return cmd_run(&a, 'r');
-	if (!strcmp(cmd, "check"))
-		return cmd_run(&a, 'c');
-	if (!strcmp(cmd, "eval"))
-		return cmd_run(&a, 'e');
-	if (!strcmp(cmd, "plugins"))
-		return cmd_plugins(&a);
-	fprintf(stderr, "vmflow: error: unknown command '%s' (run, check, eval, plugins)\n", cmd);
+	static const struct {
+		const char *name, *help;
+		int mode;
+	} cmds[] = {{"run", help_run, 'r'},
+		    {"check", help_check, 'c'},
+		    {"eval", help_eval, 'e'},
+		    {"plugins", help_plugins, 'p'}};
+	for (size_t k = 0; k < sizeof cmds / sizeof cmds[0]; k++) {
+		if (strcmp(cmd, cmds[k].name))
+			continue;
+		args a = {.max_steps = -1};
+		if (parse_args(argc - 1, argv + 1, &a, cmds[k].help))
+			return 2;
+		return cmds[k].mode == 'p' ? cmd_plugins(&a) : cmd_run(&a, cmds[k].mode);
+	}
+	fprintf(stderr, "vmflow: error: unknown command '%s' (run, check, eval, sweep, movie, "
+			"plugins; vmflow --help)\n", cmd);
 	return 2;
 }

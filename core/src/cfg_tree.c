@@ -65,7 +65,7 @@ void vm_diag_add(vm_diag *d, const char *fmt, ...)
 	if (diag_seen(d, buf))
 		return;
 	if (d->echo)
-		fprintf(d->echo, "%s\n", buf);
+		fprintf(d->echo, "%s%s\n", d->echo_clear ? "\r\033[K" : "", buf);
 	if (d->n == d->cap) {
 		int cap = d->cap ? 2 * d->cap : 8;
 		char **m = realloc(d->msg, cap * sizeof(char *));

@@ -17,6 +17,7 @@ typedef struct vm_diag {
 	char **msg;
 	int n, cap;
 	FILE *echo; /* if set, messages are also printed as they come */
+	int echo_clear; /* ... after clearing the terminal line (a progress line is there) */
 	uint64_t *seen; /* [seen_cap] hashes of the messages (open addressing, 0 = empty) */
 	int *seen_at;   /* [seen_cap] ... and their index in msg */
 	int seen_cap;
@@ -199,6 +200,8 @@ typedef struct vm_run_opts {
 	int limit_steps;                /* 1: end cleanly after max_steps steps of this call of */
 	long max_steps;                 /* vm_run_execute (0: none; t = 0 is still written) */
 	int resume;                     /* continue from outdir/checkpoint */
+	int eval_only;                  /* no steps will be taken: a state may lie at or after
+					   the last stage's end (vmflow eval) */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */

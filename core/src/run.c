@@ -732,7 +732,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		rc = VM_ESTATE;
 		goto fail;
 	}
-	if (r->ctx.t >= r->ctx.t_end && !o->resume) {
+	if (r->ctx.t >= r->ctx.t_end && !o->resume && !o->eval_only) {
 		vm_diag_add(d, "%s: error: the state starts at t = %g, after the last stage ends "
 			    "(t = %g)", pl->file, r->ctx.t, r->ctx.t_end);
 		rc = VM_ECONFIG;
@@ -742,7 +742,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		r->stage = 0;
 		while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
 			r->stage++;
-		if ((rc = check_stage_steps(pl, r->stage, r->ctx.t, d)))
+		if (!o->eval_only && (rc = check_stage_steps(pl, r->stage, r->ctx.t, d)))
 			goto fail;
 	}
 	if (o->outdir) {
