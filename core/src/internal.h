@@ -4,16 +4,23 @@
 #define VMFLOW_INTERNAL_H
 
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "vmflow/plugin.h"
 #include "vmflow/state.h"
 
 /* ---- diagnostics: collect every error, print them all, then stop ---- */
+/* A message equal to one already collected is dropped: a mistake in the part of the file
+ * that every stage shares is validated once per stage, and reported once. */
 typedef struct vm_diag {
 	char **msg;
 	int n, cap;
 	FILE *echo; /* if set, messages are also printed as they come */
+	int echo_clear; /* ... after clearing the terminal line (a progress line is there) */
+	uint64_t *seen; /* [seen_cap] hashes of the messages (open addressing, 0 = empty) */
+	int *seen_at;   /* [seen_cap] ... and their index in msg */
+	int seen_cap;
 } vm_diag;
 
 void vm_diag_add(vm_diag *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -71,7 +78,8 @@ const char *vm_suggest(const char *bad, const char *const *names, int n);
 typedef struct vm_registry vm_registry;
 vm_registry *vm_registry_new(void);
 void vm_registry_free(vm_registry *r);
-/* Find and load a plugin by name; err gets one line naming the file on failure. */
+/* p's VM_PLUGIN_* flags (ABI 1.4; 0 for older plugins) */
+uint64_t vm_plugin_flags(const vm_plugin *p);
 /* p's cell_forces (ABI 1.3), or NULL (a plugin built before it gives compute only). */
 typedef int (*vm_cell_forces_fn)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
 vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p);
@@ -80,6 +88,12 @@ vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p);
  * rhs_eval, which shares one geometry and one coefficient pass among all plugins. */
 int vm_plugin_force(const vm_plugin *p, void *state, vm_ctx *ctx, const double *x, double *f,
 		    double *energy);
+/* A plugin name is an identifier: letters, digits and '_', 1 to VM_PLUGIN_NAME_MAX of them
+ * (never a path: the name is all a pipeline says of where code comes from). */
+#define VM_PLUGIN_NAME_MAX 64
+int vm_plugin_name_ok(const char *name);
+/* Find and load the plugin NAME (NAME.so on the search path); a name that is not an
+ * identifier is refused before any file is looked at. err gets one line on failure. */
 int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, const char **path,
 		    char *err, int errlen);
 /* Load one shared object by path and validate its descriptor. */
@@ -174,6 +188,8 @@ int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
 void vm_pipeline_describe(FILE *f);
 
 /* ---- the run: mesh, plugins, stages, time loop ---- */
+#define VM_TIME_MAX 1e12  /* the latest time a stage may end at, or a state start from */
+#define VM_STEPS_MAX 1e15 /* the most steps a stage may take */
 typedef struct vm_run vm_run;
 
 typedef struct vm_run_opts {
@@ -181,8 +197,11 @@ typedef struct vm_run_opts {
 	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly */
 	int progress;                   /* print progress with an ETA to stderr */
 	const char *state_override;     /* start from this state file instead of the tissue */
-	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
+	int limit_steps;                /* 1: end cleanly after max_steps steps of this call of */
+	long max_steps;                 /* vm_run_execute (0: none; t = 0 is still written) */
 	int resume;                     /* continue from outdir/checkpoint */
+	int eval_only;                  /* no steps will be taken: a state may lie at or after
+					   the last stage's end (vmflow eval) */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */
@@ -215,6 +234,12 @@ void vm_run_free(vm_run *r);
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+
+/* ---- the tiling check (tiling.c) ---- */
+#define VM_BOX_MAX 1e9   /* the longest box side */
+#define VM_TILE_TOL 1e-9 /* cell areas against the box's, relative */
+/* VM_OK if m covers its box (see tiling.c), else VM_EMESH with what is off in err. */
+int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen);
 
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);
