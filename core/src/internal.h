@@ -204,8 +204,21 @@ const vm_run_timing *vm_run_timing_get(vm_run *r);
 int vm_run_step(vm_run *r, vm_diag *d);
 /* Let the observers that are due sample now (what the loop does after each step). */
 int vm_run_observe(vm_run *r, vm_diag *d);
+/* Every observer whose window holds the current time samples now, on its grid or not
+ * (the run's first sample). */
+int vm_run_observe_all(vm_run *r, vm_diag *d);
 /* The mesh watchdog when it is due (every watchdog.every steps), as vm_run_execute does. */
 int vm_run_watch(vm_run *r, vm_diag *d);
+/* Enter stage s (0-based) at the current time, as vm_run_execute does at a stage end:
+ * plugins whose resolved config changed are started anew. */
+int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);
+/* The step the integrator took last, and the event time it was held to (for a driver
+ * that puts t back on the stage's grid the way vm_run_execute does). */
+double vm_run_last_step(const vm_run *r, double *next_event);
+/* The end of a run that rc ended (VM_OK, VM_EINTERRUPT or a failure): the final
+ * checkpoint, the observers' last sample and finish, summary.json, state_final.json.
+ * Called by vm_run_execute; returns rc, or a failure of the wrap-up itself. */
+int vm_run_finish(vm_run *r, int rc, vm_diag *d);
 void vm_run_free(vm_run *r);
 
 

@@ -525,6 +525,23 @@ int vm_run_observe(vm_run *r, vm_diag *d)
 	return observe(r, d, 0);
 }
 
+int vm_run_observe_all(vm_run *r, vm_diag *d)
+{
+	return observe(r, d, 1);
+}
+
+int vm_run_enter_stage(vm_run *r, vm_diag *d, int s)
+{
+	return enter_stage(r, d, s);
+}
+
+double vm_run_last_step(const vm_run *r, double *next_event)
+{
+	if (next_event)
+		*next_event = r->next_event;
+	return r->last_dt;
+}
+
 static void progress(vm_run *r, int done)
 {
 	double now = vm_now();
@@ -572,6 +589,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	r->ctx.rng = &r->rng;
 	r->ctx.outdir = o->outdir;
 	r->ctx.t_end = pl->stages[pl->nstages - 1].until;
+	r->wall0 = r->last_ckpt = vm_now(); /* vm_run_execute starts the clocks again */
 	vm_rng_seed(&r->rng, (uint64_t)pl->seed);
 	const vm_stage *st0 = &pl->stages[0];
 
@@ -823,6 +841,11 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 		}
 	}
 	progress(r, 1);
+	return vm_run_finish(r, rc, d);
+}
+
+int vm_run_finish(vm_run *r, int rc, vm_diag *d)
+{
 	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
 	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && r->o.max_steps == 0 &&
 	    !(rc = watchdog(r, d, 1)))
