@@ -5,7 +5,8 @@
 BUILD ?= build
 JOBS ?= 2
 PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check \
-	libcairo2-dev fonts-dejavu-core python3-numpy python3-matplotlib python3-yaml snakemake
+	libcairo2-dev fonts-dejavu-core libhdf5-dev zlib1g-dev \
+	python3-numpy python3-matplotlib python3-yaml python3-pandas python3-h5py snakemake
 # the tests also bring up a one-node SLURM on localhost (tests/slurm.sh)
 TEST_PKGS := slurmctld slurmd slurm-client munge
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier

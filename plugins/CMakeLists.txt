@@ -39,3 +39,6 @@ vmflow_core_plugin(correlations observer/correlations.c)
 # render is the only plugin that links cairo
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 vmflow_core_plugin(render observer/render.c LIBS PkgConfig::CAIRO)
+# h5 is the only plugin that links libhdf5
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
+vmflow_core_plugin(h5 observer/h5.c LIBS PkgConfig::HDF5)

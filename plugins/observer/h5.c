@@ -1,0 +1,422 @@
+/* h5: the whole run in one HDF5 file (tissue.h5), chunked and compressed, for Python
+ * (h5py), ParaView-free analysis and archiving. One frame per sample:
+ *
+ *   time [F], step [F]                      model time and step of each frame
+ *   positions, velocities, forces [F][nv][2] vertex positions (wrapped into the box),
+ *                                           velocities and forces of the last evaluation
+ *   images [F][nv][2]                       periodic images crossed (unwrapped = x + image L)
+ *   cell_centres [F][nc][2]                 cell centres (mean of the vertices), unwrapped
+ *   cell_types [F][nc]
+ *   cell_offsets [F][nc + 1], frame_start [F], cell_vertices [...]
+ *                                           the topology of every frame (T1s change it):
+ *                                           frame f's cell c is cell_vertices[frame_start[f]
+ *                                           + cell_offsets[f][c] ..  + cell_offsets[f][c+1]),
+ *                                           counter-clockwise
+ *   fixed [nv]                              1 = wall vertex (never moves)
+ *   attributes of /: vmflow_h5 (layout version 1), pipeline (pipeline.resolved.yaml),
+ *                    box [lx, ly], periodic [x, y], vertices, cells
+ *
+ * Every dataset but fixed grows by one frame per sample; chunks hold about 64 kB (one
+ * frame of a large tissue, several of a small one), shuffled and deflated. Resumable: a checkpoint
+ * flushes the file and records the frame count and list length; a resumed run cuts the
+ * datasets back to them, so its datasets equal an uninterrupted run's. Layout:
+ * docs/state-format.md. The only plugin that links libhdf5. */
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmflow/plugin.h"
+
+typedef struct cfg {
+	char file[VM_STRING_MAX];
+	long compression;
+	int forces;
+} cfg;
+
+static const vm_param params[] = {
+	{"file", VM_PARAM_STRING, offsetof(cfg, file), "tissue.h5", 0, 0,
+	 "file name in the output directory", NULL, 0},
+	{"compression", VM_PARAM_INT, offsetof(cfg, compression), "4", 0, 9,
+	 "deflate level (0 = none; 4 is nearly as small as 9 and much faster)", NULL, 0},
+	{"forces", VM_PARAM_BOOL, offsetof(cfg, forces), "true", 0, 0,
+	 "store the forces too (the velocities are always stored)", NULL, 0},
+};
+
+/* the datasets that grow by a frame, in the order of the table below */
+enum { D_TIME, D_STEP, D_POS, D_VEL, D_FORCE, D_IMAGE, D_CENTRE, D_TYPE, D_OFFS, D_START, ND };
+
+typedef struct st {
+	cfg c;
+	hid_t file, ds[ND], verts; /* verts: cell_vertices, grows by a frame's list */
+	long nframes, nverts;      /* written so far (at the last checkpoint after load) */
+	int nv, nc;
+	double *buf;               /* [2 max(nv, nc)] scratch */
+	int *ibuf;                 /* [2 nv + nc + 1] scratch */
+	int *vbuf;                 /* [vcap] one frame's vertex list */
+	long vcap;
+} st;
+
+static const struct {
+	const char *name;
+	int per; /* 0 scalar per frame, 1 per vertex, 2 per cell, 3 per cell + 1 */
+	int comp; /* components of each entry (1 or 2) */
+	int isint; /* 0 double, 1 int32, 2 int64 */
+} tab[ND] = {
+	[D_TIME] = {"time", 0, 1, 0},         [D_STEP] = {"step", 0, 1, 2},
+	[D_POS] = {"positions", 1, 2, 0},     [D_VEL] = {"velocities", 1, 2, 0},
+	[D_FORCE] = {"forces", 1, 2, 0},      [D_IMAGE] = {"images", 1, 2, 1},
+	[D_CENTRE] = {"cell_centres", 2, 2, 0}, [D_TYPE] = {"cell_types", 2, 1, 1},
+	[D_OFFS] = {"cell_offsets", 3, 1, 1}, [D_START] = {"frame_start", 0, 1, 2},
+};
+
+static hid_t type_of(int isint)
+{
+	return isint == 0 ? H5T_NATIVE_DOUBLE : isint == 1 ? H5T_NATIVE_INT32 : H5T_NATIVE_INT64;
+}
+
+static hid_t file_type_of(int isint)
+{
+	return isint == 0 ? H5T_IEEE_F64LE : isint == 1 ? H5T_STD_I32LE : H5T_STD_I64LE;
+}
+
+/* rank and the dimensions of one frame's row (dims[0] is the frame count) */
+static int row_dims(const st *s, int d, hsize_t dims[3])
+{
+	long n = tab[d].per == 1 ? s->nv : tab[d].per == 2 ? s->nc : tab[d].per == 3 ? s->nc + 1 : 1;
+	dims[0] = 1;
+	dims[1] = dims[2] = 0;
+	if (tab[d].per == 0)
+		return 1;
+	dims[1] = (hsize_t)n;
+	dims[2] = 2;
+	return tab[d].comp == 2 ? 3 : 2;
+}
+
+static hid_t make_dataset(st *s, const char *name, int rank, const hsize_t *chunk, hid_t ftype)
+{
+	hsize_t dims[3] = {0, chunk[1], chunk[2]}, maxd[3] = {H5S_UNLIMITED, chunk[1], chunk[2]};
+	hid_t sp = H5Screate_simple(rank, dims, maxd), pl = H5Pcreate(H5P_DATASET_CREATE);
+	H5Pset_chunk(pl, rank, chunk);
+	if (s->c.compression > 0) {
+		H5Pset_shuffle(pl);
+		H5Pset_deflate(pl, (unsigned)s->c.compression);
+	}
+	hid_t ds = H5Dcreate2(s->file, name, ftype, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
+	H5Pclose(pl);
+	H5Sclose(sp);
+	return ds;
+}
+
+static int put_attr(hid_t obj, const char *name, hid_t ftype, hid_t mtype, hsize_t n,
+		    const void *val)
+{
+	hid_t sp = H5Screate_simple(1, &n, NULL);
+	hid_t a = H5Acreate2(obj, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT);
+	herr_t e = a < 0 ? -1 : H5Awrite(a, mtype, val);
+	if (a >= 0)
+		H5Aclose(a);
+	H5Sclose(sp);
+	return e < 0 ? -1 : 0;
+}
+
+/* the resolved pipeline the core wrote before the plugins started, as one string */
+static int put_pipeline(st *s, vm_ctx *ctx)
+{
+	char path[4200];
+	snprintf(path, sizeof path, "%s/pipeline.resolved.yaml", ctx->outdir);
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return ctx->host->error(ctx, "cannot read %s", path);
+	char *text = NULL;
+	size_t len = 0, cap = 0, got;
+	do {
+		if (len + 4096 + 1 > cap) {
+			cap = 2 * (len + 4096 + 1);
+			char *t = realloc(text, cap);
+			if (!t) {
+				free(text);
+				fclose(f);
+				return VM_ENOMEM;
+			}
+			text = t;
+		}
+		got = fread(text + len, 1, 4096, f);
+		len += got;
+	} while (got == 4096);
+	fclose(f);
+	text[len] = 0;
+	hid_t ty = H5Tcopy(H5T_C_S1);
+	H5Tset_size(ty, len + 1);
+	H5Tset_cset(ty, H5T_CSET_UTF8);
+	hid_t sp = H5Screate(H5S_SCALAR);
+	hid_t a = H5Acreate2(s->file, "pipeline", ty, sp, H5P_DEFAULT, H5P_DEFAULT);
+	herr_t e = a < 0 ? -1 : H5Awrite(a, ty, text);
+	if (a >= 0)
+		H5Aclose(a);
+	H5Sclose(sp);
+	H5Tclose(ty);
+	free(text);
+	return e < 0 ? ctx->host->error(ctx, "cannot write the pipeline attribute") : VM_OK;
+}
+
+/* A new file: the growing datasets, the static ones and the attributes. */
+static int create_layout(st *s, vm_ctx *ctx)
+{
+	const vm_mesh *m = ctx->mesh;
+	for (int d = 0; d < ND; d++) {
+		hsize_t chunk[3];
+		int rank = row_dims(s, d, chunk);
+		/* about 64 kB to a chunk: several frames of a small tissue, one of a big one */
+		size_t bytes = (size_t)chunk[1 < rank ? 1 : 0] * (rank == 3 ? 2 : 1) * 8;
+		chunk[0] = tab[d].per == 0 ? 1024 : bytes >= 65536 ? 1 : 65536 / bytes;
+		if (d == D_FORCE && !s->c.forces) {
+			s->ds[d] = -1;
+			continue;
+		}
+		s->ds[d] = make_dataset(s, tab[d].name, rank, chunk, file_type_of(tab[d].isint));
+		if (s->ds[d] < 0)
+			return ctx->host->error(ctx, "cannot create dataset %s", tab[d].name);
+	}
+	long nlist = 0;
+	for (int c = 0; c < m->nc; c++)
+		nlist += m->cell_nv[c];
+	hsize_t vchunk[3] = {(hsize_t)(nlist > 1024 ? nlist : 1024), 0, 0};
+	s->verts = make_dataset(s, "cell_vertices", 1, vchunk, H5T_STD_I32LE);
+	if (s->verts < 0)
+		return ctx->host->error(ctx, "cannot create dataset cell_vertices");
+	hsize_t nv = (hsize_t)m->nv;
+	hid_t sp = H5Screate_simple(1, &nv, NULL);
+	hid_t fx = H5Dcreate2(s->file, "fixed", H5T_STD_U8LE, sp, H5P_DEFAULT, H5P_DEFAULT,
+			      H5P_DEFAULT);
+	herr_t e = fx < 0 ? -1 : H5Dwrite(fx, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, m->fixed);
+	if (fx >= 0)
+		H5Dclose(fx);
+	H5Sclose(sp);
+	int version = 1, per[2] = {m->box.periodic_x, m->box.periodic_y}, cnt[2] = {m->nv, m->nc};
+	double box[2] = {m->box.lx, m->box.ly};
+	if (e < 0 || put_attr(s->file, "vmflow_h5", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &version) ||
+	    put_attr(s->file, "box", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 2, box) ||
+	    put_attr(s->file, "periodic", H5T_STD_I32LE, H5T_NATIVE_INT, 2, per) ||
+	    put_attr(s->file, "vertices", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &cnt[0]) ||
+	    put_attr(s->file, "cells", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &cnt[1]))
+		return ctx->host->error(ctx, "cannot write the static datasets of %s", s->c.file);
+	return put_pipeline(s, ctx);
+}
+
+/* A resumed run: the datasets of the existing file (load() cuts them back). */
+static int open_layout(st *s, vm_ctx *ctx)
+{
+	for (int d = 0; d < ND; d++) {
+		s->ds[d] = -1;
+		if (d == D_FORCE && !s->c.forces)
+			continue;
+		s->ds[d] = H5Dopen2(s->file, tab[d].name, H5P_DEFAULT);
+		if (s->ds[d] < 0)
+			return ctx->host->error(ctx, "%s has no dataset %s: not this run's file?",
+						s->c.file, tab[d].name);
+	}
+	s->verts = H5Dopen2(s->file, "cell_vertices", H5P_DEFAULT);
+	if (s->verts < 0)
+		return ctx->host->error(ctx, "%s has no dataset cell_vertices", s->c.file);
+	return VM_OK;
+}
+
+/* The one place the file is created or reopened. */
+static int open_file(st *s, vm_ctx *ctx)
+{
+	char path[4200];
+	snprintf(path, sizeof path, "%s/%s", ctx->outdir, s->c.file);
+	if (ctx->resuming) {
+		s->file = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+		if (s->file < 0)
+			return ctx->host->error(ctx, "cannot reopen %s to resume (an HDF5 file written "
+						"when the run was killed may be damaged; start the run "
+						"anew)", path);
+		return open_layout(s, ctx);
+	}
+	s->file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+	if (s->file < 0)
+		return ctx->host->error(ctx, "cannot create %s", path);
+	return create_layout(s, ctx);
+}
+
+static int init(void **out, const void *c, vm_ctx *ctx)
+{
+	st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	*out = s;
+	s->c = *(const cfg *)c;
+	s->file = s->verts = -1;
+	for (int d = 0; d < ND; d++)
+		s->ds[d] = -1;
+	if (!s->c.file[0] || strchr(s->c.file, '/') || !strcmp(s->c.file, "..") ||
+	    !strcmp(s->c.file, "."))
+		return ctx->host->error(ctx, "file '%s': expected a file name (no folders)", s->c.file);
+	const vm_mesh *m = ctx->mesh;
+	s->nv = m->nv;
+	s->nc = m->nc;
+	size_t nb = 2 * (size_t)(m->nv > m->nc ? m->nv : m->nc);
+	s->buf = malloc(nb * sizeof(double));
+	s->ibuf = malloc((2 * (size_t)m->nv + m->nc + 1) * sizeof(int));
+	if (!s->buf || !s->ibuf)
+		return VM_ENOMEM;
+	if (!ctx->outdir)
+		return VM_OK;
+	/* errors are reported through ctx->host->error, not printed by the library */
+	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+	return open_file(s, ctx);
+}
+
+static void finalize(void *s_)
+{
+	st *s = s_;
+	if (!s)
+		return;
+	for (int d = 0; d < ND; d++)
+		if (s->ds[d] >= 0)
+			H5Dclose(s->ds[d]);
+	if (s->verts >= 0)
+		H5Dclose(s->verts);
+	if (s->file >= 0)
+		H5Fclose(s->file);
+	free(s->buf);
+	free(s->ibuf);
+	free(s->vbuf);
+	free(s);
+}
+
+/* Write n entries of row (of a dataset of the given rank) at index `at` of its first
+ * dimension, growing it to at + n. */
+static int put_rows(hid_t ds, int rank, const hsize_t *row, hsize_t at, hsize_t n, hid_t mtype,
+		    const void *buf)
+{
+	hsize_t size[3] = {at + n, row[1], row[2]}, start[3] = {at, 0, 0}, count[3] = {n, row[1], row[2]};
+	if (H5Dset_extent(ds, size) < 0)
+		return -1;
+	hid_t fs = H5Dget_space(ds), ms = H5Screate_simple(rank, count, NULL);
+	herr_t e = H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+	if (e >= 0)
+		e = H5Dwrite(ds, mtype, ms, fs, H5P_DEFAULT, buf);
+	H5Sclose(ms);
+	H5Sclose(fs);
+	return e < 0 ? -1 : 0;
+}
+
+static int put_frame(st *s, int d, const void *buf)
+{
+	if (s->ds[d] < 0)
+		return 0;
+	hsize_t row[3];
+	int rank = row_dims(s, d, row);
+	return put_rows(s->ds[d], rank, row, (hsize_t)s->nframes, 1, type_of(tab[d].isint), buf);
+}
+
+static int sample(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (m->nv != s->nv || m->nc != s->nc)
+		return ctx->host->error(ctx, "the mesh changed size (%d vertices, %d cells; %d, %d "
+					"at the start)", m->nv, m->nc, s->nv, s->nc);
+	long nlist = 0;
+	for (int c = 0; c < m->nc; c++)
+		nlist += m->cell_nv[c];
+	if (nlist > s->vcap) {
+		free(s->vbuf);
+		s->vcap = nlist;
+		s->vbuf = malloc((size_t)nlist * sizeof(int));
+		if (!s->vbuf)
+			return VM_ENOMEM;
+	}
+	int *offs = s->ibuf;
+	offs[0] = 0;
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		memcpy(s->vbuf + offs[c], cv, (size_t)m->cell_nv[c] * sizeof(int));
+		offs[c + 1] = offs[c] + m->cell_nv[c];
+	}
+	long step = ctx->step, start = s->nverts;
+	int bad = put_frame(s, D_TIME, &ctx->t) || put_frame(s, D_STEP, &step) ||
+		  put_frame(s, D_POS, m->x) || put_frame(s, D_VEL, m->v) ||
+		  put_frame(s, D_FORCE, m->f) || put_frame(s, D_IMAGE, m->image) ||
+		  put_frame(s, D_OFFS, offs) || put_frame(s, D_START, &start) ||
+		  put_frame(s, D_TYPE, m->cell_type);
+	for (int c = 0; !bad && c < m->nc; c++)
+		vm_cell_centre_unwrapped(m, c, s->buf + 2 * c);
+	hsize_t row1[3] = {1, 0, 0};
+	bad = bad || put_frame(s, D_CENTRE, s->buf) ||
+	      put_rows(s->verts, 1, row1, (hsize_t)s->nverts, (hsize_t)nlist, H5T_NATIVE_INT,
+		       s->vbuf);
+	if (bad)
+		return ctx->host->error(ctx, "cannot write frame %ld to %s (disk full?)", s->nframes,
+					s->c.file);
+	s->nframes++;
+	s->nverts += nlist;
+	return VM_OK;
+}
+
+static int finish(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
+		return ctx->host->error(ctx, "cannot write %s (disk full?)", s->c.file);
+	return VM_OK;
+}
+
+/* cut every growing dataset back to nframes frames and the list to nverts entries */
+static int cut(st *s)
+{
+	for (int d = 0; d < ND; d++) {
+		if (s->ds[d] < 0)
+			continue;
+		hsize_t row[3];
+		row_dims(s, d, row);
+		row[0] = (hsize_t)s->nframes;
+		if (H5Dset_extent(s->ds[d], row) < 0)
+			return -1;
+	}
+	hsize_t n = (hsize_t)s->nverts;
+	return H5Dset_extent(s->verts, &n) < 0 ? -1 : 0;
+}
+
+static int save(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
+		return ctx->host->error(ctx, "cannot write %s", s->c.file);
+	return vm_put(f, &s->nframes, sizeof s->nframes, 1) ||
+	       vm_put(f, &s->nverts, sizeof s->nverts, 1);
+}
+
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	if (vm_get(f, &s->nframes, sizeof s->nframes, 1) ||
+	    vm_get(f, &s->nverts, sizeof s->nverts, 1) || s->nframes < 0 || s->nverts < 0)
+		return VM_EIO;
+	if (s->file >= 0 && cut(s))
+		return ctx->host->error(ctx, "cannot cut %s back to the checkpoint's %ld frames",
+					s->c.file, s->nframes);
+	return VM_OK;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_OBSERVER,
+	.name = "h5",
+	.doc = "the run in one HDF5 file: every frame's positions, velocities, topology, centres",
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(cfg),
+	.init = init,
+	.finalize = finalize,
+	.sample = sample,
+	.finish = finish,
+	.save = save,
+	.load = load,
+};
+
+VM_PLUGIN_EXPORT(desc)
