@@ -4,10 +4,13 @@
  * or v_y, speed, type, area, perimeter, Q = |Q|) with a colour bar, red director bars
  * along each cell's long axis with length director_scale * |Q| (|Q| = sqrt(Qxx^2+Qxy^2),
  * the director at angle 1/2 atan2(Qxy, Qxx)), wall cells shaded grey with a heavy
- * outline, and the time in the corner. The colour range is vmin..vmax, or taken from the
- * first frame (symmetric about 0 for velocities) and then kept, so a movie does not
- * flicker. Cells crossing a periodic edge are drawn on both sides. Make a movie with
- * `vmflow movie DIR`. */
+ * outline, axes in cell lengths (sqrt A0), and a title naming the scene and the time. The
+ * colour range fits the frame shown: symmetric about 0 at the `percentile`th percentile
+ * of |value| for velocities, the (100 - p)th to pth percentiles otherwise (a few extreme
+ * cells do not wash the others out), with the colour bar's labels telling the range; or
+ * vmin..vmax when given, the same for every frame (for a movie whose colours compare).
+ * The last sample of a run is also written as snapshot_final.png. Cells crossing a
+ * periodic edge are drawn on both sides. Make a movie with `vmflow movie DIR`. */
 #include <cairo.h>
 #include <errno.h>
 #include <math.h>
@@ -22,8 +25,8 @@ static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area",
 					    "Q", NULL};
 
 typedef struct cfg {
-	char colour_by[VM_STRING_MAX];
-	double vmin, vmax, director_scale;
+	char colour_by[VM_STRING_MAX], title[VM_STRING_MAX];
+	double vmin, vmax, director_scale, percentile;
 	long width;
 	int directors;
 } cfg;
@@ -32,9 +35,14 @@ static const vm_param params[] = {
 	{"colour_by", VM_PARAM_STRING, offsetof(cfg, colour_by), "vx", 0, 0,
 	 "what colours the cells", colour_fields, 0},
 	{"vmin", VM_PARAM_DOUBLE, offsetof(cfg, vmin), NULL, -1e12, 1e12,
-	 "bottom of the colour scale (default: from the first frame)", NULL, VM_PARAM_OPTIONAL},
+	 "bottom of the colour scale (default: fitted to each frame)", NULL, VM_PARAM_OPTIONAL},
 	{"vmax", VM_PARAM_DOUBLE, offsetof(cfg, vmax), NULL, -1e12, 1e12,
-	 "top of the colour scale (default: from the first frame)", NULL, VM_PARAM_OPTIONAL},
+	 "top of the colour scale (default: fitted to each frame)", NULL, VM_PARAM_OPTIONAL},
+	{"percentile", VM_PARAM_DOUBLE, offsetof(cfg, percentile), "98", 50, 100,
+	 "a fitted range covers this percentile of the frame's cells (100: all of them)", NULL, 0},
+	{"title", VM_PARAM_STRING, offsetof(cfg, title), NULL, 0, 0,
+	 "the scene's name in each frame (default: the output folder's name)", NULL,
+	 VM_PARAM_OPTIONAL},
 	{"width", VM_PARAM_INT, offsetof(cfg, width), "1400", 100, 20000, "image width in pixels",
 	 NULL, 0},
 	{"directors", VM_PARAM_BOOL, offsetof(cfg, directors), "true", 0, 0,
@@ -45,6 +53,7 @@ static const vm_param params[] = {
 
 typedef struct st {
 	cfg c;
+	char title[VM_STRING_MAX];
 	long frame;
 	int have_range;
 	double lo, hi;
@@ -69,6 +78,18 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	}
 	if (!ctx->outdir)
 		return VM_OK;
+	const char *name = s->c.title;
+	if (!name[0]) { /* the output folder's name: what the user called the scene */
+		const char *e = ctx->outdir + strlen(ctx->outdir);
+		while (e > ctx->outdir && e[-1] == '/')
+			e--;
+		const char *b = e;
+		while (b > ctx->outdir && b[-1] != '/')
+			b--;
+		snprintf(s->title, sizeof s->title, "%.*s", (int)(e - b), b);
+	} else {
+		snprintf(s->title, sizeof s->title, "%s", name);
+	}
 	char path[4200];
 	snprintf(path, sizeof path, "%s/frames", ctx->outdir);
 	if (mkdir(path, 0777) && errno != EEXIST)
@@ -140,6 +161,94 @@ static void colour(const st *s, double u, double rgb[3])
 		rgb[j] = ramp[k][j] + w * (ramp[k + 1][j] - ramp[k][j]);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return x < y ? -1 : x > y;
+}
+
+/* The q-quantile (0..1) of n sorted values, interpolated. */
+static double quantile(const double *v, int n, double q)
+{
+	double k = q * (n - 1);
+	int i = (int)floor(k);
+	return i + 1 < n ? v[i] + (k - i) * (v[i + 1] - v[i]) : v[n - 1];
+}
+
+/* The colour range of this frame (vmin / vmax, when given, override either end). */
+static void fit_range(st *s, const double *val, int n)
+{
+	double lo = 0, hi = 1, p = s->c.percentile / 100;
+	double *v = malloc((size_t)(n ? n : 1) * sizeof(double));
+	int k = 0;
+	for (int c = 0; v && c < n; c++)
+		if (isfinite(val[c]))
+			v[k++] = diverging(s->c.colour_by) ? fabs(val[c]) : val[c];
+	if (!strcmp(s->c.colour_by, "type")) {
+		lo = 0;
+		hi = 7;
+	} else if (k > 0) {
+		qsort(v, k, sizeof(double), cmp_double);
+		if (diverging(s->c.colour_by)) {
+			hi = quantile(v, k, p);
+			hi = hi > 0 ? hi : v[k - 1] > 0 ? v[k - 1] : 1e-3;
+			lo = -hi;
+		} else {
+			lo = quantile(v, k, 1 - p);
+			hi = quantile(v, k, p);
+		}
+	}
+	free(v);
+	s->lo = isnan(s->c.vmin) ? lo : s->c.vmin;
+	s->hi = isnan(s->c.vmax) ? hi : s->c.vmax;
+	if (!(s->hi > s->lo)) { /* a uniform field, or one end fixed past the other */
+		double mid = isnan(s->c.vmin) ? s->hi : s->lo, w = fmax(fabs(mid), 1) * 1e-3;
+		s->lo = isnan(s->c.vmin) ? mid - 2 * w : mid;
+		s->hi = isnan(s->c.vmin) ? mid : mid + 2 * w;
+	}
+}
+
+/* A tick spacing of 1, 2 or 5 times a power of ten giving about n ticks over len. */
+static double tick_step(double len, int n)
+{
+	double raw = len / n, p = pow(10, floor(log10(raw))), r = raw / p;
+	return (r < 1.5 ? 1 : r < 3.5 ? 2 : r < 7.5 ? 5 : 10) * p;
+}
+
+/* Ticks and labels along the bottom and left edges, in cell lengths (sqrt A0). */
+static void axes(cairo_t *cr, const vm_mesh *m, double x0, double y0, double H, double sc)
+{
+	char txt[64];
+	cairo_set_source_rgb(cr, 0, 0, 0);
+	cairo_set_line_width(cr, 1);
+	cairo_rectangle(cr, x0, y0, m->box.lx * sc, H);
+	cairo_stroke(cr);
+	cairo_set_font_size(cr, 12);
+	double dx = tick_step(m->box.lx, 8), dy = tick_step(m->box.ly, 4);
+	for (double x = 0; x <= m->box.lx + 1e-9; x += dx) {
+		cairo_move_to(cr, x0 + x * sc, y0 + H);
+		cairo_line_to(cr, x0 + x * sc, y0 + H + 5);
+		cairo_stroke(cr);
+		snprintf(txt, sizeof txt, "%g", x);
+		cairo_text_extents_t e;
+		cairo_text_extents(cr, txt, &e);
+		cairo_move_to(cr, x0 + x * sc - 0.5 * e.width, y0 + H + 18);
+		cairo_show_text(cr, txt);
+	}
+	for (double y = 0; y <= m->box.ly + 1e-9; y += dy) {
+		cairo_move_to(cr, x0 - 5, y0 + H - y * sc);
+		cairo_line_to(cr, x0, y0 + H - y * sc);
+		cairo_stroke(cr);
+		snprintf(txt, sizeof txt, "%g", y);
+		cairo_text_extents_t e;
+		cairo_text_extents(cr, txt, &e);
+		cairo_move_to(cr, x0 - 8 - e.width, y0 + H - y * sc + 4);
+		cairo_show_text(cr, txt);
+	}
+	cairo_move_to(cr, x0 + 0.5 * m->box.lx * sc - 90, y0 + H + 36);
+	cairo_show_text(cr, "x, y in cell lengths (sqrt A0)");
+}
+
 static int sample(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
@@ -158,44 +267,20 @@ static int sample(void *s_, vm_ctx *ctx)
 		free(val);
 		return VM_ENOMEM;
 	}
-	double vlo = INFINITY, vhi = -INFINITY;
 	for (int c = 0; c < m->nc; c++) {
 		vm_cell_geometry(m, m->x, c, 1, &g[c]);
 		val[c] = field(s, m, c, &g[c]);
-		if (val[c] < vlo)
-			vlo = val[c];
-		if (val[c] > vhi)
-			vhi = val[c];
 	}
-	if (!s->have_range) {
-		if (!strcmp(s->c.colour_by, "type")) {
-			s->lo = 0;
-			s->hi = 7;
-		} else if (diverging(s->c.colour_by)) {
-			double a = vhi > -vlo ? vhi : -vlo;
-			s->hi = a > 0 ? a : 1e-3;
-			s->lo = -s->hi;
-		} else {
-			s->lo = isnan(s->c.vmin) ? vlo : s->c.vmin;
-			s->hi = isnan(s->c.vmax) ? vhi : s->c.vmax;
-			if (!(s->hi > s->lo))
-				s->hi = s->lo + 1;
-		}
-		/* the first frame of a flowing run can be calmer than what follows: leave room */
-		if (diverging(s->c.colour_by) && isnan(s->c.vmax)) {
-			s->hi *= 1.5;
-			s->lo *= 1.5;
-		}
-		s->have_range = 1;
-	}
-	double W = (double)s->c.width, sc = (W - 150) / m->box.lx;
-	double top = 46, bottom = 14, H = m->box.ly * sc;
+	if (!s->have_range)
+		fit_range(s, val, m->nc);
+	double W = (double)s->c.width, left = 46, sc = (W - left - 130) / m->box.lx;
+	double top = 46, bottom = 46, H = m->box.ly * sc;
 	int iw = (int)W, ih = (int)(H + top + bottom);
 	cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, iw, ih);
 	cairo_t *cr = cairo_create(surf);
 	cairo_set_source_rgb(cr, 1, 1, 1);
 	cairo_paint(cr);
-	double x0 = 10, y0 = top;
+	double x0 = left, y0 = top;
 	cairo_save(cr);
 	cairo_rectangle(cr, x0, y0, m->box.lx * sc, H);
 	cairo_clip(cr);
@@ -273,9 +358,11 @@ static int sample(void *s_, vm_ctx *ctx)
 	cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
 	cairo_set_font_size(cr, 20);
 	cairo_set_source_rgb(cr, 0, 0, 0);
-	snprintf(txt, sizeof txt, "t = %.6g   %s", ctx->t, ctx->stage_name ? ctx->stage_name : "");
+	snprintf(txt, sizeof txt, "%s   t = %.6g   %s", s->title, ctx->t,
+		 ctx->stage_name ? ctx->stage_name : "");
 	cairo_move_to(cr, x0, 30);
 	cairo_show_text(cr, txt);
+	axes(cr, m, x0, y0, H, sc);
 	double bx = x0 + m->box.lx * sc + 25, bw = 22, by = y0, bh = H;
 	for (int k = 0; k < 100; k++) {
 		double rgb[3];
@@ -301,12 +388,42 @@ static int sample(void *s_, vm_ctx *ctx)
 	char path[4200];
 	snprintf(path, sizeof path, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame);
 	cairo_status_t stt = cairo_surface_write_to_png(surf, path);
+
 	cairo_surface_destroy(surf);
 	free(g);
 	free(val);
 	if (stt != CAIRO_STATUS_SUCCESS)
 		return ctx->host->error(ctx, "cannot write %s: %s", path, cairo_status_to_string(stt));
 	s->frame++;
+	return VM_OK;
+}
+
+/* The run's last picture under a name that does not change: snapshot_final.png, a copy
+ * of the last frame (the end of a run is sampled, or was on the grid already). */
+static int finish(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	if (!ctx->outdir || s->frame == 0)
+		return VM_OK;
+	char src[4200], dst[4200], tmp[4300];
+	snprintf(src, sizeof src, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame - 1);
+	snprintf(dst, sizeof dst, "%s/snapshot_final.png", ctx->outdir);
+	snprintf(tmp, sizeof tmp, "%s.tmp", dst);
+	FILE *in = fopen(src, "rb"), *out = in ? fopen(tmp, "wb") : NULL;
+	int bad = !in || !out;
+	char buf[1 << 14];
+	size_t n;
+	while (!bad && (n = fread(buf, 1, sizeof buf, in)) > 0)
+		bad = fwrite(buf, 1, n, out) != n;
+	bad |= in && ferror(in);
+	if (in)
+		fclose(in);
+	if (out)
+		bad |= fclose(out) != 0;
+	if (bad || rename(tmp, dst)) {
+		remove(tmp);
+		return ctx->host->error(ctx, "cannot write %s", dst);
+	}
 	return VM_OK;
 }
 
@@ -339,6 +456,7 @@ static const vm_plugin desc = {
 	.init = init,
 	.finalize = finalize,
 	.sample = sample,
+	.finish = finish,
 	.save = save,
 	.load = load,
 };

@@ -19,6 +19,6 @@ observers:
   - {plugin: angles, interval: 1, window: measure}
   - {plugin: profiles, interval: 1, window: measure}
   - {plugin: correlations, interval: 5, window: measure, r_max: 5}
-  - {plugin: render, interval: 20, width: 300}
+  - {plugin: render, interval: 20, width: 300, title: resume}  # the same in every folder
   - {plugin: vtk, interval: 20}
   - {plugin: state, every: 5000}
