@@ -32,7 +32,9 @@ build: configure
 
 run: build
 	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart
-	@echo "make run: outputs in out/quickstart/ (open out/quickstart/tissue.pvd in ParaView)"
+	@echo "make run: the final picture:  out/quickstart/snapshot_final.png"
+	@echo "          $$(ls out/quickstart/frames | wc -l) frames:          out/quickstart/frames/frame_*.png (a movie: $(BUILD)/vmflow movie out/quickstart)"
+	@echo "          ParaView:            out/quickstart/tissue.pvd"
 
 test: build
 	@sh tools/deps.sh $(TEST_PKGS)

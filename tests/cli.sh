@@ -29,7 +29,8 @@ $V run "$S/configs/quickstart.yaml" -o /proc/vmflow-cannot/out -q >"$T/ro.out" 2
 [ $? -ne 0 ] && grep -q "cannot create the output directory" "$T/ro.out" && ok || bad "unwritable output: $(cat "$T/ro.out")"
 
 # a short run: ParaView files that parse, with consistent counts
-check "short quickstart run" "$V" run "$S/configs/quickstart.yaml" -o "$T/q" --set stages.0.until=1 -q
+check "short quickstart run" "$V" run "$S/configs/quickstart.yaml" -o "$T/q" --set stages.0.until=1 -q \
+	--set 'observers=[{plugin: vtk, every: 50, format: ascii}, {plugin: log, every: 100}]'
 for f in pipeline.resolved.yaml state_final.json log.csv tissue.pvd vtk/frame_000000.vtp; do
 	[ -s "$T/q/$f" ] && ok || bad "missing output $f"
 done
@@ -60,14 +61,19 @@ PY
 check "resolved pipeline validates" "$V" check "$T/q/pipeline.resolved.yaml"
 
 # eval: with substrate friction xi = 1, velocity = force on free vertices
-check "eval" "$V" eval "$S/configs/quickstart.yaml" --state "$T/q/state_final.json" --out "$T/e.json"
+check "eval" "$V" eval "$S/configs/quickstart.yaml" --state "$T/q/state_final.json" --out "$T/e.json" \
+	--set 'dissipation={plugin: substrate, xi: 1}'
 check "eval output: v = f / xi" python3 - "$T/e.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 f, v = s["force"], s["velocity"]
 assert len(f) == len(s["vertices"]) and max(abs(a) for p in f for a in p) > 0
-for (fx, fy), (vx, vy) in zip(f, v):
-    assert abs(fx - vx) < 1e-15 and abs(fy - vy) < 1e-15
+fixed = s.get("fixed", [0] * len(f))
+for (fx, fy), (vx, vy), fx_ in zip(f, v, fixed):
+    if fx_:  # a wall vertex: v = 0 whatever the force
+        assert vx == 0 and vy == 0
+    else:
+        assert abs(fx - vx) < 1e-15 and abs(fy - vy) < 1e-15
 PY
 
 # every shipped config validates and runs a few steps (no example rots)
