@@ -7,8 +7,11 @@ JOBS ?= 2
 PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check \
 	libcairo2-dev fonts-dejavu-core libhdf5-dev zlib1g-dev \
 	python3-numpy python3-matplotlib python3-yaml python3-pandas python3-h5py snakemake
-# the tests also bring up a one-node SLURM on localhost (tests/slurm.sh)
-TEST_PKGS := slurmctld slurmd slurm-client munge
+# the tests also bring up a one-node SLURM on localhost (tests/slurm.sh), pip-install the
+# Python package into a venv and run its pytest suite, the tutorial notebook and VTK's own
+# reader on our files (tests/python.sh)
+TEST_PKGS := slurmctld slurmd slurm-client munge python3-venv python3-pip python3-setuptools \
+	python3-wheel python3-pytest python3-nbclient python3-ipykernel python3-vtk9
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier
 # on PATH may not
 PYTHON ?= $(shell for p in /usr/bin/python3 python3; do $$p -c 'import numpy, matplotlib, yaml' 2>/dev/null && { echo $$p; break; }; done)

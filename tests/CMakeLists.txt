@@ -40,3 +40,7 @@ set_tests_properties(sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # the same tiny sweep as SLURM jobs on a one-node SLURM brought up on localhost (needs root)
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+# the Python package, pip-installed into a venv in the build tree, its pytest suite and
+# the tutorial notebook (tests/python.sh)
+add_test(NAME python COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
+set_tests_properties(python PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)

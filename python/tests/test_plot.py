@@ -1,0 +1,71 @@
+"""vmflow.plot and the tools that call it: figures written, empty tables refused."""
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import pytest  # noqa: E402
+
+import vmflow  # noqa: E402
+from vmflow import plot  # noqa: E402
+from conftest import SRC  # noqa: E402
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_figures(channel_run, tmp_path):
+    written = plot.run_figures(channel_run, tmp_path)
+    names = sorted(os.path.basename(p) for p in written)
+    assert names == ["correlations.png", "mean_velocity.png", "msd.png", "row_profile.png",
+                     "snapshot_final.png", "vx_map.png"]
+    for p in written:
+        assert open(p, "rb").read(8) == PNG
+
+
+def test_axes_have_labels_and_titles_name_the_scene(channel_run):
+    ax = plot.correlations(channel_run)
+    assert "C(R)" in ax.get_ylabel() and ax.get_xlabel()
+    assert "12 x 6 channel" in ax.get_title() and "internal" in ax.get_title()
+    ax = plot.state(channel_run.final)
+    assert "cell lengths" in ax.get_xlabel()
+    lo, hi = ax.collections[0].get_clim()
+    assert lo == -hi > -1  # symmetric, fitted to this state's velocities
+
+
+def test_colour_range_is_robust():
+    lo, hi = plot.colour_range([0.01] * 99 + [5.0], symmetric=True)
+    assert hi < 1 and lo == -hi  # one wild cell does not wash the others out
+    assert plot.colour_range([2, 2, 2], symmetric=False) == (1.5, 2.5)
+
+
+def test_empty_table_is_refused(channel_run, tmp_path):
+    import shutil
+    d = tmp_path / "run"
+    shutil.copytree(channel_run.folder, d)
+    with open(d / "msd.csv", "w") as f:
+        f.write("tau,msd,pairs,fit\n")
+    with pytest.raises(vmflow.Error, match="msd.csv is empty"):
+        plot.msd(vmflow.Run(str(d)))
+    p = subprocess.run([sys.executable, os.path.join(SRC, "tools", "plot_run.py"), str(d)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.returncode == 1 and "msd.csv is empty" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_make_plots_names_the_files(channel_run, tmp_path):
+    p = subprocess.run(["make", "-s", "-C", SRC, "plots", "RUN=%s" % channel_run.folder,
+                        "PYTHON=%s" % sys.executable],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.returncode == 0, p.stderr
+    listed = [l for l in p.stdout.splitlines() if l.endswith(".png")]
+    assert os.path.join(channel_run.folder, "msd.png") in listed and len(listed) == 6
+    assert all(os.path.exists(l) for l in listed)
+
+
+def test_sweep_plots(channel_run, tmp_path):
+    runs = plot.sweep_runs([channel_run.folder])
+    ax = plot.phase(runs, "forces.1.zeta", "tissue.cells.1")
+    assert ax.get_xlabel() == plot.name("forces.1.zeta") and "zeta" in ax.get_xlabel()
+    with pytest.raises(vmflow.Error, match="no run has"):
+        plot.sweep_values(runs, "forces.1.zeta", "no_such_value")

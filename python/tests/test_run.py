@@ -1,0 +1,64 @@
+"""Run, Sweep and vmflow.run: a run folder read as dicts, DataFrames and States."""
+import os
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vmflow
+from conftest import CHANNEL, SHORT, SRC, cli
+
+
+def test_summary_pipeline_tables(channel_run):
+    r = channel_run
+    assert r.summary["status"] == "finished" and r.summary["time"] == 40
+    assert r.pipeline["forces"][1]["zeta"] == 0.3
+    assert r.value("tissue.cells") == [12, 6]
+    assert {"msd", "profile_grid", "profile_rows", "correlations", "mean_velocity"} <= set(r.tables())
+    msd = r.table("msd")
+    assert isinstance(msd, pd.DataFrame) and list(msd.columns) == ["tau", "msd", "pairs", "fit"]
+    assert len(msd) == 20 and (msd["msd"] > 0).all()
+    assert r.table("msd.csv").equals(msd)
+    with pytest.raises(vmflow.Error, match="no table nope"):
+        r.table("nope")
+
+
+def test_states_in_time_order(channel_run):
+    states = channel_run.states()
+    times = [s.time for s in states]
+    assert times == sorted(times) and times[0] == 0 and times[-1] == 40
+    # h5 frames every 2, JSON states every 10: one State per distinct time
+    assert len(times) == len(set(times)) == 21
+    final = channel_run.final
+    assert np.array_equal(states[-1].vertices, final.vertices)
+
+
+def test_bad_pipeline_raises_with_place(tmp_path):
+    with pytest.raises(vmflow.Error) as e:
+        vmflow.run(os.path.join(SRC, "tests", "data", "bad", "unknown_param.yaml"), tmp_path / "x")
+    assert "unknown_param.yaml:7:45: error: forces[0].kp: unknown parameter 'kp'" in str(e.value)
+    with pytest.raises(vmflow.Error, match="forces.9"):
+        vmflow.run(CHANNEL, tmp_path / "y", set={"forces.9.zeta": 1})
+    assert not os.path.exists(tmp_path / "x")
+
+
+def test_not_a_run_folder(tmp_path):
+    with pytest.raises(vmflow.Error, match="no such run folder"):
+        vmflow.Run(tmp_path / "missing")
+    with pytest.raises(vmflow.Error, match="no summary.json"):
+        vmflow.Run(tmp_path).summary
+
+
+def test_sweep_results(tmp_path):
+    cli("sweep", "expand", os.path.join(SRC, "tests", "data", "tiny_sweep.yaml"), "-o", tmp_path)
+    sw = vmflow.Sweep(tmp_path)
+    runs = sw.runs()
+    assert len(runs) == 4
+    for r in runs[:3]:  # the last stays pending
+        vmflow.run(os.path.join(r.folder, "pipeline.yaml"), r.folder)
+    df = sw.results()
+    assert len(df) == 4 and list(df["status"]) == ["done"] * 3 + ["pending"]
+    assert sorted(set(df["forces.1.zeta"])) == [0.05, 0.1] and set(df["seed"]) == {1, 2}
+    assert np.isfinite(df["msd_beta"][:3]).all() and np.isnan(df["msd_beta"][3])
+    with pytest.raises(vmflow.Error, match="no sweep.tsv"):
+        vmflow.Sweep(tmp_path / "runs")

@@ -1,0 +1,201 @@
+"""A run's output folder, a sweep's folder, and running a pipeline with the command line."""
+import csv
+import glob
+import json
+import os
+import subprocess
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from . import _find
+from .errors import Error
+from .state import State
+
+
+class Run:
+    """The outputs of one `vmflow run` (a folder), read without the vmflow binary.
+
+    .summary   dict of summary.json
+    .pipeline  dict of pipeline.resolved.yaml (every parameter that was used)
+    .tables()  names of the observers' CSV tables ("msd", "profile_rows", ...)
+    .table(n)  one table as a pandas DataFrame
+    .states()  every saved state in time order (the state observer's JSON files, the h5
+               observer's frames, state_final.json)
+    .final     state_final.json as a State
+    .h5        path of the h5 observer's file, or None
+    """
+
+    def __init__(self, folder):
+        if not os.path.isdir(folder):
+            raise Error("%s: no such run folder" % folder)
+        self.folder = folder
+        self._summary = self._pipeline = None
+
+    def _path(self, name):
+        return os.path.join(self.folder, name)
+
+    def __repr__(self):
+        return "Run(%r)" % self.folder
+
+    @property
+    def summary(self):
+        if self._summary is None:
+            p = self._path("summary.json")
+            if not os.path.exists(p):
+                raise Error("%s: no summary.json (the run has not finished, or never started)"
+                            % self.folder)
+            with open(p) as f:
+                self._summary = json.load(f)
+        return self._summary
+
+    @property
+    def pipeline(self):
+        if self._pipeline is None:
+            p = self._path("pipeline.resolved.yaml")
+            if not os.path.exists(p):
+                raise Error("%s: no pipeline.resolved.yaml: not a vmflow run folder"
+                            % self.folder)
+            with open(p) as f:
+                self._pipeline = yaml.safe_load(f)
+        return self._pipeline
+
+    def value(self, path):
+        """A value of the resolved pipeline by dotted path: "forces.1.zeta"."""
+        return lookup(self.pipeline, path)
+
+    def tables(self):
+        return sorted(os.path.splitext(os.path.basename(p))[0]
+                      for p in glob.glob(self._path("*.csv")))
+
+    def table(self, name):
+        """The CSV table `name` ("msd" or "msd.csv") as a DataFrame; empty fields are NaN."""
+        base = name[:-4] if name.endswith(".csv") else name
+        p = self._path(base + ".csv")
+        if not os.path.exists(p):
+            raise Error("%s: no table %s (tables here: %s)"
+                        % (self.folder, base, ", ".join(self.tables()) or "none"))
+        return pd.read_csv(p)
+
+    @property
+    def final(self):
+        return State.load(self._path("state_final.json"))
+
+    @property
+    def h5(self):
+        files = sorted(glob.glob(self._path("*.h5")))
+        return files[0] if files else None
+
+    def states(self):
+        """Every saved state, in time order: JSON states first where two share a time."""
+        found = {}
+        for p in glob.glob(self._path(os.path.join("states", "state_*.json"))):
+            s = State.load(p)
+            found.setdefault(s.time, s)
+        if self.h5:
+            from .h5 import read_frames
+            for s in read_frames(self.h5):
+                found.setdefault(s.time, s)
+        if os.path.exists(self._path("state_final.json")):
+            s = self.final
+            found.setdefault(s.time, s)
+        return [found[t] for t in sorted(found)]
+
+
+def lookup(tree, path):
+    """tree["forces"][1]["zeta"] for "forces.1.zeta"."""
+    for part in str(path).split("."):
+        try:
+            tree = tree[int(part)] if isinstance(tree, list) else tree[part]
+        except (KeyError, IndexError, ValueError, TypeError):
+            raise Error("no %s in the pipeline (stuck at %r)" % (path, part)) from None
+    return tree
+
+
+def _number(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return text
+    return int(v) if v.is_integer() and "." not in str(text) and "e" not in str(text) else v
+
+
+class Sweep:
+    """A folder made by `vmflow sweep expand` (sweep.tsv, runs/NAME/)."""
+
+    def __init__(self, folder):
+        self.folder = folder
+        tsv = os.path.join(folder, "sweep.tsv")
+        if not os.path.exists(tsv):
+            raise Error("%s: no sweep.tsv: not a folder made by `vmflow sweep expand`" % folder)
+        with open(tsv) as f:
+            self._rows = list(csv.DictReader(f, delimiter="\t"))
+
+    def runs(self):
+        return [Run(os.path.join(self.folder, "runs", r["name"])) for r in self._rows]
+
+    def results(self):
+        """One row per run: name, a column per varied key (numbers where they are), status
+        (done / pending), then a column per summary value of the runs that are done."""
+        rows = []
+        for r in self._rows:
+            row = {k: (v if k == "name" else _number(v)) for k, v in r.items()}
+            p = os.path.join(self.folder, "runs", r["name"], "summary.json")
+            if os.path.exists(p):
+                with open(p) as f:
+                    s = json.load(f)
+                row["status"] = "done" if s.get("status") == "finished" else s.get("status")
+                for k, v in s.items():
+                    if k not in row and k != "vmflow_summary":
+                        row[k] = np.nan if v is None else v
+            else:
+                row["status"] = "pending"
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def run(config, out, set=None, state=None, max_steps=None, quiet=True):
+    """Run a pipeline with the vmflow command line into folder `out` and return its Run.
+
+    set: overrides, a dict {"forces.1.zeta": 0.2} or a list of "key=value" strings (values
+    are YAML); state: a JSON state file to start from. A pipeline with errors raises
+    vmflow.Error whose message is vmflow's file:line:col diagnostics."""
+    cmd = [_find.executable(), "run", str(config), "-o", str(out)]
+    for kv in _sets(set):
+        cmd += ["--set", kv]
+    if state is not None:
+        if isinstance(state, State):
+            raise Error("run(state=...) takes a file; save the State first (State.save)")
+        cmd += ["--state", str(state)]
+    if max_steps is not None:
+        cmd += ["--max-steps", str(int(max_steps))]
+    if quiet:
+        cmd.append("-q")
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        msg = "\n".join(l for l in p.stderr.splitlines()
+                        if not l.startswith("vmflow: outputs in")).strip()
+        raise Error(msg or "vmflow run exited with status %d" % p.returncode)
+    return Run(str(out))
+
+
+def _sets(set):
+    """--set texts from a dict or a list of "key=value" strings."""
+    if set is None:
+        return []
+    if isinstance(set, dict):
+        return ["%s=%s" % (k, _yaml_value(v)) for k, v in set.items()]
+    if isinstance(set, str):
+        return [set]
+    return [str(s) for s in set]
+
+
+def _yaml_value(v):
+    if isinstance(v, str):
+        return v
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
+    return json.dumps(v)  # lists and maps: JSON is YAML flow syntax
