@@ -79,11 +79,33 @@ add_subdirectory(bench)
 # ---- install and package config: find_package(vmflow) for out-of-tree plugins ----
 include(CMakePackageConfigHelpers)
 install(EXPORT vmflowTargets NAMESPACE vmflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow)
+# (written to install/: the build tree's own vmflowConfig.cmake is below)
 configure_package_config_file(cmake/vmflowConfig.cmake.in
-  ${CMAKE_BINARY_DIR}/vmflowConfig.cmake
+  ${CMAKE_BINARY_DIR}/install/vmflowConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow
   PATH_VARS VMFLOW_PLUGIN_INSTALL_DIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/vmflowConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
-install(FILES ${CMAKE_BINARY_DIR}/vmflowConfig.cmake ${CMAKE_BINARY_DIR}/vmflowConfigVersion.cmake
+install(FILES ${CMAKE_BINARY_DIR}/install/vmflowConfig.cmake ${CMAKE_BINARY_DIR}/vmflowConfigVersion.cmake
   cmake/vmflowPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmflow)
+
+# ---- the build tree as a package too: find_package(vmflow) with -Dvmflow_DIR=<build>
+# builds a plugin against an uninstalled vmflow (the targets exported from here, the
+# headers of the source tree, the plugins folder of the build tree) ----
+export(EXPORT vmflowTargets NAMESPACE vmflow:: FILE ${CMAKE_BINARY_DIR}/vmflowTargets.cmake)
+configure_file(cmake/vmflowConfigBuildTree.cmake.in ${CMAKE_BINARY_DIR}/vmflowConfig.cmake @ONLY)
+
+# ---- make package: a .deb (CPack). The tree is relocatable: the executable finds
+# libvmflow through RPATH $ORIGIN/../lib, libvmflow its plugins next to itself
+# (lib/vmflow/plugins, found with dladdr), the plugins libvmflow through $ORIGIN/../.. ----
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME vmflow)
+set(CPACK_PACKAGE_VENDOR "vmflow")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_CONTACT "vmflow maintainers <vmflow@invalid>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# Depends: from the libraries the binaries link (dpkg-shlibdeps)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+include(CPack)

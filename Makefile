@@ -20,7 +20,7 @@ ifeq ($(CI),true)
 CMAKE_FLAGS += -DVMFLOW_WERROR=ON
 endif
 
-.PHONY: all deps configure build run test install docs clean bench bench-accuracy plots test-sanitize fuzz valgrind
+.PHONY: all deps configure build run test install package docs clean bench bench-accuracy plots test-sanitize fuzz valgrind
 
 all: build
 
@@ -45,6 +45,10 @@ test: build
 
 install: build
 	cmake --install $(BUILD)
+
+# a .deb (CPack) in $(BUILD)/; relocatable: dpkg-deb -x it anywhere and run usr/bin/vmflow
+package: build
+	@cd $(BUILD) && cpack -G DEB 2>&1 | sed -n 's/^CPack: - package: \(.*\) generated\./make package: \1/p'
 
 # regenerate the plugin reference from the plugins' own schemas
 docs: build

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# make package as a user meets it: CPack builds the .deb, which is unpacked (dpkg-deb -x,
+# not installed) into a scratch root; the vmflow in it must run a pipeline with the
+# plugins of that root (found relative to its libvmflow, nothing on VMFLOW_PLUGIN_PATH),
+# and the Python package must drive that root's libvmflow in process.
+# usage: package.sh BUILD_DIR SOURCE_DIR PYTHON
+set -u
+B=$(cd "$1" && pwd) S=$(cd "$2" && pwd) PY=${3:-}
+command -v dpkg-deb >/dev/null || { echo "SKIP: no dpkg-deb"; exit 77; }
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+(cd "$B" && cpack -G DEB -B "$T/pkg") >"$T/cpack.log" 2>&1 || { cat "$T/cpack.log"; echo "FAIL: cpack"; exit 1; }
+deb=$(ls "$T"/pkg/vmflow_*.deb 2>/dev/null | head -1)
+[ -n "$deb" ] && ok || { bad "no .deb in $T/pkg"; ls "$T/pkg"; }
+dpkg-deb -f "$deb" Depends | grep -q libcholmod && ok || bad "Depends lacks libcholmod: $(dpkg-deb -f "$deb" Depends)"
+dpkg-deb -x "$deb" "$T/root"
+R=$T/root/usr
+unset VMFLOW_PLUGIN_PATH
+[ -x "$R/bin/vmflow" ] && ok || bad "no usr/bin/vmflow in the package"
+# plugins come from the unpacked root, first in the search path
+"$R/bin/vmflow" plugins >"$T/plugins.out" 2>&1
+grep -q "plugins found in: $R/" "$T/plugins.out" && grep -q area_perimeter "$T/plugins.out" && ok ||
+	bad "the unpacked vmflow does not find its own plugins: $(head -2 "$T/plugins.out")"
+"$R/bin/vmflow" run "$S/configs/quickstart.yaml" -o "$T/out" -q --max-steps 200 >"$T/run.log" 2>&1 &&
+	[ -s "$T/out/snapshot_final.png" ] && [ -s "$T/out/vtk/frame_000000.vtp" ] && ok ||
+	{ bad "a pipeline from the unpacked root"; tail -5 "$T/run.log"; }
+[ -f "$R/include/vmflow/session.h" ] && ok || bad "headers missing"
+if [ -n "$PY" ]; then
+	VMFLOW_BIN=$R/bin/vmflow PYTHONPATH=$S/python VMFLOW_BUILD_DIR=/nonexistent "$PY" - "$R" "$S" <<'PYEOF' && ok || bad "Python on the unpacked libvmflow"
+import os, sys
+import vmflow
+root, src = sys.argv[1:3]
+assert vmflow.library().startswith(root), vmflow.library()
+with vmflow.Simulation(os.path.join(src, "configs", "quickstart.yaml")) as sim:
+    sim.step(50)
+    assert sim.steps == 50
+PYEOF
+fi
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
