@@ -11,7 +11,7 @@ PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev ch
 # Python package into a venv and run its pytest suite, the tutorial notebook and VTK's own
 # reader on our files (tests/python.sh)
 TEST_PKGS := slurmctld slurmd slurm-client munge python3-venv python3-pip python3-setuptools \
-	python3-wheel python3-pytest python3-nbclient python3-ipykernel python3-vtk9
+	python3-wheel python3-pytest python3-nbclient python3-ipykernel python3-vtk9 dpkg-dev
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier
 # on PATH may not
 PYTHON ?= $(shell for p in /usr/bin/python3 python3; do $$p -c 'import numpy, matplotlib, yaml' 2>/dev/null && { echo $$p; break; }; done)
@@ -48,6 +48,7 @@ install: build
 
 # a .deb (CPack) in $(BUILD)/; relocatable: dpkg-deb -x it anywhere and run usr/bin/vmflow
 package: build
+	@sh tools/deps.sh dpkg-dev
 	@cd $(BUILD) && cpack -G DEB 2>&1 | sed -n 's/^CPack: - package: \(.*\) generated\./make package: \1/p'
 
 # regenerate the plugin reference from the plugins' own schemas
