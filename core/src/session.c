@@ -201,9 +201,11 @@ int vm_session_eval(vm_session *s)
 	return rc ? rc : vm_run_eval(s->r, &s->d);
 }
 
+enum { ENDED = 1000 }; /* no step left: not a vm error code */
+
 /* One step of vm_run_execute's loop, entering the next stage first when the current one
- * has ended. 1 when there is no step left to take. */
-static int advance(vm_session *s)
+ * has ended. ENDED when there is no step left to take. */
+static int step_once(vm_session *s)
 {
 	vm_run *r = s->r;
 	vm_ctx *c = vm_run_ctx(r);
@@ -214,7 +216,7 @@ static int advance(vm_session *s)
 			break;
 		if (c->stage + 1 >= s->pl->nstages) {
 			s->done = 1;
-			return 1;
+			return ENDED;
 		}
 		int rc = vm_run_enter_stage(r, &s->d, c->stage + 1);
 		if (rc)
@@ -240,16 +242,22 @@ static int advance(vm_session *s)
 	return rc ? rc : vm_run_observe(r, &s->d);
 }
 
+/* One step, or none once the run has ended; a failure is kept: the session stops there. */
+static int advance(vm_session *s)
+{
+	int rc = step_once(s);
+	if (rc == ENDED)
+		return VM_OK;
+	if (rc)
+		s->rc = rc;
+	return rc;
+}
+
 int vm_session_step(vm_session *s, long n)
 {
 	int rc = refuse(s, "step");
-	for (long i = 0; !rc && i < n && !s->done; i++) {
+	for (long i = 0; !rc && i < n && !s->done; i++)
 		rc = advance(s);
-		if (rc > 0)
-			rc = VM_OK;
-		else if (rc)
-			s->rc = rc;
-	}
 	return rc;
 }
 
@@ -265,10 +273,6 @@ int vm_session_run_until(vm_session *s, double t)
 		if (c->t >= t - 1e-9 * c->dt)
 			break;
 		rc = advance(s);
-		if (rc > 0)
-			rc = VM_OK;
-		else if (rc)
-			s->rc = rc;
 	}
 	return rc;
 }
