@@ -141,10 +141,8 @@ static int append_zlib(st *s, arr *a)
 		s->app_cap = need;
 	}
 	a->offset = s->app_len;
-	uint64_t *hdr = (uint64_t *)(s->app + s->app_len);
-	hdr[0] = nb;
-	hdr[1] = BLOCK;
-	hdr[2] = nb ? bytes - (nb - 1) * BLOCK : 0;
+	uint64_t hdr[3] = {nb, BLOCK, nb ? bytes - (nb - 1) * BLOCK : 0};
+	memcpy(s->app + s->app_len, hdr, sizeof hdr); /* blocks have any length: unaligned */
 	unsigned char *out = s->app + s->app_len + (3 + nb) * 8;
 	for (size_t b = 0; b < nb; b++) {
 		size_t len = b + 1 < nb ? BLOCK : bytes - b * BLOCK;
