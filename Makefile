@@ -5,9 +5,13 @@
 BUILD ?= build
 JOBS ?= 2
 PKGS := cmake pkg-config gcc make libsuitesparse-dev libyaml-dev libcjson-dev check \
-	libcairo2-dev fonts-dejavu-core python3-numpy python3-matplotlib python3-yaml snakemake
-# the tests also bring up a one-node SLURM on localhost (tests/slurm.sh)
-TEST_PKGS := slurmctld slurmd slurm-client munge
+	libcairo2-dev fonts-dejavu-core libhdf5-dev zlib1g-dev \
+	python3-numpy python3-matplotlib python3-yaml python3-pandas python3-h5py snakemake
+# the tests also bring up a one-node SLURM on localhost (tests/slurm.sh), pip-install the
+# Python package into a venv and run its pytest suite, the tutorial notebook and VTK's own
+# reader on our files (tests/python.sh)
+TEST_PKGS := slurmctld slurmd slurm-client munge python3-venv python3-pip python3-setuptools \
+	python3-wheel python3-pytest python3-nbclient python3-ipykernel python3-vtk9 dpkg-dev
 # the plot tools need numpy and matplotlib: Debian's python3 has them, a python3 earlier
 # on PATH may not
 PYTHON ?= $(shell for p in /usr/bin/python3 python3; do $$p -c 'import numpy, matplotlib, yaml' 2>/dev/null && { echo $$p; break; }; done)
@@ -16,7 +20,7 @@ ifeq ($(CI),true)
 CMAKE_FLAGS += -DVMFLOW_WERROR=ON
 endif
 
-.PHONY: all deps configure build run test install docs clean bench bench-accuracy plots test-sanitize fuzz valgrind
+.PHONY: all deps configure build run test install package docs clean bench bench-accuracy plots test-sanitize fuzz valgrind
 
 all: build
 
@@ -31,7 +35,9 @@ build: configure
 
 run: build
 	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart
-	@echo "make run: outputs in out/quickstart/ (open out/quickstart/tissue.pvd in ParaView)"
+	@echo "make run: the final picture:  out/quickstart/snapshot_final.png"
+	@echo "          $$(ls out/quickstart/frames | wc -l) frames:          out/quickstart/frames/frame_*.png (a movie: $(BUILD)/vmflow movie out/quickstart)"
+	@echo "          ParaView:            out/quickstart/tissue.pvd"
 
 test: build
 	@sh tools/deps.sh $(TEST_PKGS)
@@ -39,6 +45,11 @@ test: build
 
 install: build
 	cmake --install $(BUILD)
+
+# a .deb (CPack) in $(BUILD)/; relocatable: dpkg-deb -x it anywhere and run usr/bin/vmflow
+package: build
+	@sh tools/deps.sh dpkg-dev
+	@cd $(BUILD) && cpack -G DEB 2>&1 | sed -n 's/^CPack: - package: \(.*\) generated\./make package: \1/p'
 
 # regenerate the plugin reference from the plugins' own schemas
 docs: build
