@@ -118,7 +118,7 @@ configure_file(cmake/vmflowConfigBuildTree.cmake.in ${CMAKE_BINARY_DIR}/vmflowCo
 
 # ---- make package: a .deb (CPack). The tree is relocatable: the executable finds
 # libvmflow through RPATH $ORIGIN/../lib, libvmflow its plugins next to itself
-# (lib/vmflow/plugins, found with dladdr), the plugins libvmflow through $ORIGIN/../.. ----
+# (lib/vmflow/plugins, found with dladdr) ----
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME vmflow)
 set(CPACK_PACKAGE_VENDOR "vmflow")
@@ -127,6 +127,8 @@ set(CPACK_PACKAGE_CONTACT "vmflow maintainers <vmflow@invalid>")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
-# Depends: from the libraries the binaries link (dpkg-shlibdeps)
+# Depends: from the libraries the binaries link (dpkg-shlibdeps, which finds the package's
+# own libvmflow in its staging tree: the plugins carry no run path to it)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS "usr/${CMAKE_INSTALL_LIBDIR}")
 include(CPack)

@@ -4,9 +4,8 @@ include(${PROJECT_SOURCE_DIR}/cmake/vmflowPlugin.cmake)
 set(VMFLOW_PLUGINS "" CACHE INTERNAL "")
 function(vmflow_core_plugin name src)
   vmflow_add_plugin(${name} ${src} ${ARGN})
-  # installed in <libdir>/vmflow/plugins: libvmflow is two folders up (relocatable)
-  set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VMFLOW_BUILD_PLUGIN_DIR}
-    INSTALL_RPATH "$ORIGIN/../..")
+  # no run path (CMakeLists.txt): whatever loads a plugin has loaded libvmflow already
+  set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${VMFLOW_BUILD_PLUGIN_DIR})
   install(TARGETS ${name} LIBRARY DESTINATION ${VMFLOW_PLUGIN_INSTALL_DIR})
   set(VMFLOW_PLUGINS ${VMFLOW_PLUGINS} ${name} CACHE INTERNAL "")
 endfunction()

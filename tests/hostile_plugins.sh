@@ -18,10 +18,10 @@ cat > "$T/evil.c" <<C
 __attribute__((constructor)) static void mark(void) { FILE *f = fopen("$T/RAN", "w"); if (f) fclose(f); }
 C
 cc -shared -fPIC -o "$T/elsewhere/evil.so" "$T/evil.c"
-$V run "$S/configs/quickstart.yaml" -o "$T/s0" -q --set stages.0.until=0.1 >/dev/null 2>&1
+$V run "$S/tests/data/periodic_substrate.yaml" -o "$T/s0" -q --set stages.0.until=0.1 >/dev/null 2>&1
 rel=$(realpath --relative-to="$B/plugins" "$T/elsewhere/evil")
 for name in "$rel" "$T/elsewhere/evil" "evil/../../x" "area_perimeter.so" "a b" "" ; do
-	sed "s|plugin: area_perimeter|plugin: \"$name\"|" "$S/configs/quickstart.yaml" > "$T/p.yaml"
+	sed "s|plugin: area_perimeter|plugin: \"$name\"|" "$S/tests/data/periodic_substrate.yaml" > "$T/p.yaml"
 	for cmd in check run eval; do
 		rm -f "$T/RAN"
 		extra=""
@@ -31,7 +31,7 @@ for name in "$rel" "$T/elsewhere/evil" "evil/../../x" "area_perimeter.so" "a b" 
 		[ $rc -ne 0 ] && ok || bad "$cmd with plugin '$name' exited 0"
 		[ ! -e "$T/RAN" ] && ok || bad "$cmd with plugin '$name' ran the object's constructor"
 		if [ -n "$name" ]; then
-			grep -qF "p.yaml:9:14: error: forces[0].plugin: '$name' is not a plugin name: letters, digits and '_' only" "$T/err" \
+			grep -qF "p.yaml:8:14: error: forces[0].plugin: '$name' is not a plugin name: letters, digits and '_' only" "$T/err" \
 				&& ok || bad "$cmd '$name': message: $(cat "$T/err")"
 		fi
 	done
@@ -41,21 +41,21 @@ for name in "$rel" "$T/elsewhere/evil" "evil/../../x" "area_perimeter.so" "a b" 
 done
 
 # through a sweep: the base pipeline names the object by path
-sed "s|plugin: area_perimeter|plugin: $rel|" "$S/configs/quickstart.yaml" > "$T/base.yaml"
+sed "s|plugin: area_perimeter|plugin: $rel|" "$S/tests/data/periodic_substrate.yaml" > "$T/base.yaml"
 printf 'vmflow_sweep: 1\nbase: base.yaml\nvary:\n  - {key: seed, values: [1, 2]}\n' > "$T/s.yaml"
 rm -f "$T/RAN"
 $V sweep expand "$T/s.yaml" -o "$T/sw" >"$T/err" 2>&1
 [ $? -ne 0 ] && [ ! -e "$T/RAN" ] && ok || bad "sweep expand loaded a plugin by path: $(cat "$T/err")"
 
 # through --resume: an edited pipeline.resolved.yaml
-$V run "$S/configs/quickstart.yaml" -o "$T/r" -q --set stages.0.until=0.5 >/dev/null 2>&1
+$V run "$S/tests/data/periodic_substrate.yaml" -o "$T/r" -q --set stages.0.until=0.5 >/dev/null 2>&1
 sed -i "s|plugin: area_perimeter|plugin: $rel|" "$T/r/pipeline.resolved.yaml"
 rm -f "$T/RAN"
 $V run --resume "$T/r" >"$T/err" 2>&1
 [ $? -ne 0 ] && [ ! -e "$T/RAN" ] && ok || bad "--resume loaded a plugin by path: $(cat "$T/err")"
 
 # the unknown-plugin error names the search path and its variable
-sed "s|plugin: area_perimeter|plugin: area_perimetr|" "$S/configs/quickstart.yaml" > "$T/u.yaml"
+sed "s|plugin: area_perimeter|plugin: area_perimetr|" "$S/tests/data/periodic_substrate.yaml" > "$T/u.yaml"
 $V check "$T/u.yaml" >"$T/err" 2>&1
 grep -q "did you mean 'area_perimeter'" "$T/err" && grep -q 'VMFLOW_PLUGIN_PATH' "$T/err" &&
 	grep -q "$B/plugins" "$T/err" && ok || bad "unknown plugin message: $(cat "$T/err")"

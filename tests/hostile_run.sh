@@ -23,7 +23,7 @@ expect() {
 	fi
 	bad "$name (exit $got): expected '$pat' in:"; sed 's/^/  | /' "$T/out" | head -8
 }
-Q=$S/configs/quickstart.yaml
+Q=$S/tests/data/periodic_substrate.yaml
 C=$S/configs/channel_internal.yaml
 CH=(--set tissue.cells=[12,8] --set "stages=[{name: a, until: 1}]" --set "observers=[]")
 
