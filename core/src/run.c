@@ -836,10 +836,13 @@ static int watchdog(vm_run *r, vm_diag *d, int quiet)
 	if (bad == 2 && !strcmp(w->on_defect, "warn")) {
 		if (quiet) /* a resumed run's first look: the checkpoint counted it already */
 			return VM_OK;
-		if (r->defects++ < 10)
-			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s%s",
-				    r->pl->file, r->ctx.step, r->ctx.t, msg,
-				    r->defects == 10 ? " (further defects are only counted)" : "");
+		/* the first is printed as it happens, the others counted (and the count said
+		 * when the run ends): the same twist found again and again is no news */
+		if (r->defects++ == 0)
+			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s "
+				    "(watchdog.on_defect: warn: the run goes on; later ones are "
+				    "counted in summary.json, watchdog_defects)", r->pl->file,
+				    r->ctx.step, r->ctx.t, msg);
 		host_summary(&r->ctx, "watchdog_defects", (double)r->defects);
 		return VM_OK;
 	}
@@ -981,6 +984,10 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !cut &&
 	    !(rc = watchdog(r, d, 1)))
 		rc = vm_ckpt_write(r, d);
+	if (r->defects > 1)
+		vm_diag_add(d, "%s: note: %ld watchdog checks found a self-intersecting cell (the "
+			    "first is above; watchdog_defects in summary.json)", r->pl->file,
+			    r->defects);
 	/* whatever happened, observers flush and the last good state is written */
 	r->ctx.final = 1;
 	/* a broken mesh or a failed step is not sampled: observers keep what they had */
