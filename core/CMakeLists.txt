@@ -14,7 +14,7 @@ set_target_properties(vmflow PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
-add_executable(vmflow_cli cli/vmflow.c cli/sweep.c)
+add_executable(vmflow_cli cli/vmflow.c cli/sweep.c cli/sweep_plan.c cli/sweep_table.c)
 target_link_libraries(vmflow_cli PRIVATE vmflow PkgConfig::CJSON)
 target_compile_definitions(vmflow_cli PRIVATE VMFLOW_VERSION="${PROJECT_VERSION}")
 set_target_properties(vmflow_cli PROPERTIES OUTPUT_NAME vmflow
