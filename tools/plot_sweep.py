@@ -79,7 +79,7 @@ class Run:
 def load_runs(paths):
     runs = []
     if len(paths) == 1 and os.path.exists(os.path.join(paths[0], "sweep.tsv")):
-        with open(os.path.join(paths[0], "sweep.tsv")) as f:
+        with open(os.path.join(paths[0], "sweep.tsv"), newline="") as f:
             entries = [(os.path.join(paths[0], "runs", r["name"]), r)
                        for r in csv.DictReader(f, delimiter="\t")]
     else:
