@@ -14,3 +14,18 @@ foreach(t pipeline state)
     target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   endif()
 endforeach()
+
+# The sweep expander and the sweep.tsv codec: sources of the CLI, not of the library.
+set(VMFLOW_SWEEP_SRC ${PROJECT_SOURCE_DIR}/core/cli/sweep_plan.c
+  ${PROJECT_SOURCE_DIR}/core/cli/sweep_table.c)
+add_executable(replay_sweep fuzz_sweep.c replay.c ${VMFLOW_SWEEP_SRC})
+target_link_libraries(replay_sweep PRIVATE vmflow)
+target_include_directories(replay_sweep PRIVATE ${PROJECT_SOURCE_DIR}/core/cli)
+add_test(NAME fuzz_replay_sweep COMMAND replay_sweep ${CMAKE_CURRENT_SOURCE_DIR}/corpus/sweep)
+if(VMFLOW_FUZZ)
+  add_executable(fuzz_sweep fuzz_sweep.c ${VMFLOW_SWEEP_SRC})
+  target_compile_options(fuzz_sweep PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_sweep PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_sweep PRIVATE vmflow)
+  target_include_directories(fuzz_sweep PRIVATE ${PROJECT_SOURCE_DIR}/core/cli)
+endif()

@@ -1,0 +1,8 @@
+vmflow_sweep: 1
+base: ../../configs/channel_internal.yaml
+set: {tissue.cells: [12, 6], stages.0.until: 2, stages.1.until: 5,
+      observers: [{plugin: msd, interval: 0.5, window: measure},
+                  {plugin: mean_velocity, interval: 0.5, window: measure}]}
+vary:
+  - {key: forces.1.zeta, values: [0.05, 0.1]}
+seeds: 2
