@@ -129,7 +129,7 @@ class Sweep:
         tsv = os.path.join(folder, "sweep.tsv")
         if not os.path.exists(tsv):
             raise Error("%s: no sweep.tsv: not a folder made by `vmflow sweep expand`" % folder)
-        with open(tsv) as f:
+        with open(tsv, newline="") as f:
             self._rows = list(csv.DictReader(f, delimiter="\t"))
 
     def runs(self):
