@@ -1,10 +1,15 @@
 /* Hostile input and broken meshes: every bad state file in tests/data/bad_state gives its
- * message; the watchdog stops tangled and exploding runs, names the step, time, cell and
- * cause, keeps the last sound state and never writes a NaN. */
+ * message; inputs too big to commit (nested 50,000 deep, 200,000 keys, a 200,000-vertex
+ * cell, tissues past the memory) are generated here and refused at once, with their place;
+ * the watchdog stops tangled and exploding runs, names the step, time, cell and cause,
+ * keeps the last sound state and never writes a NaN. */
 #include <dirent.h>
+#include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "helpers.h"
@@ -133,6 +138,148 @@ START_TEST(blow_up_large_dt)
 }
 END_TEST
 
+/* A growing string for generated inputs. */
+typedef struct sbuf {
+	char *s;
+	size_t n, cap;
+} sbuf;
+
+static void sb_put(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void sb_put(sbuf *b, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	int k = vsnprintf(NULL, 0, fmt, ap);
+	va_end(ap);
+	if (b->n + k + 1 > b->cap) {
+		b->cap = 2 * (b->n + k + 1);
+		b->s = realloc(b->s, b->cap);
+		ck_assert_ptr_nonnull(b->s);
+	}
+	va_start(ap, fmt);
+	vsnprintf(b->s + b->n, k + 1, fmt, ap);
+	va_end(ap);
+	b->n += k;
+}
+
+static void sb_rep(sbuf *b, const char *s, int n)
+{
+	for (int i = 0; i < n; i++)
+		sb_put(b, "%s", s);
+}
+
+/* Load YAML text as a pipeline; it must be refused with want in the messages. */
+static void yaml_refused(const char *text, const char *want)
+{
+	static vm_registry *reg;
+	if (!reg)
+		reg = vm_registry_new();
+	vm_diag d = {0};
+	vm_pipeline *pl = vm_pipeline_load_text("gen.yaml", text, NULL, 0, reg, &d);
+	ck_assert_ptr_null(pl);
+	ck_assert_msg(strstr(th_diag_text(&d), want), "expected '%s', got:\n%s", want,
+		      th_diag_text(&d));
+	vm_diag_free(&d);
+}
+
+START_TEST(yaml_deep_nesting)
+{
+	/* the tree is built recursively: 50,000 levels crashed it (stack overflow) */
+	sbuf b = {0};
+	sb_put(&b, "vmflow: 1\nseed: ");
+	sb_rep(&b, "[", 50000);
+	sb_rep(&b, "]", 50000);
+	yaml_refused(b.s, "gen.yaml:2:70: error: YAML nesting deeper than 64 levels");
+	b.n = 0;
+	sb_put(&b, "vmflow: 1\nseed: ");
+	sb_rep(&b, "{a: ", 50000);
+	sb_rep(&b, "}", 50000);
+	yaml_refused(b.s, "gen.yaml:2:259: error: YAML nesting deeper than 64 levels");
+	b.n = 0; /* block style, by indentation */
+	for (int i = 0; i < 100; i++)
+		sb_put(&b, "%*sk:\n", 2 * i, "");
+	sb_put(&b, "%*s1\n", 200, "");
+	yaml_refused(b.s, "gen.yaml:65:129: error: YAML nesting deeper than 64 levels");
+	free(b.s);
+}
+END_TEST
+
+START_TEST(yaml_many_keys)
+{
+	/* duplicates are found through a hash set: a linear scan per key took minutes here */
+	sbuf b = {0};
+	for (int i = 0; i < 200000; i++)
+		sb_put(&b, "k%d: 1\n", i);
+	size_t n = b.n;
+	sb_put(&b, "k123: 2\n");
+	yaml_refused(b.s, "gen.yaml:200001:1: error: duplicate key 'k123'");
+	/* 200,000 unknown keys: every one reported, the first 100 printed, each found without
+	 * a suggestion search once nothing more is printed */
+	b.s[n] = 0;
+	vm_registry *reg = vm_registry_new();
+	vm_diag d = {0};
+	ck_assert_ptr_null(vm_pipeline_load_text("gen.yaml", b.s, NULL, 0, reg, &d));
+	ck_assert_int_ge(d.n, 200000);
+	ck_assert_ptr_nonnull(strstr(d.msg[0], "gen.yaml:1:1: error: k0: unknown key 'k0'"));
+	ck_assert_ptr_nonnull(strstr(d.msg[199999], "error: k199999: unknown key 'k199999'"));
+	char *out = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&out, &len);
+	vm_diag_print(&d, f);
+	fclose(f);
+	char tail[128];
+	snprintf(tail, sizeof tail, "... and %d more messages (only the first %d are shown)\n",
+		 d.n - VM_DIAG_PRINT, VM_DIAG_PRINT);
+	ck_assert_msg(len > strlen(tail) && !strcmp(out + len - strlen(tail), tail), "%s",
+		      out + (len > 300 ? len - 300 : 0));
+	free(out);
+	vm_diag_free(&d);
+	vm_registry_free(reg);
+	free(b.s);
+}
+END_TEST
+
+START_TEST(input_file_kinds)
+{
+	/* what is wrong with the file itself, for pipelines and states alike */
+	char dir[64], path[128];
+	th_tmpdir(dir, sizeof dir);
+	struct {
+		const char *name, *want;
+	} cases[] = {{"adir", "is a directory"},
+		     {"fifo", "is a FIFO (named pipe), not a regular file"},
+		     {"empty", "the file is empty"},
+		     {"missing", "cannot open: No such file or directory"},
+		     {"unreadable", "cannot open: Permission denied"}};
+	snprintf(path, sizeof path, "%s/adir", dir);
+	ck_assert_int_eq(mkdir(path, 0777), 0);
+	snprintf(path, sizeof path, "%s/fifo", dir);
+	ck_assert_int_eq(mkfifo(path, 0666), 0); /* opening it must not wait for a writer */
+	snprintf(path, sizeof path, "%s/empty", dir);
+	fclose(fopen(path, "w"));
+	snprintf(path, sizeof path, "%s/unreadable", dir);
+	fclose(fopen(path, "w"));
+	ck_assert_int_eq(chmod(path, 0), 0);
+	int n = geteuid() ? 5 : 4; /* root reads anything */
+	for (int i = 0; i < n; i++) {
+		snprintf(path, sizeof path, "%s/%s", dir, cases[i].name);
+		vm_registry *reg = vm_registry_new();
+		vm_diag d = {0};
+		ck_assert_ptr_null(vm_pipeline_load(path, NULL, 0, reg, &d));
+		char want[256];
+		snprintf(want, sizeof want, "%s: error: %s", path, cases[i].want);
+		ck_assert_msg(strstr(th_diag_text(&d), want), "%s: got %s", want,
+			      th_diag_text(&d));
+		vm_diag_free(&d);
+		vm_registry_free(reg);
+	}
+	char cmd[128];
+	snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+	ck_assert_int_eq(system(cmd), 0);
+}
+END_TEST
+
+
 int main(void)
 {
 	const char *s = getenv("VMFLOW_SOURCE_DIR");
@@ -144,6 +291,9 @@ int main(void)
 	tcase_add_test(tc, watchdog_unit);
 	tcase_add_test(tc, watchdog_tangled_mesh);
 	tcase_add_test(tc, blow_up_large_dt);
+	tcase_add_test(tc, yaml_deep_nesting);
+	tcase_add_test(tc, yaml_many_keys);
+	tcase_add_test(tc, input_file_kinds);
 	suite_add_tcase(su, tc);
 	return th_main(su);
 }

@@ -223,7 +223,8 @@ int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p
 		for (int j = 0; j < np && !known; j++)
 			known = !strcmp(p[j].name, k->key);
 		if (!known) {
-			const char *s = vm_suggest(k->key, names, nn);
+			/* a suggestion that would not be printed is not worth its edit distances */
+			const char *s = vm_diag_full(d) ? NULL : vm_suggest(k->key, names, nn);
 			vm_node_where_key(k, where, sizeof where);
 			vm_diag_add(d, "%s: error: %s%s%s: unknown %s '%s'%s%s%s", where, path,
 				    *path ? "." : "", k->key, *path ? "parameter" : "key", k->key,

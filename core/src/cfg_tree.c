@@ -2,6 +2,8 @@
  * file:line:col, so every later error can point at the text that caused it. */
 #include <ctype.h>
 #include <errno.h>
+#include <limits.h>
+#include <stdint.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,7 +18,7 @@ void vm_diag_add(vm_diag *d, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(buf, sizeof buf, fmt, ap);
 	va_end(ap);
-	if (d->echo)
+	if (d->echo && d->n < VM_DIAG_PRINT)
 		fprintf(d->echo, "%s\n", buf);
 	if (d->n == d->cap) {
 		int cap = d->cap ? 2 * d->cap : 8;
@@ -29,10 +31,19 @@ void vm_diag_add(vm_diag *d, const char *fmt, ...)
 	d->msg[d->n++] = strdup(buf);
 }
 
+int vm_diag_full(const vm_diag *d)
+{
+	return d->n >= VM_DIAG_PRINT;
+}
+
 void vm_diag_print(const vm_diag *d, FILE *f)
 {
-	for (int i = 0; i < d->n; i++)
+	int k = d->n < VM_DIAG_PRINT ? d->n : VM_DIAG_PRINT;
+	for (int i = 0; i < k; i++)
 		fprintf(f, "%s\n", d->msg[i]);
+	if (d->n > k)
+		fprintf(f, "... and %d more message%s (only the first %d are shown)\n", d->n - k,
+			d->n - k == 1 ? "" : "s", k);
 }
 
 void vm_diag_free(vm_diag *d)
@@ -49,11 +60,15 @@ const char *vm_node_type_name(int type)
 	return type == VM_N_SCALAR ? "a scalar" : type == VM_N_SEQ ? "a list" : "a mapping";
 }
 
+/* The file name lives in the node's own block: one allocation per value, not two. */
 static vm_node *node_new(int type, const char *file, int line, int col)
 {
-	vm_node *n = calloc(1, sizeof(*n));
+	size_t fl = strlen(file ? file : "") + 1;
+	vm_node *n = calloc(1, sizeof(*n) + fl);
+	if (!n)
+		return NULL;
 	n->type = type;
-	n->file = strdup(file ? file : "");
+	n->file = memcpy((char *)(n + 1), file ? file : "", fl);
 	n->line = line;
 	n->col = col;
 	return n;
@@ -75,7 +90,6 @@ void vm_node_free(vm_node *n)
 	free(n->kid);
 	free(n->key);
 	free(n->text);
-	free(n->file);
 	free(n);
 }
 
@@ -92,10 +106,20 @@ vm_node *vm_node_clone(const vm_node *n)
 	return c;
 }
 
-void vm_seq_append(vm_node *seq, vm_node *val)
+int vm_seq_append(vm_node *seq, vm_node *val)
 {
-	seq->kid = realloc(seq->kid, (seq->nkid + 1) * sizeof(vm_node *));
+	if (seq->nkid == seq->kcap) { /* doubling: a list of 1e6 entries is not 1e12 copies */
+		if (seq->kcap > INT_MAX / 4)
+			return -1;
+		int cap = seq->kcap ? 2 * seq->kcap : 4;
+		vm_node **k = realloc(seq->kid, cap * sizeof(vm_node *));
+		if (!k)
+			return -1;
+		seq->kid = k;
+		seq->kcap = cap;
+	}
 	seq->kid[seq->nkid++] = val;
+	return 0;
 }
 
 vm_node *vm_map_get(const vm_node *map, const char *key)
@@ -141,36 +165,210 @@ void vm_node_where_key(const vm_node *n, char *buf, int len)
 typedef struct yparse {
 	yaml_parser_t p;
 	const char *file;
+	const unsigned char *in; /* the whole input, for positions of reader errors */
+	size_t len;
 	vm_diag *d;
 	int failed;
 } yparse;
 
-static int next_event(yparse *y, yaml_event_t *ev)
+/* The line and column (1-based, columns in characters) of byte off of the input. */
+static void where_offset(const yparse *y, size_t off, int *line, int *col)
 {
-	if (!yaml_parser_parse(&y->p, ev)) {
-		vm_diag_add(y->d, "%s:%zu:%zu: error: YAML syntax: %s%s%s", y->file,
-			    y->p.problem_mark.line + 1, y->p.problem_mark.column + 1,
-			    y->p.problem ? y->p.problem : "malformed YAML",
-			    y->p.context ? " " : "", y->p.context ? y->p.context : "");
-		y->failed = 1;
-		return -1;
+	int l = 1, c = 1;
+	for (size_t i = 0; i < off && i < y->len; i++) {
+		unsigned char b = y->in[i];
+		if (b == '\n' || (b == '\r' && (i + 1 >= y->len || y->in[i + 1] != '\n'))) {
+			l++;
+			c = 1;
+		} else if ((b & 0xc0) != 0x80 && b != '\r') {
+			c++;
+		}
 	}
-	return 0;
+	*line = l;
+	*col = c;
 }
 
-static vm_node *parse_node(yparse *y, yaml_event_t *ev);
+static int next_event(yparse *y, yaml_event_t *ev)
+{
+	if (yaml_parser_parse(&y->p, ev))
+		return 0;
+	y->failed = 1;
+	const yaml_parser_t *p = &y->p;
+	if (p->error == YAML_READER_ERROR) {
+		/* the reader knows only the byte offset, not the mark */
+		int line, col;
+		where_offset(y, p->problem_offset, &line, &col);
+		if (p->problem_value >= 0)
+			vm_diag_add(y->d, "%s:%d:%d: error: YAML input: %s (0x%02x); the file "
+				    "must be UTF-8 text", y->file, line, col,
+				    p->problem ? p->problem : "unreadable", p->problem_value);
+		else
+			vm_diag_add(y->d, "%s:%d:%d: error: YAML input: %s", y->file, line, col,
+				    p->problem ? p->problem : "unreadable");
+		return -1;
+	}
+	if (p->error == YAML_MEMORY_ERROR) {
+		vm_diag_add(y->d, "%s: error: out of memory parsing the YAML", y->file);
+		return -1;
+	}
+	vm_diag_add(y->d, "%s:%zu:%zu: error: YAML syntax: %s%s%s", y->file,
+		    p->problem_mark.line + 1, p->problem_mark.column + 1,
+		    p->problem ? p->problem : "malformed YAML", p->context ? " " : "",
+		    p->context ? p->context : "");
+	return -1;
+}
 
-/* Build the node whose first event is ev (consumed). */
-static vm_node *parse_node(yparse *y, yaml_event_t *ev)
+/* Keys of one map while it is parsed: an open-addressing set of indices into the map's
+ * entries, so that a map of 200,000 keys finds its duplicates in linear time. Small maps
+ * (every real one) are scanned instead. */
+typedef struct keyset {
+	int *slot; /* entry index + 1; 0 = free */
+	size_t cap;
+} keyset;
+
+#define KEYSET_FROM 16
+
+static uint64_t key_hash(const char *s)
+{
+	uint64_t h = 1469598103934665603ull; /* FNV-1a */
+	for (; *s; s++)
+		h = (h ^ (unsigned char)*s) * 1099511628211ull;
+	return h;
+}
+
+/* Insert entry i of map (whose key is set); 1 if the key was there already, -1 out of
+ * memory. */
+static int keyset_add(keyset *ks, const vm_node *map, int i)
+{
+	if (2 * (size_t)map->nkid >= ks->cap) { /* rehash at half load */
+		size_t cap = ks->cap ? 2 * ks->cap : 64;
+		int *slot = calloc(cap, sizeof(int));
+		if (!slot)
+			return -1;
+		free(ks->slot);
+		ks->slot = slot;
+		ks->cap = cap;
+		for (int j = 0; j < i; j++)
+			if (keyset_add(ks, map, j) < 0)
+				return -1;
+	}
+	const char *key = map->kid[i]->key;
+	for (size_t h = key_hash(key) & (ks->cap - 1);; h = (h + 1) & (ks->cap - 1)) {
+		int e = ks->slot[h];
+		if (!e) {
+			ks->slot[h] = i + 1;
+			return 0;
+		}
+		if (!strcmp(map->kid[e - 1]->key, key))
+			return 1;
+	}
+}
+
+/* Is the key of the map's last entry a duplicate? */
+static int last_key_repeated(keyset *ks, const vm_node *map)
+{
+	int i = map->nkid - 1;
+	if (map->nkid < KEYSET_FROM) {
+		for (int j = 0; j < i; j++)
+			if (!strcmp(map->kid[j]->key, map->kid[i]->key))
+				return 1;
+		return 0;
+	}
+	return keyset_add(ks, map, i);
+}
+
+static void oom(yparse *y, int line, int col)
+{
+	vm_diag_add(y->d, "%s:%d:%d: error: out of memory parsing the YAML", y->file, line, col);
+	y->failed = 1;
+}
+
+static vm_node *parse_node(yparse *y, yaml_event_t *ev, int depth);
+
+/* The entries of the list or map n, up to its end event. */
+static int parse_entries(yparse *y, vm_node *n, int depth)
+{
+	keyset ks = {0};
+	int rc = -1;
+	for (;;) {
+		yaml_event_t e;
+		if (next_event(y, &e))
+			goto out;
+		int line = (int)e.start_mark.line + 1, col = (int)e.start_mark.column + 1;
+		if (e.type == YAML_SEQUENCE_END_EVENT || e.type == YAML_MAPPING_END_EVENT) {
+			yaml_event_delete(&e);
+			rc = 0;
+			goto out;
+		}
+		char *key = NULL;
+		if (n->type == VM_N_MAP) {
+			if (e.type != YAML_SCALAR_EVENT) {
+				vm_diag_add(y->d, "%s:%d:%d: error: a mapping key must be a plain "
+					    "scalar", y->file, line, col);
+				y->failed = 1;
+				yaml_event_delete(&e);
+				goto out;
+			}
+			key = strdup((const char *)e.data.scalar.value);
+			yaml_event_delete(&e);
+			if (!key) {
+				oom(y, line, col);
+				goto out;
+			}
+			if (next_event(y, &e)) {
+				free(key);
+				goto out;
+			}
+		}
+		vm_node *v = parse_node(y, &e, depth + 1);
+		if (!v) {
+			free(key);
+			goto out;
+		}
+		v->key = key;
+		v->kline = key ? line : 0;
+		v->kcol = key ? col : 0;
+		if (vm_seq_append(n, v)) {
+			vm_node_free(v);
+			oom(y, line, col);
+			goto out;
+		}
+		if (key) {
+			int dup = last_key_repeated(&ks, n);
+			if (dup < 0) {
+				oom(y, line, col);
+				goto out;
+			}
+			if (dup) { /* say so and read on: later errors are reported too */
+				vm_diag_add(y->d, "%s:%d:%d: error: duplicate key '%s'", y->file,
+					    line, col, key);
+				y->failed = 1;
+			}
+		}
+	}
+out:
+	free(ks.slot);
+	return rc;
+}
+
+/* Build the node whose first event is ev (consumed); depth 1 is the document's root. */
+static vm_node *parse_node(yparse *y, yaml_event_t *ev, int depth)
 {
 	int line = (int)ev->start_mark.line + 1, col = (int)ev->start_mark.column + 1;
 	vm_node *n = NULL;
 	switch (ev->type) {
 	case YAML_SCALAR_EVENT:
 		n = node_new(VM_N_SCALAR, y->file, line, col);
-		n->text = strdup((const char *)ev->data.scalar.value);
-		n->quoted = ev->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
-			    ev->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+		if (n)
+			n->text = strdup((const char *)ev->data.scalar.value);
+		if (!n || !n->text) {
+			vm_node_free(n);
+			oom(y, line, col);
+			n = NULL;
+		} else {
+			n->quoted = ev->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
+				    ev->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+		}
 		yaml_event_delete(ev);
 		return n;
 	case YAML_ALIAS_EVENT:
@@ -180,92 +378,65 @@ static vm_node *parse_node(yparse *y, yaml_event_t *ev)
 		yaml_event_delete(ev);
 		return NULL;
 	case YAML_SEQUENCE_START_EVENT:
-		n = node_new(VM_N_SEQ, y->file, line, col);
+	case YAML_MAPPING_START_EVENT: {
+		int type = ev->type == YAML_MAPPING_START_EVENT ? VM_N_MAP : VM_N_SEQ;
 		yaml_event_delete(ev);
-		for (;;) {
-			yaml_event_t e;
-			if (next_event(y, &e))
-				goto fail;
-			if (e.type == YAML_SEQUENCE_END_EVENT) {
-				yaml_event_delete(&e);
-				return n;
-			}
-			vm_node *k = parse_node(y, &e);
-			if (!k)
-				goto fail;
-			vm_seq_append(n, k);
+		/* the tree is built (and freed, cloned, printed) recursively: bound the depth
+		 * before a hostile file exhausts the stack */
+		if (depth > VM_YAML_MAX_DEPTH) {
+			vm_diag_add(y->d, "%s:%d:%d: error: YAML nesting deeper than %d levels",
+				    y->file, line, col, VM_YAML_MAX_DEPTH);
+			y->failed = 1;
+			return NULL;
 		}
-	case YAML_MAPPING_START_EVENT:
-		n = node_new(VM_N_MAP, y->file, line, col);
-		yaml_event_delete(ev);
-		for (;;) {
-			yaml_event_t e;
-			if (next_event(y, &e))
-				goto fail;
-			if (e.type == YAML_MAPPING_END_EVENT) {
-				yaml_event_delete(&e);
-				return n;
-			}
-			int kl = (int)e.start_mark.line + 1, kc = (int)e.start_mark.column + 1;
-			if (e.type != YAML_SCALAR_EVENT) {
-				vm_diag_add(y->d, "%s:%d:%d: error: a mapping key must be a plain "
-					    "scalar", y->file, kl, kc);
-				y->failed = 1;
-				yaml_event_delete(&e);
-				goto fail;
-			}
-			char *key = strdup((const char *)e.data.scalar.value);
-			yaml_event_delete(&e);
-			if (vm_map_get(n, key)) {
-				vm_diag_add(y->d, "%s:%d:%d: error: duplicate key '%s'", y->file,
-					    kl, kc, key);
-				y->failed = 1;
-			}
-			yaml_event_t ve;
-			if (next_event(y, &ve)) {
-				free(key);
-				goto fail;
-			}
-			vm_node *v = parse_node(y, &ve);
-			if (!v) {
-				free(key);
-				goto fail;
-			}
-			v->key = key;
-			v->kline = kl;
-			v->kcol = kc;
-			vm_seq_append(n, v);
+		n = node_new(type, y->file, line, col);
+		if (!n) {
+			oom(y, line, col);
+			return NULL;
 		}
+		if (parse_entries(y, n, depth)) {
+			vm_node_free(n);
+			return NULL;
+		}
+		return n;
+	}
 	default:
 		yaml_event_delete(ev);
 		vm_diag_add(y->d, "%s:%d:%d: error: unexpected YAML event", y->file, line, col);
 		y->failed = 1;
 		return NULL;
 	}
-fail:
-	vm_node_free(n);
-	return NULL;
 }
 
 vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 {
 	yparse y = {.file = file, .d = d};
-	FILE *fp = NULL;
-	if (!yaml_parser_initialize(&y.p)) {
-		vm_diag_add(d, "%s: error: cannot initialise the YAML parser", file);
-		return NULL;
-	}
+	char *buf = NULL;
 	if (text) {
-		yaml_parser_set_input_string(&y.p, (const unsigned char *)text, strlen(text));
+		y.in = (const unsigned char *)text;
+		y.len = strlen(text);
 	} else {
-		fp = fopen(file, "rb");
-		if (!fp) {
-			vm_diag_add(d, "%s: error: cannot open: %s", file, strerror(errno));
-			yaml_parser_delete(&y.p);
+		char err[512];
+		buf = vm_read_input(file, VM_YAML_MAX_BYTES, &y.len, err, sizeof err);
+		if (!buf) {
+			vm_diag_add(d, "%s: error: %s", file, err);
 			return NULL;
 		}
-		yaml_parser_set_input_file(&y.p, fp);
+		y.in = (const unsigned char *)buf;
 	}
+	if (y.len > VM_YAML_MAX_BYTES) {
+		vm_diag_add(d, "%s: error: the YAML text has %zu bytes; at most %u are read", file,
+			    y.len, VM_YAML_MAX_BYTES);
+		free(buf);
+		return NULL;
+	}
+	if (!yaml_parser_initialize(&y.p)) {
+		vm_diag_add(d, "%s: error: cannot initialise the YAML parser", file);
+		free(buf);
+		return NULL;
+	}
+	/* the whole length: a NUL in the file is an error at its place, not the end */
+	yaml_parser_set_input_string(&y.p, y.in, y.len);
 	vm_node *root = NULL;
 	yaml_event_t ev;
 	/* stream start, document start, node, document end */
@@ -287,19 +458,20 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 			y.failed = 1;
 			break;
 		}
-		root = parse_node(&y, &ev);
+		root = parse_node(&y, &ev, 1);
 		if (!root)
 			break;
 	}
 	yaml_parser_delete(&y.p);
-	if (fp)
-		fclose(fp);
+	free(buf);
 	if (y.failed) {
 		vm_node_free(root);
 		return NULL;
 	}
 	if (!root)
 		root = node_new(VM_N_MAP, file, 1, 1);
+	if (!root)
+		vm_diag_add(d, "%s: error: out of memory parsing the YAML", file);
 	return root;
 }
 

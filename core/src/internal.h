@@ -10,6 +10,9 @@
 #include "vmflow/state.h"
 
 /* ---- diagnostics: collect every error, print them all, then stop ---- */
+/* Every message is kept; vm_diag_print (and echo) show the first VM_DIAG_PRINT, then
+ * "... and N more", so that a file with 200,000 errors prints a screenful. */
+#define VM_DIAG_PRINT 100
 typedef struct vm_diag {
 	char **msg;
 	int n, cap;
@@ -17,8 +20,19 @@ typedef struct vm_diag {
 } vm_diag;
 
 void vm_diag_add(vm_diag *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Nothing more will be printed: callers may skip costly detail (suggestions). */
+int vm_diag_full(const vm_diag *d);
 void vm_diag_print(const vm_diag *d, FILE *f);
 void vm_diag_free(vm_diag *d);
+
+/* ---- input files ---- */
+/* Open a regular file for reading: a directory, FIFO, device or socket is refused with
+ * what it is ("is a directory"), an unopenable file with strerror; err says which.
+ * *size is the file's length in bytes. */
+FILE *vm_open_input(const char *path, long long *size, char *err, int errlen);
+/* Read a whole regular file (NUL-terminated, *len bytes, which may hold NULs of their own);
+ * an empty file or one longer than max bytes is refused. malloc'd; NULL with err. */
+char *vm_read_input(const char *path, size_t max, size_t *len, char *err, int errlen);
 
 /* ---- the config tree: YAML with positions ---- */
 enum { VM_N_SCALAR = 1, VM_N_SEQ, VM_N_MAP };
@@ -30,13 +44,22 @@ typedef struct vm_node {
 	int quoted;   /* scalar was quoted in the source: a string, never a number */
 	struct vm_node **kid;
 	int nkid;
-	char *file;   /* where the value came from ("<default>", "--set", a path) */
+	char *file;   /* where the value came from ("<default>", "--set", a path); held in
+			 the node's own allocation, never freed or replaced on its own */
 	int line, col; /* 1-based; 0 = not from a file */
 	int kline, kcol; /* position of the key, for entries of a map */
+	int kcap;     /* capacity of kid */
 } vm_node;
 
+/* Limits of a YAML input: a pipeline is a few kB nested < 10 deep; these stop a hostile
+ * file from exhausting the stack or the memory. */
+#define VM_YAML_MAX_DEPTH 64
+#define VM_YAML_MAX_BYTES (4u << 20)
+
 /* Parse a YAML file (or a string when text != NULL, named by file) into a tree.
- * Errors go to d with file:line:col. */
+ * Errors go to d with file:line:col. Nesting deeper than VM_YAML_MAX_DEPTH, a file
+ * longer than VM_YAML_MAX_BYTES, a directory or other non-regular file, an empty file and
+ * duplicate keys are errors. */
 vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d);
 void vm_node_free(vm_node *n);
 vm_node *vm_node_clone(const vm_node *n);
@@ -44,7 +67,8 @@ vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int co
 vm_node *vm_map_get(const vm_node *map, const char *key);
 /* Replace or add map[key] = val (takes ownership of val). */
 void vm_map_set(vm_node *map, const char *key, vm_node *val);
-void vm_seq_append(vm_node *seq, vm_node *val);
+/* Append val to a list or map's entries (-1 out of memory: val is not taken). */
+int vm_seq_append(vm_node *seq, vm_node *val);
 /* Set a dotted path ("forces.0.K_P") in root to val (taken: freed on failure); returns 0
  * or -1 with a message. */
 int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen);
