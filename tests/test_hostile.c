@@ -239,6 +239,25 @@ START_TEST(yaml_many_keys)
 }
 END_TEST
 
+START_TEST(yaml_long_lists)
+{
+	/* each stage re-validates every plugin on its own copy of the file: bounded lists
+	 * keep a 4 MB file of stages and observers from taking hours */
+	sbuf b = {0};
+	sb_put(&b, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		   "boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
+		   "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\nstages:\n");
+	for (int i = 0; i <= VM_MAX_STAGES; i++)
+		sb_put(&b, "  - {until: %d}\n", i + 1);
+	sb_put(&b, "observers:\n");
+	for (int i = 0; i <= VM_MAX_PLUGINS; i++)
+		sb_put(&b, "  - {plugin: log}\n");
+	yaml_refused(b.s, "gen.yaml:8:3: error: stages: 1001 stages; at most 1000");
+	yaml_refused(b.s, "gen.yaml:1010:3: error: observers: 65 plugins; at most 64");
+	free(b.s);
+}
+END_TEST
+
 START_TEST(input_file_kinds)
 {
 	/* what is wrong with the file itself, for pipelines and states alike */
@@ -293,6 +312,7 @@ int main(void)
 	tcase_add_test(tc, blow_up_large_dt);
 	tcase_add_test(tc, yaml_deep_nesting);
 	tcase_add_test(tc, yaml_many_keys);
+	tcase_add_test(tc, yaml_long_lists);
 	tcase_add_test(tc, input_file_kinds);
 	suite_add_tcase(su, tc);
 	return th_main(su);

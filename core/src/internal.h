@@ -55,6 +55,10 @@ typedef struct vm_node {
  * file from exhausting the stack or the memory. */
 #define VM_YAML_MAX_DEPTH 64
 #define VM_YAML_MAX_BYTES (4u << 20)
+/* Each stage is validated on its own copy of the file, plugin by plugin: these keep that
+ * (stages x plugins) bounded, far above what a protocol needs. */
+#define VM_MAX_STAGES 1000
+#define VM_MAX_PLUGINS 64 /* per list: forces, observers */
 
 /* Parse a YAML file (or a string when text != NULL, named by file) into a tree.
  * Errors go to d with file:line:col. Nesting deeper than VM_YAML_MAX_DEPTH, a file

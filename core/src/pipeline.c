@@ -333,6 +333,12 @@ static int fill_list(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key
 			    vm_kind_name(want), vm_node_type_name(seq->type));
 		return 1;
 	}
+	if (seq->nkid > VM_MAX_PLUGINS) { /* every stage validates every plugin again */
+		vm_node_where(seq, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s: %d plugins; at most %d", where, key, seq->nkid,
+			    VM_MAX_PLUGINS);
+		return 1;
+	}
 	*n = seq->nkid;
 	*out = calloc(seq->nkid ? seq->nkid : 1, sizeof(vm_slot));
 	int nerr = 0;
@@ -522,6 +528,15 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 		vm_diag_add(d, "%s: error: missing section 'stages' (a list like [{name: run, "
 			    "until: 1000}])", file);
 		nerr++;
+	}
+	if (sn && sn->type == VM_N_SEQ && sn->nkid > VM_MAX_STAGES) {
+		/* each is validated on its own copy of the file: not one of them */
+		vm_node_where(sn, where, sizeof where);
+		vm_diag_add(d, "%s: error: stages: %d stages; at most %d", where, sn->nkid,
+			    VM_MAX_STAGES);
+		stage_free(&base);
+		vm_pipeline_free(pl);
+		return NULL;
 	}
 	if (nerr || d->n > d0) {
 		stage_free(&base);
