@@ -9,10 +9,21 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "helpers.h"
+#include "vmflow/lattice.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define UNDER_ASAN 1
+#endif
+#endif
 
 static char srcdir[4096];
 
@@ -298,6 +309,98 @@ START_TEST(input_file_kinds)
 }
 END_TEST
 
+START_TEST(lattice_sizes)
+{
+	/* counts past the int indices are refused with the count, never overflowed */
+	vm_mesh *m = NULL;
+	char err[512] = "";
+	vm_lattice_spec big = {100000, 100000, 1, 1};
+	ck_assert_int_eq(vm_lattice_hex(&m, &big, err, sizeof err), VM_EINVAL);
+	ck_assert_str_eq(err, "a 100000 x 100000 lattice has 20000000000 vertices; a mesh holds "
+			      "at most 268435455");
+	vm_lattice_spec huge = {2147483647, 2147483646, 1, 0};
+	ck_assert_int_eq(vm_lattice_hex(&m, &huge, err, sizeof err), VM_EINVAL);
+	ck_assert_ptr_nonnull(strstr(err, "lattice has 9223372028264841218 vertices"));
+	ck_assert_ptr_null(m);
+	ck_assert_int_eq(vm_mesh_alloc(&m, -1, 1, 16), VM_EINVAL);
+	ck_assert_int_eq(vm_mesh_alloc(&m, 10, VM_MESH_MAX_VERTICES + 1, 16), VM_EINVAL);
+	ck_assert_ptr_null(m);
+	/* more memory than any machine has: refused with the estimate and the limit */
+	ck_assert_int_eq(vm_mem_check(1e30, "a test", err, sizeof err), VM_ENOMEM);
+	ck_assert_msg(strstr(err, "a test needs about 1e+12 EB of memory; this process may use "),
+		      "%s", err);
+	ck_assert_int_eq(vm_mem_check(1, "a test", err, sizeof err), VM_OK);
+}
+END_TEST
+
+/* "VmSize:" of this process, bytes */
+static double vm_size(void)
+{
+	FILE *f = fopen("/proc/self/status", "r");
+	char line[256];
+	double kb = 0;
+	while (f && fgets(line, sizeof line, f))
+		if (!strncmp(line, "VmSize:", 7))
+			kb = atof(line + 7);
+	if (f)
+		fclose(f);
+	return 1024 * kb;
+}
+
+START_TEST(tissue_past_memory)
+{
+#ifdef UNDER_ASAN
+	/* AddressSanitizer maps terabytes of shadow memory: no address-space limit fits */
+	return;
+#endif
+	/* under a 512 MB address-space limit a 5000 x 5000 tissue is refused up front with
+	 * what it needs and what there is (it failed halfway, naming "stages[0]" from an
+	 * uninitialised buffer); the lattice builder alone says it ran out of memory */
+	pid_t pid = fork();
+	ck_assert_int_ge(pid, 0);
+	if (pid == 0) {
+		struct rlimit rl = {(rlim_t)(vm_size() + 512e6), RLIM_INFINITY};
+		rl.rlim_max = rl.rlim_cur;
+		if (setrlimit(RLIMIT_AS, &rl))
+			_exit(10);
+		vm_registry *reg = vm_registry_new();
+		vm_diag d = {0};
+		vm_pipeline *pl = vm_pipeline_load_text(
+			"big.yaml",
+			"vmflow: 1\ntissue: {lattice: hexagonal, cells: [5000, 5000]}\n"
+			"boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
+			"dissipation: {plugin: internal}\nintegrator: {plugin: euler}\n"
+			"stages: [{until: 1}]\n",
+			NULL, 0, reg, &d);
+		if (!pl)
+			_exit(11);
+		vm_run_opts o = {0};
+		vm_run *r = NULL;
+		if (vm_run_create(&r, pl, &o, &d) == VM_OK)
+			_exit(12);
+		const char *text = th_diag_text(&d);
+		if (!strstr(text, "big.yaml:2:37: error: tissue.cells: a 5000 x 5000 lattice "
+				  "(50000000 vertices) needs about ") ||
+		    !strstr(text, "of memory; this process may use ") ||
+		    !strstr(text, "(the address-space limit, ulimit -v)")) {
+			fprintf(stderr, "%s", text);
+			_exit(13);
+		}
+		vm_mesh *m;
+		char err[512] = "";
+		vm_lattice_spec ls = {5000, 5000, 1, 1};
+		if (vm_lattice_hex(&m, &ls, err, sizeof err) != VM_ENOMEM ||
+		    !strstr(err, "out of memory for a 5000 x 5000 lattice (50000000 vertices, ")) {
+			fprintf(stderr, "%s\n", err);
+			_exit(14);
+		}
+		_exit(0);
+	}
+	int st;
+	ck_assert_int_eq(waitpid(pid, &st, 0), pid);
+	ck_assert_msg(WIFEXITED(st) && WEXITSTATUS(st) == 0, "child: status %d", st);
+}
+END_TEST
 
 int main(void)
 {
@@ -314,6 +417,8 @@ int main(void)
 	tcase_add_test(tc, yaml_many_keys);
 	tcase_add_test(tc, yaml_long_lists);
 	tcase_add_test(tc, input_file_kinds);
+	tcase_add_test(tc, lattice_sizes);
+	tcase_add_test(tc, tissue_past_memory);
 	suite_add_tcase(su, tc);
 	return th_main(su);
 }

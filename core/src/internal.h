@@ -159,6 +159,7 @@ typedef struct vm_tissue_spec {
 	char state[4096]; /* path of the state file (resolved against the YAML's folder) */
 	int nx, ny;
 	double cell_area, perturb;
+	char where[512];  /* file:line:col of tissue.cells (or of the section), for messages */
 } vm_tissue_spec;
 
 typedef struct vm_ckpt_opts {
@@ -243,6 +244,16 @@ void vm_run_free(vm_run *r);
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+
+/* ---- memory ---- */
+/* Bytes this process may still take: the least of MemAvailable, the address-space limit
+ * (RLIMIT_AS) less what is mapped, and the cgroup v2 memory.max less memory.current of
+ * its cgroup and their ancestors; what names the one that binds. INFINITY if unknown. */
+double vm_mem_available(char *what, int len);
+/* "7.52 GB" into buf. */
+const char *vm_mem_format(double bytes, char *buf, int len);
+/* VM_OK, or VM_ENOMEM with "WHAT needs about N of memory; this process may use M (why)". */
+int vm_mem_check(double need, const char *what, char *err, int errlen);
 
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);

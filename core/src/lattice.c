@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "internal.h"
 #include "vmflow/error.h"
 #include "vmflow/lattice.h"
 
@@ -16,6 +17,14 @@ static int vid(const hexgrid *g, int i, int r, int k)
 	i = ((i % g->nx) + g->nx) % g->nx;
 	int base = g->pery ? ((r % g->ny) + g->ny) % g->ny : r + 1;
 	return 2 * (base * g->nx + i) + k;
+}
+
+void vm_lattice_counts(const vm_lattice_spec *s, long long *nv, long long *nc)
+{
+	/* each count below 2^31: the products fit a long long whatever the ints are */
+	long long nx = s->nx > 0 ? s->nx : 0, ny = s->ny > 0 ? s->ny : 0;
+	*nv = 2 * nx * (s->periodic_y ? ny : ny + 1);
+	*nc = nx * ny;
 }
 
 int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errlen)
@@ -34,13 +43,24 @@ int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errle
 		snprintf(err, errlen, "cell area must be > 0, got %g", s->cell_area);
 		return VM_EINVAL;
 	}
+	long long nvl, ncl;
+	vm_lattice_counts(s, &nvl, &ncl);
+	if (nvl > VM_MESH_MAX_VERTICES) {
+		snprintf(err, errlen, "a %d x %d lattice has %lld vertices; a mesh holds at most %d",
+			 s->nx, s->ny, nvl, VM_MESH_MAX_VERTICES);
+		return VM_EINVAL;
+	}
 	hexgrid g = {s->nx, s->ny, s->periodic_y};
-	int nrows_v = s->periodic_y ? s->ny : s->ny + 1;
-	int nv = 2 * s->nx * nrows_v, nc = s->nx * s->ny;
+	int nv = (int)nvl, nc = (int)ncl;
 	vm_mesh *m;
-	int rc = vm_mesh_alloc(&m, nv, nc, 16);
-	if (rc)
+	int rc = vm_mesh_alloc(&m, nv, nc, VM_LATTICE_STRIDE);
+	if (rc) {
+		char b[32];
+		snprintf(err, errlen, "out of memory for a %d x %d lattice (%d vertices, %s)", s->nx,
+			 s->ny, nv, vm_mem_format(vm_mesh_bytes(nv, nc, VM_LATTICE_STRIDE), b,
+						  sizeof b));
 		return rc;
+	}
 	/* A = (3 sqrt 3 / 2) s^2; width w = sqrt 3 s; row spacing 1.5 s */
 	double side = sqrt(2 * s->cell_area / (3 * sqrt(3.0)));
 	double w = sqrt(3.0) * side, h = 1.5 * side;

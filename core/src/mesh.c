@@ -7,8 +7,20 @@
 #include "vmflow/geom.h"
 #include "vmflow/mesh.h"
 
+double vm_mesh_bytes(double nv, double nc, int cstride)
+{
+	/* x f v, fixed, image, vdeg, vnb vedge vcell, edge; cell_nv, cell_v, type, shift, wall */
+	double per_v = 6 * sizeof(double) + 1 + 2 * sizeof(int) + sizeof(int) +
+		       4 * VM_MAXDEG * sizeof(int);
+	double per_c = sizeof(int) * (1.0 + cstride + 1 + 2) + 1;
+	return sizeof(vm_mesh) + nv * per_v + nc * per_c;
+}
+
 int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 {
+	if (nv < 0 || nc < 0 || nv > VM_MESH_MAX_VERTICES || nc > VM_MESH_MAX_VERTICES ||
+	    cstride < 1)
+		return VM_EINVAL;
 	vm_mesh *m = calloc(1, sizeof(*m));
 	if (!m)
 		return VM_ENOMEM;
@@ -188,8 +200,10 @@ int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen)
 {
 	int nv = m->nv;
 	unsigned char *dir = calloc(VM_MAXDEG * (size_t)nv, 1);
-	if (!dir)
+	if (!dir) {
+		snprintf(err, errlen, "out of memory for the adjacency of %d vertices", nv);
 		return VM_ENOMEM;
+	}
 	for (int i = 0; i < VM_MAXDEG * nv; i++)
 		m->vnb[i] = m->vedge[i] = m->vcell[i] = -1;
 	memset(m->vdeg, 0, nv * sizeof(int));

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "vmflow/lattice.h"
 
 typedef struct top_cfg {
 	long vmflow, seed;
@@ -514,7 +515,18 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 			} else {
 				pl->tissue.nx = (int)tc.cells.v[0];
 				pl->tissue.ny = (int)tc.cells.v[1];
+				vm_node_where(vm_map_get(tn, "cells"), where, sizeof where);
+				/* the larger count (open y adds a row of vertices); the memory it
+				 * needs is judged when the run is created, knowing the boundary */
+				vm_lattice_spec ls = {pl->tissue.nx, pl->tissue.ny, 1, 0};
+				long long nv, nc;
+				vm_lattice_counts(&ls, &nv, &nc);
+				if (nv > VM_MESH_MAX_VERTICES)
+					vm_diag_add(d, "%s: error: tissue.cells: a %d x %d lattice has "
+						    "%lld vertices; a mesh holds at most %d", where,
+						    ls.nx, ls.ny, nv, VM_MESH_MAX_VERTICES);
 			}
+			snprintf(pl->tissue.where, sizeof pl->tissue.where, "%s", where);
 			pl->tissue.perturb = tc.perturb;
 			pl->tissue.cell_area = tc.cell_area;
 		}

@@ -559,6 +559,27 @@ static void keep_freed_memory(void)
 #endif
 }
 
+/* The bytes a run on nv vertices and nc cells holds at least, to refuse a tissue that
+ * cannot fit before building it: the mesh (twice with the watchdog, which keeps the last
+ * sound one), the shared cell geometry (area, perimeter, shape sums; a junction vector and
+ * inverse length per cell corner, ~3 per vertex) and force coefficients, and, when a stage's
+ * dissipation plugin keeps a matrix, its factor: 32 log2(nv) bytes per vertex, measured
+ * for friction_matrix's LDL' on hexagonal tissues of 100^2 to 400^2 cells (peak RSS,
+ * internal less substrate). Plugins' own arrays (integrator stages, observers) come on top:
+ * this is a floor, not a forecast. */
+static double run_bytes(const vm_pipeline *pl, double nv, double nc, int stride)
+{
+	double b = vm_mesh_bytes(nv, nc, stride) * (pl->watchdog.enabled ? 2 : 1);
+	b += nc * (sizeof(int) + 5 * sizeof(double) + 5 * sizeof(double));
+	b += 3 * nv * 3 * sizeof(double);
+	for (int k = 0; k < pl->nstages; k++)
+		if (pl->stages[k].dissipation.p && pl->stages[k].dissipation.p->topology) {
+			b += 32 * nv * log2(nv > 2 ? nv : 2);
+			break;
+		}
+	return b;
+}
+
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d)
 {
 	keep_freed_memory();
@@ -598,17 +619,40 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			goto fail;
 	} else if (state) {
 		double t0 = 0;
+		err[0] = 0;
 		rc = vm_state_read(state, &r->m, &t0, err, sizeof err);
+		if (rc) {
+			vm_diag_add(d, "%s: error: %s", state, err[0] ? err : vm_strerror(rc));
+			goto fail;
+		}
+		r->ctx.t = t0;
+		/* the mesh is in memory (the reader judged it); the rest is still to come */
+		char what[128];
+		snprintf(what, sizeof what, "a run on its %d vertices", r->m->nv);
+		rc = vm_mem_check(run_bytes(pl, r->m->nv, r->m->nc, r->m->cstride) -
+					  vm_mesh_bytes(r->m->nv, r->m->nc, r->m->cstride),
+				  what, err, sizeof err);
 		if (rc) {
 			vm_diag_add(d, "%s: error: %s", state, err);
 			goto fail;
 		}
-		r->ctx.t = t0;
 	} else {
 		vm_lattice_spec ls = {to.nx, to.ny, pl->tissue.cell_area, to.periodic_y};
-		rc = vm_lattice_hex(&r->m, &ls, err, sizeof err);
+		const char *where = pl->tissue.where[0] ? pl->tissue.where : pl->file;
+		long long nv, nc;
+		vm_lattice_counts(&ls, &nv, &nc);
+		char what[128];
+		snprintf(what, sizeof what, "a %d x %d lattice (%lld vertices)", ls.nx, ls.ny, nv);
+		err[0] = 0;
+		rc = VM_OK; /* past the mesh's indices, vm_lattice_hex says so */
+		if (nv <= VM_MESH_MAX_VERTICES)
+			rc = vm_mem_check(run_bytes(pl, nv, nc, VM_LATTICE_STRIDE), what, err,
+					  sizeof err);
+		if (!rc)
+			rc = vm_lattice_hex(&r->m, &ls, err, sizeof err);
 		if (rc) {
-			vm_diag_add(d, "%s: error: tissue: %s", pl->file, err);
+			vm_diag_add(d, "%s: error: tissue.cells: %s", where,
+				    err[0] ? err : vm_strerror(rc));
 			goto fail;
 		}
 	}

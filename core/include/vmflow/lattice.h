@@ -17,6 +17,10 @@ typedef struct vm_lattice_spec {
  * the two heights; the channel boundary puts them on y = 0 and y = 1.5 s ny, which keeps
  * every edge cell's area. Cell ids run row by row from the bottom (cell = row*nx + col). */
 int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errlen);
+/* The vertices and cells vm_lattice_hex would build (without overflow for any ints), and
+ * the cell stride it gives the mesh. */
+void vm_lattice_counts(const vm_lattice_spec *s, long long *nv, long long *nc);
+#define VM_LATTICE_STRIDE 16
 
 /* Move every non-fixed vertex by a displacement of magnitude uniform in [0, amp] in a
  * uniformly random direction (SPEC section 5), then wrap into the box. */

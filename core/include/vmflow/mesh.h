@@ -9,11 +9,16 @@
 #ifndef VMFLOW_MESH_H
 #define VMFLOW_MESH_H
 
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 
 #define VM_MAXDEG 3
 #define VM_MAX_TYPES 8
+/* The largest mesh: vertex, junction and cell ids are ints, and the arrays are indexed
+ * with small multiples of them (2 nv, VM_MAXDEG nv, 2 ne = 3 nv); an eighth of INT_MAX
+ * leaves every such product in range. */
+#define VM_MESH_MAX_VERTICES (INT_MAX / 8)
 
 typedef struct vm_box {
 	double lx, ly;         /* box lengths; used in a direction only if it is periodic */
@@ -97,8 +102,12 @@ static inline int *vm_cell_verts(const vm_mesh *m, int c)
 	return m->cell_v + (long)c * m->cstride;
 }
 
-/* Allocate a mesh with nv vertices and nc cells of capacity cstride (cells empty). */
+/* Allocate a mesh with nv vertices and nc cells of capacity cstride (cells empty).
+ * VM_EINVAL for counts outside 0 .. VM_MESH_MAX_VERTICES or cstride < 1, VM_ENOMEM. */
 int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride);
+/* The bytes vm_mesh_alloc takes for such a mesh (to refuse a tissue too large for the
+ * memory before allocating it). */
+double vm_mesh_bytes(double nv, double nc, int cstride);
 void vm_mesh_free(vm_mesh *m);
 int vm_mesh_copy(vm_mesh **out, const vm_mesh *src);
 /* Copy src into m, reusing m's arrays; VM_EINVAL (nothing copied) unless both have the
