@@ -272,7 +272,7 @@ END_TEST
 START_TEST(input_file_kinds)
 {
 	/* what is wrong with the file itself, for pipelines and states alike */
-	char dir[64], path[128];
+	char dir[64], path[128], err[512];
 	th_tmpdir(dir, sizeof dir);
 	struct {
 		const char *name, *want;
@@ -302,10 +302,61 @@ START_TEST(input_file_kinds)
 			      th_diag_text(&d));
 		vm_diag_free(&d);
 		vm_registry_free(reg);
+		vm_mesh *m = NULL;
+		double t;
+		err[0] = 0;
+		ck_assert_int_ne(vm_state_read(path, &m, &t, err, sizeof err), VM_OK);
+		ck_assert_ptr_null(m);
+		ck_assert_msg(!strcmp(err, cases[i].want), "%s: got %s", cases[i].want, err);
 	}
 	char cmd[128];
 	snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
 	ck_assert_int_eq(system(cmd), 0);
+}
+END_TEST
+
+static void state_refused(const sbuf *b, const char *want)
+{
+	vm_mesh *m = NULL;
+	double t;
+	char err[512] = "";
+	ck_assert_int_ne(vm_state_parse(b->s, (long)b->n, &m, &t, err, sizeof err), VM_OK);
+	ck_assert_ptr_null(m);
+	ck_assert_msg(strstr(err, want), "expected '%s', got '%s'", want, err);
+}
+
+START_TEST(state_hostile)
+{
+	/* one cell of 200,000 vertices: refused from its size at once (it took 30 s to
+	 * find a repeated vertex, and would have given every cell its stride) */
+	sbuf b = {0};
+	sb_put(&b, "{\"vmflow_state\": 1, \"time\": 0,\n\"box\": {\"lx\": 100, \"ly\": 100, "
+		   "\"periodic_x\": false, \"periodic_y\": false},\n\"vertices\": [");
+	for (int i = 0; i < 200000; i++)
+		sb_put(&b, "%s[%g, %g]", i ? ", " : "", 50 + 40 * cos(i * 3.14159265e-5),
+		       50 + 40 * sin(i * 3.14159265e-5));
+	sb_put(&b, "],\n\"cells\": [[0, 1, 2], [");
+	size_t col = strlen("\"cells\": [[0, 1, 2], ") + 1; /* where the big cell starts */
+	for (int i = 0; i < 200000; i++)
+		sb_put(&b, "%s%d", i ? ", " : "", i);
+	sb_put(&b, "]]}\n");
+	char want[128];
+	snprintf(want, sizeof want, "4:%zu: cells[1]: a cell of 200000 vertices; a cell has "
+		 "at most %d", col, VM_STATE_CELL_MAX);
+	state_refused(&b, want);
+	/* nested 1e5 deep: the reader keeps its own stack, of VM_JSON_MAX_DEPTH */
+	b.n = 0;
+	sb_put(&b, "{\"vmflow_state\": 1,\n \"x\": ");
+	sb_rep(&b, "[", 100000);
+	sb_rep(&b, "]", 100000);
+	sb_put(&b, "}");
+	state_refused(&b, "2:22: JSON nesting deeper than 16 levels");
+	/* the same deep nesting under a key the reader knows */
+	b.n = 0;
+	sb_put(&b, "{\"cells\": ");
+	sb_rep(&b, "[", 100000);
+	state_refused(&b, "1:26: JSON nesting deeper than 16 levels");
+	free(b.s);
 }
 END_TEST
 
@@ -417,6 +468,7 @@ int main(void)
 	tcase_add_test(tc, yaml_many_keys);
 	tcase_add_test(tc, yaml_long_lists);
 	tcase_add_test(tc, input_file_kinds);
+	tcase_add_test(tc, state_hostile);
 	tcase_add_test(tc, lattice_sizes);
 	tcase_add_test(tc, tissue_past_memory);
 	suite_add_tcase(su, tc);

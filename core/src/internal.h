@@ -245,6 +245,11 @@ void vm_run_free(vm_run *r);
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
 
+/* ---- state files ---- */
+/* Add a state reader's message about path to d: "path:LINE:COL: error: ..." when the
+ * message starts with its place, "path: error: ..." otherwise. */
+void vm_state_diag(vm_diag *d, const char *path, const char *err);
+
 /* ---- memory ---- */
 /* Bytes this process may still take: the least of MemAvailable, the address-space limit
  * (RLIMIT_AS) less what is mapped, and the cgroup v2 memory.max less memory.current of

@@ -622,7 +622,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		err[0] = 0;
 		rc = vm_state_read(state, &r->m, &t0, err, sizeof err);
 		if (rc) {
-			vm_diag_add(d, "%s: error: %s", state, err[0] ? err : vm_strerror(rc));
+			vm_state_diag(d, state, err[0] ? err : vm_strerror(rc));
 			goto fail;
 		}
 		r->ctx.t = t0;

@@ -1,10 +1,11 @@
 /* State files: JSON documented in docs/state-format.md. Written with printf (%.17g
- * round-trips every double), read with cJSON. */
-#include <cjson/cJSON.h>
+ * round-trips every double), read with json_in.c straight into the mesh. */
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "internal.h"
+#include "json_in.h"
 
 int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 {
@@ -71,225 +72,284 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 	return VM_OK;
 }
 
-static char *slurp(const char *path, long *len)
+/* The keys of a state read, in the order they are checked. */
+enum { K_VER, K_TIME, K_BOX, K_VERTS, K_CELLS, K_FIXED, K_TYPE, K_IMAGE, K_SHIFT, K_FORCE,
+       K_VEL, NKEYS };
+static const char *const state_keys[NKEYS] = {
+	"vmflow_state", "time",	      "box",   "vertices", "cells",   "fixed",
+	"cell_type",	"image", "cell_shift", "force",	  "velocity"};
+
+/* An integer field's number as the reader has always taken it (cJSON's valueint):
+ * truncated, saturated at the int range. */
+static int as_int(double x)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return NULL;
-	fseek(f, 0, SEEK_END);
-	*len = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	char *buf = malloc(*len + 1);
-	if (buf && fread(buf, 1, *len, f) != (size_t)*len) {
-		free(buf);
-		buf = NULL;
-	}
-	if (buf)
-		buf[*len] = 0;
-	fclose(f);
-	return buf;
+	return x >= INT_MAX ? INT_MAX : x <= INT_MIN ? INT_MIN : (int)x;
 }
 
-static int get_num(const cJSON *o, double *x)
+static const vm_jmark *at(const vm_jtop *t)
 {
-	if (!cJSON_IsNumber(o) || !isfinite(o->valuedouble))
+	return t->present ? &t->at : NULL;
+}
+
+/* The number that is top[k]'s value. */
+static int num_at(vm_jin *j, const vm_jtop *t, double *x)
+{
+	return !t->present || t->type != '0' || vm_jin_seek(j, &t->at) || vm_jin_num(j, x) ? -1
+											   : 0;
+}
+
+/* [a, b] with two numbers. */
+static int read_pair(vm_jin *j, double ab[2])
+{
+	if (vm_jin_array(j))
 		return -1;
-	*x = o->valuedouble;
-	return 0;
+	for (int k = 0; k < 2; k++)
+		if (!vm_jin_more(j) || vm_jin_num(j, &ab[k]))
+			return -1;
+	return vm_jin_more(j) ? -1 : 0;
 }
 
-#define FAIL(...)                                                              \
+/* Position j at the array that is t's value, of n elements. */
+static int array_at(vm_jin *j, const vm_jtop *t, long long n)
+{
+	return t->type != '[' || t->n != n || vm_jin_seek(j, &t->at) || vm_jin_array(j) ? -1 : 0;
+}
+
+#define FAIL(m, ...)                                                           \
 	do {                                                                   \
-		snprintf(err, errlen, __VA_ARGS__);                            \
+		vm_jin_fail(j, m, __VA_ARGS__);                                \
 		goto fail;                                                     \
 	} while (0)
 
+/* The element loop of an array of n (pass 1's count): i counts, em is where element i
+ * starts. The input may have changed between the passes: never past n. */
+#define EACH(i, n, em)                                                         \
+	for (i = 0; vm_jin_more(j) && (vm_jin_here(j, &em), 1); i++)           \
+		if (i >= (n))                                                  \
+			FAIL(&em, "the file changed while it was read");       \
+		else
+
+static int load(vm_jin *j, vm_mesh **out, double *t)
+{
+	vm_mesh *m = NULL;
+	vm_jtop top[NKEYS];
+	char root;
+	int rc = VM_ESTATE;
+	vm_jmark start, em, ev;
+	vm_jin_here(j, &start);
+	if (vm_jin_scan(j, state_keys, NKEYS, top, &root))
+		return VM_ESTATE;
+	if (root != '{')
+		FAIL(&start, "a state is a JSON object {\"vmflow_state\": 1, ...}");
+	double x, xy[2];
+	if (num_at(j, &top[K_VER], &x) || as_int(x) != 1)
+		FAIL(at(&top[K_VER]), "'vmflow_state' must be 1");
+	if (num_at(j, &top[K_TIME], t) || !isfinite(*t))
+		FAIL(at(&top[K_TIME]), "'time' must be a finite number");
+	if (top[K_BOX].type != '{')
+		FAIL(at(&top[K_BOX]), "'box' must be an object {lx, ly, periodic_x, periodic_y}");
+	const vm_jtop *tv = &top[K_VERTS], *tc = &top[K_CELLS];
+	if (tv->type != '[' || tc->type != '[')
+		FAIL(tv->type != '[' ? at(tv) : at(tc), "'vertices' and 'cells' must be arrays");
+	long long nv = tv->n, nc = tc->n;
+	if (nv < 3 || nc < 1)
+		FAIL(NULL, "%lld vertices and %lld cells: too few", nv, nc);
+	if (nv > VM_MESH_MAX_VERTICES || nc > VM_MESH_MAX_VERTICES)
+		FAIL(nv > nc ? at(tv) : at(tc), "%lld %s: a mesh holds at most %d",
+		     nv > nc ? nv : nc, nv > nc ? "vertices" : "cells", VM_MESH_MAX_VERTICES);
+	/* one stride for all cells: a huge cell would cost its size times every cell */
+	if (tc->maxsub > VM_STATE_CELL_MAX)
+		FAIL(&tc->maxsub_at, "cells[%lld]: a cell of %lld vertices; a cell has at most %d",
+		     tc->maxsub_i, tc->maxsub, VM_STATE_CELL_MAX);
+	int stride = 16;
+	while (stride < tc->maxsub + 2)
+		stride *= 2;
+	char what[128];
+	snprintf(what, sizeof what, "a state of %lld vertices and %lld cells", nv, nc);
+	if (vm_mem_check(vm_mesh_bytes(nv, nc, stride) + VM_MAXDEG * nv, what, j->err,
+			 j->errlen)) {
+		rc = VM_ENOMEM;
+		goto fail;
+	}
+	if (vm_mesh_alloc(&m, (int)nv, (int)nc, stride)) {
+		rc = VM_ENOMEM;
+		FAIL(NULL, "out of memory for %s", what);
+	}
+
+	/* box: {lx, ly, periodic_x, periodic_y} in any order, other keys ignored */
+	int seen = 0, px = 0, py = 0;
+	char key[32];
+	vm_jin_seek(j, &top[K_BOX].at);
+	vm_jin_object(j);
+	for (int r; (vm_jin_here(j, &ev), r = vm_jin_key(j, key, sizeof key));) {
+		static const char *const bk[4] = {"lx", "ly", "periodic_x", "periodic_y"};
+		int k = 0;
+		while (k < 4 && (r < 0 || strcmp(key, bk[k])))
+			k++;
+		if (r < 0 || (k < 4 && (seen & 1 << k)))
+			FAIL(&ev, "'box' needs numbers lx, ly and booleans periodic_x, periodic_y, "
+			     "once each");
+		seen |= k < 4 ? 1 << k : 0;
+		double *len = k == 0 ? &m->box.lx : k == 1 ? &m->box.ly : NULL;
+		vm_jin_here(j, &ev);
+		if (len ? vm_jin_num(j, len) || !isfinite(*len)
+			: k < 4 ? vm_jin_bool(j, k == 2 ? &px : &py) : vm_jin_skip(j))
+			FAIL(&ev, "'box' needs numbers lx, ly and booleans periodic_x, periodic_y");
+	}
+	if (seen != 15)
+		FAIL(at(&top[K_BOX]), "'box' needs numbers lx, ly and booleans periodic_x, "
+		     "periodic_y");
+	if (!(m->box.lx > 0) || !(m->box.ly > 0))
+		FAIL(at(&top[K_BOX]), "box lengths must be > 0 (lx = %g, ly = %g)", m->box.lx,
+		     m->box.ly);
+	m->box.periodic_x = px;
+	m->box.periodic_y = py;
+
+	int i, c;
+	double tol = 1e-9 * (m->box.lx + m->box.ly);
+	array_at(j, tv, nv);
+	EACH(i, nv, em) {
+		if (read_pair(j, xy) || !isfinite(xy[0]) || !isfinite(xy[1]))
+			FAIL(&em, "vertices[%d]: expected [x, y] with finite numbers", i);
+		if ((m->box.periodic_x && (xy[0] < -tol || xy[0] > m->box.lx + tol)) ||
+		    (m->box.periodic_y && (xy[1] < -tol || xy[1] > m->box.ly + tol)))
+			FAIL(&em, "vertices[%d] = [%g, %g] lies outside the periodic box %g x %g",
+			     i, xy[0], xy[1], m->box.lx, m->box.ly);
+		m->x[2 * i] = xy[0];
+		m->x[2 * i + 1] = xy[1];
+	}
+	if (i != nv)
+		FAIL(at(tv), "the file changed while it was read");
+
+	array_at(j, tc, nc);
+	EACH(c, nc, em) {
+		int *cv = vm_cell_verts(m, c), k;
+		if (vm_jin_array(j))
+			FAIL(&em, "cells[%d]: a cell needs at least 3 vertices", c);
+		EACH(k, stride, ev) {
+			if (vm_jin_num(j, &x) || x != (double)as_int(x) || x < 0 || x >= nv)
+				FAIL(&ev, "cells[%d][%d]: vertex index out of range 0..%lld", c, k,
+				     nv - 1);
+			for (int l = 0; l < k; l++) /* a cell has at most VM_STATE_CELL_MAX */
+				if (cv[l] == (int)x)
+					FAIL(&ev, "cells[%d]: vertex %d is repeated", c, (int)x);
+			cv[k] = (int)x;
+		}
+		if (k < 3)
+			FAIL(&em, "cells[%d]: a cell needs at least 3 vertices", c);
+		m->cell_nv[c] = k;
+	}
+	if (c != nc)
+		FAIL(at(tc), "the file changed while it was read");
+
+	const vm_jtop *tt = &top[K_FIXED];
+	if (tt->present) {
+		if (array_at(j, tt, nv))
+			FAIL(at(tt), "'fixed' must be an array of %lld zeros and ones", nv);
+		EACH(i, nv, em) {
+			if (vm_jin_num(j, &x) || (as_int(x) != 0 && as_int(x) != 1))
+				FAIL(&em, "fixed[%d]: expected 0 or 1", i);
+			m->fixed[i] = (unsigned char)as_int(x);
+		}
+	}
+	tt = &top[K_TYPE];
+	if (tt->present) {
+		if (array_at(j, tt, nc))
+			FAIL(at(tt), "'cell_type' must be an array of %lld integers", nc);
+		EACH(c, nc, em) {
+			if (vm_jin_num(j, &x) || as_int(x) < 0 || as_int(x) >= VM_MAX_TYPES)
+				FAIL(&em, "cell_type[%d]: expected 0..%d", c, VM_MAX_TYPES - 1);
+			m->cell_type[c] = as_int(x);
+		}
+	}
+	/* image per vertex, cell_shift per cell: [ix, iy] integers */
+	for (int a = 0; a < 2; a++) {
+		tt = &top[a ? K_SHIFT : K_IMAGE];
+		long long n = a ? nc : nv;
+		int *dst = a ? m->cell_shift : m->image;
+		const char *name = a ? "cell_shift" : "image", *p = a ? "[sx, sy]" : "[ix, iy]";
+		if (!tt->present)
+			continue;
+		if (array_at(j, tt, n))
+			FAIL(at(tt), "'%s' must be an array of %lld %s pairs", name, n, p);
+		EACH(i, n, em) {
+			if (read_pair(j, xy))
+				FAIL(&em, "%s[%d]: expected %s integers", name, i, p);
+			dst[2 * i] = as_int(xy[0]);
+			dst[2 * i + 1] = as_int(xy[1]);
+		}
+	}
+
+	char e2[512];
+	if (vm_mesh_build_adjacency(m, e2, sizeof e2))
+		FAIL(NULL, "%s", e2);
+	for (int v = 0; v < nv; v++)
+		if (m->vcell[VM_MAXDEG * v] < 0)
+			FAIL(NULL, "vertex %d belongs to no cell", v);
+	if (vm_mesh_validate(m, e2, sizeof e2))
+		FAIL(NULL, "%s", e2);
+
+	for (int a = 0; a < 2; a++) {
+		tt = &top[a ? K_VEL : K_FORCE];
+		const char *name = a ? "velocity" : "force";
+		double *dst = a ? m->v : m->f;
+		if (!tt->present)
+			continue;
+		if (array_at(j, tt, nv))
+			FAIL(at(tt), "'%s' must be an array of %lld [x, y] pairs", name, nv);
+		EACH(i, nv, em) {
+			if (read_pair(j, xy) || !isfinite(xy[0]) || !isfinite(xy[1]))
+				FAIL(&em, "%s[%d]: expected [x, y] with finite numbers", name, i);
+			dst[2 * i] = xy[0];
+			dst[2 * i + 1] = xy[1];
+		}
+	}
+	*out = m;
+	return VM_OK;
+fail:
+	vm_mesh_free(m);
+	return rc;
+}
+
 int vm_state_read(const char *path, vm_mesh **out, double *t, char *err, int errlen)
 {
-	long len;
-	char *buf = slurp(path, &len);
-	if (!buf) {
-		snprintf(err, errlen, "cannot read the state file");
+	long long size;
+	FILE *f = vm_open_input(path, &size, err, errlen);
+	if (!f)
 		return VM_EIO;
+	vm_jin *j = size ? malloc(sizeof *j) : NULL;
+	int rc = VM_ESTATE;
+	if (!size)
+		snprintf(err, errlen, "the file is empty");
+	else if (!j)
+		snprintf(err, errlen, "out of memory");
+	if (j) {
+		vm_jin_file(j, f, err, errlen);
+		rc = load(j, out, t);
 	}
-	int rc = vm_state_parse(buf, len, out, t, err, errlen);
-	free(buf);
+	free(j);
+	fclose(f);
 	return rc;
 }
 
 int vm_state_parse(const char *data, long len, vm_mesh **out, double *t, char *err, int errlen)
 {
-	vm_mesh *m = NULL;
-	/* cJSON wants a terminated string; the input may hold a NUL of its own */
-	char *buf = malloc(len + 1);
-	if (!buf) {
+	vm_jin *j = malloc(sizeof *j);
+	if (!j) {
 		snprintf(err, errlen, "out of memory");
 		return VM_ENOMEM;
 	}
-	memcpy(buf, data, len);
-	buf[len] = 0;
-	if ((long)strlen(buf) != len) {
-		snprintf(err, errlen, "byte %ld: a NUL byte in a JSON file", (long)strlen(buf));
-		free(buf);
-		return VM_ESTATE;
-	}
-	const char *end = NULL;
-	cJSON *root = cJSON_ParseWithOpts(buf, &end, 1);
-	if (!root) {
-		int line = 1;
-		long off = end ? end - buf : 0;
-		for (long i = 0; i < off && i < len; i++)
-			line += buf[i] == '\n';
-		snprintf(err, errlen, "line %d: malformed JSON near byte %ld", line, off);
-		free(buf);
-		return VM_ESTATE;
-	}
-	cJSON *ver = cJSON_GetObjectItemCaseSensitive(root, "vmflow_state");
-	cJSON *tm = cJSON_GetObjectItemCaseSensitive(root, "time");
-	cJSON *box = cJSON_GetObjectItemCaseSensitive(root, "box");
-	cJSON *verts = cJSON_GetObjectItemCaseSensitive(root, "vertices");
-	cJSON *fixed = cJSON_GetObjectItemCaseSensitive(root, "fixed");
-	cJSON *cells = cJSON_GetObjectItemCaseSensitive(root, "cells");
-	cJSON *ctype = cJSON_GetObjectItemCaseSensitive(root, "cell_type");
-	double x;
-	if (!cJSON_IsNumber(ver) || ver->valueint != 1)
-		FAIL("'vmflow_state' must be 1");
-	if (get_num(tm, t))
-		FAIL("'time' must be a finite number");
-	if (!cJSON_IsObject(box))
-		FAIL("'box' must be an object {lx, ly, periodic_x, periodic_y}");
-	if (!cJSON_IsArray(verts) || !cJSON_IsArray(cells))
-		FAIL("'vertices' and 'cells' must be arrays");
-	int nv = cJSON_GetArraySize(verts), nc = cJSON_GetArraySize(cells);
-	if (nv < 3 || nc < 1)
-		FAIL("%d vertices and %d cells: too few", nv, nc);
-	int maxn = 3;
-	for (cJSON *c = cells->child; c; c = c->next)
-		if (cJSON_IsArray(c) && cJSON_GetArraySize(c) > maxn)
-			maxn = cJSON_GetArraySize(c);
-	int stride = 16;
-	while (stride < maxn + 2)
-		stride *= 2;
-	if (vm_mesh_alloc(&m, nv, nc, stride))
-		FAIL("out of memory for %d vertices", nv);
-	cJSON *px = cJSON_GetObjectItemCaseSensitive(box, "periodic_x");
-	cJSON *py = cJSON_GetObjectItemCaseSensitive(box, "periodic_y");
-	if (get_num(cJSON_GetObjectItemCaseSensitive(box, "lx"), &m->box.lx) ||
-	    get_num(cJSON_GetObjectItemCaseSensitive(box, "ly"), &m->box.ly) ||
-	    !cJSON_IsBool(px) || !cJSON_IsBool(py))
-		FAIL("'box' needs numbers lx, ly and booleans periodic_x, periodic_y");
-	if (!(m->box.lx > 0) || !(m->box.ly > 0))
-		FAIL("box lengths must be > 0 (lx = %g, ly = %g)", m->box.lx, m->box.ly);
-	m->box.periodic_x = cJSON_IsTrue(px);
-	m->box.periodic_y = cJSON_IsTrue(py);
-	int i = 0;
-	for (cJSON *v = verts->child; v; v = v->next, i++) {
-		if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 || get_num(v->child, &x))
-			FAIL("vertices[%d]: expected [x, y] with finite numbers", i);
-		m->x[2 * i] = x;
-		if (get_num(v->child->next, &x))
-			FAIL("vertices[%d]: expected [x, y] with finite numbers", i);
-		m->x[2 * i + 1] = x;
-		const double *p = m->x + 2 * i;
-		double tol = 1e-9 * (m->box.lx + m->box.ly);
-		if ((m->box.periodic_x && (p[0] < -tol || p[0] > m->box.lx + tol)) ||
-		    (m->box.periodic_y && (p[1] < -tol || p[1] > m->box.ly + tol)))
-			FAIL("vertices[%d] = [%g, %g] lies outside the periodic box %g x %g", i,
-			     p[0], p[1], m->box.lx, m->box.ly);
-	}
-	if (fixed) {
-		if (!cJSON_IsArray(fixed) || cJSON_GetArraySize(fixed) != nv)
-			FAIL("'fixed' must be an array of %d zeros and ones", nv);
-		i = 0;
-		for (cJSON *v = fixed->child; v; v = v->next, i++) {
-			if (!cJSON_IsNumber(v) || (v->valueint != 0 && v->valueint != 1))
-				FAIL("fixed[%d]: expected 0 or 1", i);
-			m->fixed[i] = (unsigned char)v->valueint;
-		}
-	}
-	int c = 0;
-	for (cJSON *cl = cells->child; cl; cl = cl->next, c++) {
-		if (!cJSON_IsArray(cl) || cJSON_GetArraySize(cl) < 3)
-			FAIL("cells[%d]: a cell needs at least 3 vertices", c);
-		int k = 0;
-		int *cv = vm_cell_verts(m, c);
-		for (cJSON *v = cl->child; v; v = v->next, k++) {
-			if (!cJSON_IsNumber(v) || v->valuedouble != (double)v->valueint ||
-			    v->valueint < 0 || v->valueint >= nv)
-				FAIL("cells[%d][%d]: vertex index out of range 0..%d", c, k, nv - 1);
-			for (int l = 0; l < k; l++)
-				if (cv[l] == v->valueint)
-					FAIL("cells[%d]: vertex %d is repeated", c, v->valueint);
-			cv[k] = v->valueint;
-		}
-		m->cell_nv[c] = k;
-	}
-	if (ctype) {
-		if (!cJSON_IsArray(ctype) || cJSON_GetArraySize(ctype) != nc)
-			FAIL("'cell_type' must be an array of %d integers", nc);
-		c = 0;
-		for (cJSON *v = ctype->child; v; v = v->next, c++) {
-			if (!cJSON_IsNumber(v) || v->valueint < 0 || v->valueint >= VM_MAX_TYPES)
-				FAIL("cell_type[%d]: expected 0..%d", c, VM_MAX_TYPES - 1);
-			m->cell_type[c] = v->valueint;
-		}
-	}
-	cJSON *img = cJSON_GetObjectItemCaseSensitive(root, "image");
-	if (img) {
-		if (!cJSON_IsArray(img) || cJSON_GetArraySize(img) != nv)
-			FAIL("'image' must be an array of %d [ix, iy] pairs", nv);
-		i = 0;
-		for (cJSON *v = img->child; v; v = v->next, i++) {
-			if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 ||
-			    !cJSON_IsNumber(v->child) || !cJSON_IsNumber(v->child->next))
-				FAIL("image[%d]: expected [ix, iy] integers", i);
-			m->image[2 * i] = v->child->valueint;
-			m->image[2 * i + 1] = v->child->next->valueint;
-		}
-	}
-	cJSON *csh = cJSON_GetObjectItemCaseSensitive(root, "cell_shift");
-	if (csh) {
-		if (!cJSON_IsArray(csh) || cJSON_GetArraySize(csh) != nc)
-			FAIL("'cell_shift' must be an array of %d [sx, sy] pairs", nc);
-		c = 0;
-		for (cJSON *v = csh->child; v; v = v->next, c++) {
-			if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 ||
-			    !cJSON_IsNumber(v->child) || !cJSON_IsNumber(v->child->next))
-				FAIL("cell_shift[%d]: expected [sx, sy] integers", c);
-			m->cell_shift[2 * c] = v->child->valueint;
-			m->cell_shift[2 * c + 1] = v->child->next->valueint;
-		}
-	}
-	char e2[512];
-	if (vm_mesh_build_adjacency(m, e2, sizeof e2))
-		FAIL("%s", e2);
-	for (int v = 0; v < nv; v++)
-		if (m->vcell[VM_MAXDEG * v] < 0)
-			FAIL("vertex %d belongs to no cell", v);
-	if (vm_mesh_validate(m, e2, sizeof e2))
-		FAIL("%s", e2);
-	const char *arrn[2] = {"force", "velocity"};
-	double *arr[2] = {m->f, m->v};
-	for (int a = 0; a < 2; a++) {
-		cJSON *fv = cJSON_GetObjectItemCaseSensitive(root, arrn[a]);
-		if (!fv)
-			continue;
-		if (!cJSON_IsArray(fv) || cJSON_GetArraySize(fv) != nv)
-			FAIL("'%s' must be an array of %d [x, y] pairs", arrn[a], nv);
-		i = 0;
-		for (cJSON *v = fv->child; v; v = v->next, i++)
-			if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 2 ||
-			    get_num(v->child, &arr[a][2 * i]) ||
-			    get_num(v->child->next, &arr[a][2 * i + 1]))
-				FAIL("%s[%d]: expected [x, y] with finite numbers", arrn[a], i);
-	}
-	cJSON_Delete(root);
-	free(buf);
-	*out = m;
-	return VM_OK;
-fail:
-	cJSON_Delete(root);
-	free(buf);
-	vm_mesh_free(m);
-	return VM_ESTATE;
+	vm_jin_mem(j, data, len > 0 ? (size_t)len : 0, err, errlen);
+	int rc = load(j, out, t);
+	free(j);
+	return rc;
+}
+
+void vm_state_diag(vm_diag *d, const char *path, const char *err)
+{
+	int line, col, k = 0;
+	if (sscanf(err, "%d:%d: %n", &line, &col, &k) == 2 && k > 0)
+		vm_diag_add(d, "%s:%d:%d: error: %s", path, line, col, err + k);
+	else
+		vm_diag_add(d, "%s: error: %s", path, err);
 }
