@@ -453,7 +453,7 @@ int vm_jin_bool(vm_jin *j, int *b)
 	return literal(j, *b ? "true" : "false");
 }
 
-int vm_jin_key(vm_jin *j, char *key, int len)
+int vm_jin_key(vm_jin *j, char *key, int len, vm_jmark *at)
 {
 	int c = ws(j);
 	if (c == '}') {
@@ -464,6 +464,7 @@ int vm_jin_key(vm_jin *j, char *key, int len)
 		take(j);
 		c = ws(j);
 	}
+	mark_now(j, at);
 	if (c != '"' || string(j, key, len))
 		return -1;
 	if (ws(j) != ':')

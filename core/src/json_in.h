@@ -55,8 +55,9 @@ int vm_jin_more(vm_jin *j);               /* in an array: 1 if an element follow
 int vm_jin_num(vm_jin *j, double *x);     /* a number: 0; anything else: -1 */
 int vm_jin_bool(vm_jin *j, int *b);
 int vm_jin_object(vm_jin *j);             /* '{' taken: 0 */
-/* In an object: the next key (truncated to len) and its ':' taken: 1; at '}': 0; -1. */
-int vm_jin_key(vm_jin *j, char *key, int len);
+/* In an object: the next key (truncated to len, its place in *at) and its ':' taken: 1;
+ * at '}': 0; -1. */
+int vm_jin_key(vm_jin *j, char *key, int len, vm_jmark *at);
 int vm_jin_skip(vm_jin *j);               /* one value of any kind */
 
 /* Set the error, at m ("LINE:COL: " first) or, m NULL, at no place, unless one is set

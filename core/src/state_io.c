@@ -181,14 +181,15 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 	char key[32];
 	vm_jin_seek(j, &top[K_BOX].at);
 	vm_jin_object(j);
-	for (int r; (vm_jin_here(j, &ev), r = vm_jin_key(j, key, sizeof key));) {
+	for (int r; (r = vm_jin_key(j, key, sizeof key, &ev));) {
 		static const char *const bk[4] = {"lx", "ly", "periodic_x", "periodic_y"};
+		if (r < 0)
+			FAIL(&ev, "the file changed while it was read");
 		int k = 0;
-		while (k < 4 && (r < 0 || strcmp(key, bk[k])))
+		while (k < 4 && strcmp(key, bk[k]))
 			k++;
-		if (r < 0 || (k < 4 && (seen & 1 << k)))
-			FAIL(&ev, "'box' needs numbers lx, ly and booleans periodic_x, periodic_y, "
-			     "once each");
+		if (k < 4 && (seen & 1 << k))
+			FAIL(&ev, "'box': '%s' is given twice", key);
 		seen |= k < 4 ? 1 << k : 0;
 		double *len = k == 0 ? &m->box.lx : k == 1 ? &m->box.ly : NULL;
 		vm_jin_here(j, &ev);
