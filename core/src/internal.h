@@ -12,7 +12,10 @@
 
 /* ---- diagnostics: collect every error, print them all, then stop ---- */
 /* A message equal to one already collected is dropped: a mistake in the part of the file
- * that every stage shares is validated once per stage, and reported once. */
+ * that every stage shares is validated once per stage, and reported once. Every other
+ * message is kept; vm_diag_print (and echo) show the first VM_DIAG_PRINT, then "... and N
+ * more", so that a file with 200,000 errors prints a screenful. */
+#define VM_DIAG_PRINT 100
 typedef struct vm_diag {
 	char **msg;
 	int n, cap;
@@ -24,8 +27,19 @@ typedef struct vm_diag {
 } vm_diag;
 
 void vm_diag_add(vm_diag *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Nothing more will be printed: callers may skip costly detail (suggestions). */
+int vm_diag_full(const vm_diag *d);
 void vm_diag_print(const vm_diag *d, FILE *f);
 void vm_diag_free(vm_diag *d);
+
+/* ---- input files ---- */
+/* Open a regular file for reading: a directory, FIFO, device or socket is refused with
+ * what it is ("is a directory"), an unopenable file with strerror; err says which.
+ * *size is the file's length in bytes. */
+FILE *vm_open_input(const char *path, long long *size, char *err, int errlen);
+/* Read a whole regular file (NUL-terminated, *len bytes, which may hold NULs of their own);
+ * an empty file or one longer than max bytes is refused. malloc'd; NULL with err. */
+char *vm_read_input(const char *path, size_t max, size_t *len, char *err, int errlen);
 
 /* ---- the config tree: YAML with positions ---- */
 enum { VM_N_SCALAR = 1, VM_N_SEQ, VM_N_MAP };
@@ -37,13 +51,26 @@ typedef struct vm_node {
 	int quoted;   /* scalar was quoted in the source: a string, never a number */
 	struct vm_node **kid;
 	int nkid;
-	char *file;   /* where the value came from ("<default>", "--set", a path) */
+	char *file;   /* where the value came from ("<default>", "--set", a path); held in
+			 the node's own allocation, never freed or replaced on its own */
 	int line, col; /* 1-based; 0 = not from a file */
 	int kline, kcol; /* position of the key, for entries of a map */
+	int kcap;     /* capacity of kid */
 } vm_node;
 
+/* Limits of a YAML input: a pipeline is a few kB nested < 10 deep; these stop a hostile
+ * file from exhausting the stack or the memory. */
+#define VM_YAML_MAX_DEPTH 64
+#define VM_YAML_MAX_BYTES (4u << 20)
+/* Each stage is validated on its own copy of the file, plugin by plugin: these keep that
+ * (stages x plugins) bounded, far above what a protocol needs. */
+#define VM_MAX_STAGES 1000
+#define VM_MAX_PLUGINS 64 /* per list: forces, observers */
+
 /* Parse a YAML file (or a string when text != NULL, named by file) into a tree.
- * Errors go to d with file:line:col. */
+ * Errors go to d with file:line:col. Nesting deeper than VM_YAML_MAX_DEPTH, a file
+ * longer than VM_YAML_MAX_BYTES, a directory or other non-regular file, an empty file and
+ * duplicate keys are errors. */
 vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d);
 void vm_node_free(vm_node *n);
 vm_node *vm_node_clone(const vm_node *n);
@@ -51,7 +78,8 @@ vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int co
 vm_node *vm_map_get(const vm_node *map, const char *key);
 /* Replace or add map[key] = val (takes ownership of val). */
 void vm_map_set(vm_node *map, const char *key, vm_node *val);
-void vm_seq_append(vm_node *seq, vm_node *val);
+/* Append val to a list or map's entries (-1 out of memory: val is not taken). */
+int vm_seq_append(vm_node *seq, vm_node *val);
 /* Set a dotted path ("forces.0.K_P") in root to val (taken: freed on failure); returns 0
  * or -1 with a message. */
 int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen);
@@ -145,6 +173,7 @@ typedef struct vm_tissue_spec {
 	char state[4096]; /* path of the state file (resolved against the YAML's folder) */
 	int nx, ny;
 	double cell_area, perturb;
+	char where[512];  /* file:line:col of tissue.cells (or of the section), for messages */
 } vm_tissue_spec;
 
 typedef struct vm_ckpt_opts {
@@ -253,6 +282,21 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int
 #define VM_TILE_TOL 1e-9 /* cell areas against the box's, relative */
 /* VM_OK if m covers its box (see tiling.c), else VM_EMESH with what is off in err. */
 int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen);
+
+/* ---- state files ---- */
+/* Add a state reader's message about path to d: "path:LINE:COL: error: ..." when the
+ * message starts with its place, "path: error: ..." otherwise. */
+void vm_state_diag(vm_diag *d, const char *path, const char *err);
+
+/* ---- memory ---- */
+/* Bytes this process may still take: the least of MemAvailable, the address-space limit
+ * (RLIMIT_AS) less what is mapped, and the cgroup v2 memory.max less memory.current of
+ * its cgroup and their ancestors; what names the one that binds. INFINITY if unknown. */
+double vm_mem_available(char *what, int len);
+/* "7.52 GB" into buf. */
+const char *vm_mem_format(double bytes, char *buf, int len);
+/* VM_OK, or VM_ENOMEM with "WHAT needs about N of memory; this process may use M (why)". */
+int vm_mem_check(double need, const char *what, char *err, int errlen);
 
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "vmflow/lattice.h"
 
 typedef struct top_cfg {
 	long vmflow, seed;
@@ -344,6 +345,12 @@ static int fill_list(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key
 			    vm_kind_name(want), vm_node_type_name(seq->type));
 		return 1;
 	}
+	if (seq->nkid > VM_MAX_PLUGINS) { /* every stage validates every plugin again */
+		vm_node_where(seq, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s: %d plugins; at most %d", where, key, seq->nkid,
+			    VM_MAX_PLUGINS);
+		return 1;
+	}
 	*n = seq->nkid;
 	*out = calloc(seq->nkid ? seq->nkid : 1, sizeof(vm_slot));
 	int nerr = 0;
@@ -557,7 +564,18 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 			} else {
 				pl->tissue.nx = (int)tc.cells.v[0];
 				pl->tissue.ny = (int)tc.cells.v[1];
+				vm_node_where(vm_map_get(tn, "cells"), where, sizeof where);
+				/* the larger count (open y adds a row of vertices); the memory it
+				 * needs is judged when the run is created, knowing the boundary */
+				vm_lattice_spec ls = {pl->tissue.nx, pl->tissue.ny, 1, 0};
+				long long nv, nc;
+				vm_lattice_counts(&ls, &nv, &nc);
+				if (nv > VM_MESH_MAX_VERTICES)
+					vm_diag_add(d, "%s: error: tissue.cells: a %d x %d lattice has "
+						    "%lld vertices; a mesh holds at most %d", where,
+						    ls.nx, ls.ny, nv, VM_MESH_MAX_VERTICES);
 			}
+			snprintf(pl->tissue.where, sizeof pl->tissue.where, "%s", where);
 			pl->tissue.perturb = tc.perturb;
 			pl->tissue.cell_area = tc.cell_area;
 		}
@@ -571,6 +589,15 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 		vm_diag_add(d, "%s: error: missing section 'stages' (a list like [{name: run, "
 			    "until: 1000}])", file);
 		nerr++;
+	}
+	if (sn && sn->type == VM_N_SEQ && sn->nkid > VM_MAX_STAGES) {
+		/* each is validated on its own copy of the file: not one of them */
+		vm_node_where(sn, where, sizeof where);
+		vm_diag_add(d, "%s: error: stages: %d stages; at most %d", where, sn->nkid,
+			    VM_MAX_STAGES);
+		stage_free(&base);
+		vm_pipeline_free(pl);
+		return NULL;
 	}
 	/* the stages are validated even when the base file has errors: a mistake in one
 	 * place does not hide those in others (repeats of the base's are dropped by d) */
