@@ -79,12 +79,17 @@ static const char *const state_keys[NKEYS] = {
 	"vmflow_state", "time",	      "box",   "vertices", "cells",   "fixed",
 	"cell_type",	"image", "cell_shift", "force",	  "velocity"};
 
-/* An integer field's number as the reader has always taken it (cJSON's valueint):
- * truncated, saturated at the int range. */
-static int as_int(double x)
+/* An integer field's number: 0 and the integer in *out if x is one, exactly, within
+ * [lo, hi]; -1 otherwise (0.5, 1.9 or 1e300 are refused, never truncated or saturated). */
+static int int_in(double x, int lo, int hi, int *out)
 {
-	return x >= INT_MAX ? INT_MAX : x <= INT_MIN ? INT_MIN : (int)x;
+	if (!(x >= lo && x <= hi) || x != floor(x))
+		return -1;
+	*out = (int)x;
+	return 0;
 }
+
+#define IMAGE_MAX (1 << 30) /* boxes a vertex or a cell centre may have crossed */
 
 static const vm_jmark *at(const vm_jtop *t)
 {
@@ -142,7 +147,8 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 	if (root != '{')
 		FAIL(&start, "a state is a JSON object {\"vmflow_state\": 1, ...}");
 	double x, xy[2];
-	if (num_at(j, &top[K_VER], &x) || as_int(x) != 1)
+	int iv;
+	if (num_at(j, &top[K_VER], &x) || int_in(x, 1, 1, &iv))
 		FAIL(at(&top[K_VER]), "'vmflow_state' must be 1");
 	if (num_at(j, &top[K_TIME], t) || !isfinite(*t))
 		FAIL(at(&top[K_TIME]), "'time' must be a finite number");
@@ -228,7 +234,7 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 		if (vm_jin_array(j))
 			FAIL(&em, "cells[%d]: a cell needs at least 3 vertices", c);
 		EACH(k, stride, ev) {
-			if (vm_jin_num(j, &x) || x != (double)as_int(x) || x < 0 || x >= nv)
+			if (vm_jin_num(j, &x) || int_in(x, 0, (int)nv - 1, &iv))
 				FAIL(&ev, "cells[%d][%d]: vertex index out of range 0..%lld", c, k,
 				     nv - 1);
 			for (int l = 0; l < k; l++) /* a cell has at most VM_STATE_CELL_MAX */
@@ -248,9 +254,9 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 		if (array_at(j, tt, nv))
 			FAIL(at(tt), "'fixed' must be an array of %lld zeros and ones", nv);
 		EACH(i, nv, em) {
-			if (vm_jin_num(j, &x) || (as_int(x) != 0 && as_int(x) != 1))
+			if (vm_jin_num(j, &x) || int_in(x, 0, 1, &iv))
 				FAIL(&em, "fixed[%d]: expected 0 or 1", i);
-			m->fixed[i] = (unsigned char)as_int(x);
+			m->fixed[i] = (unsigned char)iv;
 		}
 	}
 	tt = &top[K_TYPE];
@@ -258,9 +264,10 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 		if (array_at(j, tt, nc))
 			FAIL(at(tt), "'cell_type' must be an array of %lld integers", nc);
 		EACH(c, nc, em) {
-			if (vm_jin_num(j, &x) || as_int(x) < 0 || as_int(x) >= VM_MAX_TYPES)
-				FAIL(&em, "cell_type[%d]: expected 0..%d", c, VM_MAX_TYPES - 1);
-			m->cell_type[c] = as_int(x);
+			if (vm_jin_num(j, &x) || int_in(x, 0, VM_MAX_TYPES - 1, &iv))
+				FAIL(&em, "cell_type[%d]: expected an integer 0..%d", c,
+				     VM_MAX_TYPES - 1);
+			m->cell_type[c] = iv;
 		}
 	}
 	/* image per vertex, cell_shift per cell: [ix, iy] integers */
@@ -274,10 +281,10 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 		if (array_at(j, tt, n))
 			FAIL(at(tt), "'%s' must be an array of %lld %s pairs", name, n, p);
 		EACH(i, n, em) {
-			if (read_pair(j, xy))
-				FAIL(&em, "%s[%d]: expected %s integers", name, i, p);
-			dst[2 * i] = as_int(xy[0]);
-			dst[2 * i + 1] = as_int(xy[1]);
+			if (read_pair(j, xy) || int_in(xy[0], -IMAGE_MAX, IMAGE_MAX, &dst[2 * i]) ||
+			    int_in(xy[1], -IMAGE_MAX, IMAGE_MAX, &dst[2 * i + 1]))
+				FAIL(&em, "%s[%d]: expected %s integers (|n| <= %d)", name, i, p,
+				     IMAGE_MAX);
 		}
 	}
 
