@@ -164,66 +164,31 @@ static int parse_args(int argc, char **argv, args *a, const char *help)
 	return 0;
 }
 
-static const char *type_name(vm_param_type t)
-{
-	switch (t) {
-	case VM_PARAM_DOUBLE: return "number";
-	case VM_PARAM_INT: return "integer";
-	case VM_PARAM_BOOL: return "boolean";
-	case VM_PARAM_STRING: return "string";
-	case VM_PARAM_TYPED: return "number or per-type list";
-	}
-	return "?";
-}
-
+/* One plugin's parameters as the reference's markdown (where the keys every plugin of
+ * its kind takes have their own table) or as text lines (with those keys). */
 static void describe(const vm_plugin *p, const char *path, int md)
 {
+	int nc;
+	const vm_param *common = vm_slot_common(p->kind, &nc);
 	if (md) {
 		printf("### `%s` (%s)\n\n%s\n\n", p->name, vm_kind_name(p->kind), p->doc);
-		if (p->kind == VM_KIND_OBSERVER)
-			printf("Common key: `every` (integer, default 100): sample every N steps.\n\n");
-		if (p->kind == VM_KIND_INTEGRATOR)
-			printf("Common key: `dt` (number, default 0.01): the time step.\n\n");
-		if (!p->nparams) {
-			printf("No parameters.\n\n");
-			return;
-		}
-		printf("| parameter | type | default | range | meaning |\n|---|---|---|---|---|\n");
-		for (int i = 0; i < p->nparams; i++) {
-			const vm_param *q = &p->params[i];
-			char range[128] = "";
-			if (q->type == VM_PARAM_DOUBLE || q->type == VM_PARAM_INT ||
-			    q->type == VM_PARAM_TYPED)
-				snprintf(range, sizeof range, "%g .. %g", q->min, q->max);
-			else if (q->choices)
-				for (const char *const *c = q->choices; *c; c++)
-					snprintf(range + strlen(range), sizeof range - strlen(range),
-						 "%s%s", c == q->choices ? "" : ", ", *c);
-			printf("| `%s` | %s | %s | %s | %s |\n", q->name, type_name(q->type),
-			       q->def ? q->def : (q->flags & VM_PARAM_OPTIONAL) ? "(optional)"
-										: "(required)",
-			       range, q->doc);
-		}
-		printf("\n");
+		if (nc)
+			printf("Besides the keys of every %s (above):\n\n", vm_kind_name(p->kind));
+		if (!p->nparams)
+			printf("No parameters of its own.\n\n");
+		vm_params_describe(stdout, p->params, p->nparams, 1);
+		if (p->nparams)
+			printf("\n");
 		return;
 	}
 	printf("%s: %s plugin\n  %s\n  file: %s\n", p->name, vm_kind_name(p->kind), p->doc,
 	       path ? path : "?");
+	vm_params_describe(stdout, common, nc, 0);
 	if (p->kind == VM_KIND_OBSERVER)
-		printf("  every      integer  default 100           sample every N steps\n");
-	if (p->kind == VM_KIND_INTEGRATOR)
-		printf("  dt         number   default 0.01          the time step\n");
-	for (int i = 0; i < p->nparams; i++) {
-		const vm_param *q = &p->params[i];
-		char def[64];
-		snprintf(def, sizeof def, "%s", q->def ? q->def
-					     : (q->flags & VM_PARAM_OPTIONAL) ? "(optional)"
-									      : "(required)");
-		printf("  %-10s %-8s default %-12s", q->name, type_name(q->type), def);
-		if (q->type == VM_PARAM_DOUBLE || q->type == VM_PARAM_INT || q->type == VM_PARAM_TYPED)
-			printf(" [%g, %g]", q->min, q->max);
-		printf("  %s\n", q->doc);
-	}
+		printf("  %-16s %-10s default %-12s  when it samples: a stage name, [t_start, "
+		       "t_end], {stage, from, to} or {stage, last}\n", "window", "window",
+		       "(the run)");
+	vm_params_describe(stdout, p->params, p->nparams, 0);
 }
 
 static int cmd_plugins(args *a)

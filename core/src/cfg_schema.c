@@ -186,7 +186,7 @@ int vm_param_parse(const vm_param *p, const vm_node *v, void *cfg, char *err, in
 	return -1;
 }
 
-static const char *type_word(vm_param_type t)
+const char *vm_param_type_word(vm_param_type t)
 {
 	switch (t) {
 	case VM_PARAM_DOUBLE: return "number";
@@ -198,81 +198,126 @@ static const char *type_word(vm_param_type t)
 	return "?";
 }
 
-static int in_skip(const char *key, const char *const *skip)
+/* The names a map may use: every part's parameters and the keys validated elsewhere. */
+static int known_names(const vm_schema *parts, int nparts, const char *const *skip,
+		       const char **names, int max)
 {
-	for (; skip && *skip; skip++)
-		if (!strcmp(*skip, key))
+	int n = 0;
+	for (int k = 0; k < nparts; k++)
+		for (int i = 0; i < parts[k].n && n < max; i++)
+			names[n++] = parts[k].params[i].name;
+	for (; skip && *skip && n < max; skip++)
+		names[n++] = *skip;
+	return n;
+}
+
+/* Fill one parameter: its value in map, or its default written into map (so that the
+ * tree becomes the resolved pipeline); 1 after an error. */
+static int fill_param(vm_diag *d, vm_node *map, const char *path, const vm_param *q, void *cfg)
+{
+	char where[512], err[1024];
+	vm_node *v = vm_map_get(map, q->name);
+	if (!v && !q->def) {
+		if (q->flags & VM_PARAM_OPTIONAL) {
+			char *dst = (char *)cfg + q->offset;
+			if (q->type == VM_PARAM_DOUBLE)
+				*(double *)dst = NAN;
+			else if (q->type == VM_PARAM_TYPED)
+				((vm_typed *)dst)->n = 0;
+			else if (q->type == VM_PARAM_STRING)
+				dst[0] = 0;
+			return 0;
+		}
+		vm_node_where(map, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s%smissing required %s '%s' (%s: %s)", where, path,
+			    *path ? ": " : "", *path ? "parameter" : "key", q->name,
+			    vm_param_type_word(q->type), q->doc);
+		return 1;
+	}
+	if (!v) {
+		vm_diag dd = {0};
+		v = vm_node_parse("<default>", q->def, &dd);
+		vm_diag_free(&dd);
+		if (!v) {
+			vm_diag_add(d, "%s: error: plugin bug: default '%s' of %s.%s is not YAML",
+				    map->file, q->def, path, q->name);
 			return 1;
+		}
+		v->line = 0;
+		vm_map_set(map, q->name, v);
+	}
+	if (vm_param_parse(q, v, cfg, err, sizeof err)) {
+		vm_node_where(v, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s%s%s: %s", where, path, *path ? "." : "", q->name, err);
+		return 1;
+	}
 	return 0;
+}
+
+int vm_schema_fill_parts(vm_diag *d, vm_node *map, const char *path, const vm_schema *parts,
+			 int nparts, const char *const *skip)
+{
+	int nerr = 0;
+	char where[512];
+	const char *names[256];
+	int nn = known_names(parts, nparts, skip, names, 256);
+	for (int i = 0; i < map->nkid; i++) {
+		const vm_node *k = map->kid[i];
+		int known = 0;
+		for (int j = 0; j < nn && !known; j++)
+			known = !strcmp(names[j], k->key);
+		if (known)
+			continue;
+		/* a suggestion that would not be printed is not worth its edit distances */
+		const char *s = vm_diag_full(d) ? NULL : vm_suggest(k->key, names, nn);
+		vm_node_where_key(k, where, sizeof where);
+		vm_diag_add(d, "%s: error: %s%s%s: unknown %s '%s'%s%s%s", where, path,
+			    *path ? "." : "", k->key, *path ? "parameter" : "key", k->key,
+			    s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
+		nerr++;
+	}
+	for (int k = 0; k < nparts; k++)
+		for (int j = 0; j < parts[k].n; j++)
+			nerr += fill_param(d, map, path, &parts[k].params[j], parts[k].cfg);
+	return nerr;
 }
 
 int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p, int np,
 		   void *cfg, const char *const *skip)
 {
-	int nerr = 0;
-	char where[512], err[1024];
-	const char *names[128];
-	int nn = 0;
-	for (int i = 0; i < np && nn < 120; i++)
-		names[nn++] = p[i].name;
-	for (const char *const *s = skip; s && *s && nn < 127; s++)
-		names[nn++] = *s;
-	for (int i = 0; i < map->nkid; i++) {
-		const vm_node *k = map->kid[i];
-		int known = in_skip(k->key, skip);
-		for (int j = 0; j < np && !known; j++)
-			known = !strcmp(p[j].name, k->key);
-		if (!known) {
-			/* a suggestion that would not be printed is not worth its edit distances */
-			const char *s = vm_diag_full(d) ? NULL : vm_suggest(k->key, names, nn);
-			vm_node_where_key(k, where, sizeof where);
-			vm_diag_add(d, "%s: error: %s%s%s: unknown %s '%s'%s%s%s", where, path,
-				    *path ? "." : "", k->key, *path ? "parameter" : "key", k->key,
-				    s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
-			nerr++;
-		}
+	vm_schema part = {p, np, cfg};
+	return vm_schema_fill_parts(d, map, path, &part, 1, skip);
+}
+
+/* ---- describing parameters (docs/config-reference.md, vmflow plugins NAME) ---- */
+static void range_text(const vm_param *q, char *buf, size_t len)
+{
+	buf[0] = 0;
+	if (q->type == VM_PARAM_DOUBLE || q->type == VM_PARAM_INT || q->type == VM_PARAM_TYPED)
+		snprintf(buf, len, "%g .. %g", q->min, q->max);
+	else if (q->choices)
+		for (const char *const *c = q->choices; *c; c++)
+			snprintf(buf + strlen(buf), len - strlen(buf), "%s%s",
+				 c == q->choices ? "" : ", ", *c);
+}
+
+void vm_params_describe(FILE *f, const vm_param *p, int n, int markdown)
+{
+	if (markdown && n > 0)
+		fputs("| key | type | default | range | meaning |\n|---|---|---|---|---|\n", f);
+	for (int i = 0; i < n; i++) {
+		const vm_param *q = &p[i];
+		char range[256];
+		range_text(q, range, sizeof range);
+		const char *def = q->def ? q->def
+				  : (q->flags & VM_PARAM_OPTIONAL) ? "(optional)"
+								   : "(required)";
+		if (markdown)
+			fprintf(f, "| `%s` | %s | %s | %s | %s |\n", q->name,
+				vm_param_type_word(q->type), def, range, q->doc);
+		else
+			fprintf(f, "  %-16s %-10s default %-12s%s%s%s  %s\n", q->name,
+				vm_param_type_word(q->type), def, range[0] ? " [" : "", range,
+				range[0] ? "]" : "", q->doc);
 	}
-	for (int j = 0; j < np; j++) {
-		vm_node *v = vm_map_get(map, p[j].name);
-		if (!v) {
-			if (!p[j].def) {
-				if (p[j].flags & VM_PARAM_OPTIONAL) {
-					char *dst = (char *)cfg + p[j].offset;
-					if (p[j].type == VM_PARAM_DOUBLE)
-						*(double *)dst = NAN;
-					else if (p[j].type == VM_PARAM_TYPED)
-						((vm_typed *)dst)->n = 0;
-					else if (p[j].type == VM_PARAM_STRING)
-						dst[0] = 0;
-					continue;
-				}
-				vm_node_where(map, where, sizeof where);
-				vm_diag_add(d, "%s: error: %s%smissing required %s '%s' (%s: %s)",
-					    where, path, *path ? ": " : "",
-					    *path ? "parameter" : "key", p[j].name,
-					    type_word(p[j].type), p[j].doc);
-				nerr++;
-				continue;
-			}
-			vm_diag dd = {0};
-			vm_node *dv = vm_node_parse("<default>", p[j].def, &dd);
-			vm_diag_free(&dd);
-			if (!dv) {
-				vm_diag_add(d, "%s: error: plugin bug: default '%s' of %s.%s is not YAML",
-					    map->file, p[j].def, path, p[j].name);
-				nerr++;
-				continue;
-			}
-			dv->line = 0;
-			vm_map_set(map, p[j].name, dv);
-			v = dv;
-		}
-		if (vm_param_parse(&p[j], v, cfg, err, sizeof err)) {
-			vm_node_where(v, where, sizeof where);
-			vm_diag_add(d, "%s: error: %s%s%s: %s", where, path, *path ? "." : "",
-				    p[j].name, err);
-			nerr++;
-		}
-	}
-	return nerr;
 }

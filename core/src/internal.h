@@ -88,12 +88,26 @@ void vm_node_emit(FILE *f, const vm_node *n, int indent);
 char *vm_node_flow(const vm_node *n); /* malloc'd */
 const char *vm_node_type_name(int type);
 
-/* ---- schema: fill a plugin config struct from a map, checking it ---- */
-/* path is the key path for messages ("forces[0]"); skip lists keys handled elsewhere
- * (NULL-terminated). Missing parameters with defaults are added to the map, so the tree
- * becomes the resolved pipeline. Returns the number of errors added. */
+/* ---- schema: fill config structs from a map, checking it ---- */
+/* One parameter table and the struct it fills. */
+typedef struct vm_schema {
+	const vm_param *params;
+	int n;
+	void *cfg;
+} vm_schema;
+/* Fill the structs of parts[0 .. nparts) from map: every key of map must be a parameter
+ * of some part or one of skip (keys validated elsewhere; NULL-terminated). path is the
+ * key path for messages ("forces[0]"). Missing parameters with defaults are added to the
+ * map, so the tree becomes the resolved pipeline. Returns the number of errors added. */
+int vm_schema_fill_parts(vm_diag *d, vm_node *map, const char *path, const vm_schema *parts,
+			 int nparts, const char *const *skip);
+/* The same for one table. */
 int vm_schema_fill(vm_diag *d, vm_node *map, const char *path, const vm_param *p, int np,
 		   void *cfg, const char *const *skip);
+/* The parameters as a markdown table or as aligned text lines (vmflow plugins NAME). */
+void vm_params_describe(FILE *f, const vm_param *p, int n, int markdown);
+/* "number", "integer", "boolean", "string", "number or per-type list" */
+const char *vm_param_type_word(vm_param_type t);
 /* Parse one value; returns 0 or -1 with "expected ..." in err. */
 int vm_param_parse(const vm_param *p, const vm_node *val, void *cfg, char *err, int errlen);
 /* "file:line:col" of a node (or "file" when it has no line); _key: of its key. */
@@ -133,8 +147,15 @@ const char *const *vm_registry_dirs(vm_registry *r);
 int vm_registry_list(vm_registry *r, const char *const **names);
 
 /* ---- pipeline: the validated YAML ---- */
+enum vm_window_kind {
+	VM_WINDOW_NONE,     /* the whole run */
+	VM_WINDOW_STAGE,    /* a stage, by name */
+	VM_WINDOW_TIMES,    /* absolute [a, b] */
+	VM_WINDOW_IN_STAGE, /* relative to a stage (window.c) */
+};
+
 typedef struct vm_window {
-	int kind;         /* 0 none, 1 a stage, 2 absolute [a, b], 3 relative to a stage */
+	int kind;         /* enum vm_window_kind */
 	char stage[VM_STRING_MAX];
 	double a, b;      /* kind 3: offsets from the stage start (b NAN = stage end), or
 			     a = -last (from the stage end) */
@@ -202,6 +223,10 @@ typedef struct vm_pipeline {
 	int nstages;
 	vm_registry *reg;
 } vm_pipeline;
+
+/* The keys every slot of a kind takes besides its plugin's (observers: every, interval;
+ * integrators: dt), for docs; NULL and 0 for other kinds. */
+const vm_param *vm_slot_common(vm_kind k, int *n);
 
 /* Load, apply --set overrides ("a.b=value"), validate everything against the schemas.
  * On failure returns NULL with every error in d. */
