@@ -30,7 +30,7 @@ build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
 
 run: build
-	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart
+	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart --overwrite
 	@echo "make run: outputs in out/quickstart/ (open out/quickstart/tissue.pvd in ParaView)"
 
 test: build
@@ -81,5 +81,5 @@ fuzz: deps
 valgrind: build
 	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect \
 	  --suppressions=tests/valgrind.supp \
-	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind -q --max-steps 200 \
+	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind --overwrite -q --max-steps 200 \
 	  --set tissue.cells=[12,8]

@@ -14,7 +14,7 @@ states=()
 for seed in 1 2 3; do
 	if [ ! -s "$O/s$seed/state_final.json" ]; then
 		echo "accuracy: making flowing state $seed in $O/s$seed"
-		"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$O/s$seed" -q \
+		"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$O/s$seed" --overwrite -q \
 			--set seed=$seed --set 'stages=[{name: develop, until: 1e4}]' \
 			--set 'observers=[{plugin: mean_velocity, interval: 250}]'
 	fi

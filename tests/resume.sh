@@ -3,6 +3,7 @@
 # `vmflow run --resume`, and compare the final state and every output file byte for byte
 # with an uninterrupted run. summary.json may differ only in its wall-clock figures.
 # One more run is stopped with SIGTERM: it must exit 130 and say how to resume.
+# The lock file (pid, start time) and the order of .vmflow-files are the run's own.
 # usage: resume.sh BUILD_DIR SOURCE_DIR
 set -u
 V=$1/vmflow S=$2
@@ -18,7 +19,11 @@ start=$(date +%s%N); "$V" run "$CFG" -o "$T/timing" -q >/dev/null 2>&1; end=$(da
 ms=$(( (end - start) / 1000000 )); [ $ms -lt 50 ] && ms=50
 same() { # compare two run folders
 	local a=$1 b=$2 out
-	out=$(diff -r -x summary.json -x checkpoint "$a" "$b" 2>&1) || { echo "$out" | head -5; return 1; }
+	out=$(diff -r -x summary.json -x checkpoint -x .vmflow.lock -x .vmflow-files "$a" "$b" 2>&1) ||
+		{ echo "$out" | head -5; return 1; }
+	# the list of what the run wrote (for --overwrite) names the same files, in any order
+	out=$(diff <(sort -u "$a/.vmflow-files") <(sort -u "$b/.vmflow-files")) ||
+		{ echo ".vmflow-files differ: $out" | head -5; return 1; }
 	python3 - "$a/summary.json" "$b/summary.json" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])

@@ -29,7 +29,7 @@ static const char usage[] =
 	"commands:\n"
 	"  run FILE.yaml [-o DIR] [--set KEY=VALUE]... [--state IN.json] [--quiet]\n"
 	"        validate FILE, then run every stage; outputs go to DIR (default: the\n"
-	"        file's 'output' key, else out/<file name>)\n"
+	"        file's 'output' key, else out/<file name>), which must hold no other run\n"
 	"  run --resume DIR\n"
 	"        continue an interrupted run from DIR/checkpoint, bit for bit\n"
 	"  check FILE.yaml [--set KEY=VALUE]...\n"
@@ -46,7 +46,9 @@ static const char usage[] =
 	"options:\n"
 	"  --set KEY=VALUE   override a value, e.g. --set forces.0.K_P=0.04\n"
 	"                    or --set dissipation.plugin=internal (VALUE is YAML)\n"
-	"  -o, --output DIR  output directory\n"
+	"  -o, --output DIR  output directory (locked while the run lasts)\n"
+	"  --overwrite       DIR may hold an earlier run: remove the files it wrote\n"
+	"                    (listed in DIR/.vmflow-files; nothing else) and run anew\n"
 	"  -q, --quiet       no progress line\n"
 	"  --max-steps N     end the run cleanly after N steps (a quick look at a config)\n"
 	"  -h, --help        this text;  -V, --version  the version\n"
@@ -60,7 +62,7 @@ static const char usage[] =
 typedef struct args {
 	const char *file, *out, *state, *evalout, *name, *resume;
 	const char *sets[256];
-	int nsets, quiet, markdown;
+	int nsets, quiet, markdown, overwrite;
 	long max_steps;
 } args;
 
@@ -71,7 +73,7 @@ static int parse_args(int argc, char **argv, args *a)
 		{"state", required_argument, 0, 'S'},  {"out", required_argument, 0, 'O'},
 		{"quiet", no_argument, 0, 'q'},        {"markdown", no_argument, 0, 'm'},
 		{"help", no_argument, 0, 'h'},         {"max-steps", required_argument, 0, 'n'},
-		{"resume", required_argument, 0, 'R'},
+		{"resume", required_argument, 0, 'R'}, {"overwrite", no_argument, 0, 'W'},
 		{0, 0, 0, 0}};
 	int c;
 	optind = 1;
@@ -89,6 +91,7 @@ static int parse_args(int argc, char **argv, args *a)
 		case 'O': a->evalout = optarg; break;
 		case 'q': a->quiet = 1; break;
 		case 'R': a->resume = optarg; break;
+		case 'W': a->overwrite = 1; break;
 		case 'n': {
 			char *end;
 			a->max_steps = strtol(optarg, &end, 10);
@@ -260,9 +263,10 @@ static int cmd_run(args *a, int mode)
 {
 	char resumed[4200];
 	if (a->resume) {
-		if (mode != 'r' || a->file || a->nsets || a->out || a->state) {
-			fprintf(stderr, "vmflow: error: --resume DIR takes no FILE, -o, --set or "
-					"--state: the run continues with DIR/pipeline.resolved.yaml\n");
+		if (mode != 'r' || a->file || a->nsets || a->out || a->state || a->overwrite) {
+			fprintf(stderr, "vmflow: error: --resume DIR takes no FILE, -o, --set, "
+					"--state or --overwrite: the run continues with "
+					"DIR/pipeline.resolved.yaml\n");
 			return 2;
 		}
 		snprintf(resumed, sizeof resumed, "%s/pipeline.resolved.yaml", a->resume);
@@ -271,6 +275,10 @@ static int cmd_run(args *a, int mode)
 	}
 	if (!a->file) {
 		fprintf(stderr, "vmflow: error: missing FILE.yaml\n%s", usage);
+		return 2;
+	}
+	if (a->overwrite && mode != 'r') {
+		fprintf(stderr, "vmflow: error: --overwrite is for 'vmflow run' only\n");
 		return 2;
 	}
 	if (mode == 'e' && (!a->state || !a->evalout)) {
@@ -313,7 +321,8 @@ static int cmd_run(args *a, int mode)
 			 .progress = mode == 'r' && !a->quiet && isatty(2),
 			 .state_override = a->state,
 			 .max_steps = a->max_steps,
-			 .resume = a->resume != NULL};
+			 .resume = a->resume != NULL,
+			 .overwrite = a->overwrite};
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);

@@ -4,11 +4,8 @@
  * wrote it): "VMFLOWCK", version, mesh sizes, every mesh array, the run scalars and the
  * generator, each observer's last sample step, the summary entries, then per plugin
  * instance (path, name, blob) the bytes of its save() hook, then "VMFLOWND". */
-#include <fcntl.h>
-#include <libgen.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "run_state.h"
 
@@ -57,12 +54,10 @@ static int instances(vm_run *r, inst **out, int max)
 
 int vm_ckpt_write(vm_run *r, vm_diag *d)
 {
-	char path[4200], tmp[4300];
-	snprintf(path, sizeof path, "%s/checkpoint", r->o.outdir);
-	snprintf(tmp, sizeof tmp, "%s.tmp", path);
-	FILE *f = fopen(tmp, "wb");
+	char msg[1500];
+	FILE *f = vm_outdir_create(r->out, "checkpoint", msg, sizeof msg);
 	if (!f) {
-		vm_diag_add(d, "%s: error: cannot write the checkpoint", tmp);
+		vm_diag_add(d, "%s: error: cannot write the checkpoint: %s", r->pl->file, msg);
 		return VM_EIO;
 	}
 	int rc = 0;
@@ -105,8 +100,8 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 					    in[k]->slot->where, in[k]->slot->path, in[k]->slot->p->name,
 					    r->err[0] ? r->err : vm_strerror(prc));
 				free(blob);
-				rc = 1;
-				break;
+				vm_outdir_discard(r->out, f);
+				return prc;
 			}
 		}
 		uint64_t l64 = len;
@@ -115,20 +110,16 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		free(blob);
 	}
 	rc |= vm_put(f, CK_END, 1, 8);
-	rc |= fflush(f) != 0;
-	rc |= fsync(fileno(f)) != 0;
-	rc |= fclose(f) != 0;
-	if (rc || rename(tmp, path)) {
-		remove(tmp);
-		vm_diag_add(d, "%s: error: cannot write the checkpoint (disk full?); the previous "
-			    "one is intact", path);
+	if (rc) {
+		vm_outdir_discard(r->out, f);
+		vm_diag_add(d, "%s/checkpoint: error: cannot write the checkpoint (disk full?); "
+			    "the previous one is intact", r->o.outdir);
 		return VM_EIO;
 	}
-	/* the rename is durable once the folder is synced */
-	int dfd = open(r->o.outdir, O_RDONLY | O_DIRECTORY);
-	if (dfd >= 0) {
-		fsync(dfd);
-		close(dfd);
+	/* fsync of the file, rename, fsync of the folder: durable once this returns */
+	if (vm_outdir_commit(r->out, f, 1, msg, sizeof msg)) {
+		vm_diag_add(d, "%s: error: %s; the previous checkpoint is intact", r->pl->file, msg);
+		return VM_EIO;
 	}
 	r->last_ckpt = vm_now();
 	return VM_OK;
@@ -167,24 +158,17 @@ static char *take_str(cur *c)
 	return s;
 }
 
-int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d)
+int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f) {
-		vm_diag_add(d, "%s: error: no checkpoint to resume from", path);
-		return VM_EIO;
+	char path[4200], msg[1500];
+	snprintf(path, sizeof path, "%s/checkpoint", r->o.outdir);
+	int rc = vm_outdir_slurp(r->out, "checkpoint", &r->ckbuf, &r->cklen, msg, sizeof msg);
+	if (rc) {
+		vm_diag_add(d, "%s: error: %s", path,
+			    rc == VM_ENOTFOUND ? "no checkpoint to resume from" : msg);
+		return rc == VM_ENOTFOUND ? VM_EIO : rc;
 	}
-	fseek(f, 0, SEEK_END);
-	long len = ftell(f);
-	fseek(f, 0, SEEK_SET);
-	r->ckbuf = malloc(len > 0 ? len : 1);
-	if (!r->ckbuf || fread(r->ckbuf, 1, len, f) != (size_t)len) {
-		fclose(f);
-		vm_diag_add(d, "%s: error: cannot read the checkpoint", path);
-		return VM_EIO;
-	}
-	fclose(f);
-	r->cklen = len;
+	long len = (long)r->cklen;
 	cur c = {r->ckbuf, r->cklen, 0, 0};
 	char magic[8];
 	uint32_t ver;
@@ -325,7 +309,12 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		}
 		c.p += len;
 	}
+	vm_ckpt_release(r);
+	return VM_OK;
+}
+
+void vm_ckpt_release(vm_run *r)
+{
 	free(r->ckbuf);
 	r->ckbuf = NULL;
-	return VM_OK;
 }

@@ -4,6 +4,7 @@
 #define VMFLOW_INTERNAL_H
 
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "vmflow/plugin.h"
@@ -170,6 +171,8 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
+/* The same text into f (the run folder's pipeline.resolved.yaml). */
+void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f);
 /* Markdown reference of the core's own sections (docs/config-reference.md). */
 void vm_pipeline_describe(FILE *f);
 
@@ -183,6 +186,7 @@ typedef struct vm_run_opts {
 	const char *state_override;     /* start from this state file instead of the tissue */
 	long max_steps;                 /* > 0: end cleanly after this many steps (smoke tests) */
 	int resume;                     /* continue from outdir/checkpoint */
+	int overwrite;                  /* outdir may hold an earlier run: remove its files */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */
@@ -216,8 +220,42 @@ void vm_run_free(vm_run *r);
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
 
+/* ---- the run folder (outdir.c) ----
+ * Every file a run writes in its folder is made relative to one descriptor of the
+ * folder, never through a symbolic link, and listed (as it is made) in DIR/.vmflow-files;
+ * the folder is locked (flock on DIR/.vmflow.lock) until vm_outdir_close. Names are
+ * relative ("log.csv", "vtk/frame_000001.vtp"); missing subfolders are made. Functions
+ * with msg write one sentence naming the file into it on failure. */
+typedef struct vm_outdir vm_outdir;
+enum {
+	VM_OUT_NEW,       /* refuse a folder holding an earlier run's files */
+	VM_OUT_OVERWRITE, /* remove the files an earlier run listed, then as NEW */
+	VM_OUT_RESUME,    /* continue the run whose files these are */
+};
+/* Make (unless resuming) and lock the folder path; every refusal goes to d. */
+int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d);
+/* Discards files not committed, releases the lock. NULL is fine. */
+void vm_outdir_close(vm_outdir *o);
+const char *vm_outdir_path(const vm_outdir *o);
+/* A file that grows sample by sample: made new (or opened as it is when resuming). */
+FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, int len);
+int vm_outdir_mkdir(vm_outdir *o, const char *name, char *msg, int len);
+/* A file written whole: a stream on NAME.tmp; commit flushes, closes and renames it
+ * over NAME (durable: fsync of the file and, after the rename, of its folder); discard
+ * closes and removes it. A NAME that exists and is not this run's is never replaced. */
+FILE *vm_outdir_create(vm_outdir *o, const char *name, char *msg, int len);
+int vm_outdir_commit(vm_outdir *o, FILE *f, int durable, char *msg, int len);
+void vm_outdir_discard(vm_outdir *o, FILE *f);
+/* The whole of a file of the folder (malloc'd, NUL-terminated); VM_ENOTFOUND if absent. */
+int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char *msg, int len);
+/* Remove everything this run made (a run that failed to start leaves nothing). */
+void vm_outdir_remove_own(vm_outdir *o, vm_diag *d);
+
 /* ---- helpers ---- */
 int vm_mkdir_p(const char *path);
 double vm_now(void); /* monotonic seconds */
+/* FNV-1a 64 of n bytes, continuing from h (VM_HASH64_INIT to start). */
+#define VM_HASH64_INIT 0xcbf29ce484222325ull
+uint64_t vm_hash64(const void *p, size_t n, uint64_t h);
 
 #endif

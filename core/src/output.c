@@ -1,15 +1,17 @@
-/* Resumable output streams for observers (see vmflow/output.h). */
+/* Observers' files (see vmflow/output.h): thin wrappers of the run folder's calls
+ * (outdir.c) that report through the plugin's error hook. */
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "run_state.h"
 #include "vmflow/output.h"
 
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/%s", ctx->outdir, name);
-	FILE *f = fopen(path, ctx->resuming ? "r+" : "w");
+	char msg[1500];
+	FILE *f = vm_outdir_stream(vm_run_outdir(ctx->core), name, ctx->resuming, msg, sizeof msg);
 	if (!f) {
-		ctx->host->error(ctx, "cannot %s %s", ctx->resuming ? "reopen" : "write", path);
+		ctx->host->error(ctx, "%s", msg);
 		return NULL;
 	}
 	if (!ctx->resuming && header)
@@ -26,7 +28,46 @@ long vm_output_mark(FILE *f)
 
 int vm_output_cut(FILE *f, long offset)
 {
-	if (fflush(f) || ftruncate(fileno(f), offset) || fseek(f, offset, SEEK_SET))
+	struct stat st;
+	if (fflush(f) || fstat(fileno(f), &st))
+		return VM_EIO;
+	if (offset < 0 || offset > st.st_size)
+		return VM_ESTATE;
+	if (ftruncate(fileno(f), offset) || fseek(f, offset, SEEK_SET))
 		return VM_EIO;
 	return VM_OK;
+}
+
+int vm_output_dir(vm_ctx *ctx, const char *name)
+{
+	char msg[1500];
+	if (vm_outdir_mkdir(vm_run_outdir(ctx->core), name, msg, sizeof msg)) {
+		ctx->host->error(ctx, "%s", msg);
+		return VM_EIO;
+	}
+	return VM_OK;
+}
+
+FILE *vm_output_create(vm_ctx *ctx, const char *name)
+{
+	char msg[1500];
+	FILE *f = vm_outdir_create(vm_run_outdir(ctx->core), name, msg, sizeof msg);
+	if (!f)
+		ctx->host->error(ctx, "%s", msg);
+	return f;
+}
+
+int vm_output_commit(vm_ctx *ctx, FILE *f)
+{
+	char msg[1500];
+	if (vm_outdir_commit(vm_run_outdir(ctx->core), f, 0, msg, sizeof msg)) {
+		ctx->host->error(ctx, "%s", msg);
+		return VM_EIO;
+	}
+	return VM_OK;
+}
+
+void vm_output_discard(vm_ctx *ctx, FILE *f)
+{
+	vm_outdir_discard(vm_run_outdir(ctx->core), f);
 }

@@ -627,13 +627,18 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 	return pl;
 }
 
+void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f)
+{
+	fprintf(f, "# resolved pipeline of %s: every default filled in\n", pl->file);
+	vm_node_emit(f, pl->root, 0);
+}
+
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path)
 {
 	FILE *f = fopen(path, "w");
 	if (!f)
 		return VM_EIO;
-	fprintf(f, "# resolved pipeline of %s: every default filled in\n", pl->file);
-	vm_node_emit(f, pl->root, 0);
+	vm_pipeline_emit_resolved(pl, f);
 	return fclose(f) ? VM_EIO : VM_OK;
 }
 

@@ -12,6 +12,7 @@
 
 #include "run_state.h"
 #include "vmflow/lattice.h"
+#include "vmflow/output.h"
 #include "vmflow/t1.h"
 
 double vm_now(void)
@@ -117,11 +118,39 @@ static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
 static const vm_host host = {host_error, host_log,     host_alloc,
 			     free,       host_summary, host_summary_text};
 
-static int write_summary(vm_run *r, const char *status)
+vm_outdir *vm_run_outdir(vm_run *r)
 {
-	char path[4200], tmp[4300];
-	snprintf(path, sizeof path, "%s/summary.json", r->o.outdir);
-	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	return r->out;
+}
+
+/* A state file of the run folder, with forces and velocities if they are finite;
+ * VM_OK, or nonzero with the reason in msg. */
+static int write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
+		       int len)
+{
+	for (int with_fv = 1; with_fv >= 0; with_fv--) {
+		FILE *f = vm_outdir_create(r->out, name, msg, len);
+		if (!f)
+			return VM_EIO;
+		int rc = vm_state_fwrite(f, m, t, with_fv);
+		if (rc == VM_ENUMERIC) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "%s/%s: the state holds a non-finite value",
+				 r->o.outdir, name);
+			continue;
+		}
+		if (rc) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "cannot write %s/%s (disk full?)", r->o.outdir, name);
+			return rc;
+		}
+		return vm_outdir_commit(r->out, f, 0, msg, len);
+	}
+	return VM_ENUMERIC;
+}
+
+static int write_summary(vm_run *r, const char *status, char *msg, int len)
+{
 	double wall = vm_now() - r->wall0;
 	host_summary_text(&r->ctx, "status", status);
 	host_summary(&r->ctx, "seed", (double)r->pl->seed);
@@ -132,16 +161,14 @@ static int write_summary(vm_run *r, const char *status)
 	host_summary(&r->ctx, "steps_per_second", wall > 0 ? r->ctx.step / wall : 0);
 	host_summary(&r->ctx, "cells", r->m->nc);
 	host_summary(&r->ctx, "vertices", r->m->nv);
-	FILE *f = fopen(tmp, "w");
+	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);
 	if (!f)
 		return VM_EIO;
 	fputs("{\"vmflow_summary\": 1", f);
 	for (int i = 0; i < r->nsum; i++)
 		fprintf(f, ",\n \"%s\": %s", r->skeys[i], r->svals[i]);
 	fputs("}\n", f);
-	if (fclose(f) || rename(tmp, path))
-		return VM_EIO;
-	return VM_OK;
+	return vm_outdir_commit(r->out, f, 0, msg, len);
 }
 
 vm_mesh *vm_run_mesh(vm_run *r)
@@ -591,9 +618,11 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		goto fail;
 	}
 	if (o->resume) {
-		char ck[4200];
-		snprintf(ck, sizeof ck, "%s/checkpoint", o->outdir);
-		rc = vm_ckpt_read_state(r, ck, d);
+		/* the folder is locked before anything of it is read: a run still writing
+		 * there is refused at once */
+		rc = vm_outdir_open(&r->out, o->outdir, VM_OUT_RESUME, d);
+		if (!rc)
+			rc = vm_ckpt_read_state(r, d);
 		if (rc)
 			goto fail;
 	} else if (state) {
@@ -642,32 +671,35 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		while (r->stage < pl->nstages - 1 && pl->stages[r->stage].until <= r->ctx.t)
 			r->stage++;
 	}
-	if (o->outdir) {
-		char path[4200];
-		if (vm_mkdir_p(o->outdir)) {
-			vm_diag_add(d, "%s: error: cannot create the output directory: %s",
-				    o->outdir, strerror(errno));
+	if (o->outdir && !o->resume) {
+		rc = vm_outdir_open(&r->out, o->outdir,
+				    o->overwrite ? VM_OUT_OVERWRITE : VM_OUT_NEW, d);
+		if (rc)
+			goto fail;
+		FILE *f = vm_outdir_create(r->out, "pipeline.resolved.yaml", err, sizeof err);
+		if (f)
+			vm_pipeline_emit_resolved(pl, f);
+		if (!f || vm_outdir_commit(r->out, f, 0, err, sizeof err)) {
+			vm_diag_add(d, "%s: error: %s", o->outdir, err);
 			rc = VM_EIO;
 			goto fail;
 		}
-		snprintf(path, sizeof path, "%s/pipeline.resolved.yaml", o->outdir);
-		if (!o->resume && vm_pipeline_write_resolved(pl, path)) {
-			vm_diag_add(d, "%s: error: cannot write: %s", path, strerror(errno));
+	}
+	if (o->outdir && pl->stages[0].t1.log) {
+		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume, err, sizeof err);
+		/* resuming: cut back to the checkpoint, what follows is redone */
+		if (r->t1log && o->resume && vm_output_cut(r->t1log, r->t1log_offset)) {
+			snprintf(err, sizeof err, "%s/t1.csv is shorter than at the checkpoint (%ld "
+				 "bytes): it was changed since", o->outdir, r->t1log_offset);
+			fclose(r->t1log);
+			r->t1log = NULL;
+		} else if (r->t1log && !o->resume) {
+			fprintf(r->t1log, "time,step,junction,a,b,c1,c2,c3,c4\n");
+		}
+		if (!r->t1log) {
+			vm_diag_add(d, "%s: error: %s", pl->file, err);
 			rc = VM_EIO;
 			goto fail;
-		}
-		if (pl->stages[0].t1.log) {
-			snprintf(path, sizeof path, "%s/t1.csv", o->outdir);
-			r->t1log = fopen(path, o->resume ? "r+" : "w");
-			if (r->t1log && o->resume) {
-				/* cut back to the checkpoint: what follows is redone */
-				fflush(r->t1log);
-				if (ftruncate(fileno(r->t1log), r->t1log_offset))
-					vm_diag_add(d, "%s: warning: cannot truncate", path);
-				fseek(r->t1log, r->t1log_offset, SEEK_SET);
-			} else if (r->t1log) {
-				fprintf(r->t1log, "time,step,junction,a,b,c1,c2,c3,c4\n");
-			}
 		}
 	}
 	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
@@ -688,6 +720,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	*out = r;
 	return VM_OK;
 fail:
+	/* a run that did not start leaves nothing behind: not even a folder a rerun would
+	 * have to be told to overwrite */
+	if (r->out && !o->resume)
+		vm_outdir_remove_own(r->out, d);
 	vm_run_free(r);
 	return rc ? rc : VM_EINVAL;
 }
@@ -740,12 +776,13 @@ static void keep_last_good(vm_run *r, vm_diag *d)
 {
 	if (!r->o.outdir || !r->good)
 		return;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/state_last_good.json", r->o.outdir);
-	if (!vm_state_write(path, r->good, r->good_t, 1) ||
-	    !vm_state_write(path, r->good, r->good_t, 0))
-		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in %s; the last "
-			    "checkpoint is intact", r->pl->file, r->good_t, path);
+	char msg[1500];
+	if (!write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
+		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
+			    "%s/state_last_good.json; the last checkpoint is intact", r->pl->file,
+			    r->good_t, r->o.outdir);
+	else
+		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 }
 
 static int want_checkpoint(vm_run *r)
@@ -843,12 +880,11 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	}
 	r->nobs = 0;
 	if (r->o.outdir) {
+		char msg[1500];
 		if (write_summary(r, rc == VM_OK ? "finished"
 				     : rc == VM_EINTERRUPT ? "interrupted"
-							   : "failed"))
-			vm_diag_add(d, "%s: error: cannot write summary.json", r->o.outdir);
-		char path[4200];
-		snprintf(path, sizeof path, "%s/state_final.json", r->o.outdir);
+							   : "failed", msg, sizeof msg))
+			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 		/* a tangled mesh is replaced by the last sound one; after a failed step the
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
@@ -857,8 +893,8 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 					     sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
-		if (vm_state_write(path, fm, ft, 1) && vm_state_write(path, fm, ft, 0))
-			vm_diag_add(d, "%s: error: cannot write the final state", path);
+		if (write_state(r, "state_final.json", fm, ft, msg, sizeof msg))
+			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 	}
 	return rc;
 }
@@ -879,7 +915,7 @@ void vm_run_free(vm_run *r)
 	free(r->forces);
 	free(r->obs);
 	free(r->chg);
-	free(r->ckbuf);
+	vm_ckpt_release(r);
 	vm_geom_free(&r->geom);
 	vm_cell_coef_free(&r->coef);
 	vm_t1_list_free(&r->t1list);
@@ -892,6 +928,7 @@ void vm_run_free(vm_run *r)
 	free(r->svals);
 	if (r->t1log)
 		fclose(r->t1log);
+	vm_outdir_close(r->out); /* after every file is closed: releases the folder's lock */
 	vm_mesh_free(r->m);
 	free(r);
 }

@@ -45,6 +45,7 @@ struct vm_run {
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */
 	size_t cklen, ckpos;
+	vm_outdir *out;    /* the run folder (NULL without outputs) */
 };
 
 void vm_run_summary_put(vm_run *r, const char *key, const char *json);
@@ -54,9 +55,15 @@ double vm_run_summary_num(const vm_run *r, const char *key);
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
  * generator, summary so far and every plugin's save() blob. Observers flush first. */
 int vm_ckpt_write(vm_run *r, vm_diag *d);
-/* Resume, phase 1: mesh and run scalars into r (r->m is allocated here). */
-int vm_ckpt_read_state(vm_run *r, const char *path, vm_diag *d);
+/* Resume, phase 1: mesh and run scalars into r (r->m is allocated here) from r->out's
+ * checkpoint. */
+int vm_ckpt_read_state(vm_run *r, vm_diag *d);
 /* Resume, phase 2: hand each live plugin instance its blob (after init). */
 int vm_ckpt_read_plugins(vm_run *r, vm_diag *d);
+/* Free what phase 1 kept for phase 2 (vm_run_free calls it). */
+void vm_ckpt_release(vm_run *r);
+
+/* The run folder, for output.c (NULL without outputs). */
+vm_outdir *vm_run_outdir(vm_run *r);
 
 #endif

@@ -6,7 +6,7 @@
 
 #include "internal.h"
 
-int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
+int vm_state_fwrite(FILE *f, const vm_mesh *m, double t, int with_fv)
 {
 	/* JSON has no NaN: a state with one is refused rather than written unreadable */
 	for (int i = 0; i < 2 * m->nv; i++)
@@ -14,11 +14,6 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 			return VM_ENUMERIC;
 	if (!isfinite(t))
 		return VM_ENUMERIC;
-	char tmp[4200];
-	snprintf(tmp, sizeof tmp, "%s.tmp", path);
-	FILE *f = fopen(tmp, "w");
-	if (!f)
-		return VM_EIO;
 	fprintf(f, "{\"vmflow_state\": 1, \"time\": %.17g,\n", t);
 	fprintf(f, "\"box\": {\"lx\": %.17g, \"ly\": %.17g, \"periodic_x\": %s, \"periodic_y\": %s},\n",
 		m->box.lx, m->box.ly, m->box.periodic_x ? "true" : "false",
@@ -59,14 +54,22 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 		}
 	}
 	fputs("}\n", f);
-	if (fflush(f) || ferror(f)) {
-		fclose(f);
-		remove(tmp);
+	return fflush(f) || ferror(f) ? VM_EIO : VM_OK;
+}
+
+int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
+{
+	char tmp[4200];
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	FILE *f = fopen(tmp, "w");
+	if (!f)
 		return VM_EIO;
-	}
-	if (fclose(f) || rename(tmp, path)) {
+	int rc = vm_state_fwrite(f, m, t, with_fv);
+	if (fclose(f) && !rc)
+		rc = VM_EIO;
+	if (rc || rename(tmp, path)) {
 		remove(tmp);
-		return VM_EIO;
+		return rc ? rc : VM_EIO;
 	}
 	return VM_OK;
 }

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -171,11 +172,9 @@ static int sample(void *s_, vm_ctx *ctx)
 static int finish(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/correlations.csv", ctx->outdir);
-	FILE *f = fopen(path, "w");
+	FILE *f = vm_output_create(ctx, "correlations.csv");
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	fputs("R,C_v,C_Q,pairs\n", f);
 	double v0 = s->cnt[0] > 0 ? s->sv[0] / s->cnt[0] : 0;
 	double q0 = s->cnt[0] > 0 ? s->sq[0] / s->cnt[0] : 0;
@@ -192,7 +191,7 @@ static int finish(void *s_, vm_ctx *ctx)
 			fprintf(f, "%.10g", cq);
 		fprintf(f, ",%.0f\n", s->cnt[k]);
 	}
-	return fclose(f) ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
+	return vm_output_commit(ctx, f);
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -154,13 +155,11 @@ static int finish(void *s_, vm_ctx *ctx)
 			  : isnan(beta)                 ? "undetermined"
 			  : beta > s->c.ballistic_beta  ? "ballistic"
 							: "sub-ballistic";
-	char path[4200];
-	snprintf(path, sizeof path, "%s/msd.csv", ctx->outdir);
-	FILE *f = fopen(path, "w");
+	FILE *f = vm_output_create(ctx, "msd.csv");
 	if (!f) {
 		free(msd);
 		free(cnt);
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	}
 	fprintf(f, "tau,msd,pairs,fit\n");
 	for (int k = 1; k < ns; k++) {
@@ -170,7 +169,7 @@ static int finish(void *s_, vm_ctx *ctx)
 		else
 			fprintf(f, "%.10g,%.10g,%ld,\n", tau, msd[k], cnt[k]);
 	}
-	int bad = fclose(f);
+	int rc = vm_output_commit(ctx, f);
 	ctx->host->summary(ctx, "msd_beta", beta);
 	ctx->host->summary(ctx, "msd_a", a);
 	ctx->host->summary(ctx, "msd_at_half_window", half);
@@ -178,7 +177,7 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary_text(ctx, "classification", cls);
 	free(msd);
 	free(cnt);
-	return bad ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
+	return rc;
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -88,11 +89,9 @@ static int finish(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/profile_grid.csv", ctx->outdir);
-	FILE *f = fopen(path, "w");
+	FILE *f = vm_output_create(ctx, "profile_grid.csv");
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	fputs("ix,iy,x,y,samples,vx,vy,Qxx,Qxy\n", f);
 	for (int iy = 0; iy < s->ny; iy++)
 		for (int ix = 0; ix < s->nx; ix++) {
@@ -104,11 +103,8 @@ static int finish(void *s_, vm_ctx *ctx)
 			else
 				fprintf(f, "%d,%d,%.8g,%.8g,0,,,,\n", ix, iy, x, y);
 		}
-	int bad = fclose(f);
-	snprintf(path, sizeof path, "%s/profile_rows.csv", ctx->outdir);
-	f = fopen(path, "w");
-	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", path);
+	if (vm_output_commit(ctx, f) || !(f = vm_output_create(ctx, "profile_rows.csv")))
+		return VM_EIO;
 	fputs("row,y,samples,vx,vy,Qxx,Qxy,Q,director\n", f);
 	for (int iy = 0; iy < s->ny; iy++) {
 		const double *a = s->rows + (size_t)iy * NF;
@@ -122,10 +118,9 @@ static int finish(void *s_, vm_ctx *ctx)
 			fprintf(f, "%d,%.8g,0,,,,,,\n", iy, y);
 		}
 	}
-	bad |= fclose(f);
 	ctx->host->summary(ctx, "profile_nx", s->nx);
 	ctx->host->summary(ctx, "profile_ny", s->ny);
-	return bad ? ctx->host->error(ctx, "cannot write the profiles") : VM_OK;
+	return vm_output_commit(ctx, f);
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)

@@ -9,13 +9,12 @@
  * flicker. Cells crossing a periodic edge are drawn on both sides. Make a movie with
  * `vmflow movie DIR`. */
 #include <cairo.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area", "perimeter",
@@ -67,13 +66,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		s->hi = s->c.vmax;
 		s->have_range = 1;
 	}
-	if (!ctx->outdir)
-		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/frames", ctx->outdir);
-	if (mkdir(path, 0777) && errno != EEXIST)
-		return ctx->host->error(ctx, "cannot create %s", path);
-	return VM_OK;
+	return ctx->outdir ? vm_output_dir(ctx, "frames") : VM_OK;
 }
 
 static void finalize(void *s_)
@@ -138,6 +131,12 @@ static void colour(const st *s, double u, double rgb[3])
 	double w = x - k;
 	for (int j = 0; j < 3; j++)
 		rgb[j] = ramp[k][j] + w * (ramp[k + 1][j] - ramp[k][j]);
+}
+
+/* cairo's PNG writer into a file of the run folder */
+static cairo_status_t png_out(void *f, const unsigned char *data, unsigned int len)
+{
+	return fwrite(data, 1, len, f) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
 static int sample(void *s_, vm_ctx *ctx)
@@ -298,14 +297,23 @@ static int sample(void *s_, vm_ctx *ctx)
 	cairo_move_to(cr, bx - 2, y0 - 8);
 	cairo_show_text(cr, s->c.colour_by);
 	cairo_destroy(cr);
-	char path[4200];
-	snprintf(path, sizeof path, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame);
-	cairo_status_t stt = cairo_surface_write_to_png(surf, path);
+	char name[64];
+	snprintf(name, sizeof name, "frames/frame_%06ld.png", s->frame);
+	FILE *f = vm_output_create(ctx, name);
+	cairo_status_t stt = f ? cairo_surface_write_to_png_stream(surf, png_out, f)
+			       : CAIRO_STATUS_WRITE_ERROR;
 	cairo_surface_destroy(surf);
 	free(g);
 	free(val);
-	if (stt != CAIRO_STATUS_SUCCESS)
-		return ctx->host->error(ctx, "cannot write %s: %s", path, cairo_status_to_string(stt));
+	if (!f)
+		return VM_EIO;
+	if (stt != CAIRO_STATUS_SUCCESS) {
+		vm_output_discard(ctx, f);
+		return ctx->host->error(ctx, "cannot write %s/%s: %s", ctx->outdir, name,
+					cairo_status_to_string(stt));
+	}
+	if (vm_output_commit(ctx, f))
+		return VM_EIO;
 	s->frame++;
 	return VM_OK;
 }

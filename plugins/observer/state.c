@@ -1,9 +1,8 @@
 /* state: the JSON state (docs/state-format.md) with forces and velocities, written to
  * states/state_<step>.json at every sample. The core writes state_final.json itself. */
-#include <errno.h>
 #include <stdio.h>
-#include <sys/stat.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 #include "vmflow/state.h"
 
@@ -11,13 +10,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 {
 	(void)c;
 	*out = NULL;
-	if (!ctx->outdir)
-		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/states", ctx->outdir);
-	if (mkdir(path, 0777) && errno != EEXIST)
-		return ctx->host->error(ctx, "cannot create %s", path);
-	return VM_OK;
+	return ctx->outdir ? vm_output_dir(ctx, "states") : VM_OK;
 }
 
 static int sample(void *s, vm_ctx *ctx)
@@ -25,11 +18,18 @@ static int sample(void *s, vm_ctx *ctx)
 	(void)s;
 	if (ctx->final) /* the end of a run (or its interruption) is state_final.json */
 		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/states/state_%09ld.json", ctx->outdir, ctx->step);
-	if (vm_state_write(path, ctx->mesh, ctx->t, 1))
-		return ctx->host->error(ctx, "cannot write %s", path);
-	return VM_OK;
+	char name[64];
+	snprintf(name, sizeof name, "states/state_%09ld.json", ctx->step);
+	FILE *f = vm_output_create(ctx, name);
+	if (!f)
+		return VM_EIO;
+	int rc = vm_state_fwrite(f, ctx->mesh, ctx->t, 1);
+	if (rc) {
+		vm_output_discard(ctx, f);
+		return ctx->host->error(ctx, "cannot write %s/%s: %s", ctx->outdir, name,
+					rc == VM_ENUMERIC ? "a value is not finite" : "disk full?");
+	}
+	return vm_output_commit(ctx, f);
 }
 
 static const vm_plugin desc = {

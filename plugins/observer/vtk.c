@@ -5,11 +5,10 @@
  * so that its centre lies in the box: cells crossing a periodic edge draw whole.
  * Cell arrays: area, perimeter, type, wall, Q (Qxx, Qxy, 0), director (long axis scaled by
  * |Q| = sqrt(Qxx^2 + Qxy^2)). Point arrays: velocity, force, vertex (mesh vertex id). */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <sys/stat.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct st {
@@ -26,13 +25,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
-	if (!ctx->outdir)
-		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/vtk", ctx->outdir);
-	if (mkdir(path, 0777) && errno != EEXIST)
-		return ctx->host->error(ctx, "cannot create %s", path);
-	return VM_OK;
+	return ctx->outdir ? vm_output_dir(ctx, "vtk") : VM_OK;
 }
 
 static void finalize(void *s_)
@@ -47,21 +40,16 @@ static void finalize(void *s_)
 
 static int write_pvd(st *s, vm_ctx *ctx)
 {
-	char path[4200], tmp[4300];
-	snprintf(path, sizeof path, "%s/tissue.pvd", ctx->outdir);
-	snprintf(tmp, sizeof tmp, "%s.tmp", path);
-	FILE *f = fopen(tmp, "w");
+	FILE *f = vm_output_create(ctx, "tissue.pvd");
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", tmp);
+		return VM_EIO;
 	fputs("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
 	      "<Collection>\n", f);
 	for (long i = 0; i < s->nframes; i++)
 		fprintf(f, "<DataSet timestep=\"%.10g\" file=\"vtk/frame_%06ld.vtp\"/>\n",
 			s->times[i], i);
 	fputs("</Collection>\n</VTKFile>\n", f);
-	if (fclose(f) || rename(tmp, path))
-		return ctx->host->error(ctx, "cannot write %s", path);
-	return VM_OK;
+	return vm_output_commit(ctx, f);
 }
 
 static int sample(void *s_, vm_ctx *ctx)
@@ -75,11 +63,11 @@ static int sample(void *s_, vm_ctx *ctx)
 		if (!s->rel)
 			return VM_ENOMEM;
 	}
-	char path[4200];
-	snprintf(path, sizeof path, "%s/vtk/frame_%06ld.vtp", ctx->outdir, s->nframes);
-	FILE *f = fopen(path, "w");
+	char name[64];
+	snprintf(name, sizeof name, "vtk/frame_%06ld.vtp", s->nframes);
+	FILE *f = vm_output_create(ctx, name);
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	long np = 0;
 	for (int c = 0; c < m->nc; c++)
 		np += m->cell_nv[c];
@@ -117,7 +105,7 @@ static int sample(void *s_, vm_ctx *ctx)
 	fputs("</DataArray>\n</PointData>\n<CellData Scalars=\"area\">\n", f);
 	double *buf = malloc(7 * (size_t)m->nc * sizeof(double));
 	if (!buf) {
-		fclose(f);
+		vm_output_discard(ctx, f);
 		return VM_ENOMEM;
 	}
 	for (int c = 0; c < m->nc; c++) {
@@ -171,8 +159,8 @@ static int sample(void *s_, vm_ctx *ctx)
 		fprintf(f, "%ld\n", off);
 	}
 	fputs("</DataArray>\n</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n", f);
-	if (fclose(f))
-		return ctx->host->error(ctx, "cannot write %s (disk full?)", path);
+	if (vm_output_commit(ctx, f))
+		return VM_EIO;
 	if (s->nframes == s->cap) {
 		s->cap = s->cap ? 2 * s->cap : 64;
 		double *t = realloc(s->times, s->cap * sizeof(double));

@@ -1,4 +1,9 @@
-/* Output streams of observers (CSV files that grow sample by sample), resumable. */
+/* Files of observers. Every file an observer writes lives in the run folder
+ * (ctx->outdir) and is made through these calls: relative to the folder, never through
+ * a symbolic link, and listed in DIR/.vmflow-files, so that --overwrite removes exactly
+ * what runs wrote. A name is relative ("msd.csv", "vtk/frame_000001.vtp"); missing
+ * subfolders are made. On failure each call has said why through ctx->host->error, and
+ * the observer returns VM_EIO. */
 #ifndef VMFLOW_OUTPUT_H
 #define VMFLOW_OUTPUT_H
 
@@ -6,16 +11,27 @@
 
 #include "vmflow/plugin.h"
 
-/* Open ctx->outdir/name for appending samples. A new run creates it and writes header;
- * a resumed run (ctx->resuming) opens the existing file unchanged, and the observer's
- * load() then cuts it back with vm_output_cut(). NULL (after ctx->host->error) on
- * failure. */
+/* A stream that grows sample by sample (CSV rows), resumable. A new run creates it and
+ * writes header; a resumed run (ctx->resuming) opens the existing file unchanged, and
+ * the observer's load() then cuts it back with vm_output_cut(). The observer fcloses it. */
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header);
 
 /* Flush f and return its length, for an observer's save(); -1 on a write error. */
 long vm_output_mark(FILE *f);
 
-/* Truncate f to offset and continue writing there (load() of a resumed run). */
+/* Truncate f to offset and continue writing there (load() of a resumed run). Only
+ * back: VM_ESTATE if the file is shorter than offset (changed since the checkpoint). */
 int vm_output_cut(FILE *f, long offset);
+
+/* Make the subfolder name now (in init: a problem shows before the run starts). */
+int vm_output_dir(vm_ctx *ctx, const char *name);
+
+/* A file written whole: create gives a stream on a temporary name; commit flushes,
+ * closes and renames it to name, so a reader sees the old file or the new one, never
+ * half of one; discard closes it and removes the temporary. Exactly one of the two
+ * for every stream create gave. */
+FILE *vm_output_create(vm_ctx *ctx, const char *name);
+int vm_output_commit(vm_ctx *ctx, FILE *f);
+void vm_output_discard(vm_ctx *ctx, FILE *f);
 
 #endif

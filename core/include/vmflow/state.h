@@ -2,10 +2,16 @@
 #ifndef VMFLOW_STATE_H
 #define VMFLOW_STATE_H
 
+#include <stdio.h>
+
 #include "vmflow/mesh.h"
 
-/* Write atomically (temporary file, then rename). with_fv adds force and velocity. */
+/* Write atomically (temporary file, then rename). with_fv adds force and velocity.
+ * VM_ENUMERIC (nothing written) if a value to write is not finite. For a file of a
+ * path the user named; a run's own folder is written through vm_output_create. */
 int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv);
+/* The same JSON into f; VM_ENUMERIC before writing anything, VM_EIO on a write error. */
+int vm_state_fwrite(FILE *f, const vm_mesh *m, double t, int with_fv);
 /* Read and validate; on failure err says what is wrong and *out is untouched. */
 int vm_state_read(const char *path, vm_mesh **out, double *t, char *err, int errlen);
 /* The same from len bytes of JSON in memory. */

@@ -1,0 +1,12 @@
+/* FNV-1a, 64 bits: the checkpoint's checksum and the run folder's name set. Not a
+ * cryptographic hash: it detects damage (any one changed byte changes it for certain,
+ * as every step is a bijection of the state), not a forger. */
+#include "internal.h"
+
+uint64_t vm_hash64(const void *p, size_t n, uint64_t h)
+{
+	const unsigned char *b = p;
+	for (size_t i = 0; i < n; i++)
+		h = (h ^ b[i]) * 0x100000001b3ull;
+	return h;
+}
