@@ -560,6 +560,7 @@ static int read_list(vm_outdir *o, names *l, vm_diag *d)
 	return 0;
 }
 
+/* 0 if name is absent, 2 if it is a symbolic link, 1 otherwise */
 static int exists(vm_outdir *o, const char *name)
 {
 	char msg[8], plain[NAME_MAX_LEN + 1];
@@ -574,11 +575,12 @@ static int exists(vm_outdir *o, const char *name)
 	struct stat st;
 	int yes = !fstatat(pfd, leaf, &st, AT_SYMLINK_NOFOLLOW);
 	close_parent(o, pfd);
-	return yes;
+	return yes ? 1 + S_ISLNK(st.st_mode) : 0;
 }
 
 /* Files of an earlier run still there: listed ones, and the names every run writes
- * (for folders written before .vmflow-files). Names the first few into what. */
+ * (for folders written before .vmflow-files; a link there is no run's, and is refused
+ * as a link). Names the first few into what. */
 static int earlier_run(vm_outdir *o, const names *l, char *what, int len)
 {
 	static const char *const marks[] = {"pipeline.resolved.yaml", "checkpoint",
@@ -589,7 +591,8 @@ static int earlier_run(vm_outdir *o, const names *l, char *what, int len)
 		const char *s = i < l->n ? l->v[i] : marks[i - l->n];
 		if (i >= l->n && set_has(o, s))
 			continue;
-		if (s[strlen(s) - 1] == '/' || !exists(o, s))
+		int e = s[strlen(s) - 1] == '/' ? 0 : exists(o, s);
+		if (!e || (e == 2 && i >= l->n))
 			continue;
 		if (found < 3)
 			snprintf(what + strlen(what), len - strlen(what), "%s%s", found ? ", " : "", s);
