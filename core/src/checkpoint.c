@@ -1,9 +1,21 @@
-/* Checkpoints: the run state written atomically, read back bit for bit.
+/* Checkpoints: the run state written atomically, read back bit for bit, or refused.
  *
- * Layout (native byte order and sizes: a checkpoint resumes on the machine kind that
- * wrote it): "VMFLOWCK", version, mesh sizes, every mesh array, the run scalars and the
- * generator, each observer's last sample step, the summary entries, then per plugin
- * instance (path, name, blob) the bytes of its save() hook, then "VMFLOWND". */
+ * Layout, format 2 (native byte order and sizes: a checkpoint resumes on the machine kind
+ * that wrote it; a long is 8 bytes, strings are a u32 length and their bytes):
+ *   "VMFLOWCK", u32 format, u32 0
+ *   the resolved pipeline: the text of its tree (vm_node_emit)
+ *   i32 nv, nc, ne, cstride, ntypes; u64 topo_version; the box; every mesh array
+ *   f64 t, energy, stage_t0; long step, t1_count, defects; i32 stage; the generator;
+ *   long length of t1.csv
+ *   i32 nobs, each observer's last sample step (long)
+ *   i32 nsum, each summary entry as key and value strings
+ *   i32 ninst, each plugin instance as path, name, u64 length and the bytes of its save()
+ *   "VMFLOWND", u64 FNV-1a-64 of every byte before it.
+ * The reader checks the checksum before it uses any byte, then every count against the
+ * bytes that follow and every index against its range, so that garbage is refused with a
+ * message and never reaches the mesh code; the pipeline is compared key by key with
+ * pipeline.resolved.yaml, so a checkpoint only continues the run that wrote it. */
+#include <libgen.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,58 +23,122 @@
 
 #define CK_MAGIC "VMFLOWCK"
 #define CK_END "VMFLOWND"
-#define CK_VERSION 1u
+#define CK_VERSION 2u
+#define CK_HEAD 16            /* magic, format, reserved */
+#define CK_TAIL 16            /* end mark, checksum */
+#define CK_MAX_INST 256       /* plugin instances of one stage */
+#define CK_MAX_OBS 4096
+#define CK_MAX_SUMMARY 65536
+#define CK_MAX_DIFFS 20       /* pipeline keys named before "and N more" */
 
-static int put_str(FILE *f, const char *s)
+/* ---- writing: every byte goes through the checksum ---- */
+typedef struct wr {
+	FILE *f;
+	uint64_t h;
+	int bad;
+} wr;
+
+static void put(wr *w, const void *p, size_t size, size_t n)
 {
-	uint32_t n = (uint32_t)strlen(s);
-	return vm_put(f, &n, sizeof n, 1) || vm_put(f, s, 1, n);
+	if (w->bad || !n)
+		return;
+	w->h = vm_hash64(p, size * n, w->h);
+	w->bad = fwrite(p, size, n, w->f) != n;
 }
 
-static int put_mesh(FILE *f, const vm_mesh *m)
+static void put_strn(wr *w, const char *s, size_t n)
+{
+	uint32_t n32 = (uint32_t)n;
+	put(w, &n32, sizeof n32, 1);
+	put(w, s, 1, n);
+}
+
+static void put_str(wr *w, const char *s)
+{
+	put_strn(w, s, strlen(s));
+}
+
+static void put_mesh(wr *w, const vm_mesh *m)
 {
 	int32_t h[5] = {m->nv, m->nc, m->ne, m->cstride, m->ntypes};
 	size_t nv = (size_t)m->nv, nc = (size_t)m->nc;
-	return vm_put(f, h, sizeof h, 1) || vm_put(f, &m->topo_version, sizeof m->topo_version, 1) ||
-	       vm_put(f, &m->box, sizeof m->box, 1) || vm_put(f, m->x, sizeof(double), 2 * nv) ||
-	       vm_put(f, m->f, sizeof(double), 2 * nv) || vm_put(f, m->v, sizeof(double), 2 * nv) ||
-	       vm_put(f, m->fixed, 1, nv) || vm_put(f, m->image, sizeof(int), 2 * nv) ||
-	       vm_put(f, m->cell_nv, sizeof(int), nc) ||
-	       vm_put(f, m->cell_v, sizeof(int), nc * m->cstride) ||
-	       vm_put(f, m->cell_type, sizeof(int), nc) || vm_put(f, m->cell_wall, 1, nc) ||
-	       vm_put(f, m->cell_shift, sizeof(int), 2 * nc) ||
-	       vm_put(f, m->edge, sizeof(int), 2 * (size_t)m->ne) ||
-	       vm_put(f, m->vdeg, sizeof(int), nv) ||
-	       vm_put(f, m->vnb, sizeof(int), VM_MAXDEG * nv) ||
-	       vm_put(f, m->vedge, sizeof(int), VM_MAXDEG * nv) ||
-	       vm_put(f, m->vcell, sizeof(int), VM_MAXDEG * nv);
+	put(w, h, sizeof h, 1);
+	put(w, &m->topo_version, sizeof m->topo_version, 1);
+	put(w, &m->box, sizeof m->box, 1);
+	put(w, m->x, sizeof(double), 2 * nv);
+	put(w, m->f, sizeof(double), 2 * nv);
+	put(w, m->v, sizeof(double), 2 * nv);
+	put(w, m->fixed, 1, nv);
+	put(w, m->image, sizeof(int), 2 * nv);
+	put(w, m->cell_nv, sizeof(int), nc);
+	put(w, m->cell_v, sizeof(int), nc * m->cstride);
+	put(w, m->cell_type, sizeof(int), nc);
+	put(w, m->cell_wall, 1, nc);
+	put(w, m->cell_shift, sizeof(int), 2 * nc);
+	put(w, m->edge, sizeof(int), 2 * (size_t)m->ne);
+	put(w, m->vdeg, sizeof(int), nv);
+	put(w, m->vnb, sizeof(int), VM_MAXDEG * nv);
+	put(w, m->vedge, sizeof(int), VM_MAXDEG * nv);
+	put(w, m->vcell, sizeof(int), VM_MAXDEG * nv);
 }
 
-/* the instances a checkpoint covers, in a fixed order */
+/* the instances a checkpoint covers, in a fixed order; -1 if more than max */
 static int instances(vm_run *r, inst **out, int max)
 {
 	int n = 0;
+	if (r->nforces + r->nobs + 3 > max)
+		return -1;
 	out[n++] = &r->boundary;
-	for (int i = 0; i < r->nforces && n < max; i++)
+	for (int i = 0; i < r->nforces; i++)
 		out[n++] = &r->forces[i];
 	out[n++] = &r->dissipation;
 	out[n++] = &r->integrator;
-	for (int i = 0; i < r->nobs && n < max; i++)
+	for (int i = 0; i < r->nobs; i++)
 		out[n++] = &r->obs[i];
 	return n;
+}
+
+/* the resolved pipeline as the checkpoint records it (malloc'd) */
+static char *pipeline_text(const vm_pipeline *pl, size_t *len)
+{
+	char *text = NULL;
+	FILE *m = open_memstream(&text, len);
+	if (!m)
+		return NULL;
+	vm_node_emit(m, pl->root, 0);
+	if (fclose(m)) {
+		free(text);
+		return NULL;
+	}
+	return text;
 }
 
 int vm_ckpt_write(vm_run *r, vm_diag *d)
 {
 	char msg[1500];
-	FILE *f = vm_outdir_create(r->out, "checkpoint", msg, sizeof msg);
+	inst *in[CK_MAX_INST];
+	int ni = instances(r, in, CK_MAX_INST);
+	if (ni < 0) {
+		vm_diag_add(d, "%s: error: cannot checkpoint more than %d plugin instances",
+			    r->pl->file, CK_MAX_INST);
+		return VM_EINVAL;
+	}
+	size_t plen;
+	char *ptext = pipeline_text(r->pl, &plen);
+	FILE *f = ptext ? vm_outdir_create(r->out, "checkpoint", msg, sizeof msg) : NULL;
 	if (!f) {
-		vm_diag_add(d, "%s: error: cannot write the checkpoint: %s", r->pl->file, msg);
+		vm_diag_add(d, "%s: error: cannot write the checkpoint: %s", r->pl->file,
+			    ptext ? msg : "out of memory");
+		free(ptext);
 		return VM_EIO;
 	}
-	int rc = 0;
-	uint32_t ver = CK_VERSION;
-	rc |= vm_put(f, CK_MAGIC, 1, 8) || vm_put(f, &ver, sizeof ver, 1) || put_mesh(f, r->m);
+	wr w = {f, VM_HASH64_INIT, 0};
+	uint32_t head[2] = {CK_VERSION, 0};
+	put(&w, CK_MAGIC, 1, 8);
+	put(&w, head, sizeof head, 1);
+	put_strn(&w, ptext, plen);
+	free(ptext);
+	put_mesh(&w, r->m);
 	vm_ctx *c = &r->ctx;
 	double dd[3] = {c->t, c->energy, c->stage_t0};
 	long ll[3] = {c->step, c->t1_count, r->defects};
@@ -71,46 +147,52 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		fflush(r->t1log);
 		r->t1log_offset = ftell(r->t1log);
 	}
-	rc |= vm_put(f, dd, sizeof dd, 1) || vm_put(f, ll, sizeof ll, 1) ||
-	      vm_put(f, &stage, sizeof stage, 1) || vm_put(f, r->rng.s, sizeof r->rng.s, 1) ||
-	      vm_put(f, &r->t1log_offset, sizeof r->t1log_offset, 1);
+	put(&w, dd, sizeof dd, 1);
+	put(&w, ll, sizeof ll, 1);
+	put(&w, &stage, sizeof stage, 1);
+	put(&w, r->rng.s, sizeof r->rng.s, 1);
+	put(&w, &r->t1log_offset, sizeof r->t1log_offset, 1);
 	int32_t nobs = r->nobs;
-	rc |= vm_put(f, &nobs, sizeof nobs, 1);
+	put(&w, &nobs, sizeof nobs, 1);
 	for (int i = 0; i < r->nobs; i++)
-		rc |= vm_put(f, &r->obs[i].last, sizeof(long), 1);
+		put(&w, &r->obs[i].last, sizeof(long), 1);
 	int32_t nsum = r->nsum;
-	rc |= vm_put(f, &nsum, sizeof nsum, 1);
-	for (int i = 0; i < r->nsum; i++)
-		rc |= put_str(f, r->skeys[i]) || put_str(f, r->svals[i]);
-	inst *in[256];
-	int ni = instances(r, in, 256);
+	put(&w, &nsum, sizeof nsum, 1);
+	for (int i = 0; i < r->nsum; i++) {
+		put_str(&w, r->skeys[i]);
+		put_str(&w, r->svals[i]);
+	}
 	int32_t n32 = ni;
-	rc |= vm_put(f, &n32, sizeof n32, 1);
-	for (int k = 0; k < ni && !rc; k++) {
+	put(&w, &n32, sizeof n32, 1);
+	for (int k = 0; k < ni && !w.bad; k++) {
 		char *blob = NULL;
 		size_t len = 0;
 		if (in[k]->live && in[k]->slot->p->save) {
 			FILE *m = open_memstream(&blob, &len);
 			c->plugin_name = in[k]->slot->p->name;
 			int prc = m ? in[k]->slot->p->save(in[k]->state, c, m) : VM_ENOMEM;
-			if (m)
-				fclose(m);
+			if (m && fclose(m) && !prc)
+				prc = VM_ENOMEM;
 			if (prc) {
 				vm_diag_add(d, "%s: error: %s (plugin %s) could not save its state: %s",
 					    in[k]->slot->where, in[k]->slot->path, in[k]->slot->p->name,
 					    r->err[0] ? r->err : vm_strerror(prc));
+				r->err[0] = 0;
 				free(blob);
 				vm_outdir_discard(r->out, f);
 				return prc;
 			}
 		}
 		uint64_t l64 = len;
-		rc |= put_str(f, in[k]->slot->path) || put_str(f, in[k]->slot->p->name) ||
-		      vm_put(f, &l64, sizeof l64, 1) || vm_put(f, blob, 1, len);
+		put_str(&w, in[k]->slot->path);
+		put_str(&w, in[k]->slot->p->name);
+		put(&w, &l64, sizeof l64, 1);
+		put(&w, blob, 1, len);
 		free(blob);
 	}
-	rc |= vm_put(f, CK_END, 1, 8);
-	if (rc) {
+	put(&w, CK_END, 1, 8);
+	uint64_t sum = w.h; /* not itself summed */
+	if (w.bad || fwrite(&sum, sizeof sum, 1, f) != 1) {
 		vm_outdir_discard(r->out, f);
 		vm_diag_add(d, "%s/checkpoint: error: cannot write the checkpoint (disk full?); "
 			    "the previous one is intact", r->o.outdir);
@@ -125,91 +207,514 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	return VM_OK;
 }
 
+void vm_ckpt_seal(char *buf, size_t len)
+{
+	if (len < CK_TAIL)
+		return;
+	uint64_t sum = vm_hash64(buf, len - 8, VM_HASH64_INIT);
+	memcpy(buf + len - 8, &sum, sizeof sum);
+}
+
 /* ---- reading ---- */
+typedef struct blob {
+	const char *path, *name; /* not NUL-terminated: plen, nlen bytes */
+	uint32_t plen, nlen;
+	size_t off, len;
+} blob;
+
+struct ck_index {
+	char *buf;
+	size_t len;
+	char where[4200]; /* DIR/checkpoint, for messages */
+	size_t obs;       /* where the observers' last sample steps are */
+	int nobs, ninst;
+	blob *inst;
+};
+
+void vm_ckpt_release(vm_run *r)
+{
+	if (!r->ck)
+		return;
+	free(r->ck->buf);
+	free(r->ck->inst);
+	free(r->ck);
+	r->ck = NULL;
+}
+
+/* A cursor that never reads past n: a read past it sets bad and yields zeros. */
 typedef struct cur {
 	const char *b;
 	size_t n, p;
 	int bad;
 } cur;
 
-static void take(cur *c, void *dst, size_t len)
+static size_t left(const cur *c)
 {
-	if (c->bad || c->p + len > c->n) {
-		c->bad = 1;
-		memset(dst, 0, len);
-		return;
-	}
-	memcpy(dst, c->b + c->p, len);
-	c->p += len;
+	return c->bad ? 0 : c->n - c->p;
 }
 
-static char *take_str(cur *c)
+static const char *take_bytes(cur *c, size_t len)
 {
-	uint32_t n = 0;
-	take(c, &n, sizeof n);
-	if (c->bad || c->p + n > c->n) {
+	if (len > left(c)) {
 		c->bad = 1;
-		return strdup("");
+		return NULL;
 	}
-	char *s = malloc(n + 1);
-	memcpy(s, c->b + c->p, n);
-	s[n] = 0;
-	c->p += n;
+	const char *s = c->b + c->p;
+	c->p += len;
 	return s;
+}
+
+static void take(cur *c, void *dst, size_t len)
+{
+	const char *s = take_bytes(c, len);
+	if (s)
+		memcpy(dst, s, len);
+	else
+		memset(dst, 0, len);
+}
+
+static const char *take_str(cur *c, uint32_t *len)
+{
+	take(c, len, sizeof *len);
+	return take_bytes(c, *len);
+}
+
+static void truncated(vm_diag *d, const struct ck_index *x, const char *what)
+{
+	vm_diag_add(d, "%s: error: corrupt checkpoint: it ends inside %s", x->where, what);
+}
+
+/* ---- the pipeline it was written with, against pipeline.resolved.yaml ---- */
+typedef struct diffs {
+	vm_diag *d;
+	const char *file, *base; /* pipeline.resolved.yaml: full path, and its name */
+	int n;
+} diffs;
+
+static int same_scalar(const char *a, const char *b)
+{
+	if (!strcmp(a, b))
+		return 1;
+	char *ea, *eb;
+	double x = strtod(a, &ea), y = strtod(b, &eb);
+	return *a && *b && !*ea && !*eb && x == y; /* 0.02 and 2e-2 are one value */
+}
+
+static void show(const vm_node *n, char *buf, size_t len)
+{
+	if (!n) {
+		snprintf(buf, len, "absent");
+		return;
+	}
+	if (n->type == VM_N_SCALAR) {
+		snprintf(buf, len, "%s", n->text ? n->text : "");
+		return;
+	}
+	char *flow = vm_node_flow(n);
+	snprintf(buf, len, "%s", flow ? flow : "?");
+	if (flow && strlen(flow) >= len && len > 4)
+		strcpy(buf + len - 4, "...");
+	free(flow);
+}
+
+static void report(diffs *x, const char *path, const vm_node *a, const vm_node *b)
+{
+	if (x->n++ >= CK_MAX_DIFFS)
+		return;
+	char where[600], va[100], vb[100];
+	if (b)
+		vm_node_where(b, where, sizeof where);
+	else
+		snprintf(where, sizeof where, "%s", x->file);
+	show(a, va, sizeof va);
+	show(b, vb, sizeof vb);
+	vm_diag_add(x->d, "%s: error: %s: %s in the checkpoint, %s in %s", where,
+		    *path ? path : "(the whole file)", va, vb, x->base);
+}
+
+/* a: the checkpoint's tree, b: the file's; path: "forces[0].K_P" */
+static void diff_nodes(diffs *x, const vm_node *a, const vm_node *b, char *path, size_t cap)
+{
+	size_t at = strlen(path);
+	if (!a || !b || a->type != b->type ||
+	    (a->type == VM_N_SCALAR && !same_scalar(a->text ? a->text : "", b->text ? b->text : ""))) {
+		report(x, path, a, b);
+		return;
+	}
+	if (a->type == VM_N_SEQ) {
+		int n = a->nkid > b->nkid ? a->nkid : b->nkid;
+		for (int i = 0; i < n; i++) {
+			snprintf(path + at, cap - at, "[%d]", i);
+			diff_nodes(x, i < a->nkid ? a->kid[i] : NULL, i < b->nkid ? b->kid[i] : NULL,
+				   path, cap);
+		}
+	} else if (a->type == VM_N_MAP) {
+		for (int pass = 0; pass < 2; pass++) {
+			const vm_node *from = pass ? b : a, *to = pass ? a : b;
+			for (int i = 0; i < from->nkid; i++) {
+				const vm_node *k = from->kid[i], *o = vm_map_get(to, k->key);
+				if (pass && o) /* seen from a's side */
+					continue;
+				snprintf(path + at, cap - at, "%s%s", at ? "." : "", k->key);
+				if (pass)
+					diff_nodes(x, NULL, k, path, cap);
+				else
+					diff_nodes(x, k, o, path, cap);
+			}
+		}
+	}
+	path[at] = 0;
+}
+
+static int check_pipeline(vm_run *r, struct ck_index *x, const char *text, uint32_t len,
+			  vm_diag *d)
+{
+	char *copy = malloc((size_t)len + 1);
+	if (!copy)
+		return VM_ENOMEM;
+	memcpy(copy, text, len);
+	copy[len] = 0;
+	vm_diag dd = {0};
+	vm_node *saved = memchr(text, 0, len) ? NULL : vm_node_parse(x->where, copy, &dd);
+	vm_diag_free(&dd);
+	free(copy);
+	if (!saved) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: the pipeline it holds does not parse",
+			    x->where);
+		return VM_ESTATE;
+	}
+	char *dup = strdup(r->pl->file);
+	diffs df = {d, r->pl->file, dup ? basename(dup) : r->pl->file, 0};
+	char path[2048] = "";
+	diff_nodes(&df, saved, r->pl->root, path, sizeof path);
+	vm_node_free(saved);
+	if (df.n > CK_MAX_DIFFS)
+		vm_diag_add(d, "%s: error: ... and %d more keys that differ", r->pl->file,
+			    df.n - CK_MAX_DIFFS);
+	if (df.n)
+		vm_diag_add(d, "%s: error: it was written by a run of another pipeline (%d key%s "
+			    "differ%s from %s): a resume continues the same run; restore %s, or "
+			    "start a new run (another -o, or --overwrite)", x->where, df.n,
+			    df.n == 1 ? "" : "s", df.n == 1 ? "s" : "", df.base, df.base);
+	free(dup);
+	return df.n ? VM_ECONFIG : VM_OK;
+}
+
+/* ---- the mesh ---- */
+/* Every count and index in range, the adjacency consistent with the junction list and
+ * every value finite, before vm_mesh_validate (which trusts the indices) sees it. */
+static int mesh_ranges(const vm_mesh *m, char *msg, int len)
+{
+	int nv = m->nv, nc = m->nc, ne = m->ne;
+	const vm_box *b = &m->box;
+	if ((b->periodic_x != 0 && b->periodic_x != 1) || (b->periodic_y != 0 && b->periodic_y != 1) ||
+	    !isfinite(b->lx) || !isfinite(b->ly) || (b->periodic_x && !(b->lx > 0)) ||
+	    (b->periodic_y && !(b->ly > 0))) {
+		snprintf(msg, len, "box %g x %g (periodic %d, %d) is not a box", b->lx, b->ly,
+			 b->periodic_x, b->periodic_y);
+		return -1;
+	}
+	for (int i = 0; i < 2 * nv; i++)
+		if (!isfinite(m->f[i]) || !isfinite(m->v[i])) {
+			snprintf(msg, len, "vertex %d has a non-finite force or velocity", i / 2);
+			return -1;
+		}
+	for (int i = 0; i < nv; i++)
+		if (m->fixed[i] > 1 || m->vdeg[i] < 0 || m->vdeg[i] > VM_MAXDEG) {
+			snprintf(msg, len, "vertex %d: fixed flag %d, %d junctions", i, m->fixed[i],
+				 m->vdeg[i]);
+			return -1;
+		}
+	for (int c = 0; c < nc; c++) {
+		int n = m->cell_nv[c];
+		if (n < 3 || n > m->cstride || m->cell_type[c] < 0 ||
+		    m->cell_type[c] >= VM_MAX_TYPES || m->cell_wall[c] > 1) {
+			snprintf(msg, len, "cell %d: %d vertices (stride %d), type %d", c, n, m->cstride,
+				 m->cell_type[c]);
+			return -1;
+		}
+		const int *cv = vm_cell_verts(m, c);
+		for (int k = 0; k < n; k++)
+			if (cv[k] < 0 || cv[k] >= nv) {
+				snprintf(msg, len, "cell %d lists vertex %d (the mesh has %d)", c, cv[k],
+					 nv);
+				return -1;
+			}
+	}
+	for (int e = 0; e < ne; e++) {
+		int a = m->edge[2 * e], bb = m->edge[2 * e + 1];
+		if (a < 0 || a >= nv || bb < 0 || bb >= nv || a == bb) {
+			snprintf(msg, len, "junction %d joins vertices %d and %d (the mesh has %d)", e,
+				 a, bb, nv);
+			return -1;
+		}
+	}
+	/* each slot of a vertex is a junction of it, and each junction is in both ends' lists */
+	unsigned char *seen = calloc((size_t)ne, 1);
+	if (!seen) {
+		snprintf(msg, len, "out of memory");
+		return -1;
+	}
+	int bad = -1;
+	for (int i = 0; i < nv && bad < 0; i++) {
+		const int *nb = m->vnb + VM_MAXDEG * i, *ed = m->vedge + VM_MAXDEG * i;
+		const int *vc = m->vcell + VM_MAXDEG * i;
+		for (int k = 0; k < VM_MAXDEG && bad < 0; k++) {
+			if (vc[k] < -1 || vc[k] >= nc)
+				bad = i;
+			if (k >= m->vdeg[i])
+				continue;
+			int e = ed[k];
+			if (e < 0 || e >= ne || nb[k] < 0 || nb[k] >= nv || seen[e] >= 2 ||
+			    !((m->edge[2 * e] == i && m->edge[2 * e + 1] == nb[k]) ||
+			      (m->edge[2 * e + 1] == i && m->edge[2 * e] == nb[k])))
+				bad = i;
+			else
+				seen[e]++;
+		}
+	}
+	for (int e = 0; e < ne && bad < 0; e++)
+		if (seen[e] != 2) {
+			snprintf(msg, len, "junction %d is not listed by both its vertices", e);
+			free(seen);
+			return -1;
+		}
+	free(seen);
+	if (bad >= 0) {
+		snprintf(msg, len, "the adjacency of vertex %d does not match the junctions", bad);
+		return -1;
+	}
+	return 0;
+}
+
+static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
+{
+	int32_t h[5];
+	take(c, h, sizeof h);
+	if (c->bad) {
+		truncated(d, x, "the mesh header");
+		return VM_ESTATE;
+	}
+	long long nv = h[0], nc = h[1], ne = h[2], cs = h[3], nt = h[4];
+	if (nv < 3 || nc < 1 || nc > nv || ne < 1 || ne > VM_MAXDEG * nv / 2 || cs < 3 ||
+	    cs > 1 << 20 || nt < 1 || nt > VM_MAX_TYPES) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header (%lld vertices, %lld "
+			    "cells, %lld junctions, cell stride %lld, %lld cell types) describes no "
+			    "tissue", x->where, nv, nc, ne, cs, nt);
+		return VM_ESTATE;
+	}
+	/* what the arrays take, from counts that are at most 2^31: no overflow in 64 bits */
+	uint64_t per_v = 6 * sizeof(double) + 1 + 2 * sizeof(int) + sizeof(int) +
+			 3 * VM_MAXDEG * sizeof(int);
+	uint64_t per_c = sizeof(int) + (uint64_t)cs * sizeof(int) + sizeof(int) + 1 + 2 * sizeof(int);
+	uint64_t need = sizeof(uint64_t) + sizeof(vm_box) + nv * per_v + nc * per_c +
+			ne * 2 * sizeof(int);
+	if (need > left(c)) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header gives %lld vertices, "
+			    "%lld cells and %lld junctions, whose arrays take %llu bytes, but only "
+			    "%zu bytes follow", x->where, nv, nc, ne, (unsigned long long)need, left(c));
+		return VM_ESTATE;
+	}
+	vm_mesh *m;
+	if (vm_mesh_alloc(&m, (int)nv, (int)nc, (int)cs)) {
+		vm_diag_add(d, "%s: error: out of memory for a mesh of %lld vertices", x->where, nv);
+		return VM_ENOMEM;
+	}
+	m->ne = (int)ne;
+	m->ntypes = (int)nt;
+	size_t v = (size_t)nv, k = (size_t)nc;
+	take(c, &m->topo_version, sizeof m->topo_version);
+	take(c, &m->box, sizeof m->box);
+	take(c, m->x, 2 * v * sizeof(double));
+	take(c, m->f, 2 * v * sizeof(double));
+	take(c, m->v, 2 * v * sizeof(double));
+	take(c, m->fixed, v);
+	take(c, m->image, 2 * v * sizeof(int));
+	take(c, m->cell_nv, k * sizeof(int));
+	take(c, m->cell_v, k * m->cstride * sizeof(int));
+	take(c, m->cell_type, k * sizeof(int));
+	take(c, m->cell_wall, k);
+	take(c, m->cell_shift, 2 * k * sizeof(int));
+	take(c, m->edge, 2 * (size_t)m->ne * sizeof(int));
+	take(c, m->vdeg, v * sizeof(int));
+	take(c, m->vnb, VM_MAXDEG * v * sizeof(int));
+	take(c, m->vedge, VM_MAXDEG * v * sizeof(int));
+	take(c, m->vcell, VM_MAXDEG * v * sizeof(int));
+	char msg[512];
+	if (mesh_ranges(m, msg, sizeof msg) || vm_mesh_validate(m, msg, sizeof msg)) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh is invalid: %s", x->where,
+			    msg);
+		vm_mesh_free(m);
+		return VM_ESTATE;
+	}
+	*out = m;
+	return VM_OK;
+}
+
+/* ---- the summary so far: JSON scalars under plain keys, as the host wrote them ---- */
+static int summary_ok(const char *k, uint32_t kn, const char *v, uint32_t vn)
+{
+	if (!kn || kn > 128 || !vn || vn > 2048)
+		return 0;
+	for (uint32_t i = 0; i < kn; i++)
+		if (!(k[i] == '_' || k[i] == '.' || k[i] == '-' || (k[i] >= '0' && k[i] <= '9') ||
+		      (k[i] >= 'a' && k[i] <= 'z') || (k[i] >= 'A' && k[i] <= 'Z')))
+			return 0;
+	if (v[0] == '"') { /* a string: host_summary_text escapes only '"' and '\' */
+		if (vn < 2 || v[vn - 1] != '"')
+			return 0;
+		for (uint32_t i = 1; i + 1 < vn; i++) {
+			if ((unsigned char)v[i] < 0x20 || v[i] == '"')
+				return 0;
+			if (v[i] == '\\' && (i + 2 >= vn || (v[i + 1] != '"' && v[i + 1] != '\\')))
+				return 0;
+			i += v[i] == '\\';
+		}
+		return 1;
+	}
+	char num[64], *end;
+	if (vn >= sizeof num)
+		return 0;
+	memcpy(num, v, vn);
+	num[vn] = 0;
+	if (!strcmp(num, "null"))
+		return 1;
+	double val = strtod(num, &end);
+	return !*end && isfinite(val) && (num[0] == '-' || (num[0] >= '0' && num[0] <= '9'));
+}
+
+static int read_summary(vm_run *r, struct ck_index *x, cur *c, vm_diag *d)
+{
+	int32_t nsum;
+	take(c, &nsum, sizeof nsum);
+	/* each entry takes at least 8 bytes (two lengths) */
+	if (c->bad || nsum < 0 || nsum > CK_MAX_SUMMARY || (size_t)nsum * 8 > left(c)) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: %d summary entries", x->where, nsum);
+		return VM_ESTATE;
+	}
+	for (int i = 0; i < nsum; i++) {
+		uint32_t kn, vn;
+		const char *k = take_str(c, &kn), *v = take_str(c, &vn);
+		if (!k || !v) {
+			truncated(d, x, "the summary");
+			return VM_ESTATE;
+		}
+		if (!summary_ok(k, kn, v, vn)) {
+			vm_diag_add(d, "%s: error: corrupt checkpoint: summary entry %d is not a key "
+				    "and a JSON scalar", x->where, i);
+			return VM_ESTATE;
+		}
+		char key[129], *val = malloc((size_t)vn + 1);
+		if (!val)
+			return VM_ENOMEM;
+		memcpy(key, k, kn);
+		key[kn] = 0;
+		memcpy(val, v, vn);
+		val[vn] = 0;
+		vm_run_summary_put(r, key, val);
+		free(val);
+	}
+	return VM_OK;
+}
+
+static int read_instances(struct ck_index *x, cur *c, vm_diag *d)
+{
+	int32_t ni;
+	take(c, &ni, sizeof ni);
+	/* each takes at least 16 bytes (two string lengths and a blob length) */
+	if (c->bad || ni < 0 || ni > CK_MAX_INST || (size_t)ni * 16 > left(c)) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: %d plugin instances", x->where, ni);
+		return VM_ESTATE;
+	}
+	x->ninst = ni;
+	x->inst = calloc(ni ? ni : 1, sizeof(blob));
+	if (!x->inst)
+		return VM_ENOMEM;
+	for (int k = 0; k < ni; k++) {
+		blob *b = &x->inst[k];
+		uint64_t len = 0;
+		b->path = take_str(c, &b->plen);
+		b->name = take_str(c, &b->nlen);
+		take(c, &len, sizeof len);
+		if (c->bad || len > left(c)) {
+			truncated(d, x, "the plugins' states");
+			return VM_ESTATE;
+		}
+		b->off = c->p;
+		b->len = (size_t)len;
+		c->p += b->len;
+	}
+	if (c->p != c->n) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: %zu unknown bytes after the plugins' "
+			    "states", x->where, c->n - c->p);
+		return VM_ESTATE;
+	}
+	return VM_OK;
+}
+
+/* The checksum first, before any byte is believed; then the format. */
+static int check_whole(const struct ck_index *x, vm_diag *d)
+{
+	const char *b = x->buf;
+	size_t n = x->len;
+	if (n < CK_HEAD + CK_TAIL || memcmp(b, CK_MAGIC, 8)) {
+		vm_diag_add(d, "%s: error: not a vmflow checkpoint (%zu bytes)", x->where, n);
+		return VM_ESTATE;
+	}
+	uint32_t ver;
+	uint64_t sum;
+	memcpy(&ver, b + 8, sizeof ver);
+	memcpy(&sum, b + n - 8, sizeof sum);
+	int whole = vm_hash64(b, n - 8, VM_HASH64_INIT) == sum && !memcmp(b + n - 16, CK_END, 8);
+	if (!whole && ver == 1) { /* format 1 had no checksum */
+		vm_diag_add(d, "%s: error: written by an earlier vmflow (checkpoint format 1); this "
+			    "one reads format %u only: start the run again (--overwrite)", x->where,
+			    CK_VERSION);
+		return VM_ESTATE;
+	}
+	if (!whole) {
+		vm_diag_add(d, "%s: error: the checkpoint is damaged: its checksum does not match "
+			    "its %zu bytes (changed or cut short after it was written), so nothing "
+			    "of it is used; resume from an intact copy, or start the run again "
+			    "(--overwrite)", x->where, n);
+		return VM_ESTATE;
+	}
+	if (ver != CK_VERSION) {
+		vm_diag_add(d, "%s: error: checkpoint format %u; this vmflow reads format %u",
+			    x->where, ver, CK_VERSION);
+		return VM_ESTATE;
+	}
+	return VM_OK;
 }
 
 int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 {
-	char path[4200], msg[1500];
-	snprintf(path, sizeof path, "%s/checkpoint", r->o.outdir);
-	int rc = vm_outdir_slurp(r->out, "checkpoint", &r->ckbuf, &r->cklen, msg, sizeof msg);
-	if (rc) {
-		vm_diag_add(d, "%s: error: %s", path,
-			    rc == VM_ENOTFOUND ? "no checkpoint to resume from" : msg);
-		return rc == VM_ENOTFOUND ? VM_EIO : rc;
-	}
-	long len = (long)r->cklen;
-	cur c = {r->ckbuf, r->cklen, 0, 0};
-	char magic[8];
-	uint32_t ver;
-	take(&c, magic, 8);
-	take(&c, &ver, sizeof ver);
-	if (c.bad || memcmp(magic, CK_MAGIC, 8) || ver != CK_VERSION ||
-	    len < 16 || memcmp(r->ckbuf + len - 8, CK_END, 8)) {
-		vm_diag_add(d, "%s: error: not a complete vmflow checkpoint (version %u expected)",
-			    path, CK_VERSION);
-		return VM_ESTATE;
-	}
-	int32_t h[5];
-	take(&c, h, sizeof h);
-	if (c.bad || h[0] < 3 || h[1] < 1 || h[2] < 1 || h[3] < 3 || h[3] > 1 << 20) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint header", path);
-		return VM_ESTATE;
-	}
-	vm_mesh *m;
-	if (vm_mesh_alloc(&m, h[0], h[1], h[3]))
+	struct ck_index *x = calloc(1, sizeof *x);
+	if (!x)
 		return VM_ENOMEM;
-	m->ne = h[2];
-	m->ntypes = h[4];
-	size_t nv = (size_t)m->nv, nc = (size_t)m->nc;
-	take(&c, &m->topo_version, sizeof m->topo_version);
-	take(&c, &m->box, sizeof m->box);
-	take(&c, m->x, 2 * nv * sizeof(double));
-	take(&c, m->f, 2 * nv * sizeof(double));
-	take(&c, m->v, 2 * nv * sizeof(double));
-	take(&c, m->fixed, nv);
-	take(&c, m->image, 2 * nv * sizeof(int));
-	take(&c, m->cell_nv, nc * sizeof(int));
-	take(&c, m->cell_v, nc * m->cstride * sizeof(int));
-	take(&c, m->cell_type, nc * sizeof(int));
-	take(&c, m->cell_wall, nc);
-	take(&c, m->cell_shift, 2 * nc * sizeof(int));
-	take(&c, m->edge, 2 * (size_t)m->ne * sizeof(int));
-	take(&c, m->vdeg, nv * sizeof(int));
-	take(&c, m->vnb, VM_MAXDEG * nv * sizeof(int));
-	take(&c, m->vedge, VM_MAXDEG * nv * sizeof(int));
-	take(&c, m->vcell, VM_MAXDEG * nv * sizeof(int));
-	r->m = m;
+	r->ck = x;
+	snprintf(x->where, sizeof x->where, "%s/checkpoint", r->o.outdir);
+	char msg[1500];
+	int rc = vm_outdir_slurp(r->out, "checkpoint", &x->buf, &x->len, msg, sizeof msg);
+	if (rc == VM_ENOTFOUND) {
+		vm_diag_add(d, "%s: error: no checkpoint to resume from", x->where);
+		return VM_EIO;
+	}
+	if (rc) {
+		vm_diag_add(d, "%s: error: %s", x->where, msg);
+		return rc;
+	}
+	if ((rc = check_whole(x, d)))
+		return rc;
+	cur c = {x->buf, x->len - CK_TAIL, CK_HEAD, 0};
+	uint32_t plen;
+	const char *ptext = take_str(&c, &plen);
+	if (!ptext) {
+		truncated(d, x, "the pipeline");
+		return VM_ESTATE;
+	}
+	if ((rc = check_pipeline(r, x, ptext, plen, d)) || (rc = read_mesh(x, &c, &r->m, d)))
+		return rc;
 	double dd[3];
 	long ll[3];
 	int32_t stage;
@@ -218,6 +723,23 @@ int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 	take(&c, &stage, sizeof stage);
 	take(&c, r->rng.s, sizeof r->rng.s);
 	take(&c, &r->t1log_offset, sizeof r->t1log_offset);
+	if (c.bad) {
+		truncated(d, x, "the run's clock");
+		return VM_ESTATE;
+	}
+	/* the time lies in its stage: [the time the stage began, its end] */
+	const vm_stage *st = r->pl->stages;
+	int in_stage = stage >= 0 && stage < r->pl->nstages && dd[2] <= dd[0] &&
+		       dd[0] <= st[stage].until + 1e-9 * (1 + fabs(st[stage].until)) &&
+		       (stage == 0 || dd[2] >= st[stage - 1].until - 1e-9 * (1 + fabs(st[stage - 1].until)));
+	if (!isfinite(dd[0]) || !isfinite(dd[1]) || !isfinite(dd[2]) || ll[0] < 0 || ll[1] < 0 ||
+	    ll[2] < 0 || r->t1log_offset < 0 || !in_stage) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: t = %g in stage %d of %d (begun at t = "
+			    "%g), step %ld, %ld T1s, %ld defects, t1.csv at %ld bytes", x->where,
+			    dd[0], stage, r->pl->nstages, dd[2], ll[0], ll[1], ll[2],
+			    r->t1log_offset);
+		return VM_ESTATE;
+	}
 	r->ctx.t = dd[0];
 	r->ctx.energy = dd[1];
 	r->ctx.stage_t0 = dd[2];
@@ -225,96 +747,85 @@ int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 	r->ctx.t1_count = ll[1];
 	r->defects = ll[2];
 	r->stage = stage;
-	int32_t nobs, nsum;
+	int32_t nobs;
 	take(&c, &nobs, sizeof nobs);
-	if (c.bad || nobs < 0 || nobs > 4096) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint", path);
+	if (c.bad || nobs < 0 || nobs > CK_MAX_OBS || (size_t)nobs * sizeof(long) > left(&c)) {
+		vm_diag_add(d, "%s: error: corrupt checkpoint: %d observers", x->where, nobs);
 		return VM_ESTATE;
 	}
-	r->ckpos = c.p; /* observers' last steps are read once they exist */
-	c.p += nobs * sizeof(long);
-	take(&c, &nsum, sizeof nsum);
-	for (int i = 0; i < nsum && !c.bad; i++) {
-		char *k = take_str(&c), *v = take_str(&c);
-		vm_run_summary_put(r, k, v);
-		free(k);
-		free(v);
-	}
-	char err[512];
-	if (c.bad || stage < 0 || stage >= r->pl->nstages ||
-	    vm_mesh_validate(m, err, sizeof err)) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint (%s)", path,
-			    c.bad ? "truncated" : stage < 0 || stage >= r->pl->nstages
-						    ? "stage out of range for this pipeline"
-						    : err);
-		return VM_ESTATE;
-	}
+	x->nobs = nobs;
+	x->obs = c.p; /* read once the observers exist (phase 2) */
+	c.p += (size_t)nobs * sizeof(long);
+	if ((rc = read_summary(r, x, &c, d)) || (rc = read_instances(x, &c, d)))
+		return rc;
 	return VM_OK;
 }
 
 int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 {
-	cur c = {r->ckbuf, r->cklen, r->ckpos, 0};
-	int32_t nobs;
-	memcpy(&nobs, r->ckbuf + r->ckpos - sizeof nobs, sizeof nobs);
-	if (nobs != r->nobs) {
-		vm_diag_add(d, "%s/checkpoint: error: it has %d observers, the pipeline %d", r->o.outdir,
-			    nobs, r->nobs);
+	struct ck_index *x = r->ck;
+	if (x->nobs != r->nobs) {
+		vm_diag_add(d, "%s: error: it has %d observers, the pipeline %d", x->where, x->nobs,
+			    r->nobs);
 		return VM_ESTATE;
 	}
-	for (int i = 0; i < nobs; i++)
-		take(&c, &r->obs[i].last, sizeof(long));
-	int32_t nsum;
-	take(&c, &nsum, sizeof nsum);
-	for (int i = 0; i < nsum; i++) {
-		free(take_str(&c));
-		free(take_str(&c));
+	for (int i = 0; i < x->nobs; i++) {
+		long last;
+		memcpy(&last, x->buf + x->obs + i * sizeof(long), sizeof last);
+		if (last < -1 || last > r->ctx.step) {
+			vm_diag_add(d, "%s: error: corrupt checkpoint: observer %d last sampled at "
+				    "step %ld, the run is at step %ld", x->where, i, last, r->ctx.step);
+			return VM_ESTATE;
+		}
+		r->obs[i].last = last;
 	}
-	inst *in[256];
-	int ni = instances(r, in, 256);
-	int32_t n32;
-	take(&c, &n32, sizeof n32);
-	if (c.bad || n32 != ni) {
-		vm_diag_add(d, "%s/checkpoint: error: it holds %d plugin instances, the pipeline %d",
-			    r->o.outdir, n32, ni);
+	inst *in[CK_MAX_INST];
+	int ni = instances(r, in, CK_MAX_INST);
+	if (x->ninst != ni) {
+		vm_diag_add(d, "%s: error: it holds %d plugin instances, the pipeline %d", x->where,
+			    x->ninst, ni);
 		return VM_ESTATE;
 	}
 	for (int k = 0; k < ni; k++) {
-		char *path = take_str(&c), *name = take_str(&c);
-		uint64_t len = 0;
-		take(&c, &len, sizeof len);
-		int mismatch = strcmp(path, in[k]->slot->path) || strcmp(name, in[k]->slot->p->name);
-		if (c.bad || mismatch || c.p + len > c.n) {
-			vm_diag_add(d, "%s/checkpoint: error: instance %d is %s (%s), the pipeline has "
-				    "%s (%s) there", r->o.outdir, k, path, name, in[k]->slot->path,
-				    in[k]->slot->p->name);
-			free(path);
-			free(name);
+		const blob *b = &x->inst[k];
+		const vm_slot *s = in[k]->slot;
+		if (b->plen != strlen(s->path) || memcmp(b->path, s->path, b->plen) ||
+		    b->nlen != strlen(s->p->name) || memcmp(b->name, s->p->name, b->nlen)) {
+			vm_diag_add(d, "%s: error: instance %d is %.*s (%.*s), the pipeline has %s (%s) "
+				    "there", x->where, k, (int)(b->plen > 64 ? 64 : b->plen), b->path,
+				    (int)(b->nlen > 64 ? 64 : b->nlen), b->name, s->path, s->p->name);
 			return VM_ESTATE;
 		}
-		free(path);
-		free(name);
-		if (len && in[k]->slot->p->load) {
-			FILE *f = fmemopen((void *)(c.b + c.p), len, "rb");
-			r->ctx.plugin_name = in[k]->slot->p->name;
-			int rc = f ? in[k]->slot->p->load(in[k]->state, &r->ctx, f) : VM_ENOMEM;
-			if (f)
-				fclose(f);
-			if (rc) {
-				vm_diag_add(d, "%s: error: %s (plugin %s) could not load its state from "
-					    "the checkpoint: %s", in[k]->slot->where, in[k]->slot->path,
-					    in[k]->slot->p->name, r->err[0] ? r->err : vm_strerror(rc));
-				return rc;
-			}
+		if (!b->len)
+			continue;
+		if (!s->p->load) {
+			vm_diag_add(d, "%s: error: %s (plugin %s) has %zu bytes of state in the "
+				    "checkpoint but cannot load any", x->where, s->path, s->p->name,
+				    b->len);
+			return VM_ESTATE;
 		}
-		c.p += len;
+		FILE *f = fmemopen(x->buf + b->off, b->len, "rb");
+		r->ctx.plugin_name = s->p->name;
+		int rc = f ? s->p->load(in[k]->state, &r->ctx, f) : VM_ENOMEM;
+		long used = f ? ftell(f) : 0;
+		if (f)
+			fclose(f);
+		if (!rc && used != (long)b->len) {
+			snprintf(r->err, sizeof r->err, "it read %ld of the %zu bytes it saved (the "
+				 "plugin is not the one that wrote them)", used, b->len);
+			rc = VM_ESTATE;
+		}
+		if (rc) {
+			vm_diag_add(d, "%s: error: %s (plugin %s) could not load its state from %s: %s",
+				    s->where, s->path, s->p->name, x->where,
+				    r->err[0] ? r->err
+				    : rc == VM_ESTATE ? "it does not fit the run (a file the plugin "
+							"appends to is shorter than at the checkpoint?)"
+						      : vm_strerror(rc));
+			r->err[0] = 0;
+			return rc;
+		}
 	}
 	vm_ckpt_release(r);
 	return VM_OK;
-}
-
-void vm_ckpt_release(vm_run *r)
-{
-	free(r->ckbuf);
-	r->ckbuf = NULL;
 }

@@ -43,9 +43,8 @@ struct vm_run {
 	double good_t, area0, t_begin;
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
-	char *ckbuf;       /* resuming: the checkpoint read into memory, and where phase 2 starts */
-	size_t cklen, ckpos;
 	vm_outdir *out;    /* the run folder (NULL without outputs) */
+	struct ck_index *ck; /* resuming: the checkpoint read and parsed by phase 1 */
 };
 
 void vm_run_summary_put(vm_run *r, const char *key, const char *json);
@@ -55,13 +54,17 @@ double vm_run_summary_num(const vm_run *r, const char *key);
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
  * generator, summary so far and every plugin's save() blob. Observers flush first. */
 int vm_ckpt_write(vm_run *r, vm_diag *d);
-/* Resume, phase 1: mesh and run scalars into r (r->m is allocated here) from r->out's
- * checkpoint. */
+/* Resume, phase 1: read r->out's checkpoint, check its checksum, that it was written
+ * with this pipeline (key by key against r->pl), and every count and index in it; the
+ * mesh and run scalars into r (r->m is allocated here). */
 int vm_ckpt_read_state(vm_run *r, vm_diag *d);
 /* Resume, phase 2: hand each live plugin instance its blob (after init). */
 int vm_ckpt_read_plugins(vm_run *r, vm_diag *d);
 /* Free what phase 1 kept for phase 2 (vm_run_free calls it). */
 void vm_ckpt_release(vm_run *r);
+/* Recompute the checksum at the end of a checkpoint's len bytes: for tests and the
+ * fuzzer, which change bytes on purpose and want the parser behind it to see them. */
+void vm_ckpt_seal(char *buf, size_t len);
 
 /* The run folder, for output.c (NULL without outputs). */
 vm_outdir *vm_run_outdir(vm_run *r);

@@ -792,6 +792,13 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	    meta[3] != s->n)
 		return ctx->host->error(ctx, "the checkpoint's factor does not fit this mesh");
 	size_t n = (size_t)s->n;
+	/* counts against the bytes that follow, before CHOLMOD allocates for them */
+	if (nzmax < n || nzmax > vm_left(f) / (sizeof(int) + sizeof(double)) || meta[0] < 0 ||
+	    meta[0] > s->n || meta[1] < CHOLMOD_NATURAL || meta[1] > CHOLMOD_POSTORDERED ||
+	    (meta[2] != 0 && meta[2] != 1))
+		return ctx->host->error(ctx, "the checkpoint's factor is corrupt (%zu entries in "
+					"%zu bytes, minor %d, ordering %d)", nzmax, vm_left(f),
+					meta[0], meta[1]);
 	free_factor(s);
 	cholmod_factor *L = cholmod_allocate_factor(n, &s->cc);
 	if (!L || vm_get(f, L->Perm, sizeof(int), n) || vm_get(f, L->ColCount, sizeof(int), n)) {
@@ -801,6 +808,13 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	}
 	L->ordering = meta[1];
 	s->L = L;
+	/* CHOLMOD sizes the columns from these: column k has 1 .. n - k entries */
+	for (size_t k = 0; k < n; k++) {
+		int cc = ((const int *)L->ColCount)[k];
+		if (cc < 1 || (size_t)cc > n - k)
+			return ctx->host->error(ctx, "the checkpoint's factor is corrupt (column %zu "
+						"of %zu has %d entries)", k, n, cc);
+	}
 	if (!cholmod_change_factor(CHOLMOD_REAL, 0, 0, 1, 1, L, &s->cc) ||
 	    (L->nzmax != nzmax && !cholmod_reallocate_factor(nzmax, L, &s->cc)))
 		return ctx->host->error(ctx, "CHOLMOD could not allocate the factor");
@@ -817,13 +831,25 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 		s->pvert[k] = s->vert[r];
 	}
 	L->is_monotonic = meta[2];
-	if (vm_get(f, &s->ne, sizeof s->ne, 1) || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 + 1)
+	int good = cholmod_check_factor(L, &s->cc);
+	for (size_t k = 0; k < n && good; k++)
+		good = s->pinv[((const int *)L->Perm)[k]] == (int)k;
+	if (!good)
+		return ctx->host->error(ctx, "the checkpoint's factor is corrupt (CHOLMOD rejects "
+					"its structure, or its permutation)");
+	/* fedge holds the 3 nv / 2 junctions a mesh can have at most */
+	int nv = ctx->mesh->nv;
+	if (vm_get(f, &s->ne, sizeof s->ne, 1) || s->ne < 0 || s->ne > 3 * nv / 2)
 		return VM_EIO;
 	if (vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
 	    vm_get(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
 	    vm_get(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
 	    vm_get(f, &s->refactorizations, sizeof s->refactorizations, 1))
 		return VM_EIO;
+	for (int e = 0; e < 2 * s->ne; e++)
+		if (s->fedge[e] < 0 || s->fedge[e] >= nv)
+			return ctx->host->error(ctx, "the checkpoint's junction %d has vertex %d (the "
+						"mesh has %d)", e / 2, s->fedge[e], nv);
 	s->lnz = factor_nnz(L);
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
 	return VM_OK;

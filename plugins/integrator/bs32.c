@@ -189,14 +189,17 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
-	(void)ctx;
 	st *s = s_;
-	return vm_get(f, &s->h, sizeof s->h, 1) || vm_get(f, &s->fsal, sizeof s->fsal, 1) ||
-	       vm_get(f, &s->fsal_step, sizeof s->fsal_step, 1) ||
-	       vm_get(f, &s->fsal_t1, sizeof s->fsal_t1, 1) ||
-	       vm_get(f, &s->fsal_stage, sizeof s->fsal_stage, 1) ||
-	       vm_get(f, &s->rejected, sizeof s->rejected, 1) ||
-	       vm_get(f, s->k4, sizeof(double), s->n) || vm_get(f, s->f4, sizeof(double), s->n);
+	if (vm_get(f, &s->h, sizeof s->h, 1) || vm_get(f, &s->fsal, sizeof s->fsal, 1) ||
+	    vm_get(f, &s->fsal_step, sizeof s->fsal_step, 1) ||
+	    vm_get(f, &s->fsal_t1, sizeof s->fsal_t1, 1) ||
+	    vm_get(f, &s->fsal_stage, sizeof s->fsal_stage, 1) ||
+	    vm_get(f, &s->rejected, sizeof s->rejected, 1) ||
+	    vm_get(f, s->k4, sizeof(double), s->n) || vm_get(f, s->f4, sizeof(double), s->n))
+		return VM_EIO;
+	if (!isfinite(s->h))
+		return ctx->host->error(ctx, "step size %g in the checkpoint", s->h);
+	return VM_OK;
 }
 
 static const vm_plugin desc = {

@@ -191,12 +191,16 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
-	(void)ctx;
 	st *s = s_;
 	int ns;
-	if (vm_get(f, &ns, sizeof ns, 1) || ns < 0 || vm_get(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
+	if (vm_get(f, &ns, sizeof ns, 1) || vm_get(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
 	    vm_get(f, s->use, 1, s->nc))
 		return VM_EIO;
+	/* each sample: its time and every cell's centre */
+	size_t per = (1 + 2 * (size_t)s->nc) * sizeof(double);
+	if (ns < 0 || (size_t)ns > vm_left(f) / per)
+		return ctx->host->error(ctx, "%d samples in the checkpoint, with data for %zu", ns,
+					vm_left(f) / per);
 	free(s->pos);
 	free(s->times);
 	s->cap = ns > 0 ? ns : 1;

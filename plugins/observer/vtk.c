@@ -182,11 +182,13 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
-	(void)ctx;
 	st *s = s_;
 	long n;
-	if (vm_get(f, &n, sizeof n, 1) || n < 0)
+	if (vm_get(f, &n, sizeof n, 1))
 		return VM_EIO;
+	if (n < 0 || (size_t)n > vm_left(f) / sizeof(double))
+		return ctx->host->error(ctx, "%ld frames in the checkpoint, with times for %zu", n,
+					vm_left(f) / sizeof(double));
 	free(s->times);
 	s->cap = n > 64 ? n : 64;
 	s->times = malloc(s->cap * sizeof(double));

@@ -226,5 +226,14 @@ static inline int vm_get(FILE *f, void *p, size_t size, size_t n)
 {
 	return n == 0 || fread(p, size, n, f) == n ? VM_OK : VM_EIO;
 }
+/* Bytes left to read in a load() hook's f: a count read from the checkpoint is checked
+ * against it before anything is allocated for it (0 if f cannot tell). */
+static inline size_t vm_left(FILE *f)
+{
+	long at = ftell(f), end;
+	if (at < 0 || fseek(f, 0, SEEK_END) || (end = ftell(f)) < at || fseek(f, at, SEEK_SET))
+		return 0;
+	return (size_t)(end - at);
+}
 
 #endif
