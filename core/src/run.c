@@ -868,23 +868,28 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	r->ctx.final = 1;
 	/* a broken mesh or a failed step is not sampled: observers keep what they had */
 	int sound = rc == VM_OK || rc == VM_EINTERRUPT;
-	if (sound)
-		observe(r, d, 1);
-	else
+	int orc = sound ? observe(r, d, 1) : VM_OK;
+	if (!rc) /* a last sample that cannot be written fails the run */
+		rc = orc;
+	if (!sound)
 		keep_last_good(r, d);
 	for (int i = 0; i < r->nobs; i++) {
 		r->ctx.window_t0 = r->obs[i].slot->window.t0;
 		r->ctx.window_t1 = r->obs[i].slot->window.t1;
 		r->ctx.interval = r->obs[i].slot->every * r->ctx.dt;
-		inst_finish(r, d, &r->obs[i]);
+		int frc = inst_finish(r, d, &r->obs[i]);
+		if (!rc)
+			rc = frc;
 	}
 	r->nobs = 0;
 	if (r->o.outdir) {
 		char msg[1500];
 		if (write_summary(r, rc == VM_OK ? "finished"
 				     : rc == VM_EINTERRUPT ? "interrupted"
-							   : "failed", msg, sizeof msg))
+							   : "failed", msg, sizeof msg)) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+			rc = rc ? rc : VM_EIO;
+		}
 		/* a tangled mesh is replaced by the last sound one; after a failed step the
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
@@ -893,8 +898,10 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 					     sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
-		if (write_state(r, "state_final.json", fm, ft, msg, sizeof msg))
+		if (write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+			rc = rc ? rc : VM_EIO;
+		}
 	}
 	return rc;
 }
