@@ -33,6 +33,9 @@ add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BI
 set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(resume PROPERTIES TIMEOUT 600)
+# links, locks and reuse of run folders; damaged and forged checkpoints
+add_test(NAME run_folder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/folder.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(run_folder PROPERTIES TIMEOUT 600)
 
 add_subdirectory(fuzz)
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

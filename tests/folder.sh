@@ -1,0 +1,236 @@
+#!/usr/bin/env bash
+# A run's folder holds that run, and a checkpoint is the run's, whole, or refused
+# (docs/reliability.md): links planted in the folder are never written through, a folder
+# in use is refused naming the run that holds it, a folder with an earlier run's files is
+# refused unless --resume or --overwrite (which keeps the user's files), a resume with an
+# edited pipeline is refused naming the keys, and damaged, truncated or forged
+# checkpoints are refused with a message and exit 1, never a crash.
+# usage: folder.sh BUILD_DIR SOURCE_DIR
+set -u
+V=$1/vmflow S=$2
+CFG=$S/tests/data/resume.yaml
+SHORT=(--set 'stages=[{name: develop, until: 2}, {name: measure, until: 4}]')
+T=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+run() { "$V" run "$CFG" -q "${SHORT[@]}" "$@"; } # a short run of every observer
+# no sanitizer report and no signal: a clean refusal is exit 1 with a message
+clean() { ! grep -q "Sanitizer\|runtime error" "$1"; }
+
+# ---- links in the folder are never written through ----
+mkdir -p "$T/outside"
+for name in log.csv msd.csv t1.csv summary.json.tmp checkpoint.tmp tissue.pvd.tmp \
+	state_final.json pipeline.resolved.yaml .vmflow-files .vmflow.lock vtk frames states; do
+	d="$T/link_${name//\//_}" target="$T/outside/$name"
+	mkdir -p "$d"
+	case $name in
+	vtk | frames | states) mkdir -p "$target" ;;
+	*) echo precious >"$target" ;;
+	esac
+	ln -s "$target" "$d/$name"
+	run -o "$d" >"$d.log" 2>&1
+	rc=$?
+	if [ $rc -eq 1 ] && grep -q "symbolic link" "$d.log" && clean "$d.log"; then ok; else
+		bad "link at $name: exit $rc: $(head -2 "$d.log")"; fi
+	case $name in
+	vtk | frames | states) [ -z "$(ls -A "$target")" ] && ok || bad "wrote into $target through $name" ;;
+	*) [ "$(cat "$target")" = precious ] && ok || bad "wrote $target through $name" ;;
+	esac
+done
+# a link deeper down, in a folder vmflow writes into: refused when it is met
+d=$T/deep
+mkdir -p "$d/vtk"
+echo precious >"$T/outside/frame"
+ln -s "$T/outside/frame" "$d/vtk/frame_000001.vtp"
+run -o "$d" >"$d.log" 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q "vtk/frame_000001.vtp exists (a symbolic link) and was not written by this run" "$d.log" &&
+	[ "$(cat "$T/outside/frame")" = precious ] && ok || bad "link in vtk/: exit $rc: $(grep error "$d.log" | head -2)"
+# the folder's own path may go through a link: the user chose it
+mkdir -p "$T/real"
+ln -s "$T/real" "$T/alias"
+run -o "$T/alias/x" >"$T/alias.log" 2>&1 && [ -s "$T/real/x/summary.json" ] && ok ||
+	bad "a link in the folder's path: $(tail -2 "$T/alias.log")"
+
+# ---- one run per folder at a time ----
+d=$T/busy
+"$V" run "$CFG" -q -o "$d" --set 'stages=[{name: develop, until: 1e5}, {name: measure, until: 2e5}]' \
+	>"$T/busy.log" 2>&1 &
+pid=$!
+for i in $(seq 300); do
+	grep -q "pid=$pid" "$d/.vmflow.lock" 2>/dev/null && [ -s "$d/pipeline.resolved.yaml" ] && break
+	sleep 0.05
+done
+for how in "-o $d" "-o $d --overwrite" "--resume $d"; do
+	if [ "${how%% *}" = --resume ]; then "$V" run --resume "$d" -q >"$T/second.log" 2>&1
+	else run $how >"$T/second.log" 2>&1; fi
+	rc=$?
+	if [ $rc -eq 1 ] && grep -q "$d: error: in use by vmflow pid $pid on host .* since 20..-..-.. ..:.. UTC" "$T/second.log"; then
+		ok; else bad "second run ($how) on a folder in use: exit $rc: $(head -2 "$T/second.log")"; fi
+done
+[ -s "$d/pipeline.resolved.yaml" ] && kill -0 $pid 2>/dev/null && ok || bad "the first run lost its files"
+kill -9 $pid
+wait $pid 2>/dev/null
+# its lock file is left behind, but the lock died with the process
+run -o "$d" --overwrite >"$T/stale.log" 2>&1 && ok || bad "a dead run's lock file blocks: $(head -2 "$T/stale.log")"
+
+# ---- a folder with another run's files ----
+d=$T/reuse
+run -o "$d" >/dev/null 2>&1 || bad "first run into $d"
+run -o "$d" >"$T/reuse.log" 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q "$d: error: holds the files of an earlier run (pipeline.resolved.yaml, " "$T/reuse.log" &&
+	grep -q "vmflow run --resume $d" "$T/reuse.log" && grep -q -- "--overwrite" "$T/reuse.log" && ok ||
+	bad "reuse: exit $rc: $(cat "$T/reuse.log")"
+echo mine >"$d/notes.txt"
+echo mine >"$d/vtk/mine.txt"
+echo victim >"$T/victim"
+# a hostile list of files: --overwrite never reaches outside the folder
+printf '../victim\n%s/victim\nvtk/../../victim\n' "$T" >>"$d/.vmflow-files"
+"$V" run "$CFG" -q -o "$d" --overwrite "${SHORT[@]}" --set 'observers=[{plugin: log, every: 100}]' \
+	>"$T/over.log" 2>&1 && ok || bad "--overwrite: $(head -3 "$T/over.log")"
+for f in notes.txt vtk/mine.txt; do [ "$(cat "$d/$f")" = mine ] && ok || bad "--overwrite removed the user's $f"; done
+[ "$(cat "$T/victim")" = victim ] && ok || bad "--overwrite followed a hostile .vmflow-files"
+for f in msd.csv angles.csv frames vtk/frame_000000.vtp; do [ ! -e "$d/$f" ] && ok || bad "--overwrite left the earlier run's $f"; done
+grep -q "note: --overwrite removed" "$T/over.log" && ok || bad "--overwrite says nothing"
+mkdir -p "$T/empty" "$T/foreign"
+echo mine >"$T/foreign/notes.txt"
+run -o "$T/empty" >/dev/null 2>&1 && ok || bad "an empty folder is refused"
+run -o "$T/foreign" >/dev/null 2>&1 && [ "$(cat "$T/foreign/notes.txt")" = mine ] && ok ||
+	bad "a folder with only the user's files is refused"
+"$V" run --resume "$d" --overwrite >/dev/null 2>&1
+[ $? -eq 2 ] && ok || bad "--resume with --overwrite is not refused"
+
+# ---- a resume continues the run that wrote the checkpoint, with its pipeline ----
+d=$T/edit
+run -o "$d" >/dev/null 2>&1 || bad "run into $d"
+cp -a "$d" "$T/edit.before"
+sed -i 's/K_P: 0.02/K_P: 0.04/; s/dt: 0.01/dt: 0.02/' "$d/pipeline.resolved.yaml"
+"$V" run --resume "$d" -q >"$T/edit.log" 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q "pipeline.resolved.yaml:[0-9]*:[0-9]*: error: forces\[0\].K_P: 0.02 in the checkpoint, 0.04 in pipeline.resolved.yaml" "$T/edit.log" &&
+	grep -q "error: integrator.dt: 0.01 in the checkpoint, 0.02 in pipeline.resolved.yaml" "$T/edit.log" &&
+	grep -q "2 keys differ" "$T/edit.log" && ok || bad "edited pipeline: exit $rc: $(cat "$T/edit.log")"
+diff -r -x .vmflow.lock -x pipeline.resolved.yaml "$T/edit.before" "$d" >/dev/null && ok ||
+	bad "a refused resume changed the folder"
+
+# ---- damaged, truncated and forged checkpoints ----
+cp "$d/checkpoint" "$T/good"
+cp "$T/edit.before/pipeline.resolved.yaml" "$d/"
+python3 - "$V" "$d" "$T/good" <<'PY' || bad "checkpoint cases (above)"
+import random, struct, subprocess, sys
+vm, d, good = sys.argv[1], sys.argv[2], open(sys.argv[3], "rb").read()
+fails = 0
+
+def fnv(b):
+    h = 0xcbf29ce484222325
+    for x in b:
+        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+def seal(b):
+    return b[:-8] + struct.pack("<Q", fnv(b[:-8]))
+
+def resume(data, want, what):
+    global fails
+    open(d + "/checkpoint", "wb").write(data)
+    p = subprocess.run([vm, "run", "--resume", d, "-q"], capture_output=True, text=True)
+    err = p.stderr
+    if p.returncode != 1 or "Sanitizer" in err or "runtime error" in err or want not in err:
+        fails += 1
+        print("FAIL: %s: exit %d, wanted '%s':\n%s" % (what, p.returncode, want, err[-600:]))
+
+# the offsets of the format (core/src/checkpoint.c), to forge fields behind the checksum
+def layout(b):
+    at = {}
+    plen, = struct.unpack_from("<I", b, 16)
+    p = at["header"] = 20 + plen
+    nv, nc, ne, cs, nt = struct.unpack_from("<5i", b, p)
+    p += 20 + 8 + 24 + 6 * 8 * nv + nv + 8 * nv
+    at["cell_nv"] = p
+    p += 4 * nc
+    at["cell_v"] = p
+    p += 4 * nc * cs + 4 * nc + nc + 8 * nc
+    at["edge"] = p
+    p += 8 * ne + 4 * nv + 3 * 3 * 4 * nv
+    at["clock"] = p
+    p += 24 + 24 + 4 + 32 + 8
+    at["nobs"] = p
+    nobs, = struct.unpack_from("<i", b, p)
+    p += 4 + 8 * nobs
+    at["nsum"] = p
+    nsum, = struct.unpack_from("<i", b, p)
+    p += 4
+    for i in range(2 * nsum):
+        n, = struct.unpack_from("<I", b, p)
+        p += 4 + n
+    at["ninst"] = p
+    p += 4
+    n, = struct.unpack_from("<I", b, p)
+    at["inst0_path"] = p
+    p += 4 + n
+    n, = struct.unpack_from("<I", b, p)
+    p += 4 + n
+    at["inst0_len"] = p
+    return at, (nv, nc, ne, cs, nt)
+
+def forged(off, fmt, value):
+    b = bytearray(good)
+    struct.pack_into(fmt, b, off, value)
+    return seal(bytes(b))
+
+# 300 random byte flips: the checksum refuses every one before any byte is used
+rnd = random.Random(12)
+for k in range(300):
+    b = bytearray(good)
+    i = rnd.randrange(len(b))
+    b[i] ^= rnd.randrange(1, 256)
+    resume(bytes(b), "checkpoint", "flip %d of byte %d" % (k, i))
+# cut short at any length
+for n in (0, 7, 8, 16, 31, len(good) // 2, len(good) - 9, len(good) - 8, len(good) - 1):
+    resume(good[:n], "not a vmflow checkpoint" if n < 32 else "damaged", "truncated to %d bytes" % n)
+# forged behind the checksum: counts far beyond the file, indices out of range
+at, (nv, nc, ne, cs, nt) = layout(good)
+H = at["header"]
+big = 2**31 - 1
+cases = [
+    (H, "<i", big, "its mesh header gives 2147483647 vertices"),
+    (H + 4, "<i", big, "describes no tissue"),
+    (H + 8, "<i", big, "describes no tissue"),
+    (H + 12, "<i", big, "describes no tissue"),
+    (H + 16, "<i", big, "describes no tissue"),
+    (H, "<i", -1, "describes no tissue"),
+    (16, "<I", 2**32 - 1, "ends inside the pipeline"),
+    (at["cell_nv"], "<i", big, "cell 0: 2147483647 vertices"),
+    (at["cell_v"], "<i", 10**6, "cell 0 lists vertex 1000000 (the mesh has %d)" % nv),
+    (at["cell_v"], "<i", -5, "cell 0 lists vertex -5"),
+    (at["edge"], "<i", nv, "junction 0 joins vertices %d" % nv),
+    (at["clock"], "<d", float("nan"), "corrupt checkpoint: t = nan"),
+    (at["clock"], "<d", -1e308, "corrupt checkpoint: t = -1e+308"),
+    (at["nobs"], "<i", big, "2147483647 observers"),
+    (at["nsum"], "<i", big, "2147483647 summary entries"),
+    (at["ninst"], "<i", big, "2147483647 plugin instances"),
+    (at["inst0_path"], "<I", 2**32 - 1, "ends inside the plugins' states"),
+    (at["inst0_len"], "<Q", 2**64 - 1, "ends inside the plugins' states"),
+]
+for off, fmt, value, want in cases:
+    resume(forged(off, fmt, value), want, "field at %d = %r" % (off, value))
+# a pipeline text that is not this run's, sealed: refused by the key comparison
+b = bytearray(good)
+i = good.index(b"K_P: 0.02", 20)
+b[i:i + 9] = b"K_P: 0.05"
+resume(seal(bytes(b)), "forces[0].K_P: 0.05 in the checkpoint, 0.02 in pipeline.resolved.yaml", "forged pipeline")
+# the format before checksums
+b = bytearray(good)
+struct.pack_into("<I", b, 8, 1)
+resume(bytes(b), "checkpoint format 1", "format 1")
+open(d + "/checkpoint", "wb").write(good)
+sys.exit(1 if fails else 0)
+PY
+[ $? -eq 0 ] && ok
+"$V" run --resume "$d" -q >"$T/intact.log" 2>&1 && ok || bad "the intact checkpoint no longer resumes: $(tail -3 "$T/intact.log")"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
