@@ -174,8 +174,9 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 			if (m && fclose(m) && !prc)
 				prc = VM_ENOMEM;
 			if (prc) {
-				vm_diag_add(d, "%s: error: %s (plugin %s) could not save its state: %s",
-					    in[k]->slot->where, in[k]->slot->path, in[k]->slot->p->name,
+				const vm_slot *sl = in[k]->slot;
+				vm_diag_add(d, "%s: error: %s (plugin %s) could not save its "
+					    "state: %s", sl->where, sl->path, sl->p->name,
 					    r->err[0] ? r->err : vm_strerror(prc));
 				r->err[0] = 0;
 				free(blob);
@@ -200,7 +201,8 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	}
 	/* fsync of the file, rename, fsync of the folder: durable once this returns */
 	if (vm_outdir_commit(r->out, f, 1, msg, sizeof msg)) {
-		vm_diag_add(d, "%s: error: %s; the previous checkpoint is intact", r->pl->file, msg);
+		vm_diag_add(d, "%s: error: %s; the previous checkpoint is intact", r->pl->file,
+			    msg);
 		return VM_EIO;
 	}
 	r->last_ckpt = vm_now();
@@ -336,8 +338,8 @@ static void report(diffs *x, const char *path, const vm_node *a, const vm_node *
 static void diff_nodes(diffs *x, const vm_node *a, const vm_node *b, char *path, size_t cap)
 {
 	size_t at = strlen(path);
-	if (!a || !b || a->type != b->type ||
-	    (a->type == VM_N_SCALAR && !same_scalar(a->text ? a->text : "", b->text ? b->text : ""))) {
+	const char *ta = a && a->text ? a->text : "", *tb = b && b->text ? b->text : "";
+	if (!a || !b || a->type != b->type || (a->type == VM_N_SCALAR && !same_scalar(ta, tb))) {
 		report(x, path, a, b);
 		return;
 	}
@@ -345,8 +347,8 @@ static void diff_nodes(diffs *x, const vm_node *a, const vm_node *b, char *path,
 		int n = a->nkid > b->nkid ? a->nkid : b->nkid;
 		for (int i = 0; i < n; i++) {
 			snprintf(path + at, cap - at, "[%d]", i);
-			diff_nodes(x, i < a->nkid ? a->kid[i] : NULL, i < b->nkid ? b->kid[i] : NULL,
-				   path, cap);
+			const vm_node *ka = i < a->nkid ? a->kid[i] : NULL;
+			diff_nodes(x, ka, i < b->nkid ? b->kid[i] : NULL, path, cap);
 		}
 	} else if (a->type == VM_N_MAP) {
 		for (int pass = 0; pass < 2; pass++) {
@@ -379,8 +381,8 @@ static int check_pipeline(vm_run *r, struct ck_index *x, const char *text, uint3
 	vm_diag_free(&dd);
 	free(copy);
 	if (!saved) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint: the pipeline it holds does not parse",
-			    x->where);
+		vm_diag_add(d, "%s: error: corrupt checkpoint: the pipeline it holds does not "
+			    "parse", x->where);
 		return VM_ESTATE;
 	}
 	char *dup = strdup(r->pl->file);
@@ -407,9 +409,9 @@ static int mesh_ranges(const vm_mesh *m, char *msg, int len)
 {
 	int nv = m->nv, nc = m->nc, ne = m->ne;
 	const vm_box *b = &m->box;
-	if ((b->periodic_x != 0 && b->periodic_x != 1) || (b->periodic_y != 0 && b->periodic_y != 1) ||
-	    !isfinite(b->lx) || !isfinite(b->ly) || (b->periodic_x && !(b->lx > 0)) ||
-	    (b->periodic_y && !(b->ly > 0))) {
+	if ((b->periodic_x != 0 && b->periodic_x != 1) ||
+	    (b->periodic_y != 0 && b->periodic_y != 1) || !isfinite(b->lx) || !isfinite(b->ly) ||
+	    (b->periodic_x && !(b->lx > 0)) || (b->periodic_y && !(b->ly > 0))) {
 		snprintf(msg, len, "box %g x %g (periodic %d, %d) is not a box", b->lx, b->ly,
 			 b->periodic_x, b->periodic_y);
 		return -1;
@@ -429,23 +431,23 @@ static int mesh_ranges(const vm_mesh *m, char *msg, int len)
 		int n = m->cell_nv[c];
 		if (n < 3 || n > m->cstride || m->cell_type[c] < 0 ||
 		    m->cell_type[c] >= VM_MAX_TYPES || m->cell_wall[c] > 1) {
-			snprintf(msg, len, "cell %d: %d vertices (stride %d), type %d", c, n, m->cstride,
-				 m->cell_type[c]);
+			snprintf(msg, len, "cell %d: %d vertices (stride %d), type %d", c, n,
+				 m->cstride, m->cell_type[c]);
 			return -1;
 		}
 		const int *cv = vm_cell_verts(m, c);
 		for (int k = 0; k < n; k++)
 			if (cv[k] < 0 || cv[k] >= nv) {
-				snprintf(msg, len, "cell %d lists vertex %d (the mesh has %d)", c, cv[k],
-					 nv);
+				snprintf(msg, len, "cell %d lists vertex %d (the mesh has %d)", c,
+					 cv[k], nv);
 				return -1;
 			}
 	}
 	for (int e = 0; e < ne; e++) {
 		int a = m->edge[2 * e], bb = m->edge[2 * e + 1];
 		if (a < 0 || a >= nv || bb < 0 || bb >= nv || a == bb) {
-			snprintf(msg, len, "junction %d joins vertices %d and %d (the mesh has %d)", e,
-				 a, bb, nv);
+			snprintf(msg, len, "junction %d joins vertices %d and %d (the mesh has %d)",
+				 e, a, bb, nv);
 			return -1;
 		}
 	}
@@ -498,26 +500,29 @@ static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
 	long long nv = h[0], nc = h[1], ne = h[2], cs = h[3], nt = h[4];
 	if (nv < 3 || nc < 1 || nc > nv || ne < 1 || ne > VM_MAXDEG * nv / 2 || cs < 3 ||
 	    cs > 1 << 20 || nt < 1 || nt > VM_MAX_TYPES) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header (%lld vertices, %lld "
-			    "cells, %lld junctions, cell stride %lld, %lld cell types) describes no "
-			    "tissue", x->where, nv, nc, ne, cs, nt);
+		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header (%lld vertices, "
+			    "%lld cells, %lld junctions, cell stride %lld, %lld cell types) "
+			    "describes no tissue", x->where, nv, nc, ne, cs, nt);
 		return VM_ESTATE;
 	}
 	/* what the arrays take, from counts that are at most 2^31: no overflow in 64 bits */
 	uint64_t per_v = 6 * sizeof(double) + 1 + 2 * sizeof(int) + sizeof(int) +
 			 3 * VM_MAXDEG * sizeof(int);
-	uint64_t per_c = sizeof(int) + (uint64_t)cs * sizeof(int) + sizeof(int) + 1 + 2 * sizeof(int);
+	uint64_t per_c = sizeof(int) + (uint64_t)cs * sizeof(int) + sizeof(int) + 1 +
+			 2 * sizeof(int);
 	uint64_t need = sizeof(uint64_t) + sizeof(vm_box) + nv * per_v + nc * per_c +
 			ne * 2 * sizeof(int);
 	if (need > left(c)) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header gives %lld vertices, "
-			    "%lld cells and %lld junctions, whose arrays take %llu bytes, but only "
-			    "%zu bytes follow", x->where, nv, nc, ne, (unsigned long long)need, left(c));
+		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh header gives %lld "
+			    "vertices, %lld cells and %lld junctions, whose arrays take %llu "
+			    "bytes, but only %zu bytes follow", x->where, nv, nc, ne,
+			    (unsigned long long)need, left(c));
 		return VM_ESTATE;
 	}
 	vm_mesh *m;
 	if (vm_mesh_alloc(&m, (int)nv, (int)nc, (int)cs)) {
-		vm_diag_add(d, "%s: error: out of memory for a mesh of %lld vertices", x->where, nv);
+		vm_diag_add(d, "%s: error: out of memory for a mesh of %lld vertices", x->where,
+			    nv);
 		return VM_ENOMEM;
 	}
 	m->ne = (int)ne;
@@ -600,8 +605,8 @@ static int read_summary(vm_run *r, struct ck_index *x, cur *c, vm_diag *d)
 			return VM_ESTATE;
 		}
 		if (!summary_ok(k, kn, v, vn)) {
-			vm_diag_add(d, "%s: error: corrupt checkpoint: summary entry %d is not a key "
-				    "and a JSON scalar", x->where, i);
+			vm_diag_add(d, "%s: error: corrupt checkpoint: summary entry %d is not "
+				    "a key and a JSON scalar", x->where, i);
 			return VM_ESTATE;
 		}
 		char key[129], *val = malloc((size_t)vn + 1);
@@ -645,8 +650,8 @@ static int read_instances(struct ck_index *x, cur *c, vm_diag *d)
 		c->p += b->len;
 	}
 	if (c->p != c->n) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint: %zu unknown bytes after the plugins' "
-			    "states", x->where, c->n - c->p);
+		vm_diag_add(d, "%s: error: corrupt checkpoint: %zu unknown bytes after the "
+			    "plugins' states", x->where, c->n - c->p);
 		return VM_ESTATE;
 	}
 	return VM_OK;
@@ -667,9 +672,9 @@ static int check_whole(const struct ck_index *x, vm_diag *d)
 	memcpy(&sum, b + n - 8, sizeof sum);
 	int whole = vm_hash64(b, n - 8, VM_HASH64_INIT) == sum && !memcmp(b + n - 16, CK_END, 8);
 	if (!whole && ver == 1) { /* format 1 had no checksum */
-		vm_diag_add(d, "%s: error: written by an earlier vmflow (checkpoint format 1); this "
-			    "one reads format %u only: start the run again (--overwrite)", x->where,
-			    CK_VERSION);
+		vm_diag_add(d, "%s: error: written by an earlier vmflow (checkpoint format 1); "
+			    "this one reads format %u only: start the run again (--overwrite)",
+			    x->where, CK_VERSION);
 		return VM_ESTATE;
 	}
 	if (!whole) {
@@ -728,15 +733,18 @@ int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 		return VM_ESTATE;
 	}
 	/* the time lies in its stage: [the time the stage began, its end] */
-	const vm_stage *st = r->pl->stages;
-	int in_stage = stage >= 0 && stage < r->pl->nstages && dd[2] <= dd[0] &&
-		       dd[0] <= st[stage].until + 1e-9 * (1 + fabs(st[stage].until)) &&
-		       (stage == 0 || dd[2] >= st[stage - 1].until - 1e-9 * (1 + fabs(st[stage - 1].until)));
+	int in_stage = stage >= 0 && stage < r->pl->nstages && dd[2] <= dd[0];
+	if (in_stage) {
+		double end = r->pl->stages[stage].until;
+		double prev = stage ? r->pl->stages[stage - 1].until : -INFINITY;
+		in_stage = dd[0] <= end + 1e-9 * (1 + fabs(end)) &&
+			   (!stage || dd[2] >= prev - 1e-9 * (1 + fabs(prev)));
+	}
 	if (!isfinite(dd[0]) || !isfinite(dd[1]) || !isfinite(dd[2]) || ll[0] < 0 || ll[1] < 0 ||
 	    ll[2] < 0 || r->t1log_offset < 0 || !in_stage) {
-		vm_diag_add(d, "%s: error: corrupt checkpoint: t = %g in stage %d of %d (begun at t = "
-			    "%g), step %ld, %ld T1s, %ld defects, t1.csv at %ld bytes", x->where,
-			    dd[0], stage, r->pl->nstages, dd[2], ll[0], ll[1], ll[2],
+		vm_diag_add(d, "%s: error: corrupt checkpoint: t = %g in stage %d of %d (begun "
+			    "at t = %g), step %ld, %ld T1s, %ld defects, t1.csv at %ld bytes",
+			    x->where, dd[0], stage, r->pl->nstages, dd[2], ll[0], ll[1], ll[2],
 			    r->t1log_offset);
 		return VM_ESTATE;
 	}
@@ -773,8 +781,9 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		long last;
 		memcpy(&last, x->buf + x->obs + i * sizeof(long), sizeof last);
 		if (last < -1 || last > r->ctx.step) {
-			vm_diag_add(d, "%s: error: corrupt checkpoint: observer %d last sampled at "
-				    "step %ld, the run is at step %ld", x->where, i, last, r->ctx.step);
+			vm_diag_add(d, "%s: error: corrupt checkpoint: observer %d last sampled "
+				    "at step %ld, the run is at step %ld", x->where, i, last,
+				    r->ctx.step);
 			return VM_ESTATE;
 		}
 		r->obs[i].last = last;
@@ -791,9 +800,11 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		const vm_slot *s = in[k]->slot;
 		if (b->plen != strlen(s->path) || memcmp(b->path, s->path, b->plen) ||
 		    b->nlen != strlen(s->p->name) || memcmp(b->name, s->p->name, b->nlen)) {
-			vm_diag_add(d, "%s: error: instance %d is %.*s (%.*s), the pipeline has %s (%s) "
-				    "there", x->where, k, (int)(b->plen > 64 ? 64 : b->plen), b->path,
-				    (int)(b->nlen > 64 ? 64 : b->nlen), b->name, s->path, s->p->name);
+			int pl = b->plen > 64 ? 64 : (int)b->plen;
+			int nl = b->nlen > 64 ? 64 : (int)b->nlen;
+			vm_diag_add(d, "%s: error: instance %d is %.*s (%.*s), the pipeline has %s "
+				    "(%s) there", x->where, k, pl, b->path, nl, b->name, s->path,
+				    s->p->name);
 			return VM_ESTATE;
 		}
 		if (!b->len)
@@ -811,17 +822,18 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		if (f)
 			fclose(f);
 		if (!rc && used != (long)b->len) {
-			snprintf(r->err, sizeof r->err, "it read %ld of the %zu bytes it saved (the "
-				 "plugin is not the one that wrote them)", used, b->len);
+			snprintf(r->err, sizeof r->err, "it read %ld of the %zu bytes it saved "
+				 "(the plugin is not the one that wrote them)", used, b->len);
 			rc = VM_ESTATE;
 		}
 		if (rc) {
-			vm_diag_add(d, "%s: error: %s (plugin %s) could not load its state from %s: %s",
-				    s->where, s->path, s->p->name, x->where,
-				    r->err[0] ? r->err
-				    : rc == VM_ESTATE ? "it does not fit the run (a file the plugin "
-							"appends to is shorter than at the checkpoint?)"
-						      : vm_strerror(rc));
+			const char *why = rc != VM_ESTATE ? vm_strerror(rc)
+					  : "it does not fit the run (a file it appends to is "
+					    "shorter than at the checkpoint?)";
+			if (r->err[0])
+				why = r->err;
+			vm_diag_add(d, "%s: error: %s (plugin %s) could not load its state from "
+				    "%s: %s", s->where, s->path, s->p->name, x->where, why);
 			r->err[0] = 0;
 			return rc;
 		}

@@ -174,7 +174,8 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 				return -1;
 			}
 		} else if (make && errno != EEXIST) {
-			snprintf(msg, len, "cannot create %s/%s: %s", o->path, part, strerror(errno));
+			snprintf(msg, len, "cannot create %s/%s: %s", o->path, part,
+				 strerror(errno));
 			close_parent(o, fd);
 			return -1;
 		}
@@ -185,8 +186,8 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 			if (!strcmp(k, "a symbolic link"))
 				explain(o, fd, part, comp, ELOOP, msg, len);
 			else if (err == ENOTDIR)
-				snprintf(msg, len, "%s/%s is %s, not a folder: move it away or choose "
-					 "another folder", o->path, part, k);
+				snprintf(msg, len, "%s/%s is %s, not a folder: move it away or "
+					 "choose another folder", o->path, part, k);
 			else
 				explain(o, fd, part, comp, err, msg, len);
 			close_parent(o, fd);
@@ -350,7 +351,8 @@ int vm_outdir_commit(vm_outdir *o, FILE *f, int durable, char *msg, int len)
 {
 	pending *p = take_pending(o, f);
 	if (!p) {
-		snprintf(msg, len, "%s: internal error: commit of a file not being written", o->path);
+		snprintf(msg, len, "%s: internal error: commit of a file not being written",
+			 o->path);
 		return VM_EINVAL;
 	}
 	const char *leaf = leaf_of(p->name);
@@ -455,8 +457,8 @@ static void holder(int fd, char *out, int len)
 		for (int i = 0; i < 3; i++)
 			if (!strncmp(line, f[i].key, strlen(f[i].key))) {
 				size_t j = 0;
-				for (const char *c = line + strlen(f[i].key); *c && j + 1 < f[i].cap;
-				     c++)
+				const char *c = line + strlen(f[i].key);
+				for (; *c && j + 1 < f[i].cap; c++)
 					if ((unsigned char)*c >= 0x20 && *c != 0x7f)
 						f[i].dst[j++] = *c;
 				f[i].dst[j] = 0;
@@ -485,8 +487,8 @@ static int lock(vm_outdir *o, vm_diag *d)
 			char who[400];
 			holder(o->lockfd, who, sizeof who);
 			vm_diag_add(d, "%s: error: in use by %s; two runs in one folder would mix "
-				    "their files: wait for that run to end, or choose another folder",
-				    o->path, who);
+				    "their files: wait for that run to end, or choose another "
+				    "folder", o->path, who);
 			return -1;
 		}
 		/* e.g. a cluster file system mounted without flock: run, but say so */
@@ -594,8 +596,9 @@ static int earlier_run(vm_outdir *o, const names *l, char *what, int len)
 		int e = s[strlen(s) - 1] == '/' ? 0 : exists(o, s);
 		if (!e || (e == 2 && i >= l->n))
 			continue;
+		size_t at = strlen(what);
 		if (found < 3)
-			snprintf(what + strlen(what), len - strlen(what), "%s%s", found ? ", " : "", s);
+			snprintf(what + at, len - at, "%s%s", found ? ", " : "", s);
 		found++;
 		if (i < l->n)
 			set_add(o, s); /* so a mark listed already is counted once */
@@ -653,21 +656,23 @@ static int refuse_links(vm_outdir *o, vm_diag *d)
 	if (!dir) {
 		if (fd >= 0)
 			close(fd);
-		vm_diag_add(d, "%s: error: cannot list the run folder: %s", o->path, strerror(errno));
+		vm_diag_add(d, "%s: error: cannot list the run folder: %s", o->path,
+			    strerror(errno));
 		return -1;
 	}
 	char what[400] = "";
 	int n = 0;
 	for (struct dirent *e; (e = readdir(dir));) {
 		struct stat st;
-		int link = e->d_type == DT_LNK ||
-			   (e->d_type == DT_UNKNOWN &&
-			    !fstatat(o->dfd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) && S_ISLNK(st.st_mode));
+		int link = e->d_type == DT_LNK;
+		if (e->d_type == DT_UNKNOWN)
+			link = !fstatat(o->dfd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) &&
+			       S_ISLNK(st.st_mode);
 		if (!link)
 			continue;
+		size_t at = strlen(what);
 		if (n < 3)
-			snprintf(what + strlen(what), sizeof what - strlen(what), "%s%s", n ? ", " : "",
-				 e->d_name);
+			snprintf(what + at, sizeof what - at, "%s%s", n ? ", " : "", e->d_name);
 		n++;
 	}
 	closedir(dir);
@@ -678,6 +683,40 @@ static int refuse_links(vm_outdir *o, vm_diag *d)
 		    "another folder", o->path, n, n == 1 ? "" : "s", what, n > 3 ? ", ..." : "",
 		    n == 1 ? "it" : "them");
 	return -1;
+}
+
+/* A new run's folder: refused if it holds an earlier run's files, unless mode is
+ * VM_OUT_OVERWRITE and they are listed (l): then those are removed. */
+static int clear_earlier(vm_outdir *o, names *l, int mode, vm_diag *d)
+{
+	char what[600];
+	int found = earlier_run(o, l, what, sizeof what);
+	for (size_t i = 0; i < o->capset; i++) /* earlier_run's scratch */
+		free(o->set[i]);
+	free(o->set);
+	o->set = NULL;
+	o->nset = o->capset = 0;
+	if (!found)
+		return VM_OK;
+	if (mode == VM_OUT_NEW) {
+		vm_diag_add(d, "%s: error: holds the files of an earlier run (%s); to continue "
+			    "that run: vmflow run --resume %s; to replace it: add --overwrite "
+			    "(removes only the files vmflow wrote there)", o->path, what, o->path);
+		return VM_EINVAL;
+	}
+	if (!l->n) {
+		vm_diag_add(d, "%s: error: holds the files of an earlier run (%s) but no list of "
+			    "them (%s: an older vmflow wrote them); --overwrite removes only "
+			    "listed files: remove them yourself, or choose another folder", o->path,
+			    what, LIST_NAME);
+		return VM_EINVAL;
+	}
+	int removed;
+	if (remove_listed(o, l, d, &removed))
+		return VM_EIO;
+	vm_diag_add(d, "%s: note: --overwrite removed %d files and folders of the earlier run",
+		    o->path, removed);
+	return VM_OK;
 }
 
 int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
@@ -709,37 +748,10 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
 		for (int i = 0; i < l.n; i++)
 			if (set_add(o, l.v[i]) < 0)
 				goto fail;
-	} else {
-		char what[600];
-		int found = earlier_run(o, &l, what, sizeof what);
-		for (size_t i = 0; i < o->capset; i++) /* earlier_run's scratch */
-			free(o->set[i]);
-		free(o->set);
-		o->set = NULL;
-		o->nset = o->capset = 0;
-		if (found && mode == VM_OUT_NEW) {
-			vm_diag_add(d, "%s: error: holds the files of an earlier run (%s); to "
-				    "continue that run: vmflow run --resume %s; to replace it: add "
-				    "--overwrite (removes only the files vmflow wrote there)", path, what,
-				    path);
-			rc = VM_EINVAL;
-			goto fail;
-		}
-		if (found && !l.n) {
-			vm_diag_add(d, "%s: error: holds the files of an earlier run (%s) but no list "
-				    "of them (%s, written by vmflow since 0.1): --overwrite removes "
-				    "only listed files; remove them yourself, or choose another folder",
-				    path, what, LIST_NAME);
-			rc = VM_EINVAL;
-			goto fail;
-		}
-		int removed;
-		if (found && remove_listed(o, &l, d, &removed))
-			goto fail;
-		if (found)
-			vm_diag_add(d, "%s: note: --overwrite removed %d files and folders of the "
-				    "earlier run", path, removed);
+	} else if ((rc = clear_earlier(o, &l, mode, d))) {
+		goto fail;
 	}
+	rc = VM_EIO;
 	if (refuse_links(o, d))
 		goto fail;
 	o->listfd = openat(o->dfd, LIST_NAME,

@@ -689,8 +689,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume, err, sizeof err);
 		/* resuming: cut back to the checkpoint, what follows is redone */
 		if (r->t1log && o->resume && vm_output_cut(r->t1log, r->t1log_offset)) {
-			snprintf(err, sizeof err, "%s/t1.csv is shorter than at the checkpoint (%ld "
-				 "bytes): it was changed since", o->outdir, r->t1log_offset);
+			snprintf(err, sizeof err, "%s/t1.csv is shorter than at the checkpoint "
+				 "(%ld bytes): it was changed since", o->outdir, r->t1log_offset);
 			fclose(r->t1log);
 			r->t1log = NULL;
 		} else if (r->t1log && !o->resume) {

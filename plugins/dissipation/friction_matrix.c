@@ -812,8 +812,8 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	for (size_t k = 0; k < n; k++) {
 		int cc = ((const int *)L->ColCount)[k];
 		if (cc < 1 || (size_t)cc > n - k)
-			return ctx->host->error(ctx, "the checkpoint's factor is corrupt (column %zu "
-						"of %zu has %d entries)", k, n, cc);
+			return ctx->host->error(ctx, "the checkpoint's factor is corrupt "
+						"(column %zu of %zu has %d entries)", k, n, cc);
 	}
 	if (!cholmod_change_factor(CHOLMOD_REAL, 0, 0, 1, 1, L, &s->cc) ||
 	    (L->nzmax != nzmax && !cholmod_reallocate_factor(nzmax, L, &s->cc)))
@@ -848,8 +848,8 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 		return VM_EIO;
 	for (int e = 0; e < 2 * s->ne; e++)
 		if (s->fedge[e] < 0 || s->fedge[e] >= nv)
-			return ctx->host->error(ctx, "the checkpoint's junction %d has vertex %d (the "
-						"mesh has %d)", e / 2, s->fedge[e], nv);
+			return ctx->host->error(ctx, "the checkpoint's junction %d has vertex %d "
+						"(the mesh has %d)", e / 2, s->fedge[e], nv);
 	s->lnz = factor_nnz(L);
 	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
 	return VM_OK;
