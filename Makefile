@@ -73,9 +73,10 @@ FUZZ_RUNS ?= 1000000
 fuzz: deps
 	@cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVMFLOW_FUZZ=ON -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
 	@cmake --build build-fuzz -j$(JOBS)
-	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state
+	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state build-fuzz/corpus/checkpoint
 	build-fuzz/tests/fuzz/fuzz_pipeline -runs=$(FUZZ_RUNS) -max_len=4096 build-fuzz/corpus/pipeline tests/fuzz/corpus/pipeline
 	build-fuzz/tests/fuzz/fuzz_state -runs=$(FUZZ_RUNS) -max_len=16384 build-fuzz/corpus/state tests/fuzz/corpus/state
+	build-fuzz/tests/fuzz/fuzz_checkpoint -runs=$(FUZZ_RUNS) -max_len=32768 build-fuzz/corpus/checkpoint tests/fuzz/corpus/checkpoint
 
 # a short run under valgrind: no errors, no leaks
 valgrind: build

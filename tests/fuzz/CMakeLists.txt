@@ -1,6 +1,6 @@
 # Fuzz targets. Each is always built as a corpus replay (a ctest in the normal suite);
 # with VMFLOW_FUZZ=ON and clang, also as a libFuzzer binary (make fuzz).
-foreach(t pipeline state)
+foreach(t pipeline state checkpoint)
   add_executable(replay_${t} fuzz_${t}.c replay.c)
   target_link_libraries(replay_${t} PRIVATE vmflow)
   target_include_directories(replay_${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
