@@ -69,6 +69,8 @@ test-sanitize: deps
 	  ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
 
 # libFuzzer (clang): FUZZ_RUNS executions of each target, starting from tests/fuzz/corpus
+# (an input of fuzz_checkpoint is a whole resume: with ASan's default 256 MB quarantine of
+# freed memory it page-faults its way through, at a third of the speed)
 FUZZ_RUNS ?= 1000000
 fuzz: deps
 	@cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVMFLOW_FUZZ=ON -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
@@ -76,7 +78,7 @@ fuzz: deps
 	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state build-fuzz/corpus/checkpoint
 	build-fuzz/tests/fuzz/fuzz_pipeline -runs=$(FUZZ_RUNS) -max_len=4096 build-fuzz/corpus/pipeline tests/fuzz/corpus/pipeline
 	build-fuzz/tests/fuzz/fuzz_state -runs=$(FUZZ_RUNS) -max_len=16384 build-fuzz/corpus/state tests/fuzz/corpus/state
-	build-fuzz/tests/fuzz/fuzz_checkpoint -runs=$(FUZZ_RUNS) -max_len=32768 build-fuzz/corpus/checkpoint tests/fuzz/corpus/checkpoint
+	ASAN_OPTIONS=quarantine_size_mb=16 build-fuzz/tests/fuzz/fuzz_checkpoint -runs=$(FUZZ_RUNS) -max_len=32768 build-fuzz/corpus/checkpoint tests/fuzz/corpus/checkpoint
 
 # a short run under valgrind: no errors, no leaks
 valgrind: build
