@@ -80,7 +80,8 @@ done
 for c in "$S"/configs/study/*.yaml; do
 	n=$(basename "$c" .yaml)
 	check "sweep $n expands" "$V" sweep expand "$c" -o "$T/sw_$n"
-	for r in $(ls "$T/sw_$n/runs" | sed -n '1p;$p'); do
+	# (a sweep of one run has one folder: run it once, a run folder holds one run)
+	for r in $(ls "$T/sw_$n/runs" | sed -n '1p;$p' | uniq); do
 		check "sweep $n: $r runs" "$V" run "$T/sw_$n/runs/$r/pipeline.yaml" \
 			-o "$T/sw_$n/runs/$r" --max-steps 20 -q
 	done

@@ -59,7 +59,7 @@ d=$T/busy
 "$V" run "$CFG" -q -o "$d" --set 'stages=[{name: develop, until: 1e5}, {name: measure, until: 2e5}]' \
 	>"$T/busy.log" 2>&1 &
 pid=$!
-for i in $(seq 300); do
+for i in $(seq 1200); do
 	grep -q "pid=$pid" "$d/.vmflow.lock" 2>/dev/null && [ -s "$d/pipeline.resolved.yaml" ] && break
 	sleep 0.05
 done

@@ -6,14 +6,24 @@
 #include "run_state.h"
 #include "vmflow/output.h"
 
+/* the run folder, or NULL (after saying so) in a run without outputs (vmflow check) */
+static vm_outdir *folder(vm_ctx *ctx)
+{
+	vm_outdir *o = ctx->core ? vm_run_outdir(ctx->core) : NULL;
+	if (!o)
+		ctx->host->error(ctx, "no output folder to write to (ctx->outdir is NULL)");
+	return o;
+}
+
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 {
 	char msg[1500];
-	FILE *f = vm_outdir_stream(vm_run_outdir(ctx->core), name, ctx->resuming, msg, sizeof msg);
-	if (!f) {
+	vm_outdir *o = folder(ctx);
+	FILE *f = o ? vm_outdir_stream(o, name, ctx->resuming, msg, sizeof msg) : NULL;
+	if (o && !f)
 		ctx->host->error(ctx, "%s", msg);
+	if (!f)
 		return NULL;
-	}
 	if (!ctx->resuming && header)
 		fputs(header, f);
 	return f;
@@ -41,7 +51,10 @@ int vm_output_cut(FILE *f, long offset)
 int vm_output_dir(vm_ctx *ctx, const char *name)
 {
 	char msg[1500];
-	if (vm_outdir_mkdir(vm_run_outdir(ctx->core), name, msg, sizeof msg)) {
+	vm_outdir *o = folder(ctx);
+	if (!o)
+		return VM_EIO;
+	if (vm_outdir_mkdir(o, name, msg, sizeof msg)) {
 		ctx->host->error(ctx, "%s", msg);
 		return VM_EIO;
 	}
@@ -51,8 +64,9 @@ int vm_output_dir(vm_ctx *ctx, const char *name)
 FILE *vm_output_create(vm_ctx *ctx, const char *name)
 {
 	char msg[1500];
-	FILE *f = vm_outdir_create(vm_run_outdir(ctx->core), name, msg, sizeof msg);
-	if (!f)
+	vm_outdir *o = folder(ctx);
+	FILE *f = o ? vm_outdir_create(o, name, msg, sizeof msg) : NULL;
+	if (o && !f)
 		ctx->host->error(ctx, "%s", msg);
 	return f;
 }
@@ -60,7 +74,10 @@ FILE *vm_output_create(vm_ctx *ctx, const char *name)
 int vm_output_commit(vm_ctx *ctx, FILE *f)
 {
 	char msg[1500];
-	if (vm_outdir_commit(vm_run_outdir(ctx->core), f, 0, msg, sizeof msg)) {
+	vm_outdir *o = folder(ctx);
+	if (!o)
+		return VM_EIO;
+	if (vm_outdir_commit(o, f, 0, msg, sizeof msg)) {
 		ctx->host->error(ctx, "%s", msg);
 		return VM_EIO;
 	}
@@ -69,5 +86,7 @@ int vm_output_commit(vm_ctx *ctx, FILE *f)
 
 void vm_output_discard(vm_ctx *ctx, FILE *f)
 {
-	vm_outdir_discard(vm_run_outdir(ctx->core), f);
+	vm_outdir *o = ctx->core ? vm_run_outdir(ctx->core) : NULL;
+	if (o)
+		vm_outdir_discard(o, f);
 }
