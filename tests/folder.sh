@@ -48,6 +48,15 @@ run -o "$d" >"$d.log" 2>&1
 rc=$?
 [ $rc -eq 1 ] && grep -q "vtk/frame_000001.vtp exists (a symbolic link) and was not written by this run" "$d.log" &&
 	[ "$(cat "$T/outside/frame")" = precious ] && ok || bad "link in vtk/: exit $rc: $(grep error "$d.log" | head -2)"
+# vmflow movie has ffmpeg write DIR/movie.mp4: not through a link either
+mkdir -p "$T/movie/frames"
+touch "$T/movie/frames/frame_000000.png"
+echo precious >"$T/outside/movie"
+ln -s "$T/outside/movie" "$T/movie/movie.mp4"
+"$V" movie "$T/movie" >"$T/movie.log" 2>&1
+rc=$?
+[ $rc -eq 1 ] && grep -q "movie.mp4: error: exists and is not a regular file (a symbolic link)" "$T/movie.log" &&
+	[ "$(cat "$T/outside/movie")" = precious ] && ok || bad "movie through a link: exit $rc: $(cat "$T/movie.log")"
 # the folder's own path may go through a link: the user chose it
 mkdir -p "$T/real"
 ln -s "$T/real" "$T/alias"

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -387,6 +388,16 @@ static int cmd_movie(int argc, char **argv)
 	if (access(first, R_OK)) {
 		fprintf(stderr, "%s: error: no frames (add {plugin: render, every: N} to the "
 				"pipeline's observers)\n", first);
+		return 1;
+	}
+	/* ffmpeg opens the file by name: at least never write through a link put there */
+	char movie[4200];
+	struct stat st;
+	snprintf(movie, sizeof movie, "%s/movie.mp4", dir);
+	if (!lstat(movie, &st) && !S_ISREG(st.st_mode)) {
+		fprintf(stderr, "%s: error: exists and is not a regular file (%s); vmflow writes "
+				"no file through a link: remove it\n", movie,
+			S_ISLNK(st.st_mode) ? "a symbolic link" : "a folder or device");
 		return 1;
 	}
 	if (system("command -v ffmpeg >/dev/null 2>&1")) {
