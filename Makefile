@@ -34,7 +34,7 @@ build: configure
 	@cmake --build $(BUILD) -j$(JOBS)
 
 run: build
-	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart
+	$(BUILD)/vmflow run configs/quickstart.yaml -o out/quickstart --overwrite
 	@echo "make run: the final picture:  out/quickstart/snapshot_final.png"
 	@echo "          $$(ls out/quickstart/frames | wc -l) frames:          out/quickstart/frames/frame_*.png (a movie: $(BUILD)/vmflow movie out/quickstart)"
 	@echo "          ParaView:            out/quickstart/tissue.pvd"
@@ -80,18 +80,21 @@ test-sanitize: deps
 	  ctest --test-dir build-sanitize --output-on-failure -j$(JOBS)
 
 # libFuzzer (clang): FUZZ_RUNS executions of each target, starting from tests/fuzz/corpus
+# (an input of fuzz_checkpoint is a whole resume: with ASan's default 256 MB quarantine of
+# freed memory it page-faults its way through, at a third of the speed)
 FUZZ_RUNS ?= 1000000
 fuzz: deps
 	@cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVMFLOW_FUZZ=ON -DVMFLOW_ASAN=ON -DVMFLOW_UBSAN=ON >/dev/null
 	@cmake --build build-fuzz -j$(JOBS)
-	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state build-fuzz/corpus/sweep
+	@mkdir -p build-fuzz/corpus/pipeline build-fuzz/corpus/state build-fuzz/corpus/sweep build-fuzz/corpus/checkpoint
 	build-fuzz/tests/fuzz/fuzz_pipeline -runs=$(FUZZ_RUNS) -max_len=4096 build-fuzz/corpus/pipeline tests/fuzz/corpus/pipeline
 	build-fuzz/tests/fuzz/fuzz_state -runs=$(FUZZ_RUNS) -max_len=16384 build-fuzz/corpus/state tests/fuzz/corpus/state
 	build-fuzz/tests/fuzz/fuzz_sweep -runs=$(FUZZ_RUNS) -max_len=4096 build-fuzz/corpus/sweep tests/fuzz/corpus/sweep
+	ASAN_OPTIONS=quarantine_size_mb=16 build-fuzz/tests/fuzz/fuzz_checkpoint -runs=$(FUZZ_RUNS) -max_len=32768 build-fuzz/corpus/checkpoint tests/fuzz/corpus/checkpoint
 
 # a short run under valgrind: no errors, no leaks
 valgrind: build
 	valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect \
 	  --suppressions=tests/valgrind.supp \
-	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind -q --max-steps 200 \
+	  $(BUILD)/vmflow run configs/channel_internal.yaml -o out/valgrind --overwrite -q --max-steps 200 \
 	  --set tissue.cells=[12,8]

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -59,7 +60,10 @@ static const char help_run[] =
 	"checkpoint (exit 130); --resume DIR continues it.\n"
 	"\n"
 	"options:\n"
-	"  -o, --output DIR  output directory\n" SET_HELP
+	"  -o, --output DIR  output directory: a new or empty folder, or one holding only\n"
+	"                    files of your own; locked while the run lasts\n"
+	"  --overwrite       DIR may hold an earlier run: remove the files it wrote (listed\n"
+	"                    in DIR/.vmflow-files; nothing else) and run anew\n" SET_HELP
 	"  --state IN.json   start from this state instead of the pipeline's tissue\n"
 	"  --resume DIR      continue the run in DIR from DIR/checkpoint (no FILE, -o, --set)\n"
 	"  --max-steps N     end cleanly after N steps of this invocation (0: write the starting\n"
@@ -111,7 +115,7 @@ static const char help_movie[] =
 typedef struct args {
 	const char *file, *out, *state, *evalout, *name, *resume;
 	const char *sets[256];
-	int nsets, quiet, markdown;
+	int nsets, quiet, markdown, overwrite;
 	long max_steps; /* -1: no limit */
 } args;
 
@@ -122,7 +126,7 @@ static int parse_args(int argc, char **argv, args *a, const char *help)
 		{"state", required_argument, 0, 'S'},  {"out", required_argument, 0, 'O'},
 		{"quiet", no_argument, 0, 'q'},        {"markdown", no_argument, 0, 'm'},
 		{"help", no_argument, 0, 'h'},         {"max-steps", required_argument, 0, 'n'},
-		{"resume", required_argument, 0, 'R'},
+		{"resume", required_argument, 0, 'R'}, {"overwrite", no_argument, 0, 'W'},
 		{0, 0, 0, 0}};
 	int c;
 	optind = 1;
@@ -140,6 +144,7 @@ static int parse_args(int argc, char **argv, args *a, const char *help)
 		case 'O': a->evalout = optarg; break;
 		case 'q': a->quiet = 1; break;
 		case 'R': a->resume = optarg; break;
+		case 'W': a->overwrite = 1; break;
 		case 'n': {
 			char *end;
 			a->max_steps = strtol(optarg, &end, 10);
@@ -276,9 +281,10 @@ static int cmd_run(args *a, int mode)
 {
 	char resumed[4200];
 	if (a->resume) {
-		if (mode != 'r' || a->file || a->nsets || a->out || a->state) {
-			fprintf(stderr, "vmflow: error: --resume DIR takes no FILE, -o, --set or "
-					"--state: the run continues with DIR/pipeline.resolved.yaml\n");
+		if (mode != 'r' || a->file || a->nsets || a->out || a->state || a->overwrite) {
+			fprintf(stderr, "vmflow: error: --resume DIR takes no FILE, -o, --set, "
+					"--state or --overwrite: the run continues with "
+					"DIR/pipeline.resolved.yaml\n");
 			return 2;
 		}
 		snprintf(resumed, sizeof resumed, "%s/pipeline.resolved.yaml", a->resume);
@@ -288,6 +294,10 @@ static int cmd_run(args *a, int mode)
 	if (!a->file) {
 		fprintf(stderr, "vmflow: error: missing FILE.yaml\n%s",
 			mode == 'c' ? help_check : mode == 'e' ? help_eval : help_run);
+		return 2;
+	}
+	if (a->overwrite && mode != 'r') {
+		fprintf(stderr, "vmflow: error: --overwrite is for 'vmflow run' only\n");
 		return 2;
 	}
 	if (mode == 'e' && (!a->state || !a->evalout)) {
@@ -332,7 +342,8 @@ static int cmd_run(args *a, int mode)
 			 .limit_steps = a->max_steps >= 0,
 			 .max_steps = a->max_steps,
 			 .resume = a->resume != NULL,
-			 .eval_only = mode == 'e'};
+			 .eval_only = mode == 'e',
+			 .overwrite = a->overwrite};
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);
@@ -408,6 +419,16 @@ static int cmd_movie(int argc, char **argv)
 	if (access(first, R_OK)) {
 		fprintf(stderr, "%s: error: no frames (add {plugin: render, every: N} to the "
 				"pipeline's observers)\n", first);
+		return 1;
+	}
+	/* ffmpeg opens the file by name: at least never write through a link put there */
+	char movie[4200];
+	struct stat st;
+	snprintf(movie, sizeof movie, "%s/movie.mp4", dir);
+	if (!lstat(movie, &st) && !S_ISREG(st.st_mode)) {
+		fprintf(stderr, "%s: error: exists and is not a regular file (%s); vmflow writes "
+				"no file through a link: remove it\n", movie,
+			S_ISLNK(st.st_mode) ? "a symbolic link" : "a folder or device");
 		return 1;
 	}
 	if (system("command -v ffmpeg >/dev/null 2>&1")) {

@@ -1,17 +1,29 @@
-/* Resumable output streams for observers (see vmflow/output.h). */
+/* Observers' files (see vmflow/output.h): thin wrappers of the run folder's calls
+ * (outdir.c) that report through the plugin's error hook. */
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "run_state.h"
 #include "vmflow/output.h"
+
+/* the run folder, or NULL (after saying so) in a run without outputs (vmflow check) */
+static vm_outdir *folder(vm_ctx *ctx)
+{
+	vm_outdir *o = ctx->core ? vm_run_outdir(ctx->core) : NULL;
+	if (!o)
+		ctx->host->error(ctx, "no output folder to write to (ctx->outdir is NULL)");
+	return o;
+}
 
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/%s", ctx->outdir, name);
-	FILE *f = fopen(path, ctx->resuming ? "r+" : "w");
-	if (!f) {
-		ctx->host->error(ctx, "cannot %s %s", ctx->resuming ? "reopen" : "write", path);
+	char msg[1500];
+	vm_outdir *o = folder(ctx);
+	FILE *f = o ? vm_outdir_stream(o, name, ctx->resuming, msg, sizeof msg) : NULL;
+	if (o && !f)
+		ctx->host->error(ctx, "%s", msg);
+	if (!f)
 		return NULL;
-	}
 	if (!ctx->resuming && header)
 		fputs(header, f);
 	return f;
@@ -26,7 +38,67 @@ long vm_output_mark(FILE *f)
 
 int vm_output_cut(FILE *f, long offset)
 {
-	if (fflush(f) || ftruncate(fileno(f), offset) || fseek(f, offset, SEEK_SET))
+	struct stat st;
+	if (fflush(f) || fstat(fileno(f), &st))
+		return VM_EIO;
+	if (offset < 0 || offset > st.st_size)
+		return VM_ESTATE;
+	if (ftruncate(fileno(f), offset) || fseek(f, offset, SEEK_SET))
 		return VM_EIO;
 	return VM_OK;
+}
+
+int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len)
+{
+	char msg[1500];
+	vm_outdir *o = folder(ctx);
+	if (!o)
+		return VM_EIO;
+	int rc = vm_outdir_slurp(o, name, buf, len, msg, sizeof msg);
+	if (rc)
+		ctx->host->error(ctx, "%s", msg);
+	return rc;
+}
+
+int vm_output_dir(vm_ctx *ctx, const char *name)
+{
+	char msg[1500];
+	vm_outdir *o = folder(ctx);
+	if (!o)
+		return VM_EIO;
+	if (vm_outdir_mkdir(o, name, msg, sizeof msg)) {
+		ctx->host->error(ctx, "%s", msg);
+		return VM_EIO;
+	}
+	return VM_OK;
+}
+
+FILE *vm_output_create(vm_ctx *ctx, const char *name)
+{
+	char msg[1500];
+	vm_outdir *o = folder(ctx);
+	FILE *f = o ? vm_outdir_create(o, name, msg, sizeof msg) : NULL;
+	if (o && !f)
+		ctx->host->error(ctx, "%s", msg);
+	return f;
+}
+
+int vm_output_commit(vm_ctx *ctx, FILE *f)
+{
+	char msg[1500];
+	vm_outdir *o = folder(ctx);
+	if (!o)
+		return VM_EIO;
+	if (vm_outdir_commit(o, f, 0, msg, sizeof msg)) {
+		ctx->host->error(ctx, "%s", msg);
+		return VM_EIO;
+	}
+	return VM_OK;
+}
+
+void vm_output_discard(vm_ctx *ctx, FILE *f)
+{
+	vm_outdir *o = ctx->core ? vm_run_outdir(ctx->core) : NULL;
+	if (o)
+		vm_outdir_discard(o, f);
 }

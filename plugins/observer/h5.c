@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -56,6 +57,7 @@ typedef struct st {
 	int *ibuf;                 /* [2 nv + nc + 1] scratch */
 	int *vbuf;                 /* [vcap] one frame's vertex list */
 	long vcap;
+	FILE *fd_file;             /* the run folder's descriptor of the file HDF5 opens */
 } st;
 
 static const struct {
@@ -124,29 +126,10 @@ static int put_attr(hid_t obj, const char *name, hid_t ftype, hid_t mtype, hsize
 /* the resolved pipeline the core wrote before the plugins started, as one string */
 static int put_pipeline(st *s, vm_ctx *ctx)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/pipeline.resolved.yaml", ctx->outdir);
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return ctx->host->error(ctx, "cannot read %s", path);
 	char *text = NULL;
-	size_t len = 0, cap = 0, got;
-	do {
-		if (len + 4096 + 1 > cap) {
-			cap = 2 * (len + 4096 + 1);
-			char *t = realloc(text, cap);
-			if (!t) {
-				free(text);
-				fclose(f);
-				return VM_ENOMEM;
-			}
-			text = t;
-		}
-		got = fread(text + len, 1, 4096, f);
-		len += got;
-	} while (got == 4096);
-	fclose(f);
-	text[len] = 0;
+	size_t len = 0;
+	if (vm_output_read(ctx, "pipeline.resolved.yaml", &text, &len))
+		return VM_EIO;
 	hid_t ty = H5Tcopy(H5T_C_S1);
 	H5Tset_size(ty, len + 1);
 	H5Tset_cset(ty, H5T_CSET_UTF8);
@@ -223,22 +206,27 @@ static int open_layout(st *s, vm_ctx *ctx)
 	return VM_OK;
 }
 
-/* The one place the file is created or reopened. */
+/* The one place the file is created or reopened: made (or, resuming, opened as it is)
+ * through the run folder, without following links and listed among the run's files,
+ * then handed to HDF5 as /proc/self/fd/N, the file that descriptor already has open. */
 static int open_file(st *s, vm_ctx *ctx)
 {
-	char path[4200];
-	snprintf(path, sizeof path, "%s/%s", ctx->outdir, s->c.file);
+	s->fd_file = vm_output_open(ctx, s->c.file, NULL);
+	if (!s->fd_file)
+		return VM_EIO;
+	char path[64];
+	snprintf(path, sizeof path, "/proc/self/fd/%d", fileno(s->fd_file));
 	if (ctx->resuming) {
 		s->file = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
 		if (s->file < 0)
-			return ctx->host->error(ctx, "cannot reopen %s to resume (an HDF5 file written "
-						"when the run was killed may be damaged; start the run "
-						"anew)", path);
+			return ctx->host->error(ctx, "cannot reopen %s/%s to resume (an HDF5 file "
+						"written when the run was killed may be damaged; "
+						"start the run anew)", ctx->outdir, s->c.file);
 		return open_layout(s, ctx);
 	}
 	s->file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
 	if (s->file < 0)
-		return ctx->host->error(ctx, "cannot create %s", path);
+		return ctx->host->error(ctx, "cannot create %s/%s", ctx->outdir, s->c.file);
 	return create_layout(s, ctx);
 }
 
@@ -282,6 +270,8 @@ static void finalize(void *s_)
 		H5Dclose(s->verts);
 	if (s->file >= 0)
 		H5Fclose(s->file);
+	if (s->fd_file)
+		fclose(s->fd_file);
 	free(s->buf);
 	free(s->ibuf);
 	free(s->vbuf);

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -154,13 +155,11 @@ static int finish(void *s_, vm_ctx *ctx)
 			  : isnan(beta)                 ? "undetermined"
 			  : beta > s->c.ballistic_beta  ? "ballistic"
 							: "sub-ballistic";
-	char path[4200];
-	snprintf(path, sizeof path, "%s/msd.csv", ctx->outdir);
-	FILE *f = fopen(path, "w");
+	FILE *f = vm_output_create(ctx, "msd.csv");
 	if (!f) {
 		free(msd);
 		free(cnt);
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	}
 	fprintf(f, "tau,msd,pairs,fit\n");
 	for (int k = 1; k < ns; k++) {
@@ -170,7 +169,7 @@ static int finish(void *s_, vm_ctx *ctx)
 		else
 			fprintf(f, "%.10g,%.10g,%ld,\n", tau, msd[k], cnt[k]);
 	}
-	int bad = fclose(f);
+	int rc = vm_output_commit(ctx, f);
 	ctx->host->summary(ctx, "msd_beta", beta);
 	ctx->host->summary(ctx, "msd_a", a);
 	ctx->host->summary(ctx, "msd_at_half_window", half);
@@ -178,7 +177,7 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary_text(ctx, "classification", cls);
 	free(msd);
 	free(cnt);
-	return bad ? ctx->host->error(ctx, "cannot write %s", path) : VM_OK;
+	return rc;
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)
@@ -192,12 +191,16 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
-	(void)ctx;
 	st *s = s_;
 	int ns;
-	if (vm_get(f, &ns, sizeof ns, 1) || ns < 0 || vm_get(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
+	if (vm_get(f, &ns, sizeof ns, 1) || vm_get(f, &s->t_grid0, sizeof s->t_grid0, 1) ||
 	    vm_get(f, s->use, 1, s->nc))
 		return VM_EIO;
+	/* each sample: its time and every cell's centre */
+	size_t per = (1 + 2 * (size_t)s->nc) * sizeof(double);
+	if (ns < 0 || (size_t)ns > vm_left(f) / per)
+		return ctx->host->error(ctx, "%d samples in the checkpoint, with data for %zu", ns,
+					vm_left(f) / per);
 	free(s->pos);
 	free(s->times);
 	s->cap = ns > 0 ? ns : 1;

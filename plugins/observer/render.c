@@ -12,13 +12,12 @@
  * The last sample of a run is also written as snapshot_final.png. Cells crossing a
  * periodic edge are drawn on both sides. Make a movie with `vmflow movie DIR`. */
 #include <cairo.h>
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area", "perimeter",
@@ -59,6 +58,8 @@ typedef struct st {
 	double lo, hi;
 	double *rel;
 	int relcap;
+	char *png;     /* the last frame's PNG bytes, for snapshot_final.png */
+	size_t png_len;
 } st;
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -90,18 +91,16 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	} else {
 		snprintf(s->title, sizeof s->title, "%s", name);
 	}
-	char path[4200];
-	snprintf(path, sizeof path, "%s/frames", ctx->outdir);
-	if (mkdir(path, 0777) && errno != EEXIST)
-		return ctx->host->error(ctx, "cannot create %s", path);
-	return VM_OK;
+	return vm_output_dir(ctx, "frames");
 }
 
 static void finalize(void *s_)
 {
 	st *s = s_;
-	if (s)
+	if (s) {
 		free(s->rel);
+		free(s->png);
+	}
 	free(s);
 }
 
@@ -249,9 +248,15 @@ static void axes(cairo_t *cr, const vm_mesh *m, double x0, double y0, double H, 
 	cairo_show_text(cr, "x, y in cell lengths (sqrt A0)");
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+/* cairo's PNG writer into a file of the run folder */
+static cairo_status_t png_out(void *f, const unsigned char *data, unsigned int len)
 {
-	st *s = s_;
+	return fwrite(data, 1, len, f) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
+/* The picture of the mesh now, as PNG bytes in s->png (replacing the last one). */
+static int draw(st *s, vm_ctx *ctx)
+{
 	const vm_mesh *m = ctx->mesh;
 	if (s->relcap < m->cstride) {
 		free(s->rel);
@@ -385,46 +390,61 @@ static int sample(void *s_, vm_ctx *ctx)
 	cairo_move_to(cr, bx - 2, y0 - 8);
 	cairo_show_text(cr, s->c.colour_by);
 	cairo_destroy(cr);
-	char path[4200];
-	snprintf(path, sizeof path, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame);
-	cairo_status_t stt = cairo_surface_write_to_png(surf, path);
-
+	free(s->png);
+	s->png = NULL;
+	s->png_len = 0;
+	FILE *mem = open_memstream(&s->png, &s->png_len);
+	cairo_status_t stt = mem ? cairo_surface_write_to_png_stream(surf, png_out, mem)
+				 : CAIRO_STATUS_NO_MEMORY;
 	cairo_surface_destroy(surf);
 	free(g);
 	free(val);
-	if (stt != CAIRO_STATUS_SUCCESS)
-		return ctx->host->error(ctx, "cannot write %s: %s", path, cairo_status_to_string(stt));
-	s->frame++;
-	return VM_OK;
+	if (mem && fclose(mem))
+		stt = CAIRO_STATUS_NO_MEMORY;
+	if (stt == CAIRO_STATUS_SUCCESS)
+		return VM_OK;
+	free(s->png);
+	s->png = NULL;
+	s->png_len = 0;
+	return ctx->host->error(ctx, "cannot draw the frame: %s", cairo_status_to_string(stt));
 }
 
-/* The run's last picture under a name that does not change: snapshot_final.png, a copy
- * of the last frame (the end of a run is sampled, or was on the grid already). */
+/* The last picture drawn into a file of the run folder. */
+static int write_png(const st *s, vm_ctx *ctx, const char *name)
+{
+	FILE *f = vm_output_create(ctx, name);
+	if (!f)
+		return VM_EIO;
+	if (fwrite(s->png, 1, s->png_len, f) != s->png_len) {
+		vm_output_discard(ctx, f);
+		return ctx->host->error(ctx, "cannot write %s/%s", ctx->outdir, name);
+	}
+	return vm_output_commit(ctx, f) ? VM_EIO : VM_OK;
+}
+
+static int sample(void *s_, vm_ctx *ctx)
+{
+	st *s = s_;
+	char name[64];
+	snprintf(name, sizeof name, "frames/frame_%06ld.png", s->frame);
+	int rc = draw(s, ctx);
+	if (!rc)
+		rc = write_png(s, ctx, name);
+	if (!rc)
+		s->frame++;
+	return rc;
+}
+
+/* The run's last picture under a name that does not change: snapshot_final.png, the
+ * last frame (the end of a run is sampled, or was on the grid already); a run resumed
+ * only to be wrapped up draws its final state anew. */
 static int finish(void *s_, vm_ctx *ctx)
 {
 	st *s = s_;
 	if (!ctx->outdir || s->frame == 0)
 		return VM_OK;
-	char src[4200], dst[4200], tmp[4300];
-	snprintf(src, sizeof src, "%s/frames/frame_%06ld.png", ctx->outdir, s->frame - 1);
-	snprintf(dst, sizeof dst, "%s/snapshot_final.png", ctx->outdir);
-	snprintf(tmp, sizeof tmp, "%s.tmp", dst);
-	FILE *in = fopen(src, "rb"), *out = in ? fopen(tmp, "wb") : NULL;
-	int bad = !in || !out;
-	char buf[1 << 14];
-	size_t n;
-	while (!bad && (n = fread(buf, 1, sizeof buf, in)) > 0)
-		bad = fwrite(buf, 1, n, out) != n;
-	bad |= in && ferror(in);
-	if (in)
-		fclose(in);
-	if (out)
-		bad |= fclose(out) != 0;
-	if (bad || rename(tmp, dst)) {
-		remove(tmp);
-		return ctx->host->error(ctx, "cannot write %s", dst);
-	}
-	return VM_OK;
+	int rc = s->png ? VM_OK : draw(s, ctx);
+	return rc ? rc : write_png(s, ctx, "snapshot_final.png");
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)

@@ -10,15 +10,14 @@
  * file's AppendedData section, zlib-compressed in 32 kB blocks (vtkZLibDataCompressor,
  * UInt64 headers): about a seventh of the text's size, full doubles; the XML header
  * names the byte order. format: ascii writes the same arrays as text (9 digits). */
-#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <zlib.h>
 
+#include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
 static const char *const formats[] = {"binary", "ascii", NULL};
@@ -57,11 +56,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	s->binary = !strcmp(s->c.format, "binary");
 	if (!ctx->outdir)
 		return VM_OK;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/vtk", ctx->outdir);
-	if (mkdir(path, 0777) && errno != EEXIST)
-		return ctx->host->error(ctx, "cannot create %s", path);
-	return VM_OK;
+	return vm_output_dir(ctx, "vtk");
 }
 
 static void finalize(void *s_)
@@ -78,21 +73,16 @@ static void finalize(void *s_)
 
 static int write_pvd(st *s, vm_ctx *ctx)
 {
-	char path[4200], tmp[4300];
-	snprintf(path, sizeof path, "%s/tissue.pvd", ctx->outdir);
-	snprintf(tmp, sizeof tmp, "%s.tmp", path);
-	FILE *f = fopen(tmp, "w");
+	FILE *f = vm_output_create(ctx, "tissue.pvd");
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", tmp);
+		return VM_EIO;
 	fputs("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
 	      "<Collection>\n", f);
 	for (long i = 0; i < s->nframes; i++)
 		fprintf(f, "<DataSet timestep=\"%.10g\" file=\"vtk/frame_%06ld.vtp\"/>\n",
 			s->times[i], i);
 	fputs("</Collection>\n</VTKFile>\n", f);
-	if (fclose(f) || rename(tmp, path))
-		return ctx->host->error(ctx, "cannot write %s", path);
-	return VM_OK;
+	return vm_output_commit(ctx, f);
 }
 
 /* One data array of a frame, gathered before it is written either way. */
@@ -272,11 +262,11 @@ static int sample(void *s_, vm_ctx *ctx)
 		rc = append_zlib(s, &a[k]);
 	if (rc)
 		return rc;
-	char path[4200];
-	snprintf(path, sizeof path, "%s/vtk/frame_%06ld.vtp", ctx->outdir, s->nframes);
-	FILE *f = fopen(path, "w");
+	char name[64];
+	snprintf(name, sizeof name, "vtk/frame_%06ld.vtp", s->nframes);
+	FILE *f = vm_output_create(ctx, name);
 	if (!f)
-		return ctx->host->error(ctx, "cannot write %s", path);
+		return VM_EIO;
 	fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"%s\" "
 		"byte_order=\"%s\"%s>\n<PolyData>\n<FieldData><DataArray type=\"Float64\" "
 		"Name=\"TIME\" NumberOfTuples=\"1\" format=\"ascii\">%.17g</DataArray></FieldData>\n"
@@ -301,8 +291,8 @@ static int sample(void *s_, vm_ctx *ctx)
 		fputs("\n</AppendedData>\n", f);
 	}
 	fputs("</VTKFile>\n", f);
-	if (fclose(f))
-		return ctx->host->error(ctx, "cannot write %s (disk full?)", path);
+	if (vm_output_commit(ctx, f))
+		return VM_EIO;
 	if (s->nframes == s->cap) {
 		s->cap = s->cap ? 2 * s->cap : 64;
 		double *t = realloc(s->times, s->cap * sizeof(double));
@@ -324,11 +314,13 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
-	(void)ctx;
 	st *s = s_;
 	long n;
-	if (vm_get(f, &n, sizeof n, 1) || n < 0)
+	if (vm_get(f, &n, sizeof n, 1))
 		return VM_EIO;
+	if (n < 0 || (size_t)n > vm_left(f) / sizeof(double))
+		return ctx->host->error(ctx, "%ld frames in the checkpoint, with times for %zu", n,
+					vm_left(f) / sizeof(double));
 	free(s->times);
 	s->cap = n > 64 ? n : 64;
 	s->times = malloc(s->cap * sizeof(double));

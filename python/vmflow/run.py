@@ -155,13 +155,17 @@ class Sweep:
         return pd.DataFrame(rows)
 
 
-def run(config, out, set=None, state=None, max_steps=None, quiet=True):
+def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite=False):
     """Run a pipeline with the vmflow command line into folder `out` and return its Run.
 
     set: overrides, a dict {"forces.1.zeta": 0.2} or a list of "key=value" strings (values
-    are YAML); state: a JSON state file to start from. A pipeline with errors raises
-    vmflow.Error whose message is vmflow's file:line:col diagnostics."""
+    are YAML); state: a JSON state file to start from; overwrite: `out` may hold an earlier
+    run, whose files (only those) are removed first (vmflow run --overwrite; without it a
+    folder holding another run is refused). A pipeline with errors raises vmflow.Error
+    whose message is vmflow's file:line:col diagnostics."""
     cmd = [_find.executable(), "run", str(config), "-o", str(out)]
+    if overwrite:
+        cmd.append("--overwrite")
     for kv in _sets(set):
         cmd += ["--set", kv]
     if state is not None:

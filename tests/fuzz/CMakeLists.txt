@@ -22,6 +22,7 @@ endfunction()
 
 vmflow_fuzz_target(pipeline ${PROJECT_SOURCE_DIR}/core/src)
 vmflow_fuzz_target(state ${PROJECT_SOURCE_DIR}/core/src)
+vmflow_fuzz_target(checkpoint ${PROJECT_SOURCE_DIR}/core/src)
 # the sweep expander and the sweep.tsv codec: sources of the CLI, not of the library
 vmflow_fuzz_target(sweep ${PROJECT_SOURCE_DIR}/core/cli ${PROJECT_SOURCE_DIR}/core/cli/sweep_plan.c
   ${PROJECT_SOURCE_DIR}/core/cli/sweep_table.c)
