@@ -268,6 +268,7 @@ static void stability(const char *state, const char *dir, int quick)
 
 int main(int argc, char **argv)
 {
+	vm_process_tune();
 	char *states[16];
 	int ns = 0, quick = 0;
 	const char *dir = NULL, *parts = "tos";

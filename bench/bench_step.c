@@ -69,7 +69,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	double setup = vm_now() - w0;
 	vm_mesh *m = vm_run_mesh(r);
 	for (long k = 0; k < s->warmup; k++)
-		if (vm_run_step(r, &d)) {
+		if (vm_run_advance(r, &d)) {
 			vm_diag_print(&d, stderr);
 			return 1;
 		}
@@ -79,7 +79,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 	double tot0 = vm_now();
 	for (long k = 0; k < s->steps; k++) {
 		double a = vm_now();
-		if (vm_run_step(r, &d) || vm_run_watch(r, &d) ||
+		if (vm_run_advance(r, &d) || vm_run_watch(r, &d) ||
 		    (outputs && vm_run_observe(r, &d))) {
 			vm_diag_print(&d, stderr);
 			return 1;
@@ -115,6 +115,7 @@ static int bench(const scene *s, const char *srcdir, int outputs)
 
 int main(int argc, char **argv)
 {
+	vm_process_tune();
 	const char *src = getenv("VMFLOW_SOURCE_DIR");
 	char srcdir[4096];
 	snprintf(srcdir, sizeof srcdir, "%s", src ? src : VMFLOW_SOURCE_DIR);

@@ -149,7 +149,7 @@ static int flips_in(const char *integ, double until)
 	int flips = 0;
 	while (t.ctx->t < until - 1e-9) {
 		memcpy(x0, m->x, 2 * m->nv * sizeof(double));
-		ck_assert_msg(vm_run_step(t.run, &t.d) == VM_OK, "%s", th_diag_text(&t.d));
+		ck_assert_msg(vm_run_advance(t.run, &t.d) == VM_OK, "%s", th_diag_text(&t.d));
 		for (int e = 0; e < m->ne; e++) {
 			int i = m->edge[2 * e], j = m->edge[2 * e + 1];
 			double a[2], b[2];

@@ -138,7 +138,7 @@ START_TEST(internal_residual_and_momentum)
 	/* periodic box, xi = 1e-5: residual tiny, mean velocity at round-off of typical v,
 	 * including after T1s have updated the factor */
 	th_run t;
-	open_scene(&t, 2, 12, 12, "periodic", 0.2, "{plugin: internal, eta: 1, xi: 1e-5}", 10);
+	open_scene(&t, 2, 12, 12, "periodic", 0.2, "{plugin: internal, eta: 1, xi: 1e-5}", 100);
 	for (int rep = 0; rep < 3; rep++) {
 		th_eval(&t);
 		double r = residual(t.m, 1e-5, 1, t.m->f, t.m->v);
@@ -153,7 +153,7 @@ START_TEST(internal_residual_and_momentum)
 		rms = sqrt(rms);
 		ck_assert_msg(hypot(mx, my) < 1e-8 * rms, "mean v %g vs rms %g", hypot(mx, my), rms);
 		for (int k = 0; k < 3000; k++)
-			ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+			ck_assert_int_eq(vm_run_advance(t.run, &t.d), VM_OK);
 	}
 	ck_assert_int_gt(t.ctx->t1_count, 0); /* the factor was updated, not only built */
 	th_close(&t);
@@ -176,7 +176,7 @@ START_TEST(channel_residual_fixed_still)
 			nfixed += t.m->fixed[i];
 		ck_assert_int_eq(nfixed, 2 * 2 * 12); /* two walls, one vertex per half cell */
 		for (int s = 0; s < 500; s++) {
-			ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+			ck_assert_int_eq(vm_run_advance(t.run, &t.d), VM_OK);
 			if (s % 100 == 0) {
 				double r = residual(t.m, xis[k], 1, t.m->f, t.m->v);
 				ck_assert_msg(r <= 1e-10, "%s: residual %g", models[k], r);
@@ -366,7 +366,7 @@ static double net_flow(const char *diss, int seed)
 	int n = 0;
 	long steps = 40000;
 	for (long s = 1; s <= steps; s++) {
-		ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+		ck_assert_int_eq(vm_run_advance(t.run, &t.d), VM_OK);
 		if (s > steps / 2 && s % 100 == 0) {
 			double vx = 0;
 			int nn = 0;

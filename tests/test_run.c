@@ -20,7 +20,7 @@ START_TEST(relaxation_lowers_energy)
 	th_open(&t, PASSIVE(4, "stages: [{until: 20}]\n"), NULL);
 	double e_prev = th_eval(&t), e0 = e_prev;
 	for (int k = 0; k < 2000; k++) {
-		ck_assert_int_eq(vm_run_step(t.run, &t.d), VM_OK);
+		ck_assert_int_eq(vm_run_advance(t.run, &t.d), VM_OK);
 		/* the energy of a step is E(x_k) evaluated inside it */
 		double e = t.ctx->energy;
 		ck_assert_msg(e <= e_prev + 1e-15, "E rose at step %d: %.17g -> %.17g", k, e_prev, e);

@@ -462,6 +462,7 @@ int vm_cli_sweep(int argc, char **argv);
 
 int main(int argc, char **argv)
 {
+	vm_process_tune();
 	if (argc < 2) {
 		fputs(usage, stderr);
 		return 2;

@@ -156,11 +156,11 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	put(&w, &nobs, sizeof nobs, 1);
 	for (int i = 0; i < r->nobs; i++)
 		put(&w, &r->obs[i].last, sizeof(long), 1);
-	int32_t nsum = r->nsum;
+	int32_t nsum = r->sum.n;
 	put(&w, &nsum, sizeof nsum, 1);
-	for (int i = 0; i < r->nsum; i++) {
-		put_str(&w, r->skeys[i]);
-		put_str(&w, r->svals[i]);
+	for (int i = 0; i < r->sum.n; i++) {
+		put_str(&w, r->sum.keys[i]);
+		put_str(&w, r->sum.vals[i]);
 	}
 	int32_t n32 = ni;
 	put(&w, &n32, sizeof n32, 1);
@@ -616,7 +616,7 @@ static int read_summary(vm_run *r, struct ck_index *x, cur *c, vm_diag *d)
 		key[kn] = 0;
 		memcpy(val, v, vn);
 		val[vn] = 0;
-		vm_run_summary_put(r, key, val);
+		vm_summary_put(&r->sum, key, val);
 		free(val);
 	}
 	return VM_OK;

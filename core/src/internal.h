@@ -267,36 +267,50 @@ typedef struct vm_run_timing {
 	long steps, t1_count;
 } vm_run_timing;
 
+/* Make a run of pl: the tissue, the run folder (locked), the first stage's plugins; or,
+ * with o->resume, all of it from the folder's checkpoint. Errors go to d. */
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d);
-/* Run every stage to its end; observers finish and the final state is written even
- * when stopped or failing. */
+/* The whole run: vm_run_begin, vm_run_advance until every stage has ended (or
+ * --max-steps, or a stop request), vm_run_finish. */
 int vm_run_execute(vm_run *r, vm_diag *d);
+/* Before the first step: the clocks, the watchdog's first look, the forces and velocities
+ * at the start and the observers' first samples (a resumed run has those already). */
+int vm_run_begin(vm_run *r, vm_diag *d);
+/* One step of the run (loop.c): VM_OK; VM_DONE, with nothing done, once the last stage
+ * has ended; or an error, said in d. */
+int vm_run_advance(vm_run *r, vm_diag *d);
+/* The end of a run that rc ended (VM_OK, VM_EINTERRUPT or a failure): the final
+ * checkpoint, the observers' last sample and finish, summary.json, state_final.json.
+ * Returns rc, or a failure of the wrap-up itself. */
+int vm_run_finish(vm_run *r, int rc, vm_diag *d);
 /* Forces and velocities at the current positions into mesh->f, mesh->v. */
 int vm_run_eval(vm_run *r, vm_diag *d);
+/* Let the observers that are due sample now (what vm_run_advance does after a step). */
+int vm_run_observe(vm_run *r, vm_diag *d);
+/* The mesh watchdog when it is due (every watchdog.every steps). */
+int vm_run_watch(vm_run *r, vm_diag *d);
 vm_mesh *vm_run_mesh(vm_run *r);
 vm_ctx *vm_run_ctx(vm_run *r);
 const vm_run_timing *vm_run_timing_get(vm_run *r);
-/* Take one integrator step (and the T1 pass); for tests and the bench. */
-int vm_run_step(vm_run *r, vm_diag *d);
-/* Let the observers that are due sample now (what the loop does after each step). */
-int vm_run_observe(vm_run *r, vm_diag *d);
-/* Every observer whose window holds the current time samples now, on its grid or not
- * (the run's first sample). */
-int vm_run_observe_all(vm_run *r, vm_diag *d);
-/* The mesh watchdog when it is due (every watchdog.every steps), as vm_run_execute does. */
-int vm_run_watch(vm_run *r, vm_diag *d);
-/* Enter stage s (0-based) at the current time, as vm_run_execute does at a stage end:
- * plugins whose resolved config changed are started anew. */
-int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);
-/* The step the integrator took last, and the event time it was held to (for a driver
- * that puts t back on the stage's grid the way vm_run_execute does). */
-double vm_run_last_step(const vm_run *r, double *next_event);
-/* The end of a run that rc ended (VM_OK, VM_EINTERRUPT or a failure): the final
- * checkpoint, the observers' last sample and finish, summary.json, state_final.json.
- * Called by vm_run_execute; returns rc, or a failure of the wrap-up itself. */
-int vm_run_finish(vm_run *r, int rc, vm_diag *d);
+/* A numeric summary value so far (what summary.json will say), NAN if absent. */
+double vm_run_summary_num(const vm_run *r, const char *key);
 void vm_run_free(vm_run *r);
 
+/* ---- the summary (summary.c): JSON values under keys, in the order first put ---- */
+typedef struct vm_summary {
+	char **keys, **vals;
+	int n;
+} vm_summary;
+/* json is a JSON value's text; a key put again is replaced where it stands. */
+void vm_summary_put(vm_summary *s, const char *key, const char *json);
+void vm_summary_put_num(vm_summary *s, const char *key, double value); /* null if not finite */
+void vm_summary_put_text(vm_summary *s, const char *key, const char *value);
+double vm_summary_num(const vm_summary *s, const char *key); /* NAN if absent */
+void vm_summary_write(const vm_summary *s, FILE *f);          /* as summary.json */
+void vm_summary_free(vm_summary *s);
+
+/* ---- the process (process.c): settings a program that runs simulations makes once ---- */
+void vm_process_tune(void);
 
 /* ---- the mesh watchdog ---- */
 /* Check finite coordinates, positive areas, simple (not self-intersecting) cells and the

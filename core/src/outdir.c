@@ -17,6 +17,22 @@
 
 #include "internal.h"
 
+int vm_mkdir_p(const char *path)
+{
+	char buf[4096];
+	snprintf(buf, sizeof buf, "%s", path);
+	for (char *p = buf + 1; *p; p++)
+		if (*p == '/') {
+			*p = 0;
+			if (mkdir(buf, 0777) && errno != EEXIST)
+				return -1;
+			*p = '/';
+		}
+	if (mkdir(buf, 0777) && errno != EEXIST)
+		return -1;
+	return 0;
+}
+
 #define LOCK_NAME ".vmflow.lock"
 #define LIST_NAME ".vmflow-files"
 #define NAME_MAX_LEN 1024

@@ -1,5 +1,7 @@
-/* The run state: everything a checkpoint holds lives in struct vm_run (run.c drives it,
- * checkpoint.c writes and reads it). Private to the core. */
+/* The run state: everything a checkpoint holds lives in struct vm_run, and the core's
+ * files that work on it declare here what they share: run.c makes it, loop.c drives
+ * it, instance.c starts and switches its plugins, rhs.c and step.c evaluate and step it,
+ * watchdog.c watches it, checkpoint.c writes and reads it. Private to the core. */
 #ifndef VMFLOW_RUN_STATE_H
 #define VMFLOW_RUN_STATE_H
 
@@ -23,35 +25,70 @@ struct vm_run {
 	inst boundary, dissipation, integrator;
 	inst *forces, *obs;
 	int nforces, nobs, cap_forces, cap_obs;
-	char err[2048];
+	char err[2048];    /* what the plugin being called said (host->error) */
 	FILE *t1log;
 	double wall0, last_progress;
-	char **skeys, **svals; /* summary.json entries, values already JSON */
-	int nsum;
-	int *chg; /* junctions rewired by this step's T1s */
+	vm_summary sum;    /* summary.json so far */
+	int *chg;          /* junctions rewired by this step's T1s */
 	int nchg, capchg;
 	vm_run_timing tm;
-	vm_geom geom;
+	vm_geom geom;      /* cell geometry of the positions being evaluated, shared by forces */
 	vm_cell_coef coef; /* cell force coefficients (ABI 1.3 plugins) */
 	vm_t1_list t1list; /* junctions the T1 pass tests */
 	double step_move;  /* how far the last step moved any vertex (at most) */
-	double next_event; /* time of the next observer sample or stage end */
-	double last_dt;    /* the step the integrator took last */ /* cell geometry of the positions being evaluated, shared by the forces */
+	/* the stage's clock (loop.c): k steps of dt from the stage's start, of nsteps, while
+	 * on_grid (a fixed-step integrator); the next event an adaptive step must land on */
+	long k, nsteps;
+	int on_grid;
+	double next_event;
 	double last_ckpt;  /* wall clock of the last checkpoint */
 	long t1log_offset; /* t1.csv length at the last checkpoint */
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
-	long step_begin;   /* ctx.step when vm_run_execute started (a resumed run's is > 0) */
+	long step_begin;   /* ctx.step when the loop started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	vm_outdir *out;    /* the run folder (NULL without outputs) */
 	struct ck_index *ck; /* resuming: the checkpoint read and parsed by phase 1 */
 };
 
-void vm_run_summary_put(vm_run *r, const char *key, const char *json);
-/* A numeric summary value so far (what summary.json will say), NAN if absent. */
-double vm_run_summary_num(const vm_run *r, const char *key);
+/* ---- host.c: the table lent to plugins, and a plugin's failure reported ---- */
+extern const vm_host vm_host_table;
+/* "WHERE: error: PATH (plugin NAME) WHAT failed at step N, t = T: what it said"; returns
+ * rc (VM_EPLUGIN if rc is 0). */
+int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc);
 
+/* ---- instance.c: plugin instances and stages ---- */
+int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s);
+int vm_inst_finish(vm_run *r, vm_diag *d, inst *in);
+/* Switch every instance to stage s's slots (stage start = now) and set its clock. */
+int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);
+
+/* ---- rhs.c: the right-hand side (a vm_rhs eval; data is the run) ---- */
+int vm_rhs_eval(void *data, const double *x, double *f, double *v);
+
+/* ---- step.c: one step of the tissue ---- */
+/* The integrator's step of dt (an adaptive one may take less, never more than dt_max),
+ * every move checked, positions wrapped; *taken the step taken. Time is not changed. */
+int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *taken);
+/* The T1 pass at the current positions and time, and the dissipation's factor update. */
+int vm_step_t1(vm_run *r, vm_diag *d);
+
+/* ---- loop.c ---- */
+/* The stage's clock from its start and the current time (after entering a stage, and
+ * after a resume restored them). */
+void vm_run_stage_clock(vm_run *r);
+int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
+		       int len);
+
+/* ---- watchdog.c: the run's watchdog ---- */
+/* Look at the mesh now: VM_OK, or VM_EMESH after saying what is wrong; a sound mesh is kept
+ * as the last good one. quiet: a look off the schedule, which counts no warn-only defect. */
+int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet);
+/* After a failure: the last sound state into DIR/state_last_good.json. */
+void vm_run_keep_last_good(vm_run *r, vm_diag *d);
+
+/* ---- checkpoint.c ---- */
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
  * generator, summary so far and every plugin's save() blob. Observers flush first. */
 int vm_ckpt_write(vm_run *r, vm_diag *d);

@@ -1,7 +1,6 @@
-/* A run driven step by step from outside (vmflow/session.h), on the run API of
- * internal.h. The stepping follows vm_run_execute's loop exactly: integrator step, t
- * put back on the stage's grid (t = stage start + k dt), watchdog when due, observers;
- * a stage ends when its k reaches its step count, and the next one is entered. */
+/* A run driven step by step from outside (vmflow/session.h): the loop's own calls
+ * (vm_run_begin, vm_run_advance, vm_run_finish), so that a session steps exactly as
+ * vmflow run does; the run writes no checkpoints here. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,20 +14,10 @@ struct vm_session {
 	vm_run *r;
 	vm_diag d;
 	char *text;   /* d joined, for vm_session_errors */
-	long k;       /* steps into the current stage, while on its grid */
-	int grid;     /* 0 once an adaptive step left the grid (t then sums the steps) */
 	int done;     /* the last stage has ended */
 	int finished; /* vm_session_finish ran */
 	int rc;       /* the first failure of a step, VM_OK until then */
 };
-
-/* t on the current stage's grid: k steps of dt from its start */
-static void stage_grid(vm_session *s)
-{
-	const vm_ctx *c = vm_run_ctx(s->r);
-	s->grid = 1;
-	s->k = (long)llround((c->t - c->stage_t0) / c->dt);
-}
 
 int vm_session_open(vm_session **out, const char *file, const char *const *sets, int nsets,
 		    const char *state, const char *outdir)
@@ -41,6 +30,7 @@ int vm_session_open(vm_session **out, const char *file, const char *const *sets,
 		vm_diag_add(&s->d, "error: no pipeline file given");
 		return s->rc = VM_EINVAL;
 	}
+	vm_process_tune();
 	s->reg = vm_registry_new();
 	s->pl = vm_pipeline_load(file, sets, nsets, s->reg, &s->d);
 	if (!s->pl)
@@ -51,14 +41,7 @@ int vm_session_open(vm_session **out, const char *file, const char *const *sets,
 		s->r = NULL;
 		return s->rc = rc;
 	}
-	/* what vm_run_execute does before its first step */
-	rc = vm_run_watch(s->r, &s->d);
-	if (!rc)
-		rc = vm_run_eval(s->r, &s->d);
-	if (!rc)
-		rc = vm_run_observe_all(s->r, &s->d);
-	stage_grid(s);
-	return s->rc = rc;
+	return s->rc = vm_run_begin(s->r, &s->d);
 }
 
 const char *vm_session_errors(vm_session *s)
@@ -201,53 +184,14 @@ int vm_session_eval(vm_session *s)
 	return rc ? rc : vm_run_eval(s->r, &s->d);
 }
 
-enum { ENDED = 1000 }; /* no step left: not a vm error code */
-
-/* One step of vm_run_execute's loop, entering the next stage first when the current one
- * has ended. ENDED when there is no step left to take. */
-static int step_once(vm_session *s)
-{
-	vm_run *r = s->r;
-	vm_ctx *c = vm_run_ctx(r);
-	for (;;) {
-		double until = s->pl->stages[c->stage].until, dt = c->dt;
-		long nsteps = (long)llround((until - c->stage_t0) / dt);
-		if (s->grid ? s->k < nsteps : c->t < until - 1e-9 * dt)
-			break;
-		if (c->stage + 1 >= s->pl->nstages) {
-			s->done = 1;
-			return ENDED;
-		}
-		int rc = vm_run_enter_stage(r, &s->d, c->stage + 1);
-		if (rc)
-			return rc;
-		stage_grid(s);
-	}
-	double t0 = c->stage_t0, until = s->pl->stages[c->stage].until, dt = c->dt;
-	long nsteps = (long)llround((until - t0) / dt);
-	int rc = vm_run_step(r, &s->d);
-	if (rc)
-		return rc;
-	double next;
-	double taken = vm_run_last_step(r, &next);
-	if (s->grid && taken == dt) {
-		s->k++;
-		c->t = s->k == nsteps ? until : t0 + s->k * dt;
-	} else {
-		s->grid = 0;
-		if (fabs(c->t - next) <= 1e-9 * dt)
-			c->t = next;
-	}
-	rc = vm_run_watch(r, &s->d);
-	return rc ? rc : vm_run_observe(r, &s->d);
-}
-
 /* One step, or none once the run has ended; a failure is kept: the session stops there. */
 static int advance(vm_session *s)
 {
-	int rc = step_once(s);
-	if (rc == ENDED)
+	int rc = vm_run_advance(s->r, &s->d);
+	if (rc == VM_DONE) {
+		s->done = 1;
 		return VM_OK;
+	}
 	if (rc)
 		s->rc = rc;
 	return rc;

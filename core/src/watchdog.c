@@ -1,7 +1,11 @@
-/* The mesh watchdog: catches a tangled or broken mesh before it reaches the outputs. */
+/* The mesh watchdog: catches a tangled or broken mesh before it reaches the outputs.
+ * vm_watchdog_check judges one mesh; the run's watchdog looks on its schedule (and
+ * before every checkpoint), keeps a copy of the last sound mesh, and writes it out when
+ * the run fails. */
 #include <stdio.h>
+#include <string.h>
 
-#include "internal.h"
+#include "run_state.h"
 
 static double orient(const double *a, const double *b, const double *c)
 {
@@ -65,4 +69,66 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int
 		return 1;
 	}
 	return 0;
+}
+
+/* The run's look at its mesh: VM_OK, or VM_EMESH after saying what is wrong; a sound mesh
+ * is kept as the last good one. quiet: a look off the schedule (a checkpoint by the
+ * clock, a resumed run's first look) counts no warn-only defect. */
+int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
+{
+	const vm_watchdog_opts *w = &r->pl->watchdog;
+	if (!w->enabled)
+		return VM_OK;
+	double w0 = vm_now();
+	char msg[1024];
+	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, msg, sizeof msg);
+	if (!bad) { /* keep it as the last good state, in place when it fits */
+		if (!r->good || vm_mesh_assign(r->good, r->m)) {
+			vm_mesh_free(r->good);
+			if (vm_mesh_copy(&r->good, r->m))
+				r->good = NULL;
+		}
+		r->good_t = r->ctx.t;
+	}
+	r->tm.watchdog += vm_now() - w0;
+	if (!bad)
+		return VM_OK;
+	if (bad == 2 && !strcmp(w->on_defect, "warn")) {
+		if (quiet) /* a resumed run's first look: the checkpoint counted it already */
+			return VM_OK;
+		/* the first is printed as it happens, the others counted (and the count said
+		 * when the run ends): the same twist found again and again is no news */
+		if (r->defects++ == 0)
+			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s "
+				    "(watchdog.on_defect: warn: the run goes on; later ones are "
+				    "counted in summary.json, watchdog_defects)", r->pl->file,
+				    r->ctx.step, r->ctx.t, msg);
+		vm_summary_put_num(&r->sum, "watchdog_defects", (double)r->defects);
+		return VM_OK;
+	}
+	r->tangled = 1;
+	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
+		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
+	return VM_EMESH;
+}
+
+int vm_run_watch(vm_run *r, vm_diag *d)
+{
+	if (!r->pl->watchdog.enabled || r->ctx.step % r->pl->watchdog.every)
+		return VM_OK;
+	return vm_run_watchdog(r, d, 0);
+}
+
+/* After a failure: the last state the watchdog passed, for a look or a restart. */
+void vm_run_keep_last_good(vm_run *r, vm_diag *d)
+{
+	if (!r->o.outdir || !r->good)
+		return;
+	char msg[1500];
+	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
+		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
+			    "%s/state_last_good.json; the last checkpoint is intact", r->pl->file,
+			    r->good_t, r->o.outdir);
+	else
+		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 }

@@ -161,7 +161,7 @@ static int resume(const unsigned char *data, size_t size)
 		abort(); /* accepted an invalid mesh */
 	/* the restored plugin states are used: forces, the factor's solve, T1 updates */
 	if (!vm_run_eval(r, &d))
-		for (int k = 0; k < 2 && !vm_run_step(r, &d); k++)
+		for (int k = 0; k < 2 && !vm_run_advance(r, &d); k++)
 			;
 	vm_run_free(r);
 	vm_diag_free(&d);

@@ -18,7 +18,9 @@
 
 enum {
 	VM_OK = 0,
-	VM_RETRY = 1,
+	VM_RETRY = 1, /* a step that failed but may succeed shorter (an adaptive integrator
+			 retries; the loop stops, naming the cause) */
+	VM_DONE = 2,  /* nothing left to do: the run's last stage has ended */
 #define VM_ERR_ENUM(name, code, msg) VM_E##name = code,
 	VM_ERRNO_MAP(VM_ERR_ENUM)
 #undef VM_ERR_ENUM

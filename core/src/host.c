@@ -1,0 +1,59 @@
+/* The functions the core lends to plugins (vm_host, SQLite-style), and how a plugin's
+ * failure reaches the user: its message, where it is configured, what it was doing. */
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "run_state.h"
+
+static int host_error(vm_ctx *ctx, const char *fmt, ...)
+{
+	vm_run *r = ctx->core;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(r->err, sizeof r->err, fmt, ap);
+	va_end(ap);
+	return VM_EPLUGIN;
+}
+
+static void host_log(vm_ctx *ctx, const char *fmt, ...)
+{
+	char buf[1024];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(buf, sizeof buf, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "vmflow: %s: %s\n", ctx->plugin_name ? ctx->plugin_name : "core", buf);
+}
+
+static void *host_alloc(size_t n)
+{
+	return calloc(1, n);
+}
+
+static void host_free(void *p)
+{
+	free(p);
+}
+
+static void host_summary(vm_ctx *ctx, const char *key, double value)
+{
+	vm_summary_put_num(&((vm_run *)ctx->core)->sum, key, value);
+}
+
+static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
+{
+	vm_summary_put_text(&((vm_run *)ctx->core)->sum, key, value);
+}
+
+const vm_host vm_host_table = {host_error,   host_log,		host_alloc,
+			       host_free,    host_summary,	host_summary_text};
+
+int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
+{
+	vm_diag_add(d, "%s: error: %s (plugin %s) %s failed at step %ld, t = %g: %s", s->where,
+		    s->path, s->p->name, what, r->ctx.step, r->ctx.t,
+		    r->err[0] ? r->err : vm_strerror(rc));
+	r->err[0] = 0;
+	return rc ? rc : VM_EPLUGIN;
+}

@@ -1,0 +1,106 @@
+/* Plugin instances: a slot of the pipeline started (init, with the dissipation's first
+ * topology), kept across a stage boundary when its resolved config is the same, or
+ * finished (an observer's finish, then finalize) and started anew; and entering a stage,
+ * which switches every instance to that stage's slots. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "run_state.h"
+
+int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
+{
+	in->slot = s;
+	in->state = NULL;
+	r->ctx.plugin_name = s->p->name;
+	int rc = s->p->init ? s->p->init(&in->state, s->cfg, &r->ctx) : VM_OK;
+	if (rc) {
+		if (in->state && s->p->finalize)
+			s->p->finalize(in->state);
+		in->state = NULL;
+		return vm_run_fail(r, d, s, "init", rc);
+	}
+	in->live = 1;
+	in->last = -1;
+	return VM_OK;
+}
+
+int vm_inst_finish(vm_run *r, vm_diag *d, inst *in)
+{
+	int rc = VM_OK;
+	if (!in->live)
+		return rc;
+	r->ctx.plugin_name = in->slot->p->name;
+	if (in->slot->p->kind == VM_KIND_OBSERVER && in->slot->p->finish) {
+		rc = in->slot->p->finish(in->state, &r->ctx);
+		if (rc)
+			vm_run_fail(r, d, in->slot, "finish", rc);
+	}
+	if (in->slot->p->finalize)
+		in->slot->p->finalize(in->state);
+	in->live = 0;
+	in->state = NULL;
+	return rc;
+}
+
+/* Keep an instance whose resolved config did not change; otherwise start it anew. */
+static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
+{
+	if (in->live && !strcmp(in->slot->canon, s->canon)) {
+		in->slot = s;
+		return VM_OK;
+	}
+	vm_inst_finish(r, d, in);
+	int rc = vm_inst_init(r, d, in, s);
+	if (!rc && s->p->kind == VM_KIND_DISSIPATION && s->p->topology) {
+		r->ctx.t1_edges = NULL;
+		r->ctx.n_t1_edges = 0;
+		rc = s->p->topology(in->state, &r->ctx);
+		if (rc)
+			return vm_run_fail(r, d, s, "topology", rc);
+	}
+	return rc;
+}
+
+static int switch_list(vm_run *r, vm_diag *d, inst **arr, int *n, int *cap, const vm_slot *s,
+		       int ns)
+{
+	if (ns > *cap) {
+		inst *na = realloc(*arr, ns * sizeof(inst));
+		if (!na)
+			return VM_ENOMEM;
+		memset(na + *cap, 0, (ns - *cap) * sizeof(inst));
+		*arr = na;
+		*cap = ns;
+	}
+	for (int i = ns; i < *n; i++)
+		vm_inst_finish(r, d, &(*arr)[i]);
+	for (int i = 0; i < ns; i++) {
+		int rc = inst_switch(r, d, &(*arr)[i], &s[i]);
+		if (rc)
+			return rc;
+	}
+	*n = ns;
+	return VM_OK;
+}
+
+int vm_run_enter_stage(vm_run *r, vm_diag *d, int s)
+{
+	const vm_stage *st = &r->pl->stages[s];
+	r->stage = s;
+	r->ctx.stage = s;
+	r->ctx.stage_name = st->name;
+	r->ctx.stage_t0 = r->ctx.t;
+	r->ctx.stage_t1 = st->until;
+	r->ctx.dt = st->integrator.dt;
+	int rc = switch_list(r, d, &r->forces, &r->nforces, &r->cap_forces, st->forces,
+			     st->nforces);
+	if (!rc)
+		rc = inst_switch(r, d, &r->dissipation, &st->dissipation);
+	if (!rc)
+		rc = inst_switch(r, d, &r->integrator, &st->integrator);
+	if (!rc)
+		rc = switch_list(r, d, &r->obs, &r->nobs, &r->cap_obs, st->observers,
+				 st->nobservers);
+	vm_run_stage_clock(r);
+	return rc;
+}

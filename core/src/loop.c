@@ -1,0 +1,347 @@
+/* The loop: the one owner of time. It starts a run (the t = 0 evaluation and samples),
+ * advances it one step at a time (entering each stage in turn, asking the integrator for
+ * a step, setting the new time and step count, the T1 pass, then the watchdog, observers
+ * and checkpoint when due) and ends it (the last samples, summary.json, the final state).
+ * vmflow run, the Python session and the tests all step through vm_run_advance.
+ *
+ * Time: with a fixed-step integrator t = stage start + k dt, counted in whole steps, so
+ * no rounding drifts and a run resumed in mid-stage gets the same doubles as an
+ * uninterrupted one; an adaptive integrator's steps add up, and land exactly on each
+ * event it was cut to (an observer's sample, the stage's end). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "run_state.h"
+
+/* The origin of the stage's sampling grid: observers sample at origin + k every dt. It is
+ * t = 0 whenever the stage starts on the dt grid from t = 0, so a run started from a state
+ * samples at the same times as one started from t = 0; a stage that starts off it (a state
+ * at t = 168.6 with dt = 0.16) has its grid start with the stage, so that its observers
+ * still sample every `every` steps. */
+static double grid_origin(const vm_ctx *c)
+{
+	double n = c->stage_t0 / c->dt;
+	return fabs(n - nearbyint(n)) <= 1e-9 * fmax(1, fabs(n)) ? 0 : c->stage_t0;
+}
+
+/* The first observer sample or stage end after the current time: an adaptive step must
+ * land on it (fixed steps land on the dt grid anyway). */
+static double next_event(vm_run *r)
+{
+	double g0 = grid_origin(&r->ctx);
+	double t = r->ctx.t - g0, dt = r->ctx.dt, tol = 1e-9 * dt;
+	double next = r->pl->stages[r->stage].until;
+	for (int i = 0; r->o.outdir && i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		double h = s->every * dt;
+		/* the first grid point k h after t and inside the window */
+		double k = floor((t + tol) / h) + 1, k0 = ceil((s->window.t0 - g0 - tol) / h);
+		double g = g0 + h * (k > k0 ? k : k0);
+		if (g <= s->window.t1 + tol && g < next)
+			next = g;
+	}
+	return next;
+}
+
+void vm_run_stage_clock(vm_run *r)
+{
+	const vm_stage *st = &r->pl->stages[r->stage];
+	double t0 = r->ctx.stage_t0, dt = r->ctx.dt;
+	r->on_grid = !(vm_plugin_flags(st->integrator.p) & VM_PLUGIN_ADAPTIVE);
+	r->nsteps = llround((st->until - t0) / dt);
+	r->k = llround((r->ctx.t - t0) / dt);
+	r->next_event = r->ctx.t; /* found anew before the next step */
+}
+
+/* Has the current stage ended? */
+static int stage_over(const vm_run *r)
+{
+	double until = r->pl->stages[r->stage].until;
+	return r->on_grid ? r->k >= r->nsteps : r->ctx.t >= until - 1e-9 * r->ctx.dt;
+}
+
+/* The time and step count after a step of length taken. */
+static void advance_clock(vm_run *r, double taken)
+{
+	double t0 = r->ctx.stage_t0, dt = r->ctx.dt, until = r->pl->stages[r->stage].until;
+	r->ctx.step++;
+	if (r->on_grid && taken == dt) {
+		r->k++;
+		r->ctx.t = r->k == r->nsteps ? until : t0 + r->k * dt;
+		return;
+	}
+	r->on_grid = 0;
+	r->ctx.t += taken;
+	if (fabs(r->ctx.t - r->next_event) <= 1e-9 * dt)
+		r->ctx.t = r->next_event;
+}
+
+/* Every observer whose time has come samples: on its grid (every `every` steps of the
+ * grid above), inside its window, once per step; force_all: every one in its window
+ * (the start and the end of a run). */
+static int observe(vm_run *r, vm_diag *d, int force_all)
+{
+	if (!r->o.outdir)
+		return VM_OK;
+	double w0 = vm_now();
+	double tol = 1e-6 * r->ctx.dt;
+	double g0 = grid_origin(&r->ctx);
+	long kabs = (long)llround((r->ctx.t - g0) / r->ctx.dt);
+	for (int i = 0; i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		if (!force_all &&
+		    (kabs % s->every || fabs(r->ctx.t - (g0 + kabs * r->ctx.dt)) > tol))
+			continue;
+		if (r->obs[i].last == r->ctx.step)
+			continue;
+		if (r->ctx.t < s->window.t0 - tol || r->ctx.t > s->window.t1 + tol)
+			continue;
+		r->ctx.window_t0 = s->window.t0;
+		r->ctx.window_t1 = s->window.t1;
+		r->ctx.interval = s->every * r->ctx.dt;
+		r->ctx.plugin_name = s->p->name;
+		int rc = s->p->sample(r->obs[i].state, &r->ctx);
+		if (rc)
+			return vm_run_fail(r, d, s, "sample", rc);
+		r->obs[i].last = r->ctx.step;
+	}
+	r->tm.observers += vm_now() - w0;
+	return VM_OK;
+}
+
+int vm_run_observe(vm_run *r, vm_diag *d)
+{
+	return observe(r, d, 0);
+}
+
+static int want_checkpoint(vm_run *r)
+{
+	const vm_ckpt_opts *c = &r->pl->ckpt;
+	if (!r->o.outdir || !c->enabled)
+		return 0;
+	return r->ctx.step % c->every == 0 || vm_now() - r->last_ckpt >= 60 * c->minutes;
+}
+
+int vm_run_begin(vm_run *r, vm_diag *d)
+{
+	int rc = VM_OK;
+	r->wall0 = r->last_ckpt = vm_now();
+	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
+	r->step_begin = r->ctx.step;
+	if (r->pl->watchdog.enabled && (rc = vm_run_watchdog(r, d, r->o.resume)))
+		return rc;
+	if (!r->o.resume) { /* a resumed run restored f, v and its samples of this step */
+		rc = vm_run_eval(r, d);
+		if (!rc)
+			rc = observe(r, d, 1);
+	}
+	return rc;
+}
+
+int vm_run_advance(vm_run *r, vm_diag *d)
+{
+	while (stage_over(r)) {
+		if (r->stage + 1 >= r->pl->nstages)
+			return VM_DONE;
+		int rc = vm_run_enter_stage(r, d, r->stage + 1);
+		if (rc)
+			return rc;
+	}
+	double dt = r->ctx.dt, taken;
+	if (r->ctx.t >= r->next_event - 1e-9 * dt)
+		r->next_event = next_event(r);
+	int rc = vm_step_integrate(r, d, dt, r->next_event - r->ctx.t, &taken);
+	if (rc)
+		return rc;
+	advance_clock(r, taken);
+	if ((rc = vm_step_t1(r, d)))
+		return rc;
+	/* the watchdog looks on its schedule and before every checkpoint, so no broken mesh
+	 * is ever checkpointed; off-schedule looks (a checkpoint by the clock) count
+	 * nothing, so that the defect count does not depend on wall-clock time */
+	int ck = want_checkpoint(r);
+	int due = r->ctx.step % r->pl->watchdog.every == 0;
+	if (r->pl->watchdog.enabled && (ck || due))
+		rc = vm_run_watchdog(r, d, !due);
+	if (!rc)
+		rc = observe(r, d, 0);
+	if (!rc && ck)
+		rc = vm_ckpt_write(r, d);
+	return rc;
+}
+
+static void progress(vm_run *r, int done)
+{
+	double now = vm_now();
+	if (!r->o.progress || (!done && now - r->last_progress < 0.5))
+		return;
+	r->last_progress = now;
+	double el = now - r->wall0, t0 = r->t_begin;
+	double frac = r->ctx.t_end > t0 ? (r->ctx.t - t0) / (r->ctx.t_end - t0) : 1;
+	double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+	int es = (int)eta;
+	fprintf(stderr, "\r[%s] t = %-10.6g of %-10.6g %5.1f%%  %8.0f steps/s  T1s %-8ld ETA %d:%02d:%02d ",
+		r->ctx.stage_name, r->ctx.t, r->ctx.t_end, 100 * frac,
+		el > 0 ? (r->ctx.t - t0) / r->ctx.dt / el : 0, r->ctx.t1_count, es / 3600, es / 60 % 60, es % 60);
+	if (done)
+		fputc('\n', stderr);
+	fflush(stderr);
+}
+
+static int max_steps_reached(const vm_run *r)
+{
+	return r->o.limit_steps && r->ctx.step - r->step_begin >= r->o.max_steps;
+}
+
+/* A run cut short by --max-steps: say so, and which observers never reached their window
+ * (their tables are empty, not wrong). summary.json says "status": "stopped". */
+static void report_cut(vm_run *r, vm_diag *d)
+{
+	char names[1024] = "";
+	for (int i = 0; i < r->nobs; i++) {
+		const vm_slot *s = r->obs[i].slot;
+		if (s->window.t0 > r->ctx.t)
+			snprintf(names + strlen(names), sizeof names - strlen(names),
+				 "%s%s (window from t = %g)", names[0] ? ", " : "", s->path,
+				 s->window.t0);
+	}
+	vm_diag_add(d, "%s: note: stopped after %ld steps (--max-steps) at t = %g, before the "
+		    "end (t = %g)%s%s", r->pl->file, r->ctx.step - r->step_begin, r->ctx.t,
+		    r->ctx.t_end, names[0] ? "; never sampled: " : "", names);
+	vm_summary_put_text(&r->sum, "stopped_by", "--max-steps");
+	if (names[0])
+		vm_summary_put_text(&r->sum, "observers_not_sampled", names);
+}
+
+/* Ctrl-C or SIGTERM: a checkpoint to continue from, when the run keeps them. */
+static int interrupted(vm_run *r, vm_diag *d)
+{
+	if (r->o.outdir && r->pl->ckpt.enabled && !vm_ckpt_write(r, d))
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: checkpoint written; continue "
+			    "with: vmflow run --resume %s", r->pl->file, r->ctx.step, r->ctx.t,
+			    r->o.outdir);
+	else
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs flushed, final state "
+			    "written", r->pl->file, r->ctx.step, r->ctx.t);
+	return VM_EINTERRUPT;
+}
+
+int vm_run_execute(vm_run *r, vm_diag *d)
+{
+	int rc = vm_run_begin(r, d);
+	while (!rc && !max_steps_reached(r)) {
+		rc = vm_run_advance(r, d);
+		if (rc == VM_DONE) {
+			rc = VM_OK;
+			break;
+		}
+		progress(r, 0);
+		if (!rc && !max_steps_reached(r) && r->o.stop && *r->o.stop)
+			rc = interrupted(r, d);
+	}
+	progress(r, 1);
+	return vm_run_finish(r, rc, d);
+}
+
+/* A state file of the run folder, with forces and velocities if they are finite;
+ * VM_OK, or nonzero with the reason in msg. */
+int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
+		       int len)
+{
+	for (int with_fv = 1; with_fv >= 0; with_fv--) {
+		FILE *f = vm_outdir_create(r->out, name, msg, len);
+		if (!f)
+			return VM_EIO;
+		int rc = vm_state_fwrite(f, m, t, with_fv);
+		if (rc == VM_ENUMERIC) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "%s/%s: the state holds a non-finite value",
+				 r->o.outdir, name);
+			continue;
+		}
+		if (rc) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "cannot write %s/%s (disk full?)", r->o.outdir, name);
+			return rc;
+		}
+		return vm_outdir_commit(r->out, f, 0, msg, len);
+	}
+	return VM_ENUMERIC;
+}
+
+/* The run's own figures into the summary, then summary.json. */
+static int write_summary(vm_run *r, const char *status, char *msg, int len)
+{
+	double wall = vm_now() - r->wall0;
+	vm_summary_put_text(&r->sum, "status", status);
+	vm_summary_put_num(&r->sum, "seed", (double)r->pl->seed);
+	vm_summary_put_num(&r->sum, "time", r->ctx.t);
+	vm_summary_put_num(&r->sum, "steps", (double)r->ctx.step);
+	vm_summary_put_num(&r->sum, "t1_count", (double)r->ctx.t1_count);
+	vm_summary_put_num(&r->sum, "wall_seconds", wall);
+	vm_summary_put_num(&r->sum, "steps_per_second",
+		     wall > 0 ? (r->ctx.step - r->step_begin) / wall : 0);
+	vm_summary_put_num(&r->sum, "cells", r->m->nc);
+	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
+	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);
+	if (!f)
+		return VM_EIO;
+	vm_summary_write(&r->sum, f);
+	return vm_outdir_commit(r->out, f, 0, msg, len);
+}
+
+int vm_run_finish(vm_run *r, int rc, vm_diag *d)
+{
+	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
+	int cut = r->o.limit_steps && max_steps_reached(r) && r->ctx.t < r->ctx.t_end;
+	if (cut)
+		report_cut(r, d);
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !cut &&
+	    !(rc = vm_run_watchdog(r, d, 1)))
+		rc = vm_ckpt_write(r, d);
+	if (r->defects > 1)
+		vm_diag_add(d, "%s: note: %ld watchdog checks found a self-intersecting cell (the "
+			    "first is above; watchdog_defects in summary.json)", r->pl->file,
+			    r->defects);
+	/* whatever happened, observers flush and the last good state is written */
+	r->ctx.final = 1;
+	/* a broken mesh or a failed step is not sampled: observers keep what they had */
+	int sound = rc == VM_OK || rc == VM_EINTERRUPT;
+	int orc = sound ? observe(r, d, 1) : VM_OK;
+	if (!rc) /* a last sample that cannot be written fails the run */
+		rc = orc;
+	if (!sound)
+		vm_run_keep_last_good(r, d);
+	for (int i = 0; i < r->nobs; i++) {
+		r->ctx.window_t0 = r->obs[i].slot->window.t0;
+		r->ctx.window_t1 = r->obs[i].slot->window.t1;
+		r->ctx.interval = r->obs[i].slot->every * r->ctx.dt;
+		int frc = vm_inst_finish(r, d, &r->obs[i]);
+		if (!rc)
+			rc = frc;
+	}
+	r->nobs = 0;
+	if (r->o.outdir) {
+		char msg[1500];
+		if (write_summary(r, rc == VM_EINTERRUPT ? "interrupted"
+				     : rc                ? "failed"
+				     : cut               ? "stopped"
+							 : "finished", msg, sizeof msg)) {
+			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+			rc = rc ? rc : VM_EIO;
+		}
+		/* a tangled mesh is replaced by the last sound one; after a failed step the
+		 * positions are sound but forces may not be: then they are left out */
+		char wmsg[1024];
+		int use_good = r->good && (r->tangled || (!sound && vm_watchdog_check(
+					     r->m, r->area0, r->pl->watchdog.area_tolerance, wmsg,
+					     sizeof wmsg)));
+		const vm_mesh *fm = use_good ? r->good : r->m;
+		double ft = use_good ? r->good_t : r->ctx.t;
+		if (vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {
+			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+			rc = rc ? rc : VM_EIO;
+		}
+	}
+	return rc;
+}

@@ -1,0 +1,131 @@
+/* One step of the tissue, as the loop (loop.c) asks for it: the integrator advances the
+ * positions by one step, every vertex's move is checked against watchdog.max_move, the
+ * positions are wrapped into the box; after the loop has set the new time, the T1 pass
+ * rewires short junctions and the dissipation plugin updates its factor from what was
+ * rewired. Nothing here sets the time or counts steps: the loop owns both. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "run_state.h"
+#include "vmflow/t1.h"
+
+/* A vertex that moved farther than watchdog.max_move in one step: the integrator is past
+ * its stability limit (or about to be). Names the vertex, its cell and the move. */
+static int check_moves(vm_run *r, double dt, vm_diag *d)
+{
+	const vm_mesh *m = r->m;
+	const double *v = m->v;
+	/* one pass of compares and integer ors: a move beyond the limit, or NaN (for which
+	 * <= is false); the culprit is looked for only then */
+	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt), top = 0;
+	int bad = 0;
+	for (int i = 0; i < m->nv; i++) {
+		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		bad |= !(s2 <= lim2);
+		top = s2 > top ? s2 : top;
+	}
+	/* v is the step's mean velocity (plugin.h): no vertex moved farther (T1 pass) */
+	r->step_move = sqrt(top) * dt;
+	if (!bad)
+		return VM_OK;
+	double worst = -1;
+	int at = 0; /* the culprit, for the message */
+	for (int i = 0; i < m->nv; i++) {
+		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		if (!(s2 <= worst)) {
+			worst = s2;
+			at = i;
+			if (!isfinite(s2))
+				break;
+		}
+	}
+	r->tangled = 1; /* this step's positions are not to be trusted: keep the last good */
+	vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): unstable: vertex %d of cell %d "
+		    "moved %.3g in one step (watchdog.max_move = %g); likely cause: dt = %g is "
+		    "beyond the stability limit of %s with %s dissipation (docs/integrators.md "
+		    "lists the largest stable dt), or the activity is too high for this mesh",
+		    r->pl->file, r->ctx.step + 1, r->ctx.t, r->ctx.stage_name, at,
+		    m->vcell[VM_MAXDEG * at], sqrt(worst) * dt, lim, dt,
+		    r->integrator.slot->p->name, r->dissipation.slot->p->name);
+	return VM_ENUMERIC;
+}
+
+int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *taken)
+{
+	vm_rhs rhs = {vm_rhs_eval, r};
+	r->ctx.dt_max = dt_max;
+	r->ctx.plugin_name = r->integrator.slot->p->name;
+	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt);
+	if (rc) {
+		vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): %s", r->pl->file,
+			    r->ctx.step + 1, r->ctx.t, r->ctx.stage_name,
+			    r->err[0] ? r->err : vm_strerror(rc));
+		r->err[0] = 0;
+		return rc;
+	}
+	if ((rc = check_moves(r, dt, d)))
+		return rc;
+	vm_mesh_wrap(r->m);
+	*taken = dt;
+	return VM_OK;
+}
+
+static int boundary_veto(void *data, int e)
+{
+	vm_run *r = data;
+	const vm_plugin *p = r->boundary.slot->p;
+	return p->veto ? p->veto(r->boundary.state, &r->ctx, e) : 0;
+}
+
+/* A T1 done: counted, its two rewired junctions noted for the factor update, logged. */
+static void t1_done(void *data, int e, const vm_t1_cells *c)
+{
+	vm_run *r = data;
+	r->ctx.t1_count++;
+	if (r->nchg + 2 > r->capchg) {
+		int cap = r->capchg ? 2 * r->capchg : 64;
+		int *n = realloc(r->chg, cap * sizeof(int));
+		if (n) {
+			r->chg = n;
+			r->capchg = cap;
+		}
+	}
+	if (r->nchg + 2 <= r->capchg) {
+		r->chg[r->nchg++] = c->e1;
+		r->chg[r->nchg++] = c->e2;
+	}
+	if (r->t1log)
+		fprintf(r->t1log, "%.10g,%ld,%d,%d,%d,%d,%d,%d,%d\n", r->ctx.t, r->ctx.step, e,
+			r->m->edge[2 * e], r->m->edge[2 * e + 1], c->c1, c->c2, c->c3, c->c4);
+}
+
+int vm_step_t1(vm_run *r, vm_diag *d)
+{
+	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	if (!t1->enabled)
+		return VM_OK;
+	vm_mesh *m = r->m;
+	double w0 = vm_now();
+	r->nchg = 0;
+	r->t1list.skin = t1->skin;
+	int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
+						 t1->new_length, boundary_veto, r, t1_done, r)
+			     : vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r,
+					  t1_done, r);
+	double w1 = vm_now();
+	r->tm.t1 += w1 - w0;
+	if (n < 0) {
+		vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file, r->ctx.step,
+			    vm_strerror(n));
+		return n;
+	}
+	if (n == 0 || !r->dissipation.slot->p->topology)
+		return VM_OK;
+	/* the list of rewired junctions, unless one was lost (out of memory): then all */
+	r->ctx.t1_edges = r->nchg == 2 * n ? r->chg : NULL;
+	r->ctx.n_t1_edges = r->nchg;
+	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx);
+	r->ctx.t1_edges = NULL;
+	r->tm.topology += vm_now() - w1;
+	return rc ? vm_run_fail(r, d, r->dissipation.slot, "topology", rc) : VM_OK;
+}
