@@ -29,6 +29,7 @@ grep -q "plugins found in: $R/" "$T/plugins.out" && grep -q area_perimeter "$T/p
 	{ bad "a pipeline from the unpacked root"; tail -5 "$T/run.log"; }
 [ -f "$R/include/vmflow/session.h" ] && ok || bad "headers missing"
 if [ -n "$PY" ]; then
+	. "$S/tests/python_env.sh" "$(ls "$R"/lib*/libvmflow.so* "$R"/lib/*/libvmflow.so* 2>/dev/null | head -1)"
 	VMFLOW_BIN=$R/bin/vmflow PYTHONPATH=$S/python VMFLOW_BUILD_DIR=/nonexistent "$PY" - "$R" "$S" <<'PYEOF' && ok || bad "Python on the unpacked libvmflow"
 import os, sys
 import vmflow

@@ -20,6 +20,7 @@ if [ -n "$missing" ]; then
 	echo "SKIP: $PY lacks modules; install them with: apt-get install$missing"
 	exit 77
 fi
+. "$S/tests/python_env.sh" "$B/libvmflow.so"
 V=$B/python-venv
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
