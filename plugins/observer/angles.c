@@ -14,27 +14,20 @@
 #include "vmflow/plugin.h"
 
 typedef struct st {
-	int nc, n, moved;
-	double *x0, scos, sth;
+	vm_cell_track tr;
+	int moved;
+	double scos, sth;
 	long cnt;
-	FILE *f;
 } st;
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
 	(void)c;
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
-	s->nc = ctx->mesh->nc;
-	s->x0 = malloc(2 * (size_t)s->nc * sizeof(double));
-	if (!s->x0)
-		return VM_ENOMEM;
-	if (!ctx->outdir) /* vmflow check: nothing is sampled */
-		return VM_OK;
-	s->f = vm_output_open(ctx, "angles.csv", "time,cos_theta,theta_folded,cells\n");
-	return s->f ? VM_OK : VM_EIO;
+	return vm_cell_track_init(&s->tr, ctx, "angles.csv", "time,cos_theta,theta_folded,cells\n");
 }
 
 static void finalize(void *s_)
@@ -42,9 +35,7 @@ static void finalize(void *s_)
 	st *s = s_;
 	if (!s)
 		return;
-	if (s->f)
-		fclose(s->f);
-	free(s->x0);
+	vm_cell_track_free(&s->tr);
 	free(s);
 }
 
@@ -54,19 +45,14 @@ static int sample(void *s_, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	double sc = 0, sth = 0;
 	long n = 0;
-	for (int c = 0; c < s->nc; c++) {
-		double p[2];
-		vm_cell_centre_unwrapped(m, c, p);
-		if (s->n == 0) {
-			s->x0[2 * c] = p[0];
-			s->x0[2 * c + 1] = p[1];
-		} else if (!m->cell_wall[c]) {
-			double dx = p[0] - s->x0[2 * c], dy = p[1] - s->x0[2 * c + 1];
-			if (dx * dx + dy * dy > 1e-6)
-				s->moved = 1;
-		}
+	vm_cell_track_centres(&s->tr, m);
+	for (int c = 0; c < m->nc; c++) {
 		if (m->cell_wall[c])
 			continue;
+		double dx = s->tr.c[2 * c] - s->tr.x0[2 * c];
+		double dy = s->tr.c[2 * c + 1] - s->tr.x0[2 * c + 1];
+		if (dx * dx + dy * dy > 1e-6)
+			s->moved = 1;
 		double v[2];
 		vm_cell_velocity(m, c, v);
 		double sp = hypot(v[0], v[1]);
@@ -76,12 +62,11 @@ static int sample(void *s_, vm_ctx *ctx)
 		sth += atan2(fabs(v[1]), fabs(v[0]));
 		n++;
 	}
-	s->n++;
 	s->scos += sc;
 	s->sth += sth;
 	s->cnt += n;
 	if (n)
-		fprintf(s->f, "%.10g,%.10g,%.10g,%ld\n", ctx->t, sc / n, sth / n, n);
+		fprintf(s->tr.f, "%.10g,%.10g,%.10g,%ld\n", ctx->t, sc / n, sth / n, n);
 	return VM_OK;
 }
 
@@ -99,20 +84,13 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary(ctx, "cos_theta_abs", cosabs);
 	ctx->host->summary(ctx, "theta_folded", th);
 	ctx->host->summary(ctx, "arrested", !s->moved);
-	if (s->f && fflush(s->f))
-		return ctx->host->error(ctx, "cannot write angles.csv");
-	return VM_OK;
+	return vm_cell_track_flush(&s->tr, ctx);
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	long off = vm_output_mark(s->f);
-	if (off < 0)
-		return ctx->host->error(ctx, "cannot write angles.csv");
-	return vm_put(f, &off, sizeof off, 1) || vm_put(f, &s->n, sizeof s->n, 1) ||
-	       vm_put(f, &s->moved, sizeof s->moved, 1) ||
-	       vm_put(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	return vm_cell_track_save(&s->tr, ctx, f) || vm_put(f, &s->moved, sizeof s->moved, 1) ||
 	       vm_put(f, &s->scos, sizeof s->scos, 1) || vm_put(f, &s->sth, sizeof s->sth, 1) ||
 	       vm_put(f, &s->cnt, sizeof s->cnt, 1);
 }
@@ -120,14 +98,11 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	long off;
-	if (vm_get(f, &off, sizeof off, 1) || vm_get(f, &s->n, sizeof s->n, 1) ||
-	    vm_get(f, &s->moved, sizeof s->moved, 1) ||
-	    vm_get(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
-	    vm_get(f, &s->scos, sizeof s->scos, 1) || vm_get(f, &s->sth, sizeof s->sth, 1) ||
-	    vm_get(f, &s->cnt, sizeof s->cnt, 1))
-		return VM_EIO;
-	return vm_output_cut(s->f, off);
+	return vm_cell_track_load(&s->tr, ctx, f) || vm_get(f, &s->moved, sizeof s->moved, 1) ||
+	       vm_get(f, &s->scos, sizeof s->scos, 1) || vm_get(f, &s->sth, sizeof s->sth, 1) ||
+	       vm_get(f, &s->cnt, sizeof s->cnt, 1)
+		       ? VM_EIO
+		       : VM_OK;
 }
 
 static const vm_plugin desc = {

@@ -12,26 +12,20 @@
 #include "vmflow/plugin.h"
 
 typedef struct st {
-	int nc, n;
-	double *x0, t0, t_last, vbar[2];
-	FILE *f;
+	vm_cell_track tr;
+	int n;
+	double t0, t_last, vbar[2];
 } st;
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
 	(void)c;
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
-	s->nc = ctx->mesh->nc;
-	s->x0 = malloc(2 * (size_t)s->nc * sizeof(double));
-	if (!s->x0)
-		return VM_ENOMEM;
-	if (!ctx->outdir) /* vmflow check: nothing is sampled */
-		return VM_OK;
-	s->f = vm_output_open(ctx, "mean_velocity.csv", "time,vx_cells,vy_cells,v_bar\n");
-	return s->f ? VM_OK : VM_EIO;
+	return vm_cell_track_init(&s->tr, ctx, "mean_velocity.csv",
+				  "time,vx_cells,vy_cells,v_bar\n");
 }
 
 static void finalize(void *s_)
@@ -39,9 +33,7 @@ static void finalize(void *s_)
 	st *s = s_;
 	if (!s)
 		return;
-	if (s->f)
-		fclose(s->f);
-	free(s->x0);
+	vm_cell_track_free(&s->tr);
 	free(s);
 }
 
@@ -51,15 +43,11 @@ static int sample(void *s_, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	double sx = 0, sy = 0, vx = 0, vy = 0;
 	int nw = 0;
-	for (int c = 0; c < s->nc; c++) {
-		double p[2], v[2];
-		vm_cell_centre_unwrapped(m, c, p);
-		if (s->n == 0) {
-			s->x0[2 * c] = p[0];
-			s->x0[2 * c + 1] = p[1];
-		}
-		sx += p[0] - s->x0[2 * c];
-		sy += p[1] - s->x0[2 * c + 1];
+	vm_cell_track_centres(&s->tr, m);
+	for (int c = 0; c < m->nc; c++) {
+		double v[2];
+		sx += s->tr.c[2 * c] - s->tr.x0[2 * c];
+		sy += s->tr.c[2 * c + 1] - s->tr.x0[2 * c + 1];
 		if (!m->cell_wall[c]) {
 			vm_cell_velocity(m, c, v);
 			vx += v[0];
@@ -73,17 +61,17 @@ static int sample(void *s_, vm_ctx *ctx)
 	s->t_last = ctx->t;
 	double T = ctx->t - s->t0;
 	if (T > 0) {
-		s->vbar[0] = sx / (s->nc * T);
-		s->vbar[1] = sy / (s->nc * T);
+		s->vbar[0] = sx / (m->nc * T);
+		s->vbar[1] = sy / (m->nc * T);
 	}
 	if (nw) {
 		vx /= nw;
 		vy /= nw;
 	}
 	if (T > 0)
-		fprintf(s->f, "%.10g,%.10g,%.10g,%.10g\n", ctx->t, vx, vy, s->vbar[0]);
+		fprintf(s->tr.f, "%.10g,%.10g,%.10g,%.10g\n", ctx->t, vx, vy, s->vbar[0]);
 	else
-		fprintf(s->f, "%.10g,%.10g,%.10g,\n", ctx->t, vx, vy);
+		fprintf(s->tr.f, "%.10g,%.10g,%.10g,\n", ctx->t, vx, vy);
 	return VM_OK;
 }
 
@@ -94,19 +82,13 @@ static int finish(void *s_, vm_ctx *ctx)
 	ctx->host->summary(ctx, "v_bar", T > 0 ? s->vbar[0] : NAN);
 	ctx->host->summary(ctx, "v_bar_y", T > 0 ? s->vbar[1] : NAN);
 	ctx->host->summary(ctx, "v_bar_window", T);
-	if (s->f && fflush(s->f))
-		return ctx->host->error(ctx, "cannot write mean_velocity.csv");
-	return VM_OK;
+	return vm_cell_track_flush(&s->tr, ctx);
 }
 
 static int save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	long off = vm_output_mark(s->f);
-	if (off < 0)
-		return ctx->host->error(ctx, "cannot write mean_velocity.csv");
-	return vm_put(f, &off, sizeof off, 1) || vm_put(f, &s->n, sizeof s->n, 1) ||
-	       vm_put(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
+	return vm_cell_track_save(&s->tr, ctx, f) || vm_put(f, &s->n, sizeof s->n, 1) ||
 	       vm_put(f, &s->t0, sizeof s->t0, 1) || vm_put(f, &s->t_last, sizeof s->t_last, 1) ||
 	       vm_put(f, s->vbar, sizeof s->vbar, 1);
 }
@@ -114,13 +96,11 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	long off;
-	if (vm_get(f, &off, sizeof off, 1) || vm_get(f, &s->n, sizeof s->n, 1) ||
-	    vm_get(f, s->x0, sizeof(double), 2 * (size_t)s->nc) ||
-	    vm_get(f, &s->t0, sizeof s->t0, 1) || vm_get(f, &s->t_last, sizeof s->t_last, 1) ||
-	    vm_get(f, s->vbar, sizeof s->vbar, 1))
-		return VM_EIO;
-	return vm_output_cut(s->f, off);
+	return vm_cell_track_load(&s->tr, ctx, f) || vm_get(f, &s->n, sizeof s->n, 1) ||
+	       vm_get(f, &s->t0, sizeof s->t0, 1) || vm_get(f, &s->t_last, sizeof s->t_last, 1) ||
+	       vm_get(f, s->vbar, sizeof s->vbar, 1)
+		       ? VM_EIO
+		       : VM_OK;
 }
 
 static const vm_plugin desc = {
