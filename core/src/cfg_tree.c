@@ -240,7 +240,7 @@ static void where_offset(const yparse *y, size_t off, int *line, int *col)
 	*col = c;
 }
 
-static int next_event(yparse *y, yaml_event_t *ev)
+static int yaml_next(yparse *y, yaml_event_t *ev)
 {
 	if (yaml_parser_parse(&y->p, ev))
 		return 0;
@@ -344,7 +344,7 @@ static int parse_entries(yparse *y, vm_node *n, int depth)
 	int rc = -1;
 	for (;;) {
 		yaml_event_t e;
-		if (next_event(y, &e))
+		if (yaml_next(y, &e))
 			goto out;
 		int line = (int)e.start_mark.line + 1, col = (int)e.start_mark.column + 1;
 		if (e.type == YAML_SEQUENCE_END_EVENT || e.type == YAML_MAPPING_END_EVENT) {
@@ -367,7 +367,7 @@ static int parse_entries(yparse *y, vm_node *n, int depth)
 				oom(y, line, col);
 				goto out;
 			}
-			if (next_event(y, &e)) {
+			if (yaml_next(y, &e)) {
 				free(key);
 				goto out;
 			}
@@ -492,7 +492,7 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 	vm_node *root = NULL;
 	yaml_event_t ev;
 	/* stream start, document start, node, document end */
-	while (!next_event(&y, &ev)) {
+	while (!yaml_next(&y, &ev)) {
 		yaml_event_type_t t = ev.type;
 		if (t == YAML_STREAM_END_EVENT) {
 			yaml_event_delete(&ev);
