@@ -24,10 +24,13 @@ vmflow_core_plugin(log observer/log.c)
 vmflow_core_plugin(active_nematic force/active_nematic.c)
 vmflow_core_plugin(channel boundary/channel.c)
 vmflow_core_plugin(stripe boundary/stripe.c)
-# internal and mixed share one solver path (CHOLMOD); substrate never links it
-vmflow_core_plugin(internal dissipation/friction_matrix.c LIBS ${CHOLMOD_LIBRARY})
+# internal and mixed share one solver path (CHOLMOD, dissipation/friction/); substrate
+# never links it
+set(VMFLOW_FRICTION_SOURCES plugin.c assemble.c refresh.c update.c solve.c checkpoint.c)
+list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
+vmflow_core_plugin(internal ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 target_compile_definitions(internal PRIVATE VM_FRICTION_INTERNAL)
-vmflow_core_plugin(mixed dissipation/friction_matrix.c LIBS ${CHOLMOD_LIBRARY})
+vmflow_core_plugin(mixed ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 foreach(p internal mixed)
   target_include_directories(${p} PRIVATE ${CHOLMOD_INCLUDE_DIR})
 endforeach()

@@ -1,0 +1,63 @@
+/* M v = f on the factor: both components at once. */
+#include "friction.h"
+
+int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v)
+{
+	fr_st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (s->c.eta == 0) {
+		double inv = 1 / s->c.xi;
+		for (int i = 0; i < m->nv; i++) {
+			double k = m->fixed[i] ? 0 : inv;
+			v[2 * i] = k * f[2 * i];
+			v[2 * i + 1] = k * f[2 * i + 1];
+		}
+		return VM_OK;
+	}
+	const cholmod_factor *L = s->L;
+	if (L->is_ll || L->is_super || L->xtype != CHOLMOD_REAL)
+		return ctx->host->error(ctx, "the factor is not a real simplicial LDL'");
+	/* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over
+	 * L serves both), solve L z = b, D w = z (folded into the forward pass), L' u = w,
+	 * scatter. Hand-written rather than cholmod_solve2: no permuted copies in between,
+	 * and a row's x and y are one two-lane vector, which halves the loads and stores of
+	 * the inner loops that set the pace (bench: 24.7 -> 19.2 us on the 48 x 14 channel,
+	 * 6.8 -> 5.9 ms at 200 x 200). */
+	int n = s->n;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	const double *Lx = L->x;
+	/* a row's (x, y) as one two-lane vector: one load, one multiply-add, one store */
+	vm_v2d *restrict b = (vm_v2d *)s->b2;
+	for (int k = 0; k < n; k++) {
+		int i = s->pvert[k];
+		b[k] = (vm_v2d){f[2 * i], f[2 * i + 1]};
+	}
+	for (int j = 0; j < n; j++) {
+		int p = Lp[j], end = p + Lnz[j];
+		vm_v2d bj = b[j];
+		for (p++; p < end; p++)
+			b[Li[p]] -= Lx[p] * bj;
+		b[j] = bj / Lx[Lp[j]];
+	}
+	for (int j = n - 1; j >= 0; j--) {
+		int p = Lp[j] + 1, end = Lp[j] + Lnz[j];
+		vm_v2d b0 = b[j], b1 = {0, 0};
+		for (; p + 1 < end; p += 2) {
+			b0 -= Lx[p] * b[Li[p]];
+			b1 -= Lx[p + 1] * b[Li[p + 1]];
+		}
+		if (p < end)
+			b0 -= Lx[p] * b[Li[p]];
+		b[j] = b0 + b1;
+	}
+	for (int k = 0; k < n; k++) {
+		int i = s->pvert[k];
+		v[2 * i] = b[k][0];
+		v[2 * i + 1] = b[k][1];
+	}
+	for (int k = 0; k < s->nfixed; k++) {
+		v[2 * s->fixedv[k]] = 0;
+		v[2 * s->fixedv[k] + 1] = 0;
+	}
+	return VM_OK;
+}
