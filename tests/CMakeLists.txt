@@ -15,6 +15,8 @@ foreach(src ${VMFLOW_TESTS})
     TIMEOUT 600)
   add_dependencies(${name} ${VMFLOW_PLUGINS})
 endforeach()
+# test_physics looks into the friction plugin's state (its decisions, forced one by one)
+target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
 foreach(bad nosym newabi badmajor nocompute failinit prescribed)

@@ -5,6 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "../plugins/dissipation/friction/friction.h"
 #include "helpers.h"
 #include "run_state.h"
 #include "vmflow/t1.h"
@@ -244,6 +245,160 @@ START_TEST(updown_matches_refactorize)
 }
 END_TEST
 
+/* A T1 storm: the 12 x 10 channel (p0 3.85, internal dissipation) at zeta 0.06, near its
+ * flow threshold, in tests/data/storm_12x10.json (configs/channel_internal.yaml with
+ * tissue.cells = [12, 10], forces.1.zeta = 0.06, heun dt 0.08 from the lattice to
+ * t = 6000): ~10 T1s per heun step, 99.5% of them undone by the next T1 on the junction
+ * (docs/physics.md). */
+static void open_storm(th_run *t, const char *diss, double duration)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 1\ntissue: {state: %s/tests/data/storm_12x10.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
+		 "  - {plugin: active_nematic, zeta: 0.06}\n"
+		 "dissipation: %s\nintegrator: {plugin: heun, dt: 0.08}\n"
+		 "watchdog: {on_defect: warn}\nstages: [{until: %g}]\n",
+		 src ? src : ".", diss, 6000 + duration);
+	th_open(t, yaml, NULL);
+}
+
+static fr_st *friction_state(th_run *t)
+{
+	return t->run->dissipation.state;
+}
+
+static void assert_same_trajectory(th_run *a, th_run *b, const char *what)
+{
+	ck_assert_msg(a->ctx->t1_count == b->ctx->t1_count, "%s: %ld T1s against %ld", what,
+		      a->ctx->t1_count, b->ctx->t1_count);
+	double worst = 0;
+	for (int i = 0; i < 2 * a->m->nv; i++)
+		worst = fmax(worst, fabs(a->m->x[i] - b->m->x[i]));
+	ck_assert_msg(worst <= 1e-9, "%s: positions differ by %g", what, worst);
+}
+
+START_TEST(storm_matches_refactorize)
+{
+	/* in a storm every way of following the T1s gives the trajectory of factorizing anew
+	 * at every T1 step: the default (per step, updates or a refresh), always updates,
+	 * always a refresh on the kept ordering, a refresh whenever an update added fill,
+	 * CHOLMOD's updates, AMD orderings */
+	const char *ways[] = {"{plugin: internal}",
+			      "{plugin: internal, update: updown}",
+			      "{plugin: internal, update: refresh}",
+			      "{plugin: internal, reanalyse_growth: 1}",
+			      "{plugin: internal, update: cholmod_updown}",
+			      "{plugin: internal, ordering: amd}"};
+	th_run ref;
+	open_storm(&ref, "{plugin: internal, update: refactorize}", 20);
+	ck_assert_int_eq(vm_run_execute(ref.run, &ref.d), VM_OK);
+	ck_assert_int_gt(ref.ctx->t1_count, 2000);
+	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
+		th_run t;
+		open_storm(&t, ways[k], 20);
+		ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+		assert_same_trajectory(&t, &ref, ways[k]);
+		fr_st *s = friction_state(&t);
+		if (k == 2) /* a refresh at every T1 step */
+			ck_assert_int_eq(s->update_steps, 0);
+		else if (k != 4)
+			ck_assert_int_gt(s->update_steps, 0);
+		th_close(&t);
+	}
+	th_close(&ref);
+}
+END_TEST
+
+START_TEST(storm_ordering_holds)
+{
+	/* ordered for both sides of the junctions that flip (assemble.c), the fill of a fresh
+	 * factor on the first ordering stays near what it was: no new ordering in 20 time
+	 * units of storm, ~2,500 T1s */
+	th_run t;
+	open_storm(&t, "{plugin: internal, update: refresh}", 20);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	fr_st *s = friction_state(&t);
+	ck_assert_int_eq(s->orderings, 1);
+	ck_assert_msg(s->lnz_fresh < 1.1 * s->lnz_order, "fill %g, %g when ordered", s->lnz_fresh,
+		      s->lnz_order);
+	th_close(&t);
+}
+END_TEST
+
+/* steps until a step with T1s has been taken */
+static void step_to_t1(th_run *t, th_run *ref)
+{
+	long n = t->ctx->t1_count;
+	while (t->ctx->t1_count == n) {
+		ck_assert_int_eq(vm_run_step(t->run, &t->d), VM_OK);
+		ck_assert_int_eq(vm_run_step(ref->run, &ref->d), VM_OK);
+	}
+}
+
+/* the next T1 step refreshes, finds the kept ordering stale in fill and in cost, and
+ * orders anew; rho: how much dearer AMD's ordering would make every kind of work */
+static void force_reorder(th_run *t, th_run *ref, double rho)
+{
+	fr_st *s = friction_state(t);
+	s->refresh_ns = 0;
+	s->lnz_order = 1;
+	s->excess_ns = HUGE_VAL;
+	s->rho[0] = s->rho[1] = s->rho[2] = rho;
+	step_to_t1(t, ref);
+}
+
+START_TEST(maintenance_branches)
+{
+	/* each decision of the default forced once on a storm (policy.c), against a run that
+	 * factorizes anew at every T1 step: the trajectory stays the same */
+	th_run t, ref;
+	open_storm(&t, "{plugin: internal}", 10);
+	open_storm(&ref, "{plugin: internal, update: refactorize}", 10);
+	fr_st *s = friction_state(&t);
+	ck_assert_double_gt(s->rho[FR_WORK_UPDATE], 0); /* measured at the first factorization */
+	for (int k = 0; k < 20; k++)
+		step_to_t1(&t, &ref);
+	/* here updates are cheaper than a refresh */
+	long up = s->update_steps, fac = s->factorizations, ord = s->orderings;
+	ck_assert_int_ge(up, 19);
+	/* a refresh that costs nothing: chosen over the updates */
+	s->refresh_ns = 0;
+	step_to_t1(&t, &ref);
+	ck_assert_int_eq(s->update_steps, up);
+	ck_assert_int_eq(s->factorizations, fac + 1);
+	/* updates, then a refresh because they grew the factor */
+	s->lnz_fresh = 1;
+	step_to_t1(&t, &ref);
+	ck_assert_int_eq(s->update_steps, up + 1);
+	ck_assert_int_eq(s->factorizations, fac + 2);
+	ck_assert_int_eq(s->orderings, ord);
+	/* a kept ordering that has cost more than a new one: ordered anew, by nested
+	 * dissection when AMD's fill is dearer, by AMD when it is cheaper */
+	force_reorder(&t, &ref, 100);
+	ck_assert_int_eq(s->orderings, ord + 1);
+	ck_assert_int_eq(s->ordering, CHOLMOD_NESDIS);
+	ck_assert_double_eq(s->excess_ns, 0);
+	force_reorder(&t, &ref, 0.5);
+	ck_assert_int_eq(s->orderings, ord + 2);
+	ck_assert_int_eq(s->ordering, CHOLMOD_AMD);
+	/* an ordering 30% stale in fill but not yet in what that has cost is kept */
+	s->refresh_ns = 0;
+	s->lnz_order = s->lnz_fresh / 1.3;
+	step_to_t1(&t, &ref);
+	ck_assert_int_eq(s->orderings, ord + 2);
+	ck_assert_double_gt(s->excess_ns, 0);
+	/* the rest of the run as it comes */
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(ref.run, &ref.d), VM_OK);
+	assert_same_trajectory(&t, &ref, "forced branches");
+	th_close(&t);
+	th_close(&ref);
+}
+END_TEST
+
 START_TEST(t1_skin_same_trajectory)
 {
 	/* testing only the listed junctions (skin) gives the T1s of testing all of them at
@@ -405,6 +560,9 @@ int main(void)
 	tcase_add_test(tc, channel_residual_fixed_still);
 	tcase_add_test(tc, mixed_eta0_is_substrate);
 	tcase_add_test(tc, updown_matches_refactorize);
+	tcase_add_test(tc, storm_matches_refactorize);
+	tcase_add_test(tc, storm_ordering_holds);
+	tcase_add_test(tc, maintenance_branches);
 	tcase_add_test(tc, t1_skin_same_trajectory);
 	tcase_add_test(tc, xi_zero_periodic_rejected);
 	tcase_add_test(tc, t1_invariants_long_active_run);

@@ -1,14 +1,47 @@
-#include "friction.h"
-
-
 /* A checkpoint holds the factor itself, not the matrix: a factor reached through many
  * updates differs in the last bits from a fresh one, and a resumed run must continue bit
- * for bit. */
+ * for bit. With it go its layout (where each column sits and how much room it has: an
+ * update that runs out of room moves a column) and the policy's accounts, since they
+ * decide what the next steps do. */
+#include <string.h>
+
+#include "friction.h"
+
+#define FR_CHECKPOINT_MAGIC 0x46524332 /* "FRC2": this layout */
+
+static int put_columns(FILE *f, const cholmod_factor *L, size_t size, const char *a)
+{
+	const int *Lp = L->p, *Lnz = L->nz;
+	for (size_t j = 0; j < L->n; j++)
+		if (vm_put(f, a + size * Lp[j], size, Lnz[j]))
+			return VM_EIO;
+	return VM_OK;
+}
+
+static int get_columns(FILE *f, cholmod_factor *L, size_t size, char *a)
+{
+	const int *Lp = L->p, *Lnz = L->nz;
+	for (size_t j = 0; j < L->n; j++) {
+		if (Lnz[j] < 1 || (size_t)Lp[j] + Lnz[j] > L->nzmax)
+			return VM_EIO;
+		if (vm_get(f, a + size * Lp[j], size, Lnz[j]))
+			return VM_EIO;
+	}
+	return VM_OK;
+}
+
+/* the scalars, in one place for both directions */
+#define FR_SCALARS(X)                                                               \
+	X(s->ne) X(s->mnz) X(s->lnz_fresh) X(s->lnz_order) X(s->ordering)           \
+	X(s->factorizations) X(s->orderings) X(s->update_steps) X(s->refresh_ns)    \
+	X(s->work_ns) X(s->excess_ns) X(s->life_ns) X(s->rho) X(s->work_by)         \
+	X(s->stale) X(s->hlen) X(s->hpos) X(s->provisional)
+
 int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	(void)ctx;
 	fr_st *s = s_;
-	int has = s->L != NULL;
+	int has = s->L != NULL, magic = FR_CHECKPOINT_MAGIC;
 	if (vm_put(f, &has, sizeof has, 1))
 		return VM_EIO;
 	if (!has)
@@ -16,33 +49,43 @@ int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 	cholmod_factor *L = s->L;
 	size_t n = L->n, nzmax = L->nzmax;
 	int meta[4] = {(int)L->minor, L->ordering, L->is_monotonic, (int)n};
+#define PUT(x) || vm_put(f, &(x), sizeof(x), 1)
+	if (vm_put(f, &magic, sizeof magic, 1) FR_SCALARS(PUT))
+		return VM_EIO;
+#undef PUT
 	return vm_put(f, meta, sizeof meta, 1) || vm_put(f, &nzmax, sizeof nzmax, 1) ||
 	       vm_put(f, L->Perm, sizeof(int), n) || vm_put(f, L->ColCount, sizeof(int), n) ||
-	       vm_put(f, L->p, sizeof(int), n + 1) || vm_put(f, L->i, sizeof(int), nzmax) ||
-	       vm_put(f, L->x, sizeof(double), nzmax) || vm_put(f, L->nz, sizeof(int), n) ||
+	       vm_put(f, L->p, sizeof(int), n + 1) || vm_put(f, L->nz, sizeof(int), n) ||
 	       vm_put(f, L->next, sizeof(int), n + 2) || vm_put(f, L->prev, sizeof(int), n + 2) ||
-	       vm_put(f, s->pinv, sizeof(int), n) || vm_put(f, &s->ne, sizeof s->ne, 1) ||
+	       put_columns(f, L, sizeof(int), L->i) || put_columns(f, L, sizeof(double), L->x) ||
 	       vm_put(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	       vm_put(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
-	       vm_put(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
-	       vm_put(f, &s->refactorizations, sizeof s->refactorizations, 1);
+	       vm_put(f, s->hist, sizeof(int), 2 * (size_t)s->hlen);
 }
 
 int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 {
 	fr_st *s = s_;
-	int has;
+	int has, magic;
 	if (vm_get(f, &has, sizeof has, 1))
 		return VM_EIO;
 	if (!has)
 		return VM_OK;
+	if (vm_get(f, &magic, sizeof magic, 1) || magic != FR_CHECKPOINT_MAGIC)
+		return ctx->host->error(ctx, "the checkpoint's factor was written by another "
+					     "version of this plugin");
+#define GET(x) || vm_get(f, &(x), sizeof(x), 1)
+	if (0 FR_SCALARS(GET))
+		return VM_EIO;
+#undef GET
 	int meta[4];
 	size_t nzmax;
 	if (vm_get(f, meta, sizeof meta, 1) || vm_get(f, &nzmax, sizeof nzmax, 1) ||
-	    meta[3] != s->n)
+	    meta[3] != s->n || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 + 1 || s->hlen < 0 ||
+	    s->hlen > s->hcap || s->hpos < 0 || s->hpos >= (s->hcap > 0 ? s->hcap : 1))
 		return ctx->host->error(ctx, "the checkpoint's factor does not fit this mesh");
 	size_t n = (size_t)s->n;
-	fr_free_factor(s);
+	if (s->L)
+		cholmod_free_factor(&s->L, &s->cc);
 	cholmod_factor *L = cholmod_allocate_factor(n, &s->cc);
 	if (!L || vm_get(f, L->Perm, sizeof(int), n) || vm_get(f, L->ColCount, sizeof(int), n)) {
 		if (L)
@@ -54,27 +97,31 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	if (!cholmod_change_factor(CHOLMOD_REAL, 0, 0, 1, 1, L, &s->cc) ||
 	    (L->nzmax != nzmax && !cholmod_reallocate_factor(nzmax, L, &s->cc)))
 		return ctx->host->error(ctx, "CHOLMOD could not allocate the factor");
-	if (vm_get(f, L->p, sizeof(int), n + 1) || vm_get(f, L->i, sizeof(int), nzmax) ||
-	    vm_get(f, L->x, sizeof(double), nzmax) || vm_get(f, L->nz, sizeof(int), n) ||
+	if (vm_get(f, L->p, sizeof(int), n + 1) || vm_get(f, L->nz, sizeof(int), n) ||
 	    vm_get(f, L->next, sizeof(int), n + 2) || vm_get(f, L->prev, sizeof(int), n + 2) ||
-	    vm_get(f, s->pinv, sizeof(int), n))
+	    get_columns(f, L, sizeof(int), L->i) || get_columns(f, L, sizeof(double), L->x) ||
+	    vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
+	    vm_get(f, s->hist, sizeof(int), 2 * (size_t)s->hlen))
 		return VM_EIO;
-	L->minor = (size_t)meta[0];
-	for (size_t k = 0; k < n; k++) {
-		int r = ((const int *)L->Perm)[k];
-		if (r < 0 || r >= s->n)
+	for (int q = 0; q < 2 * s->hlen; q++)
+		if (s->hist[q] < 0 || s->hist[q] >= ctx->mesh->nv)
 			return VM_EIO;
-		s->pvert[k] = s->vert[r];
-	}
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	for (size_t j = 0; j < n; j++) /* the diagonal first, rows below it */
+		for (int q = 0; q < Lnz[j]; q++)
+			if (Li[Lp[j] + q] < (q ? (int)j + 1 : (int)j) || Li[Lp[j] + q] >= s->n ||
+			    (q == 0 && Li[Lp[j]] != (int)j))
+				return VM_EIO;
+	L->minor = (size_t)meta[0];
 	L->is_monotonic = meta[2];
-	if (vm_get(f, &s->ne, sizeof s->ne, 1) || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 + 1)
-		return VM_EIO;
-	if (vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	    vm_get(f, &s->lnz_fresh, sizeof s->lnz_fresh, 1) ||
-	    vm_get(f, &s->lnz_order, sizeof s->lnz_order, 1) ||
-	    vm_get(f, &s->refactorizations, sizeof s->refactorizations, 1))
-		return VM_EIO;
+	const int *perm = L->Perm;
+	for (size_t k = 0; k < n; k++) {
+		if (perm[k] < 0 || perm[k] >= s->n)
+			return VM_EIO;
+		s->pinv[perm[k]] = (int)k;
+		s->pvert[k] = s->vert[perm[k]];
+	}
 	s->lnz = fr_nnz(L);
-	ctx->host->summary(ctx, "factorizations", (double)s->refactorizations);
+	fr_count(s, ctx);
 	return VM_OK;
 }

@@ -1,20 +1,75 @@
-/* internal, mixed: what the files of the friction-matrix plugin share. Nothing here is
- * exported: the plugin is built with hidden visibility, and only plugin.c's descriptor
- * leaves the .so. */
+/* internal, mixed: what the files of the friction-matrix plugin share (README.md beside this
+ * file has the equations, the files and the tunables). Nothing here is exported: the plugin
+ * is built with hidden visibility, and only plugin.c's descriptor leaves the .so. */
 #ifndef VMFLOW_FRICTION_H
 #define VMFLOW_FRICTION_H
 
 #include <cholmod.h>
+#include <time.h>
 
 #include "vmflow/plugin.h"
 
+/* wall seconds, for `profile: true` only (never for a decision) */
+static inline double fr_clock(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 typedef struct fr_cfg {
-	double eta, xi, reanalyse_growth;
+	double eta, xi, reanalyse_growth, reorder_growth;
 	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
+	int profile;
 } fr_cfg;
+
+/* update: how the factor follows the T1s of a step */
+enum fr_update {
+	FR_AUTO,           /* per step, the cheaper of FR_UPDOWN and FR_REFRESH (predicted) */
+	FR_UPDOWN,         /* rank-1 updates (update.c), a refresh once they grew the factor */
+	FR_CHOLMOD_UPDOWN, /* the same with cholmod_updown, for comparison */
+	FR_REFRESH,        /* a numeric factorization on the kept ordering (refresh.c) */
+	FR_REFACTORIZE,    /* analyse and factorize anew through CHOLMOD, for comparison */
+};
+
+/* The cost model: predicted nanoseconds of each kind of work, from counts of the factor
+ * only, never from clocks (a resumed run must take the same decisions, and trajectories
+ * must not depend on the machine's load). Fitted on the reference machine (a shared 2-core
+ * AMD EPYC VM, 2026-12) to the CPU time of each kind of work inside runs of the 48 x 14
+ * storm and flowing scenes and of the 200 x 200 box, and of refreshes of boxes from
+ * 20 x 20 to 120 x 120 (docs/integrators.md, "Factor maintenance"). Each decision compares
+ * two predictions, so only the ratios matter. */
+/* a T1's rank-1 update and downdate in one pass, per entry of L on the path (as much on
+ * the 200 x 200 box as on the 48 x 14 channel: the columns near the root, which every
+ * path crosses, stay in cache) */
+#define FR_NS_PAIR_ENTRY 2.2
+/* a lone rank-1 update or downdate (a junction change that is not a T1's four) costs this
+ * share of a pair's pass */
+#define FR_LONE_SHARE 0.55
+/* one two-column solve, per entry of L: in cache, from memory */
+#define FR_NS_SOLVE_ENTRY 1.5
+#define FR_NS_SOLVE_ENTRY_MEM 3.4
+/* the factor's bytes (12 per entry) that stay in cache; beyond, entries come from memory */
+#define FR_CACHE_BYTES 1e6
+/* a refresh: per multiply-add (sum_j c_j (c_j - 1) / 2 over the column counts c_j), per
+ * entry of L, per column (two elimination-tree passes and the layout) */
+#define FR_NS_REFRESH_FLOP 1.0
+#define FR_NS_REFRESH_ENTRY 10.0
+#define FR_NS_REFRESH_COL 40.0
+/* a new ordering with its symbolic analysis (cholmod_analyze) of a matrix with z entries:
+ * AMD z log2 z, nested dissection (METIS, then CAMD) z (log2 z)^2 */
+#define FR_NS_ORDER_AMD 20.0
+#define FR_NS_ORDER_ND 6.8
+
+/* what a new ordering is made for besides M (assemble.c): the junctions T1s deleted
+ * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
+ * FR_PROSPECT of all junctions */
+#define FR_HISTORY 1
+#define FR_PROSPECT 0.05
 
 typedef struct fr_st {
 	fr_cfg c;
+	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
 	cholmod_factor *L;
@@ -27,25 +82,85 @@ typedef struct fr_st {
 	int *fixedv, nfixed; /* the fixed vertices (v = 0) */
 	int *fedge;      /* [2*ne] junction endpoints as factorized */
 	int ne;
-	double lnz;          /* nnz(L) now */
-	double lnz_fresh;    /* nnz(L) of the last factorization from scratch */
-	double lnz_order;    /* ... and of the last one with a new ordering */
-	int ordering;        /* CHOLMOD_AMD, CHOLMOD_METIS or CHOLMOD_NESDIS */
-	long refactorizations;
-	int *wk;         /* [4n] workspace: refresh (parent, flag, pattern, stack), update */
-	double *wy, *wy2; /* [n] workspace: the row being eliminated, the update columns */
+	double mnz;      /* nnz of M's upper triangle (T1s keep it) */
+	int *ecount;     /* [ne] occurrences of a junction in the step's T1 list */
+	double lnz;       /* nnz(L) now (updates add fill, never remove it) */
+	double lnz_fresh; /* nnz(L) of the last fresh factorization (refresh or analysis) */
+	double lnz_order; /* ... of the first one with the current ordering */
+	int fixed_ordering; /* CHOLMOD_AMD, _METIS or _NESDIS: ordering given; 0: auto */
+	int ordering;       /* the method of the current ordering */
+	double rho[3];      /* auto: each kind of work's predicted cost under AMD's ordering
+			     * over that under nested dissection's (the first factorization) */
+	/* the junctions that T1s deleted most recently, a ring of FR_HISTORY per free vertex
+	 * (vertex pairs): a new ordering is made for M and these together (assemble.c) */
+	int *hist, hcap, hlen, hpos;
+	int provisional; /* the ordering was made with no junction deleted yet */
+	long factorizations; /* every fresh factorization (refresh or analysis) */
+	long orderings;      /* new fill-reducing orderings among them */
+	long update_steps;   /* steps whose T1s went to rank-1 updates */
+	/* the cost model's state (predicted ns, policy.c) */
+	double refresh_ns; /* a refresh of the last fresh pattern */
+	double work_ns;    /* work on the factor since the last fill check */
+	double excess_ns;  /* the share of the work since the last new ordering that its
+			    * fill's growth cost */
+	double life_ns;    /* work since the last new ordering */
+	double work_by[3]; /* ... by kind */
+	double stale;      /* nnz(L) of a fresh factor on the kept ordering over lnz_order,
+			    * less 1, at the last check */
+	/* profile: true, the wall time of each kind of maintenance (not in checkpoints) */
+	double tm_update, tm_refresh, tm_order;
+	int *wk;   /* [5n] workspace: refresh (parent, flag, pattern, stack, counts), update
+		    * rows */
+	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
+	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair */
+	double *wroot;    /* [n] entries of L from each column to the root (fr_update_ns) */
 } fr_st;
 
+/* kinds of work on the factor, for the accounts */
+enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
+
+/* One column of a change of M: up to four vertices with their coefficients. */
+typedef struct fr_col {
+	int v[4];
+	double c[4];
+	int n;
+} fr_col;
+
+/* The net change of M in a step: npair T1s (up[q] then down[q] in one pass, q < npair),
+ * then lone junction columns: up[npair .. nup), down[npair .. ndown). */
+typedef struct fr_change {
+	fr_col *up, *down;
+	int npair, nup, ndown;
+} fr_change;
+
 /* assemble.c */
+cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);
+int fr_factorize_anew(fr_st *s, vm_ctx *ctx, int own);
+int fr_order(fr_st *s, vm_ctx *ctx, int method);
+void fr_deleted(fr_st *s, int a, int b);
 double fr_nnz(const cholmod_factor *L);
-void fr_free_factor(fr_st *s);
-int fr_factorize_anew(fr_st *s, vm_ctx *ctx, int keep_order);
+void fr_count(fr_st *s, vm_ctx *ctx);
 
 /* refresh.c */
 int fr_refresh(fr_st *s, vm_ctx *ctx);
+int fr_refactor(fr_st *s, vm_ctx *ctx);
+double fr_counts(fr_st *s, const vm_mesh *m);
 
 /* update.c */
-int fr_update_t1s(fr_st *s, vm_ctx *ctx);
+int fr_change_of_step(fr_st *s, vm_ctx *ctx, fr_change *ch);
+void fr_change_free(fr_change *ch);
+double fr_update_ns(fr_st *s, const fr_change *ch);
+int fr_update(fr_st *s, const fr_change *ch);
+int fr_cholmod_updown(fr_st *s, const fr_change *ch);
+
+/* policy.c */
+double fr_refresh_ns(const fr_st *s, const int *count);
+double fr_solve_ns(const fr_st *s);
+double fr_order_ns(const fr_st *s, int method);
+int fr_reorder_due(fr_st *s, double lnz_kept);
+int fr_next_method(const fr_st *s);
+void fr_work(fr_st *s, int kind, double ns);
+int fr_maintain(fr_st *s, vm_ctx *ctx, const fr_change *ch);
 
 /* solve.c */
 int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v);

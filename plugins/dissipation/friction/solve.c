@@ -1,6 +1,12 @@
 /* M v = f on the factor: both components at once. */
 #include "friction.h"
 
+/* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over L serves
+ * both), solve L z = b, D w = z (folded into the forward pass), L' u = w, scatter.
+ * Hand-written rather than cholmod_solve2: no permuted copies in between, and a row's x and
+ * y are one two-lane vector, which halves the loads and stores of the inner loops that set
+ * the pace (bench: 24.7 -> 19.2 us on the 48 x 14 channel, 6.8 -> 5.9 ms at 200 x 200).
+ * Each solve adds its predicted cost to the work the policy accounts (policy.c). */
 int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v)
 {
 	fr_st *s = s_;
@@ -17,12 +23,7 @@ int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v)
 	const cholmod_factor *L = s->L;
 	if (L->is_ll || L->is_super || L->xtype != CHOLMOD_REAL)
 		return ctx->host->error(ctx, "the factor is not a real simplicial LDL'");
-	/* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over
-	 * L serves both), solve L z = b, D w = z (folded into the forward pass), L' u = w,
-	 * scatter. Hand-written rather than cholmod_solve2: no permuted copies in between,
-	 * and a row's x and y are one two-lane vector, which halves the loads and stores of
-	 * the inner loops that set the pace (bench: 24.7 -> 19.2 us on the 48 x 14 channel,
-	 * 6.8 -> 5.9 ms at 200 x 200). */
+	fr_work(s, FR_WORK_SOLVE, fr_solve_ns(s));
 	int n = s->n;
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	const double *Lx = L->x;

@@ -1,4 +1,11 @@
-/* A step's T1s as a change of M, and the rank-1 updates of the factor that follow it. */
+/* A step's T1s as a change of M, its rank-1 updates of the factor, and their predicted cost.
+ *
+ * A T1 swaps junctions X-q1, Y-q2 for Y-q1, X-q2 and keeps every degree: with
+ * x = e_X - e_Y and y = e_q1 - e_q2, M changes by eta (x y' + y x')
+ * = (eta/2) ((x+y)(x+y)' - (x-y)(x-y)'): one rank-1 update (x + y) and one downdate (x - y),
+ * half the columns of updating the four junctions one by one, applied together in one pass
+ * along their common path (rank1 below). Junctions that a step rewires and then restores
+ * cost nothing. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -13,43 +20,19 @@ static int same(pair p, pair q)
 	return (p.a == q.a && p.b == q.b) || (p.a == q.b && p.b == q.a);
 }
 
-/* One column of an update: up to four vertices with their coefficients. */
-typedef struct fr_col {
-	int v[4];
-	double c[4];
-	int n;
-} fr_col;
-
-/* n x k matrix of the columns, rows in the factor's order and sorted, fixed vertices
- * dropped (their rows are not in M). */
-static cholmod_sparse *columns(fr_st *s, const fr_col *cl, int k)
+static int other(pair p, int v)
 {
-	cholmod_sparse *C = cholmod_allocate_sparse(s->n, k, 4 * (size_t)k, 1, 1, 0, CHOLMOD_REAL,
-						    &s->cc);
-	if (!C)
-		return NULL;
-	int *Cp = C->p, *Ci = C->i, nz = 0;
-	double *Cx = C->x;
-	for (int j = 0; j < k; j++) {
-		Cp[j] = nz;
-		for (int q = 0; q < cl[j].n; q++) {
-			int r = s->row[cl[j].v[q]];
-			if (r < 0)
-				continue;
-			/* insertion into the column's sorted rows (at most four) */
-			int p = s->pinv[r], at = nz;
-			while (at > Cp[j] && Ci[at - 1] > p) {
-				Ci[at] = Ci[at - 1];
-				Cx[at] = Cx[at - 1];
-				at--;
-			}
-			Ci[at] = p;
-			Cx[at] = cl[j].c[q];
-			nz++;
-		}
-	}
-	Cp[k] = nz;
-	return C;
+	return p.a == v ? p.b : p.b == v ? p.a : -1;
+}
+
+static fr_col t1_up(int X, int Y, int q1, int q2, double h)
+{
+	return (fr_col){{X, Y, q1, q2}, {h, -h, h, -h}, 4};
+}
+
+static fr_col t1_down(int X, int Y, int q1, int q2, double h)
+{
+	return (fr_col){{X, Y, q1, q2}, {h, -h, -h, h}, 4};
 }
 
 static fr_col junction(pair p, double w)
@@ -57,60 +40,231 @@ static fr_col junction(pair p, double w)
 	return (fr_col){{p.a, p.b}, {w, -w}, 2};
 }
 
-static int other(pair p, int v)
+/* One T1's junctions e1 (X-q1 -> Y-q1) and e2 (Y-q2 -> X-q2, core/src/t1.c), when no other
+ * T1 of the step rewired them: its four vertices, or 0 if the change is not of that form. */
+static int t1_cycle(pair o1, pair n1, pair o2, pair n2, int v[4])
 {
-	return p.a == v ? p.b : p.b == v ? p.a : -1;
+	int q1 = other(n1, o1.a) >= 0 ? o1.a : other(n1, o1.b) >= 0 ? o1.b : -1;
+	if (q1 < 0 || same(o1, n1))
+		return 0;
+	int X = other(o1, q1), Y = other(n1, q1), q2 = other(o2, Y);
+	if (q2 < 0 || q2 == q1 || X == Y || other(n2, X) != q2)
+		return 0;
+	v[0] = X, v[1] = Y, v[2] = q1, v[3] = q2;
+	return 1;
 }
 
-/* Split the net change of M into columns to add (up) and to take away (down). A T1 turns
- * junctions X-q1, Y-q2 into Y-q1, X-q2 and keeps every degree: with x = e_X - e_Y and
- * y = e_q1 - e_q2, M changes by eta (x y' + y x') = (eta/2) ((x+y)(x+y)' - (x-y)(x-y)'),
- * one column each way instead of two (the diagonal terms of the four junctions cancel).
- * Changes that do not form such a cycle go one junction per column. */
-static int split(fr_st *s, pair *add, int na, pair *del, int nd, fr_col *up, int *nup, fr_col *down,
-		 int *ndown)
+/* the cycles of a closed walk wv[0 .. len] (see split) have four distinct vertices each */
+static int walk_ok(const int *w, int len)
+{
+	for (int t = 1; 2 * t < len; t++) {
+		int v[4] = {w[0], w[2 * t - 1], w[2 * t], w[2 * t + 1]};
+		for (int i = 0; i < 4; i++)
+			for (int j = i + 1; j < 4; j++)
+				if (v[i] == v[j])
+					return 0;
+	}
+	return 1;
+}
+
+/* the closed walk through del[i] into wv[0 .. len] (junctions wv[t]-wv[t+1]: deleted for
+ * even t, added for odd t); 0 if it does not close */
+static int walk(const pair *add, int na, const pair *del, int nd, int i, char *used_a,
+		char *used_d, int *wv, int *len)
+{
+	int cur = del[i].b, n = 1;
+	used_d[i] = 1;
+	wv[0] = del[i].a;
+	wv[1] = cur;
+	for (int want_add = 1;; want_add = !want_add) {
+		int found = -1;
+		for (int j = 0; want_add && j < na; j++) /* one that closes the walk first */
+			if (!used_a[j] && other(add[j], cur) >= 0 &&
+			    (found < 0 || other(add[j], cur) == wv[0]))
+				found = j;
+		for (int j = 0; !want_add && j < nd && found < 0; j++)
+			if (!used_d[j] && other(del[j], cur) >= 0)
+				found = j;
+		if (found < 0) {
+			*len = n;
+			return 0;
+		}
+		(want_add ? used_a : used_d)[found] = 1;
+		cur = other(want_add ? add[found] : del[found], cur);
+		wv[++n] = cur;
+		if (want_add && cur == wv[0]) {
+			*len = n;
+			return 1;
+		}
+	}
+}
+
+/* Net junction changes that are not single T1s (a junction rewired by two T1s of the step,
+ * and so on): the junctions deleted and added, net of those rewired and restored. T1s keep
+ * every degree, so at each vertex as many are added as deleted, and they form closed walks
+ * that alternate deleted and added junctions, v0 v1 ... v2k = v0 (followed greedily; a walk
+ * arriving by a deleted junction always finds an added one to leave by, and back at v0 by
+ * an added one it is closed). A walk is k - 1 cycles of a T1's form about v0,
+ *   del v0-v(2t-1), add v(2t-1)-v(2t), del v(2t)-v(2t+1), add v(2t+1)-v0,   t = 1 .. k-1,
+ * through the chords v0-v3, v0-v5, ... (each added by one cycle and taken away by the next,
+ * so every intermediate matrix is that of a graph): one column each way per cycle instead
+ * of one per junction. A walk whose cycles would be degenerate (a vertex twice in one)
+ * goes one junction per column. Appends to ch. */
+static void split(fr_st *s, pair *add, int na, pair *del, int nd, fr_change *ch)
 {
 	double w = sqrt(s->c.eta), h = sqrt(0.5 * s->c.eta);
-	*nup = *ndown = 0;
-	for (int i = 0; i < nd; i++) {
-		int found = 0;
-		/* del X-q1 (both ways round), add Y-q1, del Y-q2, add X-q2 */
-		for (int o = 0; o < 2 && !found; o++) {
-			int X = o ? del[i].b : del[i].a, q1 = other(del[i], X);
-			for (int j = 0; j < na && !found; j++) {
-				int Y = other(add[j], q1);
-				if (Y < 0 || Y == X)
-					continue;
-				for (int k = 0; k < nd && !found; k++) {
-					int q2 = k == i ? -1 : other(del[k], Y);
-					if (q2 < 0 || q2 == q1)
-						continue;
-					for (int l = 0; l < na && !found; l++) {
-						if (l == j || other(add[l], X) != q2)
-							continue;
-						up[(*nup)++] = (fr_col){{X, Y, q1, q2}, {h, -h, h, -h}, 4};
-						down[(*ndown)++] = (fr_col){{X, Y, q1, q2}, {h, -h, -h, h}, 4};
-						/* drop the four: larger index first */
-						int a1 = j > l ? j : l, a2 = j > l ? l : j;
-						add[a1] = add[--na];
-						add[a2] = add[--na];
-						int d1 = i > k ? i : k, d2 = i > k ? k : i;
-						del[d1] = del[--nd];
-						del[d2] = del[--nd];
-						found = 1;
-					}
-				}
+	for (int i = 0; i < na; i++)
+		for (int j = 0; j < nd; j++)
+			if (same(add[i], del[j])) {
+				add[i--] = add[--na];
+				del[j] = del[--nd];
+				break;
 			}
-		}
-		if (found)
-			i = -1; /* the lists changed: start over (they hold a few entries) */
+	for (int i = 0; i < nd; i++)
+		fr_deleted(s, del[i].a, del[i].b);
+	char *used_a = calloc(na + 1, 1), *used_d = calloc(nd + 1, 1);
+	int *wv = malloc((na + nd + 2) * sizeof(int)), nla = 0, nld = 0;
+	pair *lone_a = malloc((na + 1) * sizeof(pair)), *lone_d = malloc((nd + 1) * sizeof(pair));
+	if (!used_a || !used_d || !wv || !lone_a || !lone_d) { /* one column per junction */
+		ch->npair = ch->nup;
+		for (int j = 0; j < na; j++)
+			ch->up[ch->nup++] = junction(add[j], w);
+		for (int j = 0; j < nd; j++)
+			ch->down[ch->ndown++] = junction(del[j], w);
+		goto out;
 	}
-	int npair = *nup; /* up[q] and down[q] for q < npair: one T1 each */
-	for (int j = 0; j < na; j++)
-		up[(*nup)++] = junction(add[j], w);
-	for (int j = 0; j < nd; j++)
-		down[(*ndown)++] = junction(del[j], w);
-	return npair;
+	for (int i = 0; i < nd; i++) {
+		int len;
+		if (used_d[i])
+			continue;
+		if (walk(add, na, del, nd, i, used_a, used_d, wv, &len) && walk_ok(wv, len)) {
+			for (int t = 1; 2 * t < len; t++) {
+				int X = wv[0], q1 = wv[2 * t - 1], Y = wv[2 * t], q2 = wv[2 * t + 1];
+				ch->up[ch->nup++] = t1_up(X, Y, q1, q2, h);
+				ch->down[ch->ndown++] = t1_down(X, Y, q1, q2, h);
+			}
+			continue;
+		}
+		for (int t = 0; t < len; t++) {
+			pair p = {wv[t], wv[t + 1]};
+			if (t % 2)
+				lone_a[nla++] = p;
+			else
+				lone_d[nld++] = p;
+		}
+	}
+	for (int j = 0; j < na; j++) /* in no walk (the lists were not balanced) */
+		if (!used_a[j])
+			lone_a[nla++] = add[j];
+	ch->npair = ch->nup;
+	for (int j = 0; j < nla; j++)
+		ch->up[ch->nup++] = junction(lone_a[j], w);
+	for (int j = 0; j < nld; j++)
+		ch->down[ch->ndown++] = junction(lone_d[j], w);
+out:
+	free(used_a);
+	free(used_d);
+	free(wv);
+	free(lone_a);
+	free(lone_d);
+}
+
+void fr_change_free(fr_change *ch)
+{
+	free(ch->up);
+	free(ch->down);
+	memset(ch, 0, sizeof *ch);
+}
+
+/* What the step's T1s (ctx->t1_edges: two junctions per T1, in order) changed in M since
+ * the factor was made (s->fedge, brought up to date here). A T1 whose two junctions no
+ * other T1 of the step touched is its own cycle, found in O(1); the rest go through
+ * split(). Returns VM_OK or VM_ENOMEM. */
+int fr_change_of_step(fr_st *s, vm_ctx *ctx, fr_change *ch)
+{
+	const vm_mesh *m = ctx->mesh;
+	const int *t = ctx->t1_edges;
+	int k = ctx->n_t1_edges, na = 0, nd = 0;
+	double h = sqrt(0.5 * s->c.eta);
+	memset(ch, 0, sizeof *ch);
+	ch->up = malloc((k + 1) * sizeof(fr_col));
+	ch->down = malloc((k + 1) * sizeof(fr_col));
+	pair *add = malloc((k + 1) * sizeof(pair)), *del = malloc((k + 1) * sizeof(pair));
+	if (!ch->up || !ch->down || !add || !del) {
+		free(add);
+		free(del);
+		fr_change_free(ch);
+		return VM_ENOMEM;
+	}
+	int *cnt = s->ecount;
+	for (int q = 0; q < k; q++)
+		cnt[t[q]]++;
+	for (int q = 0; q + 1 < k; q += 2) {
+		int e1 = t[q], e2 = t[q + 1], v[4];
+		if (cnt[e1] != 1 || cnt[e2] != 1)
+			continue;
+		pair o1 = {s->fedge[2 * e1], s->fedge[2 * e1 + 1]};
+		pair o2 = {s->fedge[2 * e2], s->fedge[2 * e2 + 1]};
+		pair n1 = {m->edge[2 * e1], m->edge[2 * e1 + 1]};
+		pair n2 = {m->edge[2 * e2], m->edge[2 * e2 + 1]};
+		if (!t1_cycle(o1, n1, o2, n2, v))
+			continue;
+		ch->up[ch->nup++] = t1_up(v[0], v[1], v[2], v[3], h);
+		ch->down[ch->ndown++] = t1_down(v[0], v[1], v[2], v[3], h);
+		fr_deleted(s, v[0], v[2]);
+		fr_deleted(s, v[1], v[3]);
+		cnt[e1] = cnt[e2] = 0;
+		memcpy(s->fedge + 2 * e1, m->edge + 2 * e1, 2 * sizeof(int));
+		memcpy(s->fedge + 2 * e2, m->edge + 2 * e2, 2 * sizeof(int));
+	}
+	for (int q = 0; q < k; q++) {
+		int e = t[q];
+		if (!cnt[e])
+			continue;
+		cnt[e] = 0;
+		pair old = {s->fedge[2 * e], s->fedge[2 * e + 1]};
+		pair now = {m->edge[2 * e], m->edge[2 * e + 1]};
+		if (same(old, now))
+			continue;
+		del[nd++] = old;
+		add[na++] = now;
+		memcpy(s->fedge + 2 * e, m->edge + 2 * e, 2 * sizeof(int));
+	}
+	/* pairs first: split() appends its own, then the lone junctions */
+	int nfast = ch->nup;
+	ch->npair = nfast;
+	if (na || nd)
+		split(s, add, na, del, nd, ch);
+	free(add);
+	free(del);
+	return VM_OK;
+}
+
+/* The predicted cost of applying ch by rank-1 updates (ns, friction.h): per column of the
+ * update, the entries of L on the path in the elimination tree from its first row to the
+ * root (the paths from its other rows join it, once the update has merged them: fill only
+ * lengthens a path). The entries from each column to the root come from one pass over the
+ * factor, children before parents (a column's first row below the diagonal is its
+ * parent): O(n), where following each path costs a chain of dependent loads per column. */
+double fr_update_ns(fr_st *s, const fr_change *ch)
+{
+	const cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	double *root = s->wroot, ns = 0, per = FR_NS_PAIR_ENTRY;
+	for (int j = s->n - 1; j >= 0; j--)
+		root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
+	for (int q = 0; q < ch->nup + ch->ndown - ch->npair; q++) {
+		const fr_col *c = q < ch->nup ? &ch->up[q] : &ch->down[q - ch->nup + ch->npair];
+		int first = s->n;
+		for (int r = 0; r < c->n; r++) {
+			int row = s->row[c->v[r]];
+			if (row >= 0 && s->pinv[row] < first)
+				first = s->pinv[row];
+		}
+		if (first < s->n)
+			ns += (q < ch->npair ? per : FR_LONE_SHARE * per) * root[first];
+	}
+	return ns;
 }
 
 /* One column's pivot in method C1: d' = d + a p^2, g = a p / d', a *= d / d'. 0 if d' is
@@ -134,17 +288,20 @@ static int pivot(double *d, double *a, double p, double *g)
  * first (new entries start at 0; a column without room moves to the end of the factor,
  * cholmod_reallocate_column). The pattern stays chordal (each column's rows below its
  * first lie in that row's column), so once a column needs no new rows none further up the
- * path does: only the first few columns are merged. For a T1, whose two columns have the
- * same four rows, the downdate after the update adds no fill at all. Written here rather
- * than calling cholmod_updown: that spends most of its time (15 us per T1 step on the
- * 48 x 14 channel) on workspace and the symbolic pass, where this needs ~3 us. Returns 0
- * if a pivot is not positive or memory runs out (the caller factorizes anew). */
+ * path does: only the first few columns are merged. With wx2 (a T1's downdate, sigma2, on
+ * the same rows) the second column is applied on each column just updated by the first:
+ * what applying it after the first along the whole path would do, in one pass. Written
+ * here rather than calling cholmod_updown: that spends most of its time (15 us per T1
+ * step on the 48 x 14 channel) on workspace and the symbolic pass, where this needs
+ * ~3 us. Returns 0 if a pivot is not positive or memory runs out. */
 static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, int nw,
 		 double sigma, double sigma2)
 {
 	cholmod_factor *L = s->L;
 	int *rows = s->wk, nrow = 0;
-	double *w = s->wy, *w2 = s->wy2, a = sigma, a2 = sigma2;
+	/* the two columns as one two-lane vector per row: one load and one store each */
+	vm_v2d *restrict w = s->ww;
+	double a = sigma, a2 = sigma2;
 	for (int q = 0; q < nw; q++) { /* sorted (at most four) */
 		int at = nrow++;
 		while (at > 0 && rows[at - 1] > wi[q]) {
@@ -152,9 +309,7 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 			at--;
 		}
 		rows[at] = wi[q];
-		w[wi[q]] += wx[q];
-		if (wx2)
-			w2[wi[q]] += wx2[q];
+		w[wi[q]] += (vm_v2d){wx[q], wx2 ? wx2[q] : 0};
 	}
 	if (!nrow)
 		return 1;
@@ -205,31 +360,27 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 			}
 		}
 		int p0 = Lp[j], end = p0 + Lnz[j];
-		double *Lx = L->x, p = w[j], g;
-		w[j] = 0;
+		double *restrict Lx = L->x, p = w[j][0], p2 = w[j][1], g, g2;
+		w[j] = (vm_v2d){0, 0};
 		if (!pivot(&Lx[p0], &a, p, &g))
 			return 0;
 		if (!wx2) {
 			for (int q = p0 + 1; q < end; q++) {
 				int i = Li[q];
-				double wi_ = w[i] - p * Lx[q];
-				w[i] = wi_;
+				double wi_ = w[i][0] - p * Lx[q];
+				w[i][0] = wi_;
 				Lx[q] += g * wi_;
 			}
 		} else {
-			/* the second column (same rows) on the column just updated by the first:
-			 * what applying it after the first one along the whole path would do */
-			double p2 = w2[j], g2;
-			w2[j] = 0;
 			if (!pivot(&Lx[p0], &a2, p2, &g2))
 				return 0;
 			for (int q = p0 + 1; q < end; q++) {
 				int i = Li[q];
-				double l = Lx[q], u = w[i] - p * l;
+				vm_v2d wv = w[i];
+				double l = Lx[q], u = wv[0] - p * l;
 				l += g * u;
-				double u2 = w2[i] - p2 * l;
-				w[i] = u;
-				w2[i] = u2;
+				double u2 = wv[1] - p2 * l;
+				w[i] = (vm_v2d){u, u2};
 				Lx[q] = l + g2 * u2;
 			}
 		}
@@ -261,77 +412,69 @@ static int rank1_col(fr_st *s, const fr_col *c, const fr_col *c2, double sigma, 
 	return rank1(s, wi, wx, c2 ? wx2 : NULL, nw, sigma, sigma2);
 }
 
-/* The factor after a step's T1s (ctx->t1_edges): updated, refreshed once the updates
- * have grown it by reanalyse_growth, or factorized anew if an update fails. */
-int fr_update_t1s(fr_st *s, vm_ctx *ctx)
+/* Each T1's update and downdate in one pass; then lone junctions, updates first: every
+ * intermediate matrix is that of a valid tissue, or larger. 1, or 0 on failure (the caller
+ * factorizes anew). */
+int fr_update(fr_st *s, const fr_change *ch)
 {
-	const vm_mesh *m = ctx->mesh;
-	/* what the step's T1s changed, net of junctions rewired and restored */
-	int k = ctx->n_t1_edges;
-	pair *add = malloc(k * sizeof(pair)), *del = malloc(k * sizeof(pair));
-	fr_col *up = malloc(k * sizeof(fr_col)), *down = malloc(k * sizeof(fr_col));
-	if (!add || !del || !up || !down) {
-		free(add);
-		free(del);
-		free(up);
-		free(down);
-		return VM_ENOMEM;
-	}
-	int na = 0, nd = 0;
-	for (int q = 0; q < k; q++) {
-		int e = ctx->t1_edges[q];
-		pair old = {s->fedge[2 * e], s->fedge[2 * e + 1]};
-		pair now = {m->edge[2 * e], m->edge[2 * e + 1]};
-		if (same(old, now))
-			continue;
-		del[nd++] = old;
-		add[na++] = now;
-		s->fedge[2 * e] = now.a;
-		s->fedge[2 * e + 1] = now.b;
-	}
-	for (int i = 0; i < na; i++)
-		for (int j = 0; j < nd; j++)
-			if (same(add[i], del[j])) {
-				add[i--] = add[--na];
-				del[j] = del[--nd];
-				break;
+	double w0 = s->c.profile ? fr_clock() : 0;
+	int ok = 1;
+	for (int q = 0; q < ch->npair && ok; q++)
+		ok = rank1_col(s, &ch->up[q], &ch->down[q], 1, -1);
+	for (int q = ch->npair; q < ch->nup && ok; q++)
+		ok = rank1_col(s, &ch->up[q], NULL, 1, 0);
+	for (int q = ch->npair; q < ch->ndown && ok; q++)
+		ok = rank1_col(s, &ch->down[q], NULL, -1, 0);
+	if (s->c.profile)
+		s->tm_update += fr_clock() - w0;
+	return ok;
+}
+
+/* n x k matrix of the columns, rows in the factor's order and sorted, fixed vertices
+ * dropped (their rows are not in M). */
+static cholmod_sparse *columns(fr_st *s, const fr_col *cl, int k)
+{
+	cholmod_sparse *C = cholmod_allocate_sparse(s->n, k, 4 * (size_t)k, 1, 1, 0, CHOLMOD_REAL,
+						    &s->cc);
+	if (!C)
+		return NULL;
+	int *Cp = C->p, *Ci = C->i, nz = 0;
+	double *Cx = C->x;
+	for (int j = 0; j < k; j++) {
+		Cp[j] = nz;
+		for (int q = 0; q < cl[j].n; q++) {
+			int r = s->row[cl[j].v[q]];
+			if (r < 0)
+				continue;
+			/* insertion into the column's sorted rows (at most four) */
+			int p = s->pinv[r], at = nz;
+			while (at > Cp[j] && Ci[at - 1] > p) {
+				Ci[at] = Ci[at - 1];
+				Cx[at] = Cx[at - 1];
+				at--;
 			}
-	int nup, ndown, rc = VM_OK;
-	int npair = split(s, add, na, del, nd, up, &nup, down, &ndown);
-	if ((nup || ndown) && strcmp(s->c.update, "cholmod_updown") == 0) {
-		cholmod_sparse *Cu = nup ? columns(s, up, nup) : NULL;
-		cholmod_sparse *Cd = ndown ? columns(s, down, ndown) : NULL;
-		int ok = (!nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
-			 (!ndown || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
-		cholmod_free_sparse(&Cu, &s->cc);
-		cholmod_free_sparse(&Cd, &s->cc);
-		s->lnz = fr_nnz(s->L);
-		if (!ok || s->cc.status < CHOLMOD_OK || s->L->minor < s->L->n)
-			rc = fr_factorize_anew(s, ctx, 0);
-		else if (s->lnz > s->c.reanalyse_growth * s->lnz_fresh)
-			rc = fr_refresh(s, ctx);
-	} else if (nup || ndown) {
-		/* updates first: every intermediate matrix stays positive definite */
-		/* each T1's update and downdate in one pass; then lone junctions, updates
-		 * first: every intermediate matrix is that of a valid tissue, or larger */
-		int ok = 1;
-		for (int q = 0; q < npair && ok; q++)
-			ok = rank1_col(s, &up[q], &down[q], 1, -1);
-		for (int q = npair; q < nup && ok; q++)
-			ok = rank1_col(s, &up[q], NULL, 1, 0);
-		for (int q = npair; q < ndown && ok; q++)
-			ok = rank1_col(s, &down[q], NULL, -1, 0);
-		if (!ok) {
-			memset(s->wy, 0, s->n * sizeof(double));
-			memset(s->wy2, 0, s->n * sizeof(double));
-			rc = fr_factorize_anew(s, ctx, 0);
-		} else if (s->lnz > s->c.reanalyse_growth * s->lnz_fresh) {
-			rc = fr_refresh(s, ctx);
+			Ci[at] = p;
+			Cx[at] = cl[j].c[q];
+			nz++;
 		}
 	}
-	free(add);
-	free(del);
-	free(up);
-	free(down);
-	return rc;
+	Cp[k] = nz;
+	return C;
+}
+
+/* The same change through CHOLMOD's cholmod_updown (for comparison): all updates, then all
+ * downdates. 1, or 0 on failure. */
+int fr_cholmod_updown(fr_st *s, const fr_change *ch)
+{
+	double w0 = s->c.profile ? fr_clock() : 0;
+	cholmod_sparse *Cu = ch->nup ? columns(s, ch->up, ch->nup) : NULL;
+	cholmod_sparse *Cd = ch->ndown ? columns(s, ch->down, ch->ndown) : NULL;
+	int ok = (!ch->nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
+		 (!ch->ndown || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
+	cholmod_free_sparse(&Cu, &s->cc);
+	cholmod_free_sparse(&Cd, &s->cc);
+	s->lnz = fr_nnz(s->L);
+	if (s->c.profile)
+		s->tm_update += fr_clock() - w0;
+	return ok && s->cc.status >= CHOLMOD_OK && s->L->minor >= s->L->n;
 }
