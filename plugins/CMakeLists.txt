@@ -26,8 +26,8 @@ vmflow_core_plugin(channel boundary/channel.c)
 vmflow_core_plugin(stripe boundary/stripe.c)
 # internal and mixed share one solver path (CHOLMOD, dissipation/friction/: README.md
 # there); substrate never links it
-set(VMFLOW_FRICTION_SOURCES plugin.c assemble.c refresh.c update.c policy.c solve.c
-    checkpoint.c)
+set(VMFLOW_FRICTION_SOURCES plugin.c assemble.c refresh.c supernodal.c update.c policy.c
+    solve.c checkpoint.c)
 list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
 vmflow_core_plugin(internal ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 target_compile_definitions(internal PRIVATE VM_FRICTION_INTERNAL)

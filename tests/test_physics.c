@@ -291,7 +291,8 @@ START_TEST(storm_matches_refactorize)
 			      "{plugin: internal, update: refresh}",
 			      "{plugin: internal, reanalyse_growth: 1}",
 			      "{plugin: internal, update: cholmod_updown}",
-			      "{plugin: internal, ordering: amd}"};
+			      "{plugin: internal, ordering: amd}",
+			      "{plugin: internal, update: refresh, supernodal_flops: 0}"};
 	th_run ref;
 	open_storm(&ref, "{plugin: internal, update: refactorize}", 20);
 	ck_assert_int_eq(vm_run_execute(ref.run, &ref.d), VM_OK);
@@ -302,13 +303,30 @@ START_TEST(storm_matches_refactorize)
 		ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 		assert_same_trajectory(&t, &ref, ways[k]);
 		fr_st *s = friction_state(&t);
-		if (k == 2) /* a refresh at every T1 step */
+		if (k == 2 || k == 6) /* a refresh at every T1 step */
 			ck_assert_int_eq(s->update_steps, 0);
 		else if (k != 4)
 			ck_assert_int_gt(s->update_steps, 0);
 		th_close(&t);
 	}
 	th_close(&ref);
+}
+END_TEST
+
+START_TEST(supernodal_periodic)
+{
+	/* refreshes by supernodes (supernodal.c, forced on a small box) in a periodic box,
+	 * where M is nearly singular (xi = 1e-5): the trajectory of factorizing anew */
+	th_run a, b;
+	open_scene(&a, 2, 12, 12, "periodic", 0.3,
+		   "{plugin: internal, update: refresh, supernodal_flops: 0}", 60);
+	open_scene(&b, 2, 12, 12, "periodic", 0.3, "{plugin: internal, update: refactorize}", 60);
+	ck_assert_int_eq(vm_run_execute(a.run, &a.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(b.run, &b.d), VM_OK);
+	ck_assert_int_gt(a.ctx->t1_count, 1000);
+	assert_same_trajectory(&a, &b, "supernodal");
+	th_close(&a);
+	th_close(&b);
 }
 END_TEST
 
@@ -562,6 +580,7 @@ int main(void)
 	tcase_add_test(tc, updown_matches_refactorize);
 	tcase_add_test(tc, storm_matches_refactorize);
 	tcase_add_test(tc, storm_ordering_holds);
+	tcase_add_test(tc, supernodal_periodic);
 	tcase_add_test(tc, maintenance_branches);
 	tcase_add_test(tc, t1_skin_same_trajectory);
 	tcase_add_test(tc, xi_zero_periodic_rejected);

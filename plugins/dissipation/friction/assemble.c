@@ -251,7 +251,7 @@ static int not_posdef(fr_st *s, vm_ctx *ctx, int minor)
 
 /* A new factor of M on a new ordering (of ordering_pattern(), except for `update:
  * refactorize`, which orders M itself as it always did). own: the numeric factorization
- * of a refresh (refresh.c) into a factor allocated here, for the first
+ * of a refresh (refresh.c, supernodal.c) into a factor allocated here, for the first
  * factorization and whenever the T1s of a step are not known; otherwise CHOLMOD's, for
  * `update: refactorize` and as the fallback when an update or a refresh fails (a
  * non-positive pivot there is an error only if CHOLMOD finds one too). The first one

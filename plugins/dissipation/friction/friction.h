@@ -18,7 +18,7 @@ static inline double fr_clock(void)
 }
 
 typedef struct fr_cfg {
-	double eta, xi, reanalyse_growth, reorder_growth;
+	double eta, xi, reanalyse_growth, reorder_growth, supernodal_flops;
 	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
 	int profile;
 } fr_cfg;
@@ -56,6 +56,11 @@ enum fr_update {
 #define FR_NS_REFRESH_FLOP 1.0
 #define FR_NS_REFRESH_ENTRY 10.0
 #define FR_NS_REFRESH_COL 40.0
+/* ... supernodal (supernodal.c), used above `supernodal_flops` multiply-adds (default: the
+ * crossover here, between the 20 x 20 and 40 x 40 boxes' 1.3e5 and 1.2e6) */
+#define FR_NS_SUPER_FLOP 0.3
+#define FR_NS_SUPER_ENTRY 15.0
+#define FR_NS_SUPER_COL 60.0
 /* a new ordering with its symbolic analysis (cholmod_analyze) of a matrix with z entries:
  * AMD z log2 z, nested dissection (METIS, then CAMD) z (log2 z)^2 */
 #define FR_NS_ORDER_AMD 20.0
@@ -114,6 +119,9 @@ typedef struct fr_st {
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair */
 	double *wroot;    /* [n] entries of L from each column to the root (fr_update_ns) */
+	double *sw;       /* supernodal refresh: panel, gathered block and products */
+	size_t sw_cap;
+	int *swk;         /* [7n + 1] its supernodes, lists and row maps */
 } fr_st;
 
 /* kinds of work on the factor, for the accounts */
@@ -141,10 +149,14 @@ void fr_deleted(fr_st *s, int a, int b);
 double fr_nnz(const cholmod_factor *L);
 void fr_count(fr_st *s, vm_ctx *ctx);
 
+/* supernodal.c */
+int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
+
 /* refresh.c */
 int fr_refresh(fr_st *s, vm_ctx *ctx);
 int fr_refactor(fr_st *s, vm_ctx *ctx);
 double fr_counts(fr_st *s, const vm_mesh *m);
+void fr_pattern(fr_st *s, const vm_mesh *m);
 
 /* update.c */
 int fr_change_of_step(fr_st *s, vm_ctx *ctx, fr_change *ch);
@@ -155,6 +167,7 @@ int fr_cholmod_updown(fr_st *s, const fr_change *ch);
 
 /* policy.c */
 double fr_refresh_ns(const fr_st *s, const int *count);
+int fr_use_supernodal(const fr_st *s, const int *count);
 double fr_solve_ns(const fr_st *s);
 double fr_order_ns(const fr_st *s, int method);
 int fr_reorder_due(fr_st *s, double lnz_kept);

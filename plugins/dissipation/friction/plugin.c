@@ -51,6 +51,10 @@ static const vm_param params[] = {
 	 "no new ordering before a fresh factor on the kept one has this factor more fill "
 	 "than when it was new (and the extra fill has cost more than an ordering)",
 	 NULL, 0},
+	{"supernodal_flops", VM_PARAM_DOUBLE, offsetof(fr_cfg, supernodal_flops), "4e5", 0, 1e300,
+	 "refresh factors that need more multiply-adds than this by supernodes (dense blocks), "
+	 "smaller ones column by column",
+	 NULL, 0},
 	{"profile", VM_PARAM_BOOL, offsetof(fr_cfg, profile), "false", 0, 0,
 	 "time updates, refreshes and orderings into summary.json (profile_*_seconds; "
 	 "wall-clock figures, so such summaries differ between runs)",
@@ -152,6 +156,8 @@ static void finalize(void *s_)
 	free(s->wy);
 	free(s->ww);
 	free(s->wroot);
+	free(s->sw);
+	free(s->swk);
 	free(s);
 }
 

@@ -48,10 +48,18 @@ static double flops(const int *count, int n, double *nnz)
 	return f;
 }
 
+int fr_use_supernodal(const fr_st *s, const int *count)
+{
+	double nnz;
+	return flops(count, s->n, &nnz) > s->c.supernodal_flops;
+}
+
 double fr_refresh_ns(const fr_st *s, const int *count)
 {
 	int n = s->n;
 	double nnz, f = flops(count, n, &nnz);
+	if (f > s->c.supernodal_flops)
+		return FR_NS_SUPER_FLOP * f + FR_NS_SUPER_ENTRY * nnz + FR_NS_SUPER_COL * n;
 	return FR_NS_REFRESH_FLOP * f + FR_NS_REFRESH_ENTRY * nnz + FR_NS_REFRESH_COL * n;
 }
 

@@ -12,24 +12,33 @@
  *      (cholmod_reallocate_column); this puts them back in order, which the solves'
  *      memory traffic likes;
  *   3. numeric: each row's entries appended to their columns, sum_j c_j (c_j - 1) / 2
- *      multiply-adds in all.
+ *      multiply-adds in all; for large factors by supernodes instead (supernodal.c).
  * Measured on the 48 x 14 channel: 0.14-0.2 ms (the minimum CPU time), where
  * cholmod_analyze_p and cholmod_factorize took ~0.4-0.9 ms, mostly allocation. */
 #include <string.h>
 
 #include "friction.h"
 
-/* pass 1: the rows of L, row by row (row k is the reach in the elimination tree of M's
- * row k: its entries left of the diagonal and their ancestors below k), the parents found
- * on the way; parents into wk[0, n), column counts into wk[4n, 5n); returns nnz(L) */
-double fr_counts(fr_st *s, const vm_mesh *m)
+/* The rows of L, row by row: row k is the reach in the elimination tree of M's row k (its
+ * entries left of the diagonal and their ancestors below k), the parents found on the
+ * way. pattern = 0 (pass 1): parents into wk[0, n), column counts into wk[4n, 5n),
+ * returns nnz(L). pattern = 1 (after pass 2, with those parents): each column's rows into
+ * the factor, sorted, and Lnz (the supernodal pass needs them before its arithmetic). */
+static double reach(fr_st *s, const vm_mesh *m, int pattern)
 {
 	int n = s->n, *parent = s->wk, *flag = parent + n, *cnt = parent + 4 * n;
+	int *Lp = pattern ? s->L->p : NULL, *Li = pattern ? s->L->i : NULL;
+	int *Lnz = pattern ? s->L->nz : NULL; /* no factor yet when ordering methods compete */
 	double nnz = n;
 	for (int j = 0; j < n; j++) {
-		parent[j] = -1;
 		flag[j] = -1;
-		cnt[j] = 1;
+		if (pattern) {
+			Lnz[j] = 1;
+			Li[Lp[j]] = j;
+		} else {
+			parent[j] = -1;
+			cnt[j] = 1;
+		}
 	}
 	for (int k = 0; k < n; k++) {
 		int v = s->pvert[k];
@@ -38,15 +47,29 @@ double fr_counts(fr_st *s, const vm_mesh *m)
 			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
 			int i = r >= 0 ? s->pinv[r] : n;
 			for (; i < k && flag[i] != k; i = parent[i]) {
+				flag[i] = k;
+				if (pattern) {
+					Li[Lp[i] + Lnz[i]++] = k;
+					continue;
+				}
 				if (parent[i] < 0)
 					parent[i] = k;
-				flag[i] = k;
 				cnt[i]++;
 				nnz++;
 			}
 		}
 	}
 	return nnz;
+}
+
+double fr_counts(fr_st *s, const vm_mesh *m)
+{
+	return reach(s, m, 0);
+}
+
+void fr_pattern(fr_st *s, const vm_mesh *m)
+{
+	reach(s, m, 1);
 }
 
 /* pass 2 */
@@ -139,7 +162,11 @@ static int kept(fr_st *s, vm_ctx *ctx, double lnz)
 	const vm_mesh *m = ctx->mesh;
 	if (layout(s))
 		return ctx->host->error(ctx, "CHOLMOD could not grow the factor to %.0f entries", lnz);
-	if (!numeric(s, m)) {
+	const int *cnt = s->wk + 4 * s->n;
+	int ok = fr_use_supernodal(s, cnt) ? fr_numeric_supernodal(s, m) : numeric(s, m);
+	if (ok < 0)
+		return ctx->host->error(ctx, "out of memory refreshing the factor");
+	if (!ok) {
 		ctx->host->log(ctx, "a pivot of the refreshed factor is not positive; factorizing "
 				    "anew through CHOLMOD");
 		return fr_factorize_anew(s, ctx, 0);
