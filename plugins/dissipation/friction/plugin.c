@@ -1,0 +1,204 @@
+/* internal, mixed: vertex-vertex (internal) friction with optional substrate friction,
+ * SPEC section 3. Built twice from these files: -DVM_FRICTION_INTERNAL gives `internal`
+ * (eta = 1, xi = 1e-5 by default), otherwise `mixed` (xi must be given).
+ *
+ *   xi v_i + eta sum_{j in star(i)} (v_i - v_j) = f_i,   i.e. M v = f per component,
+ *   M = xi I + eta sum_{junctions ij} w_ij w_ij^T,   w_ij = e_i - e_j
+ *
+ * Fixed vertices have v = 0 and are eliminated: their entries of w are dropped, so their
+ * free neighbours keep the full degree on the diagonal and M stays symmetric positive
+ * definite. M depends only on the topology. It is factorized as a simplicial LDL' (CHOLMOD)
+ * and each step solves x and y together (solve.c). After a step's T1s the factor follows
+ * M by rank-1 updates (update.c), a numeric refactorization on the kept ordering
+ * (refresh.c) or, rarely, a new ordering (assemble.c), whichever the cost model predicts
+ * cheaper (policy.c). README.md in this folder: the files, the cost model, the tunables.
+ * eta = 0 never touches CHOLMOD (M diagonal). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "friction.h"
+
+static const char *const updates[] = {"auto",    "updown",      "cholmod_updown",
+				      "refresh", "refactorize", NULL};
+static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", NULL};
+
+static const vm_param params[] = {
+#ifdef VM_FRICTION_INTERNAL
+	{"eta", VM_PARAM_DOUBLE, offsetof(fr_cfg, eta), "1", 1e-12, 1e12,
+	 "vertex-vertex (internal) friction", NULL, 0},
+	{"xi", VM_PARAM_DOUBLE, offsetof(fr_cfg, xi), "1e-5", 0, 1e12,
+	 "substrate friction (> 0 unless some vertex is fixed)", NULL, 0},
+#else
+	{"eta", VM_PARAM_DOUBLE, offsetof(fr_cfg, eta), "1", 0, 1e12,
+	 "vertex-vertex (internal) friction; 0 = substrate model", NULL, 0},
+	{"xi", VM_PARAM_DOUBLE, offsetof(fr_cfg, xi), NULL, 0, 1e12,
+	 "substrate friction (> 0 unless some vertex is fixed)", NULL, 0},
+#endif
+	{"update", VM_PARAM_STRING, offsetof(fr_cfg, update), "auto", 0, 0,
+	 "after a step's T1s: auto (per step, rank-1 updates or a refresh on the kept "
+	 "ordering, whichever is predicted cheaper), updown (always updates), refresh "
+	 "(always refresh), cholmod_updown (updates by CHOLMOD's routine) or refactorize "
+	 "(analyse and factorize anew); the last two for comparison",
+	 updates, 0},
+	{"ordering", VM_PARAM_STRING, offsetof(fr_cfg, ordering), "auto", 0, 0,
+	 "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's nested "
+	 "dissection: METIS with constrained AMD) or auto (nesdis, amd when orderings are "
+	 "frequent; amd with update: refactorize)",
+	 orderings, 0},
+	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(fr_cfg, reanalyse_growth), "1.2", 1, 100,
+	 "refresh the factor once updates have grown nnz(L) by this factor", NULL, 0},
+	{"reorder_growth", VM_PARAM_DOUBLE, offsetof(fr_cfg, reorder_growth), "1.2", 1, 100,
+	 "no new ordering before a fresh factor on the kept one has this factor more fill "
+	 "than when it was new (and the extra fill has cost more than an ordering)",
+	 NULL, 0},
+	{"supernodal_flops", VM_PARAM_DOUBLE, offsetof(fr_cfg, supernodal_flops), "4e5", 0, 1e300,
+	 "refresh factors that need more multiply-adds than this by supernodes (dense blocks), "
+	 "smaller ones column by column",
+	 NULL, 0},
+	{"profile", VM_PARAM_BOOL, offsetof(fr_cfg, profile), "false", 0, 0,
+	 "time updates, refreshes and orderings into summary.json (profile_*_seconds; "
+	 "wall-clock figures, so such summaries differ between runs)",
+	 NULL, 0},
+};
+
+static int init(void **out, const void *c_, vm_ctx *ctx)
+{
+	const fr_cfg *c = c_;
+	const vm_mesh *m = ctx->mesh;
+	int nfixed = 0;
+	for (int i = 0; i < m->nv; i++)
+		nfixed += m->fixed[i];
+	if (c->xi == 0 && nfixed == 0)
+		return ctx->host->error(ctx, "xi = 0 with no fixed vertex: M = eta L is singular "
+					"(a uniform velocity costs nothing); use xi > 0, e.g. the "
+					"study's 1e-5");
+	if (c->eta == 0 && c->xi == 0)
+		return ctx->host->error(ctx, "eta = xi = 0: no dissipation at all");
+	fr_st *s = ctx->host->alloc(sizeof *s);
+	if (!s)
+		return VM_ENOMEM;
+	s->c = *c;
+	*out = s;
+	if (c->eta == 0)
+		return VM_OK; /* diagonal: the substrate model, no CHOLMOD */
+	for (int k = 0; updates[k]; k++)
+		if (!strcmp(c->update, updates[k]))
+			s->update = k; /* the order of enum fr_update */
+	cholmod_start(&s->cc);
+	s->started = 1;
+	s->cc.print = 0;
+	s->cc.supernodal = CHOLMOD_SIMPLICIAL;
+	s->cc.final_ll = 0;   /* LDL': what the updates work on */
+	s->cc.final_pack = 0; /* leave room in each column for fill from updates */
+	s->cc.nmethods = 1;
+	s->row = malloc(m->nv * sizeof(int));
+	s->vert = malloc(m->nv * sizeof(int));
+	s->pinv = malloc(m->nv * sizeof(int));
+	s->pvert = malloc(m->nv * sizeof(int));
+	s->b2 = malloc(2 * (size_t)m->nv * sizeof(double));
+	s->fixedv = malloc(m->nv * sizeof(int));
+	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
+	s->ecount = calloc(3 * (size_t)m->nv / 2 + 1, sizeof(int));
+	s->wk = calloc(5 * (size_t)m->nv, sizeof(int));
+	s->wroot = calloc(m->nv, sizeof(double));
+	s->wy = calloc(m->nv, sizeof(double));
+	s->ww = calloc(m->nv, sizeof(vm_v2d));
+	if (!s->row || !s->vert || !s->pinv || !s->pvert || !s->b2 || !s->fixedv || !s->fedge ||
+	    !s->ecount || !s->wk || !s->wy || !s->ww || !s->wroot)
+		return VM_ENOMEM;
+	int n = 0;
+	for (int i = 0; i < m->nv; i++) {
+		if (m->fixed[i])
+			s->fixedv[s->nfixed++] = i;
+		s->row[i] = m->fixed[i] ? -1 : n;
+		if (!m->fixed[i])
+			s->vert[n++] = i;
+	}
+	s->n = n;
+	s->hcap = FR_HISTORY * n;
+	s->hist = malloc((2 * (size_t)s->hcap + 1) * sizeof(int));
+	if (!s->hist)
+		return VM_ENOMEM;
+	if (!strcmp(c->ordering, "amd"))
+		s->fixed_ordering = CHOLMOD_AMD;
+	else if (!strcmp(c->ordering, "metis"))
+		s->fixed_ordering = CHOLMOD_METIS;
+	else if (!strcmp(c->ordering, "nesdis"))
+		s->fixed_ordering = CHOLMOD_NESDIS;
+	else if (s->update == FR_REFACTORIZE)
+		/* every T1 step orders anew: AMD's ordering costs a tenth of nested
+		 * dissection's (0.8 against 2.6 ms per T1 step on the 48 x 14 channel) */
+		s->fixed_ordering = CHOLMOD_AMD;
+	s->ordering = s->fixed_ordering ? s->fixed_ordering : CHOLMOD_NESDIS;
+	return VM_OK; /* the core calls topology() next, which factorizes */
+}
+
+static void finalize(void *s_)
+{
+	fr_st *s = s_;
+	if (!s)
+		return;
+	if (s->started) {
+		if (s->L)
+			cholmod_free_factor(&s->L, &s->cc);
+		cholmod_finish(&s->cc);
+	}
+	free(s->row);
+	free(s->vert);
+	free(s->pinv);
+	free(s->pvert);
+	free(s->b2);
+	free(s->fixedv);
+	free(s->fedge);
+	free(s->ecount);
+	free(s->hist);
+	free(s->wk);
+	free(s->wy);
+	free(s->ww);
+	free(s->wroot);
+	free(s->sw);
+	free(s->swk);
+	free(s);
+}
+
+static int topology(void *s_, vm_ctx *ctx)
+{
+	fr_st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (s->c.eta == 0)
+		return VM_OK;
+	if (!s->L || !ctx->t1_edges || s->update == FR_REFACTORIZE || m->ne != s->ne) {
+		if (s->L && !s->fixed_ordering)
+			s->ordering = fr_next_method(s);
+		return fr_factorize_anew(s, ctx, 1);
+	}
+	fr_change ch;
+	if (fr_change_of_step(s, ctx, &ch))
+		return VM_ENOMEM;
+	int rc = fr_maintain(s, ctx, &ch);
+	fr_change_free(&ch);
+	return rc;
+}
+
+static const vm_plugin desc = {
+	VM_PLUGIN_INIT,
+	.kind = VM_KIND_DISSIPATION,
+#ifdef VM_FRICTION_INTERNAL
+	.name = "internal",
+	.doc = "internal (vertex-vertex) friction eta with a small substrate term xi (CHOLMOD)",
+#else
+	.name = "mixed",
+	.doc = "internal friction eta plus substrate friction xi; eta = 0 is the substrate model",
+#endif
+	.params = params,
+	.nparams = VM_NPARAMS(params),
+	.config_size = sizeof(fr_cfg),
+	.init = init,
+	.finalize = finalize,
+	.solve = fr_solve,
+	.topology = topology,
+	.save = fr_save,
+	.load = fr_load,
+};
+
+VM_PLUGIN_EXPORT(desc)
