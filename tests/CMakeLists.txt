@@ -20,13 +20,14 @@ endforeach()
 target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
-foreach(bad nosym newabi badmajor nocompute failinit prescribed nanforce)
+foreach(bad nosym newabi badmajor oldabi nocompute failinit prescribed nanforce freebox)
   add_library(test_${bad} MODULE plugins/${bad}.c)
   target_link_libraries(test_${bad} PRIVATE vmflow)
   set_target_properties(test_${bad} PROPERTIES PREFIX "" OUTPUT_NAME ${bad}
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
   add_dependencies(test_plugins test_${bad})
   add_dependencies(test_observers test_${bad})
+  add_dependencies(test_physics test_${bad})
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -52,42 +52,37 @@ static double residual(const vm_mesh *m, double xi, double eta, const double *f,
 START_TEST(rectangle_extensile)
 {
 	/* SPEC section 9: a 2 x 1 rectangle along x, zeta = 0.1: corner (1, 0.5) feels
-	 * (+0.00833, -0.01667); x-extreme vertices pushed outward along x; sum zero */
-	vm_registry *reg = vm_registry_new();
-	const vm_plugin *p;
-	char err[1024];
-	ck_assert_int_eq(vm_registry_get(reg, "active_nematic", &p, NULL, err, sizeof err), VM_OK);
-	vm_mesh *m;
-	ck_assert_int_eq(vm_mesh_alloc(&m, 4, 1, 8), VM_OK);
-	double xy[] = {-1, -0.5, 1, -0.5, 1, 0.5, -1, 0.5};
-	memcpy(m->x, xy, sizeof xy);
-	m->box = (vm_box){10, 10, 0, 0};
-	for (int k = 0; k < 4; k++)
-		vm_cell_verts(m, 0)[k] = k;
-	m->cell_nv[0] = 4;
-	ck_assert_int_eq(vm_mesh_build_adjacency(m, err, sizeof err), VM_OK);
-	vm_ctx ctx = {0};
-	th_run dummy; /* a run supplies the host table */
-	open_scene(&dummy, 1, 6, 6, "periodic", 0.1, "{plugin: substrate}", 1);
-	ctx.host = dummy.ctx->host;
-	ctx.core = dummy.ctx->core;
-	ctx.mesh = m;
-	vm_typed cfg = {1, {0.1}};
-	void *st = NULL;
-	ck_assert_int_eq(p->init(&st, &cfg, &ctx), VM_OK);
-	double f[8] = {0}, e = 0;
-	ck_assert_int_eq(vm_plugin_force(p, st, &ctx, m->x, f, &e), VM_OK);
-	ck_assert_double_eq_tol(f[4], 0.1 / 12, 1e-15);
-	ck_assert_double_eq_tol(f[5], -0.1 / 6, 1e-15);
-	ck_assert_double_gt(f[2], 0); /* (1, -0.5) pushed to +x */
-	ck_assert_double_lt(f[0], 0); /* (-1, -0.5) pushed to -x */
-	double sx = f[0] + f[2] + f[4] + f[6], sy = f[1] + f[3] + f[5] + f[7];
+	 * (+0.00833, -0.01667); x-extreme vertices pushed outward along x; sum zero. One cell
+	 * in an open box, through the run's own right-hand side. */
+	char dir[64], state[128], yaml[1024];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(state, sizeof state, "%s/rect.json", dir);
+	FILE *f = fopen(state, "w");
+	ck_assert_ptr_nonnull(f);
+	fputs("{\"vmflow_state\": 1, \"time\": 0, \"box\": {\"lx\": 10, \"ly\": 10, "
+	      "\"periodic_x\": false, \"periodic_y\": false}, \"vertices\": [[-1, -0.5], [1, "
+	      "-0.5], [1, 0.5], [-1, 0.5]], \"cells\": [[0, 1, 2, 3]]}\n", f);
+	fclose(f);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\ntissue: {state: %s}\nboundary: {plugin: freebox}\nforces:\n"
+		 "  - {plugin: active_nematic, zeta: 0.1}\ndissipation: {plugin: substrate}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nstages: [{until: 1}]\n", state);
+	char plug[4200];
+	snprintf(plug, sizeof plug, "%s/tests/plugins", getenv("VMFLOW_BUILD_DIR"));
+	setenv("VMFLOW_PLUGIN_PATH", plug, 1);
+	th_run t;
+	th_open(&t, yaml, NULL);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+	th_eval(&t);
+	const double *fo = t.m->f;
+	ck_assert_double_eq_tol(fo[4], 0.1 / 12, 1e-15);
+	ck_assert_double_eq_tol(fo[5], -0.1 / 6, 1e-15);
+	ck_assert_double_gt(fo[2], 0); /* (1, -0.5) pushed to +x */
+	ck_assert_double_lt(fo[0], 0); /* (-1, -0.5) pushed to -x */
+	double sx = fo[0] + fo[2] + fo[4] + fo[6], sy = fo[1] + fo[3] + fo[5] + fo[7];
 	ck_assert_double_eq_tol(sx, 0, 1e-16);
 	ck_assert_double_eq_tol(sy, 0, 1e-16);
-	p->finalize(st);
-	th_close(&dummy);
-	vm_mesh_free(m);
-	vm_registry_free(reg);
+	th_close(&t);
 }
 END_TEST
 

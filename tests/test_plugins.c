@@ -32,7 +32,12 @@ START_TEST(load_errors)
 	snprintf(want, sizeof want, "plugin built for vmflow ABI %d.%d; this vmflow has ABI %d.%d",
 		 VM_ABI_MAJOR, VM_ABI_MINOR + 1, VM_ABI_MAJOR, VM_ABI_MINOR);
 	expect_load_error("newabi.so", want);
-	expect_load_error("badmajor.so", "plugin built for vmflow ABI 2.0");
+	snprintf(want, sizeof want, "plugin built for vmflow ABI %d.0", VM_ABI_MAJOR + 1);
+	expect_load_error("badmajor.so", want);
+	/* a plugin of the ABI before: its author is told what to change */
+	expect_load_error("oldabi.so", "plugin built for vmflow ABI 1.4; this vmflow has ABI 2.0 "
+				       "(rebuild the plugin against this vmflow; "
+				       "docs/plugin-guide.md, \"From ABI 1 to 2\"");
 	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute or cell_forces function");
 	unlink(notso);
 }

@@ -169,7 +169,7 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		size_t len = 0;
 		if (in[k]->live && in[k]->slot->p->save) {
 			FILE *m = open_memstream(&blob, &len);
-			c->plugin_name = in[k]->slot->p->name;
+			r->caller = in[k]->slot->p->name;
 			int prc = m ? in[k]->slot->p->save(in[k]->state, c, m) : VM_ENOMEM;
 			if (m && fclose(m) && !prc)
 				prc = VM_ENOMEM;
@@ -816,7 +816,7 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 			return VM_ESTATE;
 		}
 		FILE *f = fmemopen(x->buf + b->off, b->len, "rb");
-		r->ctx.plugin_name = s->p->name;
+		r->caller = s->p->name;
 		int rc = f ? s->p->load(in[k]->state, &r->ctx, f) : VM_ENOMEM;
 		long used = f ? ftell(f) : 0;
 		if (f)

@@ -6,14 +6,14 @@
 
 #include "run_state.h"
 
-static int host_error(vm_ctx *ctx, const char *fmt, ...)
+static int host_error(vm_ctx *ctx, int code, const char *fmt, ...)
 {
 	vm_run *r = ctx->core;
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(r->err, sizeof r->err, fmt, ap);
 	va_end(ap);
-	return VM_EPLUGIN;
+	return code;
 }
 
 static void host_log(vm_ctx *ctx, const char *fmt, ...)
@@ -23,17 +23,8 @@ static void host_log(vm_ctx *ctx, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(buf, sizeof buf, fmt, ap);
 	va_end(ap);
-	fprintf(stderr, "vmflow: %s: %s\n", ctx->plugin_name ? ctx->plugin_name : "core", buf);
-}
-
-static void *host_alloc(size_t n)
-{
-	return calloc(1, n);
-}
-
-static void host_free(void *p)
-{
-	free(p);
+	const vm_run *r = ctx->core;
+	fprintf(stderr, "vmflow: %s: %s\n", r->caller ? r->caller : "core", buf);
 }
 
 static void host_summary(vm_ctx *ctx, const char *key, double value)
@@ -46,8 +37,7 @@ static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
 	vm_summary_put_text(&((vm_run *)ctx->core)->sum, key, value);
 }
 
-const vm_host vm_host_table = {host_error,   host_log,		host_alloc,
-			       host_free,    host_summary,	host_summary_text};
+const vm_host vm_host_table = {host_error, host_log, host_summary, host_summary_text};
 
 int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
 {

@@ -7,11 +7,16 @@
 
 #include "run_state.h"
 
+vm_sampling vm_run_sampling(const vm_run *r, const vm_slot *s)
+{
+	return (vm_sampling){s->window.t0, s->window.t1, s->every * r->ctx.dt, r->final};
+}
+
 int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 {
 	in->slot = s;
 	in->state = NULL;
-	r->ctx.plugin_name = s->p->name;
+	r->caller = s->p->name;
 	int rc = s->p->init ? s->p->init(&in->state, s->cfg, &r->ctx) : VM_OK;
 	if (rc) {
 		if (in->state && s->p->finalize)
@@ -29,9 +34,10 @@ int vm_inst_finish(vm_run *r, vm_diag *d, inst *in)
 	int rc = VM_OK;
 	if (!in->live)
 		return rc;
-	r->ctx.plugin_name = in->slot->p->name;
+	r->caller = in->slot->p->name;
 	if (in->slot->p->kind == VM_KIND_OBSERVER && in->slot->p->finish) {
-		rc = in->slot->p->finish(in->state, &r->ctx);
+		vm_sampling smp = vm_run_sampling(r, in->slot);
+		rc = in->slot->p->finish(in->state, &r->ctx, &smp);
 		if (rc)
 			vm_run_fail(r, d, in->slot, "finish", rc);
 	}
@@ -52,9 +58,8 @@ static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 	vm_inst_finish(r, d, in);
 	int rc = vm_inst_init(r, d, in, s);
 	if (!rc && s->p->kind == VM_KIND_DISSIPATION && s->p->topology) {
-		r->ctx.t1_edges = NULL;
-		r->ctx.n_t1_edges = 0;
-		rc = s->p->topology(in->state, &r->ctx);
+		r->caller = s->p->name;
+		rc = s->p->topology(in->state, &r->ctx, NULL, 0);
 		if (rc)
 			return vm_run_fail(r, d, s, "topology", rc);
 	}

@@ -120,22 +120,14 @@ const char *vm_suggest(const char *bad, const char *const *names, int n);
 typedef struct vm_registry vm_registry;
 vm_registry *vm_registry_new(void);
 void vm_registry_free(vm_registry *r);
-/* p's VM_PLUGIN_* flags (ABI 1.4; 0 for older plugins) */
-uint64_t vm_plugin_flags(const vm_plugin *p);
-/* p's cell_forces (ABI 1.3), or NULL (a plugin built before it gives compute only). */
-typedef int (*vm_cell_forces_fn)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
-vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p);
-/* One energy or force plugin's force at x added into f (E into *energy), whichever way
- * the plugin gives it, with a geometry of its own: for tests and tools; runs use
- * rhs_eval, which shares one geometry and one coefficient pass among all plugins. */
-int vm_plugin_force(const vm_plugin *p, void *state, vm_ctx *ctx, const double *x, double *f,
-		    double *energy);
 /* A plugin name is an identifier: letters, digits and '_', 1 to VM_PLUGIN_NAME_MAX of them
  * (never a path: the name is all a pipeline says of where code comes from). */
 #define VM_PLUGIN_NAME_MAX 64
 int vm_plugin_name_ok(const char *name);
 /* Find and load the plugin NAME (NAME.so on the search path); a name that is not an
- * identifier is refused before any file is looked at. err gets one line on failure. */
+ * identifier is refused before any file is looked at. err gets one line on failure.
+ * *out is the core's copy of the descriptor, settled at load: the hooks of the ABI the
+ * plugin was built for, NULL for those it predates. */
 int vm_registry_get(vm_registry *r, const char *name, const vm_plugin **out, const char **path,
 		    char *err, int errlen);
 /* Load one shared object by path and validate its descriptor. */

@@ -47,7 +47,7 @@ void vm_run_stage_clock(vm_run *r)
 {
 	const vm_stage *st = &r->pl->stages[r->stage];
 	double t0 = r->ctx.stage_t0, dt = r->ctx.dt;
-	r->on_grid = !(vm_plugin_flags(st->integrator.p) & VM_PLUGIN_ADAPTIVE);
+	r->on_grid = !(st->integrator.p->flags & VM_PLUGIN_ADAPTIVE);
 	r->nsteps = llround((st->until - t0) / dt);
 	r->k = llround((r->ctx.t - t0) / dt);
 	r->next_event = r->ctx.t; /* found anew before the next step */
@@ -96,11 +96,9 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 			continue;
 		if (r->ctx.t < s->window.t0 - tol || r->ctx.t > s->window.t1 + tol)
 			continue;
-		r->ctx.window_t0 = s->window.t0;
-		r->ctx.window_t1 = s->window.t1;
-		r->ctx.interval = s->every * r->ctx.dt;
-		r->ctx.plugin_name = s->p->name;
-		int rc = s->p->sample(r->obs[i].state, &r->ctx);
+		vm_sampling smp = vm_run_sampling(r, s);
+		r->caller = s->p->name;
+		int rc = s->p->sample(r->obs[i].state, &r->ctx, &smp);
 		if (rc)
 			return vm_run_fail(r, d, s, "sample", rc);
 		r->obs[i].last = r->ctx.step;
@@ -304,7 +302,7 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 			    "first is above; watchdog_defects in summary.json)", r->pl->file,
 			    r->defects);
 	/* whatever happened, observers flush and the last good state is written */
-	r->ctx.final = 1;
+	r->final = 1;
 	/* a broken mesh or a failed step is not sampled: observers keep what they had */
 	int sound = rc == VM_OK || rc == VM_EINTERRUPT;
 	int orc = sound ? observe(r, d, 1) : VM_OK;
@@ -313,9 +311,6 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 	if (!sound)
 		vm_run_keep_last_good(r, d);
 	for (int i = 0; i < r->nobs; i++) {
-		r->ctx.window_t0 = r->obs[i].slot->window.t0;
-		r->ctx.window_t1 = r->obs[i].slot->window.t1;
-		r->ctx.interval = r->obs[i].slot->every * r->ctx.dt;
 		int frc = vm_inst_finish(r, d, &r->obs[i]);
 		if (!rc)
 			rc = frc;

@@ -13,20 +13,26 @@ static vm_outdir *folder(vm_ctx *ctx)
 {
 	vm_outdir *o = ctx->core ? vm_run_outdir(ctx->core) : NULL;
 	if (!o)
-		ctx->host->error(ctx, "no output folder to write to (ctx->outdir is NULL)");
+		ctx->host->error(ctx, VM_EIO, "no output folder to write to (ctx->outdir is NULL)");
 	return o;
+}
+
+int vm_output_resuming(vm_ctx *ctx)
+{
+	return ctx->core ? ((vm_run *)ctx->core)->resuming : 0;
 }
 
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 {
 	char msg[1500];
 	vm_outdir *o = folder(ctx);
-	FILE *f = o ? vm_outdir_stream(o, name, ctx->resuming, msg, sizeof msg) : NULL;
+	int resuming = vm_output_resuming(ctx);
+	FILE *f = o ? vm_outdir_stream(o, name, resuming, msg, sizeof msg) : NULL;
 	if (o && !f)
-		ctx->host->error(ctx, "%s", msg);
+		ctx->host->error(ctx, VM_EIO, "%s", msg);
 	if (!f)
 		return NULL;
-	if (!ctx->resuming && header)
+	if (!resuming && header)
 		fputs(header, f);
 	return f;
 }
@@ -58,7 +64,7 @@ int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len)
 		return VM_EIO;
 	int rc = vm_outdir_slurp(o, name, buf, len, msg, sizeof msg);
 	if (rc)
-		ctx->host->error(ctx, "%s", msg);
+		ctx->host->error(ctx, VM_EIO, "%s", msg);
 	return rc;
 }
 
@@ -69,7 +75,7 @@ int vm_output_dir(vm_ctx *ctx, const char *name)
 	if (!o)
 		return VM_EIO;
 	if (vm_outdir_mkdir(o, name, msg, sizeof msg)) {
-		ctx->host->error(ctx, "%s", msg);
+		ctx->host->error(ctx, VM_EIO, "%s", msg);
 		return VM_EIO;
 	}
 	return VM_OK;
@@ -81,7 +87,7 @@ FILE *vm_output_create(vm_ctx *ctx, const char *name)
 	vm_outdir *o = folder(ctx);
 	FILE *f = o ? vm_outdir_create(o, name, msg, sizeof msg) : NULL;
 	if (o && !f)
-		ctx->host->error(ctx, "%s", msg);
+		ctx->host->error(ctx, VM_EIO, "%s", msg);
 	return f;
 }
 
@@ -92,7 +98,7 @@ int vm_output_commit(vm_ctx *ctx, FILE *f)
 	if (!o)
 		return VM_EIO;
 	if (vm_outdir_commit(o, f, 0, msg, sizeof msg)) {
-		ctx->host->error(ctx, "%s", msg);
+		ctx->host->error(ctx, VM_EIO, "%s", msg);
 		return VM_EIO;
 	}
 	return VM_OK;
@@ -132,7 +138,7 @@ void vm_cell_track_centres(vm_cell_track *t, const vm_mesh *m)
 int vm_cell_track_flush(vm_cell_track *t, vm_ctx *ctx)
 {
 	if (t->f && fflush(t->f))
-		return ctx->host->error(ctx, "cannot write %s", t->name);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s", t->name);
 	return VM_OK;
 }
 
@@ -140,7 +146,7 @@ int vm_cell_track_save(vm_cell_track *t, vm_ctx *ctx, FILE *f)
 {
 	long off = vm_output_mark(t->f);
 	if (off < 0)
-		return ctx->host->error(ctx, "cannot write %s", t->name);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s", t->name);
 	return vm_put(f, &off, sizeof off, 1) || vm_put(f, &t->started, sizeof t->started, 1) ||
 	       vm_put(f, t->x0, sizeof(double), 2 * (size_t)t->nc);
 }
@@ -152,7 +158,7 @@ int vm_cell_track_load(vm_cell_track *t, vm_ctx *ctx, FILE *f)
 	    vm_get(f, t->x0, sizeof(double), 2 * (size_t)t->nc))
 		return VM_EIO;
 	int rc = vm_output_cut(t->f, off);
-	return rc ? ctx->host->error(ctx, "%s is shorter than at the checkpoint", t->name) : VM_OK;
+	return rc ? ctx->host->error(ctx, VM_EIO, "%s is shorter than at the checkpoint", t->name) : VM_OK;
 }
 
 void vm_cell_track_free(vm_cell_track *t)

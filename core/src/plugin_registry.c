@@ -20,10 +20,13 @@
 #define VMFLOW_INSTALL_PLUGIN_DIR "/usr/local/lib/vmflow/plugins"
 #endif
 
+/* A loaded plugin. desc is the core's own copy of its descriptor, settled at load: the
+ * fields of the ABI it was built against, and zeros (no hook) for those it predates; the
+ * core calls the plugin only through it. */
 typedef struct lib {
 	char *path;
 	void *handle;
-	const vm_plugin *desc;
+	vm_plugin *desc;
 } lib;
 
 struct vm_registry {
@@ -103,7 +106,8 @@ void vm_registry_free(vm_registry *r)
 		return;
 	for (int i = 0; i < r->nlibs; i++) {
 		free(r->libs[i].path);
-		/* handles stay open until exit: descriptors and strings point into them */
+		free(r->libs[i].desc);
+		/* handles stay open until exit: the plugins' strings and tables are theirs */
 	}
 	free(r->libs);
 	for (int i = 0; i < r->ndirs; i++)
@@ -120,46 +124,13 @@ const char *const *vm_registry_dirs(vm_registry *r)
 	return (const char *const *)r->dirs;
 }
 
-uint64_t vm_plugin_flags(const vm_plugin *p)
-{
-	return p->abi_minor >= 4 ? p->flags : 0;
-}
-
-vm_cell_forces_fn vm_plugin_cell_forces(const vm_plugin *p)
-{
-	return p->abi_minor >= 3 ? p->cell_forces : NULL;
-}
-
-int vm_plugin_force(const vm_plugin *p, void *state, vm_ctx *ctx, const double *x, double *f,
-		    double *energy)
-{
-	vm_geom g = {0};
-	vm_cell_coef cc = {0};
-	const vm_geom *saved = ctx->geom;
-	g.want_shape = p->abi_minor >= 3 && (p->geom_needs & VM_GEOM_SHAPE);
-	int rc = vm_geom_eval(&g, ctx->mesh, x);
-	if (!rc && vm_plugin_cell_forces(p))
-		rc = vm_cell_coef_reset(&cc, ctx->mesh->nc);
-	if (!rc) {
-		ctx->geom = &g;
-		rc = vm_plugin_cell_forces(p) ? p->cell_forces(state, ctx, &cc, energy)
-					      : p->compute(state, ctx, x, f, energy);
-		if (!rc && vm_plugin_cell_forces(p))
-			vm_cell_coef_apply(&cc, &g, ctx->mesh, f);
-		ctx->geom = saved;
-	}
-	vm_cell_coef_free(&cc);
-	vm_geom_free(&g);
-	return rc;
-}
-
 static int fn_needed(const vm_plugin *p, const char **missing)
 {
 	switch (p->kind) {
 	case VM_KIND_ENERGY:
 	case VM_KIND_FORCE:
 		*missing = "compute or cell_forces";
-		return p->compute != NULL || (p->abi_minor >= 3 && p->cell_forces != NULL);
+		return p->compute != NULL || p->cell_forces != NULL;
 	case VM_KIND_DISSIPATION:
 		*missing = "solve";
 		return p->solve != NULL;
@@ -177,15 +148,21 @@ static int fn_needed(const vm_plugin *p, const char **missing)
 	return 0;
 }
 
+/* The slot keys the core fills beside every plugin's own parameters */
+static const char *const core_keys[] = {"plugin", "every", "interval", "window", "dt", NULL};
+
 static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 {
 	if (p->abi_major != VM_ABI_MAJOR || p->abi_minor > VM_ABI_MINOR) {
 		snprintf(err, errlen, "%s: plugin built for vmflow ABI %u.%u; this vmflow has "
-			 "ABI %d.%d (rebuild the plugin against this vmflow)",
-			 path, p->abi_major, p->abi_minor, VM_ABI_MAJOR, VM_ABI_MINOR);
+			 "ABI %d.%d (rebuild the plugin against this vmflow%s)",
+			 path, p->abi_major, p->abi_minor, VM_ABI_MAJOR, VM_ABI_MINOR,
+			 p->abi_major < VM_ABI_MAJOR ? "; docs/plugin-guide.md, \"From ABI 1 to 2\", "
+						       "says what to change in its source"
+						     : "");
 		return VM_EABI;
 	}
-	size_t minsize = p->abi_minor >= 1 ? offsetof(vm_plugin, reserved) : offsetof(vm_plugin, save);
+	size_t minsize = offsetof(vm_plugin, reserved);
 	if (p->size < minsize) {
 		snprintf(err, errlen, "%s: descriptor size %u is smaller than ABI %d.%d needs (%zu)",
 			 path, p->size, VM_ABI_MAJOR, p->abi_minor, minsize);
@@ -218,6 +195,13 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 				 p->name);
 			return VM_EPLUGIN;
 		}
+		for (const char *const *k = core_keys; *k; k++)
+			if (!strcmp(q->name, *k)) {
+				snprintf(err, errlen, "%s: parameter '%s' of '%s' is a key the core "
+					 "fills for every plugin; name it otherwise", path, *k,
+					 p->name);
+				return VM_EPLUGIN;
+			}
 	}
 	return VM_OK;
 }
@@ -257,8 +241,16 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 		dlclose(h);
 		return rc;
 	}
-	r->libs = realloc(r->libs, (r->nlibs + 1) * sizeof(lib));
-	r->libs[r->nlibs++] = (lib){strdup(path), h, p};
+	vm_plugin *hooks = calloc(1, sizeof *hooks);
+	lib *grown = hooks ? realloc(r->libs, (r->nlibs + 1) * sizeof(lib)) : NULL;
+	if (!grown) {
+		free(hooks);
+		snprintf(err, errlen, "%s: out of memory", path);
+		return VM_ENOMEM;
+	}
+	memcpy(hooks, p, p->size < sizeof *hooks ? p->size : sizeof *hooks);
+	r->libs = grown;
+	r->libs[r->nlibs++] = (lib){strdup(path), h, hooks};
 	*out = p;
 	return VM_OK;
 }

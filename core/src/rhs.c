@@ -2,7 +2,8 @@
  * adds its force into f through one shared geometry pass (a plugin giving per-cell
  * coefficients has them applied in one pass with the others), then the dissipation
  * plugin solves M v = f. A non-finite value never leaves: it is traced to the plugin
- * that made it and reported as the step's failure. Integrators call it through vm_rhs
+ * that made it and reported as VM_RETRY: an adaptive integrator shrinks its step, the
+ * loop stops a fixed-step one there. Integrators call it through vm_rhs
  * once per stage; the run (vm_run_eval) and the tests take the same path. */
 #include <float.h>
 #include <stdlib.h>
@@ -12,7 +13,7 @@
 
 /* The force at positions x into f (zeroed first), E into *energy: every force plugin, or
  * only forces[only] when only >= 0 (to find which one gave a non-finite force). */
-static int forces_eval(vm_run *r, const double *x, double *f, double *energy, int only)
+static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, int only)
 {
 	vm_mesh *m = r->m;
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
@@ -24,35 +25,31 @@ static int forces_eval(vm_run *r, const double *x, double *f, double *energy, in
 		const vm_plugin *p = r->forces[i].slot->p;
 		if (only >= 0 && i != only)
 			continue;
-		ncoef += vm_plugin_cell_forces(p) != NULL;
-		r->geom.want_shape |= p->abi_minor >= 3 && (p->geom_needs & VM_GEOM_SHAPE);
+		ncoef += p->cell_forces != NULL;
+		r->geom.want_shape |= (p->geom_needs & VM_GEOM_SHAPE) != 0;
 	}
-	if (vm_geom_eval(&r->geom, m, x) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
+	if (vm_geom_eval(&r->geom, m, at->x) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
 		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
 		return VM_ENOMEM;
 	}
-	r->ctx.geom = &r->geom;
 	for (int i = 0; i < r->nforces; i++) {
 		const vm_plugin *p = r->forces[i].slot->p;
 		if (only >= 0 && i != only)
 			continue;
-		r->ctx.plugin_name = p->name;
-		int rc = vm_plugin_cell_forces(p)
-				 ? p->cell_forces(r->forces[i].state, &r->ctx, &r->coef, &e)
-				 : p->compute(r->forces[i].state, &r->ctx, x, f, &e);
+		r->caller = p->name;
+		int rc = p->cell_forces ? p->cell_forces(r->forces[i].state, &r->ctx, at, &r->coef, &e)
+					: p->compute(r->forces[i].state, &r->ctx, at, f, &e);
 		if (rc) {
 			if (!r->err[0])
 				snprintf(r->err, sizeof r->err, "%s", vm_strerror(rc));
 			char tmp[2048];
 			snprintf(tmp, sizeof tmp, "%s: %s", r->forces[i].slot->path, r->err);
 			snprintf(r->err, sizeof r->err, "%s", tmp);
-			r->ctx.geom = NULL;
 			return rc;
 		}
 	}
 	if (ncoef)
 		vm_cell_coef_apply(&r->coef, &r->geom, m, f);
-	r->ctx.geom = NULL;
 	*energy = e;
 	return VM_OK;
 }
@@ -60,7 +57,7 @@ static int forces_eval(vm_run *r, const double *x, double *f, double *energy, in
 /* After a non-finite value at coordinate i: say which plugin gave it. Each force plugin is
  * evaluated alone at x (the failure path only; the step is lost anyway); if all give
  * finite forces there, the dissipation solve made the velocity non-finite. */
-static int blame_nonfinite(vm_run *r, const double *x, const double *f, int i)
+static int blame_nonfinite(vm_run *r, const vm_eval *at, const double *f, int i)
 {
 	const vm_mesh *m = r->m;
 	int v = i / 2, cell = m->vcell[VM_MAXDEG * v];
@@ -68,7 +65,7 @@ static int blame_nonfinite(vm_run *r, const double *x, const double *f, int i)
 	if (!isfinite(f[i])) {
 		double *g = malloc(2 * (size_t)m->nv * sizeof(double)), e;
 		for (int k = 0; g && k < r->nforces && !culprit; k++)
-			if (!forces_eval(r, x, g, &e, k) && !isfinite(g[i]))
+			if (!forces_eval(r, at, g, &e, k) && !isfinite(g[i]))
 				culprit = r->forces[k].slot;
 		free(g);
 		r->err[0] = 0;
@@ -80,21 +77,22 @@ static int blame_nonfinite(vm_run *r, const double *x, const double *f, int i)
 		 "time step is too large, or the activity too high for this mesh)",
 		 isfinite(f[i]) ? "velocity" : "force", v, cell, culprit ? culprit->path : "forces",
 		 culprit ? culprit->p->name : "?");
-	return VM_ENUMERIC;
+	return VM_RETRY; /* a shorter step may not meet it */
 }
 
-int vm_rhs_eval(void *data, const double *x, double *f, double *v)
+int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v)
 {
 	vm_run *r = data;
 	vm_mesh *m = r->m;
+	vm_eval at = {t, x, &r->geom};
 	double w0 = vm_now();
-	int rc = forces_eval(r, x, f, &r->ctx.energy, -1);
+	int rc = forces_eval(r, &at, f, &r->ctx.energy, -1);
 	if (rc)
 		return rc;
-	r->ctx.plugin_name = r->dissipation.slot->p->name;
+	r->caller = r->dissipation.slot->p->name;
 	double w1 = vm_now();
 	r->tm.forces += w1 - w0;
-	rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, f, v);
+	rc = r->dissipation.slot->p->solve(r->dissipation.state, &r->ctx, &at, f, v);
 	r->tm.solve += vm_now() - w1;
 	if (rc) {
 		char tmp[2048];
@@ -116,16 +114,16 @@ int vm_rhs_eval(void *data, const double *x, double *f, double *v)
 	 * solve: the force is the cause if there is one */
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(f[i]))
-			return blame_nonfinite(r, x, f, i);
+			return blame_nonfinite(r, &at, f, i);
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(v[i]))
-			return blame_nonfinite(r, x, f, i);
-	return VM_ENUMERIC;
+			return blame_nonfinite(r, &at, f, i);
+	return VM_RETRY;
 }
 
 int vm_run_eval(vm_run *r, vm_diag *d)
 {
-	int rc = vm_rhs_eval(r, r->m->x, r->m->f, r->m->v);
+	int rc = vm_rhs_eval(r, r->ctx.t, r->m->x, r->m->f, r->m->v);
 	if (rc)
 		vm_diag_add(d, "%s: error: evaluating forces and velocities at t = %g: %s",
 			    r->pl->file, r->ctx.t, r->err);

@@ -47,7 +47,7 @@ static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag
 		const vm_stage *st = &pl->stages[s];
 		double t0 = s == first ? t : pl->stages[s - 1].until, dt = st->integrator.dt;
 		double n = (st->until - t0) / dt, k = nearbyint(n);
-		if (vm_plugin_flags(st->integrator.p) & VM_PLUGIN_ADAPTIVE)
+		if (st->integrator.p->flags & VM_PLUGIN_ADAPTIVE)
 			continue;
 		if (n > VM_STEPS_MAX) {
 			vm_diag_add(d, "%s: error: stages[%d] ('%s'): from t = %.10g to %.10g is %.3g "
@@ -171,7 +171,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		}
 	}
 	r->ctx.mesh = r->m;
-	r->ctx.plugin_name = bp->name;
+	r->caller = bp->name;
 	if (bp->setup && (rc = bp->setup(r->boundary.state, &r->ctx))) {
 		vm_run_fail(r, d, &st0->boundary, "setup", rc);
 		goto fail;
@@ -242,7 +242,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		}
 	}
 	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
-	r->ctx.resuming = o->resume;
+	r->resuming = o->resume;
 	if (!o->resume)
 		vm_summary_put_text(&r->sum, "pipeline", pl->file);
 	rc = vm_run_enter_stage(r, d, r->stage);
@@ -253,7 +253,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		if (!rc)
 			rc = vm_ckpt_read_plugins(r, d);
 	}
-	r->ctx.resuming = 0;
+	r->resuming = 0;
 	if (rc)
 		goto fail;
 	r->area0 = vm_mesh_total_area(r->m, r->m->x); /* what the watchdog holds the run to */

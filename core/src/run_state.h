@@ -26,6 +26,9 @@ struct vm_run {
 	inst *forces, *obs;
 	int nforces, nobs, cap_forces, cap_obs;
 	char err[2048];    /* what the plugin being called said (host->error) */
+	const char *caller; /* the plugin being called, for host->log (NULL: the core) */
+	int resuming;      /* 1 while a resumed run sets up: observers reopen their files */
+	int final;         /* 1 from the run's last samples on */
 	FILE *t1log;
 	double wall0, last_progress;
 	vm_summary sum;    /* summary.json so far */
@@ -59,13 +62,15 @@ extern const vm_host vm_host_table;
 int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc);
 
 /* ---- instance.c: plugin instances and stages ---- */
+/* What an observer is told of its sampling now (its window, interval; the run's end). */
+vm_sampling vm_run_sampling(const vm_run *r, const vm_slot *s);
 int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s);
 int vm_inst_finish(vm_run *r, vm_diag *d, inst *in);
 /* Switch every instance to stage s's slots (stage start = now) and set its clock. */
 int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);
 
 /* ---- rhs.c: the right-hand side (a vm_rhs eval; data is the run) ---- */
-int vm_rhs_eval(void *data, const double *x, double *f, double *v);
+int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v);
 
 /* ---- step.c: one step of the tissue ---- */
 /* The integrator's step of dt (an adaptive one may take less, never more than dt_max),

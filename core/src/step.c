@@ -53,15 +53,16 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *taken)
 {
 	vm_rhs rhs = {vm_rhs_eval, r};
-	r->ctx.dt_max = dt_max;
-	r->ctx.plugin_name = r->integrator.slot->p->name;
-	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt);
+	r->caller = r->integrator.slot->p->name;
+	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt, dt_max);
 	if (rc) {
+		/* a step that a shorter one might have saved (VM_RETRY) ends the run too: a
+		 * fixed-step integrator cannot shorten, an adaptive one already tried */
 		vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): %s", r->pl->file,
 			    r->ctx.step + 1, r->ctx.t, r->ctx.stage_name,
 			    r->err[0] ? r->err : vm_strerror(rc));
 		r->err[0] = 0;
-		return rc;
+		return rc > 0 ? VM_ENUMERIC : rc;
 	}
 	if ((rc = check_moves(r, dt, d)))
 		return rc;
@@ -122,10 +123,10 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	if (n == 0 || !r->dissipation.slot->p->topology)
 		return VM_OK;
 	/* the list of rewired junctions, unless one was lost (out of memory): then all */
-	r->ctx.t1_edges = r->nchg == 2 * n ? r->chg : NULL;
-	r->ctx.n_t1_edges = r->nchg;
-	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx);
-	r->ctx.t1_edges = NULL;
+	int all = r->nchg != 2 * n;
+	r->caller = r->dissipation.slot->p->name;
+	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
+						  all ? NULL : r->chg, all ? 0 : r->nchg);
 	r->tm.topology += vm_now() - w1;
 	return rc ? vm_run_fail(r, d, r->dissipation.slot, "topology", rc) : VM_OK;
 }

@@ -19,9 +19,11 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int compute(void *s, vm_ctx *ctx, const double *x, double *f, double *energy)
+/* the force at at->x (the positions the integrator evaluates), added into f */
+static int compute(void *s, vm_ctx *ctx, const vm_eval *at, double *f, double *energy)
 {
 	const vm_mesh *m = ctx->mesh;
+	const double *x = at->x;
 	double lam = ((const cfg *)s)->Lambda, e = 0;
 	for (int j = 0; j < m->ne; j++) {
 		int a = m->edge[2 * j], b = m->edge[2 * j + 1];

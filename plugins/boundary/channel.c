@@ -34,7 +34,7 @@ typedef struct st {
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *(const cfg *)c;
@@ -72,21 +72,21 @@ static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 	for (int i = 0; i < m->nv; i++) {
 		double y = m->x[2 * i + 1];
 		if (!(y >= -WALL_TOL && y <= ly + WALL_TOL))
-			return ctx->host->error(ctx, "vertex %d lies at y = %.10g, outside the "
+			return ctx->host->error(ctx, VM_EPLUGIN, "vertex %d lies at y = %.10g, outside the "
 						"channel between its walls at y = 0 and y = %.10g", i,
 						y, ly);
 		if (!m->fixed[i])
 			continue;
 		int top = fabs(y - ly) <= WALL_TOL;
 		if (!top && !(fabs(y) <= WALL_TOL))
-			return ctx->host->error(ctx, "vertex %d is fixed but lies at y = %.10g, not "
+			return ctx->host->error(ctx, VM_EPLUGIN, "vertex %d is fixed but lies at y = %.10g, not "
 						"on a wall (y = 0 or y = %.10g, within %g): a "
 						"channel's fixed vertices are its walls", i, y, ly,
 						WALL_TOL);
 		on[top]++;
 	}
 	if (!on[0] || !on[1])
-		return ctx->host->error(ctx, "the state has no fixed vertices on the %s wall "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the state has no fixed vertices on the %s wall "
 					"(y = %.10g): a channel needs both walls",
 					on[0] ? "top" : "bottom", on[0] ? ly : 0.0);
 	return VM_OK;
@@ -97,11 +97,11 @@ static int setup(void *s_, vm_ctx *ctx)
 	st *s = s_;
 	vm_mesh *m = ctx->mesh;
 	if (!m->box.periodic_x || m->box.periodic_y)
-		return ctx->host->error(ctx, "a channel needs a box periodic in x and open in y");
+		return ctx->host->error(ctx, VM_EPLUGIN, "a channel needs a box periodic in x and open in y");
 	if (s->from_state)
 		return check_walls(ctx, m);
 	if (s->rows < 3)
-		return ctx->host->error(ctx, "a channel needs at least 3 rows of cells (2 of them "
+		return ctx->host->error(ctx, VM_EPLUGIN, "a channel needs at least 3 rows of cells (2 of them "
 					"wall rows), got %d", s->rows);
 	/* junctions with one cell lie on the tissue's edge */
 	double mid = 0.5 * m->box.ly;

@@ -7,7 +7,7 @@ static int setup(void *s, vm_ctx *ctx)
 	(void)s;
 	const vm_mesh *m = ctx->mesh;
 	if (!m->box.periodic_x || !m->box.periodic_y)
-		return ctx->host->error(ctx, "the tissue's box is not periodic in %s; use a "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the tissue's box is not periodic in %s; use a "
 					"periodic state or the channel boundary",
 					m->box.periodic_x ? "y" : "x");
 	return VM_OK;

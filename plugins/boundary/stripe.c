@@ -26,7 +26,7 @@ typedef struct st {
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *(const cfg *)c;
@@ -51,7 +51,7 @@ static int setup(void *s_, vm_ctx *ctx)
 	const cfg *c = &((st *)s_)->c;
 	vm_mesh *m = ctx->mesh;
 	if (!m->box.periodic_x || !m->box.periodic_y)
-		return ctx->host->error(ctx, "the stripe tissue needs a fully periodic box");
+		return ctx->host->error(ctx, VM_EPLUGIN, "the stripe tissue needs a fully periodic box");
 	if (((st *)s_)->from_state)
 		return VM_OK;
 	/* hexagon side from the mean cell area; a row is 1.5 sides high */
@@ -66,7 +66,7 @@ static int setup(void *s_, vm_ctx *ctx)
 		n += in;
 	}
 	if (!n || n == m->nc)
-		return ctx->host->error(ctx, "the stripe holds %d of %d cells; choose a width "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the stripe holds %d of %d cells; choose a width "
 					"between 1 and the number of rows - 1", n, m->nc);
 	ctx->host->log(ctx, "%d of %d cells in the stripe (type %ld)", n, m->nc, c->stripe_type);
 	return VM_OK;

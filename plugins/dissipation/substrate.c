@@ -21,15 +21,10 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int solve(void *s, vm_ctx *ctx, const double *f, double *v)
+static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
-	const vm_mesh *m = ctx->mesh;
-	double inv = 1 / ((const cfg *)s)->xi;
-	for (int i = 0; i < m->nv; i++) {
-		double k = m->fixed[i] ? 0 : inv;
-		v[2 * i] = k * f[2 * i];
-		v[2 * i + 1] = k * f[2 * i + 1];
-	}
+	(void)at;
+	vm_mesh_substrate_velocity(ctx->mesh, ((const cfg *)s)->xi, f, v);
 	return VM_OK;
 }
 

@@ -50,9 +50,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	int nt = ctx->mesh->ntypes;
 	for (int k = 0; k < 4; k++)
 		if (all[k]->n > 1 && all[k]->n < nt)
-			return ctx->host->error(ctx, "%s has %d values but the tissue has %d cell "
+			return ctx->host->error(ctx, VM_EPLUGIN, "%s has %d values but the tissue has %d cell "
 						"types", names[k], all[k]->n, nt);
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	for (int t = 0; t < VM_MAX_TYPES; t++) {
@@ -74,13 +74,14 @@ static void finalize(void *s)
 }
 
 /* Per cell: G = -(dE/dA) J / 2, h = -dE/dP (geom.h); the core applies them. */
-static int cell_forces(void *s_, vm_ctx *ctx, vm_cell_coef *cc, double *energy)
+static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *cc,
+		       double *energy)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
-	const vm_geom *g = ctx->geom;
+	const vm_geom *g = at->geom;
 	if (!g)
-		return ctx->host->error(ctx, "called without the core's cell geometry");
+		return ctx->host->error(ctx, VM_EPLUGIN, "called without the core's cell geometry");
 	double e = 0;
 	for (int c = 0; c < m->nc; c++) {
 		int t = m->cell_type[c];

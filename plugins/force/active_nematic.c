@@ -30,9 +30,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	const cfg *c = c_;
 	int nt = ctx->mesh->ntypes;
 	if (c->zeta.n > 1 && c->zeta.n < nt)
-		return ctx->host->error(ctx, "zeta has %d values but the tissue has %d cell types",
+		return ctx->host->error(ctx, VM_EPLUGIN, "zeta has %d values but the tissue has %d cell types",
 					c->zeta.n, nt);
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	for (int t = 0; t < VM_MAX_TYPES; t++) {
@@ -51,16 +51,17 @@ static void finalize(void *s)
 /* f_k = zeta Q r~_k with r~_k = J s_k / 2 (SPEC section 2): per cell G = zeta Q J / 2,
  * from the shape sums the core computes for this plugin (VM_GEOM_SHAPE). Active forces do
  * no work on a potential: the energy is unchanged. */
-static int cell_forces(void *s_, vm_ctx *ctx, vm_cell_coef *cc, double *energy)
+static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *cc,
+		       double *energy)
 {
 	(void)energy;
 	st *s = s_;
 	if (!s->any)
 		return VM_OK;
 	const vm_mesh *m = ctx->mesh;
-	const vm_geom *g = ctx->geom;
+	const vm_geom *g = at->geom;
 	if (!g || !g->shape)
-		return ctx->host->error(ctx, "called without the core's cell shape sums");
+		return ctx->host->error(ctx, VM_EPLUGIN, "called without the core's cell shape sums");
 	for (int c = 0; c < m->nc; c++) {
 		double z = s->zeta[m->cell_type[c]];
 		if (z == 0 || g->perim[c] <= 0)

@@ -10,7 +10,7 @@
  * zero length inside it (T1 detection: such a step would hide a T1 from the T1 pass).
  * Otherwise, and when a trial position gives a non-finite force or velocity, the step
  * shrinks and is retried. The next step grows by 0.9 err^(-1/3), at most 5x. Steps never
- * exceed max_dt nor overrun the next observer sample or stage end (ctx->dt_max). k4 is
+ * exceed max_dt nor overrun the next observer sample or stage end (dt_max). k4 is
  * the next step's k1 (first same as last) unless a T1, a stage change or anything else
  * touched the mesh in between. The first step tries the integrator's dt. */
 #include <math.h>
@@ -48,14 +48,14 @@ typedef struct st {
 
 static int init(void **out, const void *c_, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *(const cfg *)c_;
 	s->n = 2 * ctx->mesh->nv;
 	s->x0 = malloc(7 * (size_t)s->n * sizeof(double));
 	if (!s->x0) {
-		ctx->host->free(s);
+		free(s);
 		return VM_ENOMEM;
 	}
 	s->k1 = s->x0 + s->n;
@@ -90,7 +90,7 @@ static int junction_flipped(const vm_mesh *m, const double *a, const double *b)
 	return 0;
 }
 
-static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
+static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max)
 {
 	st *s = s_;
 	vm_mesh *m = ctx->mesh;
@@ -103,37 +103,37 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
 	    s->fsal_stage == ctx->stage) {
 		memcpy(s->k1, s->k4, n * sizeof(double));
 		memcpy(s->f1, s->f4, n * sizeof(double));
-	} else if ((rc = rhs->eval(rhs->data, x, s->f1, s->k1))) {
+	} else if ((rc = rhs->eval(rhs->data, ctx->t, x, s->f1, s->k1))) {
 		return rc;
 	}
 	s->fsal = 0;
 	for (;;) {
 		double h = s->h < s->c.max_dt ? s->h : s->c.max_dt;
 		int last = 0;
-		if (ctx->dt_max > 0 && h >= ctx->dt_max * (1 - 1e-12)) {
-			h = ctx->dt_max;
+		if (dt_max > 0 && h >= dt_max * (1 - 1e-12)) {
+			h = dt_max;
 			last = 1;
 		}
 		if (h < s->c.min_dt) {
 			memcpy(x, s->x0, n * sizeof(double));
-			return ctx->host->error(ctx, "step size %g fell below min_dt = %g at t = %g "
+			return ctx->host->error(ctx, VM_EPLUGIN, "step size %g fell below min_dt = %g at t = %g "
 						"(the mesh is too stiff or tangled for the "
 						"tolerances)", h, s->c.min_dt, ctx->t);
 		}
 		double err = INFINITY;
 		for (int i = 0; i < n; i++)
 			x[i] = s->x0[i] + 0.5 * h * s->k1[i];
-		rc = rhs->eval(rhs->data, x, m->f, s->k2);
+		rc = rhs->eval(rhs->data, ctx->t + 0.5 * h, x, m->f, s->k2);
 		if (!rc) {
 			for (int i = 0; i < n; i++)
 				x[i] = s->x0[i] + 0.75 * h * s->k2[i];
-			rc = rhs->eval(rhs->data, x, m->f, s->k3);
+			rc = rhs->eval(rhs->data, ctx->t + 0.75 * h, x, m->f, s->k3);
 		}
 		if (!rc) {
 			for (int i = 0; i < n; i++)
 				x[i] = s->x0[i] + h * (2.0 / 9 * s->k1[i] + 1.0 / 3 * s->k2[i] +
 						       4.0 / 9 * s->k3[i]);
-			rc = rhs->eval(rhs->data, x, s->f4, s->k4);
+			rc = rhs->eval(rhs->data, ctx->t + h, x, s->f4, s->k4);
 		}
 		if (!rc) {
 			err = 0;
@@ -147,7 +147,7 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
 			}
 			if (err <= 1 && junction_flipped(m, s->x0, x))
 				err = 2; /* a T1 hidden inside the step: retry with half the step */
-		} else if (rc != VM_ENUMERIC) {
+		} else if (rc != VM_RETRY) { /* a non-finite trial: shrink below; else give up */
 			memcpy(x, s->x0, n * sizeof(double));
 			return rc;
 		}
@@ -198,7 +198,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	    vm_get(f, s->k4, sizeof(double), s->n) || vm_get(f, s->f4, sizeof(double), s->n))
 		return VM_EIO;
 	if (!isfinite(s->h))
-		return ctx->host->error(ctx, "step size %g in the checkpoint", s->h);
+		return ctx->host->error(ctx, VM_EPLUGIN, "step size %g in the checkpoint", s->h);
 	return VM_OK;
 }
 

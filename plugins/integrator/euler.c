@@ -3,11 +3,12 @@
  *   r(t + dt) = r(t) + dt v(t),   v from the dissipation model at r(t) */
 #include "vmflow/plugin.h"
 
-static int step(void *s, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
+static int step(void *s, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max)
 {
 	(void)s;
+	(void)dt_max;
 	vm_mesh *m = ctx->mesh;
-	int rc = rhs->eval(rhs->data, m->x, m->f, m->v);
+	int rc = rhs->eval(rhs->data, ctx->t, m->x, m->f, m->v);
 	if (rc)
 		return rc;
 	double h = *dt;

@@ -16,7 +16,7 @@
 
 #ifdef VM_RK_HEUN
 #define NSTAGE 2
-static const double c_prev[NSTAGE] = {0, 1};     /* a_{j,j-1} */
+static const double c_prev[NSTAGE] = {0, 1};     /* a_{j,j-1}, = c_j (the stage's time) */
 static const double b[NSTAGE] = {0.5, 0.5};
 #define NAME "heun"
 #define DOC "Heun's method (RK2): two force evaluations and solves per step, second order"
@@ -36,13 +36,13 @@ typedef struct st {
 static int init(void **out, const void *cfg, vm_ctx *ctx)
 {
 	(void)cfg;
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->n = 2 * ctx->mesh->nv;
 	s->x0 = malloc(4 * (size_t)s->n * sizeof(double));
 	if (!s->x0) {
-		ctx->host->free(s);
+		free(s);
 		return VM_ENOMEM;
 	}
 	s->k = s->x0 + s->n;
@@ -60,8 +60,9 @@ static void finalize(void *s_)
 	free(s);
 }
 
-static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
+static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max)
 {
+	(void)dt_max;
 	st *s = s_;
 	vm_mesh *m = ctx->mesh;
 	double h = *dt, *x = m->x;
@@ -71,7 +72,8 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt)
 		if (j)
 			for (int i = 0; i < n; i++)
 				x[i] = s->x0[i] + c_prev[j] * h * s->k[i];
-		if ((rc = rhs->eval(rhs->data, x, j ? m->f : s->f1, s->k))) {
+		/* one step back in the tableau: stage j is at t + c_j h with c_j = a_{j,j-1} */
+		if ((rc = rhs->eval(rhs->data, ctx->t + c_prev[j] * h, x, j ? m->f : s->f1, s->k))) {
 			memcpy(x, s->x0, n * sizeof(double));
 			return rc;
 		}

@@ -35,15 +35,15 @@ typedef struct st {
 static int init(void **out, const void *c_, vm_ctx *ctx)
 {
 	const cfg *c = c_;
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
 	s->rmax = c->r_max;
 	s->nbin = (int)ceil(c->r_max);
-	s->sv = ctx->host->alloc((s->nbin + 1) * sizeof(double));
-	s->sq = ctx->host->alloc((s->nbin + 1) * sizeof(double));
-	s->cnt = ctx->host->alloc((s->nbin + 1) * sizeof(double));
+	s->sv = calloc(1, (s->nbin + 1) * sizeof(double));
+	s->sq = calloc(1, (s->nbin + 1) * sizeof(double));
+	s->cnt = calloc(1, (s->nbin + 1) * sizeof(double));
 	if (!s->sv || !s->sq || !s->cnt)
 		return VM_ENOMEM;
 	return VM_OK;
@@ -83,7 +83,7 @@ static void pair(st *s, const vm_box *b, int i, int j)
 	s->cnt[k] += 1;
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
@@ -169,7 +169,7 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	FILE *f = vm_output_create(ctx, "correlations.csv");

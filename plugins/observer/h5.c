@@ -141,7 +141,7 @@ static int put_pipeline(st *s, vm_ctx *ctx)
 	H5Sclose(sp);
 	H5Tclose(ty);
 	free(text);
-	return e < 0 ? ctx->host->error(ctx, "cannot write the pipeline attribute") : VM_OK;
+	return e < 0 ? ctx->host->error(ctx, VM_EIO, "cannot write the pipeline attribute") : VM_OK;
 }
 
 /* A new file: the growing datasets, the static ones and the attributes. */
@@ -160,7 +160,7 @@ static int create_layout(st *s, vm_ctx *ctx)
 		}
 		s->ds[d] = make_dataset(s, tab[d].name, rank, chunk, file_type_of(tab[d].isint));
 		if (s->ds[d] < 0)
-			return ctx->host->error(ctx, "cannot create dataset %s", tab[d].name);
+			return ctx->host->error(ctx, VM_EIO, "cannot create dataset %s", tab[d].name);
 	}
 	long nlist = 0;
 	for (int c = 0; c < m->nc; c++)
@@ -168,7 +168,7 @@ static int create_layout(st *s, vm_ctx *ctx)
 	hsize_t vchunk[3] = {(hsize_t)(nlist > 1024 ? nlist : 1024), 0, 0};
 	s->verts = make_dataset(s, "cell_vertices", 1, vchunk, H5T_STD_I32LE);
 	if (s->verts < 0)
-		return ctx->host->error(ctx, "cannot create dataset cell_vertices");
+		return ctx->host->error(ctx, VM_EIO, "cannot create dataset cell_vertices");
 	hsize_t nv = (hsize_t)m->nv;
 	hid_t sp = H5Screate_simple(1, &nv, NULL);
 	hid_t fx = H5Dcreate2(s->file, "fixed", H5T_STD_U8LE, sp, H5P_DEFAULT, H5P_DEFAULT,
@@ -184,7 +184,7 @@ static int create_layout(st *s, vm_ctx *ctx)
 	    put_attr(s->file, "periodic", H5T_STD_I32LE, H5T_NATIVE_INT, 2, per) ||
 	    put_attr(s->file, "vertices", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &cnt[0]) ||
 	    put_attr(s->file, "cells", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &cnt[1]))
-		return ctx->host->error(ctx, "cannot write the static datasets of %s", s->c.file);
+		return ctx->host->error(ctx, VM_EIO, "cannot write the static datasets of %s", s->c.file);
 	return put_pipeline(s, ctx);
 }
 
@@ -197,12 +197,12 @@ static int open_layout(st *s, vm_ctx *ctx)
 			continue;
 		s->ds[d] = H5Dopen2(s->file, tab[d].name, H5P_DEFAULT);
 		if (s->ds[d] < 0)
-			return ctx->host->error(ctx, "%s has no dataset %s: not this run's file?",
+			return ctx->host->error(ctx, VM_EPLUGIN, "%s has no dataset %s: not this run's file?",
 						s->c.file, tab[d].name);
 	}
 	s->verts = H5Dopen2(s->file, "cell_vertices", H5P_DEFAULT);
 	if (s->verts < 0)
-		return ctx->host->error(ctx, "%s has no dataset cell_vertices", s->c.file);
+		return ctx->host->error(ctx, VM_EPLUGIN, "%s has no dataset cell_vertices", s->c.file);
 	return VM_OK;
 }
 
@@ -216,23 +216,23 @@ static int open_file(st *s, vm_ctx *ctx)
 		return VM_EIO;
 	char path[64];
 	snprintf(path, sizeof path, "/proc/self/fd/%d", fileno(s->fd_file));
-	if (ctx->resuming) {
+	if (vm_output_resuming(ctx)) {
 		s->file = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
 		if (s->file < 0)
-			return ctx->host->error(ctx, "cannot reopen %s/%s to resume (an HDF5 file "
+			return ctx->host->error(ctx, VM_EIO, "cannot reopen %s/%s to resume (an HDF5 file "
 						"written when the run was killed may be damaged; "
 						"start the run anew)", ctx->outdir, s->c.file);
 		return open_layout(s, ctx);
 	}
 	s->file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
 	if (s->file < 0)
-		return ctx->host->error(ctx, "cannot create %s/%s", ctx->outdir, s->c.file);
+		return ctx->host->error(ctx, VM_EIO, "cannot create %s/%s", ctx->outdir, s->c.file);
 	return create_layout(s, ctx);
 }
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
@@ -242,7 +242,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		s->ds[d] = -1;
 	if (!s->c.file[0] || strchr(s->c.file, '/') || !strcmp(s->c.file, "..") ||
 	    !strcmp(s->c.file, "."))
-		return ctx->host->error(ctx, "file '%s': expected a file name (no folders)", s->c.file);
+		return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': expected a file name (no folders)", s->c.file);
 	const vm_mesh *m = ctx->mesh;
 	s->nv = m->nv;
 	s->nc = m->nc;
@@ -304,12 +304,12 @@ static int put_frame(st *s, int d, const void *buf)
 	return put_rows(s->ds[d], rank, row, (hsize_t)s->nframes, 1, type_of(tab[d].isint), buf);
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	if (m->nv != s->nv || m->nc != s->nc)
-		return ctx->host->error(ctx, "the mesh changed size (%d vertices, %d cells; %d, %d "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the mesh changed size (%d vertices, %d cells; %d, %d "
 					"at the start)", m->nv, m->nc, s->nv, s->nc);
 	long nlist = 0;
 	for (int c = 0; c < m->nc; c++)
@@ -341,18 +341,18 @@ static int sample(void *s_, vm_ctx *ctx)
 	      put_rows(s->verts, 1, row1, (hsize_t)s->nverts, (hsize_t)nlist, H5T_NATIVE_INT,
 		       s->vbuf);
 	if (bad)
-		return ctx->host->error(ctx, "cannot write frame %ld to %s (disk full?)", s->nframes,
+		return ctx->host->error(ctx, VM_EIO, "cannot write frame %ld to %s (disk full?)", s->nframes,
 					s->c.file);
 	s->nframes++;
 	s->nverts += nlist;
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
-		return ctx->host->error(ctx, "cannot write %s (disk full?)", s->c.file);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s (disk full?)", s->c.file);
 	return VM_OK;
 }
 
@@ -376,7 +376,7 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
 	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
-		return ctx->host->error(ctx, "cannot write %s", s->c.file);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s", s->c.file);
 	return vm_put(f, &s->nframes, sizeof s->nframes, 1) ||
 	       vm_put(f, &s->nverts, sizeof s->nverts, 1);
 }
@@ -388,7 +388,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	    vm_get(f, &s->nverts, sizeof s->nverts, 1) || s->nframes < 0 || s->nverts < 0)
 		return VM_EIO;
 	if (s->file >= 0 && cut(s))
-		return ctx->host->error(ctx, "cannot cut %s back to the checkpoint's %ld frames",
+		return ctx->host->error(ctx, VM_EPLUGIN, "cannot cut %s back to the checkpoint's %ld frames",
 					s->c.file, s->nframes);
 	return VM_OK;
 }

@@ -38,7 +38,7 @@ static double now(void)
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
@@ -58,7 +58,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	double w = now();
@@ -90,11 +90,11 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	if (s->f && fflush(s->f))
-		return ctx->host->error(ctx, "cannot write log.csv (disk full?)");
+		return ctx->host->error(ctx, VM_EIO, "cannot write log.csv (disk full?)");
 	return VM_OK;
 }
 
@@ -103,7 +103,7 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	st *s = s_;
 	s->offset = s->f ? vm_output_mark(s->f) : 0;
 	if (s->offset < 0)
-		return ctx->host->error(ctx, "cannot write log.csv");
+		return ctx->host->error(ctx, VM_EIO, "cannot write log.csv");
 	return vm_put(f, &s->offset, sizeof s->offset, 1) ||
 	       vm_put(f, &s->step_prev, sizeof s->step_prev, 1) ||
 	       vm_put(f, &s->t1_prev, sizeof s->t1_prev, 1) || vm_put(f, &s->t_prev, sizeof s->t_prev, 1);

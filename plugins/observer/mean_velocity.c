@@ -37,7 +37,7 @@ static void finalize(void *s_)
 	free(s);
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
@@ -75,7 +75,7 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	double T = s->t_last - s->t0;

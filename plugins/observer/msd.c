@@ -39,12 +39,12 @@ typedef struct st {
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *(const cfg *)c;
 	s->nc = ctx->mesh->nc;
-	s->use = ctx->host->alloc(s->nc);
+	s->use = calloc(1, s->nc);
 	*out = s;
 	if (!s->use)
 		return VM_ENOMEM;
@@ -64,13 +64,13 @@ static void finalize(void *s_)
 	free(s);
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	/* samples on the core's grid (multiples of the interval from t = 0) only: a start
 	 * or a final sample off it (a run from a state at any time, an interrupted run)
 	 * would break equal spacing */
-	double k = ctx->t / ctx->interval;
+	double k = ctx->t / smp->interval;
 	if (fabs(k - nearbyint(k)) > 1e-6 * fmax(1, fabs(k)))
 		return VM_OK;
 	if (s->ns == 0)
@@ -93,7 +93,7 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	int ns = s->ns, nuse = 0;
@@ -199,7 +199,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	/* each sample: its time and every cell's centre */
 	size_t per = (1 + 2 * (size_t)s->nc) * sizeof(double);
 	if (ns < 0 || (size_t)ns > vm_left(f) / per)
-		return ctx->host->error(ctx, "%d samples in the checkpoint, with data for %zu", ns,
+		return ctx->host->error(ctx, VM_EPLUGIN, "%d samples in the checkpoint, with data for %zu", ns,
 					vm_left(f) / per);
 	free(s->pos);
 	free(s->times);

@@ -38,15 +38,15 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 {
 	const cfg *c = c_;
 	const vm_mesh *m = ctx->mesh;
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
 	double side = sqrt(2 * (m->box.lx * m->box.ly / m->nc) / (3 * sqrt(3.0)));
 	s->nx = c->nx ? (int)c->nx : (int)fmax(1, nearbyint(m->box.lx / (sqrt(3.0) * side)));
 	s->ny = c->ny ? (int)c->ny : (int)fmax(1, nearbyint(m->box.ly / (1.5 * side)));
-	s->grid = ctx->host->alloc((size_t)s->nx * s->ny * NF * sizeof(double));
-	s->rows = ctx->host->alloc((size_t)s->ny * NF * sizeof(double));
+	s->grid = calloc(1, (size_t)s->nx * s->ny * NF * sizeof(double));
+	s->rows = calloc(1, (size_t)s->ny * NF * sizeof(double));
 	if (!s->grid || !s->rows)
 		return VM_ENOMEM;
 	return VM_OK;
@@ -62,7 +62,7 @@ static void finalize(void *s_)
 	free(s);
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
@@ -85,7 +85,7 @@ static int sample(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;

@@ -64,14 +64,14 @@ typedef struct st {
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *(const cfg *)c;
 	*out = s;
 	if (!isnan(s->c.vmin) && !isnan(s->c.vmax)) {
 		if (!(s->c.vmax > s->c.vmin))
-			return ctx->host->error(ctx, "vmax (%g) must exceed vmin (%g)", s->c.vmax,
+			return ctx->host->error(ctx, VM_EPLUGIN, "vmax (%g) must exceed vmin (%g)", s->c.vmax,
 						s->c.vmin);
 		s->lo = s->c.vmin;
 		s->hi = s->c.vmax;
@@ -406,7 +406,7 @@ static int draw(st *s, vm_ctx *ctx)
 	free(s->png);
 	s->png = NULL;
 	s->png_len = 0;
-	return ctx->host->error(ctx, "cannot draw the frame: %s", cairo_status_to_string(stt));
+	return ctx->host->error(ctx, VM_EIO, "cannot draw the frame: %s", cairo_status_to_string(stt));
 }
 
 /* The last picture drawn into a file of the run folder. */
@@ -417,12 +417,12 @@ static int write_png(const st *s, vm_ctx *ctx, const char *name)
 		return VM_EIO;
 	if (fwrite(s->png, 1, s->png_len, f) != s->png_len) {
 		vm_output_discard(ctx, f);
-		return ctx->host->error(ctx, "cannot write %s/%s", ctx->outdir, name);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s/%s", ctx->outdir, name);
 	}
 	return vm_output_commit(ctx, f) ? VM_EIO : VM_OK;
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	char name[64];
@@ -438,7 +438,7 @@ static int sample(void *s_, vm_ctx *ctx)
 /* The run's last picture under a name that does not change: snapshot_final.png, the
  * last frame (the end of a run is sampled, or was on the grid already); a run resumed
  * only to be wrapped up draws its final state anew. */
-static int finish(void *s_, vm_ctx *ctx)
+static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	if (!ctx->outdir || s->frame == 0)

@@ -13,10 +13,10 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return ctx->outdir ? vm_output_dir(ctx, "states") : VM_OK;
 }
 
-static int sample(void *s, vm_ctx *ctx)
+static int sample(void *s, vm_ctx *ctx, const vm_sampling *smp)
 {
 	(void)s;
-	if (ctx->final) /* the end of a run (or its interruption) is state_final.json */
+	if (smp->final) /* the end of a run (or its interruption) is state_final.json */
 		return VM_OK;
 	char name[64];
 	snprintf(name, sizeof name, "states/state_%09ld.json", ctx->step);
@@ -26,7 +26,7 @@ static int sample(void *s, vm_ctx *ctx)
 	int rc = vm_state_fwrite(f, ctx->mesh, ctx->t, 1);
 	if (rc) {
 		vm_output_discard(ctx, f);
-		return ctx->host->error(ctx, "cannot write %s/%s: %s", ctx->outdir, name,
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s/%s: %s", ctx->outdir, name,
 					rc == VM_ENUMERIC ? "a value is not finite" : "disk full?");
 	}
 	return vm_output_commit(ctx, f);

@@ -48,7 +48,7 @@ typedef struct st {
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
-	st *s = ctx->host->alloc(sizeof *s);
+	st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	*out = s;
@@ -244,7 +244,7 @@ static int gather(st *s, const vm_mesh *m, arr *a)
 	return VM_OK;
 }
 
-static int sample(void *s_, vm_ctx *ctx)
+static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	const vm_mesh *m = ctx->mesh;
@@ -319,7 +319,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	if (vm_get(f, &n, sizeof n, 1))
 		return VM_EIO;
 	if (n < 0 || (size_t)n > vm_left(f) / sizeof(double))
-		return ctx->host->error(ctx, "%ld frames in the checkpoint, with times for %zu", n,
+		return ctx->host->error(ctx, VM_EPLUGIN, "%ld frames in the checkpoint, with times for %zu", n,
 					vm_left(f) / sizeof(double));
 	free(s->times);
 	s->cap = n > 64 ? n : 64;

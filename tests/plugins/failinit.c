@@ -2,9 +2,12 @@
 #include "vmflow/plugin.h"
 static int init(void **s, const void *c, vm_ctx *ctx)
 {
-	return ctx->host->error(ctx, "refusing on purpose");
+	return ctx->host->error(ctx, VM_EPLUGIN, "refusing on purpose");
 }
-static int compute(void *s, vm_ctx *c, const double *x, double *f, double *e) { return VM_OK; }
+static int compute(void *s, vm_ctx *c, const vm_eval *at, double *f, double *e)
+{
+	return VM_OK;
+}
 static const vm_plugin desc = {VM_PLUGIN_INIT, .kind = VM_KIND_ENERGY, .name = "failinit",
 			       .doc = "test", .init = init, .compute = compute};
 VM_PLUGIN_EXPORT(desc)

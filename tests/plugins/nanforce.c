@@ -21,10 +21,10 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int compute(void *s, vm_ctx *ctx, const double *x, double *f, double *energy)
+static int compute(void *s, vm_ctx *ctx, const vm_eval *at, double *f, double *energy)
 {
 	const cfg *c = s;
-	if (ctx->t >= c->after && c->vertex < ctx->mesh->nv)
+	if (at->t >= c->after && c->vertex < ctx->mesh->nv)
 		f[2 * c->vertex] += NAN;
 	return VM_OK;
 }

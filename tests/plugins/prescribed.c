@@ -29,7 +29,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static int solve(void *s, vm_ctx *ctx, const double *f, double *v)
+static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
 	const cfg *c = s;
 	const vm_mesh *m = ctx->mesh;

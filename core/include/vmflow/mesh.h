@@ -97,6 +97,19 @@ static inline vm_v2d vm_vbox_delta(const vm_vbox *vb, vm_v2d d)
 	return d - (vm_v2d)((vm_v2l)vb->len & up) + (vm_v2d)((vm_v2l)vb->len & down);
 }
 
+/* Substrate friction's velocities (SPEC section 3 with eta = 0): v = f / xi on free
+ * vertices, 0 on fixed ones. */
+static inline void vm_mesh_substrate_velocity(const vm_mesh *m, double xi, const double *f,
+					      double *v)
+{
+	double inv = 1 / xi;
+	for (int i = 0; i < m->nv; i++) {
+		double k = m->fixed[i] ? 0 : inv;
+		v[2 * i] = k * f[2 * i];
+		v[2 * i + 1] = k * f[2 * i + 1];
+	}
+}
+
 static inline int *vm_cell_verts(const vm_mesh *m, int c)
 {
 	return m->cell_v + (long)c * m->cstride;

@@ -12,9 +12,14 @@
 #include "vmflow/plugin.h"
 
 /* A stream that grows sample by sample (CSV rows), resumable. A new run creates it and
- * writes header; a resumed run (ctx->resuming) opens the existing file unchanged, and
- * the observer's load() then cuts it back with vm_output_cut(). The observer fcloses it. */
+ * writes header; a resumed run (vm_output_resuming) opens the existing file unchanged,
+ * and the observer's load() then cuts it back with vm_output_cut(). The observer fcloses
+ * it. */
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header);
+
+/* 1 while a run resumed from a checkpoint starts its plugins (init, then load): an
+ * observer reopens what it wrote instead of making it anew. */
+int vm_output_resuming(vm_ctx *ctx);
 
 /* Flush f and return its length, for an observer's save(); -1 on a write error. */
 long vm_output_mark(FILE *f);

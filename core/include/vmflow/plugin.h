@@ -1,16 +1,23 @@
-/* The plugin ABI.
+/* The plugin ABI, version 2 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+ * changed).
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
  * ABI it was built against, its size (the struct only grows at the end), its kind and name,
- * a parameter table and its lifecycle functions.
+ * a parameter table and its hooks. The loader checks it once and keeps the hooks this
+ * version of the ABI knows in a table of its own; the core calls nothing else.
  *
  * Ownership: the core owns the mesh, the configs (filled from YAML through the parameter
  * table into a block of config_size bytes) and the output directory. A plugin owns the state
- * it allocates in init and frees in finalize. Plugins keep no globals, do no I/O except
- * observers, and never keep mesh pointers across calls.
+ * it allocates in init (with malloc/calloc) and frees in finalize. Plugins keep no globals,
+ * do no I/O except observers (through vmflow/output.h), and never keep mesh pointers
+ * across calls. What a hook needs of the moment it is called in (the positions being
+ * evaluated, the junctions a T1 rewired, an observer's window) comes as its arguments;
+ * vm_ctx holds only what is true of the run at any time.
  *
- * Return values: VM_OK, or a negative vm error code after ctx->host->error() has said why.
+ * Return values: VM_OK, or a vm error code after ctx->host->error() has said why:
+ * negative is fatal; VM_RETRY (positive) from a right-hand side means the positions asked
+ * for gave a non-finite force or velocity, so that a shorter step may succeed.
  */
 #ifndef VMFLOW_PLUGIN_H
 #define VMFLOW_PLUGIN_H
@@ -24,8 +31,8 @@
 #include "vmflow/mesh.h"
 #include "vmflow/rng.h"
 
-#define VM_ABI_MAJOR 1
-#define VM_ABI_MINOR 4
+#define VM_ABI_MAJOR 2
+#define VM_ABI_MINOR 0
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -80,25 +87,26 @@ struct vm_ctx;
 
 /* Functions the core lends to plugins (SQLite-style). */
 typedef struct vm_host {
-	/* Record why the plugin failed; returns VM_EPLUGIN so one can `return host->error(..)`. */
-	int (*error)(struct vm_ctx *ctx, const char *fmt, ...)
-		__attribute__((format(printf, 2, 3)));
+	/* Record why the plugin failed, and return code (one of vm's codes, say VM_ENOMEM,
+	 * VM_EIO, VM_ECONFIG, VM_ENUMERIC, VM_EPLUGIN), so that a hook can end with
+	 * `return ctx->host->error(ctx, VM_EIO, "cannot write %s", name);`. */
+	int (*error)(struct vm_ctx *ctx, int code, const char *fmt, ...)
+		__attribute__((format(printf, 3, 4)));
 	void (*log)(struct vm_ctx *ctx, const char *fmt, ...)
 		__attribute__((format(printf, 2, 3)));
-	void *(*alloc)(size_t n); /* zeroed; NULL on failure */
-	void (*free)(void *p);
 	/* Add a scalar or a string to the run's summary.json (non-finite numbers are written
 	 * as null). Later calls with the same key replace earlier ones. */
 	void (*summary)(struct vm_ctx *ctx, const char *key, double value);
 	void (*summary_text)(struct vm_ctx *ctx, const char *key, const char *value);
 } vm_host;
 
-/* What a plugin sees of the run. */
+/* What a plugin sees of the run: true of the run at any time. The time, step and stage
+ * are those of the mesh's positions; the loop alone changes them, between steps. */
 typedef struct vm_ctx {
 	const vm_host *host;
 	vm_mesh *mesh;
-	double t;            /* time of the current positions */
-	double dt;           /* integrator step */
+	double t;            /* time of the mesh's positions */
+	double dt;           /* the current stage's integrator step */
 	long step;           /* steps taken since the start of the run */
 	int stage;           /* index of the current stage */
 	const char *stage_name;
@@ -108,35 +116,31 @@ typedef struct vm_ctx {
 	double energy;       /* total energy of the last force evaluation */
 	long t1_count;       /* T1 transitions so far */
 	vm_rng *rng;
-	int final;           /* 1 during the last observer call of the run */
-	const char *plugin_name; /* of the plugin being called, for messages */
-	/* During dissipation topology(): the junction ids the last T1 pass rewired (their
-	 * endpoints in mesh->edge are new), or NULL when the whole mesh must be taken anew. */
-	const int *t1_edges;
-	int n_t1_edges;
-	/* During observer calls: the observer's sampling window [t0, t1] (from its `window`
-	 * key; -inf, +inf without one) and its sampling interval in time units. */
-	double window_t0, window_t1, interval;
-	/* 1 while a run resumed from a checkpoint is setting up: observers must open their
-	 * files without truncating them (load cuts them back to the checkpoint) */
-	int resuming;
 	void *core;          /* the core's private run data; plugins ignore it */
-	/* ABI 1.2, during force compute(): every cell's junction vectors, inverse lengths,
-	 * area and perimeter at the positions x being evaluated, computed once by the core
-	 * for all force plugins (NULL outside compute) */
-	const vm_geom *geom;
-	/* ABI 1.2, during integrator step(): the time to the next event (an observer's
-	 * sample, the end of the stage). A fixed-step integrator takes ctx->dt and ignores
-	 * it; an adaptive one takes no more than this and reports the step it took in *dt.
-	 * After the step, mesh->v must hold the step's mean velocity (x_new - x_old) / dt. */
-	double dt_max;
 } vm_ctx;
 
-/* The right-hand side an integrator calls: velocities v[2*nv] at positions x[2*nv]. */
+/* Where a right-hand side is evaluated: the time of an integrator's stage (t + c dt),
+ * the positions there, and every cell's geometry at them (computed once by the core for
+ * all force plugins; geom->shape only when some force plugin asks for it). */
+typedef struct vm_eval {
+	double t;
+	const double *x;     /* [2 nv] */
+	const vm_geom *geom;
+} vm_eval;
+
+/* The right-hand side an integrator calls: the force f[2 nv] and velocity v[2 nv] at time
+ * t and positions x. VM_RETRY: non-finite there (a shorter step may do). */
 typedef struct vm_rhs {
-	int (*eval)(void *data, const double *x, double *f, double *v);
+	int (*eval)(void *data, double t, const double *x, double *f, double *v);
 	void *data;
 } vm_rhs;
+
+/* An observer's sampling: its window [t0, t1] (from its `window` key; -inf, +inf
+ * without one), its interval in time units, and whether this is the run's last call. */
+typedef struct vm_sampling {
+	double t0, t1, interval;
+	int final;
+} vm_sampling;
 
 /* The parameters of the tissue as boundary plugins may adjust them before it is built. */
 typedef struct vm_tissue_opts {
@@ -154,6 +158,7 @@ typedef struct vm_plugin {
 	const vm_param *params;
 	int nparams;
 	size_t config_size;
+	uint64_t flags;      /* VM_PLUGIN_* properties */
 
 	/* All kinds. check: cross-parameter validation before anything runs; write a message
 	 * into err and return nonzero to reject. init/finalize: own state; if init fails after
@@ -162,12 +167,29 @@ typedef struct vm_plugin {
 	int (*init)(void **state, const void *cfg, vm_ctx *ctx);
 	void (*finalize)(void *state);
 
-	/* energy, force: ADD the force at positions x into f[2*nv]; energy adds E to *energy. */
-	int (*compute)(void *state, vm_ctx *ctx, const double *x, double *f, double *energy);
+	/* Any kind: write / read the plugin's state for a checkpoint (plain bytes into f). A
+	 * resumed run calls init, then load; the result must continue bit for bit as if never
+	 * interrupted. Stream observers flush their files in save and remember the offset,
+	 * so load can cut them back to it (vmflow/output.h). NULL: the plugin has no state
+	 * that outlives a call. */
+	int (*save)(void *state, vm_ctx *ctx, FILE *f);
+	int (*load)(void *state, vm_ctx *ctx, FILE *f);
 
-	/* dissipation: solve M v = f for v. topology: the mesh changed (called after init too). */
-	int (*solve)(void *state, vm_ctx *ctx, const double *f, double *v);
-	int (*topology)(void *state, vm_ctx *ctx);
+	/* energy, force: ADD the force at `at` into f[2 nv]; energy adds E to *energy. Or,
+	 * instead, cell_forces: forces that each cell's own shape sets, as per-cell
+	 * coefficients added into cc (vm_cell_coef in geom.h), which the core applies for all
+	 * such plugins in one pass. geom_needs asks for optional parts of the geometry
+	 * (VM_GEOM_SHAPE: at->geom->shape). */
+	int (*compute)(void *state, vm_ctx *ctx, const vm_eval *at, double *f, double *energy);
+	int (*cell_forces)(void *state, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *cc,
+			   double *energy);
+	uint64_t geom_needs;
+
+	/* dissipation: solve M v = f for v at `at`. topology: the mesh's junctions changed.
+	 * rewired lists the n junction ids a T1 pass rewired (their endpoints in mesh->edge
+	 * are new); NULL (n = 0) when the whole mesh must be taken anew (after init, too). */
+	int (*solve)(void *state, vm_ctx *ctx, const vm_eval *at, const double *f, double *v);
+	int (*topology)(void *state, vm_ctx *ctx, const int *rewired, int n);
 
 	/* boundary: prepare before the lattice is built; setup once the mesh exists
 	 * (fix vertices, set types); veto returns 1 to forbid a T1 on junction e. */
@@ -176,33 +198,17 @@ typedef struct vm_plugin {
 	int (*veto)(void *state, const vm_ctx *ctx, int e);
 
 	/* observer: sample now; finish flushes and closes (also on interrupt). */
-	int (*sample)(void *state, vm_ctx *ctx);
-	int (*finish)(void *state, vm_ctx *ctx);
+	int (*sample)(void *state, vm_ctx *ctx, const vm_sampling *s);
+	int (*finish)(void *state, vm_ctx *ctx, const vm_sampling *s);
 
-	/* integrator: advance ctx->mesh->x by one step of *dt (may shrink *dt if adaptive),
-	 * leaving the force and velocity of the step in mesh->f and mesh->v. */
-	int (*step)(void *state, vm_ctx *ctx, const vm_rhs *rhs, double *dt);
+	/* integrator: advance ctx->mesh->x from time ctx->t by one step of *dt, evaluating the
+	 * right-hand side through rhs, and leave the step's force and mean velocity
+	 * (x_new - x_old) / dt in mesh->f and mesh->v. A fixed-step integrator takes *dt; an
+	 * adaptive one (VM_PLUGIN_ADAPTIVE) may take less, never more than dt_max (the time
+	 * to the next observer sample or stage end), and says what it took in *dt. */
+	int (*step)(void *state, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max);
 
-	/* ABI 1.1, any kind: write / read the plugin's state for a checkpoint (plain bytes
-	 * into f). A resumed run calls init (with ctx->resuming = 1), then load; the result
-	 * must continue bit for bit as if never interrupted. Stream observers flush their
-	 * files in save and remember the offset, so load can cut them back to it. NULL: the
-	 * plugin has no state that outlives a call. */
-	int (*save)(void *state, vm_ctx *ctx, FILE *f);
-	int (*load)(void *state, vm_ctx *ctx, FILE *f);
-
-	/* ABI 1.3, energy and force: instead of compute(), forces that each cell's own shape
-	 * sets, as per-cell coefficients added into cc (see vm_cell_coef in geom.h) from the
-	 * geometry ctx->geom; the core applies those of all such plugins in one pass. energy
-	 * adds E to *energy as for compute. geom_needs asks the core for optional parts of the
-	 * geometry (VM_GEOM_SHAPE: ctx->geom->shape). */
-	int (*cell_forces)(void *state, vm_ctx *ctx, vm_cell_coef *cc, double *energy);
-	uint64_t geom_needs;
-
-	/* ABI 1.4, any kind: VM_PLUGIN_* properties (0 for plugins built before it) */
-	uint64_t flags;
-
-	void *reserved[3]; /* room to grow without breaking older plugins */
+	void *reserved[4]; /* room to grow within ABI 2 */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u

@@ -243,7 +243,7 @@ static void ordered(fr_st *s, vm_ctx *ctx, int method)
 
 static int not_posdef(fr_st *s, vm_ctx *ctx, int minor)
 {
-	return ctx->host->error(ctx, "M is not positive definite (row %d of %d)%s", minor, s->n,
+	return ctx->host->error(ctx, VM_ENUMERIC, "M is not positive definite (row %d of %d)%s", minor, s->n,
 				s->c.xi == 0 ? ": xi = 0 needs a fixed vertex in every connected "
 					       "part of the tissue"
 					     : "");
@@ -335,7 +335,7 @@ out:
 	free(amd);
 	cholmod_free_sparse(&A, &s->cc);
 	if (rc == VM_ENOMEM)
-		return ctx->host->error(ctx, "CHOLMOD could not order or factorize M (%d x %d): "
+		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order or factorize M (%d x %d): "
 					"status %d", s->n, s->n, s->cc.status);
 	return rc;
 }
@@ -347,7 +347,7 @@ int fr_order(fr_st *s, vm_ctx *ctx, int method)
 {
 	double w0 = s->c.profile ? fr_clock() : 0;
 	if (order(s, ctx->mesh, method, s->L->Perm))
-		return ctx->host->error(ctx, "CHOLMOD could not order M (%d x %d): status %d", s->n,
+		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order M (%d x %d): status %d", s->n,
 					s->n, s->cc.status);
 	s->L->ordering = method;
 	take_permutation(s, s->L->Perm);

@@ -71,7 +71,7 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	if (!has)
 		return VM_OK;
 	if (vm_get(f, &magic, sizeof magic, 1) || magic != FR_CHECKPOINT_MAGIC)
-		return ctx->host->error(ctx, "the checkpoint's factor was written by another "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor was written by another "
 					     "version of this plugin");
 #define GET(x) || vm_get(f, &(x), sizeof(x), 1)
 	if (0 FR_SCALARS(GET))
@@ -83,14 +83,14 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	if (vm_get(f, meta, sizeof meta, 1) || vm_get(f, &nzmax, sizeof nzmax, 1) ||
 	    meta[3] != s->n || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 || s->hlen < 0 ||
 	    s->hlen > s->hcap || s->hpos < 0 || s->hpos >= (s->hcap > 0 ? s->hcap : 1))
-		return ctx->host->error(ctx, "the checkpoint's factor does not fit this mesh");
+		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor does not fit this mesh");
 	size_t n = (size_t)s->n;
 	/* counts against what they can be, before CHOLMOD allocates for them: a factor has at
 	 * most the n (n + 1) / 2 entries of a full triangle, and its columns follow */
 	if (nzmax < n || nzmax > n * (n + 1) / 2 + n || n > vm_left(f) / sizeof(int) ||
 	    meta[0] < 0 || meta[0] > s->n || meta[1] < CHOLMOD_NATURAL ||
 	    meta[1] > CHOLMOD_POSTORDERED || (meta[2] != 0 && meta[2] != 1))
-		return ctx->host->error(ctx, "the checkpoint's factor is corrupt (%zu entries for "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor is corrupt (%zu entries for "
 					"%zu rows, minor %d, ordering %d)", nzmax, n, meta[0],
 					meta[1]);
 	if (s->L)
@@ -107,12 +107,12 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	for (size_t k = 0; k < n; k++) {
 		int cc = ((const int *)L->ColCount)[k];
 		if (cc < 1 || (size_t)cc > n - k)
-			return ctx->host->error(ctx, "the checkpoint's factor is corrupt (column %zu "
+			return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor is corrupt (column %zu "
 						"of %zu has %d entries)", k, n, cc);
 	}
 	if (!cholmod_change_factor(CHOLMOD_REAL, 0, 0, 1, 1, L, &s->cc) ||
 	    (L->nzmax != nzmax && !cholmod_reallocate_factor(nzmax, L, &s->cc)))
-		return ctx->host->error(ctx, "CHOLMOD could not allocate the factor");
+		return ctx->host->error(ctx, VM_ENOMEM, "CHOLMOD could not allocate the factor");
 	if (vm_get(f, L->p, sizeof(int), n + 1) || vm_get(f, L->nz, sizeof(int), n) ||
 	    vm_get(f, L->next, sizeof(int), n + 2) || vm_get(f, L->prev, sizeof(int), n + 2) ||
 	    get_columns(f, L, sizeof(int), L->i) || get_columns(f, L, sizeof(double), L->x) ||
@@ -124,7 +124,7 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 			return VM_EIO;
 	for (int e = 0; e < 2 * s->ne; e++)
 		if (s->fedge[e] < 0 || s->fedge[e] >= ctx->mesh->nv)
-			return ctx->host->error(ctx, "the checkpoint's junction %d has vertex %d (the "
+			return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's junction %d has vertex %d (the "
 						"mesh has %d)", e / 2, s->fedge[e], ctx->mesh->nv);
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	for (size_t j = 0; j < n; j++) /* the diagonal first, rows below it */
@@ -139,13 +139,13 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 		s->pinv[k] = -1;
 	for (size_t k = 0; k < n; k++) { /* a permutation: each row once */
 		if (perm[k] < 0 || perm[k] >= s->n || s->pinv[perm[k]] >= 0)
-			return ctx->host->error(ctx, "the checkpoint's factor is corrupt (its "
+			return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor is corrupt (its "
 						"permutation)");
 		s->pinv[perm[k]] = (int)k;
 		s->pvert[k] = s->vert[perm[k]];
 	}
 	if (!cholmod_check_factor(L, &s->cc))
-		return ctx->host->error(ctx, "the checkpoint's factor is corrupt (CHOLMOD rejects "
+		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor is corrupt (CHOLMOD rejects "
 					"its structure)");
 	s->lnz = fr_nnz(L);
 	fr_count(s, ctx);

@@ -159,7 +159,7 @@ double fr_counts(fr_st *s, const vm_mesh *m);
 void fr_pattern(fr_st *s, const vm_mesh *m);
 
 /* update.c */
-int fr_change_of_step(fr_st *s, vm_ctx *ctx, fr_change *ch);
+int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int n, fr_change *ch);
 void fr_change_free(fr_change *ch);
 double fr_update_ns(fr_st *s, const fr_change *ch);
 int fr_update(fr_st *s, const fr_change *ch);
@@ -176,7 +176,7 @@ void fr_work(fr_st *s, int kind, double ns);
 int fr_maintain(fr_st *s, vm_ctx *ctx, const fr_change *ch);
 
 /* solve.c */
-int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v);
+int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v);
 
 /* checkpoint.c */
 int fr_save(void *s_, vm_ctx *ctx, FILE *f);

@@ -69,12 +69,12 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	for (int i = 0; i < m->nv; i++)
 		nfixed += m->fixed[i];
 	if (c->xi == 0 && nfixed == 0)
-		return ctx->host->error(ctx, "xi = 0 with no fixed vertex: M = eta L is singular "
+		return ctx->host->error(ctx, VM_EPLUGIN, "xi = 0 with no fixed vertex: M = eta L is singular "
 					"(a uniform velocity costs nothing); use xi > 0, e.g. the "
 					"study's 1e-5");
 	if (c->eta == 0 && c->xi == 0)
-		return ctx->host->error(ctx, "eta = xi = 0: no dissipation at all");
-	fr_st *s = ctx->host->alloc(sizeof *s);
+		return ctx->host->error(ctx, VM_EPLUGIN, "eta = xi = 0: no dissipation at all");
+	fr_st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *c;
@@ -161,19 +161,19 @@ static void finalize(void *s_)
 	free(s);
 }
 
-static int topology(void *s_, vm_ctx *ctx)
+static int topology(void *s_, vm_ctx *ctx, const int *rewired, int n)
 {
 	fr_st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	if (s->c.eta == 0)
 		return VM_OK;
-	if (!s->L || !ctx->t1_edges || s->update == FR_REFACTORIZE || m->ne != s->ne) {
+	if (!s->L || !rewired || s->update == FR_REFACTORIZE || m->ne != s->ne) {
 		if (s->L && !s->fixed_ordering)
 			s->ordering = fr_next_method(s);
 		return fr_factorize_anew(s, ctx, 1);
 	}
 	fr_change ch;
-	if (fr_change_of_step(s, ctx, &ch))
+	if (fr_change_of_step(s, ctx, rewired, n, &ch))
 		return VM_ENOMEM;
 	int rc = fr_maintain(s, ctx, &ch);
 	fr_change_free(&ch);

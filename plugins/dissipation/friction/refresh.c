@@ -161,11 +161,11 @@ static int kept(fr_st *s, vm_ctx *ctx, double lnz)
 {
 	const vm_mesh *m = ctx->mesh;
 	if (layout(s))
-		return ctx->host->error(ctx, "CHOLMOD could not grow the factor to %.0f entries", lnz);
+		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not grow the factor to %.0f entries", lnz);
 	const int *cnt = s->wk + 4 * s->n;
 	int ok = fr_use_supernodal(s, cnt) ? fr_numeric_supernodal(s, m) : numeric(s, m);
 	if (ok < 0)
-		return ctx->host->error(ctx, "out of memory refreshing the factor");
+		return ctx->host->error(ctx, VM_ENOMEM, "out of memory refreshing the factor");
 	if (!ok) {
 		ctx->host->log(ctx, "a pivot of the refreshed factor is not positive; factorizing "
 				    "anew through CHOLMOD");

@@ -5,24 +5,20 @@
  * both), solve L z = b, D w = z (folded into the forward pass), L' u = w, scatter.
  * Hand-written rather than cholmod_solve2: no permuted copies in between, and a row's x and
  * y are one two-lane vector, which halves the loads and stores of the inner loops that set
- * the pace (bench: 24.7 -> 19.2 us on the 48 x 14 channel, 6.8 -> 5.9 ms at 200 x 200).
- * Each solve adds its predicted cost to the work the policy accounts (policy.c). */
-int fr_solve(void *s_, vm_ctx *ctx, const double *f, double *v)
+ * the pace. Each solve adds its predicted cost to the work the policy accounts (policy.c).
+ * With eta = 0 M is diagonal: substrate friction, no factor at all. */
+int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
+	(void)at;
 	fr_st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	if (s->c.eta == 0) {
-		double inv = 1 / s->c.xi;
-		for (int i = 0; i < m->nv; i++) {
-			double k = m->fixed[i] ? 0 : inv;
-			v[2 * i] = k * f[2 * i];
-			v[2 * i + 1] = k * f[2 * i + 1];
-		}
+		vm_mesh_substrate_velocity(m, s->c.xi, f, v);
 		return VM_OK;
 	}
 	const cholmod_factor *L = s->L;
 	if (L->is_ll || L->is_super || L->xtype != CHOLMOD_REAL)
-		return ctx->host->error(ctx, "the factor is not a real simplicial LDL'");
+		return ctx->host->error(ctx, VM_EPLUGIN, "the factor is not a real simplicial LDL'");
 	fr_work(s, FR_WORK_SOLVE, fr_solve_ns(s));
 	int n = s->n;
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;

@@ -176,15 +176,15 @@ void fr_change_free(fr_change *ch)
 	memset(ch, 0, sizeof *ch);
 }
 
-/* What the step's T1s (ctx->t1_edges: two junctions per T1, in order) changed in M since
+/* What the step's T1s (rewired: two junctions per T1, in order) changed in M since
  * the factor was made (s->fedge, brought up to date here). A T1 whose two junctions no
  * other T1 of the step touched is its own cycle, found in O(1); the rest go through
  * split(). Returns VM_OK or VM_ENOMEM. */
-int fr_change_of_step(fr_st *s, vm_ctx *ctx, fr_change *ch)
+int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int k, fr_change *ch)
 {
 	const vm_mesh *m = ctx->mesh;
-	const int *t = ctx->t1_edges;
-	int k = ctx->n_t1_edges, na = 0, nd = 0;
+	const int *t = rewired;
+	int na = 0, nd = 0;
 	double h = sqrt(0.5 * s->c.eta);
 	memset(ch, 0, sizeof *ch);
 	ch->up = malloc((k + 1) * sizeof(fr_col));
