@@ -25,7 +25,7 @@
 #include <unistd.h>
 
 #include "internal.h"
-#include "run_state.h"
+#include "run/run_state.h"
 
 static const char *scene =
 	"vmflow: 1\nseed: 1\ntissue: {state: %s}\n"

@@ -28,7 +28,7 @@
 #include <unistd.h>
 
 #include "internal.h"
-#include "run_state.h"
+#include "run/run_state.h"
 #include "vmflow/state.h"
 
 typedef struct scene {

@@ -1,8 +1,11 @@
 # libvmflow: mesh, geometry, T1s, config, plugin loading, run loop. Shared, so that the
 # CLI, the tests and every plugin use one copy of the core.
-file(GLOB VMFLOW_CORE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+# src/ is the table of contents: config/ (the pipeline file), run/ (a run and its loop),
+# tissue/ (mesh, geometry, T1s), io/ (files in and out), base/ (codes, clock, generator)
+file(GLOB_RECURSE VMFLOW_CORE_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
 add_library(vmflow SHARED ${VMFLOW_CORE_SRC})
 add_library(vmflow::vmflow ALIAS vmflow)
+target_include_directories(vmflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(vmflow PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -7,7 +7,7 @@
 
 #include "../plugins/dissipation/friction/friction.h"
 #include "helpers.h"
-#include "run_state.h"
+#include "run/run_state.h"
 #include "vmflow/t1.h"
 
 static const char *head =

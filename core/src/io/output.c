@@ -5,7 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "run_state.h"
+#include "run/run_state.h"
 #include "vmflow/output.h"
 
 /* the run folder, or NULL (after saying so) in a run without outputs (vmflow check) */
