@@ -34,11 +34,11 @@ enum fr_update {
 
 /* The cost model: predicted nanoseconds of each kind of work, from counts of the factor
  * only, never from clocks (a resumed run must take the same decisions, and trajectories
- * must not depend on the machine's load). Fitted on the reference machine (a shared 2-core
- * AMD EPYC VM, 2026-12) to the CPU time of each kind of work inside runs of the 48 x 14
- * storm and flowing scenes and of the 200 x 200 box, and of refreshes of boxes from
- * 20 x 20 to 120 x 120 (docs/integrators.md, "Factor maintenance"). Each decision compares
- * two predictions, so only the ratios matter. */
+ * must not depend on the machine's load). Fitted to the CPU time of each kind of work
+ * inside runs of the 48 x 14 storm and flowing scenes and of the 200 x 200 box, and of
+ * refreshes of boxes from 20 x 20 to 120 x 120 (docs/integrators.md, "Factor
+ * maintenance", has the fit and the machine). Each decision compares two predictions, so
+ * only the ratios matter. */
 /* a T1's rank-1 update and downdate in one pass, per entry of L on the path (as much on
  * the 200 x 200 box as on the 48 x 14 channel: the columns near the root, which every
  * path crosses, stay in cache) */

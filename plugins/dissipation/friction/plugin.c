@@ -126,8 +126,8 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	else if (!strcmp(c->ordering, "nesdis"))
 		s->fixed_ordering = CHOLMOD_NESDIS;
 	else if (s->update == FR_REFACTORIZE)
-		/* every T1 step orders anew: AMD's ordering costs a tenth of nested
-		 * dissection's (0.8 against 2.6 ms per T1 step on the 48 x 14 channel) */
+		/* every T1 step orders anew: AMD orders far faster than nested
+		 * dissection, whose better fill would not outlive the step */
 		s->fixed_ordering = CHOLMOD_AMD;
 	s->ordering = s->fixed_ordering ? s->fixed_ordering : CHOLMOD_NESDIS;
 	return VM_OK; /* the core calls topology() next, which factorizes */

@@ -13,8 +13,8 @@
  *      memory traffic likes;
  *   3. numeric: each row's entries appended to their columns, sum_j c_j (c_j - 1) / 2
  *      multiply-adds in all; for large factors by supernodes instead (supernodal.c).
- * Measured on the 48 x 14 channel: 0.14-0.2 ms (the minimum CPU time), where
- * cholmod_analyze_p and cholmod_factorize took ~0.4-0.9 ms, mostly allocation. */
+ * No allocation and no symbolic analysis when the storage fits, which is what makes a
+ * refresh cheaper than CHOLMOD's analyse-and-factorize (docs/integrators.md). */
 #include <string.h>
 
 #include "friction.h"

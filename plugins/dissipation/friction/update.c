@@ -291,9 +291,9 @@ static int pivot(double *d, double *a, double p, double *g)
  * path does: only the first few columns are merged. With wx2 (a T1's downdate, sigma2, on
  * the same rows) the second column is applied on each column just updated by the first:
  * what applying it after the first along the whole path would do, in one pass. Written
- * here rather than calling cholmod_updown: that spends most of its time (15 us per T1
- * step on the 48 x 14 channel) on workspace and the symbolic pass, where this needs
- * ~3 us. Returns 0 if a pivot is not positive or memory runs out. */
+ * here rather than calling cholmod_updown, which spends most of its time on workspace
+ * and its symbolic pass for updates this small (update: cholmod_updown keeps it for
+ * comparison). Returns 0 if a pivot is not positive or memory runs out. */
 static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, int nw,
 		 double sigma, double sigma2)
 {
