@@ -106,6 +106,13 @@ int vm_run_enter_stage(vm_run *r, vm_diag *d, int s)
 	if (!rc)
 		rc = switch_list(r, d, &r->obs, &r->nobs, &r->cap_obs, st->observers,
 				 st->nobservers);
+	/* what the stage's force plugins need of each evaluation, settled once */
+	r->ncoef = r->want_shape = 0;
+	for (int i = 0; i < r->nforces; i++) {
+		const vm_plugin *p = r->forces[i].slot->p;
+		r->ncoef += p->cell_forces != NULL;
+		r->want_shape |= (p->geom_needs & VM_GEOM_SHAPE) != 0;
+	}
 	vm_run_stage_clock(r);
 	return rc;
 }

@@ -18,16 +18,11 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 	vm_mesh *m = r->m;
 	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
-	/* what the force plugins need of the geometry, and whether any gives coefficients */
-	int ncoef = 0;
-	r->geom.want_shape = 0;
-	for (int i = 0; i < r->nforces; i++) {
-		const vm_plugin *p = r->forces[i].slot->p;
-		if (only >= 0 && i != only)
-			continue;
-		ncoef += p->cell_forces != NULL;
-		r->geom.want_shape |= (p->geom_needs & VM_GEOM_SHAPE) != 0;
-	}
+	/* what the force plugins need of the geometry, and whether any gives coefficients:
+	 * settled when the stage was entered, or now for the one plugin asked for */
+	const vm_plugin *one = only >= 0 ? r->forces[only].slot->p : NULL;
+	int ncoef = one ? one->cell_forces != NULL : r->ncoef;
+	r->geom.want_shape = one ? (one->geom_needs & VM_GEOM_SHAPE) != 0 : r->want_shape;
 	if (vm_geom_eval(&r->geom, m, at->x) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
 		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
 		return VM_ENOMEM;

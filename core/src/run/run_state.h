@@ -36,7 +36,9 @@ struct vm_run {
 	int nchg, capchg;
 	vm_run_timing tm;
 	vm_geom geom;      /* cell geometry of the positions being evaluated, shared by forces */
-	vm_cell_coef coef; /* cell force coefficients (ABI 1.3 plugins) */
+	vm_cell_coef coef; /* cell force coefficients (plugins with cell_forces) */
+	int ncoef, want_shape; /* the stage's force plugins: how many give coefficients, and
+				  whether any needs the shape sums (settled at stage entry) */
 	vm_t1_list t1list; /* junctions the T1 pass tests */
 	double step_move;  /* how far the last step moved any vertex (at most) */
 	/* the stage's clock (loop.c): k steps of dt from the stage's start, of nsteps, while
