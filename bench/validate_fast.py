@@ -19,6 +19,7 @@ import sys
 
 OBS = [  # (key, label, how to read it from a run)
     ("msd_beta", "beta", lambda s, p: s.get("msd_beta")),
+    ("msd_at_half_window", "MSD(T/2)", lambda s, p: s.get("msd_at_half_window")),
     ("v_bar", "|v_bar|", lambda s, p: abs(s["v_bar"]) if s.get("v_bar") is not None else None),
     ("cos_theta_abs", "|<cos theta>|", lambda s, p: s.get("cos_theta_abs")),
     ("theta_folded", "<theta~>", lambda s, p: s.get("theta_folded")),
