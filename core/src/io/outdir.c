@@ -128,6 +128,24 @@ static int record(vm_outdir *o, const char *name)
 	return write(o->listfd, line, n + 1) == (ssize_t)(n + 1) ? 0 : -1;
 }
 
+/* Make name (whose last component is leaf, in folder pfd) this run's before creating it,
+ * so that a run killed between the two still owns what it left (its resume and
+ * --overwrite know the name). A name this run listed already is its own; an existing
+ * name it did not list is refused (EEXIST, nothing listed). 0, or -1 with errno set. */
+static int claim(vm_outdir *o, int pfd, const char *leaf, const char *name)
+{
+	if (set_has(o, name))
+		return 0;
+	struct stat st;
+	if (!fstatat(pfd, leaf, &st, AT_SYMLINK_NOFOLLOW)) {
+		errno = EEXIST;
+		return -1;
+	}
+	if (errno != ENOENT)
+		return -1;
+	return record(o, name) ? -2 : 0;
+}
+
 static const char *kind_of(int pfd, const char *leaf)
 {
 	struct stat st;
@@ -178,7 +196,10 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 		memcpy(part, name, end);
 		part[end] = 0;
 		const char *comp = part + (p - name);
-		if (make && mkdirat(fd, comp, 0777) == 0) {
+		struct stat st;
+		if (make && fstatat(fd, comp, &st, AT_SYMLINK_NOFOLLOW) && errno == ENOENT) {
+			/* listed before it is made (see claim); a folder that exists is
+			 * entered whoever made it, and kept by --overwrite unless empty */
 			part[end] = '/';
 			part[end + 1] = 0;
 			int bad = record(o, part);
@@ -189,7 +210,8 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 				close_parent(o, fd);
 				return -1;
 			}
-		} else if (make && errno != EEXIST) {
+		}
+		if (make && mkdirat(fd, comp, 0777) && errno != EEXIST) {
 			snprintf(msg, len, "cannot create %s/%s: %s", o->path, part,
 				 strerror(errno));
 			close_parent(o, fd);
@@ -247,10 +269,20 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 	if (resume) {
 		fd = openat(pfd, leaf, O_RDWR | O_NOFOLLOW | O_CLOEXEC);
 	} else {
-		fd = openat(pfd, leaf, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-		/* this run made it before (an observer started anew at a stage): start again */
-		if (fd < 0 && errno == EEXIST && set_has(o, name))
-			fd = openat(pfd, leaf, O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
+		int c = claim(o, pfd, leaf, name);
+		fd = c ? -1 : openat(pfd, leaf, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+		if (c == -2) {
+			snprintf(msg, len, "cannot list %s/%s in %s: %s", o->path, name,
+				 LIST_NAME, strerror(errno));
+			close_parent(o, pfd);
+			return NULL;
+		}
+		/* this run made it before (an observer started anew at a stage, or a
+		 * run killed as it began): start again */
+		if (fd >= 0 && ftruncate(fd, 0)) {
+			close(fd);
+			fd = -1;
+		}
 	}
 	if (fd < 0)
 		explain(o, pfd, name, leaf, errno, msg, len);
@@ -262,7 +294,7 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 		close(fd);
 		return NULL;
 	}
-	if (record(o, name)) {
+	if (resume && record(o, name)) {
 		snprintf(msg, len, "cannot list %s/%s in %s: %s", o->path, name, LIST_NAME,
 			 strerror(errno));
 		fclose(f);
@@ -295,10 +327,17 @@ FILE *vm_outdir_create(vm_outdir *o, const char *name, char *msg, int len)
 		return NULL;
 	pending *p = calloc(1, sizeof *p);
 	int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
-	int fd = p ? openat(pfd, leaf, flags, 0666) : -1;
-	/* a temporary of this run left by a failed write (or a link put in its place):
-	 * remove that name itself (unlinkat never follows it) and make a fresh file */
-	if (fd < 0 && p && errno == EEXIST && set_has(o, tmp) && !unlinkat(pfd, leaf, 0))
+	int c = p ? claim(o, pfd, leaf, tmp) : -1;
+	if (c == -2) {
+		snprintf(msg, len, "cannot list %s/%s in %s: %s", o->path, tmp, LIST_NAME,
+			 strerror(errno));
+		goto fail;
+	}
+	int fd = c ? -1 : openat(pfd, leaf, flags, 0666);
+	/* a temporary of this run left by a failed write or a killed run (or a link put
+	 * in its place): remove that name itself (unlinkat never follows it) and make a
+	 * fresh file */
+	if (fd < 0 && !c && errno == EEXIST && !unlinkat(pfd, leaf, 0))
 		fd = openat(pfd, leaf, flags, 0666);
 	if (fd < 0) {
 		if (p)
@@ -306,11 +345,6 @@ FILE *vm_outdir_create(vm_outdir *o, const char *name, char *msg, int len)
 		else
 			snprintf(msg, len, "out of memory");
 		goto fail;
-	}
-	if (record(o, tmp)) {
-		snprintf(msg, len, "cannot list %s/%s in %s: %s", o->path, tmp, LIST_NAME,
-			 strerror(errno));
-		goto fail_file;
 	}
 	p->f = fdopen(fd, "w");
 	p->name = strdup(name);
