@@ -48,6 +48,26 @@ grep -q "plugin: substrate" "$T/cs/runs/cells=12x6_model=substrate_seed=1/pipeli
 	grep -q "plugin: internal" "$T/cs/runs/cells=12x6_model=internal_seed=1/pipeline.yaml" &&
 	grep -q "model" "$T/cs/sweep.tsv" && grep -q "b.png" "$T/cs/plots.yaml" && ok ||
 	bad "case list: $(ls "$T/cs/runs")"
+# --set applies to every run after all the sweep file says, over what a case sets; a
+# --set of a varied key is refused (its values would become one run under many names)
+cat >"$T/integ.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/channel_internal.yaml
+vary:
+  - {key: forces.1.zeta, values: [0.05, 0.1]}
+  - label: model
+    cases:
+      substrate: {dissipation: {plugin: substrate, xi: 1}, integrator: {plugin: heun, dt: 0.04}}
+      internal: {integrator: {plugin: heun, dt: 0.16}}
+YAML
+"$V" sweep expand "$T/integ.yaml" -o "$T/is" --set 'integrator={plugin: euler, dt: 0.01}' \
+	>"$T/is.log" 2>&1 && ok || { bad "expand --set"; cat "$T/is.log"; }
+n=$(cat "$T"/is/runs/*/pipeline.yaml | grep -A2 '^integrator:' | grep -c 'dt: 0.01')
+[ "$n" = 4 ] && ok || bad "--set integrator reached $n of 4 runs"
+"$V" sweep expand "$T/integ.yaml" -o "$T/is2" --set forces.1.zeta=0.2 >"$T/is2.log" 2>&1 &&
+	bad "--set of a varied key accepted" ||
+	{ grep -q "varies 'forces.1.zeta'" "$T/is2.log" && [ ! -e "$T/is2" ] && ok ||
+		bad "--set of a varied key: $(cat "$T/is2.log")"; }
 # bad sweep files: the file, line and key, and what was expected
 printf 'vmflow_sweep: 1\nbase: %s\nvari: []\n' "$S/configs/quickstart.yaml" >"$T/bad1.yaml"
 "$V" sweep expand "$T/bad1.yaml" -o "$T/b1" >"$T/b1.log" 2>&1

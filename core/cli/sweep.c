@@ -2,7 +2,7 @@
  * existing workflow engine (workflow/Snakefile: Snakemake, locally or on SLURM), and
  * collected into one tidy CSV.
  *
- *   vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N]
+ *   vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N] [--set KEY=VALUE]...
  *                                           DIR/runs/NAME/pipeline.yaml, DIR/sweep.tsv
  *   vmflow sweep collect DIR                DIR/results.csv: one row per run
  *   vmflow sweep status DIR [--cores N]     done / running / failed / pending, time left
@@ -37,7 +37,8 @@
 
 static void sweep_usage(void)
 {
-	fprintf(stderr, "usage: vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N]\n"
+	fprintf(stderr, "usage: vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N] "
+			"[--set KEY=VALUE]...\n"
 			"       vmflow sweep collect DIR\n"
 			"       vmflow sweep status DIR [--cores N]\n");
 }
@@ -95,13 +96,22 @@ static void add_new(vm_diag *d, const vm_diag *rd)
 	}
 }
 
+/* The command line's --set overrides: applied to every run after all the sweep file
+ * says (an integrator for the whole study, say, over the ones its cases name). */
+typedef struct cli_sets {
+	const char **v;
+	int n;
+} cli_sets;
+
 /* Run r's pipeline: the base with r's overrides, validated; its state file, named
  * relative to the base, made absolute so that the run finds it from its own folder. */
-static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets, vm_registry *reg,
-			     vm_diag *d)
+static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets,
+			     const cli_sets *cli, vm_registry *reg, vm_diag *d)
 {
 	char seedbuf[32];
 	int ns = vm_sweep_sets(sw, r, sets, seedbuf);
+	for (int i = 0; i < cli->n; i++)
+		sets[ns++] = cli->v[i];
 	vm_pipeline *pl = vm_pipeline_load(sw->base, sets, ns, reg, d);
 	vm_node *tn = pl ? vm_map_get(pl->root, "tissue") : NULL;
 	vm_node *st = tn ? vm_map_get(tn, "state") : NULL;
@@ -114,12 +124,13 @@ static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets, vm_r
 
 #define MAX_BAD 100 /* runs checked after this many invalid ones would say nothing new */
 
-static int check_runs(const vm_sweep *sw, const char **sets, vm_registry *reg, vm_diag *d)
+static int check_runs(const vm_sweep *sw, const char **sets, const cli_sets *cli,
+		      vm_registry *reg, vm_diag *d)
 {
 	long bad = 0, first = -1, r;
 	for (r = 0; r < sw->nruns && bad < MAX_BAD; r++) {
 		vm_diag rd = {0};
-		vm_pipeline *pl = load_run(sw, r, sets, reg, &rd);
+		vm_pipeline *pl = load_run(sw, r, sets, cli, reg, &rd);
 		if (!pl) {
 			add_new(d, &rd);
 			first = bad++ ? first : r;
@@ -170,7 +181,30 @@ static int write_header(FILE *tsv, const vm_sweep *sw)
 	return seedcol;
 }
 
-static int cmd_expand(const char *file, const char *dir, long max_runs)
+/* A --set of a key the sweep varies (or above or below one) would give every value of
+ * it the same run under different names. */
+static int cli_sets_vary(const vm_sweep *sw, const cli_sets *cli, vm_diag *d)
+{
+	int bad = 0;
+	for (int i = 0; i < cli->n; i++) {
+		size_t k = strcspn(cli->v[i], "=");
+		for (int j = 0; j < sw->nvary; j++) {
+			const char *key = sw->vary[j].key;
+			size_t n = key ? strlen(key) : 0;
+			size_t m = k < n ? k : n;
+			if (!key || strncmp(key, cli->v[i], m) || (m < n && key[m] != '.') ||
+			    (m < k && cli->v[i][m] != '.'))
+				continue;
+			vm_diag_add(d, "vmflow sweep expand: error: --set %.*s: the sweep varies "
+				    "'%s' (%s, vary[%d]); a --set of it would make those runs one",
+				    (int)k, cli->v[i], key, sw->file, j);
+			bad = 1;
+		}
+	}
+	return bad;
+}
+
+static int cmd_expand(const char *file, const char *dir, long max_runs, const cli_sets *cli)
 {
 	vm_diag d = {0};
 	int rc = 1;
@@ -194,9 +228,11 @@ static int cmd_expand(const char *file, const char *dir, long max_runs)
 		goto out;
 	}
 	fclose(bf);
-	sets = calloc(sw->maxsets, sizeof *sets);
+	if (cli_sets_vary(sw, cli, &d))
+		goto out;
+	sets = calloc(sw->maxsets + cli->n, sizeof *sets);
 	reg = vm_registry_new();
-	if (!sets || !reg || check_runs(sw, sets, reg, &d))
+	if (!sets || !reg || check_runs(sw, sets, cli, reg, &d))
 		goto out;
 	snprintf(path, sizeof path, "%s/runs", dir);
 	if (not_a_link(path, &d))
@@ -210,7 +246,7 @@ static int cmd_expand(const char *file, const char *dir, long max_runs)
 		goto out;
 	int seedcol = write_header(tsv, sw);
 	for (long r = 0; r < sw->nruns && !d.n; r++) {
-		vm_pipeline *pl = load_run(sw, r, sets, reg, &d);
+		vm_pipeline *pl = load_run(sw, r, sets, cli, reg, &d);
 		snprintf(path, sizeof path, "%s/runs/%s", dir, sw->name[r]);
 		if (pl && !not_a_link(path, &d) && mkdir(path, 0777) && errno != EEXIST)
 			vm_diag_add(&d, "%s: error: cannot create: %s", path, strerror(errno));
@@ -570,6 +606,11 @@ int vm_cli_sweep(int argc, char **argv)
 	if (!strcmp(what, "expand")) {
 		const char *file = NULL, *out = NULL;
 		long max_runs = VM_SWEEP_MAX_RUNS;
+		cli_sets cli = {calloc(argc, sizeof(char *)), 0};
+		if (!cli.v) {
+			fprintf(stderr, "vmflow sweep expand: error: out of memory\n");
+			return 1;
+		}
 		for (int i = 3; i < argc; i++) {
 			if (!strcmp(argv[i], "-o") && i + 1 < argc) {
 				out = argv[++i];
@@ -577,22 +618,35 @@ int vm_cli_sweep(int argc, char **argv)
 				if (!whole(argv[++i], &max_runs)) {
 					fprintf(stderr, "vmflow sweep expand: error: --max-runs: expected a "
 						"whole number from 1 to 1e9, got '%s'\n", argv[i]);
+					free(cli.v);
 					return 2;
 				}
+			} else if (!strcmp(argv[i], "--set") && i + 1 < argc) {
+				if (!strchr(argv[++i], '=')) {
+					fprintf(stderr, "vmflow sweep expand: error: --set '%s': "
+						"expected KEY=VALUE\n", argv[i]);
+					free(cli.v);
+					return 2;
+				}
+				cli.v[cli.n++] = argv[i];
 			} else if (!file && argv[i][0] != '-') {
 				file = argv[i];
 			} else {
 				fprintf(stderr, "vmflow sweep expand: error: unexpected argument '%s'\n",
 					argv[i]);
 				sweep_usage();
+				free(cli.v);
 				return 2;
 			}
 		}
 		if (!file || !out) {
 			sweep_usage();
+			free(cli.v);
 			return 2;
 		}
-		return cmd_expand(file, out, max_runs);
+		int rc = cmd_expand(file, out, max_runs, &cli);
+		free(cli.v);
+		return rc;
 	}
 	if (!strcmp(what, "collect"))
 		return cmd_collect(argv[3]);
