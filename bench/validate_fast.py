@@ -9,6 +9,9 @@ method, the difference, and whether it lies within 2 standard errors
 and the wall time per unit of simulated time. With -o it draws the chart.
 
 usage: validate_fast.py SWEEP_DIR... [-o chart.png] [--fast heun] [--reference euler]
+                        [--use SCENE=METHOD]...
+(--use: the fast setting of one scene, when it is not --fast's: the scene's table rows,
+classification and chart compare that method.)
 """
 import argparse
 import csv
@@ -70,7 +73,9 @@ def main():
     ap.add_argument("-o", "--out")
     ap.add_argument("--fast", default="heun")
     ap.add_argument("--reference", default="euler")
+    ap.add_argument("--use", action="append", default=[], metavar="SCENE=METHOD")
     a = ap.parse_args()
+    use = dict(u.split("=", 1) for u in a.use)
     runs = load(a.dirs)
     if not runs:
         sys.exit("validate_fast.py: no finished runs in " + ", ".join(a.dirs))
@@ -79,18 +84,19 @@ def main():
         if r["scene"] not in scenes:
             scenes.append(r["scene"])
     table, chart = [], {}
-    print("| scene | observable | %s (mean +- s.e.) | %s | difference | 2 s.e. | agrees |"
-          % (a.reference, a.fast))
+    print("| scene | observable | %s (mean +- s.e.) | fast setting | difference | 2 s.e. "
+          "| agrees |" % a.reference)
     print("|---|---|---|---|---|---|---|")
     verdicts = {}
     for sc in scenes:
+        fast = use.get(sc, a.fast)
         ok_all = True
         for key, label, get in OBS:
             vals = {}
-            for meth in (a.reference, a.fast):
+            for meth in (a.reference, fast):
                 sel = [r for r in runs if r["scene"] == sc and r["method"] == meth]
                 vals[meth] = stats([get(r["summary"], r["span"]) for r in sel])
-            (mr, sr, nr), (mf, sf, nf) = vals[a.reference], vals[a.fast]
+            (mr, sr, nr), (mf, sf, nf) = vals[a.reference], vals[fast]
             if mr is None or mf is None:
                 continue
             diff = mf - mr
@@ -99,11 +105,13 @@ def main():
             # two arrested runs agree on a zero; otherwise within 2 standard errors
             agree = abs(diff) <= tol or abs(diff) <= 1e-9 * max(1, abs(mr))
             ok_all &= agree
-            chart.setdefault(key, []).append((sc, mr, sr, mf, sf))
-            print("| %s | %s | %.4g +- %.2g (%d) | %.4g +- %.2g (%d) | %+.3g | %.2g | %s |"
-                  % (sc, label, mr, sr, nr, mf, sf, nf, diff, tol, "yes" if agree else "**no**"))
+            name = sc if fast == a.fast else "%s (%s)" % (sc, fast)
+            chart.setdefault(key, []).append((name, mr, sr, mf, sf))
+            print("| %s | %s | %.4g +- %.2g (%d) | %s: %.4g +- %.2g (%d) | %+.3g | %.2g | %s |"
+                  % (sc, label, mr, sr, nr, fast, mf, sf, nf, diff, tol,
+                     "yes" if agree else "**no**"))
         cls, major = {}, {}
-        for meth in (a.reference, a.fast):
+        for meth in (a.reference, fast):
             cl = [r["summary"].get("classification", "?") for r in runs
                   if r["scene"] == sc and r["method"] == meth]
             cls[meth] = ", ".join("%s %d" % (c, cl.count(c)) for c in sorted(set(cl)))
@@ -111,25 +119,25 @@ def main():
             major[meth] = sorted(c for c in set(cl) if cl.count(c) == top)
         # the class most seeds fall in is the same (a chaotic run near a class boundary
         # can fall either side on one seed)
-        same_cls = bool(set(major[a.reference]) & set(major[a.fast]))
+        same_cls = bool(set(major[a.reference]) & set(major[fast]))
         walls = {}
-        for meth in (a.reference, a.fast):
+        for meth in (a.reference, fast):
             w = [r["summary"]["wall_seconds"] / r["summary"]["time"] for r in runs
                  if r["scene"] == sc and r["method"] == meth and r["summary"].get("time")]
             walls[meth] = sum(w) / len(w) if w else float("nan")
         failed = [r for r in runs if r["scene"] == sc and r["summary"].get("status") != "finished"]
-        verdicts[sc] = (ok_all and same_cls and not failed, cls, walls, len(failed))
+        verdicts[sc] = (ok_all and same_cls and not failed, cls, walls, len(failed), fast)
     print()
-    print("| scene | all agree | classification, seeds (%s / %s) | ms per unit time "
-          "(%s / %s) | speed-up |" % (a.reference, a.fast, a.reference, a.fast))
-    print("|---|---|---|---|---|")
+    print("| scene | fast setting | all agree | classification, seeds (%s / fast) | ms per "
+          "unit time (%s / fast) | speed-up |" % (a.reference, a.reference))
+    print("|---|---|---|---|---|---|")
     for sc in scenes:
-        ok, cls, walls, nfail = verdicts[sc]
+        ok, cls, walls, nfail, fast = verdicts[sc]
         note = "" if not nfail else " (%d runs did not finish)" % nfail
-        print("| %s | %s%s | %s / %s | %.2f / %.2f | %.1f |"
-              % (sc, "yes" if ok else "**no**", note, cls[a.reference], cls[a.fast],
-                 1e3 * walls[a.reference], 1e3 * walls[a.fast],
-                 walls[a.reference] / walls[a.fast] if walls[a.fast] > 0 else float("nan")))
+        print("| %s | %s | %s%s | %s / %s | %.2f / %.2f | %.1f |"
+              % (sc, fast, "yes" if ok else "**no**", note, cls[a.reference], cls[fast],
+                 1e3 * walls[a.reference], 1e3 * walls[fast],
+                 walls[a.reference] / walls[fast] if walls[fast] > 0 else float("nan")))
     if a.out:
         draw(chart, a, a.out)
 
@@ -155,7 +163,8 @@ def draw(chart, a, out):
     axes[0].legend(loc="best", fontsize=8, title="mean +- 2 s.e. over seeds")
     axes[-1].set_xticks(range(len(chart[keys[0]])))
     axes[-1].set_xticklabels([r[0] for r in chart[keys[0]]], rotation=30, ha="right")
-    fig.suptitle("%s against %s across the study (48-cell channels, t in [3000, 6000])"
+    fig.suptitle("the fast setting (red; %s unless the scene's label says) against %s "
+                 "across the study (48-cell channels, 3000 time units measured)"
                  % (a.fast, a.reference))
     fig.tight_layout()
     fig.savefig(out, dpi=110)

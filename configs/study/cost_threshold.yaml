@@ -1,7 +1,8 @@
 # What a run of the study costs across its flow threshold (issue 16; docs/study.md, "What
 # the sweeps cost"): the 48 x 14 internal channel from rest, zeta from 0 to 0.2, one seed,
 # 1e4 time units (develop 5e3, measure 5e3), with the study's Euler dt = 0.01 and heun at
-# dt = 0.16 and 0.08. Each run's summary.json has its wall_seconds and t1_count;
+# dt = 0.16 and 0.08. Each run's summary.json has its wall_seconds and t1_count, its log.csv the T1 rate
+# and the wall clock every 200 time units;
 # bench/run_cost.py tables milliseconds and T1s per unit of simulated time against zeta and
 # scales them to the full sweeps. About 40 minutes on two cores.
 #   vmflow sweep expand configs/study/cost_threshold.yaml -o sweeps/cost_threshold
@@ -13,7 +14,8 @@ set:
   stages.0.until: 5000
   stages.1.until: 10000
   observers:
-    - {plugin: log, every: 1000000}
+    - {plugin: log, interval: 200}     # T1 rate and wall clock along the run: when it storms
+    - {plugin: msd, interval: 40, window: measure}
     - {plugin: mean_velocity, interval: 40, window: measure}
 vary:
   - key: forces.1.zeta

@@ -22,7 +22,10 @@ vary:
     cases:
       euler: {integrator: {plugin: euler, dt: 0.01}}
       heun: {integrator: {plugin: heun, dt: 0.16}}
-      # the per-model setting: heun 0.16 while internal, a smaller step under substrate friction
+      # one step for the whole protocol, small enough for its substrate stages
+      heun0.08: {integrator: {plugin: heun, dt: 0.08}}
+      heun0.04: {integrator: {plugin: heun, dt: 0.04}}
+      # a step per stage: heun 0.16 while internal, a smaller one under substrate friction
       heun0.16_0.08:
         integrator: {plugin: heun, dt: 0.16}
         stages.1.set.integrator: {plugin: heun, dt: 0.08}

@@ -240,19 +240,36 @@ int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int k, fr_chang
 	return VM_OK;
 }
 
+/* The entries of L on the path in the elimination tree from column j to the root (a
+ * column's first row below the diagonal is its parent), walked; -1 once more than
+ * *budget columns have been walked in all. */
+static double path_entries(const cholmod_factor *L, int j, long *budget)
+{
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	double e = 0;
+	for (;;) {
+		if (--*budget < 0)
+			return -1;
+		e += Lnz[j];
+		if (Lnz[j] <= 1)
+			return e;
+		j = Li[Lp[j] + 1];
+	}
+}
+
 /* The predicted cost of applying ch by rank-1 updates (ns, friction.h): per column of the
- * update, the entries of L on the path in the elimination tree from its first row to the
- * root (the paths from its other rows join it, once the update has merged them: fill only
- * lengthens a path). The entries from each column to the root come from one pass over the
- * factor, children before parents (a column's first row below the diagonal is its
- * parent): O(n), where following each path costs a chain of dependent loads per column. */
+ * update, the entries of L on the path from its first row to the root (the paths from its
+ * other rows join it, once the update has merged them: fill only lengthens a path). A
+ * step's few paths are walked; when walking them would visit more columns than the factor
+ * has (a burst of T1s), the entries from every column to the root come instead from one
+ * pass over the factor, children before parents. Either way the same integer sums. */
 double fr_update_ns(fr_st *s, const fr_change *ch)
 {
 	const cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	double *root = s->wroot, ns = 0, per = FR_NS_PAIR_ENTRY;
-	for (int j = s->n - 1; j >= 0; j--)
-		root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
+	long budget = s->n;
+	int pass = 0;
 	for (int q = 0; q < ch->nup + ch->ndown - ch->npair; q++) {
 		const fr_col *c = q < ch->nup ? &ch->up[q] : &ch->down[q - ch->nup + ch->npair];
 		int first = s->n;
@@ -261,8 +278,16 @@ double fr_update_ns(fr_st *s, const fr_change *ch)
 			if (row >= 0 && s->pinv[row] < first)
 				first = s->pinv[row];
 		}
-		if (first < s->n)
-			ns += (q < ch->npair ? per : FR_LONE_SHARE * per) * root[first];
+		if (first >= s->n)
+			continue;
+		double e = pass ? root[first] : path_entries(L, first, &budget);
+		if (e < 0) {
+			for (int j = s->n - 1; j >= 0; j--)
+				root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
+			pass = 1;
+			e = root[first];
+		}
+		ns += (q < ch->npair ? per : FR_LONE_SHARE * per) * e;
 	}
 	return ns;
 }
