@@ -9,7 +9,10 @@ forces:
   - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
   - {plugin: active_nematic, zeta: 0.1}
 dissipation: {plugin: mixed, eta: 1, xi: 0.01}
-integrator: {plugin: euler, dt: 0.01}
+# heun at dt = 0.04: validated against the study's Euler dt = 0.01 at xi = 0.1 and 1
+# (docs/integrators.md; heun 0.16 holds only while xi is small, 1e-5). The study's own
+# protocol: --set 'integrator={plugin: euler, dt: 0.01}'
+integrator: {plugin: heun, dt: 0.04}
 t1: {threshold: 0.01, new_length: 0.011}
 # With this T1 rule at p0 = 3.85 and zeta = 0.1, T1s flip-flop and cluster, and a cell is
 # briefly self-intersecting on the scale of new_length (a vertex across a freshly made
@@ -20,7 +23,7 @@ stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}
 observers:
-  - {plugin: log, every: 10000}
+  - {plugin: log, interval: 100}
   # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}

@@ -10,6 +10,8 @@ forces:
   - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
   - {plugin: active_nematic, zeta: 0.1}
 dissipation: {plugin: substrate, xi: 1}
+# Euler at dt = 0.01, the study's: under substrate friction heun at dt 0.04-0.16 moves beta
+# and the flow's direction statistics by more than their error bars (docs/integrators.md)
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
 # With this T1 rule at p0 = 3.85 and zeta = 0.1, T1s flip-flop and cluster, and a cell is
@@ -21,7 +23,7 @@ stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}
 observers:
-  - {plugin: log, every: 10000}
+  - {plugin: log, interval: 100}
   # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}

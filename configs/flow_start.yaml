@@ -11,15 +11,20 @@ forces:
   - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
   - {plugin: active_nematic, zeta: 0.1}
 dissipation: {plugin: internal, eta: 1, xi: 1e-5}
-integrator: {plugin: euler, dt: 0.01}
+# heun at dt = 0.16 while the dissipation is internal (validated, docs/integrators.md),
+# the study's Euler dt = 0.01 once it is substrate friction (where heun is not validated).
+# The study's own protocol: --set 'integrator={plugin: euler, dt: 0.01}'
+integrator: {plugin: heun, dt: 0.16}
 # self-intersecting cells (T1 flip-flops at p0 = 3.85) are counted and reported, not fatal
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: start_flow, until: 1e5}
-  - {name: develop, until: 2e5, set: {dissipation: {plugin: substrate, xi: 1}}}
-  - {name: measure, until: 3e5, set: {dissipation: {plugin: substrate, xi: 1}}}
+  - {name: develop, until: 2e5, set: {dissipation: {plugin: substrate, xi: 1},
+                                         integrator: {plugin: euler, dt: 0.01}}}
+  - {name: measure, until: 3e5, set: {dissipation: {plugin: substrate, xi: 1},
+                                         integrator: {plugin: euler, dt: 0.01}}}
 observers:
-  - {plugin: log, every: 10000}
+  - {plugin: log, interval: 100}
   # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}

@@ -10,7 +10,9 @@ forces:
   - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: [1, 3.85]}
   - {plugin: active_nematic, zeta: [0, 0.1]}
 dissipation: {plugin: internal, eta: 1, xi: 1e-5}
-integrator: {plugin: euler, dt: 0.01}
+# heun at dt = 0.16, validated on this stripe against the study's Euler dt = 0.01
+# (docs/integrators.md); the study's own: --set 'integrator={plugin: euler, dt: 0.01}'
+integrator: {plugin: heun, dt: 0.16}
 t1: {threshold: 0.01, new_length: 0.011}
 # With this T1 rule at p0 = 3.85 and zeta = 0.1, T1s flip-flop and cluster, and a cell is
 # briefly self-intersecting on the scale of new_length (a vertex across a freshly made
@@ -21,7 +23,7 @@ stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}
 observers:
-  - {plugin: log, every: 10000}
+  - {plugin: log, interval: 100}
   # velocity and director profiles across the stripe, averaged over [1e5, 2e5]
   - {plugin: profiles, interval: 500, window: measure}
   - {plugin: render, interval: 1000, colour_by: vx}

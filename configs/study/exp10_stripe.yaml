@@ -3,6 +3,8 @@
 # row profiles averaged over [1e5, 2e5], 3 seeds.
 #   vmflow sweep expand configs/study/exp10_stripe.yaml -o sweeps/exp10
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp10 --cores 2
+# Integrator: the study's Euler dt = 0.01 (the periodic tissue's fast setting is not
+# validated yet: docs/integrators.md).
 vmflow_sweep: 1
 base: ../stripe.yaml
 set:

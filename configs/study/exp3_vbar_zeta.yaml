@@ -4,6 +4,10 @@
 # against zeta for Ny = 14. 9 x 3 x 2 x 3 = 162 runs.
 #   vmflow sweep expand configs/study/exp3_vbar_zeta.yaml -o sweeps/exp3
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp3 --cores 2
+# Integrators: heun dt = 0.16 while the dissipation is internal, heun 0.04 for mixed, the
+# study's Euler dt = 0.01 under substrate friction (docs/integrators.md, "The fast setting
+# across the study"). The study's Euler protocol for every run is one flag away:
+#   vmflow sweep expand configs/study/exp3_vbar_zeta.yaml -o DIR --set 'integrator={plugin: euler, dt: 0.01}'
 vmflow_sweep: 1
 base: ../channel_internal.yaml
 set:

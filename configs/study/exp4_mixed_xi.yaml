@@ -4,6 +4,10 @@
 # them to tissue.cells.
 #   vmflow sweep expand configs/study/exp4_mixed_xi.yaml -o sweeps/exp4
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp4 --cores 2
+# Integrators: heun dt = 0.16 while the dissipation is internal, heun 0.04 for mixed, the
+# study's Euler dt = 0.01 under substrate friction (docs/integrators.md, "The fast setting
+# across the study"). The study's Euler protocol for every run is one flag away:
+#   vmflow sweep expand configs/study/exp4_mixed_xi.yaml -o DIR --set 'integrator={plugin: euler, dt: 0.01}'
 vmflow_sweep: 1
 base: ../channel_mixed.yaml
 set:

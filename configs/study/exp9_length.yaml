@@ -3,6 +3,10 @@
 # 200-long ones cost ~4x).
 #   vmflow sweep expand configs/study/exp9_length.yaml -o sweeps/exp9
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp9 --cores 2
+# Integrators: heun dt = 0.16 while the dissipation is internal, heun 0.04 for mixed, the
+# study's Euler dt = 0.01 under substrate friction (docs/integrators.md, "The fast setting
+# across the study"). The study's Euler protocol for every run is one flag away:
+#   vmflow sweep expand configs/study/exp9_length.yaml -o DIR --set 'integrator={plugin: euler, dt: 0.01}'
 vmflow_sweep: 1
 base: ../channel_internal.yaml
 set:
