@@ -231,16 +231,17 @@ int main(int argc, char **argv)
 	}
 #define PROFILE "dissipation.profile=true"
 #define STORM "forces.1.zeta=0.04"
+#define EULER "integrator={plugin: euler, dt: 0.01}" /* the study's; configs default to heun */
 	const scene std[] = {
 		{"channel 48x14 substrate", "configs/channel_substrate.yaml", {0}, 20000, 20000, NULL},
-		{"channel 48x14 internal (auto)", "configs/channel_internal.yaml", {PROFILE}, 20000,
+		{"channel 48x14 internal (auto)", "configs/channel_internal.yaml", {PROFILE, EULER}, 20000,
 		 20000, NULL},
 		{"channel 48x14 internal (updown)", "configs/channel_internal.yaml",
-		 {PROFILE, "dissipation.update=updown"}, 20000, 20000, NULL},
+		 {PROFILE, EULER, "dissipation.update=updown"}, 20000, 20000, NULL},
 		{"channel 48x14 internal (cholmod_updown)", "configs/channel_internal.yaml",
-		 {PROFILE, "dissipation.update=cholmod_updown"}, 20000, 20000, NULL},
+		 {PROFILE, EULER, "dissipation.update=cholmod_updown"}, 20000, 20000, NULL},
 		{"channel 48x14 internal (refactorize)", "configs/channel_internal.yaml",
-		 {PROFILE, "dissipation.update=refactorize"}, 20000, 20000, NULL},
+		 {PROFILE, EULER, "dissipation.update=refactorize"}, 20000, 20000, NULL},
 		/* developed states (../shared/scenes): 50 time units each */
 		{"storm 48x14 heun 0.08 (auto)", "configs/channel_internal.yaml",
 		 {PROFILE, STORM, "integrator={plugin: heun, dt: 0.08}"}, 0, 625,
@@ -250,15 +251,15 @@ int main(int argc, char **argv)
 		  "dissipation.update=refactorize"},
 		 0, 625, "channel48x14_zeta0.04_t1storm.json"},
 		{"storm 48x14 euler 0.01 (auto)", "configs/channel_internal.yaml",
-		 {PROFILE, STORM}, 0, 5000, "channel48x14_zeta0.04_t1storm.json"},
+		 {PROFILE, STORM, EULER}, 0, 5000, "channel48x14_zeta0.04_t1storm.json"},
 		{"storm 48x14 euler 0.01 (refactorize)", "configs/channel_internal.yaml",
-		 {PROFILE, STORM, "dissipation.update=refactorize"}, 0, 5000,
+		 {PROFILE, STORM, EULER, "dissipation.update=refactorize"}, 0, 5000,
 		 "channel48x14_zeta0.04_t1storm.json"},
 		{"flowing 48x14 heun 0.16 (auto)", "configs/channel_internal.yaml",
 		 {PROFILE, "integrator={plugin: heun, dt: 0.16}"},
 		 0, 313, "channel48x14_zeta0.1_flowing.json"},
 		{"flowing 48x14 euler 0.01 (auto)", "configs/channel_internal.yaml",
-		 {PROFILE}, 0, 5000,
+		 {PROFILE, EULER}, 0, 5000,
 		 "channel48x14_zeta0.1_flowing.json"},
 		{"box 200x200 t168 heun 0.16 (auto)", "configs/periodic_internal.yaml",
 		 {PROFILE, "tissue.cells=[200, 200]",
