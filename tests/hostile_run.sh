@@ -25,7 +25,8 @@ expect() {
 }
 Q=$S/tests/data/periodic_substrate.yaml
 C=$S/configs/channel_internal.yaml
-CH=(--set tissue.cells=[12,8] --set "stages=[{name: a, until: 1}]" --set "observers=[]")
+CH=(--set tissue.cells=[12,8] --set "stages=[{name: a, until: 1}]" --set "observers=[]"
+	--set "integrator={plugin: euler, dt: 0.01}")
 
 # stages that are not a whole number of steps
 expect "dt 0.3 in a stage of 1" 1 "stages[0] ('relax'): from t = 0 to 1 is 3.33333 steps of dt = 0.3; a fixed-step integrator needs a whole number of steps, at least one (until 0.9 or 1.2 would be" \
@@ -82,7 +83,8 @@ expect "channel state, walls 0.05 off" 1 "not on a wall (y = 0 or y = " $V run $
 
 # --max-steps: "stopped", counted in this invocation, observers not reached named
 expect "--max-steps stops" 0 "note: stopped after 20 steps (--max-steps) at t = 0.2" \
-	$V run $C -o "$T/m" -q --set tissue.cells=[12,8] --max-steps 20
+	$V run $C -o "$T/m" -q --set tissue.cells=[12,8] --set 'integrator={plugin: euler, dt: 0.01}' \
+	--max-steps 20
 grep -q '"status": "stopped"' "$T/m/summary.json" && grep -q '"stopped_by": "--max-steps"' "$T/m/summary.json" &&
 	grep -q '"observers_not_sampled": "observers\[1\] (window from t = 100000)' "$T/m/summary.json" && ok ||
 	bad "--max-steps summary: $(cat "$T/m/summary.json")"

@@ -17,6 +17,7 @@ png() { [ "$(head -c 8 "$1" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = "89504e4
 for zeta in 0.05 0.15; do
 	"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$T/z$zeta" -q \
 		--set tissue.cells=[12,6] --set stages.0.until=20 --set stages.1.until=40 \
+		--set 'integrator={plugin: euler, dt: 0.01}' \
 		--set forces.1.zeta=$zeta \
 		--set 'observers=[{plugin: msd, interval: 1, window: measure}, {plugin: mean_velocity, interval: 1, window: measure}, {plugin: angles, interval: 1, window: measure}, {plugin: profiles, interval: 1, window: measure}, {plugin: correlations, interval: 5, window: measure, r_max: 5}, {plugin: render, interval: 10}]' \
 		>"$T/run.log" 2>&1 && ok || { bad "run zeta=$zeta"; cat "$T/run.log"; }

@@ -30,6 +30,7 @@ expect_error() {
 BASE=$S/configs/channel_internal.yaml
 # a tiny run: 12 x 6 channel, 10 steps of dt 0.01
 TINYSET='set: {tissue.cells: [12, 6], stages.0.until: 0.05, stages.1.until: 0.1,
+      integrator: {plugin: euler, dt: 0.01},
       observers: [{plugin: mean_velocity, interval: 0.05, window: measure}]}'
 TOKEN=pwn$$
 

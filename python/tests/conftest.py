@@ -15,7 +15,7 @@ VMFLOW = os.path.join(BUILD, "vmflow")
 # 0.3 makes T1s happen within it
 CHANNEL = os.path.join(SRC, "configs", "channel_internal.yaml")
 SHORT = {"tissue.cells": [12, 6], "stages.0.until": 20, "stages.1.until": 40,
-         "forces.1.zeta": 0.3}
+         "forces.1.zeta": 0.3, "integrator": {"plugin": "euler", "dt": 0.01}}
 
 
 def cli(*args, check=True):

@@ -3,6 +3,7 @@
 vmflow_sweep: 1
 base: ../../configs/channel_internal.yaml
 set: {tissue.cells: [12, 6], stages.0.until: 2, stages.1.until: 5,
+      integrator: {plugin: euler, dt: 0.01},
       observers: [{plugin: msd, interval: 0.5, window: measure},
                   {plugin: mean_velocity, interval: 0.5, window: measure}]}
 vary:
