@@ -159,12 +159,13 @@ def draw(chart, a, out):
                         yerr=[2 * (r[idx_s] if math.isfinite(r[idx_s]) else 0) for r in rows],
                         fmt="o", ms=4, capsize=3, color=col, label=name)
         ax.set_ylabel(labels[key])
+        if key == "msd_at_half_window":
+            ax.set_yscale("log")  # from a solid's ~0 to a flow's ~1e3
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8, title="mean +- 2 s.e. over seeds")
     axes[-1].set_xticks(range(len(chart[keys[0]])))
     axes[-1].set_xticklabels([r[0] for r in chart[keys[0]]], rotation=30, ha="right")
-    fig.suptitle("the fast setting (red; %s unless the scene's label says) against %s "
-                 "across the study (48-cell channels, 3000 time units measured)"
+    fig.suptitle("fast setting (red: %s unless the label says) against %s, 3 seeds"
                  % (a.fast, a.reference))
     fig.tight_layout()
     fig.savefig(out, dpi=110)
