@@ -119,6 +119,7 @@ typedef struct fr_st {
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair */
 	double *wroot;    /* [n] entries of L from each column to the root (fr_update_ns) */
+	double path_cols; /* columns on a path to the root, at the last walk (fr_update_ns) */
 	double *sw;       /* supernodal refresh: panel, gathered block and products */
 	size_t sw_cap;
 	int *swk;         /* [7n + 1] its supernodes, lists and row maps */

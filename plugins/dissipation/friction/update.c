@@ -257,20 +257,33 @@ static double path_entries(const cholmod_factor *L, int j, long *budget)
 	}
 }
 
+/* root[j]: the entries of L from column j to the root, for every column, in one pass,
+ * children before parents */
+static void all_roots(const cholmod_factor *L, double *root)
+{
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	for (int j = (int)L->n - 1; j >= 0; j--)
+		root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
+}
+
 /* The predicted cost of applying ch by rank-1 updates (ns, friction.h): per column of the
  * update, the entries of L on the path from its first row to the root (the paths from its
  * other rows join it, once the update has merged them: fill only lengthens a path). A
- * step's few paths are walked; when walking them would visit more columns than the factor
- * has (a burst of T1s), the entries from every column to the root come instead from one
- * pass over the factor, children before parents. Either way the same integer sums. */
+ * step's few paths are walked (a chain of dependent loads each); when they would visit
+ * more than a quarter of the factor's columns (many T1s, judged by the last walk's path
+ * length, or found on the way), the entries from every column to the root come instead
+ * from one pass over the factor, children before parents. Either way the same integer
+ * sums: the choice changes nothing but the time. */
 double fr_update_ns(fr_st *s, const fr_change *ch)
 {
 	const cholmod_factor *L = s->L;
-	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	double *root = s->wroot, ns = 0, per = FR_NS_PAIR_ENTRY;
-	long budget = s->n;
-	int pass = 0;
-	for (int q = 0; q < ch->nup + ch->ndown - ch->npair; q++) {
+	int ncol = ch->nup + ch->ndown - ch->npair, walks = 0;
+	long budget0 = s->n / 4, budget = budget0;
+	int pass = ncol * s->path_cols > budget0;
+	if (pass)
+		all_roots(L, root);
+	for (int q = 0; q < ncol; q++) {
 		const fr_col *c = q < ch->nup ? &ch->up[q] : &ch->down[q - ch->nup + ch->npair];
 		int first = s->n;
 		for (int r = 0; r < c->n; r++) {
@@ -280,15 +293,23 @@ double fr_update_ns(fr_st *s, const fr_change *ch)
 		}
 		if (first >= s->n)
 			continue;
-		double e = pass ? root[first] : path_entries(L, first, &budget);
-		if (e < 0) {
-			for (int j = s->n - 1; j >= 0; j--)
-				root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
-			pass = 1;
-			e = root[first];
+		double e = -1;
+		if (!pass) {
+			walks++;
+			e = path_entries(L, first, &budget);
 		}
+		if (e < 0 && !pass) { /* the walks would cost more than the pass: take it */
+			all_roots(L, root);
+			pass = 1;
+		}
+		if (pass)
+			e = root[first];
 		ns += (q < ch->npair ? per : FR_LONE_SHARE * per) * e;
 	}
+	/* columns per path, for the next step's choice (a walk cut short counts as the
+	 * budget spread over the walks begun, enough to choose the pass for as many) */
+	if (walks)
+		s->path_cols = (double)(budget0 - (budget > 0 ? budget : 0)) / walks;
 	return ns;
 }
 
