@@ -13,28 +13,23 @@ usage: run_cost.py SWEEP_DIR [-o chart.png] [--storm 400] [--still 0.002]
 """
 import argparse
 import csv
-import json
 import math
 import os
 import sys
 
+import sweep_runs
+
 
 def load(d):
     runs = []
-    with open(os.path.join(d, "sweep.tsv"), newline="") as f:
-        for row in csv.DictReader(f, delimiter="\t"):
-            rd = os.path.join(d, "runs", row["name"])
-            try:
-                s = json.load(open(os.path.join(rd, "summary.json")))
-            except (OSError, ValueError):
-                continue  # not run yet
-            log = []
-            try:
-                with open(os.path.join(rd, "log.csv"), newline="") as f:
-                    log = list(csv.DictReader(f))
-            except OSError:
-                pass
-            runs.append({"row": row, "summary": s, "log": log})
+    for row, s, rd in sweep_runs.runs(d):
+        log = []
+        try:
+            with open(os.path.join(rd, "log.csv"), newline="") as f:
+                log = list(csv.DictReader(f))
+        except OSError:
+            pass
+        runs.append({"row": row, "summary": s, "log": log})
     return runs
 
 

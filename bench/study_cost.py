@@ -21,8 +21,6 @@ sizes and T1 rates) is left out and said so.
 usage: study_cost.py --vmflow build/vmflow --measured SWEEP_DIR... -- SWEEP.yaml...
 """
 import argparse
-import csv
-import json
 import math
 import os
 import subprocess
@@ -31,19 +29,13 @@ import tempfile
 
 import yaml
 
+import sweep_runs
+
 
 def runs_of(d):
     """(row of sweep.tsv, summary) for every finished run of a sweep folder"""
-    out = []
-    with open(os.path.join(d, "sweep.tsv"), newline="") as f:
-        for row in csv.DictReader(f, delimiter="\t"):
-            try:
-                s = json.load(open(os.path.join(d, "runs", row["name"], "summary.json")))
-            except (OSError, ValueError):
-                continue
-            if s.get("status") == "finished" and s.get("time"):
-                out.append((row, s))
-    return out
+    return [(row, s) for row, s, _ in sweep_runs.runs(d)
+            if s.get("status") == "finished" and s.get("time")]
 
 
 def ms_per_unit(s):

@@ -15,10 +15,11 @@ classification and chart compare that method.)
 """
 import argparse
 import csv
-import json
 import math
 import os
 import sys
+
+import sweep_runs
 
 OBS = [  # (key, label, how to read it from a run)
     ("msd_beta", "beta", lambda s, p: s.get("msd_beta")),
@@ -43,16 +44,10 @@ def row_span(path):
 def load(dirs):
     runs = []
     for d in dirs:
-        with open(os.path.join(d, "sweep.tsv"), newline="") as f:
-            for row in csv.DictReader(f, delimiter="\t"):
-                rd = os.path.join(d, "runs", row["name"])
-                try:
-                    s = json.load(open(os.path.join(rd, "summary.json")))
-                except (OSError, ValueError):
-                    continue  # not run yet
-                span = row_span(os.path.join(rd, "profile_rows.csv"))
-                runs.append({"scene": row["scene"], "method": row["method"],
-                             "seed": row["seed"], "summary": s, "span": span})
+        for row, s, rd in sweep_runs.runs(d):
+            span = row_span(os.path.join(rd, "profile_rows.csv"))
+            runs.append({"scene": row["scene"], "method": row["method"],
+                         "seed": row["seed"], "summary": s, "span": span})
     return runs
 
 
