@@ -86,6 +86,7 @@ check "check --help" sh -c "$V check --help | grep -q 'usage: vmflow check'"
 check "eval --help" sh -c "$V eval --help | grep -q -- '--out OUT.json'"
 check "help plugins" sh -c "$V help plugins | grep -q -- '--markdown'"
 check "movie --help" sh -c "$V movie --help | grep -q -- '--fps N'"
+check "sweep --help" sh -c "$V sweep --help | grep -q -- '--set KEY=VALUE   applied to every run'"
 
 # a warning is printed when it happens, not held to the end of the run: a long active
 # channel whose watchdog warns early; its output is read while it still runs

@@ -35,12 +35,34 @@
 
 #include "sweep.h"
 
+static const char sweep_usage_text[] =
+	"usage: vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N] [--set KEY=VALUE]...\n"
+	"       vmflow sweep collect DIR\n"
+	"       vmflow sweep status DIR [--cores N]\n";
+
 static void sweep_usage(void)
 {
-	fprintf(stderr, "usage: vmflow sweep expand SWEEP.yaml -o DIR [--max-runs N] "
-			"[--set KEY=VALUE]...\n"
-			"       vmflow sweep collect DIR\n"
-			"       vmflow sweep status DIR [--cores N]\n");
+	fputs(sweep_usage_text, stderr);
+}
+
+static void sweep_help(void)
+{
+	fputs(sweep_usage_text, stdout);
+	fputs("\n"
+	      "expand    write one resolved pipeline per run (DIR/runs/NAME/pipeline.yaml) and\n"
+	      "          DIR/sweep.tsv; every run is validated first, nothing is written if any\n"
+	      "          is not. Run them with Snakemake:\n"
+	      "            snakemake -s workflow/Snakefile --config sweep=DIR --cores N\n"
+	      "  -o DIR            the sweep folder\n"
+	      "  --max-runs N      allow more than 100000 runs (up to 1e9)\n"
+	      "  --set KEY=VALUE   applied to every run after all the sweep file says (VALUE is\n"
+	      "                    YAML), e.g. --set 'integrator={plugin: euler, dt: 0.01}';\n"
+	      "                    a key the sweep varies is refused\n"
+	      "collect   DIR/results.csv: one row per run, a column per varied key and summary value\n"
+	      "status    done / running / failed / pending, and the time left on N cores\n"
+	      "\n"
+	      "The sweep file's format and what a sweep promises: docs/sweeps.md.\n",
+	      stdout);
 }
 
 /* A path inside the sweep folder that vmflow is about to write: absent, or a file or
@@ -598,6 +620,11 @@ static int whole(const char *s, long *out)
 
 int vm_cli_sweep(int argc, char **argv)
 {
+	for (int i = 2; i < argc; i++)
+		if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+			sweep_help();
+			return 0;
+		}
 	if (argc < 4) {
 		sweep_usage();
 		return 2;
