@@ -11,12 +11,9 @@ static int step(void *s, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_m
 	int rc = rhs->eval(rhs->data, ctx->t, m->x, m->f, m->v);
 	if (rc)
 		return rc;
-	/* the arrays in locals: through m, every store to x could change m->x for the
-	 * compiler, and the loop would not vectorize */
-	double h = *dt, *x = m->x;
-	const double *v = m->v;
-	for (int i = 0, n = 2 * m->nv; i < n; i++)
-		x[i] += h * v[i];
+	double h = *dt;
+	for (int i = 0; i < 2 * m->nv; i++)
+		m->x[i] += h * m->v[i];
 	return VM_OK;
 }
 

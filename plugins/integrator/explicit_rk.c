@@ -65,34 +65,24 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_
 	(void)dt_max;
 	st *s = s_;
 	vm_mesh *m = ctx->mesh;
-	/* the arrays in locals: through s and m, every store could change their pointers
-	 * for the compiler, and the loops would not vectorize */
-	double h = *dt, *x = m->x, *v = m->v, *acc = s->acc;
-	const double *x0 = s->x0, *k = s->k;
+	double h = *dt, *x = m->x;
 	int n = s->n, rc;
 	memcpy(s->x0, x, n * sizeof(double));
 	for (int j = 0; j < NSTAGE; j++) {
-		if (j) {
-			double a = c_prev[j] * h;
+		if (j)
 			for (int i = 0; i < n; i++)
-				x[i] = x0[i] + a * k[i];
-		}
+				x[i] = s->x0[i] + c_prev[j] * h * s->k[i];
 		/* one step back in the tableau: stage j is at t + c_j h with c_j = a_{j,j-1} */
 		if ((rc = rhs->eval(rhs->data, ctx->t + c_prev[j] * h, x, j ? m->f : s->f1, s->k))) {
 			memcpy(x, s->x0, n * sizeof(double));
 			return rc;
 		}
-		double bj = b[j];
-		if (j)
-			for (int i = 0; i < n; i++)
-				acc[i] += bj * k[i];
-		else
-			for (int i = 0; i < n; i++)
-				acc[i] = bj * k[i];
+		for (int i = 0; i < n; i++)
+			s->acc[i] = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
 	}
 	for (int i = 0; i < n; i++) {
-		x[i] = x0[i] + h * acc[i];
-		v[i] = acc[i];
+		x[i] = s->x0[i] + h * s->acc[i];
+		m->v[i] = s->acc[i];
 	}
 	memcpy(m->f, s->f1, n * sizeof(double));
 	return VM_OK;
