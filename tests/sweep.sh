@@ -68,6 +68,15 @@ n=$(cat "$T"/is/runs/*/pipeline.yaml | grep -A2 '^integrator:' | grep -c 'dt: 0.
 	bad "--set of a varied key accepted" ||
 	{ grep -q "varies 'forces.1.zeta'" "$T/is2.log" && [ ! -e "$T/is2" ] && ok ||
 		bad "--set of a varied key: $(cat "$T/is2.log")"; }
+# nor of the seed when seeds: N gives each combination its seeds (N runs would be one)
+printf 'seeds: 2\n' | cat "$T/integ.yaml" - >"$T/integ2.yaml"
+"$V" sweep expand "$T/integ2.yaml" -o "$T/is3" --set seed=5 >"$T/is3.log" 2>&1 &&
+	bad "--set seed with seeds: 2 accepted" ||
+	{ grep -q "gives its runs their seeds (seeds:)" "$T/is3.log" && [ ! -e "$T/is3" ] && ok ||
+		bad "--set seed: $(cat "$T/is3.log")"; }
+"$V" sweep expand "$T/integ.yaml" -o "$T/is4" --set seed=5 >"$T/is4.log" 2>&1 &&
+	grep -q "^seed: 5" "$T"/is4/runs/*model=internal*/pipeline.yaml && ok ||
+	bad "--set seed with one seed a combination: $(cat "$T/is4.log")"
 # bad sweep files: the file, line and key, and what was expected
 printf 'vmflow_sweep: 1\nbase: %s\nvari: []\n' "$S/configs/quickstart.yaml" >"$T/bad1.yaml"
 "$V" sweep expand "$T/bad1.yaml" -o "$T/b1" >"$T/b1.log" 2>&1

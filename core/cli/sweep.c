@@ -56,8 +56,9 @@ static void sweep_help(void)
 	      "  -o DIR            the sweep folder\n"
 	      "  --max-runs N      allow more than 100000 runs (up to 1e9)\n"
 	      "  --set KEY=VALUE   applied to every run after all the sweep file says (VALUE is\n"
-	      "                    YAML), e.g. --set 'integrator={plugin: euler, dt: 0.01}';\n"
-	      "                    a key the sweep varies is refused\n"
+	      "                    YAML), over what its cases set, e.g.\n"
+	      "                    --set 'integrator={plugin: euler, dt: 0.01}'; a key a\n"
+	      "                    `key:` entry varies, or the seed the sweep gives, is refused\n"
 	      "collect   DIR/results.csv: one row per run, a column per varied key and summary value\n"
 	      "status    done / running / failed / pending, and the time left on N cores\n"
 	      "\n"
@@ -203,13 +204,32 @@ static int write_header(FILE *tsv, const vm_sweep *sw)
 	return seedcol;
 }
 
-/* A --set of a key the sweep varies (or above or below one) would give every value of
- * it the same run under different names. */
+/* some case of the sweep sets the seed */
+static int case_seeds(const vm_sweep *sw)
+{
+	for (int j = 0; j < sw->nvary; j++)
+		for (int v = 0; !sw->vary[j].key && v < sw->vary[j].n; v++)
+			for (int q = 0; sw->vary[j].kv[v][q]; q++)
+				if (!strncmp(sw->vary[j].kv[v][q], "seed=", 5))
+					return 1;
+	return 0;
+}
+
+/* A --set of a key the sweep varies (or above or below one), or of the seed when the
+ * sweep gives its runs their seeds, would give every value the same run under different
+ * names. (Keys that cases set are overridden: that is what --set is for.) */
 static int cli_sets_vary(const vm_sweep *sw, const cli_sets *cli, vm_diag *d)
 {
 	int bad = 0;
 	for (int i = 0; i < cli->n; i++) {
 		size_t k = strcspn(cli->v[i], "=");
+		if (k == 4 && !strncmp(cli->v[i], "seed", 4) && (sw->seeds > 1 || case_seeds(sw))) {
+			vm_diag_add(d, "vmflow sweep expand: error: --set seed: %s gives its runs "
+				    "their seeds (%s); a --set of it would make those runs one",
+				    sw->file, sw->seeds > 1 ? "seeds:" : "its cases");
+			bad = 1;
+			continue;
+		}
 		for (int j = 0; j < sw->nvary; j++) {
 			const char *key = sw->vary[j].key;
 			size_t n = key ? strlen(key) : 0;
