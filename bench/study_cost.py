@@ -89,16 +89,8 @@ class Costs:
 
 
 def method_of(integ):
-    p, dt = integ["plugin"], float(integ.get("dt", 0))
-    return {"euler": "euler", "heun": "heun"}.get(p, p) + ("0.01" if p == "euler" and dt == 0.01
-                                                           else "%g" % dt if p == "heun" else "")
-
-
-def merge(base, over):
-    out = dict(base)
-    for k, v in (over or {}).items():
-        out[k] = v
-    return out
+    """euler0.01, heun0.16, ...: the labels the measured sweeps give their methods"""
+    return "%s%g" % (integ["plugin"], float(integ.get("dt", 0)))
 
 
 def stage_cost(costs, pl, st, euler_only):
@@ -140,9 +132,9 @@ def run_cost(costs, pl, euler_only):
         st = dict(base)
         s = stg.get("set") or {}
         if "dissipation" in s:
-            st["dissipation"] = merge(base["dissipation"], s["dissipation"])
+            st["dissipation"] = {**base["dissipation"], **s["dissipation"]}
         if "integrator" in s:
-            st["integrator"] = merge(base["integrator"], s["integrator"])
+            st["integrator"] = {**base["integrator"], **s["integrator"]}
         if "forces.1.zeta" in s:
             st["zeta"] = s["forces.1.zeta"]
         elif "forces" in s and len(s["forces"]) > 1 and "zeta" in s["forces"][1]:

@@ -68,9 +68,11 @@ def main():
     ap.add_argument("-o", "--out")
     ap.add_argument("--fast", default="heun")
     ap.add_argument("--reference", default="euler")
-    ap.add_argument("--use", action="append", default=[], metavar="SCENE=METHOD")
+    ap.add_argument("--use", action="append", default=[], metavar="SCENE=METHOD",
+                    type=lambda u: tuple(u.split("=", 1)) if "=" in u else
+                    ap.error("--use %r: expected SCENE=METHOD" % u))
     a = ap.parse_args()
-    use = dict(u.split("=", 1) for u in a.use)
+    use = dict(a.use)
     runs = load(a.dirs)
     if not runs:
         sys.exit("validate_fast.py: no finished runs in " + ", ".join(a.dirs))
