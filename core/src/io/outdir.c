@@ -131,7 +131,8 @@ static int record(vm_outdir *o, const char *name)
 /* Make name (whose last component is leaf, in folder pfd) this run's before creating it,
  * so that a run killed between the two still owns what it left (its resume and
  * --overwrite know the name). A name this run listed already is its own; an existing
- * name it did not list is refused (EEXIST, nothing listed). 0, or -1 with errno set. */
+ * name it did not list is refused (EEXIST, nothing listed). 0; -1 with errno set; -2 if
+ * the list could not be written. */
 static int claim(vm_outdir *o, int pfd, const char *leaf, const char *name)
 {
 	if (set_has(o, name))
@@ -197,7 +198,8 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 		part[end] = 0;
 		const char *comp = part + (p - name);
 		struct stat st;
-		if (make && fstatat(fd, comp, &st, AT_SYMLINK_NOFOLLOW) && errno == ENOENT) {
+		int absent = make && fstatat(fd, comp, &st, AT_SYMLINK_NOFOLLOW);
+		if (absent && errno == ENOENT) {
 			/* listed before it is made (see claim); a folder that exists is
 			 * entered whoever made it, and kept by --overwrite unless empty */
 			part[end] = '/';
@@ -211,7 +213,7 @@ static int parent_of(vm_outdir *o, const char *name, int make, const char **leaf
 				return -1;
 			}
 		}
-		if (make && mkdirat(fd, comp, 0777) && errno != EEXIST) {
+		if (absent && mkdirat(fd, comp, 0777) && errno != EEXIST) {
 			snprintf(msg, len, "cannot create %s/%s: %s", o->path, part,
 				 strerror(errno));
 			close_parent(o, fd);
