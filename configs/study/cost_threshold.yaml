@@ -2,8 +2,9 @@
 # of the full sweeps"): the 48 x 14 internal channel from rest, zeta from 0 to 0.2, one seed,
 # 1e4 time units (develop 5e3, measure 5e3), with the study's Euler dt = 0.01 and heun at
 # dt = 0.16 and 0.08. Each run's summary.json has its wall_seconds and t1_count, its log.csv
-# the T1 rate and the wall clock every 200 time units; bench/run_cost.py tables milliseconds and T1s per unit of simulated time against zeta and
-# scales them to the full sweeps. About 9 minutes on two cores (measured here).
+# the T1 rate and the wall clock every 200 time units. bench/run_cost.py tables milliseconds
+# and T1s per unit of simulated time against zeta, bench/study_cost.py scales them to the
+# full sweeps. About 9 minutes on two cores (measured here).
 #   vmflow sweep expand configs/study/cost_threshold.yaml -o sweeps/cost_threshold
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/cost_threshold --cores 2
 #   /usr/bin/python3 bench/run_cost.py sweeps/cost_threshold
