@@ -326,6 +326,99 @@ static int pivot(double *d, double *a, double p, double *g)
 	return 1;
 }
 
+/* column j's pivots for the path: p (and p2, the second lane) = w_j, which the path
+ * then leaves; 0 if one is not positive */
+static inline int pivots(cholmod_factor *L, vm_v2d *w, int j, double *a, double *a2, int two,
+			 double *p, double *p2, double *g, double *g2)
+{
+	double *d = (double *)L->x + ((const int *)L->p)[j];
+	*p = w[j][0];
+	*p2 = w[j][1];
+	w[j] = (vm_v2d){0, 0};
+	return pivot(d, a, *p, g) && (!two || pivot(d, a2, *p2, g2));
+}
+
+/* row q of a column (row i = Li[q]): w_i -= p l_qi, l_qi += g w_i; with the second lane
+ * (a T1's downdate) after the first */
+static inline void row1(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q, double p,
+			double g)
+{
+	int i = Li[q];
+	double x = w[i][0] - p * Lx[q];
+	w[i][0] = x;
+	Lx[q] += g * x;
+}
+
+static inline void row2(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q, double p,
+			double g, double p2, double g2)
+{
+	int i = Li[q];
+	vm_v2d wv = w[i];
+	double l = Lx[q], u = wv[0] - p * l;
+	l += g * u;
+	double u2 = wv[1] - p2 * l;
+	w[i] = (vm_v2d){u, u2};
+	Lx[q] = l + g2 * u2;
+}
+
+/* Rows q0 .. q1 - 1 of a column, two rows to a vector op (the rows of a column are
+ * distinct, so are their w's): each lane does row1's or row2's operations on its row, the
+ * same numbers to the bit in half the instructions. */
+static inline vm_v2d load2(const double *x)
+{
+	vm_v2d v;
+	memcpy(&v, x, sizeof v);
+	return v;
+}
+
+static inline void store2(double *x, vm_v2d v)
+{
+	memcpy(x, &v, sizeof v);
+}
+
+static void rows1(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0, int q1, double p,
+		  double g)
+{
+	const vm_v2d P = {p, p}, G = {g, g};
+	int q = q0;
+	for (; q + 1 < q1; q += 2) {
+		int i0 = Li[q], i1 = Li[q + 1];
+		vm_v2d x = (vm_v2d){w[i0][0], w[i1][0]} - P * load2(Lx + q);
+		w[i0][0] = x[0];
+		w[i1][0] = x[1];
+		store2(Lx + q, load2(Lx + q) + G * x);
+	}
+	if (q < q1)
+		row1(Lx, w, Li, q, p, g);
+}
+
+static void rows2(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0, int q1, double p,
+		  double g, double p2, double g2)
+{
+	const vm_v2d P = {p, p}, G = {g, g}, P2 = {p2, p2}, G2 = {g2, g2};
+	int q = q0;
+#define VM_ROWS2_PAIR(q)                                                                         \
+	do {                                                                                     \
+		int i0 = Li[q], i1 = Li[(q) + 1];                                                \
+		vm_v2d a = w[i0], b = w[i1], l = load2(Lx + (q));                                \
+		vm_v2d u = (vm_v2d){a[0], b[0]} - P * l;                                         \
+		l += G * u;                                                                      \
+		vm_v2d u2 = (vm_v2d){a[1], b[1]} - P2 * l;                                       \
+		w[i0] = (vm_v2d){u[0], u2[0]};                                                   \
+		w[i1] = (vm_v2d){u[1], u2[1]};                                                   \
+		store2(Lx + (q), l + G2 * u2);                                                   \
+	} while (0)
+	for (; q + 3 < q1; q += 4) {
+		VM_ROWS2_PAIR(q);
+		VM_ROWS2_PAIR(q + 2);
+	}
+	for (; q + 1 < q1; q += 2)
+		VM_ROWS2_PAIR(q);
+#undef VM_ROWS2_PAIR
+	if (q < q1)
+		row2(Lx, w, Li, q, p, g, p2, g2);
+}
+
 /* L D L' + sigma w w' in place (Gill, Golub, Murray and Saunders' method C1, on the sparse
  * factor): w has nw distinct rows wi (the factor's order) with values wx. Column j of the
  * path takes p = w_j: d_j' = d_j + a p^2, then w_i -= p l_ij and l_ij += (a p / d_j') w_i
@@ -363,6 +456,9 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 	/* rows[1 .. nrow-1]: the rows of w ahead of j, while they may still bring fill */
 	memmove(rows, rows + 1, (nrow - 1) * sizeof(int));
 	nrow--;
+	double p, p2, g, g2 = 0;
+	if (!pivots(L, w, j, &a, &a2, wx2 != NULL, &p, &p2, &g, &g2))
+		return 0;
 	for (;;) {
 		int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 		if (merging) {
@@ -406,37 +502,29 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 			}
 		}
 		int p0 = Lp[j], end = p0 + Lnz[j];
-		double *restrict Lx = L->x, p = w[j][0], p2 = w[j][1], g, g2;
-		w[j] = (vm_v2d){0, 0};
-		if (!pivot(&Lx[p0], &a, p, &g))
-			return 0;
-		if (!wx2) {
-			for (int q = p0 + 1; q < end; q++) {
-				int i = Li[q];
-				double wi_ = w[i][0] - p * Lx[q];
-				w[i][0] = wi_;
-				Lx[q] += g * wi_;
-			}
-		} else {
-			if (!pivot(&Lx[p0], &a2, p2, &g2))
-				return 0;
-			for (int q = p0 + 1; q < end; q++) {
-				int i = Li[q];
-				vm_v2d wv = w[i];
-				double l = Lx[q], u = wv[0] - p * l;
-				l += g * u;
-				double u2 = wv[1] - p2 * l;
-				w[i] = (vm_v2d){u, u2};
-				Lx[q] = l + g2 * u2;
-			}
-		}
 		if (end == p0 + 1)
 			break;
-		j = Li[p0 + 1];
+		/* the column's first row is the next column of the path: its w is final once
+		 * that row is done, so the next pivots (a chain of divisions) are taken before
+		 * the column's other rows, which do not need them, rather than after */
+		double *Lx = L->x, pn, p2n, gn, g2n = 0;
+		int jn = Li[p0 + 1];
+		if (!wx2) {
+			row1(Lx, w, Li, p0 + 1, p, g);
+			if (!pivots(L, w, jn, &a, &a2, 0, &pn, &p2n, &gn, &g2n))
+				return 0;
+			rows1(Lx, w, Li, p0 + 2, end, p, g);
+		} else {
+			row2(Lx, w, Li, p0 + 1, p, g, p2, g2);
+			if (!pivots(L, w, jn, &a, &a2, 1, &pn, &p2n, &gn, &g2n))
+				return 0;
+			rows2(Lx, w, Li, p0 + 2, end, p, g, p2, g2);
+		}
 		if (merging) {
 			nrow = end - p0 - 2;
 			memcpy(rows, Li + p0 + 2, nrow * sizeof(int));
 		}
+		j = jn, p = pn, p2 = p2n, g = gn, g2 = g2n;
 	}
 	return 1;
 }
