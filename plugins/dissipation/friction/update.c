@@ -419,6 +419,26 @@ static void rows2(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0
 		row2(Lx, w, Li, q, p, g, p2, g2);
 }
 
+/* The next columns of a path start where nothing predicts them (the factor is in L2,
+ * not L1): their first entries are asked for a column or two ahead. A hint only. */
+static inline void prefetch_column(const cholmod_factor *L, int j)
+{
+	int p = ((const int *)L->p)[j];
+	const double *x = (const double *)L->x + p;
+	const int *i = (const int *)L->i + p;
+	__builtin_prefetch(x);
+	__builtin_prefetch(x + 8);
+	__builtin_prefetch(i);
+}
+
+static inline void prefetch_path(const cholmod_factor *L, int j)
+{
+	prefetch_column(L, j);
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	if (Lnz[j] > 1)
+		prefetch_column(L, Li[Lp[j] + 1]);
+}
+
 /* L D L' + sigma w w' in place (Gill, Golub, Murray and Saunders' method C1, on the sparse
  * factor): w has nw distinct rows wi (the factor's order) with values wx. Column j of the
  * path takes p = w_j: d_j' = d_j + a p^2, then w_i -= p l_ij and l_ij += (a p / d_j') w_i
@@ -509,6 +529,7 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 		 * the column's other rows, which do not need them, rather than after */
 		double *Lx = L->x, pn, p2n, gn, g2n = 0;
 		int jn = Li[p0 + 1];
+		prefetch_path(L, jn);
 		if (!wx2) {
 			row1(Lx, w, Li, p0 + 1, p, g);
 			if (!pivots(L, w, jn, &a, &a2, 0, &pn, &p2n, &gn, &g2n))
