@@ -18,8 +18,23 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	/* one pass of compares and integer ors: a move beyond the limit, or NaN (for which
 	 * <= is false); the culprit is looked for only then */
 	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt), top = 0;
-	int bad = 0;
-	for (int i = 0; i < m->nv; i++) {
+	int bad = 0, i = 0;
+	/* two vertices to a vector op: the compares within the limit counted (NaN is not),
+	 * the largest squared speed per lane by a compare and select */
+	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2};
+	vm_v2d top2 = {0, 0};
+	vm_v2l ok = {0, 0};
+	for (; i + 1 < m->nv; i += 2) {
+		vm_v2d a = V[i] * V[i], b = V[i + 1] * V[i + 1];
+		vm_v2d s2 = (vm_v2d){a[0], b[0]} + (vm_v2d){a[1], b[1]};
+		ok -= s2 <= L2;
+		vm_v2l gt = s2 > top2;
+		top2 = (vm_v2d)(((vm_v2l)s2 & gt) | ((vm_v2l)top2 & ~gt));
+	}
+	bad = ok[0] + ok[1] != i;
+	for (int k = 0; k < 2; k++)
+		top = top2[k] > top ? top2[k] : top;
+	for (; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
 		bad |= !(s2 <= lim2);
 		top = s2 > top ? s2 : top;
@@ -30,7 +45,7 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 		return VM_OK;
 	double worst = -1;
 	int at = 0; /* the culprit, for the message */
-	for (int i = 0; i < m->nv; i++) {
+	for (i = 0; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
 		if (!(s2 <= worst)) {
 			worst = s2;

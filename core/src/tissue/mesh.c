@@ -178,12 +178,22 @@ void vm_mesh_wrap_vertex(vm_mesh *m, int i)
 
 void vm_mesh_wrap(vm_mesh *m)
 {
-	const double lx = m->box.lx, ly = m->box.ly;
-	const int px = m->box.periodic_x, py = m->box.periodic_y;
-	for (int i = 0; i < m->nv; i++) { /* the rare vertex outside the box takes the call */
-		const double *p = m->x + 2 * i;
-		if ((px && (p[0] < 0 || p[0] >= lx)) || (py && (p[1] < 0 || p[1] >= ly)))
-			vm_mesh_wrap_vertex(m, i);
+	/* 64 vertices at a time, tested without branches (a vertex's two compares in one
+	 * vector op, counted); a block with a vertex outside the box gives each of its
+	 * vertices the call, which wraps only those outside (NaN compares false: as the
+	 * per-vertex test, it is not wrapped) */
+	const vm_v2d lo = {m->box.periodic_x ? 0 : -INFINITY, m->box.periodic_y ? 0 : -INFINITY};
+	const vm_v2d hi = {m->box.periodic_x ? m->box.lx : INFINITY,
+			   m->box.periodic_y ? m->box.ly : INFINITY};
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	for (int b = 0; b < m->nv; b += 64) {
+		int e = b + 64 < m->nv ? b + 64 : m->nv;
+		vm_v2l out = {0, 0};
+		for (int i = b; i < e; i++)
+			out -= (X[i] < lo) + (X[i] >= hi);
+		if (out[0] | out[1])
+			for (int i = b; i < e; i++)
+				vm_mesh_wrap_vertex(m, i);
 	}
 }
 
