@@ -22,18 +22,19 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	/* two vertices to a vector op: the compares within the limit counted (NaN is not),
 	 * the largest squared speed per lane by a compare and select */
 	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2};
-	vm_v2d top2 = {0, 0};
+	vm_v2d top2[2] = {{0, 0}, {0, 0}}; /* two running maxima: two chains of selects */
 	vm_v2l ok = {0, 0};
-	for (; i + 1 < m->nv; i += 2) {
-		vm_v2d a = V[i] * V[i], b = V[i + 1] * V[i + 1];
-		vm_v2d s2 = (vm_v2d){a[0], b[0]} + (vm_v2d){a[1], b[1]};
-		ok -= s2 <= L2;
-		vm_v2l gt = s2 > top2;
-		top2 = (vm_v2d)(((vm_v2l)s2 & gt) | ((vm_v2l)top2 & ~gt));
-	}
+	for (; i + 3 < m->nv; i += 4)
+		for (int k = 0; k < 2; k++) {
+			vm_v2d a = V[i + 2 * k] * V[i + 2 * k], b = V[i + 2 * k + 1] * V[i + 2 * k + 1];
+			vm_v2d s2 = (vm_v2d){a[0], b[0]} + (vm_v2d){a[1], b[1]};
+			ok -= s2 <= L2;
+			vm_v2l gt = s2 > top2[k];
+			top2[k] = (vm_v2d)(((vm_v2l)s2 & gt) | ((vm_v2l)top2[k] & ~gt));
+		}
 	bad = ok[0] + ok[1] != i;
-	for (int k = 0; k < 2; k++)
-		top = top2[k] > top ? top2[k] : top;
+	for (int k = 0; k < 4; k++)
+		top = top2[k / 2][k % 2] > top ? top2[k / 2][k % 2] : top;
 	for (; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
 		bad |= !(s2 <= lim2);

@@ -117,6 +117,8 @@ typedef struct fr_st {
 	int *wk;   /* [5n] workspace: refresh (parent, flag, pattern, stack, counts), update
 		    * rows */
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
+	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
+	unsigned stamp;   /* ... this call's stamp */
 	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair */
 	double *wroot;    /* [n] entries of L from each column to the root (fr_update_ns) */
 	double path_cols; /* columns on a path to the root, at the last walk (fr_update_ns) */

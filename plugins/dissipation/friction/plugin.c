@@ -103,8 +103,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->wroot = calloc(m->nv, sizeof(double));
 	s->wy = calloc(m->nv, sizeof(double));
 	s->ww = calloc(m->nv, sizeof(vm_v2d));
+	s->wstamp = calloc(m->nv, sizeof(unsigned));
 	if (!s->row || !s->vert || !s->pinv || !s->pvert || !s->b2 || !s->fixedv || !s->fedge ||
-	    !s->ecount || !s->wk || !s->wy || !s->ww || !s->wroot)
+	    !s->ecount || !s->wk || !s->wy || !s->ww || !s->wstamp || !s->wroot)
 		return VM_ENOMEM;
 	int n = 0;
 	for (int i = 0; i < m->nv; i++) {
@@ -155,6 +156,7 @@ static void finalize(void *s_)
 	free(s->wk);
 	free(s->wy);
 	free(s->ww);
+	free(s->wstamp);
 	free(s->wroot);
 	free(s->sw);
 	free(s->swk);

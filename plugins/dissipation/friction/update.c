@@ -241,20 +241,35 @@ int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int k, fr_chang
 }
 
 /* The entries of L on the path in the elimination tree from column j to the root (a
- * column's first row below the diagonal is its parent), walked; -1 once more than
- * *budget columns have been walked in all. */
-static double path_entries(const cholmod_factor *L, int j, long *budget)
+ * column's first row below the diagonal is its parent), into root[] for every column on
+ * it. The step's paths meet within a few columns: a path is climbed only up to a column
+ * that an earlier one of the same call (stamp) has summed, the rest is its sum. -1 once
+ * more than *budget new columns have been climbed in all. */
+static double path_entries(fr_st *s, int j, long *budget)
 {
+	const cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
-	double e = 0;
-	for (;;) {
+	int *stack = s->wk, top = 0;
+	unsigned *stamp = s->wstamp, now = s->stamp;
+	double *root = s->wroot, above = 0;
+	for (int c = j;;) {
+		if (stamp[c] == now) {
+			above = root[c];
+			break;
+		}
 		if (--*budget < 0)
 			return -1;
-		e += Lnz[j];
-		if (Lnz[j] <= 1)
-			return e;
-		j = Li[Lp[j] + 1];
+		stack[top++] = c;
+		if (Lnz[c] <= 1)
+			break;
+		c = Li[Lp[c] + 1];
 	}
+	while (top > 0) { /* the same integer sums, summed from the root down */
+		int c = stack[--top];
+		root[c] = above = Lnz[c] + (Lnz[c] > 1 ? above : 0);
+		stamp[c] = now;
+	}
+	return root[j];
 }
 
 /* root[j]: the entries of L from column j to the root, for every column, in one pass,
@@ -281,6 +296,10 @@ double fr_update_ns(fr_st *s, const fr_change *ch)
 	int ncol = ch->nup + ch->ndown - ch->npair, walks = 0;
 	long budget0 = s->n / 4, budget = budget0;
 	int pass = ncol * s->path_cols > budget0;
+	if (!pass && ++s->stamp == 0) { /* a new stamp for this call's walks */
+		memset(s->wstamp, 0, s->n * sizeof(unsigned));
+		s->stamp = 1;
+	}
 	if (pass)
 		all_roots(L, root);
 	for (int q = 0; q < ncol; q++) {
@@ -296,7 +315,7 @@ double fr_update_ns(fr_st *s, const fr_change *ch)
 		double e = -1;
 		if (!pass) {
 			walks++;
-			e = path_entries(L, first, &budget);
+			e = path_entries(s, first, &budget);
 		}
 		if (e < 0 && !pass) { /* the walks would cost more than the pass: take it */
 			all_roots(L, root);
