@@ -107,11 +107,11 @@ static void replace_cell(vm_mesh *m, int v, int from, int to)
 			m->vcell[VM_MAXDEG * v + s] = to;
 }
 
-int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
+/* the T1 of junction e, whose cells vm_t1_blocked found (cc, completed with the rewired
+ * junctions) */
+static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 {
-	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc))
-		return VM_EINVAL;
+	vm_t1_cells cc = *cc_;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	int grow = m->cell_nv[cc.c3] + 1 > m->cstride || m->cell_nv[cc.c4] + 1 > m->cstride;
 	if (grow && vm_mesh_restride(m, 2 * m->cstride))
@@ -166,9 +166,19 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 	m->topo_version++;
 	cc.e1 = e_aa1;
 	cc.e2 = e_bb2;
-	if (out)
-		*out = cc;
+	*cc_ = cc;
 	return VM_OK;
+}
+
+int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
+{
+	vm_t1_cells cc;
+	if (vm_t1_blocked(m, e, &cc))
+		return VM_EINVAL;
+	int rc = apply(m, e, new_len, &cc);
+	if (!rc && out)
+		*out = cc;
+	return rc;
 }
 
 
@@ -204,7 +214,7 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_l
 	vm_t1_cells cc;
 	if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
 		return 0;
-	int rc = vm_t1_apply(m, e, new_len, &cc);
+	int rc = apply(m, e, new_len, &cc); /* the cells just found: not looked for again */
 	if (rc)
 		return rc;
 	if (done)
