@@ -29,7 +29,7 @@ static const double b[NSTAGE] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
 #endif
 
 typedef struct st {
-	double *x0, *k, *acc, *f1;
+	double *x0, *k, *acc, *f1; /* f1: the later stages' forces (read by no one) */
 	int n;
 } st;
 
@@ -69,22 +69,26 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_
 	int n = s->n, rc;
 	memcpy(s->x0, x, n * sizeof(double));
 	for (int j = 0; j < NSTAGE; j++) {
-		if (j)
-			for (int i = 0; i < n; i++)
-				x[i] = s->x0[i] + c_prev[j] * h * s->k[i];
-		/* one step back in the tableau: stage j is at t + c_j h with c_j = a_{j,j-1} */
-		if ((rc = rhs->eval(rhs->data, ctx->t + c_prev[j] * h, x, j ? m->f : s->f1, s->k))) {
+		/* one step back in the tableau: stage j is at t + c_j h with c_j = a_{j,j-1};
+		 * the first stage's force is the step's (mesh->f), the others' go to f1 */
+		if ((rc = rhs->eval(rhs->data, ctx->t + c_prev[j] * h, x, j ? s->f1 : m->f, s->k))) {
 			memcpy(x, s->x0, n * sizeof(double));
 			return rc;
 		}
-		for (int i = 0; i < n; i++)
-			s->acc[i] = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
+		/* the running sum, and in the same pass the next stage's positions or, after
+		 * the last stage, the step's */
+		if (j + 1 < NSTAGE)
+			for (int i = 0; i < n; i++) {
+				s->acc[i] = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
+				x[i] = s->x0[i] + c_prev[j + 1] * h * s->k[i];
+			}
+		else
+			for (int i = 0; i < n; i++) {
+				double a = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
+				x[i] = s->x0[i] + h * a;
+				m->v[i] = a;
+			}
 	}
-	for (int i = 0; i < n; i++) {
-		x[i] = s->x0[i] + h * s->acc[i];
-		m->v[i] = s->acc[i];
-	}
-	memcpy(m->f, s->f1, n * sizeof(double));
 	return VM_OK;
 }
 
