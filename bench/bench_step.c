@@ -242,7 +242,9 @@ int main(int argc, char **argv)
 		 {PROFILE, EULER, "dissipation.update=cholmod_updown"}, 20000, 20000, NULL},
 		{"channel 48x14 internal (refactorize)", "configs/channel_internal.yaml",
 		 {PROFILE, EULER, "dissipation.update=refactorize"}, 20000, 20000, NULL},
-		/* developed states (../shared/scenes): 50 time units each */
+		/* developed states (../shared/scenes): 50 time units each, the flowing channel
+		 * 250 (a long run's steady cost: the first ordering of a loaded state and the
+		 * provisional one after it are paid once a run) */
 		{"storm 48x14 heun 0.08 (auto)", "configs/channel_internal.yaml",
 		 {PROFILE, STORM, "integrator={plugin: heun, dt: 0.08}"}, 0, 625,
 		 "channel48x14_zeta0.04_t1storm.json"},
@@ -257,9 +259,9 @@ int main(int argc, char **argv)
 		 "channel48x14_zeta0.04_t1storm.json"},
 		{"flowing 48x14 heun 0.16 (auto)", "configs/channel_internal.yaml",
 		 {PROFILE, "integrator={plugin: heun, dt: 0.16}"},
-		 0, 313, "channel48x14_zeta0.1_flowing.json"},
+		 0, 1563, "channel48x14_zeta0.1_flowing.json"},
 		{"flowing 48x14 euler 0.01 (auto)", "configs/channel_internal.yaml",
-		 {PROFILE, EULER}, 0, 5000,
+		 {PROFILE, EULER}, 0, 25000,
 		 "channel48x14_zeta0.1_flowing.json"},
 		{"box 200x200 t168 heun 0.16 (auto)", "configs/periodic_internal.yaml",
 		 {PROFILE, "tissue.cells=[200, 200]",

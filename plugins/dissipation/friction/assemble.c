@@ -96,10 +96,35 @@ static int adjacent(const vm_mesh *m, int a, int b)
 	return 0;
 }
 
-static int cmpd(const void *a, const void *b)
+/* the k-th smallest of x[0 .. n) (k from 0), reordering x: Hoare's selection, the
+ * median of three as pivot; the same value a sort would put at k */
+static double select_kth(double *x, int n, int k)
 {
-	double x = *(const double *)a, y = *(const double *)b;
-	return x < y ? -1 : x > y;
+	int lo = 0, hi = n - 1;
+	while (lo < hi) {
+		int mid = lo + (hi - lo) / 2;
+		double a = x[lo], b = x[mid], c = x[hi];
+		double piv = a < b ? (b < c ? b : a < c ? c : a) : (a < c ? a : b < c ? c : b);
+		int i = lo, j = hi;
+		while (i <= j) {
+			while (x[i] < piv)
+				i++;
+			while (x[j] > piv)
+				j--;
+			if (i <= j) {
+				double t = x[i];
+				x[i++] = x[j];
+				x[j--] = t;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			return x[k];
+	}
+	return x[k];
 }
 
 /* The junctions a T1 would make from the shortest FR_PROSPECT of the junctions that can
@@ -107,11 +132,11 @@ static int cmpd(const void *a, const void *b)
  * the number of pairs, or -1 without memory. */
 static int prospective(fr_st *s, const vm_mesh *m, int *out)
 {
-	double *len = malloc((m->ne + 1) * sizeof(double)), *sorted = malloc((m->ne + 1) * sizeof(double));
+	double *len = malloc((m->ne + 1) * sizeof(double)), *pick = malloc((m->ne + 1) * sizeof(double));
 	int k = (int)(FR_PROSPECT * m->ne), np = 0, nl = 0;
-	if (!len || !sorted) {
+	if (!len || !pick) {
 		free(len);
-		free(sorted);
+		free(pick);
 		return -1;
 	}
 	for (int e = 0; e < m->ne; e++) {
@@ -120,13 +145,12 @@ static int prospective(fr_st *s, const vm_mesh *m, int *out)
 		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 		len[e] = s->row[a] >= 0 && s->row[b] >= 0 ? d[0] * d[0] + d[1] * d[1] : HUGE_VAL;
 		if (len[e] < HUGE_VAL)
-			sorted[nl++] = len[e];
+			pick[nl++] = len[e];
 	}
 	if (k > nl)
 		k = nl;
 	if (k > 0) {
-		qsort(sorted, nl, sizeof(double), cmpd);
-		double top = sorted[k - 1];
+		double top = select_kth(pick, nl, k - 1);
 		for (int e = 0; e < m->ne && np < 2 * k; e++) {
 			vm_t1_cells cc;
 			if (!(len[e] <= top) || vm_t1_blocked(m, e, &cc))
@@ -141,7 +165,7 @@ static int prospective(fr_st *s, const vm_mesh *m, int *out)
 		}
 	}
 	free(len);
-	free(sorted);
+	free(pick);
 	return np;
 }
 

@@ -1,0 +1,41 @@
+#!/bin/sh
+# The 48 x 14 scenes of `make bench`, for two builds interleaved scene by scene and
+# ROUNDS times over (the machine's speed drifts between minutes: compare rows of one
+# round, and the x column, mean over the floor of the same run, across rounds).
+# usage: bench/before_after.sh OLD_BUILD NEW_BUILD [ROUNDS] [SCENES_DIR]
+#        (default 2 rounds; scenes: ../shared/scenes)
+# Each line: round, build (old/new), then vmflow_bench's columns for the scene.
+set -eu
+OLD=$(cd "$1" && pwd)
+NEW=$(cd "$2" && pwd)
+ROUNDS=${3:-2}
+cd "$(dirname "$0")/.."
+S=${4:-../shared/scenes}
+C=configs/channel_internal.yaml
+P=dissipation.profile=true
+E="integrator={plugin: euler, dt: 0.01}"
+one() { # round label build args...
+	r=$1 label=$2 b=$3
+	shift 3
+	"$b/vmflow_bench" "$C" --set $P "$@" --outputs 2>/dev/null | tail -1 |
+		sed "s|^$C *|$r $(basename "$(dirname "$b/x")") $label |"
+}
+both() { # round label args...
+	r=$1 label=$2
+	shift 2
+	one "$r" "$label" "$OLD" "$@" | sed "s|^$r [^ ]* |$r old |"
+	one "$r" "$label" "$NEW" "$@" | sed "s|^$r [^ ]* |$r new |"
+}
+r=1
+while [ "$r" -le "$ROUNDS" ]; do
+	both $r "internal-euler-lattice" --set "$E" --warmup 20000 --steps 20000
+	both $r "storm-heun0.08" --set forces.1.zeta=0.04 --set "integrator={plugin: heun, dt: 0.08}" \
+		--state "$S/channel48x14_zeta0.04_t1storm.json" --steps 625
+	both $r "storm-euler" --set forces.1.zeta=0.04 --set "$E" \
+		--state "$S/channel48x14_zeta0.04_t1storm.json" --steps 5000
+	both $r "flowing-heun0.16" --set "integrator={plugin: heun, dt: 0.16}" \
+		--state "$S/channel48x14_zeta0.1_flowing.json" --steps 1563
+	both $r "flowing-euler" --set "$E" \
+		--state "$S/channel48x14_zeta0.1_flowing.json" --steps 25000
+	r=$((r + 1))
+done
