@@ -95,15 +95,16 @@ int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v)
 		snprintf(r->err, sizeof r->err, "%s", tmp);
 		return rc;
 	}
-	/* never let a non-finite value reach the positions or the outputs: |x| <= DBL_MAX
-	 * is false exactly for inf and NaN; one pass of compares and integer ors (no chain
-	 * of dependent operations) over v, which a non-finite force makes non-finite too
-	 * (v = 0 only on fixed vertices, whose force no one reads), a second pass only to
-	 * name the culprit */
-	int nonfinite = 0;
-	for (int i = 0; i < 2 * m->nv; i++)
-		nonfinite |= !(fabs(v[i]) <= DBL_MAX);
-	if (!nonfinite)
+	/* never let a non-finite value reach the positions or the outputs: -DBL_MAX <= x <=
+	 * DBL_MAX is false exactly for inf and NaN; one pass of compares, counted (no chain
+	 * of dependent operations, no branch), over v, which a non-finite force makes
+	 * non-finite too (v = 0 only on fixed vertices, whose force no one reads), a second
+	 * pass only to name the culprit */
+	const vm_v2d *V = (const vm_v2d *)v, big = {DBL_MAX, DBL_MAX};
+	vm_v2l within = {0, 0}; /* -1 per compare that holds: a vertex's two at once */
+	for (int i = 0; i < m->nv; i++)
+		within += (V[i] <= big) + (V[i] >= -big);
+	if (within[0] + within[1] == -4 * (long long)m->nv)
 		return VM_OK;
 	/* a non-finite force anywhere makes velocities non-finite everywhere through the
 	 * solve: the force is the cause if there is one */
