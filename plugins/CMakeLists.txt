@@ -43,9 +43,9 @@ vmflow_core_plugin(mean_velocity observer/mean_velocity.c)
 vmflow_core_plugin(angles observer/angles.c)
 vmflow_core_plugin(profiles observer/profiles.c)
 vmflow_core_plugin(correlations observer/correlations.c)
-# render is the only plugin that links cairo
+# render is the only plugin that links cairo (drawing); its PNGs it deflates itself, zlib
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-vmflow_core_plugin(render observer/render.c LIBS PkgConfig::CAIRO)
+vmflow_core_plugin(render observer/render.c observer/png_rgb.c LIBS PkgConfig::CAIRO ZLIB::ZLIB)
 # h5 is the only plugin that links libhdf5
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 vmflow_core_plugin(h5 observer/h5.c LIBS PkgConfig::HDF5)

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "png_rgb.h"
 #include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
@@ -248,12 +249,6 @@ static void axes(cairo_t *cr, const vm_mesh *m, double x0, double y0, double H, 
 	cairo_show_text(cr, "x, y in cell lengths (sqrt A0)");
 }
 
-/* cairo's PNG writer into a file of the run folder */
-static cairo_status_t png_out(void *f, const unsigned char *data, unsigned int len)
-{
-	return fwrite(data, 1, len, f) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
-}
-
 /* The picture of the mesh now, as PNG bytes in s->png (replacing the last one). */
 static int draw(st *s, vm_ctx *ctx)
 {
@@ -394,8 +389,12 @@ static int draw(st *s, vm_ctx *ctx)
 	s->png = NULL;
 	s->png_len = 0;
 	FILE *mem = open_memstream(&s->png, &s->png_len);
-	cairo_status_t stt = mem ? cairo_surface_write_to_png_stream(surf, png_out, mem)
-				 : CAIRO_STATUS_NO_MEMORY;
+	cairo_surface_flush(surf);
+	cairo_status_t stt = cairo_surface_status(surf);
+	if (stt == CAIRO_STATUS_SUCCESS &&
+	    (!mem || !vm_png_rgb(mem, cairo_image_surface_get_data(surf), iw, ih,
+				 cairo_image_surface_get_stride(surf))))
+		stt = CAIRO_STATUS_NO_MEMORY;
 	cairo_surface_destroy(surf);
 	free(g);
 	free(val);
