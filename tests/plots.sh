@@ -26,6 +26,21 @@ for f in summary.json msd.csv profile_grid.csv profile_rows.csv correlations.csv
 	[ -s "$T/z0.05/$f" ] && ok || bad "missing $f"
 done
 png "$T/z0.05/frames/frame_000000.png" && ok || bad "render frame is not a PNG"
+# the frame decodes (render writes its PNGs itself): its width, a white margin, cells in
+# colour (blue and red for v_x), dark outlines
+"$PY" - "$T/z0.05/frames/frame_000000.png" >"$T/d.log" 2>&1 <<'PYEOF' && ok || { bad "render frame does not decode as expected"; cat "$T/d.log"; }
+import sys
+import matplotlib.image as mpimg
+import numpy as np
+im = mpimg.imread(sys.argv[1])
+assert im.ndim == 3 and im.shape[1] == 1400 and im.shape[2] >= 3, im.shape
+rgb = im[..., :3]
+assert (rgb[0] == 1).all(), "the top row is not white"
+red = (rgb[..., 0] > rgb[..., 2] + 0.1).sum()
+blue = (rgb[..., 2] > rgb[..., 0] + 0.1).sum()
+dark = (rgb.max(axis=2) < 0.3).sum()
+assert red > 100 and blue > 100 and dark > 100, (red, blue, dark)
+PYEOF
 "$PY" "$S/tools/plot_run.py" "$T/z0.05" -o "$T/fig" >"$T/p.log" 2>&1 && ok || { bad "plot_run"; cat "$T/p.log"; }
 for f in msd vx_map row_profile correlations mean_velocity; do
 	png "$T/fig/$f.png" && ok || bad "plot_run did not make $f.png"
