@@ -290,7 +290,8 @@ void vm_run_free(vm_run *r);
 
 /* ---- the summary (summary.c): JSON values under keys, in the order first put ---- */
 typedef struct vm_summary {
-	char **keys, **vals;
+	char **keys, **vals; /* vals[i] NULL: a number, num[i], not yet written out */
+	double *num;
 	int n;
 } vm_summary;
 /* json is a JSON value's text; a key put again is replaced where it stands. */
@@ -298,6 +299,8 @@ void vm_summary_put(vm_summary *s, const char *key, const char *json);
 void vm_summary_put_num(vm_summary *s, const char *key, double value); /* null if not finite */
 void vm_summary_put_text(vm_summary *s, const char *key, const char *value);
 double vm_summary_num(const vm_summary *s, const char *key); /* NAN if absent */
+/* value i as JSON text: vals[i], or num[i] written into buf */
+const char *vm_summary_val(const vm_summary *s, int i, char buf[64]);
 void vm_summary_write(const vm_summary *s, FILE *f);          /* as summary.json */
 void vm_summary_free(vm_summary *s);
 

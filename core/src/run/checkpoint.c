@@ -159,8 +159,9 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	int32_t nsum = r->sum.n;
 	put(&w, &nsum, sizeof nsum, 1);
 	for (int i = 0; i < r->sum.n; i++) {
+		char buf[64];
 		put_str(&w, r->sum.keys[i]);
-		put_str(&w, r->sum.vals[i]);
+		put_str(&w, vm_summary_val(&r->sum, i, buf));
 	}
 	int32_t n32 = ni;
 	put(&w, &n32, sizeof n32, 1);

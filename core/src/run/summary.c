@@ -1,38 +1,69 @@
 /* A run's summary: the scalars and strings plugins and the core report (host->summary),
  * kept as JSON values under their keys in the order of first report, written to
  * DIR/summary.json at the end and carried by checkpoints. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "internal.h"
 
-void vm_summary_put(vm_summary *s, const char *key, const char *json)
+/* the slot of key, appended if new; -1 out of memory */
+static int slot(vm_summary *s, const char *key)
 {
 	for (int i = 0; i < s->n; i++)
-		if (!strcmp(s->keys[i], key)) {
-			free(s->vals[i]);
-			s->vals[i] = strdup(json);
-			return;
-		}
+		if (!strcmp(s->keys[i], key))
+			return i;
 	char **k = realloc(s->keys, (s->n + 1) * sizeof(char *));
-	char **v = k ? realloc(s->vals, (s->n + 1) * sizeof(char *)) : NULL;
 	if (k)
 		s->keys = k;
-	if (!v)
-		return;
-	s->vals = v;
-	s->keys[s->n] = strdup(key);
-	s->vals[s->n++] = strdup(json);
+	char **v = k ? realloc(s->vals, (s->n + 1) * sizeof(char *)) : NULL;
+	if (v)
+		s->vals = v;
+	double *x = v ? realloc(s->num, (s->n + 1) * sizeof(double)) : NULL;
+	if (x)
+		s->num = x;
+	char *name = x ? strdup(key) : NULL;
+	if (!name)
+		return -1;
+	s->keys[s->n] = name;
+	s->vals[s->n] = NULL;
+	s->num[s->n] = 0;
+	return s->n++;
 }
 
+void vm_summary_put(vm_summary *s, const char *key, const char *json)
+{
+	int i = slot(s, key);
+	if (i < 0)
+		return;
+	char *v = strdup(json);
+	if (!v)
+		return;
+	free(s->vals[i]);
+	s->vals[i] = v;
+}
+
+/* kept as a number and written out when asked for: plugins report counters every step
+ * (a profiled factor, its timings), and formatting 17 digits costs more than the count */
 void vm_summary_put_num(vm_summary *s, const char *key, double value)
 {
-	char buf[64];
-	if (isfinite(value)) /* round-trip digits; JSON has no NaN: null */
-		snprintf(buf, sizeof buf, "%.17g", value);
+	int i = slot(s, key);
+	if (i < 0)
+		return;
+	free(s->vals[i]);
+	s->vals[i] = NULL;
+	s->num[i] = value;
+}
+
+const char *vm_summary_val(const vm_summary *s, int i, char buf[64])
+{
+	if (s->vals[i])
+		return s->vals[i];
+	if (isfinite(s->num[i])) /* round-trip digits; JSON has no NaN: null */
+		snprintf(buf, 64, "%.17g", s->num[i]);
 	else
-		snprintf(buf, sizeof buf, "null");
-	vm_summary_put(s, key, buf);
+		snprintf(buf, 64, "null");
+	return buf;
 }
 
 void vm_summary_put_text(vm_summary *s, const char *key, const char *value)
@@ -52,17 +83,20 @@ void vm_summary_put_text(vm_summary *s, const char *key, const char *value)
 
 double vm_summary_num(const vm_summary *s, const char *key)
 {
+	char buf[64];
 	for (int i = 0; i < s->n; i++)
-		if (!strcmp(s->keys[i], key))
-			return atof(s->vals[i]);
+		if (!strcmp(s->keys[i], key)) /* a number's written digits read back: itself */
+			return s->vals[i] || !isfinite(s->num[i]) ? atof(vm_summary_val(s, i, buf))
+								   : s->num[i];
 	return NAN;
 }
 
 void vm_summary_write(const vm_summary *s, FILE *f)
 {
 	fputs("{\"vmflow_summary\": 1", f);
+	char buf[64];
 	for (int i = 0; i < s->n; i++)
-		fprintf(f, ",\n \"%s\": %s", s->keys[i], s->vals[i]);
+		fprintf(f, ",\n \"%s\": %s", s->keys[i], vm_summary_val(s, i, buf));
 	fputs("}\n", f);
 }
 
@@ -74,5 +108,6 @@ void vm_summary_free(vm_summary *s)
 	}
 	free(s->keys);
 	free(s->vals);
+	free(s->num);
 	memset(s, 0, sizeof *s);
 }
