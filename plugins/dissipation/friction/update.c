@@ -380,9 +380,7 @@ static inline void row2(double *restrict Lx, vm_v2d *restrict w, const int *Li, 
 	Lx[q] = l + g2 * u2;
 }
 
-/* Rows q0 .. q1 - 1 of a column, two rows to a vector op (the rows of a column are
- * distinct, so are their w's): each lane does row1's or row2's operations on its row, the
- * same numbers to the bit in half the instructions. */
+/* two adjacent entries of L (their load and store, whatever their alignment) */
 static inline vm_v2d load2(const double *x)
 {
 	vm_v2d v;
@@ -395,6 +393,9 @@ static inline void store2(double *x, vm_v2d v)
 	memcpy(x, &v, sizeof v);
 }
 
+/* Rows q0 .. q1 - 1 of a column, two rows to a vector op (the rows of a column are
+ * distinct, so are their w's): each lane does row1's or row2's operations on its row, the
+ * same numbers to the bit in half the instructions. */
 static void rows1(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0, int q1, double p,
 		  double g)
 {
@@ -411,29 +412,33 @@ static void rows1(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0
 		row1(Lx, w, Li, q, p, g);
 }
 
+/* rows q and q + 1 for row2's two lanes: the vectors hold the two rows' values of a lane */
+static inline void pair2(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q, vm_v2d P,
+			 vm_v2d G, vm_v2d P2, vm_v2d G2)
+{
+	int i0 = Li[q], i1 = Li[q + 1];
+	vm_v2d a = w[i0], b = w[i1], l = load2(Lx + q);
+	vm_v2d u = (vm_v2d){a[0], b[0]} - P * l;
+	l += G * u;
+	vm_v2d u2 = (vm_v2d){a[1], b[1]} - P2 * l;
+	w[i0] = (vm_v2d){u[0], u2[0]};
+	w[i1] = (vm_v2d){u[1], u2[1]};
+	store2(Lx + q, l + G2 * u2);
+}
+
 static void rows2(double *restrict Lx, vm_v2d *restrict w, const int *Li, int q0, int q1, double p,
 		  double g, double p2, double g2)
 {
 	const vm_v2d P = {p, p}, G = {g, g}, P2 = {p2, p2}, G2 = {g2, g2};
 	int q = q0;
-#define VM_ROWS2_PAIR(q)                                                                         \
-	do {                                                                                     \
-		int i0 = Li[q], i1 = Li[(q) + 1];                                                \
-		vm_v2d a = w[i0], b = w[i1], l = load2(Lx + (q));                                \
-		vm_v2d u = (vm_v2d){a[0], b[0]} - P * l;                                         \
-		l += G * u;                                                                      \
-		vm_v2d u2 = (vm_v2d){a[1], b[1]} - P2 * l;                                       \
-		w[i0] = (vm_v2d){u[0], u2[0]};                                                   \
-		w[i1] = (vm_v2d){u[1], u2[1]};                                                   \
-		store2(Lx + (q), l + G2 * u2);                                                   \
-	} while (0)
-	for (; q + 3 < q1; q += 4) {
-		VM_ROWS2_PAIR(q);
-		VM_ROWS2_PAIR(q + 2);
+	for (; q + 3 < q1; q += 4) { /* four rows an iteration: 2% off the updates */
+		pair2(Lx, w, Li, q, P, G, P2, G2);
+		pair2(Lx, w, Li, q + 2, P, G, P2, G2);
 	}
-	for (; q + 1 < q1; q += 2)
-		VM_ROWS2_PAIR(q);
-#undef VM_ROWS2_PAIR
+	if (q + 1 < q1) {
+		pair2(Lx, w, Li, q, P, G, P2, G2);
+		q += 2;
+	}
 	if (q < q1)
 		row2(Lx, w, Li, q, p, g, p2, g2);
 }
