@@ -14,17 +14,17 @@ S=${4:-../shared/scenes}
 C=configs/channel_internal.yaml
 P=dissipation.profile=true
 E="integrator={plugin: euler, dt: 0.01}"
-one() { # round label build args...
-	r=$1 label=$2 b=$3
-	shift 3
+one() { # round tag label build args...
+	r=$1 tag=$2 label=$3 b=$4
+	shift 4
 	"$b/vmflow_bench" "$C" --set $P "$@" --outputs 2>/dev/null | tail -1 |
-		sed "s|^$C *|$r $(basename "$(dirname "$b/x")") $label |"
+		sed "s|^$C *|$r $tag $label |"
 }
 both() { # round label args...
 	r=$1 label=$2
 	shift 2
-	one "$r" "$label" "$OLD" "$@" | sed "s|^$r [^ ]* |$r old |"
-	one "$r" "$label" "$NEW" "$@" | sed "s|^$r [^ ]* |$r new |"
+	one "$r" old "$label" "$OLD" "$@"
+	one "$r" new "$label" "$NEW" "$@"
 }
 r=1
 while [ "$r" -le "$ROUNDS" ]; do

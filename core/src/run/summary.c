@@ -83,11 +83,9 @@ void vm_summary_put_text(vm_summary *s, const char *key, const char *value)
 
 double vm_summary_num(const vm_summary *s, const char *key)
 {
-	char buf[64];
 	for (int i = 0; i < s->n; i++)
-		if (!strcmp(s->keys[i], key)) /* a number's written digits read back: itself */
-			return s->vals[i] || !isfinite(s->num[i]) ? atof(vm_summary_val(s, i, buf))
-								   : s->num[i];
+		if (!strcmp(s->keys[i], key)) /* as its digits would read back; null as 0 */
+			return s->vals[i] ? atof(s->vals[i]) : isfinite(s->num[i]) ? s->num[i] : 0;
 	return NAN;
 }
 
