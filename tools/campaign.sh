@@ -1,0 +1,115 @@
+#!/bin/sh
+# A campaign: the study's full-size sweeps run in the background, at the lowest priority,
+# in a folder outside the work tree, their finished results copied into the repository as
+# they land (docs/study.md, "The campaign").
+#
+#   tools/campaign.sh start   DIR SWEEP.yaml...  freeze this build into DIR, expand each
+#                                                sweep there (once), run them with Snakemake
+#                                                under nice -n 19, one run at a time
+#   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR
+#   tools/campaign.sh pause   DIR | resume DIR   kill -STOP / -CONT of the whole process group
+#   tools/campaign.sh harvest DIR DEST           copy each finished run's small files to
+#                                                DEST/SWEEP/runs/NAME and collect
+#                                                DEST/SWEEP/results.csv
+#
+# A run killed at any moment loses at most its checkpoint interval (the campaign sweep files
+# set one of seconds to a minute of wall time); `start` again resumes where it stopped:
+# Snakemake skips finished runs and the Snakefile resumes checkpointed ones.
+set -eu
+
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+[ $# -ge 2 ] || usage
+cmd=$1 dir=$2
+shift 2
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+pgid() { [ -f "$dir/campaign.pid" ] && cat "$dir/campaign.pid"; }
+alive() { p=$(pgid) && [ -n "$p" ] && kill -0 -- "-$p" 2>/dev/null; }
+
+case $cmd in
+start)
+	[ $# -ge 1 ] || usage
+	mkdir -p "$dir"
+	dir=$(cd "$dir" && pwd)
+	if alive; then echo "campaign.sh: $dir is already running (process group $(pgid))" >&2; exit 1; fi
+	# the build the campaign runs is frozen into DIR, so rebuilding the work tree (or a
+	# fresh checkout) never changes a campaign midway; its commit names the folder
+	rev=$(git -C "$here" rev-parse --short HEAD)
+	git -C "$here" diff --quiet HEAD -- core plugins || rev="$rev-dirty"
+	inst=$dir/vmflow-$rev
+	if [ ! -x "$inst/bin/vmflow" ]; then
+		cmake --install "$here/build" --prefix "$inst" >/dev/null
+		mkdir -p "$inst/share/vmflow/src"
+		(cd "$here" && tar -cf - workflow tools) | tar -xf - -C "$inst/share/vmflow/src"
+	fi
+	for sweep in "$@"; do
+		name=$(basename "$sweep" .yaml)
+		if [ -f "$dir/$name/sweep.tsv" ]; then
+			echo "campaign.sh: $name: already expanded in $dir/$name (kept)"
+		else
+			"$inst/bin/vmflow" sweep expand "$sweep" -o "$dir/$name" >/dev/null
+		fi
+	done
+	names=$(for s in "$@"; do basename "$s" .yaml; done)
+	# one process group for the whole campaign (setsid: the shell below leads it), so that
+	# pause and resume reach every run and a logout does not end it
+	setsid sh -c '
+		inst=$1 dir=$2
+		shift 2
+		cd "$dir"
+		for name in "$@"; do
+			nice -n 19 snakemake -s "$inst/share/vmflow/src/workflow/Snakefile" \
+				--config sweep="$dir/$name" vmflow="$inst/bin/vmflow" \
+				--cores 1 --keep-going --rerun-incomplete -d "$dir/$name" ||
+				echo "campaign.sh: $name: snakemake exited $?"
+		done' campaign "$inst" "$dir" $names </dev/null >>"$dir/campaign.log" 2>&1 &
+	echo $! >"$dir/campaign.pid"
+	echo "campaign.sh: started in $dir (process group $!, log $dir/campaign.log, build $rev)"
+	;;
+status)
+	for t in "$dir"/*/sweep.tsv; do
+		[ -f "$t" ] || continue
+		v=$(ls -d "$dir"/vmflow-*/bin/vmflow 2>/dev/null | tail -1)
+		"${v:-vmflow}" sweep status "$(dirname "$t")"
+	done
+	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
+	;;
+pause | resume)
+	alive || { echo "campaign.sh: $dir: not running" >&2; exit 1; }
+	sig=STOP; [ "$cmd" = resume ] && sig=CONT
+	kill -"$sig" -- "-$(pgid)"
+	echo "campaign.sh: $cmd: process group $(pgid)"
+	;;
+harvest)
+	[ $# -eq 1 ] || usage
+	dest=$1
+	for t in "$dir"/*/sweep.tsv; do
+		[ -f "$t" ] || continue
+		src=$(dirname "$t") name=$(basename "$(dirname "$t")")
+		out=$dest/$name
+		mkdir -p "$out/runs"
+		cp "$t" "$out/sweep.tsv"
+		[ -f "$src/plots.yaml" ] && cp "$src/plots.yaml" "$out/plots.yaml"
+		n=0
+		for r in "$src"/runs/*/; do
+			r=${r%/}
+			# finished: the summary says so and the final state is there (written last)
+			[ -f "$r/summary.json" ] && [ -f "$r/state_final.json" ] || continue
+			grep -q '"status": *"finished"' "$r/summary.json" || continue
+			o=$out/runs/$(basename "$r")
+			[ -f "$o/summary.json" ] && continue   # committed already: never rewritten
+			mkdir -p "$o"
+			for f in summary.json pipeline.yaml pipeline.resolved.yaml snapshot_final.png \
+				profiles.csv correlations.csv msd.csv mean_velocity.csv angles.csv; do
+				[ -f "$r/$f" ] && cp "$r/$f" "$o/$f"
+			done
+			n=$((n + 1))
+		done
+		# results.csv from the repository's copy alone, by vmflow's own collector
+		v=$(ls -d "$dir"/vmflow-*/bin/vmflow 2>/dev/null | tail -1)
+		"${v:-vmflow}" sweep collect "$out" >/dev/null
+		echo "campaign.sh: $name: $n new finished runs in $out"
+	done
+	;;
+*) usage ;;
+esac
