@@ -24,60 +24,81 @@ shift 2
 here=$(cd "$(dirname "$0")/.." && pwd)
 
 pgid() { [ -f "$dir/campaign.pid" ] && cat "$dir/campaign.pid"; }
-alive() { p=$(pgid) && [ -n "$p" ] && kill -0 -- "-$p" 2>/dev/null; }
+alive() { p=$(pgid) && [ -n "$p" ] && kill -0 "-$p" 2>/dev/null; }
 
 case $cmd in
 start)
 	[ $# -ge 1 ] || usage
 	mkdir -p "$dir"
 	dir=$(cd "$dir" && pwd)
-	if alive; then echo "campaign.sh: $dir is already running (process group $(pgid))" >&2; exit 1; fi
-	# the build the campaign runs is frozen into DIR, so rebuilding the work tree (or a
-	# fresh checkout) never changes a campaign midway; its commit names the folder
-	rev=$(git -C "$here" rev-parse --short HEAD)
-	git -C "$here" diff --quiet HEAD -- core plugins || rev="$rev-dirty"
-	inst=$dir/vmflow-$rev
+	# the build the campaign runs is frozen into DIR at its first start (DIR/build names
+	# it), so rebuilding the work tree or a fresh checkout never changes a campaign midway;
+	# the commit names the folder. To move a campaign to a new build, remove DIR/build.
+	if [ -f "$dir/build" ]; then
+		inst=$(cat "$dir/build")
+	else
+		rev=$(git -C "$here" rev-parse --short HEAD)
+		git -C "$here" diff --quiet HEAD -- core plugins || rev="$rev-dirty"
+		inst=$dir/vmflow-$rev
+	fi
 	if [ ! -x "$inst/bin/vmflow" ]; then
 		cmake --install "$here/build" --prefix "$inst" >/dev/null
 		mkdir -p "$inst/share/vmflow/src"
 		(cd "$here" && tar -cf - workflow tools) | tar -xf - -C "$inst/share/vmflow/src"
 	fi
+	echo "$inst" >"$dir/build"
 	for sweep in "$@"; do
 		name=$(basename "$sweep" .yaml)
 		if [ -f "$dir/$name/sweep.tsv" ]; then
 			echo "campaign.sh: $name: already expanded in $dir/$name (kept)"
+			cmp -s "$sweep" "$dir/$name/campaign.sweep.yaml" || {
+				echo "campaign.sh: $name: $sweep differs from the one this campaign expanded ($dir/$name/campaign.sweep.yaml): give the changed sweep another name" >&2
+				exit 1
+			}
 		else
 			"$inst/bin/vmflow" sweep expand "$sweep" -o "$dir/$name" >/dev/null
+			cp "$sweep" "$dir/$name/campaign.sweep.yaml"
 		fi
 	done
-	names=$(for s in "$@"; do basename "$s" .yaml; done)
+	# DIR/queue: the sweeps in the order they run; a sweep given to a running campaign is
+	# appended and taken up when the ones before it are done
+	for sweep in "$@"; do
+		name=$(basename "$sweep" .yaml)
+		grep -qx "$name" "$dir/queue" 2>/dev/null || echo "$name" >>"$dir/queue"
+	done
+	if alive; then
+		echo "campaign.sh: queued in the running campaign (process group $(pgid)): $(tr '\n' ' ' <"$dir/queue")"
+		exit 0
+	fi
 	# one process group for the whole campaign (setsid: the shell below leads it), so that
-	# pause and resume reach every run and a logout does not end it
+	# pause and resume reach every run and a logout does not end it; the queue is read
+	# afresh after each sweep
 	setsid sh -c '
 		inst=$1 dir=$2
-		shift 2
 		cd "$dir"
-		for name in "$@"; do
+		i=1
+		while name=$(sed -n "${i}p" queue) && [ -n "$name" ]; do
 			nice -n 19 snakemake -s "$inst/share/vmflow/src/workflow/Snakefile" \
 				--config sweep="$dir/$name" vmflow="$inst/bin/vmflow" \
 				--cores 1 --keep-going --rerun-incomplete -d "$dir/$name" ||
 				echo "campaign.sh: $name: snakemake exited $?"
-		done' campaign "$inst" "$dir" $names </dev/null >>"$dir/campaign.log" 2>&1 &
+			i=$((i + 1))
+		done
+		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" </dev/null >>"$dir/campaign.log" 2>&1 &
 	echo $! >"$dir/campaign.pid"
-	echo "campaign.sh: started in $dir (process group $!, log $dir/campaign.log, build $rev)"
+	echo "campaign.sh: started in $dir (process group $!, log $dir/campaign.log, build $inst)"
 	;;
 status)
 	for t in "$dir"/*/sweep.tsv; do
 		[ -f "$t" ] || continue
-		v=$(ls -d "$dir"/vmflow-*/bin/vmflow 2>/dev/null | tail -1)
-		"${v:-vmflow}" sweep status "$(dirname "$t")"
+		"$(cat "$dir/build")/bin/vmflow" sweep status "$(dirname "$t")"
 	done
 	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
 	;;
 pause | resume)
 	alive || { echo "campaign.sh: $dir: not running" >&2; exit 1; }
 	sig=STOP; [ "$cmd" = resume ] && sig=CONT
-	kill -"$sig" -- "-$(pgid)"
+	/bin/kill -s "$sig" -- "-$(pgid)"   # procps kill: dash's builtin takes no negative pid after -s
 	echo "campaign.sh: $cmd: process group $(pgid)"
 	;;
 harvest)
@@ -99,15 +120,24 @@ harvest)
 			o=$out/runs/$(basename "$r")
 			[ -f "$o/summary.json" ] && continue   # committed already: never rewritten
 			mkdir -p "$o"
-			for f in summary.json pipeline.yaml pipeline.resolved.yaml snapshot_final.png \
-				profiles.csv correlations.csv msd.csv mean_velocity.csv angles.csv; do
+			for f in summary.json pipeline.yaml pipeline.resolved.yaml log.csv msd.csv \
+				mean_velocity.csv angles.csv profile_rows.csv profile_grid.csv correlations.csv; do
 				[ -f "$r/$f" ] && cp "$r/$f" "$o/$f"
 			done
+			# the final picture, 700 pixels wide in 64 colours (~60 kB instead of ~400)
+			if [ -f "$r/snapshot_final.png" ]; then
+				/usr/bin/python3 -c 'import sys
+from PIL import Image
+im = Image.open(sys.argv[1]).convert("RGB")
+w = min(700, im.size[0])
+im = im.resize((w, round(im.size[1] * w / im.size[0])), Image.LANCZOS)
+im.quantize(64).save(sys.argv[2], optimize=True)' "$r/snapshot_final.png" "$o/snapshot_final.png" 2>/dev/null ||
+					cp "$r/snapshot_final.png" "$o/snapshot_final.png"
+			fi
 			n=$((n + 1))
 		done
 		# results.csv from the repository's copy alone, by vmflow's own collector
-		v=$(ls -d "$dir"/vmflow-*/bin/vmflow 2>/dev/null | tail -1)
-		"${v:-vmflow}" sweep collect "$out" >/dev/null
+		"$(cat "$dir/build")/bin/vmflow" sweep collect "$out" >/dev/null
 		echo "campaign.sh: $name: $n new finished runs in $out"
 	done
 	;;

@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""The campaign's progress table (docs/study.md, "The campaign"), from the repository alone.
+
+    python3 tools/campaign_table.py [docs/data/study]
+
+For each harvested sweep (DATA/SWEEP/sweep.tsv and results.csv, written by
+`tools/campaign.sh harvest`): runs planned, runs finished and committed, the measured wall
+time per finished run (mean and range, seconds of one core at nice 19 beside other work),
+and the core-hours left at that mean. Plain Python: any python3 runs it.
+"""
+import csv
+import os
+import sys
+
+
+def main(argv):
+    data = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "docs", "data", "study")
+    rows = []
+    for name in sorted(os.listdir(data)):
+        tsv = os.path.join(data, name, "sweep.tsv")
+        res = os.path.join(data, name, "results.csv")
+        if not (os.path.isfile(tsv) and os.path.isfile(res)):
+            continue
+        with open(tsv, newline="") as f:
+            planned = sum(1 for _ in csv.DictReader(f, delimiter="\t"))
+        walls = []
+        with open(res, newline="") as f:
+            for r in csv.DictReader(f):
+                if r.get("status") == "finished" and r.get("wall_seconds"):
+                    walls.append(float(r["wall_seconds"]))
+        done = len(walls)
+        if walls:
+            mean = sum(walls) / done
+            cost = "%.0f s (%.0f-%.0f)" % (mean, min(walls), max(walls))
+            left = "%.1f" % ((planned - done) * mean / 3600)
+        else:
+            cost, left = "not measured yet (no run finished)", "unknown"
+        rows.append("| %s | %d | %d | %s | %s |" % (name, planned, done, cost, left))
+    print("| sweep | runs | finished and committed | wall time per run | core-hours left |")
+    print("|---|---|---|---|---|")
+    print("\n".join(rows))
+
+
+if __name__ == "__main__":
+    main(sys.argv)
