@@ -60,3 +60,6 @@ set_tests_properties(python PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # make package: the .deb unpacked into a scratch root runs a pipeline from there
 add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
 set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# tools/campaign.sh: a queued campaign of the tiny sweep, paused, resumed, harvested
+add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(campaign PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -106,7 +106,7 @@ for c in "$S"/configs/*.yaml; do
 	check "config $n runs" "$V" run "$c" -o "$T/cfg_$n" --max-steps 20 -q
 done
 # every study sweep expands, and its first and last runs start
-for c in "$S"/configs/study/*.yaml; do
+for c in "$S"/configs/study/*.yaml "$S"/configs/study/campaign/*.yaml; do
 	n=$(basename "$c" .yaml)
 	check "sweep $n expands" "$V" sweep expand "$c" -o "$T/sw_$n"
 	# (a sweep of one run has one folder: run it once, a run folder holds one run)

@@ -14,7 +14,8 @@
 #
 # A run killed at any moment loses at most its checkpoint interval (the campaign sweep files
 # set one of seconds to a minute of wall time); `start` again resumes where it stopped:
-# Snakemake skips finished runs and the Snakefile resumes checkpointed ones.
+# Snakemake skips finished runs and the Snakefile resumes checkpointed ones. The build
+# frozen is VMFLOW_BUILD_DIR (default: the build folder of this checkout).
 set -eu
 
 usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
@@ -42,7 +43,7 @@ start)
 		inst=$dir/vmflow-$rev
 	fi
 	if [ ! -x "$inst/bin/vmflow" ]; then
-		cmake --install "$here/build" --prefix "$inst" >/dev/null
+		cmake --install "${VMFLOW_BUILD_DIR:-$here/build}" --prefix "$inst" >/dev/null
 		mkdir -p "$inst/share/vmflow/src"
 		(cd "$here" && tar -cf - workflow tools) | tar -xf - -C "$inst/share/vmflow/src"
 	fi

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# tools/campaign.sh on the tiny sweep: start a campaign of two queued sweeps in a scratch
+# folder, pause it (every process of its group stopped) and resume it, let it finish,
+# harvest into a scratch "repository" (the finished runs' small files, results.csv by
+# vmflow sweep collect, no checkpoint or frames), harvest again (nothing rewritten), and
+# refuse a sweep file changed after it was expanded.
+# usage: campaign.sh BUILD_DIR SOURCE_DIR
+set -u
+B=$(cd "$1" && pwd) S=$(cd "$2" && pwd)
+command -v snakemake >/dev/null || { echo "SKIP: snakemake not installed (apt-get install snakemake)"; exit 77; }
+T=$(mktemp -d)
+C=$T/campaign
+trap '[ -f "$C/campaign.pid" ] && /bin/kill -s KILL -- "-$(cat "$C/campaign.pid")" 2>/dev/null; [ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+CS="env VMFLOW_BUILD_DIR=$B sh $S/tools/campaign.sh"
+mkdir -p "$T/sweeps"
+sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$T/sweeps/tiny_a.yaml"
+sed 's/values: \[0.05, 0.1\]/values: [0.15]/' "$T/sweeps/tiny_a.yaml" >"$T/sweeps/tiny_b.yaml"
+
+$CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/start.log" 2>&1 && ok || { bad "start"; cat "$T/start.log"; }
+[ "$(cat "$C/queue")" = "$(printf 'tiny_a\ntiny_b')" ] && ok || bad "queue: $(cat "$C/queue")"
+pg=$(cat "$C/campaign.pid")
+# the campaign leads its own process group, every process of it at nice 19 but the leader
+[ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ] && ok || bad "campaign is not its own process group"
+$CS pause "$C" >/dev/null && ok || bad "pause"
+sleep 0.5
+st=$(ps -o stat= -g "$pg" | grep -vc '^T')
+[ "$st" = 0 ] && ok || bad "pause left $st processes running: $(ps -o pid,stat,cmd -g "$pg")"
+$CS resume "$C" >/dev/null && ok || bad "resume"
+for _ in $(seq 1 300); do kill -0 "-$pg" 2>/dev/null || break; sleep 0.5; done
+kill -0 "-$pg" 2>/dev/null && bad "campaign still running after 150 s"
+grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
+$CS status "$C" >"$T/status.log" 2>&1
+grep -q "tiny_a: 4 runs: 4 done" "$T/status.log" && grep -q "tiny_b: 2 runs: 2 done" "$T/status.log" &&
+	grep -q "not running" "$T/status.log" && ok || bad "status: $(cat "$T/status.log")"
+
+R=$T/repo/docs/data/study
+$CS harvest "$C" "$R" >"$T/h1.log" 2>&1 && ok || { bad "harvest"; cat "$T/h1.log"; }
+grep -q "tiny_a: 4 new finished runs" "$T/h1.log" && grep -q "tiny_b: 2 new finished runs" "$T/h1.log" && ok ||
+	bad "harvest said: $(cat "$T/h1.log")"
+python3 - "$R" <<'PY' && ok || bad "harvested data"
+import csv, json, os, sys
+R = sys.argv[1]
+for sw, n in (("tiny_a", 4), ("tiny_b", 2)):
+    rows = list(csv.DictReader(open(os.path.join(R, sw, "results.csv"))))
+    assert len(rows) == n and all(r["status"] == "finished" for r in rows), rows
+    for r in rows:
+        d = os.path.join(R, sw, "runs", r["name"])
+        s = json.load(open(os.path.join(d, "summary.json")))
+        assert s["status"] == "finished"
+        assert float(r["v_bar"]) == s["v_bar"]
+        names = set(os.listdir(d))
+        assert {"summary.json", "pipeline.yaml", "msd.csv", "mean_velocity.csv"} <= names, names
+        assert not names & {"checkpoint", "frames", "state_final.json"}, names
+PY
+touch -d '2001-01-01' "$R/tiny_a/runs/"*/summary.json
+$CS harvest "$C" "$R" >"$T/h2.log" 2>&1
+grep -q "tiny_a: 0 new finished runs" "$T/h2.log" && ok || bad "second harvest: $(cat "$T/h2.log")"
+[ -z "$(find "$R/tiny_a/runs" -name summary.json -newer "$T/h1.log")" ] && ok || bad "a committed run was rewritten"
+# a sweep file changed after its expansion would resume old runs under new settings
+sed -i 's/seeds: 2/seeds: 3/' "$T/sweeps/tiny_a.yaml"
+$CS start "$C" "$T/sweeps/tiny_a.yaml" >"$T/changed.log" 2>&1 && bad "a changed sweep file was taken" ||
+	{ grep -q "differs from the one this campaign expanded" "$T/changed.log" && ok || bad "changed: $(cat "$T/changed.log")"; }
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
