@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """The campaign's progress table (docs/study.md, "The campaign"), from the repository alone.
 
-    python3 tools/campaign_table.py [docs/data/study]
+    python3 tools/campaign_table.py [docs/data/study] [--update docs/study.md]
+
+With --update, the table replaces the one between <!-- campaign-table --> and
+<!-- /campaign-table --> in that file instead of being printed.
 
 For each harvested sweep (DATA/SWEEP/sweep.tsv and results.csv, written by
 `tools/campaign.sh harvest`): runs planned, runs finished and committed, the measured wall
@@ -14,6 +17,13 @@ import sys
 
 
 def main(argv):
+    update = None
+    if "--update" in argv:
+        i = argv.index("--update")
+        if i + 1 >= len(argv):
+            sys.exit("campaign_table.py: --update needs a file")
+        update = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
     data = argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "docs", "data", "study")
     rows = []
     for name in sorted(os.listdir(data)):
@@ -36,9 +46,19 @@ def main(argv):
         else:
             cost, left = "not measured yet (no run finished)", "unknown"
         rows.append("| %s | %d | %d | %s | %s |" % (name, planned, done, cost, left))
-    print("| sweep | runs | finished and committed | wall time per run | core-hours left |")
-    print("|---|---|---|---|---|")
-    print("\n".join(rows))
+    table = "\n".join(["| sweep | runs | finished and committed | wall time per run | core-hours left |",
+                       "|---|---|---|---|---|"] + rows) + "\n"
+    if update is None:
+        sys.stdout.write(table)
+        return
+    with open(update) as f:
+        text = f.read()
+    a, b = "<!-- campaign-table -->\n", "<!-- /campaign-table -->"
+    i, j = text.find(a), text.find(b)
+    if i < 0 or j < i:
+        sys.exit("campaign_table.py: %s has no %s ... %s to replace" % (update, a.strip(), b))
+    with open(update, "w") as f:
+        f.write(text[:i + len(a)] + table + text[j:])
 
 
 if __name__ == "__main__":
