@@ -352,8 +352,12 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d);
 /* Discards files not committed, releases the lock. NULL is fine. */
 void vm_outdir_close(vm_outdir *o);
 const char *vm_outdir_path(const vm_outdir *o);
-/* A file that grows sample by sample: made new (or opened as it is when resuming). */
-FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, int len);
+/* A file that grows sample by sample. VM_STREAM_NEW: made new (a name this run made
+ * already is emptied); VM_STREAM_RESUME: opened as it is, at its start (the caller cuts
+ * it back); VM_STREAM_APPEND: a name this run made already is continued at its end
+ * (an observer started anew at a stage boundary), another is made new. */
+enum { VM_STREAM_NEW, VM_STREAM_RESUME, VM_STREAM_APPEND };
+FILE *vm_outdir_stream(vm_outdir *o, const char *name, int mode, char *msg, int len);
 int vm_outdir_mkdir(vm_outdir *o, const char *name, char *msg, int len);
 /* A file written whole: a stream on NAME.tmp; commit flushes, closes and renames it
  * over NAME (durable: fsync of the file and, after the rename, of its folder); discard

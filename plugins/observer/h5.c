@@ -396,6 +396,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
+	.flags = VM_PLUGIN_CONTINUES, /* its state is its files' bookkeeping */
 	.name = "h5",
 	.doc = "the run in one HDF5 file: every frame's positions, velocities, topology, centres",
 	.params = params,

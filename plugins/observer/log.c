@@ -130,6 +130,7 @@ static void finalize(void *s_)
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
+	.flags = VM_PLUGIN_CONTINUES, /* its state is its files' bookkeeping */
 	.name = "log",
 	.doc = "log.csv: time, step, energy, T1 count, steps per second",
 	.params = params,

@@ -436,11 +436,12 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 
 /* The run's last picture under a name that does not change: snapshot_final.png, the
  * last frame (the end of a run is sampled, or was on the grid already); a run resumed
- * only to be wrapped up draws its final state anew. */
+ * only to be wrapped up draws its final state anew. Only at the run's end (smp->final):
+ * an instance finished at a stage boundary hands its frames over and draws nothing. */
 static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
-	if (!ctx->outdir || s->frame == 0)
+	if (!ctx->outdir || s->frame == 0 || !smp->final)
 		return VM_OK;
 	int rc = s->png ? VM_OK : draw(s, ctx);
 	return rc ? rc : write_png(s, ctx, "snapshot_final.png");
@@ -467,6 +468,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
+	.flags = VM_PLUGIN_CONTINUES, /* its state is its files' bookkeeping */
 	.name = "render",
 	.doc = "PNG frames of the tissue: cells coloured by v_x (or another field), directors",
 	.params = params,

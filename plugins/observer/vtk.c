@@ -333,6 +333,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_OBSERVER,
+	.flags = VM_PLUGIN_CONTINUES, /* its state is its files' bookkeeping */
 	.name = "vtk",
 	.doc = "ParaView snapshots: vtk/frame_*.vtp and the time series tissue.pvd",
 	.params = params,

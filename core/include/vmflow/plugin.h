@@ -217,6 +217,14 @@ typedef struct vm_plugin {
  * each event); a fixed-step one takes dt, and its stages must be whole numbers of steps. */
 #define VM_PLUGIN_ADAPTIVE 1u
 
+/* An observer whose state is the bookkeeping of its files (frame numbers, the frames a
+ * series lists, a stream's offset), not a measurement: when its parameters change at a
+ * stage boundary, the new instance takes the old one's state over (the old one's save,
+ * then the new one's init, resuming as after a checkpoint, and load), so that its frames
+ * keep their numbers and its series lists every frame. Without it a restarted observer
+ * measures anew (its streams still continue: appended, not truncated). */
+#define VM_PLUGIN_CONTINUES 2u
+
 #define VM_PLUGIN_INIT                                                         \
 	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \
 	.size = sizeof(vm_plugin)

@@ -259,16 +259,18 @@ static int regular(const vm_outdir *o, int fd, const char *name, char *msg, int 
 	return 0;
 }
 
-FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, int len)
+FILE *vm_outdir_stream(vm_outdir *o, const char *name, int mode, char *msg, int len)
 {
 	if (bad_name(o, name, msg, len))
 		return NULL;
+	int resume = mode == VM_STREAM_RESUME;
+	int append = mode == VM_STREAM_APPEND && set_has(o, name);
 	const char *leaf;
 	int pfd = parent_of(o, name, !resume, &leaf, msg, len);
 	if (pfd < 0)
 		return NULL;
 	int fd;
-	if (resume) {
+	if (resume || append) {
 		fd = openat(pfd, leaf, O_RDWR | O_NOFOLLOW | O_CLOEXEC);
 	} else {
 		int c = claim(o, pfd, leaf, name);
@@ -279,8 +281,8 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 			close_parent(o, pfd);
 			return NULL;
 		}
-		/* this run made it before (an observer started anew at a stage, or a
-		 * run killed as it began): start again */
+		/* this run made it before (two observers of one name, or a run killed
+		 * as it began): start again */
 		if (fd >= 0 && ftruncate(fd, 0)) {
 			close(fd);
 			fd = -1;
@@ -291,9 +293,15 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 	close_parent(o, pfd);
 	if (fd < 0)
 		return NULL;
-	FILE *f = regular(o, fd, name, msg, len) ? fdopen(fd, resume ? "r+" : "w") : NULL;
+	FILE *f = regular(o, fd, name, msg, len) ? fdopen(fd, resume || append ? "r+" : "w")
+						 : NULL;
 	if (!f) {
 		close(fd);
+		return NULL;
+	}
+	if (append && fseek(f, 0, SEEK_END)) {
+		snprintf(msg, len, "cannot continue %s/%s: %s", o->path, name, strerror(errno));
+		fclose(f);
 		return NULL;
 	}
 	if (resume && record(o, name)) {

@@ -22,17 +22,22 @@ int vm_output_resuming(vm_ctx *ctx)
 	return ctx->core ? ((vm_run *)ctx->core)->resuming : 0;
 }
 
+/* Not resuming, a name this run made already is continued (an observer started anew at
+ * a stage boundary): what it wrote stays, and the header is written once, into an empty
+ * file. */
 FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 {
 	char msg[1500];
 	vm_outdir *o = folder(ctx);
 	int resuming = vm_output_resuming(ctx);
-	FILE *f = o ? vm_outdir_stream(o, name, resuming, msg, sizeof msg) : NULL;
+	FILE *f = o ? vm_outdir_stream(o, name, resuming ? VM_STREAM_RESUME : VM_STREAM_APPEND,
+				       msg, sizeof msg)
+		    : NULL;
 	if (o && !f)
 		ctx->host->error(ctx, VM_EIO, "%s", msg);
 	if (!f)
 		return NULL;
-	if (!resuming && header)
+	if (!resuming && header && ftell(f) == 0)
 		fputs(header, f);
 	return f;
 }

@@ -48,15 +48,59 @@ int vm_inst_finish(vm_run *r, vm_diag *d, inst *in)
 	return rc;
 }
 
-/* Keep an instance whose resolved config did not change; otherwise start it anew. */
+/* An observer of plugin VM_PLUGIN_CONTINUES restarted with new parameters: the old
+ * instance's state (save) for the new one to load, in a temporary file (*f, rewound);
+ * NULL f when there is nothing to carry. */
+static int carry_save(vm_run *r, vm_diag *d, inst *in, const vm_slot *s, FILE **f)
+{
+	const vm_plugin *p = s->p;
+	*f = NULL;
+	if (!in->live || in->slot->p != p || p->kind != VM_KIND_OBSERVER ||
+	    !(p->flags & VM_PLUGIN_CONTINUES) || !p->save || !p->load)
+		return VM_OK;
+	FILE *t = tmpfile();
+	if (!t)
+		return VM_ENOMEM;
+	r->caller = p->name;
+	int rc = p->save(in->state, &r->ctx, t);
+	if (!rc && (fflush(t) || fseek(t, 0, SEEK_SET)))
+		rc = VM_EIO;
+	if (rc) {
+		fclose(t);
+		return vm_run_fail(r, d, in->slot, "save (to hand its files over)", rc);
+	}
+	*f = t;
+	return VM_OK;
+}
+
+/* Keep an instance whose resolved config did not change; otherwise start it anew. An
+ * observer started anew mid-run never loses what it wrote: its streams continue
+ * (vm_output_open appends to the run's own files), and one that continues its files
+ * (VM_PLUGIN_CONTINUES: frames, series) takes the old instance's state over. */
 static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 {
 	if (in->live && !strcmp(in->slot->canon, s->canon)) {
 		in->slot = s;
 		return VM_OK;
 	}
+	FILE *carry = NULL;
+	int rc = carry_save(r, d, in, s, &carry);
+	if (rc)
+		return rc;
 	vm_inst_finish(r, d, in);
-	int rc = vm_inst_init(r, d, in, s);
+	int resuming = r->resuming;
+	if (carry)
+		r->resuming = 1; /* its files are reopened as they are, then loaded */
+	rc = vm_inst_init(r, d, in, s);
+	if (!rc && carry) {
+		r->caller = s->p->name;
+		rc = s->p->load(in->state, &r->ctx, carry);
+		if (rc)
+			rc = vm_run_fail(r, d, s, "load (taking its files over)", rc);
+	}
+	r->resuming = resuming;
+	if (carry)
+		fclose(carry);
 	if (!rc && s->p->kind == VM_KIND_DISSIPATION && s->p->topology) {
 		r->caller = s->p->name;
 		rc = s->p->topology(in->state, &r->ctx, NULL, 0);

@@ -225,7 +225,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		}
 	}
 	if (o->outdir && pl->stages[0].t1.log) {
-		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume, err, sizeof err);
+		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume ? VM_STREAM_RESUME : VM_STREAM_NEW, err, sizeof err);
 		/* resuming: cut back to the checkpoint, what follows is redone */
 		if (r->t1log && o->resume && vm_output_cut(r->t1log, r->t1log_offset)) {
 			snprintf(err, sizeof err, "%s/t1.csv is shorter than at the checkpoint "
