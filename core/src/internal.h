@@ -313,6 +313,10 @@ void vm_process_tune(void);
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+/* The same judgement, msg without the cause, which *cause gives as a phrase ("likely
+ * cause: ..."): the caller says whom to blame (a run, or the state file it read). */
+int vm_watchdog_judge(const vm_mesh *m, double area0, double tol, char *msg, int len,
+		      const char **cause);
 
 /* ---- the tiling check (tiling.c) ---- */
 #define VM_BOX_MAX 1e9   /* the longest box side */

@@ -61,9 +61,12 @@ static int prepare(void *s_, vm_tissue_opts *o)
 }
 
 /* A channel read from a state: its fixed vertices are its walls, so each lies on one of
- * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), every vertex lies
- * between them, and both walls have vertices. (That the cells fill the channel is the
- * core's tiling check.) */
+ * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), and both walls have
+ * vertices. (That the cells fill the channel is the core's tiling check; that none is
+ * folded, its watchdog's.) A free vertex is not held to the channel: nothing in the model
+ * keeps one there (only the wall vertices are fixed), and a run whose wall cell folds
+ * (counted by the watchdog with on_defect: warn) carries a free vertex a little past the
+ * wall line; what a run writes, a run must read back. */
 #define WALL_TOL 1e-6
 static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 {
@@ -71,10 +74,6 @@ static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 	int on[2] = {0, 0};
 	for (int i = 0; i < m->nv; i++) {
 		double y = m->x[2 * i + 1];
-		if (!(y >= -WALL_TOL && y <= ly + WALL_TOL))
-			return ctx->host->error(ctx, VM_EPLUGIN, "vertex %d lies at y = %.10g, outside the "
-						"channel between its walls at y = 0 and y = %.10g", i,
-						y, ly);
 		if (!m->fixed[i])
 			continue;
 		int top = fabs(y - ly) <= WALL_TOL;

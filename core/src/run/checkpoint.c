@@ -156,6 +156,8 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	put(&w, &nobs, sizeof nobs, 1);
 	for (int i = 0; i < r->nobs; i++)
 		put(&w, &r->obs[i].last, sizeof(long), 1);
+	/* the wall clock so far rides in the summary, so a resumed run adds to it */
+	vm_summary_put_num(&r->sum, "wall_seconds", vm_run_wall(r));
 	int32_t nsum = r->sum.n;
 	put(&w, &nsum, sizeof nsum, 1);
 	for (int i = 0; i < r->sum.n; i++) {
@@ -196,17 +198,18 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	uint64_t sum = w.h; /* not itself summed */
 	if (w.bad || fwrite(&sum, sizeof sum, 1, f) != 1) {
 		vm_outdir_discard(r->out, f);
-		vm_diag_add(d, "%s/checkpoint: error: cannot write the checkpoint (disk full?); "
-			    "the previous one is intact", r->o.outdir);
+		vm_diag_add(d, "%s/checkpoint: error: cannot write the checkpoint (disk full?)%s",
+			    r->o.outdir, r->have_ckpt ? "; the previous one is intact" : "");
 		return VM_EIO;
 	}
 	/* fsync of the file, rename, fsync of the folder: durable once this returns */
 	if (vm_outdir_commit(r->out, f, 1, msg, sizeof msg)) {
-		vm_diag_add(d, "%s: error: %s; the previous checkpoint is intact", r->pl->file,
-			    msg);
+		vm_diag_add(d, "%s: error: %s%s", r->pl->file, msg,
+			    r->have_ckpt ? "; the previous checkpoint is intact" : "");
 		return VM_EIO;
 	}
 	r->last_ckpt = vm_now();
+	r->have_ckpt = 1;
 	return VM_OK;
 }
 

@@ -124,6 +124,8 @@ int vm_run_begin(vm_run *r, vm_diag *d)
 {
 	int rc = VM_OK;
 	r->wall0 = r->last_ckpt = vm_now();
+	double before = r->o.resume ? vm_summary_num(&r->sum, "wall_seconds") : 0;
+	r->wall_before = isfinite(before) && before > 0 ? before : 0;
 	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
 	r->step_begin = r->ctx.step;
 	if (r->pl->watchdog.enabled && (rc = vm_run_watchdog(r, d, r->o.resume)))
@@ -267,18 +269,25 @@ int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, 
 	return VM_ENUMERIC;
 }
 
-/* The run's own figures into the summary, then summary.json. */
+double vm_run_wall(const vm_run *r)
+{
+	return r->wall_before + (vm_now() - r->wall0);
+}
+
+/* The run's own figures into the summary, then summary.json. wall_seconds counts every
+ * invocation (a resumed one adds its own to what the checkpoint carried) and
+ * steps_per_second is the steps over them: a finished run resumed only to be wrapped up
+ * keeps its figures, but for the moment the wrap-up took. */
 static int write_summary(vm_run *r, const char *status, char *msg, int len)
 {
-	double wall = vm_now() - r->wall0;
+	double wall = vm_run_wall(r);
 	vm_summary_put_text(&r->sum, "status", status);
 	vm_summary_put_num(&r->sum, "seed", (double)r->pl->seed);
 	vm_summary_put_num(&r->sum, "time", r->ctx.t);
 	vm_summary_put_num(&r->sum, "steps", (double)r->ctx.step);
 	vm_summary_put_num(&r->sum, "t1_count", (double)r->ctx.t1_count);
 	vm_summary_put_num(&r->sum, "wall_seconds", wall);
-	vm_summary_put_num(&r->sum, "steps_per_second",
-		     wall > 0 ? (r->ctx.step - r->step_begin) / wall : 0);
+	vm_summary_put_num(&r->sum, "steps_per_second", wall > 0 ? r->ctx.step / wall : 0);
 	vm_summary_put_num(&r->sum, "cells", r->m->nc);
 	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
 	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);

@@ -191,6 +191,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			    err);
 		goto fail;
 	}
+	if (state && !o->resume && (rc = vm_run_check_state(r, state, d)))
+		goto fail;
 	if (!o->resume && !(r->ctx.t >= 0 && r->ctx.t <= VM_TIME_MAX)) {
 		vm_diag_add(d, "%s: error: the state's time is %g; expected 0 <= time <= %g",
 			    state ? state : pl->file, r->ctx.t, VM_TIME_MAX);
@@ -243,6 +245,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	}
 	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
 	r->resuming = o->resume;
+	r->have_ckpt = o->resume;
 	if (!o->resume)
 		vm_summary_put_text(&r->sum, "pipeline", pl->file);
 	rc = vm_run_enter_stage(r, d, r->stage);

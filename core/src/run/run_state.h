@@ -31,6 +31,7 @@ struct vm_run {
 	int final;         /* 1 from the run's last samples on */
 	FILE *t1log;
 	double wall0, last_progress;
+	double wall_before; /* wall-clock seconds of earlier invocations (to their checkpoint) */
 	vm_summary sum;    /* summary.json so far */
 	int *chg;          /* junctions rewired by this step's T1s */
 	int nchg, capchg;
@@ -47,6 +48,7 @@ struct vm_run {
 	int on_grid;
 	double next_event;
 	double last_ckpt;  /* wall clock of the last checkpoint */
+	int have_ckpt;     /* DIR/checkpoint holds this run (written, or resumed from) */
 	long t1log_offset; /* t1.csv length at the last checkpoint */
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
@@ -85,6 +87,8 @@ int vm_step_t1(vm_run *r, vm_diag *d);
 /* The stage's clock from its start and the current time (after entering a stage, and
  * after a resume restored them). */
 void vm_run_stage_clock(vm_run *r);
+/* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
+double vm_run_wall(const vm_run *r);
 int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
 		       int len);
 
@@ -94,6 +98,9 @@ int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, 
 int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet);
 /* After a failure: the last sound state into DIR/state_last_good.json. */
 void vm_run_keep_last_good(vm_run *r, vm_diag *d);
+/* A starting state read from the file state, judged by the watchdog's rule before any
+ * step: refused (VM_ESTATE, the file and the cell named) when a run would stop on it. */
+int vm_run_check_state(vm_run *r, const char *state, vm_diag *d);
 
 /* ---- checkpoint.c ---- */
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,

@@ -20,12 +20,21 @@ static int crosses(const double *p1, const double *p2, const double *q1, const d
 	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
 
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len)
+/* The likely cause of each finding in a running simulation (a state read from a file
+ * is blamed itself instead) */
+#define CAUSE_NONFINITE "likely cause: the time step is too large for these forces"
+#define CAUSE_INVERTED "likely cause: time step too large, or activity too high for the T1 rule"
+#define CAUSE_CROSSED "likely cause: activity too high for the T1 rule, a vertex crossed a " \
+		      "junction; or dt too large"
+#define CAUSE_AREA "likely cause: the mesh tangled; lower dt or activity"
+
+int vm_watchdog_judge(const vm_mesh *m, double area0, double tol, char *msg, int len,
+		      const char **cause)
 {
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(m->x[i])) {
-			snprintf(msg, len, "vertex %d has a non-finite coordinate (likely cause: the "
-				 "time step is too large for these forces)", i / 2);
+			snprintf(msg, len, "vertex %d has a non-finite coordinate", i / 2);
+			*cause = CAUSE_NONFINITE;
 			return 1;
 		}
 	double rel[2 * 64], total = 0;
@@ -41,9 +50,9 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int
 		}
 		total += 0.5 * a2;
 		if (!(a2 > 0)) {
-			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted (likely "
-				 "cause: time step too large, or activity too high for the T1 rule)",
-				 c, vm_cell_verts(m, c)[0], 0.5 * a2);
+			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted", c,
+				 vm_cell_verts(m, c)[0], 0.5 * a2);
+			*cause = CAUSE_INVERTED;
 			return 1;
 		}
 		for (int i = 0; i < n; i++)
@@ -53,22 +62,54 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int
 				if (crosses(rel + 2 * i, rel + 2 * ((i + 1) % n), rel + 2 * j,
 					    rel + 2 * ((j + 1) % n))) {
 					snprintf(msg, len, "cell %d is self-intersecting: its junctions "
-						 "%d-%d and %d-%d cross (likely cause: activity too high "
-						 "for the T1 rule, a vertex crossed a junction; or dt too "
-						 "large)", c, vm_cell_verts(m, c)[i],
+						 "%d-%d and %d-%d cross", c, vm_cell_verts(m, c)[i],
 						 vm_cell_verts(m, c)[(i + 1) % n], vm_cell_verts(m, c)[j],
 						 vm_cell_verts(m, c)[(j + 1) % n]);
+					*cause = CAUSE_CROSSED;
 					return 2;
 				}
 			}
 	}
 	if (fabs(total - area0) > tol * fabs(area0)) {
 		snprintf(msg, len, "the total area changed from %.12g to %.12g (relative %.3g): cells "
-			 "overlap (likely cause: the mesh tangled; lower dt or activity)", area0,
-			 total, (total - area0) / area0);
+			 "overlap", area0, total, (total - area0) / area0);
+		*cause = CAUSE_AREA;
 		return 1;
 	}
 	return 0;
+}
+
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len)
+{
+	const char *cause = "";
+	int bad = vm_watchdog_judge(m, area0, tol, msg, len, &cause);
+	size_t k = strlen(msg);
+	if (bad && k + 4 < (size_t)len)
+		snprintf(msg + k, len - k, " (%s)", cause);
+	return bad;
+}
+
+int vm_run_check_state(vm_run *r, const char *state, vm_diag *d)
+{
+	char msg[1024];
+	const char *cause;
+	const vm_watchdog_opts *w = &r->pl->watchdog;
+	int bad = vm_watchdog_judge(r->m, vm_mesh_total_area(r->m, r->m->x), 1, msg, sizeof msg,
+				    &cause);
+	if (!bad)
+		return VM_OK;
+	/* the run's own rule: a defect a run would carry on through (on_defect: warn, or
+	 * no watchdog) is a state such a run writes, and is read back with a warning */
+	if (bad == 2 && (!w->enabled || !strcmp(w->on_defect, "warn"))) {
+		vm_diag_add(d, "%s: warning: the state is not sound: %s (the pipeline's watchdog "
+			    "%s: the run goes on)", state, msg,
+			    w->enabled ? "has on_defect: warn" : "is off");
+		return VM_OK;
+	}
+	vm_diag_add(d, "%s: error: the state is not a sound tissue: %s; a run starting from it "
+		    "would fail at its first step (%s)", state, msg,
+		    bad == 2 ? "watchdog.on_defect: warn would let it go on" : "not a mesh to run");
+	return VM_ESTATE;
 }
 
 /* The run's look at its mesh: VM_OK, or VM_EMESH after saying what is wrong; a sound mesh
@@ -127,8 +168,8 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 	char msg[1500];
 	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
 		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
-			    "%s/state_last_good.json; the last checkpoint is intact", r->pl->file,
-			    r->good_t, r->o.outdir);
+			    "%s/state_last_good.json%s", r->pl->file, r->good_t, r->o.outdir,
+			    r->have_ckpt ? "; the last checkpoint is intact" : "");
 	else
 		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 }
