@@ -298,6 +298,8 @@ typedef struct vm_summary {
 void vm_summary_put(vm_summary *s, const char *key, const char *json);
 void vm_summary_put_num(vm_summary *s, const char *key, double value); /* null if not finite */
 void vm_summary_put_text(vm_summary *s, const char *key, const char *value);
+/* key: null, and why under KEY_reason (a number put for key later drops the reason) */
+void vm_summary_put_null(vm_summary *s, const char *key, const char *reason);
 double vm_summary_num(const vm_summary *s, const char *key); /* NAN if absent */
 /* value i as JSON text: vals[i], or num[i] written into buf */
 const char *vm_summary_val(const vm_summary *s, int i, char buf[64]);

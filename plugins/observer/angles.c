@@ -4,8 +4,10 @@
  *   theta~ = atan2(|v_y|, |v_x|) in [0, pi/2] (0 = along the channel),
  *
  * averaged over non-wall cells and samples (cells at rest are skipped). A fully arrested
- * run (no cell centre ever moves more than 1e-3, i.e. MSD never above 1e-6) reports 0 and
- * pi/4. Writes angles.csv per sample; cos_theta_abs and theta_folded in summary.json. */
+ * run (no cell centre ever moves more than 1e-3 over two samples or more, i.e. MSD never
+ * above 1e-6) reports 0 and pi/4 and arrested = 1. Fewer than two samples in the window
+ * measure nothing: the three keys are null, with their reasons. Writes angles.csv per
+ * sample; cos_theta_abs, theta_folded and arrested in summary.json. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,7 +19,7 @@ typedef struct st {
 	vm_cell_track tr;
 	int moved;
 	double scos, sth;
-	long cnt;
+	long cnt, ns; /* cell velocities and samples taken */
 } st;
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -65,6 +67,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	s->scos += sc;
 	s->sth += sth;
 	s->cnt += n;
+	s->ns++;
 	if (n)
 		fprintf(s->tr.f, "%.10g,%.10g,%.10g,%ld\n", ctx->t, sc / n, sth / n, n);
 	return VM_OK;
@@ -73,17 +76,26 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
+	static const char *const keys[3] = {"cos_theta_abs", "theta_folded", "arrested"};
+	if (s->ns < 2) {
+		char why[200];
+		snprintf(why, sizeof why, "%ld sample%s in the window (t = %g to %g): whether cells "
+			 "move takes two", s->ns, s->ns == 1 ? "" : "s", smp->t0, smp->t1);
+		for (int k = 0; k < 3; k++)
+			vm_summary_null(ctx, keys[k], why);
+		return vm_cell_track_flush(&s->tr, ctx);
+	}
 	double cosabs, th;
 	if (!s->moved || !s->cnt) {
-		cosabs = 0; /* SPEC: a fully arrested run reports 0 and pi/4 */
+		cosabs = 0; /* a fully arrested run reports 0 and pi/4 */
 		th = M_PI / 4;
 	} else {
 		cosabs = fabs(s->scos / s->cnt);
 		th = s->sth / s->cnt;
 	}
-	ctx->host->summary(ctx, "cos_theta_abs", cosabs);
-	ctx->host->summary(ctx, "theta_folded", th);
-	ctx->host->summary(ctx, "arrested", !s->moved);
+	ctx->host->summary(ctx, keys[0], cosabs);
+	ctx->host->summary(ctx, keys[1], th);
+	ctx->host->summary(ctx, keys[2], !s->moved);
 	return vm_cell_track_flush(&s->tr, ctx);
 }
 
@@ -92,7 +104,7 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	st *s = s_;
 	return vm_cell_track_save(&s->tr, ctx, f) || vm_put(f, &s->moved, sizeof s->moved, 1) ||
 	       vm_put(f, &s->scos, sizeof s->scos, 1) || vm_put(f, &s->sth, sizeof s->sth, 1) ||
-	       vm_put(f, &s->cnt, sizeof s->cnt, 1);
+	       vm_put(f, &s->cnt, sizeof s->cnt, 1) || vm_put(f, &s->ns, sizeof s->ns, 1);
 }
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
@@ -100,7 +112,7 @@ static int load(void *s_, vm_ctx *ctx, FILE *f)
 	st *s = s_;
 	return vm_cell_track_load(&s->tr, ctx, f) || vm_get(f, &s->moved, sizeof s->moved, 1) ||
 	       vm_get(f, &s->scos, sizeof s->scos, 1) || vm_get(f, &s->sth, sizeof s->sth, 1) ||
-	       vm_get(f, &s->cnt, sizeof s->cnt, 1)
+	       vm_get(f, &s->cnt, sizeof s->cnt, 1) || vm_get(f, &s->ns, sizeof s->ns, 1)
 		       ? VM_EIO
 		       : VM_OK;
 }

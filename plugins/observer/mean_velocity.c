@@ -79,8 +79,17 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
 	double T = s->t_last - s->t0;
-	ctx->host->summary(ctx, "v_bar", T > 0 ? s->vbar[0] : NAN);
-	ctx->host->summary(ctx, "v_bar_y", T > 0 ? s->vbar[1] : NAN);
+	if (s->n < 2 || !(T > 0)) {
+		char why[200];
+		snprintf(why, sizeof why, "%ld sample%s in the window (t = %g to %g): a mean "
+			 "velocity takes two", (long)s->n, s->n == 1 ? "" : "s", smp->t0, smp->t1);
+		vm_summary_null(ctx, "v_bar", why);
+		vm_summary_null(ctx, "v_bar_y", why);
+		vm_summary_null(ctx, "v_bar_window", why);
+		return vm_cell_track_flush(&s->tr, ctx);
+	}
+	ctx->host->summary(ctx, "v_bar", s->vbar[0]);
+	ctx->host->summary(ctx, "v_bar_y", s->vbar[1]);
 	ctx->host->summary(ctx, "v_bar_window", T);
 	return vm_cell_track_flush(&s->tr, ctx);
 }

@@ -5,7 +5,9 @@
  *
  * Centres are unwrapped across periodic boundaries (image counts). Fit MSD = a tau^beta by
  * least squares in log-log on 0 < tau <= fit_fraction * T (T the window length; the SPEC
- * uses T/2). If MSD never exceeds 1e-6, beta = 0 (arrested). Classification: non-motile if
+ * uses T/2). If MSD never exceeds 1e-6, beta = 0 (arrested). Fewer than 3 samples in the
+ * window measure nothing: msd_beta, msd_a, msd_at_half_window and msd_window are null,
+ * each with its reason (msd_beta_reason, ...), and the classification "undetermined". Classification: non-motile if
  * MSD(T/2) < 1, ballistic if beta > 1.9, else sub-ballistic. Writes msd.csv
  * (tau, msd, samples, fit) and msd_* keys in summary.json. */
 #include <math.h>
@@ -99,10 +101,19 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	int ns = s->ns, nuse = 0;
 	for (int c = 0; c < s->nc; c++)
 		nuse += s->use[c];
+	static const char *const keys[4] = {"msd_beta", "msd_a", "msd_at_half_window",
+					     "msd_window"};
 	ctx->host->summary(ctx, "msd_samples", ns);
 	if (ns < 3 || !nuse) {
-		ctx->host->summary_text(ctx, "classification", "undetermined (fewer than 3 MSD "
-							       "samples)");
+		char why[200];
+		if (!nuse)
+			snprintf(why, sizeof why, "no cell free of the walls");
+		else
+			snprintf(why, sizeof why, "%d sample%s in the window (t = %g to %g): an MSD "
+				 "fit takes three", ns, ns == 1 ? "" : "s", smp->t0, smp->t1);
+		for (int k = 0; k < 4; k++)
+			vm_summary_null(ctx, keys[k], why);
+		ctx->host->summary_text(ctx, "classification", "undetermined");
 		return VM_OK;
 	}
 	double *msd = calloc(ns, sizeof(double));
@@ -170,8 +181,15 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 			fprintf(f, "%.10g,%.10g,%ld,\n", tau, msd[k], cnt[k]);
 	}
 	int rc = vm_output_commit(ctx, f);
-	ctx->host->summary(ctx, "msd_beta", beta);
-	ctx->host->summary(ctx, "msd_a", a);
+	if (isnan(beta)) {
+		vm_summary_null(ctx, "msd_beta", "fewer than 2 lags with MSD > 0 in the fit range "
+				"(0 < tau <= fit_fraction * window)");
+		vm_summary_null(ctx, "msd_a", "fewer than 2 lags with MSD > 0 in the fit range "
+				"(0 < tau <= fit_fraction * window)");
+	} else {
+		ctx->host->summary(ctx, "msd_beta", beta);
+		ctx->host->summary(ctx, "msd_a", a);
+	}
 	ctx->host->summary(ctx, "msd_at_half_window", half);
 	ctx->host->summary(ctx, "msd_window", T);
 	ctx->host->summary_text(ctx, "classification", cls);

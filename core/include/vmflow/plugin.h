@@ -95,7 +95,9 @@ typedef struct vm_host {
 	void (*log)(struct vm_ctx *ctx, const char *fmt, ...)
 		__attribute__((format(printf, 2, 3)));
 	/* Add a scalar or a string to the run's summary.json (non-finite numbers are written
-	 * as null). Later calls with the same key replace earlier ones. */
+	 * as null). Later calls with the same key replace earlier ones. A value not measured
+	 * is never a placeholder: report it with vm_summary_null (below), null and its reason
+	 * under KEY_reason; a number reported for KEY later drops KEY_reason. */
 	void (*summary)(struct vm_ctx *ctx, const char *key, double value);
 	void (*summary_text)(struct vm_ctx *ctx, const char *key, const char *value);
 } vm_host;
@@ -118,6 +120,18 @@ typedef struct vm_ctx {
 	vm_rng *rng;
 	void *core;          /* the core's private run data; plugins ignore it */
 } vm_ctx;
+
+/* The suffix of the key that says why KEY is null in summary.json. */
+#define VM_SUMMARY_REASON "_reason"
+
+/* KEY not measured: null in summary.json, and why (a sentence) under KEY_reason. */
+static inline void vm_summary_null(vm_ctx *ctx, const char *key, const char *why)
+{
+	char k[256];
+	snprintf(k, sizeof k, "%s" VM_SUMMARY_REASON, key);
+	ctx->host->summary(ctx, key, __builtin_nan(""));
+	ctx->host->summary_text(ctx, k, why);
+}
 
 /* Where a right-hand side is evaluated: the time of an integrator's stage (t + c dt),
  * the positions there, and every cell's geometry at them (computed once by the core for

@@ -246,8 +246,14 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
 	r->resuming = o->resume;
 	r->have_ckpt = o->resume;
-	if (!o->resume)
+	if (!o->resume) {
 		vm_summary_put_text(&r->sum, "pipeline", pl->file);
+		if (pl->watchdog.enabled) /* counted as they are found */
+			vm_summary_put_num(&r->sum, "watchdog_defects", 0);
+		else
+			vm_summary_put_null(&r->sum, "watchdog_defects",
+					    "the watchdog is off (watchdog.enabled: false)");
+	}
 	rc = vm_run_enter_stage(r, d, r->stage);
 	if (o->resume) {
 		r->ctx.stage_t0 = stage_t0;

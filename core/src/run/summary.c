@@ -1,6 +1,10 @@
 /* A run's summary: the scalars and strings plugins and the core report (host->summary),
  * kept as JSON values under their keys in the order of first report, written to
- * DIR/summary.json at the end and carried by checkpoints. */
+ * DIR/summary.json at the end and carried by checkpoints.
+ *
+ * A value not measured is reported as a non-finite number (written null) and its reason
+ * as text under KEY_reason (VM_SUMMARY_REASON); a number measured later for KEY drops
+ * KEY_reason, so a reason stands beside a null and nowhere else. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,6 +49,21 @@ void vm_summary_put(vm_summary *s, const char *key, const char *json)
 
 /* kept as a number and written out when asked for: plugins report counters every step
  * (a profiled factor, its timings), and formatting 17 digits costs more than the count */
+/* Remove key (if there). */
+static void drop(vm_summary *s, const char *key)
+{
+	for (int i = 0; i < s->n; i++)
+		if (!strcmp(s->keys[i], key)) {
+			free(s->keys[i]);
+			free(s->vals[i]);
+			memmove(s->keys + i, s->keys + i + 1, (s->n - i - 1) * sizeof(char *));
+			memmove(s->vals + i, s->vals + i + 1, (s->n - i - 1) * sizeof(char *));
+			memmove(s->num + i, s->num + i + 1, (s->n - i - 1) * sizeof(double));
+			s->n--;
+			return;
+		}
+}
+
 void vm_summary_put_num(vm_summary *s, const char *key, double value)
 {
 	int i = slot(s, key);
@@ -53,6 +72,20 @@ void vm_summary_put_num(vm_summary *s, const char *key, double value)
 	free(s->vals[i]);
 	s->vals[i] = NULL;
 	s->num[i] = value;
+	size_t k = strlen(key);
+	if (isfinite(value) && k + sizeof VM_SUMMARY_REASON <= 256) {
+		char why[256];
+		snprintf(why, sizeof why, "%s" VM_SUMMARY_REASON, key);
+		drop(s, why);
+	}
+}
+
+void vm_summary_put_null(vm_summary *s, const char *key, const char *reason)
+{
+	char why[256];
+	vm_summary_put_num(s, key, NAN);
+	snprintf(why, sizeof why, "%s" VM_SUMMARY_REASON, key);
+	vm_summary_put_text(s, why, reason);
 }
 
 const char *vm_summary_val(const vm_summary *s, int i, char buf[64])

@@ -148,6 +148,8 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		return VM_OK;
 	}
 	r->tangled = 1;
+	if (bad == 2) /* the one that stopped the run counts too */
+		vm_summary_put_num(&r->sum, "watchdog_defects", (double)++r->defects);
 	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
 		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
 	return VM_EMESH;
