@@ -229,6 +229,10 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
 				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
+/* A warning into d for each stage whose integrator and dt lie outside what
+ * docs/integrators.md validated for its dissipation model (config/validated.c); the
+ * number of warnings. */
+int vm_pipeline_check_validated(const vm_pipeline *pl, vm_diag *d);
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
 /* The same text into f (the run folder's pipeline.resolved.yaml). */
 void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f);

@@ -211,6 +211,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			r->stage++;
 		if (!o->eval_only && (rc = check_stage_steps(pl, r->stage, r->ctx.t, d)))
 			goto fail;
+		if (!o->eval_only) /* a fresh run is told once; a resumed one was told */
+			vm_pipeline_check_validated(pl, d);
 	}
 	if (o->outdir && !o->resume) {
 		rc = vm_outdir_open(&r->out, o->outdir,
