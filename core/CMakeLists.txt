@@ -19,7 +19,9 @@ set_target_properties(vmflow PROPERTIES
 
 add_executable(vmflow_cli cli/vmflow.c cli/sweep.c cli/sweep_plan.c cli/sweep_table.c)
 target_link_libraries(vmflow_cli PRIVATE vmflow PkgConfig::CJSON)
-target_compile_definitions(vmflow_cli PRIVATE VMFLOW_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(vmflow_cli PRIVATE VMFLOW_VERSION="${PROJECT_VERSION}"
+  VMFLOW_SOURCE_WORKFLOW="${PROJECT_SOURCE_DIR}/workflow"
+  VMFLOW_INSTALL_WORKFLOW="${CMAKE_INSTALL_FULL_DATADIR}/vmflow/workflow")
 set_target_properties(vmflow_cli PROPERTIES OUTPUT_NAME vmflow
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # next to libvmflow in the build tree, bin/ beside lib/ when installed
@@ -27,4 +29,6 @@ vmflow_runpath(vmflow_cli . ../${CMAKE_INSTALL_LIBDIR})
 
 install(TARGETS vmflow EXPORT vmflowTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS vmflow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# the Snakefile `vmflow sweep expand` points at (found beside the binary, as plugins are)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/workflow/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmflow/workflow)
 install(DIRECTORY include/vmflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

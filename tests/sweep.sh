@@ -43,9 +43,9 @@ vary:
 plots: [{out: b.png, x: forces.1.zeta}]
 YAML
 "$V" sweep expand "$T/cases.yaml" -o "$T/cs" >"$T/cs.log" 2>&1 && ok || { bad "expand cases"; cat "$T/cs.log"; }
-grep -q "plugin: substrate" "$T/cs/runs/cells=12x6_model=substrate_seed=1/pipeline.yaml" &&
-	grep -q "until: 3e5" "$T/cs/runs/cells=12x6_model=substrate_seed=1/pipeline.yaml" &&
-	grep -q "plugin: internal" "$T/cs/runs/cells=12x6_model=internal_seed=1/pipeline.yaml" &&
+grep -q "plugin: substrate" "$T/cs/runs/cells=12x6_model=substrate/pipeline.yaml" &&
+	grep -q "until: 3e5" "$T/cs/runs/cells=12x6_model=substrate/pipeline.yaml" &&
+	grep -q "plugin: internal" "$T/cs/runs/cells=12x6_model=internal/pipeline.yaml" &&
 	grep -q "model" "$T/cs/sweep.tsv" && grep -q "b.png" "$T/cs/plots.yaml" && ok ||
 	bad "case list: $(ls "$T/cs/runs")"
 # --set applies to every run after all the sweep file says, over what a case sets; a

@@ -237,11 +237,11 @@ PY
 
 # ---- 5. two runs in one folder: an error naming both ----
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: stages.0.name, values: [a/b, "a:b", "a,b"]}\n' "$BASE" >"$T/c.yaml"
-expect_error collision "c.yaml:4:3: error: vary: runs 1 \{stages.0.name: 'a/b', seed: 1\} and 2 \{stages.0.name: 'a:b', seed: 1\} would share the folder runs/name=axb_seed=1" "$T/c.yaml"
-grep -q "runs 2 {stages.0.name: 'a:b', seed: 1} and 3 {stages.0.name: 'a,b', seed: 1} would share" "$T/collision.log" && ok ||
+expect_error collision "c.yaml:4:3: error: vary: runs 1 \{stages.0.name: 'a/b'\} and 2 \{stages.0.name: 'a:b'\} would share the folder runs/name=axb" "$T/c.yaml"
+grep -q "runs 2 {stages.0.name: 'a:b'} and 3 {stages.0.name: 'a,b'} would share" "$T/collision.log" && ok ||
 	bad "the second collision is not reported"
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, values: [0.1, 0.1]}\n' "$BASE" >"$T/c2.yaml"
-expect_error repeated "runs 1 \{forces.1.zeta: '0.1', seed: 1\} and 2 \{forces.1.zeta: '0.1', seed: 1\} would share the folder runs/zeta=0.1_seed=1" "$T/c2.yaml"
+expect_error repeated "runs 1 \{forces.1.zeta: '0.1'\} and 2 \{forces.1.zeta: '0.1'\} would share the folder runs/zeta=0.1" "$T/c2.yaml"
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: stages.0.name, values: ["[]"]}\n' "$BASE" >"$T/c3.yaml"
 expect_error empty_name "c3.yaml:4:35: error: vary.stages.0.name: the value '\[\]' has nothing to name a folder by" "$T/c3.yaml"
 

@@ -107,6 +107,31 @@ static void put_shell_word(FILE *f, const char *s)
 	fputc('\'', f);
 }
 
+/* The Snakefile that runs a sweep, as an absolute path, found the way the binary finds
+ * its plugins: beside it when installed (BINDIR/../share/vmflow/workflow), in the source
+ * tree of a build tree's binary, else where it was to be installed. */
+static void snakefile(char *out, int len)
+{
+	char exe[4096], cand[3][4200];
+	ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+	exe[k > 0 ? k : 0] = 0;
+	char *slash = strrchr(exe, '/');
+	if (slash)
+		*slash = 0;
+	snprintf(cand[0], sizeof cand[0], "%s/../share/vmflow/workflow/Snakefile", exe);
+	snprintf(cand[1], sizeof cand[1], "%s/Snakefile", VMFLOW_SOURCE_WORKFLOW);
+	snprintf(cand[2], sizeof cand[2], "%s/Snakefile", VMFLOW_INSTALL_WORKFLOW);
+	for (int i = 0; i < 3; i++) {
+		char *abs = realpath(cand[i], NULL);
+		if (abs) {
+			snprintf(out, len, "%s", abs);
+			free(abs);
+			return;
+		}
+	}
+	snprintf(out, len, "%s", cand[2]);
+}
+
 /* Add rd's messages to d, each once: a broken base fails every run alike. */
 static void add_new(vm_diag *d, const vm_diag *rd)
 {
@@ -325,8 +350,11 @@ static int cmd_expand(const char *file, const char *dir, long max_runs, const cl
 	if (fclose(tsv))
 		vm_diag_add(&d, "%s/sweep.tsv: error: cannot write", dir);
 	if (!d.n) {
-		printf("%s: %ld runs in %s/runs; run them with:\n  snakemake -s workflow/Snakefile "
-		       "--config sweep=", file, made, dir);
+		char snake[4200];
+		snakefile(snake, sizeof snake);
+		printf("%s: %ld runs in %s/runs; run them with:\n  snakemake -s ", file, made, dir);
+		put_shell_word(stdout, snake);
+		printf(" --config sweep=");
 		put_shell_word(stdout, dir);
 		printf(" --cores N\n(runs use this vmflow; --config vmflow=PATH for another)\n");
 		rc = 0;

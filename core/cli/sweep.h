@@ -33,7 +33,8 @@ typedef struct vm_sweep {
 	vm_node *root;
 	vm_sweep_vary vary[VM_SWEEP_MAXVARY];
 	int nvary, zip;
-	long seeds; /* runs per combination, seed = 1..seeds; 0: the sweep sets the seed itself */
+	long seeds; /* runs per combination, seed = 1..seeds (seeds: N); 0: the seed is not the
+		     * sweep's to set (the base's own, or set by set:, vary or a case) */
 	long ncombo, nruns;
 	char **fixed; /* set: as "key.path=value", applied before the varied ones */
 	int nfixed, maxsets;

@@ -815,7 +815,7 @@ static int plan_seeds(vm_sweep *sw, const vm_node *set, const vm_node *sd, vm_di
 				break;
 			}
 	}
-	sw->seeds = own ? 0 : 1;
+	sw->seeds = 0; /* without seeds: N, the base's own seed (or set:'s, vary's) */
 	if (sd && !own) {
 		char *e, w[512];
 		long n = sd->type == VM_N_SCALAR ? strtol(sd->text, &e, 10) : 0;
