@@ -38,6 +38,10 @@ add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${CMAK
 set_tests_properties(cli out_of_tree_plugin runpath hostile_plugins hostile_run PROPERTIES TIMEOUT 600)
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
 set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# every shipped config with every observer: run, stop, resume, restart observers at a
+# stage boundary; files complete, states loadable, summary keys measured or null with a reason
+add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(outputs PROPERTIES TIMEOUT 600)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(resume PROPERTIES TIMEOUT 600)
 # links, locks and reuse of run folders; damaged and forged checkpoints
