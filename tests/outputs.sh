@@ -112,7 +112,10 @@ def check_folder(d, cfg, dt, sample_times, end):
         if p.returncode != 0:
             bad("%s does not load back: %s" % (st, p.stderr.strip()[-400:]))
     # summary: every key, and a null only with its reason
-    s = json.load(open(os.path.join(d, "summary.json")))
+    text = open(os.path.join(d, "summary.json")).read()
+    if re.search(r"(?i)\b-?(nan|inf)\b", text):
+        bad("%s/summary.json: an infinity or NaN in its text" % d)
+    s = json.loads(text)
     want = ["status", "seed", "time", "steps", "watchdog_defects", "msd_samples", "msd_beta",
             "msd_a", "msd_at_half_window", "msd_window", "classification", "v_bar", "v_bar_y",
             "v_bar_window", "cos_theta_abs", "theta_folded", "arrested", "profile_nx",

@@ -79,8 +79,10 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	static const char *const keys[3] = {"cos_theta_abs", "theta_folded", "arrested"};
 	if (s->ns < 2) {
 		char why[200];
-		snprintf(why, sizeof why, "%ld sample%s in the window (t = %g to %g): whether cells "
-			 "move takes two", s->ns, s->ns == 1 ? "" : "s", smp->t0, smp->t1);
+		char win[96];
+		vm_window_text(smp->t0, smp->t1, win, sizeof win);
+		snprintf(why, sizeof why, "%ld sample%s in the window (%s): whether cells move "
+			 "takes two", s->ns, s->ns == 1 ? "" : "s", win);
 		for (int k = 0; k < 3; k++)
 			vm_summary_null(ctx, keys[k], why);
 		return vm_cell_track_flush(&s->tr, ctx);

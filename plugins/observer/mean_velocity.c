@@ -81,8 +81,10 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	double T = s->t_last - s->t0;
 	if (s->n < 2 || !(T > 0)) {
 		char why[200];
-		snprintf(why, sizeof why, "%ld sample%s in the window (t = %g to %g): a mean "
-			 "velocity takes two", (long)s->n, s->n == 1 ? "" : "s", smp->t0, smp->t1);
+		char win[96];
+		vm_window_text(smp->t0, smp->t1, win, sizeof win);
+		snprintf(why, sizeof why, "%ld sample%s in the window (%s): a mean velocity takes "
+			 "two", (long)s->n, s->n == 1 ? "" : "s", win);
 		vm_summary_null(ctx, "v_bar", why);
 		vm_summary_null(ctx, "v_bar_y", why);
 		vm_summary_null(ctx, "v_bar_window", why);

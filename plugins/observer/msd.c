@@ -108,9 +108,12 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 		char why[200];
 		if (!nuse)
 			snprintf(why, sizeof why, "no cell free of the walls");
-		else
-			snprintf(why, sizeof why, "%d sample%s in the window (t = %g to %g): an MSD "
-				 "fit takes three", ns, ns == 1 ? "" : "s", smp->t0, smp->t1);
+		else {
+			char win[96];
+			vm_window_text(smp->t0, smp->t1, win, sizeof win);
+			snprintf(why, sizeof why, "%d sample%s in the window (%s): an MSD fit takes "
+				 "three", ns, ns == 1 ? "" : "s", win);
+		}
 		for (int k = 0; k < 4; k++)
 			vm_summary_null(ctx, keys[k], why);
 		ctx->host->summary_text(ctx, "classification", "undetermined");

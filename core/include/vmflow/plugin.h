@@ -133,6 +133,21 @@ static inline void vm_summary_null(vm_ctx *ctx, const char *key, const char *why
 	ctx->host->summary_text(ctx, k, why);
 }
 
+/* An observer's window in words, for messages: "t = 10 to 20", "from t = 10", "the whole
+ * run" (its unbounded ends are infinities, which no text should show). */
+static inline void vm_window_text(double t0, double t1, char *buf, size_t n)
+{
+	int lo = t0 > -1e300, hi = t1 < 1e300;
+	if (lo && hi)
+		snprintf(buf, n, "t = %g to %g", t0, t1);
+	else if (lo)
+		snprintf(buf, n, "from t = %g", t0);
+	else if (hi)
+		snprintf(buf, n, "up to t = %g", t1);
+	else
+		snprintf(buf, n, "the whole run");
+}
+
 /* Where a right-hand side is evaluated: the time of an integrator's stage (t + c dt),
  * the positions there, and every cell's geometry at them (computed once by the core for
  * all force plugins; geom->shape only when some force plugin asks for it). */
