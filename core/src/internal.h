@@ -229,6 +229,10 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
 				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
+/* A warning into d for each stage whose integrator and dt lie outside what
+ * docs/integrators.md validated for its dissipation model (config/validated.c); the
+ * number of warnings. */
+int vm_pipeline_check_validated(const vm_pipeline *pl, vm_diag *d);
 int vm_pipeline_write_resolved(const vm_pipeline *pl, const char *path);
 /* The same text into f (the run folder's pipeline.resolved.yaml). */
 void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f);
@@ -298,6 +302,8 @@ typedef struct vm_summary {
 void vm_summary_put(vm_summary *s, const char *key, const char *json);
 void vm_summary_put_num(vm_summary *s, const char *key, double value); /* null if not finite */
 void vm_summary_put_text(vm_summary *s, const char *key, const char *value);
+/* key: null, and why under KEY_reason (a number put for key later drops the reason) */
+void vm_summary_put_null(vm_summary *s, const char *key, const char *reason);
 double vm_summary_num(const vm_summary *s, const char *key); /* NAN if absent */
 /* value i as JSON text: vals[i], or num[i] written into buf */
 const char *vm_summary_val(const vm_summary *s, int i, char buf[64]);
@@ -313,6 +319,10 @@ void vm_process_tune(void);
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and the likely cause. */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+/* The same judgement, msg without the cause, which *cause gives as a phrase ("likely
+ * cause: ..."): the caller says whom to blame (a run, or the state file it read). */
+int vm_watchdog_judge(const vm_mesh *m, double area0, double tol, char *msg, int len,
+		      const char **cause);
 
 /* ---- the tiling check (tiling.c) ---- */
 #define VM_BOX_MAX 1e9   /* the longest box side */
@@ -352,8 +362,12 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d);
 /* Discards files not committed, releases the lock. NULL is fine. */
 void vm_outdir_close(vm_outdir *o);
 const char *vm_outdir_path(const vm_outdir *o);
-/* A file that grows sample by sample: made new (or opened as it is when resuming). */
-FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, int len);
+/* A file that grows sample by sample. VM_STREAM_NEW: made new (a name this run made
+ * already is emptied); VM_STREAM_RESUME: opened as it is, at its start (the caller cuts
+ * it back); VM_STREAM_APPEND: a name this run made already is continued at its end
+ * (an observer started anew at a stage boundary), another is made new. */
+enum { VM_STREAM_NEW, VM_STREAM_RESUME, VM_STREAM_APPEND };
+FILE *vm_outdir_stream(vm_outdir *o, const char *name, int mode, char *msg, int len);
 int vm_outdir_mkdir(vm_outdir *o, const char *name, char *msg, int len);
 /* A file written whole: a stream on NAME.tmp; commit flushes, closes and renames it
  * over NAME (durable: fsync of the file and, after the rename, of its folder); discard

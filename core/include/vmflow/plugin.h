@@ -95,7 +95,9 @@ typedef struct vm_host {
 	void (*log)(struct vm_ctx *ctx, const char *fmt, ...)
 		__attribute__((format(printf, 2, 3)));
 	/* Add a scalar or a string to the run's summary.json (non-finite numbers are written
-	 * as null). Later calls with the same key replace earlier ones. */
+	 * as null). Later calls with the same key replace earlier ones. A value not measured
+	 * is never a placeholder: report it with vm_summary_null (below), null and its reason
+	 * under KEY_reason; a number reported for KEY later drops KEY_reason. */
 	void (*summary)(struct vm_ctx *ctx, const char *key, double value);
 	void (*summary_text)(struct vm_ctx *ctx, const char *key, const char *value);
 } vm_host;
@@ -118,6 +120,33 @@ typedef struct vm_ctx {
 	vm_rng *rng;
 	void *core;          /* the core's private run data; plugins ignore it */
 } vm_ctx;
+
+/* The suffix of the key that says why KEY is null in summary.json. */
+#define VM_SUMMARY_REASON "_reason"
+
+/* KEY not measured: null in summary.json, and why (a sentence) under KEY_reason. */
+static inline void vm_summary_null(vm_ctx *ctx, const char *key, const char *why)
+{
+	char k[256];
+	snprintf(k, sizeof k, "%s" VM_SUMMARY_REASON, key);
+	ctx->host->summary(ctx, key, __builtin_nan(""));
+	ctx->host->summary_text(ctx, k, why);
+}
+
+/* An observer's window in words, for messages: "t = 10 to 20", "from t = 10", "the whole
+ * run" (its unbounded ends are infinities, which no text should show). */
+static inline void vm_window_text(double t0, double t1, char *buf, size_t n)
+{
+	int lo = t0 > -1e300, hi = t1 < 1e300;
+	if (lo && hi)
+		snprintf(buf, n, "t = %g to %g", t0, t1);
+	else if (lo)
+		snprintf(buf, n, "from t = %g", t0);
+	else if (hi)
+		snprintf(buf, n, "up to t = %g", t1);
+	else
+		snprintf(buf, n, "the whole run");
+}
 
 /* Where a right-hand side is evaluated: the time of an integrator's stage (t + c dt),
  * the positions there, and every cell's geometry at them (computed once by the core for
@@ -216,6 +245,14 @@ typedef struct vm_plugin {
 /* An integrator that chooses its own steps (it may take less than ctx->dt and lands on
  * each event); a fixed-step one takes dt, and its stages must be whole numbers of steps. */
 #define VM_PLUGIN_ADAPTIVE 1u
+
+/* An observer whose state is the bookkeeping of its files (frame numbers, the frames a
+ * series lists, a stream's offset), not a measurement: when its parameters change at a
+ * stage boundary, the new instance takes the old one's state over (the old one's save,
+ * then the new one's init, resuming as after a checkpoint, and load), so that its frames
+ * keep their numbers and its series lists every frame. Without it a restarted observer
+ * measures anew (its streams still continue: appended, not truncated). */
+#define VM_PLUGIN_CONTINUES 2u
 
 #define VM_PLUGIN_INIT                                                         \
 	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \

@@ -191,6 +191,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			    err);
 		goto fail;
 	}
+	if (state && !o->resume && (rc = vm_run_check_state(r, state, d)))
+		goto fail;
 	if (!o->resume && !(r->ctx.t >= 0 && r->ctx.t <= VM_TIME_MAX)) {
 		vm_diag_add(d, "%s: error: the state's time is %g; expected 0 <= time <= %g",
 			    state ? state : pl->file, r->ctx.t, VM_TIME_MAX);
@@ -209,6 +211,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			r->stage++;
 		if (!o->eval_only && (rc = check_stage_steps(pl, r->stage, r->ctx.t, d)))
 			goto fail;
+		if (!o->eval_only) /* a fresh run is told once; a resumed one was told */
+			vm_pipeline_check_validated(pl, d);
 	}
 	if (o->outdir && !o->resume) {
 		rc = vm_outdir_open(&r->out, o->outdir,
@@ -225,7 +229,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 		}
 	}
 	if (o->outdir && pl->stages[0].t1.log) {
-		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume, err, sizeof err);
+		r->t1log = vm_outdir_stream(r->out, "t1.csv", o->resume ? VM_STREAM_RESUME : VM_STREAM_NEW, err, sizeof err);
 		/* resuming: cut back to the checkpoint, what follows is redone */
 		if (r->t1log && o->resume && vm_output_cut(r->t1log, r->t1log_offset)) {
 			snprintf(err, sizeof err, "%s/t1.csv is shorter than at the checkpoint "
@@ -243,8 +247,15 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	}
 	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
 	r->resuming = o->resume;
-	if (!o->resume)
+	r->have_ckpt = o->resume;
+	if (!o->resume) {
 		vm_summary_put_text(&r->sum, "pipeline", pl->file);
+		if (pl->watchdog.enabled) /* counted as they are found */
+			vm_summary_put_num(&r->sum, "watchdog_defects", 0);
+		else
+			vm_summary_put_null(&r->sum, "watchdog_defects",
+					    "the watchdog is off (watchdog.enabled: false)");
+	}
 	rc = vm_run_enter_stage(r, d, r->stage);
 	if (o->resume) {
 		r->ctx.stage_t0 = stage_t0;
