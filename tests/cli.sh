@@ -99,6 +99,42 @@ kill -KILL $wpid 2>/dev/null; wait $wpid 2>/dev/null
 [ $still = 1 ] && grep -q "warning: mesh watchdog at step" "$T/warn.out" && ok ||
 	bad "no warning while the run went on: $(head -3 "$T/warn.out")"
 
+# a state given by the user with a self-intersecting cell is blamed on the state, at load,
+# naming the file and the cell: refused under on_defect: stop (run and eval), warned about
+# under warn
+"$V" run "$S/configs/quickstart.yaml" -o "$T/st0" --max-steps 5 -q >/dev/null 2>&1
+python3 - "$T/st0/state_final.json" "$T/folded.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+v = s["vertices"]
+def area(c):
+    return 0.5 * sum(v[a][0] * v[b][1] - v[b][0] * v[a][1] for a, b in zip(c, c[1:] + c[:1]))
+# two neighbouring corners of a cell swapped: its junctions cross, its area stays positive
+for c in s["cells"][len(s["cells"]) // 2:]:
+    v[c[0]], v[c[1]] = v[c[1]], v[c[0]]
+    if area(c) > 0.2:
+        break
+    v[c[0]], v[c[1]] = v[c[1]], v[c[0]]
+json.dump(s, open(sys.argv[2], "w"))
+PY
+for cmd in "run -o $T/st1 --max-steps 5" "eval --out $T/st1.json"; do
+	"$V" $cmd "$S/configs/quickstart.yaml" --state "$T/folded.json" --set watchdog.on_defect=stop >"$T/fold.out" 2>&1
+	rc=$?
+	[ $rc -ne 0 ] && grep -q "^$T/folded.json: error: the state is not a sound tissue: cell [0-9]* is self-intersecting" "$T/fold.out" &&
+		! grep -q "dt too large" "$T/fold.out" && ok || bad "folded state, ${cmd%% *}: exit $rc: $(cat "$T/fold.out")"
+done
+[ ! -e "$T/st1" ] && ok || bad "a refused state wrote a run folder"
+"$V" run "$S/configs/quickstart.yaml" --state "$T/folded.json" -o "$T/st2" --max-steps 5 -q --set watchdog.on_defect=warn >"$T/fold.out" 2>&1
+grep -q "^$T/folded.json: warning: the state is not sound: cell" "$T/fold.out" && ok || bad "folded state under warn: $(cat "$T/fold.out")"
+
+# an integrator outside what was validated for the dissipation model is said, once, with
+# the stage and the doc's section; one inside it is not
+"$V" check "$S/configs/channel_internal.yaml" --set 'dissipation={plugin: substrate, xi: 1}' >"$T/val.out" 2>&1
+[ "$(grep -c "integrator heun dt = 0.16 under substrate dissipation is outside what docs/integrators.md validated" "$T/val.out")" = 1 ] &&
+	grep -q "stage 'develop'" "$T/val.out" && ok || bad "validated-integrator warning: $(cat "$T/val.out")"
+"$V" check "$S/configs/channel_substrate.yaml" >"$T/val.out" 2>&1
+! grep -q "outside what docs/integrators.md validated" "$T/val.out" && ok || bad "a validated setting warned: $(cat "$T/val.out")"
+
 # every shipped config validates and runs a few steps (no example rots)
 for c in "$S"/configs/*.yaml; do
 	[ -f "$c" ] || continue

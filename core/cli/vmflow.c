@@ -323,6 +323,7 @@ static int cmd_run(args *a, int mode)
 			vm_diag_print(&d, stderr);
 			rc = 1;
 		} else {
+			vm_diag_print(&d, stderr); /* its warnings: what a run would be told */
 			vm_mesh *m = vm_run_mesh(r);
 			printf("%s: ok (%d cells, %d vertices, %d stages, ends at t = %g)\n", a->file,
 			       m->nc, m->nv, pl->nstages, pl->stages[pl->nstages - 1].until);
