@@ -60,3 +60,7 @@ set_tests_properties(python PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # make package: the .deb unpacked into a scratch root runs a pipeline from there
 add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
 set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# every fenced block of README.md and docs/*.md run or checked for what it is, with the
+# shortening stated beside it (tests/docs.py)
+add_test(NAME docs COMMAND ${VMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs PROPERTIES TIMEOUT 900)

@@ -12,9 +12,13 @@ $py -c 'import numpy, matplotlib' 2>/dev/null || py=python3
 "$py" "$S/tools/plot_run.py" "$run" -o "$out" --title "$name"
 last=$(ls "$run"/frames/frame_*.png | tail -1)
 cp "$last" "$out/snapshot_final.png"
-"$B/vmflow" movie "$run" --fps 12 >/dev/null
-# a small copy for the repository
-ffmpeg -loglevel error -y -i "$run/movie.mp4" -vf scale=900:-2 -c:v libx264 -crf 32 -preset veryfast \
-	-pix_fmt yuv420p "$out/movie.mp4"
+if command -v ffmpeg >/dev/null; then
+	"$B/vmflow" movie "$run" --fps 12 >/dev/null
+	# a small copy for the repository
+	ffmpeg -loglevel error -y -i "$run/movie.mp4" -vf scale=900:-2 -c:v libx264 -crf 32 -preset veryfast \
+		-pix_fmt yuv420p "$out/movie.mp4"
+else
+	echo "publish_run: no ffmpeg (apt-get install ffmpeg): no movie" >&2
+fi
 cp "$run/summary.json" "$out/summary.json"
 echo "publish_run: $run -> $out"

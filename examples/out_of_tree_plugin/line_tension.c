@@ -1,6 +1,7 @@
 /* line_tension: a uniform tension on every junction, E = Lambda sum_j l_j.
  * The force on the ends of junction a-b is Lambda t (towards each other), t = unit vector.
  * A complete vmflow plugin: parameter table, init-free, compute adds into f. */
+
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -15,7 +16,7 @@ static const vm_param params[] = {
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
 	(void)ctx;
-	*out = (void *)c;
+	*out = (void *)c;   /* the config block lives as long as the plugin */
 	return VM_OK;
 }
 
@@ -28,23 +29,22 @@ static int compute(void *s, vm_ctx *ctx, const vm_eval *at, double *f, double *e
 	for (int j = 0; j < m->ne; j++) {
 		int a = m->edge[2 * j], b = m->edge[2 * j + 1];
 		double d[2];
-		vm_box_delta(&m->box, x + 2 * a, x + 2 * b, d);
+		vm_box_delta(&m->box, x + 2 * a, x + 2 * b, d);   /* minimum image */
 		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
 		e += lam * l;
-		double fx = lam * d[0] / l, fy = lam * d[1] / l;
-		f[2 * a] += fx;
-		f[2 * a + 1] += fy;
-		f[2 * b] -= fx;
-		f[2 * b + 1] -= fy;
+		f[2 * a] += lam * d[0] / l;
+		f[2 * a + 1] += lam * d[1] / l;
+		f[2 * b] -= lam * d[0] / l;
+		f[2 * b + 1] -= lam * d[1] / l;
 	}
 	*energy += e;
 	return VM_OK;
 }
 
 static const vm_plugin desc = {
-	VM_PLUGIN_INIT,
+	VM_PLUGIN_INIT,                 /* ABI version (2.0) and sizeof(vm_plugin) */
 	.kind = VM_KIND_ENERGY,
-	.name = "line_tension",
+	.name = "line_tension",         /* must match the file name line_tension.so */
 	.doc = "uniform junction tension: E = Lambda * total junction length",
 	.params = params,
 	.nparams = VM_NPARAMS(params),

@@ -6,7 +6,10 @@ Looked for, in order:
   2. $VMFLOW_BUILD_DIR, a build tree (BUILD/vmflow, BUILD/libvmflow.so);
   3. the build tree of the source tree this package sits in (python/../build), so that
      PYTHONPATH=python works after `make`;
-  4. `vmflow` on PATH, with the library next to it (a build tree) or in ../lib*/ (an
+  4. the build tree of the source tree the current folder is in (the folder, or its
+     nearest parent, holding python/vmflow/ and build/vmflow), so that a pip-installed
+     package run from a clone uses that clone's build;
+  5. `vmflow` on PATH, with the library next to it (a build tree) or in ../lib*/ (an
      install, the .deb).
 An installed tree is relocatable: the library finds its plugins relative to itself."""
 import glob
@@ -24,6 +27,19 @@ def _build_dirs():
     if env:
         yield env
     yield os.path.join(_HERE, "..", "..", "build")
+    try:
+        d = os.getcwd()
+    except OSError:         # the current folder was removed
+        return
+    while True:
+        if os.path.isdir(os.path.join(d, "python", "vmflow")) and \
+                os.path.isfile(os.path.join(d, "build", "vmflow")):
+            yield os.path.join(d, "build")
+            break
+        up = os.path.dirname(d)
+        if up == d:
+            break
+        d = up
 
 
 def _libs_near(bindir):
