@@ -60,6 +60,7 @@ clean:
 
 # speed and memory figures (not part of the tests)
 bench: build
+	sh bench/make_scenes.sh $(BUILD)/vmflow $(BUILD)/scenes
 	$(BUILD)/vmflow_bench
 
 # the speed-against-accuracy chart and stability limits (docs/integrators.md), ~15 min

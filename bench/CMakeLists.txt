@@ -2,7 +2,9 @@
 add_executable(vmflow_bench bench_step.c)
 target_link_libraries(vmflow_bench PRIVATE vmflow)
 target_include_directories(vmflow_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-target_compile_definitions(vmflow_bench PRIVATE VMFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# the developed states it steps from: bench/make_scenes.sh makes them there (make bench)
+target_compile_definitions(vmflow_bench PRIVATE VMFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VMFLOW_SCENES_DIR="${CMAKE_BINARY_DIR}/scenes")
 set_target_properties(vmflow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 vmflow_runpath(vmflow_bench .)
 

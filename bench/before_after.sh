@@ -3,14 +3,16 @@
 # ROUNDS times over (the machine's speed drifts between minutes: compare rows of one
 # round, and the x column, mean over the floor of the same run, across rounds).
 # usage: bench/before_after.sh OLD_BUILD NEW_BUILD [ROUNDS] [SCENES_DIR]
-#        (default 2 rounds; scenes: ../shared/scenes)
+#        (default 2 rounds; scenes: NEW_BUILD/scenes, made by bench/make_scenes.sh when
+#        missing)
 # Each line: round, build (old/new), then vmflow_bench's columns for the scene.
 set -eu
 OLD=$(cd "$1" && pwd)
 NEW=$(cd "$2" && pwd)
 ROUNDS=${3:-2}
 cd "$(dirname "$0")/.."
-S=${4:-../shared/scenes}
+S=${4:-$NEW/scenes}
+[ -n "${4:-}" ] || sh bench/make_scenes.sh "$NEW/vmflow" "$S"
 C=configs/channel_internal.yaml
 P=dissipation.profile=true
 E="integrator={plugin: euler, dt: 0.01}"

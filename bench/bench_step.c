@@ -3,8 +3,8 @@
  *   vmflow_bench [--scenes DIR]        the standard scenes: the 48 x 14 channel from the
  *                                      lattice (substrate; internal with each way of
  *                                      following T1s), the developed states of DIR
- *                                      (default $VMFLOW_SCENES, else ../shared/scenes
- *                                      beside the source tree: the T1 storm, the flowing
+ *                                      (default $VMFLOW_SCENES, else BUILD/scenes, made
+ *                                      by bench/make_scenes.sh: the T1 storm, the flowing
  *                                      channel, the 200 x 200 box; a .json.gz state is
  *                                      decompressed into a scratch folder), 200 x 200 box
  *   vmflow_bench FILE.yaml [--set K=V]... [--state S.json] [--steps N] [--warmup W]
@@ -195,7 +195,7 @@ int main(int argc, char **argv)
 	snprintf(srcdir, sizeof srcdir, "%s", src ? src : VMFLOW_SOURCE_DIR);
 	snprintf(scenes, sizeof scenes, "%s", sc ? sc : "");
 	if (!sc)
-		snprintf(scenes, sizeof scenes, "%s/../shared/scenes", srcdir);
+		snprintf(scenes, sizeof scenes, "%s", VMFLOW_SCENES_DIR);
 	scene user = {"", NULL, {0}, 2000, 2000, NULL};
 	int outputs = 0, ns = 0;
 	for (int i = 1; i < argc; i++) {
@@ -242,7 +242,7 @@ int main(int argc, char **argv)
 		 {PROFILE, EULER, "dissipation.update=cholmod_updown"}, 20000, 20000, NULL},
 		{"channel 48x14 internal (refactorize)", "configs/channel_internal.yaml",
 		 {PROFILE, EULER, "dissipation.update=refactorize"}, 20000, 20000, NULL},
-		/* developed states (../shared/scenes): 50 time units each, the flowing channel
+		/* developed states (bench/make_scenes.sh): 50 time units each, the flowing channel
 		 * 250 (a long run's steady cost: the first ordering of a loaded state and the
 		 * provisional one after it are paid once a run) */
 		{"storm 48x14 heun 0.08 (auto)", "configs/channel_internal.yaml",

@@ -3,11 +3,13 @@
 # same scenes and steps with `update: updown` (updates, and a refresh once they grew the
 # factor) and `update: refresh` (a refresh at every T1 step), at steps that make from a few
 # to a thousand T1s each, and what the default chose. docs/integrators.md shows the table.
-# usage: bench/crossover.sh BUILD_DIR [SCENES_DIR]      (default: ../shared/scenes)
+# usage: bench/crossover.sh BUILD_DIR [SCENES_DIR]      (default: BUILD_DIR/scenes, made
+#        by bench/make_scenes.sh when missing)
 set -eu
 B=$(cd "$1" && pwd)
 cd "$(dirname "$0")/.."
-S=${2:-../shared/scenes}
+S=${2:-$B/scenes}
+[ -n "${2:-}" ] || sh bench/make_scenes.sh "$B/vmflow" "$S"
 run() { # label config state steps sets...
 	label=$1 config=$2 state=$3 steps=$4
 	shift 4

@@ -1,4 +1,4 @@
-# SPEC 7.1: a 48 x 14 channel of active nematic cells (zeta = 0.1) with internal
+# experiment 1 (docs/model.md): a 48 x 14 channel of active nematic cells (zeta = 0.1) with internal
 # (vertex-vertex) dissipation. Flows emerge by t1 = 1e5 and are measured to t = 2e5.
 # The 14 rows include the two rows of wall cells (boundary.ny_includes_wall_rows).
 # Swap the dissipation model in one line: see channel_substrate.yaml, channel_mixed.yaml.
@@ -25,7 +25,7 @@ stages:
   - {name: measure, until: 2e5}
 observers:
   - {plugin: log, interval: 100}
-  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  # docs/model.md, "Measurements": sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}
   - {plugin: angles, interval: 500, window: measure}

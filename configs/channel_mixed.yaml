@@ -1,4 +1,4 @@
-# SPEC 7.4: mixed dissipation, eta = 1 with substrate friction xi. The study scans xi from
+# experiment 4 (docs/model.md): mixed dissipation, eta = 1 with substrate friction xi. The study scans xi from
 # 1e-5 to ~1: raising xi at fixed eta destroys the ballistic flow. Change xi here or with
 # --set dissipation.xi=0.1; eta = 0 is exactly the substrate model.
 vmflow: 1
@@ -24,7 +24,7 @@ stages:
   - {name: measure, until: 2e5}
 observers:
   - {plugin: log, interval: 100}
-  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  # docs/model.md, "Measurements": sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}
   - {plugin: angles, interval: 500, window: measure}

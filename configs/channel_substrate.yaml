@@ -1,4 +1,4 @@
-# SPEC 7.1: the same 48 x 14 channel at zeta = 0.1 with substrate friction only (xi = 1):
+# experiment 1 (docs/model.md): the same 48 x 14 channel at zeta = 0.1 with substrate friction only (xi = 1):
 # it stays chaotic, with no sustained net flow. The study measures substrate runs over
 # [3e5, 6e5]; this file keeps the internal run's stages so the two compare step for step
 # (add --set stages.1.until=6e5 --set stages.0.until=3e5 for the study's protocol).
@@ -24,7 +24,7 @@ stages:
   - {name: measure, until: 2e5}
 observers:
   - {plugin: log, interval: 100}
-  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  # docs/model.md, "Measurements": sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}
   - {plugin: angles, interval: 500, window: measure}

@@ -1,6 +1,6 @@
-# SPEC section 6, flow-start protocol: internal dissipation at activity zeta0 for t0 = 1e5,
+# docs/model.md, "Measurements", flow-start protocol: internal dissipation at activity zeta0 for t0 = 1e5,
 # then switch at once to the final activity and dissipation model (here: substrate
-# friction at zeta = 0.1, "substrate model started from a flow configuration", SPEC 7.8),
+# friction at zeta = 0.1, "substrate model started from a flow configuration", experiment 8 (docs/model.md)),
 # run t1 = 1e5 and measure t2 = 1e5. Each stage overrides the base file (not the previous
 # stage), so every stage reads on its own.
 vmflow: 1
@@ -25,7 +25,7 @@ stages:
                                          integrator: {plugin: euler, dt: 0.01}}}
 observers:
   - {plugin: log, interval: 100}
-  # SPEC section 6: sample every 500 over the measuring stage [1e5, 2e5]
+  # docs/model.md, "Measurements": sample every 500 over the measuring stage [1e5, 2e5]
   - {plugin: msd, interval: 500, window: measure}
   - {plugin: mean_velocity, interval: 500, window: measure}
   - {plugin: angles, interval: 500, window: measure}

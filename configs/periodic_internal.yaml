@@ -1,4 +1,4 @@
-# SPEC 7.5: a periodic box of active cells with internal dissipation (eta = 1,
+# experiment 5 (docs/model.md): a periodic box of active cells with internal dissipation (eta = 1,
 # xi = 1e-5: momentum is conserved, so sum_i v_i = sum_i f_i / xi = 0 to round-off).
 # The study uses 200 x 200 cells to t = 2e4 for velocity correlations; this file is a
 # 40 x 40 box for a laptop: --set tissue.cells=[200,200] for the study's size.
@@ -21,6 +21,6 @@ stages:
   - {name: run, until: 2e4}
 observers:
   - {plugin: log, every: 1000}
-  # SPEC 7.5: velocity and shape correlations over the second half of the run
+  # experiment 5 (docs/model.md): velocity and shape correlations over the second half of the run
   - {plugin: correlations, interval: 500, window: {stage: run, from: 1e4}, r_max: 20}
   - {plugin: render, interval: 1000, colour_by: vx}

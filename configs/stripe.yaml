@@ -1,4 +1,4 @@
-# SPEC 7.10: a fully periodic tissue with a horizontal stripe of soft, active cells
+# experiment 10 (docs/model.md): a fully periodic tissue with a horizontal stripe of soft, active cells
 # (type 1: p0 = 3.85, zeta = 0.1) in solid, passive tissue (type 0: p0 = 1, zeta = 0),
 # internal dissipation. The stripe flows along itself and, momentum being conserved, the
 # passive bulk is pushed the opposite way. Profiles are averaged over [1e5, 2e5].

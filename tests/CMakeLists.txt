@@ -62,5 +62,10 @@ add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${CMAK
 set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # every fenced block of README.md and docs/*.md run or checked for what it is, with the
 # shortening stated beside it (tests/docs.py)
-add_test(NAME docs COMMAND ${VMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs PROPERTIES TIMEOUT 900)
+if(VMFLOW_PYTHON)
+  add_test(NAME docs COMMAND ${VMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs PROPERTIES TIMEOUT 900)
+else()
+  add_test(NAME docs COMMAND sh -c "echo 'SKIP: no python3 with numpy, matplotlib and yaml'; exit 77")
+  set_tests_properties(docs PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -31,6 +31,9 @@ sub='OLD=>NEW' (literal replacement in the block before it runs; the shortening)
 All of it runs in a scratch folder that looks like the repository root (configs/ copied,
 the rest linked, build/ the build tree).
 
+And no file of the tree may point at the workbench beside it or its spec file: the model
+is docs/model.md.
+
 usage: docs.py BUILD_DIR SOURCE_DIR [FILE.md...]"""
 import glob
 import json
@@ -209,7 +212,7 @@ def run_all(sc, cmds, what):
 			      "%s exited %d" % (what, rc), out)
 
 
-def check_block(sc, path, line, lang, kind, o, body, pyns):
+def check_block(sc, path, line, lang, kind, o, body):
 	run_all(sc, o["before"], "before")
 	body = apply_subs(body, o["sub"])
 	if kind == "run":
@@ -317,10 +320,36 @@ def check_block(sc, path, line, lang, kind, o, body, pyns):
 	return ""
 
 
+OUTSIDE = r"\.\./" + "sha" + r"red\b|\b" + "SP" + r"EC\b"   # split: this file passes
+
+
+def outside_refs():
+	"""files of the tree that point outside it, at the workbench beside the clone or its
+	spec file (the fuzz corpora are mutated inputs, not text anyone reads)"""
+	bad = []
+	for root, dirs, files in os.walk(S):
+		rel = os.path.relpath(root, S)
+		dirs[:] = [d for d in dirs if not (d.startswith(".") or d.startswith("build") or
+			   d in ("out", "sweeps", "__pycache__") or os.path.join(rel, d) == "tests/fuzz/corpus")]
+		for name in files:
+			p = os.path.join(root, name)
+			try:
+				text = open(p, encoding="utf-8").read()
+			except (UnicodeDecodeError, OSError):
+				continue
+			for i, l in enumerate(text.split("\n")):
+				if re.search(OUTSIDE, l):
+					bad.append("%s:%d: %s" % (os.path.relpath(p, S), i + 1, l.strip()[:100]))
+	return bad
+
+
 def main():
 	sc = Scratch()
 	failed, n, t0 = 0, 0, time.monotonic()
-	pyns = {}
+	bad = outside_refs()
+	for b in bad:
+		print("FAIL %s (points outside the repository)" % b)
+	failed += len(bad)
 	try:
 		for path in FILES:
 			for line, lang, note, body in blocks(path):
@@ -333,7 +362,7 @@ def main():
 				kind, o = parse_note(note)
 				t = time.monotonic()
 				try:
-					msg = check_block(sc, path, line, lang, kind, o, body, pyns)
+					msg = check_block(sc, path, line, lang, kind, o, body)
 					print("ok   %s %s (%.1f s) %s" % (where, kind, time.monotonic() - t, msg))
 				except (Failure, subprocess.TimeoutExpired, OSError, KeyError) as e:
 					failed += 1

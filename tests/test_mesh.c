@@ -99,7 +99,7 @@ END_TEST
 
 START_TEST(rectangle_q)
 {
-	/* SPEC section 9: a 2 x 1 rectangle along x has Q_xx = 1/6 */
+	/* docs/model.md: a 2 x 1 rectangle along x has Q_xx = 1/6 */
 	vm_mesh *m;
 	ck_assert_int_eq(vm_mesh_alloc(&m, 4, 1, 8), VM_OK);
 	double xy[] = {-1, -0.5, 1, -0.5, 1, 0.5, -1, 0.5};

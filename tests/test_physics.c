@@ -51,7 +51,7 @@ static double residual(const vm_mesh *m, double xi, double eta, const double *f,
 
 START_TEST(rectangle_extensile)
 {
-	/* SPEC section 9: a 2 x 1 rectangle along x, zeta = 0.1: corner (1, 0.5) feels
+	/* docs/model.md: a 2 x 1 rectangle along x, zeta = 0.1: corner (1, 0.5) feels
 	 * (+0.00833, -0.01667); x-extreme vertices pushed outward along x; sum zero. One cell
 	 * in an open box, through the run's own right-hand side. */
 	char dir[64], state[128], yaml[1024];

@@ -1,4 +1,4 @@
-# SPEC 7.10: a stripe of soft active cells (p0 = 3.85, zeta = 0.1) in a passive solid
+# experiment 10 (docs/model.md): a stripe of soft active cells (p0 = 3.85, zeta = 0.1) in a passive solid
 # tissue (p0 = 1), internal dissipation, 48 x 24 periodic: velocity and director (Q)
 # row profiles averaged over [1e5, 2e5], 3 seeds.
 #   vmflow sweep expand configs/study/exp10_stripe.yaml -o sweeps/exp10

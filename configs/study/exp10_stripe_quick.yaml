@@ -1,4 +1,4 @@
-# Quick SPEC 7.10: the active stripe in a 24 x 16 passive tissue, widths 4 and 6, develop
+# Quick experiment 10 (docs/model.md): the active stripe in a 24 x 16 passive tissue, widths 4 and 6, develop
 # to 2000, profiles over [2000, 5000], one seed.
 #   vmflow sweep expand configs/study/exp10_stripe_quick.yaml -o sweeps/exp10_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp10_quick --cores 2

@@ -1,4 +1,4 @@
-# SPEC 7.1: a 48 x 14 channel at zeta = 0.1, substrate friction against internal dissipation,
+# experiment 1 (docs/model.md): a 48 x 14 channel at zeta = 0.1, substrate friction against internal dissipation,
 # each with the study's protocol (internal: develop to 1e5, measure to 2e5; substrate: 3e5 and
 # 6e5), 3 seeds. Snapshots with directors (render), v_x plaquette maps (profiles), MSD, beta.
 #   vmflow sweep expand configs/study/exp1_channel.yaml -o sweeps/exp1

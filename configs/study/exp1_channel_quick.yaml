@@ -1,4 +1,4 @@
-# Quick SPEC 7.1 (about 2 minutes on one core): a 24 x 10 channel at zeta = 0.1, substrate
+# Quick experiment 1 (docs/model.md) (about 2 minutes on one core): a 24 x 10 channel at zeta = 0.1, substrate
 # against internal, develop to t = 3000 and measure to 6000 (sampled every 50), 2 seeds.
 # The flow of the internal channel is set up by t ~ 3000 at this size.
 #   vmflow sweep expand configs/study/exp1_channel_quick.yaml -o sweeps/exp1_quick

@@ -1,4 +1,4 @@
-# SPEC 7.2: the MSD exponent beta against activity zeta in [0, 0.2] for widths Ny = 8, 14, 20,
+# experiment 2 (docs/model.md): the MSD exponent beta against activity zeta in [0, 0.2] for widths Ny = 8, 14, 20,
 # substrate friction against internal dissipation, the study's protocol for each model,
 # 3 seeds: 9 x 3 x 2 x 3 = 162 runs.
 #   vmflow sweep expand configs/study/exp2_beta_zeta.yaml -o sweeps/exp2

@@ -1,4 +1,4 @@
-# Quick SPEC 7.2 (about 10 minutes on one core): beta against zeta for 24 x 8 and 24 x 12
+# Quick experiment 2 (docs/model.md) (about 10 minutes on one core): beta against zeta for 24 x 8 and 24 x 12
 # channels, substrate against internal, develop to 3000, measure to 6000, one seed.
 #   vmflow sweep expand configs/study/exp2_beta_zeta_quick.yaml -o sweeps/exp2_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp2_quick --cores 2

@@ -1,5 +1,5 @@
-# SPEC 7.3: mean velocity v_bar against zeta for widths Ny = 8, 14, 20 with internal
-# dissipation, from the stationary start and from the flow start (SPEC 6: internal at
+# experiment 3 (docs/model.md): mean velocity v_bar against zeta for widths Ny = 8, 14, 20 with internal
+# dissipation, from the stationary start and from the flow start (docs/model.md, "Protocol": internal at
 # zeta0 = 0.1 for t0 = 1e5, then the run's zeta for 1e5 and measure 1e5); row profiles of v_x
 # against zeta for Ny = 14. 9 x 3 x 2 x 3 = 162 runs.
 #   vmflow sweep expand configs/study/exp3_vbar_zeta.yaml -o sweeps/exp3

@@ -1,4 +1,4 @@
-# Quick SPEC 7.3 (about 15 minutes on one core): |v_bar| against zeta for 24 x 8 and 24 x 12
+# Quick experiment 3 (docs/model.md) (about 15 minutes on one core): |v_bar| against zeta for 24 x 8 and 24 x 12
 # internal channels, stationary start (develop to 3000, measure to 6000) and flow start
 # (zeta0 = 0.1 to t = 2000, then the run's zeta to 5000, measure to 8000); row profiles of
 # v_x for 24 x 12. One seed.

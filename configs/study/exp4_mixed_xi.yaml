@@ -1,4 +1,4 @@
-# SPEC 7.4: mixed dissipation (eta = 1) on a 48 x 14 channel: v_bar and beta against the
+# experiment 4 (docs/model.md): mixed dissipation (eta = 1) on a 48 x 14 channel: v_bar and beta against the
 # substrate friction xi in [1e-5, 1] for several zeta, and the (xi, zeta) phase diagram
 # (non-motile / sub-ballistic / ballistic). 11 x 4 x 3 = 132 runs; widths 8 and 20: add
 # them to tissue.cells.

@@ -1,4 +1,4 @@
-# Quick SPEC 7.4 (about 10 minutes on one core): mixed dissipation (eta = 1) on a 24 x 10
+# Quick experiment 4 (docs/model.md) (about 10 minutes on one core): mixed dissipation (eta = 1) on a 24 x 10
 # channel, xi in [1e-5, 1] (6 values) for zeta = 0.05, 0.1, 0.2; develop to 3000, measure to
 # 6000, one seed.
 #   vmflow sweep expand configs/study/exp4_mixed_xi_quick.yaml -o sweeps/exp4_quick

@@ -1,4 +1,4 @@
-# SPEC 7.5: velocity and shape correlations C_v(R), C_Q(R) in a 200 x 200 periodic tissue
+# experiment 5 (docs/model.md): velocity and shape correlations C_v(R), C_Q(R) in a 200 x 200 periodic tissue
 # at zeta = 0.1 to t = 2e4 (measured over [1e4, 2e4]), internal/mixed dissipation with
 # eta = 1 at several xi, and the substrate model. 4 cases x 2 seeds = 8 runs.
 #   vmflow sweep expand configs/study/exp5_correlations.yaml -o sweeps/exp5

@@ -1,4 +1,4 @@
-# Quick SPEC 7.5: C_v(R), C_Q(R) in a 40 x 40 periodic tissue to t = 2000 (measured over
+# Quick experiment 5 (docs/model.md): C_v(R), C_Q(R) in a 40 x 40 periodic tissue to t = 2000 (measured over
 # [1000, 2000]), internal, mixed xi = 0.1 and substrate. One seed.
 #   vmflow sweep expand configs/study/exp5_correlations_quick.yaml -o sweeps/exp5_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp5_quick --cores 2

@@ -1,4 +1,4 @@
-# SPEC 7.6: velocity angles |<cos theta>| and <theta~> against zeta, substrate friction
+# experiment 6 (docs/model.md): velocity angles |<cos theta>| and <theta~> against zeta, substrate friction
 # against internal dissipation, 48 x 14, the study's protocol for each model, 3 seeds.
 #   vmflow sweep expand configs/study/exp6_angles_zeta.yaml -o sweeps/exp6
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp6 --cores 2

@@ -1,4 +1,4 @@
-# Quick SPEC 7.6: |<cos theta>| and <theta~> against zeta on a 24 x 10 channel, substrate
+# Quick experiment 6 (docs/model.md): |<cos theta>| and <theta~> against zeta on a 24 x 10 channel, substrate
 # against internal, develop to 3000, measure to 6000, one seed.
 #   vmflow sweep expand configs/study/exp6_angles_zeta_quick.yaml -o sweeps/exp6_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp6_quick --cores 2

@@ -1,4 +1,4 @@
-# SPEC 7.7: the threshold activity zeta_c against p0 (3.7 to 4) and width, internal
+# experiment 7 (docs/model.md): the threshold activity zeta_c against p0 (3.7 to 4) and width, internal
 # dissipation. zeta_c is detected as the smallest zeta at which most seeds of a (p0, Ny)
 # pair are ballistic (beta > 1.9 and MSD(T/2) >= 1: sustained unidirectional flow; the
 # plot's --threshold mode). 5 x 9 x 3 x 2 = 270 runs.

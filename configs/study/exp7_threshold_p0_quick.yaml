@@ -1,4 +1,4 @@
-# Quick SPEC 7.7: zeta_c against p0 on 24 x 10 channels, internal dissipation, develop to
+# Quick experiment 7 (docs/model.md): zeta_c against p0 on 24 x 10 channels, internal dissipation, develop to
 # 3000, measure to 6000, one seed (detection as in exp7_threshold_p0.yaml).
 #   vmflow sweep expand configs/study/exp7_threshold_p0_quick.yaml -o sweeps/exp7_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp7_quick --cores 2

@@ -1,5 +1,5 @@
-# SPEC 7.8: p0 = 1 (solid) and p0 = 4 (fluid) channels with internal dissipation, each from
-# the flow start (zeta0 = 0.45 for p0 = 1, 0.1 for p0 > 3.8; SPEC 6), and the substrate
+# experiment 8 (docs/model.md): p0 = 1 (solid) and p0 = 4 (fluid) channels with internal dissipation, each from
+# the flow start (zeta0 = 0.45 for p0 = 1, 0.1 for p0 > 3.8; docs/model.md, "Protocol"), and the substrate
 # model started from a flow configuration (flow_start.yaml), at zeta = 0.1 and 0.2, 48 x 14,
 # 3 seeds: 3 x 2 x 3 = 18 runs.
 #   vmflow sweep expand configs/study/exp8_p0_flowstart.yaml -o sweeps/exp8

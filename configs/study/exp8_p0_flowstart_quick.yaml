@@ -1,4 +1,4 @@
-# Quick SPEC 7.8: p0 = 1 and p0 = 4 from the flow start, and substrate from a flow
+# Quick experiment 8 (docs/model.md): p0 = 1 and p0 = 4 from the flow start, and substrate from a flow
 # configuration, on 24 x 10 channels at zeta = 0.1 and 0.2 (start_flow to 2000, develop to
 # 4000, measure to 7000), one seed.
 #   vmflow sweep expand configs/study/exp8_p0_flowstart_quick.yaml -o sweeps/exp8_quick

@@ -1,4 +1,4 @@
-# SPEC 7.9: channel length Nx = 200 against 48, Ny = 8 and 14, zeta = 0.1 and 0.2, internal
+# experiment 9 (docs/model.md): channel length Nx = 200 against 48, Ny = 8 and 14, zeta = 0.1 and 0.2, internal
 # dissipation, the study's protocol: row profiles and v_bar. 4 x 2 x 3 = 24 runs (the
 # 200-long ones cost ~4x).
 #   vmflow sweep expand configs/study/exp9_length.yaml -o sweeps/exp9

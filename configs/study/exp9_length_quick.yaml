@@ -1,4 +1,4 @@
-# Quick SPEC 7.9: Nx = 96 against 24 at Ny = 10, zeta = 0.1 and 0.2, internal, develop to
+# Quick experiment 9 (docs/model.md): Nx = 96 against 24 at Ny = 10, zeta = 0.1 and 0.2, internal, develop to
 # 3000, measure to 6000, one seed.
 #   vmflow sweep expand configs/study/exp9_length_quick.yaml -o sweeps/exp9_quick
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp9_quick --cores 2

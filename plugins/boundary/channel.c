@@ -1,4 +1,4 @@
-/* channel: periodic in x between two straight no-slip walls (SPEC section 5).
+/* channel: periodic in x between two straight no-slip walls (docs/model.md, "Tissues and boundaries").
  *
  * The lattice is built open in y. Its edge vertices (those on a junction that only one
  * cell has) alternate between two heights along the top and bottom rows: the wall line is

@@ -1,4 +1,4 @@
-/* periodic: a fully periodic box (SPEC section 5); junction vectors use the minimum image.
+/* periodic: a fully periodic box (docs/model.md, "Tissues and boundaries"); junction vectors use the minimum image.
  * Nothing is fixed and no T1 is vetoed. */
 #include "vmflow/plugin.h"
 

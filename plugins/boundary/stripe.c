@@ -1,5 +1,5 @@
 /* stripe: a fully periodic tissue with a horizontal stripe of cells of another type
- * (SPEC section 5). Cells whose centre lies within width/2 rows of the box's mid-line
+ * (docs/model.md, "Tissues and boundaries"). Cells whose centre lies within width/2 rows of the box's mid-line
  * (|y_c - Ly/2| < width * 1.5 s / 2, s the side of a hexagon of the mean cell area) get type
  * stripe_type, the others type 0. With per-type parameters in the force plugins
  * (e.g. p0: [1, 3.85], zeta: [0, 0.1]) the stripe is soft and active in a solid,

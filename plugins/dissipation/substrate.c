@@ -1,4 +1,4 @@
-/* substrate: friction with a fixed substrate only (SPEC section 3, eta = 0)
+/* substrate: friction with a fixed substrate only (docs/model.md, "Dynamics and dissipation", eta = 0)
  *
  *   xi v_i = f_i   for free vertices,   v_i = 0 for fixed ones
  *

@@ -1,4 +1,4 @@
-/* area_perimeter: the canonical vertex-model energy (SPEC section 1)
+/* area_perimeter: the canonical vertex-model energy (docs/model.md, "Tissue and energy")
  *
  *   E = sum_c [ K_A/2 (A_c - A0)^2 + K_P/2 (P_c - P0)^2 ],   P0 = p0 sqrt(A0) unless given
  *

@@ -1,4 +1,4 @@
-/* active_nematic: active nematic cell stress (SPEC section 2), extensile for zeta > 0
+/* active_nematic: active nematic cell stress (docs/model.md, "Active nematic stress"), extensile for zeta > 0
  *
  *   Q_c = (1/P_c) sum_{junctions j of c} l_j t_j (x) t_j - I/2,     sigma_c = -zeta_c Q_c
  *   f_i += -r~_i . sigma_c = zeta_c r~_i . Q_c,   r~_i = 1/2 (r_{i+1} - r_{i-1}) x z_hat
@@ -48,7 +48,7 @@ static void finalize(void *s)
 	free(s);
 }
 
-/* f_k = zeta Q r~_k with r~_k = J s_k / 2 (SPEC section 2): per cell G = zeta Q J / 2,
+/* f_k = zeta Q r~_k with r~_k = J s_k / 2 (docs/model.md, "Active nematic stress"): per cell G = zeta Q J / 2,
  * from the shape sums the core computes for this plugin (VM_GEOM_SHAPE). Active forces do
  * no work on a potential: the energy is unchanged. */
 static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *cc,

@@ -1,4 +1,4 @@
-/* euler: explicit Euler, the study's integrator (SPEC section 3)
+/* euler: explicit Euler, the study's integrator (docs/model.md, "Dynamics and dissipation")
  *
  *   r(t + dt) = r(t) + dt v(t),   v from the dissipation model at r(t) */
 #include "vmflow/plugin.h"

@@ -1,4 +1,4 @@
-/* angles: direction of cell velocities relative to the channel (SPEC section 6)
+/* angles: direction of cell velocities relative to the channel (docs/model.md, "Measurements")
  *
  *   theta_c = angle of v_c to the x axis;  reports |<cos theta_c>| and <theta~_c>,
  *   theta~ = atan2(|v_y|, |v_x|) in [0, pi/2] (0 = along the channel),
@@ -75,7 +75,7 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	st *s = s_;
 	double cosabs, th;
 	if (!s->moved || !s->cnt) {
-		cosabs = 0; /* SPEC: a fully arrested run reports 0 and pi/4 */
+		cosabs = 0; /* the study's rule: a fully arrested run reports 0 and pi/4 */
 		th = M_PI / 4;
 	} else {
 		cosabs = fabs(s->scos / s->cnt);

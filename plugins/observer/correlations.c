@@ -1,4 +1,4 @@
-/* correlations: spatial correlations of cell velocity and shape (SPEC section 6)
+/* correlations: spatial correlations of cell velocity and shape (docs/model.md, "Measurements")
  *
  *   C_v(R) = < v_c . v_c' >_{pairs with |r_c - r_c'| in (R-1, R]} / < v_c . v_c >_cells
  *   C_Q(R) likewise with Q_c : Q_c' = Qxx Qxx' + 2 Qxy Qxy' + Qyy Qyy'

@@ -1,4 +1,4 @@
-/* mean_velocity: net flow over the window (SPEC section 6)
+/* mean_velocity: net flow over the window (docs/model.md, "Measurements")
  *
  *   v_bar = sum over all cells of [x_c(t_end) - x_c(t_start)] / (N_c (t_end - t_start))
  *

@@ -1,11 +1,11 @@
-/* msd: mean squared displacement of cell centres (SPEC section 6)
+/* msd: mean squared displacement of cell centres (docs/model.md, "Measurements")
  *
  *   MSD(tau) = < |r_c(t + tau) - r_c(t)|^2 >  over cells not attached to a wall and start
  *              times t on the sampling grid of the window, t + tau inside it
  *
  * Centres are unwrapped across periodic boundaries (image counts). Fit MSD = a tau^beta by
- * least squares in log-log on 0 < tau <= fit_fraction * T (T the window length; the SPEC
- * uses T/2). If MSD never exceeds 1e-6, beta = 0 (arrested). Classification: non-motile if
+ * least squares in log-log on 0 < tau <= fit_fraction * T (T the window length; the study
+ * uses T/2; docs/model.md). If MSD never exceeds 1e-6, beta = 0 (arrested). Classification: non-motile if
  * MSD(T/2) < 1, ballistic if beta > 1.9, else sub-ballistic. Writes msd.csv
  * (tau, msd, samples, fit) and msd_* keys in summary.json. */
 #include <math.h>

@@ -1,4 +1,4 @@
-/* profiles: plaquette averages of v_x and Q (SPEC section 6)
+/* profiles: plaquette averages of v_x and Q (docs/model.md, "Measurements")
  *
  * The box is cut into nx x ny plaquettes; a plaquette's value is the average over all
  * (cell, sample) pairs whose centre lies in it. nx = ny = 0 (default) takes the lattice's

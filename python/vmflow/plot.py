@@ -298,7 +298,7 @@ def profile(run, axes=None, title=None):
 
 
 def correlations(run, ax=None, title=None):
-    """C_v(R) and C_Q(R) (SPEC section 6)."""
+    """C_v(R) and C_Q(R) (docs/model.md, "Measurements")."""
     r = run if isinstance(run, Run) else Run(run)
     t = _table(r, "correlations")
     ax = _axes(ax, (5, 3.5))

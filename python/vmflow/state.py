@@ -155,7 +155,7 @@ class State:
         return out
 
     def shape_tensors(self):
-        """(C, 2) Q_xx, Q_xy of SPEC section 2: (1/P) sum_j l_j t_j t_j - I/2."""
+        """(C, 2) Q_xx, Q_xy of docs/model.md, "Active nematic stress": (1/P) sum_j l_j t_j t_j - I/2."""
         out = np.empty((self.nc, 2))
         for k, p in enumerate(self.polygons()):
             d = np.roll(p, -1, axis=0) - p
@@ -167,7 +167,7 @@ class State:
         return out
 
     def cell_velocities(self):
-        """(C, 2) mean velocity of each cell's free vertices (SPEC section 6), or None."""
+        """(C, 2) mean velocity of each cell's free vertices (docs/model.md, "Measurements"), or None."""
         if self.velocity is None:
             return None
         out = np.zeros((self.nc, 2))

@@ -1,4 +1,4 @@
-/* Shared cell geometry (SPEC sections 1, 2, 6): area, perimeter, centre, shape tensor.
+/* Shared cell geometry (docs/model.md): area, perimeter, centre, shape tensor.
  * All functions unwrap the cell across periodic boundaries by walking its junction
  * vectors (minimum image) from its first vertex. Positions come from the array x
  * ([2*nv]) so that integrators can evaluate at trial positions. */
@@ -28,7 +28,7 @@ typedef struct vm_geom {
 	long cap;      /* slots allocated */
 	int cap_cells;
 	/* ABI 1.3: per cell the sum over its sides of d (x) d / |d| ([3 * nc]: xx, xy, yy; the
-	 * shape tensor of SPEC section 2 before dividing by the perimeter), computed only
+	 * shape tensor of docs/model.md, "Active nematic stress" before dividing by the perimeter), computed only
 	 * when some force plugin asks for it (VM_GEOM_SHAPE in its geom_needs); else NULL */
 	double *shape;
 	int want_shape; /* set by the core */
@@ -73,10 +73,10 @@ int vm_cell_polygon(const vm_mesh *m, const double *x, int c, double *pts);
 void vm_box_wrap_point(const vm_box *b, double p[2]);
 
 /* Centre of cell c (mean of its vertices) unwrapped with the mesh's image counts: a
- * continuous trajectory across periodic boundaries (SPEC section 6). */
+ * continuous trajectory across periodic boundaries (docs/model.md, "Measurements"). */
 void vm_cell_centre_unwrapped(const vm_mesh *m, int c, double out[2]);
 
-/* Cell velocity: mean of m->v over the cell's non-fixed vertices (SPEC section 6). */
+/* Cell velocity: mean of m->v over the cell's non-fixed vertices (docs/model.md, "Measurements"). */
 void vm_cell_velocity(const vm_mesh *m, int c, double out[2]);
 
 /* Sum of signed cell areas. */

@@ -1,4 +1,4 @@
-/* Tissue builders (SPEC section 5). */
+/* Tissue builders (docs/model.md, "Tissues and boundaries"). */
 #ifndef VMFLOW_LATTICE_H
 #define VMFLOW_LATTICE_H
 
@@ -23,7 +23,7 @@ void vm_lattice_counts(const vm_lattice_spec *s, long long *nv, long long *nc);
 #define VM_LATTICE_STRIDE 16
 
 /* Move every non-fixed vertex by a displacement of magnitude uniform in [0, amp] in a
- * uniformly random direction (SPEC section 5), then wrap into the box. */
+ * uniformly random direction (docs/model.md, "Tissues and boundaries"), then wrap into the box. */
 void vm_mesh_perturb(vm_mesh *m, double amp, vm_rng *r);
 
 #endif

@@ -97,7 +97,7 @@ static inline vm_v2d vm_vbox_delta(const vm_vbox *vb, vm_v2d d)
 	return d - (vm_v2d)((vm_v2l)vb->len & up) + (vm_v2d)((vm_v2l)vb->len & down);
 }
 
-/* Substrate friction's velocities (SPEC section 3 with eta = 0): v = f / xi on free
+/* Substrate friction's velocities (docs/model.md, "Dynamics and dissipation" with eta = 0): v = f / xi on free
  * vertices, 0 on fixed ones. */
 static inline void vm_mesh_substrate_velocity(const vm_mesh *m, double xi, const double *f,
 					      double *v)

@@ -1,4 +1,4 @@
-/* T1 transitions (SPEC section 4). */
+/* T1 transitions (docs/model.md, "T1 transitions"). */
 #ifndef VMFLOW_T1_H
 #define VMFLOW_T1_H
 

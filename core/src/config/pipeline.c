@@ -462,7 +462,7 @@ void vm_pipeline_describe(FILE *f)
 		       "keep their state. The boundary and the tissue cannot change.",
 		       stage_params, VM_NPARAMS(stage_params));
 	p = vm_t1_params(&n);
-	describe_table(f, "t1", "T1 transitions (SPEC section 4). Junctions with a fixed vertex "
+	describe_table(f, "t1", "T1 transitions (docs/model.md, "T1 transitions"). Junctions with a fixed vertex "
 				"never undergo one; boundary plugins may veto others.", p, n);
 	describe_table(f, "checkpoint",
 		       "The whole run state is written atomically to DIR/checkpoint (and the "

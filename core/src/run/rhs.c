@@ -1,4 +1,4 @@
-/* The right-hand side: velocities v at positions x (SPEC section 3). Every force plugin
+/* The right-hand side: velocities v at positions x (docs/model.md, "Dynamics and dissipation"). Every force plugin
  * adds its force into f through one shared geometry pass (a plugin giving per-cell
  * coefficients has them applied in one pass with the others), then the dissipation
  * plugin solves M v = f. A non-finite value never leaves: it is traced to the plugin

@@ -1,4 +1,4 @@
-/* Cell geometry shared by plugins and observers (SPEC sections 1, 2, 6). */
+/* Cell geometry shared by plugins and observers (docs/model.md). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,7 +1,7 @@
 /* A tissue covers its box: what vm_run_create checks of every starting mesh before it runs,
  * beyond vm_mesh_validate's per-cell soundness. A state file can hold cells that are each
- * sound and yet overlap, leave holes, or sit in a box no cell fills; the model (SPEC
- * sections 1 and 5) is a confluent tiling, so those are refused here, naming what is off.
+ * sound and yet overlap, leave holes, or sit in a box no cell fills; the model (docs/model.md,
+ * "Tissue and energy", "Tissues and boundaries") is a confluent tiling, so those are refused here, naming what is off.
  *
  * - The box: each length finite and in (0, VM_BOX_MAX] (a 1e308 box overflows every area).
  * - Periodic in x and y: every junction is shared by exactly two cells, and the cells'

@@ -1,5 +1,5 @@
 /* internal, mixed: vertex-vertex (internal) friction with optional substrate friction,
- * SPEC section 3. Built twice from these files: -DVM_FRICTION_INTERNAL gives `internal`
+ * docs/model.md, "Dynamics and dissipation". Built twice from these files: -DVM_FRICTION_INTERNAL gives `internal`
  * (eta = 1, xi = 1e-5 by default), otherwise `mixed` (xi must be given).
  *
  *   xi v_i + eta sum_{j in star(i)} (v_i - v_j) = f_i,   i.e. M v = f per component,
