@@ -240,6 +240,110 @@ static void where_offset(const yparse *y, size_t off, int *line, int *col)
 	*col = c;
 }
 
+/* Line l (0-based) of the input: its start and length (without the line break); NULL past
+ * the end. */
+static const char *input_line(const yparse *y, int l, int *len)
+{
+	size_t i = 0;
+	for (int k = 0; k < l; k++) {
+		while (i < y->len && y->in[i] != '\n')
+			i++;
+		if (i >= y->len)
+			return NULL;
+		i++;
+	}
+	size_t e = i;
+	while (e < y->len && y->in[e] != '\n' && y->in[e] != '\r')
+		e++;
+	*len = (int)(e - i);
+	return (const char *)y->in + i;
+}
+
+static int indent_of(const char *t, int n)
+{
+	int i = 0;
+	while (i < n && t[i] == ' ')
+		i++;
+	return i;
+}
+
+static int blank_or_comment(const char *t, int n)
+{
+	int i = indent_of(t, n);
+	return i == n || t[i] == '#';
+}
+
+/* The nearest line before l that holds YAML (not blank, not a comment), or -1. */
+static int line_before(const yparse *y, int l)
+{
+	int n;
+	const char *t;
+	while (--l >= 0)
+		if ((t = input_line(y, l, &n)) && !blank_or_comment(t, n))
+			return l;
+	return -1;
+}
+
+/* What a syntax error at line l, column col (0-based) probably means, when the cause is the
+ * layout: a value holding ': ', or a line indented deeper than a `key: value` above it (it
+ * then reads as more of that value), often because that line above lost its indentation.
+ * Empty when nothing fits. */
+static void layout_hint(const yparse *y, int l, int col, char *buf, int len)
+{
+	int nl, np, nq;
+	const char *tl = input_line(y, l, &nl), *tp, *tq;
+	buf[0] = 0;
+	if (!tl)
+		return;
+	int il = indent_of(tl, nl);
+	/* key: a: b on one line */
+	for (int i = il; i < col && i + 1 < nl; i++)
+		if (tl[i] == ':' && tl[i + 1] == ' ' && col > i + 1 && col < nl && tl[col] == ':') {
+			snprintf(buf, len, " (a plain value cannot hold ': ': for a mapping inside a "
+				 "mapping write it in braces, {%.*s}, or on the lines below, indented; "
+				 "for text, quote it)", (int)(nl - i - 2 > 60 ? 60 : nl - i - 2),
+				 tl + i + 2);
+			return;
+		}
+	int p = line_before(y, l);
+	if (p < 0 || !(tp = input_line(y, p, &np)))
+		return;
+	int ip = indent_of(tp, np);
+	if (il <= ip)
+		return;
+	/* line p: `key: value` with a plain value on the line (not a block opener, not a
+	 * flow collection that could go on) */
+	int k = ip + (np > ip + 1 && tp[ip] == '-' && tp[ip + 1] == ' ' ? 2 : 0), c = -1;
+	for (int i = k; i + 1 < np && c < 0; i++)
+		if (tp[i] == ':' && tp[i + 1] == ' ')
+			c = i;
+	if (c < 0)
+		return;
+	int v = c + 1;
+	while (v < np && tp[v] == ' ')
+		v++;
+	int e = np;
+	while (e > v && tp[e - 1] == ' ')
+		e--;
+	/* a flow collection counts when it closes on its line */
+	int flow = v < np && strchr("[{", tp[v]) && e > v && strchr("]}", tp[e - 1]);
+	if (v >= np || (!flow && strchr("#[{|>&*!", tp[v])))
+		return;
+	int q = line_before(y, p), iq = -1;
+	if (q >= 0 && (tq = input_line(y, q, &nq)))
+		iq = indent_of(tq, nq);
+	if (iq == il && ip < il)
+		snprintf(buf, len, " (line %d, '%.*s', is indented less than the lines around it: it "
+			 "ends the mapping they are in, and line %d, indented deeper, cannot follow "
+			 "it; line %d probably lost its indentation: indent it by %d like its "
+			 "neighbours)", p + 1, c - k > 40 ? 40 : c - k, tp + k, l + 1, p + 1, il);
+	else if (!flow)
+		snprintf(buf, len, " (line %d is indented deeper than '%.*s' on line %d, so it reads "
+			 "as more of that key's value; to make it another key of the same mapping, "
+			 "indent it like '%.*s', by %d)", l + 1, c - k > 40 ? 40 : c - k, tp + k,
+			 p + 1, c - k > 40 ? 40 : c - k, tp + k, k);
+}
+
 static int yaml_next(yparse *y, yaml_event_t *ev)
 {
 	if (yaml_parser_parse(&y->p, ev))
@@ -263,10 +367,12 @@ static int yaml_next(yparse *y, yaml_event_t *ev)
 		vm_diag_add(y->d, "%s: error: out of memory parsing the YAML", y->file);
 		return -1;
 	}
-	vm_diag_add(y->d, "%s:%zu:%zu: error: YAML syntax: %s%s%s", y->file,
+	char hint[512];
+	layout_hint(y, (int)p->problem_mark.line, (int)p->problem_mark.column, hint, sizeof hint);
+	vm_diag_add(y->d, "%s:%zu:%zu: error: YAML syntax: %s%s%s%s", y->file,
 		    p->problem_mark.line + 1, p->problem_mark.column + 1,
 		    p->problem ? p->problem : "malformed YAML", p->context ? " " : "",
-		    p->context ? p->context : "");
+		    p->context ? p->context : "", hint);
 	return -1;
 }
 

@@ -109,11 +109,127 @@ static vm_node *section(vm_diag *d, vm_node *root, const char *key, const char *
 	return NULL;
 }
 
+/* ---- a top-level key that belongs in a section: its indentation was lost ---- */
+
+static int table_has(const vm_param *p, int n, const char *key)
+{
+	for (int i = 0; i < n; i++)
+		if (!strcmp(p[i].name, key))
+			return 1;
+	return 0;
+}
+
+/* Whether section sec (its value val) takes key: its own table, or its plugin's (the last
+ * entry's, for the lists) and the keys of its kind of slot. */
+static int section_takes(vm_pipeline *pl, const char *sec, const vm_node *val, const char *key)
+{
+	int n;
+	const vm_param *p;
+	if (!strcmp(sec, "tissue"))
+		return table_has(tissue_params, VM_NPARAMS(tissue_params), key);
+	if (!strcmp(sec, "checkpoint"))
+		return table_has(ckpt_params, VM_NPARAMS(ckpt_params), key);
+	if (!strcmp(sec, "watchdog"))
+		return table_has(watchdog_params, VM_NPARAMS(watchdog_params), key);
+	if (!strcmp(sec, "t1"))
+		return (p = vm_t1_params(&n)), table_has(p, n, key);
+	if (val && val->type == VM_N_SEQ)
+		val = val->nkid ? val->kid[val->nkid - 1] : NULL;
+	if (!strcmp(sec, "stages"))
+		return table_has(stage_params, VM_NPARAMS(stage_params), key) || !strcmp(key, "set");
+	vm_kind k = !strcmp(sec, "boundary")      ? VM_KIND_BOUNDARY
+		    : !strcmp(sec, "dissipation") ? VM_KIND_DISSIPATION
+		    : !strcmp(sec, "integrator")  ? VM_KIND_INTEGRATOR
+		    : !strcmp(sec, "observers")   ? VM_KIND_OBSERVER
+		    : !strcmp(sec, "forces")      ? VM_KIND_FORCE
+						  : 0;
+	if (!k)
+		return 0;
+	if (!strcmp(key, "plugin"))
+		return 1;
+	p = vm_slot_common(k, &n);
+	if (p && table_has(p, n, key))
+		return 1;
+	const vm_node *pn = val && val->type == VM_N_MAP ? vm_map_get(val, "plugin") : NULL;
+	const vm_plugin *pg;
+	char err[1024];
+	if (!pn || pn->type != VM_N_SCALAR || !vm_plugin_name_ok(pn->text) ||
+	    vm_registry_get(pl->reg, pn->text, &pg, NULL, err, sizeof err))
+		return 0;
+	return table_has(pg->params, pg->nparams, key);
+}
+
+/* A key at the top level that is no top-level key but a key of a section, as when a line
+ * lost its indentation: said so (the key of the section right above, or the section that
+ * takes it), instead of a spelling suggestion. The keys explained are added to skip (which
+ * starts as top_sections) so that they are not reported again. */
+static void misplaced_keys(vm_pipeline *pl, vm_diag *d, const char **skip, int cap)
+{
+	const vm_node *root = pl->root;
+	int ns = 0;
+	while (skip[ns])
+		ns++;
+	char where[512];
+	for (int i = 0; i < root->nkid && ns + 1 < cap; i++) {
+		const char *key = root->kid[i]->key;
+		if (table_has(top_params, VM_NPARAMS(top_params), key))
+			continue;
+		int top = 0;
+		for (const char *const *t = top_sections; *t && !top; t++)
+			top = !strcmp(*t, key);
+		if (top)
+			continue;
+		vm_node_where_key(root->kid[i], where, sizeof where);
+		const vm_node *above = NULL;
+		for (int j = i - 1; j >= 0 && !above; j--)
+			if (root->kid[j]->kline > 0 && root->kid[j]->kline < root->kid[i]->kline)
+				above = root->kid[j];
+		if (above && section_takes(pl, above->key, above, key)) {
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; it looks like "
+				    "a key of '%s' above (line %d) that lost its indentation: indent "
+				    "it like the other keys of %s%s", where, key, key, above->key,
+				    above->kline, above->type == VM_N_SEQ ? "the last entry of " : "",
+				    above->key);
+			skip[ns++] = key;
+			continue;
+		}
+		char secs[256] = "";
+		int nsec = 0, line = 0;
+		for (const char *const *t = top_sections; *t; t++) {
+			const vm_node *v = vm_map_get(root, *t);
+			if (!section_takes(pl, *t, v, key))
+				continue;
+			snprintf(secs + strlen(secs), sizeof secs - strlen(secs), "%s%s",
+				 nsec ? " or " : "", *t);
+			if (!nsec++ && v && (v->kline > 0 || v->line > 0))
+				line = v->kline > 0 ? v->kline : v->line;
+		}
+		if (!nsec)
+			continue;
+		if (nsec == 1 && line)
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; '%s' is a key "
+				    "of '%s' (line %d): indent it under %s", where, key, key, key, secs,
+				    line, secs);
+		else
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; '%s' is a key "
+				    "of %s: put it under the one it belongs to, indented", where, key,
+				    key, key, secs);
+		skip[ns++] = key;
+	}
+	skip[ns] = NULL;
+}
+
 /* The top-level keys (vmflow, seed, output), checkpoint and watchdog. */
 static void fill_run(vm_pipeline *pl, vm_diag *d)
 {
 	top_cfg top;
-	vm_schema_fill(d, pl->root, "", top_params, VM_NPARAMS(top_params), &top, top_sections);
+	const char *skip[64];
+	int ns = 0;
+	for (const char *const *t = top_sections; *t; t++)
+		skip[ns++] = *t;
+	skip[ns] = NULL;
+	misplaced_keys(pl, d, skip, 64);
+	vm_schema_fill(d, pl->root, "", top_params, VM_NPARAMS(top_params), &top, skip);
 	pl->seed = top.seed;
 	snprintf(pl->output, sizeof pl->output, "%s", top.output);
 	vm_node *ck = section(d, pl->root, "checkpoint", "{every: N, minutes: M}");
@@ -462,7 +578,7 @@ void vm_pipeline_describe(FILE *f)
 		       "keep their state. The boundary and the tissue cannot change.",
 		       stage_params, VM_NPARAMS(stage_params));
 	p = vm_t1_params(&n);
-	describe_table(f, "t1", "T1 transitions (docs/model.md, "T1 transitions"). Junctions with a fixed vertex "
+	describe_table(f, "t1", "T1 transitions (docs/model.md). Junctions with a fixed vertex "
 				"never undergo one; boundary plugins may veto others.", p, n);
 	describe_table(f, "checkpoint",
 		       "The whole run state is written atomically to DIR/checkpoint (and the "
