@@ -16,6 +16,11 @@ check "--version" sh -c "$V --version | grep -q 'plugin ABI'"
 check "plugins lists area_perimeter" sh -c "$V plugins | grep -q area_perimeter"
 check "plugins NAME shows parameters" sh -c "$V plugins area_perimeter | grep -q K_P"
 check "check quickstart" "$V" check "$S/configs/quickstart.yaml"
+# messages in English: one stage is "1 stage", an integrator is "an integrator plugin"
+check "check says 1 stage" sh -c "$V check '$S/configs/quickstart.yaml' | grep -q ', 1 stage, ends'"
+printf 'vmflow: 1\ntissue: {cells: [6, 6]}\nboundary: {plugin: periodic}\nforces: []\n' >"$T/noint.yaml"
+$V check "$T/noint.yaml" >"$T/noint.out" 2>&1
+grep -q "missing section 'integrator' (an integrator plugin" "$T/noint.out" && ok || bad "an integrator: $(cat "$T/noint.out")"
 
 # a bad file: clear error, non-zero exit, nothing written
 $V run "$S/tests/data/bad/unknown_param.yaml" -o "$T/never" >"$T/bad.out" 2>&1

@@ -324,8 +324,9 @@ static int cmd_run(args *a, int mode)
 			rc = 1;
 		} else {
 			vm_mesh *m = vm_run_mesh(r);
-			printf("%s: ok (%d cells, %d vertices, %d stages, ends at t = %g)\n", a->file,
-			       m->nc, m->nv, pl->nstages, pl->stages[pl->nstages - 1].until);
+			printf("%s: ok (%d cells, %d vertices, %d stage%s, ends at t = %g)\n", a->file,
+			       m->nc, m->nv, pl->nstages, pl->nstages == 1 ? "" : "s",
+			       pl->stages[pl->nstages - 1].until);
 			vm_run_free(r);
 		}
 		goto out;

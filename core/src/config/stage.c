@@ -78,6 +78,12 @@ void vm_stage_free(vm_stage *st)
 
 /* The plugin map's `plugin: NAME`, loaded and of the kind the section wants (the forces
  * list takes energies and active forces alike); NULL after an error. */
+/* "a" or "an" before a kind's name ("an integrator plugin") */
+static const char *article(const char *w)
+{
+	return strchr("aeiou", w[0]) ? "an" : "a";
+}
+
 static const vm_plugin *slot_plugin(vm_pipeline *pl, vm_diag *d, const vm_node *map,
 				    const char *path, vm_kind want)
 {
@@ -90,8 +96,8 @@ static const vm_plugin *slot_plugin(vm_pipeline *pl, vm_diag *d, const vm_node *
 	}
 	const vm_node *pn = vm_map_get(map, "plugin");
 	if (!pn || pn->type != VM_N_SCALAR) {
-		vm_diag_add(d, "%s: error: %s: missing 'plugin: NAME' (a %s plugin)", where, path,
-			    vm_kind_name(want));
+		vm_diag_add(d, "%s: error: %s: missing 'plugin: NAME' (%s %s plugin)", where, path,
+			    article(vm_kind_name(want)), vm_kind_name(want));
 		return NULL;
 	}
 	vm_node_where(pn, where, sizeof where);
@@ -102,9 +108,8 @@ static const vm_plugin *slot_plugin(vm_pipeline *pl, vm_diag *d, const vm_node *
 	}
 	if (p->kind != want && !(want == VM_KIND_ENERGY && p->kind == VM_KIND_FORCE)) {
 		const char *w = want == VM_KIND_ENERGY ? "energy or force" : vm_kind_name(want);
-		vm_diag_add(d, "%s: error: %s.plugin: '%s' is a %s plugin; expected a%s %s plugin",
-			    where, path, p->name, vm_kind_name(p->kind),
-			    strchr("aeiou", w[0]) ? "n" : "", w);
+		vm_diag_add(d, "%s: error: %s.plugin: '%s' is a %s plugin; expected %s %s plugin",
+			    where, path, p->name, vm_kind_name(p->kind), article(w), w);
 		return NULL;
 	}
 	return p;
@@ -205,8 +210,8 @@ static int fill_one(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key,
 	vm_node *m = vm_map_get(root, key);
 	if (m)
 		return fill_slot(pl, d, m, key, want, s);
-	vm_diag_add(d, "%s: error: missing section '%s' (a %s plugin: {plugin: NAME, ...})",
-		    root->file, key, vm_kind_name(want));
+	vm_diag_add(d, "%s: error: missing section '%s' (%s %s plugin: {plugin: NAME, ...})",
+		    root->file, key, article(vm_kind_name(want)), vm_kind_name(want));
 	return 1;
 }
 
