@@ -116,6 +116,15 @@ install(FILES ${CMAKE_BINARY_DIR}/install/vmflowConfig.cmake ${CMAKE_BINARY_DIR}
 export(EXPORT vmflowTargets NAMESPACE vmflow:: FILE ${CMAKE_BINARY_DIR}/vmflowTargets.cmake)
 configure_file(cmake/vmflowConfigBuildTree.cmake.in ${CMAKE_BINARY_DIR}/vmflowConfig.cmake @ONLY)
 
+# ---- what a user needs beside the programs: the experiments (share/vmflow/configs, the
+# study's sweeps under it, their relative base: paths intact), the documentation and the
+# figures it shows (share/doc/vmflow), and the licence as Debian's copyright file ----
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmflow/configs
+  FILES_MATCHING PATTERN "*.yaml")
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME copyright)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+
 # ---- make package: a .deb (CPack). The tree is relocatable: the executable finds
 # libvmflow through RPATH $ORIGIN/../lib, libvmflow its plugins next to itself
 # (lib/vmflow/plugins, found with dladdr) ----

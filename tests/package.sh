@@ -28,6 +28,17 @@ grep -q "plugins found in: $R/" "$T/plugins.out" && grep -q area_perimeter "$T/p
 	[ -s "$T/out/snapshot_final.png" ] && [ -s "$T/out/vtk/frame_000000.vtp" ] && ok ||
 	{ bad "a pipeline from the unpacked root"; tail -5 "$T/run.log"; }
 [ -f "$R/include/vmflow/session.h" ] && ok || bad "headers missing"
+# the package carries the experiments, the documentation and the copyright file
+for f in share/doc/vmflow/copyright share/doc/vmflow/README.md share/doc/vmflow/docs/model.md \
+	share/doc/vmflow/docs/config-reference.md share/vmflow/configs/quickstart.yaml \
+	share/vmflow/configs/study/exp2_beta_zeta_quick.yaml; do
+	[ -s "$R/$f" ] && ok || bad "the package lacks usr/$f"
+done
+cmp -s "$R/share/doc/vmflow/copyright" "$S/LICENSE" && ok || bad "copyright is not the LICENSE"
+"$R/bin/vmflow" check "$R/share/vmflow/configs/channel_internal.yaml" >"$T/pcheck.log" 2>&1 && ok ||
+	{ bad "the packaged channel_internal.yaml"; cat "$T/pcheck.log"; }
+"$R/bin/vmflow" sweep expand "$R/share/vmflow/configs/study/exp2_beta_zeta_quick.yaml" -o "$T/psweep" \
+	>"$T/psweep.log" 2>&1 && ok || { bad "a packaged sweep (its base: path)"; cat "$T/psweep.log"; }
 if [ -n "$PY" ]; then
 	. "$S/tests/python_env.sh" "$(ls "$R"/lib*/libvmflow.so* "$R"/lib/*/libvmflow.so* 2>/dev/null | head -1)"
 	VMFLOW_BIN=$R/bin/vmflow PYTHONPATH=$S/python VMFLOW_BUILD_DIR=/nonexistent "$PY" - "$R" "$S" <<'PYEOF' && ok || bad "Python on the unpacked libvmflow"
