@@ -67,10 +67,15 @@ bench: build
 bench-accuracy: build
 	bench/accuracy.sh $(BUILD) $(PYTHON)
 
-# figures of one run: make plots RUN=out/channel_internal
+# figures of one run into RUN/plots: make plots RUN=out/channel_internal. RUN reaches the
+# shell as one quoted word, unexpanded by make: a folder name with spaces, quotes, $ or ;
+# is a name, never a command
+# (unexported: make would expand it to pass it on, running a $(shell ...) in it)
+unexport RUN
+RUN_ARG = '$(subst ','\'',$(value RUN))'
 plots:
-	@test -n "$(RUN)" || { echo "usage: make plots RUN=out/DIR"; exit 2; }
-	$(PYTHON) tools/plot_run.py $(RUN)
+	@$(if $(value RUN),:,echo "usage: make plots RUN=out/DIR"; exit 2)
+	$(PYTHON) tools/plot_run.py -- $(RUN_ARG)
 
 # the whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer
 test-sanitize: deps

@@ -50,6 +50,29 @@ done
 for mode in msd corr profile; do # the modes that read per-run tables
 	"$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --group forces.1.zeta --$mode -o "$T/$mode.png" >"$T/s.log" 2>&1 && png "$T/$mode.png" && ok || { bad "plot_sweep --$mode"; cat "$T/s.log"; }
 done
+# a run too short for its windowed observers (the README's stripe quick look): the empty
+# figures are not written, each is named with its reason, the rest is; make plots writes
+# into RUN/plots and leaves the run's own snapshot_final.png as it was
+"$B/vmflow" run "$S/configs/stripe.yaml" -o "$T/stripe" -q --max-steps 200 >"$T/stripe.log" 2>&1 ||
+	{ bad "stripe run"; cat "$T/stripe.log"; }
+cp "$T/stripe/snapshot_final.png" "$T/stripe_snapshot.png"
+make -s -C "$S" plots RUN="$T/stripe" PYTHON="$PY" >"$T/mp.out" 2>"$T/mp.err" && ok || { bad "make plots on the stripe"; cat "$T/mp.err"; }
+grep -q "skipped vx_map.png: .*profile_grid.csv has no values in column vx" "$T/mp.err" && ok || bad "vx_map not named as skipped: $(cat "$T/mp.err")"
+grep -q "skipped row_profile.png" "$T/mp.err" && ok || bad "row_profile not named as skipped"
+[ ! -e "$T/stripe/plots/vx_map.png" ] && [ ! -e "$T/stripe/plots/row_profile.png" ] && ok || bad "an empty figure was written"
+png "$T/stripe/plots/snapshot_final.png" && ok || bad "make plots did not draw the final state into RUN/plots"
+cmp -s "$T/stripe/snapshot_final.png" "$T/stripe_snapshot.png" && ok || bad "make plots replaced the run's snapshot_final.png"
+grep -q "wrote 1 figure to $T/stripe/plots, skipped 2" "$T/mp.err" && ok || bad "the count: $(tail -1 "$T/mp.err")"
+# nothing to draw at all: exit 1 with every reason
+mkdir -p "$T/empty" && printf 'R,C_v,C_Q,pairs\n' >"$T/empty/correlations.csv" && cp "$T/stripe/summary.json" "$T/stripe/pipeline.resolved.yaml" "$T/empty/"
+"$PY" "$S/tools/plot_run.py" "$T/empty" >"$T/e.out" 2>&1
+[ $? -eq 1 ] && grep -q "nothing to plot: correlations.png: .*is empty" "$T/e.out" && ok || bad "nothing drawable: $(cat "$T/e.out")"
+# RUN is one word, never a command: spaces, quotes, ; $( ) ` and make's own $(shell ...)
+H="$T/we ird;touch pwn1;\$(touch pwn2)\`touch pwn3\`'x \$(shell touch pwn4)"
+cp -r "$T/stripe" "$H" && rm -rf "$H/plots"
+(cd "$T" && make -s -C "$S" plots RUN="$H" PYTHON="$PY" >"$T/h.out" 2>&1) && png "$H/plots/snapshot_final.png" && ok ||
+	{ bad "make plots on a folder named with shell characters"; cat "$T/h.out"; }
+[ -z "$(ls "$T"/pwn* "$S"/pwn* 2>/dev/null)" ] && ok || bad "make plots ran a command from RUN"
 if command -v ffmpeg >/dev/null; then
 	"$B/vmflow" movie "$T/z0.05" >/dev/null 2>&1 && [ -s "$T/z0.05/movie.mp4" ] && ok || bad "vmflow movie"
 else

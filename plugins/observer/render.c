@@ -5,10 +5,13 @@
  * along each cell's long axis with length director_scale * |Q| (|Q| = sqrt(Qxx^2+Qxy^2),
  * the director at angle 1/2 atan2(Qxy, Qxx)), wall cells shaded grey with a heavy
  * outline, axes in cell lengths (sqrt A0), and a title naming the scene and the time. The
- * colour range fits the frame shown: symmetric about 0 at the `percentile`th percentile
- * of |value| for velocities, the (100 - p)th to pth percentiles otherwise (a few extreme
- * cells do not wash the others out), with the colour bar's labels telling the range; or
- * vmin..vmax when given, the same for every frame (for a movie whose colours compare).
+ * colour bar names the field and its unit (velocities in sqrt A0 per unit time) and tells
+ * the range. The range is fitted to the run's first frame and kept for every later one
+ * (`scale: run`, the default: the frames of a movie compare; a value beyond it takes the
+ * colour of its end), or fitted to each frame (`scale: frame`), or vmin..vmax when given.
+ * A fit is symmetric about 0 at the `percentile`th percentile of |value| for velocities,
+ * the (100 - p)th to pth percentiles otherwise (a few extreme cells do not wash the
+ * others out).
  * The last sample of a run is also written as snapshot_final.png. Cells crossing a
  * periodic edge are drawn on both sides. Make a movie with `vmflow movie DIR`. */
 #include <cairo.h>
@@ -25,19 +28,24 @@ static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area",
 					    "Q", NULL};
 
 typedef struct cfg {
-	char colour_by[VM_STRING_MAX], title[VM_STRING_MAX];
+	char colour_by[VM_STRING_MAX], title[VM_STRING_MAX], scale[VM_STRING_MAX];
 	double vmin, vmax, director_scale, percentile;
 	long width;
 	int directors;
 } cfg;
 
+static const char *const scales[] = {"run", "frame", NULL};
+
 static const vm_param params[] = {
 	{"colour_by", VM_PARAM_STRING, offsetof(cfg, colour_by), "vx", 0, 0,
 	 "what colours the cells", colour_fields, 0},
 	{"vmin", VM_PARAM_DOUBLE, offsetof(cfg, vmin), NULL, -1e12, 1e12,
-	 "bottom of the colour scale (default: fitted to each frame)", NULL, VM_PARAM_OPTIONAL},
+	 "bottom of the colour scale (default: fitted, see scale)", NULL, VM_PARAM_OPTIONAL},
 	{"vmax", VM_PARAM_DOUBLE, offsetof(cfg, vmax), NULL, -1e12, 1e12,
-	 "top of the colour scale (default: fitted to each frame)", NULL, VM_PARAM_OPTIONAL},
+	 "top of the colour scale (default: fitted, see scale)", NULL, VM_PARAM_OPTIONAL},
+	{"scale", VM_PARAM_STRING, offsetof(cfg, scale), "run", 0, 0,
+	 "run: the colour range fitted to the first frame, kept for the whole run (a movie's "
+	 "colours compare); frame: fitted to each frame", scales, 0},
 	{"percentile", VM_PARAM_DOUBLE, offsetof(cfg, percentile), "98", 50, 100,
 	 "a fitted range covers this percentile of the frame's cells (100: all of them)", NULL, 0},
 	{"title", VM_PARAM_STRING, offsetof(cfg, title), NULL, 0, 0,
@@ -103,6 +111,19 @@ static void finalize(void *s_)
 		free(s->png);
 	}
 	free(s);
+}
+
+/* The unit of a colour field, for the colour bar: lengths in sqrt A0, time in the model's
+ * unit t. */
+static const char *field_unit(const char *f)
+{
+	if (!strcmp(f, "vx") || !strcmp(f, "vy") || !strcmp(f, "speed"))
+		return " [\xe2\x88\x9a" "A0/t]";
+	if (!strcmp(f, "area"))
+		return " [A0]";
+	if (!strcmp(f, "perimeter"))
+		return " [\xe2\x88\x9a" "A0]";
+	return "";
 }
 
 static int diverging(const char *f)
@@ -271,8 +292,10 @@ static int draw(st *s, vm_ctx *ctx)
 		vm_cell_geometry(m, m->x, c, 1, &g[c]);
 		val[c] = field(s, m, c, &g[c]);
 	}
-	if (!s->have_range)
+	if (!s->have_range) {
 		fit_range(s, val, m->nc);
+		s->have_range = !strcmp(s->c.scale, "run"); /* kept from the first frame on */
+	}
 	double W = (double)s->c.width, left = 46, sc = (W - left - 130) / m->box.lx;
 	double top = 46, bottom = 46, H = m->box.ly * sc;
 	int iw = (int)W, ih = (int)(H + top + bottom);
@@ -383,7 +406,8 @@ static int draw(st *s, vm_ctx *ctx)
 		cairo_show_text(cr, txt);
 	}
 	cairo_move_to(cr, bx - 2, y0 - 8);
-	cairo_show_text(cr, s->c.colour_by);
+	snprintf(txt, sizeof txt, "%s%s", s->c.colour_by, field_unit(s->c.colour_by));
+	cairo_show_text(cr, txt);
 	cairo_destroy(cr);
 	free(s->png);
 	s->png = NULL;

@@ -48,9 +48,56 @@ def test_empty_table_is_refused(channel_run, tmp_path):
         f.write("tau,msd,pairs,fit\n")
     with pytest.raises(vmflow.Error, match="msd.csv is empty"):
         plot.msd(vmflow.Run(str(d)))
+    # the tool draws what it can and names what it skipped, and why
     p = subprocess.run([sys.executable, os.path.join(SRC, "tools", "plot_run.py"), str(d)],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert p.returncode == 1 and "msd.csv is empty" in p.stderr and "Traceback" not in p.stderr
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+    assert "skipped msd.png: " in p.stderr and "msd.csv is empty" in p.stderr
+    assert not os.path.exists(d / "plots" / "msd.png")
+    assert os.path.exists(d / "plots" / "vx_map.png")
+    skipped = []
+    written = plot.run_figures(vmflow.Run(str(d)), str(tmp_path / "f"), skipped=skipped)
+    assert [s[0] for s in skipped] == ["msd.png"] and len(written) == 5
+
+
+def test_values_missing_is_not_a_figure(channel_run, tmp_path):
+    import shutil
+    d = tmp_path / "run"
+    shutil.copytree(channel_run.folder, d)
+    with open(d / "profile_grid.csv") as f:
+        head = f.readline().strip().split(",")
+    with open(d / "profile_grid.csv", "w") as f:   # rows, but no sample: every value NaN
+        f.write(",".join(head) + "\n")
+        f.write(",".join("0" if c in ("ix", "iy", "x", "y") else "nan" for c in head) + "\n")
+    with pytest.raises(vmflow.Error, match="no values in column vx"):
+        plot.vx_map(vmflow.Run(str(d)))
+
+
+def test_short_log_axes_get_several_ticks(channel_run):
+    ax = plot.msd(channel_run)
+    ax.figure.canvas.draw()
+    lo, hi = ax.get_xlim()
+    labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()
+              and lo <= t.get_position()[0] <= hi]
+    assert len(labels) >= 2, (lo, hi, labels)
+
+
+def test_colour_bars_have_units(channel_run):
+    ax = plot.state(channel_run.final)
+    assert "per unit time" in ax.figure.axes[-1].get_ylabel()
+    ax = plot.vx_map(channel_run)
+    assert "per unit time" in ax.figure.axes[-1].get_ylabel()
+
+
+def test_one_colour_range_for_a_run(channel_run):
+    states = [s for s in channel_run.states() if s.velocity is not None]
+    a, b = states[0], states[-1]
+    lo, hi = plot.run_colour_range([a, b])
+    ha = plot.colour_range(a.cell_velocities()[:, 0], True)[1]
+    hb = plot.colour_range(b.cell_velocities()[:, 0], True)[1]
+    assert lo == -hi and min(ha, hb) <= hi <= max(ha, hb) and ha != hb
+    for s in (a, b):   # both panels on the one scale
+        assert plot.state(s, vmin=lo, vmax=hi).collections[0].get_clim() == (lo, hi)
 
 
 def test_make_plots_names_the_files(channel_run, tmp_path):
@@ -59,13 +106,17 @@ def test_make_plots_names_the_files(channel_run, tmp_path):
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.returncode == 0, p.stderr
     listed = [l for l in p.stdout.splitlines() if l.endswith(".png")]
-    assert os.path.join(channel_run.folder, "msd.png") in listed and len(listed) == 6
+    # into RUN/plots: the run's own snapshot_final.png is left as the run wrote it
+    assert os.path.join(channel_run.folder, "plots", "msd.png") in listed and len(listed) == 6
     assert all(os.path.exists(l) for l in listed)
 
 
 def test_sweep_plots(channel_run, tmp_path):
     runs = plot.sweep_runs([channel_run.folder])
     ax = plot.phase(runs, "forces.1.zeta", "tissue.cells.1")
+    # the legend lists only the classes that have a point
+    shown = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert shown == [runs[0].summary.get("classification") or "?"], shown
     assert ax.get_xlabel() == plot.name("forces.1.zeta") and "zeta" in ax.get_xlabel()
     with pytest.raises(vmflow.Error, match="no run has"):
         plot.sweep_values(runs, "forces.1.zeta", "no_such_value")

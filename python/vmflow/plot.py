@@ -2,8 +2,9 @@
 
 Every function draws into a matplotlib Axes (a new figure when ax is None) and returns the
 Axes; run_figures() and the sweep functions back tools/plot_run.py and
-tools/plot_sweep.py. A table with no rows raises vmflow.Error instead of drawing an empty
-figure. Lengths are in cell lengths (sqrt A0, the unit of the model)."""
+tools/plot_sweep.py. A table with no rows, or no values in the columns a figure shows,
+raises vmflow.Error instead of drawing an empty figure. Lengths are in cell lengths
+(sqrt A0, the unit of the model), times in the model's time unit, velocities in both."""
 import collections
 import os
 
@@ -14,6 +15,10 @@ from .run import Run
 from .state import State
 
 LENGTH = r"(cell lengths $\sqrt{A_0}$)"
+VELOCITY = r"($\sqrt{A_0}$ per unit time)"
+# the unit of each colour field, for colour bars
+UNITS = {"vx": VELOCITY, "vy": VELOCITY, "speed": VELOCITY, "area": r"($A_0$)",
+         "perimeter": r"($\sqrt{A_0}$)"}
 CLASS_COLOURS = {"non-motile": "#3b4cc0", "sub-ballistic": "#f4a582", "ballistic": "#b40426"}
 
 # readable names of pipeline keys and summary values, for axes
@@ -59,13 +64,25 @@ def _nonempty(df, what, cols=()):
                     "a run stopped by --max-steps may end before it)" % what)
     for c in cols:
         if c not in df or not np.isfinite(np.asarray(df[c], float)).any():
-            raise Error("%s has no values in column %s: nothing to plot" % (what, c))
+            raise Error("%s has no values in column %s: nothing to plot (the observer "
+                        "never sampled: did the run end before its window?)" % (what, c))
     return df
 
 
-def _table(run, tname):
+def _table(run, tname, cols=()):
     r = run if isinstance(run, Run) else Run(run)
-    return _nonempty(r.table(tname), "%s/%s.csv" % (r.folder, tname))
+    return _nonempty(r.table(tname), "%s/%s.csv" % (r.folder, tname), cols)
+
+
+def _log_ticks(ax):
+    """labelled ticks at 1, 2 and 5 times powers of ten on a log axis that spans less than
+    two decades (matplotlib labels only the powers of ten: a short MSD gets one tick)"""
+    from matplotlib import ticker
+    for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        if axis.get_scale() == "log" and lo > 0 and hi / lo < 100:
+            axis.set_major_locator(ticker.LogLocator(base=10, subs=(1, 2, 5)))
+            axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: "%g" % v))
+            axis.set_minor_formatter(ticker.NullFormatter())
 
 
 def scene_title(run):
@@ -125,6 +142,16 @@ def _field(s, by):
     if by == "type":
         return s.cell_type.astype(float)
     raise Error("colour_by=%r: choose vx, vy, speed, area, perimeter, Q or type" % by)
+
+
+def run_colour_range(states, colour_by="vx", percentile=98.0):
+    """One colour range for several states (a run's, or panels side by side): fitted to
+    all their values together, so that equal colours mean equal values in every panel.
+    Pass it as state(..., vmin=lo, vmax=hi)."""
+    vals = [_field(s if isinstance(s, State) else State.load(s), colour_by) for s in states]
+    if not vals:
+        raise Error("run_colour_range: no states")
+    return colour_range(np.concatenate(vals), colour_by in ("vx", "vy"), percentile)
 
 
 def colour_range(values, symmetric, percentile=98.0):
@@ -199,7 +226,8 @@ def state(s, ax=None, colour_by="vx", directors=True, vmin=None, vmax=None, cmap
     ax.set_xlabel("x " + LENGTH)
     ax.set_ylabel("y")
     if colorbar:
-        ax.figure.colorbar(pc, ax=ax, label=name(colour_by), shrink=0.8, pad=0.01,
+        ax.figure.colorbar(pc, ax=ax, label=(name(colour_by) + " " + UNITS.get(colour_by, "")).strip(),
+                           shrink=0.8, pad=0.01,
                            extend="both" if vmin is None and vmax is None else "neither")
     _set_title(ax, title if title is not None else "t = %g" % s.time, 9)
     return ax
@@ -230,7 +258,8 @@ def msd(run, ax=None, title=None):
         ax.loglog(tau[ok], m[mid] * (tau[ok] / tau[mid]) ** beta, ls, color="grey", lw=0.8,
                   label=r"$\propto\tau^{%d}$" % beta)
     ax.set_xlabel(r"lag $\tau$ (model time)")
-    ax.set_ylabel(r"MSD $\langle|\Delta r_c|^2\rangle$")
+    ax.set_ylabel(r"MSD $\langle|\Delta r_c|^2\rangle$ ($A_0$)")
+    _log_ticks(ax)
     _set_title(ax, (title or scene_title(r)) + "\n(%s)" % s.get("classification", "?"))
     ax.legend(fontsize=7)
     return ax
@@ -251,7 +280,7 @@ def _num(v):
 def vx_map(run, ax=None, title=None):
     """The plaquette map of v_x averaged over the window, with averaged directors."""
     r = run if isinstance(run, Run) else Run(run)
-    t = _table(r, "profile_grid")
+    t = _table(r, "profile_grid", ("vx",))
     ix, iy = t["ix"].to_numpy(int), t["iy"].to_numpy(int)
     nx, ny = ix.max() + 1, iy.max() + 1
     grid = {k: np.full((ny, nx), np.nan) for k in ("vx", "Qxx", "Qxy")}
@@ -272,7 +301,7 @@ def vx_map(run, ax=None, title=None):
     ax.quiver(X, Y, scale * q * np.cos(th), scale * q * np.sin(th), color="k", headwidth=0,
               headlength=0, headaxislength=0, pivot="middle", angles="xy", scale_units="xy",
               scale=1, width=0.002)
-    ax.figure.colorbar(im, ax=ax, label=r"$v_x$", shrink=0.8)
+    ax.figure.colorbar(im, ax=ax, label=r"$v_x$ " + VELOCITY, shrink=0.8)
     ax.set_xlabel("x " + LENGTH)
     ax.set_ylabel("y")
     _set_title(ax, (title or scene_title(r)) + "\n" + r"$v_x$ averaged over the window, directors")
@@ -282,14 +311,14 @@ def vx_map(run, ax=None, title=None):
 def profile(run, axes=None, title=None):
     """Row profiles across the channel: v_x and |<Q>| against y (two Axes)."""
     r = run if isinstance(run, Run) else Run(run)
-    t = _table(r, "profile_rows")
+    t = _table(r, "profile_rows", ("vx",))
     if axes is None:
         fig, axes = _plt().subplots(1, 2, figsize=(8, 3.5))
     a0, a1 = axes
     y = t["y"].to_numpy(float)
     a0.plot(t["vx"].to_numpy(float), y, "o-")
     a0.axvline(0, color="grey", lw=0.5)
-    a0.set_xlabel(r"$v_x$ (row mean)")
+    a0.set_xlabel(r"$v_x$ (row mean) " + VELOCITY)
     a0.set_ylabel("y " + LENGTH)
     a1.plot(t["Q"].to_numpy(float), y, "s-", color="C3")
     a1.set_xlabel(r"$|\langle Q\rangle|$")
@@ -300,7 +329,7 @@ def profile(run, axes=None, title=None):
 def correlations(run, ax=None, title=None):
     """C_v(R) and C_Q(R) (docs/model.md, "Measurements")."""
     r = run if isinstance(run, Run) else Run(run)
-    t = _table(r, "correlations")
+    t = _table(r, "correlations", ("C_v",))
     ax = _axes(ax, (5, 3.5))
     ax.plot(t["R"], t["C_v"], "o-", ms=3, label=r"$C_v(R)$ velocity")
     ax.plot(t["R"], t["C_Q"], "s-", ms=3, label=r"$C_Q(R)$ shape")
@@ -315,49 +344,62 @@ def correlations(run, ax=None, title=None):
 def mean_velocity(run, ax=None, title=None):
     """The mean v_x of the non-wall cells over time."""
     r = run if isinstance(run, Run) else Run(run)
-    t = _table(r, "mean_velocity")
+    t = _table(r, "mean_velocity", ("vx_cells",))
     ax = _axes(ax, (6, 3))
     ax.plot(t["time"], t["vx_cells"], lw=1)
     ax.axhline(0, color="grey", lw=0.5)
     ax.set_xlabel("t (model time)")
-    ax.set_ylabel(r"$\langle v_x\rangle$ of non-wall cells")
+    ax.set_ylabel(r"$\langle v_x\rangle$ of non-wall cells " + VELOCITY)
     _set_title(ax, title or scene_title(r))
     return ax
 
 
-def run_figures(run, out=None, title=None, dpi=120):
-    """Every figure one run's tables allow, as PNGs in out (default: the run folder).
-    Returns the paths written; a table that is present but empty raises Error."""
+def run_figures(run, out=None, title=None, dpi=120, skipped=None):
+    """Every figure one run's tables allow, as PNGs in out (default: DIR/plots, so that
+    the run's own snapshot_final.png and frames stay as the run wrote them). A figure
+    with nothing to show (a table without rows, or without values: an observer whose
+    window the run never reached) is not written; its file name and the reason are
+    appended to skipped, a list, when given. Returns the paths written; raises Error,
+    with every reason, when nothing could be drawn."""
     plt = _plt()
     r = run if isinstance(run, Run) else Run(run)
-    out = out or r.folder
-    os.makedirs(out, exist_ok=True)
+    out = out or os.path.join(r.folder, "plots")
     have = set(r.tables())
-    written = []
+    written, why = [], []
     figs = (("msd", "msd", msd), ("profile_grid", "vx_map", vx_map),
             ("profile_rows", "row_profile", profile), ("correlations", "correlations", correlations),
             ("mean_velocity", "mean_velocity", mean_velocity))
-    for tname, fname, fn in figs:
-        if tname not in have:
-            continue
-        res = fn(r, None, title)
-        fig = (res[0] if isinstance(res, (list, tuple, np.ndarray)) else res).figure
+
+    def save(fig, fname):
+        os.makedirs(out, exist_ok=True)
         fig.tight_layout()
         path = os.path.join(out, fname + ".png")
         fig.savefig(path, dpi=dpi)
-        plt.close(fig)
         written.append(path)
+
+    for tname, fname, fn in figs:
+        if tname not in have:
+            continue
+        try:
+            res = fn(r, None, title)
+        except Error as e:
+            why.append((fname + ".png", str(e)))
+            plt.close("all")
+            continue
+        fig = (res[0] if isinstance(res, (list, tuple, np.ndarray)) else res).figure
+        save(fig, fname)
+        plt.close(fig)
     if os.path.exists(os.path.join(r.folder, "state_final.json")):
         s = r.final
         ax = state(s, colour_by="vx" if s.velocity is not None else "area",
                    title="%s\nfinal state, t = %g" % (title or scene_title(r), s.time))
-        ax.figure.tight_layout()
-        path = os.path.join(out, "snapshot_final.png")
-        ax.figure.savefig(path, dpi=dpi)
+        save(ax.figure, "snapshot_final")
         plt.close(ax.figure)
-        written.append(path)
+    if skipped is not None:
+        skipped.extend(why)
     if not written:
-        raise Error("%s: no observer tables and no final state to plot" % r.folder)
+        raise Error("%s: nothing to plot: %s" % (r.folder, "; ".join(
+            "%s: %s" % w for w in why) or "no observer tables and no final state"))
     return written
 
 
@@ -473,7 +515,7 @@ def phase(runs, x, y, ax=None):
     ax = _axes(ax, (5.5, 4))
     cells = collections.defaultdict(list)
     for r in runs:
-        cells[(float(r.col(x)), _number(r.col(y)))].append(r.summary.get("classification", "?"))
+        cells[(float(r.col(x)), _number(r.col(y)))].append(r.summary.get("classification") or "?")
     if not cells:
         raise Error("no runs to place in the phase diagram")
     ys = sorted({b for _, b in cells}, key=_sort_key)
@@ -486,8 +528,12 @@ def phase(runs, x, y, ax=None):
                         fontsize=6, color="white")
     if not all(isinstance(b, float) for b in ys):
         ax.set_yticks(range(len(ys)), [str(b) for b in ys])
-    for c, col in CLASS_COLOURS.items():
-        ax.scatter([], [], marker="s", color=col, label=c)
+    shown = {collections.Counter(cl).most_common(1)[0][0] for cl in cells.values()}
+    for c, col in CLASS_COLOURS.items():   # the legend lists the classes a point has
+        if c in shown:
+            ax.scatter([], [], marker="s", color=col, label=c)
+    for c in sorted(shown - set(CLASS_COLOURS)):
+        ax.scatter([], [], marker="s", color="grey", label=c)
     ax.set_xlabel(name(x))
     ax.set_ylabel(name(y))
     ax.legend(fontsize=7, loc="best")
@@ -525,8 +571,9 @@ def sweep_msd(runs, group=(), ax=None):
         tt = np.array([lo, hi])
         ax.loglog(tt, ref * tt / lo, "k:", lw=0.8, label=r"$\propto\tau$")
         ax.loglog(tt, ref * (tt / lo) ** 2, "k--", lw=0.8, label=r"$\propto\tau^2$")
-    ax.set_xlabel(r"lag $\tau$")
-    ax.set_ylabel("MSD")
+    ax.set_xlabel(r"lag $\tau$ (model time)")
+    ax.set_ylabel(r"MSD ($A_0$)")
+    _log_ticks(ax)
     ax.legend(fontsize=7)
     return ax
 
