@@ -3,6 +3,9 @@
 # 200 x 200 box), made from the shipped configs with fixed seeds, so that a clone has
 # everything `make bench`, bench/crossover.sh and bench/before_after.sh need. Each scene is
 # made once (a few minutes in all on one core) and kept; an existing file is not remade.
+# The figures in docs/ were measured on scenes made by this recipe with earlier builds: a
+# scene made today is the same kind of state (same config, seed, time), not the same bytes,
+# so its T1 rate differs within what one trajectory to another does.
 # usage: bench/make_scenes.sh VMFLOW [DIR]          (default DIR: the build tree's scenes/)
 #   channel48x14_zeta0.1_flowing.json    configs/channel_internal.yaml, seed 7, to t = 4e4:
 #                                        a developed unidirectional flow
