@@ -139,7 +139,8 @@ class Scratch:
 			if name in ("build", "out", "sweeps", ".git") or name.startswith("build-"):
 				continue
 			src = os.path.join(S, name)
-			if name in ("configs", "python", "docs"):   # written to by examples, pip, publish_run
+			if name in ("configs", "python", "docs", "workflow"):   # written to (examples, pip,
+				# publish_run; Snakemake keeps .snakemake beside its Snakefile)
 				shutil.copytree(src, os.path.join(self.dir, name),
 						ignore=shutil.ignore_patterns("__pycache__"))
 			else:

@@ -119,44 +119,57 @@ static int table_has(const vm_param *p, int n, const char *key)
 	return 0;
 }
 
-/* Whether section sec (its value val) takes key: its own table, or its plugin's (the last
- * entry's, for the lists) and the keys of its kind of slot. */
-static int section_takes(vm_pipeline *pl, const char *sec, const vm_node *val, const char *key)
+/* The keys a top-level section takes: its own table, or the keys of its kind of slot and
+ * its plugin's (the last entry's, for the lists), found once per file. */
+typedef struct sec_keys {
+	const vm_param *p[3];
+	int n[3];
+	int plugin; /* takes `plugin:` */
+} sec_keys;
+
+static void section_keys(vm_pipeline *pl, const char *sec, const vm_node *val, sec_keys *k)
 {
-	int n;
-	const vm_param *p;
+	memset(k, 0, sizeof *k);
 	if (!strcmp(sec, "tissue"))
-		return table_has(tissue_params, VM_NPARAMS(tissue_params), key);
-	if (!strcmp(sec, "checkpoint"))
-		return table_has(ckpt_params, VM_NPARAMS(ckpt_params), key);
-	if (!strcmp(sec, "watchdog"))
-		return table_has(watchdog_params, VM_NPARAMS(watchdog_params), key);
-	if (!strcmp(sec, "t1"))
-		return (p = vm_t1_params(&n)), table_has(p, n, key);
+		k->p[0] = tissue_params, k->n[0] = VM_NPARAMS(tissue_params);
+	else if (!strcmp(sec, "checkpoint"))
+		k->p[0] = ckpt_params, k->n[0] = VM_NPARAMS(ckpt_params);
+	else if (!strcmp(sec, "watchdog"))
+		k->p[0] = watchdog_params, k->n[0] = VM_NPARAMS(watchdog_params);
+	else if (!strcmp(sec, "t1"))
+		k->p[0] = vm_t1_params(&k->n[0]);
+	else if (!strcmp(sec, "stages"))
+		k->p[0] = stage_params, k->n[0] = VM_NPARAMS(stage_params);
+	if (k->p[0])
+		return;
+	vm_kind kind = !strcmp(sec, "boundary")      ? VM_KIND_BOUNDARY
+		       : !strcmp(sec, "dissipation") ? VM_KIND_DISSIPATION
+		       : !strcmp(sec, "integrator")  ? VM_KIND_INTEGRATOR
+		       : !strcmp(sec, "observers")   ? VM_KIND_OBSERVER
+		       : !strcmp(sec, "forces")      ? VM_KIND_FORCE
+						     : 0;
+	if (!kind)
+		return;
+	k->plugin = 1;
+	k->p[1] = vm_slot_common(kind, &k->n[1]);
 	if (val && val->type == VM_N_SEQ)
 		val = val->nkid ? val->kid[val->nkid - 1] : NULL;
-	if (!strcmp(sec, "stages"))
-		return table_has(stage_params, VM_NPARAMS(stage_params), key) || !strcmp(key, "set");
-	vm_kind k = !strcmp(sec, "boundary")      ? VM_KIND_BOUNDARY
-		    : !strcmp(sec, "dissipation") ? VM_KIND_DISSIPATION
-		    : !strcmp(sec, "integrator")  ? VM_KIND_INTEGRATOR
-		    : !strcmp(sec, "observers")   ? VM_KIND_OBSERVER
-		    : !strcmp(sec, "forces")      ? VM_KIND_FORCE
-						  : 0;
-	if (!k)
-		return 0;
-	if (!strcmp(key, "plugin"))
-		return 1;
-	p = vm_slot_common(k, &n);
-	if (p && table_has(p, n, key))
-		return 1;
 	const vm_node *pn = val && val->type == VM_N_MAP ? vm_map_get(val, "plugin") : NULL;
 	const vm_plugin *pg;
 	char err[1024];
-	if (!pn || pn->type != VM_N_SCALAR || !vm_plugin_name_ok(pn->text) ||
-	    vm_registry_get(pl->reg, pn->text, &pg, NULL, err, sizeof err))
-		return 0;
-	return table_has(pg->params, pg->nparams, key);
+	if (pn && pn->type == VM_N_SCALAR && vm_plugin_name_ok(pn->text) &&
+	    !vm_registry_get(pl->reg, pn->text, &pg, NULL, err, sizeof err))
+		k->p[2] = pg->params, k->n[2] = pg->nparams;
+}
+
+static int section_takes(const sec_keys *k, const char *key)
+{
+	if (k->plugin && !strcmp(key, "plugin"))
+		return 1;
+	for (int i = 0; i < 3; i++)
+		if (k->p[i] && table_has(k->p[i], k->n[i], key))
+			return 1;
+	return 0;
 }
 
 /* A key at the top level that is no top-level key but a key of a section, as when a line
@@ -170,7 +183,14 @@ static void misplaced_keys(vm_pipeline *pl, vm_diag *d, const char **skip, int c
 	while (skip[ns])
 		ns++;
 	char where[512];
-	for (int i = 0; i < root->nkid && ns + 1 < cap; i++) {
+	enum { NSEC = 10 };
+	sec_keys keys[NSEC];
+	const vm_node *vals[NSEC] = {0}; /* looked up once: a hostile file has 1e5 keys */
+	for (int t = 0; t < NSEC && top_sections[t]; t++) {
+		vals[t] = vm_map_get(root, top_sections[t]);
+		section_keys(pl, top_sections[t], vals[t], &keys[t]);
+	}
+	for (int i = 0; i < root->nkid && ns + 1 < cap && !vm_diag_full(d); i++) {
 		const char *key = root->kid[i]->key;
 		if (table_has(top_params, VM_NPARAMS(top_params), key))
 			continue;
@@ -184,7 +204,11 @@ static void misplaced_keys(vm_pipeline *pl, vm_diag *d, const char **skip, int c
 		for (int j = i - 1; j >= 0 && !above; j--)
 			if (root->kid[j]->kline > 0 && root->kid[j]->kline < root->kid[i]->kline)
 				above = root->kid[j];
-		if (above && section_takes(pl, above->key, above, key)) {
+		int ia = -1;
+		for (int t = 0; above && t < NSEC && top_sections[t] && ia < 0; t++)
+			if (!strcmp(top_sections[t], above->key))
+				ia = t;
+		if (ia >= 0 && section_takes(&keys[ia], key)) {
 			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; it looks like "
 				    "a key of '%s' above (line %d) that lost its indentation: indent "
 				    "it like the other keys of %s%s", where, key, key, above->key,
@@ -195,12 +219,12 @@ static void misplaced_keys(vm_pipeline *pl, vm_diag *d, const char **skip, int c
 		}
 		char secs[256] = "";
 		int nsec = 0, line = 0;
-		for (const char *const *t = top_sections; *t; t++) {
-			const vm_node *v = vm_map_get(root, *t);
-			if (!section_takes(pl, *t, v, key))
+		for (int t = 0; t < NSEC && top_sections[t]; t++) {
+			const vm_node *v = vals[t];
+			if (!section_takes(&keys[t], key))
 				continue;
 			snprintf(secs + strlen(secs), sizeof secs - strlen(secs), "%s%s",
-				 nsec ? " or " : "", *t);
+				 nsec ? " or " : "", top_sections[t]);
 			if (!nsec++ && v && (v->kline > 0 || v->line > 0))
 				line = v->kline > 0 ? v->kline : v->line;
 		}
