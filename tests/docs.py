@@ -140,7 +140,7 @@ class Scratch:
 				continue
 			src = os.path.join(S, name)
 			if name in ("configs", "python", "docs", "workflow"):   # written to (examples, pip,
-				# publish_run; Snakemake keeps .snakemake beside its Snakefile)
+				# publish_run; Snakemake writes .snakemake into the tree its Snakefile is in)
 				shutil.copytree(src, os.path.join(self.dir, name),
 						ignore=shutil.ignore_patterns("__pycache__"))
 			else:
