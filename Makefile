@@ -60,16 +60,22 @@ clean:
 
 # speed and memory figures (not part of the tests)
 bench: build
+	sh bench/make_scenes.sh $(BUILD)/vmflow $(BUILD)/scenes
 	$(BUILD)/vmflow_bench
 
 # the speed-against-accuracy chart and stability limits (docs/integrators.md), ~15 min
 bench-accuracy: build
 	bench/accuracy.sh $(BUILD) $(PYTHON)
 
-# figures of one run: make plots RUN=out/channel_internal
+# figures of one run into RUN/plots: make plots RUN=out/channel_internal. RUN reaches the
+# shell as one quoted word, unexpanded by make: a folder name with spaces, quotes, $ or ;
+# is a name, never a command
+# (unexported: make would expand it to pass it on, running a $(shell ...) in it)
+unexport RUN
+RUN_ARG = '$(subst ','\'',$(value RUN))'
 plots:
-	@test -n "$(RUN)" || { echo "usage: make plots RUN=out/DIR"; exit 2; }
-	$(PYTHON) tools/plot_run.py $(RUN)
+	@$(if $(value RUN),:,echo "usage: make plots RUN=out/DIR"; exit 2)
+	$(PYTHON) tools/plot_run.py -- $(RUN_ARG)
 
 # the whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer
 test-sanitize: deps

@@ -67,3 +67,12 @@ set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # tools/campaign.sh: a queued campaign of the tiny sweep, paused, resumed, harvested
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# every fenced block of README.md and docs/*.md run or checked for what it is, with the
+# shortening stated beside it (tests/docs.py)
+if(VMFLOW_PYTHON)
+  add_test(NAME docs COMMAND ${VMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs PROPERTIES TIMEOUT 900)
+else()
+  add_test(NAME docs COMMAND sh -c "echo 'SKIP: no python3 with numpy, matplotlib and yaml'; exit 77")
+  set_tests_properties(docs PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -109,11 +109,151 @@ static vm_node *section(vm_diag *d, vm_node *root, const char *key, const char *
 	return NULL;
 }
 
+/* ---- a top-level key that belongs in a section: its indentation was lost ---- */
+
+static int table_has(const vm_param *p, int n, const char *key)
+{
+	for (int i = 0; i < n; i++)
+		if (!strcmp(p[i].name, key))
+			return 1;
+	return 0;
+}
+
+/* The keys a top-level section takes: its own table, or the keys of its kind of slot and
+ * its plugin's (the last entry's, for the lists), found once per file. */
+typedef struct sec_keys {
+	const vm_param *p[3];
+	int n[3];
+	int plugin; /* takes `plugin:` */
+} sec_keys;
+
+static void section_keys(vm_pipeline *pl, const char *sec, const vm_node *val, sec_keys *k)
+{
+	memset(k, 0, sizeof *k);
+	if (!strcmp(sec, "tissue"))
+		k->p[0] = tissue_params, k->n[0] = VM_NPARAMS(tissue_params);
+	else if (!strcmp(sec, "checkpoint"))
+		k->p[0] = ckpt_params, k->n[0] = VM_NPARAMS(ckpt_params);
+	else if (!strcmp(sec, "watchdog"))
+		k->p[0] = watchdog_params, k->n[0] = VM_NPARAMS(watchdog_params);
+	else if (!strcmp(sec, "t1"))
+		k->p[0] = vm_t1_params(&k->n[0]);
+	else if (!strcmp(sec, "stages"))
+		k->p[0] = stage_params, k->n[0] = VM_NPARAMS(stage_params);
+	if (k->p[0])
+		return;
+	vm_kind kind = !strcmp(sec, "boundary")      ? VM_KIND_BOUNDARY
+		       : !strcmp(sec, "dissipation") ? VM_KIND_DISSIPATION
+		       : !strcmp(sec, "integrator")  ? VM_KIND_INTEGRATOR
+		       : !strcmp(sec, "observers")   ? VM_KIND_OBSERVER
+		       : !strcmp(sec, "forces")      ? VM_KIND_FORCE
+						     : 0;
+	if (!kind)
+		return;
+	k->plugin = 1;
+	k->p[1] = vm_slot_common(kind, &k->n[1]);
+	if (val && val->type == VM_N_SEQ)
+		val = val->nkid ? val->kid[val->nkid - 1] : NULL;
+	const vm_node *pn = val && val->type == VM_N_MAP ? vm_map_get(val, "plugin") : NULL;
+	const vm_plugin *pg;
+	char err[1024];
+	if (pn && pn->type == VM_N_SCALAR && vm_plugin_name_ok(pn->text) &&
+	    !vm_registry_get(pl->reg, pn->text, &pg, NULL, err, sizeof err))
+		k->p[2] = pg->params, k->n[2] = pg->nparams;
+}
+
+static int section_takes(const sec_keys *k, const char *key)
+{
+	if (k->plugin && !strcmp(key, "plugin"))
+		return 1;
+	for (int i = 0; i < 3; i++)
+		if (k->p[i] && table_has(k->p[i], k->n[i], key))
+			return 1;
+	return 0;
+}
+
+/* A key at the top level that is no top-level key but a key of a section, as when a line
+ * lost its indentation: said so (the key of the section right above, or the section that
+ * takes it), instead of a spelling suggestion. The keys explained are added to skip (which
+ * starts as top_sections) so that they are not reported again. */
+static void misplaced_keys(vm_pipeline *pl, vm_diag *d, const char **skip, int cap)
+{
+	const vm_node *root = pl->root;
+	int ns = 0;
+	while (skip[ns])
+		ns++;
+	char where[512];
+	enum { NSEC = 10 };
+	sec_keys keys[NSEC];
+	const vm_node *vals[NSEC] = {0}; /* looked up once: a hostile file has 1e5 keys */
+	for (int t = 0; t < NSEC && top_sections[t]; t++) {
+		vals[t] = vm_map_get(root, top_sections[t]);
+		section_keys(pl, top_sections[t], vals[t], &keys[t]);
+	}
+	for (int i = 0; i < root->nkid && ns + 1 < cap && !vm_diag_full(d); i++) {
+		const char *key = root->kid[i]->key;
+		if (table_has(top_params, VM_NPARAMS(top_params), key))
+			continue;
+		int top = 0;
+		for (const char *const *t = top_sections; *t && !top; t++)
+			top = !strcmp(*t, key);
+		if (top)
+			continue;
+		vm_node_where_key(root->kid[i], where, sizeof where);
+		const vm_node *above = NULL;
+		for (int j = i - 1; j >= 0 && !above; j--)
+			if (root->kid[j]->kline > 0 && root->kid[j]->kline < root->kid[i]->kline)
+				above = root->kid[j];
+		int ia = -1;
+		for (int t = 0; above && t < NSEC && top_sections[t] && ia < 0; t++)
+			if (!strcmp(top_sections[t], above->key))
+				ia = t;
+		if (ia >= 0 && section_takes(&keys[ia], key)) {
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; it looks like "
+				    "a key of '%s' above (line %d) that lost its indentation: indent "
+				    "it like the other keys of %s%s", where, key, key, above->key,
+				    above->kline, above->type == VM_N_SEQ ? "the last entry of " : "",
+				    above->key);
+			skip[ns++] = key;
+			continue;
+		}
+		char secs[256] = "";
+		int nsec = 0, line = 0;
+		for (int t = 0; t < NSEC && top_sections[t]; t++) {
+			const vm_node *v = vals[t];
+			if (!section_takes(&keys[t], key))
+				continue;
+			snprintf(secs + strlen(secs), sizeof secs - strlen(secs), "%s%s",
+				 nsec ? " or " : "", top_sections[t]);
+			if (!nsec++ && v && (v->kline > 0 || v->line > 0))
+				line = v->kline > 0 ? v->kline : v->line;
+		}
+		if (!nsec)
+			continue;
+		if (nsec == 1 && line)
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; '%s' is a key "
+				    "of '%s' (line %d): indent it under %s", where, key, key, key, secs,
+				    line, secs);
+		else
+			vm_diag_add(d, "%s: error: %s: unknown key '%s' at the top level; '%s' is a key "
+				    "of %s: put it under the one it belongs to, indented", where, key,
+				    key, key, secs);
+		skip[ns++] = key;
+	}
+	skip[ns] = NULL;
+}
+
 /* The top-level keys (vmflow, seed, output), checkpoint and watchdog. */
 static void fill_run(vm_pipeline *pl, vm_diag *d)
 {
 	top_cfg top;
-	vm_schema_fill(d, pl->root, "", top_params, VM_NPARAMS(top_params), &top, top_sections);
+	const char *skip[64];
+	int ns = 0;
+	for (const char *const *t = top_sections; *t; t++)
+		skip[ns++] = *t;
+	skip[ns] = NULL;
+	misplaced_keys(pl, d, skip, 64);
+	vm_schema_fill(d, pl->root, "", top_params, VM_NPARAMS(top_params), &top, skip);
 	pl->seed = top.seed;
 	snprintf(pl->output, sizeof pl->output, "%s", top.output);
 	vm_node *ck = section(d, pl->root, "checkpoint", "{every: N, minutes: M}");
@@ -462,7 +602,7 @@ void vm_pipeline_describe(FILE *f)
 		       "keep their state. The boundary and the tissue cannot change.",
 		       stage_params, VM_NPARAMS(stage_params));
 	p = vm_t1_params(&n);
-	describe_table(f, "t1", "T1 transitions (SPEC section 4). Junctions with a fixed vertex "
+	describe_table(f, "t1", "T1 transitions (docs/model.md). Junctions with a fixed vertex "
 				"never undergo one; boundary plugins may veto others.", p, n);
 	describe_table(f, "checkpoint",
 		       "The whole run state is written atomically to DIR/checkpoint (and the "
