@@ -88,5 +88,82 @@ if [ -f "$T/akill/checkpoint" ]; then
 else
 	bad "bs32: no checkpoint to resume from"
 fi
+# The h5 observer under kill -9: HDF5 rewrites its metadata in place, so tissue.h5 is only
+# ever replaced whole (at each checkpoint and at the end); a resume after a kill at any
+# moment has an uninterrupted run's datasets, and a tissue.h5 changed since its checkpoint
+# (cut short, a block zeroed) is refused, never regrown. Needs h5py (Debian's python3).
+PYH=/usr/bin/python3
+if "$PYH" -c "import h5py" 2>/dev/null; then
+	H=(--set "observers=[{plugin: h5, interval: 1}, {plugin: log, every: 100, timing: false}]"
+		--set checkpoint.every=150 --set stages.1.until=120)
+	h5same() { # the datasets of two h5 files are equal
+		"$PYH" - "$1" "$2" <<'PY'
+import h5py, sys, numpy as np
+a, b = (h5py.File(p, "r") for p in sys.argv[1:3])
+bad = [k for k in set(a) | set(b) if k not in a or k not in b or not np.array_equal(a[k][:], b[k][:])]
+if bad or a["time"].shape != b["time"].shape:
+    print("h5 datasets differ:", bad, a["time"].shape, b["time"].shape)
+    sys.exit(1)
+PY
+	}
+	"$V" run "$CFG" -o "$T/href" -q "${H[@]}" >"$T/href.log" 2>&1 || { bad "h5 reference run"; tail -3 "$T/href.log"; }
+	start=$(date +%s%N); "$V" run "$CFG" -o "$T/htime" -q "${H[@]}" >/dev/null 2>&1; end=$(date +%s%N)
+	hms=$(( (end - start) / 1000000 )); [ $hms -lt 50 ] && hms=50
+	for k in 1 2 3; do
+		d="$T/h$k"
+		"$V" run "$CFG" -o "$d" -q "${H[@]}" >"$d.log" 2>&1 &
+		pid=$!
+		for round in 1 2; do
+			sleep "$(awk -v r=$RANDOM -v ms=$hms 'BEGIN { printf "%.3f", (0.1 + 0.8 * r / 32768) * ms / 1000 }')"
+			kill -9 $pid 2>/dev/null
+			wait $pid 2>/dev/null
+			if [ -f "$d/checkpoint" ]; then
+				"$V" run --resume "$d" -q >>"$d.log" 2>&1 &
+			else
+				rm -rf "$d"; "$V" run "$CFG" -o "$d" -q "${H[@]}" >>"$d.log" 2>&1 &
+			fi
+			pid=$!
+		done
+		wait $pid || { bad "h5 run $k did not finish after resuming"; tail -3 "$d.log"; continue; }
+		h5same "$T/href/tissue.h5" "$d/tissue.h5" && cmp -s "$T/href/log.csv" "$d/log.csv" && ok ||
+			bad "h5 run $k: killed and resumed, its datasets differ"
+		[ ! -e "$d/.tissue.h5.tmp" ] && ok || bad "h5 run $k left its working copy"
+	done
+	# a run stopped with checkpoints behind it, then its tissue.h5 damaged in three ways
+	"$V" run "$CFG" -o "$T/hs" -q "${H[@]}" --max-steps 9000 >/dev/null 2>&1
+	hexp() { # NAME PATTERN: a resume of $T/hx is refused with PATTERN, tissue.h5 untouched
+		local sum0; sum0=$(md5sum <"$T/hx/tissue.h5")
+		if "$V" run --resume "$T/hx" -q >"$T/hx.log" 2>&1; then bad "h5 $1: resumed"
+		elif ! grep -qF "$2" "$T/hx.log"; then bad "h5 $1: $(tail -2 "$T/hx.log")"
+		elif [ "$(md5sum <"$T/hx/tissue.h5")" != "$sum0" ]; then bad "h5 $1: the file was changed"
+		else ok; fi
+	}
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"; truncate -s 400000 "$T/hx/tissue.h5"
+	hexp "cut short" "tissue.h5 is not a readable HDF5 file (cut short or damaged since the checkpoint)"
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"; dd if=/dev/zero of="$T/hx/tissue.h5" bs=4096 seek=50 count=1 conv=notrunc 2>/dev/null
+	hexp "4 kB zeroed" "(the file was damaged since the checkpoint)"
+	# one frame's time changed in place (a readable file, other frames): the hash says so
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
+	"$PYH" -c "import h5py, sys; f = h5py.File(sys.argv[1], 'r+'); f['time'][3] = 99.0" "$T/hx/tissue.h5"
+	hexp "a frame changed" "the frames of dataset time differ from those the checkpoint recorded"
+	# a reader holding tissue.h5 open (HDF5 takes a shared lock) does not block the run
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
+	flock -s "$T/hx/tissue.h5" sleep 3 &
+	lpid=$!
+	sleep 0.2
+	"$V" run --resume "$T/hx" -q >"$T/hx.log" 2>&1 && h5same "$T/href/tissue.h5" "$T/hx/tissue.h5" && ok ||
+		bad "h5 resume while a reader holds the file: $(tail -2 "$T/hx.log")"
+	kill $lpid 2>/dev/null; wait $lpid 2>/dev/null
+	# disk full (a file size limit) during the resume: a clean stop, no crash at exit, and
+	# the next resume finishes with the uninterrupted run's datasets
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
+	(trap '' XFSZ; ulimit -f 1000; exec "$V" run --resume "$T/hx" -q) >"$T/hx.log" 2>&1
+	rc=$?
+	[ $rc = 1 ] && grep -qF "disk full?" "$T/hx.log" && ok || bad "h5 disk full: exit $rc, $(tail -2 "$T/hx.log")"
+	"$V" run --resume "$T/hx" -q >>"$T/hx.log" 2>&1 && h5same "$T/href/tissue.h5" "$T/hx/tissue.h5" && ok ||
+		bad "h5 resume after disk full: $(tail -2 "$T/hx.log")"
+else
+	echo "note: no h5py for $PYH: the h5 kill tests are skipped"
+fi
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -17,10 +17,23 @@
  *                    box [lx, ly], periodic [x, y], vertices, cells
  *
  * Every dataset but fixed grows by one frame per sample; chunks hold about 64 kB (one
- * frame of a large tissue, several of a small one), shuffled and deflated. Resumable: a checkpoint
- * flushes the file and records the frame count and list length; a resumed run cuts the
- * datasets back to them, so its datasets equal an uninterrupted run's. Layout:
- * docs/state-format.md. The only plugin that links libhdf5. */
+ * frame of a large tissue, several of a small one), shuffled and deflated.
+ *
+ * Safe under kill -9 (HDF5 rewrites its metadata and partly filled chunks in place, so a
+ * file killed mid-write can lose frames written long before): HDF5 works on a hidden
+ * copy, .FILE.tmp, and FILE itself is only ever replaced whole, at every checkpoint and
+ * at the end, by a flushed, fsynced copy renamed over it. FILE therefore always holds
+ * the frames of a checkpoint (or of the end), complete. The checkpoint records the frame
+ * count, the list length and a hash of every dataset's frames; a resumed run copies FILE
+ * back into the working copy, checks that it holds those frames with those hashes
+ * (refusing a file cut short, zeroed or changed since), and cuts the datasets back to
+ * them, so its datasets equal an uninterrupted run's. A reader holding FILE open never
+ * blocks the run (it keeps the copy it opened). Layout: docs/state-format.md. The only
+ * plugin that links libhdf5. */
+#include <errno.h>
+#include <fcntl.h>
+#include <stdint.h>
+#include <unistd.h>
 #include <hdf5.h>
 #include <math.h>
 #include <stdio.h>
@@ -57,8 +70,25 @@ typedef struct st {
 	int *ibuf;                 /* [2 nv + nc + 1] scratch */
 	int *vbuf;                 /* [vcap] one frame's vertex list */
 	long vcap;
-	FILE *fd_file;             /* the run folder's descriptor of the file HDF5 opens */
+	vm_ctx *ctx;               /* the run's, for finalize */
+	FILE *work;                /* the working copy HDF5 has open (.FILE.tmp, never committed) */
+	char wname[VM_STRING_MAX + 2]; /* its name before ".tmp": "." FILE */
+	int broken;                /* a write to the working copy failed: never published */
+	uint64_t sum[ND + 1];      /* FNV-1a of each dataset's frames so far; [ND]: cell_vertices */
 } st;
+
+#define H5_SUM_MAGIC 0x3153484356464d56ull /* "VMFVCHS1": the checkpoint record holds hashes */
+#define FNV_INIT 0xcbf29ce484222325ull
+
+/* FNV-1a, 64 bits, chained: fnv(b, fnv(a, h)) = the hash of a then b. It detects a changed
+ * or zeroed byte, not a forger. */
+static uint64_t fnv(const void *p, size_t n, uint64_t h)
+{
+	const unsigned char *b = p;
+	for (size_t i = 0; i < n; i++)
+		h = (h ^ b[i]) * 0x100000001b3ull;
+	return h;
+}
 
 static const struct {
 	const char *name;
@@ -72,6 +102,11 @@ static const struct {
 	[D_CENTRE] = {"cell_centres", 2, 2, 0}, [D_TYPE] = {"cell_types", 2, 1, 1},
 	[D_OFFS] = {"cell_offsets", 3, 1, 1}, [D_START] = {"frame_start", 0, 1, 2},
 };
+
+static size_t size_of(int isint)
+{
+	return isint == 1 ? 4 : 8;
+}
 
 static hid_t type_of(int isint)
 {
@@ -94,6 +129,17 @@ static int row_dims(const st *s, int d, hsize_t dims[3])
 	dims[1] = (hsize_t)n;
 	dims[2] = 2;
 	return tab[d].comp == 2 ? 3 : 2;
+}
+
+/* bytes of one frame's row of dataset d in memory */
+static size_t row_bytes(const st *s, int d)
+{
+	hsize_t row[3];
+	int rank = row_dims(s, d, row);
+	size_t n = size_of(tab[d].isint);
+	for (int k = 1; k < rank; k++)
+		n *= (size_t)row[k];
+	return n;
 }
 
 static hid_t make_dataset(st *s, const char *name, int rank, const hsize_t *chunk, hid_t ftype)
@@ -188,7 +234,99 @@ static int create_layout(st *s, vm_ctx *ctx)
 	return put_pipeline(s, ctx);
 }
 
-/* A resumed run: the datasets of the existing file (load() cuts them back). */
+/* Read back the first n rows of dataset ds (of the given rank and row, in memory type
+ * mtype, rowbytes a row) and chain their hash onto *h: 0; 1 if ds holds fewer than n rows
+ * or rows of another shape; -1 if they cannot be read (damaged). n = -1: every row, and
+ * *n_out = how many. */
+static int hash_rows(hid_t ds, int rank, const hsize_t *row, hid_t mtype, size_t rowbytes,
+		     long n, long *n_out, uint64_t *h)
+{
+	hsize_t dims[3] = {0, 0, 0};
+	hid_t fs = H5Dget_space(ds);
+	if (fs < 0)
+		return -1;
+	int bad = H5Sget_simple_extent_ndims(fs) != rank ||
+		  H5Sget_simple_extent_dims(fs, dims, NULL) < 0;
+	for (int k = 1; !bad && k < rank; k++)
+		bad = dims[k] != row[k];
+	if (n < 0)
+		n = (long)dims[0];
+	if (n_out)
+		*n_out = n;
+	if (bad || dims[0] < (hsize_t)n) {
+		H5Sclose(fs);
+		return 1;
+	}
+	/* blocks of about 4 MB */
+	hsize_t blk = rowbytes >= (1u << 22) ? 1 : (1u << 22) / rowbytes;
+	if (blk > (hsize_t)n)
+		blk = n ? (hsize_t)n : 1;
+	void *buf = malloc(blk * rowbytes);
+	int rc = buf ? 0 : -1;
+	for (hsize_t at = 0; !rc && at < (hsize_t)n; at += blk) {
+		hsize_t k = (hsize_t)n - at < blk ? (hsize_t)n - at : blk;
+		hsize_t start[3] = {at, 0, 0}, count[3] = {k, row[1], row[2]};
+		hid_t ms = H5Screate_simple(rank, count, NULL);
+		if (H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ||
+		    H5Dread(ds, mtype, ms, fs, H5P_DEFAULT, buf) < 0)
+			rc = -1;
+		H5Sclose(ms);
+		if (!rc)
+			*h = fnv(buf, k * rowbytes, *h);
+	}
+	free(buf);
+	H5Sclose(fs);
+	return rc;
+}
+
+/* The hashes of the first nframes frames (and nverts list entries) of the open file into
+ * sum; nframes = -1: of all it holds (then nframes, nverts are set from the file). 0, or
+ * nonzero after saying why. */
+static int rehash(st *s, vm_ctx *ctx, long *nframes, long *nverts, uint64_t *sum)
+{
+	const char *dir = ctx->outdir;
+	long n = -1;
+	for (int d = 0; d <= ND; d++) {
+		sum[d] = FNV_INIT;
+		if (d < ND && s->ds[d] < 0)
+			continue;
+		hsize_t row[3] = {1, 0, 0};
+		int rank = d < ND ? row_dims(s, d, row) : 1;
+		long want = d < ND ? *nframes : *nverts, got = 0;
+		int rc = d < ND ? hash_rows(s->ds[d], rank, row, type_of(tab[d].isint),
+					      row_bytes(s, d), want, &got, &sum[d])
+				: hash_rows(s->verts, 1, row, H5T_NATIVE_INT, sizeof(int), want,
+					    &got, &sum[d]);
+		const char *name = d < ND ? tab[d].name : "cell_vertices";
+		if (rc < 0)
+			return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s cannot be read back "
+						"(the file was damaged since the checkpoint); restore "
+						"it, or start the run anew (--overwrite)", dir,
+						s->c.file, name);
+		if (rc > 0)
+			return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s holds fewer entries "
+						"than the checkpoint's %ld, or rows of another shape "
+						"(the file was cut short or replaced since); restore it, "
+						"or start the run anew (--overwrite)", dir, s->c.file,
+						name, want);
+		/* every per-frame dataset holds as many frames as the first */
+		if (d < ND && *nframes < 0) {
+			if (n >= 0 && got != n)
+				return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s holds %ld "
+							"frames, time %ld: not a file vmflow wrote whole",
+							dir, s->c.file, name, got, n);
+			n = got;
+		}
+		if (d == ND - 1 && *nframes < 0)
+			*nframes = n;
+		if (d == ND && *nverts < 0)
+			*nverts = got;
+	}
+	return VM_OK;
+}
+
+/* A resumed run: the datasets of the copy of the existing file; nframes, nverts and the
+ * hashes are those of all it holds until load() cuts it back to the checkpoint's. */
 static int open_layout(st *s, vm_ctx *ctx)
 {
 	for (int d = 0; d < ND; d++) {
@@ -203,32 +341,123 @@ static int open_layout(st *s, vm_ctx *ctx)
 	s->verts = H5Dopen2(s->file, "cell_vertices", H5P_DEFAULT);
 	if (s->verts < 0)
 		return ctx->host->error(ctx, VM_EPLUGIN, "%s has no dataset cell_vertices", s->c.file);
-	return VM_OK;
+	s->nframes = s->nverts = -1;
+	return rehash(s, ctx, &s->nframes, &s->nverts, s->sum);
 }
 
-/* The one place the file is created or reopened: made (or, resuming, opened as it is)
- * through the run folder, without following links and listed among the run's files,
- * then handed to HDF5 as /proc/self/fd/N, the file that descriptor already has open. */
+/* every byte of descriptor from (from its start) appended to descriptor to */
+static int copy_fd(int from, int to)
+{
+	char buf[1 << 16];
+	for (off_t at = 0;;) {
+		ssize_t k = pread(from, buf, sizeof buf, at);
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return k < 0 ? -1 : 0;
+		for (ssize_t done = 0; done < k;) {
+			ssize_t w = write(to, buf + done, (size_t)(k - done));
+			if (w < 0 && errno == EINTR)
+				continue;
+			if (w <= 0) {
+				if (!w)
+					errno = ENOSPC;
+				return -1;
+			}
+			done += w;
+		}
+		at += k;
+	}
+}
+
+/* FILE replaced whole by the working copy as it is now (flushed; fsynced if durable,
+ * the folder's fsync then comes with the checkpoint's): FILE never holds half a write. */
+static int publish(st *s, vm_ctx *ctx, int durable)
+{
+	if (s->file < 0)
+		return VM_OK;
+	if (s->broken)
+		return ctx->host->error(ctx, VM_EIO, "%s/%s: not updated after a failed write (it keeps "
+					"the frames of the last checkpoint)", ctx->outdir, s->c.file);
+	if (H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0 || fflush(s->work)) {
+		s->broken = 1;
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s/%s (disk full?)", ctx->outdir,
+					s->wname);
+	}
+	char path[64];
+	snprintf(path, sizeof path, "/proc/self/fd/%d", fileno(s->work));
+	int in = open(path, O_RDONLY | O_CLOEXEC);
+	if (in < 0)
+		return ctx->host->error(ctx, VM_EIO, "cannot read %s/%s.tmp back: %s", ctx->outdir,
+					s->wname, strerror(errno));
+	FILE *out = vm_output_create(ctx, s->c.file);
+	if (!out) {
+		close(in);
+		return VM_EIO;
+	}
+	int bad = copy_fd(in, fileno(out)) || (durable && fsync(fileno(out)));
+	int err = errno;
+	close(in);
+	if (bad) {
+		vm_output_discard(ctx, out);
+		return ctx->host->error(ctx, VM_EIO, "cannot write %s/%s: %s (disk full?); it keeps "
+					"the frames of the last checkpoint", ctx->outdir, s->c.file,
+					strerror(err));
+	}
+	return vm_output_commit(ctx, out) ? VM_EIO : VM_OK;
+}
+
+/* The one place the file is created or reopened: the working copy is made through the
+ * run folder (without following links, listed among the run's files) and handed to HDF5
+ * as /proc/self/fd/N; resuming, it starts as a copy of FILE. */
 static int open_file(st *s, vm_ctx *ctx)
 {
-	s->fd_file = vm_output_open(ctx, s->c.file, NULL);
-	if (!s->fd_file)
+	snprintf(s->wname, sizeof s->wname, ".%s", s->c.file);
+	int resuming = vm_output_resuming(ctx);
+	FILE *in = resuming ? vm_output_open(ctx, s->c.file, NULL) : NULL;
+	if (resuming && !in)
 		return VM_EIO;
+	s->work = vm_output_create(ctx, s->wname);
+	if (!s->work) {
+		if (in)
+			fclose(in);
+		return VM_EIO;
+	}
+	if (in) {
+		int bad = copy_fd(fileno(in), fileno(s->work));
+		int err = errno;
+		fclose(in);
+		if (bad)
+			return ctx->host->error(ctx, VM_EIO, "cannot copy %s/%s to %s.tmp to resume: %s "
+						"(disk full?)", ctx->outdir, s->c.file, s->wname,
+						strerror(err));
+	}
 	char path[64];
-	snprintf(path, sizeof path, "/proc/self/fd/%d", fileno(s->fd_file));
-	if (vm_output_resuming(ctx)) {
+	snprintf(path, sizeof path, "/proc/self/fd/%d", fileno(s->work));
+	if (resuming) {
 		s->file = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
 		if (s->file < 0)
-			return ctx->host->error(ctx, VM_EIO, "cannot reopen %s/%s to resume (an HDF5 file "
-						"written when the run was killed may be damaged; "
-						"start the run anew)", ctx->outdir, s->c.file);
+			return ctx->host->error(ctx, VM_ESTATE, "%s/%s is not a readable HDF5 file (cut "
+						"short or damaged since the checkpoint); restore it, "
+						"or start the run anew (--overwrite)", ctx->outdir,
+						s->c.file);
 		return open_layout(s, ctx);
 	}
 	s->file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
 	if (s->file < 0)
-		return ctx->host->error(ctx, VM_EIO, "cannot create %s/%s", ctx->outdir, s->c.file);
-	return create_layout(s, ctx);
+		return ctx->host->error(ctx, VM_EIO, "cannot create %s/%s", ctx->outdir, s->wname);
+	for (int d = 0; d <= ND; d++)
+		s->sum[d] = FNV_INIT;
+	int rc = create_layout(s, ctx);
+	/* FILE exists from the start (an empty layout): a name taken is refused now */
+	return rc ? rc : publish(s, ctx, 0);
 }
+
+/* names the core writes in the run folder: an h5 file of that name would replace one */
+static const char *const core_files[] = {
+	"checkpoint", "summary.json", "state_final.json", "state_last_good.json",
+	"pipeline.resolved.yaml", "log.csv", "t1.csv", ".vmflow-files", ".vmflow.lock",
+};
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
@@ -237,12 +466,19 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		return VM_ENOMEM;
 	*out = s;
 	s->c = *(const cfg *)c;
+	s->ctx = ctx;
 	s->file = s->verts = -1;
 	for (int d = 0; d < ND; d++)
 		s->ds[d] = -1;
 	if (!s->c.file[0] || strchr(s->c.file, '/') || !strcmp(s->c.file, "..") ||
-	    !strcmp(s->c.file, "."))
-		return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': expected a file name (no folders)", s->c.file);
+	    !strcmp(s->c.file, ".") || s->c.file[0] == '.')
+		return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': expected a file name (no folders, "
+					"not starting with '.')", s->c.file);
+	for (size_t i = 0; i < sizeof core_files / sizeof *core_files; i++)
+		if (!strcmp(s->c.file, core_files[i]))
+			return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': vmflow writes that file "
+						"itself; choose another name (default tissue.h5)",
+						s->c.file);
 	const vm_mesh *m = ctx->mesh;
 	s->nv = m->nv;
 	s->nc = m->nc;
@@ -253,6 +489,10 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		return VM_ENOMEM;
 	if (!ctx->outdir)
 		return VM_OK;
+	/* No clean-up of HDF5 at exit: a file whose close failed (disk full) stays in the
+	 * library's table, and closing it again at exit crashes the library; the working copy
+	 * is thrown away anyway. (Refused, harmlessly, once the library has started.) */
+	H5dont_atexit();
 	/* errors are reported through ctx->host->error, not printed by the library */
 	H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
 	return open_file(s, ctx);
@@ -270,8 +510,9 @@ static void finalize(void *s_)
 		H5Dclose(s->verts);
 	if (s->file >= 0)
 		H5Fclose(s->file);
-	if (s->fd_file)
-		fclose(s->fd_file);
+	/* the working copy is never committed: FILE is what publish() made */
+	if (s->work)
+		vm_output_discard(s->ctx, s->work);
 	free(s->buf);
 	free(s->ibuf);
 	free(s->vbuf);
@@ -301,6 +542,7 @@ static int put_frame(st *s, int d, const void *buf)
 		return 0;
 	hsize_t row[3];
 	int rank = row_dims(s, d, row);
+	s->sum[d] = fnv(buf, row_bytes(s, d), s->sum[d]);
 	return put_rows(s->ds[d], rank, row, (hsize_t)s->nframes, 1, type_of(tab[d].isint), buf);
 }
 
@@ -311,6 +553,8 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	if (m->nv != s->nv || m->nc != s->nc)
 		return ctx->host->error(ctx, VM_EPLUGIN, "the mesh changed size (%d vertices, %d cells; %d, %d "
 					"at the start)", m->nv, m->nc, s->nv, s->nc);
+	if (s->broken)
+		return ctx->host->error(ctx, VM_EIO, "%s: an earlier write failed", s->c.file);
 	long nlist = 0;
 	for (int c = 0; c < m->nc; c++)
 		nlist += m->cell_nv[c];
@@ -340,9 +584,14 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	bad = bad || put_frame(s, D_CENTRE, s->buf) ||
 	      put_rows(s->verts, 1, row1, (hsize_t)s->nverts, (hsize_t)nlist, H5T_NATIVE_INT,
 		       s->vbuf);
-	if (bad)
-		return ctx->host->error(ctx, VM_EIO, "cannot write frame %ld to %s (disk full?)", s->nframes,
-					s->c.file);
+	if (bad) {
+		/* the working copy may be half written: FILE keeps the last checkpoint's */
+		s->broken = 1;
+		return ctx->host->error(ctx, VM_EIO, "cannot write frame %ld to %s/%s (disk full?); "
+					"%s keeps the frames of the last checkpoint", s->nframes,
+					ctx->outdir, s->wname, s->c.file);
+	}
+	s->sum[ND] = fnv(s->vbuf, (size_t)nlist * sizeof(int), s->sum[ND]);
 	s->nframes++;
 	s->nverts += nlist;
 	return VM_OK;
@@ -351,9 +600,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
-	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
-		return ctx->host->error(ctx, VM_EIO, "cannot write %s (disk full?)", s->c.file);
-	return VM_OK;
+	return s->broken ? VM_OK : publish(s, ctx, 1);
 }
 
 /* cut every growing dataset back to nframes frames and the list to nverts entries */
@@ -375,22 +622,68 @@ static int cut(st *s)
 static int save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	st *s = s_;
-	if (s->file >= 0 && H5Fflush(s->file, H5F_SCOPE_GLOBAL) < 0)
-		return ctx->host->error(ctx, VM_EIO, "cannot write %s", s->c.file);
+	uint64_t magic = H5_SUM_MAGIC;
+	int rc = publish(s, ctx, 1);
+	if (rc)
+		return rc;
 	return vm_put(f, &s->nframes, sizeof s->nframes, 1) ||
-	       vm_put(f, &s->nverts, sizeof s->nverts, 1);
+	       vm_put(f, &s->nverts, sizeof s->nverts, 1) || vm_put(f, &magic, sizeof magic, 1) ||
+	       vm_put(f, s->sum, sizeof *s->sum, ND + 1);
 }
 
-static int load(void *s_, vm_ctx *ctx, FILE *f)
+static int load_checked(st *s, vm_ctx *ctx, FILE *f)
 {
-	st *s = s_;
-	if (vm_get(f, &s->nframes, sizeof s->nframes, 1) ||
-	    vm_get(f, &s->nverts, sizeof s->nverts, 1) || s->nframes < 0 || s->nverts < 0)
+	long nframes, nverts;
+	uint64_t magic = 0, sum[ND + 1];
+	if (vm_get(f, &nframes, sizeof nframes, 1) || vm_get(f, &nverts, sizeof nverts, 1) ||
+	    nframes < 0 || nverts < 0)
 		return VM_EIO;
-	if (s->file >= 0 && cut(s))
+	if (vm_get(f, &magic, sizeof magic, 1) || magic != H5_SUM_MAGIC ||
+	    vm_get(f, sum, sizeof *sum, ND + 1))
+		return ctx->host->error(ctx, VM_ESTATE, "the checkpoint holds no hashes of %s's frames "
+					"(an older vmflow wrote it): the file cannot be checked; "
+					"start the run anew (--overwrite)", s->c.file);
+	if (s->file < 0) {
+		s->nframes = nframes;
+		s->nverts = nverts;
+		memcpy(s->sum, sum, sizeof sum);
+		return VM_OK;
+	}
+	const char *dir = ctx->outdir;
+	if (nframes > s->nframes || nverts > s->nverts)
+		return ctx->host->error(ctx, VM_ESTATE, "%s/%s holds %ld frames, the checkpoint %ld (the "
+					"file was cut short or replaced since); restore it, or "
+					"start the run anew (--overwrite)", dir, s->c.file,
+					s->nframes, nframes);
+	uint64_t have[ND + 1];
+	if (nframes == s->nframes && nverts == s->nverts)
+		memcpy(have, s->sum, sizeof have);
+	else if (rehash(s, ctx, &nframes, &nverts, have))
+		return VM_ESTATE;
+	for (int d = 0; d <= ND; d++)
+		if (have[d] != sum[d])
+			return ctx->host->error(ctx, VM_ESTATE, "%s/%s: the frames of dataset %s differ "
+						"from those the checkpoint recorded (the file was "
+						"changed since); restore it, or start the run anew "
+						"(--overwrite)", dir, s->c.file,
+						d < ND ? tab[d].name : "cell_vertices");
+	s->nframes = nframes;
+	s->nverts = nverts;
+	memcpy(s->sum, sum, sizeof sum);
+	if (cut(s))
 		return ctx->host->error(ctx, VM_EPLUGIN, "cannot cut %s back to the checkpoint's %ld frames",
 					s->c.file, s->nframes);
 	return VM_OK;
+}
+
+/* A resume refused here leaves FILE as it is: the working copy is never published. */
+static int load(void *s_, vm_ctx *ctx, FILE *f)
+{
+	st *s = s_;
+	int rc = load_checked(s, ctx, f);
+	if (rc)
+		s->broken = 1;
+	return rc;
 }
 
 static const vm_plugin desc = {
