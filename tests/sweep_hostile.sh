@@ -184,6 +184,70 @@ rm "$T/seed/results.csv"
 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
 [ $? = 1 ] && grep -q "seed=6/summary.json: error: seed 1, but sweep.tsv lists seed 6 for this run: it did not run what the sweep says" "$T/s.log" &&
 	[ ! -e "$T/seed/results.csv" ] && ok || bad "collect with a wrong seed: $(cat "$T/s.log")"
+# a seed written as a string, or left out, is no evidence either
+for bad_seed in '"seed": "6"' '"seedx": 6'; do
+	sed -i "s/\"seed\": 1/$bad_seed/; s/\"seed\": \"6\"/$bad_seed/; s/\"seedx\": 6/$bad_seed/" "$T/seed/runs/seed=6/summary.json"
+	"$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
+	[ $? = 1 ] && grep -q "seed=6/summary.json: error: seed .*, but sweep.tsv lists seed 6 for this run" "$T/s.log" &&
+		[ ! -e "$T/seed/results.csv" ] && ok || bad "collect with $bad_seed: $(cat "$T/s.log")"
+done
+sed -i 's/"seedx": 6/"seed": 6/' "$T/seed/runs/seed=6/summary.json"
+# a summary that is a JSON array, or a FIFO: an error naming it, no crash, no wait
+cp "$T/seed/runs/seed=7/summary.json" "$T/s7.json"
+echo '[1, 2, {"seed": 7}]' >"$T/seed/runs/seed=7/summary.json"
+timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -q "seed=7/summary.json: error: not a JSON object; vmflow writes a JSON object there" "$T/s.log" && ok ||
+	bad "collect, an array summary: $(cat "$T/s.log")"
+rm "$T/seed/runs/seed=7/summary.json"; mkfifo "$T/seed/runs/seed=7/summary.json"
+timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -q "seed=7/summary.json: error: not a regular file" "$T/s.log" && ok ||
+	bad "collect, a FIFO summary: exit $?, $(cat "$T/s.log")"
+timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 1 failed" "$T/s.log" && ok ||
+	bad "status, a FIFO summary: $(cat "$T/s.log")"
+timeout 20 $PY -c "import sys; sys.path.insert(0, sys.argv[2]); import vmflow
+try:
+    vmflow.Sweep(sys.argv[1]).results()
+except vmflow.Error as e:
+    assert 'not a regular file' in str(e), e
+else:
+    raise SystemExit('no error')" "$T/seed" "$S/python" >"$T/s.log" 2>&1 && ok || bad "Sweep.results(), a FIFO summary: $(tail -3 "$T/s.log")"
+rm "$T/seed/runs/seed=7/summary.json"
+# 200000 summary keys: collect reads them in linear time (it was quadratic: hours)
+$PY - "$T/s7.json" "$T/seed/runs/seed=7/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s.update({"k%d" % i: i for i in range(200000)})
+json.dump(s, open(sys.argv[2], "w"))
+PY
+timeout 60 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1 && [ "$(head -1 "$T/seed/results.csv" | tr ',' '\n' | wc -l)" -gt 200000 ] &&
+	[ "$(sed -n 4p "$T/seed/results.csv" | tr ',' '\n' | tail -1)" = 199999 ] && ok || bad "collect, 200000 keys: $(tail -2 "$T/s.log")"
+cp "$T/s7.json" "$T/seed/runs/seed=7/summary.json"
+# status counts as running only this sweep's run, by its folder's lock: another sweep's
+# run of the same name (seed=7, running now elsewhere) is not
+mkdir -p "$T/other/runs"
+"$V" run "$T/seed/runs/seed=5/pipeline.yaml" -o "$T/other/runs/seed=6" -q --set stages.1.until=1e5 >/dev/null 2>&1 &
+opid=$!
+mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
+for i in $(seq 100); do [ -e "$T/other/runs/seed=6/.vmflow.lock" ] && break; sleep 0.05; done
+"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
+grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
+"$V" sweep status "$T/other" >/dev/null 2>&1 # no sweep.tsv there: an error, not a crash
+kill $opid; wait $opid 2>/dev/null
+# and a run of its own that holds its folder's lock is running
+"$V" run "$T/seed/runs/seed=6/pipeline.yaml" -o "$T/seed/runs/seed=6" --overwrite -q --set stages.1.until=1e5 >/dev/null 2>&1 &
+opid=$!
+for i in $(seq 100); do grep -q . "$T/seed/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
+"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
+grep -q "3 runs: 2 done, 1 running" "$T/s.log" && ok || bad "status missed a running run: $(cat "$T/s.log")"
+kill $opid; wait $opid 2>/dev/null
+# re-expanding into the folder with other settings is refused (the old checkpoints would
+# come back as the new results); the same settings again are accepted
+"$V" sweep expand "$T/s.yaml" -o "$T/seed" >"$T/s.log" 2>&1 && ok || bad "re-expand, same settings: $(cat "$T/s.log")"
+cp "$T/seed/sweep.tsv" "$T/tsv0"
+"$V" sweep expand "$T/s.yaml" -o "$T/seed" --set stages.1.until=0.2 >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -q "seed/runs holds 3 runs expanded with other settings (seed=5, seed=6, seed=7: its pipeline.yaml differs from what .*s.yaml gives now)" "$T/s.log" &&
+	cmp -s "$T/tsv0" "$T/seed/sweep.tsv" && ! grep -q "until: 0.2" "$T/seed/runs/seed=5/pipeline.yaml" && ok ||
+	bad "re-expand with other settings: $(cat "$T/s.log")"
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: seed, values: [5, 6, 7]}\nseeds: 2\n' "$BASE" >"$T/s2.yaml"
 expect_error seeds_and_seed "s2.yaml:5:1: error: seeds: 2 and vary\[0\] \(key: seed\) \(.*s2.yaml:4:5\) both set the seed: drop seeds:, or that entry" "$T/s2.yaml"
 printf 'vmflow_sweep: 1\nbase: %s\nset: {seed: 9}\nvary:\n  - {key: forces.1.zeta, values: [0.1]}\nseeds: 2\n' "$BASE" >"$T/s3.yaml"

@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -147,19 +148,57 @@ static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets,
 
 #define MAX_BAD 100 /* runs checked after this many invalid ones would say nothing new */
 
-static int check_runs(const vm_sweep *sw, const char **sets, const cli_sets *cli,
-		      vm_registry *reg, vm_diag *d)
+static char *slurp(const char *path, size_t *len);
+
+/* 1 if DIR/runs/NAME/pipeline.yaml exists and is not the text pl resolves to: that folder
+ * holds a run expanded with other settings (whose checkpoint Snakemake would resume) */
+static int stale_run(const char *dir, const char *name, const vm_pipeline *pl)
 {
-	long bad = 0, first = -1, r;
+	char path[4400], *now = NULL;
+	size_t nnow = 0, nold = 0;
+	snprintf(path, sizeof path, "%s/runs/%s/pipeline.yaml", dir, name);
+	struct stat st;
+	if (lstat(path, &st))
+		return 0;
+	char *old = slurp(path, &nold);
+	FILE *m = open_memstream(&now, &nnow);
+	if (m) {
+		vm_pipeline_emit_resolved(pl, m);
+		fclose(m);
+	}
+	int stale = !old || !now || nold != nnow || memcmp(old, now, nnow);
+	free(old);
+	free(now);
+	return stale;
+}
+
+static int check_runs(const vm_sweep *sw, const char **sets, const cli_sets *cli,
+		      vm_registry *reg, const char *dir, vm_diag *d)
+{
+	long bad = 0, first = -1, r, stale = 0;
+	char names[600] = "";
 	for (r = 0; r < sw->nruns && bad < MAX_BAD; r++) {
 		vm_diag rd = {0};
 		vm_pipeline *pl = load_run(sw, r, sets, cli, reg, &rd);
 		if (!pl) {
 			add_new(d, &rd);
 			first = bad++ ? first : r;
+		} else if (stale_run(dir, sw->name[r], pl) && stale++ < 3) {
+			size_t at = strlen(names);
+			snprintf(names + at, sizeof names - at, "%s%s", at ? ", " : "", sw->name[r]);
 		}
 		vm_pipeline_free(pl);
 		vm_diag_free(&rd);
+	}
+	if (stale && !bad) {
+		vm_diag_add(d, "%s: error: %s/runs holds %ld run%s expanded with other settings (%s%s: "
+			    "its pipeline.yaml differs from what %s gives now); Snakemake would "
+			    "resume %s checkpoints and report %s results under the new settings: "
+			    "expand into a new folder, or remove %s/runs first (nothing was "
+			    "written)", dir, dir, stale, stale == 1 ? "" : "s", names,
+			    stale > 3 ? ", ..." : "", sw->file, stale == 1 ? "its" : "their",
+			    stale == 1 ? "its" : "their", dir);
+		return 1;
 	}
 	if (bad) {
 		char *desc = vm_sweep_describe(sw, first);
@@ -274,7 +313,7 @@ static int cmd_expand(const char *file, const char *dir, long max_runs, const cl
 		goto out;
 	sets = calloc(sw->maxsets + cli->n, sizeof *sets);
 	reg = vm_registry_new();
-	if (!sets || !reg || check_runs(sw, sets, cli, reg, &d))
+	if (!sets || !reg || check_runs(sw, sets, cli, reg, dir, &d))
 		goto out;
 	snprintf(path, sizeof path, "%s/runs", dir);
 	if (not_a_link(path, &d))
@@ -340,12 +379,24 @@ out:
 	return rc;
 }
 
-/* a whole file, NUL-terminated, its length in *len */
+/* a whole file, NUL-terminated, its length in *len; NULL with errno set (EINVAL: not a
+ * regular file: a FIFO planted there is refused, not waited on) */
 static char *slurp(const char *path, size_t *len)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f)
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	struct stat st;
+	if (fd < 0)
 		return NULL;
+	if (fstat(fd, &st) || !S_ISREG(st.st_mode)) {
+		close(fd);
+		errno = EINVAL;
+		return NULL;
+	}
+	FILE *f = fdopen(fd, "rb");
+	if (!f) {
+		close(fd);
+		return NULL;
+	}
 	char *b = NULL;
 	size_t n = 0, cap = 0, k;
 	do {
@@ -376,7 +427,8 @@ static int read_sweep(const char *dir, vm_table *t)
 	snprintf(path, sizeof path, "%s/sweep.tsv", dir);
 	char *text = slurp(path, &len);
 	if (!text) {
-		fprintf(stderr, "%s: error: no sweep here (run vmflow sweep expand first)\n", path);
+		fprintf(stderr, "%s: error: %s\n", path, errno == EINVAL ? "not a regular file"
+			: "no sweep here (run vmflow sweep expand first)");
 		return 1;
 	}
 	int rc = vm_table_parse(text, len, '\t', t, err, sizeof err);
@@ -401,14 +453,86 @@ static int read_sweep(const char *dir, vm_table *t)
 	return 0;
 }
 
-static cJSON *summary_of(const char *dir, const char *name)
+/* A run's summary: NULL if it has none yet; a summary that is there but not a regular
+ * file or not a JSON object sets *bad (after saying so) and is NULL too. */
+static cJSON *summary_of(const char *dir, const char *name, int *bad)
 {
 	char path[4400];
 	snprintf(path, sizeof path, "%s/runs/%s/summary.json", dir, name);
 	char *b = slurp(path, NULL);
+	if (!b && errno == ENOENT)
+		return NULL;
 	cJSON *j = b ? cJSON_Parse(b) : NULL;
 	free(b);
+	if (!cJSON_IsObject(j)) {
+		fprintf(stderr, "%s: error: %s; vmflow writes a JSON object there\n", path,
+			!b ? (errno == EINVAL ? "not a regular file" : strerror(errno))
+			: j ? "not a JSON object" : "not valid JSON");
+		cJSON_Delete(j);
+		*bad = 1;
+		return NULL;
+	}
 	return j;
+}
+
+/* ---- a set of strings, each mapped to its index (collect's columns) ---- */
+typedef struct strmap {
+	const char **key;
+	int *val;
+	size_t cap, n;
+} strmap;
+
+static size_t strmap_slot(const strmap *m, const char *k)
+{
+	size_t i = vm_hash64(k, strlen(k), VM_HASH64_INIT) & (m->cap - 1);
+	while (m->key[i] && strcmp(m->key[i], k))
+		i = (i + 1) & (m->cap - 1);
+	return i;
+}
+
+static int strmap_get(const strmap *m, const char *k)
+{
+	if (!m->cap)
+		return -1;
+	size_t i = strmap_slot(m, k);
+	return m->key[i] ? m->val[i] : -1;
+}
+
+/* k (not copied: it must outlive the map) -> v; -1 out of memory */
+static int strmap_put(strmap *m, const char *k, int v)
+{
+	if (2 * (m->n + 1) > m->cap) {
+		strmap g = {calloc(m->cap ? 2 * m->cap : 64, sizeof(char *)), NULL,
+			    m->cap ? 2 * m->cap : 64, 0};
+		g.val = malloc(g.cap * sizeof(int));
+		if (!g.key || !g.val) {
+			free(g.key);
+			free(g.val);
+			return -1;
+		}
+		for (size_t i = 0; i < m->cap; i++)
+			if (m->key[i]) {
+				size_t j = strmap_slot(&g, m->key[i]);
+				g.key[j] = m->key[i];
+				g.val[j] = m->val[i];
+				g.n++;
+			}
+		free(m->key);
+		free(m->val);
+		*m = g;
+	}
+	size_t i = strmap_slot(m, k);
+	if (!m->key[i])
+		m->n++;
+	m->key[i] = k;
+	m->val[i] = v;
+	return 0;
+}
+
+static void strmap_free(strmap *m)
+{
+	free(m->key);
+	free(m->val);
 }
 
 /* a summary value as a CSV field: numbers as the shortest text that reads back as them */
@@ -448,30 +572,41 @@ static int cmd_collect(const char *dir)
 	int nk = 0, missing = 0, nerr = 0, seedcol = column_of(&t, "seed");
 	const char **keys = NULL;
 	char **head = NULL;
+	strmap kmap = {0}, hmap = {0}; /* key -> its index in keys; header name -> column */
 	cJSON **js = calloc(t.rows, sizeof(cJSON *));
 	for (int r = 1; js && r < t.rows; r++) {
 		const char *name = t.cell[r * t.cols];
-		if (!(js[r] = summary_of(dir, name))) {
-			missing++;
+		int bad = 0;
+		if (!(js[r] = summary_of(dir, name, &bad))) {
+			nerr += bad;
+			missing += !bad;
 			continue;
 		}
+		/* the seed is checked whatever its type: a string or a missing seed is no
+		 * evidence the run used sweep.tsv's */
 		const cJSON *s = cJSON_GetObjectItemCaseSensitive(js[r], "seed");
-		if (seedcol >= 0 && cJSON_IsNumber(s) &&
-		    strtod(t.cell[r * t.cols + seedcol], NULL) != s->valuedouble) {
-			fprintf(stderr, "%s/runs/%s/summary.json: error: seed %.17g, but sweep.tsv "
+		if (seedcol >= 0 && (!cJSON_IsNumber(s) ||
+				     strtod(t.cell[r * t.cols + seedcol], NULL) != s->valuedouble)) {
+			char *txt = s ? cJSON_PrintUnformatted(s) : NULL;
+			fprintf(stderr, "%s/runs/%s/summary.json: error: seed %s, but sweep.tsv "
 				"lists seed %s for this run: it did not run what the sweep says\n",
-				dir, name, s->valuedouble, t.cell[r * t.cols + seedcol]);
+				dir, name, txt ? txt : "missing", t.cell[r * t.cols + seedcol]);
+			free(txt);
 			nerr++;
 		}
 		for (cJSON *e = js[r]->child; e; e = e->next) {
-			int have = !strcmp(e->string, "vmflow_summary") ||
-				   (seedcol >= 0 && !strcmp(e->string, "seed"));
-			for (int k = 0; k < nk && !have; k++)
-				have = !strcmp(keys[k], e->string);
+			int have = !e->string || !strcmp(e->string, "vmflow_summary") ||
+				   (seedcol >= 0 && !strcmp(e->string, "seed")) ||
+				   strmap_get(&kmap, e->string) >= 0;
 			const char **g = have ? NULL : realloc(keys, (nk + 1) * sizeof *keys);
-			if (g) {
+			if (g && !strmap_put(&kmap, e->string, nk)) {
 				keys = g;
 				keys[nk++] = e->string;
+			} else if (!have) {
+				keys = g ? g : keys;
+				fprintf(stderr, "%s: error: out of memory\n", dir);
+				nerr++;
+				break;
 			}
 		}
 	}
@@ -482,20 +617,23 @@ static int cmd_collect(const char *dir)
 	FILE *f = nerr || !js ? NULL : create(tmp, &d);
 	head = calloc(t.cols + nk + 1, sizeof(char *));
 	if (f && head) {
-		for (int c = 0; c < t.cols; c++)
+		for (int c = 0; c < t.cols; c++) {
 			head[c] = strdup(t.cell[c]);
+			if (head[c] && strmap_get(&hmap, head[c]) < 0)
+				strmap_put(&hmap, head[c], c);
+		}
 		for (int k = 0; k < nk; k++) {
 			char *h = strdup(keys[k]);
-			for (int c = 0; h && c < t.cols + k; c++)
-				if (!strcmp(head[c], h)) { /* taken: summary.KEY (summary.summary.KEY ..) */
-					char *g = malloc(strlen(h) + 9);
-					if (g)
-						sprintf(g, "summary.%s", h);
-					free(h);
-					h = g;
-					c = -1;
-				}
+			while (h && strmap_get(&hmap, h) >= 0) { /* taken: summary.KEY (summary.summary.KEY ..) */
+				char *g = malloc(strlen(h) + 9);
+				if (g)
+					sprintf(g, "summary.%s", h);
+				free(h);
+				h = g;
+			}
 			head[t.cols + k] = h;
+			if (h)
+				strmap_put(&hmap, h, t.cols + k);
 		}
 		vm_table_row(f, (const char *const *)head, t.cols + nk, ',');
 		char **row = calloc(t.cols + nk + 1, sizeof(char *));
@@ -503,8 +641,16 @@ static int cmd_collect(const char *dir)
 			for (int c = 0; c < t.cols; c++)
 				row[c] = t.cell[r * t.cols + c];
 			for (int k = 0; k < nk; k++)
-				row[t.cols + k] = summary_text(
-					js[r] ? cJSON_GetObjectItemCaseSensitive(js[r], keys[k]) : NULL);
+				row[t.cols + k] = NULL;
+			/* one pass over the summary (the first of a key written twice counts) */
+			for (cJSON *e = js[r] ? js[r]->child : NULL; e; e = e->next) {
+				int k = e->string ? strmap_get(&kmap, e->string) : -1;
+				if (k >= 0 && !row[t.cols + k])
+					row[t.cols + k] = summary_text(e);
+			}
+			for (int k = 0; k < nk; k++)
+				if (!row[t.cols + k])
+					row[t.cols + k] = summary_text(NULL);
 			vm_table_row(f, (const char *const *)row, t.cols + nk, ',');
 			for (int k = 0; k < nk; k++)
 				free(row[t.cols + k]);
@@ -532,43 +678,53 @@ static int cmd_collect(const char *dir)
 		cJSON_Delete(js[r]);
 	free(js);
 	free(keys);
+	strmap_free(&kmap);
+	strmap_free(&hmap);
 	vm_table_free(&t);
 	return nerr ? 1 : 0;
 }
 
-/* The command lines of this machine's processes, joined with spaces (one string each):
- * a local run shows up there even when it writes nothing for minutes. */
-static char **proc_cmdlines(int *n)
+/* The flock locks held on this machine (/proc/locks), as "MAJ:MIN:INODE" of each locked
+ * file: a run holds its folder's .vmflow.lock for its life. Read, never taken: a probe
+ * that took the lock, even for an instant, could make a run starting then fail. */
+static char **held_locks(int *n)
 {
-	char **out = NULL;
+	char **out = NULL, line[512];
 	*n = 0;
-	DIR *dp = opendir("/proc");
-	struct dirent *e;
-	while (dp && (e = readdir(dp))) {
-		if (e->d_name[0] < '0' || e->d_name[0] > '9')
-			continue;
-		char path[300], buf[8192];
-		snprintf(path, sizeof path, "/proc/%s/cmdline", e->d_name);
-		FILE *f = fopen(path, "rb");
-		if (!f)
-			continue;
-		size_t k = fread(buf, 1, sizeof buf - 1, f);
-		fclose(f);
-		for (size_t i = 0; i < k; i++)
-			if (!buf[i])
-				buf[i] = ' ';
-		buf[k] = 0;
-		if (!strstr(buf, "vmflow"))
+	FILE *f = fopen("/proc/locks", "r");
+	while (f && fgets(line, sizeof line, f)) {
+		char kind[32], id[128];
+		long pid;
+		/* "1: FLOCK  ADVISORY  WRITE 1234 08:01:123456 0 EOF" ("->" for a waiter) */
+		if (sscanf(line, "%*s %31s %*s %*s %ld %127s", kind, &pid, id) != 3 ||
+		    strcmp(kind, "FLOCK"))
 			continue;
 		char **g = realloc(out, (*n + 1) * sizeof(char *));
 		if (!g)
 			break;
 		out = g;
-		out[(*n)++] = strdup(buf);
+		out[(*n)++] = strdup(id);
 	}
-	if (dp)
-		closedir(dp);
+	if (f)
+		fclose(f);
 	return out;
+}
+
+/* a vmflow process works on the run folder now: its lock file is locked (the lock file
+ * of this very folder, by device and inode: another sweep's run of the same name is not
+ * this one) */
+static int folder_locked(const char *path, char **locks, int nlocks)
+{
+	struct stat st;
+	if (stat(path, &st))
+		return 0;
+	char id[128];
+	snprintf(id, sizeof id, "%02x:%02x:%lu", major(st.st_dev), minor(st.st_dev),
+		 (unsigned long)st.st_ino);
+	for (int k = 0; k < nlocks; k++)
+		if (locks[k] && !strcmp(locks[k], id))
+			return 1;
+	return 0;
 }
 
 static int cmd_status(const char *dir, int cores)
@@ -576,15 +732,20 @@ static int cmd_status(const char *dir, int cores)
 	vm_table t;
 	if (read_sweep(dir, &t))
 		return 1;
-	int nproc;
-	char **procs = proc_cmdlines(&nproc);
+	int nlocks;
+	char **locks = held_locks(&nlocks);
 	int done = 0, failed = 0, running = 0, pending = 0;
 	double wall = 0;
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
-		cJSON *j = summary_of(dir, t.cell[r * t.cols]);
+		int bad = 0;
+		cJSON *j = summary_of(dir, t.cell[r * t.cols], &bad);
 		char path[4400];
 		struct stat st;
+		if (bad) {
+			failed++;
+			continue;
+		}
 		if (j) {
 			cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
 			cJSON *w = cJSON_GetObjectItemCaseSensitive(j, "wall_seconds");
@@ -597,15 +758,12 @@ static int cmd_status(const char *dir, int cores)
 			cJSON_Delete(j);
 			continue;
 		}
-		/* running: a vmflow process on this machine works on the folder, or (on a
+		/* running: a vmflow process on this machine holds the folder's lock, or (on a
 		 * cluster) the folder's log was written to in the last two minutes */
 		snprintf(path, sizeof path, "%s/runs/%s/log.csv", dir, t.cell[r * t.cols]);
 		int live = !stat(path, &st) && now - st.st_mtime < 120;
-		char dirarg[300], filearg[300]; /* "-o .../runs/NAME" or ".../runs/NAME/..." */
-		snprintf(dirarg, sizeof dirarg, "/runs/%s ", t.cell[r * t.cols]);
-		snprintf(filearg, sizeof filearg, "/runs/%s/", t.cell[r * t.cols]);
-		for (int k = 0; k < nproc && !live; k++)
-			live = strstr(procs[k], dirarg) || strstr(procs[k], filearg);
+		snprintf(path, sizeof path, "%s/runs/%s/.vmflow.lock", dir, t.cell[r * t.cols]);
+		live = live || folder_locked(path, locks, nlocks);
 		snprintf(path, sizeof path, "%s/runs/%s/checkpoint", dir, t.cell[r * t.cols]);
 		if (live)
 			running++;
@@ -623,9 +781,9 @@ static int cmd_status(const char *dir, int cores)
 		printf("mean wall time per run %.0f s; about %d:%02d:%02d left on %d core%s\n",
 		       wall / done, s / 3600, s / 60 % 60, s % 60, cores, cores == 1 ? "" : "s");
 	}
-	for (int k = 0; k < nproc; k++)
-		free(procs[k]);
-	free(procs);
+	for (int k = 0; k < nlocks; k++)
+		free(locks[k]);
+	free(locks);
 	vm_table_free(&t);
 	return 0;
 }

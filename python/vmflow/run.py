@@ -3,6 +3,7 @@ import csv
 import glob
 import json
 import os
+import stat
 import subprocess
 
 import numpy as np
@@ -12,6 +13,26 @@ import yaml
 from . import _find
 from .errors import Error
 from .state import State
+
+
+def read_json_object(path):
+    """A JSON file vmflow wrote (summary.json) as a dict; vmflow.Error if it is not a regular
+    file (a FIFO is refused, not waited on), not JSON, or not a JSON object."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as e:
+        raise Error("%s: cannot read: %s" % (path, e.strerror)) from None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise Error("%s: not a regular file; vmflow writes a JSON object there" % path)
+        text = f.read()
+    try:
+        s = json.loads(text)
+    except ValueError as e:
+        raise Error("%s: not valid JSON (%s)" % (path, e)) from None
+    if not isinstance(s, dict):
+        raise Error("%s: not a JSON object; vmflow writes a JSON object there" % path)
+    return s
 
 
 class Run:
@@ -43,11 +64,10 @@ class Run:
     def summary(self):
         if self._summary is None:
             p = self._path("summary.json")
-            if not os.path.exists(p):
+            if not os.path.lexists(p):
                 raise Error("%s: no summary.json (the run has not finished, or never started)"
                             % self.folder)
-            with open(p) as f:
-                self._summary = json.load(f)
+            self._summary = read_json_object(p)
         return self._summary
 
     @property
@@ -142,9 +162,8 @@ class Sweep:
         for r in self._rows:
             row = {k: (v if k == "name" else _number(v)) for k, v in r.items()}
             p = os.path.join(self.folder, "runs", r["name"], "summary.json")
-            if os.path.exists(p):
-                with open(p) as f:
-                    s = json.load(f)
+            if os.path.lexists(p):
+                s = read_json_object(p)
                 row["status"] = "done" if s.get("status") == "finished" else s.get("status")
                 for k, v in s.items():
                     if k not in row and k != "vmflow_summary":
@@ -163,7 +182,10 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
     run, whose files (only those) are removed first (vmflow run --overwrite; without it a
     folder holding another run is refused). A pipeline with errors raises vmflow.Error
     whose message is vmflow's file:line:col diagnostics."""
-    cmd = [_find.executable(), "run", str(config), "-o", str(out)]
+    config = str(config)
+    if config.startswith("-"):  # a file name, never an option
+        config = os.path.join(".", config)
+    cmd = [_find.executable(), "run", config, "-o", str(out)]
     if overwrite:
         cmd.append("--overwrite")
     for kv in _sets(set):
