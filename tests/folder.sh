@@ -241,5 +241,62 @@ PY
 [ $? -eq 0 ] && ok
 "$V" run --resume "$d" -q >"$T/intact.log" 2>&1 && ok || bad "the intact checkpoint no longer resumes: $(tail -3 "$T/intact.log")"
 
+# ---- special files: a FIFO in vmflow's place is refused, never waited on ----
+run -o "$T/base" >/dev/null 2>&1 || bad "the run to copy"
+for name in checkpoint .vmflow-files .vmflow.lock; do
+	for how in new overwrite resume; do
+		d="$T/fifo_${how}_$name"
+		if [ $how = new ]; then mkdir -p "$d"; else cp -a "$T/base" "$d"; rm -f "$d/$name"; fi
+		mkfifo "$d/$name"
+		case $how in
+		new) timeout 20 "$V" run "$CFG" -q "${SHORT[@]}" -o "$d" ;;
+		overwrite) timeout 20 "$V" run "$CFG" -q "${SHORT[@]}" -o "$d" --overwrite ;;
+		resume) timeout 20 "$V" run --resume "$d" -q ;;
+		esac >"$d.log" 2>&1
+		rc=$?
+		# refused with a message (a FIFO where --overwrite removes a listed name may also
+		# just be removed: then the run goes on)
+		if [ $rc = 124 ]; then bad "FIFO $name ($how): blocked"
+		elif [ $rc = 1 ] && grep -qE "$name is not a regular file; move it away|holds the files of an earlier run" "$d.log"; then ok
+		elif [ $rc = 0 ] && [ $how = overwrite ] && [ -f "$d/$name" ]; then ok
+		else bad "FIFO $name ($how): exit $rc: $(tail -2 "$d.log")"; fi
+	done
+done
+
+# ---- hard links: a resume appends to its own files, never through a link ----
+# a `cp -al` snapshot of a stopped run, then the original resumed: the snapshot is as it was
+"$V" run "$CFG" -q "${SHORT[@]}" -o "$T/hl" --max-steps 150 --set checkpoint.every=100 >/dev/null 2>&1
+cp -al "$T/hl" "$T/hl_snap"
+ln "$T/hl/log.csv" "$T/outside/log_linked.csv"
+(cd "$T/hl_snap" && find . -type f -exec md5sum {} + | sort) >"$T/snap.md5"
+cp "$T/outside/log_linked.csv" "$T/log_before.csv"
+"$V" run --resume "$T/hl" -q >"$T/hl.log" 2>&1 || bad "resume of the linked run: $(tail -2 "$T/hl.log")"
+(cd "$T/hl_snap" && find . -type f -exec md5sum {} + | sort) | cmp -s - "$T/snap.md5" && ok ||
+	bad "resuming wrote into the cp -al snapshot: $(cd "$T/hl_snap" && md5sum -c "$T/snap.md5" 2>&1 | grep -v ': OK' | head -3)"
+cmp -s "$T/outside/log_linked.csv" "$T/log_before.csv" && ok || bad "resuming wrote through a hard link to log.csv"
+"$V" run --resume "$T/hl_snap" -q >"$T/hl_snap.log" 2>&1 && cmp -s "$T/hl/log.csv" "$T/hl_snap/log.csv" && ok ||
+	bad "the snapshot does not resume to the same log: $(tail -2 "$T/hl_snap.log")"
+# vmflow movie writes a new movie.mp4 (a stand-in ffmpeg records what it is given): a
+# hard-linked one is replaced, not written into, and every name reaches ffmpeg as a file:
+# path, never as a URL (a folder named http:)
+mkdir -p "$T/bin" "$T/http:" && d="$T/http:/127.0.0.1:9"
+mkdir -p "$d/frames" && touch "$d/frames/frame_000000.png"
+cat >"$T/bin/ffmpeg" <<'SH'
+#!/bin/sh
+printf '%s\n' "$@" >"$FFARGS"
+for a; do out=$a; done
+case $out in file:*) echo movie >"${out#file:}" ;; *) exit 1 ;; esac
+SH
+chmod +x "$T/bin/ffmpeg"
+echo precious >"$T/outside/movie.mp4" && ln "$T/outside/movie.mp4" "$d/movie.mp4"
+(cd "$T/http:" && FFARGS="$T/ffargs" PATH="$T/bin:$PATH" "$V" movie "127.0.0.1:9") >"$T/movie2.log" 2>&1
+rc=$?
+[ $rc = 0 ] && [ "$(cat "$T/outside/movie.mp4")" = precious ] && [ "$(cat "$d/movie.mp4")" = movie ] && ok ||
+	bad "movie over a hard link: exit $rc, $(cat "$T/movie2.log")"
+grep -qx -- "-protocol_whitelist" "$T/ffargs" && grep -qx "file" "$T/ffargs" &&
+	grep -qx "file:$d/frames/frame_%06d.png" "$T/ffargs" && ! grep -v "^file:\|^-\|^[a-z0-9(),*/:=]*$" "$T/ffargs" | grep -q . && ok ||
+	bad "ffmpeg was given: $(tr '\n' ' ' <"$T/ffargs")"
+[ ! -e "$d/movie.mp4.tmp" ] && ok || bad "movie left its temporary file"
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

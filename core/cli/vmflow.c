@@ -1,5 +1,7 @@
 /* vmflow: the command line. Subcommands run, check, eval, plugins. */
+#include <errno.h>
 #include <getopt.h>
+#include <limits.h>
 #include <libgen.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -438,20 +440,36 @@ static int cmd_movie(int argc, char **argv)
 			fps, dir, dir);
 		return 1;
 	}
+	/* ffmpeg reads a name as a URL when it looks like one (a folder named "http:"
+	 * would be fetched): every name it gets is "file:" and an absolute path, and only
+	 * the file protocol is allowed. It writes a temporary file, renamed over movie.mp4
+	 * once complete: a movie.mp4 hard-linked elsewhere is replaced, never written into. */
+	char abs[PATH_MAX], in[PATH_MAX + 64], tmp[PATH_MAX + 64];
+	if (!realpath(dir, abs)) {
+		fprintf(stderr, "%s: error: %s\n", dir, strerror(errno));
+		return 1;
+	}
+	snprintf(in, sizeof in, "file:%s/frames/frame_%%06d.png", abs);
+	snprintf(tmp, sizeof tmp, "%s/movie.mp4.tmp", abs);
+	if (!lstat(tmp, &st) && (!S_ISREG(st.st_mode) || unlink(tmp))) {
+		fprintf(stderr, "%s: error: exists and cannot be replaced; remove it\n", tmp);
+		return 1;
+	}
 	pid_t pid = fork();
 	if (pid == 0) {
-		char in[4200], out[4200], rate[32];
-		snprintf(in, sizeof in, "%s/frames/frame_%%06d.png", dir);
-		snprintf(out, sizeof out, "%s/movie.mp4", dir);
+		char out[PATH_MAX + 80], rate[32];
+		snprintf(out, sizeof out, "file:%s", tmp);
 		snprintf(rate, sizeof rate, "%ld", fps);
-		execlp("ffmpeg", "ffmpeg", "-loglevel", "error", "-y", "-framerate", rate, "-i", in,
-		       "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", out,
-		       (char *)NULL);
+		execlp("ffmpeg", "ffmpeg", "-nostdin", "-loglevel", "error", "-protocol_whitelist",
+		       "file", "-framerate", rate, "-i", in, "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+		       "-pix_fmt", "yuv420p", "-f", "mp4", "-n", out, (char *)NULL);
 		_exit(127);
 	}
 	int status = 0;
-	if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
+	if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) ||
+	    lstat(tmp, &st) || !S_ISREG(st.st_mode) || rename(tmp, movie)) {
 		fprintf(stderr, "vmflow movie: error: ffmpeg failed on %s/frames\n", dir);
+		unlink(tmp);
 		return 1;
 	}
 	printf("%s/movie.mp4\n", dir);

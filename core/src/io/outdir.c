@@ -259,6 +259,60 @@ static int regular(const vm_outdir *o, int fd, const char *name, char *msg, int 
 	return 0;
 }
 
+/* fd, open as leaf of folder pfd, has other hard links (a `cp -al` copy of the run
+ * folder, a file linked elsewhere): give leaf a file of its own, a copy of fd's bytes when
+ * copy is set (empty otherwise), renamed over it, so that appending, cutting or truncating
+ * it never reaches the other names. The descriptor to use from now on (fd is closed), or
+ * -1 with errno set (fd closed too). tmpname, when not NULL, is listed first (a run killed
+ * meanwhile leaves nothing unlisted). */
+static int unshare(vm_outdir *o, int pfd, const char *leaf, const char *tmpname, int fd,
+		   int flags, int copy)
+{
+	struct stat st;
+	if (fstat(fd, &st) || st.st_nlink <= 1 || !S_ISREG(st.st_mode))
+		return fd;
+	char tmp[NAME_MAX_LEN + 16];
+	snprintf(tmp, sizeof tmp, "%s.tmp", leaf);
+	int nfd = -1;
+	if (!tmpname || !record(o, tmpname)) {
+		unlinkat(pfd, tmp, 0); /* a leftover of this run's */
+		nfd = openat(pfd, tmp, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
+			     st.st_mode & 0777);
+	}
+	char buf[1 << 16];
+	int bad = nfd < 0, rfd = -1;
+	if (copy && !bad) { /* fd itself may be write-only: read the same file anew */
+		snprintf(buf, sizeof buf, "/proc/self/fd/%d", fd);
+		bad = (rfd = open(buf, O_RDONLY | O_CLOEXEC)) < 0;
+	}
+	for (off_t at = 0; copy && !bad;) {
+		ssize_t k = pread(rfd, buf, sizeof buf, at);
+		if (k <= 0) {
+			bad = k < 0;
+			break;
+		}
+		bad = write(nfd, buf, (size_t)k) != k;
+		at += k;
+	}
+	int err = errno;
+	if (rfd >= 0)
+		close(rfd);
+	if (bad || renameat(pfd, tmp, pfd, leaf)) {
+		err = bad ? err : errno;
+		if (nfd >= 0) {
+			close(nfd);
+			unlinkat(pfd, tmp, 0);
+		}
+		close(fd);
+		errno = err;
+		return -1;
+	}
+	close(fd);
+	int ffd = openat(pfd, leaf, (flags & ~(O_CREAT | O_EXCL | O_TRUNC)) | O_NOFOLLOW | O_CLOEXEC);
+	close(nfd);
+	return ffd;
+}
+
 FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, int len)
 {
 	if (bad_name(o, name, msg, len))
@@ -269,10 +323,16 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 		return NULL;
 	int fd;
 	if (resume) {
-		fd = openat(pfd, leaf, O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+		char tmpname[NAME_MAX_LEN + 8];
+		snprintf(tmpname, sizeof tmpname, "%s.tmp", name);
+		fd = openat(pfd, leaf, O_RDWR | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+		/* appended to and cut back in place: never through a hard link */
+		if (fd >= 0)
+			fd = unshare(o, pfd, leaf, tmpname, fd, O_RDWR, 1);
 	} else {
 		int c = claim(o, pfd, leaf, name);
-		fd = c ? -1 : openat(pfd, leaf, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+		fd = c ? -1 : openat(pfd, leaf, O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK |
+					     O_CLOEXEC, 0666);
 		if (c == -2) {
 			snprintf(msg, len, "cannot list %s/%s in %s: %s", o->path, name,
 				 LIST_NAME, strerror(errno));
@@ -280,7 +340,10 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 			return NULL;
 		}
 		/* this run made it before (an observer started anew at a stage, or a
-		 * run killed as it began): start again */
+		 * run killed as it began): start again, in a file of its own if it is
+		 * hard-linked elsewhere */
+		if (fd >= 0)
+			fd = unshare(o, pfd, leaf, NULL, fd, O_WRONLY, 0);
 		if (fd >= 0 && ftruncate(fd, 0)) {
 			close(fd);
 			fd = -1;
@@ -456,7 +519,7 @@ int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char 
 	int pfd = parent_of(o, name, 0, &leaf, msg, len);
 	if (pfd < 0)
 		return VM_EIO;
-	int fd = openat(pfd, leaf, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+	int fd = openat(pfd, leaf, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
 	if (fd < 0) {
 		int err = errno;
 		explain(o, pfd, name, leaf, err, msg, len);
@@ -527,12 +590,33 @@ static void holder(int fd, char *out, int len)
  * it ends, so the lock file of a dead run does not block. */
 static int lock(vm_outdir *o, vm_diag *d)
 {
-	o->lockfd = openat(o->dfd, LOCK_NAME, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
-	if (o->lockfd < 0) {
-		char msg[1200];
-		explain(o, o->dfd, LOCK_NAME, LOCK_NAME, errno, msg, sizeof msg);
-		vm_diag_add(d, "%s: error: cannot lock the run folder: %s", o->path, msg);
-		return -1;
+	char msg[1200];
+	/* a lock file hard-linked elsewhere (a `cp -al` copy of the folder) is replaced by
+	 * one of its own first; the lock taken is then checked to be on the file the name
+	 * holds now (a second run may have replaced it meanwhile: then again) */
+	for (int tries = 0;; tries++) {
+		o->lockfd = openat(o->dfd, LOCK_NAME,
+				   O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
+		if (o->lockfd >= 0 && regular(o, o->lockfd, LOCK_NAME, msg, sizeof msg))
+			o->lockfd = unshare(o, o->dfd, LOCK_NAME, NULL, o->lockfd, O_RDWR, 0);
+		else if (o->lockfd >= 0) {
+			close(o->lockfd);
+			o->lockfd = -2;
+		}
+		if (o->lockfd < 0) {
+			if (o->lockfd == -1)
+				explain(o, o->dfd, LOCK_NAME, LOCK_NAME, errno, msg, sizeof msg);
+			o->lockfd = -1;
+			vm_diag_add(d, "%s: error: cannot lock the run folder: %s", o->path, msg);
+			return -1;
+		}
+		struct stat a, b;
+		int locked = !flock(o->lockfd, LOCK_EX | LOCK_NB);
+		if (!locked || tries == 3 ||
+		    (!fstat(o->lockfd, &a) && !fstatat(o->dfd, LOCK_NAME, &b, AT_SYMLINK_NOFOLLOW) &&
+		     a.st_ino == b.st_ino && a.st_dev == b.st_dev))
+			break;
+		close(o->lockfd);
 	}
 	if (flock(o->lockfd, LOCK_EX | LOCK_NB)) {
 		if (errno == EWOULDBLOCK) {
@@ -806,13 +890,25 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
 	rc = VM_EIO;
 	if (refuse_links(o, d))
 		goto fail;
+	/* O_NONBLOCK and a regular file only: a FIFO planted there must not stall the run */
 	o->listfd = openat(o->dfd, LIST_NAME,
-			   O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC |
-				   (mode == VM_OUT_RESUME ? 0 : O_TRUNC),
-			   0666);
-	if (o->listfd < 0) {
-		char msg[1200];
+			   O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
+	char msg[1200];
+	int bad = o->listfd < 0;
+	if (bad)
 		explain(o, o->dfd, LIST_NAME, LIST_NAME, errno, msg, sizeof msg);
+	else if (!regular(o, o->listfd, LIST_NAME, msg, sizeof msg))
+		bad = 1;
+	else {
+		/* appended to (or emptied) in place: never through a hard link */
+		o->listfd = unshare(o, o->dfd, LIST_NAME, NULL, o->listfd, O_WRONLY | O_APPEND,
+				    mode == VM_OUT_RESUME);
+		bad = o->listfd < 0 || (mode != VM_OUT_RESUME && ftruncate(o->listfd, 0));
+		if (bad)
+			snprintf(msg, sizeof msg, "cannot write %s/%s: %s", path, LIST_NAME,
+				 strerror(errno));
+	}
+	if (bad) {
 		vm_diag_add(d, "%s: error: %s", path, msg);
 		goto fail;
 	}
