@@ -117,5 +117,22 @@ $V run $Q -o "$T/o" -q --state "$T/offgrid.json" --set stages.0.until=1.0537 --s
 rows=$(($(wc -l < "$T/o/log.csv") - 1))
 [ "$rows" -ge 11 ] && ok || bad "off-grid start: $rows log rows, expected 11 (t0, 10 samples, end)"
 
+# two observers of one plugin would write the same files: refused at the check, naming both
+expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; keep one" \
+	$V check $Q --set "observers=[{plugin: log, every: 10}, {plugin: msd}, {plugin: log, every: 20}]"
+expect "two vtk observers, one per window" 1 "observers[1] (plugin vtk) would write the same files as observers[0]" \
+	$V check $Q --set "observers=[{plugin: vtk, interval: 1, window: [0, 1]}, {plugin: vtk, interval: 1, window: [2, 3]}]"
+expect "two h5 observers, one file" 1 "observers[1] (plugin h5) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; give each its own file:" \
+	$V check $Q --set "observers=[{plugin: h5, interval: 1}, {plugin: h5, interval: 2}]"
+expect "two h5 observers, two files" 0 "ok (" \
+	$V check $Q --set "observers=[{plugin: h5, interval: 1}, {plugin: h5, interval: 2, file: b.h5}]"
+# an h5 file: may not name a file vmflow or another observer writes
+for f in checkpoint summary.json state_final.json pipeline.resolved.yaml log.csv .vmflow-files; do
+	expect "h5 file: $f" 1 "error: observers[0].file: '$f' is a" \
+		$V check $Q --set "observers=[{plugin: h5, interval: 1, file: $f}]"
+done
+expect "h5 file: msd.csv" 1 "file 'msd.csv': expected a name ending in .h5 or .hdf5" \
+	$V run $Q -o "$T/h5msd" -q --set "observers=[{plugin: h5, interval: 1, file: msd.csv}, {plugin: msd}]"
+
 echo "$pass passed, $fail failed"
 [ $fail = 0 ]

@@ -51,7 +51,7 @@ typedef struct cfg {
 
 static const vm_param params[] = {
 	{"file", VM_PARAM_STRING, offsetof(cfg, file), "tissue.h5", 0, 0,
-	 "file name in the output directory", NULL, 0},
+	 "file name in the output directory, ending in .h5 or .hdf5", NULL, 0},
 	{"compression", VM_PARAM_INT, offsetof(cfg, compression), "4", 0, 9,
 	 "deflate level (0 = none; 4 is nearly as small as 9 and much faster)", NULL, 0},
 	{"forces", VM_PARAM_BOOL, offsetof(cfg, forces), "true", 0, 0,
@@ -479,6 +479,13 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 			return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': vmflow writes that file "
 						"itself; choose another name (default tissue.h5)",
 						s->c.file);
+	/* an HDF5 name: never another observer's table, frame or movie */
+	size_t n = strlen(s->c.file);
+	if (!(n > 3 && !strcmp(s->c.file + n - 3, ".h5")) &&
+	    !(n > 5 && !strcmp(s->c.file + n - 5, ".hdf5")))
+		return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': expected a name ending in .h5 "
+					"or .hdf5 (other names are other observers' files)",
+					s->c.file);
 	const vm_mesh *m = ctx->mesh;
 	s->nv = m->nv;
 	s->nc = m->nc;

@@ -380,6 +380,66 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 	return vm_pipeline_load_text(file, NULL, sets, nsets, reg, d);
 }
 
+/* The names the core writes in a run folder: no observer's file may be one of them. */
+static const char *const core_files[] = {
+	"checkpoint", "summary.json", "state_final.json", "state_last_good.json",
+	"pipeline.resolved.yaml", "log.csv", "t1.csv", NULL,
+};
+
+/* an observer plugin's file-name parameter ("file"), or NULL if its names are fixed */
+static const vm_param *file_param(const vm_plugin *p)
+{
+	for (int k = 0; k < p->nparams; k++)
+		if (p->params[k].type == VM_PARAM_STRING && !strcmp(p->params[k].name, "file"))
+			return &p->params[k];
+	return NULL;
+}
+
+/* Observers' files: two observers of one plugin in a stage would write the same files
+ * (interleaved rows, one's frames over the other's) unless their `file:` differ; a
+ * `file:` may not name a file the core writes, or a hidden one (.vmflow-files ..).
+ * Each problem once, at the observer's file:line:col. */
+static void check_observer_files(vm_pipeline *pl, vm_diag *d)
+{
+	int n = pl->nstages ? pl->stages[0].nobservers : 0;
+	char *said = calloc(n ? n : 1, 1);
+	for (int k = 0; said && k < pl->nstages; k++) {
+		const vm_stage *st = &pl->stages[k];
+		for (int j = 0; j < st->nobservers && j < n; j++) {
+			const vm_slot *b = &st->observers[j];
+			const vm_param *fp = file_param(b->p);
+			const char *fb = fp ? (const char *)b->cfg + fp->offset : NULL;
+			int bad = 0;
+			for (int c = 0; fb && !said[j] && core_files[c]; c++)
+				if (!strcmp(fb, core_files[c]) || fb[0] == '.') {
+					vm_diag_add(d, "%s: error: %s.file: '%s' is %s; choose another "
+						    "name (default %s)", b->where, b->path, fb,
+						    fb[0] == '.' ? "a hidden name (vmflow keeps its own "
+						    "bookkeeping in those)" : "a file vmflow writes itself",
+						    fp->def ? fp->def : "");
+					bad = 1;
+					break;
+				}
+			for (int i = 0; !bad && !said[j] && i < j; i++) {
+				const vm_slot *a = &st->observers[i];
+				if (a->p != b->p)
+					continue;
+				const char *fa = fp ? (const char *)a->cfg + fp->offset : NULL;
+				if (fa && strcmp(fa, fb))
+					continue;
+				vm_diag_add(d, "%s: error: %s (plugin %s) would write the same files as "
+					    "%s (%s)%s%s: two observers of one plugin overwrite each "
+					    "other's; %s", b->where, b->path, b->p->name, a->path,
+					    a->where, k ? " in stage " : "", k ? st->name : "",
+					    fp ? "give each its own file:" : "keep one");
+				bad = 1;
+			}
+			said[j] |= bad;
+		}
+	}
+	free(said);
+}
+
 vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
 				   int nsets, vm_registry *reg, vm_diag *d)
 {
@@ -396,6 +456,8 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 	fill_stages(pl, d);
 	if (d->n == d0)
 		vm_observers_resolve(d, pl);
+	if (d->n == d0)
+		check_observer_files(pl, d);
 	if (d->n == d0)
 		return pl;
 	vm_pipeline_free(pl);
