@@ -117,6 +117,27 @@ $V run $Q -o "$T/o" -q --state "$T/offgrid.json" --set stages.0.until=1.0537 --s
 rows=$(($(wc -l < "$T/o/log.csv") - 1))
 [ "$rows" -ge 11 ] && ok || bad "off-grid start: $rows log rows, expected 11 (t0, 10 samples, end)"
 
+# --max-steps before the first checkpoint: the stop is checkpointed, so --resume continues
+# it to an uninterrupted run's end bit for bit
+$V run $Q -o "$T/mref" -q --set stages.0.until=1 >/dev/null 2>&1
+$V run $Q -o "$T/mcut" -q --set stages.0.until=1 --set checkpoint.every=100000 --max-steps 30 >"$T/mcut.log" 2>&1
+[ -f "$T/mcut/checkpoint" ] && ok || bad "--max-steps: no checkpoint at the stop"
+$V run --resume "$T/mcut" -q >>"$T/mcut.log" 2>&1 && cmp -s "$T/mref/state_final.json" "$T/mcut/state_final.json" &&
+	grep -q '"status": "finished"' "$T/mcut/summary.json" && ok || bad "--max-steps then --resume: $(tail -2 "$T/mcut.log")"
+# a folder copied without its dot-files: refused at the resume's start, nothing changed
+$V run $Q -o "$T/mcut2" -q --set stages.0.until=1 --max-steps 30 >/dev/null 2>&1
+mkdir "$T/nodot2" && cp -r "$T/mcut2"/* "$T/nodot2/"
+(cd "$T/nodot2" && ls -l --time-style=+%s.%N) >"$T/nodot2.ls"
+expect "resume without .vmflow-files" 1 ".vmflow-files is missing (the list of the files the run wrote): a folder copied without its hidden files" \
+	$V run --resume "$T/nodot2" -q
+(cd "$T/nodot2" && ls -l --time-style=+%s.%N) | cmp -s - "$T/nodot2.ls" && ok || bad "the refused resume changed the folder"
+# summary.json comes last: a state_final.json that cannot be written makes the run failed,
+# never "finished" beside a missing state
+mkdir -p "$T/sl/state_final.json.tmp"
+$V run $Q -o "$T/sl" -q --set stages.0.until=0.1 >"$T/sl.log" 2>&1
+rc=$?
+[ $rc = 1 ] && grep -q '"status": "failed"' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
+
 # two observers of one plugin would write the same files: refused at the check, naming both
 expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; keep one" \
 	$V check $Q --set "observers=[{plugin: log, every: 10}, {plugin: msd}, {plugin: log, every: 20}]"
@@ -128,7 +149,7 @@ expect "two h5 observers, two files" 0 "ok (" \
 	$V check $Q --set "observers=[{plugin: h5, interval: 1}, {plugin: h5, interval: 2, file: b.h5}]"
 # an h5 file: may not name a file vmflow or another observer writes
 for f in checkpoint summary.json state_final.json pipeline.resolved.yaml log.csv .vmflow-files; do
-	expect "h5 file: $f" 1 "error: observers[0].file: '$f' is a" \
+	expect "h5 file: $f" 1 "error: observers[0].file: '$f': " \
 		$V check $Q --set "observers=[{plugin: h5, interval: 1, file: $f}]"
 done
 expect "h5 file: msd.csv" 1 "file 'msd.csv': expected a name ending in .h5 or .hdf5" \

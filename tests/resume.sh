@@ -72,6 +72,36 @@ done
 if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
+# SIGHUP (a closed terminal) and SIGPIPE (`vmflow run ... | head -1`: the reader gone)
+# end a run as SIGTERM does: exit 130, a checkpoint and a summary, then a resume that matches
+rm -rf "$T/hup"
+"$V" run "$CFG" -o "$T/hup" -q >"$T/hup.log" 2>&1 &
+pid=$!
+for i in $(seq 400); do [ -f "$T/hup/checkpoint" ] && break; sleep 0.01; done
+kill -HUP $pid
+wait $pid; rc=$?
+[ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/hup/summary.json" && ok || bad "SIGHUP: exit $rc, $(tail -2 "$T/hup.log")"
+"$V" run --resume "$T/hup" -q >>"$T/hup.log" 2>&1 && same "$T/ref" "$T/hup" && ok || bad "resume after SIGHUP differs"
+# the run's second message (a watchdog warning at step 10450) meets the closed pipe
+rm -rf "$T/pipe"
+"$V" run "$CFG" -o "$T/pipe" 2>&1 | head -1 >/dev/null
+rc=${PIPESTATUS[0]}
+[ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/pipe/summary.json" && [ -f "$T/pipe/checkpoint" ] && ok ||
+	bad "SIGPIPE: exit $rc, $(cat "$T/pipe/summary.json" 2>&1 | head -3)"
+"$V" run --resume "$T/pipe" -q >"$T/pipe.log" 2>&1 && same "$T/ref" "$T/pipe" && ok || bad "resume after SIGPIPE differs: $(tail -2 "$T/pipe.log")"
+# SIGTERM while the run starts: whatever is left, --resume or --overwrite takes it on
+for delay in 0 0.002 0.005 0.01 0.02 0.05; do
+	d="$T/start_$delay"
+	"$V" run "$CFG" -o "$d" -q >"$d.log" 2>&1 &
+	pid=$!
+	sleep $delay
+	kill -TERM $pid
+	wait $pid
+	if [ ! -e "$d" ]; then ok; continue; fi
+	if [ -f "$d/checkpoint" ]; then "$V" run --resume "$d" -q >>"$d.log" 2>&1
+	else "$V" run "$CFG" -o "$d" -q --overwrite >>"$d.log" 2>&1; fi &&
+		same "$T/ref" "$d" && ok || bad "SIGTERM after $delay s of start-up: $(tail -2 "$d.log")"
+done
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
 # checkpoint: a killed bs32 run resumes bit for bit too
 A="integrator={plugin: bs32, dt: 0.01, atol: 1e-5, max_dt: 0.5}"

@@ -58,8 +58,8 @@ static const char help_run[] =
 	"\n"
 	"Validate FILE, then run every stage. Outputs go to DIR (default: the file's 'output'\n"
 	"key, else out/<file name>): pipeline.resolved.yaml, summary.json, state_final.json,\n"
-	"a checkpoint, and each observer's files. Ctrl-C or SIGTERM ends the run cleanly with a\n"
-	"checkpoint (exit 130); --resume DIR continues it.\n"
+	"a checkpoint, and each observer's files. Ctrl-C, SIGTERM, SIGHUP or SIGPIPE ends the\n"
+	"run cleanly with a checkpoint (exit 130); --resume DIR continues it.\n"
 	"\n"
 	"options:\n"
 	"  -o, --output DIR  output directory: a new or empty folder, or one holding only\n"
@@ -346,6 +346,18 @@ static int cmd_run(args *a, int mode)
 			 .resume = a->resume != NULL,
 			 .eval_only = mode == 'e',
 			 .overwrite = a->overwrite};
+	/* Ctrl-C, SIGTERM, a closed terminal (SIGHUP) or a reader gone from the pipe it
+	 * writes to (SIGPIPE: `vmflow run ... | head -1`) end the run cleanly, with a
+	 * checkpoint; caught from before the folder is made, so that a signal during the
+	 * start-up stops the run after its first step with a folder --resume accepts */
+	struct sigaction sa = {0};
+	sa.sa_handler = on_signal;
+	if (mode == 'r') {
+		sigaction(SIGINT, &sa, NULL);
+		sigaction(SIGTERM, &sa, NULL);
+		sigaction(SIGHUP, &sa, NULL);
+		sigaction(SIGPIPE, &sa, NULL);
+	}
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);
@@ -363,10 +375,6 @@ static int cmd_run(args *a, int mode)
 		vm_run_free(r);
 		goto out;
 	}
-	struct sigaction sa = {0};
-	sa.sa_handler = on_signal;
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
 	/* what comes now is printed when it happens (a warning at step 3000 of a long run,
 	 * not at its end), above the progress line */
 	vm_diag_print(&d, stderr);

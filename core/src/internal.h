@@ -251,6 +251,7 @@ typedef struct vm_run_opts {
 	int eval_only;                  /* no steps will be taken: a state may lie at or after
 					   the last stage's end (vmflow eval) */
 	int overwrite;                  /* outdir may hold an earlier run: remove its files */
+	int no_checkpoints;             /* write none (a session stepped from Python) */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */

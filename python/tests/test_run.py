@@ -42,6 +42,21 @@ def test_bad_pipeline_raises_with_place(tmp_path):
     assert not os.path.exists(tmp_path / "x")
 
 
+def test_run_arguments_are_never_options_or_cut(tmp_path, monkeypatch):
+    """a config named -x.yaml is a file, not an option; a NUL byte is an error, not cut"""
+    import shutil
+    shutil.copy(CHANNEL, tmp_path / "-x.yaml")
+    monkeypatch.chdir(tmp_path)
+    r = vmflow.run("-x.yaml", tmp_path / "dash", set=SHORT, max_steps=3)
+    assert r.summary["steps"] == 3
+    with pytest.raises(vmflow.Error, match="NUL"):
+        vmflow.run(CHANNEL, tmp_path / "nul", set={"seed": "1\0 9"})
+    with pytest.raises(vmflow.Error, match="not a folder name"):
+        vmflow.Run(None)
+    with pytest.raises(vmflow.Error, match="not a folder name"):
+        vmflow.Sweep(3.5)
+
+
 def test_not_a_run_folder(tmp_path):
     with pytest.raises(vmflow.Error, match="no such run folder"):
         vmflow.Run(tmp_path / "missing")

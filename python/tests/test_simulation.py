@@ -59,6 +59,43 @@ def test_observers_write_into_out(tmp_path):
     assert r.table("msd").equals(vmflow.Run(tmp_path / "cli").table("msd"))
 
 
+def test_closed_early_is_stopped_without_a_checkpoint(tmp_path):
+    """closed before the end, or left by an exception: "stopped", and no checkpoint (a
+    Simulation writes none); run to the end: "finished"."""
+    over = dict(SHORT, observers=[{"plugin": "log", "every": 100}])
+    with vmflow.Simulation(CHANNEL, set=over, out=tmp_path / "early") as sim:
+        sim.step(300)
+    with pytest.raises(RuntimeError):
+        with vmflow.Simulation(CHANNEL, set=over, out=tmp_path / "raised") as sim:
+            sim.step(200)
+            raise RuntimeError("the user's own")
+    for name, steps in (("early", 300), ("raised", 200)):
+        s = vmflow.Run(tmp_path / name).summary
+        assert s["status"] == "stopped" and s["steps"] == steps, s
+        assert s["stopped_by"] == "closed before the end"
+        assert not os.path.exists(tmp_path / name / "checkpoint")
+    with vmflow.Simulation(CHANNEL, set=over, out=tmp_path / "whole") as sim:
+        sim.run_until(40)
+    assert vmflow.Run(tmp_path / "whole").summary["status"] == "finished"
+    assert not os.path.exists(tmp_path / "whole" / "checkpoint")
+
+
+def test_step_counts_are_whole_and_in_range():
+    with vmflow.Simulation(CHANNEL, set=SHORT) as sim:
+        for bad in (0.9, "3", None, True, -1):
+            with pytest.raises(vmflow.Error, match="step"):
+                sim.step(bad)
+        assert sim.steps == 0
+        sim.step(2.0).step(np.int64(3))
+        assert sim.steps == 5
+        sim.step(2 ** 63)  # more than a C long: runs to the end, as it says
+        assert sim.done and sim.steps == 4000
+    with pytest.raises(vmflow.Error, match="NUL"):
+        vmflow.Simulation(CHANNEL, set={"seed": "1\0 9"})
+    with pytest.raises(vmflow.Error, match="NUL"):
+        vmflow.Simulation(CHANNEL + "\0x")
+
+
 def test_errors_are_clear(tmp_path):
     with pytest.raises(vmflow.Error, match=r"unknown_param.yaml:7:45: error"):
         vmflow.Simulation(os.path.join(SRC, "tests", "data", "bad", "unknown_param.yaml"))

@@ -57,6 +57,23 @@ def test_save_refuses_nan(channel_run, tmp_path):
         vmflow.State(s.time, s.vertices, s.cells, s.box)
 
 
+def test_save_refuses_nan_anywhere(channel_run, tmp_path):
+    """a NaN time or box, or an infinite velocity, is never written (JSON has no NaN)"""
+    for what in ("time", "lx", "velocity"):
+        s = channel_run.final
+        if what == "time":
+            s.time = float("nan")
+        elif what == "lx":
+            s.box["lx"] = float("inf")
+        else:
+            s.velocity[3, 1] = float("inf")
+        with pytest.raises(vmflow.Error, match="refusing to write"):
+            s.save(tmp_path / "s.json")
+        assert not list(tmp_path.iterdir())
+    with pytest.raises(vmflow.Error, match="cannot write the state"):
+        channel_run.final.save(tmp_path / "missing" / "s.json")
+
+
 def test_the_installed_package_is_tested():
     """Under make test (tests/python.sh) vmflow comes from the venv pip installed it in."""
     import os

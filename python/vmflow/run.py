@@ -49,7 +49,12 @@ class Run:
     """
 
     def __init__(self, folder):
-        if not os.path.isdir(folder):
+        try:
+            folder = os.fspath(folder)
+            there = os.path.isdir(folder)
+        except (TypeError, ValueError) as e:
+            raise Error("Run(%r): not a folder name (%s)" % (folder, e)) from None
+        if not there:
             raise Error("%s: no such run folder" % folder)
         self.folder = folder
         self._summary = self._pipeline = None
@@ -77,8 +82,11 @@ class Run:
             if not os.path.exists(p):
                 raise Error("%s: no pipeline.resolved.yaml: not a vmflow run folder"
                             % self.folder)
-            with open(p) as f:
-                self._pipeline = yaml.safe_load(f)
+            try:
+                with open(p) as f:
+                    self._pipeline = yaml.safe_load(f)
+            except (OSError, ValueError, yaml.YAMLError) as e:
+                raise Error("%s: cannot read: %s" % (p, e)) from None
         return self._pipeline
 
     def value(self, path):
@@ -96,7 +104,10 @@ class Run:
         if not os.path.exists(p):
             raise Error("%s: no table %s (tables here: %s)"
                         % (self.folder, base, ", ".join(self.tables()) or "none"))
-        return pd.read_csv(p)
+        try:
+            return pd.read_csv(p)
+        except (OSError, ValueError) as e:  # pandas' parser errors are ValueErrors
+            raise Error("%s: cannot read the table: %s" % (p, e)) from None
 
     @property
     def final(self):
@@ -145,12 +156,19 @@ class Sweep:
     """A folder made by `vmflow sweep expand` (sweep.tsv, runs/NAME/)."""
 
     def __init__(self, folder):
-        self.folder = folder
-        tsv = os.path.join(folder, "sweep.tsv")
-        if not os.path.exists(tsv):
+        try:
+            self.folder = folder = os.fspath(folder)
+            tsv = os.path.join(folder, "sweep.tsv")
+            there = os.path.exists(tsv)
+        except (TypeError, ValueError) as e:
+            raise Error("Sweep(%r): not a folder name (%s)" % (folder, e)) from None
+        if not there:
             raise Error("%s: no sweep.tsv: not a folder made by `vmflow sweep expand`" % folder)
-        with open(tsv, newline="") as f:
-            self._rows = list(csv.DictReader(f, delimiter="\t"))
+        try:
+            with open(tsv, newline="") as f:
+                self._rows = list(csv.DictReader(f, delimiter="\t"))
+        except (OSError, ValueError, csv.Error) as e:
+            raise Error("%s: cannot read: %s" % (tsv, e)) from None
 
     def runs(self):
         return [Run(os.path.join(self.folder, "runs", r["name"])) for r in self._rows]
@@ -182,7 +200,7 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
     run, whose files (only those) are removed first (vmflow run --overwrite; without it a
     folder holding another run is refused). A pipeline with errors raises vmflow.Error
     whose message is vmflow's file:line:col diagnostics."""
-    config = str(config)
+    config = os.fspath(config) if isinstance(config, os.PathLike) else str(config)
     if config.startswith("-"):  # a file name, never an option
         config = os.path.join(".", config)
     cmd = [_find.executable(), "run", config, "-o", str(out)]
@@ -198,7 +216,13 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
         cmd += ["--max-steps", str(int(max_steps))]
     if quiet:
         cmd.append("-q")
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for a in cmd:
+        if "\0" in a:  # a command line cannot hold one: it would be cut there
+            raise Error("run: %r holds a NUL byte" % a)
+    try:
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    except OSError as e:
+        raise Error("cannot start %s: %s" % (cmd[0], e)) from None
     if p.returncode != 0:
         msg = "\n".join(l for l in p.stderr.splitlines()
                         if not l.startswith("vmflow: outputs in")).strip()

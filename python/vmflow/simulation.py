@@ -2,6 +2,7 @@
 core/include/vmflow/session.h). Its trajectory is `vmflow run`'s bit for bit."""
 import ctypes
 import math
+import operator
 import os
 
 import numpy as np
@@ -59,8 +60,37 @@ def _load():
     return lib
 
 
-def _enc(p):
-    return None if p is None else os.fsencode(str(p))
+def _enc(p, what="a path"):
+    """p as bytes for C; a NUL byte (which C would cut the text at) is an error"""
+    if p is None:
+        return None
+    try:
+        b = os.fsencode(p if isinstance(p, (str, bytes, os.PathLike)) else str(p))
+    except (TypeError, UnicodeError) as e:
+        raise Error("%s: %r is not %s (%s)" % (what, p, what, e)) from None
+    if b"\0" in b:
+        raise Error("%s %r holds a NUL byte" % (what, p))
+    return b
+
+
+_LONG_MAX = 2 ** 63 - 1
+
+
+def _steps(n):
+    """n as a whole number of steps >= 0 (a float only when it is whole: 1e3); more than a
+    C long holds is as many as it holds (the run ends long before)"""
+    if isinstance(n, bool):
+        raise Error("step(n): n = %r is not a number of steps" % (n,))
+    try:
+        k = operator.index(n)
+    except TypeError:
+        if isinstance(n, float) and n.is_integer():
+            k = int(n)
+        else:
+            raise Error("step(n): n = %r is not a whole number of steps" % (n,)) from None
+    if k < 0:
+        raise Error("step(n): n = %d must be >= 0" % k)
+    return min(k, _LONG_MAX)
 
 
 class Simulation:
@@ -70,7 +100,9 @@ class Simulation:
     list); state: a JSON state file (or a State) to start from; out: an output folder for
     the pipeline's observers (None: observers do not run, nothing is written).
     A context manager: leaving it ends the run (observers finish, summary.json is
-    written when there is an output folder) and frees it.
+    written when there is an output folder: "status": "finished" only when the last stage
+    has ended, "stopped" when it is left earlier, by an exception too) and frees it. It
+    writes no checkpoint.
 
     .t, .steps, .stage, .done, .state (a State copied out now), .evaluate(), .step(n),
     .run_until(t), .finish(), .close()."""
@@ -79,16 +111,19 @@ class Simulation:
         lib = _load()
         self._lib, self._h = lib, ctypes.c_void_p()
         self._tmp_state = None
+        for v, what in ((config, "a config path"), (state, "a state path"), (out, "an out folder")):
+            if not isinstance(v, State):
+                _enc(v, what)  # checked before anything is made
         if isinstance(state, State):
             import tempfile
             fd, self._tmp_state = tempfile.mkstemp(suffix=".json", prefix="vmflow_state_")
             os.close(fd)
             state.save(self._tmp_state)
             state = self._tmp_state
-        sets = [kv.encode() for kv in _sets(set)]
+        sets = [_enc(kv, "a set= override") for kv in _sets(set)]
         arr = (ctypes.c_char_p * max(1, len(sets)))(*sets)
-        rc = lib.vm_session_open(ctypes.byref(self._h), _enc(config), arr, len(sets),
-                                 _enc(state), _enc(out))
+        rc = lib.vm_session_open(ctypes.byref(self._h), _enc(config, "a config path"), arr,
+                                 len(sets), _enc(state, "a state path"), _enc(out, "an out folder"))
         if rc != 0:
             msg = self._errors()
             self.close()
@@ -207,15 +242,16 @@ class Simulation:
     def step(self, n=1):
         """Take n steps (observers, watchdog and T1s included); stops at the last stage's
         end. Returns self."""
-        n = int(n)
-        if n < 0:
-            raise Error("step(n): n = %d must be >= 0" % n)
+        n = _steps(n)
         self._check(self._lib.vm_session_step(self._live(), n))
         return self
 
     def run_until(self, t):
         """Step until time t (or the end of the last stage). Returns self."""
-        t = float(t)
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            raise Error("run_until(t): t = %r is not a time" % (t,)) from None
         if not math.isfinite(t):
             raise Error("run_until(t): t = %r is not a finite time" % t)
         self._check(self._lib.vm_session_run_until(self._live(), t))

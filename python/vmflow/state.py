@@ -117,10 +117,23 @@ class State:
             a = getattr(self, name)
             if a is not None and not np.isfinite(a).all():
                 raise Error("state: refusing to write non-finite %s to %s" % (name, path))
+        try:
+            d = self.to_dict()
+            text = json.dumps(d, allow_nan=False)  # NaN or inf anywhere (time, box): refused
+        except (ValueError, TypeError) as e:
+            raise Error("state: refusing to write %s: %s (vmflow reads finite numbers only)"
+                        % (path, e)) from None
         tmp = "%s.tmp%d" % (path, os.getpid())
-        with open(tmp, "w") as f:
-            json.dump(self.to_dict(), f)
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "w") as f:
+                f.write(text)
+            os.replace(tmp, path)
+        except OSError as e:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise Error("%s: cannot write the state: %s" % (path, e)) from None
 
     # ---- derived quantities, numpy only ----
     def unwrapped_vertices(self):

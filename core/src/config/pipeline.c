@@ -386,6 +386,19 @@ static const char *const core_files[] = {
 	"pipeline.resolved.yaml", "log.csv", "t1.csv", NULL,
 };
 
+/* why an observer may not write a file of that name, or NULL */
+static const char *file_name_problem(const char *f)
+{
+	if (!f[0] || strchr(f, '/'))
+		return "expected a file name (no folders)";
+	if (f[0] == '.')
+		return "a hidden name (vmflow keeps its own bookkeeping in those)";
+	for (int c = 0; core_files[c]; c++)
+		if (!strcmp(f, core_files[c]))
+			return "a file vmflow writes itself";
+	return NULL;
+}
+
 /* an observer plugin's file-name parameter ("file"), or NULL if its names are fixed */
 static const vm_param *file_param(const vm_plugin *p)
 {
@@ -410,16 +423,13 @@ static void check_observer_files(vm_pipeline *pl, vm_diag *d)
 			const vm_param *fp = file_param(b->p);
 			const char *fb = fp ? (const char *)b->cfg + fp->offset : NULL;
 			int bad = 0;
-			for (int c = 0; fb && !said[j] && core_files[c]; c++)
-				if (!strcmp(fb, core_files[c]) || fb[0] == '.') {
-					vm_diag_add(d, "%s: error: %s.file: '%s' is %s; choose another "
-						    "name (default %s)", b->where, b->path, fb,
-						    fb[0] == '.' ? "a hidden name (vmflow keeps its own "
-						    "bookkeeping in those)" : "a file vmflow writes itself",
-						    fp->def ? fp->def : "");
-					bad = 1;
-					break;
-				}
+			const char *why = fb ? file_name_problem(fb) : NULL;
+			if (why && !said[j]) {
+				vm_diag_add(d, "%s: error: %s.file: '%s': %s; choose another name "
+					    "(default %s)", b->where, b->path, fb, why,
+					    fp->def ? fp->def : "");
+				bad = 1;
+			}
 			for (int i = 0; !bad && !said[j] && i < j; i++) {
 				const vm_slot *a = &st->observers[i];
 				if (a->p != b->p)
@@ -528,7 +538,8 @@ void vm_pipeline_describe(FILE *f)
 				"never undergo one; boundary plugins may veto others.", p, n);
 	describe_table(f, "checkpoint",
 		       "The whole run state is written atomically to DIR/checkpoint (and the "
-		       "outputs flushed) on this schedule, on Ctrl-C or SIGTERM and at the end; "
+		       "outputs flushed) on this schedule, on Ctrl-C, SIGTERM, SIGHUP or SIGPIPE, "
+		       "at a --max-steps stop and at the end; "
 		       "`vmflow run --resume DIR` continues bit for bit.",
 		       ckpt_params, VM_NPARAMS(ckpt_params));
 	describe_table(f, "watchdog",

@@ -880,6 +880,17 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
 	}
 	if (lock(o, d) || read_list(o, &l, d))
 		goto fail;
+	struct stat lst;
+	if (mode == VM_OUT_RESUME && fstatat(o->dfd, LIST_NAME, &lst, AT_SYMLINK_NOFOLLOW)) {
+		/* without the list every file of the run would be "not this run's" at its
+		 * first write: refused now, not midway */
+		vm_diag_add(d, "%s: error: %s is missing (the list of the files the run wrote): "
+			    "a folder copied without its hidden files (cp -r DIR/*, a tool that "
+			    "skips dot-files) cannot be resumed; copy the whole folder (cp -a), or "
+			    "start anew in another folder", path, LIST_NAME);
+		rc = VM_EINVAL;
+		goto fail;
+	}
 	if (mode == VM_OUT_RESUME) {
 		for (int i = 0; i < l.n; i++)
 			if (set_add(o, l.v[i]) < 0)

@@ -115,7 +115,7 @@ int vm_run_observe(vm_run *r, vm_diag *d)
 static int want_checkpoint(vm_run *r)
 {
 	const vm_ckpt_opts *c = &r->pl->ckpt;
-	if (!r->o.outdir || !c->enabled)
+	if (!r->o.outdir || !c->enabled || r->o.no_checkpoints)
 		return 0;
 	return r->ctx.step % c->every == 0 || vm_now() - r->last_ckpt >= 60 * c->minutes;
 }
@@ -214,7 +214,7 @@ static void report_cut(vm_run *r, vm_diag *d)
 /* Ctrl-C or SIGTERM: a checkpoint to continue from, when the run keeps them. */
 static int interrupted(vm_run *r, vm_diag *d)
 {
-	if (r->o.outdir && r->pl->ckpt.enabled && !vm_ckpt_write(r, d))
+	if (r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints && !vm_ckpt_write(r, d))
 		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: checkpoint written; continue "
 			    "with: vmflow run --resume %s", r->pl->file, r->ctx.step, r->ctx.t,
 			    r->o.outdir);
@@ -290,12 +290,18 @@ static int write_summary(vm_run *r, const char *status, char *msg, int len)
 
 int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 {
-	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below */
-	int cut = r->o.limit_steps && max_steps_reached(r) && r->ctx.t < r->ctx.t_end;
+	/* ended before the last stage's end: by --max-steps (cut), or by the caller of a
+	 * session closing it early */
+	int early = r->ctx.t < r->ctx.t_end;
+	int cut = r->o.limit_steps && max_steps_reached(r) && early;
 	if (cut)
 		report_cut(r, d);
-	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !cut &&
-	    !(rc = vm_run_watchdog(r, d, 1)))
+	else if (early && rc == VM_OK)
+		vm_summary_put_text(&r->sum, "stopped_by", "closed before the end");
+	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below; a
+	 * run cut by --max-steps its stop, so --resume continues from there */
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints &&
+	    (!early || cut) && !(rc = vm_run_watchdog(r, d, 1)))
 		rc = vm_ckpt_write(r, d);
 	if (r->defects > 1)
 		vm_diag_add(d, "%s: note: %ld watchdog checks found a self-intersecting cell (the "
@@ -318,13 +324,6 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 	r->nobs = 0;
 	if (r->o.outdir) {
 		char msg[1500];
-		if (write_summary(r, rc == VM_EINTERRUPT ? "interrupted"
-				     : rc                ? "failed"
-				     : cut               ? "stopped"
-							 : "finished", msg, sizeof msg)) {
-			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
-			rc = rc ? rc : VM_EIO;
-		}
 		/* a tangled mesh is replaced by the last sound one; after a failed step the
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
@@ -334,6 +333,14 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
 		if (vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {
+			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+			rc = rc ? rc : VM_EIO;
+		}
+		/* last: summary.json's "finished" is a sweep's mark that the run is done */
+		if (write_summary(r, rc == VM_EINTERRUPT ? "interrupted"
+				     : rc                ? "failed"
+				     : early             ? "stopped"
+							 : "finished", msg, sizeof msg)) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 			rc = rc ? rc : VM_EIO;
 		}

@@ -35,7 +35,7 @@ int vm_session_open(vm_session **out, const char *file, const char *const *sets,
 	s->pl = vm_pipeline_load(file, sets, nsets, s->reg, &s->d);
 	if (!s->pl)
 		return s->rc = VM_ECONFIG;
-	vm_run_opts o = {.outdir = outdir, .state_override = state};
+	vm_run_opts o = {.outdir = outdir, .state_override = state, .no_checkpoints = 1};
 	int rc = vm_run_create(&s->r, s->pl, &o, &s->d);
 	if (rc) {
 		s->r = NULL;
