@@ -57,6 +57,29 @@ def test_run_arguments_are_never_options_or_cut(tmp_path, monkeypatch):
         vmflow.Sweep(3.5)
 
 
+def test_wrong_arguments_raise_vmflow_error(channel_run, tmp_path):
+    """the documented exception, never a raw TypeError / AttributeError / OSError"""
+    st = channel_run.final
+    calls = [
+        lambda: channel_run.table(3),
+        lambda: vmflow.State.load(None),
+        lambda: vmflow.State.load(tmp_path),  # a folder
+        lambda: vmflow.State("x", [[0, 0]], [[0, 0, 0]], st.box),
+        lambda: st.save(None),
+        lambda: vmflow.run(CHANNEL, tmp_path / "a", set=3),
+        lambda: vmflow.run(CHANNEL, tmp_path / "b", set=[None]),
+        lambda: vmflow.run(CHANNEL, tmp_path / "c", max_steps="x"),
+        lambda: vmflow.run(CHANNEL, tmp_path / "d", max_steps=0.5),
+        lambda: vmflow.Simulation(CHANNEL, set=3),
+        lambda: vmflow.Simulation(CHANNEL, set=SHORT, out=3),
+        lambda: vmflow.Simulation(CHANNEL, set=SHORT).run_until("soon"),
+    ]
+    for k, call in enumerate(calls):
+        with pytest.raises(vmflow.Error):
+            call()
+    assert sorted(os.listdir(tmp_path)) == []
+
+
 def test_not_a_run_folder(tmp_path):
     with pytest.raises(vmflow.Error, match="no such run folder"):
         vmflow.Run(tmp_path / "missing")

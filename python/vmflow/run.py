@@ -99,6 +99,8 @@ class Run:
 
     def table(self, name):
         """The CSV table `name` ("msd" or "msd.csv") as a DataFrame; empty fields are NaN."""
+        if not isinstance(name, str):
+            raise Error("table(%r): expected a table's name, e.g. \"msd\"" % (name,))
         base = name[:-4] if name.endswith(".csv") else name
         p = self._path(base + ".csv")
         if not os.path.exists(p):
@@ -213,7 +215,7 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
             raise Error("run(state=...) takes a file; save the State first (State.save)")
         cmd += ["--state", str(state)]
     if max_steps is not None:
-        cmd += ["--max-steps", str(int(max_steps))]
+        cmd += ["--max-steps", str(whole_steps(max_steps, "run(max_steps)"))]
     if quiet:
         cmd.append("-q")
     for a in cmd:
@@ -230,6 +232,24 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
     return Run(str(out))
 
 
+def whole_steps(n, what):
+    """n as a whole number of steps >= 0 (a float only when it is whole: 1e3); vmflow.Error
+    otherwise (0.9, "3", True, -1)"""
+    import operator
+    if isinstance(n, bool):
+        raise Error("%s: %r is not a number of steps" % (what, n))
+    try:
+        k = operator.index(n)
+    except TypeError:
+        if isinstance(n, float) and n.is_integer():
+            k = int(n)
+        else:
+            raise Error("%s: %r is not a whole number of steps" % (what, n)) from None
+    if k < 0:
+        raise Error("%s: n = %d must be >= 0" % (what, k))
+    return k
+
+
 def _sets(set):
     """--set texts from a dict or a list of "key=value" strings."""
     if set is None:
@@ -238,7 +258,10 @@ def _sets(set):
         return ["%s=%s" % (k, _yaml_value(v)) for k, v in set.items()]
     if isinstance(set, str):
         return [set]
-    return [str(s) for s in set]
+    if not isinstance(set, (list, tuple)) or not all(isinstance(s, str) for s in set):
+        raise Error("set=%r: expected a dict {key: value} or a list of \"key=value\" strings"
+                    % (set,))
+    return list(set)
 
 
 def _yaml_value(v):

@@ -2,14 +2,13 @@
 core/include/vmflow/session.h). Its trajectory is `vmflow run`'s bit for bit."""
 import ctypes
 import math
-import operator
 import os
 
 import numpy as np
 
 from . import _find
 from .errors import Error
-from .run import _sets
+from .run import _sets, whole_steps
 from .state import State
 
 # vm_session_array (session.h)
@@ -65,7 +64,7 @@ def _enc(p, what="a path"):
     if p is None:
         return None
     try:
-        b = os.fsencode(p if isinstance(p, (str, bytes, os.PathLike)) else str(p))
+        b = os.fsencode(p)
     except (TypeError, UnicodeError) as e:
         raise Error("%s: %r is not %s (%s)" % (what, p, what, e)) from None
     if b"\0" in b:
@@ -77,20 +76,9 @@ _LONG_MAX = 2 ** 63 - 1
 
 
 def _steps(n):
-    """n as a whole number of steps >= 0 (a float only when it is whole: 1e3); more than a
-    C long holds is as many as it holds (the run ends long before)"""
-    if isinstance(n, bool):
-        raise Error("step(n): n = %r is not a number of steps" % (n,))
-    try:
-        k = operator.index(n)
-    except TypeError:
-        if isinstance(n, float) and n.is_integer():
-            k = int(n)
-        else:
-            raise Error("step(n): n = %r is not a whole number of steps" % (n,)) from None
-    if k < 0:
-        raise Error("step(n): n = %d must be >= 0" % k)
-    return min(k, _LONG_MAX)
+    """n as a whole number of steps >= 0; more than a C long holds is as many as it holds
+    (the run ends long before)"""
+    return min(whole_steps(n, "step(n)"), _LONG_MAX)
 
 
 class Simulation:

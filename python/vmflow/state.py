@@ -24,6 +24,15 @@ class State:
 
     def __init__(self, time, vertices, cells, box, fixed=None, cell_type=None, force=None,
                  velocity=None, image=None, cell_shift=None):
+        try:
+            self._fill(time, vertices, cells, box, fixed, cell_type, force, velocity, image,
+                       cell_shift)
+        except (TypeError, ValueError) as e:
+            raise Error("state: %s" % e) from None
+        self._check()
+
+    def _fill(self, time, vertices, cells, box, fixed, cell_type, force, velocity, image,
+              cell_shift):
         self.time = float(time)
         self.vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
         self.cells = [np.asarray(c, dtype=int) for c in cells]
@@ -39,7 +48,6 @@ class State:
                       else np.asarray(image, dtype=int).reshape(-1, 2))
         self.cell_shift = (None if cell_shift is None
                            else np.asarray(cell_shift, dtype=int).reshape(-1, 2))
-        self._check()
 
     def _check(self):
         n, nc = len(self.vertices), len(self.cells)
@@ -77,7 +85,7 @@ class State:
         try:
             with open(path) as f:
                 d = json.load(f)
-        except (OSError, ValueError) as e:
+        except (OSError, ValueError, TypeError) as e:
             raise Error("%s: cannot read a state: %s" % (path, e)) from None
         if not isinstance(d, dict) or d.get("vmflow_state") != 1:
             raise Error("%s: not a vmflow state file (no \"vmflow_state\": 1)" % path)
@@ -113,6 +121,10 @@ class State:
     def save(self, path):
         """Write a JSON state that vmflow reads back bit for bit (Python's float repr is
         the shortest text that round-trips). Written to a temporary file, then renamed."""
+        try:
+            path = os.fspath(path)
+        except TypeError as e:
+            raise Error("save(%r): not a file name (%s)" % (path, e)) from None
         for name in ("vertices", "force", "velocity"):
             a = getattr(self, name)
             if a is not None and not np.isfinite(a).all():
