@@ -74,6 +74,7 @@ typedef struct st {
 	FILE *work;                /* the working copy HDF5 has open (.FILE.tmp, never committed) */
 	char wname[VM_STRING_MAX + 2]; /* its name before ".tmp": "." FILE */
 	int broken;                /* a write to the working copy failed: never published */
+	int dirty;                 /* the working copy changed since FILE was replaced */
 	uint64_t sum[ND + 1];      /* FNV-1a of each dataset's frames so far; [ND]: cell_vertices */
 } st;
 
@@ -374,7 +375,7 @@ static int copy_fd(int from, int to)
  * the folder's fsync then comes with the checkpoint's): FILE never holds half a write. */
 static int publish(st *s, vm_ctx *ctx, int durable)
 {
-	if (s->file < 0)
+	if (s->file < 0 || !s->dirty)
 		return VM_OK;
 	if (s->broken)
 		return ctx->host->error(ctx, VM_EIO, "%s/%s: not updated after a failed write (it keeps "
@@ -404,7 +405,10 @@ static int publish(st *s, vm_ctx *ctx, int durable)
 					"the frames of the last checkpoint", ctx->outdir, s->c.file,
 					strerror(err));
 	}
-	return vm_output_commit(ctx, out) ? VM_EIO : VM_OK;
+	if (vm_output_commit(ctx, out))
+		return VM_EIO;
+	s->dirty = 0;
+	return VM_OK;
 }
 
 /* The one place the file is created or reopened: the working copy is made through the
@@ -450,14 +454,9 @@ static int open_file(st *s, vm_ctx *ctx)
 		s->sum[d] = FNV_INIT;
 	int rc = create_layout(s, ctx);
 	/* FILE exists from the start (an empty layout): a name taken is refused now */
-	return rc ? rc : publish(s, ctx, 0);
+	s->dirty = 1;
+	return rc ? rc : publish(s, ctx, 1);
 }
-
-/* names the core writes in the run folder: an h5 file of that name would replace one */
-static const char *const core_files[] = {
-	"checkpoint", "summary.json", "state_final.json", "state_last_good.json",
-	"pipeline.resolved.yaml", "log.csv", "t1.csv", ".vmflow-files", ".vmflow.lock",
-};
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
@@ -474,12 +473,8 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	    !strcmp(s->c.file, ".") || s->c.file[0] == '.')
 		return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': expected a file name (no folders, "
 					"not starting with '.')", s->c.file);
-	for (size_t i = 0; i < sizeof core_files / sizeof *core_files; i++)
-		if (!strcmp(s->c.file, core_files[i]))
-			return ctx->host->error(ctx, VM_EPLUGIN, "file '%s': vmflow writes that file "
-						"itself; choose another name (default tissue.h5)",
-						s->c.file);
-	/* an HDF5 name: never another observer's table, frame or movie */
+	/* an HDF5 name: never another observer's table, frame or movie, nor a file of the
+	 * core's (the pipeline check refuses those too, with the key's place) */
 	size_t n = strlen(s->c.file);
 	if (!(n > 3 && !strcmp(s->c.file + n - 3, ".h5")) &&
 	    !(n > 5 && !strcmp(s->c.file + n - 5, ".hdf5")))
@@ -599,6 +594,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 					ctx->outdir, s->wname, s->c.file);
 	}
 	s->sum[ND] = fnv(s->vbuf, (size_t)nlist * sizeof(int), s->sum[ND]);
+	s->dirty = 1;
 	s->nframes++;
 	s->nverts += nlist;
 	return VM_OK;
@@ -607,7 +603,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 {
 	st *s = s_;
-	return s->broken ? VM_OK : publish(s, ctx, 1);
+	return s->broken ? VM_OK : publish(s, ctx, 1); /* nothing to do if not dirty */
 }
 
 /* cut every growing dataset back to nframes frames and the list to nverts entries */
@@ -677,6 +673,7 @@ static int load_checked(st *s, vm_ctx *ctx, FILE *f)
 	s->nframes = nframes;
 	s->nverts = nverts;
 	memcpy(s->sum, sum, sizeof sum);
+	s->dirty = 1; /* FILE may hold frames after the checkpoint's: replaced at the next */
 	if (cut(s))
 		return ctx->host->error(ctx, VM_EPLUGIN, "cannot cut %s back to the checkpoint's %ld frames",
 					s->c.file, s->nframes);
