@@ -124,6 +124,16 @@ $V run $Q -o "$T/mcut" -q --set stages.0.until=1 --set checkpoint.every=100000 -
 [ -f "$T/mcut/checkpoint" ] && ok || bad "--max-steps: no checkpoint at the stop"
 $V run --resume "$T/mcut" -q >>"$T/mcut.log" 2>&1 && cmp -s "$T/mref/state_final.json" "$T/mcut/state_final.json" &&
 	grep -q '"status": "finished"' "$T/mcut/summary.json" && ok || bad "--max-steps then --resume: $(tail -2 "$T/mcut.log")"
+# .. and its summary is the uninterrupted run's (no "stopped_by" carried over)
+$PY - "$T/mref/summary.json" "$T/mcut/summary.json" <<'PY' && ok || bad "--max-steps then --resume: the summary differs"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for s in (a, b):
+    s.pop("wall_seconds"), s.pop("steps_per_second")
+if a != b:
+    print({k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)})
+    sys.exit(1)
+PY
 # a folder copied without its dot-files: refused at the resume's start, nothing changed
 $V run $Q -o "$T/mcut2" -q --set stages.0.until=1 --max-steps 30 >/dev/null 2>&1
 mkdir "$T/nodot2" && cp -r "$T/mcut2"/* "$T/nodot2/"

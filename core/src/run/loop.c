@@ -294,15 +294,16 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 	 * session closing it early */
 	int early = r->ctx.t < r->ctx.t_end;
 	int cut = r->o.limit_steps && max_steps_reached(r) && early;
+	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below; a
+	 * run cut by --max-steps its stop, so --resume continues from there (checkpointed
+	 * before the stop is noted in the summary: the run it continues is not stopped) */
+	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints &&
+	    (!early || cut) && !(rc = vm_run_watchdog(r, d, 1)))
+		rc = vm_ckpt_write(r, d);
 	if (cut)
 		report_cut(r, d);
 	else if (early && rc == VM_OK)
 		vm_summary_put_text(&r->sum, "stopped_by", "closed before the end");
-	/* a finished run checkpoints its end, so --resume redoes only the wrap-up below; a
-	 * run cut by --max-steps its stop, so --resume continues from there */
-	if (rc == VM_OK && r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints &&
-	    (!early || cut) && !(rc = vm_run_watchdog(r, d, 1)))
-		rc = vm_ckpt_write(r, d);
 	if (r->defects > 1)
 		vm_diag_add(d, "%s: note: %ld watchdog checks found a self-intersecting cell (the "
 			    "first is above; watchdog_defects in summary.json)", r->pl->file,
