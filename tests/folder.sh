@@ -276,6 +276,16 @@ cp "$T/outside/log_linked.csv" "$T/log_before.csv"
 cmp -s "$T/outside/log_linked.csv" "$T/log_before.csv" && ok || bad "resuming wrote through a hard link to log.csv"
 "$V" run --resume "$T/hl_snap" -q >"$T/hl_snap.log" 2>&1 && cmp -s "$T/hl/log.csv" "$T/hl_snap/log.csv" && ok ||
 	bad "the snapshot does not resume to the same log: $(tail -2 "$T/hl_snap.log")"
+# a snapshot taken while a run goes on shares its lock file: a second run in the original
+# folder is still refused as in use (the lock is replaced only once it is held)
+"$V" run "$CFG" -q -o "$T/hr" --set stages.1.until=1e5 >/dev/null 2>&1 &
+hpid=$!
+for i in $(seq 200); do grep -q pid= "$T/hr/.vmflow.lock" 2>/dev/null && break; sleep 0.02; done
+cp -al "$T/hr" "$T/hr_snap" 2>/dev/null
+"$V" run --resume "$T/hr" -q >"$T/hr.log" 2>&1
+rc=$?
+[ $rc = 1 ] && grep -q "error: in use by vmflow pid $hpid" "$T/hr.log" && ok || bad "a linked lock let a second run in: exit $rc, $(cat "$T/hr.log")"
+kill $hpid; wait $hpid 2>/dev/null
 # vmflow movie writes a new movie.mp4 (a stand-in ffmpeg records what it is given): a
 # hard-linked one is replaced, not written into, and every name reaches ffmpeg as a file:
 # path, never as a URL (a folder named http:)

@@ -591,27 +591,31 @@ static void holder(int fd, char *out, int len)
 static int lock(vm_outdir *o, vm_diag *d)
 {
 	char msg[1200];
-	/* a lock file hard-linked elsewhere (a `cp -al` copy of the folder) is replaced by
-	 * one of its own first; the lock taken is then checked to be on the file the name
-	 * holds now (a second run may have replaced it meanwhile: then again) */
+	/* A lock file hard-linked elsewhere (a `cp -al` copy of the folder) is replaced by
+	 * one of its own, but only once it is locked: while another run holds it (here, or
+	 * in the copy: it cannot tell) it is in use. The lock taken is then checked to be on
+	 * the file the name holds now (a second run may have replaced it meanwhile: again). */
 	for (int tries = 0;; tries++) {
 		o->lockfd = openat(o->dfd, LOCK_NAME,
 				   O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0666);
-		if (o->lockfd >= 0 && regular(o, o->lockfd, LOCK_NAME, msg, sizeof msg))
-			o->lockfd = unshare(o, o->dfd, LOCK_NAME, NULL, o->lockfd, O_RDWR, 0);
-		else if (o->lockfd >= 0) {
-			close(o->lockfd);
-			o->lockfd = -2;
-		}
-		if (o->lockfd < 0) {
-			if (o->lockfd == -1)
+		if (o->lockfd < 0 || !regular(o, o->lockfd, LOCK_NAME, msg, sizeof msg)) {
+			if (o->lockfd < 0)
 				explain(o, o->dfd, LOCK_NAME, LOCK_NAME, errno, msg, sizeof msg);
-			o->lockfd = -1;
 			vm_diag_add(d, "%s: error: cannot lock the run folder: %s", o->path, msg);
 			return -1;
 		}
 		struct stat a, b;
 		int locked = !flock(o->lockfd, LOCK_EX | LOCK_NB);
+		if (locked && !fstat(o->lockfd, &a) && a.st_nlink > 1) {
+			o->lockfd = unshare(o, o->dfd, LOCK_NAME, NULL, o->lockfd, O_RDWR, 0);
+			if (o->lockfd < 0) {
+				vm_diag_add(d, "%s: error: cannot lock the run folder: cannot replace "
+					    "%s, linked elsewhere: %s", o->path, LOCK_NAME,
+					    strerror(errno));
+				return -1;
+			}
+			locked = !flock(o->lockfd, LOCK_EX | LOCK_NB);
+		}
 		if (!locked || tries == 3 ||
 		    (!fstat(o->lockfd, &a) && !fstatat(o->dfd, LOCK_NAME, &b, AT_SYMLINK_NOFOLLOW) &&
 		     a.st_ino == b.st_ino && a.st_dev == b.st_dev))
