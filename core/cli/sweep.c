@@ -569,7 +569,7 @@ static int cmd_collect(const char *dir)
 	vm_table t;
 	if (read_sweep(dir, &t))
 		return 1;
-	int nk = 0, missing = 0, nerr = 0, seedcol = column_of(&t, "seed");
+	int nk = 0, kcap = 0, missing = 0, nerr = 0, seedcol = column_of(&t, "seed");
 	const char **keys = NULL;
 	char **head = NULL;
 	strmap kmap = {0}, hmap = {0}; /* key -> its index in keys; header name -> column */
@@ -598,11 +598,15 @@ static int cmd_collect(const char *dir)
 			int have = !e->string || !strcmp(e->string, "vmflow_summary") ||
 				   (seedcol >= 0 && !strcmp(e->string, "seed")) ||
 				   strmap_get(&kmap, e->string) >= 0;
-			const char **g = have ? NULL : realloc(keys, (nk + 1) * sizeof *keys);
+			if (have)
+				continue;
+			const char **g = keys;
+			if (nk == kcap && (g = realloc(keys, (2 * (size_t)kcap + 64) * sizeof *keys)))
+				kcap = 2 * kcap + 64;
 			if (g && !strmap_put(&kmap, e->string, nk)) {
 				keys = g;
 				keys[nk++] = e->string;
-			} else if (!have) {
+			} else {
 				keys = g ? g : keys;
 				fprintf(stderr, "%s: error: out of memory\n", dir);
 				nerr++;
