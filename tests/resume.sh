@@ -176,6 +176,10 @@ PY
 	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
 	"$PYH" -c "import h5py, sys; f = h5py.File(sys.argv[1], 'r+'); f['time'][3] = 99.0" "$T/hx/tissue.h5"
 	hexp "a frame changed" "the frames of dataset time differ from those the checkpoint recorded"
+	# another run's tissue.h5 (a smaller tissue) put in its place
+	"$V" run "$CFG" -o "$T/hother" -q "${H[@]}" --set tissue.cells=[12,6] --max-steps 300 >/dev/null 2>&1
+	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"; cp "$T/hother/tissue.h5" "$T/hx/tissue.h5"
+	hexp "another run's file" "has rows of another shape than this run's tissue (216 vertices, 96 cells): not this run's file"
 	# a reader holding tissue.h5 open (HDF5 takes a shared lock) does not block the run
 	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
 	flock -s "$T/hx/tissue.h5" sleep 3 &

@@ -304,17 +304,22 @@ static int rehash(st *s, vm_ctx *ctx, long *nframes, long *nverts, uint64_t *sum
 						"(the file was damaged since the checkpoint); restore "
 						"it, or start the run anew (--overwrite)", dir,
 						s->c.file, name);
+		if (rc > 0 && want < 0)
+			return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s has rows of another "
+						"shape than this run's tissue (%d vertices, %d cells): "
+						"not this run's file; restore it, or start the run anew "
+						"(--overwrite)", dir, s->c.file, name, s->nv, s->nc);
 		if (rc > 0)
 			return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s holds fewer entries "
-						"than the checkpoint's %ld, or rows of another shape "
-						"(the file was cut short or replaced since); restore it, "
-						"or start the run anew (--overwrite)", dir, s->c.file,
-						name, want);
+						"than the checkpoint's %ld (the file was cut short or "
+						"replaced since); restore it, or start the run anew "
+						"(--overwrite)", dir, s->c.file, name, want);
 		/* every per-frame dataset holds as many frames as the first */
 		if (d < ND && *nframes < 0) {
 			if (n >= 0 && got != n)
 				return ctx->host->error(ctx, VM_ESTATE, "%s/%s: dataset %s holds %ld "
-							"frames, time %ld: not a file vmflow wrote whole",
+							"frames, dataset time %ld: not a file vmflow "
+							"wrote whole",
 							dir, s->c.file, name, got, n);
 			n = got;
 		}

@@ -263,8 +263,10 @@ static int regular(const vm_outdir *o, int fd, const char *name, char *msg, int 
  * folder, a file linked elsewhere): give leaf a file of its own, a copy of fd's bytes when
  * copy is set (empty otherwise), renamed over it, so that appending, cutting or truncating
  * it never reaches the other names. The descriptor to use from now on (fd is closed), or
- * -1 with errno set (fd closed too). tmpname, when not NULL, is listed first (a run killed
- * meanwhile leaves nothing unlisted). */
+ * -1 with errno set (fd closed too). The copy is made as leaf.tmp, which tmpname (its name
+ * from the run folder) lists first, so that a run killed meanwhile leaves nothing unlisted;
+ * a leaf.tmp that is not the run's is never replaced (NULL: only vmflow's own hidden
+ * files, .vmflow-files and the lock, whose leftovers are removed). */
 static int unshare(vm_outdir *o, int pfd, const char *leaf, const char *tmpname, int fd,
 		   int flags, int copy)
 {
@@ -273,11 +275,14 @@ static int unshare(vm_outdir *o, int pfd, const char *leaf, const char *tmpname,
 		return fd;
 	char tmp[NAME_MAX_LEN + 16];
 	snprintf(tmp, sizeof tmp, "%s.tmp", leaf);
-	int nfd = -1;
-	if (!tmpname || !record(o, tmpname)) {
-		unlinkat(pfd, tmp, 0); /* a leftover of this run's */
+	int nfd = -1, own = tmpname ? set_has(o, tmpname) : !strncmp(leaf, ".vmflow", 7);
+	if (own || (tmpname && !claim(o, pfd, tmp, tmpname))) {
+		if (own)
+			unlinkat(pfd, tmp, 0); /* a leftover of this run's */
 		nfd = openat(pfd, tmp, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
 			     st.st_mode & 0777);
+	} else if (!tmpname) {
+		errno = EINVAL;
 	}
 	char buf[1 << 16];
 	int bad = nfd < 0, rfd = -1;
@@ -342,8 +347,10 @@ FILE *vm_outdir_stream(vm_outdir *o, const char *name, int resume, char *msg, in
 		/* this run made it before (an observer started anew at a stage, or a
 		 * run killed as it began): start again, in a file of its own if it is
 		 * hard-linked elsewhere */
+		char tmpname[NAME_MAX_LEN + 8];
+		snprintf(tmpname, sizeof tmpname, "%s.tmp", name);
 		if (fd >= 0)
-			fd = unshare(o, pfd, leaf, NULL, fd, O_WRONLY, 0);
+			fd = unshare(o, pfd, leaf, tmpname, fd, O_WRONLY, 0);
 		if (fd >= 0 && ftruncate(fd, 0)) {
 			close(fd);
 			fd = -1;
