@@ -325,6 +325,11 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 	r->nobs = 0;
 	if (r->o.outdir) {
 		char msg[1500];
+		if (r->t1log && (fflush(r->t1log) || ferror(r->t1log))) {
+			vm_diag_add(d, "%s: error: cannot write %s/t1.csv (disk full?)", r->pl->file,
+				    r->o.outdir);
+			rc = rc ? rc : VM_EIO;
+		}
 		/* a tangled mesh is replaced by the last sound one; after a failed step the
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
