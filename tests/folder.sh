@@ -289,7 +289,7 @@ kill $hpid; wait $hpid 2>/dev/null
 # vmflow movie writes a new movie.mp4 (a stand-in ffmpeg records what it is given): a
 # hard-linked one is replaced, not written into, and every name reaches ffmpeg as a file:
 # path, never as a URL (a folder named http:)
-mkdir -p "$T/bin" "$T/http:" && d="$T/http:/127.0.0.1:9"
+mkdir -p "$T/bin" "$T/http:" && d="$T/http:/127.0.0.1:9%d"
 mkdir -p "$d/frames" && touch "$d/frames/frame_000000.png"
 cat >"$T/bin/ffmpeg" <<'SH'
 #!/bin/sh
@@ -299,12 +299,12 @@ case $out in file:*) echo movie >"${out#file:}" ;; *) exit 1 ;; esac
 SH
 chmod +x "$T/bin/ffmpeg"
 echo precious >"$T/outside/movie.mp4" && ln "$T/outside/movie.mp4" "$d/movie.mp4"
-(cd "$T/http:" && FFARGS="$T/ffargs" PATH="$T/bin:$PATH" "$V" movie "127.0.0.1:9") >"$T/movie2.log" 2>&1
+(cd "$T/http:" && FFARGS="$T/ffargs" PATH="$T/bin:$PATH" "$V" movie "127.0.0.1:9%d") >"$T/movie2.log" 2>&1
 rc=$?
 [ $rc = 0 ] && [ "$(cat "$T/outside/movie.mp4")" = precious ] && [ "$(cat "$d/movie.mp4")" = movie ] && ok ||
 	bad "movie over a hard link: exit $rc, $(cat "$T/movie2.log")"
 grep -qx -- "-protocol_whitelist" "$T/ffargs" && grep -qx "file" "$T/ffargs" &&
-	grep -qx "file:$d/frames/frame_%06d.png" "$T/ffargs" && ! grep -v "^file:\|^-\|^[a-z0-9(),*/:=]*$" "$T/ffargs" | grep -q . && ok ||
+	grep -qxF "file:${d//%/%%}/frames/frame_%06d.png" "$T/ffargs" && ! grep -v "^file:\|^-\|^[a-z0-9(),*/:=]*$" "$T/ffargs" | grep -q . && ok ||
 	bad "ffmpeg was given: $(tr '\n' ' ' <"$T/ffargs")"
 [ ! -e "$d/movie.mp4.tmp" ] && ok || bad "movie left its temporary file"
 

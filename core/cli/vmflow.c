@@ -452,12 +452,20 @@ static int cmd_movie(int argc, char **argv)
 	 * would be fetched): every name it gets is "file:" and an absolute path, and only
 	 * the file protocol is allowed. It writes a temporary file, renamed over movie.mp4
 	 * once complete: a movie.mp4 hard-linked elsewhere is replaced, never written into. */
-	char abs[PATH_MAX], in[PATH_MAX + 64], tmp[PATH_MAX + 64];
+	char abs[PATH_MAX], in[2 * PATH_MAX + 64], tmp[PATH_MAX + 64];
 	if (!realpath(dir, abs)) {
 		fprintf(stderr, "%s: error: %s\n", dir, strerror(errno));
 		return 1;
 	}
-	snprintf(in, sizeof in, "file:%s/frames/frame_%%06d.png", abs);
+	/* the input is a pattern: a '%' of the folder's own name is written '%%' */
+	size_t k = 0;
+	k += snprintf(in, sizeof in, "file:");
+	for (const char *c = abs; *c && k + 2 < sizeof in - 32; c++) {
+		if (*c == '%')
+			in[k++] = '%';
+		in[k++] = *c;
+	}
+	snprintf(in + k, sizeof in - k, "/frames/frame_%%06d.png");
 	snprintf(tmp, sizeof tmp, "%s/movie.mp4.tmp", abs);
 	if (!lstat(tmp, &st) && (!S_ISREG(st.st_mode) || unlink(tmp))) {
 		fprintf(stderr, "%s: error: exists and cannot be replaced; remove it\n", tmp);
