@@ -153,6 +153,9 @@ expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would
 	$V check $Q --set "observers=[{plugin: log, every: 10}, {plugin: msd}, {plugin: log, every: 20}]"
 expect "two vtk observers, one per window" 1 "observers[1] (plugin vtk) would write the same files as observers[0]" \
 	$V check $Q --set "observers=[{plugin: vtk, interval: 1, window: [0, 1]}, {plugin: vtk, interval: 1, window: [2, 3]}]"
+expect "a stage that makes a second log observer" 1 "observers[1] (plugin log) would write the same files as observers[0] (--set:1:2) in stage b" \
+	$V check $Q --set "observers=[{plugin: log, every: 10}, {plugin: msd}]" \
+	--set "stages=[{name: a, until: 1}, {name: b, until: 2, set: {observers.1: {plugin: log, every: 5}}}]"
 expect "two h5 observers, one file" 1 "observers[1] (plugin h5) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; give each its own file:" \
 	$V check $Q --set "observers=[{plugin: h5, interval: 1}, {plugin: h5, interval: 2}]"
 expect "two h5 observers, two files" 0 "ok (" \

@@ -414,11 +414,13 @@ static const vm_param *file_param(const vm_plugin *p)
  * Each problem once, at the observer's file:line:col. */
 static void check_observer_files(vm_pipeline *pl, vm_diag *d)
 {
-	int n = pl->nstages ? pl->stages[0].nobservers : 0;
+	int n = 0;
+	for (int k = 0; k < pl->nstages; k++)
+		n = pl->stages[k].nobservers > n ? pl->stages[k].nobservers : n;
 	char *said = calloc(n ? n : 1, 1);
 	for (int k = 0; said && k < pl->nstages; k++) {
 		const vm_stage *st = &pl->stages[k];
-		for (int j = 0; j < st->nobservers && j < n; j++) {
+		for (int j = 0; j < st->nobservers; j++) {
 			const vm_slot *b = &st->observers[j];
 			const vm_param *fp = file_param(b->p);
 			const char *fb = fp ? (const char *)b->cfg + fp->offset : NULL;
