@@ -1,5 +1,7 @@
 /* vmflow: the command line. Subcommands run, check, eval, plugins. */
+#include <errno.h>
 #include <getopt.h>
+#include <limits.h>
 #include <libgen.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -56,8 +58,8 @@ static const char help_run[] =
 	"\n"
 	"Validate FILE, then run every stage. Outputs go to DIR (default: the file's 'output'\n"
 	"key, else out/<file name>): pipeline.resolved.yaml, summary.json, state_final.json,\n"
-	"a checkpoint, and each observer's files. Ctrl-C or SIGTERM ends the run cleanly with a\n"
-	"checkpoint (exit 130); --resume DIR continues it.\n"
+	"a checkpoint, and each observer's files. Ctrl-C, SIGTERM, SIGHUP or SIGPIPE ends the\n"
+	"run cleanly with a checkpoint (exit 130); --resume DIR continues it.\n"
 	"\n"
 	"options:\n"
 	"  -o, --output DIR  output directory: a new or empty folder, or one holding only\n"
@@ -346,6 +348,18 @@ static int cmd_run(args *a, int mode)
 			 .resume = a->resume != NULL,
 			 .eval_only = mode == 'e',
 			 .overwrite = a->overwrite};
+	/* Ctrl-C, SIGTERM, a closed terminal (SIGHUP) or a reader gone from the pipe it
+	 * writes to (SIGPIPE: `vmflow run ... | head -1`) end the run cleanly, with a
+	 * checkpoint; caught from before the folder is made, so that a signal during the
+	 * start-up stops the run after its first step with a folder --resume accepts */
+	struct sigaction sa = {0};
+	sa.sa_handler = on_signal;
+	if (mode == 'r') {
+		sigaction(SIGINT, &sa, NULL);
+		sigaction(SIGTERM, &sa, NULL);
+		sigaction(SIGHUP, &sa, NULL);
+		sigaction(SIGPIPE, &sa, NULL);
+	}
 	vm_run *r;
 	if (vm_run_create(&r, pl, &o, &d)) {
 		vm_diag_print(&d, stderr);
@@ -363,10 +377,6 @@ static int cmd_run(args *a, int mode)
 		vm_run_free(r);
 		goto out;
 	}
-	struct sigaction sa = {0};
-	sa.sa_handler = on_signal;
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
 	/* what comes now is printed when it happens (a warning at step 3000 of a long run,
 	 * not at its end), above the progress line */
 	vm_diag_print(&d, stderr);
@@ -440,20 +450,44 @@ static int cmd_movie(int argc, char **argv)
 			fps, dir, dir);
 		return 1;
 	}
+	/* ffmpeg reads a name as a URL when it looks like one (a folder named "http:"
+	 * would be fetched): every name it gets is "file:" and an absolute path, and only
+	 * the file protocol is allowed. It writes a temporary file, renamed over movie.mp4
+	 * once complete: a movie.mp4 hard-linked elsewhere is replaced, never written into. */
+	char abs[PATH_MAX], in[2 * PATH_MAX + 64], tmp[PATH_MAX + 64];
+	if (!realpath(dir, abs)) {
+		fprintf(stderr, "%s: error: %s\n", dir, strerror(errno));
+		return 1;
+	}
+	/* the input is a pattern: a '%' of the folder's own name is written '%%' */
+	size_t k = 0;
+	k += snprintf(in, sizeof in, "file:");
+	for (const char *c = abs; *c && k + 2 < sizeof in - 32; c++) {
+		if (*c == '%')
+			in[k++] = '%';
+		in[k++] = *c;
+	}
+	snprintf(in + k, sizeof in - k, "/frames/frame_%%06d.png");
+	snprintf(tmp, sizeof tmp, "%s/movie.mp4.tmp", abs);
+	if (!lstat(tmp, &st) && (!S_ISREG(st.st_mode) || unlink(tmp))) {
+		fprintf(stderr, "%s: error: exists and cannot be replaced; remove it\n", tmp);
+		return 1;
+	}
 	pid_t pid = fork();
 	if (pid == 0) {
-		char in[4200], out[4200], rate[32];
-		snprintf(in, sizeof in, "%s/frames/frame_%%06d.png", dir);
-		snprintf(out, sizeof out, "%s/movie.mp4", dir);
+		char out[PATH_MAX + 80], rate[32];
+		snprintf(out, sizeof out, "file:%s", tmp);
 		snprintf(rate, sizeof rate, "%ld", fps);
-		execlp("ffmpeg", "ffmpeg", "-loglevel", "error", "-y", "-framerate", rate, "-i", in,
-		       "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-pix_fmt", "yuv420p", out,
-		       (char *)NULL);
+		execlp("ffmpeg", "ffmpeg", "-nostdin", "-loglevel", "error", "-protocol_whitelist",
+		       "file", "-framerate", rate, "-i", in, "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+		       "-pix_fmt", "yuv420p", "-f", "mp4", "-n", out, (char *)NULL);
 		_exit(127);
 	}
 	int status = 0;
-	if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
+	if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) ||
+	    lstat(tmp, &st) || !S_ISREG(st.st_mode) || rename(tmp, movie)) {
 		fprintf(stderr, "vmflow movie: error: ffmpeg failed on %s/frames\n", dir);
+		unlink(tmp);
 		return 1;
 	}
 	printf("%s/movie.mp4\n", dir);

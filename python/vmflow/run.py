@@ -3,6 +3,7 @@ import csv
 import glob
 import json
 import os
+import stat
 import subprocess
 
 import numpy as np
@@ -12,6 +13,26 @@ import yaml
 from . import _find
 from .errors import Error
 from .state import State
+
+
+def read_json_object(path):
+    """A JSON file vmflow wrote (summary.json) as a dict; vmflow.Error if it is not a regular
+    file (a FIFO is refused, not waited on), not JSON, or not a JSON object."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as e:
+        raise Error("%s: cannot read: %s" % (path, e.strerror)) from None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise Error("%s: not a regular file; vmflow writes a JSON object there" % path)
+        text = f.read()
+    try:
+        s = json.loads(text)
+    except ValueError as e:
+        raise Error("%s: not valid JSON (%s)" % (path, e)) from None
+    if not isinstance(s, dict):
+        raise Error("%s: not a JSON object; vmflow writes a JSON object there" % path)
+    return s
 
 
 class Run:
@@ -28,7 +49,12 @@ class Run:
     """
 
     def __init__(self, folder):
-        if not os.path.isdir(folder):
+        try:
+            folder = os.fspath(folder)
+            there = os.path.isdir(folder)
+        except (TypeError, ValueError) as e:
+            raise Error("Run(%r): not a folder name (%s)" % (folder, e)) from None
+        if not there:
             raise Error("%s: no such run folder" % folder)
         self.folder = folder
         self._summary = self._pipeline = None
@@ -43,11 +69,10 @@ class Run:
     def summary(self):
         if self._summary is None:
             p = self._path("summary.json")
-            if not os.path.exists(p):
+            if not os.path.lexists(p):
                 raise Error("%s: no summary.json (the run has not finished, or never started)"
                             % self.folder)
-            with open(p) as f:
-                self._summary = json.load(f)
+            self._summary = read_json_object(p)
         return self._summary
 
     @property
@@ -57,8 +82,11 @@ class Run:
             if not os.path.exists(p):
                 raise Error("%s: no pipeline.resolved.yaml: not a vmflow run folder"
                             % self.folder)
-            with open(p) as f:
-                self._pipeline = yaml.safe_load(f)
+            try:
+                with open(p) as f:
+                    self._pipeline = yaml.safe_load(f)
+            except (OSError, ValueError, yaml.YAMLError) as e:
+                raise Error("%s: cannot read: %s" % (p, e)) from None
         return self._pipeline
 
     def value(self, path):
@@ -71,12 +99,17 @@ class Run:
 
     def table(self, name):
         """The CSV table `name` ("msd" or "msd.csv") as a DataFrame; empty fields are NaN."""
+        if not isinstance(name, str):
+            raise Error("table(%r): expected a table's name, e.g. \"msd\"" % (name,))
         base = name[:-4] if name.endswith(".csv") else name
         p = self._path(base + ".csv")
         if not os.path.exists(p):
             raise Error("%s: no table %s (tables here: %s)"
                         % (self.folder, base, ", ".join(self.tables()) or "none"))
-        return pd.read_csv(p)
+        try:
+            return pd.read_csv(p)
+        except (OSError, ValueError) as e:  # pandas' parser errors are ValueErrors
+            raise Error("%s: cannot read the table: %s" % (p, e)) from None
 
     @property
     def final(self):
@@ -125,12 +158,19 @@ class Sweep:
     """A folder made by `vmflow sweep expand` (sweep.tsv, runs/NAME/)."""
 
     def __init__(self, folder):
-        self.folder = folder
-        tsv = os.path.join(folder, "sweep.tsv")
-        if not os.path.exists(tsv):
+        try:
+            self.folder = folder = os.fspath(folder)
+            tsv = os.path.join(folder, "sweep.tsv")
+            there = os.path.exists(tsv)
+        except (TypeError, ValueError) as e:
+            raise Error("Sweep(%r): not a folder name (%s)" % (folder, e)) from None
+        if not there:
             raise Error("%s: no sweep.tsv: not a folder made by `vmflow sweep expand`" % folder)
-        with open(tsv, newline="") as f:
-            self._rows = list(csv.DictReader(f, delimiter="\t"))
+        try:
+            with open(tsv, newline="") as f:
+                self._rows = list(csv.DictReader(f, delimiter="\t"))
+        except (OSError, ValueError, csv.Error) as e:
+            raise Error("%s: cannot read: %s" % (tsv, e)) from None
 
     def runs(self):
         return [Run(os.path.join(self.folder, "runs", r["name"])) for r in self._rows]
@@ -142,9 +182,8 @@ class Sweep:
         for r in self._rows:
             row = {k: (v if k == "name" else _number(v)) for k, v in r.items()}
             p = os.path.join(self.folder, "runs", r["name"], "summary.json")
-            if os.path.exists(p):
-                with open(p) as f:
-                    s = json.load(f)
+            if os.path.lexists(p):
+                s = read_json_object(p)
                 row["status"] = "done" if s.get("status") == "finished" else s.get("status")
                 for k, v in s.items():
                     if k not in row and k != "vmflow_summary":
@@ -163,7 +202,10 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
     run, whose files (only those) are removed first (vmflow run --overwrite; without it a
     folder holding another run is refused). A pipeline with errors raises vmflow.Error
     whose message is vmflow's file:line:col diagnostics."""
-    cmd = [_find.executable(), "run", str(config), "-o", str(out)]
+    config = os.fspath(config) if isinstance(config, os.PathLike) else str(config)
+    if config.startswith("-"):  # a file name, never an option
+        config = os.path.join(".", config)
+    cmd = [_find.executable(), "run", config, "-o", str(out)]
     if overwrite:
         cmd.append("--overwrite")
     for kv in _sets(set):
@@ -173,15 +215,39 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
             raise Error("run(state=...) takes a file; save the State first (State.save)")
         cmd += ["--state", str(state)]
     if max_steps is not None:
-        cmd += ["--max-steps", str(int(max_steps))]
+        cmd += ["--max-steps", str(whole_steps(max_steps, "run(max_steps)"))]
     if quiet:
         cmd.append("-q")
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for a in cmd:
+        if "\0" in a:  # a command line cannot hold one: it would be cut there
+            raise Error("run: %r holds a NUL byte" % a)
+    try:
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    except OSError as e:
+        raise Error("cannot start %s: %s" % (cmd[0], e)) from None
     if p.returncode != 0:
         msg = "\n".join(l for l in p.stderr.splitlines()
                         if not l.startswith("vmflow: outputs in")).strip()
         raise Error(msg or "vmflow run exited with status %d" % p.returncode)
     return Run(str(out))
+
+
+def whole_steps(n, what):
+    """n as a whole number of steps >= 0 (a float only when it is whole: 1e3); vmflow.Error
+    otherwise (0.9, "3", True, -1)"""
+    import operator
+    if isinstance(n, bool):
+        raise Error("%s: %r is not a number of steps" % (what, n))
+    try:
+        k = operator.index(n)
+    except TypeError:
+        if isinstance(n, float) and n.is_integer():
+            k = int(n)
+        else:
+            raise Error("%s: %r is not a whole number of steps" % (what, n)) from None
+    if k < 0:
+        raise Error("%s: n = %d must be >= 0" % (what, k))
+    return k
 
 
 def _sets(set):
@@ -192,7 +258,10 @@ def _sets(set):
         return ["%s=%s" % (k, _yaml_value(v)) for k, v in set.items()]
     if isinstance(set, str):
         return [set]
-    return [str(s) for s in set]
+    if not isinstance(set, (list, tuple)) or not all(isinstance(s, str) for s in set):
+        raise Error("set=%r: expected a dict {key: value} or a list of \"key=value\" strings"
+                    % (set,))
+    return list(set)
 
 
 def _yaml_value(v):
