@@ -73,10 +73,12 @@ if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
-# checkpoint: a killed bs32 run resumes bit for bit too
+# checkpoint: a killed bs32 run resumes bit for bit too (without the thermal noise, which
+# an adaptive integrator refuses)
 A="integrator={plugin: bs32, dt: 0.01, atol: 1e-5, max_dt: 0.5}"
-"$V" run "$CFG" -o "$T/aref" -q --set "$A" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
-"$V" run "$CFG" -o "$T/akill" -q --set "$A" >"$T/akill.log" 2>&1 &
+F="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: active_nematic, zeta: 0.15}]"
+"$V" run "$CFG" -o "$T/aref" -q --set "$A" --set "$F" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
+"$V" run "$CFG" -o "$T/akill" -q --set "$A" --set "$F" >"$T/akill.log" 2>&1 &
 pid=$!
 for i in $(seq 200); do [ -f "$T/akill/checkpoint" ] && break; sleep 0.01; done
 sleep 0.05

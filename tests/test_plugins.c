@@ -35,11 +35,29 @@ START_TEST(load_errors)
 	snprintf(want, sizeof want, "plugin built for vmflow ABI %d.0", VM_ABI_MAJOR + 1);
 	expect_load_error("badmajor.so", want);
 	/* a plugin of the ABI before: its author is told what to change */
-	expect_load_error("oldabi.so", "plugin built for vmflow ABI 1.4; this vmflow has ABI 2.0 "
-				       "(rebuild the plugin against this vmflow; "
-				       "docs/plugin-guide.md, \"From ABI 1 to 2\"");
+	snprintf(want, sizeof want, "plugin built for vmflow ABI 1.4; this vmflow has ABI %d.%d "
+		 "(rebuild the plugin against this vmflow; docs/plugin-guide.md, \"From ABI 1 "
+		 "to 2\"", VM_ABI_MAJOR, VM_ABI_MINOR);
+	expect_load_error("oldabi.so", want);
 	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute or cell_forces function");
 	unlink(notso);
+}
+END_TEST
+
+/* A plugin built for ABI 2.0 loads; what sits in the slots that 2.1 took from `reserved`
+ * (the noise hook) and the flags 2.1 added are not believed. */
+START_TEST(abi20_loads)
+{
+	vm_registry *r = vm_registry_new();
+	char path[4300], err[2048];
+	snprintf(path, sizeof path, "%s/abi20.so", testplug);
+	const vm_plugin *p;
+	ck_assert_msg(vm_registry_load_file(r, path, &p, err, sizeof err) == VM_OK, "%s", err);
+	ck_assert_int_eq(p->abi_minor, 0);
+	ck_assert_ptr_null(p->noise);
+	ck_assert_uint_eq(p->flags, 0);
+	ck_assert_ptr_nonnull(p->solve);
+	vm_registry_free(r);
 }
 END_TEST
 
@@ -151,8 +169,18 @@ START_TEST(conformance)
 			sx += f[2 * k];
 			sy += f[2 * k + 1];
 		}
-		ck_assert_msg(fabs(sx) + fabs(sy) < 1e-12 * t.m->nv * scale, "%s: net force %g %g",
-			      p->name, sx, sy);
+		if (p->flags & VM_PLUGIN_STOCHASTIC) {
+			/* noise has a net force; what it owes is one increment per step: the
+			 * same force at every evaluation of the step, finite and not zero */
+			th_eval(&t);
+			for (int k = 0; k < nn; k++)
+				ck_assert_msg(t.m->f[k] == f[k] && isfinite(f[k]),
+					      "%s: coordinate %d: %g then %g in one step", p->name,
+					      k, f[k], t.m->f[k]);
+			ck_assert_msg(scale > 1e-3, "%s: no noise", p->name);
+		} else
+			ck_assert_msg(fabs(sx) + fabs(sy) < 1e-12 * t.m->nv * scale,
+				      "%s: net force %g %g", p->name, sx, sy);
 		if (p->kind == VM_KIND_ENERGY) {
 			double h = 1e-6, e = 0;
 			for (int k = 0; k < nn; k++) {
@@ -187,6 +215,7 @@ int main(void)
 	Suite *s = suite_create("plugins");
 	TCase *tc = tcase_create("plugins");
 	tcase_add_test(tc, load_errors);
+	tcase_add_test(tc, abi20_loads);
 	tcase_add_test(tc, unknown_name);
 	tcase_add_test(tc, init_failure_names_plugin);
 	tcase_add_test(tc, conformance);

@@ -2,7 +2,8 @@
  *
  *   xi v_i = f_i   for free vertices,   v_i = 0 for fixed ones
  *
- * M is diagonal: no linear solve, no CHOLMOD. */
+ * M is diagonal: no linear solve, no CHOLMOD; its noise factor (thermal forces) is
+ * sqrt(xi) on free vertices. */
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -28,6 +29,13 @@ static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, doubl
 	return VM_OK;
 }
 
+static int noise(void *s, vm_ctx *ctx, const vm_eval *at, const double *z, double *out)
+{
+	(void)at;
+	vm_mesh_substrate_noise(ctx->mesh, ((const cfg *)s)->xi, z, out);
+	return VM_OK;
+}
+
 static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_DISSIPATION,
@@ -38,6 +46,7 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.solve = solve,
+	.noise = noise,
 };
 
 VM_PLUGIN_EXPORT(desc)

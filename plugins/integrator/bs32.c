@@ -121,6 +121,7 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_
 						"tolerances)", h, s->c.min_dt, ctx->t);
 		}
 		double err = INFINITY;
+		rhs->trying(rhs->data, h); /* the trial's step, for the forces' at->dt */
 		for (int i = 0; i < n; i++)
 			x[i] = s->x0[i] + 0.5 * h * s->k1[i];
 		rc = rhs->eval(rhs->data, ctx->t + 0.5 * h, x, m->f, s->k2);

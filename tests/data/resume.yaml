@@ -1,4 +1,5 @@
-# The kill-and-resume test (tests/resume.sh): every observer, T1 log, checkpoints often.
+# The kill-and-resume test (tests/resume.sh): every observer, T1 log, thermal noise,
+# checkpoints often.
 vmflow: 1
 seed: 4
 tissue: {lattice: hexagonal, cells: [12, 8], perturb: 0.1}
@@ -6,6 +7,7 @@ boundary: {plugin: channel}
 forces:
   - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}
   - {plugin: active_nematic, zeta: 0.15}
+  - {plugin: brownian, T: 0.001}  # a stochastic force: its noise resumes bit for bit
 dissipation: {plugin: internal}
 integrator: {plugin: euler, dt: 0.01}
 t1: {log: true}

@@ -110,6 +110,19 @@ static inline void vm_mesh_substrate_velocity(const vm_mesh *m, double xi, const
 	}
 }
 
+/* Substrate friction's noise factor: out = sqrt(xi) z on free vertices, 0 on fixed ones (a
+ * force of covariance xi I from unit normal z). */
+static inline void vm_mesh_substrate_noise(const vm_mesh *m, double xi, const double *z,
+					   double *out)
+{
+	double k0 = sqrt(xi);
+	for (int i = 0; i < m->nv; i++) {
+		double k = m->fixed[i] ? 0 : k0;
+		out[2 * i] = k * z[2 * i];
+		out[2 * i + 1] = k * z[2 * i + 1];
+	}
+}
+
 static inline int *vm_cell_verts(const vm_mesh *m, int c)
 {
 	return m->cell_v + (long)c * m->cstride;

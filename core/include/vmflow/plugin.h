@@ -1,5 +1,6 @@
-/* The plugin ABI, version 2 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
- * changed).
+/* The plugin ABI, version 2.1 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+ * changed, "Stochastic plugins" what 2.1 added: every addition is at the end of its struct,
+ * so a plugin built for 2.0 builds and loads unchanged).
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
@@ -32,7 +33,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 2
-#define VM_ABI_MINOR 0
+#define VM_ABI_MINOR 1
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -84,6 +85,7 @@ typedef struct vm_param {
 } vm_param;
 
 struct vm_ctx;
+struct vm_eval;
 
 /* Functions the core lends to plugins (SQLite-style). */
 typedef struct vm_host {
@@ -98,6 +100,19 @@ typedef struct vm_host {
 	 * as null). Later calls with the same key replace earlier ones. */
 	void (*summary)(struct vm_ctx *ctx, const char *key, double value);
 	void (*summary_text)(struct vm_ctx *ctx, const char *key, const char *value);
+
+	/* ABI 2.1. The calling instance's own random stream, derived from the run's seed, the
+	 * stage the instance starts in and its slot (so independent of other plugins, of the
+	 * order of inits and of how many numbers another draws); the core saves it in
+	 * checkpoints and restores it after init on resume. Call it in init and keep the
+	 * pointer until finalize; elsewhere it returns NULL. */
+	vm_rng *(*stream)(struct vm_ctx *ctx);
+	/* ABI 2.1. A force whose covariance is the run's friction matrix: out[2 nv] = B xi
+	 * with M = B B' (per component), xi[2 nv] given, zero on fixed vertices; what a
+	 * thermal force needs (the dissipation plugin's noise hook). VM_EPLUGIN after saying
+	 * why when the dissipation plugin has none. */
+	int (*friction_noise)(struct vm_ctx *ctx, const struct vm_eval *at, const double *xi,
+			      double *out);
 } vm_host;
 
 /* What a plugin sees of the run: true of the run at any time. The time, step and stage
@@ -126,6 +141,12 @@ typedef struct vm_eval {
 	double t;
 	const double *x;     /* [2 nv] */
 	const vm_geom *geom;
+	/* ABI 2.1: the step being taken (or, by an adaptive integrator, tried) and its noise
+	 * key: the same for every stage of one step, another at the next step (the step's
+	 * index in the run; a resumed run gives the same keys). An evaluation outside a step
+	 * (the run's start) has the next step's dt and key. */
+	double dt;
+	long key;
 } vm_eval;
 
 /* The right-hand side an integrator calls: the force f[2 nv] and velocity v[2 nv] at time
@@ -133,6 +154,9 @@ typedef struct vm_eval {
 typedef struct vm_rhs {
 	int (*eval)(void *data, double t, const double *x, double *f, double *v);
 	void *data;
+	/* ABI 2.1: an adaptive integrator says the step it is about to try, before that
+	 * trial's stages, so that forces see it in at->dt */
+	void (*trying)(void *data, double dt);
 } vm_rhs;
 
 /* An observer's sampling: its window [t0, t1] (from its `window` key; -inf, +inf
@@ -208,7 +232,12 @@ typedef struct vm_plugin {
 	 * to the next observer sample or stage end), and says what it took in *dt. */
 	int (*step)(void *state, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max);
 
-	void *reserved[4]; /* room to grow within ABI 2 */
+	/* dissipation, ABI 2.1, optional: out[2 nv] = B xi for a factor B of the friction
+	 * matrix at `at` (M = B B', per component), zero on fixed vertices: a force with
+	 * covariance M for unit normal xi[2 nv]. What host->friction_noise calls. */
+	int (*noise)(void *state, vm_ctx *ctx, const vm_eval *at, const double *xi, double *out);
+
+	void *reserved[3]; /* room to grow within ABI 2 */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u
@@ -216,6 +245,10 @@ typedef struct vm_plugin {
 /* An integrator that chooses its own steps (it may take less than ctx->dt and lands on
  * each event); a fixed-step one takes dt, and its stages must be whole numbers of steps. */
 #define VM_PLUGIN_ADAPTIVE 1u
+/* A force that draws noise (ABI 2.1): it draws once per step (keyed on at->key) and every
+ * stage of the step sees the same increment. A fixed-step integrator then is a stochastic
+ * scheme (docs/stochastic.md); an adaptive one is refused. */
+#define VM_PLUGIN_STOCHASTIC 2u
 
 #define VM_PLUGIN_INIT                                                         \
 	.abi_major = VM_ABI_MAJOR, .abi_minor = VM_ABI_MINOR,                  \

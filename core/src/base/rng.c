@@ -1,5 +1,7 @@
 /* xoshiro256** seeded through splitmix64: fast, 256-bit state, passes BigCrush.
  * Written from the published algorithm description. */
+#include <math.h>
+
 #include "vmflow/rng.h"
 
 static uint64_t splitmix64(uint64_t *x)
@@ -38,4 +40,32 @@ uint64_t vm_rng_next(vm_rng *r)
 double vm_rng_uniform(vm_rng *r)
 {
 	return (double)(vm_rng_next(r) >> 11) * 0x1.0p-53;
+}
+
+void vm_rng_normal2(vm_rng *r, double *z0, double *z1)
+{
+	/* u1 in (0, 1]: log never sees 0 */
+	double u1 = 1.0 - vm_rng_uniform(r), u2 = vm_rng_uniform(r);
+	double rad = sqrt(-2.0 * log(u1)), a = 6.283185307179586 * u2;
+	*z0 = rad * cos(a);
+	*z1 = rad * sin(a);
+}
+
+double vm_rng_normal(vm_rng *r)
+{
+	double z0, z1;
+	vm_rng_normal2(r, &z0, &z1);
+	return z0;
+}
+
+void vm_rng_keyed(vm_rng *out, uint64_t base, uint64_t key)
+{
+	/* the key through one round of splitmix's finalizer before it meets the base, so that
+	 * keys k and k + 1 do not give seeds one splitmix increment apart (whose sequences
+	 * would be the same words shifted by one) */
+	uint64_t k = key + 0x9e3779b97f4a7c15ULL;
+	k = (k ^ (k >> 30)) * 0xbf58476d1ce4e5b9ULL;
+	k = (k ^ (k >> 27)) * 0x94d049bb133111ebULL;
+	k ^= k >> 31;
+	vm_rng_seed(out, base ^ k);
 }

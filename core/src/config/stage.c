@@ -210,6 +210,29 @@ static int fill_one(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key,
 	return 1;
 }
 
+/* A stochastic force draws one increment per step and every stage of the step sees it:
+ * an adaptive integrator, which rejects and retries steps and reuses a step's last
+ * evaluation as the next one's first, would mix one step's noise into another's and
+ * weigh it by a trial step it then refuses (docs/stochastic.md). */
+static int stochastic_ok(vm_diag *d, const vm_stage *st)
+{
+	const vm_plugin *ip = st->integrator.p;
+	if (!ip || !(ip->flags & VM_PLUGIN_ADAPTIVE))
+		return 0;
+	int nerr = 0;
+	for (int i = 0; i < st->nforces; i++) {
+		const vm_plugin *p = st->forces[i].p;
+		if (!p || !(p->flags & VM_PLUGIN_STOCHASTIC))
+			continue;
+		vm_diag_add(d, "%s: error: integrator: %s adapts its step, which a stochastic force "
+			    "cannot follow: %s (plugin %s, %s) draws noise once per step; use a "
+			    "fixed-step integrator (euler, heun or rk4) with it", st->integrator.where,
+			    ip->name, st->forces[i].path, p->name, st->forces[i].where);
+		nerr++;
+	}
+	return nerr;
+}
+
 int vm_stage_fill(vm_pipeline *pl, vm_diag *d, vm_node *tree, vm_stage *st)
 {
 	int nerr = fill_one(pl, d, tree, "boundary", VM_KIND_BOUNDARY, &st->boundary) +
@@ -218,6 +241,7 @@ int vm_stage_fill(vm_pipeline *pl, vm_diag *d, vm_node *tree, vm_stage *st)
 		   fill_one(pl, d, tree, "integrator", VM_KIND_INTEGRATOR, &st->integrator) +
 		   fill_list(pl, d, tree, "observers", VM_KIND_OBSERVER, &st->observers,
 			     &st->nobservers, 0);
+	nerr += stochastic_ok(d, st);
 	vm_node *t1 = vm_map_get(tree, "t1");
 	if (!t1) {
 		t1 = vm_node_new_map(tree->file);

@@ -1,6 +1,6 @@
 /* Checkpoints: the run state written atomically, read back bit for bit, or refused.
  *
- * Layout, format 2 (native byte order and sizes: a checkpoint resumes on the machine kind
+ * Layout, format 3 (native byte order and sizes: a checkpoint resumes on the machine kind
  * that wrote it; a long is 8 bytes, strings are a u32 length and their bytes):
  *   "VMFLOWCK", u32 format, u32 0
  *   the resolved pipeline: the text of its tree (vm_node_emit)
@@ -9,12 +9,17 @@
  *   long length of t1.csv
  *   i32 nobs, each observer's last sample step (long)
  *   i32 nsum, each summary entry as key and value strings
- *   i32 ninst, each plugin instance as path, name, u64 length and the bytes of its save()
+ *   i32 ninst, each plugin instance as path, name, u64 length and the bytes of its save(),
+ *     then i32 1 and its own random stream (4 u64; host->stream), or i32 0
  *   "VMFLOWND", u64 FNV-1a-64 of every byte before it.
  * The reader checks the checksum before it uses any byte, then every count against the
  * bytes that follow and every index against its range, so that garbage is refused with a
  * message and never reaches the mesh code; the pipeline is compared key by key with
- * pipeline.resolved.yaml, so a checkpoint only continues the run that wrote it. */
+ * pipeline.resolved.yaml, so a checkpoint only continues the run that wrote it. Format 2
+ * (no instance streams: no plugin had one) is read too.
+ *
+ * The run's generator and the instances' streams are restored after the plugins' inits
+ * (phase 2), which run again on resume and may draw from them. */
 #include <libgen.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,7 +28,8 @@
 
 #define CK_MAGIC "VMFLOWCK"
 #define CK_END "VMFLOWND"
-#define CK_VERSION 2u
+#define CK_VERSION 3u
+#define CK_VERSION_OLDEST 2u /* without instance streams */
 #define CK_HEAD 16            /* magic, format, reserved */
 #define CK_TAIL 16            /* end mark, checksum */
 #define CK_MAX_INST 256       /* plugin instances of one stage */
@@ -191,6 +197,10 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		put(&w, &l64, sizeof l64, 1);
 		put(&w, blob, 1, len);
 		free(blob);
+		int32_t has = in[k]->live && in[k]->has_stream;
+		put(&w, &has, sizeof has, 1);
+		if (has)
+			put(&w, in[k]->stream.s, sizeof in[k]->stream.s, 1);
 	}
 	put(&w, CK_END, 1, 8);
 	uint64_t sum = w.h; /* not itself summed */
@@ -223,6 +233,8 @@ typedef struct blob {
 	const char *path, *name; /* not NUL-terminated: plen, nlen bytes */
 	uint32_t plen, nlen;
 	size_t off, len;
+	int has_stream;
+	vm_rng stream;
 } blob;
 
 struct ck_index {
@@ -232,6 +244,8 @@ struct ck_index {
 	size_t obs;       /* where the observers' last sample steps are */
 	int nobs, ninst;
 	blob *inst;
+	uint32_t version;
+	vm_rng rng;       /* the run's generator, restored after the inits (phase 2) */
 };
 
 void vm_ckpt_release(vm_run *r)
@@ -649,6 +663,17 @@ static int read_instances(struct ck_index *x, cur *c, vm_diag *d)
 		b->off = c->p;
 		b->len = (size_t)len;
 		c->p += b->len;
+		if (x->version < 3)
+			continue;
+		int32_t has = 0;
+		take(c, &has, sizeof has);
+		if (has)
+			take(c, b->stream.s, sizeof b->stream.s);
+		if (c->bad || (has != 0 && has != 1)) {
+			truncated(d, x, "the plugins' random streams");
+			return VM_ESTATE;
+		}
+		b->has_stream = has;
 	}
 	if (c->p != c->n) {
 		vm_diag_add(d, "%s: error: corrupt checkpoint: %zu unknown bytes after the "
@@ -659,7 +684,7 @@ static int read_instances(struct ck_index *x, cur *c, vm_diag *d)
 }
 
 /* The checksum first, before any byte is believed; then the format. */
-static int check_whole(const struct ck_index *x, vm_diag *d)
+static int check_whole(struct ck_index *x, vm_diag *d)
 {
 	const char *b = x->buf;
 	size_t n = x->len;
@@ -685,11 +710,12 @@ static int check_whole(const struct ck_index *x, vm_diag *d)
 			    "(--overwrite)", x->where, n);
 		return VM_ESTATE;
 	}
-	if (ver != CK_VERSION) {
-		vm_diag_add(d, "%s: error: checkpoint format %u; this vmflow reads format %u",
-			    x->where, ver, CK_VERSION);
+	if (ver < CK_VERSION_OLDEST || ver > CK_VERSION) {
+		vm_diag_add(d, "%s: error: checkpoint format %u; this vmflow reads formats %u to "
+			    "%u", x->where, ver, CK_VERSION_OLDEST, CK_VERSION);
 		return VM_ESTATE;
 	}
+	x->version = ver;
 	return VM_OK;
 }
 
@@ -727,7 +753,8 @@ int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 	take(&c, dd, sizeof dd);
 	take(&c, ll, sizeof ll);
 	take(&c, &stage, sizeof stage);
-	take(&c, r->rng.s, sizeof r->rng.s);
+	take(&c, x->rng.s, sizeof x->rng.s);
+	r->rng = x->rng; /* and again after the inits (phase 2) */
 	take(&c, &r->t1log_offset, sizeof r->t1log_offset);
 	if (c.bad) {
 		truncated(d, x, "the run's clock");
@@ -789,6 +816,7 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		}
 		r->obs[i].last = last;
 	}
+	r->rng = x->rng; /* as it was, whatever the inits drew from it */
 	inst *in[CK_MAX_INST];
 	int ni = instances(r, in, CK_MAX_INST);
 	if (x->ninst != ni) {
@@ -807,6 +835,10 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 				    "(%s) there", x->where, k, pl, b->path, nl, b->name, s->path,
 				    s->p->name);
 			return VM_ESTATE;
+		}
+		if (b->has_stream) {
+			in[k]->stream = b->stream;
+			in[k]->has_stream = 1;
 		}
 		if (!b->len)
 			continue;

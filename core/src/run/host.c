@@ -37,7 +37,29 @@ static void host_summary_text(vm_ctx *ctx, const char *key, const char *value)
 	vm_summary_put_text(&((vm_run *)ctx->core)->sum, key, value);
 }
 
-const vm_host vm_host_table = {host_error, host_log, host_summary, host_summary_text};
+static vm_rng *host_stream(vm_ctx *ctx)
+{
+	vm_run *r = ctx->core;
+	return r->initing ? vm_inst_stream(r, r->initing) : NULL;
+}
+
+static int host_friction_noise(vm_ctx *ctx, const vm_eval *at, const double *xi, double *out)
+{
+	vm_run *r = ctx->core;
+	const vm_plugin *p = r->dissipation.slot->p;
+	if (!p->noise)
+		return host_error(ctx, VM_EPLUGIN, "the dissipation plugin %s gives no factor of "
+				  "its friction matrix (no noise hook), which thermal noise needs",
+				  p->name);
+	const char *caller = r->caller;
+	r->caller = p->name;
+	int rc = p->noise(r->dissipation.state, ctx, at, xi, out);
+	r->caller = caller;
+	return rc;
+}
+
+const vm_host vm_host_table = {host_error, host_log, host_summary, host_summary_text,
+			       host_stream, host_friction_noise};
 
 int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
 {

@@ -12,12 +12,30 @@ vm_sampling vm_run_sampling(const vm_run *r, const vm_slot *s)
 	return (vm_sampling){s->window.t0, s->window.t1, s->every * r->ctx.dt, r->final};
 }
 
+vm_rng *vm_inst_stream(vm_run *r, inst *in)
+{
+	if (!in->has_stream) {
+		/* FNV-1a of (seed, stage, path) through the seeding's splitmix: a function of
+		 * the slot alone, whatever else the run holds or draws */
+		uint64_t seed = (uint64_t)r->pl->seed, stage = (uint64_t)r->stage;
+		uint64_t h = vm_hash64(&seed, sizeof seed, VM_HASH64_INIT);
+		h = vm_hash64(&stage, sizeof stage, h);
+		h = vm_hash64(in->slot->path, strlen(in->slot->path), h);
+		vm_rng_seed(&in->stream, h);
+		in->has_stream = 1;
+	}
+	return &in->stream;
+}
+
 int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 {
 	in->slot = s;
 	in->state = NULL;
+	in->has_stream = 0;
 	r->caller = s->p->name;
+	r->initing = in;
 	int rc = s->p->init ? s->p->init(&in->state, s->cfg, &r->ctx) : VM_OK;
+	r->initing = NULL;
 	if (rc) {
 		if (in->state && s->p->finalize)
 			s->p->finalize(in->state);

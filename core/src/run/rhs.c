@@ -79,7 +79,7 @@ int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v)
 {
 	vm_run *r = data;
 	vm_mesh *m = r->m;
-	vm_eval at = {t, x, &r->geom};
+	vm_eval at = {t, x, &r->geom, r->step_dt, r->ctx.step};
 	double w0 = vm_now();
 	int rc = forces_eval(r, &at, f, &r->ctx.energy, -1);
 	if (rc)
@@ -119,6 +119,7 @@ int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v)
 
 int vm_run_eval(vm_run *r, vm_diag *d)
 {
+	r->step_dt = r->ctx.dt; /* outside a step: the next one's */
 	int rc = vm_rhs_eval(r, r->ctx.t, r->m->x, r->m->f, r->m->v);
 	if (rc)
 		vm_diag_add(d, "%s: error: evaluating forces and velocities at t = %g: %s",

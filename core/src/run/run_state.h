@@ -13,6 +13,8 @@ typedef struct inst {
 	void *state;
 	int live;
 	long last; /* observers: step of the last sample */
+	vm_rng stream;  /* its own random stream (host->stream), if it asked for one */
+	int has_stream;
 } inst;
 
 struct vm_run {
@@ -27,6 +29,8 @@ struct vm_run {
 	int nforces, nobs, cap_forces, cap_obs;
 	char err[2048];    /* what the plugin being called said (host->error) */
 	const char *caller; /* the plugin being called, for host->log (NULL: the core) */
+	inst *initing;     /* the instance whose init is running (host->stream) */
+	double step_dt;    /* the step being taken or tried (vm_eval.dt) */
 	int resuming;      /* 1 while a resumed run sets up: observers reopen their files */
 	int final;         /* 1 from the run's last samples on */
 	FILE *t1log;
@@ -67,6 +71,9 @@ int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int r
 /* What an observer is told of its sampling now (its window, interval; the run's end). */
 vm_sampling vm_run_sampling(const vm_run *r, const vm_slot *s);
 int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s);
+/* The instance's own stream, seeded from the run's seed, the current stage and its slot's
+ * path (host->stream during its init). */
+vm_rng *vm_inst_stream(vm_run *r, inst *in);
 int vm_inst_finish(vm_run *r, vm_diag *d, inst *in);
 /* Switch every instance to stage s's slots (stage start = now) and set its clock. */
 int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);

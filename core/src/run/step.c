@@ -66,9 +66,16 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	return VM_ENUMERIC;
 }
 
+/* rhs.trying: an adaptive integrator's trial step, for vm_eval.dt */
+static void step_trying(void *data, double dt)
+{
+	((vm_run *)data)->step_dt = dt;
+}
+
 int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *taken)
 {
-	vm_rhs rhs = {vm_rhs_eval, r};
+	vm_rhs rhs = {vm_rhs_eval, r, step_trying};
+	r->step_dt = dt;
 	r->caller = r->integrator.slot->p->name;
 	int rc = r->integrator.slot->p->step(r->integrator.state, &r->ctx, &rhs, &dt, dt_max);
 	if (rc) {

@@ -180,6 +180,7 @@ int fr_maintain(fr_st *s, vm_ctx *ctx, const fr_change *ch);
 
 /* solve.c */
 int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v);
+int fr_noise(void *s_, vm_ctx *ctx, const vm_eval *at, const double *z, double *out);
 
 /* checkpoint.c */
 int fr_save(void *s_, vm_ctx *ctx, FILE *f);

@@ -198,6 +198,7 @@ static const vm_plugin desc = {
 	.init = init,
 	.finalize = finalize,
 	.solve = fr_solve,
+	.noise = fr_noise,
 	.topology = topology,
 	.save = fr_save,
 	.load = fr_load,

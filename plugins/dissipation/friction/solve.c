@@ -1,4 +1,5 @@
-/* M v = f on the factor: both components at once. */
+/* M v = f on the factor: both components at once; and the factor applied to a noise vector
+ * (B z with M = B B'), what thermal forces need. */
 #include "friction.h"
 
 /* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over L serves
@@ -55,6 +56,48 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 	for (int k = 0; k < s->nfixed; k++) {
 		v[2 * s->fixedv[k]] = 0;
 		v[2 * s->fixedv[k] + 1] = 0;
+	}
+	return VM_OK;
+}
+
+/* B z for B = P' L D^(1/2) (so B B' = P' L D L' P = M), both components at once: z's
+ * entries are independent, so which row of the factor each feeds does not matter; fixed
+ * vertices get 0. One pass over L, the cost of half a solve. With eta = 0, sqrt(xi) z. */
+int fr_noise(void *s_, vm_ctx *ctx, const vm_eval *at, const double *z, double *out)
+{
+	(void)at;
+	fr_st *s = s_;
+	const vm_mesh *m = ctx->mesh;
+	if (s->c.eta == 0) {
+		vm_mesh_substrate_noise(m, s->c.xi, z, out);
+		return VM_OK;
+	}
+	const cholmod_factor *L = s->L;
+	if (L->is_ll || L->is_super || L->xtype != CHOLMOD_REAL)
+		return ctx->host->error(ctx, VM_EPLUGIN, "the factor is not a real simplicial LDL'");
+	fr_work(s, FR_WORK_SOLVE, 0.5 * fr_solve_ns(s));
+	int n = s->n;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	const double *Lx = L->x;
+	vm_v2d *restrict y = (vm_v2d *)s->b2;
+	for (int k = 0; k < n; k++)
+		y[k] = (vm_v2d){0, 0};
+	/* y = L w, w_j = sqrt(D_j) z_j: column j of L (unit diagonal) times w_j */
+	for (int j = 0; j < n; j++) {
+		int p = Lp[j], end = p + Lnz[j], i = s->pvert[j];
+		vm_v2d w = sqrt(Lx[p]) * (vm_v2d){z[2 * i], z[2 * i + 1]};
+		y[j] += w;
+		for (p++; p < end; p++)
+			y[Li[p]] += Lx[p] * w;
+	}
+	for (int k = 0; k < n; k++) {
+		int i = s->pvert[k];
+		out[2 * i] = y[k][0];
+		out[2 * i + 1] = y[k][1];
+	}
+	for (int k = 0; k < s->nfixed; k++) {
+		out[2 * s->fixedv[k]] = 0;
+		out[2 * s->fixedv[k] + 1] = 0;
 	}
 	return VM_OK;
 }

@@ -1,0 +1,10 @@
+# expect: FILE:8:13: error: integrator: bs32 adapts its step, which a stochastic force cannot follow: forces[1] (plugin brownian, 
+vmflow: 1
+tissue: {lattice: hexagonal, cells: [6, 6]}
+boundary: {plugin: periodic}
+forces:
+  - {plugin: area_perimeter}
+  - {plugin: brownian, T: 0.01}
+integrator: {plugin: bs32}
+dissipation: {plugin: substrate}
+stages: [{until: 1}]

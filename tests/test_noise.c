@@ -1,0 +1,360 @@
+/* Noise (docs/stochastic.md): the integrators' weak order with one increment per step
+ * (Ornstein-Uhlenbeck), the per-plugin streams, brownian's diffusion (MSD = 4 T t / xi,
+ * every fixed-step integrator, walls still) and its equilibrium: the mean excess energy of
+ * a solid tissue near its minimum at the equipartition value, under substrate, internal
+ * and mixed friction alike. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "helpers.h"
+#include "run/run_state.h"
+
+/* ---- the schemes: an Ornstein-Uhlenbeck process dx = -lam x dt + sqrt(2 D) dW ---- */
+
+/* each coordinate's right-hand side is -lam x + eta, eta the step's noise force, fixed
+ * for every stage of the step (what a stochastic force gives) */
+typedef struct ou {
+	double lam, eta;
+} ou;
+
+static int ou_eval(void *data, double t, const double *x, double *f, double *v)
+{
+	(void)t;
+	const ou *o = data;
+	f[0] = v[0] = -o->lam * x[0] + o->eta;
+	f[1] = v[1] = 0;
+	return VM_OK;
+}
+
+static void ou_trying(void *data, double dt)
+{
+	(void)data;
+	(void)dt;
+}
+
+/* One step of the integrator on x' = -lam x + eta is x1 = A x0 + B eta (the schemes are
+ * linear): A and B measured by two steps of the real plugin. */
+static void ou_map(const char *integ, double lam, double h, double *A, double *B)
+{
+	char yaml[512];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\ntissue: {lattice: hexagonal, cells: [4, 4]}\n"
+		 "boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
+		 "dissipation: {plugin: substrate}\nintegrator: {plugin: %s, dt: %g}\n"
+		 "stages: [{until: %g}]\n", integ, h, 10 * h);
+	th_run t;
+	th_open(&t, yaml, NULL);
+	vm_run *r = t.run;
+	const vm_plugin *p = r->integrator.slot->p;
+	ou o = {lam, 0};
+	vm_rhs rhs = {ou_eval, &o, ou_trying};
+	int nv = t.m->nv;
+	double *x0 = malloc(2 * nv * sizeof(double));
+	memcpy(x0, t.m->x, 2 * nv * sizeof(double));
+	double dt = h;
+	t.m->x[0] = 1;
+	t.m->x[1] = 0;
+	ck_assert_int_eq(p->step(r->integrator.state, t.ctx, &rhs, &dt, h), VM_OK);
+	*A = t.m->x[0];
+	t.m->x[0] = 0;
+	o.eta = 1;
+	ck_assert_int_eq(p->step(r->integrator.state, t.ctx, &rhs, &dt, h), VM_OK);
+	*B = t.m->x[0];
+	memcpy(t.m->x, x0, 2 * nv * sizeof(double));
+	free(x0);
+	th_close(&t);
+}
+
+/* The stationary variance over its exact value D / lam, with eta = sqrt(2 D) dW / h,
+ * Var eta = 2 D / h: Var x = B^2 (2 D / h) / (1 - A^2). And E x(T)^2 from x(0) = 0 over
+ * its exact D / lam (1 - exp(-2 lam T)). */
+static void ou_moments(const char *integ, double lam, double h, double T, double *stat,
+		       double *trans)
+{
+	double A, B;
+	ou_map(integ, lam, h, &A, &B);
+	*stat = B * B * 2 * lam / (h * (1 - A * A));
+	long n = lround(T / h);
+	*trans = B * B * 2 / h * (1 - pow(A, 2 * n)) / (1 - A * A) * lam /
+		 (1 - exp(-2 * lam * T));
+}
+
+START_TEST(weak_orders)
+{
+	/* lam = 1; h from 0.4 to 0.05: the error of both moments halves (euler: weak order
+	 * 1) or quarters (heun, rk4: order 2 for additive noise with one increment per
+	 * step; rk4 is no better than heun, as it freezes the noise over the step) */
+	const char *names[] = {"euler", "heun", "rk4"};
+	const double order[] = {1, 2, 2};
+	for (int k = 0; k < 3; k++) {
+		double es[4], et[4], h = 0.4;
+		for (int j = 0; j < 4; j++, h /= 2) {
+			double s, tr;
+			ou_moments(names[k], 1, h, 2, &s, &tr);
+			es[j] = fabs(s - 1);
+			et[j] = fabs(tr - 1);
+			printf("weak order %s: h = %g: stationary variance ratio %.6f, E x(2)^2 ratio "
+			       "%.6f\n", names[k], h, s, tr);
+		}
+		double ps = log2(es[2] / es[3]), pt = log2(et[2] / et[3]);
+		printf("weak order %s: %.3f (stationary), %.3f (at T = 2)\n", names[k], ps, pt);
+		ck_assert_msg(fabs(ps - order[k]) < 0.1 && fabs(pt - order[k]) < 0.1,
+			      "%s: weak orders %g, %g; expected %g", names[k], ps, pt, order[k]);
+	}
+}
+END_TEST
+
+/* ---- brownian ---- */
+
+static const char *thermal =
+	"vmflow: 1\nseed: %d\ntissue: {lattice: hexagonal, cells: [%d, %d], perturb: %g}\n"
+	"boundary: {plugin: %s}\nforces:\n%s  - {plugin: brownian, T: %g}\n"
+	"dissipation: %s\nintegrator: {plugin: %s, dt: %g}\nt1: {enabled: false}\n"
+	"stages: [{until: %g}]\n";
+
+static void open_thermal(th_run *t, int seed, int n, double perturb, const char *bnd,
+			 const char *energy, double T, const char *diss, const char *integ,
+			 double dt, double until)
+{
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml, thermal, seed, n, n, perturb, bnd, energy, T, diss, integ, dt,
+		 until);
+	th_open(t, yaml, NULL);
+}
+
+/* the noise force at the start (any force before it gives none) */
+static double *noise_at_start(int seed, double perturb, const char *before)
+{
+	th_run t;
+	open_thermal(&t, seed, 6, perturb, "periodic", before, 0.01, "{plugin: substrate}",
+		     "euler", 0.01, 1);
+	th_eval(&t);
+	int n = 2 * t.m->nv;
+	double *f = malloc(n * sizeof(double));
+	memcpy(f, t.m->f, n * sizeof(double));
+	th_close(&t);
+	return f;
+}
+
+START_TEST(streams_are_the_slots_own)
+{
+	/* the perturbation draws from the run's generator before any plugin starts: the
+	 * noise of brownian's slot does not move with it, but does with the seed and slot */
+	double *a = noise_at_start(3, 0, ""), *b = noise_at_start(3, 0.2, ""),
+	       *c = noise_at_start(4, 0, "");
+	int n = 2 * 2 * 36, same = 1, diff = 0;
+	for (int i = 0; i < n; i++) {
+		same &= a[i] == b[i];
+		diff += a[i] != c[i];
+	}
+	ck_assert_msg(same, "brownian's noise changed with the run generator's draws");
+	ck_assert_int_eq(diff, n);
+	/* another slot (forces[1] behind a force that gives none here): another stream */
+	double *d = noise_at_start(3, 0, "  - {plugin: active_nematic, zeta: 0}\n");
+	diff = 0;
+	for (int i = 0; i < n; i++)
+		diff += a[i] != d[i];
+	ck_assert_int_eq(diff, n);
+	/* the moments of one step's noise force: mean 0, variance 2 T xi / dt = 2 */
+	double s1 = 0, s2 = 0;
+	for (int i = 0; i < n; i++) {
+		s1 += a[i];
+		s2 += a[i] * a[i];
+	}
+	ck_assert_double_lt(fabs(s1 / n), 4 * sqrt(2.0 / n));
+	ck_assert_double_lt(fabs(s2 / n / 2 - 1), 4 * sqrt(2.0 / n));
+	free(a);
+	free(b);
+	free(c);
+	free(d);
+}
+END_TEST
+
+/* Free vertices under substrate friction xi = 2 and no other force: each a random walk,
+ * MSD(t) = 4 T t / xi, with every fixed-step integrator (heun with the noise drawn at
+ * every stage would give half, rk4 a quarter); in a channel the walls never move. */
+START_TEST(free_diffusion)
+{
+	const char *names[] = {"euler", "heun", "rk4"};
+	double T = 0.005, xi = 2, until = 2;
+	for (int k = 0; k < 3; k++) {
+		for (int ch = 0; ch < 2; ch++) {
+			th_run t;
+			open_thermal(&t, 11 + k, 40, 0, ch ? "channel" : "periodic", "", T,
+				     "{plugin: substrate, xi: 2}", names[k], 0.02, until);
+			int nv = t.m->nv;
+			double *x0 = malloc(2 * nv * sizeof(double));
+			memcpy(x0, t.m->x, 2 * nv * sizeof(double));
+			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+			double s = 0, s2 = 0;
+			int nfree = 0, moved_wall = 0;
+			for (int i = 0; i < nv; i++) {
+				double d[2];
+				vm_box_delta(&t.m->box, x0 + 2 * i, t.m->x + 2 * i, d);
+				double q = d[0] * d[0] + d[1] * d[1];
+				if (t.m->fixed[i]) {
+					moved_wall += q != 0;
+					continue;
+				}
+				s += q;
+				s2 += q * q;
+				nfree++;
+			}
+			double msd = s / nfree, err = sqrt((s2 / nfree - msd * msd) / nfree);
+			double want = 4 * T * until / xi;
+			printf("free diffusion %s%s: MSD %.5g +- %.2g, 4 T t / xi = %.5g (ratio %.4f, "
+			       "%d free vertices)\n", names[k], ch ? " (channel)" : "", msd, err,
+			       want, msd / want, nfree);
+			ck_assert_int_eq(moved_wall, 0);
+			ck_assert_msg(fabs(msd - want) < 4 * err, "%s: MSD %g +- %g, expected %g",
+				      names[k], msd, err, want);
+			free(x0);
+			th_close(&t);
+		}
+	}
+}
+END_TEST
+
+/* ---- equilibrium ---- */
+
+/* The Hessian of the energy at the current positions by central differences of the
+ * force, and the count of its positive eigenvalues (cyclic Jacobi): the harmonic modes,
+ * each holding T / 2 on average at equilibrium. */
+static int harmonic_modes(th_run *t)
+{
+	int n = 2 * t->m->nv;
+	double *H = calloc((size_t)n * n, sizeof(double)), h = 1e-5, *fp = malloc(n * sizeof(double));
+	for (int j = 0; j < n; j++) {
+		double x0 = t->m->x[j];
+		t->m->x[j] = x0 + h;
+		th_eval(t);
+		memcpy(fp, t->m->f, n * sizeof(double));
+		t->m->x[j] = x0 - h;
+		th_eval(t);
+		t->m->x[j] = x0;
+		for (int i = 0; i < n; i++)
+			H[i * n + j] = -(fp[i] - t->m->f[i]) / (2 * h);
+	}
+	for (int i = 0; i < n; i++)
+		for (int j = 0; j < i; j++)
+			H[i * n + j] = H[j * n + i] = 0.5 * (H[i * n + j] + H[j * n + i]);
+	for (int sweep = 0; sweep < 60; sweep++) {
+		double off = 0;
+		for (int p = 0; p < n; p++)
+			for (int q = p + 1; q < n; q++)
+				off += H[p * n + q] * H[p * n + q];
+		if (off < 1e-22)
+			break;
+		for (int p = 0; p < n; p++)
+			for (int q = p + 1; q < n; q++) {
+				double apq = H[p * n + q];
+				if (fabs(apq) < 1e-300)
+					continue;
+				double th = (H[q * n + q] - H[p * n + p]) / (2 * apq);
+				double tt = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+				double c = 1 / sqrt(tt * tt + 1), s = tt * c;
+				for (int k = 0; k < n; k++) {
+					double akp = H[k * n + p], akq = H[k * n + q];
+					H[k * n + p] = c * akp - s * akq;
+					H[k * n + q] = s * akp + c * akq;
+				}
+				for (int k = 0; k < n; k++) {
+					double apk = H[p * n + k], aqk = H[q * n + k];
+					H[p * n + k] = c * apk - s * aqk;
+					H[q * n + k] = s * apk + c * aqk;
+				}
+			}
+	}
+	double top = 0;
+	for (int i = 0; i < n; i++)
+		top = fmax(top, fabs(H[i * n + i]));
+	int pos = 0, neg = 0;
+	double lo = INFINITY;
+	for (int i = 0; i < n; i++) {
+		double l = H[i * n + i];
+		if (l > 1e-6 * top) {
+			pos++;
+			lo = fmin(lo, l);
+		}
+		neg += l < -1e-6 * top;
+	}
+	printf("equipartition: Hessian of %d coordinates: %d positive eigenvalues (%.3g to "
+	       "%.3g), %d negative\n", n, pos, lo, top, neg);
+	ck_assert_int_eq(neg, 0);
+	free(H);
+	free(fp);
+	th_eval(t);
+	return pos;
+}
+
+static const char *solid = "  - {plugin: area_perimeter, K_A: 1, K_P: 1, p0: 3.6}\n";
+
+/* The mean of E - E_min over a run from the minimum, and its error from blocks of the
+ * series (each block much longer than the slowest mode's relaxation time). */
+static void excess_energy(const char *diss, const char *integ, double T, double dt,
+			  double until, double *mean, double *err, int *modes)
+{
+	th_run t;
+	open_thermal(&t, 21, 4, 0, "periodic", solid, T, diss, integ, dt, until);
+	double emin = th_eval(&t) - 0; /* brownian adds no energy */
+	*modes = harmonic_modes(&t);
+	vm_run *r = t.run;
+	ck_assert_int_eq(vm_run_begin(r, &t.d), VM_OK);
+	enum { NB = 20 };
+	double blk[NB] = {0};
+	long nsamp[NB] = {0}, total = lround(until / dt), k = 0;
+	int rc;
+	while ((rc = vm_run_advance(r, &t.d)) == VM_OK) {
+		k++;
+		if (k % 5 || k < total / 10) /* a tenth to come to equilibrium */
+			continue;
+		double e = th_eval(&t) - emin;
+		int b = (int)((k - total / 10) * NB / (total - total / 10 + 1));
+		blk[b] += e;
+		nsamp[b]++;
+	}
+	ck_assert_msg(rc == VM_DONE, "%s", th_diag_text(&t.d));
+	double s = 0, s2 = 0;
+	for (int b = 0; b < NB; b++) {
+		blk[b] /= nsamp[b];
+		s += blk[b];
+		s2 += blk[b] * blk[b];
+	}
+	*mean = s / NB;
+	*err = sqrt((s2 / NB - *mean * *mean) / (NB - 1));
+	th_close(&t);
+}
+
+START_TEST(equipartition)
+{
+	const char *models[] = {"{plugin: substrate, xi: 1}", "{plugin: internal, xi: 0.05}",
+				"{plugin: mixed, xi: 1, eta: 1}"};
+	const char *names[] = {"substrate", "internal", "mixed"};
+	double T = 1e-4;
+	for (int k = 0; k < 3; k++) {
+		double mean, err;
+		int modes;
+		excess_energy(models[k], "heun", T, 0.02, 600, &mean, &err, &modes);
+		double want = 0.5 * T * modes;
+		printf("equipartition %s (heun, dt 0.02, T %g): <E - E_min> = %.5g +- %.2g, "
+		       "%d modes x T / 2 = %.5g (ratio %.4f +- %.4f)\n", names[k], T, mean, err,
+		       modes, want, mean / want, err / want);
+		ck_assert_msg(fabs(mean - want) < 4 * err + 0.02 * want,
+			      "%s: <E - E_min> = %g +- %g, expected %g", names[k], mean, err, want);
+	}
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("noise");
+	TCase *tc = tcase_create("noise");
+	tcase_set_timeout(tc, 300);
+	tcase_add_test(tc, weak_orders);
+	tcase_add_test(tc, streams_are_the_slots_own);
+	tcase_add_test(tc, free_diffusion);
+	tcase_add_test(tc, equipartition);
+	suite_add_tcase(s, tc);
+	return th_main(s);
+}
