@@ -186,6 +186,8 @@ typedef struct vm_tissue_spec {
 	char state[4096]; /* path of the state file (resolved against the YAML's folder) */
 	int nx, ny;
 	double cell_area, perturb;
+	int voronoi;      /* lattice: voronoi (random points, their tessellation) */
+	long relax;       /* ... relaxed by this many Lloyd iterations */
 	char where[512];  /* file:line:col of tissue.cells (or of the section), for messages */
 } vm_tissue_spec;
 

@@ -22,6 +22,13 @@ int vm_lattice_hex(vm_mesh **out, const vm_lattice_spec *s, char *err, int errle
 void vm_lattice_counts(const vm_lattice_spec *s, long long *nv, long long *nc);
 #define VM_LATTICE_STRIDE 16
 
+/* A random tissue (tissue: {lattice: voronoi}): nx ny points uniform in the box of the
+ * hexagonal lattice of the same counts (so cells of mean area cell_area), drawn from r,
+ * relaxed by `relax` Lloyd iterations, their periodic Voronoi tessellation with three-fold
+ * vertices only (voronoi.c). Periodic in x and y only. */
+int vm_lattice_voronoi(vm_mesh **out, const vm_lattice_spec *s, int relax, vm_rng *r,
+		       char *err, int errlen);
+
 /* Move every non-fixed vertex by a displacement of magnitude uniform in [0, amp] in a
  * uniformly random direction (SPEC section 5), then wrap into the box. */
 void vm_mesh_perturb(vm_mesh *m, double amp, vm_rng *r);

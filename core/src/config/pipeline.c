@@ -59,13 +59,15 @@ typedef struct tissue_cfg {
 	char lattice[VM_STRING_MAX], state[VM_STRING_MAX];
 	vm_typed cells;
 	double perturb, cell_area;
+	long relax;
 } tissue_cfg;
 
-static const char *const lattices[] = {"hexagonal", NULL};
+static const char *const lattices[] = {"hexagonal", "voronoi", NULL};
 
 static const vm_param tissue_params[] = {
 	{"lattice", VM_PARAM_STRING, offsetof(tissue_cfg, lattice), NULL, 0, 0,
-	 "build a lattice (hexagonal); give this or 'state'", lattices, VM_PARAM_OPTIONAL},
+	 "build a lattice (hexagonal, or voronoi: random cells); give this or 'state'",
+	 lattices, VM_PARAM_OPTIONAL},
 	{"state", VM_PARAM_STRING, offsetof(tissue_cfg, state), NULL, 0, 0,
 	 "start from this state file (relative to the YAML file)", NULL, VM_PARAM_OPTIONAL},
 	{"cells", VM_PARAM_TYPED, offsetof(tissue_cfg, cells), NULL, 1, 100000,
@@ -73,7 +75,10 @@ static const vm_param tissue_params[] = {
 	{"perturb", VM_PARAM_DOUBLE, offsetof(tissue_cfg, perturb), "0.1", 0, 1,
 	 "largest random displacement of each free vertex at the start", NULL, 0},
 	{"cell_area", VM_PARAM_DOUBLE, offsetof(tissue_cfg, cell_area), "1", 1e-6, 1e6,
-	 "area of each hexagon of the lattice (A0)", NULL, 0},
+	 "area of each hexagon of the lattice (A0; a Voronoi tissue's mean cell area)", NULL,
+	 0},
+	{"relax", VM_PARAM_INT, offsetof(tissue_cfg, relax), "0", 0, 10000,
+	 "lattice: voronoi: Lloyd iterations (each point to its cell's centroid)", NULL, 0},
 };
 
 typedef struct stage_cfg {
@@ -172,6 +177,16 @@ static void fill_tissue(vm_pipeline *pl, vm_diag *d)
 		vm_diag_add(d, "%s: error: tissue: give exactly one of 'lattice' and 'state'", where);
 	} else if (tc.lattice[0]) {
 		fill_cells(pl, d, tn, &tc);
+		pl->tissue.voronoi = !strcmp(tc.lattice, "voronoi");
+		pl->tissue.relax = tc.relax;
+		if (tc.relax && !pl->tissue.voronoi) {
+			const vm_node *rn = vm_map_get(tn, "relax");
+			char rw[512];
+			vm_node_where(rn ? rn : tn, rw, sizeof rw);
+			vm_diag_add(d, "%s: error: tissue.relax: %ld Lloyd iterations, but the lattice "
+				    "is %s; relax applies to lattice: voronoi", rw, tc.relax,
+				    tc.lattice);
+		}
 	} else {
 		char *dup = strdup(pl->file);
 		pl->tissue.from_state = 1;

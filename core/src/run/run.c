@@ -163,7 +163,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			rc = vm_mem_check(run_bytes(pl, nv, nc, VM_LATTICE_STRIDE), what, err,
 					  sizeof err);
 		if (!rc)
-			rc = vm_lattice_hex(&r->m, &ls, err, sizeof err);
+			rc = pl->tissue.voronoi
+				     ? vm_lattice_voronoi(&r->m, &ls, (int)pl->tissue.relax, &r->rng,
+							  err, sizeof err)
+				     : vm_lattice_hex(&r->m, &ls, err, sizeof err);
 		if (rc) {
 			vm_diag_add(d, "%s: error: tissue.cells: %s", where,
 				    err[0] ? err : vm_strerror(rc));

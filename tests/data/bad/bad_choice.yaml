@@ -1,4 +1,4 @@
-# expect: error: tissue.lattice: 'hexagon' is not one of: hexagonal (did you mean 'hexagonal'?)
+# expect: error: tissue.lattice: 'hexagon' is not one of: hexagonal, voronoi (did you mean 'hexagonal'?)
 vmflow: 1
 seed: 1
 tissue: {lattice: hexagon, cells: [6, 6], perturb: 0.1}
