@@ -26,6 +26,7 @@ vmflow_core_plugin(state observer/state.c)
 vmflow_core_plugin(log observer/log.c)
 vmflow_core_plugin(active_nematic force/active_nematic.c)
 vmflow_core_plugin(brownian force/brownian.c)
+vmflow_core_plugin(self_propulsion force/self_propulsion.c)
 vmflow_core_plugin(channel boundary/channel.c)
 vmflow_core_plugin(stripe boundary/stripe.c)
 # internal and mixed share one solver path (CHOLMOD, dissipation/friction/: README.md

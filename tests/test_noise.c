@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "helpers.h"
 #include "run/run_state.h"
@@ -346,6 +347,83 @@ START_TEST(equipartition)
 }
 END_TEST
 
+/* ---- self_propulsion ---- */
+
+/* 400 isolated square cells in an open box, no other force, substrate friction: each
+ * cell an active Brownian particle, MSD(t) = (2 v0^2 / Dr^2) (Dr t - 1 + exp(-Dr t)) */
+START_TEST(active_brownian)
+{
+	char dir[64], state[128], yaml[1024];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(state, sizeof state, "%s/squares.json", dir);
+	FILE *f = fopen(state, "w");
+	ck_assert_ptr_nonnull(f);
+	enum { N = 20 };
+	fputs("{\"vmflow_state\": 1, \"time\": 0, \"box\": {\"lx\": 4000, \"ly\": 4000, "
+	      "\"periodic_x\": false, \"periodic_y\": false}, \"vertices\": [", f);
+	for (int c = 0; c < N * N; c++) {
+		double x0 = 1000 + 100 * (c % N), y0 = 1000 + 100 * (c / N);
+		fprintf(f, "%s[%g, %g], [%g, %g], [%g, %g], [%g, %g]", c ? ", " : "", x0, y0,
+			x0 + 1, y0, x0 + 1, y0 + 1, x0, y0 + 1);
+	}
+	fputs("], \"cells\": [", f);
+	for (int c = 0; c < N * N; c++)
+		fprintf(f, "%s[%d, %d, %d, %d]", c ? ", " : "", 4 * c, 4 * c + 1, 4 * c + 2,
+			4 * c + 3);
+	fputs("]}\n", f);
+	fclose(f);
+	double v0 = 0.5, Dr = 0.5, dt = 0.01;
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 9\ntissue: {state: %s}\nboundary: {plugin: freebox}\nforces:\n"
+		 "  - {plugin: self_propulsion, v0: %g, Dr: %g, xi: 2}\n"
+		 "dissipation: {plugin: substrate, xi: 2}\nintegrator: {plugin: heun, dt: %g}\n"
+		 "t1: {enabled: false}\nwatchdog: {enabled: false}\nstages: [{until: 8}]\n", state,
+		 v0, Dr, dt);
+	char plug[4200];
+	snprintf(plug, sizeof plug, "%s/tests/plugins", getenv("VMFLOW_BUILD_DIR"));
+	setenv("VMFLOW_PLUGIN_PATH", plug, 1);
+	th_run t;
+	th_open(&t, yaml, NULL);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+	int nc = t.m->nc;
+	double *c0 = malloc(2 * nc * sizeof(double));
+	for (int c = 0; c < nc; c++)
+		vm_cell_centre_unwrapped(t.m, c, c0 + 2 * c);
+	ck_assert_int_eq(vm_run_begin(t.run, &t.d), VM_OK);
+	const double at[] = {0.5, 1, 2, 4, 8};
+	int next = 0, rc;
+	long k = 0;
+	while ((rc = vm_run_advance(t.run, &t.d)) == VM_OK || rc == VM_DONE) {
+		k += rc == VM_OK;
+		if (next < 5 && fabs(k * dt - at[next]) < 1e-9) {
+			double s = 0, s2 = 0, tt = at[next];
+			for (int c = 0; c < nc; c++) {
+				double p[2];
+				vm_cell_centre_unwrapped(t.m, c, p);
+				double q = (p[0] - c0[2 * c]) * (p[0] - c0[2 * c]) +
+					   (p[1] - c0[2 * c + 1]) * (p[1] - c0[2 * c + 1]);
+				s += q;
+				s2 += q * q;
+			}
+			double msd = s / nc, err = sqrt((s2 / nc - msd * msd) / nc);
+			double want = 2 * v0 * v0 / (Dr * Dr) * (Dr * tt - 1 + exp(-Dr * tt));
+			printf("active brownian: t = %g: MSD %.5g +- %.2g, formula %.5g (ratio %.4f)\n",
+			       tt, msd, err, want, msd / want);
+			ck_assert_msg(fabs(msd - want) < 4 * err, "t = %g: MSD %g +- %g, expected %g", tt,
+				      msd, err, want);
+			next++;
+		}
+		if (rc == VM_DONE)
+			break;
+	}
+	ck_assert_int_eq(next, 5);
+	free(c0);
+	th_close(&t);
+	unlink(state);
+	rmdir(dir);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("noise");
@@ -355,6 +433,7 @@ int main(void)
 	tcase_add_test(tc, streams_are_the_slots_own);
 	tcase_add_test(tc, free_diffusion);
 	tcase_add_test(tc, equipartition);
+	tcase_add_test(tc, active_brownian);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }
