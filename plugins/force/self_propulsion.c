@@ -8,7 +8,9 @@
  * moves with the mean of its cells' v0 n_c and an isolated cell with v0 n_c: an active
  * Brownian particle of speed v0 and rotational diffusion Dr. With internal friction the
  * same forces enter the friction solve. xi here is the friction that turns v0 into a
- * force (give the dissipation's xi).
+ * force (give the dissipation's xi). Wall cells (cells with a fixed vertex: a channel's
+ * wall rows) are not driven: they are held by the wall, and driving one outward would
+ * push its free vertices across the wall line.
  *
  * The polarity angles are this plugin's state, saved in checkpoints. Each step's angle
  * increments are a function of (the plugin's base, the step's noise key): the angles of
@@ -117,9 +119,11 @@ static int compute(void *s_, vm_ctx *ctx, const vm_eval *at, double *f, double *
 			int c = m->vcell[VM_MAXDEG * i + k];
 			if (c < 0)
 				continue;
+			z++;
+			if (m->cell_wall[c])
+				continue;
 			sx += s->n[2 * c];
 			sy += s->n[2 * c + 1];
-			z++;
 		}
 		if (z) {
 			f[2 * i] += f0 * sx / z;

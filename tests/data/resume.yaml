@@ -1,4 +1,4 @@
-# The kill-and-resume test (tests/resume.sh): every observer, T1 log, thermal noise,
+# The kill-and-resume test (tests/resume.sh): every observer, T1 log, thermal noise, motility,
 # checkpoints often.
 vmflow: 1
 seed: 4
@@ -7,7 +7,8 @@ boundary: {plugin: channel}
 forces:
   - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}
   - {plugin: active_nematic, zeta: 0.15}
-  - {plugin: brownian, T: 0.001}  # a stochastic force: its noise resumes bit for bit
+  - {plugin: brownian, T: 0.001}  # stochastic forces: their noise resumes bit for bit
+  - {plugin: self_propulsion, v0: 0.02, Dr: 0.5}
 dissipation: {plugin: internal}
 integrator: {plugin: euler, dt: 0.01}
 t1: {log: true}
