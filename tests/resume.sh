@@ -72,6 +72,17 @@ done
 if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
+# a run stopped where the thermal noise has pushed a wall cell's free vertex past the
+# wall line (vertex 178 at step 19300 of this seed): the channel takes its checkpoint back
+"$V" run "$CFG" -o "$T/past" -q --max-steps 19300 >"$T/past.log" 2>&1
+python3 - "$T/past/state_final.json" <<'PY' && ok || bad "no vertex past the wall at step 19300 (the scene changed: pick another step)"
+import json, sys
+s = json.load(open(sys.argv[1]))
+ly = s["box"]["ly"]
+sys.exit(0 if any(v[1] < 0 or v[1] > ly for v in s["vertices"]) else 1)
+PY
+"$V" run --resume "$T/past" -q >>"$T/past.log" 2>&1 && same "$T/ref" "$T/past" && ok ||
+	{ bad "resume with a vertex past the wall"; grep error "$T/past.log" | head -2; }
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
 # checkpoint: a killed bs32 run resumes bit for bit too (without the thermal noise, which
 # an adaptive integrator refuses)

@@ -61,9 +61,11 @@ static int prepare(void *s_, vm_tissue_opts *o)
 }
 
 /* A channel read from a state: its fixed vertices are its walls, so each lies on one of
- * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), every vertex lies
- * between them, and both walls have vertices. (That the cells fill the channel is the
- * core's tiling check.) */
+ * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), and both walls have
+ * vertices. Free vertices are not held to the strip between the lines: nothing confines a
+ * wall cell's free vertices, and thermal noise pushes them past a wall line now and then,
+ * so a state the run itself wrote (a checkpoint) may have some there. (That the cells
+ * fill the channel is the core's tiling check.) */
 #define WALL_TOL 1e-6
 static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 {
@@ -71,10 +73,6 @@ static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 	int on[2] = {0, 0};
 	for (int i = 0; i < m->nv; i++) {
 		double y = m->x[2 * i + 1];
-		if (!(y >= -WALL_TOL && y <= ly + WALL_TOL))
-			return ctx->host->error(ctx, VM_EPLUGIN, "vertex %d lies at y = %.10g, outside the "
-						"channel between its walls at y = 0 and y = %.10g", i,
-						y, ly);
 		if (!m->fixed[i])
 			continue;
 		int top = fabs(y - ly) <= WALL_TOL;
