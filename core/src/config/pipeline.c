@@ -77,8 +77,11 @@ static const vm_param tissue_params[] = {
 	{"cell_area", VM_PARAM_DOUBLE, offsetof(tissue_cfg, cell_area), "1", 1e-6, 1e6,
 	 "area of each hexagon of the lattice (A0; a Voronoi tissue's mean cell area)", NULL,
 	 0},
-	{"relax", VM_PARAM_INT, offsetof(tissue_cfg, relax), "0", 0, 10000,
-	 "lattice: voronoi: Lloyd iterations (each point to its cell's centroid)", NULL, 0},
+	/* optional, not defaulted: a resolved pipeline without it stays the one that
+	 * checkpoints written before it existed recorded, so they still resume */
+	{"relax", VM_PARAM_INT, offsetof(tissue_cfg, relax), NULL, 0, 10000,
+	 "lattice: voronoi: Lloyd iterations, each point to its cell's centroid (absent: 0)",
+	 NULL, VM_PARAM_OPTIONAL},
 };
 
 typedef struct stage_cfg {
@@ -165,7 +168,7 @@ static void fill_tissue(vm_pipeline *pl, vm_diag *d)
 			    "[Nx, Ny]} or {state: FILE.json})", pl->file);
 		return;
 	}
-	tissue_cfg tc;
+	tissue_cfg tc = {.relax = 0};
 	if (vm_schema_fill(d, tn, "tissue", tissue_params, VM_NPARAMS(tissue_params), &tc, NULL))
 		return;
 	char where[512];
