@@ -222,6 +222,8 @@ END_TEST
 /* The Hessian of the energy at the current positions by central differences of the
  * force, and the count of its positive eigenvalues (cyclic Jacobi): the harmonic modes,
  * each holding T / 2 on average at equilibrium. */
+static double lam_modes[256];
+
 static int harmonic_modes(th_run *t)
 {
 	int n = 2 * t->m->nv;
@@ -275,6 +277,8 @@ static int harmonic_modes(th_run *t)
 	for (int i = 0; i < n; i++) {
 		double l = H[i * n + i];
 		if (l > 1e-6 * top) {
+			if (pos < 256)
+				lam_modes[pos] = l;
 			pos++;
 			lo = fmin(lo, l);
 		}
@@ -326,6 +330,44 @@ static void excess_energy(const char *diss, const char *integ, double T, double 
 	*err = sqrt((s2 / NB - *mean * *mean) / (NB - 1));
 	th_close(&t);
 }
+
+/* What a scheme with one increment per step makes of a harmonic mode of stiffness lam
+ * under substrate friction 1: its mean energy over T / 2 (the stationary variance ratio
+ * of the Ornstein-Uhlenbeck test, z = lam dt). */
+static double mode_ratio(const char *integ, double z)
+{
+	if (!strcmp(integ, "euler"))
+		return 1 / (1 - z / 2);
+	double a = 1 - z + z * z / 2; /* heun: x1 = a x0 + (1 - z / 2) dt eta */
+	return 2 * z * (1 - z / 2) * (1 - z / 2) / (1 - a * a);
+}
+
+START_TEST(equipartition_bias)
+{
+	/* the whole pipeline at a step where the schemes' bias is large: the mean excess
+	 * energy is the sum over the Hessian's modes of what each scheme gives that mode */
+	const char *integ[] = {"euler", "heun"};
+	const double dts[] = {0.05, 0.1};
+	for (int k = 0; k < 2; k++) {
+		double mean, err, T = 1e-4;
+		int modes;
+		excess_energy("{plugin: substrate, xi: 1}", integ[k], T, dts[k], 600, &mean, &err,
+			      &modes);
+		double pred = 0;
+		for (int i = 0; i < modes; i++)
+			pred += mode_ratio(integ[k], lam_modes[i] * dts[k]);
+		pred *= 0.5 * T;
+		double want = 0.5 * T * modes;
+		printf("equipartition bias %s dt %g: <E - E_min> / (n T / 2) = %.4f +- %.4f, the "
+		       "scheme's prediction %.4f\n", integ[k], dts[k], mean / want, err / want,
+		       pred / want);
+		fflush(stdout);
+		ck_assert_msg(fabs(mean - pred) < 4 * err + 0.01 * want, "%s: %g +- %g, predicted %g",
+			      integ[k], mean, err, pred);
+		ck_assert_double_gt(fabs(pred - want), 4 * err); /* the bias is there, and seen */
+	}
+}
+END_TEST
 
 START_TEST(equipartition)
 {
@@ -433,6 +475,7 @@ int main(void)
 	tcase_add_test(tc, streams_are_the_slots_own);
 	tcase_add_test(tc, free_diffusion);
 	tcase_add_test(tc, equipartition);
+	tcase_add_test(tc, equipartition_bias);
 	tcase_add_test(tc, active_brownian);
 	suite_add_tcase(s, tc);
 	return th_main(s);
