@@ -72,6 +72,16 @@ done
 if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
+# a plugin that draws from the run's generator in init (which runs again on resume) and
+# at every step: the generator is restored after the inits, so the resumed run is the
+# same run (tests/plugins/rnginit.c)
+R="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: rnginit}]"
+export VMFLOW_PLUGIN_PATH=$1/tests/plugins
+"$V" run "$CFG" -o "$T/gref" -q --set "$R" --set stages.1.until=80 >"$T/g.log" 2>&1
+"$V" run "$CFG" -o "$T/g" -q --set "$R" --set stages.1.until=80 --max-steps 4321 >>"$T/g.log" 2>&1
+"$V" run --resume "$T/g" -q >>"$T/g.log" 2>&1 && same "$T/gref" "$T/g" && ok ||
+	{ bad "a plugin drawing from ctx->rng in init: the resumed run differs"; grep error "$T/g.log" | head -2; }
+unset VMFLOW_PLUGIN_PATH
 # a run stopped where the thermal noise has pushed a wall cell's free vertex past the
 # wall line (vertex 178 at step 19300 of this seed): the channel takes its checkpoint back
 "$V" run "$CFG" -o "$T/past" -q --max-steps 19300 >"$T/past.log" 2>&1
