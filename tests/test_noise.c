@@ -217,6 +217,79 @@ START_TEST(free_diffusion)
 }
 END_TEST
 
+/* The dissipation plugins' noise factor: B B' = M to round-off, per component, with M =
+ * xi I + eta (graph Laplacian) on the free vertices (a free vertex next to a wall keeps
+ * its full degree on the diagonal) and nothing on fixed ones; B's columns from unit
+ * vectors through the plugin's own noise hook. */
+START_TEST(noise_factor_is_M)
+{
+	const char *diss[] = {"{plugin: internal, eta: 1, xi: 0.01}", "{plugin: mixed, eta: 2, xi: 0.5}",
+			      "{plugin: substrate, xi: 3}", "{plugin: mixed, eta: 0, xi: 0.7}",
+			      "{plugin: internal, eta: 1, xi: 0.01}"};
+	const double xi[] = {0.01, 0.5, 3, 0.7, 0.01}, eta[] = {1, 2, 0, 0, 1};
+	for (int k = 0; k < 5; k++) {
+		th_run t;
+		/* the last: after an active run's T1s, on the factor their updates kept */
+		if (k < 4)
+			open_thermal(&t, 2, 6, 0.1, "channel", "", 0.01, diss[k], "euler", 0.01, 1);
+		else
+			th_open(&t,
+				"vmflow: 1\nseed: 2\ntissue: {lattice: hexagonal, cells: [12, 8]}\n"
+				"boundary: {plugin: channel}\nforces:\n"
+				"  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
+				"  - {plugin: active_nematic, zeta: 0.2}\n"
+				"  - {plugin: brownian, T: 0.001}\n"
+				"dissipation: {plugin: internal, eta: 1, xi: 0.01}\n"
+				"integrator: {plugin: euler, dt: 0.01}\n"
+				"watchdog: {on_defect: warn}\nstages: [{until: 30}]\n",
+				NULL);
+		if (k == 4) {
+			vm_run_execute(t.run, &t.d); /* watchdog warnings or not: the factor counts */
+			ck_assert_int_gt(t.ctx->t1_count, 10);
+		}
+		th_eval(&t);
+		vm_run *r = t.run;
+		const vm_plugin *p = r->dissipation.slot->p;
+		ck_assert_ptr_nonnull(p->noise);
+		int nv = t.m->nv;
+		double *Bm = calloc((size_t)nv * nv, sizeof(double)), *z = calloc(2 * nv, sizeof(double)),
+		       *o = calloc(2 * nv, sizeof(double));
+		vm_eval at = {0, t.m->x, NULL, 0.01, 0};
+		for (int j = 0; j < nv; j++) {
+			memset(z, 0, 2 * nv * sizeof(double));
+			z[2 * j] = 1;
+			z[2 * j + 1] = -2; /* the y lane: the same factor, so -2 times the column */
+			ck_assert_int_eq(p->noise(r->dissipation.state, t.ctx, &at, z, o), VM_OK);
+			for (int i = 0; i < nv; i++) {
+				Bm[(size_t)i * nv + j] = o[2 * i];
+				ck_assert_double_eq_tol(o[2 * i + 1], -2 * o[2 * i], 1e-12);
+			}
+		}
+		double worst = 0;
+		for (int i = 0; i < nv; i++)
+			for (int j = 0; j < nv; j++) {
+				double c = 0, m = 0;
+				for (int l = 0; l < nv; l++)
+					c += Bm[(size_t)i * nv + l] * Bm[(size_t)j * nv + l];
+				if (!t.m->fixed[i] && !t.m->fixed[j]) {
+					if (i == j)
+						m = xi[k] + eta[k] * t.m->vdeg[i];
+					for (int s = 0; s < t.m->vdeg[i]; s++)
+						m -= (t.m->vnb[VM_MAXDEG * i + s] == j) * eta[k];
+				}
+				worst = fmax(worst, fabs(c - m));
+			}
+		printf("noise factor %s%s: max |B B' - M| = %.2g\n", p->name,
+		       k == 4 ? " (after T1s)" : "", worst);
+		ck_assert_msg(worst < 1e-12 * (xi[k] + 3 * eta[k]), "%s: |B B' - M| = %g", diss[k], worst);
+		free(Bm);
+		free(z);
+		free(o);
+		th_close(&t);
+	}
+}
+END_TEST
+
 /* ---- equilibrium ---- */
 
 /* The Hessian of the energy at the current positions by central differences of the
@@ -473,6 +546,7 @@ int main(void)
 	tcase_set_timeout(tc, 300);
 	tcase_add_test(tc, weak_orders);
 	tcase_add_test(tc, streams_are_the_slots_own);
+	tcase_add_test(tc, noise_factor_is_M);
 	tcase_add_test(tc, free_diffusion);
 	tcase_add_test(tc, equipartition);
 	tcase_add_test(tc, equipartition_bias);
