@@ -151,7 +151,7 @@ def resume(data, want, what):
         fails += 1
         print("FAIL: %s: exit %d, wanted '%s':\n%s" % (what, p.returncode, want, err[-600:]))
 
-# the offsets of the format (core/src/checkpoint.c), to forge fields behind the checksum
+# the offsets of format 3 (core/src/run/checkpoint.c), to forge fields behind the checksum
 def layout(b):
     at = {}
     plen, = struct.unpack_from("<I", b, 16)
@@ -163,7 +163,7 @@ def layout(b):
     at["cell_v"] = p
     p += 4 * nc * cs + 4 * nc + nc + 8 * nc
     at["edge"] = p
-    p += 8 * ne + 4 * nv + 3 * 3 * 4 * nv
+    p += 8 * ne + 4 * nv + 3 * 3 * 4 * nv + 8 * nc  # ... the cells' polarity angles
     at["clock"] = p
     p += 24 + 24 + 4 + 32 + 8
     at["nobs"] = p

@@ -539,6 +539,62 @@ START_TEST(active_brownian)
 }
 END_TEST
 
+/* The polarity angles are part of the state: written to a state file, read back to the
+ * bit, and a run started from that state goes on with them. */
+START_TEST(polarity_in_states)
+{
+	char dir[64], state[128], yaml[1024];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(state, sizeof state, "%s/motile.json", dir);
+	const char *fmt = "vmflow: 1\nseed: 3\ntissue: %s\nboundary: {plugin: periodic}\n"
+			  "forces:\n  - {plugin: area_perimeter, K_P: 1, p0: 3.6}\n"
+			  "  - {plugin: self_propulsion, v0: 0.1, Dr: 1}\n"
+			  "dissipation: {plugin: substrate}\nintegrator: {plugin: euler, dt: 0.01}\n"
+			  "stages: [{until: %g}]\n";
+	snprintf(yaml, sizeof yaml, fmt, "{lattice: hexagonal, cells: [6, 6]}", 1.0);
+	th_run t;
+	th_open(&t, yaml, NULL);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	int nc = t.m->nc;
+	double *pol = malloc(nc * sizeof(double));
+	memcpy(pol, t.m->cell_polarity, nc * sizeof(double));
+	for (int c = 0; c < nc; c++)
+		ck_assert(isfinite(pol[c]));
+	ck_assert_int_eq(vm_state_write(state, t.m, t.ctx->t, 1), VM_OK);
+	th_close(&t);
+	vm_mesh *m = NULL;
+	double t0;
+	char err[512];
+	ck_assert_int_eq(vm_state_read(state, &m, &t0, err, sizeof err), VM_OK);
+	ck_assert_int_eq(memcmp(m->cell_polarity, pol, nc * sizeof(double)), 0);
+	vm_mesh_free(m);
+	char tissue[256];
+	snprintf(tissue, sizeof tissue, "{state: %s}", state);
+	snprintf(yaml, sizeof yaml, fmt, tissue, 2.0);
+	th_open(&t, yaml, NULL);
+	ck_assert_int_eq(memcmp(t.m->cell_polarity, pol, nc * sizeof(double)), 0);
+	th_close(&t);
+	/* a tissue without them: no "polarity" key is written */
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		 "boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
+		 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+		 "stages: [{until: 1}]\n");
+	th_open(&t, yaml, NULL);
+	ck_assert_int_eq(vm_state_write(state, t.m, 0, 0), VM_OK);
+	th_close(&t);
+	FILE *f = fopen(state, "r");
+	char buf[65536];
+	size_t n = fread(buf, 1, sizeof buf - 1, f);
+	buf[n] = 0;
+	fclose(f);
+	ck_assert_ptr_null(strstr(buf, "polarity"));
+	free(pol);
+	unlink(state);
+	rmdir(dir);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("noise");
@@ -551,6 +607,7 @@ int main(void)
 	tcase_add_test(tc, equipartition);
 	tcase_add_test(tc, equipartition_bias);
 	tcase_add_test(tc, active_brownian);
+	tcase_add_test(tc, polarity_in_states);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -12,10 +12,12 @@
  * wall rows) are not driven: they are held by the wall, and driving one outward would
  * push its free vertices across the wall line.
  *
- * The polarity angles are this plugin's state, saved in checkpoints. Each step's angle
- * increments are a function of (the plugin's base, the step's noise key): the angles of
- * a step are the same at each of its stages, and a resumed run draws the same ones. The
- * starting angles are uniform, from the instance's own stream. */
+ * The polarity angles live in the mesh (mesh->cell_polarity), so that state files and
+ * checkpoints carry them: a run from a state that has them goes on with them, and cells
+ * without one (NaN) start with an angle uniform in [0, 2 pi) from the instance's own
+ * stream. Each step's increments are a function of (the plugin's base, the step's noise
+ * key): the angles of a step are the same at each of its stages, and a resumed run draws
+ * the same ones. One self_propulsion per pipeline: two would share the angles. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -38,26 +40,24 @@ typedef struct st {
 	cfg c;
 	uint64_t base;
 	int nc;
-	double *theta;   /* [nc] the angles of step `key` */
-	long key;        /* the step the angles are of */
+	long key;        /* the step the mesh's angles are of */
+	int have;        /* n holds the mesh's angles */
 	double *n;       /* [2 nc] their unit vectors */
 } st;
 
 static void finalize(void *s_)
 {
 	st *s = s_;
-	if (s) {
-		free(s->theta);
+	if (s)
 		free(s->n);
-	}
 	free(s);
 }
 
-static void directions(st *s)
+static void directions(st *s, const double *theta)
 {
 	for (int c = 0; c < s->nc; c++) {
-		s->n[2 * c] = cos(s->theta[c]);
-		s->n[2 * c + 1] = sin(s->theta[c]);
+		s->n[2 * c] = cos(theta[c]);
+		s->n[2 * c + 1] = sin(theta[c]);
 	}
 }
 
@@ -72,15 +72,19 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	*out = s;
 	s->c = *(const cfg *)c_;
 	s->nc = ctx->mesh->nc;
-	s->theta = malloc((s->nc ? s->nc : 1) * sizeof(double));
 	s->n = malloc(2 * (s->nc ? s->nc : 1) * sizeof(double));
-	if (!s->theta || !s->n)
+	if (!s->n)
 		return VM_ENOMEM;
 	s->base = vm_rng_next(r);
-	for (int c = 0; c < s->nc; c++)
-		s->theta[c] = 6.283185307179586 * vm_rng_uniform(r);
+	double *theta = ctx->mesh->cell_polarity;
+	for (int c = 0; c < s->nc; c++) {
+		double u = vm_rng_uniform(r); /* drawn for every cell: the same stream either way */
+		if (!isfinite(theta[c]))
+			theta[c] = 6.283185307179586 * u;
+	}
 	s->key = ctx->step; /* the angles of the run's next step */
-	directions(s);
+	directions(s, theta);
+	s->have = 1;
 	return VM_OK;
 }
 
@@ -94,6 +98,7 @@ static int compute(void *s_, vm_ctx *ctx, const vm_eval *at, double *f, double *
 	if (at->key < s->key)
 		return ctx->host->error(ctx, VM_EPLUGIN, "asked for the angles of step %ld after "
 					"those of step %ld", at->key, s->key);
+	double *theta = m->cell_polarity;
 	if (at->key > s->key) {
 		double amp = sqrt(2 * s->c.Dr * at->dt);
 		for (long k = s->key + 1; k <= at->key; k++) {
@@ -102,15 +107,18 @@ static int compute(void *s_, vm_ctx *ctx, const vm_eval *at, double *f, double *
 			for (int c = 0; c + 1 < s->nc; c += 2) {
 				double z0, z1;
 				vm_rng_normal2(&r, &z0, &z1);
-				s->theta[c] += amp * z0;
-				s->theta[c + 1] += amp * z1;
+				theta[c] += amp * z0;
+				theta[c + 1] += amp * z1;
 			}
 			if (s->nc % 2)
-				s->theta[s->nc - 1] += amp * vm_rng_normal(&r);
+				theta[s->nc - 1] += amp * vm_rng_normal(&r);
 		}
 		s->key = at->key;
-		directions(s);
+		directions(s, theta);
+	} else if (!s->have) {
+		directions(s, theta); /* after a load: the mesh's angles */
 	}
+	s->have = 1;
 	double f0 = s->c.xi * s->c.v0;
 	for (int i = 0; i < m->nv; i++) {
 		double sx = 0, sy = 0;
@@ -138,31 +146,17 @@ static int save(void *s_, vm_ctx *ctx, FILE *f)
 	(void)ctx;
 	st *s = s_;
 	int rc = vm_put(f, &s->base, sizeof s->base, 1);
-	if (!rc)
-		rc = vm_put(f, &s->key, sizeof s->key, 1);
-	if (!rc)
-		rc = vm_put(f, &s->nc, sizeof s->nc, 1);
-	if (!rc)
-		rc = vm_put(f, s->theta, sizeof(double), s->nc);
-	return rc;
+	return rc ? rc : vm_put(f, &s->key, sizeof s->key, 1);
 }
 
 static int load(void *s_, vm_ctx *ctx, FILE *f)
 {
+	(void)ctx;
 	st *s = s_;
-	int nc = -1;
 	int rc = vm_get(f, &s->base, sizeof s->base, 1);
 	if (!rc)
 		rc = vm_get(f, &s->key, sizeof s->key, 1);
-	if (!rc)
-		rc = vm_get(f, &nc, sizeof nc, 1);
-	if (rc)
-		return rc;
-	if (nc != s->nc || vm_left(f) < (size_t)nc * sizeof(double))
-		return ctx->host->error(ctx, VM_ESTATE, "polarities of %d cells saved, the tissue has %d",
-					nc, s->nc);
-	rc = vm_get(f, s->theta, sizeof(double), s->nc);
-	directions(s);
+	s->have = 0; /* the angles are the checkpoint's mesh's */
 	return rc;
 }
 

@@ -20,10 +20,11 @@ class State:
     force, velocity  (N, 2) float arrays of the last evaluation, or None
     image     (N, 2) int array of periodic images crossed (unwrapped = x + image L)
     cell_shift (C, 2) int array (docs/state-format.md), or None
+    polarity  (C,) float array of the cells' polarity angles (self_propulsion), or None
     """
 
     def __init__(self, time, vertices, cells, box, fixed=None, cell_type=None, force=None,
-                 velocity=None, image=None, cell_shift=None):
+                 velocity=None, image=None, cell_shift=None, polarity=None):
         self.time = float(time)
         self.vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
         self.cells = [np.asarray(c, dtype=int) for c in cells]
@@ -39,6 +40,7 @@ class State:
                       else np.asarray(image, dtype=int).reshape(-1, 2))
         self.cell_shift = (None if cell_shift is None
                            else np.asarray(cell_shift, dtype=int).reshape(-1, 2))
+        self.polarity = None if polarity is None else np.asarray(polarity, dtype=float)
         self._check()
 
     def _check(self):
@@ -54,6 +56,9 @@ class State:
                             % (name, len(getattr(self, name)), n))
         if len(self.cell_type) != nc:
             raise Error("state: cell_type has %d entries for %d cells" % (len(self.cell_type), nc))
+        if self.polarity is not None and (self.polarity.shape != (nc,)
+                                          or not np.isfinite(self.polarity).all()):
+            raise Error("state: polarity needs one finite angle for each of the %d cells" % nc)
         for name in ("force", "velocity"):
             a = getattr(self, name)
             if a is not None and a.shape != (n, 2):
@@ -85,7 +90,7 @@ class State:
             return cls(d["time"], d["vertices"], d["cells"], d["box"], fixed=d.get("fixed"),
                        cell_type=d.get("cell_type"), force=d.get("force"),
                        velocity=d.get("velocity"), image=d.get("image"),
-                       cell_shift=d.get("cell_shift"))
+                       cell_shift=d.get("cell_shift"), polarity=d.get("polarity"))
         except (KeyError, TypeError, ValueError) as e:
             raise Error("%s: malformed state: %s" % (path, e)) from None
 
@@ -104,6 +109,8 @@ class State:
              "cell_type": [int(t) for t in self.cell_type]}
         if self.cell_shift is not None:
             d["cell_shift"] = [[int(a), int(b)] for a, b in self.cell_shift]
+        if self.polarity is not None:
+            d["polarity"] = [float(a) for a in self.polarity]
         if self.force is not None:
             d["force"] = pairs(self.force)
         if self.velocity is not None:

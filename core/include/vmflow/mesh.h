@@ -50,6 +50,8 @@ typedef struct vm_mesh {
 	vm_box box;
 	int ntypes;             /* 1 + the largest cell type */
 	uint64_t topo_version;  /* bumped by every topology change */
+	double *cell_polarity;  /* [nc] each cell's polarity angle (self_propulsion keeps it
+				   here, so states and checkpoints carry it); NaN: none */
 } vm_mesh;
 
 /* d = b - a with the minimum-image convention of the box. Positions are kept wrapped in

@@ -43,6 +43,15 @@ int vm_state_fwrite(FILE *f, const vm_mesh *m, double t, int with_fv)
 	for (int c = 0; c < m->nc; c++)
 		fprintf(f, "%s%d", c ? ", " : "", m->cell_type[c]);
 	fputc(']', f);
+	int pol = m->nc > 0; /* the polarity angles, when every cell has one */
+	for (int c = 0; c < m->nc; c++)
+		pol &= isfinite(m->cell_polarity[c]) != 0;
+	if (pol) {
+		fputs(",\n\"polarity\": [", f);
+		for (int c = 0; c < m->nc; c++)
+			fprintf(f, "%s%.17g", c ? ", " : "", m->cell_polarity[c]);
+		fputc(']', f);
+	}
 	if (with_fv) {
 		const double *arr[2] = {m->f, m->v};
 		const char *name[2] = {"force", "velocity"};
@@ -77,10 +86,10 @@ int vm_state_write(const char *path, const vm_mesh *m, double t, int with_fv)
 
 /* The keys of a state read, in the order they are checked. */
 enum { K_VER, K_TIME, K_BOX, K_VERTS, K_CELLS, K_FIXED, K_TYPE, K_IMAGE, K_SHIFT, K_FORCE,
-       K_VEL, NKEYS };
+       K_VEL, K_POL, NKEYS };
 static const char *const state_keys[NKEYS] = {
 	"vmflow_state", "time",	      "box",   "vertices", "cells",   "fixed",
-	"cell_type",	"image", "cell_shift", "force",	  "velocity"};
+	"cell_type",	"image", "cell_shift", "force",	  "velocity", "polarity"};
 
 /* An integer field's number: 0 and the integer in *out if x is one, exactly, within
  * [lo, hi]; -1 otherwise (0.5, 1.9 or 1e300 are refused, never truncated or saturated). */
@@ -271,6 +280,16 @@ static int load(vm_jin *j, vm_mesh **out, double *t)
 				FAIL(&em, "cell_type[%d]: expected an integer 0..%d", c,
 				     VM_MAX_TYPES - 1);
 			m->cell_type[c] = iv;
+		}
+	}
+	tt = &top[K_POL];
+	if (tt->present) {
+		if (array_at(j, tt, nc))
+			FAIL(at(tt), "'polarity' must be an array of %lld angles (radians)", nc);
+		EACH(c, nc, em) {
+			if (vm_jin_num(j, &x) || !isfinite(x))
+				FAIL(&em, "polarity[%d]: expected a finite angle in radians", c);
+			m->cell_polarity[c] = x;
 		}
 	}
 	/* image per vertex, cell_shift per cell: [ix, iy] integers */

@@ -4,7 +4,8 @@
  * that wrote it; a long is 8 bytes, strings are a u32 length and their bytes):
  *   "VMFLOWCK", u32 format, u32 0
  *   the resolved pipeline: the text of its tree (vm_node_emit)
- *   i32 nv, nc, ne, cstride, ntypes; u64 topo_version; the box; every mesh array
+ *   i32 nv, nc, ne, cstride, ntypes; u64 topo_version; the box; every mesh array (the
+ *     cells' polarity angles last, from format 3 on)
  *   f64 t, energy, stage_t0; long step, t1_count, defects; i32 stage; the generator;
  *   long length of t1.csv
  *   i32 nobs, each observer's last sample step (long)
@@ -86,6 +87,7 @@ static void put_mesh(wr *w, const vm_mesh *m)
 	put(w, m->vnb, sizeof(int), VM_MAXDEG * nv);
 	put(w, m->vedge, sizeof(int), VM_MAXDEG * nv);
 	put(w, m->vcell, sizeof(int), VM_MAXDEG * nv);
+	put(w, m->cell_polarity, sizeof(double), nc);
 }
 
 /* the instances a checkpoint covers, in a fixed order; -1 if more than max */
@@ -524,7 +526,7 @@ static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
 	uint64_t per_v = 6 * sizeof(double) + 1 + 2 * sizeof(int) + sizeof(int) +
 			 3 * VM_MAXDEG * sizeof(int);
 	uint64_t per_c = sizeof(int) + (uint64_t)cs * sizeof(int) + sizeof(int) + 1 +
-			 2 * sizeof(int);
+			 2 * sizeof(int) + (x->version >= 3 ? sizeof(double) : 0);
 	uint64_t need = sizeof(uint64_t) + sizeof(vm_box) + nv * per_v + nc * per_c +
 			ne * 2 * sizeof(int);
 	if (need > left(c)) {
@@ -560,6 +562,8 @@ static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
 	take(c, m->vnb, VM_MAXDEG * v * sizeof(int));
 	take(c, m->vedge, VM_MAXDEG * v * sizeof(int));
 	take(c, m->vcell, VM_MAXDEG * v * sizeof(int));
+	if (x->version >= 3) /* before: no polarity (NaN, as allocated) */
+		take(c, m->cell_polarity, k * sizeof(double));
 	char msg[512];
 	if (mesh_ranges(m, msg, sizeof msg) || vm_mesh_validate(m, msg, sizeof msg)) {
 		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh is invalid: %s", x->where,

@@ -37,6 +37,9 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->cell_type = calloc((size_t)nc, sizeof(int));
 	m->cell_shift = calloc(2 * (size_t)nc, sizeof(int));
 	m->cell_wall = calloc((size_t)nc, 1);
+	m->cell_polarity = malloc((size_t)(nc ? nc : 1) * sizeof(double));
+	for (int c = 0; m->cell_polarity && c < nc; c++)
+		m->cell_polarity[c] = NAN;
 	m->vdeg = calloc((size_t)nv, sizeof(int));
 	m->vnb = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
 	m->vedge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int));
@@ -44,7 +47,7 @@ int vm_mesh_alloc(vm_mesh **out, int nv, int nc, int cstride)
 	m->edge = malloc(VM_MAXDEG * (size_t)nv * sizeof(int) + sizeof(int));
 	m->ntypes = 1;
 	if (!m->x || !m->f || !m->v || !m->fixed || !m->image || !m->cell_nv || !m->cell_v ||
-	    !m->cell_type || !m->cell_shift || !m->cell_wall || !m->vdeg || !m->vnb || !m->vedge ||
+	    !m->cell_type || !m->cell_shift || !m->cell_wall || !m->cell_polarity || !m->vdeg || !m->vnb || !m->vedge ||
 	    !m->vcell || !m->edge) {
 		vm_mesh_free(m);
 		return VM_ENOMEM;
@@ -67,6 +70,7 @@ void vm_mesh_free(vm_mesh *m)
 	free(m->cell_type);
 	free(m->cell_shift);
 	free(m->cell_wall);
+	free(m->cell_polarity);
 	free(m->vdeg);
 	free(m->vnb);
 	free(m->vedge);
@@ -90,6 +94,7 @@ int vm_mesh_assign(vm_mesh *m, const vm_mesh *s)
 	memcpy(m->cell_type, s->cell_type, nc * sizeof(int));
 	memcpy(m->cell_shift, s->cell_shift, 2 * nc * sizeof(int));
 	memcpy(m->cell_wall, s->cell_wall, nc);
+	memcpy(m->cell_polarity, s->cell_polarity, nc * sizeof(double));
 	memcpy(m->vdeg, s->vdeg, nv * sizeof(int));
 	memcpy(m->vnb, s->vnb, VM_MAXDEG * nv * sizeof(int));
 	memcpy(m->vedge, s->vedge, VM_MAXDEG * nv * sizeof(int));
