@@ -102,11 +102,34 @@ for delay in 0 0.002 0.005 0.01 0.02 0.05; do
 	else "$V" run "$CFG" -o "$d" -q --overwrite >>"$d.log" 2>&1; fi &&
 		same "$T/ref" "$d" && ok || bad "SIGTERM after $delay s of start-up: $(tail -2 "$d.log")"
 done
+# a plugin that draws from the run's generator in init (which runs again on resume) and
+# at every step: the generator is restored after the inits, so the resumed run is the
+# same run (tests/plugins/rnginit.c)
+R="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: rnginit}]"
+export VMFLOW_PLUGIN_PATH=$1/tests/plugins
+"$V" run "$CFG" -o "$T/gref" -q --set "$R" --set stages.1.until=80 >"$T/g.log" 2>&1
+"$V" run "$CFG" -o "$T/g" -q --set "$R" --set stages.1.until=80 --max-steps 4321 >>"$T/g.log" 2>&1
+"$V" run --resume "$T/g" -q >>"$T/g.log" 2>&1 && same "$T/gref" "$T/g" && ok ||
+	{ bad "a plugin drawing from ctx->rng in init: the resumed run differs"; grep error "$T/g.log" | head -2; }
+unset VMFLOW_PLUGIN_PATH
+# a run stopped where the thermal noise has pushed a wall cell's free vertex past the
+# wall line (vertex 178 at step 19300 of this seed): the channel takes its checkpoint back
+"$V" run "$CFG" -o "$T/past" -q --max-steps 19300 >"$T/past.log" 2>&1
+python3 - "$T/past/state_final.json" <<'PY' && ok || bad "no vertex past the wall at step 19300 (the scene changed: pick another step)"
+import json, sys
+s = json.load(open(sys.argv[1]))
+ly = s["box"]["ly"]
+sys.exit(0 if any(v[1] < 0 or v[1] > ly for v in s["vertices"]) else 1)
+PY
+"$V" run --resume "$T/past" -q >>"$T/past.log" 2>&1 && same "$T/ref" "$T/past" && ok ||
+	{ bad "resume with a vertex past the wall"; grep error "$T/past.log" | head -2; }
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
-# checkpoint: a killed bs32 run resumes bit for bit too
+# checkpoint: a killed bs32 run resumes bit for bit too (without the thermal noise, which
+# an adaptive integrator refuses)
 A="integrator={plugin: bs32, dt: 0.01, atol: 1e-5, max_dt: 0.5}"
-"$V" run "$CFG" -o "$T/aref" -q --set "$A" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
-"$V" run "$CFG" -o "$T/akill" -q --set "$A" >"$T/akill.log" 2>&1 &
+F="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: active_nematic, zeta: 0.15}]"
+"$V" run "$CFG" -o "$T/aref" -q --set "$A" --set "$F" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
+"$V" run "$CFG" -o "$T/akill" -q --set "$A" --set "$F" >"$T/akill.log" 2>&1 &
 pid=$!
 for i in $(seq 200); do [ -f "$T/akill/checkpoint" ] && break; sleep 0.01; done
 sleep 0.05

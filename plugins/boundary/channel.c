@@ -66,7 +66,8 @@ static int prepare(void *s_, vm_tissue_opts *o)
  * folded, its watchdog's.) A free vertex is not held to the channel: nothing in the model
  * keeps one there (only the wall vertices are fixed), and a run whose wall cell folds
  * (counted by the watchdog with on_defect: warn) carries a free vertex a little past the
- * wall line; what a run writes, a run must read back. */
+ * wall line (and thermal noise may push one there); what a run writes, a run must read
+ * back. */
 #define WALL_TOL 1e-6
 static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 {

@@ -50,6 +50,8 @@ typedef struct vm_mesh {
 	vm_box box;
 	int ntypes;             /* 1 + the largest cell type */
 	uint64_t topo_version;  /* bumped by every topology change */
+	double *cell_polarity;  /* [nc] each cell's polarity angle (self_propulsion keeps it
+				   here, so states and checkpoints carry it); NaN: none */
 } vm_mesh;
 
 /* d = b - a with the minimum-image convention of the box. Positions are kept wrapped in
@@ -107,6 +109,19 @@ static inline void vm_mesh_substrate_velocity(const vm_mesh *m, double xi, const
 		double k = m->fixed[i] ? 0 : inv;
 		v[2 * i] = k * f[2 * i];
 		v[2 * i + 1] = k * f[2 * i + 1];
+	}
+}
+
+/* Substrate friction's noise factor: out = sqrt(xi) z on free vertices, 0 on fixed ones (a
+ * force of covariance xi I from unit normal z). */
+static inline void vm_mesh_substrate_noise(const vm_mesh *m, double xi, const double *z,
+					   double *out)
+{
+	double k0 = sqrt(xi);
+	for (int i = 0; i < m->nv; i++) {
+		double k = m->fixed[i] ? 0 : k0;
+		out[2 * i] = k * z[2 * i];
+		out[2 * i + 1] = k * z[2 * i + 1];
 	}
 }
 
