@@ -168,7 +168,7 @@ typedef struct vm_slot {
 
 typedef struct vm_t1_opts {
 	int enabled;
-	double threshold, new_length, skin;
+	double threshold, new_length, turnover, skin;
 	int log;
 } vm_t1_opts;
 

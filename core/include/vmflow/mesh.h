@@ -151,4 +151,11 @@ int vm_mesh_validate(const vm_mesh *m, char *err, int errlen);
 /* Index of vertex v in cell c, or -1. */
 int vm_cell_find(const vm_mesh *m, int c, int v);
 
+/* Is cell c a simple polygon of positive area? VM_CELL_SOUND if so; VM_CELL_INVERTED if
+ * its signed area is not positive (*area says it); VM_CELL_CROSSED if two of its
+ * junctions cross: the junctions that start at its vertices ki and kj (ki < kj, positions
+ * in the cell's list). ki, kj, area may be NULL. */
+enum { VM_CELL_SOUND = 0, VM_CELL_INVERTED = 1, VM_CELL_CROSSED = 2 };
+int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj);
+
 #endif

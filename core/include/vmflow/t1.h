@@ -22,16 +22,21 @@ const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cells);
  * cells. Keeps vertex, junction and cell counts; bumps topo_version. */
 int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cells);
 
-/* Every junction shorter than threshold that is not blocked or vetoed undergoes a T1;
- * returns the number performed (or a negative error). */
-int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
-	       vm_t1_done_fn done, void *ddata);
+/* Every junction shorter than threshold, and every junction shorter than turnover that
+ * has turned over (the two junctions on either side of it in one of its cells cross: a
+ * corner of the cell closed through zero before the junction got short), that is not
+ * blocked or vetoed undergoes a T1, unless the T1 would leave one of its four cells
+ * crossed or inverted that was not before: then it is undone and tried again at the next
+ * pass. Returns the number performed (or a negative error). */
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
+	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata);
 
 /* The same pass, testing only the junctions that can be short (a Verlet list): when the
- * list is built (a full pass) it keeps every junction shorter than threshold + 2 skin;
+ * list is built (a full pass) it keeps every junction shorter than
+ * max(threshold, turnover) + 2 skin;
  * until the vertices may have moved by skin since (the sum of the callers' bounds
  * `moved` on how far any vertex went between passes), no other junction can have shrunk
- * below threshold, and a pass tests the listed ones and those at the vertices of a T1,
+ * below threshold or turnover, and a pass tests the listed ones and those at the vertices of a T1,
  * in the same order as vm_t1_pass, with the same result. Reaching skin, a moved of
  * INFINITY (positions changed in an unknown way) or a topology change made elsewhere
  * (topo_version) rebuilds it. Zero-initialise; free with vm_t1_list_free. */
@@ -45,8 +50,8 @@ typedef struct vm_t1_list {
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
-		      void *ddata);
+		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
+		      vm_t1_done_fn done, void *ddata);
 void vm_t1_list_free(vm_t1_list *l);
 
 #endif

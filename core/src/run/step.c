@@ -126,9 +126,10 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	r->nchg = 0;
 	r->t1list.skin = t1->skin;
 	int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
-						 t1->new_length, boundary_veto, r, t1_done, r)
-			     : vm_t1_pass(m, t1->threshold, t1->new_length, boundary_veto, r,
-					  t1_done, r);
+						 t1->new_length, t1->turnover, boundary_veto, r,
+						 t1_done, r)
+			     : vm_t1_pass(m, t1->threshold, t1->new_length, t1->turnover,
+					  boundary_veto, r, t1_done, r);
 	double w1 = vm_now();
 	r->tm.t1 += w1 - w0;
 	if (n < 0) {

@@ -138,6 +138,59 @@ int vm_cell_find(const vm_mesh *m, int c, int v)
 	return -1;
 }
 
+static double orient(const double *a, const double *b, const double *c)
+{
+	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* do segments p1-p2 and q1-q2 cross (properly)? */
+static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)
+{
+	int n = m->cell_nv[c], rc = VM_CELL_SOUND;
+	double stack[2 * 32], *rel = n <= 32 ? stack : malloc(2 * (size_t)n * sizeof(double));
+	if (!rel) /* no room to look: judged by its area alone, below */
+		n = 0;
+	else
+		vm_cell_unwrap(m, m->x, c, rel);
+	double a2 = 0;
+	for (int k = 0; k < n; k++) {
+		int kn = k + 1 < n ? k + 1 : 0;
+		a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
+	}
+	if (!rel) {
+		vm_cell_geom g;
+		vm_cell_geometry(m, m->x, c, 0, &g);
+		a2 = 2 * g.area;
+	}
+	if (area)
+		*area = 0.5 * a2;
+	if (!(a2 > 0))
+		rc = VM_CELL_INVERTED;
+	for (int i = 0; i < n && !rc; i++)
+		for (int j = i + 2; j < n && !rc; j++) {
+			if (i == 0 && j == n - 1)
+				continue;
+			if (crosses(rel + 2 * i, rel + 2 * (i + 1), rel + 2 * j,
+				    rel + 2 * (j + 1 < n ? j + 1 : 0))) {
+				rc = VM_CELL_CROSSED;
+				if (ki)
+					*ki = i;
+				if (kj)
+					*kj = j;
+			}
+		}
+	if (rel != stack)
+		free(rel);
+	return rc;
+}
+
 void vm_mesh_mark_walls(vm_mesh *m)
 {
 	for (int c = 0; c < m->nc; c++) {

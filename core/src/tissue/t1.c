@@ -108,8 +108,10 @@ static void replace_cell(vm_mesh *m, int v, int from, int to)
 }
 
 /* the T1 of junction e, whose cells vm_t1_blocked found (cc, completed with the rewired
- * junctions) */
-static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
+ * junctions). The new junction runs from a to b along the unit vector dir about the old
+ * one's midpoint; NULL: a->b turned by +90 degrees, which puts b on c1's side and a on
+ * c2's for a junction that shrank the ordinary way. */
+static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cells *cc_)
 {
 	vm_t1_cells cc = *cc_;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
@@ -127,7 +129,7 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	if (v2[0] == b)
 		reanchor(m, cc.c2);
 
-	/* geometry: rotate a->b by +90 degrees about its midpoint */
+	/* geometry: rotate a->b by +90 degrees about its midpoint, or along dir */
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
@@ -135,6 +137,10 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	/* each vertex moves in its own frame (a to mid - p, b to mid + p), so that wrapping
 	 * counts a periodic image only when a vertex really crosses an edge */
 	double px = -uy * 0.5 * new_len, py = ux * 0.5 * new_len;
+	if (dir) {
+		px = dir[0] * 0.5 * new_len;
+		py = dir[1] * 0.5 * new_len;
+	}
 	m->x[2 * a] += 0.5 * d[0] - px;
 	m->x[2 * a + 1] += 0.5 * d[1] - py;
 	m->x[2 * b] += -0.5 * d[0] + px;
@@ -170,12 +176,181 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	return VM_OK;
 }
 
+/* What a T1 changes, kept to put it back: the four cells' lists and centre shifts, and
+ * the positions and adjacency of a, b and their neighbours a1 (in c1) and b2 (in c2),
+ * whose junctions it rewires. */
+#define UNDO_MAXNV 64
+typedef struct t1_undo {
+	int c[4], n[4], cv[4][UNDO_MAXNV], shift[4][2];
+	int v[4], image[4][2], vnb[4][VM_MAXDEG], vedge[4][VM_MAXDEG], vcell[4][VM_MAXDEG];
+	double x[4][2];
+	int ne, e[2 * VM_MAXDEG], ev[2 * VM_MAXDEG][2];
+	uint64_t version;
+} t1_undo;
+
+/* 0 if kept; -1 if a cell is too long to keep (the T1 then goes unchecked) */
+static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	for (int k = 0; k < 4; k++) {
+		int n = m->cell_nv[c[k]];
+		if (n + 1 > UNDO_MAXNV)
+			return -1;
+		u->c[k] = c[k];
+		u->n[k] = n;
+		memcpy(u->cv[k], vm_cell_verts(m, c[k]), n * sizeof(int));
+		u->shift[k][0] = m->cell_shift[2 * c[k]];
+		u->shift[k][1] = m->cell_shift[2 * c[k] + 1];
+	}
+	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
+	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
+	u->v[0] = a;
+	u->v[1] = b;
+	u->v[2] = v1[(vm_cell_find(m, cc->c1, a) + n1 - 1) % n1];
+	u->v[3] = v2[(vm_cell_find(m, cc->c2, b) + n2 - 1) % n2];
+	u->ne = 0;
+	for (int k = 0; k < 4; k++) {
+		int v = u->v[k];
+		for (int q = 0; q < 2; q++) {
+			u->x[k][q] = m->x[2 * v + q];
+			u->image[k][q] = m->image[2 * v + q];
+		}
+		memcpy(u->vnb[k], m->vnb + VM_MAXDEG * v, sizeof u->vnb[k]);
+		memcpy(u->vedge[k], m->vedge + VM_MAXDEG * v, sizeof u->vedge[k]);
+		memcpy(u->vcell[k], m->vcell + VM_MAXDEG * v, sizeof u->vcell[k]);
+		for (int s = 0; k < 2 && s < m->vdeg[v]; s++) {
+			int f = m->vedge[VM_MAXDEG * v + s];
+			u->e[u->ne] = f;
+			u->ev[u->ne][0] = m->edge[2 * f];
+			u->ev[u->ne][1] = m->edge[2 * f + 1];
+			u->ne++;
+		}
+	}
+	u->version = m->topo_version;
+	return 0;
+}
+
+static void undo_apply(vm_mesh *m, const t1_undo *u)
+{
+	for (int k = 0; k < 4; k++) {
+		int c = u->c[k];
+		m->cell_nv[c] = u->n[k];
+		memcpy(vm_cell_verts(m, c), u->cv[k], u->n[k] * sizeof(int));
+		m->cell_shift[2 * c] = u->shift[k][0];
+		m->cell_shift[2 * c + 1] = u->shift[k][1];
+	}
+	for (int k = 0; k < 4; k++) {
+		int v = u->v[k];
+		for (int q = 0; q < 2; q++) {
+			m->x[2 * v + q] = u->x[k][q];
+			m->image[2 * v + q] = u->image[k][q];
+		}
+		memcpy(m->vnb + VM_MAXDEG * v, u->vnb[k], sizeof u->vnb[k]);
+		memcpy(m->vedge + VM_MAXDEG * v, u->vedge[k], sizeof u->vedge[k]);
+		memcpy(m->vcell + VM_MAXDEG * v, u->vcell[k], sizeof u->vcell[k]);
+	}
+	for (int k = 0; k < u->ne; k++) {
+		m->edge[2 * u->e[k]] = u->ev[k][0];
+		m->edge[2 * u->e[k] + 1] = u->ev[k][1];
+	}
+	m->topo_version = u->version;
+}
+
+/* how many of the T1's four cells are not simple polygons of positive area */
+static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
+{
+	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	int bad = 0;
+	for (int k = 0; k < 4; k++)
+		bad += vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	return bad;
+}
+
+/* The directions a T1 of junction e may give its new junction (from a to b), in the
+ * order tried: perpendicular to the old one with b on c1's side of a->b (the ordinary
+ * case), the same with b on the other side (a junction that shrank through zero within a
+ * step points backwards, and +90 degrees from it would put b in c2), and, when the old
+ * junction's direction no longer says where its cells are (it is shorter than the moves
+ * that turned it, or its neighbours turned around it), the axis from c2's corner to
+ * c1's: b toward the middle of the directions to a1 and b1, its neighbours-to-be, a
+ * toward those to a2 and b2. Returns how many (2 or 3). */
+static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3][2])
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+	double ux = l > 0 ? d[0] / l : 1, uy = l > 0 ? d[1] / l : 0;
+	dir[0][0] = -uy;
+	dir[0][1] = ux;
+	dir[1][0] = uy;
+	dir[1][1] = -ux;
+	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
+	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
+	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
+	const int nb[4] = {v1[(ka + n1 - 1) % n1], v1[(ka + 2) % n1], v2[(kb + 2) % n2],
+			   v2[(kb + n2 - 1) % n2]}; /* a1, b1 (c1); a2, b2 (c2) */
+	double w[2] = {0, 0};
+	for (int k = 0; k < 4; k++) {
+		double r[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * nb[k], r);
+		r[0] -= 0.5 * d[0];
+		r[1] -= 0.5 * d[1];
+		double rl = sqrt(r[0] * r[0] + r[1] * r[1]);
+		if (!(rl > 0))
+			return 2;
+		w[0] += (k < 2 ? r[0] : -r[0]) / rl;
+		w[1] += (k < 2 ? r[1] : -r[1]) / rl;
+	}
+	double wl = sqrt(w[0] * w[0] + w[1] * w[1]);
+	if (!(wl > 0))
+		return 2;
+	dir[2][0] = w[0] / wl;
+	dir[2][1] = w[1] / wl;
+	return 3;
+}
+
+/* The T1 of junction e as the pass carries it out: the first direction of t1_dirs that
+ * leaves its four cells simple polygons of positive area. If none does, the one that
+ * leaves the fewest unsound if that is fewer than before; else the T1 is undone, exactly,
+ * and 0 returned: the junction stays short and is tried again after the next step, when
+ * its neighbours have moved. 1 after a T1 kept. */
+static int apply_checked(vm_mesh *m, int e, double new_len, vm_t1_cells *cc)
+{
+	t1_undo u;
+	if (undo_save(m, e, cc, &u)) {
+		int rc = apply(m, e, new_len, NULL, cc);
+		return rc ? rc : 1;
+	}
+	double dir[3][2];
+	int nd = t1_dirs(m, e, cc, dir), best = -1, fewest = 5;
+	for (int k = 0; k < nd; k++) {
+		int rc = apply(m, e, new_len, dir[k], cc);
+		if (rc)
+			return rc;
+		int bad = unsound_cells(m, cc);
+		if (!bad)
+			return 1;
+		if (bad < fewest) {
+			fewest = bad;
+			best = k;
+		}
+		undo_apply(m, &u);
+	}
+	if (unsound_cells(m, cc) > fewest) {
+		int rc = apply(m, e, new_len, dir[best], cc);
+		return rc ? rc : 1;
+	}
+	return 0;
+}
+
 int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 {
 	vm_t1_cells cc;
 	if (vm_t1_blocked(m, e, &cc))
 		return VM_EINVAL;
-	int rc = apply(m, e, new_len, &cc);
+	int rc = apply(m, e, new_len, NULL, &cc);
 	if (!rc && out)
 		*out = cc;
 	return rc;
@@ -200,36 +375,73 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
+static double orient(const double *p, const double *q, const double *r)
+{
+	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+}
+
+static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+/* Has junction a-b turned over in one of its cells: do the cell's junctions on either
+ * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
+ * corner at a or b closed through zero: the junction swung across its neighbour. */
+static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b}, to[2] = {b, a};
+	for (int q = 0; q < 2; q++) {
+		const int *cv = vm_cell_verts(m, cl[q]);
+		int n = m->cell_nv[cl[q]], k = vm_cell_find(m, cl[q], from[q]);
+		int p = cv[(k + n - 1) % n], s = cv[(k + 2) % n];
+		double o[2] = {0, 0}, rp[2], rt[2], rs[2];
+		vm_box_delta(&m->box, m->x + 2 * from[q], m->x + 2 * p, rp);
+		vm_box_delta(&m->box, m->x + 2 * from[q], m->x + 2 * to[q], rt);
+		vm_box_delta(&m->box, m->x + 2 * to[q], m->x + 2 * s, rs);
+		rs[0] += rt[0];
+		rs[1] += rt[1];
+		if (crosses(rp, o, rt, rs))
+			return 1;
+	}
+	return 0;
+}
+
 /* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
- * pass: pairs, the minimum image by masks) and neither blocked nor vetoed; 1 after a T1,
- * 0 if none, < 0 on error. *len2 = its squared length. */
-static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_len,
+ * pass: pairs, the minimum image by masks), or shorter than turnover and turned over, and
+ * neither blocked nor vetoed, and kept by apply_checked; 1 after a T1, 0 if none, < 0 on
+ * error. *len2 = its squared length. */
+static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double to2, double new_len,
 		  vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata, double *len2)
 {
 	const vm_v2d *X = (const vm_v2d *)m->x;
 	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 	*len2 = d[0] * d[0] + d[1] * d[1];
-	if (*len2 >= th2)
+	if (*len2 >= th2 && *len2 >= to2)
 		return 0;
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
+	if (vm_t1_blocked(m, e, &cc) || (*len2 >= th2 && !turned_over(m, e, &cc)) ||
+	    (veto && veto(vdata, e)))
 		return 0;
-	int rc = apply(m, e, new_len, &cc); /* the cells just found: not looked for again */
-	if (rc)
+	int rc = apply_checked(m, e, new_len, &cc); /* the cells just found: not looked for again */
+	if (rc <= 0)
 		return rc;
 	if (done)
 		done(ddata, e, &cc);
 	return 1;
 }
 
-int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
-	       vm_t1_done_fn done, void *ddata)
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
+	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata)
 {
 	int count = 0;
-	double th2 = threshold * threshold, len2;
+	double th2 = threshold * threshold, to2 = turnover * turnover, len2;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
-		int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+		int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata, &len2);
 		if (rc < 0)
 			return rc;
 		count += rc;
@@ -238,14 +450,15 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto,
 }
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
-		      void *ddata)
+		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
+		      vm_t1_done_fn done, void *ddata)
 {
-	double skin = l->skin, th2 = threshold * threshold;
+	double skin = l->skin, th2 = threshold * threshold, to2 = turnover * turnover;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	l->moved += moved;
-	/* a junction off the list was >= threshold + 2 skin long, and each end has moved
-	 * less than skin since: it is still >= threshold (NaN compares false: rebuild) */
+	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
+	 * has moved less than skin since: it is still longer than both (NaN compares false:
+	 * rebuild) */
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
@@ -263,10 +476,11 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
-		double keep = (threshold + 2 * skin) * (threshold + 2 * skin);
+		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
+		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
 			double len2;
-			int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+			int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata, &len2);
 			if (rc < 0)
 				return rc;
 			if (len2 < keep)
@@ -284,7 +498,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			while (bits) {
 				int b = __builtin_ctzll(bits), e = 64 * w + b;
 				double len2;
-				int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+				int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata,
+						&len2);
 				if (rc < 0)
 					return rc;
 				if (rc) {
