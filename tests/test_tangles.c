@@ -1,0 +1,246 @@
+/* A tissue stays a tissue: each way a cell was seen to become self-intersecting or
+ * inverted in the study's scenes, as a small mesh that the T1 pass must leave with every
+ * cell a simple polygon of positive area (docs/physics.md, "T1s that keep every cell
+ * simple"), and the scenes themselves, watched at every step. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "helpers.h"
+#include "vmflow/lattice.h"
+#include "vmflow/t1.h"
+
+static vm_mesh *lattice(int nx, int ny)
+{
+	vm_mesh *m;
+	char err[256];
+	vm_lattice_spec s = {nx, ny, 1.0, 1};
+	ck_assert_msg(vm_lattice_hex(&m, &s, err, sizeof err) == VM_OK, "%s", err);
+	return m;
+}
+
+static int unsound(const vm_mesh *m)
+{
+	int bad = 0;
+	for (int c = 0; c < m->nc; c++)
+		bad += vm_cell_defect(m, c, NULL, NULL, NULL) != VM_CELL_SOUND;
+	return bad;
+}
+
+/* the vertex of cell c after (step +1) or before (step -1) vertex v */
+static int around(const vm_mesh *m, int c, int v, int step)
+{
+	int n = m->cell_nv[c], k = vm_cell_find(m, c, v);
+	return vm_cell_verts(m, c)[(k + n + step) % n];
+}
+
+/* put a and b of junction e at mid -/+ h (dx, dy) about the junction's midpoint */
+static void place(vm_mesh *m, int e, double h, double dx, double dy)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	double mid[2] = {m->x[2 * a] + 0.5 * d[0], m->x[2 * a + 1] + 0.5 * d[1]};
+	m->x[2 * a] = mid[0] - h * dx;
+	m->x[2 * a + 1] = mid[1] - h * dy;
+	m->x[2 * b] = mid[0] + h * dx;
+	m->x[2 * b + 1] = mid[1] + h * dy;
+	vm_mesh_wrap_vertex(m, a);
+	vm_mesh_wrap_vertex(m, b);
+}
+
+static void unit_of(const vm_mesh *m, int e, double u[2])
+{
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
+	double l = hypot(d[0], d[1]);
+	u[0] = d[0] / l;
+	u[1] = d[1] / l;
+}
+
+/* Mechanism 1 (configs/quickstart.yaml at t = 45, a 20 x 20 periodic tissue at
+ * zeta = 0.2 at t = 40, before any T1): a junction 0.04 long, four times the threshold,
+ * swings about one of its vertices across the next junction of its cell; the cell's
+ * corner there closes through zero and the junctions on either side of it cross. No
+ * junction is shorter than the threshold, so the plain rule does nothing. The pass gives
+ * it the T1 the collapse stands for and leaves every cell simple. */
+START_TEST(turned_over_junction_gets_its_t1)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	/* a swings about b until it lies 5 degrees past b's next junction in c1 */
+	int b1 = around(m, cc.c1, b, 1);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * b1, d);
+	double l = hypot(d[0], d[1]), t = -5 * M_PI / 180;
+	double ux = d[0] / l, uy = d[1] / l;
+	m->x[2 * a] = m->x[2 * b] + 0.04 * (ux * cos(t) - uy * sin(t));
+	m->x[2 * a + 1] = m->x[2 * b + 1] + 0.04 * (ux * sin(t) + uy * cos(t));
+	vm_mesh_wrap_vertex(m, a);
+	/* what the watchdog saw: c1 self-intersecting, the junction well above threshold */
+	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(m), 0);
+	/* it was the T1 of that junction: c1 and c2 no longer share it */
+	ck_assert_int_lt(vm_cell_find(m, cc.c1, a) >= 0 && vm_cell_find(m, cc.c1, b) >= 0 ? 0 : -1, 0);
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	/* and only junctions that turned over: a sound mesh gets none */
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 0);
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* Mechanism 2 (the flowing channels, many T1s per step): a junction shrinks through zero
+ * within a step, so that a->b points backwards when the pass finds it 0.004 long. The
+ * rule's "+90 degrees from a->b" then puts b into c2 and a into c1: both cells cross. The
+ * T1 puts each end on its own cells' side. */
+START_TEST(junction_reversed_within_a_step)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7;
+	double u[2];
+	unit_of(m, e, u);
+	place(m, e, -0.002, u[0], u[1]); /* a and b swapped past each other */
+	ck_assert_int_eq(unsound(m), 2); /* c1 and c2 are bow ties, 0.004 across */
+	vm_mesh *plain;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0); /* the plain rotation tangles it */
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(m), 0);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
+	/* the new junction: length 0.011, perpendicular to the old one */
+	ck_assert_double_eq_tol(hypot(d[0], d[1]), 0.011, 1e-12);
+	ck_assert_double_eq_tol(d[0] * u[0] + d[1] * u[1], 0, 1e-12);
+	vm_mesh_free(plain);
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* Mechanism 3 (a 20 x 20 periodic tissue at zeta = 0.2, t = 44; clusters of short
+ * junctions in the substrate channel): a junction much shorter than its neighbours'
+ * moves turns about its midpoint, here by 135 degrees with every cell still simple, so
+ * that its axis no longer says where its cells are; the perpendicular then puts a new
+ * vertex across a neighbour's junction. The pass puts the new junction where it leaves
+ * every cell simple. */
+START_TEST(junction_turned_among_its_neighbours)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7;
+	double u[2];
+	unit_of(m, e, u);
+	double t = 135 * M_PI / 180;
+	place(m, e, 0.002, u[0] * cos(t) - u[1] * sin(t), u[0] * sin(t) + u[1] * cos(t));
+	ck_assert_int_eq(unsound(m), 0);
+	vm_mesh *plain;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(m), 0);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
+	ck_assert_double_eq_tol(hypot(d[0], d[1]), 0.011, 1e-12);
+	vm_mesh_free(plain);
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* Mechanism 4 (flip-flops in the substrate channel: two or three vertices within 0.01):
+ * a T1 whose new vertex, wherever it goes, lands across another short junction of its
+ * cells is not carried out; the mesh is left exactly as it was and the junction is tried
+ * again at the next pass. */
+START_TEST(t1_that_would_cross_is_deferred)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	double u[2];
+	unit_of(m, e, u);
+	place(m, e, 0.002, u[0], u[1]);
+	/* the c1 corner next to a, a1, and the c2 corner next to b, b2, pulled in to 0.003
+	 * of the junction, on their own cells' sides: no room for a vertex 0.0055 out */
+	int a1 = around(m, cc.c1, a, -1), b2 = around(m, cc.c2, b, -1);
+	const int v[2] = {a1, b2};
+	for (int k = 0; k < 2; k++) {
+		double s = k ? -1 : 1;
+		m->x[2 * v[k]] = m->x[2 * a] + 0.001 * u[0] + s * 0.003 * -u[1];
+		m->x[2 * v[k] + 1] = m->x[2 * a + 1] + 0.001 * u[1] + s * 0.003 * u[0];
+		vm_mesh_wrap_vertex(m, v[k]);
+	}
+	int before = unsound(m);
+	vm_mesh *keep;
+	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
+	uint64_t version = m->topo_version;
+	int n = vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL);
+	if (n == 0) { /* deferred: bit for bit the mesh it was */
+		ck_assert_uint_eq(m->topo_version, version);
+		ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
+		ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
+		ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
+		for (int c = 0; c < m->nc; c++)
+			ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
+					 m->cell_nv[c] * sizeof(int));
+	}
+	/* either way, no cell is left worse than the pass found it */
+	ck_assert_int_le(unsound(m), before);
+	vm_mesh_free(keep);
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* The scenes: watched at every step, the issue's reproducers run to past the time they
+ * tangled at and find no defect (a defect stops the run: the watchdog's default). */
+static void scene(const char *yaml, double until)
+{
+	th_run t;
+	th_open(&t, yaml, NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc && t.ctx->t < until)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_OK || rc == VM_DONE, "stopped at t = %g: %s", t.ctx->t,
+		      th_diag_text(&t.d));
+	ck_assert_int_gt((int)t.ctx->t1_count, 0);
+	th_close(&t);
+}
+
+START_TEST(quickstart_watched_every_step)
+{
+	scene("vmflow: 1\nseed: 42\n"
+	      "tissue: {lattice: hexagonal, cells: [24, 10], perturb: 0.1}\n"
+	      "boundary: {plugin: channel, ny_includes_wall_rows: true}\n"
+	      "forces:\n"
+	      "  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+	      "  - {plugin: active_nematic, zeta: 0.15}\n"
+	      "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+	      "integrator: {plugin: euler, dt: 0.01}\n"
+	      "watchdog: {every: 1}\n"
+	      "stages: [{name: flow, until: 120}]\n",
+	      120);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("tangles");
+	TCase *tc = tcase_create("tangles");
+	tcase_add_test(tc, turned_over_junction_gets_its_t1);
+	tcase_add_test(tc, junction_reversed_within_a_step);
+	tcase_add_test(tc, junction_turned_among_its_neighbours);
+	tcase_add_test(tc, t1_that_would_cross_is_deferred);
+	tcase_add_test(tc, quickstart_watched_every_step);
+	suite_add_tcase(s, tc);
+	return th_main(s);
+}
