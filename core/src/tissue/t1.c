@@ -272,9 +272,9 @@ static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
  * case), the same with b on the other side (a junction that shrank through zero within a
  * step points backwards, and +90 degrees from it would put b in c2), and, when the old
  * junction's direction no longer says where its cells are (it is shorter than the moves
- * that turned it, or its neighbours turned around it), the axis from c2's corner to
- * c1's: b toward the middle of the directions to a1 and b1, its neighbours-to-be, a
- * toward those to a2 and b2. Returns how many (2 or 3). */
+ * that turned it, or its neighbours turned around it), the axis from the middle of c2's
+ * corner at the junction to the middle of c1's: b, which is to join a1 and b1, toward
+ * c1's, a toward c2's. Returns how many (2 or 3). */
 static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3][2])
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
@@ -289,19 +289,25 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
 	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
 	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
-	const int nb[4] = {v1[(ka + n1 - 1) % n1], v1[(ka + 2) % n1], v2[(kb + 2) % n2],
-			   v2[(kb + n2 - 1) % n2]}; /* a1, b1 (c1); a2, b2 (c2) */
-	double w[2] = {0, 0};
+	/* c1's corner runs counter-clockwise from b1 to a1 about the midpoint, c2's from a2
+	 * to b2 (either may be reflex) */
+	const int nb[4] = {v1[(ka + 2) % n1], v1[(ka + n1 - 1) % n1], v2[(kb + 2) % n2],
+			   v2[(kb + n2 - 1) % n2]}; /* b1, a1 (c1); a2, b2 (c2) */
+	double th[4], w[2] = {0, 0};
 	for (int k = 0; k < 4; k++) {
 		double r[2];
 		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * nb[k], r);
 		r[0] -= 0.5 * d[0];
 		r[1] -= 0.5 * d[1];
-		double rl = sqrt(r[0] * r[0] + r[1] * r[1]);
-		if (!(rl > 0))
+		if (!(r[0] * r[0] + r[1] * r[1] > 0))
 			return 2;
-		w[0] += (k < 2 ? r[0] : -r[0]) / rl;
-		w[1] += (k < 2 ? r[1] : -r[1]) / rl;
+		th[k] = atan2(r[1], r[0]);
+	}
+	for (int q = 0; q < 2; q++) {
+		double arc = fmod(th[2 * q + 1] - th[2 * q] + 4 * M_PI, 2 * M_PI);
+		double mid = th[2 * q] + 0.5 * arc;
+		w[0] += q ? -cos(mid) : cos(mid);
+		w[1] += q ? -sin(mid) : sin(mid);
 	}
 	double wl = sqrt(w[0] * w[0] + w[1] * w[1]);
 	if (!(wl > 0))
@@ -311,27 +317,162 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	return 3;
 }
 
-/* The T1 of junction e as the pass carries it out: the first direction of t1_dirs that
- * leaves its four cells simple polygons of positive area. If none does, the one that
- * leaves the fewest unsound if that is fewer than before; else the T1 is undone, exactly,
- * and 0 returned: the junction stays short and is tried again after the next step, when
- * its neighbours have moved. 1 after a T1 kept. */
-static int apply_checked(vm_mesh *m, int e, double new_len, vm_t1_cells *cc)
+/* One T1 pass's rule and callbacks. */
+typedef struct t1_rule {
+	double th2, to2, new_len; /* squared threshold and turnover; new length */
+	vm_t1_veto_fn veto;
+	void *vdata;
+	vm_t1_done_fn done;
+	void *ddata;
+	uint64_t *near; /* the listed pass's list, or NULL */
+} t1_rule;
+
+/* the junctions at the two vertices of a T1 moved with them: test them from now on */
+static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 {
-	t1_undo u;
+	for (int q = 0; q < 2; q++) {
+		int v = m->edge[2 * e + q];
+		for (int s = 0; s < m->vdeg[v]; s++) {
+			int f = m->vedge[VM_MAXDEG * v + s];
+			near[f >> 6] |= 1ull << (f & 63);
+		}
+	}
+}
+
+static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc)
+{
+	if (r->done)
+		r->done(r->ddata, e, cc);
+	if (r->near)
+		list_mark_t1(m, r->near, e);
+}
+
+static double orient(const double *p, const double *q, const double *r)
+{
+	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+}
+
+static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+/* Has junction a-b turned over in one of its cells: do the cell's junctions on either
+ * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
+ * corner at a or b closed through zero: the junction swung across its neighbour. With a
+ * neighbour shorter than turnover too, the two short junctions may have swung across
+ * together: the junctions on either side of the pair are compared as well. */
+static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b};
+	for (int q = 0; q < 2; q++) {
+		const int *cv = vm_cell_verts(m, cl[q]);
+		int n = m->cell_nv[cl[q]], k = vm_cell_find(m, cl[q], from[q]);
+		/* the cell's corners k-2 .. k+3 relative to a (k, k+1 the junction) */
+		double r[6][2];
+		r[2][0] = r[2][1] = 0;
+		for (int j = 3; j < 6; j++)
+			vm_box_delta(&m->box, m->x + 2 * cv[(k + j - 3) % n],
+				     m->x + 2 * cv[(k + j - 2) % n], r[j]);
+		for (int j = 3; j < 6; j++) {
+			r[j][0] += r[j - 1][0];
+			r[j][1] += r[j - 1][1];
+		}
+		for (int j = 1; j >= 0; j--) {
+			vm_box_delta(&m->box, m->x + 2 * cv[(k + j + 1 - 2 + n) % n],
+				     m->x + 2 * cv[(k + j - 2 + n) % n], r[j]);
+			r[j][0] += r[j + 1][0];
+			r[j][1] += r[j + 1][1];
+		}
+		if (crosses(r[1], r[2], r[3], r[4]))
+			return 1;
+		if (n < 5)
+			continue;
+		double lb = (r[4][0] - r[3][0]) * (r[4][0] - r[3][0]) +
+			    (r[4][1] - r[3][1]) * (r[4][1] - r[3][1]);
+		double la = (r[2][0] - r[1][0]) * (r[2][0] - r[1][0]) +
+			    (r[2][1] - r[1][1]) * (r[2][1] - r[1][1]);
+		if ((lb < to2 && crosses(r[1], r[2], r[4], r[5])) ||
+		    (la < to2 && crosses(r[0], r[1], r[3], r[4])))
+			return 1;
+	}
+	return 0;
+}
+
+/* a junction of cell c other than e, shorter than turnover, turned over, that may have
+ * its T1 (its cells in fc); -1 if none */
+static int turned_in_cell(const vm_mesh *m, const t1_rule *r, int c, int e, vm_t1_cells *fc)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	for (int k = 0; k < n; k++) {
+		int a = cv[k], b = cv[(k + 1) % n], s = slot_of(m, a, b);
+		if (s < 0)
+			continue;
+		int f = m->vedge[VM_MAXDEG * a + s];
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		if (f == e || !(d[0] * d[0] + d[1] * d[1] < r->to2) || vm_t1_blocked(m, f, fc) ||
+		    !turned_over(m, f, fc, r->to2) || (r->veto && r->veto(r->vdata, f)))
+			continue;
+		return f;
+	}
+	return -1;
+}
+
+/* The T1 of junction e as the pass carries it out: the first direction of t1_dirs that
+ * leaves its four cells simple polygons of positive area. A direction that leaves one of
+ * them crossed only by a junction of its own that has turned over (a spike of two short
+ * junctions: the T1 shortens it to one, which then points the wrong way) is kept with
+ * that junction's T1 too, if the two leave all their cells simple. If none does, the one
+ * that leaves the fewest cells unsound if that is fewer than before; else the T1 is
+ * undone, exactly, and 0 returned: the junction stays short and is tried again after the
+ * next step, when its neighbours have moved. Returns the number of T1s kept (0, 1, 2). */
+static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
+{
+	t1_undo u, u2;
 	if (undo_save(m, e, cc, &u)) {
-		int rc = apply(m, e, new_len, NULL, cc);
-		return rc ? rc : 1;
+		int rc = apply(m, e, r->new_len, NULL, cc);
+		if (rc)
+			return rc;
+		t1_kept(r, m, e, cc);
+		return 1;
 	}
 	double dir[3][2];
 	int nd = t1_dirs(m, e, cc, dir), best = -1, fewest = 5;
 	for (int k = 0; k < nd; k++) {
-		int rc = apply(m, e, new_len, dir[k], cc);
+		int rc = apply(m, e, r->new_len, dir[k], cc);
 		if (rc)
 			return rc;
 		int bad = unsound_cells(m, cc);
-		if (!bad)
+		if (!bad) {
+			t1_kept(r, m, e, cc);
 			return 1;
+		}
+		const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+		for (int q = 0; q < 4; q++) {
+			vm_t1_cells fc;
+			int f;
+			if (vm_cell_defect(m, cl[q], NULL, NULL, NULL) == VM_CELL_SOUND ||
+			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0 || undo_save(m, f, &fc, &u2))
+				continue;
+			double fdir[3][2];
+			int nf = t1_dirs(m, f, &fc, fdir);
+			for (int j = 0; j < nf; j++) {
+				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
+					return rc;
+				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
+					t1_kept(r, m, e, cc);
+					t1_kept(r, m, f, &fc);
+					return 2;
+				}
+				undo_apply(m, &u2);
+			}
+			break;
+		}
 		if (bad < fewest) {
 			fewest = bad;
 			best = k;
@@ -339,8 +480,11 @@ static int apply_checked(vm_mesh *m, int e, double new_len, vm_t1_cells *cc)
 		undo_apply(m, &u);
 	}
 	if (unsound_cells(m, cc) > fewest) {
-		int rc = apply(m, e, new_len, dir[best], cc);
-		return rc ? rc : 1;
+		int rc = apply(m, e, r->new_len, dir[best], cc);
+		if (rc)
+			return rc;
+		t1_kept(r, m, e, cc);
+		return 1;
 	}
 	return 0;
 }
@@ -363,85 +507,34 @@ void vm_t1_list_free(vm_t1_list *l)
 	memset(l, 0, sizeof *l);
 }
 
-/* the junctions at the two vertices of a T1 moved with them: test them from now on */
-static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
-{
-	for (int q = 0; q < 2; q++) {
-		int v = m->edge[2 * e + q];
-		for (int s = 0; s < m->vdeg[v]; s++) {
-			int f = m->vedge[VM_MAXDEG * v + s];
-			near[f >> 6] |= 1ull << (f & 63);
-		}
-	}
-}
-
-static double orient(const double *p, const double *q, const double *r)
-{
-	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
-}
-
-static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
-}
-
-/* Has junction a-b turned over in one of its cells: do the cell's junctions on either
- * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
- * corner at a or b closed through zero: the junction swung across its neighbour. */
-static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc)
-{
-	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
-	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b}, to[2] = {b, a};
-	for (int q = 0; q < 2; q++) {
-		const int *cv = vm_cell_verts(m, cl[q]);
-		int n = m->cell_nv[cl[q]], k = vm_cell_find(m, cl[q], from[q]);
-		int p = cv[(k + n - 1) % n], s = cv[(k + 2) % n];
-		double o[2] = {0, 0}, rp[2], rt[2], rs[2];
-		vm_box_delta(&m->box, m->x + 2 * from[q], m->x + 2 * p, rp);
-		vm_box_delta(&m->box, m->x + 2 * from[q], m->x + 2 * to[q], rt);
-		vm_box_delta(&m->box, m->x + 2 * to[q], m->x + 2 * s, rs);
-		rs[0] += rt[0];
-		rs[1] += rt[1];
-		if (crosses(rp, o, rt, rs))
-			return 1;
-	}
-	return 0;
-}
-
 /* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
  * pass: pairs, the minimum image by masks), or shorter than turnover and turned over, and
- * neither blocked nor vetoed, and kept by apply_checked; 1 after a T1, 0 if none, < 0 on
- * error. *len2 = its squared length. */
-static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double to2, double new_len,
-		  vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata, double *len2)
+ * neither blocked nor vetoed, as apply_checked carries it out: the number of T1s done, <
+ * 0 on error. *len2 = its squared length. */
+static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double *len2)
 {
 	const vm_v2d *X = (const vm_v2d *)m->x;
 	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 	*len2 = d[0] * d[0] + d[1] * d[1];
-	if (*len2 >= th2 && *len2 >= to2)
+	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (*len2 >= th2 && !turned_over(m, e, &cc)) ||
-	    (veto && veto(vdata, e)))
+	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
-	int rc = apply_checked(m, e, new_len, &cc); /* the cells just found: not looked for again */
-	if (rc <= 0)
-		return rc;
-	if (done)
-		done(ddata, e, &cc);
-	return 1;
+	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
 }
 
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata)
 {
 	int count = 0;
-	double th2 = threshold * threshold, to2 = turnover * turnover, len2;
+	double len2;
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
+			   ddata, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
-		int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata, &len2);
+		int rc = t1_try(m, &vb, e, &r, &len2);
 		if (rc < 0)
 			return rc;
 		count += rc;
@@ -453,7 +546,7 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
 		      vm_t1_done_fn done, void *ddata)
 {
-	double skin = l->skin, th2 = threshold * threshold, to2 = turnover * turnover;
+	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	l->moved += moved;
 	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
@@ -462,6 +555,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
+	t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done, ddata,
+		     NULL};
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
@@ -476,21 +571,20 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
+		r.near = l->near;
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
 			double len2;
-			int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata, &len2);
+			int rc = t1_try(m, &vb, e, &r, &len2);
 			if (rc < 0)
 				return rc;
 			if (len2 < keep)
 				l->near[e >> 6] |= 1ull << (e & 63);
-			if (rc) {
-				list_mark_t1(m, l->near, e);
-				count++;
-			}
+			count += rc;
 		}
 	} else {
+		r.near = l->near;
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
 		for (int w = 0; w < l->nwords; w++) {
@@ -498,14 +592,10 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			while (bits) {
 				int b = __builtin_ctzll(bits), e = 64 * w + b;
 				double len2;
-				int rc = t1_try(m, &vb, e, th2, to2, new_len, veto, vdata, done, ddata,
-						&len2);
+				int rc = t1_try(m, &vb, e, &r, &len2);
 				if (rc < 0)
 					return rc;
-				if (rc) {
-					list_mark_t1(m, l->near, e);
-					count++;
-				}
+				count += rc;
 				bits = b == 63 ? 0 : l->near[w] & (~0ull << (b + 1));
 			}
 		}
