@@ -311,8 +311,10 @@ void vm_process_tune(void);
 /* Check finite coordinates, positive areas, simple (not self-intersecting) cells and the
  * total area against area0. 0 if sound; 2 for a self-intersecting cell (on_defect: warn
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
- * and the likely cause. */
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len);
+ * and what happened to it (turnover: the T1 pass's t1.turnover, to say why it left a
+ * junction that turned over). */
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
+		      int len);
 
 /* ---- the tiling check (tiling.c) ---- */
 #define VM_BOX_MAX 1e9   /* the longest box side */

@@ -329,7 +329,8 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
 		int use_good = r->good && (r->tangled || (!sound && vm_watchdog_check(
-					     r->m, r->area0, r->pl->watchdog.area_tolerance, wmsg,
+					     r->m, r->area0, r->pl->watchdog.area_tolerance,
+					     r->pl->stages[r->stage].t1.turnover, wmsg,
 					     sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;

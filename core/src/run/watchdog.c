@@ -7,65 +7,80 @@
 
 #include "run_state.h"
 
-static double orient(const double *a, const double *b, const double *c)
+/* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
+ * in words that name the geometry: a free vertex past a wall, a junction that turned over
+ * (and why the T1 pass left it), or a vertex across a junction of its own cell. */
+static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover, char *msg,
+			int len)
 {
-	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	int i0 = cv[ki], i1 = cv[(ki + 1) % n], j0 = cv[kj], j1 = cv[(kj + 1) % n];
+	int wi = m->fixed[i0] && m->fixed[i1], wj = m->fixed[j0] && m->fixed[j1];
+	if (wi || wj) { /* one of them is a stretch of wall */
+		int v = wi ? (m->fixed[j0] ? j1 : j0) : (m->fixed[i0] ? i1 : i0);
+		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
+			 "cross: free vertex %d went past the wall junction %d-%d, where the "
+			 "model allows no T1 (the channel boundary let it leave the channel)",
+			 c, i0, i1, j0, j1, v, wi ? i0 : j0, wi ? i1 : j1);
+		return;
+	}
+	/* the shorter way round the cell between the two junctions */
+	int gap = kj - ki - 1, other = n - 2 - gap, from = ki + 1;
+	if (other < gap) {
+		gap = other;
+		from = kj + 1;
+	}
+	double chain = 0;
+	for (int k = 0; k < gap; k++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[(from + k) % n], m->x + 2 * cv[(from + k + 1) % n],
+			     d);
+		chain += sqrt(d[0] * d[0] + d[1] * d[1]);
+	}
+	if (gap >= 1 && gap <= 2) {
+		int u = cv[from % n], w = cv[(from + gap) % n];
+		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
+			 "cross: the %s between them (%d to %d, %.3g long) turned over, a corner "
+			 "of the cell closed through zero; %s", c, i0, i1, j0, j1,
+			 gap == 1 ? "junction" : "two junctions", u, w, chain,
+			 chain >= turnover ? "it is longer than t1.turnover, so the T1 pass "
+					     "leaves it to the forces"
+					   : "its T1 would have crossed another junction, so the "
+					     "T1 pass deferred it");
+		return;
+	}
+	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: "
+		 "the concave cell folded over itself, %d junctions (%.3g long) apart; no "
+		 "junction of it is short enough for a T1", c, i0, i1, j0, j1, gap, chain);
 }
 
-/* do segments p1-p2 and q1-q2 cross (properly)? */
-static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
-}
-
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len)
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
+		      int len)
 {
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(m->x[i])) {
-			snprintf(msg, len, "vertex %d has a non-finite coordinate (likely cause: the "
-				 "time step is too large for these forces)", i / 2);
+			snprintf(msg, len, "vertex %d has a non-finite coordinate", i / 2);
 			return 1;
 		}
-	double rel[2 * 64], total = 0;
+	double total = 0;
 	for (int c = 0; c < m->nc; c++) {
-		int n = m->cell_nv[c];
-		if (n > 64)
-			continue;
-		vm_cell_unwrap(m, m->x, c, rel);
-		double a2 = 0;
-		for (int k = 0; k < n; k++) {
-			int kn = (k + 1) % n;
-			a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
-		}
-		total += 0.5 * a2;
-		if (!(a2 > 0)) {
-			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted (likely "
-				 "cause: time step too large, or activity too high for the T1 rule)",
-				 c, vm_cell_verts(m, c)[0], 0.5 * a2);
+		double area;
+		int ki, kj, bad = vm_cell_defect(m, c, &area, &ki, &kj);
+		total += area;
+		if (bad == VM_CELL_INVERTED) {
+			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted", c,
+				 vm_cell_verts(m, c)[0], area);
 			return 1;
 		}
-		for (int i = 0; i < n; i++)
-			for (int j = i + 2; j < n; j++) {
-				if (i == 0 && j == n - 1)
-					continue;
-				if (crosses(rel + 2 * i, rel + 2 * ((i + 1) % n), rel + 2 * j,
-					    rel + 2 * ((j + 1) % n))) {
-					snprintf(msg, len, "cell %d is self-intersecting: its junctions "
-						 "%d-%d and %d-%d cross (likely cause: activity too high "
-						 "for the T1 rule, a vertex crossed a junction; or dt too "
-						 "large)", c, vm_cell_verts(m, c)[i],
-						 vm_cell_verts(m, c)[(i + 1) % n], vm_cell_verts(m, c)[j],
-						 vm_cell_verts(m, c)[(j + 1) % n]);
-					return 2;
-				}
-			}
+		if (bad == VM_CELL_CROSSED) {
+			say_crossed(m, c, ki, kj, turnover, msg, len);
+			return 2;
+		}
 	}
 	if (fabs(total - area0) > tol * fabs(area0)) {
 		snprintf(msg, len, "the total area changed from %.12g to %.12g (relative %.3g): cells "
-			 "overlap (likely cause: the mesh tangled; lower dt or activity)", area0,
-			 total, (total - area0) / area0);
+			 "overlap", area0, total, (total - area0) / area0);
 		return 1;
 	}
 	return 0;
@@ -81,7 +96,8 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		return VM_OK;
 	double w0 = vm_now();
 	char msg[1024];
-	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, msg, sizeof msg);
+	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance,
+				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
 	if (!bad) { /* keep it as the last good state, in place when it fits */
 		if (!r->good || vm_mesh_assign(r->good, r->m)) {
 			vm_mesh_free(r->good);
@@ -107,8 +123,20 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		return VM_OK;
 	}
 	r->tangled = 1;
-	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
-		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
+	/* where it came from: the state the run started from, or the steps since the last
+	 * sound look (the forces' motion and the T1 pass: no plugin failed, or the step would
+	 * have said so) */
+	if (r->ctx.step == r->step_begin)
+		vm_diag_add(d, "%s: error: mesh watchdog: the starting state (t = %g, %s) is not a "
+			    "valid tissue: %s", r->pl->file, r->ctx.t,
+			    r->o.state_override ? r->o.state_override
+			    : r->o.resume	 ? "the checkpoint"
+						 : "the pipeline's tissue",
+			    msg);
+	else
+		vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'), after "
+			    "the steps since t = %g, the last sound look: %s", r->pl->file,
+			    r->ctx.step, r->ctx.t, r->ctx.stage_name, r->good_t, msg);
 	return VM_EMESH;
 }
 
