@@ -26,7 +26,7 @@ static const vm_param t1_params[] = {
 	 "a junction shorter than this undergoes a T1", NULL, 0},
 	{"new_length", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, new_length), "0.011", 1e-9, 10,
 	 "length of the junction a T1 creates", NULL, 0},
-	{"turnover", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, turnover), "0.3", 0, 10,
+	{"turnover", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, turnover), "0.5", 0, 10,
 	 "a junction shorter than this whose cell's junctions on either side of it cross (it "
 	 "swung across a neighbour before getting shorter than threshold) undergoes its T1; "
 	 "0: only threshold", NULL, 0},

@@ -402,6 +402,63 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 	return 0;
 }
 
+/* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
+ * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
+ * some cell? Every pair turned_over tests is among the pairs tested here. */
+static int may_have_turned(const vm_mesh *m, int e, double to2)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
+		return 0;
+	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
+	int pv[2], sv[2], np = 0, ns = 0;
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, rb);
+	for (int k = 0; k < 3; k++) {
+		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
+		if (u != b) {
+			pv[np] = u;
+			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * u, pa[np++]);
+		}
+		if (w != a) {
+			sv[ns] = w;
+			vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * w, sb[ns]);
+			sb[ns][0] += rb[0];
+			sb[ns++][1] += rb[1];
+		}
+	}
+	if (np != 2 || ns != 2)
+		return 0;
+	for (int i = 0; i < 2; i++)
+		for (int j = 0; j < 2; j++)
+			if (crosses(pa[i], o, rb, sb[j]))
+				return 1;
+	/* a short junction next to a-b: the junctions beyond it against the other side */
+	for (int side = 0; side < 2; side++)
+		for (int i = 0; i < 2; i++) {
+			int v = side ? sv[i] : pv[i], from = side ? b : a;
+			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
+			double dx = rv[0] - rf[0], dy = rv[1] - rf[1];
+			if (!(dx * dx + dy * dy < to2))
+				continue;
+			for (int k = 0; k < 3; k++) {
+				int w = m->vnb[VM_MAXDEG * v + k];
+				if (w == from || w < 0)
+					continue;
+				double rw[2];
+				vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, rw);
+				rw[0] += rv[0];
+				rw[1] += rv[1];
+				for (int j = 0; j < 2; j++) {
+					/* beyond a's neighbour: against b's junctions; beyond b's:
+					 * against a's */
+					if (side ? crosses(pa[j], o, rv, rw) : crosses(rw, rv, rb, sb[j]))
+						return 1;
+				}
+			}
+		}
+	return 0;
+}
+
 /* a junction of cell c other than e, shorter than turnover, turned over, that may have
  * its T1 (its cells in fc); -1 if none */
 static int turned_in_cell(const vm_mesh *m, const t1_rule *r, int c, int e, vm_t1_cells *fc)
@@ -519,7 +576,8 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	if ((*len2 >= r->th2 && !may_have_turned(m, e, r->to2)) || vm_t1_blocked(m, e, &cc) ||
+	    (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
 	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
