@@ -15,10 +15,10 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 # study"). The study's own protocol: --set 'integrator={plugin: euler, dt: 0.01}'
 integrator: {plugin: heun, dt: 0.16}
 t1: {threshold: 0.01, new_length: 0.011}
-# With this T1 rule at p0 = 3.85 and zeta = 0.1, T1s flip-flop and cluster, and a cell is
-# briefly self-intersecting on the scale of new_length (a vertex across a freshly made
-# junction): in a flowing 48 x 14 channel a third of the checks find one somewhere. They
-# are counted (summary.json: watchdog_defects) and reported; any other defect still stops.
+# The T1 pass keeps every cell simple (docs/physics.md); the one defect left in a channel is
+# a free vertex pushed past a wall vertex, where the model allows no T1 (under substrate
+# friction, docs/reliability.md). Until the channel keeps its vertices inside, those are
+# counted (summary.json: watchdog_defects) and reported; any other defect stops the run.
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: develop, until: 1e5}

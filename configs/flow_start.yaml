@@ -15,7 +15,8 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 # the study's Euler dt = 0.01 once it is substrate friction (where heun is not validated).
 # The study's own protocol: --set 'integrator={plugin: euler, dt: 0.01}'
 integrator: {plugin: heun, dt: 0.16}
-# self-intersecting cells (T1 flip-flops at p0 = 3.85) are counted and reported, not fatal
+# a free vertex pushed past a wall vertex under substrate friction (the one defect the T1
+# pass cannot repair, docs/reliability.md) is counted and reported, not fatal
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: start_flow, until: 1e5}

@@ -12,11 +12,6 @@ forces:
 dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
-# With this T1 rule at p0 = 3.85 and zeta = 0.1, T1s flip-flop and cluster, and a cell is
-# briefly self-intersecting on the scale of new_length (a vertex across a freshly made
-# junction): in a flowing 48 x 14 channel a third of the checks find one somewhere. They
-# are counted (summary.json: watchdog_defects) and reported; any other defect still stops.
-watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: run, until: 2e4}
 observers:

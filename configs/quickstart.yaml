@@ -14,9 +14,6 @@ forces:
 dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
-# the study's T1 rule briefly leaves self-intersecting cells in a flowing channel: they
-# are counted and reported (configs/channel_internal.yaml says more)
-watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: flow, until: 400}
 observers:

@@ -16,8 +16,9 @@ static const char *head =
 	"forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
 	"  - {plugin: active_nematic, zeta: %g}\n"
 	"dissipation: %s\nintegrator: {plugin: euler, dt: 0.01}\n"
-	/* T1 flip-flops leave cells briefly self-intersecting at zeta >= 0.1 (docs/physics.md):
-	 * these tests are about forces, solves and topology, so they carry on through them */
+	/* under substrate friction a free vertex can be pushed past a wall vertex, where no T1
+	 * may repair it (docs/reliability.md): these tests are about forces, solves and
+	 * topology, so they carry on through that */
 	"watchdog: {on_defect: warn}\n"
 	"stages: [{until: %g}]\n";
 
