@@ -201,6 +201,38 @@ START_TEST(t1_that_would_cross_is_deferred)
 }
 END_TEST
 
+/* A defect the pass leaves is named for what it is, not blamed on activity or dt: a
+ * junction that turned over (deferred, or longer than turnover), a vertex past a wall. */
+START_TEST(watchdog_names_what_happened)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	int b1 = around(m, cc.c1, b, 1);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * b1, d);
+	double l = hypot(d[0], d[1]), t = -5 * M_PI / 180;
+	double ux = d[0] / l, uy = d[1] / l;
+	m->x[2 * a] = m->x[2 * b] + 0.04 * (ux * cos(t) - uy * sin(t));
+	m->x[2 * a + 1] = m->x[2 * b + 1] + 0.04 * (ux * sin(t) + uy * cos(t));
+	vm_mesh_wrap_vertex(m, a);
+	double area = vm_mesh_total_area(m, m->x);
+	char msg[1024];
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.3, msg, sizeof msg), 2);
+	ck_assert_msg(strstr(msg, "turned over") && strstr(msg, "deferred"), "%s", msg);
+	ck_assert_msg(!strstr(msg, "activity") && !strstr(msg, "dt"), "%s", msg);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.02, msg, sizeof msg), 2);
+	ck_assert_msg(strstr(msg, "longer than t1.turnover"), "%s", msg);
+	m->fixed[b] = m->fixed[b1] = 1; /* b-b1 a stretch of wall: a went past it */
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.3, msg, sizeof msg), 2);
+	char want[64];
+	snprintf(want, sizeof want, "free vertex %d went past the wall", a);
+	ck_assert_msg(strstr(msg, want), "%s", msg);
+	vm_mesh_free(m);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -240,6 +272,7 @@ int main(void)
 	tcase_add_test(tc, junction_reversed_within_a_step);
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
+	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	suite_add_tcase(s, tc);
 	return th_main(s);

@@ -18,7 +18,9 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 	int i0 = cv[ki], i1 = cv[(ki + 1) % n], j0 = cv[kj], j1 = cv[(kj + 1) % n];
 	int wi = m->fixed[i0] && m->fixed[i1], wj = m->fixed[j0] && m->fixed[j1];
 	if (wi || wj) { /* one of them is a stretch of wall */
-		int v = wi ? (m->fixed[j0] ? j1 : j0) : (m->fixed[i0] ? i1 : i0);
+		/* the free junction's end nearer the wall junction around the cell */
+		int ahead = kj - ki - 1, behind = n - 2 - ahead;
+		int v = wi ? (ahead <= behind ? j0 : j1) : (ahead <= behind ? i1 : i0);
 		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
 			 "cross: free vertex %d went past the wall junction %d-%d, where the "
 			 "model allows no T1 (the channel boundary let it leave the channel)",
