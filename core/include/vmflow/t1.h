@@ -46,8 +46,6 @@ typedef struct vm_t1_list {
 	double skin;           /* > 0 */
 	double moved;          /* bound on any vertex's move since the list was built */
 	uint64_t *near;        /* bit e: junction e is tested */
-	double *margin;        /* [ne] how much moved may grow before junction e's look for a
-				  turn-over is due again (2 x moved units), 0: due */
 	uint64_t version;      /* mesh->topo_version after the last pass */
 } vm_t1_list;
 

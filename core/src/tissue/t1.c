@@ -325,9 +325,6 @@ typedef struct t1_rule {
 	vm_t1_done_fn done;
 	void *ddata;
 	uint64_t *near; /* the listed pass's list, or NULL */
-	double *margin; /* the listed pass's turn margins, or NULL */
-	double moved2;  /* twice the list's moved: how much any margin has been used */
-	double turnover;
 } t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -342,31 +339,12 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
-/* a T1 moved a and b and rewired their neighbours: the turn margins of every junction
- * whose look involves them (an end within two junctions of a or b) are void */
-static void margins_void(const vm_mesh *m, double *margin, int e)
-{
-	for (int q = 0; q < 2; q++) {
-		int v = m->edge[2 * e + q];
-		for (int s = 0; s < m->vdeg[v]; s++) {
-			int u = m->vnb[VM_MAXDEG * v + s];
-			for (int t = 0; t < m->vdeg[u]; t++) {
-				int w = m->vnb[VM_MAXDEG * u + t];
-				for (int k = 0; k < m->vdeg[w]; k++)
-					margin[m->vedge[VM_MAXDEG * w + k]] = 0;
-			}
-		}
-	}
-}
-
 static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc)
 {
 	if (r->done)
 		r->done(r->ddata, e, cc);
 	if (r->near)
 		list_mark_t1(m, r->near, e);
-	if (r->margin)
-		margins_void(m, r->margin, e);
 }
 
 static double orient(const double *p, const double *q, const double *r)
@@ -424,49 +402,24 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 	return 0;
 }
 
-/* distance from point p to segment q1-q2 */
-static double point_seg(const double *p, const double *q1, const double *q2)
-{
-	double dx = q2[0] - q1[0], dy = q2[1] - q1[1], l2 = dx * dx + dy * dy;
-	double t = l2 > 0 ? ((p[0] - q1[0]) * dx + (p[1] - q1[1]) * dy) / l2 : 0;
-	t = t < 0 ? 0 : t > 1 ? 1 : t;
-	return hypot(p[0] - q1[0] - t * dx, p[1] - q1[1] - t * dy);
-}
-
-/* how far apart segments p1-p2 and q1-q2 are: 0 if they cross */
-static double seg_gap(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	if (crosses(p1, p2, q1, q2))
-		return 0;
-	double g = point_seg(p1, q1, q2), h = point_seg(p2, q1, q2);
-	g = h < g ? h : g;
-	h = point_seg(q1, p1, p2);
-	g = h < g ? h : g;
-	h = point_seg(q2, p1, p2);
-	return h < g ? h : g;
-}
-
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
- * some cell? Every pair turned_over tests is among the pairs tested here. Returns how far
- * the vertices must move between them before one of those pairs could cross (or a
- * neighbour become short enough to count): 0 if one crosses now. Each vertex's move
- * changes a gap between segments by at most twice the move, a length likewise. */
-static double turn_margin(const vm_mesh *m, int e, double turnover)
+ * some cell? Every pair turned_over tests is among the pairs tested here. */
+static int may_have_turned(const vm_mesh *m, int e, double to2)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
-		return INFINITY; /* never a T1: a tissue edge */
-	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2], margin = INFINITY;
+		return 0;
+	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
 	int pv[2], sv[2], np = 0, ns = 0;
 	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, rb);
 	for (int k = 0; k < 3; k++) {
 		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
-		if (u != b && np < 2) {
+		if (u != b) {
 			pv[np] = u;
 			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * u, pa[np++]);
 		}
-		if (w != a && ns < 2) {
+		if (w != a) {
 			sv[ns] = w;
 			vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * w, sb[ns]);
 			sb[ns][0] += rb[0];
@@ -474,22 +427,19 @@ static double turn_margin(const vm_mesh *m, int e, double turnover)
 		}
 	}
 	if (np != 2 || ns != 2)
-		return INFINITY;
+		return 0;
 	for (int i = 0; i < 2; i++)
-		for (int j = 0; j < 2; j++) {
-			double g = seg_gap(pa[i], o, rb, sb[j]);
-			margin = g < margin ? g : margin;
-		}
+		for (int j = 0; j < 2; j++)
+			if (crosses(pa[i], o, rb, sb[j]))
+				return 1;
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	for (int side = 0; side < 2; side++)
 		for (int i = 0; i < 2; i++) {
 			int v = side ? sv[i] : pv[i], from = side ? b : a;
 			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
-			double ln = hypot(rv[0] - rf[0], rv[1] - rf[1]);
-			if (!(ln < turnover)) {
-				margin = ln - turnover < margin ? ln - turnover : margin;
+			double dx = rv[0] - rf[0], dy = rv[1] - rf[1];
+			if (!(dx * dx + dy * dy < to2))
 				continue;
-			}
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
 				if (w == from || w < 0)
@@ -501,13 +451,12 @@ static double turn_margin(const vm_mesh *m, int e, double turnover)
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
-					double g = side ? seg_gap(pa[j], o, rv, rw)
-							: seg_gap(rw, rv, rb, sb[j]);
-					margin = g < margin ? g : margin;
+					if (side ? crosses(pa[j], o, rv, rw) : crosses(rw, rv, rb, sb[j]))
+						return 1;
 				}
 			}
 		}
-	return margin;
+	return 0;
 }
 
 /* a junction of cell c other than e, shorter than turnover, turned over, that may have
@@ -612,7 +561,6 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 void vm_t1_list_free(vm_t1_list *l)
 {
 	free(l->near);
-	free(l->margin);
 	memset(l, 0, sizeof *l);
 }
 
@@ -627,17 +575,8 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	*len2 = d[0] * d[0] + d[1] * d[1];
 	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
-	if (*len2 >= r->th2) { /* only a turn-over can make it a T1: can it have turned? */
-		if (r->margin && r->margin[e] > r->moved2)
-			return 0;
-		double g = turn_margin(m, e, r->turnover);
-		if (r->margin)
-			r->margin[e] = g + r->moved2;
-		if (g > 0)
-			return 0;
-	}
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) ||
+	if ((*len2 >= r->th2 && !may_have_turned(m, e, r->to2)) || vm_t1_blocked(m, e, &cc) ||
 	    (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
@@ -650,7 +589,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL, NULL, 0, turnover};
+			   ddata, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -675,32 +614,22 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
 	t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done, ddata,
-		     NULL, NULL, 0, turnover};
+		     NULL};
 	if (rebuild) {
-		/* the turn margins carry over, less what moved used, unless the topology was
-		 * changed elsewhere or the positions in an unknown way */
-		int carry = l->margin && l->mesh == m && l->ne == m->ne &&
-			   l->version == m->topo_version && isfinite(l->moved);
-		if (l->mesh != m || l->ne != m->ne || !l->near || !l->margin) {
+		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
 			vm_t1_list_free(l);
 			l->skin = keep_skin;
 			l->nwords = (m->ne + 63) / 64;
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
-			l->margin = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
-			if (!l->near || !l->margin) {
-				vm_t1_list_free(l);
+			if (!l->near)
 				return VM_ENOMEM;
-			}
 			l->mesh = m;
 			l->ne = m->ne;
 		}
-		for (int e = 0; e < m->ne; e++)
-			l->margin[e] = carry ? l->margin[e] - 2 * l->moved : 0;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 		r.near = l->near;
-		r.margin = l->margin;
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
@@ -714,8 +643,6 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 	} else {
 		r.near = l->near;
-		r.margin = l->margin;
-		r.moved2 = 2 * l->moved;
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
 		for (int w = 0; w < l->nwords; w++) {
