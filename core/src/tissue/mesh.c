@@ -138,17 +138,19 @@ int vm_cell_find(const vm_mesh *m, int c, int v)
 	return -1;
 }
 
-static double orient(const double *a, const double *b, const double *c)
+static inline double orient(const double *a, const double *b, const double *c)
 {
 	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
 /* do segments p1-p2 and q1-q2 cross (properly)? */
-static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
 {
 	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
+	if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) /* most pairs stop here */
+		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+	return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
 }
 
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)

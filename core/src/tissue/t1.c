@@ -347,16 +347,18 @@ static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells
 		list_mark_t1(m, r->near, e);
 }
 
-static double orient(const double *p, const double *q, const double *r)
+static inline double orient(const double *p, const double *q, const double *r)
 {
 	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
 }
 
-static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
 {
 	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
+	if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) /* most pairs stop here */
+		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+	return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
 }
 
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
