@@ -156,6 +156,10 @@ int vm_cell_find(const vm_mesh *m, int c, int v);
  * junctions cross: the junctions that start at its vertices ki and kj (ki < kj, positions
  * in the cell's list). ki, kj, area may be NULL. */
 enum { VM_CELL_SOUND = 0, VM_CELL_INVERTED = 1, VM_CELL_CROSSED = 2 };
+/* Two segments cross when each one's ends lie on either side of the other's line by more
+ * than this (a cross product, length^2): a touch or a collinear overlap is not a crossing,
+ * and round-off in a degenerate configuration (a straight corner) never decides one. */
+#define VM_CROSS_EPS 1e-13
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj);
 
 #endif

@@ -146,11 +146,11 @@ static inline double orient(const double *a, const double *b, const double *c)
 /* do segments p1-p2 and q1-q2 cross (properly)? */
 static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
 {
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
-	if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) /* most pairs stop here */
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
 		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
+	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
 }
 
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)

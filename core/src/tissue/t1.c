@@ -354,11 +354,11 @@ static inline double orient(const double *p, const double *q, const double *r)
 
 static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
 {
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
-	if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) /* most pairs stop here */
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
 		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
+	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
 }
 
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
