@@ -153,49 +153,49 @@ START_TEST(junction_turned_among_its_neighbours)
 }
 END_TEST
 
-/* Mechanism 4 (flip-flops in the substrate channel: two or three vertices within 0.01):
- * a T1 whose new vertex, wherever it goes, lands across another short junction of its
- * cells is not carried out; the mesh is left exactly as it was and the junction is tried
- * again at the next pass. */
+/* Mechanism 4 (flip-flops in the substrate channel, three vertices within 0.01 at
+ * zeta = 0.2): a vertex of one of the T1's cells lies so close to the short junction that
+ * the new vertex lands across one of its junctions whichever way the T1 is put. The T1 is
+ * not carried out: the mesh is left bit for bit as it was (positions, images, cells,
+ * junctions, topology version) and the junction is tried again at the next pass. */
 START_TEST(t1_that_would_cross_is_deferred)
 {
 	vm_mesh *m = lattice(6, 4);
-	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	int e = 7, b = m->edge[2 * e + 1];
 	vm_t1_cells cc;
 	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
 	double u[2];
 	unit_of(m, e, u);
 	place(m, e, 0.002, u[0], u[1]);
-	/* the c1 corner next to a, a1, and the c2 corner next to b, b2, pulled in to 0.003
-	 * of the junction, on their own cells' sides: no room for a vertex 0.0055 out */
-	int a1 = around(m, cc.c1, a, -1), b2 = around(m, cc.c2, b, -1);
-	const int v[2] = {a1, b2};
-	for (int k = 0; k < 2; k++) {
-		double s = k ? -1 : 1;
-		m->x[2 * v[k]] = m->x[2 * a] + 0.001 * u[0] + s * 0.003 * -u[1];
-		m->x[2 * v[k] + 1] = m->x[2 * a + 1] + 0.001 * u[1] + s * 0.003 * u[0];
-		vm_mesh_wrap_vertex(m, v[k]);
-	}
-	int before = unsound(m);
-	vm_mesh *keep;
+	/* c1's vertex two after b, pulled to 0.002 of the junction's midpoint on c1's side */
+	int w = around(m, cc.c1, b, 2), a = m->edge[2 * e];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
+	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
+	vm_mesh_wrap_vertex(m, w);
+	ck_assert_int_eq(unsound(m), 0);
+	vm_mesh *plain, *keep;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
 	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
 	uint64_t version = m->topo_version;
-	int n = vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL);
-	if (n == 0) { /* deferred: bit for bit the mesh it was */
-		ck_assert_uint_eq(m->topo_version, version);
-		ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
-		ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
-		ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
-		for (int c = 0; c < m->nc; c++)
-			ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
-					 m->cell_nv[c] * sizeof(int));
-	}
-	/* either way, no cell is left worse than the pass found it */
-	ck_assert_int_le(unsound(m), before);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(unsound(m), 0);
+	ck_assert_uint_eq(m->topo_version, version);
+	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
+	ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
+	ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
+	for (int c = 0; c < m->nc; c++)
+		ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
+				 m->cell_nv[c] * sizeof(int));
+	vm_mesh_free(plain);
 	vm_mesh_free(keep);
 	vm_mesh_free(m);
 }
