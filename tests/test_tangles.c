@@ -96,6 +96,37 @@ START_TEST(turned_over_junction_gets_its_t1)
 }
 END_TEST
 
+/* Mechanism 1 with two short junctions (the 20 x 20 tissue at t = 70): a spike of a cell,
+ * junctions a-b (0.04) and b-b1 (0.048), folds back past the cell's junction before it;
+ * neither is shorter than the threshold. The pass gives the spike its T1s and leaves
+ * every cell simple. */
+START_TEST(turned_over_spike_gets_its_t1s)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	int a1 = around(m, cc.c1, a, -1), b1 = around(m, cc.c1, b, 1);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a1, m->x + 2 * a, d);
+	double l = hypot(d[0], d[1]), ux = d[0] / l, uy = d[1] / l;
+	double t1 = M_PI / 2, t2 = t1 + 158 * M_PI / 180;
+	m->x[2 * b] = m->x[2 * a] + 0.04 * (ux * cos(t1) - uy * sin(t1));
+	m->x[2 * b + 1] = m->x[2 * a + 1] + 0.04 * (ux * sin(t1) + uy * cos(t1));
+	m->x[2 * b1] = m->x[2 * b] + 0.048 * (ux * cos(t2) - uy * sin(t2));
+	m->x[2 * b1 + 1] = m->x[2 * b + 1] + 0.048 * (ux * sin(t2) + uy * cos(t2));
+	vm_mesh_wrap(m);
+	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_gt(unsound(m), 0);
+	ck_assert_int_ge(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(m), 0);
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	vm_mesh_free(m);
+}
+END_TEST
+
 /* Mechanism 2 (the flowing channels, many T1s per step): a junction shrinks through zero
  * within a step, so that a->b points backwards when the pass finds it 0.004 long. The
  * rule's "+90 degrees from a->b" then puts b into c2 and a into c1: both cells cross. The
@@ -269,6 +300,7 @@ int main(void)
 	Suite *s = suite_create("tangles");
 	TCase *tc = tcase_create("tangles");
 	tcase_add_test(tc, turned_over_junction_gets_its_t1);
+	tcase_add_test(tc, turned_over_spike_gets_its_t1s);
 	tcase_add_test(tc, junction_reversed_within_a_step);
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
