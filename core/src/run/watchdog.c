@@ -7,95 +7,95 @@
 
 #include "run_state.h"
 
-static double orient(const double *a, const double *b, const double *c)
+/* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
+ * in words that name the geometry: a free vertex past a wall, a junction that turned over
+ * (and why the T1 pass left it), or a vertex across a junction of its own cell. */
+static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover, char *msg,
+			int len)
 {
-	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	int i0 = cv[ki], i1 = cv[(ki + 1) % n], j0 = cv[kj], j1 = cv[(kj + 1) % n];
+	int wi = m->fixed[i0] && m->fixed[i1], wj = m->fixed[j0] && m->fixed[j1];
+	if (wi || wj) { /* one of them is a stretch of wall */
+		/* the free junction's end nearer the wall junction around the cell */
+		int ahead = kj - ki - 1, behind = n - 2 - ahead;
+		int v = wi ? (ahead <= behind ? j0 : j1) : (ahead <= behind ? i1 : i0);
+		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
+			 "cross: free vertex %d went past the wall junction %d-%d, where the "
+			 "model allows no T1 (the channel boundary let it leave the channel)",
+			 c, i0, i1, j0, j1, v, wi ? i0 : j0, wi ? i1 : j1);
+		return;
+	}
+	/* the shorter way round the cell between the two junctions */
+	int gap = kj - ki - 1, other = n - 2 - gap, from = ki + 1;
+	if (other < gap) {
+		gap = other;
+		from = kj + 1;
+	}
+	double chain = 0;
+	for (int k = 0; k < gap; k++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[(from + k) % n], m->x + 2 * cv[(from + k + 1) % n],
+			     d);
+		chain += sqrt(d[0] * d[0] + d[1] * d[1]);
+	}
+	if (gap >= 1 && gap <= 2) {
+		int u = cv[from % n], w = cv[(from + gap) % n];
+		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
+			 "cross: the %s between them (%d to %d, %.3g long) turned over, a corner "
+			 "of the cell closed through zero; %s", c, i0, i1, j0, j1,
+			 gap == 1 ? "junction" : "two junctions", u, w, chain,
+			 chain >= turnover ? "it is longer than t1.turnover, so the T1 pass "
+					     "leaves it to the forces"
+					   : "its T1 would have crossed another junction, so the "
+					     "T1 pass deferred it");
+		return;
+	}
+	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: "
+		 "the concave cell folded over itself, %d junctions (%.3g long) apart; no "
+		 "junction of it is short enough for a T1", c, i0, i1, j0, j1, gap, chain);
 }
 
-/* do segments p1-p2 and q1-q2 cross (properly)? */
-static int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2);
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
-}
-
-/* The likely cause of each finding in a running simulation (a state read from a file
- * is blamed itself instead) */
-#define CAUSE_NONFINITE "likely cause: the time step is too large for these forces"
-#define CAUSE_INVERTED "likely cause: time step too large, or activity too high for the T1 rule"
-#define CAUSE_CROSSED "likely cause: activity too high for the T1 rule, a vertex crossed a " \
-		      "junction; or dt too large"
-#define CAUSE_AREA "likely cause: the mesh tangled; lower dt or activity"
-
-int vm_watchdog_judge(const vm_mesh *m, double area0, double tol, char *msg, int len,
-		      const char **cause)
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
+		      int len)
 {
 	for (int i = 0; i < 2 * m->nv; i++)
 		if (!isfinite(m->x[i])) {
 			snprintf(msg, len, "vertex %d has a non-finite coordinate", i / 2);
-			*cause = CAUSE_NONFINITE;
 			return 1;
 		}
-	double rel[2 * 64], total = 0;
+	double total = 0;
 	for (int c = 0; c < m->nc; c++) {
-		int n = m->cell_nv[c];
-		if (n > 64)
-			continue;
-		vm_cell_unwrap(m, m->x, c, rel);
-		double a2 = 0;
-		for (int k = 0; k < n; k++) {
-			int kn = (k + 1) % n;
-			a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
-		}
-		total += 0.5 * a2;
-		if (!(a2 > 0)) {
+		double area;
+		int ki, kj, bad = vm_cell_defect(m, c, &area, &ki, &kj);
+		total += area;
+		if (bad == VM_CELL_INVERTED) {
 			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted", c,
-				 vm_cell_verts(m, c)[0], 0.5 * a2);
-			*cause = CAUSE_INVERTED;
+				 vm_cell_verts(m, c)[0], area);
 			return 1;
 		}
-		for (int i = 0; i < n; i++)
-			for (int j = i + 2; j < n; j++) {
-				if (i == 0 && j == n - 1)
-					continue;
-				if (crosses(rel + 2 * i, rel + 2 * ((i + 1) % n), rel + 2 * j,
-					    rel + 2 * ((j + 1) % n))) {
-					snprintf(msg, len, "cell %d is self-intersecting: its junctions "
-						 "%d-%d and %d-%d cross", c, vm_cell_verts(m, c)[i],
-						 vm_cell_verts(m, c)[(i + 1) % n], vm_cell_verts(m, c)[j],
-						 vm_cell_verts(m, c)[(j + 1) % n]);
-					*cause = CAUSE_CROSSED;
-					return 2;
-				}
-			}
+		if (bad == VM_CELL_CROSSED) {
+			say_crossed(m, c, ki, kj, turnover, msg, len);
+			return 2;
+		}
 	}
 	if (fabs(total - area0) > tol * fabs(area0)) {
 		snprintf(msg, len, "the total area changed from %.12g to %.12g (relative %.3g): cells "
 			 "overlap", area0, total, (total - area0) / area0);
-		*cause = CAUSE_AREA;
 		return 1;
 	}
 	return 0;
 }
 
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, char *msg, int len)
-{
-	const char *cause = "";
-	int bad = vm_watchdog_judge(m, area0, tol, msg, len, &cause);
-	size_t k = strlen(msg);
-	if (bad && k + 4 < (size_t)len)
-		snprintf(msg + k, len - k, " (%s)", cause);
-	return bad;
-}
-
+/* A starting state read from the file state, judged by the watchdog's rule before any
+ * step: the state is blamed, by its file's name */
 int vm_run_check_state(vm_run *r, const char *state, vm_diag *d)
 {
 	char msg[1024];
-	const char *cause;
 	const vm_watchdog_opts *w = &r->pl->watchdog;
-	int bad = vm_watchdog_judge(r->m, vm_mesh_total_area(r->m, r->m->x), 1, msg, sizeof msg,
-				    &cause);
+	int bad = vm_watchdog_check(r->m, vm_mesh_total_area(r->m, r->m->x), 1,
+				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
 	if (!bad)
 		return VM_OK;
 	/* the run's own rule: a defect a run would carry on through (on_defect: warn, or
@@ -122,7 +122,8 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		return VM_OK;
 	double w0 = vm_now();
 	char msg[1024];
-	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, msg, sizeof msg);
+	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance,
+				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
 	if (!bad) { /* keep it as the last good state, in place when it fits */
 		if (!r->good || vm_mesh_assign(r->good, r->m)) {
 			vm_mesh_free(r->good);
@@ -150,8 +151,20 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	r->tangled = 1;
 	if (bad == 2) /* the one that stopped the run counts too */
 		vm_summary_put_num(&r->sum, "watchdog_defects", (double)++r->defects);
-	vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'): %s", r->pl->file,
-		    r->ctx.step, r->ctx.t, r->ctx.stage_name, msg);
+	/* where it came from: the state the run started from, or the steps since the last
+	 * sound look (the forces' motion and the T1 pass: no plugin failed, or the step would
+	 * have said so) */
+	if (r->ctx.step == r->step_begin)
+		vm_diag_add(d, "%s: error: mesh watchdog: the starting state (t = %g, %s) is not a "
+			    "valid tissue: %s", r->pl->file, r->ctx.t,
+			    r->o.state_override ? r->o.state_override
+			    : r->o.resume	 ? "the checkpoint"
+						 : "the pipeline's tissue",
+			    msg);
+	else
+		vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'), after "
+			    "the steps since t = %g, the last sound look: %s", r->pl->file,
+			    r->ctx.step, r->ctx.t, r->ctx.stage_name, r->good_t, msg);
 	return VM_EMESH;
 }
 
@@ -170,8 +183,8 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 	char msg[1500];
 	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
 		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
-			    "%s/state_last_good.json%s", r->pl->file, r->good_t, r->o.outdir,
-			    r->have_ckpt ? "; the last checkpoint is intact" : "");
+			    "%s/state_last_good.json; the last checkpoint is intact", r->pl->file,
+			    r->good_t, r->o.outdir);
 	else
 		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 }

@@ -108,8 +108,10 @@ static void replace_cell(vm_mesh *m, int v, int from, int to)
 }
 
 /* the T1 of junction e, whose cells vm_t1_blocked found (cc, completed with the rewired
- * junctions) */
-static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
+ * junctions). The new junction runs from a to b along the unit vector dir about the old
+ * one's midpoint; NULL: a->b turned by +90 degrees, which puts b on c1's side and a on
+ * c2's for a junction that shrank the ordinary way. */
+static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cells *cc_)
 {
 	vm_t1_cells cc = *cc_;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
@@ -127,7 +129,7 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	if (v2[0] == b)
 		reanchor(m, cc.c2);
 
-	/* geometry: rotate a->b by +90 degrees about its midpoint */
+	/* geometry: rotate a->b by +90 degrees about its midpoint, or along dir */
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
@@ -135,6 +137,10 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	/* each vertex moves in its own frame (a to mid - p, b to mid + p), so that wrapping
 	 * counts a periodic image only when a vertex really crosses an edge */
 	double px = -uy * 0.5 * new_len, py = ux * 0.5 * new_len;
+	if (dir) {
+		px = dir[0] * 0.5 * new_len;
+		py = dir[1] * 0.5 * new_len;
+	}
 	m->x[2 * a] += 0.5 * d[0] - px;
 	m->x[2 * a + 1] += 0.5 * d[1] - py;
 	m->x[2 * b] += -0.5 * d[0] + px;
@@ -170,23 +176,156 @@ static int apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cc_)
 	return VM_OK;
 }
 
-int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
+/* What a T1 changes, kept to put it back: the four cells' lists and centre shifts, and
+ * the positions and adjacency of a, b and their neighbours a1 (in c1) and b2 (in c2),
+ * whose junctions it rewires. */
+#define UNDO_MAXNV 64
+typedef struct t1_undo {
+	int c[4], n[4], cv[4][UNDO_MAXNV], shift[4][2];
+	int v[4], image[4][2], vnb[4][VM_MAXDEG], vedge[4][VM_MAXDEG], vcell[4][VM_MAXDEG];
+	double x[4][2];
+	int ne, e[2 * VM_MAXDEG], ev[2 * VM_MAXDEG][2];
+	uint64_t version;
+} t1_undo;
+
+/* 0 if kept; -1 if a cell is too long to keep (the T1 then goes unchecked) */
+static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
 {
-	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc))
-		return VM_EINVAL;
-	int rc = apply(m, e, new_len, &cc);
-	if (!rc && out)
-		*out = cc;
-	return rc;
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	for (int k = 0; k < 4; k++) {
+		int n = m->cell_nv[c[k]];
+		if (n + 1 > UNDO_MAXNV)
+			return -1;
+		u->c[k] = c[k];
+		u->n[k] = n;
+		memcpy(u->cv[k], vm_cell_verts(m, c[k]), n * sizeof(int));
+		u->shift[k][0] = m->cell_shift[2 * c[k]];
+		u->shift[k][1] = m->cell_shift[2 * c[k] + 1];
+	}
+	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
+	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
+	u->v[0] = a;
+	u->v[1] = b;
+	u->v[2] = v1[(vm_cell_find(m, cc->c1, a) + n1 - 1) % n1];
+	u->v[3] = v2[(vm_cell_find(m, cc->c2, b) + n2 - 1) % n2];
+	u->ne = 0;
+	for (int k = 0; k < 4; k++) {
+		int v = u->v[k];
+		for (int q = 0; q < 2; q++) {
+			u->x[k][q] = m->x[2 * v + q];
+			u->image[k][q] = m->image[2 * v + q];
+		}
+		memcpy(u->vnb[k], m->vnb + VM_MAXDEG * v, sizeof u->vnb[k]);
+		memcpy(u->vedge[k], m->vedge + VM_MAXDEG * v, sizeof u->vedge[k]);
+		memcpy(u->vcell[k], m->vcell + VM_MAXDEG * v, sizeof u->vcell[k]);
+		for (int s = 0; k < 2 && s < m->vdeg[v]; s++) {
+			int f = m->vedge[VM_MAXDEG * v + s];
+			u->e[u->ne] = f;
+			u->ev[u->ne][0] = m->edge[2 * f];
+			u->ev[u->ne][1] = m->edge[2 * f + 1];
+			u->ne++;
+		}
+	}
+	u->version = m->topo_version;
+	return 0;
 }
 
-
-void vm_t1_list_free(vm_t1_list *l)
+static void undo_apply(vm_mesh *m, const t1_undo *u)
 {
-	free(l->near);
-	memset(l, 0, sizeof *l);
+	for (int k = 0; k < 4; k++) {
+		int c = u->c[k];
+		m->cell_nv[c] = u->n[k];
+		memcpy(vm_cell_verts(m, c), u->cv[k], u->n[k] * sizeof(int));
+		m->cell_shift[2 * c] = u->shift[k][0];
+		m->cell_shift[2 * c + 1] = u->shift[k][1];
+	}
+	for (int k = 0; k < 4; k++) {
+		int v = u->v[k];
+		for (int q = 0; q < 2; q++) {
+			m->x[2 * v + q] = u->x[k][q];
+			m->image[2 * v + q] = u->image[k][q];
+		}
+		memcpy(m->vnb + VM_MAXDEG * v, u->vnb[k], sizeof u->vnb[k]);
+		memcpy(m->vedge + VM_MAXDEG * v, u->vedge[k], sizeof u->vedge[k]);
+		memcpy(m->vcell + VM_MAXDEG * v, u->vcell[k], sizeof u->vcell[k]);
+	}
+	for (int k = 0; k < u->ne; k++) {
+		m->edge[2 * u->e[k]] = u->ev[k][0];
+		m->edge[2 * u->e[k] + 1] = u->ev[k][1];
+	}
+	m->topo_version = u->version;
 }
+
+/* how many of the T1's four cells are not simple polygons of positive area */
+static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
+{
+	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	int bad = 0;
+	for (int k = 0; k < 4; k++)
+		bad += vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	return bad;
+}
+
+/* The directions a T1 of junction e may give its new junction (from a to b), in the
+ * order tried: perpendicular to the old one with b on c1's side of a->b (the ordinary
+ * case), the same with b on the other side (a junction that shrank through zero within a
+ * step points backwards, and +90 degrees from it would put b in c2), and, when the old
+ * junction's direction no longer says where its cells are (it is shorter than the moves
+ * that turned it, or its neighbours turned around it), the axis from the middle of c2's
+ * corner at the junction to the middle of c1's: b, which is to join a1 and b1, toward
+ * c1's, a toward c2's. Returns how many (2 or 3). */
+static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3][2])
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+	double ux = l > 0 ? d[0] / l : 1, uy = l > 0 ? d[1] / l : 0;
+	dir[0][0] = -uy;
+	dir[0][1] = ux;
+	dir[1][0] = uy;
+	dir[1][1] = -ux;
+	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
+	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
+	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
+	/* c1's corner runs counter-clockwise from b1 to a1 about the midpoint, c2's from a2
+	 * to b2 (either may be reflex) */
+	const int nb[4] = {v1[(ka + 2) % n1], v1[(ka + n1 - 1) % n1], v2[(kb + 2) % n2],
+			   v2[(kb + n2 - 1) % n2]}; /* b1, a1 (c1); a2, b2 (c2) */
+	double th[4], w[2] = {0, 0};
+	for (int k = 0; k < 4; k++) {
+		double r[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * nb[k], r);
+		r[0] -= 0.5 * d[0];
+		r[1] -= 0.5 * d[1];
+		if (!(r[0] * r[0] + r[1] * r[1] > 0))
+			return 2;
+		th[k] = atan2(r[1], r[0]);
+	}
+	for (int q = 0; q < 2; q++) {
+		double arc = fmod(th[2 * q + 1] - th[2 * q] + 4 * M_PI, 2 * M_PI);
+		double mid = th[2 * q] + 0.5 * arc;
+		w[0] += q ? -cos(mid) : cos(mid);
+		w[1] += q ? -sin(mid) : sin(mid);
+	}
+	double wl = sqrt(w[0] * w[0] + w[1] * w[1]);
+	if (!(wl > 0))
+		return 2;
+	dir[2][0] = w[0] / wl;
+	dir[2][1] = w[1] / wl;
+	return 3;
+}
+
+/* One T1 pass's rule and callbacks. */
+typedef struct t1_rule {
+	double th2, to2, new_len; /* squared threshold and turnover; new length */
+	vm_t1_veto_fn veto;
+	void *vdata;
+	vm_t1_done_fn done;
+	void *ddata;
+	uint64_t *near; /* the listed pass's list, or NULL */
+} t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
 static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
@@ -200,36 +339,262 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
+static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc)
+{
+	if (r->done)
+		r->done(r->ddata, e, cc);
+	if (r->near)
+		list_mark_t1(m, r->near, e);
+}
+
+static inline double orient(const double *p, const double *q, const double *r)
+{
+	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+}
+
+static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
+		return 0;
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
+}
+
+/* Has junction a-b turned over in one of its cells: do the cell's junctions on either
+ * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
+ * corner at a or b closed through zero: the junction swung across its neighbour. With a
+ * neighbour shorter than turnover too, the two short junctions may have swung across
+ * together: the junctions on either side of the pair are compared as well. */
+static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b};
+	for (int q = 0; q < 2; q++) {
+		const int *cv = vm_cell_verts(m, cl[q]);
+		int n = m->cell_nv[cl[q]], k = vm_cell_find(m, cl[q], from[q]);
+		/* the cell's corners k-2 .. k+3 relative to a (k, k+1 the junction) */
+		double r[6][2];
+		r[2][0] = r[2][1] = 0;
+		for (int j = 3; j < 6; j++)
+			vm_box_delta(&m->box, m->x + 2 * cv[(k + j - 3) % n],
+				     m->x + 2 * cv[(k + j - 2) % n], r[j]);
+		for (int j = 3; j < 6; j++) {
+			r[j][0] += r[j - 1][0];
+			r[j][1] += r[j - 1][1];
+		}
+		for (int j = 1; j >= 0; j--) {
+			vm_box_delta(&m->box, m->x + 2 * cv[(k + j + 1 - 2 + n) % n],
+				     m->x + 2 * cv[(k + j - 2 + n) % n], r[j]);
+			r[j][0] += r[j + 1][0];
+			r[j][1] += r[j + 1][1];
+		}
+		if (crosses(r[1], r[2], r[3], r[4]))
+			return 1;
+		if (n < 5)
+			continue;
+		double lb = (r[4][0] - r[3][0]) * (r[4][0] - r[3][0]) +
+			    (r[4][1] - r[3][1]) * (r[4][1] - r[3][1]);
+		double la = (r[2][0] - r[1][0]) * (r[2][0] - r[1][0]) +
+			    (r[2][1] - r[1][1]) * (r[2][1] - r[1][1]);
+		if ((lb < to2 && crosses(r[1], r[2], r[4], r[5])) ||
+		    (la < to2 && crosses(r[0], r[1], r[3], r[4])))
+			return 1;
+	}
+	return 0;
+}
+
+/* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
+ * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
+ * some cell? Every pair turned_over tests is among the pairs tested here. */
+static int may_have_turned(const vm_mesh *m, int e, double to2)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
+		return 0;
+	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
+	int pv[2], sv[2], np = 0, ns = 0;
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, rb);
+	for (int k = 0; k < 3; k++) {
+		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
+		if (u != b) {
+			pv[np] = u;
+			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * u, pa[np++]);
+		}
+		if (w != a) {
+			sv[ns] = w;
+			vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * w, sb[ns]);
+			sb[ns][0] += rb[0];
+			sb[ns++][1] += rb[1];
+		}
+	}
+	if (np != 2 || ns != 2)
+		return 0;
+	for (int i = 0; i < 2; i++)
+		for (int j = 0; j < 2; j++)
+			if (crosses(pa[i], o, rb, sb[j]))
+				return 1;
+	/* a short junction next to a-b: the junctions beyond it against the other side */
+	for (int side = 0; side < 2; side++)
+		for (int i = 0; i < 2; i++) {
+			int v = side ? sv[i] : pv[i], from = side ? b : a;
+			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
+			double dx = rv[0] - rf[0], dy = rv[1] - rf[1];
+			if (!(dx * dx + dy * dy < to2))
+				continue;
+			for (int k = 0; k < 3; k++) {
+				int w = m->vnb[VM_MAXDEG * v + k];
+				if (w == from || w < 0)
+					continue;
+				double rw[2];
+				vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, rw);
+				rw[0] += rv[0];
+				rw[1] += rv[1];
+				for (int j = 0; j < 2; j++) {
+					/* beyond a's neighbour: against b's junctions; beyond b's:
+					 * against a's */
+					if (side ? crosses(pa[j], o, rv, rw) : crosses(rw, rv, rb, sb[j]))
+						return 1;
+				}
+			}
+		}
+	return 0;
+}
+
+/* a junction of cell c other than e, shorter than turnover, turned over, that may have
+ * its T1 (its cells in fc); -1 if none */
+static int turned_in_cell(const vm_mesh *m, const t1_rule *r, int c, int e, vm_t1_cells *fc)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	for (int k = 0; k < n; k++) {
+		int a = cv[k], b = cv[(k + 1) % n], s = slot_of(m, a, b);
+		if (s < 0)
+			continue;
+		int f = m->vedge[VM_MAXDEG * a + s];
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		if (f == e || !(d[0] * d[0] + d[1] * d[1] < r->to2) || vm_t1_blocked(m, f, fc) ||
+		    !turned_over(m, f, fc, r->to2) || (r->veto && r->veto(r->vdata, f)))
+			continue;
+		return f;
+	}
+	return -1;
+}
+
+/* The T1 of junction e as the pass carries it out: the first direction of t1_dirs that
+ * leaves its four cells simple polygons of positive area. A direction that leaves one of
+ * them crossed only by a junction of its own that has turned over (a spike of two short
+ * junctions: the T1 shortens it to one, which then points the wrong way) is kept with
+ * that junction's T1 too, if the two leave all their cells simple. If none does, the one
+ * that leaves the fewest cells unsound if that is fewer than before; else the T1 is
+ * undone, exactly, and 0 returned: the junction stays short and is tried again after the
+ * next step, when its neighbours have moved. Returns the number of T1s kept (0, 1, 2). */
+static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
+{
+	t1_undo u, u2;
+	if (undo_save(m, e, cc, &u)) {
+		int rc = apply(m, e, r->new_len, NULL, cc);
+		if (rc)
+			return rc;
+		t1_kept(r, m, e, cc);
+		return 1;
+	}
+	double dir[3][2];
+	int nd = t1_dirs(m, e, cc, dir), best = -1, fewest = 5;
+	for (int k = 0; k < nd; k++) {
+		int rc = apply(m, e, r->new_len, dir[k], cc);
+		if (rc)
+			return rc;
+		int bad = unsound_cells(m, cc);
+		if (!bad) {
+			t1_kept(r, m, e, cc);
+			return 1;
+		}
+		const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+		for (int q = 0; q < 4; q++) {
+			vm_t1_cells fc;
+			int f;
+			if (vm_cell_defect(m, cl[q], NULL, NULL, NULL) == VM_CELL_SOUND ||
+			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0 || undo_save(m, f, &fc, &u2))
+				continue;
+			double fdir[3][2];
+			int nf = t1_dirs(m, f, &fc, fdir);
+			for (int j = 0; j < nf; j++) {
+				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
+					return rc;
+				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
+					t1_kept(r, m, e, cc);
+					t1_kept(r, m, f, &fc);
+					return 2;
+				}
+				undo_apply(m, &u2);
+			}
+			break;
+		}
+		if (bad < fewest) {
+			fewest = bad;
+			best = k;
+		}
+		undo_apply(m, &u);
+	}
+	if (unsound_cells(m, cc) > fewest) {
+		int rc = apply(m, e, r->new_len, dir[best], cc);
+		if (rc)
+			return rc;
+		t1_kept(r, m, e, cc);
+		return 1;
+	}
+	return 0;
+}
+
+int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
+{
+	vm_t1_cells cc;
+	if (vm_t1_blocked(m, e, &cc))
+		return VM_EINVAL;
+	int rc = apply(m, e, new_len, NULL, &cc);
+	if (!rc && out)
+		*out = cc;
+	return rc;
+}
+
+
+void vm_t1_list_free(vm_t1_list *l)
+{
+	free(l->near);
+	memset(l, 0, sizeof *l);
+}
+
 /* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
- * pass: pairs, the minimum image by masks) and neither blocked nor vetoed; 1 after a T1,
- * 0 if none, < 0 on error. *len2 = its squared length. */
-static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, double th2, double new_len,
-		  vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata, double *len2)
+ * pass: pairs, the minimum image by masks), or shorter than turnover and turned over, and
+ * neither blocked nor vetoed, as apply_checked carries it out: the number of T1s done, <
+ * 0 on error. *len2 = its squared length. */
+static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double *len2)
 {
 	const vm_v2d *X = (const vm_v2d *)m->x;
 	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 	*len2 = d[0] * d[0] + d[1] * d[1];
-	if (*len2 >= th2)
+	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (veto && veto(vdata, e)))
+	if ((*len2 >= r->th2 && !may_have_turned(m, e, r->to2)) || vm_t1_blocked(m, e, &cc) ||
+	    (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
-	int rc = apply(m, e, new_len, &cc); /* the cells just found: not looked for again */
-	if (rc)
-		return rc;
-	if (done)
-		done(ddata, e, &cc);
-	return 1;
+	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
 }
 
-int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto, void *vdata,
-	       vm_t1_done_fn done, void *ddata)
+int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
+	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata)
 {
 	int count = 0;
-	double th2 = threshold * threshold, len2;
+	double len2;
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
+			   ddata, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
-		int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+		int rc = t1_try(m, &vb, e, &r, &len2);
 		if (rc < 0)
 			return rc;
 		count += rc;
@@ -238,17 +603,20 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, vm_t1_veto_fn veto,
 }
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done,
-		      void *ddata)
+		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
+		      vm_t1_done_fn done, void *ddata)
 {
-	double skin = l->skin, th2 = threshold * threshold;
+	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	l->moved += moved;
-	/* a junction off the list was >= threshold + 2 skin long, and each end has moved
-	 * less than skin since: it is still >= threshold (NaN compares false: rebuild) */
+	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
+	 * has moved less than skin since: it is still longer than both (NaN compares false:
+	 * rebuild) */
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
+	t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done, ddata,
+		     NULL};
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
@@ -263,20 +631,20 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
-		double keep = (threshold + 2 * skin) * (threshold + 2 * skin);
+		r.near = l->near;
+		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
+		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
 			double len2;
-			int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+			int rc = t1_try(m, &vb, e, &r, &len2);
 			if (rc < 0)
 				return rc;
 			if (len2 < keep)
 				l->near[e >> 6] |= 1ull << (e & 63);
-			if (rc) {
-				list_mark_t1(m, l->near, e);
-				count++;
-			}
+			count += rc;
 		}
 	} else {
+		r.near = l->near;
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
 		for (int w = 0; w < l->nwords; w++) {
@@ -284,13 +652,10 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			while (bits) {
 				int b = __builtin_ctzll(bits), e = 64 * w + b;
 				double len2;
-				int rc = t1_try(m, &vb, e, th2, new_len, veto, vdata, done, ddata, &len2);
+				int rc = t1_try(m, &vb, e, &r, &len2);
 				if (rc < 0)
 					return rc;
-				if (rc) {
-					list_mark_t1(m, l->near, e);
-					count++;
-				}
+				count += rc;
 				bits = b == 63 ? 0 : l->near[w] & (~0ull << (b + 1));
 			}
 		}
