@@ -108,20 +108,7 @@ kill -KILL $wpid 2>/dev/null; wait $wpid 2>/dev/null
 # naming the file and the cell: refused under on_defect: stop (run and eval), warned about
 # under warn
 "$V" run "$S/configs/quickstart.yaml" -o "$T/st0" --max-steps 5 -q >/dev/null 2>&1
-python3 - "$T/st0/state_final.json" "$T/folded.json" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[1]))
-v = s["vertices"]
-def area(c):
-    return 0.5 * sum(v[a][0] * v[b][1] - v[b][0] * v[a][1] for a, b in zip(c, c[1:] + c[:1]))
-# two neighbouring corners of a cell swapped: its junctions cross, its area stays positive
-for c in s["cells"][len(s["cells"]) // 2:]:
-    v[c[0]], v[c[1]] = v[c[1]], v[c[0]]
-    if area(c) > 0.2:
-        break
-    v[c[0]], v[c[1]] = v[c[1]], v[c[0]]
-json.dump(s, open(sys.argv[2], "w"))
-PY
+python3 "$S/tests/data/fold_state.py" "$T/st0/state_final.json" "$T/folded.json"
 for cmd in "run -o $T/st1 --max-steps 5" "eval --out $T/st1.json"; do
 	"$V" $cmd "$S/configs/quickstart.yaml" --state "$T/folded.json" --set watchdog.on_defect=stop >"$T/fold.out" 2>&1
 	rc=$?
