@@ -140,8 +140,9 @@ static int bench(const scene *s, const char *srcdir, const char *scenes, int out
 	double total = 0;
 	for (long k = 0; k < s->steps; k++) {
 		double a = vm_now();
-		if (vm_run_advance(r, &d) || vm_run_watch(r, &d) ||
-		    (outputs && vm_run_observe(r, &d))) {
+		/* a step as vmflow run takes it: the watchdog and the observers on their
+		 * schedules are part of vm_run_advance */
+		if (vm_run_advance(r, &d)) {
 			vm_diag_print(&d, stderr);
 			return 1;
 		}

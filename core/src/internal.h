@@ -284,10 +284,6 @@ int vm_run_advance(vm_run *r, vm_diag *d);
 int vm_run_finish(vm_run *r, int rc, vm_diag *d);
 /* Forces and velocities at the current positions into mesh->f, mesh->v. */
 int vm_run_eval(vm_run *r, vm_diag *d);
-/* Let the observers that are due sample now (what vm_run_advance does after a step). */
-int vm_run_observe(vm_run *r, vm_diag *d);
-/* The mesh watchdog when it is due (every watchdog.every steps). */
-int vm_run_watch(vm_run *r, vm_diag *d);
 vm_mesh *vm_run_mesh(vm_run *r);
 vm_ctx *vm_run_ctx(vm_run *r);
 const vm_run_timing *vm_run_timing_get(vm_run *r);

@@ -107,11 +107,6 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 	return VM_OK;
 }
 
-int vm_run_observe(vm_run *r, vm_diag *d)
-{
-	return observe(r, d, 0);
-}
-
 static int want_checkpoint(vm_run *r)
 {
 	const vm_ckpt_opts *c = &r->pl->ckpt;

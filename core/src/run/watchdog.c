@@ -168,13 +168,6 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	return VM_EMESH;
 }
 
-int vm_run_watch(vm_run *r, vm_diag *d)
-{
-	if (!r->pl->watchdog.enabled || r->ctx.step % r->pl->watchdog.every)
-		return VM_OK;
-	return vm_run_watchdog(r, d, 0);
-}
-
 /* After a failure: the last state the watchdog passed, for a look or a restart. */
 void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 {
