@@ -8,7 +8,7 @@ target_compile_definitions(vmflow_bench PRIVATE VMFLOW_SOURCE_DIR="${PROJECT_SOU
 set_target_properties(vmflow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 vmflow_runpath(vmflow_bench .)
 
-# speed against accuracy: every integrator's error, cost and stability limit (issue 5)
+# speed against accuracy: every integrator's error, cost and stability limit
 add_executable(vmflow_accuracy accuracy.c)
 target_link_libraries(vmflow_accuracy PRIVATE vmflow)
 target_include_directories(vmflow_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

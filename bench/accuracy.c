@@ -1,4 +1,4 @@
-/* accuracy: speed against accuracy for every integrator (issue 5), and where each fails.
+/* accuracy: speed against accuracy for every integrator, and where each fails.
  *
  *   vmflow_accuracy STATE.json [STATE2.json ...] [-o DIR] [--window T] [--quick]
  *

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Code is loaded only from where the user put it (issue 12.1): a plugin name that is not an
+# Code is loaded only from where the user put it: a plugin name that is not an
 # identifier is refused at file:line:col before any file is opened, through every command
 # that reads a pipeline; an object whose constructor leaves a mark proves nothing ran.
 # usage: hostile_plugins.sh BUILD_DIR SOURCE_DIR

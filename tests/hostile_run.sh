@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What is accepted means what it says (issue 12.6), through the command line: stages that
+# What is accepted means what it says, through the command line: stages that
 # are not whole numbers of steps, states at absurd times or in absurd boxes, states that do
 # not tile their box, channel states whose fixed vertices are not walls, --max-steps, a
 # non-finite force named by its plugin, a state off the dt grid still sampled.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Code is loaded only from where the user put it (issue 12.1): no binary or plugin of the
+# Code is loaded only from where the user put it: no binary or plugin of the
 # build tree or of an install has an empty or working-directory-relative RPATH/RUNPATH
 # entry, and a library planted in the working directory is not loaded.
 # usage: runpath.sh BUILD_DIR SOURCE_DIR

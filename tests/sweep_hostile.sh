@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Hostile sweeps (issue 12, section 2): a sweep stays inside its folder and runs what it
+# Hostile sweeps: a sweep stays inside its folder and runs what it
 # says. Shell metacharacters, quotes, tabs, newlines and ../ in every name a user gives
 # (vary labels, case-list labels and case names, string values, plot options) are expanded
 # and run through Snakemake (--cores 1, a few steps per run): nothing runs (no marker file

@@ -1,4 +1,4 @@
-# What a run of the study costs across its flow threshold (issue 16; docs/study.md, "Cost
+# What a run of the study costs across its flow threshold (docs/study.md, "Cost
 # of the full sweeps"): the 48 x 14 internal channel from rest, zeta from 0 to 0.2, one seed,
 # 1e4 time units (develop 5e3, measure 5e3), with the study's Euler dt = 0.01 and heun at
 # dt = 0.16 and 0.08. Each run's summary.json has its wall_seconds and t1_count, its log.csv

@@ -1,5 +1,5 @@
 # What the study's full-protocol runs cost near the flow threshold, where the T1 storms come
-# (issue 16; docs/study.md, "Cost of the full sweeps"): the 48 x 14 internal channel from rest at
+# (docs/study.md, "Cost of the full sweeps"): the 48 x 14 internal channel from rest at
 # the activities around its threshold, the study's times (develop to 1e5, measure to 2e5),
 # the default heun dt = 0.16, one seed. log.csv has the T1 rate and the wall clock every 1000
 # time units: when a run storms and what the storm costs. About 10 minutes on two cores

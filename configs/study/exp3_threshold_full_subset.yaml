@@ -1,5 +1,5 @@
 # A subset of the full experiments 3 and 7 (exp3_vbar_zeta.yaml, exp7_threshold_p0.yaml),
-# named as such (issue 17): the flow threshold of the 48 x 14 internal channel with the
+# named as such: the flow threshold of the 48 x 14 internal channel with the
 # study's times (develop to 1e5, measure over [1e5, 2e5], sampled every 500; docs/model.md, "Protocol") on a
 # zeta grid of 0.01 around it, three seeds a point, at p0 = 3.85 and 4.0 from a
 # stationary start. zeta_c is the smallest zeta at which most seeds are ballistic

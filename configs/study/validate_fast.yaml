@@ -1,4 +1,4 @@
-# Issue 15's validation of the fast integrator setting across the study (docs/integrators.md,
+# The validation of the fast integrator setting across the study (docs/integrators.md,
 # "The fast setting across the study"): every corner of the study, Euler dt = 0.01 (the
 # study's) against heun dt = 0.16, three seeds each, on 48-cell channels developed to
 # t = 3000 and measured over [3000, 6000] (sampled every 40: a whole number of steps of
