@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(vmflow VERSION 0.1.0 DESCRIPTION "vertex-model simulations of epithelial flows"
+project(vmflow VERSION 0.3.0 DESCRIPTION "vertex-model simulations of epithelial flows"
         LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)

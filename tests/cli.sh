@@ -13,6 +13,15 @@ check() { local what=$1; shift; if "$@" >"$T/last.out" 2>&1; then ok; else bad "
 
 check "--help answers" sh -c "$V --help | grep -q 'usage: vmflow'"
 check "--version" sh -c "$V --version | grep -q 'plugin ABI'"
+# one version everywhere: the binary (from CMake's project()), the Python package and its
+# pyproject, the plugin header's ABI
+ver=$("$V" --version | sed -n 's/^vmflow \([0-9.]*\) (plugin ABI \([0-9.]*\)).*/\1 \2/p')
+abi=$(sed -n 's/^#define VM_ABI_MAJOR \([0-9]*\)/\1/p' "$S/core/include/vmflow/plugin.h").$(sed -n 's/^#define VM_ABI_MINOR \([0-9]*\)/\1/p' "$S/core/include/vmflow/plugin.h")
+rel=${ver%% *}
+[ "$ver" = "$(sed -n 's/^__version__ = "\(.*\)"/\1/p' "$S/python/vmflow/__init__.py") $abi" ] &&
+	grep -q "^version = \"$rel\"" "$S/python/pyproject.toml" &&
+	grep -q "find_package(vmflow ${rel%.*} REQUIRED)" "$S/examples/out_of_tree_plugin/CMakeLists.txt" && ok ||
+	bad "versions disagree: vmflow --version says '$ver', ABI $abi, python/ and examples/ say otherwise"
 check "plugins lists area_perimeter" sh -c "$V plugins | grep -q area_perimeter"
 check "plugins NAME shows parameters" sh -c "$V plugins area_perimeter | grep -q K_P"
 check "check quickstart" "$V" check "$S/configs/quickstart.yaml"

@@ -3,5 +3,5 @@
 #   VMFLOW_PLUGIN_PATH=$PWD/build vmflow run example.yaml
 cmake_minimum_required(VERSION 3.18)
 project(line_tension_plugin LANGUAGES C)
-find_package(vmflow 0.1 REQUIRED)
+find_package(vmflow 0.3 REQUIRED)
 vmflow_add_plugin(line_tension line_tension.c)

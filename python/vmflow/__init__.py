@@ -15,5 +15,5 @@ from ._find import executable, library
 from .simulation import Simulation
 from . import plot
 
-__version__ = "0.1.0"
+__version__ = "0.3.0"
 __all__ = ["Error", "State", "Run", "Sweep", "run", "Simulation", "plot", "executable", "library"]
