@@ -39,7 +39,12 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
  * below threshold or turnover, and a pass tests the listed ones and those at the vertices of a T1,
  * in the same order as vm_t1_pass, with the same result. Reaching skin, a moved of
  * INFINITY (positions changed in an unknown way) or a topology change made elsewhere
- * (topo_version) rebuilds it. Zero-initialise; free with vm_t1_list_free. */
+ * (topo_version) rebuilds it. The turn-over look of a listed junction is skipped while it
+ * cannot have turned over: a look that finds no crossing notes half the gap between the
+ * closest pair of junctions it compares (and the length a neighbour has to lose to be
+ * compared too), and no vertex has moved that far since (the same sum of `moved`); a T1
+ * notes a look due for the junctions within two junctions of the vertices it rewired.
+ * Zero-initialise; free with vm_t1_list_free. */
 typedef struct vm_t1_list {
 	const vm_mesh *mesh;   /* the mesh it was built for */
 	int ne, nwords;
@@ -47,6 +52,8 @@ typedef struct vm_t1_list {
 	double moved;          /* bound on any vertex's move since the list was built */
 	uint64_t *near;        /* bit e: junction e is tested */
 	uint64_t version;      /* mesh->topo_version after the last pass */
+	double total;          /* bound on any vertex's move since due[] was last rebased */
+	double *due;           /* junction e's turn-over look is due once total >= due[e] */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

@@ -325,6 +325,7 @@ typedef struct t1_rule {
 	vm_t1_done_fn done;
 	void *ddata;
 	uint64_t *near; /* the listed pass's list, or NULL */
+	double *due, total, to; /* the listed pass's turn-over looks (vm_t1_list), or NULL */
 } t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -339,12 +340,51 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
-static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc)
+/* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
+ * adjacency within one junction of its junction's ends, and the positions within two: the
+ * looks of the junctions at a vertex within one junction of the four are due again, and
+ * those within two of a or b are due as much earlier as a or b moved. */
+static void due_mark_t1(const vm_mesh *m, double *due, int e, const vm_t1_cells *cc,
+			const double old[2][2])
+{
+	const int t[4] = {m->edge[2 * e], m->edge[2 * e + 1], m->edge[2 * cc->e1 + 1],
+			  m->edge[2 * cc->e2 + 1]};
+	double moved = 0;
+	for (int i = 0; i < 2; i++) {
+		double d[2];
+		vm_box_delta(&m->box, old[i], m->x + 2 * t[i], d);
+		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+		moved = l > moved ? l : moved;
+	}
+	for (int i = 0; i < 2; i++)
+		for (int s = 0; s < 3; s++) {
+			int u = m->vnb[VM_MAXDEG * t[i] + s];
+			for (int q = 0; q < m->vdeg[u]; q++) {
+				int w = m->vnb[VM_MAXDEG * u + q];
+				for (int z = 0; z < m->vdeg[w]; z++)
+					due[m->vedge[VM_MAXDEG * w + z]] -= moved;
+			}
+		}
+	for (int i = 0; i < 4; i++) {
+		int v = t[i];
+		for (int s = 0; s < m->vdeg[v]; s++) {
+			int u = m->vnb[VM_MAXDEG * v + s];
+			for (int q = 0; q < m->vdeg[u]; q++)
+				due[m->vedge[VM_MAXDEG * u + q]] = -INFINITY;
+		}
+	}
+}
+
+/* a T1 of junction e kept, its ends' positions before it in old */
+static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
+		    const double old[2][2])
 {
 	if (r->done)
 		r->done(r->ddata, e, cc);
 	if (r->near)
 		list_mark_t1(m, r->near, e);
+	if (r->due)
+		due_mark_t1(m, r->due, e, cc, old);
 }
 
 static inline double orient(const double *p, const double *q, const double *r)
@@ -359,6 +399,38 @@ static inline int crosses(const double *p1, const double *p2, const double *q1, 
 		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
 	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
+}
+
+/* crosses(p1, p2, q1, q2), the same test; with g, a pair that does not cross lowers *g
+ * to a lower bound on the squared distance between the two segments, if that is less:
+ * 0 if they touch or cross, else from the side of each line the other segment keeps to
+ * (its ends' distances to that line, which no point of it is nearer) */
+static inline int cross_gap(const double *p1, const double *p2, const double *q1,
+			    const double *q2, double *g)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	int opp = (d1 > e && d2 < -e) || (d1 < -e && d2 > e);
+	if (!opp && !g) /* most pairs stop here */
+		return 0;
+	double h = 0;
+	if (!opp && d1 * d2 > 0) {
+		/* q's line keeps p1-p2 to one side: by the nearer end's distance */
+		double qx = q2[0] - q1[0], qy = q2[1] - q1[1], d = fabs(d1) < fabs(d2) ? d1 : d2;
+		double l2 = qx * qx + qy * qy;
+		if (d * d >= *g * l2)
+			return 0; /* cannot lower *g */
+		h = d * d / l2;
+	}
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
+		return 1;
+	if (d3 * d4 > 0) {
+		double px = p2[0] - p1[0], py = p2[1] - p1[1], d = fabs(d3) < fabs(d4) ? d3 : d4;
+		double k = d * d / (px * px + py * py);
+		h = k > h ? k : h;
+	}
+	*g = h < *g ? h : *g;
+	return 0;
 }
 
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
@@ -406,10 +478,16 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
- * some cell? Every pair turned_over tests is among the pairs tested here. */
-static int may_have_turned(const vm_mesh *m, int e, double to2)
+ * some cell? Every pair turned_over tests is among the pairs tested here. With gap, a
+ * look that finds none says how far a vertex must move before one can (*gap: half the
+ * smallest distance between the pairs compared, and between the pairs a neighbour
+ * junction longer than to would bring, at least half what it has to shrink by to be
+ * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
+static int may_have_turned(const vm_mesh *m, int e, double to2, double to, double *gap)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (gap)
+		*gap = INFINITY;
 	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
 		return 0;
 	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
@@ -430,18 +508,28 @@ static int may_have_turned(const vm_mesh *m, int e, double to2)
 	}
 	if (np != 2 || ns != 2)
 		return 0;
+	double g = INFINITY; /* squared */
 	for (int i = 0; i < 2; i++)
-		for (int j = 0; j < 2; j++)
-			if (crosses(pa[i], o, rb, sb[j]))
+		for (int j = 0; j < 2; j++) {
+			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
 				return 1;
+		}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	for (int side = 0; side < 2; side++)
 		for (int i = 0; i < 2; i++) {
 			int v = side ? sv[i] : pv[i], from = side ? b : a;
 			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
-			double dx = rv[0] - rf[0], dy = rv[1] - rf[1];
-			if (!(dx * dx + dy * dy < to2))
+			double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
+			int is_short = l2 < to2;
+			if (!is_short) {
+				/* its pairs are compared once it is short, not before it has
+				 * shrunk by sh */
+				if (gap) {
+					double sh = sqrt(l2) - to;
+					g = sh * sh < g ? sh * sh : g;
+				}
 				continue;
+			}
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
 				if (w == from || w < 0)
@@ -453,11 +541,14 @@ static int may_have_turned(const vm_mesh *m, int e, double to2)
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
-					if (side ? crosses(pa[j], o, rv, rw) : crosses(rw, rv, rb, sb[j]))
+					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &g : NULL)
+						 : cross_gap(rw, rv, rb, sb[j], gap ? &g : NULL))
 						return 1;
 				}
 			}
 		}
+	if (gap)
+		*gap = 0.5 * sqrt(g) - 1e-9;
 	return 0;
 }
 
@@ -494,10 +585,12 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 {
 	t1_undo u, u2;
 	if (undo_save(m, e, cc, &u)) {
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]}, {m->x[2 * b], m->x[2 * b + 1]}};
 		int rc = apply(m, e, r->new_len, NULL, cc);
 		if (rc)
 			return rc;
-		t1_kept(r, m, e, cc);
+		t1_kept(r, m, e, cc, old);
 		return 1;
 	}
 	double dir[3][2];
@@ -508,7 +601,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			return rc;
 		int bad = unsound_cells(m, cc);
 		if (!bad) {
-			t1_kept(r, m, e, cc);
+			t1_kept(r, m, e, cc, u.x);
 			return 1;
 		}
 		const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
@@ -524,8 +617,8 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
 					return rc;
 				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
-					t1_kept(r, m, e, cc);
-					t1_kept(r, m, f, &fc);
+					t1_kept(r, m, e, cc, u.x);
+					t1_kept(r, m, f, &fc, u2.x);
 					return 2;
 				}
 				undo_apply(m, &u2);
@@ -542,7 +635,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		int rc = apply(m, e, r->new_len, dir[best], cc);
 		if (rc)
 			return rc;
-		t1_kept(r, m, e, cc);
+		t1_kept(r, m, e, cc, u.x);
 		return 1;
 	}
 	return 0;
@@ -563,6 +656,7 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 void vm_t1_list_free(vm_t1_list *l)
 {
 	free(l->near);
+	free(l->due);
 	memset(l, 0, sizeof *l);
 }
 
@@ -577,9 +671,20 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	*len2 = d[0] * d[0] + d[1] * d[1];
 	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
+	if (*len2 >= r->th2) {
+		/* the turn-over look, unless no vertex has moved far enough since the last one
+		 * to make it find a crossing */
+		if (r->due && r->total < r->due[e])
+			return 0;
+		double gap;
+		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
+			if (r->due)
+				r->due[e] = r->total + gap;
+			return 0;
+		}
+	}
 	vm_t1_cells cc;
-	if ((*len2 >= r->th2 && !may_have_turned(m, e, r->to2)) || vm_t1_blocked(m, e, &cc) ||
-	    (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
 	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
@@ -591,7 +696,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL};
+			   ddata, NULL, NULL, 0, turnover};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -609,14 +714,13 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	l->moved += moved;
+	l->total += moved;
 	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
 	 * has moved less than skin since: it is still longer than both (NaN compares false:
 	 * rebuild) */
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
-	t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done, ddata,
-		     NULL};
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
@@ -624,14 +728,28 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			l->skin = keep_skin;
 			l->nwords = (m->ne + 63) / 64;
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
-			if (!l->near)
+			l->due = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			if (!l->near || !l->due) {
+				vm_t1_list_free(l);
+				l->skin = keep_skin;
 				return VM_ENOMEM;
+			}
 			l->mesh = m;
 			l->ne = m->ne;
+			l->total = NAN; /* every look due */
 		}
+		/* positions or topology changed in an unknown way: every look is due; else
+		 * the looks' dues are rebased to a total of 0 (keeping its round-off small) */
+		int fresh = l->version != m->topo_version || !isfinite(l->total);
+		for (int e = 0; e < m->ne; e++)
+			l->due[e] = fresh ? -INFINITY : l->due[e] - l->total;
+		l->total = 0;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
-		r.near = l->near;
+	}
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
+			   ddata, l->near, l->due, l->total, turnover};
+	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
@@ -644,7 +762,6 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			count += rc;
 		}
 	} else {
-		r.near = l->near;
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
 		for (int w = 0; w < l->nwords; w++) {
