@@ -43,7 +43,8 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
  * cannot have turned over: a look that finds no crossing notes half the gap between the
  * closest pair of junctions it compares (and the length a neighbour has to lose to be
  * compared too), and no vertex has moved that far since (the same sum of `moved`); a T1
- * notes a look due for the junctions within two junctions of the vertices it rewired.
+ * brings the looks near it forward by as much as it moved its vertices, and makes due
+ * the looks that read the adjacency it changed.
  * Zero-initialise; free with vm_t1_list_free. */
 typedef struct vm_t1_list {
 	const vm_mesh *mesh;   /* the mesh it was built for */
@@ -54,6 +55,7 @@ typedef struct vm_t1_list {
 	uint64_t version;      /* mesh->topo_version after the last pass */
 	double total;          /* bound on any vertex's move since due[] was last rebased */
 	double *due;           /* junction e's turn-over look is due once total >= due[e] */
+	double *seen;          /* the total at junction e's last look */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

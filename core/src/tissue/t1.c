@@ -274,8 +274,10 @@ static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
  * junction's direction no longer says where its cells are (it is shorter than the moves
  * that turned it, or its neighbours turned around it), the axis from the middle of c2's
  * corner at the junction to the middle of c1's: b, which is to join a1 and b1, toward
- * c1's, a toward c2's. Returns how many (2 or 3). */
-static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3][2])
+ * c1's, a toward c2's. t1_dirs gives the first two; t1_axis the third, 0 if there is
+ * none (most T1s keep the first: the axis is found only when asked for, with the mesh as
+ * t1_dirs saw it). */
+static void t1_dirs(const vm_mesh *m, int e, double dir[3][2])
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	double d[2];
@@ -286,6 +288,13 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	dir[0][1] = ux;
 	dir[1][0] = uy;
 	dir[1][1] = -ux;
+}
+
+static int t1_axis(const vm_mesh *m, int e, const vm_t1_cells *cc, double axis[2])
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
 	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
 	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
@@ -300,7 +309,7 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 		r[0] -= 0.5 * d[0];
 		r[1] -= 0.5 * d[1];
 		if (!(r[0] * r[0] + r[1] * r[1] > 0))
-			return 2;
+			return 0;
 		th[k] = atan2(r[1], r[0]);
 	}
 	for (int q = 0; q < 2; q++) {
@@ -311,10 +320,10 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	}
 	double wl = sqrt(w[0] * w[0] + w[1] * w[1]);
 	if (!(wl > 0))
-		return 2;
-	dir[2][0] = w[0] / wl;
-	dir[2][1] = w[1] / wl;
-	return 3;
+		return 0;
+	axis[0] = w[0] / wl;
+	axis[1] = w[1] / wl;
+	return 1;
 }
 
 /* One T1 pass's rule and callbacks. */
@@ -325,7 +334,7 @@ typedef struct t1_rule {
 	vm_t1_done_fn done;
 	void *ddata;
 	uint64_t *near; /* the listed pass's list, or NULL */
-	double *due, total, to; /* the listed pass's turn-over looks (vm_t1_list), or NULL */
+	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
 } t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -341,12 +350,15 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 }
 
 /* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
- * adjacency within one junction of its junction's ends, and the positions within two: the
- * looks of the junctions at a vertex within one junction of the four are due again, and
- * those within two of a or b are due as much earlier as a or b moved. */
-static void due_mark_t1(const vm_mesh *m, double *due, int e, const vm_t1_cells *cc,
+ * positions within two junctions of its junction's ends: the looks of the junctions
+ * there are due as much earlier as a or b moved (and seen as much earlier). It reads the adjacency of its ends and
+ * of their neighbours across a junction shorter than turnover: the looks of the
+ * junctions at one of the four are due, and those of the junctions next to them whose
+ * junction to them may have been that short at their last look. */
+static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
 			const double old[2][2])
 {
+	double *due = r->due;
 	const int t[4] = {m->edge[2 * e], m->edge[2 * e + 1], m->edge[2 * cc->e1 + 1],
 			  m->edge[2 * cc->e2 + 1]};
 	double moved = 0;
@@ -361,16 +373,28 @@ static void due_mark_t1(const vm_mesh *m, double *due, int e, const vm_t1_cells 
 			int u = m->vnb[VM_MAXDEG * t[i] + s];
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int w = m->vnb[VM_MAXDEG * u + q];
-				for (int z = 0; z < m->vdeg[w]; z++)
-					due[m->vedge[VM_MAXDEG * w + z]] -= moved;
+				for (int z = 0; z < m->vdeg[w]; z++) {
+					int f = m->vedge[VM_MAXDEG * w + z];
+					due[f] -= moved;
+					r->seen[f] -= moved;
+				}
 			}
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
 		for (int s = 0; s < m->vdeg[v]; s++) {
-			int u = m->vnb[VM_MAXDEG * v + s];
-			for (int q = 0; q < m->vdeg[u]; q++)
-				due[m->vedge[VM_MAXDEG * u + q]] = -INFINITY;
+			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
+			due[f] = -INFINITY;
+			/* u-v at the last looks of u's junctions: no shorter than now less
+			 * twice the moves since (the T1s' moves counted in seen) */
+			double d[2];
+			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+			for (int q = 0; q < m->vdeg[u]; q++) {
+				int g = m->vedge[VM_MAXDEG * u + q];
+				if (!(l - 2 * (r->total - r->seen[g]) >= r->to))
+					due[g] = -INFINITY;
+			}
 		}
 	}
 }
@@ -384,7 +408,7 @@ static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells
 	if (r->near)
 		list_mark_t1(m, r->near, e);
 	if (r->due)
-		due_mark_t1(m, r->due, e, cc, old);
+		due_mark_t1(m, r, e, cc, old);
 }
 
 static inline double orient(const double *p, const double *q, const double *r)
@@ -521,14 +545,16 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
 			double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
 			int is_short = l2 < to2;
+			/* a longer one's pairs are compared once it is short, not before it has
+			 * shrunk by sh: they count for the gap as no nearer than that */
+			double sh = 0, gv = g;
 			if (!is_short) {
-				/* its pairs are compared once it is short, not before it has
-				 * shrunk by sh */
-				if (gap) {
-					double sh = sqrt(l2) - to;
-					g = sh * sh < g ? sh * sh : g;
-				}
-				continue;
+				if (!gap)
+					continue;
+				sh = sqrt(l2) - to;
+				sh *= sh;
+				if (sh >= g)
+					continue;
 			}
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
@@ -541,11 +567,16 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
-					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &g : NULL)
-						 : cross_gap(rw, rv, rb, sb[j], gap ? &g : NULL))
-						return 1;
+					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &gv : NULL)
+						 : cross_gap(rw, rv, rb, sb[j], gap ? &gv : NULL)) {
+						if (is_short)
+							return 1;
+						gv = 0;
+					}
 				}
 			}
+			gv = gv > sh ? gv : sh;
+			g = gv < g ? gv : g;
 		}
 	if (gap)
 		*gap = 0.5 * sqrt(g) - 1e-9;
@@ -594,8 +625,11 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		return 1;
 	}
 	double dir[3][2];
-	int nd = t1_dirs(m, e, cc, dir), best = -1, fewest = 5;
-	for (int k = 0; k < nd; k++) {
+	int best = -1, fewest = 5;
+	t1_dirs(m, e, dir);
+	for (int k = 0; k < 3; k++) {
+		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
+			break;
 		int rc = apply(m, e, r->new_len, dir[k], cc);
 		if (rc)
 			return rc;
@@ -612,8 +646,10 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0 || undo_save(m, f, &fc, &u2))
 				continue;
 			double fdir[3][2];
-			int nf = t1_dirs(m, f, &fc, fdir);
-			for (int j = 0; j < nf; j++) {
+			t1_dirs(m, f, fdir);
+			for (int j = 0; j < 3; j++) {
+				if (j == 2 && !t1_axis(m, f, &fc, fdir[2]))
+					break;
 				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
 					return rc;
 				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
@@ -657,6 +693,7 @@ void vm_t1_list_free(vm_t1_list *l)
 {
 	free(l->near);
 	free(l->due);
+	free(l->seen);
 	memset(l, 0, sizeof *l);
 }
 
@@ -678,8 +715,10 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 			return 0;
 		double gap;
 		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
-			if (r->due)
+			if (r->due) {
 				r->due[e] = r->total + gap;
+				r->seen[e] = r->total;
+			}
 			return 0;
 		}
 	}
@@ -696,7 +735,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL, NULL, 0, turnover};
+			   ddata, NULL, NULL, NULL, 0, turnover};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -729,7 +768,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			l->nwords = (m->ne + 63) / 64;
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
 			l->due = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
-			if (!l->near || !l->due) {
+			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			if (!l->near || !l->due || !l->seen) {
 				vm_t1_list_free(l);
 				l->skin = keep_skin;
 				return VM_ENOMEM;
@@ -741,14 +781,16 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		/* positions or topology changed in an unknown way: every look is due; else
 		 * the looks' dues are rebased to a total of 0 (keeping its round-off small) */
 		int fresh = l->version != m->topo_version || !isfinite(l->total);
-		for (int e = 0; e < m->ne; e++)
+		for (int e = 0; e < m->ne; e++) {
 			l->due[e] = fresh ? -INFINITY : l->due[e] - l->total;
+			l->seen[e] = fresh ? 0 : l->seen[e] - l->total;
+		}
 		l->total = 0;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, l->near, l->due, l->total, turnover};
+			   ddata, l->near, l->due, l->seen, l->total, turnover};
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
