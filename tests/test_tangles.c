@@ -295,6 +295,50 @@ START_TEST(quickstart_watched_every_step)
 }
 END_TEST
 
+/* The listed pass looks for a turn-over only where a vertex may have moved far enough
+ * since the last look to close the gap; a junction 0.04 long swinging about one end by
+ * 0.5 degrees a step across its neighbour gets its T1 at the step the full pass gives
+ * it, to the bit, with most looks skipped on the way. */
+START_TEST(listed_pass_skips_looks_not_turn_overs)
+{
+	vm_mesh *m = lattice(6, 4), *ref;
+	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+	vm_t1_list l = {.skin = 0.05};
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1], step = 0, n = 0;
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	int b1 = around(m, cc.c1, b, 1);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * b1, d);
+	double len = hypot(d[0], d[1]), ux = d[0] / len, uy = d[1] / len, prev[2];
+	for (; step < 80 && !n; step++) {
+		double t = (30 - 0.5 * step) * M_PI / 180;
+		for (int k = 0; k < 2; k++) {
+			vm_mesh *q = k ? ref : m;
+			memcpy(prev, q->x + 2 * a, sizeof prev);
+			q->x[2 * a] = q->x[2 * b] + 0.04 * (ux * cos(t) - uy * sin(t));
+			q->x[2 * a + 1] = q->x[2 * b + 1] + 0.04 * (ux * sin(t) + uy * cos(t));
+			vm_mesh_wrap_vertex(q, a);
+		}
+		vm_box_delta(&m->box, prev, m->x + 2 * a, d);
+		double moved = step ? hypot(d[0], d[1]) : INFINITY;
+		n = vm_t1_pass_listed(m, &l, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL);
+		ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), n);
+		ck_assert_mem_eq(m->x, ref->x, 2 * m->nv * sizeof(double));
+		ck_assert_mem_eq(m->edge, ref->edge, 2 * m->ne * sizeof(int));
+	}
+	/* the T1 came when the corner at b closed (past 0 degrees), not before */
+	ck_assert_int_eq(n, 1);
+	ck_assert_int_gt(step, 60);
+	ck_assert_int_eq(unsound(m), 0);
+	/* at a gap of 0.04 sin(30 deg) / 2 and moves of 0.00035 a step, most looks wait */
+	ck_assert_int_gt(l.skipped, 2 * l.looks);
+	vm_t1_list_free(&l);
+	vm_mesh_free(m);
+	vm_mesh_free(ref);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("tangles");
@@ -304,6 +348,7 @@ int main(void)
 	tcase_add_test(tc, junction_reversed_within_a_step);
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
+	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	suite_add_tcase(s, tc);

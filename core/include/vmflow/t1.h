@@ -56,6 +56,7 @@ typedef struct vm_t1_list {
 	double total;          /* bound on any vertex's move since due[] was last rebased */
 	double *due;           /* junction e's turn-over look is due once total >= due[e] */
 	double *seen;          /* the total at junction e's last look */
+	long looks, skipped;   /* turn-over looks done and skipped (tests, benchmarks) */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

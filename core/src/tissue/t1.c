@@ -335,6 +335,7 @@ typedef struct t1_rule {
 	void *ddata;
 	uint64_t *near; /* the listed pass's list, or NULL */
 	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
+	long *looks; /* its counts: looks done, then skipped */
 } t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -448,6 +449,8 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
 	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
 		return 1;
+	if (!g)
+		return 0;
 	if (d3 * d4 > 0) {
 		double px = p2[0] - p1[0], py = p2[1] - p1[1], d = fabs(d3) < fabs(d4) ? d3 : d4;
 		double k = d * d / (px * px + py * py);
@@ -711,8 +714,12 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	if (*len2 >= r->th2) {
 		/* the turn-over look, unless no vertex has moved far enough since the last one
 		 * to make it find a crossing */
-		if (r->due && r->total < r->due[e])
+		if (r->due && r->total < r->due[e]) {
+			r->looks[1]++;
 			return 0;
+		}
+		if (r->due)
+			r->looks[0]++;
 		double gap;
 		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
 			if (r->due) {
@@ -735,7 +742,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL, NULL, NULL, 0, turnover};
+			   ddata, NULL, NULL, NULL, 0, turnover, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -789,8 +796,9 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
+	long looks[2] = {0, 0};
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, l->near, l->due, l->seen, l->total, turnover};
+			   ddata, l->near, l->due, l->seen, l->total, turnover, looks};
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
@@ -820,5 +828,7 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 	}
 	l->version = m->topo_version;
+	l->looks += looks[0];
+	l->skipped += looks[1];
 	return count;
 }
