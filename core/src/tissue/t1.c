@@ -274,8 +274,10 @@ static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
  * junction's direction no longer says where its cells are (it is shorter than the moves
  * that turned it, or its neighbours turned around it), the axis from the middle of c2's
  * corner at the junction to the middle of c1's: b, which is to join a1 and b1, toward
- * c1's, a toward c2's. Returns how many (2 or 3). */
-static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3][2])
+ * c1's, a toward c2's. t1_dirs gives the first two; t1_axis the third, 0 if there is
+ * none (most T1s keep the first: the axis is found only when asked for, with the mesh as
+ * t1_dirs saw it). */
+static void t1_dirs(const vm_mesh *m, int e, double dir[3][2])
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	double d[2];
@@ -286,6 +288,13 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	dir[0][1] = ux;
 	dir[1][0] = uy;
 	dir[1][1] = -ux;
+}
+
+static int t1_axis(const vm_mesh *m, int e, const vm_t1_cells *cc, double axis[2])
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
 	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
 	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
@@ -300,7 +309,7 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 		r[0] -= 0.5 * d[0];
 		r[1] -= 0.5 * d[1];
 		if (!(r[0] * r[0] + r[1] * r[1] > 0))
-			return 2;
+			return 0;
 		th[k] = atan2(r[1], r[0]);
 	}
 	for (int q = 0; q < 2; q++) {
@@ -311,10 +320,10 @@ static int t1_dirs(const vm_mesh *m, int e, const vm_t1_cells *cc, double dir[3]
 	}
 	double wl = sqrt(w[0] * w[0] + w[1] * w[1]);
 	if (!(wl > 0))
-		return 2;
-	dir[2][0] = w[0] / wl;
-	dir[2][1] = w[1] / wl;
-	return 3;
+		return 0;
+	axis[0] = w[0] / wl;
+	axis[1] = w[1] / wl;
+	return 1;
 }
 
 /* One T1 pass's rule and callbacks. */
@@ -325,6 +334,8 @@ typedef struct t1_rule {
 	vm_t1_done_fn done;
 	void *ddata;
 	uint64_t *near; /* the listed pass's list, or NULL */
+	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
+	long *looks; /* its counts: looks done, then skipped */
 } t1_rule;
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -339,12 +350,66 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 	}
 }
 
-static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc)
+/* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
+ * positions within two junctions of its junction's ends: the looks of the junctions
+ * there are due as much earlier as a or b moved (and seen as much earlier). It reads the adjacency of its ends and
+ * of their neighbours across a junction shorter than turnover: the looks of the
+ * junctions at one of the four are due, and those of the junctions next to them whose
+ * junction to them may have been that short at their last look. */
+static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
+			const double old[2][2])
+{
+	double *due = r->due;
+	const int t[4] = {m->edge[2 * e], m->edge[2 * e + 1], m->edge[2 * cc->e1 + 1],
+			  m->edge[2 * cc->e2 + 1]};
+	double moved = 0;
+	for (int i = 0; i < 2; i++) {
+		double d[2];
+		vm_box_delta(&m->box, old[i], m->x + 2 * t[i], d);
+		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+		moved = l > moved ? l : moved;
+	}
+	for (int i = 0; i < 2; i++)
+		for (int s = 0; s < 3; s++) {
+			int u = m->vnb[VM_MAXDEG * t[i] + s];
+			for (int q = 0; q < m->vdeg[u]; q++) {
+				int w = m->vnb[VM_MAXDEG * u + q];
+				for (int z = 0; z < m->vdeg[w]; z++) {
+					int f = m->vedge[VM_MAXDEG * w + z];
+					due[f] -= moved;
+					r->seen[f] -= moved;
+				}
+			}
+		}
+	for (int i = 0; i < 4; i++) {
+		int v = t[i];
+		for (int s = 0; s < m->vdeg[v]; s++) {
+			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
+			due[f] = -INFINITY;
+			/* u-v at the last looks of u's junctions: no shorter than now less
+			 * twice the moves since (the T1s' moves counted in seen) */
+			double d[2];
+			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+			for (int q = 0; q < m->vdeg[u]; q++) {
+				int g = m->vedge[VM_MAXDEG * u + q];
+				if (!(l - 2 * (r->total - r->seen[g]) >= r->to))
+					due[g] = -INFINITY;
+			}
+		}
+	}
+}
+
+/* a T1 of junction e kept, its ends' positions before it in old */
+static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
+		    const double old[2][2])
 {
 	if (r->done)
 		r->done(r->ddata, e, cc);
 	if (r->near)
 		list_mark_t1(m, r->near, e);
+	if (r->due)
+		due_mark_t1(m, r, e, cc, old);
 }
 
 static inline double orient(const double *p, const double *q, const double *r)
@@ -359,6 +424,40 @@ static inline int crosses(const double *p1, const double *p2, const double *q1, 
 		return 0;
 	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
 	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
+}
+
+/* crosses(p1, p2, q1, q2), the same test; with g, a pair that does not cross lowers *g
+ * to a lower bound on the squared distance between the two segments, if that is less:
+ * 0 if they touch or cross, else from the side of each line the other segment keeps to
+ * (its ends' distances to that line, which no point of it is nearer) */
+static inline int cross_gap(const double *p1, const double *p2, const double *q1,
+			    const double *q2, double *g)
+{
+	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	int opp = (d1 > e && d2 < -e) || (d1 < -e && d2 > e);
+	if (!opp && !g) /* most pairs stop here */
+		return 0;
+	double h = 0;
+	if (!opp && d1 * d2 > 0) {
+		/* q's line keeps p1-p2 to one side: by the nearer end's distance */
+		double qx = q2[0] - q1[0], qy = q2[1] - q1[1], d = fabs(d1) < fabs(d2) ? d1 : d2;
+		double l2 = qx * qx + qy * qy;
+		if (d * d >= *g * l2)
+			return 0; /* cannot lower *g */
+		h = d * d / l2;
+	}
+	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
+		return 1;
+	if (!g)
+		return 0;
+	if (d3 * d4 > 0) {
+		double px = p2[0] - p1[0], py = p2[1] - p1[1], d = fabs(d3) < fabs(d4) ? d3 : d4;
+		double k = d * d / (px * px + py * py);
+		h = k > h ? k : h;
+	}
+	*g = h < *g ? h : *g;
+	return 0;
 }
 
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
@@ -406,10 +505,16 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
- * some cell? Every pair turned_over tests is among the pairs tested here. */
-static int may_have_turned(const vm_mesh *m, int e, double to2)
+ * some cell? Every pair turned_over tests is among the pairs tested here. With gap, a
+ * look that finds none says how far a vertex must move before one can (*gap: half the
+ * smallest distance between the pairs compared, and between the pairs a neighbour
+ * junction longer than to would bring, at least half what it has to shrink by to be
+ * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
+static int may_have_turned(const vm_mesh *m, int e, double to2, double to, double *gap)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (gap)
+		*gap = INFINITY;
 	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
 		return 0;
 	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
@@ -430,18 +535,30 @@ static int may_have_turned(const vm_mesh *m, int e, double to2)
 	}
 	if (np != 2 || ns != 2)
 		return 0;
+	double g = INFINITY; /* squared */
 	for (int i = 0; i < 2; i++)
-		for (int j = 0; j < 2; j++)
-			if (crosses(pa[i], o, rb, sb[j]))
+		for (int j = 0; j < 2; j++) {
+			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
 				return 1;
+		}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	for (int side = 0; side < 2; side++)
 		for (int i = 0; i < 2; i++) {
 			int v = side ? sv[i] : pv[i], from = side ? b : a;
 			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
-			double dx = rv[0] - rf[0], dy = rv[1] - rf[1];
-			if (!(dx * dx + dy * dy < to2))
-				continue;
+			double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
+			int is_short = l2 < to2;
+			/* a longer one's pairs are compared once it is short, not before it has
+			 * shrunk by sh: they count for the gap as no nearer than that */
+			double sh = 0, gv = g;
+			if (!is_short) {
+				if (!gap)
+					continue;
+				sh = sqrt(l2) - to;
+				sh *= sh;
+				if (sh >= g)
+					continue;
+			}
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
 				if (w == from || w < 0)
@@ -453,11 +570,19 @@ static int may_have_turned(const vm_mesh *m, int e, double to2)
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
-					if (side ? crosses(pa[j], o, rv, rw) : crosses(rw, rv, rb, sb[j]))
-						return 1;
+					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &gv : NULL)
+						 : cross_gap(rw, rv, rb, sb[j], gap ? &gv : NULL)) {
+						if (is_short)
+							return 1;
+						gv = 0;
+					}
 				}
 			}
+			gv = gv > sh ? gv : sh;
+			g = gv < g ? gv : g;
 		}
+	if (gap)
+		*gap = 0.5 * sqrt(g) - 1e-9;
 	return 0;
 }
 
@@ -494,21 +619,26 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 {
 	t1_undo u, u2;
 	if (undo_save(m, e, cc, &u)) {
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]}, {m->x[2 * b], m->x[2 * b + 1]}};
 		int rc = apply(m, e, r->new_len, NULL, cc);
 		if (rc)
 			return rc;
-		t1_kept(r, m, e, cc);
+		t1_kept(r, m, e, cc, old);
 		return 1;
 	}
 	double dir[3][2];
-	int nd = t1_dirs(m, e, cc, dir), best = -1, fewest = 5;
-	for (int k = 0; k < nd; k++) {
+	int best = -1, fewest = 5;
+	t1_dirs(m, e, dir);
+	for (int k = 0; k < 3; k++) {
+		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
+			break;
 		int rc = apply(m, e, r->new_len, dir[k], cc);
 		if (rc)
 			return rc;
 		int bad = unsound_cells(m, cc);
 		if (!bad) {
-			t1_kept(r, m, e, cc);
+			t1_kept(r, m, e, cc, u.x);
 			return 1;
 		}
 		const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
@@ -519,13 +649,15 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0 || undo_save(m, f, &fc, &u2))
 				continue;
 			double fdir[3][2];
-			int nf = t1_dirs(m, f, &fc, fdir);
-			for (int j = 0; j < nf; j++) {
+			t1_dirs(m, f, fdir);
+			for (int j = 0; j < 3; j++) {
+				if (j == 2 && !t1_axis(m, f, &fc, fdir[2]))
+					break;
 				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
 					return rc;
 				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
-					t1_kept(r, m, e, cc);
-					t1_kept(r, m, f, &fc);
+					t1_kept(r, m, e, cc, u.x);
+					t1_kept(r, m, f, &fc, u2.x);
 					return 2;
 				}
 				undo_apply(m, &u2);
@@ -542,7 +674,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		int rc = apply(m, e, r->new_len, dir[best], cc);
 		if (rc)
 			return rc;
-		t1_kept(r, m, e, cc);
+		t1_kept(r, m, e, cc, u.x);
 		return 1;
 	}
 	return 0;
@@ -563,6 +695,8 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *out)
 void vm_t1_list_free(vm_t1_list *l)
 {
 	free(l->near);
+	free(l->due);
+	free(l->seen);
 	memset(l, 0, sizeof *l);
 }
 
@@ -577,9 +711,26 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	*len2 = d[0] * d[0] + d[1] * d[1];
 	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
+	if (*len2 >= r->th2) {
+		/* the turn-over look, unless no vertex has moved far enough since the last one
+		 * to make it find a crossing */
+		if (r->due && r->total < r->due[e]) {
+			r->looks[1]++;
+			return 0;
+		}
+		if (r->due)
+			r->looks[0]++;
+		double gap;
+		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
+			if (r->due) {
+				r->due[e] = r->total + gap;
+				r->seen[e] = r->total;
+			}
+			return 0;
+		}
+	}
 	vm_t1_cells cc;
-	if ((*len2 >= r->th2 && !may_have_turned(m, e, r->to2)) || vm_t1_blocked(m, e, &cc) ||
-	    (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
 	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
@@ -591,7 +742,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL};
+			   ddata, NULL, NULL, NULL, 0, turnover, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -609,14 +760,13 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	l->moved += moved;
+	l->total += moved;
 	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
 	 * has moved less than skin since: it is still longer than both (NaN compares false:
 	 * rebuild) */
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
 		      !l->near || !(l->moved < 0.999 * skin);
 	int count = 0;
-	t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done, ddata,
-		     NULL};
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
 			double keep_skin = l->skin;
@@ -624,14 +774,32 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			l->skin = keep_skin;
 			l->nwords = (m->ne + 63) / 64;
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
-			if (!l->near)
+			l->due = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			if (!l->near || !l->due || !l->seen) {
+				vm_t1_list_free(l);
+				l->skin = keep_skin;
 				return VM_ENOMEM;
+			}
 			l->mesh = m;
 			l->ne = m->ne;
+			l->total = NAN; /* every look due */
 		}
+		/* positions or topology changed in an unknown way: every look is due; else
+		 * the looks' dues are rebased to a total of 0 (keeping its round-off small) */
+		int fresh = l->version != m->topo_version || !isfinite(l->total);
+		for (int e = 0; e < m->ne; e++) {
+			l->due[e] = fresh ? -INFINITY : l->due[e] - l->total;
+			l->seen[e] = fresh ? 0 : l->seen[e] - l->total;
+		}
+		l->total = 0;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
-		r.near = l->near;
+	}
+	long looks[2] = {0, 0};
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
+			   ddata, l->near, l->due, l->seen, l->total, turnover, looks};
+	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
@@ -644,7 +812,6 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			count += rc;
 		}
 	} else {
-		r.near = l->near;
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
 		for (int w = 0; w < l->nwords; w++) {
@@ -661,5 +828,7 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 	}
 	l->version = m->topo_version;
+	l->looks += looks[0];
+	l->skipped += looks[1];
 	return count;
 }
