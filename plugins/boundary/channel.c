@@ -8,6 +8,12 @@
  * stay free, so wall cells can elongate and tilt. Cells with a fixed vertex are marked as
  * wall cells (cell_wall) for observers. T1s on junctions with a fixed vertex are vetoed.
  *
+ * The walls are impenetrable: the tissue fills the channel 0 <= y <= H and nothing of it
+ * lies beyond. After each step a free vertex the step took to y < WALL_GAP (or y > H -
+ * WALL_GAP) is put back onto y = WALL_GAP (H - WALL_GAP), its x unchanged: the wall's
+ * normal reaction, as a hard wall in Brownian dynamics is carried out (docs/physics.md,
+ * "Channel walls").
+ *
  * Ny and the wall rows: with ny_includes_wall_rows = true (default) the Ny rows of
  * tissue.cells include the two rows of wall cells (Ny - 2 rows are free of walls);
  * false adds the two wall rows to Ny. The run log states which. */
@@ -63,11 +69,11 @@ static int prepare(void *s_, vm_tissue_opts *o)
 /* A channel read from a state: its fixed vertices are its walls, so each lies on one of
  * the wall lines y = 0 and y = ly (within WALL_TOL, in cell lengths), and both walls have
  * vertices. (That the cells fill the channel is the core's tiling check; that none is
- * folded, its watchdog's.) A free vertex is not held to the channel: nothing in the model
- * keeps one there (only the wall vertices are fixed), and a run whose wall cell folds
- * (counted by the watchdog with on_defect: warn) carries a free vertex a little past the
- * wall line (and thermal noise may push one there); what a run writes, a run must read
- * back. */
+ * folded, its watchdog's.) A free vertex past the wall line is not refused here, nor moved:
+ * a state written before the walls confined their tissue (vmflow before ABI 2.2) may hold
+ * one, and a run starting from it gets it back inside at its first step (confine), as an
+ * uninterrupted run would; a checkpoint of this vmflow holds none, and its resume moves
+ * nothing it would not have moved. The watchdog judges such a state by its rule. */
 #define WALL_TOL 1e-6
 static int check_walls(vm_ctx *ctx, const vm_mesh *m)
 {
@@ -130,6 +136,33 @@ static int setup(void *s_, vm_ctx *ctx)
 	return VM_OK;
 }
 
+/* How far inside the wall line a free vertex is put back: far above round-off at y = H
+ * (~1e-15) and in the watchdog's crossing test (VM_CROSS_EPS, a cross product of a wall
+ * junction of length ~0.5 with this height), far below every length of the model (the T1
+ * threshold 0.01), so that the vertex lies strictly inside, and a junction from it never
+ * touches the wall's junctions. */
+#define WALL_GAP 1e-9
+
+/* The wall's reaction: a free vertex past y = WALL_GAP (H - WALL_GAP) is put onto it,
+ * along y, and the step's mean velocity changed with it (plugin.h, confine). x is left
+ * as it is: the wall takes no tangential momentum that it does not already take through
+ * its fixed vertices. */
+static int confine(void *s, vm_ctx *ctx, double dt)
+{
+	(void)s;
+	vm_mesh *m = ctx->mesh;
+	double lo = WALL_GAP, hi = m->box.ly - WALL_GAP;
+	for (int i = 0; i < m->nv; i++) {
+		double *y = m->x + 2 * i + 1, to;
+		if (m->fixed[i] || !(*y < lo || *y > hi)) /* NaN too: the watchdog names it */
+			continue;
+		to = *y < lo ? lo : hi;
+		m->v[2 * i + 1] += (to - *y) / dt;
+		*y = to;
+	}
+	return VM_OK;
+}
+
 static int veto(void *s, const vm_ctx *ctx, int e)
 {
 	(void)s;
@@ -141,7 +174,7 @@ static const vm_plugin desc = {
 	VM_PLUGIN_INIT,
 	.kind = VM_KIND_BOUNDARY,
 	.name = "channel",
-	.doc = "periodic in x, no-slip walls of fixed vertices at y = 0 and y = H",
+	.doc = "periodic in x, impenetrable no-slip walls of fixed vertices at y = 0 and y = H",
 	.params = params,
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
@@ -150,6 +183,7 @@ static const vm_plugin desc = {
 	.prepare = prepare,
 	.setup = setup,
 	.veto = veto,
+	.confine = confine,
 };
 
 VM_PLUGIN_EXPORT(desc)

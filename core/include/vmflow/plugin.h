@@ -1,6 +1,7 @@
-/* The plugin ABI, version 2.1 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
- * changed, "Stochastic plugins" what 2.1 added: every addition is at the end of its struct,
- * so a plugin built for 2.0 builds and loads unchanged).
+/* The plugin ABI, version 2.2 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+ * changed, "Stochastic plugins" what 2.1 added, "Confining boundaries" what 2.2 added:
+ * every addition is at the end of its struct, so a plugin built for 2.0 or 2.1 builds and
+ * loads unchanged).
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
@@ -33,7 +34,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 2
-#define VM_ABI_MINOR 1
+#define VM_ABI_MINOR 2
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 typedef enum vm_kind {
@@ -266,7 +267,15 @@ typedef struct vm_plugin {
 	 * covariance M for unit normal xi[2 nv]. What host->friction_noise calls. */
 	int (*noise)(void *state, vm_ctx *ctx, const vm_eval *at, const double *xi, double *out);
 
-	void *reserved[3]; /* room to grow within ABI 2 */
+	/* boundary, ABI 2.2, optional: the domain's walls. After each step (the integrator's
+	 * new positions, before they are wrapped into the box and before the T1 pass), put
+	 * every free vertex the step took out of the domain back inside: change
+	 * ctx->mesh->x, and ctx->mesh->v by the same displacement over dt, so that v stays
+	 * the step's mean velocity (x_new - x_old) / dt. A function of the positions alone
+	 * (no state, no random numbers), so a resumed run does the same. */
+	int (*confine)(void *state, vm_ctx *ctx, double dt);
+
+	void *reserved[2]; /* room to grow within ABI 2 */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u

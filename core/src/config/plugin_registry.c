@@ -251,6 +251,8 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 	memcpy(hooks, p, p->size < sizeof *hooks ? p->size : sizeof *hooks);
 	if (p->abi_minor < 1) /* hooks of ABI 2.1, in slots that were reserved before */
 		hooks->noise = NULL;
+	if (p->abi_minor < 2) /* ABI 2.2's, likewise */
+		hooks->confine = NULL;
 	hooks->flags &= p->abi_minor < 1 ? VM_PLUGIN_ADAPTIVE : ~0ull;
 	r->libs = grown;
 	r->libs[r->nlibs++] = (lib){strdup(path), h, hooks};

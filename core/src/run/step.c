@@ -1,6 +1,7 @@
 /* One step of the tissue, as the loop (loop.c) asks for it: the integrator advances the
  * positions by one step, every vertex's move is checked against watchdog.max_move, the
- * positions are wrapped into the box; after the loop has set the new time, the T1 pass
+ * boundary puts back what left its domain (a channel's walls), the positions are wrapped
+ * into the box; after the loop has set the new time, the T1 pass
  * rewires short junctions and the dissipation plugin updates its factor from what was
  * rewired. Nothing here sets the time or counts steps: the loop owns both. */
 #include <stdlib.h>
@@ -89,6 +90,12 @@ int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *t
 	}
 	if ((rc = check_moves(r, dt, d)))
 		return rc;
+	const vm_plugin *bp = r->boundary.slot->p;
+	if (bp->confine) {
+		r->caller = bp->name;
+		if ((rc = bp->confine(r->boundary.state, &r->ctx, dt)))
+			return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
+	}
 	vm_mesh_wrap(r->m);
 	*taken = dt;
 	return VM_OK;
