@@ -28,6 +28,7 @@ foreach(bad nosym newabi badmajor oldabi abi20 rnginit nocompute failinit prescr
   add_dependencies(test_plugins test_${bad})
   add_dependencies(test_observers test_${bad})
   add_dependencies(test_physics test_${bad})
+  add_dependencies(test_tangles test_${bad})
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -264,6 +264,63 @@ START_TEST(watchdog_names_what_happened)
 }
 END_TEST
 
+/* The wall's junction: in a channel a wall cell's free vertex driven straight at the wall
+ * (the substrate channels' defect: under the forces it went a few 1e-5 past the wall line,
+ * past the wall junction next to it, where no T1 is allowed) stops on the wall's inside,
+ * y = 1e-9, sliding along it; every cell stays simple (the watchdog looks at every step
+ * and stops the run at a defect) and the step's velocity says how it moved. */
+START_TEST(wall_keeps_its_cells_inside)
+{
+	const char *fmt = "vmflow: 1\nseed: 1\n"
+			  "tissue: {lattice: hexagonal, cells: [8, 4], perturb: 0}\n"
+			  "boundary: {plugin: channel}\nforces: [{plugin: area_perimeter}]\n"
+			  "dissipation: {plugin: prescribed, mode: one, vertex: %d, vx: %g, vy: %g}\n"
+			  "integrator: {plugin: euler, dt: 0.01}\nt1: {enabled: false}\n"
+			  "watchdog: {every: 1}\nstages: [{name: push, until: 2}]\n";
+	char yaml[1024];
+	for (int top = 0; top < 2; top++) {
+		/* the free vertex on the wall junction's end: a shoulder of two wall cells */
+		snprintf(yaml, sizeof yaml, fmt, 0, 0.0, 0.0);
+		th_run t;
+		th_open(&t, yaml, NULL);
+		const vm_mesh *m = t.m;
+		int n = -1;
+		double best = 1e300, ly = m->box.ly;
+		for (int e = 0; e < m->ne; e++) {
+			int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+			if (m->fixed[a] == m->fixed[b])
+				continue;
+			int f = m->fixed[a] ? b : a;
+			double h = top ? ly - m->x[2 * f + 1] : m->x[2 * f + 1];
+			if (h < best) {
+				best = h;
+				n = f;
+			}
+		}
+		ck_assert_int_ge(n, 0);
+		double x0 = m->x[2 * n];
+		th_close(&t);
+		/* at speed 1 it reaches the wall line within t = 1 and is pushed on for t >= 1 */
+		ck_assert_double_lt(best, 1);
+		snprintf(yaml, sizeof yaml, fmt, n, 0.1, top ? 1.0 : -1.0);
+		th_open(&t, yaml, NULL);
+		int rc = vm_run_begin(t.run, &t.d);
+		while (!rc)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_msg(rc == VM_DONE, "stopped at t = %g: %s", t.ctx->t, th_diag_text(&t.d));
+		m = t.m;
+		ck_assert_double_eq(m->x[2 * n + 1], top ? ly - 1e-9 : 1e-9);
+		ck_assert_double_eq_tol(m->x[2 * n], x0 + 0.1 * 2, 1e-12); /* free along the wall */
+		ck_assert_double_eq_tol(m->v[2 * n + 1], 0, 1e-9); /* at rest across it */
+		ck_assert_double_eq_tol(m->v[2 * n], 0.1, 1e-12);
+		ck_assert_int_eq(unsound(m), 0);
+		for (int i = 0; i < m->nv; i++)
+			ck_assert(m->fixed[i] || (m->x[2 * i + 1] > 0 && m->x[2 * i + 1] < ly));
+		th_close(&t);
+	}
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -297,6 +354,10 @@ END_TEST
 
 int main(void)
 {
+	const char *b = getenv("VMFLOW_BUILD_DIR");
+	char p[4096];
+	snprintf(p, sizeof p, "%s/tests/plugins", b ? b : ".");
+	setenv("VMFLOW_PLUGIN_PATH", p, 1); /* the prescribed motion */
 	Suite *s = suite_create("tangles");
 	TCase *tc = tcase_create("tangles");
 	tcase_add_test(tc, turned_over_junction_gets_its_t1);
@@ -305,6 +366,7 @@ int main(void)
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
 	tcase_add_test(tc, watchdog_names_what_happened);
+	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	suite_add_tcase(s, tc);
 	return th_main(s);

@@ -1,7 +1,8 @@
 /* prescribed: a test-only "dissipation" that ignores the forces and sets a known velocity
  * field, so observers can be checked against exact answers through the real run loop.
  *   mode uniform: v = (vx, vy);  shear: v_x = gamma (y - Ly/2);  random: every component
- *   an independent normal of standard deviation sigma each step;  zero: v = 0.
+ *   an independent normal of standard deviation sigma each step;  zero: v = 0;  one: vertex
+ *   `vertex` moves at (vx, vy), every other one rests.
  * Fixed vertices always get v = 0. */
 #include <math.h>
 #include <string.h>
@@ -11,9 +12,10 @@
 typedef struct cfg {
 	char mode[VM_STRING_MAX];
 	double vx, vy, gamma, sigma;
+	long vertex;
 } cfg;
 
-static const char *const modes[] = {"uniform", "shear", "random", "zero", NULL};
+static const char *const modes[] = {"uniform", "shear", "random", "zero", "one", NULL};
 
 static const vm_param params[] = {
 	{"mode", VM_PARAM_STRING, offsetof(cfg, mode), "uniform", 0, 0, "velocity field", modes, 0},
@@ -21,6 +23,7 @@ static const vm_param params[] = {
 	{"vy", VM_PARAM_DOUBLE, offsetof(cfg, vy), "0", -1e3, 1e3, "uniform y velocity", NULL, 0},
 	{"gamma", VM_PARAM_DOUBLE, offsetof(cfg, gamma), "0", -1e3, 1e3, "shear rate", NULL, 0},
 	{"sigma", VM_PARAM_DOUBLE, offsetof(cfg, sigma), "0", 0, 1e3, "random speed scale", NULL, 0},
+	{"vertex", VM_PARAM_INT, offsetof(cfg, vertex), "0", 0, 1e9, "the vertex mode one moves", NULL, 0},
 };
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -38,6 +41,9 @@ static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, doubl
 		if (!strcmp(c->mode, "uniform")) {
 			a = c->vx;
 			b = c->vy;
+		} else if (!strcmp(c->mode, "one")) {
+			a = i == c->vertex ? c->vx : 0;
+			b = i == c->vertex ? c->vy : 0;
 		} else if (!strcmp(c->mode, "shear")) {
 			a = c->gamma * (m->x[2 * i + 1] - 0.5 * m->box.ly);
 		} else if (!strcmp(c->mode, "random")) {
