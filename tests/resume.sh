@@ -112,17 +112,22 @@ export VMFLOW_PLUGIN_PATH=$1/tests/plugins
 "$V" run --resume "$T/g" -q >>"$T/g.log" 2>&1 && same "$T/gref" "$T/g" && ok ||
 	{ bad "a plugin drawing from ctx->rng in init: the resumed run differs"; grep error "$T/g.log" | head -2; }
 unset VMFLOW_PLUGIN_PATH
-# a run stopped where the thermal noise has pushed a wall cell's free vertex past the
-# wall line (vertex 178 at step 19300 of this seed): the channel takes its checkpoint back
-"$V" run "$CFG" -o "$T/past" -q --max-steps 19300 >"$T/past.log" 2>&1
-python3 - "$T/past/state_final.json" <<'PY' && ok || bad "no vertex past the wall at step 19300 (the scene changed: pick another step)"
+# a run stopped where the thermal noise holds a wall cell's free vertex against the wall
+# (vertex 178 at step 18700 of this seed, the top wall's inside, ly - 1e-9, where the
+# channel put it back; before the walls confined the tissue it was past the wall line):
+# no free vertex lies past a wall, and the resume is identical
+"$V" run "$CFG" -o "$T/past" -q --max-steps 18700 >"$T/past.log" 2>&1
+python3 - "$T/past/state_final.json" <<'PY' && ok || bad "at step 18700: a free vertex past the wall, or none held on it (the scene changed: pick another step)"
 import json, sys
 s = json.load(open(sys.argv[1]))
 ly = s["box"]["ly"]
-sys.exit(0 if any(v[1] < 0 or v[1] > ly for v in s["vertices"]) else 1)
+free = [v[1] for v, f in zip(s["vertices"], s["fixed"]) if not f]
+past = [y for y in free if y < 0 or y > ly]
+held = [y for y in free if y == 1e-9 or y == ly - 1e-9]
+sys.exit(0 if not past and held else 1)
 PY
 "$V" run --resume "$T/past" -q >>"$T/past.log" 2>&1 && same "$T/ref" "$T/past" && ok ||
-	{ bad "resume with a vertex past the wall"; grep error "$T/past.log" | head -2; }
+	{ bad "resume with a vertex held on the wall"; grep error "$T/past.log" | head -2; }
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
 # checkpoint: a killed bs32 run resumes bit for bit too (without the thermal noise, which
 # an adaptive integrator refuses)

@@ -44,8 +44,8 @@ START_TEST(load_errors)
 }
 END_TEST
 
-/* A plugin built for ABI 2.0 loads; what sits in the slots that 2.1 took from `reserved`
- * (the noise hook) and the flags 2.1 added are not believed. */
+/* A plugin built for ABI 2.0 loads; what sits in the slots that 2.1 and 2.2 took from
+ * `reserved` (the noise and confine hooks) and the flags 2.1 added are not believed. */
 START_TEST(abi20_loads)
 {
 	vm_registry *r = vm_registry_new();
@@ -55,6 +55,7 @@ START_TEST(abi20_loads)
 	ck_assert_msg(vm_registry_load_file(r, path, &p, err, sizeof err) == VM_OK, "%s", err);
 	ck_assert_int_eq(p->abi_minor, 0);
 	ck_assert_ptr_null(p->noise);
+	ck_assert_ptr_null(p->confine);
 	ck_assert_uint_eq(p->flags, 0);
 	ck_assert_ptr_nonnull(p->solve);
 	vm_registry_free(r);
