@@ -82,13 +82,18 @@ kill -HUP $pid
 wait $pid; rc=$?
 [ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/hup/summary.json" && ok || bad "SIGHUP: exit $rc, $(tail -2 "$T/hup.log")"
 "$V" run --resume "$T/hup" -q >>"$T/hup.log" 2>&1 && same "$T/ref" "$T/hup" && ok || bad "resume after SIGHUP differs"
-# the run's second message (a watchdog warning at step 10450) meets the closed pipe
+# a message in the middle of the run (a test observer's line at t = 100; the run has no
+# other) meets the closed pipe
+export VMFLOW_PLUGIN_PATH=$1/tests/plugins
+P="observers=[{plugin: log, every: 100, timing: false}, {plugin: say, interval: 100}]"
+"$V" run "$CFG" -o "$T/pref" -q --set "$P" >"$T/pref.log" 2>&1 || { bad "say reference run"; tail -3 "$T/pref.log"; }
 rm -rf "$T/pipe"
-"$V" run "$CFG" -o "$T/pipe" 2>&1 | head -1 >/dev/null
+"$V" run "$CFG" -o "$T/pipe" --set "$P" 2>&1 | head -1 >/dev/null
 rc=${PIPESTATUS[0]}
 [ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/pipe/summary.json" && [ -f "$T/pipe/checkpoint" ] && ok ||
 	bad "SIGPIPE: exit $rc, $(cat "$T/pipe/summary.json" 2>&1 | head -3)"
-"$V" run --resume "$T/pipe" -q >"$T/pipe.log" 2>&1 && same "$T/ref" "$T/pipe" && ok || bad "resume after SIGPIPE differs: $(tail -2 "$T/pipe.log")"
+"$V" run --resume "$T/pipe" -q >"$T/pipe.log" 2>&1 && same "$T/pref" "$T/pipe" && ok || bad "resume after SIGPIPE differs: $(tail -2 "$T/pipe.log")"
+unset VMFLOW_PLUGIN_PATH
 # SIGTERM while the run starts: whatever is left, --resume or --overwrite takes it on
 for delay in 0 0.002 0.005 0.01 0.02 0.05; do
 	d="$T/start_$delay"
