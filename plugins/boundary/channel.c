@@ -157,7 +157,8 @@ static int confine(void *s, vm_ctx *ctx, double dt)
 		if (m->fixed[i] || !(*y < lo || *y > hi)) /* NaN too: the watchdog names it */
 			continue;
 		to = *y < lo ? lo : hi;
-		m->v[2 * i + 1] += (to - *y) / dt;
+		if (dt > 0)
+			m->v[2 * i + 1] += (to - *y) / dt;
 		*y = to;
 	}
 	return VM_OK;

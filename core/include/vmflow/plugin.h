@@ -271,8 +271,10 @@ typedef struct vm_plugin {
 	 * new positions, before they are wrapped into the box and before the T1 pass), put
 	 * every free vertex the step took out of the domain back inside: change
 	 * ctx->mesh->x, and ctx->mesh->v by the same displacement over dt, so that v stays
-	 * the step's mean velocity (x_new - x_old) / dt. A function of the positions alone
-	 * (no state, no random numbers), so a resumed run does the same. */
+	 * the step's mean velocity (x_new - x_old) / dt. Called again after a T1 pass that
+	 * rewired something, with dt = 0: positions only (v carries no T1's move either).
+	 * A function of the positions alone (no state, no random numbers), so a resumed run
+	 * does the same. */
 	int (*confine)(void *state, vm_ctx *ctx, double dt);
 
 	void *reserved[2]; /* room to grow within ABI 2 */

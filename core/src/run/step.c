@@ -67,6 +67,19 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	return VM_ENUMERIC;
 }
 
+/* The boundary puts back what left its domain: after the integrator's move (dt: the
+ * step's, so that v goes with it) and after the T1 pass's (dt = 0: positions only; v does
+ * not carry the T1s' moves either). */
+static int confine(vm_run *r, vm_diag *d, double dt)
+{
+	const vm_plugin *bp = r->boundary.slot->p;
+	if (!bp->confine)
+		return VM_OK;
+	r->caller = bp->name;
+	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
+	return rc ? vm_run_fail(r, d, r->boundary.slot, "confine", rc) : VM_OK;
+}
+
 /* rhs.trying: an adaptive integrator's trial step, for vm_eval.dt */
 static void step_trying(void *data, double dt)
 {
@@ -90,12 +103,8 @@ int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *t
 	}
 	if ((rc = check_moves(r, dt, d)))
 		return rc;
-	const vm_plugin *bp = r->boundary.slot->p;
-	if (bp->confine) {
-		r->caller = bp->name;
-		if ((rc = bp->confine(r->boundary.state, &r->ctx, dt)))
-			return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
-	}
+	if ((rc = confine(r, d, dt)))
+		return rc;
 	vm_mesh_wrap(r->m);
 	*taken = dt;
 	return VM_OK;
@@ -151,12 +160,17 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 			    vm_strerror(n));
 		return n;
 	}
-	if (n == 0 || !r->dissipation.slot->p->topology)
+	if (n == 0)
 		return VM_OK;
+	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
+	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
+	int rc = confine(r, d, 0);
+	if (rc || !r->dissipation.slot->p->topology)
+		return rc;
 	/* the list of rewired junctions, unless one was lost (out of memory): then all */
 	int all = r->nchg != 2 * n;
 	r->caller = r->dissipation.slot->p->name;
-	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
+	rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
 						  all ? NULL : r->chg, all ? 0 : r->nchg);
 	r->tm.topology += vm_now() - w1;
 	return rc ? vm_run_fail(r, d, r->dissipation.slot, "topology", rc) : VM_OK;
