@@ -14,11 +14,9 @@ dissipation: {plugin: mixed, eta: 1, xi: 0.01}
 # protocol: --set 'integrator={plugin: euler, dt: 0.01}'
 integrator: {plugin: heun, dt: 0.04}
 t1: {threshold: 0.01, new_length: 0.011}
-# The T1 pass keeps every cell simple (docs/physics.md); the one defect left in a channel is
-# a free vertex pushed past a wall vertex, where the model allows no T1 (under substrate
-# friction, docs/reliability.md). Until the channel keeps its vertices inside, those are
-# counted (summary.json: watchdog_defects) and reported; any other defect stops the run.
-watchdog: {every: 100, on_defect: warn}
+# The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
+# the watchdog's default, a defect stops the run (none measured, docs/reliability.md)
+watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}

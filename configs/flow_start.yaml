@@ -15,8 +15,10 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 # the study's Euler dt = 0.01 once it is substrate friction (where heun is not validated).
 # The study's own protocol: --set 'integrator={plugin: euler, dt: 0.01}'
 integrator: {plugin: heun, dt: 0.16}
-# a free vertex pushed past a wall vertex under substrate friction (the one defect the T1
-# pass cannot repair, docs/reliability.md) is counted and reported, not fatal
+# under substrate friction a junction that turned over in a cluster of vertices within
+# 0.01, where every T1 would cross a junction (the T1 pass defers it), is the one defect
+# left (the walls keep the tissue inside; docs/reliability.md): counted and reported, not
+# fatal
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: start_flow, until: 1e5}

@@ -15,10 +15,10 @@ dissipation: {plugin: substrate, xi: 1}
 # one polarity increment per step: heun keeps the angles over its two stages
 integrator: {plugin: heun, dt: 0.02}
 t1: {threshold: 0.01, new_length: 0.011}
-# in the flowing tissue (p0 = 4.0) the study's T1 rule briefly leaves a few cells
-# self-intersecting, as in a flowing channel (configs/channel_internal.yaml says more):
-# they are counted and reported
-watchdog: {every: 100, on_defect: warn}
+# the T1 pass keeps every cell simple, in the flowing tissue (p0 = 4.0) too (docs/physics.md;
+# no defect at p0 = 3.6 in 4 seeds nor at 4.0 in 3, a check every 10 steps): the
+# watchdog's default, a defect stops the run
+watchdog: {every: 100}
 stages:
   - {name: start, until: 20}
   - {name: measure, until: 420}

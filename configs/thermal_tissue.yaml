@@ -16,10 +16,10 @@ dissipation: {plugin: mixed, xi: 1, eta: 1}
 # one noise increment per step: heun is then the stochastic Heun scheme (weak order 2)
 integrator: {plugin: heun, dt: 0.02}
 t1: {threshold: 0.01, new_length: 0.011}
-# in the fluid tissue (p0 = 3.9) the study's T1 rule briefly leaves a few cells
-# self-intersecting, as in a flowing channel (configs/channel_internal.yaml says more):
-# they are counted and reported
-watchdog: {every: 100, on_defect: warn}
+# the T1 pass keeps every cell simple, in the fluid tissue (p0 = 3.9) too (docs/physics.md;
+# no defect at p0 = 3.7 in 4 seeds nor at 3.9 in 3, a check every 10 steps): the
+# watchdog's default, a defect stops the run
+watchdog: {every: 100}
 stages:
   - {name: equilibrate, until: 20}
   - {name: measure, until: 220}

@@ -13,10 +13,9 @@ dissipation: {plugin: substrate, xi: 1}
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
 # a random start has junctions far shorter than the T1 threshold, which the first steps
-# flip at once; as in any strongly disordered start (a hexagonal lattice perturbed by
-# 0.45 too) the T1 rule then briefly leaves a few cells self-intersecting: they are
-# counted and reported, and the tissue relaxes through them
-watchdog: {every: 100, on_defect: warn}
+# flip at once; the T1 pass keeps every cell simple through them (docs/physics.md; none in
+# 4 seeds, a check every 10 steps): the watchdog's default, a defect stops the run
+watchdog: {every: 100}
 stages:
   - {name: relax, until: 50}
 observers:
