@@ -96,7 +96,7 @@ check "sweep --help" sh -c "$V sweep --help | grep -q -- '--set KEY=VALUE   appl
 # a warning is printed when it happens, not held to the end of the run: a long active
 # channel whose watchdog warns early; its output is read while it still runs
 $V run "$S/configs/channel_internal.yaml" -o "$T/warn" -q --set tissue.cells=[24,10] \
-	--set 'integrator={plugin: euler, dt: 0.01}' --set forces.1.zeta=0.3 --set watchdog.every=1 --set "observers=[]" >"$T/warn.out" 2>&1 &
+	--set 'integrator={plugin: euler, dt: 0.01}' --set forces.1.zeta=0.3 --set watchdog.every=1 --set watchdog.on_defect=warn --set "observers=[]" >"$T/warn.out" 2>&1 &
 wpid=$!
 for i in $(seq 1 120); do grep -q "warning: mesh watchdog" "$T/warn.out" && break; sleep 0.5; done
 kill -0 $wpid 2>/dev/null && still=1 || still=0
