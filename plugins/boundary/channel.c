@@ -9,8 +9,8 @@
  * wall cells (cell_wall) for observers. T1s on junctions with a fixed vertex are vetoed.
  *
  * The walls are impenetrable: the tissue fills the channel 0 <= y <= H and nothing of it
- * lies beyond. After each step a free vertex the step took to y < WALL_GAP (or y > H -
- * WALL_GAP) is put back onto y = WALL_GAP (H - WALL_GAP), its x unchanged: the wall's
+ * lies beyond. After each step (and each T1 pass) a free vertex taken to y < WALL_GAP (or
+ * y > H - WALL_GAP) is put back onto y = WALL_GAP (H - WALL_GAP), its x unchanged: the wall's
  * normal reaction, as a hard wall in Brownian dynamics is carried out (docs/physics.md,
  * "Channel walls").
  *
@@ -152,6 +152,7 @@ static int confine(void *s, vm_ctx *ctx, double dt)
 	(void)s;
 	vm_mesh *m = ctx->mesh;
 	double lo = WALL_GAP, hi = m->box.ly - WALL_GAP;
+	int moved = 0;
 	for (int i = 0; i < m->nv; i++) {
 		double *y = m->x + 2 * i + 1, to;
 		if (m->fixed[i] || !(*y < lo || *y > hi)) /* NaN too: the watchdog names it */
@@ -160,8 +161,9 @@ static int confine(void *s, vm_ctx *ctx, double dt)
 		if (dt > 0)
 			m->v[2 * i + 1] += (to - *y) / dt;
 		*y = to;
+		moved++;
 	}
-	return VM_OK;
+	return moved;
 }
 
 static int veto(void *s, const vm_ctx *ctx, int e)

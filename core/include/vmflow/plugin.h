@@ -274,7 +274,8 @@ typedef struct vm_plugin {
 	 * the step's mean velocity (x_new - x_old) / dt. Called again after a T1 pass that
 	 * rewired something, with dt = 0: positions only (v carries no T1's move either).
 	 * A function of the positions alone (no state, no random numbers), so a resumed run
-	 * does the same. */
+	 * does the same. Returns how many vertices it moved (0: none), or a negative vm
+	 * error code after ctx->host->error() has said why. */
 	int (*confine)(void *state, vm_ctx *ctx, double dt);
 
 	void *reserved[2]; /* room to grow within ABI 2 */

@@ -68,8 +68,10 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 }
 
 /* The boundary puts back what left its domain: after the integrator's move (dt: the
- * step's, so that v goes with it) and after the T1 pass's (dt = 0: positions only; v does
- * not carry the T1s' moves either). */
+ * step's, so that v goes with it; no vertex ends farther from where it started than the
+ * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
+ * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
+ * list's bound does not know of, so the list is built anew at the next pass). */
 static int confine(vm_run *r, vm_diag *d, double dt)
 {
 	const vm_plugin *bp = r->boundary.slot->p;
@@ -77,7 +79,11 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 		return VM_OK;
 	r->caller = bp->name;
 	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
-	return rc ? vm_run_fail(r, d, r->boundary.slot, "confine", rc) : VM_OK;
+	if (rc < 0)
+		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
+	if (rc > 0 && dt == 0)
+		r->t1list.moved = INFINITY;
+	return VM_OK;
 }
 
 /* rhs.trying: an adaptive integrator's trial step, for vm_eval.dt */
