@@ -82,13 +82,18 @@ kill -HUP $pid
 wait $pid; rc=$?
 [ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/hup/summary.json" && ok || bad "SIGHUP: exit $rc, $(tail -2 "$T/hup.log")"
 "$V" run --resume "$T/hup" -q >>"$T/hup.log" 2>&1 && same "$T/ref" "$T/hup" && ok || bad "resume after SIGHUP differs"
-# the run's second message (a watchdog warning at step 10450) meets the closed pipe
+# a message in the middle of the run (a test observer's line at t = 100; the run has no
+# other) meets the closed pipe
+export VMFLOW_PLUGIN_PATH=$1/tests/plugins
+P="observers=[{plugin: log, every: 100, timing: false}, {plugin: say, interval: 100}]"
+"$V" run "$CFG" -o "$T/pref" -q --set "$P" >"$T/pref.log" 2>&1 || { bad "say reference run"; tail -3 "$T/pref.log"; }
 rm -rf "$T/pipe"
-"$V" run "$CFG" -o "$T/pipe" 2>&1 | head -1 >/dev/null
+"$V" run "$CFG" -o "$T/pipe" --set "$P" 2>&1 | head -1 >/dev/null
 rc=${PIPESTATUS[0]}
 [ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/pipe/summary.json" && [ -f "$T/pipe/checkpoint" ] && ok ||
 	bad "SIGPIPE: exit $rc, $(cat "$T/pipe/summary.json" 2>&1 | head -3)"
-"$V" run --resume "$T/pipe" -q >"$T/pipe.log" 2>&1 && same "$T/ref" "$T/pipe" && ok || bad "resume after SIGPIPE differs: $(tail -2 "$T/pipe.log")"
+"$V" run --resume "$T/pipe" -q >"$T/pipe.log" 2>&1 && same "$T/pref" "$T/pipe" && ok || bad "resume after SIGPIPE differs: $(tail -2 "$T/pipe.log")"
+unset VMFLOW_PLUGIN_PATH
 # SIGTERM while the run starts: whatever is left, --resume or --overwrite takes it on
 for delay in 0 0.002 0.005 0.01 0.02 0.05; do
 	d="$T/start_$delay"
@@ -112,17 +117,22 @@ export VMFLOW_PLUGIN_PATH=$1/tests/plugins
 "$V" run --resume "$T/g" -q >>"$T/g.log" 2>&1 && same "$T/gref" "$T/g" && ok ||
 	{ bad "a plugin drawing from ctx->rng in init: the resumed run differs"; grep error "$T/g.log" | head -2; }
 unset VMFLOW_PLUGIN_PATH
-# a run stopped where the thermal noise has pushed a wall cell's free vertex past the
-# wall line (vertex 178 at step 19300 of this seed): the channel takes its checkpoint back
-"$V" run "$CFG" -o "$T/past" -q --max-steps 19300 >"$T/past.log" 2>&1
-python3 - "$T/past/state_final.json" <<'PY' && ok || bad "no vertex past the wall at step 19300 (the scene changed: pick another step)"
+# a run stopped where the thermal noise holds a wall cell's free vertex against the wall
+# (vertex 178 at step 18700 of this seed, the top wall's inside, ly - 1e-9, where the
+# channel put it back; before the walls confined the tissue it was past the wall line):
+# no free vertex lies past a wall, and the resume is identical
+"$V" run "$CFG" -o "$T/past" -q --max-steps 18700 >"$T/past.log" 2>&1
+python3 - "$T/past/state_final.json" <<'PY' && ok || bad "at step 18700: a free vertex past the wall, or none held on it (the scene changed: pick another step)"
 import json, sys
 s = json.load(open(sys.argv[1]))
 ly = s["box"]["ly"]
-sys.exit(0 if any(v[1] < 0 or v[1] > ly for v in s["vertices"]) else 1)
+free = [v[1] for v, f in zip(s["vertices"], s["fixed"]) if not f]
+past = [y for y in free if y < 0 or y > ly]
+held = [y for y in free if y == 1e-9 or y == ly - 1e-9]
+sys.exit(0 if not past and held else 1)
 PY
 "$V" run --resume "$T/past" -q >>"$T/past.log" 2>&1 && same "$T/ref" "$T/past" && ok ||
-	{ bad "resume with a vertex past the wall"; grep error "$T/past.log" | head -2; }
+	{ bad "resume with a vertex held on the wall"; grep error "$T/past.log" | head -2; }
 # the adaptive integrator keeps its step size and first-same-as-last stage in the
 # checkpoint: a killed bs32 run resumes bit for bit too (without the thermal noise, which
 # an adaptive integrator refuses)

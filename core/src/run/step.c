@@ -1,6 +1,7 @@
 /* One step of the tissue, as the loop (loop.c) asks for it: the integrator advances the
  * positions by one step, every vertex's move is checked against watchdog.max_move, the
- * positions are wrapped into the box; after the loop has set the new time, the T1 pass
+ * boundary puts back what left its domain (a channel's walls), the positions are wrapped
+ * into the box; after the loop has set the new time, the T1 pass
  * rewires short junctions and the dissipation plugin updates its factor from what was
  * rewired. Nothing here sets the time or counts steps: the loop owns both. */
 #include <stdlib.h>
@@ -66,6 +67,25 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	return VM_ENUMERIC;
 }
 
+/* The boundary puts back what left its domain: after the integrator's move (dt: the
+ * step's, so that v goes with it; no vertex ends farther from where it started than the
+ * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
+ * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
+ * list's bound does not know of, so the list is built anew at the next pass). */
+static int confine(vm_run *r, vm_diag *d, double dt)
+{
+	const vm_plugin *bp = r->boundary.slot->p;
+	if (!bp->confine)
+		return VM_OK;
+	r->caller = bp->name;
+	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
+	if (rc < 0)
+		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
+	if (rc > 0 && dt == 0)
+		r->t1list.moved = INFINITY;
+	return VM_OK;
+}
+
 /* rhs.trying: an adaptive integrator's trial step, for vm_eval.dt */
 static void step_trying(void *data, double dt)
 {
@@ -88,6 +108,8 @@ int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *t
 		return rc > 0 ? VM_ENUMERIC : rc;
 	}
 	if ((rc = check_moves(r, dt, d)))
+		return rc;
+	if ((rc = confine(r, d, dt)))
 		return rc;
 	vm_mesh_wrap(r->m);
 	*taken = dt;
@@ -144,12 +166,17 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 			    vm_strerror(n));
 		return n;
 	}
-	if (n == 0 || !r->dissipation.slot->p->topology)
+	if (n == 0)
 		return VM_OK;
+	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
+	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
+	int rc = confine(r, d, 0);
+	if (rc || !r->dissipation.slot->p->topology)
+		return rc;
 	/* the list of rewired junctions, unless one was lost (out of memory): then all */
 	int all = r->nchg != 2 * n;
 	r->caller = r->dissipation.slot->p->name;
-	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
+	rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
 						  all ? NULL : r->chg, all ? 0 : r->nchg);
 	r->tm.topology += vm_now() - w1;
 	return rc ? vm_run_fail(r, d, r->dissipation.slot, "topology", rc) : VM_OK;
