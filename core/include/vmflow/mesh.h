@@ -175,6 +175,22 @@ enum { VM_CELL_SOUND = 0, VM_CELL_INVERTED = 1, VM_CELL_CROSSED = 2 };
  * than this (a cross product, length^2): a touch or a collinear overlap is not a crossing,
  * and round-off in a degenerate configuration (a straight corner) never decides one. */
 #define VM_CROSS_EPS 1e-13
+/* twice the signed area of the triangle a, b, c (> 0: counter-clockwise) */
+static inline double vm_orient(const double *a, const double *b, const double *c)
+{
+	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+/* do segments p1-p2 and q1-q2 cross, by VM_CROSS_EPS? (the one rule: the watchdog's cell
+ * check and the T1 pass's) */
+static inline int vm_segments_cross(const double *p1, const double *p2, const double *q1,
+				    const double *q2)
+{
+	double d1 = vm_orient(q1, q2, p1), d2 = vm_orient(q1, q2, p2), e = VM_CROSS_EPS;
+	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
+		return 0;
+	double d3 = vm_orient(p1, p2, q1), d4 = vm_orient(p1, p2, q2);
+	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
+}
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj);
 
 #endif

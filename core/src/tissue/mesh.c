@@ -143,20 +143,6 @@ int vm_cell_find(const vm_mesh *m, int c, int v)
 	return -1;
 }
 
-static inline double orient(const double *a, const double *b, const double *c)
-{
-	return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-}
-
-/* do segments p1-p2 and q1-q2 cross (properly)? */
-static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
-	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
-		return 0;
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
-}
 
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)
 {
@@ -184,7 +170,7 @@ int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)
 		for (int j = i + 2; j < n && !rc; j++) {
 			if (i == 0 && j == n - 1)
 				continue;
-			if (crosses(rel + 2 * i, rel + 2 * (i + 1), rel + 2 * j,
+			if (vm_segments_cross(rel + 2 * i, rel + 2 * (i + 1), rel + 2 * j,
 				    rel + 2 * (j + 1 < n ? j + 1 : 0))) {
 				rc = VM_CELL_CROSSED;
 				if (ki)

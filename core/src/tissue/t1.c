@@ -412,28 +412,15 @@ static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells
 		due_mark_t1(m, r, e, cc, old);
 }
 
-static inline double orient(const double *p, const double *q, const double *r)
-{
-	return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
-}
 
-static inline int crosses(const double *p1, const double *p2, const double *q1, const double *q2)
-{
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
-	if (!((d1 > e && d2 < -e) || (d1 < -e && d2 > e))) /* most pairs stop here */
-		return 0;
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
-	return (d3 > e && d4 < -e) || (d3 < -e && d4 > e);
-}
-
-/* crosses(p1, p2, q1, q2), the same test; with g, a pair that does not cross lowers *g
+/* vm_segments_cross(p1, p2, q1, q2), the same test; with g, a pair that does not cross lowers *g
  * to a lower bound on the squared distance between the two segments, if that is less:
  * 0 if they touch or cross, else from the side of each line the other segment keeps to
  * (its ends' distances to that line, which no point of it is nearer) */
 static inline int cross_gap(const double *p1, const double *p2, const double *q1,
 			    const double *q2, double *g)
 {
-	double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), e = VM_CROSS_EPS;
+	double d1 = vm_orient(q1, q2, p1), d2 = vm_orient(q1, q2, p2), e = VM_CROSS_EPS;
 	int opp = (d1 > e && d2 < -e) || (d1 < -e && d2 > e);
 	if (!opp && !g) /* most pairs stop here */
 		return 0;
@@ -446,7 +433,7 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
 			return 0; /* cannot lower *g */
 		h = d * d / l2;
 	}
-	double d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+	double d3 = vm_orient(p1, p2, q1), d4 = vm_orient(p1, p2, q2);
 	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
 		return 1;
 	if (!g)
@@ -488,7 +475,7 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 			r[j][0] += r[j + 1][0];
 			r[j][1] += r[j + 1][1];
 		}
-		if (crosses(r[1], r[2], r[3], r[4]))
+		if (vm_segments_cross(r[1], r[2], r[3], r[4]))
 			return 1;
 		if (n < 5)
 			continue;
@@ -496,8 +483,8 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 			    (r[4][1] - r[3][1]) * (r[4][1] - r[3][1]);
 		double la = (r[2][0] - r[1][0]) * (r[2][0] - r[1][0]) +
 			    (r[2][1] - r[1][1]) * (r[2][1] - r[1][1]);
-		if ((lb < to2 && crosses(r[1], r[2], r[4], r[5])) ||
-		    (la < to2 && crosses(r[0], r[1], r[3], r[4])))
+		if ((lb < to2 && vm_segments_cross(r[1], r[2], r[4], r[5])) ||
+		    (la < to2 && vm_segments_cross(r[0], r[1], r[3], r[4])))
 			return 1;
 	}
 	return 0;
