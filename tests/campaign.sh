@@ -64,5 +64,10 @@ sed -i 's/seeds: 2/seeds: 3/' "$T/sweeps/tiny_a.yaml"
 $CS start "$C" "$T/sweeps/tiny_a.yaml" >"$T/changed.log" 2>&1 && bad "a changed sweep file was taken" ||
 	{ grep -q "differs from the one this campaign expanded" "$T/changed.log" && ok || bad "changed: $(cat "$T/changed.log")"; }
 
+# a folder that start did not make is refused, nothing written
+mkdir -p "$T/other/sw" && cp "$C/tiny_a/sweep.tsv" "$T/other/sw/"
+$CS harvest "$T/other" "$T/other_out" >"$T/other.log" 2>&1 && bad "harvest of a folder start did not make" ||
+	{ grep -q "is not a campaign folder" "$T/other.log" && [ ! -e "$T/other_out" ] && ok || bad "other folder: $(cat "$T/other.log")"; }
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

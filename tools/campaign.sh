@@ -24,6 +24,12 @@ cmd=$1 dir=$2
 shift 2
 here=$(cd "$(dirname "$0")/.." && pwd)
 
+# the campaign's frozen vmflow (status and harvest read a folder `start` made)
+bin() {
+	[ -f "$dir/build" ] && [ -x "$(cat "$dir/build")/bin/vmflow" ] && { echo "$(cat "$dir/build")/bin/vmflow"; return; }
+	echo "campaign.sh: $dir is not a campaign folder (no DIR/build naming its vmflow: made by 'start')" >&2
+	return 1
+}
 pgid() { [ -f "$dir/campaign.pid" ] && cat "$dir/campaign.pid"; }
 alive() { p=$(pgid) && [ -n "$p" ] && kill -0 "-$p" 2>/dev/null; }
 
@@ -90,9 +96,10 @@ start)
 	echo "campaign.sh: started in $dir (process group $!, log $dir/campaign.log, build $inst)"
 	;;
 status)
+	v=$(bin) || exit 1
 	for t in "$dir"/*/sweep.tsv; do
 		[ -f "$t" ] || continue
-		"$(cat "$dir/build")/bin/vmflow" sweep status "$(dirname "$t")"
+		"$v" sweep status "$(dirname "$t")"
 	done
 	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
 	;;
@@ -105,6 +112,7 @@ pause | resume)
 harvest)
 	[ $# -eq 1 ] || usage
 	dest=$1
+	v=$(bin) || exit 1
 	for t in "$dir"/*/sweep.tsv; do
 		[ -f "$t" ] || continue
 		src=$(dirname "$t") name=$(basename "$(dirname "$t")")
@@ -138,7 +146,7 @@ im.quantize(64).save(sys.argv[2], optimize=True)' "$r/snapshot_final.png" "$o/sn
 			n=$((n + 1))
 		done
 		# results.csv from the repository's copy alone, by vmflow's own collector
-		"$(cat "$dir/build")/bin/vmflow" sweep collect "$out" >/dev/null
+		"$v" sweep collect "$out" >/dev/null
 		echo "campaign.sh: $name: $n new finished runs in $out"
 	done
 	;;
