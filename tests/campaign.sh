@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # tools/campaign.sh on the tiny sweep: start a campaign of two queued sweeps in a scratch
-# folder, pause it (every process of its group stopped) and resume it, let it finish,
+# folder, pause it (every process of its group stopped) and resume it,
+# kill -9 it and start it again (the stale Snakemake locks removed), let it finish,
 # harvest into a scratch "repository" (the finished runs' small files, results.csv by
 # vmflow sweep collect, no checkpoint or frames), harvest again (nothing rewritten), and
 # refuse a sweep file changed after it was expanded.
@@ -29,9 +30,19 @@ sleep 0.5
 st=$(ps -o stat= -g "$pg" | grep -vc '^T')
 [ "$st" = 0 ] && ok || bad "pause left $st processes running: $(ps -o pid,stat,cmd -g "$pg")"
 $CS resume "$C" >/dev/null && ok || bad "resume"
-for _ in $(seq 1 300); do kill -0 "-$pg" 2>/dev/null || break; sleep 0.5; done
-kill -0 "-$pg" 2>/dev/null && bad "campaign still running after 150 s"
+# the machine going away: kill -9 of the whole group while Snakemake holds its locks; start
+# again removes the stale locks (else that sweep's Snakemake exits at once) and goes on
+for _ in $(seq 1 100); do [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && break; sleep 0.1; done
+/bin/kill -s KILL -- "-$pg" 2>/dev/null
+sleep 0.5
+[ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && ok || bad "no lock left by the killed campaign (the test proves nothing)"
+$CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/restart.log" 2>&1 && ok || { bad "restart"; cat "$T/restart.log"; }
+grep -q "tiny_a: removed the Snakemake lock" "$T/restart.log" && ok || bad "restart said: $(cat "$T/restart.log")"
+pg=$(cat "$C/campaign.pid")
+for _ in $(seq 1 300); do ps -o stat= -g "$pg" | grep -qv "^Z" || break; sleep 0.5; done
+ps -o stat= -g "$pg" | grep -qv "^Z" && bad "campaign still running after 150 s"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
+grep -q "Directory cannot be locked" "$C/campaign.log" && bad "a sweep skipped for a stale lock" || ok
 $CS status "$C" >"$T/status.log" 2>&1
 grep -q "tiny_a: 4 runs: 4 done" "$T/status.log" && grep -q "tiny_b: 2 runs: 2 done" "$T/status.log" &&
 	grep -q "not running" "$T/status.log" && ok || bad "status: $(cat "$T/status.log")"

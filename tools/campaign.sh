@@ -8,6 +8,7 @@
 #                                                under nice -n 19, one run at a time
 #   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR
 #   tools/campaign.sh pause   DIR | resume DIR   kill -STOP / -CONT of the whole process group
+#   tools/campaign.sh stop    DIR                SIGTERM to it: each run checkpoints and stops
 #   tools/campaign.sh harvest DIR DEST           copy each finished run's small files to
 #                                                DEST/SWEEP/runs/NAME and collect
 #                                                DEST/SWEEP/results.csv
@@ -15,10 +16,12 @@
 # A run killed at any moment loses at most its checkpoint interval (the campaign sweep files
 # set one of seconds to a minute of wall time); `start` again resumes where it stopped:
 # Snakemake skips finished runs and the Snakefile resumes checkpointed ones. The build
-# frozen is VMFLOW_BUILD_DIR (default: the build folder of this checkout).
+# frozen is VMFLOW_BUILD_DIR (default: the build folder of this checkout). A campaign that
+# did not stop cleanly (kill -9, the machine gone) leaves Snakemake locks: `start` removes
+# them when no campaign is running in DIR.
 set -eu
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 2 ] || usage
 cmd=$1 dir=$2
 shift 2
@@ -31,7 +34,8 @@ bin() {
 	return 1
 }
 pgid() { [ -f "$dir/campaign.pid" ] && cat "$dir/campaign.pid"; }
-alive() { p=$(pgid) && [ -n "$p" ] && kill -0 "-$p" 2>/dev/null; }
+# a live process in the group (a killed campaign's zombies, not yet reaped, do not count)
+alive() { p=$(pgid) && [ -n "$p" ] && ps -o stat= -g "$p" 2>/dev/null | grep -qv '^Z'; }
 
 case $cmd in
 start)
@@ -77,6 +81,16 @@ start)
 		echo "campaign.sh: queued in the running campaign (process group $(pgid)): $(tr '\n' ' ' <"$dir/queue")"
 		exit 0
 	fi
+	# no campaign runs here, so a Snakemake lock left in a sweep is stale: the machine went
+	# away or the campaign was killed with -9. Left in place it makes that sweep's Snakemake
+	# exit at once ("Directory cannot be locked") and the queue move on without it.
+	while read -r name; do
+		[ -n "$(ls -A "$dir/$name/.snakemake/locks" 2>/dev/null)" ] || continue
+		snakemake -s "$inst/share/vmflow/src/workflow/Snakefile" --config sweep="$dir/$name" \
+			vmflow="$inst/bin/vmflow" -d "$dir/$name" --unlock >/dev/null 2>&1 ||
+			{ echo "campaign.sh: $name: cannot remove its stale Snakemake lock ($dir/$name/.snakemake/locks)" >&2; exit 1; }
+		echo "campaign.sh: $name: removed the Snakemake lock a campaign that did not stop cleanly left"
+	done <"$dir/queue"
 	# one process group for the whole campaign (setsid: the shell below leads it), so that
 	# pause and resume reach every run and a logout does not end it; the queue is read
 	# afresh after each sweep
@@ -102,6 +116,13 @@ status)
 		"$v" sweep status "$(dirname "$t")"
 	done
 	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
+	;;
+stop)
+	# SIGTERM to every process: each run writes its checkpoint and stops; `start` resumes it
+	alive || { echo "campaign.sh: $dir: not running" >&2; exit 1; }
+	/bin/kill -s TERM -- "-$(pgid)"
+	/bin/kill -s CONT -- "-$(pgid)"   # a paused campaign must run to act on the signal
+	echo "campaign.sh: stop: process group $(pgid) (each run checkpoints; start again to go on)"
 	;;
 pause | resume)
 	alive || { echo "campaign.sh: $dir: not running" >&2; exit 1; }
