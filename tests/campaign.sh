@@ -23,6 +23,9 @@ sed 's/values: \[0.05, 0.1\]/values: [0.15]/' "$T/sweeps/tiny_a.yaml" >"$T/sweep
 $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/start.log" 2>&1 && ok || { bad "start"; cat "$T/start.log"; }
 [ "$(cat "$C/queue")" = "$(printf 'tiny_a\ntiny_b')" ] && ok || bad "queue: $(cat "$C/queue")"
 pg=$(cat "$C/campaign.pid")
+# each sweep keeps the build it was expanded with
+[ "$(cat "$C/tiny_a/campaign.build")" = "$(cat "$C/build")" ] && [ -x "$(cat "$C/tiny_b/campaign.build")/bin/vmflow" ] && ok ||
+	bad "campaign.build: $(cat "$C/tiny_a/campaign.build" "$C/tiny_b/campaign.build" "$C/build" 2>&1)"
 # the campaign leads its own process group, every process of it at nice 19 but the leader
 [ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ] && ok || bad "campaign is not its own process group"
 $CS pause "$C" >/dev/null && ok || bad "pause"
@@ -36,6 +39,8 @@ for _ in $(seq 1 100); do [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null
 /bin/kill -s KILL -- "-$pg" 2>/dev/null
 sleep 0.5
 [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && ok || bad "no lock left by the killed campaign (the test proves nothing)"
+# a sweep runs with its own build (here a copy), whatever DIR/build names now
+cp -r "$(cat "$C/build")" "$C/vmflow-copy" && echo "$C/vmflow-copy" >"$C/tiny_b/campaign.build"
 $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/restart.log" 2>&1 && ok || { bad "restart"; cat "$T/restart.log"; }
 grep -q "tiny_a: removed the Snakemake lock" "$T/restart.log" && ok || bad "restart said: $(cat "$T/restart.log")"
 pg=$(cat "$C/campaign.pid")
@@ -43,6 +48,7 @@ for _ in $(seq 1 300); do ps -o stat= -g "$pg" | grep -qv "^Z" || break; sleep 0
 ps -o stat= -g "$pg" | grep -qv "^Z" && bad "campaign still running after 150 s"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
 grep -q "Directory cannot be locked" "$C/campaign.log" && bad "a sweep skipped for a stale lock" || ok
+grep -q "tiny_b: running with $C/vmflow-copy " "$C/campaign.log" && ok || bad "tiny_b not run with its own build: $(grep 'running with' "$C/campaign.log")"
 $CS status "$C" >"$T/status.log" 2>&1
 grep -q "tiny_a: 4 runs: 4 done" "$T/status.log" && grep -q "tiny_b: 2 runs: 2 done" "$T/status.log" &&
 	grep -q "not running" "$T/status.log" && ok || bad "status: $(cat "$T/status.log")"

@@ -42,10 +42,16 @@ start)
 	[ $# -ge 1 ] || usage
 	mkdir -p "$dir"
 	dir=$(cd "$dir" && pwd)
-	# the build the campaign runs is frozen into DIR at its first start (DIR/build names
-	# it), so rebuilding the work tree or a fresh checkout never changes a campaign midway;
-	# the commit names the folder. To move a campaign to a new build, remove DIR/build.
+	# the build a sweep runs is frozen into DIR when the sweep is expanded (DIR/build names
+	# the current one, DIR/SWEEP/campaign.build the one each sweep keeps), so rebuilding the
+	# work tree or a fresh checkout never changes a sweep midway; the commit names the
+	# folder. To run the sweeps expanded from now on with a new build, remove DIR/build:
+	# the sweeps expanded before keep theirs.
 	if [ -f "$dir/build" ]; then
+		# sweeps expanded before each recorded its build ran with DIR/build: record it
+		for t in "$dir"/*/sweep.tsv; do
+			[ -f "$t" ] && [ ! -f "$(dirname "$t")/campaign.build" ] && cp "$dir/build" "$(dirname "$t")/campaign.build"
+		done
 		inst=$(cat "$dir/build")
 	else
 		rev=$(git -C "$here" rev-parse --short HEAD)
@@ -69,6 +75,7 @@ start)
 		else
 			"$inst/bin/vmflow" sweep expand "$sweep" -o "$dir/$name" >/dev/null
 			cp "$sweep" "$dir/$name/campaign.sweep.yaml"
+			echo "$inst" >"$dir/$name/campaign.build"
 		fi
 	done
 	# DIR/queue: the sweeps in the order they run; a sweep given to a running campaign is
@@ -86,8 +93,9 @@ start)
 	# exit at once ("Directory cannot be locked") and the queue move on without it.
 	while read -r name; do
 		[ -n "$(ls -A "$dir/$name/.snakemake/locks" 2>/dev/null)" ] || continue
-		snakemake -s "$inst/share/vmflow/src/workflow/Snakefile" --config sweep="$dir/$name" \
-			vmflow="$inst/bin/vmflow" -d "$dir/$name" --unlock >/dev/null 2>&1 ||
+		b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst
+		snakemake -s "$b/share/vmflow/src/workflow/Snakefile" --config sweep="$dir/$name" \
+			vmflow="$b/bin/vmflow" -d "$dir/$name" --unlock >/dev/null 2>&1 ||
 			{ echo "campaign.sh: $name: cannot remove its stale Snakemake lock ($dir/$name/.snakemake/locks)" >&2; exit 1; }
 		echo "campaign.sh: $name: removed the Snakemake lock a campaign that did not stop cleanly left"
 	done <"$dir/queue"
@@ -99,8 +107,10 @@ start)
 		cd "$dir"
 		i=1
 		while name=$(sed -n "${i}p" queue) && [ -n "$name" ]; do
-			nice -n 19 snakemake -s "$inst/share/vmflow/src/workflow/Snakefile" \
-				--config sweep="$dir/$name" vmflow="$inst/bin/vmflow" \
+			b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
+			echo "campaign.sh: $name: running with $b ($(date -u))"
+			nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
+				--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
 				--cores 1 --keep-going --rerun-incomplete -d "$dir/$name" ||
 				echo "campaign.sh: $name: snakemake exited $?"
 			i=$((i + 1))
@@ -114,6 +124,7 @@ status)
 	for t in "$dir"/*/sweep.tsv; do
 		[ -f "$t" ] || continue
 		"$v" sweep status "$(dirname "$t")"
+		[ -f "$(dirname "$t")/campaign.build" ] && echo "  its build: $(cat "$(dirname "$t")/campaign.build")"
 	done
 	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
 	;;
