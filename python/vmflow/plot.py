@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from . import analysis
 from .errors import Error
 from .run import Run
 from .state import State
@@ -611,11 +612,8 @@ def threshold(runs, x, group, ax=None):
         cells[key].append((float(r.col(x)), r.summary.get("classification") == "ballistic"))
     curves = collections.defaultdict(list)
     for key, pts in cells.items():
-        by_x = collections.defaultdict(list)
-        for a, ok in pts:
-            by_x[a].append(ok)
-        flowing = [a for a in sorted(by_x) if np.mean(by_x[a]) > 0.5]
-        curves[key[1:]].append((_number(key[0]), flowing[0] if flowing else np.nan))
+        hi = analysis.threshold(pts).hi
+        curves[key[1:]].append((_number(key[0]), np.nan if hi is None else hi))
     for rest in _groups(curves):
         pts = sorted(p for p in curves[rest] if isinstance(p[0], float))
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
