@@ -56,9 +56,153 @@ START_TEST(abi20_loads)
 	ck_assert_int_eq(p->abi_minor, 0);
 	ck_assert_ptr_null(p->noise);
 	ck_assert_ptr_null(p->confine);
+	ck_assert_ptr_null(p->check_ctx);
+	ck_assert_ptr_null(p->prepare_ctx);
 	ck_assert_uint_eq(p->flags, 0);
 	ck_assert_ptr_nonnull(p->solve);
+	/* the same settled copy again, by name too */
+	const vm_plugin *again;
+	ck_assert_int_eq(vm_registry_load_file(r, path, &again, err, sizeof err), VM_OK);
+	ck_assert_ptr_eq(again, p);
+	ck_assert_ptr_null(again->check_ctx);
 	vm_registry_free(r);
+}
+END_TEST
+
+/* A run of one abi23 force (tests/plugins/abi23.c) with SET in its entry: NULL and the
+ * diagnostics in err when it does not load. */
+static vm_pipeline *abi23_load(vm_registry *reg, const char *set, vm_diag *d, char *file)
+{
+	char yaml[1024];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		 "boundary: {plugin: periodic}\nforces: [{plugin: abi23%s}]\n"
+		 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+		 "stages: [{until: 1}]\n",
+		 set);
+	return th_load(yaml, reg, d, file, 256);
+}
+
+/* ABI 2.3's choice parameters: an index delivered, -1 for an optional one absent, the
+ * resolved pipeline keeps the text; a value off the list is refused at file:line:col
+ * naming the choices; check_ctx reports through host->error. */
+START_TEST(choices_and_check_ctx)
+{
+	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
+	vm_registry *reg = vm_registry_new();
+	char file[256];
+	struct {
+		const char *set;
+		double fx, fy;
+	} ok[] = {{"", 1, -1}, {", mode: two, side: right", 2, 1}, {", mode: zero", 0, -1},
+		  {", side: left, gain: 3", 3, 0}};
+	for (size_t k = 0; k < sizeof ok / sizeof ok[0]; k++) {
+		vm_diag d = {0};
+		vm_pipeline *pl = abi23_load(reg, ok[k].set, &d, file);
+		ck_assert_msg(pl != NULL, "'%s': %s", ok[k].set, th_diag_text(&d));
+		vm_run *run;
+		vm_run_opts o = {0};
+		ck_assert_int_eq(vm_run_create(&run, pl, &o, &d), VM_OK);
+		ck_assert_msg(vm_run_eval(run, &d) == VM_OK, "%s", th_diag_text(&d));
+		double e = vm_run_ctx(run)->energy;
+		const vm_mesh *m = vm_run_mesh(run);
+		ck_assert_msg(m->f[0] == ok[k].fx && m->f[1] == ok[k].fy && e == 0,
+			      "'%s': f = (%g, %g), E = %g", ok[k].set, m->f[0], m->f[1], e);
+		vm_run_free(run);
+		vm_pipeline_free(pl);
+		vm_diag_free(&d);
+		unlink(file);
+	}
+	struct {
+		const char *set, *want;
+	} bad[] = {
+		{", mode: tow", ":4:32: error: forces[0].mode: 'tow' is not one of: zero, one, two "
+			       "(did you mean 'two'?)"},
+		{", side: [left]", "forces[0].side: expected a string, got a list"},
+		{", mode: zero, gain: 2", ":4:10: error: forces[0] (plugin abi23): gain 2 means "
+					  "nothing with mode zero"},
+	};
+	for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+		vm_diag d = {0};
+		vm_pipeline *pl = abi23_load(reg, bad[k].set, &d, file);
+		const char *t = th_diag_text(&d);
+		ck_assert_msg(pl == NULL && strstr(t, bad[k].want), "'%s': %s", bad[k].set, t);
+		vm_diag_free(&d);
+		unlink(file);
+	}
+	vm_registry_free(reg);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+}
+END_TEST
+
+/* A force plugin that writes into *energy is stopped, named (a force has no energy). */
+START_TEST(force_energy_refused)
+{
+	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
+	vm_registry *reg = vm_registry_new();
+	char file[256];
+	vm_diag d = {0};
+	vm_pipeline *pl = abi23_load(reg, ", leak: true", &d, file);
+	ck_assert_msg(pl != NULL, "%s", th_diag_text(&d));
+	vm_run *run;
+	vm_run_opts o = {0};
+	int rc = vm_run_create(&run, pl, &o, &d);
+	if (rc == VM_OK) {
+		rc = vm_run_eval(run, &d);
+		vm_run_free(run);
+	}
+	const char *t = th_diag_text(&d);
+	ck_assert_msg(rc != VM_OK && strstr(t, "the force plugin abi23 changed *energy (to 1): a "
+					  "force has no energy"),
+		      "%d: %s", rc, t);
+	vm_pipeline_free(pl);
+	vm_diag_free(&d);
+	unlink(file);
+	vm_registry_free(reg);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+}
+END_TEST
+
+/* ABI 2.3's prepare_ctx is called instead of prepare, with the ctx and before the mesh;
+ * its error goes through host->error and names the plugin. */
+START_TEST(prepare_ctx_called)
+{
+	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
+	vm_registry *reg = vm_registry_new();
+	char file[256];
+	for (int refuse = 0; refuse < 2; refuse++) {
+		vm_diag d = {0};
+		char yaml[1024];
+		snprintf(yaml, sizeof yaml,
+			 "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+			 "boundary: {plugin: prepctx, rows: 2, refuse: %s}\n"
+			 "forces: [{plugin: area_perimeter}]\n"
+			 "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+			 "stages: [{until: 1}]\n",
+			 refuse ? "true" : "false");
+		vm_pipeline *pl = th_load(yaml, reg, &d, file, sizeof file);
+		ck_assert_msg(pl != NULL, "%s", th_diag_text(&d));
+		vm_run *run;
+		vm_run_opts o = {0};
+		int rc = vm_run_create(&run, pl, &o, &d);
+		if (refuse) {
+			const char *t = th_diag_text(&d);
+			ck_assert_msg(rc != VM_OK && strstr(t, ":3:11: error: boundary (plugin "
+							  "prepctx) prepare failed") &&
+					      strstr(t, "refusing in prepare_ctx"),
+				      "%s", t);
+		} else {
+			ck_assert_msg(rc == VM_OK, "%s", th_diag_text(&d));
+			/* 6 x (6 + 2) cells: prepare_ctx's rows, not prepare's 100 */
+			ck_assert_int_eq(vm_run_mesh(run)->nc, 48);
+			vm_run_free(run);
+		}
+		vm_pipeline_free(pl);
+		vm_diag_free(&d);
+		unlink(file);
+	}
+	vm_registry_free(reg);
+	unsetenv("VMFLOW_PLUGIN_PATH");
 }
 END_TEST
 
@@ -217,6 +361,9 @@ int main(void)
 	TCase *tc = tcase_create("plugins");
 	tcase_add_test(tc, load_errors);
 	tcase_add_test(tc, abi20_loads);
+	tcase_add_test(tc, choices_and_check_ctx);
+	tcase_add_test(tc, force_energy_refused);
+	tcase_add_test(tc, prepare_ctx_called);
 	tcase_add_test(tc, unknown_name);
 	tcase_add_test(tc, init_failure_names_plugin);
 	tcase_add_test(tc, conformance);

@@ -1,7 +1,8 @@
-/* The plugin ABI, version 2.2 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
- * changed, "Stochastic plugins" what 2.1 added, "Confining boundaries" what 2.2 added:
- * every addition is at the end of its struct, so a plugin built for 2.0 or 2.1 builds and
- * loads unchanged).
+/* The plugin ABI, version 2.3 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+ * changed, "What each ABI minor added" the rest: 2.1 random streams and the step, 2.2 the
+ * boundary's confine, 2.3 choice parameters, row macros and the hooks check_ctx and
+ * prepare_ctx). Every addition is at the end of its struct or enum, so a plugin built for
+ * 2.0, 2.1 or 2.2 builds and loads unchanged.
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
@@ -34,8 +35,18 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 2
-#define VM_ABI_MINOR 2
+#define VM_ABI_MINOR 3
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
+
+/* A source may say which ABI it is written for (vmflow_add_plugin's ABI argument defines
+ * these): another major, or a newer minor than this header's, stops the build here rather
+ * than making a plugin that misreads its arguments. */
+#if defined(VM_PLUGIN_ABI_MAJOR) && VM_PLUGIN_ABI_MAJOR != VM_ABI_MAJOR
+#error "this plugin is written for another vmflow plugin ABI major version than this vmflow's VM_ABI_MAJOR: docs/plugin-guide.md, \"From ABI 1 to 2\", says what to change in its source"
+#endif
+#if defined(VM_PLUGIN_ABI_MINOR) && VM_PLUGIN_ABI_MINOR > VM_ABI_MINOR
+#error "this plugin is written for a newer vmflow plugin ABI minor version than this vmflow's: build it against a newer vmflow"
+#endif
 
 typedef enum vm_kind {
 	VM_KIND_ENERGY = 1,      /* conservative force -grad E; reports E */
@@ -54,6 +65,7 @@ typedef enum vm_param_type {
 	VM_PARAM_BOOL = 3,   /* int 0/1 */
 	VM_PARAM_STRING = 4, /* char[VM_STRING_MAX]; with choices, one of them */
 	VM_PARAM_TYPED = 5,  /* vm_typed: a number, or a list with one number per cell type */
+	VM_PARAM_CHOICE = 6, /* ABI 2.3. int: the index in choices of the string given */
 } vm_param_type;
 
 #define VM_STRING_MAX 256
@@ -71,7 +83,8 @@ static inline double vm_typed_get(const vm_typed *t, int type)
 }
 
 enum {
-	VM_PARAM_OPTIONAL = 1, /* may be absent (no default): doubles read NaN, strings "" */
+	/* may be absent (no default): doubles read NaN, strings "", typed n = 0, choices -1 */
+	VM_PARAM_OPTIONAL = 1,
 };
 
 typedef struct vm_param {
@@ -84,6 +97,32 @@ typedef struct vm_param {
 	const char *const *choices; /* NULL-terminated allowed values for strings, or NULL */
 	unsigned flags;
 } vm_param;
+
+/* ABI 2.3: rows of a parameter table, one macro per type. T is the plugin's config struct
+ * and f its field, whose name is the YAML key; def is the default as YAML text, NULL for
+ * a required parameter; lo, hi the inclusive bounds of numbers (of every entry of a
+ * TYPED). A CHOICE fills an int with the index in choices (a NULL-terminated list of
+ * strings) of the value given. VM_ROW_OPTIONAL(TYPE, T, f, lo, hi, doc) is a parameter
+ * that may be absent (VM_PARAM_OPTIONAL; its choices, for a CHOICE, in
+ * VM_ROW_OPTIONAL_CHOICE). The rows are the same structs as written out in full, so a
+ * table may mix both. */
+#define VM_ROW_(T, f, type, def, lo, hi, doc, choices, flags)                  \
+	{#f, type, offsetof(T, f), def, lo, hi, doc, choices, flags}
+#define VM_ROW_DOUBLE(T, f, def, lo, hi, doc)                                  \
+	VM_ROW_(T, f, VM_PARAM_DOUBLE, def, lo, hi, doc, NULL, 0)
+#define VM_ROW_INT(T, f, def, lo, hi, doc)                                     \
+	VM_ROW_(T, f, VM_PARAM_INT, def, lo, hi, doc, NULL, 0)
+#define VM_ROW_BOOL(T, f, def, doc) VM_ROW_(T, f, VM_PARAM_BOOL, def, 0, 0, doc, NULL, 0)
+#define VM_ROW_STRING(T, f, def, doc)                                          \
+	VM_ROW_(T, f, VM_PARAM_STRING, def, 0, 0, doc, NULL, 0)
+#define VM_ROW_TYPED(T, f, def, lo, hi, doc)                                   \
+	VM_ROW_(T, f, VM_PARAM_TYPED, def, lo, hi, doc, NULL, 0)
+#define VM_ROW_CHOICE(T, f, def, choices, doc)                                 \
+	VM_ROW_(T, f, VM_PARAM_CHOICE, def, 0, 0, doc, choices, 0)
+#define VM_ROW_OPTIONAL(TYPE, T, f, lo, hi, doc)                               \
+	VM_ROW_(T, f, VM_PARAM_##TYPE, NULL, lo, hi, doc, NULL, VM_PARAM_OPTIONAL)
+#define VM_ROW_OPTIONAL_CHOICE(T, f, choices, doc)                             \
+	VM_ROW_(T, f, VM_PARAM_CHOICE, NULL, 0, 0, doc, choices, VM_PARAM_OPTIONAL)
 
 struct vm_ctx;
 struct vm_eval;
@@ -215,8 +254,9 @@ typedef struct vm_plugin {
 	uint64_t flags;      /* VM_PLUGIN_* properties */
 
 	/* All kinds. check: cross-parameter validation before anything runs; write a message
-	 * into err and return nonzero to reject. init/finalize: own state; if init fails after
-	 * setting *state, the core still calls finalize(*state). */
+	 * into err and return nonzero to reject (check_ctx, ABI 2.3, does the same through
+	 * ctx->host->error and is called instead when set). init/finalize: own state; if init
+	 * fails after setting *state, the core still calls finalize(*state). */
 	int (*check)(const void *cfg, char *err, size_t errlen);
 	int (*init)(void **state, const void *cfg, vm_ctx *ctx);
 	void (*finalize)(void *state);
@@ -229,7 +269,8 @@ typedef struct vm_plugin {
 	int (*save)(void *state, vm_ctx *ctx, FILE *f);
 	int (*load)(void *state, vm_ctx *ctx, FILE *f);
 
-	/* energy, force: ADD the force at `at` into f[2 nv]; energy adds E to *energy. Or,
+	/* energy, force: ADD the force at `at` into f[2 nv]; energy adds E to *energy, and a
+	 * force leaves *energy alone (it has none: the core refuses a change there). Or,
 	 * instead, cell_forces: forces that each cell's own shape sets, as per-cell
 	 * coefficients added into cc (vm_cell_coef in geom.h), which the core applies for all
 	 * such plugins in one pass. geom_needs asks for optional parts of the geometry
@@ -245,8 +286,9 @@ typedef struct vm_plugin {
 	int (*solve)(void *state, vm_ctx *ctx, const vm_eval *at, const double *f, double *v);
 	int (*topology)(void *state, vm_ctx *ctx, const int *rewired, int n);
 
-	/* boundary: prepare before the lattice is built; setup once the mesh exists
-	 * (fix vertices, set types); veto returns 1 to forbid a T1 on junction e. */
+	/* boundary: prepare before the lattice is built (prepare_ctx, ABI 2.3, the same with
+	 * the ctx, called instead when set); setup once the mesh exists (fix vertices, set
+	 * types); veto returns 1 to forbid a T1 on junction e. */
 	int (*prepare)(void *state, vm_tissue_opts *opts);
 	int (*setup)(void *state, vm_ctx *ctx);
 	int (*veto)(void *state, const vm_ctx *ctx, int e);
@@ -278,7 +320,15 @@ typedef struct vm_plugin {
 	 * error code after ctx->host->error() has said why. */
 	int (*confine)(void *state, vm_ctx *ctx, double dt);
 
-	void *reserved[2]; /* room to grow within ABI 2 */
+	/* All kinds, ABI 2.3, optional: check (above) reporting as every other hook does,
+	 * `return ctx->host->error(ctx, VM_ECONFIG, "...")`. Only ctx->host is of use here:
+	 * nothing runs yet (ctx->mesh is NULL, summary and stream do nothing). */
+	int (*check_ctx)(const void *cfg, vm_ctx *ctx);
+	/* boundary, ABI 2.3, optional: prepare (above) with the run's ctx, before the tissue
+	 * exists (ctx->mesh is NULL); errors through ctx->host->error. */
+	int (*prepare_ctx)(void *state, vm_ctx *ctx, vm_tissue_opts *opts);
+
+	void *reserved[4]; /* room to grow within ABI 2 */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u

@@ -92,6 +92,27 @@ static int check_range(const vm_param *p, double x, const char *text, char *err,
 	return 0;
 }
 
+/* The index of v's text in p->choices, or -1 after saying what the choices are. */
+static int choice_index(const vm_param *p, const vm_node *v, char *err, int errlen)
+{
+	if (v->type != VM_N_SCALAR) {
+		snprintf(err, errlen, "expected a string, got %s", vm_node_type_name(v->type));
+		return -1;
+	}
+	int n = 0;
+	for (const char *const *c = p->choices; *c; c++, n++)
+		if (!strcmp(*c, v->text))
+			return n;
+	char list[512] = "";
+	for (const char *const *c = p->choices; *c; c++)
+		snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+			 c == p->choices ? "" : ", ", *c);
+	const char *s = vm_suggest(v->text, (const char *const *)p->choices, n);
+	snprintf(err, errlen, "'%s' is not one of: %s%s%s%s", v->text, list,
+		 s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
+	return -1;
+}
+
 int vm_param_parse(const vm_param *p, const vm_node *v, void *cfg, char *err, int errlen)
 {
 	char *dst = (char *)cfg + p->offset;
@@ -141,23 +162,17 @@ int vm_param_parse(const vm_param *p, const vm_node *v, void *cfg, char *err, in
 			snprintf(err, errlen, "string longer than %d characters", VM_STRING_MAX - 1);
 			return -1;
 		}
-		if (p->choices) {
-			int ok = 0, n = 0;
-			for (const char *const *c = p->choices; *c; c++, n++)
-				ok |= !strcmp(*c, v->text);
-			if (!ok) {
-				char list[512] = "";
-				for (const char *const *c = p->choices; *c; c++)
-					snprintf(list + strlen(list), sizeof list - strlen(list),
-						 "%s%s", c == p->choices ? "" : ", ", *c);
-				const char *s = vm_suggest(v->text, (const char *const *)p->choices, n);
-				snprintf(err, errlen, "'%s' is not one of: %s%s%s%s", v->text, list,
-					 s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
-				return -1;
-			}
-		}
+		if (p->choices && choice_index(p, v, err, errlen) < 0)
+			return -1;
 		strcpy(dst, v->text);
 		return 0;
+	case VM_PARAM_CHOICE: {
+		int k = choice_index(p, v, err, errlen);
+		if (k < 0)
+			return -1;
+		*(int *)dst = k;
+		return 0;
+	}
 	case VM_PARAM_TYPED: {
 		vm_typed *t = (vm_typed *)dst;
 		if (v->type == VM_N_SCALAR) {
@@ -194,6 +209,7 @@ const char *vm_param_type_word(vm_param_type t)
 	case VM_PARAM_BOOL: return "boolean";
 	case VM_PARAM_STRING: return "string";
 	case VM_PARAM_TYPED: return "number or per-type list";
+	case VM_PARAM_CHOICE: return "string"; /* to the YAML, a string of the list */
 	}
 	return "?";
 }
@@ -226,6 +242,8 @@ static int fill_param(vm_diag *d, vm_node *map, const char *path, const vm_param
 				((vm_typed *)dst)->n = 0;
 			else if (q->type == VM_PARAM_STRING)
 				dst[0] = 0;
+			else if (q->type == VM_PARAM_CHOICE)
+				*(int *)dst = -1;
 			return 0;
 		}
 		vm_node_where(map, where, sizeof where);

@@ -16,6 +16,10 @@ int vm_window_parse(vm_diag *d, const vm_node *w, const char *path, vm_window *o
 /* Every stage's observers: windows into absolute times, intervals into steps. */
 int vm_observers_resolve(vm_diag *d, vm_pipeline *pl);
 
+/* A plugin's own check of its filled config (check_ctx, or check for a plugin older than
+ * ABI 2.3): VM_OK, or a code with why in err. */
+int vm_plugin_check(const vm_plugin *p, const void *cfg, char *err, int errlen);
+
 /* The t1 section's table, for docs. */
 const vm_param *vm_t1_params(int *n);
 

@@ -162,7 +162,9 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 						     : "");
 		return VM_EABI;
 	}
-	size_t minsize = offsetof(vm_plugin, reserved);
+	/* the descriptor as long as its minor's: 2.0 to 2.2 end where check_ctx is */
+	size_t minsize = p->abi_minor < 3 ? offsetof(vm_plugin, check_ctx)
+					  : offsetof(vm_plugin, reserved);
 	if (p->size < minsize) {
 		snprintf(err, errlen, "%s: descriptor size %u is smaller than ABI %d.%d needs (%zu)",
 			 path, p->size, VM_ABI_MAJOR, p->abi_minor, minsize);
@@ -188,10 +190,19 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 			      : q->type == VM_PARAM_INT    ? sizeof(long)
 			      : q->type == VM_PARAM_BOOL   ? sizeof(int)
 			      : q->type == VM_PARAM_STRING ? VM_STRING_MAX
+			      : q->type == VM_PARAM_CHOICE ? sizeof(int)
 							   : sizeof(vm_typed);
+		/* the types of the plugin's ABI: CHOICE is 2.3's */
+		vm_param_type last = p->abi_minor < 3 ? VM_PARAM_TYPED : VM_PARAM_CHOICE;
 		if (!q->name || !*q->name || !q->doc || q->type < VM_PARAM_DOUBLE ||
-		    q->type > VM_PARAM_TYPED || q->offset + need > p->config_size) {
+		    q->type > last || q->offset + need > p->config_size) {
 			snprintf(err, errlen, "%s: parameter %d of '%s' is malformed", path, i,
+				 p->name);
+			return VM_EPLUGIN;
+		}
+		if (q->type == VM_PARAM_CHOICE && (!q->choices || !q->choices[0])) {
+			snprintf(err, errlen, "%s: parameter '%s' of '%s' is a choice with no "
+				 "choices (a NULL-terminated list of strings)", path, q->name,
 				 p->name);
 			return VM_EPLUGIN;
 		}
@@ -253,6 +264,10 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 		hooks->noise = NULL;
 	if (p->abi_minor < 2) /* ABI 2.2's, likewise */
 		hooks->confine = NULL;
+	if (p->abi_minor < 3) { /* ABI 2.3's, in what were 2.2's reserved slots */
+		hooks->check_ctx = NULL;
+		hooks->prepare_ctx = NULL;
+	}
 	hooks->flags &= p->abi_minor < 1 ? VM_PLUGIN_ADAPTIVE : ~0ull;
 	r->libs = grown;
 	r->libs[r->nlibs++] = (lib){strdup(path), h, hooks};

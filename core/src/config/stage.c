@@ -158,7 +158,7 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 	const vm_node *w = want == VM_KIND_OBSERVER ? vm_map_get(map, "window") : NULL;
 	if (w)
 		nerr += vm_window_parse(d, w, path, &s->window);
-	if (!nerr && p->check && p->check(s->cfg, err, sizeof err)) {
+	if (!nerr && vm_plugin_check(p, s->cfg, err, sizeof err)) {
 		vm_diag_add(d, "%s: error: %s (plugin %s): %s", s->where, path, p->name, err);
 		nerr++;
 	}

@@ -32,8 +32,15 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 		if (only >= 0 && i != only)
 			continue;
 		r->caller = p->name;
-		int rc = p->cell_forces ? p->cell_forces(r->forces[i].state, &r->ctx, at, &r->coef, &e)
-					: p->compute(r->forces[i].state, &r->ctx, at, f, &e);
+		/* a force (not an energy) has no energy: it gets a zero of its own, which
+		 * must stay zero, so that E is the energies' alone */
+		double none = 0, *pe = p->kind == VM_KIND_ENERGY ? &e : &none;
+		int rc = p->cell_forces ? p->cell_forces(r->forces[i].state, &r->ctx, at, &r->coef, pe)
+					: p->compute(r->forces[i].state, &r->ctx, at, f, pe);
+		if (!rc && none != 0)
+			rc = r->ctx.host->error(&r->ctx, VM_EPLUGIN, "the force plugin %s changed "
+						"*energy (to %g): a force has no energy, only an "
+						"energy plugin reports one", p->name, none);
 		if (rc) {
 			if (!r->err[0])
 				snprintf(r->err, sizeof r->err, "%s", vm_strerror(rc));

@@ -119,7 +119,12 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 						    : NULL;
 	to.from_state = state != NULL || o->resume;
 	const vm_plugin *bp = st0->boundary.p;
-	if (bp->prepare && (rc = bp->prepare(r->boundary.state, &to))) {
+	r->caller = bp->name;
+	rc = bp->prepare_ctx ? bp->prepare_ctx(r->boundary.state, &r->ctx, &to)
+	     : bp->prepare ? bp->prepare(r->boundary.state, &to)
+			   : VM_OK;
+	r->caller = NULL;
+	if (rc) {
 		vm_run_fail(r, d, &st0->boundary, "prepare", rc);
 		goto fail;
 	}
