@@ -24,39 +24,45 @@
 #include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
+/* colour_by's values, in the order of enum field (the index the core delivers) */
 static const char *const colour_fields[] = {"vx", "vy", "speed", "type", "area", "perimeter",
 					    "Q", NULL};
+enum field { F_VX, F_VY, F_SPEED, F_TYPE, F_AREA, F_PERIMETER, F_Q };
+/* the units of the colour bar: lengths in sqrt A0, time in the model's unit t */
+static const char *const field_units[] = {
+	[F_VX] = " [\xe2\x88\x9a" "A0/t]", [F_VY] = " [\xe2\x88\x9a" "A0/t]",
+	[F_SPEED] = " [\xe2\x88\x9a" "A0/t]", [F_TYPE] = "", [F_AREA] = " [A0]",
+	[F_PERIMETER] = " [\xe2\x88\x9a" "A0]", [F_Q] = ""};
+
+static const char *const scales[] = {"run", "frame", NULL};
+enum scale { SCALE_RUN, SCALE_FRAME };
 
 typedef struct cfg {
-	char colour_by[VM_STRING_MAX], title[VM_STRING_MAX], scale[VM_STRING_MAX];
+	char title[VM_STRING_MAX];
+	int colour_by, scale; /* enum field, enum scale */
 	double vmin, vmax, director_scale, percentile;
 	long width;
 	int directors;
 } cfg;
 
-static const char *const scales[] = {"run", "frame", NULL};
-
 static const vm_param params[] = {
-	{"colour_by", VM_PARAM_STRING, offsetof(cfg, colour_by), "vx", 0, 0,
-	 "what colours the cells", colour_fields, 0},
-	{"vmin", VM_PARAM_DOUBLE, offsetof(cfg, vmin), NULL, -1e12, 1e12,
-	 "bottom of the colour scale (default: fitted, see scale)", NULL, VM_PARAM_OPTIONAL},
-	{"vmax", VM_PARAM_DOUBLE, offsetof(cfg, vmax), NULL, -1e12, 1e12,
-	 "top of the colour scale (default: fitted, see scale)", NULL, VM_PARAM_OPTIONAL},
-	{"scale", VM_PARAM_STRING, offsetof(cfg, scale), "run", 0, 0,
-	 "run: the colour range fitted to the first frame, kept for the whole run (a movie's "
-	 "colours compare); frame: fitted to each frame", scales, 0},
-	{"percentile", VM_PARAM_DOUBLE, offsetof(cfg, percentile), "98", 50, 100,
-	 "a fitted range covers this percentile of the frame's cells (100: all of them)", NULL, 0},
-	{"title", VM_PARAM_STRING, offsetof(cfg, title), NULL, 0, 0,
-	 "the scene's name in each frame (default: the output folder's name)", NULL,
-	 VM_PARAM_OPTIONAL},
-	{"width", VM_PARAM_INT, offsetof(cfg, width), "1400", 100, 20000, "image width in pixels",
-	 NULL, 0},
-	{"directors", VM_PARAM_BOOL, offsetof(cfg, directors), "true", 0, 0,
-	 "draw the cell directors", NULL, 0},
-	{"director_scale", VM_PARAM_DOUBLE, offsetof(cfg, director_scale), "3", 0, 1e6,
-	 "director length per unit |Q|, in lengths of the model", NULL, 0},
+	VM_ROW_CHOICE(cfg, colour_by, "vx", colour_fields, "what colours the cells"),
+	VM_ROW_OPTIONAL(DOUBLE, cfg, vmin, -1e12, 1e12,
+			"bottom of the colour scale (default: fitted, see scale)"),
+	VM_ROW_OPTIONAL(DOUBLE, cfg, vmax, -1e12, 1e12,
+			"top of the colour scale (default: fitted, see scale)"),
+	VM_ROW_CHOICE(cfg, scale, "run", scales,
+		      "run: the colour range fitted to the first frame, kept for the whole run (a "
+		      "movie's colours compare); frame: fitted to each frame"),
+	VM_ROW_DOUBLE(cfg, percentile, "98", 50, 100,
+		      "a fitted range covers this percentile of the frame's cells (100: all of "
+		      "them)"),
+	VM_ROW_OPTIONAL(STRING, cfg, title, 0, 0,
+			"the scene's name in each frame (default: the output folder's name)"),
+	VM_ROW_INT(cfg, width, "1400", 100, 20000, "image width in pixels"),
+	VM_ROW_BOOL(cfg, directors, "true", "draw the cell directors"),
+	VM_ROW_DOUBLE(cfg, director_scale, "3", 0, 1e6,
+		      "director length per unit |Q|, in lengths of the model"),
 };
 
 typedef struct st {
@@ -113,45 +119,30 @@ static void finalize(void *s_)
 	free(s);
 }
 
-/* The unit of a colour field, for the colour bar: lengths in sqrt A0, time in the model's
- * unit t. */
-static const char *field_unit(const char *f)
+static int diverging(int f)
 {
-	if (!strcmp(f, "vx") || !strcmp(f, "vy") || !strcmp(f, "speed"))
-		return " [\xe2\x88\x9a" "A0/t]";
-	if (!strcmp(f, "area"))
-		return " [A0]";
-	if (!strcmp(f, "perimeter"))
-		return " [\xe2\x88\x9a" "A0]";
-	return "";
-}
-
-static int diverging(const char *f)
-{
-	return !strcmp(f, "vx") || !strcmp(f, "vy");
+	return f == F_VX || f == F_VY;
 }
 
 static double field(const st *s, const vm_mesh *m, int c, const vm_cell_geom *g)
 {
-	const char *f = s->c.colour_by;
 	double v[2];
-	if (!strcmp(f, "type"))
-		return m->cell_type[c];
-	if (!strcmp(f, "area"))
-		return g->area;
-	if (!strcmp(f, "perimeter"))
-		return g->perim;
-	if (!strcmp(f, "Q"))
-		return hypot(g->q[0], g->q[1]);
+	switch ((enum field)s->c.colour_by) {
+	case F_TYPE: return m->cell_type[c];
+	case F_AREA: return g->area;
+	case F_PERIMETER: return g->perim;
+	case F_Q: return hypot(g->q[0], g->q[1]);
+	case F_VX: case F_VY: case F_SPEED: break;
+	}
 	vm_cell_velocity(m, c, v);
-	return !strcmp(f, "vx") ? v[0] : !strcmp(f, "vy") ? v[1] : hypot(v[0], v[1]);
+	return s->c.colour_by == F_VX ? v[0] : s->c.colour_by == F_VY ? v[1] : hypot(v[0], v[1]);
 }
 
 /* u in [0, 1] -> colour: blue-white-red for velocities, a viridis-like ramp otherwise */
 static void colour(const st *s, double u, double rgb[3])
 {
 	u = u < 0 ? 0 : u > 1 ? 1 : u;
-	if (!strcmp(s->c.colour_by, "type")) {
+	if (s->c.colour_by == F_TYPE) {
 		static const double pal[8][3] = {{0.75, 0.75, 0.78}, {0.95, 0.55, 0.2},
 						 {0.3, 0.6, 0.9},    {0.5, 0.8, 0.4},
 						 {0.8, 0.4, 0.7},    {0.9, 0.85, 0.3},
@@ -205,7 +196,7 @@ static void fit_range(st *s, const double *val, int n)
 	for (int c = 0; v && c < n; c++)
 		if (isfinite(val[c]))
 			v[k++] = diverging(s->c.colour_by) ? fabs(val[c]) : val[c];
-	if (!strcmp(s->c.colour_by, "type")) {
+	if (s->c.colour_by == F_TYPE) {
 		lo = 0;
 		hi = 7;
 	} else if (k > 0) {
@@ -294,7 +285,7 @@ static int draw(st *s, vm_ctx *ctx)
 	}
 	if (!s->have_range) {
 		fit_range(s, val, m->nc);
-		s->have_range = !strcmp(s->c.scale, "run"); /* kept from the first frame on */
+		s->have_range = s->c.scale == SCALE_RUN; /* kept from the first frame on */
 	}
 	double W = (double)s->c.width, left = 46, sc = (W - left - 130) / m->box.lx;
 	double top = 46, bottom = 46, H = m->box.ly * sc;
@@ -406,7 +397,8 @@ static int draw(st *s, vm_ctx *ctx)
 		cairo_show_text(cr, txt);
 	}
 	cairo_move_to(cr, bx - 2, y0 - 8);
-	snprintf(txt, sizeof txt, "%s%s", s->c.colour_by, field_unit(s->c.colour_by));
+	snprintf(txt, sizeof txt, "%s%s", colour_fields[s->c.colour_by],
+		 field_units[s->c.colour_by]);
 	cairo_show_text(cr, txt);
 	cairo_destroy(cr);
 	free(s->png);

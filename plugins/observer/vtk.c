@@ -21,18 +21,18 @@
 #include "vmflow/plugin.h"
 
 static const char *const formats[] = {"binary", "ascii", NULL};
+enum format { FORMAT_BINARY, FORMAT_ASCII }; /* the order of formats */
 
 typedef struct cfg {
-	char format[VM_STRING_MAX];
+	int format; /* enum format */
 	long level;
 } cfg;
 
 static const vm_param params[] = {
-	{"format", VM_PARAM_STRING, offsetof(cfg, format), "binary", 0, 0,
-	 "binary: appended, zlib-compressed arrays (small, exact doubles); ascii: text", formats,
-	 0},
-	{"level", VM_PARAM_INT, offsetof(cfg, level), "6", 1, 9, "zlib compression level (binary)",
-	 NULL, 0},
+	VM_ROW_CHOICE(cfg, format, "binary", formats,
+		      "binary: appended, zlib-compressed arrays (small, exact doubles); ascii: "
+		      "text"),
+	VM_ROW_INT(cfg, level, "6", 1, 9, "zlib compression level (binary)"),
 };
 
 typedef struct st {
@@ -53,7 +53,7 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 		return VM_ENOMEM;
 	*out = s;
 	s->c = *(const cfg *)c;
-	s->binary = !strcmp(s->c.format, "binary");
+	s->binary = s->c.format == FORMAT_BINARY;
 	if (!ctx->outdir)
 		return VM_OK;
 	return vm_output_dir(ctx, "vtk");
