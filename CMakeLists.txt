@@ -72,6 +72,20 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
+# The versions, each written once: the release in project() above, the plugin ABI in
+# core/include/vmflow/plugin.h (VM_ABI_MAJOR, VM_ABI_MINOR), read from there. Both are
+# exported: vmflow --version prints them, the CMake package sets vmflow_VERSION and
+# VMFLOW_ABI_VERSION, and vmflow_add_plugin checks a plugin's ABI against the latter.
+file(STRINGS ${PROJECT_SOURCE_DIR}/core/include/vmflow/plugin.h abi_lines
+  REGEX "^#define VM_ABI_(MAJOR|MINOR) [0-9]+$")
+string(REGEX REPLACE ".*VM_ABI_MAJOR ([0-9]+).*" "\\1" abi_major "${abi_lines}")
+string(REGEX REPLACE ".*VM_ABI_MINOR ([0-9]+).*" "\\1" abi_minor "${abi_lines}")
+if(NOT abi_major MATCHES "^[0-9]+$" OR NOT abi_minor MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "cannot read VM_ABI_MAJOR and VM_ABI_MINOR from core/include/vmflow/plugin.h")
+endif()
+set(VMFLOW_ABI_VERSION "${abi_major}.${abi_minor}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS core/include/vmflow/plugin.h)
+
 set(VMFLOW_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/vmflow/plugins")
 # the build tree mirrors the install tree: lib next to plugins/
 set(VMFLOW_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")

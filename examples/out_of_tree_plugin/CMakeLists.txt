@@ -4,4 +4,4 @@
 cmake_minimum_required(VERSION 3.18)
 project(line_tension_plugin LANGUAGES C)
 find_package(vmflow 0.3 REQUIRED)
-vmflow_add_plugin(line_tension line_tension.c)
+vmflow_add_plugin(line_tension line_tension.c ABI 2.3)

@@ -9,8 +9,7 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"Lambda", VM_PARAM_DOUBLE, offsetof(cfg, Lambda), "0.1", -100, 100,
-	 "tension per unit junction length", NULL, 0},
+	VM_ROW_DOUBLE(cfg, Lambda, "0.1", -100, 100, "tension per unit junction length"),
 };
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -42,7 +41,7 @@ static int compute(void *s, vm_ctx *ctx, const vm_eval *at, double *f, double *e
 }
 
 static const vm_plugin desc = {
-	VM_PLUGIN_INIT,                 /* ABI version (2.2) and sizeof(vm_plugin) */
+	VM_PLUGIN_INIT,                 /* ABI version (2.3) and sizeof(vm_plugin) */
 	.kind = VM_KIND_ENERGY,
 	.name = "line_tension",         /* must match the file name line_tension.so */
 	.doc = "uniform junction tension: E = Lambda * total junction length",
