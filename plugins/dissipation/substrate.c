@@ -4,6 +4,7 @@
  *
  * M is diagonal: no linear solve, no CHOLMOD; its noise factor (thermal forces) is
  * sqrt(xi) on free vertices. */
+#include "substrate.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -25,14 +26,14 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
 	(void)at;
-	vm_mesh_substrate_velocity(ctx->mesh, ((const cfg *)s)->xi, f, v);
+	substrate_velocity(ctx->mesh, ((const cfg *)s)->xi, f, v);
 	return VM_OK;
 }
 
 static int noise(void *s, vm_ctx *ctx, const vm_eval *at, const double *z, double *out)
 {
 	(void)at;
-	vm_mesh_substrate_noise(ctx->mesh, ((const cfg *)s)->xi, z, out);
+	substrate_noise(ctx->mesh, ((const cfg *)s)->xi, z, out);
 	return VM_OK;
 }
 

@@ -15,10 +15,10 @@ typedef struct vm_cell_geom {
 } vm_cell_geom;
 
 /* The geometry of every cell at positions x, computed once per force evaluation by the
- * core and shared by every force plugin (ctx->geom during compute). Cell c's sides are
- * slots off[c] .. off[c+1]-1, in the order of its vertices: side k (slot off[c] + k) is
- * the junction vector d = r_{k+1} - r_k (minimum image) with 1/|d|; per cell its signed
- * area and perimeter. */
+ * core and shared by every force plugin (at->geom of the vm_eval their hooks get). Cell
+ * c's sides are slots off[c] .. off[c+1]-1, in the order of its vertices: side k (slot
+ * off[c] + k) is the junction vector d = r_{k+1} - r_k (minimum image) with 1/|d|; per
+ * cell its signed area and perimeter. */
 typedef struct vm_geom {
 	int *off;      /* [nc + 1] first slot of each cell */
 	double *d;     /* [2 * slots] */
@@ -27,9 +27,10 @@ typedef struct vm_geom {
 	double *perim; /* [nc] */
 	long cap;      /* slots allocated */
 	int cap_cells;
-	/* ABI 1.3: per cell the sum over its sides of d (x) d / |d| ([3 * nc]: xx, xy, yy; the
-	 * shape tensor of docs/model.md, "Active nematic stress" before dividing by the perimeter), computed only
-	 * when some force plugin asks for it (VM_GEOM_SHAPE in its geom_needs); else NULL */
+	/* per cell the sum over its sides of d (x) d / |d| ([3 * nc]: xx, xy, yy; the shape
+	 * tensor of docs/model.md, "Active nematic stress", before dividing by the
+	 * perimeter), computed only when some force plugin asks for it (VM_GEOM_SHAPE in its
+	 * geom_needs); else NULL */
 	double *shape;
 	int want_shape; /* set by the core */
 } vm_geom;
@@ -38,7 +39,7 @@ typedef struct vm_geom {
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x);
 void vm_geom_free(vm_geom *g);
 
-/* ABI 1.3: forces that a cell's own shape sets, as two coefficients per cell that the
+/* Forces that a cell's own shape sets, as two coefficients per cell that the
  * core applies to the cell's vertices in one pass for all plugins that give them
  * (cell_forces in vm_plugin):
  *   f_k += G_c s_k + h_c (u_{k-1} - u_k),   s_k = d_{k-1} + d_k,   u_k = d_k / |d_k|,

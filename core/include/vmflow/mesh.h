@@ -99,32 +99,6 @@ static inline vm_v2d vm_vbox_delta(const vm_vbox *vb, vm_v2d d)
 	return d - (vm_v2d)((vm_v2l)vb->len & up) + (vm_v2d)((vm_v2l)vb->len & down);
 }
 
-/* Substrate friction's velocities (docs/model.md, "Dynamics and dissipation" with eta = 0): v = f / xi on free
- * vertices, 0 on fixed ones. */
-static inline void vm_mesh_substrate_velocity(const vm_mesh *m, double xi, const double *f,
-					      double *v)
-{
-	double inv = 1 / xi;
-	for (int i = 0; i < m->nv; i++) {
-		double k = m->fixed[i] ? 0 : inv;
-		v[2 * i] = k * f[2 * i];
-		v[2 * i + 1] = k * f[2 * i + 1];
-	}
-}
-
-/* Substrate friction's noise factor: out = sqrt(xi) z on free vertices, 0 on fixed ones (a
- * force of covariance xi I from unit normal z). */
-static inline void vm_mesh_substrate_noise(const vm_mesh *m, double xi, const double *z,
-					   double *out)
-{
-	double k0 = sqrt(xi);
-	for (int i = 0; i < m->nv; i++) {
-		double k = m->fixed[i] ? 0 : k0;
-		out[2 * i] = k * z[2 * i];
-		out[2 * i + 1] = k * z[2 * i + 1];
-	}
-}
-
 static inline int *vm_cell_verts(const vm_mesh *m, int c)
 {
 	return m->cell_v + (long)c * m->cstride;

@@ -1,5 +1,6 @@
 /* M v = f on the factor: both components at once; and the factor applied to a noise vector
  * (B z with M = B B'), what thermal forces need. */
+#include "../substrate.h"
 #include "friction.h"
 
 /* P M P' = L D L': gather f in the factor's order (x, y interleaved: one pass over L serves
@@ -14,7 +15,7 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 	fr_st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	if (s->c.eta == 0) {
-		vm_mesh_substrate_velocity(m, s->c.xi, f, v);
+		substrate_velocity(m, s->c.xi, f, v);
 		return VM_OK;
 	}
 	const cholmod_factor *L = s->L;
@@ -69,7 +70,7 @@ int fr_noise(void *s_, vm_ctx *ctx, const vm_eval *at, const double *z, double *
 	fr_st *s = s_;
 	const vm_mesh *m = ctx->mesh;
 	if (s->c.eta == 0) {
-		vm_mesh_substrate_noise(m, s->c.xi, z, out);
+		substrate_noise(m, s->c.xi, z, out);
 		return VM_OK;
 	}
 	const cholmod_factor *L = s->L;
