@@ -28,9 +28,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"ny_includes_wall_rows", VM_PARAM_BOOL, offsetof(cfg, ny_includes_wall_rows), "true", 0,
-	 0, "the Ny rows of tissue.cells include the top and bottom rows of wall cells", NULL,
-	 0},
+	VM_ROW_BOOL(cfg, ny_includes_wall_rows, "true",
+		    "the Ny rows of tissue.cells include the top and bottom rows of wall "
+		    "cells"),
 };
 
 typedef struct st {

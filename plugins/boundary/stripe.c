@@ -13,10 +13,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"width", VM_PARAM_INT, offsetof(cfg, width), "4", 1, 100000,
-	 "rows of cells in the stripe", NULL, 0},
-	{"stripe_type", VM_PARAM_INT, offsetof(cfg, stripe_type), "1", 1, VM_MAX_TYPES - 1,
-	 "cell type of the stripe (the bulk is type 0)", NULL, 0},
+	VM_ROW_INT(cfg, width, "4", 1, 100000, "rows of cells in the stripe"),
+	VM_ROW_INT(cfg, stripe_type, "1", 1, VM_MAX_TYPES - 1,
+		   "cell type of the stripe (the bulk is type 0)"),
 };
 
 typedef struct st {

@@ -12,8 +12,7 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"xi", VM_PARAM_DOUBLE, offsetof(cfg, xi), "1", 1e-12, 1e12, "substrate friction", NULL,
-	 0},
+	VM_ROW_DOUBLE(cfg, xi, "1", 1e-12, 1e12, "substrate friction"),
 };
 
 static int init(void **out, const void *c, vm_ctx *ctx)

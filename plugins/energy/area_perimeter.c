@@ -17,15 +17,12 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"K_A", VM_PARAM_TYPED, offsetof(cfg, K_A), "1", 0, 1e9, "area stiffness", NULL, 0},
-	{"A0", VM_PARAM_TYPED, offsetof(cfg, A0), "1", 1e-9, 1e9, "preferred area", NULL, 0},
-	{"K_P", VM_PARAM_TYPED, offsetof(cfg, K_P), "0.02", 0, 1e9, "perimeter stiffness", NULL,
-	 0},
-	{"p0", VM_PARAM_TYPED, offsetof(cfg, p0), NULL, 0, 100,
-	 "shape index P0/sqrt(A0); 3.85 when neither p0 nor P0 is given", NULL,
-	 VM_PARAM_OPTIONAL},
-	{"P0", VM_PARAM_TYPED, offsetof(cfg, P0), NULL, 0, 1e9,
-	 "preferred perimeter (instead of p0)", NULL, VM_PARAM_OPTIONAL},
+	VM_ROW_TYPED(cfg, K_A, "1", 0, 1e9, "area stiffness"),
+	VM_ROW_TYPED(cfg, A0, "1", 1e-9, 1e9, "preferred area"),
+	VM_ROW_TYPED(cfg, K_P, "0.02", 0, 1e9, "perimeter stiffness"),
+	VM_ROW_OPTIONAL(TYPED, cfg, p0, 0, 100,
+			"shape index P0/sqrt(A0); 3.85 when neither p0 nor P0 is given"),
+	VM_ROW_OPTIONAL(TYPED, cfg, P0, 0, 1e9, "preferred perimeter (instead of p0)"),
 };
 
 typedef struct st {

@@ -16,8 +16,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"zeta", VM_PARAM_TYPED, offsetof(cfg, zeta), NULL, -100, 100,
-	 "activity (> 0 extensile, < 0 contractile), one value or one per cell type", NULL, 0},
+	VM_ROW_TYPED(cfg, zeta, NULL, -100, 100,
+		     "activity (> 0 extensile, < 0 contractile), one value or one per cell "
+		     "type"),
 };
 
 typedef struct st {

@@ -22,8 +22,7 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"T", VM_PARAM_DOUBLE, offsetof(cfg, T), NULL, 0, 1e6,
-	 "temperature in energy units (k_B = 1)", NULL, 0},
+	VM_ROW_DOUBLE(cfg, T, NULL, 0, 1e6, "temperature in energy units (k_B = 1)"),
 };
 
 typedef struct st {

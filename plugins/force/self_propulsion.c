@@ -28,12 +28,10 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"v0", VM_PARAM_DOUBLE, offsetof(cfg, v0), NULL, 0, 1e6,
-	 "self-propulsion speed of an isolated cell", NULL, 0},
-	{"Dr", VM_PARAM_DOUBLE, offsetof(cfg, Dr), NULL, 0, 1e6,
-	 "rotational diffusion of the polarity angles", NULL, 0},
-	{"xi", VM_PARAM_DOUBLE, offsetof(cfg, xi), "1", 1e-12, 1e12,
-	 "friction that turns v0 into a force (the dissipation's xi)", NULL, 0},
+	VM_ROW_DOUBLE(cfg, v0, NULL, 0, 1e6, "self-propulsion speed of an isolated cell"),
+	VM_ROW_DOUBLE(cfg, Dr, NULL, 0, 1e6, "rotational diffusion of the polarity angles"),
+	VM_ROW_DOUBLE(cfg, xi, "1", 1e-12, 1e12,
+		      "friction that turns v0 into a force (the dissipation's xi)"),
 };
 
 typedef struct st {

@@ -24,14 +24,14 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"atol", VM_PARAM_DOUBLE, offsetof(cfg, atol), "1e-6", 1e-15, 1,
-	 "absolute tolerance on each coordinate's error per step (length units)", NULL, 0},
-	{"rtol", VM_PARAM_DOUBLE, offsetof(cfg, rtol), "1e-3", 0, 1,
-	 "tolerance relative to each coordinate's move in the step", NULL, 0},
-	{"max_dt", VM_PARAM_DOUBLE, offsetof(cfg, max_dt), "1", 1e-12, 1e6,
-	 "largest step", NULL, 0},
-	{"min_dt", VM_PARAM_DOUBLE, offsetof(cfg, min_dt), "1e-9", 1e-15, 1,
-	 "smallest step: below it the run stops (the mesh is too stiff or tangled)", NULL, 0},
+	VM_ROW_DOUBLE(cfg, atol, "1e-6", 1e-15, 1,
+		      "absolute tolerance on each coordinate's error per step (length units)"),
+	VM_ROW_DOUBLE(cfg, rtol, "1e-3", 0, 1,
+		      "tolerance relative to each coordinate's move in the step"),
+	VM_ROW_DOUBLE(cfg, max_dt, "1", 1e-12, 1e6, "largest step"),
+	VM_ROW_DOUBLE(cfg, min_dt, "1e-9", 1e-15, 1,
+		      "smallest step: below it the run stops (the mesh is too stiff or "
+		      "tangled)"),
 };
 
 typedef struct st {

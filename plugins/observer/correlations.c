@@ -20,8 +20,7 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"r_max", VM_PARAM_DOUBLE, offsetof(cfg, r_max), "20", 1, 1e6,
-	 "largest distance R (bins of width 1)", NULL, 0},
+	VM_ROW_DOUBLE(cfg, r_max, "20", 1, 1e6, "largest distance R (bins of width 1)"),
 };
 
 typedef struct st {

@@ -50,12 +50,12 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"file", VM_PARAM_STRING, offsetof(cfg, file), "tissue.h5", 0, 0,
-	 "file name in the output directory, ending in .h5 or .hdf5", NULL, 0},
-	{"compression", VM_PARAM_INT, offsetof(cfg, compression), "4", 0, 9,
-	 "deflate level (0 = none; 4 is nearly as small as 9 and much faster)", NULL, 0},
-	{"forces", VM_PARAM_BOOL, offsetof(cfg, forces), "true", 0, 0,
-	 "store the forces too (the velocities are always stored)", NULL, 0},
+	VM_ROW_STRING(cfg, file, "tissue.h5",
+		      "file name in the output directory, ending in .h5 or .hdf5"),
+	VM_ROW_INT(cfg, compression, "4", 0, 9,
+		   "deflate level (0 = none; 4 is nearly as small as 9 and much faster)"),
+	VM_ROW_BOOL(cfg, forces, "true",
+		    "store the forces too (the velocities are always stored)"),
 };
 
 /* the datasets that grow by a frame, in the order of the table below */

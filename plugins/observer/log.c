@@ -15,9 +15,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"timing", VM_PARAM_BOOL, offsetof(cfg, timing), "true", 0, 0,
-	 "write steps_per_second and wall_seconds (wall-clock figures differ between runs)",
-	 NULL, 0},
+	VM_ROW_BOOL(cfg, timing, "true",
+		    "write steps_per_second and wall_seconds (wall-clock figures differ "
+		    "between runs)"),
 };
 
 typedef struct st {

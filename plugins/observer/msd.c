@@ -23,12 +23,11 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"fit_fraction", VM_PARAM_DOUBLE, offsetof(cfg, fit_fraction), "0.5", 0.01, 1,
-	 "fit a tau^beta on 0 < tau <= fit_fraction * window length", NULL, 0},
-	{"motile_threshold", VM_PARAM_DOUBLE, offsetof(cfg, motile_threshold), "1", 0, 1e12,
-	 "non-motile if MSD at half the window is below this", NULL, 0},
-	{"ballistic_beta", VM_PARAM_DOUBLE, offsetof(cfg, ballistic_beta), "1.9", 0, 3,
-	 "ballistic if beta exceeds this", NULL, 0},
+	VM_ROW_DOUBLE(cfg, fit_fraction, "0.5", 0.01, 1,
+		      "fit a tau^beta on 0 < tau <= fit_fraction * window length"),
+	VM_ROW_DOUBLE(cfg, motile_threshold, "1", 0, 1e12,
+		      "non-motile if MSD at half the window is below this"),
+	VM_ROW_DOUBLE(cfg, ballistic_beta, "1.9", 0, 3, "ballistic if beta exceeds this"),
 };
 
 typedef struct st {

@@ -20,11 +20,10 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"nx", VM_PARAM_INT, offsetof(cfg, nx), "0", 0, 1e6,
-	 "plaquettes along x (0 = one per lattice cell)", NULL, 0},
-	{"ny", VM_PARAM_INT, offsetof(cfg, ny), "0", 0, 1e6,
-	 "plaquettes along y, also the rows of the row profile (0 = one per lattice row)", NULL,
-	 0},
+	VM_ROW_INT(cfg, nx, "0", 0, 1e6, "plaquettes along x (0 = one per lattice cell)"),
+	VM_ROW_INT(cfg, ny, "0", 0, 1e6,
+		   "plaquettes along y, also the rows of the row profile (0 = one per "
+		   "lattice row)"),
 };
 
 enum { NF = 5 }; /* count, vx, vy, qxx, qxy */
