@@ -19,7 +19,7 @@ static inline double fr_clock(void)
 
 typedef struct fr_cfg {
 	double eta, xi, reanalyse_growth, reorder_growth, supernodal_flops;
-	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
+	int update, ordering; /* enum fr_update; the index in plugin.c's orderings */
 	int profile;
 } fr_cfg;
 

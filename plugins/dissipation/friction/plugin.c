@@ -18,47 +18,46 @@
 
 #include "friction.h"
 
+/* update's values in the order of enum fr_update (the index the core delivers) */
 static const char *const updates[] = {"auto",    "updown",      "cholmod_updown",
 				      "refresh", "refactorize", NULL};
+/* ordering's values, and the CHOLMOD method each fixes (0: auto, none fixed) */
 static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", NULL};
+static const int ordering_methods[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS};
 
 static const vm_param params[] = {
 #ifdef VM_FRICTION_INTERNAL
-	{"eta", VM_PARAM_DOUBLE, offsetof(fr_cfg, eta), "1", 1e-12, 1e12,
-	 "vertex-vertex (internal) friction", NULL, 0},
-	{"xi", VM_PARAM_DOUBLE, offsetof(fr_cfg, xi), "1e-5", 0, 1e12,
-	 "substrate friction (> 0 unless some vertex is fixed)", NULL, 0},
+	VM_ROW_DOUBLE(fr_cfg, eta, "1", 1e-12, 1e12, "vertex-vertex (internal) friction"),
+	VM_ROW_DOUBLE(fr_cfg, xi, "1e-5", 0, 1e12,
+	              "substrate friction (> 0 unless some vertex is fixed)"),
 #else
-	{"eta", VM_PARAM_DOUBLE, offsetof(fr_cfg, eta), "1", 0, 1e12,
-	 "vertex-vertex (internal) friction; 0 = substrate model", NULL, 0},
-	{"xi", VM_PARAM_DOUBLE, offsetof(fr_cfg, xi), NULL, 0, 1e12,
-	 "substrate friction (> 0 unless some vertex is fixed)", NULL, 0},
+	VM_ROW_DOUBLE(fr_cfg, eta, "1", 0, 1e12,
+	              "vertex-vertex (internal) friction; 0 = substrate model"),
+	VM_ROW_DOUBLE(fr_cfg, xi, NULL, 0, 1e12,
+	              "substrate friction (> 0 unless some vertex is fixed)"),
 #endif
-	{"update", VM_PARAM_STRING, offsetof(fr_cfg, update), "auto", 0, 0,
-	 "after a step's T1s: auto (per step, rank-1 updates or a refresh on the kept "
-	 "ordering, whichever is predicted cheaper), updown (always updates), refresh "
-	 "(always refresh), cholmod_updown (updates by CHOLMOD's routine) or refactorize "
-	 "(analyse and factorize anew); the last two for comparison",
-	 updates, 0},
-	{"ordering", VM_PARAM_STRING, offsetof(fr_cfg, ordering), "auto", 0, 0,
-	 "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's nested "
-	 "dissection: METIS with constrained AMD) or auto (nesdis, amd when orderings are "
-	 "frequent; amd with update: refactorize)",
-	 orderings, 0},
-	{"reanalyse_growth", VM_PARAM_DOUBLE, offsetof(fr_cfg, reanalyse_growth), "1.2", 1, 100,
-	 "refresh the factor once updates have grown nnz(L) by this factor", NULL, 0},
-	{"reorder_growth", VM_PARAM_DOUBLE, offsetof(fr_cfg, reorder_growth), "1.2", 1, 100,
-	 "no new ordering before a fresh factor on the kept one has this factor more fill "
-	 "than when it was new (and the extra fill has cost more than an ordering)",
-	 NULL, 0},
-	{"supernodal_flops", VM_PARAM_DOUBLE, offsetof(fr_cfg, supernodal_flops), "4e5", 0, 1e300,
-	 "refresh factors that need more multiply-adds than this by supernodes (dense blocks), "
-	 "smaller ones column by column",
-	 NULL, 0},
-	{"profile", VM_PARAM_BOOL, offsetof(fr_cfg, profile), "false", 0, 0,
-	 "time updates, refreshes and orderings into summary.json (profile_*_seconds; "
-	 "wall-clock figures, so such summaries differ between runs)",
-	 NULL, 0},
+	VM_ROW_CHOICE(fr_cfg, update, "auto", updates,
+		      "after a step's T1s: auto (per step, rank-1 updates or a refresh on the kept "
+		      "ordering, whichever is predicted cheaper), updown (always updates), refresh "
+		      "(always refresh), cholmod_updown (updates by CHOLMOD's routine) or "
+		      "refactorize (analyse and factorize anew); the last two for comparison"),
+	VM_ROW_CHOICE(fr_cfg, ordering, "auto", orderings,
+		      "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's "
+		      "nested dissection: METIS with constrained AMD) or auto (nesdis, amd when "
+		      "orderings are frequent; amd with update: refactorize)"),
+	VM_ROW_DOUBLE(fr_cfg, reanalyse_growth, "1.2", 1, 100,
+	              "refresh the factor once updates have grown nnz(L) by this factor"),
+	VM_ROW_DOUBLE(fr_cfg, reorder_growth, "1.2", 1, 100,
+	              "no new ordering before a fresh factor on the kept one has this "
+	              "factor more fill than when it was new (and the extra fill has cost "
+	              "more than an ordering)"),
+	VM_ROW_DOUBLE(fr_cfg, supernodal_flops, "4e5", 0, 1e300,
+	              "refresh factors that need more multiply-adds than this by supernodes "
+	              "(dense blocks), smaller ones column by column"),
+	VM_ROW_BOOL(fr_cfg, profile, "false",
+	            "time updates, refreshes and orderings into summary.json "
+	            "(profile_*_seconds; wall-clock figures, so such summaries differ "
+	            "between runs)"),
 };
 
 static int init(void **out, const void *c_, vm_ctx *ctx)
@@ -81,9 +80,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	*out = s;
 	if (c->eta == 0)
 		return VM_OK; /* diagonal: the substrate model, no CHOLMOD */
-	for (int k = 0; updates[k]; k++)
-		if (!strcmp(c->update, updates[k]))
-			s->update = k; /* the order of enum fr_update */
+	s->update = c->update;
 	cholmod_start(&s->cc);
 	s->started = 1;
 	s->cc.print = 0;
@@ -120,12 +117,8 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->hist = malloc((2 * (size_t)s->hcap + 1) * sizeof(int));
 	if (!s->hist)
 		return VM_ENOMEM;
-	if (!strcmp(c->ordering, "amd"))
-		s->fixed_ordering = CHOLMOD_AMD;
-	else if (!strcmp(c->ordering, "metis"))
-		s->fixed_ordering = CHOLMOD_METIS;
-	else if (!strcmp(c->ordering, "nesdis"))
-		s->fixed_ordering = CHOLMOD_NESDIS;
+	if (ordering_methods[c->ordering])
+		s->fixed_ordering = ordering_methods[c->ordering];
 	else if (s->update == FR_REFACTORIZE)
 		/* every T1 step orders anew: AMD orders far faster than nested
 		 * dissection, whose better fill would not outlive the step */
