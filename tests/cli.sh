@@ -22,6 +22,18 @@ rel=${ver%% *}
 	grep -q "^version = \"$rel\"" "$S/python/pyproject.toml" &&
 	grep -q "find_package(vmflow ${rel%.*} REQUIRED)" "$S/examples/out_of_tree_plugin/CMakeLists.txt" && ok ||
 	bad "versions disagree: vmflow --version says '$ver', ABI $abi, python/ and examples/ say otherwise"
+# the CMake package exports both (a plugin's build checks its ABI against it), and the
+# plugin guide names this release's ABI and says what its minor added
+grep -q "^set(PACKAGE_VERSION \"$rel\")" "$B/vmflowConfigVersion.cmake" &&
+	grep -q "^set(VMFLOW_ABI_VERSION \"$abi\")" "$B/vmflowConfig.cmake" &&
+	grep -q "^set(VMFLOW_ABI_VERSION \"$abi\")" "$B/install/vmflowConfig.cmake" && ok ||
+	bad "the CMake package's versions are not $rel and ABI $abi"
+tr -s ' \n' ' ' <"$S/docs/plugin-guide.md" | grep -q "vmflow ${rel%.*} has plugin ABI $abi" &&
+	grep -q "^## .*(ABI $abi)" "$S/docs/plugin-guide.md" && ok ||
+	bad "docs/plugin-guide.md does not say 'vmflow ${rel%.*} has plugin ABI $abi' or has no section '(ABI $abi)'"
+ex=$(sed -n 's/^vmflow_add_plugin(.* ABI \([0-9.]*\))$/\1/p' "$S/examples/out_of_tree_plugin/CMakeLists.txt")
+[ "${ex%%.*}" = "${abi%%.*}" ] && [ "${ex#*.}" -le "${abi#*.}" ] && ok ||
+	bad "examples/out_of_tree_plugin says ABI '$ex', which this vmflow (ABI $abi) does not build"
 check "plugins lists area_perimeter" sh -c "$V plugins | grep -q area_perimeter"
 check "plugins NAME shows parameters" sh -c "$V plugins area_perimeter | grep -q K_P"
 check "check quickstart" "$V" check "$S/configs/quickstart.yaml"
