@@ -135,6 +135,30 @@ START_TEST(choices_and_check_ctx)
 }
 END_TEST
 
+/* The check of ABI 2.0, a message into a buffer, still runs (prescribed.c has it), and
+ * its message reaches the user as check_ctx's does. */
+START_TEST(old_check_still_called)
+{
+	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
+	vm_registry *reg = vm_registry_new();
+	char file[256];
+	vm_diag d = {0};
+	vm_pipeline *pl = th_load("vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+				  "boundary: {plugin: periodic}\nforces: []\n"
+				  "dissipation: {plugin: prescribed, sigma: 0.5}\n"
+				  "integrator: {plugin: euler}\nstages: [{until: 1}]\n",
+				  reg, &d, file, sizeof file);
+	const char *t = th_diag_text(&d);
+	ck_assert_msg(pl == NULL && strstr(t, ":5:14: error: dissipation (plugin prescribed): "
+					  "sigma 0.5 means nothing in mode uniform"),
+		      "%s", t);
+	vm_diag_free(&d);
+	unlink(file);
+	vm_registry_free(reg);
+	unsetenv("VMFLOW_PLUGIN_PATH");
+}
+END_TEST
+
 /* A force plugin that writes into *energy is stopped, named (a force has no energy). */
 START_TEST(force_energy_refused)
 {
@@ -362,6 +386,7 @@ int main(void)
 	tcase_add_test(tc, load_errors);
 	tcase_add_test(tc, abi20_loads);
 	tcase_add_test(tc, choices_and_check_ctx);
+	tcase_add_test(tc, old_check_still_called);
 	tcase_add_test(tc, force_energy_refused);
 	tcase_add_test(tc, prepare_ctx_called);
 	tcase_add_test(tc, unknown_name);

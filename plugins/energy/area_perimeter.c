@@ -29,14 +29,12 @@ typedef struct st {
 	double ka[VM_MAX_TYPES], a0[VM_MAX_TYPES], kp[VM_MAX_TYPES], pp0[VM_MAX_TYPES];
 } st;
 
-static int check(const void *c_, char *err, size_t n)
+static int check_ctx(const void *c_, vm_ctx *ctx)
 {
 	const cfg *c = c_;
-	if (c->p0.n && c->P0.n) {
-		snprintf(err, n, "give p0 or P0, not both");
-		return 1;
-	}
-	return 0;
+	if (c->p0.n && c->P0.n)
+		return ctx->host->error(ctx, VM_ECONFIG, "give p0 or P0, not both");
+	return VM_OK;
 }
 
 static int init(void **out, const void *c_, vm_ctx *ctx)
@@ -101,7 +99,7 @@ static const vm_plugin desc = {
 	.params = params,
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
-	.check = check,
+	.check_ctx = check_ctx,
 	.init = init,
 	.finalize = finalize,
 	.cell_forces = cell_forces,

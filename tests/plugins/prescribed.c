@@ -3,7 +3,8 @@
  *   mode uniform: v = (vx, vy);  shear: v_x = gamma (y - Ly/2);  random: every component
  *   an independent normal of standard deviation sigma each step;  zero: v = 0;  one: vertex
  *   `vertex` moves at (vx, vy), every other one rests.
- * Fixed vertices always get v = 0. */
+ * Fixed vertices always get v = 0. Its table is written out in full, mode a string with
+ * choices and check the buffer kind, as plugins built for ABI 2.0 to 2.2 have them. */
 #include <math.h>
 #include <string.h>
 
@@ -25,6 +26,17 @@ static const vm_param params[] = {
 	{"sigma", VM_PARAM_DOUBLE, offsetof(cfg, sigma), "0", 0, 1e3, "random speed scale", NULL, 0},
 	{"vertex", VM_PARAM_INT, offsetof(cfg, vertex), "0", 0, 1e9, "the vertex mode one moves", NULL, 0},
 };
+
+/* the check of ABI 2.0 (a message into err), which later ABIs still call */
+static int check(const void *c_, char *err, size_t n)
+{
+	const cfg *c = c_;
+	if (c->sigma > 0 && strcmp(c->mode, "random")) {
+		snprintf(err, n, "sigma %g means nothing in mode %s", c->sigma, c->mode);
+		return 1;
+	}
+	return 0;
+}
 
 static int init(void **out, const void *c, vm_ctx *ctx)
 {
@@ -66,6 +78,7 @@ static const vm_plugin desc = {VM_PLUGIN_INIT,
 			       .params = params,
 			       .nparams = VM_NPARAMS(params),
 			       .config_size = sizeof(cfg),
+			       .check = check,
 			       .init = init,
 			       .solve = solve};
 VM_PLUGIN_EXPORT(desc)
