@@ -188,7 +188,8 @@ START_TEST(force_energy_refused)
 END_TEST
 
 /* ABI 2.3's prepare_ctx is called instead of prepare, with the ctx and before the mesh;
- * its error goes through host->error and names the plugin. */
+ * its error goes through host->error and names the plugin. A plugin with prepare alone
+ * still has it called. */
 START_TEST(prepare_ctx_called)
 {
 	setenv("VMFLOW_PLUGIN_PATH", testplug, 1);
@@ -225,6 +226,22 @@ START_TEST(prepare_ctx_called)
 		vm_diag_free(&d);
 		unlink(file);
 	}
+	/* ABI 2.0's prepare, without the ctx, still runs (prepold.c: two rows more) */
+	vm_diag d = {0};
+	vm_pipeline *pl = th_load("vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+				  "boundary: {plugin: prepold}\nforces: [{plugin: area_perimeter}]\n"
+				  "dissipation: {plugin: substrate}\nintegrator: {plugin: euler}\n"
+				  "stages: [{until: 1}]\n",
+				  reg, &d, file, sizeof file);
+	ck_assert_msg(pl != NULL, "%s", th_diag_text(&d));
+	vm_run *run;
+	vm_run_opts o = {0};
+	ck_assert_msg(vm_run_create(&run, pl, &o, &d) == VM_OK, "%s", th_diag_text(&d));
+	ck_assert_int_eq(vm_run_mesh(run)->nc, 48);
+	vm_run_free(run);
+	vm_pipeline_free(pl);
+	vm_diag_free(&d);
+	unlink(file);
 	vm_registry_free(reg);
 	unsetenv("VMFLOW_PLUGIN_PATH");
 }

@@ -53,7 +53,7 @@ static void finalize(void *s)
 	free(s);
 }
 
-static int prepare(void *s_, vm_tissue_opts *o)
+static int prepare_ctx(void *s_, vm_ctx *ctx, vm_tissue_opts *o)
 {
 	st *s = s_;
 	s->from_state = o->from_state;
@@ -183,7 +183,7 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.finalize = finalize,
-	.prepare = prepare,
+	.prepare_ctx = prepare_ctx,
 	.setup = setup,
 	.veto = veto,
 	.confine = confine,

@@ -39,7 +39,7 @@ static void finalize(void *s)
 }
 
 /* a state (or a checkpoint) carries its cell types: they are not assigned again */
-static int prepare(void *s_, vm_tissue_opts *o)
+static int prepare_ctx(void *s_, vm_ctx *ctx, vm_tissue_opts *o)
 {
 	((st *)s_)->from_state = o->from_state;
 	return VM_OK;
@@ -81,7 +81,7 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.finalize = finalize,
-	.prepare = prepare,
+	.prepare_ctx = prepare_ctx,
 	.setup = setup,
 };
 
