@@ -48,6 +48,8 @@ grep -q "ABI 'two' is not MAJOR.MINOR" "$T/log" || fail "malformed ABI message"
 printf '#include "vmflow/plugin.h"\n' >"$T/any.c"
 cc -c -DVM_PLUGIN_ABI_MAJOR=1 -I"$S/core/include" "$T/any.c" -o "$T/any.o" >"$T/log" 2>&1 && fail "the header took ABI major 1"
 grep -q "written for another vmflow plugin ABI major version" "$T/log" || fail "the header's message"
+cc -c -DVM_PLUGIN_ABI_MAJOR=${abi%.*} -DVM_PLUGIN_ABI_MINOR=99 -I"$S/core/include" "$T/any.c" -o "$T/any.o" >"$T/log" 2>&1 && fail "the header took ABI minor 99"
+grep -q "written for a newer vmflow plugin ABI minor version" "$T/log" || fail "the header's minor message"
 cc -c -DVM_PLUGIN_ABI_MAJOR=${abi%.*} -DVM_PLUGIN_ABI_MINOR=${abi#*.} -I"$S/core/include" "$T/any.c" -o "$T/any.o" >"$T/log" 2>&1 ||
 	fail "the header refused its own ABI"
 echo "3 passed, 0 failed"
