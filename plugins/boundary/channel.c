@@ -28,9 +28,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"ny_includes_wall_rows", VM_PARAM_BOOL, offsetof(cfg, ny_includes_wall_rows), "true", 0,
-	 0, "the Ny rows of tissue.cells include the top and bottom rows of wall cells", NULL,
-	 0},
+	VM_ROW_BOOL(cfg, ny_includes_wall_rows, "true",
+		    "the Ny rows of tissue.cells include the top and bottom rows of wall "
+		    "cells"),
 };
 
 typedef struct st {
@@ -53,7 +53,7 @@ static void finalize(void *s)
 	free(s);
 }
 
-static int prepare(void *s_, vm_tissue_opts *o)
+static int prepare_ctx(void *s_, vm_ctx *ctx, vm_tissue_opts *o)
 {
 	st *s = s_;
 	s->from_state = o->from_state;
@@ -183,7 +183,7 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.finalize = finalize,
-	.prepare = prepare,
+	.prepare_ctx = prepare_ctx,
 	.setup = setup,
 	.veto = veto,
 	.confine = confine,

@@ -13,10 +13,9 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"width", VM_PARAM_INT, offsetof(cfg, width), "4", 1, 100000,
-	 "rows of cells in the stripe", NULL, 0},
-	{"stripe_type", VM_PARAM_INT, offsetof(cfg, stripe_type), "1", 1, VM_MAX_TYPES - 1,
-	 "cell type of the stripe (the bulk is type 0)", NULL, 0},
+	VM_ROW_INT(cfg, width, "4", 1, 100000, "rows of cells in the stripe"),
+	VM_ROW_INT(cfg, stripe_type, "1", 1, VM_MAX_TYPES - 1,
+		   "cell type of the stripe (the bulk is type 0)"),
 };
 
 typedef struct st {
@@ -40,7 +39,7 @@ static void finalize(void *s)
 }
 
 /* a state (or a checkpoint) carries its cell types: they are not assigned again */
-static int prepare(void *s_, vm_tissue_opts *o)
+static int prepare_ctx(void *s_, vm_ctx *ctx, vm_tissue_opts *o)
 {
 	((st *)s_)->from_state = o->from_state;
 	return VM_OK;
@@ -82,7 +81,7 @@ static const vm_plugin desc = {
 	.config_size = sizeof(cfg),
 	.init = init,
 	.finalize = finalize,
-	.prepare = prepare,
+	.prepare_ctx = prepare_ctx,
 	.setup = setup,
 };
 

@@ -4,6 +4,7 @@
  *
  * M is diagonal: no linear solve, no CHOLMOD; its noise factor (thermal forces) is
  * sqrt(xi) on free vertices. */
+#include "substrate.h"
 #include "vmflow/plugin.h"
 
 typedef struct cfg {
@@ -11,8 +12,7 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"xi", VM_PARAM_DOUBLE, offsetof(cfg, xi), "1", 1e-12, 1e12, "substrate friction", NULL,
-	 0},
+	VM_ROW_DOUBLE(cfg, xi, "1", 1e-12, 1e12, "substrate friction"),
 };
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -25,14 +25,14 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 static int solve(void *s, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
 	(void)at;
-	vm_mesh_substrate_velocity(ctx->mesh, ((const cfg *)s)->xi, f, v);
+	substrate_velocity(ctx->mesh, ((const cfg *)s)->xi, f, v);
 	return VM_OK;
 }
 
 static int noise(void *s, vm_ctx *ctx, const vm_eval *at, const double *z, double *out)
 {
 	(void)at;
-	vm_mesh_substrate_noise(ctx->mesh, ((const cfg *)s)->xi, z, out);
+	substrate_noise(ctx->mesh, ((const cfg *)s)->xi, z, out);
 	return VM_OK;
 }
 

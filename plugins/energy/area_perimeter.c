@@ -17,29 +17,24 @@ typedef struct cfg {
 } cfg;
 
 static const vm_param params[] = {
-	{"K_A", VM_PARAM_TYPED, offsetof(cfg, K_A), "1", 0, 1e9, "area stiffness", NULL, 0},
-	{"A0", VM_PARAM_TYPED, offsetof(cfg, A0), "1", 1e-9, 1e9, "preferred area", NULL, 0},
-	{"K_P", VM_PARAM_TYPED, offsetof(cfg, K_P), "0.02", 0, 1e9, "perimeter stiffness", NULL,
-	 0},
-	{"p0", VM_PARAM_TYPED, offsetof(cfg, p0), NULL, 0, 100,
-	 "shape index P0/sqrt(A0); 3.85 when neither p0 nor P0 is given", NULL,
-	 VM_PARAM_OPTIONAL},
-	{"P0", VM_PARAM_TYPED, offsetof(cfg, P0), NULL, 0, 1e9,
-	 "preferred perimeter (instead of p0)", NULL, VM_PARAM_OPTIONAL},
+	VM_ROW_TYPED(cfg, K_A, "1", 0, 1e9, "area stiffness"),
+	VM_ROW_TYPED(cfg, A0, "1", 1e-9, 1e9, "preferred area"),
+	VM_ROW_TYPED(cfg, K_P, "0.02", 0, 1e9, "perimeter stiffness"),
+	VM_ROW_OPTIONAL(TYPED, cfg, p0, 0, 100,
+			"shape index P0/sqrt(A0); 3.85 when neither p0 nor P0 is given"),
+	VM_ROW_OPTIONAL(TYPED, cfg, P0, 0, 1e9, "preferred perimeter (instead of p0)"),
 };
 
 typedef struct st {
 	double ka[VM_MAX_TYPES], a0[VM_MAX_TYPES], kp[VM_MAX_TYPES], pp0[VM_MAX_TYPES];
 } st;
 
-static int check(const void *c_, char *err, size_t n)
+static int check_ctx(const void *c_, vm_ctx *ctx)
 {
 	const cfg *c = c_;
-	if (c->p0.n && c->P0.n) {
-		snprintf(err, n, "give p0 or P0, not both");
-		return 1;
-	}
-	return 0;
+	if (c->p0.n && c->P0.n)
+		return ctx->host->error(ctx, VM_ECONFIG, "give p0 or P0, not both");
+	return VM_OK;
 }
 
 static int init(void **out, const void *c_, vm_ctx *ctx)
@@ -104,7 +99,7 @@ static const vm_plugin desc = {
 	.params = params,
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
-	.check = check,
+	.check_ctx = check_ctx,
 	.init = init,
 	.finalize = finalize,
 	.cell_forces = cell_forces,
