@@ -333,6 +333,10 @@ typedef struct vm_plugin {
 
 #define VM_GEOM_SHAPE 1u
 
+/* vm_plugin.flags: each bit is read for one kind of plugin only (the core asks an
+ * integrator whether it is adaptive, a force whether it draws noise, an observer whether
+ * it continues), so the kinds' bits may share values; a plugin sets only its own kind's. */
+
 /* An integrator that chooses its own steps (it may take less than ctx->dt and lands on
  * each event); a fixed-step one takes dt, and its stages must be whole numbers of steps. */
 #define VM_PLUGIN_ADAPTIVE 1u
