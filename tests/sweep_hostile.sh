@@ -335,6 +335,21 @@ printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: dissipation.xi, values: [1]}
 expect_error overwrite_parent "o2.yaml:5:6: error: vary\[1\] sets 'dissipation', which would undo 'dissipation.xi' set before it by vary\[0\]" "$T/o2.yaml"
 printf 'vmflow_sweep: 1\nbase: %s\nset: {"forces.1.zeta=1": 2}\nvary:\n  - {key: "seed; rm", values: [1]}\n' "$BASE" >"$T/o3.yaml"
 expect_error key_path "o3.yaml:3:7: error: set: 'forces.1.zeta=1' is not a key path" "$T/o3.yaml"
+# the sweep takes the key paths --set takes: each path tests/data/bad/set_path_* gives --set
+# is refused by the sweep's set:, vary: key and cases: for the same reason
+for c in "$S"/tests/data/bad/set_path_*.yaml; do
+	n=$(basename "$c" .yaml) kv=$(sed -n 's/^# set: //p' "$c") why=$(sed -n 's/^# expect: .*error: //p' "$c")
+	p=${kv%=*}
+	printf 'vmflow_sweep: 1\nbase: %s\nset: {"%s": 1}\nvary:\n  - {key: forces.1.zeta, values: [1]}\n' "$BASE" "$p" >"$T/$n.1.yaml"
+	printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: "%s", values: [1]}\n' "$BASE" "$p" >"$T/$n.2.yaml"
+	printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: c, cases: {a: {"%s": 1}}}\n' "$BASE" "$p" >"$T/$n.3.yaml"
+	for k in 1 2 3; do
+		"$V" sweep expand "$T/$n.$k.yaml" -o "$T/o_$n.$k" >"$T/$n.$k.log" 2>&1
+		[ $? = 1 ] && grep -qF "is not a key path ($why" "$T/$n.$k.log" && [ ! -e "$T/o_$n.$k" ] && ok ||
+			bad "$n.$k: '$p' not refused as --set refuses it ($why): $(cat "$T/$n.$k.log")"
+	done
+done
+[ -n "${p:-}" ] || bad "no set_path_* cases in tests/data/bad"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ] || exit 1

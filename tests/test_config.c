@@ -149,6 +149,33 @@ START_TEST(set_overrides)
 }
 END_TEST
 
+/* the one key-path grammar (--set, stage set:, and the sweep's set:, vary: and cases:, whose
+ * refusals tests/sweep_hostile.sh checks against the set_path_* cases in tests/data/bad) */
+START_TEST(key_paths)
+{
+	static const char *const ok_paths[] = {"seed", "forces.0.K_P", "forces.10.zeta", "_x.a1",
+					   "stages.0.set.dissipation.xi", "0", NULL};
+	static const char *const bad[] = {"", ".seed", "seed.", "seed..x", "forces. 0", "a-b",
+					  "1a", "forces.01", "00", "forces.0x1", "forces.0.K P",
+					  "forces.-1", NULL};
+	char err[1024], longest[VM_KEY_PATH_MAX + 2];
+	for (int i = 0; ok_paths[i]; i++)
+		ck_assert_msg(vm_key_path_ok(ok_paths[i], err, sizeof err), "'%s' refused: %s",
+			      ok_paths[i], err);
+	for (int i = 0; bad[i]; i++) {
+		err[0] = 0;
+		ck_assert_msg(!vm_key_path_ok(bad[i], err, sizeof err), "'%s' taken", bad[i]);
+		ck_assert_msg(err[0], "'%s' refused without a reason", bad[i]);
+	}
+	memset(longest, 'a', VM_KEY_PATH_MAX);
+	longest[VM_KEY_PATH_MAX] = 0;
+	ck_assert(vm_key_path_ok(longest, err, sizeof err));
+	strcat(longest, "a");
+	ck_assert(!vm_key_path_ok(longest, err, sizeof err));
+	ck_assert_str_eq(err, "key path longer than 255 characters");
+}
+END_TEST
+
 int main(void)
 {
 	const char *s = getenv("VMFLOW_SOURCE_DIR");
@@ -158,6 +185,7 @@ int main(void)
 	tcase_add_test(tc, bad_inputs);
 	tcase_add_test(tc, defaults_resolved);
 	tcase_add_test(tc, set_overrides);
+	tcase_add_test(tc, key_paths);
 	suite_add_tcase(su, tc);
 	return th_main(su);
 }

@@ -104,52 +104,15 @@ void vm_sweep_fmt_num(char *buf, int len, double x, double tol)
 		snprintf(buf, len, "%.0f", y); /* a whole number in digits: 10, not 1e+01 */
 }
 
-/* names and list indices joined by dots: forces.1.zeta (an index has no leading zero) */
-static int key_path_ok(const char *s)
-{
-	if (strlen(s) > 200)
-		return 0;
-	for (const char *p = s;;) {
-		const char *q = p;
-		if (*q >= '0' && *q <= '9') {
-			if (*q == '0' && q[1] >= '0' && q[1] <= '9')
-				return 0;
-			while (*q >= '0' && *q <= '9')
-				q++;
-		} else {
-			while (*q == '_' || (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') ||
-			       (q > p && *q >= '0' && *q <= '9'))
-				q++;
-		}
-		if (q == p)
-			return 0;
-		if (!*q)
-			return 1;
-		if (*q != '.')
-			return 0;
-		p = q + 1;
-	}
-}
-
-/* such text reads alike quoted or not only when it is no number or boolean: it is not
- * what the flow writer leaves unquoted (cfg_tree.c) */
-static int plain_safe(const char *s)
-{
-	if (!*s)
-		return 0;
-	for (; *s; s++)
-		if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
-		      (*s >= '0' && *s <= '9') || strchr("_.+-/", *s)))
-			return 0;
-	return 1;
-}
-
+/* a and b hold the same values. A scalar's quotes matter only where the flow writer leaves
+ * the text plain: there "1" and 1 are a string and a number; other text it quotes anyway. */
 static int same_value(const vm_node *a, const vm_node *b)
 {
 	if (a->type != b->type || a->nkid != b->nkid)
 		return 0;
 	if (a->type == VM_N_SCALAR)
-		return !strcmp(a->text, b->text) && (a->quoted == b->quoted || !plain_safe(a->text));
+		return !strcmp(a->text, b->text) &&
+		       (a->quoted == b->quoted || !vm_scalar_plain(a->text));
 	for (int i = 0; i < a->nkid; i++)
 		if ((a->type == VM_N_MAP && strcmp(a->kid[i]->key, b->kid[i]->key)) ||
 		    !same_value(a->kid[i], b->kid[i]))
@@ -182,15 +145,21 @@ static char *override(const char *key, const vm_node *v, vm_diag *d)
 	return kv;
 }
 
-/* at: the map entry whose key is the path */
-static int key_error(const vm_node *at, const char *key, const char *what, vm_diag *d)
+/* 1 if key is a key path (the grammar of --set, config/key_path.c); else 0 after an error
+ * at 'at' (its key's place if key is at's key, else its value's) */
+static int key_path(const vm_node *at, const char *key, const char *what, vm_diag *d)
 {
-	char w[512], *q = quoted(key);
-	vm_node_where_key(at, w, sizeof w);
-	vm_diag_add(d, "%s: error: %s: %s is not a key path (names and list indices joined by "
-		    "dots, like forces.1.zeta)", w, what, q ? q : "");
+	char w[512], err[1024], *q;
+	if (vm_key_path_ok(key, err, sizeof err))
+		return 1;
+	q = quoted(key);
+	if (at->key == key)
+		vm_node_where_key(at, w, sizeof w);
+	else
+		vm_node_where(at, w, sizeof w);
+	vm_diag_add(d, "%s: error: %s: %s is not a key path (%s)", w, what, q ? q : "", err);
 	free(q);
-	return 1;
+	return 0;
 }
 
 static const vm_node *get(const vm_node *map, const char *key)
@@ -358,8 +327,8 @@ static int vary_fill(vm_sweep_vary *v, long n, vm_diag *d)
 				return nerr + 1;
 			}
 			for (int k = 0; k < c->nkid; k++) {
-				if (!key_path_ok(c->kid[k]->key))
-					nerr += key_error(c->kid[k], c->kid[k]->key, "vary.cases", d);
+				if (!key_path(c->kid[k], c->kid[k]->key, "vary.cases", d))
+					nerr++;
 				else if (!(v->kv[i][k] = override(c->kid[k]->key, c->kid[k], d)))
 					nerr++;
 				if (!v->kv[i][k])
@@ -371,14 +340,8 @@ static int vary_fill(vm_sweep_vary *v, long n, vm_diag *d)
 	const vm_node *k = get(e, "key"), *vals = get(e, "values"), *lg = get(e, "logrange");
 	v->key = strdup(k->text);
 	v->column = strdup(k->text);
-	if (!key_path_ok(k->text)) {
-		char w[512], *q = quoted(k->text);
-		vm_node_where(k, w, sizeof w);
-		vm_diag_add(d, "%s: error: vary.key: %s is not a key path (names and list indices "
-			    "joined by dots, like forces.1.zeta)", w, q ? q : "");
-		free(q);
+	if (!key_path(k, k->text, "vary.key", d))
 		return 1;
-	}
 	for (int i = 0; i < v->n; i++) {
 		if (vals) {
 			const vm_node *x = vals->kid[i]; /* a scalar as its text, else its flow */
@@ -1024,9 +987,8 @@ vm_sweep *vm_sweep_plan(const char *file, const char *text, long max_runs, vm_di
 	/* the fixed overrides, first of all */
 	sw->fixed = calloc(set ? set->nkid + 1 : 1, sizeof(char *));
 	for (int k = 0; set && sw->fixed && k < set->nkid; k++) {
-		if (!key_path_ok(set->kid[k]->key))
-			key_error(set->kid[k], set->kid[k]->key, "set", d);
-		else if ((sw->fixed[sw->nfixed] = override(set->kid[k]->key, set->kid[k], d)))
+		if (key_path(set->kid[k], set->kid[k]->key, "set", d) &&
+		    (sw->fixed[sw->nfixed] = override(set->kid[k]->key, set->kid[k], d)))
 			sw->nfixed++;
 	}
 	sw->nvary = va->nkid;

@@ -80,12 +80,19 @@ vm_node *vm_map_get(const vm_node *map, const char *key);
 void vm_map_set(vm_node *map, const char *key, vm_node *val);
 /* Append val to a list or map's entries (-1 out of memory: val is not taken). */
 int vm_seq_append(vm_node *seq, vm_node *val);
-/* Set a dotted path ("forces.0.K_P") in root to val (taken: freed on failure); returns 0
- * or -1 with a message. */
+#define VM_KEY_PATH_MAX 255
+/* 1 if path is a key path ("forces.0.K_P": keys and list indices joined by single dots,
+ * config/key_path.c has the grammar), else 0 with the reason, quoting path, in err. */
+int vm_key_path_ok(const char *path, char *err, int errlen);
+/* Set a key path in root to val (taken: freed on failure); returns 0 or -1 with a
+ * message. */
 int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen);
 /* Write YAML (block style) / one-line flow text. */
 void vm_node_emit(FILE *f, const vm_node *n, int indent);
 char *vm_node_flow(const vm_node *n); /* malloc'd */
+/* 1 if the emitters write text s unquoted: letters, digits and _.+-/, not empty. Such
+ * text may still read back as a number or a boolean; any other text is quoted. */
+int vm_scalar_plain(const char *s);
 const char *vm_node_type_name(int type);
 
 /* ---- schema: fill config structs from a map, checking it ---- */

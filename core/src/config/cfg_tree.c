@@ -634,45 +634,10 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 }
 
 /* ---- paths ---- */
-/* A key path is components joined by single dots, each a key of letters, digits and '_'
- * or a list index of digits only: "forces.0.K_P". Nothing else is taken ("", ".seed",
- * "seed..", "forces. 0.K_A", "a-b"), so that a path means exactly one place. */
-static int path_ok(const char *path, char *err, int errlen)
-{
-	const char *p = path;
-	if (!*p) {
-		snprintf(err, errlen, "empty key path");
-		return 0;
-	}
-	for (int k = 0;; k++) {
-		const char *start = p;
-		while (isalnum((unsigned char)*p) || *p == '_')
-			p++;
-		if (p == start || (*p && *p != '.')) {
-			snprintf(err, errlen, "'%s': component %d of the key path is %s; expected "
-				 "keys of letters, digits and '_' (or list indices) joined by single "
-				 "dots, e.g. forces.0.K_P", path, k + 1,
-				 p == start && (*p == '.' || !*p) ? "empty" : "not a key");
-			return 0;
-		}
-		if (!*p)
-			return 1;
-		p++;
-		if (!*p) {
-			snprintf(err, errlen, "'%s': the key path ends with a dot", path);
-			return 0;
-		}
-	}
-}
-
 static int set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
 {
-	char buf[512];
-	if (strlen(path) >= sizeof buf) {
-		snprintf(err, errlen, "key path longer than %zu characters", sizeof buf - 1);
-		return -1;
-	}
-	if (!path_ok(path, err, errlen))
+	char buf[VM_KEY_PATH_MAX + 1];
+	if (!vm_key_path_ok(path, err, errlen))
 		return -1;
 	snprintf(buf, sizeof buf, "%s", path);
 	vm_node *cur = root;
@@ -727,19 +692,19 @@ int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, i
 }
 
 /* ---- emitting ---- */
-static int needs_quotes(const char *s)
+int vm_scalar_plain(const char *s)
 {
 	if (!*s)
-		return 1;
+		return 0;
 	for (const char *p = s; *p; p++)
 		if (!(isalnum((unsigned char)*p) || strchr("_.+-/", *p)))
-			return 1;
-	return 0;
+			return 0;
+	return 1;
 }
 
 static void emit_scalar(FILE *f, const vm_node *n)
 {
-	if (!n->quoted && !needs_quotes(n->text)) {
+	if (!n->quoted && vm_scalar_plain(n->text)) {
 		fputs(n->text, f);
 		return;
 	}
