@@ -127,7 +127,12 @@ for out in '../evil.png' '$(touch x).png' '.hidden.png' 'a/b.png' 'sweep.tsv' '-
 done
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, values: [0.1]}\nplots: [{out: a.png, ou: ../../x.png}]\n' \
 	"$BASE" >"$T/p.yaml"
-expect_error plot_opt "p.yaml:5:22: error: plots\[0\]: unknown option 'ou'" "$T/p.yaml"
+expect_error plot_opt "p.yaml:5:22: error: plots\[0\]: unknown option 'ou' \(expected out, x, y, group, where, phase, msd, profile, corr, threshold, abs, logx, logy, title\)" "$T/p.yaml"
+# an unknown key in a vary entry or a case list names the keys that entry takes
+printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, valeus: [0.1]}\n' "$BASE" >"$T/u1.yaml"
+expect_error vary_key "u1.yaml:4:26: error: vary\[0\]: unknown key 'valeus' \(expected key, label, values, range, logrange\)" "$T/u1.yaml"
+printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: c, cases: {a: {forces.1.zeta: 1}}, values: [1]}\n' "$BASE" >"$T/u2.yaml"
+expect_error case_key "u2.yaml:4:48: error: vary\[0\]: unknown key 'values' \(expected label, cases\)" "$T/u2.yaml"
 # a hand-edited sweep.tsv or plots.yaml cannot lead outside either
 cp -r "$T/sw" "$T/tampered"
 rm -f "$T/tampered/results.csv"
@@ -200,7 +205,7 @@ timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
 	bad "collect, an array summary: $(cat "$T/s.log")"
 rm "$T/seed/runs/seed=7/summary.json"; mkfifo "$T/seed/runs/seed=7/summary.json"
 timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
-[ $? = 1 ] && grep -q "seed=7/summary.json: error: not a regular file" "$T/s.log" && ok ||
+[ $? = 1 ] && grep -qF "seed=7/summary.json: error: is a FIFO (named pipe), not a regular file; vmflow writes a JSON object there" "$T/s.log" && ok ||
 	bad "collect, a FIFO summary: exit $?, $(cat "$T/s.log")"
 timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 1 failed" "$T/s.log" && ok ||
 	bad "status, a FIFO summary: $(cat "$T/s.log")"
@@ -231,7 +236,18 @@ mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
 for i in $(seq 100); do [ -e "$T/other/runs/seed=6/.vmflow.lock" ] && break; sleep 0.05; done
 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1
 grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
-"$V" sweep status "$T/other" >/dev/null 2>&1 # no sweep.tsv there: an error, not a crash
+"$V" sweep status "$T/other" >"$T/s.log" 2>&1 # no sweep.tsv there: an error, not a crash
+[ $? = 1 ] && grep -qF "other/sweep.tsv: error: no sweep here (run vmflow sweep expand first)" "$T/s.log" && ok ||
+	bad "status, no sweep.tsv: $(cat "$T/s.log")"
+# a sweep.tsv that is a FIFO or empty: named, not waited on
+mkdir -p "$T/tsv" && mkfifo "$T/tsv/sweep.tsv"
+timeout 10 "$V" sweep status "$T/tsv" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -qF "tsv/sweep.tsv: error: is a FIFO (named pipe), not a regular file" "$T/s.log" && ok ||
+	bad "status, a FIFO sweep.tsv: $(cat "$T/s.log")"
+rm "$T/tsv/sweep.tsv" && : >"$T/tsv/sweep.tsv"
+"$V" sweep status "$T/tsv" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -qF "tsv/sweep.tsv: error: the file is empty" "$T/s.log" && ok ||
+	bad "status, an empty sweep.tsv: $(cat "$T/s.log")"
 kill $opid; wait $opid 2>/dev/null
 # and a run of its own that holds its folder's lock is running
 "$V" run "$T/seed/runs/seed=6/pipeline.yaml" -o "$T/seed/runs/seed=6" --overwrite -q --set stages.1.until=1e5 >/dev/null 2>&1 &

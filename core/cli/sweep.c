@@ -172,8 +172,9 @@ static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets,
 }
 
 #define MAX_BAD 100 /* runs checked after this many invalid ones would say nothing new */
-
-static char *slurp(const char *path, size_t *len);
+/* sweep.tsv and summary.json are read whole: far more than a sweep of VM_SWEEP_MAX_RUNS
+ * runs writes, so that only a file that is not vmflow's is refused for its size */
+#define TEXT_MAX ((size_t)1 << 30)
 
 /* 1 if DIR/runs/NAME/pipeline.yaml exists and is not the text pl resolves to: that folder
  * holds a run expanded with other settings (whose checkpoint Snakemake would resume) */
@@ -185,7 +186,8 @@ static int stale_run(const char *dir, const char *name, const vm_pipeline *pl)
 	struct stat st;
 	if (lstat(path, &st))
 		return 0;
-	char *old = slurp(path, &nold);
+	char err[256];
+	char *old = vm_read_input(path, VM_YAML_MAX_BYTES, &nold, err, sizeof err);
 	FILE *m = open_memstream(&now, &nnow);
 	if (m) {
 		vm_pipeline_emit_resolved(pl, m);
@@ -407,45 +409,6 @@ out:
 	return rc;
 }
 
-/* a whole file, NUL-terminated, its length in *len; NULL with errno set (EINVAL: not a
- * regular file: a FIFO planted there is refused, not waited on) */
-static char *slurp(const char *path, size_t *len)
-{
-	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-	struct stat st;
-	if (fd < 0)
-		return NULL;
-	if (fstat(fd, &st) || !S_ISREG(st.st_mode)) {
-		close(fd);
-		errno = EINVAL;
-		return NULL;
-	}
-	FILE *f = fdopen(fd, "rb");
-	if (!f) {
-		close(fd);
-		return NULL;
-	}
-	char *b = NULL;
-	size_t n = 0, cap = 0, k;
-	do {
-		if (cap - n < 4096) {
-			char *g = realloc(b, cap = 2 * cap + 8192);
-			if (!g) {
-				free(b);
-				fclose(f);
-				return NULL;
-			}
-			b = g;
-		}
-		n += k = fread(b + n, 1, cap - n - 1, f);
-	} while (k);
-	fclose(f);
-	b[n] = 0;
-	if (len)
-		*len = n;
-	return b;
-}
-
 /* DIR/sweep.tsv, checked: a header starting with name, then one row per run, each named
  * as the expander names folders (a hand-edited row cannot lead outside DIR/runs) */
 static int read_sweep(const char *dir, vm_table *t)
@@ -453,10 +416,14 @@ static int read_sweep(const char *dir, vm_table *t)
 	char path[4200], err[256];
 	size_t len;
 	snprintf(path, sizeof path, "%s/sweep.tsv", dir);
-	char *text = slurp(path, &len);
+	struct stat st;
+	if (stat(path, &st) && errno == ENOENT) {
+		fprintf(stderr, "%s: error: no sweep here (run vmflow sweep expand first)\n", path);
+		return 1;
+	}
+	char *text = vm_read_input(path, TEXT_MAX, &len, err, sizeof err);
 	if (!text) {
-		fprintf(stderr, "%s: error: %s\n", path, errno == EINVAL ? "not a regular file"
-			: "no sweep here (run vmflow sweep expand first)");
+		fprintf(stderr, "%s: error: %s\n", path, err);
 		return 1;
 	}
 	int rc = vm_table_parse(text, len, '\t', t, err, sizeof err);
@@ -487,15 +454,17 @@ static cJSON *summary_of(const char *dir, const char *name, int *bad)
 {
 	char path[4400];
 	snprintf(path, sizeof path, "%s/runs/%s/summary.json", dir, name);
-	char *b = slurp(path, NULL);
-	if (!b && errno == ENOENT)
+	struct stat st;
+	if (stat(path, &st) && errno == ENOENT)
 		return NULL;
+	char err[256];
+	size_t len;
+	char *b = vm_read_input(path, TEXT_MAX, &len, err, sizeof err);
 	cJSON *j = b ? cJSON_Parse(b) : NULL;
 	free(b);
 	if (!cJSON_IsObject(j)) {
 		fprintf(stderr, "%s: error: %s; vmflow writes a JSON object there\n", path,
-			!b ? (errno == EINVAL ? "not a regular file" : strerror(errno))
-			: j ? "not a JSON object" : "not valid JSON");
+			!b ? err : j ? "not a JSON object" : "not valid JSON");
 		cJSON_Delete(j);
 		*bad = 1;
 		return NULL;

@@ -167,6 +167,37 @@ static const vm_node *get(const vm_node *map, const char *key)
 	return map && map->type == VM_N_MAP ? vm_map_get(map, key) : NULL;
 }
 
+static int known_key(const char *const *known, const char *key)
+{
+	while (*known && strcmp(key, *known))
+		known++;
+	return *known != NULL;
+}
+
+/* The keys of map that are not in known (NULL-terminated), each an error "PREFIXunknown
+ * NOUN 'x' (expected a, b, ..)" at its place; returns their number. */
+static int unknown_keys(const vm_node *map, const char *const *known, const char *prefix,
+			const char *noun, vm_diag *d)
+{
+	int nerr = 0;
+	for (int k = 0; k < map->nkid; k++) {
+		const char *key = map->kid[k]->key;
+		if (known_key(known, key))
+			continue;
+		char w[512], list[512] = "", *q = quoted(key);
+		for (int j = 0; known[j]; j++) {
+			size_t at = strlen(list);
+			snprintf(list + at, sizeof list - at, "%s%s", j ? ", " : "", known[j]);
+		}
+		vm_node_where_key(map->kid[k], w, sizeof w);
+		vm_diag_add(d, "%s: error: %sunknown %s %s (expected %s)", w, prefix, noun,
+			    q ? q : "", list);
+		free(q);
+		nerr++;
+	}
+	return nerr;
+}
+
 static int is_number(const vm_node *n, double *x)
 {
 	char *end;
@@ -186,28 +217,17 @@ static long vary_count(const vm_node *v, int i, long max_runs, vm_diag *d)
 	const vm_node *cs = get(v, "cases");
 	static const char *const entry_keys[] = {"key", "label", "values", "range", "logrange",
 						 NULL};
+	static const char *const case_keys[] = {"label", "cases", NULL};
+	char prefix[32];
 	if (v->type != VM_N_MAP) {
 		vm_diag_add(d, "%s: error: vary[%d]: each entry is {key: PATH, values: [..]} (or "
 			    "range / logrange: [from, to, n]; optional label: NAME), or {label: "
 			    "NAME, cases: {..}}", w, i);
 		return -1;
 	}
-	for (int k = 0; k < v->nkid; k++) {
-		const char *key = v->kid[k]->key;
-		int ok = 0;
-		if (cs)
-			ok = !strcmp(key, "cases") || !strcmp(key, "label");
-		for (int j = 0; !cs && entry_keys[j] && !ok; j++)
-			ok = !strcmp(key, entry_keys[j]);
-		if (!ok) {
-			char kw[512], *q = quoted(key);
-			vm_node_where_key(v->kid[k], kw, sizeof kw);
-			vm_diag_add(d, "%s: error: vary[%d]: unknown key %s (expected %s)", kw, i,
-				    q ? q : "", cs ? "label, cases" : "key, label, values, range, logrange");
-			free(q);
-			return -1;
-		}
-	}
+	snprintf(prefix, sizeof prefix, "vary[%d]: ", i);
+	if (unknown_keys(v, cs ? case_keys : entry_keys, prefix, "key", d))
+		return -1;
 	const vm_node *lb = get(v, "label");
 	if (lb && lb->type != VM_N_SCALAR) {
 		vm_node_where(lb, w, sizeof w);
@@ -545,9 +565,9 @@ static int printable(const char *s)
  * to it as --OPTION=value arguments by the Snakefile (never through a shell) */
 static int check_plots(const vm_node *plots, vm_diag *d)
 {
-	static const char *const opts[] = {"x", "y", "group", "where", "phase", "msd",
-					   "profile", "corr", "threshold", "abs", "logx",
-					   "logy", "title", NULL};
+	static const char *const opts[] = {"out", "x", "y", "group", "where", "phase",
+					   "msd", "profile", "corr", "threshold", "abs",
+					   "logx", "logy", "title", NULL};
 	char w[512];
 	int nerr = 0;
 	if (plots->type != VM_N_SEQ || plots->nkid > 1000) {
@@ -585,11 +605,12 @@ static int check_plots(const vm_node *plots, vm_diag *d)
 				break;
 			}
 		}
+		snprintf(w, sizeof w, "plots[%d]: ", k);
+		nerr += unknown_keys(p, opts, w, "option", d);
 		for (int j = 0; j < p->nkid; j++) {
 			const vm_node *e = p->kid[j];
-			int ok = !strcmp(e->key, "out");
-			for (int i = 0; opts[i] && !ok; i++)
-				ok = !strcmp(e->key, opts[i]);
+			if (!known_key(opts, e->key))
+				continue;
 			/* scalars without control bytes: plots.yaml is read by PyYAML */
 			int scalars = (e->type == VM_N_SCALAR && printable(e->text)) ||
 				      (e->type == VM_N_SEQ && e->nkid);
@@ -597,14 +618,7 @@ static int check_plots(const vm_node *plots, vm_diag *d)
 				scalars &= e->kid[i]->type == VM_N_SCALAR &&
 					   printable(e->kid[i]->text);
 			vm_node_where_key(e, w, sizeof w);
-			if (!ok) {
-				char *q = quoted(e->key);
-				vm_diag_add(d, "%s: error: plots[%d]: unknown option %s (expected out, "
-					    "x, y, group, where, phase, msd, profile, corr, threshold, "
-					    "abs, logx, logy, title)", w, k, q ? q : "");
-				free(q);
-				nerr++;
-			} else if (!scalars) {
+			if (!scalars) {
 				vm_diag_add(d, "%s: error: plots[%d].%s: expected a value or a list of "
 					    "values, without control characters", w, k, e->key);
 				nerr++;
@@ -928,18 +942,7 @@ vm_sweep *vm_sweep_plan(const char *file, const char *text, long max_runs, vm_di
 	}
 	static const char *const known[] = {"vmflow_sweep", "base", "set", "vary", "combine",
 					    "seeds", "plots", NULL};
-	for (int k = 0; k < root->nkid; k++) {
-		int ok = 0;
-		for (int j = 0; known[j] && !ok; j++)
-			ok = !strcmp(root->kid[k]->key, known[j]);
-		if (!ok) {
-			char *q = quoted(root->kid[k]->key);
-			vm_node_where_key(root->kid[k], w, sizeof w);
-			vm_diag_add(d, "%s: error: unknown key %s (expected vmflow_sweep, base, set, "
-				    "vary, combine, seeds, plots)", w, q ? q : "");
-			free(q);
-		}
-	}
+	unknown_keys(root, known, "", "key", d);
 	const vm_node *ver = get(root, "vmflow_sweep"), *base = get(root, "base");
 	const vm_node *set = get(root, "set"), *va = get(root, "vary");
 	const vm_node *comb = get(root, "combine"), *sd = get(root, "seeds");
