@@ -100,3 +100,43 @@ def test_sweep_results(tmp_path):
     assert np.isfinite(df["msd_beta"][:3]).all() and np.isnan(df["msd_beta"][3])
     with pytest.raises(vmflow.Error, match="no sweep.tsv"):
         vmflow.Sweep(tmp_path / "runs")
+
+
+def test_sweep_values_read_once():
+    # one reading of a sweep.tsv field for Sweep.results() and the plots; the cases where
+    # the two readings used to differ: digits were 1.0 in the plots, "1E3" an int in
+    # results(), and " 1", "1_000", "inf", "nan" numbers to both, though vmflow reads none
+    from vmflow.run import _number
+    from vmflow.plot import _number as plot_number, _sort_key
+    assert plot_number is _number
+    cases = {"1": 1, "-3": -3, "0": 0, "0.1": 0.1, "1e-05": 1e-05, "1E3": 1000.0, ".5": 0.5,
+             "5.": 5.0, "-0.25": -0.25, " 1": " 1", "1_000": "1_000", "inf": "inf",
+             "nan": "nan", "0x10": "0x10", "true": "true", "[48, 14]": "[48, 14]", "": ""}
+    for text, want in cases.items():
+        got = _number(text)
+        assert got == want and type(got) is type(want), (text, got)
+    # numbers sort as numbers whether written as ints or floats, text after them
+    assert sorted(["10", "a", "9", "1.5", "b"], key=_sort_key) == ["1.5", "9", "10", "a", "b"]
+
+
+def test_sweep_tsv_read_once(tmp_path):
+    # the plots read a sweep folder through Sweep: its checks hold for them too
+    from vmflow import plot
+    tsv = tmp_path / "sweep.tsv"
+    tsv.write_text("name\tforces.1.zeta\nzeta=0.1\t0.1\nzeta=0.2\t\"0.2\"\n")
+    sw = vmflow.Sweep(tmp_path)
+    assert sw.rows() == [{"name": "zeta=0.1", "forces.1.zeta": "0.1"},
+                         {"name": "zeta=0.2", "forces.1.zeta": "0.2"}]
+    assert sw.folder_of(sw.rows()[1]) == os.path.join(str(tmp_path), "runs", "zeta=0.2")
+    skipped = []
+    assert plot.sweep_runs([tmp_path], warn=skipped.append) == [] and len(skipped) == 2
+    assert "zeta=0.2: no such run folder" in skipped[1]
+    tsv.write_text("zeta\n0.1\n")
+    for read in (lambda: vmflow.Sweep(tmp_path), lambda: plot.sweep_runs([tmp_path])):
+        with pytest.raises(vmflow.Error, match="line 1: expected a header starting with 'name'"):
+            read()
+    tsv.unlink()
+    os.mkfifo(tsv)
+    for read in (lambda: vmflow.Sweep(tmp_path), lambda: plot.sweep_runs([tmp_path])):
+        with pytest.raises(vmflow.Error, match="sweep.tsv: not a regular file"):
+            read()

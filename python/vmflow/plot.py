@@ -11,7 +11,7 @@ import os
 import numpy as np
 
 from .errors import Error
-from .run import Run
+from .run import Run, Sweep, _number
 from .state import State
 
 LENGTH = r"(cell lengths $\sqrt{A_0}$)"
@@ -430,12 +430,10 @@ def sweep_runs(paths, where=(), warn=None):
     """The usable runs of a sweep folder (one path with sweep.tsv) or of run folders;
     where: ("COL=VALUE", ...) filters. Runs that cannot be read are skipped, each named
     through warn(text)."""
-    import csv
     paths = list(paths)
     if len(paths) == 1 and os.path.exists(os.path.join(paths[0], "sweep.tsv")):
-        with open(os.path.join(paths[0], "sweep.tsv"), newline="") as f:
-            entries = [(os.path.join(paths[0], "runs", r["name"]), r)
-                       for r in csv.DictReader(f, delimiter="\t")]
+        sw = Sweep(paths[0])
+        entries = [(sw.folder_of(r), r) for r in sw.rows()]
     else:
         entries = [(p, {}) for p in paths]
     runs = []
@@ -451,16 +449,11 @@ def sweep_runs(paths, where=(), warn=None):
     return runs
 
 
-def _number(text):
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return text
-
-
 def _sort_key(v):
+    """numbers first, in order, then any other text in order"""
     n = _number(v)
-    return (0, n, "") if isinstance(n, float) else (1, 0, str(n))
+    number = isinstance(n, (int, float)) and not isinstance(n, bool)
+    return (0, n, "") if number else (1, 0, str(n))
 
 
 def _group_name(group, g):

@@ -1,8 +1,10 @@
 """A run's output folder, a sweep's folder, and running a pipeline with the command line."""
 import csv
 import glob
+import io
 import json
 import os
+import re
 import stat
 import subprocess
 
@@ -15,17 +17,23 @@ from .errors import Error
 from .state import State
 
 
-def read_json_object(path):
-    """A JSON file vmflow wrote (summary.json) as a dict; vmflow.Error if it is not a regular
-    file (a FIFO is refused, not waited on), not JSON, or not a JSON object."""
+def _read_regular(path, what):
+    """The bytes of a file vmflow wrote; vmflow.Error if it cannot be opened or is not a
+    regular file (a FIFO is refused, not waited on), `what` saying what vmflow writes there."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
     except OSError as e:
         raise Error("%s: cannot read: %s" % (path, e.strerror)) from None
     with os.fdopen(fd, "rb") as f:
         if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise Error("%s: not a regular file; vmflow writes a JSON object there" % path)
-        text = f.read()
+            raise Error("%s: not a regular file; vmflow writes %s there" % (path, what))
+        return f.read()
+
+
+def read_json_object(path):
+    """A JSON file vmflow wrote (summary.json) as a dict; vmflow.Error if it is not a regular
+    file (a FIFO is refused, not waited on), not JSON, or not a JSON object."""
+    text = _read_regular(path, "a JSON object")
     try:
         s = json.loads(text)
     except ValueError as e:
@@ -146,12 +154,21 @@ def lookup(tree, path):
     return tree
 
 
+_WHOLE = re.compile(r"[+-]?[0-9]+\Z")
+_DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?\Z")
+
+
 def _number(text):
-    try:
-        v = float(text)
-    except (TypeError, ValueError):
-        return text
-    return int(v) if v.is_integer() and "." not in str(text) and "e" not in str(text) else v
+    """A sweep.tsv field as the number it writes: an int when it is digits only ("10", "-3"),
+    a float when it has a point or an exponent ("0.1", "1e-05", "1E3"); any other text ("a",
+    "[48, 14]", "true", "inf", " 1", "1_000") is returned as it is, as vmflow reads none of
+    those as a number. The one reading of sweep values, for Sweep.results() and the plots."""
+    if isinstance(text, str):
+        if _WHOLE.match(text):
+            return int(text)
+        if _DECIMAL.match(text):
+            return float(text)
+    return text
 
 
 class Sweep:
@@ -166,14 +183,26 @@ class Sweep:
             raise Error("Sweep(%r): not a folder name (%s)" % (folder, e)) from None
         if not there:
             raise Error("%s: no sweep.tsv: not a folder made by `vmflow sweep expand`" % folder)
+        text = _read_regular(tsv, "the table of a sweep's runs")
         try:
-            with open(tsv, newline="") as f:
-                self._rows = list(csv.DictReader(f, delimiter="\t"))
-        except (OSError, ValueError, csv.Error) as e:
+            f = io.StringIO(text.decode(), newline="")
+            rows = list(csv.DictReader(f, delimiter="\t"))
+        except (ValueError, csv.Error) as e:
             raise Error("%s: cannot read: %s" % (tsv, e)) from None
+        if rows and "name" not in rows[0]:
+            raise Error("%s: line 1: expected a header starting with 'name'" % tsv)
+        self._rows = rows
+
+    def rows(self):
+        """sweep.tsv: one dict per run, its column names to their text."""
+        return [dict(r) for r in self._rows]
+
+    def folder_of(self, row):
+        """The folder of the run of a row of rows()."""
+        return os.path.join(self.folder, "runs", row["name"])
 
     def runs(self):
-        return [Run(os.path.join(self.folder, "runs", r["name"])) for r in self._rows]
+        return [Run(self.folder_of(r)) for r in self._rows]
 
     def results(self):
         """One row per run: name, a column per varied key (numbers where they are), status
