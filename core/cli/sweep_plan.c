@@ -179,16 +179,17 @@ static int known_key(const char *const *known, const char *key)
 static int unknown_keys(const vm_node *map, const char *const *known, const char *prefix,
 			const char *noun, vm_diag *d)
 {
+	char list[512] = "";
 	int nerr = 0;
+	for (int j = 0; known[j]; j++) {
+		size_t at = strlen(list);
+		snprintf(list + at, sizeof list - at, "%s%s", j ? ", " : "", known[j]);
+	}
 	for (int k = 0; k < map->nkid; k++) {
 		const char *key = map->kid[k]->key;
 		if (known_key(known, key))
 			continue;
-		char w[512], list[512] = "", *q = quoted(key);
-		for (int j = 0; known[j]; j++) {
-			size_t at = strlen(list);
-			snprintf(list + at, sizeof list - at, "%s%s", j ? ", " : "", known[j]);
-		}
+		char w[512], *q = quoted(key);
 		vm_node_where_key(map->kid[k], w, sizeof w);
 		vm_diag_add(d, "%s: error: %sunknown %s %s (expected %s)", w, prefix, noun,
 			    q ? q : "", list);

@@ -673,15 +673,17 @@ void vm_pipeline_describe(FILE *f)
 {
 	int n;
 	const vm_param *p;
-	fputs("## Pipeline sections\n\n"
-	      "A pipeline file is a YAML mapping with these sections. `boundary`, `dissipation` "
-	      "and `integrator` are one plugin each (`{plugin: NAME, ...parameters}`); `forces` "
-	      "and `observers` are lists of them. Every key is checked: unknown keys, wrong "
-	      "types, values out of range and missing required values are errors with "
-	      "file:line:column. `vmflow run --set a.b=VALUE` overrides any value (VALUE is "
-	      "YAML: `--set tissue.cells=[24,10]`, `--set dissipation={plugin: internal}`). The "
-	      "resolved file, every default filled in, is written to "
-	      "`DIR/pipeline.resolved.yaml`.\n\n", f);
+	fprintf(f, "## Pipeline sections\n\n"
+		"A pipeline file is a YAML mapping with these sections. `boundary`, `dissipation` "
+		"and `integrator` are one plugin each (`{plugin: NAME, ...parameters}`); `forces` "
+		"and `observers` are lists of them. Every key is checked: unknown keys, wrong "
+		"types, values out of range and missing required values are errors with "
+		"file:line:column. `vmflow run --set a.b=VALUE` overrides any value (VALUE is "
+		"YAML: `--set tissue.cells=[24,10]`, `--set dissipation={plugin: internal}`); "
+		"`a.b` is a key path, keys and list indices without a leading zero joined by "
+		"single dots (`forces.0.K_P`), at most %d characters, the same grammar a stage's "
+		"`set:` and a sweep file take. The resolved file, every default filled in, is "
+		"written to `DIR/pipeline.resolved.yaml`.\n\n", VM_KEY_PATH_MAX);
 	describe_table(f, "top level", "Besides the sections below:", top_params,
 		       VM_NPARAMS(top_params));
 	describe_table(f, "tissue", "The starting tissue: a lattice or a state file (exactly one).",
