@@ -7,14 +7,11 @@
 # refuse a sweep file changed after it was expanded.
 # usage: campaign.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$(cd "$1" && pwd) S=$(cd "$2" && pwd)
-command -v snakemake >/dev/null || { echo "SKIP: snakemake not installed (apt-get install snakemake)"; exit 77; }
-T=$(mktemp -d)
+command -v snakemake >/dev/null || skip "snakemake not installed (apt-get install snakemake)"
 C=$T/campaign
-trap '[ -f "$C/campaign.pid" ] && /bin/kill -s KILL -- "-$(cat "$C/campaign.pid")" 2>/dev/null; [ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+cleanup() { [ -f "$C/campaign.pid" ] && /bin/kill -s KILL -- "-$(cat "$C/campaign.pid")" 2>/dev/null; }
 CS="env VMFLOW_BUILD_DIR=$B sh $S/tools/campaign.sh"
 mkdir -p "$T/sweeps"
 sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$T/sweeps/tiny_a.yaml"
@@ -80,5 +77,4 @@ mkdir -p "$T/other/sw" && cp "$C/tiny_a/sweep.tsv" "$T/other/sw/"
 $CS harvest "$T/other" "$T/other_out" >"$T/other.log" 2>&1 && bad "harvest of a folder start did not make" ||
 	{ grep -q "is not a campaign folder" "$T/other.log" && [ ! -e "$T/other_out" ] && ok || bad "other folder: $(cat "$T/other.log")"; }
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -3,12 +3,8 @@
 # nothing, a short run whose outputs ParaView can read, eval, every shipped config.
 # usage: cli.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$1 S=$2 V=$1/vmflow
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 check() { local what=$1; shift; if "$@" >"$T/last.out" 2>&1; then ok; else bad "$what"; sed 's/^/  | /' "$T/last.out" | head -20; fi; }
 
 check "--help answers" sh -c "$V --help | grep -q 'usage: vmflow'"
@@ -158,5 +154,4 @@ done
 if diff -q "$T/ref.md" "$S/docs/config-reference.md" >/dev/null; then ok; else
 	bad "docs/config-reference.md is stale: run 'make docs'"; fi
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

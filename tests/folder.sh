@@ -7,14 +7,11 @@
 # checkpoints are refused with a message and exit 1, never a crash.
 # usage: folder.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 V=$1/vmflow S=$2
 CFG=$S/tests/data/resume.yaml
 SHORT=(--set 'stages=[{name: develop, until: 2}, {name: measure, until: 4}]')
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+cleanup() { kill $(jobs -p) 2>/dev/null; }
 run() { "$V" run "$CFG" -q "${SHORT[@]}" "$@"; } # a short run of every observer
 # no sanitizer report and no signal: a clean refusal is exit 1 with a message
 clean() { ! grep -q "Sanitizer\|runtime error" "$1"; }
@@ -308,5 +305,4 @@ grep -qx -- "-protocol_whitelist" "$T/ffargs" && grep -qx "file" "$T/ffargs" &&
 	bad "ffmpeg was given: $(tr '\n' ' ' <"$T/ffargs")"
 [ ! -e "$d/movie.mp4.tmp" ] && ok || bad "movie left its temporary file"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

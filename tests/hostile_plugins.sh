@@ -4,12 +4,8 @@
 # that reads a pipeline; an object whose constructor leaves a mark proves nothing ran.
 # usage: hostile_plugins.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$(cd "$1" && pwd) S=$2 V=$B/vmflow
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 
 # an "evil" plugin outside the search path; its constructor writes $T/RAN
 mkdir -p "$T/elsewhere"
@@ -65,5 +61,4 @@ mkdir -p "$T/cwd/p" && cp "$T/elsewhere/evil.so" "$T/cwd/p/evil.so"
 (cd "$T/cwd" && VMFLOW_PLUGIN_PATH=p "$V" plugins) >"$T/err" 2>&1
 grep -q "$T/cwd/p" "$T/err" && ok || bad "relative VMFLOW_PLUGIN_PATH not made absolute: $(head -2 "$T/err")"
 
-echo "$pass passed, $fail failed"
-[ $fail = 0 ]
+finish

@@ -5,13 +5,9 @@
 # non-finite force named by its plugin, a state off the dt grid still sampled.
 # usage: hostile_run.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$(cd "$1" && pwd) S=$2 V=$B/vmflow
 PY=/usr/bin/python3; [ -x $PY ] || PY=python3
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 # expect NAME RC PATTERN CMD...: exit code RC (nonzero: any nonzero) and PATTERN (grep -F) in
 # the output
 expect() {
@@ -168,5 +164,4 @@ done
 expect "h5 file: msd.csv" 1 "file 'msd.csv': expected a name ending in .h5 or .hdf5" \
 	$V run $Q -o "$T/h5msd" -q --set "observers=[{plugin: h5, interval: 1, file: msd.csv}, {plugin: msd}]"
 
-echo "$pass passed, $fail failed"
-[ $fail = 0 ]
+finish

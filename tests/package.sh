@@ -5,13 +5,9 @@
 # and the Python package must drive that root's libvmflow in process.
 # usage: package.sh BUILD_DIR SOURCE_DIR PYTHON
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$(cd "$1" && pwd) S=$(cd "$2" && pwd) PY=${3:-}
-command -v dpkg-deb >/dev/null || { echo "SKIP: no dpkg-deb"; exit 77; }
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+command -v dpkg-deb >/dev/null || skip "no dpkg-deb"
 (cd "$B" && cpack -G DEB -B "$T/pkg") >"$T/cpack.log" 2>&1 || { cat "$T/cpack.log"; echo "FAIL: cpack"; exit 1; }
 deb=$(ls "$T"/pkg/vmflow_*.deb 2>/dev/null | head -1)
 [ -n "$deb" ] && ok || { bad "no .deb in $T/pkg"; ls "$T/pkg"; }
@@ -51,5 +47,4 @@ with vmflow.Simulation(os.path.join(src, "configs", "quickstart.yaml")) as sim:
     assert sim.steps == 50
 PYEOF
 fi
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -3,16 +3,9 @@
 # observer and render, the figures of one run, a sweep figure across two runs and a movie.
 # usage: plots.sh BUILD_DIR SOURCE_DIR PYTHON
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$1 S=$2 PY=${3:-}
-if [ -z "$PY" ]; then
-	echo "SKIP: no python3 with numpy, matplotlib and yaml (apt-get install python3-numpy python3-matplotlib python3-yaml)"
-	exit 77
-fi
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+[ -n "$PY" ] || skip "no python3 with numpy, matplotlib and yaml (apt-get install python3-numpy python3-matplotlib python3-yaml)"
 png() { [ "$(head -c 8 "$1" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
 for zeta in 0.05 0.15; do
 	"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$T/z$zeta" -q \
@@ -78,5 +71,4 @@ if command -v ffmpeg >/dev/null; then
 else
 	"$B/vmflow" movie "$T/z0.05" 2>&1 | grep -q "ffmpeg not found" && ok || bad "vmflow movie without ffmpeg should say so"
 fi
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

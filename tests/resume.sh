@@ -6,13 +6,9 @@
 # The lock file (pid, start time) and the order of .vmflow-files are the run's own.
 # usage: resume.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 V=$1/vmflow S=$2
 CFG=$S/tests/data/resume.yaml
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 "$V" run "$CFG" -o "$T/ref" -q >"$T/ref.log" 2>&1 || { cat "$T/ref.log"; exit 1; }
 # wall time of one run, to choose kill moments inside it
 start=$(date +%s%N); "$V" run "$CFG" -o "$T/timing" -q >/dev/null 2>&1; end=$(date +%s%N)
@@ -232,5 +228,4 @@ PY
 else
 	echo "note: no h5py for $PYH: the h5 kill tests are skipped"
 fi
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

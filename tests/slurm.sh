@@ -7,8 +7,9 @@
 # Skips (exit 77) only where SLURM cannot run: not root, or the Debian packages missing.
 # usage: slurm.sh BUILD_DIR SOURCE_DIR
 set -u
+TH_TMP=/var/tmp/vmflow-slurm.XXXXXX
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$1 S=$(cd "$2" && pwd) V=$(cd "$1" && pwd)/vmflow
-skip() { echo "SKIP: $*"; exit 77; }
 command -v snakemake >/dev/null || skip "snakemake not installed (apt-get install snakemake)"
 for c in slurmctld slurmd munged sbatch sinfo squeue; do
 	command -v $c >/dev/null || [ -x /usr/sbin/$c ] ||
@@ -16,19 +17,13 @@ for c in slurmctld slurmd munged sbatch sinfo squeue; do
 done
 [ "$(id -u)" = 0 ] || skip "bringing up slurmctld/slurmd needs root (run the tests as root, as CI does)"
 PATH=$PATH:/usr/sbin
-T=$(mktemp -d /var/tmp/vmflow-slurm.XXXXXX)
 chmod 700 "$T"
 pids=()
 cleanup() {
 	for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
 	sleep 0.5
 	for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
-	[ -n "${KEEP:-}" ] && echo "kept $T" || rm -rf "$T"
 }
-trap cleanup EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 logs() { for f in "$T"/*.log; do echo "== $f"; tail -15 "$f"; done; }
 
 # munge: a key of our own, the socket in our folder
@@ -113,5 +108,4 @@ for r in rows:
     float(r["v_bar"]); float(r["msd_beta"])
 assert len({(r["forces.1.zeta"], r["seed"]) for r in rows}) == 4
 PY
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -4,13 +4,9 @@
 # a second sweep, start it again, and check that it finishes without redoing done runs.
 # usage: sweep.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$1 S=$(cd "$2" && pwd) V=$(cd "$1" && pwd)/vmflow
-command -v snakemake >/dev/null || { echo "SKIP: snakemake not installed (apt-get install snakemake)"; exit 77; }
-T=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+command -v snakemake >/dev/null || skip "snakemake not installed (apt-get install snakemake)"
 # the shared fixture, its base made absolute for this scratch copy
 TINY=$T/tiny.yaml
 sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$TINY"
@@ -106,5 +102,4 @@ if [ -n "$first" ]; then
 else
 	bad "no run finished before the kill"
 fi
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -8,15 +8,11 @@
 # each with its exact message. Skips (77) the Snakemake part when snakemake is missing.
 # usage: sweep_hostile.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 export LC_COLLATE=C # ls orders names byte by byte
 S=$(cd "$2" && pwd) V=$(cd "$1" && pwd)/vmflow
 PY=/usr/bin/python3
 [ -x $PY ] || PY=python3
-T=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] && echo "kept $T" || rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 # expect_error NAME PATTERN SWEEP [ARGS]: expand fails (exit 1), says PATTERN, writes nothing
 expect_error() {
 	local name=$1 pat=$2 f=$3
@@ -367,6 +363,4 @@ for c in "$S"/tests/data/bad/set_path_*.yaml; do
 done
 [ -n "${p:-}" ] || bad "no set_path_* cases in tests/data/bad"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ] || exit 1
-[ -z "${skipped:-}" ] || exit 77
+finish
