@@ -365,7 +365,6 @@ enum {
 int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d);
 /* Discards files not committed, releases the lock. NULL is fine. */
 void vm_outdir_close(vm_outdir *o);
-const char *vm_outdir_path(const vm_outdir *o);
 /* A file that grows sample by sample. VM_STREAM_NEW: made new (a name this run made
  * already is emptied); VM_STREAM_RESUME: opened as it is, at its start (the caller cuts
  * it back); VM_STREAM_APPEND: a name this run made already is continued at its end

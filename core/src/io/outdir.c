@@ -951,11 +951,6 @@ fail:
 	return rc;
 }
 
-const char *vm_outdir_path(const vm_outdir *o)
-{
-	return o->path;
-}
-
 void vm_outdir_remove_own(vm_outdir *o, vm_diag *d)
 {
 	names l = {0};
