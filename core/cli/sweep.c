@@ -172,8 +172,9 @@ static vm_pipeline *load_run(const vm_sweep *sw, long r, const char **sets,
 }
 
 #define MAX_BAD 100 /* runs checked after this many invalid ones would say nothing new */
-/* sweep.tsv and summary.json are read whole: far more than a sweep of VM_SWEEP_MAX_RUNS
- * runs writes, so that only a file that is not vmflow's is refused for its size */
+/* sweep.tsv and summary.json are read whole, up to 1 GiB: a sweep of a million runs writes
+ * some 100 MB of sweep.tsv, a summary a few kB, so only a file vmflow did not write is
+ * refused for its size (never waited on or read without end, as a device would be) */
 #define TEXT_MAX ((size_t)1 << 30)
 
 /* 1 if DIR/runs/NAME/pipeline.yaml exists and is not the text pl resolves to: that folder
