@@ -8,15 +8,11 @@
 # each with its exact message. Skips (77) the Snakemake part when snakemake is missing.
 # usage: sweep_hostile.sh BUILD_DIR SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 export LC_COLLATE=C # ls orders names byte by byte
 S=$(cd "$2" && pwd) V=$(cd "$1" && pwd)/vmflow
 PY=/usr/bin/python3
 [ -x $PY ] || PY=python3
-T=$(mktemp -d)
-trap '[ -n "${KEEP:-}" ] && echo "kept $T" || rm -rf "$T"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 # expect_error NAME PATTERN SWEEP [ARGS]: expand fails (exit 1), says PATTERN, writes nothing
 expect_error() {
 	local name=$1 pat=$2 f=$3
@@ -127,7 +123,12 @@ for out in '../evil.png' '$(touch x).png' '.hidden.png' 'a/b.png' 'sweep.tsv' '-
 done
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, values: [0.1]}\nplots: [{out: a.png, ou: ../../x.png}]\n' \
 	"$BASE" >"$T/p.yaml"
-expect_error plot_opt "p.yaml:5:22: error: plots\[0\]: unknown option 'ou'" "$T/p.yaml"
+expect_error plot_opt "p.yaml:5:22: error: plots\[0\]: unknown option 'ou' \(expected out, x, y, group, where, phase, msd, profile, corr, threshold, abs, logx, logy, title\)" "$T/p.yaml"
+# an unknown key in a vary entry or a case list names the keys that entry takes
+printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, valeus: [0.1]}\n' "$BASE" >"$T/u1.yaml"
+expect_error vary_key "u1.yaml:4:26: error: vary\[0\]: unknown key 'valeus' \(expected key, label, values, range, logrange\)" "$T/u1.yaml"
+printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: c, cases: {a: {forces.1.zeta: 1}}, values: [1]}\n' "$BASE" >"$T/u2.yaml"
+expect_error case_key "u2.yaml:4:48: error: vary\[0\]: unknown key 'values' \(expected label, cases\)" "$T/u2.yaml"
 # a hand-edited sweep.tsv or plots.yaml cannot lead outside either
 cp -r "$T/sw" "$T/tampered"
 rm -f "$T/tampered/results.csv"
@@ -200,7 +201,7 @@ timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
 	bad "collect, an array summary: $(cat "$T/s.log")"
 rm "$T/seed/runs/seed=7/summary.json"; mkfifo "$T/seed/runs/seed=7/summary.json"
 timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
-[ $? = 1 ] && grep -q "seed=7/summary.json: error: not a regular file" "$T/s.log" && ok ||
+[ $? = 1 ] && grep -qF "seed=7/summary.json: error: is a FIFO (named pipe), not a regular file; vmflow writes a JSON object there" "$T/s.log" && ok ||
 	bad "collect, a FIFO summary: exit $?, $(cat "$T/s.log")"
 timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 1 failed" "$T/s.log" && ok ||
 	bad "status, a FIFO summary: $(cat "$T/s.log")"
@@ -231,7 +232,18 @@ mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
 for i in $(seq 100); do [ -e "$T/other/runs/seed=6/.vmflow.lock" ] && break; sleep 0.05; done
 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1
 grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
-"$V" sweep status "$T/other" >/dev/null 2>&1 # no sweep.tsv there: an error, not a crash
+"$V" sweep status "$T/other" >"$T/s.log" 2>&1 # no sweep.tsv there: an error, not a crash
+[ $? = 1 ] && grep -qF "other/sweep.tsv: error: no sweep here (run vmflow sweep expand first)" "$T/s.log" && ok ||
+	bad "status, no sweep.tsv: $(cat "$T/s.log")"
+# a sweep.tsv that is a FIFO or empty: named, not waited on
+mkdir -p "$T/tsv" && mkfifo "$T/tsv/sweep.tsv"
+timeout 10 "$V" sweep status "$T/tsv" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -qF "tsv/sweep.tsv: error: is a FIFO (named pipe), not a regular file" "$T/s.log" && ok ||
+	bad "status, a FIFO sweep.tsv: $(cat "$T/s.log")"
+rm "$T/tsv/sweep.tsv" && : >"$T/tsv/sweep.tsv"
+"$V" sweep status "$T/tsv" >"$T/s.log" 2>&1
+[ $? = 1 ] && grep -qF "tsv/sweep.tsv: error: the file is empty" "$T/s.log" && ok ||
+	bad "status, an empty sweep.tsv: $(cat "$T/s.log")"
 kill $opid; wait $opid 2>/dev/null
 # and a run of its own that holds its folder's lock is running
 "$V" run "$T/seed/runs/seed=6/pipeline.yaml" -o "$T/seed/runs/seed=6" --overwrite -q --set stages.1.until=1e5 >/dev/null 2>&1 &
@@ -335,7 +347,20 @@ printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: dissipation.xi, values: [1]}
 expect_error overwrite_parent "o2.yaml:5:6: error: vary\[1\] sets 'dissipation', which would undo 'dissipation.xi' set before it by vary\[0\]" "$T/o2.yaml"
 printf 'vmflow_sweep: 1\nbase: %s\nset: {"forces.1.zeta=1": 2}\nvary:\n  - {key: "seed; rm", values: [1]}\n' "$BASE" >"$T/o3.yaml"
 expect_error key_path "o3.yaml:3:7: error: set: 'forces.1.zeta=1' is not a key path" "$T/o3.yaml"
+# the sweep takes the key paths --set takes: each path tests/data/bad/set_path_* gives --set
+# is refused by the sweep's set:, vary: key and cases: for the same reason
+for c in "$S"/tests/data/bad/set_path_*.yaml; do
+	n=$(basename "$c" .yaml) kv=$(sed -n 's/^# set: //p' "$c") why=$(sed -n 's/^# expect: .*error: //p' "$c")
+	p=${kv%=*}
+	printf 'vmflow_sweep: 1\nbase: %s\nset: {"%s": 1}\nvary:\n  - {key: forces.1.zeta, values: [1]}\n' "$BASE" "$p" >"$T/$n.1.yaml"
+	printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: "%s", values: [1]}\n' "$BASE" "$p" >"$T/$n.2.yaml"
+	printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: c, cases: {a: {"%s": 1}}}\n' "$BASE" "$p" >"$T/$n.3.yaml"
+	for k in 1 2 3; do
+		"$V" sweep expand "$T/$n.$k.yaml" -o "$T/o_$n.$k" >"$T/$n.$k.log" 2>&1
+		[ $? = 1 ] && grep -qF "is not a key path ($why" "$T/$n.$k.log" && [ ! -e "$T/o_$n.$k" ] && ok ||
+			bad "$n.$k: '$p' not refused as --set refuses it ($why): $(cat "$T/$n.$k.log")"
+	done
+done
+[ -n "${p:-}" ] || bad "no set_path_* cases in tests/data/bad"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ] || exit 1
-[ -z "${skipped:-}" ] || exit 77
+finish

@@ -104,52 +104,15 @@ void vm_sweep_fmt_num(char *buf, int len, double x, double tol)
 		snprintf(buf, len, "%.0f", y); /* a whole number in digits: 10, not 1e+01 */
 }
 
-/* names and list indices joined by dots: forces.1.zeta (an index has no leading zero) */
-static int key_path_ok(const char *s)
-{
-	if (strlen(s) > 200)
-		return 0;
-	for (const char *p = s;;) {
-		const char *q = p;
-		if (*q >= '0' && *q <= '9') {
-			if (*q == '0' && q[1] >= '0' && q[1] <= '9')
-				return 0;
-			while (*q >= '0' && *q <= '9')
-				q++;
-		} else {
-			while (*q == '_' || (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') ||
-			       (q > p && *q >= '0' && *q <= '9'))
-				q++;
-		}
-		if (q == p)
-			return 0;
-		if (!*q)
-			return 1;
-		if (*q != '.')
-			return 0;
-		p = q + 1;
-	}
-}
-
-/* such text reads alike quoted or not only when it is no number or boolean: it is not
- * what the flow writer leaves unquoted (cfg_tree.c) */
-static int plain_safe(const char *s)
-{
-	if (!*s)
-		return 0;
-	for (; *s; s++)
-		if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
-		      (*s >= '0' && *s <= '9') || strchr("_.+-/", *s)))
-			return 0;
-	return 1;
-}
-
+/* a and b hold the same values. A scalar's quotes matter only where the flow writer leaves
+ * the text plain: there "1" and 1 are a string and a number; other text it quotes anyway. */
 static int same_value(const vm_node *a, const vm_node *b)
 {
 	if (a->type != b->type || a->nkid != b->nkid)
 		return 0;
 	if (a->type == VM_N_SCALAR)
-		return !strcmp(a->text, b->text) && (a->quoted == b->quoted || !plain_safe(a->text));
+		return !strcmp(a->text, b->text) &&
+		       (a->quoted == b->quoted || !vm_scalar_plain(a->text));
 	for (int i = 0; i < a->nkid; i++)
 		if ((a->type == VM_N_MAP && strcmp(a->kid[i]->key, b->kid[i]->key)) ||
 		    !same_value(a->kid[i], b->kid[i]))
@@ -182,20 +145,58 @@ static char *override(const char *key, const vm_node *v, vm_diag *d)
 	return kv;
 }
 
-/* at: the map entry whose key is the path */
-static int key_error(const vm_node *at, const char *key, const char *what, vm_diag *d)
+/* 1 if key is a key path (the grammar of --set, config/key_path.c); else 0 after an error
+ * at 'at' (its key's place if key is at's key, else its value's) */
+static int key_path(const vm_node *at, const char *key, const char *what, vm_diag *d)
 {
-	char w[512], *q = quoted(key);
-	vm_node_where_key(at, w, sizeof w);
-	vm_diag_add(d, "%s: error: %s: %s is not a key path (names and list indices joined by "
-		    "dots, like forces.1.zeta)", w, what, q ? q : "");
+	char w[512], err[1024], *q;
+	if (vm_key_path_ok(key, err, sizeof err))
+		return 1;
+	q = quoted(key);
+	if (at->key == key)
+		vm_node_where_key(at, w, sizeof w);
+	else
+		vm_node_where(at, w, sizeof w);
+	vm_diag_add(d, "%s: error: %s: %s is not a key path (%s)", w, what, q ? q : "", err);
 	free(q);
-	return 1;
+	return 0;
 }
 
 static const vm_node *get(const vm_node *map, const char *key)
 {
 	return map && map->type == VM_N_MAP ? vm_map_get(map, key) : NULL;
+}
+
+static int known_key(const char *const *known, const char *key)
+{
+	while (*known && strcmp(key, *known))
+		known++;
+	return *known != NULL;
+}
+
+/* The keys of map that are not in known (NULL-terminated), each an error "PREFIXunknown
+ * NOUN 'x' (expected a, b, ..)" at its place; returns their number. */
+static int unknown_keys(const vm_node *map, const char *const *known, const char *prefix,
+			const char *noun, vm_diag *d)
+{
+	char list[512] = "";
+	int nerr = 0;
+	for (int j = 0; known[j]; j++) {
+		size_t at = strlen(list);
+		snprintf(list + at, sizeof list - at, "%s%s", j ? ", " : "", known[j]);
+	}
+	for (int k = 0; k < map->nkid; k++) {
+		const char *key = map->kid[k]->key;
+		if (known_key(known, key))
+			continue;
+		char w[512], *q = quoted(key);
+		vm_node_where_key(map->kid[k], w, sizeof w);
+		vm_diag_add(d, "%s: error: %sunknown %s %s (expected %s)", w, prefix, noun,
+			    q ? q : "", list);
+		free(q);
+		nerr++;
+	}
+	return nerr;
 }
 
 static int is_number(const vm_node *n, double *x)
@@ -217,28 +218,17 @@ static long vary_count(const vm_node *v, int i, long max_runs, vm_diag *d)
 	const vm_node *cs = get(v, "cases");
 	static const char *const entry_keys[] = {"key", "label", "values", "range", "logrange",
 						 NULL};
+	static const char *const case_keys[] = {"label", "cases", NULL};
+	char prefix[32];
 	if (v->type != VM_N_MAP) {
 		vm_diag_add(d, "%s: error: vary[%d]: each entry is {key: PATH, values: [..]} (or "
 			    "range / logrange: [from, to, n]; optional label: NAME), or {label: "
 			    "NAME, cases: {..}}", w, i);
 		return -1;
 	}
-	for (int k = 0; k < v->nkid; k++) {
-		const char *key = v->kid[k]->key;
-		int ok = 0;
-		if (cs)
-			ok = !strcmp(key, "cases") || !strcmp(key, "label");
-		for (int j = 0; !cs && entry_keys[j] && !ok; j++)
-			ok = !strcmp(key, entry_keys[j]);
-		if (!ok) {
-			char kw[512], *q = quoted(key);
-			vm_node_where_key(v->kid[k], kw, sizeof kw);
-			vm_diag_add(d, "%s: error: vary[%d]: unknown key %s (expected %s)", kw, i,
-				    q ? q : "", cs ? "label, cases" : "key, label, values, range, logrange");
-			free(q);
-			return -1;
-		}
-	}
+	snprintf(prefix, sizeof prefix, "vary[%d]: ", i);
+	if (unknown_keys(v, cs ? case_keys : entry_keys, prefix, "key", d))
+		return -1;
 	const vm_node *lb = get(v, "label");
 	if (lb && lb->type != VM_N_SCALAR) {
 		vm_node_where(lb, w, sizeof w);
@@ -358,8 +348,8 @@ static int vary_fill(vm_sweep_vary *v, long n, vm_diag *d)
 				return nerr + 1;
 			}
 			for (int k = 0; k < c->nkid; k++) {
-				if (!key_path_ok(c->kid[k]->key))
-					nerr += key_error(c->kid[k], c->kid[k]->key, "vary.cases", d);
+				if (!key_path(c->kid[k], c->kid[k]->key, "vary.cases", d))
+					nerr++;
 				else if (!(v->kv[i][k] = override(c->kid[k]->key, c->kid[k], d)))
 					nerr++;
 				if (!v->kv[i][k])
@@ -371,14 +361,8 @@ static int vary_fill(vm_sweep_vary *v, long n, vm_diag *d)
 	const vm_node *k = get(e, "key"), *vals = get(e, "values"), *lg = get(e, "logrange");
 	v->key = strdup(k->text);
 	v->column = strdup(k->text);
-	if (!key_path_ok(k->text)) {
-		char w[512], *q = quoted(k->text);
-		vm_node_where(k, w, sizeof w);
-		vm_diag_add(d, "%s: error: vary.key: %s is not a key path (names and list indices "
-			    "joined by dots, like forces.1.zeta)", w, q ? q : "");
-		free(q);
+	if (!key_path(k, k->text, "vary.key", d))
 		return 1;
-	}
 	for (int i = 0; i < v->n; i++) {
 		if (vals) {
 			const vm_node *x = vals->kid[i]; /* a scalar as its text, else its flow */
@@ -582,9 +566,9 @@ static int printable(const char *s)
  * to it as --OPTION=value arguments by the Snakefile (never through a shell) */
 static int check_plots(const vm_node *plots, vm_diag *d)
 {
-	static const char *const opts[] = {"x", "y", "group", "where", "phase", "msd",
-					   "profile", "corr", "threshold", "abs", "logx",
-					   "logy", "title", NULL};
+	static const char *const opts[] = {"out", "x", "y", "group", "where", "phase",
+					   "msd", "profile", "corr", "threshold", "abs",
+					   "logx", "logy", "title", NULL};
 	char w[512];
 	int nerr = 0;
 	if (plots->type != VM_N_SEQ || plots->nkid > 1000) {
@@ -622,11 +606,12 @@ static int check_plots(const vm_node *plots, vm_diag *d)
 				break;
 			}
 		}
+		snprintf(w, sizeof w, "plots[%d]: ", k);
+		nerr += unknown_keys(p, opts, w, "option", d);
 		for (int j = 0; j < p->nkid; j++) {
 			const vm_node *e = p->kid[j];
-			int ok = !strcmp(e->key, "out");
-			for (int i = 0; opts[i] && !ok; i++)
-				ok = !strcmp(e->key, opts[i]);
+			if (!known_key(opts, e->key))
+				continue;
 			/* scalars without control bytes: plots.yaml is read by PyYAML */
 			int scalars = (e->type == VM_N_SCALAR && printable(e->text)) ||
 				      (e->type == VM_N_SEQ && e->nkid);
@@ -634,14 +619,7 @@ static int check_plots(const vm_node *plots, vm_diag *d)
 				scalars &= e->kid[i]->type == VM_N_SCALAR &&
 					   printable(e->kid[i]->text);
 			vm_node_where_key(e, w, sizeof w);
-			if (!ok) {
-				char *q = quoted(e->key);
-				vm_diag_add(d, "%s: error: plots[%d]: unknown option %s (expected out, "
-					    "x, y, group, where, phase, msd, profile, corr, threshold, "
-					    "abs, logx, logy, title)", w, k, q ? q : "");
-				free(q);
-				nerr++;
-			} else if (!scalars) {
+			if (!scalars) {
 				vm_diag_add(d, "%s: error: plots[%d].%s: expected a value or a list of "
 					    "values, without control characters", w, k, e->key);
 				nerr++;
@@ -965,18 +943,7 @@ vm_sweep *vm_sweep_plan(const char *file, const char *text, long max_runs, vm_di
 	}
 	static const char *const known[] = {"vmflow_sweep", "base", "set", "vary", "combine",
 					    "seeds", "plots", NULL};
-	for (int k = 0; k < root->nkid; k++) {
-		int ok = 0;
-		for (int j = 0; known[j] && !ok; j++)
-			ok = !strcmp(root->kid[k]->key, known[j]);
-		if (!ok) {
-			char *q = quoted(root->kid[k]->key);
-			vm_node_where_key(root->kid[k], w, sizeof w);
-			vm_diag_add(d, "%s: error: unknown key %s (expected vmflow_sweep, base, set, "
-				    "vary, combine, seeds, plots)", w, q ? q : "");
-			free(q);
-		}
-	}
+	unknown_keys(root, known, "", "key", d);
 	const vm_node *ver = get(root, "vmflow_sweep"), *base = get(root, "base");
 	const vm_node *set = get(root, "set"), *va = get(root, "vary");
 	const vm_node *comb = get(root, "combine"), *sd = get(root, "seeds");
@@ -1024,9 +991,8 @@ vm_sweep *vm_sweep_plan(const char *file, const char *text, long max_runs, vm_di
 	/* the fixed overrides, first of all */
 	sw->fixed = calloc(set ? set->nkid + 1 : 1, sizeof(char *));
 	for (int k = 0; set && sw->fixed && k < set->nkid; k++) {
-		if (!key_path_ok(set->kid[k]->key))
-			key_error(set->kid[k], set->kid[k]->key, "set", d);
-		else if ((sw->fixed[sw->nfixed] = override(set->kid[k]->key, set->kid[k], d)))
+		if (key_path(set->kid[k], set->kid[k]->key, "set", d) &&
+		    (sw->fixed[sw->nfixed] = override(set->kid[k]->key, set->kid[k], d)))
 			sw->nfixed++;
 	}
 	sw->nvary = va->nkid;
