@@ -155,6 +155,58 @@ START_TEST(junction_reversed_within_a_step)
 }
 END_TEST
 
+/* Mechanism 2 among close neighbours (channel_internal at zeta = 0.2, Euler 0.01, t = 66.85;
+ * heun 0.16 at t = 485): the junction shrank through zero within a step, to 1e-4, and a
+ * vertex of c1 lies within 0.01 of it: both perpendiculars and the axis between its cells
+ * put a new vertex across one of that vertex's junctions. The direction of a junction
+ * 1e-4 long is round-off of the step's moves; the pass turns the new junction from the
+ * perpendicular until its cells are simple, about the same midpoint, 0.011 long. */
+START_TEST(reversed_junction_beside_a_close_vertex)
+{
+	vm_mesh *m = lattice(6, 4);
+	int e = 7, a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	double u[2], d[2];
+	unit_of(m, e, u);
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	const double mid[2] = {m->x[2 * a] + 0.5 * d[0], m->x[2 * a + 1] + 0.5 * d[1]};
+	place(m, e, -0.002, u[0], u[1]); /* a and b swapped past each other */
+	/* c1's vertex two after b, 0.004 along the junction from its midpoint, 0.002 to c1's side */
+	int w = around(m, cc.c1, b, 2);
+	m->x[2 * w] = mid[0] + 0.004 * u[0] - 0.002 * u[1];
+	m->x[2 * w + 1] = mid[1] + 0.004 * u[1] + 0.002 * u[0];
+	vm_mesh_wrap_vertex(m, w);
+	ck_assert_int_eq(unsound(m), 2); /* c1 and c2 bow ties, as the step left them */
+	/* the rule's perpendicular either way round crosses w's junctions */
+	double dirs[2][2] = {{-u[1], u[0]}, {u[1], -u[0]}};
+	for (int k = 0; k < 2; k++) {
+		vm_mesh *plain;
+		ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+		ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+		place(plain, e, 0.0055, dirs[k][0], dirs[k][1]);
+		ck_assert_int_gt(unsound(plain), 0);
+		vm_mesh_free(plain);
+	}
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(m), 0);
+	char err[256];
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	/* the study's T1: a-b now between c3 and c4, 0.011 long, about the old midpoint */
+	ck_assert_int_ge(vm_cell_find(m, cc.c3, a), 0);
+	ck_assert_int_ge(vm_cell_find(m, cc.c3, b), 0);
+	ck_assert_int_lt(vm_cell_find(m, cc.c1, a), 0);
+	ck_assert_int_lt(vm_cell_find(m, cc.c2, b), 0);
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	ck_assert_double_eq_tol(hypot(d[0], d[1]), 0.011, 1e-12);
+	double c[2];
+	vm_box_delta(&m->box, mid, m->x + 2 * a, c);
+	ck_assert_double_eq_tol(c[0] + 0.5 * d[0], 0, 1e-12);
+	ck_assert_double_eq_tol(c[1] + 0.5 * d[1], 0, 1e-12);
+	vm_mesh_free(m);
+}
+END_TEST
+
 /* Mechanism 3 (a 20 x 20 periodic tissue at zeta = 0.2, t = 44; clusters of short
  * junctions in the substrate channel): a junction much shorter than its neighbours'
  * moves turns about its midpoint, here by 135 degrees with every cell still simple, so
@@ -184,11 +236,12 @@ START_TEST(junction_turned_among_its_neighbours)
 }
 END_TEST
 
-/* Mechanism 4 (flip-flops in the substrate channel, three vertices within 0.01 at
- * zeta = 0.2): a vertex of one of the T1's cells lies so close to the short junction that
- * the new vertex lands across one of its junctions whichever way the T1 is put. The T1 is
- * not carried out: the mesh is left bit for bit as it was (positions, images, cells,
- * junctions, topology version) and the junction is tried again at the next pass. */
+/* Mechanism 4 (flip-flops in the substrate channel, three or more vertices within 0.01 at
+ * zeta = 0.2): vertices of the T1's cells lie so close to the short junction, one beside
+ * its midpoint and one beyond its end, that a new vertex lands across one of their
+ * junctions whichever way the T1 is put, at any angle. The T1 is not carried out: the
+ * mesh is left bit for bit as it was (positions, images, cells, junctions, topology
+ * version) and the junction is tried again at the next pass. */
 START_TEST(t1_that_would_cross_is_deferred)
 {
 	vm_mesh *m = lattice(6, 4);
@@ -205,6 +258,11 @@ START_TEST(t1_that_would_cross_is_deferred)
 	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
 	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
 	vm_mesh_wrap_vertex(m, w);
+	/* and c4's vertex two after b, on the junction's line 0.002 beyond b */
+	int w2 = around(m, cc.c4, b, 2);
+	m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
+	m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
+	vm_mesh_wrap_vertex(m, w2);
 	ck_assert_int_eq(unsound(m), 0);
 	vm_mesh *plain, *keep;
 	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
@@ -407,6 +465,7 @@ int main(void)
 	tcase_add_test(tc, turned_over_junction_gets_its_t1);
 	tcase_add_test(tc, turned_over_spike_gets_its_t1s);
 	tcase_add_test(tc, junction_reversed_within_a_step);
+	tcase_add_test(tc, reversed_junction_beside_a_close_vertex);
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);

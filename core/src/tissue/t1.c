@@ -594,12 +594,42 @@ static int turned_in_cell(const vm_mesh *m, const t1_rule *r, int c, int e, vm_t
 	return -1;
 }
 
+/* The directions t1_turned tries after t1_dirs and t1_axis: turned from the first by 1
+ * degree, 2, ... either way round, up to 179. */
+#define T1_TURN_STEPS 179
+
+/* None of t1_dirs and t1_axis leaves the T1's four cells simple (the mesh is as u saved
+ * it): the T1 along the direction nearest dir0 that does, kept (1), if there is one; else
+ * the mesh is left as it was and 0 returned; < 0 on error. A junction that shrank
+ * through zero within a step, to 1e-4 (flowing channels at zeta = 0.2), has a direction
+ * that is round-off of the moves, and a neighbour within 0.01 can lie across both
+ * perpendiculars and the axis while a direction between them is clear. */
+static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const t1_undo *u,
+		     const double dir0[2])
+{
+	for (int j = 1; j <= T1_TURN_STEPS; j++)
+		for (int sg = -1; sg <= 1; sg += 2) {
+			double th = sg * j * (M_PI / 180), c = cos(th), s = sin(th);
+			double d[2] = {c * dir0[0] - s * dir0[1], s * dir0[0] + c * dir0[1]};
+			int rc = apply(m, e, r->new_len, d, cc);
+			if (rc)
+				return rc;
+			if (!unsound_cells(m, cc)) {
+				t1_kept(r, m, e, cc, u->x);
+				return 1;
+			}
+			undo_apply(m, u);
+		}
+	return 0;
+}
+
 /* The T1 of junction e as the pass carries it out: the first direction of t1_dirs that
  * leaves its four cells simple polygons of positive area. A direction that leaves one of
  * them crossed only by a junction of its own that has turned over (a spike of two short
  * junctions: the T1 shortens it to one, which then points the wrong way) is kept with
- * that junction's T1 too, if the two leave all their cells simple. If none does, the one
- * that leaves the fewest cells unsound if that is fewer than before; else the T1 is
+ * that junction's T1 too, if the two leave all their cells simple. If none does, the
+ * direction nearest the first that does (t1_turned); if there is none, the one of
+ * t1_dirs that leaves the fewest cells unsound if that is fewer than before; else the T1 is
  * undone, exactly, and 0 returned: the junction stays short and is tried again after the
  * next step, when its neighbours have moved. Returns the number of T1s kept (0, 1, 2). */
 static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
@@ -657,8 +687,11 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		}
 		undo_apply(m, &u);
 	}
+	int rc = t1_turned(m, e, r, cc, &u, dir[0]);
+	if (rc)
+		return rc;
 	if (unsound_cells(m, cc) > fewest) {
-		int rc = apply(m, e, r->new_len, dir[best], cc);
+		rc = apply(m, e, r->new_len, dir[best], cc);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, u.x);
