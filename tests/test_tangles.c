@@ -410,6 +410,25 @@ START_TEST(quickstart_watched_every_step)
 }
 END_TEST
 
+/* channel_internal.yaml at zeta = 0.2 and the study's Euler dt = 0.01: at t = 66.85 a
+ * junction reversed to 1e-4 beside a close vertex (reversed_junction_beside_a_close_vertex),
+ * which the three directions left crossed */
+START_TEST(channel_at_zeta_0_2_watched_every_step)
+{
+	scene("vmflow: 1\nseed: 1\n"
+	      "tissue: {lattice: hexagonal, cells: [48, 14], perturb: 0.1}\n"
+	      "boundary: {plugin: channel, ny_includes_wall_rows: true}\n"
+	      "forces:\n"
+	      "  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+	      "  - {plugin: active_nematic, zeta: 0.2}\n"
+	      "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+	      "integrator: {plugin: euler, dt: 0.01}\n"
+	      "watchdog: {every: 1}\n"
+	      "stages: [{name: flow, until: 75}]\n",
+	      75);
+}
+END_TEST
+
 /* The listed pass looks for a turn-over only where a vertex may have moved far enough
  * since the last look to close the gap; a junction 0.04 long swinging about one end by
  * 0.5 degrees a step across its neighbour gets its T1 at the step the full pass gives
@@ -472,6 +491,7 @@ int main(void)
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, quickstart_watched_every_step);
+	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }
