@@ -14,13 +14,10 @@ dissipation: {plugin: substrate, xi: 1}
 # and the flow's direction statistics by more than their error bars (docs/integrators.md)
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
-# The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md);
-# the one defect left under substrate friction: a junction turned over in a cluster of
-# vertices within 0.01 where every T1 would cross a junction, so the pass defers it (none
-# in seed 1 to t = 2000; in seed 3 one cell for 100 time units, docs/reliability.md).
-# Those are counted (summary.json: watchdog_defects) and reported; any other defect stops
-# the run.
-watchdog: {every: 100, on_defect: warn}
+# The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
+# under substrate friction no defect is left (seeds 1 and 3, a check every 10 steps;
+# docs/reliability.md), so the watchdog keeps its default, on_defect: stop.
+watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}

@@ -15,11 +15,9 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 # the study's Euler dt = 0.01 once it is substrate friction (where heun is not validated).
 # The study's own protocol: --set 'integrator={plugin: euler, dt: 0.01}'
 integrator: {plugin: heun, dt: 0.16}
-# under substrate friction a junction that turned over in a cluster of vertices within
-# 0.01, where every T1 would cross a junction (the T1 pass defers it), is the one defect
-# left (the walls keep the tissue inside; docs/reliability.md): counted and reported, not
-# fatal
-watchdog: {every: 100, on_defect: warn}
+# no defect is left in either model (a check every 10 steps, docs/reliability.md): the
+# watchdog keeps its default, on_defect: stop
+watchdog: {every: 100}
 stages:
   - {name: start_flow, until: 1e5}
   - {name: develop, until: 2e5, set: {dissipation: {plugin: substrate, xi: 1},
