@@ -16,11 +16,12 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 integrator: {plugin: heun, dt: 0.16}
 t1: {threshold: 0.01, new_length: 0.011}
 # The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
-# at zeta = 0.1 no defect is left (docs/reliability.md). This file is the base of the
-# study's sweeps (configs/study/), which reach zeta = 0.2, Ny = 8 and substrate friction,
-# where the T1 pass still leaves a few junctions that turned over (longer than t1.turnover,
-# or deferred because every T1 would cross a junction): those are counted (summary.json:
-# watchdog_defects) and reported; any other defect stops the run.
+# no defect is left at zeta = 0.1, nor in any corner of the study at Euler dt = 0.01
+# (docs/reliability.md). This file is the base of the study's sweeps (configs/study/),
+# which reach zeta = 0.2 at heun dt = 0.16, where the step still folds a few cells that no
+# T1 can repair (at a wall, or in a cluster of six vertices within 0.012), so the T1 pass
+# defers them: those are counted (summary.json: watchdog_defects) and reported; any other
+# defect stops the run.
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: develop, until: 1e5}

@@ -17,8 +17,8 @@ t1: {threshold: 0.01, new_length: 0.011}
 # The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
 # at zeta = 0.1 no defect is left (docs/reliability.md). This file is the base of
 # experiment 4's sweep (configs/study/exp4_mixed_xi.yaml), which reaches zeta = 0.2, where
-# the T1 pass still leaves a few junctions that turned over (longer than t1.turnover, or
-# deferred because every T1 would cross a junction): those are counted (summary.json:
+# the step still folds a few cells that no T1 can repair (1 check of 1,200 at xi = 1, heun
+# 0.04, t = 480), so the T1 pass defers them: those are counted (summary.json:
 # watchdog_defects) and reported; any other defect stops the run.
 watchdog: {every: 100, on_defect: warn}
 stages:
