@@ -222,21 +222,34 @@ static int fill_one(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key,
 /* A stochastic force draws one increment per step and every stage of the step sees it:
  * an adaptive integrator, which rejects and retries steps and reuses a step's last
  * evaluation as the next one's first, would mix one step's noise into another's and
- * weigh it by a trial step it then refuses (docs/stochastic.md). */
-static int stochastic_ok(vm_diag *d, const vm_stage *st)
+ * weigh it by a trial step it then refuses (docs/stochastic.md). Each side is named at
+ * its 'plugin:' key in tree, which is where a stage's set put it if it did. */
+static int stochastic_ok(vm_diag *d, vm_node *tree, const vm_stage *st)
 {
 	const vm_plugin *ip = st->integrator.p;
 	if (!ip || !(ip->flags & VM_PLUGIN_ADAPTIVE))
 		return 0;
+	char iw[512], fw[512];
+	const vm_node *im = vm_map_get(tree, "integrator"), *fs = vm_map_get(tree, "forces");
+	const vm_node *ipn = im ? vm_map_get(im, "plugin") : NULL;
+	snprintf(iw, sizeof iw, "%s", st->integrator.where);
+	if (ipn)
+		vm_node_where(ipn, iw, sizeof iw);
 	int nerr = 0;
 	for (int i = 0; i < st->nforces; i++) {
 		const vm_plugin *p = st->forces[i].p;
 		if (!p || !(p->flags & VM_PLUGIN_STOCHASTIC))
 			continue;
-		vm_diag_add(d, "%s: error: integrator: %s adapts its step, which a stochastic force "
-			    "cannot follow: %s (plugin %s, %s) draws noise once per step; use a "
-			    "fixed-step integrator (euler, heun or rk4) with it", st->integrator.where,
-			    ip->name, st->forces[i].path, p->name, st->forces[i].where);
+		const vm_node *fpn = fs && fs->type == VM_N_SEQ && i < fs->nkid
+					     ? vm_map_get(fs->kid[i], "plugin")
+					     : NULL;
+		snprintf(fw, sizeof fw, "%s", st->forces[i].where);
+		if (fpn)
+			vm_node_where(fpn, fw, sizeof fw);
+		vm_diag_add(d, "%s: error: integrator.plugin: %s adapts its step, which a "
+			    "stochastic force cannot follow: %s (plugin %s, %s) draws noise once per "
+			    "step; use a fixed-step integrator (euler, heun or rk4) with it", iw,
+			    ip->name, st->forces[i].path, p->name, fw);
 		nerr++;
 	}
 	return nerr;
@@ -250,7 +263,7 @@ int vm_stage_fill(vm_pipeline *pl, vm_diag *d, vm_node *tree, vm_stage *st)
 		   fill_one(pl, d, tree, "integrator", VM_KIND_INTEGRATOR, &st->integrator) +
 		   fill_list(pl, d, tree, "observers", VM_KIND_OBSERVER, &st->observers,
 			     &st->nobservers, 0);
-	nerr += stochastic_ok(d, st);
+	nerr += stochastic_ok(d, tree, st);
 	vm_node *t1 = vm_map_get(tree, "t1");
 	if (!t1) {
 		t1 = vm_node_new_map(tree->file);
