@@ -24,13 +24,17 @@ void vm_lattice_counts(const vm_lattice_spec *s, long long *nv, long long *nc);
 
 /* A random tissue (tissue: {lattice: voronoi}): nx ny points uniform in the box of the
  * hexagonal lattice of the same counts (so cells of mean area cell_area), drawn from r,
- * relaxed by `relax` Lloyd iterations, their periodic Voronoi tessellation with three-fold
- * vertices only (voronoi.c). Periodic in x and y only. */
+ * relaxed by `relax` Lloyd iterations, their Voronoi tessellation with three-fold
+ * vertices only (voronoi.c). Periodic in x; in y periodic, or open (a channel: the box
+ * 0 <= y <= 1.5 s ny, cells clipped by its two wall lines, each corner on a wall two
+ * cells' and exactly on the line, where the channel boundary fixes it). */
 int vm_lattice_voronoi(vm_mesh **out, const vm_lattice_spec *s, int relax, vm_rng *r,
 		       char *err, int errlen);
 
 /* Move every non-fixed vertex by a displacement of magnitude uniform in [0, amp] in a
- * uniformly random direction (docs/model.md, "Tissues and boundaries"), then wrap into the box. */
+ * uniformly random direction (docs/model.md, "Tissues and boundaries"), then wrap into the
+ * box. In a box open in y (a channel) a move that would take a vertex past y = 0 or
+ * y = ly has its y reflected off that line: nothing of a tissue lies beyond its walls. */
 void vm_mesh_perturb(vm_mesh *m, double amp, vm_rng *r);
 
 #endif

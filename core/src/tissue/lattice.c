@@ -107,8 +107,11 @@ void vm_mesh_perturb(vm_mesh *m, double amp, vm_rng *r)
 		if (m->fixed[i])
 			continue;
 		double a = amp * vm_rng_uniform(r), th = 2 * M_PI * vm_rng_uniform(r);
+		double ly = m->box.ly, *y = m->x + 2 * i + 1;
 		m->x[2 * i] += a * cos(th);
-		m->x[2 * i + 1] += a * sin(th);
+		*y += a * sin(th);
+		while (!m->box.periodic_y && (*y < 0 || *y > ly)) /* (more than once: amp > ly) */
+			*y = *y < 0 ? -*y : 2 * ly - *y;
 	}
 	vm_mesh_wrap(m);
 }

@@ -1,6 +1,7 @@
-/* Random tissues: the Voronoi tessellation of random points in a periodic box, relaxed by
- * Lloyd iterations (each point moved to its cell's centroid), as the tissue to start from
- * (tissue: {lattice: voronoi}; docs/stochastic.md).
+/* Random tissues: the Voronoi tessellation of random points in a periodic box, or in a
+ * channel (periodic in x between the walls y = 0 and y = ly), relaxed by Lloyd iterations
+ * (each point moved to its cell's centroid), as the tissue to start from (tissue:
+ * {lattice: voronoi}; docs/stochastic.md).
  *
  * Each cell is a square clipped by the perpendicular bisectors between its point p and
  * the other points q (periodic images included) within a radius R, taken from a grid of
@@ -10,7 +11,14 @@
  * the images made relative to one of its members, names the vertex for every cell that
  * has it. Points so close to a degenerate configuration (four on a circle) that a corner
  * is not three cells' are moved by a tiny random amount and the tessellation made
- * again, so that every vertex is three-fold. */
+ * again, so that every vertex is three-fold.
+ *
+ * In a channel there are no images in y, and each cell is clipped by the two wall lines
+ * too: a wall cell's edge on a wall is one junction of that cell alone, from one corner
+ * where a bisector meets the wall to the next. Such a corner is two cells' (named by
+ * their two points and the wall) and lies exactly on the wall line, where the channel
+ * boundary fixes it (plugins/boundary/channel.c fixes the ends of every junction of one
+ * cell). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,6 +27,9 @@
 #include "vmflow/lattice.h"
 
 #define VOR_MAXP 64 /* corners a clipped cell may have while it is being cut */
+#define VOR_BOX -1  /* edge labels: the starting square's side, */
+#define VOR_LOW -2  /* the wall y = 0, */
+#define VOR_HIGH -3 /* the wall y = ly (a channel) */
 
 typedef struct cand {
 	int id, sx, sy;     /* the point and its image (in box lengths) */
@@ -28,11 +39,13 @@ typedef struct cand {
 typedef struct poly {
 	int n;
 	double x[VOR_MAXP][2]; /* corners relative to p, counter-clockwise */
-	int lab[VOR_MAXP];     /* the candidate whose bisector carries edge k -> k+1 (-1: box) */
+	int lab[VOR_MAXP];     /* the candidate whose bisector carries edge k -> k+1 (< 0:
+				  VOR_BOX, VOR_LOW, VOR_HIGH) */
 } poly;
 
 typedef struct vor {
 	int n;
+	int open;           /* a channel: no images in y, walls at y = 0 and y = ly */
 	double lx, ly, *p;  /* [2n] the points */
 	int nbx, nby, *bstart, *bpts; /* bins: points of bin b are bpts[bstart[b] .. bstart[b+1]) */
 	double bw, bh;
@@ -97,6 +110,8 @@ static int gather(vor *v, int i, int ring)
 	for (int dy = -ring; dy <= ring; dy++)
 		for (int dx = -ring; dx <= ring; dx++) {
 			int ux = bx + dx, uy = by + dy;
+			if (v->open && (uy < 0 || uy >= v->nby))
+				continue; /* beyond a wall: nothing */
 			int sx = floordiv(ux, v->nbx), sy = floordiv(uy, v->nby);
 			int b = (uy - sy * v->nby) * v->nbx + (ux - sx * v->nbx);
 			for (int k = v->bstart[b]; k < v->bstart[b + 1]; k++) {
@@ -122,12 +137,12 @@ static int gather(vor *v, int i, int ring)
 	return VM_OK;
 }
 
-/* keep the side of q's bisector that holds p (the origin): y . q <= |q|^2 / 2 */
-static int clip(poly *P, const double q[2], int lab)
+/* keep the half plane y . q <= h (for q's bisector, h = |q|^2 / 2: the side that holds p,
+ * the origin); the new edge is labelled lab */
+static int clip(poly *P, const double q[2], double h, int lab)
 {
 	poly out;
 	out.n = 0;
-	double h = 0.5 * (q[0] * q[0] + q[1] * q[1]);
 	for (int k = 0; k < P->n; k++) {
 		const double *a = P->x[k], *b = P->x[(k + 1) % P->n];
 		double da = a[0] * q[0] + a[1] * q[1] - h, db = b[0] * q[0] + b[1] * q[1] - h;
@@ -166,15 +181,20 @@ static int cell(vor *v, int i, poly *P)
 			P->x[k][1] = sq[k][1];
 			P->lab[k] = -1;
 		}
-		for (int k = 0; k < v->nc; k++)
-			if (clip(P, v->c[k].q, k))
+		for (int k = 0; k < v->nc; k++) {
+			const double *q = v->c[k].q;
+			if (clip(P, q, 0.5 * (q[0] * q[0] + q[1] * q[1]), k))
 				return VM_ENUMERIC;
+		}
+		const double *p = v->p + 2 * i, down[2] = {0, -1}, up[2] = {0, 1};
+		if (v->open && (clip(P, down, p[1], VOR_LOW) || clip(P, up, v->ly - p[1], VOR_HIGH)))
+			return VM_ENUMERIC;
 		double far = 0;
 		int boxed = 0;
 		for (int k = 0; k < P->n; k++) {
 			double d = hypot(P->x[k][0], P->x[k][1]);
 			far = d > far ? d : far;
-			boxed |= P->lab[k] < 0;
+			boxed |= P->lab[k] == VOR_BOX;
 		}
 		double reach = ring * (v->bw < v->bh ? v->bw : v->bh);
 		if (!boxed && 2 * far <= reach)
@@ -205,7 +225,14 @@ static double wrap1(double x, double l)
 	return x >= l ? 0 : x;
 }
 
-/* ---- naming corners: (point, image) triples up to a common translation ---- */
+/* a coordinate into the box: wrapped if periodic, else (a channel's y) kept in [0, l] */
+static double put1(double x, double l, int periodic)
+{
+	return periodic ? wrap1(x, l) : x < 0 ? 0 : x > l ? l : x;
+}
+
+/* ---- naming corners: (point, image) triples up to a common translation; a wall
+ * (id VOR_LOW or VOR_HIGH) is one member whatever the translation ---- */
 typedef struct key {
 	int k[9];
 } key;
@@ -224,10 +251,13 @@ static key make_key(const int m[3][3])
 	int have = 0;
 	for (int o = 0; o < 3; o++) {
 		int t[3][3];
+		if (m[o][0] < 0)
+			continue; /* a wall has no image to be relative to */
 		for (int r = 0; r < 3; r++) {
+			int wall = m[r][0] < 0;
 			t[r][0] = m[r][0];
-			t[r][1] = m[r][1] - m[o][1];
-			t[r][2] = m[r][2] - m[o][2];
+			t[r][1] = wall ? 0 : m[r][1] - m[o][1];
+			t[r][2] = wall ? 0 : m[r][2] - m[o][2];
 		}
 		for (int a = 0; a < 3; a++) /* sort the three members */
 			for (int b = a + 1; b < 3; b++)
@@ -274,8 +304,9 @@ static int table_get(table *t, const key *k, int *fresh)
 	}
 }
 
-/* One tessellation into a mesh: VM_OK, 1 if degenerate (a corner not three-fold, a
- * cell past the stride), 2 if the mesh cannot hold it, or an error. */
+/* One tessellation into a mesh: VM_OK, 1 if degenerate (a corner not three-fold, or on
+ * a wall not two cells', a cell past the stride), 2 if the mesh cannot hold it, or an
+ * error. */
 static int build(vor *v, vm_mesh **out, char *err, int errlen)
 {
 	int n = v->n, rc;
@@ -285,8 +316,8 @@ static int build(vor *v, vm_mesh **out, char *err, int errlen)
 	t.val = malloc(t.cap * sizeof(int));
 	int *cv = malloc((size_t)n * VM_LATTICE_STRIDE * sizeof(int)), *cnv = malloc(n * sizeof(int));
 	double *xv = malloc(2 * (size_t)(2 * n + 8) * sizeof(double));
-	int *uses = calloc(2 * n + 8, sizeof(int));
-	rc = t.keys && t.val && cv && cnv && xv && uses ? VM_OK : VM_ENOMEM;
+	int *uses = calloc(2 * n + 8, sizeof(int)), *onwall = calloc(2 * n + 8, sizeof(int));
+	rc = t.keys && t.val && cv && cnv && xv && uses && onwall ? VM_OK : VM_ENOMEM;
 	if (!rc)
 		for (int s = 0; s < t.cap; s++)
 			t.val[s] = -1;
@@ -306,8 +337,20 @@ static int build(vor *v, vm_mesh **out, char *err, int errlen)
 				rc = 1;
 				break;
 			}
-			const cand *ca = &v->c[P.lab[(k + P.n - 1) % P.n]], *cb = &v->c[P.lab[k]];
-			int m[3][3] = {{i, 0, 0}, {ca->id, ca->sx, ca->sy}, {cb->id, cb->sx, cb->sy}};
+			/* corner k: where the edges k - 1 and k meet (a bisector and a wall at most) */
+			int la = P.lab[(k + P.n - 1) % P.n], lb = P.lab[k], m[3][3] = {{i, 0, 0}};
+			if ((la < 0 && lb < 0) || la == VOR_BOX || lb == VOR_BOX) {
+				rc = 1; /* two walls meet only in a channel thinner than a cell */
+				break;
+			}
+			int ms[2] = {la, lb};
+			for (int z = 0; z < 2; z++) {
+				const cand *cz = ms[z] >= 0 ? &v->c[ms[z]] : NULL;
+				m[1 + z][0] = cz ? cz->id : ms[z];
+				m[1 + z][1] = cz ? cz->sx : 0;
+				m[1 + z][2] = cz ? cz->sy : 0;
+			}
+			int wall = la < 0 ? la : lb < 0 ? lb : 0;
 			key kk = make_key(m);
 			int fresh, id = t.n < 2 * n + 8 ? table_get(&t, &kk, &fresh) : -1;
 			if (id < 0 || id >= 2 * n + 8) {
@@ -316,17 +359,22 @@ static int build(vor *v, vm_mesh **out, char *err, int errlen)
 			}
 			if (fresh) {
 				xv[2 * id] = wrap1(v->p[2 * i] + a[0], v->lx);
-				xv[2 * id + 1] = wrap1(v->p[2 * i + 1] + a[1], v->ly);
+				xv[2 * id + 1] = put1(v->p[2 * i + 1] + a[1], v->ly, !v->open);
+				if (wall) /* on the wall line exactly */
+					xv[2 * id + 1] = wall == VOR_LOW ? 0 : v->ly;
+				onwall[id] = wall != 0;
 			}
 			uses[id]++;
 			cv[(size_t)i * VM_LATTICE_STRIDE + k] = id;
 		}
 	}
-	/* on a torus a tessellation of n cells with three-fold corners has 2n corners */
+	/* on a torus a tessellation of n cells with three-fold corners has 2n corners; on a
+	 * channel's cylinder too, when each corner on a wall is two cells' (and three
+	 * junctions'): V - E + F = 0 with 2E = 3V */
 	if (!rc && t.n != 2 * n)
 		rc = 1;
 	for (int k = 0; !rc && k < t.n; k++)
-		if (uses[k] != 3)
+		if (uses[k] != (onwall[k] ? 2 : 3))
 			rc = 1;
 	vm_mesh *m = NULL;
 	if (!rc)
@@ -334,7 +382,8 @@ static int build(vor *v, vm_mesh **out, char *err, int errlen)
 	if (!rc) {
 		m->box.lx = v->lx;
 		m->box.ly = v->ly;
-		m->box.periodic_x = m->box.periodic_y = 1;
+		m->box.periodic_x = 1;
+		m->box.periodic_y = !v->open;
 		memcpy(m->x, xv, 2 * (size_t)t.n * sizeof(double));
 		for (int c = 0; c < n; c++) {
 			m->cell_nv[c] = cnv[c];
@@ -355,6 +404,7 @@ static int build(vor *v, vm_mesh **out, char *err, int errlen)
 	free(cnv);
 	free(xv);
 	free(uses);
+	free(onwall);
 	*out = m;
 	return rc;
 }
@@ -377,7 +427,7 @@ static int relax_points(vor *v, int relax)
 				break;
 			centroid(&P, c, &a);
 			np[2 * i] = wrap1(v->p[2 * i] + c[0], v->lx);
-			np[2 * i + 1] = wrap1(v->p[2 * i + 1] + c[1], v->ly);
+			np[2 * i + 1] = put1(v->p[2 * i + 1] + c[1], v->ly, !v->open);
 		}
 		free(v->p);
 		v->p = np;
@@ -403,8 +453,8 @@ static int tessellate(vor *v, vm_rng *r, double a0, vm_mesh **out, char *err, in
 		}
 		for (int i = 0; i < v->n; i++) {
 			v->p[2 * i] = wrap1(v->p[2 * i] + jig * (2 * vm_rng_uniform(r) - 1), v->lx);
-			v->p[2 * i + 1] =
-				wrap1(v->p[2 * i + 1] + jig * (2 * vm_rng_uniform(r) - 1), v->ly);
+			v->p[2 * i + 1] = put1(v->p[2 * i + 1] + jig * (2 * vm_rng_uniform(r) - 1),
+					       v->ly, !v->open);
 		}
 	}
 }
@@ -412,11 +462,6 @@ static int tessellate(vor *v, vm_rng *r, double a0, vm_mesh **out, char *err, in
 int vm_lattice_voronoi(vm_mesh **out, const vm_lattice_spec *s, int relax, vm_rng *r,
 		       char *err, int errlen)
 {
-	if (!s->periodic_y) {
-		snprintf(err, errlen, "a Voronoi tissue is periodic in x and y only (a channel "
-			 "starts from lattice: hexagonal)");
-		return VM_EINVAL;
-	}
 	if (s->nx < 3 || s->ny < 3) {
 		snprintf(err, errlen, "a Voronoi tissue needs at least 3 x 3 cells, got %d x %d",
 			 s->nx, s->ny);
@@ -435,6 +480,7 @@ int vm_lattice_voronoi(vm_mesh **out, const vm_lattice_spec *s, int relax, vm_rn
 	double side = sqrt(2 * s->cell_area / (3 * sqrt(3.0)));
 	vor v = {0};
 	v.n = s->nx * s->ny;
+	v.open = !s->periodic_y;
 	v.lx = s->nx * sqrt(3.0) * side;
 	v.ly = s->ny * 1.5 * side;
 	v.p = malloc(2 * (size_t)v.n * sizeof(double));

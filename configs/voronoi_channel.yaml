@@ -1,0 +1,34 @@
+# The study's channel (experiment 1, configs/channel_internal.yaml) from a random tissue:
+# 48 x 14 random points between the walls (cells of mean area A0 = 1), relaxed by 5 Lloyd
+# iterations, their Voronoi tessellation clipped by the two wall lines. The channel fixes
+# the corners on the walls, as it fixes the hexagonal lattice's edge vertices, and applies
+# the same wall rules (docs/physics.md, "Channel walls"). perturb: 0: the tessellation is
+# the random start (its shortest junctions are shorter than any perturbation would keep).
+# The points follow the run's seed (docs/stochastic.md, "Random tissues").
+# Run:  build/vmflow run configs/voronoi_channel.yaml -o out/voronoi_channel
+vmflow: 1
+seed: 1
+tissue: {lattice: voronoi, cells: [48, 14], relax: 5, perturb: 0}
+boundary: {plugin: channel, ny_includes_wall_rows: true}
+forces:
+  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}
+  - {plugin: active_nematic, zeta: 0.1}
+dissipation: {plugin: internal, eta: 1, xi: 1e-5}
+# Euler at dt = 0.01, the study's own protocol: heun at dt = 0.16 (channel_internal.yaml's)
+# is unstable on the random start's far-from-relaxed cells (the watchdog's move check
+# stops it at its first step)
+integrator: {plugin: euler, dt: 0.01}
+t1: {threshold: 0.01, new_length: 0.011}
+# the T1 pass keeps every cell simple here too (seeds 1-3 to t = 100, a check every 10
+# steps: no defect); with substrate friction, as in the hexagonal channel, a few junctions
+# are left turned over (seed 2 to t = 200: 24 checks of 2000), counted and reported
+watchdog: {every: 100, on_defect: warn}
+stages:
+  - {name: develop, until: 1e5}
+  - {name: measure, until: 2e5}
+observers:
+  - {plugin: log, interval: 100}
+  - {plugin: msd, interval: 500, window: measure}
+  - {plugin: mean_velocity, interval: 500, window: measure}
+  - {plugin: profiles, interval: 500, window: measure}
+  - {plugin: render, interval: 1000, colour_by: vx}
