@@ -7,6 +7,10 @@
  *   images [F][nv][2]                       periodic images crossed (unwrapped = x + image L)
  *   cell_centres [F][nc][2]                 cell centres (mean of the vertices), unwrapped
  *   cell_types [F][nc]
+ *   polarity [F][nc]                        each cell's polarity angle in radians
+ *                                           (self_propulsion), when every cell has one at
+ *                                           the start (the rule of the JSON state's
+ *                                           "polarity"); absent otherwise
  *   cell_offsets [F][nc + 1], frame_start [F], cell_vertices [...]
  *                                           the topology of every frame (T1s change it):
  *                                           frame f's cell c is cell_vertices[frame_start[f]
@@ -59,13 +63,15 @@ static const vm_param params[] = {
 };
 
 /* the datasets that grow by a frame, in the order of the table below */
-enum { D_TIME, D_STEP, D_POS, D_VEL, D_FORCE, D_IMAGE, D_CENTRE, D_TYPE, D_OFFS, D_START, ND };
+enum { D_TIME, D_STEP, D_POS, D_VEL, D_FORCE, D_IMAGE, D_CENTRE, D_TYPE, D_OFFS, D_START, D_POL,
+       ND };
 
 typedef struct st {
 	cfg c;
 	hid_t file, ds[ND], verts; /* verts: cell_vertices, grows by a frame's list */
 	long nframes, nverts;      /* written so far (at the last checkpoint after load) */
 	int nv, nc;
+	int pol;                   /* the cells have polarity angles: dataset polarity */
 	double *buf;               /* [2 max(nv, nc)] scratch */
 	int *ibuf;                 /* [2 nv + nc + 1] scratch */
 	int *vbuf;                 /* [vcap] one frame's vertex list */
@@ -78,7 +84,9 @@ typedef struct st {
 	uint64_t sum[ND + 1];      /* FNV-1a of each dataset's frames so far; [ND]: cell_vertices */
 } st;
 
-#define H5_SUM_MAGIC 0x3153484356464d56ull /* "VMFVCHS1": the checkpoint record holds hashes */
+#define H5_SUM_MAGIC 0x3253484356464d56ull /* "VMFVCHS2": the checkpoint record holds hashes */
+/* "VMFVCHS1": the record before dataset polarity (refused with that reason) */
+#define H5_SUM_MAGIC1 0x3153484356464d56ull
 #define FNV_INIT 0xcbf29ce484222325ull
 
 /* FNV-1a, 64 bits, chained: fnv(b, fnv(a, h)) = the hash of a then b. It detects a changed
@@ -102,7 +110,14 @@ static const struct {
 	[D_FORCE] = {"forces", 1, 2, 0},      [D_IMAGE] = {"images", 1, 2, 1},
 	[D_CENTRE] = {"cell_centres", 2, 2, 0}, [D_TYPE] = {"cell_types", 2, 1, 1},
 	[D_OFFS] = {"cell_offsets", 3, 1, 1}, [D_START] = {"frame_start", 0, 1, 2},
+	[D_POL] = {"polarity", 2, 1, 0},
 };
+
+/* the datasets a run may lack: forces on request, polarity without polarity angles */
+static int absent(const st *s, int d)
+{
+	return (d == D_FORCE && !s->c.forces) || (d == D_POL && !s->pol);
+}
 
 static size_t size_of(int isint)
 {
@@ -201,7 +216,7 @@ static int create_layout(st *s, vm_ctx *ctx)
 		/* about 64 kB to a chunk: several frames of a small tissue, one of a big one */
 		size_t bytes = (size_t)chunk[1 < rank ? 1 : 0] * (rank == 3 ? 2 : 1) * 8;
 		chunk[0] = tab[d].per == 0 ? 1024 : bytes >= 65536 ? 1 : 65536 / bytes;
-		if (d == D_FORCE && !s->c.forces) {
+		if (absent(s, d)) {
 			s->ds[d] = -1;
 			continue;
 		}
@@ -323,11 +338,11 @@ static int rehash(st *s, vm_ctx *ctx, long *nframes, long *nverts, uint64_t *sum
 							dir, s->c.file, name, got, n);
 			n = got;
 		}
-		if (d == ND - 1 && *nframes < 0)
-			*nframes = n;
 		if (d == ND && *nverts < 0)
 			*nverts = got;
 	}
+	if (*nframes < 0)
+		*nframes = n;
 	return VM_OK;
 }
 
@@ -337,7 +352,7 @@ static int open_layout(st *s, vm_ctx *ctx)
 {
 	for (int d = 0; d < ND; d++) {
 		s->ds[d] = -1;
-		if (d == D_FORCE && !s->c.forces)
+		if (absent(s, d))
 			continue;
 		s->ds[d] = H5Dopen2(s->file, tab[d].name, H5P_DEFAULT);
 		if (s->ds[d] < 0)
@@ -489,6 +504,10 @@ static int init(void **out, const void *c, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	s->nv = m->nv;
 	s->nc = m->nc;
+	/* decided once, from the mesh as the run starts (a resumed run: the checkpoint's) */
+	s->pol = m->nc > 0;
+	for (int k = 0; k < m->nc; k++)
+		s->pol &= isfinite(m->cell_polarity[k]) != 0;
 	size_t nb = 2 * (size_t)(m->nv > m->nc ? m->nv : m->nc);
 	s->buf = malloc(nb * sizeof(double));
 	s->ibuf = malloc((2 * (size_t)m->nv + m->nc + 1) * sizeof(int));
@@ -562,6 +581,11 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 					"at the start)", m->nv, m->nc, s->nv, s->nc);
 	if (s->broken)
 		return ctx->host->error(ctx, VM_EIO, "%s: an earlier write failed", s->c.file);
+	for (int c = 0; s->pol && c < m->nc; c++)
+		if (!isfinite(m->cell_polarity[c]))
+			return ctx->host->error(ctx, VM_EPLUGIN, "cell %d's polarity angle is %g at t = %g; "
+						"every cell had a finite one at the start", c,
+						m->cell_polarity[c], ctx->t);
 	long nlist = 0;
 	for (int c = 0; c < m->nc; c++)
 		nlist += m->cell_nv[c];
@@ -584,7 +608,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 		  put_frame(s, D_POS, m->x) || put_frame(s, D_VEL, m->v) ||
 		  put_frame(s, D_FORCE, m->f) || put_frame(s, D_IMAGE, m->image) ||
 		  put_frame(s, D_OFFS, offs) || put_frame(s, D_START, &start) ||
-		  put_frame(s, D_TYPE, m->cell_type);
+		  put_frame(s, D_TYPE, m->cell_type) || put_frame(s, D_POL, m->cell_polarity);
 	for (int c = 0; !bad && c < m->nc; c++)
 		vm_cell_centre_unwrapped(m, c, s->buf + 2 * c);
 	hsize_t row1[3] = {1, 0, 0};
@@ -646,8 +670,12 @@ static int load_checked(st *s, vm_ctx *ctx, FILE *f)
 	if (vm_get(f, &nframes, sizeof nframes, 1) || vm_get(f, &nverts, sizeof nverts, 1) ||
 	    nframes < 0 || nverts < 0)
 		return VM_EIO;
-	if (vm_get(f, &magic, sizeof magic, 1) || magic != H5_SUM_MAGIC ||
-	    vm_get(f, sum, sizeof *sum, ND + 1))
+	if (!vm_get(f, &magic, sizeof magic, 1) && magic == H5_SUM_MAGIC1)
+		return ctx->host->error(ctx, VM_ESTATE, "the checkpoint's record of %s is of the layout "
+					"before dataset polarity (an older vmflow wrote it): the file "
+					"cannot be checked; start the run anew (--overwrite)",
+					s->c.file);
+	if (magic != H5_SUM_MAGIC || vm_get(f, sum, sizeof *sum, ND + 1))
 		return ctx->host->error(ctx, VM_ESTATE, "the checkpoint holds no hashes of %s's frames "
 					"(an older vmflow wrote it): the file cannot be checked; "
 					"start the run anew (--overwrite)", s->c.file);

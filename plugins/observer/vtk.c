@@ -4,7 +4,9 @@
  * Each cell is written as its own polygon, unwrapped around its first vertex and shifted
  * so that its centre lies in the box: cells crossing a periodic edge draw whole.
  * Cell arrays: area, perimeter, type, wall, Q (Qxx, Qxy, 0), director (long axis scaled by
- * |Q| = sqrt(Qxx^2 + Qxy^2)). Point arrays: velocity, force, vertex (mesh vertex id).
+ * |Q| = sqrt(Qxx^2 + Qxy^2)), and when every cell has a polarity angle (self_propulsion)
+ * polarity (the angle theta_c, radians) and polarity_direction (cos, sin, 0), for glyphs.
+ * Point arrays: velocity, force, vertex (mesh vertex id).
  *
  * format: binary (default) writes every array once, as raw native-endian bytes in the
  * file's AppendedData section, zlib-compressed in 32 kB blocks (vtkZLibDataCompressor,
@@ -170,8 +172,18 @@ static int little_endian(void)
 }
 
 /* the frame's arrays: points and point data per cell corner, cell data, polygons */
-enum { A_PTS, A_VEL, A_FORCE, A_VERTEX, A_AREA, A_PERIM, A_Q, A_DIR, A_TYPE, A_WALL, A_CONN,
-       A_OFFS, NA };
+enum { A_PTS, A_VEL, A_FORCE, A_VERTEX, A_AREA, A_PERIM, A_Q, A_DIR, A_TYPE, A_WALL, A_POL,
+       A_PDIR, A_CONN, A_OFFS, NA };
+
+/* every cell has a polarity angle: the frame has the polarity arrays (as a JSON state has
+ * "polarity"); an array of no tuples is not written */
+static int has_polarity(const vm_mesh *m)
+{
+	int pol = m->nc > 0;
+	for (int c = 0; pol && c < m->nc; c++)
+		pol = isfinite(m->cell_polarity[c]) != 0;
+	return pol;
+}
 
 static int gather(st *s, const vm_mesh *m, arr *a)
 {
@@ -184,12 +196,16 @@ static int gather(st *s, const vm_mesh *m, arr *a)
 		[A_AREA] = {"area", 0, 1, 1},      [A_PERIM] = {"perimeter", 0, 1, 1},
 		[A_Q] = {"Q", 0, 3, 1},            [A_DIR] = {"director", 0, 3, 1},
 		[A_TYPE] = {"type", 1, 1, 1},      [A_WALL] = {"wall", 2, 1, 1},
+		[A_POL] = {"polarity", 0, 1, 1},   [A_PDIR] = {"polarity_direction", 0, 3, 1},
 		[A_CONN] = {"connectivity", 1, 1, 0}, [A_OFFS] = {"offsets", 1, 1, 1},
 	};
 	size_t total = 0;
+	int pol = has_polarity(m);
 	for (int k = 0; k < NA; k++) {
-		a[k] = (arr){spec[k].name, spec[k].type, spec[k].ncomp, spec[k].per_cell ? m->nc : np,
-			     NULL, 0};
+		long n = spec[k].per_cell ? m->nc : np;
+		if ((k == A_POL || k == A_PDIR) && !pol)
+			n = 0;
+		a[k] = (arr){spec[k].name, spec[k].type, spec[k].ncomp, n, NULL, 0};
 		total += (size_t)a[k].n * a[k].ncomp * type_size[a[k].type];
 	}
 	if (total > s->gcap) {
@@ -241,6 +257,13 @@ static int gather(st *s, const vm_mesh *m, arr *a)
 		type[c] = m->cell_type[c];
 		wall[c] = m->cell_wall[c];
 	}
+	double *th = a[A_POL].data, *pd = a[A_PDIR].data;
+	for (int c = 0; c < a[A_POL].n; c++) {
+		th[c] = m->cell_polarity[c];
+		pd[3 * c] = cos(th[c]);
+		pd[3 * c + 1] = sin(th[c]);
+		pd[3 * c + 2] = 0;
+	}
 	return VM_OK;
 }
 
@@ -259,7 +282,8 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	int rc = gather(s, m, a);
 	s->app_len = 0;
 	for (int k = 0; !rc && s->binary && k < NA; k++)
-		rc = append_zlib(s, &a[k]);
+		if (a[k].n || (k != A_POL && k != A_PDIR))
+			rc = append_zlib(s, &a[k]);
 	if (rc)
 		return rc;
 	char name[64];
@@ -279,8 +303,9 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	for (int k = A_VEL; k <= A_VERTEX; k++)
 		put_header(f, s, &a[k]);
 	fputs("</PointData>\n<CellData Scalars=\"area\">\n", f);
-	for (int k = A_AREA; k <= A_WALL; k++)
-		put_header(f, s, &a[k]);
+	for (int k = A_AREA; k <= A_PDIR; k++)
+		if (a[k].n || k < A_POL)
+			put_header(f, s, &a[k]);
 	fputs("</CellData>\n<Polys>\n", f);
 	put_header(f, s, &a[A_CONN]);
 	put_header(f, s, &a[A_OFFS]);

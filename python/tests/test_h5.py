@@ -42,6 +42,8 @@ def test_layout_with_h5py_only(channel_run):
         first = f["cell_vertices"][:o0[-1]]
         assert not (np.array_equal(o0, offs) and np.array_equal(first, flat))
         assert list(f["fixed"][:]) == final["fixed"]
+        # no self_propulsion: no polarity angles, no dataset for them
+        assert "polarity" not in f and "polarity" not in final
         # centres are unwrapped: continuous in time (no jump by a box length)
         c = f["cell_centres"][:]
         assert np.abs(np.diff(c[:, :, 0], axis=0)).max() < 0.5 * final["box"]["lx"]
@@ -70,3 +72,38 @@ def test_bad_file_name_is_refused(tmp_path):
     p = cli("run", CHANNEL, "-o", tmp_path / "x", "-q",
             *sets(dict(SHORT, observers=[{"plugin": "h5", "file": "../escape.h5"}])), check=False)
     assert p.returncode != 0 and "expected a file name (no folders)" in p.stderr
+
+
+MOTILE = os.path.join(os.path.dirname(CHANNEL), "motile_tissue.yaml")
+MOTILE_SHORT = {"tissue.cells": [8, 8], "stages.0.until": 1, "stages.1.until": 3,
+                "integrator": {"plugin": "euler", "dt": 0.01}}
+
+
+def test_polarity_angles(tmp_path):
+    """self_propulsion's polarity angles are a dataset of every frame: the last frame's
+    are the final state's, they diffuse between frames, read_frames gives them to each
+    State, and a resumed run writes the same ones."""
+    from vmflow.h5 import read_frames
+    over = dict(MOTILE_SHORT, checkpoint={"every": 120},
+                observers=[{"plugin": "h5", "interval": 0.1}])
+    cli("run", MOTILE, "-o", tmp_path / "ref", "-q", *sets(over))
+    final = json.load(open(tmp_path / "ref" / "state_final.json"))
+    with h5py.File(tmp_path / "ref" / "tissue.h5", "r") as f:
+        pol = f["polarity"][:]
+        assert pol.shape == (31, 64) and pol.dtype == np.float64
+        assert np.array_equal(pol[-1], np.array(final["polarity"]))
+        # Dr = 1 over dt = 0.1 between frames: increments of rms sqrt(2 Dr dt) = 0.45
+        rms = np.sqrt(np.mean(np.diff(pol, axis=0) ** 2))
+        assert 0.35 < rms < 0.55, rms
+    frames = read_frames(tmp_path / "ref" / "tissue.h5")
+    assert len(frames) == 31
+    assert np.array_equal(frames[-1].polarity, pol[-1])
+    assert np.array_equal(frames[0].polarity, pol[0])
+    # stopped after 200 steps (the checkpoint at 120), resumed: the same datasets
+    cli("run", MOTILE, "-o", tmp_path / "cut", "-q", "--max-steps", 200, *sets(over))
+    cli("run", "--resume", tmp_path / "cut", "-q")
+    with h5py.File(tmp_path / "ref" / "tissue.h5", "r") as a, \
+            h5py.File(tmp_path / "cut" / "tissue.h5", "r") as b:
+        assert sorted(a) == sorted(b)
+        for name in a:
+            assert np.array_equal(a[name][:], b[name][:]), name

@@ -49,3 +49,30 @@ def test_binary_is_smaller(tmp_path):
             *sets(dict(SHORT, observers=[{"plugin": "vtk", "interval": 20, "format": fmt}])))
         sizes[fmt] = os.path.getsize(tmp_path / fmt / "vtk" / "frame_000002.vtp")
     assert sizes["binary"] < 0.5 * sizes["ascii"]
+
+
+def test_polarity_cell_arrays(tmp_path):
+    """With self_propulsion each frame has the cells' polarity angles and their unit
+    vectors as cell data (the final frame's are the final state's); without, neither."""
+    motile = os.path.join(os.path.dirname(CHANNEL), "motile_tissue.yaml")
+    out = tmp_path / "m"
+    cli("run", motile, "-o", out, "-q",
+        *sets({"tissue.cells": [8, 8], "stages.0.until": 0.5, "stages.1.until": 1,
+               "integrator": {"plugin": "euler", "dt": 0.01},
+               "observers": [{"plugin": "vtk", "interval": 1}]}))
+    final = json.load(open(out / "state_final.json"))
+    cd = read(out / "vtk" / "frame_000001.vtp").GetCellData()
+    th = vtk_to_numpy(cd.GetArray("polarity"))
+    assert np.array_equal(th, np.array(final["polarity"]))
+    n = vtk_to_numpy(cd.GetArray("polarity_direction"))
+    assert n.shape == (64, 3)
+    assert np.allclose(n[:, 0], np.cos(th)) and np.allclose(n[:, 1], np.sin(th))
+    assert not n[:, 2].any()
+    first = read(out / "vtk" / "frame_000000.vtp").GetCellData()
+    assert not np.array_equal(vtk_to_numpy(first.GetArray("polarity")), th)
+    # a channel without self_propulsion: no polarity arrays
+    cli("run", CHANNEL, "-o", tmp_path / "c", "-q",
+        *sets(dict(SHORT, observers=[{"plugin": "vtk", "interval": 40}])))
+    cd = read(tmp_path / "c" / "vtk" / "frame_000001.vtp").GetCellData()
+    assert cd.GetArray("polarity") is None and cd.GetArray("polarity_direction") is None
+    assert cd.GetArray("area") is not None

@@ -29,7 +29,8 @@ def frame_cells(f, k):
 
 
 def read_frames(path):
-    """Every frame as a State (positions, velocities, forces when stored, topology)."""
+    """Every frame as a State (positions, velocities, forces when stored, topology, the
+    cells' polarity angles when the run has them)."""
     with _open(path) as f:
         box_l = np.ravel(f.attrs["box"])
         per = np.ravel(f.attrs["periodic"])
@@ -40,11 +41,13 @@ def read_frames(path):
         pos, vel = f["positions"][:], f["velocities"][:]
         force = f["forces"][:] if "forces" in f else None
         img, types = f["images"][:], f["cell_types"][:]
+        pol = f["polarity"][:] if "polarity" in f else None
         out = []
         for k in range(len(time)):
             out.append(State(time[k], pos[k], frame_cells(f, k), box, fixed=fixed,
                              cell_type=types[k], velocity=vel[k],
-                             force=None if force is None else force[k], image=img[k]))
+                             force=None if force is None else force[k], image=img[k],
+                             polarity=None if pol is None else pol[k]))
         return out
 
 
