@@ -2,8 +2,8 @@
 # 48 x 14 random points between the walls (cells of mean area A0 = 1), relaxed by 5 Lloyd
 # iterations, their Voronoi tessellation clipped by the two wall lines. The channel fixes
 # the corners on the walls, as it fixes the hexagonal lattice's edge vertices, and applies
-# the same wall rules (docs/physics.md, "Channel walls"). perturb: 0: the tessellation is
-# the random start (its shortest junctions are shorter than any perturbation would keep).
+# the same wall rules (docs/physics.md, "Channel walls"). perturb: 0 (a Voronoi tissue's
+# default, written out): the tessellation is the random start itself.
 # The points follow the run's seed (docs/stochastic.md, "Random tissues").
 # Run:  build/vmflow run configs/voronoi_channel.yaml -o out/voronoi_channel
 vmflow: 1

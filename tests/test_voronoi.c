@@ -164,6 +164,41 @@ START_TEST(runs_from_yaml)
 }
 END_TEST
 
+/* A Voronoi tissue's perturb defaults to 0 (the default 0.1 turns over its shortest
+ * junctions: 19 of 20 random starts of 20 x 20 cells were refused with it), written so
+ * into the resolved file; one given is kept, and the hexagonal lattice keeps 0.1. */
+START_TEST(voronoi_perturb_default)
+{
+	static const char *const tissue[] = {"{lattice: voronoi, cells: [8, 8]}",
+					     "{lattice: voronoi, cells: [8, 8], perturb: 0.05}",
+					     "{lattice: hexagonal, cells: [8, 8]}"};
+	const double want[] = {0, 0.05, 0.1};
+	for (int k = 0; k < 3; k++) {
+		char yaml[1024];
+		snprintf(yaml, sizeof yaml, "vmflow: 1\ntissue: %s\nboundary: {plugin: periodic}\n"
+			 "forces: [{plugin: area_perimeter}]\ndissipation: {plugin: substrate}\n"
+			 "integrator: {plugin: euler}\nstages: [{until: 1}]\n", tissue[k]);
+		vm_registry *reg = vm_registry_new();
+		vm_diag d = {0};
+		vm_pipeline *pl = th_load(yaml, reg, &d, NULL, 0);
+		ck_assert_msg(pl != NULL, "%s", th_diag_text(&d));
+		ck_assert_double_eq(pl->tissue.perturb, want[k]);
+		char *text = NULL;
+		size_t len = 0;
+		FILE *f = open_memstream(&text, &len);
+		vm_pipeline_emit_resolved(pl, f);
+		fclose(f);
+		char line[64];
+		snprintf(line, sizeof line, "perturb: %g\n", want[k]);
+		ck_assert_msg(strstr(text, line), "%s", text);
+		free(text);
+		vm_pipeline_free(pl);
+		vm_registry_free(reg);
+		vm_diag_free(&d);
+	}
+}
+END_TEST
+
 START_TEST(channel_tiles)
 {
 	for (int seed = 1; seed <= 40; seed++) {
@@ -291,6 +326,7 @@ int main(void)
 	tcase_add_test(tc, tiles_three_fold);
 	tcase_add_test(tc, follows_the_seed);
 	tcase_add_test(tc, runs_from_yaml);
+	tcase_add_test(tc, voronoi_perturb_default);
 	tcase_add_test(tc, channel_tiles);
 	tcase_add_test(tc, perturb_stays_inside);
 	tcase_add_test(tc, channel_runs);

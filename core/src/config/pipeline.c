@@ -73,7 +73,8 @@ static const vm_param tissue_params[] = {
 	{"cells", VM_PARAM_TYPED, offsetof(tissue_cfg, cells), NULL, 1, 100000,
 	 "[Nx, Ny]: cells along x and rows across", NULL, VM_PARAM_OPTIONAL},
 	{"perturb", VM_PARAM_DOUBLE, offsetof(tissue_cfg, perturb), "0.1", 0, 1,
-	 "largest random displacement of each free vertex at the start", NULL, 0},
+	 "largest random displacement of each free vertex at the start (lattice: voronoi: 0 "
+	 "unless given)", NULL, 0},
 	{"cell_area", VM_PARAM_DOUBLE, offsetof(tissue_cfg, cell_area), "1", 1e-6, 1e6,
 	 "area of each hexagon of the lattice (A0; a Voronoi tissue's mean cell area)", NULL,
 	 0},
@@ -322,6 +323,14 @@ static void fill_tissue(vm_pipeline *pl, vm_diag *d)
 		fill_cells(pl, d, tn, &tc);
 		pl->tissue.voronoi = !strcmp(tc.lattice, "voronoi");
 		pl->tissue.relax = tc.relax;
+		/* a random tissue is a random start already, and its shortest junctions are far
+		 * shorter than 0.1: the default would turn some over and the start be refused.
+		 * Its default is 0, written so into the resolved file. */
+		const vm_node *pn = vm_map_get(tn, "perturb");
+		if (pl->tissue.voronoi && pn && pn->line == 0) {
+			vm_map_set(tn, "perturb", vm_node_new_scalar("0", "<default>", 0, 0));
+			pl->tissue.perturb = 0;
+		}
 		if (tc.relax && !pl->tissue.voronoi) {
 			const vm_node *rn = vm_map_get(tn, "relax");
 			char rw[512];
