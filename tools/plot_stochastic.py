@@ -4,11 +4,14 @@
 usage: plot_stochastic.py BUILD_DIR SOURCE_DIR OUT_DIR
 
 Runs BUILD_DIR/tests/test_noise and test_voronoi (which print what they measure) and the
-configs thermal_tissue, motile_tissue and voronoi_tissue (two shape indices each for the
-first two, three relax counts for the last), then writes into OUT_DIR:
+configs thermal_tissue, motile_tissue, voronoi_tissue and voronoi_channel (two shape
+indices each for the first two, three relax counts for the third), then writes into
+OUT_DIR:
   noise_tests.png     weak order, free diffusion, equipartition, active Brownian MSD
   tissues_msd.png     cell MSD of the thermal and the motile tissue, solid and fluid
   voronoi.png         random starts at relax 0, 5 and 40, and the share of hexagons
+  voronoi_channel.png the study's channel from a random start (voronoi_channel.yaml),
+                      at t = 0 and t = 100
 Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib)."""
 import csv
 import os
@@ -138,4 +141,15 @@ ax[3].set(xscale="symlog", xlabel="Lloyd iterations (relax)", ylabel="share of h
           title="16 x 14 cells, 6 seeds")
 fig.tight_layout()
 fig.savefig(os.path.join(OUT, "voronoi.png"), dpi=90)
+
+fig, ax = plt.subplots(2, 1, figsize=(10, 5.6))
+d = run("voronoi_channel.yaml", "vorch", "stages.0.until=50", "stages.1.until=100",
+        "observers=[{plugin: render, interval: 100, colour_by: perimeter, vmin: 3.5, "
+        "vmax: 4.5, width: 900, "
+        "title: 'voronoi_channel.yaml'}]")
+for k, f in enumerate(("frame_000000.png", "frame_000001.png")):
+    ax[k].imshow(mpimg.imread(os.path.join(d, "frames", f)))
+    ax[k].axis("off")
+fig.tight_layout()
+fig.savefig(os.path.join(OUT, "voronoi_channel.png"), dpi=90)
 print("wrote", OUT)

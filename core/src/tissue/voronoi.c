@@ -179,7 +179,7 @@ static int cell(vor *v, int i, poly *P)
 		for (int k = 0; k < 4; k++) {
 			P->x[k][0] = sq[k][0];
 			P->x[k][1] = sq[k][1];
-			P->lab[k] = -1;
+			P->lab[k] = VOR_BOX;
 		}
 		for (int k = 0; k < v->nc; k++) {
 			const double *q = v->c[k].q;
