@@ -131,8 +131,17 @@ static int setup(void *s_, vm_ctx *ctx)
 			nfix++;
 		}
 	}
-	ctx->host->log(ctx, "%d rows of cells, the outer two are wall rows (%d fixed vertices "
-		       "on y = 0 and y = %.6g)", s->rows, nfix, m->box.ly);
+	/* a random (Voronoi) tissue has no rows: its wall cells are those at the walls */
+	int nwall = 0;
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int on = 0;
+		for (int k = 0; k < m->cell_nv[c]; k++)
+			on |= m->fixed[cv[k]];
+		nwall += on;
+	}
+	ctx->host->log(ctx, "%d rows of cells, the outer two are wall rows (%d wall cells, %d fixed "
+		       "vertices on y = 0 and y = %.6g)", s->rows, nwall, nfix, m->box.ly);
 	return VM_OK;
 }
 
