@@ -12,7 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "vmflow/output.h"
+#include "cell_track.h"
 #include "vmflow/plugin.h"
 
 typedef struct st {

@@ -1,7 +1,7 @@
 /* The wall clock of the run's timings, progress line and checkpoint schedule. */
 #include <time.h>
 
-#include "internal.h"
+#include "base/base.h"
 
 double vm_now(void)
 {

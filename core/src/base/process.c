@@ -7,7 +7,7 @@
  * has the measured cost). */
 #include <malloc.h>
 
-#include "internal.h"
+#include "base/base.h"
 
 void vm_process_tune(void)
 {

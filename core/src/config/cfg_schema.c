@@ -6,7 +6,7 @@
 #include <string.h>
 #include <strings.h>
 
-#include "internal.h"
+#include "config/config.h"
 
 static int lev(const char *a, const char *b)
 {

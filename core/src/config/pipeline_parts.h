@@ -4,7 +4,7 @@
 #ifndef VMFLOW_PIPELINE_PARTS_H
 #define VMFLOW_PIPELINE_PARTS_H
 
-#include "internal.h"
+#include "config.h"
 
 /* Validate the plugin sections (boundary, forces, dissipation, integrator, observers) and
  * t1 of tree into st; tree gains the defaults. Returns the number of errors. */

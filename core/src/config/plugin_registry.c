@@ -14,7 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "internal.h"
+#include "config/config.h"
 
 #ifndef VMFLOW_INSTALL_PLUGIN_DIR
 #define VMFLOW_INSTALL_PLUGIN_DIR "/usr/local/lib/vmflow/plugins"

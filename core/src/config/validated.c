@@ -5,7 +5,7 @@
  * plugin the table does not name (one of your own) is not judged. */
 #include <string.h>
 
-#include "internal.h"
+#include "config/config.h"
 
 static const struct {
 	const char *dissipation, *integrator;

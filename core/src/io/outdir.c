@@ -15,7 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "internal.h"
+#include "io/io.h"
 
 int vm_mkdir_p(const char *path)
 {

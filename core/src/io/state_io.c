@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "io/io.h"
 #include "json_in.h"
 
 int vm_state_fwrite(FILE *f, const vm_mesh *m, double t, int with_fv)

@@ -8,11 +8,6 @@
 #include "vmflow/lattice.h"
 #include "vmflow/output.h"
 
-vm_outdir *vm_run_outdir(vm_run *r)
-{
-	return r->out;
-}
-
 vm_mesh *vm_run_mesh(vm_run *r)
 {
 	return r->m;

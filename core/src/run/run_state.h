@@ -1,11 +1,12 @@
 /* The run state: everything a checkpoint holds lives in struct vm_run, and the core's
  * files that work on it declare here what they share: run.c makes it, loop.c drives
  * it, instance.c starts and switches its plugins, rhs.c and step.c evaluate and step it,
- * watchdog.c watches it, checkpoint.c writes and reads it. Private to the core. */
+ * watchdog.c watches it, checkpoint.c writes and reads it, output.c lends its folder to
+ * the plugins. Private to the core. */
 #ifndef VMFLOW_RUN_STATE_H
 #define VMFLOW_RUN_STATE_H
 
-#include "internal.h"
+#include "run.h"
 #include "vmflow/t1.h"
 
 typedef struct inst {
@@ -124,8 +125,5 @@ void vm_ckpt_release(vm_run *r);
 /* Recompute the checksum at the end of a checkpoint's len bytes: for tests and the
  * fuzzer, which change bytes on purpose and want the parser behind it to see them. */
 void vm_ckpt_seal(char *buf, size_t len);
-
-/* The run folder, for output.c (NULL without outputs). */
-vm_outdir *vm_run_outdir(vm_run *r);
 
 #endif

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "run/run.h"
 
 /* the slot of key, appended if new; -1 out of memory */
 static int slot(vm_summary *s, const char *key)

@@ -2,7 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "internal.h"
+#include "tissue/tissue.h"
 #include "vmflow/error.h"
 #include "vmflow/lattice.h"
 

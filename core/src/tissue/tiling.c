@@ -15,7 +15,7 @@
  * whole area. */
 #include <stdio.h>
 
-#include "internal.h"
+#include "tissue/tissue.h"
 #include "vmflow/geom.h"
 
 /* the number of cells holding both ends of junction e */

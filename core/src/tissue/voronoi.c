@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "tissue/tissue.h"
 #include "vmflow/error.h"
 #include "vmflow/lattice.h"
 

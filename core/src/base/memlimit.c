@@ -1,10 +1,11 @@
 /* How much memory this process may still take, to refuse a tissue too large for it before
  * building it (an allocation failure halfway, or the OOM killer, says much less). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 
-#include "internal.h"
+#include "base/base.h"
 
 /* "Key:   123 kB" from a /proc file, in bytes; -1 if absent. */
 static double proc_kb(const char *path, const char *key)
