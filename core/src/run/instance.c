@@ -1,7 +1,7 @@
 /* Plugin instances: a slot of the pipeline started (init, with the dissipation's first
  * topology), kept across a stage boundary when its resolved config is the same, or
- * finished (an observer's finish, then finalize) and started anew; and entering a stage,
- * which switches every instance to that stage's slots. */
+ * finished (an observer's finish, then finalize) and started anew; and switching every
+ * instance to a stage's slots when the loop starts that stage (it sets the times). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -150,15 +150,9 @@ static int switch_list(vm_run *r, vm_diag *d, inst **arr, int *n, int *cap, cons
 	return VM_OK;
 }
 
-int vm_run_enter_stage(vm_run *r, vm_diag *d, int s)
+int vm_run_switch_plugins(vm_run *r, vm_diag *d, int s)
 {
 	const vm_stage *st = &r->pl->stages[s];
-	r->stage = s;
-	r->ctx.stage = s;
-	r->ctx.stage_name = st->name;
-	r->ctx.stage_t0 = r->ctx.t;
-	r->ctx.stage_t1 = st->until;
-	r->ctx.dt = st->integrator.dt;
 	int rc = switch_list(r, d, &r->forces, &r->nforces, &r->cap_forces, st->forces,
 			     st->nforces);
 	if (!rc)
@@ -175,6 +169,5 @@ int vm_run_enter_stage(vm_run *r, vm_diag *d, int s)
 		r->ncoef += p->cell_forces != NULL;
 		r->want_shape |= (p->geom_needs & VM_GEOM_SHAPE) != 0;
 	}
-	vm_run_stage_clock(r);
 	return rc;
 }

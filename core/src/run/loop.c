@@ -43,7 +43,8 @@ static double next_event(vm_run *r)
 	return next;
 }
 
-void vm_run_stage_clock(vm_run *r)
+/* The stage's clock from its start and the current time. */
+static void stage_clock(vm_run *r)
 {
 	const vm_stage *st = &r->pl->stages[r->stage];
 	double t0 = r->ctx.stage_t0, dt = r->ctx.dt;
@@ -51,6 +52,19 @@ void vm_run_stage_clock(vm_run *r)
 	r->nsteps = llround((st->until - t0) / dt);
 	r->k = llround((r->ctx.t - t0) / dt);
 	r->next_event = r->ctx.t; /* found anew before the next step */
+}
+
+int vm_run_start_stage(vm_run *r, vm_diag *d, int s, double t0)
+{
+	const vm_stage *st = &r->pl->stages[s];
+	r->stage = s;
+	r->ctx.stage = s;
+	r->ctx.stage_name = st->name;
+	r->ctx.stage_t0 = t0;
+	r->ctx.stage_t1 = st->until;
+	r->ctx.dt = st->integrator.dt;
+	stage_clock(r);
+	return vm_run_switch_plugins(r, d, s);
 }
 
 /* Has the current stage ended? */
@@ -138,7 +152,7 @@ int vm_run_advance(vm_run *r, vm_diag *d)
 	while (stage_over(r)) {
 		if (r->stage + 1 >= r->pl->nstages)
 			return VM_DONE;
-		int rc = vm_run_enter_stage(r, d, r->stage + 1);
+		int rc = vm_run_start_stage(r, d, r->stage + 1, r->ctx.t);
 		if (rc)
 			return rc;
 	}
@@ -236,32 +250,6 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 	}
 	progress(r, 1);
 	return vm_run_finish(r, rc, d);
-}
-
-/* A state file of the run folder, with forces and velocities if they are finite;
- * VM_OK, or nonzero with the reason in msg. */
-int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
-		       int len)
-{
-	for (int with_fv = 1; with_fv >= 0; with_fv--) {
-		FILE *f = vm_outdir_create(r->out, name, msg, len);
-		if (!f)
-			return VM_EIO;
-		int rc = vm_state_fwrite(f, m, t, with_fv);
-		if (rc == VM_ENUMERIC) {
-			vm_outdir_discard(r->out, f);
-			snprintf(msg, len, "%s/%s: the state holds a non-finite value",
-				 r->o.outdir, name);
-			continue;
-		}
-		if (rc) {
-			vm_outdir_discard(r->out, f);
-			snprintf(msg, len, "cannot write %s/%s (disk full?)", r->o.outdir, name);
-			return rc;
-		}
-		return vm_outdir_commit(r->out, f, 0, msg, len);
-	}
-	return VM_ENUMERIC;
 }
 
 double vm_run_wall(const vm_run *r)

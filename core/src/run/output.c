@@ -116,3 +116,30 @@ void vm_output_discard(vm_ctx *ctx, FILE *f)
 	if (o)
 		vm_outdir_discard(o, f);
 }
+
+/* ---- the core's own state files of the run folder ---- */
+/* A state file of the run folder, with forces and velocities if they are finite;
+ * VM_OK, or nonzero with the reason in msg. */
+int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
+		       int len)
+{
+	for (int with_fv = 1; with_fv >= 0; with_fv--) {
+		FILE *f = vm_outdir_create(r->out, name, msg, len);
+		if (!f)
+			return VM_EIO;
+		int rc = vm_state_fwrite(f, m, t, with_fv);
+		if (rc == VM_ENUMERIC) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "%s/%s: the state holds a non-finite value",
+				 r->o.outdir, name);
+			continue;
+		}
+		if (rc) {
+			vm_outdir_discard(r->out, f);
+			snprintf(msg, len, "cannot write %s/%s (disk full?)", r->o.outdir, name);
+			return rc;
+		}
+		return vm_outdir_commit(r->out, f, 0, msg, len);
+	}
+	return VM_ENUMERIC;
+}

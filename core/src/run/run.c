@@ -243,7 +243,6 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			goto fail;
 		}
 	}
-	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
 	r->resuming = o->resume;
 	r->have_ckpt = o->resume;
 	if (!o->resume) {
@@ -254,14 +253,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			vm_summary_put_null(&r->sum, "watchdog_defects",
 					    "the watchdog is off (watchdog.enabled: false)");
 	}
-	rc = vm_run_enter_stage(r, d, r->stage);
-	if (o->resume) {
-		r->ctx.stage_t0 = stage_t0;
-		r->ctx.t = t_saved;
-		vm_run_stage_clock(r);
-		if (!rc)
-			rc = vm_ckpt_read_plugins(r, d);
-	}
+	/* a resumed run continues its stage from the start the checkpoint holds */
+	rc = vm_run_start_stage(r, d, r->stage, o->resume ? r->ctx.stage_t0 : r->ctx.t);
+	if (!rc && o->resume)
+		rc = vm_ckpt_read_plugins(r, d);
 	r->resuming = 0;
 	if (rc)
 		goto fail;

@@ -78,8 +78,10 @@ int vm_inst_init(vm_run *r, vm_diag *d, inst *in, const vm_slot *s);
  * path (host->stream during its init). */
 vm_rng *vm_inst_stream(vm_run *r, inst *in);
 int vm_inst_finish(vm_run *r, vm_diag *d, inst *in);
-/* Switch every instance to stage s's slots (stage start = now) and set its clock. */
-int vm_run_enter_stage(vm_run *r, vm_diag *d, int s);
+/* Switch every instance to stage s's slots: keep those whose config did not change, start
+ * the others anew (they see the stage in ctx, set by vm_run_start_stage); settle what the
+ * stage's forces need of each evaluation. Time is not changed. */
+int vm_run_switch_plugins(vm_run *r, vm_diag *d, int s);
 
 /* ---- rhs.c: the right-hand side (a vm_rhs eval; data is the run) ---- */
 int vm_rhs_eval(void *data, double t, const double *x, double *f, double *v);
@@ -91,12 +93,17 @@ int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *t
 /* The T1 pass at the current positions and time, and the dissipation's factor update. */
 int vm_step_t1(vm_run *r, vm_diag *d);
 
-/* ---- loop.c ---- */
-/* The stage's clock from its start and the current time (after entering a stage, and
- * after a resume restored them). */
-void vm_run_stage_clock(vm_run *r);
+/* ---- loop.c: the one owner of time ---- */
+/* Start stage s at t0 (the current time; a resumed run: the stage start its checkpoint
+ * holds): the stage and its times in ctx, the stage's clock, then its plugins
+ * (vm_run_switch_plugins). The only place a stage's times are set. */
+int vm_run_start_stage(vm_run *r, vm_diag *d, int s, double t0);
 /* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
 double vm_run_wall(const vm_run *r);
+
+/* ---- output.c: the run folder's files, lent to plugins (vmflow/output.h) ---- */
+/* A state file of the run folder (state_final.json, state_last_good.json), with forces
+ * and velocities if they are finite; VM_OK, or nonzero with the reason in msg. */
 int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, char *msg,
 		       int len);
 
