@@ -191,6 +191,64 @@ START_TEST(interrupt_writes_final_state)
 }
 END_TEST
 
+START_TEST(whole_steps_rule)
+{
+	/* one rule for stages, intervals and the sampling grid: relative to the steps */
+	double n;
+	ck_assert(vm_steps_whole(6e5, 0.01, &n));
+	ck_assert_double_eq(n, 6e7);
+	ck_assert(vm_steps_whole(0.3, 0.1, &n)); /* 2.9999999999999996 */
+	ck_assert_double_eq(n, 3);
+	ck_assert(vm_steps_whole(168.64, 0.16, &n));
+	ck_assert_double_eq(n, 1054);
+	ck_assert(!vm_steps_whole(168.6, 0.16, &n)); /* 1053.75 */
+	ck_assert(!vm_steps_whole(1, 0.3, &n));
+	ck_assert_double_eq(n, 3);
+	ck_assert(!vm_steps_whole(1, 2, NULL));      /* half a step */
+	ck_assert(vm_steps_whole(0, 0.01, &n));      /* zero steps: callers ask for >= 1 */
+	ck_assert_double_eq(n, 0);
+	/* a millionth of a step off: a mistake at a thousand steps, rounding at 1e10 */
+	ck_assert(!vm_steps_whole(1000.000001 * 0.01, 0.01, NULL));
+	ck_assert(vm_steps_whole((1e10 + 1e-6) * 0.01, 0.01, NULL));
+}
+END_TEST
+
+START_TEST(observers_sample_far_from_t0)
+{
+	/* At t = 1e8 the times t0 + k dt are rounded to ~1e-8, more than a millionth of a
+	 * step of 0.01: an observer every 10 steps still samples every 10 steps. */
+	char dir[64], out[128], path[256], yaml[2048];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(path, sizeof path, "%s/far.json", dir);
+	snprintf(out, sizeof out, "%s/out", dir);
+	th_run t;
+	th_open(&t, PASSIVE(5, "stages: [{until: 0.1}]\n"), NULL);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	ck_assert_int_eq(vm_state_write(path, t.m, 1e8, 0), VM_OK);
+	th_close(&t);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\ntissue: {state: %s}\nboundary: {plugin: periodic}\n"
+		 "forces: [{plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}]\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nstages: [{until: 100000002}]\n"
+		 "observers: [{plugin: log, every: 10}]\n",
+		 path);
+	th_open(&t, yaml, out);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	ck_assert_int_eq(t.ctx->step, 200);
+	th_close(&t);
+	snprintf(path, sizeof path, "%s/log.csv", out);
+	FILE *f = fopen(path, "r");
+	ck_assert_ptr_nonnull(f);
+	int lines = 0;
+	char buf[512];
+	while (fgets(buf, sizeof buf, f))
+		lines++;
+	fclose(f);
+	ck_assert_int_eq(lines, 1 + 21); /* header, t0 and every 10th of 200 steps */
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("run");
@@ -202,6 +260,8 @@ int main(void)
 	tcase_add_test(tc, state_round_trip);
 	tcase_add_test(tc, run_from_state_continues);
 	tcase_add_test(tc, interrupt_writes_final_state);
+	tcase_add_test(tc, whole_steps_rule);
+	tcase_add_test(tc, observers_sample_far_from_t0);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -95,9 +95,10 @@ static int resolve_interval(vm_diag *d, const vm_stage *st, vm_slot *o)
 {
 	if (isnan(o->interval))
 		return 0;
-	double n = o->interval / st->integrator.dt;
-	o->every = (long)nearbyint(n);
-	if (fabs(n - nearbyint(n)) <= 1e-9 * n && nearbyint(n) >= 1)
+	double n;
+	int whole = vm_steps_whole(o->interval, st->integrator.dt, &n);
+	o->every = (long)n;
+	if (whole && n >= 1)
 		return 0;
 	vm_diag_add(d, "%s: error: %s.interval: %g is not a whole number of steps of dt = %g",
 		    o->where, o->path, o->interval, st->integrator.dt);

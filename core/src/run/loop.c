@@ -20,8 +20,7 @@
  * still sample every `every` steps. */
 static double grid_origin(const vm_ctx *c)
 {
-	double n = c->stage_t0 / c->dt;
-	return fabs(n - nearbyint(n)) <= 1e-9 * fmax(1, fabs(n)) ? 0 : c->stage_t0;
+	return vm_steps_whole(c->stage_t0, c->dt, NULL) ? 0 : c->stage_t0;
 }
 
 /* The first observer sample or stage end after the current time: an adaptive step must
@@ -98,13 +97,12 @@ static int observe(vm_run *r, vm_diag *d, int force_all)
 	if (!r->o.outdir)
 		return VM_OK;
 	double w0 = vm_now();
-	double tol = 1e-6 * r->ctx.dt;
-	double g0 = grid_origin(&r->ctx);
-	long kabs = (long)llround((r->ctx.t - g0) / r->ctx.dt);
+	double tol = 1e-6 * r->ctx.dt, k;
+	int on_grid = vm_steps_whole(r->ctx.t - grid_origin(&r->ctx), r->ctx.dt, &k);
+	long kabs = (long)k;
 	for (int i = 0; i < r->nobs; i++) {
 		const vm_slot *s = r->obs[i].slot;
-		if (!force_all &&
-		    (kabs % s->every || fabs(r->ctx.t - (g0 + kabs * r->ctx.dt)) > tol))
+		if (!force_all && (!on_grid || kabs % s->every))
 			continue;
 		if (r->obs[i].last == r->ctx.step)
 			continue;

@@ -41,7 +41,8 @@ static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag
 	for (int s = first; s < pl->nstages; s++) {
 		const vm_stage *st = &pl->stages[s];
 		double t0 = s == first ? t : pl->stages[s - 1].until, dt = st->integrator.dt;
-		double n = (st->until - t0) / dt, k = nearbyint(n);
+		double n = (st->until - t0) / dt, k;
+		int whole = vm_steps_whole(st->until - t0, dt, &k);
 		if (st->integrator.p->flags & VM_PLUGIN_ADAPTIVE)
 			continue;
 		if (n > VM_STEPS_MAX) {
@@ -49,7 +50,7 @@ static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag
 				    "steps of dt = %g, more than %g", st->integrator.where, s,
 				    st->name, t0, st->until, n, dt, VM_STEPS_MAX);
 			nerr++;
-		} else if (k < 1 || fabs(n - k) > 1e-9 * k) {
+		} else if (k < 1 || !whole) {
 			double lo = t0 + floor(n) * dt, hi = t0 + ceil(n) * dt;
 			char alt[256];
 			if (floor(n) >= 1)
