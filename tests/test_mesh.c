@@ -71,6 +71,30 @@ START_TEST(open_invariants)
 }
 END_TEST
 
+START_TEST(junction_cells_count)
+{
+	/* a torus: every junction between two cells; a cylinder of hexagons: 6 nc = 2 ne - B
+	 * junction sides, B of them (two per edge cell, top and bottom) with one cell */
+	vm_mesh *m = lattice(6, 4, 1);
+	for (int e = 0; e < m->ne; e++)
+		ck_assert_int_eq(vm_junction_cells(m, e), 2);
+	vm_mesh_free(m);
+	m = lattice(8, 5, 0);
+	int one = 0;
+	for (int e = 0; e < m->ne; e++) {
+		int n = vm_junction_cells(m, e);
+		ck_assert(n == 1 || n == 2);
+		one += n == 1;
+		/* one cell: both ends on the edge of the tissue (a tip has two junctions) */
+		if (n == 1)
+			ck_assert(m->vdeg[m->edge[2 * e]] == 2 || m->vdeg[m->edge[2 * e + 1]] == 2);
+	}
+	ck_assert_int_eq(one, 2 * 2 * 8);
+	ck_assert_int_eq(one, 2 * m->ne - 6 * m->nc);
+	vm_mesh_free(m);
+}
+END_TEST
+
 START_TEST(perturb_seeded)
 {
 	vm_mesh *a = lattice(6, 4, 1), *b = lattice(6, 4, 1);
@@ -353,6 +377,7 @@ int main(void)
 	tcase_add_test(tc, t1_twice_restores);
 	tcase_add_test(tc, t1_blocked_on_fixed);
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
+	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

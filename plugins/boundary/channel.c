@@ -113,13 +113,8 @@ static int setup(void *s_, vm_ctx *ctx)
 	double mid = 0.5 * m->box.ly;
 	int nfix = 0;
 	for (int e = 0; e < m->ne; e++) {
-		int a = m->edge[2 * e], b = m->edge[2 * e + 1], shared = 0;
-		for (int k = 0; k < VM_MAXDEG; k++) {
-			int c = m->vcell[VM_MAXDEG * a + k];
-			if (c >= 0 && vm_cell_find(m, c, b) >= 0)
-				shared++;
-		}
-		if (shared != 1)
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		if (vm_junction_cells(m, e) != 1)
 			continue;
 		int ends[2] = {a, b};
 		for (int k = 0; k < 2; k++) {

@@ -165,6 +165,9 @@ int vm_mesh_validate(const vm_mesh *m, char *err, int errlen);
 
 /* Index of vertex v in cell c, or -1. */
 int vm_cell_find(const vm_mesh *m, int c, int v);
+/* The number of cells holding both ends of junction e (through vcell and the cells'
+ * vertex lists): 2 inside a tissue, 1 along its edge or a wall. */
+int vm_junction_cells(const vm_mesh *m, int e);
 
 /* Is cell c a simple polygon of positive area? VM_CELL_SOUND if so; VM_CELL_INVERTED if
  * its signed area is not positive (*area says it); VM_CELL_CROSSED if two of its

@@ -143,6 +143,16 @@ int vm_cell_find(const vm_mesh *m, int c, int v)
 	return -1;
 }
 
+int vm_junction_cells(const vm_mesh *m, int e)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1], n = 0;
+	for (int s = 0; s < VM_MAXDEG; s++) {
+		int c = m->vcell[VM_MAXDEG * a + s];
+		n += c >= 0 && vm_cell_find(m, c, b) >= 0;
+	}
+	return n;
+}
+
 
 int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)
 {
@@ -371,12 +381,7 @@ int vm_mesh_validate(const vm_mesh *m, char *err, int errlen)
 		}
 	}
 	for (int e = 0; e < m->ne; e++) {
-		int a = m->edge[2 * e], b = m->edge[2 * e + 1], nc = 0;
-		for (int s = 0; s < VM_MAXDEG; s++) {
-			int c = m->vcell[VM_MAXDEG * a + s];
-			if (c >= 0 && vm_cell_find(m, c, b) >= 0)
-				nc++;
-		}
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1], nc = vm_junction_cells(m, e);
 		if (nc < 1 || nc > 2) {
 			snprintf(err, errlen, "junction %d (%d-%d) is shared by %d cells", e, a, b, nc);
 			return VM_EMESH;

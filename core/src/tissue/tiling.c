@@ -18,17 +18,6 @@
 #include "tissue/tissue.h"
 #include "vmflow/geom.h"
 
-/* the number of cells holding both ends of junction e */
-static int junction_cells(const vm_mesh *m, int e)
-{
-	int a = m->edge[2 * e], b = m->edge[2 * e + 1], n = 0;
-	for (int s = 0; s < VM_MAXDEG; s++) {
-		int c = m->vcell[VM_MAXDEG * a + s];
-		n += c >= 0 && vm_cell_find(m, c, b) >= 0;
-	}
-	return n;
-}
-
 int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen)
 {
 	const vm_box *b = &m->box;
@@ -44,7 +33,7 @@ int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen)
 	if (!(b->periodic_x && b->periodic_y) && !walls)
 		return VM_OK;
 	for (int e = 0; e < m->ne; e++) {
-		int n = junction_cells(m, e), a = m->edge[2 * e], c = m->edge[2 * e + 1];
+		int n = vm_junction_cells(m, e), a = m->edge[2 * e], c = m->edge[2 * e + 1];
 		if (n == 2 || (n == 1 && walls && m->fixed[a] && m->fixed[c]))
 			continue;
 		snprintf(err, errlen, "junction %d (vertices %d-%d) belongs to %d cell%s: %s", e, a,
