@@ -35,6 +35,8 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY
 add_test(NAME out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME hostile_plugins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_plugins.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME hostile_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# the core's layers include forwards only (core/src/base/base.h)
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli out_of_tree_plugin runpath hostile_plugins hostile_run PROPERTIES TIMEOUT 600)
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
