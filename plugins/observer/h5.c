@@ -40,6 +40,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmflow/hash.h"
 #include "vmflow/output.h"
 #include "vmflow/plugin.h"
 
@@ -79,17 +80,6 @@ typedef struct st {
 } st;
 
 #define H5_SUM_MAGIC 0x3153484356464d56ull /* "VMFVCHS1": the checkpoint record holds hashes */
-#define FNV_INIT 0xcbf29ce484222325ull
-
-/* FNV-1a, 64 bits, chained: fnv(b, fnv(a, h)) = the hash of a then b. It detects a changed
- * or zeroed byte, not a forger. */
-static uint64_t fnv(const void *p, size_t n, uint64_t h)
-{
-	const unsigned char *b = p;
-	for (size_t i = 0; i < n; i++)
-		h = (h ^ b[i]) * 0x100000001b3ull;
-	return h;
-}
 
 static const struct {
 	const char *name;
@@ -273,7 +263,7 @@ static int hash_rows(hid_t ds, int rank, const hsize_t *row, hid_t mtype, size_t
 			rc = -1;
 		H5Sclose(ms);
 		if (!rc)
-			*h = fnv(buf, k * rowbytes, *h);
+			*h = vm_hash64(buf, k * rowbytes, *h);
 	}
 	free(buf);
 	H5Sclose(fs);
@@ -288,7 +278,7 @@ static int rehash(st *s, vm_ctx *ctx, long *nframes, long *nverts, uint64_t *sum
 	const char *dir = ctx->outdir;
 	long n = -1;
 	for (int d = 0; d <= ND; d++) {
-		sum[d] = FNV_INIT;
+		sum[d] = VM_HASH64_INIT;
 		if (d < ND && s->ds[d] < 0)
 			continue;
 		hsize_t row[3] = {1, 0, 0};
@@ -456,7 +446,7 @@ static int open_file(st *s, vm_ctx *ctx)
 	if (s->file < 0)
 		return ctx->host->error(ctx, VM_EIO, "cannot create %s/%s", ctx->outdir, s->wname);
 	for (int d = 0; d <= ND; d++)
-		s->sum[d] = FNV_INIT;
+		s->sum[d] = VM_HASH64_INIT;
 	int rc = create_layout(s, ctx);
 	/* FILE exists from the start (an empty layout): a name taken is refused now */
 	s->dirty = 1;
@@ -549,7 +539,7 @@ static int put_frame(st *s, int d, const void *buf)
 		return 0;
 	hsize_t row[3];
 	int rank = row_dims(s, d, row);
-	s->sum[d] = fnv(buf, row_bytes(s, d), s->sum[d]);
+	s->sum[d] = vm_hash64(buf, row_bytes(s, d), s->sum[d]);
 	return put_rows(s->ds[d], rank, row, (hsize_t)s->nframes, 1, type_of(tab[d].isint), buf);
 }
 
@@ -598,7 +588,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 					"%s keeps the frames of the last checkpoint", s->nframes,
 					ctx->outdir, s->wname, s->c.file);
 	}
-	s->sum[ND] = fnv(s->vbuf, (size_t)nlist * sizeof(int), s->sum[ND]);
+	s->sum[ND] = vm_hash64(s->vbuf, (size_t)nlist * sizeof(int), s->sum[ND]);
 	s->dirty = 1;
 	s->nframes++;
 	s->nverts += nlist;

@@ -17,6 +17,7 @@
 
 #include "vmflow/output.h"
 #include "vmflow/plugin.h"
+#include "vmflow/steps.h"
 
 typedef struct cfg {
 	double fit_fraction, motile_threshold, ballistic_beta;
@@ -73,8 +74,7 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	/* samples on the core's grid (multiples of the interval from t = 0) only: a start
 	 * or a final sample off it (a run from a state at any time, an interrupted run)
 	 * would break equal spacing */
-	double k = ctx->t / smp->interval;
-	if (fabs(k - nearbyint(k)) > 1e-6 * fmax(1, fabs(k)))
+	if (!vm_steps_whole(ctx->t, smp->interval, NULL))
 		return VM_OK;
 	if (s->ns == 0)
 		s->t_grid0 = ctx->t;

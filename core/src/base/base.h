@@ -25,7 +25,9 @@
 #include <stdio.h>
 
 #include "vmflow/error.h"
+#include "vmflow/hash.h"  /* vm_hash64 (hash.c), shared with plugins */
 #include "vmflow/rng.h"
+#include "vmflow/steps.h" /* the whole-step rule (steps.c), shared with plugins */
 
 /* ---- diagnostics (diag.c): collect every error, print them all, then stop ---- */
 /* A message equal to one already collected is dropped: a mistake in the part of the file
@@ -62,21 +64,7 @@ const char *vm_mem_format(double bytes, char *buf, int len);
 /* VM_OK, or VM_ENOMEM with "WHAT needs about N of memory; this process may use M (why)". */
 int vm_mem_check(double need, const char *what, char *err, int errlen);
 
-/* ---- the whole-step rule (steps.c) ---- */
-/* A span of time is a whole number of steps of dt when span / dt lies within
- * VM_STEPS_TOL max(1, |span / dt|) of a whole number: relative, because the rounding of
- * times written in decimal (until: 6e5, dt: 0.01) or added up by the loop grows with the
- * number of steps; 1e-9 is millions of roundings, and no real mistake (a fraction of a
- * step in fewer than 1e9 steps) passes it. *n gets span / dt rounded to the nearest whole
- * number (n may be NULL). A stage's length, an observer's interval, the start of a
- * stage's sampling grid and an instant on that grid are all judged by this one rule. */
-#define VM_STEPS_TOL 1e-9
-int vm_steps_whole(double span, double dt, double *n);
-
-/* ---- clock (clock.c) and hash (hash.c) ---- */
+/* ---- clock (clock.c) ---- */
 double vm_now(void); /* monotonic seconds */
-/* FNV-1a 64 of n bytes, continuing from h (VM_HASH64_INIT to start). */
-#define VM_HASH64_INIT 0xcbf29ce484222325ull
-uint64_t vm_hash64(const void *p, size_t n, uint64_t h);
 
 #endif

@@ -1,6 +1,4 @@
-/* FNV-1a, 64 bits: the checkpoint's checksum and the run folder's name set. Not a
- * cryptographic hash: it detects damage (any one changed byte changes it for certain,
- * as every step is a bijection of the state), not a forger. */
+/* FNV-1a, 64 bits (vmflow/hash.h). */
 #include "base/base.h"
 
 uint64_t vm_hash64(const void *p, size_t n, uint64_t h)

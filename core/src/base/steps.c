@@ -1,4 +1,4 @@
-/* The whole-step rule (base/base.h): the one test of "a whole number of steps" that the
+/* The whole-step rule (vmflow/steps.h): the one test of "a whole number of steps" that the
  * pipeline's stages and observer intervals and the loop's sampling grid all use. */
 #include <math.h>
 
