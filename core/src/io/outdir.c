@@ -1,4 +1,4 @@
-/* The run folder (internal.h): every file a run writes in it is made relative to one
+/* The run folder (io/io.h): every file a run writes in it is made relative to one
  * descriptor of the folder, never through a symbolic link (openat with O_NOFOLLOW,
  * subfolders by mkdirat and openat(O_DIRECTORY | O_NOFOLLOW), whole files under a
  * temporary name and renameat). The folder is locked (flock on .vmflow.lock) for the
