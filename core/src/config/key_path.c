@@ -2,7 +2,7 @@
  * sweep file's set: / vary: / cases: (core/cli/sweep_plan.c). */
 #include <string.h>
 
-#include "internal.h"
+#include "config/config.h"
 
 /* A component is a key (a letter or '_', then letters, digits and '_': the C field it
  * fills) or a list index (digits without a leading zero). A path is components joined by

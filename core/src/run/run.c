@@ -8,11 +8,6 @@
 #include "vmflow/lattice.h"
 #include "vmflow/output.h"
 
-vm_outdir *vm_run_outdir(vm_run *r)
-{
-	return r->out;
-}
-
 vm_mesh *vm_run_mesh(vm_run *r)
 {
 	return r->m;
@@ -46,7 +41,8 @@ static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag
 	for (int s = first; s < pl->nstages; s++) {
 		const vm_stage *st = &pl->stages[s];
 		double t0 = s == first ? t : pl->stages[s - 1].until, dt = st->integrator.dt;
-		double n = (st->until - t0) / dt, k = nearbyint(n);
+		double n = (st->until - t0) / dt, k;
+		int whole = vm_steps_whole(st->until - t0, dt, &k);
 		if (st->integrator.p->flags & VM_PLUGIN_ADAPTIVE)
 			continue;
 		if (n > VM_STEPS_MAX) {
@@ -54,7 +50,7 @@ static int check_stage_steps(const vm_pipeline *pl, int first, double t, vm_diag
 				    "steps of dt = %g, more than %g", st->integrator.where, s,
 				    st->name, t0, st->until, n, dt, VM_STEPS_MAX);
 			nerr++;
-		} else if (k < 1 || fabs(n - k) > 1e-9 * k) {
+		} else if (k < 1 || !whole) {
 			double lo = t0 + floor(n) * dt, hi = t0 + ceil(n) * dt;
 			char alt[256];
 			if (floor(n) >= 1)
@@ -253,7 +249,6 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			goto fail;
 		}
 	}
-	double t_saved = r->ctx.t, stage_t0 = r->ctx.stage_t0;
 	r->resuming = o->resume;
 	r->have_ckpt = o->resume;
 	if (!o->resume) {
@@ -264,14 +259,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			vm_summary_put_null(&r->sum, "watchdog_defects",
 					    "the watchdog is off (watchdog.enabled: false)");
 	}
-	rc = vm_run_enter_stage(r, d, r->stage);
-	if (o->resume) {
-		r->ctx.stage_t0 = stage_t0;
-		r->ctx.t = t_saved;
-		vm_run_stage_clock(r);
-		if (!rc)
-			rc = vm_ckpt_read_plugins(r, d);
-	}
+	/* a resumed run continues its stage from the start the checkpoint holds */
+	rc = vm_run_start_stage(r, d, r->stage, o->resume ? r->ctx.stage_t0 : r->ctx.t);
+	if (!rc && o->resume)
+		rc = vm_ckpt_read_plugins(r, d);
 	r->resuming = 0;
 	if (rc)
 		goto fail;
