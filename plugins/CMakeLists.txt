@@ -29,10 +29,10 @@ vmflow_core_plugin(brownian force/brownian.c)
 vmflow_core_plugin(self_propulsion force/self_propulsion.c)
 vmflow_core_plugin(channel boundary/channel.c)
 vmflow_core_plugin(stripe boundary/stripe.c)
-# internal and mixed share one solver path (CHOLMOD, dissipation/friction/: README.md
-# there); substrate never links it
-set(VMFLOW_FRICTION_SOURCES plugin.c assemble.c refresh.c supernodal.c update.c policy.c
-    solve.c checkpoint.c)
+# internal and mixed share one solver path (CHOLMOD, dissipation/friction/: friction.h
+# has its layers, README.md the cost model); substrate never links it
+set(VMFLOW_FRICTION_SOURCES plugin.c solve.c checkpoint.c policy.c cost.c change.c update.c
+    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c)
 list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
 vmflow_core_plugin(internal ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 target_compile_definitions(internal PRIVATE VM_FRICTION_INTERNAL)

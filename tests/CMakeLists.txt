@@ -16,7 +16,8 @@ foreach(src ${VMFLOW_TESTS})
     TIMEOUT 600)
   add_dependencies(${name} ${VMFLOW_PLUGINS})
 endforeach()
-# test_physics looks into the friction plugin's state (its decisions, forced one by one)
+# test_physics reads and forces the friction plugin's decisions through its accounts
+# (plugins/dissipation/friction/accounts.h), whose ordering methods are CHOLMOD's numbers
 target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
@@ -35,6 +36,8 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY
 add_test(NAME out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME hostile_plugins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_plugins.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME hostile_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# the friction plugin's files call only down their layers (the table in friction.h)
+add_test(NAME friction_layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/friction_layers.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli out_of_tree_plugin runpath hostile_plugins hostile_run PROPERTIES TIMEOUT 600)
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")

@@ -5,7 +5,9 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../plugins/dissipation/friction/friction.h"
+#include <cholmod.h> /* CHOLMOD_AMD, CHOLMOD_NESDIS: the accounts' ordering methods */
+
+#include "../plugins/dissipation/friction/accounts.h"
 #include "helpers.h"
 #include "run/run_state.h"
 #include "vmflow/t1.h"
@@ -261,7 +263,8 @@ static void open_storm(th_run *t, const char *diss, double duration)
 	th_open(t, yaml, NULL);
 }
 
-static fr_st *friction_state(th_run *t)
+/* the friction plugin's accounts, at the start of its state (accounts.h) */
+static fr_accounts *friction_accounts(th_run *t)
 {
 	return t->run->dissipation.state;
 }
@@ -298,7 +301,7 @@ START_TEST(storm_matches_refactorize)
 		open_storm(&t, ways[k], 20);
 		ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 		assert_same_trajectory(&t, &ref, ways[k]);
-		fr_st *s = friction_state(&t);
+		fr_accounts *s = friction_accounts(&t);
 		if (k == 2 || k == 6) /* a refresh at every T1 step */
 			ck_assert_int_eq(s->update_steps, 0);
 		else if (k != 4)
@@ -330,13 +333,13 @@ END_TEST
 
 START_TEST(storm_ordering_holds)
 {
-	/* ordered for both sides of the junctions that flip (assemble.c), the fill of a fresh
+	/* ordered for both sides of the junctions that flip (order.c), the fill of a fresh
 	 * factor on the first ordering stays near what it was: no new ordering in 20 time
 	 * units of storm, ~2,500 T1s */
 	th_run t;
 	open_storm(&t, "{plugin: internal, update: refresh}", 20);
 	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
-	fr_st *s = friction_state(&t);
+	fr_accounts *s = friction_accounts(&t);
 	ck_assert_int_eq(s->orderings, 1);
 	ck_assert_msg(s->lnz_fresh < 1.1 * s->lnz_order, "fill %g, %g when ordered", s->lnz_fresh,
 		      s->lnz_order);
@@ -358,7 +361,7 @@ static void step_to_t1(th_run *t, th_run *ref)
  * orders anew; rho: how much dearer AMD's ordering would make every kind of work */
 static void force_reorder(th_run *t, th_run *ref, double rho)
 {
-	fr_st *s = friction_state(t);
+	fr_accounts *s = friction_accounts(t);
 	s->refresh_ns = 0;
 	s->lnz_order = 1;
 	s->excess_ns = HUGE_VAL;
@@ -373,7 +376,7 @@ START_TEST(maintenance_branches)
 	th_run t, ref;
 	open_storm(&t, "{plugin: internal}", 10);
 	open_storm(&ref, "{plugin: internal, update: refactorize}", 10);
-	fr_st *s = friction_state(&t);
+	fr_accounts *s = friction_accounts(&t);
 	ck_assert_double_gt(s->rho[FR_WORK_UPDATE], 0); /* measured at the first factorization */
 	for (int k = 0; k < 20; k++)
 		step_to_t1(&t, &ref);

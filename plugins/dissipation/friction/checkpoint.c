@@ -32,15 +32,16 @@ static int get_columns(FILE *f, cholmod_factor *L, size_t size, char *a)
 
 /* the scalars, in one place for both directions */
 #define FR_SCALARS(X)                                                               \
-	X(s->ne) X(s->mnz) X(s->lnz_fresh) X(s->lnz_order) X(s->ordering)           \
-	X(s->factorizations) X(s->orderings) X(s->update_steps) X(s->refresh_ns)    \
-	X(s->work_ns) X(s->excess_ns) X(s->life_ns) X(s->rho) X(s->work_by)         \
-	X(s->stale) X(s->hlen) X(s->hpos) X(s->provisional)
+	X(s->ne) X(s->mnz) X(a->lnz_fresh) X(a->lnz_order) X(a->ordering)          \
+	X(a->factorizations) X(a->orderings) X(a->update_steps) X(a->refresh_ns)    \
+	X(a->work_ns) X(a->excess_ns) X(a->life_ns) X(a->rho) X(a->work_by)         \
+	X(a->stale) X(s->hlen) X(s->hpos) X(a->provisional)
 
 int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 {
 	(void)ctx;
 	fr_st *s = s_;
+	fr_accounts *a = &s->acc;
 	int has = s->L != NULL, magic = FR_CHECKPOINT_MAGIC;
 	if (vm_put(f, &has, sizeof has, 1))
 		return VM_EIO;
@@ -65,6 +66,7 @@ int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 {
 	fr_st *s = s_;
+	fr_accounts *a = &s->acc;
 	int has, magic;
 	if (vm_get(f, &has, sizeof has, 1))
 		return VM_EIO;
@@ -148,6 +150,6 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor is corrupt (CHOLMOD rejects "
 					"its structure)");
 	s->lnz = fr_nnz(L);
-	fr_count(s, ctx);
+	fr_report(s, ctx);
 	return VM_OK;
 }

@@ -1,12 +1,45 @@
 /* internal, mixed: what the files of the friction-matrix plugin share (README.md beside this
- * file has the equations, the files and the tunables). Nothing here is exported: the plugin
- * is built with hidden visibility, and only plugin.c's descriptor leaves the .so. */
+ * file has the equations and the tunables). Nothing here is exported: the plugin is built
+ * with hidden visibility, and only plugin.c's descriptor leaves the .so; accounts.h is what
+ * its tests see.
+ *
+ * The files in layers (a bar between two): a file calls only into the layers below its own,
+ * never up nor beside it (tests/friction_layers.sh checks the objects against this table),
+ * and a kernel returns a status (VM_OK, FR_PIVOT, VM_ENOMEM) and lets its caller decide:
+ *
+ *   plugin.c        parameters, init / finalize, the descriptor with its hooks;
+ *                   topology() hands each T1 pass to the policy
+ *        |
+ *   solve.c         the solve and the noise: hooks that use the factor as it is and charge
+ *                   their work to the accounts
+ *   checkpoint.c    the factor, its layout and the accounts in a checkpoint
+ *        |
+ *   policy.c        every decision and the accounts it keeps (accounts.h): after a step's
+ *                   T1s updates or a refresh, when to order anew and by which method, what
+ *                   follows when a kernel fails
+ *        |
+ *   cost.c          the cost model: each kind of work's predicted ns, from counts only
+ *        |
+ *   change.c        a step's T1s as a change of M (combinatorics: cycles and walks)
+ *   update.c        rank-1 updates and downdates of the factor (`update: updown`, and
+ *                   `cholmod_updown`)
+ *   refresh.c       a numeric factorization on the kept ordering, in the factor's own
+ *                   storage (`update: refresh`)
+ *   order.c         a new fill-reducing ordering, for M and the junctions that flip
+ *   refactorize.c   CHOLMOD's analysis and factorization anew (`update: refactorize`)
+ *        |
+ *   symbolic.c      the permutation, elimination tree, column counts and patterns
+ *   supernodal.c    the numeric pass by dense supernodal blocks (for refresh.c)
+ *   matrix.c        M's entries for CHOLMOD, nnz of M and L
+ */
 #ifndef VMFLOW_FRICTION_H
 #define VMFLOW_FRICTION_H
 
 #include <cholmod.h>
+#include <stddef.h>
 #include <time.h>
 
+#include "accounts.h"
 #include "vmflow/plugin.h"
 
 /* wall seconds, for `profile: true` only (never for a decision) */
@@ -23,14 +56,19 @@ typedef struct fr_cfg {
 	int profile;
 } fr_cfg;
 
-/* update: how the factor follows the T1s of a step */
+/* update: how the factor follows the T1s of a step (the YAML names, in their order) */
 enum fr_update {
 	FR_AUTO,           /* per step, the cheaper of FR_UPDOWN and FR_REFRESH (predicted) */
 	FR_UPDOWN,         /* rank-1 updates (update.c), a refresh once they grew the factor */
 	FR_CHOLMOD_UPDOWN, /* the same with cholmod_updown, for comparison */
 	FR_REFRESH,        /* a numeric factorization on the kept ordering (refresh.c) */
-	FR_REFACTORIZE,    /* analyse and factorize anew through CHOLMOD, for comparison */
+	FR_REFACTORIZE,    /* analyse and factorize anew through CHOLMOD (refactorize.c), for
+			    * comparison */
 };
+
+/* a kernel's status besides VM_OK and VM_ENOMEM: a pivot is not positive (round-off in a
+ * downdate, or M itself not positive definite); the caller decides what follows */
+#define FR_PIVOT 1
 
 /* The cost model: predicted nanoseconds of each kind of work, from counts of the factor
  * only, never from clocks (a resumed run must take the same decisions, and trajectories
@@ -66,13 +104,14 @@ enum fr_update {
 #define FR_NS_ORDER_AMD 20.0
 #define FR_NS_ORDER_ND 6.8
 
-/* what a new ordering is made for besides M (assemble.c): the junctions T1s deleted
+/* what a new ordering is made for besides M (order.c): the junctions T1s deleted
  * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
  * FR_PROSPECT of all junctions */
 #define FR_HISTORY 1
 #define FR_PROSPECT 0.05
 
 typedef struct fr_st {
+	fr_accounts acc; /* first: what tests see (accounts.h) */
 	fr_cfg c;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
@@ -89,46 +128,29 @@ typedef struct fr_st {
 	int ne;
 	double mnz;      /* nnz of M's upper triangle (T1s keep it) */
 	int *ecount;     /* [ne] occurrences of a junction in the step's T1 list */
-	double lnz;       /* nnz(L) now (updates add fill, never remove it) */
-	double lnz_fresh; /* nnz(L) of the last fresh factorization (refresh or analysis) */
-	double lnz_order; /* ... of the first one with the current ordering */
+	double lnz;      /* nnz(L) now (updates add fill, never remove it) */
 	int fixed_ordering; /* CHOLMOD_AMD, _METIS or _NESDIS: ordering given; 0: auto */
-	int ordering;       /* the method of the current ordering */
-	double rho[3];      /* auto: each kind of work's predicted cost under AMD's ordering
-			     * over that under nested dissection's (the first factorization) */
 	/* the junctions that T1s deleted most recently, a ring of FR_HISTORY per free vertex
-	 * (vertex pairs): a new ordering is made for M and these together (assemble.c) */
+	 * (vertex pairs), written by change.c: a new ordering is made for M and these
+	 * together (order.c) */
 	int *hist, hcap, hlen, hpos;
-	int provisional; /* the ordering was made with no junction deleted yet */
-	long factorizations; /* every fresh factorization (refresh or analysis) */
-	long orderings;      /* new fill-reducing orderings among them */
-	long update_steps;   /* steps whose T1s went to rank-1 updates */
-	/* the cost model's state (predicted ns, policy.c) */
-	double refresh_ns; /* a refresh of the last fresh pattern */
-	double work_ns;    /* work on the factor since the last fill check */
-	double excess_ns;  /* the share of the work since the last new ordering that its
-			    * fill's growth cost */
-	double life_ns;    /* work since the last new ordering */
-	double work_by[3]; /* ... by kind */
-	double stale;      /* nnz(L) of a fresh factor on the kept ordering over lnz_order,
-			    * less 1, at the last check */
 	/* profile: true, the wall time of each kind of maintenance (not in checkpoints) */
 	double tm_update, tm_refresh, tm_order;
-	int *wk;   /* [5n] workspace: refresh (parent, flag, pattern, stack, counts), update
+	int *wk;   /* [5n] workspace: symbolic (parent, flag, pattern, stack, counts), update
 		    * rows */
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
 	unsigned stamp;   /* ... this call's stamp */
-	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair */
-	double *wroot;    /* [n] entries of L from each column to the root (fr_update_ns) */
-	double path_cols; /* columns on a path to the root, at the last walk (fr_update_ns) */
+	vm_v2d *ww;       /* [n] workspace: the update's columns, a row's two as a pair (zero
+			   * between updates) */
+	double *wroot;    /* [n] entries of L from each column to the root (cost.c) */
+	double path_cols; /* columns on a path to the root, at the last walk (cost.c) */
 	double *sw;       /* supernodal refresh: panel, gathered block and products */
 	size_t sw_cap;
 	int *swk;         /* [7n + 1] its supernodes, lists and row maps */
 } fr_st;
 
-/* kinds of work on the factor, for the accounts */
-enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
+_Static_assert(offsetof(fr_st, acc) == 0, "tests read the accounts at the state's start");
 
 /* One column of a change of M: up to four vertices with their coefficients. */
 typedef struct fr_col {
@@ -144,39 +166,50 @@ typedef struct fr_change {
 	int npair, nup, ndown;
 } fr_change;
 
-/* assemble.c */
-cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);
-int fr_factorize_anew(fr_st *s, vm_ctx *ctx, int own);
-int fr_order(fr_st *s, vm_ctx *ctx, int method);
-void fr_deleted(fr_st *s, int a, int b);
-double fr_nnz(const cholmod_factor *L);
-void fr_count(fr_st *s, vm_ctx *ctx);
+/* policy.c: after each T1 pass (rewired NULL: the step's T1s are not known), the factor
+ * brought up to date; the work of the hooks charged; the counts into summary.json */
+int fr_follow(fr_st *s, vm_ctx *ctx, const int *rewired, int n);
+void fr_work(fr_st *s, int kind, double ns);
+void fr_report(fr_st *s, vm_ctx *ctx);
 
-/* supernodal.c */
-int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
-
-/* refresh.c */
-int fr_refresh(fr_st *s, vm_ctx *ctx);
-int fr_refactor(fr_st *s, vm_ctx *ctx);
-double fr_counts(fr_st *s, const vm_mesh *m);
-void fr_pattern(fr_st *s, const vm_mesh *m);
-
-/* update.c */
-int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int n, fr_change *ch);
-void fr_change_free(fr_change *ch);
-double fr_update_ns(fr_st *s, const fr_change *ch);
-int fr_update(fr_st *s, const fr_change *ch);
-int fr_cholmod_updown(fr_st *s, const fr_change *ch);
-
-/* policy.c */
+/* cost.c (predicted ns) */
 double fr_refresh_ns(const fr_st *s, const int *count);
 int fr_use_supernodal(const fr_st *s, const int *count);
 double fr_solve_ns(const fr_st *s);
 double fr_order_ns(const fr_st *s, int method);
-int fr_reorder_due(fr_st *s, double lnz_kept);
-int fr_next_method(const fr_st *s);
-void fr_work(fr_st *s, int kind, double ns);
-int fr_maintain(fr_st *s, vm_ctx *ctx, const fr_change *ch);
+double fr_update_ns(fr_st *s, const fr_change *ch);
+void fr_costs_on(fr_st *s, const vm_mesh *m, const int *perm, double out[3]);
+
+/* change.c */
+int fr_change_of_step(fr_st *s, const vm_mesh *m, const int *rewired, int n, fr_change *ch);
+void fr_change_free(fr_change *ch);
+
+/* update.c: VM_OK, FR_PIVOT or VM_ENOMEM */
+int fr_updown(fr_st *s, const fr_change *ch);
+int fr_cholmod_updown(fr_st *s, const fr_change *ch);
+
+/* refresh.c: VM_OK, FR_PIVOT or VM_ENOMEM */
+int fr_refresh_storage(fr_st *s, const int *perm, int method);
+int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
+
+/* order.c: VM_OK or VM_ENOMEM */
+int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm);
+
+/* refactorize.c: VM_OK, FR_PIVOT (*minor: the row) or VM_ENOMEM */
+int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int *minor);
+
+/* symbolic.c */
+void fr_permute(fr_st *s, const int *perm);
+double fr_counts(fr_st *s, const vm_mesh *m);
+void fr_pattern(fr_st *s, const vm_mesh *m);
+
+/* supernodal.c: VM_OK, FR_PIVOT or VM_ENOMEM */
+int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
+
+/* matrix.c */
+cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);
+double fr_matrix_nnz(const fr_st *s, const vm_mesh *m);
+double fr_nnz(const cholmod_factor *L);
 
 /* solve.c */
 int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v);

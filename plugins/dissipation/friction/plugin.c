@@ -9,10 +9,11 @@
  * free neighbours keep the full degree on the diagonal and M stays symmetric positive
  * definite. M depends only on the topology. It is factorized as a simplicial LDL' (CHOLMOD)
  * and each step solves x and y together (solve.c). After a step's T1s the factor follows
- * M by rank-1 updates (update.c), a numeric refactorization on the kept ordering
- * (refresh.c) or, rarely, a new ordering (assemble.c), whichever the cost model predicts
- * cheaper (policy.c). README.md in this folder: the files, the cost model, the tunables.
- * eta = 0 never touches CHOLMOD (M diagonal). */
+ * M by rank-1 updates (update.c), a refresh on the kept ordering (refresh.c) or, rarely,
+ * a new ordering (order.c), whichever the cost model predicts cheaper: topology() hands
+ * each T1 pass to the policy (policy.c), which decides. friction.h has the files' layers,
+ * README.md in this folder the cost model and the tunables. eta = 0 never touches CHOLMOD
+ * (M diagonal). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -130,7 +131,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 		/* every T1 step orders anew: AMD orders far faster than nested
 		 * dissection, whose better fill would not outlive the step */
 		s->fixed_ordering = CHOLMOD_AMD;
-	s->ordering = s->fixed_ordering ? s->fixed_ordering : CHOLMOD_NESDIS;
+	s->acc.ordering = s->fixed_ordering ? s->fixed_ordering : CHOLMOD_NESDIS;
 	return VM_OK; /* the core calls topology() next, which factorizes */
 }
 
@@ -166,20 +167,9 @@ static void finalize(void *s_)
 static int topology(void *s_, vm_ctx *ctx, const int *rewired, int n)
 {
 	fr_st *s = s_;
-	const vm_mesh *m = ctx->mesh;
 	if (s->c.eta == 0)
 		return VM_OK;
-	if (!s->L || !rewired || s->update == FR_REFACTORIZE || m->ne != s->ne) {
-		if (s->L && !s->fixed_ordering)
-			s->ordering = fr_next_method(s);
-		return fr_factorize_anew(s, ctx, 1);
-	}
-	fr_change ch;
-	if (fr_change_of_step(s, ctx, rewired, n, &ch))
-		return VM_ENOMEM;
-	int rc = fr_maintain(s, ctx, &ch);
-	fr_change_free(&ch);
-	return rc;
+	return fr_follow(s, ctx, rewired, n);
 }
 
 static const vm_plugin desc = {

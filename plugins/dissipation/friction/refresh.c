@@ -1,11 +1,13 @@
 /* A numeric factorization of M on the factor's own ordering, into the factor's own storage:
  * no symbolic analysis through CHOLMOD and no allocation (unless the factor must grow).
+ * `update: refresh` is this at every step with T1s.
  *
  * Three passes over P M P' (P the kept permutation), all row by row (up-looking): row k of
  * L is the reach of M's column k in the elimination tree, whose parents are found on the
  * way (Liu's row subtrees).
- *   1. counts: the column counts c_j of the fresh factor (O(nnz(L))), so its fill is known
- *      before any arithmetic: the policy may order anew instead (policy.c);
+ *   1. counts (symbolic.c, by the caller): the column counts c_j of the fresh factor
+ *      (O(nnz(L))), so its fill is known before any arithmetic: the policy may order anew
+ *      instead (policy.c);
  *   2. layout: every column gets room for grow1 c_j + grow2 entries (CHOLMOD's slack for
  *      fill from later updates), columns in their natural order, the arrays grown when
  *      they are too small. Updates may have moved columns to the end of the storage
@@ -19,57 +21,20 @@
 
 #include "friction.h"
 
-/* The rows of L, row by row: row k is the reach in the elimination tree of M's row k (its
- * entries left of the diagonal and their ancestors below k), the parents found on the
- * way. pattern = 0 (pass 1): parents into wk[0, n), column counts into wk[4n, 5n),
- * returns nnz(L). pattern = 1 (after pass 2, with those parents): each column's rows into
- * the factor, sorted, and Lnz (the supernodal pass needs them before its arithmetic). */
-static double reach(fr_st *s, const vm_mesh *m, int pattern)
+/* A factor with no entries yet on perm (method: how perm was made), for the first refresh
+ * on a new ordering to fill (layout() sizes it); any factor before is freed. VM_OK or
+ * VM_ENOMEM. */
+int fr_refresh_storage(fr_st *s, const int *perm, int method)
 {
-	int n = s->n, *parent = s->wk, *flag = parent + n, *cnt = parent + 4 * n;
-	int *Lp = pattern ? s->L->p : NULL, *Li = pattern ? s->L->i : NULL;
-	int *Lnz = pattern ? s->L->nz : NULL; /* no factor yet when ordering methods compete */
-	double nnz = n;
-	for (int j = 0; j < n; j++) {
-		flag[j] = -1;
-		if (pattern) {
-			Lnz[j] = 1;
-			Li[Lp[j]] = j;
-		} else {
-			parent[j] = -1;
-			cnt[j] = 1;
-		}
-	}
-	for (int k = 0; k < n; k++) {
-		int v = s->pvert[k];
-		flag[k] = k;
-		for (int q = 0; q < m->vdeg[v]; q++) {
-			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
-			int i = r >= 0 ? s->pinv[r] : n;
-			for (; i < k && flag[i] != k; i = parent[i]) {
-				flag[i] = k;
-				if (pattern) {
-					Li[Lp[i] + Lnz[i]++] = k;
-					continue;
-				}
-				if (parent[i] < 0)
-					parent[i] = k;
-				cnt[i]++;
-				nnz++;
-			}
-		}
-	}
-	return nnz;
-}
-
-double fr_counts(fr_st *s, const vm_mesh *m)
-{
-	return reach(s, m, 0);
-}
-
-void fr_pattern(fr_st *s, const vm_mesh *m)
-{
-	reach(s, m, 1);
+	if (s->L)
+		cholmod_free_factor(&s->L, &s->cc);
+	s->L = cholmod_allocate_factor(s->n, &s->cc);
+	if (!s->L || !cholmod_change_factor(CHOLMOD_REAL, 0, 0, 0, 1, s->L, &s->cc))
+		return VM_ENOMEM;
+	memcpy(s->L->Perm, perm, s->n * sizeof(int));
+	s->L->ordering = method;
+	fr_permute(s, perm);
+	return VM_OK;
 }
 
 /* pass 2 */
@@ -105,7 +70,7 @@ static int layout(fr_st *s)
 	return VM_OK;
 }
 
-/* pass 3: 1, or 0 if a pivot is not positive */
+/* pass 3: VM_OK, or FR_PIVOT if a pivot is not positive */
 static int numeric(fr_st *s, const vm_mesh *m)
 {
 	cholmod_factor *L = s->L;
@@ -148,62 +113,33 @@ static int numeric(fr_st *s, const vm_mesh *m)
 			Lnz[i]++;
 		}
 		if (!(d > 0))
-			return 0;
+			return FR_PIVOT;
 		Li[Lp[k]] = k;
 		Lx[Lp[k]] = d;
 	}
-	return 1;
-}
-
-/* passes 2 and 3 after pass 1 found nnz(L) = lnz; CHOLMOD's analysis and factorization
- * if a pivot is not positive (and its error then) */
-static int kept(fr_st *s, vm_ctx *ctx, double lnz)
-{
-	const vm_mesh *m = ctx->mesh;
-	if (layout(s))
-		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not grow the factor to %.0f entries", lnz);
-	const int *cnt = s->wk + 4 * s->n;
-	int ok = fr_use_supernodal(s, cnt) ? fr_numeric_supernodal(s, m) : numeric(s, m);
-	if (ok < 0)
-		return ctx->host->error(ctx, VM_ENOMEM, "out of memory refreshing the factor");
-	if (!ok) {
-		ctx->host->log(ctx, "a pivot of the refreshed factor is not positive; factorizing "
-				    "anew through CHOLMOD");
-		return fr_factorize_anew(s, ctx, 0);
-	}
-	memcpy(s->L->ColCount, s->wk + 4 * s->n, s->n * sizeof(int));
-	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
-	s->lnz = s->lnz_fresh = lnz;
-	s->refresh_ns = fr_refresh_ns(s, s->wk + 4 * s->n);
-	s->factorizations++;
-	fr_count(s, ctx);
 	return VM_OK;
 }
 
-/* profile: true: the time since w0 to the refreshes, and the summary brought up to date */
-static int spent(fr_st *s, vm_ctx *ctx, double w0, int rc)
+/* Passes 2 and 3, after pass 1 (fr_counts) found nnz(L) = lnz with the column counts in
+ * wk[4n, 5n): the factor of M on the kept ordering, by supernodes or column by column.
+ * VM_OK (the factor is M's: its counts, nnz and junctions up to date), FR_PIVOT (a pivot is
+ * not positive; the factor is garbage) or VM_ENOMEM. */
+int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 {
-	if (s->c.profile) {
-		s->tm_refresh += fr_clock() - w0;
-		fr_count(s, ctx);
+	if (layout(s))
+		return VM_ENOMEM;
+	int rc;
+	if (supernodal) {
+		fr_pattern(s, m); /* the supernodal pass needs it before its arithmetic */
+		rc = fr_numeric_supernodal(s, m);
+	} else {
+		rc = numeric(s, m);
 	}
-	return rc;
-}
-
-int fr_refactor(fr_st *s, vm_ctx *ctx)
-{
-	double w0 = s->c.profile ? fr_clock() : 0;
-	return spent(s, ctx, w0, kept(s, ctx, fr_counts(s, ctx->mesh)));
-}
-
-int fr_refresh(fr_st *s, vm_ctx *ctx)
-{
-	double w0 = s->c.profile ? fr_clock() : 0;
-	double lnz = fr_counts(s, ctx->mesh);
-	fr_work(s, FR_WORK_REFRESH, fr_refresh_ns(s, s->wk + 4 * s->n));
-	if (fr_reorder_due(s, lnz)) {
-		spent(s, ctx, w0, VM_OK);
-		return fr_order(s, ctx, fr_next_method(s));
-	}
-	return spent(s, ctx, w0, kept(s, ctx, lnz));
+	if (rc)
+		return rc;
+	memcpy(s->L->ColCount, s->wk + 4 * s->n, s->n * sizeof(int));
+	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
+	s->ne = m->ne;
+	s->lnz = lnz;
+	return VM_OK;
 }

@@ -13,7 +13,8 @@
  * In the simplicial storage column f + t of a supernode keeps rows f + t .. l and T: its
  * tail starts (w - t) entries after its diagonal, so the supernode's tail is a dense block
  * whose columns lie apart. Column patterns come first, from the same reach in the
- * elimination tree as the up-looking pass but without arithmetic (fr_pattern). */
+ * elimination tree as the up-looking pass but without arithmetic (symbolic.c, which the
+ * caller runs first). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -93,7 +94,9 @@ static void scatter(double *W, int nr, int f, const int *T, const int *map, int 
 	}
 }
 
-/* 1, 0 if a pivot is not positive, -1 without memory */
+/* The numeric factor on the patterns that fr_pattern() has put in the factor (Li, Lnz),
+ * with the parents and column counts of the counts pass in wk. VM_OK, FR_PIVOT if a pivot
+ * is not positive, VM_ENOMEM. */
 int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 {
 	cholmod_factor *L = s->L;
@@ -101,8 +104,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	const int *parent = s->wk, *cnt = s->wk + 4 * n;
 	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi;
 	if (!s->swk && !(s->swk = malloc(7 * (size_t)n * sizeof(int) + sizeof(int))))
-		return -1;
-	fr_pattern(s, m);
+		return VM_ENOMEM;
 	/* supernodes: first columns, column -> supernode, lists, the panels' largest size */
 	int *first = s->swk, *sup = first + n + 1, *head = sup + n, *next = head + n;
 	int *ptr = next + n, *relpos = ptr + n, *map = relpos + n, ns = 0;
@@ -121,7 +123,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	}
 	first[ns] = n;
 	if (!grow(&s->sw, &s->sw_cap, 4 * most))
-		return -1;
+		return VM_ENOMEM;
 	double *W = s->sw, *Ld = W + most, *Y = Ld + most, *C = Y + most;
 	int ok = 1;
 	for (int J = 0; ok && J < ns; J++) {
@@ -198,5 +200,5 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 			head[S] = J;
 		}
 	}
-	return ok;
+	return ok ? VM_OK : FR_PIVOT;
 }

@@ -1,336 +1,11 @@
-/* A step's T1s as a change of M, its rank-1 updates of the factor, and their predicted cost.
- *
- * A T1 swaps junctions X-q1, Y-q2 for Y-q1, X-q2 and keeps every degree: with
- * x = e_X - e_Y and y = e_q1 - e_q2, M changes by eta (x y' + y x')
- * = (eta/2) ((x+y)(x+y)' - (x-y)(x-y)'): one rank-1 update (x + y) and one downdate (x - y),
- * half the columns of updating the four junctions one by one, applied together in one pass
- * along their common path (rank1 below). Junctions that a step rewires and then restores
- * cost nothing. */
+/* Rank-1 updates and downdates of the factor by a step's change of M (change.c): the
+ * numeric kernel of `update: updown` and of `auto`'s update steps, and the same change
+ * through CHOLMOD's cholmod_updown (`update: cholmod_updown`, for comparison). What they
+ * cost is predicted in cost.c; whether they run, the policy decides. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "friction.h"
-
-typedef struct pair {
-	int a, b;
-} pair;
-
-static int same(pair p, pair q)
-{
-	return (p.a == q.a && p.b == q.b) || (p.a == q.b && p.b == q.a);
-}
-
-static int other(pair p, int v)
-{
-	return p.a == v ? p.b : p.b == v ? p.a : -1;
-}
-
-static fr_col t1_up(int X, int Y, int q1, int q2, double h)
-{
-	return (fr_col){{X, Y, q1, q2}, {h, -h, h, -h}, 4};
-}
-
-static fr_col t1_down(int X, int Y, int q1, int q2, double h)
-{
-	return (fr_col){{X, Y, q1, q2}, {h, -h, -h, h}, 4};
-}
-
-static fr_col junction(pair p, double w)
-{
-	return (fr_col){{p.a, p.b}, {w, -w}, 2};
-}
-
-/* One T1's junctions e1 (X-q1 -> Y-q1) and e2 (Y-q2 -> X-q2, core/src/t1.c), when no other
- * T1 of the step rewired them: its four vertices, or 0 if the change is not of that form. */
-static int t1_cycle(pair o1, pair n1, pair o2, pair n2, int v[4])
-{
-	int q1 = other(n1, o1.a) >= 0 ? o1.a : other(n1, o1.b) >= 0 ? o1.b : -1;
-	if (q1 < 0 || same(o1, n1))
-		return 0;
-	int X = other(o1, q1), Y = other(n1, q1), q2 = other(o2, Y);
-	if (q2 < 0 || q2 == q1 || X == Y || other(n2, X) != q2)
-		return 0;
-	v[0] = X, v[1] = Y, v[2] = q1, v[3] = q2;
-	return 1;
-}
-
-/* the cycles of a closed walk wv[0 .. len] (see split) have four distinct vertices each */
-static int walk_ok(const int *w, int len)
-{
-	for (int t = 1; 2 * t < len; t++) {
-		int v[4] = {w[0], w[2 * t - 1], w[2 * t], w[2 * t + 1]};
-		for (int i = 0; i < 4; i++)
-			for (int j = i + 1; j < 4; j++)
-				if (v[i] == v[j])
-					return 0;
-	}
-	return 1;
-}
-
-/* the closed walk through del[i] into wv[0 .. len] (junctions wv[t]-wv[t+1]: deleted for
- * even t, added for odd t); 0 if it does not close */
-static int walk(const pair *add, int na, const pair *del, int nd, int i, char *used_a,
-		char *used_d, int *wv, int *len)
-{
-	int cur = del[i].b, n = 1;
-	used_d[i] = 1;
-	wv[0] = del[i].a;
-	wv[1] = cur;
-	for (int want_add = 1;; want_add = !want_add) {
-		int found = -1;
-		for (int j = 0; want_add && j < na; j++) /* one that closes the walk first */
-			if (!used_a[j] && other(add[j], cur) >= 0 &&
-			    (found < 0 || other(add[j], cur) == wv[0]))
-				found = j;
-		for (int j = 0; !want_add && j < nd && found < 0; j++)
-			if (!used_d[j] && other(del[j], cur) >= 0)
-				found = j;
-		if (found < 0) {
-			*len = n;
-			return 0;
-		}
-		(want_add ? used_a : used_d)[found] = 1;
-		cur = other(want_add ? add[found] : del[found], cur);
-		wv[++n] = cur;
-		if (want_add && cur == wv[0]) {
-			*len = n;
-			return 1;
-		}
-	}
-}
-
-/* Net junction changes that are not single T1s (a junction rewired by two T1s of the step,
- * and so on): the junctions deleted and added, net of those rewired and restored. T1s keep
- * every degree, so at each vertex as many are added as deleted, and they form closed walks
- * that alternate deleted and added junctions, v0 v1 ... v2k = v0 (followed greedily; a walk
- * arriving by a deleted junction always finds an added one to leave by, and back at v0 by
- * an added one it is closed). A walk is k - 1 cycles of a T1's form about v0,
- *   del v0-v(2t-1), add v(2t-1)-v(2t), del v(2t)-v(2t+1), add v(2t+1)-v0,   t = 1 .. k-1,
- * through the chords v0-v3, v0-v5, ... (each added by one cycle and taken away by the next,
- * so every intermediate matrix is that of a graph): one column each way per cycle instead
- * of one per junction. A walk whose cycles would be degenerate (a vertex twice in one)
- * goes one junction per column. Appends to ch. */
-static void split(fr_st *s, pair *add, int na, pair *del, int nd, fr_change *ch)
-{
-	double w = sqrt(s->c.eta), h = sqrt(0.5 * s->c.eta);
-	for (int i = 0; i < na; i++)
-		for (int j = 0; j < nd; j++)
-			if (same(add[i], del[j])) {
-				add[i--] = add[--na];
-				del[j] = del[--nd];
-				break;
-			}
-	for (int i = 0; i < nd; i++)
-		fr_deleted(s, del[i].a, del[i].b);
-	char *used_a = calloc(na + 1, 1), *used_d = calloc(nd + 1, 1);
-	int *wv = malloc((na + nd + 2) * sizeof(int)), nla = 0, nld = 0;
-	pair *lone_a = malloc((na + 1) * sizeof(pair)), *lone_d = malloc((nd + 1) * sizeof(pair));
-	if (!used_a || !used_d || !wv || !lone_a || !lone_d) { /* one column per junction */
-		ch->npair = ch->nup;
-		for (int j = 0; j < na; j++)
-			ch->up[ch->nup++] = junction(add[j], w);
-		for (int j = 0; j < nd; j++)
-			ch->down[ch->ndown++] = junction(del[j], w);
-		goto out;
-	}
-	for (int i = 0; i < nd; i++) {
-		int len;
-		if (used_d[i])
-			continue;
-		if (walk(add, na, del, nd, i, used_a, used_d, wv, &len) && walk_ok(wv, len)) {
-			for (int t = 1; 2 * t < len; t++) {
-				int X = wv[0], q1 = wv[2 * t - 1], Y = wv[2 * t], q2 = wv[2 * t + 1];
-				ch->up[ch->nup++] = t1_up(X, Y, q1, q2, h);
-				ch->down[ch->ndown++] = t1_down(X, Y, q1, q2, h);
-			}
-			continue;
-		}
-		for (int t = 0; t < len; t++) {
-			pair p = {wv[t], wv[t + 1]};
-			if (t % 2)
-				lone_a[nla++] = p;
-			else
-				lone_d[nld++] = p;
-		}
-	}
-	for (int j = 0; j < na; j++) /* in no walk (the lists were not balanced) */
-		if (!used_a[j])
-			lone_a[nla++] = add[j];
-	ch->npair = ch->nup;
-	for (int j = 0; j < nla; j++)
-		ch->up[ch->nup++] = junction(lone_a[j], w);
-	for (int j = 0; j < nld; j++)
-		ch->down[ch->ndown++] = junction(lone_d[j], w);
-out:
-	free(used_a);
-	free(used_d);
-	free(wv);
-	free(lone_a);
-	free(lone_d);
-}
-
-void fr_change_free(fr_change *ch)
-{
-	free(ch->up);
-	free(ch->down);
-	memset(ch, 0, sizeof *ch);
-}
-
-/* What the step's T1s (rewired: two junctions per T1, in order) changed in M since
- * the factor was made (s->fedge, brought up to date here). A T1 whose two junctions no
- * other T1 of the step touched is its own cycle, found in O(1); the rest go through
- * split(). Returns VM_OK or VM_ENOMEM. */
-int fr_change_of_step(fr_st *s, vm_ctx *ctx, const int *rewired, int k, fr_change *ch)
-{
-	const vm_mesh *m = ctx->mesh;
-	const int *t = rewired;
-	int na = 0, nd = 0;
-	double h = sqrt(0.5 * s->c.eta);
-	memset(ch, 0, sizeof *ch);
-	ch->up = malloc((k + 1) * sizeof(fr_col));
-	ch->down = malloc((k + 1) * sizeof(fr_col));
-	pair *add = malloc((k + 1) * sizeof(pair)), *del = malloc((k + 1) * sizeof(pair));
-	if (!ch->up || !ch->down || !add || !del) {
-		free(add);
-		free(del);
-		fr_change_free(ch);
-		return VM_ENOMEM;
-	}
-	int *cnt = s->ecount;
-	for (int q = 0; q < k; q++)
-		cnt[t[q]]++;
-	for (int q = 0; q + 1 < k; q += 2) {
-		int e1 = t[q], e2 = t[q + 1], v[4];
-		if (cnt[e1] != 1 || cnt[e2] != 1)
-			continue;
-		pair o1 = {s->fedge[2 * e1], s->fedge[2 * e1 + 1]};
-		pair o2 = {s->fedge[2 * e2], s->fedge[2 * e2 + 1]};
-		pair n1 = {m->edge[2 * e1], m->edge[2 * e1 + 1]};
-		pair n2 = {m->edge[2 * e2], m->edge[2 * e2 + 1]};
-		if (!t1_cycle(o1, n1, o2, n2, v))
-			continue;
-		ch->up[ch->nup++] = t1_up(v[0], v[1], v[2], v[3], h);
-		ch->down[ch->ndown++] = t1_down(v[0], v[1], v[2], v[3], h);
-		fr_deleted(s, v[0], v[2]);
-		fr_deleted(s, v[1], v[3]);
-		cnt[e1] = cnt[e2] = 0;
-		memcpy(s->fedge + 2 * e1, m->edge + 2 * e1, 2 * sizeof(int));
-		memcpy(s->fedge + 2 * e2, m->edge + 2 * e2, 2 * sizeof(int));
-	}
-	for (int q = 0; q < k; q++) {
-		int e = t[q];
-		if (!cnt[e])
-			continue;
-		cnt[e] = 0;
-		pair old = {s->fedge[2 * e], s->fedge[2 * e + 1]};
-		pair now = {m->edge[2 * e], m->edge[2 * e + 1]};
-		if (same(old, now))
-			continue;
-		del[nd++] = old;
-		add[na++] = now;
-		memcpy(s->fedge + 2 * e, m->edge + 2 * e, 2 * sizeof(int));
-	}
-	/* pairs first: split() appends its own, then the lone junctions */
-	int nfast = ch->nup;
-	ch->npair = nfast;
-	if (na || nd)
-		split(s, add, na, del, nd, ch);
-	free(add);
-	free(del);
-	return VM_OK;
-}
-
-/* The entries of L on the path in the elimination tree from column j to the root (a
- * column's first row below the diagonal is its parent), into root[] for every column on
- * it. The step's paths meet within a few columns: a path is climbed only up to a column
- * that an earlier one of the same call (stamp) has summed, the rest is its sum. -1 once
- * more than *budget new columns have been climbed in all. */
-static double path_entries(fr_st *s, int j, long *budget)
-{
-	const cholmod_factor *L = s->L;
-	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
-	int *stack = s->wk, top = 0;
-	unsigned *stamp = s->wstamp, now = s->stamp;
-	double *root = s->wroot, above = 0;
-	for (int c = j;;) {
-		if (stamp[c] == now) {
-			above = root[c];
-			break;
-		}
-		if (--*budget < 0)
-			return -1;
-		stack[top++] = c;
-		if (Lnz[c] <= 1)
-			break;
-		c = Li[Lp[c] + 1];
-	}
-	while (top > 0) { /* the same integer sums, summed from the root down */
-		int c = stack[--top];
-		root[c] = above = Lnz[c] + (Lnz[c] > 1 ? above : 0);
-		stamp[c] = now;
-	}
-	return root[j];
-}
-
-/* root[j]: the entries of L from column j to the root, for every column, in one pass,
- * children before parents */
-static void all_roots(const cholmod_factor *L, double *root)
-{
-	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
-	for (int j = (int)L->n - 1; j >= 0; j--)
-		root[j] = Lnz[j] + (Lnz[j] > 1 ? root[Li[Lp[j] + 1]] : 0);
-}
-
-/* The predicted cost of applying ch by rank-1 updates (ns, friction.h): per column of the
- * update, the entries of L on the path from its first row to the root (the paths from its
- * other rows join it, once the update has merged them: fill only lengthens a path). A
- * step's few paths are walked (a chain of dependent loads each); when they would visit
- * more than a quarter of the factor's columns (many T1s, judged by the last walk's path
- * length, or found on the way), the entries from every column to the root come instead
- * from one pass over the factor, children before parents. Either way the same integer
- * sums: the choice changes nothing but the time. */
-double fr_update_ns(fr_st *s, const fr_change *ch)
-{
-	const cholmod_factor *L = s->L;
-	double *root = s->wroot, ns = 0, per = FR_NS_PAIR_ENTRY;
-	int ncol = ch->nup + ch->ndown - ch->npair, walks = 0;
-	long budget0 = s->n / 4, budget = budget0;
-	int pass = ncol * s->path_cols > budget0;
-	if (!pass && ++s->stamp == 0) { /* a new stamp for this call's walks */
-		memset(s->wstamp, 0, s->n * sizeof(unsigned));
-		s->stamp = 1;
-	}
-	if (pass)
-		all_roots(L, root);
-	for (int q = 0; q < ncol; q++) {
-		const fr_col *c = q < ch->nup ? &ch->up[q] : &ch->down[q - ch->nup + ch->npair];
-		int first = s->n;
-		for (int r = 0; r < c->n; r++) {
-			int row = s->row[c->v[r]];
-			if (row >= 0 && s->pinv[row] < first)
-				first = s->pinv[row];
-		}
-		if (first >= s->n)
-			continue;
-		double e = -1;
-		if (!pass) {
-			walks++;
-			e = path_entries(s, first, &budget);
-		}
-		if (e < 0 && !pass) { /* the walks would cost more than the pass: take it */
-			all_roots(L, root);
-			pass = 1;
-		}
-		if (pass)
-			e = root[first];
-		ns += (q < ch->npair ? per : FR_LONE_SHARE * per) * e;
-	}
-	/* columns per path, for the next step's choice (a walk cut short counts as the
-	 * budget spread over the walks begun, enough to choose the pass for as many) */
-	if (walks)
-		s->path_cols = (double)(budget0 - (budget > 0 ? budget : 0)) / walks;
-	return ns;
-}
 
 /* One column's pivot in method C1: d' = d + a p^2, g = a p / d', a *= d / d'. 0 if d' is
  * not positive (the updated matrix would not be positive definite). */
@@ -476,7 +151,7 @@ static inline void prefetch_path(const cholmod_factor *L, int j)
  * what applying it after the first along the whole path would do, in one pass. Written
  * here rather than calling cholmod_updown, which spends most of its time on workspace
  * and its symbolic pass for updates this small (update: cholmod_updown keeps it for
- * comparison). Returns 0 if a pivot is not positive or memory runs out. */
+ * comparison). VM_OK, FR_PIVOT if a pivot is not positive, VM_ENOMEM. */
 static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, int nw,
 		 double sigma, double sigma2)
 {
@@ -495,14 +170,14 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 		w[wi[q]] += (vm_v2d){wx[q], wx2 ? wx2[q] : 0};
 	}
 	if (!nrow)
-		return 1;
+		return VM_OK;
 	int j = rows[0], merging = 1;
 	/* rows[1 .. nrow-1]: the rows of w ahead of j, while they may still bring fill */
 	memmove(rows, rows + 1, (nrow - 1) * sizeof(int));
 	nrow--;
 	double p, p2, g, g2 = 0;
 	if (!pivots(L, w, j, &a, &a2, wx2 != NULL, &p, &p2, &g, &g2))
-		return 0;
+		return FR_PIVOT;
 	for (;;) {
 		int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 		if (merging) {
@@ -520,7 +195,7 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 				int need = Lnz[j] + add;
 				if (need > Lp[((const int *)L->next)[j]] - p0) {
 					if (!cholmod_reallocate_column(j, need, L, &s->cc))
-						return 0;
+						return VM_ENOMEM;
 					Lp = L->p;
 					Li = L->i;
 					p0 = Lp[j];
@@ -557,12 +232,12 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 		if (!wx2) {
 			row1(Lx, w, Li, p0 + 1, p, g);
 			if (!pivots(L, w, jn, &a, &a2, 0, &pn, &p2n, &gn, &g2n))
-				return 0;
+				return FR_PIVOT;
 			rows1(Lx, w, Li, p0 + 2, end, p, g);
 		} else {
 			row2(Lx, w, Li, p0 + 1, p, g, p2, g2);
 			if (!pivots(L, w, jn, &a, &a2, 1, &pn, &p2n, &gn, &g2n))
-				return 0;
+				return FR_PIVOT;
 			rows2(Lx, w, Li, p0 + 2, end, p, g, p2, g2);
 		}
 		if (merging) {
@@ -571,7 +246,7 @@ static int rank1(fr_st *s, const int *wi, const double *wx, const double *wx2, i
 		}
 		j = jn, p = pn, p2 = p2n, g = gn, g2 = g2n;
 	}
-	return 1;
+	return VM_OK;
 }
 
 /* A column of the update in the factor's order (row, value pairs), and with c2 (the
@@ -592,21 +267,21 @@ static int rank1_col(fr_st *s, const fr_col *c, const fr_col *c2, double sigma, 
 }
 
 /* Each T1's update and downdate in one pass; then lone junctions, updates first: every
- * intermediate matrix is that of a valid tissue, or larger. 1, or 0 on failure (the caller
- * factorizes anew). */
-int fr_update(fr_st *s, const fr_change *ch)
+ * intermediate matrix is that of a valid tissue, or larger. VM_OK, or FR_PIVOT or
+ * VM_ENOMEM with the factor half updated (the caller factorizes anew) and the workspace
+ * clean again. */
+int fr_updown(fr_st *s, const fr_change *ch)
 {
-	double w0 = s->c.profile ? fr_clock() : 0;
-	int ok = 1;
-	for (int q = 0; q < ch->npair && ok; q++)
-		ok = rank1_col(s, &ch->up[q], &ch->down[q], 1, -1);
-	for (int q = ch->npair; q < ch->nup && ok; q++)
-		ok = rank1_col(s, &ch->up[q], NULL, 1, 0);
-	for (int q = ch->npair; q < ch->ndown && ok; q++)
-		ok = rank1_col(s, &ch->down[q], NULL, -1, 0);
-	if (s->c.profile)
-		s->tm_update += fr_clock() - w0;
-	return ok;
+	int rc = VM_OK;
+	for (int q = 0; q < ch->npair && !rc; q++)
+		rc = rank1_col(s, &ch->up[q], &ch->down[q], 1, -1);
+	for (int q = ch->npair; q < ch->nup && !rc; q++)
+		rc = rank1_col(s, &ch->up[q], NULL, 1, 0);
+	for (int q = ch->npair; q < ch->ndown && !rc; q++)
+		rc = rank1_col(s, &ch->down[q], NULL, -1, 0);
+	if (rc) /* a path cut short leaves its columns' w behind */
+		memset(s->ww, 0, s->n * sizeof(vm_v2d));
+	return rc;
 }
 
 /* n x k matrix of the columns, rows in the factor's order and sorted, fixed vertices
@@ -642,18 +317,18 @@ static cholmod_sparse *columns(fr_st *s, const fr_col *cl, int k)
 }
 
 /* The same change through CHOLMOD's cholmod_updown (for comparison): all updates, then all
- * downdates. 1, or 0 on failure. */
+ * downdates. VM_OK, FR_PIVOT or VM_ENOMEM (as fr_updown). */
 int fr_cholmod_updown(fr_st *s, const fr_change *ch)
 {
-	double w0 = s->c.profile ? fr_clock() : 0;
 	cholmod_sparse *Cu = ch->nup ? columns(s, ch->up, ch->nup) : NULL;
 	cholmod_sparse *Cd = ch->ndown ? columns(s, ch->down, ch->ndown) : NULL;
 	int ok = (!ch->nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
 		 (!ch->ndown || (Cd && cholmod_updown(0, Cd, s->L, &s->cc)));
+	int nomem = (ch->nup && !Cu) || (ch->ndown && !Cd) || s->cc.status == CHOLMOD_OUT_OF_MEMORY;
 	cholmod_free_sparse(&Cu, &s->cc);
 	cholmod_free_sparse(&Cd, &s->cc);
 	s->lnz = fr_nnz(s->L);
-	if (s->c.profile)
-		s->tm_update += fr_clock() - w0;
-	return ok && s->cc.status >= CHOLMOD_OK && s->L->minor >= s->L->n;
+	if (ok && s->cc.status >= CHOLMOD_OK && s->L->minor >= s->L->n)
+		return VM_OK;
+	return nomem ? VM_ENOMEM : FR_PIVOT;
 }

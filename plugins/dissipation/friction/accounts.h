@@ -1,0 +1,36 @@
+/* internal, mixed: the policy's accounts, the counts and predicted costs its decisions rest
+ * on (policy.c), and the plugin's one surface for its tests. The plugin's state begins with
+ * them (friction.h checks it), so a test that holds the state (the run's dissipation.state)
+ * reads them to see what was decided, and writes one to force a decision
+ * (tests/test_physics.c). Nothing of CHOLMOD's is needed to use them; `ordering` holds
+ * CHOLMOD's number for the method (CHOLMOD_AMD, _METIS or _NESDIS). All of it goes into a
+ * checkpoint (checkpoint.c): a resumed run takes the same decisions. */
+#ifndef VMFLOW_FRICTION_ACCOUNTS_H
+#define VMFLOW_FRICTION_ACCOUNTS_H
+
+/* kinds of work on the factor */
+enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
+
+typedef struct fr_accounts {
+	long factorizations; /* every fresh factorization (refresh or analysis) */
+	long orderings;      /* new fill-reducing orderings among them */
+	long update_steps;   /* steps whose T1s went to rank-1 updates */
+	int ordering;        /* the method of the current ordering */
+	int provisional;     /* the ordering was made with no junction deleted yet */
+	double lnz_fresh;    /* nnz(L) of the last fresh factorization (refresh or analysis) */
+	double lnz_order;    /* ... of the first one with the current ordering */
+	double rho[3];       /* each kind of work's predicted cost under AMD's ordering over
+			      * that under nested dissection's (the first factorization, for
+			      * `ordering: auto`) */
+	/* predicted ns (cost.c) */
+	double refresh_ns; /* a refresh of the last fresh pattern */
+	double work_ns;    /* work on the factor since the last fill check */
+	double excess_ns;  /* the share of the work since the last new ordering that its
+			    * fill's growth cost */
+	double life_ns;    /* work since the last new ordering */
+	double work_by[3]; /* ... by kind */
+	double stale;      /* nnz(L) of a fresh factor on the kept ordering over lnz_order,
+			    * less 1, at the last check */
+} fr_accounts;
+
+#endif
