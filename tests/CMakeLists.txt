@@ -17,7 +17,7 @@ foreach(src ${VMFLOW_TESTS})
   add_dependencies(${name} ${VMFLOW_PLUGINS})
 endforeach()
 # test_physics reads and forces the friction plugin's decisions through its accounts
-# (plugins/dissipation/friction/accounts.h), whose ordering methods are CHOLMOD's numbers
+# (plugins/dissipation/friction/state_head.h), whose ordering methods are CHOLMOD's numbers
 target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).

@@ -3,7 +3,7 @@
 # top of plugins/dissipation/friction/friction.h lists them: in the objects of the `internal`
 # plugin, every fr_ function a file uses is defined by a file of a lower layer (so no kernel
 # asks the policy, and no policy is written into a kernel). Every source file of the folder
-# has its place in the table, and the tests see the plugin through accounts.h only.
+# has its place in the table, and the tests see the plugin through state_head.h only.
 # usage: friction_layers.sh BUILD_DIR SOURCE_DIR
 set -eu
 B=$1 S=$2
@@ -45,7 +45,7 @@ for f in "${!layer[@]}"; do
 done
 [ $calls -ge 20 ] || bad "only $calls calls between the files found"
 if grep -n 'friction/friction\.h' "$S"/tests/*.c; then
-	bad "a test includes the plugin's private friction.h (accounts.h is its surface for tests)"
+	bad "a test includes the plugin's private friction.h (state_head.h is its surface for tests)"
 fi
 [ $fail = 0 ] && echo "friction layers: $calls calls between ${#layer[@]} files in $((n + 1)) layers, each one down"
 exit $fail

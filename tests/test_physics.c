@@ -7,7 +7,7 @@
 
 #include <cholmod.h> /* CHOLMOD_AMD, CHOLMOD_NESDIS: the accounts' ordering methods */
 
-#include "../plugins/dissipation/friction/accounts.h"
+#include "../plugins/dissipation/friction/state_head.h"
 #include "helpers.h"
 #include "run/run_state.h"
 #include "vmflow/t1.h"
@@ -263,10 +263,10 @@ static void open_storm(th_run *t, const char *diss, double duration)
 	th_open(t, yaml, NULL);
 }
 
-/* the friction plugin's accounts, at the start of its state (accounts.h) */
+/* the friction plugin's accounts, in the head of its state (state_head.h) */
 static fr_accounts *friction_accounts(th_run *t)
 {
-	return t->run->dissipation.state;
+	return &((fr_state_head *)t->run->dissipation.state)->acc;
 }
 
 static void assert_same_trajectory(th_run *a, th_run *b, const char *what)

@@ -1,6 +1,6 @@
 /* internal, mixed: what the files of the friction-matrix plugin share (README.md beside this
  * file has the equations and the tunables). Nothing here is exported: the plugin is built
- * with hidden visibility, and only plugin.c's descriptor leaves the .so; accounts.h is what
+ * with hidden visibility, and only plugin.c's descriptor leaves the .so; state_head.h is what
  * its tests see.
  *
  * The files in layers (a bar between two): a file calls only into the layers below its own,
@@ -14,7 +14,7 @@
  *                   their work to the accounts
  *   checkpoint.c    the factor, its layout and the accounts in a checkpoint
  *        |
- *   policy.c        every decision and the accounts it keeps (accounts.h): after a step's
+ *   policy.c        every decision and the accounts it keeps (state_head.h): after a step's
  *                   T1s updates or a refresh, when to order anew and by which method, what
  *                   follows when a kernel fails
  *        |
@@ -39,7 +39,7 @@
 #include <stddef.h>
 #include <time.h>
 
-#include "accounts.h"
+#include "state_head.h"
 #include "vmflow/plugin.h"
 
 /* wall seconds, for `profile: true` only (never for a decision) */
@@ -49,12 +49,6 @@ static inline double fr_clock(void)
 	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
-
-typedef struct fr_cfg {
-	double eta, xi, reanalyse_growth, reorder_growth, supernodal_flops;
-	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
-	int profile;
-} fr_cfg;
 
 /* update: how the factor follows the T1s of a step (the YAML names, in their order) */
 enum fr_update {
@@ -111,8 +105,8 @@ enum fr_update {
 #define FR_PROSPECT 0.05
 
 typedef struct fr_st {
-	fr_accounts acc; /* first: what tests see (accounts.h) */
-	fr_cfg c;
+	fr_cfg c;        /* these two first: what tests see (state_head.h) */
+	fr_accounts acc;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -150,7 +144,9 @@ typedef struct fr_st {
 	int *swk;         /* [7n + 1] its supernodes, lists and row maps */
 } fr_st;
 
-_Static_assert(offsetof(fr_st, acc) == 0, "tests read the accounts at the state's start");
+_Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
+		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc),
+	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */
 typedef struct fr_col {

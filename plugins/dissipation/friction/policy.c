@@ -1,4 +1,4 @@
-/* Every decision about the factor, and the accounts they rest on (accounts.h): how it
+/* Every decision about the factor, and the accounts they rest on (state_head.h): how it
  * follows a step's T1s, when it is ordered anew and by which method, what follows when a
  * kernel fails. Chosen by predicted cost (cost.c: nanoseconds from counts of the factor,
  * never from clocks, so a resumed run takes the same decisions and no trajectory depends

@@ -1,12 +1,22 @@
-/* internal, mixed: the policy's accounts, the counts and predicted costs its decisions rest
- * on (policy.c), and the plugin's one surface for its tests. The plugin's state begins with
- * them (friction.h checks it), so a test that holds the state (the run's dissipation.state)
- * reads them to see what was decided, and writes one to force a decision
- * (tests/test_physics.c). Nothing of CHOLMOD's is needed to use them; `ordering` holds
- * CHOLMOD's number for the method (CHOLMOD_AMD, _METIS or _NESDIS). All of it goes into a
- * checkpoint (checkpoint.c): a resumed run takes the same decisions. */
-#ifndef VMFLOW_FRICTION_ACCOUNTS_H
-#define VMFLOW_FRICTION_ACCOUNTS_H
+/* internal, mixed: the head of the plugin's state, its parameters and the policy's accounts
+ * (the counts and predicted costs its decisions rest on, policy.c), and the plugin's one
+ * surface for its tests. The state begins with them (friction.h checks it), so a test that
+ * holds the state (the run's dissipation.state) reads the accounts to see what was decided,
+ * and writes one to force a decision (tests/test_physics.c). Nothing of CHOLMOD's is
+ * needed to use them; `ordering` holds CHOLMOD's number for the method (CHOLMOD_AMD,
+ * _METIS or _NESDIS). The accounts go into a checkpoint (checkpoint.c): a resumed run
+ * takes the same decisions. */
+#ifndef VMFLOW_FRICTION_STATE_HEAD_H
+#define VMFLOW_FRICTION_STATE_HEAD_H
+
+#include "vmflow/plugin.h"
+
+/* the YAML parameters (plugin.c's table) */
+typedef struct fr_cfg {
+	double eta, xi, reanalyse_growth, reorder_growth, supernodal_flops;
+	char update[VM_STRING_MAX], ordering[VM_STRING_MAX];
+	int profile;
+} fr_cfg;
 
 /* kinds of work on the factor */
 enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
@@ -32,5 +42,11 @@ typedef struct fr_accounts {
 	double stale;      /* nnz(L) of a fresh factor on the kept ordering over lnz_order,
 			    * less 1, at the last check */
 } fr_accounts;
+
+/* how the state begins */
+typedef struct fr_state_head {
+	fr_cfg c;
+	fr_accounts acc;
+} fr_state_head;
 
 #endif
