@@ -120,7 +120,7 @@ typedef struct fr_st {
 	int *fixedv, nfixed; /* the fixed vertices (v = 0) */
 	int *fedge;      /* [2*ne] junction endpoints as factorized */
 	int ne;
-	double mnz;      /* nnz of M's upper triangle (T1s keep it) */
+	double mnz;      /* nnz of M's upper triangle (T1s keep it), at its last assembly */
 	int *ecount;     /* [ne] occurrences of a junction in the step's T1 list */
 	double lnz;      /* nnz(L) now (updates add fill, never remove it) */
 	int fixed_ordering; /* CHOLMOD_AMD, _METIS or _NESDIS: ordering given; 0: auto */
@@ -204,7 +204,6 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
 
 /* matrix.c */
 cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);
-double fr_matrix_nnz(const fr_st *s, const vm_mesh *m);
 double fr_nnz(const cholmod_factor *L);
 
 /* solve.c */

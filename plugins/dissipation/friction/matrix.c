@@ -14,18 +14,9 @@ double fr_nnz(const cholmod_factor *L)
 	return s;
 }
 
-/* nnz of M's upper triangle with its diagonal (what fr_matrix() holds): the junctions
- * between free vertices and the free vertices */
-double fr_matrix_nnz(const fr_st *s, const vm_mesh *m)
-{
-	double z = s->n;
-	for (int e = 0; e < m->ne; e++)
-		z += s->row[m->edge[2 * e]] >= 0 && s->row[m->edge[2 * e + 1]] >= 0;
-	return z;
-}
-
 /* M's upper triangle (column j holds rows i < j and the diagonal), sorted, in the rows of
- * M (unpermuted); NULL if CHOLMOD cannot allocate it. */
+ * M (unpermuted), its number of entries into s->mnz (what the cost model orders; T1s keep
+ * it); NULL if CHOLMOD cannot allocate it. */
 cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m)
 {
 	int n = s->n;
@@ -65,6 +56,7 @@ cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m)
 	}
 	free(fill);
 	free(cnt);
+	s->mnz = Ap[n];
 	cholmod_sort(A, &s->cc);
 	return A;
 }

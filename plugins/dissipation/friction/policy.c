@@ -253,7 +253,6 @@ static int refactorize(fr_st *s, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	double w0 = s->c.profile ? fr_clock() : 0;
 	int rc, minor = -1;
-	s->mnz = fr_matrix_nnz(s, m);
 	if (s->update == FR_REFACTORIZE) {
 		rc = fr_refactorize(s, m, s->acc.ordering, NULL, &minor);
 	} else {
@@ -283,7 +282,6 @@ static int anew(fr_st *s, vm_ctx *ctx)
 		return refactorize(s, ctx);
 	const vm_mesh *m = ctx->mesh;
 	double w0 = s->c.profile ? fr_clock() : 0;
-	s->mnz = fr_matrix_nnz(s, m);
 	int *perm = malloc(s->n * sizeof(int));
 	int rc = perm ? new_ordering(s, m, perm) : VM_ENOMEM;
 	if (!rc)
