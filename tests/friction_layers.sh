@@ -6,11 +6,10 @@
 # has its place in the table, and the tests see the plugin through state_head.h only.
 # usage: friction_layers.sh BUILD_DIR SOURCE_DIR
 set -eu
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 B=$1 S=$2
 D=$S/plugins/dissipation/friction
 O=$B/plugins/CMakeFiles/internal.dir/dissipation/friction
-fail=0
-bad() { echo "FAIL: $*"; fail=1; }
 declare -A layer home
 n=0
 while IFS= read -r line; do
@@ -47,5 +46,5 @@ done
 if grep -n 'friction/friction\.h' "$S"/tests/*.c; then
 	bad "a test includes the plugin's private friction.h (state_head.h is its surface for tests)"
 fi
-[ $fail = 0 ] && echo "friction layers: $calls calls between ${#layer[@]} files in $((n + 1)) layers, each one down"
-exit $fail
+[ "$fail" = 0 ] && { ok; echo "friction layers: $calls calls between ${#layer[@]} files in $((n + 1)) layers, each one down"; }
+finish

@@ -5,16 +5,17 @@
 # private one; internal.h is for programs outside core/src; every layer has its header.
 # usage: layers.sh SOURCE_DIR
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 S=$(cd "$1" && pwd)/core/src
 order="base tissue io config run"
 rank() { local i=0; for l in $order; do [ "$l" = "$1" ] && { echo $i; return; }; i=$((i + 1)); done; echo 99; }
-fail=0 seen=0
+seen=0
 for l in $order; do
-	[ -f "$S/$l/$l.h" ] || { echo "FAIL: core/src/$l has no $l.h"; fail=1; }
+	[ -f "$S/$l/$l.h" ] || { bad "core/src/$l has no $l.h"; }
 done
 for d in "$S"/*/; do
 	l=$(basename "$d")
-	[ "$(rank "$l")" = 99 ] && { echo "FAIL: core/src/$l is no layer of: $order"; fail=1; continue; }
+	[ "$(rank "$l")" = 99 ] && { bad "core/src/$l is no layer of: $order"; continue; }
 	for f in "$d"*.[ch]; do
 		while IFS= read -r inc; do
 			seen=$((seen + 1))
@@ -26,19 +27,19 @@ for d in "$S"/*/; do
 			to=${rel%%/*}
 			where="core/src/$l/$(basename "$f"): #include \"$inc\""
 			if [ ! -f "$p" ]; then
-				echo "FAIL: $where: no such header"; fail=1
+				bad "$where: no such header"
 			elif [ "$rel" = internal.h ]; then
-				echo "FAIL: $where: a core file includes its layer's header, not internal.h"; fail=1
+				bad "$where: a core file includes its layer's header, not internal.h"
 			elif [ "$to" = "$l" ]; then
 				:
 			elif [ "$(rank "$to")" -gt "$(rank "$l")" ]; then
-				echo "FAIL: $where: $l/ is below $to/ ($order)"; fail=1
+				bad "$where: $l/ is below $to/ ($order)"
 			elif [ "$rel" != "$to/$to.h" ]; then
-				echo "FAIL: $where: of a layer below, include only its header $to/$to.h"; fail=1
+				bad "$where: of a layer below, include only its header $to/$to.h"
 			fi
 		done < <(sed -n 's/^#include "\(.*\)".*/\1/p' "$f")
 	done
 done
-[ "$seen" -ge 50 ] || { echo "FAIL: only $seen includes found under $S"; fail=1; }
-[ $fail = 0 ] && echo "ok: $seen includes of core/src follow the layers"
-exit $fail
+[ "$seen" -ge 50 ] || { bad "only $seen includes found under $S"; }
+[ "$fail" = 0 ] && { ok; echo "ok: $seen includes of core/src follow the layers"; }
+finish
