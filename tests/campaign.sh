@@ -68,6 +68,7 @@ for sw, n in (("tiny_a", 4), ("tiny_b", 2)):
         names = set(os.listdir(d))
         assert {"summary.json", "pipeline.yaml", "msd.csv", "mean_velocity.csv"} <= names, names
         assert not names & {"checkpoint", "frames", "state_final.json"}, names
+    assert open(os.path.join(R, sw, "build")).read().startswith("vmflow-")
 PY
 touch -d '2001-01-01' "$R/tiny_a/runs/"*/summary.json
 $CS harvest "$C" "$R" >"$T/h2.log" 2>&1

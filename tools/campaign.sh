@@ -151,6 +151,8 @@ harvest)
 		out=$dest/$name
 		mkdir -p "$out/runs"
 		cp "$t" "$out/sweep.tsv"
+		# which build ran it: the commit in the frozen build's name (vmflow-COMMIT)
+		[ -f "$src/campaign.build" ] && basename "$(cat "$src/campaign.build")" >"$out/build"
 		[ -f "$src/plots.yaml" ] && cp "$src/plots.yaml" "$out/plots.yaml"
 		n=0
 		for r in "$src"/runs/*/; do
