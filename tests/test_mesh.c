@@ -206,7 +206,7 @@ END_TEST
 START_TEST(t1_pass_across_boundaries)
 {
 	vm_mesh *m = lattice(8, 8, 1);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 0);
 	int pick[2] = {-1, -1};
 	unsigned char *near = calloc(m->nc, 1);
 	for (int axis = 0; axis < 2; axis++) {
@@ -243,7 +243,7 @@ START_TEST(t1_pass_across_boundaries)
 		/* the raw coordinates are a box apart: only the minimum image sees it short */
 		ck_assert(fabs(m->x[2 * b + k] - m->x[2 * a + k]) > 1);
 	}
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 2);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 2);
 	for (int k = 0; k < 2; k++) {
 		int a = m->edge[2 * pick[k]], b = m->edge[2 * pick[k] + 1];
 		double d[2];

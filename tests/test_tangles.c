@@ -82,16 +82,16 @@ START_TEST(turned_over_junction_gets_its_t1)
 	vm_mesh_wrap_vertex(m, a);
 	/* what the watchdog saw: c1 self-intersecting, the junction well above threshold */
 	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL, NULL), 0);
 	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 1);
 	ck_assert_int_eq(unsound(m), 0);
 	/* it was the T1 of that junction: c1 and c2 no longer share it */
 	ck_assert_int_lt(vm_cell_find(m, cc.c1, a) >= 0 && vm_cell_find(m, cc.c1, b) >= 0 ? 0 : -1, 0);
 	char err[256];
 	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
 	/* and only junctions that turned over: a sound mesh gets none */
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 0);
 	vm_mesh_free(m);
 }
 END_TEST
@@ -117,9 +117,9 @@ START_TEST(turned_over_spike_gets_its_t1s)
 	m->x[2 * b1 + 1] = m->x[2 * b + 1] + 0.048 * (ux * sin(t2) + uy * cos(t2));
 	vm_mesh_wrap(m);
 	ck_assert_int_eq(vm_cell_defect(m, cc.c1, NULL, NULL, NULL), VM_CELL_CROSSED);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0, NULL, NULL, NULL, NULL, NULL), 0);
 	ck_assert_int_gt(unsound(m), 0);
-	ck_assert_int_ge(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_ge(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
 	ck_assert_int_eq(unsound(m), 0);
 	char err[256];
 	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
@@ -143,7 +143,7 @@ START_TEST(junction_reversed_within_a_step)
 	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
 	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
 	ck_assert_int_gt(unsound(plain), 0); /* the plain rotation tangles it */
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 1);
 	ck_assert_int_eq(unsound(m), 0);
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
@@ -188,7 +188,7 @@ START_TEST(reversed_junction_beside_a_close_vertex)
 		ck_assert_int_gt(unsound(plain), 0);
 		vm_mesh_free(plain);
 	}
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
 	ck_assert_int_eq(unsound(m), 0);
 	char err[256];
 	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
@@ -226,7 +226,7 @@ START_TEST(junction_turned_among_its_neighbours)
 	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
 	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
 	ck_assert_int_gt(unsound(plain), 0);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.1, NULL, NULL, NULL, NULL, NULL), 1);
 	ck_assert_int_eq(unsound(m), 0);
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
@@ -270,7 +270,7 @@ START_TEST(t1_that_would_cross_is_deferred)
 	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
 	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
 	uint64_t version = m->topo_version;
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
 	ck_assert_int_eq(unsound(m), 0);
 	ck_assert_uint_eq(m->topo_version, version);
 	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
@@ -379,6 +379,83 @@ START_TEST(wall_keeps_its_cells_inside)
 }
 END_TEST
 
+/* Mechanism 6 (configs/channel_internal.yaml at zeta = 0.2, heun dt = 0.16, seed 3: 44 of
+ * its 47 defects): a wall cell's free vertices pressed onto the wall line, 1e-9 inside,
+ * where the walls hold them, with the junction between them short. Whichever way the T1
+ * turns it, one new vertex lands past the wall line and its junction crosses the wall
+ * junction, so the pass judged every direction unsound and deferred the T1, step after
+ * step, while the cells folded further. The walls put such a vertex back 1e-9 inside
+ * (confine) after the pass anyway: the pass now judges a T1's four cells with its new
+ * vertices where the walls hold them, and the first direction is sound. Here with the
+ * channel's own walls, in a run whose vertices do not move (prescribed velocity 0): its
+ * first step's T1 pass. */
+START_TEST(t1_on_the_wall_line_judged_where_the_wall_holds_it)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 1\n"
+		    "tissue: {lattice: hexagonal, cells: [8, 4], perturb: 0}\n"
+		    "boundary: {plugin: channel}\nforces: [{plugin: area_perimeter}]\n"
+		    "dissipation: {plugin: prescribed, mode: uniform, vx: 0, vy: 0}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\n"
+		    "watchdog: {every: 1}\nstages: [{name: still, until: 0.01}]\n",
+		NULL);
+	vm_mesh *m = t.m;
+	/* a free junction of a bottom wall cell: both ends free, one of them next to a wall
+	 * vertex */
+	int e = -1;
+	for (int f = 0; f < m->ne && e < 0; f++) {
+		int a = m->edge[2 * f], b = m->edge[2 * f + 1];
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, f, &cc) || m->x[2 * a + 1] > 1.2 || m->x[2 * b + 1] > 1.2)
+			continue;
+		for (int s = 0; s < m->vdeg[b]; s++)
+			if (m->fixed[m->vnb[VM_MAXDEG * b + s]])
+				e = f;
+	}
+	ck_assert_int_ge(e, 0);
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	/* both pressed onto the wall line, 0.005 apart along it, a third of the way from b's
+	 * wall vertex to a's */
+	int w = -1;
+	for (int s = 0; s < m->vdeg[b]; s++)
+		if (m->fixed[m->vnb[VM_MAXDEG * b + s]])
+			w = m->vnb[VM_MAXDEG * b + s];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * w, m->x + 2 * a, d);
+	double xm = m->x[2 * w] + d[0] / 3, sg = d[0] > 0 ? 1 : -1;
+	m->x[2 * a] = xm + sg * 0.0025;
+	m->x[2 * b] = xm - sg * 0.0025;
+	m->x[2 * a + 1] = m->x[2 * b + 1] = 1e-9;
+	vm_mesh_wrap_vertex(m, a);
+	vm_mesh_wrap_vertex(m, b);
+	ck_assert_int_eq(unsound(m), 0);
+	/* the plain T1 puts one past the wall and crosses a wall junction */
+	vm_mesh *plain;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0);
+	ck_assert(plain->x[2 * a + 1] < 0 || plain->x[2 * b + 1] < 0);
+	vm_mesh_free(plain);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_DONE, "stopped at t = %g: %s", t.ctx->t, th_diag_text(&t.d));
+	m = t.m;
+	ck_assert_int_eq((int)t.ctx->t1_count, 1);
+	ck_assert_int_eq(unsound(m), 0);
+	/* the ordinary direction, across the wall, with its lower vertex where the wall
+	 * holds it: half the new length above the other (the pass judged every direction
+	 * past the wall unsound before, and turned this one to lie along the wall line) */
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	ck_assert_double_eq_tol(d[0], 0, 1e-12);
+	ck_assert_double_eq_tol(fabs(d[1]), 0.0055, 1e-12);
+	ck_assert_double_eq(fmin(m->x[2 * a + 1], m->x[2 * b + 1]), 1e-9);
+	for (int i = 0; i < m->nv; i++)
+		ck_assert(m->fixed[i] || (m->x[2 * i + 1] > 0 && m->x[2 * i + 1] < m->box.ly));
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -429,6 +506,26 @@ START_TEST(channel_at_zeta_0_2_watched_every_step)
 }
 END_TEST
 
+/* channel_internal.yaml at zeta = 0.2 at the fast setting (heun dt = 0.16), seed 3,
+ * checked every 10 steps: at t = 950.4 a wall cell's free vertices 380, 474 and 188 were
+ * pressed onto the wall line (t1_on_the_wall_line_judged_where_the_wall_holds_it) and the
+ * deferred T1 left cell 285 crossed; the run (on_defect: stop) ended there */
+START_TEST(channel_at_zeta_0_2_fast_setting_seed_3)
+{
+	scene("vmflow: 1\nseed: 3\n"
+	      "tissue: {lattice: hexagonal, cells: [48, 14], perturb: 0.1}\n"
+	      "boundary: {plugin: channel, ny_includes_wall_rows: true}\n"
+	      "forces:\n"
+	      "  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+	      "  - {plugin: active_nematic, zeta: 0.2}\n"
+	      "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+	      "integrator: {plugin: heun, dt: 0.16}\n"
+	      "watchdog: {every: 10}\n"
+	      "stages: [{name: flow, until: 960}]\n",
+	      960);
+}
+END_TEST
+
 /* The listed pass looks for a turn-over only where a vertex may have moved far enough
  * since the last look to close the gap; a junction 0.04 long swinging about one end by
  * 0.5 degrees a step across its neighbour gets its T1 at the step the full pass gives
@@ -456,8 +553,8 @@ START_TEST(listed_pass_skips_looks_not_turn_overs)
 		}
 		vm_box_delta(&m->box, prev, m->x + 2 * a, d);
 		double moved = step ? hypot(d[0], d[1]) : INFINITY;
-		n = vm_t1_pass_listed(m, &l, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL);
-		ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL), n);
+		n = vm_t1_pass_listed(m, &l, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL);
+		ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), n);
 		ck_assert_mem_eq(m->x, ref->x, 2 * m->nv * sizeof(double));
 		ck_assert_mem_eq(m->edge, ref->edge, 2 * m->ne * sizeof(int));
 	}
@@ -490,8 +587,10 @@ int main(void)
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
+	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
+	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -13,6 +13,13 @@ typedef struct vm_t1_cells {
 
 typedef int (*vm_t1_veto_fn)(void *data, int e);
 typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
+/* The domain's hold on a T1's new vertices (a channel's walls: the boundary's confine):
+ * put back inside the domain every vertex of m outside it, with the veto's data; the
+ * number moved, or a negative error. The pass calls it after each T1 it tries, before it
+ * judges the four cells, so a T1 is judged, and kept, where the domain holds its
+ * vertices; every other vertex is inside already (the step's confine), so it moves only
+ * the T1's two. */
+typedef int (*vm_t1_place_fn)(void *data, vm_mesh *m);
 
 /* Can junction e undergo a T1? 0 if yes; otherwise a reason (static string). Junctions with
  * a fixed vertex, on a free edge, or next to a triangle cannot. */
@@ -27,9 +34,11 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cells);
  * corner of the cell closed through zero before the junction got short), that is not
  * blocked or vetoed undergoes a T1, unless the T1 would leave one of its four cells
  * crossed or inverted that was not before: then it is undone and tried again at the next
- * pass. Returns the number performed (or a negative error). */
+ * pass. A T1's cells are judged with its new vertices where place (if not NULL) puts them.
+ * Returns the number performed (or a negative error). */
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
-	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata);
+	       vm_t1_veto_fn veto, vm_t1_place_fn place, void *vdata, vm_t1_done_fn done,
+	       void *ddata);
 
 /* The same pass, testing only the junctions that can be short (a Verlet list): when the
  * list is built (a full pass) it keeps every junction shorter than
@@ -60,8 +69,8 @@ typedef struct vm_t1_list {
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
-		      vm_t1_done_fn done, void *ddata);
+		      double new_len, double turnover, vm_t1_veto_fn veto,
+		      vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata);
 void vm_t1_list_free(vm_t1_list *l);
 
 #endif

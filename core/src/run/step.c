@@ -67,11 +67,10 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	return VM_ENUMERIC;
 }
 
-/* The boundary puts back what left its domain: after the integrator's move (dt: the
+/* The boundary puts back what left its domain after the integrator's move (dt: the
  * step's, so that v goes with it; no vertex ends farther from where it started than the
- * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
- * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
- * list's bound does not know of, so the list is built anew at the next pass). */
+ * step took it, so the T1 list's bound holds). A T1's new vertices it holds within the T1
+ * pass (t1_place). */
 static int confine(vm_run *r, vm_diag *d, double dt)
 {
 	const vm_plugin *bp = r->boundary.slot->p;
@@ -81,8 +80,6 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
 	if (rc < 0)
 		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
-	if (rc > 0 && dt == 0)
-		r->t1list.moved = INFINITY;
 	return VM_OK;
 }
 
@@ -123,6 +120,23 @@ static int boundary_veto(void *data, int e)
 	return p->veto ? p->veto(r->boundary.state, &r->ctx, e) : 0;
 }
 
+/* vm_t1_place_fn: the walls hold a T1's new vertices as they hold a step's, with dt = 0
+ * (positions only: v, the step's mean velocity, carries no T1's move), before the pass
+ * judges the T1's cells: a T1 that puts a vertex past a wall line is judged, and kept,
+ * with the vertex 1e-9 inside, where the walls put it. The T1's move, confined, is the
+ * move the T1 list's bookkeeping counts. A failure is kept for vm_step_t1 to report. */
+static int t1_place(void *data, vm_mesh *m)
+{
+	vm_run *r = data;
+	const vm_plugin *p = r->boundary.slot->p;
+	(void)m; /* the run's mesh, as ctx has it */
+	r->caller = p->name;
+	int rc = p->confine(r->boundary.state, &r->ctx, 0);
+	if (rc < 0)
+		r->place_rc = rc;
+	return rc;
+}
+
 /* A T1 done: counted, its two rewired junctions noted for the factor update, logged. */
 static void t1_done(void *data, int e, const vm_t1_cells *c)
 {
@@ -154,25 +168,25 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	double w0 = vm_now();
 	r->nchg = 0;
 	r->t1list.skin = t1->skin;
+	r->place_rc = 0;
+	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;
 	int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
-						 t1->new_length, t1->turnover, boundary_veto, r,
-						 t1_done, r)
+						 t1->new_length, t1->turnover, boundary_veto,
+						 place, r, t1_done, r)
 			     : vm_t1_pass(m, t1->threshold, t1->new_length, t1->turnover,
-					  boundary_veto, r, t1_done, r);
+					  boundary_veto, place, r, t1_done, r);
 	double w1 = vm_now();
 	r->tm.t1 += w1 - w0;
+	if (n < 0 && r->place_rc < 0)
+		return vm_run_fail(r, d, r->boundary.slot, "confine (a T1's new vertices)", n);
 	if (n < 0) {
 		vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file, r->ctx.step,
 			    vm_strerror(n));
 		return n;
 	}
-	if (n == 0)
+	if (n == 0 || !r->dissipation.slot->p->topology)
 		return VM_OK;
-	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
-	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
-	int rc = confine(r, d, 0);
-	if (rc || !r->dissipation.slot->p->topology)
-		return rc;
+	int rc;
 	/* the list of rewired junctions, unless one was lost (out of memory): then all */
 	int all = r->nchg != 2 * n;
 	r->caller = r->dissipation.slot->p->name;

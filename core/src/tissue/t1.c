@@ -330,6 +330,7 @@ static int t1_axis(const vm_mesh *m, int e, const vm_t1_cells *cc, double axis[2
 typedef struct t1_rule {
 	double th2, to2, new_len; /* squared threshold and turnover; new length */
 	vm_t1_veto_fn veto;
+	vm_t1_place_fn place; /* with vdata */
 	void *vdata;
 	vm_t1_done_fn done;
 	void *ddata;
@@ -337,6 +338,16 @@ typedef struct t1_rule {
 	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
 	long *looks; /* its counts: looks done, then skipped */
 } t1_rule;
+
+/* apply, with the new vertices where the domain holds them (r->place) */
+static int apply_placed(vm_mesh *m, int e, const t1_rule *r, const double *dir, vm_t1_cells *cc)
+{
+	int rc = apply(m, e, r->new_len, dir, cc);
+	if (rc || !r->place)
+		return rc;
+	rc = r->place(r->vdata, m);
+	return rc < 0 ? rc : VM_OK;
+}
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
 static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
@@ -611,7 +622,7 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
 		for (int sg = -1; sg <= 1; sg += 2) {
 			double th = sg * j * (M_PI / 180), c = cos(th), s = sin(th);
 			double d[2] = {c * dir0[0] - s * dir0[1], s * dir0[0] + c * dir0[1]};
-			int rc = apply(m, e, r->new_len, d, cc);
+			int rc = apply_placed(m, e, r, d, cc);
 			if (rc)
 				return rc;
 			if (!unsound_cells(m, cc)) {
@@ -638,7 +649,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	if (undo_save(m, e, cc, &u)) {
 		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 		const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]}, {m->x[2 * b], m->x[2 * b + 1]}};
-		int rc = apply(m, e, r->new_len, NULL, cc);
+		int rc = apply_placed(m, e, r, NULL, cc);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, old);
@@ -650,7 +661,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	for (int k = 0; k < 3; k++) {
 		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
 			break;
-		int rc = apply(m, e, r->new_len, dir[k], cc);
+		int rc = apply_placed(m, e, r, dir[k], cc);
 		if (rc)
 			return rc;
 		int bad = unsound_cells(m, cc);
@@ -670,7 +681,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			for (int j = 0; j < 3; j++) {
 				if (j == 2 && !t1_axis(m, f, &fc, fdir[2]))
 					break;
-				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
+				if ((rc = apply_placed(m, f, r, fdir[j], &fc)))
 					return rc;
 				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
 					t1_kept(r, m, e, cc, u.x);
@@ -691,7 +702,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	if (rc)
 		return rc;
 	if (unsound_cells(m, cc) > fewest) {
-		rc = apply(m, e, r->new_len, dir[best], cc);
+		rc = apply_placed(m, e, r, dir[best], cc);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, u.x);
@@ -757,12 +768,13 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 }
 
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
-	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata)
+	       vm_t1_veto_fn veto, vm_t1_place_fn place, void *vdata, vm_t1_done_fn done,
+	       void *ddata)
 {
 	int count = 0;
 	double len2;
-	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL, NULL, NULL, 0, turnover, NULL};
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
+			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -774,8 +786,8 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 }
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
-		      vm_t1_done_fn done, void *ddata)
+		      double new_len, double turnover, vm_t1_veto_fn veto,
+		      vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata)
 {
 	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
@@ -817,8 +829,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
 	long looks[2] = {0, 0};
-	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, l->near, l->due, l->seen, l->total, turnover, looks};
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
+			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks};
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
