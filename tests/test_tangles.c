@@ -385,8 +385,8 @@ END_TEST
  * turns it, one new vertex lands past the wall line and its junction crosses the wall
  * junction, so the pass judged every direction unsound and deferred the T1, step after
  * step, while the cells folded further. The walls put such a vertex back 1e-9 inside
- * (confine) after the pass anyway: the pass now judges a T1's four cells with its new
- * vertices where the walls hold them, and the first direction is sound. Here with the
+ * (confine) after the pass anyway: a T1 that leaves a cell unsound is judged again with
+ * its new vertices where the walls hold them, and the first direction is sound. Here with the
  * channel's own walls, in a run whose vertices do not move (prescribed velocity 0): its
  * first step's T1 pass. */
 START_TEST(t1_on_the_wall_line_judged_where_the_wall_holds_it)

@@ -15,10 +15,10 @@ typedef int (*vm_t1_veto_fn)(void *data, int e);
 typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
 /* The domain's hold on a T1's new vertices (a channel's walls: the boundary's confine):
  * put back inside the domain every vertex of m outside it, with the veto's data; the
- * number moved, or a negative error. The pass calls it after each T1 it tries, before it
- * judges the four cells, so a T1 is judged, and kept, where the domain holds its
- * vertices; every other vertex is inside already (the step's confine), so it moves only
- * the T1's two. */
+ * number moved, or a negative error. The pass calls it after a T1 that leaves one of its
+ * four cells unsound, and judges the cells again: a T1 is judged, and may be kept, where
+ * the domain holds its vertices. Every other vertex is inside already (the step's
+ * confine), so it moves only the T1's two. */
 typedef int (*vm_t1_place_fn)(void *data, vm_mesh *m);
 
 /* Can junction e undergo a T1? 0 if yes; otherwise a reason (static string). Junctions with
@@ -34,8 +34,8 @@ int vm_t1_apply(vm_mesh *m, int e, double new_len, vm_t1_cells *cells);
  * corner of the cell closed through zero before the junction got short), that is not
  * blocked or vetoed undergoes a T1, unless the T1 would leave one of its four cells
  * crossed or inverted that was not before: then it is undone and tried again at the next
- * pass. A T1's cells are judged with its new vertices where place (if not NULL) puts them.
- * Returns the number performed (or a negative error). */
+ * pass. A T1 that leaves a cell unsound is judged again with its new vertices where
+ * place (if not NULL) puts them. Returns the number performed (or a negative error). */
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	       vm_t1_veto_fn veto, vm_t1_place_fn place, void *vdata, vm_t1_done_fn done,
 	       void *ddata);

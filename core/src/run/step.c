@@ -67,10 +67,13 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	return VM_ENUMERIC;
 }
 
-/* The boundary puts back what left its domain after the integrator's move (dt: the
+/* The boundary puts back what left its domain: after the integrator's move (dt: the
  * step's, so that v goes with it; no vertex ends farther from where it started than the
- * step took it, so the T1 list's bound holds). A T1's new vertices it holds within the T1
- * pass (t1_place). */
+ * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
+ * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
+ * list's bound does not know of, so the list is built anew at the next pass). Within the
+ * pass, a T1 that would leave a cell unsound is judged again where the boundary holds its
+ * new vertices (t1_place). */
 static int confine(vm_run *r, vm_diag *d, double dt)
 {
 	const vm_plugin *bp = r->boundary.slot->p;
@@ -80,6 +83,8 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
 	if (rc < 0)
 		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
+	if (rc > 0 && dt == 0)
+		r->t1list.moved = INFINITY;
 	return VM_OK;
 }
 
@@ -121,10 +126,10 @@ static int boundary_veto(void *data, int e)
 }
 
 /* vm_t1_place_fn: the walls hold a T1's new vertices as they hold a step's, with dt = 0
- * (positions only: v, the step's mean velocity, carries no T1's move), before the pass
- * judges the T1's cells: a T1 that puts a vertex past a wall line is judged, and kept,
- * with the vertex 1e-9 inside, where the walls put it. The T1's move, confined, is the
- * move the T1 list's bookkeeping counts. A failure is kept for vm_step_t1 to report. */
+ * (positions only: v, the step's mean velocity, carries no T1's move): a T1 that would
+ * leave a cell unsound, judged again with a vertex past a wall line 1e-9 inside, where
+ * the walls put it. The T1's move, confined, is the move the T1 list's bookkeeping
+ * counts. A failure is kept for vm_step_t1 to report. */
 static int t1_place(void *data, vm_mesh *m)
 {
 	vm_run *r = data;
@@ -184,9 +189,13 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 			    vm_strerror(n));
 		return n;
 	}
-	if (n == 0 || !r->dissipation.slot->p->topology)
+	if (n == 0)
 		return VM_OK;
-	int rc;
+	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
+	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
+	int rc = confine(r, d, 0);
+	if (rc || !r->dissipation.slot->p->topology)
+		return rc;
 	/* the list of rewired junctions, unless one was lost (out of memory): then all */
 	int all = r->nchg != 2 * n;
 	r->caller = r->dissipation.slot->p->name;

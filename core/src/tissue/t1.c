@@ -339,14 +339,26 @@ typedef struct t1_rule {
 	long *looks; /* its counts: looks done, then skipped */
 } t1_rule;
 
-/* apply, with the new vertices where the domain holds them (r->place) */
-static int apply_placed(vm_mesh *m, int e, const t1_rule *r, const double *dir, vm_t1_cells *cc)
+/* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
+ * unsound. One that leaves some is judged again with its new vertices where the domain
+ * holds them (r->place: a new vertex past a wall line crosses its wall cell's wall
+ * junction, and the walls put it back anyway), and kept there if that is better. Only
+ * such a T1 pays for place (a pass over the mesh); one sound as it is keeps its vertices
+ * as the rule put them, and the step's confine after the pass holds them. */
+static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
+			vm_t1_cells *cc, int *bad)
 {
 	int rc = apply(m, e, r->new_len, dir, cc);
-	if (rc || !r->place)
+	if (rc)
 		return rc;
-	rc = r->place(r->vdata, m);
-	return rc < 0 ? rc : VM_OK;
+	*bad = unsound_cells(m, cc);
+	if (!*bad || !r->place)
+		return VM_OK;
+	if ((rc = r->place(r->vdata, m)) < 0)
+		return rc;
+	if (rc > 0)
+		*bad = unsound_cells(m, cc);
+	return VM_OK;
 }
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
@@ -622,7 +634,7 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
 		for (int sg = -1; sg <= 1; sg += 2) {
 			double th = sg * j * (M_PI / 180), c = cos(th), s = sin(th);
 			double d[2] = {c * dir0[0] - s * dir0[1], s * dir0[0] + c * dir0[1]};
-			int rc = apply_placed(m, e, r, d, cc);
+			int rc = apply(m, e, r->new_len, d, cc);
 			if (rc)
 				return rc;
 			if (!unsound_cells(m, cc)) {
@@ -649,7 +661,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	if (undo_save(m, e, cc, &u)) {
 		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 		const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]}, {m->x[2 * b], m->x[2 * b + 1]}};
-		int rc = apply_placed(m, e, r, NULL, cc);
+		int rc = apply(m, e, r->new_len, NULL, cc);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, old);
@@ -661,10 +673,9 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	for (int k = 0; k < 3; k++) {
 		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
 			break;
-		int rc = apply_placed(m, e, r, dir[k], cc);
+		int bad, rc = apply_judged(m, e, r, dir[k], cc, &bad);
 		if (rc)
 			return rc;
-		int bad = unsound_cells(m, cc);
 		if (!bad) {
 			t1_kept(r, m, e, cc, u.x);
 			return 1;
@@ -681,7 +692,7 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			for (int j = 0; j < 3; j++) {
 				if (j == 2 && !t1_axis(m, f, &fc, fdir[2]))
 					break;
-				if ((rc = apply_placed(m, f, r, fdir[j], &fc)))
+				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
 					return rc;
 				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
 					t1_kept(r, m, e, cc, u.x);
@@ -702,7 +713,8 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	if (rc)
 		return rc;
 	if (unsound_cells(m, cc) > fewest) {
-		rc = apply_placed(m, e, r, dir[best], cc);
+		int bad;
+		rc = apply_judged(m, e, r, dir[best], cc, &bad);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, u.x);
