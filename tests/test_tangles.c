@@ -381,10 +381,12 @@ END_TEST
 
 /* Mechanism 6 (configs/channel_internal.yaml at zeta = 0.2, heun dt = 0.16, seed 3: 44 of
  * its 47 defects): a wall cell's free vertices pressed onto the wall line, 1e-9 inside,
- * where the walls hold them, with the junction between them short. Whichever way the T1
- * turns it, one new vertex lands past the wall line and its junction crosses the wall
- * junction, so the pass judged every direction unsound and deferred the T1, step after
- * step, while the cells folded further. The walls put such a vertex back 1e-9 inside
+ * where the walls hold them, with the junction between them short. Unless the T1 lies
+ * along the wall line, one new vertex lands past it and its junction crosses the wall
+ * junction, so the pass judged those directions unsound: it turned the T1 along the line
+ * (here, where that is sound) or, where that crosses too (seed 3, t = 950, a third vertex
+ * 0.001 above the line), deferred it step after step while the cells folded further
+ * (channel_at_zeta_0_2_fast_setting_seed_3). The walls put such a vertex back 1e-9 inside
  * (confine) after the pass anyway: a T1 that leaves a cell unsound is judged again with
  * its new vertices where the walls hold them, and the first direction is sound. Here with the
  * channel's own walls, in a run whose vertices do not move (prescribed velocity 0): its
