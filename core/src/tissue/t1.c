@@ -6,6 +6,7 @@
  *   c1: a1 a b b1 -> a1 b b1       c3: a2 a a1 -> a2 a b a1
  *   c2: b2 b a a2 -> b2 a a2       c4: b1 b b2 -> b1 b a b2
  * junction a-a1 becomes b-a1, junction b-b2 becomes a-b2, a-b now separates c3 and c4. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -257,13 +258,49 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
+/* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, convex and
+ * wound once counter-clockwise (every corner a strict left turn, its junctions' direction
+ * past +x once), of positive area, and within 8 of its first vertex? Every vertex of a
+ * convex polygon is on the left of, or on, every junction's line, and the cross products
+ * vm_cell_defect compares are then > -1e-14 (round-off at that size), where a crossing
+ * needs one < -VM_CROSS_EPS = -1e-13: vm_cell_defect finds it sound. Most of a T1's cells
+ * are; for the others it is asked. */
+static int cell_convex(const vm_mesh *m, int c)
+{
+	int n = m->cell_nv[c];
+	double rel[2 * 32];
+	if (n < 3 || n > 32)
+		return 0;
+	vm_cell_unwrap(m, m->x, c, rel);
+	double a2 = 0, px = rel[0] - rel[2 * n - 2], py = rel[1] - rel[2 * n - 1];
+	int up = 0;
+	for (int k = 0; k < n; k++) {
+		int kn = k + 1 < n ? k + 1 : 0;
+		double ex = rel[2 * kn] - rel[2 * k], ey = rel[2 * kn + 1] - rel[2 * k + 1];
+		if (!(px * ey - py * ex > 0) || !(fabs(rel[2 * k]) < 8 && fabs(rel[2 * k + 1]) < 8))
+			return 0;
+		up += py < 0 && ey >= 0;
+		a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
+		px = ex;
+		py = ey;
+	}
+	return up == 1 && a2 > 0;
+}
+
 /* how many of the T1's four cells are not simple polygons of positive area */
 static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	int bad = 0;
-	for (int k = 0; k < 4; k++)
-		bad += vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	for (int k = 0; k < 4; k++) {
+#ifdef VM_T1_CHECK_CONVEX
+		if (cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL)) {
+			fprintf(stderr, "cell_convex: cell %d judged sound, is not\n", c[k]);
+			abort();
+		}
+#endif
+		bad += !cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	}
 	return bad;
 }
 
