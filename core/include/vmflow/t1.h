@@ -44,7 +44,8 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
  * list is built (a full pass) it keeps every junction shorter than
  * max(threshold, turnover) + 2 skin;
  * until the vertices may have moved by skin since (the sum of the callers' bounds
- * `moved` on how far any vertex went between passes), no other junction can have shrunk
+ * `moved` on how far any vertex went between passes, relative to a common translation if
+ * the caller likes: the pass reads differences of positions only), no other junction can have shrunk
  * below threshold or turnover, and a pass tests the listed ones and those at the vertices of a T1,
  * in the same order as vm_t1_pass, with the same result. Reaching skin, a moved of
  * INFINITY (positions changed in an unknown way) or a topology change made elsewhere

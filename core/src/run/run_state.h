@@ -45,7 +45,9 @@ struct vm_run {
 	int ncoef, want_shape; /* the stage's force plugins: how many give coefficients, and
 				  whether any needs the shape sums (settled at stage entry) */
 	vm_t1_list t1list; /* junctions the T1 pass tests */
-	double step_move;  /* how far the last step moved any vertex (at most) */
+	double step_move;  /* how far the last step moved any vertex from where a common
+			      translation, drift dt, would have taken it (at most) */
+	double drift[2];   /* the mean velocity of the vertices at the last step */
 	int place_rc;      /* the boundary's confine failed in the T1 pass: its code */
 	/* the stage's clock (loop.c): k steps of dt from the stage's start, of nsteps, while
 	 * on_grid (a fixed-step integrator); the next event an adaptive step must land on */

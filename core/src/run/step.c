@@ -21,28 +21,46 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt), top = 0;
 	int bad = 0, i = 0;
 	/* two vertices to a vector op: the compares within the limit counted (NaN is not),
-	 * the largest squared speed per lane by a compare and select */
-	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2};
+	 * the largest squared speed relative to U per lane by a compare and select, the sum
+	 * of the velocities. For the T1 pass's bounds, which read differences of positions
+	 * only (junction lengths, crossings), a common translation moves nothing: the bound
+	 * is on the moves relative to U dt, U the mean velocity of the step before (any U is
+	 * sound; that one is near the tissue's flow, and the bound 1.7 times tighter than on
+	 * the moves themselves in the flowing channel) */
+	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2}, U = {r->drift[0], r->drift[1]};
 	vm_v2d top2[2] = {{0, 0}, {0, 0}}; /* two running maxima: two chains of selects */
+	vm_v2d sum[2] = {{0, 0}, {0, 0}};
 	vm_v2l ok = {0, 0};
 	for (; i + 3 < m->nv; i += 4)
 		for (int k = 0; k < 2; k++) {
 			vm_v2d a = V[i + 2 * k] * V[i + 2 * k], b = V[i + 2 * k + 1] * V[i + 2 * k + 1];
 			vm_v2d s2 = (vm_v2d){a[0], b[0]} + (vm_v2d){a[1], b[1]};
 			ok -= s2 <= L2;
-			vm_v2l gt = s2 > top2[k];
-			top2[k] = (vm_v2d)(((vm_v2l)s2 & gt) | ((vm_v2l)top2[k] & ~gt));
+			vm_v2d p = V[i + 2 * k] - U, q = V[i + 2 * k + 1] - U;
+			p *= p;
+			q *= q;
+			vm_v2d t2 = (vm_v2d){p[0], q[0]} + (vm_v2d){p[1], q[1]};
+			vm_v2l gt = t2 > top2[k];
+			top2[k] = (vm_v2d)(((vm_v2l)t2 & gt) | ((vm_v2l)top2[k] & ~gt));
+			sum[k] += V[i + 2 * k] + V[i + 2 * k + 1];
 		}
 	bad = ok[0] + ok[1] != i;
 	for (int k = 0; k < 4; k++)
 		top = top2[k / 2][k % 2] > top ? top2[k / 2][k % 2] : top;
+	double sx = sum[0][0] + sum[1][0], sy = sum[0][1] + sum[1][1];
 	for (; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		double px = v[2 * i] - U[0], py = v[2 * i + 1] - U[1], t2 = px * px + py * py;
 		bad |= !(s2 <= lim2);
-		top = s2 > top ? s2 : top;
+		top = t2 > top ? t2 : top;
+		sx += v[2 * i];
+		sy += v[2 * i + 1];
 	}
-	/* v is the step's mean velocity (plugin.h): no vertex moved farther (T1 pass) */
+	/* v is the step's mean velocity (plugin.h): no vertex moved farther from where U dt
+	 * would have taken it (T1 pass) */
 	r->step_move = sqrt(top) * dt;
+	r->drift[0] = m->nv && isfinite(sx) ? sx / m->nv : 0;
+	r->drift[1] = m->nv && isfinite(sy) ? sy / m->nv : 0;
 	if (!bad)
 		return VM_OK;
 	double worst = -1;
