@@ -89,7 +89,8 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
  * step's, so that v goes with it; no vertex ends farther from where it started than the
  * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
  * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
- * list's bound does not know of, so the list is built anew at the next pass). Within the
+ * list's bounds do not know of, so the list is built anew at the next pass, and every
+ * turn-over look is due: a look skipped for the T1's move alone could miss one). Within the
  * pass, a T1 that would leave a cell unsound is judged again where the boundary holds its
  * new vertices (t1_place). */
 static int confine(vm_run *r, vm_diag *d, double dt)
@@ -101,8 +102,10 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
 	if (rc < 0)
 		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
-	if (rc > 0 && dt == 0)
+	if (rc > 0 && dt == 0) { /* and every turn-over look is due: total unknown */
 		r->t1list.moved = INFINITY;
+		r->t1list.total = NAN;
+	}
 	return VM_OK;
 }
 
