@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "helpers.h"
+#include "run/run_state.h"
 #include "vmflow/lattice.h"
 #include "vmflow/t1.h"
 
@@ -572,6 +573,37 @@ START_TEST(listed_pass_skips_looks_not_turn_overs)
 }
 END_TEST
 
+/* The listed pass's bound is on each vertex's move relative to the mean velocity of the
+ * step before: a tissue carried along as a whole (prescribed uniform velocity, a periodic
+ * box) changes no length and no crossing, so after its first steps no turn-over look
+ * comes due again, however far it goes; a bound on the moves themselves (0.05 a step
+ * here, against gaps of about 0.1) would make every look due every few steps. */
+START_TEST(common_translation_makes_no_look_due)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 1\n"
+		    "tissue: {lattice: hexagonal, cells: [8, 8], perturb: 0.1}\n"
+		    "boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
+		    "dissipation: {plugin: prescribed, mode: uniform, vx: 3, vy: 4}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\n"
+		    "stages: [{name: carried, until: 1}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	long looks = -1;
+	for (int k = 0; !rc; k++) {
+		rc = vm_run_advance(t.run, &t.d);
+		if (k == 2) /* the first step's bound is on the moves themselves */
+			looks = t.run->t1list.looks;
+	}
+	ck_assert_msg(rc == VM_DONE, "%s", th_diag_text(&t.d));
+	ck_assert_int_eq((int)t.ctx->t1_count, 0);
+	ck_assert_int_gt(looks, 0);
+	ck_assert_int_eq(t.run->t1list.looks, looks);
+	ck_assert_int_gt(t.run->t1list.skipped, 50 * looks);
+	th_close(&t);
+}
+END_TEST
+
 int main(void)
 {
 	const char *b = getenv("VMFLOW_BUILD_DIR");
@@ -587,6 +619,7 @@ int main(void)
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
+	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
