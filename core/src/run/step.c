@@ -21,28 +21,46 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	double lim = r->pl->watchdog.max_move, lim2 = (lim / dt) * (lim / dt), top = 0;
 	int bad = 0, i = 0;
 	/* two vertices to a vector op: the compares within the limit counted (NaN is not),
-	 * the largest squared speed per lane by a compare and select */
-	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2};
+	 * the largest squared speed relative to U per lane by a compare and select, the sum
+	 * of the velocities. For the T1 pass's bounds, which read differences of positions
+	 * only (junction lengths, crossings), a common translation moves nothing: the bound
+	 * is on the moves relative to U dt, U the mean velocity of the step before (any U is
+	 * sound; that one is near the tissue's flow, and the bound 1.7 times tighter than on
+	 * the moves themselves in the flowing channel) */
+	const vm_v2d *V = (const vm_v2d *)v, L2 = {lim2, lim2}, U = {r->drift[0], r->drift[1]};
 	vm_v2d top2[2] = {{0, 0}, {0, 0}}; /* two running maxima: two chains of selects */
+	vm_v2d sum[2] = {{0, 0}, {0, 0}};
 	vm_v2l ok = {0, 0};
 	for (; i + 3 < m->nv; i += 4)
 		for (int k = 0; k < 2; k++) {
 			vm_v2d a = V[i + 2 * k] * V[i + 2 * k], b = V[i + 2 * k + 1] * V[i + 2 * k + 1];
 			vm_v2d s2 = (vm_v2d){a[0], b[0]} + (vm_v2d){a[1], b[1]};
 			ok -= s2 <= L2;
-			vm_v2l gt = s2 > top2[k];
-			top2[k] = (vm_v2d)(((vm_v2l)s2 & gt) | ((vm_v2l)top2[k] & ~gt));
+			vm_v2d p = V[i + 2 * k] - U, q = V[i + 2 * k + 1] - U;
+			p *= p;
+			q *= q;
+			vm_v2d t2 = (vm_v2d){p[0], q[0]} + (vm_v2d){p[1], q[1]};
+			vm_v2l gt = t2 > top2[k];
+			top2[k] = (vm_v2d)(((vm_v2l)t2 & gt) | ((vm_v2l)top2[k] & ~gt));
+			sum[k] += V[i + 2 * k] + V[i + 2 * k + 1];
 		}
 	bad = ok[0] + ok[1] != i;
 	for (int k = 0; k < 4; k++)
 		top = top2[k / 2][k % 2] > top ? top2[k / 2][k % 2] : top;
+	double sx = sum[0][0] + sum[1][0], sy = sum[0][1] + sum[1][1];
 	for (; i < m->nv; i++) {
 		double s2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+		double px = v[2 * i] - U[0], py = v[2 * i + 1] - U[1], t2 = px * px + py * py;
 		bad |= !(s2 <= lim2);
-		top = s2 > top ? s2 : top;
+		top = t2 > top ? t2 : top;
+		sx += v[2 * i];
+		sy += v[2 * i + 1];
 	}
-	/* v is the step's mean velocity (plugin.h): no vertex moved farther (T1 pass) */
+	/* v is the step's mean velocity (plugin.h): no vertex moved farther from where U dt
+	 * would have taken it (T1 pass) */
 	r->step_move = sqrt(top) * dt;
+	r->drift[0] = m->nv && isfinite(sx) ? sx / m->nv : 0;
+	r->drift[1] = m->nv && isfinite(sy) ? sy / m->nv : 0;
 	if (!bad)
 		return VM_OK;
 	double worst = -1;
@@ -71,7 +89,10 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
  * step's, so that v goes with it; no vertex ends farther from where it started than the
  * step took it, so the T1 list's bound holds) and after the T1 pass's (dt = 0: positions
  * only, v does not carry the T1s' moves either; a vertex moved then is a move the T1
- * list's bound does not know of, so the list is built anew at the next pass). */
+ * list's bounds do not know of, so the list is built anew at the next pass, and every
+ * turn-over look is due: a look skipped for the T1's move alone could miss one). Within the
+ * pass, a T1 that would leave a cell unsound is judged again where the boundary holds its
+ * new vertices (t1_place). */
 static int confine(vm_run *r, vm_diag *d, double dt)
 {
 	const vm_plugin *bp = r->boundary.slot->p;
@@ -81,8 +102,10 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
 	if (rc < 0)
 		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
-	if (rc > 0 && dt == 0)
+	if (rc > 0 && dt == 0) { /* and every turn-over look is due: total unknown */
 		r->t1list.moved = INFINITY;
+		r->t1list.total = NAN;
+	}
 	return VM_OK;
 }
 
@@ -123,6 +146,23 @@ static int boundary_veto(void *data, int e)
 	return p->veto ? p->veto(r->boundary.state, &r->ctx, e) : 0;
 }
 
+/* vm_t1_place_fn: the walls hold a T1's new vertices as they hold a step's, with dt = 0
+ * (positions only: v, the step's mean velocity, carries no T1's move): a T1 that would
+ * leave a cell unsound, judged again with a vertex past a wall line 1e-9 inside, where
+ * the walls put it. The T1's move, confined, is the move the T1 list's bookkeeping
+ * counts. A failure is kept for vm_step_t1 to report. */
+static int t1_place(void *data, vm_mesh *m)
+{
+	vm_run *r = data;
+	const vm_plugin *p = r->boundary.slot->p;
+	(void)m; /* the run's mesh, as ctx has it */
+	r->caller = p->name;
+	int rc = p->confine(r->boundary.state, &r->ctx, 0);
+	if (rc < 0)
+		r->place_rc = rc;
+	return rc;
+}
+
 /* A T1 done: counted, its two rewired junctions noted for the factor update, logged. */
 static void t1_done(void *data, int e, const vm_t1_cells *c)
 {
@@ -154,13 +194,17 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	double w0 = vm_now();
 	r->nchg = 0;
 	r->t1list.skin = t1->skin;
+	r->place_rc = 0;
+	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;
 	int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
-						 t1->new_length, t1->turnover, boundary_veto, r,
-						 t1_done, r)
+						 t1->new_length, t1->turnover, boundary_veto,
+						 place, r, t1_done, r)
 			     : vm_t1_pass(m, t1->threshold, t1->new_length, t1->turnover,
-					  boundary_veto, r, t1_done, r);
+					  boundary_veto, place, r, t1_done, r);
 	double w1 = vm_now();
 	r->tm.t1 += w1 - w0;
+	if (n < 0 && r->place_rc < 0)
+		return vm_run_fail(r, d, r->boundary.slot, "confine (a T1's new vertices)", n);
 	if (n < 0) {
 		vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file, r->ctx.step,
 			    vm_strerror(n));

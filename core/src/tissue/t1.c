@@ -6,6 +6,7 @@
  *   c1: a1 a b b1 -> a1 b b1       c3: a2 a a1 -> a2 a b a1
  *   c2: b2 b a a2 -> b2 a a2       c4: b1 b b2 -> b1 b a b2
  * junction a-a1 becomes b-a1, junction b-b2 becomes a-b2, a-b now separates c3 and c4. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -257,13 +258,49 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
+/* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, convex and
+ * wound once counter-clockwise (every corner a strict left turn, its junctions' direction
+ * past +x once), of positive area, and within 8 of its first vertex? Every vertex of a
+ * convex polygon is on the left of, or on, every junction's line, and the cross products
+ * vm_cell_defect compares are then > -1e-14 (round-off at that size), where a crossing
+ * needs one < -VM_CROSS_EPS = -1e-13: vm_cell_defect finds it sound. Most of a T1's cells
+ * are; for the others it is asked. */
+static int cell_convex(const vm_mesh *m, int c)
+{
+	int n = m->cell_nv[c];
+	double rel[2 * 32];
+	if (n < 3 || n > 32)
+		return 0;
+	vm_cell_unwrap(m, m->x, c, rel);
+	double a2 = 0, px = rel[0] - rel[2 * n - 2], py = rel[1] - rel[2 * n - 1];
+	int up = 0;
+	for (int k = 0; k < n; k++) {
+		int kn = k + 1 < n ? k + 1 : 0;
+		double ex = rel[2 * kn] - rel[2 * k], ey = rel[2 * kn + 1] - rel[2 * k + 1];
+		if (!(px * ey - py * ex > 0) || !(fabs(rel[2 * k]) < 8 && fabs(rel[2 * k + 1]) < 8))
+			return 0;
+		up += py < 0 && ey >= 0;
+		a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
+		px = ex;
+		py = ey;
+	}
+	return up == 1 && a2 > 0;
+}
+
 /* how many of the T1's four cells are not simple polygons of positive area */
 static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	int bad = 0;
-	for (int k = 0; k < 4; k++)
-		bad += vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	for (int k = 0; k < 4; k++) {
+#ifdef VM_T1_CHECK_CONVEX
+		if (cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL)) {
+			fprintf(stderr, "cell_convex: cell %d judged sound, is not\n", c[k]);
+			abort();
+		}
+#endif
+		bad += !cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+	}
 	return bad;
 }
 
@@ -330,6 +367,7 @@ static int t1_axis(const vm_mesh *m, int e, const vm_t1_cells *cc, double axis[2
 typedef struct t1_rule {
 	double th2, to2, new_len; /* squared threshold and turnover; new length */
 	vm_t1_veto_fn veto;
+	vm_t1_place_fn place; /* with vdata */
 	void *vdata;
 	vm_t1_done_fn done;
 	void *ddata;
@@ -337,6 +375,28 @@ typedef struct t1_rule {
 	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
 	long *looks; /* its counts: looks done, then skipped */
 } t1_rule;
+
+/* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
+ * unsound. One that leaves some is judged again with its new vertices where the domain
+ * holds them (r->place: a new vertex past a wall line crosses its wall cell's wall
+ * junction, and the walls put it back anyway), and kept there if that is better. Only
+ * such a T1 pays for place (a pass over the mesh); one sound as it is keeps its vertices
+ * as the rule put them, and the step's confine after the pass holds them. */
+static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
+			vm_t1_cells *cc, int *bad)
+{
+	int rc = apply(m, e, r->new_len, dir, cc);
+	if (rc)
+		return rc;
+	*bad = unsound_cells(m, cc);
+	if (!*bad || !r->place)
+		return VM_OK;
+	if ((rc = r->place(r->vdata, m)) < 0)
+		return rc;
+	if (rc > 0)
+		*bad = unsound_cells(m, cc);
+	return VM_OK;
+}
 
 /* the junctions at the two vertices of a T1 moved with them: test them from now on */
 static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
@@ -650,10 +710,9 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	for (int k = 0; k < 3; k++) {
 		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
 			break;
-		int rc = apply(m, e, r->new_len, dir[k], cc);
+		int bad, rc = apply_judged(m, e, r, dir[k], cc, &bad);
 		if (rc)
 			return rc;
-		int bad = unsound_cells(m, cc);
 		if (!bad) {
 			t1_kept(r, m, e, cc, u.x);
 			return 1;
@@ -691,7 +750,8 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	if (rc)
 		return rc;
 	if (unsound_cells(m, cc) > fewest) {
-		rc = apply(m, e, r->new_len, dir[best], cc);
+		int bad;
+		rc = apply_judged(m, e, r, dir[best], cc, &bad);
 		if (rc)
 			return rc;
 		t1_kept(r, m, e, cc, u.x);
@@ -757,12 +817,13 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 }
 
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
-	       vm_t1_veto_fn veto, void *vdata, vm_t1_done_fn done, void *ddata)
+	       vm_t1_veto_fn veto, vm_t1_place_fn place, void *vdata, vm_t1_done_fn done,
+	       void *ddata)
 {
 	int count = 0;
 	double len2;
-	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, NULL, NULL, NULL, 0, turnover, NULL};
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
+			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -774,8 +835,8 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 }
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
-		      double new_len, double turnover, vm_t1_veto_fn veto, void *vdata,
-		      vm_t1_done_fn done, void *ddata)
+		      double new_len, double turnover, vm_t1_veto_fn veto,
+		      vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata)
 {
 	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
@@ -817,8 +878,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
 	long looks[2] = {0, 0};
-	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, vdata, done,
-			   ddata, l->near, l->due, l->seen, l->total, turnover, looks};
+	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
+			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks};
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
