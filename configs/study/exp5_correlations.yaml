@@ -3,8 +3,9 @@
 # eta = 1 at several xi, and the substrate model. 4 cases x 2 seeds = 8 runs.
 #   vmflow sweep expand configs/study/exp5_correlations.yaml -o sweeps/exp5
 #   snakemake -s workflow/Snakefile --config sweep=sweeps/exp5 --cores 2
-# Integrator: the study's Euler dt = 0.01 (the periodic tissue's fast setting is not
-# validated yet: docs/integrators.md).
+# Integrator: the study's Euler dt = 0.01. heun dt = 0.16 is validated for the internal
+# case (docs/integrators.md, "The defaults"; the campaign's exp5_full.yaml uses it), not for
+# the mixed ones.
 vmflow_sweep: 1
 base: ../periodic_internal.yaml
 set:
