@@ -16,6 +16,13 @@ CS="env VMFLOW_BUILD_DIR=$B sh $S/tools/campaign.sh"
 mkdir -p "$T/sweeps"
 sed "s#^base: .*#base: $S/configs/channel_internal.yaml#" "$S/tests/data/tiny_sweep.yaml" >"$T/sweeps/tiny_a.yaml"
 sed 's/values: \[0.05, 0.1\]/values: [0.15]/' "$T/sweeps/tiny_a.yaml" >"$T/sweeps/tiny_b.yaml"
+# a sweep's plots are drawn by the frozen copy of tools/ and python/ (the Snakefile's plot
+# rule), where a matplotlib is there to draw them
+plots=
+if /usr/bin/python3 -c 'import matplotlib, numpy, pandas, yaml' 2>/dev/null; then
+	plots=1
+	printf 'plots:\n  - {out: vbar.png, x: forces.1.zeta, y: v_bar}\n' >>"$T/sweeps/tiny_b.yaml"
+fi
 
 $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/start.log" 2>&1 && ok || { bad "start"; cat "$T/start.log"; }
 [ "$(cat "$C/queue")" = "$(printf 'tiny_a\ntiny_b')" ] && ok || bad "queue: $(cat "$C/queue")"
@@ -45,6 +52,7 @@ for _ in $(seq 1 300); do ps -o stat= -g "$pg" | grep -qv "^Z" || break; sleep 0
 ps -o stat= -g "$pg" | grep -qv "^Z" && bad "campaign still running after 150 s"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
 grep -q "Directory cannot be locked" "$C/campaign.log" && bad "a sweep skipped for a stale lock" || ok
+[ -z "$plots" ] || { [ -s "$C/tiny_b/vbar.png" ] && ok || bad "the sweep's plot was not drawn: $(grep -B2 -A8 'rule plot' "$C/campaign.log" | tail -20)"; }
 grep -q "tiny_b: running with $C/vmflow-copy " "$C/campaign.log" && ok || bad "tiny_b not run with its own build: $(grep 'running with' "$C/campaign.log")"
 $CS status "$C" >"$T/status.log" 2>&1
 grep -q "tiny_a: 4 runs: 4 done" "$T/status.log" && grep -q "tiny_b: 2 runs: 2 done" "$T/status.log" &&

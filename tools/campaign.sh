@@ -61,7 +61,7 @@ start)
 	if [ ! -x "$inst/bin/vmflow" ]; then
 		cmake --install "${VMFLOW_BUILD_DIR:-$here/build}" --prefix "$inst" >/dev/null
 		mkdir -p "$inst/share/vmflow/src"
-		(cd "$here" && tar -cf - workflow tools) | tar -xf - -C "$inst/share/vmflow/src"
+		(cd "$here" && tar -cf - workflow tools python) | tar -xf - -C "$inst/share/vmflow/src"
 	fi
 	echo "$inst" >"$dir/build"
 	for sweep in "$@"; do
