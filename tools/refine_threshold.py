@@ -72,7 +72,10 @@ def main():
             return text
     groups = {}
     for r in done.values():
-        groups.setdefault(value(r[a.group]), []).append((float(r[a.x]), r.get("classification") == "ballistic"))
+        x = value(r[a.x])
+        if not isinstance(x, float):
+            fail("%s: run %s has %s = %r: expected a number" % (a.results, r["name"], a.x, r[a.x]))
+        groups.setdefault(value(r[a.group]), []).append((x, r.get("classification") == "ballistic"))
     cases = {}
     def show(v):
         return "%g" % v if isinstance(v, float) else v

@@ -86,3 +86,8 @@ def test_refine_threshold_writes_a_sweep_inside_each_bracket(tmp_path):
     # never overwrites a sweep file
     p = subprocess.run(tool, capture_output=True, text=True)
     assert p.returncode and "never overwritten" in p.stderr
+    # a swept value that is not a number is named, not a traceback
+    rows[0]["forces.1.zeta"] = "fast"
+    _write(str(res), "results.csv", rows)
+    p = subprocess.run(tool[:-1] + [str(tmp_path / "other.yaml")], capture_output=True, text=True)
+    assert p.returncode and "has forces.1.zeta = 'fast': expected a number" in p.stderr, p.stderr

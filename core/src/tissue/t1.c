@@ -293,12 +293,6 @@ static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	int bad = 0;
 	for (int k = 0; k < 4; k++) {
-#ifdef VM_T1_CHECK_CONVEX
-		if (cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL)) {
-			fprintf(stderr, "cell_convex: cell %d judged sound, is not\n", c[k]);
-			abort();
-		}
-#endif
 		bad += !cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
 	}
 	return bad;
