@@ -102,8 +102,10 @@ START_TEST(tiles_three_fold)
 		for (int seed = 1; seed <= 6; seed++) {
 			vm_mesh *m = make(seed, 16, 14, 1.7, relax[k]);
 			char err[512];
+			vm_sound_report rep;
 			ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
-			ck_assert_msg(vm_mesh_check_tiling(m, err, sizeof err) == VM_OK, "%s", err);
+			ck_assert_msg(vm_mesh_sound(m, VM_SOUND_TILING, 0, 0, &rep) == VM_OK, "%s",
+				      rep.why);
 			ck_assert_int_eq(m->nc, 16 * 14);
 			ck_assert_int_eq(m->nv, 2 * m->nc);
 			ck_assert_int_eq(m->ne, 3 * m->nc);
@@ -139,8 +141,10 @@ START_TEST(follows_the_seed)
 	for (int seed = 1; seed <= 100; seed++) {
 		vm_mesh *m = make(seed, 3 + seed % 2, 3 + seed % 3, 1, seed % 4);
 		char err[512];
+		vm_sound_report rep;
 		ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
-		ck_assert_msg(vm_mesh_check_tiling(m, err, sizeof err) == VM_OK, "%s", err);
+		ck_assert_msg(vm_mesh_sound(m, VM_SOUND_TILING, 0, 0, &rep) == VM_OK, "%s",
+			      rep.why);
 		ck_assert_int_eq(m->nv, 2 * m->nc);
 		vm_mesh_free(m);
 	}
@@ -206,9 +210,11 @@ START_TEST(channel_tiles)
 		double a0 = seed % 3 ? 1 : 2.5;
 		vm_mesh *m = make_in(seed, nx, ny, a0, relax, 0);
 		char err[512];
+		vm_sound_report rep;
 		ck_assert(m->box.periodic_x && !m->box.periodic_y);
 		ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
-		ck_assert_msg(vm_mesh_check_tiling(m, err, sizeof err) == VM_OK, "%s", err);
+		ck_assert_msg(vm_mesh_sound(m, VM_SOUND_TILING, 0, 0, &rep) == VM_OK, "%s",
+			      rep.why);
 		ck_assert_int_eq(m->nc, nx * ny);
 		ck_assert_int_eq(m->nv, 2 * m->nc);
 		for (int c = 0; c < m->nc; c++)
@@ -296,8 +302,10 @@ START_TEST(channel_runs)
 		ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 		m = t.m;
 		char err[512];
+		vm_sound_report rep;
 		ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
-		ck_assert_msg(vm_mesh_check_tiling(m, err, sizeof err) == VM_OK, "%s", err);
+		ck_assert_msg(vm_mesh_sound(m, VM_SOUND_TILING, 0, 0, &rep) == VM_OK, "%s",
+			      rep.why);
 		double moved = 0;
 		for (int i = 0; i < m->nv; i++) {
 			double y = m->x[2 * i + 1];

@@ -132,9 +132,11 @@ void vm_mesh_wrap_vertex(vm_mesh *m, int i);
 /* Grow the stride of the cell lists (keeps contents). */
 int vm_mesh_restride(vm_mesh *m, int cstride);
 
-/* Check the invariants the model relies on: every junction has one or two cells, every
- * cell is CCW with positive area and >= 3 distinct vertices, and the junction/vertex
- * adjacency matches the cells. Returns VM_OK or VM_EMESH with a message in err. */
+/* Check the invariants the model relies on: every coordinate finite, every junction has
+ * one or two cells, every cell is CCW with positive area (vm_cell_defect's) and >= 3
+ * distinct vertices, and the junction/vertex adjacency matches the cells: the core's
+ * soundness rule (tissue/soundness.c) on the parts a state file is read by. Returns VM_OK
+ * or VM_EMESH with a message in err naming the cell, vertex or junction. */
 int vm_mesh_validate(const vm_mesh *m, char *err, int errlen);
 
 /* Index of vertex v in cell c, or -1. */
@@ -144,9 +146,10 @@ int vm_cell_find(const vm_mesh *m, int c, int v);
 int vm_junction_cells(const vm_mesh *m, int e);
 
 /* Is cell c a simple polygon of positive area? VM_CELL_SOUND if so; VM_CELL_INVERTED if
- * its signed area is not positive (*area says it); VM_CELL_CROSSED if two of its
- * junctions cross: the junctions that start at its vertices ki and kj (ki < kj, positions
- * in the cell's list). ki, kj, area may be NULL. */
+ * its signed area is not positive (*area says it: the shoelace sum on the cell unwrapped
+ * from its first vertex, the area every soundness check takes); VM_CELL_CROSSED if two of
+ * its junctions cross: the junctions that start at its vertices ki and kj (ki < kj,
+ * positions in the cell's list). ki, kj, area may be NULL. */
 enum { VM_CELL_SOUND = 0, VM_CELL_INVERTED = 1, VM_CELL_CROSSED = 2 };
 /* Two segments cross when each one's ends lie on either side of the other's line by more
  * than this (a cross product, length^2): a touch or a collinear overlap is not a crossing,

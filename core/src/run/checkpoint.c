@@ -423,92 +423,6 @@ static int check_pipeline(vm_run *r, struct ck_index *x, const char *text, uint3
 }
 
 /* ---- the mesh ---- */
-/* Every count and index in range, the adjacency consistent with the junction list and
- * every value finite, before vm_mesh_validate (which trusts the indices) sees it. */
-static int mesh_ranges(const vm_mesh *m, char *msg, int len)
-{
-	int nv = m->nv, nc = m->nc, ne = m->ne;
-	const vm_box *b = &m->box;
-	if ((b->periodic_x != 0 && b->periodic_x != 1) ||
-	    (b->periodic_y != 0 && b->periodic_y != 1) || !isfinite(b->lx) || !isfinite(b->ly) ||
-	    (b->periodic_x && !(b->lx > 0)) || (b->periodic_y && !(b->ly > 0))) {
-		snprintf(msg, len, "box %g x %g (periodic %d, %d) is not a box", b->lx, b->ly,
-			 b->periodic_x, b->periodic_y);
-		return -1;
-	}
-	for (int i = 0; i < 2 * nv; i++)
-		if (!isfinite(m->f[i]) || !isfinite(m->v[i])) {
-			snprintf(msg, len, "vertex %d has a non-finite force or velocity", i / 2);
-			return -1;
-		}
-	for (int i = 0; i < nv; i++)
-		if (m->fixed[i] > 1 || m->vdeg[i] < 0 || m->vdeg[i] > VM_MAXDEG) {
-			snprintf(msg, len, "vertex %d: fixed flag %d, %d junctions", i, m->fixed[i],
-				 m->vdeg[i]);
-			return -1;
-		}
-	for (int c = 0; c < nc; c++) {
-		int n = m->cell_nv[c];
-		if (n < 3 || n > m->cstride || m->cell_type[c] < 0 ||
-		    m->cell_type[c] >= VM_MAX_TYPES || m->cell_wall[c] > 1) {
-			snprintf(msg, len, "cell %d: %d vertices (stride %d), type %d", c, n,
-				 m->cstride, m->cell_type[c]);
-			return -1;
-		}
-		const int *cv = vm_cell_verts(m, c);
-		for (int k = 0; k < n; k++)
-			if (cv[k] < 0 || cv[k] >= nv) {
-				snprintf(msg, len, "cell %d lists vertex %d (the mesh has %d)", c,
-					 cv[k], nv);
-				return -1;
-			}
-	}
-	for (int e = 0; e < ne; e++) {
-		int a = m->edge[2 * e], bb = m->edge[2 * e + 1];
-		if (a < 0 || a >= nv || bb < 0 || bb >= nv || a == bb) {
-			snprintf(msg, len, "junction %d joins vertices %d and %d (the mesh has %d)",
-				 e, a, bb, nv);
-			return -1;
-		}
-	}
-	/* each slot of a vertex is a junction of it, and each junction is in both ends' lists */
-	unsigned char *seen = calloc((size_t)ne, 1);
-	if (!seen) {
-		snprintf(msg, len, "out of memory");
-		return -1;
-	}
-	int bad = -1;
-	for (int i = 0; i < nv && bad < 0; i++) {
-		const int *nb = m->vnb + VM_MAXDEG * i, *ed = m->vedge + VM_MAXDEG * i;
-		const int *vc = m->vcell + VM_MAXDEG * i;
-		for (int k = 0; k < VM_MAXDEG && bad < 0; k++) {
-			if (vc[k] < -1 || vc[k] >= nc)
-				bad = i;
-			if (k >= m->vdeg[i])
-				continue;
-			int e = ed[k];
-			if (e < 0 || e >= ne || nb[k] < 0 || nb[k] >= nv || seen[e] >= 2 ||
-			    !((m->edge[2 * e] == i && m->edge[2 * e + 1] == nb[k]) ||
-			      (m->edge[2 * e + 1] == i && m->edge[2 * e] == nb[k])))
-				bad = i;
-			else
-				seen[e]++;
-		}
-	}
-	for (int e = 0; e < ne && bad < 0; e++)
-		if (seen[e] != 2) {
-			snprintf(msg, len, "junction %d is not listed by both its vertices", e);
-			free(seen);
-			return -1;
-		}
-	free(seen);
-	if (bad >= 0) {
-		snprintf(msg, len, "the adjacency of vertex %d does not match the junctions", bad);
-		return -1;
-	}
-	return 0;
-}
-
 static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
 {
 	int32_t h[5];
@@ -567,12 +481,18 @@ static int read_mesh(struct ck_index *x, cur *c, vm_mesh **out, vm_diag *d)
 	take(c, m->vcell, VM_MAXDEG * v * sizeof(int));
 	if (x->version >= 3) /* before: no polarity (NaN, as allocated) */
 		take(c, m->cell_polarity, k * sizeof(double));
-	char msg[512];
-	if (mesh_ranges(m, msg, sizeof msg) || vm_mesh_validate(m, msg, sizeof msg)) {
+	/* its counts and indices first (the other parts follow them), then what any mesh
+	 * read in must be; run.c asks the tiling of it as of every starting mesh */
+	vm_sound_report rep;
+	int rc = vm_mesh_sound(m, VM_SOUND_CHECKPOINT, 0, 0, &rep);
+	if (rc == VM_ENOMEM)
+		vm_diag_add(d, "%s: error: %s", x->where, rep.why);
+	else if (rc)
 		vm_diag_add(d, "%s: error: corrupt checkpoint: its mesh is invalid: %s", x->where,
-			    msg);
+			    rep.why);
+	if (rc) {
 		vm_mesh_free(m);
-		return VM_ESTATE;
+		return rc == VM_ENOMEM ? VM_ENOMEM : VM_ESTATE;
 	}
 	*out = m;
 	return VM_OK;

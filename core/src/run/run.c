@@ -187,12 +187,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			r->m->ntypes = r->m->cell_type[c] + 1;
 	if (!state && !o->resume)
 		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
-	rc = vm_mesh_validate(r->m, err, sizeof err);
-	if (!rc)
-		rc = vm_mesh_check_tiling(r->m, err, sizeof err);
-	if (rc) {
+	vm_sound_report rep;
+	if ((rc = vm_mesh_sound(r->m, VM_SOUND_START, 0, 0, &rep))) {
 		vm_diag_add(d, "%s: error: the starting mesh is invalid: %s", state ? state : pl->file,
-			    err);
+			    rep.why);
 		goto fail;
 	}
 	if (state && !o->resume && (rc = vm_run_check_state(r, state, d)))

@@ -76,8 +76,9 @@ void vm_summary_write(const vm_summary *s, FILE *f);          /* as summary.json
 void vm_summary_free(vm_summary *s);
 
 /* ---- the mesh watchdog (watchdog.c) ---- */
-/* Check finite coordinates, positive areas, simple (not self-intersecting) cells and the
- * total area against area0. 0 if sound; 2 for a self-intersecting cell (on_defect: warn
+/* The soundness rule's VM_SOUND_WATCH parts (tissue/soundness.c): finite coordinates,
+ * positive areas, simple (not self-intersecting) cells and the total area against area0
+ * within tol. 0 if sound; 2 for a self-intersecting cell (on_defect: warn
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
  * and what happened to it (turnover: the T1 pass's t1.turnover, to say why it left a
  * junction that turned over). */

@@ -1,7 +1,8 @@
 /* The mesh watchdog: catches a tangled or broken mesh before it reaches the outputs.
- * vm_watchdog_check judges one mesh; the run's watchdog looks on its schedule (and
- * before every checkpoint), keeps a copy of the last sound mesh, and writes it out when
- * the run fails. */
+ * vm_watchdog_check judges one mesh by the soundness rule (tissue/soundness.c) and says
+ * what a self-intersection means for the run; the run's watchdog looks on its schedule
+ * (and before every checkpoint), keeps a copy of the last sound mesh, and writes it out
+ * when the run fails. */
 #include <stdio.h>
 #include <string.h>
 
@@ -60,32 +61,15 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
 		      int len)
 {
-	for (int i = 0; i < 2 * m->nv; i++)
-		if (!isfinite(m->x[i])) {
-			snprintf(msg, len, "vertex %d has a non-finite coordinate", i / 2);
-			return 1;
-		}
-	double total = 0;
-	for (int c = 0; c < m->nc; c++) {
-		double area;
-		int ki, kj, bad = vm_cell_defect(m, c, &area, &ki, &kj);
-		total += area;
-		if (bad == VM_CELL_INVERTED) {
-			snprintf(msg, len, "cell %d (vertex %d) has signed area %g: inverted", c,
-				 vm_cell_verts(m, c)[0], area);
-			return 1;
-		}
-		if (bad == VM_CELL_CROSSED) {
-			say_crossed(m, c, ki, kj, turnover, msg, len);
-			return 2;
-		}
-	}
-	if (fabs(total - area0) > tol * fabs(area0)) {
-		snprintf(msg, len, "the total area changed from %.12g to %.12g (relative %.3g): cells "
-			 "overlap", area0, total, (total - area0) / area0);
+	vm_sound_report rep;
+	if (!vm_mesh_sound(m, VM_SOUND_WATCH, area0, tol, &rep))
+		return 0;
+	if (rep.part != VM_SOUND_SIMPLE) {
+		snprintf(msg, len, "%s", rep.why);
 		return 1;
 	}
-	return 0;
+	say_crossed(m, rep.cell, rep.ki, rep.kj, turnover, msg, len);
+	return 2;
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any

@@ -1,11 +1,10 @@
-/* Mesh storage, adjacency built from cell lists, invariants. */
+/* Mesh storage, copies, wrapping into the box, and the adjacency built from the cell lists.
+ * What a sound mesh is, is soundness.c's. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "vmflow/error.h"
-#include "vmflow/geom.h"
-#include "vmflow/mesh.h"
+#include "tissue/tissue.h"
 
 double vm_mesh_bytes(double nv, double nc, int cstride)
 {
@@ -153,47 +152,6 @@ int vm_junction_cells(const vm_mesh *m, int e)
 	return n;
 }
 
-
-int vm_cell_defect(const vm_mesh *m, int c, double *area, int *ki, int *kj)
-{
-	int n = m->cell_nv[c], rc = VM_CELL_SOUND;
-	double stack[2 * 32], *rel = n <= 32 ? stack : malloc(2 * (size_t)n * sizeof(double));
-	if (!rel) /* no room to look: judged by its area alone, below */
-		n = 0;
-	else
-		vm_cell_unwrap(m, m->x, c, rel);
-	double a2 = 0;
-	for (int k = 0; k < n; k++) {
-		int kn = k + 1 < n ? k + 1 : 0;
-		a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
-	}
-	if (!rel) {
-		vm_cell_geom g;
-		vm_cell_geometry(m, m->x, c, 0, &g);
-		a2 = 2 * g.area;
-	}
-	if (area)
-		*area = 0.5 * a2;
-	if (!(a2 > 0))
-		rc = VM_CELL_INVERTED;
-	for (int i = 0; i < n && !rc; i++)
-		for (int j = i + 2; j < n && !rc; j++) {
-			if (i == 0 && j == n - 1)
-				continue;
-			if (vm_segments_cross(rel + 2 * i, rel + 2 * (i + 1), rel + 2 * j,
-				    rel + 2 * (j + 1 < n ? j + 1 : 0))) {
-				rc = VM_CELL_CROSSED;
-				if (ki)
-					*ki = i;
-				if (kj)
-					*kj = j;
-			}
-		}
-	if (rel != stack)
-		free(rel);
-	return rc;
-}
-
 void vm_mesh_mark_walls(vm_mesh *m)
 {
 	for (int c = 0; c < m->nc; c++) {
@@ -253,15 +211,6 @@ void vm_mesh_wrap(vm_mesh *m)
 	}
 }
 
-/* Slot of b among the neighbours of a, or -1. */
-static int nb_slot(const vm_mesh *m, int a, int b)
-{
-	for (int k = 0; k < m->vdeg[a]; k++)
-		if (m->vnb[VM_MAXDEG * a + k] == b)
-			return k;
-	return -1;
-}
-
 int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen)
 {
 	int nv = m->nv;
@@ -299,7 +248,7 @@ int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen)
 				break;
 			}
 			vc[s] = c;
-			int sa = nb_slot(m, a, b);
+			int sa = vm_mesh_nb_slot(m, a, b);
 			if (sa < 0) {
 				if (m->vdeg[a] == VM_MAXDEG || m->vdeg[b] == VM_MAXDEG) {
 					snprintf(err, errlen,
@@ -333,64 +282,4 @@ int vm_mesh_build_adjacency(vm_mesh *m, char *err, int errlen)
 	vm_mesh_mark_walls(m);
 	m->topo_version++;
 	return rc;
-}
-
-int vm_mesh_validate(const vm_mesh *m, char *err, int errlen)
-{
-	for (int i = 0; i < 2 * m->nv; i++)
-		if (!isfinite(m->x[i])) {
-			snprintf(err, errlen, "vertex %d has a non-finite coordinate", i / 2);
-			return VM_EMESH;
-		}
-	for (int c = 0; c < m->nc; c++) {
-		int n = m->cell_nv[c];
-		const int *cv = vm_cell_verts(m, c);
-		if (n < 3) {
-			snprintf(err, errlen, "cell %d has %d vertices", c, n);
-			return VM_EMESH;
-		}
-		for (int k = 0; k < n; k++) {
-			int a = cv[k], b = cv[(k + 1) % n];
-			if (a < 0 || a >= m->nv) {
-				snprintf(err, errlen, "cell %d: vertex index %d out of range", c, a);
-				return VM_EMESH;
-			}
-			for (int l = k + 1; l < n; l++)
-				if (cv[l] == a) {
-					snprintf(err, errlen, "cell %d: vertex %d repeated", c, a);
-					return VM_EMESH;
-				}
-			if (nb_slot(m, a, b) < 0) {
-				snprintf(err, errlen, "cell %d: %d-%d is not a junction", c, a, b);
-				return VM_EMESH;
-			}
-			int s, found = 0;
-			for (s = 0; s < VM_MAXDEG; s++)
-				found |= m->vcell[VM_MAXDEG * a + s] == c;
-			if (!found) {
-				snprintf(err, errlen, "vertex %d does not list its cell %d", a, c);
-				return VM_EMESH;
-			}
-		}
-		vm_cell_geom g;
-		vm_cell_geometry(m, m->x, c, 0, &g);
-		if (!(g.area > 0)) {
-			snprintf(err, errlen, "cell %d has signed area %g (clockwise or inverted)", c,
-				 g.area);
-			return VM_EMESH;
-		}
-	}
-	for (int e = 0; e < m->ne; e++) {
-		int a = m->edge[2 * e], b = m->edge[2 * e + 1], nc = vm_junction_cells(m, e);
-		if (nc < 1 || nc > 2) {
-			snprintf(err, errlen, "junction %d (%d-%d) is shared by %d cells", e, a, b, nc);
-			return VM_EMESH;
-		}
-		if (nb_slot(m, a, b) < 0 || m->vedge[VM_MAXDEG * a + nb_slot(m, a, b)] != e) {
-			snprintf(err, errlen, "junction %d (%d-%d) missing from vertex adjacency", e,
-				 a, b);
-			return VM_EMESH;
-		}
-	}
-	return VM_OK;
 }

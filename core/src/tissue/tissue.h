@@ -1,6 +1,6 @@
 /* The tissue layer (see base/base.h for the layers): the mesh, its geometry, lattices
  * and T1s, whose interfaces plugins share (vmflow/mesh.h, geom.h, lattice.h, t1.h), and
- * what only the core asks of a mesh: that it tiles its box. Needs only base/. */
+ * what only the core asks of a mesh: the soundness rule, in parts. Needs only base/. */
 #ifndef VMFLOW_TISSUE_H
 #define VMFLOW_TISSUE_H
 
@@ -10,10 +10,63 @@
 #include "vmflow/mesh.h"
 #include "vmflow/t1.h"
 
-/* ---- the tiling check (tiling.c) ---- */
+/* ---- the soundness rule (soundness.c) ----
+ * "m is a sound tissue", in parts a caller asks for by flags. Each part is one function
+ * of soundness.c; they run in this order and the first defect ends the look. The geometric
+ * parts (AREA to TILING) and TOPOLOGY follow the cells' vertex lists: TOPOLOGY checks
+ * those in range itself, the others trust them (ask INDICES or TOPOLOGY with them for a
+ * mesh not built by vm_mesh_build_adjacency). */
+enum {
+	/* every count, flag and index in range, the box a box (flags 0 or 1, lengths finite,
+	 * positive where periodic), each vertex's adjacency slots agreeing with the junction
+	 * list: a mesh from bytes, before any other part follows an index */
+	VM_SOUND_INDICES = 1 << 0,
+	VM_SOUND_MOTION = 1 << 1,   /* every force and velocity finite */
+	VM_SOUND_FINITE = 1 << 2,   /* every coordinate finite */
+	/* each cell 3 or more distinct vertices, consecutive ones joined by a junction, each
+	 * listing the cell; each junction of one or two cells, listed by its first end */
+	VM_SOUND_TOPOLOGY = 1 << 3,
+	VM_SOUND_AREA = 1 << 4,     /* each cell of positive signed area (counter-clockwise) */
+	/* each cell of positive area and simple: no two of its junctions cross (by
+	 * VM_CROSS_EPS, vm_segments_cross); the watchdog lets a run warn and go on past this */
+	VM_SOUND_SIMPLE = 1 << 5,
+	VM_SOUND_TOTAL = 1 << 6,    /* the cells' areas sum to area0, within tol relative */
+	VM_SOUND_TILING = 1 << 7,   /* the cells tile the box (soundness.c says how) */
+};
+/* what vm_mesh_validate asks: a mesh whose model terms are defined */
+#define VM_SOUND_MESH (VM_SOUND_FINITE | VM_SOUND_TOPOLOGY | VM_SOUND_AREA)
+/* a mesh a run starts from (a pipeline's tissue, a state file, a checkpoint's) */
+#define VM_SOUND_START (VM_SOUND_MESH | VM_SOUND_TILING)
+/* a checkpoint's mesh read back from its bytes */
+#define VM_SOUND_CHECKPOINT (VM_SOUND_INDICES | VM_SOUND_MOTION | VM_SOUND_MESH)
+/* the watchdog's look at a running mesh (vm_watchdog_check) */
+#define VM_SOUND_WATCH (VM_SOUND_FINITE | VM_SOUND_SIMPLE | VM_SOUND_TOTAL)
 #define VM_BOX_MAX 1e9   /* the longest box side */
 #define VM_TILE_TOL 1e-9 /* cell areas against the box's, relative */
-/* VM_OK if m covers its box (see tiling.c), else VM_EMESH with what is off in err. */
-int vm_mesh_check_tiling(const vm_mesh *m, char *err, int errlen);
+/* What vm_mesh_sound found: part is the VM_SOUND_* flag of the part that failed (0:
+ * sound); cell, vertex and junction name what is wrong (-1 where none: a defective cell
+ * names its first vertex); ki, kj: for a self-intersecting cell, the positions in its list
+ * of the vertices starting the two junctions that cross; area: a defective cell's signed
+ * area; total: the cells' areas summed (NAN if no geometric part ran). why says it in
+ * words: "cell 3 (vertex 7) has signed area -0.2: clockwise or inverted". */
+typedef struct {
+	int part, cell, vertex, junction, ki, kj;
+	double area, total;
+	char why[512];
+} vm_sound_report;
+/* Check the parts what of the rule on m (area0, tol: for VM_SOUND_TOTAL only). VM_OK if
+ * sound; else VM_EMESH (VM_ENOMEM if no room to look) with *rep saying what. Changes
+ * nothing of m. */
+int vm_mesh_sound(const vm_mesh *m, unsigned what, double area0, double tol,
+		  vm_sound_report *rep);
+
+/* Slot of b among the neighbours of a, or -1. */
+static inline int vm_mesh_nb_slot(const vm_mesh *m, int a, int b)
+{
+	for (int k = 0; k < m->vdeg[a]; k++)
+		if (m->vnb[VM_MAXDEG * a + k] == b)
+			return k;
+	return -1;
+}
 
 #endif

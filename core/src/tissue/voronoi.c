@@ -499,11 +499,13 @@ int vm_lattice_voronoi(vm_mesh **out, const vm_lattice_spec *s, int relax, vm_rn
 			rc = tessellate(&v, r, s->cell_area, out, err, errlen);
 		if (rc && rc != 2)
 			break;
-		if (!rc && !vm_mesh_validate(*out, err, errlen) &&
-		    !vm_mesh_check_tiling(*out, err, errlen))
+		vm_sound_report rep;
+		if (!rc && !vm_mesh_sound(*out, VM_SOUND_START, 0, 0, &rep))
 			break;
-		if (!rc)
+		if (!rc) {
+			snprintf(err, errlen, "%s", rep.why);
 			vm_mesh_free(*out);
+		}
 		*out = NULL;
 		rc = VM_ENUMERIC; /* err says why, if this was the last draw */
 	}

@@ -1,0 +1,342 @@
+/* The soundness rule (tissue/soundness.c): each part finds its own defect and names the
+ * cell, vertex or junction, asks nothing of the parts not asked for, and every caller
+ * that judges a mesh (a state read in, a checkpoint read back, the watchdog, the starting
+ * mesh's tiling) reaches the same verdict on it, down to the last bit of a cell's area. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "helpers.h"
+#include "vmflow/lattice.h"
+
+static vm_mesh *lattice(int nx, int ny, int pery)
+{
+	vm_mesh *m;
+	char err[256];
+	vm_lattice_spec s = {nx, ny, 1.0, pery};
+	ck_assert_msg(vm_lattice_hex(&m, &s, err, sizeof err) == VM_OK, "%s", err);
+	return m;
+}
+
+/* one cell of n vertices at xy, in a box no cell reaches across */
+static vm_mesh *one_cell(const double *xy, int n)
+{
+	vm_mesh *m;
+	char err[256];
+	ck_assert_int_eq(vm_mesh_alloc(&m, n, 1, n), VM_OK);
+	m->box = (vm_box){10, 10, 0, 0};
+	m->cell_nv[0] = n;
+	for (int k = 0; k < n; k++)
+		vm_cell_verts(m, 0)[k] = k;
+	memcpy(m->x, xy, 2 * n * sizeof(double));
+	ck_assert_msg(vm_mesh_build_adjacency(m, err, sizeof err) == VM_OK, "%s", err);
+	return m;
+}
+
+#define ALL (VM_SOUND_CHECKPOINT | VM_SOUND_START | VM_SOUND_WATCH)
+
+/* m fails the parts what, at part, with why starting with want */
+static void fails(const vm_mesh *m, unsigned what, int part, const char *want,
+		  vm_sound_report *rep)
+{
+	ck_assert_int_eq(vm_mesh_sound(m, what, vm_mesh_total_area(m, m->x), 1e-6, rep), VM_EMESH);
+	ck_assert_msg(rep->part == part, "part %d, expected %d: %s", rep->part, part, rep->why);
+	ck_assert_msg(!strncmp(rep->why, want, strlen(want)), "'%s', expected '%s...'", rep->why,
+		      want);
+}
+
+static void passes(const vm_mesh *m, unsigned what)
+{
+	vm_sound_report rep;
+	ck_assert_msg(vm_mesh_sound(m, what, vm_mesh_total_area(m, m->x), 1e-6, &rep) == VM_OK,
+		      "%s", rep.why);
+	ck_assert_int_eq(rep.part, 0);
+	ck_assert_int_eq(rep.cell, -1);
+}
+
+START_TEST(a_lattice_is_sound)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	passes(m, ALL);
+	vm_sound_report rep;
+	vm_mesh_sound(m, VM_SOUND_START, 0, 0, &rep);
+	ck_assert_double_eq_tol(rep.total, 24, 1e-12); /* 24 cells of area 1 */
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* the counts and indices of a mesh from bytes (a checkpoint's) */
+START_TEST(indices_name_the_index)
+{
+	vm_mesh *s = lattice(6, 4, 1), *m;
+	vm_sound_report rep;
+	char want[128];
+
+	vm_mesh_copy(&m, s);
+	vm_cell_verts(m, 2)[1] = m->nv + 4;
+	snprintf(want, sizeof want, "cell 2 lists vertex %d (the mesh has %d)", m->nv + 4, m->nv);
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, want, &rep);
+	ck_assert_int_eq(rep.cell, 2);
+	ck_assert_int_eq(rep.vertex, m->nv + 4);
+	/* the topology reads the same lists, and checks them by the same rule */
+	fails(m, VM_SOUND_TOPOLOGY, VM_SOUND_TOPOLOGY, want, &rep);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->cell_nv[1] = 2;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "cell 1: 2 vertices (expected 3 to", &rep);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->cell_type[5] = VM_MAX_TYPES;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "cell 5: type 8", &rep);
+	ck_assert_int_eq(rep.cell, 5);
+	passes(m, VM_SOUND_START | VM_SOUND_WATCH); /* a type is the indices' part alone */
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->edge[2 * 7 + 1] = -1;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "junction 7 joins vertices", &rep);
+	ck_assert_int_eq(rep.junction, 7);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->vdeg[3] = VM_MAXDEG + 1;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "vertex 3: fixed flag 0", &rep);
+	ck_assert_int_eq(rep.vertex, 3);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s); /* a vertex's slot names another vertex's junction */
+	m->vedge[VM_MAXDEG * 4] = m->vedge[VM_MAXDEG * 9];
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "the adjacency of vertex 4 does not match",
+	      &rep);
+	ck_assert_int_eq(rep.vertex, 4);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->box.periodic_x = 2;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "box 6", &rep);
+	vm_mesh_free(m);
+	vm_mesh_free(s);
+}
+END_TEST
+
+START_TEST(values_name_the_vertex)
+{
+	vm_mesh *s = lattice(6, 4, 1), *m;
+	vm_sound_report rep;
+	vm_mesh_copy(&m, s);
+	m->f[2 * 5 + 1] = INFINITY;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_MOTION, "vertex 5 has a non-finite force", &rep);
+	ck_assert_int_eq(rep.vertex, 5);
+	passes(m, VM_SOUND_START | VM_SOUND_WATCH); /* a force is the checkpoint's to check */
+	m->f[2 * 5 + 1] = 0;
+	m->v[2 * 6] = NAN;
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_MOTION, "vertex 6 has a non-finite velocity", &rep);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s);
+	m->x[2 * 7] = NAN;
+	fails(m, VM_SOUND_WATCH, VM_SOUND_FINITE, "vertex 7 has a non-finite coordinate", &rep);
+	fails(m, VM_SOUND_START, VM_SOUND_FINITE, "vertex 7 has a non-finite coordinate", &rep);
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_FINITE, "vertex 7 has a non-finite coordinate",
+	      &rep);
+	ck_assert_int_eq(rep.vertex, 7);
+	passes(m, VM_SOUND_INDICES | VM_SOUND_TOPOLOGY);
+	vm_mesh_free(m);
+	vm_mesh_free(s);
+}
+END_TEST
+
+START_TEST(topology_names_the_cell)
+{
+	vm_mesh *s = lattice(6, 4, 1), *m;
+	vm_sound_report rep;
+	char want[128];
+
+	vm_mesh_copy(&m, s); /* a vertex twice */
+	int *cv = vm_cell_verts(m, 3);
+	cv[2] = cv[0];
+	snprintf(want, sizeof want, "cell 3: vertex %d repeated", cv[0]);
+	fails(m, VM_SOUND_START, VM_SOUND_TOPOLOGY, want, &rep);
+	ck_assert_int_eq(rep.cell, 3);
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s); /* two vertices of a cell swapped: a side that is no junction */
+	cv = vm_cell_verts(m, 3);
+	int t = cv[1];
+	cv[1] = cv[2];
+	cv[2] = t;
+	fails(m, VM_SOUND_START, VM_SOUND_TOPOLOGY, "cell 3: ", &rep);
+	ck_assert_ptr_nonnull(strstr(rep.why, "is not a junction"));
+	vm_mesh_free(m);
+
+	vm_mesh_copy(&m, s); /* a vertex forgets a cell */
+	int v = vm_cell_verts(m, 8)[0];
+	for (int k = 0; k < VM_MAXDEG; k++)
+		if (m->vcell[VM_MAXDEG * v + k] == 8)
+			m->vcell[VM_MAXDEG * v + k] = -1;
+	snprintf(want, sizeof want, "vertex %d does not list its cell 8", v);
+	fails(m, VM_SOUND_START, VM_SOUND_TOPOLOGY, want, &rep);
+	ck_assert_int_eq(rep.vertex, v);
+	passes(m, VM_SOUND_WATCH); /* the watchdog trusts the topology of a running mesh */
+	vm_mesh_free(m);
+	vm_mesh_free(s);
+}
+END_TEST
+
+START_TEST(geometry_names_the_cell)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	vm_sound_report rep;
+	char want[128], msg[1024];
+	/* cell 4 listed clockwise: its sides are still junctions, its area is -1 */
+	int *cv = vm_cell_verts(m, 4), n = m->cell_nv[4];
+	for (int k = 1; k < n - k; k++) {
+		int t = cv[k];
+		cv[k] = cv[n - k];
+		cv[n - k] = t;
+	}
+	snprintf(want, sizeof want, "cell 4 (vertex %d) has signed area -1: clockwise or inverted",
+		 cv[0]);
+	fails(m, VM_SOUND_START, VM_SOUND_AREA, want, &rep);
+	ck_assert_int_eq(rep.cell, 4);
+	ck_assert_int_eq(rep.vertex, cv[0]);
+	ck_assert_double_eq_tol(rep.area, -1, 1e-12);
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_AREA, want, &rep);
+	fails(m, VM_SOUND_WATCH, VM_SOUND_AREA, want, &rep);
+	/* the watchdog says it in the same words, as a defect that stops a run */
+	ck_assert_int_eq(vm_watchdog_check(m, 24, 1, 0.3, msg, sizeof msg), 1);
+	ck_assert_str_eq(msg, rep.why);
+	passes(m, VM_SOUND_INDICES | VM_SOUND_TOPOLOGY);
+	vm_mesh_free(m);
+
+	/* a folded pentagon of positive area: its junctions 0-1 and 2-3 cross */
+	double fold[] = {0, 0, 3, 0, 3, 3, 2, -1, 0, 3};
+	m = one_cell(fold, 5);
+	passes(m, VM_SOUND_CHECKPOINT | VM_SOUND_START); /* a run on on_defect: warn writes it */
+	fails(m, VM_SOUND_WATCH, VM_SOUND_SIMPLE, "cell 0 is self-intersecting: its junctions "
+	      "0-1 and 2-3 cross", &rep);
+	ck_assert_int_eq(rep.cell, 0);
+	ck_assert_int_eq(rep.ki, 0);
+	ck_assert_int_eq(rep.kj, 2);
+	ck_assert_double_eq_tol(rep.area, 3, 1e-12);
+	int ki, kj;
+	ck_assert_int_eq(vm_cell_defect(m, 0, NULL, &ki, &kj), VM_CELL_CROSSED);
+	ck_assert_int_eq(ki, rep.ki);
+	ck_assert_int_eq(kj, rep.kj);
+	/* the watchdog's words begin with the rule's, and it is the warnable kind */
+	ck_assert_int_eq(vm_watchdog_check(m, 3, 1e-6, 0.3, msg, sizeof msg), 2);
+	ck_assert_msg(!strncmp(msg, rep.why, strlen(rep.why)), "%s", msg);
+	vm_mesh_free(m);
+}
+END_TEST
+
+START_TEST(totals_and_tilings)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	vm_sound_report rep;
+	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_WATCH, 24 * 1.001, 1e-6, &rep), VM_EMESH);
+	ck_assert_int_eq(rep.part, VM_SOUND_TOTAL);
+	ck_assert_ptr_nonnull(strstr(rep.why, "the total area changed from 24.024 to 24 "));
+	ck_assert_double_eq_tol(rep.total, 24, 1e-12);
+	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_WATCH, 24 * 1.001, 1e-2, &rep), VM_OK);
+
+	vm_mesh_free(m);
+
+	/* a box too long for its areas to be sums: the one cell in it is sound */
+	double sq[] = {0, 0, 1, 0, 1, 1, 0, 1};
+	m = one_cell(sq, 4);
+	m->box.lx = 2e9;
+	fails(m, VM_SOUND_START, VM_SOUND_TILING, "the box is 2e+09 x 10; expected lengths in (0, "
+	      "1e+09]", &rep);
+	passes(m, VM_SOUND_CHECKPOINT | VM_SOUND_WATCH);
+	vm_mesh_free(m);
+
+	/* a channel with one fixed vertex: the open edges are no walls */
+	m = lattice(8, 5, 0);
+	passes(m, ALL); /* periodic in x, open in y, nothing fixed: a free strip */
+	m->fixed[0] = 1;
+	fails(m, VM_SOUND_START, VM_SOUND_TILING, "junction ", &rep);
+	ck_assert_ptr_nonnull(strstr(rep.why, "belongs to 1 cell: only junctions along a wall "
+					       "(both ends fixed) may have one cell"));
+	ck_assert_int_eq(vm_junction_cells(m, rep.junction), 1);
+	passes(m, VM_SOUND_CHECKPOINT | VM_SOUND_WATCH);
+	vm_mesh_free(m);
+}
+END_TEST
+
+/* Triangles a hair from straight, where the two shoelace sums the core holds
+ * (vm_cell_geometry's, from the junctions' deltas, and the one on the cell unwrapped from
+ * its first vertex) round to areas of opposite sign: a rule with two areas passes such a
+ * cell in one place and refuses it in another (a state that loads, then fails its
+ * watchdog look; a checkpoint the watchdog would have refused). One area, one verdict. */
+START_TEST(one_area_one_verdict)
+{
+	double tri[][6] = {
+		{0.9239697889070817, 0.39843666665183225, 0.81476689633669652,
+		 0.68421852527382709, 0.82448900809388748, 0.65877594676419649},
+		{0.016300571624329581, 0.24288677062973696, 0.13723157678601872,
+		 0.80417675422699042, 0.035247931375644033, 0.3308291740671947},
+		{0.11911128094378452, 0.58963670841866955, 0.57863484722498559,
+		 0.52989921929775696, 0.39254859940381331, 0.55409019886977351},
+		{0, 0, 1, 0, 0.5, 0.5}, /* a plain one, sound everywhere */
+	};
+	int nsound = 0;
+	for (unsigned t = 0; t < sizeof tri / sizeof tri[0]; t++) {
+		vm_mesh *m = one_cell(tri[t], 3);
+		char err[512], msg[1024];
+		vm_sound_report rep;
+		double area;
+		int cell = vm_cell_defect(m, 0, &area, NULL, NULL) == VM_CELL_SOUND;
+		int loads = vm_mesh_validate(m, err, sizeof err) == VM_OK;
+		int starts = vm_mesh_sound(m, VM_SOUND_START, 0, 0, &rep) == VM_OK;
+		int resumes = vm_mesh_sound(m, VM_SOUND_CHECKPOINT, 0, 0, &rep) == VM_OK;
+		int watched = vm_watchdog_check(m, area, 1, 0.3, msg, sizeof msg) == 0;
+		ck_assert_msg(loads == cell && starts == cell && resumes == cell && watched == cell,
+			      "triangle %u (area %g): cell %d, state %d, start %d, checkpoint %d, "
+			      "watchdog %d", t, area, cell, loads, starts, resumes, watched);
+		if (vm_mesh_sound(m, VM_SOUND_WATCH, area, 1, &rep) == VM_OK)
+			ck_assert(rep.total == area); /* the sum of the same areas, bit for bit */
+		else
+			ck_assert(rep.area == area && rep.part == VM_SOUND_AREA);
+		nsound += cell;
+		vm_mesh_free(m);
+	}
+	ck_assert_int_eq(nsound >= 1, 1);
+
+	/* a jostled tissue: every total is the sum of the cells' own areas */
+	vm_mesh *m = lattice(12, 10, 1);
+	vm_rng r;
+	vm_rng_seed(&r, 5);
+	vm_mesh_perturb(m, 0.2, &r);
+	double sum = 0;
+	for (int c = 0; c < m->nc; c++) {
+		double a;
+		vm_cell_defect(m, c, &a, NULL, NULL);
+		sum += a;
+	}
+	vm_sound_report rep;
+	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_START, 0, 0, &rep), VM_OK);
+	ck_assert(rep.total == sum);
+	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_WATCH, sum, 1e-12, &rep), VM_OK);
+	ck_assert(rep.total == sum);
+	ck_assert_double_eq_tol(sum, m->box.lx * m->box.ly, 1e-9 * sum);
+	vm_mesh_free(m);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("soundness");
+	TCase *tc = tcase_create("soundness");
+	tcase_add_test(tc, a_lattice_is_sound);
+	tcase_add_test(tc, indices_name_the_index);
+	tcase_add_test(tc, values_name_the_vertex);
+	tcase_add_test(tc, topology_names_the_cell);
+	tcase_add_test(tc, geometry_names_the_cell);
+	tcase_add_test(tc, totals_and_tilings);
+	tcase_add_test(tc, one_area_one_verdict);
+	suite_add_tcase(s, tc);
+	return th_main(s);
+}
