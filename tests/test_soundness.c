@@ -305,10 +305,11 @@ START_TEST(one_area_one_verdict)
 	}
 	ck_assert_int_eq(nsound >= 1, 1);
 
-	/* a jostled tissue: every total is the sum of the cells' own areas */
+	/* a jostled tissue: every total is the sum of the cells' own areas, so a run's first
+	 * look finds its area unchanged to the last bit (tol 0) */
 	vm_mesh *m = lattice(12, 10, 1);
 	vm_rng r;
-	vm_rng_seed(&r, 5);
+	vm_rng_seed(&r, 7); /* on x86-64, vm_mesh_total_area differs here in its last bit */
 	vm_mesh_perturb(m, 0.2, &r);
 	double sum = 0;
 	for (int c = 0; c < m->nc; c++) {
@@ -319,7 +320,8 @@ START_TEST(one_area_one_verdict)
 	vm_sound_report rep;
 	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_START, 0, 0, &rep), VM_OK);
 	ck_assert(rep.total == sum);
-	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_WATCH, sum, 1e-12, &rep), VM_OK);
+	ck_assert(vm_mesh_sound_area(m) == sum); /* the watchdog's area0 */
+	ck_assert_int_eq(vm_mesh_sound(m, VM_SOUND_WATCH, vm_mesh_sound_area(m), 0, &rep), VM_OK);
 	ck_assert(rep.total == sum);
 	ck_assert_double_eq_tol(sum, m->box.lx * m->box.ly, 1e-9 * sum);
 	vm_mesh_free(m);

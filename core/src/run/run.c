@@ -264,7 +264,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	r->resuming = 0;
 	if (rc)
 		goto fail;
-	r->area0 = vm_mesh_total_area(r->m, r->m->x); /* what the watchdog holds the run to */
+	r->area0 = vm_mesh_sound_area(r->m); /* what the watchdog holds the run to */
 	*out = r;
 	return VM_OK;
 fail:

@@ -78,7 +78,7 @@ int vm_run_check_state(vm_run *r, const char *state, vm_diag *d)
 {
 	char msg[1024];
 	const vm_watchdog_opts *w = &r->pl->watchdog;
-	int bad = vm_watchdog_check(r->m, vm_mesh_total_area(r->m, r->m->x), 1,
+	int bad = vm_watchdog_check(r->m, vm_mesh_sound_area(r->m), 1,
 				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
 	if (!bad)
 		return VM_OK;

@@ -1,13 +1,15 @@
 /* The rule "this mesh is a sound tissue", in one home. Every caller that judges a mesh asks
- * vm_mesh_sound for the parts it needs (tissue.h lists them): a state file read in and every
- * starting mesh (VM_SOUND_START), a checkpoint read back (VM_SOUND_CHECKPOINT), the watchdog
- * (VM_SOUND_WATCH), a generated tissue; so what each calls a sound tissue is, part by part,
- * the same function. Each part is one function below; they run in the order of the flags
- * and the first defect ends the look, named in the report.
+ * vm_mesh_sound for the parts it needs (tissue.h lists them): a state file read in
+ * (VM_SOUND_MESH, through vm_mesh_validate), every starting mesh and a generated tissue
+ * (VM_SOUND_START), a checkpoint read back (VM_SOUND_CHECKPOINT), the watchdog
+ * (VM_SOUND_WATCH); so what each calls a sound tissue is, part by part, the same function.
+ * Each part is one function below; they run in the order of the flags and the first defect
+ * ends the look, named in the report.
  *
  * One area: a cell's signed area is the shoelace sum of its vertices unwrapped from its
  * first one (cell_judge), for the positive-area part, the self-intersection part, the total
- * the watchdog holds a run to and the sum a tiling must reach. */
+ * the watchdog holds a run to (vm_mesh_sound_area at the start, the cells' sum at each
+ * look) and the sum a tiling must reach. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -351,6 +353,13 @@ int vm_mesh_sound(const vm_mesh *m, unsigned what, double area0, double tol,
 	if ((what & VM_SOUND_TILING) && tiling(m, rep->total, rep))
 		return VM_EMESH;
 	return VM_OK;
+}
+
+double vm_mesh_sound_area(const vm_mesh *m)
+{
+	vm_sound_report rep;
+	cells(m, 0, &rep);
+	return rep.total;
 }
 
 int vm_mesh_validate(const vm_mesh *m, char *err, int errlen)

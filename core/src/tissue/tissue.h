@@ -59,6 +59,9 @@ typedef struct {
  * nothing of m. */
 int vm_mesh_sound(const vm_mesh *m, unsigned what, double area0, double tol,
 		  vm_sound_report *rep);
+/* The cells' signed areas summed as the rule sums them (rep.total): the area0 a run's
+ * watchdog holds it to. */
+double vm_mesh_sound_area(const vm_mesh *m);
 
 /* Slot of b among the neighbours of a, or -1. */
 static inline int vm_mesh_nb_slot(const vm_mesh *m, int a, int b)
