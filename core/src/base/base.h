@@ -3,7 +3,7 @@
  * layers below) and never one of a layer above:
  *
  *   base/    codes, clock, generator, hashing, memory, diagnostics, the whole-step rule
- *   tissue/  the mesh, its geometry, lattices, T1s, the soundness rule    (base)
+ *   tissue/  the mesh, its geometry, lattices, T1s, the tiling check      (base)
  *   io/      files in and out: input files, state files, the run folder   (tissue, base)
  *   config/  the pipeline file: YAML tree, schemas, plugin registry       (io, ...)
  *   run/     a run: its plugins, loop, watchdog, checkpoint, the plugins'

@@ -1,8 +1,7 @@
 /* The mesh watchdog: catches a tangled or broken mesh before it reaches the outputs.
- * vm_watchdog_check judges one mesh by the soundness rule (tissue/soundness.c) and says
- * what a self-intersection means for the run; the run's watchdog looks on its schedule
- * (and before every checkpoint), keeps a copy of the last sound mesh, and writes it out
- * when the run fails. */
+ * vm_watchdog_check judges one mesh; the run's watchdog looks on its schedule (and
+ * before every checkpoint), keeps a copy of the last sound mesh, and writes it out when
+ * the run fails. */
 #include <stdio.h>
 #include <string.h>
 
@@ -58,6 +57,7 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 		 "junction of it is short enough for a T1", c, i0, i1, j0, j1, gap, chain);
 }
 
+/* the soundness rule's VM_SOUND_WATCH parts (tissue/soundness.c), a crossing in words */
 int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
 		      int len)
 {
