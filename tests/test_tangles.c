@@ -573,6 +573,87 @@ START_TEST(listed_pass_skips_looks_not_turn_overs)
 }
 END_TEST
 
+/* A domain's hold on a T1's new vertices (t1_place: the channel's confine) puts back
+ * every vertex outside the domain, not only the T1's: one an earlier T1 of the pass left
+ * past a wall, say. This one moves a far vertex, to where its junction has turned over. */
+typedef struct far_hold {
+	int v;
+	double x[2];
+} far_hold;
+
+static int hold_far(void *data, vm_mesh *m)
+{
+	const far_hold *h = data;
+	if (m->x[2 * h->v] == h->x[0] && m->x[2 * h->v + 1] == h->x[1])
+		return 0;
+	m->x[2 * h->v] = h->x[0];
+	m->x[2 * h->v + 1] = h->x[1];
+	vm_mesh_wrap_vertex(m, h->v);
+	return 1;
+}
+
+/* A vertex the pass's place moves besides the T1's two moves by an amount no look's
+ * bound counts: the looks after it in the pass are due, and every look at the next pass.
+ * Junction e (0.0104 long at the first pass) reverses to 0.002 by moves of 0.0062; its
+ * T1's first direction crosses its cells, so place is asked, and it swings a vertex of a
+ * far junction f (0.04 long, 30 degrees before its corner closes, a look's gap of 0.01
+ * noted at the first pass) past the corner. The full pass then gives f its T1 in the same
+ * pass; the listed one must too (it skipped f's look: the move was in no bound). */
+START_TEST(listed_pass_counts_what_place_moved)
+{
+	vm_mesh *m = lattice(8, 6), *ref;
+	int e = 7, f = -1;
+	double ue[2];
+	unit_of(m, e, ue);
+	const double *xe = m->x + 2 * m->edge[2 * e];
+	vm_t1_cells cc, fc;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	for (int g = e + 1; g < m->ne && f < 0; g++) {
+		double d[2][2];
+		vm_box_delta(&m->box, xe, m->x + 2 * m->edge[2 * g], d[0]);
+		vm_box_delta(&m->box, xe, m->x + 2 * m->edge[2 * g + 1], d[1]);
+		if (!vm_t1_blocked(m, g, &fc) && hypot(d[0][0], d[0][1]) > 3.5 &&
+		    hypot(d[1][0], d[1][1]) > 3.5)
+			f = g;
+	}
+	ck_assert_int_ge(f, 0);
+	int a = m->edge[2 * f], b = m->edge[2 * f + 1], b1 = around(m, fc.c1, b, 1);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * b1, d);
+	double len = hypot(d[0], d[1]), ux = d[0] / len, uy = d[1] / len;
+	far_hold h = {a, {0, 0}};
+	for (int k = 0; k < 2; k++) { /* a 30 degrees before b's next junction; held 5 past */
+		double t = (k ? -5 : 30) * M_PI / 180;
+		double *x = k ? h.x : m->x + 2 * a;
+		x[0] = m->x[2 * b] + 0.04 * (ux * cos(t) - uy * sin(t));
+		x[1] = m->x[2 * b + 1] + 0.04 * (ux * sin(t) + uy * cos(t));
+	}
+	vm_mesh_wrap_vertex(m, a);
+	place(m, e, 0.0052, ue[0], ue[1]);
+	ck_assert_int_eq(unsound(m), 0);
+	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+	vm_t1_list l = {.skin = 0.05};
+	ck_assert_int_eq(vm_t1_pass_listed(m, &l, INFINITY, 0.01, 0.011, 0.5, NULL, hold_far, &h,
+					   NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, hold_far, &h, NULL, NULL), 0);
+	ck_assert_double_gt(l.due[f], 0.0062);
+	/* e reversed within the step: each end moved 0.0062 */
+	place(m, e, -0.001, ue[0], ue[1]);
+	place(ref, e, -0.001, ue[0], ue[1]);
+	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, hold_far, &h, NULL, NULL), 2);
+	ck_assert_int_eq(vm_t1_pass_listed(m, &l, 0.0062 + 1e-12, 0.01, 0.011, 0.5, NULL, hold_far,
+					   &h, NULL, NULL), 2);
+	ck_assert_mem_eq(m->x, ref->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m->edge, ref->edge, 2 * (size_t)m->ne * sizeof(int));
+	ck_assert_int_eq(unsound(m), 0);
+	/* and the next pass looks at every junction afresh */
+	ck_assert(!(l.moved < INFINITY));
+	vm_t1_list_free(&l);
+	vm_mesh_free(m);
+	vm_mesh_free(ref);
+}
+END_TEST
+
 /* The listed pass's bound is on each vertex's move relative to the mean velocity of the
  * step before: a tissue carried along as a whole (prescribed uniform velocity, a periodic
  * box) changes no length and no crossing, so after its first steps no turn-over look
@@ -620,6 +701,7 @@ int main(void)
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
+	tcase_add_test(tc, listed_pass_counts_what_place_moved);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);

@@ -17,8 +17,9 @@ typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
  * put back inside the domain every vertex of m outside it, with the veto's data; the
  * number moved, or a negative error. The pass calls it after a T1 that leaves one of its
  * four cells unsound, and judges the cells again: a T1 is judged, and may be kept, where
- * the domain holds its vertices. Every other vertex is inside already (the step's
- * confine), so it moves only the T1's two. */
+ * the domain holds its vertices. It may move others than the T1's two (an earlier T1 of
+ * the pass, sound as the rule put it, may have left one outside): the listed pass then
+ * knows of a move that no bound counts, and makes every turn-over look due. */
 typedef int (*vm_t1_place_fn)(void *data, vm_mesh *m);
 
 /* Can junction e undergo a T1? 0 if yes; otherwise a reason (static string). Junctions with

@@ -368,6 +368,7 @@ typedef struct t1_rule {
 	uint64_t *near; /* the listed pass's list, or NULL */
 	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
 	long *looks; /* its counts: looks done, then skipped */
+	int *blind; /* set when place moved a vertex the looks' bounds do not know of */
 } t1_rule;
 
 /* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
@@ -385,10 +386,21 @@ static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
 	*bad = unsound_cells(m, cc);
 	if (!*bad || !r->place)
 		return VM_OK;
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	const double xa[2] = {m->x[2 * a], m->x[2 * a + 1]}, xb[2] = {m->x[2 * b], m->x[2 * b + 1]};
 	if ((rc = r->place(r->vdata, m)) < 0)
 		return rc;
 	if (rc > 0)
 		*bad = unsound_cells(m, cc);
+	/* place holds every vertex of the mesh: one it moved besides a and b (an earlier
+	 * T1's, which this pass left outside the domain as the rule put it) moved by an
+	 * amount no look's bound counts, so every look is due from here on (this pass and,
+	 * through the list, the next). a's and b's moves are counted by the T1's own
+	 * bookkeeping (t1_kept, from where they were before it to where they end). */
+	int ab = (m->x[2 * a] != xa[0] || m->x[2 * a + 1] != xa[1]) +
+		 (m->x[2 * b] != xb[0] || m->x[2 * b + 1] != xb[1]);
+	if (rc > ab && r->blind)
+		*r->blind = 1;
 	return VM_OK;
 }
 
@@ -788,7 +800,7 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	if (*len2 >= r->th2) {
 		/* the turn-over look, unless no vertex has moved far enough since the last one
 		 * to make it find a crossing */
-		if (r->due && r->total < r->due[e]) {
+		if (r->due && r->total < r->due[e] && !*r->blind) {
 			r->looks[1]++;
 			return 0;
 		}
@@ -817,7 +829,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
-			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL};
+			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -872,8 +884,9 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
 	long looks[2] = {0, 0};
+	int blind = 0;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
-			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks};
+			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks, &blind};
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
@@ -903,6 +916,10 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 	}
 	l->version = m->topo_version;
+	if (blind) { /* every look due at the next pass too, the list built anew */
+		l->moved = INFINITY;
+		l->total = NAN;
+	}
 	l->looks += looks[0];
 	l->skipped += looks[1];
 	return count;
