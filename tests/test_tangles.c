@@ -459,6 +459,67 @@ START_TEST(t1_on_the_wall_line_judged_where_the_wall_holds_it)
 }
 END_TEST
 
+/* Mechanism 7 (channel_internal at zeta = 0.2, heun 0.16, seed 1, t = 1296.8, cell 2):
+ * a wall cell drawn up into a narrow spike, its two sides (junctions 185-2 and 4-101,
+ * each ending at a wall vertex, where the model allows no T1) 2 and 1.9 long, the four
+ * free junctions of its tip (0.04 to 0.24) above them. The forces close the spike's neck
+ * slowly (1e-4 a step against moves of 5e-4: not the step's size): vertex 101, the free
+ * end of one side, goes across the other side near its free end 185, and the sides
+ * cross. No junction of the neck can have a T1, and the tip's are far longer than the
+ * threshold: the watchdog names it so (before, it said the wall junctions between the
+ * sides had turned over and were longer than t1.turnover). */
+START_TEST(wall_cell_sides_closing_are_named)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 1\n"
+		    "tissue: {lattice: hexagonal, cells: [8, 4], perturb: 0}\n"
+		    "boundary: {plugin: channel}\nforces: [{plugin: area_perimeter}]\n"
+		    "dissipation: {plugin: prescribed, mode: uniform, vx: 0, vy: 0}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\n"
+		    "stages: [{name: still, until: 0.01}]\n",
+		NULL);
+	vm_mesh *m = t.m;
+	/* the first cell on the bottom wall: its side into the wall (f_in to w_in) and out
+	 * of it (w_out to f_out), counter-clockwise */
+	int c = -1, f_in = -1, w_in = -1, w_out = -1, f_out = -1;
+	for (int q = 0; q < m->nc && c < 0; q++) {
+		const int *cv = vm_cell_verts(m, q);
+		int n = m->cell_nv[q];
+		for (int k = 0; k < n; k++) {
+			int u = cv[k], w = cv[(k + 1) % n];
+			if (!m->fixed[u] && m->fixed[w] && m->x[2 * w + 1] < 1e-9)
+				f_in = u, w_in = w, c = q;
+			if (m->fixed[u] && !m->fixed[w] && m->x[2 * u + 1] < 1e-9)
+				w_out = u, f_out = w;
+		}
+		if (f_out < 0)
+			c = -1;
+	}
+	ck_assert_int_ge(c, 0);
+	ck_assert_int_ne(w_in, w_out);
+	double area = vm_mesh_total_area(m, m->x);
+	char msg[1024];
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.5, msg, sizeof msg), 0);
+	/* f_out 1e-4 across the side f_in-w_in, at 0.97 of it from its wall vertex */
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * w_in, m->x + 2 * f_in, d);
+	double l = hypot(d[0], d[1]), nx = -d[1] / l, ny = d[0] / l; /* away from c */
+	m->x[2 * f_out] = m->x[2 * w_in] + 0.97 * d[0] + 1e-4 * nx;
+	m->x[2 * f_out + 1] = m->x[2 * w_in + 1] + 0.97 * d[1] + 1e-4 * ny;
+	vm_mesh_wrap_vertex(m, f_out);
+	ck_assert_int_eq(vm_cell_defect(m, c, NULL, NULL, NULL), VM_CELL_CROSSED);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.5, msg, sizeof msg), 2);
+	char want[128];
+	snprintf(want, sizeof want, "cell %d is self-intersecting", c);
+	ck_assert_msg(strstr(msg, want), "%s", msg);
+	snprintf(want, sizeof want, "vertex %d went across the other side, %d-%d", f_out, f_in, w_in);
+	ck_assert_msg(strstr(msg, want), "%s", msg);
+	ck_assert_msg(strstr(msg, "wall cell") && strstr(msg, "no T1"), "%s", msg);
+	ck_assert_msg(!strstr(msg, "turned over") && !strstr(msg, "activity"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -705,6 +766,7 @@ int main(void)
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
+	tcase_add_test(tc, wall_cell_sides_closing_are_named);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

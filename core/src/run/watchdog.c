@@ -2,10 +2,64 @@
  * vm_watchdog_check judges one mesh; the run's watchdog looks on its schedule (and
  * before every checkpoint), keeps a copy of the last sound mesh, and writes it out when
  * the run fails. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "run_state.h"
+
+/* Cell c's junctions starting at its vertices ki and kj cross, and each has a wall vertex
+ * (a wall cell's two sides, where the model allows no T1): which free end went across the
+ * other side (the one nearer the crossing), and the free junctions between them, the way
+ * round the cell that does not run along the wall. */
+static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg, int len)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c];
+	const int end[2][2] = {{cv[ki], cv[(ki + 1) % n]}, {cv[kj], cv[(kj + 1) % n]}};
+	double p[2][2][2]; /* the two junctions' ends, relative to the first's first */
+	for (int q = 0; q < 2; q++)
+		for (int k = 0; k < 2; k++)
+			vm_box_delta(&m->box, m->x + 2 * end[0][0], m->x + 2 * end[q][k], p[q][k]);
+	double u[2] = {p[0][1][0] - p[0][0][0], p[0][1][1] - p[0][0][1]};
+	double w[2] = {p[1][1][0] - p[1][0][0], p[1][1][1] - p[1][0][1]};
+	double r[2] = {p[1][0][0] - p[0][0][0], p[1][0][1] - p[0][0][1]};
+	double den = u[0] * w[1] - u[1] * w[0];
+	/* the crossing at s along the first, t along the second */
+	double s = den != 0 ? (r[0] * w[1] - r[1] * w[0]) / den : 0.5;
+	double t = den != 0 ? (r[0] * u[1] - r[1] * u[0]) / den : 0.5;
+	double lu = hypot(u[0], u[1]), lw = hypot(w[0], w[1]), best = INFINITY;
+	int v = -1, o = 0;
+	for (int q = 0; q < 2; q++)
+		for (int k = 0; k < 2; k++) {
+			double along = q ? t : s, dist = fabs(along - k) * (q ? lw : lu);
+			if (!m->fixed[end[q][k]] && dist < best) {
+				best = dist;
+				v = end[q][k];
+				o = !q;
+			}
+		}
+	/* the way round from the end of one to the start of the other that is not wall */
+	int from = (ki + 1) % n, steps = (kj - ki - 1 + n) % n, wall = 0;
+	for (int k = 0; k < steps; k++)
+		wall |= m->fixed[cv[(from + k) % n]] && m->fixed[cv[(from + k + 1) % n]];
+	if (wall) {
+		from = (kj + 1) % n;
+		steps = n - 2 - steps;
+	}
+	double chain = 0;
+	for (int k = 0; k < steps; k++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[(from + k) % n], m->x + 2 * cv[(from + k + 1) % n],
+			     d);
+		chain += hypot(d[0], d[1]);
+	}
+	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: the "
+		 "wall cell's two sides, each ending at a wall vertex, where the model allows no "
+		 "T1, closed on each other: vertex %d went across the other side, %d-%d, and the %d "
+		 "free junctions between them (%.3g long) folded over; no T1 can repair it", c,
+		 end[0][0], end[0][1], end[1][0], end[1][1], v, end[o][0], end[o][1], steps, chain);
+}
 
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
  * in words that name the geometry: a free vertex past a wall, a junction that turned over
@@ -25,6 +79,10 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 			 "cross: free vertex %d went past the wall junction %d-%d, where the "
 			 "model allows no T1 (the channel boundary let it leave the channel)",
 			 c, i0, i1, j0, j1, v, wi ? i0 : j0, wi ? i1 : j1);
+		return;
+	}
+	if ((m->fixed[i0] || m->fixed[i1]) && (m->fixed[j0] || m->fixed[j1])) {
+		wall_sides_closed(m, c, ki, kj, msg, len);
 		return;
 	}
 	/* the shorter way round the cell between the two junctions */
