@@ -13,8 +13,10 @@
  * Each scene warms up W steps, then times N steps one by one: median and mean per step.
  * Interleaved with them (after every tenth of the steps), the floor: the same mesh with a
  * fresh factor, timed for one right-hand side (the force pass and the two-column LDL'
- * solve, no T1s, no observers) times the integrator's right-hand sides per step; "x"
- * is the mean over the floor. Per unit of simulated time: milliseconds, T1s,
+ * solve, no T1s, no observers) times the integrator's right-hand sides per step; under a
+ * dissipation that keeps no factor (substrate friction: M diagonal, no topology hook) the
+ * force pass alone, its solve being a division per coordinate; "x" is the mean over the
+ * floor. Per unit of simulated time: milliseconds, T1s,
  * factorizations and new orderings. Where the time goes, per step: forces, solve, the T1
  * pass, and the factor's upkeep (topology) as rank-1 updates, refreshes on the kept
  * ordering and new orderings (the plugin's `profile: true`). --outputs writes observer
@@ -128,7 +130,7 @@ static int bench(const scene *s, const char *srcdir, const char *scenes, int out
 		}
 	/* the floor: the warmed-up mesh with a fresh factor (T1s never run on it) */
 	vm_run *fl = NULL;
-	int evals = evals_per_step(r);
+	int evals = evals_per_step(r), force_only = !r->dissipation.slot->p->topology;
 	if (evals && !vm_state_write(warm, m, vm_run_ctx(r)->t, 0))
 		fl = open_run(pl, warm, NULL, &d);
 	vm_run_timing t0 = *vm_run_timing_get(r);
@@ -150,12 +152,13 @@ static int bench(const scene *s, const char *srcdir, const char *scenes, int out
 		total += dt[k];
 		/* the floor, interleaved: as many right-hand sides as steps, in ten bursts */
 		for (long q = 0; fl && (k + 1) % every == 0 && q < every && nf < s->steps; q++) {
-			double b = vm_now();
+			double b = vm_now(), fb = vm_run_timing_get(fl)->forces;
 			if (vm_run_eval(fl, &d)) {
 				vm_diag_print(&d, stderr);
 				return 1;
 			}
-			fdt[nf++] = (vm_now() - b) * evals;
+			double one = force_only ? vm_run_timing_get(fl)->forces - fb : vm_now() - b;
+			fdt[nf++] = one * evals;
 		}
 	}
 	vm_run_timing t1 = *vm_run_timing_get(r);
@@ -234,7 +237,10 @@ int main(int argc, char **argv)
 #define STORM "forces.1.zeta=0.04"
 #define EULER "integrator={plugin: euler, dt: 0.01}" /* the study's; configs default to heun */
 	const scene std[] = {
-		{"channel 48x14 substrate", "configs/channel_substrate.yaml", {0}, 20000, 20000, NULL},
+		/* substrate friction developed (bench/make_scenes.sh, t = 2000): 200 time units
+		 * at the study's Euler 0.01, ~30 T1s a step; its floor is the force pass alone */
+		{"substrate 48x14 t2000 euler 0.01", "configs/channel_substrate.yaml", {0}, 0, 20000,
+		 "channel48x14_substrate_t2000.json"},
 		{"channel 48x14 internal (auto)", "configs/channel_internal.yaml", {PROFILE, EULER}, 20000,
 		 20000, NULL},
 		{"channel 48x14 internal (updown)", "configs/channel_internal.yaml",
