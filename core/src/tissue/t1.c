@@ -265,13 +265,22 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
  * vm_cell_defect compares are then > -1e-14 (round-off at that size), where a crossing
  * needs one < -VM_CROSS_EPS = -1e-13: vm_cell_defect finds it sound. Most of a T1's cells
  * are; for the others it is asked. */
-static int cell_convex(const vm_mesh *m, int c)
+static int cell_convex(const vm_mesh *m, const vm_vbox *vb, int c)
 {
 	int n = m->cell_nv[c];
 	double rel[2 * 32];
 	if (n < 3 || n > 32)
 		return 0;
-	vm_cell_unwrap(m, m->x, c, rel);
+	/* vm_cell_unwrap's sums of vm_box_delta, a vertex to a vector op (vm_vbox_delta: the
+	 * same shifts, a zero's sign aside, which no compare below sees) */
+	const int *cv = vm_cell_verts(m, c);
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	vm_v2d *R = (vm_v2d *)rel, at = {0, 0};
+	R[0] = at;
+	for (int k = 1; k < n; k++) {
+		at += vm_vbox_delta(vb, X[cv[k]] - X[cv[k - 1]]);
+		R[k] = at;
+	}
 	double a2 = 0, px = rel[0] - rel[2 * n - 2], py = rel[1] - rel[2 * n - 1];
 	int up = 0;
 	for (int k = 0; k < n; k++) {
@@ -291,9 +300,11 @@ static int cell_convex(const vm_mesh *m, int c)
 static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	const vm_vbox vb = vm_vbox_of(&m->box);
 	int bad = 0;
 	for (int k = 0; k < 4; k++) {
-		bad += !cell_convex(m, c[k]) && vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+		bad += !cell_convex(m, &vb, c[k]) &&
+		       vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
 	}
 	return bad;
 }
