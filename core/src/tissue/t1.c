@@ -899,7 +899,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		}
 	} else {
 		/* the listed junctions in index order; a T1 may list later ones of this word
-		 * or of later words, which this pass then tests too (as vm_t1_pass would) */
+		 * or of later words (list_mark_t1), which this pass then tests too (as
+		 * vm_t1_pass would): the word is read again after one */
 		for (int w = 0; w < l->nwords; w++) {
 			uint64_t bits = l->near[w];
 			while (bits) {
@@ -909,7 +910,8 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 				if (rc < 0)
 					return rc;
 				count += rc;
-				bits = b == 63 ? 0 : l->near[w] & (~0ull << (b + 1));
+				/* the bits above b (2 << 63 is 0: none) */
+				bits = (rc ? l->near[w] : bits) & ~((2ull << b) - 1);
 			}
 		}
 	}
