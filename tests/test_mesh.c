@@ -362,6 +362,80 @@ START_TEST(unwrapped_centres_survive_t1s)
 }
 END_TEST
 
+/* the vertex of cell c before v */
+static int before_in_cell(const vm_mesh *m, int c, int v)
+{
+	int n = m->cell_nv[c], k = 0;
+	while (vm_cell_verts(m, c)[k] != v)
+		k++;
+	return vm_cell_verts(m, c)[(k + n - 1) % n];
+}
+
+/* The listed pass (a Verlet list) does the T1s of the full pass, to the bit, and among
+ * them those on junctions that a T1 of the same pass lists (list_mark_t1): too long to be
+ * listed when the list was built, brought under the threshold by the T1 that moved their
+ * end. Junction e (0.35, listed) shrinks to 0.29 within the skin; a1, its end a's
+ * neighbour in c1, sits 0.15 from where e's T1 puts b (new length 0.5) and 0.45 from a
+ * (not listed): e's T1 makes b-a1 0.15 long, and the full pass gives it its T1 next. */
+START_TEST(listed_pass_follows_its_t1s_as_the_full_pass)
+{
+	int cascades = 0;
+	for (int e = 0; e < 108; e++) {
+		vm_mesh *m = lattice(6, 6, 1), *ref;
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, e, &cc)) {
+			vm_mesh_free(m);
+			continue;
+		}
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1], a1 = before_in_cell(m, cc.c1, a), f = -1;
+		for (int k = 0; k < m->vdeg[a]; k++)
+			if (m->vnb[VM_MAXDEG * a + k] == a1)
+				f = m->vedge[VM_MAXDEG * a + k];
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		double l = hypot(d[0], d[1]), u[2] = {d[0] / l, d[1] / l}, p[2] = {-u[1], u[0]};
+		double mid[2] = {m->x[2 * a] + 0.5 * d[0], m->x[2 * a + 1] + 0.5 * d[1]};
+		double land[2] = {mid[0] + 0.25 * p[0], mid[1] + 0.25 * p[1]}, w[2];
+		for (int k = 0; k < 2; k++) {
+			m->x[2 * a + k] = mid[k] - 0.175 * u[k];
+			m->x[2 * b + k] = mid[k] + 0.175 * u[k];
+			w[k] = land[k] - m->x[2 * a + k];
+		}
+		double wl = hypot(w[0], w[1]);
+		double near_a1[2] = {land[0] + 0.15 * w[0] / wl, land[1] + 0.15 * w[1] / wl};
+		vm_box_delta(&m->box, m->x + 2 * a1, near_a1, d); /* a1 moved, in its own frame */
+		m->x[2 * a1] += d[0];
+		m->x[2 * a1 + 1] += d[1];
+		vm_mesh_wrap(m);
+		ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+		vm_t1_list lst = {.skin = 0.05};
+		int n = vm_t1_pass_listed(m, &lst, INFINITY, 0.3, 0.5, 0, NULL, NULL, NULL, NULL, NULL);
+		ck_assert_int_eq(vm_t1_pass(ref, 0.3, 0.5, 0, NULL, NULL, NULL, NULL, NULL), n);
+		/* e shrinks to 0.29: a and b move by 0.03, within the skin */
+		for (int k = 0; n == 0 && k < 2; k++) {
+			m->x[2 * a + k] += 0.03 * u[k];
+			m->x[2 * b + k] -= 0.03 * u[k];
+			ref->x[2 * a + k] += 0.03 * u[k];
+			ref->x[2 * b + k] -= 0.03 * u[k];
+		}
+		vm_mesh_wrap(m);
+		vm_mesh_wrap(ref);
+		if (n == 0) {
+			n = vm_t1_pass_listed(m, &lst, 0.03, 0.3, 0.5, 0, NULL, NULL, NULL, NULL, NULL);
+			ck_assert_int_eq(vm_t1_pass(ref, 0.3, 0.5, 0, NULL, NULL, NULL, NULL, NULL), n);
+			/* the case asked for: f after e in the same word of the list */
+			cascades += n >= 2 && f > e && f >> 6 == e >> 6;
+		}
+		ck_assert_mem_eq(m->x, ref->x, 2 * m->nv * sizeof(double));
+		ck_assert_mem_eq(m->edge, ref->edge, 2 * m->ne * sizeof(int));
+		vm_t1_list_free(&lst);
+		vm_mesh_free(m);
+		vm_mesh_free(ref);
+	}
+	ck_assert_int_gt(cascades, 3);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("mesh");
@@ -377,6 +451,7 @@ int main(void)
 	tcase_add_test(tc, t1_twice_restores);
 	tcase_add_test(tc, t1_blocked_on_fixed);
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
+	tcase_add_test(tc, listed_pass_follows_its_t1s_as_the_full_pass);
 	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);
