@@ -1,12 +1,13 @@
 /* bench_step: time per step against its floor, split by phase, and peak memory.
  *
  *   vmflow_bench [--scenes DIR]        the standard scenes: the 48 x 14 channel from the
- *                                      lattice (substrate; internal with each way of
- *                                      following T1s), the developed states of DIR
- *                                      (default $VMFLOW_SCENES, else BUILD/scenes, made
- *                                      by bench/make_scenes.sh: the T1 storm, the flowing
- *                                      channel, the 200 x 200 box; a .json.gz state is
- *                                      decompressed into a scratch folder), 200 x 200 box
+ *                                      lattice (internal with each way of following
+ *                                      T1s), the developed states of DIR (default
+ *                                      $VMFLOW_SCENES, else BUILD/scenes, made by
+ *                                      bench/make_scenes.sh: the substrate channel, the
+ *                                      T1 storm, the flowing channel, the 200 x 200 box;
+ *                                      a .json.gz state is decompressed into a scratch
+ *                                      folder), 200 x 200 box
  *   vmflow_bench FILE.yaml [--set K=V]... [--state S.json] [--steps N] [--warmup W]
  *                [--outputs]
  *
