@@ -9,7 +9,7 @@ target_include_directories(vmflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(vmflow PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vmflow PRIVATE PkgConfig::YAML PkgConfig::CJSON ${CMAKE_DL_LIBS}
+target_link_libraries(vmflow PRIVATE PkgConfig::YAML PkgConfig::CJSON Threads::Threads ${CMAKE_DL_LIBS}
   PUBLIC m)
 target_compile_definitions(vmflow PRIVATE
   VMFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${VMFLOW_PLUGIN_INSTALL_DIR}")

@@ -1,7 +1,7 @@
 # The Check suite, run by ctest. Each test_*.c is one executable and one ctest.
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 add_library(vmflow_testhelpers STATIC helpers.c)
-target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK PkgConfig::CJSON)
+target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK PkgConfig::CJSON Threads::Threads)
 target_include_directories(vmflow_testhelpers PUBLIC ${PROJECT_SOURCE_DIR}/core/src)
 
 file(GLOB VMFLOW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
@@ -48,6 +48,9 @@ set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # stage boundary; files complete, states loadable, summary keys measured or null with a reason
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(outputs PROPERTIES TIMEOUT 600)
+# --threads N: its values, the count recorded, resumed on another count, the same bits
+add_test(NAME threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(threads PROPERTIES TIMEOUT 600)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(resume PROPERTIES TIMEOUT 600)
 # links, locks and reuse of run folders; damaged and forged checkpoints

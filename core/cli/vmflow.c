@@ -68,6 +68,9 @@ static const char help_run[] =
 	"                    in DIR/.vmflow-files; nothing else) and run anew\n" SET_HELP
 	"  --state IN.json   start from this state instead of the pipeline's tissue\n"
 	"  --resume DIR      continue the run in DIR from DIR/checkpoint (no FILE, -o, --set)\n"
+	"  --threads N       run on N threads, overriding the pipeline's 'threads' key (default\n"
+	"                    1); the results are the same bit for bit for every N, and\n"
+	"                    --resume DIR --threads N continues a run on another number\n"
 	"  --max-steps N     end cleanly after N steps of this invocation (0: write the starting\n"
 	"                    state only); summary.json then says \"status\": \"stopped\"\n"
 	"  -q, --quiet       no progress line\n"
@@ -119,6 +122,7 @@ typedef struct args {
 	const char *sets[256];
 	int nsets, quiet, markdown, overwrite;
 	long max_steps; /* -1: no limit */
+	int threads;    /* --threads N; 0: the pipeline's */
 } args;
 
 static int parse_args(int argc, char **argv, args *a, const char *help)
@@ -129,7 +133,7 @@ static int parse_args(int argc, char **argv, args *a, const char *help)
 		{"quiet", no_argument, 0, 'q'},        {"markdown", no_argument, 0, 'm'},
 		{"help", no_argument, 0, 'h'},         {"max-steps", required_argument, 0, 'n'},
 		{"resume", required_argument, 0, 'R'}, {"overwrite", no_argument, 0, 'W'},
-		{0, 0, 0, 0}};
+		{"threads", required_argument, 0, 'T'}, {0, 0, 0, 0}};
 	int c;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, "o:qh", opts, NULL)) != -1) {
@@ -155,6 +159,17 @@ static int parse_args(int argc, char **argv, args *a, const char *help)
 					">= 0 (0: write the starting state and samples only)\n", optarg);
 				return -1;
 			}
+			break;
+		}
+		case 'T': {
+			char *end;
+			long n = strtol(optarg, &end, 10);
+			if (*end || end == optarg || n < 1 || n > VM_THREADS_MAX) {
+				fprintf(stderr, "vmflow: error: --threads %s: expected a whole number "
+					"from 1 to %d\n", optarg, VM_THREADS_MAX);
+				return -1;
+			}
+			a->threads = (int)n;
 			break;
 		}
 		case 'm': a->markdown = 1; break;
@@ -302,6 +317,10 @@ static int cmd_run(args *a, int mode)
 		fprintf(stderr, "vmflow: error: --overwrite is for 'vmflow run' only\n");
 		return 2;
 	}
+	if (a->threads && mode != 'r') {
+		fprintf(stderr, "vmflow: error: --threads is for 'vmflow run' only\n");
+		return 2;
+	}
 	if (mode == 'e' && (!a->state || !a->evalout)) {
 		fprintf(stderr, "vmflow: error: eval needs --state IN.json and --out OUT.json\n");
 		return 2;
@@ -317,6 +336,8 @@ static int cmd_run(args *a, int mode)
 		rc = 1;
 		goto out;
 	}
+	if (a->threads)
+		vm_pipeline_set_threads(pl, a->threads);
 	if (mode == 'c') {
 		/* also build the tissue and initialise the plugins, writing nothing */
 		vm_run_opts o = {.state_override = a->state};

@@ -41,7 +41,7 @@ static int compute(void *s, vm_ctx *ctx, const vm_eval *at, double *f, double *e
 }
 
 static const vm_plugin desc = {
-	VM_PLUGIN_INIT,                 /* ABI version (2.3) and sizeof(vm_plugin) */
+	VM_PLUGIN_INIT,                 /* the header's ABI version and sizeof(vm_plugin) */
 	.kind = VM_KIND_ENERGY,
 	.name = "line_tension",         /* must match the file name line_tension.so */
 	.doc = "uniform junction tension: E = Lambda * total junction length",

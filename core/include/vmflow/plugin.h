@@ -1,8 +1,8 @@
-/* The plugin ABI, version 2.3 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+/* The plugin ABI, version 2.4 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
  * changed, "What each ABI minor added" the rest: 2.1 random streams and the step, 2.2 the
  * boundary's confine, 2.3 choice parameters, row macros and the hooks check_ctx and
- * prepare_ctx). Every addition is at the end of its struct or enum, so a plugin built for
- * 2.0, 2.1 or 2.2 builds and loads unchanged.
+ * prepare_ctx, 2.4 the run's threads in vm_host). Every addition is at the end of its
+ * struct or enum, so a plugin built for 2.0 to 2.3 builds and loads unchanged.
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
@@ -35,7 +35,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 2
-#define VM_ABI_MINOR 3
+#define VM_ABI_MINOR 4
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 /* A source may say which ABI it is written for (vmflow_add_plugin's ABI argument defines
@@ -155,6 +155,14 @@ typedef struct vm_host {
 	 * why when the dissipation plugin has none. */
 	int (*friction_noise)(struct vm_ctx *ctx, const struct vm_eval *at, const double *xi,
 			      double *out);
+
+	/* ABI 2.4. The run's threads (`threads:` in the pipeline, `vmflow run --threads N`; 1
+	 * by default). parallel runs fn(arg, k) for every k in 0 .. n-1, on the run's threads,
+	 * and returns when all are done; items may run in any order and on any thread, so a
+	 * result is the same for every number of threads when item k's work depends only on
+	 * k (write each item's output to its own place; reduce afterwards in a fixed order). */
+	int (*threads)(struct vm_ctx *ctx);
+	void (*parallel)(struct vm_ctx *ctx, int n, void (*fn)(void *arg, int k), void *arg);
 } vm_host;
 
 /* What a plugin sees of the run: true of the run at any time. The time, step and stage

@@ -2,7 +2,8 @@
  * one header of what it offers; a file includes its own layer's header (which brings the
  * layers below) and never one of a layer above:
  *
- *   base/    codes, clock, generator, hashing, memory, diagnostics, the whole-step rule
+ *   base/    codes, clock, generator, hashing, memory, diagnostics, the whole-step rule,
+ *            the run's threads
  *   tissue/  the mesh, its geometry, lattices, T1s, the tiling check      (base)
  *   io/      files in and out: input files, state files, the run folder   (tissue, base)
  *   config/  the pipeline file: YAML tree, schemas, plugin registry       (io, ...)
@@ -63,6 +64,24 @@ double vm_mem_available(char *what, int len);
 const char *vm_mem_format(double bytes, char *buf, int len);
 /* VM_OK, or VM_ENOMEM with "WHAT needs about N of memory; this process may use M (why)". */
 int vm_mem_check(double need, const char *what, char *err, int errlen);
+
+/* ---- the run's threads (pool.c): a fork-join pool, made once per run ---- */
+/* The most threads a run may ask for (the pipeline's `threads`, `--threads N`). */
+#define VM_THREADS_MAX 256
+typedef struct vm_pool vm_pool;
+/* A pool of threads - 1 workers besides the caller (threads < 1 counts as 1: no workers);
+ * NULL if a thread could not be started. */
+vm_pool *vm_pool_new(int threads);
+/* The pool's threads, the caller's included (1 for NULL). */
+int vm_pool_threads(const vm_pool *p);
+/* fn(arg, k) for every k in 0 .. n-1 (none for n <= 0), on the pool's threads; returns
+ * when all are done. Items run in any order, on any thread: a result is the same for
+ * every number of threads when item k's work depends only on k (its output in its own
+ * place, reduced afterwards in a fixed order). A call made while another runs (from an
+ * item, or from another thread) and a NULL pool run the items in order on the caller. */
+void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg);
+/* Stop and join the workers (NULL: nothing). */
+void vm_pool_free(vm_pool *p);
 
 /* ---- clock (clock.c) ---- */
 double vm_now(void); /* monotonic seconds */

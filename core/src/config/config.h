@@ -186,6 +186,7 @@ typedef struct vm_pipeline {
 	char *file;
 	vm_node *root;    /* resolved tree (defaults filled) */
 	long seed;
+	int threads;      /* the run's threads (not state: a checkpoint resumes with any) */
 	vm_tissue_spec tissue;
 	char output[4096];
 	vm_ckpt_opts ckpt;
@@ -208,6 +209,9 @@ vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nse
 vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const char *const *sets,
 				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
+/* The run's threads, 1 .. VM_THREADS_MAX (`vmflow run --threads N`): pl->threads and the
+ * resolved tree's top-level `threads`, so that the resolved file records them. */
+void vm_pipeline_set_threads(vm_pipeline *pl, int threads);
 /* A warning into d for each stage whose integrator and dt lie outside what
  * docs/integrators.md validated for its dissipation model (config/validated.c); the
  * number of warnings. */

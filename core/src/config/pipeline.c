@@ -11,7 +11,7 @@
 #include "vmflow/lattice.h"
 
 typedef struct top_cfg {
-	long vmflow, seed;
+	long vmflow, seed, threads;
 	char output[VM_STRING_MAX];
 } top_cfg;
 
@@ -22,6 +22,9 @@ static const vm_param top_params[] = {
 	 "seed of the xoshiro256** generator (start perturbation, stochastic plugins)", NULL, 0},
 	{"output", VM_PARAM_STRING, offsetof(top_cfg, output), NULL, 0, 0,
 	 "output directory (default out/<file name>; -o overrides)", NULL, VM_PARAM_OPTIONAL},
+	{"threads", VM_PARAM_INT, offsetof(top_cfg, threads), "1", 1, VM_THREADS_MAX,
+	 "threads the run's steps use (`vmflow run --threads N` overrides); the results are "
+	 "the same bit for bit for every number, and a checkpoint resumes with any", NULL, 0},
 };
 
 static const char *const top_sections[] = {"tissue", "boundary", "forces",    "dissipation",
@@ -264,6 +267,7 @@ static void fill_run(vm_pipeline *pl, vm_diag *d)
 	misplaced_keys(pl, d, skip, 64);
 	vm_schema_fill(d, pl->root, "", top_params, VM_NPARAMS(top_params), &top, skip);
 	pl->seed = top.seed;
+	pl->threads = (int)top.threads;
 	snprintf(pl->output, sizeof pl->output, "%s", top.output);
 	vm_node *ck = section(d, pl->root, "checkpoint", "{every: N, minutes: M}");
 	if (ck)
@@ -450,8 +454,8 @@ static vm_node *stage_tree(vm_pipeline *pl, vm_diag *d, vm_node *st, int s)
 			vm_node_where_key(kv, where, sizeof where);
 			vm_diag_add(d, "%s: error: stages[%d].set.%s: a stage can change plugins and "
 				    "their parameters (forces, dissipation, integrator, observers, "
-				    "t1), not the run's own keys (seed, output, tissue, stages, "
-				    "checkpoint, watchdog, vmflow)", where, s, kv->key);
+				    "t1), not the run's own keys (seed, output, threads, tissue, "
+				    "stages, checkpoint, watchdog, vmflow)", where, s, kv->key);
 			bad = 1;
 		} else if (vm_node_set_path(copy, kv->key, vm_node_clone(kv), err, sizeof err)) {
 			vm_node_where(kv, where, sizeof where);
@@ -653,6 +657,14 @@ void vm_pipeline_free(vm_pipeline *pl)
 	vm_node_free(pl->root);
 	free(pl->file);
 	free(pl);
+}
+
+void vm_pipeline_set_threads(vm_pipeline *pl, int threads)
+{
+	char text[32];
+	snprintf(text, sizeof text, "%d", threads);
+	pl->threads = threads;
+	vm_map_set(pl->root, "threads", vm_node_new_scalar(text, "--threads", 0, 0));
 }
 
 void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f)

@@ -51,8 +51,19 @@ static int check_friction_noise(vm_ctx *ctx, const vm_eval *at, const double *xi
 	return check_error(ctx, VM_EPLUGIN, "no friction matrix before the run");
 }
 
-static const vm_host check_host = {check_error,  check_log,    check_summary,
-				   check_summary_text, check_stream, check_friction_noise};
+static int check_threads(vm_ctx *ctx)
+{
+	return 1;
+}
+
+static void check_parallel(vm_ctx *ctx, int n, void (*fn)(void *arg, int k), void *arg)
+{
+	vm_pool_run(NULL, n, fn, arg); /* no run yet: in order, on the caller */
+}
+
+static const vm_host check_host = {
+	check_error,  check_log,	    check_summary, check_summary_text,
+	check_stream, check_friction_noise, check_threads, check_parallel};
 
 int vm_plugin_check(const vm_plugin *p, const void *cfg, char *err, int errlen)
 {

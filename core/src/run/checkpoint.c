@@ -377,6 +377,8 @@ static void diff_nodes(diffs *x, const vm_node *a, const vm_node *b, char *path,
 				const vm_node *k = from->kid[i], *o = vm_map_get(to, k->key);
 				if (pass && o) /* seen from a's side */
 					continue;
+				if (!at && !strcmp(k->key, "threads"))
+					continue; /* not state: the results are the same for any */
 				snprintf(path + at, cap - at, "%s%s", at ? "." : "", k->key);
 				if (pass)
 					diff_nodes(x, NULL, k, path, cap);

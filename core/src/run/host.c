@@ -58,8 +58,18 @@ static int host_friction_noise(vm_ctx *ctx, const vm_eval *at, const double *xi,
 	return rc;
 }
 
+static int host_threads(vm_ctx *ctx)
+{
+	return vm_pool_threads(((vm_run *)ctx->core)->pool);
+}
+
+static void host_parallel(vm_ctx *ctx, int n, void (*fn)(void *arg, int k), void *arg)
+{
+	vm_pool_run(((vm_run *)ctx->core)->pool, n, fn, arg);
+}
+
 const vm_host vm_host_table = {host_error, host_log, host_summary, host_summary_text,
-			       host_stream, host_friction_noise};
+			       host_stream, host_friction_noise, host_threads, host_parallel};
 
 int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
 {

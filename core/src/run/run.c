@@ -103,6 +103,11 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	r->wall0 = r->last_ckpt = vm_now(); /* vm_run_execute starts the clocks again */
 	vm_rng_seed(&r->rng, (uint64_t)pl->seed);
 	const vm_stage *st0 = &pl->stages[0];
+	if (!(r->pool = vm_pool_new(pl->threads))) {
+		vm_diag_add(d, "%s: error: threads: cannot start %d threads", pl->file, pl->threads);
+		rc = VM_ENOMEM;
+		goto fail;
+	}
 
 	/* the boundary first: it shapes the tissue */
 	rc = vm_inst_init(r, d, &r->boundary, &st0->boundary);
@@ -259,6 +264,8 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			vm_summary_put_null(&r->sum, "watchdog_defects",
 					    "the watchdog is off (watchdog.enabled: false)");
 	}
+	/* this invocation's (a resumed run may use another number) */
+	vm_summary_put_num(&r->sum, "threads", vm_pool_threads(r->pool));
 	/* a resumed run continues its stage from the start the checkpoint holds */
 	rc = vm_run_start_stage(r, d, r->stage, o->resume ? r->ctx.stage_t0 : r->ctx.t);
 	if (!rc && o->resume)
@@ -304,5 +311,6 @@ void vm_run_free(vm_run *r)
 		fclose(r->t1log);
 	vm_outdir_close(r->out); /* after every file is closed: releases the folder's lock */
 	vm_mesh_free(r->m);
+	vm_pool_free(r->pool);
 	free(r);
 }

@@ -65,6 +65,8 @@ struct vm_run {
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	vm_outdir *out;    /* the run folder (NULL without outputs) */
 	struct ck_index *ck; /* resuming: the checkpoint read and parsed by phase 1 */
+	vm_pool *pool;     /* the run's threads (pl->threads; not state: a checkpoint resumes
+			      with any number) */
 };
 
 /* ---- host.c: the table lent to plugins, and a plugin's failure reported ---- */

@@ -1,0 +1,306 @@
+/* The run's threads: the fork-join pool (every item once, nested and concurrent calls
+ * serial), the host's threads and parallel, and the pipeline's `threads` key. The runs
+ * that give the same bits for every number of threads are in threads.sh. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "helpers.h"
+
+typedef struct count_job {
+	int n;
+	atomic_int *hits;     /* [n]: how often item k ran */
+	pthread_t *who;       /* [n]: the thread that ran it */
+	vm_pool *pool;        /* nested: the pool to call again from inside an item */
+	int inner;            /* ... with this many items */
+	atomic_int *inner_hits; /* [n * inner] */
+	pthread_t *inner_who;   /* [n * inner] */
+	atomic_int running;     /* items running at once, and the most seen */
+	atomic_int most;
+} count_job;
+
+static void count_item(void *arg, int k)
+{
+	count_job *j = arg;
+	int now = atomic_fetch_add(&j->running, 1) + 1, m = atomic_load(&j->most);
+	while (now > m && !atomic_compare_exchange_weak(&j->most, &m, now))
+		;
+	atomic_fetch_add(&j->hits[k], 1);
+	j->who[k] = pthread_self();
+	usleep(200); /* long enough for every worker to take items */
+	atomic_fetch_sub(&j->running, 1);
+}
+
+static count_job *job_new(int n, int inner)
+{
+	count_job *j = calloc(1, sizeof *j);
+	j->n = n;
+	j->hits = calloc(n ? n : 1, sizeof *j->hits);
+	j->who = calloc(n ? n : 1, sizeof *j->who);
+	j->inner = inner;
+	j->inner_hits = calloc(n * inner + 1, sizeof *j->inner_hits);
+	j->inner_who = calloc(n * inner + 1, sizeof *j->inner_who);
+	return j;
+}
+
+static void job_free(count_job *j)
+{
+	free(j->hits);
+	free(j->who);
+	free(j->inner_hits);
+	free(j->inner_who);
+	free(j);
+}
+
+START_TEST(every_item_once)
+{
+	/* for 1, 2, 3 and 8 threads, fewer items than threads, as many, and many more: each
+	 * item runs exactly once, and with T > 1 and enough items on more than one thread */
+	const int threads[] = {1, 2, 3, 8}, counts[] = {1, 2, 3, 5, 64};
+	for (size_t a = 0; a < sizeof threads / sizeof *threads; a++) {
+		vm_pool *p = vm_pool_new(threads[a]);
+		ck_assert_ptr_nonnull(p);
+		ck_assert_int_eq(vm_pool_threads(p), threads[a]);
+		for (size_t b = 0; b < sizeof counts / sizeof *counts; b++) {
+			int n = counts[b];
+			count_job *j = job_new(n, 0);
+			vm_pool_run(p, n, count_item, j);
+			for (int k = 0; k < n; k++)
+				ck_assert_msg(atomic_load(&j->hits[k]) == 1,
+					      "T = %d, n = %d: item %d ran %d times", threads[a], n,
+					      k, atomic_load(&j->hits[k]));
+			int others = 0;
+			for (int k = 0; k < n; k++)
+				others += !pthread_equal(j->who[k], pthread_self());
+			if (threads[a] == 1 || n == 1)
+				ck_assert_int_eq(others, 0);
+			if (threads[a] > 1 && n == 64)
+				ck_assert_msg(others > 0 && atomic_load(&j->most) > 1,
+					      "T = %d: all 64 items ran on the caller", threads[a]);
+			ck_assert_int_le(atomic_load(&j->most), threads[a]);
+			job_free(j);
+		}
+		vm_pool_free(p);
+	}
+}
+END_TEST
+
+static void never(void *arg, int k)
+{
+	(void)k;
+	(*(int *)arg)++;
+}
+
+START_TEST(no_items_no_calls)
+{
+	/* n = 0 and n < 0 call nothing, on a pool, a one-thread pool and none */
+	int calls = 0;
+	vm_pool *p = vm_pool_new(3), *one = vm_pool_new(1);
+	vm_pool_run(p, 0, never, &calls);
+	vm_pool_run(p, -5, never, &calls);
+	vm_pool_run(one, 0, never, &calls);
+	vm_pool_run(NULL, 0, never, &calls);
+	ck_assert_int_eq(calls, 0);
+	/* a NULL pool is the caller alone, in order */
+	vm_pool_run(NULL, 4, never, &calls);
+	ck_assert_int_eq(calls, 4);
+	ck_assert_int_eq(vm_pool_threads(NULL), 1);
+	vm_pool *zero = vm_pool_new(0); /* fewer than one: one */
+	ck_assert_int_eq(vm_pool_threads(zero), 1);
+	vm_pool_free(zero);
+	vm_pool_free(p);
+	vm_pool_free(one);
+	vm_pool_free(NULL);
+}
+END_TEST
+
+static void inner_item(void *arg, int k)
+{
+	count_job *j = arg; /* k: outer * inner + i, passed through inner_base */
+	atomic_fetch_add(&j->inner_hits[k], 1);
+	j->inner_who[k] = pthread_self();
+}
+
+typedef struct nest {
+	count_job *j;
+	int outer;
+} nest;
+
+static void inner_shift(void *arg, int k)
+{
+	nest *s = arg;
+	inner_item(s->j, s->outer * s->j->inner + k);
+}
+
+static void outer_item(void *arg, int k)
+{
+	count_job *j = arg;
+	atomic_fetch_add(&j->hits[k], 1);
+	j->who[k] = pthread_self();
+	nest s = {j, k};
+	vm_pool_run(j->pool, j->inner, inner_shift, &s);
+}
+
+START_TEST(nested_calls_run_serially)
+{
+	/* a call from inside an item runs all its items on that item's thread, each once,
+	 * and the outer call still finishes */
+	vm_pool *p = vm_pool_new(3);
+	count_job *j = job_new(12, 7);
+	j->pool = p;
+	vm_pool_run(p, 12, outer_item, j);
+	for (int k = 0; k < 12; k++) {
+		ck_assert_int_eq(atomic_load(&j->hits[k]), 1);
+		for (int i = 0; i < 7; i++) {
+			ck_assert_int_eq(atomic_load(&j->inner_hits[k * 7 + i]), 1);
+			ck_assert(pthread_equal(j->inner_who[k * 7 + i], j->who[k]));
+		}
+	}
+	/* and the pool takes calls again afterwards */
+	count_job *again = job_new(30, 0);
+	vm_pool_run(p, 30, count_item, again);
+	for (int k = 0; k < 30; k++)
+		ck_assert_int_eq(atomic_load(&again->hits[k]), 1);
+	job_free(again);
+	job_free(j);
+	vm_pool_free(p);
+}
+END_TEST
+
+typedef struct caller {
+	vm_pool *p;
+	count_job *j;
+	int rounds;
+} caller;
+
+static void *call_from_thread(void *arg)
+{
+	caller *c = arg;
+	for (int r = 0; r < c->rounds; r++)
+		vm_pool_run(c->p, c->j->n, count_item, c->j);
+	return NULL;
+}
+
+START_TEST(concurrent_callers)
+{
+	/* two threads calling one pool at once: one call gets the workers, the other runs
+	 * its items itself; every item of both runs once per round */
+	vm_pool *p = vm_pool_new(2);
+	count_job *a = job_new(16, 0), *b = job_new(16, 0);
+	caller ca = {p, a, 5}, cb = {p, b, 5};
+	pthread_t ta, tb;
+	pthread_create(&ta, NULL, call_from_thread, &ca);
+	pthread_create(&tb, NULL, call_from_thread, &cb);
+	pthread_join(ta, NULL);
+	pthread_join(tb, NULL);
+	for (int k = 0; k < 16; k++) {
+		ck_assert_int_eq(atomic_load(&a->hits[k]), 5);
+		ck_assert_int_eq(atomic_load(&b->hits[k]), 5);
+	}
+	job_free(a);
+	job_free(b);
+	vm_pool_free(p);
+}
+END_TEST
+
+#define RUN(threads)                                                                       \
+	"vmflow: 1\nseed: 2\n" threads                                                     \
+	"tissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.1}\n"                      \
+	"boundary: {plugin: periodic}\n"                                                   \
+	"forces: [{plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}]\n"         \
+	"dissipation: {plugin: substrate, xi: 1}\n"                                        \
+	"integrator: {plugin: euler, dt: 0.01}\n"                                          \
+	"stages: [{until: 0.05}]\n"
+
+static void square(void *arg, int k)
+{
+	((double *)arg)[k] = (double)k * k;
+}
+
+START_TEST(host_threads_and_parallel)
+{
+	/* the ctx's host: the run's thread count, and parallel over it */
+	th_run t;
+	th_open(&t, RUN("threads: 3\n"), NULL);
+	ck_assert_int_eq(t.pl->threads, 3);
+	ck_assert_int_eq(t.ctx->host->threads(t.ctx), 3);
+	double out[100];
+	memset(out, 0, sizeof out);
+	t.ctx->host->parallel(t.ctx, 100, square, out);
+	for (int k = 0; k < 100; k++)
+		ck_assert(out[k] == (double)k * k);
+	ck_assert(vm_run_summary_num(t.run, "threads") == 3);
+	th_close(&t);
+	th_open(&t, RUN(""), NULL);
+	ck_assert_int_eq(t.ctx->host->threads(t.ctx), 1); /* the default */
+	ck_assert(vm_run_summary_num(t.run, "threads") == 1);
+	th_close(&t);
+}
+END_TEST
+
+START_TEST(threads_key_bad_values)
+{
+	/* each bad value is named with its file:line:col, the key and what is expected */
+	static const struct {
+		const char *v, *says;
+	} bad[] = {{"0", "threads: 0 is out of range; expected 1 <= threads <= 256"},
+		   {"-1", "threads: -1 is out of range; expected 1 <= threads <= 256"},
+		   {"two", "threads: 'two' is not an integer"},
+		   {"1.5", "threads: '1.5' is not an integer"},
+		   {"257", "threads: 257 is out of range"},
+		   {"[2]", "threads: expected an integer, got a list"}};
+	for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+		char yaml[2048], key[64], file[256], where[300];
+		snprintf(key, sizeof key, "threads: %s\n", bad[i].v);
+		snprintf(yaml, sizeof yaml, RUN("%s"), key);
+		vm_registry *reg = vm_registry_new();
+		vm_diag d = {0};
+		vm_pipeline *pl = th_load(yaml, reg, &d, file, sizeof file);
+		ck_assert_msg(pl == NULL, "threads: %s was accepted", bad[i].v);
+		const char *text = th_diag_text(&d);
+		snprintf(where, sizeof where, "%s:3:10: error: ", file);
+		ck_assert_msg(strstr(text, where) && strstr(text, bad[i].says),
+			      "threads: %s: %s", bad[i].v, text);
+		vm_diag_free(&d);
+		vm_registry_free(reg);
+	}
+}
+END_TEST
+
+START_TEST(set_threads_records_them)
+{
+	/* --threads N (vm_pipeline_set_threads) is what the resolved pipeline says */
+	vm_registry *reg = vm_registry_new();
+	vm_diag d = {0};
+	char file[256];
+	vm_pipeline *pl = th_load(RUN("threads: 2\n"), reg, &d, file, sizeof file);
+	ck_assert_ptr_nonnull(pl);
+	vm_pipeline_set_threads(pl, 5);
+	ck_assert_int_eq(pl->threads, 5);
+	const vm_node *n = vm_map_get(pl->root, "threads");
+	ck_assert_ptr_nonnull(n);
+	ck_assert_str_eq(n->text, "5");
+	vm_pipeline_free(pl);
+	vm_registry_free(reg);
+	vm_diag_free(&d);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("threads");
+	TCase *tc = tcase_create("pool");
+	tcase_add_test(tc, every_item_once);
+	tcase_add_test(tc, no_items_no_calls);
+	tcase_add_test(tc, nested_calls_run_serially);
+	tcase_add_test(tc, concurrent_callers);
+	suite_add_tcase(s, tc);
+	tc = tcase_create("run");
+	tcase_add_test(tc, host_threads_and_parallel);
+	tcase_add_test(tc, threads_key_bad_values);
+	tcase_add_test(tc, set_threads_records_them);
+	suite_add_tcase(s, tc);
+	return th_main(s);
+}
