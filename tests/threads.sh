@@ -5,7 +5,7 @@
 # usage: threads.sh BUILD_DIR SOURCE_DIR
 set -u
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-B=$1 S=$2 V=$1/vmflow
+B=$1 S=$(cd "$2" && pwd) V=$1/vmflow
 check() { local what=$1; shift; if "$@" >"$T/last.out" 2>&1; then ok; else bad "$what"; sed 's/^/  | /' "$T/last.out" | head -20; fi; }
 fails() { # fails WHAT EXPECTED-TEXT CMD...: exits nonzero and says EXPECTED-TEXT
 	local what=$1 says=$2; shift 2
@@ -42,5 +42,33 @@ check "resumed on 3 threads" "$V" run --resume "$T/parts" --threads 3 -q
 check "summary of the resumed run says 3" grep -q '"threads": 3' "$T/parts/summary.json"
 check "resumed final state identical" cmp "$T/whole/state_final.json" "$T/parts/state_final.json"
 check "resumed t1.csv identical" cmp "$T/whole/t1.csv" "$T/parts/t1.csv"
+
+# the same bits on 1, 2 and 3 threads: final state (positions, forces, velocities), the T1
+# log, the energies; two scenes with T1s, large enough for several items of each pass
+# (the core cuts its passes into a fixed number of cells or vertices per item)
+obs='observers=[{plugin: log, every: 10, timing: false}]'
+scene() { # NAME CONFIG SETS...
+	local name=$1 cfg=$2; shift 2
+	for n in 1 2 3; do
+		"$V" run "$cfg" -o "$T/$name.$n" -q --threads $n --set t1.log=true --set "$obs" "$@" \
+			>"$T/$name.$n.log" 2>&1 || { bad "$name on $n threads did not run"; sed 's/^/  | /' "$T/$name.$n.log" | head -5; return; }
+	done
+	t1s=$(sed -n 's/.*"t1_count": \([0-9]*\).*/\1/p' "$T/$name.1/summary.json")
+	[ "${t1s:-0}" -ge "$min_t1" ] && ok || bad "$name: ${t1s:-no} T1s, fewer than the $min_t1 it is chosen for"
+	for n in 2 3; do
+		for f in state_final.json t1.csv log.csv; do
+			cmp -s "$T/$name.1/$f" "$T/$name.$n/$f" && ok || bad "$name: $f on $n threads differs from 1 thread's"
+		done
+	done
+}
+# a disordered 20 x 20 periodic tissue, internal friction, active: T1s from the start
+min_t1=50
+scene periodic20 "$S/configs/periodic_internal.yaml" \
+	--set 'tissue={lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}' --set 'stages=[{until: 5}]'
+# the 12 x 10 channel in a T1 storm (tests/data/storm_12x10.json, test_physics.c has its recipe)
+min_t1=300
+scene storm "$S/configs/channel_internal.yaml" --set "tissue={state: $S/tests/data/storm_12x10.json}" \
+	--set forces.1.zeta=0.06 --set 'integrator={plugin: heun, dt: 0.08}' --set 'stages=[{until: 6008}]' \
+	--set watchdog.on_defect=warn
 
 finish

@@ -23,7 +23,7 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 	const vm_plugin *one = only >= 0 ? r->forces[only].slot->p : NULL;
 	int ncoef = one ? one->cell_forces != NULL : r->ncoef;
 	r->geom.want_shape = one ? (one->geom_needs & VM_GEOM_SHAPE) != 0 : r->want_shape;
-	if (vm_geom_eval(&r->geom, m, at->x) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
+	if (vm_geom_eval_on(&r->geom, m, at->x, r->pool) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
 		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
 		return VM_ENOMEM;
 	}
@@ -51,7 +51,7 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 		}
 	}
 	if (ncoef)
-		vm_cell_coef_apply(&r->coef, &r->geom, m, f);
+		vm_cell_coef_apply_on(&r->coef, &r->geom, m, f, &r->corners, r->pool);
 	*energy = e;
 	return VM_OK;
 }

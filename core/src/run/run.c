@@ -303,6 +303,7 @@ void vm_run_free(vm_run *r)
 	free(r->chg);
 	vm_ckpt_release(r);
 	vm_geom_free(&r->geom);
+	vm_corners_free(&r->corners);
 	vm_cell_coef_free(&r->coef);
 	vm_t1_list_free(&r->t1list);
 	vm_mesh_free(r->good);

@@ -42,6 +42,7 @@ struct vm_run {
 	int nchg, capchg;
 	vm_run_timing tm;
 	vm_geom geom;      /* cell geometry of the positions being evaluated, shared by forces */
+	vm_corners corners; /* each vertex's cells, for applying coef on the threads */
 	vm_cell_coef coef; /* cell force coefficients (plugins with cell_forces) */
 	int ncoef, want_shape; /* the stage's force plugins: how many give coefficients, and
 				  whether any needs the shape sums (settled at stage entry) */

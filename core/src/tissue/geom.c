@@ -3,8 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vmflow/error.h"
-#include "vmflow/geom.h"
+#include "tissue.h"
 
 /* the square roots and divisions of the whole mesh, as wide as the machine allows
  * (chosen once at load time; the default build is plain x86-64) */
@@ -19,7 +18,83 @@ static void inverse_lengths(double *restrict il, long slots)
 	}
 }
 
-int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
+/* the cells of one item of the geometry pass: a fixed number, so that the items (and
+ * whatever a caller reduces over them) are the same for every number of threads */
+#define GEOM_CHUNK 64
+
+typedef struct geom_job {
+	vm_geom *g;
+	const vm_mesh *m;
+	const double *x;
+	vm_vbox vb;
+} geom_job;
+
+/* Cells k GEOM_CHUNK .. of the geometry: each cell writes its own slots and entries,
+ * and reads nothing another cell writes, so any partition gives the same bits. */
+static void geom_cells(void *arg, int item)
+{
+	const geom_job *j = arg;
+	vm_geom *g = j->g;
+	const vm_mesh *m = j->m;
+	const vm_vbox vb = j->vb;
+	int c0 = item * GEOM_CHUNK, c1 = c0 + GEOM_CHUNK < m->nc ? c0 + GEOM_CHUNK : m->nc;
+	/* (x, y) pairs as two-lane vectors; the minimum image by masks, no branches */
+	const vm_v2d *X = (const vm_v2d *)j->x;
+	double *restrict il = g->inv_l;
+	vm_v2d *restrict dd = (vm_v2d *)g->d;
+	/* 1: junction vectors and areas (a walk of the unwrapped polygon from vertex 0);
+	 *    inv_l holds |d|^2 for now */
+	for (int c = c0; c < c1; c++) {
+		const int *cv = vm_cell_verts(m, c);
+		int n = m->cell_nv[c];
+		vm_v2d *d = dd + g->off[c];
+		double *q = il + g->off[c];
+		vm_v2d sum = {0, 0}, a = X[cv[0]];
+		double a2 = 0;
+		for (int k = 0; k < n; k++) {
+			vm_v2d b = X[cv[k + 1 == n ? 0 : k + 1]], e = vm_vbox_delta(&vb, b - a);
+			d[k] = e;
+			q[k] = e[0] * e[0] + e[1] * e[1];
+			a2 += sum[0] * e[1] - sum[1] * e[0];
+			sum += e;
+			a = b;
+		}
+		g->area[c] = 0.5 * a2;
+	}
+	/* 2: inverse lengths over the item's slots at once, branch-free so that the
+	 *    compiler vectorizes it; a junction of zero length gets a huge 1/|d| times
+	 *    d = 0 (each slot on its own: the same bits for any range) */
+	inverse_lengths(il + g->off[c0], g->off[c1] - g->off[c0]);
+	/* 3: perimeters, |d| = |d|^2 / |d|, and when asked the shape sums d (x) d / |d| */
+	if (!g->want_shape) {
+		for (int c = c0; c < c1; c++) {
+			const double *d = g->d + 2 * (long)g->off[c], *q = il + g->off[c];
+			double per = 0;
+			for (int k = 0; k < m->cell_nv[c]; k++)
+				per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];
+			g->perim[c] = per;
+		}
+		return;
+	}
+	for (int c = c0; c < c1; c++) {
+		const vm_v2d *D = dd + g->off[c];
+		const double *q = il + g->off[c];
+		vm_v2d sxx_xy = {0, 0}; /* (xx, xy) */
+		double syy = 0, per = 0;
+		for (int k = 0; k < m->cell_nv[c]; k++) {
+			vm_v2d w = D[k] * q[k];
+			per += (D[k][0] * D[k][0] + D[k][1] * D[k][1]) * q[k]; /* as above */
+			sxx_xy += D[k][0] * w;
+			syy += D[k][1] * w[1];
+		}
+		g->perim[c] = per;
+		g->shape[3 * c] = sxx_xy[0];
+		g->shape[3 * c + 1] = sxx_xy[1];
+		g->shape[3 * c + 2] = syy;
+	}
+}
+
+int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_pool *pool)
 {
 	if (g->cap_cells < m->nc || (g->want_shape && !g->shape)) {
 		int want = g->want_shape;
@@ -52,61 +127,14 @@ int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 		g->inv_l = il;
 		g->cap = cap;
 	}
-	/* (x, y) pairs as two-lane vectors; the minimum image by masks, no branches */
-	const vm_vbox vb = vm_vbox_of(&m->box);
-	const vm_v2d *X = (const vm_v2d *)x;
-	double *restrict il = g->inv_l;
-	vm_v2d *restrict dd = (vm_v2d *)g->d;
-	/* 1: junction vectors and areas (a walk of the unwrapped polygon from vertex 0);
-	 *    inv_l holds |d|^2 for now */
-	for (int c = 0; c < m->nc; c++) {
-		const int *cv = vm_cell_verts(m, c);
-		int n = m->cell_nv[c];
-		vm_v2d *d = dd + g->off[c];
-		double *q = il + g->off[c];
-		vm_v2d sum = {0, 0}, a = X[cv[0]];
-		double a2 = 0;
-		for (int k = 0; k < n; k++) {
-			vm_v2d b = X[cv[k + 1 == n ? 0 : k + 1]], e = vm_vbox_delta(&vb, b - a);
-			d[k] = e;
-			q[k] = e[0] * e[0] + e[1] * e[1];
-			a2 += sum[0] * e[1] - sum[1] * e[0];
-			sum += e;
-			a = b;
-		}
-		g->area[c] = 0.5 * a2;
-	}
-	/* 2: inverse lengths over all slots at once, branch-free so that the compiler
-	 *    vectorizes it; a junction of zero length gets a huge 1/|d| times d = 0 */
-	inverse_lengths(il, slots);
-	/* 3: perimeters, |d| = |d|^2 / |d|, and when asked the shape sums d (x) d / |d| */
-	if (!g->want_shape) {
-		for (int c = 0; c < m->nc; c++) {
-			const double *d = g->d + 2 * (long)g->off[c], *q = il + g->off[c];
-			double per = 0;
-			for (int k = 0; k < m->cell_nv[c]; k++)
-				per += (d[2 * k] * d[2 * k] + d[2 * k + 1] * d[2 * k + 1]) * q[k];
-			g->perim[c] = per;
-		}
-		return VM_OK;
-	}
-	for (int c = 0; c < m->nc; c++) {
-		const vm_v2d *D = dd + g->off[c];
-		const double *q = il + g->off[c];
-		vm_v2d sxx_xy = {0, 0}; /* (xx, xy) */
-		double syy = 0, per = 0;
-		for (int k = 0; k < m->cell_nv[c]; k++) {
-			vm_v2d w = D[k] * q[k];
-			per += (D[k][0] * D[k][0] + D[k][1] * D[k][1]) * q[k]; /* as above */
-			sxx_xy += D[k][0] * w;
-			syy += D[k][1] * w[1];
-		}
-		g->perim[c] = per;
-		g->shape[3 * c] = sxx_xy[0];
-		g->shape[3 * c + 1] = sxx_xy[1];
-		g->shape[3 * c + 2] = syy;
-	}
+	geom_job j = {g, m, x, vm_vbox_of(&m->box)};
+	vm_pool_run(pool, (m->nc + GEOM_CHUNK - 1) / GEOM_CHUNK, geom_cells, &j);
 	return VM_OK;
+}
+
+int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
+{
+	return vm_geom_eval_on(g, m, x, NULL);
 }
 
 void vm_geom_free(vm_geom *g)
@@ -166,6 +194,152 @@ void vm_cell_coef_apply(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh 
 			pu = uk;
 		}
 	}
+}
+
+/* the vertices of one item of the corner map and of the gather */
+#define CORNER_CHUNK 128
+
+typedef struct corner_job {
+	vm_corners *vc;
+	const vm_mesh *m;
+	const vm_geom *g;
+	int *bad; /* [items]: corners not found in their cell (a stale adjacency) */
+} corner_job;
+
+static void corner_vertices(void *arg, int item)
+{
+	const corner_job *j = arg;
+	const vm_mesh *m = j->m;
+	vm_corners *vc = j->vc;
+	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < m->nv ? v0 + CORNER_CHUNK : m->nv;
+	int bad = 0;
+	for (int v = v0; v < v1; v++) {
+		int cs[VM_MAXDEG], n = 0;
+		for (int s = 0; s < VM_MAXDEG; s++) { /* its cells, in increasing order */
+			int c = m->vcell[VM_MAXDEG * v + s];
+			if (c < 0)
+				continue;
+			int at = n++;
+			while (at > 0 && cs[at - 1] > c) {
+				cs[at] = cs[at - 1];
+				at--;
+			}
+			cs[at] = c;
+		}
+		int *cell = vc->cell + VM_MAXDEG * (long)v, *slot = vc->slot + 2 * VM_MAXDEG * (long)v;
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			cell[s] = -1;
+			if (s >= n)
+				continue;
+			int c = cs[s], nk = m->cell_nv[c], k = vm_cell_find(m, c, v);
+			const vm_geom *g = j->g;
+			if (k < 0) {
+				bad++;
+				continue;
+			}
+			cell[s] = c;
+			slot[2 * s] = g->off[c] + (k ? k - 1 : nk - 1); /* the side before v */
+			slot[2 * s + 1] = g->off[c] + k;                /* and after */
+		}
+	}
+	j->bad[item] = bad;
+}
+
+int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_pool *pool)
+{
+	long slots = g->off[m->nc];
+	if (vc->mesh == m && vc->version == m->topo_version && vc->nv == m->nv &&
+	    vc->nc == m->nc && vc->slots == slots)
+		return vc->ok ? VM_OK : VM_EMESH;
+	if (vc->cap < m->nv) {
+		free(vc->cell);
+		free(vc->slot);
+		vc->cell = malloc(VM_MAXDEG * (size_t)(m->nv ? m->nv : 1) * sizeof(int));
+		vc->slot = malloc(2 * VM_MAXDEG * (size_t)(m->nv ? m->nv : 1) * sizeof(int));
+		vc->cap = vc->cell && vc->slot ? m->nv : 0;
+		if (!vc->cap) {
+			vm_corners_free(vc);
+			return VM_ENOMEM;
+		}
+	}
+	int items = (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK;
+	int *bad = calloc(items ? items : 1, sizeof(int));
+	if (!bad)
+		return VM_ENOMEM;
+	corner_job j = {vc, m, g, bad};
+	vm_pool_run(pool, items, corner_vertices, &j);
+	long found = 0;
+	int nbad = 0;
+	for (int i = 0; i < items; i++)
+		nbad += bad[i];
+	free(bad);
+	for (long k = 0; !nbad && k < VM_MAXDEG * (long)m->nv; k++)
+		found += vc->cell[k] >= 0;
+	vc->mesh = m;
+	vc->version = m->topo_version;
+	vc->nv = m->nv;
+	vc->nc = m->nc;
+	vc->slots = slots;
+	/* every corner of every cell once: else the vertex adjacency is not the cells' */
+	vc->ok = !nbad && found == slots;
+	return vc->ok ? VM_OK : VM_EMESH;
+}
+
+void vm_corners_free(vm_corners *vc)
+{
+	free(vc->cell);
+	free(vc->slot);
+	memset(vc, 0, sizeof *vc);
+}
+
+typedef struct gather_job {
+	const vm_cell_coef *cc;
+	const vm_geom *g;
+	const vm_mesh *m;
+	const vm_corners *vc;
+	double *f;
+} gather_job;
+
+/* Vertices k CORNER_CHUNK .. of vm_cell_coef_apply, as a gather: each vertex adds its
+ * cells' terms in increasing cell order, the order the scatter over cells adds them in,
+ * each term computed as the scatter computes it: the same sums, bit for bit. */
+static void gather_vertices(void *arg, int item)
+{
+	const gather_job *j = arg;
+	const vm_mesh *m = j->m;
+	const vm_v2d *dd = (const vm_v2d *)j->g->d;
+	const double *il = j->g->inv_l;
+	vm_v2d *F = (vm_v2d *)j->f;
+	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < m->nv ? v0 + CORNER_CHUNK : m->nv;
+	for (int v = v0; v < v1; v++) {
+		const int *cell = j->vc->cell + VM_MAXDEG * (long)v;
+		const int *slot = j->vc->slot + 2 * VM_MAXDEG * (long)v;
+		vm_v2d fv = F[v];
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			int c = cell[s];
+			if (c < 0)
+				continue;
+			const double *G = j->cc->g + 4 * (long)c;
+			vm_v2d g0 = {G[0], G[2]}, g1 = {G[1], G[3]};
+			double h = j->cc->h[c];
+			int p = slot[2 * s], k = slot[2 * s + 1];
+			vm_v2d pd = dd[p], pu = pd * il[p], dk = dd[k], uk = dk * il[k], sk = pd + dk;
+			fv += sk[0] * g0 + sk[1] * g1 + h * (pu - uk);
+		}
+		F[v] = fv;
+	}
+}
+
+void vm_cell_coef_apply_on(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
+			   double *f, vm_corners *vc, vm_pool *pool)
+{
+	if (vm_pool_threads(pool) < 2 ||
+	    vm_corners_update(vc, m, g, pool)) {
+		vm_cell_coef_apply(cc, g, m, f);
+		return;
+	}
+	gather_job j = {cc, g, m, vc, f};
+	vm_pool_run(pool, (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK, gather_vertices, &j);
 }
 
 void vm_box_wrap_point(const vm_box *b, double p[2])
