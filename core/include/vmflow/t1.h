@@ -67,6 +67,12 @@ typedef struct vm_t1_list {
 	double *due;           /* junction e's turn-over look is due once total >= due[e] */
 	double *seen;          /* the total at junction e's last look */
 	long looks, skipped;   /* turn-over looks done and skipped (tests, benchmarks) */
+	/* the core's, for a pass on several threads: each junction's quick tests at the
+	 * pass's start, and the vertices a T1 of the pass came near (stamped) */
+	unsigned char *scan;
+	double *scan_len2, *scan_gap;
+	uint32_t *dirty, stamp;
+	int scan_ne, scan_nv;
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

@@ -196,9 +196,9 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	r->t1list.skin = t1->skin;
 	r->place_rc = 0;
 	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;
-	int n = t1->skin > 0 ? vm_t1_pass_listed(m, &r->t1list, r->step_move, t1->threshold,
-						 t1->new_length, t1->turnover, boundary_veto,
-						 place, r, t1_done, r)
+	int n = t1->skin > 0 ? vm_t1_pass_listed_on(m, &r->t1list, r->step_move, t1->threshold,
+						    t1->new_length, t1->turnover, boundary_veto,
+						    place, r, t1_done, r, r->pool)
 			     : vm_t1_pass(m, t1->threshold, t1->new_length, t1->turnover,
 					  boundary_veto, place, r, t1_done, r);
 	double w1 = vm_now();

@@ -10,9 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vmflow/error.h"
-#include "vmflow/geom.h"
-#include "vmflow/t1.h"
+#include "tissue.h"
 
 static int third_cell(const vm_mesh *m, int v, int ca, int cb)
 {
@@ -368,6 +366,7 @@ typedef struct t1_rule {
 	uint64_t *near; /* the listed pass's list, or NULL */
 	double *due, *seen, total, to; /* the listed pass's turn-over looks (vm_t1_list) */
 	long *looks; /* its counts: looks done, then skipped */
+	uint32_t *dirty, stamp; /* the scanned pass: vertices a T1 of this pass came near */
 } t1_rule;
 
 /* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
@@ -454,6 +453,35 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 	}
 }
 
+/* The scan's results no longer hold near a T1 of junction e: a junction's quick tests
+ * (t1_try short of a candidate: its length, its look's due, may_have_turned) read the
+ * positions within two junctions of its ends and the adjacency within one, and the T1
+ * moved e's ends and rewired them and their neighbours a1 and b2 (the distance to the
+ * four is the same before and after), and due_mark_t1 changed the dues of the junctions
+ * with an end within two junctions of the four: every vertex within three junctions of
+ * e's ends is stamped, and a junction with a stamped end is tested anew. */
+static void scan_mark_t1(const vm_mesh *m, uint32_t *dirty, uint32_t stamp, int e)
+{
+	int ring[128], n = 0; /* at degree 3 at most 2 + 6 + 18 + 54 */
+	for (int q = 0; q < 2; q++)
+		if (dirty[m->edge[2 * e + q]] != stamp) {
+			dirty[m->edge[2 * e + q]] = stamp;
+			ring[n++] = m->edge[2 * e + q];
+		}
+	for (int hop = 0, from = 0; hop < 3; hop++) {
+		int to = n;
+		for (int i = from; i < to; i++)
+			for (int s = 0; s < m->vdeg[ring[i]]; s++) {
+				int u = m->vnb[VM_MAXDEG * ring[i] + s];
+				if (u < 0 || dirty[u] == stamp)
+					continue;
+				dirty[u] = stamp;
+				ring[n++] = u;
+			}
+		from = to;
+	}
+}
+
 /* a T1 of junction e kept, its ends' positions before it in old */
 static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
 		    const double old[2][2])
@@ -464,6 +492,8 @@ static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells
 		list_mark_t1(m, r->near, e);
 	if (r->due)
 		due_mark_t1(m, r, e, cc, old);
+	if (r->dirty)
+		scan_mark_t1(m, r->dirty, r->stamp, e);
 }
 
 
@@ -771,6 +801,10 @@ void vm_t1_list_free(vm_t1_list *l)
 	free(l->near);
 	free(l->due);
 	free(l->seen);
+	free(l->scan);
+	free(l->scan_len2);
+	free(l->scan_gap);
+	free(l->dirty);
 	memset(l, 0, sizeof *l);
 }
 
@@ -817,7 +851,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
-			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL};
+			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL, 0};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -828,9 +862,138 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	return count;
 }
 
+/* ---- the scan: the quick tests of every junction a pass tests, on the threads ---- */
+enum {
+	SCAN_NONE,  /* not scanned (listed by a T1 of this pass): tested in full */
+	SCAN_QUIET, /* no shorter than threshold or turnover: nothing to do */
+	SCAN_SKIP,  /* a turn-over look not due: counted as skipped */
+	SCAN_NONE_FOUND, /* a look that found no turn-over: its due and seen set, counted */
+	SCAN_TEST,  /* a candidate: tested in full, in order */
+};
+
+/* junctions per item of the scan: 16 words of the list (a fixed size, so that the
+ * items do not depend on the thread count; each junction's result is its own anyway) */
+#define SCAN_WORDS 16
+
+typedef struct scan_job {
+	const vm_mesh *m;
+	const vm_vbox *vb;
+	const t1_rule *r;
+	const uint64_t *near; /* NULL: every junction */
+	vm_t1_list *l;
+} scan_job;
+
+/* t1_try short of a candidate, for the junctions of words 16 k .. at the pass's start,
+ * reading and writing nothing else: its class, length and look's gap into l's scan */
+static void scan_words(void *arg, int item)
+{
+	const scan_job *j = arg;
+	const vm_mesh *m = j->m;
+	const t1_rule *r = j->r;
+	vm_t1_list *l = j->l;
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	int w1 = (item + 1) * SCAN_WORDS < l->nwords ? (item + 1) * SCAN_WORDS : l->nwords;
+	for (int w = item * SCAN_WORDS; w < w1; w++) {
+		int left = m->ne - 64 * w; /* junctions in this word */
+		uint64_t bits = j->near ? j->near[w] : ~0ull;
+		if (left < 64)
+			bits &= (1ull << left) - 1;
+		memset(l->scan + 64 * w, SCAN_NONE, (size_t)(left < 64 ? left : 64));
+		while (bits) {
+			int b = __builtin_ctzll(bits), e = 64 * w + b;
+			bits &= bits - 1;
+			vm_v2d d = vm_vbox_delta(j->vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
+			double len2 = d[0] * d[0] + d[1] * d[1];
+			unsigned char c = SCAN_TEST;
+			l->scan_len2[e] = len2;
+			if (len2 >= r->th2 && len2 >= r->to2) {
+				c = SCAN_QUIET;
+			} else if (len2 >= r->th2) {
+				double gap;
+				if (r->total < r->due[e])
+					c = SCAN_SKIP;
+				else if (!may_have_turned(m, e, r->to2, r->to, &gap)) {
+					c = SCAN_NONE_FOUND;
+					l->scan_gap[e] = gap;
+				}
+			}
+			l->scan[e] = c;
+		}
+	}
+}
+
+/* t1_try for junction e: its scanned result while no T1 of this pass came near it, else
+ * the test in full; the same result, side effects and counts either way */
+static int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
+		   const vm_t1_list *l, double *len2)
+{
+	if (!l->scan || r->dirty[m->edge[2 * e]] == r->stamp ||
+	    r->dirty[m->edge[2 * e + 1]] == r->stamp)
+		return t1_try(m, vb, e, r, len2);
+	switch (l->scan[e]) {
+	case SCAN_QUIET:
+		*len2 = l->scan_len2[e];
+		return 0;
+	case SCAN_SKIP:
+		*len2 = l->scan_len2[e];
+		r->looks[1]++;
+		return 0;
+	case SCAN_NONE_FOUND:
+		*len2 = l->scan_len2[e];
+		r->looks[0]++;
+		r->due[e] = r->total + l->scan_gap[e];
+		r->seen[e] = r->total;
+		return 0;
+	default:
+		return t1_try(m, vb, e, r, len2);
+	}
+}
+
+/* the scan's arrays for m (NULL scan: no scan this pass, out of memory) */
+static void scan_alloc(vm_t1_list *l, const vm_mesh *m)
+{
+	if (l->scan_ne < m->ne || l->scan_nv < m->nv) {
+		free(l->scan);
+		free(l->scan_len2);
+		free(l->scan_gap);
+		free(l->dirty);
+		l->scan = malloc((size_t)m->ne + 1);
+		l->scan_len2 = malloc(((size_t)m->ne + 1) * sizeof(double));
+		l->scan_gap = malloc(((size_t)m->ne + 1) * sizeof(double));
+		l->dirty = calloc((size_t)m->nv + 1, sizeof(uint32_t));
+		l->stamp = 0;
+		l->scan_ne = m->ne;
+		l->scan_nv = m->nv;
+		if (!l->scan || !l->scan_len2 || !l->scan_gap || !l->dirty) {
+			free(l->scan);
+			free(l->scan_len2);
+			free(l->scan_gap);
+			free(l->dirty);
+			l->scan = NULL;
+			l->scan_len2 = l->scan_gap = NULL;
+			l->dirty = NULL;
+			l->scan_ne = l->scan_nv = 0;
+			return;
+		}
+	}
+	if (++l->stamp == 0) { /* wrapped: stamps of 2^32 passes ago would match */
+		memset(l->dirty, 0, ((size_t)m->nv + 1) * sizeof(uint32_t));
+		l->stamp = 1;
+	}
+}
+
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		      double new_len, double turnover, vm_t1_veto_fn veto,
 		      vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata)
+{
+	return vm_t1_pass_listed_on(m, l, moved, threshold, new_len, turnover, veto, place,
+				    vdata, done, ddata, NULL);
+}
+
+int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
+			 double new_len, double turnover, vm_t1_veto_fn veto,
+			 vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata,
+			 vm_pool *pool)
 {
 	double skin = l->skin;
 	const vm_vbox vb = vm_vbox_of(&m->box);
@@ -872,14 +1035,27 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
 	}
 	long looks[2] = {0, 0};
+	/* on more than one thread, the quick tests of every junction to test first, on the
+	 * threads; then the pass in order, as on one, taking a junction's scanned result
+	 * while no T1 of this pass has come near it (scan_mark_t1) */
+	int scanned = vm_pool_threads(pool) > 1 && m->ne > 0;
+	if (scanned)
+		scan_alloc(l, m);
+	scanned = scanned && l->scan;
+	vm_t1_list *sl = scanned ? l : &(vm_t1_list){0};
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
-			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks};
+			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks,
+			   scanned ? l->dirty : NULL, l->stamp};
+	if (scanned) {
+		scan_job j = {m, &vb, &r, rebuild ? NULL : l->near, l};
+		vm_pool_run(pool, (l->nwords + SCAN_WORDS - 1) / SCAN_WORDS, scan_words, &j);
+	}
 	if (rebuild) {
 		double top = (threshold > turnover ? threshold : turnover) + 2 * skin;
 		double keep = top * top;
 		for (int e = 0; e < m->ne; e++) {
 			double len2;
-			int rc = t1_try(m, &vb, e, &r, &len2);
+			int rc = t1_next(m, &vb, e, &r, sl, &len2);
 			if (rc < 0)
 				return rc;
 			if (len2 < keep)
@@ -894,7 +1070,7 @@ int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			while (bits) {
 				int b = __builtin_ctzll(bits), e = 64 * w + b;
 				double len2;
-				int rc = t1_try(m, &vb, e, &r, &len2);
+				int rc = t1_next(m, &vb, e, &r, sl, &len2);
 				if (rc < 0)
 					return rc;
 				count += rc;

@@ -36,6 +36,16 @@ void vm_corners_free(vm_corners *vc);
 void vm_cell_coef_apply_on(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
 			   double *f, vm_corners *vc, vm_pool *pool);
 
+/* ---- the T1 pass on the run's threads (t1.c) ---- */
+/* vm_t1_pass_listed with the quick tests of the junctions it tests (their lengths, the
+ * turn-over looks that find nothing) made first on pool's threads; then the pass in
+ * order as on one thread, taking those results for the junctions no T1 of the pass has
+ * come near: the same T1s, in the same order, the same list and counts. */
+int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
+			 double new_len, double turnover, vm_t1_veto_fn veto,
+			 vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata,
+			 vm_pool *pool);
+
 /* ---- the tiling check (tiling.c) ---- */
 #define VM_BOX_MAX 1e9   /* the longest box side */
 #define VM_TILE_TOL 1e-9 /* cell areas against the box's, relative */
