@@ -27,6 +27,8 @@ static const vm_param params[] = {
 
 typedef struct st {
 	double ka[VM_MAX_TYPES], a0[VM_MAX_TYPES], kp[VM_MAX_TYPES], pp0[VM_MAX_TYPES];
+	double *ec; /* [cap] each cell's energy, on more than one thread */
+	int cap;
 } st;
 
 static int check_ctx(const void *c_, vm_ctx *ctx)
@@ -63,12 +65,49 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	return VM_OK;
 }
 
-static void finalize(void *s)
+static void finalize(void *s_)
 {
+	st *s = s_;
+	if (s)
+		free(s->ec);
 	free(s);
 }
 
-/* Per cell: G = -(dE/dA) J / 2, h = -dE/dP (geom.h); the core applies them. */
+/* cells per item on the run's threads (a fixed number; each cell writes only its own
+ * coefficients and energy) */
+#define CHUNK 256
+
+typedef struct job {
+	const st *s;
+	const vm_mesh *m;
+	const vm_geom *g;
+	vm_cell_coef *cc;
+	double *ec;
+} job;
+
+/* cells CHUNK k .. of cell_forces, each cell's energy into ec[c] */
+static void cells(void *arg, int k)
+{
+	const job *j = arg;
+	const st *s = j->s;
+	const vm_mesh *m = j->m;
+	const vm_geom *g = j->g;
+	vm_cell_coef *cc = j->cc;
+	int c1 = (k + 1) * CHUNK < m->nc ? (k + 1) * CHUNK : m->nc;
+	for (int c = k * CHUNK; c < c1; c++) {
+		int t = m->cell_type[c];
+		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];
+		j->ec[c] = 0.5 * s->ka[t] * da * da + 0.5 * s->kp[t] * dp * dp;
+		double ga = 0.5 * s->ka[t] * da; /* (dE/dA) / 2 */
+		cc->g[4 * c + 1] -= ga;
+		cc->g[4 * c + 2] += ga;
+		cc->h[c] -= s->kp[t] * dp;
+	}
+}
+
+/* Per cell: G = -(dE/dA) J / 2, h = -dE/dP (geom.h); the core applies them. On more than
+ * one thread the cells' energies are summed afterwards in cell order, as on one: the
+ * same E, bit for bit. */
 static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *cc,
 		       double *energy)
 {
@@ -78,6 +117,22 @@ static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *c
 	if (!g)
 		return ctx->host->error(ctx, VM_EPLUGIN, "called without the core's cell geometry");
 	double e = 0;
+	if (ctx->host->threads(ctx) > 1 && m->nc > CHUNK) {
+		if (s->cap < m->nc) {
+			double *ec = realloc(s->ec, (size_t)m->nc * sizeof(double));
+			if (!ec)
+				return ctx->host->error(ctx, VM_ENOMEM, "out of memory for %d cells' "
+							"energies", m->nc);
+			s->ec = ec;
+			s->cap = m->nc;
+		}
+		job j = {s, m, g, cc, s->ec};
+		ctx->host->parallel(ctx, (m->nc + CHUNK - 1) / CHUNK, cells, &j);
+		for (int c = 0; c < m->nc; c++)
+			e += s->ec[c];
+		*energy += e;
+		return VM_OK;
+	}
 	for (int c = 0; c < m->nc; c++) {
 		int t = m->cell_type[c];
 		double da = g->area[c] - s->a0[t], dp = g->perim[c] - s->pp0[t];

@@ -49,6 +49,41 @@ static void finalize(void *s)
 	free(s);
 }
 
+/* cells per item on the run's threads (a fixed number: each cell writes only its own
+ * coefficients, so the bits are the same for any number of threads) */
+#define CHUNK 256
+
+typedef struct job {
+	const st *s;
+	const vm_mesh *m;
+	const vm_geom *g;
+	vm_cell_coef *cc;
+} job;
+
+/* cells CHUNK k .. of cell_forces */
+static void cells(void *arg, int k)
+{
+	const job *j = arg;
+	const vm_mesh *m = j->m;
+	const vm_geom *g = j->g;
+	int c1 = (k + 1) * CHUNK < m->nc ? (k + 1) * CHUNK : m->nc;
+	for (int c = k * CHUNK; c < c1; c++) {
+		double z = j->s->zeta[m->cell_type[c]];
+		if (z == 0 || g->perim[c] <= 0)
+			continue;
+		const double *q = g->shape + 3 * c;
+		double zp = z / g->perim[c];
+		/* zeta Q, traceless */
+		double qxx = zp * q[0] - 0.5 * z, qxy = zp * q[1], qyy = zp * q[2] - 0.5 * z;
+		/* Q J = [[-qxy, qxx], [-qyy, qxy]] */
+		double *G = j->cc->g + 4 * c;
+		G[0] -= 0.5 * qxy;
+		G[1] += 0.5 * qxx;
+		G[2] -= 0.5 * qyy;
+		G[3] += 0.5 * qxy;
+	}
+}
+
 /* f_k = zeta Q r~_k with r~_k = J s_k / 2 (docs/model.md, "Active nematic stress"): per cell G = zeta Q J / 2,
  * from the shape sums the core computes for this plugin (VM_GEOM_SHAPE). Active forces do
  * no work on a potential: the energy is unchanged. */
@@ -63,21 +98,8 @@ static int cell_forces(void *s_, vm_ctx *ctx, const vm_eval *at, vm_cell_coef *c
 	const vm_geom *g = at->geom;
 	if (!g || !g->shape)
 		return ctx->host->error(ctx, VM_EPLUGIN, "called without the core's cell shape sums");
-	for (int c = 0; c < m->nc; c++) {
-		double z = s->zeta[m->cell_type[c]];
-		if (z == 0 || g->perim[c] <= 0)
-			continue;
-		const double *q = g->shape + 3 * c;
-		double zp = z / g->perim[c];
-		/* zeta Q, traceless */
-		double qxx = zp * q[0] - 0.5 * z, qxy = zp * q[1], qyy = zp * q[2] - 0.5 * z;
-		/* Q J = [[-qxy, qxx], [-qyy, qxy]] */
-		double *G = cc->g + 4 * c;
-		G[0] -= 0.5 * qxy;
-		G[1] += 0.5 * qxx;
-		G[2] -= 0.5 * qyy;
-		G[3] += 0.5 * qxy;
-	}
+	job j = {s, m, g, cc};
+	ctx->host->parallel(ctx, (m->nc + CHUNK - 1) / CHUNK, cells, &j);
 	return VM_OK;
 }
 
