@@ -60,6 +60,40 @@ static void finalize(void *s_)
 	free(s);
 }
 
+/* coordinates per item on the run's threads: a fixed number (each coordinate's update is
+ * its own, so the bits are the same for any number of threads) */
+#define CHUNK 512
+
+typedef struct job {
+	st *s;
+	vm_mesh *m;
+	int j;
+	double h;
+} job;
+
+/* coordinates CHUNK k .. of stage j's update: the running sum, and in the same pass the
+ * next stage's positions or, after the last stage, the step's */
+static void update(void *arg, int item)
+{
+	const job *jb = arg;
+	st *s = jb->s;
+	double *x = jb->m->x, *v = jb->m->v, h = jb->h;
+	int j = jb->j, i0 = item * CHUNK, i1 = i0 + CHUNK < s->n ? i0 + CHUNK : s->n;
+	double bj = b[j], b0 = b[0];
+	if (j + 1 < NSTAGE) {
+		double cn = c_prev[j + 1];
+		for (int i = i0; i < i1; i++) {
+			s->acc[i] = j ? s->acc[i] + bj * s->k[i] : b0 * s->k[i];
+			x[i] = s->x0[i] + cn * h * s->k[i];
+		}
+	} else
+		for (int i = i0; i < i1; i++) {
+			double a = j ? s->acc[i] + bj * s->k[i] : b0 * s->k[i];
+			x[i] = s->x0[i] + h * a;
+			v[i] = a;
+		}
+}
+
 static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_max)
 {
 	(void)dt_max;
@@ -75,19 +109,8 @@ static int step(void *s_, vm_ctx *ctx, const vm_rhs *rhs, double *dt, double dt_
 			memcpy(x, s->x0, n * sizeof(double));
 			return rc;
 		}
-		/* the running sum, and in the same pass the next stage's positions or, after
-		 * the last stage, the step's */
-		if (j + 1 < NSTAGE)
-			for (int i = 0; i < n; i++) {
-				s->acc[i] = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
-				x[i] = s->x0[i] + c_prev[j + 1] * h * s->k[i];
-			}
-		else
-			for (int i = 0; i < n; i++) {
-				double a = j ? s->acc[i] + b[j] * s->k[i] : b[0] * s->k[i];
-				x[i] = s->x0[i] + h * a;
-				m->v[i] = a;
-			}
+		job jb = {s, m, j, h};
+		ctx->host->parallel(ctx, (n + CHUNK - 1) / CHUNK, update, &jb);
 	}
 	return VM_OK;
 }
