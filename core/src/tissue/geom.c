@@ -203,7 +203,8 @@ typedef struct corner_job {
 	vm_corners *vc;
 	const vm_mesh *m;
 	const vm_geom *g;
-	int *bad; /* [items]: corners not found in their cell (a stale adjacency) */
+	long *count; /* [2 items]: corners found, and not found in their cell (a stale
+			adjacency) */
 } corner_job;
 
 static void corner_vertices(void *arg, int item)
@@ -212,7 +213,7 @@ static void corner_vertices(void *arg, int item)
 	const vm_mesh *m = j->m;
 	vm_corners *vc = j->vc;
 	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < m->nv ? v0 + CORNER_CHUNK : m->nv;
-	int bad = 0;
+	long found = 0, bad = 0;
 	for (int v = v0; v < v1; v++) {
 		int cs[VM_MAXDEG], n = 0;
 		for (int s = 0; s < VM_MAXDEG; s++) { /* its cells, in increasing order */
@@ -231,18 +232,23 @@ static void corner_vertices(void *arg, int item)
 			cell[s] = -1;
 			if (s >= n)
 				continue;
-			int c = cs[s], nk = m->cell_nv[c], k = vm_cell_find(m, c, v);
+			int c = cs[s], nk = m->cell_nv[c], k = 0;
+			const int *cv = vm_cell_verts(m, c);
 			const vm_geom *g = j->g;
-			if (k < 0) {
+			while (k < nk && cv[k] != v) /* vm_cell_find, inline */
+				k++;
+			if (k == nk) {
 				bad++;
 				continue;
 			}
 			cell[s] = c;
+			found++;
 			slot[2 * s] = g->off[c] + (k ? k - 1 : nk - 1); /* the side before v */
 			slot[2 * s + 1] = g->off[c] + k;                /* and after */
 		}
 	}
-	j->bad[item] = bad;
+	j->count[2 * item] = found;
+	j->count[2 * item + 1] = bad;
 }
 
 int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_pool *pool)
@@ -263,18 +269,16 @@ int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_poo
 		}
 	}
 	int items = (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK;
-	int *bad = calloc(items ? items : 1, sizeof(int));
-	if (!bad)
+	long *count = calloc(2 * (size_t)(items ? items : 1), sizeof(long)), found = 0, nbad = 0;
+	if (!count)
 		return VM_ENOMEM;
-	corner_job j = {vc, m, g, bad};
+	corner_job j = {vc, m, g, count};
 	vm_pool_run(pool, items, corner_vertices, &j);
-	long found = 0;
-	int nbad = 0;
-	for (int i = 0; i < items; i++)
-		nbad += bad[i];
-	free(bad);
-	for (long k = 0; !nbad && k < VM_MAXDEG * (long)m->nv; k++)
-		found += vc->cell[k] >= 0;
+	for (int i = 0; i < items; i++) {
+		found += count[2 * i];
+		nbad += count[2 * i + 1];
+	}
+	free(count);
 	vc->mesh = m;
 	vc->version = m->topo_version;
 	vc->nv = m->nv;
