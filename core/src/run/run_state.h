@@ -42,6 +42,7 @@ struct vm_run {
 	int nchg, capchg;
 	vm_run_timing tm;
 	vm_geom geom;      /* cell geometry of the positions being evaluated, shared by forces */
+	vm_corners corners; /* each vertex's cells, for applying coef on the threads */
 	vm_cell_coef coef; /* cell force coefficients (plugins with cell_forces) */
 	int ncoef, want_shape; /* the stage's force plugins: how many give coefficients, and
 				  whether any needs the shape sums (settled at stage entry) */
@@ -65,6 +66,8 @@ struct vm_run {
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	vm_outdir *out;    /* the run folder (NULL without outputs) */
 	struct ck_index *ck; /* resuming: the checkpoint read and parsed by phase 1 */
+	vm_pool *pool;     /* the run's threads (pl->threads; not state: a checkpoint resumes
+			      with any number) */
 };
 
 /* ---- host.c: the table lent to plugins, and a plugin's failure reported ---- */
