@@ -693,9 +693,17 @@ START_TEST(listed_pass_counts_what_place_moved)
 	place(m, e, 0.0052, ue[0], ue[1]);
 	ck_assert_int_eq(unsound(m), 0);
 	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
-	vm_t1_list l = {.skin = 0.05};
+	/* and the same pass on two threads (its quick tests scanned first, then taken unless
+	 * a T1 came near or place moved any other vertex) */
+	vm_mesh *m2;
+	ck_assert_int_eq(vm_mesh_copy(&m2, m), VM_OK);
+	vm_pool *pool = vm_pool_new(2);
+	ck_assert_ptr_nonnull(pool);
+	vm_t1_list l = {.skin = 0.05}, l2 = {.skin = 0.05};
 	ck_assert_int_eq(vm_t1_pass_listed(m, &l, INFINITY, 0.01, 0.011, 0.5, NULL, hold_far, &h,
 					   NULL, NULL), 0);
+	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, INFINITY, 0.01, 0.011, 0.5, NULL, hold_far,
+					      &h, NULL, NULL, pool), 0);
 	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, hold_far, &h, NULL, NULL), 0);
 	ck_assert_double_gt(l.due[f], 0.0062);
 	/* e reversed within the step: each end moved 0.0062 */
@@ -704,12 +712,21 @@ START_TEST(listed_pass_counts_what_place_moved)
 	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, hold_far, &h, NULL, NULL), 2);
 	ck_assert_int_eq(vm_t1_pass_listed(m, &l, 0.0062 + 1e-12, 0.01, 0.011, 0.5, NULL, hold_far,
 					   &h, NULL, NULL), 2);
+	place(m2, e, -0.001, ue[0], ue[1]);
+	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, 0.0062 + 1e-12, 0.01, 0.011, 0.5, NULL,
+					      hold_far, &h, NULL, NULL, pool), 2);
 	ck_assert_mem_eq(m->x, ref->x, 2 * (size_t)m->nv * sizeof(double));
 	ck_assert_mem_eq(m->edge, ref->edge, 2 * (size_t)m->ne * sizeof(int));
+	ck_assert_mem_eq(m2->x, ref->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m2->edge, ref->edge, 2 * (size_t)m->ne * sizeof(int));
 	ck_assert_int_eq(unsound(m), 0);
 	/* and the next pass looks at every junction afresh */
 	ck_assert(!(l.moved < INFINITY));
+	ck_assert(!(l2.moved < INFINITY));
 	vm_t1_list_free(&l);
+	vm_t1_list_free(&l2);
+	vm_pool_free(pool);
+	vm_mesh_free(m2);
 	vm_mesh_free(m);
 	vm_mesh_free(ref);
 }
