@@ -15,3 +15,14 @@ target_include_directories(vmflow_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/core/sr
 target_compile_definitions(vmflow_accuracy PRIVATE VMFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(vmflow_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 vmflow_runpath(vmflow_accuracy .)
+
+# the friction factor's orderings compared on one state: fill, refresh flops, ageing (the
+# plugin's order.c and the files below it compiled in, so each method can be called)
+set(VMFLOW_FRICTION_DIR ${PROJECT_SOURCE_DIR}/plugins/dissipation/friction)
+add_executable(vmflow_orderings orderings.c ${VMFLOW_FRICTION_DIR}/order.c
+  ${VMFLOW_FRICTION_DIR}/matrix.c ${VMFLOW_FRICTION_DIR}/symbolic.c)
+target_link_libraries(vmflow_orderings PRIVATE vmflow ${CHOLMOD_LIBRARY} m)
+target_include_directories(vmflow_orderings PRIVATE ${PROJECT_SOURCE_DIR}/core/src
+  ${CHOLMOD_INCLUDE_DIR})
+set_target_properties(vmflow_orderings PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+vmflow_runpath(vmflow_orderings .)

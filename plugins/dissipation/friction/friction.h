@@ -103,6 +103,8 @@ enum fr_update {
  * FR_PROSPECT of all junctions */
 #define FR_HISTORY 1
 #define FR_PROSPECT 0.05
+/* geometric nested dissection (order.c) cuts parts larger than this (CHOLMOD's nd_small) */
+#define FR_GEO_LEAF 200
 
 typedef struct fr_st {
 	fr_cfg c;        /* these two first: what tests see (state_head.h) */
@@ -123,7 +125,8 @@ typedef struct fr_st {
 	double mnz;      /* nnz of M's upper triangle (T1s keep it), at its last assembly */
 	int *ecount;     /* [ne] occurrences of a junction in the step's T1 list */
 	double lnz;      /* nnz(L) now (updates add fill, never remove it) */
-	int fixed_ordering; /* CHOLMOD_AMD, _METIS or _NESDIS: ordering given; 0: auto */
+	int fixed_ordering; /* CHOLMOD_AMD, _METIS, _NESDIS or FR_GEOMETRIC: ordering given;
+			     * 0: auto */
 	/* the junctions that T1s deleted most recently, a ring of FR_HISTORY per free vertex
 	 * (vertex pairs), written by change.c: a new ordering is made for M and these
 	 * together (order.c) */
@@ -190,6 +193,13 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
 
 /* order.c: VM_OK or VM_ENOMEM */
 int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm);
+int fr_order_tree(fr_st *s, const vm_mesh *m, int *perm, int *cm, int *cp);
+int fr_order_kept_tree(fr_st *s, const vm_mesh *m, int *cm, const int *cp, int nsets, int *perm);
+/* the method as the factor records it (CHOLMOD's number; FR_GEOMETRIC is CHOLMOD_GIVEN) */
+static inline int fr_factor_ordering(int method)
+{
+	return method == FR_GEOMETRIC ? CHOLMOD_GIVEN : method;
+}
 
 /* refactorize.c: VM_OK, FR_PIVOT (*minor: the row) or VM_ENOMEM */
 int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int *minor);

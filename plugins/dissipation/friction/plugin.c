@@ -23,8 +23,9 @@
 static const char *const updates[] = {"auto",    "updown",      "cholmod_updown",
 				      "refresh", "refactorize", NULL};
 /* ordering's values, and the CHOLMOD method each fixes (0: auto, none fixed) */
-static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", NULL};
-static const int ordering_methods[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS};
+static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", "geometric", NULL};
+static const int ordering_methods[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS,
+				       FR_GEOMETRIC};
 
 static const vm_param params[] = {
 #ifdef VM_FRICTION_INTERNAL
@@ -44,7 +45,9 @@ static const vm_param params[] = {
 		      "refactorize (analyse and factorize anew); the last two for comparison"),
 	VM_ROW_CHOICE(fr_cfg, ordering, "auto", orderings,
 		      "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's "
-		      "nested dissection: METIS with constrained AMD) or auto (nesdis, amd when "
+		      "nested dissection: METIS with constrained AMD), geometric (nested dissection "
+		      "by straight cuts at the vertices' median x or y, with constrained AMD) or "
+		      "auto (nesdis, amd when "
 		      "orderings are frequent; amd with update: refactorize)"),
 	VM_ROW_DOUBLE(fr_cfg, reanalyse_growth, "1.2", 1, 100,
 	              "refresh the factor once updates have grown nnz(L) by this factor"),

@@ -184,7 +184,7 @@ static int reorder(fr_st *s, vm_ctx *ctx, int method)
 	if (fr_order(s, ctx->mesh, method, s->L->Perm))
 		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order M (%d x %d): status %d", s->n,
 					s->n, s->cc.status);
-	s->L->ordering = method;
+	s->L->ordering = fr_factor_ordering(method);
 	fr_permute(s, s->L->Perm);
 	if (s->c.profile)
 		s->tm_order += fr_clock() - w0;
@@ -253,7 +253,7 @@ static int refactorize(fr_st *s, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	double w0 = s->c.profile ? fr_clock() : 0;
 	int rc, minor = -1;
-	if (s->update == FR_REFACTORIZE) {
+	if (s->update == FR_REFACTORIZE && s->acc.ordering != FR_GEOMETRIC) {
 		rc = fr_refactorize(s, m, s->acc.ordering, NULL, &minor);
 	} else {
 		int *perm = malloc(s->n * sizeof(int));
@@ -285,7 +285,7 @@ static int anew(fr_st *s, vm_ctx *ctx)
 	int *perm = malloc(s->n * sizeof(int));
 	int rc = perm ? new_ordering(s, m, perm) : VM_ENOMEM;
 	if (!rc)
-		rc = fr_refresh_storage(s, perm, s->acc.ordering);
+		rc = fr_refresh_storage(s, perm, fr_factor_ordering(s->acc.ordering));
 	free(perm);
 	if (rc)
 		return no_memory(s, ctx);

@@ -4,7 +4,7 @@
  * holds the state (the run's dissipation.state) reads the accounts to see what was decided,
  * and writes one to force a decision (tests/test_physics.c). Nothing of CHOLMOD's is
  * needed to use them; `ordering` holds CHOLMOD's number for the method (CHOLMOD_AMD,
- * _METIS or _NESDIS). The accounts go into a checkpoint (checkpoint.c): a resumed run
+ * _METIS or _NESDIS) or FR_GEOMETRIC. The accounts go into a checkpoint (checkpoint.c): a resumed run
  * takes the same decisions. */
 #ifndef VMFLOW_FRICTION_STATE_HEAD_H
 #define VMFLOW_FRICTION_STATE_HEAD_H
@@ -17,6 +17,10 @@ typedef struct fr_cfg {
 	int update, ordering; /* choice parameters: enum fr_update; the index in plugin.c's orderings */
 	int profile;
 } fr_cfg;
+
+/* the ordering method that is not CHOLMOD's: geometric nested dissection (order.c); the
+ * factor itself records it as CHOLMOD_GIVEN */
+#define FR_GEOMETRIC 16
 
 /* kinds of work on the factor */
 enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
