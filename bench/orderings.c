@@ -2,14 +2,15 @@
  * state, what a refresh costs on each, and how each ages as the tissue rewires.
  *
  *   vmflow_orderings FILE.yaml [--set K=V]... [--state S.json[.gz]] [--steps N]
- *                    [--only amd|metis|nesdis|geometric]
+ *                    [--only amd|metis|nesdis|nesdis_tree]
  *
  * Opens the run (its dissipation must be `internal` or `mixed` with eta > 0), then for each
  * method orders M with the junctions that flip, as the plugin does (order.c, compiled into
  * this program), and prints nnz(L) and the refresh's multiply-adds sum_j c_j (c_j - 1) / 2
  * of a fresh factor on it. Then it runs N steps (default 100) as the config says and
- * prints, for each method, the fill of a fresh factor on the ordering made at the start
- * (how it aged) and on a new one (made with the junctions T1s deleted meanwhile).
+ * prints after 12, 24, 48, ... steps, for each method, the fill of a fresh factor on the
+ * ordering made at the start (how it aged) and on a new one (made with the junctions T1s
+ * deleted meanwhile; nesdis_tree's on its separator tree from the start, repaired).
  * Instruction counts of each method: run under callgrind and read the inclusive cost of
  * order_<method> (callgrind_annotate --inclusive=yes): a function per method for that. */
 #include <stdio.h>
@@ -20,7 +21,7 @@
 #include "internal.h"
 #include "run/run_state.h"
 
-static const char *const names[] = {"amd", "metis", "nesdis", "geometric"};
+static const char *const names[] = {"amd", "metis", "nesdis", "nesdis_tree"};
 #define NM 4
 
 __attribute__((noinline)) static int order_amd(fr_st *s, const vm_mesh *m, int *p)
@@ -35,16 +36,20 @@ __attribute__((noinline)) static int order_nesdis(fr_st *s, const vm_mesh *m, in
 {
 	return fr_order(s, m, CHOLMOD_NESDIS, p);
 }
-__attribute__((noinline)) static int order_geometric(fr_st *s, const vm_mesh *m, int *p)
+/* nesdis_tree on the bench's own tree (the run's stays as the run left it): a new tree at
+ * the start, the kept one repaired after */
+static int bench_nsets, *bench_cm, *bench_cp;
+__attribute__((noinline)) static int order_nesdis_tree(fr_st *s, const vm_mesh *m, int *p)
 {
-	return fr_order(s, m, FR_GEOMETRIC, p);
-}
-__attribute__((noinline)) static int order_kept_tree(fr_st *s, const vm_mesh *m, int *cm, const int *cp, int nsets, int *p)
-{
-	return fr_order_kept_tree(s, m, cm, cp, nsets, p);
+	int *cm = s->tree_cm, *cp = s->tree_cp, ns = s->tree_nsets;
+	s->tree_cm = bench_cm, s->tree_cp = bench_cp, s->tree_nsets = bench_nsets;
+	int rc = fr_order(s, m, FR_TREE, p);
+	bench_nsets = s->tree_nsets;
+	s->tree_cm = cm, s->tree_cp = cp, s->tree_nsets = ns;
+	return rc;
 }
 static int (*const order_by[])(fr_st *, const vm_mesh *, int *) = {order_amd, order_metis,
-								   order_nesdis, order_geometric};
+								   order_nesdis, order_nesdis_tree};
 
 /* nnz(L) and the refresh's multiply-adds of a fresh factor on perm; the factor's own
  * permutation restored in the state after */
@@ -89,7 +94,7 @@ int main(int argc, char **argv)
 					only = k;
 			if (only < 0) {
 				fprintf(stderr, "vmflow_orderings: --only %s: expected amd, metis, "
-						"nesdis or geometric\n", argv[i]);
+						"nesdis or nesdis_tree\n", argv[i]);
 				return 2;
 			}
 		} else if (argv[i][0] == '-' || file) {
@@ -133,7 +138,9 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	int n = s->n, *first = malloc((size_t)NM * n * sizeof(int)), *perm = malloc(n * sizeof(int));
-	if (!first || !perm)
+	bench_cm = malloc(n * sizeof(int));
+	bench_cp = malloc(n * sizeof(int));
+	if (!first || !perm || !bench_cm || !bench_cp)
 		return 1;
 	printf("%s: %d free vertices, nnz(M) %.0f, t = %g\n", file, n, s->mnz, vm_run_ctx(r)->t);
 	printf("%-10s %-22s %12s %14s\n", "method", "when", "nnz(L)", "refresh flops");
@@ -148,15 +155,9 @@ int main(int argc, char **argv)
 		fill_on(s, m, first + (size_t)k * n, &lnz, &fl);
 		printf("%-10s %-22s %12.0f %14.4g\n", names[k], "new, at the start", lnz, fl);
 	}
-	int *cm = malloc(n * sizeof(int)), *cp = malloc(n * sizeof(int));
-	int nsets = cm && cp ? fr_order_tree(s, m, perm, cm, cp) : -1;
-	if (nsets < 0 || !valid(perm, n))
-		return 1;
-	{
-		double lnz, fl;
-		fill_on(s, m, perm, &lnz, &fl);
-		printf("%-10s %-22s %12.0f %14.4g  (%d sets)\n", "tree", "new, at the start", lnz, fl, nsets);
-	}
+	if (only < 0)
+		printf("nesdis_tree's first ordering %s nesdis's\n",
+		       memcmp(first + 2 * (size_t)n, first + 3 * (size_t)n, n * sizeof(int)) ? "differs from" : "is");
 	long t1 = vm_run_ctx(r)->t1_count, done = 0;
 	for (long at = steps > 12 ? 12 : steps; done < steps; at = at * 2 > steps ? steps : at * 2) {
 		for (; done < at; done++)
@@ -177,17 +178,11 @@ int main(int argc, char **argv)
 			fill_on(s, m, perm, &lnz, &fl);
 			printf("%-10s %-22s %12.0f %14.4g\n", names[k], "new", lnz, fl);
 		}
-		double lnz, fl;
-		int moved = order_kept_tree(s, m, cm, cp, nsets, perm);
-		if (moved < 0 || !valid(perm, n))
-			return 1;
-		fill_on(s, m, perm, &lnz, &fl);
-		printf("%-10s %-22s %12.0f %14.4g  (%d rows moved)\n", "tree", "kept tree, new", lnz, fl, moved);
 	}
-	free(cm);
-	free(cp);
 	free(first);
 	free(perm);
+	free(bench_cm);
+	free(bench_cp);
 	vm_run_free(r);
 	vm_pipeline_free(pl);
 	vm_registry_free(reg);

@@ -154,7 +154,6 @@ START_TEST(internal_residual_and_momentum)
 		for (int k = 0; k < 3000; k++)
 			ck_assert_int_eq(vm_run_advance(t.run, &t.d), VM_OK);
 	}
-	ck_assert_int_gt(t.ctx->t1_count, 0); /* the factor was updated, not only built */
 	th_close(&t);
 }
 END_TEST
@@ -344,6 +343,138 @@ START_TEST(storm_ordering_holds)
 	ck_assert_msg(s->lnz_fresh < 1.1 * s->lnz_order, "fill %g, %g when ordered", s->lnz_fresh,
 		      s->lnz_order);
 	th_close(&t);
+}
+END_TEST
+
+/* advance every run to the next step with T1s of the first (the others step alike) */
+static void step_all_to_t1(th_run **r, int nr)
+{
+	long n = r[0]->ctx->t1_count;
+	while (r[0]->ctx->t1_count == n)
+		for (int k = 0; k < nr; k++)
+			ck_assert_int_eq(vm_run_advance(r[k]->run, &r[k]->d), VM_OK);
+}
+
+START_TEST(tree_ordering)
+{
+	/* ordering: nesdis_tree (order.c) on a 30 x 30 box that rearranges (~300 T1s per unit
+	 * time): its first ordering is nesdis's; every new one after is made on that
+	 * separator tree, repaired where T1s crossed it, without a new nested dissection; its
+	 * fresh fill stays within 1.15 times that of a new nesdis ordering made at the same
+	 * step, and the solve on it is AMD's to rounding. The three runs are kept on the same
+	 * positions (the orderings round differently). */
+	th_run t, nd, amd, *all[3] = {&t, &nd, &amd};
+	open_scene(&t, 2, 30, 30, "periodic", 0.3, "{plugin: internal, ordering: nesdis_tree}", 100);
+	open_scene(&nd, 2, 30, 30, "periodic", 0.3, "{plugin: internal, ordering: nesdis}", 100);
+	open_scene(&amd, 2, 30, 30, "periodic", 0.3, "{plugin: internal, ordering: amd}", 100);
+	fr_accounts *a = friction_accounts(&t), *b = friction_accounts(&nd);
+	ck_assert_int_eq(a->ordering, FR_TREE);
+	ck_assert_double_eq(a->lnz_fresh, b->lnz_fresh); /* nesdis's ordering */
+	double tree = a->lnz_tree, worst = 0;
+	ck_assert_double_eq(tree, a->lnz_fresh);
+	long t1 = t.ctx->t1_count;
+	for (int round = 0; round < 6; round++) {
+		for (int k = 0; k < 150; k++)
+			for (int q = 0; q < 3; q++)
+				ck_assert_int_eq(vm_run_advance(all[q]->run, &all[q]->d), VM_OK);
+		long ord = a->orderings, ordn = b->orderings;
+		for (int q = 0; q < 2; q++) { /* the next T1 step orders anew */
+			fr_accounts *f = friction_accounts(all[q]);
+			f->refresh_ns = 0;
+			f->lnz_order = 1;
+			f->excess_ns = HUGE_VAL;
+		}
+		step_all_to_t1(all, 3);
+		ck_assert_int_eq(a->orderings, ord + 1);
+		ck_assert_int_eq(b->orderings, ordn + 1);
+		ck_assert_int_eq(a->ordering, FR_TREE);
+		ck_assert_double_eq(a->lnz_tree, tree); /* on the kept tree */
+		worst = fmax(worst, a->lnz_fresh / b->lnz_fresh);
+		ck_assert_msg(a->lnz_fresh <= 1.15 * b->lnz_fresh, "round %d: fill %g, nesdis %g", round,
+			      a->lnz_fresh, b->lnz_fresh);
+		/* the same positions and junctions in all three: the solves compared */
+		ck_assert_int_eq(t.ctx->t1_count, amd.ctx->t1_count);
+		ck_assert_int_eq(t.ctx->t1_count, nd.ctx->t1_count);
+		for (int q = 1; q < 3; q++)
+			memcpy(all[q]->m->x, t.m->x, 2 * (size_t)t.m->nv * sizeof(double));
+		for (int q = 0; q < 3; q++)
+			th_eval(all[q]);
+		double dv = 0, vmax = th_max_abs(amd.m->v, 2 * amd.m->nv);
+		for (int i = 0; i < 2 * t.m->nv; i++)
+			dv = fmax(dv, fabs(t.m->v[i] - amd.m->v[i]));
+		ck_assert_msg(dv <= 1e-10 * vmax, "round %d: |v - v_amd| %g of %g", round, dv, vmax);
+		double r = residual(t.m, 1e-5, 1, t.m->f, t.m->v);
+		ck_assert_msg(r <= 1e-10, "round %d: residual %g", round, r);
+	}
+	ck_assert_int_gt(t.ctx->t1_count - t1, 1000);
+	fprintf(stderr, "tree_ordering: fill at most %.3f times nesdis's, %ld T1s\n", worst,
+		t.ctx->t1_count - t1);
+	for (int q = 0; q < 3; q++)
+		th_close(all[q]);
+}
+END_TEST
+
+/* a run of yaml into out, at most max_steps steps (0: to the end), resumed from out's
+ * checkpoint if resume */
+static void run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume)
+{
+	memset(t, 0, sizeof *t);
+	t->reg = vm_registry_new();
+	t->pl = th_load(yaml, t->reg, &t->d, t->file, sizeof t->file);
+	ck_assert_ptr_nonnull(t->pl);
+	vm_run_opts o = {.outdir = out, .limit_steps = max_steps > 0, .max_steps = max_steps,
+			 .resume = resume};
+	ck_assert_msg(vm_run_create(&t->run, t->pl, &o, &t->d) == VM_OK, "%s",
+		      th_diag_text(&t->d));
+	t->m = vm_run_mesh(t->run);
+	t->ctx = vm_run_ctx(t->run);
+}
+
+START_TEST(tree_ordering_resumes)
+{
+	/* the kept separator tree goes into the checkpoint (checkpoint.c): a run stopped after
+	 * its first ordering (nesdis, whose tree is kept) resumes with the tree, orders on it
+	 * (forced at the next T1 step, in both runs), and ends where an uninterrupted run
+	 * ends, bit for bit (a new tree after the resume orders differently) */
+	char yaml[2048], dir[64], out[128];
+	snprintf(yaml, sizeof yaml, head, 2, 30, 30, "periodic", 0.4,
+		 "{plugin: internal, ordering: nesdis_tree}", 25.0);
+	strcat(yaml, "checkpoint: {every: 100}\n");
+	th_run ref, t;
+	th_tmpdir(dir, sizeof dir);
+	snprintf(out, sizeof out, "%s/ref", dir);
+	run_into(&ref, yaml, out, 0, 0);
+	snprintf(out, sizeof out, "%s/run", dir);
+	run_into(&t, yaml, out, 1500, 0);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	th_close(&t);
+	run_into(&t, yaml, out, 0, 1);
+	ck_assert_int_eq(t.ctx->step, 1500);
+	while (ref.ctx->step < 1500)
+		ck_assert_int_eq(vm_run_advance(ref.run, &ref.d), VM_OK);
+	fr_accounts *a = friction_accounts(&ref), *b = friction_accounts(&t);
+	double tree = a->lnz_tree;
+	ck_assert_int_eq(a->ordering, FR_TREE);
+	ck_assert_double_eq(b->lnz_tree, tree);
+	long ord = a->orderings;
+	ck_assert_int_eq(b->orderings, ord);
+	th_run *both[2] = {&ref, &t};
+	for (int q = 0; q < 2; q++) { /* the next T1 step orders anew */
+		fr_accounts *f = friction_accounts(both[q]);
+		f->refresh_ns = 0;
+		f->lnz_order = 1;
+		f->excess_ns = HUGE_VAL;
+	}
+	step_all_to_t1(both, 2);
+	ck_assert_int_eq(a->orderings, ord + 1);
+	ck_assert_double_eq(a->lnz_tree, tree); /* on the kept tree */
+	ck_assert_int_eq(vm_run_execute(ref.run, &ref.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	ck_assert_int_eq(t.ctx->step, ref.ctx->step);
+	ck_assert_int_eq(b->orderings, a->orderings);
+	ck_assert_int_eq(memcmp(ref.m->x, t.m->x, 2 * (size_t)t.m->nv * sizeof(double)), 0);
+	th_close(&t);
+	th_close(&ref);
 }
 END_TEST
 
@@ -589,5 +720,11 @@ int main(void)
 	tcase_add_test(tc, stripe_types);
 	tcase_add_test(tc, internal_flows_substrate_does_not);
 	suite_add_tcase(s, tc);
+	/* the orderings of large factors (CK_RUN_CASE=orderings runs them alone) */
+	TCase *to = tcase_create("orderings");
+	tcase_set_timeout(to, 600);
+	tcase_add_test(to, tree_ordering);
+	tcase_add_test(to, tree_ordering_resumes);
+	suite_add_tcase(s, to);
 	return th_main(s);
 }

@@ -7,7 +7,7 @@
 
 #include "friction.h"
 
-#define FR_CHECKPOINT_MAGIC 0x46524332 /* "FRC2": this layout */
+#define FR_CHECKPOINT_MAGIC 0x46524333 /* "FRC3": this layout */
 
 static int put_columns(FILE *f, const cholmod_factor *L, size_t size, const char *a)
 {
@@ -35,7 +35,7 @@ static int get_columns(FILE *f, cholmod_factor *L, size_t size, char *a)
 	X(s->ne) X(s->mnz) X(a->lnz_fresh) X(a->lnz_order) X(a->ordering)          \
 	X(a->factorizations) X(a->orderings) X(a->update_steps) X(a->refresh_ns)    \
 	X(a->work_ns) X(a->excess_ns) X(a->life_ns) X(a->rho) X(a->work_by)         \
-	X(a->stale) X(s->hlen) X(s->hpos) X(a->provisional)
+	X(a->stale) X(s->hlen) X(s->hpos) X(a->provisional) X(a->lnz_tree) X(s->tree_nsets)
 
 int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 {
@@ -60,7 +60,9 @@ int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 	       vm_put(f, L->next, sizeof(int), n + 2) || vm_put(f, L->prev, sizeof(int), n + 2) ||
 	       put_columns(f, L, sizeof(int), L->i) || put_columns(f, L, sizeof(double), L->x) ||
 	       vm_put(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	       vm_put(f, s->hist, sizeof(int), 2 * (size_t)s->hlen);
+	       vm_put(f, s->hist, sizeof(int), 2 * (size_t)s->hlen) ||
+	       vm_put(f, s->tree_cm, sizeof(int), s->tree_nsets ? (size_t)n : 0) ||
+	       vm_put(f, s->tree_cp, sizeof(int), (size_t)s->tree_nsets);
 }
 
 int fr_load(void *s_, vm_ctx *ctx, FILE *f)
@@ -84,6 +86,7 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	/* fedge holds the 3 nv / 2 junctions a mesh can have at most */
 	if (vm_get(f, meta, sizeof meta, 1) || vm_get(f, &nzmax, sizeof nzmax, 1) ||
 	    meta[3] != s->n || s->ne < 0 || s->ne > 3 * ctx->mesh->nv / 2 || s->hlen < 0 ||
+	    s->tree_nsets < 0 || s->tree_nsets > s->n ||
 	    s->hlen > s->hcap || s->hpos < 0 || s->hpos >= (s->hcap > 0 ? s->hcap : 1))
 		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor does not fit this mesh");
 	size_t n = (size_t)s->n;
@@ -119,8 +122,18 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	    vm_get(f, L->next, sizeof(int), n + 2) || vm_get(f, L->prev, sizeof(int), n + 2) ||
 	    get_columns(f, L, sizeof(int), L->i) || get_columns(f, L, sizeof(double), L->x) ||
 	    vm_get(f, s->fedge, sizeof(int), 2 * (size_t)s->ne) ||
-	    vm_get(f, s->hist, sizeof(int), 2 * (size_t)s->hlen))
+	    vm_get(f, s->hist, sizeof(int), 2 * (size_t)s->hlen) ||
+	    vm_get(f, s->tree_cm, sizeof(int), s->tree_nsets ? n : 0) ||
+	    vm_get(f, s->tree_cp, sizeof(int), (size_t)s->tree_nsets))
 		return VM_EIO;
+	/* the kept separator tree (order.c): each row in a set, each set's parent after it */
+	for (size_t k = 0; s->tree_nsets && k < n; k++)
+		if (s->tree_cm[k] < 0 || s->tree_cm[k] >= s->tree_nsets)
+			return VM_EIO;
+	for (int c = 0; c < s->tree_nsets; c++)
+		if (s->tree_cp[c] < -1 || s->tree_cp[c] >= s->tree_nsets ||
+		    (s->tree_cp[c] >= 0 && s->tree_cp[c] <= c))
+			return VM_EIO;
 	for (int q = 0; q < 2 * s->hlen; q++)
 		if (s->hist[q] < 0 || s->hist[q] >= ctx->mesh->nv)
 			return VM_EIO;

@@ -51,6 +51,8 @@ double fr_solve_ns(const fr_st *s)
 double fr_order_ns(const fr_st *s, int method)
 {
 	double z = s->mnz > 2 ? s->mnz : 2, lz = log2(z);
+	if (method == FR_TREE && s->tree_nsets > 0)
+		return FR_NS_ORDER_TREE * z * lz;
 	return method == CHOLMOD_AMD ? FR_NS_ORDER_AMD * z * lz : FR_NS_ORDER_ND * z * lz * lz;
 }
 

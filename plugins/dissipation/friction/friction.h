@@ -97,14 +97,17 @@ enum fr_update {
  * AMD z log2 z, nested dissection (METIS, then CAMD) z (log2 z)^2 */
 #define FR_NS_ORDER_AMD 20.0
 #define FR_NS_ORDER_ND 6.8
+/* ... on a kept separator tree (FR_TREE: the tree repaired, CAMD, the analysis), z log2 z */
+#define FR_NS_ORDER_TREE 21.0
+/* `ordering: auto` orders by nested dissection on a kept tree from this many free vertices
+ * on (the 100 x 100 box has 20,000, the 48 x 14 channel 1,300) */
+#define FR_TREE_ROWS 10000
 
 /* what a new ordering is made for besides M (order.c): the junctions T1s deleted
  * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
  * FR_PROSPECT of all junctions */
 #define FR_HISTORY 1
 #define FR_PROSPECT 0.05
-/* geometric nested dissection (order.c) cuts parts larger than this (CHOLMOD's nd_small) */
-#define FR_GEO_LEAF 200
 
 typedef struct fr_st {
 	fr_cfg c;        /* these two first: what tests see (state_head.h) */
@@ -125,12 +128,15 @@ typedef struct fr_st {
 	double mnz;      /* nnz of M's upper triangle (T1s keep it), at its last assembly */
 	int *ecount;     /* [ne] occurrences of a junction in the step's T1 list */
 	double lnz;      /* nnz(L) now (updates add fill, never remove it) */
-	int fixed_ordering; /* CHOLMOD_AMD, _METIS, _NESDIS or FR_GEOMETRIC: ordering given;
+	int fixed_ordering; /* CHOLMOD_AMD, _METIS, _NESDIS or FR_TREE: ordering given;
 			     * 0: auto */
 	/* the junctions that T1s deleted most recently, a ring of FR_HISTORY per free vertex
 	 * (vertex pairs), written by change.c: a new ordering is made for M and these
 	 * together (order.c) */
 	int *hist, hcap, hlen, hpos;
+	/* FR_TREE: the separator tree of the last nested dissection, kept (order.c): each row's
+	 * set [n], each set's parent [n] (-1 a root), tree_nsets sets (0: none) */
+	int *tree_cm, *tree_cp, tree_nsets;
 	/* profile: true, the wall time of each kind of maintenance (not in checkpoints) */
 	double tm_update, tm_refresh, tm_order;
 	int *wk;   /* [5n] workspace: symbolic (parent, flag, pattern, stack, counts), update
@@ -193,12 +199,10 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
 
 /* order.c: VM_OK or VM_ENOMEM */
 int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm);
-int fr_order_tree(fr_st *s, const vm_mesh *m, int *perm, int *cm, int *cp);
-int fr_order_kept_tree(fr_st *s, const vm_mesh *m, int *cm, const int *cp, int nsets, int *perm);
-/* the method as the factor records it (CHOLMOD's number; FR_GEOMETRIC is CHOLMOD_GIVEN) */
+/* the method as the factor records it (CHOLMOD's number; FR_TREE's is CHOLMOD_GIVEN) */
 static inline int fr_factor_ordering(int method)
 {
-	return method == FR_GEOMETRIC ? CHOLMOD_GIVEN : method;
+	return method == FR_TREE ? CHOLMOD_GIVEN : method;
 }
 
 /* refactorize.c: VM_OK, FR_PIVOT (*minor: the row) or VM_ENOMEM */

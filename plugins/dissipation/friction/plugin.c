@@ -23,9 +23,8 @@
 static const char *const updates[] = {"auto",    "updown",      "cholmod_updown",
 				      "refresh", "refactorize", NULL};
 /* ordering's values, and the CHOLMOD method each fixes (0: auto, none fixed) */
-static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", "geometric", NULL};
-static const int ordering_methods[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS,
-				       FR_GEOMETRIC};
+static const char *const orderings[] = {"auto", "amd", "metis", "nesdis", "nesdis_tree", NULL};
+static const int ordering_methods[] = {0, CHOLMOD_AMD, CHOLMOD_METIS, CHOLMOD_NESDIS, FR_TREE};
 
 static const vm_param params[] = {
 #ifdef VM_FRICTION_INTERNAL
@@ -45,9 +44,9 @@ static const vm_param params[] = {
 		      "refactorize (analyse and factorize anew); the last two for comparison"),
 	VM_ROW_CHOICE(fr_cfg, ordering, "auto", orderings,
 		      "fill-reducing ordering: amd, metis (nested dissection), nesdis (CHOLMOD's "
-		      "nested dissection: METIS with constrained AMD), geometric (nested dissection "
-		      "by straight cuts at the vertices' median x or y, with constrained AMD) or "
-		      "auto (nesdis, amd when "
+		      "nested dissection: METIS with constrained AMD), nesdis_tree (nesdis once, then "
+		      "constrained AMD on its separator tree, repaired where T1s cross it) or auto "
+		      "(nesdis, nesdis_tree from 10,000 free vertices, amd when "
 		      "orderings are frequent; amd with update: refactorize)"),
 	VM_ROW_DOUBLE(fr_cfg, reanalyse_growth, "1.2", 1, 100,
 	              "refresh the factor once updates have grown nnz(L) by this factor"),
@@ -119,7 +118,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->n = n;
 	s->hcap = FR_HISTORY * n;
 	s->hist = malloc((2 * (size_t)s->hcap + 1) * sizeof(int));
-	if (!s->hist)
+	s->tree_cm = malloc((size_t)n * sizeof(int) + 1);
+	s->tree_cp = malloc((size_t)n * sizeof(int) + 1);
+	if (!s->hist || !s->tree_cm || !s->tree_cp)
 		return VM_ENOMEM;
 	if (ordering_methods[c->ordering])
 		s->fixed_ordering = ordering_methods[c->ordering];
@@ -127,7 +128,9 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 		/* every T1 step orders anew: AMD orders far faster than nested
 		 * dissection, whose better fill would not outlive the step */
 		s->fixed_ordering = CHOLMOD_AMD;
-	s->acc.ordering = s->fixed_ordering ? s->fixed_ordering : CHOLMOD_NESDIS;
+	s->acc.ordering = s->fixed_ordering ? s->fixed_ordering
+			  : n >= FR_TREE_ROWS ? FR_TREE
+					      : CHOLMOD_NESDIS;
 	return VM_OK; /* the core calls topology() next, which factorizes */
 }
 
@@ -150,6 +153,8 @@ static void finalize(void *s_)
 	free(s->fedge);
 	free(s->ecount);
 	free(s->hist);
+	free(s->tree_cm);
+	free(s->tree_cp);
 	free(s->wk);
 	free(s->wy);
 	free(s->ww);

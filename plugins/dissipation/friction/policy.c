@@ -33,7 +33,11 @@
  *     ordering and the work lost to its growing fill cost sqrt(2 C g) per unit of work.
  *     AMD costs about a tenth of nested dissection (C) but adds rho - 1 to every unit of
  *     work: it is chosen when sqrt(2 C_amd g) + rho - 1 < sqrt(2 C_nd g), that is when
- *     orderings are frequent and AMD's fill is nearly as good (small meshes). */
+ *     orderings are frequent and AMD's fill is nearly as good (small meshes). From
+ *     FR_TREE_ROWS free vertices on, nested dissection is FR_TREE: nesdis once, then CAMD
+ *     on its kept separator tree, repaired (order.c; C_nd a fifth of nesdis's at
+ *     200 x 200), and a new tree when an ordering on the kept one has reorder_growth
+ *     times the fill of the tree's first. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -77,9 +81,10 @@ static int next_method(const fr_st *s)
 	const fr_accounts *a = &s->acc;
 	if (s->fixed_ordering)
 		return s->fixed_ordering;
+	int nd = s->n >= FR_TREE_ROWS ? FR_TREE : CHOLMOD_NESDIS;
 	double g = a->life_ns > 0 && a->stale > 0 ? a->stale / a->life_ns : 0;
 	double amd = sqrt(2 * fr_order_ns(s, CHOLMOD_AMD) * g) + rho(a) - 1;
-	return amd < sqrt(2 * fr_order_ns(s, CHOLMOD_NESDIS) * g) ? CHOLMOD_AMD : CHOLMOD_NESDIS;
+	return amd < sqrt(2 * fr_order_ns(s, nd) * g) ? CHOLMOD_AMD : nd;
 }
 
 /* At a refresh, the fresh fill on the kept ordering (lnz_kept, counted before any
@@ -107,6 +112,8 @@ static void ordered(fr_st *s, vm_ctx *ctx, int method)
 	fr_accounts *a = &s->acc;
 	a->ordering = method;
 	a->lnz_order = a->lnz_fresh;
+	if (method == FR_TREE && a->lnz_tree == 0) /* a new tree */
+		a->lnz_tree = a->lnz_fresh;
 	a->orderings++;
 	a->excess_ns = a->life_ns = a->work_ns = a->stale = 0;
 	a->work_by[0] = a->work_by[1] = a->work_by[2] = 0;
@@ -177,19 +184,33 @@ static int refresh_new(fr_st *s, vm_ctx *ctx)
 }
 
 /* A new fill-reducing ordering (method) for the factor, and the factor refreshed on it in
- * its own storage: no numeric factor is allocated. */
+ * its own storage: no numeric factor is allocated. On a kept separator tree (FR_TREE)
+ * whose fill has grown past reorder_growth times the fill of the tree's first ordering
+ * (the tissue has moved on from it), a new tree by nested dissection instead. */
 static int reorder(fr_st *s, vm_ctx *ctx, int method)
 {
 	double w0 = s->c.profile ? fr_clock() : 0;
-	if (fr_order(s, ctx->mesh, method, s->L->Perm))
-		return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order M (%d x %d): status %d", s->n,
-					s->n, s->cc.status);
+	int kept_tree = method == FR_TREE && s->tree_nsets > 0;
+	double lnz = 0;
+	for (int pass = 0; pass < 2; pass++) {
+		if (fr_order(s, ctx->mesh, method, s->L->Perm))
+			return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order M (%d x %d): "
+						"status %d", s->n, s->n, s->cc.status);
+		fr_permute(s, s->L->Perm);
+		lnz = fr_counts(s, ctx->mesh);
+		if (!kept_tree || !(lnz > s->c.reorder_growth * s->acc.lnz_tree))
+			break;
+		s->tree_nsets = 0; /* (the next pass makes a new tree) */
+		s->acc.lnz_tree = 0;
+		kept_tree = 0;
+	}
 	s->L->ordering = fr_factor_ordering(method);
-	fr_permute(s, s->L->Perm);
 	if (s->c.profile)
 		s->tm_order += fr_clock() - w0;
 	long done = s->acc.orderings;
-	int rc = refresh_new(s, ctx);
+	w0 = s->c.profile ? fr_clock() : 0;
+	int rc = kept(s, ctx, lnz);
+	spent(s, ctx, w0);
 	if (rc)
 		return rc;
 	if (s->acc.orderings == done) /* (CHOLMOD's fallback after a failed pivot has ordered) */
@@ -221,6 +242,8 @@ static int refresh(fr_st *s, vm_ctx *ctx)
 static int new_ordering(fr_st *s, const vm_mesh *m, int *perm)
 {
 	fr_accounts *a = &s->acc;
+	s->tree_nsets = 0; /* a factor anew: a new separator tree too */
+	a->lnz_tree = 0;
 	if (fr_order(s, m, a->ordering, perm))
 		return VM_ENOMEM;
 	if (s->fixed_ordering || a->rho[FR_WORK_SOLVE] != 0)
@@ -253,7 +276,7 @@ static int refactorize(fr_st *s, vm_ctx *ctx)
 	const vm_mesh *m = ctx->mesh;
 	double w0 = s->c.profile ? fr_clock() : 0;
 	int rc, minor = -1;
-	if (s->update == FR_REFACTORIZE && s->acc.ordering != FR_GEOMETRIC) {
+	if (s->update == FR_REFACTORIZE && s->acc.ordering != FR_TREE) {
 		rc = fr_refactorize(s, m, s->acc.ordering, NULL, &minor);
 	} else {
 		int *perm = malloc(s->n * sizeof(int));

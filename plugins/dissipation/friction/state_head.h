@@ -4,7 +4,7 @@
  * holds the state (the run's dissipation.state) reads the accounts to see what was decided,
  * and writes one to force a decision (tests/test_physics.c). Nothing of CHOLMOD's is
  * needed to use them; `ordering` holds CHOLMOD's number for the method (CHOLMOD_AMD,
- * _METIS or _NESDIS) or FR_GEOMETRIC. The accounts go into a checkpoint (checkpoint.c): a resumed run
+ * _METIS or _NESDIS) or FR_TREE. The accounts go into a checkpoint (checkpoint.c): a resumed run
  * takes the same decisions. */
 #ifndef VMFLOW_FRICTION_STATE_HEAD_H
 #define VMFLOW_FRICTION_STATE_HEAD_H
@@ -18,9 +18,9 @@ typedef struct fr_cfg {
 	int profile;
 } fr_cfg;
 
-/* the ordering method that is not CHOLMOD's: geometric nested dissection (order.c); the
- * factor itself records it as CHOLMOD_GIVEN */
-#define FR_GEOMETRIC 16
+/* the ordering method that is not CHOLMOD's: nested dissection on a kept separator tree
+ * (order.c); the factor itself records it as CHOLMOD_GIVEN */
+#define FR_TREE 16
 
 /* kinds of work on the factor */
 enum { FR_WORK_SOLVE, FR_WORK_UPDATE, FR_WORK_REFRESH };
@@ -33,6 +33,7 @@ typedef struct fr_accounts {
 	int provisional;     /* the ordering was made with no junction deleted yet */
 	double lnz_fresh;    /* nnz(L) of the last fresh factorization (refresh or analysis) */
 	double lnz_order;    /* ... of the first one with the current ordering */
+	double lnz_tree;     /* ... of the first one on the kept separator tree (FR_TREE) */
 	double rho[3];       /* each kind of work's predicted cost under AMD's ordering over
 			      * that under nested dissection's (the first factorization, for
 			      * `ordering: auto`) */
