@@ -10,7 +10,9 @@
  * of a fresh factor on it. Then it runs N steps (default 100) as the config says and
  * prints after 12, 24, 48, ... steps, for each method, the fill of a fresh factor on the
  * ordering made at the start (how it aged) and on a new one (made with the junctions T1s
- * deleted meanwhile; nesdis_tree's on its separator tree from the start, repaired).
+ * deleted meanwhile; nesdis_tree's on its separator tree from the start, repaired), and
+ * the run's own account: its orderings, its fresh factors' mean fill and their predicted
+ * refresh work (cost.c, from counts: comparable between runs whatever the machine's load).
  * Instruction counts of each method: run under callgrind and read the inclusive cost of
  * order_<method> (callgrind_annotate --inclusive=yes): a function per method for that. */
 #include <stdio.h>
@@ -158,15 +160,26 @@ int main(int argc, char **argv)
 	if (only < 0)
 		printf("nesdis_tree's first ordering %s nesdis's\n",
 		       memcmp(first + 2 * (size_t)n, first + 3 * (size_t)n, n * sizeof(int)) ? "differs from" : "is");
-	long t1 = vm_run_ctx(r)->t1_count, done = 0;
+	long t1 = vm_run_ctx(r)->t1_count, done = 0, refreshes = 0;
+	double refresh_ns = 0, fill = 0;
 	for (long at = steps > 12 ? 12 : steps; done < steps; at = at * 2 > steps ? steps : at * 2) {
-		for (; done < at; done++)
+		for (; done < at; done++) {
+			long fac = s->acc.factorizations;
 			if (vm_run_advance(r, &d)) {
 				vm_diag_print(&d, stderr);
 				return 1;
 			}
+			if (s->acc.factorizations > fac) { /* the run's own refreshes, as predicted */
+				refreshes += s->acc.factorizations - fac;
+				refresh_ns += (s->acc.factorizations - fac) * s->acc.refresh_ns;
+				fill += (s->acc.factorizations - fac) * s->acc.lnz_fresh;
+			}
+		}
 		printf("after %ld steps (t = %g, %ld T1s, %d junctions remembered):\n", done,
 		       vm_run_ctx(r)->t, vm_run_ctx(r)->t1_count - t1, s->hlen);
+		printf("  the run (its ordering %d): %ld orderings, %ld fresh factors, mean nnz(L) %.0f, "
+		       "predicted refresh work %.3g ns\n", s->acc.ordering, s->acc.orderings, refreshes,
+		       refreshes ? fill / refreshes : 0, refresh_ns);
 		for (int k = 0; k < NM; k++) {
 			if (only >= 0 && k != only)
 				continue;
