@@ -98,12 +98,20 @@ static void charge_fill(fr_accounts *a, double lnz_kept)
 	a->work_ns = 0;
 }
 
-/* ... and whether the kept ordering goes (after charge_fill) */
+/* ... and whether the kept ordering goes (after charge_fill): past reorder_growth, whose
+ * excess over 1 is scaled by the next ordering's cost against nesdis's when that ordering
+ * is on a kept separator tree (a fifth at 200 x 200: 1.035 for 1.2); the tree's cheap
+ * orderings are worth making at that smaller growth (the box, 100 steps from t = 168: a
+ * fresh fill of 1.83M on average against 1.91M at 1.2, and 1.87M by nesdis) */
 static int reorder_due(const fr_st *s, double lnz_kept)
 {
-	if (!(lnz_kept > s->c.reorder_growth * s->acc.lnz_order))
+	int next = next_method(s);
+	double growth = s->c.reorder_growth;
+	if (next == FR_TREE && s->tree_nsets > 0)
+		growth = 1 + (growth - 1) * fr_order_ns(s, FR_TREE) / fr_order_ns(s, CHOLMOD_NESDIS);
+	if (!(lnz_kept > growth * s->acc.lnz_order))
 		return 0;
-	return s->acc.provisional || s->acc.excess_ns >= fr_order_ns(s, next_method(s));
+	return s->acc.provisional || s->acc.excess_ns >= fr_order_ns(s, next);
 }
 
 /* A new ordering starts a new account of what its fill costs. */
