@@ -132,15 +132,85 @@ static cholmod_sparse *ordering_pattern(fr_st *s, const vm_mesh *m)
 	return C;
 }
 
-/* A fill-reducing ordering (method: CHOLMOD_AMD, _METIS or _NESDIS) of ordering_pattern()
- * into perm[n], postordered. VM_OK or VM_ENOMEM. */
+/* The separator tree of a nested dissection, kept (FR_TREE): each row's set tree_cm, each
+ * set's parent tree_cp (-1: a root; children are numbered before their parents), from
+ * CHOLMOD's nesdis on the pattern of the time. A T1 rewires a tissue within a few cells, so
+ * the tree stays a good one as the tissue rewires, where the ordering made on it does not
+ * (the 200 x 200 box: a fresh factor on a 100-step-old nesdis ordering has 1.7 times the
+ * fill, one made on its tree, repaired, 1.03 times a new nesdis's). A new ordering on the
+ * kept tree repairs it and orders by CAMD on its constraints: what nesdis does after METIS,
+ * without METIS, which is two thirds of nesdis's cost. */
+
+/* Repair: a junction between two sets neither of which is the other's ancestor (a T1
+ * joined them) moves one of its rows into their lowest common ancestor, which keeps every
+ * other junction of that row as it was (within a set and its ancestors). Returns the rows
+ * moved. */
+static int repair(fr_st *s, const cholmod_sparse *A, int *depth)
+{
+	int *cm = s->tree_cm, moved = 0;
+	const int *cp = s->tree_cp, *Ap = A->p, *Ai = A->i;
+	for (int c = s->tree_nsets - 1; c >= 0; c--)
+		depth[c] = cp[c] < 0 ? 0 : depth[cp[c]] + 1;
+	for (int j = 0; j < s->n; j++)
+		for (int p = Ap[j]; p < Ap[j + 1]; p++) {
+			int i = Ai[p], a = cm[i], b = cm[j];
+			if (a == b)
+				continue;
+			while (depth[a] > depth[b])
+				a = cp[a];
+			while (depth[b] > depth[a])
+				b = cp[b];
+			while (a != b && a >= 0 && b >= 0)
+				a = cp[a], b = cp[b];
+			if (a < 0 || a == cm[i] || a == cm[j])
+				continue; /* (a < 0: two trees, for two parts of the tissue) */
+			cm[i] = a;
+			moved++;
+		}
+	return moved;
+}
+
+/* FR_TREE's ordering of A into given[n] (not postordered): on the kept tree, repaired,
+ * if there is one, else a new tree by nesdis (whose ordering it is). VM_OK or VM_ENOMEM. */
+static int tree_order(fr_st *s, cholmod_sparse *A, int *given)
+{
+	if (s->tree_nsets > 0) {
+		int *depth = malloc(s->tree_nsets * sizeof(int));
+		if (!depth)
+			return VM_ENOMEM;
+		repair(s, A, depth);
+		free(depth);
+		return cholmod_camd(A, NULL, 0, s->tree_cm, given, &s->cc) ? VM_OK : VM_ENOMEM;
+	}
+	long nsets = cholmod_nested_dissection(A, NULL, 0, given, s->tree_cp, s->tree_cm, &s->cc);
+	if (nsets <= 0)
+		return VM_ENOMEM;
+	s->tree_nsets = (int)nsets;
+	return VM_OK;
+}
+
+/* A fill-reducing ordering (method: CHOLMOD_AMD, _METIS, _NESDIS or FR_TREE) of
+ * ordering_pattern() into perm[n], postordered. FR_TREE orders on the kept separator tree
+ * if there is one (s->tree_nsets > 0), repairing it; else it makes the tree by nesdis,
+ * with nesdis's ordering. VM_OK or VM_ENOMEM. */
 int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm)
 {
 	cholmod_sparse *A = ordering_pattern(s, m);
 	if (!A)
 		return VM_ENOMEM;
-	s->cc.method[0].ordering = method;
-	cholmod_factor *S = cholmod_analyze(A, &s->cc);
+	int *given = NULL;
+	if (method == FR_TREE) {
+		given = malloc(s->n * sizeof(int));
+		if (!given || tree_order(s, A, given)) {
+			free(given);
+			cholmod_free_sparse(&A, &s->cc);
+			return VM_ENOMEM;
+		}
+	}
+	/* (the analysis postorders the ordering, a given one too, as nesdis's own) */
+	s->cc.method[0].ordering = given ? CHOLMOD_GIVEN : method;
+	cholmod_factor *S = cholmod_analyze_p(A, given, NULL, 0, &s->cc);
+	free(given);
 	cholmod_free_sparse(&A, &s->cc);
 	if (!S)
 		return VM_ENOMEM;
