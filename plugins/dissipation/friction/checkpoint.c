@@ -8,6 +8,9 @@
 #include "friction.h"
 
 #define FR_CHECKPOINT_MAGIC 0x46524333 /* "FRC3": this layout */
+/* "FRC2": the layout before the kept separator tree (no lnz_tree, tree_nsets, tree arrays):
+ * read as a factor with no tree, which its next ordering by nesdis makes */
+#define FR_CHECKPOINT_MAGIC_2 0x46524332
 
 static int put_columns(FILE *f, const cholmod_factor *L, size_t size, const char *a)
 {
@@ -30,12 +33,13 @@ static int get_columns(FILE *f, cholmod_factor *L, size_t size, char *a)
 	return VM_OK;
 }
 
-/* the scalars, in one place for both directions */
-#define FR_SCALARS(X)                                                               \
+/* the scalars, in one place for both directions (FRC2's, then what FRC3 added) */
+#define FR_SCALARS_2(X)                                                             \
 	X(s->ne) X(s->mnz) X(a->lnz_fresh) X(a->lnz_order) X(a->ordering)          \
 	X(a->factorizations) X(a->orderings) X(a->update_steps) X(a->refresh_ns)    \
 	X(a->work_ns) X(a->excess_ns) X(a->life_ns) X(a->rho) X(a->work_by)         \
-	X(a->stale) X(s->hlen) X(s->hpos) X(a->provisional) X(a->lnz_tree) X(s->tree_nsets)
+	X(a->stale) X(s->hlen) X(s->hpos) X(a->provisional)
+#define FR_SCALARS(X) FR_SCALARS_2(X) X(a->lnz_tree) X(s->tree_nsets)
 
 int fr_save(void *s_, vm_ctx *ctx, FILE *f)
 {
@@ -74,13 +78,18 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 		return VM_EIO;
 	if (!has)
 		return VM_OK;
-	if (vm_get(f, &magic, sizeof magic, 1) || magic != FR_CHECKPOINT_MAGIC)
+	if (vm_get(f, &magic, sizeof magic, 1) ||
+	    (magic != FR_CHECKPOINT_MAGIC && magic != FR_CHECKPOINT_MAGIC_2))
 		return ctx->host->error(ctx, VM_EPLUGIN, "the checkpoint's factor was written by another "
 					     "version of this plugin");
 #define GET(x) || vm_get(f, &(x), sizeof(x), 1)
-	if (0 FR_SCALARS(GET))
+	if (magic == FR_CHECKPOINT_MAGIC ? (0 FR_SCALARS(GET)) : (0 FR_SCALARS_2(GET)))
 		return VM_EIO;
 #undef GET
+	if (magic == FR_CHECKPOINT_MAGIC_2) {
+		a->lnz_tree = 0;
+		s->tree_nsets = 0;
+	}
 	int meta[4];
 	size_t nzmax;
 	/* fedge holds the 3 nv / 2 junctions a mesh can have at most */
