@@ -32,7 +32,7 @@ vmflow_core_plugin(stripe boundary/stripe.c)
 # internal and mixed share one solver path (CHOLMOD, dissipation/friction/: friction.h
 # has its layers, README.md the cost model); substrate never links it
 set(VMFLOW_FRICTION_SOURCES plugin.c solve.c checkpoint.c policy.c cost.c change.c update.c
-    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c)
+    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c subtrees.c)
 list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
 vmflow_core_plugin(internal ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 target_compile_definitions(internal PRIVATE VM_FRICTION_INTERNAL)

@@ -31,6 +31,8 @@
  *   symbolic.c      the permutation, elimination tree, column counts and patterns
  *   supernodal.c    the numeric pass by dense supernodal blocks (for refresh.c)
  *   matrix.c        M's entries for CHOLMOD, nnz of M and L
+ *        |
+ *   subtrees.c      a partition of an elimination tree into subtrees for the threads
  */
 #ifndef VMFLOW_FRICTION_H
 #define VMFLOW_FRICTION_H
@@ -139,10 +141,45 @@ typedef struct fr_st {
 			   * between updates) */
 	double *wroot;    /* [n] entries of L from each column to the root (cost.c) */
 	double path_cols; /* columns on a path to the root, at the last walk (cost.c) */
-	double *sw;       /* supernodal refresh: panel, gathered block and products */
+	double *sw;       /* supernodal refresh: each thread's panel and products */
 	size_t sw_cap;
-	int *swk;         /* [7n + 1] its supernodes, lists and row maps */
+	int *swk;         /* its supernodes, schedule lists, partition and row maps */
+	size_t swk_cap;
+	/* the run's context at the hook now running (topology, solve): the kernels reach the
+	 * run's threads through it (fr_threads, fr_parallel); set by each hook, never kept
+	 * for use after it returns */
+	vm_ctx *ctx;
+	/* the solves' partition into subtrees (solve.c), valid while the factor's pattern is
+	 * that of generation gen: topology and a checkpoint's load move it on */
+	unsigned gen, solve_gen;
+	int *spart;       /* [3n + 66]: owner, deferred tails' starts, lists */
+	int solve_bins;   /* bins of spart (0: none made) */
+	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 } fr_st;
+
+/* the run's threads (1 outside a hook) */
+static inline int fr_threads(const fr_st *s)
+{
+#if VM_ABI_MINOR >= 4
+	return s->ctx ? s->ctx->host->threads(s->ctx) : 1;
+#else
+	(void)s;
+	return 1;
+#endif
+}
+
+/* fn(arg, k) for k in 0 .. n-1 on the run's threads, in any order (the host's parallel) */
+static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), void *arg)
+{
+#if VM_ABI_MINOR >= 4
+	if (s->ctx && n > 1) {
+		s->ctx->host->parallel(s->ctx, n, fn, arg);
+		return;
+	}
+#endif
+	for (int k = 0; k < n; k++)
+		fn(arg, k);
+}
 
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc),
@@ -201,6 +238,10 @@ void fr_pattern(fr_st *s, const vm_mesh *m);
 
 /* supernodal.c: VM_OK, FR_PIVOT or VM_ENOMEM */
 int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
+
+/* subtrees.c */
+void fr_subtrees(int n, const int *parent, const double *own, int nb, int *owner, int *work,
+		 double *sub);
 
 /* matrix.c */
 cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);

@@ -154,6 +154,8 @@ static void finalize(void *s_)
 	free(s->wroot);
 	free(s->sw);
 	free(s->swk);
+	free(s->spart);
+	free(s->sv);
 	free(s);
 }
 
@@ -162,7 +164,11 @@ static int topology(void *s_, vm_ctx *ctx, const int *rewired, int n)
 	fr_st *s = s_;
 	if (s->c.eta == 0)
 		return VM_OK;
-	return fr_follow(s, ctx, rewired, n);
+	s->ctx = ctx;
+	s->gen++; /* the factor's pattern may change: the solves partition anew */
+	int rc = fr_follow(s, ctx, rewired, n);
+	s->ctx = NULL;
+	return rc;
 }
 
 static const vm_plugin desc = {

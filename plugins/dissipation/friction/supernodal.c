@@ -1,5 +1,6 @@
 /* The numeric pass of a refresh for large factors: left-looking supernodal LDL', written
- * into the simplicial storage that the solves and the rank-1 updates use.
+ * into the simplicial storage that the solves and the rank-1 updates use; on the run's
+ * threads by independent subtrees, the same bits for every number of threads.
  *
  * Nested dissection puts most of the work of a large factor in the dense columns of the
  * separators (200 x 200 box: 90% of the multiply-adds in supernodes at least 16 columns
@@ -8,43 +9,147 @@
  * with the same rows below l, T_J) is assembled in a dense panel W (rows R_J = f .. l,
  * T_J), every earlier supernode K whose rows reach J subtracts L_K D_K L_K' on those rows
  * as one dense product, the panel is factorized in place and copied back into its columns.
- * After J, K moves on to the supernode holding its next row (Head/Next lists).
  *
  * In the simplicial storage column f + t of a supernode keeps rows f + t .. l and T: its
  * tail starts (w - t) entries after its diagonal, so the supernode's tail is a dense block
  * whose columns lie apart. Column patterns come first, from the same reach in the
  * elimination tree as the up-looking pass but without arithmetic (symbolic.c, which the
- * caller runs first). */
+ * caller runs first).
+ *
+ * The order of the sums. Which K update J, and in which order, is the schedule: K moves
+ * on to the supernode holding its next row after each J it updates (Head/Next lists, the
+ * classic left-looking bookkeeping), and the lists depend on the pattern only, so they are
+ * walked once without arithmetic (schedule()) and each J then applies its updates in that
+ * order. J's value depends only on its descendants in the supernodal elimination tree:
+ * disjoint subtrees (a fixed partition, split()) are factorized on the threads in any order,
+ * then the supernodes above them (the top separators) in order. Every entry is the same
+ * sum in the same order whatever the threads and the partition: the factor has the same
+ * bits for 1, 2 or 64 threads (tests/test_physics.c, `refresh_threads`). */
 #include <stdlib.h>
 #include <string.h>
 
 #include "friction.h"
 
-/* C (m1 x m2, leading dimension m1) = A (m1 x k, ld m1) B (k x m2, ld k). The clones
- * compute the same sums in the same order (vectors across rows, no FMA, no reassociation):
- * the factor does not depend on the CPU's vector width. */
-__attribute__((target_clones("avx2", "default"))) static void gemm(int m1, int m2, int k,
-								     const double *restrict A,
-								     const double *restrict B,
-								     double *restrict C)
+typedef double v4d __attribute__((vector_size(32)));
+
+/* four adjacent doubles, whatever their alignment (macros: a function returning a v4d
+ * would pass it differently in the two clones) */
+#define ld4(x) ({ \
+	v4d v_; \
+	memcpy(&v_, (x), sizeof v_); \
+	v_; \
+})
+#define st4(x, v) do { \
+	v4d s_ = (v); \
+	memcpy((x), &s_, sizeof s_); \
+} while (0)
+
+/* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
+ * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
+ * k) is D_K L_K' on J's columns; C = A B's column b goes to W's column off[b] / nr
+ * (W + off[b]), row a to row map[a] (map[a] = map[0] + a when dense), rows a >= b only.
+ * Each entry of A B is sum_t A[t][a] B[t, b] by terms in groups of four, ((a0 b0 + a1 b1) +
+ * a2 b2) + a3 b3, added in order to a sum from 0, the rest one by one, and subtracted
+ * from W once: the clones compute the same sums in the same order (no FMA, no
+ * reassociation), so the factor does not depend on the CPU's vector width. Register
+ * blocks of four rows by four columns: each load of A feeds four columns. */
+__attribute__((target_clones("avx2", "default"))) static void
+gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *restrict B,
+	 double *restrict W, const size_t *restrict off, const int *restrict map, int dense)
 {
-	for (int b = 0; b < m2; b++) {
-		double *restrict c = C + (size_t)m1 * b;
-		memset(c, 0, m1 * sizeof(double));
-		int t = 0;
-		for (; t + 3 < k; t += 4) {
-			const double *a0 = A + (size_t)m1 * t, *a1 = a0 + m1, *a2 = a1 + m1,
-				     *a3 = a2 + m1;
-			double y0 = B[t + (size_t)k * b], y1 = B[t + 1 + (size_t)k * b];
-			double y2 = B[t + 2 + (size_t)k * b], y3 = B[t + 3 + (size_t)k * b];
-			for (int a = 0; a < m1; a++)
-				c[a] += a0[a] * y0 + a1[a] * y1 + a2[a] * y2 + a3[a] * y3;
+	int b0 = 0;
+	for (; b0 + 3 < m2; b0 += 4) {
+		const double *y0 = B + (size_t)k * b0, *y1 = y0 + k, *y2 = y1 + k, *y3 = y2 + k;
+		double *w0 = W + off[b0], *w1 = W + off[b0 + 1], *w2 = W + off[b0 + 2],
+		       *w3 = W + off[b0 + 3];
+		int a = b0;
+		for (; a + 3 < m1; a += 4) {
+			v4d c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
+			int t = 0;
+			for (; t + 3 < k; t += 4) {
+				v4d x0 = ld4(A[t] + a), x1 = ld4(A[t + 1] + a);
+				v4d x2 = ld4(A[t + 2] + a), x3 = ld4(A[t + 3] + a);
+				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
+				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
+				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
+				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
+			}
+			for (; t < k; t++) {
+				v4d x0 = ld4(A[t] + a);
+				c0 += x0 * y0[t];
+				c1 += x0 * y1[t];
+				c2 += x0 * y2[t];
+				c3 += x0 * y3[t];
+			}
+			if (dense && a >= b0 + 3) {
+				int r = map[0] + a;
+				st4(w0 + r, ld4(w0 + r) - c0);
+				st4(w1 + r, ld4(w1 + r) - c1);
+				st4(w2 + r, ld4(w2 + r) - c2);
+				st4(w3 + r, ld4(w3 + r) - c3);
+				continue;
+			}
+			for (int q = 0; q < 4; q++) { /* (rows a + q >= column b0 + c only) */
+				int r = map[a + q], aq = a + q - b0;
+				w0[r] -= c0[q];
+				if (aq >= 1)
+					w1[r] -= c1[q];
+				if (aq >= 2)
+					w2[r] -= c2[q];
+				if (aq >= 3)
+					w3[r] -= c3[q];
+			}
 		}
-		for (; t < k; t++) {
-			const double *a0 = A + (size_t)m1 * t;
-			double y0 = B[t + (size_t)k * b];
-			for (int a = 0; a < m1; a++)
-				c[a] += a0[a] * y0;
+		for (; a < m1; a++) { /* the last rows, one by one: the same sums */
+			double c[4] = {0, 0, 0, 0};
+			const double *y[4] = {y0, y1, y2, y3};
+			for (int q = 0; q < 4; q++) {
+				int t = 0;
+				for (; t + 3 < k; t += 4)
+					c[q] += A[t][a] * y[q][t] + A[t + 1][a] * y[q][t + 1] +
+						A[t + 2][a] * y[q][t + 2] + A[t + 3][a] * y[q][t + 3];
+				for (; t < k; t++)
+					c[q] += A[t][a] * y[q][t];
+			}
+			int r = map[a], aq = a - b0;
+			w0[r] -= c[0];
+			if (aq >= 1)
+				w1[r] -= c[1];
+			if (aq >= 2)
+				w2[r] -= c[2];
+			if (aq >= 3)
+				w3[r] -= c[3];
+		}
+	}
+	for (; b0 < m2; b0++) { /* the last columns, one by one */
+		const double *y0 = B + (size_t)k * b0;
+		double *w0 = W + off[b0];
+		int a = b0;
+		for (; a + 3 < m1; a += 4) {
+			v4d c0 = {0, 0, 0, 0};
+			int t = 0;
+			for (; t + 3 < k; t += 4)
+				c0 += ld4(A[t] + a) * y0[t] + ld4(A[t + 1] + a) * y0[t + 1] +
+				      ld4(A[t + 2] + a) * y0[t + 2] + ld4(A[t + 3] + a) * y0[t + 3];
+			for (; t < k; t++)
+				c0 += ld4(A[t] + a) * y0[t];
+			if (dense) {
+				int r = map[0] + a;
+				st4(w0 + r, ld4(w0 + r) - c0);
+			} else {
+				for (int q = 0; q < 4; q++)
+					w0[map[a + q]] -= c0[q];
+			}
+		}
+		for (; a < m1; a++) {
+			double c = 0;
+			int t = 0;
+			for (; t + 3 < k; t += 4)
+				c += A[t][a] * y0[t] + A[t + 1][a] * y0[t + 1] + A[t + 2][a] * y0[t + 2] +
+				     A[t + 3][a] * y0[t + 3];
+			for (; t < k; t++)
+				c += A[t][a] * y0[t];
+			w0[map[a]] -= c;
 		}
 	}
 }
@@ -63,11 +168,11 @@ __attribute__((target_clones("avx2", "default"))) static void panel_update(doubl
 	}
 }
 
-static int grow(double **buf, size_t *cap, size_t need)
+static int grow(void **buf, size_t *cap, size_t need, size_t size)
 {
 	if (need <= *cap)
 		return 1;
-	double *b = realloc(*buf, need * sizeof(double));
+	void *b = realloc(*buf, need * size);
 	if (!b)
 		return 0;
 	*buf = b;
@@ -75,23 +180,155 @@ static int grow(double **buf, size_t *cap, size_t need)
 	return 1;
 }
 
-/* W's columns T[0 .. m2) - f (rows mapped by map) -= C's lower part, C m1 x m2 */
-static void scatter(double *W, int nr, int f, const int *T, const int *map, int m1, int m2,
-		    const double *C)
+/* one update of J's panel in the schedule: supernode K, its rows from its p-th below its
+ * own columns on, m2 of them in J */
+typedef struct upd {
+	int K, p, m2;
+} upd;
+
+/* what the workers share, and each bin's own workspace */
+typedef struct bin {
+	int *relpos, *map; /* [n] J's row -> panel row; [n] K's rows -> J's panel rows */
+	size_t *off;       /* [widest] J's column -> its offset in W */
+	const double **A;  /* [widest] K's columns */
+	double *W, *Y;     /* [most] the panel; [most] D_K L_K' */
+	int ok;
+} bin;
+
+typedef struct job {
+	fr_st *s;
+	const vm_mesh *m;
+	const int *first, *sup, *cnt, *list, *lptr, *sptr;
+	const upd *sched;
+	bin *bins;
+} job;
+
+/* Supernode J from the updates in its schedule: 0 if a pivot is not positive. */
+static int one(const job *jb, bin *bn, int J)
 {
-	int dense = map[m1 - 1] - map[0] == m1 - 1; /* K's rows consecutive in J's */
-	for (int b = 0; b < m2; b++) {
-		double *x = W + (size_t)nr * (T[b] - f);
-		const double *cb = C + (size_t)m1 * b;
-		if (dense) {
-			double *xd = x + map[0];
-			for (int a = b; a < m1; a++)
-				xd[a] -= cb[a];
-		} else {
-			for (int a = b; a < m1; a++)
-				x[map[a]] -= cb[a];
+	fr_st *s = jb->s;
+	const vm_mesh *m = jb->m;
+	cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
+	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi;
+	int *relpos = bn->relpos, *map = bn->map;
+	double *W = bn->W, *Y = bn->Y;
+	int f = first[J], w = first[J + 1] - f, nr = cnt[f];
+	const int *R = Li + Lp[f];
+	for (int q = 0; q < nr; q++)
+		relpos[R[q]] = q;
+	/* W = M's columns f .. l, lower part (in P M P' order) */
+	memset(W, 0, (size_t)nr * w * sizeof(double));
+	for (int c = 0; c < w; c++) {
+		int v = s->pvert[f + c];
+		W[c + (size_t)nr * c] = xi + eta * m->vdeg[v];
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+			int i = r >= 0 ? s->pinv[r] : -1;
+			if (i > f + c)
+				W[relpos[i] + (size_t)nr * c] -= eta;
 		}
 	}
+	/* the earlier supernodes whose rows reach f .. l, in the schedule's order */
+	for (int u = jb->sptr[J]; u < jb->sptr[J + 1]; u++) {
+		int K = jb->sched[u].K, p = jb->sched[u].p, m2 = jb->sched[u].m2;
+		int fk = first[K], wk = first[K + 1] - fk, m1 = cnt[fk] - wk - p;
+		const int *T = Li + Lp[fk] + wk + p; /* K's rows from f on */
+		for (int a = 0; a < m1; a++)
+			map[a] = relpos[T[a]];
+		if (wk == 1) { /* one column: W -= l d l' directly */
+			const double *col = Lx + Lp[fk] + 1 + p;
+			double d = Lx[Lp[fk]];
+			for (int b = 0; b < m2; b++) {
+				double *x = W + (size_t)nr * (T[b] - f), y = d * col[b];
+				for (int a = b; a < m1; a++)
+					x[map[a]] -= col[a] * y;
+			}
+			continue;
+		}
+		for (int t = 0; t < wk; t++) {
+			const double *col = Lx + Lp[fk + t] + (wk - t) + p;
+			double d = Lx[Lp[fk + t]];
+			bn->A[t] = col;
+			for (int b = 0; b < m2; b++)
+				Y[t + (size_t)wk * b] = d * col[b];
+		}
+		for (int b = 0; b < m2; b++)
+			bn->off[b] = (size_t)nr * (T[b] - f);
+		gemm_sub(m1, m2, wk, bn->A, Y, W, bn->off, map, map[m1 - 1] - map[0] == m1 - 1);
+	}
+	/* factorize the panel, copy it back */
+	for (int c = 0; c < w; c++) {
+		double *lc = W + (size_t)nr * c, d = lc[c];
+		if (!(d > 0))
+			return 0;
+		for (int a = c + 1; a < nr; a++)
+			lc[a] /= d;
+		panel_update(W, nr, w, c);
+		double *x = Lx + Lp[f + c];
+		x[0] = d;
+		memcpy(x + 1, lc + c + 1, (nr - c - 1) * sizeof(double));
+	}
+	return 1;
+}
+
+/* bin k's supernodes, in increasing order (each after its descendants) */
+static void run_bin(void *arg, int k)
+{
+	const job *jb = arg;
+	bin *bn = jb->bins + k;
+	for (int q = jb->lptr[k]; bn->ok && q < jb->lptr[k + 1]; q++)
+		bn->ok = one(jb, bn, jb->list[q]);
+}
+
+/* The schedule: for each J, the earlier supernodes that update it, in the order of the
+ * Head/Next lists of the serial left-looking pass, into sched (sptr[J] .. sptr[J + 1]).
+ * Symbolic: the lists depend on the pattern only. */
+static upd *schedule(fr_st *s, const int *first, const int *sup, int ns, int *sptr,
+		     int *head, int *next, int *ptr)
+{
+	const int *Lp = s->L->p, *Li = s->L->i, *cnt = s->wk + 4 * s->n;
+	size_t cap = 0, nu = 0;
+	upd *sched = NULL;
+	for (int J = 0; J < ns; J++)
+		head[J] = -1;
+	for (int J = 0; J < ns; J++) {
+		int f = first[J], w = first[J + 1] - f, l = f + w - 1, nr = cnt[f];
+		sptr[J] = (int)nu;
+		for (int K = head[J]; K >= 0;) {
+			int Kn = next[K], fk = first[K], wk = first[K + 1] - fk, tk = cnt[fk] - wk;
+			int p = ptr[K], m1 = tk - p, m2 = 0;
+			const int *T = Li + Lp[fk] + wk + p;
+			while (m2 < m1 && T[m2] <= l)
+				m2++;
+			if (nu == cap) {
+				size_t c2 = cap ? 2 * cap : 4096;
+				upd *g = realloc(sched, c2 * sizeof *g);
+				if (!g) {
+					free(sched);
+					return NULL;
+				}
+				sched = g;
+				cap = c2;
+			}
+			sched[nu++] = (upd){K, p, m2};
+			ptr[K] = p + m2;
+			if (m2 < m1) {
+				int S = sup[T[m2]];
+				next[K] = head[S];
+				head[S] = K;
+			}
+			K = Kn;
+		}
+		if (nr > w) {
+			ptr[J] = 0;
+			int S = sup[Li[Lp[f] + w]];
+			next[J] = head[S];
+			head[S] = J;
+		}
+	}
+	sptr[ns] = (int)nu;
+	return sched ? sched : malloc(sizeof *sched);
 }
 
 /* The numeric factor on the patterns that fr_pattern() has put in the factor (Li, Lnz),
@@ -102,13 +339,18 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	cholmod_factor *L = s->L;
 	int n = s->n, *Lp = L->p, *Li = L->i;
 	const int *parent = s->wk, *cnt = s->wk + 4 * n;
-	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi;
-	if (!s->swk && !(s->swk = malloc(7 * (size_t)n * sizeof(int) + sizeof(int))))
+	int nb = fr_threads(s);
+	nb = nb < 1 ? 1 : nb > 64 ? 64 : nb;
+	/* ints: first [n + 1], sup, spar, head, next, ptr, sptr [n + 1], owner, kid [3n]
+	 * (fr_subtrees' work), list, lptr [65], then per bin relpos and map */
+	size_t nint = 12 * (size_t)n + 2 + 65 + 2 * (size_t)nb * n;
+	if (!grow((void **)&s->swk, &s->swk_cap, nint, sizeof(int)))
 		return VM_ENOMEM;
-	/* supernodes: first columns, column -> supernode, lists, the panels' largest size */
-	int *first = s->swk, *sup = first + n + 1, *head = sup + n, *next = head + n;
-	int *ptr = next + n, *relpos = ptr + n, *map = relpos + n, ns = 0;
-	size_t most = 1;
+	int *first = s->swk, *sup = first + n + 1, *spar = sup + n, *head = spar + n;
+	int *next = head + n, *ptr = next + n, *sptr = ptr + n, *owner = sptr + n + 1;
+	int *kid = owner + n, *list = kid + 3 * n;
+	int *lptr = list + n, *binint = lptr + 65, ns = 0;
+	/* supernodes: first columns, column -> supernode */
 	for (int j = 0; j < n;) {
 		int f = j;
 		while (j + 1 < n && parent[j] == j + 1 && cnt[j + 1] == cnt[j] - 1)
@@ -116,89 +358,90 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		first[ns] = f;
 		for (int c = f; c <= j; c++)
 			sup[c] = ns;
-		size_t size = (size_t)cnt[f] * (j - f + 1);
-		most = size > most ? size : most;
-		head[ns++] = -1;
+		ns++;
 		j++;
 	}
 	first[ns] = n;
-	if (!grow(&s->sw, &s->sw_cap, 4 * most))
+	upd *sched = schedule(s, first, sup, ns, sptr, head, next, ptr);
+	if (!sched)
 		return VM_ENOMEM;
-	double *W = s->sw, *Ld = W + most, *Y = Ld + most, *C = Y + most;
-	int ok = 1;
-	for (int J = 0; ok && J < ns; J++) {
-		int f = first[J], w = first[J + 1] - f, l = f + w - 1, nr = cnt[f];
-		const int *R = Li + Lp[f];
-		for (int q = 0; q < nr; q++)
-			relpos[R[q]] = q;
-		/* W = M's columns f .. l, lower part (in P M P' order) */
-		memset(W, 0, (size_t)nr * w * sizeof(double));
-		for (int c = 0; c < w; c++) {
-			int v = s->pvert[f + c];
-			W[c + (size_t)nr * c] = xi + eta * m->vdeg[v];
-			for (int q = 0; q < m->vdeg[v]; q++) {
-				int r = s->row[m->vnb[VM_MAXDEG * v + q]];
-				int i = r >= 0 ? s->pinv[r] : -1;
-				if (i > f + c)
-					W[relpos[i] + (size_t)nr * c] -= eta;
-			}
-		}
-		/* the earlier supernodes whose rows reach f .. l */
-		for (int K = head[J]; K >= 0;) {
-			int Kn = next[K], fk = first[K], wk = first[K + 1] - fk, tk = cnt[fk] - wk;
-			int p = ptr[K], m1 = tk - p, m2 = 0;
-			const int *T = Li + Lp[fk] + wk + p; /* K's rows from f on */
-			while (m2 < m1 && T[m2] <= l)
-				m2++;
-			for (int a = 0; a < m1; a++)
-				map[a] = relpos[T[a]];
-			if (wk == 1) { /* one column: W -= l d l' directly */
-				const double *col = Lx + Lp[fk] + 1 + p;
-				double d = Lx[Lp[fk]];
-				for (int b = 0; b < m2; b++) {
-					double *x = W + (size_t)nr * (T[b] - f), y = d * col[b];
-					for (int a = b; a < m1; a++)
-						x[map[a]] -= col[a] * y;
-				}
-			} else {
-				for (int t = 0; t < wk; t++) {
-					const double *col = Lx + Lp[fk + t] + (wk - t) + p;
-					double d = Lx[Lp[fk + t]];
-					memcpy(Ld + (size_t)m1 * t, col, m1 * sizeof(double));
-					for (int b = 0; b < m2; b++)
-						Y[t + (size_t)wk * b] = d * col[b];
-				}
-				gemm(m1, m2, wk, Ld, Y, C);
-				scatter(W, nr, f, T, map, m1, m2, C);
-			}
-			ptr[K] = p + m2;
-			if (m2 < m1) {
-				int S = sup[T[m2]];
-				next[K] = head[S];
-				head[S] = K;
-			}
-			K = Kn;
-		}
-		/* factorize the panel, copy it back */
-		for (int c = 0; c < w; c++) {
-			double *lc = W + (size_t)nr * c, d = lc[c];
-			if (!(d > 0)) {
-				ok = 0;
-				break;
-			}
-			for (int a = c + 1; a < nr; a++)
-				lc[a] /= d;
-			panel_update(W, nr, w, c);
-			double *x = Lx + Lp[f + c];
-			x[0] = d;
-			memcpy(x + 1, lc + c + 1, (nr - c - 1) * sizeof(double));
-		}
-		if (ok && nr > w) {
-			ptr[J] = 0;
-			int S = sup[R[w]];
-			next[J] = head[S];
-			head[S] = J;
+	/* the supernodal tree, each supernode's own work (its panel and its updates'
+	 * multiply-adds), the bins and the top */
+	double *own = malloc(2 * (size_t)ns * sizeof(double));
+	if (!own) {
+		free(sched);
+		return VM_ENOMEM;
+	}
+	for (int J = 0; J < ns; J++) {
+		int f = first[J], w = first[J + 1] - f, nr = cnt[f];
+		spar[J] = nr > w ? sup[Li[Lp[f] + w]] : -1;
+		own[J] = 0.5 * w * (double)w * nr;
+		for (int u = sptr[J]; u < sptr[J + 1]; u++) {
+			int K = sched[u].K, fk = first[K], wk = first[K + 1] - fk;
+			own[J] += (double)wk * sched[u].m2 * (cnt[fk] - wk - sched[u].p);
 		}
 	}
-	return ok ? VM_OK : FR_PIVOT;
+	if (nb > 1)
+		fr_subtrees(ns, spar, own, nb, owner, kid, own + ns);
+	else
+		for (int J = 0; J < ns; J++)
+			owner[J] = 0;
+	/* bins' lists (increasing), the top's after them in list[lptr[nb] ..) */
+	for (int b = 0; b <= nb; b++)
+		lptr[b] = 0;
+	for (int J = 0; J < ns; J++)
+		lptr[owner[J] < 0 ? nb : owner[J]]++;
+	for (int b = 0, acc = 0; b <= nb; b++) {
+		int c = lptr[b];
+		lptr[b] = acc;
+		acc += c;
+	}
+	for (int J = 0; J < ns; J++)
+		list[lptr[owner[J] < 0 ? nb : owner[J]]++] = J;
+	for (int b = nb; b > 0; b--)
+		lptr[b] = lptr[b - 1];
+	lptr[0] = 0;
+	/* each bin's panels: the largest of its own supernodes (the top uses bin 0's) */
+	size_t most[65] = {0}, dtot = 0, wmax = 1;
+	for (int J = 0; J < ns; J++) {
+		int b = owner[J] < 0 ? 0 : owner[J], w = first[J + 1] - first[J];
+		size_t size = (size_t)cnt[first[J]] * w;
+		most[b] = size > most[b] ? size : most[b];
+		wmax = (size_t)w > wmax ? (size_t)w : wmax;
+	}
+	for (int b = 0; b < nb; b++)
+		dtot += 2 * (most[b] + 1);
+	size_t pbytes = (size_t)nb * wmax * (sizeof(size_t) + sizeof(double *));
+	bin bins[64];
+	int rc = VM_ENOMEM;
+	char *pw = malloc(pbytes);
+	if (!pw || !grow((void **)&s->sw, &s->sw_cap, dtot, sizeof(double)))
+		goto out;
+	double *dw = s->sw;
+	for (int b = 0; b < nb; b++) {
+		bins[b].relpos = binint + 2 * (size_t)b * n;
+		bins[b].map = bins[b].relpos + n;
+		bins[b].off = (size_t *)pw + (size_t)b * wmax;
+		bins[b].A = (const double **)((size_t *)pw + (size_t)nb * wmax) + (size_t)b * wmax;
+		bins[b].W = dw;
+		bins[b].Y = dw + most[b] + 1;
+		dw += 2 * (most[b] + 1);
+		bins[b].ok = 1;
+	}
+	job jb = {s, m, first, sup, cnt, list, lptr, sptr, sched, bins};
+	if (nb > 1)
+		fr_parallel(s, nb, run_bin, &jb);
+	else
+		run_bin(&jb, 0);
+	int ok = 1;
+	for (int b = 0; b < nb; b++)
+		ok &= bins[b].ok;
+	for (int q = lptr[nb]; ok && q < ns; q++)
+		ok = one(&jb, bins, list[q]);
+	rc = ok ? VM_OK : FR_PIVOT;
+out:
+	free(pw);
+	free(own);
+	free(sched);
+	return rc;
 }
