@@ -152,7 +152,7 @@ typedef struct fr_st {
 	/* the solves' partition into subtrees (solve.c), valid while the factor's pattern is
 	 * that of generation gen: topology and a checkpoint's load move it on */
 	unsigned gen, solve_gen;
-	int *spart;       /* [3n + 66]: owner, deferred tails' starts, lists */
+	int *spart;       /* [4n + 66]: owner, deferred tails' starts, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 } fr_st;
@@ -160,23 +160,16 @@ typedef struct fr_st {
 /* the run's threads (1 outside a hook) */
 static inline int fr_threads(const fr_st *s)
 {
-#if VM_ABI_MINOR >= 4
 	return s->ctx ? s->ctx->host->threads(s->ctx) : 1;
-#else
-	(void)s;
-	return 1;
-#endif
 }
 
 /* fn(arg, k) for k in 0 .. n-1 on the run's threads, in any order (the host's parallel) */
 static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), void *arg)
 {
-#if VM_ABI_MINOR >= 4
 	if (s->ctx && n > 1) {
 		s->ctx->host->parallel(s->ctx, n, fn, arg);
 		return;
 	}
-#endif
 	for (int k = 0; k < n; k++)
 		fn(arg, k);
 }

@@ -1,5 +1,7 @@
 /* M v = f on the factor: both components at once; and the factor applied to a noise vector
  * (B z with M = B B'), what thermal forces need. */
+#include <stdlib.h>
+
 #include "../substrate.h"
 #include "friction.h"
 
@@ -8,7 +10,158 @@
  * Hand-written rather than cholmod_solve2: no permuted copies in between, and a row's x and
  * y are one two-lane vector, which halves the loads and stores of the inner loops that set
  * the pace. Each solve adds its predicted cost to the work the policy accounts (policy.c).
- * With eta = 0 M is diagonal: substrate friction, no factor at all. */
+ * With eta = 0 M is diagonal: substrate friction, no factor at all.
+ *
+ * On several threads, by subtrees of the factor's elimination tree (parent of column j:
+ * its first row below the diagonal; the rows of every column are sorted, as CHOLMOD and
+ * every kernel here keep them): a subtree's rows receive only from its own columns, so the
+ * subtrees go forward in parallel, each column's entries in rows above its subtree (its
+ * deferred tail) waiting; then, in the serial order of the columns, the deferred tails and
+ * the columns of the top. Backward the other way: the top first, then the subtrees. Each
+ * row receives the same terms in the same order as in the serial pass: the solution has
+ * the same bits for every number of threads (tests/test_physics.c, `refresh_threads`). */
+
+/* the partition of the columns for nb bins, made once per pattern, in s->spart: owner[j]
+ * (bin or -1), tail[j] (the start of column j's deferred tail), each bin's columns in
+ * increasing order in list[lptr[b] .. lptr[b + 1]), then the top's pass (the top's columns
+ * and those with a deferred tail, increasing) to lptr[nb + 1]. VM_OK or VM_ENOMEM. */
+static int partition(fr_st *s, int nb)
+{
+	const cholmod_factor *L = s->L;
+	int n = s->n;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	if (!s->spart && !(s->spart = malloc((4 * (size_t)n + 66) * sizeof(int))))
+		return VM_ENOMEM;
+	if (!s->sv && !(s->sv = malloc(((size_t)n + 1) * sizeof(vm_v2d))))
+		return VM_ENOMEM;
+	int *owner = s->spart, *tail = owner + n, *list = tail + n, *lptr = list + 2 * n;
+	int *wk = malloc(5 * (size_t)n * sizeof(int)), *parent = wk + 3 * n, *root = wk + 4 * n;
+	double *own = malloc(2 * (size_t)n * sizeof(double));
+	if (!wk || !own) {
+		free(wk);
+		free(own);
+		return VM_ENOMEM;
+	}
+	for (int j = 0; j < n; j++) {
+		parent[j] = Lnz[j] > 1 ? Li[Lp[j] + 1] : -1;
+		own[j] = Lnz[j];
+	}
+	fr_subtrees(n, parent, own, nb, owner, wk, own + n);
+	/* each column's subtree root: rows above it are the deferred tail */
+	for (int j = n - 1; j >= 0; j--)
+		root[j] = owner[j] >= 0 && (parent[j] < 0 || owner[parent[j]] < 0) ? j
+			  : owner[j] >= 0						? root[parent[j]]
+											: -1;
+	int *cnt = lptr; /* [nb + 2] */
+	for (int b = 0; b <= nb + 1; b++)
+		cnt[b] = 0;
+	for (int j = 0; j < n; j++) {
+		int end = Lp[j] + Lnz[j], q = end;
+		if (owner[j] >= 0) {
+			while (q > Lp[j] + 1 && Li[q - 1] > root[j])
+				q--;
+			cnt[owner[j]]++;
+		}
+		tail[j] = q;
+		if (owner[j] < 0 || q < end)
+			cnt[nb]++;
+	}
+	for (int b = 0, acc = 0; b <= nb; b++) {
+		int c = cnt[b];
+		cnt[b] = acc;
+		acc += c;
+	}
+	for (int j = 0; j < n; j++) {
+		if (owner[j] >= 0)
+			list[cnt[owner[j]]++] = j;
+		if (owner[j] < 0 || tail[j] < Lp[j] + Lnz[j])
+			list[cnt[nb]++] = j;
+	}
+	for (int b = nb + 1; b > 0; b--)
+		lptr[b] = cnt[b - 1];
+	lptr[0] = 0;
+	free(wk);
+	free(own);
+	s->solve_bins = nb;
+	s->solve_gen = s->gen;
+	return VM_OK;
+}
+
+typedef struct solve_job {
+	fr_st *s;
+	vm_v2d *b;
+} solve_job;
+
+/* bin k forward: its columns in increasing order, each up to its deferred tail, the value
+ * before the pivot kept for the tail */
+static void forward_bin(void *arg, int k)
+{
+	const solve_job *sj = arg;
+	const fr_st *s = sj->s;
+	const cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *list = s->spart + 2 * s->n, *tail = s->spart + s->n;
+	const int *lptr = list + 2 * s->n;
+	const double *Lx = L->x;
+	vm_v2d *restrict b = sj->b, *restrict sv = s->sv;
+	for (int q = lptr[k]; q < lptr[k + 1]; q++) {
+		int j = list[q], p = Lp[j], end = tail[j];
+		vm_v2d bj = b[j];
+		for (p++; p < end; p++)
+			b[Li[p]] -= Lx[p] * bj;
+		sv[j] = bj;
+		b[j] = bj / Lx[Lp[j]];
+	}
+}
+
+/* column j of L' u = w: row j from the rows below it, two sums of alternate entries */
+static inline void backward_col(const int *Lp, const int *Li, const int *Lnz, const double *Lx,
+				vm_v2d *restrict b, int j)
+{
+	int p = Lp[j] + 1, end = Lp[j] + Lnz[j];
+	vm_v2d b0 = b[j], b1 = {0, 0};
+	for (; p + 1 < end; p += 2) {
+		b0 -= Lx[p] * b[Li[p]];
+		b1 -= Lx[p + 1] * b[Li[p + 1]];
+	}
+	if (p < end)
+		b0 -= Lx[p] * b[Li[p]];
+	b[j] = b0 + b1;
+}
+
+/* bin k backward: its columns in decreasing order, after the top's */
+static void backward_bin(void *arg, int k)
+{
+	const solve_job *sj = arg;
+	const fr_st *s = sj->s;
+	const cholmod_factor *L = s->L;
+	const int *list = s->spart + 2 * s->n, *lptr = list + 2 * s->n;
+	for (int q = lptr[k + 1] - 1; q >= lptr[k]; q--)
+		backward_col(L->p, L->i, L->nz, L->x, sj->b, list[q]);
+}
+
+/* the forward and backward passes on nb > 1 threads (the partition made) */
+static void solve_parallel(fr_st *s, vm_v2d *restrict b, int nb)
+{
+	const cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz, *owner = s->spart;
+	const int *tail = owner + s->n, *list = tail + s->n, *lptr = list + 2 * s->n;
+	const double *Lx = L->x;
+	solve_job sj = {s, b};
+	fr_parallel(s, nb, forward_bin, &sj);
+	for (int q = lptr[nb]; q < lptr[nb + 1]; q++) {
+		int j = list[q], p = owner[j] >= 0 ? tail[j] : Lp[j] + 1, end = Lp[j] + Lnz[j];
+		vm_v2d bj = owner[j] >= 0 ? s->sv[j] : b[j];
+		for (; p < end; p++)
+			b[Li[p]] -= Lx[p] * bj;
+		if (owner[j] < 0)
+			b[j] = bj / Lx[Lp[j]];
+	}
+	for (int q = lptr[nb + 1] - 1; q >= lptr[nb]; q--)
+		if (owner[list[q]] < 0)
+			backward_col(Lp, Li, Lnz, Lx, b, list[q]);
+	fr_parallel(s, nb, backward_bin, &sj);
+}
+
 int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
 {
 	(void)at;
@@ -31,24 +184,30 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 		int i = s->pvert[k];
 		b[k] = (vm_v2d){f[2 * i], f[2 * i + 1]};
 	}
-	for (int j = 0; j < n; j++) {
-		int p = Lp[j], end = p + Lnz[j];
-		vm_v2d bj = b[j];
-		for (p++; p < end; p++)
-			b[Li[p]] -= Lx[p] * bj;
-		b[j] = bj / Lx[Lp[j]];
-	}
-	for (int j = n - 1; j >= 0; j--) {
-		int p = Lp[j] + 1, end = Lp[j] + Lnz[j];
-		vm_v2d b0 = b[j], b1 = {0, 0};
-		for (; p + 1 < end; p += 2) {
-			b0 -= Lx[p] * b[Li[p]];
-			b1 -= Lx[p + 1] * b[Li[p + 1]];
+	s->ctx = ctx; /* the run's threads, for this call */
+	int nb = fr_threads(s), rc = VM_OK;
+	nb = nb > 64 ? 64 : nb;
+	if (nb > 1 && (s->solve_gen != s->gen || s->solve_bins != nb))
+		rc = partition(s, nb);
+	if (rc) {
+		rc = ctx->host->error(ctx, VM_ENOMEM, "out of memory partitioning the factor for "
+				      "%d threads", nb);
+	} else if (nb > 1) {
+		solve_parallel(s, b, nb);
+	} else {
+		for (int j = 0; j < n; j++) {
+			int p = Lp[j], end = p + Lnz[j];
+			vm_v2d bj = b[j];
+			for (p++; p < end; p++)
+				b[Li[p]] -= Lx[p] * bj;
+			b[j] = bj / Lx[Lp[j]];
 		}
-		if (p < end)
-			b0 -= Lx[p] * b[Li[p]];
-		b[j] = b0 + b1;
+		for (int j = n - 1; j >= 0; j--)
+			backward_col(Lp, Li, Lnz, Lx, b, j);
 	}
+	s->ctx = NULL;
+	if (rc)
+		return rc;
 	for (int k = 0; k < n; k++) {
 		int i = s->pvert[k];
 		v[2 * i] = b[k][0];
