@@ -248,19 +248,25 @@ END_TEST
  * tissue.cells = [12, 10], forces.1.zeta = 0.06, heun dt 0.08 from the lattice to
  * t = 6000): ~10 T1s per heun step, 99.5% of them undone by the next T1 on the junction
  * (docs/physics.md). */
-static void open_storm(th_run *t, const char *diss, double duration)
+static void open_storm_on(th_run *t, const char *diss, double duration, int threads)
 {
 	const char *src = getenv("VMFLOW_SOURCE_DIR");
 	char yaml[2048];
 	snprintf(yaml, sizeof yaml,
-		 "vmflow: 1\nseed: 1\ntissue: {state: %s/tests/data/storm_12x10.json}\n"
+		 "vmflow: 1\nseed: 1\nthreads: %d\n"
+		 "tissue: {state: %s/tests/data/storm_12x10.json}\n"
 		 "boundary: {plugin: channel}\n"
 		 "forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
 		 "  - {plugin: active_nematic, zeta: 0.06}\n"
 		 "dissipation: %s\nintegrator: {plugin: heun, dt: 0.08}\n"
 		 "watchdog: {on_defect: warn}\nstages: [{until: %g}]\n",
-		 src ? src : ".", diss, 6000 + duration);
+		 threads, src ? src : ".", diss, 6000 + duration);
 	th_open(t, yaml, NULL);
+}
+
+static void open_storm(th_run *t, const char *diss, double duration)
+{
+	open_storm_on(t, diss, duration, 1);
 }
 
 /* the friction plugin's accounts, in the head of its state (state_head.h) */
@@ -309,6 +315,55 @@ START_TEST(storm_matches_refactorize)
 		th_close(&t);
 	}
 	th_close(&ref);
+}
+END_TEST
+
+/* the dissipation's state as its checkpoint has it (the factor: permutation, layout,
+ * patterns and values; the accounts), as bytes */
+static char *saved_factor(th_run *t, size_t *len)
+{
+	char *buf = NULL;
+	FILE *f = open_memstream(&buf, len);
+	ck_assert_ptr_nonnull(f);
+	ck_assert_int_eq(t->run->dissipation.slot->p->save(t->run->dissipation.state, t->ctx, f),
+			 VM_OK);
+	ck_assert_int_eq(fclose(f), 0);
+	return buf;
+}
+
+START_TEST(refresh_threads)
+{
+	/* the factor and the solves on 1, 2 and 3 threads: refreshes by supernodes on
+	 * independent subtrees (at every T1 step), and the default's updates and refreshes
+	 * column by column, with the solves by subtrees; the factor saved at the end and
+	 * every position after a storm of T1s are the same bits */
+	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
+			      "{plugin: internal}"};
+	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
+		th_run one;
+		size_t len1, len;
+		open_storm_on(&one, ways[k], 8, 1);
+		ck_assert_int_eq(vm_run_execute(one.run, &one.d), VM_OK);
+		ck_assert_int_gt(one.ctx->t1_count, 500);
+		char *f1 = saved_factor(&one, &len1);
+		for (int threads = 2; threads <= 3; threads++) {
+			th_run t;
+			open_storm_on(&t, ways[k], 8, threads);
+			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
+			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),
+				      "%s on %d threads: positions differ from 1 thread's", ways[k],
+				      threads);
+			char *f = saved_factor(&t, &len);
+			ck_assert_msg(len == len1 && !memcmp(f, f1, len),
+				      "%s on %d threads: the factor differs from 1 thread's", ways[k],
+				      threads);
+			free(f);
+			th_close(&t);
+		}
+		free(f1);
+		th_close(&one);
+	}
 }
 END_TEST
 
@@ -580,6 +635,7 @@ int main(void)
 	tcase_add_test(tc, mixed_eta0_is_substrate);
 	tcase_add_test(tc, updown_matches_refactorize);
 	tcase_add_test(tc, storm_matches_refactorize);
+	tcase_add_test(tc, refresh_threads);
 	tcase_add_test(tc, storm_ordering_holds);
 	tcase_add_test(tc, supernodal_periodic);
 	tcase_add_test(tc, maintenance_branches);
