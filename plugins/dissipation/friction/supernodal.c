@@ -154,18 +154,80 @@ gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *r
 	}
 }
 
-/* the panel's columns c + 1 .. w, rows below: W -= l_c d_c l_c' (right-looking, in place) */
-__attribute__((target_clones("avx2", "default"))) static void panel_update(double *restrict W,
-									 int ld, int w, int c)
+/* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
+ * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
+ * pivot d_c at row c of column c, l_ac = w_ac / d_c below it. Entry (a, c') receives
+ * w_ac' -= l_ac (l_c'c d_c) for c = 0 .. c' - 1 in that order, then the division by its
+ * pivot: the right-looking order, by blocks of four columns that first take the updates
+ * of every column before them with four columns of rows in registers (each load of l_c
+ * feeds four columns), then factorize themselves. The same operations on the same
+ * numbers in the same order as one column at a time. F: [4w] workspace. The first
+ * column whose pivot is not positive, or w. */
+__attribute__((target_clones("avx2", "default"))) static int
+panel_factor(double *restrict W, int nr, int w, double *restrict F, double *const *restrict x)
 {
-	const double *restrict lc = W + (size_t)ld * c;
-	double d = lc[c];
-	for (int c2 = c + 1; c2 < w; c2++) {
-		double f = lc[c2] * d;
-		double *restrict x = W + (size_t)ld * c2;
-		for (int a = c2; a < ld; a++)
-			x[a] -= lc[a] * f;
+	for (int c2 = 0; c2 < w; c2 += 4) {
+		int nbk = w - c2 < 4 ? w - c2 : 4;
+		double *x0 = W + (size_t)nr * c2;
+		for (int c = 0; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
+			const double *lc = W + (size_t)nr * c;
+			for (int i = 0; i < nbk; i++)
+				F[4 * c + i] = lc[c2 + i] * lc[c];
+		}
+		if (nbk == 4 && c2 > 0) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
+			for (; a + 3 < nr; a += 4) {
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a), X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v4d l = ld4(W + (size_t)nr * c + a);
+					const double *f = F + 4 * c;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				st4(x0 + a, X0);
+				st4(x1 + a, X1);
+				st4(x2 + a, X2);
+				st4(x3 + a, X3);
+			}
+			for (; a < nr; a++)
+				for (int c = 0; c < c2; c++) {
+					double l = W[(size_t)nr * c + a];
+					const double *f = F + 4 * c;
+					x0[a] -= l * f[0];
+					x1[a] -= l * f[1];
+					x2[a] -= l * f[2];
+					x3[a] -= l * f[3];
+				}
+		} else {
+			for (int i = 0; i < nbk; i++) {
+				double *xi = x0 + (size_t)nr * i;
+				for (int c = 0; c < c2; c++) {
+					const double *lc = W + (size_t)nr * c;
+					double f = F[4 * c + i];
+					for (int a = c2 + i; a < nr; a++)
+						xi[a] -= lc[a] * f;
+				}
+			}
+		}
+		for (int c = c2; c < c2 + nbk; c++) { /* the block itself, right-looking */
+			double *lc = W + (size_t)nr * c, d = lc[c];
+			if (!(d > 0))
+				return c;
+			for (int a = c + 1; a < nr; a++)
+				lc[a] /= d;
+			for (int c3 = c + 1; c3 < c2 + nbk; c3++) {
+				double f = lc[c3] * d, *xc = W + (size_t)nr * c3;
+				for (int a = c3; a < nr; a++)
+					xc[a] -= lc[a] * f;
+			}
+			x[c][0] = d;
+			memcpy(x[c] + 1, lc + c + 1, (nr - c - 1) * sizeof(double));
+		}
 	}
+	return w;
 }
 
 static int grow(void **buf, size_t *cap, size_t need, size_t size)
@@ -191,6 +253,8 @@ typedef struct bin {
 	int *relpos, *map; /* [n] J's row -> panel row; [n] K's rows -> J's panel rows */
 	size_t *off;       /* [widest] J's column -> its offset in W */
 	const double **A;  /* [widest] K's columns */
+	double **x;        /* [widest] J's columns in the factor */
+	double *F;         /* [4 widest] the panel's multipliers */
 	double *W, *Y;     /* [most] the panel; [most] D_K L_K' */
 	int ok;
 } bin;
@@ -258,18 +322,9 @@ static int one(const job *jb, bin *bn, int J)
 		gemm_sub(m1, m2, wk, bn->A, Y, W, bn->off, map, map[m1 - 1] - map[0] == m1 - 1);
 	}
 	/* factorize the panel, copy it back */
-	for (int c = 0; c < w; c++) {
-		double *lc = W + (size_t)nr * c, d = lc[c];
-		if (!(d > 0))
-			return 0;
-		for (int a = c + 1; a < nr; a++)
-			lc[a] /= d;
-		panel_update(W, nr, w, c);
-		double *x = Lx + Lp[f + c];
-		x[0] = d;
-		memcpy(x + 1, lc + c + 1, (nr - c - 1) * sizeof(double));
-	}
-	return 1;
+	for (int c = 0; c < w; c++)
+		bn->x[c] = Lx + Lp[f + c];
+	return panel_factor(W, nr, w, bn->F, bn->x) == w;
 }
 
 /* bin k's supernodes, in increasing order (each after its descendants) */
@@ -411,7 +466,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	}
 	for (int b = 0; b < nb; b++)
 		dtot += 2 * (most[b] + 1);
-	size_t pbytes = (size_t)nb * wmax * (sizeof(size_t) + sizeof(double *));
+	size_t pbytes = (size_t)nb * wmax * (sizeof(size_t) + 2 * sizeof(double *) + 4 * sizeof(double));
 	bin bins[64];
 	int rc = VM_ENOMEM;
 	char *pw = malloc(pbytes);
@@ -423,6 +478,8 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		bins[b].map = bins[b].relpos + n;
 		bins[b].off = (size_t *)pw + (size_t)b * wmax;
 		bins[b].A = (const double **)((size_t *)pw + (size_t)nb * wmax) + (size_t)b * wmax;
+		bins[b].x = (double **)((size_t *)pw + 2 * (size_t)nb * wmax) + (size_t)b * wmax;
+		bins[b].F = (double *)((size_t *)pw + 3 * (size_t)nb * wmax) + 4 * (size_t)b * wmax;
 		bins[b].W = dw;
 		bins[b].Y = dw + most[b] + 1;
 		dw += 2 * (most[b] + 1);
