@@ -334,9 +334,10 @@ static char *saved_factor(th_run *t, size_t *len)
 START_TEST(refresh_threads)
 {
 	/* the factor and the solves on 1, 2 and 3 threads: refreshes by supernodes on
-	 * independent subtrees (at every T1 step), and the default's updates and refreshes
-	 * column by column, with the solves by subtrees; the factor saved at the end and
-	 * every position after a storm of T1s are the same bits */
+	 * independent subtrees (at every T1 step; every supernode above them shared by the
+	 * threads, however small), and the default's updates and refreshes column by column,
+	 * with the solves by subtrees; the factor saved at the end and every position after a
+	 * storm of T1s are the same bits */
 	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
 			      "{plugin: internal}"};
 	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
@@ -349,6 +350,7 @@ START_TEST(refresh_threads)
 		for (int threads = 2; threads <= 3; threads++) {
 			th_run t;
 			open_storm_on(&t, ways[k], 8, threads);
+			((fr_state_head *)t.run->dissipation.state)->top_parallel = 0;
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),

@@ -100,6 +100,11 @@ enum fr_update {
 #define FR_NS_ORDER_AMD 20.0
 #define FR_NS_ORDER_ND 6.8
 
+/* a supernode above the subtrees (the top separators) with at least this many
+ * multiply-adds, its panel's and its updates', is shared by the threads (supernodal.c):
+ * two fork-joins, a few microseconds, against ~0.1 ms of work */
+#define FR_TOP_PARALLEL 2e5
+
 /* what a new ordering is made for besides M (order.c): the junctions T1s deleted
  * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
  * FR_PROSPECT of all junctions */
@@ -107,8 +112,9 @@ enum fr_update {
 #define FR_PROSPECT 0.05
 
 typedef struct fr_st {
-	fr_cfg c;        /* these two first: what tests see (state_head.h) */
+	fr_cfg c;        /* these three first: what tests see (state_head.h) */
 	fr_accounts acc;
+	double top_parallel;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -175,7 +181,8 @@ static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), vo
 }
 
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
-		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc),
+		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
+		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

@@ -78,6 +78,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *c;
+	s->top_parallel = FR_TOP_PARALLEL;
 	*out = s;
 	if (c->eta == 0)
 		return VM_OK; /* diagonal: the substrate model, no CHOLMOD */

@@ -43,10 +43,13 @@ typedef struct fr_accounts {
 			    * less 1, at the last check */
 } fr_accounts;
 
-/* how the state begins */
+/* how the state begins; top_parallel: the multiply-adds from which a supernode above the
+ * subtrees is shared by the threads (FR_TOP_PARALLEL; not a parameter: the factor is the
+ * same for every value, which tests lower to 0 to share every one) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
+	double top_parallel;
 } fr_state_head;
 
 #endif

@@ -161,10 +161,12 @@ gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *r
  * pivot: the right-looking order, by blocks of four columns that first take the updates
  * of every column before them with four columns of rows in registers (each load of l_c
  * feeds four columns), then factorize themselves. The same operations on the same
- * numbers in the same order as one column at a time. F: [4w] workspace. The first
- * column whose pivot is not positive, or w. */
+ * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
+ * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). F: [4w]
+ * workspace. The first column whose pivot is not positive, or w. */
 __attribute__((target_clones("avx2", "default"))) static int
-panel_factor(double *restrict W, int nr, int w, double *restrict F, double *const *restrict x)
+panel_factor(double *restrict W, int nr, int rows, int w, double *restrict F,
+	     double *const *restrict x)
 {
 	for (int c2 = 0; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4;
@@ -177,7 +179,7 @@ panel_factor(double *restrict W, int nr, int w, double *restrict F, double *cons
 		if (nbk == 4 && c2 > 0) {
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
-			for (; a + 3 < nr; a += 4) {
+			for (; a + 3 < rows; a += 4) {
 				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a), X2 = ld4(x2 + a), X3 = ld4(x3 + a);
 				for (int c = 0; c < c2; c++) {
 					v4d l = ld4(W + (size_t)nr * c + a);
@@ -192,7 +194,7 @@ panel_factor(double *restrict W, int nr, int w, double *restrict F, double *cons
 				st4(x2 + a, X2);
 				st4(x3 + a, X3);
 			}
-			for (; a < nr; a++)
+			for (; a < rows; a++)
 				for (int c = 0; c < c2; c++) {
 					double l = W[(size_t)nr * c + a];
 					const double *f = F + 4 * c;
@@ -207,7 +209,7 @@ panel_factor(double *restrict W, int nr, int w, double *restrict F, double *cons
 				for (int c = 0; c < c2; c++) {
 					const double *lc = W + (size_t)nr * c;
 					double f = F[4 * c + i];
-					for (int a = c2 + i; a < nr; a++)
+					for (int a = c2 + i; a < rows; a++)
 						xi[a] -= lc[a] * f;
 				}
 			}
@@ -216,18 +218,74 @@ panel_factor(double *restrict W, int nr, int w, double *restrict F, double *cons
 			double *lc = W + (size_t)nr * c, d = lc[c];
 			if (!(d > 0))
 				return c;
-			for (int a = c + 1; a < nr; a++)
+			for (int a = c + 1; a < rows; a++)
 				lc[a] /= d;
 			for (int c3 = c + 1; c3 < c2 + nbk; c3++) {
 				double f = lc[c3] * d, *xc = W + (size_t)nr * c3;
-				for (int a = c3; a < nr; a++)
+				for (int a = c3; a < rows; a++)
 					xc[a] -= lc[a] * f;
 			}
 			x[c][0] = d;
-			memcpy(x[c] + 1, lc + c + 1, (nr - c - 1) * sizeof(double));
+			memcpy(x[c] + 1, lc + c + 1, (rows - c - 1) * sizeof(double));
 		}
 	}
 	return w;
+}
+
+
+/* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
+ * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
+ * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
+ * whole panel, in the same order (rows below the diagonal block depend only on their own
+ * row and on that block), and go into the factor's columns x[c]. */
+__attribute__((target_clones("avx2", "default"))) static void
+panel_rows(double *restrict W, int nr, int w, int a_lo, int a_hi, const double *restrict Ff,
+	   double *const *restrict x)
+{
+	for (int c2 = 0; c2 < w; c2 += 4) {
+		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
+		double *x0 = W + (size_t)nr * c2;
+		if (nbk == 4) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
+			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
+			for (; a + 3 < a_hi; a += 4) {
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a), X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v4d l = ld4(W + (size_t)nr * c + a);
+					const double *f = Ff + (size_t)w * c + c2;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				X0 = X0 / d0;
+				X1 -= X0 * f0[c2 + 1];
+				X2 -= X0 * f0[c2 + 2];
+				X3 -= X0 * f0[c2 + 3];
+				X1 = X1 / d1;
+				X2 -= X1 * f1[c2 + 2];
+				X3 -= X1 * f1[c2 + 3];
+				X2 = X2 / d2;
+				X3 -= X2 * f2[c2 + 3];
+				X3 = X3 / d3;
+				st4(x0 + a, X0);
+				st4(x1 + a, X1);
+				st4(x2 + a, X2);
+				st4(x3 + a, X3);
+			}
+		}
+		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
+			for (int i = 0; i < nbk; i++) {
+				double *xi = x0 + (size_t)nr * i;
+				int ci = c2 + i;
+				for (int c = 0; c < ci; c++)
+					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
+				xi[a] /= xi[ci];
+			}
+	}
+	for (int c = 0; c < w; c++)
+		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo, (a_hi - a_lo) * sizeof(double));
 }
 
 static int grow(void **buf, size_t *cap, size_t need, size_t size)
@@ -267,23 +325,22 @@ typedef struct job {
 	bin *bins;
 } job;
 
-/* Supernode J from the updates in its schedule: 0 if a pivot is not positive. */
-static int one(const job *jb, bin *bn, int J)
+/* Columns c_lo .. c_hi - 1 of J's panel W (nr rows; J's rows' positions in relpos):
+ * M's entries, then the updates of J's schedule in its order, restricted to those
+ * columns (the rows of K from the first in them on): each entry receives the same
+ * operations as on the whole panel. bn: the map, column pointers and products. */
+static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int J, int c_lo,
+		       int c_hi)
 {
 	fr_st *s = jb->s;
 	const vm_mesh *m = jb->m;
 	cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
-	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi;
-	int *relpos = bn->relpos, *map = bn->map;
-	double *W = bn->W, *Y = bn->Y;
-	int f = first[J], w = first[J + 1] - f, nr = cnt[f];
-	const int *R = Li + Lp[f];
-	for (int q = 0; q < nr; q++)
-		relpos[R[q]] = q;
-	/* W = M's columns f .. l, lower part (in P M P' order) */
-	memset(W, 0, (size_t)nr * w * sizeof(double));
-	for (int c = 0; c < w; c++) {
+	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi, *Y = bn->Y;
+	int *map = bn->map, f = first[J], nr = cnt[f];
+	/* W = M's columns, lower part (in P M P' order) */
+	memset(W + (size_t)nr * c_lo, 0, (size_t)nr * (c_hi - c_lo) * sizeof(double));
+	for (int c = c_lo; c < c_hi; c++) {
 		int v = s->pvert[f + c];
 		W[c + (size_t)nr * c] = xi + eta * m->vdeg[v];
 		for (int q = 0; q < m->vdeg[v]; q++) {
@@ -296,35 +353,111 @@ static int one(const job *jb, bin *bn, int J)
 	/* the earlier supernodes whose rows reach f .. l, in the schedule's order */
 	for (int u = jb->sptr[J]; u < jb->sptr[J + 1]; u++) {
 		int K = jb->sched[u].K, p = jb->sched[u].p, m2 = jb->sched[u].m2;
-		int fk = first[K], wk = first[K + 1] - fk, m1 = cnt[fk] - wk - p;
+		int fk = first[K], wk = first[K + 1] - fk, m1 = cnt[fk] - wk - p, b0 = 0;
 		const int *T = Li + Lp[fk] + wk + p; /* K's rows from f on */
-		for (int a = 0; a < m1; a++)
-			map[a] = relpos[T[a]];
+		while (b0 < m2 && T[b0] - f < c_lo)
+			b0++;
+		while (m2 > b0 && T[m2 - 1] - f >= c_hi)
+			m2--;
+		if (b0 == m2)
+			continue;
+		for (int a = b0; a < m1; a++)
+			map[a - b0] = relpos[T[a]];
 		if (wk == 1) { /* one column: W -= l d l' directly */
 			const double *col = Lx + Lp[fk] + 1 + p;
 			double d = Lx[Lp[fk]];
-			for (int b = 0; b < m2; b++) {
+			for (int b = b0; b < m2; b++) {
 				double *x = W + (size_t)nr * (T[b] - f), y = d * col[b];
 				for (int a = b; a < m1; a++)
-					x[map[a]] -= col[a] * y;
+					x[map[a - b0]] -= col[a] * y;
 			}
 			continue;
 		}
 		for (int t = 0; t < wk; t++) {
 			const double *col = Lx + Lp[fk + t] + (wk - t) + p;
 			double d = Lx[Lp[fk + t]];
-			bn->A[t] = col;
-			for (int b = 0; b < m2; b++)
-				Y[t + (size_t)wk * b] = d * col[b];
+			bn->A[t] = col + b0;
+			for (int b = b0; b < m2; b++)
+				Y[t + (size_t)wk * (b - b0)] = d * col[b];
 		}
-		for (int b = 0; b < m2; b++)
-			bn->off[b] = (size_t)nr * (T[b] - f);
-		gemm_sub(m1, m2, wk, bn->A, Y, W, bn->off, map, map[m1 - 1] - map[0] == m1 - 1);
+		for (int b = b0; b < m2; b++)
+			bn->off[b - b0] = (size_t)nr * (T[b] - f);
+		gemm_sub(m1 - b0, m2 - b0, wk, bn->A, Y, W, bn->off, map,
+			 map[m1 - 1 - b0] - map[0] == m1 - 1 - b0);
 	}
-	/* factorize the panel, copy it back */
+}
+
+/* Supernode J from the updates in its schedule: 0 if a pivot is not positive. */
+static int one(const job *jb, bin *bn, int J)
+{
+	cholmod_factor *L = jb->s->L;
+	const int *Lp = L->p, *Li = L->i;
+	int f = jb->first[J], w = jb->first[J + 1] - f, nr = jb->cnt[f];
+	const int *R = Li + Lp[f];
+	for (int q = 0; q < nr; q++)
+		bn->relpos[R[q]] = q;
+	panel_cols(jb, bn, bn->W, bn->relpos, J, 0, w);
 	for (int c = 0; c < w; c++)
-		bn->x[c] = Lx + Lp[f + c];
-	return panel_factor(W, nr, w, bn->F, bn->x) == w;
+		bn->x[c] = (double *)L->x + Lp[f + c];
+	return panel_factor(bn->W, nr, nr, w, bn->F, bn->x) == w;
+}
+
+/* a large supernode of the top on the threads: its panel's columns in nb ranges (the
+ * assembly and the updates), its diagonal block alone, then its rows below in nb ranges */
+typedef struct top_job {
+	const job *jb;
+	int J, nb, cut[65];
+	double *Ff;
+} top_job;
+
+static void top_cols(void *arg, int k)
+{
+	const top_job *tj = arg;
+	const bin *b0 = tj->jb->bins;
+	panel_cols(tj->jb, tj->jb->bins + k, b0->W, b0->relpos, tj->J, tj->cut[k], tj->cut[k + 1]);
+}
+
+static void top_rows(void *arg, int k)
+{
+	const top_job *tj = arg;
+	int f = tj->jb->first[tj->J], w = tj->jb->first[tj->J + 1] - f, nr = tj->jb->cnt[f];
+	int lo = w + (int)((long)(nr - w) * k / tj->nb), hi = w + (int)((long)(nr - w) * (k + 1) / tj->nb);
+	if (hi > lo)
+		panel_rows(tj->jb->bins->W, nr, w, lo, hi, tj->Ff, tj->jb->bins->x);
+}
+
+static int one_parallel(const job *jb, int J, int nb, double *Ff)
+{
+	fr_st *s = jb->s;
+	bin *bn = jb->bins;
+	const int *Lp = s->L->p, *Li = s->L->i;
+	int f = jb->first[J], w = jb->first[J + 1] - f, nr = jb->cnt[f];
+	const int *R = Li + Lp[f];
+	double *W = bn->W;
+	for (int q = 0; q < nr; q++)
+		bn->relpos[R[q]] = q;
+	top_job tj = {jb, J, nb, {0}, Ff};
+	/* column ranges of about equal area of the lower trapezoid (column c: nr - c rows) */
+	double area = 0, total = (double)w * nr - 0.5 * (double)w * (w - 1);
+	for (int c = 0, k = 1; c < w && k < nb; c++) {
+		area += nr - c;
+		while (k < nb && area >= total * k / nb)
+			tj.cut[k++] = c + 1;
+	}
+	for (int k = 1; k < nb; k++)
+		tj.cut[k] = tj.cut[k] > tj.cut[k - 1] ? tj.cut[k] : tj.cut[k - 1];
+	tj.cut[nb] = w;
+	fr_parallel(s, nb, top_cols, &tj);
+	for (int c = 0; c < w; c++)
+		bn->x[c] = (double *)s->L->x + Lp[f + c];
+	if (panel_factor(W, nr, w, w, bn->F, bn->x) != w)
+		return 0;
+	for (int c = 0; c < w; c++)
+		for (int c3 = c + 1; c3 < w; c3++)
+			Ff[(size_t)w * c + c3] = W[c3 + (size_t)nr * c] * W[c + (size_t)nr * c];
+	if (nr > w)
+		fr_parallel(s, nb, top_rows, &tj);
+	return 1;
 }
 
 /* bin k's supernodes, in increasing order (each after its descendants) */
@@ -456,23 +589,28 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	for (int b = nb; b > 0; b--)
 		lptr[b] = lptr[b - 1];
 	lptr[0] = 0;
-	/* each bin's panels: the largest of its own supernodes (the top uses bin 0's) */
-	size_t most[65] = {0}, dtot = 0, wmax = 1;
+	/* each bin's panel: the largest of its own supernodes (the top uses bin 0's); the
+	 * products: the largest of all when the top's large supernodes use every bin's */
+	size_t most[65] = {0}, dtot = 0, wmax = 1, all = 1, ftop = 1;
 	for (int J = 0; J < ns; J++) {
 		int b = owner[J] < 0 ? 0 : owner[J], w = first[J + 1] - first[J];
 		size_t size = (size_t)cnt[first[J]] * w;
 		most[b] = size > most[b] ? size : most[b];
+		all = size > all ? size : all;
 		wmax = (size_t)w > wmax ? (size_t)w : wmax;
+		if (owner[J] < 0 && nb > 1 && own[J] >= s->top_parallel)
+			ftop = (size_t)w * w > ftop ? (size_t)w * w : ftop;
 	}
 	for (int b = 0; b < nb; b++)
-		dtot += 2 * (most[b] + 1);
+		dtot += most[b] + (nb > 1 ? all : most[b]) + 2;
+	dtot += ftop;
 	size_t pbytes = (size_t)nb * wmax * (sizeof(size_t) + 2 * sizeof(double *) + 4 * sizeof(double));
 	bin bins[64];
 	int rc = VM_ENOMEM;
 	char *pw = malloc(pbytes);
 	if (!pw || !grow((void **)&s->sw, &s->sw_cap, dtot, sizeof(double)))
 		goto out;
-	double *dw = s->sw;
+	double *dw = s->sw, *Ff = s->sw + dtot - ftop;
 	for (int b = 0; b < nb; b++) {
 		bins[b].relpos = binint + 2 * (size_t)b * n;
 		bins[b].map = bins[b].relpos + n;
@@ -482,7 +620,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		bins[b].F = (double *)((size_t *)pw + 3 * (size_t)nb * wmax) + 4 * (size_t)b * wmax;
 		bins[b].W = dw;
 		bins[b].Y = dw + most[b] + 1;
-		dw += 2 * (most[b] + 1);
+		dw += most[b] + (nb > 1 ? all : most[b]) + 2;
 		bins[b].ok = 1;
 	}
 	job jb = {s, m, first, sup, cnt, list, lptr, sptr, sched, bins};
@@ -493,8 +631,11 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	int ok = 1;
 	for (int b = 0; b < nb; b++)
 		ok &= bins[b].ok;
-	for (int q = lptr[nb]; ok && q < ns; q++)
-		ok = one(&jb, bins, list[q]);
+	for (int q = lptr[nb]; ok && q < ns; q++) {
+		int J = list[q];
+		ok = nb > 1 && own[J] >= s->top_parallel ? one_parallel(&jb, J, nb, Ff)
+							  : one(&jb, bins, J);
+	}
 	rc = ok ? VM_OK : FR_PIVOT;
 out:
 	free(pw);
