@@ -35,8 +35,9 @@ static int partition(fr_st *s, int nb)
 	if (!s->sv && !(s->sv = malloc(((size_t)n + 1) * sizeof(vm_v2d))))
 		return VM_ENOMEM;
 	int *owner = s->spart, *tail = owner + n, *list = tail + n, *lptr = list + 2 * n;
-	int *wk = malloc(5 * (size_t)n * sizeof(int)), *parent = wk + 3 * n, *root = wk + 4 * n;
-	double *own = malloc(2 * (size_t)n * sizeof(double));
+	int *wk = malloc((5 * (size_t)n + 1) * sizeof(int)), *parent = wk + 3 * n;
+	int *root = wk + 4 * n;
+	double *own = malloc((2 * (size_t)n + 1) * sizeof(double));
 	if (!wk || !own) {
 		free(wk);
 		free(own);
@@ -48,10 +49,14 @@ static int partition(fr_st *s, int nb)
 	}
 	fr_subtrees(n, parent, own, nb, owner, wk, own + n);
 	/* each column's subtree root: rows above it are the deferred tail */
-	for (int j = n - 1; j >= 0; j--)
-		root[j] = owner[j] >= 0 && (parent[j] < 0 || owner[parent[j]] < 0) ? j
-			  : owner[j] >= 0						? root[parent[j]]
-											: -1;
+	for (int j = n - 1; j >= 0; j--) {
+		if (owner[j] < 0)
+			root[j] = -1;
+		else if (parent[j] < 0 || owner[parent[j]] < 0)
+			root[j] = j;
+		else
+			root[j] = root[parent[j]];
+	}
 	int *cnt = lptr; /* [nb + 2] */
 	for (int b = 0; b <= nb + 1; b++)
 		cnt[b] = 0;

@@ -107,7 +107,8 @@ gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *r
 				int t = 0;
 				for (; t + 3 < k; t += 4)
 					c[q] += A[t][a] * y[q][t] + A[t + 1][a] * y[q][t + 1] +
-						A[t + 2][a] * y[q][t + 2] + A[t + 3][a] * y[q][t + 3];
+						A[t + 2][a] * y[q][t + 2] +
+						A[t + 3][a] * y[q][t + 3];
 				for (; t < k; t++)
 					c[q] += A[t][a] * y[q][t];
 			}
@@ -145,8 +146,8 @@ gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *r
 			double c = 0;
 			int t = 0;
 			for (; t + 3 < k; t += 4)
-				c += A[t][a] * y0[t] + A[t + 1][a] * y0[t + 1] + A[t + 2][a] * y0[t + 2] +
-				     A[t + 3][a] * y0[t + 3];
+				c += A[t][a] * y0[t] + A[t + 1][a] * y0[t + 1] +
+				     A[t + 2][a] * y0[t + 2] + A[t + 3][a] * y0[t + 3];
 			for (; t < k; t++)
 				c += A[t][a] * y0[t];
 			w0[map[a]] -= c;
@@ -180,7 +181,8 @@ panel_factor(double *restrict W, int nr, int rows, int w, double *restrict F,
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
 			for (; a + 3 < rows; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a), X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
+				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
 				for (int c = 0; c < c2; c++) {
 					v4d l = ld4(W + (size_t)nr * c + a);
 					const double *f = F + 4 * c;
@@ -250,7 +252,8 @@ panel_rows(double *restrict W, int nr, int w, int a_lo, int a_hi, const double *
 			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
 			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
 			for (; a + 3 < a_hi; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a), X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
+				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
 				for (int c = 0; c < c2; c++) {
 					v4d l = ld4(W + (size_t)nr * c + a);
 					const double *f = Ff + (size_t)w * c + c2;
@@ -285,7 +288,8 @@ panel_rows(double *restrict W, int nr, int w, int a_lo, int a_hi, const double *
 			}
 	}
 	for (int c = 0; c < w; c++)
-		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo, (a_hi - a_lo) * sizeof(double));
+		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
+		       (a_hi - a_lo) * sizeof(double));
 }
 
 static int grow(void **buf, size_t *cap, size_t need, size_t size)
@@ -305,6 +309,9 @@ static int grow(void **buf, size_t *cap, size_t need, size_t size)
 typedef struct upd {
 	int K, p, m2;
 } upd;
+
+_Static_assert(sizeof(size_t) == sizeof(double) && sizeof(double *) == sizeof(double),
+	       "a bin's offsets, pointers and multipliers share one array of 8-byte slots");
 
 /* what the workers share, and each bin's own workspace */
 typedef struct bin {
@@ -421,7 +428,8 @@ static void top_rows(void *arg, int k)
 {
 	const top_job *tj = arg;
 	int f = tj->jb->first[tj->J], w = tj->jb->first[tj->J + 1] - f, nr = tj->jb->cnt[f];
-	int lo = w + (int)((long)(nr - w) * k / tj->nb), hi = w + (int)((long)(nr - w) * (k + 1) / tj->nb);
+	int lo = w + (int)((long)(nr - w) * k / tj->nb);
+	int hi = w + (int)((long)(nr - w) * (k + 1) / tj->nb);
 	if (hi > lo)
 		panel_rows(tj->jb->bins->W, nr, w, lo, hi, tj->Ff, tj->jb->bins->x);
 }
@@ -555,7 +563,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		return VM_ENOMEM;
 	/* the supernodal tree, each supernode's own work (its panel and its updates'
 	 * multiply-adds), the bins and the top */
-	double *own = malloc(2 * (size_t)ns * sizeof(double));
+	double *own = malloc((2 * (size_t)ns + 1) * sizeof(double));
 	if (!own) {
 		free(sched);
 		return VM_ENOMEM;
@@ -604,7 +612,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	for (int b = 0; b < nb; b++)
 		dtot += most[b] + (nb > 1 ? all : most[b]) + 2;
 	dtot += ftop;
-	size_t pbytes = (size_t)nb * wmax * (sizeof(size_t) + 2 * sizeof(double *) + 4 * sizeof(double));
+	size_t pbytes = (size_t)nb * wmax * 7 * sizeof(double); /* off, A, x, F (4 each) */
 	bin bins[64];
 	int rc = VM_ENOMEM;
 	char *pw = malloc(pbytes);
