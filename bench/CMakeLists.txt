@@ -20,7 +20,8 @@ vmflow_runpath(vmflow_accuracy .)
 # plugin's order.c and the files below it compiled in, so each method can be called)
 set(VMFLOW_FRICTION_DIR ${PROJECT_SOURCE_DIR}/plugins/dissipation/friction)
 add_executable(vmflow_orderings orderings.c ${VMFLOW_FRICTION_DIR}/order.c
-  ${VMFLOW_FRICTION_DIR}/matrix.c ${VMFLOW_FRICTION_DIR}/symbolic.c)
+  ${VMFLOW_FRICTION_DIR}/matrix.c ${VMFLOW_FRICTION_DIR}/symbolic.c
+  ${VMFLOW_FRICTION_DIR}/subtrees.c)
 target_link_libraries(vmflow_orderings PRIVATE vmflow ${CHOLMOD_LIBRARY} m)
 target_include_directories(vmflow_orderings PRIVATE ${PROJECT_SOURCE_DIR}/core/src
   ${CHOLMOD_INCLUDE_DIR})
