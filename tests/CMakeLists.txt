@@ -73,6 +73,10 @@ set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # tools/campaign.sh: a queued campaign of the tiny sweep, paused, resumed, harvested
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+# bench/scaling.py, the large-tissue harness, on 20 x 20 and 30 x 30 boxes for two steps:
+# its tables' columns are numbers that agree with each other (never a timing)
+add_test(NAME scaling COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scaling.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(scaling PROPERTIES TIMEOUT 300)
 # every fenced block of README.md and docs/*.md run or checked for what it is, with the
 # shortening stated beside it (tests/docs.py)
 if(VMFLOW_PYTHON)
