@@ -13,8 +13,9 @@ interleaved) and the table gives per step: T1s, the mean and median in ms, the f
 force pass and two-column solve per right-hand side on a fresh factor), x = mean / floor,
 forces + solve, and the T1 upkeep (the T1 pass and the factor's upkeep of the topology:
 updates, refreshes, new orderings and the rest of it) per step in ms and per T1 in us; the
-peak resident memory of `vmflow run --state` for --memory-steps steps. From the two
-largest sizes, the growth of the per-T1 cost with N and what a 1000 x 1000 run would take.
+peak resident memory of `vmflow run --state` for --memory-steps steps; exp5_h, the hours
+of an experiment 5 run (2e4 units of time) at the mean. From the two largest sizes, the
+growth of the per-T1 cost with N and what a 1000 x 1000 run would take.
 
 --threads 1,2 runs each size with each thread count, interleaved (1, 2, 1, 2 ... for
 --rounds rounds), and prints the speed-up, the serial fraction f by Amdahl's law from the
@@ -23,8 +24,9 @@ speed-ups it predicts on 8 and 16 cores. The build must know the pipeline key `t
 
 Memory: the peak resident set of a few steps of `vmflow run` (no observers) from the
 lattice for every size and --memory-sizes, from the developed state where there is one;
-bytes per cell from the two largest lattice sizes, scaled by developed / lattice at the
-largest developed size, give the prediction for 1000 x 1000.
+bytes per cell from the two largest lattice sizes below 1000 x 1000, scaled by developed /
+lattice at the largest developed size, give the prediction for 1000 x 1000 (which fits
+here: --memory-sizes 600,800,1000 measures it too, from the lattice, as a check).
 
 Wall times are only worth what the machine's quiet is: run it with nothing else running.
 
@@ -307,9 +309,9 @@ def main():
 			   "per_t1": up / t1_step if t1_step > 0 else None, "nv": rs[0]["nv"]}
 	print("\n# cost against N%s (means over rounds; RSS: peak of `vmflow run --state`, %d steps)"
 	      % ("" if th0 is None else ", %d thread%s" % (th0, "s" if th0 > 1 else ""), a.memory_steps))
-	print("%10s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s" %
+	print("%10s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s %7s" %
 	      ("size", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms", "upkeep_ms",
-	       "us/T1", "exponent", "RSS_MB"))
+	       "us/T1", "exponent", "RSS_MB", "exp5_h"))
 	prev = None
 	for n in sizes:
 		if n not in summ:
@@ -317,14 +319,16 @@ def main():
 		s = summ[n]
 		grow = power(prev[0] ** 2, prev[1]["per_t1"], n * n, s["per_t1"]) if prev else None
 		dev = mem.get((n, "developed"))
-		print("%10s %8d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9s %8s %7s" %
+		print("%10s %8d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9s %8s %7s %7.2f" %
 		      ("%dx%d" % (n, n), s["nv"], s["t1"], s["mean"] / 1e3, s["floor"] / 1e3,
 		       s["mean"] / s["floor"] if s["floor"] > 0 else float("nan"),
 		       (s["mean"] - s["up"]) / 1e3, s["up"] / 1e3, fmt(s["per_t1"], "%.1f"),
-		       fmt(grow, "%.2f"), fmt(dev[0] if dev else None, "%.0f")))
+		       fmt(grow, "%.2f"), fmt(dev[0] if dev else None, "%.0f"),
+		       s["mean"] / 1e6 / DT * EXP5_UNITS / 3600))
 		prev = (n, s)
-	print("(exponent: a in us/T1 ~ N^a from the size above; "
-	      "rest = mean - upkeep: forces, solve, the integrator, the watchdog)")
+	print("(exponent: a in us/T1 ~ N^a from the size above; rest = mean - upkeep: forces, "
+	      "solve, the integrator, the watchdog; exp5_h: hours for %g units of time, an "
+	      "experiment 5 run, at this mean)" % EXP5_UNITS)
 
 	# 1000 x 1000 from the two largest sizes
 	big = sorted(summ)[-2:]
@@ -357,8 +361,9 @@ def main():
 		t1 = threads[0]
 		print("\n# threads: speed-up over %d thread%s (means over rounds), serial fraction f "
 		      "by Amdahl's law, predicted speed-ups" % (t1, "s" if t1 > 1 else ""))
-		print("%10s %7s %9s %8s %7s %7s %7s %s" % ("size", "threads", "mean_ms", "speed-up",
-							     "f", "S(8)", "S(16)", "same_T1s"))
+		print("%10s %7s %9s %8s %7s %7s %7s %7s %s" % ("size", "threads", "mean_ms", "speed-up",
+								 "f", "S(8)", "S(16)", "exp5_h",
+								 "same_T1s"))
 		for n in sizes:
 			if (n, t1) not in rows:
 				continue
@@ -376,9 +381,10 @@ def main():
 				s8 = 1 / (f + (1 - f) * t1 / 8) if f is not None and f >= 0 else None
 				s16 = 1 / (f + (1 - f) * t1 / 16) if f is not None and f >= 0 else None
 				same = [b["t1_per_unit"] for b in rows[n, th]] == t1s
-				print("%10s %7d %9.3f %8.3f %7s %7s %7s %s" %
+				print("%10s %7d %9.3f %8.3f %7s %7s %7s %7.2f %s" %
 				      ("%dx%d" % (n, n), th, m / 1e3, S, fmt(f, "%.3f"), fmt(s8, "%.2f"),
-				       fmt(s16, "%.2f"), "yes" if same else "NO: trajectories differ"))
+				       fmt(s16, "%.2f"), m / 1e6 / DT * EXP5_UNITS / 3600,
+				       "yes" if same else "NO: trajectories differ"))
 				if not same:
 					failed = 1
 
@@ -389,7 +395,8 @@ def main():
 		lat, dev = mem.get((n, "lattice")), mem.get((n, "developed"))
 		print("%10s %10d %12s %10s %12s" % ("%dx%d" % (n, n), n * n, fmt(lat and lat[0], "%.1f"),
 						     fmt(lat and lat[1], "%.1f"), fmt(dev and dev[0], "%.1f")))
-	lat = sorted(n for n in sizes + msizes if (n, "lattice") in mem)
+	# the fit is from the sizes below BIG: a measured BIG x BIG (--memory-sizes 1000) checks it
+	lat = sorted(n for n in sizes + msizes if (n, "lattice") in mem and n < BIG)
 	if len(lat) >= 2:
 		na, nb = lat[-2], lat[-1]
 		ra, rb = mem[na, "lattice"][0], mem[nb, "lattice"][0]
@@ -407,6 +414,8 @@ def main():
 			ratio = mem[nd, "developed"][0] / mem[nd, "lattice"][0]
 			line += ", %.2f GB developed (x %.2f, developed / lattice at %d x %d)" % (
 				pred * ratio / 1024, ratio, nd, nd)
+		if (BIG, "lattice") in mem:
+			line += "; measured from the lattice: %.2f GB" % (mem[BIG, "lattice"][0] / 1024)
 		print(line)
 	sys.exit(1 if failed else 0)
 

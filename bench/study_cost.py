@@ -16,7 +16,7 @@ included):
 
 It prints, per sweep, the runs, the core-hours with the pipelines' own integrators and with
 the study's Euler dt = 0.01 throughout, and the longest run. The periodic tissue (its own
-sizes and T1 rates) is left out and said so.
+sizes and T1 rates) is left out and said so: bench/scaling.py costs its runs.
 
 usage: study_cost.py --vmflow build/vmflow --measured SWEEP_DIR... -- SWEEP.yaml...
 """
@@ -168,7 +168,7 @@ def main():
             pls = [yaml.safe_load(open(os.path.join(tmp, "runs", n, "pipeline.yaml")))
                    for n in names]
         if any(pl["boundary"]["plugin"] == "periodic" for pl in pls):
-            print("| %s | %d | (periodic tissue: not modelled) | | | |"
+            print("| %s | %d | (periodic tissue: bench/scaling.py) | | | |"
                   % (os.path.basename(f), len(pls)))
             continue
         try:
