@@ -200,6 +200,7 @@ def main():
 	ap.add_argument("--cache", default=None)
 	ap.add_argument("--states-only", action="store_true")
 	a = ap.parse_args()
+	a.build = os.path.abspath(a.build)
 	vmflow = os.path.join(a.build, "vmflow")
 	vb = os.path.join(a.build, "vmflow_bench")
 	for f in (vmflow, vb):
@@ -222,6 +223,9 @@ def main():
 	cache = a.cache or os.path.join(a.build, "scenes")
 	failed = 0
 
+	ver = subprocess.run([vmflow, "--version"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+			     text=True).stdout.strip()
+	print("# %s; %s" % (ver, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())))
 	print("# periodic n x n boxes, configs/periodic_internal.yaml, heun dt = %g, from the "
 	      "lattice's state at t = %g; %d warm-up + %d timed steps each" %
 	      (DT, a.until, a.warmup, a.steps), flush=True)
@@ -309,8 +313,8 @@ def main():
 			   "per_t1": up / t1_step if t1_step > 0 else None, "nv": rs[0]["nv"]}
 	print("\n# cost against N%s (means over rounds; RSS: peak of `vmflow run --state`, %d steps)"
 	      % ("" if th0 is None else ", %d thread%s" % (th0, "s" if th0 > 1 else ""), a.memory_steps))
-	print("%10s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s %7s" %
-	      ("size", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms", "upkeep_ms",
+	print("%10s %8s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s %7s" %
+	      ("size", "cells", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms", "upkeep_ms",
 	       "us/T1", "exponent", "RSS_MB", "exp5_h"))
 	prev = None
 	for n in sizes:
@@ -319,8 +323,8 @@ def main():
 		s = summ[n]
 		grow = power(prev[0] ** 2, prev[1]["per_t1"], n * n, s["per_t1"]) if prev else None
 		dev = mem.get((n, "developed"))
-		print("%10s %8d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9s %8s %7s %7.2f" %
-		      ("%dx%d" % (n, n), s["nv"], s["t1"], s["mean"] / 1e3, s["floor"] / 1e3,
+		print("%10s %8d %8d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9s %8s %7s %7.2f" %
+		      ("%dx%d" % (n, n), n * n, s["nv"], s["t1"], s["mean"] / 1e3, s["floor"] / 1e3,
 		       s["mean"] / s["floor"] if s["floor"] > 0 else float("nan"),
 		       (s["mean"] - s["up"]) / 1e3, s["up"] / 1e3, fmt(s["per_t1"], "%.1f"),
 		       fmt(grow, "%.2f"), fmt(dev[0] if dev else None, "%.0f"),

@@ -47,7 +47,9 @@ for n in 20 30; do
 		isnum "$v" || { bad "$n x $n: a column is not a number ($all): $(cat "$T/out")"; continue 2; }
 	done
 	ok
-	[ "$vs" -eq $((2 * n * n)) ] && ok || bad "$n x $n: $vs vertices, not two per cell"
+	cs=$(col "$T/out" "$C" "${n}x$n" cells)
+	[ "$cs" = $((n * n)) ] && [ "$vs" -eq $((2 * n * n)) ] &&
+		ok || bad "$n x $n: $cs cells, $vs vertices (two per cell)"
 	# the lattice at t = 168.64 has begun to rearrange: the per-T1 column is measured
 	awk -v t="$t1" 'BEGIN { exit !(t > 0) }' && ok || bad "$n x $n: no T1s in the window ($all)"
 	close "$x" "$(awk -v m="$mean" -v f="$floor" 'BEGIN { print m / f }')" 0.02 &&
