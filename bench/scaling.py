@@ -265,6 +265,8 @@ def main():
 					failed = 1
 					continue
 				mem[n, kind] = (rss, wall)
+				print("memory %d x %d (%s): %.0f MB, %.0f s" % (n, n, kind, rss, wall),
+				      file=sys.stderr, flush=True)
 				shutil.rmtree(os.path.join(tmp, "%s%d" % (kind, n)), ignore_errors=True)
 
 	# the bench, interleaved over thread counts round by round
@@ -290,7 +292,8 @@ def main():
 				rows.setdefault((n, th), []).append(b)
 				t1_step = b["t1_per_unit"] * DT
 				units = a.steps * DT
-				print("%6d %8d %8d %7s %5d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9.3f %8s %4.0f %4.0f" %
+				print("%6d %8d %8d %7s %5d %9.1f %9.3f %9.3f %6.2f %9.3f %9.3f %9.3f %8s %4.0f "
+				      "%4.0f" %
 				      (n, n * n, b["nv"], th or "-", r + 1, t1_step, b["mean_us"] / 1e3,
 				       b["median_us"] / 1e3, b["x"], b["floor_us"] / 1e3,
 				       (b["forces_us"] + b["solve_us"]) / 1e3, b["upkeep_us"] / 1e3,

@@ -56,7 +56,8 @@ for n in 20 30; do
 		ok || bad "$n x $n: x $x is not mean / floor ($all)"
 	# vmflow_bench's own x (one round: the same run) against the parsed mean and floor
 	bx=$(col "$T/out" "# per run" "$n" x)
-	close "$bx" "$x" 0.02 && ok || bad "$n x $n: vmflow_bench's x $bx, mean / floor $x: columns misread"
+	close "$bx" "$x" 0.02 &&
+		ok || bad "$n x $n: vmflow_bench's x $bx, mean / floor $x: columns misread"
 	close "$per" "$(awk -v u="$up" -v t="$t1" 'BEGIN { print 1000 * u / t }')" 0.02 &&
 		ok || bad "$n x $n: us per T1 $per is not upkeep / T1s ($all)"
 	close "$rest" "$(awk -v m="$mean" -v u="$up" 'BEGIN { print m - u }')" 0.02 &&
