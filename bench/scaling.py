@@ -74,7 +74,7 @@ def cells_set(n):
 
 
 def run_rss(cmd):
-	"""(exit code, peak resident set in MB, wall seconds, stderr) of one child"""
+	"""(exit code, peak resident set in MB, wall seconds, CPU seconds, stderr) of one child"""
 	w0 = time.monotonic()
 	with tempfile.TemporaryFile() as err:
 		p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
@@ -82,7 +82,8 @@ def run_rss(cmd):
 		p.returncode = os.waitstatus_to_exitcode(status)
 		err.seek(0)
 		msg = err.read().decode(errors="replace")
-	return p.returncode, ru.ru_maxrss / 1024.0, time.monotonic() - w0, msg
+	return (p.returncode, ru.ru_maxrss / 1024.0, time.monotonic() - w0, ru.ru_utime + ru.ru_stime,
+		msg)
 
 
 def state_name(n, until):
@@ -108,7 +109,7 @@ def find_or_make_state(vmflow, n, until, cache):
 		       "--set", "stages=[{name: run, until: %r}]" % until]
 		print("state %d x %d: making %s (the lattice to t = %g) ..." % (n, n, path, until),
 		      file=sys.stderr, flush=True)
-		rc, rss, wall, err = run_rss(cmd)
+		rc, rss, wall, cpu, err = run_rss(cmd)
 		if rc:
 			sys.stderr.write(err)
 			print("scaling.py: making the %d x %d state failed (exit %d): %s" %
@@ -118,8 +119,8 @@ def find_or_make_state(vmflow, n, until, cache):
 		with open(os.path.join(run, "state_final.json"), "rb") as f, gzip.open(part, "wb") as g:
 			shutil.copyfileobj(f, g)
 		os.replace(part, path)
-	print("state %d x %d: made in %.0f s (peak %.0f MB)" % (n, n, wall, rss), file=sys.stderr,
-	      flush=True)
+	print("state %d x %d: made in %.0f s (%.0f s of CPU; peak %.0f MB)" % (n, n, wall, cpu, rss),
+	      file=sys.stderr, flush=True)
 	return path
 
 
@@ -255,7 +256,7 @@ def main():
 					with gzip.open(states[n], "rb") as f, open(plain, "wb") as g:
 						shutil.copyfileobj(f, g)
 					cmd += ["--state", plain]
-				rc, rss, wall, err = run_rss(cmd)
+				rc, rss, wall, _, err = run_rss(cmd)
 				if kind == "developed":
 					os.unlink(plain)
 				if rc:
