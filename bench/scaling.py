@@ -41,6 +41,7 @@ import gzip
 import math
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -166,8 +167,10 @@ def bench(vb, n, state, args, threads):
 	return parse_bench(p.stdout)
 
 
-def mean(v):
-	return sum(v) / len(v)
+def mid(v):
+	"""the median over rounds: a round that another job slowed does not move it (two
+	rounds: their mean)"""
+	return statistics.median(v)
 
 
 def fmt(v, spec):
@@ -302,20 +305,20 @@ def main():
 				       b["fac_per_unit"] * units, b["ord_per_unit"] * units),
 				      flush=True)
 
-	# the summary: one line per size (the first thread count), means over rounds
+	# the summary: one line per size (the first thread count), medians over rounds
 	th0 = tlist[0]
 	summ = {}
 	for n in sizes:
 		rs = rows.get((n, th0))
 		if not rs:
 			continue
-		t1_step = mean([b["t1_per_unit"] for b in rs]) * DT
-		up = mean([b["upkeep_us"] for b in rs])
-		summ[n] = {"t1": t1_step, "mean": mean([b["mean_us"] for b in rs]),
-			   "median": mean([b["median_us"] for b in rs]),
-			   "floor": mean([b["floor_us"] for b in rs]), "up": up,
+		t1_step = mid([b["t1_per_unit"] for b in rs]) * DT
+		up = mid([b["upkeep_us"] for b in rs])
+		summ[n] = {"t1": t1_step, "mean": mid([b["mean_us"] for b in rs]),
+			   "median": mid([b["median_us"] for b in rs]),
+			   "floor": mid([b["floor_us"] for b in rs]), "up": up,
 			   "per_t1": up / t1_step if t1_step > 0 else None, "nv": rs[0]["nv"]}
-	print("\n# cost against N%s (means over rounds; RSS: peak of `vmflow run --state`, %d steps)"
+	print("\n# cost against N%s (medians over rounds; RSS: peak of `vmflow run --state`, %d steps)"
 	      % ("" if th0 is None else ", %d thread%s" % (th0, "s" if th0 > 1 else ""), a.memory_steps))
 	print("%10s %8s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s %7s" %
 	      ("size", "cells", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms", "upkeep_ms",
@@ -367,7 +370,7 @@ def main():
 	# threads
 	if threads and len(threads) > 1:
 		t1 = threads[0]
-		print("\n# threads: speed-up over %d thread%s (means over rounds), serial fraction f "
+		print("\n# threads: speed-up over %d thread%s (medians over rounds), serial fraction f "
 		      "by Amdahl's law, predicted speed-ups" % (t1, "s" if t1 > 1 else ""))
 		print("%10s %7s %9s %8s %7s %7s %7s %7s %s" % ("size", "threads", "mean_ms", "speed-up",
 								 "f", "S(8)", "S(16)", "exp5_h",
@@ -375,19 +378,21 @@ def main():
 		for n in sizes:
 			if (n, t1) not in rows:
 				continue
-			base = mean([b["mean_us"] for b in rows[n, t1]])
+			base = mid([b["mean_us"] for b in rows[n, t1]])
 			t1s = [b["t1_per_unit"] for b in rows[n, t1]]
 			for th in threads:
 				if (n, th) not in rows:
 					continue
-				m = mean([b["mean_us"] for b in rows[n, th]])
+				m = mid([b["mean_us"] for b in rows[n, th]])
 				S = base / m
 				# Amdahl relative to the first count: time(T) = t1 (f + (1 - f) t1 / T)
 				rel = th / t1
 				f = (rel / S - 1) / (rel - 1) if rel != 1 else None
-				# f < 0: faster than the threads added, which is noise, not a fraction
-				s8 = 1 / (f + (1 - f) * t1 / 8) if f is not None and f >= 0 else None
-				s16 = 1 / (f + (1 - f) * t1 / 16) if f is not None and f >= 0 else None
+				# f outside 0..1 (faster than the threads added, or slower than on fewer) is
+				# not a fraction: noise or a cost threads add; no prediction from it
+				ok = f is not None and 0 <= f <= 1
+				s8 = 1 / (f + (1 - f) * t1 / 8) if ok else None
+				s16 = 1 / (f + (1 - f) * t1 / 16) if ok else None
 				same = [b["t1_per_unit"] for b in rows[n, th]] == t1s
 				print("%10s %7d %9.3f %8.3f %7s %7s %7s %7.2f %s" %
 				      ("%dx%d" % (n, n), th, m / 1e3, S, fmt(f, "%.3f"), fmt(s8, "%.2f"),
