@@ -318,11 +318,12 @@ def main():
 			   "median": mid([b["median_us"] for b in rs]),
 			   "floor": mid([b["floor_us"] for b in rs]), "up": up,
 			   "per_t1": up / t1_step if t1_step > 0 else None, "nv": rs[0]["nv"]}
-	print("\n# cost against N%s (medians over rounds; RSS: peak of `vmflow run --state`, %d steps)"
-	      % ("" if th0 is None else ", %d thread%s" % (th0, "s" if th0 > 1 else ""), a.memory_steps))
+	print("\n# cost against N%s (medians over rounds; RSS: peak of `vmflow run --state`, %d "
+	      "steps)" % ("" if th0 is None else ", %d thread%s" % (th0, "s" if th0 > 1 else ""),
+			  a.memory_steps))
 	print("%10s %8s %8s %9s %9s %9s %6s %9s %9s %9s %8s %7s %7s" %
-	      ("size", "cells", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms", "upkeep_ms",
-	       "us/T1", "exponent", "RSS_MB", "exp5_h"))
+	      ("size", "cells", "vertices", "T1s/step", "mean_ms", "floor_ms", "x", "rest_ms",
+	       "upkeep_ms", "us/T1", "exponent", "RSS_MB", "exp5_h"))
 	prev = None
 	for n in sizes:
 		if n not in summ:
@@ -369,30 +370,30 @@ def main():
 
 	# threads
 	if threads and len(threads) > 1:
-		t1 = threads[0]
+		c0 = threads[0]
 		print("\n# threads: speed-up over %d thread%s (medians over rounds), serial fraction f "
-		      "by Amdahl's law, predicted speed-ups" % (t1, "s" if t1 > 1 else ""))
+		      "by Amdahl's law, predicted speed-ups" % (c0, "s" if c0 > 1 else ""))
 		print("%10s %7s %9s %8s %7s %7s %7s %7s %s" % ("size", "threads", "mean_ms", "speed-up",
 								 "f", "S(8)", "S(16)", "exp5_h",
 								 "same_T1s"))
 		for n in sizes:
-			if (n, t1) not in rows:
+			if (n, c0) not in rows:
 				continue
-			base = mid([b["mean_us"] for b in rows[n, t1]])
-			t1s = [b["t1_per_unit"] for b in rows[n, t1]]
+			base = mid([b["mean_us"] for b in rows[n, c0]])
+			t1s = [b["t1_per_unit"] for b in rows[n, c0]]
 			for th in threads:
 				if (n, th) not in rows:
 					continue
 				m = mid([b["mean_us"] for b in rows[n, th]])
 				S = base / m
-				# Amdahl relative to the first count: time(T) = t1 (f + (1 - f) t1 / T)
-				rel = th / t1
+				# Amdahl relative to the first count c0: time(T) = time(c0) (f + (1 - f) c0 / T)
+				rel = th / c0
 				f = (rel / S - 1) / (rel - 1) if rel != 1 else None
 				# f outside 0..1 (faster than the threads added, or slower than on fewer) is
 				# not a fraction: noise or a cost threads add; no prediction from it
 				ok = f is not None and 0 <= f <= 1
-				s8 = 1 / (f + (1 - f) * t1 / 8) if ok else None
-				s16 = 1 / (f + (1 - f) * t1 / 16) if ok else None
+				s8 = 1 / (f + (1 - f) * c0 / 8) if ok else None
+				s16 = 1 / (f + (1 - f) * c0 / 16) if ok else None
 				same = [b["t1_per_unit"] for b in rows[n, th]] == t1s
 				print("%10s %7d %9.3f %8.3f %7s %7s %7s %7.2f %s" %
 				      ("%dx%d" % (n, n), th, m / 1e3, S, fmt(f, "%.3f"), fmt(s8, "%.2f"),

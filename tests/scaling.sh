@@ -94,8 +94,11 @@ if "$B/vmflow" check "$S/configs/periodic_internal.yaml" --set threads=1 >/dev/n
 		--cache "$T/scenes" >"$T/th" 2>&1 && ok || bad "--threads 1,2 failed: $(cat "$T/th")"
 	[ "$(awk '$1 == 20 && $4 ~ /^[12]$/ { printf "%s", $4 }' "$T/th")" = 1212 ] &&
 		ok || bad "--threads 1,2 is not run 1, 2, 1, 2: $(cat "$T/th")"
-	s=$(col "$T/th" "# threads" 20x20 speed-up) f=$(col "$T/th" "# threads" 20x20 f)
-	isnum "$s" && ok || bad "no speed-up: $(cat "$T/th")"
+	# the second row (2 threads): Amdahl's f = (T / S - 1) / (T - 1) = 2 / S - 1
+	s=$(awk '$1 == "20x20" && $2 == 2 { print $4 }' "$T/th")
+	f=$(awk '$1 == "20x20" && $2 == 2 { print $5 }' "$T/th")
+	isnum "$s" && isnum "$f" && close "$f" "$(awk -v s="$s" 'BEGIN { print 2 / s - 1 }')" 0.05 &&
+		ok || bad "speed-up '$s' and serial fraction '$f' of 2 threads: $(cat "$T/th")"
 	grep -q "^ *20x20 *2 .* yes$" "$T/th" && ok || bad "1 and 2 threads differ in T1s: $(cat "$T/th")"
 else
 	"$PY" "$H" "$B" --sizes 20 --threads 1,2 --cache "$T/nothr" >"$T/th" 2>&1
