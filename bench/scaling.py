@@ -6,7 +6,8 @@ stepped from a state early in its development: the lattice run to the same simul
 (--until, default t = 168.64, the 200 x 200 scene of bench/make_scenes.sh, whose file is
 reused), so that every size is in the same stage of the same process and its T1 rate per
 cell is comparable. Each state is made once and kept in --cache (default BUILD/scenes,
-where `make bench` keeps its scenes; $VMFLOW_SCENES is looked in too, read only).
+where `make bench` keeps its scenes; $VMFLOW_SCENES is looked in too, read only); a making
+that is interrupted resumes from its checkpoint at the next invocation.
 
 Per size, vmflow_bench steps the state (--warmup steps, then --steps timed, the floor
 interleaved) and the table gives per step: T1s, the mean and median in ms, the floor (one
@@ -93,34 +94,53 @@ def state_name(n, until):
 	return "periodic%dx%d_zeta0.1_%s.json.gz" % (n, n, tag)
 
 
+def making_run(cache, n, until):
+	"""the run folder a state is made in, beside it in the cache: kept until the state is,
+	so that an interrupted making (Ctrl-C, a kill, a crash) resumes from its checkpoint"""
+	return os.path.join(cache, "." + state_name(n, until)[:-len(".json.gz")] + ".run")
+
+
+def making_cmd(vmflow, n, until, run):
+	"""the making run's command line: the lattice to t = until, checkpointed every 200 steps"""
+	return [vmflow, "run", CONFIG, "-o", run, "-q", "--set", "observers=[]",
+		"--set", "checkpoint.every=200", "--set", cells_set(n), "--set", INTEGRATOR,
+		"--set", "stages=[{name: run, until: %r}]" % until]
+
+
 def find_or_make_state(vmflow, n, until, cache):
 	"""the developed state's path: found in the cache or $VMFLOW_SCENES, else made into the
-	cache (a new file only: an existing one is never remade)"""
+	cache (a new file only: an existing one is never remade), resuming an interrupted making"""
 	name = state_name(n, until)
 	for d in [cache, os.environ.get("VMFLOW_SCENES", "")]:
 		if d and os.path.isfile(os.path.join(d, name)) and os.path.getsize(os.path.join(d, name)):
 			print("state %d x %d: %s (kept)" % (n, n, os.path.join(d, name)), file=sys.stderr)
 			return os.path.join(d, name)
 	os.makedirs(cache, exist_ok=True)
-	path = os.path.join(cache, name)
-	with tempfile.TemporaryDirectory(prefix="vmflow-scaling-") as tmp:
-		run = os.path.join(tmp, "run")
-		cmd = [vmflow, "run", CONFIG, "-o", run, "-q", "--set", "observers=[]",
-		       "--set", "checkpoint.enabled=false", "--set", cells_set(n), "--set", INTEGRATOR,
-		       "--set", "stages=[{name: run, until: %r}]" % until]
-		print("state %d x %d: making %s (the lattice to t = %g) ..." % (n, n, path, until),
-		      file=sys.stderr, flush=True)
-		rc, rss, wall, cpu, err = run_rss(cmd)
-		if rc:
-			sys.stderr.write(err)
-			print("scaling.py: making the %d x %d state failed (exit %d): %s" %
-			      (n, n, rc, " ".join(cmd)), file=sys.stderr)
-			return None
-		part = path + ".part%d" % os.getpid()
-		with open(os.path.join(run, "state_final.json"), "rb") as f, gzip.open(part, "wb") as g:
-			shutil.copyfileobj(f, g)
-		os.replace(part, path)
-	print("state %d x %d: made in %.0f s (%.0f s of CPU; peak %.0f MB)" % (n, n, wall, cpu, rss),
+	path, run = os.path.join(cache, name), making_run(cache, n, until)
+	if os.path.isfile(os.path.join(run, "checkpoint")):
+		cmd = [vmflow, "run", "--resume", run, "-q"]
+		how = "resuming %s" % run
+	else:
+		cmd = making_cmd(vmflow, n, until, run)
+		if os.path.isdir(run):  # a making that stopped before its first checkpoint
+			cmd.append("--overwrite")
+		how = "the lattice to t = %g" % until
+	print("state %d x %d: making %s (%s) ..." % (n, n, path, how), file=sys.stderr, flush=True)
+	rc, rss, wall, cpu, err = run_rss(cmd)
+	if rc:
+		sys.stderr.write(err)
+		print("scaling.py: making the %d x %d state %s (exit %d): %s%s" %
+		      (n, n, "was interrupted" if rc == 130 else "failed", rc, " ".join(cmd),
+		       "; the next invocation resumes it" if os.path.isfile(os.path.join(run, "checkpoint"))
+		       else ""), file=sys.stderr)
+		return None
+	part = path + ".part%d" % os.getpid()
+	with open(os.path.join(run, "state_final.json"), "rb") as f, gzip.open(part, "wb") as g:
+		shutil.copyfileobj(f, g)
+	os.replace(part, path)
+	shutil.rmtree(run)  # its product is kept: the state, compressed
+	print("state %d x %d: made in %.0f s (%.0f s of CPU%s; peak %.0f MB)" %
+	      (n, n, wall, cpu, ", since the resumption" if "--resume" in cmd else "", rss),
 	      file=sys.stderr, flush=True)
 	return path
 

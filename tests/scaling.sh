@@ -79,6 +79,19 @@ cp "$T/scenes/periodic20x20_zeta0.1_t168.json.gz" "$T/kept.gz"
 	cmp -s "$T/kept.gz" "$T/scenes/periodic20x20_zeta0.1_t168.json.gz" &&
 	ok || bad "the 20 x 20 state was not reused: $(cat "$T/err2")"
 
+# an interrupted making resumes from its checkpoint (here: stopped by --max-steps in the
+# making run's folder, with the making run's settings) and ends in the same state, byte for byte
+R="$T/resume/.periodic20x20_zeta0.1_t168.run"
+mkdir -p "$T/resume"
+"$B/vmflow" run "$S/configs/periodic_internal.yaml" -o "$R" -q --set 'observers=[]' \
+	--set checkpoint.every=200 --set 'tissue.cells=[20, 20]' \
+	--set 'integrator={plugin: heun, dt: 0.16}' --set 'stages=[{name: run, until: 168.64}]' \
+	--max-steps 500 >/dev/null 2>&1 &&
+	"$PY" "$H" "$B" --sizes 20 --states-only --cache "$T/resume" >/dev/null 2>"$T/err3" &&
+	grep -q "state 20 x 20: making .*(resuming " "$T/err3" &&
+	cmp -s <(gzip -dc "$T/kept.gz") <(gzip -dc "$T/resume/periodic20x20_zeta0.1_t168.json.gz") &&
+	[ ! -e "$R" ] && ok || bad "an interrupted making did not resume to its state: $(cat "$T/err3")"
+
 # bad options: named, exit 2, nothing run
 for o in "--sizes 0" "--sizes 20,two" "--threads 0" "--until -1" "--steps 0"; do
 	# shellcheck disable=SC2086
