@@ -31,13 +31,20 @@ struct vm_pool {
 	atomic_int next;         /* the next item to take */
 };
 
+/* Items are taken in runs of consecutive ones (an eighth of a thread's share): one thread
+ * then walks neighbouring items' memory in order, and two threads meet at the ends of runs,
+ * not at every item's. */
 static void take_items(vm_pool *p)
 {
+	int run = p->n / (8 * p->threads);
+	run = run < 1 ? 1 : run;
 	for (;;) {
-		int k = atomic_fetch_add_explicit(&p->next, 1, memory_order_relaxed);
+		int k = atomic_fetch_add_explicit(&p->next, run, memory_order_relaxed);
 		if (k >= p->n)
 			return;
-		p->fn(p->arg, k);
+		int k1 = k + run < p->n ? k + run : p->n;
+		for (; k < k1; k++)
+			p->fn(p->arg, k);
 	}
 }
 
