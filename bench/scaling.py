@@ -212,17 +212,26 @@ def threads_known(vmflow):
 
 def main():
 	ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-	ap.add_argument("build")
-	ap.add_argument("--sizes", default="50,100,200,400")
-	ap.add_argument("--steps", type=int, default=25)
-	ap.add_argument("--warmup", type=int, default=3)
-	ap.add_argument("--until", type=float, default=168.64)
-	ap.add_argument("--threads", default=None)
-	ap.add_argument("--rounds", type=int, default=2)
-	ap.add_argument("--memory-sizes", default="600,800")
-	ap.add_argument("--memory-steps", type=int, default=3)
-	ap.add_argument("--cache", default=None)
-	ap.add_argument("--states-only", action="store_true")
+	ap.add_argument("build", help="the build folder (its vmflow and vmflow_bench)")
+	ap.add_argument("--sizes", default="50,100,200,400",
+			help="box sides n of the n x n tissues timed (default %(default)s)")
+	ap.add_argument("--steps", type=int, default=25, help="timed steps per run (default %(default)s)")
+	ap.add_argument("--warmup", type=int, default=3,
+			help="untimed steps before them (default %(default)s)")
+	ap.add_argument("--until", type=float, default=168.64,
+			help="the time each state is developed to from its lattice (default %(default)s)")
+	ap.add_argument("--threads", default=None,
+			help="thread counts to compare, interleaved, e.g. 1,2 (default: the pipeline's)")
+	ap.add_argument("--rounds", type=int, default=2,
+			help="rounds of every size and count; medians over them (default %(default)s)")
+	ap.add_argument("--memory-sizes", default="600,800",
+			help="more sides whose memory is measured from the lattice (default %(default)s)")
+	ap.add_argument("--memory-steps", type=int, default=3,
+			help="steps of each memory run (default %(default)s)")
+	ap.add_argument("--cache", default=None,
+			help="where the developed states are kept (default BUILD/scenes)")
+	ap.add_argument("--states-only", action="store_true",
+			help="make the missing states and stop (any load will do)")
 	a = ap.parse_args()
 	a.build = os.path.abspath(a.build)
 	vmflow = os.path.join(a.build, "vmflow")
