@@ -19,18 +19,24 @@ vm_pipeline *th_load(const char *yaml, vm_registry *reg, vm_diag *d, char *file,
 	return pl;
 }
 
-void th_open(th_run *t, const char *yaml, const char *outdir)
+void th_run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume)
 {
 	memset(t, 0, sizeof *t);
 	t->reg = vm_registry_new();
 	t->pl = th_load(yaml, t->reg, &t->d, t->file, sizeof t->file);
 	if (!t->pl)
 		ck_abort_msg("pipeline failed to load:\n%s", th_diag_text(&t->d));
-	vm_run_opts o = {.outdir = outdir};
+	vm_run_opts o = {.outdir = out, .limit_steps = max_steps > 0, .max_steps = max_steps,
+			 .resume = resume};
 	if (vm_run_create(&t->run, t->pl, &o, &t->d))
 		ck_abort_msg("run failed to start:\n%s", th_diag_text(&t->d));
 	t->m = vm_run_mesh(t->run);
 	t->ctx = vm_run_ctx(t->run);
+}
+
+void th_open(th_run *t, const char *yaml, const char *outdir)
+{
+	th_run_into(t, yaml, outdir, 0, 0);
 }
 
 void th_close(th_run *t)

@@ -22,6 +22,9 @@ typedef struct th_run {
 vm_pipeline *th_load(const char *yaml, vm_registry *reg, vm_diag *d, char *file, int flen);
 /* Load and create a run (no output directory unless outdir); fails the test on error. */
 void th_open(th_run *t, const char *yaml, const char *outdir);
+/* th_open into out, stopped after max_steps (0: none), resumed from out's checkpoint if
+ * resume. */
+void th_run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume);
 void th_close(th_run *t);
 /* Energy and force at the current positions. */
 double th_eval(th_run *t);

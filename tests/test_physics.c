@@ -471,22 +471,6 @@ START_TEST(tree_ordering)
 }
 END_TEST
 
-/* a run of yaml into out, at most max_steps steps (0: to the end), resumed from out's
- * checkpoint if resume */
-static void run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume)
-{
-	memset(t, 0, sizeof *t);
-	t->reg = vm_registry_new();
-	t->pl = th_load(yaml, t->reg, &t->d, t->file, sizeof t->file);
-	ck_assert_ptr_nonnull(t->pl);
-	vm_run_opts o = {.outdir = out, .limit_steps = max_steps > 0, .max_steps = max_steps,
-			 .resume = resume};
-	ck_assert_msg(vm_run_create(&t->run, t->pl, &o, &t->d) == VM_OK, "%s",
-		      th_diag_text(&t->d));
-	t->m = vm_run_mesh(t->run);
-	t->ctx = vm_run_ctx(t->run);
-}
-
 START_TEST(tree_ordering_resumes)
 {
 	/* the kept separator tree goes into the checkpoint (checkpoint.c): a run stopped after
@@ -500,12 +484,12 @@ START_TEST(tree_ordering_resumes)
 	th_run ref, t;
 	th_tmpdir(dir, sizeof dir);
 	snprintf(out, sizeof out, "%s/ref", dir);
-	run_into(&ref, yaml, out, 0, 0);
+	th_run_into(&ref, yaml, out, 0, 0);
 	snprintf(out, sizeof out, "%s/run", dir);
-	run_into(&t, yaml, out, 1500, 0);
+	th_run_into(&t, yaml, out, 1500, 0);
 	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 	th_close(&t);
-	run_into(&t, yaml, out, 0, 1);
+	th_run_into(&t, yaml, out, 0, 1);
 	ck_assert_int_eq(t.ctx->step, 1500);
 	while (ref.ctx->step < 1500)
 		ck_assert_int_eq(vm_run_advance(ref.run, &ref.d), VM_OK);

@@ -249,21 +249,6 @@ START_TEST(observers_sample_far_from_t0)
 }
 END_TEST
 
-/* A run of yaml into out, stopped after max_steps (0: none) or resumed (resume). */
-static void run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume)
-{
-	memset(t, 0, sizeof *t);
-	t->reg = vm_registry_new();
-	t->pl = th_load(yaml, t->reg, &t->d, t->file, sizeof t->file);
-	ck_assert_ptr_nonnull(t->pl);
-	vm_run_opts o = {.outdir = out, .limit_steps = max_steps > 0, .max_steps = max_steps,
-			 .resume = resume};
-	ck_assert_msg(vm_run_create(&t->run, t->pl, &o, &t->d) == VM_OK, "%s",
-		      th_diag_text(&t->d));
-	t->m = vm_run_mesh(t->run);
-	t->ctx = vm_run_ctx(t->run);
-}
-
 START_TEST(resume_keeps_stage_start)
 {
 	/* stopped in its second stage, a run resumes with that stage's start, t = 1, not the
@@ -277,11 +262,11 @@ START_TEST(resume_keeps_stage_start)
 	th_tmpdir(dir, sizeof dir);
 	snprintf(out, sizeof out, "%s/run", dir);
 	th_run t;
-	run_into(&t, yaml, out, 150, 0);
+	th_run_into(&t, yaml, out, 150, 0);
 	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 	ck_assert_int_eq(t.ctx->step, 150);
 	th_close(&t);
-	run_into(&t, yaml, out, 0, 1);
+	th_run_into(&t, yaml, out, 0, 1);
 	ck_assert_int_eq(t.ctx->stage, 1);
 	ck_assert_double_eq(t.ctx->stage_t0, 1.0);
 	ck_assert_double_eq_tol(t.ctx->t, 1.5, 1e-12);
