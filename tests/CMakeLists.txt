@@ -49,6 +49,9 @@ set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(outputs PROPERTIES TIMEOUT 600)
 # --threads N: its values, the count recorded, resumed on another count, the same bits
+# the shell harness (lib.sh): its temporary folder survives signals to just-started processes
+add_test(NAME harness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/harness.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(harness PROPERTIES TIMEOUT 120)
 add_test(NAME threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(threads PROPERTIES TIMEOUT 600)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -33,7 +33,13 @@ finish() {
 	[ -z "${skipped:-}" ] || exit 77
 	exit 0
 }
+# Only the script's own shell cleans up. `cmd &` forks a copy of this shell that keeps its
+# traps until it execs cmd: a signal in that window (a test that kills a run as it starts,
+# `kill -TERM $!` right after `&`) made the copy run this trap and remove T from under the
+# script, whose later assertions then failed on missing files.
+TH_SHELL=$BASHPID
 th_exit() {
+	[ "$BASHPID" = "$TH_SHELL" ] || return 0
 	cleanup
 	if [ -n "${KEEP:-}" ]; then
 		echo "kept $T"
