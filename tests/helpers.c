@@ -87,3 +87,16 @@ int th_main(Suite *s)
 	srunner_free(sr);
 	return nf ? 1 : 0;
 }
+
+int th_count_lines(const char *path)
+{
+	FILE *f = fopen(path, "r");
+	ck_assert_msg(f != NULL, "cannot open %s", path);
+	int lines = 0;
+	char buf[512];
+	while (fgets(buf, sizeof buf, f))
+		if (strchr(buf, '\n') || feof(f))
+			lines++;
+	fclose(f);
+	return lines;
+}

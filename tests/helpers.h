@@ -26,6 +26,8 @@ void th_open(th_run *t, const char *yaml, const char *outdir);
  * resume. */
 void th_run_into(th_run *t, const char *yaml, const char *out, long max_steps, int resume);
 void th_close(th_run *t);
+/* The number of lines of file path (fails the test if it cannot be opened). */
+int th_count_lines(const char *path);
 /* Energy and force at the current positions. */
 double th_eval(th_run *t);
 /* Joined diagnostics, for assertions. */

@@ -274,6 +274,15 @@ static fr_accounts *friction_accounts(th_run *t)
 	return &((fr_state_head *)t->run->dissipation.state)->acc;
 }
 
+/* the accounts of t's factor set so that its next T1 step orders anew */
+static void order_at_next_t1(th_run *t)
+{
+	fr_accounts *f = friction_accounts(t);
+	f->refresh_ns = 0;
+	f->lnz_order = 1;
+	f->excess_ns = HUGE_VAL;
+}
+
 static void assert_same_trajectory(th_run *a, th_run *b, const char *what)
 {
 	ck_assert_msg(a->ctx->t1_count == b->ctx->t1_count, "%s: %ld T1s against %ld", what,
@@ -435,12 +444,8 @@ START_TEST(tree_ordering)
 			for (int q = 0; q < 3; q++)
 				ck_assert_int_eq(vm_run_advance(all[q]->run, &all[q]->d), VM_OK);
 		long ord = a->orderings, ordn = b->orderings;
-		for (int q = 0; q < 2; q++) { /* the next T1 step orders anew */
-			fr_accounts *f = friction_accounts(all[q]);
-			f->refresh_ns = 0;
-			f->lnz_order = 1;
-			f->excess_ns = HUGE_VAL;
-		}
+		for (int q = 0; q < 2; q++)
+			order_at_next_t1(all[q]);
 		step_all_to_t1(all, 3);
 		ck_assert_int_eq(a->orderings, ord + 1);
 		ck_assert_int_eq(b->orderings, ordn + 1);
@@ -500,12 +505,8 @@ START_TEST(tree_ordering_resumes)
 	long ord = a->orderings;
 	ck_assert_int_eq(b->orderings, ord);
 	th_run *both[2] = {&ref, &t};
-	for (int q = 0; q < 2; q++) { /* the next T1 step orders anew */
-		fr_accounts *f = friction_accounts(both[q]);
-		f->refresh_ns = 0;
-		f->lnz_order = 1;
-		f->excess_ns = HUGE_VAL;
-	}
+	for (int q = 0; q < 2; q++)
+		order_at_next_t1(both[q]);
 	step_all_to_t1(both, 2);
 	ck_assert_int_eq(a->orderings, ord + 1);
 	ck_assert_double_eq(a->lnz_tree, tree); /* on the kept tree */

@@ -179,13 +179,7 @@ START_TEST(interrupt_writes_final_state)
 	ck_assert_double_eq_tol(time, 0.01, 1e-15);
 	vm_mesh_free(m);
 	snprintf(path, sizeof path, "%s/log.csv", dir);
-	FILE *f = fopen(path, "r");
-	ck_assert_ptr_nonnull(f);
-	int lines = 0;
-	char buf[512];
-	while (fgets(buf, sizeof buf, f))
-		lines++;
-	fclose(f);
+	int lines = th_count_lines(path);
 	ck_assert_int_eq(lines, 3); /* header, t = 0, the final sample at t = 0.01 */
 	th_close(&t);
 }
@@ -238,13 +232,7 @@ START_TEST(observers_sample_far_from_t0)
 	ck_assert_int_eq(t.ctx->step, 200);
 	th_close(&t);
 	snprintf(path, sizeof path, "%s/log.csv", out);
-	FILE *f = fopen(path, "r");
-	ck_assert_ptr_nonnull(f);
-	int lines = 0;
-	char buf[512];
-	while (fgets(buf, sizeof buf, f))
-		lines++;
-	fclose(f);
+	int lines = th_count_lines(path);
 	ck_assert_int_eq(lines, 1 + 21); /* header, t0 and every 10th of 200 steps */
 }
 END_TEST
