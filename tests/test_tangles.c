@@ -763,6 +763,107 @@ START_TEST(common_translation_makes_no_look_due)
 }
 END_TEST
 
+/* the junction joining u and v, -1 if none */
+static int junction_of(const vm_mesh *m, int u, int v)
+{
+	for (int s = 0; s < m->vdeg[u]; s++)
+		if (m->vnb[VM_MAXDEG * u + s] == v)
+			return m->vedge[VM_MAXDEG * u + s];
+	return -1;
+}
+
+/* A look across a neighbour junction longer than turnover does not compare the pairs
+ * beyond it, yet its gap may rest on them (the pairs there count as no nearer than that
+ * junction's shrinking to turnover, or as near as they are if farther). A T1 that rewires
+ * the far end of that junction puts other junctions beyond it, and the look's gap no
+ * longer holds: its look is due. Cell c of junction z-u (0.004, its T1 in the first
+ * pass, which gives u the neighbour v5 of z) has the chain v5 u x y s: x-u is 0.54 long,
+ * f = x-y 0.40, and y lies 0.009 inside u's new junction to v5. f's look, before the T1,
+ * saw none of that and noted a gap of 0.11. Then x moves 0.042 toward u (x-u down to
+ * 0.497) and y 0.013 across u-v5: f has turned over, and the full pass gives it its T1;
+ * the listed pass must too (on the old bound it skipped the look and left c crossed). */
+START_TEST(listed_pass_looks_again_past_a_rewired_neighbour)
+{
+	vm_mesh *m = lattice(8, 6), *ref, *m2;
+	int et = 4, z = m->edge[2 * et], u = m->edge[2 * et + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m, et, &cc));
+	int c = cc.c1, v5 = around(m, c, z, -1), x = around(m, c, u, 1), y = around(m, c, x, 1);
+	int s = around(m, c, y, 1), f = junction_of(m, x, y);
+	ck_assert_int_lt(f, et); /* f's look comes before the T1 in the pass */
+	/* a frame at the midpoint of z-u: t toward v5, n into c */
+	double o[2] = {m->x[2 * v5], m->x[2 * v5 + 1]}, pz[2], pu[2], px[2];
+	vm_box_delta(&m->box, o, m->x + 2 * z, pz);
+	vm_box_delta(&m->box, o, m->x + 2 * u, pu);
+	vm_box_delta(&m->box, o, m->x + 2 * x, px);
+	double mid[2] = {0.5 * (pz[0] + pu[0]), 0.5 * (pz[1] + pu[1])}, t[2], n[2], du[2];
+	double lt = hypot(mid[0], mid[1]), lu = hypot(pu[0] - pz[0], pu[1] - pz[1]);
+	t[0] = -mid[0] / lt;
+	t[1] = -mid[1] / lt;
+	n[0] = -t[1];
+	n[1] = t[0];
+	if ((px[0] - mid[0]) * n[0] + (px[1] - mid[1]) * n[1] < 0) {
+		n[0] = -n[0];
+		n[1] = -n[1];
+	}
+	du[0] = (pu[0] - pz[0]) / lu;
+	du[1] = (pu[1] - pz[1]) / lu;
+	const int vs[5] = {z, u, x, y, s};
+	const double at[5][2] = {{-0.002, 0}, {0.002, 0}, {0.47, 0.275}, {0.74, 0.009}, {1.05, 0.69}};
+	for (int k = 0; k < 5; k++) {
+		for (int i = 0; i < 2; i++)
+			m->x[2 * vs[k] + i] = o[i] + mid[i] + (k < 2 ? at[k][0] * du[i]
+							   : at[k][0] * t[i] + at[k][1] * n[i]);
+		vm_mesh_wrap_vertex(m, vs[k]);
+	}
+	ck_assert_int_eq(unsound(m), 0);
+	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+	ck_assert_int_eq(vm_mesh_copy(&m2, m), VM_OK);
+	vm_pool *pool = vm_pool_new(2);
+	ck_assert_ptr_nonnull(pool);
+	vm_t1_list l = {.skin = 0.05}, l2 = {.skin = 0.05};
+	ck_assert_int_eq(vm_t1_pass_listed(m, &l, INFINITY, 0.01, 0.011, 0.5, NULL, NULL, NULL,
+					   NULL, NULL), 1);
+	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, INFINITY, 0.01, 0.011, 0.5, NULL, NULL,
+					      NULL, NULL, NULL, pool), 1);
+	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
+	/* the T1 rewired u to v5, kept x, and left x-u longer than turnover */
+	ck_assert_int_ge(junction_of(m, u, v5), 0);
+	ck_assert_int_ge(junction_of(m, u, x), 0);
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * x, m->x + 2 * u, d);
+	double lxu = hypot(d[0], d[1]), mx = lxu - 0.497, my = 0.013;
+	ck_assert_double_gt(lxu, 0.53);
+	vm_mesh *q[3] = {m, m2, ref};
+	for (int k = 0; k < 3; k++) {
+		for (int i = 0; i < 2; i++) {
+			q[k]->x[2 * x + i] += mx * d[i] / lxu;
+			q[k]->x[2 * y + i] -= my * n[i];
+		}
+		vm_mesh_wrap_vertex(q[k], x);
+		vm_mesh_wrap_vertex(q[k], y);
+	}
+	ck_assert_int_eq(vm_cell_defect(ref, c, NULL, NULL, NULL), VM_CELL_CROSSED);
+	double moved = mx > my ? mx : my;
+	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
+	ck_assert_int_eq(unsound(ref), 0);
+	ck_assert_int_eq(vm_t1_pass_listed(m, &l, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL,
+					   NULL), 1);
+	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL,
+					      NULL, NULL, pool), 1);
+	for (int k = 0; k < 2; k++) {
+		ck_assert_mem_eq(q[k]->x, ref->x, 2 * (size_t)ref->nv * sizeof(double));
+		ck_assert_mem_eq(q[k]->edge, ref->edge, 2 * (size_t)ref->ne * sizeof(int));
+	}
+	vm_t1_list_free(&l);
+	vm_t1_list_free(&l2);
+	vm_pool_free(pool);
+	vm_mesh_free(m2);
+	vm_mesh_free(m);
+	vm_mesh_free(ref);
+}
+END_TEST
+
 int main(void)
 {
 	const char *b = getenv("VMFLOW_BUILD_DIR");
@@ -780,6 +881,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);
+	tcase_add_test(tc, listed_pass_looks_again_past_a_rewired_neighbour);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);

@@ -428,10 +428,14 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 
 /* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
  * positions within two junctions of its junction's ends: the looks of the junctions
- * there are due as much earlier as a or b moved (and seen as much earlier). It reads the adjacency of its ends and
- * of their neighbours across a junction shorter than turnover: the looks of the
- * junctions at one of the four are due, and those of the junctions next to them whose
- * junction to them may have been that short at their last look. */
+ * there are due as much earlier as a or b moved (and seen as much earlier). It reads the
+ * adjacency of its ends and of their neighbours: the looks of the junctions at one of the
+ * four are due. So are those of the junctions next to them, unless their junction to
+ * the rewired vertex was, at their last look, no shorter than turnover plus twice the gap
+ * the look noted: through a junction that short the look compared the pairs beyond it
+ * (and across a longer one its gap stood on those pairs as much as on that junction's
+ * shrinking to turnover), and the rewiring put other junctions there. Past that length
+ * the junction's shrinking alone bounds the gap, whatever lies beyond it. */
 static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
 			const double old[2][2])
 {
@@ -463,13 +467,15 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
 			due[f] = -INFINITY;
 			/* u-v at the last looks of u's junctions: no shorter than now less
-			 * twice the moves since (the T1s' moves counted in seen) */
+			 * twice the moves since (the T1s' moves counted in seen); the gap
+			 * a look noted is due - seen (both lowered alike since) */
 			double d[2];
 			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
 			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int g = m->vedge[VM_MAXDEG * u + q];
-				if (!(l - 2 * (r->total - r->seen[g]) >= r->to))
+				double gap = due[g] - r->seen[g];
+				if (!(l - 2 * (r->total - r->seen[g]) >= r->to + 2 * (gap > 0 ? gap : 0)))
 					due[g] = -INFINITY;
 			}
 		}
