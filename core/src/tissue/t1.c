@@ -605,7 +605,10 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
- * some cell? Every pair turned_over tests is among the pairs tested here. With gap, a
+ * some cell? Every pair turned_over tests is among the pairs tested here (the pairs
+ * beyond a neighbour are passed over together when the box of the two junctions beyond
+ * it lies apart from the box of the other side's two, by more than the gap so far: none
+ * of them can cross, nor be nearer than that). With gap, a
  * look that finds none says how far a vertex must move before one can (*gap: half the
  * smallest distance between the pairs compared, and between the pairs a neighbour
  * junction longer than to would bring, at least half what it has to shrink by to be
@@ -641,6 +644,18 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
 				return 1;
 		}
+	/* the boxes of a's junctions (0) and b's (1): low and high corners */
+	double bx[2][2][2];
+	for (int i = 0; i < 2; i++) {
+		bx[0][0][i] = bx[0][1][i] = 0;
+		bx[1][0][i] = bx[1][1][i] = rb[i];
+		for (int j = 0; j < 2; j++) {
+			bx[0][0][i] = pa[j][i] < bx[0][0][i] ? pa[j][i] : bx[0][0][i];
+			bx[0][1][i] = pa[j][i] > bx[0][1][i] ? pa[j][i] : bx[0][1][i];
+			bx[1][0][i] = sb[j][i] < bx[1][0][i] ? sb[j][i] : bx[1][0][i];
+			bx[1][1][i] = sb[j][i] > bx[1][1][i] ? sb[j][i] : bx[1][1][i];
+		}
+	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	for (int side = 0; side < 2; side++)
 		for (int i = 0; i < 2; i++) {
@@ -659,14 +674,32 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 				if (sh >= g)
 					continue;
 			}
+			double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
+			int nw = 0;
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
 				if (w == from || w < 0)
 					continue;
-				double rw[2];
+				double *rw = rws[nw++];
 				vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, rw);
-				rw[0] += rv[0];
-				rw[1] += rv[1];
+				for (int q = 0; q < 2; q++) {
+					rw[q] += rv[q];
+					lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
+					hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
+				}
+			}
+			/* the boxes of the junctions beyond v and of the other side's apart by
+			 * no less than gv: none of their pairs crosses or lowers gv */
+			const double *bl = bx[side ? 0 : 1][0], *bh = bx[side ? 0 : 1][1];
+			double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
+			double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
+			ox = ox > 0 ? ox : 0;
+			oy = oy > 0 ? oy : 0;
+			double b2 = ox * ox + oy * oy;
+			if (b2 > 0 && (!gap || b2 >= gv))
+				nw = 0;
+			for (int k = 0; k < nw; k++) {
+				double *rw = rws[k];
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
