@@ -772,19 +772,24 @@ static int junction_of(const vm_mesh *m, int u, int v)
 	return -1;
 }
 
-/* A look across a neighbour junction longer than turnover does not compare the pairs
- * beyond it, yet its gap may rest on them (the pairs there count as no nearer than that
- * junction's shrinking to turnover, or as near as they are if farther). A T1 that rewires
- * the far end of that junction puts other junctions beyond it, and the look's gap no
- * longer holds: its look is due. Cell c of junction z-u (0.004, its T1 in the first
- * pass, which gives u the neighbour v5 of z) has the chain v5 u x y s: x-u is 0.54 long,
- * f = x-y 0.40, and y lies 0.009 inside u's new junction to v5. f's look, before the T1,
- * saw none of that and noted a gap of 0.11. Then x moves 0.042 toward u (x-u down to
- * 0.497) and y 0.013 across u-v5: f has turned over, and the full pass gives it its T1;
- * the listed pass must too (on the old bound it skipped the look and left c crossed). */
-START_TEST(listed_pass_looks_again_past_a_rewired_neighbour)
+static int veto_one(void *data, int e)
 {
-	vm_mesh *m = lattice(8, 6), *ref, *m2;
+	return e == *(const int *)data;
+}
+
+/* The chain v5 u x y s of cell c of junction z-u (the 8 x 6 lattice's junction 4), z
+ * and u at mid -/+ dz along z-u, x, y and s at at[k] (along t, along n) from mid, t
+ * toward v5 and n into c; then three passes alike (listed, listed on two threads, full):
+ * the first gives z-u its T1 (u the neighbour v5 of z); x moves toward u until x-u is
+ * 0.497, y by ymove across u-v5; the second. Returns the second pass's T1s (-1: not such
+ * a case: a cell unsound at the start, or another first pass), the three passes asserted
+ * alike to the bit; *slack: the gap f = x-y's look notes at the start (a listed pass
+ * without the T1) less the moves of the T1 and of the step after it (> 0: no vertex
+ * moved as far as that look's gap, had nothing else made it due). */
+static int rewired_chain(double dz, const double at[3][2], double ymove, vm_pool *pool,
+			 double *slack)
+{
+	vm_mesh *m = lattice(8, 6), *q[3];
 	int et = 4, z = m->edge[2 * et], u = m->edge[2 * et + 1];
 	vm_t1_cells cc;
 	ck_assert_ptr_null(vm_t1_blocked(m, et, &cc));
@@ -809,58 +814,122 @@ START_TEST(listed_pass_looks_again_past_a_rewired_neighbour)
 	du[0] = (pu[0] - pz[0]) / lu;
 	du[1] = (pu[1] - pz[1]) / lu;
 	const int vs[5] = {z, u, x, y, s};
-	const double at[5][2] = {{-0.002, 0}, {0.002, 0}, {0.47, 0.275}, {0.74, 0.009}, {1.05, 0.69}};
 	for (int k = 0; k < 5; k++) {
 		for (int i = 0; i < 2; i++)
-			m->x[2 * vs[k] + i] = o[i] + mid[i] + (k < 2 ? at[k][0] * du[i]
-							   : at[k][0] * t[i] + at[k][1] * n[i]);
+			m->x[2 * vs[k] + i] = o[i] + mid[i] + (k < 2 ? (2 * k - 1) * dz * du[i]
+							   : at[k - 2][0] * t[i] + at[k - 2][1] * n[i]);
 		vm_mesh_wrap_vertex(m, vs[k]);
 	}
-	ck_assert_int_eq(unsound(m), 0);
-	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
-	ck_assert_int_eq(vm_mesh_copy(&m2, m), VM_OK);
-	vm_pool *pool = vm_pool_new(2);
-	ck_assert_ptr_nonnull(pool);
-	vm_t1_list l = {.skin = 0.05}, l2 = {.skin = 0.05};
-	ck_assert_int_eq(vm_t1_pass_listed(m, &l, INFINITY, 0.01, 0.011, 0.5, NULL, NULL, NULL,
-					   NULL, NULL), 1);
-	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, INFINITY, 0.01, 0.011, 0.5, NULL, NULL,
-					      NULL, NULL, NULL, pool), 1);
-	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
-	/* the T1 rewired u to v5, kept x, and left x-u longer than turnover */
-	ck_assert_int_ge(junction_of(m, u, v5), 0);
-	ck_assert_int_ge(junction_of(m, u, x), 0);
+	int rc = -1;
+	vm_t1_list l[2] = {{.skin = 0.05}, {.skin = 0.05}};
+	q[0] = m;
+	ck_assert_int_eq(vm_mesh_copy(&q[1], m), VM_OK);
+	ck_assert_int_eq(vm_mesh_copy(&q[2], m), VM_OK);
+	if (unsound(m))
+		goto done;
+	vm_mesh *nt;
+	vm_t1_list lnt = {.skin = 0.05};
+	ck_assert_int_eq(vm_mesh_copy(&nt, m), VM_OK);
+	ck_assert_int_eq(vm_t1_pass_listed(nt, &lnt, INFINITY, 0.01, 0.011, 0.5, veto_one, NULL,
+					   &et, NULL, NULL), 0);
+	double look = lnt.due[f] - lnt.total, told[2] = {m->x[2 * u], m->x[2 * u + 1]};
+	vm_t1_list_free(&lnt);
+	vm_mesh_free(nt);
+	int n1 = vm_t1_pass_listed(q[0], &l[0], INFINITY, 0.01, 0.011, 0.5, NULL, NULL, NULL,
+				   NULL, NULL);
+	ck_assert_int_eq(vm_t1_pass_listed_on(q[1], &l[1], INFINITY, 0.01, 0.011, 0.5, NULL, NULL,
+					      NULL, NULL, NULL, pool), n1);
+	ck_assert_int_eq(vm_t1_pass(q[2], 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), n1);
+	/* the T1 rewired u to v5 and kept x */
+	if (n1 != 1 || junction_of(m, u, v5) < 0 || junction_of(m, u, x) < 0 || unsound(m))
+		goto done;
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * x, m->x + 2 * u, d);
-	double lxu = hypot(d[0], d[1]), mx = lxu - 0.497, my = 0.013;
-	ck_assert_double_gt(lxu, 0.53);
-	vm_mesh *q[3] = {m, m2, ref};
+	double lxu = hypot(d[0], d[1]), mx = lxu - 0.497;
+	double moved = mx > ymove ? mx : ymove, dt[2];
+	vm_box_delta(&m->box, told, m->x + 2 * u, dt);
+	*slack = look - 2 * hypot(dt[0], dt[1]) - moved; /* z moved as far as u */
 	for (int k = 0; k < 3; k++) {
 		for (int i = 0; i < 2; i++) {
 			q[k]->x[2 * x + i] += mx * d[i] / lxu;
-			q[k]->x[2 * y + i] -= my * n[i];
+			q[k]->x[2 * y + i] -= ymove * n[i];
 		}
 		vm_mesh_wrap_vertex(q[k], x);
 		vm_mesh_wrap_vertex(q[k], y);
 	}
-	ck_assert_int_eq(vm_cell_defect(ref, c, NULL, NULL, NULL), VM_CELL_CROSSED);
-	double moved = mx > my ? mx : my;
-	ck_assert_int_eq(vm_t1_pass(ref, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 1);
-	ck_assert_int_eq(unsound(ref), 0);
-	ck_assert_int_eq(vm_t1_pass_listed(m, &l, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL,
-					   NULL), 1);
-	ck_assert_int_eq(vm_t1_pass_listed_on(m2, &l2, moved, 0.01, 0.011, 0.5, NULL, NULL, NULL,
-					      NULL, NULL, pool), 1);
+	rc = vm_t1_pass(q[2], 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL);
+	ck_assert_int_eq(vm_t1_pass_listed(q[0], &l[0], moved, 0.01, 0.011, 0.5, NULL, NULL,
+					   NULL, NULL, NULL), rc);
+	ck_assert_int_eq(vm_t1_pass_listed_on(q[1], &l[1], moved, 0.01, 0.011, 0.5, NULL, NULL,
+					      NULL, NULL, NULL, pool), rc);
 	for (int k = 0; k < 2; k++) {
-		ck_assert_mem_eq(q[k]->x, ref->x, 2 * (size_t)ref->nv * sizeof(double));
-		ck_assert_mem_eq(q[k]->edge, ref->edge, 2 * (size_t)ref->ne * sizeof(int));
+		ck_assert_mem_eq(q[k]->x, q[2]->x, 2 * (size_t)m->nv * sizeof(double));
+		ck_assert_mem_eq(q[k]->edge, q[2]->edge, 2 * (size_t)m->ne * sizeof(int));
 	}
-	vm_t1_list_free(&l);
-	vm_t1_list_free(&l2);
+done:
+	for (int k = 0; k < 3; k++)
+		vm_mesh_free(q[k]);
+	vm_t1_list_free(&l[0]);
+	vm_t1_list_free(&l[1]);
+	return rc;
+}
+
+/* A look across a neighbour junction longer than turnover does not compare the pairs
+ * beyond it, yet its gap may rest on them (the pairs there count as no nearer than that
+ * junction's shrinking to turnover, or as near as they are if farther). A T1 that rewires
+ * the far end of that junction puts other junctions beyond it, and the look's gap no
+ * longer holds: its look is due. Here (rewired_chain) z-u is 0.004, x-u 0.54 long, f =
+ * x-y 0.40, and y lies 0.009 inside u's junction to v5 after the T1; f's look, before the
+ * T1, saw none of that and noted a gap of 0.11. Then x moves 0.042 toward u and y 0.013
+ * across u-v5: f has turned over, and the full pass gives it its T1; the listed pass must
+ * too (on the old bound it skipped the look and left c crossed). */
+START_TEST(listed_pass_looks_again_past_a_rewired_neighbour)
+{
+	vm_pool *pool = vm_pool_new(2);
+	ck_assert_ptr_nonnull(pool);
+	const double at[3][2] = {{0.47, 0.275}, {0.74, 0.009}, {1.05, 0.69}};
+	double slack = NAN;
+	ck_assert_int_eq(rewired_chain(0.002, at, 0.013, pool, &slack), 1);
 	vm_pool_free(pool);
-	vm_mesh_free(m2);
-	vm_mesh_free(m);
-	vm_mesh_free(ref);
+}
+END_TEST
+
+/* The same family drawn at random (x, y and s about the cell, z-u 0.001 to 0.01 long, y
+ * 0.003 to 0.03 inside u-v5): in every case the listed pass gives the T1s of the full one
+ * (rewired_chain asserts it); and the family reaches the case: f's T1 comes in the second
+ * pass in many, with moves that are within the gap its look noted before the T1 in some
+ * (the old bound skipped those looks). */
+START_TEST(listed_pass_agrees_on_rewired_chains)
+{
+	vm_pool *pool = vm_pool_new(2);
+	ck_assert_ptr_nonnull(pool);
+	uint64_t st = 0x9e3779b97f4a7c15ull;
+	int cases = 0, turned = 0, within = 0;
+	for (int k = 0; k < 20000; k++) {
+		double r[7];
+		for (int i = 0; i < 7; i++) { /* xorshift64*: the same draws everywhere */
+			st ^= st >> 12;
+			st ^= st << 25;
+			st ^= st >> 27;
+			r[i] = (double)((st * 0x2545f4914f6cdd1dull) >> 11) * 0x1p-53;
+		}
+		const double at[3][2] = {{0.8 * r[0], 0.02 + 0.58 * r[1]},
+					 {0.15 + 0.65 * r[2], 0.003 + 0.027 * r[3]},
+					 {1.2 * r[4], 0.05 + 0.75 * r[5]}};
+		double lxu = hypot(at[0][0], at[0][1]);
+		double lxy = hypot(at[0][0] - at[1][0], at[0][1] - at[1][1]);
+		if (lxu < 0.53 || lxu > 0.56 || lxy > 0.45 || lxy < 0.03)
+			continue;
+		double slack = NAN;
+		int n = rewired_chain(0.0005 + 0.0045 * r[6], at, at[1][1] + 0.004, pool, &slack);
+		cases += n >= 0;
+		turned += n > 0;
+		within += n > 0 && slack > 0;
+	}
+	ck_assert_int_gt(cases, 100);
+	ck_assert_int_gt(turned, 100);
+	ck_assert_int_gt(within, 30);
+	vm_pool_free(pool);
 }
 END_TEST
 
@@ -882,6 +951,7 @@ int main(void)
 	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);
 	tcase_add_test(tc, listed_pass_looks_again_past_a_rewired_neighbour);
+	tcase_add_test(tc, listed_pass_agrees_on_rewired_chains);
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
