@@ -603,6 +603,13 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 	return 0;
 }
 
+/* d's two lanes into p */
+static inline void vset(double *p, vm_v2d d)
+{
+	p[0] = d[0];
+	p[1] = d[1];
+}
+
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
  * some cell? Every pair turned_over tests is among the pairs tested here (the pairs
@@ -613,8 +620,10 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
  * smallest distance between the pairs compared, and between the pairs a neighbour
  * junction longer than to would bring, at least half what it has to shrink by to be
  * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
-static int may_have_turned(const vm_mesh *m, int e, double to2, double to, double *gap)
+static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
+			   double *gap)
 {
+	const vm_v2d *X = (const vm_v2d *)m->x;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	if (gap)
 		*gap = INFINITY;
@@ -622,16 +631,16 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 		return 0;
 	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
 	int pv[2], sv[2], np = 0, ns = 0;
-	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, rb);
+	vset(rb, vm_vbox_delta(vb, X[b] - X[a]));
 	for (int k = 0; k < 3; k++) {
 		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
 		if (u != b) {
 			pv[np] = u;
-			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * u, pa[np++]);
+			vset(pa[np++], vm_vbox_delta(vb, X[u] - X[a]));
 		}
 		if (w != a) {
 			sv[ns] = w;
-			vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * w, sb[ns]);
+			vset(sb[ns], vm_vbox_delta(vb, X[w] - X[b]));
 			sb[ns][0] += rb[0];
 			sb[ns++][1] += rb[1];
 		}
@@ -681,7 +690,7 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 				if (w == from || w < 0)
 					continue;
 				double *rw = rws[nw++];
-				vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, rw);
+				vset(rw, vm_vbox_delta(vb, X[w] - X[v]));
 				for (int q = 0; q < 2; q++) {
 					rw[q] += rv[q];
 					lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
@@ -891,7 +900,7 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 		if (r->due)
 			r->looks[0]++;
 		double gap;
-		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
+		if (!may_have_turned(m, vb, e, r->to2, r->to, r->due ? &gap : NULL)) {
 			if (r->due) {
 				r->due[e] = r->total + gap;
 				r->seen[e] = r->total;
@@ -974,7 +983,7 @@ static void scan_words(void *arg, int item)
 				double gap;
 				if (r->total < r->due[e])
 					c = SCAN_SKIP;
-				else if (!may_have_turned(m, e, r->to2, r->to, &gap)) {
+				else if (!may_have_turned(m, j->vb, e, r->to2, r->to, &gap)) {
 					c = SCAN_NONE_FOUND;
 					l->scan_gap[e] = gap;
 				}
