@@ -428,10 +428,14 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
 
 /* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
  * positions within two junctions of its junction's ends: the looks of the junctions
- * there are due as much earlier as a or b moved (and seen as much earlier). It reads the adjacency of its ends and
- * of their neighbours across a junction shorter than turnover: the looks of the
- * junctions at one of the four are due, and those of the junctions next to them whose
- * junction to them may have been that short at their last look. */
+ * there are due as much earlier as a or b moved (and seen as much earlier). It reads the
+ * adjacency of its ends and of their neighbours: the looks of the junctions at one of the
+ * four are due. So are those of the junctions next to them, unless their junction to
+ * the rewired vertex was, at their last look, no shorter than turnover plus twice the gap
+ * the look noted: through a junction that short the look compared the pairs beyond it
+ * (and across a longer one its gap stood on those pairs as much as on that junction's
+ * shrinking to turnover), and the rewiring put other junctions there. Past that length
+ * the junction's shrinking alone bounds the gap, whatever lies beyond it. */
 static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
 			const double old[2][2])
 {
@@ -463,13 +467,15 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
 			due[f] = -INFINITY;
 			/* u-v at the last looks of u's junctions: no shorter than now less
-			 * twice the moves since (the T1s' moves counted in seen) */
+			 * twice the moves since (the T1s' moves counted in seen); the gap
+			 * a look noted is due - seen (both lowered alike since) */
 			double d[2];
 			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
 			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int g = m->vedge[VM_MAXDEG * u + q];
-				if (!(l - 2 * (r->total - r->seen[g]) >= r->to))
+				double gap = due[g] - r->seen[g];
+				if (!(l - 2 * (r->total - r->seen[g]) >= r->to + 2 * (gap > 0 ? gap : 0)))
 					due[g] = -INFINITY;
 			}
 		}
@@ -597,15 +603,27 @@ static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to
 	return 0;
 }
 
+/* d's two lanes into p */
+static inline void vset(double *p, vm_v2d d)
+{
+	p[0] = d[0];
+	p[1] = d[1];
+}
+
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
- * some cell? Every pair turned_over tests is among the pairs tested here. With gap, a
+ * some cell? Every pair turned_over tests is among the pairs tested here (the pairs
+ * beyond a neighbour are passed over together when the box of the two junctions beyond
+ * it lies apart from the box of the other side's two, by more than the gap so far: none
+ * of them can cross, nor be nearer than that). With gap, a
  * look that finds none says how far a vertex must move before one can (*gap: half the
  * smallest distance between the pairs compared, and between the pairs a neighbour
  * junction longer than to would bring, at least half what it has to shrink by to be
  * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
-static int may_have_turned(const vm_mesh *m, int e, double to2, double to, double *gap)
+static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
+			   double *gap)
 {
+	const vm_v2d *X = (const vm_v2d *)m->x;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	if (gap)
 		*gap = INFINITY;
@@ -613,16 +631,16 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 		return 0;
 	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
 	int pv[2], sv[2], np = 0, ns = 0;
-	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, rb);
+	vset(rb, vm_vbox_delta(vb, X[b] - X[a]));
 	for (int k = 0; k < 3; k++) {
 		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
 		if (u != b) {
 			pv[np] = u;
-			vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * u, pa[np++]);
+			vset(pa[np++], vm_vbox_delta(vb, X[u] - X[a]));
 		}
 		if (w != a) {
 			sv[ns] = w;
-			vm_box_delta(&m->box, m->x + 2 * b, m->x + 2 * w, sb[ns]);
+			vset(sb[ns], vm_vbox_delta(vb, X[w] - X[b]));
 			sb[ns][0] += rb[0];
 			sb[ns++][1] += rb[1];
 		}
@@ -635,6 +653,18 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
 				return 1;
 		}
+	/* the boxes of a's junctions (0) and b's (1): low and high corners */
+	double bx[2][2][2];
+	for (int i = 0; i < 2; i++) {
+		bx[0][0][i] = bx[0][1][i] = 0;
+		bx[1][0][i] = bx[1][1][i] = rb[i];
+		for (int j = 0; j < 2; j++) {
+			bx[0][0][i] = pa[j][i] < bx[0][0][i] ? pa[j][i] : bx[0][0][i];
+			bx[0][1][i] = pa[j][i] > bx[0][1][i] ? pa[j][i] : bx[0][1][i];
+			bx[1][0][i] = sb[j][i] < bx[1][0][i] ? sb[j][i] : bx[1][0][i];
+			bx[1][1][i] = sb[j][i] > bx[1][1][i] ? sb[j][i] : bx[1][1][i];
+		}
+	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	for (int side = 0; side < 2; side++)
 		for (int i = 0; i < 2; i++) {
@@ -653,14 +683,32 @@ static int may_have_turned(const vm_mesh *m, int e, double to2, double to, doubl
 				if (sh >= g)
 					continue;
 			}
+			double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
+			int nw = 0;
 			for (int k = 0; k < 3; k++) {
 				int w = m->vnb[VM_MAXDEG * v + k];
 				if (w == from || w < 0)
 					continue;
-				double rw[2];
-				vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, rw);
-				rw[0] += rv[0];
-				rw[1] += rv[1];
+				double *rw = rws[nw++];
+				vset(rw, vm_vbox_delta(vb, X[w] - X[v]));
+				for (int q = 0; q < 2; q++) {
+					rw[q] += rv[q];
+					lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
+					hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
+				}
+			}
+			/* the boxes of the junctions beyond v and of the other side's apart by
+			 * no less than gv: none of their pairs crosses or lowers gv */
+			const double *bl = bx[side ? 0 : 1][0], *bh = bx[side ? 0 : 1][1];
+			double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
+			double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
+			ox = ox > 0 ? ox : 0;
+			oy = oy > 0 ? oy : 0;
+			double b2 = ox * ox + oy * oy;
+			if (b2 > 0 && (!gap || b2 >= gv))
+				nw = 0;
+			for (int k = 0; k < nw; k++) {
+				double *rw = rws[k];
 				for (int j = 0; j < 2; j++) {
 					/* beyond a's neighbour: against b's junctions; beyond b's:
 					 * against a's */
@@ -852,7 +900,7 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 		if (r->due)
 			r->looks[0]++;
 		double gap;
-		if (!may_have_turned(m, e, r->to2, r->to, r->due ? &gap : NULL)) {
+		if (!may_have_turned(m, vb, e, r->to2, r->to, r->due ? &gap : NULL)) {
 			if (r->due) {
 				r->due[e] = r->total + gap;
 				r->seen[e] = r->total;
@@ -935,7 +983,7 @@ static void scan_words(void *arg, int item)
 				double gap;
 				if (r->total < r->due[e])
 					c = SCAN_SKIP;
-				else if (!may_have_turned(m, e, r->to2, r->to, &gap)) {
+				else if (!may_have_turned(m, j->vb, e, r->to2, r->to, &gap)) {
 					c = SCAN_NONE_FOUND;
 					l->scan_gap[e] = gap;
 				}
