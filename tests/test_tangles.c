@@ -515,8 +515,101 @@ START_TEST(wall_cell_sides_closing_are_named)
 	snprintf(want, sizeof want, "vertex %d went across the other side, %d-%d", f_out, f_in, w_in);
 	ck_assert_msg(strstr(msg, want), "%s", msg);
 	ck_assert_msg(strstr(msg, "wall cell") && strstr(msg, "no T1"), "%s", msg);
-	ck_assert_msg(!strstr(msg, "turned over") && !strstr(msg, "activity"), "%s", msg);
+	ck_assert_msg(strstr(msg, "the model's forces folded the wall cell"), "%s", msg);
+	ck_assert_msg(!strstr(msg, "turned over") && !strstr(msg, "activity too high") &&
+		      !strstr(msg, "dt too large"), "%s", msg);
 	th_close(&t);
+}
+END_TEST
+
+/* Mechanism 7, the model's own: tests/data/wall_fold_48x14.json is channel_internal.yaml
+ * at zeta = 0.2, heun dt = 0.16, seed 1, at t = 1280, where wall cell 2 has been drawn up
+ * into a spike 2.1 high on its base of 1.07 (its sides 185-2 and 4-101, each ending at a
+ * wall vertex, 2.06 and 1.91 long; no T1 on either is allowed), vertex 101 0.01 inside
+ * the line of side 185-2. From it the study's Euler dt = 0.01 folds the cell at
+ * t = 1289.8, and half that step at the same time (the continuous dynamics, not the step's
+ * size): 101 goes across 185-2, no T1 touching the cell. At zeta = 0 and 0.1 the same
+ * state opens its neck instead. The watchdog names the forces as the cause. */
+static void open_wall_fold(th_run *t, double zeta, const char *integrator, int every)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 1\n"
+		 "tissue: {state: %s/tests/data/wall_fold_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+		 "  - {plugin: active_nematic, zeta: %g}\n"
+		 "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+		 "integrator: %s\nwatchdog: {every: %d}\n"
+		 "stages: [{name: fold, until: 1300}]\n",
+		 src ? src : ".", zeta, integrator, every);
+	th_open(t, yaml, NULL);
+}
+
+/* how far vertex 101 is inside cell 2 from the line of its side 2 -> 185 (< 0: across) */
+static double neck(const vm_mesh *m)
+{
+	double u[2], w[2];
+	vm_box_delta(&m->box, m->x + 2 * 2, m->x + 2 * 185, u);
+	vm_box_delta(&m->box, m->x + 2 * 2, m->x + 2 * 101, w);
+	return (u[1] * w[0] - u[0] * w[1]) / hypot(u[0], u[1]);
+}
+
+/* the time at which the run's watchdog stopped it at cell 2's fold (its message in msg) */
+static double wall_fold_time(double zeta, const char *integrator, char *msg, int len)
+{
+	th_run t;
+	open_wall_fold(&t, zeta, integrator, 1);
+	ck_assert_double_gt(neck(t.m), 0.005);
+	/* no T1 touches the cell on the way: it keeps its vertices */
+	int n = t.m->cell_nv[2], was[8];
+	ck_assert_int_eq(n, 8);
+	memcpy(was, vm_cell_verts(t.m, 2), sizeof was);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(t.m->cell_nv[2], n);
+	ck_assert(!memcmp(was, vm_cell_verts(t.m, 2), sizeof was));
+	ck_assert_msg(rc == VM_EMESH, "rc %d at t = %g: %s", rc, t.ctx->t, th_diag_text(&t.d));
+	snprintf(msg, len, "%s", th_diag_text(&t.d));
+	double when = t.ctx->t;
+	th_close(&t);
+	return when;
+}
+
+START_TEST(wall_cell_folded_by_the_forces)
+{
+	char msg[4096];
+	double euler = wall_fold_time(0.2, "{plugin: euler, dt: 0.01}", msg, sizeof msg);
+	ck_assert_msg(euler > 1288 && euler < 1292, "folded at t = %g", euler);
+	ck_assert_msg(strstr(msg, "cell 2 is self-intersecting: its junctions 185-2 and 4-101 "
+				  "cross: the model's forces folded the wall cell"), "%s", msg);
+	ck_assert_msg(strstr(msg, "vertex 101 went across the other side, 185-2"), "%s", msg);
+	ck_assert_msg(strstr(msg, "drew it up 2.1") && strstr(msg, "base of 1.07"), "%s", msg);
+	ck_assert_msg(strstr(msg, "at this activity, not the step's size") &&
+		      strstr(msg, "no T1 can repair it"), "%s", msg);
+	ck_assert_msg(!strstr(msg, "turned over") && !strstr(msg, "dt too large"), "%s", msg);
+	/* half the step folds it at the same time, to a tenth of a time unit */
+	double half = wall_fold_time(0.2, "{plugin: euler, dt: 0.005}", msg, sizeof msg);
+	ck_assert_msg(fabs(half - euler) < 0.1, "dt 0.01: t = %g, dt 0.005: t = %g", euler, half);
+	ck_assert_msg(strstr(msg, "vertex 101 went across the other side, 185-2"), "%s", msg);
+	/* at lower activity the same state opens its neck, and every cell stays simple */
+	const double zetas[] = {0, 0.1};
+	for (int k = 0; k < 2; k++) {
+		th_run t;
+		open_wall_fold(&t, zetas[k], "{plugin: euler, dt: 0.01}", 10);
+		double before = neck(t.m);
+		int rc = vm_run_begin(t.run, &t.d);
+		while (!rc)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_msg(rc == VM_DONE, "zeta %g: rc %d at t = %g: %s", zetas[k], rc, t.ctx->t,
+			      th_diag_text(&t.d));
+		ck_assert_int_eq(unsound(t.m), 0);
+		ck_assert_msg(neck(t.m) > before + 0.05, "zeta %g: neck %g to %g", zetas[k], before,
+			      neck(t.m));
+		th_close(&t);
+	}
 }
 END_TEST
 
@@ -784,6 +877,7 @@ int main(void)
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
 	tcase_add_test(tc, wall_cell_sides_closing_are_named);
+	tcase_add_test(tc, wall_cell_folded_by_the_forces);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

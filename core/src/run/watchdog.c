@@ -10,8 +10,15 @@
 
 /* Cell c's junctions starting at its vertices ki and kj cross, and each has a wall vertex
  * (a wall cell's two sides, where the model allows no T1): which free end went across the
- * other side (the one nearer the crossing), and the free junctions between them, the way
- * round the cell that does not run along the wall. */
+ * other side (the one nearer the crossing), the free junctions between them, the way
+ * round the cell that does not run along the wall, and how far the forces drew the cell
+ * up from its base (the segment between the sides' wall vertices). Such a fold is the
+ * forces' own: no T1 touches a side, and the T1 pass leaves no cell of its T1s crossed.
+ * Two straight sides from the ends of a base b that meet at the height h hold b h / 2
+ * below them, so a cell of area A drawn up to about 2 A / b (a triangle of its area on
+ * its base) has its sides' free ends together, under the few free junctions above:
+ * that is how the extensile active stress folds a wall cell (docs/reliability.md, "A
+ * wall cell folded by the forces"). */
 static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg, int len)
 {
 	const int *cv = vm_cell_verts(m, c);
@@ -54,11 +61,27 @@ static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg
 			     d);
 		chain += hypot(d[0], d[1]);
 	}
+	/* the base between the two wall vertices, and the cell's reach from its line */
+	int wa = m->fixed[end[0][0]] ? end[0][0] : end[0][1];
+	int wb = m->fixed[end[1][0]] ? end[1][0] : end[1][1];
+	double b[2], area = 0, reach = 0;
+	vm_box_delta(&m->box, m->x + 2 * wa, m->x + 2 * wb, b);
+	double base = hypot(b[0], b[1]);
+	vm_cell_defect(m, c, &area, NULL, NULL);
+	for (int k = 0; k < n && base > 0; k++) {
+		double e[2];
+		vm_box_delta(&m->box, m->x + 2 * wa, m->x + 2 * cv[k], e);
+		reach = fmax(reach, fabs(b[0] * e[1] - b[1] * e[0]) / base);
+	}
 	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: the "
-		 "wall cell's two sides, each ending at a wall vertex, where the model allows no "
-		 "T1, closed on each other: vertex %d went across the other side, %d-%d, and the %d "
-		 "free junctions between them (%.3g long) folded over; no T1 can repair it", c,
-		 end[0][0], end[0][1], end[1][0], end[1][1], v, end[o][0], end[o][1], steps, chain);
+		 "model's forces folded the wall cell: they drew it up %.3g from its base of %.3g "
+		 "on the wall (a triangle of its area, %.3g, on that base would reach %.3g), and its "
+		 "two sides, each ending at a wall vertex, where the model allows no T1, closed on "
+		 "each other: vertex %d went across the other side, %d-%d, and the %d free "
+		 "junctions between them (%.3g long) folded over; the model's own dynamics at "
+		 "this activity, not the step's size (a smaller dt folds it as well), and no T1 "
+		 "can repair it", c, end[0][0], end[0][1], end[1][0], end[1][1], reach, base,
+		 area, base > 0 ? 2 * area / base : INFINITY, v, end[o][0], end[o][1], steps, chain);
 }
 
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
