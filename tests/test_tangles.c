@@ -530,7 +530,8 @@ END_TEST
  * t = 1289.8, and half that step at the same time (the continuous dynamics, not the step's
  * size): 101 goes across 185-2, no T1 touching the cell. At zeta = 0 and 0.1 the same
  * state opens its neck instead. The watchdog names the forces as the cause. */
-static void open_wall_fold(th_run *t, double zeta, const char *integrator, int every)
+static void open_wall_fold(th_run *t, double zeta, const char *integrator, int every,
+			   const char *on_defect)
 {
 	const char *src = getenv("VMFLOW_SOURCE_DIR");
 	char yaml[2048];
@@ -541,9 +542,9 @@ static void open_wall_fold(th_run *t, double zeta, const char *integrator, int e
 		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
 		 "  - {plugin: active_nematic, zeta: %g}\n"
 		 "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
-		 "integrator: %s\nwatchdog: {every: %d}\n"
-		 "stages: [{name: fold, until: 1300}]\n",
-		 src ? src : ".", zeta, integrator, every);
+		 "integrator: %s\nwatchdog: {every: %d, on_defect: %s}\n"
+		 "stages: [{name: fold, until: 1400}]\n",
+		 src ? src : ".", zeta, integrator, every, on_defect);
 	th_open(t, yaml, NULL);
 }
 
@@ -560,7 +561,7 @@ static double neck(const vm_mesh *m)
 static double wall_fold_time(double zeta, const char *integrator, char *msg, int len)
 {
 	th_run t;
-	open_wall_fold(&t, zeta, integrator, 1);
+	open_wall_fold(&t, zeta, integrator, 1, "stop");
 	ck_assert_double_gt(neck(t.m), 0.005);
 	/* no T1 touches the cell on the way: it keeps its vertices */
 	int n = t.m->cell_nv[2], was[8];
@@ -598,18 +599,63 @@ START_TEST(wall_cell_folded_by_the_forces)
 	const double zetas[] = {0, 0.1};
 	for (int k = 0; k < 2; k++) {
 		th_run t;
-		open_wall_fold(&t, zetas[k], "{plugin: euler, dt: 0.01}", 10);
+		open_wall_fold(&t, zetas[k], "{plugin: euler, dt: 0.01}", 10, "stop");
 		double before = neck(t.m);
 		int rc = vm_run_begin(t.run, &t.d);
-		while (!rc)
+		while (!rc && t.ctx->t < 1300)
 			rc = vm_run_advance(t.run, &t.d);
-		ck_assert_msg(rc == VM_DONE, "zeta %g: rc %d at t = %g: %s", zetas[k], rc, t.ctx->t,
+		ck_assert_msg(rc == VM_OK, "zeta %g: rc %d at t = %g: %s", zetas[k], rc, t.ctx->t,
 			      th_diag_text(&t.d));
 		ck_assert_int_eq(unsound(t.m), 0);
 		ck_assert_msg(neck(t.m) > before + 0.05, "zeta %g: neck %g to %g", zetas[k], before,
 			      neck(t.m));
 		th_close(&t);
 	}
+}
+END_TEST
+
+/* The fold goes on after the sides have crossed (seed 1: 58 checks, t = 1297.6 to 1389):
+ * the cap of free junctions above them folds across a side and over itself, a junction of
+ * it shrinks below the threshold where no T1 leaves the cell simple. Whatever pair of its
+ * junctions the soundness check finds crossed first, the watchdog names the cell's fold
+ * by its cause, the sides the forces closed, for as long as they are crossed. */
+START_TEST(wall_fold_named_by_its_cause_as_it_goes_on)
+{
+	th_run t;
+	open_wall_fold(&t, 0.2, "{plugin: heun, dt: 0.16}", 1000000, "warn");
+	double area = vm_mesh_total_area(t.m, t.m->x);
+	char msg[1024];
+	int rc = vm_run_begin(t.run, &t.d), folded = 0, first = 0;
+	while (!rc && t.ctx->t < 1400) {
+		rc = vm_run_advance(t.run, &t.d);
+		int ki, kj;
+		if (vm_cell_defect(t.m, 2, NULL, &ki, &kj) != VM_CELL_CROSSED)
+			continue;
+		/* cell 2's sides cross (the same test as the check's) */
+		const int *cv = vm_cell_verts(t.m, 2);
+		int n = t.m->cell_nv[2], a = -1, b = -1;
+		for (int k = 0; k < n; k++)
+			if (t.m->fixed[cv[k]] != t.m->fixed[cv[(k + 1) % n]])
+				*(a < 0 ? &a : &b) = k;
+		double rel[64];
+		vm_cell_unwrap(t.m, t.m->x, 2, rel);
+		if (!vm_segments_cross(rel + 2 * a, rel + 2 * (a + 1), rel + 2 * b,
+				       rel + 2 * ((b + 1) % n)))
+			continue;
+		folded++;
+		first += ki == a && kj == b;
+		ck_assert_int_eq(vm_watchdog_check(t.m, area, 1, 0.5, msg, sizeof msg), 2);
+		if (!strstr(msg, "cell 2 is"))
+			continue; /* another cell found before it */
+		ck_assert_msg(strstr(msg, "the model's forces folded the wall cell") &&
+			      strstr(msg, "185-2") && strstr(msg, "4-101"), "t = %g: %s", t.ctx->t,
+			      msg);
+	}
+	ck_assert_msg(rc == VM_OK, "rc %d: %s", rc, th_diag_text(&t.d));
+	/* the sides stay crossed for a while, and most of it some other pair comes first */
+	ck_assert_msg(folded > 100 && first < folded / 2, "%d steps folded, %d found first",
+		      folded, first);
+	th_close(&t);
 }
 END_TEST
 
@@ -878,6 +924,7 @@ int main(void)
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
 	tcase_add_test(tc, wall_cell_sides_closing_are_named);
 	tcase_add_test(tc, wall_cell_folded_by_the_forces);
+	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

@@ -84,9 +84,41 @@ static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg
 		 area, base > 0 ? 2 * area / base : INFINITY, v, end[o][0], end[o][1], steps, chain);
 }
 
+/* A wall cell's two sides (its junctions with one wall vertex) that cross: 1 and their
+ * starting places in the cell in *ki < *kj, else 0. Once the forces have closed them,
+ * the rest of the cell folds on (its free junctions across a side or each other, a short
+ * one among them that no T1 leaves simple), and the pair the soundness check finds
+ * first is often one of those; the sides' crossing is where it came from. */
+static int sides_crossed(const vm_mesh *m, int c, int *ki, int *kj)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c], side[8], ns = 0;
+	for (int k = 0; k < n && ns < 8; k++)
+		if (m->fixed[cv[k]] != m->fixed[cv[(k + 1) % n]])
+			side[ns++] = k;
+	if (ns < 2 || n > 32)
+		return 0;
+	double rel[2 * 32];
+	vm_cell_unwrap(m, m->x, c, rel);
+	for (int p = 0; p < ns; p++)
+		for (int q = p + 1; q < ns; q++) {
+			int a = side[p], b = side[q];
+			if (b == a + 1 || (a == 0 && b == n - 1))
+				continue; /* adjacent: they share their vertex */
+			if (vm_segments_cross(rel + 2 * a, rel + 2 * ((a + 1) % n), rel + 2 * b,
+					      rel + 2 * ((b + 1) % n))) {
+				*ki = a;
+				*kj = b;
+				return 1;
+			}
+		}
+	return 0;
+}
+
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
- * in words that name the geometry: a free vertex past a wall, a junction that turned over
- * (and why the T1 pass left it), or a vertex across a junction of its own cell. */
+ * in words that name the geometry: a free vertex past a wall, a wall cell whose sides the
+ * forces closed, a junction that turned over (and why the T1 pass left it), or a vertex
+ * across a junction of its own cell. */
 static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover, char *msg,
 			int len)
 {
@@ -104,7 +136,8 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 			 c, i0, i1, j0, j1, v, wi ? i0 : j0, wi ? i1 : j1);
 		return;
 	}
-	if ((m->fixed[i0] || m->fixed[i1]) && (m->fixed[j0] || m->fixed[j1])) {
+	if (((m->fixed[i0] || m->fixed[i1]) && (m->fixed[j0] || m->fixed[j1])) ||
+	    sides_crossed(m, c, &ki, &kj)) {
 		wall_sides_closed(m, c, ki, kj, msg, len);
 		return;
 	}
