@@ -17,11 +17,12 @@ integrator: {plugin: heun, dt: 0.16}
 t1: {threshold: 0.01, new_length: 0.011}
 # The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
 # no defect is left at zeta = 0.1, nor in any corner of the study at Euler dt = 0.01
-# (docs/reliability.md). This file is the base of the study's sweeps (configs/study/),
-# which reach zeta = 0.2 at heun dt = 0.16, where the step still folds a few cells that no
-# T1 can repair (at a wall, or in a cluster of six vertices within 0.012), so the T1 pass
-# defers them: those are counted (summary.json: watchdog_defects) and reported; any other
-# defect stops the run.
+# to t = 500 (docs/reliability.md). This file is the base of the study's sweeps
+# (configs/study/), which reach zeta = 0.2, where the model's own forces now and then fold a
+# wall cell (its two sides, where no T1 is allowed, closed on each other) and the T1 pass
+# defers a few turn-overs that no T1 leaves simple, at heun dt = 0.16 and, in longer runs,
+# at Euler dt = 0.01: those are counted (summary.json: watchdog_defects) and the watchdog
+# names each; any other defect stops the run.
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: develop, until: 1e5}
