@@ -10,8 +10,15 @@
 
 /* Cell c's junctions starting at its vertices ki and kj cross, and each has a wall vertex
  * (a wall cell's two sides, where the model allows no T1): which free end went across the
- * other side (the one nearer the crossing), and the free junctions between them, the way
- * round the cell that does not run along the wall. */
+ * other side (the one nearer the crossing), the free junctions between them, the way
+ * round the cell that does not run along the wall, and how far the forces drew the cell
+ * up from its base (the segment between the sides' wall vertices). Such a fold is the
+ * forces' own: no T1 touches a side, and the T1 pass leaves no cell of its T1s crossed.
+ * Two straight sides from the ends of a base b that meet at the height h hold b h / 2
+ * below them, so a cell of area A drawn up to about 2 A / b (a triangle of its area on
+ * its base) has its sides' free ends together, under the few free junctions above:
+ * that is how the extensile active stress folds a wall cell (docs/reliability.md, "A
+ * wall cell folded by the forces"). */
 static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg, int len)
 {
 	const int *cv = vm_cell_verts(m, c);
@@ -54,16 +61,64 @@ static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg
 			     d);
 		chain += hypot(d[0], d[1]);
 	}
+	/* the base between the two wall vertices, and the cell's reach from its line */
+	int wa = m->fixed[end[0][0]] ? end[0][0] : end[0][1];
+	int wb = m->fixed[end[1][0]] ? end[1][0] : end[1][1];
+	double b[2], area = 0, reach = 0;
+	vm_box_delta(&m->box, m->x + 2 * wa, m->x + 2 * wb, b);
+	double base = hypot(b[0], b[1]);
+	vm_cell_defect(m, c, &area, NULL, NULL);
+	for (int k = 0; k < n && base > 0; k++) {
+		double e[2];
+		vm_box_delta(&m->box, m->x + 2 * wa, m->x + 2 * cv[k], e);
+		reach = fmax(reach, fabs(b[0] * e[1] - b[1] * e[0]) / base);
+	}
 	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: the "
-		 "wall cell's two sides, each ending at a wall vertex, where the model allows no "
-		 "T1, closed on each other: vertex %d went across the other side, %d-%d, and the %d "
-		 "free junctions between them (%.3g long) folded over; no T1 can repair it", c,
-		 end[0][0], end[0][1], end[1][0], end[1][1], v, end[o][0], end[o][1], steps, chain);
+		 "model's forces folded the wall cell: they drew it up %.3g from its base of %.3g "
+		 "on the wall (a triangle of its area, %.3g, on that base would reach %.3g), and its "
+		 "two sides, each ending at a wall vertex, where the model allows no T1, closed on "
+		 "each other: vertex %d went across the other side, %d-%d, and the %d free "
+		 "junctions between them (%.3g long) folded over; the model's own dynamics at "
+		 "this activity, not the step's size (a smaller dt folds it as well), and no T1 "
+		 "can repair it", c, end[0][0], end[0][1], end[1][0], end[1][1], reach, base,
+		 area, base > 0 ? 2 * area / base : INFINITY, v, end[o][0], end[o][1], steps, chain);
+}
+
+/* A wall cell's two sides (its junctions with one wall vertex) that cross: 1 and their
+ * starting places in the cell in *ki < *kj, else 0. Once the forces have closed them,
+ * the rest of the cell folds on (its free junctions across a side or each other, a short
+ * one among them that no T1 leaves simple), and the pair the soundness check finds
+ * first is often one of those; the sides' crossing is where it came from. */
+static int sides_crossed(const vm_mesh *m, int c, int *ki, int *kj)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c], side[8], ns = 0;
+	for (int k = 0; k < n && ns < 8; k++)
+		if (m->fixed[cv[k]] != m->fixed[cv[(k + 1) % n]])
+			side[ns++] = k;
+	if (ns < 2 || n > 32)
+		return 0;
+	double rel[2 * 32];
+	vm_cell_unwrap(m, m->x, c, rel);
+	for (int p = 0; p < ns; p++)
+		for (int q = p + 1; q < ns; q++) {
+			int a = side[p], b = side[q];
+			if (b == a + 1 || (a == 0 && b == n - 1))
+				continue; /* adjacent: they share their vertex */
+			if (vm_segments_cross(rel + 2 * a, rel + 2 * ((a + 1) % n), rel + 2 * b,
+					      rel + 2 * ((b + 1) % n))) {
+				*ki = a;
+				*kj = b;
+				return 1;
+			}
+		}
+	return 0;
 }
 
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
- * in words that name the geometry: a free vertex past a wall, a junction that turned over
- * (and why the T1 pass left it), or a vertex across a junction of its own cell. */
+ * in words that name the geometry: a free vertex past a wall, a wall cell whose sides the
+ * forces closed, a junction that turned over (and why the T1 pass left it), or a vertex
+ * across a junction of its own cell. */
 static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover, char *msg,
 			int len)
 {
@@ -81,7 +136,8 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 			 c, i0, i1, j0, j1, v, wi ? i0 : j0, wi ? i1 : j1);
 		return;
 	}
-	if ((m->fixed[i0] || m->fixed[i1]) && (m->fixed[j0] || m->fixed[j1])) {
+	if (((m->fixed[i0] || m->fixed[i1]) && (m->fixed[j0] || m->fixed[j1])) ||
+	    sides_crossed(m, c, &ki, &kj)) {
 		wall_sides_closed(m, c, ki, kj, msg, len);
 		return;
 	}
