@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "helpers.h"
+#include "tissue/tissue.h"
 #include "vmflow/lattice.h"
 
 static vm_mesh *lattice(int nx, int ny, int pery)
@@ -328,6 +329,63 @@ START_TEST(one_area_one_verdict)
 }
 END_TEST
 
+/* The T1 pass's quick look at a cell (vm_t1_cell_quick_sound, star-shaped from the mean
+ * of its vertices) calls a cell sound only where vm_cell_defect does: random polygons of
+ * 4 to 9 vertices, simple, bent in, crossed, wound twice and inverted, some across a
+ * periodic edge (fails if the look lets a crossed or inverted cell through, as one that
+ * dropped its winding or its turn test would). It passes most cells that are bent in without asking
+ * vm_cell_defect, which is what it is for. */
+START_TEST(quick_look_never_passes_an_unsound_cell)
+{
+	vm_rng r;
+	vm_rng_seed(&r, 26);
+	int quick = 0, sound = 0, bent = 0, bent_quick = 0, unsound = 0;
+	for (int t = 0; t < 40000; t++) {
+		int n = 4 + t % 6;
+		double xy[2 * 9], cx = t % 2 ? 5 : 0.3, cy = t % 3 ? 5 : 9.8;
+		double jitter = (t % 4) * 0.6; /* of the angles, in sectors: 0 keeps them in order */
+		int wind = n % 2 && t % 11 == 0 ? 2 : 1; /* a star of n / 2: wound twice */
+		for (int k = 0; k < n; k++) {
+			double th = 2 * M_PI * (wind * k + jitter * (vm_rng_uniform(&r) - 0.5)) / n;
+			double rad = 0.02 + (t % 5 == 0 ? 1.5 : 1.0) * vm_rng_uniform(&r);
+			xy[2 * k] = cx + rad * cos(th);
+			xy[2 * k + 1] = cy + rad * sin(th);
+		}
+		if (t % 7 == 0) /* the other way round: inverted */
+			for (int k = 0; k < n / 2; k++)
+				for (int q = 0; q < 2; q++) {
+					double tmp = xy[2 * k + q];
+					xy[2 * k + q] = xy[2 * (n - 1 - k) + q];
+					xy[2 * (n - 1 - k) + q] = tmp;
+				}
+		vm_mesh *m = one_cell(xy, n);
+		if (cx < 1 || cy > 9) { /* across the edges of a periodic box, wrapped */
+			m->box = (vm_box){10, 10, 1, 1};
+			vm_mesh_wrap(m);
+		}
+		int q = vm_t1_cell_quick_sound(m, 0);
+		int ok = vm_cell_defect(m, 0, NULL, NULL, NULL) == VM_CELL_SOUND;
+		ck_assert_msg(!q || ok, "polygon %d (%d vertices): the quick look passes a cell "
+			      "vm_cell_defect finds unsound", t, n);
+		/* bent in: a corner turning right */
+		int right = 0;
+		for (int k = 0; k < n; k++) {
+			const double *a = xy + 2 * k, *b = xy + 2 * ((k + 1) % n), *c = xy + 2 * ((k + 2) % n);
+			right |= vm_orient(a, b, c) < 0;
+		}
+		quick += q;
+		sound += ok;
+		unsound += !ok;
+		bent += ok && right;
+		bent_quick += q && right;
+	}
+	ck_assert_msg(unsound > 5000 && bent > 5000, "%d unsound, %d bent in: the polygons do "
+		      "not test the look", unsound, bent);
+	ck_assert_msg(2 * bent_quick > bent && 2 * quick > sound, "the quick look passes %d of "
+		      "%d sound cells, %d of the %d bent in", quick, sound, bent_quick, bent);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("soundness");
@@ -339,6 +397,7 @@ int main(void)
 	tcase_add_test(tc, geometry_names_the_cell);
 	tcase_add_test(tc, totals_and_tilings);
 	tcase_add_test(tc, one_area_one_verdict);
+	tcase_add_test(tc, quick_look_never_passes_an_unsound_cell);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -256,14 +256,18 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
-/* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, convex and
- * wound once counter-clockwise (every corner a strict left turn, its junctions' direction
- * past +x once), of positive area, and within 8 of its first vertex? Every vertex of a
- * convex polygon is on the left of, or on, every junction's line, and the cross products
- * vm_cell_defect compares are then > -1e-14 (round-off at that size), where a crossing
- * needs one < -VM_CROSS_EPS = -1e-13: vm_cell_defect finds it sound. Most of a T1's cells
- * are; for the others it is asked. */
-static int cell_convex(const vm_mesh *m, const vm_vbox *vb, int c)
+/* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, star-shaped
+ * from the mean of its vertices p (every junction seen counter-clockwise from p by more
+ * than VM_CROSS_EPS, and wound once about it) and within 2 of p? Then its junctions cut
+ * the turn about p into sectors in order, each junction within its own, so that two that
+ * are not neighbours lie in disjoint sectors and do not meet; within 2 of p a cross
+ * product of differences of its vertices is off by a few 1e-14 at most, so none of those
+ * vm_cell_defect compares has the wrong sign beyond VM_CROSS_EPS: it finds no crossing.
+ * Its area, the sum of the n triangles' about p, is more than n VM_CROSS_EPS / 2, where
+ * its shoelace sum is off by less than n 1e-14: positive there too. A convex cell is
+ * star-shaped from p; so are most of a T1's cells that are not convex (a corner bent in):
+ * vm_cell_defect, all pairs of junctions, is asked about the others only. */
+static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
 {
 	int n = m->cell_nv[c];
 	double rel[2 * 32];
@@ -273,25 +277,31 @@ static int cell_convex(const vm_mesh *m, const vm_vbox *vb, int c)
 	 * same shifts, a zero's sign aside, which no compare below sees) */
 	const int *cv = vm_cell_verts(m, c);
 	const vm_v2d *X = (const vm_v2d *)m->x;
-	vm_v2d *R = (vm_v2d *)rel, at = {0, 0};
+	vm_v2d *R = (vm_v2d *)rel, at = {0, 0}, sum = {0, 0};
 	R[0] = at;
 	for (int k = 1; k < n; k++) {
 		at += vm_vbox_delta(vb, X[cv[k]] - X[cv[k - 1]]);
 		R[k] = at;
+		sum += at;
 	}
-	double a2 = 0, px = rel[0] - rel[2 * n - 2], py = rel[1] - rel[2 * n - 1];
+	const vm_v2d p = sum / (vm_v2d){n, n};
+	vm_v2d s = R[n - 1] - p;
 	int up = 0;
 	for (int k = 0; k < n; k++) {
-		int kn = k + 1 < n ? k + 1 : 0;
-		double ex = rel[2 * kn] - rel[2 * k], ey = rel[2 * kn + 1] - rel[2 * k + 1];
-		if (!(px * ey - py * ex > 0) || !(fabs(rel[2 * k]) < 8 && fabs(rel[2 * k + 1]) < 8))
+		vm_v2d t = R[k] - p;
+		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS) ||
+		    !(fabs(t[0]) < 2 && fabs(t[1]) < 2))
 			return 0;
-		up += py < 0 && ey >= 0;
-		a2 += rel[2 * k] * rel[2 * kn + 1] - rel[2 * kn] * rel[2 * k + 1];
-		px = ex;
-		py = ey;
+		up += s[1] < 0 && t[1] >= 0;
+		s = t;
 	}
-	return up == 1 && a2 > 0;
+	return up == 1;
+}
+
+int vm_t1_cell_quick_sound(const vm_mesh *m, int c)
+{
+	const vm_vbox vb = vm_vbox_of(&m->box);
+	return cell_quick_sound(m, &vb, c);
 }
 
 /* how many of the T1's four cells are not simple polygons of positive area */
@@ -301,7 +311,7 @@ static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	int bad = 0;
 	for (int k = 0; k < 4; k++) {
-		bad += !cell_convex(m, &vb, c[k]) &&
+		bad += !cell_quick_sound(m, &vb, c[k]) &&
 		       vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
 	}
 	return bad;

@@ -45,6 +45,10 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			 double new_len, double turnover, vm_t1_veto_fn veto,
 			 vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata,
 			 vm_pool *pool);
+/* The T1 pass's quick look at cell c: 1 only if vm_cell_defect finds it sound (it is
+ * star-shaped from the mean of its vertices, by a margin above round-off); 0 says
+ * nothing, and the pass asks vm_cell_defect. */
+int vm_t1_cell_quick_sound(const vm_mesh *m, int c);
 
 /* ---- the soundness rule (soundness.c) ----
  * "m is a sound tissue", in parts a caller asks for by flags. Each part is one function
