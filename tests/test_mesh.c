@@ -436,6 +436,59 @@ START_TEST(listed_pass_follows_its_t1s_as_the_full_pass)
 }
 END_TEST
 
+/* The listed pass measures a junction again only once it may have changed sides of
+ * threshold or turnover (its calm), and measures anew those at a T1's ends: a jostled
+ * tissue whose vertices each move by up to the bound the pass is told, at every step,
+ * with T1s back and forth, gets the full pass's T1s to the bit; then the rule changes
+ * (a larger threshold and turnover, as a later stage may have), and junctions the old
+ * rule called calm are short under the new one. Fails if a T1 leaves its neighbours'
+ * calm as it was, if the calm reads a length as less than twice the moves from its side,
+ * or if a new rule keeps the old list. */
+START_TEST(listed_pass_measures_what_may_have_moved)
+{
+	vm_mesh *m = lattice(8, 8, 1), *ref;
+	vm_rng r;
+	vm_rng_seed(&r, 31);
+	vm_mesh_perturb(m, 0.15, &r);
+	ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+	vm_t1_list lst = {.skin = 0.05};
+	long total = 0;
+	double moved = INFINITY, *phase = malloc(m->nv * sizeof(double));
+	for (int i = 0; i < m->nv; i++)
+		phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+	for (int step = 0; step < 400; step++) {
+		int late = step >= 200;
+		double th = late ? 0.6 : 0.25, to = late ? 0.7 : 0.45, nl = late ? 0.65 : 0.3;
+		int n = vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL, NULL, NULL);
+		ck_assert_int_eq(vm_t1_pass(ref, th, nl, to, NULL, NULL, NULL, NULL, NULL), n);
+		ck_assert_mem_eq(m->x, ref->x, 2 * m->nv * sizeof(double));
+		ck_assert_mem_eq(m->edge, ref->edge, 2 * m->ne * sizeof(int));
+		total += n;
+		/* every vertex circles with a phase of its own, by up to 0.2 from where it
+		 * started and 0.01 a step; none before the new rule's first pass, at which
+		 * every junction is as calm as the old rule left it */
+		moved = 0;
+		for (int i = 0; step != 199 && i < m->nv; i++) {
+			double ph = phase[i], w = 0.05;
+			double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
+			double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
+			moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
+			m->x[2 * i] += dx;
+			m->x[2 * i + 1] += dy;
+			ref->x[2 * i] += dx;
+			ref->x[2 * i + 1] += dy;
+		}
+		vm_mesh_wrap(m);
+		vm_mesh_wrap(ref);
+	}
+	ck_assert_int_gt(total, 50);
+	free(phase);
+	vm_t1_list_free(&lst);
+	vm_mesh_free(m);
+	vm_mesh_free(ref);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("mesh");
@@ -452,6 +505,7 @@ int main(void)
 	tcase_add_test(tc, t1_blocked_on_fixed);
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
 	tcase_add_test(tc, listed_pass_follows_its_t1s_as_the_full_pass);
+	tcase_add_test(tc, listed_pass_measures_what_may_have_moved);
 	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);

@@ -55,7 +55,10 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
  * closest pair of junctions it compares (and the length a neighbour has to lose to be
  * compared too), and no vertex has moved that far since (the same sum of `moved`); a T1
  * brings the looks near it forward by as much as it moved its vertices, and makes due
- * the looks that read the adjacency it changed.
+ * the looks that read the adjacency it changed. A listed junction is not measured again
+ * while it cannot have changed sides of threshold or turnover (calm: its length at its
+ * last measure, less twice the same sum since, or more; a T1 at one of its ends measures
+ * it anew). A pass with another threshold or turnover than the last rebuilds the list.
  * Zero-initialise; free with vm_t1_list_free. */
 typedef struct vm_t1_list {
 	const vm_mesh *mesh;   /* the mesh it was built for */
@@ -68,6 +71,11 @@ typedef struct vm_t1_list {
 	double *due;           /* junction e's turn-over look is due once total >= due[e] */
 	double *seen;          /* the total at junction e's last look */
 	long looks, skipped;   /* turn-over looks done and skipped (tests, benchmarks) */
+	double threshold, turnover; /* the last pass's */
+	/* junction e stays on its side of threshold and turnover while total < calm[e]:
+	 * longer than both (under[e] 0) or between them (1, its look due as due[e] says) */
+	double *calm;
+	unsigned char *under;
 	/* the core's, for a pass on several threads: each junction's quick tests at the
 	 * pass's start, and the vertices a T1 of the pass came near (stamped) */
 	unsigned char *scan;

@@ -389,6 +389,9 @@ typedef struct t1_rule {
 	long *looks; /* its counts: looks done, then skipped */
 	int *blind; /* set when place moved a vertex the looks' bounds do not know of */
 	uint32_t *dirty, stamp; /* the scanned pass: vertices a T1 of this pass came near */
+	double *calm; /* the listed pass's bounds on lengths (vm_t1_list), or NULL */
+	unsigned char *under;
+	double th, to_len; /* threshold and turnover */
 } t1_rule;
 
 /* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
@@ -424,14 +427,16 @@ static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
 	return VM_OK;
 }
 
-/* the junctions at the two vertices of a T1 moved with them: test them from now on */
-static void list_mark_t1(const vm_mesh *m, uint64_t *near, int e)
+/* the junctions at the two vertices of a T1 moved with them: test them from now on, and
+ * measure them anew (calm; they are all the junctions whose length the T1 changed) */
+static void list_mark_t1(const vm_mesh *m, uint64_t *near, double *calm, int e)
 {
 	for (int q = 0; q < 2; q++) {
 		int v = m->edge[2 * e + q];
 		for (int s = 0; s < m->vdeg[v]; s++) {
 			int f = m->vedge[VM_MAXDEG * v + s];
 			near[f >> 6] |= 1ull << (f & 63);
+			calm[f] = -INFINITY;
 		}
 	}
 }
@@ -522,7 +527,7 @@ static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells
 	if (r->done)
 		r->done(r->ddata, e, cc);
 	if (r->near)
-		list_mark_t1(m, r->near, e);
+		list_mark_t1(m, r->near, r->calm, e);
 	if (r->due)
 		due_mark_t1(m, r, e, cc, old);
 	if (r->dirty)
@@ -838,7 +843,50 @@ void vm_t1_list_free(vm_t1_list *l)
 	free(l->scan_len2);
 	free(l->scan_gap);
 	free(l->dirty);
+	free(l->calm);
+	free(l->under);
 	memset(l, 0, sizeof *l);
+}
+
+/* The listed pass measured junction e (len2, squared): how long it stays on its side of
+ * threshold and turnover. Its length changes by at most twice the sum of the moves since
+ * (both ends), so that it is no shorter than l - 2 (total' - total) and no longer than
+ * l + 2 (total' - total) at a later pass's total': longer than both while that is more
+ * than max(threshold, turnover); between them while it is within both; a candidate
+ * (shorter than threshold) is measured at every pass. Less 1e-9 for round-off, as the
+ * looks' gaps. */
+static void calm_note(const t1_rule *r, int e, double len2)
+{
+	if (len2 < r->th2) {
+		r->calm[e] = -INFINITY;
+		return;
+	}
+	double l = sqrt(len2);
+	if (len2 >= r->to2) {
+		double top = r->th > r->to_len ? r->th : r->to_len;
+		r->calm[e] = r->total + 0.5 * (l - top) - 1e-9;
+		r->under[e] = 0;
+	} else {
+		double room = l - r->th < r->to_len - l ? l - r->th : r->to_len - l;
+		r->calm[e] = r->total + 0.5 * room - 1e-9;
+		r->under[e] = 1;
+	}
+}
+
+/* t1_try's result for listed junction e from its calm alone, if that says it (1): longer
+ * than both, nothing to do; between them with its look not due, a look skipped. 0: test
+ * it (a T1's place moved a vertex no bound counts: every junction is). */
+static inline int calm_skip(const t1_rule *r, int e)
+{
+	if (*r->blind || !(r->total < r->calm[e]))
+		return 0;
+	if (!r->under[e])
+		return 1;
+	if (r->total < r->due[e]) {
+		r->looks[1]++;
+		return 1;
+	}
+	return 0;
 }
 
 /* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
@@ -850,6 +898,8 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 	const vm_v2d *X = (const vm_v2d *)m->x;
 	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 	*len2 = d[0] * d[0] + d[1] * d[1];
+	if (r->calm)
+		calm_note(r, e, *len2);
 	if (*len2 >= r->th2 && *len2 >= r->to2)
 		return 0;
 	if (*len2 >= r->th2) {
@@ -884,7 +934,8 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	int count = 0;
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
-			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL, NULL, 0};
+			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL, NULL, 0, NULL,
+			   NULL, threshold, turnover};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -964,6 +1015,8 @@ static int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
 	if (!l->scan || *r->blind || r->dirty[m->edge[2 * e]] == r->stamp ||
 	    r->dirty[m->edge[2 * e + 1]] == r->stamp)
 		return t1_try(m, vb, e, r, len2);
+	if (l->scan[e] != SCAN_TEST && l->scan[e] != SCAN_NONE)
+		calm_note(r, e, l->scan_len2[e]);
 	switch (l->scan[e]) {
 	case SCAN_QUIET:
 		*len2 = l->scan_len2[e];
@@ -1036,8 +1089,9 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	/* a junction off the list was >= max(threshold, turnover) + 2 skin long, and each end
 	 * has moved less than skin since: it is still longer than both (NaN compares false:
 	 * rebuild) */
+	int rules = l->threshold != threshold || l->turnover != turnover;
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
-		      !l->near || !(l->moved < 0.999 * skin);
+		      !l->near || !(l->moved < 0.999 * skin) || rules;
 	int count = 0;
 	if (rebuild) {
 		if (l->mesh != m || l->ne != m->ne || !l->near) {
@@ -1048,7 +1102,9 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
 			l->due = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
 			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
-			if (!l->near || !l->due || !l->seen) {
+			l->calm = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			l->under = malloc((size_t)(m->ne ? m->ne : 1));
+			if (!l->near || !l->due || !l->seen || !l->calm || !l->under) {
 				vm_t1_list_free(l);
 				l->skin = keep_skin;
 				return VM_ENOMEM;
@@ -1057,13 +1113,17 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->ne = m->ne;
 			l->total = NAN; /* every look due */
 		}
-		/* positions or topology changed in an unknown way: every look is due; else
-		 * the looks' dues are rebased to a total of 0 (keeping its round-off small) */
-		int fresh = l->version != m->topo_version || !isfinite(l->total);
+		/* positions or topology changed in an unknown way, or the rule (a look's gap
+		 * reads turnover): every look is due; else the looks' dues are rebased to a
+		 * total of 0 (keeping its round-off small). Every junction is measured. */
+		int fresh = l->version != m->topo_version || !isfinite(l->total) || rules;
 		for (int e = 0; e < m->ne; e++) {
 			l->due[e] = fresh ? -INFINITY : l->due[e] - l->total;
 			l->seen[e] = fresh ? 0 : l->seen[e] - l->total;
+			l->calm[e] = -INFINITY;
 		}
+		l->threshold = threshold;
+		l->turnover = turnover;
 		l->total = 0;
 		l->moved = 0;
 		memset(l->near, 0, (size_t)l->nwords * sizeof(uint64_t));
@@ -1080,7 +1140,8 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	vm_t1_list *sl = scanned ? l : &(vm_t1_list){0};
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
 			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks, &blind,
-			   scanned ? l->dirty : NULL, l->stamp};
+			   scanned ? l->dirty : NULL, l->stamp, l->calm, l->under, threshold,
+			   turnover};
 	if (scanned) {
 		scan_job j = {m, &vb, &r, rebuild ? NULL : l->near, l};
 		vm_pool_run(pool, (l->nwords + SCAN_WORDS - 1) / SCAN_WORDS, scan_words, &j);
@@ -1105,6 +1166,10 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			uint64_t bits = l->near[w];
 			while (bits) {
 				int b = __builtin_ctzll(bits), e = 64 * w + b;
+				if (calm_skip(&r, e)) {
+					bits &= bits - 1;
+					continue;
+				}
 				double len2;
 				int rc = t1_next(m, &vb, e, &r, sl, &len2);
 				if (rc < 0)
