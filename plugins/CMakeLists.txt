@@ -32,8 +32,12 @@ vmflow_core_plugin(stripe boundary/stripe.c)
 # internal and mixed share one solver path (CHOLMOD, dissipation/friction/: friction.h
 # has its layers, README.md the cost model); substrate never links it
 set(VMFLOW_FRICTION_SOURCES plugin.c solve.c checkpoint.c policy.c cost.c change.c update.c
-    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c subtrees.c)
+    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c subtrees.c dense.c)
 list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
+# no fused multiply-adds in the dense kernels (their AVX-512F set would have them, GCC
+# fusing a * b + c where the target allows): every vector unit the same factor bits
+set_source_files_properties(dissipation/friction/dense.c PROPERTIES COMPILE_OPTIONS
+  -ffp-contract=off)
 vmflow_core_plugin(internal ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})
 target_compile_definitions(internal PRIVATE VM_FRICTION_INTERNAL)
 vmflow_core_plugin(mixed ${VMFLOW_FRICTION_SOURCES} LIBS ${CHOLMOD_LIBRARY})

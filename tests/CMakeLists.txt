@@ -52,6 +52,9 @@ set_tests_properties(outputs PROPERTIES TIMEOUT 600)
 # the shell harness (lib.sh): its temporary folder survives signals to just-started processes
 add_test(NAME harness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/harness.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(harness PROPERTIES TIMEOUT 120)
+# the dense kernels on each vector unit: no FMA, each as wide as its unit, the same bytes
+add_test(NAME simd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simd.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(simd PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 add_test(NAME threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(threads PROPERTIES TIMEOUT 600)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -377,6 +377,75 @@ START_TEST(refresh_threads)
 }
 END_TEST
 
+/* the run's dissipation state's head (state_head.h): what tests read and force */
+static fr_state_head *friction_head(th_run *t)
+{
+	return t->run->dissipation.state;
+}
+
+/* whether this CPU runs a path of the dense kernels (the plugin falls back to the widest
+ * it has, so a path compared here must really run) */
+static int cpu_runs(int path)
+{
+#if defined(__GNUC__) && defined(__x86_64__)
+	__builtin_cpu_init();
+	if (path == FR_SIMD_AVX512)
+		return __builtin_cpu_supports("avx512f");
+	if (path == FR_SIMD_AVX2)
+		return __builtin_cpu_supports("avx2");
+#endif
+	return path == FR_SIMD_SSE2;
+}
+
+START_TEST(refresh_paths)
+{
+	/* the supernodal refresh's dense kernels on each vector unit this CPU has (dense.c:
+	 * SSE2, AVX2, AVX-512F), on one thread and on two with every supernode above the
+	 * subtrees shared (its rows below the diagonal block by their own kernel): a refresh
+	 * at every T1 step of a storm, the factor saved at the end and every position the
+	 * same bits as SSE2's on one thread. A fused multiply-add, or a sum in another order,
+	 * on any path changes them. */
+	static const char *names[] = {"", "sse2", "avx2", "avx512"};
+	const char *way = "{plugin: internal, update: refresh, supernodal_flops: 0}";
+	th_run ref;
+	size_t len1, len;
+	open_storm_on(&ref, way, 8, 1);
+	friction_head(&ref)->simd = FR_SIMD_SSE2;
+	ck_assert_int_eq(vm_run_execute(ref.run, &ref.d), VM_OK);
+	ck_assert_int_gt(ref.ctx->t1_count, 500);
+	char *f1 = saved_factor(&ref, &len1);
+	int compared = 0;
+	for (int path = FR_SIMD_SSE2; path <= FR_SIMD_AVX512; path++) {
+		if (!cpu_runs(path)) {
+			fprintf(stderr, "refresh_paths: this CPU has no %s, not compared\n",
+				names[path]);
+			continue;
+		}
+		for (int threads = path == FR_SIMD_SSE2 ? 2 : 1; threads <= 2; threads++) {
+			th_run t;
+			open_storm_on(&t, way, 8, threads);
+			friction_head(&t)->simd = path;
+			friction_head(&t)->top_parallel = 0;
+			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+			ck_assert_int_eq(t.ctx->t1_count, ref.ctx->t1_count);
+			ck_assert_msg(!memcmp(t.m->x, ref.m->x, 2 * sizeof(double) * ref.m->nv),
+				      "%s on %d threads: positions differ from sse2's", names[path],
+				      threads);
+			char *f = saved_factor(&t, &len);
+			ck_assert_msg(len == len1 && !memcmp(f, f1, len),
+				      "%s on %d threads: the factor differs from sse2's",
+				      names[path], threads);
+			free(f);
+			th_close(&t);
+			compared++;
+		}
+	}
+	ck_assert_int_ge(compared, 1);
+	free(f1);
+	th_close(&ref);
+}
+END_TEST
+
 START_TEST(supernodal_periodic)
 {
 	/* refreshes by supernodes (supernodal.c, forced on a small box) in a periodic box,
@@ -769,5 +838,10 @@ int main(void)
 	tcase_add_test(to, tree_ordering);
 	tcase_add_test(to, tree_ordering_resumes);
 	suite_add_tcase(s, to);
+	/* the dense kernels on each vector unit (CK_RUN_CASE=simd runs them alone) */
+	TCase *tv = tcase_create("simd");
+	tcase_set_timeout(tv, 600);
+	tcase_add_test(tv, refresh_paths);
+	suite_add_tcase(s, tv);
 	return th_main(s);
 }

@@ -33,6 +33,7 @@
  *   matrix.c        M's entries for CHOLMOD, nnz of M and L
  *        |
  *   subtrees.c      a partition of an elimination tree into subtrees for the threads
+ *   dense.c         the supernodal pass's dense kernels, one set per vector unit
  */
 #ifndef VMFLOW_FRICTION_H
 #define VMFLOW_FRICTION_H
@@ -120,6 +121,7 @@ typedef struct fr_st {
 	fr_cfg c;        /* these three first: what tests see (state_head.h) */
 	fr_accounts acc;
 	double top_parallel;
+	int simd;     /* enum fr_simd */
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -191,7 +193,8 @@ static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), vo
 
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
-		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel),
+		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel) &&
+		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */
@@ -256,6 +259,24 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
 /* subtrees.c */
 void fr_subtrees(int n, const int *parent, const double *own, int nb, int *owner, int *work,
 		 double *sub);
+
+/* dense.c: the supernodal pass's dense kernels for one vector unit (their contracts in
+ * dense.c); every set computes the same bits */
+typedef struct fr_dense {
+	const char *name;
+	void (*gemm_sub)(int m1, int m2, int k, const double *const *A, const double *B,
+			 double *W, const size_t *off, const int *map, int dense);
+	int (*panel_factor)(double *W, int nr, int rows, int w, double *F, double *const *x);
+	void (*panel_rows)(double *W, int nr, int w, int a_lo, int a_hi, const double *Ff,
+			   double *const *x);
+} fr_dense;
+/* the set of path (enum fr_simd); AUTO or a path the CPU lacks: the widest it has */
+const fr_dense *fr_dense_kernels(int path);
+/* the widest path the CPU (and the OS) runs */
+int fr_dense_widest(void);
+/* "auto", "sse2", "avx2", "avx512" (NULL or "": auto) -> enum fr_simd, -1 for any other */
+int fr_dense_path(const char *name);
+const char *fr_dense_name(int path);
 
 /* matrix.c */
 cholmod_sparse *fr_matrix(fr_st *s, const vm_mesh *m);

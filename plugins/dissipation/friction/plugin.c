@@ -76,11 +76,22 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 					"study's 1e-5");
 	if (c->eta == 0 && c->xi == 0)
 		return ctx->host->error(ctx, VM_EPLUGIN, "eta = xi = 0: no dissipation at all");
+	/* the dense kernels' vector unit: the widest the CPU has, or the one $VMFLOW_SIMD
+	 * names (the factor is the same on each; README.md) */
+	const char *want = getenv("VMFLOW_SIMD");
+	int simd = fr_dense_path(want);
+	if (simd < 0)
+		return ctx->host->error(ctx, VM_EPLUGIN, "$VMFLOW_SIMD: unknown vector unit '%s' "
+					"(expected auto, sse2, avx2 or avx512)", want);
+	if (simd > fr_dense_widest())
+		return ctx->host->error(ctx, VM_EPLUGIN, "$VMFLOW_SIMD: this CPU has no %s (its "
+					"widest is %s)", want, fr_dense_name(fr_dense_widest()));
 	fr_st *s = calloc(1, sizeof *s);
 	if (!s)
 		return VM_ENOMEM;
 	s->c = *c;
 	s->top_parallel = FR_TOP_PARALLEL;
+	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)
 		return VM_OK; /* diagonal: the substrate model, no CHOLMOD */

@@ -48,13 +48,20 @@ typedef struct fr_accounts {
 			    * less 1, at the last check */
 } fr_accounts;
 
+/* the vector units the supernodal refresh's dense kernels are written for (dense.c); AUTO:
+ * the widest the CPU has */
+enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
+
 /* how the state begins; top_parallel: the multiply-adds from which a supernode above the
  * subtrees is shared by the threads (FR_TOP_PARALLEL; not a parameter: the factor is the
- * same for every value, which tests lower to 0 to share every one) */
+ * same for every value, which tests lower to 0 to share every one); simd: the dense
+ * kernels' path (enum fr_simd, from $VMFLOW_SIMD at init; one the CPU lacks runs the widest
+ * it has): the factor is the same on every path, which tests compare */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
 	double top_parallel;
+	int simd;
 } fr_state_head;
 
 #endif

@@ -8,7 +8,8 @@
  * column again for every row of it: bound by memory. Here a supernode J (columns f .. l
  * with the same rows below l, T_J) is assembled in a dense panel W (rows R_J = f .. l,
  * T_J), every earlier supernode K whose rows reach J subtracts L_K D_K L_K' on those rows
- * as one dense product, the panel is factorized in place and copied back into its columns.
+ * as one dense product, the panel is factorized in place and copied back into its columns
+ * (the dense kernels, in dense.c for each vector unit).
  *
  * In the simplicial storage column f + t of a supernode keeps rows f + t .. l and T: its
  * tail starts (w - t) entries after its diagonal, so the supernode's tail is a dense block
@@ -29,268 +30,6 @@
 #include <string.h>
 
 #include "friction.h"
-
-typedef double v4d __attribute__((vector_size(32)));
-
-/* four adjacent doubles, whatever their alignment (macros: a function returning a v4d
- * would pass it differently in the two clones) */
-#define ld4(x) ({ \
-	v4d v_; \
-	memcpy(&v_, (x), sizeof v_); \
-	v_; \
-})
-#define st4(x, v) do { \
-	v4d s_ = (v); \
-	memcpy((x), &s_, sizeof s_); \
-} while (0)
-
-/* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
- * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
- * k) is D_K L_K' on J's columns; C = A B's column b goes to W's column off[b] / nr
- * (W + off[b]), row a to row map[a] (map[a] = map[0] + a when dense), rows a >= b only.
- * Each entry of A B is sum_t A[t][a] B[t, b] by terms in groups of four, ((a0 b0 + a1 b1) +
- * a2 b2) + a3 b3, added in order to a sum from 0, the rest one by one, and subtracted
- * from W once: the clones compute the same sums in the same order (no FMA, no
- * reassociation), so the factor does not depend on the CPU's vector width. Register
- * blocks of four rows by four columns: each load of A feeds four columns. */
-__attribute__((target_clones("avx2", "default"))) static void
-gemm_sub(int m1, int m2, int k, const double *const *restrict A, const double *restrict B,
-	 double *restrict W, const size_t *restrict off, const int *restrict map, int dense)
-{
-	int b0 = 0;
-	for (; b0 + 3 < m2; b0 += 4) {
-		const double *y0 = B + (size_t)k * b0, *y1 = y0 + k, *y2 = y1 + k, *y3 = y2 + k;
-		double *w0 = W + off[b0], *w1 = W + off[b0 + 1], *w2 = W + off[b0 + 2],
-		       *w3 = W + off[b0 + 3];
-		int a = b0;
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
-			int t = 0;
-			for (; t + 3 < k; t += 4) {
-				v4d x0 = ld4(A[t] + a), x1 = ld4(A[t + 1] + a);
-				v4d x2 = ld4(A[t + 2] + a), x3 = ld4(A[t + 3] + a);
-				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
-				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
-				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
-				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
-			}
-			for (; t < k; t++) {
-				v4d x0 = ld4(A[t] + a);
-				c0 += x0 * y0[t];
-				c1 += x0 * y1[t];
-				c2 += x0 * y2[t];
-				c3 += x0 * y3[t];
-			}
-			if (dense && a >= b0 + 3) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-				st4(w1 + r, ld4(w1 + r) - c1);
-				st4(w2 + r, ld4(w2 + r) - c2);
-				st4(w3 + r, ld4(w3 + r) - c3);
-				continue;
-			}
-			for (int q = 0; q < 4; q++) { /* (rows a + q >= column b0 + c only) */
-				int r = map[a + q], aq = a + q - b0;
-				w0[r] -= c0[q];
-				if (aq >= 1)
-					w1[r] -= c1[q];
-				if (aq >= 2)
-					w2[r] -= c2[q];
-				if (aq >= 3)
-					w3[r] -= c3[q];
-			}
-		}
-		for (; a < m1; a++) { /* the last rows, one by one: the same sums */
-			double c[4] = {0, 0, 0, 0};
-			const double *y[4] = {y0, y1, y2, y3};
-			for (int q = 0; q < 4; q++) {
-				int t = 0;
-				for (; t + 3 < k; t += 4)
-					c[q] += A[t][a] * y[q][t] + A[t + 1][a] * y[q][t + 1] +
-						A[t + 2][a] * y[q][t + 2] +
-						A[t + 3][a] * y[q][t + 3];
-				for (; t < k; t++)
-					c[q] += A[t][a] * y[q][t];
-			}
-			int r = map[a], aq = a - b0;
-			w0[r] -= c[0];
-			if (aq >= 1)
-				w1[r] -= c[1];
-			if (aq >= 2)
-				w2[r] -= c[2];
-			if (aq >= 3)
-				w3[r] -= c[3];
-		}
-	}
-	for (; b0 < m2; b0++) { /* the last columns, one by one */
-		const double *y0 = B + (size_t)k * b0;
-		double *w0 = W + off[b0];
-		int a = b0;
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0};
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c0 += ld4(A[t] + a) * y0[t] + ld4(A[t + 1] + a) * y0[t + 1] +
-				      ld4(A[t + 2] + a) * y0[t + 2] + ld4(A[t + 3] + a) * y0[t + 3];
-			for (; t < k; t++)
-				c0 += ld4(A[t] + a) * y0[t];
-			if (dense) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-			} else {
-				for (int q = 0; q < 4; q++)
-					w0[map[a + q]] -= c0[q];
-			}
-		}
-		for (; a < m1; a++) {
-			double c = 0;
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c += A[t][a] * y0[t] + A[t + 1][a] * y0[t + 1] +
-				     A[t + 2][a] * y0[t + 2] + A[t + 3][a] * y0[t + 3];
-			for (; t < k; t++)
-				c += A[t][a] * y0[t];
-			w0[map[a]] -= c;
-		}
-	}
-}
-
-/* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
- * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
- * pivot d_c at row c of column c, l_ac = w_ac / d_c below it. Entry (a, c') receives
- * w_ac' -= l_ac (l_c'c d_c) for c = 0 .. c' - 1 in that order, then the division by its
- * pivot: the right-looking order, by blocks of four columns that first take the updates
- * of every column before them with four columns of rows in registers (each load of l_c
- * feeds four columns), then factorize themselves. The same operations on the same
- * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
- * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). F: [4w]
- * workspace. The first column whose pivot is not positive, or w. */
-__attribute__((target_clones("avx2", "default"))) static int
-panel_factor(double *restrict W, int nr, int rows, int w, double *restrict F,
-	     double *const *restrict x)
-{
-	for (int c2 = 0; c2 < w; c2 += 4) {
-		int nbk = w - c2 < 4 ? w - c2 : 4;
-		double *x0 = W + (size_t)nr * c2;
-		for (int c = 0; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
-			const double *lc = W + (size_t)nr * c;
-			for (int i = 0; i < nbk; i++)
-				F[4 * c + i] = lc[c2 + i] * lc[c];
-		}
-		if (nbk == 4 && c2 > 0) {
-			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
-			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
-			for (; a + 3 < rows; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = F + 4 * c;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
-			for (; a < rows; a++)
-				for (int c = 0; c < c2; c++) {
-					double l = W[(size_t)nr * c + a];
-					const double *f = F + 4 * c;
-					x0[a] -= l * f[0];
-					x1[a] -= l * f[1];
-					x2[a] -= l * f[2];
-					x3[a] -= l * f[3];
-				}
-		} else {
-			for (int i = 0; i < nbk; i++) {
-				double *xi = x0 + (size_t)nr * i;
-				for (int c = 0; c < c2; c++) {
-					const double *lc = W + (size_t)nr * c;
-					double f = F[4 * c + i];
-					for (int a = c2 + i; a < rows; a++)
-						xi[a] -= lc[a] * f;
-				}
-			}
-		}
-		for (int c = c2; c < c2 + nbk; c++) { /* the block itself, right-looking */
-			double *lc = W + (size_t)nr * c, d = lc[c];
-			if (!(d > 0))
-				return c;
-			for (int a = c + 1; a < rows; a++)
-				lc[a] /= d;
-			for (int c3 = c + 1; c3 < c2 + nbk; c3++) {
-				double f = lc[c3] * d, *xc = W + (size_t)nr * c3;
-				for (int a = c3; a < rows; a++)
-					xc[a] -= lc[a] * f;
-			}
-			x[c][0] = d;
-			memcpy(x[c] + 1, lc + c + 1, (rows - c - 1) * sizeof(double));
-		}
-	}
-	return w;
-}
-
-
-/* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
- * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
- * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
- * whole panel, in the same order (rows below the diagonal block depend only on their own
- * row and on that block), and go into the factor's columns x[c]. */
-__attribute__((target_clones("avx2", "default"))) static void
-panel_rows(double *restrict W, int nr, int w, int a_lo, int a_hi, const double *restrict Ff,
-	   double *const *restrict x)
-{
-	for (int c2 = 0; c2 < w; c2 += 4) {
-		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
-		double *x0 = W + (size_t)nr * c2;
-		if (nbk == 4) {
-			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
-			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
-			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
-			for (; a + 3 < a_hi; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = Ff + (size_t)w * c + c2;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				X0 = X0 / d0;
-				X1 -= X0 * f0[c2 + 1];
-				X2 -= X0 * f0[c2 + 2];
-				X3 -= X0 * f0[c2 + 3];
-				X1 = X1 / d1;
-				X2 -= X1 * f1[c2 + 2];
-				X3 -= X1 * f1[c2 + 3];
-				X2 = X2 / d2;
-				X3 -= X2 * f2[c2 + 3];
-				X3 = X3 / d3;
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
-		}
-		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
-			for (int i = 0; i < nbk; i++) {
-				double *xi = x0 + (size_t)nr * i;
-				int ci = c2 + i;
-				for (int c = 0; c < ci; c++)
-					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
-				xi[a] /= xi[ci];
-			}
-	}
-	for (int c = 0; c < w; c++)
-		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
-		       (a_hi - a_lo) * sizeof(double));
-}
 
 static int grow(void **buf, size_t *cap, size_t need, size_t size)
 {
@@ -330,6 +69,7 @@ typedef struct job {
 	const int *first, *sup, *cnt, *list, *lptr, *sptr;
 	const upd *sched;
 	bin *bins;
+	const fr_dense *dk; /* the dense kernels (dense.c) */
 } job;
 
 /* Columns c_lo .. c_hi - 1 of J's panel W (nr rows; J's rows' positions in relpos):
@@ -389,7 +129,7 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 		}
 		for (int b = b0; b < m2; b++)
 			bn->off[b - b0] = (size_t)nr * (T[b] - f);
-		gemm_sub(m1 - b0, m2 - b0, wk, bn->A, Y, W, bn->off, map,
+		jb->dk->gemm_sub(m1 - b0, m2 - b0, wk, bn->A, Y, W, bn->off, map,
 			 map[m1 - 1 - b0] - map[0] == m1 - 1 - b0);
 	}
 }
@@ -406,7 +146,7 @@ static int one(const job *jb, bin *bn, int J)
 	panel_cols(jb, bn, bn->W, bn->relpos, J, 0, w);
 	for (int c = 0; c < w; c++)
 		bn->x[c] = (double *)L->x + Lp[f + c];
-	return panel_factor(bn->W, nr, nr, w, bn->F, bn->x) == w;
+	return jb->dk->panel_factor(bn->W, nr, nr, w, bn->F, bn->x) == w;
 }
 
 /* a large supernode of the top on the threads: its panel's columns in nb ranges (the
@@ -431,7 +171,7 @@ static void top_rows(void *arg, int k)
 	int lo = w + (int)((long)(nr - w) * k / tj->nb);
 	int hi = w + (int)((long)(nr - w) * (k + 1) / tj->nb);
 	if (hi > lo)
-		panel_rows(tj->jb->bins->W, nr, w, lo, hi, tj->Ff, tj->jb->bins->x);
+		tj->jb->dk->panel_rows(tj->jb->bins->W, nr, w, lo, hi, tj->Ff, tj->jb->bins->x);
 }
 
 static int one_parallel(const job *jb, int J, int nb, double *Ff)
@@ -458,7 +198,7 @@ static int one_parallel(const job *jb, int J, int nb, double *Ff)
 	fr_parallel(s, nb, top_cols, &tj);
 	for (int c = 0; c < w; c++)
 		bn->x[c] = (double *)s->L->x + Lp[f + c];
-	if (panel_factor(W, nr, w, w, bn->F, bn->x) != w)
+	if (jb->dk->panel_factor(W, nr, w, w, bn->F, bn->x) != w)
 		return 0;
 	for (int c = 0; c < w; c++)
 		for (int c3 = c + 1; c3 < w; c3++)
@@ -631,7 +371,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		dw += most[b] + (nb > 1 ? all : most[b]) + 2;
 		bins[b].ok = 1;
 	}
-	job jb = {s, m, first, sup, cnt, list, lptr, sptr, sched, bins};
+	job jb = {s, m, first, sup, cnt, list, lptr, sptr, sched, bins, fr_dense_kernels(s->simd)};
 	if (nb > 1)
 		fr_parallel(s, nb, run_bin, &jb);
 	else

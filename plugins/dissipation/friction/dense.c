@@ -1,0 +1,461 @@
+/* The dense kernels of the supernodal refresh (supernodal.c): a panel's update by an
+ * earlier supernode (gemm_sub), the panel's factorization (panel_factor) and its rows below
+ * the diagonal block (panel_rows); one version per vector unit, chosen at run time.
+ *
+ * Each kernel is written once (the _body functions, always inlined) and compiled three
+ * times: for the build's own target (SSE2 on x86-64: two doubles a register, a v4d in two
+ * halves), for AVX2 (four doubles) and for AVX-512F (eight: rows in blocks of eight where
+ * the others take four). The vectors run along rows, and the rows of a panel are
+ * independent: every entry is the same products and sums in the same order in each
+ * version, only how many entries go side by side differs. No FMA: a fused multiply-add
+ * rounds once where a product and a sum round twice, so this file is compiled with
+ * -ffp-contract=off (plugins/CMakeLists.txt; AVX-512F implies FMA in GCC, and GCC fuses
+ * `a * b + c` by default where the target has it), and tests/friction_no_fma.sh checks the
+ * plugin's code for fused instructions. Every machine thus computes the same factor to the
+ * bit (tests/test_physics.c, `refresh_paths`).
+ *
+ * The path: the widest the CPU (and the OS, for AVX-512's registers) supports, unless
+ * $VMFLOW_SIMD names another (plugin.c reads it at init; README.md). */
+#include <string.h>
+
+#include "friction.h"
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(VM_NO_CLONES)
+#define FR_X86_PATHS 1
+#endif
+
+typedef double v4d __attribute__((vector_size(32)));
+typedef double v8d __attribute__((vector_size(64)));
+
+/* four (eight) adjacent doubles, whatever their alignment (macros: a function returning a
+ * vector would pass it differently in each version) */
+#define ld4(x) ({ \
+	v4d v_; \
+	memcpy(&v_, (x), sizeof v_); \
+	v_; \
+})
+#define st4(x, v) do { \
+	v4d s_ = (v); \
+	memcpy((x), &s_, sizeof s_); \
+} while (0)
+#define ld8(x) ({ \
+	v8d v_; \
+	memcpy(&v_, (x), sizeof v_); \
+	v_; \
+})
+#define st8(x, v) do { \
+	v8d s_ = (v); \
+	memcpy((x), &s_, sizeof s_); \
+} while (0)
+
+#define FR_INLINE static inline __attribute__((always_inline))
+
+/* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
+ * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
+ * k) is D_K L_K' on J's columns; C = A B's column b goes to W's column off[b] / nr
+ * (W + off[b]), row a to row map[a] (map[a] = map[0] + a when dense), rows a >= b only.
+ * Each entry of A B is sum_t A[t][a] B[t, b] by terms in groups of four, ((a0 b0 + a1 b1) +
+ * a2 b2) + a3 b3, added in order to a sum from 0, the rest one by one, and subtracted
+ * from W once. Register blocks of four columns by four rows (eight with `wide`): each
+ * load of A feeds four columns. */
+FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restrict A,
+			     const double *restrict B, double *restrict W,
+			     const size_t *restrict off, const int *restrict map, int dense,
+			     int wide)
+{
+	int b0 = 0;
+	for (; b0 + 3 < m2; b0 += 4) {
+		const double *y0 = B + (size_t)k * b0, *y1 = y0 + k, *y2 = y1 + k, *y3 = y2 + k;
+		double *w0 = W + off[b0], *w1 = W + off[b0 + 1], *w2 = W + off[b0 + 2],
+		       *w3 = W + off[b0 + 3];
+		int a = b0;
+		for (; wide && a + 7 < m1; a += 8) {
+			v8d c0 = {0}, c1 = c0, c2 = c0, c3 = c0;
+			int t = 0;
+			for (; t + 3 < k; t += 4) {
+				v8d x0 = ld8(A[t] + a), x1 = ld8(A[t + 1] + a);
+				v8d x2 = ld8(A[t + 2] + a), x3 = ld8(A[t + 3] + a);
+				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
+				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
+				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
+				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
+			}
+			for (; t < k; t++) {
+				v8d x0 = ld8(A[t] + a);
+				c0 += x0 * y0[t];
+				c1 += x0 * y1[t];
+				c2 += x0 * y2[t];
+				c3 += x0 * y3[t];
+			}
+			if (dense && a >= b0 + 3) {
+				int r = map[0] + a;
+				st8(w0 + r, ld8(w0 + r) - c0);
+				st8(w1 + r, ld8(w1 + r) - c1);
+				st8(w2 + r, ld8(w2 + r) - c2);
+				st8(w3 + r, ld8(w3 + r) - c3);
+				continue;
+			}
+			for (int q = 0; q < 8; q++) { /* (rows a + q >= column b0 + c only) */
+				int r = map[a + q], aq = a + q - b0;
+				w0[r] -= c0[q];
+				if (aq >= 1)
+					w1[r] -= c1[q];
+				if (aq >= 2)
+					w2[r] -= c2[q];
+				if (aq >= 3)
+					w3[r] -= c3[q];
+			}
+		}
+		for (; a + 3 < m1; a += 4) {
+			v4d c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
+			int t = 0;
+			for (; t + 3 < k; t += 4) {
+				v4d x0 = ld4(A[t] + a), x1 = ld4(A[t + 1] + a);
+				v4d x2 = ld4(A[t + 2] + a), x3 = ld4(A[t + 3] + a);
+				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
+				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
+				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
+				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
+			}
+			for (; t < k; t++) {
+				v4d x0 = ld4(A[t] + a);
+				c0 += x0 * y0[t];
+				c1 += x0 * y1[t];
+				c2 += x0 * y2[t];
+				c3 += x0 * y3[t];
+			}
+			if (dense && a >= b0 + 3) {
+				int r = map[0] + a;
+				st4(w0 + r, ld4(w0 + r) - c0);
+				st4(w1 + r, ld4(w1 + r) - c1);
+				st4(w2 + r, ld4(w2 + r) - c2);
+				st4(w3 + r, ld4(w3 + r) - c3);
+				continue;
+			}
+			for (int q = 0; q < 4; q++) {
+				int r = map[a + q], aq = a + q - b0;
+				w0[r] -= c0[q];
+				if (aq >= 1)
+					w1[r] -= c1[q];
+				if (aq >= 2)
+					w2[r] -= c2[q];
+				if (aq >= 3)
+					w3[r] -= c3[q];
+			}
+		}
+		for (; a < m1; a++) { /* the last rows, one by one: the same sums */
+			double c[4] = {0, 0, 0, 0};
+			const double *y[4] = {y0, y1, y2, y3};
+			for (int q = 0; q < 4; q++) {
+				int t = 0;
+				for (; t + 3 < k; t += 4)
+					c[q] += A[t][a] * y[q][t] + A[t + 1][a] * y[q][t + 1] +
+						A[t + 2][a] * y[q][t + 2] +
+						A[t + 3][a] * y[q][t + 3];
+				for (; t < k; t++)
+					c[q] += A[t][a] * y[q][t];
+			}
+			int r = map[a], aq = a - b0;
+			w0[r] -= c[0];
+			if (aq >= 1)
+				w1[r] -= c[1];
+			if (aq >= 2)
+				w2[r] -= c[2];
+			if (aq >= 3)
+				w3[r] -= c[3];
+		}
+	}
+	for (; b0 < m2; b0++) { /* the last columns, one by one */
+		const double *y0 = B + (size_t)k * b0;
+		double *w0 = W + off[b0];
+		int a = b0;
+		for (; wide && a + 7 < m1; a += 8) {
+			v8d c0 = {0};
+			int t = 0;
+			for (; t + 3 < k; t += 4)
+				c0 += ld8(A[t] + a) * y0[t] + ld8(A[t + 1] + a) * y0[t + 1] +
+				      ld8(A[t + 2] + a) * y0[t + 2] + ld8(A[t + 3] + a) * y0[t + 3];
+			for (; t < k; t++)
+				c0 += ld8(A[t] + a) * y0[t];
+			if (dense) {
+				int r = map[0] + a;
+				st8(w0 + r, ld8(w0 + r) - c0);
+			} else {
+				for (int q = 0; q < 8; q++)
+					w0[map[a + q]] -= c0[q];
+			}
+		}
+		for (; a + 3 < m1; a += 4) {
+			v4d c0 = {0, 0, 0, 0};
+			int t = 0;
+			for (; t + 3 < k; t += 4)
+				c0 += ld4(A[t] + a) * y0[t] + ld4(A[t + 1] + a) * y0[t + 1] +
+				      ld4(A[t + 2] + a) * y0[t + 2] + ld4(A[t + 3] + a) * y0[t + 3];
+			for (; t < k; t++)
+				c0 += ld4(A[t] + a) * y0[t];
+			if (dense) {
+				int r = map[0] + a;
+				st4(w0 + r, ld4(w0 + r) - c0);
+			} else {
+				for (int q = 0; q < 4; q++)
+					w0[map[a + q]] -= c0[q];
+			}
+		}
+		for (; a < m1; a++) {
+			double c = 0;
+			int t = 0;
+			for (; t + 3 < k; t += 4)
+				c += A[t][a] * y0[t] + A[t + 1][a] * y0[t + 1] +
+				     A[t + 2][a] * y0[t + 2] + A[t + 3][a] * y0[t + 3];
+			for (; t < k; t++)
+				c += A[t][a] * y0[t];
+			w0[map[a]] -= c;
+		}
+	}
+}
+
+/* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
+ * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
+ * pivot d_c at row c of column c, l_ac = w_ac / d_c below it. Entry (a, c') receives
+ * w_ac' -= l_ac (l_c'c d_c) for c = 0 .. c' - 1 in that order, then the division by its
+ * pivot: the right-looking order, by blocks of four columns that first take the updates
+ * of every column before them with four (eight) rows of each in registers (each load of
+ * l_c feeds four columns), then factorize themselves. The same operations on the same
+ * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
+ * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). F: [4w]
+ * workspace. The first column whose pivot is not positive, or w. */
+FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
+				double *restrict F, double *const *restrict x, int wide)
+{
+	for (int c2 = 0; c2 < w; c2 += 4) {
+		int nbk = w - c2 < 4 ? w - c2 : 4;
+		double *x0 = W + (size_t)nr * c2;
+		for (int c = 0; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
+			const double *lc = W + (size_t)nr * c;
+			for (int i = 0; i < nbk; i++)
+				F[4 * c + i] = lc[c2 + i] * lc[c];
+		}
+		if (nbk == 4 && c2 > 0) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
+			for (; wide && a + 7 < rows; a += 8) {
+				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
+				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v8d l = ld8(W + (size_t)nr * c + a);
+					const double *f = F + 4 * c;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				st8(x0 + a, X0);
+				st8(x1 + a, X1);
+				st8(x2 + a, X2);
+				st8(x3 + a, X3);
+			}
+			for (; a + 3 < rows; a += 4) {
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
+				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v4d l = ld4(W + (size_t)nr * c + a);
+					const double *f = F + 4 * c;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				st4(x0 + a, X0);
+				st4(x1 + a, X1);
+				st4(x2 + a, X2);
+				st4(x3 + a, X3);
+			}
+			for (; a < rows; a++)
+				for (int c = 0; c < c2; c++) {
+					double l = W[(size_t)nr * c + a];
+					const double *f = F + 4 * c;
+					x0[a] -= l * f[0];
+					x1[a] -= l * f[1];
+					x2[a] -= l * f[2];
+					x3[a] -= l * f[3];
+				}
+		} else {
+			for (int i = 0; i < nbk; i++) {
+				double *xi = x0 + (size_t)nr * i;
+				for (int c = 0; c < c2; c++) {
+					const double *lc = W + (size_t)nr * c;
+					double f = F[4 * c + i];
+					for (int a = c2 + i; a < rows; a++)
+						xi[a] -= lc[a] * f;
+				}
+			}
+		}
+		for (int c = c2; c < c2 + nbk; c++) { /* the block itself, right-looking */
+			double *lc = W + (size_t)nr * c, d = lc[c];
+			if (!(d > 0))
+				return c;
+			for (int a = c + 1; a < rows; a++)
+				lc[a] /= d;
+			for (int c3 = c + 1; c3 < c2 + nbk; c3++) {
+				double f = lc[c3] * d, *xc = W + (size_t)nr * c3;
+				for (int a = c3; a < rows; a++)
+					xc[a] -= lc[a] * f;
+			}
+			x[c][0] = d;
+			memcpy(x[c] + 1, lc + c + 1, (rows - c - 1) * sizeof(double));
+		}
+	}
+	return w;
+}
+
+/* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
+ * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
+ * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
+ * whole panel, in the same order (rows below the diagonal block depend only on their own
+ * row and on that block), and go into the factor's columns x[c]. */
+FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int a_hi,
+			       const double *restrict Ff, double *const *restrict x, int wide)
+{
+	for (int c2 = 0; c2 < w; c2 += 4) {
+		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
+		double *x0 = W + (size_t)nr * c2;
+		if (nbk == 4) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
+			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
+			for (; wide && a + 7 < a_hi; a += 8) {
+				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
+				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v8d l = ld8(W + (size_t)nr * c + a);
+					const double *f = Ff + (size_t)w * c + c2;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				X0 = X0 / d0;
+				X1 -= X0 * f0[c2 + 1];
+				X2 -= X0 * f0[c2 + 2];
+				X3 -= X0 * f0[c2 + 3];
+				X1 = X1 / d1;
+				X2 -= X1 * f1[c2 + 2];
+				X3 -= X1 * f1[c2 + 3];
+				X2 = X2 / d2;
+				X3 -= X2 * f2[c2 + 3];
+				X3 = X3 / d3;
+				st8(x0 + a, X0);
+				st8(x1 + a, X1);
+				st8(x2 + a, X2);
+				st8(x3 + a, X3);
+			}
+			for (; a + 3 < a_hi; a += 4) {
+				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
+				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
+				for (int c = 0; c < c2; c++) {
+					v4d l = ld4(W + (size_t)nr * c + a);
+					const double *f = Ff + (size_t)w * c + c2;
+					X0 -= l * f[0];
+					X1 -= l * f[1];
+					X2 -= l * f[2];
+					X3 -= l * f[3];
+				}
+				X0 = X0 / d0;
+				X1 -= X0 * f0[c2 + 1];
+				X2 -= X0 * f0[c2 + 2];
+				X3 -= X0 * f0[c2 + 3];
+				X1 = X1 / d1;
+				X2 -= X1 * f1[c2 + 2];
+				X3 -= X1 * f1[c2 + 3];
+				X2 = X2 / d2;
+				X3 -= X2 * f2[c2 + 3];
+				X3 = X3 / d3;
+				st4(x0 + a, X0);
+				st4(x1 + a, X1);
+				st4(x2 + a, X2);
+				st4(x3 + a, X3);
+			}
+		}
+		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
+			for (int i = 0; i < nbk; i++) {
+				double *xi = x0 + (size_t)nr * i;
+				int ci = c2 + i;
+				for (int c = 0; c < ci; c++)
+					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
+				xi[a] /= xi[ci];
+			}
+	}
+	for (int c = 0; c < w; c++)
+		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
+		       (a_hi - a_lo) * sizeof(double));
+}
+
+/* one set of kernels for the target TGT (a string for the target attribute, or empty for
+ * the build's own), rows by eight when WIDE */
+#define FR_DENSE_SET(SUFFIX, TGT, WIDE) \
+	TGT static void gemm_sub_##SUFFIX(int m1, int m2, int k, const double *const *A, \
+					  const double *B, double *W, const size_t *off, \
+					  const int *map, int dense) \
+	{ \
+		gemm_sub_body(m1, m2, k, A, B, W, off, map, dense, WIDE); \
+	} \
+	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, double *F, \
+					     double *const *x) \
+	{ \
+		return panel_factor_body(W, nr, rows, w, F, x, WIDE); \
+	} \
+	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int a_lo, int a_hi, \
+					    const double *Ff, double *const *x) \
+	{ \
+		panel_rows_body(W, nr, w, a_lo, a_hi, Ff, x, WIDE); \
+	}
+
+FR_DENSE_SET(sse2, , 0)
+#ifdef FR_X86_PATHS
+FR_DENSE_SET(avx2, __attribute__((target("avx2"))), 0)
+FR_DENSE_SET(avx512, __attribute__((target("avx512f"))), 1)
+#endif
+
+static const fr_dense sets[] = {
+	[FR_SIMD_SSE2] = {"sse2", gemm_sub_sse2, panel_factor_sse2, panel_rows_sse2},
+#ifdef FR_X86_PATHS
+	[FR_SIMD_AVX2] = {"avx2", gemm_sub_avx2, panel_factor_avx2, panel_rows_avx2},
+	[FR_SIMD_AVX512] = {"avx512", gemm_sub_avx512, panel_factor_avx512, panel_rows_avx512},
+#endif
+};
+
+int fr_dense_widest(void)
+{
+#ifdef FR_X86_PATHS
+	__builtin_cpu_init();
+	if (__builtin_cpu_supports("avx512f"))
+		return FR_SIMD_AVX512;
+	if (__builtin_cpu_supports("avx2"))
+		return FR_SIMD_AVX2;
+#endif
+	return FR_SIMD_SSE2;
+}
+
+int fr_dense_path(const char *name)
+{
+	if (!name || !*name || !strcmp(name, "auto"))
+		return FR_SIMD_AUTO;
+	for (int p = FR_SIMD_SSE2; p <= FR_SIMD_AVX512; p++)
+		if (!strcmp(name, fr_dense_name(p)))
+			return p;
+	return -1;
+}
+
+const char *fr_dense_name(int path)
+{
+	static const char *names[] = {"auto", "sse2", "avx2", "avx512"};
+	return path >= 0 && path <= FR_SIMD_AVX512 ? names[path] : "?";
+}
+
+const fr_dense *fr_dense_kernels(int path)
+{
+	int widest = fr_dense_widest();
+	if (path <= FR_SIMD_AUTO || path > widest)
+		path = widest;
+	return &sets[path];
+}
