@@ -172,6 +172,12 @@ typedef struct fr_st {
 	int *spart;       /* [4n + 66]: owner, deferred tails' starts, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
+	/* the supernodes of the last supernodal refresh (supernodal.c): supernode J is
+	 * columns sn_first[J] .. sn_first[J + 1] - 1, sn_ns of them; valid for the serial
+	 * solves (solve.c) while gen == sn_gen, i.e. until the next topology or load */
+	int *sn_first, sn_ns;
+	unsigned sn_gen;
+	int sn_valid;
 } fr_st;
 
 /* the run's threads (1 outside a hook) */

@@ -176,6 +176,7 @@ static void finalize(void *s_)
 	free(s->swk);
 	free(s->spart);
 	free(s->sv);
+	free(s->sn_first);
 	free(s);
 }
 

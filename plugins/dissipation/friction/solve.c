@@ -133,6 +133,72 @@ static inline void backward_col(const int *Lp, const int *Li, const int *Lnz, co
 	b[j] = b0 + b1;
 }
 
+/* The serial solve on the supernodes of the refresh that made the factor (supernodal.c):
+ * the columns f .. l of a supernode have rows c + 1 .. l, then the same rows T below l,
+ * so each column's row numbers are known without reading its own (the first column's
+ * T serves all). The same operations in the same order as column by column, only fewer
+ * loads: 72% of the 200 x 200 box's entries are in a supernode's later columns, and a
+ * solve streams the factor from memory (12 bytes an entry, of which the row is 4). A
+ * column whose count is not its supernode's goes by its own rows. */
+static void solve_supernodes(const fr_st *s, vm_v2d *restrict b)
+{
+	const cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz, *first = s->sn_first;
+	const double *Lx = L->x;
+	for (int J = 0; J < s->sn_ns; J++) {
+		int f = first[J], l = first[J + 1] - 1, nt = Lnz[f] - (l - f + 1);
+		const int *T = Li + Lp[f] + (l - f + 1);
+		for (int c = f; c <= l; c++) {
+			int p = Lp[c], k = l - c;
+			const double *x = Lx + p + 1;
+			vm_v2d bc = b[c];
+			if (Lnz[c] != k + nt + 1) {
+				for (int q = p + 1; q < p + Lnz[c]; q++)
+					b[Li[q]] -= Lx[q] * bc;
+			} else {
+				for (int i = 0; i < k; i++)
+					b[c + 1 + i] -= x[i] * bc;
+				for (int i = 0; i < nt; i++)
+					b[T[i]] -= x[k + i] * bc;
+			}
+			b[c] = bc / Lx[p];
+		}
+	}
+	/* backward: column c's row from the rows below it, entries at even positions into
+	 * b0 and odd into b1 (backward_col's sums) */
+	for (int J = s->sn_ns - 1; J >= 0; J--) {
+		int f = first[J], l = first[J + 1] - 1, nt = Lnz[f] - (l - f + 1);
+		const int *T = Li + Lp[f] + (l - f + 1);
+		for (int c = l; c >= f; c--) {
+			int k = l - c, q = 0, i = 0;
+			if (Lnz[c] != k + nt + 1) {
+				backward_col(Lp, Li, Lnz, Lx, b, c);
+				continue;
+			}
+			const double *x = Lx + Lp[c] + 1, *y = x + k;
+			vm_v2d b0 = b[c], b1 = {0, 0};
+			for (; q + 1 < k; q += 2) {
+				b0 -= x[q] * b[c + 1 + q];
+				b1 -= x[q + 1] * b[c + 2 + q];
+			}
+			if (q < k) { /* k odd: the tail begins at an odd position */
+				b0 -= x[q] * b[c + 1 + q];
+				if (nt > 0) {
+					b1 -= y[0] * b[T[0]];
+					i = 1;
+				}
+			}
+			for (; i + 1 < nt; i += 2) {
+				b0 -= y[i] * b[T[i]];
+				b1 -= y[i + 1] * b[T[i + 1]];
+			}
+			if (i < nt)
+				b0 -= y[i] * b[T[i]];
+			b[c] = b0 + b1;
+		}
+	}
+}
+
 /* bin k backward: its columns in decreasing order, after the top's */
 static void backward_bin(void *arg, int k)
 {
@@ -199,6 +265,8 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 				      "%d threads", nb);
 	} else if (nb > 1) {
 		solve_parallel(s, b, nb);
+	} else if (s->sn_valid && s->sn_gen == s->gen) {
+		solve_supernodes(s, b);
 	} else {
 		for (int j = 0; j < n; j++) {
 			int p = Lp[j], end = p + Lnz[j];
