@@ -344,8 +344,9 @@ START_TEST(refresh_threads)
 	/* the factor and the solves on 1, 2 and 3 threads: refreshes by supernodes on
 	 * independent subtrees (at every T1 step; every supernode above them shared by the
 	 * threads, however small), and the default's updates and refreshes column by column,
-	 * with the solves by subtrees; the factor saved at the end and every position after a
-	 * storm of T1s are the same bits */
+	 * with the solves by subtrees (on one thread, after a supernodal refresh, by its
+	 * supernodes); the factor saved at the end, every position and the last velocities
+	 * after a storm of T1s are the same bits */
 	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
 			      "{plugin: internal}"};
 	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
@@ -363,6 +364,10 @@ START_TEST(refresh_threads)
 			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),
 				      "%s on %d threads: positions differ from 1 thread's", ways[k],
+				      threads);
+			/* (the last solve's own bits: a velocity's last bits are lost in x + dt v) */
+			ck_assert_msg(!memcmp(t.m->v, one.m->v, 2 * sizeof(double) * one.m->nv),
+				      "%s on %d threads: velocities differ from 1 thread's", ways[k],
 				      threads);
 			char *f = saved_factor(&t, &len);
 			ck_assert_msg(len == len1 && !memcmp(f, f1, len),
@@ -430,6 +435,9 @@ START_TEST(refresh_paths)
 			ck_assert_int_eq(t.ctx->t1_count, ref.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, ref.m->x, 2 * sizeof(double) * ref.m->nv),
 				      "%s on %d threads: positions differ from sse2's", names[path],
+				      threads);
+			ck_assert_msg(!memcmp(t.m->v, ref.m->v, 2 * sizeof(double) * ref.m->nv),
+				      "%s on %d threads: velocities differ from sse2's", names[path],
 				      threads);
 			char *f = saved_factor(&t, &len);
 			ck_assert_msg(len == len1 && !memcmp(f, f1, len),
