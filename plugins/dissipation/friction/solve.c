@@ -146,7 +146,16 @@ static void solve_supernodes(const fr_st *s, vm_v2d *restrict b)
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz, *first = s->sn_first;
 	const double *Lx = L->x;
 	for (int J = 0; J < s->sn_ns; J++) {
-		int f = first[J], l = first[J + 1] - 1, nt = Lnz[f] - (l - f + 1);
+		int f = first[J], l = first[J + 1] - 1;
+		if (f == l) { /* one column (most supernodes): its own rows */
+			int p = Lp[f], end = p + Lnz[f];
+			vm_v2d bf = b[f];
+			for (p++; p < end; p++)
+				b[Li[p]] -= Lx[p] * bf;
+			b[f] = bf / Lx[Lp[f]];
+			continue;
+		}
+		int nt = Lnz[f] - (l - f + 1);
 		const int *T = Li + Lp[f] + (l - f + 1);
 		for (int c = f; c <= l; c++) {
 			int p = Lp[c], k = l - c;
@@ -167,7 +176,12 @@ static void solve_supernodes(const fr_st *s, vm_v2d *restrict b)
 	/* backward: column c's row from the rows below it, entries at even positions into
 	 * b0 and odd into b1 (backward_col's sums) */
 	for (int J = s->sn_ns - 1; J >= 0; J--) {
-		int f = first[J], l = first[J + 1] - 1, nt = Lnz[f] - (l - f + 1);
+		int f = first[J], l = first[J + 1] - 1;
+		if (f == l) {
+			backward_col(Lp, Li, Lnz, Lx, b, f);
+			continue;
+		}
+		int nt = Lnz[f] - (l - f + 1);
 		const int *T = Li + Lp[f] + (l - f + 1);
 		for (int c = l; c >= f; c--) {
 			int k = l - c, q = 0, i = 0;
