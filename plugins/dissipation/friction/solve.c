@@ -10,7 +10,8 @@
  * Hand-written rather than cholmod_solve2: no permuted copies in between, and a row's x and
  * y are one two-lane vector, which halves the loads and stores of the inner loops that set
  * the pace. Each solve adds its predicted cost to the work the policy accounts (policy.c).
- * With eta = 0 M is diagonal: substrate friction, no factor at all.
+ * With eta = 0 M is diagonal: substrate friction, no factor at all. On one thread, after a
+ * refresh by supernodes, by its supernodes (solve_supernodes()).
  *
  * On several threads, by subtrees of the factor's elimination tree (parent of column j:
  * its first row below the diagonal; the rows of every column are sorted, as CHOLMOD and
