@@ -110,6 +110,10 @@ enum fr_update {
  * two fork-joins, a few microseconds, against ~0.1 ms of work */
 #define FR_TOP_PARALLEL 2e5
 
+/* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
+ * with two ints per column of its own */
+#define FR_ROW_BINS 16
+
 /* what a new ordering is made for besides M (order.c): the junctions T1s deleted
  * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
  * FR_PROSPECT of all junctions */
@@ -170,6 +174,14 @@ typedef struct fr_st {
 	int *spart;       /* [4n + 66]: owner, deferred tails' starts, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
+	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
+	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the
+	 * weights of the next cuts; rowcnt_ok once there is one), the ranges of the last counts
+	 * pass (row_bins, 0: it ran serially) and their cuts, and per range [2n] its flags and
+	 * its share of each column's count, then that column's cursor for the pattern pass */
+	int *rowcnt, rowcnt_ok, row_bins, row_cut[FR_ROW_BINS + 1];
+	int *rwk;
+	size_t rwk_cap;
 } fr_st;
 
 /* the run's threads (1 outside a hook) */

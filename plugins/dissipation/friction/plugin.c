@@ -165,6 +165,8 @@ static void finalize(void *s_)
 	free(s->swk);
 	free(s->spart);
 	free(s->sv);
+	free(s->rowcnt);
+	free(s->rwk);
 	free(s);
 }
 

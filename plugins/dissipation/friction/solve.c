@@ -21,10 +21,24 @@
  * row receives the same terms in the same order as in the serial pass: the solution has
  * the same bits for every number of threads (tests/test_physics.c, `refresh_threads`). */
 
+/* whether owner[] (bins of whole subtrees, the top above them) is still a partition of the
+ * tree parent[] into subtrees: a column's parent is in its bin or in the top */
+static int still_subtrees(int n, const int *parent, const int *owner)
+{
+	for (int j = 0; j < n; j++)
+		if (parent[j] >= 0 && owner[parent[j]] >= 0 && owner[parent[j]] != owner[j])
+			return 0;
+	return 1;
+}
+
 /* the partition of the columns for nb bins, made once per pattern, in s->spart: owner[j]
  * (bin or -1), tail[j] (the start of column j's deferred tail), each bin's columns in
  * increasing order in list[lptr[b] .. lptr[b + 1]), then the top's pass (the top's columns
- * and those with a deferred tail, increasing) to lptr[nb + 1]. VM_OK or VM_ENOMEM. */
+ * and those with a deferred tail, increasing) to lptr[nb + 1]. The bins of the last
+ * partition are kept while they are still whole subtrees of the factor's tree (a T1's
+ * updates or a refresh on the kept ordering change the tree only here and there; any
+ * such bins give the same bits, only the balance may drift until the tree moves), else
+ * made anew (fr_subtrees). VM_OK or VM_ENOMEM. */
 static int partition(fr_st *s, int nb)
 {
 	const cholmod_factor *L = s->L;
@@ -47,7 +61,8 @@ static int partition(fr_st *s, int nb)
 		parent[j] = Lnz[j] > 1 ? Li[Lp[j] + 1] : -1;
 		own[j] = Lnz[j];
 	}
-	fr_subtrees(n, parent, own, nb, owner, wk, own + n);
+	if (s->solve_bins != nb || !still_subtrees(n, parent, owner))
+		fr_subtrees(n, parent, own, nb, owner, wk, own + n);
 	/* each column's subtree root: rows above it are the deferred tail */
 	for (int j = n - 1; j >= 0; j--) {
 		if (owner[j] < 0)

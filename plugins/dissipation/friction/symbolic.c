@@ -19,10 +19,11 @@ void fr_permute(fr_st *s, const int *perm)
 
 /* The rows of L, row by row: row k is the reach in the elimination tree of M's row k (its
  * entries left of the diagonal and their ancestors below k), the parents found on the
- * way. pattern = 0 (pass 1): parents into wk[0, n), column counts into wk[4n, 5n),
- * returns nnz(L). pattern = 1 (after pass 2, with those parents): each column's rows into
- * the factor, sorted, and Lnz (the supernodal pass needs them before its arithmetic). */
-static double reach(fr_st *s, const vm_mesh *m, int pattern)
+ * way. pattern = 0 (pass 1): parents into wk[0, n), column counts into wk[4n, 5n), each
+ * row's entries into rowcnt (unless NULL), returns nnz(L). pattern = 1 (after pass 2,
+ * with those parents): each column's rows into the factor, sorted, and Lnz (the
+ * supernodal pass needs them before its arithmetic). */
+static double reach(fr_st *s, const vm_mesh *m, int pattern, int *rowcnt)
 {
 	int n = s->n, *parent = s->wk, *flag = parent + n, *cnt = parent + 4 * n;
 	int *Lp = pattern ? s->L->p : NULL, *Li = pattern ? s->L->i : NULL;
@@ -40,6 +41,7 @@ static double reach(fr_st *s, const vm_mesh *m, int pattern)
 	}
 	for (int k = 0; k < n; k++) {
 		int v = s->pvert[k];
+		double before = nnz;
 		flag[k] = k;
 		for (int q = 0; q < m->vdeg[v]; q++) {
 			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
@@ -56,84 +58,180 @@ static double reach(fr_st *s, const vm_mesh *m, int pattern)
 				nnz++;
 			}
 		}
+		if (rowcnt)
+			rowcnt[k] = (int)(nnz - before) + 1;
 	}
 	return nnz;
 }
 
-double fr_counts(fr_st *s, const vm_mesh *m)
+/* The elimination tree of P M P' into parent (Liu's: each entry left of the diagonal of
+ * row k climbs a forest of the rows before, whose paths anc compresses towards k on the
+ * way; a root reached becomes k's child). The tree the counts pass finds, in O(nnz(M))
+ * steps or little more instead of O(nnz(L)). */
+static void etree(const fr_st *s, const vm_mesh *m, int *parent, int *anc)
 {
-	return reach(s, m, 0);
-}
-
-/* pattern: row k's entries appended to their columns (the reach of M's row k, the parents
- * of the counts pass) */
-static void pattern_row(fr_st *s, const vm_mesh *m, int k)
-{
-	int n = s->n, *parent = s->wk, *flag = parent + n, *Lp = s->L->p, *Li = s->L->i;
-	int *Lnz = s->L->nz, v = s->pvert[k];
-	flag[k] = k;
-	for (int q = 0; q < m->vdeg[v]; q++) {
-		int r = s->row[m->vnb[VM_MAXDEG * v + q]];
-		for (int i = r >= 0 ? s->pinv[r] : n; i < k && flag[i] != k; i = parent[i]) {
-			flag[i] = k;
-			Li[Lp[i] + Lnz[i]++] = k;
+	int n = s->n;
+	for (int k = 0; k < n; k++) {
+		int v = s->pvert[k];
+		parent[k] = anc[k] = -1;
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+			for (int i = r >= 0 ? s->pinv[r] : n; i < k;) {
+				int up = anc[i];
+				anc[i] = k;
+				if (up < 0) {
+					parent[i] = k;
+					break;
+				}
+				i = up;
+			}
 		}
 	}
 }
 
-typedef struct pattern_job {
+/* On several threads, by ranges of rows: with the tree known beforehand (etree()), each
+ * row's reach depends on the tree alone, so ranges of rows go on the threads in any
+ * order, each with flags of its own and its own share of every column's count; the
+ * shares are integers, summed afterwards (the same counts as the serial pass, exactly).
+ * The pattern pass then walks the same ranges again: range b's rows of column j go after
+ * the shares of the ranges before it, so each column gets its rows in increasing order,
+ * the pattern the serial pass makes. The cuts balance the rows' entries of the last
+ * counts pass that recorded them (any cuts give the same result). */
+typedef struct rows_job {
 	fr_st *s;
 	const vm_mesh *m;
-	const int *list, *lptr;
-} pattern_job;
+	double nnz[FR_ROW_BINS];
+} rows_job;
 
-static void pattern_bin(void *arg, int b)
+/* range b of the counts pass: its flags and its share of each column's count in
+ * rwk[2bn, 2(b + 1)n), each of its rows' entries in rowcnt */
+static void count_range(void *arg, int b)
 {
-	const pattern_job *pj = arg;
-	for (int q = pj->lptr[b]; q < pj->lptr[b + 1]; q++)
-		pattern_row(pj->s, pj->m, pj->list[q]);
-}
-
-/* On several threads by subtrees of the elimination tree (subtrees.c): row k's reach lies
- * in k's subtree, so a subtree's rows go on its own thread in increasing order and the
- * top's after them (each above every subtree it reaches): each column gets its rows in
- * increasing order, the pattern the serial pass makes. */
-void fr_pattern(fr_st *s, const vm_mesh *m)
-{
-	int n = s->n, nb = fr_threads(s);
-	nb = nb > 64 ? 64 : nb;
-	int *iw = nb > 1 ? malloc((5 * (size_t)n + 132) * sizeof(int)) : NULL;
-	double *dw = iw ? malloc((2 * (size_t)n + 1) * sizeof(double)) : NULL;
-	if (!dw) { /* one thread (or no memory for the partition: the serial pass) */
-		free(iw);
-		reach(s, m, 1);
-		return;
-	}
-	const int *parent = s->wk, *cnt = s->wk + 4 * n;
-	int *flag = s->wk + n, *Lp = s->L->p, *Li = s->L->i, *Lnz = s->L->nz;
-	int *owner = iw, *list = iw + 4 * n, *lptr = iw + 5 * n;
+	rows_job *rj = arg;
+	fr_st *s = rj->s;
+	const vm_mesh *m = rj->m;
+	int n = s->n, *flag = s->rwk + 2 * (size_t)b * n, *cnt = flag + n, *rowcnt = s->rowcnt;
+	const int *parent = s->wk;
+	long nnz = 0;
 	for (int j = 0; j < n; j++) {
 		flag[j] = -1;
-		Lnz[j] = 1;
-		Li[Lp[j]] = j;
-		dw[j] = cnt[j];
+		cnt[j] = 0;
 	}
-	fr_subtrees(n, parent, dw, nb, owner, iw + n, dw + n);
-	for (int b = 0; b <= nb + 1; b++)
-		lptr[b] = 0;
+	for (int k = s->row_cut[b]; k < s->row_cut[b + 1]; k++) {
+		int v = s->pvert[k], len = 0;
+		flag[k] = k;
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+			for (int i = r >= 0 ? s->pinv[r] : n; i < k && flag[i] != k; i = parent[i]) {
+				flag[i] = k;
+				cnt[i]++;
+				len++;
+			}
+		}
+		rowcnt[k] = len + 1;
+		nnz += len;
+	}
+	rj->nnz[b] = (double)nnz;
+}
+
+/* the cuts of nb ranges of about equal entries by the rows' last recorded entries */
+static void cut_rows(fr_st *s, int nb)
+{
+	int n = s->n, b = 1;
+	double total = 0, acc = 0;
 	for (int k = 0; k < n; k++)
-		lptr[(owner[k] < 0 ? nb : owner[k]) + 1]++;
-	for (int b = 0; b <= nb; b++)
-		lptr[b + 1] += lptr[b];
-	int *fill = lptr + 66;
-	for (int b = 0; b <= nb; b++)
-		fill[b] = lptr[b];
-	for (int k = 0; k < n; k++)
-		list[fill[owner[k] < 0 ? nb : owner[k]]++] = k;
-	pattern_job pj = {s, m, list, lptr};
-	fr_parallel(s, nb, pattern_bin, &pj);
-	for (int q = lptr[nb]; q < n; q++)
-		pattern_row(s, m, list[q]);
-	free(iw);
-	free(dw);
+		total += s->rowcnt[k];
+	s->row_cut[0] = 0;
+	for (int k = 0; k < n && b < nb; k++) {
+		acc += s->rowcnt[k];
+		while (b < nb && acc >= total * b / nb)
+			s->row_cut[b++] = k + 1;
+	}
+	while (b <= nb)
+		s->row_cut[b++] = n;
+}
+
+/* Pass 1: parents into wk[0, n), column counts into wk[4n, 5n); nnz(L). By ranges of rows
+ * on the run's threads (each range's share of the counts then becomes its cursors for
+ * fr_pattern), serially on one thread, the first time (no entries recorded to cut by) or
+ * without the memory. */
+double fr_counts(fr_st *s, const vm_mesh *m)
+{
+	int n = s->n, nb = fr_threads(s);
+	nb = nb > FR_ROW_BINS ? FR_ROW_BINS : nb;
+	s->row_bins = 0;
+	if (nb > 1 && !s->rowcnt)
+		s->rowcnt = malloc(((size_t)n + 1) * sizeof(int));
+	if (nb < 2 || !s->rowcnt || n < 2 * nb)
+		return reach(s, m, 0, NULL);
+	if (!s->rowcnt_ok) {
+		s->rowcnt_ok = 1;
+		return reach(s, m, 0, s->rowcnt);
+	}
+	size_t need = 2 * (size_t)nb * n;
+	if (need > s->rwk_cap) {
+		free(s->rwk);
+		s->rwk_cap = 0;
+		if (!(s->rwk = malloc(need * sizeof(int))))
+			return reach(s, m, 0, s->rowcnt);
+		s->rwk_cap = need;
+	}
+	int *parent = s->wk, *cnt = s->wk + 4 * n;
+	etree(s, m, parent, s->wk + n);
+	cut_rows(s, nb);
+	rows_job rj = {s, m, {0}};
+	fr_parallel(s, nb, count_range, &rj);
+	double nnz = n;
+	for (int b = 0; b < nb; b++)
+		nnz += rj.nnz[b];
+	/* the counts, and each range's share turned into its first slot in the column */
+	for (int j = 0; j < n; j++) {
+		int acc = 1;
+		for (int b = 0; b < nb; b++) {
+			int *share = s->rwk + (2 * (size_t)b + 1) * n + j, c = *share;
+			*share = acc;
+			acc += c;
+		}
+		cnt[j] = acc;
+	}
+	s->row_bins = nb;
+	return nnz;
+}
+
+/* range b of the pattern pass: its rows appended to their columns from its cursors */
+static void pattern_range(void *arg, int b)
+{
+	rows_job *rj = arg;
+	fr_st *s = rj->s;
+	const vm_mesh *m = rj->m;
+	int n = s->n, *flag = s->rwk + 2 * (size_t)b * n, *cur = flag + n;
+	int *Lp = s->L->p, *Li = s->L->i, *Lnz = s->L->nz;
+	const int *parent = s->wk, *cnt = s->wk + 4 * n;
+	for (int j = 0; j < n; j++)
+		flag[j] = -1;
+	for (int k = s->row_cut[b]; k < s->row_cut[b + 1]; k++) {
+		int v = s->pvert[k];
+		Li[Lp[k]] = k;
+		Lnz[k] = cnt[k];
+		flag[k] = k;
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+			for (int i = r >= 0 ? s->pinv[r] : n; i < k && flag[i] != k; i = parent[i]) {
+				flag[i] = k;
+				Li[Lp[i] + cur[i]++] = k;
+			}
+		}
+	}
+}
+
+/* Pass 2's patterns (after fr_counts and the layout): each column's rows into the factor,
+ * sorted, and Lnz; by the ranges of the counts pass when it had them. */
+void fr_pattern(fr_st *s, const vm_mesh *m)
+{
+	if (s->row_bins < 2) {
+		reach(s, m, 1, NULL);
+		return;
+	}
+	rows_job rj = {s, m, {0}};
+	fr_parallel(s, s->row_bins, pattern_range, &rj);
 }
