@@ -19,10 +19,11 @@
  * The order of the sums. Which K update J, and in which order, is the schedule: K moves
  * on to the supernode holding its next row after each J it updates (Head/Next lists, the
  * classic left-looking bookkeeping), and the lists depend on the pattern only, so they are
- * walked once without arithmetic (schedule()) and each J then applies its updates in that
- * order. J's value depends only on its descendants in the supernodal elimination tree:
- * disjoint subtrees (a fixed partition, split()) are factorized on the threads in any order,
- * then the supernodes above them (the top separators) in order. Every entry is the same
+ * walked once without arithmetic (schedule(), by the same subtrees on the threads) and
+ * each J then applies its updates in that order. J's value depends only on its
+ * descendants in the supernodal elimination tree: disjoint subtrees (a fixed partition,
+ * fr_subtrees()) are factorized on the threads in any order, then the supernodes above
+ * them (the top separators) in order. Every entry is the same
  * sum in the same order whatever the threads and the partition: the factor has the same
  * bits for 1, 2 or 64 threads (tests/test_physics.c, `refresh_threads`). */
 #include <stdlib.h>
@@ -327,10 +328,21 @@ typedef struct bin {
 typedef struct job {
 	fr_st *s;
 	const vm_mesh *m;
-	const int *first, *sup, *cnt, *list, *lptr, *sptr;
-	const upd *sched;
+	const int *first, *sup, *cnt, *list, *lptr;
+	/* J's updates: scnt[J] of them from sbeg[J] on in the schedule of J's bin (owner[J],
+	 * the top's: nb) */
+	const int *owner, *sbeg, *scnt;
+	upd *const *sched;
+	int nb;
 	bin *bins;
 } job;
+
+/* J's updates in the schedule's order */
+static const upd *updates_of(const job *jb, int J)
+{
+	int b = jb->owner[J] < 0 ? jb->nb : jb->owner[J];
+	return jb->sched[b] + jb->sbeg[J];
+}
 
 /* Columns c_lo .. c_hi - 1 of J's panel W (nr rows; J's rows' positions in relpos):
  * M's entries, then the updates of J's schedule in its order, restricted to those
@@ -358,8 +370,9 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 		}
 	}
 	/* the earlier supernodes whose rows reach f .. l, in the schedule's order */
-	for (int u = jb->sptr[J]; u < jb->sptr[J + 1]; u++) {
-		int K = jb->sched[u].K, p = jb->sched[u].p, m2 = jb->sched[u].m2;
+	const upd *su = updates_of(jb, J);
+	for (int u = 0; u < jb->scnt[J]; u++) {
+		int K = su[u].K, p = su[u].p, m2 = su[u].m2;
 		int fk = first[K], wk = first[K + 1] - fk, m1 = cnt[fk] - wk - p, b0 = 0;
 		const int *T = Li + Lp[fk] + wk + p; /* K's rows from f on */
 		while (b0 < m2 && T[b0] - f < c_lo)
@@ -478,53 +491,114 @@ static void run_bin(void *arg, int k)
 }
 
 /* The schedule: for each J, the earlier supernodes that update it, in the order of the
- * Head/Next lists of the serial left-looking pass, into sched (sptr[J] .. sptr[J + 1]).
- * Symbolic: the lists depend on the pattern only. */
-static upd *schedule(fr_st *s, const int *first, const int *sup, int ns, int *sptr,
-		     int *head, int *next, int *ptr)
+ * Head/Next lists of the serial left-looking pass (K waits in the list of the supernode
+ * holding its next row, the lists last in first out). Symbolic: the lists depend on the
+ * pattern only. On the threads by the bins: K and every supernode it updates below the
+ * top lie in K's subtree, so a bin walks its own supernodes in increasing order and each
+ * of its lists receives what it receives in the serial walk, in the same order; a move of
+ * K into the list of a top supernode is recorded instead (rs, rj: the list and the step,
+ * rlist the bin's moves in order), and the top's walk replays them at their steps among
+ * its own, in the serial order of the steps: the same lists, the same schedule. */
+typedef struct walk {
+	upd *u;
+	size_t nu, cap;
+	int nrec, ok;
+} walk;
+
+typedef struct sched_job {
+	fr_st *s;
+	const int *first, *sup, *spar, *owner, *list, *lptr;
+	int *head, *next, *ptr, *sbeg, *scnt, *rs, *rj, *rlist;
+	walk *wl;
+} sched_job;
+
+/* K into S's list, or (S in the top, the walker a bin b >= 0) recorded for the top's walk */
+static void move_to(const sched_job *sj, walk *wl, int b, int K, int S, int J)
 {
-	const int *Lp = s->L->p, *Li = s->L->i, *cnt = s->wk + 4 * s->n;
-	size_t cap = 0, nu = 0;
-	upd *sched = NULL;
-	for (int J = 0; J < ns; J++)
-		head[J] = -1;
-	for (int J = 0; J < ns; J++) {
-		int f = first[J], w = first[J + 1] - f, l = f + w - 1, nr = cnt[f];
-		sptr[J] = (int)nu;
-		for (int K = head[J]; K >= 0;) {
-			int Kn = next[K], fk = first[K], wk = first[K + 1] - fk, tk = cnt[fk] - wk;
-			int p = ptr[K], m1 = tk - p, m2 = 0;
-			const int *T = Li + Lp[fk] + wk + p;
-			while (m2 < m1 && T[m2] <= l)
-				m2++;
-			if (nu == cap) {
-				size_t c2 = cap ? 2 * cap : 4096;
-				upd *g = realloc(sched, c2 * sizeof *g);
-				if (!g) {
-					free(sched);
-					return NULL;
-				}
-				sched = g;
-				cap = c2;
+	if (b < 0 || sj->owner[S] >= 0) {
+		sj->next[K] = sj->head[S];
+		sj->head[S] = K;
+		return;
+	}
+	sj->rs[K] = S;
+	sj->rj[K] = J;
+	sj->rlist[sj->lptr[b] + wl->nrec++] = K;
+}
+
+/* J's step of the walk (the walker: bin b, or the top, b = -1): its updates into wl */
+static void walk_one(const sched_job *sj, walk *wl, int b, int J)
+{
+	const fr_st *s = sj->s;
+	const int *Lp = s->L->p, *Li = s->L->i, *cnt = s->wk + 4 * s->n, *first = sj->first;
+	int f = first[J], w = first[J + 1] - f, l = f + w - 1, nr = cnt[f];
+	sj->sbeg[J] = (int)wl->nu;
+	for (int K = sj->head[J]; K >= 0;) {
+		int Kn = sj->next[K], fk = first[K], wk = first[K + 1] - fk, tk = cnt[fk] - wk;
+		int p = sj->ptr[K], m1 = tk - p, m2 = 0;
+		const int *T = Li + Lp[fk] + wk + p;
+		while (m2 < m1 && T[m2] <= l)
+			m2++;
+		if (wl->nu == wl->cap) {
+			size_t c2 = wl->cap ? 2 * wl->cap : 1024;
+			upd *g = realloc(wl->u, c2 * sizeof *g);
+			if (!g) {
+				wl->ok = 0;
+				return;
 			}
-			sched[nu++] = (upd){K, p, m2};
-			ptr[K] = p + m2;
-			if (m2 < m1) {
-				int S = sup[T[m2]];
-				next[K] = head[S];
-				head[S] = K;
-			}
-			K = Kn;
+			wl->u = g;
+			wl->cap = c2;
 		}
-		if (nr > w) {
-			ptr[J] = 0;
-			int S = sup[Li[Lp[f] + w]];
-			next[J] = head[S];
-			head[S] = J;
+		wl->u[wl->nu++] = (upd){K, p, m2};
+		sj->ptr[K] = p + m2;
+		if (m2 < m1)
+			move_to(sj, wl, b, K, sj->sup[T[m2]], J);
+		K = Kn;
+	}
+	sj->scnt[J] = (int)wl->nu - sj->sbeg[J];
+	if (nr > w) {
+		sj->ptr[J] = 0;
+		move_to(sj, wl, b, J, sj->spar[J], J);
+	}
+}
+
+/* bin b's walk: its supernodes in increasing order */
+static void walk_bin(void *arg, int b)
+{
+	const sched_job *sj = arg;
+	walk *wl = sj->wl + b;
+	for (int q = sj->lptr[b]; wl->ok && q < sj->lptr[b + 1]; q++)
+		walk_one(sj, wl, b, sj->list[q]);
+}
+
+/* the whole schedule: the bins' walks on the threads, then the top's (wl[nb]) replaying
+ * the bins' moves into it step by step; 0 if out of memory */
+static int schedule(const sched_job *sj, int ns, int nb)
+{
+	for (int J = 0; J < ns; J++)
+		sj->head[J] = -1;
+	for (int b = 0; b <= nb; b++)
+		sj->wl[b] = (walk){NULL, 0, 0, 0, 1};
+	fr_parallel(sj->s, nb, walk_bin, (void *)sj);
+	int ok = 1, cur[64] = {0};
+	for (int b = 0; b < nb; b++)
+		ok &= sj->wl[b].ok;
+	if (!ok || sj->lptr[nb] == ns)
+		return ok;
+	walk *top = sj->wl + nb;
+	for (int J = 0; top->ok && J < ns; J++) {
+		int b = sj->owner[J];
+		if (b < 0) {
+			walk_one(sj, top, -1, J);
+			continue;
+		}
+		const int *rl = sj->rlist + sj->lptr[b];
+		for (; cur[b] < sj->wl[b].nrec && sj->rj[rl[cur[b]]] == J; cur[b]++) {
+			int K = rl[cur[b]], S = sj->rs[K];
+			sj->next[K] = sj->head[S];
+			sj->head[S] = K;
 		}
 	}
-	sptr[ns] = (int)nu;
-	return sched ? sched : malloc(sizeof *sched);
+	return top->ok;
 }
 
 /* The numeric factor on the patterns that fr_pattern() has put in the factor (Li, Lnz),
@@ -537,13 +611,14 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	const int *parent = s->wk, *cnt = s->wk + 4 * n;
 	int nb = fr_threads(s);
 	nb = nb < 1 ? 1 : nb > 64 ? 64 : nb;
-	/* ints: first [n + 1], sup, spar, head, next, ptr, sptr [n + 1], owner, kid [3n]
-	 * (fr_subtrees' work), list, lptr [65], then per bin relpos and map */
-	size_t nint = 12 * (size_t)n + 2 + 65 + 2 * (size_t)nb * n;
+	/* ints: first [n + 1], sup, spar, head, next, ptr, sbeg, scnt, rs, rj, rlist, owner,
+	 * kid [3n] (fr_subtrees' work), list, lptr [65], then per bin relpos and map */
+	size_t nint = 16 * (size_t)n + 1 + 65 + 2 * (size_t)nb * n;
 	if (!grow((void **)&s->swk, &s->swk_cap, nint, sizeof(int)))
 		return VM_ENOMEM;
 	int *first = s->swk, *sup = first + n + 1, *spar = sup + n, *head = spar + n;
-	int *next = head + n, *ptr = next + n, *sptr = ptr + n, *owner = sptr + n + 1;
+	int *next = head + n, *ptr = next + n, *sbeg = ptr + n, *scnt = sbeg + n;
+	int *rs = scnt + n, *rj = rs + n, *rlist = rj + n, *owner = rlist + n;
 	int *kid = owner + n, *list = kid + 3 * n;
 	int *lptr = list + n, *binint = lptr + 65, ns = 0;
 	/* supernodes: first columns, column -> supernode */
@@ -558,24 +633,17 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		j++;
 	}
 	first[ns] = n;
-	upd *sched = schedule(s, first, sup, ns, sptr, head, next, ptr);
-	if (!sched)
-		return VM_ENOMEM;
-	/* the supernodal tree, each supernode's own work (its panel and its updates'
-	 * multiply-adds), the bins and the top */
+	/* the supernodal tree and each supernode's work for the bins: its panel and the
+	 * multiply-adds of the updates it makes, (w t (t + 1) / 2 for its t rows below), close
+	 * to those it receives summed over a subtree (the schedule is not known yet) */
 	double *own = malloc((2 * (size_t)ns + 1) * sizeof(double));
-	if (!own) {
-		free(sched);
+	if (!own)
 		return VM_ENOMEM;
-	}
 	for (int J = 0; J < ns; J++) {
 		int f = first[J], w = first[J + 1] - f, nr = cnt[f];
+		double t = nr - w;
 		spar[J] = nr > w ? sup[Li[Lp[f] + w]] : -1;
-		own[J] = 0.5 * w * (double)w * nr;
-		for (int u = sptr[J]; u < sptr[J + 1]; u++) {
-			int K = sched[u].K, fk = first[K], wk = first[K + 1] - fk;
-			own[J] += (double)wk * sched[u].m2 * (cnt[fk] - wk - sched[u].p);
-		}
+		own[J] = 0.5 * w * (double)w * nr + 0.5 * w * t * (t + 1);
 	}
 	if (nb > 1)
 		fr_subtrees(ns, spar, own, nb, owner, kid, own + ns);
@@ -597,6 +665,27 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	for (int b = nb; b > 0; b--)
 		lptr[b] = lptr[b - 1];
 	lptr[0] = 0;
+	walk wl[65];
+	upd *sched[65];
+	sched_job sj = {s,     first, sup,  spar, owner, list, lptr, head, next,
+			ptr,   sbeg,  scnt, rs,   rj,    rlist, wl};
+	int rc = VM_ENOMEM, have = schedule(&sj, ns, nb);
+	for (int b = 0; b <= nb; b++)
+		sched[b] = wl[b].u;
+	char *pw = NULL;
+	if (!have)
+		goto out;
+	/* the top's supernodes' own work, exactly: their panels and the updates they receive
+	 * (those above top_parallel go on every thread) */
+	for (int q = lptr[nb]; q < ns; q++) {
+		int J = list[q], f = first[J], w = first[J + 1] - f, nr = cnt[f];
+		const upd *su = sched[nb] + sbeg[J];
+		own[J] = 0.5 * w * (double)w * nr;
+		for (int u = 0; u < scnt[J]; u++) {
+			int K = su[u].K, fk = first[K], wk = first[K + 1] - fk;
+			own[J] += (double)wk * su[u].m2 * (cnt[fk] - wk - su[u].p);
+		}
+	}
 	/* each bin's panel: the largest of its own supernodes (the top uses bin 0's); the
 	 * products: the largest of all when the top's large supernodes use every bin's */
 	size_t most[65] = {0}, dtot = 0, wmax = 1, all = 1, ftop = 1;
@@ -614,8 +703,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 	dtot += ftop;
 	size_t pbytes = (size_t)nb * wmax * 7 * sizeof(double); /* off, A, x, F (4 each) */
 	bin bins[64];
-	int rc = VM_ENOMEM;
-	char *pw = malloc(pbytes);
+	pw = malloc(pbytes);
 	if (!pw || !grow((void **)&s->sw, &s->sw_cap, dtot, sizeof(double)))
 		goto out;
 	double *dw = s->sw, *Ff = s->sw + dtot - ftop;
@@ -631,7 +719,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		dw += most[b] + (nb > 1 ? all : most[b]) + 2;
 		bins[b].ok = 1;
 	}
-	job jb = {s, m, first, sup, cnt, list, lptr, sptr, sched, bins};
+	job jb = {s, m, first, sup, cnt, list, lptr, owner, sbeg, scnt, sched, nb, bins};
 	if (nb > 1)
 		fr_parallel(s, nb, run_bin, &jb);
 	else
@@ -648,6 +736,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 out:
 	free(pw);
 	free(own);
-	free(sched);
+	for (int b = 0; b <= nb; b++)
+		free(wl[b].u);
 	return rc;
 }
