@@ -110,6 +110,12 @@ enum fr_update {
  * two fork-joins, a few microseconds, against ~0.1 ms of work */
 #define FR_TOP_PARALLEL 2e5
 
+/* the solves (solve.c) go by subtrees on at most this many levels, one above the other,
+ * each in parallel, before the columns above them all go serially; a level is added while
+ * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
+#define FR_SOLVE_LEVELS 3
+#define FR_SOLVE_REST 32
+
 /* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
  * with two ints per column of its own */
 #define FR_ROW_BINS 16
@@ -171,8 +177,10 @@ typedef struct fr_st {
 	/* the solves' partition into subtrees (solve.c), valid while the factor's pattern is
 	 * that of generation gen: topology and a checkpoint's load move it on */
 	unsigned gen, solve_gen;
-	int *spart;       /* [4n + 66]: owner, deferred tails' starts, lists */
+	int *spart;       /* [(3 + 2 FR_SOLVE_LEVELS) n + 64 FR_SOLVE_LEVELS + 2]: each
+			   * column's level and bin, its entries' cuts between levels, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
+	int solve_levels; /* its parallel levels (1 .. FR_SOLVE_LEVELS) */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
 	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the

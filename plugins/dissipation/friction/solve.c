@@ -21,115 +21,261 @@
  * row receives the same terms in the same order as in the serial pass: the solution has
  * the same bits for every number of threads (tests/test_physics.c, `refresh_threads`). */
 
-/* whether owner[] (bins of whole subtrees, the top above them) is still a partition of the
- * tree parent[] into subtrees: a column's parent is in its bin or in the top */
-static int still_subtrees(int n, const int *parent, const int *owner)
+#define LV FR_SOLVE_LEVELS
+
+/* the partition's arrays in s->spart: level[j] (0 .. LV - 1, LV: the serial top), bin[j]
+ * (within its level; -1 at the top), cut[k n + j] (the end of column j's entries applied
+ * at level k or below: those in rows of level <= k), the lists of the levels' bins and
+ * the top's, lptr[k nb + b] */
+typedef struct part {
+	int *level, *bin, *cut, *list, *lptr;
+} part;
+
+static part part_of(const fr_st *s)
 {
-	for (int j = 0; j < n; j++)
-		if (parent[j] >= 0 && owner[parent[j]] >= 0 && owner[parent[j]] != owner[j])
+	int n = s->n, *sp = s->spart;
+	return (part){sp, sp + n, sp + 2 * (size_t)n, sp + (2 + (size_t)LV) * n,
+		      sp + (3 + 2 * (size_t)LV) * n};
+}
+
+/* whether the levels and bins are still a partition of the tree parent[] into subtrees: a
+ * column's parent is above its level, or in its level's bin, or both are at the top */
+static int still_subtrees(int n, const int *parent, const int *level, const int *bin)
+{
+	for (int j = 0; j < n; j++) {
+		int p = parent[j];
+		if (p >= 0 && level[p] <= level[j] &&
+		    (level[p] < level[j] || (level[j] < LV && bin[p] != bin[j])))
 			return 0;
+	}
 	return 1;
 }
 
-/* the partition of the columns for nb bins, made once per pattern, in s->spart: owner[j]
- * (bin or -1), tail[j] (the start of column j's deferred tail), each bin's columns in
- * increasing order in list[lptr[b] .. lptr[b + 1]), then the top's pass (the top's columns
- * and those with a deferred tail, increasing) to lptr[nb + 1]. The bins of the last
- * partition are kept while they are still whole subtrees of the factor's tree (a T1's
- * updates or a refresh on the kept ordering change the tree only here and there; any
- * such bins give the same bits, only the balance may drift until the tree moves), else
- * made anew (fr_subtrees). VM_OK or VM_ENOMEM. */
+/* The levels anew: level 0's bins are whole subtrees of the tree (fr_subtrees, each
+ * column weighing its entries), the rest is the top; each further level splits the top's
+ * own forest the same way, its rows weighing the entries that land in them (a row receives
+ * all its terms at its own level), while more than 1 / FR_SOLVE_REST of all entries lands
+ * in the top. 0 if out of memory. */
+static int levels_anew(fr_st *s, int nb, const int *parent, part pt)
+{
+	const cholmod_factor *L = s->L;
+	int n = s->n, nlev = 1;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	int *wk = malloc((5 * (size_t)n + 1) * sizeof(int));
+	double *own = calloc(2 * (size_t)n + 1, sizeof(double));
+	if (!wk || !own) {
+		free(wk);
+		free(own);
+		return 0;
+	}
+	int *idx = wk + 3 * n, *tpar = wk + 4 * n;
+	double total = 0;
+	for (int j = 0; j < n; j++) {
+		own[j] = Lnz[j];
+		total += Lnz[j];
+	}
+	fr_subtrees(n, parent, own, nb, pt.bin, wk, own + n);
+	for (int j = 0; j < n; j++)
+		pt.level[j] = pt.bin[j] >= 0 ? 0 : LV;
+	/* each top row's entries: from the first row of each column at the top on */
+	for (int j = 0; j < n; j++)
+		own[j] = 0;
+	for (int j = 0; j < n; j++) {
+		int end = Lp[j] + Lnz[j], q = end;
+		while (q > Lp[j] + 1 && pt.level[Li[q - 1]] == LV)
+			q--;
+		for (; q < end; q++)
+			own[Li[q]]++;
+	}
+	for (; nlev < LV; nlev++) {
+		int m = 0;
+		double top = 0;
+		for (int j = 0; j < n; j++)
+			if (pt.level[j] == LV) {
+				idx[j] = m++;
+				top += own[j];
+			}
+		if (m < 2 * nb || top * FR_SOLVE_REST < total)
+			break;
+		/* the top's forest, compact, in the same order (its parents are at the top) */
+		double *tw = own + n;
+		for (int j = 0, q = 0; j < n; j++)
+			if (pt.level[j] == LV) {
+				tpar[q] = parent[j] >= 0 ? idx[parent[j]] : -1;
+				tw[q++] = own[j];
+			}
+		int *tmp = malloc(((size_t)m + 1) * sizeof(int));
+		double *tsub = malloc(((size_t)m + 1) * sizeof(double));
+		if (!tmp || !tsub) {
+			free(tmp);
+			free(tsub);
+			free(wk);
+			free(own);
+			return 0;
+		}
+		fr_subtrees(m, tpar, tw, nb, tmp, wk, tsub);
+		for (int j = 0, q = 0; j < n; j++)
+			if (pt.level[j] == LV && tmp[q++] >= 0) {
+				pt.level[j] = nlev;
+				pt.bin[j] = tmp[q - 1];
+			}
+		free(tmp);
+		free(tsub);
+	}
+	s->solve_levels = nlev;
+	free(wk);
+	free(own);
+	return 1;
+}
+
+/* the cuts and lists of the partition, by PART_RANGES ranges of columns */
+#define PART_RANGES 8
+
+typedef struct part_job {
+	fr_st *s;
+	part pt;
+	int nb;
+	int cnt[PART_RANGES][64 * LV + 1]; /* each range's columns in each list, then its
+					    * first slot there */
+} part_job;
+
+/* the lists column j goes in, in increasing order of level (the top's last): at level k,
+ * bin b, list k nb + b if j is its own or has entries in its rows; the top's, LV nb, if j
+ * is at the top or has entries there. Their number. */
+static int lists_of(const fr_st *s, part pt, int nb, int j, int *q)
+{
+	const int *Lp = s->L->p, *Li = s->L->i, *Lnz = s->L->nz;
+	int n = s->n, start = Lp[j] + 1, nq = 0;
+	for (int k = 0; k < LV; k++) {
+		int c = pt.cut[(size_t)k * n + j];
+		if (k == pt.level[j])
+			q[nq++] = k * nb + pt.bin[j];
+		else if (k > pt.level[j] && c > start)
+			q[nq++] = k * nb + pt.bin[Li[start]];
+		start = c;
+	}
+	if (pt.level[j] == LV || start < Lp[j] + Lnz[j])
+		q[nq++] = LV * nb;
+	return nq;
+}
+
+/* range r: its columns' cuts (rows sorted go up the tree, their levels never down), and
+ * its count in each list */
+static void cuts_range(void *arg, int r)
+{
+	part_job *pj = arg;
+	const fr_st *s = pj->s;
+	const int *Lp = s->L->p, *Li = s->L->i, *Lnz = s->L->nz;
+	int n = s->n, *cnt = pj->cnt[r], q[LV + 1];
+	part pt = pj->pt;
+	for (int j = (int)((long)n * r / PART_RANGES); j < (long)n * (r + 1) / PART_RANGES; j++) {
+		int p = Lp[j] + Lnz[j];
+		for (int k = LV - 1; k >= 0; k--) {
+			if (k < pt.level[j]) {
+				pt.cut[(size_t)k * n + j] = Lp[j] + 1;
+				continue;
+			}
+			while (p > Lp[j] + 1 && pt.level[Li[p - 1]] > k)
+				p--;
+			pt.cut[(size_t)k * n + j] = p;
+		}
+		for (int u = lists_of(s, pt, pj->nb, j, q) - 1; u >= 0; u--)
+			cnt[q[u]]++;
+	}
+}
+
+/* range r: its columns into the lists from its first slots */
+static void lists_range(void *arg, int r)
+{
+	part_job *pj = arg;
+	int n = pj->s->n, *at = pj->cnt[r], q[LV + 1];
+	for (int j = (int)((long)n * r / PART_RANGES); j < (long)n * (r + 1) / PART_RANGES; j++)
+		for (int u = lists_of(pj->s, pj->pt, pj->nb, j, q) - 1; u >= 0; u--)
+			pj->pt.list[at[q[u]]++] = j;
+}
+
+/* the partition of the columns for nb bins in s->spart (part_of()), made once per pattern:
+ * the levels and bins of the last partition are kept while they are still whole subtrees
+ * of the factor's tree (a T1's updates or a refresh on the kept ordering change the tree
+ * only here and there; any such bins give the same bits, only the balance may drift until
+ * the tree moves), else made anew; the cuts and lists always. VM_OK or VM_ENOMEM. */
 static int partition(fr_st *s, int nb)
 {
 	const cholmod_factor *L = s->L;
 	int n = s->n;
 	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
-	if (!s->spart && !(s->spart = malloc((4 * (size_t)n + 66) * sizeof(int))))
+	size_t size = (3 + 2 * (size_t)LV) * n + 64 * LV + 2;
+	if (!s->spart && !(s->spart = malloc(size * sizeof(int))))
 		return VM_ENOMEM;
 	if (!s->sv && !(s->sv = malloc(((size_t)n + 1) * sizeof(vm_v2d))))
 		return VM_ENOMEM;
-	int *owner = s->spart, *tail = owner + n, *list = tail + n, *lptr = list + 2 * n;
-	int *wk = malloc((5 * (size_t)n + 1) * sizeof(int)), *parent = wk + 3 * n;
-	int *root = wk + 4 * n;
-	double *own = malloc((2 * (size_t)n + 1) * sizeof(double));
-	if (!wk || !own) {
-		free(wk);
-		free(own);
+	part pt = part_of(s);
+	int *parent = malloc(((size_t)n + 1) * sizeof(int));
+	if (!parent)
 		return VM_ENOMEM;
-	}
-	for (int j = 0; j < n; j++) {
+	for (int j = 0; j < n; j++)
 		parent[j] = Lnz[j] > 1 ? Li[Lp[j] + 1] : -1;
-		own[j] = Lnz[j];
-	}
-	if (s->solve_bins != nb || !still_subtrees(n, parent, owner))
-		fr_subtrees(n, parent, own, nb, owner, wk, own + n);
-	/* each column's subtree root: rows above it are the deferred tail */
-	for (int j = n - 1; j >= 0; j--) {
-		if (owner[j] < 0)
-			root[j] = -1;
-		else if (parent[j] < 0 || owner[parent[j]] < 0)
-			root[j] = j;
-		else
-			root[j] = root[parent[j]];
-	}
-	int *cnt = lptr; /* [nb + 2] */
-	for (int b = 0; b <= nb + 1; b++)
-		cnt[b] = 0;
-	for (int j = 0; j < n; j++) {
-		int end = Lp[j] + Lnz[j], q = end;
-		if (owner[j] >= 0) {
-			while (q > Lp[j] + 1 && Li[q - 1] > root[j])
-				q--;
-			cnt[owner[j]]++;
+	if (s->solve_bins != nb || !still_subtrees(n, parent, pt.level, pt.bin)) {
+		s->solve_bins = 0;
+		if (!levels_anew(s, nb, parent, pt)) {
+			free(parent);
+			return VM_ENOMEM;
 		}
-		tail[j] = q;
-		if (owner[j] < 0 || q < end)
-			cnt[nb]++;
 	}
-	for (int b = 0, acc = 0; b <= nb; b++) {
-		int c = cnt[b];
-		cnt[b] = acc;
-		acc += c;
+	free(parent);
+	/* the cuts and the lists by ranges of columns on the threads: each range counts its
+	 * columns in each list, the counts become each range's first slot in the list */
+	part_job pj = {s, pt, nb, {{0}}};
+	int nl = LV * nb + 1;
+	fr_parallel(s, PART_RANGES, cuts_range, &pj);
+	pt.lptr[0] = 0;
+	for (int q = 0; q < nl; q++) {
+		int at = pt.lptr[q];
+		for (int r = 0; r < PART_RANGES; r++) {
+			int c = pj.cnt[r][q];
+			pj.cnt[r][q] = at;
+			at += c;
+		}
+		pt.lptr[q + 1] = at;
 	}
-	for (int j = 0; j < n; j++) {
-		if (owner[j] >= 0)
-			list[cnt[owner[j]]++] = j;
-		if (owner[j] < 0 || tail[j] < Lp[j] + Lnz[j])
-			list[cnt[nb]++] = j;
-	}
-	for (int b = nb + 1; b > 0; b--)
-		lptr[b] = cnt[b - 1];
-	lptr[0] = 0;
-	free(wk);
-	free(own);
+	fr_parallel(s, PART_RANGES, lists_range, &pj);
 	s->solve_bins = nb;
 	s->solve_gen = s->gen;
 	return VM_OK;
 }
-
 typedef struct solve_job {
 	fr_st *s;
 	vm_v2d *b;
+	int k; /* the level now */
 } solve_job;
 
-/* bin k forward: its columns in increasing order, each up to its deferred tail, the value
- * before the pivot kept for the tail */
-static void forward_bin(void *arg, int k)
+/* level k's bin forward: its list's columns in increasing order; a column of its own up to
+ * the rows above its level, keeping the value before the pivot for them, the others' (of
+ * lower levels) their entries in its rows, from their values kept */
+static void forward_bin(void *arg, int bn)
 {
 	const solve_job *sj = arg;
 	const fr_st *s = sj->s;
 	const cholmod_factor *L = s->L;
-	const int *Lp = L->p, *Li = L->i, *list = s->spart + 2 * s->n, *tail = s->spart + s->n;
-	const int *lptr = list + 2 * s->n;
+	const int *Lp = L->p, *Li = L->i;
 	const double *Lx = L->x;
+	part pt = part_of(s);
+	int n = s->n, k = sj->k, q = k * s->solve_bins + bn;
+	const int *cut = pt.cut + (size_t)k * n, *below = k > 0 ? cut - n : NULL;
 	vm_v2d *restrict b = sj->b, *restrict sv = s->sv;
-	for (int q = lptr[k]; q < lptr[k + 1]; q++) {
-		int j = list[q], p = Lp[j], end = tail[j];
-		vm_v2d bj = b[j];
-		for (p++; p < end; p++)
+	for (int u = pt.lptr[q]; u < pt.lptr[q + 1]; u++) {
+		int j = pt.list[u], end = cut[j];
+		if (pt.level[j] == k) {
+			vm_v2d bj = b[j];
+			for (int p = Lp[j] + 1; p < end; p++)
+				b[Li[p]] -= Lx[p] * bj;
+			sv[j] = bj;
+			b[j] = bj / Lx[Lp[j]];
+			continue;
+		}
+		vm_v2d bj = sv[j];
+		for (int p = below[j]; p < end; p++)
 			b[Li[p]] -= Lx[p] * bj;
-		sv[j] = bj;
-		b[j] = bj / Lx[Lp[j]];
 	}
 }
 
@@ -148,38 +294,53 @@ static inline void backward_col(const int *Lp, const int *Li, const int *Lnz, co
 	b[j] = b0 + b1;
 }
 
-/* bin k backward: its columns in decreasing order, after the top's */
-static void backward_bin(void *arg, int k)
+/* level k's bin backward: its own columns in decreasing order, after the levels above */
+static void backward_bin(void *arg, int bn)
 {
 	const solve_job *sj = arg;
 	const fr_st *s = sj->s;
 	const cholmod_factor *L = s->L;
-	const int *list = s->spart + 2 * s->n, *lptr = list + 2 * s->n;
-	for (int q = lptr[k + 1] - 1; q >= lptr[k]; q--)
-		backward_col(L->p, L->i, L->nz, L->x, sj->b, list[q]);
+	part pt = part_of(s);
+	int k = sj->k, q = k * s->solve_bins + bn;
+	for (int u = pt.lptr[q + 1] - 1; u >= pt.lptr[q]; u--)
+		if (pt.level[pt.list[u]] == k)
+			backward_col(L->p, L->i, L->nz, L->x, sj->b, pt.list[u]);
 }
 
-/* the forward and backward passes on nb > 1 threads (the partition made) */
+/* The forward and backward passes on nb > 1 threads (the partition made): forward, the
+ * levels from 0 up, each level's bins in parallel, then the top in the serial order (its
+ * own columns whole, the others' entries in its rows); backward the other way. Each row
+ * receives all its terms at its own level from columns in increasing order, as in the
+ * serial pass. */
 static void solve_parallel(fr_st *s, vm_v2d *restrict b, int nb)
 {
 	const cholmod_factor *L = s->L;
-	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz, *owner = s->spart;
-	const int *tail = owner + s->n, *list = tail + s->n, *lptr = list + 2 * s->n;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
 	const double *Lx = L->x;
-	solve_job sj = {s, b};
-	fr_parallel(s, nb, forward_bin, &sj);
-	for (int q = lptr[nb]; q < lptr[nb + 1]; q++) {
-		int j = list[q], p = owner[j] >= 0 ? tail[j] : Lp[j] + 1, end = Lp[j] + Lnz[j];
-		vm_v2d bj = owner[j] >= 0 ? s->sv[j] : b[j];
-		for (; p < end; p++)
-			b[Li[p]] -= Lx[p] * bj;
-		if (owner[j] < 0)
+	part pt = part_of(s);
+	int n = s->n, nl = LV * nb;
+	const int *cut = pt.cut + (size_t)(LV - 1) * n;
+	solve_job sj = {s, b, 0};
+	for (sj.k = 0; sj.k < s->solve_levels; sj.k++)
+		fr_parallel(s, nb, forward_bin, &sj);
+	for (int u = pt.lptr[nl]; u < pt.lptr[nl + 1]; u++) {
+		int j = pt.list[u], end = Lp[j] + Lnz[j];
+		if (pt.level[j] == LV) {
+			vm_v2d bj = b[j];
+			for (int p = Lp[j] + 1; p < end; p++)
+				b[Li[p]] -= Lx[p] * bj;
 			b[j] = bj / Lx[Lp[j]];
+			continue;
+		}
+		vm_v2d bj = s->sv[j];
+		for (int p = cut[j]; p < end; p++)
+			b[Li[p]] -= Lx[p] * bj;
 	}
-	for (int q = lptr[nb + 1] - 1; q >= lptr[nb]; q--)
-		if (owner[list[q]] < 0)
-			backward_col(Lp, Li, Lnz, Lx, b, list[q]);
-	fr_parallel(s, nb, backward_bin, &sj);
+	for (int u = pt.lptr[nl + 1] - 1; u >= pt.lptr[nl]; u--)
+		if (pt.level[pt.list[u]] == LV)
+			backward_col(Lp, Li, Lnz, Lx, b, pt.list[u]);
+	for (sj.k = s->solve_levels - 1; sj.k >= 0; sj.k--)
+		fr_parallel(s, nb, backward_bin, &sj);
 }
 
 int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *v)
