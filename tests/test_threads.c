@@ -205,6 +205,49 @@ START_TEST(concurrent_callers)
 }
 END_TEST
 
+typedef struct tally {
+	atomic_int *hits;   /* [n]: how often item k ran in this call */
+} tally;
+
+static void tally_item(void *arg, int k)
+{
+	tally *t = arg;
+	atomic_fetch_add_explicit(&t->hits[k], 1, memory_order_relaxed);
+}
+
+START_TEST(calls_back_to_back_and_apart)
+{
+	/* the workers watch for the next call a while before they sleep, and the caller for
+	 * them to leave: a thousand short calls back to back (a worker still watching takes
+	 * the next), then calls with pauses longer than the watch between them (workers
+	 * asleep, woken), on 2 and 3 threads: every item of every call runs once, and each
+	 * call has returned only when all its items have (a lost wake-up hangs it) */
+	for (int threads = 2; threads <= 3; threads++) {
+		vm_pool *p = vm_pool_new(threads);
+		ck_assert_ptr_nonnull(p);
+		enum { N = 64 };
+		atomic_int hits[N];
+		tally t = {hits};
+		for (int round = 0; round < 2; round++) {
+			int calls = round == 0 ? 1000 : 20;
+			for (int c = 0; c < calls; c++) {
+				for (int k = 0; k < N; k++)
+					atomic_init(&hits[k], 0);
+				if (round == 1)
+					usleep(300); /* (VM_POOL_SPIN_NS is 50 us) */
+				vm_pool_run(p, N, tally_item, &t);
+				for (int k = 0; k < N; k++)
+					ck_assert_msg(atomic_load(&hits[k]) == 1,
+						      "T = %d, round %d, call %d: item %d ran %d "
+						      "times",
+						      threads, round, c, k, atomic_load(&hits[k]));
+			}
+		}
+		vm_pool_free(p);
+	}
+}
+END_TEST
+
 #define RUN(threads)                                                                       \
 	"vmflow: 1\nseed: 2\n" threads                                                     \
 	"tissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.1}\n"                      \
@@ -296,6 +339,7 @@ int main(void)
 	tcase_add_test(tc, no_items_no_calls);
 	tcase_add_test(tc, nested_calls_run_serially);
 	tcase_add_test(tc, concurrent_callers);
+	tcase_add_test(tc, calls_back_to_back_and_apart);
 	suite_add_tcase(s, tc);
 	tc = tcase_create("run");
 	tcase_add_test(tc, host_threads_and_parallel);

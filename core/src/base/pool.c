@@ -5,14 +5,53 @@
  * of its own, reduced afterwards in a fixed order: the callers' part of the bargain).
  *
  * One call at a time: a call made while another is running (from inside an item, or from
- * a second thread) runs its items itself, in order, on the thread that made it. Workers
- * sleep on a condition variable between calls; the caller waits on another until every
- * worker has left the call, so that nothing of it is touched once it returns. */
+ * a second thread) runs its items itself, in order, on the thread that made it. Between
+ * calls a worker first watches for the next one for up to VM_POOL_SPIN_NS, then sleeps on
+ * a condition variable; the caller, its own items done, watches for the workers to leave
+ * the call as long, then sleeps on another until every worker has left it, so that
+ * nothing of it is touched once it returns. A step makes dozens of calls with short serial
+ * stretches between them: a worker woken from its sleep for each one came late, its
+ * items taken meanwhile by the caller (the 100 x 100 box's solves ran mostly on one
+ * thread), and the caller's own wake-up at the end of each call was on the critical path
+ * too. A watching thread yields its core at every look, so that on a loaded machine (or
+ * with more threads than cores) the thread it waits for can run. */
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "base.h"
+
+/* how long a thread watches for the next call (a worker) or for the workers to leave
+ * (the caller) before it sleeps */
+#define VM_POOL_SPIN_NS 50000
+
+static long now_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1000000000L + ts.tv_nsec;
+}
+
+/* one look's pause: the core to any other thread that wants it (a worker not yet running,
+ * another job), which on a loaded machine is what lets the watched one come; on an idle
+ * core it returns at once */
+static inline void relax(void)
+{
+	sched_yield();
+}
+
+/* after every 8th look: whether VM_POOL_SPIN_NS have passed since the first (*t0) */
+static int watched_enough(int i, long *t0)
+{
+	if ((i & 7) != 7)
+		return 0;
+	long t = now_ns();
+	if (!*t0)
+		*t0 = t;
+	return t - *t0 > VM_POOL_SPIN_NS;
+}
 
 struct vm_pool {
 	int threads;             /* T: the workers and the caller */
@@ -20,9 +59,9 @@ struct vm_pool {
 	pthread_t *worker;
 	pthread_mutex_t mu;
 	pthread_cond_t go, done; /* a call begins; the last worker has left it */
-	long gen;                /* calls begun (workers wait for it to change) */
-	int quit;
-	int active;              /* workers still inside the current call */
+	atomic_long gen;         /* calls begun (workers wait for it to change) */
+	atomic_int quit;
+	atomic_long active;      /* workers still inside the current call */
 	atomic_int busy;         /* a call is running: another one runs serially */
 	/* the current call */
 	void (*fn)(void *arg, int k);
@@ -48,24 +87,57 @@ static void take_items(vm_pool *p)
 	}
 }
 
+/* a worker: whether a call after the one it saw has begun (or the pool quits), watched for
+ * a while, then asleep */
+static void wait_call(vm_pool *p, long seen)
+{
+	long t0 = 0;
+	for (int i = 0; atomic_load_explicit(&p->gen, memory_order_acquire) == seen &&
+			!atomic_load_explicit(&p->quit, memory_order_relaxed);
+	     i++) {
+		relax();
+		if (watched_enough(i, &t0)) {
+			pthread_mutex_lock(&p->mu);
+			while (atomic_load(&p->gen) == seen && !atomic_load(&p->quit))
+				pthread_cond_wait(&p->go, &p->mu);
+			pthread_mutex_unlock(&p->mu);
+			return;
+		}
+	}
+}
+
+/* the caller: until every worker has left the call, watched for a while, then asleep */
+static void wait_left(vm_pool *p)
+{
+	long t0 = 0;
+	for (int i = 0; atomic_load_explicit(&p->active, memory_order_acquire) > 0; i++) {
+		relax();
+		if (watched_enough(i, &t0)) {
+			pthread_mutex_lock(&p->mu);
+			while (atomic_load(&p->active) > 0)
+				pthread_cond_wait(&p->done, &p->mu);
+			pthread_mutex_unlock(&p->mu);
+			return;
+		}
+	}
+}
+
 static void *worker_main(void *data)
 {
 	vm_pool *p = data;
 	long seen = 0;
-	pthread_mutex_lock(&p->mu);
 	for (;;) {
-		while (p->gen == seen && !p->quit)
-			pthread_cond_wait(&p->go, &p->mu);
-		if (p->quit)
+		wait_call(p, seen);
+		if (atomic_load(&p->quit))
 			break;
-		seen = p->gen;
-		pthread_mutex_unlock(&p->mu);
+		seen = atomic_load_explicit(&p->gen, memory_order_acquire);
 		take_items(p);
-		pthread_mutex_lock(&p->mu);
-		if (--p->active == 0)
+		if (atomic_fetch_sub(&p->active, 1) == 1) {
+			pthread_mutex_lock(&p->mu);
 			pthread_cond_signal(&p->done);
+			pthread_mutex_unlock(&p->mu);
+		}
 	}
-	pthread_mutex_unlock(&p->mu);
 	return NULL;
 }
 
@@ -77,6 +149,9 @@ vm_pool *vm_pool_new(int threads)
 	p->threads = threads < 1 ? 1 : threads;
 	atomic_init(&p->busy, 0);
 	atomic_init(&p->next, 0);
+	atomic_init(&p->gen, 0);
+	atomic_init(&p->quit, 0);
+	atomic_init(&p->active, 0);
 	if (p->threads == 1)
 		return p;
 	p->worker = calloc((size_t)p->threads - 1, sizeof *p->worker);
@@ -120,15 +195,13 @@ void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg)
 	p->arg = arg;
 	p->n = n;
 	atomic_store_explicit(&p->next, 0, memory_order_relaxed);
-	p->active = p->nworkers;
-	p->gen++;
+	atomic_store(&p->active, p->nworkers);
+	/* (release: a worker that sees the new count sees the call's fields) */
+	atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
 	pthread_cond_broadcast(&p->go);
 	pthread_mutex_unlock(&p->mu);
 	take_items(p);
-	pthread_mutex_lock(&p->mu);
-	while (p->active > 0)
-		pthread_cond_wait(&p->done, &p->mu);
-	pthread_mutex_unlock(&p->mu);
+	wait_left(p);
 	atomic_store(&p->busy, 0);
 }
 
@@ -138,7 +211,7 @@ void vm_pool_free(vm_pool *p)
 		return;
 	if (p->threads > 1) {
 		pthread_mutex_lock(&p->mu);
-		p->quit = 1;
+		atomic_store(&p->quit, 1);
 		pthread_cond_broadcast(&p->go);
 		pthread_mutex_unlock(&p->mu);
 		for (int i = 0; i < p->nworkers; i++)
