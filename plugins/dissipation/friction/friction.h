@@ -113,8 +113,8 @@ enum fr_update {
 /* the solves (solve.c) go by subtrees on at most this many levels, one above the other,
  * each in parallel, before the columns above them all go serially; a level is added while
  * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
-#define FR_SOLVE_LEVELS 3
-#define FR_SOLVE_REST 32
+#define FR_SOLVE_LEVELS 4
+#define FR_SOLVE_REST 64
 
 /* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
  * with two ints per column of its own */

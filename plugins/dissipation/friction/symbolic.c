@@ -23,7 +23,8 @@ void fr_permute(fr_st *s, const int *perm)
  * row's entries into rowcnt (unless NULL), returns nnz(L). pattern = 1 (after pass 2,
  * with those parents): each column's rows into the factor, sorted, and Lnz (the
  * supernodal pass needs them before its arithmetic). */
-static double reach(fr_st *s, const vm_mesh *m, int pattern, int *rowcnt)
+static inline __attribute__((always_inline)) double reach(fr_st *s, const vm_mesh *m, int pattern,
+							    int *rowcnt)
 {
 	int n = s->n, *parent = s->wk, *flag = parent + n, *cnt = parent + 4 * n;
 	int *Lp = pattern ? s->L->p : NULL, *Li = pattern ? s->L->i : NULL;
