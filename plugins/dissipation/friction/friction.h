@@ -115,6 +115,9 @@ enum fr_update {
  * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
 #define FR_SOLVE_LEVELS 4
 #define FR_SOLVE_REST 64
+/* ... made anew once the repairs where the factor's tree has moved across it have grown its
+ * serial top by this factor */
+#define FR_SOLVE_GROWTH 1.25
 
 /* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
  * with two ints per column of its own */
@@ -181,6 +184,7 @@ typedef struct fr_st {
 			   * column's level and bin, its entries' cuts between levels, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
 	int solve_levels; /* its parallel levels (1 .. FR_SOLVE_LEVELS) */
+	int solve_top0;   /* its top's columns when it was made anew */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
 	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the

@@ -38,17 +38,25 @@ static part part_of(const fr_st *s)
 		      sp + (3 + 2 * (size_t)LV) * n};
 }
 
-/* whether the levels and bins are still a partition of the tree parent[] into subtrees: a
- * column's parent is above its level, or in its level's bin, or both are at the top */
-static int still_subtrees(int n, const int *parent, const int *level, const int *bin)
+/* The levels and bins made a partition of the tree parent[] into subtrees again, if they
+ * are no longer one: each column's parent must be above its level, or in its level's bin,
+ * or both at the top; a parent that is not goes to the top with its ancestors (its other
+ * children stay where they are, roots of their subtrees now). The top's columns. */
+static int repair_subtrees(int n, const int *parent, int *level, int *bin)
 {
+	int top = 0;
 	for (int j = 0; j < n; j++) {
 		int p = parent[j];
 		if (p >= 0 && level[p] <= level[j] &&
 		    (level[p] < level[j] || (level[j] < LV && bin[p] != bin[j])))
-			return 0;
+			for (int q = p; q >= 0 && level[q] != LV; q = parent[q]) {
+				level[q] = LV;
+				bin[q] = -1;
+			}
 	}
-	return 1;
+	for (int j = 0; j < n; j++)
+		top += level[j] == LV;
+	return top;
 }
 
 /* The levels anew: level 0's bins are whole subtrees of the tree (fr_subtrees, each
@@ -195,10 +203,11 @@ static void lists_range(void *arg, int r)
 }
 
 /* the partition of the columns for nb bins in s->spart (part_of()), made once per pattern:
- * the levels and bins of the last partition are kept while they are still whole subtrees
- * of the factor's tree (a T1's updates or a refresh on the kept ordering change the tree
- * only here and there; any such bins give the same bits, only the balance may drift until
- * the tree moves), else made anew; the cuts and lists always. VM_OK or VM_ENOMEM. */
+ * the levels and bins of the last partition are kept, repaired where they are no longer
+ * whole subtrees of the factor's tree (a T1's updates or a refresh on the kept ordering
+ * change the tree only here and there; any such bins give the same bits, only the balance
+ * drifts), until the repairs have grown the serial top by FR_SOLVE_GROWTH; then made anew.
+ * The cuts and lists always. VM_OK or VM_ENOMEM. */
 static int partition(fr_st *s, int nb)
 {
 	const cholmod_factor *L = s->L;
@@ -215,12 +224,16 @@ static int partition(fr_st *s, int nb)
 		return VM_ENOMEM;
 	for (int j = 0; j < n; j++)
 		parent[j] = Lnz[j] > 1 ? Li[Lp[j] + 1] : -1;
-	if (s->solve_bins != nb || !still_subtrees(n, parent, pt.level, pt.bin)) {
+	if (s->solve_bins != nb ||
+	    repair_subtrees(n, parent, pt.level, pt.bin) > FR_SOLVE_GROWTH * s->solve_top0 + 16) {
 		s->solve_bins = 0;
 		if (!levels_anew(s, nb, parent, pt)) {
 			free(parent);
 			return VM_ENOMEM;
 		}
+		s->solve_top0 = 0;
+		for (int j = 0; j < n; j++)
+			s->solve_top0 += pt.level[j] == LV;
 	}
 	free(parent);
 	/* the cuts and the lists by ranges of columns on the threads: each range counts its
