@@ -111,6 +111,19 @@ enum fr_update {
  * two fork-joins, a few microseconds, against ~0.1 ms of work */
 #define FR_TOP_PARALLEL 2e5
 
+/* the solves (solve.c) go by subtrees on at most this many levels, one above the other,
+ * each in parallel, before the columns above them all go serially; a level is added while
+ * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
+#define FR_SOLVE_LEVELS 4
+#define FR_SOLVE_REST 64
+/* ... made anew once the repairs where the factor's tree has moved across it have grown its
+ * serial top by this factor */
+#define FR_SOLVE_GROWTH 1.25
+
+/* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
+ * with two ints per column of its own */
+#define FR_ROW_BINS 16
+
 /* what a new ordering is made for besides M (order.c): the junctions T1s deleted
  * lately, FR_HISTORY per free vertex, and those a T1 would make from the shortest
  * FR_PROSPECT of all junctions */
@@ -169,8 +182,11 @@ typedef struct fr_st {
 	/* the solves' partition into subtrees (solve.c), valid while the factor's pattern is
 	 * that of generation gen: topology and a checkpoint's load move it on */
 	unsigned gen, solve_gen;
-	int *spart;       /* [4n + 66]: owner, deferred tails' starts, lists */
+	int *spart;       /* [(3 + 2 FR_SOLVE_LEVELS) n + 64 FR_SOLVE_LEVELS + 2]: each
+			   * column's level and bin, its entries' cuts between levels, lists */
 	int solve_bins;   /* bins of spart (0: none made) */
+	int solve_levels; /* its parallel levels (1 .. FR_SOLVE_LEVELS) */
+	int solve_top0;   /* its top's columns when it was made anew */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 	/* the supernodes of the last supernodal refresh (supernodal.c): supernode J is
 	 * columns sn_first[J] .. sn_first[J + 1] - 1, sn_ns of them; valid for the serial
@@ -178,6 +194,14 @@ typedef struct fr_st {
 	int *sn_first, sn_ns;
 	unsigned sn_gen;
 	int sn_valid;
+	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
+	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the
+	 * weights of the next cuts; rowcnt_ok once there is one), the ranges of the last counts
+	 * pass (row_bins, 0: it ran serially) and their cuts, and per range [2n] its flags and
+	 * its share of each column's count, then that column's cursor for the pattern pass */
+	int *rowcnt, rowcnt_ok, row_bins, row_cut[FR_ROW_BINS + 1];
+	int *rwk;
+	size_t rwk_cap;
 } fr_st;
 
 /* the run's threads (1 outside a hook) */

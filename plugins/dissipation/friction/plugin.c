@@ -177,6 +177,8 @@ static void finalize(void *s_)
 	free(s->spart);
 	free(s->sv);
 	free(s->sn_first);
+	free(s->rowcnt);
+	free(s->rwk);
 	free(s);
 }
 
