@@ -345,8 +345,8 @@ START_TEST(refresh_threads)
 	 * independent subtrees (at every T1 step; every supernode above them shared by the
 	 * threads, however small), and the default's updates and refreshes column by column,
 	 * with the solves by subtrees (on one thread, after a supernodal refresh, by its
-	 * supernodes); the factor saved at the end, every position and the last velocities
-	 * after a storm of T1s are the same bits */
+	 * supernodes), the first also on 65 threads; the factor saved at the end, every
+	 * position and the last velocities after a storm of T1s are the same bits */
 	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
 			      "{plugin: internal}"};
 	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
@@ -356,7 +356,11 @@ START_TEST(refresh_threads)
 		ck_assert_int_eq(vm_run_execute(one.run, &one.d), VM_OK);
 		ck_assert_int_gt(one.ctx->t1_count, 500);
 		char *f1 = saved_factor(&one, &len1);
-		for (int threads = 2; threads <= 3; threads++) {
+		/* (65: more than the 64 bins the refresh and the solves cut the tree into, on
+		 * a machine with fewer cores: their caps, and the pool's wait, on a path) */
+		static const int counts[] = {2, 3, 65};
+		for (unsigned c = 0; c < sizeof counts / sizeof counts[0] - k; c++) {
+			int threads = counts[c];
 			th_run t;
 			open_storm_on(&t, ways[k], 8, threads);
 			((fr_state_head *)t.run->dissipation.state)->top_parallel = 0;
