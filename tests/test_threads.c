@@ -5,6 +5,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "helpers.h"
@@ -248,6 +249,43 @@ START_TEST(calls_back_to_back_and_apart)
 }
 END_TEST
 
+/* the process's CPU time, all threads, in seconds */
+static double cpu_seconds(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+START_TEST(idle_pool_burns_nothing)
+{
+	/* between calls the workers watch for the next one for VM_POOL_SPIN_NS (50 us), then
+	 * sleep: a pool of 8 threads (more than this machine's cores, each watcher yielding
+	 * its core) idle for 0.2 s after a call spends well under a tenth of that in CPU
+	 * time, where workers that kept watching would spend a core's worth or more (fails
+	 * if the watch never ends, as one timed by a clock that does not advance would) */
+	vm_pool *p = vm_pool_new(8);
+	ck_assert_ptr_nonnull(p);
+	enum { N = 64 };
+	atomic_int hits[N];
+	tally t = {hits};
+	for (int k = 0; k < N; k++)
+		atomic_init(&hits[k], 0);
+	vm_pool_run(p, N, tally_item, &t);
+	usleep(10000); /* every worker past its watch, asleep */
+	double c0 = cpu_seconds();
+	usleep(200000);
+	double idle = cpu_seconds() - c0;
+	/* and it wakes for the next call */
+	vm_pool_run(p, N, tally_item, &t);
+	for (int k = 0; k < N; k++)
+		ck_assert_int_eq(atomic_load(&hits[k]), 2);
+	vm_pool_free(p);
+	ck_assert_msg(idle < 0.02, "an idle pool of 8 threads spent %.3f s of CPU in 0.2 s",
+		      idle);
+}
+END_TEST
+
 #define RUN(threads)                                                                       \
 	"vmflow: 1\nseed: 2\n" threads                                                     \
 	"tissue: {lattice: hexagonal, cells: [6, 6], perturb: 0.1}\n"                      \
@@ -340,6 +378,7 @@ int main(void)
 	tcase_add_test(tc, nested_calls_run_serially);
 	tcase_add_test(tc, concurrent_callers);
 	tcase_add_test(tc, calls_back_to_back_and_apart);
+	tcase_add_test(tc, idle_pool_burns_nothing);
 	suite_add_tcase(s, tc);
 	tc = tcase_create("run");
 	tcase_add_test(tc, host_threads_and_parallel);
