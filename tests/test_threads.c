@@ -221,9 +221,12 @@ START_TEST(calls_back_to_back_and_apart)
 	/* the workers watch for the next call a while before they sleep, and the caller for
 	 * them to leave: a thousand short calls back to back (a worker still watching takes
 	 * the next), then calls with pauses longer than the watch between them (workers
-	 * asleep, woken), on 2 and 3 threads: every item of every call runs once, and each
-	 * call has returned only when all its items have (a lost wake-up hangs it) */
-	for (int threads = 2; threads <= 3; threads++) {
+	 * asleep, woken), on 2, 3 and 8 threads (more than this machine's cores): every item
+	 * of every call runs once, and each call has returned only when all its items have
+	 * (a lost wake-up hangs it) */
+	static const int counts[] = {2, 3, 8};
+	for (unsigned a = 0; a < sizeof counts / sizeof counts[0]; a++) {
+		int threads = counts[a];
 		vm_pool *p = vm_pool_new(threads);
 		ck_assert_ptr_nonnull(p);
 		enum { N = 64 };
