@@ -588,8 +588,10 @@ START_TEST(wall_cell_folded_by_the_forces)
 				  "cross: the model's forces folded the wall cell"), "%s", msg);
 	ck_assert_msg(strstr(msg, "vertex 101 went across the other side, 185-2"), "%s", msg);
 	ck_assert_msg(strstr(msg, "drew it up 2.1") && strstr(msg, "base of 1.07"), "%s", msg);
-	ck_assert_msg(strstr(msg, "at this activity, not the step's size") &&
-		      strstr(msg, "no T1 can repair it"), "%s", msg);
+	/* (the watchdog knows no dt: it says how to tell the dynamics from the step, never
+	 * which it was) */
+	ck_assert_msg(strstr(msg, "no T1 can repair it (if a smaller dt folds it as well") &&
+		      !strstr(msg, "at this activity, not the step's size"), "%s", msg);
 	ck_assert_msg(!strstr(msg, "turned over") && !strstr(msg, "dt too large"), "%s", msg);
 	/* half the step folds it at the same time, to a tenth of a time unit */
 	double half = wall_fold_time(0.2, "{plugin: euler, dt: 0.005}", msg, sizeof msg);

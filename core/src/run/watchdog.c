@@ -14,6 +14,8 @@
  * round the cell that does not run along the wall, and how far the forces drew the cell
  * up from its base (the segment between the sides' wall vertices). Such a fold is the
  * forces' own: no T1 touches a side, and the T1 pass leaves no cell of its T1s crossed.
+ * Whether the dynamics or the step folded it the message does not say (the watchdog knows
+ * no dt): it says how to tell, a smaller dt from the last sound state.
  * Two straight sides from the ends of a base b that meet at the height h hold b h / 2
  * below them, so a cell of area A drawn up to about 2 A / b (a triangle of its area on
  * its base) has its sides' free ends together, under the few free junctions above:
@@ -78,9 +80,9 @@ static void wall_sides_closed(const vm_mesh *m, int c, int ki, int kj, char *msg
 		 "on the wall (a triangle of its area, %.3g, on that base would reach %.3g), and its "
 		 "two sides, each ending at a wall vertex, where the model allows no T1, closed on "
 		 "each other: vertex %d went across the other side, %d-%d, and the %d free "
-		 "junctions between them (%.3g long) folded over; the model's own dynamics at "
-		 "this activity, not the step's size (a smaller dt folds it as well), and no T1 "
-		 "can repair it", c, end[0][0], end[0][1], end[1][0], end[1][1], reach, base,
+		 "junctions between them (%.3g long) folded over, and no T1 can repair it (if a "
+		 "smaller dt folds it as well, the fold is the model's own dynamics, not the "
+		 "step's size: docs/reliability.md, \"A wall cell folded by the forces\")", c, end[0][0], end[0][1], end[1][0], end[1][1], reach, base,
 		 area, base > 0 ? 2 * area / base : INFINITY, v, end[o][0], end[o][1], steps, chain);
 }
 
