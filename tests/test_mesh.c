@@ -489,6 +489,112 @@ START_TEST(listed_pass_measures_what_may_have_moved)
 }
 END_TEST
 
+/* squared distance from p to segment q1-q2 */
+static double point_seg2(const double *p, const double *q1, const double *q2)
+{
+	double dx = q2[0] - q1[0], dy = q2[1] - q1[1], l2 = dx * dx + dy * dy;
+	double t = l2 > 0 ? ((p[0] - q1[0]) * dx + (p[1] - q1[1]) * dy) / l2 : 0;
+	t = t < 0 ? 0 : t > 1 ? 1 : t;
+	double ex = q1[0] + t * dx - p[0], ey = q1[1] + t * dy - p[1];
+	return ex * ex + ey * ey;
+}
+
+/* squared distance between segments p1-p2 and q1-q2 (0 if they cross) */
+static double seg_seg2(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+	if (vm_orient(p1, p2, q1) * vm_orient(p1, p2, q2) < 0 &&
+	    vm_orient(q1, q2, p1) * vm_orient(q1, q2, p2) < 0)
+		return 0;
+	double d = point_seg2(p1, q1, q2);
+	d = fmin(d, point_seg2(p2, q1, q2));
+	d = fmin(d, point_seg2(q1, p1, p2));
+	return fmin(d, point_seg2(q2, p1, p2));
+}
+
+/* the position of vertex w seen from vertex v's unwrapped place at: at + (w - v) */
+static void from(const vm_mesh *m, const double *at, int v, int w, double *out)
+{
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * w, d);
+	out[0] = at[0] + d[0];
+	out[1] = at[1] + d[1];
+}
+
+/* The gap a turn-over look notes (how far a vertex must move before a look can find a
+ * crossing; due - seen after a listed pass) is at most half the distance between the
+ * pairs of junctions it compares, measured exactly here: each junction at a against each
+ * at b, and the junctions beyond a neighbour junction of either end against the other
+ * end's, those beyond a neighbour longer than turnover counting as no nearer than what
+ * it has to shrink by to be short. Jostled lattices with every neighbour short and some
+ * not. Fails if a look passes over pairs nearer than twice the gap it notes (the box cut
+ * in may_have_turned skipping pairs whose boxes are nearer than the gap so far). */
+START_TEST(look_gap_is_no_more_than_half_the_nearest_pair)
+{
+	long checked = 0, beyond = 0;
+	for (int round = 0; round < 6; round++) {
+		vm_mesh *m = lattice(10, 10, 1);
+		vm_rng r;
+		vm_rng_seed(&r, 40 + round);
+		vm_mesh_perturb(m, 0.1 + 0.05 * round, &r);
+		double to = round % 2 ? 0.75 : 1.3;
+		vm_t1_list lst = {.skin = 0.05};
+		vm_t1_pass_listed(m, &lst, INFINITY, 1e-6, 2e-6, to, NULL, NULL, NULL, NULL, NULL);
+		ck_assert_int_eq(lst.ne, m->ne);
+		for (int e = 0; e < m->ne; e++) {
+			double gap = lst.due[e] - lst.seen[e];
+			if (!(lst.seen[e] == lst.total) || !isfinite(gap))
+				continue; /* no look, or its adjacency ruled one out */
+			int ab[2] = {m->edge[2 * e], m->edge[2 * e + 1]};
+			double at[2][2] = {{0, 0}, {0, 0}}, nb[2][3][2];
+			from(m, at[0], ab[0], ab[1], at[1]);
+			int nv[2][3], nn[2] = {0, 0};
+			for (int q = 0; q < 2; q++)
+				for (int k = 0; k < m->vdeg[ab[q]]; k++) {
+					int u = m->vnb[VM_MAXDEG * ab[q] + k];
+					if (u == ab[1 - q])
+						continue;
+					nv[q][nn[q]] = u;
+					from(m, at[q], ab[q], u, nb[q][nn[q]++]);
+				}
+			double best = INFINITY, best_direct = INFINITY;
+			for (int i = 0; i < nn[0]; i++)
+				for (int j = 0; j < nn[1]; j++)
+					best_direct = fmin(best_direct,
+							   seg_seg2(at[0], nb[0][i], at[1], nb[1][j]));
+			best = best_direct;
+			for (int q = 0; q < 2; q++)
+				for (int i = 0; i < nn[q]; i++) {
+					int v = nv[q][i];
+					double dx = nb[q][i][0] - at[q][0], dy = nb[q][i][1] - at[q][1];
+					double len = hypot(dx, dy), sh = len < to ? 0 : (len - to) * (len - to);
+					for (int k = 0; k < m->vdeg[v]; k++) {
+						int w = m->vnb[VM_MAXDEG * v + k];
+						if (w == ab[q])
+							continue;
+						double pw[2];
+						from(m, nb[q][i], v, w, pw);
+						for (int j = 0; j < nn[1 - q]; j++) {
+							double d2 = seg_seg2(nb[q][i], pw, at[1 - q],
+									     nb[1 - q][j]);
+							d2 = fmax(d2, sh);
+							if (d2 < best_direct)
+								beyond++;
+							best = fmin(best, d2);
+						}
+					}
+				}
+			ck_assert_msg(gap <= 0.5 * sqrt(best) + 1e-12, "round %d, junction %d: gap %g, "
+				      "half the nearest pair %g", round, e, gap, 0.5 * sqrt(best));
+			checked++;
+		}
+		vm_t1_list_free(&lst);
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(checked > 1000 && beyond > 20, "%ld looks checked, %ld pairs beyond a "
+		      "neighbour nearer than the direct ones", checked, beyond);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("mesh");
@@ -506,6 +612,7 @@ int main(void)
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
 	tcase_add_test(tc, listed_pass_follows_its_t1s_as_the_full_pass);
 	tcase_add_test(tc, listed_pass_measures_what_may_have_moved);
+	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);
