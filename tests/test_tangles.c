@@ -12,6 +12,8 @@
 #include "vmflow/lattice.h"
 #include "vmflow/t1.h"
 
+static int junction_of(const vm_mesh *m, int u, int v);
+
 static vm_mesh *lattice(int nx, int ny)
 {
 	vm_mesh *m;
@@ -659,6 +661,60 @@ START_TEST(wall_fold_named_by_its_cause_as_it_goes_on)
 }
 END_TEST
 
+/* channel_internal.yaml at zeta = 0.2, Euler dt = 0.01, seed 3, from its state at
+ * t = 395.78 (tests/data/turn_over_off_middle_48x14.json, forces and velocities left out):
+ * cell 420's junction 937-1031, 0.111 long, has turned over (its corner at 1031 closed
+ * through zero: a spike of the cell), and vertex 941, 0.011 from 937 on a junction of
+ * cells 421 and 422, lies beyond every new junction about the old one's midpoint: each
+ * direction there leaves 941-937 across 1031-840 in cell 421. The pass deferred the T1
+ * and the watchdog stopped the run at the next step (t = 395.79). About the point a
+ * quarter of the way from 937 a direction leaves every cell simple. */
+START_TEST(turn_over_given_its_t1_off_the_middle)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 3\n"
+		 "tissue: {state: %s/tests/data/turn_over_off_middle_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+		 "  - {plugin: active_nematic, zeta: 0.2}\n"
+		 "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1}\n"
+		 "stages: [{name: flow, until: 396}]\n",
+		 src ? src : ".");
+	th_run t;
+	th_open(&t, yaml, NULL);
+	ck_assert_int_eq(unsound(t.m), 0);
+	/* the scene as described: 937-1031 of cell 420, 941 just off 937 */
+	int e = junction_of(t.m, 937, 1031), f = junction_of(t.m, 937, 941);
+	ck_assert_int_ge(e, 0);
+	ck_assert_int_ge(f, 0);
+	double d[2];
+	vm_box_delta(&t.m->box, t.m->x + 2 * 937, t.m->x + 2 * 1031, d);
+	ck_assert_double_gt(hypot(d[0], d[1]), 0.1);
+	ck_assert_double_lt(hypot(d[0], d[1]), 0.12);
+	vm_box_delta(&t.m->box, t.m->x + 2 * 937, t.m->x + 2 * 941, d);
+	ck_assert_double_lt(hypot(d[0], d[1]), 0.012);
+	ck_assert_int_ge(vm_cell_find(t.m, 420, 937), 0);
+	int rc = vm_run_begin(t.run, &t.d), step = 0;
+	while (!rc && t.ctx->t < 395.795) {
+		rc = vm_run_advance(t.run, &t.d);
+		step++;
+	}
+	ck_assert_msg(rc == VM_OK, "step %d, t = %g: %s", step, t.ctx->t, th_diag_text(&t.d));
+	/* the T1 of 937-1031 is done: 937 left cell 420, which keeps 1031, and every cell
+	 * is simple */
+	ck_assert_int_lt(vm_cell_find(t.m, 420, 937), 0);
+	ck_assert_int_ge(vm_cell_find(t.m, 420, 1031), 0);
+	ck_assert_int_eq(unsound(t.m), 0);
+	while (!rc && t.ctx->t < 396)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_OK || rc == VM_DONE, "t = %g: %s", t.ctx->t, th_diag_text(&t.d));
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1097,6 +1153,7 @@ int main(void)
 	tcase_add_test(tc, wall_cell_sides_closing_are_named);
 	tcase_add_test(tc, wall_cell_folded_by_the_forces);
 	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);
+	tcase_add_test(tc, turn_over_given_its_t1_off_the_middle);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

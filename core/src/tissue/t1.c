@@ -107,10 +107,12 @@ static void replace_cell(vm_mesh *m, int v, int from, int to)
 }
 
 /* the T1 of junction e, whose cells vm_t1_blocked found (cc, completed with the rewired
- * junctions). The new junction runs from a to b along the unit vector dir about the old
- * one's midpoint; NULL: a->b turned by +90 degrees, which puts b on c1's side and a on
- * c2's for a junction that shrank the ordinary way. */
-static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cells *cc_)
+ * junctions). The new junction runs from a to b along the unit vector dir about the point
+ * f of the way from a to b on the old one (apply: its midpoint); NULL: a->b turned by +90
+ * degrees, which puts b on c1's side and a on c2's for a junction that shrank the
+ * ordinary way. */
+static int apply_at(vm_mesh *m, int e, double new_len, const double *dir, double f,
+		    vm_t1_cells *cc_)
 {
 	vm_t1_cells cc = *cc_;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
@@ -140,10 +142,10 @@ static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cel
 		px = dir[0] * 0.5 * new_len;
 		py = dir[1] * 0.5 * new_len;
 	}
-	m->x[2 * a] += 0.5 * d[0] - px;
-	m->x[2 * a + 1] += 0.5 * d[1] - py;
-	m->x[2 * b] += -0.5 * d[0] + px;
-	m->x[2 * b + 1] += -0.5 * d[1] + py;
+	m->x[2 * a] += f * d[0] - px;
+	m->x[2 * a + 1] += f * d[1] - py;
+	m->x[2 * b] += -(1 - f) * d[0] + px;
+	m->x[2 * b + 1] += -(1 - f) * d[1] + py;
 	vm_mesh_wrap_vertex(m, a);
 	vm_mesh_wrap_vertex(m, b);
 
@@ -173,6 +175,11 @@ static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cel
 	cc.e2 = e_bb2;
 	*cc_ = cc;
 	return VM_OK;
+}
+
+static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cells *cc)
+{
+	return apply_at(m, e, new_len, dir, 0.5, cc);
 }
 
 /* What a T1 changes, kept to put it back: the four cells' lists and centre shifts, and
@@ -769,19 +776,22 @@ static int turned_in_cell(const vm_mesh *m, const t1_rule *r, int c, int e, vm_t
 #define T1_TURN_STEPS 179
 
 /* None of t1_dirs and t1_axis leaves the T1's four cells simple (the mesh is as u saved
- * it): the T1 along the direction nearest dir0 that does, kept (1), if there is one; else
- * the mesh is left as it was and 0 returned; < 0 on error. A junction that shrank
- * through zero within a step, to 1e-4 (flowing channels at zeta = 0.2), has a direction
- * that is round-off of the moves, and a neighbour within 0.01 can lie across both
- * perpendiculars and the axis while a direction between them is clear. */
+ * it): the T1 about the point f of the way along the junction (apply_at) along the
+ * direction nearest dir0 that does, kept (1), if there is one (at f = 0.5 dir0 itself
+ * was tried already); else the mesh is left as it was and 0 returned; < 0 on error. A
+ * junction that shrank through zero within a step, to 1e-4 (flowing channels at zeta =
+ * 0.2), has a direction that is round-off of the moves, and a neighbour within 0.01 can
+ * lie across both perpendiculars and the axis while a direction between them is clear. */
 static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const t1_undo *u,
-		     const double dir0[2])
+		     const double dir0[2], double f)
 {
-	for (int j = 1; j <= T1_TURN_STEPS; j++)
+	for (int j = f == 0.5; j <= T1_TURN_STEPS; j++)
 		for (int sg = -1; sg <= 1; sg += 2) {
+			if (!j && sg > 0)
+				continue;
 			double th = sg * j * (M_PI / 180), c = cos(th), s = sin(th);
 			double d[2] = {c * dir0[0] - s * dir0[1], s * dir0[0] + c * dir0[1]};
-			int rc = apply(m, e, r->new_len, d, cc);
+			int rc = apply_at(m, e, r->new_len, d, f, cc);
 			if (rc)
 				return rc;
 			if (!unsound_cells(m, cc)) {
@@ -798,7 +808,14 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
  * them crossed only by a junction of its own that has turned over (a spike of two short
  * junctions: the T1 shortens it to one, which then points the wrong way) is kept with
  * that junction's T1 too, if the two leave all their cells simple. If none does, the
- * direction nearest the first that does (t1_turned); if there is none, the one of
+ * direction nearest the first that does (t1_turned), about the junction's midpoint, else
+ * about the points a quarter of the way from either end, else about either end: a
+ * junction that turned over while longer than the threshold (up to turnover) has no
+ * midpoint the rule singles out, and a neighbour of its cells can lie across every new
+ * junction about its middle while one nearer an end is clear (channel_internal at zeta =
+ * 0.2, Euler 0.01, seed 3, t = 395.79: junction 937-1031, 0.111 long, a spike of cell
+ * 420, and vertex 941, 0.011 from 937, beyond every new junction about its middle); if
+ * there is none, the one of
  * t1_dirs that leaves the fewest cells unsound if that is fewer than before; else the T1 is
  * undone, exactly, and 0 returned: the junction stays short and is tried again after the
  * next step, when its neighbours have moved. Returns the number of T1s kept (0, 1, 2). */
@@ -856,7 +873,12 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		}
 		undo_apply(m, &u);
 	}
-	int rc = t1_turned(m, e, r, cc, &u, dir[0]);
+	/* the midpoint first, then the points a quarter of the way from either end, then
+	 * the ends themselves */
+	static const double centre[5] = {0.5, 0.25, 0.75, 0, 1};
+	int rc = 0;
+	for (int q = 0; q < 5 && !rc; q++)
+		rc = t1_turned(m, e, r, cc, &u, dir[0], centre[q]);
 	if (rc)
 		return rc;
 	if (unsound_cells(m, cc) > fewest) {
