@@ -114,11 +114,11 @@ export VMFLOW_PLUGIN_PATH=$1/tests/plugins
 	{ bad "a plugin drawing from ctx->rng in init: the resumed run differs"; grep error "$T/g.log" | head -2; }
 unset VMFLOW_PLUGIN_PATH
 # a run stopped where the thermal noise holds a wall cell's free vertex against the wall
-# (vertex 178 at step 19065 of this seed, the top wall's inside, ly - 1e-9, where the
+# (vertex 178 at step 19063 of this seed, the top wall's inside, ly - 1e-9, where the
 # channel put it back; before the walls confined the tissue it was past the wall line):
 # no free vertex lies past a wall, and the resume is identical
-"$V" run "$CFG" -o "$T/past" -q --max-steps 19065 >"$T/past.log" 2>&1
-python3 - "$T/past/state_final.json" <<'PY' && ok || bad "at step 19065: a free vertex past the wall, or none held on it (the scene changed: pick another step)"
+"$V" run "$CFG" -o "$T/past" -q --max-steps 19063 >"$T/past.log" 2>&1
+python3 - "$T/past/state_final.json" <<'PY' && ok || bad "at step 19063: a free vertex past the wall, or none held on it (the scene changed: pick another step)"
 import json, sys
 s = json.load(open(sys.argv[1]))
 ly = s["box"]["ly"]
