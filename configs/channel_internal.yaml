@@ -19,10 +19,11 @@ t1: {threshold: 0.01, new_length: 0.011}
 # no defect is left at zeta = 0.1, nor in any corner of the study at Euler dt = 0.01
 # to t = 500 (docs/reliability.md). This file is the base of the study's sweeps
 # (configs/study/), which reach zeta = 0.2, where the model's own forces now and then fold a
-# wall cell (its two sides, where no T1 is allowed, closed on each other) and the T1 pass
-# defers a few turn-overs that no T1 leaves simple, at heun dt = 0.16 and, in longer runs,
-# at Euler dt = 0.01: those are counted (summary.json: watchdog_defects) and the watchdog
-# names each; any other defect stops the run.
+# wall cell (its two sides, where no T1 is allowed, closed on each other) or a concave cell
+# with no junction short enough for a T1 (a few checks in 4000 time units at heun
+# dt = 0.16), and a long junction of a concave cell can turn over (Euler dt = 0.01): those
+# are counted (summary.json: watchdog_defects) and the watchdog names each; any other
+# defect stops the run.
 watchdog: {every: 100, on_defect: warn}
 stages:
   - {name: develop, until: 1e5}

@@ -364,6 +364,11 @@ START_TEST(refresh_threads)
 			th_run t;
 			open_storm_on(&t, ways[k], 8, threads);
 			((fr_state_head *)t.run->dissipation.state)->top_parallel = 0;
+			/* (2 threads: the solves on the run's one level; 3 and 65: on every
+			 * level the partition can make, which no run takes by default) */
+			if (threads > 2)
+				((fr_state_head *)t.run->dissipation.state)->solve_levels_most =
+					1 << 20; /* (capped at FR_SOLVE_LEVELS) */
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),
@@ -435,6 +440,9 @@ START_TEST(refresh_paths)
 			open_storm_on(&t, way, 8, threads);
 			friction_head(&t)->simd = path;
 			friction_head(&t)->top_parallel = 0;
+			/* (one thread: the solves by the refresh's supernodes, against the
+			 * reference's column by column) */
+			friction_head(&t)->solve_supernodes = threads == 1;
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, ref.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, ref.m->x, 2 * sizeof(double) * ref.m->nv),

@@ -115,6 +115,11 @@ enum fr_update {
  * each in parallel, before the columns above them all go serially; a level is added while
  * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
 #define FR_SOLVE_LEVELS 4
+/* ... of which a run uses this many: on two threads of this machine one level is faster on
+ * the wall clock than four (the 200 x 200 box, heun 0.16: the solves 9.6-9.7 ms a step
+ * against 11.6-11.9; more levels are more fork-joins), so more are for tests and for
+ * machines where they pay */
+#define FR_SOLVE_LEVELS_RUN 1
 #define FR_SOLVE_REST 64
 /* ... made anew once the repairs where the factor's tree has moved across it have grown its
  * serial top by this factor */
@@ -135,6 +140,7 @@ typedef struct fr_st {
 	fr_accounts acc;
 	double top_parallel;
 	int simd;     /* enum fr_simd */
+	int solve_levels_most, solve_supernodes; /* (state_head.h) */
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -224,7 +230,10 @@ static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), vo
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
 		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel) &&
-		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd),
+		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd) &&
+		       offsetof(fr_st, solve_levels_most) ==
+			       offsetof(fr_state_head, solve_levels_most) &&
+		       offsetof(fr_st, solve_supernodes) == offsetof(fr_state_head, solve_supernodes),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

@@ -91,6 +91,8 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 		return VM_ENOMEM;
 	s->c = *c;
 	s->top_parallel = FR_TOP_PARALLEL;
+	s->solve_levels_most = FR_SOLVE_LEVELS_RUN;
+	s->solve_supernodes = 0;
 	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)

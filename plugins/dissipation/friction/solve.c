@@ -96,7 +96,9 @@ static int levels_anew(fr_st *s, int nb, const int *parent, part pt)
 		for (; q < end; q++)
 			own[Li[q]]++;
 	}
-	for (; nlev < LV; nlev++) {
+	int most = s->solve_levels_most < 1 ? 1 : s->solve_levels_most > LV ? LV
+									  : s->solve_levels_most;
+	for (; nlev < most; nlev++) {
 		int m = 0;
 		double top = 0;
 		for (int j = 0; j < n; j++)
@@ -469,7 +471,7 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 				      "%d threads", nb);
 	} else if (nb > 1) {
 		solve_parallel(s, b, nb);
-	} else if (s->sn_valid && s->sn_gen == s->gen) {
+	} else if (s->solve_supernodes && s->sn_valid && s->sn_gen == s->gen) {
 		solve_supernodes(s, b);
 	} else {
 		for (int j = 0; j < n; j++) {
