@@ -45,11 +45,18 @@ sleep 0.5
 [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && ok || bad "no lock left by the killed campaign (the test proves nothing)"
 # a sweep runs with its own build (here a copy), whatever DIR/build names now
 cp -r "$(cat "$C/build")" "$C/vmflow-copy" && echo "$C/vmflow-copy" >"$C/tiny_b/campaign.build"
-$CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/restart.log" 2>&1 && ok || { bad "restart"; cat "$T/restart.log"; }
+# how many runs go at once: a bad count is refused before anything is made; the restart
+# runs two at a time where the machine has two cores
+VMFLOW_CAMPAIGN_CORES=0 $CS start "$T/nocamp" "$T/sweeps/tiny_a.yaml" >"$T/cores.log" 2>&1 && bad "VMFLOW_CAMPAIGN_CORES=0 accepted" ||
+	{ grep -q "VMFLOW_CAMPAIGN_CORES is '0': expected how many runs go at once" "$T/cores.log" && [ ! -e "$T/nocamp" ] && ok || bad "cores=0: $(cat "$T/cores.log"; ls "$T/nocamp" 2>&1)"; }
+cores=2; [ "$(nproc)" -ge 2 ] || cores=1
+VMFLOW_CAMPAIGN_CORES=$cores $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/restart.log" 2>&1 && ok || { bad "restart"; cat "$T/restart.log"; }
+grep -q "$cores run(s) at a time" "$T/restart.log" && ok || bad "restart did not say it runs $cores at a time: $(cat "$T/restart.log")"
 grep -q "tiny_a: removed the Snakemake lock" "$T/restart.log" && ok || bad "restart said: $(cat "$T/restart.log")"
 pg=$(cat "$C/campaign.pid")
 for _ in $(seq 1 300); do ps -o stat= -g "$pg" | grep -qv "^Z" || break; sleep 0.5; done
 ps -o stat= -g "$pg" | grep -qv "^Z" && bad "campaign still running after 150 s"
+grep -q "Provided cores: $cores" "$C/campaign.log" && ok || bad "Snakemake not given $cores cores: $(grep 'Provided cores' "$C/campaign.log")"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
 grep -q "Directory cannot be locked" "$C/campaign.log" && bad "a sweep skipped for a stale lock" || ok
 [ -z "$plots" ] || { [ -s "$C/tiny_b/vbar.png" ] && ok || bad "the sweep's plot was not drawn: $(grep -B2 -A8 'rule plot' "$C/campaign.log" | tail -20)"; }

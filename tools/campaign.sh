@@ -6,6 +6,7 @@
 #   tools/campaign.sh start   DIR SWEEP.yaml...  freeze this build into DIR, expand each
 #                                                sweep there (once), run them with Snakemake
 #                                                under nice -n 19, one run at a time
+#                                                (VMFLOW_CAMPAIGN_CORES=2: two at a time)
 #   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR
 #   tools/campaign.sh pause   DIR | resume DIR   kill -STOP / -CONT of the whole process group
 #   tools/campaign.sh stop    DIR                SIGTERM to it: each run checkpoints and stops
@@ -18,10 +19,12 @@
 # Snakemake skips finished runs and the Snakefile resumes checkpointed ones. The build
 # frozen is VMFLOW_BUILD_DIR (default: the build folder of this checkout). A campaign that
 # did not stop cleanly (kill -9, the machine gone) leaves Snakemake locks: `start` removes
-# them when no campaign is running in DIR.
+# them when no campaign is running in DIR. VMFLOW_CAMPAIGN_CORES (default 1) is how many
+# runs go at once: 2 uses both cores of a two-core machine when nothing else needs them (the
+# runs at nice 19 yield to any other work), at the price of a slower machine for timing.
 set -eu
 
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 2 ] || usage
 cmd=$1 dir=$2
 shift 2
@@ -40,6 +43,11 @@ alive() { p=$(pgid) && [ -n "$p" ] && ps -o stat= -g "$p" 2>/dev/null | grep -qv
 case $cmd in
 start)
 	[ $# -ge 1 ] || usage
+	cores=${VMFLOW_CAMPAIGN_CORES:-1}
+	case $cores in
+	'' | *[!0-9]* | 0*) echo "campaign.sh: VMFLOW_CAMPAIGN_CORES is '$cores': expected how many runs go at once, a whole number from 1 (the default) to $(nproc), the cores of this machine" >&2; exit 2 ;;
+	esac
+	[ "$cores" -le "$(nproc)" ] || { echo "campaign.sh: VMFLOW_CAMPAIGN_CORES is $cores, more than the $(nproc) cores of this machine: expected 1 to $(nproc)" >&2; exit 2; }
 	mkdir -p "$dir"
 	dir=$(cd "$dir" && pwd)
 	# the build a sweep runs is frozen into DIR when the sweep is expanded (DIR/build names
@@ -103,7 +111,7 @@ start)
 	# pause and resume reach every run and a logout does not end it; the queue is read
 	# afresh after each sweep
 	setsid sh -c '
-		inst=$1 dir=$2
+		inst=$1 dir=$2 cores=$3
 		cd "$dir"
 		i=1
 		while name=$(sed -n "${i}p" queue) && [ -n "$name" ]; do
@@ -111,13 +119,13 @@ start)
 			echo "campaign.sh: $name: running with $b ($(date -u))"
 			nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
 				--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
-				--cores 1 --keep-going --rerun-incomplete -d "$dir/$name" ||
+				--cores "$cores" --keep-going --rerun-incomplete -d "$dir/$name" ||
 				echo "campaign.sh: $name: snakemake exited $?"
 			i=$((i + 1))
 		done
-		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" </dev/null >>"$dir/campaign.log" 2>&1 &
+		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" </dev/null >>"$dir/campaign.log" 2>&1 &
 	echo $! >"$dir/campaign.pid"
-	echo "campaign.sh: started in $dir (process group $!, log $dir/campaign.log, build $inst)"
+	echo "campaign.sh: started in $dir (process group $!, $cores run(s) at a time, log $dir/campaign.log, build $inst)"
 	;;
 status)
 	v=$(bin) || exit 1
