@@ -1,0 +1,1 @@
+[{out: threshold.png, threshold: true, x: forces.1.zeta, group: [start]}, {out: vbar.png, x: forces.1.zeta, y: v_bar, abs: true, group: [start]}, {out: profiles.png, profile: true, x: forces.1.zeta, where: ["start=stationary"]}]
