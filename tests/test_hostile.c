@@ -70,16 +70,16 @@ START_TEST(watchdog_unit)
 	memcpy(m->x, ok, sizeof ok);
 	char err[256], msg[1024];
 	ck_assert_int_eq(vm_mesh_build_adjacency(m, err, sizeof err), VM_OK);
-	ck_assert_int_eq(vm_watchdog_check(m, 2, 1e-9, 0.3, msg, sizeof msg), 0);
-	ck_assert_int_ne(vm_watchdog_check(m, 2.5, 1e-9, 0.3, msg, sizeof msg), 0);
+	ck_assert_int_eq(vm_watchdog_check(m, 2, 1e-9, 0.01, 0.3, msg, sizeof msg), 0);
+	ck_assert_int_ne(vm_watchdog_check(m, 2.5, 1e-9, 0.01, 0.3, msg, sizeof msg), 0);
 	ck_assert_ptr_nonnull(strstr(msg, "total area changed"));
 	memcpy(m->x, tie, sizeof tie);
 	double a = vm_mesh_total_area(m, m->x);
-	ck_assert_int_ne(vm_watchdog_check(m, a, 1e-9, 0.3, msg, sizeof msg), 0);
+	ck_assert_int_ne(vm_watchdog_check(m, a, 1e-9, 0.01, 0.3, msg, sizeof msg), 0);
 	ck_assert_msg(strstr(msg, "cell 0 is self-intersecting") || strstr(msg, "inverted"), "%s",
 		      msg);
 	m->x[3] = NAN;
-	ck_assert_int_ne(vm_watchdog_check(m, a, 1e-9, 0.3, msg, sizeof msg), 0);
+	ck_assert_int_ne(vm_watchdog_check(m, a, 1e-9, 0.01, 0.3, msg, sizeof msg), 0);
 	ck_assert_ptr_nonnull(strstr(msg, "vertex 1 has a non-finite coordinate"));
 	vm_mesh_free(m);
 }

@@ -207,7 +207,7 @@ START_TEST(geometry_names_the_cell)
 	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_AREA, want, &rep);
 	fails(m, VM_SOUND_WATCH, VM_SOUND_AREA, want, &rep);
 	/* the watchdog says it in the same words, as a defect that stops a run */
-	ck_assert_int_eq(vm_watchdog_check(m, 24, 1, 0.3, msg, sizeof msg), 1);
+	ck_assert_int_eq(vm_watchdog_check(m, 24, 1, 0.01, 0.3, msg, sizeof msg), 1);
 	ck_assert_str_eq(msg, rep.why);
 	passes(m, VM_SOUND_INDICES | VM_SOUND_TOPOLOGY);
 	vm_mesh_free(m);
@@ -227,7 +227,7 @@ START_TEST(geometry_names_the_cell)
 	ck_assert_int_eq(ki, rep.ki);
 	ck_assert_int_eq(kj, rep.kj);
 	/* the watchdog's words begin with the rule's, and it is the warnable kind */
-	ck_assert_int_eq(vm_watchdog_check(m, 3, 1e-6, 0.3, msg, sizeof msg), 2);
+	ck_assert_int_eq(vm_watchdog_check(m, 3, 1e-6, 0.01, 0.3, msg, sizeof msg), 2);
 	ck_assert_msg(!strncmp(msg, rep.why, strlen(rep.why)), "%s", msg);
 	vm_mesh_free(m);
 }
@@ -293,7 +293,7 @@ START_TEST(one_area_one_verdict)
 		int loads = vm_mesh_validate(m, err, sizeof err) == VM_OK;
 		int starts = vm_mesh_sound(m, VM_SOUND_START, 0, 0, &rep) == VM_OK;
 		int resumes = vm_mesh_sound(m, VM_SOUND_CHECKPOINT, 0, 0, &rep) == VM_OK;
-		int watched = vm_watchdog_check(m, area, 1, 0.3, msg, sizeof msg) == 0;
+		int watched = vm_watchdog_check(m, area, 1, 0.01, 0.3, msg, sizeof msg) == 0;
 		ck_assert_msg(loads == cell && starts == cell && resumes == cell && watched == cell,
 			      "triangle %u (area %g): cell %d, state %d, start %d, checkpoint %d, "
 			      "watchdog %d", t, area, cell, loads, starts, resumes, watched);

@@ -311,13 +311,13 @@ START_TEST(watchdog_names_what_happened)
 	vm_mesh_wrap_vertex(m, a);
 	double area = vm_mesh_total_area(m, m->x);
 	char msg[1024];
-	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.3, msg, sizeof msg), 2);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.01, 0.3, msg, sizeof msg), 2);
 	ck_assert_msg(strstr(msg, "turned over") && strstr(msg, "deferred"), "%s", msg);
 	ck_assert_msg(!strstr(msg, "activity") && !strstr(msg, "dt"), "%s", msg);
-	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.02, msg, sizeof msg), 2);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.01, 0.02, msg, sizeof msg), 2);
 	ck_assert_msg(strstr(msg, "longer than t1.turnover"), "%s", msg);
 	m->fixed[b] = m->fixed[b1] = 1; /* b-b1 a stretch of wall: a went past it */
-	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.3, msg, sizeof msg), 2);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1e-6, 0.01, 0.3, msg, sizeof msg), 2);
 	char want[64];
 	snprintf(want, sizeof want, "free vertex %d went past the wall", a);
 	ck_assert_msg(strstr(msg, want), "%s", msg);
@@ -501,7 +501,7 @@ START_TEST(wall_cell_sides_closing_are_named)
 	ck_assert_int_ne(w_in, w_out);
 	double area = vm_mesh_total_area(m, m->x);
 	char msg[1024];
-	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.5, msg, sizeof msg), 0);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.01, 0.5, msg, sizeof msg), 0);
 	/* f_out 1e-4 across the side f_in-w_in, at 0.97 of it from its wall vertex */
 	double d[2];
 	vm_box_delta(&m->box, m->x + 2 * w_in, m->x + 2 * f_in, d);
@@ -510,7 +510,7 @@ START_TEST(wall_cell_sides_closing_are_named)
 	m->x[2 * f_out + 1] = m->x[2 * w_in + 1] + 0.97 * d[1] + 1e-4 * ny;
 	vm_mesh_wrap_vertex(m, f_out);
 	ck_assert_int_eq(vm_cell_defect(m, c, NULL, NULL, NULL), VM_CELL_CROSSED);
-	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.5, msg, sizeof msg), 2);
+	ck_assert_int_eq(vm_watchdog_check(m, area, 1, 0.01, 0.5, msg, sizeof msg), 2);
 	char want[128];
 	snprintf(want, sizeof want, "cell %d is self-intersecting", c);
 	ck_assert_msg(strstr(msg, want), "%s", msg);
@@ -648,7 +648,7 @@ START_TEST(wall_fold_named_by_its_cause_as_it_goes_on)
 			continue;
 		folded++;
 		first += ki == a && kj == b;
-		ck_assert_int_eq(vm_watchdog_check(t.m, area, 1, 0.5, msg, sizeof msg), 2);
+		ck_assert_int_eq(vm_watchdog_check(t.m, area, 1, 0.01, 0.5, msg, sizeof msg), 2);
 		if (!strstr(msg, "cell 2 is"))
 			continue; /* another cell found before it */
 		ck_assert_msg(strstr(msg, "the model's forces folded the wall cell") &&
@@ -714,6 +714,97 @@ START_TEST(turn_over_given_its_t1_off_the_middle)
 		rc = vm_run_advance(t.run, &t.d);
 	ck_assert_msg(rc == VM_OK || rc == VM_DONE, "t = %g: %s", t.ctx->t, th_diag_text(&t.d));
 	th_close(&t);
+}
+END_TEST
+
+/* Mechanism 9, the step's: channel_internal.yaml at zeta = 0.2, heun dt = 0.16 (the fast
+ * setting), seed 1, from its state at t = 2148 (tests/data/knot_fold_48x14.json, forces
+ * and velocities left out). Cell 229 is a spike: its sides 357-552 and 1043-348, 1.97 and
+ * 1.84 long, meet 21 degrees apart at a knot of four vertices (552, 644, 440, 1043) whose
+ * junctions, 0.011 to 0.014 long, are the new ones of the T1s the cells about the tip
+ * exchange at every step. One heun step of 0.16 moves the knot's vertices by up to
+ * 0.0066 and folds it across side 1043-348 (the T1 pass then finds each of its junctions,
+ * 0.0035 to 0.0037 now, with no T1 that leaves every cell simple, and defers them); the
+ * same 0.16 time units in 16 Euler steps of 0.01, or 4 heun steps of 0.04, leave the cell
+ * simple, the T1s made or none at all. The watchdog names the knot and the step. */
+static void open_knot(th_run *t, const char *integrator, double threshold, double until)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 1\n"
+		 "tissue: {state: %s/tests/data/knot_fold_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}\n"
+		 "  - {plugin: active_nematic, zeta: 0.2}\n"
+		 "dissipation: {plugin: internal, eta: 1, xi: 1e-5}\n"
+		 "integrator: %s\nwatchdog: {every: 1}\n"
+		 "t1: {threshold: %g, new_length: %g}\n"
+		 "stages: [{name: knot, until: %g}]\n",
+		 src ? src : ".", integrator, threshold, 1.1 * threshold, until);
+	th_open(t, yaml, NULL);
+}
+
+START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
+{
+	th_run t;
+	open_knot(&t, "{plugin: heun, dt: 0.16}", 0.01, 2150.08);
+	ck_assert_int_eq(unsound(t.m), 0);
+	/* the scene as described: the knot at the tip of cell 229, between its sides */
+	const int knot[4] = {552, 644, 440, 1043};
+	int k0 = vm_cell_find(t.m, 229, 357);
+	ck_assert_int_ge(k0, 0);
+	for (int q = 0; q < 4; q++) {
+		ck_assert_int_eq(vm_cell_verts(t.m, 229)[(k0 + 1 + q) % t.m->cell_nv[229]], knot[q]);
+		if (q == 0)
+			continue;
+		double d[2];
+		vm_box_delta(&t.m->box, t.m->x + 2 * knot[q - 1], t.m->x + 2 * knot[q], d);
+		ck_assert_double_gt(hypot(d[0], d[1]), 0.0105);
+		ck_assert_double_lt(hypot(d[0], d[1]), 0.014);
+	}
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_EMESH && fabs(t.ctx->t - 2148.16) < 1e-9, "rc %d at t = %g: %s",
+		      rc, t.ctx->t, th_diag_text(&t.d));
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(strstr(msg, "cell 229 is self-intersecting: its junctions 357-552 and "
+				  "1043-348 cross: a knot of 4 vertices"), "%s", msg);
+	ck_assert_msg(strstr(msg, "21 degrees apart") && strstr(msg, "3 are shorter than "
+		      "t1.threshold") && strstr(msg, "so the T1 pass deferred them"), "%s", msg);
+	ck_assert_msg(strstr(msg, "the step folded it: heun at dt = 0.16 moved the knot's "
+				  "vertices by up to 0.0066"), "%s", msg);
+	/* (before, the watchdog called it a concave fold with no junction short enough) */
+	ck_assert_msg(!strstr(msg, "no junction of it is short enough"), "%s", msg);
+	th_close(&t);
+	/* the same time in smaller steps: every cell simple at every step, T1s made */
+	const char *finer[] = {"{plugin: euler, dt: 0.01}", "{plugin: heun, dt: 0.04}"};
+	for (int q = 0; q < 2; q++) {
+		open_knot(&t, finer[q], 0.01, 2150.08);
+		rc = vm_run_begin(t.run, &t.d);
+		while (!rc)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_msg(rc == VM_DONE, "%s: rc %d at t = %g: %s", finer[q], rc, t.ctx->t,
+			      th_diag_text(&t.d));
+		ck_assert_int_eq(unsound(t.m), 0);
+		ck_assert_int_gt((int)t.ctx->t1_count, 0);
+		th_close(&t);
+	}
+	/* and the step's motion alone (no T1 at all: a threshold of 1e-9) folds cell 229 at
+	 * dt = 0.16 and not in steps of 0.01 */
+	const char *both[] = {"{plugin: heun, dt: 0.16}", "{plugin: euler, dt: 0.01}"};
+	for (int q = 0; q < 2; q++) {
+		open_knot(&t, both[q], 1e-9, 2148.16);
+		rc = vm_run_begin(t.run, &t.d);
+		while (!rc && vm_cell_defect(t.m, 229, NULL, NULL, NULL) == VM_CELL_SOUND)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_int_eq((int)t.ctx->t1_count, 0);
+		ck_assert_int_eq(vm_cell_defect(t.m, 229, NULL, NULL, NULL) == VM_CELL_CROSSED, !q);
+		ck_assert_msg(q ? rc == VM_DONE : fabs(t.ctx->t - 2148.16) < 1e-9, "%s: rc %d at t = "
+			      "%g: %s", both[q], rc, t.ctx->t, th_diag_text(&t.d));
+		th_close(&t);
+	}
 }
 END_TEST
 
@@ -1156,6 +1247,7 @@ int main(void)
 	tcase_add_test(tc, wall_cell_folded_by_the_forces);
 	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);
 	tcase_add_test(tc, turn_over_given_its_t1_off_the_middle);
+	tcase_add_test(tc, knot_at_a_sharp_corner_folded_by_the_step);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

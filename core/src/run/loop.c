@@ -323,10 +323,10 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 		/* a tangled mesh is replaced by the last sound one; after a failed step the
 		 * positions are sound but forces may not be: then they are left out */
 		char wmsg[1024];
+		const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
 		int use_good = r->good && (r->tangled || (!sound && vm_watchdog_check(
 					     r->m, r->area0, r->pl->watchdog.area_tolerance,
-					     r->pl->stages[r->stage].t1.turnover, wmsg,
-					     sizeof wmsg)));
+					     t1->threshold, t1->turnover, wmsg, sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
 		if (vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {

@@ -80,9 +80,9 @@ void vm_summary_free(vm_summary *s);
  * positive areas, simple (not self-intersecting) cells and the total area against area0
  * within tol. 0 if sound; 2 for a self-intersecting cell (on_defect: warn
  * lets a run carry on through those), 1 for anything else; msg names the cell or vertex
- * and what happened to it (turnover: the T1 pass's t1.turnover, to say why it left a
- * junction that turned over). */
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
-		      int len);
+ * and what happened to it (threshold, turnover: the T1 pass's t1.threshold and
+ * t1.turnover, to say why it left a junction short or one that turned over). */
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double threshold,
+		      double turnover, char *msg, int len);
 
 #endif

@@ -117,13 +117,23 @@ static int sides_crossed(const vm_mesh *m, int c, int *ki, int *kj)
 	return 0;
 }
 
+/* A knot at a corner of a cell (say_crossed): the vertices between the two junctions that
+ * cross, the shorter way round, of which some junction is shorter than the T1 threshold */
+typedef struct knot {
+	int n, v[32];
+	double span; /* the largest distance between two of them */
+} knot;
+
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
  * in words that name the geometry: a free vertex past a wall, a wall cell whose sides the
- * forces closed, a junction that turned over (and why the T1 pass left it), or a vertex
- * across a junction of its own cell. */
-static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover, char *msg,
-			int len)
+ * forces closed, a junction that turned over (and why the T1 pass left it), a knot of
+ * short junctions at a corner of the cell folded across it (its vertices in *kn, else
+ * kn->n = 0), or a vertex across a junction of its own cell. threshold and turnover: the
+ * T1 pass's, to say why it left a junction. */
+static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double threshold,
+			double turnover, char *msg, int len, knot *kn)
 {
+	kn->n = 0;
 	const int *cv = vm_cell_verts(m, c);
 	int n = m->cell_nv[c];
 	int i0 = cv[ki], i1 = cv[(ki + 1) % n], j0 = cv[kj], j1 = cv[(kj + 1) % n];
@@ -168,24 +178,97 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double turnover
 					     "T1 pass deferred it");
 		return;
 	}
+	/* a knot: a junction between them shorter than the threshold, at a corner the two
+	 * crossing junctions make (the angle between them, each pointing away from it) */
+	int nshort = 0;
+	for (int q = 0; q < gap; q++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[(from + q) % n], m->x + 2 * cv[(from + q + 1) % n],
+			     d);
+		nshort += d[0] * d[0] + d[1] * d[1] < threshold * threshold;
+	}
+	if (nshort && gap + 1 <= 32) {
+		kn->n = gap + 1;
+		kn->span = 0;
+		for (int q = 0; q <= gap; q++) {
+			kn->v[q] = cv[(from + q) % n];
+			for (int p = 0; p < q; p++) {
+				double d[2];
+				vm_box_delta(&m->box, m->x + 2 * kn->v[p], m->x + 2 * kn->v[q], d);
+				kn->span = fmax(kn->span, hypot(d[0], d[1]));
+			}
+		}
+		/* the corner: from the knot's first vertex back along one junction, from its
+		 * last on along the other */
+		int near0 = kn->v[0], near1 = kn->v[gap];
+		int far0 = cv[(from + n - 1) % n], far1 = cv[(from + gap + 1) % n];
+		double u[2], w[2];
+		vm_box_delta(&m->box, m->x + 2 * near0, m->x + 2 * far0, u);
+		vm_box_delta(&m->box, m->x + 2 * near1, m->x + 2 * far1, w);
+		double angle = atan2(fabs(u[0] * w[1] - u[1] * w[0]), u[0] * w[0] + u[1] * w[1]);
+		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
+			 "cross: a knot of %d vertices %.2g across at a corner of the cell (the "
+			 "two junctions %.0f degrees apart) folded over it: of the %d junctions "
+			 "between them (%.3g long in all), %d %s shorter than t1.threshold, but "
+			 "a T1 of %s would have crossed another junction, so the T1 pass "
+			 "deferred %s", c, i0, i1, j0, j1, kn->n, kn->span, angle * (180 / M_PI),
+			 gap, chain, nshort, nshort == 1 ? "is" : "are", nshort == 1 ? "it" : "each",
+			 nshort == 1 ? "it" : "them");
+		return;
+	}
 	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: "
 		 "the concave cell folded over itself, %d junctions (%.3g long) apart; no "
 		 "junction of it is short enough for a T1", c, i0, i1, j0, j1, gap, chain);
 }
 
-/* the soundness rule's VM_SOUND_WATCH parts (tissue/soundness.c), a crossing in words */
-int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double turnover, char *msg,
-		      int len)
+/* the soundness rule's VM_SOUND_WATCH parts (tissue/soundness.c), a crossing in words,
+ * a knot's vertices in *k */
+static int look(const vm_mesh *m, double area0, double tol, double threshold, double turnover,
+		char *msg, int len, knot *k)
 {
 	vm_sound_report rep;
+	k->n = 0;
 	if (!vm_mesh_sound(m, VM_SOUND_WATCH, area0, tol, &rep))
 		return 0;
 	if (rep.part != VM_SOUND_SIMPLE) {
 		snprintf(msg, len, "%s", rep.why);
 		return 1;
 	}
-	say_crossed(m, rep.cell, rep.ki, rep.kj, turnover, msg, len);
+	say_crossed(m, rep.cell, rep.ki, rep.kj, threshold, turnover, msg, len, k);
 	return 2;
+}
+
+int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double threshold,
+		      double turnover, char *msg, int len)
+{
+	knot k;
+	return look(m, area0, tol, threshold, turnover, msg, len, &k);
+}
+
+/* A knot the run's look found folded: what the step did to it since the last sound look
+ * (good), added to msg. Its vertices are the same vertices there (a T1 renumbers none).
+ * At zeta = 0.2 in a flowing channel a corner of 20 to 40 degrees holds a knot of four
+ * or five vertices within 0.01 to 0.02 that exchange neighbours at every step; heun at
+ * dt = 0.16 moves them by 0.005 to 0.01 a step and now and then carries one across the
+ * corner's side, while the same step in pieces of 0.04, or Euler's 0.01, keeps the cell
+ * simple, T1s or none (docs/reliability.md, "Knots at a sharp corner, folded by the
+ * step"). So the fold is named as the step's, with what it measured. */
+static void say_step(const vm_run *r, const knot *k, char *msg, int len)
+{
+	double top = 0;
+	for (int q = 0; q < k->n && r->good && r->good->nv == r->m->nv; q++) {
+		double d[2];
+		vm_box_delta(&r->m->box, r->good->x + 2 * k->v[q], r->m->x + 2 * k->v[q], d);
+		top = fmax(top, hypot(d[0], d[1]));
+	}
+	size_t at = strlen(msg);
+	if (at + 1 >= (size_t)len)
+		return;
+	snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the knot's "
+		 "vertices by up to %.2g since the last sound look (t = %g), %.2g times its "
+		 "span, and a smaller dt keeps such a corner simple (docs/reliability.md, "
+		 "\"Knots at a sharp corner, folded by the step\")", r->integrator.slot->p->name,
+		 r->step_dt, top, r->good_t, k->span > 0 ? top / k->span : INFINITY);
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any
@@ -194,8 +277,9 @@ int vm_run_check_state(vm_run *r, const char *state, vm_diag *d)
 {
 	char msg[1024];
 	const vm_watchdog_opts *w = &r->pl->watchdog;
-	int bad = vm_watchdog_check(r->m, vm_mesh_sound_area(r->m), 1,
-				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
+	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	int bad = vm_watchdog_check(r->m, vm_mesh_sound_area(r->m), 1, t1->threshold,
+				    t1->turnover, msg, sizeof msg);
 	if (!bad)
 		return VM_OK;
 	/* the run's own rule: a defect a run would carry on through (on_defect: warn, or
@@ -221,9 +305,13 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	if (!w->enabled)
 		return VM_OK;
 	double w0 = vm_now();
-	char msg[1024];
-	int bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance,
-				    r->pl->stages[r->stage].t1.turnover, msg, sizeof msg);
+	char msg[1536];
+	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	knot k;
+	int bad = look(r->m, r->area0, w->area_tolerance, t1->threshold, t1->turnover, msg,
+		       sizeof msg, &k);
+	if (bad == 2 && k.n && r->ctx.step > r->step_begin)
+		say_step(r, &k, msg, sizeof msg);
 	if (!bad) { /* keep it as the last good state, in place when it fits */
 		if (!r->good || vm_mesh_assign(r->good, r->m)) {
 			vm_mesh_free(r->good);
