@@ -124,6 +124,26 @@ typedef struct knot {
 	double span; /* the largest distance between two of them */
 } knot;
 
+/* how many of the gap junctions of cell c from its vertex from on are shorter than
+ * threshold; their length in all in *chain (if not NULL) */
+static int short_ones(const vm_mesh *m, int c, int from, int gap, double threshold,
+		      double *chain)
+{
+	const int *cv = vm_cell_verts(m, c);
+	int n = m->cell_nv[c], ns = 0;
+	double sum = 0;
+	for (int q = 0; q < gap; q++) {
+		double d[2];
+		vm_box_delta(&m->box, m->x + 2 * cv[(from + q) % n], m->x + 2 * cv[(from + q + 1) % n],
+			     d);
+		sum += hypot(d[0], d[1]);
+		ns += d[0] * d[0] + d[1] * d[1] < threshold * threshold;
+	}
+	if (chain)
+		*chain = sum;
+	return ns;
+}
+
 /* What is wrong with cell c, whose junctions starting at its vertices ki and kj cross,
  * in words that name the geometry: a free vertex past a wall, a wall cell whose sides the
  * forces closed, a junction that turned over (and why the T1 pass left it), a knot of
@@ -178,14 +198,19 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double threshol
 					     "T1 pass deferred it");
 		return;
 	}
-	/* a knot: a junction between them shorter than the threshold, at a corner the two
-	 * crossing junctions make (the angle between them, each pointing away from it) */
-	int nshort = 0;
-	for (int q = 0; q < gap; q++) {
-		double d[2];
-		vm_box_delta(&m->box, m->x + 2 * cv[(from + q) % n], m->x + 2 * cv[(from + q + 1) % n],
-			     d);
-		nshort += d[0] * d[0] + d[1] * d[1] < threshold * threshold;
+	/* a knot: a way round between them with a junction shorter than the threshold (the
+	 * fewer junctions, or the shorter if both have one), at a corner the two crossing
+	 * junctions make (the angle between them, each pointing away from it) */
+	int nshort = short_ones(m, c, from, gap, threshold, NULL);
+	double ochain;
+	int ofrom = from == ki + 1 ? kj + 1 : ki + 1, ogap = n - 2 - gap;
+	int oshort = short_ones(m, c, ofrom, ogap, threshold, &ochain);
+	if ((oshort && (!nshort || ochain < chain)) || (!nshort && ochain < chain)) {
+		/* (with no knot either way, the fold is named along the shorter way) */
+		nshort = oshort;
+		from = ofrom;
+		gap = ogap;
+		chain = ochain;
 	}
 	if (nshort && gap + 1 <= 32) {
 		kn->n = gap + 1;
@@ -245,14 +270,15 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double thresho
 	return look(m, area0, tol, threshold, turnover, msg, len, &k);
 }
 
-/* A knot the run's look found folded: what the step did to it since the last sound look
- * (good), added to msg. Its vertices are the same vertices there (a T1 renumbers none).
+/* A knot the run's look found folded: what the steps since the last sound look (good) did
+ * to it, added to msg. Its vertices are the same vertices there (a T1 renumbers none).
  * At zeta = 0.2 in a flowing channel a corner of 20 to 40 degrees holds a knot of four
  * or five vertices within 0.01 to 0.02 that exchange neighbours at every step; heun at
- * dt = 0.16 moves them by 0.005 to 0.01 a step and now and then carries one across the
- * corner's side, while the same step in pieces of 0.04, or Euler's 0.01, keeps the cell
- * simple, T1s or none (docs/reliability.md, "Knots at a sharp corner, folded by the
- * step"). So the fold is named as the step's, with what it measured. */
+ * dt = 0.16 moves them by 0.005 to 0.01 a step, more than the knot is across, and now and
+ * then carries one across the corner's side, while the same step in pieces of 0.04, or
+ * Euler's 0.01, keeps the cell simple, T1s or none (docs/reliability.md, "Knots at a sharp
+ * corner, folded by the step"). So a knot whose vertices moved farther than its span is
+ * named as the step's fold; one that moved less is not the step's size alone. */
 static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 {
 	double top = 0;
@@ -262,13 +288,20 @@ static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 		top = fmax(top, hypot(d[0], d[1]));
 	}
 	size_t at = strlen(msg);
-	if (at + 1 >= (size_t)len)
+	if (!r->good || at + 1 >= (size_t)len)
 		return;
-	snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the knot's "
-		 "vertices by up to %.2g since the last sound look (t = %g), %.2g times its "
-		 "span, and a smaller dt keeps such a corner simple (docs/reliability.md, "
-		 "\"Knots at a sharp corner, folded by the step\")", r->integrator.slot->p->name,
-		 r->step_dt, top, r->good_t, k->span > 0 ? top / k->span : INFINITY);
+	if (top >= k->span)
+		snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the "
+			 "knot's vertices by up to %.2g since the last sound look (t = %g), "
+			 "%.2g times its span, and a smaller dt keeps such a corner simple "
+			 "(docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
+			 r->integrator.slot->p->name, r->step_dt, top, r->good_t,
+			 k->span > 0 ? top / k->span : INFINITY);
+	else
+		snprintf(msg + at, len - at, "; %s at dt = %g moved the knot's vertices by up to "
+			 "%.2g since the last sound look (t = %g), less than its span, so not the "
+			 "step's size alone (docs/reliability.md, \"Knots at a sharp corner, folded "
+			 "by the step\")", r->integrator.slot->p->name, r->step_dt, top, r->good_t);
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any
