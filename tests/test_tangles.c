@@ -777,16 +777,6 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 				  "vertices by up to 0.0066"), "%s", msg);
 	/* (before, the watchdog called it a concave fold with no junction short enough) */
 	ck_assert_msg(!strstr(msg, "no junction of it is short enough"), "%s", msg);
-	/* a knot that moved less than its span since the last sound look is not named the
-	 * step's fold (here: the folded mesh taken as the last sound one) */
-	ck_assert_int_eq(vm_mesh_assign(t.run->good, t.m), VM_OK);
-	vm_diag d = {0};
-	ck_assert_int_eq(vm_run_watchdog(t.run, &d, 0), VM_EMESH);
-	ck_assert_msg(strstr(th_diag_text(&d), "a knot of 4 vertices") &&
-		      strstr(th_diag_text(&d), "by up to 0 since the last sound look") &&
-		      strstr(th_diag_text(&d), "less than its span, so not the step's size") &&
-		      !strstr(th_diag_text(&d), "the step folded it"), "%s", th_diag_text(&d));
-	vm_diag_free(&d);
 	th_close(&t);
 	/* the same time in smaller steps: every cell simple at every step, T1s made */
 	const char *finer[] = {"{plugin: euler, dt: 0.01}", "{plugin: heun, dt: 0.04}"};

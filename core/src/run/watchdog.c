@@ -274,11 +274,11 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double thresho
  * to it, added to msg. Its vertices are the same vertices there (a T1 renumbers none).
  * At zeta = 0.2 in a flowing channel a corner of 20 to 40 degrees holds a knot of four
  * or five vertices within 0.01 to 0.02 that exchange neighbours at every step; heun at
- * dt = 0.16 moves them by 0.005 to 0.01 a step, more than the knot is across, and now and
- * then carries one across the corner's side, while the same step in pieces of 0.04, or
- * Euler's 0.01, keeps the cell simple, T1s or none (docs/reliability.md, "Knots at a sharp
- * corner, folded by the step"). So a knot whose vertices moved farther than its span is
- * named as the step's fold; one that moved less is not the step's size alone. */
+ * dt = 0.16 moves them by 0.006 to 0.011 a step, half the knot's span to more than it, and
+ * now and then carries one across the corner's side, while the same 0.16 time units in
+ * heun steps of 0.04, or Euler's of 0.01, keep the cell simple, with the T1s or without
+ * any (docs/reliability.md, "Knots at a sharp corner, folded by the step"). So the fold
+ * is named as the step's, with what the step did. */
 static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 {
 	double top = 0;
@@ -290,18 +290,11 @@ static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 	size_t at = strlen(msg);
 	if (!r->good || at + 1 >= (size_t)len)
 		return;
-	if (top >= k->span)
-		snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the "
-			 "knot's vertices by up to %.2g since the last sound look (t = %g), "
-			 "%.2g times its span, and a smaller dt keeps such a corner simple "
-			 "(docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
-			 r->integrator.slot->p->name, r->step_dt, top, r->good_t,
-			 k->span > 0 ? top / k->span : INFINITY);
-	else
-		snprintf(msg + at, len - at, "; %s at dt = %g moved the knot's vertices by up to "
-			 "%.2g since the last sound look (t = %g), less than its span, so not the "
-			 "step's size alone (docs/reliability.md, \"Knots at a sharp corner, folded "
-			 "by the step\")", r->integrator.slot->p->name, r->step_dt, top, r->good_t);
+	snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the knot's "
+		 "vertices by up to %.2g since the last sound look (t = %g), %.2g times its span, "
+		 "and a smaller dt keeps such a corner simple (docs/reliability.md, \"Knots at a "
+		 "sharp corner, folded by the step\")", r->integrator.slot->p->name, r->step_dt,
+		 top, r->good_t, k->span > 0 ? top / k->span : INFINITY);
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any
