@@ -777,6 +777,17 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 				  "vertices by up to 0.0066"), "%s", msg);
 	/* (before, the watchdog called it a concave fold with no junction short enough) */
 	ck_assert_msg(!strstr(msg, "no junction of it is short enough"), "%s", msg);
+	/* a short junction of the knot that the rule gives no T1 is not called deferred:
+	 * with 644 held, 552-644 and 644-440 touch a fixed vertex */
+	t.m->fixed[644] = 1;
+	char say[1024];
+	ck_assert_int_eq(vm_watchdog_check(t.m, vm_mesh_total_area(t.m, t.m->x), 1, 0.01, 0.5, say,
+					   sizeof say), 2);
+	ck_assert_msg(strstr(say, "a knot of 4 vertices") &&
+		      strstr(say, "but a T1 of it would have crossed another junction, so the T1 "
+				  "pass deferred it; 2 of them have no T1 (junction touches a fixed "
+				  "vertex)"), "%s", say);
+	t.m->fixed[644] = 0;
 	th_close(&t);
 	/* the same time in smaller steps: every cell simple at every step, T1s made */
 	const char *finer[] = {"{plugin: euler, dt: 0.01}", "{plugin: heun, dt: 0.04}"};

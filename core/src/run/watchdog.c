@@ -118,26 +118,37 @@ static int sides_crossed(const vm_mesh *m, int c, int *ki, int *kj)
 }
 
 /* A knot at a corner of a cell (say_crossed): the vertices between the two junctions that
- * cross, the shorter way round, of which some junction is shorter than the T1 threshold */
+ * cross, along the way round that has a junction shorter than the T1 threshold (the first
+ * 32 of them) */
 typedef struct knot {
 	int n, v[32];
 	double span; /* the largest distance between two of them */
 } knot;
 
 /* how many of the gap junctions of cell c from its vertex from on are shorter than
- * threshold; their length in all in *chain (if not NULL) */
+ * threshold; their length in all in *chain (if not NULL); how many of those short ones
+ * the T1 rule does not allow in *blocked, the first one's reason in *why (if not NULL) */
 static int short_ones(const vm_mesh *m, int c, int from, int gap, double threshold,
-		      double *chain)
+		      double *chain, int *blocked, const char **why)
 {
 	const int *cv = vm_cell_verts(m, c);
 	int n = m->cell_nv[c], ns = 0;
 	double sum = 0;
 	for (int q = 0; q < gap; q++) {
+		int a = cv[(from + q) % n], b = cv[(from + q + 1) % n];
 		double d[2];
-		vm_box_delta(&m->box, m->x + 2 * cv[(from + q) % n], m->x + 2 * cv[(from + q + 1) % n],
-			     d);
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
 		sum += hypot(d[0], d[1]);
-		ns += d[0] * d[0] + d[1] * d[1] < threshold * threshold;
+		if (!(d[0] * d[0] + d[1] * d[1] < threshold * threshold))
+			continue;
+		ns++;
+		int s = vm_mesh_nb_slot(m, a, b);
+		vm_t1_cells cc;
+		const char *no = s >= 0 ? vm_t1_blocked(m, m->vedge[VM_MAXDEG * a + s], &cc) : NULL;
+		if (no && why) {
+			if (!(*blocked)++)
+				*why = no;
+		}
 	}
 	if (chain)
 		*chain = sum;
@@ -201,21 +212,25 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double threshol
 	/* a knot: a way round between them with a junction shorter than the threshold (the
 	 * fewer junctions, or the shorter if both have one), at a corner the two crossing
 	 * junctions make (the angle between them, each pointing away from it) */
-	int nshort = short_ones(m, c, from, gap, threshold, NULL);
+	int nb = 0, onb = 0;
+	const char *why = NULL, *owhy = NULL;
+	int nshort = short_ones(m, c, from, gap, threshold, NULL, &nb, &why);
 	double ochain;
 	int ofrom = from == ki + 1 ? kj + 1 : ki + 1, ogap = n - 2 - gap;
-	int oshort = short_ones(m, c, ofrom, ogap, threshold, &ochain);
+	int oshort = short_ones(m, c, ofrom, ogap, threshold, &ochain, &onb, &owhy);
 	if ((oshort && (!nshort || ochain < chain)) || (!nshort && ochain < chain)) {
 		/* (with no knot either way, the fold is named along the shorter way) */
 		nshort = oshort;
 		from = ofrom;
 		gap = ogap;
 		chain = ochain;
+		nb = onb;
+		why = owhy;
 	}
-	if (nshort && gap + 1 <= 32) {
-		kn->n = gap + 1;
+	if (nshort) {
+		kn->n = gap + 1 < 32 ? gap + 1 : 32;
 		kn->span = 0;
-		for (int q = 0; q <= gap; q++) {
+		for (int q = 0; q < kn->n; q++) {
 			kn->v[q] = cv[(from + q) % n];
 			for (int p = 0; p < q; p++) {
 				double d[2];
@@ -225,20 +240,27 @@ static void say_crossed(const vm_mesh *m, int c, int ki, int kj, double threshol
 		}
 		/* the corner: from the knot's first vertex back along one junction, from its
 		 * last on along the other */
-		int near0 = kn->v[0], near1 = kn->v[gap];
+		int near0 = cv[from % n], near1 = cv[(from + gap) % n];
 		int far0 = cv[(from + n - 1) % n], far1 = cv[(from + gap + 1) % n];
 		double u[2], w[2];
 		vm_box_delta(&m->box, m->x + 2 * near0, m->x + 2 * far0, u);
 		vm_box_delta(&m->box, m->x + 2 * near1, m->x + 2 * far1, w);
 		double angle = atan2(fabs(u[0] * w[1] - u[1] * w[0]), u[0] * w[0] + u[1] * w[1]);
-		snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d "
-			 "cross: a knot of %d vertices %.2g across at a corner of the cell (the "
-			 "two junctions %.0f degrees apart) folded over it: of the %d junctions "
-			 "between them (%.3g long in all), %d %s shorter than t1.threshold, but "
-			 "a T1 of %s would have crossed another junction, so the T1 pass "
-			 "deferred %s", c, i0, i1, j0, j1, kn->n, kn->span, angle * (180 / M_PI),
-			 gap, chain, nshort, nshort == 1 ? "is" : "are", nshort == 1 ? "it" : "each",
-			 nshort == 1 ? "it" : "them");
+		int at = snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d "
+				  "and %d-%d cross: a knot of %d vertices %.2g across at a corner "
+				  "of the cell (the two junctions %.0f degrees apart) folded over "
+				  "it: of the %d junctions between them (%.3g long in all), %d %s "
+				  "shorter than t1.threshold", c, i0, i1, j0, j1, gap + 1, kn->span,
+				  angle * (180 / M_PI), gap, chain, nshort, nshort == 1 ? "is" : "are");
+		if (at < 0 || at >= len)
+			return;
+		if (nb < nshort)
+			at += snprintf(msg + at, len - at, ", but a T1 of %s would have crossed "
+				       "another junction, so the T1 pass deferred %s",
+				       nshort - nb == 1 ? "it" : "each", nshort - nb == 1 ? "it" : "them");
+		if (nb && at < len)
+			snprintf(msg + at, len - at, "%s %d of them %s no T1 (%s)",
+				 nb < nshort ? ";" : ", but", nb, nb == 1 ? "has" : "have", why);
 		return;
 	}
 	snprintf(msg, len, "cell %d is self-intersecting: its junctions %d-%d and %d-%d cross: "
