@@ -76,8 +76,9 @@ typedef struct vm_t1_list {
 	 * longer than both (under[e] 0) or between them (1, its look due as due[e] says) */
 	double *calm;
 	unsigned char *under;
-	/* the core's, for a pass on several threads: each junction's quick tests at the
-	 * pass's start, and the vertices a T1 of the pass came near (stamped) */
+	/* the core's, for a pass on several threads: the turn-over looks due at the
+	 * pass's start that found nothing (their lengths and gaps), and the vertices a T1
+	 * of the pass came near (stamped) */
 	unsigned char *scan;
 	double *scan_len2, *scan_gap;
 	uint32_t *dirty, stamp;

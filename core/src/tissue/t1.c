@@ -1016,13 +1016,16 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	return count;
 }
 
-/* ---- the scan: the quick tests of every junction a pass tests, on the threads ---- */
+/* ---- the scan: the turn-over looks a pass makes, on the threads ---- */
+/* A pass's serial part measures only the junctions its calm does not settle, and a
+ * length costs it no more than reading a scanned one would (two positions against two
+ * stamps and the scan's own arrays, written on another core): what pays on the threads
+ * is the look (may_have_turned, hundreds of instructions), due for a few junctions a
+ * pass. So the scan makes the looks the pass would make at its start, for the junctions
+ * no calm skips then, and leaves every other junction to the pass's own t1_try. */
 enum {
-	SCAN_NONE,  /* not scanned (listed by a T1 of this pass): tested in full */
-	SCAN_QUIET, /* no shorter than threshold or turnover: nothing to do */
-	SCAN_SKIP,  /* a turn-over look not due: counted as skipped */
+	SCAN_NONE,  /* no look scanned: tested in full (t1_try), as on one thread */
 	SCAN_NONE_FOUND, /* a look that found no turn-over: its due and seen set, counted */
-	SCAN_TEST,  /* a candidate: tested in full, in order */
 };
 
 /* junctions per item of the scan: 16 words of the list (a fixed size, so that the
@@ -1037,8 +1040,9 @@ typedef struct scan_job {
 	vm_t1_list *l;
 } scan_job;
 
-/* t1_try short of a candidate, for the junctions of words 16 k .. at the pass's start,
- * reading and writing nothing else: its class, length and look's gap into l's scan */
+/* for the junctions of words 16 k .. at the pass's start, the look t1_try would make
+ * (between threshold and turnover long, its look due, no calm settling it), reading
+ * nothing the pass writes before it and writing only l's scan */
 static void scan_words(void *arg, int item)
 {
 	const scan_job *j = arg;
@@ -1056,54 +1060,39 @@ static void scan_words(void *arg, int item)
 		while (bits) {
 			int b = __builtin_ctzll(bits), e = 64 * w + b;
 			bits &= bits - 1;
+			/* calm_skip at the pass's start (nothing blind yet) */
+			if (r->total < r->calm[e] && (!r->under[e] || r->total < r->due[e]))
+				continue;
+			if (r->total < r->due[e])
+				continue; /* a look not due: t1_try skips it */
 			vm_v2d d = vm_vbox_delta(j->vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
-			double len2 = d[0] * d[0] + d[1] * d[1];
-			unsigned char c = SCAN_TEST;
-			l->scan_len2[e] = len2;
-			if (len2 >= r->th2 && len2 >= r->to2) {
-				c = SCAN_QUIET;
-			} else if (len2 >= r->th2) {
-				double gap;
-				if (r->total < r->due[e])
-					c = SCAN_SKIP;
-				else if (!may_have_turned(m, j->vb, e, r->to2, r->to, &gap)) {
-					c = SCAN_NONE_FOUND;
-					l->scan_gap[e] = gap;
-				}
+			double len2 = d[0] * d[0] + d[1] * d[1], gap;
+			if (len2 >= r->th2 && len2 < r->to2 &&
+			    !may_have_turned(m, j->vb, e, r->to2, r->to, &gap)) {
+				l->scan[e] = SCAN_NONE_FOUND;
+				l->scan_len2[e] = len2;
+				l->scan_gap[e] = gap;
 			}
-			l->scan[e] = c;
 		}
 	}
 }
 
-/* t1_try for junction e: its scanned result while no T1 of this pass came near it and no
- * place moved a vertex besides its T1's two (blind: any position may have changed), else
- * the test in full; the same result, side effects and counts either way */
+/* t1_try for junction e: a look scanned for it while no T1 of this pass came near it
+ * and no place moved a vertex besides its T1's two (blind: any position may have
+ * changed), else the test in full; the same result, side effects and counts either way */
 static int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
 		   const vm_t1_list *l, double *len2)
 {
-	if (!l->scan || *r->blind || r->dirty[m->edge[2 * e]] == r->stamp ||
-	    r->dirty[m->edge[2 * e + 1]] == r->stamp)
+	if (!l->scan || l->scan[e] != SCAN_NONE_FOUND || *r->blind ||
+	    r->dirty[m->edge[2 * e]] == r->stamp || r->dirty[m->edge[2 * e + 1]] == r->stamp)
 		return t1_try(m, vb, e, r, len2);
-	if (l->scan[e] != SCAN_TEST && l->scan[e] != SCAN_NONE)
-		calm_note(r, e, l->scan_len2[e]);
-	switch (l->scan[e]) {
-	case SCAN_QUIET:
-		*len2 = l->scan_len2[e];
-		return 0;
-	case SCAN_SKIP:
-		*len2 = l->scan_len2[e];
-		r->looks[1]++;
-		return 0;
-	case SCAN_NONE_FOUND:
-		*len2 = l->scan_len2[e];
-		r->looks[0]++;
-		r->due[e] = r->total + l->scan_gap[e];
-		r->seen[e] = r->total;
-		return 0;
-	default:
-		return t1_try(m, vb, e, r, len2);
-	}
+	/* t1_try's path to a look that finds nothing, with the look's gap scanned */
+	*len2 = l->scan_len2[e];
+	calm_note(r, e, *len2);
+	r->looks[0]++;
+	r->due[e] = r->total + l->scan_gap[e];
+	r->seen[e] = r->total;
+	return 0;
 }
 
 /* the scan's arrays for m (NULL scan: no scan this pass, out of memory) */
@@ -1200,8 +1189,8 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	}
 	long looks[2] = {0, 0};
 	int blind = 0;
-	/* on more than one thread, the quick tests of every junction to test first, on the
-	 * threads; then the pass in order, as on one, taking a junction's scanned result
+	/* on more than one thread, the turn-over looks due at the pass's start first, on
+	 * the threads; then the pass in order, as on one, taking a junction's scanned look
 	 * while no T1 of this pass has come near it (scan_mark_t1) */
 	int scanned = vm_pool_threads(pool) > 1 && m->ne > 0;
 	if (scanned)
