@@ -9,6 +9,9 @@
 #include <unistd.h>
 
 #include "helpers.h"
+#include "tissue/tissue.h"
+#include "vmflow/lattice.h"
+#include "vmflow/rng.h"
 
 typedef struct count_job {
 	int n;
@@ -372,6 +375,124 @@ START_TEST(set_threads_records_them)
 }
 END_TEST
 
+
+/* ---- the core's force pass on the threads (tissue/geom.c) ---- */
+
+/* made-up coefficients for cell c, added as a plugin adds them (onto the zeroed ones) */
+static void add_coef(vm_cell_coef *cc, const vm_geom *g, int nc)
+{
+	for (int c = 0; c < nc; c++) {
+		for (int i = 0; i < 4; i++)
+			cc->g[4 * c + i] += 0.1 * (c % 7 - 3) + 0.01 * i + 0.3 * g->area[c];
+		cc->h[c] += g->perim[c] - 3.7;
+	}
+}
+
+/* the force pass as on one thread, serial: geometry, coefficients zeroed and added, the
+ * scatter onto f (zeroed first, or onto base) */
+static void coef_forces_serial(const vm_mesh *m, const double *base, double *f)
+{
+	vm_geom g = {0};
+	vm_cell_coef cc = {0};
+	ck_assert_int_eq(vm_geom_eval(&g, m, m->x), VM_OK);
+	ck_assert_int_eq(vm_cell_coef_reset(&cc, m->nc), VM_OK);
+	add_coef(&cc, &g, m->nc);
+	for (int i = 0; i < 2 * m->nv; i++)
+		f[i] = base ? base[i] : 0;
+	vm_cell_coef_apply(&cc, &g, m, f);
+	vm_geom_free(&g);
+	vm_cell_coef_free(&cc);
+}
+
+/* The geometry with the coefficients zeroed in its items, and the coefficients' pass as
+ * a gather onto f, fresh (f full of NaN: written whole, the corner map made in the
+ * gather's items when it is stale) or added to f's forces (the map made first): on 1,
+ * 2 and 3 threads the same bits as the serial pass, before and after T1s changed the
+ * topology, with the map stale and current; and with a map that cannot be made (a
+ * vertex's cells not its cells' vertices), the scatter's bits, NaN-free, all the same.
+ * Fails if an item zeroes another's coefficients or misses its own, if a fresh gather
+ * reads f, or if a failed map leaves the gather's sums or the NaN in f. */
+START_TEST(force_pass_same_bits)
+{
+	vm_mesh *m;
+	char err[256];
+	vm_lattice_spec spec = {40, 40, 1.0, 1};
+	ck_assert_msg(vm_lattice_hex(&m, &spec, err, sizeof err) == VM_OK, "%s", err);
+	vm_rng rng;
+	vm_rng_seed(&rng, 7);
+	vm_mesh_perturb(m, 0.15, &rng);
+	size_t nf = 2 * (size_t)m->nv;
+	double *ref = malloc(nf * sizeof(double)), *refb = malloc(nf * sizeof(double));
+	double *base = malloc(nf * sizeof(double)), *f = malloc(nf * sizeof(double));
+	for (size_t i = 0; i < nf; i++)
+		base[i] = 1e-3 * (double)(i % 101) - 0.05;
+	int t1s = 0;
+	for (int round = 0; round < 3; round++) {
+		if (round > 0) /* T1s on every 97th junction that allows one: a new topology */
+			for (int e = round; e < m->ne; e += 97) {
+				vm_t1_cells cells;
+				if (!vm_t1_blocked(m, e, &cells) &&
+				    vm_t1_apply(m, e, 0.02, &cells) == VM_OK)
+					t1s++;
+			}
+		coef_forces_serial(m, NULL, ref);
+		coef_forces_serial(m, base, refb);
+		for (int threads = 1; threads <= 3; threads++) {
+			vm_pool *p = vm_pool_new(threads);
+			ck_assert_ptr_nonnull(p);
+			for (int fresh = 0; fresh < 2; fresh++) {
+				vm_geom g = {0};
+				vm_cell_coef cc = {0};
+				vm_corners vc = {0};
+				ck_assert_int_eq(vm_cell_coef_size(&cc, m->nc), VM_OK);
+				for (int c = 0; c < m->nc; c++) { /* what a last pass left */
+					cc.h[c] = NAN;
+					for (int i = 0; i < 4; i++)
+						cc.g[4 * c + i] = NAN;
+				}
+				ck_assert_int_eq(vm_geom_eval_on(&g, m, m->x, &cc, p), VM_OK);
+				add_coef(&cc, &g, m->nc);
+				for (int pass = 0; pass < 2; pass++) { /* the map stale, current */
+					for (size_t i = 0; i < nf; i++)
+						f[i] = fresh ? NAN : base[i];
+					vm_cell_coef_apply_on(&cc, &g, m, f, fresh, &vc, p);
+					ck_assert_msg(!memcmp(f, fresh ? ref : refb, nf * sizeof(double)),
+						      "round %d, %d threads, fresh %d, pass %d: forces "
+						      "differ from the serial pass's", round, threads,
+						      fresh, pass);
+				}
+				ck_assert_int_eq(vc.ok, threads > 1);
+				/* a vertex listing a cell it is not in: the map fails, the
+				 * scatter gives the forces */
+				int v = vm_cell_verts(m, 0)[0], keep = m->vcell[VM_MAXDEG * v];
+				m->vcell[VM_MAXDEG * v] = m->nc / 2;
+				m->topo_version++;
+				for (size_t i = 0; i < nf; i++)
+					f[i] = fresh ? NAN : base[i];
+				vm_cell_coef_apply_on(&cc, &g, m, f, fresh, &vc, p);
+				ck_assert_msg(!memcmp(f, fresh ? ref : refb, nf * sizeof(double)),
+					      "round %d, %d threads, fresh %d: a map that fails "
+					      "gives other forces than the scatter's", round,
+					      threads, fresh);
+				ck_assert_int_eq(vc.ok, 0);
+				m->vcell[VM_MAXDEG * v] = keep;
+				m->topo_version++;
+				vm_corners_free(&vc);
+				vm_geom_free(&g);
+				vm_cell_coef_free(&cc);
+			}
+			vm_pool_free(p);
+		}
+	}
+	ck_assert_int_gt(t1s, 20);
+	free(ref);
+	free(refb);
+	free(base);
+	free(f);
+	vm_mesh_free(m);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("threads");
@@ -387,6 +508,9 @@ int main(void)
 	tcase_add_test(tc, host_threads_and_parallel);
 	tcase_add_test(tc, threads_key_bad_values);
 	tcase_add_test(tc, set_threads_records_them);
+	suite_add_tcase(s, tc);
+	tc = tcase_create("passes");
+	tcase_add_test(tc, force_pass_same_bits);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

@@ -16,15 +16,22 @@
 static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, int only)
 {
 	vm_mesh *m = r->m;
-	memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	double e = 0;
 	/* what the force plugins need of the geometry, and whether any gives coefficients:
 	 * settled when the stage was entered, or now for the one plugin asked for */
 	const vm_plugin *one = only >= 0 ? r->forces[only].slot->p : NULL;
 	int ncoef = one ? one->cell_forces != NULL : r->ncoef;
+	/* no plugin adds into f itself: the coefficients' pass writes it whole (fresh),
+	 * else f is zeroed here; the coefficients are zeroed with the geometry, each item
+	 * its cells' (both were serial passes over the whole mesh before the threads') */
+	int fresh = ncoef && (one || ncoef == r->nforces);
+	if (!fresh)
+		memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 	r->geom.want_shape = one ? (one->geom_needs & VM_GEOM_SHAPE) != 0 : r->want_shape;
-	if (vm_geom_eval_on(&r->geom, m, at->x, r->pool) || (ncoef && vm_cell_coef_reset(&r->coef, m->nc))) {
+	if (vm_geom_eval_on(&r->geom, m, at->x, ncoef ? &r->coef : NULL, r->pool)) {
 		snprintf(r->err, sizeof r->err, "out of memory for the cell geometry");
+		if (fresh) /* f as a failed pass leaves it: zero, as before any force */
+			memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 		return VM_ENOMEM;
 	}
 	for (int i = 0; i < r->nforces; i++) {
@@ -42,6 +49,8 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 						"*energy (to %g): a force has no energy, only an "
 						"energy plugin reports one", p->name, none);
 		if (rc) {
+			if (fresh)
+				memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
 			if (!r->err[0])
 				snprintf(r->err, sizeof r->err, "%s", vm_strerror(rc));
 			char tmp[2048];
@@ -51,7 +60,7 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 		}
 	}
 	if (ncoef)
-		vm_cell_coef_apply_on(&r->coef, &r->geom, m, f, &r->corners, r->pool);
+		vm_cell_coef_apply_on(&r->coef, &r->geom, m, f, fresh, &r->corners, r->pool);
 	*energy = e;
 	return VM_OK;
 }

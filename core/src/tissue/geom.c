@@ -27,6 +27,7 @@ typedef struct geom_job {
 	const vm_mesh *m;
 	const double *x;
 	vm_vbox vb;
+	vm_cell_coef *zero; /* NULL, or coefficients to zero cell by cell */
 } geom_job;
 
 /* Cells k GEOM_CHUNK .. of the geometry: each cell writes its own slots and entries,
@@ -38,6 +39,10 @@ static void geom_cells(void *arg, int item)
 	const vm_mesh *m = j->m;
 	const vm_vbox vb = j->vb;
 	int c0 = item * GEOM_CHUNK, c1 = c0 + GEOM_CHUNK < m->nc ? c0 + GEOM_CHUNK : m->nc;
+	if (j->zero) { /* the items' cells' coefficients, on the item's thread */
+		memset(j->zero->g + 4 * (long)c0, 0, 4 * (size_t)(c1 - c0) * sizeof(double));
+		memset(j->zero->h + c0, 0, (size_t)(c1 - c0) * sizeof(double));
+	}
 	/* (x, y) pairs as two-lane vectors; the minimum image by masks, no branches */
 	const vm_v2d *X = (const vm_v2d *)j->x;
 	double *restrict il = g->inv_l;
@@ -94,7 +99,8 @@ static void geom_cells(void *arg, int item)
 	}
 }
 
-int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_pool *pool)
+int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_cell_coef *zero,
+		    vm_pool *pool)
 {
 	if (g->cap_cells < m->nc || (g->want_shape && !g->shape)) {
 		int want = g->want_shape;
@@ -127,14 +133,16 @@ int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_pool *pool
 		g->inv_l = il;
 		g->cap = cap;
 	}
-	geom_job j = {g, m, x, vm_vbox_of(&m->box)};
+	if (zero && vm_cell_coef_size(zero, m->nc))
+		return VM_ENOMEM;
+	geom_job j = {g, m, x, vm_vbox_of(&m->box), zero};
 	vm_pool_run(pool, (m->nc + GEOM_CHUNK - 1) / GEOM_CHUNK, geom_cells, &j);
 	return VM_OK;
 }
 
 int vm_geom_eval(vm_geom *g, const vm_mesh *m, const double *x)
 {
-	return vm_geom_eval_on(g, m, x, NULL);
+	return vm_geom_eval_on(g, m, x, NULL, NULL);
 }
 
 void vm_geom_free(vm_geom *g)
@@ -148,7 +156,7 @@ void vm_geom_free(vm_geom *g)
 	memset(g, 0, sizeof *g);
 }
 
-int vm_cell_coef_reset(vm_cell_coef *cc, int nc)
+int vm_cell_coef_size(vm_cell_coef *cc, int nc)
 {
 	if (cc->cap < nc) {
 		vm_cell_coef_free(cc);
@@ -160,6 +168,13 @@ int vm_cell_coef_reset(vm_cell_coef *cc, int nc)
 		}
 		cc->cap = nc;
 	}
+	return VM_OK;
+}
+
+int vm_cell_coef_reset(vm_cell_coef *cc, int nc)
+{
+	if (vm_cell_coef_size(cc, nc))
+		return VM_ENOMEM;
 	memset(cc->g, 0, 4 * (size_t)nc * sizeof(double));
 	memset(cc->h, 0, (size_t)nc * sizeof(double));
 	return VM_OK;
@@ -199,20 +214,11 @@ void vm_cell_coef_apply(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh 
 /* the vertices of one item of the corner map and of the gather */
 #define CORNER_CHUNK 128
 
-typedef struct corner_job {
-	vm_corners *vc;
-	const vm_mesh *m;
-	const vm_geom *g;
-	long *count; /* [2 items]: corners found, and not found in their cell (a stale
-			adjacency) */
-} corner_job;
-
-static void corner_vertices(void *arg, int item)
+/* vertices v0 .. v1 - 1 of the corner map; corners found into count[0], those not found
+ * in their cell (a stale adjacency) into count[1] */
+static void corner_range(vm_corners *vc, const vm_mesh *m, const vm_geom *g, int v0, int v1,
+			 long *count)
 {
-	const corner_job *j = arg;
-	const vm_mesh *m = j->m;
-	vm_corners *vc = j->vc;
-	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < m->nv ? v0 + CORNER_CHUNK : m->nv;
 	long found = 0, bad = 0;
 	for (int v = v0; v < v1; v++) {
 		int cs[VM_MAXDEG], n = 0;
@@ -234,7 +240,6 @@ static void corner_vertices(void *arg, int item)
 				continue;
 			int c = cs[s], nk = m->cell_nv[c], k = 0;
 			const int *cv = vm_cell_verts(m, c);
-			const vm_geom *g = j->g;
 			while (k < nk && cv[k] != v) /* vm_cell_find, inline */
 				k++;
 			if (k == nk) {
@@ -247,16 +252,34 @@ static void corner_vertices(void *arg, int item)
 			slot[2 * s + 1] = g->off[c] + k;                /* and after */
 		}
 	}
-	j->count[2 * item] = found;
-	j->count[2 * item + 1] = bad;
+	count[0] = found;
+	count[1] = bad;
 }
 
-int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_pool *pool)
+typedef struct corner_job {
+	vm_corners *vc;
+	const vm_mesh *m;
+	const vm_geom *g;
+	long *count; /* [2 items]: corner_range's, item by item */
+} corner_job;
+
+static void corner_vertices(void *arg, int item)
 {
-	long slots = g->off[m->nc];
-	if (vc->mesh == m && vc->version == m->topo_version && vc->nv == m->nv &&
-	    vc->nc == m->nc && vc->slots == slots)
-		return vc->ok ? VM_OK : VM_EMESH;
+	const corner_job *j = arg;
+	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < j->m->nv ? v0 + CORNER_CHUNK : j->m->nv;
+	corner_range(j->vc, j->m, j->g, v0, v1, j->count + 2 * item);
+}
+
+/* whether vc is m's map at g's slots */
+static int corners_current(const vm_corners *vc, const vm_mesh *m, const vm_geom *g)
+{
+	return vc->mesh == m && vc->version == m->topo_version && vc->nv == m->nv &&
+	       vc->nc == m->nc && vc->slots == g->off[m->nc];
+}
+
+/* room for m's map and the items' counts (*count, freed by corners_made) */
+static int corners_room(vm_corners *vc, const vm_mesh *m, long **count)
+{
 	if (vc->cap < m->nv) {
 		free(vc->cell);
 		free(vc->slot);
@@ -269,12 +292,15 @@ int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_poo
 		}
 	}
 	int items = (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK;
-	long *count = calloc(2 * (size_t)(items ? items : 1), sizeof(long)), found = 0, nbad = 0;
-	if (!count)
-		return VM_ENOMEM;
-	corner_job j = {vc, m, g, count};
-	vm_pool_run(pool, items, corner_vertices, &j);
-	for (int i = 0; i < items; i++) {
+	*count = calloc(2 * (size_t)(items ? items : 1), sizeof(long));
+	return *count ? VM_OK : VM_ENOMEM;
+}
+
+/* the map made: the items' counts summed (and freed), whether it holds */
+static int corners_made(vm_corners *vc, const vm_mesh *m, const vm_geom *g, long *count)
+{
+	long found = 0, nbad = 0, slots = g->off[m->nc];
+	for (int i = 0; i < (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK; i++) {
 		found += count[2 * i];
 		nbad += count[2 * i + 1];
 	}
@@ -289,6 +315,18 @@ int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_poo
 	return vc->ok ? VM_OK : VM_EMESH;
 }
 
+int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_pool *pool)
+{
+	if (corners_current(vc, m, g))
+		return vc->ok ? VM_OK : VM_EMESH;
+	long *count;
+	if (corners_room(vc, m, &count))
+		return VM_ENOMEM;
+	corner_job j = {vc, m, g, count};
+	vm_pool_run(pool, (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK, corner_vertices, &j);
+	return corners_made(vc, m, g, count);
+}
+
 void vm_corners_free(vm_corners *vc)
 {
 	free(vc->cell);
@@ -300,13 +338,16 @@ typedef struct gather_job {
 	const vm_cell_coef *cc;
 	const vm_geom *g;
 	const vm_mesh *m;
-	const vm_corners *vc;
+	vm_corners *vc;
 	double *f;
+	int fresh;   /* f holds nothing yet: each vertex's sum starts from zero */
+	long *count; /* not NULL: each item maps its vertices' corners first (corner_range) */
 } gather_job;
 
 /* Vertices k CORNER_CHUNK .. of vm_cell_coef_apply, as a gather: each vertex adds its
  * cells' terms in increasing cell order, the order the scatter over cells adds them in,
- * each term computed as the scatter computes it: the same sums, bit for bit. */
+ * each term computed as the scatter computes it: the same sums, bit for bit (from a
+ * zero of its own when f is fresh: +0, as the scatter's zeroed f). */
 static void gather_vertices(void *arg, int item)
 {
 	const gather_job *j = arg;
@@ -315,10 +356,12 @@ static void gather_vertices(void *arg, int item)
 	const double *il = j->g->inv_l;
 	vm_v2d *F = (vm_v2d *)j->f;
 	int v0 = item * CORNER_CHUNK, v1 = v0 + CORNER_CHUNK < m->nv ? v0 + CORNER_CHUNK : m->nv;
+	if (j->count)
+		corner_range(j->vc, m, j->g, v0, v1, j->count + 2 * item);
 	for (int v = v0; v < v1; v++) {
 		const int *cell = j->vc->cell + VM_MAXDEG * (long)v;
 		const int *slot = j->vc->slot + 2 * VM_MAXDEG * (long)v;
-		vm_v2d fv = F[v];
+		vm_v2d fv = j->fresh ? (vm_v2d){0, 0} : F[v];
 		for (int s = 0; s < VM_MAXDEG; s++) {
 			int c = cell[s];
 			if (c < 0)
@@ -334,16 +377,45 @@ static void gather_vertices(void *arg, int item)
 	}
 }
 
-void vm_cell_coef_apply_on(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
-			   double *f, vm_corners *vc, vm_pool *pool)
+/* the scatter, on f zeroed first when it is fresh */
+static void apply_serial(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
+			 double *f, int fresh)
 {
-	if (vm_pool_threads(pool) < 2 ||
-	    vm_corners_update(vc, m, g, pool)) {
-		vm_cell_coef_apply(cc, g, m, f);
+	if (fresh)
+		memset(f, 0, 2 * (size_t)m->nv * sizeof(double));
+	vm_cell_coef_apply(cc, g, m, f);
+}
+
+void vm_cell_coef_apply_on(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
+			   double *f, int fresh, vm_corners *vc, vm_pool *pool)
+{
+	int items = (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK;
+	gather_job j = {cc, g, m, vc, f, fresh, NULL};
+	if (vm_pool_threads(pool) < 2) {
+		apply_serial(cc, g, m, f, fresh);
 		return;
 	}
-	gather_job j = {cc, g, m, vc, f};
-	vm_pool_run(pool, (m->nv + CORNER_CHUNK - 1) / CORNER_CHUNK, gather_vertices, &j);
+	if (!corners_current(vc, m, g)) {
+		/* a fresh f is written whole by the gather or the scatter after it: the map
+		 * made in the gather's items, each vertex's just before its sum (one call,
+		 * the map in cache); else first, so that a map that fails adds nothing */
+		if (!fresh || corners_room(vc, m, &j.count)) {
+			if (vm_corners_update(vc, m, g, pool))
+				apply_serial(cc, g, m, f, fresh);
+			else
+				vm_pool_run(pool, items, gather_vertices, &j);
+			return;
+		}
+		vm_pool_run(pool, items, gather_vertices, &j);
+		if (corners_made(vc, m, g, j.count))
+			apply_serial(cc, g, m, f, fresh);
+		return;
+	}
+	if (!vc->ok) {
+		apply_serial(cc, g, m, f, fresh);
+		return;
+	}
+	vm_pool_run(pool, items, gather_vertices, &j);
 }
 
 void vm_box_wrap_point(const vm_box *b, double p[2])

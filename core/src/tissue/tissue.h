@@ -11,8 +11,14 @@
 #include "vmflow/t1.h"
 
 /* ---- the geometry on the run's threads (geom.c) ---- */
-/* vm_geom_eval with its cells on pool's threads (NULL: the caller's): the same bits. */
-int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_pool *pool);
+/* vm_geom_eval with its cells on pool's threads (NULL: the caller's): the same bits; with
+ * zero, those cells' coefficients zeroed too, cell by cell (zero sized for m first:
+ * VM_ENOMEM if it cannot be), the serial pass vm_cell_coef_reset would make on the
+ * threads. */
+int vm_geom_eval_on(vm_geom *g, const vm_mesh *m, const double *x, vm_cell_coef *zero,
+		    vm_pool *pool);
+/* Room for nc cells' coefficients, their values left as they are: VM_OK or VM_ENOMEM. */
+int vm_cell_coef_size(vm_cell_coef *cc, int nc);
 /* Each vertex's corners: the cells it is in, in increasing order, and the slots of the
  * geometry (vm_geom.off) of the sides before and after it there; what a gather over
  * vertices reads. Rebuilt when the mesh, its topology (topo_version) or its counts
@@ -31,16 +37,18 @@ int vm_corners_update(vm_corners *vc, const vm_mesh *m, const vm_geom *g, vm_poo
 void vm_corners_free(vm_corners *vc);
 /* vm_cell_coef_apply as a gather over vertices on pool's threads, each vertex adding its
  * cells' terms in the order the scatter over cells does: the same bits as
- * vm_cell_coef_apply, which it falls back to on one thread, a small mesh, or corners it
- * cannot map. */
+ * vm_cell_coef_apply, which it falls back to on one thread or corners it cannot map.
+ * fresh: f holds nothing yet (not even zeros): the forces are written, not added, as
+ * if onto f zeroed first; the corner map, when it must be made anew, is then made in
+ * the gather's own items. */
 void vm_cell_coef_apply_on(const vm_cell_coef *cc, const vm_geom *g, const vm_mesh *m,
-			   double *f, vm_corners *vc, vm_pool *pool);
+			   double *f, int fresh, vm_corners *vc, vm_pool *pool);
 
 /* ---- the T1 pass on the run's threads (t1.c) ---- */
-/* vm_t1_pass_listed with the quick tests of the junctions it tests (their lengths, the
- * turn-over looks that find nothing) made first on pool's threads; then the pass in
- * order as on one thread, taking those results for the junctions no T1 of the pass has
- * come near: the same T1s, in the same order, the same list and counts. */
+/* vm_t1_pass_listed with the turn-over looks due at its start (of the junctions no calm
+ * settles) made first on pool's threads; then the pass in order as on one thread,
+ * taking a look that found nothing for the junctions no T1 of the pass has come near:
+ * the same T1s, in the same order, the same list and counts. */
 int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double threshold,
 			 double new_len, double turnover, vm_t1_veto_fn veto,
 			 vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata,
