@@ -255,6 +255,57 @@ START_TEST(calls_back_to_back_and_apart)
 }
 END_TEST
 
+/* a call's job, poisoned once the call has returned */
+typedef struct late_job {
+	atomic_int ran, gone;
+	atomic_int *after; /* items begun after their call returned */
+} late_job;
+
+static void late_item(void *arg, int k)
+{
+	late_job *j = arg;
+	(void)k;
+	if (atomic_load(&j->gone))
+		atomic_fetch_add(j->after, 1);
+	atomic_fetch_add(&j->ran, 1);
+}
+
+START_TEST(late_workers_skip_closed_calls)
+{
+	/* calls of a few tiny items, back to back and after pauses past the watch, on 2, 3
+	 * and 8 threads: the caller often takes every item before a worker arrives and
+	 * closes the call to it without waiting; a worker that comes late must skip that
+	 * call, never run an item of it or read its job after it returned (each call's job
+	 * is marked gone at once, then freed two calls later), and every item runs once */
+	static const int counts[] = {2, 3, 8};
+	atomic_int after;
+	atomic_init(&after, 0);
+	for (unsigned a = 0; a < sizeof counts / sizeof counts[0]; a++) {
+		vm_pool *p = vm_pool_new(counts[a]);
+		ck_assert_ptr_nonnull(p);
+		late_job *old[2] = {NULL, NULL};
+		for (int c = 0; c < 3000; c++) {
+			late_job *j = calloc(1, sizeof *j);
+			atomic_init(&j->ran, 0);
+			atomic_init(&j->gone, 0);
+			j->after = &after;
+			if (c % 500 == 499)
+				usleep(300); /* (VM_POOL_SPIN_NS is 50 us): workers asleep */
+			int n = 2 + c % 5;
+			vm_pool_run(p, n, late_item, j);
+			atomic_store(&j->gone, 1);
+			ck_assert_int_eq(atomic_load(&j->ran), n);
+			free(old[c & 1]);
+			old[c & 1] = j;
+		}
+		vm_pool_free(p);
+		free(old[0]);
+		free(old[1]);
+	}
+	ck_assert_int_eq(atomic_load(&after), 0);
+}
+END_TEST
+
 /* the process's CPU time, all threads, in seconds */
 static double cpu_seconds(void)
 {
@@ -502,6 +553,7 @@ int main(void)
 	tcase_add_test(tc, nested_calls_run_serially);
 	tcase_add_test(tc, concurrent_callers);
 	tcase_add_test(tc, calls_back_to_back_and_apart);
+	tcase_add_test(tc, late_workers_skip_closed_calls);
 	tcase_add_test(tc, idle_pool_burns_nothing);
 	suite_add_tcase(s, tc);
 	tc = tcase_create("run");

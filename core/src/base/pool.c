@@ -7,14 +7,20 @@
  * One call at a time: a call made while another is running (from inside an item, or from
  * a second thread) runs its items itself, in order, on the thread that made it. Between
  * calls a worker first watches for the next one for up to VM_POOL_SPIN_NS, then sleeps on
- * a condition variable; the caller, its own items done, watches for the workers to leave
- * the call as long, then sleeps on another until every worker has left it, so that
- * nothing of it is touched once it returns. A step makes dozens of calls with short serial
- * stretches between them: a worker woken from its sleep for each one came late, its
- * items taken meanwhile by the caller (the 100 x 100 box's solves ran mostly on one
- * thread), and the caller's own wake-up at the end of each call was on the critical path
- * too. A watching thread yields its core at every look, so that on a loaded machine (or
- * with more threads than cores) the thread it waits for can run. */
+ * a condition variable. A worker joins a call before it reads anything of it; the caller,
+ * its own items done, closes the call to workers that have not joined yet (they skip
+ * it) and waits only for those that have, watching as long, then asleep on another
+ * condition variable, so that nothing of the call is touched once it returns. A step
+ * makes dozens of calls with short serial stretches between them: a worker woken from
+ * its sleep for each one came late, its items taken meanwhile by the caller (the 100 x
+ * 100 box's solves ran mostly on one thread), and the caller then waited for it to
+ * arrive and leave empty-handed: a worker late by a wake-up or, on a loaded machine,
+ * by another job's time slice made the call as long as that (perf on the 200 x 200 box,
+ * two threads: the geometry's items 90% on the caller). A watching thread yields its core
+ * at every eighth look, so that on a loaded machine (or with more threads than cores)
+ * the thread it waits for can run, and pauses the core at the others: a yield enters
+ * the kernel (costly in a virtual machine) and, with other jobs waiting for the core,
+ * lets them run first. */
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -34,12 +40,21 @@ static long now_ns(void)
 	return ts.tv_sec * 1000000000L + ts.tv_nsec;
 }
 
-/* one look's pause: the core to any other thread that wants it (a worker not yet running,
- * another job), which on a loaded machine is what lets the watched one come; on an idle
- * core it returns at once */
-static inline void relax(void)
+/* look i's pause: at every eighth the core to any other thread that wants it (a worker
+ * not yet running, another job), which on a loaded machine is what lets the watched one
+ * come (on an idle core it returns at once); else the CPU's spin-wait hint */
+static inline void relax(int i)
 {
-	sched_yield();
+	if ((i & 7) == 7)
+		sched_yield();
+	else
+#if defined(__x86_64__) || defined(__i386__)
+		__builtin_ia32_pause();
+#elif defined(__aarch64__)
+		__asm__ __volatile__("yield");
+#else
+		;
+#endif
 }
 
 /* after every 8th look: whether VM_POOL_SPIN_NS have passed since the first (*t0) */
@@ -61,7 +76,9 @@ struct vm_pool {
 	pthread_cond_t go, done; /* a call begins; the last worker has left it */
 	atomic_long gen;         /* calls begun (workers wait for it to change) */
 	atomic_int quit;
-	atomic_long active;      /* workers still inside the current call */
+	/* the current call's doors: its number (gen) above JOIN_SHIFT, JOIN_CLOSED once the
+	 * caller has closed it, and the workers inside it below */
+	atomic_ullong join;
 	atomic_int busy;         /* a call is running: another one runs serially */
 	/* the current call */
 	void (*fn)(void *arg, int k);
@@ -69,6 +86,10 @@ struct vm_pool {
 	int n;
 	atomic_int next;         /* the next item to take */
 };
+
+#define JOIN_SHIFT 32
+#define JOIN_CLOSED (1ull << 31)
+#define JOIN_INSIDE (JOIN_CLOSED - 1)
 
 /* Items are taken in runs of consecutive ones (an eighth of a thread's share): one thread
  * then walks neighbouring items' memory in order, and two threads meet at the ends of runs,
@@ -95,7 +116,7 @@ static void wait_call(vm_pool *p, long seen)
 	for (int i = 0; atomic_load_explicit(&p->gen, memory_order_acquire) == seen &&
 			!atomic_load_explicit(&p->quit, memory_order_relaxed);
 	     i++) {
-		relax();
+		relax(i);
 		if (watched_enough(i, &t0)) {
 			pthread_mutex_lock(&p->mu);
 			while (atomic_load(&p->gen) == seen && !atomic_load(&p->quit))
@@ -106,19 +127,35 @@ static void wait_call(vm_pool *p, long seen)
 	}
 }
 
-/* the caller: until every worker has left the call, watched for a while, then asleep */
+/* the caller: the call closed to workers not yet in it, then until every worker in it
+ * has left, watched for a while, then asleep */
 static void wait_left(vm_pool *p)
 {
+	unsigned long long in = atomic_fetch_or(&p->join, JOIN_CLOSED);
+	if (!(in & JOIN_INSIDE))
+		return;
 	long t0 = 0;
-	for (int i = 0; atomic_load_explicit(&p->active, memory_order_acquire) > 0; i++) {
-		relax();
+	for (int i = 0; atomic_load_explicit(&p->join, memory_order_acquire) & JOIN_INSIDE; i++) {
+		relax(i);
 		if (watched_enough(i, &t0)) {
 			pthread_mutex_lock(&p->mu);
-			while (atomic_load(&p->active) > 0)
+			while (atomic_load(&p->join) & JOIN_INSIDE)
 				pthread_cond_wait(&p->done, &p->mu);
 			pthread_mutex_unlock(&p->mu);
 			return;
 		}
+	}
+}
+
+/* a worker: into call g unless it is closed (or a later one has begun): 1 if in */
+static int join_call(vm_pool *p, long g)
+{
+	unsigned long long v = atomic_load(&p->join);
+	for (;;) {
+		if ((long)(v >> JOIN_SHIFT) != (g & 0xffffffffL) || (v & JOIN_CLOSED))
+			return 0;
+		if (atomic_compare_exchange_weak(&p->join, &v, v + 1))
+			return 1;
 	}
 }
 
@@ -131,8 +168,11 @@ static void *worker_main(void *data)
 		if (atomic_load(&p->quit))
 			break;
 		seen = atomic_load_explicit(&p->gen, memory_order_acquire);
+		if (!join_call(p, seen))
+			continue; /* closed: the caller did its items without this worker */
 		take_items(p);
-		if (atomic_fetch_sub(&p->active, 1) == 1) {
+		unsigned long long v = atomic_fetch_sub(&p->join, 1);
+		if ((v & JOIN_INSIDE) == 1 && (v & JOIN_CLOSED)) { /* the last out, the caller waiting */
 			pthread_mutex_lock(&p->mu);
 			pthread_cond_signal(&p->done);
 			pthread_mutex_unlock(&p->mu);
@@ -151,7 +191,7 @@ vm_pool *vm_pool_new(int threads)
 	atomic_init(&p->next, 0);
 	atomic_init(&p->gen, 0);
 	atomic_init(&p->quit, 0);
-	atomic_init(&p->active, 0);
+	atomic_init(&p->join, JOIN_CLOSED);
 	if (p->threads == 1)
 		return p;
 	p->worker = calloc((size_t)p->threads - 1, sizeof *p->worker);
@@ -195,9 +235,10 @@ void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg)
 	p->arg = arg;
 	p->n = n;
 	atomic_store_explicit(&p->next, 0, memory_order_relaxed);
-	atomic_store(&p->active, p->nworkers);
-	/* (release: a worker that sees the new count sees the call's fields) */
-	atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
+	/* the doors open for this call (seq_cst: a worker that joins sees the call's fields) */
+	long g = atomic_load_explicit(&p->gen, memory_order_relaxed) + 1;
+	atomic_store(&p->join, (unsigned long long)(g & 0xffffffffL) << JOIN_SHIFT);
+	atomic_store_explicit(&p->gen, g, memory_order_release);
 	pthread_cond_broadcast(&p->go);
 	pthread_mutex_unlock(&p->mu);
 	take_items(p);
