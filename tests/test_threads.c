@@ -337,9 +337,26 @@ START_TEST(idle_pool_burns_nothing)
 	vm_pool_run(p, N, tally_item, &t);
 	for (int k = 0; k < N; k++)
 		ck_assert_int_eq(atomic_load(&hits[k]), 2);
+	/* woken ahead of a call that does not come (vm_pool_wake, twice), the workers watch
+	 * once more and sleep again: as little CPU time; then the call comes */
+	usleep(10000);
+	double w0 = cpu_seconds();
+	vm_pool_wake(p);
+	vm_pool_wake(p);
+	usleep(200000);
+	double woken = cpu_seconds() - w0;
+	vm_pool_run(p, N, tally_item, &t);
+	for (int k = 0; k < N; k++)
+		ck_assert_int_eq(atomic_load(&hits[k]), 3);
 	vm_pool_free(p);
+	vm_pool_wake(NULL); /* nothing to wake */
+	vm_pool *one = vm_pool_new(1);
+	vm_pool_wake(one);
+	vm_pool_free(one);
 	ck_assert_msg(idle < 0.02, "an idle pool of 8 threads spent %.3f s of CPU in 0.2 s",
 		      idle);
+	ck_assert_msg(woken < 0.02, "a pool of 8 threads woken for no call spent %.3f s of "
+		      "CPU in 0.2 s", woken);
 }
 END_TEST
 

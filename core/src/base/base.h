@@ -80,6 +80,11 @@ int vm_pool_threads(const vm_pool *p);
  * place, reduced afterwards in a fixed order). A call made while another runs (from an
  * item, or from another thread) and a NULL pool run the items in order on the caller. */
 void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg);
+/* A call comes soon: workers asleep (idle past their watch) wake and watch for it, so
+ * that they are there when it begins rather than a wake-up later; those that see no call
+ * within their watch sleep again. A hint, for the start of a serial stretch that ends in
+ * a call (NULL, one thread, or none asleep: nothing). */
+void vm_pool_wake(vm_pool *p);
 /* Stop and join the workers (NULL: nothing). */
 void vm_pool_free(vm_pool *p);
 

@@ -20,7 +20,9 @@
  * at every eighth look, so that on a loaded machine (or with more threads than cores)
  * the thread it waits for can run, and pauses the core at the others: a yield enters
  * the kernel (costly in a virtual machine) and, with other jobs waiting for the core,
- * lets them run first. */
+ * lets them run first. A caller that knows a call is coming wakes the sleeping workers
+ * ahead of it (vm_pool_wake: the force pass, at its start), so that their wake-up runs
+ * alongside its serial part instead of after the call has begun. */
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -80,6 +82,8 @@ struct vm_pool {
 	 * caller has closed it, and the workers inside it below */
 	atomic_ullong join;
 	atomic_int busy;         /* a call is running: another one runs serially */
+	atomic_int sleeping;     /* workers asleep on go */
+	long poke;               /* wake-ups ahead of a call (under mu) */
 	/* the current call */
 	void (*fn)(void *arg, int k);
 	void *arg;
@@ -109,21 +113,26 @@ static void take_items(vm_pool *p)
 }
 
 /* a worker: whether a call after the one it saw has begun (or the pool quits), watched for
- * a while, then asleep */
+ * a while, then asleep; woken ahead of a call (vm_pool_wake), watched for again */
 static void wait_call(vm_pool *p, long seen)
 {
-	long t0 = 0;
-	for (int i = 0; atomic_load_explicit(&p->gen, memory_order_acquire) == seen &&
-			!atomic_load_explicit(&p->quit, memory_order_relaxed);
-	     i++) {
-		relax(i);
-		if (watched_enough(i, &t0)) {
-			pthread_mutex_lock(&p->mu);
-			while (atomic_load(&p->gen) == seen && !atomic_load(&p->quit))
-				pthread_cond_wait(&p->go, &p->mu);
-			pthread_mutex_unlock(&p->mu);
-			return;
+	for (;;) {
+		long t0 = 0;
+		for (int i = 0;; i++) {
+			if (atomic_load_explicit(&p->gen, memory_order_acquire) != seen ||
+			    atomic_load_explicit(&p->quit, memory_order_relaxed))
+				return;
+			relax(i);
+			if (watched_enough(i, &t0))
+				break;
 		}
+		pthread_mutex_lock(&p->mu);
+		long poked = p->poke;
+		atomic_fetch_add(&p->sleeping, 1);
+		while (atomic_load(&p->gen) == seen && !atomic_load(&p->quit) && p->poke == poked)
+			pthread_cond_wait(&p->go, &p->mu);
+		atomic_fetch_sub(&p->sleeping, 1);
+		pthread_mutex_unlock(&p->mu);
 	}
 }
 
@@ -192,6 +201,7 @@ vm_pool *vm_pool_new(int threads)
 	atomic_init(&p->gen, 0);
 	atomic_init(&p->quit, 0);
 	atomic_init(&p->join, JOIN_CLOSED);
+	atomic_init(&p->sleeping, 0);
 	if (p->threads == 1)
 		return p;
 	p->worker = calloc((size_t)p->threads - 1, sizeof *p->worker);
@@ -244,6 +254,16 @@ void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg)
 	take_items(p);
 	wait_left(p);
 	atomic_store(&p->busy, 0);
+}
+
+void vm_pool_wake(vm_pool *p)
+{
+	if (!p || p->nworkers == 0 || !atomic_load(&p->sleeping))
+		return;
+	pthread_mutex_lock(&p->mu);
+	p->poke++;
+	pthread_cond_broadcast(&p->go);
+	pthread_mutex_unlock(&p->mu);
 }
 
 void vm_pool_free(vm_pool *p)

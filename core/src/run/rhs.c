@@ -17,6 +17,9 @@ static int forces_eval(vm_run *r, const vm_eval *at, double *f, double *energy, 
 {
 	vm_mesh *m = r->m;
 	double e = 0;
+	/* the geometry's call comes after a serial part (here, and the orderings or the T1
+	 * pass before the step's first evaluation): workers asleep wake meanwhile */
+	vm_pool_wake(r->pool);
 	/* what the force plugins need of the geometry, and whether any gives coefficients:
 	 * settled when the stage was entered, or now for the one plugin asked for */
 	const vm_plugin *one = only >= 0 ? r->forces[only].slot->p : NULL;
