@@ -1,28 +1,29 @@
 /* The run's threads: a fork-join pool of T - 1 workers and the calling thread, made once
- * per run. vm_pool_run hands out items 0 .. n-1 through one atomic counter; whoever takes
- * item k runs fn(arg, k), so items run in any order and on any thread, and a result is
- * the same for every T only when item k's work depends on k alone (its output in a place
- * of its own, reduced afterwards in a fixed order: the callers' part of the bargain).
+ * per run. vm_pool_run hands out items 0 .. n-1 through one atomic counter; whoever
+ * takes item k runs fn(arg, k), so items run in any order and on any thread, and a
+ * result is the same for every T only when item k's work depends on k alone (its output
+ * in a place of its own, reduced afterwards in a fixed order: the callers' part of the
+ * bargain).
  *
  * One call at a time: a call made while another is running (from inside an item, or from
  * a second thread) runs its items itself, in order, on the thread that made it. Between
- * calls a worker first watches for the next one for up to VM_POOL_SPIN_NS, then sleeps on
- * a condition variable. A worker joins a call before it reads anything of it; the caller,
- * its own items done, closes the call to workers that have not joined yet (they skip
- * it) and waits only for those that have, watching as long, then asleep on another
+ * calls a worker first watches for the next one for up to VM_POOL_SPIN_NS, then sleeps
+ * on a condition variable. A worker joins a call before it reads anything of it; the
+ * caller, its own items done, closes the call to workers that have not joined yet (they
+ * skip it) and waits only for those that have, watching as long, then asleep on another
  * condition variable, so that nothing of the call is touched once it returns. A step
  * makes dozens of calls with short serial stretches between them: a worker woken from
  * its sleep for each one came late, its items taken meanwhile by the caller (the 100 x
  * 100 box's solves ran mostly on one thread), and the caller then waited for it to
- * arrive and leave empty-handed: a worker late by a wake-up or, on a loaded machine,
- * by another job's time slice made the call as long as that (perf on the 200 x 200 box,
- * two threads: the geometry's items 90% on the caller). A watching thread yields its core
- * at every eighth look, so that on a loaded machine (or with more threads than cores)
- * the thread it waits for can run, and pauses the core at the others: a yield enters
- * the kernel (costly in a virtual machine) and, with other jobs waiting for the core,
- * lets them run first. A caller that knows a call is coming wakes the sleeping workers
- * ahead of it (vm_pool_wake: the force pass, at its start), so that their wake-up runs
- * alongside its serial part instead of after the call has begun. */
+ * arrive and leave empty-handed: a worker late by a wake-up or, on a loaded machine, by
+ * another job's time slice made the call as long as that (perf on the 200 x 200 box, two
+ * threads, the machine loaded: the geometry's items 90% on the caller). A watching
+ * thread yields its core at every eighth look, so that on a loaded machine (or with more
+ * threads than cores) the thread it waits for can run, and pauses the core at the
+ * others: a yield enters the kernel (costly in a virtual machine) and, with other jobs
+ * waiting for the core, lets them run first. A caller that knows a call is coming wakes
+ * the sleeping workers ahead of it (vm_pool_wake: the force pass, at its start), so that
+ * their wake-up runs alongside its serial part instead of after the call has begun. */
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
@@ -95,20 +96,25 @@ struct vm_pool {
 #define JOIN_CLOSED (1ull << 31)
 #define JOIN_INSIDE (JOIN_CLOSED - 1)
 
-/* Items are taken in runs of consecutive ones (an eighth of a thread's share): one thread
- * then walks neighbouring items' memory in order, and two threads meet at the ends of runs,
- * not at every item's. */
+/* Items are taken in runs of consecutive ones, each a quarter of the remaining items'
+ * share per thread (at least one): one thread then walks neighbouring items' memory in
+ * order, and threads meet at the ends of runs, not at every item's; the runs shrink as
+ * the call ends, so that the last to finish waits for one short run, not for an eighth of
+ * a thread's share (the runs were that, fixed) */
 static void take_items(vm_pool *p)
 {
-	int run = p->n / (8 * p->threads);
-	run = run < 1 ? 1 : run;
-	for (;;) {
-		int k = atomic_fetch_add_explicit(&p->next, run, memory_order_relaxed);
-		if (k >= p->n)
-			return;
-		int k1 = k + run < p->n ? k + run : p->n;
-		for (; k < k1; k++)
+	int n = p->n, per = 4 * p->threads;
+	int k = atomic_load_explicit(&p->next, memory_order_relaxed);
+	while (k < n) {
+		int run = (n - k) / per;
+		run = run < 1 ? 1 : run;
+		if (!atomic_compare_exchange_weak_explicit(&p->next, &k, k + run,
+							   memory_order_relaxed,
+							   memory_order_relaxed))
+			continue; /* k is the counter now */
+		for (int k1 = k + run; k < k1; k++)
 			p->fn(p->arg, k);
+		k = atomic_load_explicit(&p->next, memory_order_relaxed);
 	}
 }
 
