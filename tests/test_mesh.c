@@ -520,14 +520,60 @@ static void from(const vm_mesh *m, const double *at, int v, int w, double *out)
 	out[1] = at[1] + d[1];
 }
 
+/* The squared distance, measured exactly, between the nearest pair of junctions a
+ * turn-over look of junction e compares: each junction at a against each at b, and the
+ * junctions beyond a neighbour junction of either end against the other end's, those
+ * beyond a neighbour longer than to counting as no nearer than what it has to shrink by
+ * to be short; *beyond (if given) counts the pairs beyond a neighbour nearer than the
+ * direct ones. 0 for a junction whose look its adjacency rules out (INFINITY gap). */
+static double look_nearest2(const vm_mesh *m, int e, double to, long *beyond)
+{
+	int ab[2] = {m->edge[2 * e], m->edge[2 * e + 1]};
+	double at[2][2] = {{0, 0}, {0, 0}}, nb[2][3][2];
+	from(m, at[0], ab[0], ab[1], at[1]);
+	int nv[2][3], nn[2] = {0, 0};
+	for (int q = 0; q < 2; q++)
+		for (int k = 0; k < m->vdeg[ab[q]]; k++) {
+			int u = m->vnb[VM_MAXDEG * ab[q] + k];
+			if (u == ab[1 - q])
+				continue;
+			nv[q][nn[q]] = u;
+			from(m, at[q], ab[q], u, nb[q][nn[q]++]);
+		}
+	double best = INFINITY, best_direct = INFINITY;
+	for (int i = 0; i < nn[0]; i++)
+		for (int j = 0; j < nn[1]; j++)
+			best_direct = fmin(best_direct, seg_seg2(at[0], nb[0][i], at[1], nb[1][j]));
+	best = best_direct;
+	for (int q = 0; q < 2; q++)
+		for (int i = 0; i < nn[q]; i++) {
+			int v = nv[q][i];
+			double dx = nb[q][i][0] - at[q][0], dy = nb[q][i][1] - at[q][1];
+			double len = hypot(dx, dy), sh = len < to ? 0 : (len - to) * (len - to);
+			for (int k = 0; k < m->vdeg[v]; k++) {
+				int w = m->vnb[VM_MAXDEG * v + k];
+				if (w == ab[q])
+					continue;
+				double pw[2];
+				from(m, nb[q][i], v, w, pw);
+				for (int j = 0; j < nn[1 - q]; j++) {
+					double d2 = seg_seg2(nb[q][i], pw, at[1 - q], nb[1 - q][j]);
+					d2 = fmax(d2, sh);
+					if (d2 < best_direct && beyond)
+						(*beyond)++;
+					best = fmin(best, d2);
+				}
+			}
+		}
+	return best;
+}
+
 /* The gap a turn-over look notes (how far a vertex must move before a look can find a
  * crossing; due - seen after a listed pass) is at most half the distance between the
- * pairs of junctions it compares, measured exactly here: each junction at a against each
- * at b, and the junctions beyond a neighbour junction of either end against the other
- * end's, those beyond a neighbour longer than turnover counting as no nearer than what
- * it has to shrink by to be short. Jostled lattices with every neighbour short and some
- * not. Fails if a look passes over pairs nearer than twice the gap it notes (the box cut
- * in may_have_turned skipping pairs whose boxes are nearer than the gap so far). */
+ * pairs of junctions it compares, measured exactly (look_nearest2). Jostled lattices with
+ * every neighbour short and some not. Fails if a look passes over pairs nearer than twice
+ * the gap it notes (the box cut in may_have_turned skipping pairs whose boxes are nearer
+ * than the gap so far). */
 START_TEST(look_gap_is_no_more_than_half_the_nearest_pair)
 {
 	long checked = 0, beyond = 0;
@@ -544,45 +590,7 @@ START_TEST(look_gap_is_no_more_than_half_the_nearest_pair)
 			double gap = lst.due[e] - lst.seen[e];
 			if (!(lst.seen[e] == lst.total) || !isfinite(gap))
 				continue; /* no look, or its adjacency ruled one out */
-			int ab[2] = {m->edge[2 * e], m->edge[2 * e + 1]};
-			double at[2][2] = {{0, 0}, {0, 0}}, nb[2][3][2];
-			from(m, at[0], ab[0], ab[1], at[1]);
-			int nv[2][3], nn[2] = {0, 0};
-			for (int q = 0; q < 2; q++)
-				for (int k = 0; k < m->vdeg[ab[q]]; k++) {
-					int u = m->vnb[VM_MAXDEG * ab[q] + k];
-					if (u == ab[1 - q])
-						continue;
-					nv[q][nn[q]] = u;
-					from(m, at[q], ab[q], u, nb[q][nn[q]++]);
-				}
-			double best = INFINITY, best_direct = INFINITY;
-			for (int i = 0; i < nn[0]; i++)
-				for (int j = 0; j < nn[1]; j++)
-					best_direct = fmin(best_direct,
-							   seg_seg2(at[0], nb[0][i], at[1], nb[1][j]));
-			best = best_direct;
-			for (int q = 0; q < 2; q++)
-				for (int i = 0; i < nn[q]; i++) {
-					int v = nv[q][i];
-					double dx = nb[q][i][0] - at[q][0], dy = nb[q][i][1] - at[q][1];
-					double len = hypot(dx, dy), sh = len < to ? 0 : (len - to) * (len - to);
-					for (int k = 0; k < m->vdeg[v]; k++) {
-						int w = m->vnb[VM_MAXDEG * v + k];
-						if (w == ab[q])
-							continue;
-						double pw[2];
-						from(m, nb[q][i], v, w, pw);
-						for (int j = 0; j < nn[1 - q]; j++) {
-							double d2 = seg_seg2(nb[q][i], pw, at[1 - q],
-									     nb[1 - q][j]);
-							d2 = fmax(d2, sh);
-							if (d2 < best_direct)
-								beyond++;
-							best = fmin(best, d2);
-						}
-					}
-				}
+			double best = look_nearest2(m, e, to, &beyond);
 			ck_assert_msg(gap <= 0.5 * sqrt(best) + 1e-12, "round %d, junction %d: gap %g, "
 				      "half the nearest pair %g", round, e, gap, 0.5 * sqrt(best));
 			checked++;
@@ -592,6 +600,60 @@ START_TEST(look_gap_is_no_more_than_half_the_nearest_pair)
 	}
 	ck_assert_msg(checked > 1000 && beyond > 20, "%ld looks checked, %ld pairs beyond a "
 		      "neighbour nearer than the direct ones", checked, beyond);
+}
+END_TEST
+
+/* What the listed pass skips on stays a bound through moves and T1s: after every pass,
+ * a junction whose look is not due (due > total) has its nearest pair (look_nearest2,
+ * with the adjacency as it is now) at least twice due - total away, so that no look
+ * skipped until then can find a crossing. A jostled tissue whose vertices circle, with
+ * T1s back and forth whose new junctions (0.6) are twice the threshold, so that a T1
+ * moves its two vertices by more than most gaps. Fails if a T1 brings a look that reads
+ * a moved vertex less far forward than the move (tried: bringing none forward fails at
+ * step 181 of the first round). */
+START_TEST(skipped_looks_stay_bounds_through_t1s)
+{
+	long checked = 0, t1s = 0;
+	for (int round = 0; round < 2; round++) {
+		vm_mesh *m = lattice(8, 8, 1);
+		vm_rng r;
+		vm_rng_seed(&r, 31 + round);
+		vm_mesh_perturb(m, 0.15, &r);
+		vm_t1_list lst = {.skin = 0.05};
+		double moved = INFINITY, th = 0.3, to = 1.0, nl = 0.6;
+		double *phase = malloc(m->nv * sizeof(double));
+		for (int i = 0; i < m->nv; i++)
+			phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+		for (int step = 0; step < 300; step++) {
+			t1s += vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL, NULL,
+						 NULL);
+			for (int e = 0; e < m->ne; e++) {
+				double ahead = lst.due[e] - lst.total;
+				if (!(ahead > 0) || !isfinite(ahead))
+					continue;
+				double half = 0.5 * sqrt(look_nearest2(m, e, to, NULL));
+				ck_assert_msg(half >= ahead - 1e-12, "round %d, step %d, junction %d: "
+					      "look due in %g, half the nearest pair %g", round, step,
+					      e, ahead, half);
+				checked++;
+			}
+			moved = 0;
+			for (int i = 0; i < m->nv; i++) {
+				double ph = phase[i], w = 0.05;
+				double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
+				double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
+				moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
+				m->x[2 * i] += dx;
+				m->x[2 * i + 1] += dy;
+			}
+			vm_mesh_wrap(m);
+		}
+		free(phase);
+		vm_t1_list_free(&lst);
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(t1s > 50 && checked > 5000, "%ld T1s, %ld skippable looks checked", t1s,
+		      checked);
 }
 END_TEST
 
@@ -613,6 +675,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_follows_its_t1s_as_the_full_pass);
 	tcase_add_test(tc, listed_pass_measures_what_may_have_moved);
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
+	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
 	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);

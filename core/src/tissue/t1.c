@@ -12,6 +12,12 @@
 
 #include "tissue.h"
 
+/* The checks (the turn-over looks, the soundness of a T1's cells, its undo record and the
+ * looks it makes due) are functions of their own, never inlined, so that callgrind counts
+ * them apart (bench/checks_cost.sh, docs/physics.md "What the checks cost"); a call costs
+ * a few instructions against their hundreds. */
+#define T1_CHECK __attribute__((noinline))
+
 static int third_cell(const vm_mesh *m, int v, int ca, int cb)
 {
 	for (int s = 0; s < VM_MAXDEG; s++) {
@@ -195,7 +201,7 @@ typedef struct t1_undo {
 } t1_undo;
 
 /* 0 if kept; -1 if a cell is too long to keep (the T1 then goes unchecked) */
-static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
+T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
@@ -312,7 +318,7 @@ int vm_t1_cell_quick_sound(const vm_mesh *m, int c)
 }
 
 /* how many of the T1's four cells are not simple polygons of positive area */
-static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
+T1_CHECK static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	const vm_vbox vb = vm_vbox_of(&m->box);
@@ -534,7 +540,7 @@ static void scan_mark_t1(const vm_mesh *m, uint32_t *dirty, uint32_t stamp, int 
 }
 
 /* a T1 of junction e kept, its ends' positions before it in old */
-static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
+T1_CHECK static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
 		    const double old[2][2])
 {
 	if (r->done)
@@ -587,7 +593,7 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
  * corner at a or b closed through zero: the junction swung across its neighbour. With a
  * neighbour shorter than turnover too, the two short junctions may have swung across
  * together: the junctions on either side of the pair are compared as well. */
-static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
+T1_CHECK static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b};
@@ -642,7 +648,7 @@ static inline void vset(double *p, vm_v2d d)
  * smallest distance between the pairs compared, and between the pairs a neighbour
  * junction longer than to would bring, at least half what it has to shrink by to be
  * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
-static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
+T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
 			   double *gap)
 {
 	const vm_v2d *X = (const vm_v2d *)m->x;
