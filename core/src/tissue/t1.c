@@ -477,23 +477,46 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
 		moved = l > moved ? l : moved;
 	}
+	/* each junction with an end within two junctions of a or b once (more only where
+	 * the tissue's loops are that short): those at a and b, then each neighbour u's
+	 * others, then each of u's other neighbours' others (the paths a-b-u and b-a-u
+	 * reach a's and b's neighbours, which are b's and a's too) */
 	for (int i = 0; i < 2; i++)
 		for (int s = 0; s < 3; s++) {
-			int u = m->vnb[VM_MAXDEG * t[i] + s];
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int w = m->vnb[VM_MAXDEG * u + q];
-				for (int z = 0; z < m->vdeg[w]; z++) {
-					int f = m->vedge[VM_MAXDEG * w + z];
-					due[f] -= moved;
-					r->seen[f] -= moved;
+			int u = m->vnb[VM_MAXDEG * t[i] + s], f = m->vedge[VM_MAXDEG * t[i] + s];
+			if (u == t[1 - i]) {
+				if (i)
+					continue; /* a-b, lowered from a */
+			} else {
+				for (int q = 0; q < m->vdeg[u]; q++) {
+					int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
+					if (w == t[i])
+						continue;
+					due[g] -= moved;
+					r->seen[g] -= moved;
+					for (int z = 0; z < m->vdeg[w]; z++) {
+						int h = m->vedge[VM_MAXDEG * w + z];
+						if (m->vnb[VM_MAXDEG * w + z] == u)
+							continue;
+						due[h] -= moved;
+						r->seen[h] -= moved;
+					}
 				}
 			}
+			due[f] -= moved;
+			r->seen[f] -= moved;
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
 		for (int s = 0; s < m->vdeg[v]; s++) {
 			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
 			due[f] = -INFINITY;
+			/* (nothing to decide where u's looks are all due already) */
+			int open = 0;
+			for (int q = 0; q < m->vdeg[u]; q++)
+				open |= due[m->vedge[VM_MAXDEG * u + q]] != -INFINITY;
+			if (!open)
+				continue;
 			/* u-v at the last looks of u's junctions: no shorter than now less
 			 * twice the moves since (the T1s' moves counted in seen); the gap
 			 * a look noted is due - seen (both lowered alike since) */
