@@ -511,20 +511,20 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 		for (int s = 0; s < m->vdeg[v]; s++) {
 			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
 			due[f] = -INFINITY;
-			/* (nothing to decide where u's looks are all due already) */
-			int open = 0;
-			for (int q = 0; q < m->vdeg[u]; q++)
-				open |= due[m->vedge[VM_MAXDEG * u + q]] != -INFINITY;
-			if (!open)
-				continue;
 			/* u-v at the last looks of u's junctions: no shorter than now less
 			 * twice the moves since (the T1s' moves counted in seen); the gap
-			 * a look noted is due - seen (both lowered alike since) */
-			double d[2];
-			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
-			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+			 * a look noted is due - seen (both lowered alike since). Measured
+			 * once one of them is not due already (nothing to decide there). */
+			double l = NAN;
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int g = m->vedge[VM_MAXDEG * u + q];
+				if (due[g] == -INFINITY)
+					continue;
+				if (isnan(l)) {
+					double d[2];
+					vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+					l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+				}
 				double gap = due[g] - r->seen[g];
 				if (!(l - 2 * (r->total - r->seen[g]) >= r->to + 2 * (gap > 0 ? gap : 0)))
 					due[g] = -INFINITY;
