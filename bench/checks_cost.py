@@ -108,9 +108,9 @@ def main():
         checks = sum(incl.get(fn, 0) for fn in CHECKS) - done
         step = incl["vm_run_advance"]
         looks = incl.get("may_have_turned", 0)
-        print("| %s (%d) | %.0f k | %.3f M | %.1f%% | %.0f%% |"
-              % (label, steps, checks / steps / 1e3, step / steps / 1e6,
-                 100.0 * checks / step, 100.0 * looks / checks if checks else 0), flush=True)
+        print("| %s (%d) | %.0f k | %.3f M | %.1f%% | %s |"
+              % (label, steps, checks / steps / 1e3, step / steps / 1e6, 100.0 * checks / step,
+                 "%.0f%%" % (100.0 * looks / checks) if checks else "no checks"), flush=True)
 
 
 if __name__ == "__main__":
