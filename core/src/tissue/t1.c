@@ -12,6 +12,12 @@
 
 #include "tissue.h"
 
+/* The checks (the turn-over looks, the soundness of a T1's cells, its undo record and the
+ * looks it makes due) are functions of their own, never inlined, so that callgrind counts
+ * them apart (bench/checks_cost.sh, docs/physics.md "What the checks cost"); a call costs
+ * a few instructions against their hundreds. */
+#define T1_CHECK __attribute__((noinline))
+
 static int third_cell(const vm_mesh *m, int v, int ca, int cb)
 {
 	for (int s = 0; s < VM_MAXDEG; s++) {
@@ -195,7 +201,7 @@ typedef struct t1_undo {
 } t1_undo;
 
 /* 0 if kept; -1 if a cell is too long to keep (the T1 then goes unchecked) */
-static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
+T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
@@ -312,7 +318,7 @@ int vm_t1_cell_quick_sound(const vm_mesh *m, int c)
 }
 
 /* how many of the T1's four cells are not simple polygons of positive area */
-static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
+T1_CHECK static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	const vm_vbox vb = vm_vbox_of(&m->box);
@@ -471,17 +477,34 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
 		moved = l > moved ? l : moved;
 	}
+	/* each junction with an end within two junctions of a or b once (more only where
+	 * the tissue's loops are that short): those at a and b, then each neighbour u's
+	 * others, then each of u's other neighbours' others (the paths a-b-u and b-a-u
+	 * reach a's and b's neighbours, which are b's and a's too) */
 	for (int i = 0; i < 2; i++)
 		for (int s = 0; s < 3; s++) {
-			int u = m->vnb[VM_MAXDEG * t[i] + s];
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int w = m->vnb[VM_MAXDEG * u + q];
-				for (int z = 0; z < m->vdeg[w]; z++) {
-					int f = m->vedge[VM_MAXDEG * w + z];
-					due[f] -= moved;
-					r->seen[f] -= moved;
+			int u = m->vnb[VM_MAXDEG * t[i] + s], f = m->vedge[VM_MAXDEG * t[i] + s];
+			if (u == t[1 - i]) {
+				if (i)
+					continue; /* a-b, lowered from a */
+			} else {
+				for (int q = 0; q < m->vdeg[u]; q++) {
+					int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
+					if (w == t[i])
+						continue;
+					due[g] -= moved;
+					r->seen[g] -= moved;
+					for (int z = 0; z < m->vdeg[w]; z++) {
+						int h = m->vedge[VM_MAXDEG * w + z];
+						if (m->vnb[VM_MAXDEG * w + z] == u)
+							continue;
+						due[h] -= moved;
+						r->seen[h] -= moved;
+					}
 				}
 			}
+			due[f] -= moved;
+			r->seen[f] -= moved;
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
@@ -490,12 +513,18 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			due[f] = -INFINITY;
 			/* u-v at the last looks of u's junctions: no shorter than now less
 			 * twice the moves since (the T1s' moves counted in seen); the gap
-			 * a look noted is due - seen (both lowered alike since) */
-			double d[2];
-			vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
-			double l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+			 * a look noted is due - seen (both lowered alike since). Measured
+			 * once one of them is not due already (nothing to decide there). */
+			double l = NAN;
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int g = m->vedge[VM_MAXDEG * u + q];
+				if (due[g] == -INFINITY)
+					continue;
+				if (isnan(l)) {
+					double d[2];
+					vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+					l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+				}
 				double gap = due[g] - r->seen[g];
 				if (!(l - 2 * (r->total - r->seen[g]) >= r->to + 2 * (gap > 0 ? gap : 0)))
 					due[g] = -INFINITY;
@@ -534,7 +563,7 @@ static void scan_mark_t1(const vm_mesh *m, uint32_t *dirty, uint32_t stamp, int 
 }
 
 /* a T1 of junction e kept, its ends' positions before it in old */
-static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
+T1_CHECK static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
 		    const double old[2][2])
 {
 	if (r->done)
@@ -587,7 +616,7 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
  * corner at a or b closed through zero: the junction swung across its neighbour. With a
  * neighbour shorter than turnover too, the two short junctions may have swung across
  * together: the junctions on either side of the pair are compared as well. */
-static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
+T1_CHECK static int turned_over(const vm_mesh *m, int e, const vm_t1_cells *cc, double to2)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int cl[2] = {cc->c1, cc->c2}, from[2] = {a, b};
@@ -642,7 +671,7 @@ static inline void vset(double *p, vm_v2d d)
  * smallest distance between the pairs compared, and between the pairs a neighbour
  * junction longer than to would bring, at least half what it has to shrink by to be
  * short; less 1e-9 for round-off), or INFINITY if its adjacency rules a look out. */
-static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
+T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, double to2, double to,
 			   double *gap)
 {
 	const vm_v2d *X = (const vm_v2d *)m->x;
