@@ -27,28 +27,83 @@
 typedef double v4d __attribute__((vector_size(32)));
 typedef double v8d __attribute__((vector_size(64)));
 
-/* four (eight) adjacent doubles, whatever their alignment (macros: a function returning a
- * vector would pass it differently in each version) */
-#define ld4(x) ({ \
-	v4d v_; \
+/* a vector of type V (four or eight adjacent doubles), whatever their alignment (macros:
+ * a function returning a vector would pass it differently in each version) */
+#define ldv(V, x) ({ \
+	V v_; \
 	memcpy(&v_, (x), sizeof v_); \
 	v_; \
 })
-#define st4(x, v) do { \
-	v4d s_ = (v); \
-	memcpy((x), &s_, sizeof s_); \
-} while (0)
-#define ld8(x) ({ \
-	v8d v_; \
-	memcpy(&v_, (x), sizeof v_); \
-	v_; \
-})
-#define st8(x, v) do { \
-	v8d s_ = (v); \
+#define stv(V, x, v) do { \
+	V s_ = (v); \
 	memcpy((x), &s_, sizeof s_); \
 } while (0)
 
+/* Each kernel's register block is written once, for a vector type V of NW doubles, and
+ * used twice: by eight rows (v8d, on the wide path only), then by four (v4d) for the rows
+ * left; the rows after them go one by one. */
+
 #define FR_INLINE static inline __attribute__((always_inline))
+
+/* gemm_sub's block: columns b0 .. b0 + 3 (their B in y0 .. y3, their W in w0 .. w3) by
+ * NW rows from a on, while NW rows are left and `more` */
+#define GEMM_ROWS4(V, NW, more) \
+	for (; (more) && a + NW - 1 < m1; a += NW) { \
+		V c0 = {0}, c1 = c0, c2 = c0, c3 = c0; \
+		int t = 0; \
+		for (; t + 3 < k; t += 4) { \
+			V x0 = ldv(V, A[t] + a), x1 = ldv(V, A[t + 1] + a); \
+			V x2 = ldv(V, A[t + 2] + a), x3 = ldv(V, A[t + 3] + a); \
+			c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3]; \
+			c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3]; \
+			c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3]; \
+			c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3]; \
+		} \
+		for (; t < k; t++) { \
+			V x0 = ldv(V, A[t] + a); \
+			c0 += x0 * y0[t]; \
+			c1 += x0 * y1[t]; \
+			c2 += x0 * y2[t]; \
+			c3 += x0 * y3[t]; \
+		} \
+		if (dense && a >= b0 + 3) { \
+			int r = map[0] + a; \
+			stv(V, w0 + r, ldv(V, w0 + r) - c0); \
+			stv(V, w1 + r, ldv(V, w1 + r) - c1); \
+			stv(V, w2 + r, ldv(V, w2 + r) - c2); \
+			stv(V, w3 + r, ldv(V, w3 + r) - c3); \
+			continue; \
+		} \
+		for (int q = 0; q < NW; q++) { /* (rows a + q >= column b0 + c only) */ \
+			int r = map[a + q], aq = a + q - b0; \
+			w0[r] -= c0[q]; \
+			if (aq >= 1) \
+				w1[r] -= c1[q]; \
+			if (aq >= 2) \
+				w2[r] -= c2[q]; \
+			if (aq >= 3) \
+				w3[r] -= c3[q]; \
+		} \
+	}
+
+/* ... the last columns' block: column b0 (y0, w0) by NW rows */
+#define GEMM_ROWS1(V, NW, more) \
+	for (; (more) && a + NW - 1 < m1; a += NW) { \
+		V c0 = {0}; \
+		int t = 0; \
+		for (; t + 3 < k; t += 4) \
+			c0 += ldv(V, A[t] + a) * y0[t] + ldv(V, A[t + 1] + a) * y0[t + 1] + \
+			      ldv(V, A[t + 2] + a) * y0[t + 2] + ldv(V, A[t + 3] + a) * y0[t + 3]; \
+		for (; t < k; t++) \
+			c0 += ldv(V, A[t] + a) * y0[t]; \
+		if (dense) { \
+			int r = map[0] + a; \
+			stv(V, w0 + r, ldv(V, w0 + r) - c0); \
+		} else { \
+			for (int q = 0; q < NW; q++) \
+				w0[map[a + q]] -= c0[q]; \
+		} \
+	}
 
 /* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
  * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
@@ -69,80 +124,8 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		double *w0 = W + off[b0], *w1 = W + off[b0 + 1], *w2 = W + off[b0 + 2],
 		       *w3 = W + off[b0 + 3];
 		int a = b0;
-		for (; wide && a + 7 < m1; a += 8) {
-			v8d c0 = {0}, c1 = c0, c2 = c0, c3 = c0;
-			int t = 0;
-			for (; t + 3 < k; t += 4) {
-				v8d x0 = ld8(A[t] + a), x1 = ld8(A[t + 1] + a);
-				v8d x2 = ld8(A[t + 2] + a), x3 = ld8(A[t + 3] + a);
-				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
-				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
-				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
-				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
-			}
-			for (; t < k; t++) {
-				v8d x0 = ld8(A[t] + a);
-				c0 += x0 * y0[t];
-				c1 += x0 * y1[t];
-				c2 += x0 * y2[t];
-				c3 += x0 * y3[t];
-			}
-			if (dense && a >= b0 + 3) {
-				int r = map[0] + a;
-				st8(w0 + r, ld8(w0 + r) - c0);
-				st8(w1 + r, ld8(w1 + r) - c1);
-				st8(w2 + r, ld8(w2 + r) - c2);
-				st8(w3 + r, ld8(w3 + r) - c3);
-				continue;
-			}
-			for (int q = 0; q < 8; q++) { /* (rows a + q >= column b0 + c only) */
-				int r = map[a + q], aq = a + q - b0;
-				w0[r] -= c0[q];
-				if (aq >= 1)
-					w1[r] -= c1[q];
-				if (aq >= 2)
-					w2[r] -= c2[q];
-				if (aq >= 3)
-					w3[r] -= c3[q];
-			}
-		}
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
-			int t = 0;
-			for (; t + 3 < k; t += 4) {
-				v4d x0 = ld4(A[t] + a), x1 = ld4(A[t + 1] + a);
-				v4d x2 = ld4(A[t + 2] + a), x3 = ld4(A[t + 3] + a);
-				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
-				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
-				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
-				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
-			}
-			for (; t < k; t++) {
-				v4d x0 = ld4(A[t] + a);
-				c0 += x0 * y0[t];
-				c1 += x0 * y1[t];
-				c2 += x0 * y2[t];
-				c3 += x0 * y3[t];
-			}
-			if (dense && a >= b0 + 3) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-				st4(w1 + r, ld4(w1 + r) - c1);
-				st4(w2 + r, ld4(w2 + r) - c2);
-				st4(w3 + r, ld4(w3 + r) - c3);
-				continue;
-			}
-			for (int q = 0; q < 4; q++) {
-				int r = map[a + q], aq = a + q - b0;
-				w0[r] -= c0[q];
-				if (aq >= 1)
-					w1[r] -= c1[q];
-				if (aq >= 2)
-					w2[r] -= c2[q];
-				if (aq >= 3)
-					w3[r] -= c3[q];
-			}
-		}
+		GEMM_ROWS4(v8d, 8, wide);
+		GEMM_ROWS4(v4d, 4, 1);
 		for (; a < m1; a++) { /* the last rows, one by one: the same sums */
 			double c[4] = {0, 0, 0, 0};
 			const double *y[4] = {y0, y1, y2, y3};
@@ -169,38 +152,8 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		const double *y0 = B + (size_t)k * b0;
 		double *w0 = W + off[b0];
 		int a = b0;
-		for (; wide && a + 7 < m1; a += 8) {
-			v8d c0 = {0};
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c0 += ld8(A[t] + a) * y0[t] + ld8(A[t + 1] + a) * y0[t + 1] +
-				      ld8(A[t + 2] + a) * y0[t + 2] + ld8(A[t + 3] + a) * y0[t + 3];
-			for (; t < k; t++)
-				c0 += ld8(A[t] + a) * y0[t];
-			if (dense) {
-				int r = map[0] + a;
-				st8(w0 + r, ld8(w0 + r) - c0);
-			} else {
-				for (int q = 0; q < 8; q++)
-					w0[map[a + q]] -= c0[q];
-			}
-		}
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0};
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c0 += ld4(A[t] + a) * y0[t] + ld4(A[t + 1] + a) * y0[t + 1] +
-				      ld4(A[t + 2] + a) * y0[t + 2] + ld4(A[t + 3] + a) * y0[t + 3];
-			for (; t < k; t++)
-				c0 += ld4(A[t] + a) * y0[t];
-			if (dense) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-			} else {
-				for (int q = 0; q < 4; q++)
-					w0[map[a + q]] -= c0[q];
-			}
-		}
+		GEMM_ROWS1(v8d, 8, wide);
+		GEMM_ROWS1(v4d, 4, 1);
 		for (; a < m1; a++) {
 			double c = 0;
 			int t = 0;
@@ -213,6 +166,32 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		}
 	}
 }
+
+/* NW rows from a on of four columns in registers X0 .. X3 take the updates of the panel's
+ * columns 0 .. c2 - 1 in order, column c's multipliers for them at fc (panel_factor's and
+ * panel_rows' blocks) */
+#define TAKE_UPDATES(V, fc) \
+	for (int c = 0; c < c2; c++) { \
+		V l = ldv(V, W + (size_t)nr * c + a); \
+		const double *f = (fc); \
+		X0 -= l * f[0]; \
+		X1 -= l * f[1]; \
+		X2 -= l * f[2]; \
+		X3 -= l * f[3]; \
+	}
+
+/* panel_factor's block: the updates of columns 0 .. c2 - 1 (their multipliers in F) to
+ * the block's four columns x0 .. x3, NW rows from a on kept in registers */
+#define FACTOR_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < rows; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, F + 4 * c); \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
 
 /* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
  * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
@@ -238,38 +217,8 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 		if (nbk == 4 && c2 > 0) {
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
-			for (; wide && a + 7 < rows; a += 8) {
-				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
-				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v8d l = ld8(W + (size_t)nr * c + a);
-					const double *f = F + 4 * c;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				st8(x0 + a, X0);
-				st8(x1 + a, X1);
-				st8(x2 + a, X2);
-				st8(x3 + a, X3);
-			}
-			for (; a + 3 < rows; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = F + 4 * c;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
+			FACTOR_ROWS(v8d, 8, wide);
+			FACTOR_ROWS(v4d, 4, 1);
 			for (; a < rows; a++)
 				for (int c = 0; c < c2; c++) {
 					double l = W[(size_t)nr * c + a];
@@ -308,6 +257,29 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 	return w;
 }
 
+/* panel_rows' block: NW rows from a on of the four columns x0 .. x3 (pivots d0 .. d3),
+ * the updates of the columns before them, then their own, in registers */
+#define ROWS_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < a_hi; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, Ff + (size_t)w * c + c2); \
+		X0 = X0 / d0; \
+		X1 -= X0 * f0[c2 + 1]; \
+		X2 -= X0 * f0[c2 + 2]; \
+		X3 -= X0 * f0[c2 + 3]; \
+		X1 = X1 / d1; \
+		X2 -= X1 * f1[c2 + 2]; \
+		X3 -= X1 * f1[c2 + 3]; \
+		X2 = X2 / d2; \
+		X3 -= X2 * f2[c2 + 3]; \
+		X3 = X3 / d3; \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
+
 /* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
  * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
  * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
@@ -323,58 +295,8 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int 
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
 			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
-			for (; wide && a + 7 < a_hi; a += 8) {
-				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
-				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v8d l = ld8(W + (size_t)nr * c + a);
-					const double *f = Ff + (size_t)w * c + c2;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				X0 = X0 / d0;
-				X1 -= X0 * f0[c2 + 1];
-				X2 -= X0 * f0[c2 + 2];
-				X3 -= X0 * f0[c2 + 3];
-				X1 = X1 / d1;
-				X2 -= X1 * f1[c2 + 2];
-				X3 -= X1 * f1[c2 + 3];
-				X2 = X2 / d2;
-				X3 -= X2 * f2[c2 + 3];
-				X3 = X3 / d3;
-				st8(x0 + a, X0);
-				st8(x1 + a, X1);
-				st8(x2 + a, X2);
-				st8(x3 + a, X3);
-			}
-			for (; a + 3 < a_hi; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = Ff + (size_t)w * c + c2;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				X0 = X0 / d0;
-				X1 -= X0 * f0[c2 + 1];
-				X2 -= X0 * f0[c2 + 2];
-				X3 -= X0 * f0[c2 + 3];
-				X1 = X1 / d1;
-				X2 -= X1 * f1[c2 + 2];
-				X3 -= X1 * f1[c2 + 3];
-				X2 = X2 / d2;
-				X3 -= X2 * f2[c2 + 3];
-				X3 = X3 / d3;
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
+			ROWS_ROWS(v8d, 8, wide);
+			ROWS_ROWS(v4d, 4, 1);
 		}
 		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
 			for (int i = 0; i < nbk; i++) {
