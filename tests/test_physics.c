@@ -344,9 +344,9 @@ START_TEST(refresh_threads)
 	/* the factor and the solves on 1, 2 and 3 threads: refreshes by supernodes on
 	 * independent subtrees (at every T1 step; every supernode above them shared by the
 	 * threads, however small), and the default's updates and refreshes column by column,
-	 * with the solves by subtrees (on one thread, after a supernodal refresh, by its
-	 * supernodes), the first also on 65 threads; the factor saved at the end, every
-	 * position and the last velocities after a storm of T1s are the same bits */
+	 * with the solves by subtrees (on one thread column by column), the first also on 65
+	 * threads; the factor saved at the end, every position and the last velocities after
+	 * a storm of T1s are the same bits */
 	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
 			      "{plugin: internal}"};
 	for (unsigned k = 0; k < sizeof ways / sizeof ways[0]; k++) {
@@ -364,11 +364,6 @@ START_TEST(refresh_threads)
 			th_run t;
 			open_storm_on(&t, ways[k], 8, threads);
 			((fr_state_head *)t.run->dissipation.state)->top_parallel = 0;
-			/* (2 threads: the solves on the run's one level; 3 and 65: on every
-			 * level the partition can make, which no run takes by default) */
-			if (threads > 2)
-				((fr_state_head *)t.run->dissipation.state)->solve_levels_most =
-					1 << 20; /* (capped at FR_SOLVE_LEVELS) */
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),
@@ -440,9 +435,6 @@ START_TEST(refresh_paths)
 			open_storm_on(&t, way, 8, threads);
 			friction_head(&t)->simd = path;
 			friction_head(&t)->top_parallel = 0;
-			/* (one thread: the solves by the refresh's supernodes, against the
-			 * reference's column by column) */
-			friction_head(&t)->solve_supernodes = threads == 1;
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, ref.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, ref.m->x, 2 * sizeof(double) * ref.m->nv),

@@ -111,18 +111,9 @@ enum fr_update {
  * two fork-joins, a few microseconds, against ~0.1 ms of work */
 #define FR_TOP_PARALLEL 2e5
 
-/* the solves (solve.c) go by subtrees on at most this many levels, one above the other,
- * each in parallel, before the columns above them all go serially; a level is added while
- * more than 1 / FR_SOLVE_REST of the factor's entries lands above the last */
-#define FR_SOLVE_LEVELS 4
-/* ... of which a run uses this many: on two threads of this machine one level is faster on
- * the wall clock than four (the 200 x 200 box, heun 0.16: the solves 9.6-9.7 ms a step
- * against 11.6-11.9; more levels are more fork-joins), so more are for tests and for
- * machines where they pay */
-#define FR_SOLVE_LEVELS_RUN 1
-#define FR_SOLVE_REST 64
-/* ... made anew once the repairs where the factor's tree has moved across it have grown its
- * serial top by this factor */
+/* the solves on threads (solve.c) go by subtrees of the factor's tree in parallel, then the
+ * columns above them serially; the partition into subtrees is made anew once the repairs
+ * where the factor's tree has moved across it have grown its serial top by this factor */
 #define FR_SOLVE_GROWTH 1.25
 
 /* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
@@ -140,7 +131,6 @@ typedef struct fr_st {
 	fr_accounts acc;
 	double top_parallel;
 	int simd;     /* enum fr_simd */
-	int solve_levels_most, solve_supernodes; /* (state_head.h) */
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -188,18 +178,11 @@ typedef struct fr_st {
 	/* the solves' partition into subtrees (solve.c), valid while the factor's pattern is
 	 * that of generation gen: topology and a checkpoint's load move it on */
 	unsigned gen, solve_gen;
-	int *spart;       /* [(3 + 2 FR_SOLVE_LEVELS) n + 64 FR_SOLVE_LEVELS + 2]: each
-			   * column's level and bin, its entries' cuts between levels, lists */
+	int *spart;       /* [5 n + 66]: each column's bin, where its deferred tail begins,
+			   * the bins' lists and the top's */
 	int solve_bins;   /* bins of spart (0: none made) */
-	int solve_levels; /* its parallel levels (1 .. FR_SOLVE_LEVELS) */
 	int solve_top0;   /* its top's columns when it was made anew */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
-	/* the supernodes of the last supernodal refresh (supernodal.c): supernode J is
-	 * columns sn_first[J] .. sn_first[J + 1] - 1, sn_ns of them; valid for the serial
-	 * solves (solve.c) while gen == sn_gen, i.e. until the next topology or load */
-	int *sn_first, sn_ns;
-	unsigned sn_gen;
-	int sn_valid;
 	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
 	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the
 	 * weights of the next cuts; rowcnt_ok once there is one), the ranges of the last counts
@@ -230,10 +213,7 @@ static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), vo
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
 		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel) &&
-		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd) &&
-		       offsetof(fr_st, solve_levels_most) ==
-			       offsetof(fr_state_head, solve_levels_most) &&
-		       offsetof(fr_st, solve_supernodes) == offsetof(fr_state_head, solve_supernodes),
+		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

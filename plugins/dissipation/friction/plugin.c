@@ -91,8 +91,6 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 		return VM_ENOMEM;
 	s->c = *c;
 	s->top_parallel = FR_TOP_PARALLEL;
-	s->solve_levels_most = FR_SOLVE_LEVELS_RUN;
-	s->solve_supernodes = 0;
 	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)
@@ -178,7 +176,6 @@ static void finalize(void *s_)
 	free(s->swk);
 	free(s->spart);
 	free(s->sv);
-	free(s->sn_first);
 	free(s->rowcnt);
 	free(s->rwk);
 	free(s);

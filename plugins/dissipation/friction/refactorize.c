@@ -12,7 +12,6 @@
  * CHOLMOD found it, -1 if none) or VM_ENOMEM. */
 int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int *minor)
 {
-	s->sn_valid = 0; /* (a new factor: the solves' supernodes no longer hold) */
 	cholmod_sparse *A = fr_matrix(s, m);
 	if (!A)
 		return VM_ENOMEM;

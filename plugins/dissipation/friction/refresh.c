@@ -126,7 +126,6 @@ static int numeric(fr_st *s, const vm_mesh *m)
  * not positive; the factor is garbage) or VM_ENOMEM. */
 int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 {
-	s->sn_valid = 0; /* (the supernodal pass records its supernodes anew) */
 	if (layout(s))
 		return VM_ENOMEM;
 	int rc;

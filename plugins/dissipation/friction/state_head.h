@@ -56,17 +56,12 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * subtrees is shared by the threads (FR_TOP_PARALLEL; not a parameter: the factor is the
  * same for every value, which tests lower to 0 to share every one); simd: the dense
  * kernels' path (enum fr_simd, from $VMFLOW_SIMD at init; one the CPU lacks runs the widest
- * it has): the factor is the same on every path, which tests compare; solve_levels_most:
- * the parallel solves' levels at most (1 .. FR_SOLVE_LEVELS, FR_SOLVE_LEVELS_RUN at init) and
- * solve_supernodes: the serial solves by the refresh's supernodes (0 at init): the same
- * velocities to the bit either way, which tests compare, and each left at its measured
- * faster value (friction README, "Threads") */
+ * it has): the factor is the same on every path, which tests compare */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
 	double top_parallel;
 	int simd;
-	int solve_levels_most, solve_supernodes;
 } fr_state_head;
 
 #endif

@@ -474,15 +474,6 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 							  : one(&jb, bins, J);
 	}
 	rc = ok ? VM_OK : FR_PIVOT;
-	/* the supernodes for the solves of this pattern (none if there is no room: they
-	 * solve column by column) */
-	s->sn_valid = 0;
-	if (ok && (s->sn_first || (s->sn_first = malloc(((size_t)n + 1) * sizeof(int))))) {
-		memcpy(s->sn_first, first, ((size_t)ns + 1) * sizeof(int));
-		s->sn_ns = ns;
-		s->sn_gen = s->gen;
-		s->sn_valid = 1;
-	}
 out:
 	free(pw);
 	free(own);
