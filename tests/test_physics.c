@@ -364,6 +364,8 @@ START_TEST(refresh_threads)
 			th_run t;
 			open_storm_on(&t, ways[k], 8, threads);
 			((fr_state_head *)t.run->dissipation.state)->top_parallel = 0;
+			/* (the solves by subtrees, which a factor this small would not take) */
+			((fr_state_head *)t.run->dissipation.state)->solve_fork = -1e12;
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, one.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, one.m->x, 2 * sizeof(double) * one.m->nv),
@@ -435,6 +437,7 @@ START_TEST(refresh_paths)
 			open_storm_on(&t, way, 8, threads);
 			friction_head(&t)->simd = path;
 			friction_head(&t)->top_parallel = 0;
+			friction_head(&t)->solve_fork = -1e12;
 			ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
 			ck_assert_int_eq(t.ctx->t1_count, ref.ctx->t1_count);
 			ck_assert_msg(!memcmp(t.m->x, ref.m->x, 2 * sizeof(double) * ref.m->nv),

@@ -115,6 +115,9 @@ enum fr_update {
  * columns above them serially; the partition into subtrees is made anew once the repairs
  * where the factor's tree has moved across it have grown its serial top by this factor */
 #define FR_SOLVE_GROWTH 1.25
+/* ... whose subtrees are chosen by the work they predict, in entries of the factor: the
+ * serial top's, the busiest thread's, and this much for each of a solve's two fork-joins */
+#define FR_SOLVE_FORK 2000
 
 /* the counts and pattern passes (symbolic.c) go by at most this many ranges of rows, each
  * with two ints per column of its own */
@@ -131,6 +134,7 @@ typedef struct fr_st {
 	fr_accounts acc;
 	double top_parallel;
 	int simd;     /* enum fr_simd */
+	double solve_fork;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -182,6 +186,8 @@ typedef struct fr_st {
 			   * the bins' lists and the top's */
 	int solve_bins;   /* bins of spart (0: none made) */
 	int solve_top0;   /* its top's columns when it was made anew */
+	int solve_one;    /* the bins predicted no faster than one thread: the solves on one */
+	double solve_lnz0; /* nnz(L) when the bins were made anew */
 	vm_v2d *sv;       /* [n] the forward solve's column values before the pivot */
 	/* the counts and pattern passes by ranges of rows on the run's threads (symbolic.c):
 	 * each row's entries in L at the last counts pass that recorded them (rowcnt, the
@@ -213,7 +219,8 @@ static inline void fr_parallel(fr_st *s, int n, void (*fn)(void *arg, int k), vo
 _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
 		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel) &&
-		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd),
+		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd) &&
+		       offsetof(fr_st, solve_fork) == offsetof(fr_state_head, solve_fork),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

@@ -1,6 +1,7 @@
 /* M v = f on the factor: both components at once; and the factor applied to a noise vector
  * (B z with M = B B'), what thermal forces need. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "../substrate.h"
 #include "friction.h"
@@ -106,13 +107,151 @@ static void lists_range(void *arg, int r)
 	}
 }
 
+/* a candidate subtree by its work (its entries forward and backward less its tail's
+ * forward, which the top does) */
+typedef struct cand_w {
+	double w;
+	int j;
+} cand_w;
+
+/* the heavier first, ties by the lower root */
+static int heavier(cand_w a, cand_w b)
+{
+	return a.w > b.w || (a.w == b.w && a.j < b.j);
+}
+
+/* The predicted work of a solve on nb threads, in entries of the factor, with the
+ * candidates c[0 .. nc) (heaviest first) as the bins' subtrees, each to the bin with the
+ * least work so far (bin[] set when bin is not NULL): the serial top's (its columns
+ * forward and backward, the bins' deferred tails forward: serial) plus the busiest bin's
+ * and two fork-joins' (fork each). */
+static double predicted(int nc, const cand_w *c, double serial, int nb, double fork, int *bin)
+{
+	double load[64] = {0}, most = 0;
+	for (int q = 0; q < nc; q++) {
+		int b = 0;
+		for (int r = 1; r < nb; r++)
+			if (load[r] < load[b])
+				b = r;
+		load[b] += c[q].w;
+		if (bin)
+			bin[c[q].j] = b;
+	}
+	for (int b = 0; b < nb; b++)
+		most = load[b] > most ? load[b] : most;
+	return serial + most + 2 * fork;
+}
+
+/* The bins anew (bin[j]: -1 the top) for the tree parent[], the subtrees that minimize the
+ * predicted work (predicted()): from the tree's roots, the heaviest subtree is split (its
+ * root to the top, down a chain of only children at once, its children candidates) while
+ * the serial top's work alone is below the best so far (each split adds to it), and the
+ * best of these partitions is taken. A column weighs its entries; a column's entries in
+ * the rows above its subtree are its deferred tail. *work: the predicted work, at most
+ * that of one thread. 1, or 0 if out of memory. */
+static int bins_anew(fr_st *s, int nb, const int *parent, int *bin, double *work)
+{
+	const cholmod_factor *L = s->L;
+	int n = s->n;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	int *iw = malloc((2 * (size_t)n + 1) * sizeof(int));
+	double *dw = calloc(3 * (size_t)n + 1, sizeof(double));
+	cand_w *c = calloc(2 * ((size_t)n + 1), sizeof *c), *best = c + n + 1;
+	if (!iw || !dw || !c) {
+		free(iw);
+		free(dw);
+		free(c);
+		return 0;
+	}
+	int *kid = iw, *sib = iw + n, nc = 0;
+	/* S: each subtree's entries, E: those in rows above it, rc: each row's entries */
+	double *S = dw, *E = dw + n, *rc = dw + 2 * n, total = 0;
+	for (int j = 0; j < n; j++)
+		for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; p++)
+			rc[Li[p]]++;
+	for (int j = 0; j < n; j++) { /* (children before their parent) */
+		S[j] += Lnz[j];
+		E[j] += Lnz[j] - 1 - rc[j];
+		total += Lnz[j];
+		kid[j] = -1;
+		if (parent[j] >= 0) {
+			S[parent[j]] += S[j];
+			E[parent[j]] += E[j];
+		}
+	}
+	double top = 0, tails = 0;
+	for (int j = n - 1; j >= 0; j--) {
+		bin[j] = -1;
+		if (parent[j] >= 0) {
+			sib[j] = kid[parent[j]];
+			kid[parent[j]] = j;
+			continue;
+		}
+		cand_w x = {2 * S[j] - E[j], j}; /* a root: in order, by insertion */
+		int q = nc++;
+		for (; q > 0 && heavier(x, c[q - 1]); q--)
+			c[q] = c[q - 1];
+		c[q] = x;
+		tails += E[j];
+	}
+	double tbest = predicted(nc, c, 2 * top + tails, nb, s->solve_fork, NULL);
+	int nbest = nc;
+	memcpy(best, c, nc * sizeof *c);
+	while (nc > 0 && kid[c[0].j] >= 0 && nc <= 1024) {
+		int j = c[0].j;
+		memmove(c, c + 1, --nc * sizeof *c);
+		tails -= E[j];
+		for (;;) { /* j and a chain of only children below it to the top */
+			top += Lnz[j];
+			if (kid[j] < 0 || sib[kid[j]] >= 0 || kid[kid[j]] < 0)
+				break;
+			j = kid[j];
+		}
+		for (int k = kid[j]; k >= 0; k = sib[k]) {
+			cand_w x = {2 * S[k] - E[k], k};
+			int lo = 0, hi = nc; /* its place in the order: after every heavier one */
+			while (lo < hi) {
+				int mid = (lo + hi) / 2;
+				if (heavier(c[mid], x))
+					lo = mid + 1;
+				else
+					hi = mid;
+			}
+			memmove(c + lo + 1, c + lo, (nc - lo) * sizeof *c);
+			c[lo] = x;
+			nc++;
+			tails += E[k];
+		}
+		double serial = 2 * top + tails;
+		if (serial + 2 * s->solve_fork >= tbest)
+			break;
+		double t = predicted(nc, c, serial, nb, s->solve_fork, NULL);
+		if (t < tbest) {
+			tbest = t;
+			nbest = nc;
+			memcpy(best, c, nc * sizeof *c);
+		}
+	}
+	predicted(nbest, best, 0, nb, 0, bin);
+	/* below a chosen root, its bin (a parent before its children) */
+	for (int j = n - 1; j >= 0; j--)
+		if (bin[j] < 0 && parent[j] >= 0 && bin[parent[j]] >= 0)
+			bin[j] = bin[parent[j]];
+	free(iw);
+	free(dw);
+	free(c);
+	*work = tbest < 2 * total ? tbest : 2 * total;
+	return 1;
+}
+
 /* the partition of the columns for nb bins in s->spart (part_of()), made once per pattern:
  * the bins of the last partition are kept, repaired where they are no longer whole
  * subtrees of the factor's tree (a T1's updates or a refresh on the kept ordering change
  * the tree only here and there; any such bins give the same bits, only the balance
  * drifts), until the repairs have grown the serial top by FR_SOLVE_GROWTH; then made anew
- * (fr_subtrees, each column weighing its entries). The cuts and lists always. VM_OK or
- * VM_ENOMEM. */
+ * (bins_anew()). Where the bins are predicted to take no less than one thread, the
+ * solves go on one (solve_one; the same bits), until the factor's entries have changed
+ * by FR_SOLVE_GROWTH. The cuts and lists always. VM_OK or VM_ENOMEM. */
 static int partition(fr_st *s, int nb)
 {
 	const cholmod_factor *L = s->L;
@@ -124,32 +263,35 @@ static int partition(fr_st *s, int nb)
 	if (!s->sv && !(s->sv = malloc(((size_t)n + 1) * sizeof(vm_v2d))))
 		return VM_ENOMEM;
 	part pt = part_of(s);
+	if (s->solve_bins == nb && s->solve_one && s->lnz < FR_SOLVE_GROWTH * s->solve_lnz0 &&
+	    FR_SOLVE_GROWTH * s->lnz > s->solve_lnz0) {
+		s->solve_gen = s->gen;
+		return VM_OK;
+	}
 	int *parent = malloc(((size_t)n + 1) * sizeof(int));
 	if (!parent)
 		return VM_ENOMEM;
 	for (int j = 0; j < n; j++)
 		parent[j] = Lnz[j] > 1 ? Li[Lp[j] + 1] : -1;
-	if (s->solve_bins != nb ||
+	if (s->solve_bins != nb || s->solve_one ||
 	    repair_subtrees(n, parent, pt.bin) > FR_SOLVE_GROWTH * s->solve_top0 + 16) {
 		s->solve_bins = 0;
-		int *wk = malloc((3 * (size_t)n + 1) * sizeof(int));
-		double *own = malloc((2 * (size_t)n + 1) * sizeof(double));
-		if (!wk || !own) {
-			free(wk);
-			free(own);
+		double t;
+		if (!bins_anew(s, nb, parent, pt.bin, &t)) {
 			free(parent);
 			return VM_ENOMEM;
 		}
-		for (int j = 0; j < n; j++)
-			own[j] = Lnz[j];
-		fr_subtrees(n, parent, own, nb, pt.bin, wk, own + n);
-		free(wk);
-		free(own);
+		s->solve_one = !(t < 2 * s->lnz);
+		s->solve_lnz0 = s->lnz;
 		s->solve_top0 = 0;
 		for (int j = 0; j < n; j++)
 			s->solve_top0 += pt.bin[j] < 0;
 	}
 	free(parent);
+	s->solve_bins = nb;
+	s->solve_gen = s->gen;
+	if (s->solve_one)
+		return VM_OK;
 	/* the cuts and the lists by ranges of columns on the threads: each range counts its
 	 * columns in each list, the counts become each range's first slot in the list */
 	part_job pj = {s, pt, nb, {{0}}};
@@ -165,8 +307,6 @@ static int partition(fr_st *s, int nb)
 		pt.lptr[q + 1] = at;
 	}
 	fr_parallel(s, PART_RANGES, lists_range, &pj);
-	s->solve_bins = nb;
-	s->solve_gen = s->gen;
 	return VM_OK;
 }
 typedef struct solve_job {
@@ -282,7 +422,7 @@ int fr_solve(void *s_, vm_ctx *ctx, const vm_eval *at, const double *f, double *
 	if (rc) {
 		rc = ctx->host->error(ctx, VM_ENOMEM, "out of memory partitioning the factor for "
 				      "%d threads", nb);
-	} else if (nb > 1) {
+	} else if (nb > 1 && !s->solve_one) {
 		solve_parallel(s, b, nb);
 	} else {
 		for (int j = 0; j < n; j++) {

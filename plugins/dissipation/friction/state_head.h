@@ -56,12 +56,17 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * subtrees is shared by the threads (FR_TOP_PARALLEL; not a parameter: the factor is the
  * same for every value, which tests lower to 0 to share every one); simd: the dense
  * kernels' path (enum fr_simd, from $VMFLOW_SIMD at init; one the CPU lacks runs the widest
- * it has): the factor is the same on every path, which tests compare */
+ * it has): the factor is the same on every path, which tests compare; solve_fork: what a
+ * fork-join of the solves on threads is counted as against the entries of the factor when
+ * their partition is chosen (FR_SOLVE_FORK; not a parameter: the solution is the same for
+ * every partition, and on one thread; tests lower it below any factor's size to take the
+ * threads' path on small factors, which on their own stay on one) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
 	double top_parallel;
 	int simd;
+	double solve_fork;
 } fr_state_head;
 
 #endif

@@ -152,6 +152,25 @@ static void cut_rows(fr_st *s, int nb)
 		s->row_cut[b++] = n;
 }
 
+/* the counts from the ranges' shares, and each share turned into its range's first slot
+ * in the column: by SHARE_RANGES ranges of columns on the threads (integers: any order) */
+#define SHARE_RANGES 8
+
+static void shares_range(void *arg, int r)
+{
+	const fr_st *s = ((rows_job *)arg)->s;
+	int n = s->n, nb = s->row_bins, *cnt = s->wk + 4 * n;
+	for (int j = (int)((long)n * r / SHARE_RANGES); j < (long)n * (r + 1) / SHARE_RANGES; j++) {
+		int acc = 1;
+		for (int b = 0; b < nb; b++) {
+			int *share = s->rwk + (2 * (size_t)b + 1) * n + j, c = *share;
+			*share = acc;
+			acc += c;
+		}
+		cnt[j] = acc;
+	}
+}
+
 /* Pass 1: parents into wk[0, n), column counts into wk[4n, 5n); nnz(L). By ranges of rows
  * on the run's threads (each range's share of the counts then becomes its cursors for
  * fr_pattern), serially on one thread, the first time (no entries recorded to cut by) or
@@ -177,7 +196,7 @@ double fr_counts(fr_st *s, const vm_mesh *m)
 			return reach(s, m, 0, s->rowcnt);
 		s->rwk_cap = need;
 	}
-	int *parent = s->wk, *cnt = s->wk + 4 * n;
+	int *parent = s->wk;
 	etree(s, m, parent, s->wk + n);
 	cut_rows(s, nb);
 	rows_job rj = {s, m, {0}};
@@ -185,17 +204,8 @@ double fr_counts(fr_st *s, const vm_mesh *m)
 	double nnz = n;
 	for (int b = 0; b < nb; b++)
 		nnz += rj.nnz[b];
-	/* the counts, and each range's share turned into its first slot in the column */
-	for (int j = 0; j < n; j++) {
-		int acc = 1;
-		for (int b = 0; b < nb; b++) {
-			int *share = s->rwk + (2 * (size_t)b + 1) * n + j, c = *share;
-			*share = acc;
-			acc += c;
-		}
-		cnt[j] = acc;
-	}
 	s->row_bins = nb;
+	fr_parallel(s, SHARE_RANGES, shares_range, &rj);
 	return nnz;
 }
 
