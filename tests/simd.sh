@@ -27,7 +27,7 @@ done
 # each set uses its unit's registers: SSE2's none of AVX's, AVX2's ymm, AVX-512's zmm
 objdump -d "$O" >"$T/dense.dis"
 body() { sed -n "/^[0-9a-f]* <$1>:/,/^\$/p" "$T/dense.dis"; }
-for k in gemm_sub panel_factor panel_rows; do
+for k in gemm_sub panel_factor panel_rows panel_update; do
 	[ -n "$(body ${k}_sse2)" ] || { bad "no ${k}_sse2 in dense.c.o"; continue; }
 	body ${k}_sse2 | grep -qE '%[yz]mm' && bad "${k}_sse2 uses AVX registers" || ok
 	body ${k}_avx2 | grep -q '%ymm' && ok || bad "${k}_avx2 uses no ymm register"

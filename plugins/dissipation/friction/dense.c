@@ -168,10 +168,10 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 }
 
 /* NW rows from a on of four columns in registers X0 .. X3 take the updates of the panel's
- * columns 0 .. c2 - 1 in order, column c's multipliers for them at fc (panel_factor's and
- * panel_rows' blocks) */
-#define TAKE_UPDATES(V, fc) \
-	for (int c = 0; c < c2; c++) { \
+ * columns c_lo .. c_hi - 1 in order, column c's multipliers for them at fc (the blocks of
+ * panel_factor, panel_rows and panel_update) */
+#define TAKE_UPDATES(V, c_lo, c_hi, fc) \
+	for (int c = (c_lo); c < (c_hi); c++) { \
 		V l = ldv(V, W + (size_t)nr * c + a); \
 		const double *f = (fc); \
 		X0 -= l * f[0]; \
@@ -180,13 +180,13 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		X3 -= l * f[3]; \
 	}
 
-/* panel_factor's block: the updates of columns 0 .. c2 - 1 (their multipliers in F) to
+/* panel_factor's block: the updates of columns c_from .. c2 - 1 (their multipliers in F) to
  * the block's four columns x0 .. x3, NW rows from a on kept in registers */
 #define FACTOR_ROWS(V, NW, more) \
 	for (; (more) && a + NW - 1 < rows; a += NW) { \
 		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
 		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
-		TAKE_UPDATES(V, F + 4 * c); \
+		TAKE_UPDATES(V, c_from, c2, F + 4 * c); \
 		stv(V, x0 + a, X0); \
 		stv(V, x1 + a, X1); \
 		stv(V, x2 + a, X2); \
@@ -201,26 +201,29 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
  * of every column before them with four (eight) rows of each in registers (each load of
  * l_c feeds four columns), then factorize themselves. The same operations on the same
  * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
- * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). F: [4w]
- * workspace. The first column whose pivot is not positive, or w. */
-FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
+ * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). Columns
+ * c_from .. w - 1 only (c_from a multiple of 4; 0: all), those before factorized and their
+ * updates to these taken already (panel_update()): each entry then receives the terms
+ * c = c_from .. c' - 1. F: [4w] workspace. The first column whose pivot is not positive,
+ * or w. */
+FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int c_from,
 				double *restrict F, double *const *restrict x, int wide)
 {
-	for (int c2 = 0; c2 < w; c2 += 4) {
+	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4;
 		double *x0 = W + (size_t)nr * c2;
-		for (int c = 0; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
+		for (int c = c_from; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
 			const double *lc = W + (size_t)nr * c;
 			for (int i = 0; i < nbk; i++)
 				F[4 * c + i] = lc[c2 + i] * lc[c];
 		}
-		if (nbk == 4 && c2 > 0) {
+		if (nbk == 4 && c2 > c_from) {
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
 			FACTOR_ROWS(v8d, 8, wide);
 			FACTOR_ROWS(v4d, 4, 1);
 			for (; a < rows; a++)
-				for (int c = 0; c < c2; c++) {
+				for (int c = c_from; c < c2; c++) {
 					double l = W[(size_t)nr * c + a];
 					const double *f = F + 4 * c;
 					x0[a] -= l * f[0];
@@ -231,7 +234,7 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 		} else {
 			for (int i = 0; i < nbk; i++) {
 				double *xi = x0 + (size_t)nr * i;
-				for (int c = 0; c < c2; c++) {
+				for (int c = c_from; c < c2; c++) {
 					const double *lc = W + (size_t)nr * c;
 					double f = F[4 * c + i];
 					for (int a = c2 + i; a < rows; a++)
@@ -263,7 +266,7 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 	for (; (more) && a + NW - 1 < a_hi; a += NW) { \
 		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
 		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
-		TAKE_UPDATES(V, Ff + (size_t)w * c + c2); \
+		TAKE_UPDATES(V, c_from, c2, Ff + (size_t)w * c + c2); \
 		X0 = X0 / d0; \
 		X1 -= X0 * f0[c2 + 1]; \
 		X2 -= X0 * f0[c2 + 2]; \
@@ -284,11 +287,13 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
  * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
  * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
  * whole panel, in the same order (rows below the diagonal block depend only on their own
- * row and on that block), and go into the factor's columns x[c]. */
-FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int a_hi,
-			       const double *restrict Ff, double *const *restrict x, int wide)
+ * row and on that block), and go into the factor's columns x[c]. Columns c_from .. w - 1
+ * only, as in panel_factor(). */
+FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int c_from, int a_lo,
+			       int a_hi, const double *restrict Ff, double *const *restrict x,
+			       int wide)
 {
-	for (int c2 = 0; c2 < w; c2 += 4) {
+	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
 		double *x0 = W + (size_t)nr * c2;
 		if (nbk == 4) {
@@ -302,14 +307,53 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int 
 			for (int i = 0; i < nbk; i++) {
 				double *xi = x0 + (size_t)nr * i;
 				int ci = c2 + i;
-				for (int c = 0; c < ci; c++)
+				for (int c = c_from; c < ci; c++)
 					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
 				xi[a] /= xi[ci];
 			}
 	}
-	for (int c = 0; c < w; c++)
+	for (int c = c_from; c < w; c++)
 		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
 		       (a_hi - a_lo) * sizeof(double));
+}
+
+/* panel_update's block: NW rows from a on of the four columns x0 .. x3 take the updates of
+ * columns 0 .. k - 1 */
+#define UPDATE_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < a_hi; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, 0, k, Fu + (size_t)ldu * c + (c2 - c_lo)); \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
+
+/* Columns c_lo .. c_hi - 1 of the panel (c_lo >= k) take the updates of its columns 0 ..
+ * k - 1, factorized: entry (a, c') -= l_ac Fu[ldu c + c' - c_lo] for c = 0 .. k - 1 in that
+ * order, Fu[ldu c + c' - c_lo] = l_c'c d_c; rows a_lo .. a_hi - 1, those at or below each
+ * block of four columns' first only. The first k terms of each entry as panel_factor()
+ * and panel_rows() give them on the whole panel: with c_from = k they add the rest, so a
+ * large panel's diagonal block can go in two halves with the rows between them on the
+ * threads (supernodal.c). */
+FR_INLINE void panel_update_body(double *restrict W, int nr, int k, int c_lo, int c_hi,
+				 int a_lo, int a_hi, const double *restrict Fu, int ldu, int wide)
+{
+	for (int c2 = c_lo; c2 < c_hi; c2 += 4) {
+		int nbk = c_hi - c2 < 4 ? c_hi - c2 : 4, a = a_lo > c2 ? a_lo : c2;
+		double *x0 = W + (size_t)nr * c2;
+		if (nbk == 4) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			UPDATE_ROWS(v8d, 8, wide);
+			UPDATE_ROWS(v4d, 4, 1);
+		}
+		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
+			for (int i = 0; i < nbk; i++)
+				for (int c = 0; c < k; c++)
+					x0[(size_t)nr * i + a] -= W[(size_t)nr * c + a] *
+								  Fu[(size_t)ldu * c + c2 - c_lo + i];
+	}
 }
 
 /* one set of kernels for the target TGT (a string for the target attribute, or empty for
@@ -321,15 +365,20 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int 
 	{ \
 		gemm_sub_body(m1, m2, k, A, B, W, off, map, dense, WIDE); \
 	} \
-	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, double *F, \
-					     double *const *x) \
+	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, int c_from, \
+					     double *F, double *const *x) \
 	{ \
-		return panel_factor_body(W, nr, rows, w, F, x, WIDE); \
+		return panel_factor_body(W, nr, rows, w, c_from, F, x, WIDE); \
 	} \
-	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int a_lo, int a_hi, \
-					    const double *Ff, double *const *x) \
+	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int c_from, int a_lo, \
+					    int a_hi, const double *Ff, double *const *x) \
 	{ \
-		panel_rows_body(W, nr, w, a_lo, a_hi, Ff, x, WIDE); \
+		panel_rows_body(W, nr, w, c_from, a_lo, a_hi, Ff, x, WIDE); \
+	} \
+	TGT static void panel_update_##SUFFIX(double *W, int nr, int k, int c_lo, int c_hi, \
+					      int a_lo, int a_hi, const double *Fu, int ldu) \
+	{ \
+		panel_update_body(W, nr, k, c_lo, c_hi, a_lo, a_hi, Fu, ldu, WIDE); \
 	}
 
 FR_DENSE_SET(sse2, , 0)
@@ -339,10 +388,13 @@ FR_DENSE_SET(avx512, __attribute__((target("avx512f"))), 1)
 #endif
 
 static const fr_dense sets[] = {
-	[FR_SIMD_SSE2] = {"sse2", gemm_sub_sse2, panel_factor_sse2, panel_rows_sse2},
+	[FR_SIMD_SSE2] = {"sse2", gemm_sub_sse2, panel_factor_sse2, panel_rows_sse2,
+			  panel_update_sse2},
 #ifdef FR_X86_PATHS
-	[FR_SIMD_AVX2] = {"avx2", gemm_sub_avx2, panel_factor_avx2, panel_rows_avx2},
-	[FR_SIMD_AVX512] = {"avx512", gemm_sub_avx512, panel_factor_avx512, panel_rows_avx512},
+	[FR_SIMD_AVX2] = {"avx2", gemm_sub_avx2, panel_factor_avx2, panel_rows_avx2,
+			  panel_update_avx2},
+	[FR_SIMD_AVX512] = {"avx512", gemm_sub_avx512, panel_factor_avx512, panel_rows_avx512,
+			    panel_update_avx512},
 #endif
 };
 

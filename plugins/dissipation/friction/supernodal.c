@@ -159,15 +159,20 @@ static int one(const job *jb, bin *bn, int J)
 	panel_cols(jb, bn, bn->W, bn->relpos, J, 0, w);
 	for (int c = 0; c < w; c++)
 		bn->x[c] = (double *)L->x + Lp[f + c];
-	return jb->dk->panel_factor(bn->W, nr, nr, w, bn->F, bn->x) == w;
+	return jb->dk->panel_factor(bn->W, nr, nr, w, 0, bn->F, bn->x) == w;
 }
 
 /* a large supernode of the top on the threads: its panel's columns in nb ranges (the
- * assembly and the updates), its diagonal block alone, then its rows below in nb ranges */
+ * assembly and the updates); its diagonal block's first h columns alone, their rows below
+ * them in nb ranges, and those rows' updates to the columns h .. w - 1 in nb ranges; the
+ * rest of the diagonal block alone; then the rows below it in nb ranges. Serially, the
+ * diagonal block alone takes a quarter of the multiply-adds it takes whole. */
 typedef struct top_job {
 	const job *jb;
 	int J, nb, cut[65];
 	double *Ff;
+	int a0, w, c_from, update; /* the rows from a0 on; panel_rows' w and c_from, or
+				    * panel_update()'s k = w (update) */
 } top_job;
 
 static void top_cols(void *arg, int k)
@@ -181,10 +186,26 @@ static void top_rows(void *arg, int k)
 {
 	const top_job *tj = arg;
 	int f = tj->jb->first[tj->J], w = tj->jb->first[tj->J + 1] - f, nr = tj->jb->cnt[f];
-	int lo = w + (int)((long)(nr - w) * k / tj->nb);
-	int hi = w + (int)((long)(nr - w) * (k + 1) / tj->nb);
-	if (hi > lo)
-		tj->jb->dk->panel_rows(tj->jb->bins->W, nr, w, lo, hi, tj->Ff, tj->jb->bins->x);
+	int lo = tj->a0 + (int)((long)(nr - tj->a0) * k / tj->nb);
+	int hi = tj->a0 + (int)((long)(nr - tj->a0) * (k + 1) / tj->nb);
+	if (hi <= lo)
+		return;
+	if (tj->update)
+		tj->jb->dk->panel_update(tj->jb->bins->W, nr, tj->w, tj->w, w, lo, hi, tj->Ff,
+					 w - tj->w);
+	else
+		tj->jb->dk->panel_rows(tj->jb->bins->W, nr, tj->w, tj->c_from, lo, hi, tj->Ff,
+				       tj->jb->bins->x);
+}
+
+/* Ff[ld c + c3 - o] = l_c3,c d_c for the columns c in [c_lo, c_hi) and c3 in (c, c3_hi),
+ * c3 >= o (the multipliers of panel_rows and panel_update) */
+static void multipliers(const double *W, int nr, int c_lo, int c_hi, int c3_hi, int o, int ld,
+			double *Ff)
+{
+	for (int c = c_lo; c < c_hi; c++)
+		for (int c3 = c + 1 > o ? c + 1 : o; c3 < c3_hi; c3++)
+			Ff[(size_t)ld * c + c3 - o] = W[c3 + (size_t)nr * c] * W[c + (size_t)nr * c];
 }
 
 static int one_parallel(const job *jb, int J, int nb, double *Ff)
@@ -197,7 +218,7 @@ static int one_parallel(const job *jb, int J, int nb, double *Ff)
 	double *W = bn->W;
 	for (int q = 0; q < nr; q++)
 		bn->relpos[R[q]] = q;
-	top_job tj = {jb, J, nb, {0}, Ff};
+	top_job tj = {jb, J, nb, {0}, Ff, 0, 0, 0, 0};
 	/* column ranges of about equal area of the lower trapezoid (column c: nr - c rows) */
 	double area = 0, total = (double)w * nr - 0.5 * (double)w * (w - 1);
 	for (int c = 0, k = 1; c < w && k < nb; c++) {
@@ -211,11 +232,21 @@ static int one_parallel(const job *jb, int J, int nb, double *Ff)
 	fr_parallel(s, nb, top_cols, &tj);
 	for (int c = 0; c < w; c++)
 		bn->x[c] = (double *)s->L->x + Lp[f + c];
-	if (jb->dk->panel_factor(W, nr, w, w, bn->F, bn->x) != w)
+	int h = (w / 2) & ~3; /* (a multiple of 4: the kernels' blocks; 0 below 8 columns) */
+	if (h > 0) {
+		if (jb->dk->panel_factor(W, nr, h, h, 0, bn->F, bn->x) != h)
+			return 0;
+		multipliers(W, nr, 0, h, h, 0, h, Ff);
+		tj.a0 = h, tj.w = h, tj.c_from = 0, tj.update = 0;
+		fr_parallel(s, nb, top_rows, &tj);
+		multipliers(W, nr, 0, h, w, h, w - h, Ff);
+		tj.update = 1;
+		fr_parallel(s, nb, top_rows, &tj);
+	}
+	if (jb->dk->panel_factor(W, nr, w, w, h, bn->F, bn->x) != w)
 		return 0;
-	for (int c = 0; c < w; c++)
-		for (int c3 = c + 1; c3 < w; c3++)
-			Ff[(size_t)w * c + c3] = W[c3 + (size_t)nr * c] * W[c + (size_t)nr * c];
+	multipliers(W, nr, h, w, w, 0, w, Ff);
+	tj.a0 = w, tj.w = w, tj.c_from = h, tj.update = 0;
 	if (nr > w)
 		fr_parallel(s, nb, top_rows, &tj);
 	return 1;
