@@ -142,6 +142,39 @@ static double predicted(int nc, const cand_w *c, double serial, int nb, double f
 	return serial + most + 2 * fork;
 }
 
+/* each row's entries below the diagonal (rc), by PART_RANGES ranges of columns on the
+ * threads into counts of their own (rcr: [PART_RANGES n]), then summed by ranges of rows */
+typedef struct rows_job {
+	const fr_st *s;
+	int *rcr;
+	double *rc;
+} rows_job;
+
+static void rows_count(void *arg, int r)
+{
+	const rows_job *rj = arg;
+	const cholmod_factor *L = rj->s->L;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	int n = rj->s->n, *cnt = rj->rcr + (size_t)r * n;
+	for (int i = 0; i < n; i++)
+		cnt[i] = 0;
+	for (int j = (int)((long)n * r / PART_RANGES); j < (long)n * (r + 1) / PART_RANGES; j++)
+		for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; p++)
+			cnt[Li[p]]++;
+}
+
+static void rows_sum(void *arg, int r)
+{
+	const rows_job *rj = arg;
+	int n = rj->s->n;
+	for (int i = (int)((long)n * r / PART_RANGES); i < (long)n * (r + 1) / PART_RANGES; i++) {
+		int c = 0;
+		for (int q = 0; q < PART_RANGES; q++)
+			c += rj->rcr[(size_t)q * n + i];
+		rj->rc[i] = c;
+	}
+}
+
 /* The bins anew (bin[j]: -1 the top) for the tree parent[], the subtrees that minimize the
  * predicted work (predicted()): from the tree's roots, the heaviest subtree is split (its
  * root to the top, down a chain of only children at once, its children candidates) while
@@ -153,8 +186,8 @@ static int bins_anew(fr_st *s, int nb, const int *parent, int *bin, double *work
 {
 	const cholmod_factor *L = s->L;
 	int n = s->n;
-	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
-	int *iw = malloc((2 * (size_t)n + 1) * sizeof(int));
+	const int *Lnz = L->nz;
+	int *iw = malloc(((2 + PART_RANGES) * (size_t)n + 1) * sizeof(int));
 	double *dw = calloc(3 * (size_t)n + 1, sizeof(double));
 	cand_w *c = calloc(2 * ((size_t)n + 1), sizeof *c), *best = c + n + 1;
 	if (!iw || !dw || !c) {
@@ -166,9 +199,9 @@ static int bins_anew(fr_st *s, int nb, const int *parent, int *bin, double *work
 	int *kid = iw, *sib = iw + n, nc = 0;
 	/* S: each subtree's entries, E: those in rows above it, rc: each row's entries */
 	double *S = dw, *E = dw + n, *rc = dw + 2 * n, total = 0;
-	for (int j = 0; j < n; j++)
-		for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; p++)
-			rc[Li[p]]++;
+	rows_job rj = {s, iw + 2 * n, rc};
+	fr_parallel(s, PART_RANGES, rows_count, &rj);
+	fr_parallel(s, PART_RANGES, rows_sum, &rj);
 	for (int j = 0; j < n; j++) { /* (children before their parent) */
 		S[j] += Lnz[j];
 		E[j] += Lnz[j] - 1 - rc[j];
