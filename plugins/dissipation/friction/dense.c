@@ -367,13 +367,18 @@ FR_INLINE void panel_update_body(double *restrict W, int nr, int k, int c_lo, in
 	} \
 	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, int c_from, \
 					     double *F, double *const *x) \
-	{ \
+	{ /* (c_from 0 a constant in its own copy: the whole panel's loops as they were) */ \
+		if (!c_from) \
+			return panel_factor_body(W, nr, rows, w, 0, F, x, WIDE); \
 		return panel_factor_body(W, nr, rows, w, c_from, F, x, WIDE); \
 	} \
 	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int c_from, int a_lo, \
 					    int a_hi, const double *Ff, double *const *x) \
 	{ \
-		panel_rows_body(W, nr, w, c_from, a_lo, a_hi, Ff, x, WIDE); \
+		if (!c_from) \
+			panel_rows_body(W, nr, w, 0, a_lo, a_hi, Ff, x, WIDE); \
+		else \
+			panel_rows_body(W, nr, w, c_from, a_lo, a_hi, Ff, x, WIDE); \
 	} \
 	TGT static void panel_update_##SUFFIX(double *W, int nr, int k, int c_lo, int c_hi, \
 					      int a_lo, int a_hi, const double *Fu, int ldu) \
