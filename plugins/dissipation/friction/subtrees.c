@@ -1,6 +1,7 @@
 /* A fixed partition of an elimination tree into subtrees for the run's threads: the
- * supernodal refresh (supernodal.c) and the solves (solve.c) work on disjoint subtrees in
- * parallel and on the nodes above them (the top) after them. A node's value depends only
+ * supernodal refresh (supernodal.c) works on disjoint subtrees in parallel and on the
+ * nodes above them (the top) after them (the solves choose theirs by their own predicted
+ * work, solve.c). A node's value depends only
  * on its descendants, so the results do not depend on the partition: it only decides how
  * evenly the threads share the work. The bottom layer: calls nothing of the plugin's. */
 #include <stdlib.h>
