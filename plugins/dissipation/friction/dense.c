@@ -27,28 +27,83 @@
 typedef double v4d __attribute__((vector_size(32)));
 typedef double v8d __attribute__((vector_size(64)));
 
-/* four (eight) adjacent doubles, whatever their alignment (macros: a function returning a
- * vector would pass it differently in each version) */
-#define ld4(x) ({ \
-	v4d v_; \
+/* a vector of type V (four or eight adjacent doubles), whatever their alignment (macros:
+ * a function returning a vector would pass it differently in each version) */
+#define ldv(V, x) ({ \
+	V v_; \
 	memcpy(&v_, (x), sizeof v_); \
 	v_; \
 })
-#define st4(x, v) do { \
-	v4d s_ = (v); \
-	memcpy((x), &s_, sizeof s_); \
-} while (0)
-#define ld8(x) ({ \
-	v8d v_; \
-	memcpy(&v_, (x), sizeof v_); \
-	v_; \
-})
-#define st8(x, v) do { \
-	v8d s_ = (v); \
+#define stv(V, x, v) do { \
+	V s_ = (v); \
 	memcpy((x), &s_, sizeof s_); \
 } while (0)
 
+/* Each kernel's register block is written once, for a vector type V of NW doubles, and
+ * used twice: by eight rows (v8d, on the wide path only), then by four (v4d) for the rows
+ * left; the rows after them go one by one. */
+
 #define FR_INLINE static inline __attribute__((always_inline))
+
+/* gemm_sub's block: columns b0 .. b0 + 3 (their B in y0 .. y3, their W in w0 .. w3) by
+ * NW rows from a on, while NW rows are left and `more` */
+#define GEMM_ROWS4(V, NW, more) \
+	for (; (more) && a + NW - 1 < m1; a += NW) { \
+		V c0 = {0}, c1 = c0, c2 = c0, c3 = c0; \
+		int t = 0; \
+		for (; t + 3 < k; t += 4) { \
+			V x0 = ldv(V, A[t] + a), x1 = ldv(V, A[t + 1] + a); \
+			V x2 = ldv(V, A[t + 2] + a), x3 = ldv(V, A[t + 3] + a); \
+			c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3]; \
+			c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3]; \
+			c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3]; \
+			c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3]; \
+		} \
+		for (; t < k; t++) { \
+			V x0 = ldv(V, A[t] + a); \
+			c0 += x0 * y0[t]; \
+			c1 += x0 * y1[t]; \
+			c2 += x0 * y2[t]; \
+			c3 += x0 * y3[t]; \
+		} \
+		if (dense && a >= b0 + 3) { \
+			int r = map[0] + a; \
+			stv(V, w0 + r, ldv(V, w0 + r) - c0); \
+			stv(V, w1 + r, ldv(V, w1 + r) - c1); \
+			stv(V, w2 + r, ldv(V, w2 + r) - c2); \
+			stv(V, w3 + r, ldv(V, w3 + r) - c3); \
+			continue; \
+		} \
+		for (int q = 0; q < NW; q++) { /* (rows a + q >= column b0 + c only) */ \
+			int r = map[a + q], aq = a + q - b0; \
+			w0[r] -= c0[q]; \
+			if (aq >= 1) \
+				w1[r] -= c1[q]; \
+			if (aq >= 2) \
+				w2[r] -= c2[q]; \
+			if (aq >= 3) \
+				w3[r] -= c3[q]; \
+		} \
+	}
+
+/* ... the last columns' block: column b0 (y0, w0) by NW rows */
+#define GEMM_ROWS1(V, NW, more) \
+	for (; (more) && a + NW - 1 < m1; a += NW) { \
+		V c0 = {0}; \
+		int t = 0; \
+		for (; t + 3 < k; t += 4) \
+			c0 += ldv(V, A[t] + a) * y0[t] + ldv(V, A[t + 1] + a) * y0[t + 1] + \
+			      ldv(V, A[t + 2] + a) * y0[t + 2] + ldv(V, A[t + 3] + a) * y0[t + 3]; \
+		for (; t < k; t++) \
+			c0 += ldv(V, A[t] + a) * y0[t]; \
+		if (dense) { \
+			int r = map[0] + a; \
+			stv(V, w0 + r, ldv(V, w0 + r) - c0); \
+		} else { \
+			for (int q = 0; q < NW; q++) \
+				w0[map[a + q]] -= c0[q]; \
+		} \
+	}
 
 /* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
  * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
@@ -69,80 +124,8 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		double *w0 = W + off[b0], *w1 = W + off[b0 + 1], *w2 = W + off[b0 + 2],
 		       *w3 = W + off[b0 + 3];
 		int a = b0;
-		for (; wide && a + 7 < m1; a += 8) {
-			v8d c0 = {0}, c1 = c0, c2 = c0, c3 = c0;
-			int t = 0;
-			for (; t + 3 < k; t += 4) {
-				v8d x0 = ld8(A[t] + a), x1 = ld8(A[t + 1] + a);
-				v8d x2 = ld8(A[t + 2] + a), x3 = ld8(A[t + 3] + a);
-				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
-				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
-				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
-				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
-			}
-			for (; t < k; t++) {
-				v8d x0 = ld8(A[t] + a);
-				c0 += x0 * y0[t];
-				c1 += x0 * y1[t];
-				c2 += x0 * y2[t];
-				c3 += x0 * y3[t];
-			}
-			if (dense && a >= b0 + 3) {
-				int r = map[0] + a;
-				st8(w0 + r, ld8(w0 + r) - c0);
-				st8(w1 + r, ld8(w1 + r) - c1);
-				st8(w2 + r, ld8(w2 + r) - c2);
-				st8(w3 + r, ld8(w3 + r) - c3);
-				continue;
-			}
-			for (int q = 0; q < 8; q++) { /* (rows a + q >= column b0 + c only) */
-				int r = map[a + q], aq = a + q - b0;
-				w0[r] -= c0[q];
-				if (aq >= 1)
-					w1[r] -= c1[q];
-				if (aq >= 2)
-					w2[r] -= c2[q];
-				if (aq >= 3)
-					w3[r] -= c3[q];
-			}
-		}
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0}, c1 = c0, c2 = c0, c3 = c0;
-			int t = 0;
-			for (; t + 3 < k; t += 4) {
-				v4d x0 = ld4(A[t] + a), x1 = ld4(A[t + 1] + a);
-				v4d x2 = ld4(A[t + 2] + a), x3 = ld4(A[t + 3] + a);
-				c0 += x0 * y0[t] + x1 * y0[t + 1] + x2 * y0[t + 2] + x3 * y0[t + 3];
-				c1 += x0 * y1[t] + x1 * y1[t + 1] + x2 * y1[t + 2] + x3 * y1[t + 3];
-				c2 += x0 * y2[t] + x1 * y2[t + 1] + x2 * y2[t + 2] + x3 * y2[t + 3];
-				c3 += x0 * y3[t] + x1 * y3[t + 1] + x2 * y3[t + 2] + x3 * y3[t + 3];
-			}
-			for (; t < k; t++) {
-				v4d x0 = ld4(A[t] + a);
-				c0 += x0 * y0[t];
-				c1 += x0 * y1[t];
-				c2 += x0 * y2[t];
-				c3 += x0 * y3[t];
-			}
-			if (dense && a >= b0 + 3) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-				st4(w1 + r, ld4(w1 + r) - c1);
-				st4(w2 + r, ld4(w2 + r) - c2);
-				st4(w3 + r, ld4(w3 + r) - c3);
-				continue;
-			}
-			for (int q = 0; q < 4; q++) {
-				int r = map[a + q], aq = a + q - b0;
-				w0[r] -= c0[q];
-				if (aq >= 1)
-					w1[r] -= c1[q];
-				if (aq >= 2)
-					w2[r] -= c2[q];
-				if (aq >= 3)
-					w3[r] -= c3[q];
-			}
-		}
+		GEMM_ROWS4(v8d, 8, wide);
+		GEMM_ROWS4(v4d, 4, 1);
 		for (; a < m1; a++) { /* the last rows, one by one: the same sums */
 			double c[4] = {0, 0, 0, 0};
 			const double *y[4] = {y0, y1, y2, y3};
@@ -169,38 +152,8 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		const double *y0 = B + (size_t)k * b0;
 		double *w0 = W + off[b0];
 		int a = b0;
-		for (; wide && a + 7 < m1; a += 8) {
-			v8d c0 = {0};
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c0 += ld8(A[t] + a) * y0[t] + ld8(A[t + 1] + a) * y0[t + 1] +
-				      ld8(A[t + 2] + a) * y0[t + 2] + ld8(A[t + 3] + a) * y0[t + 3];
-			for (; t < k; t++)
-				c0 += ld8(A[t] + a) * y0[t];
-			if (dense) {
-				int r = map[0] + a;
-				st8(w0 + r, ld8(w0 + r) - c0);
-			} else {
-				for (int q = 0; q < 8; q++)
-					w0[map[a + q]] -= c0[q];
-			}
-		}
-		for (; a + 3 < m1; a += 4) {
-			v4d c0 = {0, 0, 0, 0};
-			int t = 0;
-			for (; t + 3 < k; t += 4)
-				c0 += ld4(A[t] + a) * y0[t] + ld4(A[t + 1] + a) * y0[t + 1] +
-				      ld4(A[t + 2] + a) * y0[t + 2] + ld4(A[t + 3] + a) * y0[t + 3];
-			for (; t < k; t++)
-				c0 += ld4(A[t] + a) * y0[t];
-			if (dense) {
-				int r = map[0] + a;
-				st4(w0 + r, ld4(w0 + r) - c0);
-			} else {
-				for (int q = 0; q < 4; q++)
-					w0[map[a + q]] -= c0[q];
-			}
-		}
+		GEMM_ROWS1(v8d, 8, wide);
+		GEMM_ROWS1(v4d, 4, 1);
 		for (; a < m1; a++) {
 			double c = 0;
 			int t = 0;
@@ -214,6 +167,32 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 	}
 }
 
+/* NW rows from a on of four columns in registers X0 .. X3 take the updates of the panel's
+ * columns c_lo .. c_hi - 1 in order, column c's multipliers for them at fc (the blocks of
+ * panel_factor, panel_rows and panel_update) */
+#define TAKE_UPDATES(V, c_lo, c_hi, fc) \
+	for (int c = (c_lo); c < (c_hi); c++) { \
+		V l = ldv(V, W + (size_t)nr * c + a); \
+		const double *f = (fc); \
+		X0 -= l * f[0]; \
+		X1 -= l * f[1]; \
+		X2 -= l * f[2]; \
+		X3 -= l * f[3]; \
+	}
+
+/* panel_factor's block: the updates of columns c_from .. c2 - 1 (their multipliers in F) to
+ * the block's four columns x0 .. x3, NW rows from a on kept in registers */
+#define FACTOR_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < rows; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, c_from, c2, F + 4 * c); \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
+
 /* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
  * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
  * pivot d_c at row c of column c, l_ac = w_ac / d_c below it. Entry (a, c') receives
@@ -222,56 +201,29 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
  * of every column before them with four (eight) rows of each in registers (each load of
  * l_c feeds four columns), then factorize themselves. The same operations on the same
  * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
- * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). F: [4w]
- * workspace. The first column whose pivot is not positive, or w. */
-FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
+ * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). Columns
+ * c_from .. w - 1 only (c_from a multiple of 4; 0: all), those before factorized and their
+ * updates to these taken already (panel_update()): each entry then receives the terms
+ * c = c_from .. c' - 1. F: [4w] workspace. The first column whose pivot is not positive,
+ * or w. */
+FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int c_from,
 				double *restrict F, double *const *restrict x, int wide)
 {
-	for (int c2 = 0; c2 < w; c2 += 4) {
+	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4;
 		double *x0 = W + (size_t)nr * c2;
-		for (int c = 0; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
+		for (int c = c_from; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
 			const double *lc = W + (size_t)nr * c;
 			for (int i = 0; i < nbk; i++)
 				F[4 * c + i] = lc[c2 + i] * lc[c];
 		}
-		if (nbk == 4 && c2 > 0) {
+		if (nbk == 4 && c2 > c_from) {
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
-			for (; wide && a + 7 < rows; a += 8) {
-				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
-				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v8d l = ld8(W + (size_t)nr * c + a);
-					const double *f = F + 4 * c;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				st8(x0 + a, X0);
-				st8(x1 + a, X1);
-				st8(x2 + a, X2);
-				st8(x3 + a, X3);
-			}
-			for (; a + 3 < rows; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = F + 4 * c;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
+			FACTOR_ROWS(v8d, 8, wide);
+			FACTOR_ROWS(v4d, 4, 1);
 			for (; a < rows; a++)
-				for (int c = 0; c < c2; c++) {
+				for (int c = c_from; c < c2; c++) {
 					double l = W[(size_t)nr * c + a];
 					const double *f = F + 4 * c;
 					x0[a] -= l * f[0];
@@ -282,7 +234,7 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 		} else {
 			for (int i = 0; i < nbk; i++) {
 				double *xi = x0 + (size_t)nr * i;
-				for (int c = 0; c < c2; c++) {
+				for (int c = c_from; c < c2; c++) {
 					const double *lc = W + (size_t)nr * c;
 					double f = F[4 * c + i];
 					for (int a = c2 + i; a < rows; a++)
@@ -308,86 +260,100 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w,
 	return w;
 }
 
+/* panel_rows' block: NW rows from a on of the four columns x0 .. x3 (pivots d0 .. d3),
+ * the updates of the columns before them, then their own, in registers */
+#define ROWS_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < a_hi; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, c_from, c2, Ff + (size_t)w * c + c2); \
+		X0 = X0 / d0; \
+		X1 -= X0 * f0[c2 + 1]; \
+		X2 -= X0 * f0[c2 + 2]; \
+		X3 -= X0 * f0[c2 + 3]; \
+		X1 = X1 / d1; \
+		X2 -= X1 * f1[c2 + 2]; \
+		X3 -= X1 * f1[c2 + 3]; \
+		X2 = X2 / d2; \
+		X3 -= X2 * f2[c2 + 3]; \
+		X3 = X3 / d3; \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
+
 /* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
  * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
  * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
  * whole panel, in the same order (rows below the diagonal block depend only on their own
- * row and on that block), and go into the factor's columns x[c]. */
-FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int a_hi,
-			       const double *restrict Ff, double *const *restrict x, int wide)
+ * row and on that block), and go into the factor's columns x[c]. Columns c_from .. w - 1
+ * only, as in panel_factor(). */
+FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int c_from, int a_lo,
+			       int a_hi, const double *restrict Ff, double *const *restrict x,
+			       int wide)
 {
-	for (int c2 = 0; c2 < w; c2 += 4) {
+	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
 		double *x0 = W + (size_t)nr * c2;
 		if (nbk == 4) {
 			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
 			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
 			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
-			for (; wide && a + 7 < a_hi; a += 8) {
-				v8d X0 = ld8(x0 + a), X1 = ld8(x1 + a);
-				v8d X2 = ld8(x2 + a), X3 = ld8(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v8d l = ld8(W + (size_t)nr * c + a);
-					const double *f = Ff + (size_t)w * c + c2;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				X0 = X0 / d0;
-				X1 -= X0 * f0[c2 + 1];
-				X2 -= X0 * f0[c2 + 2];
-				X3 -= X0 * f0[c2 + 3];
-				X1 = X1 / d1;
-				X2 -= X1 * f1[c2 + 2];
-				X3 -= X1 * f1[c2 + 3];
-				X2 = X2 / d2;
-				X3 -= X2 * f2[c2 + 3];
-				X3 = X3 / d3;
-				st8(x0 + a, X0);
-				st8(x1 + a, X1);
-				st8(x2 + a, X2);
-				st8(x3 + a, X3);
-			}
-			for (; a + 3 < a_hi; a += 4) {
-				v4d X0 = ld4(x0 + a), X1 = ld4(x1 + a);
-				v4d X2 = ld4(x2 + a), X3 = ld4(x3 + a);
-				for (int c = 0; c < c2; c++) {
-					v4d l = ld4(W + (size_t)nr * c + a);
-					const double *f = Ff + (size_t)w * c + c2;
-					X0 -= l * f[0];
-					X1 -= l * f[1];
-					X2 -= l * f[2];
-					X3 -= l * f[3];
-				}
-				X0 = X0 / d0;
-				X1 -= X0 * f0[c2 + 1];
-				X2 -= X0 * f0[c2 + 2];
-				X3 -= X0 * f0[c2 + 3];
-				X1 = X1 / d1;
-				X2 -= X1 * f1[c2 + 2];
-				X3 -= X1 * f1[c2 + 3];
-				X2 = X2 / d2;
-				X3 -= X2 * f2[c2 + 3];
-				X3 = X3 / d3;
-				st4(x0 + a, X0);
-				st4(x1 + a, X1);
-				st4(x2 + a, X2);
-				st4(x3 + a, X3);
-			}
+			ROWS_ROWS(v8d, 8, wide);
+			ROWS_ROWS(v4d, 4, 1);
 		}
 		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
 			for (int i = 0; i < nbk; i++) {
 				double *xi = x0 + (size_t)nr * i;
 				int ci = c2 + i;
-				for (int c = 0; c < ci; c++)
+				for (int c = c_from; c < ci; c++)
 					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
 				xi[a] /= xi[ci];
 			}
 	}
-	for (int c = 0; c < w; c++)
+	for (int c = c_from; c < w; c++)
 		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
 		       (a_hi - a_lo) * sizeof(double));
+}
+
+/* panel_update's block: NW rows from a on of the four columns x0 .. x3 take the updates of
+ * columns 0 .. k - 1 */
+#define UPDATE_ROWS(V, NW, more) \
+	for (; (more) && a + NW - 1 < a_hi; a += NW) { \
+		V X0 = ldv(V, x0 + a), X1 = ldv(V, x1 + a); \
+		V X2 = ldv(V, x2 + a), X3 = ldv(V, x3 + a); \
+		TAKE_UPDATES(V, 0, k, Fu + (size_t)ldu * c + (c2 - c_lo)); \
+		stv(V, x0 + a, X0); \
+		stv(V, x1 + a, X1); \
+		stv(V, x2 + a, X2); \
+		stv(V, x3 + a, X3); \
+	}
+
+/* Columns c_lo .. c_hi - 1 of the panel (c_lo >= k) take the updates of its columns 0 ..
+ * k - 1, factorized: entry (a, c') -= l_ac Fu[ldu c + c' - c_lo] for c = 0 .. k - 1 in that
+ * order, Fu[ldu c + c' - c_lo] = l_c'c d_c; rows a_lo .. a_hi - 1, those at or below each
+ * block of four columns' first only. The first k terms of each entry as panel_factor()
+ * and panel_rows() give them on the whole panel: with c_from = k they add the rest, so a
+ * large panel's diagonal block can go in two halves with the rows between them on the
+ * threads (supernodal.c). */
+FR_INLINE void panel_update_body(double *restrict W, int nr, int k, int c_lo, int c_hi,
+				 int a_lo, int a_hi, const double *restrict Fu, int ldu, int wide)
+{
+	for (int c2 = c_lo; c2 < c_hi; c2 += 4) {
+		int nbk = c_hi - c2 < 4 ? c_hi - c2 : 4, a = a_lo > c2 ? a_lo : c2;
+		double *x0 = W + (size_t)nr * c2;
+		if (nbk == 4) {
+			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			UPDATE_ROWS(v8d, 8, wide);
+			UPDATE_ROWS(v4d, 4, 1);
+		}
+		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
+			for (int i = 0; i < nbk; i++)
+				for (int c = 0; c < k; c++)
+					x0[(size_t)nr * i + a] -= W[(size_t)nr * c + a] *
+								  Fu[(size_t)ldu * c + c2 - c_lo + i];
+	}
 }
 
 /* one set of kernels for the target TGT (a string for the target attribute, or empty for
@@ -399,15 +365,25 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int a_lo, int 
 	{ \
 		gemm_sub_body(m1, m2, k, A, B, W, off, map, dense, WIDE); \
 	} \
-	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, double *F, \
-					     double *const *x) \
-	{ \
-		return panel_factor_body(W, nr, rows, w, F, x, WIDE); \
+	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, int c_from, \
+					     double *F, double *const *x) \
+	{ /* (c_from 0 a constant in its own copy: the whole panel's loops as they were) */ \
+		if (!c_from) \
+			return panel_factor_body(W, nr, rows, w, 0, F, x, WIDE); \
+		return panel_factor_body(W, nr, rows, w, c_from, F, x, WIDE); \
 	} \
-	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int a_lo, int a_hi, \
-					    const double *Ff, double *const *x) \
+	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int c_from, int a_lo, \
+					    int a_hi, const double *Ff, double *const *x) \
 	{ \
-		panel_rows_body(W, nr, w, a_lo, a_hi, Ff, x, WIDE); \
+		if (!c_from) \
+			panel_rows_body(W, nr, w, 0, a_lo, a_hi, Ff, x, WIDE); \
+		else \
+			panel_rows_body(W, nr, w, c_from, a_lo, a_hi, Ff, x, WIDE); \
+	} \
+	TGT static void panel_update_##SUFFIX(double *W, int nr, int k, int c_lo, int c_hi, \
+					      int a_lo, int a_hi, const double *Fu, int ldu) \
+	{ \
+		panel_update_body(W, nr, k, c_lo, c_hi, a_lo, a_hi, Fu, ldu, WIDE); \
 	}
 
 FR_DENSE_SET(sse2, , 0)
@@ -417,10 +393,13 @@ FR_DENSE_SET(avx512, __attribute__((target("avx512f"))), 1)
 #endif
 
 static const fr_dense sets[] = {
-	[FR_SIMD_SSE2] = {"sse2", gemm_sub_sse2, panel_factor_sse2, panel_rows_sse2},
+	[FR_SIMD_SSE2] = {"sse2", gemm_sub_sse2, panel_factor_sse2, panel_rows_sse2,
+			  panel_update_sse2},
 #ifdef FR_X86_PATHS
-	[FR_SIMD_AVX2] = {"avx2", gemm_sub_avx2, panel_factor_avx2, panel_rows_avx2},
-	[FR_SIMD_AVX512] = {"avx512", gemm_sub_avx512, panel_factor_avx512, panel_rows_avx512},
+	[FR_SIMD_AVX2] = {"avx2", gemm_sub_avx2, panel_factor_avx2, panel_rows_avx2,
+			  panel_update_avx2},
+	[FR_SIMD_AVX512] = {"avx512", gemm_sub_avx512, panel_factor_avx512, panel_rows_avx512,
+			    panel_update_avx512},
 #endif
 };
 
