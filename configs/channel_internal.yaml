@@ -16,15 +16,12 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 integrator: {plugin: heun, dt: 0.16}
 t1: {threshold: 0.01, new_length: 0.011}
 # The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
-# no defect is left at zeta = 0.1, nor in any corner of the study at Euler dt = 0.01
-# to t = 500 (docs/reliability.md). This file is the base of the study's sweeps
-# (configs/study/), which reach zeta = 0.2, where the model's own forces now and then fold a
-# wall cell (its two sides, where no T1 is allowed, closed on each other) or a concave cell
-# with no junction short enough for a T1 (a few checks in 4000 time units at heun
-# dt = 0.16), and a long junction of a concave cell can turn over (Euler dt = 0.01): those
-# are counted (summary.json: watchdog_defects) and the watchdog names each; any other
-# defect stops the run.
-watchdog: {every: 100, on_defect: warn}
+# no defect is left at zeta = 0.1, nor in any corner of the study at Euler dt = 0.01 to
+# t = 500 or the fast setting to 480 (docs/reliability.md), so the watchdog keeps its
+# default, on_defect: stop. The study's sweeps that reach zeta = 0.2 at the fast setting
+# (configs/study/), where the model's own forces now and then fold a cell that no T1 can
+# repair, set on_defect: warn themselves.
+watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}

@@ -15,12 +15,11 @@ dissipation: {plugin: mixed, eta: 1, xi: 0.01}
 integrator: {plugin: heun, dt: 0.04}
 t1: {threshold: 0.01, new_length: 0.011}
 # The T1 pass keeps every cell simple and the walls keep the tissue inside (docs/physics.md):
-# at zeta = 0.1 no defect is left (docs/reliability.md). This file is the base of
-# experiment 4's sweep (configs/study/exp4_mixed_xi.yaml), which reaches zeta = 0.2, where
-# the step still folds a few cells that no T1 can repair (1 check of 1,200 at xi = 1, heun
-# 0.04, t = 480), so the T1 pass defers them: those are counted (summary.json:
-# watchdog_defects) and reported; any other defect stops the run.
-watchdog: {every: 100, on_defect: warn}
+# no defect is left at zeta = 0.1, nor at xi = 1e-5, 0.1 and 1 at Euler dt = 0.01 to t = 500
+# or heun 0.04 to 480 (docs/reliability.md), so the watchdog keeps its default,
+# on_defect: stop. Experiment 4's sweep (configs/study/exp4_mixed_xi.yaml) reaches
+# zeta = 0.2, where a cell that no T1 can repair may fold, and sets on_defect: warn itself.
+watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}
   - {name: measure, until: 2e5}

@@ -160,6 +160,27 @@ for c in "$S"/configs/study/*.yaml "$S"/configs/study/campaign/*.yaml; do
 			-o "$T/sw_$n/runs/$r" --max-steps 20 -q
 	done
 done
+# the watchdog's default, on_defect: stop, in every shipped config (none has a defect:
+# docs/reliability.md, "The mesh watchdog"); warn in every run of a study sweep that reaches
+# zeta = 0.2 at the fast setting (heun), where the model folds a cell now and then that no
+# T1 repairs, and in no run of the others
+for c in "$S"/configs/*.yaml; do
+	n=$(basename "$c" .yaml)
+	grep -q "^  on_defect: stop$" "$T/cfg_$n/pipeline.resolved.yaml" && ok ||
+		bad "config $n: its watchdog's on_defect is not the default, stop"
+done
+for c in "$S"/configs/study/*.yaml; do
+	n=$(basename "$c" .yaml) reach=0 warns=0 runs=0
+	for p in "$T/sw_$n"/runs/*/pipeline.yaml; do
+		runs=$((runs + 1))
+		grep -q "^  on_defect: warn$" "$p" && warns=$((warns + 1))
+		[ "$(awk '/active_nematic, zeta:/ { z = $NF; sub(/}.*/, "", z); if (z + 0 >= 0.2) hi = 1 }
+			/plugin: heun/ { h = 1 } END { print hi && h ? 1 : 0 }' "$p")" = 1 ] && reach=1
+	done
+	if [ $reach = 1 ]; then [ $warns = $runs ]; else [ $warns = 0 ]; fi && ok ||
+		bad "sweep $n: $warns of its $runs runs have on_defect: warn, but it $([ $reach = 1 ] ||
+			echo "does not ")reach zeta = 0.2 at heun's step"
+done
 
 # the plugin reference in docs/ is the one the plugins describe
 "$V" plugins --markdown > "$T/ref.md" 2>/dev/null

@@ -11,6 +11,8 @@
 vmflow_sweep: 1
 base: ../channel_internal.yaml
 set:
+  # zeta = 0.2 at the fast setting folds a cell now and then that no T1 repairs (docs/reliability.md)
+  watchdog.on_defect: warn
   stages.0.until: 5000
   stages.1.until: 10000
   observers:

@@ -9,6 +9,8 @@
 vmflow_sweep: 1
 base: ../channel_internal.yaml
 set:
+  # zeta = 0.2 at the fast setting folds a cell now and then that no T1 repairs (docs/reliability.md)
+  watchdog.on_defect: warn
   observers:
     - {plugin: log, every: 100000}
     - {plugin: angles, interval: 500, window: measure}

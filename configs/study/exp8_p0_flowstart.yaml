@@ -11,6 +11,8 @@
 vmflow_sweep: 1
 base: ../flow_start.yaml
 set:
+  # zeta = 0.2 at the fast setting folds a cell now and then that no T1 repairs (docs/reliability.md)
+  watchdog.on_defect: warn
   observers:
     - {plugin: log, every: 100000}
     - {plugin: msd, interval: 500, window: measure}

@@ -10,6 +10,8 @@
 vmflow_sweep: 1
 base: ../flow_start.yaml
 set:
+  # zeta = 0.2 at the fast setting folds a cell now and then that no T1 repairs (docs/reliability.md)
+  watchdog.on_defect: warn
   tissue.cells: [24, 10]
   observers:
     - {plugin: log, every: 100000}

@@ -10,6 +10,8 @@
 vmflow_sweep: 1
 base: ../channel_internal.yaml
 set:
+  # zeta = 0.2 at the fast setting folds a cell now and then that no T1 repairs (docs/reliability.md)
+  watchdog.on_defect: warn
   stages.0.until: 3000
   stages.1.until: 6000
   observers:
