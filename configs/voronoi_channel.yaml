@@ -19,9 +19,10 @@ dissipation: {plugin: internal, eta: 1, xi: 1e-5}
 # stops it at its first step)
 integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
-# the T1 pass keeps every cell simple here too (seeds 1-3 to t = 100, and t = 1000, a check
-# every 10 steps: no defect; docs/reliability.md), so the watchdog keeps its default,
-# on_defect: stop
+# the T1 pass keeps every cell simple here too (a check every 10 steps: seeds 1-3 to
+# t = 100 and seed 1 to t = 1000, no defect; under substrate friction seed 2 to t = 200,
+# none either; docs/reliability.md, docs/stochastic.md), so the watchdog keeps its
+# default, on_defect: stop
 watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}
