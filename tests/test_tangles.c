@@ -773,8 +773,11 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 				  "1043-348 cross: a knot of 4 vertices"), "%s", msg);
 	ck_assert_msg(strstr(msg, "21 degrees apart") && strstr(msg, "3 are shorter than "
 		      "t1.threshold") && strstr(msg, "so the T1 pass deferred them"), "%s", msg);
-	ck_assert_msg(strstr(msg, "the step folded it: heun at dt = 0.16 moved the knot's "
-				  "vertices by up to 0.0066"), "%s", msg);
+	/* the knot's change of shape in the one step (0.0066 with its translation) */
+	ck_assert_msg(strstr(msg, "the one step of heun at dt = 0.16 since the last sound look "
+				  "(t = 2148) moved the knot's vertices by up to 0.0063 against one "
+				  "another, 1.7 times its span: a step that moves a knot by about its "
+				  "span can fold it"), "%s", msg);
 	/* (before, the watchdog called it a concave fold with no junction short enough) */
 	ck_assert_msg(!strstr(msg, "no junction of it is short enough"), "%s", msg);
 	/* a short junction of the knot that the rule gives no T1 is not called deferred:
@@ -788,6 +791,21 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 				  "pass deferred it; 2 of them have no T1 (junction touches a fixed "
 				  "vertex)"), "%s", say);
 	t.m->fixed[644] = 0;
+	th_close(&t);
+	/* looked at every 5 steps, the fold (made by the first step) is found at the fifth: what
+	 * moved is 5 steps' motion, and no one step is named as what folded it */
+	open_knot(&t, "{plugin: heun, dt: 0.16}", 0.01, 2150.08);
+	t.pl->watchdog.every = 5;
+	rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && fabs(t.ctx->t - 2148.8) < 1e-9, "rc %d at t = %g: %s", rc,
+		      t.ctx->t, msg);
+	ck_assert_msg(strstr(msg, "a knot of 4 vertices") && strstr(msg, "in the 5 steps of heun "
+		      "(dt = 0.16 now) since the last sound look (t = 2148)") && strstr(msg, "which "
+		      "step folded it, and by how much, is not measured"), "%s", msg);
+	ck_assert_msg(!strstr(msg, "the step folded it") && !strstr(msg, "the one step"), "%s", msg);
 	th_close(&t);
 	/* the same time in smaller steps: every cell simple at every step, T1s made */
 	const char *finer[] = {"{plugin: euler, dt: 0.01}", "{plugin: heun, dt: 0.04}"};

@@ -61,6 +61,7 @@ struct vm_run {
 	long t1log_offset; /* t1.csv length at the last checkpoint */
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
+	long good_step;    /* ctx.step at the last sound watchdog check */
 	long step_begin;   /* ctx.step when the loop started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */

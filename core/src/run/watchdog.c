@@ -299,24 +299,41 @@ int vm_watchdog_check(const vm_mesh *m, double area0, double tol, double thresho
  * dt = 0.16 moves them by 0.006 to 0.011 a step, half the knot's span to more than it, and
  * now and then carries one across the corner's side, while the same 0.16 time units in
  * heun steps of 0.04, or Euler's of 0.01, keep the cell simple, with the T1s or without
- * any (docs/reliability.md, "Knots at a sharp corner, folded by the step"). So the fold
- * is named as the step's, with what the step did. */
+ * any (docs/reliability.md, "Knots at a sharp corner, folded by the step"). What is
+ * measured here is the knot's change of shape: each vertex's move less the knot's mean
+ * move (a translation folds nothing), over the steps since the last sound look. Only
+ * when that is one step is it the step's move; the run does not try a smaller dt, so the
+ * step is named as what can fold such a knot, not as what folded this one. */
 static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 {
-	double top = 0;
-	for (int q = 0; q < k->n && r->good && r->good->nv == r->m->nv; q++) {
-		double d[2];
-		vm_box_delta(&r->m->box, r->good->x + 2 * k->v[q], r->m->x + 2 * k->v[q], d);
-		top = fmax(top, hypot(d[0], d[1]));
-	}
 	size_t at = strlen(msg);
-	if (!r->good || at + 1 >= (size_t)len)
+	if (!r->good || k->n < 1 || at + 1 >= (size_t)len)
 		return;
-	snprintf(msg + at, len - at, "; the step folded it: %s at dt = %g moved the knot's "
-		 "vertices by up to %.2g since the last sound look (t = %g), %.2g times its span, "
-		 "and a smaller dt keeps such a corner simple (docs/reliability.md, \"Knots at a "
-		 "sharp corner, folded by the step\")", r->integrator.slot->p->name, r->step_dt,
-		 top, r->good_t, k->span > 0 ? top / k->span : INFINITY);
+	double d[32][2], mean[2] = {0, 0}, top = 0;
+	for (int q = 0; q < k->n; q++) {
+		vm_box_delta(&r->m->box, r->good->x + 2 * k->v[q], r->m->x + 2 * k->v[q], d[q]);
+		mean[0] += d[q][0] / k->n;
+		mean[1] += d[q][1] / k->n;
+	}
+	for (int q = 0; q < k->n; q++)
+		top = fmax(top, hypot(d[q][0] - mean[0], d[q][1] - mean[1]));
+	long steps = r->ctx.step - r->good_step;
+	const char *name = r->integrator.slot->p->name;
+	double ratio = k->span > 0 ? top / k->span : INFINITY;
+	if (steps == 1)
+		snprintf(msg + at, len - at, "; the one step of %s at dt = %g since the last sound "
+			 "look (t = %g) moved the knot's vertices by up to %.2g against one "
+			 "another, %.2g times its span: a step that moves a knot by about its span "
+			 "can fold it, and a smaller dt may keep the corner simple "
+			 "(docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
+			 name, r->step_dt, r->good_t, top, ratio);
+	else
+		snprintf(msg + at, len - at, "; in the %ld steps of %s (dt = %g now) since the "
+			 "last sound look (t = %g) the knot's vertices moved by up to %.2g against "
+			 "one another, %.2g times its span; which step folded it, and by how much, "
+			 "is not measured (watchdog.every: 1 looks at every step; "
+			 "docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
+			 steps, name, r->step_dt, r->good_t, top, ratio);
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any
@@ -367,6 +384,7 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 				r->good = NULL;
 		}
 		r->good_t = r->ctx.t;
+		r->good_step = r->ctx.step;
 	}
 	r->tm.watchdog += vm_now() - w0;
 	if (!bad)
