@@ -229,7 +229,8 @@ mkdir -p "$T/other/runs"
 "$V" run "$T/seed/runs/seed=5/pipeline.yaml" -o "$T/other/runs/seed=6" -q --set stages.1.until=1e5 >/dev/null 2>&1 &
 opid=$!
 mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
-for i in $(seq 100); do [ -e "$T/other/runs/seed=6/.vmflow.lock" ] && break; sleep 0.05; done
+# (wait for this run's own pid in the lock: the file exists before flock is taken)
+for i in $(seq 400); do grep -q "pid=$opid" "$T/other/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1
 grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
 "$V" sweep status "$T/other" >"$T/s.log" 2>&1 # no sweep.tsv there: an error, not a crash
@@ -248,7 +249,8 @@ kill $opid; wait $opid 2>/dev/null
 # and a run of its own that holds its folder's lock is running
 "$V" run "$T/seed/runs/seed=6/pipeline.yaml" -o "$T/seed/runs/seed=6" --overwrite -q --set stages.1.until=1e5 >/dev/null 2>&1 &
 opid=$!
-for i in $(seq 100); do grep -q . "$T/seed/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
+# (the folder's lock file is left by the finished run, with its pid: wait for this run's)
+for i in $(seq 400); do grep -q "pid=$opid" "$T/seed/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1
 grep -q "3 runs: 2 done, 1 running" "$T/s.log" && ok || bad "status missed a running run: $(cat "$T/s.log")"
 kill $opid; wait $opid 2>/dev/null
