@@ -489,6 +489,111 @@ START_TEST(listed_pass_measures_what_may_have_moved)
 }
 END_TEST
 
+/* A pass's T1s as they come: after the T1 of e, the squared lengths of the junctions at
+ * its ends (the only ones it changes) and the junction the pass was at (the largest e
+ * so far: a T1 done with another, of a lower junction, comes after the other's) */
+typedef struct t1_snap {
+	const vm_mesh *m;
+	int n, at, e[512], f[512];
+	double len2[512];
+} t1_snap;
+
+static double len2_of(const vm_mesh *m, int e)
+{
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * m->edge[2 * e], m->x + 2 * m->edge[2 * e + 1], d);
+	return d[0] * d[0] + d[1] * d[1];
+}
+
+static void snap_t1_ends(void *data, int e, const vm_t1_cells *c)
+{
+	t1_snap *t = data;
+	(void)c;
+	t->at = e > t->at ? e : t->at;
+	for (int q = 0; q < 2; q++) {
+		int v = t->m->edge[2 * e + q];
+		for (int s = 0; s < t->m->vdeg[v]; s++) {
+			ck_assert_int_lt(t->n, 512);
+			int f = t->m->vedge[VM_MAXDEG * v + s];
+			t->e[t->n] = t->at;
+			t->f[t->n] = f;
+			t->len2[t->n++] = len2_of(t->m, f);
+		}
+	}
+}
+
+/* The listed pass counts every junction it reaches between threshold and turnover long
+ * once, as a look made or a look skipped (by its calm or by its due), whichever of its
+ * ways decides it (the calm's masks of a word, taken again after a T1 for the rest of the
+ * word; the test in full): per pass, looks + skipped grow by the number of junctions that
+ * long when the pass reached them, in index order (a junction at a T1's ends: as the
+ * last T1 of a lower junction left it, else as before the pass). A jostled tissue whose
+ * 240 junctions end within a word (the lanes past the last junction are padding), T1s
+ * back and forth. Fails if a skipped look is counted twice or not at all, or counted by
+ * a word's masks from before a T1 of the word that made the junction's calm say nothing
+ * (tried: both fail). */
+START_TEST(listed_pass_counts_each_junction_between_once)
+{
+	vm_mesh *m = lattice(10, 8, 1);
+	ck_assert_int_eq(m->ne % 64 != 0, 1);
+	vm_rng r;
+	vm_rng_seed(&r, 7);
+	vm_mesh_perturb(m, 0.15, &r);
+	vm_t1_list lst = {.skin = 0.05};
+	const double th = 0.25, to = 0.45, nl = 0.3;
+	double moved = INFINITY, *phase = malloc(m->nv * sizeof(double));
+	double *before = malloc(m->ne * sizeof(double));
+	t1_snap *t = calloc(1, sizeof *t);
+	t->m = m;
+	for (int i = 0; i < m->nv; i++)
+		phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+	long t1s = 0, t1_passes = 0;
+	for (int step = 0; step < 300; step++) {
+		long was = lst.looks + lst.skipped;
+		for (int e = 0; e < m->ne; e++)
+			before[e] = len2_of(m, e);
+		t->n = 0;
+		t->at = -1;
+		int n = vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL, snap_t1_ends,
+					  t);
+		ck_assert_int_ge(n, 0);
+		long between = 0;
+		for (int e = 0; e < m->ne; e++) {
+			double l2 = before[e];
+			for (int k = 0; k < t->n; k++)
+				if (t->f[k] == e && t->e[k] < e)
+					l2 = t->len2[k];
+			between += l2 >= th * th && l2 < to * to;
+		}
+		ck_assert_msg(lst.looks + lst.skipped - was == between,
+			      "step %d: %ld looks and skips, %ld junctions between threshold and "
+			      "turnover (%d T1s)", step, lst.looks + lst.skipped - was, between, n);
+		t1s += n;
+		t1_passes += n > 0;
+		moved = 0;
+		for (int i = 0; i < m->nv; i++) {
+			double ph = phase[i], w = 0.05;
+			double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
+			double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
+			moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
+			m->x[2 * i] += dx;
+			m->x[2 * i + 1] += dy;
+		}
+		vm_mesh_wrap(m);
+	}
+	/* passes with T1s and without, and most looks skipped */
+	ck_assert_int_gt(t1s, 50);
+	ck_assert_int_gt(t1_passes, 20);
+	ck_assert_int_lt(t1_passes, 280);
+	ck_assert_int_gt(lst.skipped, lst.looks);
+	free(phase);
+	free(before);
+	free(t);
+	vm_t1_list_free(&lst);
+	vm_mesh_free(m);
+}
+END_TEST
+
 /* squared distance from p to segment q1-q2 */
 static double point_seg2(const double *p, const double *q1, const double *q2)
 {
@@ -674,6 +779,7 @@ int main(void)
 	tcase_add_test(tc, unwrapped_centres_survive_t1s);
 	tcase_add_test(tc, listed_pass_follows_its_t1s_as_the_full_pass);
 	tcase_add_test(tc, listed_pass_measures_what_may_have_moved);
+	tcase_add_test(tc, listed_pass_counts_each_junction_between_once);
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
 	tcase_add_test(tc, junction_cells_count);

@@ -12,6 +12,10 @@
 
 #include "tissue.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 /* The checks (the turn-over looks, the soundness of a T1's cells, its undo record and the
  * looks it makes due) are functions of their own, never inlined, so that callgrind counts
  * them apart (bench/checks_cost.sh, docs/physics.md "What the checks cost"); a call costs
@@ -972,20 +976,44 @@ static void calm_note(const t1_rule *r, int e, double len2)
 	}
 }
 
-/* t1_try's result for listed junction e from its calm alone, if that says it (1): longer
- * than both, nothing to do; between them with its look not due, a look skipped. 0: test
- * it (a T1's place moved a vertex no bound counts: every junction is). */
-static inline int calm_skip(const t1_rule *r, int e)
+/* t1_try's result for the listed junctions of word w in bits, from lane k0 on (k0 even),
+ * from their calm alone: those it says nothing of, to be tested (a T1's place moved a
+ * vertex no bound counts: every junction is). The others are longer than both, nothing
+ * to do, or between them with their looks not due, looks skipped: *skipped (which of
+ * bits). A junction's answer is three compares (total < calm, under, total < due), each
+ * taken or not as its data say: a branch on them misses at every third listed junction.
+ * So they are made for the word's lanes at once, two by two, into masks (the list's
+ * arrays are padded to whole words), and the pass branches only on the junctions left
+ * to test. */
+static inline uint64_t calm_todo(const t1_rule *r, int w, int k0, uint64_t bits,
+				 uint64_t *skipped)
 {
-	if (*r->blind || !(r->total < r->calm[e]))
-		return 0;
-	if (!r->under[e])
-		return 1;
-	if (r->total < r->due[e]) {
-		r->looks[1]++;
-		return 1;
+	*skipped = 0;
+	if (*r->blind)
+		return bits;
+	const double *calm = r->calm + 64 * w, *due = r->due + 64 * w;
+	const unsigned char *under = r->under + 64 * w;
+	uint64_t c = 0, d = 0, nu = 0; /* calm holds; look not due; not under */
+#if defined(__SSE2__)
+	const __m128d t = _mm_set1_pd(r->total);
+	for (int k = k0; k < 64; k += 2) {
+		c |= (uint64_t)_mm_movemask_pd(_mm_cmplt_pd(t, _mm_loadu_pd(calm + k))) << k;
+		d |= (uint64_t)_mm_movemask_pd(_mm_cmplt_pd(t, _mm_loadu_pd(due + k))) << k;
 	}
-	return 0;
+	const __m128i z = _mm_setzero_si128();
+	for (int k = k0 & ~15; k < 64; k += 16) {
+		__m128i u = _mm_loadu_si128((const __m128i *)(under + k));
+		nu |= (uint64_t)(unsigned)_mm_movemask_epi8(_mm_cmpeq_epi8(u, z)) << k;
+	}
+#else
+	for (int k = k0; k < 64; k++) {
+		c |= (uint64_t)(r->total < calm[k]) << k;
+		d |= (uint64_t)(r->total < due[k]) << k;
+		nu |= (uint64_t)(under[k] == 0) << k;
+	}
+#endif
+	*skipped = bits & c & ~nu & d;
+	return bits & ~(c & (nu | d));
 }
 
 /* junction e: a T1 if it is shorter than the threshold (the length test as in the geometry
@@ -1089,7 +1117,7 @@ static void scan_words(void *arg, int item)
 		while (bits) {
 			int b = __builtin_ctzll(bits), e = 64 * w + b;
 			bits &= bits - 1;
-			/* calm_skip at the pass's start (nothing blind yet) */
+			/* calm_todo at the pass's start (nothing blind yet) */
 			if (r->total < r->calm[e] && (!r->under[e] || r->total < r->due[e]))
 				continue;
 			if (r->total < r->due[e])
@@ -1187,15 +1215,22 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			vm_t1_list_free(l);
 			l->skin = keep_skin;
 			l->nwords = (m->ne + 63) / 64;
+			/* due, calm and under padded to whole words for calm_todo: the lanes past
+			 * the last junction say nothing (no bit of near stands for them) */
+			size_t np = 64 * (size_t)(l->nwords ? l->nwords : 1);
 			l->near = malloc((size_t)(l->nwords ? l->nwords : 1) * sizeof(uint64_t));
-			l->due = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
+			l->due = malloc(np * sizeof(double));
 			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
-			l->calm = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
-			l->under = malloc((size_t)(m->ne ? m->ne : 1));
+			l->calm = malloc(np * sizeof(double));
+			l->under = malloc(np);
 			if (!l->near || !l->due || !l->seen || !l->calm || !l->under) {
 				vm_t1_list_free(l);
 				l->skin = keep_skin;
 				return VM_ENOMEM;
+			}
+			for (size_t e = (size_t)m->ne; e < np; e++) {
+				l->due[e] = l->calm[e] = -INFINITY;
+				l->under[e] = 0;
 			}
 			l->mesh = m;
 			l->ne = m->ne;
@@ -1249,23 +1284,29 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	} else {
 		/* the listed junctions in index order; a T1 may list later ones of this word
 		 * or of later words (list_mark_t1), which this pass then tests too (as
-		 * vm_t1_pass would): the word is read again after one */
+		 * vm_t1_pass would): the word is read again after one, and its calm answers
+		 * taken again for the junctions after it (after a place that made the pass
+		 * blind, too); a junction's answer counts as the pass reaches it */
 		for (int w = 0; w < l->nwords; w++) {
-			uint64_t bits = l->near[w];
-			while (bits) {
-				int b = __builtin_ctzll(bits), e = 64 * w + b;
-				if (calm_skip(&r, e)) {
-					bits &= bits - 1;
-					continue;
-				}
+			uint64_t bits = l->near[w], skipped;
+			uint64_t todo = calm_todo(&r, w, 0, bits, &skipped);
+			while (todo) {
+				int b = __builtin_ctzll(todo), e = 64 * w + b;
 				double len2;
 				int rc = t1_next(m, &vb, e, &r, sl, &len2);
 				if (rc < 0)
 					return rc;
 				count += rc;
 				/* the bits above b (2 << 63 is 0: none) */
-				bits = (rc ? l->near[w] : bits) & ~((2ull << b) - 1);
+				uint64_t above = ~((2ull << b) - 1), again;
+				todo &= above;
+				if (rc || blind) {
+					bits = (rc ? l->near[w] : bits) & above;
+					todo = calm_todo(&r, w, (b + 1) & ~1, bits, &again);
+					skipped = (skipped & ~above) | again;
+				}
 			}
+			looks[1] += __builtin_popcountll(skipped);
 		}
 	}
 	l->version = m->topo_version;
