@@ -95,6 +95,61 @@ START_TEST(junction_cells_count)
 }
 END_TEST
 
+/* vm_cell_find is the first slot of the vertex among the cell's first cell_nv, -1 past
+ * them: after T1s that shortened cells (a removed slot leaves a copy of the last vertex
+ * past the end), in cells as long as the stride (no slot read past it is looked at) and
+ * for vertices not in the cell. Fails if a slot past cell_nv is taken for one. */
+START_TEST(cell_find_looks_within_the_cell)
+{
+	vm_mesh *m = lattice(6, 4, 1);
+	vm_rng r;
+	vm_rng_seed(&r, 3);
+	int t1s = 0, past = 0, full = 0;
+	for (int round = 0; round < 40; round++) {
+		vm_t1_cells cc;
+		int e = (int)(vm_rng_uniform(&r) * m->ne);
+		t1s += !vm_t1_blocked(m, e, &cc) && vm_t1_apply(m, e, 0.1, NULL) == VM_OK;
+		for (int c = 0; c < m->nc; c++) {
+			const int *cv = vm_cell_verts(m, c);
+			int n = m->cell_nv[c];
+			full += n == m->cstride;
+			for (int v = 0; v < m->nv; v++) {
+				int k = -1;
+				for (int q = n - 1; q >= 0; q--)
+					k = cv[q] == v ? q : k;
+				past += k < 0 && n < m->cstride && cv[n] == v;
+				ck_assert_int_eq(vm_cell_find(m, c, v), k);
+			}
+		}
+	}
+	ck_assert_int_gt(t1s, 20);
+	ck_assert_int_gt(past, 0);
+	vm_mesh_free(m);
+	/* cells filling their stride: a stride of 6 for hexagons */
+	vm_lattice_spec sp = {4, 4, 1.0, 1};
+	char err[256];
+	ck_assert_msg(vm_lattice_hex(&m, &sp, err, sizeof err) == VM_OK, "%s", err);
+	vm_mesh *tight;
+	ck_assert_int_eq(vm_mesh_alloc(&tight, m->nv, m->nc, 6), VM_OK);
+	memcpy(tight->x, m->x, 2 * m->nv * sizeof(double));
+	tight->box = m->box;
+	for (int c = 0; c < m->nc; c++) {
+		ck_assert_int_eq(m->cell_nv[c], 6);
+		tight->cell_nv[c] = 6;
+		memcpy(vm_cell_verts(tight, c), vm_cell_verts(m, c), 6 * sizeof(int));
+	}
+	for (int c = 0; c < m->nc; c++) {
+		const int *cv = vm_cell_verts(tight, c);
+		for (int q = 0; q < 6; q++)
+			ck_assert_int_eq(vm_cell_find(tight, c, cv[q]), q);
+		full++;
+	}
+	ck_assert_int_gt(full, 0);
+	vm_mesh_free(tight);
+	vm_mesh_free(m);
+}
+END_TEST
+
 START_TEST(perturb_seeded)
 {
 	vm_mesh *a = lattice(6, 4, 1), *b = lattice(6, 4, 1);
@@ -783,6 +838,7 @@ int main(void)
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
 	tcase_add_test(tc, junction_cells_count);
+	tcase_add_test(tc, cell_find_looks_within_the_cell);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }

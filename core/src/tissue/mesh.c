@@ -6,6 +6,10 @@
 
 #include "tissue/tissue.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 double vm_mesh_bytes(double nv, double nc, int cstride)
 {
 	/* x f v, fixed, image, vdeg, vnb vedge vcell, edge; cell_nv, cell_v, type, shift, wall */
@@ -133,10 +137,28 @@ int vm_mesh_restride(vm_mesh *m, int cstride)
 	return VM_OK;
 }
 
+/* The first slot of v: with SSE2, four slots a compare into a mask, for the slots up to
+ * the cell's length rounded up to four (within the stride: read, not looked at past the
+ * length), so that the loop's count is the cell's quarter-length, the same for most
+ * cells, and not where v is, which differs at every call (the T1 pass asks ~200 times a
+ * step, and a branch on the slot missed at nearly every one). */
 int vm_cell_find(const vm_mesh *m, int c, int v)
 {
 	const int *cv = vm_cell_verts(m, c);
-	for (int k = 0; k < m->cell_nv[c]; k++)
+	int n = m->cell_nv[c];
+#if defined(__SSE2__)
+	if (n <= 32 && ((n + 3) & ~3) <= m->cstride) {
+		const __m128i vv = _mm_set1_epi32(v);
+		uint32_t hit = 0;
+		for (int k = 0; k < n; k += 4) {
+			__m128i q = _mm_cmpeq_epi32(_mm_loadu_si128((const __m128i *)(cv + k)), vv);
+			hit |= (uint32_t)_mm_movemask_ps(_mm_castsi128_ps(q)) << k;
+		}
+		hit &= n < 32 ? (1u << n) - 1 : ~0u;
+		return hit ? __builtin_ctz(hit) : -1;
+	}
+#endif
+	for (int k = 0; k < n; k++)
 		if (cv[k] == v)
 			return k;
 	return -1;

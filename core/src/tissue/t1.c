@@ -22,14 +22,21 @@
  * a few instructions against their hundreds. */
 #define T1_CHECK __attribute__((noinline))
 
+/* The T1 pass's small searches (a vertex's cell or neighbour slot, a cell's neighbour of
+ * a slot) take the answer by selects over every slot, not a branch at the one found:
+ * which slot it is differs at every call, and a branch on it is missed at about every
+ * other one. A neighbour slot is k + 1 < n ? k + 1 : 0, not (k + 1) % n: a division
+ * on the path to the compare is tens of cycles. */
+
+/* v's first cell other than ca and cb, -1 if none */
 static int third_cell(const vm_mesh *m, int v, int ca, int cb)
 {
-	for (int s = 0; s < VM_MAXDEG; s++) {
+	int third = -1;
+	for (int s = VM_MAXDEG - 1; s >= 0; s--) {
 		int c = m->vcell[VM_MAXDEG * v + s];
-		if (c >= 0 && c != ca && c != cb)
-			return c;
+		third = (c >= 0) & (c != ca) & (c != cb) ? c : third;
 	}
-	return -1;
+	return third;
 }
 
 const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cc)
@@ -46,10 +53,13 @@ const char *vm_t1_blocked(const vm_mesh *m, int e, vm_t1_cells *cc)
 			continue;
 		int k = vm_cell_find(m, c, a), n = m->cell_nv[c];
 		const int *cv = vm_cell_verts(m, c);
-		if (cv[(k + 1) % n] == b)
-			c1 = c;
-		else if (cv[(k + n - 1) % n] == b)
-			c2 = c;
+		/* (k + 1) % n and (k + n - 1) % n by masks, k = -1 (a not in c) included */
+		int nx = k + 1, pv = k - 1;
+		nx -= n & -(nx >= n);
+		pv += n & -(pv < 0);
+		int is1 = cv[nx] == b, is2 = (is1 ^ 1) & (cv[pv] == b);
+		c1 = is1 ? c : c1;
+		c2 = is2 ? c : c2;
 	}
 	if (c1 < 0 || c2 < 0)
 		return "junction on a free edge";
@@ -101,19 +111,21 @@ static void cell_insert_after(vm_mesh *m, int c, int u, int v)
 	m->cell_nv[c] = n + 1;
 }
 
+/* the first of v's junction slots that leads to nb, -1 if none */
 static int slot_of(const vm_mesh *m, int v, int nb)
 {
-	for (int s = 0; s < m->vdeg[v]; s++)
-		if (m->vnb[VM_MAXDEG * v + s] == nb)
-			return s;
-	return -1;
+	int d = m->vdeg[v], k = -1;
+	for (int s = VM_MAXDEG - 1; s >= 0; s--)
+		k = (s < d) & (m->vnb[VM_MAXDEG * v + s] == nb) ? s : k;
+	return k;
 }
 
 static void replace_cell(vm_mesh *m, int v, int from, int to)
 {
-	for (int s = 0; s < VM_MAXDEG; s++)
-		if (m->vcell[VM_MAXDEG * v + s] == from)
-			m->vcell[VM_MAXDEG * v + s] = to;
+	for (int s = 0; s < VM_MAXDEG; s++) {
+		int c = m->vcell[VM_MAXDEG * v + s];
+		m->vcell[VM_MAXDEG * v + s] = c == from ? to : c;
+	}
 }
 
 /* the T1 of junction e, whose cells vm_t1_blocked found (cc, completed with the rewired
@@ -132,7 +144,7 @@ static int apply_at(vm_mesh *m, int e, double new_len, const double *dir, double
 	const int *v1 = vm_cell_verts(m, cc.c1), *v2 = vm_cell_verts(m, cc.c2);
 	int n1 = m->cell_nv[cc.c1], n2 = m->cell_nv[cc.c2];
 	int ka = vm_cell_find(m, cc.c1, a), kb = vm_cell_find(m, cc.c2, b);
-	int a1 = v1[(ka + n1 - 1) % n1], b2 = v2[(kb + n2 - 1) % n2];
+	int a1 = v1[ka > 0 ? ka - 1 : ka + n1 - 1], b2 = v2[kb > 0 ? kb - 1 : kb + n2 - 1];
 
 	/* cells about to lose their first vertex keep their unwrapped centre continuous */
 	if (v1[0] == a)
