@@ -5,7 +5,8 @@
 # usage: bench/before_after.sh OLD_BUILD NEW_BUILD [ROUNDS] [SCENES_DIR]
 #        (default 2 rounds; scenes: NEW_BUILD/scenes, made by bench/make_scenes.sh when
 #        missing)
-# Each line: round, build (old/new), then vmflow_bench's columns for the scene.
+# Each line: round, build (old/new), then vmflow_bench's columns for the scene; the
+# substrate channel from t = 2000 last (SUB_STEPS, default 20000 as in `make bench`).
 set -eu
 OLD=$(cd "$1" && pwd)
 NEW=$(cd "$2" && pwd)
@@ -28,6 +29,11 @@ both() { # round label args...
 	one "$r" old "$label" "$OLD" "$@"
 	one "$r" new "$label" "$NEW" "$@"
 }
+sub() { # round tag build: make bench's substrate row (its config keeps no factor to profile)
+	"$3/vmflow_bench" configs/channel_substrate.yaml \
+		--state "$S/channel48x14_substrate_t2000.json" --steps ${SUB_STEPS:-20000} --outputs \
+		2>/dev/null | tail -1 | sed "s|^configs/channel_substrate.yaml *|$1 $2 substrate-euler |"
+}
 r=1
 while [ "$r" -le "$ROUNDS" ]; do
 	both $r "internal-euler-lattice" --set "$E" --warmup 20000 --steps 20000
@@ -39,5 +45,7 @@ while [ "$r" -le "$ROUNDS" ]; do
 		--state "$S/channel48x14_zeta0.1_flowing.json" --steps 1563
 	both $r "flowing-euler" --set "$E" \
 		--state "$S/channel48x14_zeta0.1_flowing.json" --steps 25000
+	sub $r old "$OLD"
+	sub $r new "$NEW"
 	r=$((r + 1))
 done
