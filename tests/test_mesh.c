@@ -657,6 +657,104 @@ START_TEST(skipped_looks_stay_bounds_through_t1s)
 }
 END_TEST
 
+/* the four vertices of each T1 of a pass (a, b, a1, b2), as the done hook sees them */
+typedef struct t1_fours {
+	const vm_mesh *m;
+	int n, v[256][4];
+} t1_fours;
+
+static void note_four(void *data, int e, const vm_t1_cells *c)
+{
+	t1_fours *f = data;
+	const vm_mesh *m = f->m;
+	if (f->n == 256)
+		return;
+	int *t = f->v[f->n++];
+	t[0] = m->edge[2 * e];
+	t[1] = m->edge[2 * e + 1];
+	t[2] = m->edge[2 * c->e1 + 1];
+	t[3] = m->edge[2 * c->e2 + 1];
+}
+
+/* What a T1 leaves of the looks next to the vertices it rewired stays a bound whatever
+ * the rewiring put beyond them: after every pass, each junction g at a neighbour u of one
+ * of a T1's four vertices v (u not one of them, g not u-v), looked at in no later pass
+ * than before (seen below the total) and not due, is ahead by no more than half of what
+ * u-v has to shrink by to be shorter than turnover (before that no look compares what
+ * lies beyond it): were the new junctions beyond v right against g's other end, its
+ * skipped look would still find nothing. A jostled tissue (vertices circling slowly)
+ * with T1s back and forth whose new junctions are little longer than the threshold, as
+ * the study's, and a turnover above most of its junction lengths. Fails if the rewired
+ * neighbour's rule keeps a look that is ahead by more (tried: keeping those ahead by up
+ * to two thirds of the shrink fails at step 103 of the first round). */
+START_TEST(rewired_neighbours_looks_stay_bounds_whatever_lies_beyond)
+{
+	long checked = 0, t1s = 0;
+	for (int round = 0; round < 4; round++) {
+		vm_mesh *m = lattice(8, 8, 1);
+		vm_rng r;
+		vm_rng_seed(&r, 51 + round);
+		vm_mesh_perturb(m, 0.3, &r);
+		vm_t1_list lst = {.skin = 0.05};
+		double moved = INFINITY, th = 0.1, to = 0.8, nl = 0.12;
+		double *phase = malloc(m->nv * sizeof(double));
+		for (int i = 0; i < m->nv; i++)
+			phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+		t1_fours *f = malloc(sizeof *f);
+		f->m = m;
+		for (int step = 0; step < 300; step++) {
+			f->n = 0;
+			t1s += vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL,
+						 note_four, f);
+			ck_assert_int_lt(f->n, 256);
+			for (int k = 0; k < f->n; k++)
+				for (int i = 0; i < 4; i++) {
+					int v = f->v[k][i];
+					for (int s = 0; s < m->vdeg[v]; s++) {
+						int u = m->vnb[VM_MAXDEG * v + s], four = 0;
+						for (int j = 0; j < 4; j++)
+							four |= u == f->v[k][j];
+						if (four)
+							continue;
+						double d[2];
+						vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+						double shrink = hypot(d[0], d[1]) - to;
+						for (int q = 0; q < m->vdeg[u]; q++) {
+							int g = m->vedge[VM_MAXDEG * u + q];
+							double ahead = lst.due[g] - lst.total;
+							if (m->vnb[VM_MAXDEG * u + q] == v ||
+							    !(lst.seen[g] < lst.total) || !(ahead > 0) ||
+							    !isfinite(ahead))
+								continue;
+							ck_assert_msg(0.5 * shrink >= ahead - 1e-12,
+								      "round %d, step %d, junction %d next "
+								      "to rewired vertex %d: look due in "
+								      "%g, half the shrink %g", round,
+								      step, g, v, ahead, 0.5 * shrink);
+							checked++;
+						}
+					}
+				}
+			moved = 0;
+			for (int i = 0; i < m->nv; i++) {
+				double ph = phase[i], w = 0.02;
+				double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
+				double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
+				moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
+				m->x[2 * i] += dx;
+				m->x[2 * i + 1] += dy;
+			}
+			vm_mesh_wrap(m);
+		}
+		free(f);
+		free(phase);
+		vm_t1_list_free(&lst);
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(t1s > 50 && checked > 50, "%ld T1s, %ld kept looks checked", t1s, checked);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("mesh");
@@ -676,6 +774,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_measures_what_may_have_moved);
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
+	tcase_add_test(tc, rewired_neighbours_looks_stay_bounds_whatever_lies_beyond);
 	tcase_add_test(tc, junction_cells_count);
 	suite_add_tcase(s, tc);
 	return th_main(s);

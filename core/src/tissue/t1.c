@@ -456,14 +456,14 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, double *calm, int e)
 
 /* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
  * positions within two junctions of its junction's ends: the looks of the junctions
- * there are due as much earlier as a or b moved (and seen as much earlier). It reads the
- * adjacency of its ends and of their neighbours: the looks of the junctions at one of the
- * four are due. So are those of the junctions next to them, unless their junction to
- * the rewired vertex was, at their last look, no shorter than turnover plus twice the gap
- * the look noted: through a junction that short the look compared the pairs beyond it
- * (and across a longer one its gap stood on those pairs as much as on that junction's
- * shrinking to turnover), and the rewiring put other junctions there. Past that length
- * the junction's shrinking alone bounds the gap, whatever lies beyond it. */
+ * there are due as much earlier as a or b moved. It reads the adjacency of its ends and
+ * of their neighbours: the looks of the junctions at one of the four are due. So are
+ * those of the junctions next to them, unless their junction to the rewired vertex is
+ * no shorter than turnover plus twice how far the look is still ahead: a look compares
+ * what lies beyond a neighbour junction only once that is shorter than turnover, and
+ * counts it as no nearer than what the junction has to shrink by until then, so that
+ * the junction's shrinking alone bounds the rest of the gap, whatever the rewiring put
+ * beyond it. */
 static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
 			const double old[2][2])
 {
@@ -478,43 +478,42 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 		moved = l > moved ? l : moved;
 	}
 	/* each junction with an end within two junctions of a or b once (more only where
-	 * the tissue's loops are that short): those at a and b, then each neighbour u's
-	 * others, then each of u's other neighbours' others (the paths a-b-u and b-a-u
-	 * reach a's and b's neighbours, which are b's and a's too) */
+	 * the tissue's loops are that short), but those at the four, due below: each
+	 * neighbour u's others but for a1's and b2's, then each of u's other neighbours'
+	 * others (the paths a-b-u and b-a-u reach a's and b's neighbours, which are b's and
+	 * a's too) */
 	for (int i = 0; i < 2; i++)
 		for (int s = 0; s < 3; s++) {
-			int u = m->vnb[VM_MAXDEG * t[i] + s], f = m->vedge[VM_MAXDEG * t[i] + s];
-			if (u == t[1 - i]) {
-				if (i)
-					continue; /* a-b, lowered from a */
-			} else {
-				for (int q = 0; q < m->vdeg[u]; q++) {
-					int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
-					if (w == t[i])
-						continue;
+			int u = m->vnb[VM_MAXDEG * t[i] + s];
+			if (u == t[1 - i])
+				continue;
+			int four = u == t[2] || u == t[3];
+			for (int q = 0; q < m->vdeg[u]; q++) {
+				int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
+				if (w == t[i])
+					continue;
+				if (!four)
 					due[g] -= moved;
-					r->seen[g] -= moved;
-					for (int z = 0; z < m->vdeg[w]; z++) {
-						int h = m->vedge[VM_MAXDEG * w + z];
-						if (m->vnb[VM_MAXDEG * w + z] == u)
-							continue;
+				for (int z = 0; z < m->vdeg[w]; z++) {
+					int h = m->vedge[VM_MAXDEG * w + z];
+					if (m->vnb[VM_MAXDEG * w + z] != u)
 						due[h] -= moved;
-						r->seen[h] -= moved;
-					}
 				}
 			}
-			due[f] -= moved;
-			r->seen[f] -= moved;
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
 		for (int s = 0; s < m->vdeg[v]; s++) {
 			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
 			due[f] = -INFINITY;
-			/* u-v at the last looks of u's junctions: no shorter than now less
-			 * twice the moves since (the T1s' moves counted in seen); the gap
-			 * a look noted is due - seen (both lowered alike since). Measured
-			 * once one of them is not due already (nothing to decide there). */
+			/* u one of the four: its junctions are all due (at its own turn) */
+			if (u == t[0] || u == t[1] || u == t[2] || u == t[3])
+				continue;
+			/* u's other junctions: what lies beyond u-v counts for their looks as
+			 * no nearer than u-v has to shrink by to be shorter than turnover
+			 * (before that no look compares it), so that a look ahead by less than
+			 * half that stays a bound whatever the T1 put there. u-v measured once
+			 * one of them is not due already (nothing to decide there). */
 			double l = NAN;
 			for (int q = 0; q < m->vdeg[u]; q++) {
 				int g = m->vedge[VM_MAXDEG * u + q];
@@ -525,8 +524,7 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 					vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
 					l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
 				}
-				double gap = due[g] - r->seen[g];
-				if (!(l - 2 * (r->total - r->seen[g]) >= r->to + 2 * (gap > 0 ? gap : 0)))
+				if (!(l >= r->to + 2 * (due[g] - r->total)))
 					due[g] = -INFINITY;
 			}
 		}
