@@ -293,6 +293,87 @@ START_TEST(t1_that_would_cross_is_deferred)
 }
 END_TEST
 
+/* The undo of a deferred T1 for every junction of a periodic tissue, as built and moved
+ * across the box's edges twice: the geometry of t1_that_would_cross_is_deferred built
+ * about each junction in turn (those at which the pass then defers the T1), after which
+ * the mesh is as it was, bit for bit. The undo record keeps only what a T1 changes (where
+ * a and b sat in their cells, not the lists): among these are T1s whose c1 or c2 starts
+ * at a or b, T1s across the box's edges (images) and T1s that re-anchor a cell's centre
+ * there (its shift). Fails if the undo misses anything a T1 changes (tried: c2's shift
+ * left as the T1 made it fails). */
+START_TEST(every_deferred_t1_leaves_the_mesh_as_it_was)
+{
+	vm_mesh *m0 = lattice(6, 4);
+	int deferred = 0, first = 0, images = 0, shifts = 0;
+	/* the tissue as built, then moved across the box's edges, so that other cells of
+	 * the T1s straddle them */
+	for (int k = 0; k < 3 * m0->ne; k++) {
+		int e = k % m0->ne;
+		if (k && !e) {
+			for (int i = 0; i < m0->nv; i++) {
+				m0->x[2 * i] += 0.37;
+				m0->x[2 * i + 1] += 0.29;
+			}
+			vm_mesh_wrap(m0);
+		}
+		vm_mesh *m;
+		ck_assert_int_eq(vm_mesh_copy(&m, m0), VM_OK);
+		vm_t1_cells cc;
+		if (vm_t1_blocked(m, e, &cc)) {
+			vm_mesh_free(m);
+			continue;
+		}
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		double u[2], d[2];
+		unit_of(m, e, u);
+		place(m, e, 0.002, u[0], u[1]);
+		int w = around(m, cc.c1, b, 2), w2 = around(m, cc.c4, b, 2);
+		vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+		m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
+		m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
+		vm_mesh_wrap_vertex(m, w);
+		m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
+		m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
+		vm_mesh_wrap_vertex(m, w2);
+		vm_mesh *keep, *plain;
+		ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
+		ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+		ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+		int moved_image = memcmp(plain->image, m->image, 2 * (size_t)m->nv * sizeof(int));
+		int moved_shift = memcmp(plain->cell_shift, m->cell_shift, 2 * (size_t)m->nc * sizeof(int));
+		if (unsound(m) || vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL)) {
+			vm_mesh_free(plain);
+			vm_mesh_free(keep);
+			vm_mesh_free(m);
+			continue;
+		}
+		deferred++;
+		first += vm_cell_verts(m, cc.c1)[0] == a || vm_cell_verts(m, cc.c2)[0] == b;
+		images += moved_image != 0;
+		shifts += moved_shift != 0;
+		ck_assert_uint_eq(m->topo_version, keep->topo_version);
+		ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
+		ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
+		ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+		ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
+		ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
+		for (int c = 0; c < m->nc; c++)
+			ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
+					 m->cell_nv[c] * sizeof(int));
+		vm_mesh_free(plain);
+		vm_mesh_free(keep);
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(deferred >= 20 && first > 0 && images > 0 && shifts > 0, "%d T1s deferred, "
+		      "%d with a cell starting at a or b, %d across the box's edges, %d that "
+		      "re-anchor a cell's centre across them", deferred, first, images, shifts);
+	vm_mesh_free(m0);
+}
+END_TEST
+
 /* A defect the pass leaves is named for what it is, not blamed on activity or dt: a
  * junction that turned over (deferred, or longer than turnover), a vertex past a wall. */
 START_TEST(watchdog_names_what_happened)
@@ -1264,6 +1345,7 @@ int main(void)
 	tcase_add_test(tc, reversed_junction_beside_a_close_vertex);
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
+	tcase_add_test(tc, every_deferred_t1_leaves_the_mesh_as_it_was);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);

@@ -188,15 +188,18 @@ static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cel
 	return apply_at(m, e, new_len, dir, 0.5, cc);
 }
 
-/* What a T1 changes, kept to put it back: the four cells' lists and centre shifts, and
- * the positions and adjacency of a, b and their neighbours a1 (in c1) and b2 (in c2),
- * whose junctions it rewires. */
+/* What a T1 changes, kept to put it back: where a sat in c1 and b in c2 (apply_at takes
+ * each out of its list and puts it after the other in c3 and c4, which is all it does to
+ * the lists) and c1's and c2's centre shifts, the positions of a, b and their neighbours
+ * a1 (in c1) and b2 (in c2), their adjacency (a's and b's junctions and cells, a1's and
+ * b2's neighbours) and the two junctions it rewires. Written before every checked T1, so
+ * kept to what the T1 changes: the cells' lists are not copied. */
 #define UNDO_MAXNV 64
 typedef struct t1_undo {
-	int c[4], n[4], cv[4][UNDO_MAXNV], shift[4][2];
-	int v[4], image[4][2], vnb[4][VM_MAXDEG], vedge[4][VM_MAXDEG], vcell[4][VM_MAXDEG];
+	int c[4], k[2], shift[2][2];
+	int v[4], image[4][2], vnb[4][VM_MAXDEG], vedge[2][VM_MAXDEG], vcell[2][VM_MAXDEG];
 	double x[4][2];
-	int ne, e[2 * VM_MAXDEG], ev[2 * VM_MAXDEG][2];
+	int e[2], ev[2][2];
 	uint64_t version;
 } t1_undo;
 
@@ -206,22 +209,23 @@ T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	for (int k = 0; k < 4; k++) {
-		int n = m->cell_nv[c[k]];
-		if (n + 1 > UNDO_MAXNV)
+		if (m->cell_nv[c[k]] + 1 > UNDO_MAXNV)
 			return -1;
 		u->c[k] = c[k];
-		u->n[k] = n;
-		memcpy(u->cv[k], vm_cell_verts(m, c[k]), n * sizeof(int));
-		u->shift[k][0] = m->cell_shift[2 * c[k]];
-		u->shift[k][1] = m->cell_shift[2 * c[k] + 1];
 	}
 	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
 	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
+	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
+	u->k[0] = ka;
+	u->k[1] = kb;
+	for (int k = 0; k < 2; k++) {
+		u->shift[k][0] = m->cell_shift[2 * c[k]];
+		u->shift[k][1] = m->cell_shift[2 * c[k] + 1];
+	}
 	u->v[0] = a;
 	u->v[1] = b;
-	u->v[2] = v1[(vm_cell_find(m, cc->c1, a) + n1 - 1) % n1];
-	u->v[3] = v2[(vm_cell_find(m, cc->c2, b) + n2 - 1) % n2];
-	u->ne = 0;
+	u->v[2] = v1[(ka + n1 - 1) % n1];
+	u->v[3] = v2[(kb + n2 - 1) % n2];
 	for (int k = 0; k < 4; k++) {
 		int v = u->v[k];
 		for (int q = 0; q < 2; q++) {
@@ -229,28 +233,39 @@ T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1
 			u->image[k][q] = m->image[2 * v + q];
 		}
 		memcpy(u->vnb[k], m->vnb + VM_MAXDEG * v, sizeof u->vnb[k]);
+	}
+	for (int k = 0; k < 2; k++) {
+		int v = u->v[k], f = m->vedge[VM_MAXDEG * v + slot_of(m, v, u->v[k + 2])];
 		memcpy(u->vedge[k], m->vedge + VM_MAXDEG * v, sizeof u->vedge[k]);
 		memcpy(u->vcell[k], m->vcell + VM_MAXDEG * v, sizeof u->vcell[k]);
-		for (int s = 0; k < 2 && s < m->vdeg[v]; s++) {
-			int f = m->vedge[VM_MAXDEG * v + s];
-			u->e[u->ne] = f;
-			u->ev[u->ne][0] = m->edge[2 * f];
-			u->ev[u->ne][1] = m->edge[2 * f + 1];
-			u->ne++;
-		}
+		u->e[k] = f;
+		u->ev[k][0] = m->edge[2 * f];
+		u->ev[k][1] = m->edge[2 * f + 1];
 	}
 	u->version = m->topo_version;
 	return 0;
 }
 
+/* insert v at place k of cell c */
+static void cell_put(vm_mesh *m, int c, int k, int v)
+{
+	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c];
+	memmove(cv + k + 1, cv + k, (n - k) * sizeof(int));
+	cv[k] = v;
+	m->cell_nv[c] = n + 1;
+}
+
+/* the mesh as before the T1 u was saved for (the T1 done since, and nothing else on the
+ * four cells' lists) */
 static void undo_apply(vm_mesh *m, const t1_undo *u)
 {
-	for (int k = 0; k < 4; k++) {
-		int c = u->c[k];
-		m->cell_nv[c] = u->n[k];
-		memcpy(vm_cell_verts(m, c), u->cv[k], u->n[k] * sizeof(int));
-		m->cell_shift[2 * c] = u->shift[k][0];
-		m->cell_shift[2 * c + 1] = u->shift[k][1];
+	cell_remove(m, u->c[2], u->v[1]);
+	cell_remove(m, u->c[3], u->v[0]);
+	cell_put(m, u->c[0], u->k[0], u->v[0]);
+	cell_put(m, u->c[1], u->k[1], u->v[1]);
+	for (int k = 0; k < 2; k++) {
+		m->cell_shift[2 * u->c[k]] = u->shift[k][0];
+		m->cell_shift[2 * u->c[k] + 1] = u->shift[k][1];
 	}
 	for (int k = 0; k < 4; k++) {
 		int v = u->v[k];
@@ -259,10 +274,11 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 			m->image[2 * v + q] = u->image[k][q];
 		}
 		memcpy(m->vnb + VM_MAXDEG * v, u->vnb[k], sizeof u->vnb[k]);
+	}
+	for (int k = 0; k < 2; k++) {
+		int v = u->v[k];
 		memcpy(m->vedge + VM_MAXDEG * v, u->vedge[k], sizeof u->vedge[k]);
 		memcpy(m->vcell + VM_MAXDEG * v, u->vcell[k], sizeof u->vcell[k]);
-	}
-	for (int k = 0; k < u->ne; k++) {
 		m->edge[2 * u->e[k]] = u->ev[k][0];
 		m->edge[2 * u->e[k] + 1] = u->ev[k][1];
 	}
