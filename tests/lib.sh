@@ -14,6 +14,22 @@
 #              to stop them
 #   finish     the last line: prints "N passed, M failed" and exits 1 if any failed, else 77
 #              if the script set skipped=1 (a part it could not run), else 0
+# and, for a test that waits for another process (tests/README.md, "Waiting for another
+# process": never a bare sleep, never a file an earlier process could have left),
+#   wait_for [-p PID] SECONDS WHAT CMD [ARG...]
+#              runs CMD every 0.05 s until it succeeds (returns 0). After SECONDS, or once
+#              process PID has ended (-p: what it waited for will not come), it says
+#              "FAIL: timed out after SECONDS s waiting for WHAT" (or "process PID ended
+#              before WHAT"), counts one failure and returns 1. SECONDS is the patience
+#              of a loaded CI runner (5-10 times slower than a quiet machine), not of this
+#              machine: a deadline is only ever a hang's limit.
+#   th_alive PID        PID is a live process: not ended, and not a zombie (ended, not yet
+#                       reaped by its parent: kill -0 still succeeds on one)
+#   holds_lock DIR PID  run PID holds DIR's lock: DIR/.vmflow.lock says "pid=PID", which
+#                       vmflow writes only once it holds the flock (and which the lock file
+#                       keeps after the run ends: the pid of the run before is not this one)
+#   flock_held FILE     some process holds a flock on FILE now (/proc/locks, by device and
+#                       inode; read, never taken)
 # bash only (the tests run as `bash tests/NAME.sh BUILD_DIR SOURCE_DIR`).
 
 pass=0 fail=0
@@ -27,6 +43,42 @@ skip() {
 	exit 77
 }
 cleanup() { :; }
+th_alive() {
+	local ta_st
+	ta_st=$(ps -o stat= -p "$1" 2>/dev/null) && [ -n "$ta_st" ] && [ "${ta_st#Z}" = "$ta_st" ]
+}
+wait_for() {
+	# (its locals are prefixed: bash's scoping is dynamic, and CMD is often a function of
+	# the script that reads the script's own pid or end)
+	local wf_pid=
+	if [ "$1" = -p ]; then
+		wf_pid=$2
+		shift 2
+	fi
+	local wf_secs=$1 wf_what=$2
+	shift 2
+	local wf_end=$((SECONDS + wf_secs))
+	while :; do
+		"$@" && return 0
+		if [ -n "$wf_pid" ] && ! th_alive "$wf_pid"; then
+			"$@" && return 0 # (met as it ended)
+			bad "process $wf_pid ended before $wf_what"
+			return 1
+		fi
+		if [ "$SECONDS" -ge "$wf_end" ]; then
+			bad "timed out after $wf_secs s waiting for $wf_what"
+			return 1
+		fi
+		sleep 0.05
+	done
+}
+holds_lock() { grep -qx "pid=$2" "$1/.vmflow.lock" 2>/dev/null; }
+flock_held() {
+	local fh_id
+	fh_id=$(stat -L -c '%Hd %Ld %i' "$1" 2>/dev/null) || return 1
+	set -- $fh_id
+	grep -v -e '->' /proc/locks | grep -q " FLOCK .* $(printf '%02x:%02x' "$1" "$2"):$3 " # (-> a waiter)
+}
 finish() {
 	echo "$pass passed, $fail failed"
 	[ "$fail" -eq 0 ] || exit 1
