@@ -65,18 +65,17 @@ d=$T/busy
 "$V" run "$CFG" -q -o "$d" --set 'stages=[{name: develop, until: 1e5}, {name: measure, until: 2e5}]' \
 	>"$T/busy.log" 2>&1 &
 pid=$!
-for i in $(seq 1200); do
-	grep -q "pid=$pid" "$d/.vmflow.lock" 2>/dev/null && [ -s "$d/pipeline.resolved.yaml" ] && break
-	sleep 0.05
-done
-for how in "-o $d" "-o $d --overwrite" "--resume $d"; do
-	if [ "${how%% *}" = --resume ]; then "$V" run --resume "$d" -q >"$T/second.log" 2>&1
-	else run $how >"$T/second.log" 2>&1; fi
-	rc=$?
-	if [ $rc -eq 1 ] && grep -q "$d: error: in use by vmflow pid $pid on host .* since 20..-..-.. ..:.. UTC" "$T/second.log"; then
-		ok; else bad "second run ($how) on a folder in use: exit $rc: $(head -2 "$T/second.log")"; fi
-done
-[ -s "$d/pipeline.resolved.yaml" ] && kill -0 $pid 2>/dev/null && ok || bad "the first run lost its files"
+busy() { holds_lock "$d" $pid && [ -s "$d/pipeline.resolved.yaml" ]; }
+if wait_for -p $pid 300 "run $pid to hold $d's lock and write pipeline.resolved.yaml" busy; then
+	for how in "-o $d" "-o $d --overwrite" "--resume $d"; do
+		if [ "${how%% *}" = --resume ]; then "$V" run --resume "$d" -q >"$T/second.log" 2>&1
+		else run $how >"$T/second.log" 2>&1; fi
+		rc=$?
+		if [ $rc -eq 1 ] && grep -q "$d: error: in use by vmflow pid $pid on host .* since 20..-..-.. ..:.. UTC" "$T/second.log"; then
+			ok; else bad "second run ($how) on a folder in use: exit $rc: $(head -2 "$T/second.log")"; fi
+	done
+	[ -s "$d/pipeline.resolved.yaml" ] && th_alive $pid && ok || bad "the first run lost its files, or ended (it runs to t = 2e5)"
+fi
 kill -9 $pid
 wait $pid 2>/dev/null
 # its lock file is left behind, but the lock died with the process
@@ -277,11 +276,12 @@ cmp -s "$T/outside/log_linked.csv" "$T/log_before.csv" && ok || bad "resuming wr
 # folder is still refused as in use (the lock is replaced only once it is held)
 "$V" run "$CFG" -q -o "$T/hr" --set stages.1.until=1e5 >/dev/null 2>&1 &
 hpid=$!
-for i in $(seq 200); do grep -q pid= "$T/hr/.vmflow.lock" 2>/dev/null && break; sleep 0.02; done
-cp -al "$T/hr" "$T/hr_snap" 2>/dev/null
-"$V" run --resume "$T/hr" -q >"$T/hr.log" 2>&1
-rc=$?
-[ $rc = 1 ] && grep -q "error: in use by vmflow pid $hpid" "$T/hr.log" && ok || bad "a linked lock let a second run in: exit $rc, $(cat "$T/hr.log")"
+if wait_for -p $hpid 300 "run $hpid to hold $T/hr's lock" holds_lock "$T/hr" $hpid; then
+	cp -al "$T/hr" "$T/hr_snap" 2>/dev/null
+	"$V" run --resume "$T/hr" -q >"$T/hr.log" 2>&1
+	rc=$?
+	[ $rc = 1 ] && grep -q "error: in use by vmflow pid $hpid" "$T/hr.log" && ok || bad "a linked lock let a second run in: exit $rc, $(cat "$T/hr.log")"
+fi
 kill $hpid; wait $hpid 2>/dev/null
 # vmflow movie writes a new movie.mp4 (a stand-in ffmpeg records what it is given): a
 # hard-linked one is replaced, not written into, and every name reaches ffmpeg as a file:

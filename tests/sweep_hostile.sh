@@ -230,9 +230,10 @@ mkdir -p "$T/other/runs"
 opid=$!
 mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
 # (wait for this run's own pid in the lock: the file exists before flock is taken)
-for i in $(seq 400); do grep -q "pid=$opid" "$T/other/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
-"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
-grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
+if wait_for -p $opid 300 "run $opid to hold $T/other/runs/seed=6's lock" holds_lock "$T/other/runs/seed=6" $opid; then
+	"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
+	grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
+fi
 "$V" sweep status "$T/other" >"$T/s.log" 2>&1 # no sweep.tsv there: an error, not a crash
 [ $? = 1 ] && grep -qF "other/sweep.tsv: error: no sweep here (run vmflow sweep expand first)" "$T/s.log" && ok ||
 	bad "status, no sweep.tsv: $(cat "$T/s.log")"
@@ -250,9 +251,10 @@ kill $opid; wait $opid 2>/dev/null
 "$V" run "$T/seed/runs/seed=6/pipeline.yaml" -o "$T/seed/runs/seed=6" --overwrite -q --set stages.1.until=1e5 >/dev/null 2>&1 &
 opid=$!
 # (the folder's lock file is left by the finished run, with its pid: wait for this run's)
-for i in $(seq 400); do grep -q "pid=$opid" "$T/seed/runs/seed=6/.vmflow.lock" 2>/dev/null && break; sleep 0.05; done
-"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
-grep -q "3 runs: 2 done, 1 running" "$T/s.log" && ok || bad "status missed a running run: $(cat "$T/s.log")"
+if wait_for -p $opid 300 "run $opid to hold $T/seed/runs/seed=6's lock" holds_lock "$T/seed/runs/seed=6" $opid; then
+	"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
+	grep -q "3 runs: 2 done, 1 running" "$T/s.log" && ok || bad "status missed a running run: $(cat "$T/s.log")"
+fi
 kill $opid; wait $opid 2>/dev/null
 # re-expanding into the folder with other settings is refused (the old checkpoints would
 # come back as the new results); the same settings again are accepted
