@@ -91,7 +91,13 @@ $PY -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['time'] == 0 a
 # a run stopped by Ctrl-C and resumed with --max-steps counts this invocation's steps
 $V run $Q -o "$T/r" -q --set stages.0.until=2 --max-steps 50 >/dev/null 2>&1
 cp "$T/r/pipeline.resolved.yaml" "$T/r/p.yaml"
-timeout -s INT 2 $V run $Q -o "$T/r2" -q --set stages.0.until=1e4 --set checkpoint.every=100 >/dev/null 2>&1
+# (Ctrl-C once the run is in its loop, its first checkpoint written: after a fixed 2 s it
+# could still be starting up on a loaded machine, and die before its handler was set)
+$V run $Q -o "$T/r2" -q --set stages.0.until=1e4 --set checkpoint.every=100 >/dev/null 2>&1 &
+pid=$!
+wait_for -p $pid 300 "run $pid's first checkpoint" test -f "$T/r2/checkpoint"
+kill -INT $pid
+wait $pid
 steps0=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$T/r2/summary.json")
 $V run --resume "$T/r2" -q --max-steps 30 >/dev/null 2>&1
 steps1=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$T/r2/summary.json")

@@ -52,19 +52,15 @@ for k in 1 2 3 4; do
 	wait $pid || { bad "run $k did not finish after resuming"; tail -5 "$d.log"; continue; }
 	if same "$T/ref" "$d"; then ok; echo "run $k: killed $kills times, resumed: identical"; else bad "run $k ($kills kills) differs from the uninterrupted run"; fi
 done
-# SIGTERM: clean stop, non-zero exit, a one-line hint, then a resume that matches
-# (this machine's speed drifts: if the run ends before the signal, try again sooner)
-frac=0.5
-for attempt in 1 2 3 4; do
-	rm -rf "$T/term"
-	"$V" run "$CFG" -o "$T/term" -q >"$T/term.log" 2>&1 &
-	pid=$!
-	sleep "$(awk -v ms=$ms -v f=$frac 'BEGIN { printf "%.3f", f * ms / 1000 }')"
-	kill -TERM $pid
-	wait $pid; rc=$?
-	[ $rc -ne 0 ] && break
-	frac=$(awk -v f=$frac 'BEGIN { print f / 2 }')
-done
+# SIGTERM: clean stop, non-zero exit, a one-line hint, then a resume that matches. The
+# signal goes midway, once the run has drawn its frame of t = 120 (of 250): a moment the
+# run itself marks, not a guess at this machine's speed
+rm -rf "$T/term"
+"$V" run "$CFG" -o "$T/term" -q >"$T/term.log" 2>&1 &
+pid=$!
+wait_for -p $pid 300 "run $pid to reach t = 120 (its frames/frame_000006.png)" test -f "$T/term/frames/frame_000006.png"
+kill -TERM $pid
+wait $pid; rc=$?
 if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"; then ok; else
 	bad "SIGTERM: exit $rc, log: $(tail -2 "$T/term.log")"; fi
 "$V" run --resume "$T/term" -q >>"$T/term.log" 2>&1 && same "$T/ref" "$T/term" && ok || bad "resume after SIGTERM differs"
@@ -73,7 +69,7 @@ if [ $rc -eq 130 ] && grep -q "continue with: vmflow run --resume" "$T/term.log"
 rm -rf "$T/hup"
 "$V" run "$CFG" -o "$T/hup" -q >"$T/hup.log" 2>&1 &
 pid=$!
-for i in $(seq 400); do [ -f "$T/hup/checkpoint" ] && break; sleep 0.01; done
+wait_for -p $pid 300 "run $pid's first checkpoint" test -f "$T/hup/checkpoint"
 kill -HUP $pid
 wait $pid; rc=$?
 [ $rc = 130 ] && grep -q '"status": "interrupted"' "$T/hup/summary.json" && ok || bad "SIGHUP: exit $rc, $(tail -2 "$T/hup.log")"
@@ -137,15 +133,18 @@ F="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: active_nemati
 "$V" run "$CFG" -o "$T/aref" -q --set "$A" --set "$F" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
 "$V" run "$CFG" -o "$T/akill" -q --set "$A" --set "$F" >"$T/akill.log" 2>&1 &
 pid=$!
-for i in $(seq 200); do [ -f "$T/akill/checkpoint" ] && break; sleep 0.01; done
-sleep 0.05
-kill -9 $pid 2>/dev/null
-wait $pid 2>/dev/null
-if [ -f "$T/akill/checkpoint" ]; then
-	"$V" run --resume "$T/akill" -q >>"$T/akill.log" 2>&1 && same "$T/aref" "$T/akill" && ok ||
-		bad "bs32: the resumed run differs"
-else
-	bad "bs32: no checkpoint to resume from"
+# killed a moment after its first checkpoint (step 300 of 1629), so that the resume redoes
+# steps past it
+if wait_for -p $pid 300 "the bs32 run's first checkpoint" test -f "$T/akill/checkpoint"; then
+	sleep 0.05
+	kill -9 $pid 2>/dev/null
+	wait $pid 2>/dev/null
+	if [ -f "$T/akill/summary.json" ]; then
+		bad "bs32: the run ended before the kill: $(tail -1 "$T/akill.log")"
+	else
+		"$V" run --resume "$T/akill" -q >>"$T/akill.log" 2>&1 && same "$T/aref" "$T/akill" && ok ||
+			bad "bs32: the resumed run differs"
+	fi
 fi
 # The h5 observer under kill -9: HDF5 rewrites its metadata in place, so tissue.h5 is only
 # ever replaced whole (at each checkpoint and at the end); a resume after a kill at any
@@ -209,13 +208,16 @@ PY
 	"$V" run "$CFG" -o "$T/hother" -q "${H[@]}" --set tissue.cells=[12,6] --max-steps 300 >/dev/null 2>&1
 	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"; cp "$T/hother/tissue.h5" "$T/hx/tissue.h5"
 	hexp "another run's file" "has rows of another shape than this run's tissue (216 vertices, 96 cells): not this run's file"
-	# a reader holding tissue.h5 open (HDF5 takes a shared lock) does not block the run
+	# a reader holding tissue.h5 open (HDF5 takes a shared lock) does not block the run:
+	# the reader (a sleep that holds the lock) keeps it until it is killed after the run,
+	# and the run starts only once the lock is held
 	rm -rf "$T/hx"; cp -a "$T/hs" "$T/hx"
-	flock -s "$T/hx/tissue.h5" sleep 3 &
+	(exec 9<"$T/hx/tissue.h5" && flock -s 9 && exec sleep 600) &
 	lpid=$!
-	sleep 0.2
-	"$V" run --resume "$T/hx" -q >"$T/hx.log" 2>&1 && h5same "$T/href/tissue.h5" "$T/hx/tissue.h5" && ok ||
-		bad "h5 resume while a reader holds the file: $(tail -2 "$T/hx.log")"
+	if wait_for -p $lpid 60 "a reader's shared lock on $T/hx/tissue.h5" flock_held "$T/hx/tissue.h5"; then
+		"$V" run --resume "$T/hx" -q >"$T/hx.log" 2>&1 && h5same "$T/href/tissue.h5" "$T/hx/tissue.h5" && ok ||
+			bad "h5 resume while a reader holds the file: $(tail -2 "$T/hx.log")"
+	fi
 	kill $lpid 2>/dev/null; wait $lpid 2>/dev/null
 	# disk full (a file size limit) during the resume: a clean stop, no crash at exit, and
 	# the next resume finishes with the uninterrupted run's datasets
