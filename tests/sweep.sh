@@ -80,26 +80,37 @@ printf 'vmflow_sweep: 1\nbase: %s\nvari: []\n' "$S/configs/quickstart.yaml" >"$T
 printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: m, cases: [a, b]}\n' "$S/configs/quickstart.yaml" >"$T/bad2.yaml"
 "$V" sweep expand "$T/bad2.yaml" -o "$T/b2" >"$T/b2.log" 2>&1
 [ $? -ne 0 ] && grep -q "bad2.yaml:4:.*cases" "$T/b2.log" && ok || bad "bad cases: $(cat "$T/b2.log")"
-# kill midway, restart: finished runs are not redone
+# Ctrl-C midway, restart: finished runs are not redone. Ctrl-C reaches the whole process
+# group (Snakemake and the run it started), so Snakemake leads its own here; and SIGINT is
+# restored for it (a background job of a script starts with SIGINT ignored, and Python then
+# keeps it ignored: a plain `kill -INT` stopped nothing and the sweep ran to its end)
 sed -i 's/stages.1.until: 5/stages.1.until: 40/' "$TINY"
 "$V" sweep expand "$TINY" -o "$T/sw2" >/dev/null 2>&1
-snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw2" vmflow="$V" --cores 1 -q >"$T/s2.log" 2>&1 &
+(trap - INT; exec setsid snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw2" vmflow="$V" --cores 1 -q) >"$T/s2.log" 2>&1 &
 pid=$!
-for i in $(seq 600); do
-	n=$(ls "$T"/sw2/runs/*/summary.json 2>/dev/null | wc -l)
-	[ "$n" -ge 1 ] && break
-	sleep 0.1
-done
-kill -INT $pid; wait $pid 2>/dev/null
-sleep 0.5
-first=$(ls "$T"/sw2/runs/*/summary.json 2>/dev/null | head -1)
+cleanup() { /bin/kill -s KILL -- "-$pid" 2>/dev/null; }
+# one run finished (its summary says so: an interrupted run writes one too)
+finished() { grep -l '"status": "finished"' "$T"/sw2/runs/*/summary.json 2>/dev/null; }
+one_finished() { [ -n "$(finished)" ]; }
+group() { [ "$(ps -o pgid= -p $pid | tr -d ' ')" = $pid ]; }
+first=
+if wait_for -p $pid 60 "snakemake $pid to lead its process group" group &&
+	wait_for -p $pid 600 "a run of the sweep to finish" one_finished; then
+	first=$(finished | head -1)
+	/bin/kill -s INT -- "-$pid"
+	wait $pid 2>/dev/null
+	# the restart begins once nothing of the interrupted sweep runs (a run still stopping
+	# holds its folder: the restarted one would be refused)
+	ended() { ! ps -o stat= --sid $pid | grep -qv '^Z'; }
+	wait_for 300 "the interrupted sweep's processes (session $pid) to end" ended || first=
+fi
 if [ -n "$first" ]; then
+	n=$(finished | wc -l)
+	[ "$n" -lt 4 ] && ok || bad "Ctrl-C did not stop the sweep: all $n runs finished"
 	stamp=$(stat -c %Y.%N "$first" | cut -c1-40)
 	snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw2" vmflow="$V" --cores 2 -q \
 		--rerun-incomplete >>"$T/s2.log" 2>&1 && ok || { bad "snakemake after the kill"; tail -20 "$T/s2.log"; }
 	[ "$(stat -c %Y.%N "$first" | cut -c1-40)" = "$stamp" ] && ok || bad "a finished run was redone"
 	[ "$(ls "$T"/sw2/runs/*/summary.json | wc -l)" = 4 ] && [ -s "$T/sw2/results.csv" ] && ok || bad "the restarted sweep did not finish"
-else
-	bad "no run finished before the kill"
 fi
 finish
