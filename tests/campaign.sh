@@ -31,18 +31,26 @@ pg=$(cat "$C/campaign.pid")
 [ "$(cat "$C/tiny_a/campaign.build")" = "$(cat "$C/build")" ] && [ -x "$(cat "$C/tiny_b/campaign.build")/bin/vmflow" ] && ok ||
 	bad "campaign.build: $(cat "$C/tiny_a/campaign.build" "$C/tiny_b/campaign.build" "$C/build" 2>&1)"
 # the campaign leads its own process group, every process of it at nice 19 but the leader
-[ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ] && ok || bad "campaign is not its own process group"
+# (start returns once it has started setsid, which makes the group a moment later)
+leads() { [ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ]; }
+wait_for -p "$pg" 60 "the campaign ($pg) to lead its own process group" leads && ok
 $CS pause "$C" >/dev/null && ok || bad "pause"
-sleep 0.5
-st=$(ps -o stat= -g "$pg" | grep -vc '^T')
-[ "$st" = 0 ] && ok || bad "pause left $st processes running: $(ps -o pid,stat,cmd -g "$pg")"
+# SIGSTOP reaches each process when it next runs: every one stopped (T), or ended and
+# not yet reaped by its stopped parent (Z)
+stopped() { ! ps -o stat= -g "$pg" | grep -qv '^[TZ]'; }
+wait_for 60 "every process of the paused campaign to stop" stopped && ok ||
+	echo "  still running: $(ps -o pid,stat,cmd -g "$pg")"
 $CS resume "$C" >/dev/null && ok || bad "resume"
 # the machine going away: kill -9 of the whole group while Snakemake holds its locks; start
 # again removes the stale locks (else that sweep's Snakemake exits at once) and goes on
-for _ in $(seq 1 100); do [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && break; sleep 0.1; done
+locked() { [ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ]; }
+wait_for 300 "Snakemake's lock in tiny_a (the campaign's first sweep running)" locked
 /bin/kill -s KILL -- "-$pg" 2>/dev/null
-sleep 0.5
-[ -n "$(ls -A "$C/tiny_a/.snakemake/locks" 2>/dev/null)" ] && ok || bad "no lock left by the killed campaign (the test proves nothing)"
+# start again sees a running campaign while any process of the group lives: wait for the
+# kill to have taken them all
+gone() { ! ps -o stat= -g "$pg" | grep -qv '^Z'; }
+wait_for 60 "the killed campaign's processes to end" gone
+locked && ok || bad "no lock left by the killed campaign (the test proves nothing)"
 # a sweep runs with its own build (here a copy), whatever DIR/build names now
 cp -r "$(cat "$C/build")" "$C/vmflow-copy" && echo "$C/vmflow-copy" >"$C/tiny_b/campaign.build"
 # how many runs go at once: a bad count is refused before anything is made; the restart
@@ -54,8 +62,7 @@ VMFLOW_CAMPAIGN_CORES=$cores $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/t
 grep -q "$cores run(s) at a time" "$T/restart.log" && ok || bad "restart did not say it runs $cores at a time: $(cat "$T/restart.log")"
 grep -q "tiny_a: removed the Snakemake lock" "$T/restart.log" && ok || bad "restart said: $(cat "$T/restart.log")"
 pg=$(cat "$C/campaign.pid")
-for _ in $(seq 1 300); do ps -o stat= -g "$pg" | grep -qv "^Z" || break; sleep 0.5; done
-ps -o stat= -g "$pg" | grep -qv "^Z" && bad "campaign still running after 150 s"
+wait_for 480 "the restarted campaign to finish its queue" gone
 grep -q "Provided cores: $cores" "$C/campaign.log" && ok || bad "Snakemake not given $cores cores: $(grep 'Provided cores' "$C/campaign.log")"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
 grep -q "Directory cannot be locked" "$C/campaign.log" && bad "a sweep skipped for a stale lock" || ok
