@@ -115,11 +115,14 @@ check "sweep --help" sh -c "$V sweep --help | grep -q -- '--set KEY=VALUE   appl
 $V run "$S/configs/channel_internal.yaml" -o "$T/warn" -q --set tissue.cells=[24,10] \
 	--set 'integrator={plugin: euler, dt: 0.01}' --set forces.1.zeta=0.3 --set watchdog.every=1 --set watchdog.on_defect=warn --set "observers=[]" >"$T/warn.out" 2>&1 &
 wpid=$!
-for i in $(seq 1 120); do grep -q "warning: mesh watchdog" "$T/warn.out" && break; sleep 0.5; done
-kill -0 $wpid 2>/dev/null && still=1 || still=0
+# (the run goes to t = 2e5: it is alive when the warning shows, unless it died; th_alive,
+# not kill -0, which a run ended but not yet reaped passes)
+if wait_for -p $wpid 180 "the watchdog's warning in the output of run $wpid while it runs" grep -q "warning: mesh watchdog at step" "$T/warn.out"; then
+	th_alive $wpid && ok || bad "the warning came only as the run ended: $(head -3 "$T/warn.out")"
+else
+	echo "  its output: $(head -3 "$T/warn.out")"
+fi
 kill -KILL $wpid 2>/dev/null; wait $wpid 2>/dev/null
-[ $still = 1 ] && grep -q "warning: mesh watchdog at step" "$T/warn.out" && ok ||
-	bad "no warning while the run went on: $(head -3 "$T/warn.out")"
 
 # a state given by the user with a self-intersecting cell is blamed on the state, at load,
 # naming the file and the cell: refused under on_defect: stop (run and eval), warned about

@@ -21,8 +21,13 @@ chmod 700 "$T"
 pids=()
 cleanup() {
 	for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-	sleep 0.5
-	for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+	# (each daemon ends before T, its state and spool, is removed: -9 only to one that
+	# has not in 30 s)
+	local end=$((SECONDS + 30)) p
+	for p in "${pids[@]}"; do
+		while th_alive "$p" && [ $SECONDS -lt $end ]; do sleep 0.1; done
+		kill -9 "$p" 2>/dev/null
+	done
 }
 logs() { for f in "$T"/*.log; do echo "== $f"; tail -15 "$f"; done; }
 
@@ -76,15 +81,16 @@ slurmctld -f "$SLURM_CONF" -D >"$T/slurmctld.out" 2>&1 &
 pids+=($!)
 slurmd -f "$SLURM_CONF" -D -N "$H" >"$T/slurmd.out" 2>&1 &
 pids+=($!)
-up=0
-for i in $(seq 60); do
+# (a deadline for a loaded runner: slurmctld and slurmd register in seconds when quiet)
+up=0 end=$((SECONDS + 180))
+while [ $SECONDS -lt $end ]; do
 	st=$(sinfo -h -N -o %t 2>/dev/null | head -1)
 	case "$st" in idle* | mix* | alloc*) up=1; break ;; esac
 	sleep 0.5
 done
 if [ $up = 0 ]; then
 	logs
-	skip "the one-node SLURM did not come up (node state '${st:-none}'; logs above)"
+	skip "the one-node SLURM did not come up in 180 s (node state '${st:-none}'; logs above)"
 fi
 ok
 
