@@ -23,7 +23,14 @@ typedef struct count_job {
 	pthread_t *inner_who;   /* [n * inner] */
 	atomic_int running;     /* items running at once, and the most seen */
 	atomic_int most;
+	int wait_worker;        /* the caller's items wait for a worker to take one */
+	pthread_t caller;       /* ... the thread that called vm_pool_run */
+	atomic_int by_workers;  /* items begun on another thread than the caller */
 } count_job;
+
+/* how long an item of the caller's waits for a worker to join (a hang's limit: on a loaded
+ * machine a sleeping worker's wake-up waits for another job's time slice, many ms) */
+#define WORKER_WAIT_US 60000000
 
 static void count_item(void *arg, int k)
 {
@@ -33,7 +40,14 @@ static void count_item(void *arg, int k)
 		;
 	atomic_fetch_add(&j->hits[k], 1);
 	j->who[k] = pthread_self();
-	usleep(200); /* long enough for every worker to take items */
+	if (!pthread_equal(j->who[k], j->caller))
+		atomic_fetch_add(&j->by_workers, 1);
+	usleep(200); /* long enough for every worker to take items, on a quiet machine */
+	/* items running on two threads at once is what is checked, not whether the workers
+	 * came within the caller's 64 x 200 us: the caller's item waits until one has */
+	if (j->wait_worker && pthread_equal(j->who[k], j->caller))
+		for (long w = 0; w < WORKER_WAIT_US && !atomic_load(&j->by_workers); w += 200)
+			usleep(200);
 	atomic_fetch_sub(&j->running, 1);
 }
 
@@ -70,6 +84,8 @@ START_TEST(every_item_once)
 		for (size_t b = 0; b < sizeof counts / sizeof *counts; b++) {
 			int n = counts[b];
 			count_job *j = job_new(n, 0);
+			j->caller = pthread_self();
+			j->wait_worker = threads[a] > 1 && n == 64;
 			vm_pool_run(p, n, count_item, j);
 			for (int k = 0; k < n; k++)
 				ck_assert_msg(atomic_load(&j->hits[k]) == 1,
@@ -82,7 +98,8 @@ START_TEST(every_item_once)
 				ck_assert_int_eq(others, 0);
 			if (threads[a] > 1 && n == 64)
 				ck_assert_msg(others > 0 && atomic_load(&j->most) > 1,
-					      "T = %d: all 64 items ran on the caller", threads[a]);
+					      "T = %d: all 64 items ran on the caller (no worker "
+					      "took one in %d s)", threads[a], WORKER_WAIT_US / 1000000);
 			ck_assert_int_le(atomic_load(&j->most), threads[a]);
 			job_free(j);
 		}
