@@ -1,4 +1,8 @@
 # The Check suite, run by ctest. Each test_*.c is one executable and one ctest.
+# A TIMEOUT here is a hang's limit for a loaded CI runner, never a speed: at least three
+# times what the test takes on a loaded two-core machine under ctest -j2 (package 380 s,
+# docs 460 s there), so that a slower runner does not time out a test that works
+# (tests/README.md, "Waiting for another process").
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 add_library(vmflow_testhelpers STATIC helpers.c)
 target_link_libraries(vmflow_testhelpers PUBLIC vmflow PkgConfig::CHECK PkgConfig::CJSON Threads::Threads)
@@ -78,10 +82,10 @@ add_test(NAME python COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python.sh ${CMAKE_
 set_tests_properties(python PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # make package: the .deb unpacked into a scratch root runs a pipeline from there
 add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
-set_tests_properties(package PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(package PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # tools/campaign.sh: a queued campaign of the tiny sweep, paused, resumed, harvested
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(campaign PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(campaign PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 # bench/scaling.py, the large-tissue harness, on 20 x 20 and 30 x 30 boxes for two steps:
 # its tables' columns are numbers that agree with each other (never a timing)
 add_test(NAME scaling COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scaling.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
@@ -90,7 +94,7 @@ set_tests_properties(scaling PROPERTIES TIMEOUT 300)
 # shortening stated beside it (tests/docs.py)
 if(VMFLOW_PYTHON)
   add_test(NAME docs COMMAND ${VMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs.py ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(docs PROPERTIES TIMEOUT 900)
+  set_tests_properties(docs PROPERTIES TIMEOUT 1800)
 else()
   add_test(NAME docs COMMAND sh -c "echo 'SKIP: no python3 with numpy, matplotlib and yaml'; exit 77")
   set_tests_properties(docs PROPERTIES SKIP_RETURN_CODE 77)

@@ -155,7 +155,11 @@ class Scratch:
 			self.env.pop(k, None)
 		self.env["VMFLOW_PYTHON"] = PY
 
-	def sh(self, cmd, timeout=300):
+	# a block's commands may take 900 s: a hang's limit, not a speed. The longest block
+	# (README's quick sweep through Snakemake) takes two minutes on a loaded two-core
+	# machine, and a CI runner can be slower still (tests/README.md, "Waiting for another
+	# process"); subprocess says "timed out after 900 seconds" when it fires
+	def sh(self, cmd, timeout=900):
 		t0 = time.monotonic()
 		p = subprocess.run(["bash", "-c", cmd], cwd=self.dir, env=self.env, timeout=timeout,
 				   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")

@@ -22,7 +22,9 @@ def test_tutorial_executes(tmp_path, monkeypatch):
     monkeypatch.setenv("VMFLOW_OUT", str(tmp_path))
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(NB, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+    # 900 s a cell: a hang's limit for a loaded CI runner (its sweep cell runs six runs
+    # one after another); nbclient says the cell timed out when it fires
+    client = nbclient.NotebookClient(nb, timeout=900, kernel_name="python3",
                                      resources={"metadata": {"path": os.path.dirname(NB)}})
     client.execute()  # raises CellExecutionError, naming the cell, on any error
     assert os.path.exists(tmp_path / "internal" / "tissue.h5")
