@@ -62,6 +62,9 @@ VMFLOW_CAMPAIGN_CORES=$cores $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/t
 grep -q "$cores run(s) at a time" "$T/restart.log" && ok || bad "restart did not say it runs $cores at a time: $(cat "$T/restart.log")"
 grep -q "tiny_a: removed the Snakemake lock" "$T/restart.log" && ok || bad "restart said: $(cat "$T/restart.log")"
 pg=$(cat "$C/campaign.pid")
+# (its group first: before setsid has made it, no process is in it, as when it has ended)
+started() { leads || ! th_alive "$pg"; }
+wait_for 60 "the restarted campaign ($pg) to lead its own process group" started
 wait_for 480 "the restarted campaign to finish its queue" gone
 grep -q "Provided cores: $cores" "$C/campaign.log" && ok || bad "Snakemake not given $cores cores: $(grep 'Provided cores' "$C/campaign.log")"
 grep -q "queue done" "$C/campaign.log" && ok || { bad "queue not done"; tail -20 "$C/campaign.log"; }
