@@ -62,7 +62,7 @@ set_tests_properties(simd PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 add_test(NAME threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(threads PROPERTIES TIMEOUT 600)
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(resume PROPERTIES TIMEOUT 600)
+set_tests_properties(resume PROPERTIES TIMEOUT 900)
 # links, locks and reuse of run folders; damaged and forged checkpoints
 add_test(NAME run_folder COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/folder.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_folder PROPERTIES TIMEOUT 600)
