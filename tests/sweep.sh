@@ -81,9 +81,10 @@ printf 'vmflow_sweep: 1\nbase: %s\nvary:\n  - {label: m, cases: [a, b]}\n' "$S/c
 "$V" sweep expand "$T/bad2.yaml" -o "$T/b2" >"$T/b2.log" 2>&1
 [ $? -ne 0 ] && grep -q "bad2.yaml:4:.*cases" "$T/b2.log" && ok || bad "bad cases: $(cat "$T/b2.log")"
 # Ctrl-C midway, restart: finished runs are not redone. Ctrl-C reaches the whole process
-# group (Snakemake and the run it started), so Snakemake leads its own here; and SIGINT is
-# restored for it (a background job of a script starts with SIGINT ignored, and Python then
-# keeps it ignored: a plain `kill -INT` stopped nothing and the sweep ran to its end)
+# group, as a terminal sends it (Snakemake and the run it started), so Snakemake leads its
+# own here, with SIGINT not ignored: a simple command run with & by a script starts with
+# SIGINT ignored, and Python then keeps it ignored, so the `snakemake ... &` and
+# `kill -INT $pid` this test had stopped nothing and the sweep ran to its end
 sed -i 's/stages.1.until: 5/stages.1.until: 40/' "$TINY"
 "$V" sweep expand "$TINY" -o "$T/sw2" >/dev/null 2>&1
 (trap - INT; exec setsid snakemake -s "$S/workflow/Snakefile" --config sweep="$T/sw2" vmflow="$V" --cores 1 -q) >"$T/s2.log" 2>&1 &
