@@ -31,9 +31,10 @@ pg=$(cat "$C/campaign.pid")
 [ "$(cat "$C/tiny_a/campaign.build")" = "$(cat "$C/build")" ] && [ -x "$(cat "$C/tiny_b/campaign.build")/bin/vmflow" ] && ok ||
 	bad "campaign.build: $(cat "$C/tiny_a/campaign.build" "$C/tiny_b/campaign.build" "$C/build" 2>&1)"
 # the campaign leads its own process group, every process of it at nice 19 but the leader
-# (start returns once it has started setsid, which makes the group a moment later)
+# (start returns only once setsid has made the group, so a pause straight after it
+# reaches every process)
 leads() { [ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ]; }
-wait_for -p "$pg" 60 "the campaign ($pg) to lead its own process group" leads && ok
+leads && ok || bad "start returned before the campaign ($pg) led its own process group: $(ps -o pid=,pgid= -p "$pg")"
 $CS pause "$C" >/dev/null && ok || bad "pause"
 # SIGSTOP reaches each process when it next runs: every one stopped (T), or ended and
 # not yet reaped by its stopped parent (Z)

@@ -125,6 +125,16 @@ start)
 		done
 		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" </dev/null >>"$dir/campaign.log" 2>&1 &
 	echo $! >"$dir/campaign.pid"
+	# return once setsid has made the group (a pause or status straight after `start` would
+	# otherwise find no group yet, or the group of this shell); a few seconds at most
+	lead=$! n=0
+	while [ "$(ps -o pgid= -p "$lead" 2>/dev/null | tr -d ' ')" != "$lead" ] && [ $n -lt 200 ]; do
+		kill -0 "$lead" 2>/dev/null || break
+		sleep 0.05
+		n=$((n + 1))
+	done
+	[ "$(ps -o pgid= -p "$lead" 2>/dev/null | tr -d ' ')" = "$lead" ] ||
+		echo "campaign.sh: warning: the campaign's process $lead has not become its own process group within 10 s (pause and status need it: see $dir/campaign.log)" >&2
 	echo "campaign.sh: started in $dir (process group $!, $cores run(s) at a time, log $dir/campaign.log, build $inst)"
 	;;
 status)
