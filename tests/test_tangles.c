@@ -374,6 +374,106 @@ START_TEST(every_deferred_t1_leaves_the_mesh_as_it_was)
 }
 END_TEST
 
+/* The deferral of t1_that_would_cross_is_deferred when one of the T1's cells is long:
+ * c3's junction opposite a (its vertices two and three after a) cut into 61 by 60
+ * vertices on its line, which makes c3 and the cell across that junction 66-gons. The
+ * T1 is checked as any other, deferred, and leaves the mesh bit for bit as it was. Fails
+ * if a T1 at a cell of 64 vertices or more goes unchecked (the pass then makes the T1
+ * that tangles the tissue). */
+START_TEST(t1_at_a_long_cell_is_checked_and_deferred)
+{
+	const int cut = 60;
+	vm_mesh *m0 = lattice(6, 4);
+	int e0 = 7, a = m0->edge[2 * e0], b = m0->edge[2 * e0 + 1];
+	vm_t1_cells cc;
+	ck_assert_ptr_null(vm_t1_blocked(m0, e0, &cc));
+	int p = around(m0, cc.c3, a, 2), q = around(m0, cc.c3, a, 3);
+	ck_assert(p != b && q != b);
+	vm_mesh *m;
+	ck_assert_int_eq(vm_mesh_alloc(&m, m0->nv + cut, m0->nc, 128), VM_OK);
+	m->box = m0->box;
+	memcpy(m->x, m0->x, 2 * (size_t)m0->nv * sizeof(double));
+	memcpy(m->image, m0->image, 2 * (size_t)m0->nv * sizeof(int));
+	memcpy(m->cell_shift, m0->cell_shift, 2 * (size_t)m0->nc * sizeof(int));
+	memcpy(m->cell_type, m0->cell_type, (size_t)m0->nc * sizeof(int));
+	double d[2];
+	vm_box_delta(&m0->box, m0->x + 2 * p, m0->x + 2 * q, d);
+	for (int i = 0; i < cut; i++) {
+		int v = m0->nv + i;
+		for (int k = 0; k < 2; k++) {
+			m->x[2 * v + k] = m0->x[2 * p + k] + (i + 1.0) / (cut + 1) * d[k];
+			m->image[2 * v + k] = m0->image[2 * p + k];
+		}
+		vm_mesh_wrap_vertex(m, v);
+	}
+	int longest = 0;
+	for (int c = 0; c < m0->nc; c++) {
+		const int *cv = vm_cell_verts(m0, c);
+		int n = m0->cell_nv[c], *out = vm_cell_verts(m, c), o = 0;
+		for (int k = 0; k < n; k++) {
+			out[o++] = cv[k];
+			/* p-q in c3, q-p in the cell across it */
+			if (cv[k] == p && cv[(k + 1) % n] == q)
+				for (int i = 0; i < cut; i++)
+					out[o++] = m0->nv + i;
+			if (cv[k] == q && cv[(k + 1) % n] == p)
+				for (int i = cut - 1; i >= 0; i--)
+					out[o++] = m0->nv + i;
+		}
+		m->cell_nv[c] = o;
+		longest = o > longest ? o : longest;
+	}
+	ck_assert_int_eq(m->cell_nv[cc.c3], m0->cell_nv[cc.c3] + cut);
+	ck_assert_int_ge(longest, 64);
+	char err[256];
+	ck_assert_msg(vm_mesh_build_adjacency(m, err, sizeof err) == VM_OK, "%s", err);
+	ck_assert_msg(vm_mesh_validate(m, err, sizeof err) == VM_OK, "%s", err);
+	/* the deferral's geometry about a-b, as in t1_that_would_cross_is_deferred */
+	int e = junction_of(m, a, b);
+	ck_assert_int_ge(e, 0);
+	m->edge[2 * e] = a; /* a-b as in m0, so that c1 is the same cell */
+	m->edge[2 * e + 1] = b;
+	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
+	ck_assert_int_eq(m->cell_nv[cc.c3], 6 + cut);
+	double u[2];
+	unit_of(m, e, u);
+	place(m, e, 0.002, u[0], u[1]);
+	int w = around(m, cc.c1, b, 2);
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
+	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
+	vm_mesh_wrap_vertex(m, w);
+	int w2 = around(m, cc.c4, b, 2);
+	m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
+	m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
+	vm_mesh_wrap_vertex(m, w2);
+	ck_assert_int_eq(unsound(m), 0);
+	vm_mesh *plain, *keep;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
+	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(unsound(m), 0);
+	ck_assert_uint_eq(m->topo_version, keep->topo_version);
+	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
+	ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
+	ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
+	for (int c = 0; c < m->nc; c++)
+		ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
+				 m->cell_nv[c] * sizeof(int));
+	vm_mesh_free(plain);
+	vm_mesh_free(keep);
+	vm_mesh_free(m);
+	vm_mesh_free(m0);
+}
+END_TEST
+
 /* A defect the pass leaves is named for what it is, not blamed on activity or dt: a
  * junction that turned over (deferred, or longer than turnover), a vertex past a wall. */
 START_TEST(watchdog_names_what_happened)
@@ -1346,6 +1446,7 @@ int main(void)
 	tcase_add_test(tc, junction_turned_among_its_neighbours);
 	tcase_add_test(tc, t1_that_would_cross_is_deferred);
 	tcase_add_test(tc, every_deferred_t1_leaves_the_mesh_as_it_was);
+	tcase_add_test(tc, t1_at_a_long_cell_is_checked_and_deferred);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);

@@ -209,8 +209,8 @@ static int apply(vm_mesh *m, int e, double new_len, const double *dir, vm_t1_cel
  * the lists) and c1's and c2's centre shifts, the positions of a, b and their neighbours
  * a1 (in c1) and b2 (in c2), their adjacency (a's and b's junctions and cells, a1's and
  * b2's neighbours) and the two junctions it rewires. Written before every checked T1, so
- * kept to what the T1 changes: the cells' lists are not copied. */
-#define UNDO_MAXNV 64
+ * kept to what the T1 changes: the cells' lists are not copied, and a T1 at a cell of any
+ * length is checked. */
 typedef struct t1_undo {
 	int c[4], k[2], shift[2][2];
 	int v[4], image[4][2], vnb[4][VM_MAXDEG], vedge[2][VM_MAXDEG], vcell[2][VM_MAXDEG];
@@ -219,16 +219,12 @@ typedef struct t1_undo {
 	uint64_t version;
 } t1_undo;
 
-/* 0 if kept; -1 if a cell is too long to keep (the T1 then goes unchecked) */
-T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
+T1_CHECK static void undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1_undo *u)
 {
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
-	for (int k = 0; k < 4; k++) {
-		if (m->cell_nv[c[k]] + 1 > UNDO_MAXNV)
-			return -1;
+	for (int k = 0; k < 4; k++)
 		u->c[k] = c[k];
-	}
 	const int *v1 = vm_cell_verts(m, cc->c1), *v2 = vm_cell_verts(m, cc->c2);
 	int n1 = m->cell_nv[cc->c1], n2 = m->cell_nv[cc->c2];
 	int ka = vm_cell_find(m, cc->c1, a), kb = vm_cell_find(m, cc->c2, b);
@@ -259,7 +255,6 @@ T1_CHECK static int undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t1
 		u->ev[k][1] = m->edge[2 * f + 1];
 	}
 	u->version = m->topo_version;
-	return 0;
 }
 
 /* insert v at place k of cell c */
@@ -881,15 +876,7 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
 static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 {
 	t1_undo u, u2;
-	if (undo_save(m, e, cc, &u)) {
-		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
-		const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]}, {m->x[2 * b], m->x[2 * b + 1]}};
-		int rc = apply(m, e, r->new_len, NULL, cc);
-		if (rc)
-			return rc;
-		t1_kept(r, m, e, cc, old);
-		return 1;
-	}
+	undo_save(m, e, cc, &u);
 	double dir[3][2];
 	int best = -1, fewest = 5;
 	t1_dirs(m, e, dir);
@@ -908,8 +895,9 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 			vm_t1_cells fc;
 			int f;
 			if (vm_cell_defect(m, cl[q], NULL, NULL, NULL) == VM_CELL_SOUND ||
-			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0 || undo_save(m, f, &fc, &u2))
+			    (f = turned_in_cell(m, r, cl[q], e, &fc)) < 0)
 				continue;
+			undo_save(m, f, &fc, &u2);
 			double fdir[3][2];
 			t1_dirs(m, f, fdir);
 			for (int j = 0; j < 3; j++) {
