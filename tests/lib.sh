@@ -28,8 +28,8 @@
 #   holds_lock DIR PID  run PID holds DIR's lock: DIR/.vmflow.lock says "pid=PID", which
 #                       vmflow writes only once it holds the flock (and which the lock file
 #                       keeps after the run ends: the pid of the run before is not this one)
-#   flock_held FILE     some process holds a flock on FILE now (/proc/locks, by device and
-#                       inode; read, never taken)
+#   flock_held FILE     some process holds a flock on FILE now (/proc/locks, by inode;
+#                       read, never taken)
 # bash only (the tests run as `bash tests/NAME.sh BUILD_DIR SOURCE_DIR`).
 
 pass=0 fail=0
@@ -74,10 +74,11 @@ wait_for() {
 }
 holds_lock() { grep -qx "pid=$2" "$1/.vmflow.lock" 2>/dev/null; }
 flock_held() {
-	local fh_id
-	fh_id=$(stat -L -c '%Hd %Ld %i' "$1" 2>/dev/null) || return 1
-	set -- $fh_id
-	grep -v -e '->' /proc/locks | grep -q " FLOCK .* $(printf '%02x:%02x' "$1" "$2"):$3 " # (-> a waiter)
+	local fh_ino
+	fh_ino=$(stat -L -c '%i' "$1" 2>/dev/null) || return 1
+	# by inode alone: the device /proc/locks prints is the file system's own, which on
+	# overlayfs (a container's root) or btrfs subvolumes differs from what stat reports
+	grep -v -e '->' /proc/locks | grep -q " FLOCK .*:$fh_ino " # (-> a waiter)
 }
 finish() {
 	echo "$pass passed, $fail failed"
