@@ -16,6 +16,27 @@ static vm_mesh *lattice(int nx, int ny, int pery)
 	return m;
 }
 
+/* Every vertex of m (and of also, its twin, if given) circles with a phase of its own, by up
+ * to 0.2 from where it started, at angular speed w: the move from step to step + 1. Returns
+ * the largest vertex move. */
+static double jostle(vm_mesh *m, vm_mesh *also, const double *phase, int step, double w)
+{
+	double moved = 0;
+	for (int i = 0; i < m->nv; i++) {
+		double ph = phase[i];
+		double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
+		double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
+		moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
+		m->x[2 * i] += dx;
+		m->x[2 * i + 1] += dy;
+		if (also) {
+			also->x[2 * i] += dx;
+			also->x[2 * i + 1] += dy;
+		}
+	}
+	return moved;
+}
+
 START_TEST(unit_hexagon)
 {
 	vm_mesh *m = lattice(6, 4, 1);
@@ -522,17 +543,7 @@ START_TEST(listed_pass_measures_what_may_have_moved)
 		/* every vertex circles with a phase of its own, by up to 0.2 from where it
 		 * started and 0.01 a step; none before the new rule's first pass, at which
 		 * every junction is as calm as the old rule left it */
-		moved = 0;
-		for (int i = 0; step != 199 && i < m->nv; i++) {
-			double ph = phase[i], w = 0.05;
-			double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
-			double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
-			moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
-			m->x[2 * i] += dx;
-			m->x[2 * i + 1] += dy;
-			ref->x[2 * i] += dx;
-			ref->x[2 * i + 1] += dy;
-		}
+		moved = step != 199 ? jostle(m, ref, phase, step, 0.05) : 0;
 		vm_mesh_wrap(m);
 		vm_mesh_wrap(ref);
 	}
@@ -625,15 +636,7 @@ START_TEST(listed_pass_counts_each_junction_between_once)
 			      "turnover (%d T1s)", step, lst.looks + lst.skipped - was, between, n);
 		t1s += n;
 		t1_passes += n > 0;
-		moved = 0;
-		for (int i = 0; i < m->nv; i++) {
-			double ph = phase[i], w = 0.05;
-			double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
-			double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
-			moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
-			m->x[2 * i] += dx;
-			m->x[2 * i + 1] += dy;
-		}
+		moved = jostle(m, NULL, phase, step, 0.05);
 		vm_mesh_wrap(m);
 	}
 	/* passes with T1s and without, and most looks skipped */
@@ -797,15 +800,7 @@ START_TEST(skipped_looks_stay_bounds_through_t1s)
 					      e, ahead, half);
 				checked++;
 			}
-			moved = 0;
-			for (int i = 0; i < m->nv; i++) {
-				double ph = phase[i], w = 0.05;
-				double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
-				double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
-				moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
-				m->x[2 * i] += dx;
-				m->x[2 * i + 1] += dy;
-			}
+			moved = jostle(m, NULL, phase, step, 0.05);
 			vm_mesh_wrap(m);
 		}
 		free(phase);
@@ -895,15 +890,7 @@ START_TEST(rewired_neighbours_looks_stay_bounds_whatever_lies_beyond)
 						}
 					}
 				}
-			moved = 0;
-			for (int i = 0; i < m->nv; i++) {
-				double ph = phase[i], w = 0.02;
-				double dx = 0.2 * (cos(w * (step + 1) + ph) - cos(w * step + ph));
-				double dy = 0.2 * (sin(w * (step + 1) + 2 * ph) - sin(w * step + 2 * ph));
-				moved = hypot(dx, dy) > moved ? hypot(dx, dy) : moved;
-				m->x[2 * i] += dx;
-				m->x[2 * i + 1] += dy;
-			}
+			moved = jostle(m, NULL, phase, step, 0.02);
 			vm_mesh_wrap(m);
 		}
 		free(f);

@@ -62,6 +62,22 @@ static void unit_of(const vm_mesh *m, int e, double u[2])
 	u[1] = d[1] / l;
 }
 
+/* m is keep to the bit: positions, images, junctions, adjacency, cells and their shifts */
+static void ck_mesh_same(const vm_mesh *m, const vm_mesh *keep)
+{
+	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
+	ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
+	ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
+	ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
+	for (int c = 0; c < m->nc; c++)
+		ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
+				 m->cell_nv[c] * sizeof(int));
+}
+
 /* Mechanism 1 (configs/quickstart.yaml at t = 45, a 20 x 20 periodic tissue at
  * zeta = 0.2 at t = 40, before any T1): a junction 0.04 long, four times the threshold,
  * swings about one of its vertices across the next junction of its cell; the cell's
@@ -276,17 +292,7 @@ START_TEST(t1_that_would_cross_is_deferred)
 	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
 	ck_assert_int_eq(unsound(m), 0);
 	ck_assert_uint_eq(m->topo_version, version);
-	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
-	ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
-	ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
-	ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
-	for (int c = 0; c < m->nc; c++)
-		ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
-				 m->cell_nv[c] * sizeof(int));
+	ck_mesh_same(m, keep);
 	vm_mesh_free(plain);
 	vm_mesh_free(keep);
 	vm_mesh_free(m);
@@ -352,17 +358,7 @@ START_TEST(every_deferred_t1_leaves_the_mesh_as_it_was)
 		images += moved_image != 0;
 		shifts += moved_shift != 0;
 		ck_assert_uint_eq(m->topo_version, keep->topo_version);
-		ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
-		ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
-		ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-		ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
-		ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
-		for (int c = 0; c < m->nc; c++)
-			ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
-					 m->cell_nv[c] * sizeof(int));
+		ck_mesh_same(m, keep);
 		vm_mesh_free(plain);
 		vm_mesh_free(keep);
 		vm_mesh_free(m);
@@ -456,17 +452,7 @@ START_TEST(t1_at_a_long_cell_is_checked_and_deferred)
 	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
 	ck_assert_int_eq(unsound(m), 0);
 	ck_assert_uint_eq(m->topo_version, keep->topo_version);
-	ck_assert_mem_eq(m->x, keep->x, 2 * (size_t)m->nv * sizeof(double));
-	ck_assert_mem_eq(m->image, keep->image, 2 * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->edge, keep->edge, 2 * (size_t)m->ne * sizeof(int));
-	ck_assert_mem_eq(m->vnb, keep->vnb, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->vedge, keep->vedge, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->vcell, keep->vcell, VM_MAXDEG * (size_t)m->nv * sizeof(int));
-	ck_assert_mem_eq(m->cell_nv, keep->cell_nv, (size_t)m->nc * sizeof(int));
-	ck_assert_mem_eq(m->cell_shift, keep->cell_shift, 2 * (size_t)m->nc * sizeof(int));
-	for (int c = 0; c < m->nc; c++)
-		ck_assert_mem_eq(vm_cell_verts(m, c), vm_cell_verts(keep, c),
-				 m->cell_nv[c] * sizeof(int));
+	ck_mesh_same(m, keep);
 	vm_mesh_free(plain);
 	vm_mesh_free(keep);
 	vm_mesh_free(m);
