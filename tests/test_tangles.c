@@ -62,6 +62,27 @@ static void unit_of(const vm_mesh *m, int e, double u[2])
 	u[1] = d[1] / l;
 }
 
+/* Junction e (a-b, its T1's cells cc) shortened to 0.002 about its midpoint, with c1's
+ * vertex two after b pulled to 0.002 of that midpoint on c1's side and c4's vertex two
+ * after b put on the junction's line 0.002 beyond b: wherever and at whatever angle the T1
+ * puts its new vertex, it lands across one of their junctions. */
+static void crowd_junction(vm_mesh *m, int e, const vm_t1_cells *cc)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double u[2], d[2];
+	unit_of(m, e, u);
+	place(m, e, 0.002, u[0], u[1]);
+	int w = around(m, cc->c1, b, 2);
+	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
+	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
+	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
+	vm_mesh_wrap_vertex(m, w);
+	int w2 = around(m, cc->c4, b, 2);
+	m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
+	m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
+	vm_mesh_wrap_vertex(m, w2);
+}
+
 /* m is keep to the bit: positions, images, junctions, adjacency, cells and their shifts */
 static void ck_mesh_same(const vm_mesh *m, const vm_mesh *keep)
 {
@@ -264,24 +285,10 @@ END_TEST
 START_TEST(t1_that_would_cross_is_deferred)
 {
 	vm_mesh *m = lattice(6, 4);
-	int e = 7, b = m->edge[2 * e + 1];
+	int e = 7;
 	vm_t1_cells cc;
 	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
-	double u[2];
-	unit_of(m, e, u);
-	place(m, e, 0.002, u[0], u[1]);
-	/* c1's vertex two after b, pulled to 0.002 of the junction's midpoint on c1's side */
-	int w = around(m, cc.c1, b, 2), a = m->edge[2 * e];
-	double d[2];
-	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
-	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
-	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
-	vm_mesh_wrap_vertex(m, w);
-	/* and c4's vertex two after b, on the junction's line 0.002 beyond b */
-	int w2 = around(m, cc.c4, b, 2);
-	m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
-	m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
-	vm_mesh_wrap_vertex(m, w2);
+	crowd_junction(m, e, &cc);
 	ck_assert_int_eq(unsound(m), 0);
 	vm_mesh *plain, *keep;
 	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
@@ -431,18 +438,7 @@ START_TEST(t1_at_a_long_cell_is_checked_and_deferred)
 	m->edge[2 * e + 1] = b;
 	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
 	ck_assert_int_eq(m->cell_nv[cc.c3], 6 + cut);
-	double u[2];
-	unit_of(m, e, u);
-	place(m, e, 0.002, u[0], u[1]);
-	int w = around(m, cc.c1, b, 2);
-	vm_box_delta(&m->box, m->x + 2 * a, m->x + 2 * b, d);
-	m->x[2 * w] = m->x[2 * a] + 0.5 * d[0] - 0.002 * u[1];
-	m->x[2 * w + 1] = m->x[2 * a + 1] + 0.5 * d[1] + 0.002 * u[0];
-	vm_mesh_wrap_vertex(m, w);
-	int w2 = around(m, cc.c4, b, 2);
-	m->x[2 * w2] = m->x[2 * b] + 0.002 * u[0];
-	m->x[2 * w2 + 1] = m->x[2 * b + 1] + 0.002 * u[1];
-	vm_mesh_wrap_vertex(m, w2);
+	crowd_junction(m, e, &cc);
 	ck_assert_int_eq(unsound(m), 0);
 	vm_mesh *plain, *keep;
 	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
