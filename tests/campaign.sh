@@ -110,4 +110,12 @@ mkdir -p "$T/other/sw" && cp "$C/tiny_a/sweep.tsv" "$T/other/sw/"
 $CS harvest "$T/other" "$T/other_out" >"$T/other.log" 2>&1 && bad "harvest of a folder start did not make" ||
 	{ grep -q "is not a campaign folder" "$T/other.log" && [ ! -e "$T/other_out" ] && ok || bad "other folder: $(cat "$T/other.log")"; }
 
+# a campaign that ends as it starts (here a setsid that fails at once) is an error at
+# once, not a campaign said to be started nor 10 s of waiting on a zombie
+mkdir -p "$T/badsetsid" && printf '#!/bin/sh\nexit 3\n' >"$T/badsetsid/setsid" && chmod +x "$T/badsetsid/setsid"
+s0=$(date +%s)
+PATH="$T/badsetsid:$PATH" $CS start "$T/dead" "$T/sweeps/tiny_b.yaml" >"$T/dead.log" 2>&1 && bad "a campaign that ended at once was said to start" ||
+	{ grep -q "ended as it started" "$T/dead.log" && [ ! -e "$T/dead/campaign.pid" ] && [ $(($(date +%s) - s0)) -lt 8 ] && ok ||
+		bad "a campaign that ended at once: $(cat "$T/dead.log")"; }
+
 finish

@@ -129,12 +129,19 @@ start)
 	# otherwise find no group yet, or the group of this shell); a few seconds at most
 	lead=$! n=0
 	while [ "$(ps -o pgid= -p "$lead" 2>/dev/null | tr -d ' ')" != "$lead" ] && [ $n -lt 200 ]; do
-		kill -0 "$lead" 2>/dev/null || break
+		# ended (gone, or a zombie not yet reaped: kill -0 would still succeed on it)
+		st=$(ps -o stat= -p "$lead" 2>/dev/null) && [ "${st#Z}" = "$st" ] || break
 		sleep 0.05
 		n=$((n + 1))
 	done
-	[ "$(ps -o pgid= -p "$lead" 2>/dev/null | tr -d ' ')" = "$lead" ] ||
+	if [ "$(ps -o pgid= -p "$lead" 2>/dev/null | tr -d ' ')" != "$lead" ]; then
+		st=$(ps -o stat= -p "$lead" 2>/dev/null) && [ "${st#Z}" = "$st" ] || {
+			echo "campaign.sh: error: the campaign (process $lead) ended as it started, before it had a process group of its own: see $dir/campaign.log; nothing of the sweeps' runs was changed" >&2
+			rm -f "$dir/campaign.pid"
+			exit 1
+		}
 		echo "campaign.sh: warning: the campaign's process $lead has not become its own process group within 10 s (pause and status need it: see $dir/campaign.log)" >&2
+	fi
 	echo "campaign.sh: started in $dir (process group $!, $cores run(s) at a time, log $dir/campaign.log, build $inst)"
 	;;
 status)
