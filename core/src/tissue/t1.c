@@ -28,6 +28,12 @@
  * other one. A neighbour slot is k + 1 < n ? k + 1 : 0, not (k + 1) % n: a division
  * on the path to the compare is tens of cycles. */
 
+/* the vertex before slot k (0 <= k < n) of the cell list cv of n vertices */
+static inline int vert_before(const int *cv, int k, int n)
+{
+	return cv[k > 0 ? k - 1 : n - 1];
+}
+
 /* v's first cell other than ca and cb, -1 if none */
 static int third_cell(const vm_mesh *m, int v, int ca, int cb)
 {
@@ -144,7 +150,7 @@ static int apply_at(vm_mesh *m, int e, double new_len, const double *dir, double
 	const int *v1 = vm_cell_verts(m, cc.c1), *v2 = vm_cell_verts(m, cc.c2);
 	int n1 = m->cell_nv[cc.c1], n2 = m->cell_nv[cc.c2];
 	int ka = vm_cell_find(m, cc.c1, a), kb = vm_cell_find(m, cc.c2, b);
-	int a1 = v1[ka > 0 ? ka - 1 : ka + n1 - 1], b2 = v2[kb > 0 ? kb - 1 : kb + n2 - 1];
+	int a1 = vert_before(v1, ka, n1), b2 = vert_before(v2, kb, n2);
 
 	/* cells about to lose their first vertex keep their unwrapped centre continuous */
 	if (v1[0] == a)
@@ -236,8 +242,8 @@ T1_CHECK static void undo_save(const vm_mesh *m, int e, const vm_t1_cells *cc, t
 	}
 	u->v[0] = a;
 	u->v[1] = b;
-	u->v[2] = v1[(ka + n1 - 1) % n1];
-	u->v[3] = v2[(kb + n2 - 1) % n2];
+	u->v[2] = vert_before(v1, ka, n1);
+	u->v[3] = vert_before(v2, kb, n2);
 	for (int k = 0; k < 4; k++) {
 		int v = u->v[k];
 		for (int q = 0; q < 2; q++) {
