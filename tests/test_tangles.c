@@ -1000,6 +1000,76 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 }
 END_TEST
 
+/* The random start of configs/voronoi_tissue.yaml at p0 = 4: with the perimeter term
+ * pulling junctions longer, the first steps from the Voronoi tessellation (junctions far
+ * below the threshold next to long ones) turn a junction of cell 59 over where its T1
+ * would cross another junction. At Euler dt = 0.01 the look at t = 1 finds it; the same
+ * start at dt = 0.0025 stays sound. extra: more of the pipeline (a force). */
+static void open_voronoi_p0_4(th_run *t, const char *watchdog, const char *extra)
+{
+	char yaml[2048];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 11\n"
+		 "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		 "boundary: {plugin: periodic}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n%s"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\n"
+		 "watchdog: %s\nstages: [{name: relax, until: 50}]\n", extra, watchdog);
+	th_open(t, yaml, NULL);
+}
+
+/* A defect the watchdog finds is told from the step or the forces by taking the steps
+ * since the last sound look again, in memory, at a smaller dt: the Voronoi start above
+ * is the step's (gone at dt/4), the wall cell of wall_cell_folded_by_the_forces the
+ * forces' (it folds at dt/4 and dt/16). Before, the message named neither. The replay
+ * changes nothing of the run: one that goes on (on_defect: warn) ends in the same mesh,
+ * to the bit, with the replay as without it, a stochastic force's stream included. */
+START_TEST(replay_tells_the_step_from_the_forces)
+{
+	th_run t;
+	open_voronoi_p0_4(&t, "{every: 100}", "");
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 100, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, msg);
+	ck_assert_msg(strstr(msg, "cell 59 is self-intersecting"), "%s", msg);
+	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0) at "
+				  "dt = 0.0025 (dt/4), a look at every step, the same stretch stays "
+				  "sound to t = 1 and on to 2: the step is the cause, dt = 0.01 is too "
+				  "large here"), "%s", msg);
+	th_close(&t);
+	char fold[4096];
+	wall_fold_time(0.2, "{plugin: euler, dt: 0.01}", fold, sizeof fold);
+	ck_assert_msg(strstr(fold, "at dt = 0.0025 (dt/4) cell 2 folds at t = 1289.8") &&
+		      strstr(fold, "at dt = 0.000625 (dt/16) cell 2 folds at t = 1289.8") &&
+		      strstr(fold, "not the step's size: the forces fold it from that state at "
+				   "every dt"), "%s", fold);
+	/* a run that goes on: the same mesh with the replay at its first defect as without */
+	vm_mesh *keep = NULL;
+	for (int replay = 1; replay >= 0; replay--) {
+		open_voronoi_p0_4(&t, "{every: 10, on_defect: warn}",
+				  "  - {plugin: brownian, T: 0.001}\n");
+		t.run->o.replay = !replay; /* a replay's own run replays nothing */
+		rc = vm_run_begin(t.run, &t.d);
+		while (!rc && t.ctx->t < 2)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_msg(rc == VM_OK, "rc %d: %s", rc, th_diag_text(&t.d));
+		ck_assert_double_gt(vm_run_summary_num(t.run, "watchdog_defects"), 0);
+		ck_assert_msg(!strstr(th_diag_text(&t.d), "replayed") == !replay, "%s",
+			      th_diag_text(&t.d));
+		if (replay)
+			ck_assert_int_eq(vm_mesh_copy(&keep, t.m), 0);
+		else
+			ck_mesh_same(t.m, keep);
+		th_close(&t);
+	}
+	vm_mesh_free(keep);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1442,6 +1512,7 @@ int main(void)
 	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);
 	tcase_add_test(tc, turn_over_given_its_t1_off_the_middle);
 	tcase_add_test(tc, knot_at_a_sharp_corner_folded_by_the_step);
+	tcase_add_test(tc, replay_tells_the_step_from_the_forces);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

@@ -118,7 +118,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	const char *state = o->state_override ? o->state_override
 			    : pl->tissue.from_state ? pl->tissue.state
 						    : NULL;
-	to.from_state = state != NULL || o->resume;
+	to.from_state = state != NULL || o->resume || o->start_mesh;
 	const vm_plugin *bp = st0->boundary.p;
 	r->caller = bp->name;
 	rc = bp->prepare_ctx ? bp->prepare_ctx(r->boundary.state, &r->ctx, &to)
@@ -137,6 +137,12 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 			rc = vm_ckpt_read_state(r, d);
 		if (rc)
 			goto fail;
+	} else if (o->start_mesh) {
+		if ((rc = vm_mesh_copy(&r->m, o->start_mesh))) {
+			vm_diag_add(d, "%s: error: no memory for a copy of the mesh", pl->file);
+			goto fail;
+		}
+		r->ctx.t = o->start_t;
 	} else if (state) {
 		double t0 = 0;
 		err[0] = 0;
@@ -190,7 +196,7 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	for (int c = 0; c < r->m->nc; c++)
 		if (r->m->cell_type[c] + 1 > r->m->ntypes)
 			r->m->ntypes = r->m->cell_type[c] + 1;
-	if (!state && !o->resume)
+	if (!state && !o->resume && !o->start_mesh)
 		vm_mesh_perturb(r->m, pl->tissue.perturb, &r->rng);
 	vm_sound_report rep;
 	if ((rc = vm_mesh_sound(r->m, VM_SOUND_START, 0, 0, &rep))) {

@@ -24,6 +24,10 @@ typedef struct vm_run_opts {
 					   the last stage's end (vmflow eval) */
 	int overwrite;                  /* outdir may hold an earlier run: remove its files */
 	int no_checkpoints;             /* write none (a session stepped from Python) */
+	const vm_mesh *start_mesh;      /* start from a copy of this mesh at start_t instead of
+					   the tissue (the watchdog's replay, replay.c) */
+	double start_t;
+	int replay;                     /* this run is a replay: its watchdog replays nothing */
 } vm_run_opts;
 
 /* Wall time spent in each phase since the run started (seconds). */

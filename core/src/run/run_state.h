@@ -124,6 +124,13 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d);
  * step: refused (VM_ESTATE, the file and the cell named) when a run would stop on it. */
 int vm_run_check_state(vm_run *r, const char *state, vm_diag *d);
 
+/* ---- replay.c: the steps since the last sound look, taken again at a smaller dt ---- */
+/* After a look found a cell self-intersecting: the stretch since the last sound look
+ * replayed in memory from r->good at dt/4 (and dt/16 if that folds too), in a run of
+ * its own that changes nothing of r; what it found (the step, or the forces at every
+ * dt) appended to msg. Nothing for a replay's own run, or with no stretch to replay. */
+void vm_run_replay(const vm_run *r, char *msg, int len);
+
 /* ---- checkpoint.c ---- */
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,
  * generator, summary so far and every plugin's save() blob. Observers flush first. */

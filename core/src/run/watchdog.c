@@ -370,13 +370,18 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	if (!w->enabled)
 		return VM_OK;
 	double w0 = vm_now();
-	char msg[1536];
+	char msg[2560];
 	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
 	knot k;
 	int bad = look(r->m, r->area0, w->area_tolerance, t1->threshold, t1->turnover, msg,
 		       sizeof msg, &k);
 	if (bad == 2 && k.n && r->ctx.step > r->step_begin)
 		say_step(r, &k, msg, sizeof msg);
+	/* the defect that is said (the one that stops the run, or the first a run that goes
+	 * on prints) is told from the step or the forces by a replay at a smaller dt */
+	int warn = !strcmp(w->on_defect, "warn");
+	if (bad == 2 && (!warn || (!quiet && r->defects == 0)))
+		vm_run_replay(r, msg, sizeof msg);
 	if (!bad) { /* keep it as the last good state, in place when it fits */
 		if (!r->good || vm_mesh_assign(r->good, r->m)) {
 			vm_mesh_free(r->good);

@@ -1,0 +1,145 @@
+/* The watchdog's replay: when a look finds a cell self-intersecting, the steps since the
+ * last sound look are taken again, in memory, from the copy of that mesh the watchdog
+ * keeps (state_last_good), at dt / 4 and if need be dt / 16, with a look at every step.
+ * Whether the same stretch stays sound at the smaller step tells the step's size (the
+ * fold is gone) from the forces or the state (it folds at every dt), so the message
+ * names the cause it measured instead of guessing (docs/reliability.md, "The step, the
+ * forces or the start").
+ *
+ * It costs nothing while no defect happens: it runs on the failure path only (the look
+ * that stops a run, or the first of a run that goes on with on_defect: warn), in a run
+ * of its own made from the same pipeline, which writes nothing and shares nothing with
+ * the run but the pipeline's plugins and configs (read only): the run's mesh, time, random
+ * streams, plugin states and files are untouched, so what it computed is kept and a run
+ * that goes on steps exactly as it would have. The replay's plugins start afresh from
+ * the last sound mesh: a plugin's own state (a polarity, the noise's stream) starts as a
+ * new run's would, so for a stochastic force the replay is another realization of the
+ * same stretch. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "run_state.h"
+
+/* How far a replay goes: the stretch since the last sound look and as long again after
+ * it (at least 10 steps of dt), so that a fold the forces make a little later at a smaller
+ * step (the same fold, its time moved by the step's error) is not taken for one the
+ * smaller step avoids; the run's end at most (a replay's run stops there). */
+static double replay_end(const vm_run *r)
+{
+	return fmin(r->ctx.t + fmax(r->ctx.t - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
+}
+
+/* The stretch from the last sound look, taken again at dt / f with a look at every
+ * step: 0 if it stays sound to replay_end; 1 if a look finds a defect (the cell in
+ * *cell, -1 if none is named, and the time in *t); -1 if the replay could not be made or
+ * failed otherwise (the first line it said in why). */
+static int replay_at(const vm_run *r, int f, int *cell, double *t, char *why, int wlen)
+{
+	vm_pipeline pl = *r->pl;
+	vm_stage *st = malloc(sizeof *st * (size_t)pl.nstages);
+	if (!st) {
+		snprintf(why, wlen, "no memory for it");
+		return -1;
+	}
+	memcpy(st, r->pl->stages, sizeof *st * (size_t)pl.nstages);
+	for (int s = 0; s < pl.nstages; s++) {
+		st[s].integrator.dt /= f;
+		st[s].nobservers = 0;
+		st[s].t1.log = 0;
+	}
+	pl.stages = st;
+	pl.watchdog.every = 1;
+	snprintf(pl.watchdog.on_defect, sizeof pl.watchdog.on_defect, "stop");
+	pl.ckpt.enabled = 0;
+	vm_run_opts o = {.start_mesh = r->good, .start_t = r->good_t, .replay = 1,
+			 .no_checkpoints = 1};
+	vm_diag d = {0};
+	vm_run *q = NULL;
+	int rc = vm_run_create(&q, &pl, &o, &d);
+	if (!rc)
+		rc = vm_run_begin(q, &d);
+	double tol = 1e-9 * r->ctx.dt, until = replay_end(r);
+	while (!rc && q->ctx.t < until - tol)
+		rc = vm_run_advance(q, &d);
+	int out = 0;
+	if (rc == VM_EMESH) {
+		vm_sound_report rep;
+		*cell = vm_mesh_sound(q->m, VM_SOUND_WATCH, q->area0, pl.watchdog.area_tolerance,
+				      &rep) ? rep.cell : -1;
+		*t = q->ctx.t;
+		out = 1;
+	} else if (rc && rc != VM_DONE) {
+		const char *m = d.n ? d.msg[0] : vm_strerror(rc);
+		snprintf(why, wlen, "%.*s", (int)strcspn(m, "\n"), m);
+		out = -1;
+	}
+	vm_run_free(q);
+	vm_diag_free(&d);
+	free(st);
+	return out;
+}
+
+/* "cell 59 at t = 0.2275" */
+static void say_fold(char *buf, int len, int cell, double t)
+{
+	if (cell >= 0)
+		snprintf(buf, len, "cell %d folds at t = %g", cell, t);
+	else
+		snprintf(buf, len, "a look finds a defect at t = %g", t);
+}
+
+void vm_run_replay(const vm_run *r, char *msg, int len)
+{
+	size_t at = strlen(msg);
+	if (r->o.replay || !r->good || r->ctx.step <= r->good_step || at + 1 >= (size_t)len)
+		return;
+	double dt = r->ctx.dt;
+	char from[96], why[512], f4[96], f16[96];
+	if (r->good_step == r->step_begin)
+		snprintf(from, sizeof from, "the starting state (t = %g)", r->good_t);
+	else
+		snprintf(from, sizeof from, "the last sound look (t = %g)", r->good_t);
+	if (!r->on_grid) { /* an adaptive step is its own step control */
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt (%s chooses its "
+			 "own steps)", r->integrator.slot->p->name);
+		return;
+	}
+	int c4 = -1, c16 = -1;
+	double t4 = 0, t16 = 0;
+	int a = replay_at(r, 4, &c4, &t4, why, sizeof why);
+	if (a == 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
+			 "look at every step, the same stretch stays sound to t = %g and on to %g: the "
+			 "step is the cause, dt = %g is too large here (docs/reliability.md, \"The "
+			 "step, the forces or the start\")", from, dt / 4, r->ctx.t, replay_end(r),
+			 dt);
+		return;
+	}
+	if (a < 0) {
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", why);
+		return;
+	}
+	say_fold(f4, sizeof f4, c4, t4);
+	int b = replay_at(r, 16, &c16, &t16, why, sizeof why);
+	if (b == 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
+			 "step: at dt = %g (dt/4) %s, at dt = %g (dt/16) the same stretch stays "
+			 "sound to t = %g and on to %g: the step is the cause, dt = %g is too large "
+			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
+			 dt / 4, f4, dt / 16, r->ctx.t, replay_end(r), dt);
+		return;
+	}
+	if (b < 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4): %s; "
+			 "not replayed at dt/16: %s", from, dt / 4, f4, why);
+		return;
+	}
+	say_fold(f16, sizeof f16, c16, t16);
+	snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every step: at "
+		 "dt = %g (dt/4) %s, at dt = %g (dt/16) %s: not the step's size: the forces "
+		 "fold it from %s at every dt (docs/reliability.md, \"The step, the forces or the "
+		 "start\")", from, dt / 4, f4, dt / 16, f16,
+		 r->good_step == r->step_begin ? "the starting state" : "that state");
+}
