@@ -1004,18 +1004,21 @@ END_TEST
  * pulling junctions longer, the first steps from the Voronoi tessellation (junctions far
  * below the threshold next to long ones) turn a junction of cell 59 over where its T1
  * would cross another junction. At Euler dt = 0.01 the look at t = 1 finds it; the same
- * start at dt = 0.0025 stays sound. extra: more of the pipeline (a force). */
-static void open_voronoi_p0_4(th_run *t, const char *watchdog, const char *extra)
+ * start at dt = 0.0025 stays sound. configs/voronoi_tissue.yaml is seed 11, relax 5;
+ * extra: more of the pipeline (a force). */
+static void open_voronoi_p0_4(th_run *t, int seed, int relax, const char *watchdog,
+			      const char *extra)
 {
 	char yaml[2048];
 	snprintf(yaml, sizeof yaml,
-		 "vmflow: 1\nseed: 11\n"
-		 "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		 "vmflow: 1\nseed: %d\n"
+		 "tissue: {lattice: voronoi, cells: [20, 20], relax: %d, perturb: 0}\n"
 		 "boundary: {plugin: periodic}\n"
 		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n%s"
 		 "dissipation: {plugin: substrate, xi: 1}\n"
 		 "integrator: {plugin: euler, dt: 0.01}\n"
-		 "watchdog: %s\nstages: [{name: relax, until: 50}]\n", extra, watchdog);
+		 "watchdog: %s\nstages: [{name: relax, until: 50}]\n", seed, relax, extra,
+		 watchdog);
 	th_open(t, yaml, NULL);
 }
 
@@ -1028,7 +1031,7 @@ static void open_voronoi_p0_4(th_run *t, const char *watchdog, const char *extra
 START_TEST(replay_tells_the_step_from_the_forces)
 {
 	th_run t;
-	open_voronoi_p0_4(&t, "{every: 100}", "");
+	open_voronoi_p0_4(&t, 11, 5, "{every: 100}", "");
 	int rc = vm_run_begin(t.run, &t.d);
 	while (!rc)
 		rc = vm_run_advance(t.run, &t.d);
@@ -1036,21 +1039,36 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 100, "rc %d at step %ld: %s", rc,
 		      t.ctx->step, msg);
 	ck_assert_msg(strstr(msg, "cell 59 is self-intersecting"), "%s", msg);
-	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0) at "
-				  "dt = 0.0025 (dt/4), a look at every step, the same stretch stays "
-				  "sound to t = 1 and on to 2: the step is the cause, dt = 0.01 is too "
-				  "large here"), "%s", msg);
+	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0, the "
+				  "pipeline's tissue) at dt = 0.0025 (dt/4), a look at every step, "
+				  "the same stretch stays sound to t = 1 and on to 2: the step is the "
+				  "cause, dt = 0.01 is too large here"), "%s", msg);
+	th_close(&t);
+	/* the Poisson-Voronoi start of seed 4 (relax: 0): cell 348 folds in the first tenth
+	 * of a time unit at dt = 0.01, dt/4 and dt/16: the start, not the step */
+	open_voronoi_p0_4(&t, 4, 0, "{every: 10}", "");
+	rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 10, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, msg);
+	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) cell 348 folds at t = 0.115") &&
+		      strstr(msg, "at dt = 0.000625 (dt/16) cell 348 folds at t = 0.11") &&
+		      strstr(msg, "not the step's size: the forces fold a cell from the starting "
+				  "state at every dt (the start, far from what its forces hold"),
+		      "%s", msg);
 	th_close(&t);
 	char fold[4096];
 	wall_fold_time(0.2, "{plugin: euler, dt: 0.01}", fold, sizeof fold);
 	ck_assert_msg(strstr(fold, "at dt = 0.0025 (dt/4) cell 2 folds at t = 1289.8") &&
 		      strstr(fold, "at dt = 0.000625 (dt/16) cell 2 folds at t = 1289.8") &&
-		      strstr(fold, "not the step's size: the forces fold it from that state at "
-				   "every dt"), "%s", fold);
+		      strstr(fold, "not the step's size: the forces fold a cell from that state "
+				   "at every dt (the model's dynamics there"), "%s", fold);
 	/* a run that goes on: the same mesh with the replay at its first defect as without */
 	vm_mesh *keep = NULL;
 	for (int replay = 1; replay >= 0; replay--) {
-		open_voronoi_p0_4(&t, "{every: 10, on_defect: warn}",
+		open_voronoi_p0_4(&t, 11, 5, "{every: 10, on_defect: warn}",
 				  "  - {plugin: brownian, T: 0.001}\n");
 		t.run->o.replay = !replay; /* a replay's own run replays nothing */
 		rc = vm_run_begin(t.run, &t.d);

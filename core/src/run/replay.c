@@ -97,8 +97,12 @@ void vm_run_replay(const vm_run *r, char *msg, int len)
 		return;
 	double dt = r->ctx.dt;
 	char from[96], why[512], f4[96], f16[96];
-	if (r->good_step == r->step_begin)
-		snprintf(from, sizeof from, "the starting state (t = %g)", r->good_t);
+	int start = r->good_step == r->step_begin;
+	if (start)
+		snprintf(from, sizeof from, "the starting state (t = %g, %s)", r->good_t,
+			 r->o.state_override ? r->o.state_override
+			 : r->o.resume	     ? "the checkpoint"
+					     : "the pipeline's tissue");
 	else
 		snprintf(from, sizeof from, "the last sound look (t = %g)", r->good_t);
 	if (!r->on_grid) { /* an adaptive step is its own step control */
@@ -139,7 +143,9 @@ void vm_run_replay(const vm_run *r, char *msg, int len)
 	say_fold(f16, sizeof f16, c16, t16);
 	snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every step: at "
 		 "dt = %g (dt/4) %s, at dt = %g (dt/16) %s: not the step's size: the forces "
-		 "fold it from %s at every dt (docs/reliability.md, \"The step, the forces or the "
-		 "start\")", from, dt / 4, f4, dt / 16, f16,
-		 r->good_step == r->step_begin ? "the starting state" : "that state");
+		 "fold a cell from %s at every dt (%s: docs/reliability.md, \"The step, the "
+		 "forces or the start\")", from, dt / 4, f4, dt / 16, f16,
+		 start ? "the starting state" : "that state",
+		 start ? "the start, far from what its forces hold, or the model at it"
+		       : "the model's dynamics there");
 }
