@@ -22,7 +22,9 @@ t1: {threshold: 0.01, new_length: 0.011}
 # the T1 pass keeps every cell simple here too (a check every 10 steps: seeds 1-3 to
 # t = 100 and seed 1 to t = 1000, no defect; under substrate friction seed 2 to t = 200,
 # none either; docs/reliability.md, docs/stochastic.md), so the watchdog keeps its
-# default, on_defect: stop
+# default, on_defect: stop. At zeta = 0.2 a wall cell the tessellation left a narrow base
+# on the wall (seed 3) is folded by the activity (docs/reliability.md, "The step, the
+# forces or the start")
 watchdog: {every: 100}
 stages:
   - {name: develop, until: 1e5}

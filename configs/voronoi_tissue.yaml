@@ -14,7 +14,10 @@ integrator: {plugin: euler, dt: 0.01}
 t1: {threshold: 0.01, new_length: 0.011}
 # a random start has junctions far shorter than the T1 threshold, which the first steps
 # flip at once; the T1 pass keeps every cell simple through them (docs/physics.md; none in
-# 4 seeds, a check every 10 steps): the watchdog's default, a defect stops the run
+# 4 seeds, a check every 10 steps): the watchdog's default, a defect stops the run. At
+# p0 = 3.85 or 4, or relax: 0, the first time unit does fold cells, and the watchdog says
+# whether the step or the start did it (docs/reliability.md, "The step, the forces or the
+# start")
 watchdog: {every: 100}
 stages:
   - {name: relax, until: 50}
