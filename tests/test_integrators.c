@@ -110,6 +110,10 @@ START_TEST(blow_up_stops_adaptive_shrinks)
 	ck_assert_msg(strstr(msg, "unstable: vertex") && strstr(msg, "of cell") &&
 			      strstr(msg, "step 1, t = 0") && strstr(msg, "stability limit"),
 		      "%s", msg);
+	/* the cause measured, not guessed: the same steps at dt/4 (replay.c) */
+	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0, the "
+				  "pipeline's tissue) at dt = 0.4 (dt/4)") &&
+		      strstr(msg, "the step is the cause, dt = 1.6 is too large here"), "%s", msg);
 	th_close(&t);
 	char path[256];
 	snprintf(path, sizeof path, "%s/state_last_good.json", dir);

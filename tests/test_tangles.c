@@ -1006,18 +1006,18 @@ END_TEST
  * would cross another junction. At Euler dt = 0.01 the look at t = 1 finds it; the same
  * start at dt = 0.0025 stays sound. configs/voronoi_tissue.yaml is seed 11, relax 5;
  * extra: more of the pipeline (a force). */
-static void open_voronoi_p0_4(th_run *t, int seed, int relax, const char *watchdog,
-			      const char *extra)
+static void open_voronoi(th_run *t, double p0, int seed, int relax, const char *watchdog,
+			const char *extra)
 {
 	char yaml[2048];
 	snprintf(yaml, sizeof yaml,
 		 "vmflow: 1\nseed: %d\n"
 		 "tissue: {lattice: voronoi, cells: [20, 20], relax: %d, perturb: 0}\n"
 		 "boundary: {plugin: periodic}\n"
-		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n%s"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: %g}\n%s"
 		 "dissipation: {plugin: substrate, xi: 1}\n"
 		 "integrator: {plugin: euler, dt: 0.01}\n"
-		 "watchdog: %s\nstages: [{name: relax, until: 50}]\n", seed, relax, extra,
+		 "watchdog: %s\nstages: [{name: relax, until: 50}]\n", seed, relax, p0, extra,
 		 watchdog);
 	th_open(t, yaml, NULL);
 }
@@ -1031,7 +1031,7 @@ static void open_voronoi_p0_4(th_run *t, int seed, int relax, const char *watchd
 START_TEST(replay_tells_the_step_from_the_forces)
 {
 	th_run t;
-	open_voronoi_p0_4(&t, 11, 5, "{every: 100}", "");
+	open_voronoi(&t, 4, 11, 5, "{every: 100}", "");
 	int rc = vm_run_begin(t.run, &t.d);
 	while (!rc)
 		rc = vm_run_advance(t.run, &t.d);
@@ -1046,7 +1046,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	th_close(&t);
 	/* the Poisson-Voronoi start of seed 4 (relax: 0): cell 348 folds in the first tenth
 	 * of a time unit at dt = 0.01, dt/4 and dt/16: the start, not the step */
-	open_voronoi_p0_4(&t, 4, 0, "{every: 10}", "");
+	open_voronoi(&t, 4, 4, 0, "{every: 10}", "");
 	rc = vm_run_begin(t.run, &t.d);
 	while (!rc)
 		rc = vm_run_advance(t.run, &t.d);
@@ -1059,6 +1059,20 @@ START_TEST(replay_tells_the_step_from_the_forces)
 				  "state at every dt (the start, far from what its forces hold"),
 		      "%s", msg);
 	th_close(&t);
+	/* the tense Poisson-Voronoi start at p0 = 1 (seed 3): its second step moves a vertex
+	 * 0.112, past watchdog.max_move; at dt/4 the same steps stay within it */
+	open_voronoi(&t, 1, 3, 0, "{every: 10}", "");
+	rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 2, t = 0.01") &&
+		      strstr(msg, "unstable: vertex 243 of cell 45 moved 0.112"), "%s", msg);
+	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4), a look at every step, the same stretch "
+				  "stays sound to t = 0.02 and on to 0.12: the step is the cause, "
+				  "dt = 0.01 is too large here") &&
+		      !strstr(msg, "activity"), "%s", msg);
+	th_close(&t);
 	char fold[4096];
 	wall_fold_time(0.2, "{plugin: euler, dt: 0.01}", fold, sizeof fold);
 	ck_assert_msg(strstr(fold, "at dt = 0.0025 (dt/4) cell 2 folds at t = 1289.8") &&
@@ -1068,7 +1082,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	/* a run that goes on: the same mesh with the replay at its first defect as without */
 	vm_mesh *keep = NULL;
 	for (int replay = 1; replay >= 0; replay--) {
-		open_voronoi_p0_4(&t, 11, 5, "{every: 10, on_defect: warn}",
+		open_voronoi(&t, 4, 11, 5, "{every: 10, on_defect: warn}",
 				  "  - {plugin: brownian, T: 0.001}\n");
 		t.run->o.replay = !replay; /* a replay's own run replays nothing */
 		rc = vm_run_begin(t.run, &t.d);

@@ -26,21 +26,21 @@
  * it (at least 10 steps of dt), so that a fold the forces make a little later at a smaller
  * step (the same fold, its time moved by the step's error) is not taken for one the
  * smaller step avoids; the run's end at most (a replay's run stops there). */
-static double replay_end(const vm_run *r)
+static double replay_end(const vm_run *r, double now)
 {
-	return fmin(r->ctx.t + fmax(r->ctx.t - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
+	return fmin(now + fmax(now - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
 }
 
 /* The stretch from the last sound look, taken again at dt / f with a look at every
- * step: 0 if it stays sound to replay_end; 1 if a look finds a defect (the cell in
- * *cell, -1 if none is named, and the time in *t); -1 if the replay could not be made or
- * failed otherwise (the first line it said in why). */
-static int replay_at(const vm_run *r, int f, int *cell, double *t, char *why, int wlen)
+ * step: 0 if it stays sound (and every move within watchdog.max_move) to replay_end; 1 if
+ * it does not (what happened, and when, in what: "cell 59 folds at t = 0.2275"); -1 if
+ * the replay could not be made or failed otherwise (the first line it said in what). */
+static int replay_at(const vm_run *r, double now, int f, char *what, int wlen)
 {
 	vm_pipeline pl = *r->pl;
 	vm_stage *st = malloc(sizeof *st * (size_t)pl.nstages);
 	if (!st) {
-		snprintf(why, wlen, "no memory for it");
+		snprintf(what, wlen, "no memory for it");
 		return -1;
 	}
 	memcpy(st, r->pl->stages, sizeof *st * (size_t)pl.nstages);
@@ -60,19 +60,25 @@ static int replay_at(const vm_run *r, int f, int *cell, double *t, char *why, in
 	int rc = vm_run_create(&q, &pl, &o, &d);
 	if (!rc)
 		rc = vm_run_begin(q, &d);
-	double tol = 1e-9 * r->ctx.dt, until = replay_end(r);
+	double tol = 1e-9 * r->ctx.dt, until = replay_end(r, now);
 	while (!rc && q->ctx.t < until - tol)
 		rc = vm_run_advance(q, &d);
 	int out = 0;
+	vm_sound_report rep;
 	if (rc == VM_EMESH) {
-		vm_sound_report rep;
-		*cell = vm_mesh_sound(q->m, VM_SOUND_WATCH, q->area0, pl.watchdog.area_tolerance,
-				      &rep) ? rep.cell : -1;
-		*t = q->ctx.t;
+		if (vm_mesh_sound(q->m, VM_SOUND_WATCH, q->area0, pl.watchdog.area_tolerance, &rep) &&
+		    rep.cell >= 0)
+			snprintf(what, wlen, "cell %d folds at t = %g", rep.cell, q->ctx.t);
+		else
+			snprintf(what, wlen, "a look finds a defect at t = %g", q->ctx.t);
+		out = 1;
+	} else if (rc == VM_ENUMERIC && q->tangled) { /* the move check (step.c) */
+		snprintf(what, wlen, "a step moves a vertex farther than watchdog.max_move at "
+			 "t = %g", q->ctx.t);
 		out = 1;
 	} else if (rc && rc != VM_DONE) {
 		const char *m = d.n ? d.msg[0] : vm_strerror(rc);
-		snprintf(why, wlen, "%.*s", (int)strcspn(m, "\n"), m);
+		snprintf(what, wlen, "%.*s", (int)strcspn(m, "\n"), m);
 		out = -1;
 	}
 	vm_run_free(q);
@@ -81,22 +87,14 @@ static int replay_at(const vm_run *r, int f, int *cell, double *t, char *why, in
 	return out;
 }
 
-/* "cell 59 at t = 0.2275" */
-static void say_fold(char *buf, int len, int cell, double t)
-{
-	if (cell >= 0)
-		snprintf(buf, len, "cell %d folds at t = %g", cell, t);
-	else
-		snprintf(buf, len, "a look finds a defect at t = %g", t);
-}
-
-void vm_run_replay(const vm_run *r, char *msg, int len)
+/* the replays' verdict on the stretch from the last sound look to now, appended to msg */
+static void replay_say(const vm_run *r, double now, char *msg, int len)
 {
 	size_t at = strlen(msg);
-	if (r->o.replay || !r->good || r->ctx.step <= r->good_step || at + 1 >= (size_t)len)
+	if (r->o.replay || !r->good || at + 1 >= (size_t)len)
 		return;
 	double dt = r->ctx.dt;
-	char from[96], why[512], f4[96], f16[96];
+	char from[96], f4[512], f16[512];
 	int start = r->good_step == r->step_begin;
 	if (start)
 		snprintf(from, sizeof from, "the starting state (t = %g, %s)", r->good_t,
@@ -110,37 +108,33 @@ void vm_run_replay(const vm_run *r, char *msg, int len)
 			 "own steps)", r->integrator.slot->p->name);
 		return;
 	}
-	int c4 = -1, c16 = -1;
-	double t4 = 0, t16 = 0;
-	int a = replay_at(r, 4, &c4, &t4, why, sizeof why);
+	int a = replay_at(r, now, 4, f4, sizeof f4);
 	if (a == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
 			 "look at every step, the same stretch stays sound to t = %g and on to %g: the "
 			 "step is the cause, dt = %g is too large here (docs/reliability.md, \"The "
-			 "step, the forces or the start\")", from, dt / 4, r->ctx.t, replay_end(r),
+			 "step, the forces or the start\")", from, dt / 4, now, replay_end(r, now),
 			 dt);
 		return;
 	}
 	if (a < 0) {
-		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", why);
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", f4);
 		return;
 	}
-	say_fold(f4, sizeof f4, c4, t4);
-	int b = replay_at(r, 16, &c16, &t16, why, sizeof why);
+	int b = replay_at(r, now, 16, f16, sizeof f16);
 	if (b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
 			 "step: at dt = %g (dt/4) %s, at dt = %g (dt/16) the same stretch stays "
 			 "sound to t = %g and on to %g: the step is the cause, dt = %g is too large "
 			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
-			 dt / 4, f4, dt / 16, r->ctx.t, replay_end(r), dt);
+			 dt / 4, f4, dt / 16, now, replay_end(r, now), dt);
 		return;
 	}
 	if (b < 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4): %s; "
-			 "not replayed at dt/16: %s", from, dt / 4, f4, why);
+			 "not replayed at dt/16: %s", from, dt / 4, f4, f16);
 		return;
 	}
-	say_fold(f16, sizeof f16, c16, t16);
 	snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every step: at "
 		 "dt = %g (dt/4) %s, at dt = %g (dt/16) %s: not the step's size: the forces "
 		 "fold a cell from %s at every dt (%s: docs/reliability.md, \"The step, the "
@@ -148,4 +142,15 @@ void vm_run_replay(const vm_run *r, char *msg, int len)
 		 start ? "the starting state" : "that state",
 		 start ? "the start, far from what its forces hold, or the model at it"
 		       : "the model's dynamics there");
+}
+
+void vm_run_replay(const vm_run *r, char *msg, int len)
+{
+	if (r->ctx.step > r->good_step)
+		replay_say(r, r->ctx.t, msg, len);
+}
+
+void vm_run_replay_move(const vm_run *r, char *msg, int len)
+{
+	replay_say(r, r->ctx.t + r->ctx.dt, msg, len); /* through the step that failed */
 }

@@ -130,6 +130,9 @@ int vm_run_check_state(vm_run *r, const char *state, vm_diag *d);
  * its own that changes nothing of r; what it found (the step, or the forces at every
  * dt) appended to msg. Nothing for a replay's own run, or with no stretch to replay. */
 void vm_run_replay(const vm_run *r, char *msg, int len);
+/* The same after a step that moved a vertex farther than watchdog.max_move (step.c): the
+ * stretch from the last sound look through the step that failed. */
+void vm_run_replay_move(const vm_run *r, char *msg, int len);
 
 /* ---- checkpoint.c ---- */
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,

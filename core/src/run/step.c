@@ -75,13 +75,16 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 		}
 	}
 	r->tangled = 1; /* this step's positions are not to be trusted: keep the last good */
+	/* what the same stretch does at a smaller dt, measured (replay.c) */
+	char why[1536] = "";
+	vm_run_replay_move(r, why, sizeof why);
 	vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): unstable: vertex %d of cell %d "
-		    "moved %.3g in one step (watchdog.max_move = %g); likely cause: dt = %g is "
-		    "beyond the stability limit of %s with %s dissipation (docs/integrators.md "
-		    "lists the largest stable dt), or the activity is too high for this mesh",
+		    "moved %.3g in one step (watchdog.max_move = %g): dt = %g may be beyond the "
+		    "stability limit of %s with %s dissipation (docs/integrators.md lists the "
+		    "largest stable dt), or the forces move it that fast at any step%s",
 		    r->pl->file, r->ctx.step + 1, r->ctx.t, r->ctx.stage_name, at,
 		    m->vcell[VM_MAXDEG * at], sqrt(worst) * dt, lim, dt,
-		    r->integrator.slot->p->name, r->dissipation.slot->p->name);
+		    r->integrator.slot->p->name, r->dissipation.slot->p->name, why);
 	return VM_ENUMERIC;
 }
 
