@@ -22,6 +22,10 @@
 
 #include "run_state.h"
 
+/* The longest stretch replayed: at dt/4 and dt/16, each as long again after it, that is
+ * 80,000 steps at most, on the failure path only */
+#define VM_REPLAY_MAX_STEPS 2000
+
 /* How far a replay goes: the stretch since the last sound look and as long again after
  * it (at least 10 steps of dt), so that a fold the forces make a little later at a smaller
  * step (the same fold, its time moved by the step's error) is not taken for one the
@@ -54,15 +58,21 @@ static int replay_at(const vm_run *r, double now, int f, char *what, int wlen)
 	snprintf(pl.watchdog.on_defect, sizeof pl.watchdog.on_defect, "stop");
 	pl.ckpt.enabled = 0;
 	vm_run_opts o = {.start_mesh = r->good, .start_t = r->good_t, .replay = 1,
-			 .no_checkpoints = 1};
+			 .no_checkpoints = 1, .stop = r->o.stop};
 	vm_diag d = {0};
 	vm_run *q = NULL;
 	int rc = vm_run_create(&q, &pl, &o, &d);
 	if (!rc)
 		rc = vm_run_begin(q, &d);
 	double tol = 1e-9 * r->ctx.dt, until = replay_end(r, now);
-	while (!rc && q->ctx.t < until - tol)
+	while (!rc && q->ctx.t < until - tol) {
+		if (o.stop && *o.stop) { /* Ctrl-C, SIGTERM: the run stops as it would have */
+			rc = VM_EINTERRUPT;
+			vm_diag_add(&d, "a stop was asked for (a signal)");
+			break;
+		}
 		rc = vm_run_advance(q, &d);
+	}
 	int out = 0;
 	vm_sound_report rep;
 	if (rc == VM_EMESH) {
@@ -103,6 +113,13 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 					     : "the pipeline's tissue");
 	else
 		snprintf(from, sizeof from, "the last sound look (t = %g)", r->good_t);
+	long steps = r->ctx.step - r->good_step;
+	if (steps > VM_REPLAY_MAX_STEPS) { /* a replay costs 40 times the stretch at most */
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt: the %ld steps since "
+			 "the last sound look are more than %d (watchdog.every: %d or fewer lets "
+			 "the run replay them)", steps, VM_REPLAY_MAX_STEPS, VM_REPLAY_MAX_STEPS);
+		return;
+	}
 	if (!r->on_grid) { /* an adaptive step is its own step control */
 		snprintf(msg + at, len - at, "; not replayed at a smaller dt (%s chooses its "
 			 "own steps)", r->integrator.slot->p->name);
