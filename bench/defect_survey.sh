@@ -18,7 +18,7 @@ one() { # name config args...
 		--set watchdog.every=10 --set watchdog.on_defect=warn "$@" >"$OUT/$name.err" 2>&1 || true
 	line=$(python3 -c "import json; s = json.load(open('$OUT/$name/summary.json')); \
 print(s.get('watchdog_defects'), s['status'], s['t1_count'], s['time'])" 2>/dev/null || echo "no summary")
-	why=$(grep -o 'the step is the cause\|not the step.s size\|not replayed[^;]*' "$OUT/$name.err" | head -1 || true)
+	why=$(grep -o 'the step is the cause\|not the step.s size\|the step.s size is not the cause\|not replayed[^;]*' "$OUT/$name.err" | head -1 || true)
 	echo "$name $line${why:+ ($why)}"
 }
 for seed in 1 2 3 4; do

@@ -1040,9 +1040,10 @@ START_TEST(replay_tells_the_step_from_the_forces)
 		      t.ctx->step, msg);
 	ck_assert_msg(strstr(msg, "cell 59 is self-intersecting"), "%s", msg);
 	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0, the "
-				  "pipeline's tissue) at dt = 0.0025 (dt/4), a look at every step, "
-				  "the same stretch stays sound to t = 1 and on to 2: the step is the "
-				  "cause, dt = 0.01 is too large here"), "%s", msg);
+				  "pipeline's tissue), a look at every step: at dt = 0.0025 (dt/4) and "
+				  "at dt = 0.000625 (dt/16) the same stretch stays sound to t = 1 and "
+				  "on to 2: the step is the cause, dt = 0.01 is too large here"),
+		      "%s", msg);
 	th_close(&t);
 	/* the Poisson-Voronoi start of seed 4 (relax: 0): cell 348 folds in the first tenth
 	 * of a time unit at dt = 0.01, dt/4 and dt/16: the start, not the step */
@@ -1068,9 +1069,9 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 2, t = 0.01") &&
 		      strstr(msg, "unstable: vertex 243 of cell 45 moved 0.112"), "%s", msg);
-	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4), a look at every step, the same stretch "
-				  "stays sound to t = 0.02 and on to 0.12: the step is the cause, "
-				  "dt = 0.01 is too large here") &&
+	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) and at dt = 0.000625 (dt/16) the same "
+				  "stretch stays sound to t = 0.02 and on to 0.12: the step is the "
+				  "cause, dt = 0.01 is too large here") &&
 		      !strstr(msg, "activity"), "%s", msg);
 	th_close(&t);
 	char fold[4096];
@@ -1079,6 +1080,37 @@ START_TEST(replay_tells_the_step_from_the_forces)
 		      strstr(fold, "at dt = 0.000625 (dt/16) cell 2 folds at t = 1289.8") &&
 		      strstr(fold, "not the step's size: the forces fold a cell from that state "
 				   "at every dt (the model's dynamics there"), "%s", fold);
+	/* the p0 = 1 channel collapsing under substrate friction at zeta = 1 (experiment 8's
+	 * sweep, seed 2, 5 time units after its switch from internal dissipation): the
+	 * stretch stays sound at dt/4, but at dt/16 another cell folds within it; a verdict
+	 * from dt/4 alone called it the step's, and the run folds at dt/4 too 3 time units on */
+	{
+		const char *src = getenv("VMFLOW_SOURCE_DIR");
+		char yaml[2048];
+		snprintf(yaml, sizeof yaml,
+			 "vmflow: 1\nseed: 2\n"
+			 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
+			 "boundary: {plugin: channel}\n"
+			 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+			 "  - {plugin: active_nematic, zeta: 1}\n"
+			 "dissipation: {plugin: substrate, xi: 1}\n"
+			 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 100}\n"
+			 "stages: [{name: collapse, until: 100030}]\n",
+			 src ? src : ".");
+		th_open(&t, yaml, NULL);
+		rc = vm_run_begin(t.run, &t.d);
+		while (!rc)
+			rc = vm_run_advance(t.run, &t.d);
+		msg = th_diag_text(&t.d);
+		ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
+			      t.ctx->step, msg);
+		ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) the same stretch stays sound to "
+					  "t = 100007 and on to 100008, but at dt = 0.000625 (dt/16) "
+					  "cell 571 folds at t = 100007: a smaller step folds a cell too, "
+					  "so the step's size is not the cause") &&
+			      !strstr(msg, "the step is the cause"), "%s", msg);
+		th_close(&t);
+	}
 	/* a run that goes on: the same mesh with the replay at its first defect as without */
 	vm_mesh *keep = NULL;
 	for (int replay = 1; replay >= 0; replay--) {

@@ -1,6 +1,6 @@
 /* The watchdog's replay: when a look finds a cell self-intersecting, the steps since the
  * last sound look are taken again, in memory, from the copy of that mesh the watchdog
- * keeps (state_last_good), at dt / 4 and if need be dt / 16, with a look at every step.
+ * keeps (state_last_good), at dt / 4 and at dt / 16, with a look at every step.
  * Whether the same stretch stays sound at the smaller step tells the step's size (the
  * fold is gone) from the forces or the state (it folds at every dt), so the message
  * names the cause it measured instead of guessing (docs/reliability.md, "The step, the
@@ -126,19 +126,43 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 		return;
 	}
 	int a = replay_at(r, now, 4, f4, sizeof f4);
-	if (a == 0) {
-		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
-			 "look at every step, the same stretch stays sound to t = %g and on to %g: the "
-			 "step is the cause, dt = %g is too large here (docs/reliability.md, \"The "
-			 "step, the forces or the start\")", from, dt / 4, now, replay_end(r, now),
-			 dt);
-		return;
-	}
 	if (a < 0) {
 		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", f4);
 		return;
 	}
+	/* dt/16 as well when dt/4 stays sound: where the forces fold cells the trajectory is
+	 * chaotic, and a smaller step can pass by one fold and meet another (a p0 = 1 channel
+	 * collapsing under substrate friction: sound at dt/4 over the stretch, a cell folded
+	 * at dt/16 within it); only a stretch sound at both is the step's */
 	int b = replay_at(r, now, 16, f16, sizeof f16);
+	if (a == 0 && b == 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
+			 "step: at dt = %g (dt/4) and at dt = %g (dt/16) the same stretch stays "
+			 "sound to t = %g and on to %g: the step is the cause, dt = %g is too large "
+			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
+			 dt / 4, dt / 16, now, replay_end(r, now), dt);
+		return;
+	}
+	if (a == 0 && b > 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
+			 "step: at dt = %g (dt/4) the same stretch stays sound to t = %g and on to "
+			 "%g, but at dt = %g (dt/16) %s: a smaller step folds a cell too, so the "
+			 "step's size is not the cause: the forces fold cells from %s at small "
+			 "steps (%s: docs/reliability.md, \"The step, the forces or the start\")",
+			 from, dt / 4, now, replay_end(r, now), dt / 16, f16,
+			 start ? "the starting state" : "that state",
+			 start ? "the start, far from what its forces hold, or the model at it"
+			       : "the model's dynamics there");
+		return;
+	}
+	if (a == 0) {
+		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
+			 "look at every step, the same stretch stays sound to t = %g and on to %g "
+			 "(not replayed at dt/16: %s): the step is the likely cause, dt = %g is too "
+			 "large here (docs/reliability.md, \"The step, the forces or the start\")",
+			 from, dt / 4, now, replay_end(r, now), f16, dt);
+		return;
+	}
 	if (b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
 			 "step: at dt = %g (dt/4) %s, at dt = %g (dt/16) the same stretch stays "
