@@ -1134,6 +1134,40 @@ START_TEST(replay_tells_the_step_from_the_forces)
 }
 END_TEST
 
+/* A run that goes on through a defect (on_defect: warn) and is then stopped by the move
+ * check: the steps since the last sound look hold the defect the run went on through, so
+ * a replay from there stops at that fold and gave its verdict ("not the step's size: the
+ * forces fold a cell") for a step of Euler dt = 0.25, far past the stability limit. The
+ * message now says why the stretch is not replayed. */
+START_TEST(replay_of_a_move_after_a_defect_the_run_went_on_through)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 11\n"
+		    "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		    "boundary: {plugin: periodic}\n"
+		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 5}\n"
+		    "dissipation: {plugin: substrate, xi: 1}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\n"
+		    "watchdog: {every: 100, on_defect: warn}\n"
+		    "stages: [{name: a, until: 1.5}, {name: b, until: 50, set: {integrator: "
+		    "{plugin: euler, dt: 0.25}}}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 151, t = 1.5 (stage 'b'): unstable"),
+		      "rc %d: %s", rc, msg);
+	ck_assert_double_eq(vm_run_summary_num(t.run, "watchdog_defects"), 1);
+	const char *mv = strstr(msg, "unstable");
+	ck_assert_msg(strstr(mv, "not replayed at a smaller dt: the look at step 100 (t = 1) "
+				 "found a defect the run went on through (watchdog.on_defect: "
+				 "warn)") &&
+		      !strstr(mv, "not the step's size"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1577,6 +1611,7 @@ int main(void)
 	tcase_add_test(tc, turn_over_given_its_t1_off_the_middle);
 	tcase_add_test(tc, knot_at_a_sharp_corner_folded_by_the_step);
 	tcase_add_test(tc, replay_tells_the_step_from_the_forces);
+	tcase_add_test(tc, replay_of_a_move_after_a_defect_the_run_went_on_through);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

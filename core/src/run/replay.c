@@ -193,5 +193,16 @@ void vm_run_replay(const vm_run *r, char *msg, int len)
 
 void vm_run_replay_move(const vm_run *r, char *msg, int len)
 {
+	/* on_defect: warn: a look since the last sound one found a defect the run went on
+	 * through; a replay from there stops at that defect (it looks at every step, on_defect
+	 * stop) and would give its verdict for this step's */
+	size_t at = strlen(msg);
+	if (r->good && r->bad_step > r->good_step && at + 1 < (size_t)len) {
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt: the look at step %ld "
+			 "(t = %g) found a defect the run went on through (watchdog.on_defect: "
+			 "warn), so the steps since the last sound look (t = %g) hold that "
+			 "defect's cause as well as this step's", r->bad_step, r->bad_t, r->good_t);
+		return;
+	}
 	replay_say(r, r->ctx.t + r->ctx.dt, msg, len); /* through the step that failed */
 }

@@ -62,6 +62,8 @@ struct vm_run {
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
 	long good_step;    /* ctx.step at the last sound watchdog check */
+	long bad_step;     /* ctx.step at the last check that found a defect (0: none) */
+	double bad_t;
 	long step_begin;   /* ctx.step when the loop started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */

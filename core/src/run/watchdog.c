@@ -390,6 +390,9 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		}
 		r->good_t = r->ctx.t;
 		r->good_step = r->ctx.step;
+	} else { /* a run that goes on carries it: no stretch from good holds a later step's cause */
+		r->bad_t = r->ctx.t;
+		r->bad_step = r->ctx.step;
 	}
 	r->tm.watchdog += vm_now() - w0;
 	if (!bad)
