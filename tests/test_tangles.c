@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "helpers.h"
 #include "run/run_state.h"
@@ -1106,7 +1107,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 			      t.ctx->step, msg);
 		ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) the same stretch stays sound to "
 					  "t = 100007 and on to 100008, but at dt = 0.000625 (dt/16) "
-					  "cell 571 folds at t = 100007: a smaller step folds a cell too, "
+					  "cell 571 folds at t = 100006.82: a smaller step folds a cell too, "
 					  "so the step's size is not the cause") &&
 			      !strstr(msg, "the step is the cause"), "%s", msg);
 		th_close(&t);
@@ -1164,6 +1165,88 @@ START_TEST(replay_of_a_move_after_a_defect_the_run_went_on_through)
 				 "found a defect the run went on through (watchdog.on_defect: "
 				 "warn)") &&
 		      !strstr(mv, "not the step's size"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
+/* The replay's message from a state the study develops (t = 1e5 and on, from a sweep's
+ * folder): the state's whole name, where a 96-byte buffer cut it, and fold times to the
+ * step, where %g printed the fold 0.24 after the start as the start's time, 100005. The
+ * p0 = 1 channel of replay_tells_the_step_from_the_forces, a look every 200 steps: from
+ * its start, cell 472 folds at dt/4 and dt/16 within a quarter of a time unit. */
+START_TEST(replay_names_the_state_and_the_fold_times_in_full)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char dir[512], state[1024], in[1024], yaml[2048];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(state, sizeof state, "%s/p0_1_channel_developed_for_experiment_8_at_zeta_1_"
+		 "seed_2_t_100005.json", dir);
+	snprintf(in, sizeof in, "%s/tests/data/p0_1_collapse_48x14.json", src ? src : ".");
+	FILE *f = fopen(in, "rb"), *g = fopen(state, "wb");
+	ck_assert(f && g);
+	char buf[65536];
+	size_t n;
+	while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+		ck_assert_uint_eq(fwrite(buf, 1, n, g), n);
+	fclose(f);
+	ck_assert_int_eq(fclose(g), 0);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 2\ntissue: {lattice: hexagonal, cells: [48, 14]}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+		 "  - {plugin: active_nematic, zeta: 1}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 200}\n"
+		 "stages: [{name: collapse, until: 100030}]\n");
+	th_run t = {0};
+	t.reg = vm_registry_new();
+	t.pl = th_load(yaml, t.reg, &t.d, t.file, sizeof t.file);
+	ck_assert_msg(t.pl != NULL, "%s", th_diag_text(&t.d));
+	vm_run_opts o = {.state_override = state};
+	ck_assert_msg(!vm_run_create(&t.run, t.pl, &o, &t.d), "%s", th_diag_text(&t.d));
+	t.ctx = vm_run_ctx(t.run);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, msg);
+	char want[1200];
+	snprintf(want, sizeof want, "replayed in memory from the starting state (t = 100005, "
+		 "%s), a look at every step: at dt = 0.0025 (dt/4) cell 472 folds at t = "
+		 "100005.24, at dt = 0.000625 (dt/16) cell 472 folds at t = 100005.21: ", state);
+	ck_assert_msg(strstr(msg, want), "%s", msg);
+	th_close(&t);
+	unlink(state);
+	rmdir(dir);
+}
+END_TEST
+
+/* A replay whose run cannot start says why, where it read the run it never made (a
+ * crash): the look judges a mesh's coordinates, its cells' simplicity and their total area,
+ * a start its topology and tiling too, so a last sound mesh can be one a start refuses.
+ * Here the last sound mesh's vertex 0 is made to list a cell it is not in. */
+START_TEST(replay_that_cannot_start_says_why)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		    "boundary: {plugin: periodic}\n"
+		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
+		    "dissipation: {plugin: substrate, xi: 1}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+		    "stages: [{name: s, until: 50}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 5; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	ck_assert_ptr_nonnull(t.run->good);
+	vm_mesh *g = t.run->good;
+	g->vcell[0] = (g->vcell[0] + 7) % g->nc;
+	char msg[2560] = "cell 0 is self-intersecting";
+	vm_run_replay(t.run, msg, sizeof msg);
+	ck_assert_msg(strstr(msg, "; not replayed at a smaller dt: ") &&
+		      strstr(msg, "the starting mesh is invalid"), "%s", msg);
 	th_close(&t);
 }
 END_TEST
@@ -1612,6 +1695,8 @@ int main(void)
 	tcase_add_test(tc, knot_at_a_sharp_corner_folded_by_the_step);
 	tcase_add_test(tc, replay_tells_the_step_from_the_forces);
 	tcase_add_test(tc, replay_of_a_move_after_a_defect_the_run_went_on_through);
+	tcase_add_test(tc, replay_names_the_state_and_the_fold_times_in_full);
+	tcase_add_test(tc, replay_that_cannot_start_says_why);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

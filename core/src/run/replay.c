@@ -35,6 +35,17 @@ static double replay_end(const vm_run *r, double now)
 	return fmin(now + fmax(now - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
 }
 
+/* t with the digits that tell the steps of res apart: a run from a state at t = 1e5 folds
+ * at t = 100005.0725, which %g prints as its start, 100005 */
+static const char *tstr(char *buf, int len, double t, double res)
+{
+	int digits = 6;
+	if (res > 0 && fabs(t) > res)
+		digits = (int)ceil(log10(fabs(t) / res)) + 1;
+	snprintf(buf, len, "%.*g", digits < 6 ? 6 : digits > 17 ? 17 : digits, t);
+	return buf;
+}
+
 /* The stretch from the last sound look, taken again at dt / f with a look at every
  * step: 0 if it stays sound (and every move within watchdog.max_move) to replay_end; 1 if
  * it does not (what happened, and when, in what: "cell 59 folds at t = 0.2275"); -1 if
@@ -75,16 +86,21 @@ static int replay_at(const vm_run *r, double now, int f, char *what, int wlen)
 	}
 	int out = 0;
 	vm_sound_report rep;
-	if (rc == VM_EMESH) {
+	char ts[32];
+	if (q)
+		tstr(ts, sizeof ts, q->ctx.t, q->ctx.dt);
+	/* a replay that failed to start (its start refused: a mesh the look passes and a
+	 * start does not, cells overlapping within watchdog.area_tolerance) has no run q */
+	if (rc == VM_EMESH && q) {
 		if (vm_mesh_sound(q->m, VM_SOUND_WATCH, q->area0, pl.watchdog.area_tolerance, &rep) &&
 		    rep.cell >= 0)
-			snprintf(what, wlen, "cell %d folds at t = %g", rep.cell, q->ctx.t);
+			snprintf(what, wlen, "cell %d folds at t = %s", rep.cell, ts);
 		else
-			snprintf(what, wlen, "a look finds a defect at t = %g", q->ctx.t);
+			snprintf(what, wlen, "a look finds a defect at t = %s", ts);
 		out = 1;
-	} else if (rc == VM_ENUMERIC && q->tangled) { /* the move check (step.c) */
+	} else if (rc == VM_ENUMERIC && q && q->tangled) { /* the move check (step.c) */
 		snprintf(what, wlen, "a step moves a vertex farther than watchdog.max_move at "
-			 "t = %g", q->ctx.t);
+			 "t = %s", ts);
 		out = 1;
 	} else if (rc && rc != VM_DONE) {
 		const char *m = d.n ? d.msg[0] : vm_strerror(rc);
@@ -104,15 +120,20 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 	if (r->o.replay || !r->good || at + 1 >= (size_t)len)
 		return;
 	double dt = r->ctx.dt;
-	char from[96], f4[512], f16[512];
+	/* from: a state file's whole name (a sweep's paths are long) */
+	char from[1280], f4[512], f16[512], t0[32], t1[32], t2[32];
 	int start = r->good_step == r->step_begin;
 	if (start)
-		snprintf(from, sizeof from, "the starting state (t = %g, %s)", r->good_t,
+		snprintf(from, sizeof from, "the starting state (t = %s, %s)",
+			 tstr(t0, sizeof t0, r->good_t, dt),
 			 r->o.state_override ? r->o.state_override
 			 : r->o.resume	     ? "the checkpoint"
 					     : "the pipeline's tissue");
 	else
-		snprintf(from, sizeof from, "the last sound look (t = %g)", r->good_t);
+		snprintf(from, sizeof from, "the last sound look (t = %s)",
+			 tstr(t0, sizeof t0, r->good_t, dt));
+	const char *to = tstr(t1, sizeof t1, now, dt), *on = tstr(t2, sizeof t2,
+								 replay_end(r, now), dt);
 	long steps = r->ctx.step - r->good_step;
 	if (steps > VM_REPLAY_MAX_STEPS) { /* a replay costs 40 times the stretch at most */
 		snprintf(msg + at, len - at, "; not replayed at a smaller dt: the %ld steps since "
@@ -138,18 +159,18 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 	if (a == 0 && b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
 			 "step: at dt = %g (dt/4) and at dt = %g (dt/16) the same stretch stays "
-			 "sound to t = %g and on to %g: the step is the cause, dt = %g is too large "
+			 "sound to t = %s and on to %s: the step is the cause, dt = %g is too large "
 			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
-			 dt / 4, dt / 16, now, replay_end(r, now), dt);
+			 dt / 4, dt / 16, to, on, dt);
 		return;
 	}
 	if (a == 0 && b > 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
-			 "step: at dt = %g (dt/4) the same stretch stays sound to t = %g and on to "
-			 "%g, but at dt = %g (dt/16) %s: a smaller step folds a cell too, so the "
+			 "step: at dt = %g (dt/4) the same stretch stays sound to t = %s and on to "
+			 "%s, but at dt = %g (dt/16) %s: a smaller step folds a cell too, so the "
 			 "step's size is not the cause: the forces fold cells from %s at small "
 			 "steps (%s: docs/reliability.md, \"The step, the forces or the start\")",
-			 from, dt / 4, now, replay_end(r, now), dt / 16, f16,
+			 from, dt / 4, to, on, dt / 16, f16,
 			 start ? "the starting state" : "that state",
 			 start ? "the start, far from what its forces hold, or the model at it"
 			       : "the model's dynamics there");
@@ -157,18 +178,18 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 	}
 	if (a == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
-			 "look at every step, the same stretch stays sound to t = %g and on to %g "
+			 "look at every step, the same stretch stays sound to t = %s and on to %s "
 			 "(not replayed at dt/16: %s): the step is the likely cause, dt = %g is too "
 			 "large here (docs/reliability.md, \"The step, the forces or the start\")",
-			 from, dt / 4, now, replay_end(r, now), f16, dt);
+			 from, dt / 4, to, on, f16, dt);
 		return;
 	}
 	if (b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
 			 "step: at dt = %g (dt/4) %s, at dt = %g (dt/16) the same stretch stays "
-			 "sound to t = %g and on to %g: the step is the cause, dt = %g is too large "
+			 "sound to t = %s and on to %s: the step is the cause, dt = %g is too large "
 			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
-			 dt / 4, f4, dt / 16, now, replay_end(r, now), dt);
+			 dt / 4, f4, dt / 16, to, on, dt);
 		return;
 	}
 	if (b < 0) {
@@ -197,11 +218,14 @@ void vm_run_replay_move(const vm_run *r, char *msg, int len)
 	 * through; a replay from there stops at that defect (it looks at every step, on_defect
 	 * stop) and would give its verdict for this step's */
 	size_t at = strlen(msg);
+	char t0[32], t1[32];
 	if (r->good && r->bad_step > r->good_step && at + 1 < (size_t)len) {
 		snprintf(msg + at, len - at, "; not replayed at a smaller dt: the look at step %ld "
-			 "(t = %g) found a defect the run went on through (watchdog.on_defect: "
-			 "warn), so the steps since the last sound look (t = %g) hold that "
-			 "defect's cause as well as this step's", r->bad_step, r->bad_t, r->good_t);
+			 "(t = %s) found a defect the run went on through (watchdog.on_defect: "
+			 "warn), so the steps since the last sound look (t = %s) hold that "
+			 "defect's cause as well as this step's", r->bad_step,
+			 tstr(t0, sizeof t0, r->bad_t, r->ctx.dt), tstr(t1, sizeof t1, r->good_t,
+									r->ctx.dt));
 		return;
 	}
 	replay_say(r, r->ctx.t + r->ctx.dt, msg, len); /* through the step that failed */
