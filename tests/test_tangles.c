@@ -1251,6 +1251,61 @@ START_TEST(replay_that_cannot_start_says_why)
 }
 END_TEST
 
+/* Ctrl-C between the watchdog's looks, at a step whose mesh holds a fold: the checkpoint
+ * the signal wrote held it, and --resume refused it ("the starting state (t = 0.25, the
+ * checkpoint) is not a valid tissue"), so the run could not be continued at all. Now the
+ * last checkpoint is kept (every 10 steps here, each after a sound look) and the resumed
+ * run takes the steps since again, to the same mesh bit for bit. The Voronoi start at
+ * p0 = 5 folds cells between looks within its first time unit. */
+START_TEST(interrupt_between_looks_leaves_a_checkpoint_to_resume)
+{
+	char out[512], yaml[2048];
+	th_tmpdir(out, sizeof out);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 11\n"
+		 "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		 "boundary: {plugin: periodic}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 5}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\n"
+		 "watchdog: {every: 100}\ncheckpoint: {every: 10}\n"
+		 "stages: [{name: relax, until: 50}]\n");
+	th_run t;
+	th_run_into(&t, yaml, out, 0, 0);
+	int rc = vm_run_begin(t.run, &t.d);
+	const vm_t1_opts *t1 = &t.pl->stages[0].t1;
+	char why[1536];
+	while (!rc && !(t.run->have_ckpt && vm_watchdog_check(t.m, t.run->area0, 1e-6,
+							       t1->threshold, t1->turnover, why,
+							       sizeof why)))
+		rc = vm_run_advance(t.run, &t.d);
+	long at = t.ctx->step;
+	ck_assert_msg(rc == VM_OK && at % 10 && at < 100, "rc %d at step %ld: %s", rc, at,
+		      th_diag_text(&t.d));
+	vm_mesh *keep = NULL;
+	ck_assert_int_eq(vm_mesh_copy(&keep, t.m), 0);
+	rc = vm_run_interrupted(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_EINTERRUPT);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(strstr(msg, "no checkpoint written at this step: a look off the "
+				  "watchdog's schedule finds cell ") &&
+		      strstr(msg, "the last checkpoint is intact: continue with: vmflow run "
+				  "--resume "), "%s", msg);
+	vm_run_finish(t.run, rc, &t.d);
+	th_close(&t);
+	th_run_into(&t, yaml, out, 0, 1);
+	rc = vm_run_begin(t.run, &t.d);
+	ck_assert_msg(rc == VM_OK && t.ctx->step == at / 10 * 10, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, th_diag_text(&t.d));
+	while (!rc && t.ctx->step < at)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	ck_mesh_same(t.m, keep);
+	th_close(&t);
+	vm_mesh_free(keep);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1697,6 +1752,7 @@ int main(void)
 	tcase_add_test(tc, replay_of_a_move_after_a_defect_the_run_went_on_through);
 	tcase_add_test(tc, replay_names_the_state_and_the_fold_times_in_full);
 	tcase_add_test(tc, replay_that_cannot_start_says_why);
+	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

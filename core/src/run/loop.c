@@ -220,10 +220,35 @@ static void report_cut(vm_run *r, vm_diag *d)
 		vm_summary_put_text(&r->sum, "observers_not_sampled", names);
 }
 
-/* Ctrl-C or SIGTERM: a checkpoint to continue from, when the run keeps them. */
-static int interrupted(vm_run *r, vm_diag *d)
+/* Ctrl-C or SIGTERM: a checkpoint to continue from, when the run keeps them. The
+ * watchdog looks before every other checkpoint, so that none holds a mesh it stops on;
+ * a signal comes between its looks, at a step whose mesh may hold a fold the looks on
+ * schedule never see (a run that stops on defects refused to resume from it, and the
+ * run could not be continued): then the last checkpoint is left as it is, and --resume
+ * takes the steps since again, bit for bit. */
+int vm_run_interrupted(vm_run *r, vm_diag *d)
 {
-	if (r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints && !vm_ckpt_write(r, d))
+	const vm_watchdog_opts *w = &r->pl->watchdog;
+	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	char why[1536];
+	int bad = 0;
+	if (r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints && w->enabled) {
+		bad = vm_watchdog_check(r->m, r->area0, w->area_tolerance, t1->threshold,
+					t1->turnover, why, sizeof why);
+		if (bad == 2 && !strcmp(w->on_defect, "warn"))
+			bad = 0; /* a resumed run goes on through it, as this one would have */
+	}
+	if (bad)
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: no checkpoint written at this "
+			    "step: a look off the watchdog's schedule finds %s, which a resumed run "
+			    "would stop on; %s%s%s", r->pl->file, r->ctx.step, r->ctx.t, why,
+			    r->have_ckpt ? "the last checkpoint is intact: continue with: vmflow "
+					   "run --resume "
+					 : "there is no earlier checkpoint to continue from",
+			    r->have_ckpt ? r->o.outdir : "",
+			    r->have_ckpt ? " (it takes the steps since again)" : "");
+	else if (r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints &&
+		 !vm_ckpt_write(r, d))
 		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: checkpoint written; continue "
 			    "with: vmflow run --resume %s", r->pl->file, r->ctx.step, r->ctx.t,
 			    r->o.outdir);
@@ -244,7 +269,7 @@ int vm_run_execute(vm_run *r, vm_diag *d)
 		}
 		progress(r, 0);
 		if (!rc && !max_steps_reached(r) && r->o.stop && *r->o.stop)
-			rc = interrupted(r, d);
+			rc = vm_run_interrupted(r, d);
 	}
 	progress(r, 1);
 	return vm_run_finish(r, rc, d);

@@ -107,6 +107,9 @@ int vm_step_t1(vm_run *r, vm_diag *d);
  * holds): the stage and its times in ctx, the stage's clock, then its plugins
  * (vm_run_switch_plugins). The only place a stage's times are set. */
 int vm_run_start_stage(vm_run *r, vm_diag *d, int s, double t0);
+/* Ctrl-C or SIGTERM (vm_run_execute): a checkpoint to continue from when the run keeps
+ * them and its mesh is one a resumed run goes on from; VM_EINTERRUPT. */
+int vm_run_interrupted(vm_run *r, vm_diag *d);
 /* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
 double vm_run_wall(const vm_run *r);
 
