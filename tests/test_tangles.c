@@ -1306,6 +1306,29 @@ START_TEST(interrupt_between_looks_leaves_a_checkpoint_to_resume)
 }
 END_TEST
 
+/* A run the watchdog stops before its first checkpoint: the note on state_last_good.json
+ * said "the last checkpoint is intact" of a checkpoint never written. */
+START_TEST(stop_before_a_checkpoint_claims_none)
+{
+	char out[512];
+	th_tmpdir(out, sizeof out);
+	th_run t;
+	th_run_into(&t, "vmflow: 1\nseed: 4\n"
+			"tissue: {lattice: voronoi, cells: [20, 20], relax: 0, perturb: 0}\n"
+			"boundary: {plugin: periodic}\n"
+			"forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n"
+			"dissipation: {plugin: substrate, xi: 1}\n"
+			"integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 10}\n"
+			"stages: [{name: relax, until: 50}]\n",
+		    out, 0, 0);
+	int rc = vm_run_execute(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && strstr(msg, "/state_last_good.json") &&
+		      !strstr(msg, "checkpoint is intact"), "rc %d: %s", rc, msg);
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1753,6 +1776,7 @@ int main(void)
 	tcase_add_test(tc, replay_names_the_state_and_the_fold_times_in_full);
 	tcase_add_test(tc, replay_that_cannot_start_says_why);
 	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
+	tcase_add_test(tc, stop_before_a_checkpoint_claims_none);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

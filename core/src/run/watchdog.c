@@ -438,8 +438,8 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 	char msg[1500];
 	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
 		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
-			    "%s/state_last_good.json; the last checkpoint is intact", r->pl->file,
-			    r->good_t, r->o.outdir);
+			    "%s/state_last_good.json%s", r->pl->file, r->good_t, r->o.outdir,
+			    r->have_ckpt ? "; the last checkpoint is intact" : "");
 	else
 		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 }
