@@ -1329,6 +1329,53 @@ START_TEST(stop_before_a_checkpoint_claims_none)
 }
 END_TEST
 
+/* A resumed run's replay from its checkpoint: the checkpoint is the run's own state at
+ * that step, not a start given to it, so the verdict is the uninterrupted run's ("the
+ * model's dynamics there"), where it blamed "the start, far from what its forces hold".
+ * The p0 = 1 channel of replay_tells_the_step_from_the_forces, a look every 200 steps,
+ * stopped by a signal at step 10 and resumed: cell 472 folds at dt/4 and dt/16. */
+START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char out[512], yaml[2048];
+	th_tmpdir(out, sizeof out);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 2\n"
+		 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+		 "  - {plugin: active_nematic, zeta: 1}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 200}\n"
+		 "stages: [{name: collapse, until: 100030}]\n",
+		 src ? src : ".");
+	th_run t;
+	th_run_into(&t, yaml, out, 0, 0);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 10; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	rc = vm_run_interrupted(t.run, &t.d);
+	ck_assert_msg(rc == VM_EINTERRUPT && strstr(th_diag_text(&t.d), "checkpoint written"),
+		      "%s", th_diag_text(&t.d));
+	vm_run_finish(t.run, rc, &t.d);
+	th_close(&t);
+	th_run_into(&t, yaml, out, 0, 1);
+	rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, msg);
+	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 100005.1, "
+				  "the checkpoint), a look at every step: at dt = 0.0025 (dt/4) "
+				  "cell 472 folds at t = ") &&
+		      strstr(msg, "from that state at every dt (the model's dynamics there") &&
+		      !strstr(msg, "far from what its forces hold"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1777,6 +1824,7 @@ int main(void)
 	tcase_add_test(tc, replay_that_cannot_start_says_why);
 	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
 	tcase_add_test(tc, stop_before_a_checkpoint_claims_none);
+	tcase_add_test(tc, replay_from_a_checkpoint_is_the_runs_own_state);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

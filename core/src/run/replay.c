@@ -122,8 +122,10 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 	double dt = r->ctx.dt;
 	/* from: a state file's whole name (a sweep's paths are long) */
 	char from[1280], f4[512], f16[512], t0[32], t1[32], t2[32];
-	int start = r->good_step == r->step_begin;
-	if (start)
+	/* the stretch from the run's first look: its starting state. A checkpoint is the run's
+	 * own state, as it was at that step of the run it continues, whose verdict it gets */
+	int first = r->good_step == r->step_begin, start = first && !r->o.resume;
+	if (first)
 		snprintf(from, sizeof from, "the starting state (t = %s, %s)",
 			 tstr(t0, sizeof t0, r->good_t, dt),
 			 r->o.state_override ? r->o.state_override
