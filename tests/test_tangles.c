@@ -1333,7 +1333,8 @@ END_TEST
  * that step, not a start given to it, so the verdict is the uninterrupted run's ("the
  * model's dynamics there"), where it blamed "the start, far from what its forces hold".
  * The p0 = 1 channel of replay_tells_the_step_from_the_forces, a look every 200 steps,
- * stopped by a signal at step 10 and resumed: cell 472 folds at dt/4 and dt/16. */
+ * stopped by a signal at step 10 and resumed: cell 472 folds at dt/4 and dt/16. The
+ * watchdog's own times are given to the step as well. */
 START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
 {
 	const char *src = getenv("VMFLOW_SOURCE_DIR");
@@ -1364,9 +1365,14 @@ START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
 	rc = vm_run_begin(t.run, &t.d);
 	while (!rc)
 		rc = vm_run_advance(t.run, &t.d);
-	const char *msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
-		      t.ctx->step, msg);
+		      t.ctx->step, th_diag_text(&t.d));
+	vm_run_finish(t.run, rc, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	/* the times to the step, where %g printed both 100005 and 100007 at 6 digits */
+	ck_assert_msg(strstr(msg, "mesh watchdog at step 200, t = 100007 (stage 'collapse'), "
+				  "after the steps since t = 100005.1, the last sound look") &&
+		      strstr(msg, "the last sound state (t = 100005.1) is in "), "%s", msg);
 	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 100005.1, "
 				  "the checkpoint), a look at every step: at dt = 0.0025 (dt/4) "
 				  "cell 472 folds at t = ") &&

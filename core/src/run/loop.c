@@ -8,10 +8,24 @@
  * no rounding drifts and a run resumed in mid-stage gets the same doubles as an
  * uninterrupted one; an adaptive integrator's steps add up, and land exactly on each
  * event it was cut to (an observer's sample, the stage's end). */
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "run_state.h"
+
+/* t with the digits that tell steps of res apart (at least %g's six): a message at
+ * t = 1e5 and on, where the study measures, says "since t = 100005.1", where %g printed
+ * the last sound look 10 steps back and the step that failed alike, "100005" */
+const char *vm_time_str(char *buf, int len, double t, double res)
+{
+	int digits = 6;
+	if (res > 0 && fabs(t) > res)
+		digits = (int)ceil(log10(fabs(t) / res)) + 1;
+	snprintf(buf, len, "%.*g", digits < 6 ? 6 : digits > 17 ? 17 : digits, t);
+	return buf;
+}
 
 /* The origin of the stage's sampling grid: observers sample at origin + k every dt. It is
  * t = 0 whenever the stage starts on the dt grid from t = 0, so a run started from a state
@@ -238,10 +252,12 @@ int vm_run_interrupted(vm_run *r, vm_diag *d)
 		if (bad == 2 && !strcmp(w->on_defect, "warn"))
 			bad = 0; /* a resumed run goes on through it, as this one would have */
 	}
+	char ts[32];
+	vm_time_str(ts, sizeof ts, r->ctx.t, r->ctx.dt);
 	if (bad)
-		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: no checkpoint written at this "
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %s: no checkpoint written at this "
 			    "step: a look off the watchdog's schedule finds %s, which a resumed run "
-			    "would stop on; %s%s%s", r->pl->file, r->ctx.step, r->ctx.t, why,
+			    "would stop on; %s%s%s", r->pl->file, r->ctx.step, ts, why,
 			    r->have_ckpt ? "the last checkpoint is intact: continue with: vmflow "
 					   "run --resume "
 					 : "there is no earlier checkpoint to continue from",
@@ -249,12 +265,12 @@ int vm_run_interrupted(vm_run *r, vm_diag *d)
 			    r->have_ckpt ? " (it takes the steps since again)" : "");
 	else if (r->o.outdir && r->pl->ckpt.enabled && !r->o.no_checkpoints &&
 		 !vm_ckpt_write(r, d))
-		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: checkpoint written; continue "
-			    "with: vmflow run --resume %s", r->pl->file, r->ctx.step, r->ctx.t,
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %s: checkpoint written; continue "
+			    "with: vmflow run --resume %s", r->pl->file, r->ctx.step, ts,
 			    r->o.outdir);
 	else
-		vm_diag_add(d, "%s: interrupted at step %ld, t = %g: outputs flushed, final state "
-			    "written", r->pl->file, r->ctx.step, r->ctx.t);
+		vm_diag_add(d, "%s: interrupted at step %ld, t = %s: outputs flushed, final state "
+			    "written", r->pl->file, r->ctx.step, ts);
 	return VM_EINTERRUPT;
 }
 

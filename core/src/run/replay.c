@@ -35,17 +35,6 @@ static double replay_end(const vm_run *r, double now)
 	return fmin(now + fmax(now - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
 }
 
-/* t with the digits that tell the steps of res apart: a run from a state at t = 1e5 folds
- * at t = 100005.0725, which %g prints as its start, 100005 */
-static const char *tstr(char *buf, int len, double t, double res)
-{
-	int digits = 6;
-	if (res > 0 && fabs(t) > res)
-		digits = (int)ceil(log10(fabs(t) / res)) + 1;
-	snprintf(buf, len, "%.*g", digits < 6 ? 6 : digits > 17 ? 17 : digits, t);
-	return buf;
-}
-
 /* The stretch from the last sound look, taken again at dt / f with a look at every
  * step: 0 if it stays sound (and every move within watchdog.max_move) to replay_end; 1 if
  * it does not (what happened, and when, in what: "cell 59 folds at t = 0.2275"); -1 if
@@ -88,7 +77,7 @@ static int replay_at(const vm_run *r, double now, int f, char *what, int wlen)
 	vm_sound_report rep;
 	char ts[32];
 	if (q)
-		tstr(ts, sizeof ts, q->ctx.t, q->ctx.dt);
+		vm_time_str(ts, sizeof ts, q->ctx.t, q->ctx.dt);
 	/* a replay that failed to start (its start refused: a mesh the look passes and a
 	 * start does not, cells overlapping within watchdog.area_tolerance) has no run q */
 	if (rc == VM_EMESH && q) {
@@ -127,14 +116,14 @@ static void replay_say(const vm_run *r, double now, char *msg, int len)
 	int first = r->good_step == r->step_begin, start = first && !r->o.resume;
 	if (first)
 		snprintf(from, sizeof from, "the starting state (t = %s, %s)",
-			 tstr(t0, sizeof t0, r->good_t, dt),
+			 vm_time_str(t0, sizeof t0, r->good_t, dt),
 			 r->o.state_override ? r->o.state_override
 			 : r->o.resume	     ? "the checkpoint"
 					     : "the pipeline's tissue");
 	else
 		snprintf(from, sizeof from, "the last sound look (t = %s)",
-			 tstr(t0, sizeof t0, r->good_t, dt));
-	const char *to = tstr(t1, sizeof t1, now, dt), *on = tstr(t2, sizeof t2,
+			 vm_time_str(t0, sizeof t0, r->good_t, dt));
+	const char *to = vm_time_str(t1, sizeof t1, now, dt), *on = vm_time_str(t2, sizeof t2,
 								 replay_end(r, now), dt);
 	long steps = r->ctx.step - r->good_step;
 	if (steps > VM_REPLAY_MAX_STEPS) { /* a replay costs 40 times the stretch at most */
@@ -226,7 +215,7 @@ void vm_run_replay_move(const vm_run *r, char *msg, int len)
 			 "(t = %s) found a defect the run went on through (watchdog.on_defect: "
 			 "warn), so the steps since the last sound look (t = %s) hold that "
 			 "defect's cause as well as this step's", r->bad_step,
-			 tstr(t0, sizeof t0, r->bad_t, r->ctx.dt), tstr(t1, sizeof t1, r->good_t,
+			 vm_time_str(t0, sizeof t0, r->bad_t, r->ctx.dt), vm_time_str(t1, sizeof t1, r->good_t,
 									r->ctx.dt));
 		return;
 	}

@@ -110,6 +110,8 @@ int vm_run_start_stage(vm_run *r, vm_diag *d, int s, double t0);
 /* Ctrl-C or SIGTERM (vm_run_execute): a checkpoint to continue from when the run keeps
  * them and its mesh is one a resumed run goes on from; VM_EINTERRUPT. */
 int vm_run_interrupted(vm_run *r, vm_diag *d);
+/* t in buf with the digits that tell steps of res (a dt) apart: for messages */
+const char *vm_time_str(char *buf, int len, double t, double res);
 /* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
 double vm_run_wall(const vm_run *r);
 

@@ -76,13 +76,14 @@ static int check_moves(vm_run *r, double dt, vm_diag *d)
 	}
 	r->tangled = 1; /* this step's positions are not to be trusted: keep the last good */
 	/* what the same stretch does at a smaller dt, measured (replay.c) */
-	char why[1536] = "";
+	char why[1536] = "", ts[32];
 	vm_run_replay_move(r, why, sizeof why);
-	vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): unstable: vertex %d of cell %d "
+	vm_diag_add(d, "%s: error: step %ld, t = %s (stage '%s'): unstable: vertex %d of cell %d "
 		    "moved %.3g in one step (watchdog.max_move = %g): dt = %g may be beyond the "
 		    "stability limit of %s with %s dissipation (docs/integrators.md lists the "
 		    "largest stable dt), or the forces move it that fast at any step%s",
-		    r->pl->file, r->ctx.step + 1, r->ctx.t, r->ctx.stage_name, at,
+		    r->pl->file, r->ctx.step + 1, vm_time_str(ts, sizeof ts, r->ctx.t, dt),
+		    r->ctx.stage_name, at,
 		    m->vcell[VM_MAXDEG * at], sqrt(worst) * dt, lim, dt,
 		    r->integrator.slot->p->name, r->dissipation.slot->p->name, why);
 	return VM_ENUMERIC;
@@ -127,8 +128,10 @@ int vm_step_integrate(vm_run *r, vm_diag *d, double dt, double dt_max, double *t
 	if (rc) {
 		/* a step that a shorter one might have saved (VM_RETRY) ends the run too: a
 		 * fixed-step integrator cannot shorten, an adaptive one already tried */
-		vm_diag_add(d, "%s: error: step %ld, t = %g (stage '%s'): %s", r->pl->file,
-			    r->ctx.step + 1, r->ctx.t, r->ctx.stage_name,
+		char ts[32];
+		vm_diag_add(d, "%s: error: step %ld, t = %s (stage '%s'): %s", r->pl->file,
+			    r->ctx.step + 1, vm_time_str(ts, sizeof ts, r->ctx.t, r->ctx.dt),
+			    r->ctx.stage_name,
 			    r->err[0] ? r->err : vm_strerror(rc));
 		r->err[0] = 0;
 		return rc > 0 ? VM_ENUMERIC : rc;

@@ -320,20 +320,22 @@ static void say_step(const vm_run *r, const knot *k, char *msg, int len)
 	long steps = r->ctx.step - r->good_step;
 	const char *name = r->integrator.slot->p->name;
 	double ratio = k->span > 0 ? top / k->span : INFINITY;
+	char g[32];
+	vm_time_str(g, sizeof g, r->good_t, r->ctx.dt);
 	if (steps == 1)
 		snprintf(msg + at, len - at, "; the one step of %s at dt = %g since the last sound "
-			 "look (t = %g) moved the knot's vertices by up to %.2g against one "
+			 "look (t = %s) moved the knot's vertices by up to %.2g against one "
 			 "another, %.2g times its span: a step that moves a knot by about its span "
 			 "can fold it, and a smaller dt may keep the corner simple "
 			 "(docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
-			 name, r->step_dt, r->good_t, top, ratio);
+			 name, r->step_dt, g, top, ratio);
 	else
 		snprintf(msg + at, len - at, "; in the %ld steps of %s (dt = %g now) since the "
-			 "last sound look (t = %g) the knot's vertices moved by up to %.2g against "
+			 "last sound look (t = %s) the knot's vertices moved by up to %.2g against "
 			 "one another, %.2g times its span; which step folded it, and by how much, "
 			 "is not measured (watchdog.every: 1 looks at every step; "
 			 "docs/reliability.md, \"Knots at a sharp corner, folded by the step\")",
-			 steps, name, r->step_dt, r->good_t, top, ratio);
+			 steps, name, r->step_dt, g, top, ratio);
 }
 
 /* A starting state read from the file state, judged by the watchdog's rule before any
@@ -397,16 +399,19 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	r->tm.watchdog += vm_now() - w0;
 	if (!bad)
 		return VM_OK;
+	char ts[32], gs[32]; /* the times, to the step */
+	vm_time_str(ts, sizeof ts, r->ctx.t, r->ctx.dt);
+	vm_time_str(gs, sizeof gs, r->good_t, r->ctx.dt);
 	if (bad == 2 && !strcmp(w->on_defect, "warn")) {
 		if (quiet) /* a resumed run's first look: the checkpoint counted it already */
 			return VM_OK;
 		/* the first is printed as it happens, the others counted (and the count said
 		 * when the run ends): the same twist found again and again is no news */
 		if (r->defects++ == 0)
-			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %g: %s "
+			vm_diag_add(d, "%s: warning: mesh watchdog at step %ld, t = %s: %s "
 				    "(watchdog.on_defect: warn: the run goes on; later ones are "
 				    "counted in summary.json, watchdog_defects)", r->pl->file,
-				    r->ctx.step, r->ctx.t, msg);
+				    r->ctx.step, ts, msg);
 		vm_summary_put_num(&r->sum, "watchdog_defects", (double)r->defects);
 		return VM_OK;
 	}
@@ -417,16 +422,16 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	 * sound look (the forces' motion and the T1 pass: no plugin failed, or the step would
 	 * have said so) */
 	if (r->ctx.step == r->step_begin)
-		vm_diag_add(d, "%s: error: mesh watchdog: the starting state (t = %g, %s) is not a "
-			    "valid tissue: %s", r->pl->file, r->ctx.t,
+		vm_diag_add(d, "%s: error: mesh watchdog: the starting state (t = %s, %s) is not a "
+			    "valid tissue: %s", r->pl->file, ts,
 			    r->o.state_override ? r->o.state_override
 			    : r->o.resume	 ? "the checkpoint"
 						 : "the pipeline's tissue",
 			    msg);
 	else
-		vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %g (stage '%s'), after "
-			    "the steps since t = %g, the last sound look: %s", r->pl->file,
-			    r->ctx.step, r->ctx.t, r->ctx.stage_name, r->good_t, msg);
+		vm_diag_add(d, "%s: error: mesh watchdog at step %ld, t = %s (stage '%s'), after "
+			    "the steps since t = %s, the last sound look: %s", r->pl->file,
+			    r->ctx.step, ts, r->ctx.stage_name, gs, msg);
 	return VM_EMESH;
 }
 
@@ -435,10 +440,11 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 {
 	if (!r->o.outdir || !r->good)
 		return;
-	char msg[1500];
+	char msg[1500], gs[32];
+	vm_time_str(gs, sizeof gs, r->good_t, r->ctx.dt);
 	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
-		vm_diag_add(d, "%s: note: the last sound state (t = %g) is in "
-			    "%s/state_last_good.json%s", r->pl->file, r->good_t, r->o.outdir,
+		vm_diag_add(d, "%s: note: the last sound state (t = %s) is in "
+			    "%s/state_last_good.json%s", r->pl->file, gs, r->o.outdir,
 			    r->have_ckpt ? "; the last checkpoint is intact" : "");
 	else
 		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
