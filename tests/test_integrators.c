@@ -112,7 +112,8 @@ START_TEST(blow_up_stops_adaptive_shrinks)
 		      "%s", msg);
 	/* the cause measured, not guessed: the same steps at dt/4 (replay.c) */
 	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0, the "
-				  "pipeline's tissue) at dt = 0.4 (dt/4)") &&
+				  "pipeline's tissue), a look at every step: at dt = 0.4 (dt/4) and "
+				  "at dt = 0.1 (dt/16) the same stretch stays sound") &&
 		      strstr(msg, "the step is the cause, dt = 1.6 is too large here"), "%s", msg);
 	th_close(&t);
 	char path[256];
