@@ -1382,6 +1382,26 @@ START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
 }
 END_TEST
 
+/* A message past 2 kB is kept whole: vm_diag_add cut every message at 2047 bytes, and the
+ * watchdog's (the look, the knot's account, a state file's name and the replay's verdict,
+ * each in buffers of its own) can pass that, losing its tail. */
+START_TEST(long_messages_are_kept_whole)
+{
+	char path[3001];
+	for (int i = 0; i < 3000; i++)
+		path[i] = i % 100 == 99 ? '/' : 'a' + i % 26;
+	path[3000] = 0;
+	vm_diag d = {0};
+	vm_diag_add(&d, "%s: note: the last sound state is in %s/state_last_good.json", "p.yaml",
+		    path);
+	ck_assert_int_eq(d.n, 1);
+	ck_assert_uint_eq(strlen(d.msg[0]), strlen("p.yaml: note: the last sound state is in ") +
+						    3000 + strlen("/state_last_good.json"));
+	ck_assert(strstr(d.msg[0], "/state_last_good.json") != NULL);
+	vm_diag_free(&d);
+}
+END_TEST
+
 /* The scenes: watched at every step, the issue's reproducers run to past the time they
  * tangled at and find no defect (a defect stops the run: the watchdog's default). */
 static void scene(const char *yaml, double until)
@@ -1831,6 +1851,7 @@ int main(void)
 	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
 	tcase_add_test(tc, stop_before_a_checkpoint_claims_none);
 	tcase_add_test(tc, replay_from_a_checkpoint_is_the_runs_own_state);
+	tcase_add_test(tc, long_messages_are_kept_whole);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

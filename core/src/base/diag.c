@@ -53,13 +53,9 @@ static int diag_seen(vm_diag *d, const char *msg)
 	}
 }
 
-void vm_diag_add(vm_diag *d, const char *fmt, ...)
+/* vm_diag_add's message, formatted */
+static void vm_diag_put(vm_diag *d, const char *buf)
 {
-	char buf[2048];
-	va_list ap;
-	va_start(ap, fmt);
-	vsnprintf(buf, sizeof buf, fmt, ap);
-	va_end(ap);
 	if (diag_seen(d, buf))
 		return;
 	if (d->echo && d->n < VM_DIAG_PRINT)
@@ -73,6 +69,26 @@ void vm_diag_add(vm_diag *d, const char *fmt, ...)
 		d->cap = cap;
 	}
 	d->msg[d->n++] = strdup(buf);
+}
+
+void vm_diag_add(vm_diag *d, const char *fmt, ...)
+{
+	/* a message longer than the buffer is made whole on the heap (the watchdog's, with a
+	 * state file's name and the replay's verdict, can pass 2 kB): none is cut */
+	char small[2048], *buf = small;
+	va_list ap, aq;
+	va_start(ap, fmt);
+	va_copy(aq, ap);
+	int n = vsnprintf(small, sizeof small, fmt, ap);
+	va_end(ap);
+	if (n >= (int)sizeof small && (buf = malloc((size_t)n + 1)))
+		vsnprintf(buf, (size_t)n + 1, fmt, aq);
+	else
+		buf = small;
+	va_end(aq);
+	vm_diag_put(d, buf);
+	if (buf != small)
+		free(buf);
 }
 
 int vm_diag_full(const vm_diag *d)
