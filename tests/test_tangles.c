@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "helpers.h"
 #include "run/run_state.h"
@@ -1106,7 +1107,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 			      t.ctx->step, msg);
 		ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) the same stretch stays sound to "
 					  "t = 100007 and on to 100008, but at dt = 0.000625 (dt/16) "
-					  "cell 571 folds at t = 100007: a smaller step folds a cell too, "
+					  "cell 571 folds at t = 100006.82: a smaller step folds a cell too, "
 					  "so the step's size is not the cause") &&
 			      !strstr(msg, "the step is the cause"), "%s", msg);
 		th_close(&t);
@@ -1131,6 +1132,273 @@ START_TEST(replay_tells_the_step_from_the_forces)
 		th_close(&t);
 	}
 	vm_mesh_free(keep);
+}
+END_TEST
+
+/* A run that goes on through a defect (on_defect: warn) and is then stopped by the move
+ * check: the steps since the last sound look hold the defect the run went on through, so
+ * a replay from there stops at that fold and gave its verdict ("not the step's size: the
+ * forces fold a cell") for a step of Euler dt = 0.25, far past the stability limit. The
+ * message now says why the stretch is not replayed. */
+START_TEST(replay_of_a_move_after_a_defect_the_run_went_on_through)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 11\n"
+		    "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		    "boundary: {plugin: periodic}\n"
+		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 5}\n"
+		    "dissipation: {plugin: substrate, xi: 1}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\n"
+		    "watchdog: {every: 100, on_defect: warn}\n"
+		    "stages: [{name: a, until: 1.5}, {name: b, until: 50, set: {integrator: "
+		    "{plugin: euler, dt: 0.25}}}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 151, t = 1.5 (stage 'b'): unstable"),
+		      "rc %d: %s", rc, msg);
+	ck_assert_double_eq(vm_run_summary_num(t.run, "watchdog_defects"), 1);
+	const char *mv = strstr(msg, "unstable");
+	ck_assert_msg(strstr(mv, "not replayed at a smaller dt: the look at step 100 (t = 1) "
+				 "found a defect the run went on through (watchdog.on_defect: "
+				 "warn)") &&
+		      !strstr(mv, "not the step's size"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
+/* The replay's message from a state the study develops (t = 1e5 and on, from a sweep's
+ * folder): the state's whole name, where a 96-byte buffer cut it, and fold times to the
+ * step, where %g printed the fold 0.24 after the start as the start's time, 100005. The
+ * p0 = 1 channel of replay_tells_the_step_from_the_forces, a look every 200 steps: from
+ * its start, cell 472 folds at dt/4 and dt/16 within a quarter of a time unit. */
+START_TEST(replay_names_the_state_and_the_fold_times_in_full)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char dir[512], state[1024], in[1024], yaml[2048];
+	th_tmpdir(dir, sizeof dir);
+	snprintf(state, sizeof state, "%s/p0_1_channel_developed_for_experiment_8_at_zeta_1_"
+		 "seed_2_t_100005.json", dir);
+	snprintf(in, sizeof in, "%s/tests/data/p0_1_collapse_48x14.json", src ? src : ".");
+	FILE *f = fopen(in, "rb"), *g = fopen(state, "wb");
+	ck_assert(f && g);
+	char buf[65536];
+	size_t n;
+	while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+		ck_assert_uint_eq(fwrite(buf, 1, n, g), n);
+	fclose(f);
+	ck_assert_int_eq(fclose(g), 0);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 2\ntissue: {lattice: hexagonal, cells: [48, 14]}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+		 "  - {plugin: active_nematic, zeta: 1}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 200}\n"
+		 "stages: [{name: collapse, until: 100030}]\n");
+	th_run t = {0};
+	t.reg = vm_registry_new();
+	t.pl = th_load(yaml, t.reg, &t.d, t.file, sizeof t.file);
+	ck_assert_msg(t.pl != NULL, "%s", th_diag_text(&t.d));
+	vm_run_opts o = {.state_override = state};
+	ck_assert_msg(!vm_run_create(&t.run, t.pl, &o, &t.d), "%s", th_diag_text(&t.d));
+	t.ctx = vm_run_ctx(t.run);
+	int rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, msg);
+	char want[1200];
+	snprintf(want, sizeof want, "replayed in memory from the starting state (t = 100005, "
+		 "%s), a look at every step: at dt = 0.0025 (dt/4) cell 472 folds at t = "
+		 "100005.24, at dt = 0.000625 (dt/16) cell 472 folds at t = 100005.21: ", state);
+	ck_assert_msg(strstr(msg, want), "%s", msg);
+	th_close(&t);
+	unlink(state);
+	rmdir(dir);
+}
+END_TEST
+
+/* A replay whose run cannot start says why, where it read the run it never made (a
+ * crash): the look judges a mesh's coordinates, its cells' simplicity and their total area,
+ * a start its topology and tiling too, so a last sound mesh can be one a start refuses.
+ * Here the last sound mesh's vertex 0 is made to list a cell it is not in. */
+START_TEST(replay_that_cannot_start_says_why)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		    "boundary: {plugin: periodic}\n"
+		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
+		    "dissipation: {plugin: substrate, xi: 1}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+		    "stages: [{name: s, until: 50}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 5; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	ck_assert_ptr_nonnull(t.run->good);
+	vm_mesh *g = t.run->good;
+	g->vcell[0] = (g->vcell[0] + 7) % g->nc;
+	char msg[2560] = "cell 0 is self-intersecting";
+	vm_run_replay(t.run, msg, sizeof msg);
+	ck_assert_msg(strstr(msg, "; not replayed at a smaller dt: ") &&
+		      strstr(msg, "the starting mesh is invalid"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
+/* Ctrl-C between the watchdog's looks, at a step whose mesh holds a fold: the checkpoint
+ * the signal wrote held it, and --resume refused it ("the starting state (t = 0.25, the
+ * checkpoint) is not a valid tissue"), so the run could not be continued at all. Now the
+ * last checkpoint is kept (every 10 steps here, each after a sound look) and the resumed
+ * run takes the steps since again, to the same mesh bit for bit. The Voronoi start at
+ * p0 = 5 folds cells between looks within its first time unit. */
+START_TEST(interrupt_between_looks_leaves_a_checkpoint_to_resume)
+{
+	char out[512], yaml[2048];
+	th_tmpdir(out, sizeof out);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 11\n"
+		 "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+		 "boundary: {plugin: periodic}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 5}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\n"
+		 "watchdog: {every: 100}\ncheckpoint: {every: 10}\n"
+		 "stages: [{name: relax, until: 50}]\n");
+	th_run t;
+	th_run_into(&t, yaml, out, 0, 0);
+	int rc = vm_run_begin(t.run, &t.d);
+	const vm_t1_opts *t1 = &t.pl->stages[0].t1;
+	char why[1536];
+	while (!rc && !(t.run->have_ckpt && vm_watchdog_check(t.m, t.run->area0, 1e-6,
+							       t1->threshold, t1->turnover, why,
+							       sizeof why)))
+		rc = vm_run_advance(t.run, &t.d);
+	long at = t.ctx->step;
+	ck_assert_msg(rc == VM_OK && at % 10 && at < 100, "rc %d at step %ld: %s", rc, at,
+		      th_diag_text(&t.d));
+	vm_mesh *keep = NULL;
+	ck_assert_int_eq(vm_mesh_copy(&keep, t.m), 0);
+	rc = vm_run_interrupted(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_EINTERRUPT);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(strstr(msg, "no checkpoint written at this step: a look off the "
+				  "watchdog's schedule finds cell ") &&
+		      strstr(msg, "the last checkpoint is intact: continue with: vmflow run "
+				  "--resume "), "%s", msg);
+	vm_run_finish(t.run, rc, &t.d);
+	th_close(&t);
+	th_run_into(&t, yaml, out, 0, 1);
+	rc = vm_run_begin(t.run, &t.d);
+	ck_assert_msg(rc == VM_OK && t.ctx->step == at / 10 * 10, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, th_diag_text(&t.d));
+	while (!rc && t.ctx->step < at)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	ck_mesh_same(t.m, keep);
+	th_close(&t);
+	vm_mesh_free(keep);
+}
+END_TEST
+
+/* A run the watchdog stops before its first checkpoint: the note on state_last_good.json
+ * said "the last checkpoint is intact" of a checkpoint never written. */
+START_TEST(stop_before_a_checkpoint_claims_none)
+{
+	char out[512];
+	th_tmpdir(out, sizeof out);
+	th_run t;
+	th_run_into(&t, "vmflow: 1\nseed: 4\n"
+			"tissue: {lattice: voronoi, cells: [20, 20], relax: 0, perturb: 0}\n"
+			"boundary: {plugin: periodic}\n"
+			"forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n"
+			"dissipation: {plugin: substrate, xi: 1}\n"
+			"integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 10}\n"
+			"stages: [{name: relax, until: 50}]\n",
+		    out, 0, 0);
+	int rc = vm_run_execute(t.run, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	ck_assert_msg(rc == VM_EMESH && strstr(msg, "/state_last_good.json") &&
+		      !strstr(msg, "checkpoint is intact"), "rc %d: %s", rc, msg);
+	th_close(&t);
+}
+END_TEST
+
+/* A resumed run's replay from its checkpoint: the checkpoint is the run's own state at
+ * that step, not a start given to it, so the verdict is the uninterrupted run's ("the
+ * model's dynamics there"), where it blamed "the start, far from what its forces hold".
+ * The p0 = 1 channel of replay_tells_the_step_from_the_forces, a look every 200 steps,
+ * stopped by a signal at step 10 and resumed: cell 472 folds at dt/4 and dt/16. The
+ * watchdog's own times are given to the step as well. */
+START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	char out[512], yaml[2048];
+	th_tmpdir(out, sizeof out);
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 2\n"
+		 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+		 "  - {plugin: active_nematic, zeta: 1}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 200}\n"
+		 "stages: [{name: collapse, until: 100030}]\n",
+		 src ? src : ".");
+	th_run t;
+	th_run_into(&t, yaml, out, 0, 0);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 10; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	rc = vm_run_interrupted(t.run, &t.d);
+	ck_assert_msg(rc == VM_EINTERRUPT && strstr(th_diag_text(&t.d), "checkpoint written"),
+		      "%s", th_diag_text(&t.d));
+	vm_run_finish(t.run, rc, &t.d);
+	th_close(&t);
+	th_run_into(&t, yaml, out, 0, 1);
+	rc = vm_run_begin(t.run, &t.d);
+	while (!rc)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
+		      t.ctx->step, th_diag_text(&t.d));
+	vm_run_finish(t.run, rc, &t.d);
+	const char *msg = th_diag_text(&t.d);
+	/* the times to the step, where %g printed both 100005 and 100007 at 6 digits */
+	ck_assert_msg(strstr(msg, "mesh watchdog at step 200, t = 100007 (stage 'collapse'), "
+				  "after the steps since t = 100005.1, the last sound look") &&
+		      strstr(msg, "the last sound state (t = 100005.1) is in "), "%s", msg);
+	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 100005.1, "
+				  "the checkpoint), a look at every step: at dt = 0.0025 (dt/4) "
+				  "cell 472 folds at t = ") &&
+		      strstr(msg, "from that state at every dt (the model's dynamics there") &&
+		      !strstr(msg, "far from what its forces hold"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
+/* A message past 2 kB is kept whole: vm_diag_add cut every message at 2047 bytes, and the
+ * watchdog's (the look, the knot's account, a state file's name and the replay's verdict,
+ * each in buffers of its own) can pass that, losing its tail. */
+START_TEST(long_messages_are_kept_whole)
+{
+	char path[3001];
+	for (int i = 0; i < 3000; i++)
+		path[i] = i % 100 == 99 ? '/' : 'a' + i % 26;
+	path[3000] = 0;
+	vm_diag d = {0};
+	vm_diag_add(&d, "%s: note: the last sound state is in %s/state_last_good.json", "p.yaml",
+		    path);
+	ck_assert_int_eq(d.n, 1);
+	ck_assert_uint_eq(strlen(d.msg[0]), strlen("p.yaml: note: the last sound state is in ") +
+						    3000 + strlen("/state_last_good.json"));
+	ck_assert(strstr(d.msg[0], "/state_last_good.json") != NULL);
+	vm_diag_free(&d);
 }
 END_TEST
 
@@ -1577,6 +1845,13 @@ int main(void)
 	tcase_add_test(tc, turn_over_given_its_t1_off_the_middle);
 	tcase_add_test(tc, knot_at_a_sharp_corner_folded_by_the_step);
 	tcase_add_test(tc, replay_tells_the_step_from_the_forces);
+	tcase_add_test(tc, replay_of_a_move_after_a_defect_the_run_went_on_through);
+	tcase_add_test(tc, replay_names_the_state_and_the_fold_times_in_full);
+	tcase_add_test(tc, replay_that_cannot_start_says_why);
+	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
+	tcase_add_test(tc, stop_before_a_checkpoint_claims_none);
+	tcase_add_test(tc, replay_from_a_checkpoint_is_the_runs_own_state);
+	tcase_add_test(tc, long_messages_are_kept_whole);
 	tcase_add_test(tc, quickstart_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_watched_every_step);
 	tcase_add_test(tc, channel_at_zeta_0_2_fast_setting_seed_3);

@@ -62,6 +62,8 @@ struct vm_run {
 	vm_mesh *good;     /* copy of the mesh at the last sound watchdog check */
 	double good_t, area0, t_begin;
 	long good_step;    /* ctx.step at the last sound watchdog check */
+	long bad_step;     /* ctx.step at the last check that found a defect (0: none) */
+	double bad_t;
 	long step_begin;   /* ctx.step when the loop started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
@@ -105,6 +107,11 @@ int vm_step_t1(vm_run *r, vm_diag *d);
  * holds): the stage and its times in ctx, the stage's clock, then its plugins
  * (vm_run_switch_plugins). The only place a stage's times are set. */
 int vm_run_start_stage(vm_run *r, vm_diag *d, int s, double t0);
+/* Ctrl-C or SIGTERM (vm_run_execute): a checkpoint to continue from when the run keeps
+ * them and its mesh is one a resumed run goes on from; VM_EINTERRUPT. */
+int vm_run_interrupted(vm_run *r, vm_diag *d);
+/* t in buf with the digits that tell steps of res (a dt) apart: for messages */
+const char *vm_time_str(char *buf, int len, double t, double res);
 /* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
 double vm_run_wall(const vm_run *r);
 
