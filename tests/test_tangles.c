@@ -489,6 +489,15 @@ START_TEST(watchdog_names_what_happened)
 }
 END_TEST
 
+/* begin t's run and step it until it stops (the rc it stopped with) */
+static int run_to_stop(th_run *t)
+{
+	int rc = vm_run_begin(t->run, &t->d);
+	while (!rc)
+		rc = vm_run_advance(t->run, &t->d);
+	return rc;
+}
+
 /* The wall's junction: in a channel a wall cell's free vertex driven straight at the wall
  * (the substrate channels' defect: under the forces it went a few 1e-5 past the wall line,
  * past the wall junction next to it, where no T1 is allowed) stops on the wall's inside,
@@ -529,9 +538,7 @@ START_TEST(wall_keeps_its_cells_inside)
 		ck_assert_double_lt(best, 1);
 		snprintf(yaml, sizeof yaml, fmt, n, 0.1, top ? 1.0 : -1.0);
 		th_open(&t, yaml, NULL);
-		int rc = vm_run_begin(t.run, &t.d);
-		while (!rc)
-			rc = vm_run_advance(t.run, &t.d);
+		int rc = run_to_stop(&t);
 		ck_assert_msg(rc == VM_DONE, "stopped at t = %g: %s", t.ctx->t, th_diag_text(&t.d));
 		m = t.m;
 		ck_assert_double_eq(m->x[2 * n + 1], top ? ly - 1e-9 : 1e-9);
@@ -605,9 +612,7 @@ START_TEST(t1_on_the_wall_line_judged_where_the_wall_holds_it)
 	ck_assert_int_gt(unsound(plain), 0);
 	ck_assert(plain->x[2 * a + 1] < 0 || plain->x[2 * b + 1] < 0);
 	vm_mesh_free(plain);
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	ck_assert_msg(rc == VM_DONE, "stopped at t = %g: %s", t.ctx->t, th_diag_text(&t.d));
 	m = t.m;
 	ck_assert_int_eq((int)t.ctx->t1_count, 1);
@@ -733,9 +738,7 @@ static double wall_fold_time(double zeta, const char *integrator, char *msg, int
 	int n = t.m->cell_nv[2], was[8];
 	ck_assert_int_eq(n, 8);
 	memcpy(was, vm_cell_verts(t.m, 2), sizeof was);
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	ck_assert_int_eq(t.m->cell_nv[2], n);
 	ck_assert(!memcmp(was, vm_cell_verts(t.m, 2), sizeof was));
 	ck_assert_msg(rc == VM_EMESH, "rc %d at t = %g: %s", rc, t.ctx->t, th_diag_text(&t.d));
@@ -927,9 +930,7 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 		ck_assert_double_gt(hypot(d[0], d[1]), 0.0105);
 		ck_assert_double_lt(hypot(d[0], d[1]), 0.014);
 	}
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	ck_assert_msg(rc == VM_EMESH && fabs(t.ctx->t - 2148.16) < 1e-9, "rc %d at t = %g: %s",
 		      rc, t.ctx->t, th_diag_text(&t.d));
 	const char *msg = th_diag_text(&t.d);
@@ -960,9 +961,7 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 	 * moved is 5 steps' motion, and no one step is named as what folded it */
 	open_knot(&t, "{plugin: heun, dt: 0.16}", 0.01, 2150.08);
 	t.pl->watchdog.every = 5;
-	rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	rc = run_to_stop(&t);
 	msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_EMESH && fabs(t.ctx->t - 2148.8) < 1e-9, "rc %d at t = %g: %s", rc,
 		      t.ctx->t, msg);
@@ -975,9 +974,7 @@ START_TEST(knot_at_a_sharp_corner_folded_by_the_step)
 	const char *finer[] = {"{plugin: euler, dt: 0.01}", "{plugin: heun, dt: 0.04}"};
 	for (int q = 0; q < 2; q++) {
 		open_knot(&t, finer[q], 0.01, 2150.08);
-		rc = vm_run_begin(t.run, &t.d);
-		while (!rc)
-			rc = vm_run_advance(t.run, &t.d);
+		rc = run_to_stop(&t);
 		ck_assert_msg(rc == VM_DONE, "%s: rc %d at t = %g: %s", finer[q], rc, t.ctx->t,
 			      th_diag_text(&t.d));
 		ck_assert_int_eq(unsound(t.m), 0);
@@ -1033,9 +1030,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 {
 	th_run t;
 	open_voronoi(&t, 4, 11, 5, "{every: 100}", "");
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	const char *msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 100, "rc %d at step %ld: %s", rc,
 		      t.ctx->step, msg);
@@ -1049,9 +1044,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	/* the Poisson-Voronoi start of seed 4 (relax: 0): cell 348 folds in the first tenth
 	 * of a time unit at dt = 0.01, dt/4 and dt/16: the start, not the step */
 	open_voronoi(&t, 4, 4, 0, "{every: 10}", "");
-	rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	rc = run_to_stop(&t);
 	msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 10, "rc %d at step %ld: %s", rc,
 		      t.ctx->step, msg);
@@ -1064,9 +1057,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	/* the tense Poisson-Voronoi start at p0 = 1 (seed 3): its second step moves a vertex
 	 * 0.112, past watchdog.max_move; at dt/4 the same steps stay within it */
 	open_voronoi(&t, 1, 3, 0, "{every: 10}", "");
-	rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	rc = run_to_stop(&t);
 	msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 2, t = 0.01") &&
 		      strstr(msg, "unstable: vertex 243 of cell 45 moved 0.112"), "%s", msg);
@@ -1099,9 +1090,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 			 "stages: [{name: collapse, until: 100030}]\n",
 			 src ? src : ".");
 		th_open(&t, yaml, NULL);
-		rc = vm_run_begin(t.run, &t.d);
-		while (!rc)
-			rc = vm_run_advance(t.run, &t.d);
+		rc = run_to_stop(&t);
 		msg = th_diag_text(&t.d);
 		ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
 			      t.ctx->step, msg);
@@ -1153,9 +1142,7 @@ START_TEST(replay_of_a_move_after_a_defect_the_run_went_on_through)
 		    "stages: [{name: a, until: 1.5}, {name: b, until: 50, set: {integrator: "
 		    "{plugin: euler, dt: 0.25}}}]\n",
 		NULL);
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	const char *msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 151, t = 1.5 (stage 'b'): unstable"),
 		      "rc %d: %s", rc, msg);
@@ -1205,9 +1192,7 @@ START_TEST(replay_names_the_state_and_the_fold_times_in_full)
 	vm_run_opts o = {.state_override = state};
 	ck_assert_msg(!vm_run_create(&t.run, t.pl, &o, &t.d), "%s", th_diag_text(&t.d));
 	t.ctx = vm_run_ctx(t.run);
-	int rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	int rc = run_to_stop(&t);
 	const char *msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
 		      t.ctx->step, msg);
@@ -1362,9 +1347,7 @@ START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
 	vm_run_finish(t.run, rc, &t.d);
 	th_close(&t);
 	th_run_into(&t, yaml, out, 0, 1);
-	rc = vm_run_begin(t.run, &t.d);
-	while (!rc)
-		rc = vm_run_advance(t.run, &t.d);
+	rc = run_to_stop(&t);
 	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
 		      t.ctx->step, th_diag_text(&t.d));
 	vm_run_finish(t.run, rc, &t.d);
