@@ -498,6 +498,16 @@ static int run_to_stop(th_run *t)
 	return rc;
 }
 
+/* t's run to its stop, which must be rc at step (the run's messages) */
+static const char *stops_at(th_run *t, int rc_want, long step)
+{
+	int rc = run_to_stop(t);
+	const char *msg = th_diag_text(&t->d);
+	ck_assert_msg(rc == rc_want && t->ctx->step == step, "rc %d at step %ld: %s", rc,
+		      t->ctx->step, msg);
+	return msg;
+}
+
 /* The wall's junction: in a channel a wall cell's free vertex driven straight at the wall
  * (the substrate channels' defect: under the forces it went a few 1e-5 past the wall line,
  * past the wall junction next to it, where no T1 is allowed) stops on the wall's inside,
@@ -1020,6 +1030,24 @@ static void open_voronoi(th_run *t, double p0, int seed, int relax, const char *
 	th_open(t, yaml, NULL);
 }
 
+/* the pipeline of the p0 = 1 channel collapsing under substrate friction at zeta = 1, from
+ * tests/data/p0_1_collapse_48x14.json (experiment 8's sweep, seed 2, 5 time units after its
+ * switch from internal dissipation), a look every `every` steps */
+static void collapse_yaml(char *yaml, size_t len, int every)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	snprintf(yaml, len,
+		 "vmflow: 1\nseed: 2\n"
+		 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
+		 "boundary: {plugin: channel}\n"
+		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
+		 "  - {plugin: active_nematic, zeta: 1}\n"
+		 "dissipation: {plugin: substrate, xi: 1}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: %d}\n"
+		 "stages: [{name: collapse, until: 100030}]\n",
+		 src ? src : ".", every);
+}
+
 /* A defect the watchdog finds is told from the step or the forces by taking the steps
  * since the last sound look again, in memory, at a smaller dt: the Voronoi start above
  * is the step's (gone at dt/4), the wall cell of wall_cell_folded_by_the_forces the
@@ -1030,10 +1058,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 {
 	th_run t;
 	open_voronoi(&t, 4, 11, 5, "{every: 100}", "");
-	int rc = run_to_stop(&t);
-	const char *msg = th_diag_text(&t.d);
-	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 100, "rc %d at step %ld: %s", rc,
-		      t.ctx->step, msg);
+	const char *msg = stops_at(&t, VM_EMESH, 100);
 	ck_assert_msg(strstr(msg, "cell 59 is self-intersecting"), "%s", msg);
 	ck_assert_msg(strstr(msg, "replayed in memory from the starting state (t = 0, the "
 				  "pipeline's tissue), a look at every step: at dt = 0.0025 (dt/4) and "
@@ -1044,10 +1069,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	/* the Poisson-Voronoi start of seed 4 (relax: 0): cell 348 folds in the first tenth
 	 * of a time unit at dt = 0.01, dt/4 and dt/16: the start, not the step */
 	open_voronoi(&t, 4, 4, 0, "{every: 10}", "");
-	rc = run_to_stop(&t);
-	msg = th_diag_text(&t.d);
-	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 10, "rc %d at step %ld: %s", rc,
-		      t.ctx->step, msg);
+	msg = stops_at(&t, VM_EMESH, 10);
 	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) cell 348 folds at t = 0.115") &&
 		      strstr(msg, "at dt = 0.000625 (dt/16) cell 348 folds at t = 0.11") &&
 		      strstr(msg, "not the step's size: the forces fold a cell from the starting "
@@ -1057,7 +1079,7 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	/* the tense Poisson-Voronoi start at p0 = 1 (seed 3): its second step moves a vertex
 	 * 0.112, past watchdog.max_move; at dt/4 the same steps stay within it */
 	open_voronoi(&t, 1, 3, 0, "{every: 10}", "");
-	rc = run_to_stop(&t);
+	int rc = run_to_stop(&t);
 	msg = th_diag_text(&t.d);
 	ck_assert_msg(rc == VM_ENUMERIC && strstr(msg, "step 2, t = 0.01") &&
 		      strstr(msg, "unstable: vertex 243 of cell 45 moved 0.112"), "%s", msg);
@@ -1077,23 +1099,10 @@ START_TEST(replay_tells_the_step_from_the_forces)
 	 * stretch stays sound at dt/4, but at dt/16 another cell folds within it; a verdict
 	 * from dt/4 alone called it the step's, and the run folds at dt/4 too 3 time units on */
 	{
-		const char *src = getenv("VMFLOW_SOURCE_DIR");
 		char yaml[2048];
-		snprintf(yaml, sizeof yaml,
-			 "vmflow: 1\nseed: 2\n"
-			 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
-			 "boundary: {plugin: channel}\n"
-			 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
-			 "  - {plugin: active_nematic, zeta: 1}\n"
-			 "dissipation: {plugin: substrate, xi: 1}\n"
-			 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 100}\n"
-			 "stages: [{name: collapse, until: 100030}]\n",
-			 src ? src : ".");
+		collapse_yaml(yaml, sizeof yaml, 100);
 		th_open(&t, yaml, NULL);
-		rc = run_to_stop(&t);
-		msg = th_diag_text(&t.d);
-		ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
-			      t.ctx->step, msg);
+		msg = stops_at(&t, VM_EMESH, 200);
 		ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) the same stretch stays sound to "
 					  "t = 100007 and on to 100008, but at dt = 0.000625 (dt/16) "
 					  "cell 571 folds at t = 100006.82: a smaller step folds a cell too, "
@@ -1192,10 +1201,7 @@ START_TEST(replay_names_the_state_and_the_fold_times_in_full)
 	vm_run_opts o = {.state_override = state};
 	ck_assert_msg(!vm_run_create(&t.run, t.pl, &o, &t.d), "%s", th_diag_text(&t.d));
 	t.ctx = vm_run_ctx(t.run);
-	int rc = run_to_stop(&t);
-	const char *msg = th_diag_text(&t.d);
-	ck_assert_msg(rc == VM_EMESH && t.ctx->step == 200, "rc %d at step %ld: %s", rc,
-		      t.ctx->step, msg);
+	const char *msg = stops_at(&t, VM_EMESH, 200);
 	char want[1200];
 	snprintf(want, sizeof want, "replayed in memory from the starting state (t = 100005, "
 		 "%s), a look at every step: at dt = 0.0025 (dt/4) cell 472 folds at t = "
@@ -1322,19 +1328,9 @@ END_TEST
  * watchdog's own times are given to the step as well. */
 START_TEST(replay_from_a_checkpoint_is_the_runs_own_state)
 {
-	const char *src = getenv("VMFLOW_SOURCE_DIR");
 	char out[512], yaml[2048];
 	th_tmpdir(out, sizeof out);
-	snprintf(yaml, sizeof yaml,
-		 "vmflow: 1\nseed: 2\n"
-		 "tissue: {state: %s/tests/data/p0_1_collapse_48x14.json}\n"
-		 "boundary: {plugin: channel}\n"
-		 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 1}\n"
-		 "  - {plugin: active_nematic, zeta: 1}\n"
-		 "dissipation: {plugin: substrate, xi: 1}\n"
-		 "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 200}\n"
-		 "stages: [{name: collapse, until: 100030}]\n",
-		 src ? src : ".");
+	collapse_yaml(yaml, sizeof yaml, 200);
 	th_run t;
 	th_run_into(&t, yaml, out, 0, 0);
 	int rc = vm_run_begin(t.run, &t.d);
