@@ -83,9 +83,11 @@ if command -v snakemake >/dev/null; then
 	# nothing ran: no marker anywhere (here, the working folder, the run folders, /tmp, ~)
 	found=$( (find "$T" -name "${TOKEN}_*"; find /tmp "$HOME" "$S" -maxdepth 1 -name "${TOKEN}_*") 2>/dev/null | head -3)
 	[ -z "$found" ] && ok || bad "a command ran: $found"
-	# nothing written outside -o but Snakemake's own .snakemake in its working folder
+	# nothing written outside -o but Snakemake's own .snakemake in its working folder (and
+	# this test's listings: sort creates before.txt while find may still be reading $T, so
+	# the first listing holds it or not, as the two processes happen to run)
 	find "$T" -path "$T/sw" -prune -o -path "$T/w/.snakemake" -prune -o -print | sort >"$T/after.txt"
-	extra=$(comm -13 "$T/before.txt" "$T/after.txt" | grep -v "^$T/\(snake.log\|after.txt\|w/.snakemake\)$")
+	extra=$(comm -13 "$T/before.txt" "$T/after.txt" | grep -v "^$T/\(snake.log\|before.txt\|after.txt\|w/.snakemake\)$")
 	[ -z "$extra" ] && ok || bad "written outside -o: $extra"
 	[ "$(ls -A "$T/sw" | tr '\n' ' ')" = "fig.png plots.yaml results.csv runs sweep.tsv vmflow.path " ] &&
 		ok || bad "sweep folder after the runs: $(ls -A "$T/sw")"
