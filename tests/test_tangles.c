@@ -100,6 +100,26 @@ static void ck_mesh_same(const vm_mesh *m, const vm_mesh *keep)
 				 m->cell_nv[c] * sizeof(int));
 }
 
+/* crowd_junction about e, then: the four cells are simple, the plain rule's T1 would
+ * tangle them, and the pass defers it, leaving m bit for bit as it was (positions,
+ * images, cells, junctions, topology version) */
+static void crowd_and_defer(vm_mesh *m, int e, const vm_t1_cells *cc)
+{
+	crowd_junction(m, e, cc);
+	ck_assert_int_eq(unsound(m), 0);
+	vm_mesh *plain, *keep;
+	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
+	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
+	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
+	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
+	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
+	ck_assert_int_eq(unsound(m), 0);
+	ck_assert_uint_eq(m->topo_version, keep->topo_version);
+	ck_mesh_same(m, keep);
+	vm_mesh_free(plain);
+	vm_mesh_free(keep);
+}
+
 /* Mechanism 1 (configs/quickstart.yaml at t = 45, a 20 x 20 periodic tissue at
  * zeta = 0.2 at t = 40, before any T1): a junction 0.04 long, four times the threshold,
  * swings about one of its vertices across the next junction of its cell; the cell's
@@ -289,20 +309,7 @@ START_TEST(t1_that_would_cross_is_deferred)
 	int e = 7;
 	vm_t1_cells cc;
 	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
-	crowd_junction(m, e, &cc);
-	ck_assert_int_eq(unsound(m), 0);
-	vm_mesh *plain, *keep;
-	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
-	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
-	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
-	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
-	uint64_t version = m->topo_version;
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
-	ck_assert_int_eq(unsound(m), 0);
-	ck_assert_uint_eq(m->topo_version, version);
-	ck_mesh_same(m, keep);
-	vm_mesh_free(plain);
-	vm_mesh_free(keep);
+	crowd_and_defer(m, e, &cc);
 	vm_mesh_free(m);
 }
 END_TEST
@@ -439,19 +446,7 @@ START_TEST(t1_at_a_long_cell_is_checked_and_deferred)
 	m->edge[2 * e + 1] = b;
 	ck_assert_ptr_null(vm_t1_blocked(m, e, &cc));
 	ck_assert_int_eq(m->cell_nv[cc.c3], 6 + cut);
-	crowd_junction(m, e, &cc);
-	ck_assert_int_eq(unsound(m), 0);
-	vm_mesh *plain, *keep;
-	ck_assert_int_eq(vm_mesh_copy(&plain, m), VM_OK);
-	ck_assert_int_eq(vm_t1_apply(plain, e, 0.011, NULL), VM_OK);
-	ck_assert_int_gt(unsound(plain), 0); /* the plain rule tangles it */
-	ck_assert_int_eq(vm_mesh_copy(&keep, m), VM_OK);
-	ck_assert_int_eq(vm_t1_pass(m, 0.01, 0.011, 0.5, NULL, NULL, NULL, NULL, NULL), 0);
-	ck_assert_int_eq(unsound(m), 0);
-	ck_assert_uint_eq(m->topo_version, keep->topo_version);
-	ck_mesh_same(m, keep);
-	vm_mesh_free(plain);
-	vm_mesh_free(keep);
+	crowd_and_defer(m, e, &cc);
 	vm_mesh_free(m);
 	vm_mesh_free(m0);
 }
