@@ -133,9 +133,9 @@ int vm_run_check_state(vm_run *r, const char *state, vm_diag *d);
 
 /* ---- replay.c: the steps since the last sound look, taken again at a smaller dt ---- */
 /* After a look found a cell self-intersecting: the stretch since the last sound look
- * replayed in memory from r->good at dt/4 (and dt/16 if that folds too), in a run of
- * its own that changes nothing of r; what it found (the step, or the forces at every
- * dt) appended to msg. Nothing for a replay's own run, or with no stretch to replay. */
+ * replayed in memory from r->good at dt/4 and dt/16, in a run of its own that changes
+ * nothing of r; what it found (the step: sound at both or folded at dt/4 only; else the
+ * forces) appended to msg. Nothing for a replay's own run, or with no stretch to replay. */
 void vm_run_replay(const vm_run *r, char *msg, int len);
 /* The same after a step that moved a vertex farther than watchdog.max_move (step.c): the
  * stretch from the last sound look through the step that failed. */
