@@ -105,6 +105,44 @@ sed -i 's/seeds: 2/seeds: 3/' "$T/sweeps/tiny_a.yaml"
 $CS start "$C" "$T/sweeps/tiny_a.yaml" >"$T/changed.log" 2>&1 && bad "a changed sweep file was taken" ||
 	{ grep -q "differs from the one this campaign expanded" "$T/changed.log" && ok || bad "changed: $(cat "$T/changed.log")"; }
 
+# no core left idle while a sweep is still to run: tiny_c's long run goes on alone after
+# its two short ones, and the core they leave goes to tiny_d, which starts on it and ends
+# while that run goes on; never more than two runs at once
+if [ "$(nproc)" -ge 2 ]; then
+	cat >"$T/sweeps/tiny_c.yaml" <<EOF
+vmflow_sweep: 1
+base: $S/configs/channel_internal.yaml
+set: {tissue.cells: [12, 6], stages.0.until: 2, integrator: {plugin: euler, dt: 0.01}, observers: []}
+vary:
+  - label: len
+    cases:
+      s1: {stages.1.until: 5}
+      s2: {stages.1.until: 5, forces.1.zeta: 0.1}
+      long: {stages.1.until: 1e7}
+seeds: 1
+EOF
+	sed 's/seeds: 2/seeds: 1/' "$T/sweeps/tiny_b.yaml" >"$T/sweeps/tiny_d.yaml"
+	F=$T/fill
+	VMFLOW_CAMPAIGN_CORES=2 $CS start "$F" "$T/sweeps/tiny_c.yaml" "$T/sweeps/tiny_d.yaml" >"$T/fill.log" 2>&1 && ok ||
+		{ bad "start of the filling campaign"; cat "$T/fill.log"; }
+	pgf=$(cat "$F/campaign.pid")
+	most=0
+	d_ended() {
+		local k
+		k=$(ps -o comm= -g "$pgf" | grep -cx vmflow)
+		[ "$k" -gt "$most" ] && most=$k
+		grep -q "tiny_d: ended" "$F/campaign.log"
+	}
+	wait_for 300 "tiny_d to end beside tiny_c's long run" d_ended
+	grep -q "tiny_d: running with .* (on 1 core(s)" "$F/campaign.log" && ok || bad "tiny_d not started on the freed core: $(grep 'running with' "$F/campaign.log")"
+	grep -q "tiny_c: ended" "$F/campaign.log" && bad "tiny_c ended before tiny_d: no core was freed for it" || ok
+	ps -o args= -g "$pgf" | grep -q "tiny_c/runs/len=long" && ok || bad "tiny_c's long run is not running: $(ps -o args= -g "$pgf")"
+	[ "$most" -le 2 ] && [ "$most" -ge 1 ] && ok || bad "at most $most runs went at once (expected 1 or 2 on 2 cores)"
+	$CS stop "$F" >/dev/null && ok || bad "stop of the filling campaign"
+	fgone() { ! ps -o stat= -g "$pgf" | grep -qv '^Z'; }
+	wait_for 60 "the filling campaign to stop" fgone
+fi
+
 # a folder that start did not make is refused, nothing written
 mkdir -p "$T/other/sw" && cp "$C/tiny_a/sweep.tsv" "$T/other/sw/"
 $CS harvest "$T/other" "$T/other_out" >"$T/other.log" 2>&1 && bad "harvest of a folder start did not make" ||

@@ -6,7 +6,9 @@
 #   tools/campaign.sh start   DIR SWEEP.yaml...  freeze this build into DIR, expand each
 #                                                sweep there (once), run them with Snakemake
 #                                                under nice -n 19, one run at a time
-#                                                (VMFLOW_CAMPAIGN_CORES=2: two at a time)
+#                                                (VMFLOW_CAMPAIGN_CORES=2: two at a time,
+#                                                the next sweep taking a core the last
+#                                                runs of one leave free)
 #   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR
 #   tools/campaign.sh pause   DIR | resume DIR   kill -STOP / -CONT of the whole process group
 #   tools/campaign.sh stop    DIR                SIGTERM to it: each run checkpoints and stops
@@ -108,20 +110,55 @@ start)
 		echo "campaign.sh: $name: removed the Snakemake lock a campaign that did not stop cleanly left"
 	done <"$dir/queue"
 	# one process group for the whole campaign (setsid: the shell below leads it), so that
-	# pause and resume reach every run and a logout does not end it; the queue is read
-	# afresh after each sweep
+	# pause and resume reach every run and a logout does not end it. The sweeps of the queue
+	# are taken in order, and no core is left idle while one is still to run: a sweep starts
+	# on the cores free (at first all of them); when a running sweep has fewer runs going
+	# than it was given (its last ones), the cores it no longer uses go to the next sweep of
+	# the queue (at two looks in a row, 10 s apart, so that the moment between one run and
+	# the next is not taken for one; a sweep counts as using all its cores until a run of it
+	# is seen going, while Snakemake builds its plan). A sweep never uses more than it was given
+	# when it started, nor gets more runs to start later, so no more than `cores` runs go at
+	# once. The queue is read afresh at each start.
 	setsid sh -c '
 		inst=$1 dir=$2 cores=$3
 		cd "$dir"
-		i=1
-		while name=$(sed -n "${i}p" queue) && [ -n "$name" ]; do
-			b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
-			echo "campaign.sh: $name: running with $b ($(date -u))"
-			nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
-				--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
-				--cores "$cores" --keep-going --rerun-incomplete -d "$dir/$name" ||
-				echo "campaign.sh: $name: snakemake exited $?"
-			i=$((i + 1))
+		i=1 lanes="" nl="
+"
+		# a sweep running: "PID GIVEN SEEN LAST NAME", one a line (SEEN: 1 once a run of
+		# it was seen going; LAST: how many were at the look before)
+		while :; do
+			used=0 keep=""
+			while read -r pid given seen last name; do
+				[ -n "$pid" ] || continue
+				st=$(ps -o stat= -p "$pid" 2>/dev/null) && [ "${st#Z}" = "$st" ] || { wait "$pid" 2>/dev/null; continue; }
+				# its runs going: the vmflow processes of this group that name its run folders
+				# (the two greps see each other in ps: neither passes both)
+				n=$(ps -o args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -cF -- "$dir/$name/runs/") || n=0
+				u=$n; [ "$last" -gt "$u" ] && u=$last
+				[ "$n" -gt 0 ] && seen=1
+				[ "$seen" = 1 ] || u=$given n=$given
+				[ "$u" -gt "$given" ] && u=$given
+				used=$((used + u))
+				keep="$keep$pid $given $seen $n $name$nl"
+			done <<EOF
+$lanes
+EOF
+			lanes=$keep
+			free=$((cores - used))
+			if [ "$free" -gt 0 ] && name=$(sed -n "${i}p" queue) && [ -n "$name" ]; then
+				b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
+				echo "campaign.sh: $name: running with $b (on $free core(s), $(date -u))"
+				(nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
+					--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
+					--cores "$free" --keep-going --rerun-incomplete -d "$dir/$name" ||
+					echo "campaign.sh: $name: snakemake exited $?"
+					echo "campaign.sh: $name: ended ($(date -u))") &
+				lanes="$lanes$! $free 0 $free $name$nl"
+				i=$((i + 1))
+				continue
+			fi
+			[ -z "$lanes" ] && [ -z "$(sed -n "${i}p" queue)" ] && break
+			sleep 10
 		done
 		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" </dev/null >>"$dir/campaign.log" 2>&1 &
 	echo $! >"$dir/campaign.pid"
