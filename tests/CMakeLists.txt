@@ -86,6 +86,9 @@ set_tests_properties(package PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 # tools/campaign.sh: a queued campaign of the tiny sweep, paused, resumed, harvested
 add_test(NAME campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(campaign PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+# tools/campaign.sh harvest and tools/campaign_table.py with a run that failed at the watchdog
+add_test(NAME campaign_harvest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_harvest.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(campaign_harvest PROPERTIES TIMEOUT 300)
 # bench/scaling.py, the large-tissue harness, on 20 x 20 and 30 x 30 boxes for two steps:
 # its tables' columns are numbers that agree with each other (never a timing)
 add_test(NAME scaling COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scaling.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -26,6 +26,31 @@ for r in rows:
 assert len({(r["forces.1.zeta"], r["seed"]) for r in rows}) == 4
 PY
 "$V" sweep status "$T/sw" | grep -q "4 done" && ok || bad "status: $("$V" sweep status "$T/sw")"
+# a run that ends in an error of its own (here the watchdog's stop at a fold, at t = 43)
+# is a result: Snakemake keeps its summary.json (status "failed") and is done, a second
+# call runs nothing again, status counts it failed and leaves it out of the time left
+cat >"$T/fails.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/quickstart.yaml
+set: {watchdog.on_defect: stop, observers: [], stages: [{name: run, until: 60}]}
+vary:
+  - {key: forces.1.zeta, values: [0.15, 0.35]}
+YAML
+"$V" sweep expand "$T/fails.yaml" -o "$T/fl" >/dev/null 2>&1 && ok || bad "expand the failing sweep"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/fl" --cores 2 -q >"$T/fl.log" 2>&1 && ok ||
+	{ bad "snakemake on a sweep with a failing run"; tail -20 "$T/fl.log"; }
+grep -q '"status": "failed"' "$T/fl/runs/zeta=0.35/summary.json" 2>/dev/null &&
+	grep -q "mesh watchdog at step 4300" "$T/fl/runs/zeta=0.35/vmflow.log" && ok ||
+	bad "the failed run's summary: $(cat "$T/fl/runs/zeta=0.35/summary.json" 2>&1 | head -3)"
+grep -c ',failed,\|,failed$' "$T/fl/results.csv" >/dev/null && [ "$(wc -l <"$T/fl/results.csv")" = 3 ] && ok ||
+	bad "results.csv of the failing sweep: $(cat "$T/fl/results.csv" 2>&1 | cut -c1-200)"
+stamp=$(stat -c %Y.%N "$T/fl/runs/zeta=0.35/summary.json")
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/fl" --cores 2 >"$T/fl2.log" 2>&1 && ok || bad "second call"
+grep -q "Nothing to be done" "$T/fl2.log" && [ "$(stat -c %Y.%N "$T/fl/runs/zeta=0.35/summary.json")" = "$stamp" ] && ok ||
+	bad "the failed run was run again: $(tail -5 "$T/fl2.log")"
+"$V" sweep status "$T/fl" >"$T/fl3.log"
+grep -q "2 runs: 1 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/fl3.log" &&
+	grep -q "about 0:00:00 left" "$T/fl3.log" && ok || bad "status of the failing sweep: $(cat "$T/fl3.log")"
 # a case list changes several keys at once; a plots list lands in plots.yaml
 cat >"$T/cases.yaml" <<YAML
 vmflow_sweep: 1

@@ -205,7 +205,7 @@ rm "$T/seed/runs/seed=7/summary.json"; mkfifo "$T/seed/runs/seed=7/summary.json"
 timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
 [ $? = 1 ] && grep -qF "seed=7/summary.json: error: is a FIFO (named pipe), not a regular file; vmflow writes a JSON object there" "$T/s.log" && ok ||
 	bad "collect, a FIFO summary: exit $?, $(cat "$T/s.log")"
-timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 1 failed" "$T/s.log" && ok ||
+timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/s.log" && ok ||
 	bad "status, a FIFO summary: $(cat "$T/s.log")"
 timeout 20 $PY -c "import sys; sys.path.insert(0, sys.argv[2]); import vmflow
 try:
@@ -234,7 +234,7 @@ mv "$T/seed/runs/seed=6/summary.json" "$T/s6.json"
 # (wait for this run's own pid in the lock: the file exists before flock is taken)
 if wait_for -p $opid 300 "run $opid to hold $T/other/runs/seed=6's lock" holds_lock "$T/other/runs/seed=6" $opid; then
 	"$V" sweep status "$T/seed" >"$T/s.log" 2>&1
-	grep -q "3 runs: 2 done, 0 running, 1 failed or stopped, 0 pending" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
+	grep -q "3 runs: 2 done, 0 running, 1 stopped (to resume), 0 pending, 0 failed" "$T/s.log" && ok || bad "status counted another sweep's run: $(cat "$T/s.log")"
 fi
 "$V" sweep status "$T/other" >"$T/s.log" 2>&1 # no sweep.tsv there: an error, not a crash
 [ $? = 1 ] && grep -qF "other/sweep.tsv: error: no sweep here (run vmflow sweep expand first)" "$T/s.log" && ok ||

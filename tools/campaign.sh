@@ -216,14 +216,30 @@ harvest)
 		# which build ran it: the commit in the frozen build's name (vmflow-COMMIT)
 		[ -f "$src/campaign.build" ] && basename "$(cat "$src/campaign.build")" >"$out/build"
 		[ -f "$src/plots.yaml" ] && cp "$src/plots.yaml" "$out/plots.yaml"
-		n=0
+		n=0 nf=0
 		for r in "$src"/runs/*/; do
 			r=${r%/}
-			# finished: the summary says so and the final state is there (written last)
-			[ -f "$r/summary.json" ] && [ -f "$r/state_final.json" ] || continue
-			grep -q '"status": *"finished"' "$r/summary.json" || continue
+			[ -f "$r/summary.json" ] || continue
 			o=$out/runs/$(basename "$r")
-			[ -f "$o/summary.json" ] && continue   # committed already: never rewritten
+			# failed: ended in an error of its own (the watchdog's stop at a defect), a
+			# result that a rerun would repeat (the Snakefile keeps it): its summary, its
+			# pipelines and the log that says why, so the table counts it as ended
+			if grep -q '"status": *"failed"' "$r/summary.json"; then
+				[ -f "$o/summary.json" ] && continue   # committed already
+				mkdir -p "$o"
+				for f in summary.json pipeline.yaml pipeline.resolved.yaml vmflow.log; do
+					[ -f "$r/$f" ] && cp "$r/$f" "$o/$f"
+				done
+				nf=$((nf + 1))
+				continue
+			fi
+			# finished: the summary says so and the final state is there (written last)
+			[ -f "$r/state_final.json" ] || continue
+			grep -q '"status": *"finished"' "$r/summary.json" || continue
+			# committed already: never rewritten (a failed record a rerun has since
+			# finished is replaced by the finished run)
+			[ -f "$o/summary.json" ] && grep -q '"status": *"finished"' "$o/summary.json" && continue
+			rm -f "$o/vmflow.log"
 			mkdir -p "$o"
 			for f in summary.json pipeline.yaml pipeline.resolved.yaml log.csv msd.csv \
 				mean_velocity.csv angles.csv profile_rows.csv profile_grid.csv correlations.csv; do
@@ -243,7 +259,8 @@ im.quantize(64).save(sys.argv[2], optimize=True)' "$r/snapshot_final.png" "$o/sn
 		done
 		# results.csv from the repository's copy alone, by vmflow's own collector
 		"$v" sweep collect "$out" >/dev/null
-		echo "campaign.sh: $name: $n new finished runs in $out"
+		fl=; [ "$nf" -gt 0 ] && fl=" (and $nf that failed: their summaries and logs)"
+		echo "campaign.sh: $name: $n new finished runs in $out$fl"
 	done
 	;;
 *) usage ;;

@@ -9,7 +9,9 @@ With --update, the table replaces the one between <!-- campaign-table --> and
 For each harvested sweep (DATA/SWEEP/sweep.tsv and results.csv, written by
 `tools/campaign.sh harvest`): runs planned, runs finished and committed, the measured wall
 time per finished run (mean and range, seconds of one core at nice 19 beside other work),
-and the core-hours left at that mean. Plain Python: any python3 runs it.
+the runs that failed in an error of their own (their records committed; the Snakefile does
+not run them again), and the core-hours left at that mean for the runs neither finished
+nor failed. Plain Python: any python3 runs it.
 """
 import csv
 import os
@@ -33,21 +35,23 @@ def main(argv):
             continue
         with open(tsv, newline="") as f:
             planned = sum(1 for _ in csv.DictReader(f, delimiter="\t"))
-        walls = []
+        walls, failed = [], 0
         with open(res, newline="") as f:
             for r in csv.DictReader(f):
                 if r.get("status") == "finished" and r.get("wall_seconds"):
                     walls.append(float(r["wall_seconds"]))
+                elif r.get("status") == "failed":
+                    failed += 1  # ended in an error of its own: not run again
         done = len(walls)
         if walls:
             mean = sum(walls) / done
             cost = "%.0f s (%.0f-%.0f)" % (mean, min(walls), max(walls))
-            left = "%.1f" % ((planned - done) * mean / 3600)
+            left = "%.1f" % ((planned - done - failed) * mean / 3600)
         else:
             cost, left = "not measured yet (no run finished)", "unknown"
-        rows.append("| %s | %d | %d | %s | %s |" % (name, planned, done, cost, left))
-    table = "\n".join(["| sweep | runs | finished and committed | wall time per run | core-hours left |",
-                       "|---|---|---|---|---|"] + rows) + "\n"
+        rows.append("| %s | %d | %d | %d | %s | %s |" % (name, planned, done, failed, cost, left))
+    table = "\n".join(["| sweep | runs | finished and committed | failed (committed: not run again) | wall time per run | core-hours left |",
+                       "|---|---|---|---|---|---|"] + rows) + "\n"
     if update is None:
         sys.stdout.write(table)
         return

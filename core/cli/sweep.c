@@ -61,7 +61,7 @@ static void sweep_help(void)
 	      "                    --set 'integrator={plugin: euler, dt: 0.01}'; a key a\n"
 	      "                    `key:` entry varies, or the seed the sweep gives, is refused\n"
 	      "collect   DIR/results.csv: one row per run, a column per varied key and summary value\n"
-	      "status    done / running / failed / pending, and the time left on N cores\n"
+	      "status    done / running / stopped / pending / failed, and the time left on N cores\n"
 	      "\n"
 	      "The sweep file's format and what a sweep promises: docs/sweeps.md.\n",
 	      stdout);
@@ -736,7 +736,7 @@ static int cmd_status(const char *dir, int cores)
 		return 1;
 	int nlocks;
 	char **locks = held_locks(&nlocks);
-	int done = 0, failed = 0, running = 0, pending = 0;
+	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0;
 	double wall = 0;
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
@@ -751,14 +751,22 @@ static int cmd_status(const char *dir, int cores)
 		if (j) {
 			cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
 			cJSON *w = cJSON_GetObjectItemCaseSensitive(j, "wall_seconds");
-			if (cJSON_IsString(s) && !strcmp(s->valuestring, "finished")) {
+			int fin = cJSON_IsString(s) && !strcmp(s->valuestring, "finished");
+			/* interrupted (a signal, Ctrl-C): its checkpoint resumes it; any other
+			 * status is an error of the run's own, which a rerun repeats (the
+			 * Snakefile keeps it as the run's result) */
+			int intr = cJSON_IsString(s) && !strcmp(s->valuestring, "interrupted");
+			if (fin) {
 				done++;
 				wall += cJSON_IsNumber(w) ? w->valuedouble : 0;
-			} else {
-				failed++;
 			}
 			cJSON_Delete(j);
-			continue;
+			if (fin)
+				continue;
+			if (!intr) {
+				failed++;
+				continue;
+			}
 		}
 		/* running: a vmflow process on this machine holds the folder's lock, or (on a
 		 * cluster) the folder's log was written to in the last two minutes */
@@ -770,15 +778,16 @@ static int cmd_status(const char *dir, int cores)
 		if (live)
 			running++;
 		else if (!stat(path, &st))
-			failed++; /* stopped with a checkpoint: will resume */
+			stopped++; /* stopped with a checkpoint: will resume */
 		else
 			pending++;
 	}
 	int total = t.rows - 1;
-	printf("%s: %d runs: %d done, %d running, %d failed or stopped, %d pending\n", dir, total,
-	       done, running, failed, pending);
+	printf("%s: %d runs: %d done, %d running, %d stopped (to resume), %d pending, %d failed "
+	       "(ended in an error of their own: not run again)\n", dir, total, done, running,
+	       stopped, pending, failed);
 	if (done) {
-		double left = wall / done * (pending + failed + 0.5 * running) / (cores > 0 ? cores : 1);
+		double left = wall / done * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
 		int s = (int)left;
 		printf("mean wall time per run %.0f s; about %d:%02d:%02d left on %d core%s\n",
 		       wall / done, s / 3600, s / 60 % 60, s % 60, cores, cores == 1 ? "" : "s");

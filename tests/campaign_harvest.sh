@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# tools/campaign.sh harvest and tools/campaign_table.py on a sweep with a run that ended in
+# an error of its own (the watchdog's stop at a fold): the finished run's small files and
+# the failed run's record (summary, pipelines, the log that says why) go into the
+# "repository", the table counts the failed run as ended (no core-hours left for it), a
+# failed record is replaced once a rerun finishes the run, and a finished one is never
+# rewritten. No Snakemake: the runs are made by hand in a folder laid out as a campaign's.
+# usage: campaign_harvest.sh BUILD_DIR SOURCE_DIR
+set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+B=$(cd "$1" && pwd) S=$(cd "$2" && pwd)
+C=$T/campaign R=$T/repo/docs/data/study
+mkdir -p "$C/inst/bin" && ln -s "$B/vmflow" "$C/inst/bin/vmflow" && echo "$C/inst" >"$C/build"
+cat >"$T/fl.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/quickstart.yaml
+set: {watchdog.on_defect: stop, observers: [{plugin: msd, interval: 5, window: run}], stages: [{name: run, until: 60}]}
+vary:
+  - {key: forces.1.zeta, values: [0.15, 0.35]}
+YAML
+"$B/vmflow" sweep expand "$T/fl.yaml" -o "$C/fl" >/dev/null 2>&1 && ok || bad "expand"
+for z in 0.15 0.35; do
+	"$B/vmflow" run "$C/fl/runs/zeta=$z/pipeline.yaml" -o "$C/fl/runs/zeta=$z" -q >"$C/fl/runs/zeta=$z/vmflow.log" 2>&1
+done
+grep -q '"status": "failed"' "$C/fl/runs/zeta=0.35/summary.json" && grep -q '"status": "finished"' "$C/fl/runs/zeta=0.15/summary.json" &&
+	ok || bad "the runs did not end as the test needs (one finished, one failed at the watchdog)"
+sh "$S/tools/campaign.sh" harvest "$C" "$R" >"$T/h1.log" 2>&1 && ok || { bad "harvest"; cat "$T/h1.log"; }
+grep -q "fl: 1 new finished runs in $R/fl (and 1 that failed: their summaries and logs)" "$T/h1.log" && ok || bad "harvest said: $(cat "$T/h1.log")"
+f=$R/fl/runs/zeta=0.35
+[ -f "$f/summary.json" ] && grep -q "mesh watchdog at step" "$f/vmflow.log" && [ ! -e "$f/state_final.json" ] && [ ! -e "$f/msd.csv" ] && ok ||
+	bad "the failed run's record: $(ls "$f" 2>&1)"
+[ -f "$R/fl/runs/zeta=0.15/msd.csv" ] && [ ! -e "$R/fl/runs/zeta=0.15/vmflow.log" ] && ok || bad "the finished run's files: $(ls "$R/fl/runs/zeta=0.15")"
+python3 "$S/tools/campaign_table.py" "$R" >"$T/table.md" 2>&1 && ok || bad "campaign_table.py: $(cat "$T/table.md")"
+grep -q "^| fl | 2 | 1 | 1 | .* | 0.0 |$" "$T/table.md" && ok || bad "table: $(cat "$T/table.md")"
+# the failed run run again (after a fix: here at a lower activity) and finished: its record
+# is replaced; the finished run's files are never rewritten
+touch -d '2001-01-01' "$R/fl/runs/zeta=0.15/summary.json"
+"$B/vmflow" run "$C/fl/runs/zeta=0.35/pipeline.yaml" -o "$C/fl/runs/zeta=0.35" --overwrite -q --set forces.1.zeta=0.15 >/dev/null 2>&1
+sh "$S/tools/campaign.sh" harvest "$C" "$R" >"$T/h2.log" 2>&1
+grep -q "fl: 1 new finished runs" "$T/h2.log" && grep -q '"status": "finished"' "$f/summary.json" && [ -f "$f/msd.csv" ] && [ ! -e "$f/vmflow.log" ] && ok ||
+	bad "second harvest: $(cat "$T/h2.log"; ls "$f")"
+[ -z "$(find "$R/fl/runs/zeta=0.15" -newer "$T/h1.log")" ] && ok || bad "a committed finished run was rewritten"
+python3 "$S/tools/campaign_table.py" "$R" | grep -q "^| fl | 2 | 2 | 0 | " && ok || bad "table after: $(python3 "$S/tools/campaign_table.py" "$R")"
+finish
