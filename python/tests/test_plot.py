@@ -120,3 +120,25 @@ def test_sweep_plots(channel_run, tmp_path):
     assert ax.get_xlabel() == plot.name("forces.1.zeta") and "zeta" in ax.get_xlabel()
     with pytest.raises(vmflow.Error, match="no run has"):
         plot.sweep_values(runs, "forces.1.zeta", "no_such_value")
+
+
+def test_sweep_runs_leave_out_what_did_not_finish(channel_run, tmp_path):
+    # a run stopped by the watchdog (status failed) or interrupted is not a measurement of
+    # the protocol: left out of the figures, each named
+    import json
+    import shutil
+    kept = []
+    for st in ("failed", "interrupted"):
+        d = tmp_path / st
+        shutil.copytree(channel_run.folder, d)
+        s = json.loads((d / "summary.json").read_text())
+        s["status"] = st
+        (d / "summary.json").write_text(json.dumps(s))
+        kept.append(str(d))
+    (tmp_path / "failed" / "vmflow.log").write_text("error: mesh watchdog at step 10\n")
+    said = []
+    runs = plot.sweep_runs([channel_run.folder] + kept, warn=said.append)
+    assert [r.folder for r in runs] == [channel_run.folder], [r.folder for r in runs]
+    assert len(said) == 2 and "did not finish (status failed: " in said[0], said
+    assert "vmflow.log says why" in said[0], said
+    assert said[1].endswith("did not finish (status interrupted)"), said

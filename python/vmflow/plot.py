@@ -429,8 +429,10 @@ class _SweepRun(Run):
 
 def sweep_runs(paths, where=(), warn=None):
     """The usable runs of a sweep folder (one path with sweep.tsv) or of run folders;
-    where: ("COL=VALUE", ...) filters. Runs that cannot be read are skipped, each named
-    through warn(text)."""
+    where: ("COL=VALUE", ...) filters. Runs that cannot be read are skipped, and so are
+    runs that did not finish (a summary.json whose status is "failed", the watchdog's stop
+    at a defect, or "interrupted": their values are not the protocol's measurements),
+    each named through warn(text)."""
     paths = list(paths)
     if len(paths) == 1 and os.path.exists(os.path.join(paths[0], "sweep.tsv")):
         sw = Sweep(paths[0])
@@ -440,10 +442,19 @@ def sweep_runs(paths, where=(), warn=None):
     runs = []
     for folder, params in entries:
         try:
-            runs.append(_SweepRun(folder, params))
+            r = _SweepRun(folder, params)
         except (Error, OSError, ValueError) as e:
             if warn:
                 warn("skipping %s: %s" % (folder, e))
+            continue
+        st = r.summary.get("status")
+        if st != "finished":
+            if warn:
+                log = os.path.join(folder, "vmflow.log")
+                warn("leaving out %s: it did not finish (status %s%s)" % (
+                    folder, st, ": %s says why" % log if os.path.isfile(log) else ""))
+            continue
+        runs.append(r)
     for w in where:
         key, _, val = w.partition("=")
         runs = [r for r in runs if _number(r.col(key)) == _number(val)]
