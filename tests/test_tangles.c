@@ -1237,6 +1237,156 @@ START_TEST(replay_that_cannot_start_says_why)
 }
 END_TEST
 
+/* A stretch since the last sound look that crosses a stage boundary whose stages have
+ * different dt: the replay divides each stage's dt, and the message named the current
+ * stage's alone ("dt = 0.005 (dt/4)" for a stretch of 50 steps at 0.01 and 10 at 0.02).
+ * It names each stage's, and the one dt of a stretch within one stage as before. Here the
+ * mesh is sound (a look every 1000 steps); the replay is called as a look would call it. */
+START_TEST(replay_names_each_stages_dt)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
+		    "boundary: {plugin: periodic}\n"
+		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
+		    "dissipation: {plugin: substrate, xi: 1}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+		    "stages: [{name: a, until: 0.5}, {name: b, until: 50, set: {integrator: "
+		    "{plugin: euler, dt: 0.02}}}]\n",
+		NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 20; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	char msg[2560] = "cell 0 is self-intersecting";
+	vm_run_replay(t.run, msg, sizeof msg); /* 0 to 0.2 and on to 0.4: stage a alone */
+	ck_assert_msg(strstr(msg, "at dt = 0.0025 (dt/4) and at dt = 0.000625 (dt/16) the same "
+				  "stretch stays sound to t = 0.2 and on to 0.4: the step is the cause, "
+				  "dt = 0.01 is too large here"), "%s", msg);
+	for (int k = 0; !rc && k < 40; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_msg(rc == VM_OK && t.ctx->step == 60 && !strcmp(t.ctx->stage_name, "b"), "%s",
+		      th_diag_text(&t.d));
+	snprintf(msg, sizeof msg, "cell 0 is self-intersecting");
+	vm_run_replay(t.run, msg, sizeof msg); /* 0 to 0.7 and on to 1.4: a and b */
+	ck_assert_msg(strstr(msg, "at dt/4 (0.0025 in stage 'a', 0.005 in 'b') and at dt/16 "
+				  "(0.000625 in stage 'a', 0.00125 in 'b') the same stretch stays "
+				  "sound to t = 0.7 and on to 1.4: the step is the cause, dt = 0.01 in "
+				  "stage 'a' and 0.02 in 'b' are too large here"), "%s", msg);
+	th_close(&t);
+}
+END_TEST
+
+/* The replay is bounded by its work, the tissue's vertices times the steps it takes: a
+ * stretch of 2,000 steps was replayed at any size, minutes to an hour for a 200 x 200 or
+ * 400 x 400 box with internal dissipation. A 100 x 100 box (20,000 vertices) after 200
+ * steps would replay 8,000 steps, 1.6e8 vertex-steps: it says so, what it would cost and
+ * the watchdog.every that lets it replay (150, where 20 (k + k) 20,000 is 1.2e8), and
+ * takes no step of it. A replay of more than a few seconds at the run's pace says on
+ * stderr that it runs (here the pace is made slow: the run's clock set back). */
+START_TEST(replay_bounded_by_its_work_and_said)
+{
+	th_run t;
+	const char *yaml = "vmflow: 1\ntissue: {lattice: hexagonal, cells: [%d, %d]}\n"
+			   "boundary: {plugin: periodic}\n"
+			   "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
+			   "dissipation: {plugin: substrate, xi: 1}\n"
+			   "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 100000}\n"
+			   "stages: [{name: s, until: 50}]\n";
+	char y[1024];
+	snprintf(y, sizeof y, yaml, 100, 100);
+	th_open(&t, y, NULL);
+	int rc = vm_run_begin(t.run, &t.d);
+	for (int k = 0; !rc && k < 200; k++)
+		rc = vm_run_advance(t.run, &t.d);
+	ck_assert_int_eq(rc, VM_OK);
+	char msg[2560] = "cell 0 is self-intersecting";
+	vm_run_replay(t.run, msg, sizeof msg);
+	ck_assert_msg(strstr(msg, "; not replayed at a smaller dt: the 200 steps since the "
+				  "starting state (t = 0, the pipeline's tissue), taken again at dt/4 "
+				  "and dt/16 and on to t = 4, would be 8000 steps of 20000 vertices, "
+				  "1.6e+08 vertex-steps, more than a replay's 1.2e+08") &&
+		      strstr(msg, "watchdog.every: 150 or fewer lets the run replay them"),
+		      "%s", msg);
+	ck_assert_double_eq(vm_run_timing_get(t.run)->replay, 0);
+	th_close(&t);
+	/* a 6 x 6 box's replay of 20 steps, made slow at the run's pace: said as it starts */
+	snprintf(y, sizeof y, yaml, 6, 6);
+	char path[] = "/tmp/vmflow-test-notes-XXXXXX";
+	int fd = mkstemp(path), keep = dup(2);
+	ck_assert(fd >= 0 && keep >= 0);
+	for (int notes = 0; notes <= 1; notes++) {
+		th_open(&t, y, NULL);
+		t.run->o.notes = notes;
+		rc = vm_run_begin(t.run, &t.d);
+		for (int k = 0; !rc && k < 20; k++)
+			rc = vm_run_advance(t.run, &t.d);
+		ck_assert_int_eq(rc, VM_OK);
+		t.run->wall0 -= 1e4; /* 20 steps in 10^4 s: the replay's 800 would take hours */
+		snprintf(msg, sizeof msg, "cell 0 is self-intersecting");
+		fflush(stderr);
+		dup2(fd, 2);
+		vm_run_replay(t.run, msg, sizeof msg);
+		fflush(stderr);
+		dup2(keep, 2);
+		ck_assert_msg(strstr(msg, "the step is the cause"), "%s", msg);
+		ck_assert_double_gt(vm_run_timing_get(t.run)->replay, 0);
+		th_close(&t);
+	}
+	char said[2048] = "";
+	ck_assert(pread(fd, said, sizeof said - 1, 0) >= 0);
+	close(fd);
+	close(keep);
+	unlink(path);
+	ck_assert_msg(strstr(said, ": note: at step 20, t = 0.2: replaying in memory the 20 steps "
+				   "since the starting state (t = 0, the pipeline's tissue) at dt/4 "
+				   "and dt/16, 800 steps of 72 vertices (about ") &&
+		      strstr(said, "to tell the step from the forces\n") &&
+		      !strstr(strstr(said, "note:") + 1, "note:"), "%s", said); /* once: notes 1 */
+}
+END_TEST
+
+/* The replay's wall time is not the run's stepping: summary.json's wall_seconds is the
+ * run's wall time, replay_seconds the part of it the replays took, steps_per_second the
+ * steps over the rest (it counted the replay's minutes as the run's: 3 steps in 2.4 s
+ * said "1 steps/s" in a 50 x 50 box). A run with no defect replays nothing: 0. */
+START_TEST(replay_seconds_apart_from_the_steps)
+{
+	char dir[512];
+	for (int defect = 0; defect <= 1; defect++) {
+		th_tmpdir(dir, sizeof dir);
+		char yaml[2048];
+		snprintf(yaml, sizeof yaml,
+			 "vmflow: 1\nseed: 11\n"
+			 "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+			 "boundary: {plugin: periodic}\n"
+			 "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: %g}\n"
+			 "dissipation: {plugin: substrate, xi: 1}\n"
+			 "integrator: {plugin: euler, dt: 0.01}\n"
+			 "watchdog: {every: 100}\nstages: [{name: relax, until: 1.5}]\n",
+			 defect ? 4.0 : 3.7);
+		th_run t;
+		th_open(&t, yaml, dir);
+		int rc = vm_run_execute(t.run, &t.d);
+		ck_assert_msg(rc == (defect ? VM_EMESH : VM_OK), "rc %d: %s", rc, th_diag_text(&t.d));
+		double wall = vm_run_summary_num(t.run, "wall_seconds"),
+		       replay = vm_run_summary_num(t.run, "replay_seconds"),
+		       sps = vm_run_summary_num(t.run, "steps_per_second"),
+		       steps = vm_run_summary_num(t.run, "steps");
+		ck_assert_double_eq(steps, defect ? 100 : 150);
+		if (defect)
+			ck_assert_msg(replay > 0 && replay < wall, "%g of %g", replay, wall);
+		else
+			ck_assert_double_eq(replay, 0);
+		ck_assert_double_eq_tol(sps * (wall - replay), steps, 1e-9 * steps);
+		ck_assert_double_eq(replay, vm_run_timing_get(t.run)->replay);
+		th_close(&t);
+		char cmd[700];
+		snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+		ck_assert_int_eq(system(cmd), 0);
+	}
+}
+END_TEST
+
 /* Ctrl-C between the watchdog's looks, at a step whose mesh holds a fold: the checkpoint
  * the signal wrote held it, and --resume refused it ("the starting state (t = 0.25, the
  * checkpoint) is not a valid tissue"), so the run could not be continued at all. Now the
@@ -1822,6 +1972,9 @@ int main(void)
 	tcase_add_test(tc, replay_of_a_move_after_a_defect_the_run_went_on_through);
 	tcase_add_test(tc, replay_names_the_state_and_the_fold_times_in_full);
 	tcase_add_test(tc, replay_that_cannot_start_says_why);
+	tcase_add_test(tc, replay_names_each_stages_dt);
+	tcase_add_test(tc, replay_bounded_by_its_work_and_said);
+	tcase_add_test(tc, replay_seconds_apart_from_the_steps);
 	tcase_add_test(tc, interrupt_between_looks_leaves_a_checkpoint_to_resume);
 	tcase_add_test(tc, stop_before_a_checkpoint_claims_none);
 	tcase_add_test(tc, replay_from_a_checkpoint_is_the_runs_own_state);

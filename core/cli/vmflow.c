@@ -363,6 +363,7 @@ static int cmd_run(args *a, int mode)
 	vm_run_opts o = {.outdir = mode == 'r' ? outdir : NULL,
 			 .stop = &stop_flag,
 			 .progress = mode == 'r' && !a->quiet && isatty(2),
+			 .notes = mode == 'r' && !a->quiet,
 			 .state_override = a->state,
 			 .limit_steps = a->max_steps >= 0,
 			 .max_steps = a->max_steps,
@@ -409,10 +410,15 @@ static int cmd_run(args *a, int mode)
 	double w0 = vm_now();
 	int er = vm_run_execute(r, &d);
 	double wall = vm_now() - w0;
+	/* the steps' pace is the stepping's: the watchdog's replay is said apart */
+	double replay = vm_run_timing_get(r)->replay, stepping = wall - replay;
 	long steps = ctx->step - s0;
-	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s (%.0f steps/s, %ld T1s)\n",
+	char rp[96] = "";
+	if (replay > 0)
+		snprintf(rp, sizeof rp, ", %.2f s of them the watchdog's replay,", replay);
+	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%.0f steps/s, %ld T1s)\n",
 		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
-		steps, wall, wall > 0 ? steps / wall : 0, ctx->t1_count);
+		steps, wall, rp, stepping > 0 ? steps / stepping : 0, ctx->t1_count);
 	fprintf(stderr, "vmflow: outputs in %s/ (pipeline.resolved.yaml, state_final.json%s)\n",
 		outdir, access(outdir, F_OK) == 0 ? ", and each observer's files" : "");
 	vm_run_free(r);

@@ -166,6 +166,7 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		put(&w, &r->obs[i].last, sizeof(long), 1);
 	/* the wall clock so far rides in the summary, so a resumed run adds to it */
 	vm_summary_put_num(&r->sum, "wall_seconds", vm_run_wall(r));
+	vm_summary_put_num(&r->sum, "replay_seconds", vm_run_replay_wall(r));
 	int32_t nsum = r->sum.n;
 	put(&w, &nsum, sizeof nsum, 1);
 	for (int i = 0; i < r->sum.n; i++) {

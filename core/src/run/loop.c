@@ -147,6 +147,9 @@ int vm_run_begin(vm_run *r, vm_diag *d)
 	r->wall0 = r->last_ckpt = vm_now();
 	double before = r->o.resume ? vm_summary_num(&r->sum, "wall_seconds") : 0;
 	r->wall_before = isfinite(before) && before > 0 ? before : 0;
+	/* a checkpoint of a vmflow before replay_seconds has none: its replays uncounted */
+	before = r->o.resume ? vm_summary_num(&r->sum, "replay_seconds") : 0;
+	r->replay_before = isfinite(before) && before > 0 ? fmin(before, r->wall_before) : 0;
 	r->t_begin = r->ctx.t; /* the ETA counts from here (a resumed run, a state) */
 	r->step_begin = r->ctx.step;
 	if (r->pl->watchdog.enabled && (rc = vm_run_watchdog(r, d, r->o.resume)))
@@ -197,7 +200,8 @@ static void progress(vm_run *r, int done)
 	if (!r->o.progress || (!done && now - r->last_progress < 0.5))
 		return;
 	r->last_progress = now;
-	double el = now - r->wall0, t0 = r->t_begin;
+	/* the stepping's pace: a replay's seconds are not the run's steps */
+	double el = now - r->wall0 - r->tm.replay, t0 = r->t_begin;
 	double frac = r->ctx.t_end > t0 ? (r->ctx.t - t0) / (r->ctx.t_end - t0) : 1;
 	double eta = frac > 0 ? el * (1 - frac) / frac : 0;
 	int es = (int)eta;
@@ -296,20 +300,27 @@ double vm_run_wall(const vm_run *r)
 	return r->wall_before + (vm_now() - r->wall0);
 }
 
+double vm_run_replay_wall(const vm_run *r)
+{
+	return r->replay_before + r->tm.replay;
+}
+
 /* The run's own figures into the summary, then summary.json. wall_seconds counts every
- * invocation (a resumed one adds its own to what the checkpoint carried) and
- * steps_per_second is the steps over them: a finished run resumed only to be wrapped up
- * keeps its figures, but for the moment the wrap-up took. */
+ * invocation (a resumed one adds its own to what the checkpoint carried), replay_seconds
+ * the part of it the watchdog's replays took, and steps_per_second is the steps over the
+ * rest, the stepping's: a finished run resumed only to be wrapped up keeps its figures,
+ * but for the moment the wrap-up took. */
 static int write_summary(vm_run *r, const char *status, char *msg, int len)
 {
-	double wall = vm_run_wall(r);
+	double wall = vm_run_wall(r), replay = vm_run_replay_wall(r), stepping = wall - replay;
 	vm_summary_put_text(&r->sum, "status", status);
 	vm_summary_put_num(&r->sum, "seed", (double)r->pl->seed);
 	vm_summary_put_num(&r->sum, "time", r->ctx.t);
 	vm_summary_put_num(&r->sum, "steps", (double)r->ctx.step);
 	vm_summary_put_num(&r->sum, "t1_count", (double)r->ctx.t1_count);
 	vm_summary_put_num(&r->sum, "wall_seconds", wall);
-	vm_summary_put_num(&r->sum, "steps_per_second", wall > 0 ? r->ctx.step / wall : 0);
+	vm_summary_put_num(&r->sum, "replay_seconds", replay);
+	vm_summary_put_num(&r->sum, "steps_per_second", stepping > 0 ? r->ctx.step / stepping : 0);
 	vm_summary_put_num(&r->sum, "cells", r->m->nc);
 	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
 	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);

@@ -22,9 +22,18 @@
 
 #include "run_state.h"
 
-/* The longest stretch replayed: at dt/4 and dt/16, each as long again after it, that is
- * 80,000 steps at most, on the failure path only */
-#define VM_REPLAY_MAX_STEPS 2000
+/* The most a replay costs, in vertex-steps: the tissue's vertices times the steps taken
+ * at dt/4 and dt/16 together. A step's cost grows with the vertices (the forces, the
+ * dissipation's solve), so the bound it had in steps (2,000 of stretch, 80,000 replayed)
+ * let a 200 x 200 box with internal dissipation replay for many minutes, a 400 x 400 one
+ * for an hour. This one keeps what a 48 x 14 channel (1,440 vertices) replayed (2,083
+ * steps of stretch now), and is about half a minute where the steps are dearest, a box
+ * under internal dissipation (a 100 x 100 box at heun replays 0.25 us a vertex-step on a
+ * shared machine: docs/reliability.md, "The step, the forces or the start") */
+#define VM_REPLAY_MAX_WORK 1.2e8
+/* a replay whose run is estimated to take longer (seconds, at the run's own pace so far)
+ * says on stderr that it runs, so that a run that found a defect does not seem to hang */
+#define VM_REPLAY_SAY_SECONDS 3.0
 
 /* How far a replay goes: the stretch since the last sound look and as long again after
  * it (at least 10 steps of dt), so that a fold the forces make a little later at a smaller
@@ -33,6 +42,88 @@
 static double replay_end(const vm_run *r, double now)
 {
 	return fmin(now + fmax(now - r->good_t, 10 * r->ctx.dt), r->ctx.t_end);
+}
+
+/* The time stage s holds: from the end of the one before (the first: from any start) to
+ * its until */
+static double stage_from(const vm_pipeline *pl, int s)
+{
+	return s ? pl->stages[s - 1].until : -INFINITY;
+}
+
+/* The part of stage s from a to b, in time (0 if none: a part shorter than a millionth of
+ * its step is a boundary met, not a part) */
+static double stage_part(const vm_pipeline *pl, int s, double a, double b)
+{
+	double lo = fmax(a, stage_from(pl, s)), hi = fmin(b, pl->stages[s].until);
+	return hi - lo > 1e-6 * pl->stages[s].integrator.dt ? hi - lo : 0;
+}
+
+/* The steps from a to b, each stage's part in steps of its own dt (a stretch that crosses
+ * a stage boundary: the replay divides every stage's dt); *res the smallest of those dt
+ * (the times' digits in messages) */
+static double stretch_steps(const vm_run *r, double a, double b, double *res)
+{
+	const vm_pipeline *pl = r->pl;
+	double n = 0;
+	*res = r->ctx.dt;
+	for (int s = 0; s < pl->nstages; s++) {
+		double part = stage_part(pl, s, a, b), dt = pl->stages[s].integrator.dt;
+		if (part > 0) {
+			n += part / dt;
+			*res = fmin(*res, dt);
+		}
+	}
+	return n;
+}
+
+/* The step of the stretch from a to b at dt / f, for the message: "dt = 0.0025 (dt/4)"
+ * where it lies in stages of one dt, "dt/4 (0.0025 in stage 'relax', 0.005 in 'flow')"
+ * where it crosses stages of different dt; f = 1, the step named as the cause: "dt = 0.01
+ * is", or "dt = 0.01 in stage 'relax' and 0.02 in 'flow' are" */
+static const char *stretch_dt(const vm_run *r, double a, double b, int f, char *buf, int len)
+{
+	const vm_pipeline *pl = r->pl;
+	int n = 0, one = 1;
+	double dt0 = r->ctx.dt;
+	for (int s = 0; s < pl->nstages; s++)
+		if (stage_part(pl, s, a, b) > 0) {
+			if (n++ == 0)
+				dt0 = pl->stages[s].integrator.dt;
+			else if (pl->stages[s].integrator.dt != dt0)
+				one = 0;
+		}
+	if (one) {
+		if (f == 1)
+			snprintf(buf, len, "dt = %g is", dt0);
+		else
+			snprintf(buf, len, "dt = %g (dt/%d)", dt0 / f, f);
+		return buf;
+	}
+	int at = f == 1 ? snprintf(buf, len, "dt = ") : snprintf(buf, len, "dt/%d (", f);
+	for (int s = 0, k = 0; s < pl->nstages && at < len; s++) {
+		if (!(stage_part(pl, s, a, b) > 0))
+			continue;
+		const char *sep = k == 0 ? "" : f == 1 && k == n - 1 ? " and " : ", ";
+		at += snprintf(buf + at, len - at, "%s%g in %s'%s'", sep,
+			       pl->stages[s].integrator.dt / f, k == 0 ? "stage " : "",
+			       pl->stages[s].name);
+		k++;
+	}
+	if (at < len)
+		snprintf(buf + at, len - at, f == 1 ? " are" : ")");
+	return buf;
+}
+
+/* The largest watchdog.every whose stretch a replay takes within VM_REPLAY_MAX_WORK, at
+ * the step dt of now, in a tissue of nv vertices: k steps are replayed at dt/4 and dt/16,
+ * each on as long again (10 steps at least), 20 (k + max(k, 10)) steps; 0 if none is */
+static long replay_every(int nv)
+{
+	double k = floor(VM_REPLAY_MAX_WORK / (40.0 * nv));
+	if (k < 10)
+		k = floor(VM_REPLAY_MAX_WORK / (20.0 * nv)) - 10;
+	return k > 0 ? (long)k : 0;
 }
 
 /* The stretch from the last sound look, taken again at dt / f with a look at every
@@ -102,108 +193,144 @@ static int replay_at(const vm_run *r, double now, int f, char *what, int wlen)
 	return out;
 }
 
-/* the replays' verdict on the stretch from the last sound look to now, appended to msg */
-static void replay_say(const vm_run *r, double now, char *msg, int len)
+/* the replays' verdict on the stretch from the last sound look to now, appended to msg;
+ * the replays' wall time counted in r->tm.replay */
+static void replay_say(vm_run *r, double now, char *msg, int len)
 {
 	size_t at = strlen(msg);
 	if (r->o.replay || !r->good || at + 1 >= (size_t)len)
 		return;
-	double dt = r->ctx.dt;
+	double res, end = replay_end(r, now);
+	/* steps at each stage's dt, from the last sound look to the replay's end */
+	double n = stretch_steps(r, r->good_t, end, &res);
 	/* from: a state file's whole name (a sweep's paths are long) */
-	char from[1280], f4[512], f16[512], t0[32], t1[32], t2[32];
+	char from[1280], f4[512], f16[512], t0[32], t1[32], t2[32], d4[160], d16[160], d1[160];
 	/* the stretch from the run's first look: its starting state. A checkpoint is the run's
 	 * own state, as it was at that step of the run it continues, whose verdict it gets */
 	int first = r->good_step == r->step_begin, start = first && !r->o.resume;
 	if (first)
 		snprintf(from, sizeof from, "the starting state (t = %s, %s)",
-			 vm_time_str(t0, sizeof t0, r->good_t, dt),
+			 vm_time_str(t0, sizeof t0, r->good_t, res),
 			 r->o.state_override ? r->o.state_override
 			 : r->o.resume	     ? "the checkpoint"
 					     : "the pipeline's tissue");
 	else
 		snprintf(from, sizeof from, "the last sound look (t = %s)",
-			 vm_time_str(t0, sizeof t0, r->good_t, dt));
-	const char *to = vm_time_str(t1, sizeof t1, now, dt), *on = vm_time_str(t2, sizeof t2,
-								 replay_end(r, now), dt);
-	long steps = r->ctx.step - r->good_step;
-	if (steps > VM_REPLAY_MAX_STEPS) { /* a replay costs 40 times the stretch at most */
-		snprintf(msg + at, len - at, "; not replayed at a smaller dt: the %ld steps since "
-			 "the last sound look are more than %d (watchdog.every: %d or fewer lets "
-			 "the run replay them)", steps, VM_REPLAY_MAX_STEPS, VM_REPLAY_MAX_STEPS);
-		return;
-	}
+			 vm_time_str(t0, sizeof t0, r->good_t, res));
+	const char *to = vm_time_str(t1, sizeof t1, now, res), *on = vm_time_str(t2, sizeof t2,
+								 end, res);
 	if (!r->on_grid) { /* an adaptive step is its own step control */
 		snprintf(msg + at, len - at, "; not replayed at a smaller dt (%s chooses its "
 			 "own steps)", r->integrator.slot->p->name);
 		return;
 	}
-	int a = replay_at(r, now, 4, f4, sizeof f4);
-	if (a < 0) {
-		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", f4);
+	long steps = r->ctx.step - r->good_step;
+	int nv = r->good->nv;
+	double work = 20 * n * nv; /* vertex-steps at dt/4 and dt/16 together */
+	if (work > VM_REPLAY_MAX_WORK) { /* said, never skipped silently */
+		long k = replay_every(nv);
+		at += snprintf(msg + at, len - at, "; not replayed at a smaller dt: the %ld steps "
+			       "since %s, taken again at dt/4 and dt/16 and on to t = %s, would be "
+			       "%.0f steps of %d vertices, %.2g vertex-steps, more than a replay's "
+			       "%.2g (docs/reliability.md, \"The step, the forces or the start\"); ",
+			       steps, from, on, 20 * n, nv, work, VM_REPLAY_MAX_WORK);
+		if (at + 1 >= (size_t)len)
+			return;
+		if (k > 0 && r->o.outdir)
+			snprintf(msg + at, len - at, "watchdog.every: %ld or fewer lets the run "
+				 "replay them (a run from its state_last_good.json with --set "
+				 "watchdog.every=%ld looks at this stretch again and replays the part "
+				 "a defect is found in)", k, k);
+		else if (k > 0)
+			snprintf(msg + at, len - at, "watchdog.every: %ld or fewer lets the run "
+				 "replay them", k);
+		else
+			snprintf(msg + at, len - at, "a tissue of %d vertices is replayed at no "
+				 "watchdog.every (a stretch of one step is %.2g vertex-steps)", nv,
+				 20.0 * 11 * nv);
 		return;
 	}
+	double w0 = vm_now();
+	/* a replay of more than a few seconds at the run's pace says so as it starts */
+	double stepped = w0 - r->wall0 - r->tm.replay;
+	long done = r->ctx.step - r->step_begin;
+	double guess = done > 0 ? stepped / ((double)done * r->m->nv) * work : 0;
+	if (r->o.notes && guess > VM_REPLAY_SAY_SECONDS) {
+		fprintf(stderr, "%s%s: note: at step %ld, t = %s: replaying in memory the %ld "
+			"steps since %s at dt/4 and dt/16, %.0f steps of %d vertices (about %.0f s "
+			"at this run's pace), to tell the step from the forces\n",
+			r->o.progress ? "\r\033[K" : "", r->pl->file, r->ctx.step,
+			vm_time_str(t1, sizeof t1, r->ctx.t, res), steps, from, 20 * n, nv, guess);
+		fflush(stderr);
+	}
+	stretch_dt(r, r->good_t, end, 4, d4, sizeof d4);
+	stretch_dt(r, r->good_t, end, 16, d16, sizeof d16);
+	stretch_dt(r, r->good_t, end, 1, d1, sizeof d1);
+	int a = replay_at(r, now, 4, f4, sizeof f4);
 	/* dt/16 as well when dt/4 stays sound: where the forces fold cells the trajectory is
 	 * chaotic, and a smaller step can pass by one fold and meet another (a p0 = 1 channel
 	 * collapsing under substrate friction: sound at dt/4 over the stretch, a cell folded
 	 * at dt/16 within it); only a stretch sound at both is the step's */
-	int b = replay_at(r, now, 16, f16, sizeof f16);
+	int b = a < 0 ? -1 : replay_at(r, now, 16, f16, sizeof f16);
+	r->tm.replay += vm_now() - w0;
+	if (a < 0) {
+		snprintf(msg + at, len - at, "; not replayed at a smaller dt: %s", f4);
+		return;
+	}
 	if (a == 0 && b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
-			 "step: at dt = %g (dt/4) and at dt = %g (dt/16) the same stretch stays "
-			 "sound to t = %s and on to %s: the step is the cause, dt = %g is too large "
-			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
-			 dt / 4, dt / 16, to, on, dt);
+			 "step: at %s and at %s the same stretch stays sound to t = %s and on to "
+			 "%s: the step is the cause, %s too large here (docs/reliability.md, \"The "
+			 "step, the forces or the start\")", from, d4, d16, to, on, d1);
 		return;
 	}
 	if (a == 0 && b > 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
-			 "step: at dt = %g (dt/4) the same stretch stays sound to t = %s and on to "
-			 "%s, but at dt = %g (dt/16) %s: a smaller step folds a cell too, so the "
-			 "step's size is not the cause: the forces fold cells from %s at small "
-			 "steps (%s: docs/reliability.md, \"The step, the forces or the start\")",
-			 from, dt / 4, to, on, dt / 16, f16,
+			 "step: at %s the same stretch stays sound to t = %s and on to %s, but at "
+			 "%s %s: a smaller step folds a cell too, so the step's size is not the "
+			 "cause: the forces fold cells from %s at small steps (%s: "
+			 "docs/reliability.md, \"The step, the forces or the start\")",
+			 from, d4, to, on, d16, f16,
 			 start ? "the starting state" : "that state",
 			 start ? "the start, far from what its forces hold, or the model at it"
 			       : "the model's dynamics there");
 		return;
 	}
 	if (a == 0) {
-		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4), a "
-			 "look at every step, the same stretch stays sound to t = %s and on to %s "
-			 "(not replayed at dt/16: %s): the step is the likely cause, dt = %g is too "
-			 "large here (docs/reliability.md, \"The step, the forces or the start\")",
-			 from, dt / 4, to, on, f16, dt);
+		snprintf(msg + at, len - at, "; replayed in memory from %s at %s, a look at every "
+			 "step, the same stretch stays sound to t = %s and on to %s (not replayed "
+			 "at dt/16: %s): the step is the likely cause, %s too large here "
+			 "(docs/reliability.md, \"The step, the forces or the start\")",
+			 from, d4, to, on, f16, d1);
 		return;
 	}
 	if (b == 0) {
 		snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every "
-			 "step: at dt = %g (dt/4) %s, at dt = %g (dt/16) the same stretch stays "
-			 "sound to t = %s and on to %s: the step is the cause, dt = %g is too large "
-			 "here (docs/reliability.md, \"The step, the forces or the start\")", from,
-			 dt / 4, f4, dt / 16, to, on, dt);
+			 "step: at %s %s, at %s the same stretch stays sound to t = %s and on to "
+			 "%s: the step is the cause, %s too large here (docs/reliability.md, \"The "
+			 "step, the forces or the start\")", from, d4, f4, d16, to, on, d1);
 		return;
 	}
 	if (b < 0) {
-		snprintf(msg + at, len - at, "; replayed in memory from %s at dt = %g (dt/4): %s; "
-			 "not replayed at dt/16: %s", from, dt / 4, f4, f16);
+		snprintf(msg + at, len - at, "; replayed in memory from %s at %s: %s; not "
+			 "replayed at dt/16: %s", from, d4, f4, f16);
 		return;
 	}
 	snprintf(msg + at, len - at, "; replayed in memory from %s, a look at every step: at "
-		 "dt = %g (dt/4) %s, at dt = %g (dt/16) %s: not the step's size: the forces "
-		 "fold a cell from %s at every dt (%s: docs/reliability.md, \"The step, the "
-		 "forces or the start\")", from, dt / 4, f4, dt / 16, f16,
-		 start ? "the starting state" : "that state",
+		 "%s %s, at %s %s: not the step's size: the forces fold a cell from %s at every "
+		 "dt (%s: docs/reliability.md, \"The step, the forces or the start\")", from,
+		 d4, f4, d16, f16, start ? "the starting state" : "that state",
 		 start ? "the start, far from what its forces hold, or the model at it"
 		       : "the model's dynamics there");
 }
 
-void vm_run_replay(const vm_run *r, char *msg, int len)
+void vm_run_replay(vm_run *r, char *msg, int len)
 {
 	if (r->ctx.step > r->good_step)
 		replay_say(r, r->ctx.t, msg, len);
 }
 
-void vm_run_replay_move(const vm_run *r, char *msg, int len)
+void vm_run_replay_move(vm_run *r, char *msg, int len)
 {
 	/* on_defect: warn: a look since the last sound one found a defect the run went on
 	 * through; a replay from there stops at that defect (it looks at every step, on_defect

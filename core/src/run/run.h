@@ -28,11 +28,14 @@ typedef struct vm_run_opts {
 					   the tissue (the watchdog's replay, replay.c) */
 	double start_t;
 	int replay;                     /* this run is a replay: its watchdog replays nothing */
+	int notes;                      /* say on stderr what takes long as it starts (a replay
+					   of more than a few seconds): the run does not hang */
 } vm_run_opts;
 
-/* Wall time spent in each phase since the run started (seconds). */
+/* Wall time spent in each phase since the run started (seconds); replay: the watchdog's
+ * replays (replay.c), which are not the run's stepping (watchdog is its looks alone). */
 typedef struct vm_run_timing {
-	double forces, solve, t1, topology, observers, watchdog;
+	double forces, solve, t1, topology, observers, watchdog, replay;
 	long steps, t1_count;
 } vm_run_timing;
 

@@ -37,6 +37,7 @@ struct vm_run {
 	FILE *t1log;
 	double wall0, last_progress;
 	double wall_before; /* wall-clock seconds of earlier invocations (to their checkpoint) */
+	double replay_before; /* ... of them, the watchdog's replays' (replay.c) */
 	vm_summary sum;    /* summary.json so far */
 	int *chg;          /* junctions rewired by this step's T1s */
 	int nchg, capchg;
@@ -114,6 +115,8 @@ int vm_run_interrupted(vm_run *r, vm_diag *d);
 const char *vm_time_str(char *buf, int len, double t, double res);
 /* Wall-clock seconds the run has taken: this invocation's and those it resumes. */
 double vm_run_wall(const vm_run *r);
+/* Of them, the seconds the watchdog's replays took (replay.c): not the run's stepping. */
+double vm_run_replay_wall(const vm_run *r);
 
 /* ---- output.c: the run folder's files, lent to plugins (vmflow/output.h) ---- */
 /* A state file of the run folder (state_final.json, state_last_good.json), with forces
@@ -134,12 +137,14 @@ int vm_run_check_state(vm_run *r, const char *state, vm_diag *d);
 /* ---- replay.c: the steps since the last sound look, taken again at a smaller dt ---- */
 /* After a look found a cell self-intersecting: the stretch since the last sound look
  * replayed in memory from r->good at dt/4 and dt/16, in a run of its own that changes
- * nothing of r; what it found (the step: sound at both or folded at dt/4 only; else the
- * forces) appended to msg. Nothing for a replay's own run, or with no stretch to replay. */
-void vm_run_replay(const vm_run *r, char *msg, int len);
+ * nothing of r but r->tm.replay (its wall time); what it found (the step: sound at both
+ * or folded at dt/4 only; else the forces) appended to msg, or why it was not made (a
+ * stretch beyond its bound of work, an adaptive step). Nothing for a replay's own run, or
+ * with no stretch to replay. */
+void vm_run_replay(vm_run *r, char *msg, int len);
 /* The same after a step that moved a vertex farther than watchdog.max_move (step.c): the
  * stretch from the last sound look through the step that failed. */
-void vm_run_replay_move(const vm_run *r, char *msg, int len);
+void vm_run_replay_move(vm_run *r, char *msg, int len);
 
 /* ---- checkpoint.c ---- */
 /* Write DIR/checkpoint atomically (temporary file, fsync, rename): mesh, time, stage,

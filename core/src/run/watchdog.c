@@ -371,7 +371,7 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 	const vm_watchdog_opts *w = &r->pl->watchdog;
 	if (!w->enabled)
 		return VM_OK;
-	double w0 = vm_now();
+	double w0 = vm_now(), rp = r->tm.replay;
 	char msg[2560];
 	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
 	knot k;
@@ -396,7 +396,7 @@ int vm_run_watchdog(vm_run *r, vm_diag *d, int quiet)
 		r->bad_t = r->ctx.t;
 		r->bad_step = r->ctx.step;
 	}
-	r->tm.watchdog += vm_now() - w0;
+	r->tm.watchdog += vm_now() - w0 - (r->tm.replay - rp); /* the looks alone */
 	if (!bad)
 		return VM_OK;
 	char ts[32], gs[32]; /* the times, to the step */
