@@ -131,7 +131,7 @@ $PY - "$T/mref/summary.json" "$T/mcut/summary.json" <<'PY' && ok || bad "--max-s
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for s in (a, b):
-    s.pop("wall_seconds"), s.pop("steps_per_second")
+    s.pop("wall_seconds"), s.pop("replay_seconds"), s.pop("steps_per_second")
 if a != b:
     print({k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)})
     sys.exit(1)

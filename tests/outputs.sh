@@ -119,7 +119,7 @@ def check_folder(d, cfg, dt, sample_times, end):
     want = ["status", "seed", "time", "steps", "watchdog_defects", "msd_samples", "msd_beta",
             "msd_a", "msd_at_half_window", "msd_window", "classification", "v_bar", "v_bar_y",
             "v_bar_window", "cos_theta_abs", "theta_folded", "arrested", "profile_nx",
-            "profile_ny", "wall_seconds", "steps_per_second"]
+            "profile_ny", "wall_seconds", "replay_seconds", "steps_per_second"]
     for k in want:
         if k not in s:
             bad("%s/summary.json: no key %s" % (d, k))

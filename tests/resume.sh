@@ -24,7 +24,7 @@ same() { # compare two run folders
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for s in (a, b):
-    for k in ("wall_seconds", "steps_per_second"):
+    for k in ("wall_seconds", "replay_seconds", "steps_per_second"):
         s.pop(k, None)
 if a != b:
     print("summary.json differs:", {k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)})

@@ -1348,7 +1348,8 @@ END_TEST
 /* The replay's wall time is not the run's stepping: summary.json's wall_seconds is the
  * run's wall time, replay_seconds the part of it the replays took, steps_per_second the
  * steps over the rest (it counted the replay's minutes as the run's: 3 steps in 2.4 s
- * said "1 steps/s" in a 50 x 50 box). A run with no defect replays nothing: 0. */
+ * said "1 steps/s" in a 50 x 50 box). A run with no defect replays nothing: 0; a resumed
+ * run carries what its checkpoint's invocation replayed. */
 START_TEST(replay_seconds_apart_from_the_steps)
 {
 	char dir[512];
@@ -1384,6 +1385,35 @@ START_TEST(replay_seconds_apart_from_the_steps)
 		snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
 		ck_assert_int_eq(system(cmd), 0);
 	}
+	/* a resumed run carries it, as it does wall_seconds: a run that goes on (warn) replays
+	 * at its first defect (step 100), is cut at step 120 and resumed to its end */
+	th_tmpdir(dir, sizeof dir);
+	const char *warn = "vmflow: 1\nseed: 11\n"
+			   "tissue: {lattice: voronoi, cells: [20, 20], relax: 5, perturb: 0}\n"
+			   "boundary: {plugin: periodic}\n"
+			   "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 4}\n"
+			   "dissipation: {plugin: substrate, xi: 1}\n"
+			   "integrator: {plugin: euler, dt: 0.01}\n"
+			   "watchdog: {every: 100, on_defect: warn}\n"
+			   "stages: [{name: relax, until: 1.5}]\n";
+	th_run t;
+	th_run_into(&t, warn, dir, 120, 0);
+	ck_assert_int_eq(vm_run_execute(t.run, &t.d), VM_OK);
+	double r1 = vm_run_summary_num(t.run, "replay_seconds");
+	ck_assert_msg(r1 > 0 && strstr(th_diag_text(&t.d), "replayed in memory"), "%s",
+		      th_diag_text(&t.d));
+	th_close(&t);
+	th_run_into(&t, warn, dir, 0, 1);
+	ck_assert_msg(vm_run_execute(t.run, &t.d) == VM_OK, "%s", th_diag_text(&t.d));
+	double wall = vm_run_summary_num(t.run, "wall_seconds"),
+	       replay = vm_run_summary_num(t.run, "replay_seconds");
+	ck_assert_double_eq_tol(replay, r1, 1e-12 * r1);
+	ck_assert_double_eq_tol(vm_run_summary_num(t.run, "steps_per_second") * (wall - replay),
+				150, 1e-9 * 150);
+	th_close(&t);
+	char cmd[700];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	ck_assert_int_eq(system(cmd), 0);
 }
 END_TEST
 

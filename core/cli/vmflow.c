@@ -415,7 +415,7 @@ static int cmd_run(args *a, int mode)
 	long steps = ctx->step - s0;
 	char rp[96] = "";
 	if (replay > 0)
-		snprintf(rp, sizeof rp, ", %.2f s of them the watchdog's replay,", replay);
+		snprintf(rp, sizeof rp, ", %.2f s of them the watchdog's replay", replay);
 	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%.0f steps/s, %ld T1s)\n",
 		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
 		steps, wall, rp, stepping > 0 ? steps / stepping : 0, ctx->t1_count);
