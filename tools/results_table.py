@@ -8,7 +8,8 @@ ROWS = [("classification", "MSD class"), ("msd_beta", "MSD exponent beta"), ("ms
         ("msd_at_half_window", "MSD(t2/2)"), ("v_bar", "v_bar"), ("cos_theta_abs", "\\|<cos theta>\\|"),
         ("theta_folded", "<theta~> (rad)"), ("t1_count", "T1 transitions"),
         ("watchdog_defects", "watchdog: self-intersecting checks"),
-        ("wall_seconds", "wall time (s)"), ("steps_per_second", "steps per second")]
+        ("wall_seconds", "wall time (s)"), ("replay_seconds", "of it, the watchdog's replay (s)"),
+        ("steps_per_second", "steps per second")]
 cols = [a.split("=", 1) for a in sys.argv[1:]]
 data = [json.load(open(p)) for _, p in cols]
 print("| | " + " | ".join(n for n, _ in cols) + " |")
