@@ -26,10 +26,11 @@
  * at dt/4 and dt/16 together. A step's cost grows with the vertices (the forces, the
  * dissipation's solve), so the bound it had in steps (2,000 of stretch, 80,000 replayed)
  * let a 200 x 200 box with internal dissipation replay for a quarter of an hour (on a
- * loaded machine), a 400 x 400 one for longer. This one keeps what a 48 x 14 channel (1,440 vertices)
- * replayed (2,083 steps of stretch now), replays a 100 x 100 box's default stretch (100
- * steps, half a minute on a shared machine) and a 200 x 200 box's of 37 steps at most
- * (a minute and a half; docs/reliability.md, "The step, the forces or the start", has the measurements) */
+ * loaded machine), a 400 x 400 one for longer. This one keeps what a 48 x 14 channel
+ * (1,440 vertices) replayed (2,083 steps of stretch now), replays a 100 x 100 box's
+ * default stretch (100 steps, half a minute on a shared machine) and a 200 x 200 box's
+ * of 37 steps at most (a minute and a half): docs/reliability.md, "The step, the forces
+ * or the start", has the measurements */
 #define VM_REPLAY_MAX_WORK 1.2e8
 /* a replay whose run is estimated to take longer (seconds, at the run's own pace so far)
  * says on stderr that it runs, so that a run that found a defect does not seem to hang */
