@@ -105,14 +105,16 @@ sed -i 's/seeds: 2/seeds: 3/' "$T/sweeps/tiny_a.yaml"
 $CS start "$C" "$T/sweeps/tiny_a.yaml" >"$T/changed.log" 2>&1 && bad "a changed sweep file was taken" ||
 	{ grep -q "differs from the one this campaign expanded" "$T/changed.log" && ok || bad "changed: $(cat "$T/changed.log")"; }
 
-# no core left idle while a sweep is still to run: tiny_c's long run goes on alone after
-# its two short ones, and the core they leave goes to tiny_d, which starts on it and ends
-# while that run goes on; never more than two runs at once
+# no core left idle while a run is still to go (VMFLOW_CAMPAIGN_LOOK=2: a look every 2 s, not
+# 10). tiny_c's long run goes on alone after its two short ones, and the core they leave goes
+# to tiny_c_mid (a name tiny_c's is a prefix of: its runs are not tiny_c's), three runs that
+# go on for hours; never more than two runs at once, in any phase below.
 if [ "$(nproc)" -ge 2 ]; then
 	cat >"$T/sweeps/tiny_c.yaml" <<EOF
 vmflow_sweep: 1
 base: $S/configs/channel_internal.yaml
-set: {tissue.cells: [12, 6], stages.0.until: 2, integrator: {plugin: euler, dt: 0.01}, observers: []}
+set: {tissue.cells: [12, 6], stages.0.until: 2, integrator: {plugin: euler, dt: 0.01}, observers: [],
+      checkpoint: {every: 20000}}
 vary:
   - label: len
     cases:
@@ -121,25 +123,96 @@ vary:
       long: {stages.1.until: 1e7}
 seeds: 1
 EOF
-	sed 's/seeds: 2/seeds: 1/' "$T/sweeps/tiny_b.yaml" >"$T/sweeps/tiny_d.yaml"
+	cat >"$T/sweeps/tiny_c_mid.yaml" <<EOF
+vmflow_sweep: 1
+base: $S/configs/channel_internal.yaml
+set: {tissue.cells: [12, 6], stages.0.until: 2, stages.1.until: 1e7, integrator: {plugin: euler, dt: 0.01},
+      observers: [], checkpoint: {every: 20000}}
+vary:
+  - {key: forces.1.zeta, values: [0.05, 0.1, 0.15]}
+seeds: 1
+EOF
+	sed 's/values: \[0.05, 0.1\]/values: [0.15]/; s/seeds: [0-9]*/seeds: 1/' "$T/sweeps/tiny_a.yaml" >"$T/sweeps/tiny_e.yaml"
 	F=$T/fill
-	VMFLOW_CAMPAIGN_CORES=2 $CS start "$F" "$T/sweeps/tiny_c.yaml" "$T/sweeps/tiny_d.yaml" >"$T/fill.log" 2>&1 && ok ||
-		{ bad "start of the filling campaign"; cat "$T/fill.log"; }
-	pgf=$(cat "$F/campaign.pid")
+	FS="env VMFLOW_CAMPAIGN_CORES=2 VMFLOW_CAMPAIGN_LOOK=2 $CS start $F $T/sweeps/tiny_c.yaml $T/sweeps/tiny_c_mid.yaml"
 	most=0
-	d_ended() {
+	# the runs of sweep $1 going (their vmflow processes), and the most seen at once
+	going() { ps -o args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -cF -- "$F/$1/runs/"; }
+	counted() {
 		local k
 		k=$(ps -o comm= -g "$pgf" | grep -cx vmflow)
 		[ "$k" -gt "$most" ] && most=$k
-		grep -q "tiny_d: ended" "$F/campaign.log"
+		return 0
 	}
-	wait_for 300 "tiny_d to end beside tiny_c's long run" d_ended
-	grep -q "tiny_d: running with .* (on 1 core(s)" "$F/campaign.log" && ok || bad "tiny_d not started on the freed core: $(grep 'running with' "$F/campaign.log")"
-	grep -q "tiny_c: ended" "$F/campaign.log" && bad "tiny_c ended before tiny_d: no core was freed for it" || ok
-	ps -o args= -g "$pgf" | grep -q "tiny_c/runs/len=long" && ok || bad "tiny_c's long run is not running: $(ps -o args= -g "$pgf")"
+	logged() { counted; grep -qF -- "$1" "$F/campaign.log"; }
+	goes() { counted; [ "$(going "$1")" -ge "$2" ]; }
+	fgone() { counted; ! ps -o stat= -g "$pgf" | grep -qv '^Z'; }
+	# the campaign's log since the last start
+	since() { wc -l <"$F/campaign.log" >"$T/fill.mark"; }
+	sincelog() { tail -n "+$(($(cat "$T/fill.mark") + 1))" "$F/campaign.log"; }
+	# the run folders of the runs going
+	folders() { ps -o args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -oE -- "$F/[^/ ]+/runs/[^/ ]+" | sort -u; }
+	$FS >"$T/fill.log" 2>&1 && ok || { bad "start of the filling campaign"; cat "$T/fill.log"; }
+	pgf=$(cat "$F/campaign.pid")
+	wait_for 300 "tiny_c_mid to start beside tiny_c's long run" goes tiny_c_mid 1
+	grep -q "tiny_c_mid: running with .* (on 1 core(s)" "$F/campaign.log" && ok || bad "tiny_c_mid not started on the freed core: $(grep 'running with' "$F/campaign.log")"
+	[ "$(going tiny_c)" = 1 ] && ps -o args= -g "$pgf" | grep -q "tiny_c/runs/len=long" && ok || bad "tiny_c's long run is not running: $(ps -o args= -g "$pgf")"
+
+	# stop while the two sweeps run side by side: each run checkpoints, none is taken for
+	# finished; start again resumes both, in the queue's order
+	was=$(folders)
+	[ "$(echo "$was" | grep -c /)" = 2 ] && ok || bad "not two runs going: $was"
+	$CS stop "$F" >/dev/null && ok || bad "stop of the filling campaign"
+	wait_for 60 "the filling campaign to stop" fgone
+	grep -q "stopped by 'campaign.sh stop'" "$F/campaign.log" && ok || bad "the stop is not in campaign.log: $(tail -3 "$F/campaign.log")"
+	for r in $was; do
+		[ -s "$r/checkpoint" ] && [ ! -e "$r/summary.json" ] && ok || bad "$r after the stop: $(ls "$r")"
+	done
+	since
+	$FS >"$T/fill.log" 2>&1 && ok || { bad "start after the stop"; cat "$T/fill.log"; }
+	pgf=$(cat "$F/campaign.pid")
+	wait_for 300 "tiny_c_mid to start again beside tiny_c's long run" goes tiny_c_mid 1
+	sincelog | grep -o 'tiny_c[a-z_]*: running with' | tr '\n' ' ' | grep -qx 'tiny_c: running with tiny_c_mid: running with ' && ok ||
+		bad "after the stop, not tiny_c then tiny_c_mid: $(sincelog | grep 'campaign.sh')"
+	# (Snakemake takes a sweep's runs in its own order: tiny_c_mid's stopped run may wait
+	# behind another, kept as it was, never begun again from its start)
+	ps -o args= -g "$pgf" | grep -q -- "--resume $F/tiny_c/runs/len=long_seed=1 " && ok || bad "tiny_c's long run not resumed: $(ps -o args= -g "$pgf" | grep 'vmflow run')"
+	for r in $was; do
+		ps -o args= -g "$pgf" | grep -q -- "-o $r --overwrite" && bad "$r begun again from its start" || ok
+	done
+
+	# the machine gone while the two sweeps run side by side: start again removes the stale
+	# locks of both
+	/bin/kill -s KILL -- "-$pgf" 2>/dev/null
+	wait_for 60 "the killed filling campaign to end" fgone
+	since
+	$FS >"$T/fill.log" 2>&1 && ok || { bad "start after the kill"; cat "$T/fill.log"; }
+	grep -q "tiny_c: removed the Snakemake lock" "$T/fill.log" && grep -q "tiny_c_mid: removed the Snakemake lock" "$T/fill.log" && ok ||
+		bad "the stale locks of both sweeps not removed: $(cat "$T/fill.log")"
+	pgf=$(cat "$F/campaign.pid")
+	wait_for 300 "tiny_c_mid to start beside tiny_c's long run after the kill" goes tiny_c_mid 1
+
+	# the queue edited while it runs: a sweep put before those started is the next to start,
+	# and none of those is started twice. tiny_c's long run then ends (here: stopped), its
+	# core goes to tiny_e; when tiny_e ends, nothing is left to start and tiny_c_mid, on one
+	# core with three runs to go, starts again on both (its stopped run resumes later)
+	$CS start "$F" "$T/sweeps/tiny_e.yaml" >"$T/fill_e.log" 2>&1 && grep -q "queued in the running campaign" "$T/fill_e.log" && ok ||
+		bad "tiny_e not queued: $(cat "$T/fill_e.log")"
+	{ echo tiny_e; grep -vx tiny_e "$F/queue"; } >"$F/queue.new" && mv "$F/queue.new" "$F/queue"
+	was=$(folders | grep /tiny_c_mid/)
+	kill -TERM $(ps -o pid=,args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -F -- "$F/tiny_c/runs/len=long" | awk '{print $1}')
+	wait_for 300 "tiny_e to end" logged "tiny_e: ended"
+	wait_for 300 "tiny_c_mid to go on two cores" goes tiny_c_mid 2
+	sincelog | grep "running with" | grep -q "tiny_e: running with .* (on 1 core(s)" && ok || bad "tiny_e not run on the freed core: $(sincelog | grep 'campaign.sh')"
+	sincelog | grep -q "tiny_c_mid: stopped to start again on 2 core(s)" && sincelog | grep -q "tiny_c_mid: running with .* (on 2 core(s)" && ok ||
+		bad "tiny_c_mid not started again on two cores: $(sincelog | grep 'campaign.sh')"
+	[ "$(sincelog | grep -c "running with")" = 4 ] && ok || bad "a sweep started twice: $(sincelog | grep 'campaign.sh')"
+	grep -q "Directory cannot be locked" "$F/campaign.log" && bad "a sweep's Snakemake started while another held it" || ok
+	for r in $was; do
+		[ -s "$r/checkpoint" ] && ok || bad "$r, stopped to start again, left no checkpoint"
+	done
 	[ "$most" -le 2 ] && [ "$most" -ge 1 ] && ok || bad "at most $most runs went at once (expected 1 or 2 on 2 cores)"
 	$CS stop "$F" >/dev/null && ok || bad "stop of the filling campaign"
-	fgone() { ! ps -o stat= -g "$pgf" | grep -qv '^Z'; }
 	wait_for 60 "the filling campaign to stop" fgone
 fi
 

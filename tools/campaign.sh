@@ -24,9 +24,14 @@
 # them when no campaign is running in DIR. VMFLOW_CAMPAIGN_CORES (default 1) is how many
 # runs go at once: 2 uses both cores of a two-core machine when nothing else needs them (the
 # runs at nice 19 yield to any other work), at the price of a slower machine for timing.
+# DIR/queue may be edited while the campaign runs: a sweep not started yet is taken up in
+# the queue's order, wherever its line was put, and no sweep starts twice. campaign.log says
+# when each sweep started, on how many cores, and when it ended (VMFLOW_CAMPAIGN_LOOK, default
+# 10: the seconds between the campaign's looks at the runs going).
 set -eu
 
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+# the header above, to its last line (the first line that is not a comment ends it)
+usage() { sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 2; }
 [ $# -ge 2 ] || usage
 cmd=$1 dir=$2
 shift 2
@@ -50,6 +55,10 @@ start)
 	'' | *[!0-9]* | 0*) echo "campaign.sh: VMFLOW_CAMPAIGN_CORES is '$cores': expected how many runs go at once, a whole number from 1 (the default) to $(nproc), the cores of this machine" >&2; exit 2 ;;
 	esac
 	[ "$cores" -le "$(nproc)" ] || { echo "campaign.sh: VMFLOW_CAMPAIGN_CORES is $cores, more than the $(nproc) cores of this machine: expected 1 to $(nproc)" >&2; exit 2; }
+	look=${VMFLOW_CAMPAIGN_LOOK:-10}
+	case $look in
+	'' | *[!0-9]* | 0*) echo "campaign.sh: VMFLOW_CAMPAIGN_LOOK is '$look': expected the seconds between two looks at the runs going, a whole number from 1 (the default is 10)" >&2; exit 2 ;;
+	esac
 	mkdir -p "$dir"
 	dir=$(cd "$dir" && pwd)
 	# the build a sweep runs is frozen into DIR when the sweep is expanded (DIR/build names
@@ -111,56 +120,110 @@ start)
 	done <"$dir/queue"
 	# one process group for the whole campaign (setsid: the shell below leads it), so that
 	# pause and resume reach every run and a logout does not end it. The sweeps of the queue
-	# are taken in order, and no core is left idle while one is still to run: a sweep starts
-	# on the cores free (at first all of them); when a running sweep has fewer runs going
-	# than it was given (its last ones), the cores it no longer uses go to the next sweep of
-	# the queue (at two looks in a row, 10 s apart, so that the moment between one run and
-	# the next is not taken for one; a sweep counts as using all its cores until a run of it
-	# is seen going, while Snakemake builds its plan). A sweep never uses more than it was given
-	# when it started, nor gets more runs to start later, so no more than `cores` runs go at
-	# once. The queue is read afresh at each start.
+	# are taken in its order (read afresh at each look: a line added anywhere, before the
+	# sweeps already started too, is the next to start, and no sweep starts twice), and no
+	# core is left idle while a run is still to go: a sweep starts on the cores free (at
+	# first all of them). A sweep uses as many of the cores it was given as it has runs
+	# going (the vmflow processes of this group that name its run folders: a run is one
+	# process, its threads are not counted) and runs still to start (no summary.json, and
+	# no .vmflow.lock written since its Snakemake began: vmflow writes it as a run starts),
+	# the larger of two looks VMFLOW_CAMPAIGN_LOOK seconds apart (10); the cores its last runs leave go to the next sweep
+	# of the queue. A sweep never uses more cores than it was given, so no more than
+	# `cores` runs go at once. When nothing is left to start and a sweep has more runs to go
+	# than its cores while others are free (it started beside another that has ended since),
+	# its Snakemake is stopped (its runs checkpoint, as on `stop`) and the sweep starts again
+	# on every core free, its stopped runs resumed.
 	setsid sh -c '
-		inst=$1 dir=$2 cores=$3
+		inst=$1 dir=$2 cores=$3 look=$4
 		cd "$dir"
-		i=1 lanes="" nl="
+		mkdir -p .campaign
+		lanes="" started="" nl="
 "
-		# a sweep running: "PID GIVEN SEEN LAST NAME", one a line (SEEN: 1 once a run of
-		# it was seen going; LAST: how many were at the look before)
+		# the vmflow runs of this group in sweep $1 (pid and arguments; the greps see each
+		# other in ps: neither passes both)
+		runs() { ps -o pid=,args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -F -- "$dir/$1/runs/"; }
+		# a sweep running: "PID GIVEN STATE LAST NAME", one a line (STATE: S once it is
+		# stopped to start again on more cores, else -; LAST: what it used at the look before)
 		while :; do
-			used=0 keep=""
-			while read -r pid given seen last name; do
+			used=0 keep="" grow=""
+			while read -r pid given state last name; do
 				[ -n "$pid" ] || continue
-				st=$(ps -o stat= -p "$pid" 2>/dev/null) && [ "${st#Z}" = "$st" ] || { wait "$pid" 2>/dev/null; continue; }
-				# its runs going: the vmflow processes of this group that name its run folders
-				# (the two greps see each other in ps: neither passes both)
-				n=$(ps -o args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -cF -- "$dir/$name/runs/") || n=0
-				u=$n; [ "$last" -gt "$u" ] && u=$last
-				[ "$n" -gt 0 ] && seen=1
-				[ "$seen" = 1 ] || u=$given n=$given
-				[ "$u" -gt "$given" ] && u=$given
+				if st=$(ps -o stat= -p "$pid" 2>/dev/null) && [ "${st#Z}" = "$st" ]; then :; else
+					wait "$pid" 2>/dev/null
+					# stopped to start on more cores: the queue takes it up again
+					[ "$state" = S ] && { started=$(printf "%s" "$started" | grep -vxF -- "$name"; echo .); started=${started%.}; }
+					continue
+				fi
+				if [ "$state" = S ]; then
+					# (a run its Snakemake had started as it was told to stop)
+					runs "$name" | while read -r p _; do kill -TERM "$p" 2>/dev/null; done
+					u=$given
+				else
+					n=$(runs "$name" | wc -l)
+					all=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name pipeline.yaml | wc -l)
+					fin=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name summary.json | wc -l)
+					gone=$(find "$name/runs" -mindepth 2 -maxdepth 2 \( -name summary.json -o -name .vmflow.lock -newer ".campaign/$name.started" \) -printf "%h\n" | sort -u | wc -l)
+					u=$((n + all - gone))
+					[ "$u" -gt "$given" ] && u=$given
+					w=$u; [ "$last" -gt "$u" ] && u=$last
+					last=$w
+					[ -z "$grow" ] && [ "$given" -lt "$cores" ] && [ $((all - fin)) -gt "$given" ] && grow=$pid
+				fi
 				used=$((used + u))
-				keep="$keep$pid $given $seen $n $name$nl"
+				keep="$keep$pid $given $state $last $name$nl"
 			done <<EOF
 $lanes
 EOF
 			lanes=$keep
 			free=$((cores - used))
-			if [ "$free" -gt 0 ] && name=$(sed -n "${i}p" queue) && [ -n "$name" ]; then
+			# the next sweep: the first of the queue not started yet
+			next=""
+			while read -r q; do
+				[ -n "$q" ] || continue
+				printf "%s" "$started" | grep -qxF -- "$q" && continue
+				next=$q
+				break
+			done <queue
+			if [ -n "$next" ] && [ ! -f "$next/sweep.tsv" ]; then
+				echo "campaign.sh: $next: in the queue but not a sweep of this campaign (no $dir/$next/sweep.tsv): skipped ($(date -u))"
+				started="$started$next$nl"
+				continue
+			fi
+			if [ "$free" -gt 0 ] && [ -n "$next" ]; then
+				name=$next
 				b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
 				echo "campaign.sh: $name: running with $b (on $free core(s), $(date -u))"
+				touch ".campaign/$name.started"
 				(nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
 					--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
 					--cores "$free" --keep-going --rerun-incomplete -d "$dir/$name" ||
 					echo "campaign.sh: $name: snakemake exited $?"
 					echo "campaign.sh: $name: ended ($(date -u))") &
-				lanes="$lanes$! $free 0 $free $name$nl"
-				i=$((i + 1))
+				lanes="$lanes$! $free - $free $name$nl"
+				started="$started$name$nl"
 				continue
 			fi
-			[ -z "$lanes" ] && [ -z "$(sed -n "${i}p" queue)" ] && break
-			sleep 10
+			if [ "$free" -gt 0 ] && [ -z "$next" ] && [ -n "$grow" ]; then
+				keep=""
+				while read -r pid given state last name; do
+					[ -n "$pid" ] || continue
+					if [ "$pid" = "$grow" ]; then
+						echo "campaign.sh: $name: stopped to start again on $((given + free)) core(s): more runs to go than its $given, nothing else to start ($(date -u))"
+						# its Snakemake first (it starts no more runs), then its runs (each checkpoints)
+						ps -o pid=,ppid= -g "$$" | while read -r p pp; do [ "$pp" = "$pid" ] && kill -TERM "$p"; done
+						runs "$name" | while read -r p _; do kill -TERM "$p" 2>/dev/null; done
+						state=S
+					fi
+					keep="$keep$pid $given $state $last $name$nl"
+				done <<EOF
+$lanes
+EOF
+				lanes=$keep
+			fi
+			[ -z "$lanes" ] && [ -z "$next" ] && break
+			sleep "$look"
 		done
-		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" </dev/null >>"$dir/campaign.log" 2>&1 &
+		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" "$look" </dev/null >>"$dir/campaign.log" 2>&1 &
 	echo $! >"$dir/campaign.pid"
 	# return once setsid has made the group (a pause or status straight after `start` would
 	# otherwise find no group yet, or the group of this shell); a few seconds at most
@@ -196,6 +259,7 @@ stop)
 	/bin/kill -s TERM -- "-$(pgid)"
 	/bin/kill -s CONT -- "-$(pgid)"   # a paused campaign must run to act on the signal
 	echo "campaign.sh: stop: process group $(pgid) (each run checkpoints; start again to go on)"
+	echo "campaign.sh: stopped by 'campaign.sh stop' ($(date -u)): each run checkpoints; start again to go on" >>"$dir/campaign.log"
 	;;
 pause | resume)
 	alive || { echo "campaign.sh: $dir: not running" >&2; exit 1; }
