@@ -76,6 +76,24 @@ $CS status "$C" >"$T/status.log" 2>&1
 grep -q "tiny_a: 4 runs: 4 done" "$T/status.log" && grep -q "tiny_b: 2 runs: 2 done" "$T/status.log" &&
 	grep -q "not running" "$T/status.log" && ok || bad "status: $(cat "$T/status.log")"
 
+# a sweep queued as the campaign ends is run, not said to be queued in a campaign about to
+# be gone: the campaign's last look at its queue is under the queue's lock, which a start
+# holds while it appends (here the test holds it, until the campaign waits on it)
+[ ! -e "$C/campaign.pid" ] && ok || bad "a campaign that ended left campaign.pid"
+VMFLOW_CAMPAIGN_LOOK=1 $CS start "$C" "$T/sweeps/tiny_b.yaml" >"$T/late.log" 2>&1 && ok || { bad "start of the finished campaign"; cat "$T/late.log"; }
+pg=$(cat "$C/campaign.pid")
+exec 8>>"$C/.campaign/queue.lock"
+flock 8
+waits() { grep -e '->' /proc/locks | grep -q ":$(stat -c %i "$C/.campaign/queue.lock") "; }
+wait_for 120 "the campaign to end its queue and wait on the queue's lock" waits
+echo tiny_late >>"$C/queue"
+exec 8>&-
+wait_for 60 "the campaign to end" gone
+grep -q "tiny_late: in the queue but not a sweep of this campaign (no $C/tiny_late/sweep.tsv): skipped" "$C/campaign.log" && ok ||
+	bad "the sweep queued as the campaign ended was not taken up: $(grep 'campaign.sh' "$C/campaign.log" | tail -5)"
+[ "$(grep -c 'queue done' "$C/campaign.log")" = 2 ] && [ ! -e "$C/campaign.pid" ] && ok || bad "the campaign did not end: $(tail -3 "$C/campaign.log")"
+sed -i '/^tiny_late$/d' "$C/queue"
+
 R=$T/repo/docs/data/study
 $CS harvest "$C" "$R" >"$T/h1.log" 2>&1 && ok || { bad "harvest"; cat "$T/h1.log"; }
 grep -q "tiny_a: 4 new finished runs" "$T/h1.log" && grep -q "tiny_b: 2 new finished runs" "$T/h1.log" && ok ||

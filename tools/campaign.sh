@@ -98,10 +98,15 @@ start)
 		fi
 	done
 	# DIR/queue: the sweeps in the order they run; a sweep given to a running campaign is
-	# appended and taken up when the ones before it are done
+	# appended and taken up when the ones before it are done. Under the queue's lock, held
+	# until the campaign started here leads its group: a campaign's last look at its queue
+	# (it ends when nothing is left) and a start's append do not cross, nor do two starts
+	mkdir -p "$dir/.campaign"
+	exec 9>>"$dir/.campaign/queue.lock"
+	flock 9
 	for sweep in "$@"; do
 		name=$(basename "$sweep" .yaml)
-		grep -qx "$name" "$dir/queue" 2>/dev/null || echo "$name" >>"$dir/queue"
+		grep -qxF -- "$name" "$dir/queue" 2>/dev/null || echo "$name" >>"$dir/queue"
 	done
 	if alive; then
 		echo "campaign.sh: queued in the running campaign (process group $(pgid)): $(tr '\n' ' ' <"$dir/queue")"
@@ -142,6 +147,15 @@ start)
 		# the vmflow runs of this group in sweep $1 (pid and arguments; the greps see each
 		# other in ps: neither passes both)
 		runs() { ps -o pid=,args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -F -- "$dir/$1/runs/"; }
+		# the next sweep: the first of the queue not started yet
+		nextsweep() {
+			while read -r q; do
+				[ -n "$q" ] || continue
+				printf "%s" "$started" | grep -qxF -- "$q" && continue
+				echo "$q"
+				break
+			done <queue
+		}
 		# a sweep running: "PID GIVEN STATE LAST NAME", one a line (STATE: S once it is
 		# stopped to start again on more cores, else -; LAST: what it used at the look before)
 		while :; do
@@ -176,14 +190,7 @@ $lanes
 EOF
 			lanes=$keep
 			free=$((cores - used))
-			# the next sweep: the first of the queue not started yet
-			next=""
-			while read -r q; do
-				[ -n "$q" ] || continue
-				printf "%s" "$started" | grep -qxF -- "$q" && continue
-				next=$q
-				break
-			done <queue
+			next=$(nextsweep)
 			if [ -n "$next" ] && [ ! -f "$next/sweep.tsv" ]; then
 				echo "campaign.sh: $next: in the queue but not a sweep of this campaign (no $dir/$next/sweep.tsv): skipped ($(date -u))"
 				started="$started$next$nl"
@@ -220,10 +227,20 @@ $lanes
 EOF
 				lanes=$keep
 			fi
-			[ -z "$lanes" ] && [ -z "$next" ] && break
+			if [ -z "$lanes" ] && [ -z "$next" ]; then
+				# the end, unless a start is appending to the queue: under its lock, the queue
+				# read once more, and campaign.pid removed (a start waiting on the lock then
+				# finds no campaign here and starts one)
+				exec 9>>.campaign/queue.lock
+				flock 9
+				next=$(nextsweep)
+				[ -z "$next" ] && rm -f campaign.pid && break
+				exec 9>&-
+				continue
+			fi
 			sleep "$look"
 		done
-		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" "$look" </dev/null >>"$dir/campaign.log" 2>&1 &
+		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" "$look" </dev/null >>"$dir/campaign.log" 2>&1 9>&- &
 	echo $! >"$dir/campaign.pid"
 	# return once setsid has made the group (a pause or status straight after `start` would
 	# otherwise find no group yet, or the group of this shell); a few seconds at most
