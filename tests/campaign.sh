@@ -175,6 +175,9 @@ EOF
 	wait_for 300 "tiny_c_mid to start beside tiny_c's long run" goes tiny_c_mid 1
 	grep -q "tiny_c_mid: running with .* (on 1 core(s)" "$F/campaign.log" && ok || bad "tiny_c_mid not started on the freed core: $(grep 'running with' "$F/campaign.log")"
 	[ "$(going tiny_c)" = 1 ] && ps -o args= -g "$pgf" | grep -q "tiny_c/runs/len=long" && ok || bad "tiny_c's long run is not running: $(ps -o args= -g "$pgf")"
+	# status says which sweeps go, on how many cores each, with how many runs
+	$CS status "$F" >"$T/fill_status.log" 2>&1 && grep -qx "  tiny_c: on 2 core(s), 1 run(s) going" "$T/fill_status.log" &&
+		grep -qx "  tiny_c_mid: on 1 core(s), 1 run(s) going" "$T/fill_status.log" && ok || bad "status while filling: $(cat "$T/fill_status.log")"
 
 	# stop while the two sweeps run side by side: each run checkpoints, none is taken for
 	# finished; start again resumes both, in the queue's order

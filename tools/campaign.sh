@@ -9,7 +9,8 @@
 #                                                (VMFLOW_CAMPAIGN_CORES=2: two at a time,
 #                                                the next sweep taking a core the last
 #                                                runs of one leave free)
-#   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR
+#   tools/campaign.sh status  DIR                vmflow sweep status of each sweep in DIR, and
+#                                                the sweeps going: cores given, runs going
 #   tools/campaign.sh pause   DIR | resume DIR   kill -STOP / -CONT of the whole process group
 #   tools/campaign.sh stop    DIR                SIGTERM to it: each run checkpoints and stops
 #   tools/campaign.sh harvest DIR DEST           copy each finished run's small files to
@@ -147,6 +148,8 @@ start)
 		# the vmflow runs of this group in sweep $1 (pid and arguments; the greps see each
 		# other in ps: neither passes both)
 		runs() { ps -o pid=,args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -F -- "$dir/$1/runs/"; }
+		# the sweeps running, for status
+		putlanes() { printf "%s" "$lanes" >.campaign/lanes.new && mv .campaign/lanes.new .campaign/lanes; }
 		# the next sweep: the first of the queue not started yet
 		nextsweep() {
 			while read -r q; do
@@ -189,6 +192,7 @@ start)
 $lanes
 EOF
 			lanes=$keep
+			putlanes
 			free=$((cores - used))
 			next=$(nextsweep)
 			if [ -n "$next" ] && [ ! -f "$next/sweep.tsv" ]; then
@@ -207,6 +211,7 @@ EOF
 					echo "campaign.sh: $name: snakemake exited $?"
 					echo "campaign.sh: $name: ended ($(date -u))") &
 				lanes="$lanes$! $free - $free $name$nl"
+				putlanes
 				started="$started$name$nl"
 				continue
 			fi
@@ -226,6 +231,7 @@ EOF
 $lanes
 EOF
 				lanes=$keep
+				putlanes
 			fi
 			if [ -z "$lanes" ] && [ -z "$next" ]; then
 				# the end, unless a start is appending to the queue: under its lock, the queue
@@ -234,7 +240,7 @@ EOF
 				exec 9>>.campaign/queue.lock
 				flock 9
 				next=$(nextsweep)
-				[ -z "$next" ] && rm -f campaign.pid && break
+				[ -z "$next" ] && rm -f campaign.pid .campaign/lanes && break
 				exec 9>&-
 				continue
 			fi
@@ -268,7 +274,20 @@ status)
 		"$v" sweep status "$(dirname "$t")"
 		[ -f "$(dirname "$t")/campaign.build" ] && echo "  its build: $(cat "$(dirname "$t")/campaign.build")"
 	done
-	if alive; then echo "running: process group $(pgid)"; else echo "not running"; fi
+	if alive; then
+		echo "running: process group $(pgid)"
+		# the sweeps going, as the campaign saw them at its last look
+		d=$(cd "$dir" && pwd)
+		if [ -f "$dir/.campaign/lanes" ]; then while read -r pid given state last name; do
+			[ -n "$pid" ] || continue
+			n=$(ps -o args= -g "$(pgid)" | grep -F -- "/bin/vmflow run " | grep -cF -- "$d/$name/runs/") || n=0
+			w="$n run(s) going"
+			[ "$state" = S ] && w="stopping, to start again on more cores"
+			echo "  $name: on $given core(s), $w"
+		done <"$dir/.campaign/lanes"; fi
+	else
+		echo "not running"
+	fi
 	;;
 stop)
 	# SIGTERM to every process: each run writes its checkpoint and stops; `start` resumes it
