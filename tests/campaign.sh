@@ -217,8 +217,12 @@ EOF
 	# and none of those is started twice. tiny_c's long run then ends (here: stopped), its
 	# core goes to tiny_e; when tiny_e ends, nothing is left to start and tiny_c_mid, on one
 	# core with three runs to go, starts again on both (its stopped run resumes later)
-	$CS start "$F" "$T/sweeps/tiny_e.yaml" >"$T/fill_e.log" 2>&1 && grep -q "queued in the running campaign" "$T/fill_e.log" && ok ||
+	# (and a count of cores given to a start that queues in a running campaign is said not
+	# to be taken)
+	VMFLOW_CAMPAIGN_CORES=1 $CS start "$F" "$T/sweeps/tiny_e.yaml" >"$T/fill_e.log" 2>&1 && grep -q "queued in the running campaign" "$T/fill_e.log" && ok ||
 		bad "tiny_e not queued: $(cat "$T/fill_e.log")"
+	grep -q "warning: VMFLOW_CAMPAIGN_CORES=1 not taken: the running campaign goes on with 2 run(s) at a time" "$T/fill_e.log" && ok ||
+		bad "a count of cores not taken not said: $(cat "$T/fill_e.log")"
 	{ echo tiny_e; grep -vx tiny_e "$F/queue"; } >"$F/queue.new" && mv "$F/queue.new" "$F/queue"
 	was=$(folders | grep /tiny_c_mid/)
 	kill -TERM $(ps -o pid=,args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -F -- "$F/tiny_c/runs/len=long" | awk '{print $1}')

@@ -111,6 +111,10 @@ start)
 	done
 	if alive; then
 		echo "campaign.sh: queued in the running campaign (process group $(pgid)): $(tr '\n' ' ' <"$dir/queue")"
+		# it goes on with the cores it was started with
+		was=$(cat "$dir/.campaign/cores" 2>/dev/null) || was="its"
+		[ -z "${VMFLOW_CAMPAIGN_CORES:-}" ] || [ "$VMFLOW_CAMPAIGN_CORES" = "$was" ] ||
+			echo "campaign.sh: warning: VMFLOW_CAMPAIGN_CORES=$VMFLOW_CAMPAIGN_CORES not taken: the running campaign goes on with $was run(s) at a time (stop, then start again to change it)" >&2
 		exit 0
 	fi
 	# no campaign runs here, so a Snakemake lock left in a sweep is stale: the machine went
@@ -248,6 +252,7 @@ EOF
 		done
 		echo "campaign.sh: queue done $(date -u)"' campaign "$inst" "$dir" "$cores" "$look" </dev/null >>"$dir/campaign.log" 2>&1 9>&- &
 	echo $! >"$dir/campaign.pid"
+	echo "$cores" >"$dir/.campaign/cores"   # (read by a start that queues in it)
 	# return once setsid has made the group (a pause or status straight after `start` would
 	# otherwise find no group yet, or the group of this shell); a few seconds at most
 	lead=$! n=0
