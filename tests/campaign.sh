@@ -24,6 +24,9 @@ if /usr/bin/python3 -c 'import matplotlib, numpy, pandas, yaml' 2>/dev/null; the
 	printf 'plots:\n  - {out: vbar.png, x: forces.1.zeta, y: v_bar}\n' >>"$T/sweeps/tiny_b.yaml"
 fi
 
+# its usage is its header, to the header's last line
+sh "$S/tools/campaign.sh" >"$T/usage.log" 2>&1; [ $? = 2 ] && [ "$(tail -1 "$T/usage.log")" = "$(sed -n '/^[^#]/{x;p;q};h' "$S/tools/campaign.sh" | sed 's/^# \{0,1\}//')" ] && ok ||
+	bad "usage: $(tail -2 "$T/usage.log")"
 $CS start "$C" "$T/sweeps/tiny_a.yaml" "$T/sweeps/tiny_b.yaml" >"$T/start.log" 2>&1 && ok || { bad "start"; cat "$T/start.log"; }
 [ "$(cat "$C/queue")" = "$(printf 'tiny_a\ntiny_b')" ] && ok || bad "queue: $(cat "$C/queue")"
 pg=$(cat "$C/campaign.pid")
@@ -37,8 +40,14 @@ leads() { [ "$(ps -o pgid= -p "$pg" | tr -d ' ')" = "$pg" ]; }
 leads && ok || bad "start returned before the campaign ($pg) led its own process group: $(ps -o pid=,pgid= -p "$pg")"
 $CS pause "$C" >/dev/null && ok || bad "pause"
 # SIGSTOP reaches each process when it next runs: every one stopped (T), or ended and
-# not yet reaped by its stopped parent (Z)
-stopped() { ! ps -o stat= -g "$pg" | grep -qv '^[TZ]'; }
+# not yet reaped by its stopped parent (Z), or a shell caught between its vfork and the
+# child's exec, waiting (D) on that child, stopped
+stopped() {
+	ps -o pid=,ppid=,stat= -g "$pg" | awk '{ st[$1] = $3; pp[$1] = $2 }
+		END { for (p in st) if (st[p] !~ /^[TZ]/) { k = 0
+			for (c in pp) if (pp[c] == p && st[c] ~ /^T/) k = 1
+			if (st[p] !~ /^D/ || !k) exit 1 } }'
+}
 wait_for 60 "every process of the paused campaign to stop" stopped && ok ||
 	echo "  still running: $(ps -o pid,stat,cmd -g "$pg")"
 $CS resume "$C" >/dev/null && ok || bad "resume"

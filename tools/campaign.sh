@@ -137,9 +137,10 @@ start)
 	# going (the vmflow processes of this group that name its run folders: a run is one
 	# process, its threads are not counted) and runs still to start (no summary.json, and
 	# no .vmflow.lock written since its Snakemake began: vmflow writes it as a run starts),
-	# the larger of two looks VMFLOW_CAMPAIGN_LOOK seconds apart (10); the cores its last runs leave go to the next sweep
-	# of the queue. A sweep never uses more cores than it was given, so no more than
-	# `cores` runs go at once. When nothing is left to start and a sweep has more runs to go
+	# the larger of two looks VMFLOW_CAMPAIGN_LOOK seconds apart (10); the cores its last
+	# runs leave go to the next sweep of the queue. A sweep never uses more cores than it
+	# was given, so no more than `cores` runs go at once (a sweep's collect and plot jobs,
+	# seconds at its end, are not counted). When nothing is left to start and a sweep has more runs to go
 	# than its cores while others are free (it started beside another that has ended since),
 	# its Snakemake is stopped (its runs checkpoint, as on `stop`) and the sweep starts again
 	# on every core free, its stopped runs resumed.
