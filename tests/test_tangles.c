@@ -1208,6 +1208,15 @@ START_TEST(replay_names_the_state_and_the_fold_times_in_full)
 }
 END_TEST
 
+/* a small periodic box under substrate friction whose mesh stays sound, looked at every
+ * 1000 steps (its stages follow): the replay tests call vm_run_replay as a look would */
+#define SMALL_SOUND_BOX                                                                  \
+	"vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"                           \
+	"boundary: {plugin: periodic}\n"                                                     \
+	"forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"             \
+	"dissipation: {plugin: substrate, xi: 1}\n"                                          \
+	"integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+
 /* A replay whose run cannot start says why, where it read the run it never made (a
  * crash): the look judges a mesh's coordinates, its cells' simplicity and their total area,
  * a start its topology and tiling too, so a last sound mesh can be one a start refuses.
@@ -1215,11 +1224,7 @@ END_TEST
 START_TEST(replay_that_cannot_start_says_why)
 {
 	th_run t;
-	th_open(&t, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
-		    "boundary: {plugin: periodic}\n"
-		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
-		    "dissipation: {plugin: substrate, xi: 1}\n"
-		    "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+	th_open(&t, SMALL_SOUND_BOX
 		    "stages: [{name: s, until: 50}]\n",
 		NULL);
 	int rc = vm_run_begin(t.run, &t.d);
@@ -1245,11 +1250,7 @@ END_TEST
 START_TEST(replay_names_each_stages_dt)
 {
 	th_run t;
-	th_open(&t, "vmflow: 1\ntissue: {lattice: hexagonal, cells: [6, 6]}\n"
-		    "boundary: {plugin: periodic}\n"
-		    "forces:\n  - {plugin: area_perimeter, K_A: 1, A0: 1, K_P: 1, p0: 3.7}\n"
-		    "dissipation: {plugin: substrate, xi: 1}\n"
-		    "integrator: {plugin: euler, dt: 0.01}\nwatchdog: {every: 1000}\n"
+	th_open(&t, SMALL_SOUND_BOX
 		    "stages: [{name: a, until: 0.5}, {name: b, until: 50, set: {integrator: "
 		    "{plugin: euler, dt: 0.02}}}]\n",
 		NULL);
