@@ -250,6 +250,23 @@ EOF
 	wait_for 60 "the filling campaign to stop" fgone
 fi
 
+# DIR/SWEEP/campaign.first: the runs it names go first (Snakemake's --prioritize); a name
+# that is not a run of the sweep is said and ignored. On one core the runs go one by one:
+# the one named finishes before every other (Snakemake's own order varies from call to
+# call: it was last of four in one, first in another)
+P=$T/first
+"$B/vmflow" sweep expand "$T/sweeps/tiny_a.yaml" -o "$P/tiny_a" >/dev/null 2>&1 && cp "$T/sweeps/tiny_a.yaml" "$P/tiny_a/campaign.sweep.yaml" && ok || bad "expand for campaign.first"
+last=$(tail -1 "$P/tiny_a/sweep.tsv" | cut -f1)
+printf 'no_such_run\n%s\n' "$last" >"$P/tiny_a/campaign.first"
+$CS start "$P" "$T/sweeps/tiny_a.yaml" >"$T/first.log" 2>&1 && ok || { bad "start with campaign.first"; cat "$T/first.log"; }
+pgp=$(cat "$P/campaign.pid")
+pgone() { ! ps -o stat= -g "$pgp" | grep -qv '^Z'; }
+wait_for 300 "the campaign with campaign.first to finish" pgone
+grep -q "tiny_a: first (campaign.first): $last$" "$P/campaign.log" && grep -q "campaign.first names no_such_run, not a run of this sweep (its sweep.tsv): ignored" "$P/campaign.log" && ok ||
+	bad "campaign.first not said: $(grep campaign.sh "$P/campaign.log")"
+[ "$(ls -tr "$P"/tiny_a/runs/*/summary.json | head -1)" = "$P/tiny_a/runs/$last/summary.json" ] && ok ||
+	bad "the run campaign.first names did not go first: $(ls -tr "$P"/tiny_a/runs/*/summary.json)"
+
 # a folder that start did not make is refused, nothing written
 mkdir -p "$T/other/sw" && cp "$C/tiny_a/sweep.tsv" "$T/other/sw/"
 $CS harvest "$T/other" "$T/other_out" >"$T/other.log" 2>&1 && bad "harvest of a folder start did not make" ||

@@ -28,7 +28,8 @@
 # DIR/queue may be edited while the campaign runs: a sweep not started yet is taken up in
 # the queue's order, wherever its line was put, and no sweep starts twice. campaign.log says
 # when each sweep started, on how many cores, and when it ended (VMFLOW_CAMPAIGN_LOOK, default
-# 10: the seconds between the campaign's looks at the runs going).
+# 10: the seconds between the campaign's looks at the runs going). DIR/SWEEP/campaign.first
+# names runs (one a line) that go first in their sweep (Snakemake's --prioritize).
 set -eu
 
 # the header above, to its last line (the first line that is not a comment ends it)
@@ -210,9 +211,26 @@ EOF
 				b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
 				echo "campaign.sh: $name: running with $b (on $free core(s), $(date -u))"
 				touch ".campaign/$name.started"
+				# its runs to go first (DIR/SWEEP/campaign.first, run names one a line):
+				# Snakemake gives their targets the highest priority
+				set -- x; first=""   # (x: shifted off below)
+				if [ -f "$name/campaign.first" ]; then
+					while read -r f; do
+						[ -n "$f" ] || continue
+						if cut -f1 "$name/sweep.tsv" | grep -qxF -- "$f"; then
+							set -- "$@" "$dir/$name/runs/$f/summary.json"
+							first="$first $f"
+						else
+							echo "campaign.sh: $name: campaign.first names $f, not a run of this sweep (its sweep.tsv): ignored"
+						fi
+					done <"$name/campaign.first"
+				fi
+				shift
+				[ $# -gt 0 ] && set -- --prioritize "$@" &&
+					echo "campaign.sh: $name: first (campaign.first):$first"
 				(nice -n 19 snakemake -s "$b/share/vmflow/src/workflow/Snakefile" \
 					--config sweep="$dir/$name" vmflow="$b/bin/vmflow" \
-					--cores "$free" --keep-going --rerun-incomplete -d "$dir/$name" ||
+					--cores "$free" --keep-going --rerun-incomplete "$@" -d "$dir/$name" ||
 					echo "campaign.sh: $name: snakemake exited $?"
 					echo "campaign.sh: $name: ended ($(date -u))") &
 				lanes="$lanes$! $free - $free $name$nl"
