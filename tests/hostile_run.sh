@@ -143,12 +143,14 @@ mkdir "$T/nodot2" && cp -r "$T/mcut2"/* "$T/nodot2/"
 expect "resume without .vmflow-files" 1 ".vmflow-files is missing (the list of the files the run wrote): a folder copied without its hidden files" \
 	$V run --resume "$T/nodot2" -q
 (cd "$T/nodot2" && ls -l --time-style=+%s.%N) | cmp -s - "$T/nodot2.ls" && ok || bad "the refused resume changed the folder"
-# summary.json comes last: a state_final.json that cannot be written makes the run failed,
-# never "finished" beside a missing state
+# summary.json comes last: a state_final.json that cannot be written stops the run, never
+# "finished" beside a missing state; a write that failed is the machine's, not an error of
+# the run's own (a sweep runs it again): "interrupted", and stopped_by says so
 mkdir -p "$T/sl/state_final.json.tmp"
 $V run $Q -o "$T/sl" -q --set stages.0.until=0.1 >"$T/sl.log" 2>&1
 rc=$?
-[ $rc = 1 ] && grep -q '"status": "failed"' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
+[ $rc = 1 ] && grep -q '"status": "interrupted"' "$T/sl/summary.json" &&
+	grep -q '"stopped_by": "a file that could not be written or read' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
 
 # two observers of one plugin would write the same files: refused at the check, naming both
 expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; keep one" \

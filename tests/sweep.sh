@@ -51,6 +51,45 @@ grep -q "Nothing to be done" "$T/fl2.log" && [ "$(stat -c %Y.%N "$T/fl/runs/zeta
 "$V" sweep status "$T/fl" >"$T/fl3.log"
 grep -q "2 runs: 1 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/fl3.log" &&
 	grep -q "about 0:00:00 left" "$T/fl3.log" && ok || bad "status of the failing sweep: $(cat "$T/fl3.log")"
+# a run stopped by its machine (a disk full, out of memory: here a file-size limit makes a
+# frame unwritable, as a full disk does) is not a result: a rerun in a sound machine
+# finishes it. Its summary says "interrupted" with what stopped it, the job fails, and
+# the next call runs it again; a "failed" summary would be kept and never run again.
+# The limit is set by a wrapper for the first vmflow only (Python's subprocess sets
+# SIGXFSZ back to its default, so the wrapper ignores it after Snakemake's exec)
+cat >"$T/full.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/quickstart.yaml
+set: {observers: [{plugin: vtk, interval: 5}], stages: [{name: run, until: 1}]}
+vary:
+  - {key: forces.1.zeta, values: [0.15]}
+YAML
+"$V" sweep expand "$T/full.yaml" -o "$T/full" >/dev/null 2>&1 && ok || bad "expand the disk-full sweep"
+cat >"$T/full_vmflow" <<SH
+#!/bin/sh
+[ -e "$T/full.once" ] || { touch "$T/full.once"; trap '' XFSZ; ulimit -f 40; }
+exec "$V" "\$@"
+SH
+chmod +x "$T/full_vmflow"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" vmflow="$T/full_vmflow" --cores 1 -q >"$T/full1.log" 2>&1 &&
+	bad "a run whose frames could not be written ended the job as done: $(cat "$T/full/runs/zeta=0.15/summary.json" 2>&1 | grep status)" || ok
+grep -q "File too large" "$T/full/runs/zeta=0.15/vmflow.log" && ok || bad "the disk-full run's log: $(cat "$T/full/runs/zeta=0.15/vmflow.log" 2>&1)"
+"$V" sweep status "$T/full" | grep -q "0 done, 0 running, 0 stopped (to resume), 1 pending, 0 failed" && ok ||
+	bad "status of the disk-full sweep: $("$V" sweep status "$T/full")"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" vmflow="$T/full_vmflow" --cores 1 -q >"$T/full2.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" && ok ||
+	bad "the disk-full run was not run again to its end: $(tail -5 "$T/full2.log"; grep status "$T/full/runs/zeta=0.15/summary.json" 2>&1)"
+# and by hand: the summary names what stopped it
+mkdir -p "$T/fullh"
+(trap '' XFSZ; ulimit -f 40; exec "$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/r" -q) >"$T/fullh.log" 2>&1
+grep -q '"status": "interrupted"' "$T/fullh/r/summary.json" && grep -q '"stopped_by": "a file that could not be written' "$T/fullh/r/summary.json" && ok ||
+	bad "the summary of a run stopped by a disk full: $(grep 'status\|stopped_by' "$T/fullh/r/summary.json" 2>&1)"
+# a run stopped by --max-steps (by hand, in the sweep's folder) has its checkpoint to go
+# on from: stopped (to resume), not failed
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/full/runs/zeta=0.15" --overwrite --max-steps 30 -q >/dev/null 2>&1
+grep -q '"status": "stopped"' "$T/full/runs/zeta=0.15/summary.json" && "$V" sweep status "$T/full" |
+	grep -q "0 done, 0 running, 1 stopped (to resume), 0 pending, 0 failed" && ok ||
+	bad "status of a run stopped by --max-steps: $("$V" sweep status "$T/full")"
 # a case list changes several keys at once; a plots list lands in plots.yaml
 cat >"$T/cases.yaml" <<YAML
 vmflow_sweep: 1

@@ -752,10 +752,12 @@ static int cmd_status(const char *dir, int cores)
 			cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
 			cJSON *w = cJSON_GetObjectItemCaseSensitive(j, "wall_seconds");
 			int fin = cJSON_IsString(s) && !strcmp(s->valuestring, "finished");
-			/* interrupted (a signal, Ctrl-C): its checkpoint resumes it; any other
-			 * status is an error of the run's own, which a rerun repeats (the
-			 * Snakefile keeps it as the run's result) */
-			int intr = cJSON_IsString(s) && !strcmp(s->valuestring, "interrupted");
+			/* interrupted (a signal, Ctrl-C; out of memory, a disk full) or stopped
+			 * (--max-steps): its checkpoint resumes it; "failed" is an error of the
+			 * run's own, which a rerun repeats (the Snakefile keeps it as the run's
+			 * result) */
+			int intr = cJSON_IsString(s) && (!strcmp(s->valuestring, "interrupted") ||
+							 !strcmp(s->valuestring, "stopped"));
 			if (fin) {
 				done++;
 				wall += cJSON_IsNumber(w) ? w->valuedouble : 0;

@@ -385,11 +385,22 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 			rc = rc ? rc : VM_EIO;
 		}
+		/* stopped by its machine, not by the run: out of memory, a file it could not
+		 * write or read (a disk full): "interrupted" like a signal, as a rerun in a sound
+		 * machine goes on from the checkpoint; "failed" is an error of the run's own (a
+		 * defect, a step, a plugin), which a rerun repeats and a sweep keeps as the
+		 * run's result */
+		int machine = rc == VM_ENOMEM || rc == VM_EIO;
+		if (machine)
+			vm_summary_put_text(&r->sum, "stopped_by", rc == VM_ENOMEM
+					    ? "out of memory (vmflow.log or stderr says where)"
+					    : "a file that could not be written or read (disk full? "
+					      "vmflow.log or stderr says which)");
 		/* last: summary.json's "finished" is a sweep's mark that the run is done */
-		if (write_summary(r, rc == VM_EINTERRUPT ? "interrupted"
-				     : rc                ? "failed"
-				     : early             ? "stopped"
-							 : "finished", msg, sizeof msg)) {
+		if (write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
+				     : rc                           ? "failed"
+				     : early                        ? "stopped"
+								    : "finished", msg, sizeof msg)) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
 			rc = rc ? rc : VM_EIO;
 		}
