@@ -32,7 +32,7 @@ PY
 cat >"$T/fails.yaml" <<YAML
 vmflow_sweep: 1
 base: $S/configs/quickstart.yaml
-set: {watchdog.on_defect: stop, observers: [], stages: [{name: run, until: 60}]}
+set: {watchdog.on_defect: stop, observers: [], stages: [{name: run, until: 60}], checkpoint.every: 1000}
 vary:
   - {key: forces.1.zeta, values: [0.15, 0.35]}
 YAML
@@ -51,6 +51,16 @@ grep -q "Nothing to be done" "$T/fl2.log" && [ "$(stat -c %Y.%N "$T/fl/runs/zeta
 "$V" sweep status "$T/fl" >"$T/fl3.log"
 grep -q "2 runs: 1 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/fl3.log" &&
 	grep -q "about 0:00:00 left" "$T/fl3.log" && ok || bad "status of the failing sweep: $(cat "$T/fl3.log")"
+# the failed run changed (here its activity lowered in its pipeline.yaml) and its summary
+# removed, as docs/sweeps.md says: it runs the changed pipeline from its start, not the old
+# one from the old run's checkpoint (which would only fail again where it did)
+[ -f "$T/fl/runs/zeta=0.35/checkpoint" ] && ok || bad "the failed run left no checkpoint (the test needs one)"
+sed -i 's/zeta: 0.35}/zeta: 0.15}/' "$T/fl/runs/zeta=0.35/pipeline.yaml" &&
+	rm "$T/fl/runs/zeta=0.35/summary.json" "$T/fl/results.csv"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/fl" --cores 2 -q >"$T/fl4.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/fl/runs/zeta=0.35/summary.json" &&
+	grep -q 'zeta: 0.15}' "$T/fl/runs/zeta=0.35/pipeline.resolved.yaml" && ok ||
+	bad "the changed run: $(grep '"status"\|"time"' "$T/fl/runs/zeta=0.35/summary.json" 2>&1; grep zeta "$T/fl/runs/zeta=0.35/pipeline.resolved.yaml")"
 # a run stopped by its machine (a disk full, out of memory: here a file-size limit makes a
 # frame unwritable, as a full disk does) is not a result: a rerun in a sound machine
 # finishes it. Its summary says "interrupted" with what stopped it, the job fails, and
@@ -90,6 +100,21 @@ grep -q '"status": "interrupted"' "$T/fullh/r/summary.json" && grep -q '"stopped
 grep -q '"status": "stopped"' "$T/full/runs/zeta=0.15/summary.json" && "$V" sweep status "$T/full" |
 	grep -q "0 done, 0 running, 1 stopped (to resume), 0 pending, 0 failed" && ok ||
 	bad "status of a run stopped by --max-steps: $("$V" sweep status "$T/full")"
+# its summary removed, Snakemake goes on from its checkpoint (its pipeline.yaml unchanged
+# is the run its checkpoint holds): 70 steps, not the 100 from the start. Its summary alone
+# removed is not enough: Snakemake 7 does not make a missing summary again under a
+# results.csv it finds up to date ("Nothing to be done"), so results.csv goes too
+rm "$T/full/runs/zeta=0.15/summary.json"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 >"$T/full4.log" 2>&1
+if grep -q "Nothing to be done" "$T/full4.log"; then
+	rm "$T/full/results.csv"
+else
+	ok # a Snakemake that remakes it
+fi
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 -q >"$T/full3.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" &&
+	grep -q "finished at t = 1 after 70 steps" "$T/full/runs/zeta=0.15/vmflow.log" && ok ||
+	bad "the stopped run was not resumed: $(tail -3 "$T/full/runs/zeta=0.15/vmflow.log")"
 # a case list changes several keys at once; a plots list lands in plots.yaml
 cat >"$T/cases.yaml" <<YAML
 vmflow_sweep: 1
