@@ -32,6 +32,15 @@ f=$R/fl/runs/zeta=0.35
 [ -f "$R/fl/runs/zeta=0.15/msd.csv" ] && [ ! -e "$R/fl/runs/zeta=0.15/vmflow.log" ] && ok || bad "the finished run's files: $(ls "$R/fl/runs/zeta=0.15")"
 python3 "$S/tools/campaign_table.py" "$R" >"$T/table.md" 2>&1 && ok || bad "campaign_table.py: $(cat "$T/table.md")"
 grep -q "^| fl | 2 | 1 | 1 | .* | 0.0 |$" "$T/table.md" && ok || bad "table: $(cat "$T/table.md")"
+# the failed run run again (after a change: here at a higher activity) fails again, at
+# another step: its record is the new failure's, not the first one's
+"$B/vmflow" run "$C/fl/runs/zeta=0.35/pipeline.yaml" -o "$C/fl/runs/zeta=0.35" --overwrite -q --set forces.1.zeta=0.5 >"$C/fl/runs/zeta=0.35/vmflow.log" 2>&1
+sh "$S/tools/campaign.sh" harvest "$C" "$R" >"$T/h15.log" 2>&1
+grep -q "fl: 0 new finished runs in $R/fl (and 1 that failed" "$T/h15.log" && cmp -s "$C/fl/runs/zeta=0.35/summary.json" "$f/summary.json" &&
+	grep -q "mesh watchdog at step 2500" "$f/vmflow.log" && ! grep -q "mesh watchdog at step 4300" "$f/vmflow.log" && ok ||
+	bad "the failed record after a second failure: $(cat "$T/h15.log"; grep -o 'mesh watchdog at step [0-9]*' "$f/vmflow.log")"
+sh "$S/tools/campaign.sh" harvest "$C" "$R" >"$T/h16.log" 2>&1
+grep -q "fl: 0 new finished runs in $R/fl$" "$T/h16.log" && ok || bad "a failed record taken again unchanged: $(cat "$T/h16.log")"
 # the failed run run again (after a fix: here at a lower activity) and finished: its record
 # is replaced; the finished run's files are never rewritten
 touch -d '2001-01-01' "$R/fl/runs/zeta=0.15/summary.json"

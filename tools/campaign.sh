@@ -331,7 +331,12 @@ harvest)
 			# result that a rerun would repeat (the Snakefile keeps it): its summary, its
 			# pipelines and the log that says why, so the table counts it as ended
 			if grep -q '"status": *"failed"' "$r/summary.json"; then
-				[ -f "$o/summary.json" ] && continue   # committed already
+				# committed already (this summary, or the run's finished record: never
+				# rewritten); a rerun that failed again (after a change) replaces the
+				# record of the failure before
+				cmp -s "$r/summary.json" "$o/summary.json" && continue
+				[ -f "$o/summary.json" ] && ! grep -q '"status": *"failed"' "$o/summary.json" && continue
+				rm -f "$o/vmflow.log"
 				mkdir -p "$o"
 				for f in summary.json pipeline.yaml pipeline.resolved.yaml vmflow.log; do
 					[ -f "$r/$f" ] && cp "$r/$f" "$o/$f"
