@@ -206,7 +206,10 @@ class Sweep:
 
     def results(self):
         """One row per run: name, a column per varied key (numbers where they are), status
-        (done / pending), then a column per summary value of the runs that are done."""
+        (done, pending, or the summary's own when it did not finish: failed, interrupted,
+        stopped), then a column per summary value of the runs that have a summary (those
+        of a run that did not finish are not the protocol's measurements: select
+        status == "done" for them)."""
         rows = []
         for r in self._rows:
             row = {k: (v if k == "name" else _number(v)) for k, v in r.items()}
