@@ -8,8 +8,9 @@ usage: refine_threshold.py COARSE.yaml RESULTS_DIR --x KEY --group KEY [--step S
 
 COARSE.yaml is the coarse sweep file; RESULTS_DIR holds its sweep.tsv and results.csv (a
 campaign's harvested folder, docs/data/study/NAME, or the sweep folder itself after
-`vmflow sweep collect`). Every run of sweep.tsv must be finished: a bracket drawn from part
-of the seeds would move when the rest land. Prints each group's bracket; a group whose
+`vmflow sweep collect`). Every run of sweep.tsv must have ended: a bracket drawn from part
+of the seeds would move when the rest land. A run that failed in an error of its own (status
+"failed": a sweep does not run it again) is left out of the brackets and named. Prints each group's bracket; a group whose
 threshold lies outside the coarse grid is named and gets no points (widen the grid).
 Needs PyYAML (Debian: python3-yaml)."""
 import argparse
@@ -57,11 +58,20 @@ def main():
     if not isinstance(coarse, dict) or "base" not in coarse:
         fail("%s: not a sweep file (no base:)" % a.coarse)
     done = {r["name"]: r for r in rows if r.get("status") == "finished"}
-    missing = [n for n in planned if n not in done]
+    # failed: ended in an error of its own (the watchdog's stop at a defect), which a rerun
+    # repeats: a sweep never runs it again, so it is left out of the brackets (named), not
+    # waited for
+    failed = [r["name"] for r in rows if r.get("status") == "failed" and r["name"] in planned]
+    missing = [n for n in planned if n not in done and n not in failed]
     if missing:
         fail("%d of %d runs of %s are not finished (%s%s): refine after they land"
              % (len(missing), len(planned), a.results, ", ".join(missing[:3]),
                 ", ..." if len(missing) > 3 else ""))
+    if failed:
+        print("left out of the brackets: %d run%s that failed in an error of %s own (%s): "
+              "not measurements (vmflow.log of each says why)"
+              % (len(failed), "" if len(failed) == 1 else "s", "its" if len(failed) == 1 else "their",
+                 ", ".join(failed)))
     for k in (a.x, a.group):
         if k not in rows[0]:
             fail("%s: no column %s in results.csv (columns: %s)" % (a.results, k, ", ".join(rows[0])))

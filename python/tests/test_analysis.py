@@ -71,6 +71,16 @@ def test_refine_threshold_writes_a_sweep_inside_each_bracket(tmp_path):
     # a run not finished: no bracket drawn from part of the seeds
     p = subprocess.run(tool, capture_output=True, text=True)
     assert p.returncode and "1 of 12 runs" in p.stderr and not (tmp_path / "refine.yaml").exists()
+    # a run that failed in an error of its own (the watchdog's stop) has ended: it is never
+    # run again, so it does not hold the refinement back; it is left out of the brackets,
+    # named (the 4.0 group's other seed at 0.06 still says the grid is too narrow)
+    failed = dict(rows[-1], status="failed", classification="undetermined")
+    _write(str(res), "results.csv", rows[:-1] + [failed])
+    p = subprocess.run(tool + ["-o", str(tmp_path / "with_failed.yaml")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "left out of the brackets: 1 run that failed in an error of its own (p0=4.0_zeta=0.06_seed=2" in p.stdout, p.stdout
+    assert "forces.0.p0 = 3.7: threshold in (0.02, 0.04]" in p.stdout
+    assert "forces.0.p0 = 4: no forces.1.zeta sampled has most seeds ballistic (largest 0.06)" in p.stdout
     _write(str(res), "results.csv", rows)
     p = subprocess.run(tool + ["--step", "0.005"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
