@@ -205,7 +205,7 @@ rm "$T/seed/runs/seed=7/summary.json"; mkfifo "$T/seed/runs/seed=7/summary.json"
 timeout 10 "$V" sweep collect "$T/seed" >"$T/s.log" 2>&1
 [ $? = 1 ] && grep -qF "seed=7/summary.json: error: is a FIFO (named pipe), not a regular file; vmflow writes a JSON object there" "$T/s.log" && ok ||
 	bad "collect, a FIFO summary: exit $?, $(cat "$T/s.log")"
-timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/s.log" && ok ||
+timeout 10 "$V" sweep status "$T/seed" >"$T/s.log" 2>&1 && grep -q "3 runs: 2 done, 0 running, 0 stopped (to resume), 0 pending, 0 failed (.*), 1 whose summary.json cannot be read (named above)$" "$T/s.log" && ok ||
 	bad "status, a FIFO summary: $(cat "$T/s.log")"
 timeout 20 $PY -c "import sys; sys.path.insert(0, sys.argv[2]); import vmflow
 try:

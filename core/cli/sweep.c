@@ -736,7 +736,7 @@ static int cmd_status(const char *dir, int cores)
 		return 1;
 	int nlocks;
 	char **locks = held_locks(&nlocks);
-	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0;
+	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0, unread = 0;
 	double wall = 0;
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
@@ -744,8 +744,8 @@ static int cmd_status(const char *dir, int cores)
 		cJSON *j = summary_of(dir, t.cell[r * t.cols], &bad);
 		char path[4400];
 		struct stat st;
-		if (bad) {
-			failed++;
+		if (bad) { /* named above; not a run's own error, nor its result */
+			unread++;
 			continue;
 		}
 		if (j) {
@@ -786,8 +786,11 @@ static int cmd_status(const char *dir, int cores)
 	}
 	int total = t.rows - 1;
 	printf("%s: %d runs: %d done, %d running, %d stopped (to resume), %d pending, %d failed "
-	       "(ended in an error of their own: not run again)\n", dir, total, done, running,
+	       "(ended in an error of their own: not run again)", dir, total, done, running,
 	       stopped, pending, failed);
+	if (unread)
+		printf(", %d whose summary.json cannot be read (named above)", unread);
+	putchar('\n');
 	if (done) {
 		double left = wall / done * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
 		int s = (int)left;
