@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <dlfcn.h>
 
 #include <cholmod.h> /* CHOLMOD_AMD, CHOLMOD_NESDIS: the accounts' ordering methods */
 
@@ -51,6 +52,42 @@ static double residual(const vm_mesh *m, double xi, double eta, const double *f,
 	}
 	return rmax / fmax;
 }
+
+static void *no_memory(size_t n)
+{
+	(void)n;
+	return NULL;
+}
+
+START_TEST(cholmod_out_of_memory_is_said)
+{
+	/* CHOLMOD out of memory is the machine's, not the run's: VM_ENOMEM (a sweep runs it
+	 * again), where it was "M is not positive definite (row -1 ...)" (a failed run, kept
+	 * as its result). The friction plugin's CHOLMOD allocates through the
+	 * SuiteSparse_config the plugin loaded: made to fail for a factor anew (the topology
+	 * hook with the rewired junctions unknown, as after a T1 under update: refactorize) */
+	th_run t;
+	open_scene(&t, 5, 12, 10, "channel", 0.15, "{plugin: internal, update: refactorize}", 1);
+	void *lib = dlopen("libsuitesparseconfig.so.5", RTLD_NOW | RTLD_NOLOAD);
+	if (!lib)
+		lib = dlopen("libsuitesparseconfig.so", RTLD_NOW | RTLD_NOLOAD);
+	ck_assert_msg(lib != NULL, "the plugin's SuiteSparse_config is not loaded: %s", dlerror());
+	void *(**mf)(size_t) = dlsym(lib, "SuiteSparse_config"); /* its first member */
+	ck_assert_ptr_nonnull(mf);
+	vm_run *r = t.run;
+	void *(*m0)(size_t) = *mf;
+	*mf = no_memory;
+	int rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx, NULL, 0);
+	*mf = m0;
+	dlclose(lib);
+	ck_assert_msg(rc == VM_ENOMEM && !strstr(r->err, "positive definite"), "rc %d: %s", rc,
+		      r->err);
+	/* memory back, the factor is made again */
+	ck_assert_int_eq(r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx, NULL, 0),
+			 VM_OK);
+	th_close(&t);
+}
+END_TEST
 
 START_TEST(rectangle_extensile)
 {
@@ -846,6 +883,7 @@ int main(void)
 	tcase_add_test(tc, t1_invariants_long_active_run);
 	tcase_add_test(tc, stripe_types);
 	tcase_add_test(tc, internal_flows_substrate_does_not);
+	tcase_add_test(tc, cholmod_out_of_memory_is_said);
 	suite_add_tcase(s, tc);
 	/* the orderings of large factors (CK_RUN_CASE=orderings runs them alone) */
 	TCase *to = tcase_create("orderings");

@@ -147,6 +147,10 @@ static int not_posdef(fr_st *s, vm_ctx *ctx, int minor)
 
 static int no_memory(fr_st *s, vm_ctx *ctx)
 {
+	/* out of memory is the machine's (VM_ENOMEM: a rerun may go on), not the run's */
+	if (s->cc.status == CHOLMOD_OUT_OF_MEMORY)
+		return ctx->host->error(ctx, VM_ENOMEM, "out of memory: CHOLMOD could not order "
+					"or factorize M (%d x %d)", s->n, s->n);
 	return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order or factorize M (%d x %d): status %d",
 				s->n, s->n, s->cc.status);
 }

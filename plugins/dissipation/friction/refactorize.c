@@ -26,6 +26,11 @@ int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int 
 	}
 	int ok = s->L && cholmod_factorize(A, s->L, &s->cc);
 	cholmod_free_sparse(&A, &s->cc);
+	if (!ok && s->cc.status == CHOLMOD_OUT_OF_MEMORY) { /* not M's fault */
+		if (s->L)
+			cholmod_free_factor(&s->L, &s->cc);
+		return VM_ENOMEM;
+	}
 	if (!ok || s->cc.status == CHOLMOD_NOT_POSDEF || s->L->minor < (size_t)s->n) {
 		*minor = s->L ? (int)s->L->minor : -1;
 		if (s->L)
