@@ -94,6 +94,18 @@ mkdir -p "$T/fullh"
 (trap '' XFSZ; ulimit -f 40; exec "$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/r" -q) >"$T/fullh.log" 2>&1
 grep -q '"status": "interrupted"' "$T/fullh/r/summary.json" && grep -q '"stopped_by": "a file that could not be written' "$T/fullh/r/summary.json" && ok ||
 	bad "the summary of a run stopped by a disk full: $(grep 'status\|stopped_by' "$T/fullh/r/summary.json" 2>&1)"
+grep -q "note: stopped by the machine (a file it could not write or read), not by the run: there is no checkpoint: once there is room, run it again (--overwrite)" "$T/fullh.log" && ok ||
+	bad "the disk-full run's note: $(cat "$T/fullh.log")"
+# a checkpointed run stopped by a disk full as it resumes: its checkpoint is intact and
+# said to be; with room again, --resume finishes it
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/c" -q --set 'stages=[{name: run, until: 30}]' \
+	--set 'observers=[{plugin: vtk, interval: 2500}]' --set checkpoint.every=1000 --max-steps 2000 >/dev/null 2>&1
+(trap '' XFSZ; ulimit -f 40; exec "$V" run --resume "$T/fullh/c" -q) >"$T/fullc.log" 2>&1
+grep -q '"status": "interrupted"' "$T/fullh/c/summary.json" &&
+	grep -q "the last checkpoint is intact: once there is room, continue with: vmflow run --resume $T/fullh/c" "$T/fullc.log" && ok ||
+	bad "a resumed run stopped by a disk full: $(cat "$T/fullc.log")"
+"$V" run --resume "$T/fullh/c" -q >/dev/null 2>&1 && grep -q '"status": "finished"' "$T/fullh/c/summary.json" && ok ||
+	bad "the disk-full run resumed with room: $(grep status "$T/fullh/c/summary.json")"
 # a run stopped by --max-steps (by hand, in the sweep's folder) has its checkpoint to go
 # on from: stopped (to resume), not failed
 "$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/full/runs/zeta=0.15" --overwrite --max-steps 30 -q >/dev/null 2>&1

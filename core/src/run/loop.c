@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "run_state.h"
 
@@ -391,11 +392,21 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 		 * defect, a step, a plugin), which a rerun repeats and a sweep keeps as the
 		 * run's result */
 		int machine = rc == VM_ENOMEM || rc == VM_EIO;
-		if (machine)
+		if (machine) {
 			vm_summary_put_text(&r->sum, "stopped_by", rc == VM_ENOMEM
 					    ? "out of memory (vmflow.log or stderr says where)"
 					    : "a file that could not be written or read (disk full? "
 					      "vmflow.log or stderr says which)");
+			char ck[4200];
+			snprintf(ck, sizeof ck, "%s/checkpoint", r->o.outdir);
+			int have = access(ck, F_OK) == 0;
+			vm_diag_add(d, "%s: note: stopped by the machine (%s), not by the run: %s%s",
+				    r->pl->file, rc == VM_ENOMEM ? "out of memory" : "a file it "
+				    "could not write or read", have ? "the last checkpoint is intact: "
+				    "once there is room, continue with: vmflow run --resume "
+				    : "there is no checkpoint: once there is room, run it again "
+				      "(--overwrite)", have ? r->o.outdir : "");
+		}
 		/* last: summary.json's "finished" is a sweep's mark that the run is done */
 		if (write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
 				     : rc                           ? "failed"
