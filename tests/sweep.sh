@@ -127,6 +127,16 @@ snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 -q >"$T/
 	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" &&
 	grep -q "finished at t = 1 after 70 steps" "$T/full/runs/zeta=0.15/vmflow.log" && ok ||
 	bad "the stopped run was not resumed: $(tail -3 "$T/full/runs/zeta=0.15/vmflow.log")"
+# a run resumed by hand in the sweep's folder and stopped there (here by a disk full; a
+# Ctrl-C the same) left a summary that says "interrupted": not a result, so the next
+# Snakemake call resumes it (it took the summary there for a run that had ended)
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/full/runs/zeta=0.15" --overwrite --max-steps 30 -q >/dev/null 2>&1
+(trap '' XFSZ; ulimit -f 40; exec "$V" run --resume "$T/full/runs/zeta=0.15" -q) >/dev/null 2>&1
+grep -q '"status": "interrupted"' "$T/full/runs/zeta=0.15/summary.json" && ok || bad "the run stopped by hand: $(grep status "$T/full/runs/zeta=0.15/summary.json")"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 -q >"$T/full5.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" &&
+	[ "$(tail -2 "$T/full/runs/zeta=0.15/vmflow.log" | grep -c 'finished at t = 1 after 70 steps')" = 1 ] && ok ||
+	bad "the run interrupted by hand was not resumed: $(tail -3 "$T/full5.log"; grep status "$T/full/runs/zeta=0.15/summary.json")"
 # a case list changes several keys at once; a plots list lands in plots.yaml
 cat >"$T/cases.yaml" <<YAML
 vmflow_sweep: 1
