@@ -32,7 +32,7 @@ PY
 cat >"$T/fails.yaml" <<YAML
 vmflow_sweep: 1
 base: $S/configs/quickstart.yaml
-set: {watchdog.on_defect: stop, observers: [], stages: [{name: run, until: 60}]}
+set: {watchdog.on_defect: stop, observers: [], stages: [{name: run, until: 60}], checkpoint.every: 1000}
 vary:
   - {key: forces.1.zeta, values: [0.15, 0.35]}
 YAML
@@ -51,6 +51,92 @@ grep -q "Nothing to be done" "$T/fl2.log" && [ "$(stat -c %Y.%N "$T/fl/runs/zeta
 "$V" sweep status "$T/fl" >"$T/fl3.log"
 grep -q "2 runs: 1 done, 0 running, 0 stopped (to resume), 0 pending, 1 failed" "$T/fl3.log" &&
 	grep -q "about 0:00:00 left" "$T/fl3.log" && ok || bad "status of the failing sweep: $(cat "$T/fl3.log")"
+# the failed run changed (here its activity lowered in its pipeline.yaml) and its summary
+# removed, as docs/sweeps.md says: it runs the changed pipeline from its start, not the old
+# one from the old run's checkpoint (which would only fail again where it did)
+[ -f "$T/fl/runs/zeta=0.35/checkpoint" ] && ok || bad "the failed run left no checkpoint (the test needs one)"
+sed -i 's/zeta: 0.35}/zeta: 0.15}/' "$T/fl/runs/zeta=0.35/pipeline.yaml" &&
+	rm "$T/fl/runs/zeta=0.35/summary.json" "$T/fl/results.csv"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/fl" --cores 2 -q >"$T/fl4.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/fl/runs/zeta=0.35/summary.json" &&
+	grep -q 'zeta: 0.15}' "$T/fl/runs/zeta=0.35/pipeline.resolved.yaml" && ok ||
+	bad "the changed run: $(grep '"status"\|"time"' "$T/fl/runs/zeta=0.35/summary.json" 2>&1; grep zeta "$T/fl/runs/zeta=0.35/pipeline.resolved.yaml")"
+# a run stopped by its machine (a disk full, out of memory: here a file-size limit makes a
+# frame unwritable, as a full disk does) is not a result: a rerun in a sound machine
+# finishes it. Its summary says "interrupted" with what stopped it, the job fails, and
+# the next call runs it again; a "failed" summary would be kept and never run again.
+# The limit is set by a wrapper for the first vmflow only (Python's subprocess sets
+# SIGXFSZ back to its default, so the wrapper ignores it after Snakemake's exec)
+cat >"$T/full.yaml" <<YAML
+vmflow_sweep: 1
+base: $S/configs/quickstart.yaml
+set: {observers: [{plugin: vtk, interval: 5}], stages: [{name: run, until: 1}]}
+vary:
+  - {key: forces.1.zeta, values: [0.15]}
+YAML
+"$V" sweep expand "$T/full.yaml" -o "$T/full" >/dev/null 2>&1 && ok || bad "expand the disk-full sweep"
+cat >"$T/full_vmflow" <<SH
+#!/bin/sh
+[ -e "$T/full.once" ] || { touch "$T/full.once"; trap '' XFSZ; ulimit -f 40; }
+exec "$V" "\$@"
+SH
+chmod +x "$T/full_vmflow"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" vmflow="$T/full_vmflow" --cores 1 -q >"$T/full1.log" 2>&1 &&
+	bad "a run whose frames could not be written ended the job as done: $(cat "$T/full/runs/zeta=0.15/summary.json" 2>&1 | grep status)" || ok
+grep -q "File too large" "$T/full/runs/zeta=0.15/vmflow.log" && ok || bad "the disk-full run's log: $(cat "$T/full/runs/zeta=0.15/vmflow.log" 2>&1)"
+"$V" sweep status "$T/full" | grep -q "0 done, 0 running, 0 stopped (to resume), 1 pending, 0 failed" && ok ||
+	bad "status of the disk-full sweep: $("$V" sweep status "$T/full")"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" vmflow="$T/full_vmflow" --cores 1 -q >"$T/full2.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" && ok ||
+	bad "the disk-full run was not run again to its end: $(tail -5 "$T/full2.log"; grep status "$T/full/runs/zeta=0.15/summary.json" 2>&1)"
+# and by hand: the summary names what stopped it
+mkdir -p "$T/fullh"
+(trap '' XFSZ; ulimit -f 40; exec "$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/r" -q) >"$T/fullh.log" 2>&1
+grep -q '"status": "interrupted"' "$T/fullh/r/summary.json" && grep -q '"stopped_by": "a file that could not be written' "$T/fullh/r/summary.json" && ok ||
+	bad "the summary of a run stopped by a disk full: $(grep 'status\|stopped_by' "$T/fullh/r/summary.json" 2>&1)"
+grep -q "note: stopped by the machine (a file it could not write or read), not by the run: there is no checkpoint: once there is room, run it again (--overwrite)" "$T/fullh.log" && ok ||
+	bad "the disk-full run's note: $(cat "$T/fullh.log")"
+# a checkpointed run stopped by a disk full as it resumes: its checkpoint is intact and
+# said to be; with room again, --resume finishes it
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/c" -q --set 'stages=[{name: run, until: 30}]' \
+	--set 'observers=[{plugin: vtk, interval: 2500}]' --set checkpoint.every=1000 --max-steps 2000 >/dev/null 2>&1
+(trap '' XFSZ; ulimit -f 40; exec "$V" run --resume "$T/fullh/c" -q) >"$T/fullc.log" 2>&1
+grep -q '"status": "interrupted"' "$T/fullh/c/summary.json" &&
+	grep -q "the last checkpoint is intact: once there is room, continue with: vmflow run --resume $T/fullh/c" "$T/fullc.log" && ok ||
+	bad "a resumed run stopped by a disk full: $(cat "$T/fullc.log")"
+"$V" run --resume "$T/fullh/c" -q >/dev/null 2>&1 && grep -q '"status": "finished"' "$T/fullh/c/summary.json" && ok ||
+	bad "the disk-full run resumed with room: $(grep status "$T/fullh/c/summary.json")"
+# a run stopped by --max-steps (by hand, in the sweep's folder) has its checkpoint to go
+# on from: stopped (to resume), not failed
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/full/runs/zeta=0.15" --overwrite --max-steps 30 -q >/dev/null 2>&1
+grep -q '"status": "stopped"' "$T/full/runs/zeta=0.15/summary.json" && "$V" sweep status "$T/full" |
+	grep -q "0 done, 0 running, 1 stopped (to resume), 0 pending, 0 failed" && ok ||
+	bad "status of a run stopped by --max-steps: $("$V" sweep status "$T/full")"
+# its summary removed, Snakemake goes on from its checkpoint (its pipeline.yaml unchanged
+# is the run its checkpoint holds): 70 steps, not the 100 from the start. Its summary alone
+# removed is not enough: Snakemake 7 does not make a missing summary again under a
+# results.csv it finds up to date ("Nothing to be done"), so results.csv goes too
+rm "$T/full/runs/zeta=0.15/summary.json"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 >"$T/full4.log" 2>&1
+if grep -q "Nothing to be done" "$T/full4.log"; then
+	rm "$T/full/results.csv"
+else
+	ok # a Snakemake that remakes it
+fi
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 -q >"$T/full3.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" &&
+	grep -q "finished at t = 1 after 70 steps" "$T/full/runs/zeta=0.15/vmflow.log" && ok ||
+	bad "the stopped run was not resumed: $(tail -3 "$T/full/runs/zeta=0.15/vmflow.log")"
+# a run resumed by hand in the sweep's folder and stopped there (here by a disk full; a
+# Ctrl-C the same) left a summary that says "interrupted": not a result, so the next
+# Snakemake call resumes it (it took the summary there for a run that had ended)
+"$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/full/runs/zeta=0.15" --overwrite --max-steps 30 -q >/dev/null 2>&1
+(trap '' XFSZ; ulimit -f 40; exec "$V" run --resume "$T/full/runs/zeta=0.15" -q) >/dev/null 2>&1
+grep -q '"status": "interrupted"' "$T/full/runs/zeta=0.15/summary.json" && ok || bad "the run stopped by hand: $(grep status "$T/full/runs/zeta=0.15/summary.json")"
+snakemake -s "$S/workflow/Snakefile" --config sweep="$T/full" --cores 1 -q >"$T/full5.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/full/runs/zeta=0.15/summary.json" &&
+	[ "$(tail -2 "$T/full/runs/zeta=0.15/vmflow.log" | grep -c 'finished at t = 1 after 70 steps')" = 1 ] && ok ||
+	bad "the run interrupted by hand was not resumed: $(tail -3 "$T/full5.log"; grep status "$T/full/runs/zeta=0.15/summary.json")"
 # a case list changes several keys at once; a plots list lands in plots.yaml
 cat >"$T/cases.yaml" <<YAML
 vmflow_sweep: 1

@@ -736,7 +736,7 @@ static int cmd_status(const char *dir, int cores)
 		return 1;
 	int nlocks;
 	char **locks = held_locks(&nlocks);
-	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0;
+	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0, unread = 0;
 	double wall = 0;
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
@@ -744,18 +744,20 @@ static int cmd_status(const char *dir, int cores)
 		cJSON *j = summary_of(dir, t.cell[r * t.cols], &bad);
 		char path[4400];
 		struct stat st;
-		if (bad) {
-			failed++;
+		if (bad) { /* named above; not a run's own error, nor its result */
+			unread++;
 			continue;
 		}
 		if (j) {
 			cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
 			cJSON *w = cJSON_GetObjectItemCaseSensitive(j, "wall_seconds");
 			int fin = cJSON_IsString(s) && !strcmp(s->valuestring, "finished");
-			/* interrupted (a signal, Ctrl-C): its checkpoint resumes it; any other
-			 * status is an error of the run's own, which a rerun repeats (the
-			 * Snakefile keeps it as the run's result) */
-			int intr = cJSON_IsString(s) && !strcmp(s->valuestring, "interrupted");
+			/* interrupted (a signal, Ctrl-C; out of memory, a disk full) or stopped
+			 * (--max-steps): its checkpoint resumes it; "failed" is an error of the
+			 * run's own, which a rerun repeats (the Snakefile keeps it as the run's
+			 * result) */
+			int intr = cJSON_IsString(s) && (!strcmp(s->valuestring, "interrupted") ||
+							 !strcmp(s->valuestring, "stopped"));
 			if (fin) {
 				done++;
 				wall += cJSON_IsNumber(w) ? w->valuedouble : 0;
@@ -784,8 +786,11 @@ static int cmd_status(const char *dir, int cores)
 	}
 	int total = t.rows - 1;
 	printf("%s: %d runs: %d done, %d running, %d stopped (to resume), %d pending, %d failed "
-	       "(ended in an error of their own: not run again)\n", dir, total, done, running,
+	       "(ended in an error of their own: not run again)", dir, total, done, running,
 	       stopped, pending, failed);
+	if (unread)
+		printf(", %d whose summary.json cannot be read (named above)", unread);
+	putchar('\n');
 	if (done) {
 		double left = wall / done * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
 		int s = (int)left;
