@@ -257,12 +257,12 @@ fi
 P=$T/first
 "$B/vmflow" sweep expand "$T/sweeps/tiny_a.yaml" -o "$P/tiny_a" >/dev/null 2>&1 && cp "$T/sweeps/tiny_a.yaml" "$P/tiny_a/campaign.sweep.yaml" && ok || bad "expand for campaign.first"
 last=$(tail -1 "$P/tiny_a/sweep.tsv" | cut -f1)
-printf 'no_such_run\n%s\n' "$last" >"$P/tiny_a/campaign.first"
+printf 'no_such_run\nname\n%s\n' "$last" >"$P/tiny_a/campaign.first"
 $CS start "$P" "$T/sweeps/tiny_a.yaml" >"$T/first.log" 2>&1 && ok || { bad "start with campaign.first"; cat "$T/first.log"; }
 pgp=$(cat "$P/campaign.pid")
 pgone() { ! ps -o stat= -g "$pgp" | grep -qv '^Z'; }
 wait_for 300 "the campaign with campaign.first to finish" pgone
-grep -q "tiny_a: first (campaign.first): $last$" "$P/campaign.log" && grep -q "campaign.first names no_such_run, not a run of this sweep (its sweep.tsv): ignored" "$P/campaign.log" && ok ||
+grep -q "tiny_a: first (campaign.first): $last$" "$P/campaign.log" && grep -q "campaign.first names no_such_run, not a run of this sweep (its sweep.tsv): ignored" "$P/campaign.log" && grep -q "campaign.first names name, not a run" "$P/campaign.log" && ok ||
 	bad "campaign.first not said: $(grep campaign.sh "$P/campaign.log")"
 [ "$(ls -tr "$P"/tiny_a/runs/*/summary.json | head -1)" = "$P/tiny_a/runs/$last/summary.json" ] && ok ||
 	bad "the run campaign.first names did not go first: $(ls -tr "$P"/tiny_a/runs/*/summary.json)"

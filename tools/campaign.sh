@@ -217,7 +217,7 @@ EOF
 				if [ -f "$name/campaign.first" ]; then
 					while read -r f; do
 						[ -n "$f" ] || continue
-						if cut -f1 "$name/sweep.tsv" | grep -qxF -- "$f"; then
+						if tail -n +2 "$name/sweep.tsv" | cut -f1 | grep -qxF -- "$f"; then   # (its header is no run)
 							set -- "$@" "$dir/$name/runs/$f/summary.json"
 							first="$first $f"
 						else
