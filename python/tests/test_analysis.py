@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from conftest import SRC, cli
-from vmflow.analysis import correlation_length, threshold
+from vmflow.analysis import correlation_length, correlation_length_why, seed_thresholds, threshold
 
 
 def test_threshold_brackets_the_smallest_majority_ballistic():
@@ -101,3 +101,92 @@ def test_refine_threshold_writes_a_sweep_inside_each_bracket(tmp_path):
     _write(str(res), "results.csv", rows)
     p = subprocess.run(tool[:-1] + [str(tmp_path / "other.yaml")], capture_output=True, text=True)
     assert p.returncode and "has forces.1.zeta = 'fast': expected a number" in p.stderr, p.stderr
+
+
+def test_correlation_length_why_gives_a_reason_never_the_table_end():
+    R = [0, 1, 2, 3]
+    assert correlation_length_why(R, [1.0, 0.8, 0.3, 0.1], "C_v") == (pytest.approx(1 + (0.8 - math.exp(-1)) / 0.5), None)
+    ell, why = correlation_length_why(R, [1.0, 0.9, 0.8, 0.6], "C_v")
+    assert ell is None and "C_v stays above 1/e to the table's last bin (C_v(3) = 0.6)" in why, why
+    # an empty table (the observer's window never reached, or no pairs)
+    ell, why = correlation_length_why([], [], "C_Q")
+    assert ell is None and "no bin of the table has pairs" in why
+    # empty bins at the end (a box smaller than r_max: no pairs there) are not the end
+    ell, why = correlation_length_why([0, 1, 2, 3], [1.0, 0.9, 0.5, float("nan")], "C_v")
+    assert ell is None and "C_v(2) = 0.5" in why
+
+
+def test_seed_thresholds_show_how_far_the_seeds_disagree():
+    pts = [(1, 0.03, False), (1, 0.04, True), (2, 0.03, True), (2, 0.04, True),
+           (3, 0.03, False), (3, 0.04, False), (3, 0.05, True)]
+    assert seed_thresholds(pts) == {1: (0.03, 0.04), 2: (None, 0.03), 3: (0.04, 0.05)}
+
+
+def _corr_run(folder, name, seed, R, C_v, C_Q, status="finished"):
+    d = folder / "runs" / name
+    d.mkdir(parents=True)
+    (d / "summary.json").write_text('{"vmflow_summary": 1, "status": "%s", "seed": %d}' % (status, seed))
+    with open(d / "correlations.csv", "w") as f:
+        f.write("R,C_v,C_Q,pairs\n")
+        for r, v, q in zip(R, C_v, C_Q):
+            f.write("%g,%s,%s,100\n" % (r, "" if v is None else v, "" if q is None else q))
+
+
+def _tool(name, *args):
+    return subprocess.run([sys.executable, os.path.join(SRC, "tools", name)] + [str(a) for a in args],
+                          capture_output=True, text=True)
+
+
+def test_correlation_table_and_the_legend_give_each_length_or_why_not(tmp_path):
+    sw = tmp_path / "sweep"
+    R = list(range(0, 6))
+    _corr_run(sw, "model=internal_seed=1", 1, R, [1, 0.9, 0.8, 0.7, 0.6, 0.5], [1, 0.5, 0.2, 0.1, 0, 0])
+    _corr_run(sw, "model=substrate_seed=1", 1, R, [1, 0.2, 0, 0, 0, 0], [1, 0.3, 0, 0, 0, 0])
+    _corr_run(sw, "model=substrate_seed=2", 2, R, [1, 0.1, 0, 0, 0, 0], [1, 0.1, 0, 0, 0, 0])
+    _corr_run(sw, "model=substrate_seed=3", 3, R, [1, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0], status="interrupted")
+    _write(str(sw), "sweep.tsv", [{"name": "model=%s_seed=%d" % (m, s), "model": m, "seed": s}
+                                  for m, s in (("internal", 1), ("substrate", 1), ("substrate", 2), ("substrate", 3))]
+           + [{"name": "model=internal_seed=2", "model": "internal", "seed": 2}])
+    p = _tool("correlation_table.py", sw, "--group", "model", "--at", 1)
+    assert p.returncode == 0, p.stderr
+    rows = {l.split(" | ")[0].strip("| "): l for l in p.stdout.splitlines() if l.startswith("| ")}
+    # internal: C_v never falls to 1/e within the table: none, and why; C_Q's length
+    assert rows["internal"] == "| internal | 1 | none (below) | %.3g | 0.9 |" % (1 + (0.5 - math.exp(-1)) / 0.3), p.stdout
+    assert "no C_v length: C_v stays above 1/e to the table's last bin (C_v(5) = 0.5)" in p.stdout
+    # substrate: the two finished seeds, mean +- standard error and each seed's length
+    l1, l2 = (1 - math.exp(-1)) / 0.8, (1 - math.exp(-1)) / 0.9
+    m, se = (l1 + l2) / 2, abs(l1 - l2) / 2
+    assert rows["substrate"].startswith("| substrate | 2 | %.3g +- %.2g (%.3g, %.3g) |" % (m, se, l1, l2)), p.stdout
+    # the run that did not finish is named and left out; the one never run too
+    assert "leaving out" in p.stderr and "model=substrate_seed=3" in p.stderr
+    assert "model=internal_seed=2" in p.stderr
+    # the figure's legend: the length of each curve drawn, or that it stays above 1/e
+    from vmflow import plot
+    runs = plot.sweep_runs([str(sw)])
+    ax = plot.sweep_correlations(runs, ["model"])
+    labels = ax.get_legend_handles_labels()[1]
+    assert any("internal" in l and "C_v" in l and "> 5: above 1/e throughout" in l for l in labels), labels
+    assert any("substrate" in l and "C_v" in l and "= %.3g)" % ((1 - math.exp(-1)) / 0.85) in l for l in labels), labels
+
+
+def test_threshold_table_gives_the_grid_step_and_the_seeds_spread(tmp_path):
+    sw = tmp_path / "sweep"
+    rows = []
+    for z, flows in (("0.02", (False, False, False)), ("0.03", (False, True, False)),
+                     ("0.04", (True, True, False)), ("0.05", (True, True, True))):
+        for seed, b in zip((1, 2, 3), flows):
+            name = "zeta=%s_seed=%d" % (z, seed)
+            rows.append({"name": name, "forces.1.zeta": z, "seed": seed})
+            d = sw / "runs" / name
+            d.mkdir(parents=True)
+            (d / "summary.json").write_text('{"vmflow_summary": 1, "status": "finished", "seed": %d, '
+                                            '"classification": "%s"}' % (seed, "ballistic" if b else "sub-ballistic"))
+    _write(str(sw), "sweep.tsv", rows)
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta")
+    assert p.returncode == 0, p.stderr
+    assert ("| 12 | (0.03, 0.04] | 0.01 | 0/3 at 0.02, 1/3 at 0.03, 2/3 at 0.04, 3/3 at 0.05 | "
+            "seed 1: (0.03, 0.04], 2: (0.02, 0.03], 3: (0.04, 0.05] | 0.02 |") in p.stdout, p.stdout
+    # the threshold of motion: every run here moves, so it lies at or below the grid
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta", "--motile")
+    assert "| 12 | at or below 0.02 (the smallest x sampled) | none (outside the grid) |" in p.stdout, p.stdout
+    assert "none (a seed's threshold lies outside the grid)" in p.stdout

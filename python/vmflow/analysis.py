@@ -3,6 +3,8 @@ plots, the tables and the tools that plan a campaign's next sweep agree.
 
     threshold(points)              where a quantity starts to flow: (lo, hi] around it
     correlation_length(R, C)       where a correlation C(R) first falls to 1/e
+    correlation_length_why(R, C)   the same, or None and the reason there is none
+    seed_thresholds(points)        each seed's own threshold: how far the seeds disagree
 
 docs/model.md ("Thresholds", "Correlations") defines both."""
 import collections
@@ -46,3 +48,34 @@ def correlation_length(R, C, level=math.exp(-1)):
         if c1 <= level < c0:
             return r0 + (c0 - level) / (c0 - c1) * (r1 - r0)
     return None
+
+
+def _bins(R, C):
+    return sorted((float(r), float(c)) for r, c in zip(R, C)
+                  if c not in (None, "") and not math.isnan(float(c)))
+
+
+def correlation_length_why(R, C, name="C", level=math.exp(-1)):
+    """(length, None) where correlation_length finds one, else (None, reason): the table
+    has no bin with pairs, or C stays above 1/e to its last bin (the length is longer than
+    the table reaches; never reported as that bin's R). name names C in the reason (C_v,
+    C_Q)."""
+    ell = correlation_length(R, C, level)
+    if ell is not None:
+        return ell, None
+    pts = [p for p in _bins(R, C) if p[0] > 0]
+    if not pts:
+        return None, "no bin of the table has pairs (an empty correlations.csv)"
+    r, c = pts[-1]
+    return None, "%s stays above 1/e to the table's last bin (%s(%g) = %.3g): the length " \
+        "is longer than the table reaches (its r_max, or half the box)" % (name, name, r, c)
+
+
+def seed_thresholds(points):
+    """points: (seed, x, ballistic) triples, one per run. Each seed's own threshold
+    (threshold() on that seed's runs alone): {seed: Threshold}. Their spread is how far
+    the seeds disagree about the threshold, beside the grid's step."""
+    by = collections.defaultdict(list)
+    for seed, x, ballistic in points:
+        by[seed].append((x, ballistic))
+    return {s: threshold(p) for s, p in by.items()}

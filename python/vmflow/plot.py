@@ -583,8 +583,21 @@ def sweep_msd(runs, group=(), ax=None):
     return ax
 
 
+def _length_label(R, C):
+    """the correlation length of a curve drawn, for its legend: where it first falls to
+    1/e, or that it stays above 1/e to the curve's end (longer than the table reaches)"""
+    ell = analysis.correlation_length(R, C)
+    if ell is not None:
+        return r" ($\ell$ = %.3g)" % ell
+    last = [r for r, c in zip(R, C) if not np.isnan(c)]
+    return r" ($\ell$ > %g: above 1/e throughout)" % last[-1] if last else ""
+
+
 def sweep_correlations(runs, group=(), ax=None):
-    """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds."""
+    """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds, each curve's
+    correlation length (where it first falls to 1/e: vmflow.analysis) in the legend, and
+    the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
+    to the shortest."""
     ax = _axes(ax, (5.5, 4))
     by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group))
     for i, g in enumerate(_groups(by)):
@@ -592,11 +605,11 @@ def sweep_correlations(runs, group=(), ax=None):
         R = by[g][0]["R"][:n]
         col = "C%d" % (i % 10)
         lab = _group_name(group, g) or "C"
-        ax.plot(R, np.nanmean([t["C_v"][:n] for t in by[g]], axis=0), "-", color=col,
-                label=lab + r": $C_v$")
-        ax.plot(R, np.nanmean([t["C_Q"][:n] for t in by[g]], axis=0), "--", color=col,
-                label=lab + r": $C_Q$")
+        for c, ls in (("C_v", "-"), ("C_Q", "--")):
+            m = np.nanmean([t[c][:n] for t in by[g]], axis=0)
+            ax.plot(R, m, ls, color=col, label=lab + r": $%s_%s$" % tuple(c.split("_")) + _length_label(R, m))
     ax.axhline(0, color="grey", lw=0.6)
+    ax.axhline(np.exp(-1), color="grey", lw=0.6, ls=":")
     ax.set_xlabel("R, cell centre distance " + LENGTH)
     ax.set_ylabel(r"correlation $C(R)$")
     ax.legend(fontsize=6)

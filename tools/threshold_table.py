@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""Thresholds across runs with their two uncertainties, as a Markdown table: one row per
+combination of the --group columns, the threshold (lo, hi] of --x by the study's rule
+(vmflow.analysis.threshold: the smallest x at which most seeds are ballistic,
+docs/model.md), the grid's step there (hi - lo), the seeds ballistic at each x sampled,
+and each seed's own threshold (vmflow.analysis.seed_thresholds) with their spread: how far
+the seeds disagree.
+
+usage: threshold_table.py SWEEP_DIR | RUN_DIR... --x COL [--group COL]... [--where COL=VALUE]...
+                          [--motile]
+
+--motile places the threshold of motion instead of flow (experiment 8's arrest to motion):
+the smallest x at which most seeds are motile (ballistic or sub-ballistic: MSD(T/2) >= 1).
+
+SWEEP_DIR, RUN_DIR, COL and --where as for tools/plot_sweep.py (the same runs: one that
+did not finish is named and left out; the refining sweep's runs and the coarse ones may be
+given together). A threshold outside the grid is said (at or below the smallest x, above
+the largest), never given a bracket it does not have; a spread is given only when every
+seed's threshold lies inside the grid. Needs numpy, pandas and PyYAML (Debian:
+python3-numpy python3-pandas python3-yaml)."""
+import argparse
+import collections
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import vmflow  # noqa: E402
+from vmflow import analysis, plot  # noqa: E402
+
+
+def bracket(t):
+    if t.hi is None:
+        return "above %g (none of the x sampled)" % t.lo
+    if t.lo is None:
+        return "at or below %g (the smallest x sampled)" % t.hi
+    return "(%g, %g]" % (t.lo, t.hi)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--x", required=True)
+    ap.add_argument("--group", action="append", default=[])
+    ap.add_argument("--where", action="append", default=[])
+    ap.add_argument("--motile", action="store_true",
+                    help="the threshold of motion instead: most seeds not non-motile (MSD(T/2) >= 1)")
+    a = ap.parse_args()
+    def counts(r):
+        c = r.summary.get("classification")
+        return c in ("ballistic", "sub-ballistic") if a.motile else c == "ballistic"
+    runs = plot.sweep_runs(a.runs, a.where, warn=lambda m: print("threshold_table: " + m, file=sys.stderr))
+    if not runs:
+        print("threshold_table: no usable runs", file=sys.stderr)
+        return 1
+    groups = collections.defaultdict(list)
+    for r in runs:
+        x = r.col(a.x)
+        try:
+            x = float(x)
+        except ValueError:
+            raise vmflow.Error("%s: %s = %r: expected a number" % (r.folder, a.x, x)) from None
+        groups[tuple(r.col(c) for c in a.group)].append(
+            (r.col("seed"), x, counts(r)))
+    head = list(a.group) + [
+        "runs", "threshold", "grid step there", "seeds %s at each x" % ("motile" if a.motile else "ballistic"), "each seed's threshold",
+        "seeds' spread"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for key in plot._groups(groups):
+        pts = groups[key]
+        t = analysis.threshold([(x, b) for _, x, b in pts])
+        step = "%g" % round(t.hi - t.lo, 10) if t.lo is not None and t.hi is not None else "none (outside the grid)"
+        at = collections.defaultdict(list)
+        for _, x, b in pts:
+            at[x].append(b)
+        seen = ", ".join("%d/%d at %g" % (sum(at[x]), len(at[x]), x) for x in sorted(at))
+        seeds = analysis.seed_thresholds(pts)
+        order = sorted(seeds, key=plot._sort_key)
+        each = ", ".join("%s: %s" % (s, bracket(seeds[s])) for s in order)
+        his = [seeds[s].hi for s in order]
+        if all(seeds[s].lo is not None and seeds[s].hi is not None for s in order):
+            spread = "%g" % round(max(his) - min(his), 10)
+        else:
+            spread = "none (a seed's threshold lies outside the grid)"
+        print("| " + " | ".join(list(key) + [str(len(pts)), bracket(t), step, seen,
+                                              "seed " + each, spread]) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except vmflow.Error as e:
+        sys.exit("threshold_table: error: %s" % e)
