@@ -3,7 +3,7 @@
 row profiles (vmflow.plot's sweep functions).
 
 usage: plot_sweep.py SWEEP_DIR | RUN_DIR... --x COL [--y KEY] [--group COL]... [--phase]
-                     [--msd] [--profile] [--corr] [--threshold] [--where COL=VALUE]...
+                     [--msd] [--profile [--norm]] [--corr] [--threshold] [--where COL=VALUE]...
                      [--logx] [--logy]
                      [--title T] -o FIG.png
 
@@ -20,7 +20,8 @@ v_bar, cos_theta, ...).
   --msd      MSD(tau) of each group (mean over seeds), log-log, with the tau^1 and tau^2
              slopes for reference; --x is ignored
   --profile  the row profile of v_x across the channel, one curve per value of --x
-             (profile_rows.csv, mean over seeds, each run turned to flow to +x)
+             (profile_rows.csv, mean over seeds, each run turned to flow to +x); with
+             --norm each curve divided by its largest v_x (shapes at different speeds)
   --abs      plot |KEY| (a channel flows either way: |v_bar|)
   --corr     C_v(R) and C_Q(R) of each group (correlations.csv, mean over seeds)
   --threshold  the smallest --x at which most runs of a group are ballistic (how the
@@ -51,6 +52,7 @@ def main():
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--corr", action="store_true")
     ap.add_argument("--threshold", action="store_true")
+    ap.add_argument("--norm", action="store_true", help="--profile: each curve divided by its largest v_x")
     ap.add_argument("--abs", action="store_true", help="plot |KEY| (v_bar: flow either way)")
     ap.add_argument("--logx", action="store_true")
     ap.add_argument("--logy", action="store_true")
@@ -59,9 +61,15 @@ def main():
     a = ap.parse_args()
     if not (a.msd or a.corr) and not a.x:
         ap.error("--x is required (except with --msd, --corr)")
+    if a.norm and not a.profile:
+        ap.error("--norm scales --profile's curves: it needs --profile")
     if (a.phase or a.threshold) and not a.group:
         ap.error("--phase and --threshold need --group COL for the second axis")
-    runs = plot.sweep_runs(a.runs, a.where, warn=lambda m: print("plot_sweep: " + m, file=sys.stderr))
+    try:
+        runs = plot.sweep_runs(a.runs, a.where, warn=lambda m: print("plot_sweep: " + m, file=sys.stderr))
+    except vmflow.Error as e:   # a --where column that is neither in sweep.tsv nor the pipeline
+        print("plot_sweep: error: %s" % e, file=sys.stderr)
+        return 1
     if not runs:
         print("plot_sweep: no usable runs", file=sys.stderr)
         return 1
@@ -73,7 +81,7 @@ def main():
         elif a.msd:
             plot.sweep_msd(runs, a.group, ax)
         elif a.profile:
-            plot.sweep_profile(runs, a.x, ax)
+            plot.sweep_profile(runs, a.x, ax, norm=a.norm)
         elif a.corr:
             plot.sweep_correlations(runs, a.group, ax)
         elif a.threshold:

@@ -190,3 +190,35 @@ def test_threshold_table_gives_the_grid_step_and_the_seeds_spread(tmp_path):
     p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta", "--motile")
     assert "| 12 | at or below 0.02 (the smallest x sampled) | none (outside the grid) |" in p.stdout, p.stdout
     assert "none (a seed's threshold lies outside the grid)" in p.stdout
+
+
+def test_profile_norm_scales_each_curve_and_where_names_a_missing_column(tmp_path):
+    # two runs flowing either way at different speeds, one plug-like and one parabolic:
+    # --norm scales each to its largest row value, so the wall rows' fraction reads off
+    rows = []
+    for z, shape in (("0.03", [0.25, 1, 1, 0.25]), ("0.06", [0.1, 0.9, 1, 0.1])):
+        name = "zeta=%s_seed=1" % z
+        rows.append({"name": name, "forces.1.zeta": z, "seed": 1})
+        d = tmp_path / "sw" / "runs" / name
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text('{"vmflow_summary": 1, "status": "finished", "seed": 1}')
+        sign, speed = (-1, 0.002) if z == "0.03" else (1, 0.01)
+        with open(d / "profile_rows.csv", "w") as f:
+            f.write("row,y,samples,vx\n" + "".join("%d,%g,10,%g\n" % (i, i + 0.5, sign * speed * v)
+                                                   for i, v in enumerate(shape)))
+    _write(str(tmp_path / "sw"), "sweep.tsv", rows)
+    from vmflow import plot
+    runs = plot.sweep_runs([str(tmp_path / "sw")])
+    ax = plot.sweep_profile(runs, "forces.1.zeta", norm=True)
+    curves = {l.get_label(): list(l.get_xdata()) for l in ax.get_lines() if l.get_label().startswith("activity")}
+    assert curves == {r"activity $\zeta$ = 0.03 (max $v_x$ 0.002)": pytest.approx([0.25, 1, 1, 0.25]),
+                      r"activity $\zeta$ = 0.06 (max $v_x$ 0.01)": pytest.approx([0.1, 0.9, 1, 0.1])}, curves
+    out = tmp_path / "p.png"
+    p = _tool("plot_sweep.py", tmp_path / "sw", "--profile", "--norm", "--x", "forces.1.zeta", "-o", out)
+    assert p.returncode == 0 and out.exists(), p.stderr
+    p = _tool("plot_sweep.py", tmp_path / "sw", "--norm", "--x", "forces.1.zeta", "-o", out)
+    assert p.returncode == 2 and "--norm scales --profile's curves" in p.stderr, p.stderr
+    # a --where column neither in sweep.tsv nor in the runs' pipelines: said, no traceback
+    p = _tool("plot_sweep.py", *sorted((tmp_path / "sw" / "runs").iterdir()), "--profile", "--x",
+              "forces.1.zeta", "--where", "start=flow", "-o", out)
+    assert p.returncode == 1 and "plot_sweep: error: " in p.stderr and "Traceback" not in p.stderr, p.stderr

@@ -642,9 +642,11 @@ def threshold(runs, x, group, ax=None):
     return ax
 
 
-def sweep_profile(runs, x, ax=None):
+def sweep_profile(runs, x, ax=None, norm=False):
     """The row profile of v_x across the channel, one curve per value of x (mean over
-    seeds, each run turned to flow to +x: the direction is chosen by symmetry breaking)."""
+    seeds, each run turned to flow to +x: the direction is chosen by symmetry breaking).
+    norm: each curve divided by its largest v_x, so that shapes at different speeds
+    compare (a plug against a parabola; the wall rows' fraction of the middle's)."""
     plt = _plt()
     ax = _axes(ax, (5.5, 4))
     by = _tables_by(runs, "profile_rows", "y", lambda r: float(r.col(x)))
@@ -654,10 +656,17 @@ def sweep_profile(runs, x, ax=None):
         y = by[k][0]["y"]
         vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1)
                          for t in by[k] if len(t["vx"]) == len(y)], axis=0)
-        ax.plot(vx, y, "o-", ms=3, color=cmap(i / max(1, len(xs) - 1)),
-                label="%s = %g" % (name(x), k))
+        lab = "%s = %g" % (name(x), k)
+        if norm:
+            top = np.nanmax(vx)
+            if not top > 0:
+                raise Error("%s = %g: the mean row profile has no positive v_x to scale by "
+                            "(no flow): leave it out (--where) or draw it unscaled" % (x, k))
+            vx, lab = vx / top, lab + r" (max $v_x$ %.2g)" % top
+        ax.plot(vx, y, "o-", ms=3, color=cmap(i / max(1, len(xs) - 1)), label=lab)
     ax.axvline(0, color="grey", lw=0.6)
-    ax.set_xlabel(r"$v_x$ (row mean; each run turned to flow to $+x$)")
+    ax.set_xlabel(r"$v_x$ / its largest row value (each run turned to flow to $+x$)" if norm
+                  else r"$v_x$ (row mean; each run turned to flow to $+x$)")
     ax.set_ylabel("y " + LENGTH)
     ax.legend(fontsize=7)
     return ax
