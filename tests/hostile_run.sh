@@ -151,6 +151,14 @@ $V run $Q -o "$T/sl" -q --set stages.0.until=0.1 >"$T/sl.log" 2>&1
 rc=$?
 [ $rc = 1 ] && grep -q '"status": "interrupted"' "$T/sl/summary.json" &&
 	grep -q '"stopped_by": "a file that could not be written or read' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
+# the closing line names what the folder holds, however the run ended: not the
+# state_final.json it could not write, not observers' files a run without observers made
+grep -q "^vmflow: outputs in $T/sl/ (pipeline.resolved.yaml, checkpoint, summary.json, and 4 files of the observers: log.csv, vtk/, tissue.pvd)$" "$T/sl.log" &&
+	! grep "^vmflow: outputs in" "$T/sl.log" | grep -q state_final && ok || bad "closing line of a run without state_final.json: $(tail -1 "$T/sl.log")"
+$V run $S/configs/quickstart.yaml -o "$T/wdl" -q --set watchdog.on_defect=stop --set observers=[] \
+	--set forces.1.zeta=0.35 --set stages.0.until=50 >"$T/wdl.log" 2>&1
+grep -q "^vmflow: outputs in $T/wdl/ (pipeline.resolved.yaml, summary.json, state_final.json, state_last_good.json)$" "$T/wdl.log" &&
+	ok || bad "closing line of a run the watchdog stopped: $(tail -1 "$T/wdl.log")"
 
 # two observers of one plugin would write the same files: refused at the check, naming both
 expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; keep one" \

@@ -294,6 +294,74 @@ static void default_outdir(const vm_pipeline *pl, const char *file, char *buf, s
 	free(dup);
 }
 
+/* The run's closing line: what its folder holds now, however the run ended (a file it
+ * could not write, a state a stopped run never reached, an observer that made nothing is
+ * not named). The core's files first, then the observers' files counted and named by
+ * their entries at the top of the folder; read from the folder's own list of what vmflow
+ * made there (.vmflow-files) with lstat, never assumed. */
+static void say_outputs(const char *dir)
+{
+	static const char *const core[] = {"pipeline.resolved.yaml", "checkpoint", "summary.json",
+					   "state_final.json", "state_last_good.json"};
+	enum { NCORE = sizeof core / sizeof core[0], NTOP = 6 };
+	char names[1024] = "", tops[NTOP][64], path[8192];
+	struct stat st;
+	size_t at = 0;
+	int ntop = 0, nobs = 0;
+	for (int i = 0; i < NCORE; i++) {
+		snprintf(path, sizeof path, "%s/%s", dir, core[i]);
+		if (!lstat(path, &st) && S_ISREG(st.st_mode))
+			at += snprintf(names + at, sizeof names - at, "%s%s", at ? ", " : "", core[i]);
+	}
+	snprintf(path, sizeof path, "%s/.vmflow-files", dir);
+	FILE *f = fopen(path, "r");
+	char *line = NULL;
+	size_t cap = 0;
+	ssize_t k;
+	while (f && (k = getline(&line, &cap, f)) > 0) {
+		if (line[k - 1] == '\n')
+			line[--k] = 0;
+		int own = 0;
+		for (int i = 0; i < NCORE; i++)
+			own |= !strcmp(line, core[i]);
+		/* folders, temporaries of writes that never finished, lines not of this
+		 * folder (the list is as editable as the folder) */
+		if (!k || own || line[k - 1] == '/' || line[0] == '/' || strstr(line, "..") ||
+		    (k > 4 && !strcmp(line + k - 4, ".tmp")))
+			continue;
+		snprintf(path, sizeof path, "%s/%s", dir, line);
+		if (lstat(path, &st) || !S_ISREG(st.st_mode))
+			continue;
+		nobs++;
+		size_t n = strcspn(line, "/");
+		if (line[n])
+			n++; /* a folder: "frames/" */
+		int seen = 0;
+		for (int i = 0; i < ntop && !seen; i++)
+			seen = strlen(tops[i]) == n && !strncmp(tops[i], line, n);
+		if (!seen && ntop < NTOP && n < sizeof tops[0])
+			snprintf(tops[ntop++], sizeof tops[0], "%.*s", (int)n, line);
+		else if (!seen)
+			ntop = NTOP + 1; /* more than are named */
+	}
+	free(line);
+	if (f)
+		fclose(f);
+	if (nobs) {
+		at += snprintf(names + at, sizeof names - at, "%s%d file%s of the observers: ",
+			       at ? ", and " : "", nobs, nobs == 1 ? "" : "s");
+		for (int i = 0; i < ntop && i < NTOP; i++)
+			at += snprintf(names + at, sizeof names - at, "%s%s", i ? ", " : "",
+				       tops[i]);
+		if (ntop > NTOP)
+			snprintf(names + at, sizeof names - at, ", ...");
+	}
+	if (names[0])
+		fprintf(stderr, "vmflow: outputs in %s/ (%s)\n", dir, names);
+	else
+		fprintf(stderr, "vmflow: no outputs in %s/\n", dir);
+}
+
 static int cmd_run(args *a, int mode)
 {
 	char resumed[4200];
@@ -419,8 +487,7 @@ static int cmd_run(args *a, int mode)
 	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%.0f steps/s, %ld T1s)\n",
 		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
 		steps, wall, rp, stepping > 0 ? steps / stepping : 0, ctx->t1_count);
-	fprintf(stderr, "vmflow: outputs in %s/ (pipeline.resolved.yaml, state_final.json%s)\n",
-		outdir, access(outdir, F_OK) == 0 ? ", and each observer's files" : "");
+	say_outputs(outdir);
 	vm_run_free(r);
 	rc = er == VM_EINTERRUPT ? 130 : er ? 1 : 0;
 out:

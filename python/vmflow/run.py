@@ -258,8 +258,8 @@ def run(config, out, set=None, state=None, max_steps=None, quiet=True, overwrite
     except OSError as e:
         raise Error("cannot start %s: %s" % (cmd[0], e)) from None
     if p.returncode != 0:
-        msg = "\n".join(l for l in p.stderr.splitlines()
-                        if not l.startswith("vmflow: outputs in")).strip()
+        closing = ("vmflow: outputs in", "vmflow: no outputs in")
+        msg = "\n".join(l for l in p.stderr.splitlines() if not l.startswith(closing)).strip()
         raise Error(msg or "vmflow run exited with status %d" % p.returncode)
     return Run(str(out))
 
