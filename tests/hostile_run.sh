@@ -150,7 +150,7 @@ mkdir -p "$T/sl/state_final.json.tmp"
 $V run $Q -o "$T/sl" -q --set stages.0.until=0.1 >"$T/sl.log" 2>&1
 rc=$?
 [ $rc = 1 ] && grep -q '"status": "interrupted"' "$T/sl/summary.json" &&
-	grep -q '"stopped_by": "a file that could not be written or read' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
+	grep -qF '"stopped_by": "a file that could not be written (disk full?): '"$T"'/sl/state_final.json.tmp exists (a folder)' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
 # the closing line names what the folder holds, however the run ended: not the
 # state_final.json it could not write, not observers' files a run without observers made
 grep -q "^vmflow: outputs in $T/sl/ (pipeline.resolved.yaml, checkpoint, summary.json, and 4 files of the observers: log.csv, vtk/, tissue.pvd)$" "$T/sl.log" &&
@@ -159,6 +159,20 @@ $V run $S/configs/quickstart.yaml -o "$T/wdl" -q --set watchdog.on_defect=stop -
 	--set forces.1.zeta=0.35 --set stages.0.until=50 >"$T/wdl.log" 2>&1
 grep -q "^vmflow: outputs in $T/wdl/ (pipeline.resolved.yaml, summary.json, state_final.json, state_last_good.json)$" "$T/wdl.log" &&
 	ok || bad "closing line of a run the watchdog stopped: $(tail -1 "$T/wdl.log")"
+# a file an observer reads mid-run that is there and cannot be read (tests/plugins/
+# readback.c; here a folder) is not a disk full: a rerun reads it again, so the run has
+# "failed", not "interrupted" (which a sweep resumes, to fail the same way), and the
+# summary names the file, as stderr does; a file that reads is fine
+RB=(--set stages.0.until=0.1 --set "observers=[{plugin: log, every: 1}, {plugin: readback, every: 2, from: 0.05}]")
+mkdir -p "$T/rb/input.txt" "$T/rbok" && echo hello >"$T/rbok/input.txt"
+VMFLOW_PLUGIN_PATH=$B/tests/plugins $V run $Q -o "$T/rb" -q "${RB[@]}" >"$T/rb.log" 2>&1
+rc=$?
+[ $rc = 1 ] && grep -q '"status": "failed"' "$T/rb/summary.json" &&
+	grep -qF '"stopped_by": "a file that could not be read: observers[1] (plugin readback) sample failed at step 6, t = 0.06: '"$T"'/rb/input.txt is not a regular file' "$T/rb/summary.json" &&
+	grep -qF "$T/rb/input.txt is not a regular file" "$T/rb.log" && ! grep -q "stopped by the machine" "$T/rb.log" &&
+	ok || bad "an unreadable input mid-run: exit $rc, $(grep -E 'status|stopped_by' "$T/rb/summary.json")"
+VMFLOW_PLUGIN_PATH=$B/tests/plugins $V run $Q -o "$T/rbok" -q "${RB[@]}" >"$T/rbok.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/rbok/summary.json" && ok || bad "a readable input mid-run: $(cat "$T/rbok.log")"
 
 # two observers of one plugin would write the same files: refused at the check, naming both
 expect "two log observers" 1 "--set:1:43: error: observers[2] (plugin log) would write the same files as observers[0] (--set:1:2): two observers of one plugin overwrite each other's; keep one" \

@@ -94,7 +94,7 @@ mkdir -p "$T/fullh"
 (trap '' XFSZ; ulimit -f 40; exec "$V" run "$T/full/runs/zeta=0.15/pipeline.yaml" -o "$T/fullh/r" -q) >"$T/fullh.log" 2>&1
 grep -q '"status": "interrupted"' "$T/fullh/r/summary.json" && grep -q '"stopped_by": "a file that could not be written' "$T/fullh/r/summary.json" && ok ||
 	bad "the summary of a run stopped by a disk full: $(grep 'status\|stopped_by' "$T/fullh/r/summary.json" 2>&1)"
-grep -q "note: stopped by the machine (a file it could not write or read), not by the run: there is no checkpoint: once there is room, run it again (--overwrite)" "$T/fullh.log" && ok ||
+grep -q "note: stopped by the machine (a file it could not write), not by the run: there is no checkpoint: once there is room, run it again (--overwrite)" "$T/fullh.log" && ok ||
 	bad "the disk-full run's note: $(cat "$T/fullh.log")"
 # a checkpointed run stopped by a disk full as it resumes: its checkpoint is intact and
 # said to be; with room again, --resume finishes it

@@ -180,8 +180,9 @@ static int put_pipeline(st *s, vm_ctx *ctx)
 {
 	char *text = NULL;
 	size_t len = 0;
-	if (vm_output_read(ctx, "pipeline.resolved.yaml", &text, &len))
-		return VM_EIO;
+	int rc = vm_output_read(ctx, "pipeline.resolved.yaml", &text, &len);
+	if (rc) /* said; unreadable is not a disk full (vmflow/error.h) */
+		return rc;
 	hid_t ty = H5Tcopy(H5T_C_S1);
 	H5Tset_size(ty, len + 1);
 	H5Tset_cset(ty, H5T_CSET_UTF8);

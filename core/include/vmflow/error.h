@@ -1,5 +1,9 @@
 /* vmflow error codes: one X-macro list gives the enum, the names and the messages.
- * Negative = fatal for the run; VM_RETRY (positive) = recoverable, e.g. a rejected step. */
+ * Negative = fatal for the run; VM_RETRY (positive) = recoverable, e.g. a rejected step.
+ * The list only grows at its end. VM_EIO is a file that could not be written (a disk
+ * full: the machine's, a run stopped by it is "interrupted" and resumes); VM_EREAD a file
+ * that is there and could not be read (not a regular file, changed while read): a rerun
+ * reads it again, so a run it stops has "failed" (docs/reliability.md). */
 #ifndef VMFLOW_ERROR_H
 #define VMFLOW_ERROR_H
 
@@ -14,7 +18,8 @@
 	X(MESH, -8, "invalid mesh")                                            \
 	X(NUMERIC, -9, "numerical failure")                                    \
 	X(INTERRUPT, -10, "interrupted")                                       \
-	X(INVAL, -11, "invalid argument")
+	X(INVAL, -11, "invalid argument")                                      \
+	X(READ, -12, "a file could not be read")
 
 enum {
 	VM_OK = 0,

@@ -29,7 +29,10 @@ long vm_output_mark(FILE *f);
 int vm_output_cut(FILE *f, long offset);
 
 /* The whole of a file of the run folder (malloc'd, NUL-terminated, *len bytes; free()
- * it), read without following links: what the core wrote there (pipeline.resolved.yaml). */
+ * it), read without following links: what the core wrote there (pipeline.resolved.yaml).
+ * VM_ENOTFOUND if it is absent, VM_EREAD if it cannot be read, VM_ENOMEM: the observer
+ * returns that code (a run an unreadable file stops has failed; one out of memory is
+ * interrupted). */
 int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len);
 
 /* Make the subfolder name now (in init: a problem shows before the run starts). */

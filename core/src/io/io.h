@@ -52,7 +52,9 @@ int vm_outdir_mkdir(vm_outdir *o, const char *name, char *msg, int len);
 FILE *vm_outdir_create(vm_outdir *o, const char *name, char *msg, int len);
 int vm_outdir_commit(vm_outdir *o, FILE *f, int durable, char *msg, int len);
 void vm_outdir_discard(vm_outdir *o, FILE *f);
-/* The whole of a file of the folder (malloc'd, NUL-terminated); VM_ENOTFOUND if absent. */
+/* The whole of a file of the folder (malloc'd, NUL-terminated); VM_ENOTFOUND if absent,
+ * VM_EREAD if it is there and cannot be read (not a regular file, changed while read),
+ * VM_ENOMEM, VM_EIO if its folder cannot be opened. */
 int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char *msg, int len);
 /* Remove everything this run made (a run that failed to start leaves nothing). */
 void vm_outdir_remove_own(vm_outdir *o, vm_diag *d);

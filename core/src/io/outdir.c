@@ -537,15 +537,18 @@ int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char 
 	int fd = openat(pfd, leaf, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
 	if (fd < 0) {
 		int err = errno;
-		explain(o, pfd, name, leaf, err, msg, len);
+		if (err == ENOENT || err == ELOOP)
+			explain(o, pfd, name, leaf, err, msg, len);
+		else
+			snprintf(msg, len, "cannot read %s/%s: %s", o->path, name, strerror(err));
 		close_parent(o, pfd);
-		return err == ENOENT ? VM_ENOTFOUND : VM_EIO;
+		return err == ENOENT ? VM_ENOTFOUND : err == ENOMEM ? VM_ENOMEM : VM_EREAD;
 	}
 	close_parent(o, pfd);
 	struct stat st;
 	if (!regular(o, fd, name, msg, len) || fstat(fd, &st)) {
 		close(fd);
-		return VM_EIO;
+		return VM_EREAD;
 	}
 	size_t want = (size_t)st.st_size, got = 0;
 	char *b = malloc(want + 1);
@@ -560,7 +563,7 @@ int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char 
 		snprintf(msg, len, "cannot read %s/%s: %s", o->path, name,
 			 b ? "it changed while being read" : "out of memory");
 		free(b);
-		return b ? VM_EIO : VM_ENOMEM;
+		return b ? VM_EREAD : VM_ENOMEM;
 	}
 	b[got] = 0;
 	*buf = b;

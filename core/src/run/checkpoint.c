@@ -138,7 +138,7 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 		vm_diag_add(d, "%s: error: cannot write the checkpoint: %s", r->pl->file,
 			    ptext ? msg : "out of memory");
 		free(ptext);
-		return VM_EIO;
+		return ptext ? VM_EIO : VM_ENOMEM;
 	}
 	wr w = {f, VM_HASH64_INIT, 0};
 	uint32_t head[2] = {CK_VERSION, 0};

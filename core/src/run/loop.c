@@ -331,8 +331,36 @@ static int write_summary(vm_run *r, const char *status, char *msg, int len)
 	return vm_outdir_commit(r->out, f, 0, msg, len);
 }
 
+/* The error that ended the run, for its summary: the last one said before the wrap-up
+ * (n0 messages) when the run came to it failing, else the first the wrap-up said; its
+ * text after "error: " (it names the file, the plugin, the step), or NULL. */
+static const char *cause(const vm_diag *d, int n0, int before)
+{
+	for (int k = 0; k < d->n; k++) {
+		int i = before ? n0 - 1 - k : n0 + k;
+		if (i < 0 || i >= d->n)
+			break;
+		const char *e = strstr(d->msg[i], ": error: ");
+		if (e)
+			return e + 9;
+	}
+	return NULL;
+}
+
+/* "stopped_by": what, then the cause said on stderr (its first 600 characters) */
+static void put_stopped_by(vm_run *r, const char *what, const char *why)
+{
+	char buf[1024];
+	if (why)
+		snprintf(buf, sizeof buf, "%s: %.600s%s", what, why, strlen(why) > 600 ? "..." : "");
+	else
+		snprintf(buf, sizeof buf, "%s (stderr says where)", what);
+	vm_summary_put_text(&r->sum, "stopped_by", buf);
+}
+
 int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 {
+	const int n0 = d->n, failing = rc != VM_OK && rc != VM_EINTERRUPT;
 	/* ended before the last stage's end: by --max-steps (cut), or by the caller of a
 	 * session closing it early */
 	int early = r->ctx.t < r->ctx.t_end;
@@ -387,22 +415,25 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 			rc = rc ? rc : VM_EIO;
 		}
 		/* stopped by its machine, not by the run: out of memory, a file it could not
-		 * write or read (a disk full): "interrupted" like a signal, as a rerun in a sound
+		 * write (a disk full): "interrupted" like a signal, as a rerun in a sound
 		 * machine goes on from the checkpoint; "failed" is an error of the run's own (a
 		 * defect, a step, a plugin), which a rerun repeats and a sweep keeps as the
-		 * run's result */
+		 * run's result, and so is a file that is there and cannot be read (VM_EREAD:
+		 * not a regular file, changed while read): a rerun reads it again. stopped_by
+		 * names the file (the error that ended the run, as stderr said it). */
 		int machine = rc == VM_ENOMEM || rc == VM_EIO;
+		const char *why = cause(d, n0, failing);
+		if (rc == VM_EREAD)
+			put_stopped_by(r, "a file that could not be read", why);
 		if (machine) {
-			vm_summary_put_text(&r->sum, "stopped_by", rc == VM_ENOMEM
-					    ? "out of memory (vmflow.log or stderr says where)"
-					    : "a file that could not be written or read (disk full? "
-					      "vmflow.log or stderr says which)");
+			put_stopped_by(r, rc == VM_ENOMEM ? "out of memory"
+					  : "a file that could not be written (disk full?)", why);
 			char ck[4200];
 			snprintf(ck, sizeof ck, "%s/checkpoint", r->o.outdir);
 			int have = access(ck, F_OK) == 0;
 			vm_diag_add(d, "%s: note: stopped by the machine (%s), not by the run: %s%s",
 				    r->pl->file, rc == VM_ENOMEM ? "out of memory" : "a file it "
-				    "could not write or read", have ? "the last checkpoint is intact: "
+				    "could not write", have ? "the last checkpoint is intact: "
 				    "once there is room, continue with: vmflow run --resume "
 				    : "there is no checkpoint: once there is room, run it again "
 				      "(--overwrite)", have ? r->o.outdir : "");

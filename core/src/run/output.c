@@ -70,7 +70,7 @@ int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len)
 		return VM_EIO;
 	int rc = vm_outdir_slurp(o, name, buf, len, msg, sizeof msg);
 	if (rc)
-		ctx->host->error(ctx, VM_EIO, "%s", msg);
+		ctx->host->error(ctx, rc, "%s", msg);
 	return rc;
 }
 
