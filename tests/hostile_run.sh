@@ -153,7 +153,7 @@ rc=$?
 	grep -qF '"stopped_by": "a file that could not be written (disk full?): '"$T"'/sl/state_final.json.tmp exists (a folder)' "$T/sl/summary.json" && ok || bad "state_final.json not written: exit $rc, $(grep status "$T/sl/summary.json")"
 # the closing line names what the folder holds, however the run ended: not the
 # state_final.json it could not write, not observers' files a run without observers made
-grep -q "^vmflow: outputs in $T/sl/ (pipeline.resolved.yaml, checkpoint, summary.json, and 4 files of the observers: log.csv, vtk/, tissue.pvd)$" "$T/sl.log" &&
+grep -q "^vmflow: outputs in $T/sl/ (pipeline.resolved.yaml, checkpoint, summary.json, and 4 more files: log.csv, vtk/, tissue.pvd)$" "$T/sl.log" &&
 	! grep "^vmflow: outputs in" "$T/sl.log" | grep -q state_final && ok || bad "closing line of a run without state_final.json: $(tail -1 "$T/sl.log")"
 $V run $S/configs/quickstart.yaml -o "$T/wdl" -q --set watchdog.on_defect=stop --set observers=[] \
 	--set forces.1.zeta=0.35 --set stages.0.until=50 >"$T/wdl.log" 2>&1

@@ -348,7 +348,7 @@ static void say_outputs(const char *dir)
 	if (f)
 		fclose(f);
 	if (nobs) {
-		at += snprintf(names + at, sizeof names - at, "%s%d file%s of the observers: ",
+		at += snprintf(names + at, sizeof names - at, "%s%d more file%s: ",
 			       at ? ", and " : "", nobs, nobs == 1 ? "" : "s");
 		for (int i = 0; i < ntop && i < NTOP; i++)
 			at += snprintf(names + at, sizeof names - at, "%s%s", i ? ", " : "",
