@@ -175,9 +175,13 @@ int vm_param_parse(const vm_param *p, const vm_node *v, void *cfg, char *err, in
 	}
 	case VM_PARAM_TYPED: {
 		vm_typed *t = (vm_typed *)dst;
+		/* a list that is not one per cell type says what it is in its doc:
+		 * tissue.cells, "[Nx, Ny]: ..." */
+		const char *what = p->doc && p->doc[0] == '['
+					   ? p->doc
+					   : "a number or a list of numbers (one per cell type)";
 		if (v->type == VM_N_SCALAR) {
-			if (parse_number(v, &x, err, errlen, "a number or a list of numbers (one "
-								   "per cell type)") ||
+			if (parse_number(v, &x, err, errlen, what) ||
 			    check_range(p, x, v->text, err, errlen))
 				return -1;
 			t->n = 1;
@@ -185,8 +189,11 @@ int vm_param_parse(const vm_param *p, const vm_node *v, void *cfg, char *err, in
 			return 0;
 		}
 		if (v->type != VM_N_SEQ || v->nkid < 1 || v->nkid > VM_MAX_TYPES) {
-			snprintf(err, errlen, "expected a number or a list of 1 to %d numbers (one "
-				 "per cell type)", VM_MAX_TYPES);
+			if (what == p->doc)
+				snprintf(err, errlen, "expected %s", what);
+			else
+				snprintf(err, errlen, "expected a number or a list of 1 to %d numbers "
+					 "(one per cell type)", VM_MAX_TYPES);
 			return -1;
 		}
 		for (int i = 0; i < v->nkid; i++)
