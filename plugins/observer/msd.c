@@ -121,6 +121,12 @@ static int finish(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 	}
 	double *msd = calloc(ns, sizeof(double));
 	long *cnt = calloc(ns, sizeof(long));
+	if (!msd || !cnt) {
+		free(msd);
+		free(cnt);
+		return ctx->host->error(ctx, VM_ENOMEM, "out of memory for the MSD of %d samples",
+					ns);
+	}
 	for (int k = 1; k < ns; k++)
 		for (int j = 0; j + k < ns; j++) {
 			const double *a = s->pos + (size_t)j * s->nc * 2;

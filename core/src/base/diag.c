@@ -53,22 +53,43 @@ static int diag_seen(vm_diag *d, const char *msg)
 	}
 }
 
-/* vm_diag_add's message, formatted */
+/* what stands for a message that could not be kept for want of memory: it still counts
+ * (a caller's "no errors since" is d->n unchanged), and is never freed */
+static char lost[] = "error: a message was lost: out of memory";
+static char *lost_list[1] = {lost}; /* the list of a diag that never had room for one */
+
+/* vm_diag_add's message, formatted. A slot is kept spare, so that a message met out of
+ * memory is still counted: one that cannot be copied is `lost`; once even the spare slot
+ * is taken, the last message is replaced by `lost`. */
 static void vm_diag_put(vm_diag *d, const char *buf)
 {
 	if (diag_seen(d, buf))
 		return;
 	if (d->echo && d->n < VM_DIAG_PRINT)
 		fprintf(d->echo, "%s%s\n", d->echo_clear ? "\r\033[K" : "", buf);
-	if (d->n == d->cap) {
-		int cap = d->cap ? 2 * d->cap : 8;
-		char **m = realloc(d->msg, cap * sizeof(char *));
-		if (!m)
-			return;
-		d->msg = m;
-		d->cap = cap;
+	if (d->n + 1 >= d->cap) {
+		int own = d->msg != lost_list, cap = own && d->cap ? 2 * d->cap : 8;
+		char **m = realloc(own ? d->msg : NULL, cap * sizeof(char *));
+		if (m) {
+			if (!own)
+				m[0] = lost;
+			d->msg = m;
+			d->cap = cap;
+		}
 	}
-	d->msg[d->n++] = strdup(buf);
+	if (!d->cap) {
+		d->msg = lost_list;
+		d->cap = d->n = 1;
+		return;
+	}
+	if (d->n == d->cap) {
+		if (d->msg[d->n - 1] != lost)
+			free(d->msg[d->n - 1]);
+		d->msg[d->n - 1] = lost;
+		return;
+	}
+	char *s = strdup(buf);
+	d->msg[d->n++] = s ? s : lost;
 }
 
 void vm_diag_add(vm_diag *d, const char *fmt, ...)
@@ -109,8 +130,10 @@ void vm_diag_print(const vm_diag *d, FILE *f)
 void vm_diag_free(vm_diag *d)
 {
 	for (int i = 0; i < d->n; i++)
-		free(d->msg[i]);
-	free(d->msg);
+		if (d->msg[i] != lost)
+			free(d->msg[i]);
+	if (d->msg != lost_list)
+		free(d->msg);
 	free(d->seen);
 	free(d->seen_at);
 	d->msg = NULL;

@@ -631,7 +631,12 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 	if (!root)
 		return NULL;
 	vm_pipeline *pl = calloc(1, sizeof *pl);
-	pl->file = strdup(file);
+	if (!pl || !(pl->file = strdup(file))) {
+		vm_diag_add(d, "%s: error: out of memory for the pipeline", file);
+		free(pl);
+		vm_node_free(root);
+		return NULL;
+	}
 	pl->root = root;
 	pl->reg = reg;
 	fill_run(pl, d);

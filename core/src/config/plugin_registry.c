@@ -253,9 +253,12 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 		return rc;
 	}
 	vm_plugin *hooks = calloc(1, sizeof *hooks);
-	lib *grown = hooks ? realloc(r->libs, (r->nlibs + 1) * sizeof(lib)) : NULL;
+	char *dup = strdup(path); /* every later load compares it */
+	lib *grown = hooks && dup ? realloc(r->libs, (r->nlibs + 1) * sizeof(lib)) : NULL;
 	if (!grown) {
 		free(hooks);
+		free(dup);
+		dlclose(h);
 		snprintf(err, errlen, "%s: out of memory", path);
 		return VM_ENOMEM;
 	}
@@ -270,7 +273,7 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 	}
 	hooks->flags &= p->abi_minor < 1 ? VM_PLUGIN_ADAPTIVE : ~0ull;
 	r->libs = grown;
-	r->libs[r->nlibs++] = (lib){strdup(path), h, hooks};
+	r->libs[r->nlibs++] = (lib){dup, h, hooks};
 	*out = hooks; /* the core's copy from the first load on, as for every later one */
 	return VM_OK;
 }
@@ -372,8 +375,12 @@ int vm_registry_list(vm_registry *r, const char *const **names)
 				dup |= !strcmp(r->names[i], nm);
 			if (dup)
 				continue;
-			r->names = realloc(r->names, (r->nnames + 1) * sizeof(char *));
-			r->names[r->nnames++] = strdup(nm);
+			char **grown = realloc(r->names, (r->nnames + 1) * sizeof(char *));
+			char *s = grown ? strdup(nm) : NULL;
+			if (grown)
+				r->names = grown;
+			if (s) /* out of memory: the list is the names it could keep */
+				r->names[r->nnames++] = s;
 		}
 		closedir(dir);
 	}

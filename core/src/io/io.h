@@ -6,6 +6,8 @@
 #ifndef VMFLOW_IO_H
 #define VMFLOW_IO_H
 
+#include <errno.h>
+
 #include "../tissue/tissue.h"
 #include "vmflow/state.h"
 
@@ -58,6 +60,14 @@ void vm_outdir_discard(vm_outdir *o, FILE *f);
 int vm_outdir_slurp(vm_outdir *o, const char *name, char **buf, size_t *n, char *msg, int len);
 /* Remove everything this run made (a run that failed to start leaves nothing). */
 void vm_outdir_remove_own(vm_outdir *o, vm_diag *d);
+
+/* The code of a run-folder call's failure just met (before anything else touches errno):
+ * VM_ENOMEM when it was for want of memory (an allocation, or the kernel's ENOMEM), else
+ * VM_EIO. A run stopped by either is "interrupted", and its stopped_by says which. */
+static inline int vm_io_code(void)
+{
+	return errno == ENOMEM ? VM_ENOMEM : VM_EIO;
+}
 
 /* Make path and its missing parents (mkdir -p); 0, or -1 with errno. */
 int vm_mkdir_p(const char *path);

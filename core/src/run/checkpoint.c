@@ -131,14 +131,21 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 			    r->pl->file, CK_MAX_INST);
 		return VM_EINVAL;
 	}
+	if (r->sum.lost) { /* a resume would carry a summary with values missing */
+		vm_diag_add(d, "%s: error: cannot write the checkpoint: out of memory (values of "
+			    "the summary were lost)%s", r->pl->file,
+			    r->have_ckpt ? "; the previous one is intact" : "");
+		return VM_ENOMEM;
+	}
 	size_t plen;
 	char *ptext = pipeline_text(r->pl, &plen);
 	FILE *f = ptext ? vm_outdir_create(r->out, "checkpoint", msg, sizeof msg) : NULL;
 	if (!f) {
+		int code = ptext ? vm_io_code() : VM_ENOMEM;
 		vm_diag_add(d, "%s: error: cannot write the checkpoint: %s", r->pl->file,
 			    ptext ? msg : "out of memory");
 		free(ptext);
-		return ptext ? VM_EIO : VM_ENOMEM;
+		return code;
 	}
 	wr w = {f, VM_HASH64_INIT, 0};
 	uint32_t head[2] = {CK_VERSION, 0};
@@ -183,6 +190,12 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 			FILE *m = open_memstream(&blob, &len);
 			r->caller = in[k]->slot->p->name;
 			int prc = m ? in[k]->slot->p->save(in[k]->state, c, m) : VM_ENOMEM;
+			/* a write to memory fails only for want of it; a plugin's `a || b` of
+			 * vm_put's is 1 (VM_RETRY), which means nothing here */
+			if (m && prc > 0)
+				prc = VM_EIO;
+			if (m && prc == VM_EIO && (ferror(m) || errno == ENOMEM))
+				prc = VM_ENOMEM;
 			if (m && fclose(m) && !prc)
 				prc = VM_ENOMEM;
 			if (prc) {
@@ -217,9 +230,10 @@ int vm_ckpt_write(vm_run *r, vm_diag *d)
 	}
 	/* fsync of the file, rename, fsync of the folder: durable once this returns */
 	if (vm_outdir_commit(r->out, f, 1, msg, sizeof msg)) {
+		int code = vm_io_code();
 		vm_diag_add(d, "%s: error: %s%s", r->pl->file, msg,
 			    r->have_ckpt ? "; the previous checkpoint is intact" : "");
-		return VM_EIO;
+		return code;
 	}
 	r->last_ckpt = vm_now();
 	r->have_ckpt = 1;
@@ -781,6 +795,8 @@ int vm_ckpt_read_plugins(vm_run *r, vm_diag *d)
 		FILE *f = fmemopen(x->buf + b->off, b->len, "rb");
 		r->caller = s->p->name;
 		int rc = f ? s->p->load(in[k]->state, &r->ctx, f) : VM_ENOMEM;
+		if (rc > 0) /* `a || b` of vm_get's: bytes short, not a step to retry */
+			rc = VM_EIO;
 		long used = f ? ftell(f) : 0;
 		if (f)
 			fclose(f);

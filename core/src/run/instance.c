@@ -56,8 +56,8 @@ int vm_inst_finish(vm_run *r, vm_diag *d, inst *in)
 	if (in->slot->p->kind == VM_KIND_OBSERVER && in->slot->p->finish) {
 		vm_sampling smp = vm_run_sampling(r, in->slot);
 		rc = in->slot->p->finish(in->state, &r->ctx, &smp);
-		if (rc)
-			vm_run_fail(r, d, in->slot, "finish", rc);
+		if (rc) /* its code as vm_run_fail takes it (memory, not a disk) */
+			rc = vm_run_fail(r, d, in->slot, "finish", rc);
 	}
 	if (in->slot->p->finalize)
 		in->slot->p->finalize(in->state);
@@ -81,6 +81,8 @@ static int carry_save(vm_run *r, vm_diag *d, inst *in, const vm_slot *s, FILE **
 		return VM_ENOMEM;
 	r->caller = p->name;
 	int rc = p->save(in->state, &r->ctx, t);
+	if (rc > 0) /* a plugin's `a || b` of vm_put's: a write failed, not a step to retry */
+		rc = VM_EIO;
 	if (!rc && (fflush(t) || fseek(t, 0, SEEK_SET)))
 		rc = VM_EIO;
 	if (rc) {
@@ -113,6 +115,8 @@ static int inst_switch(vm_run *r, vm_diag *d, inst *in, const vm_slot *s)
 	if (!rc && carry) {
 		r->caller = s->p->name;
 		rc = s->p->load(in->state, &r->ctx, carry);
+		if (rc > 0) /* likewise of vm_get's */
+			rc = VM_EIO;
 		if (rc)
 			rc = vm_run_fail(r, d, s, "load (taking its files over)", rc);
 	}
@@ -133,8 +137,11 @@ static int switch_list(vm_run *r, vm_diag *d, inst **arr, int *n, int *cap, cons
 {
 	if (ns > *cap) {
 		inst *na = realloc(*arr, ns * sizeof(inst));
-		if (!na)
+		if (!na) {
+			vm_diag_add(d, "%s: error: out of memory for the plugins of stage '%s'",
+				    r->pl->file, r->pl->stages[r->ctx.stage].name);
 			return VM_ENOMEM;
+		}
 		memset(na + *cap, 0, (ns - *cap) * sizeof(inst));
 		*arr = na;
 		*cap = ns;

@@ -326,9 +326,19 @@ static int write_summary(vm_run *r, const char *status, char *msg, int len)
 	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
 	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);
 	if (!f)
-		return VM_EIO;
-	vm_summary_write(&r->sum, f);
-	return vm_outdir_commit(r->out, f, 0, msg, len);
+		return vm_io_code();
+	int lost = r->sum.lost;
+	if (lost) /* values are missing: what is true, never a summary short of some */
+		fprintf(f, "{\"vmflow_summary\": 1,\n \"status\": \"interrupted\",\n \"stopped_by\": "
+			"\"out of memory: values of the summary were lost (stderr says where the run "
+			"stopped)\"}\n");
+	else
+		vm_summary_write(&r->sum, f);
+	if (vm_outdir_commit(r->out, f, 0, msg, len))
+		return vm_io_code();
+	if (lost)
+		snprintf(msg, len, "out of memory: values of the summary were lost");
+	return lost ? VM_ENOMEM : VM_OK;
 }
 
 /* The error that ended the run, for its summary: the last one said before the wrap-up
@@ -394,6 +404,12 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 			rc = frc;
 	}
 	r->nobs = 0;
+	/* the observers' figures are in: a summary short of some is not the run's */
+	if (r->sum.lost && (rc == VM_OK || rc == VM_EINTERRUPT)) {
+		vm_diag_add(d, "%s: error: out of memory: values of the summary were lost",
+			    r->pl->file);
+		rc = VM_ENOMEM;
+	}
 	if (r->o.outdir) {
 		char msg[1500];
 		if (r->t1log && (fflush(r->t1log) || ferror(r->t1log))) {
@@ -410,9 +426,10 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 					     t1->threshold, t1->turnover, wmsg, sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
-		if (vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {
+		int src = vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg);
+		if (src) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
-			rc = rc ? rc : VM_EIO;
+			rc = rc ? rc : src == VM_ENOMEM ? src : VM_EIO;
 		}
 		/* stopped by its machine, not by the run: out of memory, a file it could not
 		 * write (a disk full): "interrupted" like a signal, as a rerun in a sound
@@ -439,12 +456,14 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 				      "(--overwrite)", have ? r->o.outdir : "");
 		}
 		/* last: summary.json's "finished" is a sweep's mark that the run is done */
-		if (write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
-				     : rc                           ? "failed"
-				     : early                        ? "stopped"
-								    : "finished", msg, sizeof msg)) {
-			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
-			rc = rc ? rc : VM_EIO;
+		int wrc = write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
+					  : rc                           ? "failed"
+					  : early                        ? "stopped"
+									 : "finished", msg, sizeof msg);
+		if (wrc) {
+			vm_diag_add(d, "%s: error: %s/summary.json: %s", r->pl->file, r->o.outdir,
+				    msg);
+			rc = rc ? rc : wrc;
 		}
 	}
 	return rc;

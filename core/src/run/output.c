@@ -18,6 +18,17 @@ static vm_outdir *folder(vm_ctx *ctx)
 	return o;
 }
 
+/* A failure of the folder's call just made, said through the plugin's error hook with its
+ * code; one for want of memory is remembered, so that the VM_EIO the observer returns
+ * (output.h) is taken for what it was (vm_run_fail) */
+static int said(vm_ctx *ctx, const char *msg)
+{
+	int code = vm_io_code();
+	if (code == VM_ENOMEM)
+		((vm_run *)ctx->core)->io_nomem = 1;
+	return ctx->host->error(ctx, code, "%s", msg);
+}
+
 int vm_output_resuming(vm_ctx *ctx)
 {
 	return ctx->core ? ((vm_run *)ctx->core)->resuming : 0;
@@ -35,7 +46,7 @@ FILE *vm_output_open(vm_ctx *ctx, const char *name, const char *header)
 				       msg, sizeof msg)
 		    : NULL;
 	if (o && !f)
-		ctx->host->error(ctx, VM_EIO, "%s", msg);
+		said(ctx, msg);
 	if (!f)
 		return NULL;
 	if (!resuming && header && ftell(f) == 0)
@@ -80,10 +91,8 @@ int vm_output_dir(vm_ctx *ctx, const char *name)
 	vm_outdir *o = folder(ctx);
 	if (!o)
 		return VM_EIO;
-	if (vm_outdir_mkdir(o, name, msg, sizeof msg)) {
-		ctx->host->error(ctx, VM_EIO, "%s", msg);
-		return VM_EIO;
-	}
+	if (vm_outdir_mkdir(o, name, msg, sizeof msg))
+		return said(ctx, msg);
 	return VM_OK;
 }
 
@@ -93,7 +102,7 @@ FILE *vm_output_create(vm_ctx *ctx, const char *name)
 	vm_outdir *o = folder(ctx);
 	FILE *f = o ? vm_outdir_create(o, name, msg, sizeof msg) : NULL;
 	if (o && !f)
-		ctx->host->error(ctx, VM_EIO, "%s", msg);
+		said(ctx, msg);
 	return f;
 }
 
@@ -103,10 +112,8 @@ int vm_output_commit(vm_ctx *ctx, FILE *f)
 	vm_outdir *o = folder(ctx);
 	if (!o)
 		return VM_EIO;
-	if (vm_outdir_commit(o, f, 0, msg, sizeof msg)) {
-		ctx->host->error(ctx, VM_EIO, "%s", msg);
-		return VM_EIO;
-	}
+	if (vm_outdir_commit(o, f, 0, msg, sizeof msg))
+		return said(ctx, msg);
 	return VM_OK;
 }
 
@@ -126,7 +133,7 @@ int vm_run_write_state(vm_run *r, const char *name, const vm_mesh *m, double t, 
 	for (int with_fv = 1; with_fv >= 0; with_fv--) {
 		FILE *f = vm_outdir_create(r->out, name, msg, len);
 		if (!f)
-			return VM_EIO;
+			return vm_io_code();
 		int rc = vm_state_fwrite(f, m, t, with_fv);
 		if (rc == VM_ENUMERIC) {
 			vm_outdir_discard(r->out, f);

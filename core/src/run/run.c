@@ -93,6 +93,10 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	vm_run *r = calloc(1, sizeof *r);
 	char err[1024];
 	int rc;
+	if (!r) {
+		vm_diag_add(d, "%s: error: out of memory for the run", pl->file);
+		return VM_ENOMEM;
+	}
 	r->pl = pl;
 	r->o = *o;
 	r->ctx.host = &vm_host_table;
@@ -104,7 +108,9 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	vm_rng_seed(&r->rng, (uint64_t)pl->seed);
 	const vm_stage *st0 = &pl->stages[0];
 	if (!(r->pool = vm_pool_new(pl->threads))) {
-		vm_diag_add(d, "%s: error: threads: cannot start %d threads", pl->file, pl->threads);
+		vm_diag_add(d, "%s: error: threads: cannot start %d thread%s (out of memory, or "
+			    "the process's limit on threads)", pl->file, pl->threads,
+			    pl->threads == 1 ? "" : "s");
 		rc = VM_ENOMEM;
 		goto fail;
 	}

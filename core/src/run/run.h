@@ -69,6 +69,8 @@ typedef struct vm_summary {
 	char **keys, **vals; /* vals[i] NULL: a number, num[i], not yet written out */
 	double *num;
 	int n;
+	int lost; /* a value could not be kept for want of memory: the summary is not whole,
+		     and is never written out or checkpointed as if it were (loop.c) */
 } vm_summary;
 /* json is a JSON value's text; a key put again is replaced where it stands. */
 void vm_summary_put(vm_summary *s, const char *key, const char *json);

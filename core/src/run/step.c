@@ -218,16 +218,23 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	}
 	if (n == 0)
 		return VM_OK;
+	/* a rewired junction that could not be noted (out of memory for the list): the
+	 * factor would be made anew for all of them, whose round-off is not the update's,
+	 * and the run would go on quietly off its trajectory: it stops instead, as out of
+	 * memory anywhere does (its last checkpoint is before this step) */
+	if (r->nchg != 2 * n && r->dissipation.slot->p->topology) {
+		vm_diag_add(d, "%s: error: T1 pass at step %ld: out of memory for the list of "
+			    "the junctions it rewired", r->pl->file, r->ctx.step);
+		return VM_ENOMEM;
+	}
 	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
 	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
 	int rc = confine(r, d, 0);
 	if (rc || !r->dissipation.slot->p->topology)
 		return rc;
-	/* the list of rewired junctions, unless one was lost (out of memory): then all */
-	int all = r->nchg != 2 * n;
+	/* the list of rewired junctions (whole: above) */
 	r->caller = r->dissipation.slot->p->name;
-	rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx,
-						  all ? NULL : r->chg, all ? 0 : r->nchg);
+	rc = r->dissipation.slot->p->topology(r->dissipation.state, &r->ctx, r->chg, r->nchg);
 	r->tm.topology += vm_now() - w1;
 	return rc ? vm_run_fail(r, d, r->dissipation.slot, "topology", rc) : VM_OK;
 }

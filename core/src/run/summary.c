@@ -27,8 +27,10 @@ static int slot(vm_summary *s, const char *key)
 	if (x)
 		s->num = x;
 	char *name = x ? strdup(key) : NULL;
-	if (!name)
+	if (!name) {
+		s->lost = 1;
 		return -1;
+	}
 	s->keys[s->n] = name;
 	s->vals[s->n] = NULL;
 	s->num[s->n] = 0;
@@ -41,8 +43,10 @@ void vm_summary_put(vm_summary *s, const char *key, const char *json)
 	if (i < 0)
 		return;
 	char *v = strdup(json);
-	if (!v)
+	if (!v) {
+		s->lost = 1;
 		return;
+	}
 	free(s->vals[i]);
 	s->vals[i] = v;
 }

@@ -271,6 +271,16 @@ static inline int fr_factor_ordering(int method)
 	return method == FR_TREE ? CHOLMOD_GIVEN : method;
 }
 
+/* 1 if CHOLMOD's analysis L used another ordering than the nesdis asked (a CHOLMOD
+ * number): nesdis out of memory falls back to AMD, saying nothing (status OK), and a
+ * factor of another ordering has another round-off: the run would go on off its
+ * trajectory, where out of memory is to stop it (docs/reliability.md). Not for metis,
+ * which CHOLMOD also swaps for AMD by design (Common->metis_memory). */
+static inline int fr_ordering_fell_back(const cholmod_factor *L, int asked)
+{
+	return asked == CHOLMOD_NESDIS && L->ordering != asked;
+}
+
 /* refactorize.c: VM_OK, FR_PIVOT (*minor: the row) or VM_ENOMEM */
 int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int *minor);
 

@@ -212,6 +212,8 @@ int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm)
 	cholmod_factor *S = cholmod_analyze_p(A, given, NULL, 0, &s->cc);
 	free(given);
 	cholmod_free_sparse(&A, &s->cc);
+	if (S && fr_ordering_fell_back(S, given ? CHOLMOD_GIVEN : method))
+		cholmod_free_factor(&S, &s->cc);
 	if (!S)
 		return VM_ENOMEM;
 	memcpy(perm, S->Perm, s->n * sizeof(int));

@@ -24,6 +24,11 @@ int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int 
 		s->cc.method[0].ordering = method;
 		s->L = cholmod_analyze(A, &s->cc);
 	}
+	if (s->L && fr_ordering_fell_back(s->L, perm ? CHOLMOD_GIVEN : method)) {
+		cholmod_free_factor(&s->L, &s->cc);
+		cholmod_free_sparse(&A, &s->cc);
+		return VM_ENOMEM;
+	}
 	int ok = s->L && cholmod_factorize(A, s->L, &s->cc);
 	cholmod_free_sparse(&A, &s->cc);
 	if (!ok && s->cc.status == CHOLMOD_OUT_OF_MEMORY) { /* not M's fault */

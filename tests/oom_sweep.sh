@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# Out of memory anywhere in a run (tests/failalloc.c fails one allocation of malloc, calloc
+# or realloc, the N-th, and then every one from the N-th on, for N across all a short run
+# makes: tests/data/oom_run.yaml). Whatever fails, vmflow never crashes, and
+#   - a run that exits 0 wrote exactly what the run without failures wrote (nothing lost
+#     quietly: a sample, a T1 row, a checkpoint);
+#   - a run that exits 1 either never started (said so, and left no summary) or ended
+#     "interrupted" with stopped_by naming memory (a rerun in a sound machine goes on),
+#     never "failed" or a disk full;
+#   - no file of the folder holds NaN, every JSON file parses, no temporary is left
+#     under a final name.
+# The same for the run started from a state file (--state: the state reader's allocations,
+# the first STATE_N of that run's, every 13th).
+# usage: oom_sweep.sh BUILD_DIR SOURCE_DIR [STRIDE] (every STRIDE-th N; 1: all of them)
+set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+B=$(cd "$1" && pwd) S=$2 V=$B/vmflow STRIDE=${3:-37}
+PY=/usr/bin/python3; [ -x $PY ] || PY=python3
+SO=$B/tests/failalloc.so
+CFG=$S/tests/data/oom_run.yaml
+[ -f "$SO" ] || skip "no $SO"
+grep -q "^VMFLOW_ASAN:BOOL=ON" "$B/CMakeCache.txt" 2>/dev/null && skip "an ASAN build has its own allocator"
+
+# the reference: no failure; it counts the allocations
+ARGS=()
+VMFLOW_ALLOC_COUNT=$T/count LD_PRELOAD=$SO $V run "$CFG" -o "$T/ref" -q >"$T/ref.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/ref/summary.json" && ok || { bad "the reference run: $(tail -3 "$T/ref.log")"; finish; }
+n=$(cat "$T/count")
+[ "$n" -gt 1000 ] && ok || bad "the reference run made only $n allocations: is failalloc.so preloaded?"
+
+# the run's outputs, comparable: the figures of the wall clock left out
+same_as_ref() {
+	$PY - "$T/ref" "$1" <<'PY'
+import json, os, sys
+ref, got = sys.argv[1:]
+clock = {"wall_seconds", "replay_seconds", "steps_per_second"}
+def files(d):
+    out = set()
+    for root, _, names in os.walk(d):
+        for f in names:
+            out.add(os.path.relpath(os.path.join(root, f), d))
+    return out - {".vmflow.lock", ".vmflow-files", "checkpoint"}
+a, b = files(ref), files(got)
+if a != b:
+    sys.exit("files differ: %s" % sorted(a ^ b))
+for f in sorted(a):
+    x = open(os.path.join(ref, f), "rb").read()
+    y = open(os.path.join(got, f), "rb").read()
+    if f == "summary.json":
+        x, y = ({k: v for k, v in json.loads(t).items() if k not in clock} for t in (x, y))
+    elif f == "log.csv":
+        x, y = ([l.split(b",")[:8] for l in t.splitlines()] for t in (x, y))
+    if x != y:
+        sys.exit("%s differs" % f)
+PY
+}
+
+# what any folder must be, however its run ended
+sound_folder() {
+	$PY - "$1" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+for root, _, names in os.walk(d):
+    for f in names:
+        p = os.path.join(root, f)
+        if f.endswith(".tmp"):
+            continue  # a temporary is listed in .vmflow-files: --resume, --overwrite clear it
+        t = open(p, "rb").read()
+        if f != "checkpoint" and (b"nan" in t.lower() or b"inf," in t.lower()):
+            sys.exit("%s holds a non-finite value" % p)
+        if f.endswith(".json"):
+            try:
+                json.loads(t)
+            except ValueError as e:
+                sys.exit("%s does not parse: %s" % (p, e))
+PY
+}
+
+# one run with allocation N failing (MODE "": that one; "+": it and all after)
+try() {
+	local N=$1 mode=$2 d=$T/r$1$2
+	VMFLOW_FAIL_ALLOC=$N$mode LD_PRELOAD=$SO $V run "$CFG" -o "$d" -q "${ARGS[@]}" >"$d.log" 2>&1
+	local rc=$?
+	local what="allocation $N$mode${ARGS[*]:+ (${ARGS[*]})}"
+	if [ $rc -ge 2 ]; then
+		bad "$what: exit $rc: $(tail -2 "$d.log")"
+		return
+	fi
+	if [ $rc = 0 ]; then
+		local why
+		why=$(same_as_ref "$d") && ok || bad "$what: exit 0, but $why"
+	elif [ -f "$d/summary.json" ]; then
+		grep -q '"status": "interrupted"' "$d/summary.json" &&
+			grep -q '"stopped_by": "out of memory' "$d/summary.json" && ok ||
+			bad "$what: $(grep -E '"status"|"stopped_by"' "$d/summary.json" | tr -d '\n'); $(grep -m1 error: "$d.log")"
+	elif [ -e "$d/pipeline.resolved.yaml" ]; then
+		# ran, and could not write its summary at the end: said so, for memory
+		grep -qE "error: .*summary.json: .*(out of memory|Cannot allocate memory)" "$d.log" && ok ||
+			bad "$what: exit 1, no summary and no word of memory: $(tail -2 "$d.log")"
+	else
+		# never started: said why, and left nothing of its own
+		grep -q "error" "$d.log" && ok || bad "$what: exit 1 and no summary, no error said: $(tail -2 "$d.log")"
+		[ ! -e "$d" ] || [ -z "$(ls -A "$d" | grep -v '^\.vmflow')" ] && ok ||
+			bad "$what: a run that never started left $(ls -A "$d" | tr '\n' ' ')"
+	fi
+	[ -d "$d" ] && { local s; s=$(sound_folder "$d") && ok || bad "$what: $s"; }
+	rm -rf "$d" "$d.log"
+}
+
+for ((N = 1; N <= n; N += STRIDE)); do
+	try $N ""
+done
+# memory gone for good, from a few points of the run on
+for N in $((n / 4)) $((n / 2)) $((3 * n / 4)) $((n - 50)) $((n - 5)); do
+	try $N +
+done
+
+# from a state file: its reader's allocations come first
+cp "$T/ref/states/state_000000100.json" "$T/start.json" # t = 1
+ARGS=(--state "$T/start.json")
+rm -rf "$T/ref"
+LD_PRELOAD=$SO $V run "$CFG" -o "$T/ref" -q "${ARGS[@]}" >"$T/ref.log" 2>&1 &&
+	grep -q '"status": "finished"' "$T/ref/summary.json" && ok || { bad "the reference run from a state: $(tail -3 "$T/ref.log")"; finish; }
+STATE_N=${STATE_N:-300}
+for ((N = 1; N <= STATE_N; N += 13)); do
+	try $N ""
+done
+finish
