@@ -25,7 +25,7 @@ endforeach()
 target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
-foreach(bad nosym newabi badmajor oldabi abi20 abi23 prepctx prepold rnginit nocompute failinit prescribed nanforce freebox say)
+foreach(bad nosym newabi badmajor oldabi abi20 abi23 prepctx prepold rnginit nocompute failinit prescribed nanforce freebox say readback)
   add_library(test_${bad} MODULE plugins/${bad}.c)
   target_link_libraries(test_${bad} PRIVATE vmflow)
   set_target_properties(test_${bad} PROPERTIES PREFIX "" OUTPUT_NAME ${bad}
@@ -39,6 +39,13 @@ endforeach()
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME out_of_tree_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME hostile_plugins COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_plugins.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# an allocator that fails on purpose, preloaded into runs by tests/oom_sweep.sh
+add_library(failalloc MODULE failalloc.c)
+set_target_properties(failalloc PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(failalloc PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(test_plugins failalloc)
+add_test(NAME oom_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/oom_sweep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(oom_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME hostile_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # the core's layers include forwards only (core/src/base/base.h)
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})

@@ -326,13 +326,51 @@ static int write_summary(vm_run *r, const char *status, char *msg, int len)
 	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
 	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);
 	if (!f)
-		return VM_EIO;
-	vm_summary_write(&r->sum, f);
-	return vm_outdir_commit(r->out, f, 0, msg, len);
+		return vm_io_code();
+	int lost = r->sum.lost;
+	if (lost) /* values are missing: what is true, never a summary short of some */
+		fprintf(f, "{\"vmflow_summary\": 1,\n \"status\": \"interrupted\",\n \"stopped_by\": "
+			"\"out of memory: values of the summary were lost (stderr says where the run "
+			"stopped)\"}\n");
+	else
+		vm_summary_write(&r->sum, f);
+	if (vm_outdir_commit(r->out, f, 0, msg, len))
+		return vm_io_code();
+	if (lost)
+		snprintf(msg, len, "out of memory: values of the summary were lost");
+	return lost ? VM_ENOMEM : VM_OK;
+}
+
+/* The error that ended the run, for its summary: the last one said before the wrap-up
+ * (n0 messages) when the run came to it failing, else the first the wrap-up said; its
+ * text after "error: " (it names the file, the plugin, the step), or NULL. */
+static const char *cause(const vm_diag *d, int n0, int before)
+{
+	for (int k = 0; k < d->n; k++) {
+		int i = before ? n0 - 1 - k : n0 + k;
+		if (i < 0 || i >= d->n)
+			break;
+		const char *e = strstr(d->msg[i], ": error: ");
+		if (e)
+			return e + 9;
+	}
+	return NULL;
+}
+
+/* "stopped_by": what, then the cause said on stderr (its first 600 characters) */
+static void put_stopped_by(vm_run *r, const char *what, const char *why)
+{
+	char buf[1024];
+	if (why)
+		snprintf(buf, sizeof buf, "%s: %.600s%s", what, why, strlen(why) > 600 ? "..." : "");
+	else
+		snprintf(buf, sizeof buf, "%s (stderr says where)", what);
+	vm_summary_put_text(&r->sum, "stopped_by", buf);
 }
 
 int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 {
+	const int n0 = d->n, failing = rc != VM_OK && rc != VM_EINTERRUPT;
 	/* ended before the last stage's end: by --max-steps (cut), or by the caller of a
 	 * session closing it early */
 	int early = r->ctx.t < r->ctx.t_end;
@@ -366,6 +404,12 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 			rc = frc;
 	}
 	r->nobs = 0;
+	/* the observers' figures are in: a summary short of some is not the run's */
+	if (r->sum.lost && (rc == VM_OK || rc == VM_EINTERRUPT)) {
+		vm_diag_add(d, "%s: error: out of memory: values of the summary were lost",
+			    r->pl->file);
+		rc = VM_ENOMEM;
+	}
 	if (r->o.outdir) {
 		char msg[1500];
 		if (r->t1log && (fflush(r->t1log) || ferror(r->t1log))) {
@@ -382,38 +426,44 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 					     t1->threshold, t1->turnover, wmsg, sizeof wmsg)));
 		const vm_mesh *fm = use_good ? r->good : r->m;
 		double ft = use_good ? r->good_t : r->ctx.t;
-		if (vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg)) {
+		int src = vm_run_write_state(r, "state_final.json", fm, ft, msg, sizeof msg);
+		if (src) {
 			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
-			rc = rc ? rc : VM_EIO;
+			rc = rc ? rc : src == VM_ENOMEM ? src : VM_EIO;
 		}
 		/* stopped by its machine, not by the run: out of memory, a file it could not
-		 * write or read (a disk full): "interrupted" like a signal, as a rerun in a sound
+		 * write (a disk full): "interrupted" like a signal, as a rerun in a sound
 		 * machine goes on from the checkpoint; "failed" is an error of the run's own (a
 		 * defect, a step, a plugin), which a rerun repeats and a sweep keeps as the
-		 * run's result */
+		 * run's result, and so is a file that is there and cannot be read (VM_EREAD:
+		 * not a regular file, changed while read): a rerun reads it again. stopped_by
+		 * names the file (the error that ended the run, as stderr said it). */
 		int machine = rc == VM_ENOMEM || rc == VM_EIO;
+		const char *why = cause(d, n0, failing);
+		if (rc == VM_EREAD)
+			put_stopped_by(r, "a file that could not be read", why);
 		if (machine) {
-			vm_summary_put_text(&r->sum, "stopped_by", rc == VM_ENOMEM
-					    ? "out of memory (vmflow.log or stderr says where)"
-					    : "a file that could not be written or read (disk full? "
-					      "vmflow.log or stderr says which)");
+			put_stopped_by(r, rc == VM_ENOMEM ? "out of memory"
+					  : "a file that could not be written (disk full?)", why);
 			char ck[4200];
 			snprintf(ck, sizeof ck, "%s/checkpoint", r->o.outdir);
 			int have = access(ck, F_OK) == 0;
 			vm_diag_add(d, "%s: note: stopped by the machine (%s), not by the run: %s%s",
 				    r->pl->file, rc == VM_ENOMEM ? "out of memory" : "a file it "
-				    "could not write or read", have ? "the last checkpoint is intact: "
+				    "could not write", have ? "the last checkpoint is intact: "
 				    "once there is room, continue with: vmflow run --resume "
 				    : "there is no checkpoint: once there is room, run it again "
 				      "(--overwrite)", have ? r->o.outdir : "");
 		}
 		/* last: summary.json's "finished" is a sweep's mark that the run is done */
-		if (write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
-				     : rc                           ? "failed"
-				     : early                        ? "stopped"
-								    : "finished", msg, sizeof msg)) {
-			vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
-			rc = rc ? rc : VM_EIO;
+		int wrc = write_summary(r, rc == VM_EINTERRUPT || machine ? "interrupted"
+					  : rc                           ? "failed"
+					  : early                        ? "stopped"
+									 : "finished", msg, sizeof msg);
+		if (wrc) {
+			vm_diag_add(d, "%s: error: %s/summary.json: %s", r->pl->file, r->o.outdir,
+				    msg);
+			rc = rc ? rc : wrc;
 		}
 	}
 	return rc;
