@@ -52,6 +52,10 @@ def main():
             g["none"]["C_v"] += 1
             g["none"]["C_Q"] += 1
             continue
+        missing = [c for c in ("R", "C_v", "C_Q") if c not in t]
+        if missing:
+            raise vmflow.Error("%s: correlations.csv has no column %s (columns: %s)"
+                               % (r.folder, ", ".join(missing), ", ".join(t)))
         for c in ("C_v", "C_Q"):
             ell, why = analysis.correlation_length_why(t["R"], t[c], c)
             if ell is None:

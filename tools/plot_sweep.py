@@ -85,7 +85,8 @@ def main():
         elif a.corr:
             plot.sweep_correlations(runs, a.group, ax)
         elif a.threshold:
-            plot.threshold(runs, a.x, a.group, ax)
+            plot.threshold(runs, a.x, a.group, ax,
+                           warn=lambda m: print("plot_sweep: " + m, file=sys.stderr))
         else:
             plot.sweep_values(runs, a.x, a.y, a.group, ax, absolute=a.abs)
     except vmflow.Error as e:

@@ -10,7 +10,8 @@ COARSE.yaml is the coarse sweep file; RESULTS_DIR holds its sweep.tsv and result
 campaign's harvested folder, docs/data/study/NAME, or the sweep folder itself after
 `vmflow sweep collect`). Every run of sweep.tsv must have ended: a bracket drawn from part
 of the seeds would move when the rest land. A run that failed in an error of its own (status
-"failed": a sweep does not run it again) is left out of the brackets and named. Prints each group's bracket; a group whose
+"failed": a sweep does not run it again) is left out of the brackets and named, and so is a
+finished run without a classification ("undetermined"). Prints each group's bracket; a group whose
 threshold lies outside the coarse grid is named and gets no points (widen the grid).
 Needs PyYAML (Debian: python3-yaml)."""
 import argparse
@@ -80,8 +81,16 @@ def main():
             return float(text)
         except ValueError:
             return text
+    # a finished run with no class (summary.json's "undetermined": too few samples in its
+    # window) measured nothing: no vote against, so left out of the brackets and named
+    unclassed = sorted(n for n, r in done.items() if r.get("classification") not in _analysis.CLASSES)
+    if unclassed:
+        print("left out of the brackets: %d run%s without a classification (%s): measured nothing"
+              % (len(unclassed), "" if len(unclassed) == 1 else "s", ", ".join(unclassed)))
     groups = {}
     for r in done.values():
+        if r["name"] in unclassed:
+            continue
         x = value(r[a.x])
         if not isinstance(x, float):
             fail("%s: run %s has %s = %r: expected a number" % (a.results, r["name"], a.x, r[a.x]))

@@ -13,8 +13,9 @@ usage: threshold_table.py SWEEP_DIR | RUN_DIR... --x COL [--group COL]... [--whe
 the smallest x at which most seeds are motile (ballistic or sub-ballistic: MSD(T/2) >= 1).
 
 SWEEP_DIR, RUN_DIR, COL and --where as for tools/plot_sweep.py (the same runs: one that
-did not finish is named and left out; the refining sweep's runs and the coarse ones may be
-given together). A threshold outside the grid is said (at or below the smallest x, above
+did not finish is named and left out, and so is one without a classification, which
+measured nothing and is no vote against; the refining sweep's runs and the coarse ones may
+be given together). A threshold outside the grid is said (at or below the smallest x, above
 the largest), never given a bracket it does not have; a spread is given only when every
 seed's threshold lies inside the grid. Needs numpy, pandas and PyYAML (Debian:
 python3-numpy python3-pandas python3-yaml)."""
@@ -48,19 +49,15 @@ def main():
     def counts(r):
         c = r.summary.get("classification")
         return c in ("ballistic", "sub-ballistic") if a.motile else c == "ballistic"
-    runs = plot.sweep_runs(a.runs, a.where, warn=lambda m: print("threshold_table: " + m, file=sys.stderr))
+    warn = lambda m: print("threshold_table: " + m, file=sys.stderr)  # noqa: E731
+    runs = plot.classified(plot.sweep_runs(a.runs, a.where, warn=warn), warn)
     if not runs:
         print("threshold_table: no usable runs", file=sys.stderr)
         return 1
     groups = collections.defaultdict(list)
     for r in runs:
-        x = r.col(a.x)
-        try:
-            x = float(x)
-        except ValueError:
-            raise vmflow.Error("%s: %s = %r: expected a number" % (r.folder, a.x, x)) from None
         groups[tuple(r.col(c) for c in a.group)].append(
-            (r.col("seed"), x, counts(r)))
+            (r.col("seed"), plot._x(r, a.x), counts(r)))
     head = list(a.group) + [
         "runs", "threshold", "grid step there", "seeds %s at each x" % ("motile" if a.motile else "ballistic"), "each seed's threshold",
         "seeds' spread"]

@@ -110,7 +110,10 @@ def test_correlation_length_why_gives_a_reason_never_the_table_end():
     assert ell is None and "C_v stays above 1/e to the table's last bin (C_v(3) = 0.6)" in why, why
     # an empty table (the observer's window never reached, or no pairs)
     ell, why = correlation_length_why([], [], "C_Q")
-    assert ell is None and "no bin of the table has pairs" in why
+    assert ell is None and "no bin of the table has a value of C_Q" in why
+    # a table whose every value is NaN (rows, but no pairs anywhere) is said the same way
+    ell, why = correlation_length_why([0, 1, 2], [float("nan")] * 3, "C_v")
+    assert ell is None and "no bin of the table has a value of C_v" in why and "NaN" in why, why
     # empty bins at the end (a box smaller than r_max: no pairs there) are not the end
     ell, why = correlation_length_why([0, 1, 2, 3], [1.0, 0.9, 0.5, float("nan")], "C_v")
     assert ell is None and "C_v(2) = 0.5" in why
@@ -222,3 +225,97 @@ def test_profile_norm_scales_each_curve_and_where_names_a_missing_column(tmp_pat
     p = _tool("plot_sweep.py", *sorted((tmp_path / "sw" / "runs").iterdir()), "--profile", "--x",
               "forces.1.zeta", "--where", "start=flow", "-o", out)
     assert p.returncode == 1 and "plot_sweep: error: " in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def _class_run(sw, name, seed, cls, rows):
+    """a run folder under sw/runs with a summary of that classification (None: no key)"""
+    d = sw / "runs" / name
+    d.mkdir(parents=True)
+    s = {"vmflow_summary": 1, "status": "finished", "seed": seed}
+    if cls is not None:
+        s["classification"] = cls
+    import json
+    (d / "summary.json").write_text(json.dumps(s))
+    return d
+
+
+def test_threshold_tools_leave_out_a_run_without_a_class_never_count_it_against(tmp_path):
+    # two seeds: at 0.03 seed 1 is ballistic and seed 2 measured nothing (undetermined: too
+    # few samples in its window); counted as "not ballistic" it made 1 of 2, no majority,
+    # and moved the threshold to (0.03, 0.04]; at 0.04 seed 2 has no classification at all
+    sw = tmp_path / "sweep"
+    rows = []
+    for z, classes in (("0.02", ("non-motile", "non-motile")), ("0.03", ("ballistic", "undetermined")),
+                       ("0.04", ("ballistic", None))):
+        for seed, c in zip((1, 2), classes):
+            name = "zeta=%s_seed=%d" % (z, seed)
+            rows.append({"name": name, "forces.1.zeta": z, "seed": seed, "status": "finished",
+                         "classification": c or ""})
+            _class_run(sw, name, seed, c, rows)
+    _write(str(sw), "sweep.tsv", [{k: r[k] for k in ("name", "forces.1.zeta", "seed")} for r in rows])
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta")
+    assert p.returncode == 0, p.stderr
+    assert "| 4 | (0.02, 0.03] | 0.01 | 0/2 at 0.02, 1/1 at 0.03, 1/1 at 0.04 |" in p.stdout, p.stdout
+    assert ("leaving out %s: its classification is 'undetermined'" % (sw / "runs" / "zeta=0.03_seed=2")) in p.stderr, p.stderr
+    assert "zeta=0.04_seed=2: its classification is missing" in p.stderr, p.stderr
+    # the figure's threshold: the same runs, the same rule
+    from vmflow import plot
+    said = []
+    ax = plot.threshold(plot.sweep_runs([str(sw)]), "forces.1.zeta", ["seed"], warn=said.append)
+    assert len(said) == 2 and all("counts for no threshold" in s for s in said), said
+    # drawn against a whole-number group (here the seed; a width Ny in experiment 3): seed
+    # 1 flows from 0.03, seed 2 has no threshold left in the grid (NaN: no point)
+    (line,) = ax.get_lines()
+    assert list(line.get_xdata()) == [1, 2] and line.get_ydata()[0] == 0.03 and math.isnan(line.get_ydata()[1])
+    # the refining sweep's planner: left out and named, the bracket drawn from the rest
+    coarse = tmp_path / "coarse.yaml"
+    coarse.write_text("vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, values: [0.02, 0.03, 0.04]}\n"
+                      "  - {key: forces.0.p0, values: [3.85]}\nseeds: 2\n"
+                      % os.path.join(SRC, "configs", "channel_internal.yaml"))
+    _write(str(sw), "results.csv", [dict(r, **{"forces.0.p0": "3.85"}) for r in rows])
+    p = _tool("refine_threshold.py", coarse, sw, "--x", "forces.1.zeta", "--group", "forces.0.p0",
+              "-o", tmp_path / "refine.yaml")
+    assert p.returncode == 0, p.stderr
+    assert "left out of the brackets: 2 runs without a classification (zeta=0.03_seed=2, zeta=0.04_seed=2)" in p.stdout, p.stdout
+    assert "forces.0.p0 = 3.85: threshold in (0.02, 0.03]" in p.stdout, p.stdout
+
+
+def test_sweep_tools_say_what_is_wrong_with_their_input_never_a_traceback(tmp_path):
+    from vmflow import plot
+    from vmflow.errors import Error
+    # a text column as the x of a threshold or an axis
+    sw = tmp_path / "sw"
+    for z in ("0.02", "0.04"):
+        _class_run(sw, "zeta=%s_seed=1" % z, 1, "ballistic", None)
+    _write(str(sw), "sweep.tsv", [{"name": "zeta=%s_seed=1" % z, "start": "flow", "forces.1.zeta": z, "seed": 1}
+                                  for z in ("0.02", "0.04")])
+    out = tmp_path / "f.png"
+    for mode in (["--threshold", "--group", "forces.1.zeta"], ["--y", "seed"]):
+        p = _tool("plot_sweep.py", sw, "--x", "start", *mode, "-o", out)
+        assert p.returncode == 1 and "start = 'flow': expected a number" in p.stderr, p.stderr
+        assert "Traceback" not in p.stderr
+    p = _tool("threshold_table.py", sw, "--x", "start")
+    assert p.returncode == 1 and "start = 'flow': expected a number" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    # a NaN x has no place on a grid
+    _write(str(sw), "sweep.tsv", [{"name": "zeta=%s_seed=1" % z, "forces.1.zeta": z if z == "0.02" else "nan", "seed": 1}
+                                  for z in ("0.02", "0.04")])
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta")
+    assert p.returncode == 1 and "forces.1.zeta = 'nan': expected a finite number" in p.stderr, p.stderr
+    # a correlations.csv without a column the table reads
+    c = tmp_path / "c"
+    _corr_run(c, "a", 1, [0, 1, 2], [1, 0.5, 0.1], [1, 0.2, 0.1])
+    with open(c / "runs" / "a" / "correlations.csv", "w") as f:
+        f.write("R,C_v\n0,1\n1,0.5\n2,0.1\n")
+    p = _tool("correlation_table.py", c / "runs" / "a")
+    assert p.returncode == 1 and "correlations.csv has no column C_Q (columns: R, C_v)" in p.stderr, p.stderr
+    p = _tool("plot_sweep.py", c / "runs" / "a", "--corr", "-o", out)
+    assert p.returncode == 1 and "correlations.csv has no column C_Q" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    # row profiles of channels of different widths at one x do not average silently
+    pr = tmp_path / "pr"
+    for seed, n in ((1, 4), (2, 6)):
+        d = _class_run(pr, "s%d" % seed, seed, "ballistic", None)
+        with open(d / "profile_rows.csv", "w") as f:
+            f.write("row,y,samples,vx\n" + "".join("%d,%g,10,0.01\n" % (i, i + 0.5) for i in range(n)))
+    _write(str(pr), "sweep.tsv", [{"name": "s%d" % s, "forces.1.zeta": "0.05", "seed": s} for s in (1, 2)])
+    with pytest.raises(Error, match="different numbers of rows"):
+        plot.sweep_profile(plot.sweep_runs([str(pr)]), "forces.1.zeta")

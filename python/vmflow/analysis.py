@@ -5,10 +5,17 @@ plots, the tables and the tools that plan a campaign's next sweep agree.
     correlation_length(R, C)       where a correlation C(R) first falls to 1/e
     correlation_length_why(R, C)   the same, or None and the reason there is none
     seed_thresholds(points)        each seed's own threshold: how far the seeds disagree
+    CLASSES                        the three classes a threshold counts (any other is no vote)
 
 docs/model.md ("Thresholds", "Correlations") defines both."""
 import collections
 import math
+
+
+# the classes of docs/model.md ("Classification"); a run with none of them (summary.json's
+# "undetermined": too few samples in the window, or no msd observer) measured nothing, and
+# a threshold that counted it as "not ballistic" would move: the tools leave it out, named
+CLASSES = ("non-motile", "sub-ballistic", "ballistic")
 
 
 Threshold = collections.namedtuple("Threshold", "lo hi")
@@ -65,7 +72,8 @@ def correlation_length_why(R, C, name="C", level=math.exp(-1)):
         return ell, None
     pts = [p for p in _bins(R, C) if p[0] > 0]
     if not pts:
-        return None, "no bin of the table has pairs (an empty correlations.csv)"
+        return None, "no bin of the table has a value of %s (an empty correlations.csv, or " \
+            "every bin empty or NaN)" % name
     r, c = pts[-1]
     return None, "%s stays above 1/e to the table's last bin (%s(%g) = %.3g): the length " \
         "is longer than the table reaches (its r_max, or half the box)" % (name, name, r, c)

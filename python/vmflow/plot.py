@@ -461,6 +461,36 @@ def sweep_runs(paths, where=(), warn=None):
     return runs
 
 
+def _x(run, key):
+    """run's value of key as a finite number for an axis, or vmflow.Error naming the run,
+    the key and the value (a text column such as start, or NaN, has no place on an axis)"""
+    v = run.col(key)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise Error("%s: %s = %r: expected a number (for an axis or a threshold's x)"
+                    % (run.folder, key, v)) from None
+    if x != x or x in (float("inf"), float("-inf")):
+        raise Error("%s: %s = %r: expected a finite number" % (run.folder, key, v))
+    return x
+
+
+def classified(runs, warn=None):
+    """the runs that have one of the study's classes (vmflow.analysis.CLASSES); each other
+    run (summary.json's "undetermined", or no classification: no msd observer) is named
+    through warn and left out, for it measured nothing and a threshold must not count it
+    as "not ballistic"."""
+    kept = []
+    for r in runs:
+        c = r.summary.get("classification")
+        if c in analysis.CLASSES:
+            kept.append(r)
+        elif warn:
+            warn("leaving out %s: its classification is %s, none of %s: it counts for no "
+                 "threshold" % (r.folder, "missing" if c is None else repr(c), ", ".join(analysis.CLASSES)))
+    return kept
+
+
 def _sort_key(v):
     """numbers first, in order, then any other text in order"""
     n = _number(v)
@@ -487,8 +517,8 @@ def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False):
         if isinstance(v, (int, float)):
             v = abs(v) if absolute else v
             key = tuple(r.col(c) for c in group)
-            by[key][float(r.col(x))].append(v)
-            still[key][float(r.col(x))].append(r.summary.get("classification") == "non-motile")
+            by[key][_x(r, x)].append(v)
+            still[key][_x(r, x)].append(r.summary.get("classification") == "non-motile")
     if not by:
         raise Error("no run has a numeric summary value %s: nothing to plot" % y)
     marked = False
@@ -520,7 +550,7 @@ def phase(runs, x, y, ax=None):
     ax = _axes(ax, (5.5, 4))
     cells = collections.defaultdict(list)
     for r in runs:
-        cells[(float(r.col(x)), _number(r.col(y)))].append(r.summary.get("classification") or "?")
+        cells[(_x(r, x), _number(r.col(y)))].append(r.summary.get("classification") or "?")
     if not cells:
         raise Error("no runs to place in the phase diagram")
     ys = sorted({b for _, b in cells}, key=_sort_key)
@@ -545,12 +575,17 @@ def phase(runs, x, y, ax=None):
     return ax
 
 
-def _tables_by(runs, tname, col, key):
-    """each run's table with rows, grouped by key(run); none at all is an error"""
+def _tables_by(runs, tname, col, key, need=()):
+    """each run's table with rows, grouped by key(run); none at all is an error, and so is
+    a table without the columns need (the figure would read them)"""
     by = collections.defaultdict(list)
     for r in runs:
         t = r.arrays(tname)
         if t is not None and len(t.get(col, [])):
+            missing = [c for c in need if c not in t]
+            if missing:
+                raise Error("%s: %s.csv has no column %s (columns: %s)" % (
+                    r.folder, tname, ", ".join(missing), ", ".join(t)))
             by[key(r)].append(t)
     if not by:
         raise Error("no run has %s.csv with rows in column %s (did the sweep run that "
@@ -599,7 +634,8 @@ def sweep_correlations(runs, group=(), ax=None):
     the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
     to the shortest."""
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group))
+    by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group),
+                    need=("C_v", "C_Q"))
     for i, g in enumerate(_groups(by)):
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
@@ -616,26 +652,35 @@ def sweep_correlations(runs, group=(), ax=None):
     return ax
 
 
-def threshold(runs, x, group, ax=None):
+def threshold(runs, x, group, ax=None, warn=None):
     """The threshold of x (e.g. zeta_c): per combination of the groups, the smallest x at
     which most runs are ballistic; against the first group, one curve per value of the
-    others."""
+    others. A run without one of the classes is left out, named through warn
+    (classified())."""
     if not group:
         raise Error("threshold needs a group column for its axis, e.g. forces.0.p0")
     ax = _axes(ax, (5.5, 4))
     cells = collections.defaultdict(list)
-    for r in runs:
+    for r in classified(runs, warn):
         key = tuple(r.col(c) for c in group)
-        cells[key].append((float(r.col(x)), r.summary.get("classification") == "ballistic"))
+        cells[key].append((_x(r, x), r.summary.get("classification") == "ballistic"))
+    if not cells:
+        raise Error("no run has a classification (%s): no threshold to draw" % ", ".join(analysis.CLASSES))
     curves = collections.defaultdict(list)
     for key, pts in cells.items():
         hi = analysis.threshold(pts).hi
         curves[key[1:]].append((_number(key[0]), np.nan if hi is None else hi))
+    drawn = 0
     for rest in _groups(curves):
-        pts = sorted(p for p in curves[rest] if isinstance(p[0], float))
+        # a whole-number group (a width, Ny = 8, 14, 20) is as much an axis as p0 = 3.85
+        pts = sorted(p for p in curves[rest] if isinstance(p[0], (int, float)) and not isinstance(p[0], bool))
+        drawn += len(pts)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
                 label=_group_name(group[1:], rest) or None)
     ax.set_xlabel(name(group[0]))
+    if not drawn:
+        raise Error("--group %s: no run has a number there (%s): the threshold is drawn against "
+                    "it" % (group[0], ", ".join(sorted({str(k[0]) for k in cells}))))
     ax.set_ylabel("threshold %s (smallest ballistic)" % name(x))
     if len(group) > 1:
         ax.legend(fontsize=7)
@@ -649,13 +694,16 @@ def sweep_profile(runs, x, ax=None, norm=False):
     compare (a plug against a parabola; the wall rows' fraction of the middle's)."""
     plt = _plt()
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "profile_rows", "y", lambda r: float(r.col(x)))
+    by = _tables_by(runs, "profile_rows", "y", lambda r: _x(r, x), need=("vx",))
     cmap = plt.get_cmap("viridis")
     xs = sorted(by)
     for i, k in enumerate(xs):
         y = by[k][0]["y"]
-        vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1)
-                         for t in by[k] if len(t["vx"]) == len(y)], axis=0)
+        if any(len(t["vx"]) != len(y) for t in by[k]):
+            raise Error("%s = %g: the runs' row profiles have different numbers of rows (%s): "
+                        "channels of different widths do not average; choose one (--where)"
+                        % (x, k, ", ".join(sorted({"%d" % len(t["vx"]) for t in by[k]}))))
+        vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1) for t in by[k]], axis=0)
         lab = "%s = %g" % (name(x), k)
         if norm:
             top = np.nanmax(vx)
