@@ -16,8 +16,10 @@ SWEEP_DIR, RUN_DIR, COL and --where as for tools/plot_sweep.py (the same runs: o
 did not finish is named and left out, and so is one without a classification, which
 measured nothing and is no vote against; the refining sweep's runs and the coarse ones may
 be given together). A threshold outside the grid is said (at or below the smallest x, above
-the largest), never given a bracket it does not have; a spread is given only when every
-seed's threshold lies inside the grid. Needs numpy, pandas and PyYAML (Debian:
+the largest), never given a bracket it does not have; a spread (the range of the seeds'
+upper ends hi) is given only when every seed's threshold lies inside the grid. Where the
+majority is lost at an x above the threshold (a flow that does not last), a note under the
+table says so; a seed with two runs at one point (the same run given twice) is an error. Needs numpy, pandas and PyYAML (Debian:
 python3-numpy python3-pandas python3-yaml)."""
 import argparse
 import collections
@@ -55,9 +57,17 @@ def main():
         print("threshold_table: no usable runs", file=sys.stderr)
         return 1
     groups = collections.defaultdict(list)
+    where = {}
     for r in runs:
-        groups[tuple(r.col(c) for c in a.group)].append(
-            (r.col("seed"), plot._x(r, a.x), counts(r)))
+        key, seed, x = tuple(r.col(c) for c in a.group), r.col("seed"), plot._x(r, a.x)
+        if (key, seed, x) in where:   # the same point given twice (a sweep and its runs/*)
+            raise vmflow.Error("seed %s has two runs at %s = %g%s (%s, %s): a seed votes once "
+                               "at a point; give each run once" % (
+                                   seed, a.x, x, "".join(", %s = %s" % kv for kv in zip(a.group, key)),
+                                   where[(key, seed, x)], r.folder))
+        where[(key, seed, x)] = r.folder
+        groups[key].append((seed, x, counts(r)))
+    notes = []
     head = list(a.group) + [
         "runs", "threshold", "grid step there", "seeds %s at each x" % ("motile" if a.motile else "ballistic"), "each seed's threshold",
         "seeds' spread"]
@@ -71,6 +81,14 @@ def main():
         for _, x, b in pts:
             at[x].append(b)
         seen = ", ".join("%d/%d at %g" % (sum(at[x]), len(at[x]), x) for x in sorted(at))
+        # the rule takes the smallest x with a majority; a majority lost above it is said
+        lost = [x for x in sorted(at) if t.hi is not None and x > t.hi and not 2 * sum(at[x]) > len(at[x])]
+        if lost:
+            notes.append("%s: most seeds %s at %g but not at %s above it: the threshold is the "
+                         "smallest x of a majority, and above it the majority is lost" % (
+                             ", ".join("%s = %s" % kv for kv in zip(a.group, key)) or "the runs",
+                             "motile" if a.motile else "ballistic", t.hi,
+                             ", ".join("%g" % x for x in lost)))
         seeds = analysis.seed_thresholds(pts)
         order = sorted(seeds, key=plot._sort_key)
         each = ", ".join("%s: %s" % (s, bracket(seeds[s])) for s in order)
@@ -81,6 +99,10 @@ def main():
             spread = "none (a seed's threshold lies outside the grid)"
         print("| " + " | ".join(list(key) + [str(len(pts)), bracket(t), step, seen,
                                               "seed " + each, spread]) + " |")
+    if notes:
+        print()
+        for n in notes:
+            print("- " + n)
     return 0
 
 

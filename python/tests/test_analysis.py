@@ -227,10 +227,15 @@ def test_profile_norm_scales_each_curve_and_where_names_a_missing_column(tmp_pat
     assert p.returncode == 1 and "plot_sweep: error: " in p.stderr and "Traceback" not in p.stderr, p.stderr
 
 
-def _class_run(sw, name, seed, cls, rows):
-    """a run folder under sw/runs with a summary of that classification (None: no key)"""
+def _class_run(sw, name, seed, cls, rows, zeta=None):
+    """a run folder under sw/runs with a summary of that classification (None: no key),
+    and with zeta its pipeline's forces.1.zeta (for a run given alone, not by sweep.tsv)"""
     d = sw / "runs" / name
     d.mkdir(parents=True)
+    if zeta is not None:
+        (d / "pipeline.resolved.yaml").write_text(
+            "seed: %d\nforces:\n  - {plugin: area_perimeter}\n  - {plugin: active_nematic, zeta: %s}\n"
+            % (seed, zeta))
     s = {"vmflow_summary": 1, "status": "finished", "seed": seed}
     if cls is not None:
         s["classification"] = cls
@@ -319,3 +324,23 @@ def test_sweep_tools_say_what_is_wrong_with_their_input_never_a_traceback(tmp_pa
     _write(str(pr), "sweep.tsv", [{"name": "s%d" % s, "forces.1.zeta": "0.05", "seed": s} for s in (1, 2)])
     with pytest.raises(Error, match="different numbers of rows"):
         plot.sweep_profile(plot.sweep_runs([str(pr)]), "forces.1.zeta")
+
+
+def test_threshold_table_says_a_majority_lost_above_and_refuses_a_run_given_twice(tmp_path):
+    sw = tmp_path / "sweep"
+    rows = []
+    for z, classes in (("0.02", ("non-motile",) * 3), ("0.03", ("ballistic",) * 3),
+                       ("0.04", ("ballistic", "sub-ballistic", "sub-ballistic")), ("0.05", ("ballistic",) * 3)):
+        for seed, c in zip((1, 2, 3), classes):
+            name = "zeta=%s_seed=%d" % (z, seed)
+            rows.append({"name": name, "forces.1.zeta": z, "seed": seed})
+            _class_run(sw, name, seed, c, rows, zeta=z)
+    _write(str(sw), "sweep.tsv", rows)
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta")
+    assert p.returncode == 0, p.stderr
+    assert "| 12 | (0.02, 0.03] | 0.01 | 0/3 at 0.02, 3/3 at 0.03, 1/3 at 0.04, 3/3 at 0.05 |" in p.stdout, p.stdout
+    assert "- the runs: most seeds ballistic at 0.03 but not at 0.04 above it" in p.stdout, p.stdout
+    # the sweep's runs given again beside it: one vote per seed and point, or an error
+    p = _tool("threshold_table.py", *sorted((sw / "runs").iterdir()), sw / "runs" / "zeta=0.03_seed=1",
+              "--x", "forces.1.zeta")
+    assert p.returncode == 1 and "seed 1 has two runs at forces.1.zeta = 0.03" in p.stderr, p.stderr
