@@ -26,7 +26,9 @@ v_bar, cos_theta, ...).
   --corr     C_v(R) and C_Q(R) of each group (correlations.csv, mean over seeds)
   --threshold  the smallest --x at which most runs of a group are ballistic (how the
              threshold activity zeta_c is detected), against the first --group, one
-             curve per value of the other groups
+             curve per value of the other groups; a bar down to the x sampled below it
+             shows the bracket (lo, hi]; a first group of text (start) is drawn as
+             categories side by side
   --where    keep only runs whose COL equals VALUE (repeatable)
 
 Needs numpy, pandas, matplotlib and PyYAML (Debian: python3-numpy python3-pandas

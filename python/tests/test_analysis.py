@@ -270,8 +270,24 @@ def test_threshold_tools_leave_out_a_run_without_a_class_never_count_it_against(
     assert len(said) == 2 and all("counts for no threshold" in s for s in said), said
     # drawn against a whole-number group (here the seed; a width Ny in experiment 3): seed
     # 1 flows from 0.03, seed 2 has no threshold left in the grid (NaN: no point)
-    (line,) = ax.get_lines()
+    (line,) = [c.lines[0] for c in ax.containers]
     assert list(line.get_xdata()) == [1, 2] and line.get_ydata()[0] == 0.03 and math.isnan(line.get_ydata()[1])
+    # against a text group (experiment 3's start: flow, stationary): categories side by side,
+    # each threshold's point with its bracket's bar, never an empty figure
+    sw2 = tmp_path / "starts"
+    rows2 = []
+    for start, ok in (("flow", ("0.02", "0.03")), ("stationary", ("0.03",))):
+        for z in ("0.01", "0.02", "0.03"):
+            name = "start=%s_zeta=%s_seed=1" % (start, z)
+            rows2.append({"name": name, "start": start, "forces.1.zeta": z, "seed": 1})
+            _class_run(sw2, name, 1, "ballistic" if z in ok else "non-motile", None)
+    _write(str(sw2), "sweep.tsv", rows2)
+    ax = plot.threshold(plot.sweep_runs([str(sw2)]), "forces.1.zeta", ["start"])
+    (c,) = ax.containers
+    assert list(c.lines[0].get_xdata()) == [0, 1] and list(c.lines[0].get_ydata()) == [0.02, 0.03]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["flow", "stationary"]
+    (bars,) = c.lines[2]
+    assert [list(seg[:, 1]) for seg in bars.get_segments()] == [pytest.approx([0.01, 0.02]), pytest.approx([0.02, 0.03])]
     # the refining sweep's planner: left out and named, the bracket drawn from the rest
     coarse = tmp_path / "coarse.yaml"
     coarse.write_text("vmflow_sweep: 1\nbase: %s\nvary:\n  - {key: forces.1.zeta, values: [0.02, 0.03, 0.04]}\n"

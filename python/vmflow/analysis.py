@@ -7,7 +7,8 @@ plots, the tables and the tools that plan a campaign's next sweep agree.
     seed_thresholds(points)        each seed's own threshold: how far the seeds disagree
     CLASSES                        the three classes a threshold counts (any other is no vote)
 
-docs/model.md ("Thresholds", "Correlations") defines both."""
+docs/model.md ("Protocol": the threshold and the seeds' spread; "Measurements": the
+classes and the correlation length) defines them."""
 import collections
 import math
 

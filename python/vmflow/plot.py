@@ -654,8 +654,11 @@ def sweep_correlations(runs, group=(), ax=None):
 
 def threshold(runs, x, group, ax=None, warn=None):
     """The threshold of x (e.g. zeta_c): per combination of the groups, the smallest x at
-    which most runs are ballistic; against the first group, one curve per value of the
-    others. A run without one of the classes is left out, named through warn
+    which most runs are ballistic (the point) and the bracket (lo, hi] it lies in (the bar
+    down to lo: the grid's step there); against the first group, one curve per value of
+    the others. A first group of numbers (p0, a width Ny) is an axis; one of text (start:
+    flow, stationary) is drawn as categories side by side. A threshold above every x sampled
+    has no point. A run without one of the classes is left out, named through warn
     (classified())."""
     if not group:
         raise Error("threshold needs a group column for its axis, e.g. forces.0.p0")
@@ -668,20 +671,21 @@ def threshold(runs, x, group, ax=None, warn=None):
         raise Error("no run has a classification (%s): no threshold to draw" % ", ".join(analysis.CLASSES))
     curves = collections.defaultdict(list)
     for key, pts in cells.items():
-        hi = analysis.threshold(pts).hi
-        curves[key[1:]].append((_number(key[0]), np.nan if hi is None else hi))
-    drawn = 0
+        curves[key[1:]].append((_number(key[0]), analysis.threshold(pts)))
+    firsts = sorted({p[0] for c in curves.values() for p in c}, key=_sort_key)
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in firsts)
     for rest in _groups(curves):
-        # a whole-number group (a width, Ny = 8, 14, 20) is as much an axis as p0 = 3.85
-        pts = sorted(p for p in curves[rest] if isinstance(p[0], (int, float)) and not isinstance(p[0], bool))
-        drawn += len(pts)
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
-                label=_group_name(group[1:], rest) or None)
+        pts = sorted(curves[rest], key=lambda p: _sort_key(p[0]))
+        xs = [p[0] if numeric else firsts.index(p[0]) for p in pts]
+        his = [np.nan if t.hi is None else t.hi for _, t in pts]
+        down = [t.hi - t.lo if t.hi is not None and t.lo is not None else 0 for _, t in pts]
+        ax.errorbar(xs, his, yerr=[down, [0] * len(pts)], fmt="o-" if numeric else "o", capsize=3,
+                    label=_group_name(group[1:], rest) or None)
+    if not numeric:
+        ax.set_xticks(range(len(firsts)), [str(v) for v in firsts])
+        ax.set_xlim(-0.5, len(firsts) - 0.5)
     ax.set_xlabel(name(group[0]))
-    if not drawn:
-        raise Error("--group %s: no run has a number there (%s): the threshold is drawn against "
-                    "it" % (group[0], ", ".join(sorted({str(k[0]) for k in cells}))))
-    ax.set_ylabel("threshold %s (smallest ballistic)" % name(x))
+    ax.set_ylabel("threshold %s: smallest ballistic,\nbar down to the x below" % name(x))
     if len(group) > 1:
         ax.legend(fontsize=7)
     return ax
