@@ -360,3 +360,14 @@ def test_threshold_table_says_a_majority_lost_above_and_refuses_a_run_given_twic
     p = _tool("threshold_table.py", *sorted((sw / "runs").iterdir()), sw / "runs" / "zeta=0.03_seed=1",
               "--x", "forces.1.zeta")
     assert p.returncode == 1 and "seed 1 has two runs at forces.1.zeta = 0.03" in p.stderr, p.stderr
+
+
+def test_a_column_that_is_nowhere_names_the_run_and_the_columns_there(tmp_path):
+    sw = tmp_path / "sw"
+    _class_run(sw, "zeta=0.02_seed=1", 1, "ballistic", None)
+    _write(str(sw), "sweep.tsv", [{"name": "zeta=0.02_seed=1", "forces.1.zeta": "0.02", "seed": 1}])
+    (sw / "runs" / "zeta=0.02_seed=1" / "pipeline.resolved.yaml").write_text("seed: 1\n")
+    p = _tool("threshold_table.py", sw, "--x", "forces.1.zeta", "--group", "start")
+    assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+    assert ("zeta=0.02_seed=1: no column start: not in sweep.tsv (name, forces.1.zeta, seed), and "
+            in p.stderr), p.stderr

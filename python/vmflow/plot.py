@@ -416,7 +416,12 @@ class _SweepRun(Run):
     def col(self, key):
         if key in self.params:
             return self.params[key]
-        v = self.value(key)
+        try:
+            v = self.value(key)
+        except Error as e:   # a column the user named (--x, --group, --where) that is nowhere
+            raise Error("%s: no column %s: %s%s" % (
+                self.folder, key, "not in sweep.tsv (%s), and " % ", ".join(self.params)
+                if self.params else "", e)) from None
         import json
         return json.dumps(v) if isinstance(v, (list, dict)) else str(v)
 
