@@ -67,8 +67,9 @@ def main():
         ap.error("--norm scales --profile's curves: it needs --profile")
     if (a.phase or a.threshold) and not a.group:
         ap.error("--phase and --threshold need --group COL for the second axis")
+    warn = lambda m: print("plot_sweep: " + m, file=sys.stderr)  # noqa: E731
     try:
-        runs = plot.sweep_runs(a.runs, a.where, warn=lambda m: print("plot_sweep: " + m, file=sys.stderr))
+        runs = plot.sweep_runs(a.runs, a.where, warn=warn)
     except vmflow.Error as e:   # a --where column that is neither in sweep.tsv nor the pipeline
         print("plot_sweep: error: %s" % e, file=sys.stderr)
         return 1
@@ -81,14 +82,13 @@ def main():
         if a.phase:
             plot.phase(runs, a.x, a.group[0], ax)
         elif a.msd:
-            plot.sweep_msd(runs, a.group, ax)
+            plot.sweep_msd(runs, a.group, ax, warn=warn)
         elif a.profile:
-            plot.sweep_profile(runs, a.x, ax, norm=a.norm)
+            plot.sweep_profile(runs, a.x, ax, norm=a.norm, warn=warn)
         elif a.corr:
-            plot.sweep_correlations(runs, a.group, ax)
+            plot.sweep_correlations(runs, a.group, ax, warn=warn)
         elif a.threshold:
-            plot.threshold(runs, a.x, a.group, ax,
-                           warn=lambda m: print("plot_sweep: " + m, file=sys.stderr))
+            plot.threshold(runs, a.x, a.group, ax, warn=warn)
         else:
             plot.sweep_values(runs, a.x, a.y, a.group, ax, absolute=a.abs)
     except vmflow.Error as e:

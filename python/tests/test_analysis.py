@@ -371,3 +371,13 @@ def test_a_column_that_is_nowhere_names_the_run_and_the_columns_there(tmp_path):
     assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
     assert ("zeta=0.02_seed=1: no column start: not in sweep.tsv (name, forces.1.zeta, seed), and "
             in p.stderr), p.stderr
+
+
+def test_a_run_without_the_table_a_figure_averages_is_named(tmp_path):
+    sw = tmp_path / "sw"
+    _corr_run(sw, "a", 1, [0, 1, 2], [1, 0.5, 0.1], [1, 0.2, 0.1])
+    _class_run(sw, "b", 2, "ballistic", None)   # no correlations.csv: the run's window not reached
+    _write(str(sw), "sweep.tsv", [{"name": n, "seed": s} for n, s in (("a", 1), ("b", 2))])
+    p = _tool("plot_sweep.py", sw, "--corr", "-o", tmp_path / "c.png")
+    assert p.returncode == 0, p.stderr
+    assert "leaving out %s: no correlations.csv with rows" % (sw / "runs" / "b") in p.stderr, p.stderr

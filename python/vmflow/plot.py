@@ -580,12 +580,16 @@ def phase(runs, x, y, ax=None):
     return ax
 
 
-def _tables_by(runs, tname, col, key, need=()):
+def _tables_by(runs, tname, col, key, need=(), warn=None):
     """each run's table with rows, grouped by key(run); none at all is an error, and so is
-    a table without the columns need (the figure would read them)"""
+    a table without the columns need (the figure would read them); a run without the
+    table is named through warn (the mean of its group is then over fewer runs)"""
     by = collections.defaultdict(list)
     for r in runs:
         t = r.arrays(tname)
+        if (t is None or not len(t.get(col, []))) and warn:
+            warn("leaving out %s: no %s.csv with rows (the mean of its group is over the "
+                 "other runs)" % (r.folder, tname))
         if t is not None and len(t.get(col, [])):
             missing = [c for c in need if c not in t]
             if missing:
@@ -598,10 +602,10 @@ def _tables_by(runs, tname, col, key, need=()):
     return by
 
 
-def sweep_msd(runs, group=(), ax=None):
+def sweep_msd(runs, group=(), ax=None, warn=None):
     """MSD(tau) of each group (mean over seeds), log-log, with slopes 1 and 2."""
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group))
+    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group), warn=warn)
     lo, hi, ref = np.inf, 0, 1
     for g in _groups(by):
         n = min(len(t["tau"]) for t in by[g])
@@ -633,14 +637,14 @@ def _length_label(R, C):
     return r" ($\ell$ > %g: above 1/e throughout)" % last[-1] if last else ""
 
 
-def sweep_correlations(runs, group=(), ax=None):
+def sweep_correlations(runs, group=(), ax=None, warn=None):
     """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds, each curve's
     correlation length (where it first falls to 1/e: vmflow.analysis) in the legend, and
     the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
     to the shortest."""
     ax = _axes(ax, (5.5, 4))
     by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group),
-                    need=("C_v", "C_Q"))
+                    need=("C_v", "C_Q"), warn=warn)
     for i, g in enumerate(_groups(by)):
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
@@ -696,14 +700,14 @@ def threshold(runs, x, group, ax=None, warn=None):
     return ax
 
 
-def sweep_profile(runs, x, ax=None, norm=False):
+def sweep_profile(runs, x, ax=None, norm=False, warn=None):
     """The row profile of v_x across the channel, one curve per value of x (mean over
     seeds, each run turned to flow to +x: the direction is chosen by symmetry breaking).
     norm: each curve divided by its largest v_x, so that shapes at different speeds
     compare (a plug against a parabola; the wall rows' fraction of the middle's)."""
     plt = _plt()
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "profile_rows", "y", lambda r: _x(r, x), need=("vx",))
+    by = _tables_by(runs, "profile_rows", "y", lambda r: _x(r, x), need=("vx",), warn=warn)
     cmap = plt.get_cmap("viridis")
     xs = sorted(by)
     for i, k in enumerate(xs):
