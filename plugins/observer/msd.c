@@ -10,7 +10,8 @@
  * are null, each with its reason (msd_beta_reason, ...), and the classification
  * "undetermined". Classification: non-motile if
  * MSD(T/2) < 1, ballistic if beta > 1.9, else sub-ballistic. Writes msd.csv
- * (tau, msd, samples, fit) and msd_* keys in summary.json. */
+ * (tau, msd, pairs: the (cell, start time) pairs averaged at that lag, fit) and msd_* keys
+ * in summary.json. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
