@@ -381,3 +381,20 @@ def test_a_run_without_the_table_a_figure_averages_is_named(tmp_path):
     p = _tool("plot_sweep.py", sw, "--corr", "-o", tmp_path / "c.png")
     assert p.returncode == 0, p.stderr
     assert "leaving out %s: no correlations.csv with rows" % (sw / "runs" / "b") in p.stderr, p.stderr
+
+
+def test_an_empty_sweep_and_a_one_point_grid_are_said(tmp_path):
+    # a sweep folder whose runs have not landed: said, exit 1, no table
+    sw = tmp_path / "empty"
+    sw.mkdir()
+    _write(str(sw), "sweep.tsv", [{"name": "zeta=0.02_seed=1", "forces.1.zeta": "0.02", "seed": 1}])
+    for tool, args in (("threshold_table.py", ["--x", "forces.1.zeta"]), ("correlation_table.py", [])):
+        p = _tool(tool, sw, *args)
+        assert p.returncode == 1 and "no usable runs" in p.stderr and "no such run folder" in p.stderr, p.stderr
+        assert p.stdout == "" and "Traceback" not in p.stderr
+    # one x sampled: the threshold is at or below it, or above it, never a bracket
+    one = tmp_path / "one"
+    _class_run(one, "zeta=0.03_seed=1", 1, "ballistic", None)
+    _write(str(one), "sweep.tsv", [{"name": "zeta=0.03_seed=1", "forces.1.zeta": "0.03", "seed": 1}])
+    p = _tool("threshold_table.py", one, "--x", "forces.1.zeta")
+    assert "| 1 | at or below 0.03 (the smallest x sampled) | none (outside the grid) | 1/1 at 0.03 |" in p.stdout, p.stdout
