@@ -416,7 +416,12 @@ class _SweepRun(Run):
     def col(self, key):
         if key in self.params:
             return self.params[key]
-        v = self.value(key)
+        try:
+            v = self.value(key)
+        except Error as e:   # a column the user named (--x, --group, --where) that is nowhere
+            raise Error("%s: no column %s: %s%s" % (
+                self.folder, key, "not in sweep.tsv (%s), and " % ", ".join(self.params)
+                if self.params else "", e)) from None
         import json
         return json.dumps(v) if isinstance(v, (list, dict)) else str(v)
 
@@ -461,6 +466,36 @@ def sweep_runs(paths, where=(), warn=None):
     return runs
 
 
+def _x(run, key):
+    """run's value of key as a finite number for an axis, or vmflow.Error naming the run,
+    the key and the value (a text column such as start, or NaN, has no place on an axis)"""
+    v = run.col(key)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise Error("%s: %s = %r: expected a number (for an axis or a threshold's x)"
+                    % (run.folder, key, v)) from None
+    if x != x or x in (float("inf"), float("-inf")):
+        raise Error("%s: %s = %r: expected a finite number" % (run.folder, key, v))
+    return x
+
+
+def classified(runs, warn=None):
+    """the runs that have one of the study's classes (vmflow.analysis.CLASSES); each other
+    run (summary.json's "undetermined", or no classification: no msd observer) is named
+    through warn and left out, for it measured nothing and a threshold must not count it
+    as "not ballistic"."""
+    kept = []
+    for r in runs:
+        c = r.summary.get("classification")
+        if c in analysis.CLASSES:
+            kept.append(r)
+        elif warn:
+            warn("leaving out %s: its classification is %s, none of %s: it counts for no "
+                 "threshold" % (r.folder, "missing" if c is None else repr(c), ", ".join(analysis.CLASSES)))
+    return kept
+
+
 def _sort_key(v):
     """numbers first, in order, then any other text in order"""
     n = _number(v)
@@ -487,8 +522,8 @@ def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False):
         if isinstance(v, (int, float)):
             v = abs(v) if absolute else v
             key = tuple(r.col(c) for c in group)
-            by[key][float(r.col(x))].append(v)
-            still[key][float(r.col(x))].append(r.summary.get("classification") == "non-motile")
+            by[key][_x(r, x)].append(v)
+            still[key][_x(r, x)].append(r.summary.get("classification") == "non-motile")
     if not by:
         raise Error("no run has a numeric summary value %s: nothing to plot" % y)
     marked = False
@@ -520,7 +555,7 @@ def phase(runs, x, y, ax=None):
     ax = _axes(ax, (5.5, 4))
     cells = collections.defaultdict(list)
     for r in runs:
-        cells[(float(r.col(x)), _number(r.col(y)))].append(r.summary.get("classification") or "?")
+        cells[(_x(r, x), _number(r.col(y)))].append(r.summary.get("classification") or "?")
     if not cells:
         raise Error("no runs to place in the phase diagram")
     ys = sorted({b for _, b in cells}, key=_sort_key)
@@ -545,12 +580,21 @@ def phase(runs, x, y, ax=None):
     return ax
 
 
-def _tables_by(runs, tname, col, key):
-    """each run's table with rows, grouped by key(run); none at all is an error"""
+def _tables_by(runs, tname, col, key, need=(), warn=None):
+    """each run's table with rows, grouped by key(run); none at all is an error, and so is
+    a table without the columns need (the figure would read them); a run without the
+    table is named through warn (the mean of its group is then over fewer runs)"""
     by = collections.defaultdict(list)
     for r in runs:
         t = r.arrays(tname)
+        if (t is None or not len(t.get(col, []))) and warn:
+            warn("leaving out %s: no %s.csv with rows (the mean of its group is over the "
+                 "other runs)" % (r.folder, tname))
         if t is not None and len(t.get(col, [])):
+            missing = [c for c in need if c not in t]
+            if missing:
+                raise Error("%s: %s.csv has no column %s (columns: %s)" % (
+                    r.folder, tname, ", ".join(missing), ", ".join(t)))
             by[key(r)].append(t)
     if not by:
         raise Error("no run has %s.csv with rows in column %s (did the sweep run that "
@@ -558,10 +602,10 @@ def _tables_by(runs, tname, col, key):
     return by
 
 
-def sweep_msd(runs, group=(), ax=None):
+def sweep_msd(runs, group=(), ax=None, warn=None):
     """MSD(tau) of each group (mean over seeds), log-log, with slopes 1 and 2."""
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group))
+    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group), warn=warn)
     lo, hi, ref = np.inf, 0, 1
     for g in _groups(by):
         n = min(len(t["tau"]) for t in by[g])
@@ -593,13 +637,14 @@ def _length_label(R, C):
     return r" ($\ell$ > %g: above 1/e throughout)" % last[-1] if last else ""
 
 
-def sweep_correlations(runs, group=(), ax=None):
+def sweep_correlations(runs, group=(), ax=None, warn=None):
     """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds, each curve's
     correlation length (where it first falls to 1/e: vmflow.analysis) in the legend, and
     the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
     to the shortest."""
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group))
+    by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group),
+                    need=("C_v", "C_Q"), warn=warn)
     for i, g in enumerate(_groups(by)):
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
@@ -616,46 +661,62 @@ def sweep_correlations(runs, group=(), ax=None):
     return ax
 
 
-def threshold(runs, x, group, ax=None):
+def threshold(runs, x, group, ax=None, warn=None):
     """The threshold of x (e.g. zeta_c): per combination of the groups, the smallest x at
-    which most runs are ballistic; against the first group, one curve per value of the
-    others."""
+    which most runs are ballistic (the point) and the bracket (lo, hi] it lies in (the bar
+    down to lo: the grid's step there); against the first group, one curve per value of
+    the others. A first group of numbers (p0, a width Ny) is an axis; one of text (start:
+    flow, stationary) is drawn as categories side by side. A threshold above every x sampled
+    has no point. A run without one of the classes is left out, named through warn
+    (classified())."""
     if not group:
         raise Error("threshold needs a group column for its axis, e.g. forces.0.p0")
     ax = _axes(ax, (5.5, 4))
     cells = collections.defaultdict(list)
-    for r in runs:
+    for r in classified(runs, warn):
         key = tuple(r.col(c) for c in group)
-        cells[key].append((float(r.col(x)), r.summary.get("classification") == "ballistic"))
+        cells[key].append((_x(r, x), r.summary.get("classification") == "ballistic"))
+    if not cells:
+        raise Error("no run has a classification (%s): no threshold to draw" % ", ".join(analysis.CLASSES))
     curves = collections.defaultdict(list)
     for key, pts in cells.items():
-        hi = analysis.threshold(pts).hi
-        curves[key[1:]].append((_number(key[0]), np.nan if hi is None else hi))
+        curves[key[1:]].append((_number(key[0]), analysis.threshold(pts)))
+    firsts = sorted({p[0] for c in curves.values() for p in c}, key=_sort_key)
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in firsts)
     for rest in _groups(curves):
-        pts = sorted(p for p in curves[rest] if isinstance(p[0], float))
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
-                label=_group_name(group[1:], rest) or None)
+        pts = sorted(curves[rest], key=lambda p: _sort_key(p[0]))
+        xs = [p[0] if numeric else firsts.index(p[0]) for p in pts]
+        his = [np.nan if t.hi is None else t.hi for _, t in pts]
+        down = [t.hi - t.lo if t.hi is not None and t.lo is not None else 0 for _, t in pts]
+        ax.errorbar(xs, his, yerr=[down, [0] * len(pts)], fmt="o-" if numeric else "o", capsize=3,
+                    label=_group_name(group[1:], rest) or None)
+    if not numeric:
+        ax.set_xticks(range(len(firsts)), [str(v) for v in firsts])
+        ax.set_xlim(-0.5, len(firsts) - 0.5)
     ax.set_xlabel(name(group[0]))
-    ax.set_ylabel("threshold %s (smallest ballistic)" % name(x))
+    ax.set_ylabel("threshold %s: smallest ballistic,\nbar down to the x below" % name(x))
     if len(group) > 1:
         ax.legend(fontsize=7)
     return ax
 
 
-def sweep_profile(runs, x, ax=None, norm=False):
+def sweep_profile(runs, x, ax=None, norm=False, warn=None):
     """The row profile of v_x across the channel, one curve per value of x (mean over
     seeds, each run turned to flow to +x: the direction is chosen by symmetry breaking).
     norm: each curve divided by its largest v_x, so that shapes at different speeds
     compare (a plug against a parabola; the wall rows' fraction of the middle's)."""
     plt = _plt()
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "profile_rows", "y", lambda r: float(r.col(x)))
+    by = _tables_by(runs, "profile_rows", "y", lambda r: _x(r, x), need=("vx",), warn=warn)
     cmap = plt.get_cmap("viridis")
     xs = sorted(by)
     for i, k in enumerate(xs):
         y = by[k][0]["y"]
-        vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1)
-                         for t in by[k] if len(t["vx"]) == len(y)], axis=0)
+        if any(len(t["vx"]) != len(y) for t in by[k]):
+            raise Error("%s = %g: the runs' row profiles have different numbers of rows (%s): "
+                        "channels of different widths do not average; choose one (--where)"
+                        % (x, k, ", ".join(sorted({"%d" % len(t["vx"]) for t in by[k]}))))
+        vx = np.nanmean([t["vx"] * (1 if np.nansum(t["vx"]) >= 0 else -1) for t in by[k]], axis=0)
         lab = "%s = %g" % (name(x), k)
         if norm:
             top = np.nanmax(vx)
