@@ -4,7 +4,12 @@
  * line calls vm_run_create (the run: its tissue or state file, folder, plugins, steps,
  * observers, checkpoints, end; the pipeline's parsing before it is not counted), and no
  * other; N+ fails it and every one after it (memory gone for good). VMFLOW_ALLOC_COUNT=FILE
- * writes the number of calls counted into FILE at exit. glibc routes its own allocations
+ * writes the number of calls counted, and of call sites met, into FILE at exit.
+ * VMFLOW_FAIL_SITE=K fails the first call made from the K-th call site the run meets, and
+ * no other: a sweep over K fails each site once, however rarely it allocates (one every
+ * N-th call misses an allocation made once, a list grown at its 65th T1). A site is the
+ * stack's return addresses above the allocator, SITE_DEPTH of them (a strdup's is its
+ * caller's, not libc's). glibc routes its own allocations
  * (strdup, fopen, getline) through these symbols; the memory comes from __libc_malloc and
  * friends, so free() needs no wrapper. Allocations inside dlopen and dlclose are neither
  * counted nor failed: there the constructors of other people's libraries run
@@ -23,8 +28,12 @@ extern void *__libc_malloc(size_t n);
 extern void *__libc_calloc(size_t k, size_t n);
 extern void *__libc_realloc(void *p, size_t n);
 
-static long calls, fail_at = -1;
-static int fail_after, ready, loading, trace;
+static long calls, fail_at = -1, fail_site = -1, sites;
+static int fail_after, ready, loading, trace, in_site, count_sites;
+
+/* the sites met, by a hash of their return addresses: open addressing, no allocation */
+enum { SITE_DEPTH = 2, NSLOT = 1 << 14 };
+static unsigned long long seen[NSLOT];
 
 static void setup(void)
 {
@@ -39,14 +48,52 @@ static void setup(void)
 	trace = getenv("VMFLOW_FAIL_TRACE") != NULL;
 	void *warm[2];
 	backtrace(warm, 2); /* loads what it needs now, traced or not: the same count */
+	/* sites from here on: backtrace is warm, and so allocates nothing (new_site_fails) */
+	count_sites = getenv("VMFLOW_ALLOC_COUNT") != NULL;
+	s = getenv("VMFLOW_FAIL_SITE");
+	if (s && *s)
+		fail_site = strtol(s, NULL, 10);
+}
+
+/* 1 if this call is the first of a call site not met before, and that site the fail_site-th
+ * (sites are counted whenever VMFLOW_ALLOC_COUNT or VMFLOW_FAIL_SITE asks) */
+static int new_site_fails(void *ra)
+{
+	void *f[SITE_DEPTH + 8];
+	in_site = 1; /* backtrace is warm (setup) and allocates nothing; never recurse */
+	int n = backtrace(f, SITE_DEPTH + 8), i = 0;
+	in_site = 0;
+	while (i < n && f[i] != ra) /* this library's own frames, however inlined */
+		i++;
+	if (i == n)
+		i = 0;
+	unsigned long long h = 1469598103934665603ull;
+	for (int e = i + SITE_DEPTH; i < n && i < e; i++)
+		h = (h ^ (unsigned long long)(size_t)f[i]) * 1099511628211ull;
+	h |= 1; /* 0 is an empty slot */
+	unsigned k = (unsigned)(h >> 17) & (NSLOT - 1);
+	while (seen[k] && seen[k] != h)
+		k = (k + 1) & (NSLOT - 1);
+	if (seen[k] || sites >= NSLOT / 2)
+		return 0;
+	seen[k] = h;
+	return ++sites == fail_site;
 }
 
 /* 1 if this call is to fail */
-static int fails(void)
+static int fails(void *ra)
 {
-	if (!ready || loading)
+	if (!ready || loading || in_site)
 		return 0;
 	calls++;
+	if ((fail_site > 0 || count_sites) && new_site_fails(ra)) {
+		if (trace) {
+			void *f[24];
+			backtrace_symbols_fd(f, backtrace(f, 24), 2);
+		}
+		errno = ENOMEM;
+		return 1;
+	}
 	if (fail_at > 0 && (calls == fail_at || (fail_after && calls > fail_at))) {
 		if (trace && calls == fail_at) {
 			void *f[24];
@@ -60,17 +107,17 @@ static int fails(void)
 
 void *malloc(size_t n)
 {
-	return fails() ? NULL : __libc_malloc(n);
+	return fails(__builtin_return_address(0)) ? NULL : __libc_malloc(n);
 }
 
 void *calloc(size_t k, size_t n)
 {
-	return fails() ? NULL : __libc_calloc(k, n);
+	return fails(__builtin_return_address(0)) ? NULL : __libc_calloc(k, n);
 }
 
 void *realloc(void *p, size_t n)
 {
-	return fails() ? NULL : __libc_realloc(p, n);
+	return fails(__builtin_return_address(0)) ? NULL : __libc_realloc(p, n);
 }
 
 /* the run starts: counting starts (the CLI calls it through its PLT: this one) */
@@ -116,8 +163,8 @@ __attribute__((destructor)) static void report(void)
 	int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
 	if (fd < 0)
 		return;
-	char buf[32];
-	int k = snprintf(buf, sizeof buf, "%ld\n", calls);
+	char buf[48];
+	int k = snprintf(buf, sizeof buf, "%ld %ld\n", calls, sites);
 	if (write(fd, buf, k) != k)
 		(void)0;
 	close(fd);

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Out of memory anywhere in a run (tests/failalloc.c fails one allocation of malloc, calloc
 # or realloc, the N-th, and then every one from the N-th on, for N across all a short run
-# makes: tests/data/oom_run.yaml). Whatever fails, vmflow never crashes, and
+# makes: tests/data/oom_run.yaml), and the first allocation of each of its call sites once
+# (however rarely a site allocates: one every N-th call misses a list grown once). Whatever
+# fails, vmflow never crashes, and
 #   - a run that exits 0 wrote exactly what the run without failures wrote (nothing lost
 #     quietly: a sample, a T1 row, a checkpoint);
 #   - a run that exits 1 either never started (said so, and left no summary) or ended
@@ -12,21 +14,27 @@
 # The same for the run started from a state file (--state: the state reader's allocations,
 # the first STATE_N of that run's, every 13th).
 # usage: oom_sweep.sh BUILD_DIR SOURCE_DIR [STRIDE] (every STRIDE-th N; 1: all of them)
+# Skipped where LD_PRELOAD cannot reach vmflow (no glibc, a platform without it, ASAN).
 set -u
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-B=$(cd "$1" && pwd) S=$2 V=$B/vmflow STRIDE=${3:-37}
+B=$(cd "$1" && pwd) S=$2 V=$B/vmflow STRIDE=${3:-97}
 PY=/usr/bin/python3; [ -x $PY ] || PY=python3
 SO=$B/tests/failalloc.so
 CFG=$S/tests/data/oom_run.yaml
 [ -f "$SO" ] || skip "no $SO"
 grep -q "^VMFLOW_ASAN:BOOL=ON" "$B/CMakeCache.txt" 2>/dev/null && skip "an ASAN build has its own allocator"
+# a preload that works writes its count at exit, whatever the command: none, or a loader's
+# error (no glibc's __libc_malloc), is this machine's, not vmflow's
+VMFLOW_ALLOC_COUNT=$T/probe LD_PRELOAD=$SO $V --version >"$T/probe.log" 2>&1
+[ -s "$T/probe" ] || skip "LD_PRELOAD of $SO does not reach $V here (it needs glibc's dynamic loader): $(head -c 300 "$T/probe.log")"
 
 # the reference: no failure; it counts the allocations
 ARGS=()
 VMFLOW_ALLOC_COUNT=$T/count LD_PRELOAD=$SO $V run "$CFG" -o "$T/ref" -q >"$T/ref.log" 2>&1 &&
 	grep -q '"status": "finished"' "$T/ref/summary.json" && ok || { bad "the reference run: $(tail -3 "$T/ref.log")"; finish; }
-n=$(cat "$T/count")
-[ "$n" -gt 1000 ] && ok || bad "the reference run made only $n allocations: is failalloc.so preloaded?"
+read -r n sites <"$T/count"
+[ "$n" -gt 1000 ] && [ "$sites" -gt 100 ] && ok ||
+	bad "the reference run made only $n allocations from ${sites:-?} call sites: does failalloc.so see vm_run_create?"
 
 # the run's outputs, comparable: the figures of the wall clock left out
 same_as_ref() {
@@ -76,19 +84,21 @@ for root, _, names in os.walk(d):
 PY
 }
 
-# one run with allocation N failing (MODE "": that one; "+": it and all after)
+# one run with allocation N failing (MODE "": that one; "+": it and all after; "s": the
+# first allocation of the N-th call site met)
 try() {
-	local N=$1 mode=$2 d=$T/r$1$2
-	VMFLOW_FAIL_ALLOC=$N$mode LD_PRELOAD=$SO $V run "$CFG" -o "$d" -q "${ARGS[@]}" >"$d.log" 2>&1
+	local N=$1 mode=$2 d=$T/r$1$2 how=VMFLOW_FAIL_ALLOC=$1$2 what="allocation $1$2"
+	[ "$mode" = s ] && how=VMFLOW_FAIL_SITE=$N what="the first allocation of call site $N"
+	env "$how" LD_PRELOAD=$SO $V run "$CFG" -o "$d" -q "${ARGS[@]}" >"$d.log" 2>&1
 	local rc=$?
-	local what="allocation $N$mode${ARGS[*]:+ (${ARGS[*]})}"
+	what+="${ARGS[*]:+ (${ARGS[*]})}"
 	if [ $rc -ge 2 ]; then
 		bad "$what: exit $rc: $(tail -2 "$d.log")"
 		return
 	fi
 	if [ $rc = 0 ]; then
 		local why
-		why=$(same_as_ref "$d") && ok || bad "$what: exit 0, but $why"
+		why=$(same_as_ref "$d" 2>&1) && ok || bad "$what: exit 0, but $why"
 	elif [ -f "$d/summary.json" ]; then
 		grep -q '"status": "interrupted"' "$d/summary.json" &&
 			grep -q '"stopped_by": "out of memory' "$d/summary.json" && ok ||
@@ -103,12 +113,15 @@ try() {
 		[ ! -e "$d" ] || [ -z "$(ls -A "$d" | grep -v '^\.vmflow')" ] && ok ||
 			bad "$what: a run that never started left $(ls -A "$d" | tr '\n' ' ')"
 	fi
-	[ -d "$d" ] && { local s; s=$(sound_folder "$d") && ok || bad "$what: $s"; }
+	[ -d "$d" ] && { local s; s=$(sound_folder "$d" 2>&1) && ok || bad "$what: $s"; }
 	rm -rf "$d" "$d.log"
 }
 
 for ((N = 1; N <= n; N += STRIDE)); do
 	try $N ""
+done
+for ((N = 1; N <= sites; N++)); do
+	try $N s
 done
 # memory gone for good, from a few points of the run on
 for N in $((n / 4)) $((n / 2)) $((3 * n / 4)) $((n - 50)) $((n - 5)); do
