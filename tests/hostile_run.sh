@@ -171,6 +171,16 @@ rc=$?
 	grep -qF '"stopped_by": "a file that could not be read: observers[1] (plugin readback) sample failed at step 6, t = 0.06: '"$T"'/rb/input.txt is not a regular file' "$T/rb/summary.json" &&
 	grep -qF "$T/rb/input.txt is not a regular file" "$T/rb.log" && ! grep -q "stopped by the machine" "$T/rb.log" &&
 	ok || bad "an unreadable input mid-run: exit $rc, $(grep -E 'status|stopped_by' "$T/rb/summary.json")"
+# the same from an observer that returns VM_EIO for any failure of its files (one built
+# before VM_EREAD was: the ABI kept it): the core knows the read failed, so not a disk full
+mkdir -p "$T/rbo/input.txt"
+VMFLOW_PLUGIN_PATH=$B/tests/plugins $V run $Q -o "$T/rbo" -q --set stages.0.until=0.1 \
+	--set "observers=[{plugin: log, every: 1}, {plugin: readback, every: 2, from: 0.05, eio: true}]" >"$T/rbo.log" 2>&1
+rc=$?
+[ $rc = 1 ] && grep -q '"status": "failed"' "$T/rbo/summary.json" &&
+	grep -qF '"stopped_by": "a file that could not be read: observers[1] (plugin readback) sample failed at step 6, t = 0.06: '"$T"'/rbo/input.txt is not a regular file' "$T/rbo/summary.json" &&
+	! grep -q "stopped by the machine" "$T/rbo.log" &&
+	ok || bad "an unreadable input mid-run, said as VM_EIO: exit $rc, $(grep -E 'status|stopped_by' "$T/rbo/summary.json")"
 VMFLOW_PLUGIN_PATH=$B/tests/plugins $V run $Q -o "$T/rbok" -q "${RB[@]}" >"$T/rbok.log" 2>&1 &&
 	grep -q '"status": "finished"' "$T/rbok/summary.json" && ok || bad "a readable input mid-run: $(cat "$T/rbok.log")"
 

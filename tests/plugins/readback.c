@@ -10,6 +10,7 @@
 typedef struct cfg {
 	char file[VM_STRING_MAX];
 	double from;
+	int eio;
 } cfg;
 
 static const vm_param params[] = {
@@ -17,6 +18,8 @@ static const vm_param params[] = {
 	 NULL, 0},
 	{"from", VM_PARAM_DOUBLE, offsetof(cfg, from), "0", 0, 1e9, "read from this time on",
 	 NULL, 0},
+	{"eio", VM_PARAM_BOOL, offsetof(cfg, eio), "false", 0, 0,
+	 "return VM_EIO for any failure, as a plugin built before VM_EREAD does", NULL, 0},
 };
 
 static int init(void **out, const void *c, vm_ctx *ctx)
@@ -36,7 +39,7 @@ static int sample(void *s, vm_ctx *ctx, const vm_sampling *smp)
 	size_t len;
 	int rc = vm_output_read(ctx, c->file, &buf, &len);
 	if (rc)
-		return rc;
+		return c->eio ? VM_EIO : rc;
 	free(buf);
 	return VM_OK;
 }

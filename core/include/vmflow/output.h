@@ -32,7 +32,8 @@ int vm_output_cut(FILE *f, long offset);
  * it), read without following links: what the core wrote there (pipeline.resolved.yaml).
  * VM_ENOTFOUND if it is absent, VM_EREAD if it cannot be read, VM_ENOMEM: the observer
  * returns that code (a run an unreadable file stops has failed; one out of memory is
- * interrupted). */
+ * interrupted); one that returns VM_EIO instead (written before VM_EREAD) is taken for
+ * what the read met. */
 int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len);
 
 /* Make the subfolder name now (in init: a problem shows before the run starts). */

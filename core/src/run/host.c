@@ -73,11 +73,13 @@ const vm_host vm_host_table = {host_error, host_log, host_summary, host_summary_
 
 int vm_run_fail(vm_run *r, vm_diag *d, const vm_slot *s, const char *what, int rc)
 {
-	/* an observer returns VM_EIO for any failure of its files (vmflow/output.h): one
-	 * the file service met for want of memory is the machine's memory, not a disk */
-	if (rc == VM_EIO && r->io_nomem)
-		rc = VM_ENOMEM;
-	r->io_nomem = 0;
+	/* an observer returns VM_EIO for any failure of its files (vmflow/output.h; one
+	 * built before VM_EREAD existed returns it for a file it could not read too): one
+	 * the file service met for want of memory is the machine's memory, and one it could
+	 * not read is that, not a disk full */
+	if (rc == VM_EIO && r->io_code)
+		rc = r->io_code;
+	r->io_code = 0;
 	vm_diag_add(d, "%s: error: %s (plugin %s) %s failed at step %ld, t = %g: %s", s->where,
 		    s->path, s->p->name, what, r->ctx.step, r->ctx.t,
 		    r->err[0] ? r->err : vm_strerror(rc));

@@ -18,15 +18,20 @@ static vm_outdir *folder(vm_ctx *ctx)
 	return o;
 }
 
-/* A failure of the folder's call just made, said through the plugin's error hook with its
- * code; one for want of memory is remembered, so that the VM_EIO the observer returns
- * (output.h) is taken for what it was (vm_run_fail) */
+/* A failure of the folder's call just made (code), said through the plugin's error hook;
+ * one for want of memory or of a file that could not be read is remembered, so that the
+ * VM_EIO the observer returns (output.h; any observer built before VM_EREAD) is taken for
+ * what it was (vm_run_fail) */
+static int said_code(vm_ctx *ctx, int code, const char *msg)
+{
+	if (code == VM_ENOMEM || code == VM_EREAD)
+		((vm_run *)ctx->core)->io_code = code;
+	return ctx->host->error(ctx, code, "%s", msg);
+}
+
 static int said(vm_ctx *ctx, const char *msg)
 {
-	int code = vm_io_code();
-	if (code == VM_ENOMEM)
-		((vm_run *)ctx->core)->io_nomem = 1;
-	return ctx->host->error(ctx, code, "%s", msg);
+	return said_code(ctx, vm_io_code(), msg);
 }
 
 int vm_output_resuming(vm_ctx *ctx)
@@ -81,7 +86,7 @@ int vm_output_read(vm_ctx *ctx, const char *name, char **buf, size_t *len)
 		return VM_EIO;
 	int rc = vm_outdir_slurp(o, name, buf, len, msg, sizeof msg);
 	if (rc)
-		ctx->host->error(ctx, rc, "%s", msg);
+		said_code(ctx, rc, msg);
 	return rc;
 }
 

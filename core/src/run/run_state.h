@@ -29,8 +29,8 @@ struct vm_run {
 	inst *forces, *obs;
 	int nforces, nobs, cap_forces, cap_obs;
 	char err[2048];    /* what the plugin being called said (host->error) */
-	int io_nomem;      /* the plugins' file service failed for want of memory (output.c)
-			      since the last plugin failure was reported */
+	int io_code;       /* what the plugins' file service last failed for (output.c), since
+			      the last plugin failure was reported: VM_ENOMEM, VM_EREAD or 0 */
 	const char *caller; /* the plugin being called, for host->log (NULL: the core) */
 	inst *initing;     /* the instance whose init is running (host->stream) */
 	double step_dt;    /* the step being taken or tried (vm_eval.dt) */
