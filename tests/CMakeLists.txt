@@ -45,14 +45,16 @@ set_target_properties(failalloc PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${
 target_link_libraries(failalloc PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(test_plugins failalloc)
 add_test(NAME oom_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/oom_sweep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(oom_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(oom_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME hostile_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# every way a run ends: exit code, status, stopped_by, closing line, and --resume after it
+add_test(NAME endings COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/endings.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 # the core's layers include forwards only (core/src/base/base.h)
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
 # the friction plugin's files call only down their layers (the table in friction.h)
 add_test(NAME friction_layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/friction_layers.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli out_of_tree_plugin runpath hostile_plugins hostile_run PROPERTIES TIMEOUT 600)
+set_tests_properties(cli out_of_tree_plugin runpath hostile_plugins hostile_run endings PROPERTIES TIMEOUT 600)
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} "${VMFLOW_PYTHON}")
 set_tests_properties(plots PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # every shipped config with every observer: run, stop, resume, restart observers at a

@@ -18,10 +18,10 @@
 
 static volatile sig_atomic_t stop_flag;
 
+/* the signal's number: summary.json's stopped_by names it */
 static void on_signal(int sig)
 {
-	(void)sig;
-	stop_flag = 1;
+	stop_flag = sig;
 }
 
 static const char usage[] =

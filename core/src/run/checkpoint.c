@@ -673,7 +673,9 @@ int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 	char msg[1500];
 	int rc = vm_outdir_slurp(r->out, "checkpoint", &x->buf, &x->len, msg, sizeof msg);
 	if (rc == VM_ENOTFOUND) {
-		vm_diag_add(d, "%s: error: no checkpoint to resume from", x->where);
+		vm_diag_add(d, "%s: error: no checkpoint to resume from (the run ended before its "
+			    "first; to run it again from its start: vmflow run FILE.yaml -o %s "
+			    "--overwrite)", x->where, r->o.outdir);
 		return VM_EIO;
 	}
 	if (rc) {

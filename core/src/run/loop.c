@@ -9,6 +9,7 @@
  * uninterrupted one; an adaptive integrator's steps add up, and land exactly on each
  * event it was cut to (an observer's sample, the stage's end). */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -368,6 +369,19 @@ static void put_stopped_by(vm_run *r, const char *what, const char *why)
 	vm_summary_put_text(&r->sum, "stopped_by", buf);
 }
 
+/* What a stop request was, for stopped_by: the signal vmflow run caught (it sets *stop to
+ * its number), else a caller's request (the Python session's, a test's) */
+static const char *stop_what(const vm_run *r)
+{
+	switch (r->o.stop ? *r->o.stop : 0) {
+	case SIGINT: return "SIGINT (Ctrl-C)";
+	case SIGTERM: return "SIGTERM";
+	case SIGHUP: return "SIGHUP (its terminal closed)";
+	case SIGPIPE: return "SIGPIPE (the reader of its output gone)";
+	}
+	return "a stop request";
+}
+
 int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 {
 	const int n0 = d->n, failing = rc != VM_OK && rc != VM_EINTERRUPT;
@@ -442,6 +456,13 @@ int vm_run_finish(vm_run *r, int rc, vm_diag *d)
 		const char *why = cause(d, n0, failing);
 		if (rc == VM_EREAD)
 			put_stopped_by(r, "a file that could not be read", why);
+		else if (rc == VM_EINTERRUPT) { /* after its checkpoint: a resume does not carry it */
+			char ts[32], buf[256];
+			snprintf(buf, sizeof buf, "%s at step %ld, t = %s", stop_what(r), r->ctx.step,
+				 vm_time_str(ts, sizeof ts, r->ctx.t, r->ctx.dt));
+			vm_summary_put_text(&r->sum, "stopped_by", buf);
+		} else if (rc && !machine) /* the watchdog's stop, a failed step, a plugin's error */
+			put_stopped_by(r, "an error of the run's own (a rerun repeats it)", why);
 		if (machine) {
 			put_stopped_by(r, rc == VM_ENOMEM ? "out of memory"
 					  : "a file that could not be written (disk full?)", why);

@@ -1,0 +1,159 @@
+#!/usr/bin/env bash
+# Every way a run ends, through the command line: its exit code, summary.json's status and
+# stopped_by, a closing line that names only what the folder holds (and all of the core's
+# files it holds), and what `vmflow run --resume` does after it:
+#   ending                    exit  status       stopped_by                  --resume
+#   its last stage's end      0     finished     (none)                      redoes the wrap-up only:
+#                                                                            the same files
+#   --max-steps               0     stopped      --max-steps                 goes on, bit for bit
+#   SIGTERM, SIGINT           130   interrupted  the signal, step and t      goes on, bit for bit
+#   the watchdog's stop       1     failed       the run's own error: says   stops the same way
+#   a non-finite force        1     failed       the run's own error: plugin stops the same way
+#   a plugin's error          1     failed       the run's own error: says   stops the same way
+#   an unreadable input       1     failed       a file that could not be    once readable, finishes
+#                                                read: names it
+# (a disk full: tests/sweep.sh; out of memory: tests/oom_sweep.sh)
+# usage: endings.sh BUILD_DIR SOURCE_DIR
+set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+B=$(cd "$1" && pwd) S=$2 V=$B/vmflow
+PY=/usr/bin/python3; [ -x $PY ] || PY=python3
+export VMFLOW_PLUGIN_PATH=$B/tests/plugins
+Q=$S/tests/data/periodic_substrate.yaml
+ONE=(--set stages.0.until=1 --set "observers=[{plugin: log, every: 10}, {plugin: state, every: 50}]")
+
+# summary.json's status and stopped_by (its start), and the closing line against the folder
+# usage: ends DIR LOG EXIT WANT_EXIT STATUS STOPPED_BY (STOPPED_BY "-": none; else a prefix)
+ends() {
+	ran "$@"
+	$PY - "$1" "$2" <<'PY' && ok || bad "$1: the closing line: $(grep '^vmflow: .*outputs in' "$2")"
+import os, re, sys
+d, log = sys.argv[1:]
+lines = [l for l in open(log).read().splitlines() if re.match(r"vmflow: (no )?outputs in ", l)]
+if len(lines) != 1:
+    sys.exit("%d closing lines" % len(lines))
+core = ["pipeline.resolved.yaml", "checkpoint", "summary.json", "state_final.json",
+        "state_last_good.json"]
+m = re.match(r"vmflow: outputs in (.*)/ \((.*)\)$", lines[0])
+named = m.group(2).split(", ") if m else []
+# the core's files named are those there
+want = [f for f in core if os.path.isfile(os.path.join(d, f))]
+if [f for f in named if f in core] != want:
+    sys.exit("core files named %s, there %s" % (named, want))
+# the count of the others is the regular files vmflow listed that are there
+listed = [l for l in open(os.path.join(d, ".vmflow-files")).read().splitlines()
+          if l and l not in core and not l.endswith(("/", ".tmp"))]
+there = [l for l in listed if os.path.isfile(os.path.join(d, l))]
+more = re.search(r"(\d+) more files?: ", lines[0])
+n = int(more.group(1)) if more else 0
+if n != len(there):
+    sys.exit("%d more files named, %d there" % (n, len(there)))
+PY
+}
+# the same, but for the closing line (a resume refused at its start has none)
+ran() {
+	local d=$1 log=$2 got=$3 want=$4 status=$5 by=$6
+	[ "$got" = "$want" ] && ok || bad "$d: exit $got, expected $want: $(grep error "$log" | head -2)"
+	$PY - "$d" "$status" "$by" <<'PY' && ok || bad "$d: the summary: $(cat "$d/summary.json" | grep -E 'status|stopped_by')"
+import json, sys
+d, status, by = sys.argv[1:]
+s = json.load(open(d + "/summary.json"))
+if s.get("status") != status:
+    sys.exit("status %r" % s.get("status"))
+if by == "-":
+    if "stopped_by" in s:
+        sys.exit("stopped_by %r" % s["stopped_by"])
+elif not str(s.get("stopped_by", "")).startswith(by):
+    sys.exit("stopped_by %r" % s.get("stopped_by"))
+PY
+}
+
+# its last stage's end; --resume of it takes no step and writes the same files again (the
+# summary's clock figures add the wrap-up's; the checkpoint holds them)
+sums() { (cd "$1" && find . -type f ! -name .vmflow.lock ! -name summary.json ! -name checkpoint -exec md5sum {} + | sort); }
+$V run $Q -o "$T/fin" -q "${ONE[@]}" >"$T/fin.log" 2>&1
+ends "$T/fin" "$T/fin.log" $? 0 finished -
+sums "$T/fin" >"$T/fin.sum" && cp "$T/fin/summary.json" "$T/fin.summary.json"
+$V run --resume "$T/fin" -q >"$T/fin.res.log" 2>&1
+ends "$T/fin" "$T/fin.res.log" $? 0 finished -
+grep -q "^vmflow: finished at t = 1 after 0 steps" "$T/fin.res.log" && ok || bad "--resume of a finished run took steps: $(cat "$T/fin.res.log")"
+sums "$T/fin" | diff "$T/fin.sum" - >"$T/fin.diff" && ok || bad "--resume of a finished run changed its files: $(cat "$T/fin.diff")"
+$PY - "$T/fin.summary.json" "$T/fin/summary.json" <<'PY' && ok || bad "--resume of a finished run changed its summary"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for s in (a, b):
+    for k in ("wall_seconds", "replay_seconds", "steps_per_second"):
+        s.pop(k, None)
+sys.exit(a != b)
+PY
+
+# --max-steps, then --resume: the finished run's state, bit for bit
+$V run $Q -o "$T/ms" -q "${ONE[@]}" --max-steps 37 >"$T/ms.log" 2>&1
+ends "$T/ms" "$T/ms.log" $? 0 stopped "--max-steps"
+$V run --resume "$T/ms" -q >"$T/ms.res.log" 2>&1
+ends "$T/ms" "$T/ms.res.log" $? 0 finished -
+cmp -s "$T/fin/state_final.json" "$T/ms/state_final.json" && ok || bad "--max-steps then --resume: another final state"
+
+# a signal, then --resume: a run of as many steps in one go, bit for bit
+for sig in TERM INT; do
+	d=$T/sig$sig
+	$V run $Q -o "$d" -q --set stages.0.until=100000 --set "observers=[{plugin: log, every: 10}]" \
+		--set checkpoint.every=5 >"$d.log" 2>&1 &
+	pid=$!
+	wait_for -p $pid 60 "the first checkpoint of $d" test -f "$d/checkpoint"
+	kill -$sig $pid
+	wait $pid
+	rc=$?
+	want="SIGTERM at step"; [ $sig = INT ] && want="SIGINT (Ctrl-C) at step"
+	ends "$d" "$d.log" $rc 130 interrupted "$want"
+	n=$(sed -n 's/.*"steps": \([0-9]*\).*/\1/p' "$d/summary.json")
+	$V run --resume "$d" -q --max-steps 20 >"$d.res.log" 2>&1
+	ends "$d" "$d.res.log" $? 0 stopped "--max-steps"
+	$V run $Q -o "$d.ref" -q --set stages.0.until=100000 --set "observers=[{plugin: log, every: 10}]" \
+		--set checkpoint.every=5 --max-steps $((n + 20)) >/dev/null 2>&1
+	cmp -s "$d.ref/state_final.json" "$d/state_final.json" && ok || bad "SIG$sig after $n steps, then --resume: another state than $((n + 20)) steps in one go"
+done
+
+# the watchdog's stop: failed, and a resume from its last checkpoint stops the same way
+WD=(--set watchdog.on_defect=stop --set observers=[] --set forces.1.zeta=0.35 --set stages.0.until=50 --set checkpoint.every=20)
+$V run $S/configs/quickstart.yaml -o "$T/wd" -q "${WD[@]}" >"$T/wd.log" 2>&1
+ends "$T/wd" "$T/wd.log" $? 1 failed "an error of the run's own (a rerun repeats it): mesh watchdog at step"
+$V run --resume "$T/wd" -q >"$T/wd.res.log" 2>&1
+ends "$T/wd" "$T/wd.res.log" $? 1 failed "an error of the run's own (a rerun repeats it): mesh watchdog at step"
+
+# a non-finite force: failed, naming the plugin; a resume stops the same way
+NAN=(--set "forces=[{plugin: area_perimeter, K_A: 1, A0: 1, K_P: 0.02, p0: 3.85}, {plugin: nanforce, vertex: 7, after: 0.5}]")
+$V run $Q -o "$T/nan" -q "${ONE[@]}" "${NAN[@]}" --set checkpoint.every=20 >"$T/nan.log" 2>&1
+ends "$T/nan" "$T/nan.log" $? 1 failed "an error of the run's own (a rerun repeats it): "
+grep -q '"stopped_by": ".*nanforce' "$T/nan/summary.json" && ok || bad "a NaN's stopped_by does not name nanforce: $(grep stopped_by "$T/nan/summary.json")"
+$V run --resume "$T/nan" -q >"$T/nan.res.log" 2>&1
+ends "$T/nan" "$T/nan.res.log" $? 1 failed "an error of the run's own (a rerun repeats it): "
+
+# a plugin's error mid-run (readback's input is missing): failed, the plugin's words
+RB=(--set stages.0.until=0.1 --set "observers=[{plugin: log, every: 1}, {plugin: readback, every: 2, from: 0.05}]")
+$V run $Q -o "$T/pe" -q "${RB[@]}" >"$T/pe.log" 2>&1
+ends "$T/pe" "$T/pe.log" $? 1 failed "an error of the run's own (a rerun repeats it): observers[1] (plugin readback) sample failed at step 6"
+
+# an unreadable input: failed, naming it; before a checkpoint, --resume is refused saying
+# how to run it again, and changes nothing; after one, once the file reads, --resume
+# finishes the run as one that never met it
+mkdir -p "$T/ur0/input.txt"
+$V run $Q -o "$T/ur0" -q "${RB[@]}" >"$T/ur0.log" 2>&1
+ends "$T/ur0" "$T/ur0.log" $? 1 failed "a file that could not be read: observers[1] (plugin readback) sample failed at step 6, t = 0.06: $T/ur0/input.txt is not a regular file"
+(cd "$T/ur0" && ls -l --time-style=+%s.%N) >"$T/ur0.ls"
+$V run --resume "$T/ur0" -q >"$T/ur0.res.log" 2>&1
+ran "$T/ur0" "$T/ur0.res.log" $? 1 failed "a file that could not be read: "
+grep -qF "$T/ur0/checkpoint: error: no checkpoint to resume from (the run ended before its first; to run it again from its start: vmflow run FILE.yaml -o $T/ur0 --overwrite)" "$T/ur0.res.log" &&
+	ok || bad "--resume without a checkpoint: $(cat "$T/ur0.res.log")"
+(cd "$T/ur0" && ls -l --time-style=+%s.%N) | cmp -s - "$T/ur0.ls" && ok || bad "the refused resume changed the folder"
+RB+=(--set checkpoint.every=4)
+mkdir -p "$T/ur/input.txt" "$T/urok" && echo hello >"$T/urok/input.txt"
+$V run $Q -o "$T/ur" -q "${RB[@]}" >"$T/ur.log" 2>&1
+ends "$T/ur" "$T/ur.log" $? 1 failed "a file that could not be read: observers[1] (plugin readback) sample failed at step 6, t = 0.06: $T/ur/input.txt is not a regular file"
+rmdir "$T/ur/input.txt" && echo hello >"$T/ur/input.txt"
+$V run --resume "$T/ur" -q >"$T/ur.res.log" 2>&1
+ends "$T/ur" "$T/ur.res.log" $? 0 finished -
+$V run $Q -o "$T/urok" -q "${RB[@]}" >/dev/null 2>&1
+cmp -s "$T/urok/state_final.json" "$T/ur/state_final.json" && ok ||
+	bad "an unreadable input made readable, then --resume: not the run that never met it"
+finish
