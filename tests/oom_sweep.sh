@@ -12,7 +12,9 @@
 #   - no file of the folder holds NaN, every JSON file parses, no temporary is left
 #     under a final name.
 # The same for the run started from a state file (--state: the state reader's allocations,
-# the first STATE_N of that run's, every 13th).
+# the first STATE_N of that run's, every 13th), and for `--resume` of a run stopped midway
+# (the checkpoint's reader, every 4th of its call sites): one that fails there keeps its
+# folder resumable, and a second --resume in a sound machine ends as the run without any.
 # usage: oom_sweep.sh BUILD_DIR SOURCE_DIR [STRIDE] (every STRIDE-th N; 1: all of them)
 # Skipped where LD_PRELOAD cannot reach vmflow (no glibc, a platform without it, ASAN).
 set -u
@@ -37,17 +39,18 @@ read -r n sites <"$T/count"
 	bad "the reference run made only $n allocations from ${sites:-?} call sites: does failalloc.so see vm_run_create?"
 
 # the run's outputs, comparable: the figures of the wall clock left out
+# usage: same_as_ref DIR [NAME...] (NAMEs: files left out)
 same_as_ref() {
-	$PY - "$T/ref" "$1" <<'PY'
+	$PY - "$T/ref" "$@" <<'PY'
 import json, os, sys
-ref, got = sys.argv[1:]
+ref, got = sys.argv[1:3]
 clock = {"wall_seconds", "replay_seconds", "steps_per_second"}
 def files(d):
     out = set()
     for root, _, names in os.walk(d):
         for f in names:
             out.add(os.path.relpath(os.path.join(root, f), d))
-    return out - {".vmflow.lock", ".vmflow-files", "checkpoint"}
+    return out - {".vmflow.lock", ".vmflow-files", "checkpoint"} - set(sys.argv[3:])
 a, b = files(ref), files(got)
 if a != b:
     sys.exit("files differ: %s" % sorted(a ^ b))
@@ -137,5 +140,37 @@ LD_PRELOAD=$SO $V run "$CFG" -o "$T/ref" -q "${ARGS[@]}" >"$T/ref.log" 2>&1 &&
 STATE_N=${STATE_N:-300}
 for ((N = 1; N <= STATE_N; N += 13)); do
 	try $N ""
+done
+
+# --resume of a run stopped midway (--max-steps: a checkpoint in stage a), failing the
+# first allocation of its K-th call site
+ARGS=()
+rm -rf "$T/ref"
+$V run "$CFG" -o "$T/ref" -q >"$T/ref.log" 2>&1 && ok || bad "the reference run: $(tail -3 "$T/ref.log")"
+$V run "$CFG" -o "$T/stop" -q --max-steps 250 >"$T/stop.log" 2>&1 && ok || bad "the stopped run: $(tail -3 "$T/stop.log")"
+cp -a "$T/stop" "$T/rcount"
+VMFLOW_ALLOC_COUNT=$T/count LD_PRELOAD=$SO $V run --resume "$T/rcount" -q >"$T/rcount.log" 2>&1 &&
+	same_as_ref "$T/rcount" && ok || bad "the resumed run without failures: $(tail -2 "$T/rcount.log")"
+read -r n sites <"$T/count"
+for ((N = 1; N <= sites; N += 4)); do
+	d=$T/res$N what="--resume, the first allocation of call site $N"
+	cp -a "$T/stop" "$d"
+	VMFLOW_FAIL_SITE=$N LD_PRELOAD=$SO $V run --resume "$d" -q >"$d.log" 2>&1
+	rc=$?
+	if [ $rc -ge 2 ]; then
+		bad "$what: exit $rc: $(tail -2 "$d.log")"
+	elif [ $rc = 0 ]; then
+		why=$(same_as_ref "$d" 2>&1) && ok || bad "$what: exit 0, but $why"
+	else
+		grep -q "error" "$d.log" && ok || bad "$what: exit 1 and no error said: $(tail -2 "$d.log")"
+		! grep -q '"status": "failed"' "$d/summary.json" && ok || bad "$what: failed: $(grep -E '"stopped_by"' "$d/summary.json")"
+		s=$(sound_folder "$d" 2>&1) && ok || bad "$what: $s"
+		# the last sound state the failed attempt wrote stays (the resumed run's end
+		# does not remove it): the rest is the run's
+		lg=; [ -f "$d/state_last_good.json" ] && lg=state_last_good.json
+		$V run --resume "$d" -q >"$d.again.log" 2>&1 && why=$(same_as_ref "$d" $lg 2>&1) && ok ||
+			bad "$what: the folder it left does not resume to the run's end: ${why:-$(grep -m2 error "$d.again.log")}"
+	fi
+	rm -rf "$d" "$d.log" "$d.again.log"
 done
 finish

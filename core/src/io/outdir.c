@@ -695,6 +695,7 @@ static int read_list(vm_outdir *o, names *l, vm_diag *d)
 		return -1;
 	}
 	vm_outdir seen = {0};
+	rc = 0;
 	for (char *line = buf, *e; line < buf + n; line = e + 1) {
 		e = memchr(line, '\n', buf + n - line);
 		if (!e) /* a line cut short by a crash */
@@ -705,19 +706,30 @@ static int read_list(vm_outdir *o, names *l, vm_diag *d)
 		line[k - dir] = 0;
 		int ok = name_ok(line);
 		line[k - dir] = dir ? '/' : 0;
-		if (!ok || (size_t)(e - line) != k || set_add(&seen, line) <= 0)
+		if (!ok || (size_t)(e - line) != k)
 			continue;
-		char **v = realloc(l->v, (l->n + 1) * sizeof(char *));
-		if (!v)
+		int added = set_add(&seen, line);
+		if (!added) /* listed twice */
+			continue;
+		/* a name lost for want of memory would be a file of the run's taken for the
+		 * user's (never removed by --overwrite, refused by --resume): none is */
+		char **v = added > 0 ? realloc(l->v, (l->n + 1) * sizeof(char *)) : NULL;
+		if (v)
+			l->v = v;
+		char *s = v ? strdup(line) : NULL;
+		if (!s) {
+			vm_diag_add(d, "%s: error: cannot read %s: out of memory", o->path,
+				    LIST_NAME);
+			rc = -1;
 			break;
-		l->v = v;
-		l->v[l->n++] = strdup(line);
+		}
+		l->v[l->n++] = s;
 	}
 	for (size_t i = 0; i < seen.capset; i++)
 		free(seen.set[i]);
 	free(seen.set);
 	free(buf);
-	return 0;
+	return rc;
 }
 
 /* 0 if name is absent, 2 if it is a symbolic link, 1 otherwise */
@@ -915,8 +927,12 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
 	}
 	if (mode == VM_OUT_RESUME) {
 		for (int i = 0; i < l.n; i++)
-			if (set_add(o, l.v[i]) < 0)
+			if (set_add(o, l.v[i]) < 0) {
+				vm_diag_add(d, "%s: error: out of memory for the list of the run's "
+					    "files", path);
+				rc = VM_ENOMEM;
 				goto fail;
+			}
 	} else if ((rc = clear_earlier(o, &l, mode, d))) {
 		goto fail;
 	}

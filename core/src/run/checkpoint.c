@@ -569,8 +569,10 @@ static int read_summary(vm_run *r, struct ck_index *x, cur *c, vm_diag *d)
 			return VM_ESTATE;
 		}
 		char key[129], *val = malloc((size_t)vn + 1);
-		if (!val)
+		if (!val) {
+			vm_diag_add(d, "%s: error: out of memory for its summary", x->where);
 			return VM_ENOMEM;
+		}
 		memcpy(key, k, kn);
 		key[kn] = 0;
 		memcpy(val, v, vn);
@@ -592,8 +594,11 @@ static int read_instances(struct ck_index *x, cur *c, vm_diag *d)
 	}
 	x->ninst = ni;
 	x->inst = calloc(ni ? ni : 1, sizeof(blob));
-	if (!x->inst)
+	if (!x->inst) {
+		vm_diag_add(d, "%s: error: out of memory for its %d plugin instances", x->where,
+			    ni);
 		return VM_ENOMEM;
+	}
 	for (int k = 0; k < ni; k++) {
 		blob *b = &x->inst[k];
 		uint64_t len = 0;
@@ -666,8 +671,10 @@ static int check_whole(struct ck_index *x, vm_diag *d)
 int vm_ckpt_read_state(vm_run *r, vm_diag *d)
 {
 	struct ck_index *x = calloc(1, sizeof *x);
-	if (!x)
+	if (!x) {
+		vm_diag_add(d, "%s/checkpoint: error: out of memory to read it", r->o.outdir);
 		return VM_ENOMEM;
+	}
 	r->ck = x;
 	snprintf(x->where, sizeof x->where, "%s/checkpoint", r->o.outdir);
 	char msg[1500];

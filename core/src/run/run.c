@@ -88,11 +88,21 @@ static double run_bytes(const vm_pipeline *pl, double nv, double nc, int stride)
 	return b;
 }
 
+/* 1 if an error is among d's messages from the n0-th on */
+static int said_error(const vm_diag *d, int n0)
+{
+	for (int i = n0; i < d->n; i++)
+		if (strstr(d->msg[i], "error: "))
+			return 1;
+	return 0;
+}
+
 int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *d)
 {
 	vm_run *r = calloc(1, sizeof *r);
 	char err[1024];
 	int rc;
+	const int n0 = d->n;
 	if (!r) {
 		vm_diag_add(d, "%s: error: out of memory for the run", pl->file);
 		return VM_ENOMEM;
@@ -287,6 +297,11 @@ int vm_run_create(vm_run **out, vm_pipeline *pl, const vm_run_opts *o, vm_diag *
 	*out = r;
 	return VM_OK;
 fail:
+	/* a run that did not start says why, always: a path that returned its code and
+	 * said nothing (out of memory, mostly) is named by the code */
+	if (!said_error(d, n0))
+		vm_diag_add(d, "%s: error: the run could not start: %s", pl->file,
+			    vm_strerror(rc ? rc : VM_EINVAL));
 	/* a run that did not start leaves nothing behind: not even a folder a rerun would
 	 * have to be told to overwrite */
 	if (r->out && !o->resume)
