@@ -41,8 +41,8 @@ want = [f for f in core if os.path.isfile(os.path.join(d, f))]
 if [f for f in named if f in core] != want:
     sys.exit("core files named %s, there %s" % (named, want))
 # the count of the others is the regular files vmflow listed that are there
-listed = [l for l in open(os.path.join(d, ".vmflow-files")).read().splitlines()
-          if l and l not in core and not l.endswith(("/", ".tmp"))]
+listed = {l for l in open(os.path.join(d, ".vmflow-files")).read().splitlines()
+          if l and l not in core and not l.endswith(("/", ".tmp"))}
 there = [l for l in listed if os.path.isfile(os.path.join(d, l))]
 more = re.search(r"(\d+) more files?: ", lines[0])
 n = int(more.group(1)) if more else 0

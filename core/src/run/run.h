@@ -14,7 +14,8 @@ typedef struct vm_run vm_run;
 
 typedef struct vm_run_opts {
 	const char *outdir;             /* NULL = write nothing */
-	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly */
+	volatile sig_atomic_t *stop;    /* set asynchronously to end the run cleanly (to a
+					 * signal's number: stopped_by names it) */
 	int progress;                   /* print progress with an ETA to stderr */
 	const char *state_override;     /* start from this state file instead of the tissue */
 	int limit_steps;                /* 1: end cleanly after max_steps steps of this call of */
