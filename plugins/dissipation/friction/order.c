@@ -208,11 +208,12 @@ int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm)
 		}
 	}
 	/* (the analysis postorders the ordering, a given one too, as nesdis's own) */
-	s->cc.method[0].ordering = given ? CHOLMOD_GIVEN : method;
+	const int asked = given ? CHOLMOD_GIVEN : method; /* (given is freed below) */
+	s->cc.method[0].ordering = asked;
 	cholmod_factor *S = cholmod_analyze_p(A, given, NULL, 0, &s->cc);
 	free(given);
 	cholmod_free_sparse(&A, &s->cc);
-	if (S && fr_ordering_fell_back(S, given ? CHOLMOD_GIVEN : method))
+	if (S && fr_ordering_fell_back(S, asked))
 		cholmod_free_factor(&S, &s->cc);
 	if (!S)
 		return VM_ENOMEM;
