@@ -130,10 +130,14 @@ PY
 # an adaptive integrator refuses)
 A="integrator={plugin: bs32, dt: 0.01, atol: 1e-5, max_dt: 0.5}"
 F="forces=[{plugin: area_perimeter, K_P: 0.02, p0: 3.85}, {plugin: active_nematic, zeta: 0.15}]"
-"$V" run "$CFG" -o "$T/aref" -q --set "$A" --set "$F" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
-"$V" run "$CFG" -o "$T/akill" -q --set "$A" --set "$F" >"$T/akill.log" 2>&1 &
+# (measured to t = 1000, not 250: the run's steps after its first checkpoint then take a
+# second or more, where to 250 they took ~0.15 s, less than the poll and the pause below
+# on a quiet machine, so the run could end before the kill)
+L="stages.1.until=1000"
+"$V" run "$CFG" -o "$T/aref" -q --set "$A" --set "$F" --set "$L" >"$T/aref.log" 2>&1 || { bad "bs32 run"; tail -3 "$T/aref.log"; }
+"$V" run "$CFG" -o "$T/akill" -q --set "$A" --set "$F" --set "$L" >"$T/akill.log" 2>&1 &
 pid=$!
-# killed a moment after its first checkpoint (step 300 of 1629), so that the resume redoes
+# killed a moment after its first checkpoint (step 300), so that the resume redoes
 # steps past it
 if wait_for -p $pid 300 "the bs32 run's first checkpoint" test -f "$T/akill/checkpoint"; then
 	sleep 0.05
