@@ -1,0 +1,88 @@
+"""tools/before_after_table.py: the same sweep by two builds, compared seed by seed and in
+standard errors (docs/physics.md, "The physics unchanged")."""
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+from conftest import SRC
+
+
+def _tool(*args):
+    return subprocess.run([sys.executable, os.path.join(SRC, "tools", "before_after_table.py")]
+                          + [str(a) for a in args], capture_output=True, text=True)
+
+
+def _run(sweep, name, **s):
+    d = sweep / "runs" / name
+    d.mkdir(parents=True)
+    summary = {"vmflow_summary": 1, "status": "finished", "time": 100, "classification": "ballistic",
+               "watchdog_defects": 0}
+    summary.update(s)
+    (d / "summary.json").write_text(json.dumps(summary))
+
+
+def _row(out, label):
+    for line in out.splitlines():
+        if line.startswith("| " + label + " |"):
+            # cells split at the pipes a label does not escape (\\|v_bar\\|)
+            return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip()[1:-1])]
+    raise AssertionError("no row %r in:\n%s" % (label, out))
+
+
+def test_difference_in_two_standard_errors_seed_by_seed(tmp_path):
+    b, a = tmp_path / "before", tmp_path / "after"
+    for seed, (bb, ba) in enumerate([(1.0, 1.3), (1.2, 1.5), (1.4, 1.4)], start=1):
+        _run(b, "seed=%d" % seed, seed=seed, msd_beta=bb, t1_count=1000 * seed, v_bar=-0.02)
+        _run(a, "seed=%d" % seed, seed=seed, msd_beta=ba, t1_count=1000 * seed, v_bar=0.02)
+    p = _tool(b, a)
+    assert p.returncode == 0, p.stderr
+    beta = _row(p.stdout, "beta")
+    assert beta[1] == "1 / 1.3" and beta[3] == "1.4 / 1.4", beta
+    # before: mean 1.2, s.e. 0.2/sqrt(3); after: mean 1.4, s.e. 0.1/sqrt(3)
+    se_b, se_a = 0.2 / math.sqrt(3), 0.1 / math.sqrt(3)
+    assert beta[5] == "%.2g" % (0.2 / (2 * math.sqrt(se_b ** 2 + se_a ** 2))), beta
+    # the T1 rate is t1_count over the simulated time, the same on both sides; |v_bar|'s sign
+    # does not count
+    assert _row(p.stdout, "T1s per unit time")[5] == "0", p.stdout
+    assert _row(p.stdout, "\\|v_bar\\|")[4] == "0.02 +- 0 / 0.02 +- 0", p.stdout
+    assert _row(p.stdout, "\\|v_bar\\|")[5] == "0 (identical)", p.stdout
+    # beta differs by 0.2 against a combined 2 s.e. of ~0.26: within; no theta recorded
+    assert "Within 2 standard errors" in p.stdout
+    assert _row(p.stdout, "<theta~>")[5] == "n/a" and "Not compared" in p.stdout, p.stdout
+
+
+def test_beyond_two_standard_errors_and_what_is_left_out_are_said(tmp_path):
+    b, a = tmp_path / "before", tmp_path / "after"
+    for seed in (1, 2, 3):
+        _run(b, "seed=%d" % seed, seed=seed, msd_beta=1.0 + 0.01 * seed)
+        _run(a, "seed=%d" % seed, seed=seed, msd_beta=1.5 + 0.01 * seed)
+    # a run still going and a failed one: named, not counted
+    (a / "runs" / "seed=4").mkdir()
+    _run(a, "seed=5", seed=5, msd_beta=9.0, status="failed")
+    p = _tool(b, a)
+    assert p.returncode == 0, p.stderr
+    assert "Beyond 2 standard errors: beta." in p.stdout, p.stdout
+    assert "seed=4 (after): no summary.json" in p.stdout
+    assert "seed=5 (after): status failed, not finished" in p.stdout
+    assert "9" not in _row(p.stdout, "beta")[4], p.stdout
+
+
+def test_bad_input_is_named(tmp_path):
+    b, a = tmp_path / "before", tmp_path / "after"
+    _run(b, "x", seed=1, msd_beta=1.0)
+    _run(b, "y", seed=1, msd_beta=1.1)
+    _run(a, "x", seed=1, msd_beta=1.0)
+    p = _tool(b, a)
+    assert p.returncode != 0 and "seed 1 given twice on the before side" in p.stderr, p.stderr
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "sweep.tsv").write_text("name\tseed\n")
+    p = _tool(a, empty)
+    assert p.returncode != 0 and "no finished run on the after side" in p.stderr, p.stderr
+    p = _tool(a, tmp_path / "nowhere")
+    assert p.returncode != 0 and "neither a run folder" in p.stderr and "nowhere" in p.stderr, p.stderr
+    p = _tool(a, a, "--names", "old")
+    assert p.returncode != 0 and "expected two names" in p.stderr, p.stderr
