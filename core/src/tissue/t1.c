@@ -642,6 +642,38 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
 	return 0;
 }
 
+/* cross_gap(p1, o, q1, q2, g), o the origin, given what the look's four pairs share: d2 =
+ * vm_orient(q1, q2, o), d3 = vm_orient(p1, o, q1), ql2 and pl2 the squared lengths of q2 -
+ * q1 and o - p1 */
+static inline int pair_gap(const double *p1, const double *q1, const double *q2, double d2,
+			   double d3, double ql2, double pl2, double *g)
+{
+	const double o[2] = {0, 0};
+	double d1 = vm_orient(q1, q2, p1), e = VM_CROSS_EPS;
+	int opp = (d1 > e && d2 < -e) || (d1 < -e && d2 > e);
+	if (!opp && !g)
+		return 0;
+	double h = 0;
+	if (!opp && d1 * d2 > 0) {
+		double d = fabs(d1) < fabs(d2) ? d1 : d2;
+		if (d * d >= *g * ql2)
+			return 0;
+		h = d * d / ql2;
+	}
+	double d4 = vm_orient(p1, o, q2);
+	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
+		return 1;
+	if (!g)
+		return 0;
+	if (d3 * d4 > 0) {
+		double d = fabs(d3) < fabs(d4) ? d3 : d4;
+		double k = d * d / pl2;
+		h = k > h ? k : h;
+	}
+	*g = h < *g ? h : *g;
+	return 0;
+}
+
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
  * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
  * corner at a or b closed through zero: the junction swung across its neighbour. With a
@@ -692,6 +724,71 @@ static inline void vset(double *p, vm_v2d d)
 	p[1] = d[1];
 }
 
+/* may_have_turned's pairs beyond v, a neighbour of from (a-b's end a on side 0, b on side
+ * 1), v at rv and from at rf relative to a: the junctions beyond v against the other
+ * side's two (pa: a's, sb: b's; ob: the other side's box, low and high corners). 1 if
+ * one crosses beyond a short v-from; else, if the look wants its gap, *g (squared)
+ * lowered as the gap asks. Inlined with a constant side, so that the look picks no side at run time. */
+static inline int look_beyond(const vm_mesh *m, const vm_vbox *vb, int side, int v, int from,
+			      const double *rv, const double *rf, const double pa[2][2],
+			      const double sb[2][2], const double *rb, const double ob[2][2],
+			      double to2, double to, int want, double *g)
+{
+	const double o[2] = {0, 0};
+	double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
+	int is_short = l2 < to2;
+	/* a longer one's pairs are compared once it is short, not before it has shrunk by
+	 * sh: they count for the gap as no nearer than that */
+	double sh = 0, gv = *g;
+	if (!is_short) {
+		if (!want)
+			return 0;
+		sh = sqrt(l2) - to;
+		sh *= sh;
+		if (sh >= *g)
+			return 0;
+	}
+	const vm_v2d *X = (const vm_v2d *)m->x, at = {rv[0], rv[1]};
+	double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
+	int nw = 0;
+	for (int k = 0; k < 3; k++) {
+		int w = m->vnb[VM_MAXDEG * v + k];
+		if (w == from || w < 0)
+			continue;
+		double *rw = rws[nw++];
+		vset(rw, vm_vbox_delta(vb, X[w] - X[v]) + at);
+		for (int q = 0; q < 2; q++) {
+			lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
+			hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
+		}
+	}
+	/* the boxes of the junctions beyond v and of the other side's apart by no less than
+	 * gv: none of their pairs crosses or lowers gv */
+	const double *bl = ob[0], *bh = ob[1];
+	double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
+	double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
+	ox = ox > 0 ? ox : 0;
+	oy = oy > 0 ? oy : 0;
+	double b2 = ox * ox + oy * oy;
+	if (b2 > 0 && (!want || b2 >= gv))
+		nw = 0;
+	for (int k = 0; k < nw; k++) {
+		double *rw = rws[k];
+		for (int j = 0; j < 2; j++) {
+			/* beyond a's neighbour: against b's junctions; beyond b's: against a's */
+			if (side ? cross_gap(pa[j], o, rv, rw, want ? &gv : NULL)
+				 : cross_gap(rw, rv, rb, sb[j], want ? &gv : NULL)) {
+				if (is_short)
+					return 1;
+				gv = 0;
+			}
+		}
+	}
+	gv = gv > sh ? gv : sh;
+	*g = gv < *g ? gv : *g;
+	return 0;
+}
+
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
  * some cell? Every pair turned_over tests is among the pairs tested here (the pairs
@@ -730,9 +827,21 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 	if (np != 2 || ns != 2)
 		return 0;
 	double g = INFINITY; /* squared */
+	/* cross_gap(pa[i], o, rb, sb[j]) for the four pairs, what depends on one of i and j
+	 * made once: o's side of b's junction j, rb's side of a's junction i, their squared
+	 * lengths (the same operations on the same operands: the same bits) */
+	double d2[2], d3[2], ql2[2], pl2[2];
+	for (int k = 0; k < 2; k++) {
+		double qx = sb[k][0] - rb[0], qy = sb[k][1] - rb[1];
+		double px = o[0] - pa[k][0], py = o[1] - pa[k][1];
+		d2[k] = vm_orient(rb, sb[k], o);
+		d3[k] = vm_orient(pa[k], o, rb);
+		ql2[k] = qx * qx + qy * qy;
+		pl2[k] = px * px + py * py;
+	}
 	for (int i = 0; i < 2; i++)
 		for (int j = 0; j < 2; j++) {
-			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
+			if (pair_gap(pa[i], rb, sb[j], d2[j], d3[i], ql2[j], pl2[i], gap ? &g : NULL))
 				return 1;
 		}
 	/* the boxes of a's junctions (0) and b's (1): low and high corners */
@@ -748,63 +857,12 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 		}
 	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
-	for (int side = 0; side < 2; side++)
-		for (int i = 0; i < 2; i++) {
-			int v = side ? sv[i] : pv[i], from = side ? b : a;
-			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
-			double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
-			int is_short = l2 < to2;
-			/* a longer one's pairs are compared once it is short, not before it has
-			 * shrunk by sh: they count for the gap as no nearer than that */
-			double sh = 0, gv = g;
-			if (!is_short) {
-				if (!gap)
-					continue;
-				sh = sqrt(l2) - to;
-				sh *= sh;
-				if (sh >= g)
-					continue;
-			}
-			double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
-			int nw = 0;
-			for (int k = 0; k < 3; k++) {
-				int w = m->vnb[VM_MAXDEG * v + k];
-				if (w == from || w < 0)
-					continue;
-				double *rw = rws[nw++];
-				vset(rw, vm_vbox_delta(vb, X[w] - X[v]));
-				for (int q = 0; q < 2; q++) {
-					rw[q] += rv[q];
-					lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
-					hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
-				}
-			}
-			/* the boxes of the junctions beyond v and of the other side's apart by
-			 * no less than gv: none of their pairs crosses or lowers gv */
-			const double *bl = bx[side ? 0 : 1][0], *bh = bx[side ? 0 : 1][1];
-			double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
-			double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
-			ox = ox > 0 ? ox : 0;
-			oy = oy > 0 ? oy : 0;
-			double b2 = ox * ox + oy * oy;
-			if (b2 > 0 && (!gap || b2 >= gv))
-				nw = 0;
-			for (int k = 0; k < nw; k++) {
-				double *rw = rws[k];
-				for (int j = 0; j < 2; j++) {
-					/* beyond a's neighbour: against b's junctions; beyond b's:
-					 * against a's */
-					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &gv : NULL)
-						 : cross_gap(rw, rv, rb, sb[j], gap ? &gv : NULL)) {
-						if (is_short)
-							return 1;
-						gv = 0;
-					}
-				}
-			}
-			gv = gv > sh ? gv : sh;
-			g = gv < g ? gv : g;
-		}
+	int want = gap != NULL;
+	if (look_beyond(m, vb, 0, pv[0], a, pa[0], o, pa, sb, rb, bx[1], to2, to, want, &g) ||
+	    look_beyond(m, vb, 0, pv[1], a, pa[1], o, pa, sb, rb, bx[1], to2, to, want, &g) ||
+	    look_beyond(m, vb, 1, sv[0], b, sb[0], rb, pa, sb, rb, bx[0], to2, to, want, &g) ||
+	    look_beyond(m, vb, 1, sv[1], b, sb[1], rb, pa, sb, rb, bx[0], to2, to, want, &g))
+		return 1;
 	if (gap)
 		*gap = 0.5 * sqrt(g) - 1e-9;
 	return 0;
