@@ -1036,7 +1036,7 @@ void vm_t1_list_free(vm_t1_list *l)
  * than max(threshold, turnover); between them while it is within both; a candidate
  * (shorter than threshold) is measured at every pass. Less 1e-9 for round-off, as the
  * looks' gaps. */
-static void calm_note(const t1_rule *r, int e, double len2)
+static inline void calm_note(const t1_rule *r, int e, double len2)
 {
 	if (len2 < r->th2) {
 		r->calm[e] = -INFINITY;
@@ -1098,22 +1098,13 @@ static inline uint64_t calm_todo(const t1_rule *r, int w, int k0, uint64_t bits,
  * pass: pairs, the minimum image by masks), or shorter than turnover and turned over, and
  * neither blocked nor vetoed, as apply_checked carries it out: the number of T1s done, <
  * 0 on error. *len2 = its squared length. */
-static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double *len2)
+/* t1_try past the junction's length and its look's due: the look, and a T1 if it finds a
+ * turn-over or the junction is a candidate. Out of line: most junctions the pass
+ * measures stop short of it, and its frame would be theirs. */
+static __attribute__((noinline)) int t1_look_apply(vm_mesh *m, const vm_vbox *vb, int e,
+						   const t1_rule *r, double len2)
 {
-	const vm_v2d *X = (const vm_v2d *)m->x;
-	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
-	*len2 = d[0] * d[0] + d[1] * d[1];
-	if (r->calm)
-		calm_note(r, e, *len2);
-	if (*len2 >= r->th2 && *len2 >= r->to2)
-		return 0;
-	if (*len2 >= r->th2) {
-		/* the turn-over look, unless no vertex has moved far enough since the last one
-		 * to make it find a crossing */
-		if (r->due && r->total < r->due[e] && !*r->blind) {
-			r->looks[1]++;
-			return 0;
-		}
+	if (len2 >= r->th2) {
 		if (r->due)
 			r->looks[0]++;
 		double gap;
@@ -1126,10 +1117,29 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 		}
 	}
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	if (vm_t1_blocked(m, e, &cc) || (len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
 	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
+}
+
+static inline int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
+			 double *len2)
+{
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
+	*len2 = d[0] * d[0] + d[1] * d[1];
+	if (r->calm)
+		calm_note(r, e, *len2);
+	if (*len2 >= r->th2 && *len2 >= r->to2)
+		return 0;
+	/* the turn-over look, unless no vertex has moved far enough since the last one to
+	 * make it find a crossing */
+	if (*len2 >= r->th2 && r->due && r->total < r->due[e] && !*r->blind) {
+		r->looks[1]++;
+		return 0;
+	}
+	return t1_look_apply(m, vb, e, r, *len2);
 }
 
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
@@ -1215,7 +1225,7 @@ static void scan_words(void *arg, int item)
 /* t1_try for junction e: a look scanned for it while no T1 of this pass came near it
  * and no place moved a vertex besides its T1's two (blind: any position may have
  * changed), else the test in full; the same result, side effects and counts either way */
-static int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
+static inline int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
 		   const vm_t1_list *l, double *len2)
 {
 	if (!l->scan || l->scan[e] != SCAN_NONE_FOUND || *r->blind ||
