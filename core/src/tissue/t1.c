@@ -302,6 +302,25 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
+/* lane by lane the lesser and the greater of a and b (b where they compare false) */
+static inline vm_v2d vmin(vm_v2d a, vm_v2d b)
+{
+#if defined(__SSE2__)
+	return (vm_v2d)_mm_min_pd((__m128d)a, (__m128d)b);
+#else
+	return (vm_v2d){a[0] < b[0] ? a[0] : b[0], a[1] < b[1] ? a[1] : b[1]};
+#endif
+}
+
+static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
+{
+#if defined(__SSE2__)
+	return (vm_v2d)_mm_max_pd((__m128d)a, (__m128d)b);
+#else
+	return (vm_v2d){a[0] > b[0] ? a[0] : b[0], a[1] > b[1] ? a[1] : b[1]};
+#endif
+}
+
 /* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, star-shaped
  * from the mean of its vertices p (every junction seen counter-clockwise from p by more
  * than VM_CROSS_EPS, and wound once about it) and within 2 of p? Then its junctions cut
@@ -323,20 +342,26 @@ static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
 	 * same shifts, a zero's sign aside, which no compare below sees) */
 	const int *cv = vm_cell_verts(m, c);
 	const vm_v2d *X = (const vm_v2d *)m->x;
-	vm_v2d *R = (vm_v2d *)rel, at = {0, 0}, sum = {0, 0};
+	vm_v2d *R = (vm_v2d *)rel, at = {0, 0}, sum = {0, 0}, lo = at, hi = at;
 	R[0] = at;
 	for (int k = 1; k < n; k++) {
 		at += vm_vbox_delta(vb, X[cv[k]] - X[cv[k - 1]]);
 		R[k] = at;
 		sum += at;
+		lo = vmin(lo, at);
+		hi = vmax(hi, at);
 	}
 	const vm_v2d p = sum / (vm_v2d){n, n};
+	/* every vertex within 2 of p: the extremes' differences from p are the extremes of
+	 * the differences (a rounded difference is monotonic in its operand) */
+	vm_v2d dlo = lo - p, dhi = hi - p;
+	if (!(dlo[0] > -2 && dlo[1] > -2 && dhi[0] < 2 && dhi[1] < 2))
+		return 0;
 	vm_v2d s = R[n - 1] - p;
 	int up = 0;
 	for (int k = 0; k < n; k++) {
 		vm_v2d t = R[k] - p;
-		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS) ||
-		    !(fabs(t[0]) < 2 && fabs(t[1]) < 2))
+		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS))
 			return 0;
 		up += s[1] < 0 && t[1] >= 0;
 		s = t;
