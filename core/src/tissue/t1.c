@@ -774,22 +774,21 @@ static inline int look_beyond(const vm_mesh *m, const vm_vbox *vb, int side, int
 			return 0;
 	}
 	const vm_v2d *X = (const vm_v2d *)m->x, at = {rv[0], rv[1]};
-	double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
+	double rws[2][2];
+	vm_v2d vlo = at, vhi = at;
 	int nw = 0;
 	for (int k = 0; k < 3; k++) {
 		int w = m->vnb[VM_MAXDEG * v + k];
 		if (w == from || w < 0)
 			continue;
-		double *rw = rws[nw++];
-		vset(rw, vm_vbox_delta(vb, X[w] - X[v]) + at);
-		for (int q = 0; q < 2; q++) {
-			lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
-			hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
-		}
+		vm_v2d rw = vm_vbox_delta(vb, X[w] - X[v]) + at;
+		vset(rws[nw++], rw);
+		vlo = vmin(vlo, rw);
+		vhi = vmax(vhi, rw);
 	}
 	/* the boxes of the junctions beyond v and of the other side's apart by no less than
 	 * gv: none of their pairs crosses or lowers gv */
-	const double *bl = ob[0], *bh = ob[1];
+	const double *bl = ob[0], *bh = ob[1], lo[2] = {vlo[0], vlo[1]}, hi[2] = {vhi[0], vhi[1]};
 	double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
 	double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
 	ox = ox > 0 ? ox : 0;
@@ -871,15 +870,14 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 		}
 	/* the boxes of a's junctions (0) and b's (1): low and high corners */
 	double bx[2][2][2];
-	for (int i = 0; i < 2; i++) {
-		bx[0][0][i] = bx[0][1][i] = 0;
-		bx[1][0][i] = bx[1][1][i] = rb[i];
-		for (int j = 0; j < 2; j++) {
-			bx[0][0][i] = pa[j][i] < bx[0][0][i] ? pa[j][i] : bx[0][0][i];
-			bx[0][1][i] = pa[j][i] > bx[0][1][i] ? pa[j][i] : bx[0][1][i];
-			bx[1][0][i] = sb[j][i] < bx[1][0][i] ? sb[j][i] : bx[1][0][i];
-			bx[1][1][i] = sb[j][i] > bx[1][1][i] ? sb[j][i] : bx[1][1][i];
-		}
+	{
+		const vm_v2d z = {0, 0}, r = {rb[0], rb[1]}, p0 = {pa[0][0], pa[0][1]},
+			     p1 = {pa[1][0], pa[1][1]}, s0 = {sb[0][0], sb[0][1]},
+			     s1 = {sb[1][0], sb[1][1]};
+		vset(bx[0][0], vmin(vmin(z, p0), p1));
+		vset(bx[0][1], vmax(vmax(z, p0), p1));
+		vset(bx[1][0], vmin(vmin(r, s0), s1));
+		vset(bx[1][1], vmax(vmax(r, s0), s1));
 	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	int want = gap != NULL;
