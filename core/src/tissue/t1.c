@@ -546,24 +546,29 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			if (u == t[1 - i])
 				continue;
 			int four = u == t[2] || u == t[3];
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
-				if (w == t[i])
+			/* the slots by their count, VM_MAXDEG, not the degree: unrolled (a
+			 * vertex's slots past its degree hold -1) */
+			const int *un = m->vnb + VM_MAXDEG * u, *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int w = un[q];
+				if (w < 0 || w == t[i])
 					continue;
 				if (!four)
-					due[g] -= moved;
-				for (int z = 0; z < m->vdeg[w]; z++) {
-					int h = m->vedge[VM_MAXDEG * w + z];
-					if (m->vnb[VM_MAXDEG * w + z] != u)
-						due[h] -= moved;
-				}
+					due[ue[q]] -= moved;
+				const int *wn = m->vnb + VM_MAXDEG * w, *we = m->vedge + VM_MAXDEG * w;
+				for (int z = 0; z < VM_MAXDEG; z++)
+					if (wn[z] >= 0 && wn[z] != u)
+						due[we[z]] -= moved;
 			}
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
-		for (int s = 0; s < m->vdeg[v]; s++) {
-			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
-			due[f] = -INFINITY;
+		const int *vn = m->vnb + VM_MAXDEG * v, *ve = m->vedge + VM_MAXDEG * v;
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			int u = vn[s];
+			if (u < 0)
+				continue;
+			due[ve[s]] = -INFINITY;
 			/* u one of the four: its junctions are all due (at its own turn) */
 			if (u == t[0] || u == t[1] || u == t[2] || u == t[3])
 				continue;
@@ -573,9 +578,10 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			 * half that stays a bound whatever the T1 put there. u-v measured once
 			 * one of them is not due already (nothing to decide there). */
 			double l = NAN;
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int g = m->vedge[VM_MAXDEG * u + q];
-				if (due[g] == -INFINITY)
+			const int *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int g = ue[q]; /* -1 where vnb is: an empty slot */
+				if (g < 0 || due[g] == -INFINITY)
 					continue;
 				if (isnan(l)) {
 					double d[2];
