@@ -101,11 +101,17 @@ static void reanchor(vm_mesh *m, int c)
 	}
 }
 
-static void cell_remove(vm_mesh *m, int c, int v)
+/* take the vertex at place k out of cell c */
+static void cell_remove_at(vm_mesh *m, int c, int k)
 {
-	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c], k = vm_cell_find(m, c, v);
+	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c];
 	memmove(cv + k, cv + k + 1, (n - k - 1) * sizeof(int));
 	m->cell_nv[c] = n - 1;
+}
+
+static void cell_remove(vm_mesh *m, int c, int v)
+{
+	cell_remove_at(m, c, vm_cell_find(m, c, v));
 }
 
 /* insert v right after u in cell c */
@@ -178,8 +184,8 @@ static int apply_at(vm_mesh *m, int e, double new_len, const double *dir, double
 	vm_mesh_wrap_vertex(m, b);
 
 	/* cells */
-	cell_remove(m, cc.c1, a);
-	cell_remove(m, cc.c2, b);
+	cell_remove_at(m, cc.c1, ka); /* where a and b sit: reanchor leaves the lists alone */
+	cell_remove_at(m, cc.c2, kb);
 	cell_insert_after(m, cc.c3, a, b);
 	cell_insert_after(m, cc.c4, b, a);
 
