@@ -386,6 +386,33 @@ START_TEST(quick_look_never_passes_an_unsound_cell)
 }
 END_TEST
 
+/* The quick look's reach: it speaks only of cells within 2 of the mean of their vertices
+ * p (where its cross products are off by a few 1e-14 at most), on each side of p in each
+ * coordinate. A convex pentagon with a tip at x = X (p at X / 5: the tip 0.8 X from it),
+ * turned to point along +x, +y, -x and -y, is passed with its tip 1.92 from p and not at
+ * 2.08, though sound at both (fails if the test on the lowest or the highest vertex, of
+ * either coordinate, is the wrong way round or missing). */
+START_TEST(quick_look_keeps_to_cells_within_two_of_their_centre)
+{
+	for (int turn = 0; turn < 4; turn++)
+		for (int far = 0; far < 2; far++) {
+			double X = far ? 2.6 : 2.4, c = cos(turn * M_PI / 2), s = sin(turn * M_PI / 2);
+			const double base[10] = {-0.5, -0.5, 0.5, -0.5, X, 0, 0.5, 0.5, -0.5, 0.5};
+			double xy[10];
+			for (int k = 0; k < 5; k++) {
+				xy[2 * k] = 5 + c * base[2 * k] - s * base[2 * k + 1];
+				xy[2 * k + 1] = 5 + s * base[2 * k] + c * base[2 * k + 1];
+			}
+			vm_mesh *m = one_cell(xy, 5);
+			ck_assert_int_eq(vm_cell_defect(m, 0, NULL, NULL, NULL), VM_CELL_SOUND);
+			ck_assert_msg(vm_t1_cell_quick_sound(m, 0) == !far, "tip %g from p, turned %d "
+				      "quarters: the quick look says %d", 0.8 * X, turn,
+				      vm_t1_cell_quick_sound(m, 0));
+			vm_mesh_free(m);
+		}
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("soundness");
@@ -398,6 +425,7 @@ int main(void)
 	tcase_add_test(tc, totals_and_tilings);
 	tcase_add_test(tc, one_area_one_verdict);
 	tcase_add_test(tc, quick_look_never_passes_an_unsound_cell);
+	tcase_add_test(tc, quick_look_keeps_to_cells_within_two_of_their_centre);
 	suite_add_tcase(s, tc);
 	return th_main(s);
 }
