@@ -101,11 +101,17 @@ static void reanchor(vm_mesh *m, int c)
 	}
 }
 
-static void cell_remove(vm_mesh *m, int c, int v)
+/* take the vertex at place k out of cell c */
+static void cell_remove_at(vm_mesh *m, int c, int k)
 {
-	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c], k = vm_cell_find(m, c, v);
+	int *cv = vm_cell_verts(m, c), n = m->cell_nv[c];
 	memmove(cv + k, cv + k + 1, (n - k - 1) * sizeof(int));
 	m->cell_nv[c] = n - 1;
+}
+
+static void cell_remove(vm_mesh *m, int c, int v)
+{
+	cell_remove_at(m, c, vm_cell_find(m, c, v));
 }
 
 /* insert v right after u in cell c */
@@ -178,8 +184,8 @@ static int apply_at(vm_mesh *m, int e, double new_len, const double *dir, double
 	vm_mesh_wrap_vertex(m, b);
 
 	/* cells */
-	cell_remove(m, cc.c1, a);
-	cell_remove(m, cc.c2, b);
+	cell_remove_at(m, cc.c1, ka); /* where a and b sit: reanchor leaves the lists alone */
+	cell_remove_at(m, cc.c2, kb);
 	cell_insert_after(m, cc.c3, a, b);
 	cell_insert_after(m, cc.c4, b, a);
 
@@ -302,6 +308,25 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
+/* lane by lane the lesser and the greater of a and b (b where they compare false) */
+static inline vm_v2d vmin(vm_v2d a, vm_v2d b)
+{
+#if defined(__SSE2__)
+	return (vm_v2d)_mm_min_pd((__m128d)a, (__m128d)b);
+#else
+	return (vm_v2d){a[0] < b[0] ? a[0] : b[0], a[1] < b[1] ? a[1] : b[1]};
+#endif
+}
+
+static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
+{
+#if defined(__SSE2__)
+	return (vm_v2d)_mm_max_pd((__m128d)a, (__m128d)b);
+#else
+	return (vm_v2d){a[0] > b[0] ? a[0] : b[0], a[1] > b[1] ? a[1] : b[1]};
+#endif
+}
+
 /* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, star-shaped
  * from the mean of its vertices p (every junction seen counter-clockwise from p by more
  * than VM_CROSS_EPS, and wound once about it) and within 2 of p? Then its junctions cut
@@ -323,20 +348,26 @@ static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
 	 * same shifts, a zero's sign aside, which no compare below sees) */
 	const int *cv = vm_cell_verts(m, c);
 	const vm_v2d *X = (const vm_v2d *)m->x;
-	vm_v2d *R = (vm_v2d *)rel, at = {0, 0}, sum = {0, 0};
+	vm_v2d *R = (vm_v2d *)rel, at = {0, 0}, sum = {0, 0}, lo = at, hi = at;
 	R[0] = at;
 	for (int k = 1; k < n; k++) {
 		at += vm_vbox_delta(vb, X[cv[k]] - X[cv[k - 1]]);
 		R[k] = at;
 		sum += at;
+		lo = vmin(lo, at);
+		hi = vmax(hi, at);
 	}
 	const vm_v2d p = sum / (vm_v2d){n, n};
+	/* every vertex within 2 of p: the extremes' differences from p are the extremes of
+	 * the differences (a rounded difference is monotonic in its operand) */
+	vm_v2d dlo = lo - p, dhi = hi - p;
+	if (!(dlo[0] > -2 && dlo[1] > -2 && dhi[0] < 2 && dhi[1] < 2))
+		return 0;
 	vm_v2d s = R[n - 1] - p;
 	int up = 0;
 	for (int k = 0; k < n; k++) {
 		vm_v2d t = R[k] - p;
-		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS) ||
-		    !(fabs(t[0]) < 2 && fabs(t[1]) < 2))
+		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS))
 			return 0;
 		up += s[1] < 0 && t[1] >= 0;
 		s = t;
@@ -521,24 +552,29 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			if (u == t[1 - i])
 				continue;
 			int four = u == t[2] || u == t[3];
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int w = m->vnb[VM_MAXDEG * u + q], g = m->vedge[VM_MAXDEG * u + q];
-				if (w == t[i])
+			/* the slots by their count, VM_MAXDEG, not the degree: unrolled (a
+			 * vertex's slots past its degree hold -1) */
+			const int *un = m->vnb + VM_MAXDEG * u, *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int w = un[q];
+				if (w < 0 || w == t[i])
 					continue;
 				if (!four)
-					due[g] -= moved;
-				for (int z = 0; z < m->vdeg[w]; z++) {
-					int h = m->vedge[VM_MAXDEG * w + z];
-					if (m->vnb[VM_MAXDEG * w + z] != u)
-						due[h] -= moved;
-				}
+					due[ue[q]] -= moved;
+				const int *wn = m->vnb + VM_MAXDEG * w, *we = m->vedge + VM_MAXDEG * w;
+				for (int z = 0; z < VM_MAXDEG; z++)
+					if (wn[z] >= 0 && wn[z] != u)
+						due[we[z]] -= moved;
 			}
 		}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
-		for (int s = 0; s < m->vdeg[v]; s++) {
-			int u = m->vnb[VM_MAXDEG * v + s], f = m->vedge[VM_MAXDEG * v + s];
-			due[f] = -INFINITY;
+		const int *vn = m->vnb + VM_MAXDEG * v, *ve = m->vedge + VM_MAXDEG * v;
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			int u = vn[s];
+			if (u < 0)
+				continue;
+			due[ve[s]] = -INFINITY;
 			/* u one of the four: its junctions are all due (at its own turn) */
 			if (u == t[0] || u == t[1] || u == t[2] || u == t[3])
 				continue;
@@ -548,9 +584,10 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			 * half that stays a bound whatever the T1 put there. u-v measured once
 			 * one of them is not due already (nothing to decide there). */
 			double l = NAN;
-			for (int q = 0; q < m->vdeg[u]; q++) {
-				int g = m->vedge[VM_MAXDEG * u + q];
-				if (due[g] == -INFINITY)
+			const int *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int g = ue[q]; /* -1 where vnb is: an empty slot */
+				if (g < 0 || due[g] == -INFINITY)
 					continue;
 				if (isnan(l)) {
 					double d[2];
@@ -642,6 +679,38 @@ static inline int cross_gap(const double *p1, const double *p2, const double *q1
 	return 0;
 }
 
+/* cross_gap(p1, o, q1, q2, g), o the origin, given what the look's four pairs share: d2 =
+ * vm_orient(q1, q2, o), d3 = vm_orient(p1, o, q1), ql2 and pl2 the squared lengths of q2 -
+ * q1 and o - p1 */
+static inline int pair_gap(const double *p1, const double *q1, const double *q2, double d2,
+			   double d3, double ql2, double pl2, double *g)
+{
+	const double o[2] = {0, 0};
+	double d1 = vm_orient(q1, q2, p1), e = VM_CROSS_EPS;
+	int opp = (d1 > e && d2 < -e) || (d1 < -e && d2 > e);
+	if (!opp && !g)
+		return 0;
+	double h = 0;
+	if (!opp && d1 * d2 > 0) {
+		double d = fabs(d1) < fabs(d2) ? d1 : d2;
+		if (d * d >= *g * ql2)
+			return 0;
+		h = d * d / ql2;
+	}
+	double d4 = vm_orient(p1, o, q2);
+	if (opp && ((d3 > e && d4 < -e) || (d3 < -e && d4 > e)))
+		return 1;
+	if (!g)
+		return 0;
+	if (d3 * d4 > 0) {
+		double d = fabs(d3) < fabs(d4) ? d3 : d4;
+		double k = d * d / pl2;
+		h = k > h ? k : h;
+	}
+	*g = h < *g ? h : *g;
+	return 0;
+}
+
 /* Has junction a-b turned over in one of its cells: do the cell's junctions on either
  * side of it cross (a1-a with b-b1 in c1, b2-b with a-a2 in c2)? That is a cell's
  * corner at a or b closed through zero: the junction swung across its neighbour. With a
@@ -692,6 +761,70 @@ static inline void vset(double *p, vm_v2d d)
 	p[1] = d[1];
 }
 
+/* may_have_turned's pairs beyond v, a neighbour of from (a-b's end a on side 0, b on side
+ * 1), v at rv and from at rf relative to a: the junctions beyond v against the other
+ * side's two (pa: a's, sb: b's; ob: the other side's box, low and high corners). 1 if
+ * one crosses beyond a short v-from; else, if the look wants its gap, *g (squared)
+ * lowered as the gap asks. Inlined with a constant side, so that the look picks no side at run time. */
+static inline int look_beyond(const vm_mesh *m, const vm_vbox *vb, int side, int v, int from,
+			      const double *rv, const double *rf, const double pa[2][2],
+			      const double sb[2][2], const double *rb, const double ob[2][2],
+			      double to2, double to, int want, double *g)
+{
+	const double o[2] = {0, 0};
+	double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
+	int is_short = l2 < to2;
+	/* a longer one's pairs are compared once it is short, not before it has shrunk by
+	 * sh: they count for the gap as no nearer than that */
+	double sh = 0, gv = *g;
+	if (!is_short) {
+		if (!want)
+			return 0;
+		sh = sqrt(l2) - to;
+		sh *= sh;
+		if (sh >= *g)
+			return 0;
+	}
+	const vm_v2d *X = (const vm_v2d *)m->x, at = {rv[0], rv[1]};
+	double rws[2][2];
+	vm_v2d vlo = at, vhi = at;
+	int nw = 0;
+	for (int k = 0; k < 3; k++) {
+		int w = m->vnb[VM_MAXDEG * v + k];
+		if (w == from || w < 0)
+			continue;
+		vm_v2d rw = vm_vbox_delta(vb, X[w] - X[v]) + at;
+		vset(rws[nw++], rw);
+		vlo = vmin(vlo, rw);
+		vhi = vmax(vhi, rw);
+	}
+	/* the boxes of the junctions beyond v and of the other side's apart by no less than
+	 * gv: none of their pairs crosses or lowers gv */
+	const double *bl = ob[0], *bh = ob[1], lo[2] = {vlo[0], vlo[1]}, hi[2] = {vhi[0], vhi[1]};
+	double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
+	double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
+	ox = ox > 0 ? ox : 0;
+	oy = oy > 0 ? oy : 0;
+	double b2 = ox * ox + oy * oy;
+	if (b2 > 0 && (!want || b2 >= gv))
+		nw = 0;
+	for (int k = 0; k < nw; k++) {
+		double *rw = rws[k];
+		for (int j = 0; j < 2; j++) {
+			/* beyond a's neighbour: against b's junctions; beyond b's: against a's */
+			if (side ? cross_gap(pa[j], o, rv, rw, want ? &gv : NULL)
+				 : cross_gap(rw, rv, rb, sb[j], want ? &gv : NULL)) {
+				if (is_short)
+					return 1;
+				gv = 0;
+			}
+		}
+	}
+	gv = gv > sh ? gv : sh;
+	*g = gv < *g ? gv : *g;
+	return 0;
+}
+
 /* The cheap look before turned_over, from the vertex adjacency alone (no cell lists):
  * could the junctions on either side of a-b, or of a-b and a short neighbour, cross in
  * some cell? Every pair turned_over tests is among the pairs tested here (the pairs
@@ -730,81 +863,41 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 	if (np != 2 || ns != 2)
 		return 0;
 	double g = INFINITY; /* squared */
+	/* cross_gap(pa[i], o, rb, sb[j]) for the four pairs, what depends on one of i and j
+	 * made once: o's side of b's junction j, rb's side of a's junction i, their squared
+	 * lengths (the same operations on the same operands: the same bits) */
+	double d2[2], d3[2], ql2[2], pl2[2];
+	for (int k = 0; k < 2; k++) {
+		double qx = sb[k][0] - rb[0], qy = sb[k][1] - rb[1];
+		double px = o[0] - pa[k][0], py = o[1] - pa[k][1];
+		d2[k] = vm_orient(rb, sb[k], o);
+		d3[k] = vm_orient(pa[k], o, rb);
+		ql2[k] = qx * qx + qy * qy;
+		pl2[k] = px * px + py * py;
+	}
 	for (int i = 0; i < 2; i++)
 		for (int j = 0; j < 2; j++) {
-			if (cross_gap(pa[i], o, rb, sb[j], gap ? &g : NULL))
+			if (pair_gap(pa[i], rb, sb[j], d2[j], d3[i], ql2[j], pl2[i], gap ? &g : NULL))
 				return 1;
 		}
 	/* the boxes of a's junctions (0) and b's (1): low and high corners */
 	double bx[2][2][2];
-	for (int i = 0; i < 2; i++) {
-		bx[0][0][i] = bx[0][1][i] = 0;
-		bx[1][0][i] = bx[1][1][i] = rb[i];
-		for (int j = 0; j < 2; j++) {
-			bx[0][0][i] = pa[j][i] < bx[0][0][i] ? pa[j][i] : bx[0][0][i];
-			bx[0][1][i] = pa[j][i] > bx[0][1][i] ? pa[j][i] : bx[0][1][i];
-			bx[1][0][i] = sb[j][i] < bx[1][0][i] ? sb[j][i] : bx[1][0][i];
-			bx[1][1][i] = sb[j][i] > bx[1][1][i] ? sb[j][i] : bx[1][1][i];
-		}
+	{
+		const vm_v2d z = {0, 0}, r = {rb[0], rb[1]}, p0 = {pa[0][0], pa[0][1]},
+			     p1 = {pa[1][0], pa[1][1]}, s0 = {sb[0][0], sb[0][1]},
+			     s1 = {sb[1][0], sb[1][1]};
+		vset(bx[0][0], vmin(vmin(z, p0), p1));
+		vset(bx[0][1], vmax(vmax(z, p0), p1));
+		vset(bx[1][0], vmin(vmin(r, s0), s1));
+		vset(bx[1][1], vmax(vmax(r, s0), s1));
 	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
-	for (int side = 0; side < 2; side++)
-		for (int i = 0; i < 2; i++) {
-			int v = side ? sv[i] : pv[i], from = side ? b : a;
-			double *rv = side ? sb[i] : pa[i], rf[2] = {side ? rb[0] : 0, side ? rb[1] : 0};
-			double dx = rv[0] - rf[0], dy = rv[1] - rf[1], l2 = dx * dx + dy * dy;
-			int is_short = l2 < to2;
-			/* a longer one's pairs are compared once it is short, not before it has
-			 * shrunk by sh: they count for the gap as no nearer than that */
-			double sh = 0, gv = g;
-			if (!is_short) {
-				if (!gap)
-					continue;
-				sh = sqrt(l2) - to;
-				sh *= sh;
-				if (sh >= g)
-					continue;
-			}
-			double rws[2][2], lo[2] = {rv[0], rv[1]}, hi[2] = {rv[0], rv[1]};
-			int nw = 0;
-			for (int k = 0; k < 3; k++) {
-				int w = m->vnb[VM_MAXDEG * v + k];
-				if (w == from || w < 0)
-					continue;
-				double *rw = rws[nw++];
-				vset(rw, vm_vbox_delta(vb, X[w] - X[v]));
-				for (int q = 0; q < 2; q++) {
-					rw[q] += rv[q];
-					lo[q] = rw[q] < lo[q] ? rw[q] : lo[q];
-					hi[q] = rw[q] > hi[q] ? rw[q] : hi[q];
-				}
-			}
-			/* the boxes of the junctions beyond v and of the other side's apart by
-			 * no less than gv: none of their pairs crosses or lowers gv */
-			const double *bl = bx[side ? 0 : 1][0], *bh = bx[side ? 0 : 1][1];
-			double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
-			double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
-			ox = ox > 0 ? ox : 0;
-			oy = oy > 0 ? oy : 0;
-			double b2 = ox * ox + oy * oy;
-			if (b2 > 0 && (!gap || b2 >= gv))
-				nw = 0;
-			for (int k = 0; k < nw; k++) {
-				double *rw = rws[k];
-				for (int j = 0; j < 2; j++) {
-					/* beyond a's neighbour: against b's junctions; beyond b's:
-					 * against a's */
-					if (side ? cross_gap(pa[j], o, rv, rw, gap ? &gv : NULL)
-						 : cross_gap(rw, rv, rb, sb[j], gap ? &gv : NULL)) {
-						if (is_short)
-							return 1;
-						gv = 0;
-					}
-				}
-			}
-			gv = gv > sh ? gv : sh;
-			g = gv < g ? gv : g;
-		}
+	int want = gap != NULL;
+	if (look_beyond(m, vb, 0, pv[0], a, pa[0], o, pa, sb, rb, bx[1], to2, to, want, &g) ||
+	    look_beyond(m, vb, 0, pv[1], a, pa[1], o, pa, sb, rb, bx[1], to2, to, want, &g) ||
+	    look_beyond(m, vb, 1, sv[0], b, sb[0], rb, pa, sb, rb, bx[0], to2, to, want, &g) ||
+	    look_beyond(m, vb, 1, sv[1], b, sb[1], rb, pa, sb, rb, bx[0], to2, to, want, &g))
+		return 1;
 	if (gap)
 		*gap = 0.5 * sqrt(g) - 1e-9;
 	return 0;
@@ -978,7 +1071,7 @@ void vm_t1_list_free(vm_t1_list *l)
  * than max(threshold, turnover); between them while it is within both; a candidate
  * (shorter than threshold) is measured at every pass. Less 1e-9 for round-off, as the
  * looks' gaps. */
-static void calm_note(const t1_rule *r, int e, double len2)
+static inline void calm_note(const t1_rule *r, int e, double len2)
 {
 	if (len2 < r->th2) {
 		r->calm[e] = -INFINITY;
@@ -1040,22 +1133,13 @@ static inline uint64_t calm_todo(const t1_rule *r, int w, int k0, uint64_t bits,
  * pass: pairs, the minimum image by masks), or shorter than turnover and turned over, and
  * neither blocked nor vetoed, as apply_checked carries it out: the number of T1s done, <
  * 0 on error. *len2 = its squared length. */
-static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double *len2)
+/* t1_try past the junction's length and its look's due: the look, and a T1 if it finds a
+ * turn-over or the junction is a candidate. Out of line: most junctions the pass
+ * measures stop short of it, and its frame would be theirs. */
+static __attribute__((noinline)) int t1_look_apply(vm_mesh *m, const vm_vbox *vb, int e,
+						   const t1_rule *r, double len2)
 {
-	const vm_v2d *X = (const vm_v2d *)m->x;
-	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
-	*len2 = d[0] * d[0] + d[1] * d[1];
-	if (r->calm)
-		calm_note(r, e, *len2);
-	if (*len2 >= r->th2 && *len2 >= r->to2)
-		return 0;
-	if (*len2 >= r->th2) {
-		/* the turn-over look, unless no vertex has moved far enough since the last one
-		 * to make it find a crossing */
-		if (r->due && r->total < r->due[e] && !*r->blind) {
-			r->looks[1]++;
-			return 0;
-		}
+	if (len2 >= r->th2) {
 		if (r->due)
 			r->looks[0]++;
 		double gap;
@@ -1068,10 +1152,29 @@ static int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r, double
 		}
 	}
 	vm_t1_cells cc;
-	if (vm_t1_blocked(m, e, &cc) || (*len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
+	if (vm_t1_blocked(m, e, &cc) || (len2 >= r->th2 && !turned_over(m, e, &cc, r->to2)) ||
 	    (r->veto && r->veto(r->vdata, e)))
 		return 0;
 	return apply_checked(m, e, r, &cc); /* the cells just found: not looked for again */
+}
+
+static inline int t1_try(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
+			 double *len2)
+{
+	const vm_v2d *X = (const vm_v2d *)m->x;
+	vm_v2d d = vm_vbox_delta(vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
+	*len2 = d[0] * d[0] + d[1] * d[1];
+	if (r->calm)
+		calm_note(r, e, *len2);
+	if (*len2 >= r->th2 && *len2 >= r->to2)
+		return 0;
+	/* the turn-over look, unless no vertex has moved far enough since the last one to
+	 * make it find a crossing */
+	if (*len2 >= r->th2 && r->due && r->total < r->due[e] && !*r->blind) {
+		r->looks[1]++;
+		return 0;
+	}
+	return t1_look_apply(m, vb, e, r, *len2);
 }
 
 int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
@@ -1157,7 +1260,7 @@ static void scan_words(void *arg, int item)
 /* t1_try for junction e: a look scanned for it while no T1 of this pass came near it
  * and no place moved a vertex besides its T1's two (blind: any position may have
  * changed), else the test in full; the same result, side effects and counts either way */
-static int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
+static inline int t1_next(vm_mesh *m, const vm_vbox *vb, int e, const t1_rule *r,
 		   const vm_t1_list *l, double *len2)
 {
 	if (!l->scan || l->scan[e] != SCAN_NONE_FOUND || *r->blind ||
