@@ -163,20 +163,18 @@ for cfg in sorted(glob.glob(os.path.join(S, "configs", "*.yaml"))):
     one = [k * EVERY * dt for k in range(2 * NA // EVERY + 1)]
     a = os.path.join(T, name + "_one")
     if run(["run", cfg, "-o", a, "-q"] + SETS).returncode == 0:
-        s1 = check_folder(a, cfg, dt, one, 2 * NA * dt)
+        check_folder(a, cfg, dt, one, 2 * NA * dt)
         # stopped and resumed: the same files
         b = os.path.join(T, name + "_stop")
         run(["run", cfg, "-o", b, "-q", "--max-steps", "17"] + SETS)
         run(["run", "--resume", b, "-q"])
         same(a, b)
-        # the finished run's checkpoint resumes, and keeps its figures
+        # the finished run resumed: nothing is done, its summary is as it was (its figures
+        # too: tests/endings.sh checks every file)
+        before = open(os.path.join(a, "summary.json"), "rb").read()
         run(["run", "--resume", a, "-q"])
-        s2 = json.load(open(os.path.join(a, "summary.json")))
-        # (its wrap-up is timed anew: at least half the first figure, and a rate)
-        if (not s2["wall_seconds"] >= 0.5 * s1["wall_seconds"] or not s2["steps_per_second"] > 0
-                or s2["steps"] != s1["steps"]):
-            bad("%s: resuming the finished run rewrote wall_seconds %s -> %s" %
-                (a, s1["wall_seconds"], s2["wall_seconds"]))
+        if open(os.path.join(a, "summary.json"), "rb").read() != before:
+            bad("%s: resuming the finished run rewrote its summary.json" % a)
     # two stages, every observer restarted at the boundary with twice the interval
     SETS = sets(cfg, dt, True)
     two = [k * EVERY * dt for k in range(NA // EVERY + 1)]

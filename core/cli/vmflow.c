@@ -1,4 +1,5 @@
 /* vmflow: the command line. Subcommands run, check, eval, plugins. */
+#include <cjson/cJSON.h>
 #include <errno.h>
 #include <getopt.h>
 #include <limits.h>
@@ -67,7 +68,8 @@ static const char help_run[] =
 	"  --overwrite       DIR may hold an earlier run: remove the files it wrote (listed\n"
 	"                    in DIR/.vmflow-files; nothing else) and run anew\n" SET_HELP
 	"  --state IN.json   start from this state instead of the pipeline's tissue\n"
-	"  --resume DIR      continue the run in DIR from DIR/checkpoint (no FILE, -o, --set)\n"
+	"  --resume DIR      continue the run in DIR from DIR/checkpoint (no FILE, -o, --set);\n"
+	"                    a finished run is left as it is (exit 0, nothing written)\n"
 	"  --threads N       run on N threads, overriding the pipeline's 'threads' key (default\n"
 	"                    1); the results are the same bit for bit for every N, and\n"
 	"                    --resume DIR --threads N continues a run on another number\n"
@@ -298,8 +300,11 @@ static void default_outdir(const vm_pipeline *pl, const char *file, char *buf, s
  * could not write, a state a stopped run never reached, an observer that made nothing is
  * not named). The core's files first, then the observers' files counted and named by
  * their entries at the top of the folder; read from the folder's own list of what vmflow
- * made there (.vmflow-files) with lstat, never assumed. */
-static void say_outputs(const char *dir)
+ * made there (.vmflow-files) with lstat, never assumed. A state_last_good.json that this
+ * invocation did not write (kept_good 0) is an earlier attempt's, which failed there and was
+ * resumed since: kept (nothing finished is erased), and said to be that attempt's, not
+ * this run's end. */
+static void say_outputs(const char *dir, int kept_good)
 {
 	static const char *const core[] = {"pipeline.resolved.yaml", "checkpoint", "summary.json",
 					   "state_final.json", "state_last_good.json"};
@@ -311,7 +316,10 @@ static void say_outputs(const char *dir)
 	for (int i = 0; i < NCORE; i++) {
 		snprintf(path, sizeof path, "%s/%s", dir, core[i]);
 		if (!lstat(path, &st) && S_ISREG(st.st_mode))
-			at += snprintf(names + at, sizeof names - at, "%s%s", at ? ", " : "", core[i]);
+			at += snprintf(names + at, sizeof names - at, "%s%s%s", at ? ", " : "", core[i],
+				       !strcmp(core[i], "state_last_good.json") && !kept_good
+					       ? " (an earlier attempt's last sound state)"
+					       : "");
 	}
 	snprintf(path, sizeof path, "%s/.vmflow-files", dir);
 	FILE *f = fopen(path, "r");
@@ -362,6 +370,31 @@ static void say_outputs(const char *dir)
 		fprintf(stderr, "vmflow: no outputs in %s/\n", dir);
 }
 
+/* 1 if the run in dir is finished: its summary.json, written last, says "status":
+ * "finished". Its files are then final, and --resume writes none of them (not the
+ * summary's clock figures, not the checkpoint, not the lock file's note of who holds the
+ * folder). Read without taking the folder's lock: taking it, even for an instant, could
+ * make a run starting there then fail (sweep.c's held_locks says so too), and a run at
+ * work in the folder has no summary that says "finished" until its last write. Anything
+ * else (no summary, one that does not parse, another status) is left to --resume, which
+ * says what it finds. */
+static int run_finished(const char *dir)
+{
+	char path[4200], err[256];
+	struct stat st;
+	size_t len;
+	snprintf(path, sizeof path, "%s/summary.json", dir);
+	if (lstat(path, &st) || !S_ISREG(st.st_mode))
+		return 0;
+	char *text = vm_read_input(path, (size_t)1 << 24, &len, err, sizeof err);
+	cJSON *j = text ? cJSON_Parse(text) : NULL;
+	const cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
+	int fin = cJSON_IsString(s) && !strcmp(s->valuestring, "finished");
+	cJSON_Delete(j);
+	free(text);
+	return fin;
+}
+
 static int cmd_run(args *a, int mode)
 {
 	char resumed[4200];
@@ -371,6 +404,15 @@ static int cmd_run(args *a, int mode)
 					"--state or --overwrite: the run continues with "
 					"DIR/pipeline.resolved.yaml\n");
 			return 2;
+		}
+		/* nothing finished is rewritten: a finished run resumed (a sweep's rule run
+		 * again, a script that resumes every folder) is told so and left as it is */
+		if (run_finished(a->resume)) {
+			fprintf(stderr, "vmflow: %s: the run is finished (its summary.json says so): "
+					"nothing was done, no file of it changed (to run it again: "
+					"vmflow run %s/pipeline.resolved.yaml -o ANOTHER_DIR)\n",
+				a->resume, a->resume);
+			return 0;
 		}
 		snprintf(resumed, sizeof resumed, "%s/pipeline.resolved.yaml", a->resume);
 		a->file = resumed;
@@ -487,7 +529,7 @@ static int cmd_run(args *a, int mode)
 	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%.0f steps/s, %ld T1s)\n",
 		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
 		steps, wall, rp, stepping > 0 ? steps / stepping : 0, ctx->t1_count);
-	say_outputs(outdir);
+	say_outputs(outdir, vm_run_kept_last_good(r));
 	vm_run_free(r);
 	rc = er == VM_EINTERRUPT ? 130 : er ? 1 : 0;
 out:

@@ -51,6 +51,7 @@ struct vm_outdir {
 	char **set;           /* the names this run made (open addressing, NULL = free) */
 	size_t nset, capset;
 	pending *open;
+	int resumed; /* opened to continue its run (VM_OUT_RESUME) */
 };
 
 /* ---- the set of names made by the run ---- */
@@ -467,6 +468,29 @@ static const char *leaf_of(const char *name)
 	return s ? s + 1 : name;
 }
 
+/* 1 if the files a and b of the folder pfd hold the same bytes (sizes known equal): read
+ * until the first difference, which a rewritten checkpoint or summary meets early */
+static int same_bytes(int pfd, const char *a, const char *b)
+{
+	int fa = openat(pfd, a, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+	int fb = openat(pfd, b, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+	char x[16384], y[16384];
+	int same = fa >= 0 && fb >= 0;
+	while (same) {
+		ssize_t n = read(fa, x, sizeof x), m = n > 0 ? read(fb, y, (size_t)n) : n;
+		if (n <= 0 || m != n) {
+			same = n == 0 && m == 0;
+			break;
+		}
+		same = !memcmp(x, y, (size_t)n);
+	}
+	if (fa >= 0)
+		close(fa);
+	if (fb >= 0)
+		close(fb);
+	return same;
+}
+
 static void drop_pending(vm_outdir *o, pending *p)
 {
 	char tmp[NAME_MAX_LEN + 8];
@@ -497,11 +521,22 @@ int vm_outdir_commit(vm_outdir *o, FILE *f, int durable, char *msg, int len)
 		drop_pending(o, p);
 		return VM_EIO;
 	}
-	struct stat st;
-	if (!fstatat(p->pfd, leaf, &st, AT_SYMLINK_NOFOLLOW) && !set_has(o, p->name)) {
+	struct stat st, tst;
+	int there = !fstatat(p->pfd, leaf, &st, AT_SYMLINK_NOFOLLOW);
+	if (there && !set_has(o, p->name)) {
 		explain(o, p->pfd, p->name, leaf, EEXIST, msg, len);
 		drop_pending(o, p);
 		return VM_EIO;
+	}
+	/* A resumed run redoes what came after its checkpoint: a sample, a last good state,
+	 * a final state written again with the bytes the earlier attempt wrote keeps that
+	 * file as it was (its mtime too): nothing finished is rewritten. One that differs
+	 * (the run went on otherwise: an input made readable) replaces it. */
+	if (o->resumed && there && S_ISREG(st.st_mode) &&
+	    !fstatat(p->pfd, tmp, &tst, AT_SYMLINK_NOFOLLOW) && tst.st_size == st.st_size &&
+	    same_bytes(p->pfd, tmp, leaf)) {
+		drop_pending(o, p);
+		return VM_OK;
 	}
 	if (record(o, p->name) || renameat(p->pfd, tmp, p->pfd, leaf) ||
 	    (durable && fsync(p->pfd))) {
@@ -925,6 +960,7 @@ int vm_outdir_open(vm_outdir **out, const char *path, int mode, vm_diag *d)
 		rc = VM_EINVAL;
 		goto fail;
 	}
+	o->resumed = mode == VM_OUT_RESUME;
 	if (mode == VM_OUT_RESUME) {
 		for (int i = 0; i < l.n; i++)
 			if (set_add(o, l.v[i]) < 0) {

@@ -23,6 +23,11 @@ double vm_run_summary_num(const vm_run *r, const char *key)
 	return vm_summary_num(&r->sum, key);
 }
 
+int vm_run_kept_last_good(const vm_run *r)
+{
+	return r->kept_good;
+}
+
 const vm_run_timing *vm_run_timing_get(vm_run *r)
 {
 	r->tm.steps = r->ctx.step;

@@ -63,6 +63,9 @@ vm_ctx *vm_run_ctx(vm_run *r);
 const vm_run_timing *vm_run_timing_get(vm_run *r);
 /* A numeric summary value so far (what summary.json will say), NAN if absent. */
 double vm_run_summary_num(const vm_run *r, const char *key);
+/* 1 if this invocation wrote DIR/state_last_good.json (its run failed); one there
+ * otherwise is an earlier attempt's, which a resume that went on keeps */
+int vm_run_kept_last_good(const vm_run *r);
 void vm_run_free(vm_run *r);
 
 /* ---- the summary (summary.c): JSON values under keys, in the order first put ---- */

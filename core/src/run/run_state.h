@@ -69,6 +69,7 @@ struct vm_run {
 	double bad_t;
 	long step_begin;   /* ctx.step when the loop started (a resumed run's is > 0) */
 	int tangled;       /* the watchdog stopped the run */
+	int kept_good;     /* this invocation wrote DIR/state_last_good.json */
 	long defects;      /* watchdog checks that failed (on_defect: warn) */
 	vm_outdir *out;    /* the run folder (NULL without outputs) */
 	struct ck_index *ck; /* resuming: the checkpoint read and parsed by phase 1 */

@@ -442,10 +442,12 @@ void vm_run_keep_last_good(vm_run *r, vm_diag *d)
 		return;
 	char msg[1500], gs[32];
 	vm_time_str(gs, sizeof gs, r->good_t, r->ctx.dt);
-	if (!vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg))
-		vm_diag_add(d, "%s: note: the last sound state (t = %s) is in "
-			    "%s/state_last_good.json%s", r->pl->file, gs, r->o.outdir,
-			    r->have_ckpt ? "; the last checkpoint is intact" : "");
-	else
+	if (vm_run_write_state(r, "state_last_good.json", r->good, r->good_t, msg, sizeof msg)) {
 		vm_diag_add(d, "%s: error: %s", r->pl->file, msg);
+		return;
+	}
+	r->kept_good = 1;
+	vm_diag_add(d, "%s: note: the last sound state (t = %s) is in %s/state_last_good.json%s",
+		    r->pl->file, gs, r->o.outdir,
+		    r->have_ckpt ? "; the last checkpoint is intact" : "");
 }
