@@ -71,8 +71,7 @@ def main():
         print("correlation_table: no usable runs", file=sys.stderr)
         return 1
     head = list(a.group) + ["runs", "C_v length", "C_Q length", "C_v(%g)" % a.at]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
+    rows = []
     for key in plot._groups(groups):
         g = groups[key]
         cells = list(key) + [str(g["runs"])]
@@ -82,16 +81,10 @@ def main():
                          "none (%d of %d runs: below)" % (n, g["runs"]) if g["runs"] > 1 else "none (below)")
         at = g["at"]
         cells.append(_mean(at) if at and None not in at else "none (below)")
-        print("| " + " | ".join(cells) + " |")
-    if notes:
-        print()
-        for n in notes:
-            print("- " + n)
+        rows.append(cells)
+    plot.print_table(head, rows, notes)
     return 0
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except vmflow.Error as e:
-        sys.exit("correlation_table: error: %s" % e)
+    plot.tool_main(main, "correlation_table")

@@ -71,8 +71,7 @@ def main():
     head = list(a.group) + [
         "runs", "threshold", "grid step there", "seeds %s at each x" % ("motile" if a.motile else "ballistic"), "each seed's threshold",
         "seeds' spread"]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
+    rows = []
     for key in plot._groups(groups):
         pts = groups[key]
         t = analysis.threshold([(x, b) for _, x, b in pts])
@@ -97,17 +96,10 @@ def main():
             spread = "%g" % round(max(his) - min(his), 10)
         else:
             spread = "none (a seed's threshold lies outside the grid)"
-        print("| " + " | ".join(list(key) + [str(len(pts)), bracket(t), step, seen,
-                                              "seed " + each, spread]) + " |")
-    if notes:
-        print()
-        for n in notes:
-            print("- " + n)
+        rows.append(list(key) + [str(len(pts)), bracket(t), step, seen, "seed " + each, spread])
+    plot.print_table(head, rows, notes)
     return 0
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except vmflow.Error as e:
-        sys.exit("threshold_table: error: %s" % e)
+    plot.tool_main(main, "threshold_table")

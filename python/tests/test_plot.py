@@ -142,3 +142,22 @@ def test_sweep_runs_leave_out_what_did_not_finish(channel_run, tmp_path):
     assert len(said) == 2 and "did not finish (status failed: " in said[0], said
     assert "vmflow.log says why" in said[0], said
     assert said[1].endswith("did not finish (status interrupted)"), said
+
+
+def test_table_tools_share_their_markdown_and_their_exit(capsys):
+    # tools/correlation_table.py and threshold_table.py print through these: docs/study.md
+    # holds their output, which the docs test compares
+    plot.print_table(["a", "runs"], [["x", "2"], ["y", "1"]], ["x: a note", "y: another"])
+    assert capsys.readouterr().out == ("| a | runs |\n|---|---|\n| x | 2 |\n| y | 1 |\n\n"
+                                       "- x: a note\n- y: another\n")
+    plot.print_table(["a"], [])
+    assert capsys.readouterr().out == "| a |\n|---|\n"   # no notes: no blank line either
+
+    def fails():
+        raise vmflow.Error("no column k")
+    with pytest.raises(SystemExit) as e:
+        plot.tool_main(fails, "some_table")
+    assert e.value.code == "some_table: error: no column k"   # exit 1, the text on stderr
+    with pytest.raises(SystemExit) as e:
+        plot.tool_main(lambda: 0, "some_table")
+    assert e.value.code == 0

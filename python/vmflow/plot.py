@@ -7,6 +7,7 @@ raises vmflow.Error instead of drawing an empty figure. Lengths are in cell leng
 (sqrt A0, the unit of the model), times in the model's time unit, velocities in both."""
 import collections
 import os
+import sys
 
 import numpy as np
 
@@ -464,6 +465,29 @@ def sweep_runs(paths, where=(), warn=None):
         key, _, val = w.partition("=")
         runs = [r for r in runs if _number(r.col(key)) == _number(val)]
     return runs
+
+
+def print_table(head, rows, notes=()):
+    """A table of the study's table tools (tools/*_table.py) as Markdown on stdout: the
+    header row and its rule, one line per row (a list of cells, as text), then the notes
+    under it as a list, after a blank line, when there are any."""
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for cells in rows:
+        print("| " + " | ".join(cells) + " |")
+    if notes:
+        print()
+        for n in notes:
+            print("- " + n)
+
+
+def tool_main(main, tool):
+    """Run a tool's main() and exit with its code; a vmflow.Error it raises (a column
+    that is nowhere, a run given twice) exits 1 with "TOOL: error: ..." on stderr."""
+    try:
+        sys.exit(main())
+    except Error as e:
+        sys.exit("%s: error: %s" % (tool, e))
 
 
 def _x(run, key):
