@@ -3,16 +3,21 @@
  * the N-th call of malloc, calloc or realloc (counted from 1) from the moment the command
  * line calls vm_run_create (the run: its tissue or state file, folder, plugins, steps,
  * observers, checkpoints, end; the pipeline's parsing before it is not counted), and no
- * other; N+ fails it and every one after it (memory gone for good). VMFLOW_ALLOC_COUNT=FILE
- * writes the number of calls counted, and of call sites met, into FILE at exit.
+ * other; N+ fails it and every one after it (memory gone for good). VMFLOW_FAIL_PARSE=1
+ * counts the pipeline's parsing instead, and only it: the calls made from the moment the
+ * command line calls vm_pipeline_load (the YAML, --set, the schemas, the plugins' tables,
+ * the validation) to its return, and none of the run's. VMFLOW_ALLOC_COUNT=FILE
+ * writes the number of calls counted, and of call sites met, into FILE at exit;
+ * VMFLOW_ALLOC_LIVE=FILE the number of the counted allocations never freed (a leak of the
+ * code under test, whatever failed), or -1 if there were too many to follow.
  * VMFLOW_FAIL_SITE=K fails the first call made from the K-th call site the run meets, and
  * no other: a sweep over K fails each site once, however rarely it allocates (one every
  * N-th call misses an allocation made once, a list grown at its 65th T1). A site is the
  * stack's return addresses above the allocator, SITE_DEPTH of them (a strdup's is its
  * caller's, not libc's). glibc routes its own allocations
  * (strdup, fopen, getline) through these symbols; the memory comes from __libc_malloc and
- * friends, so free() needs no wrapper. Allocations inside dlopen and dlclose are neither
- * counted nor failed: there the constructors of other people's libraries run
+ * friends (free() is wrapped only to follow VMFLOW_ALLOC_LIVE's blocks). Allocations
+ * inside dlopen and dlclose are neither counted nor failed: there the constructors of other people's libraries run
  * (libgfortran, under CHOLMOD's BLAS, aborts the process when its own start-up is out of
  * memory), which no code of vmflow can answer for. Test only, never installed. */
 #define _GNU_SOURCE
@@ -27,9 +32,11 @@
 extern void *__libc_malloc(size_t n);
 extern void *__libc_calloc(size_t k, size_t n);
 extern void *__libc_realloc(void *p, size_t n);
+extern void __libc_free(void *p);
 
 static long calls, fail_at = -1, fail_site = -1, sites;
-static int fail_after, ready, loading, trace, in_site, count_sites;
+static int fail_after, ready, loading, trace, in_site, count_sites, parse_only;
+static int track, track_lost; /* VMFLOW_ALLOC_LIVE: blocks followed; too many of them */
 
 /* the sites met, by a hash of their return addresses: open addressing, no allocation */
 enum { SITE_DEPTH = 2, NSLOT = 1 << 14 };
@@ -46,6 +53,7 @@ static void setup(void)
 	}
 	/* VMFLOW_FAIL_TRACE=1: the failing call's stack on stderr (to find who made it) */
 	trace = getenv("VMFLOW_FAIL_TRACE") != NULL;
+	track = getenv("VMFLOW_ALLOC_LIVE") != NULL;
 	void *warm[2];
 	backtrace(warm, 2); /* loads what it needs now, traced or not: the same count */
 	/* sites from here on: backtrace is warm, and so allocates nothing (new_site_fails) */
@@ -80,6 +88,56 @@ static int new_site_fails(void *ra)
 	return ++sites == fail_site;
 }
 
+/* VMFLOW_ALLOC_LIVE: the counted allocations not yet freed, by address (open addressing,
+ * TOMB for a freed slot; no allocation of its own) */
+enum { NLIVE = 1 << 16 };
+#define TOMB ((void *)1)
+static void *live[NLIVE];
+static long nlive, nused;
+
+static size_t live_slot(void *p)
+{
+	return (size_t)(((unsigned long long)(size_t)p >> 4) * 11400714819323198485ull >> 48) &
+	       (NLIVE - 1);
+}
+
+static void live_add(void *p)
+{
+	if (!p)
+		return;
+	if (nused >= NLIVE / 2) {
+		track_lost = 1;
+		return;
+	}
+	size_t k = live_slot(p);
+	while (live[k] && live[k] != TOMB)
+		k = (k + 1) & (NLIVE - 1);
+	if (!live[k])
+		nused++;
+	live[k] = p;
+	nlive++;
+}
+
+static void live_drop(void *p)
+{
+	if (!p || !nlive)
+		return;
+	for (size_t k = live_slot(p); live[k]; k = (k + 1) & (NLIVE - 1))
+		if (live[k] == p) {
+			live[k] = TOMB;
+			nlive--;
+			return;
+		}
+}
+
+/* a counted call that succeeded: its block is followed until freed */
+static void *counted(void *p)
+{
+	if (track && ready && !loading && !in_site)
+		live_add(p);
+	return p;
+}
+
 /* 1 if this call is to fail */
 static int fails(void *ra)
 {
@@ -107,20 +165,32 @@ static int fails(void *ra)
 
 void *malloc(size_t n)
 {
-	return fails(__builtin_return_address(0)) ? NULL : __libc_malloc(n);
+	return fails(__builtin_return_address(0)) ? NULL : counted(__libc_malloc(n));
 }
 
 void *calloc(size_t k, size_t n)
 {
-	return fails(__builtin_return_address(0)) ? NULL : __libc_calloc(k, n);
+	return fails(__builtin_return_address(0)) ? NULL : counted(__libc_calloc(k, n));
 }
 
 void *realloc(void *p, size_t n)
 {
-	return fails(__builtin_return_address(0)) ? NULL : __libc_realloc(p, n);
+	if (fails(__builtin_return_address(0)))
+		return NULL;
+	void *q = __libc_realloc(p, n);
+	if (q || !n) /* p is gone: moved, or freed by a realloc to 0 */
+		live_drop(p);
+	return counted(q);
 }
 
-/* the run starts: counting starts (the CLI calls it through its PLT: this one) */
+void free(void *p)
+{
+	live_drop(p);
+	__libc_free(p);
+}
+
+/* the run starts: counting starts (the CLI calls it through its PLT: this one), unless
+ * only the parsing is counted */
 struct vm_run;
 int vm_run_create(struct vm_run **out, void *pl, const void *o, void *d)
 {
@@ -128,9 +198,31 @@ int vm_run_create(struct vm_run **out, void *pl, const void *o, void *d)
 	if (!real)
 		real = (int (*)(struct vm_run **, void *, const void *, void *))dlsym(
 			RTLD_NEXT, "vm_run_create");
-	if (!ready)
+	if (!ready && !getenv("VMFLOW_FAIL_PARSE"))
 		setup();
 	return real(out, pl, o, d);
+}
+
+/* VMFLOW_FAIL_PARSE: the pipeline's parsing is counted, from here to its return (a second
+ * load, none in vmflow run, would be counted on from there) */
+struct vm_pipeline;
+struct vm_pipeline *vm_pipeline_load(const char *file, const char *const *sets, int nsets,
+				     void *reg, void *d)
+{
+	static struct vm_pipeline *(*real)(const char *, const char *const *, int, void *, void *);
+	if (!real)
+		real = (struct vm_pipeline * (*)(const char *, const char *const *, int, void *,
+						 void *))dlsym(RTLD_NEXT, "vm_pipeline_load");
+	int parse = getenv("VMFLOW_FAIL_PARSE") != NULL;
+	if (parse) {
+		if (!parse_only)
+			setup();
+		parse_only = ready = 1;
+	}
+	struct vm_pipeline *pl = real(file, sets, nsets, reg, d);
+	if (parse)
+		ready = 0; /* the run's allocations are not counted */
+	return pl;
 }
 
 void *dlopen(const char *file, int mode)
@@ -155,8 +247,24 @@ int dlclose(void *h)
 	return rc;
 }
 
+static void report_live(void)
+{
+	const char *path = getenv("VMFLOW_ALLOC_LIVE");
+	if (!path)
+		return;
+	int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+	if (fd < 0)
+		return;
+	char buf[32];
+	int k = snprintf(buf, sizeof buf, "%ld\n", track_lost ? -1L : nlive);
+	if (write(fd, buf, k) != k)
+		(void)0;
+	close(fd);
+}
+
 __attribute__((destructor)) static void report(void)
 {
+	report_live();
 	const char *path = getenv("VMFLOW_ALLOC_COUNT");
 	if (!path)
 		return;

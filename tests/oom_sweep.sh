@@ -15,6 +15,10 @@
 # the first STATE_N of that run's, every 13th), and for `--resume` of a run stopped midway
 # (the checkpoint's reader, every 4th of its call sites): one that fails there keeps its
 # folder resumable, and a second --resume in a sound machine ends as the run without any.
+# And out of memory before the run exists, while the pipeline is parsed and validated
+# (VMFLOW_FAIL_PARSE: the YAML, --set, the schemas and defaults, the stages' copies), for a
+# few shipped configs and the resolved file a --resume reads: the first allocation of each
+# call site of the parsing fails once, then every allocation from a few points on.
 # usage: oom_sweep.sh BUILD_DIR SOURCE_DIR [STRIDE] (every STRIDE-th N; 1: all of them)
 # Skipped where LD_PRELOAD cannot reach vmflow (no glibc, a platform without it, ASAN).
 set -u
@@ -142,6 +146,57 @@ for ((N = 1; N <= STATE_N; N += 13)); do
 	try $N ""
 done
 
+# Out of memory while the pipeline is parsed: exit 1 saying "out of memory", no crash, and
+# no block the parsing allocated left unfreed beyond those the run without failures leaves
+# (the dynamic loader's own, for the stack walker); one that ends well parsed the pipeline
+# it would have: the same failure in a run (its parsing is the same, allocation for
+# allocation) writes the same pipeline.resolved.yaml (nothing defaulted quietly). The
+# command: check (it parses as run does, and writes nothing).
+# usage: parse_try WHAT ENV -- VMFLOW_ARGS...
+parse_try() {
+	local what="$1 ($2)" how=$2 rc live
+	shift 3
+	env VMFLOW_FAIL_PARSE=1 VMFLOW_ALLOC_LIVE=$T/live "$how" LD_PRELOAD=$SO $V check "$@" \
+		>"$T/p.log" 2>&1
+	rc=$?
+	read -r live <"$T/live"
+	if [ $rc = 0 ]; then
+		rm -rf "$T/p"
+		env VMFLOW_FAIL_PARSE=1 "$how" LD_PRELOAD=$SO $V run "$@" -o "$T/p" -q --max-steps 0 \
+			>"$T/p.log" 2>&1 && cmp -s "$T/pref/pipeline.resolved.yaml" "$T/p/pipeline.resolved.yaml" && ok ||
+			bad "$what: exit 0, but the run's pipeline.resolved.yaml differs: $(diff "$T/pref/pipeline.resolved.yaml" "$T/p/pipeline.resolved.yaml" 2>&1 | head -3)"
+	elif [ $rc = 1 ] && grep -qE "error: .*(out of memory|Cannot allocate memory)" "$T/p.log"; then
+		ok
+	else
+		bad "$what: exit $rc: $(head -c 400 "$T/p.log")"
+	fi
+	[ "$live" -ge 0 ] && [ "$live" -le "$live0" ] && ok || bad "$what: $live blocks of the parsing never freed (the run without failures leaves $live0)"
+}
+# one pipeline: the reference, then every call site, then memory gone from a few points on
+parse_sweep() {
+	local name=$1 n sites N
+	shift
+	rm -rf "$T/pref"
+	VMFLOW_FAIL_PARSE=1 VMFLOW_ALLOC_COUNT=$T/pcount VMFLOW_ALLOC_LIVE=$T/live LD_PRELOAD=$SO \
+		$V run "$@" -o "$T/pref" -q --max-steps 0 >"$T/pref.log" 2>&1 && ok ||
+		{ bad "$name: the reference: $(tail -2 "$T/pref.log")"; return; }
+	read -r n sites <"$T/pcount"
+	read -r live0 <"$T/live"
+	[ "$n" -gt 300 ] && [ "$sites" -gt 30 ] && [ "$live0" -ge 0 ] && ok ||
+		bad "$name: the parsing made only $n allocations from ${sites:-?} call sites (does failalloc.so see vm_pipeline_load?)"
+	for ((N = 1; N <= sites; N++)); do
+		parse_try "$name: parsing, the first allocation of call site $N" VMFLOW_FAIL_SITE=$N -- "$@"
+	done
+	for N in $((n / 5)) $((n / 2)) $((4 * n / 5)) $((n - 3)); do
+		parse_try "$name: parsing, allocations $N on" VMFLOW_FAIL_ALLOC=$N+ -- "$@"
+	done
+}
+parse_sweep quickstart "$S/configs/quickstart.yaml" --set forces.0.K_P=0.04 \
+	--set "observers=[{plugin: log, every: 10}]" --set watchdog.every=50 --set t1.log=true
+parse_sweep channel_internal "$S/configs/channel_internal.yaml"
+parse_sweep flow_start "$S/configs/flow_start.yaml" # stages that set keys: the stages' copies
+parse_sweep voronoi_tissue "$S/configs/voronoi_tissue.yaml"
+
 # --resume of a run stopped midway (--max-steps: a checkpoint in stage a), failing the
 # first allocation of its K-th call site
 ARGS=()
@@ -172,5 +227,26 @@ for ((N = 1; N <= sites; N += 4)); do
 			bad "$what: the folder it left does not resume to the run's end: ${why:-$(grep -m2 error "$d.again.log")}"
 	fi
 	rm -rf "$d" "$d.log" "$d.again.log"
+done
+
+# --resume out of memory while it parses the run's pipeline.resolved.yaml: refused saying
+# so, its folder as it was (names, sizes, mtimes, bytes), so that it resumes later
+tree() { (cd "$1" && find . -printf '%p %y %s %T@\n' | sort && find . -type f -exec md5sum {} + | sort); }
+tree "$T/stop" >"$T/stop.tree"
+cp -a "$T/stop" "$T/pres"
+VMFLOW_FAIL_PARSE=1 VMFLOW_ALLOC_COUNT=$T/pcount LD_PRELOAD=$SO $V run --resume "$T/pres" -q --max-steps 0 >"$T/pres.log" 2>&1 && ok ||
+	bad "--resume, the reference: $(tail -2 "$T/pres.log")"
+read -r n sites <"$T/pcount"
+for ((N = 1; N <= sites; N++)); do
+	rm -rf "$T/pres" && cp -a "$T/stop" "$T/pres"
+	VMFLOW_FAIL_PARSE=1 VMFLOW_FAIL_SITE=$N LD_PRELOAD=$SO $V run --resume "$T/pres" -q --max-steps 0 >"$T/pres.log" 2>&1
+	rc=$?
+	what="--resume, parsing its pipeline, the first allocation of call site $N"
+	if [ $rc = 1 ]; then
+		grep -qE "error: .*(out of memory|Cannot allocate memory)" "$T/pres.log" && tree "$T/pres" | cmp -s "$T/stop.tree" - && ok ||
+			bad "$what: exit 1, and $(grep -q 'out of memory' "$T/pres.log" && echo "the folder changed" || head -c 300 "$T/pres.log")"
+	elif [ $rc != 0 ]; then
+		bad "$what: exit $rc: $(head -c 300 "$T/pres.log")"
+	fi
 done
 finish

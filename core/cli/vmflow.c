@@ -446,8 +446,12 @@ static int cmd_run(args *a, int mode)
 		rc = 1;
 		goto out;
 	}
-	if (a->threads)
-		vm_pipeline_set_threads(pl, a->threads);
+	if (a->threads && vm_pipeline_set_threads(pl, a->threads)) {
+		fprintf(stderr, "vmflow: error: --threads %d: out of memory; nothing was run\n",
+			a->threads);
+		rc = 1;
+		goto out;
+	}
 	if (mode == 'c') {
 		/* also build the tissue and initialise the plugins, writing nothing */
 		vm_run_opts o = {.state_override = a->state};

@@ -262,14 +262,26 @@ static int fill_param(vm_diag *d, vm_node *map, const char *path, const vm_param
 	if (!v) {
 		vm_diag dd = {0};
 		v = vm_node_parse("<default>", q->def, &dd);
+		/* out of memory is the machine's, not the plugin's */
+		int oom = 0;
+		for (int i = 0; i < dd.n; i++)
+			oom |= strstr(dd.msg[i], "out of memory") != NULL;
 		vm_diag_free(&dd);
 		if (!v) {
-			vm_diag_add(d, "%s: error: plugin bug: default '%s' of %s.%s is not YAML",
-				    map->file, q->def, path, q->name);
+			if (oom)
+				vm_diag_add(d, "%s: error: %s%s%s: out of memory for its default",
+					    map->file, path, *path ? "." : "", q->name);
+			else
+				vm_diag_add(d, "%s: error: plugin bug: default '%s' of %s.%s is not "
+					    "YAML", map->file, q->def, path, q->name);
 			return 1;
 		}
 		v->line = 0;
-		vm_map_set(map, q->name, v);
+		if (vm_map_set(map, q->name, v)) {
+			vm_diag_add(d, "%s: error: %s%s%s: out of memory for its default", map->file,
+				    path, *path ? "." : "", q->name);
+			return 1;
+		}
 	}
 	if (vm_param_parse(q, v, cfg, err, sizeof err)) {
 		vm_node_where(v, where, sizeof where);

@@ -32,7 +32,10 @@ static vm_node *node_new(int type, const char *file, int line, int col)
 vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int col)
 {
 	vm_node *n = node_new(VM_N_SCALAR, file, line, col);
-	n->text = strdup(text);
+	if (n && !(n->text = strdup(text))) {
+		free(n);
+		n = NULL;
+	}
 	return n;
 }
 
@@ -51,13 +54,26 @@ void vm_node_free(vm_node *n)
 vm_node *vm_node_clone(const vm_node *n)
 {
 	vm_node *c = node_new(n->type, n->file, n->line, n->col);
+	if (!c)
+		return NULL;
 	c->quoted = n->quoted;
 	c->key = n->key ? strdup(n->key) : NULL;
 	c->kline = n->kline;
 	c->kcol = n->kcol;
 	c->text = n->text ? strdup(n->text) : NULL;
-	for (int i = 0; i < n->nkid; i++)
-		vm_seq_append(c, vm_node_clone(n->kid[i]));
+	/* a copy short of a key, a text or an entry would be another tree: none at all */
+	int bad = (n->key && !c->key) || (n->text && !c->text);
+	for (int i = 0; i < n->nkid && !bad; i++) {
+		vm_node *k = vm_node_clone(n->kid[i]);
+		if (!k || vm_seq_append(c, k)) {
+			vm_node_free(k);
+			bad = 1;
+		}
+	}
+	if (bad) {
+		vm_node_free(c);
+		return NULL;
+	}
 	return c;
 }
 
@@ -87,17 +103,26 @@ vm_node *vm_map_get(const vm_node *map, const char *key)
 	return NULL;
 }
 
-void vm_map_set(vm_node *map, const char *key, vm_node *val)
+int vm_map_set(vm_node *map, const char *key, vm_node *val)
 {
+	char *k = val ? strdup(key) : NULL;
+	if (!k) {
+		vm_node_free(val);
+		return -1;
+	}
 	free(val->key);
-	val->key = strdup(key);
+	val->key = k;
 	for (int i = 0; i < map->nkid; i++)
 		if (!strcmp(map->kid[i]->key, key)) {
 			vm_node_free(map->kid[i]);
 			map->kid[i] = val;
-			return;
+			return 0;
 		}
-	vm_seq_append(map, val);
+	if (vm_seq_append(map, val)) {
+		vm_node_free(val);
+		return -1;
+	}
+	return 0;
 }
 
 void vm_node_where(const vm_node *n, char *buf, int len)
@@ -488,8 +513,8 @@ vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d)
 		free(buf);
 		return NULL;
 	}
-	if (!yaml_parser_initialize(&y.p)) {
-		vm_diag_add(d, "%s: error: cannot initialise the YAML parser", file);
+	if (!yaml_parser_initialize(&y.p)) { /* its buffers are all it allocates */
+		vm_diag_add(d, "%s: error: out of memory to start the YAML parser", file);
 		free(buf);
 		return NULL;
 	}
@@ -560,15 +585,20 @@ static int set_path(vm_node *root, const char *path, vm_node *val, char *err, in
 			cur = cur->kid[i];
 		} else if (cur->type == VM_N_MAP) {
 			if (!next) {
-				vm_map_set(cur, tok, val);
-				return 0;
+				if (!vm_map_set(cur, tok, val))
+					return 0;
+				snprintf(err, errlen, "'%s': out of memory", path);
+				return 1; /* val is freed */
 			}
 			vm_node *k = vm_map_get(cur, tok);
 			if (!k) {
 				/* a section the file leaves to its defaults: start it empty (the
 				 * schema check still judges the key) */
 				k = node_new(VM_N_MAP, val->file, val->line, val->col);
-				vm_map_set(cur, tok, k);
+				if (!k || vm_map_set(cur, tok, k)) {
+					snprintf(err, errlen, "'%s': out of memory", path);
+					return -1;
+				}
 			}
 			cur = k;
 		} else {
@@ -585,10 +615,14 @@ static int set_path(vm_node *root, const char *path, vm_node *val, char *err, in
 /* takes val in every case: on failure it is freed */
 int vm_node_set_path(vm_node *root, const char *path, vm_node *val, char *err, int errlen)
 {
+	if (!val) { /* the value could not be made */
+		snprintf(err, errlen, "'%s': out of memory", path);
+		return -1;
+	}
 	int rc = set_path(root, path, val, err, errlen);
-	if (rc)
+	if (rc < 0)
 		vm_node_free(val);
-	return rc;
+	return rc ? -1 : 0; /* 1: val was freed already */
 }
 
 /* ---- emitting ---- */
@@ -659,7 +693,11 @@ char *vm_node_flow(const vm_node *n)
 	if (!f)
 		return NULL;
 	emit_flow(f, n);
-	fclose(f);
+	/* a stream that could not grow holds part of the text: none is returned */
+	if (ferror(f) | fclose(f)) {
+		free(buf);
+		return NULL;
+	}
 	return buf;
 }
 

@@ -43,11 +43,14 @@ typedef struct vm_node {
  * duplicate keys are errors. */
 vm_node *vm_node_parse(const char *file, const char *text, vm_diag *d);
 void vm_node_free(vm_node *n);
+/* A copy of n and all below it, or NULL out of memory (then nothing of it is kept). */
 vm_node *vm_node_clone(const vm_node *n);
+/* A scalar holding a copy of text, or NULL out of memory. */
 vm_node *vm_node_new_scalar(const char *text, const char *file, int line, int col);
 vm_node *vm_map_get(const vm_node *map, const char *key);
-/* Replace or add map[key] = val (takes ownership of val). */
-void vm_map_set(vm_node *map, const char *key, vm_node *val);
+/* Replace or add map[key] = val (takes ownership of val, NULL included: out of memory
+ * where it was made). 0, or -1 out of memory: then val is freed and map is as it was. */
+int vm_map_set(vm_node *map, const char *key, vm_node *val);
 /* Append val to a list or map's entries (-1 out of memory: val is not taken). */
 int vm_seq_append(vm_node *seq, vm_node *val);
 #define VM_KEY_PATH_MAX 255
@@ -210,8 +213,9 @@ vm_pipeline *vm_pipeline_load_text(const char *file, const char *text, const cha
 				   int nsets, vm_registry *reg, vm_diag *d);
 void vm_pipeline_free(vm_pipeline *pl);
 /* The run's threads, 1 .. VM_THREADS_MAX (`vmflow run --threads N`): pl->threads and the
- * resolved tree's top-level `threads`, so that the resolved file records them. */
-void vm_pipeline_set_threads(vm_pipeline *pl, int threads);
+ * resolved tree's top-level `threads`, so that the resolved file records them. 0, or -1
+ * out of memory (the tree could not record them). */
+int vm_pipeline_set_threads(vm_pipeline *pl, int threads);
 /* A warning into d for each stage whose integrator and dt lie outside what
  * docs/integrators.md validated for its dissipation model (config/validated.c); the
  * number of warnings. */

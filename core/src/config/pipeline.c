@@ -109,10 +109,8 @@ static const vm_param stage_params[] = {
 static vm_node *section(vm_diag *d, vm_node *root, const char *key, const char *shape)
 {
 	vm_node *n = vm_map_get(root, key);
-	if (!n) {
-		n = vm_node_new_map(root->file);
-		vm_map_set(root, key, n);
-	}
+	if (!n && !(n = vm_cfg_add_empty(d, root, key, VM_N_MAP, key)))
+		return NULL;
 	if (n->type == VM_N_MAP)
 		return n;
 	char where[512];
@@ -332,7 +330,8 @@ static void fill_tissue(vm_pipeline *pl, vm_diag *d)
 		 * Its default is 0, written so into the resolved file. */
 		const vm_node *pn = vm_map_get(tn, "perturb");
 		if (pl->tissue.voronoi && pn && pn->line == 0) {
-			vm_map_set(tn, "perturb", vm_node_new_scalar("0", "<default>", 0, 0));
+			if (vm_map_set(tn, "perturb", vm_node_new_scalar("0", "<default>", 0, 0)))
+				vm_diag_add(d, "%s: error: tissue.perturb: out of memory", pl->file);
 			pl->tissue.perturb = 0;
 		}
 		if (tc.relax && !pl->tissue.voronoi) {
@@ -447,6 +446,11 @@ static vm_node *stage_tree(vm_pipeline *pl, vm_diag *d, vm_node *st, int s)
 		return NULL;
 	}
 	vm_node *copy = vm_node_clone(pl->root);
+	if (!copy) {
+		vm_diag_add(d, "%s: error: stages[%d]: out of memory for the stage's copy of the "
+			    "pipeline", pl->file, s);
+		return NULL;
+	}
 	int bad = 0;
 	for (int k = 0; set && k < set->nkid; k++) {
 		const vm_node *kv = set->kid[k];
@@ -488,10 +492,13 @@ static void fill_stages(vm_pipeline *pl, vm_diag *d)
 		vm_diag_add(d, "%s: error: stages: %d stages; at most %d", where, sn->nkid,
 			    VM_MAX_STAGES);
 	} else {
-		pl->nstages = sn->nkid;
 		pl->stages = calloc(sn->nkid, sizeof(vm_stage));
+		pl->nstages = pl->stages ? sn->nkid : 0;
+		if (!pl->stages)
+			vm_diag_add(d, "%s: error: stages: out of memory for %d stages", pl->file,
+				    sn->nkid);
 		double prev = 0;
-		for (int s = 0; s < sn->nkid; s++) {
+		for (int s = 0; s < pl->nstages; s++) {
 			vm_stage *S = &pl->stages[s];
 			vm_node *tree = stage_header(pl, d, sn->kid[s], s, &prev)
 					? NULL
@@ -664,12 +671,12 @@ void vm_pipeline_free(vm_pipeline *pl)
 	free(pl);
 }
 
-void vm_pipeline_set_threads(vm_pipeline *pl, int threads)
+int vm_pipeline_set_threads(vm_pipeline *pl, int threads)
 {
 	char text[32];
 	snprintf(text, sizeof text, "%d", threads);
 	pl->threads = threads;
-	vm_map_set(pl->root, "threads", vm_node_new_scalar(text, "--threads", 0, 0));
+	return vm_map_set(pl->root, "threads", vm_node_new_scalar(text, "--threads", 0, 0));
 }
 
 void vm_pipeline_emit_resolved(const vm_pipeline *pl, FILE *f)

@@ -23,7 +23,11 @@ int vm_plugin_check(const vm_plugin *p, const void *cfg, char *err, int errlen);
 /* The t1 section's table, for docs. */
 const vm_param *vm_t1_params(int *n);
 
-/* An empty mapping node (a section the file leaves to its defaults). */
+/* An empty mapping node (a section the file leaves to its defaults), or NULL out of
+ * memory. */
 vm_node *vm_node_new_map(const char *file);
+/* map[key] = an empty node of type (VM_N_MAP, VM_N_SEQ): the new node, or NULL after
+ * "out of memory" at file, for what */
+vm_node *vm_cfg_add_empty(vm_diag *d, vm_node *map, const char *key, int type, const char *what);
 
 #endif

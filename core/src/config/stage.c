@@ -54,9 +54,23 @@ const vm_param *vm_t1_params(int *n)
 vm_node *vm_node_new_map(const char *file)
 {
 	vm_node *e = vm_node_new_scalar("", file, 0, 0);
+	if (!e)
+		return NULL;
 	e->type = VM_N_MAP;
 	free(e->text);
 	e->text = NULL;
+	return e;
+}
+
+vm_node *vm_cfg_add_empty(vm_diag *d, vm_node *map, const char *key, int type, const char *what)
+{
+	vm_node *e = vm_node_new_map(map->file);
+	if (e)
+		e->type = type;
+	if (vm_map_set(map, key, e)) { /* e is freed */
+		vm_diag_add(d, "%s: error: out of memory for %s", map->file, what);
+		return NULL;
+	}
 	return e;
 }
 
@@ -131,6 +145,11 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 		return 1;
 	s->p = p;
 	s->cfg = calloc(1, p->config_size ? p->config_size : 1);
+	if (!s->cfg) {
+		vm_diag_add(d, "%s: error: %s: out of memory for the config of plugin %s", s->where,
+			    path, p->name);
+		return 1;
+	}
 	s->window.t0 = -INFINITY;
 	s->window.t1 = INFINITY;
 	int nerr = 0, ncommon;
@@ -162,7 +181,11 @@ static int fill_slot(vm_pipeline *pl, vm_diag *d, vm_node *map, const char *path
 		vm_diag_add(d, "%s: error: %s (plugin %s): %s", s->where, path, p->name, err);
 		nerr++;
 	}
-	s->canon = vm_node_flow(map);
+	/* the stages compare their plugins by it: without it they could not */
+	if (!(s->canon = vm_node_flow(map))) {
+		vm_diag_add(d, "%s: error: %s: out of memory", s->where, path);
+		nerr++;
+	}
 	return nerr;
 }
 
@@ -179,12 +202,8 @@ static int fill_list(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key
 			    key, vm_kind_name(want));
 		return 1;
 	}
-	if (!seq) {
-		seq = vm_node_new_map(root->file);
-		seq->type = VM_N_SEQ;
-		vm_map_set(root, key, seq);
-		return 0;
-	}
+	if (!seq) /* an empty list in the resolved file */
+		return vm_cfg_add_empty(d, root, key, VM_N_SEQ, key) ? 0 : 1;
 	vm_node_where(seq, where, sizeof where);
 	if (seq->type != VM_N_SEQ) {
 		vm_diag_add(d, "%s: error: %s: expected a list of %s plugins, got %s", where, key,
@@ -196,8 +215,12 @@ static int fill_list(vm_pipeline *pl, vm_diag *d, vm_node *root, const char *key
 			    VM_MAX_PLUGINS);
 		return 1;
 	}
-	*n = seq->nkid;
 	*out = calloc(seq->nkid ? seq->nkid : 1, sizeof(vm_slot));
+	if (!*out) {
+		vm_diag_add(d, "%s: error: %s: out of memory for %d plugins", where, key, seq->nkid);
+		return 1;
+	}
+	*n = seq->nkid;
 	int nerr = 0;
 	for (int i = 0; i < seq->nkid; i++) {
 		char path[64];
@@ -265,10 +288,8 @@ int vm_stage_fill(vm_pipeline *pl, vm_diag *d, vm_node *tree, vm_stage *st)
 			     &st->nobservers, 0);
 	nerr += stochastic_ok(d, tree, st);
 	vm_node *t1 = vm_map_get(tree, "t1");
-	if (!t1) {
-		t1 = vm_node_new_map(tree->file);
-		vm_map_set(tree, "t1", t1);
-	}
+	if (!t1 && !(t1 = vm_cfg_add_empty(d, tree, "t1", VM_N_MAP, "the t1 section")))
+		return nerr + 1;
 	if (t1->type == VM_N_MAP)
 		return nerr + vm_schema_fill(d, t1, "t1", t1_params, VM_NPARAMS(t1_params), &st->t1,
 					     NULL);
