@@ -43,6 +43,24 @@ done
 for mode in msd corr profile; do # the modes that read per-run tables
 	"$PY" "$S/tools/plot_sweep.py" "$T"/z* --x forces.1.zeta --group forces.1.zeta --$mode -o "$T/$mode.png" >"$T/s.log" 2>&1 && png "$T/$mode.png" && ok || { bad "plot_sweep --$mode"; cat "$T/s.log"; }
 done
+# runs of another r_max in one curve (no --group): averaged over the R they share, and
+# said so, naming each run and its range and the option that draws them apart; with that
+# option, two curves and nothing said; runs of one r_max: nothing said
+"$PY" "$S/tools/plot_sweep.py" "$T"/z* --corr -o "$T/c1.png" >"$T/c1.log" 2>&1 && png "$T/c1.png" &&
+	! grep -q "different R" "$T/c1.log" && ok || { bad "plot_sweep --corr, one r_max"; cat "$T/c1.log"; }
+"$B/vmflow" run "$S/configs/channel_internal.yaml" -o "$T/r8" -q \
+	--set tissue.cells=[12,6] --set stages.0.until=20 --set stages.1.until=40 \
+	--set 'integrator={plugin: euler, dt: 0.01}' --set forces.1.zeta=0.05 \
+	--set 'observers=[{plugin: msd, interval: 1, window: measure}, {plugin: mean_velocity, interval: 1, window: measure}, {plugin: angles, interval: 1, window: measure}, {plugin: profiles, interval: 1, window: measure}, {plugin: correlations, interval: 5, window: measure, r_max: 8}]' \
+	>"$T/run.log" 2>&1 && ok || { bad "run r_max 8"; cat "$T/run.log"; }
+"$PY" "$S/tools/plot_sweep.py" "$T/z0.05" "$T/r8" --corr -o "$T/c2.png" >"$T/c2.log" 2>&1 && png "$T/c2.png" &&
+	grep -qxE "plot_sweep: the runs: runs whose correlations.csv end at different R \(another r_max\) are averaged over the R they share only, R <= 5: $T/z0.05: R <= 5; $T/r8: R <= [6-8]; to draw them apart, --group observers.4.r_max \(or keep one r_max: --where observers.4.r_max=VALUE\)" "$T/c2.log" &&
+	ok || { bad "plot_sweep --corr over two r_max did not say so"; cat "$T/c2.log"; }
+"$PY" "$S/tools/plot_sweep.py" "$T"/z* "$T/r8" --corr --group forces.1.zeta -o "$T/c3.png" >"$T/c3.log" 2>&1 &&
+	grep -q "^plot_sweep: forces.1.zeta = 0.05: runs whose .*R <= 5: .*z0.05: R <= 5; .*r8: R <= [6-8]; " "$T/c3.log" &&
+	[ "$(grep -c "different R" "$T/c3.log")" = 1 ] && ok || { bad "plot_sweep --corr --group, one group of two r_max"; cat "$T/c3.log"; }
+"$PY" "$S/tools/plot_sweep.py" "$T/z0.05" "$T/r8" --corr --group observers.4.r_max -o "$T/c4.png" >"$T/c4.log" 2>&1 && png "$T/c4.png" &&
+	! grep -q "different R" "$T/c4.log" && ok || { bad "plot_sweep --corr --group observers.4.r_max"; cat "$T/c4.log"; }
 # a run too short for its windowed observers (the README's stripe quick look): the empty
 # figures are not written, each is named with its reason, the rest is; make plots writes
 # into RUN/plots and leaves the run's own snapshot_final.png as it was

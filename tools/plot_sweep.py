@@ -23,7 +23,10 @@ v_bar, cos_theta, ...).
              (profile_rows.csv, mean over seeds, each run turned to flow to +x); with
              --norm each curve divided by its largest v_x (shapes at different speeds)
   --abs      plot |KEY| (a channel flows either way: |v_bar|)
-  --corr     C_v(R) and C_Q(R) of each group (correlations.csv, mean over seeds)
+  --corr     C_v(R) and C_Q(R) of each group (correlations.csv, mean over seeds); runs
+             of a group whose tables end at different R (another r_max) are averaged
+             over the R they share, and a warning names each run's range and the
+             --group that draws them apart
   --threshold  the smallest --x at which most runs of a group are ballistic (how the
              threshold activity zeta_c is detected), against the first --group, one
              curve per value of the other groups; a bar down to the x sampled below it

@@ -604,10 +604,11 @@ def phase(runs, x, y, ax=None):
     return ax
 
 
-def _tables_by(runs, tname, col, key, need=(), warn=None):
+def _tables_by(runs, tname, col, key, need=(), warn=None, owners=None):
     """each run's table with rows, grouped by key(run); none at all is an error, and so is
     a table without the columns need (the figure would read them); a run without the
-    table is named through warn (the mean of its group is then over fewer runs)"""
+    table is named through warn (the mean of its group is then over fewer runs).
+    owners, a dict: filled with the same groups' runs, in the same order."""
     by = collections.defaultdict(list)
     for r in runs:
         t = r.arrays(tname)
@@ -620,6 +621,8 @@ def _tables_by(runs, tname, col, key, need=(), warn=None):
                 raise Error("%s: %s.csv has no column %s (columns: %s)" % (
                     r.folder, tname, ", ".join(missing), ", ".join(t)))
             by[key(r)].append(t)
+            if owners is not None:
+                owners.setdefault(key(r), []).append(r)
     if not by:
         raise Error("no run has %s.csv with rows in column %s (did the sweep run that "
                     "observer, and reach its window?)" % (tname, col))
@@ -661,15 +664,48 @@ def _length_label(R, C):
     return r" ($\ell$ > %g: above 1/e throughout)" % last[-1] if last else ""
 
 
+def _r_max_key(run):
+    """the key path of run's correlations observer's r_max (observers.K.r_max), for an
+    option that tells runs of different r_max apart; None if it has none"""
+    try:
+        obs = run.value("observers")
+    except Error:
+        return None
+    for k, o in enumerate(obs if isinstance(obs, list) else []):
+        if isinstance(o, dict) and o.get("plugin") == "correlations":
+            return "observers.%d.r_max" % k
+    return None
+
+
+def _common_range(g, group, runs, tables, warn):
+    """Say (through warn) that the runs of group g, whose tables end at different R
+    (another r_max), are averaged over the R they share only, naming each run's range
+    and the options that keep them apart."""
+    if not warn:
+        return
+    ends = sorted((t["R"][-1], r.folder) for r, t in zip(runs, tables))
+    keys = sorted({k for k in map(_r_max_key, runs) if k})
+    common = min(e for e, _ in ends)
+    warn("%s: runs whose correlations.csv end at different R (another r_max) are averaged "
+         "over the R they share only, R <= %g: %s; to draw them apart, --group %s (or keep "
+         "one r_max: --where %s=VALUE)" % (
+             ", ".join("%s = %s" % cv for cv in zip(group, g)) or "the runs", common,
+             "; ".join("%s: R <= %g" % (f, e) for e, f in ends),
+             " or ".join(keys) or "observers.K.r_max", keys[0] if keys else "observers.K.r_max"))
+
+
 def sweep_correlations(runs, group=(), ax=None, warn=None):
     """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds, each curve's
     correlation length (where it first falls to 1/e: vmflow.analysis) in the legend, and
-    the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
-    to the shortest."""
+    the level 1/e dotted. Runs of a group whose tables end at different R (another r_max)
+    are averaged over the R they share, and warn says so, naming each run's range."""
     ax = _axes(ax, (5.5, 4))
+    owners = {}
     by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group),
-                    need=("C_v", "C_Q"), warn=warn)
+                    need=("C_v", "C_Q"), warn=warn, owners=owners)
     for i, g in enumerate(_groups(by)):
+        if len({len(t["R"]) for t in by[g]}) > 1:
+            _common_range(g, group, owners[g], by[g], warn)
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
         col = "C%d" % (i % 10)
