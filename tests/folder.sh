@@ -109,8 +109,9 @@ run -o "$T/foreign" >/dev/null 2>&1 && [ "$(cat "$T/foreign/notes.txt")" = mine 
 [ $? -eq 2 ] && ok || bad "--resume with --overwrite is not refused"
 
 # ---- a resume continues the run that wrote the checkpoint, with its pipeline ----
+# (a run stopped midway: a finished one's --resume reads nothing, tests/endings.sh)
 d=$T/edit
-run -o "$d" >/dev/null 2>&1 || bad "run into $d"
+run -o "$d" --max-steps 150 >/dev/null 2>&1 || bad "run into $d"
 cp -a "$d" "$T/edit.before"
 sed -i 's/K_P: 0.02/K_P: 0.04/; s/dt: 0.01/dt: 0.02/' "$d/pipeline.resolved.yaml"
 "$V" run --resume "$d" -q >"$T/edit.log" 2>&1
@@ -238,7 +239,7 @@ PY
 "$V" run --resume "$d" -q >"$T/intact.log" 2>&1 && ok || bad "the intact checkpoint no longer resumes: $(tail -3 "$T/intact.log")"
 
 # ---- special files: a FIFO in vmflow's place is refused, never waited on ----
-run -o "$T/base" >/dev/null 2>&1 || bad "the run to copy"
+run -o "$T/base" --max-steps 150 >/dev/null 2>&1 || bad "the run to copy" # to go on
 for name in checkpoint .vmflow-files .vmflow.lock; do
 	for how in new overwrite resume; do
 		d="$T/fifo_${how}_$name"
