@@ -43,8 +43,9 @@ rm -f "$T/RAN"
 $V sweep expand "$T/s.yaml" -o "$T/sw" >"$T/err" 2>&1
 [ $? -ne 0 ] && [ ! -e "$T/RAN" ] && ok || bad "sweep expand loaded a plugin by path: $(cat "$T/err")"
 
-# through --resume: an edited pipeline.resolved.yaml
-$V run "$S/tests/data/periodic_substrate.yaml" -o "$T/r" -q --set stages.0.until=0.5 >/dev/null 2>&1
+# through --resume: an edited pipeline.resolved.yaml (of a run stopped midway: a finished
+# one's --resume reads nothing)
+$V run "$S/tests/data/periodic_substrate.yaml" -o "$T/r" -q --set stages.0.until=0.5 --max-steps 10 >/dev/null 2>&1
 sed -i "s|plugin: area_perimeter|plugin: $rel|" "$T/r/pipeline.resolved.yaml"
 rm -f "$T/RAN"
 $V run --resume "$T/r" >"$T/err" 2>&1
