@@ -237,16 +237,18 @@ cp -a "$T/stop" "$T/pres"
 VMFLOW_FAIL_PARSE=1 VMFLOW_ALLOC_COUNT=$T/pcount LD_PRELOAD=$SO $V run --resume "$T/pres" -q --max-steps 0 >"$T/pres.log" 2>&1 && ok ||
 	bad "--resume, the reference: $(tail -2 "$T/pres.log")"
 read -r n sites <"$T/pcount"
+fresh=0 # the copy is the stopped run's still: a refused resume leaves it so
 for ((N = 1; N <= sites; N++)); do
-	rm -rf "$T/pres" && cp -a "$T/stop" "$T/pres"
+	[ $fresh = 1 ] || { rm -rf "$T/pres" && cp -a "$T/stop" "$T/pres" && fresh=1; }
 	VMFLOW_FAIL_PARSE=1 VMFLOW_FAIL_SITE=$N LD_PRELOAD=$SO $V run --resume "$T/pres" -q --max-steps 0 >"$T/pres.log" 2>&1
 	rc=$?
 	what="--resume, parsing its pipeline, the first allocation of call site $N"
 	if [ $rc = 1 ]; then
 		grep -qE "error: .*(out of memory|Cannot allocate memory)" "$T/pres.log" && tree "$T/pres" | cmp -s "$T/stop.tree" - && ok ||
-			bad "$what: exit 1, and $(grep -q 'out of memory' "$T/pres.log" && echo "the folder changed" || head -c 300 "$T/pres.log")"
-	elif [ $rc != 0 ]; then
-		bad "$what: exit $rc: $(head -c 300 "$T/pres.log")"
+			{ fresh=0; bad "$what: exit 1, and $(grep -q 'out of memory' "$T/pres.log" && echo "the folder changed" || head -c 300 "$T/pres.log")"; }
+	else
+		fresh=0 # it went on
+		[ $rc = 0 ] && ok || bad "$what: exit $rc: $(head -c 300 "$T/pres.log")"
 	fi
 done
 finish
