@@ -7,6 +7,7 @@ raises vmflow.Error instead of drawing an empty figure. Lengths are in cell leng
 (sqrt A0, the unit of the model), times in the model's time unit, velocities in both."""
 import collections
 import os
+import sys
 
 import numpy as np
 
@@ -466,6 +467,29 @@ def sweep_runs(paths, where=(), warn=None):
     return runs
 
 
+def print_table(head, rows, notes=()):
+    """A table of the study's table tools (tools/*_table.py) as Markdown on stdout: the
+    header row and its rule, one line per row (a list of cells, as text), then the notes
+    under it as a list, after a blank line, when there are any."""
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for cells in rows:
+        print("| " + " | ".join(cells) + " |")
+    if notes:
+        print()
+        for n in notes:
+            print("- " + n)
+
+
+def tool_main(main, tool):
+    """Run a tool's main() and exit with its code; a vmflow.Error it raises (a column
+    that is nowhere, a run given twice) exits 1 with "TOOL: error: ..." on stderr."""
+    try:
+        sys.exit(main())
+    except Error as e:
+        sys.exit("%s: error: %s" % (tool, e))
+
+
 def _x(run, key):
     """run's value of key as a finite number for an axis, or vmflow.Error naming the run,
     the key and the value (a text column such as start, or NaN, has no place on an axis)"""
@@ -580,10 +604,11 @@ def phase(runs, x, y, ax=None):
     return ax
 
 
-def _tables_by(runs, tname, col, key, need=(), warn=None):
+def _tables_by(runs, tname, col, key, need=(), warn=None, owners=None):
     """each run's table with rows, grouped by key(run); none at all is an error, and so is
     a table without the columns need (the figure would read them); a run without the
-    table is named through warn (the mean of its group is then over fewer runs)"""
+    table is named through warn (the mean of its group is then over fewer runs).
+    owners, a dict: filled with the same groups' runs, in the same order."""
     by = collections.defaultdict(list)
     for r in runs:
         t = r.arrays(tname)
@@ -596,6 +621,8 @@ def _tables_by(runs, tname, col, key, need=(), warn=None):
                 raise Error("%s: %s.csv has no column %s (columns: %s)" % (
                     r.folder, tname, ", ".join(missing), ", ".join(t)))
             by[key(r)].append(t)
+            if owners is not None:
+                owners.setdefault(key(r), []).append(r)
     if not by:
         raise Error("no run has %s.csv with rows in column %s (did the sweep run that "
                     "observer, and reach its window?)" % (tname, col))
@@ -637,15 +664,48 @@ def _length_label(R, C):
     return r" ($\ell$ > %g: above 1/e throughout)" % last[-1] if last else ""
 
 
+def _r_max_key(run):
+    """the key path of run's correlations observer's r_max (observers.K.r_max), for an
+    option that tells runs of different r_max apart; None if it has none"""
+    try:
+        obs = run.value("observers")
+    except Error:
+        return None
+    for k, o in enumerate(obs if isinstance(obs, list) else []):
+        if isinstance(o, dict) and o.get("plugin") == "correlations":
+            return "observers.%d.r_max" % k
+    return None
+
+
+def _common_range(g, group, runs, tables, warn):
+    """Say (through warn) that the runs of group g, whose tables end at different R
+    (another r_max), are averaged over the R they share only, naming each run's range
+    and the options that keep them apart."""
+    if not warn:
+        return
+    ends = sorted((t["R"][-1], r.folder) for r, t in zip(runs, tables))
+    keys = sorted({k for k in map(_r_max_key, runs) if k})
+    common = min(e for e, _ in ends)
+    warn("%s: runs whose correlations.csv end at different R (another r_max) are averaged "
+         "over the R they share only, R <= %g: %s; to draw them apart, --group %s (or keep "
+         "one r_max: --where %s=VALUE)" % (
+             ", ".join("%s = %s" % cv for cv in zip(group, g)) or "the runs", common,
+             "; ".join("%s: R <= %g" % (f, e) for e, f in ends),
+             " or ".join(keys) or "observers.K.r_max", keys[0] if keys else "observers.K.r_max"))
+
+
 def sweep_correlations(runs, group=(), ax=None, warn=None):
     """C_v(R) (solid) and C_Q(R) (dashed) of each group, mean over seeds, each curve's
     correlation length (where it first falls to 1/e: vmflow.analysis) in the legend, and
-    the level 1/e dotted. Runs whose tables end at different R (another r_max) are drawn
-    to the shortest."""
+    the level 1/e dotted. Runs of a group whose tables end at different R (another r_max)
+    are averaged over the R they share, and warn says so, naming each run's range."""
     ax = _axes(ax, (5.5, 4))
+    owners = {}
     by = _tables_by(runs, "correlations", "R", lambda r: tuple(r.col(c) for c in group),
-                    need=("C_v", "C_Q"), warn=warn)
+                    need=("C_v", "C_Q"), warn=warn, owners=owners)
     for i, g in enumerate(_groups(by)):
+        if len({len(t["R"]) for t in by[g]}) > 1:
+            _common_range(g, group, owners[g], by[g], warn)
         n = min(len(t["R"]) for t in by[g])
         R = by[g][0]["R"][:n]
         col = "C%d" % (i % 10)
