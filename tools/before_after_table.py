@@ -36,6 +36,10 @@ ROWS = [
      and s["time"] > 0 else None),
 ]
 
+# the summary keys ROWS reads: each a finite number or null in a finished run's summary
+NUMBERS = ("msd_beta", "msd_a", "msd_at_half_window", "v_bar", "cos_theta_abs", "theta_folded",
+           "t1_count", "time")
+
 
 def runs(path, side):
     """{seed: summary} of the finished runs under path, and the runs left out (why)"""
@@ -59,10 +63,24 @@ def runs(path, side):
                 s = json.load(fh)
         except (OSError, ValueError) as e:
             sys.exit("before_after_table.py: %s: cannot read it: %s" % (f, e))
+        if not isinstance(s, dict):
+            sys.exit("before_after_table.py: %s: holds a JSON %s: expected an object (a run's "
+                     "summary)" % (f, type(s).__name__))
         if s.get("status") != "finished":
             out.append("left out: %s (%s): status %s, not finished" % (d, side, s.get("status")))
             continue
         seed = s.get("seed")
+        if isinstance(seed, (list, dict, bool)) or (isinstance(seed, float) and not math.isfinite(seed)):
+            sys.exit("before_after_table.py: %s: seed is %s: expected a number or a name"
+                     % (f, json.dumps(seed)))
+        # a NaN would fall through every comparison and be counted within 2 standard
+        # errors, a string would stop the table with a traceback, true would count as 1
+        for k in NUMBERS:
+            v = s.get(k)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                                  or not math.isfinite(v)):
+                sys.exit("before_after_table.py: %s: %s is %s: expected a finite number or "
+                         "null (not recorded)" % (f, k, json.dumps(v)))
         if seed in got:
             sys.exit("before_after_table.py: %s: seed %s given twice on the %s side (%s and %s): "
                      "expected one run per seed" % (f, seed, side, got[seed]["_dir"], d))

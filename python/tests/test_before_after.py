@@ -86,3 +86,26 @@ def test_bad_input_is_named(tmp_path):
     assert p.returncode != 0 and "neither a run folder" in p.stderr and "nowhere" in p.stderr, p.stderr
     p = _tool(a, a, "--names", "old")
     assert p.returncode != 0 and "expected two names" in p.stderr, p.stderr
+
+
+def test_a_value_that_is_not_a_finite_number_is_named(tmp_path):
+    b = tmp_path / "before"
+    for seed in (1, 2):
+        _run(b, "seed=%d" % seed, seed=seed, msd_beta=1.0 + 0.1 * seed)
+    # NaN (Python's json reads it) fell through every comparison and was counted within 2
+    # s.e.; a string and a list stopped the tool with a traceback; true counted as 1
+    for i, (key, bad) in enumerate([("msd_beta", "NaN"), ("msd_beta", '"1.1"'),
+                                    ("time", "Infinity"), ("theta_folded", "true")]):
+        a = tmp_path / ("after%d" % i)
+        _run(a, "seed=1", seed=1, msd_beta=1.1)
+        d = a / "runs" / "seed=2"
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text('{"status": "finished", "seed": 2, "msd_beta": 1.2, '
+                                        '"time": 100, "%s": %s}' % (key, bad))
+        p = _tool(b, a)
+        assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+        assert str(d / "summary.json") in p.stderr and "%s is %s" % (key, bad) in p.stderr, p.stderr
+        assert "expected a finite number or null" in p.stderr and p.stdout == "", p.stderr
+    (d / "summary.json").write_text("[1, 2]")
+    p = _tool(b, a)
+    assert p.returncode == 1 and "holds a JSON list: expected an object" in p.stderr, p.stderr
