@@ -114,6 +114,23 @@ START_TEST(indices_name_the_index)
 	ck_assert_int_eq(rep.vertex, 4);
 	vm_mesh_free(m);
 
+	/* a slot past a vertex's degree that names a junction (a checkpoint's bytes): the T1
+	 * pass would walk it as a junction of the vertex */
+	vm_mesh *bare = lattice(6, 4, 0);
+	int two = -1;
+	for (int i = 0; i < bare->nv && two < 0; i++)
+		two = bare->vdeg[i] < VM_MAXDEG ? i : -1;
+	ck_assert_int_ge(two, 0);
+	passes(bare, ALL);
+	vm_mesh_copy(&m, bare);
+	m->vnb[VM_MAXDEG * two + VM_MAXDEG - 1] = m->vnb[VM_MAXDEG * two];
+	m->vedge[VM_MAXDEG * two + VM_MAXDEG - 1] = m->vedge[VM_MAXDEG * two];
+	snprintf(want, sizeof want, "the adjacency of vertex %d does not match", two);
+	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, want, &rep);
+	ck_assert_int_eq(rep.vertex, two);
+	vm_mesh_free(m);
+	vm_mesh_free(bare);
+
 	vm_mesh_copy(&m, s);
 	m->box.periodic_x = 2;
 	fails(m, VM_SOUND_CHECKPOINT, VM_SOUND_INDICES, "box 6", &rep);

@@ -87,7 +87,8 @@ static int indices(const vm_mesh *m, vm_sound_report *rep)
 				   "mesh has %d)", e, a, bb, nv);
 		}
 	}
-	/* each slot of a vertex is a junction of it, and each junction is in both ends' lists */
+	/* each slot of a vertex up to its degree is a junction of it, each one past it empty,
+	 * and each junction is in both ends' lists */
 	unsigned char *seen = calloc((size_t)ne, 1);
 	if (!seen) {
 		say(rep, VM_SOUND_INDICES, "out of memory to check %d junctions", ne);
@@ -100,8 +101,13 @@ static int indices(const vm_mesh *m, vm_sound_report *rep)
 		for (int k = 0; k < VM_MAXDEG && bad < 0; k++) {
 			if (vc[k] < -1 || vc[k] >= nc)
 				bad = i;
-			if (k >= m->vdeg[i])
+			/* a slot past the degree is empty (-1): the T1 pass's looks and its
+			 * bookkeeping walk all VM_MAXDEG slots and skip only those */
+			if (k >= m->vdeg[i]) {
+				if (nb[k] != -1 || ed[k] != -1)
+					bad = i;
 				continue;
+			}
 			int e = ed[k];
 			if (e < 0 || e >= ne || nb[k] < 0 || nb[k] >= nv || seen[e] >= 2 ||
 			    !((m->edge[2 * e] == i && m->edge[2 * e + 1] == nb[k]) ||
