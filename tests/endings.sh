@@ -159,6 +159,16 @@ ends "$T/ms" "$T/ms.res.log" $? 0 finished -
 kept "$T/ms" "$T/ms.snap"
 cmp -s "$T/fin/state_final.json" "$T/ms/state_final.json" && ok || bad "--max-steps then --resume: another final state"
 
+# the same, its summary hand-edited to say finished: it names its stop (stopped_by), which a
+# finished run's never does, so --resume says so and goes on from the checkpoint
+$V run $Q -o "$T/ms2" -q "${ONE[@]}" --max-steps 37 >"$T/ms2.log" 2>&1
+sed -i 's/"status": "stopped"/"status": "finished"/' "$T/ms2/summary.json"
+$V run --resume "$T/ms2" -q >"$T/ms2.res.log" 2>&1
+ends "$T/ms2" "$T/ms2.res.log" $? 0 finished -
+grep -qF "vmflow: warning: $T/ms2/summary.json: \"status\": \"finished\" beside \"stopped_by\": \"--max-steps\"" "$T/ms2.res.log" &&
+	ok || bad "--resume of a stopped run whose summary says finished: $(cat "$T/ms2.res.log")"
+cmp -s "$T/fin/state_final.json" "$T/ms2/state_final.json" && ok || bad "--resume of a stopped run whose summary says finished: another final state"
+
 # a signal, then --resume: a run of as many steps in one go, bit for bit
 for sig in TERM INT; do
 	d=$T/sig$sig

@@ -377,7 +377,9 @@ static void say_outputs(const char *dir, int kept_good)
  * make a run starting there then fail (sweep.c's held_locks says so too), and a run at
  * work in the folder has no summary that says "finished" until its last write. Anything
  * else (no summary, one that does not parse, another status) is left to --resume, which
- * says what it finds. */
+ * says what it finds. So is a summary that says "finished" and names what stopped the run
+ * (stopped_by, which a finished run's never has: a hand-edited status): the checkpoint,
+ * not the summary, says where the run is, and a warning says why it goes on. */
 static int run_finished(const char *dir)
 {
 	char path[4200], err[256];
@@ -390,6 +392,16 @@ static int run_finished(const char *dir)
 	cJSON *j = text ? cJSON_Parse(text) : NULL;
 	const cJSON *s = cJSON_GetObjectItemCaseSensitive(j, "status");
 	int fin = cJSON_IsString(s) && !strcmp(s->valuestring, "finished");
+	const cJSON *by = cJSON_GetObjectItemCaseSensitive(j, "stopped_by");
+	if (fin && by) {
+		char *said = cJSON_PrintUnformatted(by);
+		fprintf(stderr, "vmflow: warning: %s: \"status\": \"finished\" beside "
+				"\"stopped_by\": %s (a finished run names no stop; was it edited?): "
+				"not taken as finished; resuming from its checkpoint\n",
+			path, said ? said : "(out of memory)");
+		free(said);
+		fin = 0;
+	}
 	cJSON_Delete(j);
 	free(text);
 	return fin;
