@@ -308,7 +308,10 @@ static void undo_apply(vm_mesh *m, const t1_undo *u)
 	m->topo_version = u->version;
 }
 
-/* lane by lane the lesser and the greater of a and b (b where they compare false) */
+/* lane by lane the lesser and the greater of a and b (b where they compare false: a NaN
+ * in b is taken, one in a is not). The look's boxes are vmin(new, extreme), as the
+ * per-lane tests they replaced (new < lo ? new : lo): a NaN is dropped as those dropped
+ * it, and the boxes, so the pairs the look compares and the gap it notes, are theirs. */
 static inline vm_v2d vmin(vm_v2d a, vm_v2d b)
 {
 #if defined(__SSE2__)
@@ -795,8 +798,8 @@ static inline int look_beyond(const vm_mesh *m, const vm_vbox *vb, int side, int
 			continue;
 		vm_v2d rw = vm_vbox_delta(vb, X[w] - X[v]) + at;
 		vset(rws[nw++], rw);
-		vlo = vmin(vlo, rw);
-		vhi = vmax(vhi, rw);
+		vlo = vmin(rw, vlo);
+		vhi = vmax(rw, vhi);
 	}
 	/* the boxes of the junctions beyond v and of the other side's apart by no less than
 	 * gv: none of their pairs crosses or lowers gv */
@@ -886,10 +889,10 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 		const vm_v2d z = {0, 0}, r = {rb[0], rb[1]}, p0 = {pa[0][0], pa[0][1]},
 			     p1 = {pa[1][0], pa[1][1]}, s0 = {sb[0][0], sb[0][1]},
 			     s1 = {sb[1][0], sb[1][1]};
-		vset(bx[0][0], vmin(vmin(z, p0), p1));
-		vset(bx[0][1], vmax(vmax(z, p0), p1));
-		vset(bx[1][0], vmin(vmin(r, s0), s1));
-		vset(bx[1][1], vmax(vmax(r, s0), s1));
+		vset(bx[0][0], vmin(p1, vmin(p0, z)));
+		vset(bx[0][1], vmax(p1, vmax(p0, z)));
+		vset(bx[1][0], vmin(s1, vmin(s0, r)));
+		vset(bx[1][1], vmax(s1, vmax(s0, r)));
 	}
 	/* a short junction next to a-b: the junctions beyond it against the other side */
 	int want = gap != NULL;
