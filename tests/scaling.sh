@@ -23,9 +23,10 @@ col() { # file title row name
 		intable && $1 == row && (name in c) { print $(c[name]); exit }' "$1"
 }
 isnum() { [[ $1 =~ ^-?[0-9]+(\.[0-9]+)?$ ]]; }
-close() { # a b rel: |a - b| <= rel * |b| + 0.0015 (the tables' last digit)
-	awk -v a="$1" -v b="$2" -v r="$3" 'BEGIN { d = a - b; if (d < 0) d = -d;
-		m = b < 0 ? -b : b; exit !(d <= r * m + 0.0015) }'
+close() { # a b rel [abs]: |a - b| <= rel * |b| + abs (default 0.0015: the last digit of
+	# the tables' three-decimal columns; x is printed to two, so its checks pass 0.0065)
+	awk -v a="$1" -v b="$2" -v r="$3" -v e="${4:-0.0015}" 'BEGIN { d = a - b; if (d < 0) d = -d;
+		m = b < 0 ? -b : b; exit !(d <= r * m + e) }'
 }
 
 "$PY" "$H" "$B" --sizes 20,30 --steps 2 --warmup 1 --rounds 1 --memory-sizes 40 \
@@ -52,11 +53,11 @@ for n in 20 30; do
 		ok || bad "$n x $n: $cs cells, $vs vertices (two per cell)"
 	# the lattice at t = 168.64 has begun to rearrange: the per-T1 column is measured
 	awk -v t="$t1" 'BEGIN { exit !(t > 0) }' && ok || bad "$n x $n: no T1s in the window ($all)"
-	close "$x" "$(awk -v m="$mean" -v f="$floor" 'BEGIN { print m / f }')" 0.02 &&
+	close "$x" "$(awk -v m="$mean" -v f="$floor" 'BEGIN { print m / f }')" 0.02 0.0065 &&
 		ok || bad "$n x $n: x $x is not mean / floor ($all)"
 	# vmflow_bench's own x (one round: the same run) against the parsed mean and floor
 	bx=$(col "$T/out" "# per run" "$n" x)
-	close "$bx" "$x" 0.02 &&
+	close "$bx" "$x" 0.02 0.0065 &&
 		ok || bad "$n x $n: vmflow_bench's x $bx, mean / floor $x: columns misread"
 	close "$per" "$(awk -v u="$up" -v t="$t1" 'BEGIN { print 1000 * u / t }')" 0.02 &&
 		ok || bad "$n x $n: us per T1 $per is not upkeep / T1s ($all)"
