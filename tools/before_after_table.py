@@ -23,17 +23,17 @@ import signal
 import statistics
 import sys
 
-# label, how to read it from a summary (None: not recorded)
+# label, how to read it from a summary (None: not recorded); runs() has checked that
+# each key it reads (NUMBERS) is a finite number or null
 ROWS = [
     ("beta", lambda s: s.get("msd_beta")),
     ("MSD prefactor a", lambda s: s.get("msd_a")),
     ("MSD(T/2)", lambda s: s.get("msd_at_half_window")),
-    ("\\|v_bar\\|", lambda s: abs(s["v_bar"]) if isinstance(s.get("v_bar"), (int, float)) else None),
+    ("\\|v_bar\\|", lambda s: None if s.get("v_bar") is None else abs(s["v_bar"])),
     ("\\|<cos theta>\\|", lambda s: s.get("cos_theta_abs")),
     ("<theta~>", lambda s: s.get("theta_folded")),
     ("T1s per unit time", lambda s: s["t1_count"] / s["time"]
-     if isinstance(s.get("t1_count"), (int, float)) and isinstance(s.get("time"), (int, float))
-     and s["time"] > 0 else None),
+     if s.get("t1_count") is not None and (s.get("time") or 0) > 0 else None),
 ]
 
 # the summary keys ROWS reads: each a finite number or null in a finished run's summary
