@@ -250,6 +250,32 @@ EOF
 	wait_for 60 "the filling campaign to stop" fgone
 fi
 
+# DIR/SWEEP/campaign.cores: the most cores a sweep takes. On two cores, two sweeps of
+# three long runs each, the first capped at one, go side by side instead of the first
+# taking both; a value that is not a whole number from 1 is said in the log and not taken
+if [ "$(nproc)" -ge 2 ]; then
+	K=$T/cap
+	sed 's/values: \[0.05, 0.1, 0.15\]/values: [0.06, 0.11, 0.16]/' "$T/sweeps/tiny_c_mid.yaml" >"$T/sweeps/tiny_d.yaml"
+	for sw in tiny_c_mid tiny_d; do
+		"$B/vmflow" sweep expand "$T/sweeps/$sw.yaml" -o "$K/$sw" >/dev/null 2>&1 && cp "$T/sweeps/$sw.yaml" "$K/$sw/campaign.sweep.yaml" || bad "expand $sw for campaign.cores"
+	done
+	echo 1 >"$K/tiny_c_mid/campaign.cores"
+	echo two >"$K/tiny_d/campaign.cores"
+	env VMFLOW_CAMPAIGN_CORES=2 VMFLOW_CAMPAIGN_LOOK=2 $CS start "$K" "$T/sweeps/tiny_c_mid.yaml" "$T/sweeps/tiny_d.yaml" >"$T/cap.log" 2>&1 && ok || { bad "start with campaign.cores"; cat "$T/cap.log"; }
+	pgk=$(cat "$K/campaign.pid")
+	kgoing() { ps -o args= -g "$pgk" | grep -F -- "/bin/vmflow run " | grep -cF -- "$K/$1/runs/"; }
+	side() { [ "$(kgoing tiny_c_mid)" -ge 1 ] && [ "$(kgoing tiny_d)" -ge 1 ]; }
+	wait_for 300 "tiny_d to run beside tiny_c_mid capped at one core" side && ok
+	[ "$(kgoing tiny_c_mid)" = 1 ] && ok || bad "tiny_c_mid, capped at one core, runs $(kgoing tiny_c_mid)"
+	grep -q "tiny_c_mid: takes at most 1 core(s) (campaign.cores)" "$K/campaign.log" && grep -q "tiny_c_mid: running with .* (on 1 core(s)" "$K/campaign.log" && ok ||
+		bad "the cap not said: $(grep campaign.sh "$K/campaign.log")"
+	grep -q 'tiny_d: campaign.cores is "two": expected the most cores the sweep takes, a whole number from 1; not taken' "$K/campaign.log" && ok ||
+		bad "a bad campaign.cores not said: $(grep campaign.sh "$K/campaign.log")"
+	$CS stop "$K" >/dev/null && ok || bad "stop of the capped campaign"
+	kgone() { ! ps -o stat= -g "$pgk" | grep -qv '^Z'; }
+	wait_for 60 "the capped campaign to stop" kgone
+fi
+
 # DIR/SWEEP/campaign.first: the runs it names go first (Snakemake's --prioritize); a name
 # that is not a run of the sweep is said and ignored. On one core the runs go one by one:
 # the one named finishes before every other (Snakemake's own order varies from call to

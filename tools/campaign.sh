@@ -29,7 +29,10 @@
 # the queue's order, wherever its line was put, and no sweep starts twice. campaign.log says
 # when each sweep started, on how many cores, and when it ended (VMFLOW_CAMPAIGN_LOOK, default
 # 10: the seconds between the campaign's looks at the runs going). DIR/SWEEP/campaign.first
-# names runs (one a line) that go first in their sweep (Snakemake's --prioritize).
+# names runs (one a line) that go first in their sweep (Snakemake's --prioritize);
+# DIR/SWEEP/campaign.cores, a whole number, the most cores that sweep takes (so that two
+# sweeps go side by side, e.g. a before and an after of the same runs, rather than one
+# after the other).
 set -eu
 
 # the header above, to its last line (the first line that is not a comment ends it)
@@ -156,6 +159,17 @@ start)
 		runs() { ps -o pid=,args= -g "$$" | grep -F -- "/bin/vmflow run " | grep -F -- "$dir/$1/runs/"; }
 		# the sweeps running, for status
 		putlanes() { printf "%s" "$lanes" >.campaign/lanes.new && mv .campaign/lanes.new .campaign/lanes; }
+		# the most cores sweep $1 takes: its campaign.cores, else all (a value that is not a
+		# whole number from 1 is said in the log and not taken)
+		capof() {
+			c=$(cat "$1/campaign.cores" 2>/dev/null) || { echo "$cores"; return; }
+			case $c in
+			"" | *[!0-9]* | 0*)
+				echo "campaign.sh: $1: campaign.cores is \"$c\": expected the most cores the sweep takes, a whole number from 1; not taken: it may use all $cores" >&2
+				echo "$cores" ;;
+			*) echo "$c" ;;
+			esac
+		}
 		# the next sweep: the first of the queue not started yet
 		nextsweep() {
 			while read -r q; do
@@ -190,7 +204,8 @@ start)
 					[ "$u" -gt "$given" ] && u=$given
 					w=$u; [ "$last" -gt "$u" ] && u=$last
 					last=$w
-					[ -z "$grow" ] && [ "$given" -lt "$cores" ] && [ $((all - fin)) -gt "$given" ] && grow=$pid
+					[ -z "$grow" ] && [ "$given" -lt "$cores" ] && [ $((all - fin)) -gt "$given" ] &&
+						[ "$given" -lt "$(capof "$name" 2>/dev/null)" ] && grow=$pid
 				fi
 				used=$((used + u))
 				keep="$keep$pid $given $state $last $name$nl"
@@ -209,6 +224,9 @@ EOF
 			if [ "$free" -gt 0 ] && [ -n "$next" ]; then
 				name=$next
 				b=$(cat "$dir/$name/campaign.build" 2>/dev/null) || b=$inst   # each sweep runs with its own build
+				cap=$(capof "$name")
+				[ "$cap" -lt "$free" ] && free=$cap &&
+					echo "campaign.sh: $name: takes at most $cap core(s) (campaign.cores)"
 				echo "campaign.sh: $name: running with $b (on $free core(s), $(date -u))"
 				touch ".campaign/$name.started"
 				# its runs to go first (DIR/SWEEP/campaign.first, run names one a line):
