@@ -18,7 +18,10 @@ v_bar, cos_theta, ...).
   --phase    the (x, first group) plane coloured by classification (non-motile /
              sub-ballistic / ballistic); the majority over seeds, the spread as a number
   --msd      MSD(tau) of each group (mean over seeds), log-log, with the tau^1 and tau^2
-             slopes for reference; --x is ignored
+             slopes for reference; --x is ignored. Runs of a group whose tables reach
+             different lags (measuring windows of other lengths) are averaged over the
+             lags they share, and a warning names each run's last lag; runs at other
+             lags (another msd interval or dt) in one group are refused
   --profile  the row profile of v_x across the channel, one curve per value of --x
              (profile_rows.csv, mean over seeds, each run turned to flow to +x); with
              --norm each curve divided by its largest v_x (shapes at different speeds)

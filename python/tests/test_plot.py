@@ -144,6 +144,34 @@ def test_sweep_runs_leave_out_what_did_not_finish(channel_run, tmp_path):
     assert said[1].endswith("did not finish (status interrupted)"), said
 
 
+def test_sweep_msd_says_or_refuses_lags_it_cannot_average(channel_run, tmp_path):
+    # runs of one curve reaching other lags (a shorter measuring window) are averaged over
+    # the lags they share, and that is said, naming each run's last lag; runs at other lags
+    # (another msd interval) cannot be averaged row by row: an error naming both
+    import shutil
+    short, other = tmp_path / "short", tmp_path / "other"
+    for d in (short, other):
+        shutil.copytree(channel_run.folder, d)
+    lines = (short / "msd.csv").read_text().splitlines(True)
+    assert len(lines) > 6, lines
+    (short / "msd.csv").write_text("".join(lines[:len(lines) // 2]))
+    t = channel_run.table("msd")
+    t["tau"] = t["tau"] * 2
+    t.to_csv(other / "msd.csv", index=False)
+    said = []
+    runs = plot.sweep_runs([channel_run.folder, str(short)], warn=said.append)
+    plot.sweep_msd(runs, warn=said.append)
+    full, cut = channel_run.table("msd")["tau"].iloc[-1], float(lines[len(lines) // 2 - 1].split(",")[0])
+    assert len(said) == 1 and "reach different lags" in said[0], said
+    assert "tau <= %g: " % cut in said[0] and "%s: tau <= %g" % (channel_run.folder, full) in said[0], said
+    # one run's lags alone, or each in its own group: nothing said
+    said.clear()
+    plot.sweep_msd(plot.sweep_runs([channel_run.folder]), warn=said.append)
+    assert not said, said
+    with pytest.raises(vmflow.Error, match=r"have MSD at other lags \(row \d+: tau = "):
+        plot.sweep_msd(plot.sweep_runs([channel_run.folder, str(other)]), warn=said.append)
+
+
 def test_table_tools_share_their_markdown_and_their_exit(capsys):
     # tools/correlation_table.py and threshold_table.py print through these: docs/study.md
     # holds their output, which the docs test compares

@@ -629,13 +629,44 @@ def _tables_by(runs, tname, col, key, need=(), warn=None, owners=None):
     return by
 
 
+def _common_lags(g, group, runs, tables, warn):
+    """The lags the MSD tables of group g share: the rows of the shortest, once every
+    table has the same lags there (a mean row by row over tables of other lags, another
+    msd interval or dt, would mix lags: an error naming the runs and the first lag that
+    differs); through warn, that runs reaching other lags (a longer measuring window) are
+    averaged over the shared ones only, naming each run's last lag."""
+    n = min(len(t["tau"]) for t in tables)
+    t0 = tables[0]["tau"][:n]
+    for r, t in zip(runs[1:], tables[1:]):
+        bad = np.flatnonzero(~np.isclose(t["tau"][:n], t0, rtol=1e-9, atol=0))
+        if len(bad):
+            i = bad[0]
+            raise Error("%s: %s and %s have MSD at other lags (row %d: tau = %g and %g: another "
+                        "msd interval or dt), which no mean over seeds can mix; draw them apart "
+                        "with --group the key they differ in" % (
+                            ", ".join("%s = %s" % cv for cv in zip(group, g)) or "the runs",
+                            runs[0].folder, r.folder, i + 1, t0[i], t["tau"][i]))
+    if warn and len({len(t["tau"]) for t in tables}) > 1:
+        ends = sorted((t["tau"][-1], r.folder) for r, t in zip(runs, tables))
+        warn("%s: runs whose msd.csv reach different lags (measuring windows of other "
+             "lengths) are averaged over the lags they share only, tau <= %g: %s; to draw "
+             "them apart, --group the key they differ in" % (
+                 ", ".join("%s = %s" % cv for cv in zip(group, g)) or "the runs", t0[-1],
+                 "; ".join("%s: tau <= %g" % (f, e) for e, f in ends)))
+    return n
+
+
 def sweep_msd(runs, group=(), ax=None, warn=None):
-    """MSD(tau) of each group (mean over seeds), log-log, with slopes 1 and 2."""
+    """MSD(tau) of each group (mean over seeds), log-log, with slopes 1 and 2. Runs of a
+    group whose tables reach different lags are averaged over the lags they share, and warn
+    says so; tables of other lags (another msd interval) in one group are an error."""
     ax = _axes(ax, (5.5, 4))
-    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group), warn=warn)
+    owners = {}
+    by = _tables_by(runs, "msd", "tau", lambda r: tuple(r.col(c) for c in group), warn=warn,
+                    owners=owners)
     lo, hi, ref = np.inf, 0, 1
     for g in _groups(by):
-        n = min(len(t["tau"]) for t in by[g])
+        n = _common_lags(g, group, owners[g], by[g], warn)
         tau = by[g][0]["tau"][:n]
         m = np.nanmean([t["msd"][:n] for t in by[g]], axis=0)
         ok = (tau > 0) & (m > 0)
