@@ -69,6 +69,12 @@ def runs(path, side):
         if s.get("status") != "finished":
             out.append("left out: %s (%s): status %s, not finished" % (d, side, s.get("status")))
             continue
+        if "stopped_by" in s:
+            # vmflow writes stopped_by only for a run that stopped before its end, and
+            # `vmflow run --resume` does not take such a summary for finished either
+            out.append("left out: %s (%s): says finished but was stopped by %s" % (
+                d, side, json.dumps(s["stopped_by"])))
+            continue
         seed = s.get("seed")
         if isinstance(seed, (list, dict, bool)) or (isinstance(seed, float) and not math.isfinite(seed)):
             sys.exit("before_after_table.py: %s: seed is %s: expected a number or a name"

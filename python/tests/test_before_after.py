@@ -62,11 +62,14 @@ def test_beyond_two_standard_errors_and_what_is_left_out_are_said(tmp_path):
     # a run still going and a failed one: named, not counted
     (a / "runs" / "seed=4").mkdir()
     _run(a, "seed=5", seed=5, msd_beta=9.0, status="failed")
+    # a summary that says finished of a run stopped before its end (edited by hand)
+    _run(a, "seed=6", seed=6, msd_beta=9.0, stopped_by="--max-steps")
     p = _tool(b, a)
     assert p.returncode == 0, p.stderr
     assert "Beyond 2 standard errors: beta." in p.stdout, p.stdout
     assert "seed=4 (after): no summary.json" in p.stdout
     assert "seed=5 (after): status failed, not finished" in p.stdout
+    assert 'seed=6 (after): says finished but was stopped by "--max-steps"' in p.stdout, p.stdout
     assert "9" not in _row(p.stdout, "beta")[4], p.stdout
 
 
