@@ -445,6 +445,48 @@ static int cpu_runs(int path)
 	return path == FR_SIMD_SSE2;
 }
 
+START_TEST(refresh_one_column)
+{
+	/* the supernodal refresh's own path for supernodes of one column against its general
+	 * path (the panel, the maps, the dense kernels) on a factor where nearly every
+	 * supernode is one column: a refresh at every T1 step of a storm, on one thread and
+	 * on two with every supernode above the subtrees shared; the factor saved at the
+	 * end, every position and the last velocities the same bits. An operation in another
+	 * order, or one left out, on the one-column path changes them. */
+	const char *way = "{plugin: internal, update: refresh, supernodal_flops: 0}";
+	for (int threads = 1; threads <= 2; threads++) {
+		th_run gen, col;
+		size_t len_gen, len_col;
+		open_storm_on(&gen, way, 8, threads);
+		open_storm_on(&col, way, 8, threads);
+		ck_assert_int_eq(friction_head(&col)->column_path, 1); /* the default */
+		friction_head(&gen)->column_path = 0;
+		friction_head(&gen)->top_parallel = 0;
+		friction_head(&col)->top_parallel = 0;
+		ck_assert_int_eq(vm_run_execute(gen.run, &gen.d), VM_OK);
+		ck_assert_int_eq(vm_run_execute(col.run, &col.d), VM_OK);
+		ck_assert_int_gt(gen.ctx->t1_count, 500);
+		ck_assert_int_eq(col.ctx->t1_count, gen.ctx->t1_count);
+		/* the last refresh's one-column supernodes: most of the factor's columns, each
+		 * through the path on `col` and through none on `gen` */
+		ck_assert_int_gt(friction_head(&col)->one_columns, col.m->nv / 2);
+		ck_assert_int_eq(friction_head(&gen)->one_columns, 0);
+		ck_assert_msg(!memcmp(col.m->x, gen.m->x, 2 * sizeof(double) * gen.m->nv),
+			      "one-column path on %d threads: positions differ", threads);
+		ck_assert_msg(!memcmp(col.m->v, gen.m->v, 2 * sizeof(double) * gen.m->nv),
+			      "one-column path on %d threads: velocities differ", threads);
+		char *fg = saved_factor(&gen, &len_gen), *fc = saved_factor(&col, &len_col);
+		ck_assert_msg(len_gen == len_col && !memcmp(fg, fc, len_gen),
+			      "one-column path on %d threads: the factor differs from the general "
+			      "path's", threads);
+		free(fg);
+		free(fc);
+		th_close(&gen);
+		th_close(&col);
+	}
+}
+END_TEST
+
 START_TEST(refresh_paths)
 {
 	/* the supernodal refresh's dense kernels on each vector unit this CPU has (dense.c:
@@ -895,6 +937,7 @@ int main(void)
 	TCase *tv = tcase_create("simd");
 	tcase_set_timeout(tv, 600);
 	tcase_add_test(tv, refresh_paths);
+	tcase_add_test(tv, refresh_one_column);
 	suite_add_tcase(s, tv);
 	return th_main(s);
 }

@@ -135,6 +135,7 @@ typedef struct fr_st {
 	double top_parallel;
 	int simd;     /* enum fr_simd */
 	double solve_fork;
+	int column_path, one_columns;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -220,7 +221,9 @@ _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, acc) == offsetof(fr_state_head, acc) &&
 		       offsetof(fr_st, top_parallel) == offsetof(fr_state_head, top_parallel) &&
 		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd) &&
-		       offsetof(fr_st, solve_fork) == offsetof(fr_state_head, solve_fork),
+		       offsetof(fr_st, solve_fork) == offsetof(fr_state_head, solve_fork) &&
+		       offsetof(fr_st, column_path) == offsetof(fr_state_head, column_path) &&
+		       offsetof(fr_st, one_columns) == offsetof(fr_state_head, one_columns),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

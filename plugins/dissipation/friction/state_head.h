@@ -60,13 +60,18 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * fork-join of the solves on threads is counted as against the entries of the factor when
  * their partition is chosen (FR_SOLVE_FORK; not a parameter: the solution is the same for
  * every partition, and on one thread; tests lower it below any factor's size to take the
- * threads' path on small factors, which on their own stay on one) */
+ * threads' path on small factors, which on their own stay on one); column_path: 1 (the
+ * default) a supernode of one column goes by its own path in the supernodal refresh, 0 by
+ * the general one (supernodal.c; not a parameter: the factor is the same, which tests
+ * compare); one_columns: the supernodes that took that path in the last supernodal
+ * refresh (written, never read: tests see that the path ran) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
 	double top_parallel;
 	int simd;
 	double solve_fork;
+	int column_path, one_columns;
 } fr_state_head;
 
 #endif

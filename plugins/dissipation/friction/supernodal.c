@@ -61,7 +61,7 @@ typedef struct bin {
 	double **x;        /* [widest] J's columns in the factor */
 	double *F;         /* [4 widest] the panel's multipliers */
 	double *W, *Y;     /* [most] the panel; [most] D_K L_K' */
-	int ok;
+	int ok, columns;   /* columns: its supernodes done by one_column() */
 } bin;
 
 typedef struct job {
@@ -147,12 +147,80 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 	}
 }
 
+/* Supernode J of one column from the updates in its schedule, on the factor's column
+ * itself: 0 if the pivot is not positive. A panel of one column is the column (rows f and
+ * T_J, in its pattern's order), so the assembly and the updates go straight into its
+ * entries, a one-column K's rows find theirs as they are used (no map), and the
+ * factorization is the division by the pivot, with nothing to copy back. Each entry
+ * receives the operations one() gives it on the panel, in the same order: M's entry,
+ * then each K's term (one product l d l' from a one-column K; from a wider K the sum of
+ * its columns' products that gemm_sub() forms), then the division (tests/test_physics.c,
+ * `refresh_one_column`, compares the two). Most supernodes of a large factor are one
+ * column (60,568 of 64,658 on the 200 x 200 box), each with a few updates: one()'s
+ * bookkeeping around them (the panel's zeroing and copy back, the maps, the two
+ * kernels' calls) is what this leaves out. */
+static int one_column(const job *jb, bin *bn, int J)
+{
+	fr_st *s = jb->s;
+	const vm_mesh *m = jb->m;
+	cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
+	int *relpos = bn->relpos, *map = bn->map, f = first[J], nr = cnt[f];
+	double *Lx = L->x, *x = Lx + Lp[f], eta = s->c.eta, *Y = bn->Y;
+	const int *R = Li + Lp[f];
+	for (int q = 0; q < nr; q++)
+		relpos[R[q]] = q;
+	int v = s->pvert[f];
+	memset(x, 0, (size_t)nr * sizeof(double));
+	x[0] = s->c.xi + eta * m->vdeg[v];
+	for (int q = 0; q < m->vdeg[v]; q++) {
+		int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+		int i = r >= 0 ? s->pinv[r] : -1;
+		if (i > f)
+			x[relpos[i]] -= eta;
+	}
+	/* each K's rows from f on (T[0] = f: its one row in J, m2 = 1) */
+	const upd *su = updates_of(jb, J);
+	for (int u = 0; u < jb->scnt[J]; u++) {
+		int K = su[u].K, p = su[u].p, fk = first[K], wk = first[K + 1] - fk;
+		int m1 = cnt[fk] - wk - p;
+		const int *T = Li + Lp[fk] + wk + p;
+		if (wk == 1) {
+			const double *col = Lx + Lp[fk] + 1 + p;
+			double y = Lx[Lp[fk]] * col[0];
+			for (int a = 0; a < m1; a++)
+				x[relpos[T[a]]] -= col[a] * y;
+			continue;
+		}
+		for (int t = 0; t < wk; t++) {
+			const double *col = Lx + Lp[fk + t] + (wk - t) + p;
+			bn->A[t] = col;
+			Y[t] = Lx[Lp[fk + t]] * col[0];
+		}
+		for (int a = 0; a < m1; a++)
+			map[a] = relpos[T[a]];
+		bn->off[0] = 0;
+		jb->dk->gemm_sub(m1, 1, wk, bn->A, Y, x, bn->off, map,
+				 map[m1 - 1] - map[0] == m1 - 1);
+	}
+	double d = x[0];
+	if (!(d > 0))
+		return 0;
+	for (int a = 1; a < nr; a++)
+		x[a] /= d;
+	return 1;
+}
+
 /* Supernode J from the updates in its schedule: 0 if a pivot is not positive. */
 static int one(const job *jb, bin *bn, int J)
 {
 	cholmod_factor *L = jb->s->L;
 	const int *Lp = L->p, *Li = L->i;
 	int f = jb->first[J], w = jb->first[J + 1] - f, nr = jb->cnt[f];
+	if (w == 1 && jb->s->column_path) {
+		bn->columns++;
+		return one_column(jb, bn, J);
+	}
 	const int *R = Li + Lp[f];
 	for (int q = 0; q < nr; q++)
 		bn->relpos[R[q]] = q;
@@ -161,6 +229,31 @@ static int one(const job *jb, bin *bn, int J)
 		bn->x[c] = (double *)L->x + Lp[f + c];
 	return jb->dk->panel_factor(bn->W, nr, nr, w, 0, bn->F, bn->x) == w;
 }
+
+#ifdef FR_KIND_PROBES
+/* Measurement only (built with -DFR_KIND_PROBES): each supernode's numeric step, and below
+ * its step of the schedule's walk, through a function of its kind, one column, narrow
+ * (2 .. 15 columns) or wide (16 on), so that callgrind's inclusive counts and perf's
+ * call graphs split the refresh by kind (the friction README, "The supernodal refresh by
+ * kind of supernode"). The empty asm after each call keeps it a call, not a jump. */
+#define ONE_PROBE(kind) \
+	static __attribute__((noinline, no_icf)) int one_##kind(const job *jb, bin *bn, \
+								int J) \
+	{ \
+		int r = one(jb, bn, J); \
+		__asm__ volatile("" ::: "memory"); \
+		return r; \
+	}
+ONE_PROBE(col)
+ONE_PROBE(narrow)
+ONE_PROBE(wide)
+static int one_probed(const job *jb, bin *bn, int J)
+{
+	int w = jb->first[J + 1] - jb->first[J];
+	return w == 1 ? one_col(jb, bn, J) : w < 16 ? one_narrow(jb, bn, J) : one_wide(jb, bn, J);
+}
+#define one one_probed
+#endif
 
 /* a large supernode of the top on the threads: its panel's columns in nb ranges (the
  * assembly and the updates); its diagonal block's first h columns alone, their rows below
@@ -332,6 +425,30 @@ static void walk_one(const sched_job *sj, walk *wl, int b, int J)
 	}
 }
 
+#ifdef FR_KIND_PROBES
+#define WALK_PROBE(kind) \
+	static __attribute__((noinline, no_icf)) void walk_##kind(const sched_job *sj, \
+								  walk *wl, int b, int J) \
+	{ \
+		walk_one(sj, wl, b, J); \
+		__asm__ volatile("" ::: "memory"); \
+	}
+WALK_PROBE(col)
+WALK_PROBE(narrow)
+WALK_PROBE(wide)
+static void walk_probed(const sched_job *sj, walk *wl, int b, int J)
+{
+	int w = sj->first[J + 1] - sj->first[J];
+	if (w == 1)
+		walk_col(sj, wl, b, J);
+	else if (w < 16)
+		walk_narrow(sj, wl, b, J);
+	else
+		walk_wide(sj, wl, b, J);
+}
+#define walk_one walk_probed
+#endif
+
 /* bin b's walk: its supernodes in increasing order */
 static void walk_bin(void *arg, int b)
 {
@@ -489,6 +606,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		bins[b].Y = dw + most[b] + 1;
 		dw += most[b] + (nb > 1 ? all : most[b]) + 2;
 		bins[b].ok = 1;
+		bins[b].columns = 0;
 	}
 	job jb = {s, m, first, sup, cnt, list, lptr, owner, sbeg, scnt, sched, nb, bins,
 		  fr_dense_kernels(s->simd)};
@@ -504,6 +622,9 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		ok = nb > 1 && own[J] >= s->top_parallel ? one_parallel(&jb, J, nb, Ff)
 							  : one(&jb, bins, J);
 	}
+	s->one_columns = 0;
+	for (int b = 0; b < nb; b++)
+		s->one_columns += bins[b].columns;
 	rc = ok ? VM_OK : FR_PIVOT;
 out:
 	free(pw);
