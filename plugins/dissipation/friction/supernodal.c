@@ -156,7 +156,7 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
  * then each K's term (one product l d l' from a one-column K; from a wider K the sum of
  * its columns' products that gemm_sub() forms), then the division (tests/test_physics.c,
  * `refresh_one_column`, compares the two). Most supernodes of a large factor are one
- * column (60,568 of 64,658 on the 200 x 200 box), each with a few updates: one()'s
+ * column (60,604 of 64,670 on the 200 x 200 box), each with a few updates: one()'s
  * bookkeeping around them (the panel's zeroing and copy back, the maps, the two
  * kernels' calls) is what this leaves out. */
 static int one_column(const job *jb, bin *bn, int J)
