@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "helpers.h"
+#include "tissue/tissue.h"
 #include "vmflow/lattice.h"
 #include "vmflow/t1.h"
 
@@ -812,6 +813,131 @@ START_TEST(skipped_looks_stay_bounds_through_t1s)
 }
 END_TEST
 
+/* The walk vm_t1_due_mark replaced (commit 7426420's due_mark_t1), branch by branch:
+ * the reference its packed slots and writes to a sink must equal, bit for bit. */
+static void due_mark_walk(const vm_mesh *m, double *due, double total, double to, int e,
+			  const vm_t1_cells *cc, const double old[2][2])
+{
+	const int t[4] = {m->edge[2 * e], m->edge[2 * e + 1], m->edge[2 * cc->e1 + 1],
+			  m->edge[2 * cc->e2 + 1]};
+	double moved = 0;
+	for (int i = 0; i < 2; i++) {
+		double d[2];
+		vm_box_delta(&m->box, old[i], m->x + 2 * t[i], d);
+		double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+		moved = l > moved ? l : moved;
+	}
+	for (int i = 0; i < 2; i++)
+		for (int s = 0; s < 3; s++) {
+			int u = m->vnb[VM_MAXDEG * t[i] + s];
+			if (u == t[1 - i])
+				continue;
+			int four = u == t[2] || u == t[3];
+			const int *un = m->vnb + VM_MAXDEG * u, *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int w = un[q];
+				if (w < 0 || w == t[i])
+					continue;
+				if (!four)
+					due[ue[q]] -= moved;
+				const int *wn = m->vnb + VM_MAXDEG * w, *we = m->vedge + VM_MAXDEG * w;
+				for (int z = 0; z < VM_MAXDEG; z++)
+					if (wn[z] >= 0 && wn[z] != u)
+						due[we[z]] -= moved;
+			}
+		}
+	for (int i = 0; i < 4; i++) {
+		int v = t[i];
+		const int *vn = m->vnb + VM_MAXDEG * v, *ve = m->vedge + VM_MAXDEG * v;
+		for (int s = 0; s < VM_MAXDEG; s++) {
+			int u = vn[s];
+			if (u < 0)
+				continue;
+			due[ve[s]] = -INFINITY;
+			if (u == t[0] || u == t[1] || u == t[2] || u == t[3])
+				continue;
+			double l = NAN;
+			const int *ue = m->vedge + VM_MAXDEG * u;
+			for (int q = 0; q < VM_MAXDEG; q++) {
+				int g = ue[q];
+				if (g < 0 || due[g] == -INFINITY)
+					continue;
+				if (isnan(l)) {
+					double d[2];
+					vm_box_delta(&m->box, m->x + 2 * v, m->x + 2 * u, d);
+					l = sqrt(d[0] * d[0] + d[1] * d[1]) - 1e-9;
+				}
+				if (!(l >= to + 2 * (due[g] - total)))
+					due[g] = -INFINITY;
+			}
+		}
+	}
+}
+
+/* The bookkeeping after a T1 leaves every due as the walk it replaced does, to the bit:
+ * T1s at every junction that may have one, of a periodic tissue and of one with free
+ * edges (vertices of degree 2, whose empty slots the walk passes over), jostled, with
+ * dues that are due, ahead, behind, NaN, and on both sides of the rewired neighbour's
+ * rule. Fails if the packed slots skip or add a slot, or a write the walk does not make
+ * reaches a due. */
+START_TEST(due_bookkeeping_is_the_walks)
+{
+	long brought = 0, made_due = 0, t1s = 0;
+	for (int per = 0; per < 2; per++) {
+		vm_mesh *m = lattice(8, 8, per);
+		vm_rng r;
+		vm_rng_seed(&r, 57 + per);
+		vm_mesh_perturb(m, 0.15, &r);
+		double *phase = malloc(m->nv * sizeof(double));
+		/* a guard of 64 dues either side, which no write may reach */
+		const int G = 64, n = m->ne + 2 * G;
+		double *ours_g = malloc(n * sizeof(double)), *walk_g = malloc(n * sizeof(double));
+		double *ours = ours_g + G, *walk = walk_g + G, *in = malloc(m->ne * sizeof(double));
+		for (int f = 0; f < n; f++)
+			ours_g[f] = walk_g[f] = 1.5;
+		for (int i = 0; i < m->nv; i++)
+			phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+		const double total = 3.25, to = 0.4;
+		for (int round = 0; round < 6; round++) {
+			for (int e = 0; e < m->ne; e++) {
+				vm_t1_cells cc;
+				if (vm_t1_blocked(m, e, &cc))
+					continue;
+				int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+				const double old[2][2] = {{m->x[2 * a], m->x[2 * a + 1]},
+							  {m->x[2 * b], m->x[2 * b + 1]}};
+				ck_assert_int_eq(vm_t1_apply(m, e, 0.3, &cc), VM_OK);
+				for (int f = 0; f < m->ne; f++) {
+					double u = vm_rng_uniform(&r);
+					ours[f] = u < 0.1 ? -INFINITY : u < 0.15 ? NAN
+						: total + 2 * (vm_rng_uniform(&r) - 0.5);
+					walk[f] = in[f] = ours[f];
+				}
+				vm_t1_due_mark(m, ours, total, to, e, &cc, old);
+				due_mark_walk(m, walk, total, to, e, &cc, old);
+				ck_assert_msg(memcmp(ours_g, walk_g, n * sizeof(double)) == 0,
+					      "periodic %d, round %d, T1 of junction %d: a due differs "
+					      "from the walk's", per, round, e);
+				for (int f = 0; f < m->ne; f++) { /* what the case exercised */
+					brought += isfinite(walk[f]) && walk[f] != in[f];
+					made_due += walk[f] == -INFINITY && in[f] != -INFINITY;
+				}
+				t1s++;
+			}
+			jostle(m, NULL, phase, round, 0.3);
+			vm_mesh_wrap(m);
+		}
+		free(phase);
+		free(ours_g);
+		free(walk_g);
+		free(in);
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(t1s > 500 && made_due > 0 && brought > 0, "%ld T1s, %ld made due, %ld "
+		      "brought forward", t1s, made_due, brought);
+}
+END_TEST
+
 /* the four vertices of each T1 of a pass (a, b, a1, b2), as the done hook sees them */
 typedef struct t1_fours {
 	const vm_mesh *m;
@@ -922,6 +1048,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_counts_each_junction_between_once);
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
+	tcase_add_test(tc, due_bookkeeping_is_the_walks);
 	tcase_add_test(tc, rewired_neighbours_looks_stay_bounds_whatever_lies_beyond);
 	tcase_add_test(tc, junction_cells_count);
 	tcase_add_test(tc, cell_find_looks_within_the_cell);

@@ -521,6 +521,13 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, double *calm, int e)
 	}
 }
 
+/* due + k where c (0 or 1) holds, else sink: by masks, so that no branch is taken on c */
+static inline double *due_or_sink(double *due, int k, int c, double *sink)
+{
+	uintptr_t mk = -(uintptr_t)c;
+	return (double *)(((uintptr_t)(due + (k & (int)mk)) & mk) | ((uintptr_t)sink & ~mk));
+}
+
 /* A T1 moved a and b (from old) and rewired a, b, a1 and b2. A turn-over look reads the
  * positions within two junctions of its junction's ends: the looks of the junctions
  * there are due as much earlier as a or b moved. It reads the adjacency of its ends and
@@ -534,7 +541,15 @@ static void list_mark_t1(const vm_mesh *m, uint64_t *near, double *calm, int e)
 static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_cells *cc,
 			const double old[2][2])
 {
-	double *due = r->due;
+	/* The walks below branch on no slot's content: which slot holds a vertex to pass
+	 * over, whether one is empty, whether a neighbour is one of the four, differ at
+	 * every T1 and were missed about 40 times a T1 (callgrind's branch simulation in the
+	 * substrate channel). The slots to visit are packed first (each slot written, the
+	 * count moved on past those kept: the same slots in the same order), so the loops
+	 * run their fixed counts; a write that the walk makes only sometimes goes to sink
+	 * where it does not. The same subtractions and stores on every due, in the same
+	 * order: the same bits. */
+	double *due = r->due, sink = 0;
 	const int t[4] = {m->edge[2 * e], m->edge[2 * e + 1], m->edge[2 * cc->e1 + 1],
 			  m->edge[2 * cc->e2 + 1]};
 	double moved = 0;
@@ -548,28 +563,39 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 	 * the tissue's loops are that short), but those at the four, due below: each
 	 * neighbour u's others but for a1's and b2's, then each of u's other neighbours'
 	 * others (the paths a-b-u and b-a-u reach a's and b's neighbours, which are b's and
-	 * a's too) */
-	for (int i = 0; i < 2; i++)
-		for (int s = 0; s < 3; s++) {
+	 * a's too). The slots by their count, VM_MAXDEG, not the degree (a vertex's slots
+	 * past its degree hold -1) */
+	for (int i = 0; i < 2; i++) {
+		int us[VM_MAXDEG], nu = 0;
+		for (int s = 0; s < VM_MAXDEG; s++) {
 			int u = m->vnb[VM_MAXDEG * t[i] + s];
-			if (u == t[1 - i])
-				continue;
-			int four = u == t[2] || u == t[3];
-			/* the slots by their count, VM_MAXDEG, not the degree: unrolled (a
-			 * vertex's slots past its degree hold -1) */
+			us[nu] = u;
+			nu += u != t[1 - i];
+		}
+		for (int k = 0; k < nu; k++) {
+			int u = us[k], near = (u != t[2]) & (u != t[3]);
 			const int *un = m->vnb + VM_MAXDEG * u, *ue = m->vedge + VM_MAXDEG * u;
+			int ws[VM_MAXDEG], gs[VM_MAXDEG], nw = 0;
 			for (int q = 0; q < VM_MAXDEG; q++) {
 				int w = un[q];
-				if (w < 0 || w == t[i])
-					continue;
-				if (!four)
-					due[ue[q]] -= moved;
-				const int *wn = m->vnb + VM_MAXDEG * w, *we = m->vedge + VM_MAXDEG * w;
-				for (int z = 0; z < VM_MAXDEG; z++)
-					if (wn[z] >= 0 && wn[z] != u)
-						due[we[z]] -= moved;
+				ws[nw] = w;
+				gs[nw] = ue[q];
+				nw += (w >= 0) & (w != t[i]);
+			}
+			for (int j = 0; j < nw; j++) {
+				*due_or_sink(due, gs[j], near, &sink) -= moved;
+				const int *wn = m->vnb + VM_MAXDEG * ws[j];
+				const int *we = m->vedge + VM_MAXDEG * ws[j];
+				int fs[VM_MAXDEG], nf = 0;
+				for (int z = 0; z < VM_MAXDEG; z++) {
+					fs[nf] = we[z];
+					nf += (wn[z] >= 0) & (wn[z] != u);
+				}
+				for (int z = 0; z < nf; z++)
+					due[fs[z]] -= moved;
 			}
 		}
+	}
 	for (int i = 0; i < 4; i++) {
 		int v = t[i];
 		const int *vn = m->vnb + VM_MAXDEG * v, *ve = m->vedge + VM_MAXDEG * v;
@@ -602,6 +628,13 @@ static void due_mark_t1(const vm_mesh *m, const t1_rule *r, int e, const vm_t1_c
 			}
 		}
 	}
+}
+
+void vm_t1_due_mark(const vm_mesh *m, double *due, double total, double turnover, int e,
+		    const vm_t1_cells *cc, const double old[2][2])
+{
+	const t1_rule r = {.due = due, .total = total, .to = turnover};
+	due_mark_t1(m, &r, e, cc, old);
 }
 
 /* The scan's results no longer hold near a T1 of junction e: a junction's quick tests
@@ -789,26 +822,31 @@ static inline int look_beyond(const vm_mesh *m, const vm_vbox *vb, int side, int
 			return 0;
 	}
 	const vm_v2d *X = (const vm_v2d *)m->x, at = {rv[0], rv[1]};
-	double rws[2][2];
+	double rws[3][2];
 	vm_v2d vlo = at, vhi = at;
 	int nw = 0;
+	/* the two junctions beyond v packed without a branch on the slot that holds from
+	 * (it differs from look to look): every slot's is written and the count moves on
+	 * past the ones kept; a slot passed over (from, or empty: -1, read as vertex 0)
+	 * leaves the box as it was, since vmin(at, vlo) is vlo (vlo is no greater than at,
+	 * or a NaN's lane, which minpd keeps), and so for vmax */
 	for (int k = 0; k < 3; k++) {
-		int w = m->vnb[VM_MAXDEG * v + k];
-		if (w == from || w < 0)
-			continue;
-		vm_v2d rw = vm_vbox_delta(vb, X[w] - X[v]) + at;
-		vset(rws[nw++], rw);
+		int w = m->vnb[VM_MAXDEG * v + k], keep = (w != from) & (w >= 0);
+		vm_v2d rw = vm_vbox_delta(vb, X[w & ~(w >> 31)] - X[v]) + at;
+		vset(rws[nw], rw);
+		nw += keep;
+		const vm_v2l mk = {-(long)keep, -(long)keep};
+		rw = (vm_v2d)(((vm_v2l)rw & mk) | ((vm_v2l)at & ~mk));
 		vlo = vmin(rw, vlo);
 		vhi = vmax(rw, vhi);
 	}
 	/* the boxes of the junctions beyond v and of the other side's apart by no less than
 	 * gv: none of their pairs crosses or lowers gv */
-	const double *bl = ob[0], *bh = ob[1], lo[2] = {vlo[0], vlo[1]}, hi[2] = {vhi[0], vhi[1]};
-	double ox = lo[0] - bh[0] > bl[0] - hi[0] ? lo[0] - bh[0] : bl[0] - hi[0];
-	double oy = lo[1] - bh[1] > bl[1] - hi[1] ? lo[1] - bh[1] : bl[1] - hi[1];
-	ox = ox > 0 ? ox : 0;
-	oy = oy > 0 ? oy : 0;
-	double b2 = ox * ox + oy * oy;
+	/* lane by lane x > y ? x : y, then that > 0 ? it : 0: maxpd's rule (its second
+	 * operand where the compare is false), the same numbers as those ternaries */
+	const vm_v2d bl = {ob[0][0], ob[0][1]}, bh = {ob[1][0], ob[1][1]};
+	const vm_v2d od = vmax(vmax(vlo - bh, bl - vhi), (vm_v2d){0, 0});
+	double b2 = od[0] * od[0] + od[1] * od[1];
 	if (b2 > 0 && (!want || b2 >= gv))
 		nw = 0;
 	for (int k = 0; k < nw; k++) {
@@ -847,21 +885,23 @@ T1_CHECK static int may_have_turned(const vm_mesh *m, const vm_vbox *vb, int e, 
 		*gap = INFINITY;
 	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
 		return 0;
-	double o[2] = {0, 0}, rb[2], pa[2][2], sb[2][2];
-	int pv[2], sv[2], np = 0, ns = 0;
+	double o[2] = {0, 0}, rb[2], pa[3][2], sb[3][2];
+	int pv[3], sv[3], np = 0, ns = 0;
 	vset(rb, vm_vbox_delta(vb, X[b] - X[a]));
+	/* a's junctions but a-b, and b's but b-a, packed without a branch on the slot that
+	 * holds the other end (it differs from look to look): every slot's is written (a
+	 * and b are of degree 3, so none is empty) and the count moves on past the ones
+	 * kept; the same operations on the kept ones */
 	for (int k = 0; k < 3; k++) {
 		int u = m->vnb[VM_MAXDEG * a + k], w = m->vnb[VM_MAXDEG * b + k];
-		if (u != b) {
-			pv[np] = u;
-			vset(pa[np++], vm_vbox_delta(vb, X[u] - X[a]));
-		}
-		if (w != a) {
-			sv[ns] = w;
-			vset(sb[ns], vm_vbox_delta(vb, X[w] - X[b]));
-			sb[ns][0] += rb[0];
-			sb[ns++][1] += rb[1];
-		}
+		pv[np] = u;
+		vset(pa[np], vm_vbox_delta(vb, X[u] - X[a]));
+		np += u != b;
+		sv[ns] = w;
+		vset(sb[ns], vm_vbox_delta(vb, X[w] - X[b]));
+		sb[ns][0] += rb[0];
+		sb[ns][1] += rb[1];
+		ns += w != a;
 	}
 	if (np != 2 || ns != 2)
 		return 0;

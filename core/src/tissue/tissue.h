@@ -53,6 +53,12 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			 double new_len, double turnover, vm_t1_veto_fn veto,
 			 vm_t1_place_fn place, void *vdata, vm_t1_done_fn done, void *ddata,
 			 vm_pool *pool);
+/* The listed pass's bookkeeping after a T1 of junction e (its cells and rewired junctions
+ * cc, its ends at old before it): the looks' dues (due, at the pass's total; turnover)
+ * brought forward or made due as the pass does after a kept T1. For the test that holds
+ * it to the walk it replaced, bit for bit. */
+void vm_t1_due_mark(const vm_mesh *m, double *due, double total, double turnover, int e,
+		    const vm_t1_cells *cc, const double old[2][2]);
 /* The T1 pass's quick look at cell c: 1 only if vm_cell_defect finds it sound (it is
  * star-shaped from the mean of its vertices, by a margin above round-off); 0 says
  * nothing, and the pass asks vm_cell_defect. */
