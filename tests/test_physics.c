@@ -487,6 +487,48 @@ START_TEST(refresh_one_column)
 }
 END_TEST
 
+START_TEST(refresh_pattern_columns)
+{
+	/* the supernodal refresh's pattern pass column by column on one thread (each
+	 * column's rows merged from M's and its children's, or copied from a child's) against
+	 * the row by row pass it replaced (the state head's pattern_path = 0): a refresh at
+	 * every T1 step of a storm, the factor saved at the end (each column's rows in their
+	 * order, and their count), every position and the last velocities the same bits. A
+	 * row missing, one too many, or rows out of order change the factor or the
+	 * trajectory. (On threads the pass goes by ranges of rows, but for the first refresh
+	 * of a run, which has no ranges yet: the factor the runs open with, by columns on
+	 * both.) */
+	const char *way = "{plugin: internal, update: refresh, supernodal_flops: 0}";
+	th_run row, col;
+	size_t len_row, len_col;
+	open_storm_on(&row, way, 8, 1);
+	open_storm_on(&col, way, 8, 1);
+	ck_assert_int_eq(friction_head(&col)->pattern_path, 1); /* the default */
+	ck_assert_int_gt(friction_head(&col)->pattern_copies, 0);
+	friction_head(&row)->pattern_path = 0;
+	friction_head(&row)->pattern_copies = friction_head(&col)->pattern_copies = 0;
+	ck_assert_int_eq(vm_run_execute(row.run, &row.d), VM_OK);
+	ck_assert_int_eq(vm_run_execute(col.run, &col.d), VM_OK);
+	ck_assert_int_gt(row.ctx->t1_count, 500);
+	ck_assert_int_eq(col.ctx->t1_count, row.ctx->t1_count);
+	/* the pass by columns ran on `col` and copied columns (supernodes' and chains'),
+	 * and never ran on `row` */
+	ck_assert_int_gt(friction_head(&col)->pattern_copies, 0);
+	ck_assert_int_eq(friction_head(&row)->pattern_copies, 0);
+	ck_assert_msg(!memcmp(col.m->x, row.m->x, 2 * sizeof(double) * row.m->nv),
+		      "pattern by columns: positions differ");
+	ck_assert_msg(!memcmp(col.m->v, row.m->v, 2 * sizeof(double) * row.m->nv),
+		      "pattern by columns: velocities differ");
+	char *fr = saved_factor(&row, &len_row), *fc = saved_factor(&col, &len_col);
+	ck_assert_msg(len_row == len_col && !memcmp(fr, fc, len_row),
+		      "pattern by columns: the factor differs from the row by row pass's");
+	free(fr);
+	free(fc);
+	th_close(&row);
+	th_close(&col);
+}
+END_TEST
+
 START_TEST(refresh_paths)
 {
 	/* the supernodal refresh's dense kernels on each vector unit this CPU has (dense.c:
@@ -938,6 +980,7 @@ int main(void)
 	tcase_set_timeout(tv, 600);
 	tcase_add_test(tv, refresh_paths);
 	tcase_add_test(tv, refresh_one_column);
+	tcase_add_test(tv, refresh_pattern_columns);
 	suite_add_tcase(s, tv);
 	return th_main(s);
 }

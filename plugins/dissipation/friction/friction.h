@@ -136,6 +136,7 @@ typedef struct fr_st {
 	int simd;     /* enum fr_simd */
 	double solve_fork;
 	int column_path, one_columns;
+	int pattern_path, pattern_copies;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -223,7 +224,9 @@ _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, simd) == offsetof(fr_state_head, simd) &&
 		       offsetof(fr_st, solve_fork) == offsetof(fr_state_head, solve_fork) &&
 		       offsetof(fr_st, column_path) == offsetof(fr_state_head, column_path) &&
-		       offsetof(fr_st, one_columns) == offsetof(fr_state_head, one_columns),
+		       offsetof(fr_st, one_columns) == offsetof(fr_state_head, one_columns) &&
+		       offsetof(fr_st, pattern_path) == offsetof(fr_state_head, pattern_path) &&
+		       offsetof(fr_st, pattern_copies) == offsetof(fr_state_head, pattern_copies),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

@@ -93,6 +93,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->top_parallel = FR_TOP_PARALLEL;
 	s->solve_fork = FR_SOLVE_FORK;
 	s->column_path = 1;
+	s->pattern_path = 1;
 	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)

@@ -64,7 +64,11 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * default) a supernode of one column goes by its own path in the supernodal refresh, 0 by
  * the general one (supernodal.c; not a parameter: the factor is the same, which tests
  * compare); one_columns: the supernodes that took that path in the last supernodal
- * refresh (written, never read: tests see that the path ran) */
+ * refresh (written, never read: tests see that the path ran); pattern_path: 1 (the
+ * default) the supernodal refresh's pattern pass on one thread goes column by column, 0
+ * row by row (symbolic.c; not a parameter: the rows are the same, which tests compare);
+ * pattern_copies: the columns the last pass by columns copied from a child's (written,
+ * never read) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
@@ -72,6 +76,7 @@ typedef struct fr_state_head {
 	int simd;
 	double solve_fork;
 	int column_path, one_columns;
+	int pattern_path, pattern_copies;
 } fr_state_head;
 
 #endif

@@ -4,6 +4,7 @@
  * order anew instead), the supernodal pass needs the patterns before its arithmetic, and
  * the cost model counts the work on a candidate ordering (cost.c). */
 #include <stdlib.h>
+#include <string.h>
 
 #include "friction.h"
 
@@ -235,12 +236,91 @@ static void pattern_range(void *arg, int b)
 	}
 }
 
+/* out = the union of the sorted x[nx] and y[ny] (each without repeats), sorted; its size */
+static inline int merge(const int *x, int nx, const int *y, int ny, int *out)
+{
+	int a = 0, b = 0, o = 0;
+	while (a < nx && b < ny) {
+		int xa = x[a], yb = y[b];
+		out[o++] = xa < yb ? xa : yb;
+		a += xa <= yb;
+		b += yb <= xa;
+	}
+	while (a < nx)
+		out[o++] = x[a++];
+	while (b < ny)
+		out[o++] = y[b++];
+	return o;
+}
+
+/* The serial pattern pass column by column: column j's rows are j, M's rows below j in
+ * column j, and every child c's rows below c (a child's rows below it are its parent's,
+ * Liu's), merged in increasing order. A child with one row more than j has all of them
+ * (its rows below it are j's and as many), so j's rows are a copy of its (a supernode's
+ * next column, or a chain's). Each column is written once, end to end, from M and columns
+ * already written: the same rows in the same order as the row by row pass (reach()), whose
+ * writes go to every row's columns at once across the whole factor. Uses wk[n, 4n). */
+static void columns(fr_st *s, const vm_mesh *m)
+{
+	int n = s->n, *Lp = s->L->p, *Li = s->L->i, *Lnz = s->L->nz, copies = 0;
+	const int *parent = s->wk, *cnt = s->wk + 4 * n;
+	int *head = s->wk + n, *next = head + n, *buf = next + n;
+	for (int j = 0; j < n; j++)
+		head[j] = -1;
+	for (int c = n - 1; c >= 0; c--)
+		if (parent[c] >= 0) {
+			next[c] = head[parent[c]];
+			head[parent[c]] = c;
+		}
+	for (int j = 0; j < n; j++) {
+		int *col = Li + Lp[j], kids = 0, c = head[j];
+		Lnz[j] = cnt[j];
+		for (; c >= 0 && cnt[c] != cnt[j] + 1; c = next[c])
+			kids++;
+		if (c >= 0) {
+			memcpy(col, Li + Lp[c] + 1, cnt[j] * sizeof(int));
+			copies++;
+			continue;
+		}
+		/* M's rows below j, sorted, then merged with each child's below j into buf and
+		 * col + 1 by turns, the last merge into col + 1 */
+		int v = s->pvert[j], own[VM_MAXDEG], na = 0;
+		for (int q = 0; q < m->vdeg[v]; q++) {
+			int r = s->row[m->vnb[VM_MAXDEG * v + q]], i = r >= 0 ? s->pinv[r] : n, t = na;
+			if (i <= j || i >= n)
+				continue;
+			while (t > 0 && own[t - 1] > i)
+				t--;
+			if (t > 0 && own[t - 1] == i)
+				continue;
+			for (int u = na++; u > t; u--)
+				own[u] = own[u - 1];
+			own[t] = i;
+		}
+		col[0] = j;
+		const int *x = own;
+		int nx = na, *out = kids % 2 ? col + 1 : buf;
+		if (!kids)
+			memcpy(col + 1, own, na * sizeof(int));
+		for (c = head[j]; c >= 0; c = next[c]) {
+			nx = merge(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
+			x = out;
+			out = out == buf ? col + 1 : buf;
+		}
+	}
+	s->pattern_copies = copies;
+}
+
 /* Pass 2's patterns (after fr_counts and the layout): each column's rows into the factor,
- * sorted, and Lnz; by the ranges of the counts pass when it had them. */
+ * sorted, and Lnz; by the ranges of the counts pass when it had them, else column by
+ * column (or, with pattern_path 0, the serial row by row pass: the same rows) */
 void fr_pattern(fr_st *s, const vm_mesh *m)
 {
 	if (s->row_bins < 2) {
-		reach(s, m, 1, NULL);
+		if (s->pattern_path)
+			columns(s, m);
+		else
+			reach(s, m, 1, NULL);
 		return;
 	}
 	rows_job rj = {s, m, {0}};
