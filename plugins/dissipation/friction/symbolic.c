@@ -253,6 +253,40 @@ static inline int merge(const int *x, int nx, const int *y, int ny, int *out)
 	return o;
 }
 
+/* the same union when x is much the shorter (a column's few rows of M against a child's
+ * rows, most often): each of x's rows found in y by bisection and the run of y's rows
+ * before it copied whole, so that y costs a copy, not a comparison a row */
+static inline int insert(const int *x, int nx, const int *y, int ny, int *out)
+{
+	int b = 0, o = 0;
+	for (int a = 0; a < nx; a++) {
+		int lo = b, hi = ny, xa = x[a];
+		while (lo < hi) {
+			int mid = (lo + hi) >> 1;
+			if (y[mid] < xa)
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+		memcpy(out + o, y + b, (size_t)(lo - b) * sizeof(int));
+		o += lo - b;
+		out[o++] = xa;
+		b = lo < ny && y[lo] == xa ? lo + 1 : lo;
+	}
+	memcpy(out + o, y + b, (size_t)(ny - b) * sizeof(int));
+	return o + ny - b;
+}
+
+/* the union by insert() when one list is an eighth of the other or less, else merge() */
+static inline int unite(const int *x, int nx, const int *y, int ny, int *out)
+{
+	if (8 * nx <= ny)
+		return insert(x, nx, y, ny, out);
+	if (8 * ny <= nx)
+		return insert(y, ny, x, nx, out);
+	return merge(x, nx, y, ny, out);
+}
+
 /* The serial pattern pass column by column: column j's rows are j, M's rows below j in
  * column j, and every child c's rows below c (a child's rows below it are its parent's,
  * Liu's), merged in increasing order. A child with one row more than j has all of them
@@ -303,7 +337,7 @@ static void columns(fr_st *s, const vm_mesh *m)
 		if (!kids)
 			memcpy(col + 1, own, na * sizeof(int));
 		for (c = head[j]; c >= 0; c = next[c]) {
-			nx = merge(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
+			nx = unite(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
 			x = out;
 			out = out == buf ? col + 1 : buf;
 		}
