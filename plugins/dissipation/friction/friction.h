@@ -199,6 +199,14 @@ typedef struct fr_st {
 	int *rowcnt, rowcnt_ok, row_bins, row_cut[FR_ROW_BINS + 1];
 	int *rwk;
 	size_t rwk_cap;
+#ifdef FR_REACH_PROBES
+	/* measurement only (refresh.c): the last refresh's M, tree, counts and factor, and at
+	 * a refresh each column's mark, 1 if it may differ from the last refresh's (dirty),
+	 * which supernodal.c's probes split the supernodes by */
+	struct fr_reach *reach;
+	unsigned char *dirty;
+	int clean_only; /* symbolic.c's pattern pass on the clean columns alone */
+#endif
 } fr_st;
 
 /* the run's threads (1 outside a hook) */
@@ -268,6 +276,9 @@ int fr_cholmod_updown(fr_st *s, const fr_change *ch);
 /* refresh.c: VM_OK, FR_PIVOT or VM_ENOMEM */
 int fr_refresh_storage(fr_st *s, const int *perm, int method);
 int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
+#ifdef FR_REACH_PROBES
+void fr_reach_free(fr_st *s);
+#endif
 
 /* order.c: VM_OK or VM_ENOMEM */
 int fr_order(fr_st *s, const vm_mesh *m, int method, int *perm);
@@ -294,6 +305,9 @@ int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int 
 void fr_permute(fr_st *s, const int *perm);
 double fr_counts(fr_st *s, const vm_mesh *m);
 void fr_pattern(fr_st *s, const vm_mesh *m);
+#ifdef FR_REACH_PROBES
+void fr_pattern_clean(fr_st *s, const vm_mesh *m);
+#endif
 
 /* supernodal.c: VM_OK, FR_PIVOT or VM_ENOMEM */
 int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);

@@ -181,6 +181,9 @@ static void finalize(void *s_)
 	free(s->sv);
 	free(s->rowcnt);
 	free(s->rwk);
+#ifdef FR_REACH_PROBES
+	fr_reach_free(s);
+#endif
 	free(s);
 }
 

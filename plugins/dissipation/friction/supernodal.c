@@ -32,6 +32,10 @@
 
 #include "friction.h"
 
+#ifdef FR_REACH_PROBES /* (split further by the refresh's marks: refresh.c) */
+#define FR_KIND_PROBES
+#endif
+
 static int grow(void **buf, size_t *cap, size_t need, size_t size)
 {
 	if (need <= *cap)
@@ -247,9 +251,21 @@ static int one(const job *jb, bin *bn, int J)
 ONE_PROBE(col)
 ONE_PROBE(narrow)
 ONE_PROBE(wide)
+#ifdef FR_REACH_PROBES
+/* ... and with -DFR_REACH_PROBES the clean supernodes (no column marked dirty: the marks
+ * are closed towards the root, so the last column tells) through functions of their own */
+ONE_PROBE(col_clean)
+ONE_PROBE(narrow_clean)
+ONE_PROBE(wide_clean)
+#endif
 static int one_probed(const job *jb, bin *bn, int J)
 {
 	int w = jb->first[J + 1] - jb->first[J];
+#ifdef FR_REACH_PROBES
+	if (!(jb->s->dirty[jb->first[J + 1] - 1] & 1))
+		return w == 1 ? one_col_clean(jb, bn, J)
+		       : w < 16 ? one_narrow_clean(jb, bn, J) : one_wide_clean(jb, bn, J);
+#endif
 	return w == 1 ? one_col(jb, bn, J) : w < 16 ? one_narrow(jb, bn, J) : one_wide(jb, bn, J);
 }
 #define one one_probed
@@ -436,9 +452,25 @@ static void walk_one(const sched_job *sj, walk *wl, int b, int J)
 WALK_PROBE(col)
 WALK_PROBE(narrow)
 WALK_PROBE(wide)
+#ifdef FR_REACH_PROBES
+WALK_PROBE(col_clean)
+WALK_PROBE(narrow_clean)
+WALK_PROBE(wide_clean)
+#endif
 static void walk_probed(const sched_job *sj, walk *wl, int b, int J)
 {
 	int w = sj->first[J + 1] - sj->first[J];
+#ifdef FR_REACH_PROBES
+	if (!(sj->s->dirty[sj->first[J + 1] - 1] & 1)) {
+		if (w == 1)
+			walk_col_clean(sj, wl, b, J);
+		else if (w < 16)
+			walk_narrow_clean(sj, wl, b, J);
+		else
+			walk_wide_clean(sj, wl, b, J);
+		return;
+	}
+#endif
 	if (w == 1)
 		walk_col(sj, wl, b, J);
 	else if (w < 16)

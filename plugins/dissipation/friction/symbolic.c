@@ -287,6 +287,14 @@ static inline int unite(const int *x, int nx, const int *y, int ny, int *out)
 	return merge(x, nx, y, ny, out);
 }
 
+#ifdef FR_REACH_PROBES
+/* measurement only: fr_pattern_clean() runs columns() again on the columns that a refresh
+ * did not mark dirty (refresh.c; their rows are the same), for callgrind to count */
+#define SKIPPED(j) (s->clean_only && (s->dirty[j] & 1))
+#else
+#define SKIPPED(j) 0
+#endif
+
 /* The serial pattern pass column by column: column j's rows are j, M's rows below j in
  * column j, and every child c's rows below c (a child's rows below it are its parent's,
  * Liu's), merged in increasing order. A child with one row more than j has all of them
@@ -307,6 +315,8 @@ static void columns(fr_st *s, const vm_mesh *m)
 			head[parent[c]] = c;
 		}
 	for (int j = 0; j < n; j++) {
+		if (SKIPPED(j))
+			continue;
 		int *col = Li + Lp[j], kids = 0, c = head[j];
 		Lnz[j] = cnt[j];
 		for (; c >= 0 && cnt[c] != cnt[j] + 1; c = next[c])
@@ -360,3 +370,14 @@ void fr_pattern(fr_st *s, const vm_mesh *m)
 	rows_job rj = {s, m, {0}};
 	fr_parallel(s, s->row_bins, pattern_range, &rj);
 }
+
+#ifdef FR_REACH_PROBES
+void fr_pattern_clean(fr_st *s, const vm_mesh *m)
+{
+	int copies = s->pattern_copies;
+	s->clean_only = 1;
+	columns(s, m);
+	s->clean_only = 0;
+	s->pattern_copies = copies;
+}
+#endif
