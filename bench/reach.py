@@ -12,14 +12,17 @@ last one column by column and prints a line `fr_reach key=value ...` to stderr. 
 `vmflow run configs/periodic_internal.yaml`, heun dt = 0.16, one thread, no observers, for
 --steps steps. Per refresh the table gives: on the same ordering as the last refresh or
 not, the rank-1 update steps since, the changed columns of M, and the dirty columns as a
-share of n, of nnz(L) and of the multiply-adds sum_j c_j (c_j - 1) / 2 (the brief's mark,
+share of n, of nnz(L) and of the multiply-adds sum_j c_j (c_j - 1) / 2 (the paths' mark,
 the new tree's paths from the changed columns and from those whose parent or count
 changed, in brackets), the wholly clean supernodes of each kind (one column, narrow 2-15,
-wide 16 on), and the check: clean columns whose pattern or bits differ from the last
-factor's. With --callgrind the run goes under valgrind's callgrind (AVX2 path: valgrind
-does not run AVX-512) and the inclusive instructions of the probes split the refresh's
-numeric work and its schedule's walk by kind and by clean or dirty; the probes' own
-bookkeeping (reach_mark, reach_report) is left out of the refresh's count. Instruction
+wide 16 on), and the checks: clean columns whose pattern or bits differ from the last
+factor's, in the fresh factor and in the factor as it stood before the refresh (after any
+rank-1 updates since the last). With --callgrind the run goes under valgrind's callgrind
+(AVX2 path: valgrind does not run AVX-512) and the inclusive instructions of the probes
+split the refresh's numeric work and its schedule's walk by kind and by clean or dirty,
+and the clean columns' patterns, made a second time by the probes, count the pattern
+pass's share of them; the probes' own bookkeeping (reach_mark, reach_report with that
+second pattern pass) is left out of the refresh's count. Instruction
 counts do not depend on the machine's load. --keep DIR keeps the callgrind files and the
 runs' folders.
 """
@@ -101,8 +104,8 @@ def run(build, state, steps, grind, keep):
 def table(name, rows):
     print("\n%s: %d refreshes, n = %d" % (name, len(rows), rows[0]["n"]))
     print("| refresh | same ordering | update steps since | changed columns | dirty of n "
-          "[brief's] | of nnz(L) | of multiply-adds | clean supernodes: one column / narrow / "
-          "wide | clean columns differing: pattern / bits (max rel.) |")
+          "[paths'] | of nnz(L) | of multiply-adds | clean supernodes: one column / narrow / "
+          "wide | clean columns differing: pattern / bits (max rel.) / before the refresh |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         same = r["same"] > 0
@@ -110,24 +113,26 @@ def table(name, rows):
         print("| %d | %s | %d | %s | %s [%s] | %s | %s | %s | %s |" % (
             r["refresh"], "yes" if same else "no (all dirty)", r["updates"],
             "%d" % r["changed"] if same else "-",
-            pct(r["dirty"], r["n"]), pct(r["dirty_brief"], r["n"]),
+            pct(r["dirty"], r["n"]), pct(r["dirty_paths"], r["n"]),
             pct(r["dirty_lnz"], r["lnz"]), pct(r["dirty_flops"], r["flops"]),
             clean if same else "-",
-            "%d / %d (%.2g)" % (r["clean_pattern_differ"], r["clean_bits_differ"],
-                                r["clean_maxrel"]) if same else "-"))
+            "%d / %d (%.2g) / %d" % (r["clean_pattern_differ"], r["clean_bits_differ"],
+                                     r["clean_maxrel"], r["kept_differ"]) if same else "-"))
     same = [r for r in rows if r["same"] > 0]
     if not same:
         return
     tot = lambda key: sum(r[key] for r in same)
     print("\nover the %d refreshes on the same ordering as the last: changed columns %.0f a "
           "refresh; dirty %s of the columns [%s], %s of nnz(L) [%s], %s of the multiply-adds "
-          "[%s]; clean columns differing from the last factor's: %d in pattern, %d in bits; "
+          "[%s]; clean columns differing from the last factor's: %d in pattern, %d in bits, %d "
+          "in the factor as it stood before the refresh; "
           "dirty columns with the last factor's bits: %s of the dirty" % (
               len(same), tot("changed") / len(same), pct(tot("dirty"), tot("n")),
-              pct(tot("dirty_brief"), tot("n")), pct(tot("dirty_lnz"), tot("lnz")),
-              pct(tot("dirty_brief_lnz"), tot("lnz")), pct(tot("dirty_flops"), tot("flops")),
-              pct(tot("dirty_brief_flops"), tot("flops")), tot("clean_pattern_differ"),
-              tot("clean_bits_differ"), pct(tot("dirty_same_bits"), tot("dirty"))))
+              pct(tot("dirty_paths"), tot("n")), pct(tot("dirty_lnz"), tot("lnz")),
+              pct(tot("dirty_paths_lnz"), tot("lnz")), pct(tot("dirty_flops"), tot("flops")),
+              pct(tot("dirty_paths_flops"), tot("flops")), tot("clean_pattern_differ"),
+              tot("clean_bits_differ"), tot("kept_differ"),
+              pct(tot("dirty_same_bits"), tot("dirty"))))
     for k in KINDS:
         print("  %-6s supernodes a refresh %.0f, wholly clean %s; their multiply-adds clean %s, "
               "entries clean %s" % (k, tot("sn_" + k) / len(same), pct(tot("clean_" + k), tot("sn_" + k)),

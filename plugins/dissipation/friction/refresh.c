@@ -134,7 +134,7 @@ static int numeric(fr_st *s, const vm_mesh *m)
  * one, of a dirty column: one sweep in increasing order, parents being later. An unmarked
  * column then has the old pattern and, in exact arithmetic, the old values (every column
  * that updates it, in either factor, is unmarked too). The old tree is needed: a column
- * that left j's subtree changes j without being in its new subtree. The brief's mark
+ * that left j's subtree changes j without being in its new subtree. The paths' mark
  * (bit 2), the new tree's paths from the changed columns and from those whose parent or
  * count changed, is counted beside it. Each refresh prints one line to stderr, key=value,
  * compared with the last refresh's factor column by column (bench/reach.py reads them). */
@@ -146,7 +146,10 @@ typedef struct fr_reach {
 	int *Lp, *Li;             /* [n + 1] its columns, compact, rows and values */
 	double *Lx;
 	size_t cap;
-	int changed, seeds;       /* this refresh: M's columns changed, parent or count changed */
+	/* this refresh: M's columns changed, parent or count changed; clean columns of the
+	 * factor as it stands before the refresh (rank-1 updates since the last?) whose rows
+	 * or bits are not the last refresh's */
+	int changed, seeds, kept_differ;
 } fr_reach;
 
 void fr_reach_free(fr_st *s)
@@ -239,6 +242,17 @@ static __attribute__((noinline)) int reach_mark(fr_st *s, const vm_mesh *m)
 		if ((d[j] & 2) && parent[j] >= 0)
 			d[parent[j]] |= 2;
 	}
+	/* what a refresh of the dirty columns alone would keep: the clean columns as they
+	 * stand, after any rank-1 updates since the last refresh */
+	const cholmod_factor *L = s->L;
+	const int *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	const double *Lx = L->x;
+	r->kept_differ = 0;
+	for (int j = 0; j < n; j++)
+		if (!(d[j] & 1))
+			r->kept_differ += Lnz[j] != r->cnt[j] ||
+					  memcmp(Li + Lp[j], r->Li + r->Lp[j], Lnz[j] * sizeof(int)) ||
+					  memcmp(Lx + Lp[j], r->Lx + r->Lp[j], Lnz[j] * sizeof(double));
 	return 1;
 }
 
@@ -255,7 +269,7 @@ static __attribute__((noinline)) void reach_report(fr_st *s, const vm_mesh *m, d
 	int n = s->n, same = r->have && !memcmp(r->perm, L->Perm, n * sizeof(int));
 	if (same && supernodal && s->row_bins < 2 && s->pattern_path)
 		fr_pattern_clean(s, m); /* (the same rows again: for callgrind's count) */
-	/* columns, entries and multiply-adds: all, dirty, the brief's dirty */
+	/* columns, entries and multiply-adds: all, dirty, the paths' mark */
 	double col[3] = {0}, nz[3] = {0}, fl[3] = {0};
 	/* supernodes by kind (one column, 2 .. 15, 16 on): count, clean; their multiply-adds,
 	 * clean; their entries, clean */
@@ -322,8 +336,8 @@ static __attribute__((noinline)) void reach_report(fr_st *s, const vm_mesh *m, d
 	}
 	fprintf(stderr,
 		"fr_reach refresh=%ld same=%d updates=%ld supernodal=%d n=%d changed=%d seeds=%d "
-		"dirty=%.0f dirty_brief=%.0f lnz=%.0f dirty_lnz=%.0f dirty_brief_lnz=%.0f "
-		"flops=%.0f dirty_flops=%.0f dirty_brief_flops=%.0f",
+		"dirty=%.0f dirty_paths=%.0f lnz=%.0f dirty_lnz=%.0f dirty_paths_lnz=%.0f "
+		"flops=%.0f dirty_flops=%.0f dirty_paths_flops=%.0f",
 		r->refreshes, same, s->acc.update_steps - r->updates0, supernodal, n, r->changed,
 		r->seeds, col[1], col[2], lnz, nz[1], nz[2], fl[0], fl[1], fl[2]);
 	static const char *kind[3] = {"col", "narrow", "wide"};
@@ -332,8 +346,8 @@ static __attribute__((noinline)) void reach_report(fr_st *s, const vm_mesh *m, d
 			"lnz_%s=%.0f clean_lnz_%s=%.0f", kind[k], sn[k][0], kind[k], sn[k][1],
 			kind[k], sn[k][2], kind[k], sn[k][3], kind[k], sn[k][4], kind[k], sn[k][5]);
 	fprintf(stderr, " clean_moved=%d clean_pattern_differ=%d clean_bits_differ=%d "
-		"clean_maxrel=%.3g dirty_same_bits=%d\n", moved, pat_differ, bits_differ, maxrel,
-		dirty_same);
+		"clean_maxrel=%.3g dirty_same_bits=%d kept_differ=%d\n", moved, pat_differ,
+		bits_differ, maxrel, dirty_same, same ? r->kept_differ : 0);
 	/* this factor for the next refresh */
 	size_t tot = 0;
 	for (int j = 0; j < n; j++)
