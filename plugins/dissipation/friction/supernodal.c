@@ -262,7 +262,7 @@ static int one_probed(const job *jb, bin *bn, int J)
 {
 	int w = jb->first[J + 1] - jb->first[J];
 #ifdef FR_REACH_PROBES
-	if (!(jb->s->dirty[jb->first[J + 1] - 1] & 1))
+	if (jb->s->dirty && !(jb->s->dirty[jb->first[J + 1] - 1] & 1))
 		return w == 1 ? one_col_clean(jb, bn, J)
 		       : w < 16 ? one_narrow_clean(jb, bn, J) : one_wide_clean(jb, bn, J);
 #endif
@@ -461,7 +461,7 @@ static void walk_probed(const sched_job *sj, walk *wl, int b, int J)
 {
 	int w = sj->first[J + 1] - sj->first[J];
 #ifdef FR_REACH_PROBES
-	if (!(sj->s->dirty[sj->first[J + 1] - 1] & 1)) {
+	if (sj->s->dirty && !(sj->s->dirty[sj->first[J + 1] - 1] & 1)) {
 		if (w == 1)
 			walk_col_clean(sj, wl, b, J);
 		else if (w < 16)
