@@ -5,7 +5,7 @@
 
 BUILD is configured with -DFR_REACH_PROBES in CMAKE_C_FLAGS (which implies the kind probes
 of -DFR_KIND_PROBES): at each refresh the friction plugin marks the columns of L that may
-differ from the last refresh's (refresh.c: M's changed columns and every ancestor of a
+differ from the last refresh's (reach.c: M's changed columns and every ancestor of a
 marked column in the new elimination tree or the old one), compares the factor with the
 last one column by column and prints a line `fr_reach key=value ...` to stderr. Each STATE
 (a periodic box, e.g. BUILD/scenes/periodic200x200_zeta0.1_t168.json.gz) is run with
@@ -21,7 +21,7 @@ rank-1 updates since the last). With --callgrind the run goes under valgrind's c
 (AVX2 path: valgrind does not run AVX-512) and the inclusive instructions of the probes
 split the refresh's numeric work and its schedule's walk by kind and by clean or dirty,
 and the clean columns' patterns, made a second time by the probes, count the pattern
-pass's share of them; the probes' own bookkeeping (reach_mark, reach_report with that
+pass's share of them; the probes' own bookkeeping (fr_reach_mark, fr_reach_report with that
 second pattern pass) is left out of the refresh's count. Instruction
 counts do not depend on the machine's load. --keep DIR keeps the callgrind files and the
 runs' folders.
@@ -39,7 +39,7 @@ SRC = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(SRC, "configs", "periodic_internal.yaml")
 SETS = ["integrator={plugin: heun, dt: 0.16}", "observers=[]"]
 KINDS = ("col", "narrow", "wide")
-FUNCS = (["fr_refresh", "fr_pattern", "fr_pattern_clean", "fr_counts", "fr_numeric_supernodal", "reach_mark", "reach_report",
+FUNCS = (["fr_refresh", "fr_pattern", "fr_pattern_clean", "fr_counts", "fr_numeric_supernodal", "fr_reach_mark", "fr_reach_report",
           "vm_run_advance"]
          + ["%s_%s%s" % (w, k, c) for w in ("one", "walk") for k in KINDS for c in ("", "_clean")])
 
@@ -144,7 +144,7 @@ def table(name, rows):
 
 def instructions(name, incl, rows):
     g = lambda f: incl.get(f, 0)
-    probes = g("reach_mark") + g("reach_report")
+    probes = g("fr_reach_mark") + g("fr_reach_report")
     refresh = g("fr_refresh") - probes
     print("\n%s under callgrind: %d refreshes (%d on the same ordering), %d M instructions in "
           "the refreshes (the probes' %d M, their second pattern pass with them, left out), the run's steps %d M" % (

@@ -32,7 +32,7 @@ vmflow_core_plugin(stripe boundary/stripe.c)
 # internal and mixed share one solver path (CHOLMOD, dissipation/friction/: friction.h
 # has its layers, README.md the cost model); substrate never links it
 set(VMFLOW_FRICTION_SOURCES plugin.c solve.c checkpoint.c policy.c cost.c change.c update.c
-    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c subtrees.c dense.c)
+    refresh.c order.c refactorize.c symbolic.c supernodal.c matrix.c subtrees.c dense.c reach.c)
 list(TRANSFORM VMFLOW_FRICTION_SOURCES PREPEND dissipation/friction/)
 # no fused multiply-adds in the dense kernels (their AVX-512F set would have them, GCC
 # fusing a * b + c where the target allows): every vector unit the same factor bits

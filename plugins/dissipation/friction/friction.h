@@ -28,6 +28,9 @@
  *   order.c         a new fill-reducing ordering, for M and the junctions that flip
  *   refactorize.c   CHOLMOD's analysis and factorization anew (`update: refactorize`)
  *        |
+ *   reach.c         measurement only (-DFR_REACH_PROBES, empty otherwise): how much of a
+ *                   refresh a refresh of its dirty columns could skip
+ *        |
  *   symbolic.c      the permutation, elimination tree, column counts and patterns
  *   supernodal.c    the numeric pass by dense supernodal blocks (for refresh.c)
  *   matrix.c        M's entries for CHOLMOD, nnz of M and L
@@ -277,6 +280,10 @@ int fr_cholmod_updown(fr_st *s, const fr_change *ch);
 int fr_refresh_storage(fr_st *s, const int *perm, int method);
 int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
 #ifdef FR_REACH_PROBES
+/* reach.c, measurement only: the marks before the layout (0: none, out of memory), the
+ * report after the numeric pass */
+int fr_reach_mark(fr_st *s, const vm_mesh *m);
+void fr_reach_report(fr_st *s, const vm_mesh *m, double lnz, int supernodal);
 void fr_reach_free(fr_st *s);
 #endif
 

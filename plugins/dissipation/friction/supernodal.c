@@ -32,7 +32,7 @@
 
 #include "friction.h"
 
-#ifdef FR_REACH_PROBES /* (split further by the refresh's marks: refresh.c) */
+#ifdef FR_REACH_PROBES /* (split further by the refresh's marks: reach.c) */
 #define FR_KIND_PROBES
 #endif
 

@@ -289,7 +289,7 @@ static inline int unite(const int *x, int nx, const int *y, int ny, int *out)
 
 #ifdef FR_REACH_PROBES
 /* measurement only: fr_pattern_clean() runs columns() again on the columns that a refresh
- * did not mark dirty (refresh.c; their rows are the same), for callgrind to count */
+ * did not mark dirty (reach.c; their rows are the same), for callgrind to count */
 #define SKIPPED(j) (s->clean_only && (s->dirty[j] & 1))
 #else
 #define SKIPPED(j) 0
