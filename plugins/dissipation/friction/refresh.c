@@ -120,12 +120,16 @@ static int numeric(fr_st *s, const vm_mesh *m)
 	return VM_OK;
 }
 
+
 /* Passes 2 and 3, after pass 1 (fr_counts) found nnz(L) = lnz with the column counts in
  * wk[4n, 5n): the factor of M on the kept ordering, by supernodes or column by column.
  * VM_OK (the factor is M's: its counts, nnz and junctions up to date), FR_PIVOT (a pivot is
  * not positive; the factor is garbage) or VM_ENOMEM. */
 int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 {
+#ifdef FR_REACH_PROBES
+	int probe = fr_reach_mark(s, m);
+#endif
 	if (layout(s))
 		return VM_ENOMEM;
 	int rc;
@@ -137,6 +141,10 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 	}
 	if (rc)
 		return rc;
+#ifdef FR_REACH_PROBES
+	if (probe)
+		fr_reach_report(s, m, lnz, supernodal);
+#endif
 	memcpy(s->L->ColCount, s->wk + 4 * s->n, s->n * sizeof(int));
 	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	s->ne = m->ne;
