@@ -50,4 +50,24 @@ grep -q "fl: 1 new finished runs" "$T/h2.log" && grep -q '"status": "finished"' 
 	bad "second harvest: $(cat "$T/h2.log"; ls "$f")"
 [ -z "$(find "$R/fl/runs/zeta=0.15" -newer "$T/h1.log")" ] && ok || bad "a committed finished run was rewritten"
 python3 "$S/tools/campaign_table.py" "$R" | grep -q "^| fl | 2 | 2 | 0 | " && ok || bad "table after: $(python3 "$S/tools/campaign_table.py" "$R")"
+# a run resumed by a build whose summary counted its last invocation only (before
+# wall_seconds added up over resumes): its log.csv's wall_seconds column starts again at
+# the resume, and the table takes the sum of the invocations from it, marked as a lower
+# bound; a summary that counts them all (as the build of today's does) is taken as it is
+cp -r "$R/fl" "$R/old"
+python3 - "$R/old/runs/zeta=0.15" <<'PY'
+import json, sys
+d = sys.argv[1]
+# two invocations: to t = 30 in 1000 s, then from its checkpoint to 60 in 250 s
+rows = [(0, 0.001), (10, 300), (20, 600), (30, 1000), (40, 50), (50, 150), (60, 250)]
+with open(d + "/log.csv", "w") as f:
+    f.write("time,step,wall_seconds\n")
+    f.writelines("%d,%d,%g\n" % (t, 100 * t, w) for t, w in rows)
+s = json.load(open(d + "/summary.json"))
+s["wall_seconds"] = 250.0  # the last invocation's only
+json.dump(s, open(d + "/summary.json", "w"))
+PY
+python3 "$S/tools/campaign_table.py" "$R" >"$T/table3.md"
+grep -q "^| old | 2 | 2 | 0 | >= [0-9]* s ([0-9]*-1250); 1 of them from log.csv" "$T/table3.md" && grep "^| fl |" "$T/table3.md" | grep -vq ">=" && ok ||
+	bad "a last-invocation summary (want >= 1250 s): $(cat "$T/table3.md")"
 finish
