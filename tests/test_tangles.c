@@ -1679,8 +1679,9 @@ typedef struct far_hold {
 	double x[2];
 } far_hold;
 
-static int hold_far(void *data, vm_mesh *m)
+static int hold_far(void *data, vm_mesh *m, int e)
 {
+	(void)e;
 	const far_hold *h = data;
 	if (m->x[2 * h->v] == h->x[0] && m->x[2 * h->v + 1] == h->x[1])
 		return 0;

@@ -11,7 +11,8 @@
  * The walls are impenetrable: the tissue fills the channel 0 <= y <= H and nothing of it
  * lies beyond. After each step (and each T1 pass) a free vertex taken to y < WALL_GAP (or
  * y > H - WALL_GAP) is put back onto y = WALL_GAP (H - WALL_GAP), its x unchanged: the wall's
- * normal reaction, as a hard wall in Brownian dynamics is carried out (docs/physics.md,
+ * normal reaction (after a T1 pass only the vertices its T1s moved are looked at:
+ * confine_at), as a hard wall in Brownian dynamics is carried out (docs/physics.md,
  * "Channel walls").
  *
  * Ny and the wall rows: with ny_includes_wall_rows = true (default) the Ny rows of
@@ -150,22 +151,45 @@ static int setup(void *s_, vm_ctx *ctx)
 /* The wall's reaction: a free vertex past y = WALL_GAP (H - WALL_GAP) is put onto it,
  * along y, and the step's mean velocity changed with it (plugin.h, confine). x is left
  * as it is: the wall takes no tangential momentum that it does not already take through
- * its fixed vertices. */
+ * its fixed vertices. 1 if vertex i was moved. */
+static inline int hold(vm_mesh *m, int i, double lo, double hi, double dt)
+{
+	double *y = m->x + 2 * i + 1, to;
+	if (m->fixed[i] || !(*y < lo || *y > hi)) /* NaN too: the watchdog names it */
+		return 0;
+	to = *y < lo ? lo : hi;
+	if (dt > 0)
+		m->v[2 * i + 1] += (to - *y) / dt;
+	*y = to;
+	return 1;
+}
+
 static int confine(void *s, vm_ctx *ctx, double dt)
 {
 	(void)s;
 	vm_mesh *m = ctx->mesh;
 	double lo = WALL_GAP, hi = m->box.ly - WALL_GAP;
 	int moved = 0;
-	for (int i = 0; i < m->nv; i++) {
-		double *y = m->x + 2 * i + 1, to;
-		if (m->fixed[i] || !(*y < lo || *y > hi)) /* NaN too: the watchdog names it */
-			continue;
-		to = *y < lo ? lo : hi;
-		if (dt > 0)
-			m->v[2 * i + 1] += (to - *y) / dt;
-		*y = to;
-		moved++;
+	for (int i = 0; i < m->nv; i++)
+		moved += hold(m, i, lo, hi, dt);
+	return moved;
+}
+
+/* The same hold on the listed vertices only (after a T1 pass: those its T1s moved), with
+ * dt = 0. Each vertex is held on its own, so the listed ones end where confine would put
+ * them; one listed twice is inside at its second turn, and counted once. */
+static int confine_at(void *s, vm_ctx *ctx, const int *verts, int n)
+{
+	(void)s;
+	vm_mesh *m = ctx->mesh;
+	double lo = WALL_GAP, hi = m->box.ly - WALL_GAP;
+	int moved = 0;
+	for (int k = 0; k < n; k++) {
+		if (verts[k] < 0 || verts[k] >= m->nv)
+			return ctx->host->error(ctx, VM_EPLUGIN, "confine_at: entry %d of the list "
+						"is vertex %d, and the mesh has vertices 0 to %d",
+						k, verts[k], m->nv - 1);
+		moved += hold(m, verts[k], lo, hi, 0);
 	}
 	return moved;
 }
@@ -191,6 +215,7 @@ static const vm_plugin desc = {
 	.setup = setup,
 	.veto = veto,
 	.confine = confine,
+	.confine_at = confine_at,
 };
 
 VM_PLUGIN_EXPORT(desc)

@@ -1,8 +1,9 @@
-/* The plugin ABI, version 2.4 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
+/* The plugin ABI, version 2.5 (docs/plugin-guide.md; "From ABI 1 to 2" there lists what
  * changed, "What each ABI minor added" the rest: 2.1 random streams and the step, 2.2 the
  * boundary's confine, 2.3 choice parameters, row macros and the hooks check_ctx and
- * prepare_ctx, 2.4 the run's threads in vm_host). Every addition is at the end of its
- * struct or enum, so a plugin built for 2.0 to 2.3 builds and loads unchanged.
+ * prepare_ctx, 2.4 the run's threads in vm_host, 2.5 the boundary's confine_at). Every
+ * addition is at the end of its struct or enum, so a plugin built for 2.0 to 2.4 builds
+ * and loads unchanged.
  *
  * A plugin is a shared object exporting one symbol, VM_PLUGIN_ENTRY_SYMBOL, that returns a
  * pointer to a const vm_plugin descriptor (use VM_PLUGIN_EXPORT). The descriptor says which
@@ -35,7 +36,7 @@
 #include "vmflow/rng.h"
 
 #define VM_ABI_MAJOR 2
-#define VM_ABI_MINOR 4
+#define VM_ABI_MINOR 5
 #define VM_PLUGIN_ENTRY_SYMBOL "vmflow_plugin_entry"
 
 /* A source may say which ABI it is written for (vmflow_add_plugin's ABI argument defines
@@ -322,7 +323,8 @@ typedef struct vm_plugin {
 	 * every free vertex the step took out of the domain back inside: change
 	 * ctx->mesh->x, and ctx->mesh->v by the same displacement over dt, so that v stays
 	 * the step's mean velocity (x_new - x_old) / dt. Called again after a T1 pass that
-	 * rewired something, with dt = 0: positions only (v carries no T1's move either).
+	 * rewired something, with dt = 0: positions only (v carries no T1's move either;
+	 * confine_at, ABI 2.5, below, instead when the boundary has it).
 	 * A function of the positions alone (no state, no random numbers), so a resumed run
 	 * does the same. Returns how many vertices it moved (0: none), or a negative vm
 	 * error code after ctx->host->error() has said why. */
@@ -336,7 +338,16 @@ typedef struct vm_plugin {
 	 * exists (ctx->mesh is NULL); errors through ctx->host->error. */
 	int (*prepare_ctx)(void *state, vm_ctx *ctx, vm_tissue_opts *opts);
 
-	void *reserved[4]; /* room to grow within ABI 2 */
+	/* boundary, ABI 2.5, optional, with confine: confine with dt = 0 (positions only) on
+	 * the n vertices verts lists (a vertex may be listed more than once), leaving every
+	 * other vertex alone; the same return convention, each vertex it moved counted once.
+	 * After a T1 pass the core calls it on the vertices the pass's T1s moved instead of
+	 * confine(state, ctx, 0): the others were confined after the step already, so the
+	 * result must be what confine with dt = 0 would give. Without it the core calls
+	 * confine (a pass over every vertex). */
+	int (*confine_at)(void *state, vm_ctx *ctx, const int *verts, int n);
+
+	void *reserved[3]; /* room to grow within ABI 2 */
 } vm_plugin;
 
 #define VM_GEOM_SHAPE 1u

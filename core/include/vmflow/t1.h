@@ -15,12 +15,15 @@ typedef int (*vm_t1_veto_fn)(void *data, int e);
 typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
 /* The domain's hold on a T1's new vertices (a channel's walls: the boundary's confine):
  * put back inside the domain every vertex of m outside it, with the veto's data; the
- * number moved, or a negative error. The pass calls it after a T1 that leaves one of its
- * four cells unsound, and judges the cells again: a T1 is judged, and may be kept, where
- * the domain holds its vertices. It may move others than the T1's two (an earlier T1 of
- * the pass, sound as the rule put it, may have left one outside): the listed pass then
- * knows of a move that no bound counts, and makes every turn-over look due. */
-typedef int (*vm_t1_place_fn)(void *data, vm_mesh *m);
+ * number moved, or a negative error. The pass calls it after a T1 of junction e that
+ * leaves one of its four cells unsound, and judges the cells again: a T1 is judged, and
+ * may be kept, where the domain holds its vertices. It may move others than the T1's two,
+ * e's ends (an earlier T1 of the pass, sound as the rule put it, may have left one
+ * outside): the listed pass then knows of a move that no bound counts, and makes every
+ * turn-over look due. A pass moves no vertex but the ends of the junctions it gives a T1
+ * (the tries it undoes put theirs back), so a domain that held every vertex before the
+ * pass need look only at e's ends and those of the T1s done (vm_t1_done_fn) before. */
+typedef int (*vm_t1_place_fn)(void *data, vm_mesh *m, int e);
 
 /* Can junction e undergo a T1? 0 if yes; otherwise a reason (static string). Junctions with
  * a fixed vertex, on a free edge, or next to a triangle cannot. */

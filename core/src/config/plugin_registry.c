@@ -162,9 +162,11 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 						     : "");
 		return VM_EABI;
 	}
-	/* the descriptor as long as its minor's: 2.0 to 2.2 end where check_ctx is */
-	size_t minsize = p->abi_minor < 3 ? offsetof(vm_plugin, check_ctx)
-					  : offsetof(vm_plugin, reserved);
+	/* the descriptor as long as its minor's: 2.0 to 2.2 end where check_ctx is, 2.3 and
+	 * 2.4 where confine_at is (in what was their first reserved slot) */
+	size_t minsize = p->abi_minor < 3   ? offsetof(vm_plugin, check_ctx)
+			 : p->abi_minor < 5 ? offsetof(vm_plugin, confine_at)
+					    : offsetof(vm_plugin, reserved);
 	if (p->size < minsize) {
 		snprintf(err, errlen, "%s: descriptor size %u is smaller than ABI %d.%d needs (%zu)",
 			 path, p->size, VM_ABI_MAJOR, p->abi_minor, minsize);
@@ -178,6 +180,14 @@ static int validate(const vm_plugin *p, const char *path, char *err, int errlen)
 	if (!fn_needed(p, &missing)) {
 		snprintf(err, errlen, "%s: %s plugin '%s' has no %s function", path,
 			 vm_kind_name(p->kind), p->name, missing);
+		return VM_EPLUGIN;
+	}
+	/* confine_at stands in for confine after a T1 pass only, on the vertices the pass
+	 * moved: the step's confine must have held every other */
+	if (p->abi_minor >= 5 && p->confine_at && !p->confine) {
+		snprintf(err, errlen, "%s: %s plugin '%s' has confine_at but no confine function "
+			 "(confine_at holds only the vertices a T1 pass moved; confine, after "
+			 "each step, all of them)", path, vm_kind_name(p->kind), p->name);
 		return VM_EPLUGIN;
 	}
 	if (p->nparams < 0 || (p->nparams > 0 && (!p->params || !p->config_size))) {
@@ -271,6 +281,8 @@ int vm_registry_load_file(vm_registry *r, const char *path, const vm_plugin **ou
 		hooks->check_ctx = NULL;
 		hooks->prepare_ctx = NULL;
 	}
+	if (p->abi_minor < 5) /* ABI 2.5's, in what was 2.4's first reserved slot */
+		hooks->confine_at = NULL;
 	hooks->flags &= p->abi_minor < 1 ? VM_PLUGIN_ADAPTIVE : ~0ull;
 	r->libs = grown;
 	r->libs[r->nlibs++] = (lib){dup, h, hooks};

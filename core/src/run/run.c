@@ -331,6 +331,7 @@ void vm_run_free(vm_run *r)
 	free(r->forces);
 	free(r->obs);
 	free(r->chg);
+	free(r->t1v);
 	vm_ckpt_release(r);
 	vm_geom_free(&r->geom);
 	vm_corners_free(&r->corners);

@@ -43,6 +43,9 @@ struct vm_run {
 	vm_summary sum;    /* summary.json so far */
 	int *chg;          /* junctions rewired by this step's T1s */
 	int nchg, capchg;
+	int *t1v;          /* vertices this step's T1s moved (two a T1), for confine_at */
+	int nt1v, capt1v;
+	int t1v_lost;      /* one could not be noted (out of memory): confine stands in */
 	vm_run_timing tm;
 	vm_geom geom;      /* cell geometry of the positions being evaluated, shared by forces */
 	vm_corners corners; /* each vertex's cells, for applying coef on the threads */
@@ -54,6 +57,7 @@ struct vm_run {
 			      translation, drift dt, would have taken it (at most) */
 	double drift[2];   /* the mean velocity of the vertices at the last step */
 	int place_rc;      /* the boundary's confine failed in the T1 pass: its code */
+	const char *place_hook; /* ... and which: "confine" or "confine_at" */
 	/* the stage's clock (loop.c): k steps of dt from the stage's start, of nsteps, while
 	 * on_grid (a fixed-step integrator); the next event an adaptive step must land on */
 	long k, nsteps;

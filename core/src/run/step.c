@@ -103,9 +103,13 @@ static int confine(vm_run *r, vm_diag *d, double dt)
 	if (!bp->confine)
 		return VM_OK;
 	r->caller = bp->name;
-	int rc = bp->confine(r->boundary.state, &r->ctx, dt);
+	/* after the T1 pass only the T1s' vertices can be outside: the step's confine held
+	 * every other (vm_t1_place_fn), so confine_at on them does what confine would */
+	int at = dt == 0 && bp->confine_at && !r->t1v_lost;
+	int rc = at ? bp->confine_at(r->boundary.state, &r->ctx, r->t1v, r->nt1v)
+		    : bp->confine(r->boundary.state, &r->ctx, dt);
 	if (rc < 0)
-		return vm_run_fail(r, d, r->boundary.slot, "confine", rc);
+		return vm_run_fail(r, d, r->boundary.slot, at ? "confine_at" : "confine", rc);
 	if (rc > 0 && dt == 0) { /* and every turn-over look is due: total unknown */
 		r->t1list.moved = INFINITY;
 		r->t1list.total = NAN;
@@ -152,28 +156,63 @@ static int boundary_veto(void *data, int e)
 	return p->veto ? p->veto(r->boundary.state, &r->ctx, e) : 0;
 }
 
+/* Room in r->t1v for n more vertices: 0 when there is none (out of memory) */
+static int t1v_room(vm_run *r, int n)
+{
+	if (r->nt1v + n <= r->capt1v)
+		return 1;
+	int cap = r->capt1v ? 2 * r->capt1v : 64;
+	while (cap < r->nt1v + n)
+		cap *= 2;
+	int *grown = realloc(r->t1v, cap * sizeof(int));
+	if (!grown)
+		return 0;
+	r->t1v = grown;
+	r->capt1v = cap;
+	return 1;
+}
+
 /* vm_t1_place_fn: the walls hold a T1's new vertices as they hold a step's, with dt = 0
  * (positions only: v, the step's mean velocity, carries no T1's move): a T1 that would
  * leave a cell unsound, judged again with a vertex past a wall line 1e-9 inside, where
  * the walls put it. The T1's move, confined, is the move the T1 list's bookkeeping
- * counts. A failure is kept for vm_step_t1 to report. */
-static int t1_place(void *data, vm_mesh *m)
+ * counts. Only e's ends and the vertices of the pass's T1s before it can be outside (the
+ * step's confine held every other): a boundary with confine_at confines those (e's ends
+ * put past the list's end, not counted in it: the T1 may yet be undone), the same
+ * positions and count as confine's pass over every vertex. A failure is kept for
+ * vm_step_t1 to report. */
+static int t1_place(void *data, vm_mesh *m, int e)
 {
 	vm_run *r = data;
 	const vm_plugin *p = r->boundary.slot->p;
-	(void)m; /* the run's mesh, as ctx has it */
 	r->caller = p->name;
-	int rc = p->confine(r->boundary.state, &r->ctx, 0);
-	if (rc < 0)
+	int rc;
+	if (p->confine_at && !r->t1v_lost && t1v_room(r, 2)) {
+		r->t1v[r->nt1v] = m->edge[2 * e];
+		r->t1v[r->nt1v + 1] = m->edge[2 * e + 1];
+		rc = p->confine_at(r->boundary.state, &r->ctx, r->t1v, r->nt1v + 2);
+	} else {
+		rc = p->confine(r->boundary.state, &r->ctx, 0);
+	}
+	if (rc < 0) {
 		r->place_rc = rc;
+		r->place_hook = p->confine_at && !r->t1v_lost ? "confine_at" : "confine";
+	}
 	return rc;
 }
 
-/* A T1 done: counted, its two rewired junctions noted for the factor update, logged. */
+/* A T1 done: counted, its two rewired junctions noted for the factor update, its two
+ * vertices (the only ones it moved) for confine_at, logged. */
 static void t1_done(void *data, int e, const vm_t1_cells *c)
 {
 	vm_run *r = data;
 	r->ctx.t1_count++;
+	if (t1v_room(r, 2)) {
+		r->t1v[r->nt1v++] = r->m->edge[2 * e];
+		r->t1v[r->nt1v++] = r->m->edge[2 * e + 1];
+	} else {
+		r->t1v_lost = 1;
+	}
 	if (r->nchg + 2 > r->capchg) {
 		int cap = r->capchg ? 2 * r->capchg : 64;
 		int *n = realloc(r->chg, cap * sizeof(int));
@@ -199,6 +238,8 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	vm_mesh *m = r->m;
 	double w0 = vm_now();
 	r->nchg = 0;
+	r->nt1v = 0;
+	r->t1v_lost = 0;
 	r->t1list.skin = t1->skin;
 	r->place_rc = 0;
 	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;
@@ -210,7 +251,11 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	double w1 = vm_now();
 	r->tm.t1 += w1 - w0;
 	if (n < 0 && r->place_rc < 0)
-		return vm_run_fail(r, d, r->boundary.slot, "confine (a T1's new vertices)", n);
+		return vm_run_fail(r, d, r->boundary.slot,
+				   strcmp(r->place_hook, "confine_at")
+					   ? "confine (a T1's new vertices)"
+					   : "confine_at (a T1's new vertices)",
+				   n);
 	if (n < 0) {
 		vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file, r->ctx.step,
 			    vm_strerror(n));
@@ -228,7 +273,8 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 		return VM_ENOMEM;
 	}
 	/* a T1 whose new vertex landed past a wall: the wall holds it as it holds a step's
-	 * (the T1 pass keeps its four cells simple, not the others near a wall) */
+	 * (the T1 pass keeps its four cells simple, not the others near a wall); confine_at
+	 * on the T1s' vertices when the boundary has it (confine above) */
 	int rc = confine(r, d, 0);
 	if (rc || !r->dissipation.slot->p->topology)
 		return rc;

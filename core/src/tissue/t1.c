@@ -491,7 +491,7 @@ static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
 		return VM_OK;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
 	const double xa[2] = {m->x[2 * a], m->x[2 * a + 1]}, xb[2] = {m->x[2 * b], m->x[2 * b + 1]};
-	if ((rc = r->place(r->vdata, m)) < 0)
+	if ((rc = r->place(r->vdata, m, e)) < 0)
 		return rc;
 	if (rc > 0)
 		*bad = unsound_cells(m, cc);
