@@ -635,6 +635,132 @@ START_TEST(t1_on_the_wall_line_judged_where_the_wall_holds_it)
 }
 END_TEST
 
+/* A free junction of a wall cell at the bottom (top 0) or top wall, both ends free and
+ * one next to a wall vertex, its ends pressed onto the wall line where the walls hold a
+ * vertex (1e-9 inside), 0.005 apart along it (as in the test above): the plain T1 of it
+ * puts one new vertex past the wall. The junction, or -1. */
+static int press_on_wall(vm_mesh *m, int top)
+{
+	double ly = m->box.ly, line = top ? ly - 1e-9 : 1e-9;
+	int e = -1, w = -1;
+	for (int f = 0; f < m->ne && e < 0; f++) {
+		int a = m->edge[2 * f], b = m->edge[2 * f + 1];
+		vm_t1_cells cc;
+		double ha = fabs(m->x[2 * a + 1] - line), hb = fabs(m->x[2 * b + 1] - line);
+		if (vm_t1_blocked(m, f, &cc) || ha > 1.2 || hb > 1.2)
+			continue;
+		for (int s = 0; s < m->vdeg[b]; s++)
+			if (m->fixed[m->vnb[VM_MAXDEG * b + s]]) {
+				e = f;
+				w = m->vnb[VM_MAXDEG * b + s];
+			}
+	}
+	if (e < 0)
+		return -1;
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	double d[2];
+	vm_box_delta(&m->box, m->x + 2 * w, m->x + 2 * a, d);
+	double xm = m->x[2 * w] + d[0] / 3, sg = d[0] > 0 ? 1 : -1;
+	m->x[2 * a] = xm + sg * 0.0025;
+	m->x[2 * b] = xm - sg * 0.0025;
+	m->x[2 * a + 1] = m->x[2 * b + 1] = line;
+	vm_mesh_wrap_vertex(m, a);
+	vm_mesh_wrap_vertex(m, b);
+	return e;
+}
+
+/* ABI 2.5's confine_at, which the core calls after a T1 pass instead of confine: the
+ * step's confine held every vertex, a T1 moves only its junction's two ends, so confine_at
+ * on those gives the mesh that confine's pass over every vertex gives, with the same
+ * count. Here two plain T1s of junctions pressed onto the wall lines, one at each wall,
+ * each with a new vertex past its wall; then a vertex planted past a wall that no T1
+ * moved, which confine_at (rightly) leaves: the one difference from confine, seen. */
+START_TEST(confine_at_holds_what_the_t1s_moved)
+{
+	th_run t;
+	th_open(&t, "vmflow: 1\nseed: 1\n"
+		    "tissue: {lattice: hexagonal, cells: [8, 4], perturb: 0}\n"
+		    "boundary: {plugin: channel}\nforces: [{plugin: area_perimeter}]\n"
+		    "dissipation: {plugin: prescribed, mode: uniform, vx: 0, vy: 0}\n"
+		    "integrator: {plugin: euler, dt: 0.01}\nstages: [{name: still, until: 0.01}]\n",
+		NULL);
+	const vm_plugin *p = t.run->boundary.slot->p;
+	void *st = t.run->boundary.state;
+	ck_assert_ptr_nonnull(p->confine_at);
+	vm_mesh *m = t.m;
+	double ly = m->box.ly;
+	int moved[8], past[2];
+	for (int top = 0; top < 2; top++) {
+		int e = press_on_wall(m, top);
+		ck_assert_int_ge(e, 0);
+		ck_assert_int_eq(vm_t1_apply(m, e, 0.011, NULL), VM_OK);
+		int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+		double ya = m->x[2 * a + 1], yb = m->x[2 * b + 1];
+		past[top] = top ? (ya > yb ? a : b) : (ya < yb ? a : b);
+		ck_assert(top ? m->x[2 * past[top] + 1] > ly : m->x[2 * past[top] + 1] < 0);
+		moved[2 * top] = a;
+		moved[2 * top + 1] = b;
+	}
+	/* the T1s' vertices, listed once and twice (a vertex two T1s moved is listed twice) */
+	for (int k = 0; k < 4; k++)
+		moved[4 + k] = moved[k];
+	for (int twice = 0; twice < 2; twice++) {
+		vm_mesh *full, *at;
+		ck_assert_int_eq(vm_mesh_copy(&full, m), VM_OK);
+		ck_assert_int_eq(vm_mesh_copy(&at, m), VM_OK);
+		vm_ctx cf = *t.ctx, ca = *t.ctx;
+		cf.mesh = full;
+		ca.mesh = at;
+		ck_assert_int_eq(p->confine(st, &cf, 0), 2);
+		ck_assert_int_eq(p->confine_at(st, &ca, moved, twice ? 8 : 4), 2);
+		ck_assert_mem_eq(full->x, at->x, 2 * (size_t)m->nv * sizeof(double));
+		ck_assert_mem_eq(full->v, at->v, 2 * (size_t)m->nv * sizeof(double));
+		ck_assert_double_eq(at->x[2 * past[0] + 1], 1e-9);
+		ck_assert_double_eq(at->x[2 * past[1] + 1], ly - 1e-9);
+		vm_mesh_free(full);
+		vm_mesh_free(at);
+	}
+	/* a free vertex past the bottom wall that no T1 moved: confine puts it back,
+	 * confine_at on the T1s' vertices does not, and nothing else differs */
+	int w = -1;
+	for (int i = 0; i < m->nv && w < 0; i++) {
+		int listed = 0;
+		for (int k = 0; k < 4; k++)
+			listed |= moved[k] == i;
+		if (!m->fixed[i] && !listed && m->x[2 * i + 1] < 0.5 * ly)
+			w = i;
+	}
+	ck_assert_int_ge(w, 0);
+	m->x[2 * w + 1] = -0.001;
+	vm_mesh *full, *at;
+	ck_assert_int_eq(vm_mesh_copy(&full, m), VM_OK);
+	ck_assert_int_eq(vm_mesh_copy(&at, m), VM_OK);
+	vm_ctx cf = *t.ctx, ca = *t.ctx;
+	cf.mesh = full;
+	ca.mesh = at;
+	ck_assert_int_eq(p->confine(st, &cf, 0), 3);
+	ck_assert_int_eq(p->confine_at(st, &ca, moved, 4), 2);
+	int diff = 0;
+	for (int i = 0; i < 2 * m->nv; i++)
+		if (full->x[i] != at->x[i]) {
+			ck_assert_int_eq(i, 2 * w + 1);
+			diff++;
+		}
+	ck_assert_int_eq(diff, 1);
+	ck_assert_double_eq(full->x[2 * w + 1], 1e-9);
+	ck_assert_double_eq(at->x[2 * w + 1], -0.001);
+	/* a listed vertex that is not the mesh's: an error that names it, nothing moved */
+	int bad[2] = {w, m->nv};
+	ck_assert_int_lt(p->confine_at(st, &ca, bad, 2), 0);
+	ck_assert_msg(strstr(t.run->err, "entry 1 of the list is vertex") != NULL, "%s",
+		      t.run->err);
+	ck_assert_double_eq(at->x[2 * w + 1], -0.001);
+	vm_mesh_free(full);
+	vm_mesh_free(at);
+	th_close(&t);
+}
+END_TEST
+
 /* Mechanism 7 (channel_internal at zeta = 0.2, heun 0.16, seed 1, t = 1296.8, cell 2):
  * a wall cell drawn up into a narrow spike, its two sides (junctions 185-2 and 4-101,
  * each ending at a wall vertex, where the model allows no T1) 2 and 1.9 long, the four
@@ -1995,6 +2121,7 @@ int main(void)
 	tcase_add_test(tc, watchdog_names_what_happened);
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
+	tcase_add_test(tc, confine_at_holds_what_the_t1s_moved);
 	tcase_add_test(tc, wall_cell_sides_closing_are_named);
 	tcase_add_test(tc, wall_cell_folded_by_the_forces);
 	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);

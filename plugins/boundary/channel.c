@@ -184,13 +184,13 @@ static int confine_at(void *s, vm_ctx *ctx, const int *verts, int n)
 	vm_mesh *m = ctx->mesh;
 	double lo = WALL_GAP, hi = m->box.ly - WALL_GAP;
 	int moved = 0;
-	for (int k = 0; k < n; k++) {
+	for (int k = 0; k < n; k++) /* all of them first: an error moves nothing */
 		if (verts[k] < 0 || verts[k] >= m->nv)
 			return ctx->host->error(ctx, VM_EPLUGIN, "confine_at: entry %d of the list "
 						"is vertex %d, and the mesh has vertices 0 to %d",
 						k, verts[k], m->nv - 1);
+	for (int k = 0; k < n; k++)
 		moved += hold(m, verts[k], lo, hi, 0);
-	}
 	return moved;
 }
 
