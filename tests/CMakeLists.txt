@@ -25,7 +25,7 @@ endforeach()
 target_include_directories(test_physics PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # Deliberately broken plugins for the loader's error paths (never on the search path).
-foreach(bad nosym newabi badmajor oldabi abi20 abi23 prepctx prepold rnginit nocompute failinit prescribed nanforce freebox say readback)
+foreach(bad nosym newabi badmajor oldabi abi20 abi23 prepctx prepold rnginit nocompute failinit prescribed nanforce freebox say readback channel24 atonly)
   add_library(test_${bad} MODULE plugins/${bad}.c)
   target_link_libraries(test_${bad} PRIVATE vmflow)
   set_target_properties(test_${bad} PROPERTIES PREFIX "" OUTPUT_NAME ${bad}

@@ -40,6 +40,8 @@ START_TEST(load_errors)
 		 "to 2\"", VM_ABI_MAJOR, VM_ABI_MINOR);
 	expect_load_error("oldabi.so", want);
 	expect_load_error("nocompute.so", "energy plugin 'nocompute' has no compute or cell_forces function");
+	expect_load_error("atonly.so", "boundary plugin 'atonly' has confine_at but no confine "
+			  "function");
 	unlink(notso);
 }
 END_TEST
@@ -58,6 +60,7 @@ START_TEST(abi20_loads)
 	ck_assert_ptr_null(p->confine);
 	ck_assert_ptr_null(p->check_ctx);
 	ck_assert_ptr_null(p->prepare_ctx);
+	ck_assert_ptr_null(p->confine_at);
 	ck_assert_uint_eq(p->flags, 0);
 	ck_assert_ptr_nonnull(p->solve);
 	/* the same settled copy again, by name too */

@@ -761,6 +761,67 @@ START_TEST(confine_at_holds_what_the_t1s_moved)
 }
 END_TEST
 
+/* The still channel's first step with a junction at each wall pressed onto the wall line
+ * (press_on_wall), walls by boundary plugin `wall`: its mesh at the end, and its T1s */
+static vm_mesh *pressed_run(const char *wall, long *t1s, int *hook)
+{
+	char yaml[1024];
+	snprintf(yaml, sizeof yaml,
+		 "vmflow: 1\nseed: 1\n"
+		 "tissue: {lattice: hexagonal, cells: [8, 4], perturb: 0}\n"
+		 "boundary: {plugin: %s}\nforces: [{plugin: area_perimeter}]\n"
+		 "dissipation: {plugin: prescribed, mode: uniform, vx: 0, vy: 0}\n"
+		 "integrator: {plugin: euler, dt: 0.01}\n"
+		 "watchdog: {every: 1}\nstages: [{name: still, until: 0.01}]\n",
+		 wall);
+	th_run t;
+	th_open(&t, yaml, NULL);
+	*hook = t.run->boundary.slot->p->confine_at != NULL;
+	for (int top = 0; top < 2; top++)
+		ck_assert_int_ge(press_on_wall(t.m, top), 0);
+	int rc = run_to_stop(&t);
+	ck_assert_msg(rc == VM_DONE, "%s: stopped at t = %g: %s", wall, t.ctx->t,
+		      th_diag_text(&t.d));
+	*t1s = t.ctx->t1_count;
+	vm_mesh *m;
+	ck_assert_int_eq(vm_mesh_copy(&m, t.m), VM_OK);
+	th_close(&t);
+	return m;
+}
+
+/* A boundary built for ABI 2.4 has no confine_at (what its descriptor left in that slot,
+ * reserved then, is not believed: tests/plugins/channel24.c puts a function there that
+ * fails if called), and the core holds the T1s' vertices with confine after the pass and
+ * within it (t1_place), as before: the pressed junctions' T1s, judged where the walls
+ * hold their vertices, end in the same mesh, bit for bit, as the channel's with its
+ * confine_at. */
+START_TEST(channel_of_abi_2_4_holds_the_same)
+{
+	long n, n24;
+	int hook, hook24;
+	vm_mesh *m = pressed_run("channel", &n, &hook);
+	vm_mesh *m24 = pressed_run("channel24", &n24, &hook24);
+	ck_assert_int_eq(hook, 1);
+	ck_assert_int_eq(hook24, 0);
+	ck_assert_int_eq(n, 2);
+	ck_assert_int_eq(n24, n);
+	ck_assert_int_eq(m24->nv, m->nv);
+	ck_assert_mem_eq(m24->x, m->x, 2 * (size_t)m->nv * sizeof(double));
+	ck_assert_mem_eq(m24->edge, m->edge, 2 * (size_t)m->ne * sizeof(int));
+	/* each T1's lower (upper) vertex where its wall holds it */
+	int on[2] = {0, 0};
+	for (int i = 0; i < m->nv; i++) {
+		on[0] += !m->fixed[i] && m->x[2 * i + 1] == 1e-9;
+		on[1] += !m->fixed[i] && m->x[2 * i + 1] == m->box.ly - 1e-9;
+	}
+	ck_assert_int_ge(on[0], 1);
+	ck_assert_int_ge(on[1], 1);
+	ck_assert_int_eq(unsound(m), 0);
+	vm_mesh_free(m);
+	vm_mesh_free(m24);
+}
+END_TEST
+
 /* Mechanism 7 (channel_internal at zeta = 0.2, heun 0.16, seed 1, t = 1296.8, cell 2):
  * a wall cell drawn up into a narrow spike, its two sides (junctions 185-2 and 4-101,
  * each ending at a wall vertex, where the model allows no T1) 2 and 1.9 long, the four
@@ -2122,6 +2183,7 @@ int main(void)
 	tcase_add_test(tc, wall_keeps_its_cells_inside);
 	tcase_add_test(tc, t1_on_the_wall_line_judged_where_the_wall_holds_it);
 	tcase_add_test(tc, confine_at_holds_what_the_t1s_moved);
+	tcase_add_test(tc, channel_of_abi_2_4_holds_the_same);
 	tcase_add_test(tc, wall_cell_sides_closing_are_named);
 	tcase_add_test(tc, wall_cell_folded_by_the_forces);
 	tcase_add_test(tc, wall_fold_named_by_its_cause_as_it_goes_on);
