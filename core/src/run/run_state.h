@@ -57,7 +57,7 @@ struct vm_run {
 			      translation, drift dt, would have taken it (at most) */
 	double drift[2];   /* the mean velocity of the vertices at the last step */
 	int place_rc;      /* the boundary's confine failed in the T1 pass: its code */
-	const char *place_hook; /* ... and which: "confine" or "confine_at" */
+	const char *place_hook; /* ... and which hook, for the message */
 	/* the stage's clock (loop.c): k steps of dt from the stage's start, of nsteps, while
 	 * on_grid (a fixed-step integrator); the next event an adaptive step must land on */
 	long k, nsteps;

@@ -186,8 +186,8 @@ static int t1_place(void *data, vm_mesh *m, int e)
 	vm_run *r = data;
 	const vm_plugin *p = r->boundary.slot->p;
 	r->caller = p->name;
-	int rc;
-	if (p->confine_at && !r->t1v_lost && t1v_room(r, 2)) {
+	int rc, at = p->confine_at && !r->t1v_lost && t1v_room(r, 2);
+	if (at) {
 		r->t1v[r->nt1v] = m->edge[2 * e];
 		r->t1v[r->nt1v + 1] = m->edge[2 * e + 1];
 		rc = p->confine_at(r->boundary.state, &r->ctx, r->t1v, r->nt1v + 2);
@@ -196,7 +196,8 @@ static int t1_place(void *data, vm_mesh *m, int e)
 	}
 	if (rc < 0) {
 		r->place_rc = rc;
-		r->place_hook = p->confine_at && !r->t1v_lost ? "confine_at" : "confine";
+		r->place_hook = at ? "confine_at (a T1's new vertices)"
+				   : "confine (a T1's new vertices)";
 	}
 	return rc;
 }
@@ -251,11 +252,7 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	double w1 = vm_now();
 	r->tm.t1 += w1 - w0;
 	if (n < 0 && r->place_rc < 0)
-		return vm_run_fail(r, d, r->boundary.slot,
-				   strcmp(r->place_hook, "confine_at")
-					   ? "confine (a T1's new vertices)"
-					   : "confine_at (a T1's new vertices)",
-				   n);
+		return vm_run_fail(r, d, r->boundary.slot, r->place_hook, n);
 	if (n < 0) {
 		vm_diag_add(d, "%s: error: T1 pass at step %ld: %s", r->pl->file, r->ctx.step,
 			    vm_strerror(n));
