@@ -342,9 +342,11 @@ typedef struct vm_plugin {
 	 * the n vertices verts lists (a vertex may be listed more than once), leaving every
 	 * other vertex alone; the same return convention, each vertex it moved counted once.
 	 * After a T1 pass the core calls it on the vertices the pass's T1s moved instead of
-	 * confine(state, ctx, 0): the others were confined after the step already, so the
-	 * result must be what confine with dt = 0 would give. Without it the core calls
-	 * confine (a pass over every vertex). */
+	 * confine(state, ctx, 0), and within the pass on those so far and a T1's two when it
+	 * judges that T1 again where the domain holds them: the others were confined after
+	 * the step already, so the result must be what confine with dt = 0 would give.
+	 * Without it the core calls confine (a pass over every vertex); with it and without
+	 * confine a plugin is refused at load. */
 	int (*confine_at)(void *state, vm_ctx *ctx, const int *verts, int n);
 
 	void *reserved[3]; /* room to grow within ABI 2 */
