@@ -27,3 +27,10 @@ target_include_directories(vmflow_orderings PRIVATE ${PROJECT_SOURCE_DIR}/core/s
   ${CHOLMOD_INCLUDE_DIR})
 set_target_properties(vmflow_orderings PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 vmflow_runpath(vmflow_orderings .)
+
+# what the cores read from memory, on one thread and on several: the ceiling of a streaming
+# pass's gain from threads on this machine
+find_package(Threads REQUIRED)
+add_executable(vmflow_membw membw.c)
+target_link_libraries(vmflow_membw PRIVATE Threads::Threads)
+set_target_properties(vmflow_membw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
