@@ -26,6 +26,31 @@ for r in rows:
 assert len({(r["forces.1.zeta"], r["seed"]) for r in rows}) == 4
 PY
 "$V" sweep status "$T/sw" | grep -q "4 done" && ok || bad "status: $("$V" sweep status "$T/sw")"
+# the mean wall time: a summary that counts a resumed run's last invocation only (builds
+# before wall_seconds added up over resumes) is less than its log.csv's invocations (that
+# column starts again at each resume): their sum is taken, said to be a lower bound; a
+# summary without a wall time is left out of the mean, and said so
+"$V" sweep status "$T/sw" | grep -q "at least" && bad "a lower bound where every summary counts its run: $("$V" sweep status "$T/sw")" || ok
+cp -r "$T/sw" "$T/swold"
+python3 - "$T/swold/runs" <<'PY'
+import json, os, sys
+runs = sorted(os.listdir(sys.argv[1]))
+d = os.path.join(sys.argv[1], runs[0])
+with open(d + "/log.csv", "w") as f:  # two invocations: 1000 s, then 250 s from 0 again
+    f.write("time,step,wall_seconds\n0,0,0.001\n10,1000,500\n20,2000,1000\n30,3000,100\n40,4000,250\n")
+s = json.load(open(d + "/summary.json"))
+s["wall_seconds"] = 250.0
+json.dump(s, open(d + "/summary.json", "w"))
+d = os.path.join(sys.argv[1], runs[1])
+s = json.load(open(d + "/summary.json"))
+del s["wall_seconds"]
+json.dump(s, open(d + "/summary.json", "w"))
+PY
+"$V" sweep status "$T/swold" >"$T/swold.log"
+grep -q "^mean wall time per run at least [0-9]* s" "$T/swold.log" && grep -q "(1 of the 3 runs timed from log.csv" "$T/swold.log" &&
+	grep -q "(1 finished run without a wall time" "$T/swold.log" &&
+	[ "$(sed -n 's/^mean wall time per run at least \([0-9]*\) s.*/\1/p' "$T/swold.log")" -ge 416 ] && ok ||
+	bad "status with a last-invocation summary (want at least 1250 / 3 s): $(cat "$T/swold.log")"
 # a run that ends in an error of its own (here the watchdog's stop at a fold, at t = 43)
 # is a result: Snakemake keeps its summary.json (status "failed") and is done, a second
 # call runs nothing again, status counts it failed and leaves it out of the time left

@@ -27,6 +27,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -729,6 +730,58 @@ static int folder_locked(const char *path, char **locks, int nlocks)
 	return 0;
 }
 
+/* A finished run's wall time: its summary's wall_seconds, which counts every invocation
+ * of a resumed run, except where its build counted the last invocation only (builds
+ * before wall_seconds added up over resumes: the campaign's "before" sweeps); its summary
+ * then holds less than the invocations' own figures in log.csv, whose wall_seconds column
+ * starts again at each invocation, and the sum of each invocation's last row is taken
+ * instead: a lower bound (an invocation's time after its last row is in no file), *low
+ * set. < 0 if neither says. */
+static double run_wall(const char *dir, const char *run, const cJSON *w, int *low)
+{
+	double sw = cJSON_IsNumber(w) && isfinite(w->valuedouble) ? w->valuedouble : -1;
+	char path[4400], err[256];
+	size_t len;
+	*low = 0;
+	snprintf(path, sizeof path, "%s/runs/%s/log.csv", dir, run);
+	struct stat st;
+	if (stat(path, &st))
+		return sw;
+	char *text = vm_read_input(path, TEXT_MAX, &len, err, sizeof err);
+	vm_table t;
+	int rc = text ? vm_table_parse(text, len, ',', &t, err, sizeof err) : 1;
+	free(text);
+	if (rc)
+		return sw;
+	int col = -1;
+	for (int c = 0; c < t.cols && t.rows; c++)
+		if (!strcmp(t.cell[c], "wall_seconds"))
+			col = c;
+	double sum = 0, prev = -1;
+	int inv = 0;
+	for (int r = 1; col >= 0 && r < t.rows; r++) {
+		char *e;
+		double v = strtod(t.cell[r * t.cols + col], &e);
+		if (e == t.cell[r * t.cols + col] || !isfinite(v))
+			continue;
+		if (prev >= 0 && v < prev) { /* a resume: the column starts again */
+			sum += prev;
+			inv++;
+		}
+		prev = v;
+	}
+	vm_table_free(&t);
+	if (prev >= 0) {
+		sum += prev;
+		inv++;
+	}
+	if (inv > 1 && sw < sum) {
+		*low = 1;
+		return sum;
+	}
+	return sw;
+}
+
 static int cmd_status(const char *dir, int cores)
 {
 	vm_table t;
@@ -737,6 +790,7 @@ static int cmd_status(const char *dir, int cores)
 	int nlocks;
 	char **locks = held_locks(&nlocks);
 	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0, unread = 0;
+	int timed = 0, lows = 0; /* finished runs with a wall time; of them, lower bounds */
 	double wall = 0;
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
@@ -759,8 +813,14 @@ static int cmd_status(const char *dir, int cores)
 			int intr = cJSON_IsString(s) && (!strcmp(s->valuestring, "interrupted") ||
 							 !strcmp(s->valuestring, "stopped"));
 			if (fin) {
+				int low;
+				double ws = run_wall(dir, t.cell[r * t.cols], w, &low);
 				done++;
-				wall += cJSON_IsNumber(w) ? w->valuedouble : 0;
+				if (ws >= 0) {
+					wall += ws;
+					timed++;
+					lows += low;
+				}
 			}
 			cJSON_Delete(j);
 			if (fin)
@@ -791,11 +851,19 @@ static int cmd_status(const char *dir, int cores)
 	if (unread)
 		printf(", %d whose summary.json cannot be read (named above)", unread);
 	putchar('\n');
-	if (done) {
-		double left = wall / done * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
+	if (timed) {
+		double left = wall / timed * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
 		int s = (int)left;
-		printf("mean wall time per run %.0f s; about %d:%02d:%02d left on %d core%s\n",
-		       wall / done, s / 3600, s / 60 % 60, s % 60, cores, cores == 1 ? "" : "s");
+		printf("mean wall time per run %s%.0f s; about %d:%02d:%02d left on %d core%s%s\n",
+		       lows ? "at least " : "", wall / timed, s / 3600, s / 60 % 60, s % 60, cores,
+		       cores == 1 ? "" : "s", lows ? " (at least)" : "");
+		if (lows)
+			printf("(%d of the %d runs timed from log.csv: their summary.json counts the "
+			       "last invocation of a resumed run only, as builds before wall_seconds "
+			       "added up over resumes wrote it)\n", lows, timed);
+		if (timed < done)
+			printf("(%d finished run%s without a wall time, left out of the mean)\n",
+			       done - timed, done - timed == 1 ? "" : "s");
 	}
 	for (int k = 0; k < nlocks; k++)
 		free(locks[k]);
