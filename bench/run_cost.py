@@ -9,27 +9,33 @@ the same over its last half, the share of the run spent storming (log rows whose
 exceeds --storm T1s per unit time while the tissue does not flow, |mean v_x| below
 --still), and the flow. With -o it charts milliseconds per unit time against zeta.
 
+A run's wall time is tools/run_wall.py's (a resumed run whose build counted its last
+invocation only is timed from log.csv's invocations: ">=", a lower bound); log.csv's
+wall_seconds starts again at each resume, so the intervals across one are left out of the
+last half and the storming shares. Runs not finished are named and left out; "-" is a
+figure not measured.
+
 usage: run_cost.py SWEEP_DIR [-o chart.png] [--storm 400] [--still 0.002]
 """
 import argparse
-import csv
 import math
 import os
 import sys
 
 import sweep_runs
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+from run_wall import cumulative, log_rows, run_wall  # noqa: E402
+
 
 def load(d):
+    """the finished runs (the others named on stderr and left out)"""
     runs = []
     for row, s, rd in sweep_runs.runs(d):
-        log = []
-        try:
-            with open(os.path.join(rd, "log.csv"), newline="") as f:
-                log = list(csv.DictReader(f))
-        except OSError:
-            pass
-        runs.append({"row": row, "summary": s, "log": log})
+        if s.get("status") != "finished":
+            print("run_cost.py: %s: %s, not finished: left out" % (rd, s.get("status")), file=sys.stderr)
+            continue
+        runs.append({"row": row, "summary": s, "log": log_rows(rd)})
     return runs
 
 
@@ -42,38 +48,49 @@ def fnum(x):
 
 
 def storm_share(log, storm, still):
-    """(share of the run's time, share of its wall time) in rows that storm."""
-    t_prev = w_prev = None
+    """(share of the run's time, share of its wall time) in rows that storm; the interval
+    across a resume (log.csv's wall_seconds starts again there) is left out of both."""
+    t_prev = w_prev = i_prev = None
     t_all = w_all = t_st = w_st = 0.0
+    cum = {id(r): c for r, c in zip([r for r in log if fnum(r.get("time")) is not None and
+                                     fnum(r.get("wall_seconds")) is not None], cumulative(log))}
     for r in log:
-        t, w = fnum(r.get("time")), fnum(r.get("wall_seconds"))
-        rate, vx = fnum(r.get("t1_rate")), fnum(r.get("vx_mean"))
-        if t is None or w is None:
+        if id(r) not in cum:
             continue
-        if t_prev is not None and t > t_prev:
+        t, w, inv = cum[id(r)]
+        rate, vx = fnum(r.get("t1_rate")), fnum(r.get("vx_mean"))
+        if t_prev is not None and t > t_prev and inv == i_prev:
             dt, dw = t - t_prev, w - w_prev
             t_all += dt
             w_all += dw
             if rate is not None and rate > storm and (vx is None or abs(vx) < still):
                 t_st += dt
                 w_st += dw
-        t_prev, w_prev = t, w
+        t_prev, w_prev, i_prev = t, w, inv
     return (t_st / t_all if t_all else float("nan"), w_st / w_all if w_all else float("nan"))
 
 
 def last_half(log):
-    """(ms per unit time, T1s per unit time) over the last half of the run's time."""
-    pts = [(fnum(r.get("time")), fnum(r.get("wall_seconds")), fnum(r.get("t1_count")))
-           for r in log]
-    pts = [p for p in pts if None not in p]
+    """(ms per unit time, T1s per unit time) over the last half of the run's time, None
+    where not measured; the wall time over the intervals within one invocation (one
+    across a resume, where log.csv's wall_seconds starts again, is left out of both the
+    time and the wall)."""
+    rows = [r for r in log if fnum(r.get("time")) is not None and fnum(r.get("wall_seconds")) is not None]
+    pts = [(t, w, inv, fnum(r.get("t1_count"))) for r, (t, w, inv) in zip(rows, cumulative(log))]
+    pts = [p for p in pts if p[3] is not None]
     if len(pts) < 3:
-        return float("nan"), float("nan")
+        return None, None
     t_end = pts[-1][0]
-    mid = min(pts, key=lambda p: abs(p[0] - t_end / 2))
-    dt = t_end - mid[0]
+    k = min(range(len(pts)), key=lambda i: abs(pts[i][0] - t_end / 2))
+    dt = pts[-1][0] - pts[k][0]
     if dt <= 0:
-        return float("nan"), float("nan")
-    return 1e3 * (pts[-1][1] - mid[1]) / dt, (pts[-1][2] - mid[2]) / dt
+        return None, None
+    wt = tt = 0.0
+    for a, b in zip(pts[k:], pts[k + 1:]):
+        if a[2] == b[2] and b[0] > a[0]:
+            wt += b[1] - a[1]
+            tt += b[0] - a[0]
+    return (1e3 * wt / tt if tt > 0 else None), (pts[-1][3] - pts[k][3]) / dt
 
 
 def main():
@@ -100,17 +117,25 @@ def main():
     for r in sorted(runs, key=lambda r: (float(r["row"][zkey]), methods.index(r["row"]["method"]))):
         s = r["summary"]
         z, m = float(r["row"][zkey]), r["row"]["method"]
-        t = s.get("time") or float("nan")
-        ms = 1e3 * s["wall_seconds"] / t
-        t1 = s.get("t1_count", 0) / t
+        t = fnum(s.get("time"))
+        wall, low = run_wall(s, r["log"])
+        ms = 1e3 * wall / t if wall is not None and t else None
+        t1 = fnum(s.get("t1_count"))
+        t1 = t1 / t if t1 is not None and t else None
         lh_ms, lh_t1 = last_half(r["log"])
         st_t, st_w = storm_share(r["log"], a.storm, a.still)
         vb = fnum(s.get("v_bar"))
-        print("| %g | %s | %.2f | %.0f | %.2f / %.0f | %.0f%% / %.0f%% | %s | %s | %.0f |"
-              % (z, m, ms, t1, lh_ms, lh_t1, 100 * st_t, 100 * st_w,
+
+        def f(x, fmt):
+            return "-" if x is None or x != x else fmt % x
+        ge = ">= " if low else ""
+        print("| %g | %s | %s%s | %s | %s / %s | %s / %s | %s | %s | %s%s |"
+              % (z, m, ge, f(ms, "%.2f"), f(t1, "%.0f"), f(lh_ms, "%.2f"), f(lh_t1, "%.0f"),
+                 f(100 * st_t, "%.0f%%"), f(100 * st_w, "%.0f%%"),
                  "%.3g" % abs(vb) if vb is not None else "-", s.get("classification", "-"),
-                 s["wall_seconds"]))
-        chart.setdefault(m, []).append((z, ms, t1))
+                 ge, f(wall, "%.0f")))
+        if ms is not None and t1 is not None:
+            chart.setdefault(m, []).append((z, ms, t1))
     if a.out:
         draw(chart, a.out)
 

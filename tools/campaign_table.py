@@ -13,45 +13,30 @@ the runs that failed in an error of their own (their records committed; the Snak
 not run them again), and the core-hours left at that mean for the runs neither finished
 nor failed. Plain Python: any python3 runs it.
 
-A run's wall time is its summary.json's `wall_seconds`, which counts every invocation of a
-resumed run, except where the build that ran it counted its last invocation only (builds
-before commit a4c7733, e.g. 7ef78a1's, which the "before" sweeps run): the summary then
-holds less than the invocations' own figures in log.csv, whose `wall_seconds` column starts
-again from 0 at each invocation. Such a run's time is taken from log.csv instead, the sum of
-each invocation's last row: a lower bound (an invocation's time after its last row, up to
-the checkpoint it was stopped at, is in no file), marked ">=" in the table with the number
-of runs so taken.
+A run's wall time is tools/run_wall.py's: its summary.json's `wall_seconds`, except for a
+run whose build counted the last invocation of a resumed run only, timed from log.csv's
+invocations instead, a lower bound, marked ">=" in the table with the number of runs so
+taken.
 """
 import csv
 import json
 import os
 import sys
 
-
-def invocations(log):
-    """each invocation's last wall_seconds in a run's log.csv (the column restarts at each
-    resume), or [] without one"""
-    try:
-        with open(log, newline="") as f:
-            walls = [float(r["wall_seconds"]) for r in csv.DictReader(f) if r.get("wall_seconds")]
-    except (OSError, KeyError, ValueError):
-        return []
-    ends = [a for a, b in zip(walls, walls[1:]) if b < a]
-    return ends + walls[-1:]
+from run_wall import log_rows, run_wall as run_wall_of
 
 
 def run_wall(run, summary_wall):
-    """(seconds, 1 if a lower bound from log.csv) for a finished run"""
+    """(seconds, 1 if a lower bound from log.csv) for a finished run (run_wall.py's rule)"""
     try:
         with open(os.path.join(run, "summary.json")) as f:
             s = json.load(f)
-        w = float(s["wall_seconds"])
-    except (OSError, KeyError, ValueError, TypeError):
-        w = summary_wall
-    ends = invocations(os.path.join(run, "log.csv"))
-    if len(ends) > 1 and w < sum(ends):
-        return sum(ends), 1  # its summary has its last invocation only
-    return w, 0
+    except (OSError, ValueError):
+        s = {}
+    if not isinstance(s, dict) or "wall_seconds" not in s:
+        s = {"wall_seconds": summary_wall}
+    w, low = run_wall_of(s, log_rows(run))
+    return (summary_wall if w is None else w), low
 
 
 def main(argv):
