@@ -68,6 +68,21 @@ s["wall_seconds"] = 250.0  # the last invocation's only
 json.dump(s, open(d + "/summary.json", "w"))
 PY
 python3 "$S/tools/campaign_table.py" "$R" >"$T/table3.md"
+# bench/run_cost.py on the same rule (tools/run_wall.py): that run's whole-run cost is the
+# lower bound, and its last half is timed within its second invocation (100 -> 250 s over
+# t = 30 .. 60, the interval across the resume left out: 150 s over 20 units), not read
+# across the resume as one clock; a run not finished is named and left out
+mkdir -p "$T/rc/runs/a" "$T/rc/runs/b"
+printf 'name\tforces.1.zeta\tmethod\na\t0.1\teuler\nb\t0.1\teuler\n' >"$T/rc/sweep.tsv"
+python3 - "$T/rc/runs" <<'PY'
+import json, sys
+open(sys.argv[1] + "/a/log.csv", "w").write("time,step,t1_count,wall_seconds\n0,0,0,0.001\n10,1000,10,300\n20,2000,20,600\n30,3000,30,1000\n40,4000,40,100\n50,5000,50,175\n60,6000,60,250\n")
+json.dump({"status": "finished", "time": 60, "t1_count": 60, "wall_seconds": 250.0}, open(sys.argv[1] + "/a/summary.json", "w"))
+json.dump({"status": "stopped", "time": 30, "t1_count": 30, "wall_seconds": 9.0}, open(sys.argv[1] + "/b/summary.json", "w"))
+PY
+python3 "$S/bench/run_cost.py" "$T/rc" >"$T/rc.md" 2>"$T/rc.err"
+grep -q "^| 0.1 | euler | >= 20833.33 | 1 | 7500.00 / 1 | " "$T/rc.md" && grep -q "runs/b: stopped, not finished: left out" "$T/rc.err" &&
+	[ "$(grep -c '^| 0.1 ' "$T/rc.md")" = 1 ] && ok || bad "run_cost.py on a resumed run: $(cat "$T/rc.md" "$T/rc.err")"
 grep -q "^| old | 2 | 2 | 0 | >= [0-9]* s ([0-9]*-1250); 1 of them from log.csv" "$T/table3.md" && grep "^| fl |" "$T/table3.md" | grep -vq ">=" && ok ||
 	bad "a last-invocation summary (want >= 1250 s): $(cat "$T/table3.md")"
 finish
