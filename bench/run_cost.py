@@ -117,7 +117,11 @@ def main():
     for r in sorted(runs, key=lambda r: (float(r["row"][zkey]), methods.index(r["row"]["method"]))):
         s = r["summary"]
         z, m = float(r["row"][zkey]), r["row"]["method"]
+        # the simulated time since the run began (its first log row: a run from a state
+        # begins at the state's time, with no T1s counted)
+        c = cumulative(r["log"])
         t = fnum(s.get("time"))
+        t = t - c[0][0] if t is not None and c else t
         wall, low = run_wall(s, r["log"])
         ms = 1e3 * wall / t if wall is not None and t else None
         t1 = fnum(s.get("t1_count"))

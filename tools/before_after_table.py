@@ -13,7 +13,8 @@ by their summary's seed. Only finished runs count; a run that did not finish, or
 one side only, is named under the table and left out of that side's figures. A value a
 summary does not have is "not recorded"; a mean of one seed has no standard error, and
 then no difference in standard errors is given (said, not guessed). The T1 rate is the
-run's t1_count over its simulated time. Needs only the Python standard library.
+run's T1s over the simulated time since its first log.csv row (a run from a state begins at
+the state's time with none counted). Needs only the Python standard library.
 """
 import argparse
 import json
@@ -22,6 +23,8 @@ import os
 import signal
 import statistics
 import sys
+
+from run_wall import log_rows
 
 # label, how to read it from a summary (None: not recorded); runs() has checked that
 # each key it reads (NUMBERS) is a finite number or null
@@ -32,9 +35,23 @@ ROWS = [
     ("\\|v_bar\\|", lambda s: None if s.get("v_bar") is None else abs(s["v_bar"])),
     ("\\|<cos theta>\\|", lambda s: s.get("cos_theta_abs")),
     ("<theta~>", lambda s: s.get("theta_folded")),
-    ("T1s per unit time", lambda s: s["t1_count"] / s["time"]
-     if s.get("t1_count") is not None and (s.get("time") or 0) > 0 else None),
+    ("T1s per unit time", lambda s: (s["t1_count"] - s["_t1_0"]) / (s["time"] - s["_t0"])
+     if s.get("t1_count") is not None and s.get("time") is not None and s["time"] > s["_t0"]
+     else None),
 ]
+
+
+def start_of(d):
+    """(time, t1_count) of a run's first log.csv row: where it began (a run from a state
+    begins at the state's time with no T1s counted), or (0, 0) without a log, said so"""
+    for r in log_rows(d):
+        try:
+            t, n = float(r["time"]), float(r.get("t1_count") or 0)
+        except (KeyError, TypeError, ValueError):
+            continue
+        if math.isfinite(t) and math.isfinite(n):
+            return t, n, None
+    return 0.0, 0.0, "no log.csv with a time: its T1 rate taken from t = 0"
 
 # the summary keys ROWS reads: each a finite number or null in a finished run's summary
 NUMBERS = ("msd_beta", "msd_a", "msd_at_half_window", "v_bar", "cos_theta_abs", "theta_folded",
@@ -91,6 +108,9 @@ def runs(path, side):
             sys.exit("before_after_table.py: %s: seed %s given twice on the %s side (%s and %s): "
                      "expected one run per seed" % (f, seed, side, got[seed]["_dir"], d))
         s["_dir"] = d
+        s["_t0"], s["_t1_0"], why = start_of(d)
+        if why:
+            out.append("note: %s (%s): %s" % (d, side, why))
         got[seed] = s
     return got, out
 

@@ -112,3 +112,25 @@ def test_a_value_that_is_not_a_finite_number_is_named(tmp_path):
     (d / "summary.json").write_text("[1, 2]")
     p = _tool(b, a)
     assert p.returncode == 1 and "holds a JSON list: expected an object" in p.stderr, p.stderr
+
+
+def test_t1_rate_from_where_the_run_began(tmp_path):
+    # a run from a state begins at the state's time with no T1s counted: its rate is over
+    # the time since its first log.csv row, not over the time since t = 0
+    b, a = tmp_path / "before", tmp_path / "after"
+    for seed in (1, 2):
+        _run(b, "seed=%d" % seed, seed=seed, time=500, t1_count=50000)
+        _run(a, "seed=%d" % seed, seed=seed, time=500, t1_count=9500)
+        (b / "runs" / ("seed=%d" % seed) / "log.csv").write_text(
+            "time,step,t1_count,wall_seconds\n0,0,0,0\n500,50000,50000,9\n")
+        (a / "runs" / ("seed=%d" % seed) / "log.csv").write_text(
+            "time,step,t1_count,wall_seconds\n400,0,0,0\n500,10000,9500,2\n")
+    p = _tool(b, a)
+    assert p.returncode == 0, p.stderr
+    assert _row(p.stdout, "T1s per unit time")[1] == "100 / 95", p.stdout
+    assert "no log.csv" not in p.stdout
+    # without a log the run is taken to begin at t = 0, and that is said
+    (a / "runs" / "seed=1" / "log.csv").unlink()
+    p = _tool(b, a)
+    assert _row(p.stdout, "T1s per unit time")[1] == "100 / 19", p.stdout
+    assert "seed=1 (after): no log.csv with a time: its T1 rate taken from t = 0" in p.stdout, p.stdout
