@@ -14,7 +14,9 @@ pipeline.resolved.yaml (dissipation.xi, tissue.cells.1); KEY a summary.json key 
 v_bar, cos_theta, ...).
 
   default    KEY against --x, one curve per combination of the --group columns, mean and
-             standard error over runs that share them (independent seeds)
+             standard error over runs that share them (independent seeds); a run whose KEY
+             is null (its reason given) or absent is named and left out, and a point of
+             one run, drawn without an error bar, is said
   --phase    the (x, first group) plane coloured by classification (non-motile /
              sub-ballistic / ballistic); the majority over seeds, the spread as a number
   --msd      MSD(tau) of each group (mean over seeds), log-log, with the tau^1 and tau^2
@@ -73,7 +75,12 @@ def main():
         ap.error("--norm scales --profile's curves: it needs --profile")
     if (a.phase or a.threshold) and not a.group:
         ap.error("--phase and --threshold need --group COL for the second axis")
-    warn = lambda m: print("plot_sweep: " + m, file=sys.stderr)  # noqa: E731
+    left = []  # the runs a plot left out, each named in a warning
+
+    def warn(m):
+        if m.startswith("leaving out ") and "did not finish" not in m and "skipping" not in m:
+            left.append(m)
+        print("plot_sweep: " + m, file=sys.stderr)
     try:
         runs = plot.sweep_runs(a.runs, a.where, warn=warn)
     except vmflow.Error as e:   # a --where column that is neither in sweep.tsv nor the pipeline
@@ -96,7 +103,7 @@ def main():
         elif a.threshold:
             plot.threshold(runs, a.x, a.group, ax, warn=warn)
         else:
-            plot.sweep_values(runs, a.x, a.y, a.group, ax, absolute=a.abs)
+            plot.sweep_values(runs, a.x, a.y, a.group, ax, absolute=a.abs, warn=warn)
     except vmflow.Error as e:
         print("plot_sweep: error: %s" % e, file=sys.stderr)
         return 1
@@ -108,7 +115,8 @@ def main():
         ax.set_title(a.title, fontsize=9)
     fig.tight_layout()
     fig.savefig(a.out, dpi=120)
-    print("plot_sweep: %d runs -> %s" % (len(runs), a.out))
+    print("plot_sweep: %d runs%s -> %s" % (len(runs), ", %d of them left out of the plot (above)" % len(left)
+                                            if left else "", a.out))
     return 0
 
 

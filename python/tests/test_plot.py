@@ -189,3 +189,21 @@ def test_table_tools_share_their_markdown_and_their_exit(capsys):
     with pytest.raises(SystemExit) as e:
         plot.tool_main(lambda: 0, "some_table")
     assert e.value.code == 0
+
+
+def test_sweep_values_name_what_they_leave_out(channel_run, tmp_path):
+    # a run whose value is null (with the summary's reason) is left out of the curve and
+    # named; a point made of one run gets no error bar, and that is said
+    import json
+    import shutil
+    d = tmp_path / "null"
+    shutil.copytree(channel_run.folder, d)
+    s = json.loads((d / "summary.json").read_text())
+    s["msd_beta"], s["msd_beta_reason"] = None, "planted for the test"
+    (d / "summary.json").write_text(json.dumps(s))
+    said = []
+    runs = plot.sweep_runs([channel_run.folder, str(d)], warn=said.append)
+    ax = plot.sweep_values(runs, "forces.1.zeta", "msd_beta", warn=said.append)
+    assert any("leaving out %s: msd_beta is null (planted for the test)" % d in m for m in said), said
+    assert any("one run at" in m and "no error bar" in m for m in said), said
+    assert len(ax.lines[0].get_xdata()) == 1

@@ -535,14 +535,24 @@ def _groups(d):
     return sorted(d, key=lambda g: [_sort_key(v) for v in (g if isinstance(g, tuple) else (g,))])
 
 
-def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False):
+def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False, warn=None):
     """Summary value y against parameter x, one curve per combination of the group
-    columns: mean and standard error over the runs that share them (seeds)."""
+    columns: mean and standard error over the runs that share them (seeds). A run without
+    a number for y (null, with the summary's reason, or absent) is left out and named
+    through warn(text); a point of one run has no error bar (no standard error), and
+    warn says which points those are."""
     ax = _axes(ax, (5.5, 4))
     by = collections.defaultdict(lambda: collections.defaultdict(list))
     still = collections.defaultdict(lambda: collections.defaultdict(list))
     for r in runs:
         v = r.summary.get(y)
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or v != v:
+            if warn:
+                why = r.summary.get(y + "_reason")
+                warn("leaving out %s: %s is %s" % (
+                    r.folder, y, ("null (%s)" % why if why else "null") if y in r.summary and v is None
+                    else "not in its summary" if y not in r.summary else repr(v)))
+            continue
         if isinstance(v, (int, float)):
             v = abs(v) if absolute else v
             key = tuple(r.col(c) for c in group)
@@ -556,6 +566,10 @@ def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False):
         m = [np.mean(by[g][k]) for k in xs]
         e = [np.std(by[g][k], ddof=1) / np.sqrt(len(by[g][k])) if len(by[g][k]) > 1 else 0
              for k in xs]
+        one = [k for k in xs if len(by[g][k]) == 1]
+        if one and warn:
+            warn("%s: one run at %s = %s: no error bar there (no standard error of one)" % (
+                _group_name(group, g) or y, name(x), ", ".join(str(k) for k in one)))
         ax.errorbar(xs, m, yerr=e, marker="o", capsize=3, label=_group_name(group, g) or None)
         # a non-motile run's beta describes a drift far below one cell: mark it
         nm = [(a, b) for a, b in zip(xs, m) if np.mean(still[g][a]) > 0.5]
