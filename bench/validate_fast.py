@@ -73,7 +73,14 @@ def main():
                     ap.error("--use %r: expected SCENE=METHOD" % u))
     a = ap.parse_args()
     use = dict(a.use)
-    runs = load(a.dirs)
+    every = load(a.dirs)
+    # the figures are of the finished runs only; the others are named, and fail their
+    # scene's verdict
+    runs = [r for r in every if r["summary"].get("status") == "finished"]
+    for r in every:
+        if r["summary"].get("status") != "finished":
+            print("validate_fast.py: %s %s seed %s: %s, not finished: left out of the figures" % (
+                r["scene"], r["method"], r["seed"], r["summary"].get("status")), file=sys.stderr)
     if not runs:
         sys.exit("validate_fast.py: no finished runs in " + ", ".join(a.dirs))
     scenes = []
@@ -122,7 +129,7 @@ def main():
             w = [r["summary"]["wall_seconds"] / r["summary"]["time"] for r in runs
                  if r["scene"] == sc and r["method"] == meth and r["summary"].get("time")]
             walls[meth] = sum(w) / len(w) if w else float("nan")
-        failed = [r for r in runs if r["scene"] == sc and r["summary"].get("status") != "finished"]
+        failed = [r for r in every if r["scene"] == sc and r["summary"].get("status") != "finished"]
         verdicts[sc] = (ok_all and same_cls and not failed, cls, walls, len(failed), fast)
     print()
     print("| scene | fast setting | all agree | classification, seeds (%s / fast) | ms per "
