@@ -68,6 +68,24 @@ s["wall_seconds"] = 250.0  # the last invocation's only
 json.dump(s, open(d + "/summary.json", "w"))
 PY
 python3 "$S/tools/campaign_table.py" "$R" >"$T/table3.md"
+# a sweep whose finished runs are tissues of other sizes has no mean cost per run to charge
+# the runs left: unknown, said so (one run more planned, the two finished of 240 and 960 cells)
+cp -r "$R/fl" "$R/mixed"
+python3 - "$R/mixed" <<'PY'
+import csv, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/results.csv", newline="")))
+rows[0]["cells"] = "960"
+with open(d + "/results.csv", "w", newline="") as f:
+    w = csv.DictWriter(f, list(rows[0].keys()))
+    w.writeheader()
+    w.writerows(rows)
+t = open(d + "/sweep.tsv").read().splitlines()
+open(d + "/sweep.tsv", "w").write("\n".join(t + [t[-1].replace("zeta=0.35", "zeta=0.55", 1)]) + "\n")
+PY
+python3 "$S/tools/campaign_table.py" "$R" | grep "^| mixed | 3 | 2 | 0 | .* | unknown (the finished runs are of 240 and 960 cells) |$" >/dev/null &&
+	python3 "$S/tools/campaign_table.py" "$R" | grep -q "^| fl | 2 | 2 | 0 | .* | 0.0 |$" && ok ||
+	bad "a sweep of runs of other sizes: $(python3 "$S/tools/campaign_table.py" "$R")"
 # bench/run_cost.py on the same rule (tools/run_wall.py): that run's whole-run cost is the
 # lower bound, and its last half is timed within its second invocation (100 -> 250 s over
 # t = 30 .. 60, the interval across the resume left out: 150 s over 20 units), not read

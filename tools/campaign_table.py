@@ -11,7 +11,8 @@ For each harvested sweep (DATA/SWEEP/sweep.tsv and results.csv, written by
 time per finished run (mean and range, seconds of one core at nice 19 beside other work),
 the runs that failed in an error of their own (their records committed; the Snakefile does
 not run them again), and the core-hours left at that mean for the runs neither finished
-nor failed. Plain Python: any python3 runs it.
+nor failed (unknown where the finished runs are tissues of other sizes: their mean is no
+run's cost). Plain Python: any python3 runs it.
 
 A run's wall time is tools/run_wall.py's: its summary.json's `wall_seconds`, except for a
 run whose build counted the last invocation of a resumed run only, timed from log.csv's
@@ -56,10 +57,11 @@ def main(argv):
             continue
         with open(tsv, newline="") as f:
             planned = sum(1 for _ in csv.DictReader(f, delimiter="\t"))
-        walls, failed, low = [], 0, 0
+        walls, failed, low, sizes = [], 0, 0, set()
         with open(res, newline="") as f:
             for r in csv.DictReader(f):
                 if r.get("status") == "finished" and r.get("wall_seconds"):
+                    sizes.add(r.get("cells"))
                     w, lb = run_wall(os.path.join(data, name, "runs", r.get("name", "")),
                                      float(r["wall_seconds"]))
                     walls.append(w)
@@ -73,6 +75,10 @@ def main(argv):
             if low:
                 cost = ">= %s; %d of them from log.csv, the summary counting the last invocation only" % (cost, low)
             left = "%.1f" % ((planned - done - failed) * mean / 3600)
+            if len(sizes) > 1 and planned - done - failed > 0:
+                # a mean over tissues of other sizes is no one run's cost
+                left = "unknown (the finished runs are of %s cells)" % " and ".join(
+                    sorted((c or "?" for c in sizes), key=lambda c: (len(c), c)))
         else:
             cost, left = "not measured yet (no run finished)", "unknown"
         rows.append("| %s | %d | %d | %d | %s | %s |" % (name, planned, done, failed, cost, left))
