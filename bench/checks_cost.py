@@ -79,6 +79,17 @@ def main():
     if unknown:
         sys.exit("checks_cost.py: unknown row %s; known: %s"
                  % (", ".join(unknown), ", ".join(r[0] for r in ROWS)))
+    # a check that is no function of this build (inlined, renamed: built without T1_CHECK)
+    # would count as 0, as one a row never calls does: refused, named
+    lib = os.path.join(build, "libvmflow.so")
+    syms = subprocess.run(["nm", lib], capture_output=True, text=True)
+    have = {ln.split()[-1].split(".")[0] for ln in syms.stdout.splitlines() if ln.strip()}
+    missing = [fn for fn in CHECKS if fn not in have]
+    if syms.returncode:
+        sys.exit("checks_cost.py: %s: cannot list its functions (nm: %s)" % (lib, syms.stderr.strip()))
+    if missing:
+        sys.exit("checks_cost.py: %s: no function %s: the checks' functions must be out of "
+                 "line (t1.c's T1_CHECK) for their counts to be theirs" % (lib, ", ".join(missing)))
     keep = a.keep or tempfile.mkdtemp(prefix="checks_cost.")
     os.makedirs(keep, exist_ok=True)
     print("| scene (steps) | checks a step | step | share | looks of the checks |")
