@@ -51,6 +51,24 @@ grep -q "^mean wall time per run at least [0-9]* s" "$T/swold.log" && grep -q "(
 	grep -q "(1 finished run without a wall time" "$T/swold.log" &&
 	[ "$(sed -n 's/^mean wall time per run at least \([0-9]*\) s.*/\1/p' "$T/swold.log")" -ge 416 ] && ok ||
 	bad "status with a last-invocation summary (want at least 1250 / 3 s): $(cat "$T/swold.log")"
+# finished runs of tissues of other sizes give no time left for the runs to go
+cp -r "$T/sw" "$T/swsize"
+python3 - "$T/swsize/runs" <<'PY'
+import json, os, sys
+runs = sorted(os.listdir(sys.argv[1]))
+for name, cells in ((runs[0], 960), (runs[1], None)):
+    d = os.path.join(sys.argv[1], name)
+    s = json.load(open(d + "/summary.json"))
+    if cells:
+        s["cells"] = cells
+    else:
+        os.remove(d + "/summary.json")  # one run to go
+        continue
+    json.dump(s, open(d + "/summary.json", "w"))
+PY
+"$V" sweep status "$T/swsize" >"$T/swsize.log"
+grep -q "over tissues of other sizes (.*960.* cells among them): no time left from it" "$T/swsize.log" &&
+	! grep -q "left on" "$T/swsize.log" && ok || bad "status over runs of other sizes: $(cat "$T/swsize.log")"
 # a run that ends in an error of its own (here the watchdog's stop at a fold, at t = 43)
 # is a result: Snakemake keeps its summary.json (status "failed") and is done, a second
 # call runs nothing again, status counts it failed and leaves it out of the time left

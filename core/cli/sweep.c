@@ -791,7 +791,7 @@ static int cmd_status(const char *dir, int cores)
 	char **locks = held_locks(&nlocks);
 	int done = 0, failed = 0, stopped = 0, running = 0, pending = 0, unread = 0;
 	int timed = 0, lows = 0; /* finished runs with a wall time; of them, lower bounds */
-	double wall = 0;
+	double wall = 0, cells0 = -1, cells1 = -1; /* the sizes of the timed runs (two kept) */
 	time_t now = time(NULL);
 	for (int r = 1; r < t.rows; r++) {
 		int bad = 0;
@@ -817,6 +817,12 @@ static int cmd_status(const char *dir, int cores)
 				double ws = run_wall(dir, t.cell[r * t.cols], w, &low);
 				done++;
 				if (ws >= 0) {
+					cJSON *c = cJSON_GetObjectItemCaseSensitive(j, "cells");
+					double nc = cJSON_IsNumber(c) ? c->valuedouble : -1;
+					if (nc >= 0 && cells0 < 0)
+						cells0 = nc;
+					else if (nc >= 0 && nc != cells0 && cells1 < 0)
+						cells1 = nc;
 					wall += ws;
 					timed++;
 					lows += low;
@@ -851,12 +857,19 @@ static int cmd_status(const char *dir, int cores)
 	if (unread)
 		printf(", %d whose summary.json cannot be read (named above)", unread);
 	putchar('\n');
-	if (timed) {
+	if (timed && cells1 >= 0 && pending + stopped + running > 0) {
+		/* a mean over tissues of other sizes is no run's cost: no time left from it */
+		printf("mean wall time per run %s%.0f s, over tissues of other sizes (%.0f and %.0f "
+		       "cells among them): no time left from it\n", lows ? "at least " : "",
+		       wall / timed, cells0, cells1);
+	} else if (timed) {
 		double left = wall / timed * (pending + stopped + 0.5 * running) / (cores > 0 ? cores : 1);
 		int s = (int)left;
 		printf("mean wall time per run %s%.0f s; about %d:%02d:%02d left on %d core%s%s\n",
 		       lows ? "at least " : "", wall / timed, s / 3600, s / 60 % 60, s % 60, cores,
 		       cores == 1 ? "" : "s", lows ? " (at least)" : "");
+	}
+	if (timed) {
 		if (lows)
 			printf("(%d of the %d runs timed from log.csv: their summary.json counts the "
 			       "last invocation of a resumed run only, as builds before wall_seconds "
