@@ -191,6 +191,15 @@ for sig in TERM INT; do
 	cmp -s "$d.ref/state_final.json" "$d/state_final.json" && ok || bad "SIG$sig after $n steps, then --resume: another state than $((n + 20)) steps in one go"
 done
 
+# the closing line of a resumed run counts its own invocation: its steps, time, pace and
+# T1s (the summary has the whole run's)
+$V run "$S/configs/quickstart.yaml" -o "$T/cl" --max-steps 5000 --set observers=[] >"$T/cl1.log" 2>&1
+a=$(sed -n 's/.*"t1_count": \([0-9]*\).*/\1/p' "$T/cl/summary.json")
+$V run --resume "$T/cl" --max-steps 1000 >"$T/cl2.log" 2>&1
+b=$(sed -n 's/.*"t1_count": \([0-9]*\).*/\1/p' "$T/cl/summary.json")
+[ -n "$a" ] && [ "$a" -gt 0 ] && grep -q "after 1000 steps in .* steps/s, $((b - a)) T1s)$" "$T/cl2.log" && ok ||
+	bad "the closing line of a resumed run (T1s $a then $b in the summary): $(cat "$T/cl2.log")"
+
 # the watchdog's stop: failed, and a resume from its last checkpoint stops the same way
 WD=(--set watchdog.on_defect=stop --set observers=[] --set forces.1.zeta=0.35 --set stages.0.until=50 --set checkpoint.every=20)
 $V run $S/configs/quickstart.yaml -o "$T/wd" -q "${WD[@]}" >"$T/wd.log" 2>&1

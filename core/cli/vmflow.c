@@ -532,19 +532,23 @@ static int cmd_run(args *a, int mode)
 	d.echo = stderr;
 	d.echo_clear = o.progress;
 	vm_ctx *ctx = vm_run_ctx(r);
-	long s0 = ctx->step;
+	long s0 = ctx->step, n0 = ctx->t1_count;
 	double w0 = vm_now();
 	int er = vm_run_execute(r, &d);
 	double wall = vm_now() - w0;
 	/* the steps' pace is the stepping's: the watchdog's replay is said apart */
 	double replay = vm_run_timing_get(r)->replay, stepping = wall - replay;
 	long steps = ctx->step - s0;
-	char rp[96] = "";
+	char rp[96] = "", pace[48] = "no steps";
 	if (replay > 0)
 		snprintf(rp, sizeof rp, ", %.2f s of them the watchdog's replay", replay);
-	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%.0f steps/s, %ld T1s)\n",
+	if (steps > 0 && stepping > 0) /* (no pace where nothing was stepped: not a 0) */
+		snprintf(pace, sizeof pace, "%.0f steps/s", steps / stepping);
+	/* this invocation's steps, time and T1s; a resumed run's counts before it are the
+	 * checkpoint's (summary.json has the run's) */
+	fprintf(stderr, "vmflow: %s at t = %g after %ld steps in %.2f s%s (%s, %ld T1s)\n",
 		er || ctx->t < pl->stages[pl->nstages - 1].until ? "stopped" : "finished", ctx->t,
-		steps, wall, rp, stepping > 0 ? steps / stepping : 0, ctx->t1_count);
+		steps, wall, rp, pace, ctx->t1_count - n0);
 	say_outputs(outdir, vm_run_kept_last_good(r));
 	vm_run_free(r);
 	rc = er == VM_EINTERRUPT ? 130 : er ? 1 : 0;
