@@ -200,6 +200,12 @@ b=$(sed -n 's/.*"t1_count": \([0-9]*\).*/\1/p' "$T/cl/summary.json")
 [ -n "$a" ] && [ "$a" -gt 0 ] && grep -q "after 1000 steps in .* steps/s, $((b - a)) T1s)$" "$T/cl2.log" && ok ||
 	bad "the closing line of a resumed run (T1s $a then $b in the summary): $(cat "$T/cl2.log")"
 
+# a run that took no steps measured no pace: null with its reason, not 0, in the summary
+# and in the closing line
+$V run "$S/configs/quickstart.yaml" -o "$T/z0" --max-steps 0 --set observers=[] >"$T/z0.log" 2>&1
+grep -q '"steps_per_second": null' "$T/z0/summary.json" && grep -q '"steps_per_second_reason": "no steps taken"' "$T/z0/summary.json" &&
+	grep -q "after 0 steps in .* (no steps, 0 T1s)$" "$T/z0.log" && ok || bad "a run of no steps: $(cat "$T/z0.log" "$T/z0/summary.json")"
+
 # the watchdog's stop: failed, and a resume from its last checkpoint stops the same way
 WD=(--set watchdog.on_defect=stop --set observers=[] --set forces.1.zeta=0.35 --set stages.0.until=50 --set checkpoint.every=20)
 $V run $S/configs/quickstart.yaml -o "$T/wd" -q "${WD[@]}" >"$T/wd.log" 2>&1

@@ -322,7 +322,12 @@ static int write_summary(vm_run *r, const char *status, char *msg, int len)
 	vm_summary_put_num(&r->sum, "t1_count", (double)r->ctx.t1_count);
 	vm_summary_put_num(&r->sum, "wall_seconds", wall);
 	vm_summary_put_num(&r->sum, "replay_seconds", replay);
-	vm_summary_put_num(&r->sum, "steps_per_second", stepping > 0 ? r->ctx.step / stepping : 0);
+	if (stepping > 0 && r->ctx.step > 0)
+		vm_summary_put_num(&r->sum, "steps_per_second", r->ctx.step / stepping);
+	else /* no pace was measured: not a 0 */
+		vm_summary_put_null(&r->sum, "steps_per_second",
+				    r->ctx.step > 0 ? "no wall time measured for the stepping"
+						    : "no steps taken");
 	vm_summary_put_num(&r->sum, "cells", r->m->nc);
 	vm_summary_put_num(&r->sum, "vertices", r->m->nv);
 	FILE *f = vm_outdir_create(r->out, "summary.json", msg, len);
