@@ -1,7 +1,9 @@
 /* log: one CSV row per sample in log.csv: time, step, stage, energy, T1 count, T1 rate (per
  * unit time since the previous row), the mean
  * x velocity and the rms speed of the free vertices (a glance at the net flow), steps per
- * second since the previous sample, wall-clock seconds since the observer started. */
+ * second since the previous sample, wall-clock seconds since the observer started (in this
+ * invocation: a resumed run's column starts again from 0). The first row's rate and pace,
+ * with no interval before them, are empty cells: not measured. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -76,14 +78,23 @@ static int sample(void *s_, vm_ctx *ctx, const vm_sampling *smp)
 		vx /= n;
 		v2 = sqrt(v2 / n);
 	}
-	/* T1s per unit time since the previous sample */
-	double rate = ctx->t > s->t_prev ? (ctx->t1_count - s->t1_prev) / (ctx->t - s->t_prev) : 0;
+	/* T1s per unit time since the previous sample; at the first sample (no interval yet)
+	 * neither it nor the pace is measured: empty cells (a null), not 0 */
+	int rated = ctx->t > s->t_prev, paced = w > s->wall_prev && ctx->step > s->step_prev;
+	double rate = rated ? (ctx->t1_count - s->t1_prev) / (ctx->t - s->t_prev) : 0;
 	s->t1_prev = ctx->t1_count;
 	s->t_prev = ctx->t;
-	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,%.6g,%.9g,%.9g", ctx->t, ctx->step, ctx->stage_name,
-		ctx->energy, ctx->t1_count, rate, vx, v2);
-	if (s->timing)
-		fprintf(s->f, ",%.6g,%.6g", sps, w - s->wall0);
+	fprintf(s->f, "%.10g,%ld,%s,%.17g,%ld,", ctx->t, ctx->step, ctx->stage_name, ctx->energy,
+		ctx->t1_count);
+	if (rated)
+		fprintf(s->f, "%.6g", rate);
+	fprintf(s->f, ",%.9g,%.9g", vx, v2);
+	if (s->timing) {
+		fputc(',', s->f);
+		if (paced)
+			fprintf(s->f, "%.6g", sps);
+		fprintf(s->f, ",%.6g", w - s->wall0);
+	}
 	fputc('\n', s->f);
 	s->wall_prev = w;
 	s->step_prev = ctx->step;
@@ -132,7 +143,7 @@ static const vm_plugin desc = {
 	.kind = VM_KIND_OBSERVER,
 	.flags = VM_PLUGIN_CONTINUES, /* its state is its files' bookkeeping */
 	.name = "log",
-	.doc = "log.csv: time, step, energy, T1 count, steps per second",
+	.doc = "log.csv: time, step, stage, energy, T1 count and rate, mean v_x, rms speed, steps per second, wall seconds of this invocation (empty: not measured, as the first row's rate and pace)",
 	.params = params,
 	.nparams = VM_NPARAMS(params),
 	.config_size = sizeof(cfg),
