@@ -18,14 +18,13 @@ figure not measured.
 usage: run_cost.py SWEEP_DIR [-o chart.png] [--storm 400] [--still 0.002]
 """
 import argparse
-import math
 import os
 import sys
 
 import sweep_runs
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
-from run_wall import cumulative, log_rows, run_wall  # noqa: E402
+from run_wall import cumulative, log_rows, number as fnum, run_wall  # noqa: E402
 
 
 def load(d):
@@ -37,14 +36,6 @@ def load(d):
             continue
         runs.append({"row": row, "summary": s, "log": log_rows(rd)})
     return runs
-
-
-def fnum(x):
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        return None
-    return v if math.isfinite(v) else None
 
 
 def storm_share(log, storm, still):

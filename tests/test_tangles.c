@@ -675,6 +675,18 @@ static int press_on_wall(vm_mesh *m, int top)
  * count. Here two plain T1s of junctions pressed onto the wall lines, one at each wall,
  * each with a new vertex past its wall; then a vertex planted past a wall that no T1
  * moved, which confine_at (rightly) leaves: the one difference from confine, seen. */
+/* two copies of m, each with a ctx of its own (ctx's, on that copy): what confine and
+ * confine_at are compared on */
+static void two_copies(const vm_mesh *m, const vm_ctx *ctx, vm_mesh **a, vm_ctx *ca, vm_mesh **b,
+		       vm_ctx *cb)
+{
+	ck_assert_int_eq(vm_mesh_copy(a, m), VM_OK);
+	ck_assert_int_eq(vm_mesh_copy(b, m), VM_OK);
+	*ca = *cb = *ctx;
+	ca->mesh = *a;
+	cb->mesh = *b;
+}
+
 START_TEST(confine_at_holds_what_the_t1s_moved)
 {
 	th_run t;
@@ -706,11 +718,8 @@ START_TEST(confine_at_holds_what_the_t1s_moved)
 		moved[4 + k] = moved[k];
 	for (int twice = 0; twice < 2; twice++) {
 		vm_mesh *full, *at;
-		ck_assert_int_eq(vm_mesh_copy(&full, m), VM_OK);
-		ck_assert_int_eq(vm_mesh_copy(&at, m), VM_OK);
-		vm_ctx cf = *t.ctx, ca = *t.ctx;
-		cf.mesh = full;
-		ca.mesh = at;
+		vm_ctx cf, ca;
+		two_copies(m, t.ctx, &full, &cf, &at, &ca);
 		ck_assert_int_eq(p->confine(st, &cf, 0), 2);
 		ck_assert_int_eq(p->confine_at(st, &ca, moved, twice ? 8 : 4), 2);
 		ck_assert_mem_eq(full->x, at->x, 2 * (size_t)m->nv * sizeof(double));
@@ -733,11 +742,8 @@ START_TEST(confine_at_holds_what_the_t1s_moved)
 	ck_assert_int_ge(w, 0);
 	m->x[2 * w + 1] = -0.001;
 	vm_mesh *full, *at;
-	ck_assert_int_eq(vm_mesh_copy(&full, m), VM_OK);
-	ck_assert_int_eq(vm_mesh_copy(&at, m), VM_OK);
-	vm_ctx cf = *t.ctx, ca = *t.ctx;
-	cf.mesh = full;
-	ca.mesh = at;
+	vm_ctx cf, ca;
+	two_copies(m, t.ctx, &full, &cf, &at, &ca);
 	ck_assert_int_eq(p->confine(st, &cf, 0), 3);
 	ck_assert_int_eq(p->confine_at(st, &ca, moved, 4), 2);
 	int diff = 0;

@@ -23,7 +23,8 @@ def log_rows(run):
         return []
 
 
-def _num(x):
+def number(x):
+    """x as a finite float, else None (a null, an empty cell, a NaN)"""
     try:
         v = float(x)
     except (TypeError, ValueError):
@@ -34,7 +35,7 @@ def _num(x):
 def invocations(rows):
     """each invocation's last wall_seconds in a run's log rows (the column restarts at
     each resume)"""
-    walls = [w for w in (_num(r.get("wall_seconds")) for r in rows) if w is not None]
+    walls = [w for w in (number(r.get("wall_seconds")) for r in rows) if w is not None]
     ends = [a for a, b in zip(walls, walls[1:]) if b < a]
     return ends + walls[-1:]
 
@@ -45,7 +46,7 @@ def cumulative(rows):
     rows, so a lower bound past the first resume)"""
     out, offset, prev, inv = [], 0.0, None, 0
     for r in rows:
-        t, w = _num(r.get("time")), _num(r.get("wall_seconds"))
+        t, w = number(r.get("time")), number(r.get("wall_seconds"))
         if t is None or w is None:
             continue
         if prev is not None and w < prev:
@@ -59,7 +60,7 @@ def cumulative(rows):
 def run_wall(summary, rows):
     """(seconds or None, 1 if a lower bound from log.csv) for a finished run's summary
     (a dict) and its log rows"""
-    w = _num(summary.get("wall_seconds"))
+    w = number(summary.get("wall_seconds"))
     ends = invocations(rows)
     if len(ends) > 1 and (w is None or w < sum(ends)):
         return sum(ends), 1

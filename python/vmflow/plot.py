@@ -549,15 +549,18 @@ def sweep_values(runs, x, y="msd_beta", group=(), ax=None, absolute=False, warn=
         if not isinstance(v, (int, float)) or isinstance(v, bool) or v != v:
             if warn:
                 why = r.summary.get(y + "_reason")
-                warn("leaving out %s: %s is %s" % (
-                    r.folder, y, ("null (%s)" % why if why else "null") if y in r.summary and v is None
-                    else "not in its summary" if y not in r.summary else repr(v)))
+                if y not in r.summary:
+                    what = "not in its summary"
+                elif v is None:
+                    what = "null (%s)" % why if why else "null"
+                else:
+                    what = repr(v)
+                warn("leaving out %s: %s is %s" % (r.folder, y, what))
             continue
-        if isinstance(v, (int, float)):
-            v = abs(v) if absolute else v
-            key = tuple(r.col(c) for c in group)
-            by[key][_x(r, x)].append(v)
-            still[key][_x(r, x)].append(r.summary.get("classification") == "non-motile")
+        v = abs(v) if absolute else v
+        key = tuple(r.col(c) for c in group)
+        by[key][_x(r, x)].append(v)
+        still[key][_x(r, x)].append(r.summary.get("classification") == "non-motile")
     if not by:
         raise Error("no run has a numeric summary value %s: nothing to plot" % y)
     marked = False
