@@ -276,6 +276,30 @@ if [ "$(nproc)" -ge 2 ]; then
 	wait_for 60 "the capped campaign to stop" kgone
 fi
 
+# A sweep whose runs are all finished holds no core: on two cores, a queue of a done sweep
+# (capped at one core), then two of three long runs each, gives the first of those both
+# cores (it was given one, while the done sweep's Snakemake collected, and the third
+# sweep the other)
+if [ "$(nproc)" -ge 2 ]; then
+	D=$T/done_first
+	sed 's/values: \[0.06, 0.11, 0.16\]/values: [0.07, 0.12, 0.17]/' "$T/sweeps/tiny_d.yaml" >"$T/sweeps/tiny_d2.yaml"
+	"$B/vmflow" sweep expand "$T/sweeps/tiny_b.yaml" -o "$D/tiny_b" >/dev/null 2>&1 && cp "$T/sweeps/tiny_b.yaml" "$D/tiny_b/campaign.sweep.yaml" &&
+		"$B/vmflow" sweep expand "$T/sweeps/tiny_d.yaml" -o "$D/tiny_d" >/dev/null 2>&1 && cp "$T/sweeps/tiny_d.yaml" "$D/tiny_d/campaign.sweep.yaml" && ok || bad "expand for the done sweep"
+	$CS start "$D" "$T/sweeps/tiny_b.yaml" >"$T/done1.log" 2>&1 && ok || { bad "start of tiny_b alone"; cat "$T/done1.log"; }
+	pgd=$(cat "$D/campaign.pid")
+	dgone() { ! ps -o stat= -g "$pgd" | grep -qv '^Z'; }
+	wait_for 300 "tiny_b alone to finish" dgone
+	[ -f "$(ls -d "$D"/tiny_b/runs/*/ | head -1)summary.json" ] && ok || bad "tiny_b not finished: $(ls "$D"/tiny_b/runs/*)"
+	echo 1 >"$D/tiny_b/campaign.cores"
+	env VMFLOW_CAMPAIGN_CORES=2 VMFLOW_CAMPAIGN_LOOK=2 $CS start "$D" "$T/sweeps/tiny_d.yaml" "$T/sweeps/tiny_d2.yaml" >"$T/done2.log" 2>&1 && ok || { bad "start after the done sweep"; cat "$T/done2.log"; }
+	pgd=$(cat "$D/campaign.pid")
+	dgoing() { [ "$(ps -o args= -g "$pgd" | grep -F -- "/bin/vmflow run " | grep -cF -- "$D/tiny_d/runs/")" -ge 2 ]; }
+	wait_for 300 "tiny_d to run two runs after the done tiny_b" dgoing && ok
+	grep -q "tiny_d: running with .* (on 2 core(s)" "$D/campaign.log" && ! grep -q "tiny_d2: running with" "$D/campaign.log" && ok || bad "tiny_d not given both cores after a done sweep: $(grep campaign.sh "$D/campaign.log")"
+	$CS stop "$D" >/dev/null && ok || bad "stop of the campaign after the done sweep"
+	wait_for 60 "the campaign after the done sweep to stop" dgone
+fi
+
 # DIR/SWEEP/campaign.first: the runs it names go first (Snakemake's --prioritize); a name
 # that is not a run of the sweep is said and ignored. On one core the runs go one by one:
 # the one named finishes before every other (Snakemake's own order varies from call to

@@ -251,7 +251,14 @@ EOF
 					--cores "$free" --keep-going --rerun-incomplete "$@" -d "$dir/$name" ||
 					echo "campaign.sh: $name: snakemake exited $?"
 					echo "campaign.sh: $name: ended ($(date -u))") &
-				lanes="$lanes$! $free - $free $name$nl"
+				# until its runs go, it counts as using the cores it was given, or as many
+				# as it has runs left to go if fewer: a sweep whose runs are all finished
+				# (only its collect and plot left) holds no core from the next sweep
+				all=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name pipeline.yaml | wc -l)
+				fin=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name summary.json | wc -l)
+				left=$((all - fin))
+				[ "$left" -gt "$free" ] && left=$free
+				lanes="$lanes$! $free - $left $name$nl"
 				putlanes
 				started="$started$name$nl"
 				continue
