@@ -18,7 +18,7 @@
 #                                                DEST/SWEEP/results.csv
 #
 # A run killed at any moment loses at most its checkpoint interval (the campaign sweep files
-# set one of seconds to a minute of wall time); `start` again resumes where it stopped:
+# set one of seconds to a few minutes of wall time); `start` again resumes where it stopped:
 # Snakemake skips finished runs and the Snakefile resumes checkpointed ones. The build
 # frozen is VMFLOW_BUILD_DIR (default: the build folder of this checkout). A campaign that
 # did not stop cleanly (kill -9, the machine gone) leaves Snakemake locks: `start` removes
