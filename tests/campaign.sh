@@ -276,10 +276,10 @@ if [ "$(nproc)" -ge 2 ]; then
 	wait_for 60 "the capped campaign to stop" kgone
 fi
 
-# A sweep whose runs are all finished holds no core: on two cores, a queue of a done sweep
+# A sweep whose runs are all finished takes no core: on two cores, a queue of a done sweep
 # (capped at one core), then two of three long runs each, gives the first of those both
-# cores (it was given one, while the done sweep's Snakemake collected, and the third
-# sweep the other)
+# cores (it was given one: the done sweep counted its core at the look that started the
+# next, and the third sweep took the other)
 if [ "$(nproc)" -ge 2 ]; then
 	D=$T/done_first
 	sed 's/values: \[0.06, 0.11, 0.16\]/values: [0.07, 0.12, 0.17]/' "$T/sweeps/tiny_d.yaml" >"$T/sweeps/tiny_d2.yaml"

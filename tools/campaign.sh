@@ -251,11 +251,14 @@ EOF
 					--cores "$free" --keep-going --rerun-incomplete "$@" -d "$dir/$name" ||
 					echo "campaign.sh: $name: snakemake exited $?"
 					echo "campaign.sh: $name: ended ($(date -u))") &
-				# until its runs go, it counts as using the cores it was given, or as many
-				# as it has runs left to go if fewer: a sweep whose runs are all finished
-				# (only its collect and plot left) holds no core from the next sweep
+				# at the look straight after this one (no sleep between: the next sweep may
+				# start in it) it counts as using the cores it was given, or as many as it
+				# has runs left to go if fewer: a sweep whose runs are all done (only its
+				# collect and plot left) takes no core from the next sweep. A summary that
+				# says "interrupted" (a run stopped outside Snakemake) is a run left: the
+				# Snakefile moves it aside and runs it again
 				all=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name pipeline.yaml | wc -l)
-				fin=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name summary.json | wc -l)
+				fin=$(find "$name/runs" -mindepth 2 -maxdepth 2 -name summary.json -exec grep -L "\"status\": *\"interrupted\"" {} + | wc -l)
 				left=$((all - fin))
 				[ "$left" -gt "$free" ] && left=$free
 				lanes="$lanes$! $free - $left $name$nl"

@@ -3,8 +3,9 @@
 # length of its protocol: the 48 x 14 channel at zeta = 0.1 under substrate friction, Euler
 # dt = 0.01, developed to 3e5 and measured over [3e5, 6e5], 3 seeds (docs/model.md). This file
 # runs with the current build ("after"); exp1_substrate_full_before.yaml is the same sweep
-# expanded from the tree before those changes (commit 7ef78a1) with that tree's build. About
-# 1.5 core-hours a run (6e7 steps).
+# expanded from the tree before those changes (commit 7ef78a1) with that tree's build. A run
+# (6e7 steps) took 9,098-11,331 s here after (at nice 19, two at a time), at least 4,637-5,523
+# s before (docs/study.md's campaign table).
 #   vmflow sweep expand configs/study/campaign/exp1_substrate_full.yaml -o CAMPAIGN/exp1_substrate_full
 vmflow_sweep: 1
 base: ../../channel_internal.yaml

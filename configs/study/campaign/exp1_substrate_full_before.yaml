@@ -4,8 +4,9 @@
 # dt = 0.01, developed to 3e5 and measured over [3e5, 6e5], 3 seeds (docs/model.md). This file
 # is the "before" half: the same sweep as exp1_substrate_full.yaml, expanded in the campaign
 # from a checkout of commit 7ef78a1 (the parent of 8f10667, before those changes; its
-# channel_internal.yaml lets a run go on past a defect) with that commit's build. About
-# 1.5 core-hours a run (6e7 steps).
+# channel_internal.yaml lets a run go on past a defect) with that commit's build. A run
+# (6e7 steps) took at least 4,637-5,523 s here (docs/study.md's campaign table: that build
+# records only its last invocation's time).
 #   vmflow sweep expand configs/study/campaign/exp1_substrate_full_before.yaml -o CAMPAIGN/exp1_substrate_full_before
 vmflow_sweep: 1
 base: ../../channel_internal.yaml
