@@ -206,7 +206,10 @@ EOF
 		bad "after the stop, not tiny_c then tiny_c_mid: $(sincelog | grep 'campaign.sh')"
 	# (Snakemake takes a sweep's runs in its own order: tiny_c_mid's stopped run may wait
 	# behind another, kept as it was, never begun again from its start)
-	ps -o args= -g "$pgf" | grep -q -- "--resume $F/tiny_c/runs/len=long_seed=1 " && ok || bad "tiny_c's long run not resumed: $(ps -o args= -g "$pgf" | grep 'vmflow run')"
+	# (tiny_c_mid may start in the look that starts tiny_c, before tiny_c's Snakemake has
+	# started its run: waited for)
+	resumed() { ps -o args= -g "$pgf" | grep -q -- "--resume $F/tiny_c/runs/len=long_seed=1 "; }
+	wait_for 120 "tiny_c's long run to be resumed" resumed && ok || bad "tiny_c's long run not resumed: $(ps -o args= -g "$pgf" | grep 'vmflow run')"
 	for r in $was; do
 		ps -o args= -g "$pgf" | grep -q -- "-o $r --overwrite" && bad "$r begun again from its start" || ok
 	done
