@@ -7,8 +7,9 @@ Each row runs BUILD/vmflow_bench with the bench row's settings from its develope
 (DIR: $VMFLOW_SCENES, else BUILD/scenes; bench/make_scenes.sh makes them), no warm-up,
 under valgrind's callgrind, and prints per step: the checks, the step, their share, and
 the looks' share of the checks. The checks are the inclusive counts of may_have_turned
-(the turn-over looks), turned_over, unsound_cells (with cell_quick_sound and
-vm_cell_defect), undo_save and t1_kept less its done hook (the dissipation's, not a
+(the turn-over looks), turned_over, unsound_cells (with cell_quick_sound or cell_margin,
+and vm_cell_defect), undo_save, cells_simple (a look's cells known simple, cell_margin
+where one is not known yet) and t1_kept less its done hook (the dissipation's, not a
 check); the step is vm_run_advance. t1.c keeps those functions out of line (T1_CHECK) so
 that the counts are theirs. Instruction counts do not depend on the machine's load:
 this is the method of docs/physics.md's "What the checks cost". --keep DIR keeps the
@@ -38,9 +39,10 @@ ROWS = [  # name, label, config, sets, state, steps
     ("substrate-euler", "substrate channel, Euler 0.01", "configs/channel_substrate.yaml", [],
      "channel48x14_substrate_t2000.json", 1500),
 ]
-CHECKS = ("may_have_turned", "turned_over", "unsound_cells", "undo_save", "t1_kept")
+CHECKS = ("may_have_turned", "turned_over", "unsound_cells", "undo_save", "t1_kept",
+          "cells_simple")
 # what t1_kept calls that is part of the checks (the rest is its done hook)
-KEPT_OWN = ("due_mark_t1", "list_mark_t1", "scan_mark_t1")
+KEPT_OWN = ("due_mark_t1", "list_mark_t1", "scan_mark_t1", "cells_renew")
 
 
 def counts(out):

@@ -747,7 +747,7 @@ START_TEST(look_gap_is_no_more_than_half_the_nearest_pair)
 		vm_rng_seed(&r, 40 + round);
 		vm_mesh_perturb(m, 0.1 + 0.05 * round, &r);
 		double to = round % 2 ? 0.75 : 1.3;
-		vm_t1_list lst = {.skin = 0.05};
+		vm_t1_list lst = {.skin = 0.05, .no_cert = 1}; /* the looks themselves */
 		vm_t1_pass_listed(m, &lst, INFINITY, 1e-6, 2e-6, to, NULL, NULL, NULL, NULL, NULL);
 		ck_assert_int_eq(lst.ne, m->ne);
 		for (int e = 0; e < m->ne; e++) {
@@ -783,7 +783,7 @@ START_TEST(skipped_looks_stay_bounds_through_t1s)
 		vm_rng r;
 		vm_rng_seed(&r, 31 + round);
 		vm_mesh_perturb(m, 0.15, &r);
-		vm_t1_list lst = {.skin = 0.05};
+		vm_t1_list lst = {.skin = 0.05, .no_cert = 1}; /* the looks themselves */
 		double moved = INFINITY, th = 0.3, to = 1.0, nl = 0.6;
 		double *phase = malloc(m->nv * sizeof(double));
 		for (int i = 0; i < m->nv; i++)
@@ -810,6 +810,106 @@ START_TEST(skipped_looks_stay_bounds_through_t1s)
 	}
 	ck_assert_msg(t1s > 50 && checked > 5000, "%ld T1s, %ld skippable looks checked", t1s,
 		      checked);
+}
+END_TEST
+
+/* A cell the listed pass knows simple (cert[c] above its total: its vertices have moved
+ * less than its margin since) is simple, and the looks it puts off change nothing: a
+ * jostled tissue whose vertices circle (cells crossed before a pass at many steps), T1s
+ * back and forth, threshold 0.1, new length 0.12, turnover 0.45. After every pass each
+ * known cell is sound; one whose time was set in the pass, or whose list a T1 changed,
+ * is known for no more than its margin now (vm_t1_cell_margin); a look put off by its
+ * cells (seen NaN) is put off no later than either is known; and the pass gives the full
+ * pass's T1s, to the bit (the full pass looks at every junction). Fails if a T1 left its
+ * four cells' times as they were (tried: at step 41 a T1's cell, with no margin, is known
+ * for 0.004 more), or did not bring the looks put off by them forward to their new times
+ * (tried: at step 66 of the third round a junction is put off past its cell's time). */
+START_TEST(cells_known_simple_stay_simple)
+{
+	long known = 0, crossed_steps = 0, t1s = 0, held = 0, fresh = 0;
+	for (int round = 0; round < 3; round++) {
+		vm_mesh *m = lattice(8, 8, 1), *ref;
+		vm_rng r;
+		vm_rng_seed(&r, 71 + round);
+		vm_mesh_perturb(m, 0.2, &r);
+		ck_assert_int_eq(vm_mesh_copy(&ref, m), VM_OK);
+		vm_t1_list lst = {.skin = 0.05};
+		double moved = INFINITY, th = 0.1, to = 0.45, nl = 0.12;
+		double *phase = malloc(m->nv * sizeof(double));
+		for (int i = 0; i < m->nv; i++)
+			phase[i] = 2 * M_PI * vm_rng_uniform(&r);
+		for (int step = 0; step < 300; step++) {
+			int crossed = 0;
+			for (int c = 0; c < ref->nc; c++)
+				crossed += vm_cell_defect(ref, c, NULL, NULL, NULL) != VM_CELL_SOUND;
+			crossed_steps += crossed > 0;
+			/* the cells' lists and times before the pass */
+			int *was_nv = malloc(m->nc * sizeof(int)), *was_v = malloc(m->nc * 64 * sizeof(int));
+			double *was_cert = malloc(m->nc * sizeof(double));
+			for (int c = 0; c < m->nc; c++) {
+				was_nv[c] = m->cell_nv[c];
+				memcpy(was_v + 64 * c, vm_cell_verts(m, c), m->cell_nv[c] * sizeof(int));
+				was_cert[c] = lst.cert ? lst.cert[c] : -INFINITY;
+			}
+			int n = vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL, NULL,
+						  NULL);
+			ck_assert_int_eq(vm_t1_pass(ref, th, nl, to, NULL, NULL, NULL, NULL, NULL), n);
+			ck_assert_mem_eq(m->x, ref->x, 2 * (size_t)m->nv * sizeof(double));
+			ck_assert_mem_eq(m->edge, ref->edge, 2 * (size_t)m->ne * sizeof(int));
+			t1s += n;
+			for (int c = 0; c < m->nc; c++) {
+				if (!(lst.cert[c] > lst.total))
+					continue;
+				ck_assert_msg(vm_cell_defect(m, c, NULL, NULL, NULL) == VM_CELL_SOUND,
+					      "round %d, step %d: cell %d known simple until %g (total "
+					      "%g) is not", round, step, c, lst.cert[c], lst.total);
+				known++;
+				/* a time set in this pass, or a cell a T1 changed: its margin now */
+				int changed = was_nv[c] != m->cell_nv[c] ||
+					      memcmp(was_v + 64 * c, vm_cell_verts(m, c),
+						     m->cell_nv[c] * sizeof(int));
+				if (changed || lst.cert[c] != was_cert[c]) {
+					double d = vm_t1_cell_margin(m, c);
+					ck_assert_msg(lst.cert[c] - lst.total <= d + 1e-12, "round %d, "
+						      "step %d: cell %d%s known simple for %g more, its "
+						      "margin %g", round, step, c, changed ? " (a T1's)" :
+						      "", lst.cert[c] - lst.total, d);
+					fresh++;
+				}
+			}
+			/* a look put off by its cells: by no longer than either is known simple */
+			for (int e = 0; e < m->ne; e++) {
+				if (!(isnan(lst.seen[e]) && lst.due[e] > lst.total))
+					continue;
+				held++;
+				int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+				for (int i = 0; i < VM_MAXDEG; i++)
+					for (int j = 0; j < VM_MAXDEG; j++) {
+						int c = m->vcell[VM_MAXDEG * a + i];
+						if (c < 0 || c != m->vcell[VM_MAXDEG * b + j])
+							continue;
+						ck_assert_msg(lst.due[e] <= lst.cert[c], "round %d, step "
+							      "%d: junction %d put off until %g, its cell %d "
+							      "known simple until %g", round, step, e,
+							      lst.due[e], c, lst.cert[c]);
+					}
+			}
+			free(was_nv);
+			free(was_v);
+			free(was_cert);
+			moved = jostle(m, ref, phase, step, 0.05);
+			vm_mesh_wrap(m);
+			vm_mesh_wrap(ref);
+		}
+		free(phase);
+		vm_t1_list_free(&lst);
+		vm_mesh_free(m);
+		vm_mesh_free(ref);
+	}
+	ck_assert_msg(t1s > 50 && known > 5000 && fresh > 1000 && held > 5000 &&
+		      crossed_steps > 30, "%ld T1s, %ld known cells checked (%ld set in their pass), "
+		      "%ld looks put off by them, %ld steps with a crossed cell before the pass",
+		      t1s, known, fresh, held, crossed_steps);
 }
 END_TEST
 
@@ -976,7 +1076,7 @@ START_TEST(rewired_neighbours_looks_stay_bounds_whatever_lies_beyond)
 		vm_rng r;
 		vm_rng_seed(&r, 51 + round);
 		vm_mesh_perturb(m, 0.3, &r);
-		vm_t1_list lst = {.skin = 0.05};
+		vm_t1_list lst = {.skin = 0.05, .no_cert = 1}; /* the looks themselves */
 		double moved = INFINITY, th = 0.1, to = 0.8, nl = 0.12;
 		double *phase = malloc(m->nv * sizeof(double));
 		for (int i = 0; i < m->nv; i++)
@@ -1048,6 +1148,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_counts_each_junction_between_once);
 	tcase_add_test(tc, look_gap_is_no_more_than_half_the_nearest_pair);
 	tcase_add_test(tc, skipped_looks_stay_bounds_through_t1s);
+	tcase_add_test(tc, cells_known_simple_stay_simple);
 	tcase_add_test(tc, due_bookkeeping_is_the_walks);
 	tcase_add_test(tc, rewired_neighbours_looks_stay_bounds_whatever_lies_beyond);
 	tcase_add_test(tc, junction_cells_count);

@@ -430,11 +430,133 @@ START_TEST(quick_look_keeps_to_cells_within_two_of_their_centre)
 }
 END_TEST
 
+/* The margin the listed T1 pass knows a cell simple by (vm_t1_cell_margin): every vertex
+ * of the cell moved by that much, in any direction, and the whole cell carried along,
+ * leaves it a simple polygon of positive area. Random star-shaped polygons of 4 to 9
+ * vertices, some with a junction of 0.01 (the study's threshold), some across a periodic
+ * edge; each moved ten ways: at random, and against the junction whose cross product
+ * about the centre is the least (each of its ends moved to shrink it the most), the
+ * others at random. The margin is found exactly where the quick look passes the cell,
+ * and is not too much to mean something: it stays below half a short junction's length,
+ * the move that turns that junction over (its ends moved towards each other by 0.6 of
+ * it leave the cell crossed where both its corners are convex). Fails if the margin were
+ * half as much again (tried: a polygon of the first ten moved by 1.5 times it is crossed),
+ * or left out the junctions' distances from the centre (tried: cr / cap is 0.05 with a
+ * junction of 0.01). */
+START_TEST(cell_margin_is_a_move_the_cell_survives)
+{
+	vm_rng r;
+	vm_rng_seed(&r, 61);
+	int known = 0, moved = 0, short_known = 0, swapped = 0;
+	for (int t = 0; t < 6000; t++) {
+		int n = 4 + t % 6, has_short = t % 3 == 0;
+		double xy[2 * 9], cx = t % 2 ? 5 : 0.3, cy = t % 5 ? 5 : 9.8;
+		for (int k = 0; k < n; k++) {
+			double th = 2 * M_PI * (k + 0.6 * (vm_rng_uniform(&r) - 0.5)) / n;
+			double rad = 0.2 + 0.8 * vm_rng_uniform(&r);
+			xy[2 * k] = cx + rad * cos(th);
+			xy[2 * k + 1] = cy + rad * sin(th);
+		}
+		if (has_short) { /* vertex 1 at 0.01 from vertex 0, on a line through it */
+			double dx = xy[2] - xy[0], dy = xy[3] - xy[1], l = hypot(dx, dy);
+			xy[2] = xy[0] + 0.01 * dx / l;
+			xy[3] = xy[1] + 0.01 * dy / l;
+		}
+		vm_mesh *m = one_cell(xy, n);
+		if (cx < 1 || cy > 9) {
+			m->box = (vm_box){10, 10, 1, 1};
+			vm_mesh_wrap(m);
+		}
+		double d = vm_t1_cell_margin(m, 0);
+		ck_assert_msg((d >= 0) == vm_t1_cell_quick_sound(m, 0), "polygon %d: margin %g, "
+			      "quick look %d", t, d, vm_t1_cell_quick_sound(m, 0));
+		if (!(d > 0)) {
+			vm_mesh_free(m);
+			continue;
+		}
+		known++;
+		/* the cell unwrapped about vertex 0, and its centre */
+		double u[2 * 9], p[2] = {0, 0};
+		for (int k = 0; k < n; k++) {
+			double dk[2];
+			vm_box_delta(&m->box, m->x, m->x + 2 * k, dk);
+			u[2 * k] = m->x[0] + dk[0];
+			u[2 * k + 1] = m->x[1] + dk[1];
+			p[0] += u[2 * k] / n;
+			p[1] += u[2 * k + 1] / n;
+		}
+		if (has_short) {
+			short_known++;
+			ck_assert_msg(d < 0.005, "polygon %d: margin %g with a junction of 0.01", t, d);
+		}
+		/* the junction of least cross product about p: k0 -> k0 + 1 */
+		int k0 = 0;
+		double least = INFINITY;
+		for (int k = 0; k < n; k++) {
+			const double *a = u + 2 * k, *b = u + 2 * ((k + 1) % n);
+			double cr = (a[0] - p[0]) * (b[1] - p[1]) - (a[1] - p[1]) * (b[0] - p[0]);
+			if (cr < least) {
+				least = cr;
+				k0 = k;
+			}
+		}
+		for (int way = 0; way < 10; way++) {
+			vm_mesh *w;
+			ck_assert_int_eq(vm_mesh_copy(&w, m), VM_OK);
+			double tx = 0.3 * (vm_rng_uniform(&r) - 0.5), ty = 0.3 * (vm_rng_uniform(&r) - 0.5);
+			for (int k = 0; k < n; k++) {
+				double a = 2 * M_PI * vm_rng_uniform(&r), mx = cos(a), my = sin(a);
+				int k1 = (k0 + 1) % n;
+				if (way >= 5 && (k == k0 || k == k1)) {
+					/* s = u_k0 - p, t = u_k1 - p: s moved by -d (t_y, -t_x) / |t|, t by
+					 * -d (-s_y, s_x) / |s|: the cross product shrinks by d (|s| + |t|) */
+					const double *o = u + 2 * (k == k0 ? k1 : k0);
+					double ox = o[0] - p[0], oy = o[1] - p[1], ol = hypot(ox, oy);
+					mx = k == k0 ? -oy / ol : oy / ol;
+					my = k == k0 ? ox / ol : -ox / ol;
+				}
+				w->x[2 * k] += d * mx + tx;
+				w->x[2 * k + 1] += d * my + ty;
+			}
+			vm_mesh_wrap(w);
+			ck_assert_msg(vm_cell_defect(w, 0, NULL, NULL, NULL) == VM_CELL_SOUND,
+				      "polygon %d (%d vertices%s), margin %g, moved the %s way: "
+				      "not simple", t, n, has_short ? ", a short junction" : "", d,
+				      way >= 5 ? "worst" : "random");
+			moved++;
+			vm_mesh_free(w);
+		}
+		const double *vp = u + 2 * (n - 1), *v2 = u + 4;
+		if (has_short && vm_orient(vp, u, u + 2) > 0 && vm_orient(u, u + 2, v2) > 0) {
+			/* the short junction's ends towards each other, 0.6 of it: at two convex
+			 * corners its neighbours then cross */
+			swapped++;
+			vm_mesh *w;
+			ck_assert_int_eq(vm_mesh_copy(&w, m), VM_OK);
+			double dx = u[2] - u[0], dy = u[3] - u[1];
+			w->x[0] += 0.6 * dx;
+			w->x[1] += 0.6 * dy;
+			w->x[2] -= 0.6 * dx;
+			w->x[3] -= 0.6 * dy;
+			vm_mesh_wrap(w);
+			ck_assert_int_ne(vm_cell_defect(w, 0, NULL, NULL, NULL), VM_CELL_SOUND);
+			vm_mesh_free(w);
+		}
+		vm_mesh_free(m);
+	}
+	ck_assert_msg(known > 3000 && short_known > 800 && swapped > 400, "%d cells with a "
+		      "margin, %d of them with a short junction (%d at two convex corners)", known,
+		      short_known, swapped);
+	ck_assert_int_eq(moved, 10 * known);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("soundness");
 	TCase *tc = tcase_create("soundness");
 	tcase_add_test(tc, a_lattice_is_sound);
+	tcase_add_test(tc, cell_margin_is_a_move_the_cell_survives);
 	tcase_add_test(tc, indices_name_the_index);
 	tcase_add_test(tc, values_name_the_vertex);
 	tcase_add_test(tc, topology_names_the_cell);

@@ -1979,6 +1979,7 @@ START_TEST(common_translation_makes_no_look_due)
 		    "stages: [{name: carried, until: 1}]\n",
 		NULL);
 	int rc = vm_run_begin(t.run, &t.d);
+	t.run->t1list.no_cert = 1; /* the looks themselves, not the cells known simple */
 	long looks = -1;
 	for (int k = 0; !rc; k++) {
 		rc = vm_run_advance(t.run, &t.d);

@@ -86,6 +86,13 @@ typedef struct vm_t1_list {
 	double *scan_len2, *scan_gap;
 	uint32_t *dirty, stamp;
 	int scan_ne, scan_nv;
+	/* cell c is a simple polygon while total < cert[c] (its vertices have moved less
+	 * than the margin its star-shaped test left): no junction of it has turned over, and
+	 * their looks are not made. -INFINITY: not known. */
+	double *cert;
+	int cert_nc;
+	int no_cert; /* 1: no cell is ever known simple, every look made as its gap says (the
+		      * tests of the looks' gaps) */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

@@ -330,6 +330,9 @@ static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
 #endif
 }
 
+/* the most a cell's margin counts (cell_star): what bounds d^2 by cap d */
+#define T1_MARGIN_CAP 0.1
+
 /* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, star-shaped
  * from the mean of its vertices p (every junction seen counter-clockwise from p by more
  * than VM_CROSS_EPS, and wound once about it) and within 2 of p? Then its junctions cut
@@ -340,13 +343,16 @@ static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
  * Its area, the sum of the n triangles' about p, is more than n VM_CROSS_EPS / 2, where
  * its shoelace sum is off by less than n 1e-14: positive there too. A convex cell is
  * star-shaped from p; so are most of a T1's cells that are not convex (a corner bent in):
- * vm_cell_defect, all pairs of junctions, is asked about the others only. */
-static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
+ * vm_cell_defect, all pairs of junctions, is asked about the others only. With margin,
+ * also how far its vertices may move (below): the same tests, the same answer. */
+static inline __attribute__((always_inline)) double cell_star(const vm_mesh *m,
+							      const vm_vbox *vb, int c,
+							      int margin)
 {
 	int n = m->cell_nv[c];
 	double rel[2 * 32];
 	if (n < 3 || n > 32)
-		return 0;
+		return -1;
 	/* vm_cell_unwrap's sums of vm_box_delta, a vertex to a vector op (vm_vbox_delta: the
 	 * same shifts, a zero's sign aside, which no compare below sees) */
 	const int *cv = vm_cell_verts(m, c);
@@ -365,17 +371,55 @@ static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
 	 * the differences (a rounded difference is monotonic in its operand) */
 	vm_v2d dlo = lo - p, dhi = hi - p;
 	if (!(dlo[0] > -2 && dlo[1] > -2 && dhi[0] < 2 && dhi[1] < 2))
-		return 0;
+		return -1;
 	vm_v2d s = R[n - 1] - p;
 	int up = 0;
+	double dmin = T1_MARGIN_CAP, rs = sqrt(s[0] * s[0] + s[1] * s[1]);
 	for (int k = 0; k < n; k++) {
 		vm_v2d t = R[k] - p;
-		if (!(s[0] * t[1] - s[1] * t[0] > VM_CROSS_EPS))
-			return 0;
+		double cr = s[0] * t[1] - s[1] * t[0];
+		if (!(cr > VM_CROSS_EPS))
+			return -1;
 		up += s[1] < 0 && t[1] >= 0;
+		if (margin) {
+			double rt = sqrt(t[0] * t[0] + t[1] * t[1]);
+			double dk = (cr - 1e-12) / (rs + rt + T1_MARGIN_CAP);
+			dmin = dk < dmin ? dk : dmin;
+			rs = rt;
+		}
 		s = t;
 	}
-	return up == 1;
+	if (up != 1)
+		return -1;
+	if (!margin)
+		return 1;
+	/* Moves of at most d each (less a common translation, p carried with it) change the
+	 * cross product cr of a junction's ends s and t about p by at most d (|s| + |t|) +
+	 * d^2 <= d (|s| + |t| + cap) for d <= cap: while that is below cr, less 1e-12 for
+	 * round-off, every one stays positive, so the turn about p stays wound once (it
+	 * changes continuously, by sectors of less than a half turn each) and the cell
+	 * star-shaped from p: simple. And within 2 of p, as above, so that no rounding puts a
+	 * crossing where there is none. */
+	double ext = -dlo[0];
+	ext = -dlo[1] > ext ? -dlo[1] : ext;
+	ext = dhi[0] > ext ? dhi[0] : ext;
+	ext = dhi[1] > ext ? dhi[1] : ext;
+	double d = 2 - ext < dmin ? 2 - ext : dmin;
+	d -= 1e-9;
+	return d > 0 ? d : 0;
+}
+
+static int cell_quick_sound(const vm_mesh *m, const vm_vbox *vb, int c)
+{
+	return cell_star(m, vb, c, 0) > 0;
+}
+
+/* ... and how far every vertex of the quick sound cell c may move (relative to a common
+ * translation) while it stays a simple polygon: >= 0 (0: not far enough to count), or
+ * -1 if it is not quick sound (nothing known) */
+static double cell_margin(const vm_mesh *m, const vm_vbox *vb, int c)
+{
+	return cell_star(m, vb, c, 1);
 }
 
 int vm_t1_cell_quick_sound(const vm_mesh *m, int c)
@@ -384,15 +428,26 @@ int vm_t1_cell_quick_sound(const vm_mesh *m, int c)
 	return cell_quick_sound(m, &vb, c);
 }
 
-/* how many of the T1's four cells are not simple polygons of positive area */
-T1_CHECK static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc)
+double vm_t1_cell_margin(const vm_mesh *m, int c)
+{
+	const vm_vbox vb = vm_vbox_of(&m->box);
+	return cell_margin(m, &vb, c);
+}
+
+/* how many of the T1's four cells are not simple polygons of positive area; with mg,
+ * each cell's margin there too (cell_margin: -1 or 0 where none is known) */
+T1_CHECK static int unsound_cells(const vm_mesh *m, const vm_t1_cells *cc, double *mg)
 {
 	const int c[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	int bad = 0;
 	for (int k = 0; k < 4; k++) {
-		bad += !cell_quick_sound(m, &vb, c[k]) &&
-		       vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
+		int quick;
+		if (mg)
+			quick = (mg[k] = cell_margin(m, &vb, c[k])) >= 0;
+		else
+			quick = cell_quick_sound(m, &vb, c[k]);
+		bad += !quick && vm_cell_defect(m, c[k], NULL, NULL, NULL) != VM_CELL_SOUND;
 	}
 	return bad;
 }
@@ -472,6 +527,7 @@ typedef struct t1_rule {
 	double *calm; /* the listed pass's bounds on lengths (vm_t1_list), or NULL */
 	unsigned char *under;
 	double th, to_len; /* threshold and turnover */
+	double *cert; /* the listed pass's cells known simple (vm_t1_list), or NULL */
 } t1_rule;
 
 /* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
@@ -481,12 +537,12 @@ typedef struct t1_rule {
  * such a T1 pays for place (a pass over the mesh); one sound as it is keeps its vertices
  * as the rule put them, and the step's confine after the pass holds them. */
 static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
-			vm_t1_cells *cc, int *bad)
+			vm_t1_cells *cc, int *bad, double *mg)
 {
 	int rc = apply(m, e, r->new_len, dir, cc);
 	if (rc)
 		return rc;
-	*bad = unsound_cells(m, cc);
+	*bad = unsound_cells(m, cc, mg);
 	if (!*bad || !r->place)
 		return VM_OK;
 	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
@@ -494,7 +550,7 @@ static int apply_judged(vm_mesh *m, int e, const t1_rule *r, const double *dir,
 	if ((rc = r->place(r->vdata, m, e)) < 0)
 		return rc;
 	if (rc > 0)
-		*bad = unsound_cells(m, cc);
+		*bad = unsound_cells(m, cc, mg);
 	/* place holds every vertex of the mesh: one it moved besides a and b (an earlier
 	 * T1's, which this pass left outside the domain as the rule put it) moved by an
 	 * amount no look's bound counts, so every look is due from here on (this pass and,
@@ -666,9 +722,42 @@ static void scan_mark_t1(const vm_mesh *m, uint32_t *dirty, uint32_t stamp, int 
 	}
 }
 
+/* The four cells of a T1 changed (their lists, and a's and b's places): each is known
+ * simple anew as far as its margin in the state kept says (mg, from the soundness check
+ * that kept it; NULL: not known), and no look that its cells put off (seen NaN,
+ * cells_simple) waits past that. Every junction whose cells the T1 changed is one of
+ * theirs after it (a-b of c3 and c4, a1-b of c1 and c3, a-b2 of c2 and c4, the others
+ * where they were), and each junction at one of their vertices is put off no longer than
+ * the cell's new time: a look put off waits for the first of its two cells' times, and
+ * the one the T1 did not change keeps its own, so the lesser of the wait and the new
+ * time is no later than either. A look's own gap (seen a total) is due_mark_t1's. */
+T1_CHECK static void cells_renew(const vm_mesh *m, const t1_rule *r, const vm_t1_cells *cc,
+				 const double *mg)
+{
+	const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
+	for (int q = 0; q < 4; q++) {
+		int c = cl[q], n = m->cell_nv[c];
+		double until = mg && mg[q] > 0 ? r->total + mg[q] : -INFINITY, was = r->cert[c];
+		const int *cv = vm_cell_verts(m, c);
+		r->cert[c] = until;
+		/* a look c put off waits no later than c's old time: nothing to bring forward
+		 * if that has passed or the new time is no earlier */
+		if (!(was > r->total) || until >= was)
+			continue;
+		for (int k = 0; k < n; k++) {
+			const int *ve = m->vedge + VM_MAXDEG * cv[k];
+			for (int s = 0; s < VM_MAXDEG; s++) {
+				int f = ve[s];
+				if (f >= 0 && isnan(r->seen[f]) && !(r->due[f] <= until))
+					r->due[f] = until;
+			}
+		}
+	}
+}
+
 /* a T1 of junction e kept, its ends' positions before it in old */
 T1_CHECK static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm_t1_cells *cc,
-		    const double old[2][2])
+		    const double old[2][2], const double *mg)
 {
 	if (r->done)
 		r->done(r->ddata, e, cc);
@@ -678,6 +767,8 @@ T1_CHECK static void t1_kept(const t1_rule *r, const vm_mesh *m, int e, const vm
 		due_mark_t1(m, r, e, cc, old);
 	if (r->dirty)
 		scan_mark_t1(m, r->dirty, r->stamp, e);
+	if (r->cert) /* the four cells' lists and a's and b's places changed */
+		cells_renew(m, r, cc, mg);
 }
 
 
@@ -990,8 +1081,9 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
 			int rc = apply_at(m, e, r->new_len, d, f, cc);
 			if (rc)
 				return rc;
-			if (!unsound_cells(m, cc)) {
-				t1_kept(r, m, e, cc, u->x);
+			double mg[4];
+			if (!unsound_cells(m, cc, r->cert ? mg : NULL)) {
+				t1_kept(r, m, e, cc, u->x, r->cert ? mg : NULL);
 				return 1;
 			}
 			undo_apply(m, u);
@@ -1018,6 +1110,7 @@ static int t1_turned(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc, const
 static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 {
 	t1_undo u, u2;
+	double mg[4], *mgp = r->cert ? mg : NULL; /* the kept state's margins */
 	undo_save(m, e, cc, &u);
 	double dir[3][2];
 	int best = -1, fewest = 5;
@@ -1025,11 +1118,11 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 	for (int k = 0; k < 3; k++) {
 		if (k == 2 && !t1_axis(m, e, cc, dir[2]))
 			break;
-		int bad, rc = apply_judged(m, e, r, dir[k], cc, &bad);
+		int bad, rc = apply_judged(m, e, r, dir[k], cc, &bad, mgp);
 		if (rc)
 			return rc;
 		if (!bad) {
-			t1_kept(r, m, e, cc, u.x);
+			t1_kept(r, m, e, cc, u.x, mgp);
 			return 1;
 		}
 		const int cl[4] = {cc->c1, cc->c2, cc->c3, cc->c4};
@@ -1047,9 +1140,11 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 					break;
 				if ((rc = apply(m, f, r->new_len, fdir[j], &fc)))
 					return rc;
-				if (!unsound_cells(m, cc) && !unsound_cells(m, &fc)) {
-					t1_kept(r, m, e, cc, u.x);
-					t1_kept(r, m, f, &fc, u2.x);
+				double mf[4];
+				if (!unsound_cells(m, cc, mgp) &&
+				    !unsound_cells(m, &fc, mgp ? mf : NULL)) {
+					t1_kept(r, m, e, cc, u.x, mgp);
+					t1_kept(r, m, f, &fc, u2.x, mgp ? mf : NULL);
 					return 2;
 				}
 				undo_apply(m, &u2);
@@ -1070,12 +1165,12 @@ static int apply_checked(vm_mesh *m, int e, const t1_rule *r, vm_t1_cells *cc)
 		rc = t1_turned(m, e, r, cc, &u, dir[0], centre[q]);
 	if (rc)
 		return rc;
-	if (unsound_cells(m, cc) > fewest) {
+	if (unsound_cells(m, cc, NULL) > fewest) {
 		int bad;
-		rc = apply_judged(m, e, r, dir[best], cc, &bad);
+		rc = apply_judged(m, e, r, dir[best], cc, &bad, mgp);
 		if (rc)
 			return rc;
-		t1_kept(r, m, e, cc, u.x);
+		t1_kept(r, m, e, cc, u.x, mgp);
 		return 1;
 	}
 	return 0;
@@ -1104,6 +1199,7 @@ void vm_t1_list_free(vm_t1_list *l)
 	free(l->dirty);
 	free(l->calm);
 	free(l->under);
+	free(l->cert);
 	memset(l, 0, sizeof *l);
 }
 
@@ -1130,6 +1226,51 @@ static inline void calm_note(const t1_rule *r, int e, double len2)
 		r->calm[e] = r->total + 0.5 * room - 1e-9;
 		r->under[e] = 1;
 	}
+}
+
+/* Are both cells of junction e known simple polygons (r->cert), so that e has not turned
+ * over (turned_over compares junctions of one of its cells) and its look cannot change
+ * what the pass does? A cell not known is asked (cell_margin) and, if it passes, known
+ * from then on while the moves since add up to less than its margin. Degree 3 at both
+ * ends only (a look at another is none). With `ask` 0, nothing is written (the scan). */
+static inline int cells_known(const vm_mesh *m, const vm_vbox *vb, const t1_rule *r, int e,
+			      int ask, double *until)
+{
+	int a = m->edge[2 * e], b = m->edge[2 * e + 1];
+	if (m->vdeg[a] != 3 || m->vdeg[b] != 3)
+		return 0;
+	const int *ca = m->vcell + VM_MAXDEG * a, *cb = m->vcell + VM_MAXDEG * b;
+	int both = 0;
+	double u = INFINITY;
+	for (int s = 0; s < VM_MAXDEG; s++) {
+		int c = ca[s];
+		if (c < 0 || (c != cb[0] && c != cb[1] && c != cb[2]))
+			continue;
+		both++;
+		if (!(r->total < r->cert[c])) {
+			double d;
+			if (!ask || !((d = cell_margin(m, vb, c)) > 0))
+				return 0;
+			r->cert[c] = r->total + d;
+		}
+		u = r->cert[c] < u ? r->cert[c] : u;
+	}
+	if (until)
+		*until = u;
+	return both == 2;
+}
+
+/* ... asking: then e's look is put off until the first of its cells is no longer known
+ * (due[e], with seen[e] NaN: no look made, no gap noted; a T1 at either cell brings it
+ * forward to that cell's new time, t1_kept) */
+T1_CHECK static int cells_simple(const vm_mesh *m, const vm_vbox *vb, const t1_rule *r, int e)
+{
+	double until;
+	if (!cells_known(m, vb, r, e, 1, &until))
+		return 0;
+	r->due[e] = until;
+	r->seen[e] = NAN;
+	return 1;
 }
 
 /* t1_try's result for the listed junctions of word w in bits, from lane k0 on (k0 even),
@@ -1183,6 +1324,10 @@ static __attribute__((noinline)) int t1_look_apply(vm_mesh *m, const vm_vbox *vb
 						   const t1_rule *r, double len2)
 {
 	if (len2 >= r->th2) {
+		if (r->cert && !*r->blind && cells_simple(m, vb, r, e)) {
+			r->looks[1]++;
+			return 0;
+		}
 		if (r->due)
 			r->looks[0]++;
 		double gap;
@@ -1228,7 +1373,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
 			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL, NULL, 0, NULL,
-			   NULL, threshold, turnover};
+			   NULL, threshold, turnover, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -1288,6 +1433,8 @@ static void scan_words(void *arg, int item)
 				continue;
 			if (r->total < r->due[e])
 				continue; /* a look not due: t1_try skips it */
+			if (r->cert && cells_known(m, j->vb, r, e, 0, NULL))
+				continue; /* t1_try skips its look too */
 			vm_v2d d = vm_vbox_delta(j->vb, X[m->edge[2 * e + 1]] - X[m->edge[2 * e]]);
 			double len2 = d[0] * d[0] + d[1] * d[1], gap;
 			if (len2 >= r->th2 && len2 < r->to2 &&
@@ -1373,13 +1520,15 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	 * rebuild) */
 	int rules = l->threshold != threshold || l->turnover != turnover;
 	int rebuild = l->mesh != m || l->ne != m->ne || l->version != m->topo_version ||
-		      !l->near || !(l->moved < 0.999 * skin) || rules;
+		      !l->near || !(l->moved < 0.999 * skin) || rules || l->cert_nc != m->nc;
 	int count = 0;
 	if (rebuild) {
-		if (l->mesh != m || l->ne != m->ne || !l->near) {
+		if (l->mesh != m || l->ne != m->ne || !l->near || l->cert_nc != m->nc) {
 			double keep_skin = l->skin;
+			int keep_nc = l->no_cert;
 			vm_t1_list_free(l);
 			l->skin = keep_skin;
+			l->no_cert = keep_nc;
 			l->nwords = (m->ne + 63) / 64;
 			/* due, calm and under padded to whole words for calm_todo: the lanes past
 			 * the last junction say nothing (no bit of near stands for them) */
@@ -1389,9 +1538,11 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
 			l->calm = malloc(np * sizeof(double));
 			l->under = malloc(np);
-			if (!l->near || !l->due || !l->seen || !l->calm || !l->under) {
+			l->cert = malloc((size_t)(m->nc ? m->nc : 1) * sizeof(double));
+			if (!l->near || !l->due || !l->seen || !l->calm || !l->under || !l->cert) {
 				vm_t1_list_free(l);
 				l->skin = keep_skin;
+				l->no_cert = keep_nc;
 				return VM_ENOMEM;
 			}
 			for (size_t e = (size_t)m->ne; e < np; e++) {
@@ -1400,6 +1551,7 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			}
 			l->mesh = m;
 			l->ne = m->ne;
+			l->cert_nc = m->nc;
 			l->total = NAN; /* every look due */
 		}
 		/* positions or topology changed in an unknown way, or the rule (a look's gap
@@ -1411,6 +1563,8 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->seen[e] = fresh ? 0 : l->seen[e] - l->total;
 			l->calm[e] = -INFINITY;
 		}
+		for (int c = 0; c < m->nc; c++) /* a cell known simple as long as a look's gap */
+			l->cert[c] = fresh ? -INFINITY : l->cert[c] - l->total;
 		l->threshold = threshold;
 		l->turnover = turnover;
 		l->total = 0;
@@ -1430,7 +1584,7 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
 			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks, &blind,
 			   scanned ? l->dirty : NULL, l->stamp, l->calm, l->under, threshold,
-			   turnover};
+			   turnover, l->no_cert ? NULL : l->cert};
 	if (scanned) {
 		scan_job j = {m, &vb, &r, rebuild ? NULL : l->near, l};
 		vm_pool_run(pool, (l->nwords + SCAN_WORDS - 1) / SCAN_WORDS, scan_words, &j);

@@ -63,6 +63,10 @@ void vm_t1_due_mark(const vm_mesh *m, double *due, double total, double turnover
  * star-shaped from the mean of its vertices, by a margin above round-off); 0 says
  * nothing, and the pass asks vm_cell_defect. */
 int vm_t1_cell_quick_sound(const vm_mesh *m, int c);
+/* how far every vertex of cell c may move (relative to a common translation) while c
+ * stays a simple polygon, as the listed T1 pass knows it (> 0), 0 if too little to count,
+ * -1 if the quick look does not pass c (tests) */
+double vm_t1_cell_margin(const vm_mesh *m, int c);
 
 /* ---- the soundness rule (soundness.c) ----
  * "m is a sound tissue", in parts a caller asks for by flags. Each part is one function
