@@ -823,11 +823,12 @@ END_TEST
  * pass's T1s, to the bit (the full pass looks at every junction). Fails if a T1 left its
  * four cells' times as they were (tried: at step 41 a T1's cell, with no margin, is known
  * for 0.004 more), or did not bring the looks put off by them forward to their new times
- * (tried: at step 66 of the third round a junction is put off past its cell's time). */
+ * (tried: at step 75 of the fourth round a junction is put off past its cell's time;
+ * twelve rounds, since due_mark_t1 brings most of those looks forward anyway). */
 START_TEST(cells_known_simple_stay_simple)
 {
 	long known = 0, crossed_steps = 0, t1s = 0, held = 0, fresh = 0;
-	for (int round = 0; round < 3; round++) {
+	for (int round = 0; round < 12; round++) {
 		vm_mesh *m = lattice(8, 8, 1), *ref;
 		vm_rng r;
 		vm_rng_seed(&r, 71 + round);

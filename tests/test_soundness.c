@@ -551,12 +551,42 @@ START_TEST(cell_margin_is_a_move_the_cell_survives)
 }
 END_TEST
 
+/* A cell whose walk by the shortest offsets from vertex to vertex does not close has no
+ * margin: in a periodic box under twice a junction's length that junction's offset runs
+ * the other way round, and the walk the quick look reads is not the polygon turned_over
+ * compares junction by junction. A triangle with a junction of 1.6 in a box 3 wide, both
+ * ways round: no margin, though the quick look passes one of them; the same triangle in a
+ * box 10 wide has its margin. Fails without the walk's closing test (tried: the reversed
+ * triangle gets a margin). */
+START_TEST(cell_margin_needs_a_closed_walk)
+{
+	const double ccw[6] = {0.2, 5, 1.8, 5, 1.0, 6}, cw[6] = {1.0, 6, 1.8, 5, 0.2, 5};
+	int quick = 0;
+	for (int k = 0; k < 2; k++) {
+		vm_mesh *m = one_cell(k ? cw : ccw, 3);
+		m->box = (vm_box){3, 10, 1, 0};
+		vm_mesh_wrap(m);
+		ck_assert_msg(vm_t1_cell_margin(m, 0) == -1, "%s: margin %g in a box 3 wide",
+			      k ? "clockwise" : "counter-clockwise", vm_t1_cell_margin(m, 0));
+		quick += vm_t1_cell_quick_sound(m, 0);
+		vm_mesh_free(m);
+	}
+	ck_assert_int_eq(quick, 1);
+	vm_mesh *m = one_cell(ccw, 3);
+	m->box = (vm_box){10, 10, 1, 0};
+	vm_mesh_wrap(m);
+	ck_assert_double_gt(vm_t1_cell_margin(m, 0), 0.05);
+	vm_mesh_free(m);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("soundness");
 	TCase *tc = tcase_create("soundness");
 	tcase_add_test(tc, a_lattice_is_sound);
 	tcase_add_test(tc, cell_margin_is_a_move_the_cell_survives);
+	tcase_add_test(tc, cell_margin_needs_a_closed_walk);
 	tcase_add_test(tc, indices_name_the_index);
 	tcase_add_test(tc, values_name_the_vertex);
 	tcase_add_test(tc, topology_names_the_cell);

@@ -1963,6 +1963,45 @@ START_TEST(listed_pass_counts_what_place_moved)
 }
 END_TEST
 
+/* A stage without T1s (t1.enabled false) moves the vertices with no pass to count the
+ * moves: the listed pass's bounds (the junctions' calm, the looks' gaps, the cells known
+ * simple) are void after it, and the next stage's passes make the full pass's T1s. The
+ * 12 x 10 channel in its T1 storm (tests/data/storm_12x10.json, heun 0.08), T1s off for
+ * 10 steps between two stages with them, the listed pass (skin 0.05) against the full
+ * one (skin 0): the same final positions and T1s, to the bit. Fails if the list kept its
+ * bounds over the stage (tried: the positions differ). */
+START_TEST(a_stage_without_t1s_leaves_the_list_void)
+{
+	const char *src = getenv("VMFLOW_SOURCE_DIR");
+	th_run t[2];
+	for (int k = 0; k < 2; k++) {
+		char yaml[2048];
+		snprintf(yaml, sizeof yaml,
+			 "vmflow: 1\nseed: 1\n"
+			 "tissue: {state: %s/tests/data/storm_12x10.json}\n"
+			 "boundary: {plugin: channel}\n"
+			 "forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
+			 "  - {plugin: active_nematic, zeta: 0.06}\n"
+			 "dissipation: {plugin: internal}\n"
+			 "integrator: {plugin: heun, dt: 0.08}\n"
+			 "t1: {skin: %s}\nwatchdog: {on_defect: warn}\n"
+			 "stages: [{name: a, until: 6004}, {name: b, until: 6004.8, set: "
+			 "{t1.enabled: false}}, {name: c, until: 6012}]\n",
+			 src ? src : ".", k ? "0" : "0.05");
+		th_open(&t[k], yaml, NULL);
+		int rc = vm_run_begin(t[k].run, &t[k].d);
+		while (!rc)
+			rc = vm_run_advance(t[k].run, &t[k].d);
+		ck_assert_msg(rc == VM_DONE, "%s", th_diag_text(&t[k].d));
+	}
+	ck_assert_int_gt((int)t[0].ctx->t1_count, 50);
+	ck_assert_int_eq((int)t[0].ctx->t1_count, (int)t[1].ctx->t1_count);
+	ck_assert_mem_eq(t[0].m->x, t[1].m->x, 2 * (size_t)t[0].m->nv * sizeof(double));
+	th_close(&t[0]);
+	th_close(&t[1]);
+}
+END_TEST
+
 /* The listed pass's bound is on each vertex's move relative to the mean velocity of the
  * step before: a tissue carried along as a whole (prescribed uniform velocity, a periodic
  * box) changes no length and no crossing, so after its first steps no turn-over look
@@ -2183,6 +2222,7 @@ int main(void)
 	tcase_add_test(tc, t1_at_a_long_cell_is_checked_and_deferred);
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
+	tcase_add_test(tc, a_stage_without_t1s_leaves_the_list_void);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);
 	tcase_add_test(tc, listed_pass_looks_again_past_a_rewired_neighbour);
 	tcase_add_test(tc, listed_pass_agrees_on_rewired_chains);

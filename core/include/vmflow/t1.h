@@ -92,7 +92,7 @@ typedef struct vm_t1_list {
 	double *cert;
 	int cert_nc;
 	int no_cert; /* 1: no cell is ever known simple, every look made as its gap says (the
-		      * tests of the looks' gaps) */
+		      * tests of the looks' gaps); set before the list's first pass */
 } vm_t1_list;
 
 int vm_t1_pass_listed(vm_mesh *m, vm_t1_list *l, double moved, double threshold,

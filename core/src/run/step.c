@@ -234,6 +234,13 @@ static void t1_done(void *data, int e, const vm_t1_cells *c)
 int vm_step_t1(vm_run *r, vm_diag *d)
 {
 	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
+	if (!t1->enabled || !(t1->skin > 0)) {
+		/* no listed pass counts this step's moves: the list's bounds (the junctions'
+		 * calm, the looks' gaps, the cells known simple) do not hold after it, and it is
+		 * built anew at its next pass (a later stage's) */
+		r->t1list.moved = INFINITY;
+		r->t1list.total = NAN;
+	}
 	if (!t1->enabled)
 		return VM_OK;
 	vm_mesh *m = r->m;
@@ -241,6 +248,8 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	r->nchg = 0;
 	r->nt1v = 0;
 	r->t1v_lost = 0;
+	if (r->t1list.skin != t1->skin) /* a list built with another skin lists too few */
+		r->t1list.moved = INFINITY;
 	r->t1list.skin = t1->skin;
 	r->place_rc = 0;
 	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;

@@ -366,6 +366,14 @@ static inline __attribute__((always_inline)) double cell_star(const vm_mesh *m,
 		lo = vmin(lo, at);
 		hi = vmax(hi, at);
 	}
+	/* a margin speaks of the polygon turned_over walks, junction by junction: the walk
+	 * must close (in a periodic box with a side under twice a junction's length, that
+	 * junction's shortest offset runs the other way round) */
+	if (margin) {
+		vm_v2d shut = at + vm_vbox_delta(vb, X[cv[0]] - X[cv[n - 1]]);
+		if (!(fabs(shut[0]) < 1e-6 && fabs(shut[1]) < 1e-6))
+			return -1;
+	}
 	const vm_v2d p = sum / (vm_v2d){n, n};
 	/* every vertex within 2 of p: the extremes' differences from p are the extremes of
 	 * the differences (a rounded difference is monotonic in its operand) */
