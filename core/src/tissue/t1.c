@@ -344,7 +344,8 @@ static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
  * its shoelace sum is off by less than n 1e-14: positive there too. A convex cell is
  * star-shaped from p; so are most of a T1's cells that are not convex (a corner bent in):
  * vm_cell_defect, all pairs of junctions, is asked about the others only. With margin,
- * also how far its vertices may move (below): the same tests, the same answer. */
+ * also how far its vertices may move (below): the same tests and the same answer, but
+ * for the closing test of the walk in a small periodic box. */
 static inline __attribute__((always_inline)) double cell_star(const vm_mesh *m,
 							      const vm_vbox *vb, int c,
 							      int margin)
