@@ -88,7 +88,8 @@ typedef struct vm_t1_list {
 	int scan_ne, scan_nv;
 	/* cell c is a simple polygon while total < cert[c] (its vertices have moved less
 	 * than the margin its star-shaped test left): no junction of it has turned over, and
-	 * their looks are not made. -INFINITY: not known. */
+	 * their looks are not made. -INFINITY: not known. cert[nc + c]: a cell that did not
+	 * pass is not asked again while total is below it. */
 	double *cert;
 	int cert_nc;
 	int no_cert; /* 1: no cell is ever known simple, every look made as its gap says (the

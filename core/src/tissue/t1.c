@@ -332,6 +332,9 @@ static inline vm_v2d vmax(vm_v2d a, vm_v2d b)
 
 /* the most a cell's margin counts (cell_star): what bounds d^2 by cap d */
 #define T1_MARGIN_CAP 0.1
+/* how far the moves add up before a cell that did not pass is asked again (its shape
+ * seldom changes sooner; a cost, not a bound: its junctions' looks are made meanwhile) */
+#define T1_ASK_AGAIN 0.01
 
 /* The quick sound cell: is cell c, unwrapped as vm_cell_defect unwraps it, star-shaped
  * from the mean of its vertices p (every junction seen counter-clockwise from p by more
@@ -539,6 +542,7 @@ typedef struct t1_rule {
 	unsigned char *under;
 	double th, to_len; /* threshold and turnover */
 	double *cert; /* the listed pass's cells known simple (vm_t1_list), or NULL */
+	double *retry; /* ... and not asked again before (cert + nc) */
 } t1_rule;
 
 /* The T1 of junction e along dir, judged: *bad = how many of its four cells it leaves
@@ -751,6 +755,7 @@ T1_CHECK static void cells_renew(const vm_mesh *m, const t1_rule *r, const vm_t1
 		double until = mg && mg[q] > 0 ? r->total + mg[q] : -INFINITY, was = r->cert[c];
 		const int *cv = vm_cell_verts(m, c);
 		r->cert[c] = until;
+		r->retry[c] = until > -INFINITY ? -INFINITY : r->total + T1_ASK_AGAIN;
 		/* a look c put off waits no later than c's old time: nothing to bring forward
 		 * if that has passed or the new time is no earlier */
 		if (!(was > r->total) || until >= was)
@@ -1260,8 +1265,12 @@ static inline int cells_known(const vm_mesh *m, const vm_vbox *vb, const t1_rule
 		both++;
 		if (!(r->total < r->cert[c])) {
 			double d;
-			if (!ask || !((d = cell_margin(m, vb, c)) > 0))
+			if (!ask || r->total < r->retry[c])
 				return 0;
+			if (!((d = cell_margin(m, vb, c)) > 0)) {
+				r->retry[c] = r->total + T1_ASK_AGAIN;
+				return 0;
+			}
 			r->cert[c] = r->total + d;
 		}
 		u = r->cert[c] < u ? r->cert[c] : u;
@@ -1384,7 +1393,7 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
 	double len2;
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
 			   done, ddata, NULL, NULL, NULL, 0, turnover, NULL, NULL, NULL, 0, NULL,
-			   NULL, threshold, turnover, NULL};
+			   NULL, threshold, turnover, NULL, NULL};
 	const vm_vbox vb = vm_vbox_of(&m->box);
 	for (int e = 0; e < m->ne; e++) {
 		int rc = t1_try(m, &vb, e, &r, &len2);
@@ -1549,7 +1558,7 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->seen = malloc((size_t)(m->ne ? m->ne : 1) * sizeof(double));
 			l->calm = malloc(np * sizeof(double));
 			l->under = malloc(np);
-			l->cert = malloc((size_t)(m->nc ? m->nc : 1) * sizeof(double));
+			l->cert = malloc(2 * (size_t)(m->nc ? m->nc : 1) * sizeof(double));
 			if (!l->near || !l->due || !l->seen || !l->calm || !l->under || !l->cert) {
 				vm_t1_list_free(l);
 				l->skin = keep_skin;
@@ -1574,7 +1583,7 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 			l->seen[e] = fresh ? 0 : l->seen[e] - l->total;
 			l->calm[e] = -INFINITY;
 		}
-		for (int c = 0; c < m->nc; c++) /* a cell known simple as long as a look's gap */
+		for (int c = 0; c < 2 * m->nc; c++) /* a cell known simple as a look's gap is */
 			l->cert[c] = fresh ? -INFINITY : l->cert[c] - l->total;
 		l->threshold = threshold;
 		l->turnover = turnover;
@@ -1595,7 +1604,7 @@ int vm_t1_pass_listed_on(vm_mesh *m, vm_t1_list *l, double moved, double thresho
 	const t1_rule r = {threshold * threshold, turnover * turnover, new_len, veto, place, vdata,
 			   done, ddata, l->near, l->due, l->seen, l->total, turnover, looks, &blind,
 			   scanned ? l->dirty : NULL, l->stamp, l->calm, l->under, threshold,
-			   turnover, l->no_cert ? NULL : l->cert};
+			   turnover, l->no_cert ? NULL : l->cert, l->cert + m->nc};
 	if (scanned) {
 		scan_job j = {m, &vb, &r, rebuild ? NULL : l->near, l};
 		vm_pool_run(pool, (l->nwords + SCAN_WORDS - 1) / SCAN_WORDS, scan_words, &j);
