@@ -237,7 +237,12 @@ EOF
 		bad "a count of cores not taken not said: $(cat "$T/fill_e.log")"
 	{ echo tiny_e; grep -vx tiny_e "$F/queue"; } >"$F/queue.new" && mv "$F/queue.new" "$F/queue"
 	was=$(folders | grep /tiny_c_mid/)
-	kill -TERM $(ps -o pid=,args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -F -- "$F/tiny_c/runs/len=long" | awk '{print $1}')
+	# (tiny_c_mid may start after the kill before tiny_c's Snakemake has started its long
+	# run again, as above: waited for, else the stop finds nothing to stop)
+	longrun() { ps -o pid=,args= -g "$pgf" | grep -F -- "/bin/vmflow run " | grep -F -- "$F/tiny_c/runs/len=long" | awk '{print $1}'; }
+	has_longrun() { [ -n "$(longrun)" ]; }
+	wait_for 120 "tiny_c's long run to go again after the kill" has_longrun
+	kill -TERM $(longrun)
 	wait_for 300 "tiny_e to end" logged "tiny_e: ended"
 	wait_for 300 "tiny_c_mid to go on two cores" goes tiny_c_mid 2
 	sincelog | grep "running with" | grep -q "tiny_e: running with .* (on 1 core(s)" && ok || bad "tiny_e not run on the freed core: $(sincelog | grep 'campaign.sh')"
