@@ -845,11 +845,11 @@ START_TEST(cells_known_simple_stay_simple)
 				crossed += vm_cell_defect(ref, c, NULL, NULL, NULL) != VM_CELL_SOUND;
 			crossed_steps += crossed > 0;
 			/* the cells' lists and times before the pass */
-			int *was_nv = malloc(m->nc * sizeof(int)), *was_v = malloc(m->nc * 64 * sizeof(int));
+			int *was_nv = malloc(m->nc * sizeof(int)), *was_v = malloc((size_t)m->nc * m->cstride * sizeof(int));
 			double *was_cert = malloc(m->nc * sizeof(double));
 			for (int c = 0; c < m->nc; c++) {
 				was_nv[c] = m->cell_nv[c];
-				memcpy(was_v + 64 * c, vm_cell_verts(m, c), m->cell_nv[c] * sizeof(int));
+				memcpy(was_v + (size_t)m->cstride * c, vm_cell_verts(m, c), m->cell_nv[c] * sizeof(int));
 				was_cert[c] = lst.cert ? lst.cert[c] : -INFINITY;
 			}
 			int n = vm_t1_pass_listed(m, &lst, moved, th, nl, to, NULL, NULL, NULL, NULL,
@@ -867,7 +867,7 @@ START_TEST(cells_known_simple_stay_simple)
 				known++;
 				/* a time set in this pass, or a cell a T1 changed: its margin now */
 				int changed = was_nv[c] != m->cell_nv[c] ||
-					      memcmp(was_v + 64 * c, vm_cell_verts(m, c),
+					      memcmp(was_v + (size_t)m->cstride * c, vm_cell_verts(m, c),
 						     m->cell_nv[c] * sizeof(int));
 				if (changed || lst.cert[c] != was_cert[c]) {
 					double d = vm_t1_cell_margin(m, c);
