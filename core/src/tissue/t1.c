@@ -760,12 +760,22 @@ T1_CHECK static void cells_renew(const vm_mesh *m, const t1_rule *r, const vm_t1
 		 * if that has passed or the new time is no earlier */
 		if (!(was > r->total) || until >= was)
 			continue;
+		/* by selects, not branches: whether a slot is empty, its look put off and its
+		 * due later differ slot by slot and were mispredicted (the loop ran at under
+		 * one instruction a cycle in the substrate channel). An empty slot reads and
+		 * writes back junction 0's due unchanged; the same dues as the branches. */
+		double *due = r->due;
+		const double *seen = r->seen;
 		for (int k = 0; k < n; k++) {
 			const int *ve = m->vedge + VM_MAXDEG * cv[k];
 			for (int s = 0; s < VM_MAXDEG; s++) {
-				int f = ve[s];
-				if (f >= 0 && isnan(r->seen[f]) && !(r->due[f] <= until))
-					r->due[f] = until;
+				int f = ve[s], ok = f >= 0, fi = f & -ok;
+				double d = due[fi], sn = seen[fi];
+				uint64_t mk = -(uint64_t)(ok & (sn != sn) & !(d <= until)), bu, bd;
+				memcpy(&bu, &until, sizeof bu);
+				memcpy(&bd, &d, sizeof bd);
+				bd = (bu & mk) | (bd & ~mk);
+				memcpy(due + fi, &bd, sizeof bd);
 			}
 		}
 	}
