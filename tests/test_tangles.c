@@ -2002,6 +2002,56 @@ START_TEST(a_stage_without_t1s_leaves_the_list_void)
 }
 END_TEST
 
+/* In a box with a periodic side under 8 a run takes the full pass (step.c): the listed
+ * pass's bounds speak of walks within 2 of a junction or a cell's centre, which there can
+ * meet another image of where they started. Substrate boxes under the study's T1 rule,
+ * each a case where the listed pass made other T1s than the full one before (3 x 6 at
+ * zeta = 0.2, seed 3: 256 T1s to the watchdog's stop at an inverted cell, against 4,764
+ * and a later stop; 3 x 4 at 0.1, seed 1: finished with 13,206 T1s, against a stop after
+ * 5,831; 4 x 6, 4.3 wide, at 0.2, seed 3: 68,390 against 69,598). Boxes that small fold
+ * cells either way (a cell of 3 columns' box reaches round it); what is asserted is that
+ * the default skin and skin 0 now give the same run, to its end, to the bit. */
+START_TEST(small_periodic_boxes_take_the_full_pass)
+{
+	const char *cells[3] = {"[3, 6]", "[3, 4]", "[4, 6]"};
+	const char *zeta[3] = {"0.2", "0.1", "0.2"};
+	const int seed[3] = {3, 1, 3};
+	for (int i = 0; i < 3; i++) {
+		th_run t[2];
+		int rc[2];
+		for (int k = 0; k < 2; k++) {
+			char yaml[1024];
+			snprintf(yaml, sizeof yaml,
+				 "vmflow: 1\nseed: %d\n"
+				 "tissue: {lattice: hexagonal, cells: %s, perturb: 0.1}\n"
+				 "boundary: {plugin: periodic}\n"
+				 "forces:\n  - {plugin: area_perimeter, K_P: 0.02, p0: 3.85}\n"
+				 "  - {plugin: active_nematic, zeta: %s}\n"
+				 "dissipation: {plugin: substrate, xi: 1}\n"
+				 "integrator: {plugin: euler, dt: 0.01}\n"
+				 "t1: {threshold: 0.01, new_length: 0.011%s}\n"
+				 "watchdog: {every: 100, on_defect: warn}\n"
+				 "stages: [{name: run, until: 300}]\n",
+				 seed[i], cells[i], zeta[i], k ? ", skin: 0" : "");
+			th_open(&t[k], yaml, NULL);
+			rc[k] = vm_run_begin(t[k].run, &t[k].d);
+			while (!rc[k])
+				rc[k] = vm_run_advance(t[k].run, &t[k].d);
+		}
+		ck_assert_int_gt((int)t[1].ctx->t1_count, 200);
+		ck_assert_msg(rc[0] == rc[1] && t[0].ctx->step == t[1].ctx->step &&
+				      t[0].ctx->t1_count == t[1].ctx->t1_count,
+			      "box %s, zeta %s, seed %d: listed %ld T1s, ended at step %ld (%d); "
+			      "in full %ld, step %ld (%d)", cells[i], zeta[i], seed[i],
+			      (long)t[0].ctx->t1_count, (long)t[0].ctx->step, rc[0],
+			      (long)t[1].ctx->t1_count, (long)t[1].ctx->step, rc[1]);
+		ck_assert_mem_eq(t[0].m->x, t[1].m->x, 2 * (size_t)t[0].m->nv * sizeof(double));
+		th_close(&t[0]);
+		th_close(&t[1]);
+	}
+}
+END_TEST
+
 /* The listed pass's bound is on each vertex's move relative to the mean velocity of the
  * step before: a tissue carried along as a whole (prescribed uniform velocity, a periodic
  * box) changes no length and no crossing, so after its first steps no turn-over look
@@ -2011,7 +2061,7 @@ START_TEST(common_translation_makes_no_look_due)
 {
 	th_run t;
 	th_open(&t, "vmflow: 1\nseed: 1\n"
-		    "tissue: {lattice: hexagonal, cells: [8, 8], perturb: 0.1}\n"
+		    "tissue: {lattice: hexagonal, cells: [8, 10], perturb: 0.1}\n"
 		    "boundary: {plugin: periodic}\nforces: [{plugin: area_perimeter}]\n"
 		    "dissipation: {plugin: prescribed, mode: uniform, vx: 3, vy: 4}\n"
 		    "integrator: {plugin: euler, dt: 0.01}\n"
@@ -2223,6 +2273,7 @@ int main(void)
 	tcase_add_test(tc, listed_pass_skips_looks_not_turn_overs);
 	tcase_add_test(tc, common_translation_makes_no_look_due);
 	tcase_add_test(tc, a_stage_without_t1s_leaves_the_list_void);
+	tcase_add_test(tc, small_periodic_boxes_take_the_full_pass);
 	tcase_add_test(tc, listed_pass_counts_what_place_moved);
 	tcase_add_test(tc, listed_pass_looks_again_past_a_rewired_neighbour);
 	tcase_add_test(tc, listed_pass_agrees_on_rewired_chains);

@@ -62,7 +62,10 @@ int vm_t1_pass(vm_mesh *m, double threshold, double new_len, double turnover,
  * while it cannot have changed sides of threshold or turnover (calm: its length at its
  * last measure, less twice the same sum since, or more; a T1 at one of its ends measures
  * it anew). A pass with another threshold or turnover than the last rebuilds the list.
- * Zero-initialise; free with vm_t1_list_free. */
+ * The bounds speak of walks within 2 of a junction or a cell's centre: in a box with a
+ * periodic side under 8 they can fail (a walk meets another image of where it started),
+ * and a run there takes vm_t1_pass instead (step.c). Zero-initialise; free with
+ * vm_t1_list_free. */
 typedef struct vm_t1_list {
 	const vm_mesh *mesh;   /* the mesh it was built for */
 	int ne, nwords;

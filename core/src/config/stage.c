@@ -32,7 +32,8 @@ static const vm_param t1_params[] = {
 	 "0: only threshold", NULL, 0},
 	{"skin", VM_PARAM_DOUBLE, offsetof(vm_t1_opts, skin), "0.05", 0, 10,
 	 "T1 tests only junctions shorter than threshold + 2 skin until a vertex has moved by "
-	 "skin (the same T1s, fewer tests); 0 tests every junction at every step", NULL, 0},
+	 "skin (the same T1s, fewer tests); 0 tests every junction at every step, as a box "
+	 "with a periodic side under 8 always does", NULL, 0},
 	{"log", VM_PARAM_BOOL, offsetof(vm_t1_opts, log), "false", 0, 0,
 	 "write every T1 (time, cells) to t1.csv", NULL, 0},
 };

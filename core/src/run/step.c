@@ -234,7 +234,15 @@ static void t1_done(void *data, int e, const vm_t1_cells *c)
 int vm_step_t1(vm_run *r, vm_diag *d)
 {
 	const vm_t1_opts *t1 = &r->pl->stages[r->stage].t1;
-	if (!t1->enabled || !(t1->skin > 0)) {
+	/* The listed pass's bounds (a look's gap, a cell's margin) speak of walks within 2
+	 * of a junction or a cell's centre, which in a box with a periodic side under 8 can
+	 * meet another image of where they started: with a side under 4 (3 columns, 4 rows)
+	 * the listed pass missed T1s the full pass made (docs/physics.md, "Boxes with a
+	 * periodic side under 8"). A run there takes the full pass, every junction looked at
+	 * each step: a box that small is cheap. */
+	const vm_vbox vb = vm_vbox_of(&r->m->box);
+	int listed = t1->skin > 0 && vb.half[0] >= 4 && vb.half[1] >= 4;
+	if (!t1->enabled || !listed) {
 		/* no listed pass counts this step's moves: the list's bounds (the junctions'
 		 * calm, the looks' gaps, the cells known simple) do not hold after it, and it is
 		 * built anew at its next pass (a later stage's) */
@@ -253,7 +261,7 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	r->t1list.skin = t1->skin;
 	r->place_rc = 0;
 	vm_t1_place_fn place = r->boundary.slot->p->confine ? t1_place : NULL;
-	int n = t1->skin > 0 ? vm_t1_pass_listed_on(m, &r->t1list, r->step_move, t1->threshold,
+	int n = listed ? vm_t1_pass_listed_on(m, &r->t1list, r->step_move, t1->threshold,
 						    t1->new_length, t1->turnover, boundary_veto,
 						    place, r, t1_done, r, r->pool)
 			     : vm_t1_pass(m, t1->threshold, t1->new_length, t1->turnover,
