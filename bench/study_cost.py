@@ -18,6 +18,9 @@ It prints, per sweep, the runs, the core-hours with the pipelines' own integrato
 the study's Euler dt = 0.01 throughout, and the longest run. The periodic tissue (its own
 sizes and T1 rates) is left out and said so: bench/scaling.py costs its runs.
 
+A run of a SWEEP_DIR named as one of an earlier SWEEP_DIR of the same folder name (a run
+measured again, e.g. one that overlapped other work on the machine) replaces it.
+
 usage: study_cost.py --vmflow build/vmflow --measured SWEEP_DIR... -- SWEEP.yaml...
 """
 import argparse
@@ -54,17 +57,22 @@ class Costs:
         self.curve = {}   # (method) -> {zeta: ms}, internal 48 x 14
         self.full = {}    # zeta -> ms, full-protocol internal runs (heun0.16)
         self.scene = {}   # (scene, method) -> ms, zeta = 0.1
+        # a run measured again (a later folder of the same sweep's name, e.g. one that
+        # overlapped other work on the machine, run again) counts once: its last measure
+        last = {}
         for d in dirs:
             for row, s in runs_of(d):
-                m = row.get("method")
-                if "forces.1.zeta" in row and m:
-                    z = float(row["forces.1.zeta"])
-                    if s["time"] >= 1e5:
-                        self.full.setdefault(z, []).append(ms_per_unit(s))
-                    else:
-                        self.curve.setdefault(m, {}).setdefault(z, []).append(ms_per_unit(s))
-                elif "scene" in row and m:
-                    self.scene.setdefault((row["scene"], m), []).append(ms_per_unit(s))
+                last[(os.path.basename(os.path.normpath(d)), row["name"])] = (row, s)
+        for row, s in last.values():
+            m = row.get("method")
+            if "forces.1.zeta" in row and m:
+                z = float(row["forces.1.zeta"])
+                if s["time"] >= 1e5:
+                    self.full.setdefault(z, []).append(ms_per_unit(s))
+                else:
+                    self.curve.setdefault(m, {}).setdefault(z, []).append(ms_per_unit(s))
+            elif "scene" in row and m:
+                self.scene.setdefault((row["scene"], m), []).append(ms_per_unit(s))
         for m in self.curve:
             self.curve[m] = {z: mean(v) for z, v in self.curve[m].items()}
         self.full = {z: mean(v) for z, v in self.full.items()}
