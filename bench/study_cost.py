@@ -18,8 +18,10 @@ It prints, per sweep, the runs, the core-hours with the pipelines' own integrato
 the study's Euler dt = 0.01 throughout, and the longest run. The periodic tissue (its own
 sizes and T1 rates) is left out and said so: bench/scaling.py costs its runs.
 
-A run of a SWEEP_DIR named as one of an earlier SWEEP_DIR of the same folder name (a run
-measured again, e.g. one that overlapped other work on the machine) replaces it.
+A run of a SWEEP_DIR named as one of a SWEEP_DIR given before it on the command line with
+the same folder name (a run measured again, e.g. one that overlapped other work on the
+machine) replaces it: two folders of one name are one sweep's runs, not two sweeps to
+average (a before and an after build go in separate invocations).
 
 usage: study_cost.py --vmflow build/vmflow --measured SWEEP_DIR... -- SWEEP.yaml...
 """

@@ -2046,6 +2046,10 @@ START_TEST(small_periodic_boxes_take_the_full_pass)
 			      (long)t[0].ctx->t1_count, (long)t[0].ctx->step, rc[0],
 			      (long)t[1].ctx->t1_count, (long)t[1].ctx->step, rc[1]);
 		ck_assert_mem_eq(t[0].m->x, t[1].m->x, 2 * (size_t)t[0].m->nv * sizeof(double));
+		/* and by the full pass, not a listed one that happened to agree: no listed look
+		 * was made or skipped (common_translation_makes_no_look_due has a box of 8 x 10,
+		 * 8.6 by 9.3, make and skip them) */
+		ck_assert_int_eq(t[0].run->t1list.looks + t[0].run->t1list.skipped, 0);
 		th_close(&t[0]);
 		th_close(&t[1]);
 	}

@@ -239,7 +239,8 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	 * meet another image of where they started: with a side under 4 (3 columns, 4 rows)
 	 * the listed pass missed T1s the full pass made (docs/physics.md, "Boxes with a
 	 * periodic side under 8"). A run there takes the full pass, every junction looked at
-	 * each step: a box that small is cheap. */
+	 * each step: cheap in a box small both ways, 1.6 times the step in a thin long one
+	 * (6 x 1000 cells). */
 	const vm_vbox vb = vm_vbox_of(&r->m->box);
 	int listed = t1->skin > 0 && vb.half[0] >= 4 && vb.half[1] >= 4;
 	if (!t1->enabled || !listed) {

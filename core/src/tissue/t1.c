@@ -763,7 +763,9 @@ T1_CHECK static void cells_renew(const vm_mesh *m, const t1_rule *r, const vm_t1
 		/* by selects, not branches: whether a slot is empty, its look put off and its
 		 * due later differ slot by slot and were mispredicted (the loop ran at under
 		 * one instruction a cycle in the substrate channel). An empty slot reads and
-		 * writes back junction 0's due unchanged; the same dues as the branches. */
+		 * writes back junction 0's due unchanged; the same dues as the branches. Serial
+		 * only (t1_kept, in the pass's serial part): on threads that store to due[0]
+		 * could undo another thread's. */
 		double *due = r->due;
 		const double *seen = r->seen;
 		for (int k = 0; k < n; k++) {
