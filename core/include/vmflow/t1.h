@@ -11,6 +11,14 @@ typedef struct vm_t1_cells {
 	int e1, e2; /* set by vm_t1_apply: the junctions rewired (a-a1 -> b-a1, b-b2 -> a-b2) */
 } vm_t1_cells;
 
+/* Whether every periodic side of the box is 8 or more: the T1 list's bounds (a look's
+ * gap, a cell's margin) speak of walks within 2 of a junction or a cell's centre, whose
+ * offsets are their own only where half a side is 4 or more (vm_t1_list below). */
+static inline int vm_t1_box_roomy(const vm_vbox *vb)
+{
+	return vb->half[0] >= 4 && vb->half[1] >= 4;
+}
+
 typedef int (*vm_t1_veto_fn)(void *data, int e);
 typedef void (*vm_t1_done_fn)(void *data, int e, const vm_t1_cells *c);
 /* The domain's hold on a T1's new vertices (a channel's walls: the boundary's confine):

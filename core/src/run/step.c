@@ -242,7 +242,7 @@ int vm_step_t1(vm_run *r, vm_diag *d)
 	 * each step: cheap in a box small both ways, 1.6 times the step in a thin long one
 	 * (6 x 1000 cells). */
 	const vm_vbox vb = vm_vbox_of(&r->m->box);
-	int listed = t1->skin > 0 && vb.half[0] >= 4 && vb.half[1] >= 4;
+	int listed = t1->skin > 0 && vm_t1_box_roomy(&vb);
 	if (!t1->enabled || !listed) {
 		/* no listed pass counts this step's moves: the list's bounds (the junctions'
 		 * calm, the looks' gaps, the cells known simple) do not hold after it, and it is

@@ -375,7 +375,7 @@ static inline __attribute__((always_inline)) double cell_star(const vm_mesh *m,
 	 * junction's shortest offset runs the other way round). It does where every periodic
 	 * side is 8 or more: within 2 of p (below) the closing offset is under 4, half a
 	 * side, and is the walk's own. */
-	if (margin && !(vb->half[0] >= 4 && vb->half[1] >= 4)) {
+	if (margin && !vm_t1_box_roomy(vb)) {
 		vm_v2d shut = at + vm_vbox_delta(vb, X[cv[0]] - X[cv[n - 1]]);
 		if (!(fabs(shut[0]) < 1e-6 && fabs(shut[1]) < 1e-6))
 			return -1;
