@@ -506,6 +506,9 @@ START_TEST(refresh_pattern_columns)
 	ck_assert_int_eq(friction_head(&col)->pattern_path, 1); /* the default */
 	ck_assert_int_gt(friction_head(&col)->pattern_copies, 0);
 	friction_head(&row)->pattern_path = 0;
+	/* the pass by columns on its own, after the counts (refresh_counts_laid has it
+	 * with the counts) */
+	friction_head(&row)->laid_path = friction_head(&col)->laid_path = 0;
 	friction_head(&row)->pattern_copies = friction_head(&col)->pattern_copies = 0;
 	ck_assert_int_eq(vm_run_execute(row.run, &row.d), VM_OK);
 	ck_assert_int_eq(vm_run_execute(col.run, &col.d), VM_OK);
@@ -526,6 +529,74 @@ START_TEST(refresh_pattern_columns)
 	free(fc);
 	th_close(&row);
 	th_close(&col);
+}
+END_TEST
+
+START_TEST(refresh_counts_laid)
+{
+	/* a refresh that counts, lays out and writes the rows of L in one pass
+	 * column by column (fr_counts_laid: each column's count from the union of its rows,
+	 * its parent from its first row below the diagonal) against the counts pass, the
+	 * layout and the pass by columns after them (the state head's laid_path = 0): a
+	 * refresh at every T1 step of a storm, by supernodes and column by column (the
+	 * simplicial refresh writes its own rows on the layout), the factor saved at the end
+	 * (each column's rows in their order, their count and the layout's room) and every
+	 * position the same bits. A count, a parent or a place off by one changes the factor,
+	 * the trajectory, or the fill the policy decides on. */
+	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
+			      "{plugin: internal, update: refresh, supernodal_flops: 1e30}",
+			      "{plugin: internal, update: refresh, supernodal_flops: 0, "
+			      "reorder_growth: 1.001}"};
+	for (int w = 0; w < 3; w++) {
+		th_run cnt, one;
+		size_t len_cnt, len_one;
+		open_storm_on(&cnt, ways[w], 8, 1);
+		open_storm_on(&one, ways[w], 8, 1);
+		ck_assert_int_eq(friction_head(&one)->laid_path, 1); /* the default */
+		friction_head(&cnt)->laid_path = 0;
+		friction_head(&cnt)->laid_runs = friction_head(&one)->laid_runs = 0;
+		ck_assert_int_eq(vm_run_execute(cnt.run, &cnt.d), VM_OK);
+		ck_assert_int_eq(vm_run_execute(one.run, &one.d), VM_OK);
+		ck_assert_int_gt(cnt.ctx->t1_count, 500);
+		ck_assert_int_eq(one.ctx->t1_count, cnt.ctx->t1_count);
+		/* the one pass took every refresh but those on an ordering of their own (the
+		 * first with no storage yet counts first), and never ran with laid_path 0 */
+		long fresh = friction_head(&one)->acc.factorizations;
+		fprintf(stderr, "refresh_counts_laid: %d of %ld refreshes in one pass, %ld orderings\n",
+			friction_head(&one)->laid_runs, fresh, friction_head(&one)->acc.orderings);
+		ck_assert_int_gt(friction_head(&one)->laid_runs, 50);
+		ck_assert_int_ge(friction_head(&one)->laid_runs,
+				 fresh - friction_head(&one)->acc.orderings - 1);
+		ck_assert_int_eq(friction_head(&cnt)->laid_runs, 0);
+		ck_assert_int_eq(friction_head(&one)->acc.orderings,
+				 friction_head(&cnt)->acc.orderings);
+		ck_assert_msg(!memcmp(one.m->x, cnt.m->x, 2 * sizeof(double) * cnt.m->nv),
+			      "counts with the rows (%s): positions differ", ways[w]);
+		ck_assert_msg(!memcmp(one.m->v, cnt.m->v, 2 * sizeof(double) * cnt.m->nv),
+			      "counts with the rows (%s): velocities differ", ways[w]);
+		char *fc = saved_factor(&cnt, &len_cnt), *fo = saved_factor(&one, &len_one);
+		ck_assert_msg(len_cnt == len_one && !memcmp(fc, fo, len_cnt),
+			      "counts with the rows (%s): the factor differs", ways[w]);
+		/* on two threads the counts and rows by ranges of rows (laid_path 0; the one
+		 * pass is serial on any number) give the same */
+		th_run two;
+		size_t len_two;
+		open_storm_on(&two, ways[w], 8, 2);
+		friction_head(&two)->laid_path = 0;
+		ck_assert_int_eq(vm_run_execute(two.run, &two.d), VM_OK);
+		ck_assert_int_eq(two.ctx->t1_count, cnt.ctx->t1_count);
+		char *ft = saved_factor(&two, &len_two);
+		ck_assert_msg(len_two == len_one && !memcmp(ft, fo, len_two) &&
+			      !memcmp(one.m->x, two.m->x, 2 * sizeof(double) * two.m->nv),
+			      "counts and rows by ranges on two threads (%s): the factor or the "
+			      "positions differ from the one pass's", ways[w]);
+		free(ft);
+		free(fc);
+		free(fo);
+		th_close(&two);
+		th_close(&cnt);
+		th_close(&one);
+	}
 }
 END_TEST
 
@@ -981,6 +1052,7 @@ int main(void)
 	tcase_add_test(tv, refresh_paths);
 	tcase_add_test(tv, refresh_one_column);
 	tcase_add_test(tv, refresh_pattern_columns);
+	tcase_add_test(tv, refresh_counts_laid);
 	suite_add_tcase(s, tv);
 	return th_main(s);
 }

@@ -31,7 +31,7 @@
  *   reach.c         measurement only (-DFR_REACH_PROBES, empty otherwise): how much of a
  *                   refresh a refresh of its dirty columns could skip
  *        |
- *   symbolic.c      the permutation, elimination tree, column counts and patterns
+ *   symbolic.c      the permutation, elimination tree, column counts, layout and patterns
  *   supernodal.c    the numeric pass by dense supernodal blocks (for refresh.c)
  *   matrix.c        M's entries for CHOLMOD, nnz of M and L
  *        |
@@ -140,6 +140,7 @@ typedef struct fr_st {
 	double solve_fork;
 	int column_path, one_columns;
 	int pattern_path, pattern_copies;
+	int laid_path, laid_runs;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -167,8 +168,10 @@ typedef struct fr_st {
 	int *tree_cm, *tree_cp, tree_nsets;
 	/* profile: true, the wall time of each kind of maintenance (not in checkpoints) */
 	double tm_update, tm_refresh, tm_order;
-	int *wk;   /* [5n] workspace: symbolic (parent, flag, pattern, stack, counts), update
-		    * rows */
+	int *wk;   /* [6n] workspace: symbolic (parent, flag, pattern, stack, counts; the
+		    * children's lists' tails), update rows */
+	int laid;  /* fr_counts_laid() has laid out the factor and written its rows, for the
+		    * refresh that follows (refresh.c) */
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
 	unsigned stamp;   /* ... this call's stamp */
@@ -311,6 +314,8 @@ int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int 
 /* symbolic.c */
 void fr_permute(fr_st *s, const int *perm);
 double fr_counts(fr_st *s, const vm_mesh *m);
+double fr_counts_laid(fr_st *s, const vm_mesh *m);
+int fr_layout(fr_st *s);
 void fr_pattern(fr_st *s, const vm_mesh *m);
 #ifdef FR_REACH_PROBES
 void fr_pattern_clean(fr_st *s, const vm_mesh *m);

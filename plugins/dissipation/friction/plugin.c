@@ -94,6 +94,11 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->solve_fork = FR_SOLVE_FORK;
 	s->column_path = 1;
 	s->pattern_path = 1;
+#ifdef FR_REACH_PROBES
+	s->laid_path = 0; /* the probes measure the refresh's passes apart (reach.c) */
+#else
+	s->laid_path = 1;
+#endif
 	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)
@@ -114,7 +119,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->fixedv = malloc(m->nv * sizeof(int));
 	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
 	s->ecount = calloc(3 * (size_t)m->nv / 2 + 1, sizeof(int));
-	s->wk = calloc(5 * (size_t)m->nv, sizeof(int));
+	s->wk = calloc(6 * (size_t)m->nv, sizeof(int));
 	s->wroot = calloc(m->nv, sizeof(double));
 	s->wy = calloc(m->nv, sizeof(double));
 	s->ww = calloc(m->nv, sizeof(vm_v2d));

@@ -166,7 +166,7 @@ static void spent(fr_st *s, vm_ctx *ctx, double w0)
 	}
 }
 
-/* The factor on the kept ordering, whose counts (fr_counts) found nnz(L) = lnz: refreshed
+/* The factor on the kept ordering, whose counts (fr_counts_laid) found nnz(L) = lnz: refreshed
  * (refresh.c; by supernodes above supernodal_flops), or anew through CHOLMOD if a pivot is
  * not positive (an error then only if CHOLMOD finds one too). */
 static int kept(fr_st *s, vm_ctx *ctx, double lnz)
@@ -190,7 +190,7 @@ static int kept(fr_st *s, vm_ctx *ctx, double lnz)
 static int refresh_new(fr_st *s, vm_ctx *ctx)
 {
 	double w0 = s->c.profile ? fr_clock() : 0;
-	int rc = kept(s, ctx, fr_counts(s, ctx->mesh));
+	int rc = kept(s, ctx, fr_counts_laid(s, ctx->mesh));
 	spent(s, ctx, w0);
 	return rc;
 }
@@ -209,7 +209,7 @@ static int reorder(fr_st *s, vm_ctx *ctx, int method)
 			return ctx->host->error(ctx, VM_EPLUGIN, "CHOLMOD could not order M (%d x %d): "
 						"status %d", s->n, s->n, s->cc.status);
 		fr_permute(s, s->L->Perm);
-		lnz = fr_counts(s, ctx->mesh);
+		lnz = fr_counts_laid(s, ctx->mesh);
 		if (!kept_tree || !(lnz > s->c.reorder_growth * s->acc.lnz_tree))
 			break;
 		s->tree_nsets = 0; /* (the next pass makes a new tree) */
@@ -236,7 +236,7 @@ static int reorder(fr_st *s, vm_ctx *ctx, int method)
 static int refresh(fr_st *s, vm_ctx *ctx)
 {
 	double w0 = s->c.profile ? fr_clock() : 0;
-	double lnz = fr_counts(s, ctx->mesh);
+	double lnz = fr_counts_laid(s, ctx->mesh);
 	fr_work(s, FR_WORK_REFRESH, fr_refresh_ns(s, s->wk + 4 * s->n));
 	charge_fill(&s->acc, lnz);
 	if (reorder_due(s, lnz)) {

@@ -37,38 +37,6 @@ int fr_refresh_storage(fr_st *s, const int *perm, int method)
 	return VM_OK;
 }
 
-/* pass 2 */
-static int layout(fr_st *s)
-{
-	cholmod_factor *L = s->L;
-	int n = s->n;
-	const int *cnt = s->wk + 4 * n;
-	double g1 = s->cc.grow1 >= 1 ? s->cc.grow1 : 1;
-	size_t g2 = s->cc.grow1 >= 1 ? s->cc.grow2 : 0, total = 0;
-	int *Lp = L->p, *next = L->next, *prev = L->prev;
-	for (int j = 0; j < n; j++) {
-		size_t room = (size_t)(g1 * cnt[j]) + g2, most = (size_t)(n - j);
-		room = room < most ? room : most;
-		Lp[j] = (int)total;
-		total += room > (size_t)cnt[j] ? room : (size_t)cnt[j];
-	}
-	if (total > L->nzmax && !cholmod_reallocate_factor((size_t)(1.2 * total), L, &s->cc))
-		return VM_ENOMEM;
-	/* CHOLMOD's list of columns in memory order: head n + 1, tail n, Lp[n] the start
-	 * of the free space */
-	Lp[n] = (int)total;
-	for (int j = 0; j < n; j++) {
-		next[j] = j + 1;
-		prev[j] = j - 1;
-	}
-	prev[0] = n + 1;
-	next[n + 1] = 0;
-	prev[n + 1] = -1;
-	next[n] = -1;
-	prev[n] = n - 1;
-	L->is_monotonic = 1;
-	return VM_OK;
-}
 
 /* pass 3: VM_OK, or FR_PIVOT if a pivot is not positive */
 static int numeric(fr_st *s, const vm_mesh *m)
@@ -122,7 +90,8 @@ static int numeric(fr_st *s, const vm_mesh *m)
 
 
 /* Passes 2 and 3, after pass 1 (fr_counts) found nnz(L) = lnz with the column counts in
- * wk[4n, 5n): the factor of M on the kept ordering, by supernodes or column by column.
+ * wk[4n, 5n), or after fr_counts_laid() has done pass 2's layout and rows with it
+ * (s->laid): the factor of M on the kept ordering, by supernodes or column by column.
  * VM_OK (the factor is M's: its counts, nnz and junctions up to date), FR_PIVOT (a pivot is
  * not positive; the factor is garbage) or VM_ENOMEM. */
 int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
@@ -130,11 +99,14 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 #ifdef FR_REACH_PROBES
 	int probe = fr_reach_mark(s, m);
 #endif
-	if (layout(s))
+	int laid = s->laid;
+	s->laid = 0;
+	if (!laid && fr_layout(s))
 		return VM_ENOMEM;
 	int rc;
 	if (supernodal) {
-		fr_pattern(s, m); /* the supernodal pass needs it before its arithmetic */
+		if (!laid) /* the supernodal pass needs the rows before its arithmetic */
+			fr_pattern(s, m);
 		rc = fr_numeric_supernodal(s, m);
 	} else {
 		rc = numeric(s, m);

@@ -68,7 +68,10 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * default) the supernodal refresh's pattern pass on one thread goes column by column, 0
  * row by row (symbolic.c; not a parameter: the rows are the same, which tests compare);
  * pattern_copies: the columns the last pass by columns copied from a child's (written,
- * never read) */
+ * never read); laid_path: 1 (the default) a refresh on one thread counts, lays out and
+ * writes the rows of L in one pass by columns, 0 counts first (symbolic.c; not a
+ * parameter: the factor is the same, which tests compare); laid_runs: the refreshes that
+ * took that pass (written, never read) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
@@ -77,6 +80,7 @@ typedef struct fr_state_head {
 	double solve_fork;
 	int column_path, one_columns;
 	int pattern_path, pattern_copies;
+	int laid_path, laid_runs;
 } fr_state_head;
 
 #endif

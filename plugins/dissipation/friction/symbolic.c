@@ -91,6 +91,55 @@ static void etree(const fr_st *s, const vm_mesh *m, int *parent, int *anc)
 	}
 }
 
+/* the room the layout gives column j of count c: grow1 and grow2's room for the fill of
+ * later updates (CHOLMOD's rule), at most the n - j rows there are, at least c */
+static inline size_t room_of(const fr_st *s, int j, int c)
+{
+	double g1 = s->cc.grow1 >= 1 ? s->cc.grow1 : 1;
+	size_t g2 = s->cc.grow1 >= 1 ? s->cc.grow2 : 0;
+	size_t room = (size_t)(g1 * c) + g2, most = (size_t)(s->n - j);
+	room = room < most ? room : most;
+	return room > (size_t)c ? room : (size_t)c;
+}
+
+/* the layout's end, Lp[n] = total: CHOLMOD's list of columns in memory order (head n + 1,
+ * tail n, Lp[n] the start of the free space) */
+static void close_layout(fr_st *s, size_t total)
+{
+	cholmod_factor *L = s->L;
+	int n = s->n, *next = L->next, *prev = L->prev;
+	((int *)L->p)[n] = (int)total;
+	for (int j = 0; j < n; j++) {
+		next[j] = j + 1;
+		prev[j] = j - 1;
+	}
+	prev[0] = n + 1;
+	next[n + 1] = 0;
+	prev[n + 1] = -1;
+	next[n] = -1;
+	prev[n] = n - 1;
+	L->is_monotonic = 1;
+}
+
+/* Pass 2's layout, after pass 1 (the counts in wk[4n, 5n)): each column's place in
+ * order, with room_of()'s room, the storage grown to 1.2 times the total if short.
+ * VM_OK or VM_ENOMEM. */
+int fr_layout(fr_st *s)
+{
+	cholmod_factor *L = s->L;
+	int n = s->n, *Lp = L->p;
+	const int *cnt = s->wk + 4 * n;
+	size_t total = 0;
+	for (int j = 0; j < n; j++) {
+		Lp[j] = (int)total;
+		total += room_of(s, j, cnt[j]);
+	}
+	if (total > L->nzmax && !cholmod_reallocate_factor((size_t)(1.2 * total), L, &s->cc))
+		return VM_ENOMEM;
+	close_layout(s, total);
+	return VM_OK;
+}
+
 /* On several threads, by ranges of rows: with the tree known beforehand (etree()), each
  * row's reach depends on the tree alone, so ranges of rows go on the threads in any
  * order, each with flags of its own and its own share of every column's count; the
@@ -179,6 +228,7 @@ static void shares_range(void *arg, int r)
 double fr_counts(fr_st *s, const vm_mesh *m)
 {
 	int n = s->n, nb = fr_threads(s);
+	s->laid = 0;
 	nb = nb > FR_ROW_BINS ? FR_ROW_BINS : nb;
 	s->row_bins = 0;
 	if (nb > 1 && !s->rowcnt)
@@ -295,6 +345,25 @@ static inline int unite(const int *x, int nx, const int *y, int ny, int *out)
 #define SKIPPED(j) 0
 #endif
 
+/* M's rows below j in column j, sorted, into own[VM_MAXDEG]; how many */
+static inline int rows_below(const fr_st *s, const vm_mesh *m, int j, int *own)
+{
+	int n = s->n, v = s->pvert[j], na = 0;
+	for (int q = 0; q < m->vdeg[v]; q++) {
+		int r = s->row[m->vnb[VM_MAXDEG * v + q]], i = r >= 0 ? s->pinv[r] : n, t = na;
+		if (i <= j || i >= n)
+			continue;
+		while (t > 0 && own[t - 1] > i)
+			t--;
+		if (t > 0 && own[t - 1] == i)
+			continue;
+		for (int u = na++; u > t; u--)
+			own[u] = own[u - 1];
+		own[t] = i;
+	}
+	return na;
+}
+
 /* The serial pattern pass column by column: column j's rows are j, M's rows below j in
  * column j, and every child c's rows below c (a child's rows below it are its parent's,
  * Liu's), merged in increasing order. A child with one row more than j has all of them
@@ -328,19 +397,7 @@ static void columns(fr_st *s, const vm_mesh *m)
 		}
 		/* M's rows below j, sorted, then merged with each child's below j into buf and
 		 * col + 1 by turns, the last merge into col + 1 */
-		int v = s->pvert[j], own[VM_MAXDEG], na = 0;
-		for (int q = 0; q < m->vdeg[v]; q++) {
-			int r = s->row[m->vnb[VM_MAXDEG * v + q]], i = r >= 0 ? s->pinv[r] : n, t = na;
-			if (i <= j || i >= n)
-				continue;
-			while (t > 0 && own[t - 1] > i)
-				t--;
-			if (t > 0 && own[t - 1] == i)
-				continue;
-			for (int u = na++; u > t; u--)
-				own[u] = own[u - 1];
-			own[t] = i;
-		}
+		int own[VM_MAXDEG], na = rows_below(s, m, j, own);
 		col[0] = j;
 		const int *x = own;
 		int nx = na, *out = kids % 2 ? col + 1 : buf;
@@ -381,3 +438,75 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m)
 	s->pattern_copies = copies;
 }
 #endif
+
+/* Passes 1 and 2 at once on one thread, where a refresh follows on the permutation in
+ * place: each column's rows found as columns() finds them, from M's rows and its
+ * children's, but its count from their union itself, its place from the counts before it
+ * (room_of(), fr_layout's rule) and its parent from its first row below the diagonal,
+ * which enters it in its parent's list of children before the parent is reached (a
+ * parent comes after its children). So no pass walks the rows of L only to count them,
+ * and the tree comes with the rows. The tree, counts (wk[0, n), wk[4n, 5n)), layout and
+ * rows are those of fr_counts(), fr_layout() and fr_pattern(), exactly: integers, the
+ * unique sorted unions (tests/test_physics.c, `refresh_counts_laid`). Serial on any
+ * number of threads: the passes by ranges of rows it replaces were no faster on two
+ * threads than on one (the friction README, "Counts with the rows"). Sets s->laid, for
+ * the refresh to take them as they are, and returns nnz(L); or, with pattern_path 0, or
+ * where the factor's storage is short of a column's bound or of the layout's total (the
+ * first refresh on an ordering, or fill past the room of the last layout), is
+ * fr_counts(), the layout and rows left to the refresh. */
+double fr_counts_laid(fr_st *s, const vm_mesh *m)
+{
+	s->laid = 0;
+	if (!s->laid_path || !s->pattern_path || s->n < 1)
+		return fr_counts(s, m);
+	cholmod_factor *L = s->L;
+	int n = s->n, *Lp = L->p, *Li = L->i, *Lnz = L->nz;
+	int *parent = s->wk, *head = s->wk + n, *next = head + n, *buf = next + n;
+	int *cnt = s->wk + 4 * n, *tail = s->wk + 5 * n;
+	size_t total = 0, cap = L->nzmax;
+	double nnz = 0;
+	for (int j = 0; j < n; j++)
+		head[j] = -1;
+	for (int j = 0; j < n; j++) {
+		int own[VM_MAXDEG], na = rows_below(s, m, j, own), kids = 0;
+		size_t bound = 1 + (size_t)na;
+		for (int c = head[j]; c >= 0; c = next[c]) {
+			kids++;
+			bound += (size_t)cnt[c] - 2;
+		}
+		bound = bound < (size_t)(n - j) ? bound : (size_t)(n - j);
+		if (total + bound > cap)
+			return fr_counts(s, m);
+		int *col = Li + total, *out = kids % 2 ? col + 1 : buf, nx = na;
+		const int *x = own;
+		Lp[j] = (int)total;
+		col[0] = j;
+		if (!kids)
+			memcpy(col + 1, own, na * sizeof(int));
+		for (int c = head[j]; c >= 0; c = next[c]) {
+			nx = unite(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
+			x = out;
+			out = out == buf ? col + 1 : buf;
+		}
+		cnt[j] = Lnz[j] = nx + 1;
+		nnz += nx + 1;
+		total += room_of(s, j, nx + 1);
+		/* its parent, the first row below j; j joins the end of its list of children */
+		int p = nx > 0 ? col[1] : -1;
+		parent[j] = p;
+		if (p >= 0) {
+			next[j] = -1;
+			if (head[p] < 0)
+				head[p] = j;
+			else
+				next[tail[p]] = j;
+			tail[p] = j;
+		}
+	}
+	if (total > cap) /* the last columns' room past the storage: fr_layout() grows it */
+		return fr_counts(s, m);
+	close_layout(s, total);
+	s->laid = 1;
+	s->laid_runs++;
+	return nnz;
+}
