@@ -132,6 +132,9 @@ enum fr_update {
 #define FR_HISTORY 1
 #define FR_PROSPECT 0.05
 
+/* the ints of a position in fr_st.padj: its degree and VM_MAXDEG neighbours */
+#define FR_ADJ (1 + VM_MAXDEG)
+
 typedef struct fr_st {
 	fr_cfg c;        /* these three first: what tests see (state_head.h) */
 	fr_accounts acc;
@@ -171,7 +174,9 @@ typedef struct fr_st {
 	int *wk;   /* [6n] workspace: symbolic (parent, flag, pattern, stack, counts; the
 		    * children's lists' tails), update rows */
 	int laid;  /* fr_counts_laid() has laid out the factor and written its rows, for the
-		    * refresh that follows (refresh.c) */
+		    * refresh that follows (refresh.c), and gathered M */
+	int *padj; /* [FR_ADJ n] M in the permuted order for the refresh's numeric pass: each
+		    * position's degree and its neighbours' positions (symbolic.c, fr_gather) */
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
 	unsigned stamp;   /* ... this call's stamp */
@@ -316,6 +321,7 @@ void fr_permute(fr_st *s, const int *perm);
 double fr_counts(fr_st *s, const vm_mesh *m);
 double fr_counts_laid(fr_st *s, const vm_mesh *m);
 int fr_layout(fr_st *s);
+void fr_gather(fr_st *s, const vm_mesh *m);
 void fr_pattern(fr_st *s, const vm_mesh *m);
 #ifdef FR_REACH_PROBES
 void fr_pattern_clean(fr_st *s, const vm_mesh *m);

@@ -120,12 +120,13 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 	s->fedge = malloc(3 * (size_t)m->nv * sizeof(int));
 	s->ecount = calloc(3 * (size_t)m->nv / 2 + 1, sizeof(int));
 	s->wk = calloc(6 * (size_t)m->nv, sizeof(int));
+	s->padj = calloc(FR_ADJ * (size_t)m->nv, sizeof(int));
 	s->wroot = calloc(m->nv, sizeof(double));
 	s->wy = calloc(m->nv, sizeof(double));
 	s->ww = calloc(m->nv, sizeof(vm_v2d));
 	s->wstamp = calloc(m->nv, sizeof(unsigned));
 	if (!s->row || !s->vert || !s->pinv || !s->pvert || !s->b2 || !s->fixedv || !s->fedge ||
-	    !s->ecount || !s->wk || !s->wy || !s->ww || !s->wstamp || !s->wroot)
+	    !s->ecount || !s->wk || !s->padj || !s->wy || !s->ww || !s->wstamp || !s->wroot)
 		return VM_ENOMEM;
 	int n = 0;
 	for (int i = 0; i < m->nv; i++) {
@@ -176,6 +177,7 @@ static void finalize(void *s_)
 	free(s->tree_cm);
 	free(s->tree_cp);
 	free(s->wk);
+	free(s->padj);
 	free(s->wy);
 	free(s->ww);
 	free(s->wstamp);

@@ -105,8 +105,10 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 		return VM_ENOMEM;
 	int rc;
 	if (supernodal) {
-		if (!laid) /* the supernodal pass needs the rows before its arithmetic */
+		if (!laid) { /* the supernodal pass needs the rows before its arithmetic, and M */
 			fr_pattern(s, m);
+			fr_gather(s, m);
+		}
 		rc = fr_numeric_supernodal(s, m);
 	} else {
 		rc = numeric(s, m);

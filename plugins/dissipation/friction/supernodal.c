@@ -96,7 +96,6 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 		       int c_hi)
 {
 	fr_st *s = jb->s;
-	const vm_mesh *m = jb->m;
 	cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
 	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi, *Y = bn->Y;
@@ -104,14 +103,11 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 	/* W = M's columns, lower part (in P M P' order) */
 	memset(W + (size_t)nr * c_lo, 0, (size_t)nr * (c_hi - c_lo) * sizeof(double));
 	for (int c = c_lo; c < c_hi; c++) {
-		int v = s->pvert[f + c];
-		W[c + (size_t)nr * c] = xi + eta * m->vdeg[v];
-		for (int q = 0; q < m->vdeg[v]; q++) {
-			int r = s->row[m->vnb[VM_MAXDEG * v + q]];
-			int i = r >= 0 ? s->pinv[r] : -1;
-			if (i > f + c)
-				W[relpos[i] + (size_t)nr * c] -= eta;
-		}
+		const int *a = s->padj + FR_ADJ * (size_t)(f + c);
+		W[c + (size_t)nr * c] = xi + eta * a[0];
+		for (int q = 0; q < a[0]; q++)
+			if (a[1 + q] > f + c)
+				W[relpos[a[1 + q]] + (size_t)nr * c] -= eta;
 	}
 	/* the earlier supernodes whose rows reach f .. l, in the schedule's order */
 	const upd *su = updates_of(jb, J);
@@ -166,7 +162,6 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 static int one_column(const job *jb, bin *bn, int J)
 {
 	fr_st *s = jb->s;
-	const vm_mesh *m = jb->m;
 	cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
 	int *relpos = bn->relpos, *map = bn->map, f = first[J], nr = cnt[f];
@@ -174,15 +169,12 @@ static int one_column(const job *jb, bin *bn, int J)
 	const int *R = Li + Lp[f];
 	for (int q = 0; q < nr; q++)
 		relpos[R[q]] = q;
-	int v = s->pvert[f];
+	const int *adj = s->padj + FR_ADJ * (size_t)f;
 	memset(x, 0, (size_t)nr * sizeof(double));
-	x[0] = s->c.xi + eta * m->vdeg[v];
-	for (int q = 0; q < m->vdeg[v]; q++) {
-		int r = s->row[m->vnb[VM_MAXDEG * v + q]];
-		int i = r >= 0 ? s->pinv[r] : -1;
-		if (i > f)
-			x[relpos[i]] -= eta;
-	}
+	x[0] = s->c.xi + eta * adj[0];
+	for (int q = 0; q < adj[0]; q++)
+		if (adj[1 + q] > f)
+			x[relpos[adj[1 + q]]] -= eta;
 	/* each K's rows from f on (T[0] = f: its one row in J, m2 = 1) */
 	const upd *su = updates_of(jb, J);
 	for (int u = 0; u < jb->scnt[J]; u++) {

@@ -345,6 +345,29 @@ static inline int unite(const int *x, int nx, const int *y, int ny, int *out)
 #define SKIPPED(j) 0
 #endif
 
+/* Position j's entry of M gathered into padj[FR_ADJ j ..]: the vertex's degree, then its
+ * neighbours' positions in its order of them (-1 where fixed or none). The numeric pass
+ * reads M from it in the order of the positions, where the mesh's arrays, read through
+ * the permutation, are a scattered read for each neighbour. */
+static inline void gather_one(fr_st *s, const vm_mesh *m, int j)
+{
+	int v = s->pvert[j], *a = s->padj + FR_ADJ * (size_t)j, q = 0;
+	a[0] = m->vdeg[v];
+	for (; q < m->vdeg[v]; q++) {
+		int r = s->row[m->vnb[VM_MAXDEG * v + q]];
+		a[1 + q] = r >= 0 ? s->pinv[r] : -1;
+	}
+	for (; q < VM_MAXDEG; q++)
+		a[1 + q] = -1;
+}
+
+/* M gathered into padj for every position (the refresh's numeric pass reads it) */
+void fr_gather(fr_st *s, const vm_mesh *m)
+{
+	for (int j = 0; j < s->n; j++)
+		gather_one(s, m, j);
+}
+
 /* M's rows below j in column j, sorted, into own[VM_MAXDEG]; how many */
 static inline int rows_below(const fr_st *s, const vm_mesh *m, int j, int *own)
 {
@@ -468,7 +491,21 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 	for (int j = 0; j < n; j++)
 		head[j] = -1;
 	for (int j = 0; j < n; j++) {
-		int own[VM_MAXDEG], na = rows_below(s, m, j, own), kids = 0;
+		gather_one(s, m, j);
+		int own[VM_MAXDEG], na = 0, kids = 0;
+		const int *a = s->padj + FR_ADJ * (size_t)j;
+		for (int q = 0; q < a[0]; q++) { /* M's rows below j, sorted, without repeats */
+			int i = a[1 + q], t = na;
+			if (i <= j)
+				continue;
+			while (t > 0 && own[t - 1] > i)
+				t--;
+			if (t > 0 && own[t - 1] == i)
+				continue;
+			for (int u = na++; u > t; u--)
+				own[u] = own[u - 1];
+			own[t] = i;
+		}
 		size_t bound = 1 + (size_t)na;
 		for (int c = head[j]; c >= 0; c = next[c]) {
 			kids++;
@@ -506,7 +543,7 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 	if (total > cap) /* the last columns' room past the storage: fr_layout() grows it */
 		return fr_counts(s, m);
 	close_layout(s, total);
-	s->laid = 1;
+	s->laid = 1; /* (and M gathered) */
 	s->laid_runs++;
 	return nnz;
 }
