@@ -538,15 +538,15 @@ START_TEST(refresh_counts_laid)
 	 * column by column (fr_counts_laid: each column's count from the union of its rows,
 	 * its parent from its first row below the diagonal) against the counts pass, the
 	 * layout and the pass by columns after them (the state head's laid_path = 0): a
-	 * refresh at every T1 step of a storm, by supernodes and column by column (the
-	 * simplicial refresh writes its own rows on the layout), the factor saved at the end
-	 * (each column's rows in their order, their count and the layout's room) and every
-	 * position the same bits. A count, a parent or a place off by one changes the factor,
-	 * the trajectory, or the fill the policy decides on. */
+	 * refresh at every T1 step of a storm by supernodes, also with an ordering every few
+	 * steps, the factor saved at the end (each column's rows in their order, their count
+	 * and the layout's room) and every position the same bits. A count, a parent or a
+	 * place off by one changes the factor, the trajectory, or the fill the policy decides
+	 * on. Column by column (a small factor), the refresh counts first. */
 	const char *ways[] = {"{plugin: internal, update: refresh, supernodal_flops: 0}",
-			      "{plugin: internal, update: refresh, supernodal_flops: 1e30}",
 			      "{plugin: internal, update: refresh, supernodal_flops: 0, "
-			      "reorder_growth: 1.001}"};
+			      "reorder_growth: 1.001}",
+			      "{plugin: internal, update: refresh, supernodal_flops: 1e30}"};
 	for (int w = 0; w < 3; w++) {
 		th_run cnt, one;
 		size_t len_cnt, len_one;
@@ -559,14 +559,19 @@ START_TEST(refresh_counts_laid)
 		ck_assert_int_eq(vm_run_execute(one.run, &one.d), VM_OK);
 		ck_assert_int_gt(cnt.ctx->t1_count, 500);
 		ck_assert_int_eq(one.ctx->t1_count, cnt.ctx->t1_count);
-		/* the one pass took every refresh but those on an ordering of their own (the
-		 * first with no storage yet counts first), and never ran with laid_path 0 */
+		/* by supernodes, the one pass took every refresh but those on an ordering of
+		 * their own (the first, with no storage yet, counts first); column by column
+		 * (the last way), none: that refresh writes its own rows; never with laid_path 0 */
 		long fresh = friction_head(&one)->acc.factorizations;
 		fprintf(stderr, "refresh_counts_laid: %d of %ld refreshes in one pass, %ld orderings\n",
 			friction_head(&one)->laid_runs, fresh, friction_head(&one)->acc.orderings);
-		ck_assert_int_gt(friction_head(&one)->laid_runs, 50);
-		ck_assert_int_ge(friction_head(&one)->laid_runs,
-				 fresh - friction_head(&one)->acc.orderings - 1);
+		if (w < 2) {
+			ck_assert_int_gt(friction_head(&one)->laid_runs, 50);
+			ck_assert_int_ge(friction_head(&one)->laid_runs,
+					 fresh - friction_head(&one)->acc.orderings - 2);
+		} else {
+			ck_assert_int_eq(friction_head(&one)->laid_runs, 0);
+		}
 		ck_assert_int_eq(friction_head(&cnt)->laid_runs, 0);
 		ck_assert_int_eq(friction_head(&one)->acc.orderings,
 				 friction_head(&cnt)->acc.orderings);

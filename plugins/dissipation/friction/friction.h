@@ -175,6 +175,7 @@ typedef struct fr_st {
 		    * children's lists' tails), update rows */
 	int laid;  /* fr_counts_laid() has laid out the factor and written its rows, for the
 		    * refresh that follows (refresh.c), and gathered M */
+	int last_super; /* the last refresh went by supernodes (the next counts with the rows) */
 	int *padj; /* [FR_ADJ n] M in the permuted order for the refresh's numeric pass: each
 		    * position's degree and its neighbours' positions (symbolic.c, fr_gather) */
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */

@@ -101,6 +101,7 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 #endif
 	int laid = s->laid;
 	s->laid = 0;
+	s->last_super = supernodal;
 	if (!laid && fr_layout(s))
 		return VM_ENOMEM;
 	int rc;

@@ -473,14 +473,15 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m)
  * unique sorted unions (tests/test_physics.c, `refresh_counts_laid`). Serial on any
  * number of threads: the passes by ranges of rows it replaces were no faster on two
  * threads than on one (the friction README, "Counts with the rows"). Sets s->laid, for
- * the refresh to take them as they are, and returns nnz(L); or, with pattern_path 0, or
- * where the factor's storage is short of a column's bound or of the layout's total (the
- * first refresh on an ordering, or fill past the room of the last layout), is
- * fr_counts(), the layout and rows left to the refresh. */
+ * the refresh to take them as they are, and returns nnz(L); or, with pattern_path 0,
+ * after a refresh column by column (a small factor: that refresh writes its own rows, so
+ * it counts first), or where the factor's storage is short of a column's bound or of the
+ * layout's total (the first refresh on an ordering, or fill past the room of the last
+ * layout), is fr_counts(), the layout and rows left to the refresh. */
 double fr_counts_laid(fr_st *s, const vm_mesh *m)
 {
 	s->laid = 0;
-	if (!s->laid_path || !s->pattern_path || s->n < 1)
+	if (!s->laid_path || !s->pattern_path || !s->last_super || s->n < 1)
 		return fr_counts(s, m);
 	cholmod_factor *L = s->L;
 	int n = s->n, *Lp = L->p, *Li = L->i, *Lnz = L->nz;
