@@ -559,19 +559,15 @@ START_TEST(refresh_counts_laid)
 		ck_assert_int_eq(vm_run_execute(one.run, &one.d), VM_OK);
 		ck_assert_int_gt(cnt.ctx->t1_count, 500);
 		ck_assert_int_eq(one.ctx->t1_count, cnt.ctx->t1_count);
-		/* by supernodes, the one pass took every refresh but those on an ordering of
-		 * their own (the first, with no storage yet, counts first); column by column
-		 * (the last way), none: that refresh writes its own rows; never with laid_path 0 */
+		/* by supernodes, the one pass took every refresh but the run's first (a factor
+		 * made anew, no room in its storage yet), those on new orderings among them;
+		 * column by column (the last way), none: that refresh writes its own rows;
+		 * never with laid_path 0 */
 		long fresh = friction_head(&one)->acc.factorizations;
 		fprintf(stderr, "refresh_counts_laid: %d of %ld refreshes in one pass, %ld orderings\n",
 			friction_head(&one)->laid_runs, fresh, friction_head(&one)->acc.orderings);
-		if (w < 2) {
-			ck_assert_int_gt(friction_head(&one)->laid_runs, 50);
-			ck_assert_int_ge(friction_head(&one)->laid_runs,
-					 fresh - friction_head(&one)->acc.orderings - 2);
-		} else {
-			ck_assert_int_eq(friction_head(&one)->laid_runs, 0);
-		}
+		ck_assert_int_gt(fresh, 50);
+		ck_assert_int_eq(friction_head(&one)->laid_runs, w < 2 ? fresh - 1 : 0);
 		ck_assert_int_eq(friction_head(&cnt)->laid_runs, 0);
 		ck_assert_int_eq(friction_head(&one)->acc.orderings,
 				 friction_head(&cnt)->acc.orderings);
@@ -582,6 +578,23 @@ START_TEST(refresh_counts_laid)
 		char *fc = saved_factor(&cnt, &len_cnt), *fo = saved_factor(&one, &len_one);
 		ck_assert_msg(len_cnt == len_one && !memcmp(fc, fo, len_cnt),
 			      "counts with the rows (%s): the factor differs", ways[w]);
+		/* the one pass giving up half way (its storage taken as half its size: what
+		 * it wrote so far left for the refresh to write again, counting first) gives
+		 * the same */
+		th_run half;
+		size_t len_half;
+		open_storm_on(&half, ways[w], 8, 1);
+		friction_head(&half)->laid_share = 0.5;
+		friction_head(&half)->laid_runs = 0;
+		ck_assert_int_eq(vm_run_execute(half.run, &half.d), VM_OK);
+		ck_assert_int_eq(friction_head(&half)->laid_runs, 0);
+		char *fh = saved_factor(&half, &len_half);
+		ck_assert_msg(len_half == len_one && !memcmp(fh, fo, len_half) &&
+			      !memcmp(one.m->x, half.m->x, 2 * sizeof(double) * half.m->nv),
+			      "the one pass given up half way (%s): the factor or the positions "
+			      "differ", ways[w]);
+		free(fh);
+		th_close(&half);
 		/* on two threads the counts and rows by ranges of rows (laid_path 0; the one
 		 * pass is serial on any number) give the same */
 		th_run two;

@@ -118,6 +118,7 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	L->ordering = meta[1];
 	s->L = L;
 	s->gen++; /* a new pattern: the solves partition anew */
+	s->last_super = 0; /* (the next refresh counts first: symbolic.c's one pass) */
 	/* CHOLMOD sizes the columns from these: column k has 1 .. n - k entries */
 	for (size_t k = 0; k < n; k++) {
 		int cc = ((const int *)L->ColCount)[k];

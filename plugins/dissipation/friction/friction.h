@@ -144,6 +144,7 @@ typedef struct fr_st {
 	int column_path, one_columns;
 	int pattern_path, pattern_copies;
 	int laid_path, laid_runs;
+	double laid_share;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;

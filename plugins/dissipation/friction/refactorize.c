@@ -17,6 +17,7 @@ int fr_refactorize(fr_st *s, const vm_mesh *m, int method, const int *perm, int 
 		return VM_ENOMEM;
 	if (s->L)
 		cholmod_free_factor(&s->L, &s->cc);
+	s->last_super = 0; /* (CHOLMOD's storage: the next refresh counts first) */
 	if (perm) {
 		s->cc.method[0].ordering = CHOLMOD_GIVEN;
 		s->L = cholmod_analyze_p(A, (int *)perm, NULL, 0, &s->cc);

@@ -33,6 +33,7 @@ int fr_refresh_storage(fr_st *s, const int *perm, int method)
 		return VM_ENOMEM;
 	memcpy(s->L->Perm, perm, s->n * sizeof(int));
 	s->L->ordering = method;
+	s->last_super = 0; /* (no room for the one pass: the refresh counts first) */
 	fr_permute(s, perm);
 	return VM_OK;
 }
@@ -101,6 +102,7 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 #endif
 	int laid = s->laid;
 	s->laid = 0;
+	s->laid_runs += laid;
 	s->last_super = supernodal;
 	if (!laid && fr_layout(s))
 		return VM_ENOMEM;

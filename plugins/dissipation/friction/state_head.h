@@ -68,10 +68,12 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * default) the supernodal refresh's pattern pass on one thread goes column by column, 0
  * row by row (symbolic.c; not a parameter: the rows are the same, which tests compare);
  * pattern_copies: the columns the last pass by columns copied from a child's (written,
- * never read); laid_path: 1 (the default) a refresh on one thread counts, lays out and
+ * never read); laid_path: 1 (the default) a refresh by supernodes counts, lays out and
  * writes the rows of L in one pass by columns, 0 counts first (symbolic.c; not a
  * parameter: the factor is the same, which tests compare); laid_runs: the refreshes that
- * took that pass (written, never read) */
+ * took that pass (written, never read); laid_share: tests set it between 0 and 1 for the
+ * pass to take the factor's storage as that share of its size (0: all of it), so that
+ * it gives up part of the way and the refresh counts first on what it left */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
@@ -81,6 +83,7 @@ typedef struct fr_state_head {
 	int column_path, one_columns;
 	int pattern_path, pattern_copies;
 	int laid_path, laid_runs;
+	double laid_share;
 } fr_state_head;
 
 #endif

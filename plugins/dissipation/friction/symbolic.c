@@ -488,6 +488,8 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 	int *parent = s->wk, *head = s->wk + n, *next = head + n, *buf = next + n;
 	int *cnt = s->wk + 4 * n, *tail = s->wk + 5 * n;
 	size_t total = 0, cap = L->nzmax;
+	if (s->laid_share > 0 && s->laid_share < 1) /* (tests: the pass gives up on the way) */
+		cap = (size_t)(s->laid_share * (double)cap);
 	double nnz = 0;
 	for (int j = 0; j < n; j++)
 		head[j] = -1;
@@ -545,6 +547,5 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 		return fr_counts(s, m);
 	close_layout(s, total);
 	s->laid = 1; /* (and M gathered) */
-	s->laid_runs++;
 	return nnz;
 }
