@@ -532,6 +532,18 @@ START_TEST(refresh_pattern_columns)
 }
 END_TEST
 
+/* t's saved factor is f[len] and its positions are ref's, to the bit */
+static void same_factor_positions(th_run *t, const char *f, size_t len, const th_run *ref,
+				  const char *what, const char *way)
+{
+	size_t lt;
+	char *ft = saved_factor(t, &lt);
+	ck_assert_msg(lt == len && !memcmp(ft, f, len) &&
+		      !memcmp(ref->m->x, t->m->x, 2 * sizeof(double) * t->m->nv),
+		      "%s (%s): the factor or the positions differ", what, way);
+	free(ft);
+}
+
 START_TEST(refresh_counts_laid)
 {
 	/* a refresh that counts, lays out and writes the rows of L in one pass
@@ -582,33 +594,23 @@ START_TEST(refresh_counts_laid)
 		 * it wrote so far left for the refresh to write again, counting first) gives
 		 * the same */
 		th_run half;
-		size_t len_half;
 		open_storm_on(&half, ways[w], 8, 1);
 		friction_head(&half)->laid_share = 0.5;
 		friction_head(&half)->laid_runs = 0;
 		ck_assert_int_eq(vm_run_execute(half.run, &half.d), VM_OK);
 		ck_assert_int_eq(friction_head(&half)->laid_runs, 0);
-		char *fh = saved_factor(&half, &len_half);
-		ck_assert_msg(len_half == len_one && !memcmp(fh, fo, len_half) &&
-			      !memcmp(one.m->x, half.m->x, 2 * sizeof(double) * half.m->nv),
-			      "the one pass given up half way (%s): the factor or the positions "
-			      "differ", ways[w]);
-		free(fh);
+		same_factor_positions(&half, fo, len_one, &one, "the one pass given up half way",
+				      ways[w]);
 		th_close(&half);
 		/* on two threads the counts and rows by ranges of rows (laid_path 0; the one
 		 * pass is serial on any number) give the same */
 		th_run two;
-		size_t len_two;
 		open_storm_on(&two, ways[w], 8, 2);
 		friction_head(&two)->laid_path = 0;
 		ck_assert_int_eq(vm_run_execute(two.run, &two.d), VM_OK);
 		ck_assert_int_eq(two.ctx->t1_count, cnt.ctx->t1_count);
-		char *ft = saved_factor(&two, &len_two);
-		ck_assert_msg(len_two == len_one && !memcmp(ft, fo, len_two) &&
-			      !memcmp(one.m->x, two.m->x, 2 * sizeof(double) * two.m->nv),
-			      "counts and rows by ranges on two threads (%s): the factor or the "
-			      "positions differ from the one pass's", ways[w]);
-		free(ft);
+		same_factor_positions(&two, fo, len_one, &one,
+				      "counts and rows by ranges on two threads", ways[w]);
 		free(fc);
 		free(fo);
 		th_close(&two);

@@ -368,21 +368,28 @@ void fr_gather(fr_st *s, const vm_mesh *m)
 		gather_one(s, m, j);
 }
 
+/* row i into own[na], sorted and without repeats: the rows now */
+static inline int own_insert(int *own, int na, int i)
+{
+	int t = na;
+	while (t > 0 && own[t - 1] > i)
+		t--;
+	if (t > 0 && own[t - 1] == i)
+		return na;
+	for (int u = na; u > t; u--)
+		own[u] = own[u - 1];
+	own[t] = i;
+	return na + 1;
+}
+
 /* M's rows below j in column j, sorted, into own[VM_MAXDEG]; how many */
 static inline int rows_below(const fr_st *s, const vm_mesh *m, int j, int *own)
 {
 	int n = s->n, v = s->pvert[j], na = 0;
 	for (int q = 0; q < m->vdeg[v]; q++) {
-		int r = s->row[m->vnb[VM_MAXDEG * v + q]], i = r >= 0 ? s->pinv[r] : n, t = na;
-		if (i <= j || i >= n)
-			continue;
-		while (t > 0 && own[t - 1] > i)
-			t--;
-		if (t > 0 && own[t - 1] == i)
-			continue;
-		for (int u = na++; u > t; u--)
-			own[u] = own[u - 1];
-		own[t] = i;
+		int r = s->row[m->vnb[VM_MAXDEG * v + q]], i = r >= 0 ? s->pinv[r] : n;
+		if (i > j && i < n)
+			na = own_insert(own, na, i);
 	}
 	return na;
 }
@@ -497,18 +504,9 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 		gather_one(s, m, j);
 		int own[VM_MAXDEG], na = 0, kids = 0;
 		const int *a = s->padj + FR_ADJ * (size_t)j;
-		for (int q = 0; q < a[0]; q++) { /* M's rows below j, sorted, without repeats */
-			int i = a[1 + q], t = na;
-			if (i <= j)
-				continue;
-			while (t > 0 && own[t - 1] > i)
-				t--;
-			if (t > 0 && own[t - 1] == i)
-				continue;
-			for (int u = na++; u > t; u--)
-				own[u] = own[u - 1];
-			own[t] = i;
-		}
+		for (int q = 0; q < a[0]; q++) /* M's rows below j, sorted, without repeats */
+			if (a[1 + q] > j)
+				na = own_insert(own, na, a[1 + q]);
 		size_t bound = 1 + (size_t)na;
 		for (int c = head[j]; c >= 0; c = next[c]) {
 			kids++;
