@@ -330,7 +330,7 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m);
 #endif
 
 /* supernodal.c: VM_OK, FR_PIVOT or VM_ENOMEM */
-int fr_numeric_supernodal(fr_st *s, const vm_mesh *m);
+int fr_numeric_supernodal(fr_st *s);
 
 /* subtrees.c */
 void fr_subtrees(int n, const int *parent, const double *own, int nb, int *owner, int *work,

@@ -38,7 +38,6 @@ int fr_refresh_storage(fr_st *s, const int *perm, int method)
 	return VM_OK;
 }
 
-
 /* pass 3: VM_OK, or FR_PIVOT if a pivot is not positive */
 static int numeric(fr_st *s, const vm_mesh *m)
 {
@@ -112,7 +111,7 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 			fr_pattern(s, m);
 			fr_gather(s, m);
 		}
-		rc = fr_numeric_supernodal(s, m);
+		rc = fr_numeric_supernodal(s);
 	} else {
 		rc = numeric(s, m);
 	}

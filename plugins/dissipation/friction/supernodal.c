@@ -70,7 +70,6 @@ typedef struct bin {
 
 typedef struct job {
 	fr_st *s;
-	const vm_mesh *m;
 	const int *first, *sup, *cnt, *list, *lptr;
 	/* J's updates: scnt[J] of them from sbeg[J] on in the schedule of J's bin (owner[J],
 	 * the top's: nb) */
@@ -513,10 +512,10 @@ static int schedule(const sched_job *sj, int ns, int nb)
 	return top->ok;
 }
 
-/* The numeric factor on the patterns that fr_pattern() has put in the factor (Li, Lnz),
- * with the parents and column counts of the counts pass in wk. VM_OK, FR_PIVOT if a pivot
- * is not positive, VM_ENOMEM. */
-int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
+/* The numeric factor on the patterns that fr_pattern() or fr_counts_laid() has put in the
+ * factor (Li, Lnz), with the parents and column counts in wk and M gathered in padj
+ * (symbolic.c). VM_OK, FR_PIVOT if a pivot is not positive, VM_ENOMEM. */
+int fr_numeric_supernodal(fr_st *s)
 {
 	cholmod_factor *L = s->L;
 	int n = s->n, *Lp = L->p, *Li = L->i;
@@ -632,7 +631,7 @@ int fr_numeric_supernodal(fr_st *s, const vm_mesh *m)
 		bins[b].ok = 1;
 		bins[b].columns = 0;
 	}
-	job jb = {s, m, first, sup, cnt, list, lptr, owner, sbeg, scnt, sched, nb, bins,
+	job jb = {s, first, sup, cnt, list, lptr, owner, sbeg, scnt, sched, nb, bins,
 		  fr_dense_kernels(s->simd)};
 	if (nb > 1)
 		fr_parallel(s, nb, run_bin, &jb);

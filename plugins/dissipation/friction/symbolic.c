@@ -469,7 +469,7 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m)
 }
 #endif
 
-/* Passes 1 and 2 at once on one thread, where a refresh follows on the permutation in
+/* Passes 1 and 2 at once, serially, where a refresh follows on the permutation in
  * place: each column's rows found as columns() finds them, from M's rows and its
  * children's, but its count from their union itself, its place from the counts before it
  * (room_of(), fr_layout's rule) and its parent from its first row below the diagonal,
@@ -480,11 +480,14 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m)
  * unique sorted unions (tests/test_physics.c, `refresh_counts_laid`). Serial on any
  * number of threads: the passes by ranges of rows it replaces were no faster on two
  * threads than on one (the friction README, "Counts with the rows"). Sets s->laid, for
- * the refresh to take them as they are, and returns nnz(L); or, with pattern_path 0,
- * after a refresh column by column (a small factor: that refresh writes its own rows, so
- * it counts first), or where the factor's storage is short of a column's bound or of the
- * layout's total (the first refresh on an ordering, or fill past the room of the last
- * layout), is fr_counts(), the layout and rows left to the refresh. */
+ * the refresh to take them as they are, and returns nnz(L) (M gathered into padj on the
+ * way); or, with pattern_path 0, after a refresh column by column (a small factor: that
+ * refresh writes its own rows, so it counts first), after a factor made anew (no room in
+ * its storage yet: last_super is 0 then), or where the storage is short of a column's
+ * bound or of the layout's total (fill past the room of the last layout: what was
+ * written so far is written again), is fr_counts(), the layout and rows left to the
+ * refresh. An error between this and the refresh ends the run, whose factor is then not
+ * checkpointed. */
 double fr_counts_laid(fr_st *s, const vm_mesh *m)
 {
 	s->laid = 0;
