@@ -394,6 +394,27 @@ static inline int rows_below(const fr_st *s, const vm_mesh *m, int j, int *own)
 	return na;
 }
 
+/* Column j's rows into col: j, then the union of own[na] (M's rows below j, sorted) and
+ * each of its kids children's rows below the child (c from head, along next), merged
+ * into buf and col + 1 by turns so that the last merge lands in col + 1; the rows below
+ * j that it holds */
+static inline int column_rows(const fr_st *s, int j, const int *own, int na, int kids,
+			      const int *head, const int *next, const int *cnt, int *col,
+			      int *buf)
+{
+	const int *Lp = s->L->p, *Li = s->L->i, *x = own;
+	int nx = na, *out = kids % 2 ? col + 1 : buf;
+	col[0] = j;
+	if (!kids)
+		memcpy(col + 1, own, na * sizeof(int));
+	for (int c = head[j]; c >= 0; c = next[c]) {
+		nx = unite(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
+		x = out;
+		out = out == buf ? col + 1 : buf;
+	}
+	return nx;
+}
+
 /* The serial pattern pass column by column: column j's rows are j, M's rows below j in
  * column j, and every child c's rows below c (a child's rows below it are its parent's,
  * Liu's), merged in increasing order. A child with one row more than j has all of them
@@ -428,16 +449,7 @@ static void columns(fr_st *s, const vm_mesh *m)
 		/* M's rows below j, sorted, then merged with each child's below j into buf and
 		 * col + 1 by turns, the last merge into col + 1 */
 		int own[VM_MAXDEG], na = rows_below(s, m, j, own);
-		col[0] = j;
-		const int *x = own;
-		int nx = na, *out = kids % 2 ? col + 1 : buf;
-		if (!kids)
-			memcpy(col + 1, own, na * sizeof(int));
-		for (c = head[j]; c >= 0; c = next[c]) {
-			nx = unite(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
-			x = out;
-			out = out == buf ? col + 1 : buf;
-		}
+		column_rows(s, j, own, na, kids, head, next, cnt, col, buf);
 	}
 	s->pattern_copies = copies;
 }
@@ -518,17 +530,9 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 		bound = bound < (size_t)(n - j) ? bound : (size_t)(n - j);
 		if (total + bound > cap)
 			return fr_counts(s, m);
-		int *col = Li + total, *out = kids % 2 ? col + 1 : buf, nx = na;
-		const int *x = own;
+		int *col = Li + total;
 		Lp[j] = (int)total;
-		col[0] = j;
-		if (!kids)
-			memcpy(col + 1, own, na * sizeof(int));
-		for (int c = head[j]; c >= 0; c = next[c]) {
-			nx = unite(x, nx, Li + Lp[c] + 2, cnt[c] - 2, out);
-			x = out;
-			out = out == buf ? col + 1 : buf;
-		}
+		int nx = column_rows(s, j, own, na, kids, head, next, cnt, col, buf);
 		cnt[j] = Lnz[j] = nx + 1;
 		nnz += nx + 1;
 		total += room_of(s, j, nx + 1);
