@@ -1,6 +1,7 @@
 /* The run's threads: a fork-join pool of T - 1 workers and the calling thread, made once
- * per run. vm_pool_run hands out items 0 .. n-1 through one atomic counter; whoever
- * takes item k runs fn(arg, k), so items run in any order and on any thread, and a
+ * per run. vm_pool_run hands out items 0 .. n-1, each thread a share of its own first
+ * and then what is left of the others' (take_items); whoever takes item k runs fn(arg,
+ * k), so items run in any order and on any thread, and a
  * result is the same for every T only when item k's work depends on k alone (its output
  * in a place of its own, reduced afterwards in a fixed order: the callers' part of the
  * bargain).
@@ -89,32 +90,56 @@ struct vm_pool {
 	void (*fn)(void *arg, int k);
 	void *arg;
 	int n;
-	atomic_int next;         /* the next item to take */
+	struct range *range;     /* [threads]: each thread's share of its items */
+	atomic_int wid;          /* worker indices handed out (1 .. T - 1; the caller is 0) */
 };
+
+/* Thread t's share of a call's items, [lo, hi) in one word (lo in the low half, hi in the
+ * high), on a cache line of its own: the two ends are taken by compare-and-swap, the
+ * front by t, the back by a thread that has run out of its own */
+typedef struct range {
+	_Alignas(64) atomic_ullong lohi;
+	char pad[64 - sizeof(atomic_ullong)];
+} range;
 
 #define JOIN_SHIFT 32
 #define JOIN_CLOSED (1ull << 31)
 #define JOIN_INSIDE (JOIN_CLOSED - 1)
 
-/* Items are taken in runs of consecutive ones, each a quarter of the remaining items'
- * share per thread (at least one): one thread then walks neighbouring items' memory in
- * order, and threads meet at the ends of runs, not at every item's; the runs shrink as
- * the call ends, so that the last to finish waits for one short run, not for an eighth of
- * a thread's share (the runs were that, fixed) */
-static void take_items(vm_pool *p)
+/* Thread t (the caller 0, the workers 1 .. T - 1, the same for the pool's life) takes the
+ * items of its own share of every call, items n t / T .. n (t + 1) / T - 1, from the
+ * front, in runs of a quarter of what is left of it (at least one); then, its share done,
+ * the other shares' from the back, in the same runs. So the same thread works on the same
+ * items call after call, and the memory they write stays in its core's caches: on a
+ * machine whose cores are far apart (here a cache line takes ~200 ns from one core to the
+ * other, the time of a read from memory) a thread that took whatever items came next
+ * wrote, at every call, lines the other core had written at the last one, and the 200 x
+ * 200 box's passes over its mesh gained 1.3x from a second thread instead of 1.6x
+ * (docs/integrators.md, "Large tissues"). A worker that comes late (asleep, or its core
+ * taken by another job) finds its share taken from the back meanwhile, as it found its
+ * items taken before. Which thread runs an item changes no result (the callers' part of
+ * the bargain, above). */
+static void take_items(vm_pool *p, int self)
 {
-	int n = p->n, per = 4 * p->threads;
-	int k = atomic_load_explicit(&p->next, memory_order_relaxed);
-	while (k < n) {
-		int run = (n - k) / per;
-		run = run < 1 ? 1 : run;
-		if (!atomic_compare_exchange_weak_explicit(&p->next, &k, k + run,
-							   memory_order_relaxed,
-							   memory_order_relaxed))
-			continue; /* k is the counter now */
-		for (int k1 = k + run; k < k1; k++)
-			p->fn(p->arg, k);
-		k = atomic_load_explicit(&p->next, memory_order_relaxed);
+	int T = p->threads;
+	for (int q = 0; q < T; q++) {
+		int own = q == 0;
+		range *r = p->range + (self + q) % T;
+		unsigned long long v = atomic_load_explicit(&r->lohi, memory_order_relaxed);
+		for (;;) {
+			unsigned lo = (unsigned)v, hi = (unsigned)(v >> 32);
+			if (lo >= hi)
+				break;
+			unsigned run = (hi - lo) / 4 ? (hi - lo) / 4 : 1;
+			unsigned long long w = own ? v + run : v - ((unsigned long long)run << 32);
+			if (!atomic_compare_exchange_weak_explicit(&r->lohi, &v, w,
+								   memory_order_relaxed,
+								   memory_order_relaxed))
+				continue; /* v is the share now */
+			for (unsigned k = own ? lo : hi - run, k1 = k + run; k < k1; k++)
+				p->fn(p->arg, (int)k);
+			v = atomic_load_explicit(&r->lohi, memory_order_relaxed);
+		}
 	}
 }
 
@@ -178,6 +203,7 @@ static void *worker_main(void *data)
 {
 	vm_pool *p = data;
 	long seen = 0;
+	int self = 1 + atomic_fetch_add(&p->wid, 1);
 	for (;;) {
 		wait_call(p, seen);
 		if (atomic_load(&p->quit))
@@ -185,7 +211,7 @@ static void *worker_main(void *data)
 		seen = atomic_load_explicit(&p->gen, memory_order_acquire);
 		if (!join_call(p, seen))
 			continue; /* closed: the caller did its items without this worker */
-		take_items(p);
+		take_items(p, self);
 		unsigned long long v = atomic_fetch_sub(&p->join, 1);
 		if ((v & JOIN_INSIDE) == 1 && (v & JOIN_CLOSED)) { /* the last out, the caller waiting */
 			pthread_mutex_lock(&p->mu);
@@ -203,7 +229,7 @@ vm_pool *vm_pool_new(int threads)
 		return NULL;
 	p->threads = threads < 1 ? 1 : threads;
 	atomic_init(&p->busy, 0);
-	atomic_init(&p->next, 0);
+	atomic_init(&p->wid, 0);
 	atomic_init(&p->gen, 0);
 	atomic_init(&p->quit, 0);
 	atomic_init(&p->join, JOIN_CLOSED);
@@ -211,11 +237,15 @@ vm_pool *vm_pool_new(int threads)
 	if (p->threads == 1)
 		return p;
 	p->worker = calloc((size_t)p->threads - 1, sizeof *p->worker);
-	if (!p->worker || pthread_mutex_init(&p->mu, NULL)) {
+	p->range = aligned_alloc(_Alignof(range), (size_t)p->threads * sizeof(range));
+	if (!p->worker || !p->range || pthread_mutex_init(&p->mu, NULL)) {
 		free(p->worker);
+		free(p->range);
 		free(p);
 		return NULL;
 	}
+	for (int t = 0; t < p->threads; t++)
+		atomic_init(&p->range[t].lohi, 0);
 	pthread_cond_init(&p->go, NULL);
 	pthread_cond_init(&p->done, NULL);
 	for (int i = 0; i < p->threads - 1; i++) {
@@ -250,14 +280,18 @@ void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg)
 	p->fn = fn;
 	p->arg = arg;
 	p->n = n;
-	atomic_store_explicit(&p->next, 0, memory_order_relaxed);
+	for (int t = 0; t < p->threads; t++) { /* (the doors below publish the shares) */
+		unsigned long long lo = (unsigned long long)n * t / p->threads;
+		unsigned long long hi = (unsigned long long)n * (t + 1) / p->threads;
+		atomic_store_explicit(&p->range[t].lohi, lo | hi << 32, memory_order_relaxed);
+	}
 	/* the doors open for this call (seq_cst: a worker that joins sees the call's fields) */
 	long g = atomic_load_explicit(&p->gen, memory_order_relaxed) + 1;
 	atomic_store(&p->join, (unsigned long long)(g & 0xffffffffL) << JOIN_SHIFT);
 	atomic_store_explicit(&p->gen, g, memory_order_release);
 	pthread_cond_broadcast(&p->go);
 	pthread_mutex_unlock(&p->mu);
-	take_items(p);
+	take_items(p, 0);
 	wait_left(p);
 	atomic_store(&p->busy, 0);
 }
@@ -288,5 +322,6 @@ void vm_pool_free(vm_pool *p)
 		pthread_mutex_destroy(&p->mu);
 	}
 	free(p->worker);
+	free(p->range);
 	free(p);
 }
