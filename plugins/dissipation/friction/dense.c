@@ -172,7 +172,7 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
  * panel_factor, panel_rows and panel_update) */
 #define TAKE_UPDATES(V, c_lo, c_hi, fc) \
 	for (int c = (c_lo); c < (c_hi); c++) { \
-		V l = ldv(V, W + (size_t)nr * c + a); \
+		V l = ldv(V, P[c] + a); \
 		const double *f = (fc); \
 		X0 -= l * f[0]; \
 		X1 -= l * f[1]; \
@@ -193,38 +193,58 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 		stv(V, x3 + a, X3); \
 	}
 
-/* The panel (nr rows, w columns, leading dimension nr) factorized in place, L D L' of its
- * lower part, and copied back into the factor's columns f .. f + w - 1 (Lx at x[c]): the
- * pivot d_c at row c of column c, l_ac = w_ac / d_c below it. Entry (a, c') receives
- * w_ac' -= l_ac (l_c'c d_c) for c = 0 .. c' - 1 in that order, then the division by its
- * pivot: the right-looking order, by blocks of four columns that first take the updates
- * of every column before them with four (eight) rows of each in registers (each load of
- * l_c feeds four columns), then factorize themselves. The same operations on the same
- * numbers in the same order as one column at a time. Rows 0 .. rows - 1 only (rows = nr:
- * the whole panel; rows = w: its diagonal block, panel_rows() doing the rest). Columns
- * c_from .. w - 1 only (c_from a multiple of 4; 0: all), those before factorized and their
- * updates to these taken already (panel_update()): each entry then receives the terms
- * c = c_from .. c' - 1. F: [4w] workspace. The first column whose pivot is not positive,
- * or w. */
-FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int c_from,
-				double *restrict F, double *const *restrict x, int wide)
+/* Rows a0 .. a1 - 1 of the four columns x0 .. x3 (block columns c2 .. c2 + 3) take the
+ * updates of columns c_lo .. c_hi - 1 (column c's multipliers for them at fc), one by one,
+ * each only where it lies in the panel's lower part (row a of column c2 + i, a >= c2 + i):
+ * the rows of the block's own diagonal, where the vector blocks would reach above it */
+#define TAKE_UPDATES_LOWER(a0, a1, c_lo, c_hi, fc) \
+	for (int r_ = (a0), r1_ = (a1); r_ < r1_; r_++) \
+		for (int c = (c_lo); c < (c_hi); c++) { \
+			double l = P[c][r_]; \
+			const double *f = (fc); \
+			x0[r_] -= l * f[0]; \
+			if (r_ >= c2 + 1) \
+				x1[r_] -= l * f[1]; \
+			if (r_ >= c2 + 2) \
+				x2[r_] -= l * f[2]; \
+			if (r_ >= c2 + 3) \
+				x3[r_] -= l * f[3]; \
+		}
+
+/* The panel (rows 0 .. nr - 1 of its w columns; row a of column c at P[c][a], a >= c: the
+ * factor's own columns f .. f + w - 1, column c from its diagonal on at P[c] + c)
+ * factorized in place, L D L' of its lower part: the pivot d_c at row c of column c, l_ac
+ * = w_ac / d_c below it. Nothing above a column's diagonal is read or written (there lie
+ * the columns before it). Entry (a, c') receives w_ac' -= l_ac (l_c'c d_c) for c = 0 ..
+ * c' - 1 in that order, then the division by its pivot: the right-looking order, by
+ * blocks of four columns that first take the updates of every column before them with
+ * four (eight) rows of each in registers (each load of l_c feeds four columns), then
+ * factorize themselves. The same operations on the same numbers in the same order as one
+ * column at a time. Rows 0 .. rows - 1 only (rows = nr: the whole panel; rows = w: its
+ * diagonal block, panel_rows() doing the rest). Columns c_from .. w - 1 only (c_from a
+ * multiple of 4; 0: all), those before factorized and their updates to these taken
+ * already (panel_update()): each entry then receives the terms c = c_from .. c' - 1. F:
+ * [4w] workspace. The first column whose pivot is not positive, or w. */
+FR_INLINE int panel_factor_body(double *const *restrict P, int rows, int w, int c_from,
+				double *restrict F, int wide)
 {
 	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4;
-		double *x0 = W + (size_t)nr * c2;
+		double *x0 = P[c2];
 		for (int c = c_from; c < c2; c++) { /* f = l_c'c d_c for the block's columns c' */
-			const double *lc = W + (size_t)nr * c;
+			const double *lc = P[c];
 			for (int i = 0; i < nbk; i++)
 				F[4 * c + i] = lc[c2 + i] * lc[c];
 		}
 		if (nbk == 4 && c2 > c_from) {
-			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
-			int a = c2; /* (rows above a column's diagonal get values nothing reads) */
+			double *x1 = P[c2 + 1], *x2 = P[c2 + 2], *x3 = P[c2 + 3];
+			int a = c2 + 3 < rows ? c2 + 3 : rows;
+			TAKE_UPDATES_LOWER(c2, a, c_from, c2, F + 4 * c);
 			FACTOR_ROWS(v8d, 8, wide);
 			FACTOR_ROWS(v4d, 4, 1);
 			for (; a < rows; a++)
 				for (int c = c_from; c < c2; c++) {
-					double l = W[(size_t)nr * c + a];
+					double l = P[c][a];
 					const double *f = F + 4 * c;
 					x0[a] -= l * f[0];
 					x1[a] -= l * f[1];
@@ -233,9 +253,9 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int
 				}
 		} else {
 			for (int i = 0; i < nbk; i++) {
-				double *xi = x0 + (size_t)nr * i;
+				double *xi = P[c2 + i];
 				for (int c = c_from; c < c2; c++) {
-					const double *lc = W + (size_t)nr * c;
+					const double *lc = P[c];
 					double f = F[4 * c + i];
 					for (int a = c2 + i; a < rows; a++)
 						xi[a] -= lc[a] * f;
@@ -243,18 +263,16 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int
 			}
 		}
 		for (int c = c2; c < c2 + nbk; c++) { /* the block itself, right-looking */
-			double *lc = W + (size_t)nr * c, d = lc[c];
+			double *lc = P[c], d = lc[c];
 			if (!(d > 0))
 				return c;
 			for (int a = c + 1; a < rows; a++)
 				lc[a] /= d;
 			for (int c3 = c + 1; c3 < c2 + nbk; c3++) {
-				double f = lc[c3] * d, *xc = W + (size_t)nr * c3;
+				double f = lc[c3] * d, *xc = P[c3];
 				for (int a = c3; a < rows; a++)
 					xc[a] -= lc[a] * f;
 			}
-			x[c][0] = d;
-			memcpy(x[c] + 1, lc + c + 1, (rows - c - 1) * sizeof(double));
 		}
 	}
 	return w;
@@ -284,20 +302,19 @@ FR_INLINE int panel_factor_body(double *restrict W, int nr, int rows, int w, int
 	}
 
 /* Rows a_lo .. a_hi - 1 (all below the diagonal block, a_lo >= w) of the panel whose
- * diagonal block panel_factor() has factorized, with its multipliers Ff[c w + c'] =
- * l_c'c d_c: each row's entries receive the operations panel_factor() gives them on the
- * whole panel, in the same order (rows below the diagonal block depend only on their own
- * row and on that block), and go into the factor's columns x[c]. Columns c_from .. w - 1
+ * diagonal block panel_factor() has factorized, in place (P as there), with its
+ * multipliers Ff[c w + c'] = l_c'c d_c: each row's entries receive the operations
+ * panel_factor() gives them on the whole panel, in the same order (rows below the
+ * diagonal block depend only on their own row and on that block). Columns c_from .. w - 1
  * only, as in panel_factor(). */
-FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int c_from, int a_lo,
-			       int a_hi, const double *restrict Ff, double *const *restrict x,
-			       int wide)
+FR_INLINE void panel_rows_body(double *const *restrict P, int w, int c_from, int a_lo,
+			       int a_hi, const double *restrict Ff, int wide)
 {
 	for (int c2 = c_from; c2 < w; c2 += 4) {
 		int nbk = w - c2 < 4 ? w - c2 : 4, a = a_lo;
-		double *x0 = W + (size_t)nr * c2;
+		double *x0 = P[c2];
 		if (nbk == 4) {
-			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			double *x1 = P[c2 + 1], *x2 = P[c2 + 2], *x3 = P[c2 + 3];
 			const double *f0 = Ff + (size_t)w * c2, *f1 = f0 + w, *f2 = f1 + w;
 			double d0 = x0[c2], d1 = x1[c2 + 1], d2 = x2[c2 + 2], d3 = x3[c2 + 3];
 			ROWS_ROWS(v8d, 8, wide);
@@ -305,16 +322,13 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int c_from, in
 		}
 		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
 			for (int i = 0; i < nbk; i++) {
-				double *xi = x0 + (size_t)nr * i;
+				double *xi = P[c2 + i];
 				int ci = c2 + i;
 				for (int c = c_from; c < ci; c++)
-					xi[a] -= W[(size_t)nr * c + a] * Ff[(size_t)w * c + ci];
+					xi[a] -= P[c][a] * Ff[(size_t)w * c + ci];
 				xi[a] /= xi[ci];
 			}
 	}
-	for (int c = c_from; c < w; c++)
-		memcpy(x[c] + (a_lo - c), W + (size_t)nr * c + a_lo,
-		       (a_hi - a_lo) * sizeof(double));
 }
 
 /* panel_update's block: NW rows from a on of the four columns x0 .. x3 take the updates of
@@ -330,29 +344,34 @@ FR_INLINE void panel_rows_body(double *restrict W, int nr, int w, int c_from, in
 		stv(V, x3 + a, X3); \
 	}
 
-/* Columns c_lo .. c_hi - 1 of the panel (c_lo >= k) take the updates of its columns 0 ..
- * k - 1, factorized: entry (a, c') -= l_ac Fu[ldu c + c' - c_lo] for c = 0 .. k - 1 in that
- * order, Fu[ldu c + c' - c_lo] = l_c'c d_c; rows a_lo .. a_hi - 1, those at or below each
- * block of four columns' first only. The first k terms of each entry as panel_factor()
- * and panel_rows() give them on the whole panel: with c_from = k they add the rest, so a
- * large panel's diagonal block can go in two halves with the rows between them on the
- * threads (supernodal.c). */
-FR_INLINE void panel_update_body(double *restrict W, int nr, int k, int c_lo, int c_hi,
+/* Columns c_lo .. c_hi - 1 of the panel (c_lo >= k; in place, P as in panel_factor())
+ * take the updates of its columns 0 .. k - 1, factorized: entry (a, c') -= l_ac
+ * Fu[ldu c + c' - c_lo] for c = 0 .. k - 1 in that order, Fu[ldu c + c' - c_lo] = l_c'c d_c;
+ * rows a_lo .. a_hi - 1, those at or below each column's diagonal only. The first k terms
+ * of each entry as panel_factor() and panel_rows() give them on the whole panel: with
+ * c_from = k they add the rest, so a large panel's diagonal block can go in two halves
+ * with the rows between them on the threads (supernodal.c). */
+FR_INLINE void panel_update_body(double *const *restrict P, int k, int c_lo, int c_hi,
 				 int a_lo, int a_hi, const double *restrict Fu, int ldu, int wide)
 {
 	for (int c2 = c_lo; c2 < c_hi; c2 += 4) {
 		int nbk = c_hi - c2 < 4 ? c_hi - c2 : 4, a = a_lo > c2 ? a_lo : c2;
-		double *x0 = W + (size_t)nr * c2;
+		double *x0 = P[c2];
 		if (nbk == 4) {
-			double *x1 = x0 + nr, *x2 = x1 + nr, *x3 = x2 + nr;
+			double *x1 = P[c2 + 1], *x2 = P[c2 + 2], *x3 = P[c2 + 3];
+			int a3 = c2 + 3 < a_hi ? c2 + 3 : a_hi;
+			if (a < a3) {
+				TAKE_UPDATES_LOWER(a, a3, 0, k, Fu + (size_t)ldu * c + (c2 - c_lo));
+				a = a3;
+			}
 			UPDATE_ROWS(v8d, 8, wide);
 			UPDATE_ROWS(v4d, 4, 1);
 		}
 		for (; a < a_hi; a++) /* the last rows (or a narrow block), one by one */
 			for (int i = 0; i < nbk; i++)
-				for (int c = 0; c < k; c++)
-					x0[(size_t)nr * i + a] -= W[(size_t)nr * c + a] *
-								  Fu[(size_t)ldu * c + c2 - c_lo + i];
+				if (a >= c2 + i)
+					for (int c = 0; c < k; c++)
+						P[c2 + i][a] -= P[c][a] * Fu[(size_t)ldu * c + c2 - c_lo + i];
 	}
 }
 
@@ -365,25 +384,25 @@ FR_INLINE void panel_update_body(double *restrict W, int nr, int k, int c_lo, in
 	{ \
 		gemm_sub_body(m1, m2, k, A, B, W, off, map, dense, WIDE); \
 	} \
-	TGT static int panel_factor_##SUFFIX(double *W, int nr, int rows, int w, int c_from, \
-					     double *F, double *const *x) \
+	TGT static int panel_factor_##SUFFIX(double *const *P, int rows, int w, int c_from, \
+					     double *F) \
 	{ /* (c_from 0 a constant in its own copy: the whole panel's loops as they were) */ \
 		if (!c_from) \
-			return panel_factor_body(W, nr, rows, w, 0, F, x, WIDE); \
-		return panel_factor_body(W, nr, rows, w, c_from, F, x, WIDE); \
+			return panel_factor_body(P, rows, w, 0, F, WIDE); \
+		return panel_factor_body(P, rows, w, c_from, F, WIDE); \
 	} \
-	TGT static void panel_rows_##SUFFIX(double *W, int nr, int w, int c_from, int a_lo, \
-					    int a_hi, const double *Ff, double *const *x) \
+	TGT static void panel_rows_##SUFFIX(double *const *P, int w, int c_from, int a_lo, \
+					    int a_hi, const double *Ff) \
 	{ \
 		if (!c_from) \
-			panel_rows_body(W, nr, w, 0, a_lo, a_hi, Ff, x, WIDE); \
+			panel_rows_body(P, w, 0, a_lo, a_hi, Ff, WIDE); \
 		else \
-			panel_rows_body(W, nr, w, c_from, a_lo, a_hi, Ff, x, WIDE); \
+			panel_rows_body(P, w, c_from, a_lo, a_hi, Ff, WIDE); \
 	} \
-	TGT static void panel_update_##SUFFIX(double *W, int nr, int k, int c_lo, int c_hi, \
+	TGT static void panel_update_##SUFFIX(double *const *P, int k, int c_lo, int c_hi, \
 					      int a_lo, int a_hi, const double *Fu, int ldu) \
 	{ \
-		panel_update_body(W, nr, k, c_lo, c_hi, a_lo, a_hi, Fu, ldu, WIDE); \
+		panel_update_body(P, k, c_lo, c_hi, a_lo, a_hi, Fu, ldu, WIDE); \
 	}
 
 FR_DENSE_SET(sse2, , 0)

@@ -342,11 +342,11 @@ typedef struct fr_dense {
 	const char *name;
 	void (*gemm_sub)(int m1, int m2, int k, const double *const *A, const double *B,
 			 double *W, const size_t *off, const int *map, int dense);
-	int (*panel_factor)(double *W, int nr, int rows, int w, int c_from, double *F,
-			    double *const *x);
-	void (*panel_rows)(double *W, int nr, int w, int c_from, int a_lo, int a_hi,
-			   const double *Ff, double *const *x);
-	void (*panel_update)(double *W, int nr, int k, int c_lo, int c_hi, int a_lo, int a_hi,
+	/* the panel's columns P[c] in the factor (row a of column c at P[c][a], a >= c) */
+	int (*panel_factor)(double *const *P, int rows, int w, int c_from, double *F);
+	void (*panel_rows)(double *const *P, int w, int c_from, int a_lo, int a_hi,
+			   const double *Ff);
+	void (*panel_update)(double *const *P, int k, int c_lo, int c_hi, int a_lo, int a_hi,
 			     const double *Fu, int ldu);
 } fr_dense;
 /* the set of path (enum fr_simd); AUTO or a path the CPU lacks: the widest it has */

@@ -6,14 +6,17 @@
  * separators (200 x 200 box: 90% of the multiply-adds in supernodes at least 16 columns
  * wide). The up-looking pass (refresh.c) does them one entry at a time, reading each
  * column again for every row of it: bound by memory. Here a supernode J (columns f .. l
- * with the same rows below l, T_J) is assembled in a dense panel W (rows R_J = f .. l,
+ * with the same rows below l, T_J) is assembled as a dense panel (rows R_J = f .. l,
  * T_J), every earlier supernode K whose rows reach J subtracts L_K D_K L_K' on those rows
- * as one dense product, the panel is factorized in place and copied back into its columns
- * (the dense kernels, in dense.c for each vector unit).
+ * as one dense product, and the panel is factorized in place (the dense kernels, in
+ * dense.c for each vector unit).
  *
  * In the simplicial storage column f + t of a supernode keeps rows f + t .. l and T: its
  * tail starts (w - t) entries after its diagonal, so the supernode's tail is a dense block
- * whose columns lie apart. Column patterns come first, from the same reach in the
+ * whose columns lie apart. The panel is those columns themselves: its column t from row t
+ * on, row a at P[t][a] (panel_of), the part above each diagonal never touched, so that
+ * nothing is copied (a panel apart and its copy back were 0.2-0.4 ms of the 200 x 200
+ * box's 30 ms refresh, one thread). Column patterns come first, from the same reach in the
  * elimination tree as the up-looking pass but without arithmetic (symbolic.c, which the
  * caller runs first).
  *
@@ -60,11 +63,12 @@ _Static_assert(sizeof(size_t) == sizeof(double) && sizeof(double *) == sizeof(do
 /* what the workers share, and each bin's own workspace */
 typedef struct bin {
 	int *relpos, *map; /* [n] J's row -> panel row; [n] K's rows -> J's panel rows */
-	size_t *off;       /* [widest] J's column -> its offset in W */
+	size_t *off;       /* [widest] a column's offset from the factor's values */
 	const double **A;  /* [widest] K's columns */
-	double **x;        /* [widest] J's columns in the factor */
+	double **P;        /* [widest] J's panel, its columns in the factor: row a (a >= c) of
+			    * column c at P[c][a] */
 	double *F;         /* [4 widest] the panel's multipliers */
-	double *W, *Y;     /* [most] the panel; [most] D_K L_K' */
+	double *Y;         /* [most] D_K L_K' */
 	int ok, columns;   /* columns: its supernodes done by one_column() */
 } bin;
 
@@ -87,26 +91,27 @@ static const upd *updates_of(const job *jb, int J)
 	return jb->sched[b] + jb->sbeg[J];
 }
 
-/* Columns c_lo .. c_hi - 1 of J's panel W (nr rows; J's rows' positions in relpos):
- * M's entries, then the updates of J's schedule in its order, restricted to those
- * columns (the rows of K from the first in them on): each entry receives the same
- * operations as on the whole panel. bn: the map, column pointers and products. */
-static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int J, int c_lo,
-		       int c_hi)
+/* Columns c_lo .. c_hi - 1 of J's panel P (its columns in the factor, nr rows; J's rows'
+ * positions in relpos): M's entries, then the updates of J's schedule in its order,
+ * restricted to those columns (the rows of K from the first in them on): each entry
+ * receives the same operations as on the whole panel. bn: the map, column pointers and
+ * products. */
+static void panel_cols(const job *jb, bin *bn, double *const *P, const int *relpos, int J,
+		       int c_lo, int c_hi)
 {
 	fr_st *s = jb->s;
 	cholmod_factor *L = s->L;
 	const int *Lp = L->p, *Li = L->i, *first = jb->first, *cnt = jb->cnt;
 	double *Lx = L->x, eta = s->c.eta, xi = s->c.xi, *Y = bn->Y;
 	int *map = bn->map, f = first[J], nr = cnt[f];
-	/* W = M's columns, lower part (in P M P' order) */
-	memset(W + (size_t)nr * c_lo, 0, (size_t)nr * (c_hi - c_lo) * sizeof(double));
+	/* the panel = M's columns, lower part (in P M P' order) */
 	for (int c = c_lo; c < c_hi; c++) {
 		const int *a = s->padj + FR_ADJ * (size_t)(f + c);
-		W[c + (size_t)nr * c] = xi + eta * a[0];
+		memset(P[c] + c, 0, (size_t)(nr - c) * sizeof(double));
+		P[c][c] = xi + eta * a[0];
 		for (int q = 0; q < a[0]; q++)
 			if (a[1 + q] > f + c)
-				W[relpos[a[1 + q]] + (size_t)nr * c] -= eta;
+				P[c][relpos[a[1 + q]]] -= eta;
 	}
 	/* the earlier supernodes whose rows reach f .. l, in the schedule's order */
 	const upd *su = updates_of(jb, J);
@@ -126,7 +131,7 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 			const double *col = Lx + Lp[fk] + 1 + p;
 			double d = Lx[Lp[fk]];
 			for (int b = b0; b < m2; b++) {
-				double *x = W + (size_t)nr * (T[b] - f), y = d * col[b];
+				double *x = P[T[b] - f], y = d * col[b];
 				for (int a = b; a < m1; a++)
 					x[map[a - b0]] -= col[a] * y;
 			}
@@ -140,10 +145,20 @@ static void panel_cols(const job *jb, bin *bn, double *W, const int *relpos, int
 				Y[t + (size_t)wk * (b - b0)] = d * col[b];
 		}
 		for (int b = b0; b < m2; b++)
-			bn->off[b - b0] = (size_t)nr * (T[b] - f);
-		jb->dk->gemm_sub(m1 - b0, m2 - b0, wk, bn->A, Y, W, bn->off, map,
+			bn->off[b - b0] = (size_t)(P[T[b] - f] - Lx);
+		jb->dk->gemm_sub(m1 - b0, m2 - b0, wk, bn->A, Y, Lx, bn->off, map,
 			 map[m1 - 1 - b0] - map[0] == m1 - 1 - b0);
 	}
+}
+
+/* the panel of the supernode of columns f .. f + w - 1: its columns in the factor, column
+ * c from its diagonal (row c of the panel) on, with the supernode's rows in the panel's
+ * order (a supernode's columns share their rows below it), so that row a is at P[c][a] */
+static void panel_of(const cholmod_factor *L, int f, int w, double **P)
+{
+	const int *Lp = L->p;
+	for (int c = 0; c < w; c++)
+		P[c] = (double *)L->x + Lp[f + c] - c;
 }
 
 /* Supernode J of one column from the updates in its schedule, on the factor's column
@@ -219,10 +234,9 @@ static int one(const job *jb, bin *bn, int J)
 	const int *R = Li + Lp[f];
 	for (int q = 0; q < nr; q++)
 		bn->relpos[R[q]] = q;
-	panel_cols(jb, bn, bn->W, bn->relpos, J, 0, w);
-	for (int c = 0; c < w; c++)
-		bn->x[c] = (double *)L->x + Lp[f + c];
-	return jb->dk->panel_factor(bn->W, nr, nr, w, 0, bn->F, bn->x) == w;
+	panel_of(L, f, w, bn->P);
+	panel_cols(jb, bn, bn->P, bn->relpos, J, 0, w);
+	return jb->dk->panel_factor(bn->P, nr, w, 0, bn->F) == w;
 }
 
 #ifdef FR_KIND_PROBES
@@ -279,7 +293,7 @@ static void top_cols(void *arg, int k)
 {
 	const top_job *tj = arg;
 	const bin *b0 = tj->jb->bins;
-	panel_cols(tj->jb, tj->jb->bins + k, b0->W, b0->relpos, tj->J, tj->cut[k], tj->cut[k + 1]);
+	panel_cols(tj->jb, tj->jb->bins + k, b0->P, b0->relpos, tj->J, tj->cut[k], tj->cut[k + 1]);
 }
 
 static void top_rows(void *arg, int k)
@@ -291,21 +305,20 @@ static void top_rows(void *arg, int k)
 	if (hi <= lo)
 		return;
 	if (tj->update)
-		tj->jb->dk->panel_update(tj->jb->bins->W, nr, tj->w, tj->w, w, lo, hi, tj->Ff,
+		tj->jb->dk->panel_update(tj->jb->bins->P, tj->w, tj->w, w, lo, hi, tj->Ff,
 					 w - tj->w);
 	else
-		tj->jb->dk->panel_rows(tj->jb->bins->W, nr, tj->w, tj->c_from, lo, hi, tj->Ff,
-				       tj->jb->bins->x);
+		tj->jb->dk->panel_rows(tj->jb->bins->P, tj->w, tj->c_from, lo, hi, tj->Ff);
 }
 
 /* Ff[ld c + c3 - o] = l_c3,c d_c for the columns c in [c_lo, c_hi) and c3 in (c, c3_hi),
  * c3 >= o (the multipliers of panel_rows and panel_update) */
-static void multipliers(const double *W, int nr, int c_lo, int c_hi, int c3_hi, int o, int ld,
+static void multipliers(double *const *P, int c_lo, int c_hi, int c3_hi, int o, int ld,
 			double *Ff)
 {
 	for (int c = c_lo; c < c_hi; c++)
 		for (int c3 = c + 1 > o ? c + 1 : o; c3 < c3_hi; c3++)
-			Ff[(size_t)ld * c + c3 - o] = W[c3 + (size_t)nr * c] * W[c + (size_t)nr * c];
+			Ff[(size_t)ld * c + c3 - o] = P[c][c3] * P[c][c];
 }
 
 static int one_parallel(const job *jb, int J, int nb, double *Ff)
@@ -315,9 +328,10 @@ static int one_parallel(const job *jb, int J, int nb, double *Ff)
 	const int *Lp = s->L->p, *Li = s->L->i;
 	int f = jb->first[J], w = jb->first[J + 1] - f, nr = jb->cnt[f];
 	const int *R = Li + Lp[f];
-	double *W = bn->W;
+	double *const *P = bn->P;
 	for (int q = 0; q < nr; q++)
 		bn->relpos[R[q]] = q;
+	panel_of(s->L, f, w, bn->P);
 	top_job tj = {jb, J, nb, {0}, Ff, 0, 0, 0, 0};
 	/* column ranges of about equal area of the lower trapezoid (column c: nr - c rows) */
 	double area = 0, total = (double)w * nr - 0.5 * (double)w * (w - 1);
@@ -330,22 +344,20 @@ static int one_parallel(const job *jb, int J, int nb, double *Ff)
 		tj.cut[k] = tj.cut[k] > tj.cut[k - 1] ? tj.cut[k] : tj.cut[k - 1];
 	tj.cut[nb] = w;
 	fr_parallel(s, nb, top_cols, &tj);
-	for (int c = 0; c < w; c++)
-		bn->x[c] = (double *)s->L->x + Lp[f + c];
 	int h = (w / 2) & ~3; /* (a multiple of 4: the kernels' blocks; 0 below 8 columns) */
 	if (h > 0) {
-		if (jb->dk->panel_factor(W, nr, h, h, 0, bn->F, bn->x) != h)
+		if (jb->dk->panel_factor(P, h, h, 0, bn->F) != h)
 			return 0;
-		multipliers(W, nr, 0, h, h, 0, h, Ff);
+		multipliers(P, 0, h, h, 0, h, Ff);
 		tj.a0 = h, tj.w = h, tj.c_from = 0, tj.update = 0;
 		fr_parallel(s, nb, top_rows, &tj);
-		multipliers(W, nr, 0, h, w, h, w - h, Ff);
+		multipliers(P, 0, h, w, h, w - h, Ff);
 		tj.update = 1;
 		fr_parallel(s, nb, top_rows, &tj);
 	}
-	if (jb->dk->panel_factor(W, nr, w, w, h, bn->F, bn->x) != w)
+	if (jb->dk->panel_factor(P, w, w, h, bn->F) != w)
 		return 0;
-	multipliers(W, nr, h, w, w, 0, w, Ff);
+	multipliers(P, h, w, w, 0, w, Ff);
 	tj.a0 = w, tj.w = w, tj.c_from = h, tj.update = 0;
 	if (nr > w)
 		fr_parallel(s, nb, top_rows, &tj);
@@ -597,8 +609,9 @@ int fr_numeric_supernodal(fr_st *s)
 			own[J] += (double)wk * su[u].m2 * (cnt[fk] - wk - su[u].p);
 		}
 	}
-	/* each bin's panel: the largest of its own supernodes (the top uses bin 0's); the
-	 * products: the largest of all when the top's large supernodes use every bin's */
+	/* each bin's products D_K L_K': room for the largest panel of its own supernodes
+	 * (the panels themselves are the factor's columns), the largest of all when the
+	 * top's large supernodes use every bin's */
 	size_t most[65] = {0}, dtot = 0, wmax = 1, all = 1, ftop = 1;
 	for (int J = 0; J < ns; J++) {
 		int b = owner[J] < 0 ? 0 : owner[J], w = first[J + 1] - first[J];
@@ -610,9 +623,9 @@ int fr_numeric_supernodal(fr_st *s)
 			ftop = (size_t)w * w > ftop ? (size_t)w * w : ftop;
 	}
 	for (int b = 0; b < nb; b++)
-		dtot += most[b] + (nb > 1 ? all : most[b]) + 2;
+		dtot += (nb > 1 ? all : most[b]) + 1;
 	dtot += ftop;
-	size_t pbytes = (size_t)nb * wmax * 7 * sizeof(double); /* off, A, x, F (4 each) */
+	size_t pbytes = (size_t)nb * wmax * 7 * sizeof(double); /* off, A, P, F (4 each) */
 	bin bins[64];
 	pw = malloc(pbytes);
 	if (!pw || !grow((void **)&s->sw, &s->sw_cap, dtot, sizeof(double)))
@@ -623,11 +636,10 @@ int fr_numeric_supernodal(fr_st *s)
 		bins[b].map = bins[b].relpos + n;
 		bins[b].off = (size_t *)pw + (size_t)b * wmax;
 		bins[b].A = (const double **)((size_t *)pw + (size_t)nb * wmax) + (size_t)b * wmax;
-		bins[b].x = (double **)((size_t *)pw + 2 * (size_t)nb * wmax) + (size_t)b * wmax;
+		bins[b].P = (double **)((size_t *)pw + 2 * (size_t)nb * wmax) + (size_t)b * wmax;
 		bins[b].F = (double *)((size_t *)pw + 3 * (size_t)nb * wmax) + 4 * (size_t)b * wmax;
-		bins[b].W = dw;
-		bins[b].Y = dw + most[b] + 1;
-		dw += most[b] + (nb > 1 ? all : most[b]) + 2;
+		bins[b].Y = dw;
+		dw += (nb > 1 ? all : most[b]) + 1;
 		bins[b].ok = 1;
 		bins[b].columns = 0;
 	}
