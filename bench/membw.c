@@ -8,9 +8,14 @@
  * For each size, each thread sums an array of its own of that size (four sums at a time, so
  * that a core's adds do not bound it), over and over for about half a second; printed: the
  * bytes read a second by one thread alone, then by THREADS at once (in all and per thread),
- * and their ratio. A wall-clock figure: the machine as it was while it ran (run it with
- * nothing else running). */
+ * and their ratio. Then, on two threads or more, how long a cache line takes from one
+ * thread's core to another's: two threads hand a counter back and forth, each waiting
+ * for the other's write; half the round trip is one way. That is what a pass pays for
+ * each line another core wrote last (docs/integrators.md, "Where the two cores are").
+ * A wall-clock figure: the machine as it was while it ran (run it with nothing else
+ * running). */
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -64,6 +69,40 @@ static double rate(job *js, int th, size_t n, int reps)
 	return (double)th * n * sizeof(double) * reps / (now() - t0) / 1e9;
 }
 
+/* the counter the two threads hand back and forth, on a cache line of its own */
+static _Alignas(64) atomic_long baton;
+#define HANDS 1000000L
+
+/* the other thread: takes the baton at each odd value, hands it back at the even one */
+static void *hand_back(void *arg)
+{
+	(void)arg;
+	for (long i = 0; i < HANDS; i++) {
+		while (atomic_load_explicit(&baton, memory_order_acquire) != 2 * i + 1)
+			;
+		atomic_store_explicit(&baton, 2 * i + 2, memory_order_release);
+	}
+	return NULL;
+}
+
+/* ns one way for a cache line between two threads' cores, < 0 if the thread would not start */
+static double line_ns(void)
+{
+	pthread_t t;
+	atomic_store(&baton, 0);
+	if (pthread_create(&t, NULL, hand_back, NULL))
+		return -1;
+	double t0 = now();
+	for (long i = 0; i < HANDS; i++) {
+		atomic_store_explicit(&baton, 2 * i + 1, memory_order_release);
+		while (atomic_load_explicit(&baton, memory_order_acquire) != 2 * i + 2)
+			;
+	}
+	double dt = now() - t0;
+	pthread_join(t, NULL);
+	return 0.5e9 * dt / HANDS;
+}
+
 /* a whole number from lo to hi, else -1 */
 static long whole(const char *a, long lo, long hi)
 {
@@ -111,6 +150,14 @@ int main(int argc, char **argv)
 		printf("%8d %16.1f %18.1f %18.1f %7.2fx\n", mb, one, all, all / th, all / one);
 		for (int k = 0; k < th; k++)
 			free(js[k].a);
+	}
+	if (th >= 2) {
+		double ns = line_ns();
+		if (ns < 0) {
+			fprintf(stderr, "vmflow_membw: could not start a second thread\n");
+			return 1;
+		}
+		printf("a cache line from one thread's core to another's: %.0f ns one way\n", ns);
 	}
 	return 0;
 }
