@@ -89,7 +89,6 @@ struct vm_pool {
 	/* the current call */
 	void (*fn)(void *arg, int k);
 	void *arg;
-	int n;
 	struct range *range;     /* [threads]: each thread's share of its items */
 	atomic_int wid;          /* worker indices handed out (1 .. T - 1; the caller is 0) */
 };
@@ -279,7 +278,6 @@ void vm_pool_run(vm_pool *p, int n, void (*fn)(void *arg, int k), void *arg)
 	pthread_mutex_lock(&p->mu);
 	p->fn = fn;
 	p->arg = arg;
-	p->n = n;
 	for (int t = 0; t < p->threads; t++) { /* (the doors below publish the shares) */
 		unsigned long long lo = (unsigned long long)n * t / p->threads;
 		unsigned long long hi = (unsigned long long)n * (t + 1) / p->threads;

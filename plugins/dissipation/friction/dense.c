@@ -10,7 +10,7 @@
  * version, only how many entries go side by side differs. No FMA: a fused multiply-add
  * rounds once where a product and a sum round twice, so this file is compiled with
  * -ffp-contract=off (plugins/CMakeLists.txt; AVX-512F implies FMA in GCC, and GCC fuses
- * `a * b + c` by default where the target has it), and tests/friction_no_fma.sh checks the
+ * `a * b + c` by default where the target has it), and tests/simd.sh checks the
  * plugin's code for fused instructions. Every machine thus computes the same factor to the
  * bit (tests/test_physics.c, `refresh_paths`).
  *
@@ -107,8 +107,9 @@ typedef double v8d __attribute__((vector_size(64)));
 
 /* W -= A B on the lower part, as J's panel receives an earlier supernode's update: A's
  * column t (A[t], m1 rows) is column t of L_K from K's first row in J on, B (k x m2, ld
- * k) is D_K L_K' on J's columns; C = A B's column b goes to W's column off[b] / nr
- * (W + off[b]), row a to row map[a] (map[a] = map[0] + a when dense), rows a >= b only.
+ * k) is D_K L_K' on J's columns; C = A B's column b goes to the panel column at W +
+ * off[b] (the factor's values and a column's offset from them), row a to row map[a]
+ * (map[a] = map[0] + a when dense), rows a >= b only.
  * Each entry of A B is sum_t A[t][a] B[t, b] by terms in groups of four, ((a0 b0 + a1 b1) +
  * a2 b2) + a3 b3, added in order to a sum from 0, the rest one by one, and subtracted
  * from W once. Register blocks of four columns by four rows (eight with `wide`): each
@@ -211,7 +212,7 @@ FR_INLINE void gemm_sub_body(int m1, int m2, int k, const double *const *restric
 				x3[r_] -= l * f[3]; \
 		}
 
-/* The panel (rows 0 .. nr - 1 of its w columns; row a of column c at P[c][a], a >= c: the
+/* The panel (its nr rows and w columns; row a of column c at P[c][a], a >= c: the
  * factor's own columns f .. f + w - 1, column c from its diagonal on at P[c] + c)
  * factorized in place, L D L' of its lower part: the pivot d_c at row c of column c, l_ac
  * = w_ac / d_c below it. Nothing above a column's diagonal is read or written (there lie

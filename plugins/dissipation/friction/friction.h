@@ -186,7 +186,8 @@ typedef struct fr_st {
 			   * between updates) */
 	double *wroot;    /* [n] entries of L from each column to the root (cost.c) */
 	double path_cols; /* columns on a path to the root, at the last walk (cost.c) */
-	double *sw;       /* supernodal refresh: each thread's panel and products */
+	double *sw;       /* supernodal refresh: each thread's products D_K L_K' and the top's
+			   * multipliers (a panel is the factor's own columns) */
 	size_t sw_cap;
 	int *swk;         /* its supernodes, schedule lists, partition and row maps */
 	size_t swk_cap;

@@ -127,7 +127,7 @@ static void panel_cols(const job *jb, bin *bn, double *const *P, const int *relp
 			continue;
 		for (int a = b0; a < m1; a++)
 			map[a - b0] = relpos[T[a]];
-		if (wk == 1) { /* one column: W -= l d l' directly */
+		if (wk == 1) { /* one column: the panel -= l d l' directly */
 			const double *col = Lx + Lp[fk] + 1 + p;
 			double d = Lx[Lp[fk]];
 			for (int b = b0; b < m2; b++) {
@@ -171,8 +171,8 @@ static void panel_of(const cholmod_factor *L, int f, int w, double **P)
  * its columns' products that gemm_sub() forms), then the division (tests/test_physics.c,
  * `refresh_one_column`, compares the two). Most supernodes of a large factor are one
  * column (60,604 of 64,670 on the 200 x 200 box), each with a few updates: one()'s
- * bookkeeping around them (the panel's zeroing and copy back, the maps, the two
- * kernels' calls) is what this leaves out. */
+ * bookkeeping around them (the panel's zeroing, the maps, the two kernels' calls) is
+ * what this leaves out. */
 static int one_column(const job *jb, bin *bn, int J)
 {
 	fr_st *s = jb->s;
