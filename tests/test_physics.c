@@ -602,6 +602,28 @@ START_TEST(refresh_counts_laid)
 		same_factor_positions(&half, fo, len_one, &one, "the one pass given up half way",
 				      ways[w]);
 		th_close(&half);
+		/* M gathered anew at every position at every refresh (gather_path 0) gives the
+		 * same as gathered again only where the T1s since the last gather rewired it
+		 * (the default, which by supernodes gathered again at the positions of the
+		 * rewired junctions' ends, and column by column never gathers) */
+		th_run all;
+		open_storm_on(&all, ways[w], 8, 1);
+		ck_assert_int_eq(friction_head(&all)->gather_path, 1); /* the default */
+		friction_head(&all)->gather_path = 0;
+		ck_assert_int_eq(vm_run_execute(all.run, &all.d), VM_OK);
+		ck_assert_int_eq(all.ctx->t1_count, cnt.ctx->t1_count);
+		ck_assert_int_eq(friction_head(&all)->gather_notes, 0);
+		fprintf(stderr, "refresh_counts_laid: %ld positions gathered again for %ld T1s\n",
+			friction_head(&one)->gather_notes, (long)cnt.ctx->t1_count);
+		if (w == 0) /* (four ends a T1, less those on the walls and the first factor's) */
+			ck_assert_int_ge(friction_head(&one)->gather_notes, 2 * cnt.ctx->t1_count);
+		else if (w == 1) /* (a new ordering gathers every position) */
+			ck_assert_int_gt(friction_head(&one)->gather_notes, 0);
+		else
+			ck_assert_int_eq(friction_head(&one)->gather_notes, 0);
+		same_factor_positions(&all, fo, len_one, &one, "M gathered anew at every refresh",
+				      ways[w]);
+		th_close(&all);
 		/* on two threads the counts and rows by ranges of rows (laid_path 0; the one
 		 * pass is serial on any number) give the same */
 		th_run two;

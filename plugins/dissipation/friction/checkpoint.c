@@ -74,6 +74,7 @@ int fr_load(void *s_, vm_ctx *ctx, FILE *f)
 	fr_st *s = s_;
 	fr_accounts *a = &s->acc;
 	int has, magic;
+	s->padj_ok = 0; /* (M gathered anew on the factor loaded) */
 	if (vm_get(f, &has, sizeof has, 1))
 		return VM_EIO;
 	if (!has)

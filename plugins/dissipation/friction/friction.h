@@ -145,6 +145,8 @@ typedef struct fr_st {
 	int pattern_path, pattern_copies;
 	int laid_path, laid_runs;
 	double laid_share;
+	int gather_path;
+	long gather_notes;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -179,6 +181,11 @@ typedef struct fr_st {
 	int last_super; /* the last refresh went by supernodes (the next counts with the rows) */
 	int *padj; /* [FR_ADJ n] M in the permuted order for the refresh's numeric pass: each
 		    * position's degree and its neighbours' positions (symbolic.c, fr_gather) */
+	/* padj is M on the current permutation but at the positions in gdirty (ngdirty of
+	 * them, room for gdirty_cap): those whose vertices the T1s since the last gather
+	 * rewired (fr_gather_note); padj_ok 0: nothing in it to go by (a new permutation,
+	 * a checkpoint's factor, too many notes) */
+	int padj_ok, *gdirty, ngdirty, gdirty_cap;
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
 	unsigned stamp;   /* ... this call's stamp */
@@ -248,7 +255,10 @@ _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, column_path) == offsetof(fr_state_head, column_path) &&
 		       offsetof(fr_st, one_columns) == offsetof(fr_state_head, one_columns) &&
 		       offsetof(fr_st, pattern_path) == offsetof(fr_state_head, pattern_path) &&
-		       offsetof(fr_st, pattern_copies) == offsetof(fr_state_head, pattern_copies),
+		       offsetof(fr_st, pattern_copies) == offsetof(fr_state_head, pattern_copies) &&
+		       offsetof(fr_st, laid_path) == offsetof(fr_state_head, laid_path) &&
+		       offsetof(fr_st, gather_path) == offsetof(fr_state_head, gather_path) &&
+		       offsetof(fr_st, gather_notes) == offsetof(fr_state_head, gather_notes),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */
@@ -325,6 +335,7 @@ double fr_counts(fr_st *s, const vm_mesh *m);
 double fr_counts_laid(fr_st *s, const vm_mesh *m);
 int fr_layout(fr_st *s);
 void fr_gather(fr_st *s, const vm_mesh *m);
+void fr_gather_note(fr_st *s, const vm_mesh *m, const int *rewired, int n);
 void fr_pattern(fr_st *s, const vm_mesh *m);
 #ifdef FR_REACH_PROBES
 void fr_pattern_clean(fr_st *s, const vm_mesh *m);

@@ -99,6 +99,7 @@ static int init(void **out, const void *c_, vm_ctx *ctx)
 #else
 	s->laid_path = 1;
 #endif
+	s->gather_path = 1;
 	s->simd = simd;
 	*out = s;
 	if (c->eta == 0)
@@ -178,6 +179,7 @@ static void finalize(void *s_)
 	free(s->tree_cp);
 	free(s->wk);
 	free(s->padj);
+	free(s->gdirty);
 	free(s->wy);
 	free(s->ww);
 	free(s->wstamp);
@@ -201,6 +203,7 @@ static int topology(void *s_, vm_ctx *ctx, const int *rewired, int n)
 		return VM_OK;
 	s->ctx = ctx;
 	s->gen++; /* the factor's pattern may change: the solves partition anew */
+	fr_gather_note(s, ctx->mesh, rewired, n);
 	int rc = fr_follow(s, ctx, rewired, n);
 	s->ctx = NULL;
 	return rc;

@@ -73,7 +73,11 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * parameter: the factor is the same, which tests compare); laid_runs: the refreshes that
  * took that pass (written, never read); laid_share: tests set it between 0 and 1 for the
  * pass to take the factor's storage as that share of its size (0: all of it), so that
- * it gives up part of the way and the refresh counts first on what it left */
+ * it gives up part of the way and the refresh counts first on what it left; gather_path:
+ * 1 (the default) that pass gathers M again only at the positions whose vertices the
+ * T1s since the last gather rewired, 0 at every position (symbolic.c, fr_gather_note;
+ * not a parameter: M is the same, which tests compare); gather_notes: the positions
+ * gathered again that way (written, never read) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
@@ -84,6 +88,8 @@ typedef struct fr_state_head {
 	int pattern_path, pattern_copies;
 	int laid_path, laid_runs;
 	double laid_share;
+	int gather_path;
+	long gather_notes;
 } fr_state_head;
 
 #endif

@@ -12,6 +12,7 @@
  * it: pinv (row -> position), pvert (position -> vertex) */
 void fr_permute(fr_st *s, const int *perm)
 {
+	s->padj_ok = 0; /* (M's gathered positions are those of the last permutation) */
 	for (int k = 0; k < s->n; k++) {
 		s->pinv[perm[k]] = k;
 		s->pvert[k] = s->vert[perm[k]];
@@ -366,6 +367,45 @@ void fr_gather(fr_st *s, const vm_mesh *m)
 {
 	for (int j = 0; j < s->n; j++)
 		gather_one(s, m, j);
+	s->padj_ok = 1;
+	s->ngdirty = 0;
+}
+
+/* A step's T1s noted for the next gather (the topology hook, every step with T1s, the
+ * factor updated or refreshed): the positions of both ends of each junction rewired. A T1
+ * of a-b moves a's junction to a1 onto b and b's to b2 onto a (vm_t1_apply: the junctions
+ * rewired are b-a1 and a-b2 after it), so a, b, a1 and b2, their ends, are the vertices
+ * whose neighbours it changed. A later T1 of the pass that takes one of them off a
+ * junction rewired before is a T1 of that vertex, which the ends of its own rewired
+ * junctions hold; a T1 undone within the pass leaves the mesh as it was and is not
+ * reported. Where the notes would outnumber the positions, or have no room, padj goes by
+ * nothing and the next gather takes every position. */
+void fr_gather_note(fr_st *s, const vm_mesh *m, const int *rewired, int n)
+{
+	if (!s->padj_ok || n <= 0)
+		return;
+	size_t need = (size_t)s->ngdirty + 2 * (size_t)n;
+	if (need > (size_t)s->n) {
+		s->padj_ok = 0;
+		return;
+	}
+	if (need > (size_t)s->gdirty_cap) {
+		size_t cap = 2 * need;
+		cap = cap < (size_t)s->n ? cap : (size_t)s->n;
+		int *g = realloc(s->gdirty, cap * sizeof(int));
+		if (!g) {
+			s->padj_ok = 0;
+			return;
+		}
+		s->gdirty = g;
+		s->gdirty_cap = (int)cap;
+	}
+	for (int q = 0; q < n; q++)
+		for (int k = 0; k < 2; k++) {
+			int r = s->row[m->edge[2 * rewired[q] + k]];
+			if (r >= 0)
+				s->gdirty[s->ngdirty++] = s->pinv[r];
+		}
 }
 
 /* row i into own[na], sorted and without repeats: the rows now */
@@ -515,8 +555,18 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 	double nnz = 0;
 	for (int j = 0; j < n; j++)
 		head[j] = -1;
+	/* M: gathered again where the T1s since the last gather rewired it, else at every
+	 * position on the way */
+	int all = !s->padj_ok || !s->gather_path;
+	if (!all) {
+		for (int q = 0; q < s->ngdirty; q++)
+			gather_one(s, m, s->gdirty[q]);
+		s->gather_notes += s->ngdirty;
+		s->ngdirty = 0;
+	}
 	for (int j = 0; j < n; j++) {
-		gather_one(s, m, j);
+		if (all)
+			gather_one(s, m, j);
 		int own[VM_MAXDEG], na = 0, kids = 0;
 		const int *a = s->padj + FR_ADJ * (size_t)j;
 		for (int q = 0; q < a[0]; q++) /* M's rows below j, sorted, without repeats */
@@ -547,6 +597,10 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 				next[tail[p]] = j;
 			tail[p] = j;
 		}
+	}
+	if (all) { /* (a pass given up on the way leaves the gather to the refresh) */
+		s->padj_ok = 1;
+		s->ngdirty = 0;
 	}
 	if (total > cap) /* the last columns' room past the storage: fr_layout() grows it */
 		return fr_counts(s, m);
