@@ -572,14 +572,19 @@ START_TEST(refresh_counts_laid)
 		ck_assert_int_gt(cnt.ctx->t1_count, 500);
 		ck_assert_int_eq(one.ctx->t1_count, cnt.ctx->t1_count);
 		/* by supernodes, the one pass took every refresh but the run's first (a factor
-		 * made anew, no room in its storage yet), those on new orderings among them;
-		 * column by column (the last way), none: that refresh writes its own rows;
-		 * never with laid_path 0 */
+		 * made anew, no room in its storage yet), those on new orderings among them,
+		 * and those it gave up for want of room (a layout without room for updates
+		 * that never came fills the storage: the refresh then counts first and lays
+		 * out anew); column by column (the last way), none: that refresh writes its
+		 * own rows; never with laid_path 0 */
 		long fresh = friction_head(&one)->acc.factorizations;
-		fprintf(stderr, "refresh_counts_laid: %d of %ld refreshes in one pass, %ld orderings\n",
-			friction_head(&one)->laid_runs, fresh, friction_head(&one)->acc.orderings);
+		int laid = friction_head(&one)->laid_runs, shorts = friction_head(&one)->laid_short;
+		fprintf(stderr, "refresh_counts_laid: %d of %ld refreshes in one pass (%d short of "
+			"room), %ld orderings\n", laid, fresh, shorts,
+			friction_head(&one)->acc.orderings);
 		ck_assert_int_gt(fresh, 50);
-		ck_assert_int_eq(friction_head(&one)->laid_runs, w < 2 ? fresh - 1 : 0);
+		ck_assert_int_eq(laid + shorts, w < 2 ? fresh - 1 : 0);
+		ck_assert_int_le(shorts, fresh / 10);
 		ck_assert_int_eq(friction_head(&cnt)->laid_runs, 0);
 		ck_assert_int_eq(friction_head(&one)->acc.orderings,
 				 friction_head(&cnt)->acc.orderings);

@@ -147,6 +147,7 @@ typedef struct fr_st {
 	double laid_share;
 	int gather_path;
 	long gather_notes;
+	int laid_short;
 	int update;   /* enum fr_update */
 	cholmod_common cc;
 	int started;
@@ -186,6 +187,9 @@ typedef struct fr_st {
 	 * rewired (fr_gather_note); padj_ok 0: nothing in it to go by (a new permutation,
 	 * a checkpoint's factor, too many notes) */
 	int padj_ok, *gdirty, ngdirty, gdirty_cap;
+	/* the steps whose change rank-1 updates followed since the last refresh: the next
+	 * layout leaves room for their fill only then (symbolic.c, room_of) */
+	long updated;
 	double *wy;       /* [n] workspace: the row being eliminated (refresh.c) */
 	unsigned *wstamp; /* [n] the update's cost prediction: columns summed in this call */
 	unsigned stamp;   /* ... this call's stamp */
@@ -258,7 +262,8 @@ _Static_assert(offsetof(fr_st, c) == offsetof(fr_state_head, c) &&
 		       offsetof(fr_st, pattern_copies) == offsetof(fr_state_head, pattern_copies) &&
 		       offsetof(fr_st, laid_path) == offsetof(fr_state_head, laid_path) &&
 		       offsetof(fr_st, gather_path) == offsetof(fr_state_head, gather_path) &&
-		       offsetof(fr_st, gather_notes) == offsetof(fr_state_head, gather_notes),
+		       offsetof(fr_st, gather_notes) == offsetof(fr_state_head, gather_notes) &&
+		       offsetof(fr_st, laid_short) == offsetof(fr_state_head, laid_short),
 	       "tests read the state's head as state_head.h has it");
 
 /* One column of a change of M: up to four vertices with their coefficients. */

@@ -121,6 +121,7 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 	if (probe)
 		fr_reach_report(s, m, lnz, supernodal);
 #endif
+	s->updated = 0; /* (the next layout leaves no room unless updates follow) */
 	memcpy(s->L->ColCount, s->wk + 4 * s->n, s->n * sizeof(int));
 	memcpy(s->fedge, m->edge, 2 * (size_t)m->ne * sizeof(int));
 	s->ne = m->ne;

@@ -77,7 +77,8 @@ enum fr_simd { FR_SIMD_AUTO, FR_SIMD_SSE2, FR_SIMD_AVX2, FR_SIMD_AVX512 };
  * 1 (the default) that pass gathers M again only at the positions whose vertices the
  * T1s since the last gather rewired, 0 at every position (symbolic.c, fr_gather_note;
  * not a parameter: M is the same, which tests compare); gather_notes: the positions
- * gathered again that way (written, never read) */
+ * gathered again that way (written, never read); laid_short: the one passes that gave up
+ * for want of room in the factor's storage (written, never read) */
 typedef struct fr_state_head {
 	fr_cfg c;
 	fr_accounts acc;
@@ -90,6 +91,7 @@ typedef struct fr_state_head {
 	double laid_share;
 	int gather_path;
 	long gather_notes;
+	int laid_short;
 } fr_state_head;
 
 #endif

@@ -93,9 +93,18 @@ static void etree(const fr_st *s, const vm_mesh *m, int *parent, int *anc)
 }
 
 /* the room the layout gives column j of count c: grow1 and grow2's room for the fill of
- * later updates (CHOLMOD's rule), at most the n - j rows there are, at least c */
+ * later updates (CHOLMOD's rule), at most the n - j rows there are, at least c; just c
+ * for a refresh by supernodes that no update has followed since the last refresh (a
+ * large factor refreshed at every step with T1s, as the boxes go: the room was never
+ * used, and the solves and the refresh streamed it, 1.4 times the entries on the 200 x
+ * 200 box). An update that finds no room moves its column to the end (update.c), and the
+ * refresh after it leaves room again; where the factor is kept changes no value. A
+ * factor refreshed by columns (the channels, where updates and refreshes alternate)
+ * keeps its room: without it the 48 x 14 rows of `make bench` that update lost ~1%. */
 static inline size_t room_of(const fr_st *s, int j, int c)
 {
+	if (!s->updated && s->last_super)
+		return (size_t)c;
 	double g1 = s->cc.grow1 >= 1 ? s->cc.grow1 : 1;
 	size_t g2 = s->cc.grow1 >= 1 ? s->cc.grow2 : 0;
 	size_t room = (size_t)(g1 * c) + g2, most = (size_t)(s->n - j);
@@ -578,8 +587,10 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 			bound += (size_t)cnt[c] - 2;
 		}
 		bound = bound < (size_t)(n - j) ? bound : (size_t)(n - j);
-		if (total + bound > cap)
+		if (total + bound > cap) {
+			s->laid_short++;
 			return fr_counts(s, m);
+		}
 		int *col = Li + total;
 		Lp[j] = (int)total;
 		int nx = column_rows(s, j, own, na, kids, head, next, cnt, col, buf);
@@ -602,8 +613,10 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 		s->padj_ok = 1;
 		s->ngdirty = 0;
 	}
-	if (total > cap) /* the last columns' room past the storage: fr_layout() grows it */
+	if (total > cap) { /* the last columns' room past the storage: fr_layout() grows it */
+		s->laid_short++;
 		return fr_counts(s, m);
+	}
 	close_layout(s, total);
 	s->laid = 1; /* (and M gathered) */
 	return nnz;

@@ -273,6 +273,7 @@ static int rank1_col(fr_st *s, const fr_col *c, const fr_col *c2, double sigma, 
 int fr_updown(fr_st *s, const fr_change *ch)
 {
 	int rc = VM_OK;
+	s->updated++;
 	for (int q = 0; q < ch->npair && !rc; q++)
 		rc = rank1_col(s, &ch->up[q], &ch->down[q], 1, -1);
 	for (int q = ch->npair; q < ch->nup && !rc; q++)
@@ -320,6 +321,7 @@ static cholmod_sparse *columns(fr_st *s, const fr_col *cl, int k)
  * downdates. VM_OK, FR_PIVOT or VM_ENOMEM (as fr_updown). */
 int fr_cholmod_updown(fr_st *s, const fr_change *ch)
 {
+	s->updated++;
 	cholmod_sparse *Cu = ch->nup ? columns(s, ch->up, ch->nup) : NULL;
 	cholmod_sparse *Cd = ch->ndown ? columns(s, ch->down, ch->ndown) : NULL;
 	int ok = (!ch->nup || (Cu && cholmod_updown(1, Cu, s->L, &s->cc))) &&
