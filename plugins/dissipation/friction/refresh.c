@@ -9,7 +9,8 @@
  *      (O(nnz(L))), so its fill is known before any arithmetic: the policy may order anew
  *      instead (policy.c);
  *   2. layout: every column gets room for grow1 c_j + grow2 entries (CHOLMOD's slack for
- *      fill from later updates), columns in their natural order, the arrays grown when
+ *      fill from later updates; none in a refresh by supernodes that no update followed:
+ *      symbolic.c, room_of), columns in their natural order, the arrays grown when
  *      they are too small. Updates may have moved columns to the end of the storage
  *      (cholmod_reallocate_column); this puts them back in order, which the solves'
  *      memory traffic likes;
