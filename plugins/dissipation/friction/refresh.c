@@ -104,7 +104,9 @@ int fr_refresh(fr_st *s, const vm_mesh *m, double lnz, int supernodal)
 	s->laid = 0;
 	s->laid_runs += laid;
 	s->last_super = supernodal;
-	if (!laid && fr_layout(s))
+	/* a refresh by columns after the one pass lays out again: that pass gave no room
+	 * (symbolic.c, room_of), and the pass by columns writes its own rows */
+	if ((!laid || !supernodal) && fr_layout(s))
 		return VM_ENOMEM;
 	int rc;
 	if (supernodal) {

@@ -100,7 +100,9 @@ static void etree(const fr_st *s, const vm_mesh *m, int *parent, int *anc)
  * 200 box). An update that finds no room moves its column to the end (update.c), and the
  * refresh after it leaves room again; where the factor is kept changes no value. A
  * factor refreshed by columns (the channels, where updates and refreshes alternate)
- * keeps its room: without it the 48 x 14 rows of `make bench` that update lost ~1%. */
+ * keeps its room: without it the 48 x 14 rows of `make bench` that update lost ~1%. (The
+ * one pass lays out before the refresh chooses its way, on last_super, the last
+ * refresh's: a refresh that then goes by columns lays out again, refresh.c.) */
 static inline size_t room_of(const fr_st *s, int j, int c)
 {
 	if (!s->updated && s->last_super)
