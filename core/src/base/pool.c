@@ -113,8 +113,8 @@ typedef struct range {
  * machine whose cores are far apart (here a cache line takes ~200 ns from one core to the
  * other, the time of a read from memory) a thread that took whatever items came next
  * wrote, at every call, lines the other core had written at the last one, and the 200 x
- * 200 box's passes over its mesh gained 1.3x from a second thread instead of 1.6x
- * (docs/integrators.md, "Large tissues"). A worker that comes late (asleep, or its core
+ * 200 box's force pass on two threads took 4.0 ms a step instead of 3.1-3.3
+ * (docs/integrators.md, "Where the two cores are"). A worker that comes late (asleep, or its core
  * taken by another job) finds its share taken from the back meanwhile, as it found its
  * items taken before. Which thread runs an item changes no result (the callers' part of
  * the bargain, above). */
