@@ -178,7 +178,7 @@ typedef struct fr_st {
 	int *wk;   /* [6n] workspace: symbolic (parent, flag, pattern, stack, counts; the
 		    * children's lists' tails), update rows */
 	int laid;  /* fr_counts_laid() has laid out the factor and written its rows, for the
-		    * refresh that follows (refresh.c), and gathered M */
+		    * refresh that follows (refresh.c), and brought padj up to date */
 	int last_super; /* the last refresh went by supernodes (the next counts with the rows) */
 	int *padj; /* [FR_ADJ n] M in the permuted order for the refresh's numeric pass: each
 		    * position's degree and its neighbours' positions (symbolic.c, fr_gather) */

@@ -543,8 +543,8 @@ void fr_pattern_clean(fr_st *s, const vm_mesh *m)
  * unique sorted unions (tests/test_physics.c, `refresh_counts_laid`). Serial on any
  * number of threads: the passes by ranges of rows it replaces were no faster on two
  * threads than on one (the friction README, "Counts with the rows"). Sets s->laid, for
- * the refresh to take them as they are, and returns nnz(L) (M gathered into padj on the
- * way); or, with pattern_path 0, after a refresh column by column (a small factor: that
+ * the refresh to take them as they are, and returns nnz(L) (padj brought up to date on
+ * the way: the positions noted since the last gather, or every one); or, with pattern_path 0, after a refresh column by column (a small factor: that
  * refresh writes its own rows, so it counts first), after a factor made anew (no room in
  * its storage yet: last_super is 0 then), or where the storage is short of a column's
  * bound or of the layout's total (fill past the room of the last layout: what was
@@ -620,6 +620,6 @@ double fr_counts_laid(fr_st *s, const vm_mesh *m)
 		return fr_counts(s, m);
 	}
 	close_layout(s, total);
-	s->laid = 1; /* (and M gathered) */
+	s->laid = 1; /* (and padj up to date) */
 	return nnz;
 }
